@@ -1,0 +1,12 @@
+# Every dependency is a Debian package (see packages.txt); nothing is downloaded at build time.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(absl REQUIRED)
+find_package(PkgConfig REQUIRED)
+
+# Bullet in double precision: the -float64 libraries and BT_USE_DOUBLE_PRECISION on every
+# target that sees a Bullet header (the Debian default library is single precision).
+pkg_check_modules(BULLET64 REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
+
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)

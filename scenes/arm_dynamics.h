@@ -1,0 +1,32 @@
+#pragma once
+// Recursive Newton–Euler inverse dynamics of an ArmSpec chain: the nominal model oracles use.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "controllers/arm_model.h"
+#include "scenes/scenario.h"
+
+namespace armbench::scenes {
+
+/// τ = M(q)q̈ + C(q,q̇)q̇ + G(q) of the spec's rigid chain (no faults, no disturbance).
+class ArmDynamics final : public controllers::ArmModel {
+ public:
+  explicit ArmDynamics(const ArmSpec& spec);
+  int dof() const override;
+  void InverseDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
+                       const Eigen::Ref<const Eigen::VectorXd>& dq,
+                       const Eigen::Ref<const Eigen::VectorXd>& ddq,
+                       Eigen::Ref<Eigen::VectorXd> tau) const override;
+  /// M(q) column by column from InverseDynamics (dim m×m). Allocates: not for the hot path.
+  Eigen::MatrixXd MassMatrix(const Eigen::Ref<const Eigen::VectorXd>& q) const;
+
+ private:
+  ArmSpec spec_;
+  // Scratch for the recursion (mutable: InverseDynamics is logically const and must not allocate).
+  mutable std::vector<Eigen::Matrix3d> rotation_;
+  mutable std::vector<Eigen::Vector3d> omega_, domega_, acc_, force_, torque_;
+};
+
+}  // namespace armbench::scenes

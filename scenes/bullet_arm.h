@@ -1,0 +1,47 @@
+#pragma once
+// A serial revolute arm as a Featherstone btMultiBody, in double precision.
+
+#include <Eigen/Core>
+#include <memory>
+
+#include "absl/status/statusor.h"
+#include "scenes/plant.h"
+#include "scenes/scenario.h"
+
+namespace armbench::scenes {
+
+/// Check of an arm spec, field-named ("links[1].mass: must be > 0, got 0").
+absl::Status Validate(const ArmSpec& spec);
+
+/// The arm as Bullet steps it: damping 0, no sleeping, velocity clamp raised, no
+/// self-collision, torques applied on every step, one fixed semi-implicit Euler step per call.
+/// Stepped directly (ABA + position update), without a btMultiBodyDynamicsWorld: same trajectory,
+/// fewer cycles (see bench/).
+class BulletArm final : public Plant {
+ public:
+  static absl::StatusOr<std::unique_ptr<BulletArm>> Create(const ArmSpec& spec);
+  ~BulletArm() override;
+
+  int dof() const override;
+  void Reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
+             const Eigen::Ref<const Eigen::VectorXd>& dq0) override;
+  void Step(double t, double dt, const Eigen::Ref<const Eigen::VectorXd>& u_a,
+            Disturbance* disturbance) override;
+  const Eigen::VectorXd& q() const override;
+  const Eigen::VectorXd& dq() const override;
+  const controllers::ArmModel* nominal_model() const override;
+
+  /// Bullet's own joint-space mass matrix M(q) at the current q (dim m×m), from the
+  /// articulated-body unit responses of the multibody (for tests and oracles).
+  Eigen::MatrixXd MassMatrix() const;
+
+  /// Kinetic + potential energy [J] at the current state (for tests).
+  double Energy() const;
+
+ private:
+  struct Impl;
+  explicit BulletArm(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace armbench::scenes

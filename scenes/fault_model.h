@@ -1,0 +1,49 @@
+#pragma once
+// The actuator fault model (af) and the disturbance τ_d, compiled from a FaultScenarioSpec.
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "scenes/expression.h"
+#include "scenes/plant.h"
+#include "scenes/scenario.h"
+
+namespace armbench::scenes {
+
+/// u_a = sat(b·ρ(t)·u + ε(t)), ρ diagonal and piecewise per actuator (segments [t_start, t_end)),
+/// and the disturbance τ_d(t, q, q̇). The controller never sees any of it.
+class FaultModel final : public Disturbance {
+ public:
+  /// m: actuator count; field errors name the spec path ("faults.actuators[2][0].rho: ...").
+  static absl::StatusOr<std::unique_ptr<FaultModel>> Create(const FaultScenarioSpec& spec, int m);
+  ~FaultModel() override;
+
+  /// Writes u_a and the diagonal of ρ (dim m) at (t, q, q̇) for the control u.
+  /// Returns false when ρ, ε or u_a is not finite; `bad_signal` then names it ("rho2").
+  bool Apply(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
+             const Eigen::Ref<const Eigen::VectorXd>& dq,
+             const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> u_a,
+             Eigen::Ref<Eigen::VectorXd> rho, std::string* bad_signal);
+
+  /// τ_d (the plant calls this). Non-finite values pass through to the plant's state.
+  void Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
+                const Eigen::Ref<const Eigen::VectorXd>& dq,
+                Eigen::Ref<Eigen::VectorXd> out) override;
+
+  /// True when the scenario has a disturbance (else plants may skip the call).
+  bool has_disturbance() const;
+
+  /// The first instant > 0 at which any actuator's profile switches segment (the paper's jump
+  /// at 3 s / 5 s); +Inf when the profile never switches.
+  double first_fault_time() const;
+
+ private:
+  FaultModel(int m);
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace armbench::scenes

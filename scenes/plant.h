@@ -1,0 +1,41 @@
+#pragma once
+// The plant interface: an m-input, m-output second-order system stepped at a fixed dt.
+
+#include <Eigen/Core>
+
+#include "controllers/arm_model.h"
+
+namespace armbench::scenes {
+
+/// A generalised disturbance d(t, q, q̇) (dim m) that a plant evaluates where its integrator
+/// needs it: the arm subtracts it from the joint torque (M q̈ + C q̇ + G + τ_d = u_a); the MIMO
+/// example adds it to ẋ2 (ẋ2 = f + g·u_a + d).
+class Disturbance {
+ public:
+  virtual ~Disturbance() = default;
+  virtual void Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
+                        const Eigen::Ref<const Eigen::VectorXd>& dq,
+                        Eigen::Ref<Eigen::VectorXd> out) = 0;
+};
+
+/// A plant: state (q, q̇) advanced by one fixed step per call with the actuator output u_a held
+/// over the step. Step() never allocates; a non-finite state is left for the caller to detect.
+class Plant {
+ public:
+  virtual ~Plant() = default;
+  virtual int dof() const = 0;
+  /// Sets the state; q0, dq0: dim m.
+  virtual void Reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
+                     const Eigen::Ref<const Eigen::VectorXd>& dq0) = 0;
+  /// Advances from t to t + dt [s] under actuator output u_a (dim m) [N·m]; disturbance may be
+  /// null (none).
+  virtual void Step(double t, double dt, const Eigen::Ref<const Eigen::VectorXd>& u_a,
+                    Disturbance* disturbance) = 0;
+  virtual const Eigen::VectorXd& q() const = 0;
+  virtual const Eigen::VectorXd& dq() const = 0;
+  /// The nominal rigid-body model, for oracle controllers (computed torque); null if the plant
+  /// is not an arm.
+  virtual const controllers::ArmModel* nominal_model() const { return nullptr; }
+};
+
+}  // namespace armbench::scenes

@@ -1,0 +1,17 @@
+#pragma once
+
+#include <memory>
+
+#include "absl/status/statusor.h"
+#include "scenes/plant.h"
+#include "scenes/scenario.h"
+
+namespace armbench::scenes {
+
+/// Dimension of a scene (joint count), or an error naming the bad field.
+absl::StatusOr<int> SceneDof(const SceneSpec& spec);
+
+/// Builds the plant of a scene and resets it to (q0, q̇0). Errors name "scene.…" fields.
+absl::StatusOr<std::unique_ptr<Plant>> CreatePlant(const SceneSpec& spec);
+
+}  // namespace armbench::scenes

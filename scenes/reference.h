@@ -1,0 +1,29 @@
+#pragma once
+// The desired trajectory q_d(t) with its derivatives: exact for sinusoids, given for expressions
+// (never finite differences).
+
+#include <Eigen/Core>
+#include <memory>
+
+#include "absl/status/statusor.h"
+#include "scenes/expression.h"
+#include "scenes/scenario.h"
+
+namespace armbench::scenes {
+
+class Reference {
+ public:
+  /// m: joint count; errors name "reference.sinusoids[1].omega" etc.
+  static absl::StatusOr<std::unique_ptr<Reference>> Create(const ReferenceSpec& spec, int m);
+  ~Reference();
+  /// q, dq, ddq: dim m. Returns false if any value is non-finite.
+  bool Evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> dq,
+                Eigen::Ref<Eigen::VectorXd> ddq);
+
+ private:
+  Reference();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace armbench::scenes

@@ -1,0 +1,100 @@
+#pragma once
+// Plain data describing one simulation: the scene, the faults, the reference, the controllers'
+// parameters and the run options. Presets are values of this type; the server maps its proto
+// onto it; sim/ runs it.
+
+#include <Eigen/Core>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "controllers/config.h"
+
+namespace armbench::scenes {
+
+inline constexpr double kForever = std::numeric_limits<double>::infinity();
+
+/// One link of a serial chain of revolute joints. Link i's joint sits at the tip of link i−1
+/// (at `length` along the parent's local +x; link 0's joint at the base); its COM lies at
+/// `com_offset` along its own local +x.
+struct LinkSpec {
+  double mass{1.0};        ///< m_i > 0 [kg]
+  double length{1.0};      ///< l_i ≥ 0 [m]
+  double com_offset{0.5};  ///< l_ci [m], from the joint along the link
+  Eigen::Vector3d inertia_diag{1.0, 1.0, 1.0};  ///< principal inertia about the COM [kg·m²], > 0
+  Eigen::Vector3d joint_axis{0.0, 0.0, 1.0};    ///< unit joint axis in the link frame
+};
+
+struct ArmSpec {
+  std::vector<LinkSpec> links;
+  Eigen::Vector3d base_position{0.0, 0.0, 0.0};       ///< [m]
+  Eigen::Vector4d base_orientation{0.0, 0.0, 0.0, 1.0};  ///< quaternion (x, y, z, w)
+  Eigen::Vector3d gravity{0.0, -9.81, 0.0};           ///< [m/s²]
+};
+
+enum class SceneKind {
+  kArm,        ///< a Bullet btMultiBody arm built from `arm`
+  kPaperMimo2, ///< the analytic 2-D example (afs1) of Section IV
+};
+
+struct SceneSpec {
+  SceneKind kind{SceneKind::kArm};
+  ArmSpec arm{};                 ///< kArm only
+  Eigen::VectorXd q0;            ///< q(0) / x1(0), dim m [rad]
+  Eigen::VectorXd dq0;           ///< q̇(0) / x2(0), dim m [rad/s]
+};
+
+/// ρ_i(t), ε_i(t) on [t_start, t_end). Outside every segment an actuator is healthy (ρ = 1, ε = 0).
+struct FaultSegment {
+  double t_start{0.0};       ///< [s]
+  double t_end{kForever};    ///< [s], > t_start
+  std::string rho{"1"};      ///< effectiveness ρ_i (muparser; t, q1.., dq1..)
+  std::string epsilon{"0"};  ///< additive part ε_i [N·m]
+};
+
+/// u_a = sat(b·ρ(t)·u + ε(t)), plus the disturbance τ_d(q, q̇, t).          (af)
+struct FaultScenarioSpec {
+  double polarity{1.0};                              ///< b ∈ {+1, −1}
+  std::vector<std::vector<FaultSegment>> actuators;  ///< per actuator; empty: all healthy
+  std::vector<std::string> disturbance;              ///< τ_d per joint; empty: none
+  std::vector<double> saturation;  ///< |u_a,i| ≤ limit_i [N·m], > 0; empty: none
+};
+
+/// q_d,i(t) = offset + amplitude·sin(omega·t + phase), with exact derivatives.
+struct Sinusoid {
+  double offset{0.0};     ///< [rad]
+  double amplitude{0.0};  ///< [rad]
+  double omega{1.0};      ///< [rad/s]
+  double phase{0.0};      ///< [rad]
+};
+
+struct ReferenceSpec {
+  enum class Kind { kSinusoid, kExpression };
+  Kind kind{Kind::kSinusoid};
+  std::vector<Sinusoid> sinusoids;    ///< kSinusoid: one per joint
+  std::vector<std::string> position;      ///< kExpression: q_d,i(t), one per joint
+  std::vector<std::string> velocity;      ///< q̇_d,i(t), required with position
+  std::vector<std::string> acceleration;  ///< q̈_d,i(t), required with position
+};
+
+struct RunOptions {
+  double dt{1e-4};              ///< physics step [s] > 0
+  double control_period{0.0};   ///< [s]; 0 = dt; must be a multiple of dt
+  double duration{20.0};        ///< [s] > 0
+  int decimation{1};            ///< record every n-th physics step, n ≥ 1
+  double max_joint_velocity{1e3};  ///< |q̇_i| above this ends the run as diverged [rad/s]
+  double settle_band{0.01};     ///< ‖e‖ band of settling_time / recovery_time [rad]
+};
+
+struct Scenario {
+  std::string name;         ///< preset name, or empty
+  std::string description;  ///< one line
+  SceneSpec scene{};
+  FaultScenarioSpec faults{};
+  ReferenceSpec reference{};
+  controllers::ControllerSet controllers{};
+  controllers::ControllerKind controller{controllers::ControllerKind::kProposed};  ///< the one run
+  RunOptions options{};
+};
+
+}  // namespace armbench::scenes

@@ -1,0 +1,10 @@
+add_library(armbench_sim
+  metrics.cc
+  simulation.cc
+)
+add_library(armbench::sim ALIAS armbench_sim)
+target_include_directories(armbench_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armbench_sim
+  PUBLIC armbench::scenes armbench::controllers
+  PRIVATE armbench::warnings)
+set_target_properties(armbench_sim PROPERTIES UNITY_BUILD ON)

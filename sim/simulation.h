@@ -1,0 +1,112 @@
+#pragma once
+// The closed loop: t → reference → controller (ZOH at the control period) → faults → plant.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "scenes/scenario.h"
+#include "sim/metrics.h"
+
+namespace armbench::sim {
+
+enum class EndReason {
+  kCompleted,  ///< ran to the duration
+  kDiverged,   ///< non-finite state or control, or |q̇_i| over the bound: see RunResult::detail
+  kCancelled,  ///< the caller asked it to stop
+};
+std::string_view EndReasonName(EndReason reason);  // "completed", "diverged", "cancelled"
+
+/// One recorded sample; references into the loop's buffers, valid only during the callback.
+/// Vectors have dimension m; rho is the diagonal of ρ(t).
+struct SampleView {
+  double t;
+  const Eigen::VectorXd& q;
+  const Eigen::VectorXd& dq;
+  const Eigen::VectorXd& q_ref;
+  const Eigen::VectorXd& e;
+  const Eigen::VectorXd& s;
+  const Eigen::VectorXd& u;
+  const Eigen::VectorXd& u_a;
+  const Eigen::VectorXd& rho;
+  double zeta;
+  double theta_hat;
+  double hbar;
+};
+
+/// Receives the recorded samples in time order. Return false to cancel the run.
+class SampleSink {
+ public:
+  virtual ~SampleSink() = default;
+  virtual bool OnSample(const SampleView& sample) = 0;
+};
+
+/// Name and width of every recorded signal, in record order: t(1), q(m), dq(m), q_ref(m), e(m),
+/// s(m), u(m), u_a(m), rho(m), zeta(1), theta_hat(1), hbar(1).
+struct SignalInfo {
+  std::string_view name;
+  int width;
+};
+std::vector<SignalInfo> Signals(int m);
+
+/// A sink that keeps every sample, columnar (one vector per signal, vector signals row-major:
+/// sample k of q is q[k*m .. k*m+m)).
+class Trajectory final : public SampleSink {
+ public:
+  explicit Trajectory(int m, std::int64_t reserve = 0);
+  bool OnSample(const SampleView& sample) override;
+  int dof() const { return m_; }
+  std::int64_t size() const { return static_cast<std::int64_t>(t.size()); }
+  std::vector<double> t, q, dq, q_ref, e, s, u, u_a, rho, zeta, theta_hat, hbar;
+  /// Column of `name` as in Signals(); null when unknown.
+  const std::vector<double>* column(std::string_view name) const;
+
+ private:
+  int m_;
+};
+
+struct RunResult {
+  EndReason reason{EndReason::kCompleted};
+  /// Why a run diverged: the signal, its value, the bound and the time
+  /// ("dq2 = 1.3e+03 rad/s over the bound 1e+03 at t = 0.4213 s"); empty otherwise.
+  std::string detail;
+  std::string diverged_signal;  ///< "dq2", "u1", "zeta", … ; empty unless diverged
+  double end_time{0.0};         ///< simulated time reached [s]
+  std::int64_t steps{0};        ///< physics steps taken
+  std::int64_t samples{0};      ///< samples recorded
+  double fault_time{0.0};       ///< first fault time used by the metrics (+Inf: none) [s]
+  Metrics metrics;
+  double wall_time_s{0.0};
+};
+
+/// A validated, ready-to-run closed loop. Not thread-safe; one per thread. Run() may be called
+/// again: it resets every state first, and the same scenario gives the same bits.
+class Simulation {
+ public:
+  /// Validates the whole scenario; errors name the field and the bound
+  /// ("options.control_period: must be a multiple of dt = 0.0001, got 0.00015").
+  static absl::StatusOr<std::unique_ptr<Simulation>> Create(const scenes::Scenario& scenario);
+  ~Simulation();
+
+  int dof() const;
+  const scenes::Scenario& scenario() const;
+  std::int64_t total_steps() const;      ///< N = round(duration / dt)
+  std::int64_t expected_samples() const; ///< samples of a completed run: ceil(N / decimation)
+
+  /// Runs from t = 0. Samples at steps k = 0, d, 2d, … < N (decimation d) go to `sink` (may be
+  /// null). `cancelled` (may be empty) is polled every `poll_steps` physics steps.
+  RunResult Run(SampleSink* sink, const std::function<bool()>& cancelled = {},
+                int poll_steps = 1000);
+
+ private:
+  struct Impl;
+  explicit Simulation(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace armbench::sim

@@ -1,0 +1,20 @@
+include(GoogleTest)
+
+# One test executable per layer; one *_test.cc per source file.
+function(armbench_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock armbench::warnings)
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ON)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(controllers)
+add_subdirectory(scenes)
+add_subdirectory(sim)
+if(TARGET armbench::server)
+  add_subdirectory(server)
+endif()
+if(TARGET armbench)
+  add_subdirectory(client)
+endif()

@@ -1,0 +1,11 @@
+armbench_test(armbench_sim_test
+  SOURCES
+    metrics_test.cc
+    simulation_test.cc
+  LIBS armbench::sim)
+
+# The paper's claims, reproduced from the presets (slower: full 20 s runs).
+armbench_test(armbench_paper_test
+  SOURCES
+    paper_test.cc
+  LIBS armbench::sim)
