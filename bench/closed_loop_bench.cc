@@ -1,1 +1,50 @@
-// placeholder: being written
+// One closed-loop step: reference + controller + faults + plant + metrics + recording.
+#include <benchmark/benchmark.h>
+
+#include "scenes/presets.h"
+#include "sim/simulation.h"
+
+namespace armbench::sim {
+namespace {
+
+void BM_ClosedLoopStep(benchmark::State& state, const char* preset,
+                       controllers::ControllerKind controller) {
+  auto scenario = scenes::FindPreset(preset);
+  if (!scenario.ok()) {
+    state.SkipWithError(std::string(scenario.status().message()).c_str());
+    return;
+  }
+  scenario->controller = controller;
+  scenario->options.duration = 2.0;
+  auto sim = Simulation::Create(*scenario);
+  if (!sim.ok()) {
+    state.SkipWithError(std::string(sim.status().message()).c_str());
+    return;
+  }
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Trajectory trajectory((*sim)->dof(), (*sim)->expected_samples());  // storage is not the step
+    state.ResumeTiming();
+    const RunResult r = (*sim)->Run(&trajectory);
+    steps += r.steps;
+    benchmark::DoNotOptimize(trajectory.q.data());
+  }
+  state.SetItemsProcessed(steps);
+  // Seconds per physics step (printed with an SI prefix: "1.5u" = 1.5 µs).
+  state.counters["per_step"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate |
+                                                         benchmark::Counter::kInvert);
+}
+
+using controllers::ControllerKind;
+BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3, "paper-arm3", ControllerKind::kProposed)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/song_huang, "paper-arm3",
+                  ControllerKind::kSongHuang)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-mimo2, "paper-mimo2", ControllerKind::kProposed)
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace armbench::sim

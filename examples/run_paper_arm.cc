@@ -1,1 +1,56 @@
-int main() { return 0; }
+// Runs the paper's arm study (Section V-B) with the proposed law and the two known-direction
+// laws, and prints their metrics side by side. The armbench CLI does this and more; this is the
+// smallest use of the sim library.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "scenes/presets.h"
+#include "sim/simulation.h"
+
+int main(int argc, char** argv) {
+  using armbench::controllers::ControllerKind;
+  const std::string preset = argc > 1 ? argv[1] : "paper-arm3";
+  auto scenario = armbench::scenes::FindPreset(preset);
+  if (!scenario.ok()) {
+    std::fprintf(stderr, "%s\n", std::string(scenario.status().message()).c_str());
+    return 2;
+  }
+  const ControllerKind kinds[] = {ControllerKind::kProposed, ControllerKind::kProposedKnown,
+                                  ControllerKind::kSongHuang};
+  std::vector<armbench::sim::RunResult> results;
+  for (ControllerKind kind : kinds) {
+    scenario->controller = kind;
+    auto sim = armbench::sim::Simulation::Create(*scenario);
+    if (!sim.ok()) {
+      std::fprintf(stderr, "%s\n", std::string(sim.status().message()).c_str());
+      return 2;
+    }
+    results.push_back((*sim)->Run(nullptr));
+  }
+  std::printf("%s: %s\n\n%-20s", preset.c_str(), scenario->description.c_str(), "metric");
+  for (ControllerKind kind : kinds) {
+    std::printf(" %16s", std::string(armbench::controllers::ControllerName(kind)).c_str());
+  }
+  std::printf("\n%-20s", "end");
+  for (const auto& r : results) {
+    std::printf(" %16s", std::string(armbench::sim::EndReasonName(r.reason)).c_str());
+  }
+  const auto rows = results.front().metrics.Named();
+  for (std::size_t row = 0; row < rows.size(); ++row) {
+    std::printf("\n%-20s", std::string(rows[row].first).c_str());
+    for (const auto& r : results) {
+      const auto value = r.metrics.Named()[row].second;
+      if (value) {
+        std::printf(" %16.6g", *value);
+      } else {
+        std::printf(" %16s", "-");
+      }
+    }
+  }
+  std::printf("\n");
+  for (const auto& r : results) {
+    if (!r.detail.empty()) std::printf("note: %s\n", r.detail.c_str());
+  }
+  return 0;
+}

@@ -52,15 +52,14 @@ class MetricsAccumulator {
   Metrics Finish(double end_time) const;
 
  private:
-  int m_;
-  double dt_, duration_, fault_time_, band_, tail_start_;
+  double dt_, fault_time_, band_, tail_start_;
   long long n_{0}, n_pre_{0}, n_post_{0};
   double sum_e2_{0}, sum_e2_pre_{0}, sum_e2_post_{0}, sum_abs_e_{0};
   double max_abs_e_tail_{0}, max_abs_u_{0}, sum_u2_{0}, tv_{0}, post_peak_{0};
   double last_outside_{-1.0}, last_outside_post_{-1.0};
   bool has_tail_{false};
-  bool has_adaptive_{false};
-  double max_zeta_{-1e300}, max_theta_{-1e300}, final_zeta_{0}, final_theta_{0};
+  bool has_zeta_{false}, has_theta_{false};
+  double max_zeta_{0}, max_theta_{0}, final_zeta_{0}, final_theta_{0};
   bool has_prev_u_{false};
   Eigen::VectorXd prev_u_;
 };

@@ -1,1 +1,357 @@
-// placeholder: being written
+#include "sim/simulation.h"
+
+#include <chrono>
+#include <cmath>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "controllers/open_loop.h"
+#include "scenes/expression.h"
+#include "scenes/fault_model.h"
+#include "scenes/plant_factory.h"
+#include "scenes/reference.h"
+
+namespace armbench::sim {
+namespace {
+
+using controllers::ControllerKind;
+using Eigen::VectorXd;
+
+// Upper bound on the steps of one run, so a typo (duration 1e9) is refused, not attempted.
+constexpr double kMaxSteps = 1e10;
+
+absl::Status FieldError(std::string_view field, std::string_view bound, double got) {
+  return absl::InvalidArgumentError(absl::StrCat(field, ": must be ", bound, ", got ", got));
+}
+
+// Prefixes a controller's own field errors ("k: …") with its path ("controller.proposed.k: …").
+absl::Status Prefixed(const absl::Status& status, std::string_view prefix) {
+  return absl::Status(status.code(), absl::StrCat(prefix, status.message()));
+}
+
+absl::Status ValidateOptions(const scenes::RunOptions& o) {
+  if (!(std::isfinite(o.dt) && o.dt > 0)) return FieldError("options.dt", "> 0 and finite", o.dt);
+  if (!(std::isfinite(o.duration) && o.duration > 0)) {
+    return FieldError("options.duration", "> 0 and finite", o.duration);
+  }
+  if (o.duration / o.dt > kMaxSteps) {
+    return absl::InvalidArgumentError(absl::StrCat("options.duration: must be <= ", kMaxSteps,
+                                                   " steps of dt, got ", o.duration / o.dt));
+  }
+  if (!(std::isfinite(o.control_period) && o.control_period >= 0)) {
+    return FieldError("options.control_period", ">= 0 (0 = dt) and finite", o.control_period);
+  }
+  if (o.control_period > 0) {
+    const double ratio = o.control_period / o.dt;
+    if (std::round(ratio) < 1 || std::abs(ratio - std::round(ratio)) > 1e-9 * ratio) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("options.control_period: must be a multiple of dt = ", o.dt, ", got ",
+                       o.control_period));
+    }
+  }
+  if (o.decimation < 1) return FieldError("options.decimation", ">= 1", o.decimation);
+  if (!(std::isfinite(o.max_joint_velocity) && o.max_joint_velocity > 0)) {
+    return FieldError("options.max_joint_velocity", "> 0 and finite", o.max_joint_velocity);
+  }
+  if (!(std::isfinite(o.settle_band) && o.settle_band > 0)) {
+    return FieldError("options.settle_band", "> 0 and finite", o.settle_band);
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+std::string_view EndReasonName(EndReason reason) {
+  switch (reason) {
+    case EndReason::kCompleted: return "completed";
+    case EndReason::kDiverged: return "diverged";
+    case EndReason::kCancelled: return "cancelled";
+  }
+  return "unknown";
+}
+
+std::vector<SignalInfo> Signals(int m) {
+  return {{"t", 1},   {"q", m},   {"dq", m},  {"q_ref", m}, {"e", m},         {"s", m},
+          {"u", m},   {"u_a", m}, {"rho", m}, {"zeta", 1},  {"theta_hat", 1}, {"hbar", 1}};
+}
+
+Trajectory::Trajectory(int m, std::int64_t reserve) : m_(m) {
+  const auto n = static_cast<std::size_t>(reserve);
+  for (auto* column : {&t, &zeta, &theta_hat, &hbar}) column->reserve(n);
+  for (auto* column : {&q, &dq, &q_ref, &e, &s, &u, &u_a, &rho}) column->reserve(n * m);
+}
+
+bool Trajectory::OnSample(const SampleView& x) {
+  t.push_back(x.t);
+  const auto append = [](std::vector<double>& column, const VectorXd& v) {
+    column.insert(column.end(), v.data(), v.data() + v.size());
+  };
+  append(q, x.q);
+  append(dq, x.dq);
+  append(q_ref, x.q_ref);
+  append(e, x.e);
+  append(s, x.s);
+  append(u, x.u);
+  append(u_a, x.u_a);
+  append(rho, x.rho);
+  zeta.push_back(x.zeta);
+  theta_hat.push_back(x.theta_hat);
+  hbar.push_back(x.hbar);
+  return true;
+}
+
+const std::vector<double>* Trajectory::column(std::string_view name) const {
+  const std::pair<std::string_view, const std::vector<double>*> columns[] = {
+      {"t", &t},     {"q", &q},         {"dq", &dq},   {"q_ref", &q_ref},
+      {"e", &e},     {"s", &s},         {"u", &u},     {"u_a", &u_a},
+      {"rho", &rho}, {"zeta", &zeta},   {"theta_hat", &theta_hat}, {"hbar", &hbar}};
+  for (const auto& [n, c] : columns) {
+    if (n == name) return c;
+  }
+  return nullptr;
+}
+
+struct Simulation::Impl {
+  scenes::Scenario scenario;
+  int m{0};
+  std::int64_t steps{0};
+  std::int64_t control_every{1};
+  double control_period{0};
+  std::unique_ptr<scenes::Plant> plant;
+  std::unique_ptr<scenes::FaultModel> faults;
+  std::unique_ptr<scenes::Reference> reference;
+  std::unique_ptr<scenes::ExpressionContext> open_loop_context;  // open_loop only
+  std::unique_ptr<controllers::Controller> controller;
+  // Loop buffers, dim m: allocated once here, reused by every step.
+  VectorXd q_ref, dq_ref, ddq_ref, e, s, u, u_a, rho;
+
+  absl::Status BuildController();
+  absl::StatusOr<controllers::OpenLoop::Profile> OpenLoopProfile();
+};
+
+absl::StatusOr<controllers::OpenLoop::Profile> Simulation::Impl::OpenLoopProfile() {
+  const auto& exprs = scenario.controllers.open_loop.torque;
+  if (exprs.empty()) return controllers::OpenLoop::Profile{};
+  if (static_cast<int>(exprs.size()) != m) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("controller.open_loop.torque: must have ", m, " expressions (one per joint), got ",
+                     exprs.size()));
+  }
+  open_loop_context = std::make_unique<scenes::ExpressionContext>(m);
+  std::vector<int> ids;
+  for (std::size_t i = 0; i < exprs.size(); ++i) {
+    auto id = open_loop_context->Compile(exprs[i],
+                                         absl::StrCat("controller.open_loop.torque[", i, "]"));
+    if (!id.ok()) return id.status();
+    ids.push_back(*id);
+  }
+  scenes::ExpressionContext* context = open_loop_context.get();
+  const scenes::Plant* measured = plant.get();
+  return [context, measured, ids](double t, Eigen::Ref<VectorXd> out) {
+    context->Set(t, measured->q(), measured->dq());
+    for (std::size_t i = 0; i < ids.size(); ++i) out[static_cast<Eigen::Index>(i)] = context->Evaluate(ids[i]);
+  };
+}
+
+absl::Status Simulation::Impl::BuildController() {
+  const auto& set = scenario.controllers;
+  const std::string prefix =
+      absl::StrCat("controller.", controllers::ControllerName(scenario.controller), ".");
+  absl::StatusOr<std::unique_ptr<controllers::Controller>> built;
+  switch (scenario.controller) {
+    case ControllerKind::kProposed:
+      built = controllers::Proposed::Create(set.proposed, m);
+      break;
+    case ControllerKind::kProposedKnown:
+      built = controllers::ProposedKnown::Create(set.proposed_known, m);
+      break;
+    case ControllerKind::kSongHuang:
+      built = controllers::ProposedKnown::Create(set.song_huang, m);
+      break;
+    case ControllerKind::kPd:
+      built = controllers::Pd::Create(set.pd, m);
+      break;
+    case ControllerKind::kComputedTorque:
+      if (plant->nominal_model() == nullptr) {
+        return absl::InvalidArgumentError(
+            "controller.computed_torque: needs an arm scene with a rigid-body model; this scene "
+            "has none");
+      }
+      built = controllers::ComputedTorque::Create(set.computed_torque, plant->nominal_model());
+      break;
+    case ControllerKind::kOpenLoop: {
+      auto profile = OpenLoopProfile();
+      if (!profile.ok()) return profile.status();
+      built = controllers::OpenLoop::Create(m, *std::move(profile));
+      break;
+    }
+  }
+  if (!built.ok()) return Prefixed(built.status(), prefix);
+  controller = *std::move(built);
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(const scenes::Scenario& scenario) {
+  auto impl = std::make_unique<Impl>();
+  impl->scenario = scenario;
+  const scenes::RunOptions& o = scenario.options;
+  if (absl::Status s = ValidateOptions(o); !s.ok()) return s;
+
+  auto m = scenes::SceneDof(scenario.scene);
+  if (!m.ok()) return m.status();
+  impl->m = *m;
+  auto plant = scenes::CreatePlant(scenario.scene);
+  if (!plant.ok()) return plant.status();
+  impl->plant = *std::move(plant);
+  auto faults = scenes::FaultModel::Create(scenario.faults, impl->m);
+  if (!faults.ok()) return faults.status();
+  impl->faults = *std::move(faults);
+  auto reference = scenes::Reference::Create(scenario.reference, impl->m);
+  if (!reference.ok()) return reference.status();
+  impl->reference = *std::move(reference);
+  if (absl::Status s = impl->BuildController(); !s.ok()) return s;
+
+  impl->steps = std::llround(o.duration / o.dt);
+  impl->control_period = o.control_period > 0 ? o.control_period : o.dt;
+  impl->control_every = std::max<std::int64_t>(1, std::llround(impl->control_period / o.dt));
+  // The controller integrates its states over exactly the held interval.
+  impl->control_period = static_cast<double>(impl->control_every) * o.dt;
+  for (VectorXd* v : {&impl->q_ref, &impl->dq_ref, &impl->ddq_ref, &impl->e, &impl->s, &impl->u,
+                      &impl->u_a, &impl->rho}) {
+    v->setZero(impl->m);
+  }
+  return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
+}
+
+Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Simulation::~Simulation() = default;
+
+int Simulation::dof() const { return impl_->m; }
+const scenes::Scenario& Simulation::scenario() const { return impl_->scenario; }
+std::int64_t Simulation::total_steps() const { return impl_->steps; }
+std::int64_t Simulation::expected_samples() const {
+  const std::int64_t d = impl_->scenario.options.decimation;
+  return (impl_->steps + d - 1) / d;
+}
+
+namespace {
+
+// First non-finite entry of v, or −1.
+Eigen::Index FirstNonFinite(const VectorXd& v) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) return i;
+  }
+  return -1;
+}
+
+}  // namespace
+
+RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancelled,
+                          int poll_steps) {
+  Impl& x = *impl_;
+  const scenes::RunOptions& o = x.scenario.options;
+  const auto wall_start = std::chrono::steady_clock::now();
+
+  RunResult result;
+  result.fault_time = x.faults->first_fault_time();
+  MetricsAccumulator metrics(x.m, o.dt, o.duration, result.fault_time, o.settle_band);
+  x.plant->Reset(x.scenario.scene.q0, x.scenario.scene.dq0);
+  x.controller->reset();
+  x.u.setZero();
+  scenes::Disturbance* disturbance = x.faults->has_disturbance() ? x.faults.get() : nullptr;
+  controllers::ControlTrace trace;
+  std::string bad_signal;
+  const std::int64_t decimation = o.decimation;
+  const std::int64_t poll = std::max(1, poll_steps);
+
+  const auto diverge = [&](std::string signal, std::string detail, double t) {
+    result.reason = EndReason::kDiverged;
+    result.diverged_signal = std::move(signal);
+    result.detail = std::move(detail);
+    result.end_time = t;
+  };
+
+  std::int64_t k = 0;
+  for (; k < x.steps; ++k) {
+    const double t = static_cast<double>(k) * o.dt;
+    const VectorXd& q = x.plant->q();
+    const VectorXd& dq = x.plant->dq();
+    if (!x.reference->Evaluate(t, x.q_ref, x.dq_ref, x.ddq_ref)) {
+      diverge("q_ref", absl::StrFormat("the reference is not finite at t = %.6g s", t), t);
+      break;
+    }
+    const bool new_control = k % x.control_every == 0;
+    if (new_control) {
+      trace = x.controller->compute({t, q, dq, x.q_ref, x.dq_ref, x.ddq_ref}, x.control_period,
+                                    x.u, x.s);
+      if (const Eigen::Index i = FirstNonFinite(x.u); i >= 0) {
+        const std::string name = absl::StrCat("u", i + 1);
+        diverge(name,
+                absl::StrFormat("%s = %g is not finite at t = %.6g s (zeta = %g, hbar = %g)", name,
+                                x.u[i], t, trace.zeta, trace.hbar),
+                t);
+        break;
+      }
+    }
+    if (!x.faults->Apply(t, q, dq, x.u, x.u_a, x.rho, &bad_signal)) {
+      diverge(bad_signal,
+              absl::StrFormat("%s is not finite at t = %.6g s", bad_signal, t), t);
+      break;
+    }
+    x.e.noalias() = q - x.q_ref;
+    metrics.Add(t, x.e, x.u, new_control, trace.zeta, trace.theta_hat);
+    if (k % decimation == 0) {
+      ++result.samples;
+      if (sink != nullptr &&
+          !sink->OnSample({t, q, dq, x.q_ref, x.e, x.s, x.u, x.u_a, x.rho, trace.zeta,
+                           trace.theta_hat, trace.hbar})) {
+        result.reason = EndReason::kCancelled;
+        result.end_time = t;
+        break;
+      }
+    }
+    x.plant->Step(t, o.dt, x.u_a, disturbance);
+
+    const double t_next = static_cast<double>(k + 1) * o.dt;
+    if (const Eigen::Index i = FirstNonFinite(q); i >= 0) {
+      diverge(absl::StrCat("q", i + 1),
+              absl::StrFormat("q%d = %g is not finite at t = %.6g s", i + 1, q[i], t_next), t_next);
+      ++k;
+      break;
+    }
+    if (const Eigen::Index i = FirstNonFinite(dq); i >= 0) {
+      diverge(absl::StrCat("dq", i + 1),
+              absl::StrFormat("dq%d = %g is not finite at t = %.6g s", i + 1, dq[i], t_next),
+              t_next);
+      ++k;
+      break;
+    }
+    Eigen::Index fastest = 0;
+    if (dq.cwiseAbs().maxCoeff(&fastest) > o.max_joint_velocity) {
+      const std::string name = absl::StrCat("dq", fastest + 1);
+      diverge(name,
+              absl::StrFormat("%s = %.4g rad/s is over the bound %g rad/s at t = %.6g s", name,
+                              dq[fastest], o.max_joint_velocity, t_next),
+              t_next);
+      ++k;
+      break;
+    }
+    if (cancelled && (k + 1) % poll == 0 && cancelled()) {
+      result.reason = EndReason::kCancelled;
+      result.end_time = t_next;
+      ++k;
+      break;
+    }
+  }
+  result.steps = k;
+  if (k == x.steps && result.reason == EndReason::kCompleted) {
+    result.end_time = static_cast<double>(k) * o.dt;
+  }
+  result.metrics = metrics.Finish(result.end_time);
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+}  // namespace armbench::sim

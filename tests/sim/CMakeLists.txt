@@ -1,5 +1,6 @@
 armbench_test(armbench_sim_test
   SOURCES
+    allocation_test.cc
     metrics_test.cc
     simulation_test.cc
   LIBS armbench::sim)

@@ -1,1 +1,74 @@
-// placeholder: being written
+#include "sim/metrics.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace armbench::sim {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+TEST(MetricsAccumulator, ConstantErrorGivesClosedFormIntegrals) {
+  const double dt = 0.01, T = 1.0;
+  MetricsAccumulator acc(2, dt, T, kInf, 0.01);
+  const Eigen::Vector2d e(0.3, -0.4);  // ‖e‖ = 0.5, Σ|e_i| = 0.7
+  const Eigen::Vector2d u(2.0, -1.0);
+  for (int k = 0; k < 100; ++k) acc.Add(k * dt, e, u, true, kNaN, kNaN);
+  const Metrics m = acc.Finish(T);
+  EXPECT_DOUBLE_EQ(*m.rms_e, 0.5);
+  EXPECT_DOUBLE_EQ(*m.rms_e_pre_fault, 0.5);
+  EXPECT_FALSE(m.rms_e_post_fault.has_value());
+  EXPECT_FALSE(m.post_fault_peak_e.has_value());
+  EXPECT_FALSE(m.recovery_time.has_value());
+  EXPECT_NEAR(*m.iae, 0.7 * T, 1e-12);
+  EXPECT_NEAR(*m.ise, 0.25 * T, 1e-12);
+  EXPECT_DOUBLE_EQ(*m.max_abs_u, 2.0);
+  EXPECT_NEAR(*m.u_energy, 5.0 * T, 1e-12);
+  EXPECT_DOUBLE_EQ(*m.u_tv_rate, 0.0);  // u never changes
+  EXPECT_DOUBLE_EQ(*m.max_abs_e_tail, 0.4);
+  EXPECT_FALSE(m.settling_time.has_value());  // ‖e‖ = 0.5 never enters the 0.01 band
+  EXPECT_FALSE(m.max_zeta.has_value());
+  EXPECT_FALSE(m.final_theta_hat.has_value());
+}
+
+TEST(MetricsAccumulator, SplitsAtTheFaultAndTimesTheRecovery) {
+  const double dt = 0.001, T = 4.0, fault = 2.0, band = 0.01;
+  MetricsAccumulator acc(1, dt, T, fault, band);
+  Eigen::VectorXd e(1), u(1);
+  u << 0.0;
+  // ‖e‖ = 0.1 until 0.5 s, 0 until the fault, 0.2 for 0.3 s after it, then 0.
+  const long steps = std::lround(T / dt);
+  for (long k = 0; k < steps; ++k) {
+    const double t = k * dt;
+    e[0] = t < 0.5 ? 0.1 : (t >= fault && t < fault + 0.3 ? 0.2 : 0.0);
+    acc.Add(t, e, u, true, 1.0 + t, 2.0 * t);
+  }
+  const Metrics m = acc.Finish(T);
+  EXPECT_NEAR(*m.rms_e_pre_fault, std::sqrt(0.01 * 0.5 / 2.0), 1e-3);
+  EXPECT_NEAR(*m.rms_e_post_fault, std::sqrt(0.04 * 0.3 / 2.0), 1e-3);
+  EXPECT_DOUBLE_EQ(*m.post_fault_peak_e, 0.2);
+  EXPECT_NEAR(*m.settling_time, fault + 0.3, 1.5 * dt);
+  EXPECT_NEAR(*m.recovery_time, 0.3, 1.5 * dt);
+  EXPECT_NEAR(*m.max_zeta, 1.0 + T - dt, 1e-9);
+  EXPECT_NEAR(*m.final_theta_hat, 2.0 * (T - dt), 1e-9);
+}
+
+TEST(MetricsAccumulator, TotalVariationCountsOnlyControlUpdates) {
+  const double dt = 0.1;
+  MetricsAccumulator acc(1, dt, 1.0, kInf, 0.01);
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(1), u(1);
+  // u alternates 0, 1, 0, 1 at control updates every other step: 9 jumps of 1 over 1 s... only
+  // the 5 updates count: |1-0| + |0-1| + |1-0| + |0-1| = 4.
+  for (int k = 0; k < 10; ++k) {
+    u[0] = (k / 2) % 2;
+    acc.Add(k * dt, e, u, k % 2 == 0, kNaN, kNaN);
+  }
+  EXPECT_DOUBLE_EQ(*acc.Finish(1.0).u_tv_rate, 4.0);
+  EXPECT_DOUBLE_EQ(*acc.Finish(1.0).settling_time, 0.0);  // always inside the band
+}
+
+}  // namespace
+}  // namespace armbench::sim

@@ -1,1 +1,195 @@
-// placeholder: being written
+#include "sim/simulation.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <thread>
+#include <vector>
+
+#include "scenes/presets.h"
+
+namespace armbench::sim {
+namespace {
+
+using ::testing::HasSubstr;
+
+scenes::Scenario Preset(std::string_view name, double duration) {
+  auto s = scenes::FindPreset(name);
+  EXPECT_TRUE(s.ok()) << s.status();
+  s->options.duration = duration;
+  return *s;
+}
+
+Trajectory RunToTrajectory(const scenes::Scenario& scenario, RunResult* result = nullptr) {
+  auto sim = Simulation::Create(scenario);
+  EXPECT_TRUE(sim.ok()) << sim.status();
+  Trajectory trajectory((*sim)->dof(), (*sim)->expected_samples());
+  RunResult r = (*sim)->Run(&trajectory);
+  if (result != nullptr) *result = r;
+  return trajectory;
+}
+
+void ExpectBitIdentical(const Trajectory& a, const Trajectory& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (const SignalInfo& signal : Signals(a.dof())) {
+    const std::vector<double>& ca = *a.column(signal.name);
+    const std::vector<double>& cb = *b.column(signal.name);
+    ASSERT_EQ(ca.size(), cb.size()) << signal.name;
+    // memcmp semantics: NaN == NaN bitwise, -0 != +0.
+    EXPECT_EQ(0, std::memcmp(ca.data(), cb.data(), ca.size() * sizeof(double))) << signal.name;
+  }
+}
+
+TEST(Simulation, RefusesBadOptionsNamingTheField) {
+  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  s.options.dt = -1;
+  EXPECT_THAT(Simulation::Create(s).status().message(), HasSubstr("options.dt: must be > 0"));
+  s = Preset("paper-arm3", 1.0);
+  s.options.control_period = 1.5e-4;
+  EXPECT_THAT(Simulation::Create(s).status().message(),
+              HasSubstr("options.control_period: must be a multiple of dt"));
+  s = Preset("paper-arm3", 1.0);
+  s.options.decimation = 0;
+  EXPECT_THAT(Simulation::Create(s).status().message(), HasSubstr("options.decimation"));
+  s = Preset("paper-arm3", 1.0);
+  s.controllers.proposed.k = -1;
+  EXPECT_THAT(Simulation::Create(s).status().message(),
+              HasSubstr("controller.proposed.k: must be > 0, got -1"));
+  s = Preset("paper-mimo2", 1.0);
+  s.controller = controllers::ControllerKind::kComputedTorque;
+  EXPECT_THAT(Simulation::Create(s).status().message(), HasSubstr("controller.computed_torque"));
+}
+
+TEST(Simulation, RecordsOneSamplePerDecimatedStepWithEverySignal) {
+  scenes::Scenario s = Preset("paper-arm3", 0.1);
+  RunResult full_result;
+  const Trajectory full = RunToTrajectory(s, &full_result);
+  EXPECT_EQ(full_result.reason, EndReason::kCompleted);
+  EXPECT_EQ(full_result.steps, 1000);
+  EXPECT_EQ(full.size(), 1000);
+  EXPECT_DOUBLE_EQ(full.t[999], 0.0999);
+  EXPECT_DOUBLE_EQ(full_result.end_time, 0.1);
+
+  s.options.decimation = 7;
+  const Trajectory sparse = RunToTrajectory(s);
+  ASSERT_EQ(sparse.size(), 143);  // ceil(1000 / 7)
+  for (std::int64_t k = 0; k < sparse.size(); ++k) {
+    EXPECT_EQ(sparse.t[k], full.t[7 * k]);
+    EXPECT_EQ(sparse.q[3 * k + 2], full.q[3 * 7 * k + 2]);
+    EXPECT_EQ(sparse.zeta[k], full.zeta[7 * k]);
+  }
+}
+
+TEST(Simulation, ErrorIsMeasuredMinusReference) {
+  const Trajectory tr = RunToTrajectory(Preset("paper-arm3", 0.01));
+  for (std::size_t i = 0; i < tr.e.size(); ++i) EXPECT_EQ(tr.e[i], tr.q[i] - tr.q_ref[i]);
+  EXPECT_DOUBLE_EQ(tr.q_ref[1], 0.0);  // 0.5 − 0.5 cos 0
+}
+
+TEST(Simulation, HoldsTheControlOverTheControlPeriod) {
+  scenes::Scenario s = Preset("paper-arm3", 0.05);
+  s.options.control_period = 10 * s.options.dt;
+  const Trajectory tr = RunToTrajectory(s);
+  int changes_inside_period = 0, changes_at_ticks = 0;
+  for (std::int64_t k = 1; k < tr.size(); ++k) {
+    const bool changed = tr.u[3 * k] != tr.u[3 * (k - 1)];
+    (k % 10 == 0 ? changes_at_ticks : changes_inside_period) += changed;
+  }
+  EXPECT_EQ(changes_inside_period, 0);
+  EXPECT_GT(changes_at_ticks, 40);
+}
+
+TEST(Simulation, SameScenarioTwiceGivesTheSameBits) {
+  const scenes::Scenario s = Preset("paper-arm3", 0.5);
+  auto sim = Simulation::Create(s);
+  ASSERT_TRUE(sim.ok());
+  Trajectory a(3), b(3);
+  (*sim)->Run(&a);
+  (*sim)->Run(&b);  // the same object again: Run() resets every state
+  ExpectBitIdentical(a, b);
+  ExpectBitIdentical(a, RunToTrajectory(s));
+}
+
+TEST(Simulation, FourConcurrentRunsGiveTheSameBitsAsASerialOne) {
+  const scenes::Scenario s = Preset("paper-mimo2", 0.5);
+  const Trajectory serial = RunToTrajectory(s);
+  std::vector<Trajectory> parallel(4, Trajectory(2));
+  {
+    std::vector<std::jthread> threads;
+    for (Trajectory& tr : parallel) threads.emplace_back([&s, &tr] { tr = RunToTrajectory(s); });
+  }
+  for (const Trajectory& tr : parallel) ExpectBitIdentical(serial, tr);
+}
+
+TEST(Simulation, EndsWithDivergedAndTheReasonWhenJointsRunAway) {
+  scenes::Scenario s = Preset("paper-arm3", 2.0);
+  s.controller = controllers::ControllerKind::kOpenLoop;
+  s.controllers.open_loop.torque = {"1e5", "0", "0"};
+  RunResult r;
+  RunToTrajectory(s, &r);
+  EXPECT_EQ(r.reason, EndReason::kDiverged);
+  EXPECT_THAT(r.diverged_signal, ::testing::StartsWith("dq"));
+  EXPECT_THAT(r.detail, HasSubstr("over the bound 1000 rad/s"));
+  EXPECT_LT(r.end_time, 2.0);
+  EXPECT_GT(r.steps, 0);
+}
+
+TEST(Simulation, EndsWithDivergedWhenAFaultProfileIsNotFinite) {
+  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  s.faults.actuators[1][0].rho = "1/(t-0.25)^0.5";  // NaN before t = 0.25: sqrt of a negative
+  RunResult r;
+  RunToTrajectory(s, &r);
+  EXPECT_EQ(r.reason, EndReason::kDiverged);
+  EXPECT_EQ(r.diverged_signal, "rho2");
+  EXPECT_EQ(r.end_time, 0.0);
+}
+
+class StopAfter final : public SampleSink {
+ public:
+  explicit StopAfter(int n) : left_(n) {}
+  bool OnSample(const SampleView&) override { return --left_ > 0; }
+
+ private:
+  int left_;
+};
+
+TEST(Simulation, ASinkThatReturnsFalseCancelsTheRun) {
+  auto sim = Simulation::Create(Preset("paper-arm3", 1.0));
+  ASSERT_TRUE(sim.ok());
+  StopAfter sink(10);
+  const RunResult r = (*sim)->Run(&sink);
+  EXPECT_EQ(r.reason, EndReason::kCancelled);
+  EXPECT_EQ(r.samples, 10);
+  EXPECT_EQ(r.steps, 9);
+}
+
+TEST(Simulation, TheCancelCallbackIsPolled) {
+  auto sim = Simulation::Create(Preset("paper-arm3", 1.0));
+  ASSERT_TRUE(sim.ok());
+  int polls = 0;
+  const RunResult r = (*sim)->Run(nullptr, [&polls] { return ++polls == 3; }, 100);
+  EXPECT_EQ(r.reason, EndReason::kCancelled);
+  EXPECT_EQ(r.steps, 300);
+}
+
+TEST(Simulation, MetricsAgreeWithTheRecordedTrajectory) {
+  RunResult r;
+  const Trajectory tr = RunToTrajectory(Preset("paper-arm3", 1.0), &r);
+  double sum_e2 = 0, max_u = 0;
+  for (std::int64_t k = 0; k < tr.size(); ++k) {
+    double e2 = 0;
+    for (int i = 0; i < 3; ++i) {
+      e2 += tr.e[3 * k + i] * tr.e[3 * k + i];
+      max_u = std::max(max_u, std::abs(tr.u[3 * k + i]));
+    }
+    sum_e2 += e2;
+  }
+  EXPECT_NEAR(*r.metrics.rms_e, std::sqrt(sum_e2 / tr.size()), 1e-12);
+  EXPECT_DOUBLE_EQ(*r.metrics.max_abs_u, max_u);
+  EXPECT_DOUBLE_EQ(*r.metrics.final_zeta, tr.zeta.back());
+  EXPECT_DOUBLE_EQ(r.fault_time, 5.0);
+  EXPECT_FALSE(r.metrics.rms_e_post_fault.has_value());  // the run ends before the fault
+}
+
+}  // namespace
+}  // namespace armbench::sim

@@ -1,0 +1,65 @@
+// The loop must not allocate per step: count global allocations during runs of two lengths.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+
+#include "scenes/presets.h"
+#include "sim/simulation.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+// Interpose glibc's allocator: counts operator new, Eigen's aligned_malloc and everything else.
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t n, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+void* malloc(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, size);
+}
+}
+
+namespace armbench::sim {
+namespace {
+
+long AllocationsOfARun(std::string_view preset, controllers::ControllerKind controller,
+                       double duration) {
+  auto scenario = scenes::FindPreset(preset);
+  EXPECT_TRUE(scenario.ok());
+  scenario->controller = controller;
+  scenario->options.duration = duration;
+  auto sim = Simulation::Create(*scenario);
+  EXPECT_TRUE(sim.ok()) << sim.status();
+  Trajectory trajectory((*sim)->dof(), (*sim)->expected_samples());  // reserved up front
+  const long before = g_allocations.load();
+  const RunResult r = (*sim)->Run(&trajectory);
+  EXPECT_EQ(r.reason, EndReason::kCompleted);
+  return g_allocations.load() - before;
+}
+
+TEST(Allocation, TheClosedLoopDoesNotAllocatePerStep) {
+  using controllers::ControllerKind;
+  for (auto [preset, controller] :
+       {std::pair{"paper-arm3", ControllerKind::kProposed},
+        std::pair{"paper-arm3", ControllerKind::kSongHuang},
+        std::pair{"paper-arm3", ControllerKind::kComputedTorque},
+        std::pair{"paper-mimo2", ControllerKind::kProposed}}) {
+    const long short_run = AllocationsOfARun(preset, controller, 0.01);
+    const long long_run = AllocationsOfARun(preset, controller, 0.2);  // 20× the steps
+    EXPECT_EQ(short_run, long_run) << preset << " " << controllers::ControllerName(controller);
+  }
+}
+
+}  // namespace
+}  // namespace armbench::sim
