@@ -10,3 +10,9 @@ pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
 
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+
+# The gRPC service (proto/, server/) and the CLI.
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)

@@ -1,0 +1,1 @@
+# armbench_server: being written
