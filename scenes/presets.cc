@@ -141,12 +141,12 @@ const std::vector<Scenario>& Catalogue() {
 std::span<const Scenario> Presets() { return Catalogue(); }
 
 absl::StatusOr<Scenario> FindPreset(std::string_view name) {
-  std::vector<std::string_view> names;
+  std::vector<std::string> names;
   for (const Scenario& s : Catalogue()) {
     if (s.name == name) return s;
     names.push_back(s.name);
   }
-  return absl::InvalidArgumentError(absl::StrCat("preset: unknown preset '", name,
+  return absl::InvalidArgumentError(absl::StrCat("preset: unknown preset '", std::string(name),
                                                  "' (known: ", absl::StrJoin(names, ", "), ")"));
 }
 

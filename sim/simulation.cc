@@ -21,12 +21,12 @@ using Eigen::VectorXd;
 // Upper bound on the steps of one run, so a typo (duration 1e9) is refused, not attempted.
 constexpr double kMaxSteps = 1e10;
 
-absl::Status FieldError(std::string_view field, std::string_view bound, double got) {
+absl::Status FieldError(const std::string& field, const std::string& bound, double got) {
   return absl::InvalidArgumentError(absl::StrCat(field, ": must be ", bound, ", got ", got));
 }
 
 // Prefixes a controller's own field errors ("k: …") with its path ("controller.proposed.k: …").
-absl::Status Prefixed(const absl::Status& status, std::string_view prefix) {
+absl::Status Prefixed(const absl::Status& status, const std::string& prefix) {
   return absl::Status(status.code(), absl::StrCat(prefix, status.message()));
 }
 
@@ -157,7 +157,7 @@ absl::StatusOr<controllers::OpenLoop::Profile> Simulation::Impl::OpenLoopProfile
 absl::Status Simulation::Impl::BuildController() {
   const auto& set = scenario.controllers;
   const std::string prefix =
-      absl::StrCat("controller.", controllers::ControllerName(scenario.controller), ".");
+      absl::StrCat("controller.", std::string(controllers::ControllerName(scenario.controller)), ".");
   absl::StatusOr<std::unique_ptr<controllers::Controller>> built;
   switch (scenario.controller) {
     case ControllerKind::kProposed:

@@ -43,21 +43,21 @@ void ExpectBitIdentical(const Trajectory& a, const Trajectory& b) {
 TEST(Simulation, RefusesBadOptionsNamingTheField) {
   scenes::Scenario s = Preset("paper-arm3", 1.0);
   s.options.dt = -1;
-  EXPECT_THAT(Simulation::Create(s).status().message(), HasSubstr("options.dt: must be > 0"));
+  EXPECT_THAT(std::string(Simulation::Create(s).status().message()), HasSubstr("options.dt: must be > 0"));
   s = Preset("paper-arm3", 1.0);
   s.options.control_period = 1.5e-4;
-  EXPECT_THAT(Simulation::Create(s).status().message(),
+  EXPECT_THAT(std::string(Simulation::Create(s).status().message()),
               HasSubstr("options.control_period: must be a multiple of dt"));
   s = Preset("paper-arm3", 1.0);
   s.options.decimation = 0;
-  EXPECT_THAT(Simulation::Create(s).status().message(), HasSubstr("options.decimation"));
+  EXPECT_THAT(std::string(Simulation::Create(s).status().message()), HasSubstr("options.decimation"));
   s = Preset("paper-arm3", 1.0);
   s.controllers.proposed.k = -1;
-  EXPECT_THAT(Simulation::Create(s).status().message(),
+  EXPECT_THAT(std::string(Simulation::Create(s).status().message()),
               HasSubstr("controller.proposed.k: must be > 0, got -1"));
   s = Preset("paper-mimo2", 1.0);
   s.controller = controllers::ControllerKind::kComputedTorque;
-  EXPECT_THAT(Simulation::Create(s).status().message(), HasSubstr("controller.computed_torque"));
+  EXPECT_THAT(std::string(Simulation::Create(s).status().message()), HasSubstr("controller.computed_torque"));
 }
 
 TEST(Simulation, RecordsOneSamplePerDecimatedStepWithEverySignal) {
