@@ -1,1 +1,32 @@
-// placeholder: being written
+#include "controllers/open_loop.h"
+
+#include <limits>
+#include <utility>
+
+#include "controllers/param_check.h"
+
+namespace armbench::controllers {
+
+absl::StatusOr<std::unique_ptr<OpenLoop>> OpenLoop::Create(int m, Profile profile) {
+  if (absl::Status st = internal::CheckDof("m", m); !st.ok()) return st;
+  return std::unique_ptr<OpenLoop>(new OpenLoop(m, std::move(profile)));
+}
+
+OpenLoop::OpenLoop(int m, Profile profile) : m_(m), profile_(std::move(profile)) {}
+
+int OpenLoop::dof() const { return m_; }
+
+void OpenLoop::reset() {}
+
+ControlTrace OpenLoop::compute(const ControlInput& in, double /*h*/,
+                               Eigen::Ref<Eigen::VectorXd> u, Eigen::Ref<Eigen::VectorXd> s) {
+  if (profile_) {
+    profile_(in.t, u);
+  } else {
+    u.setZero();
+  }
+  s.setConstant(std::numeric_limits<double>::quiet_NaN());
+  return ControlTrace{};
+}
+
+}  // namespace armbench::controllers

@@ -1,1 +1,64 @@
-// placeholder: being written
+#include "controllers/proposed.h"
+
+#include <limits>
+
+#include "controllers/param_check.h"
+
+namespace armbench::controllers {
+
+absl::Status Validate(const ProposedParams& p) {
+  using internal::CheckFinite;
+  using internal::CheckNonNegative;
+  using internal::CheckPositive;
+  for (absl::Status st : {CheckPositive("k", p.k), CheckPositive("lambda1", p.lambda1),
+                          CheckPositive("sigma1", p.sigma1), CheckPositive("sigma2", p.sigma2),
+                          CheckFinite("zeta0", p.zeta0),
+                          CheckNonNegative("theta_hat0", p.theta_hat0),  // (fa2): θ̂(0) ≥ 0
+                          Validate(p.nussbaum), Validate(p.nu)}) {
+    if (!st.ok()) return st;
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::unique_ptr<Proposed>> Proposed::Create(const ProposedParams& p, int m) {
+  if (absl::Status st = internal::CheckDof("m", m); !st.ok()) return st;
+  if (absl::Status st = Validate(p); !st.ok()) return st;
+  return std::unique_ptr<Proposed>(new Proposed(p, m));
+}
+
+Proposed::Proposed(const ProposedParams& p, int m)
+    : p_(p), m_(m), zeta_(p.zeta0), theta_hat_(p.theta_hat0), e_(m), de_(m) {}
+
+int Proposed::dof() const { return m_; }
+
+void Proposed::reset() {
+  zeta_ = p_.zeta0;
+  theta_hat_ = p_.theta_hat0;
+}
+
+ControlTrace Proposed::compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+                               Eigen::Ref<Eigen::VectorXd> s) {
+  e_ = in.q - in.q_ref;     // e = q − q_d
+  de_ = in.dq - in.dq_ref;  // ė = q̇ − q̇_d
+  s = p_.lambda1 * e_ + de_;  // (z) with n = 2: s = λ1·e + ė
+  const double ns = s.norm();
+  const double phi = CoreFunction(p_.core, p_.lambda1, in.q, in.dq, de_, s);  // (core)
+  const double nu = Nu(p_.nu, in.t);
+  const double den = phi * ns + nu;  // φ‖s‖ + ν(t)
+  // φ²/(φ‖s‖ + ν); when the denominator vanishes (s = 0, ν = 0) the fraction terms of (fu2) and
+  // (fa2) are taken as their limit 0.
+  const double ratio = den > 0.0 ? phi * phi / den : 0.0;
+  const double gain = p_.k + theta_hat_ * ratio;  // η = gain·s          (fu2)
+  const double hbar = NussbaumGain(p_.nussbaum, zeta_);
+  u = (hbar * gain) * s;  // u = ħ(ζ)·η   (fu2)
+
+  const ControlTrace trace{zeta_, theta_hat_, hbar};
+  if (h > 0.0) {
+    const double ns2 = ns * ns;
+    zeta_ += h * p_.sigma1 * gain * ns2;          // ζ̇ = σ1·sᵀη = σ1·gain·‖s‖²       (fa2)
+    theta_hat_ += h * p_.sigma2 * ratio * ns2;  // θ̂̇ = σ2·φ²‖s‖²/(φ‖s‖ + ν) ≥ 0     (fa2)
+  }
+  return trace;
+}
+
+}  // namespace armbench::controllers

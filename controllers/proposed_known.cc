@@ -1,1 +1,61 @@
-// placeholder: being written
+#include "controllers/proposed_known.h"
+
+#include <limits>
+
+#include "controllers/param_check.h"
+
+namespace armbench::controllers {
+
+ProposedKnownParams SongHuangDefaults() {
+  ProposedKnownParams p;
+  p.nu.kind = NuKind::kConstant;  // ν(t) = 0.5, Section V-B comparison
+  p.nu.nu0 = 0.5;
+  p.core.include_s_term = false;  // α = I: no ½‖q̇‖‖s‖ term (Remark 7)
+  return p;
+}
+
+absl::Status Validate(const ProposedKnownParams& p) {
+  using internal::CheckNonNegative;
+  using internal::CheckPositive;
+  for (absl::Status st : {CheckPositive("k", p.k), CheckPositive("lambda1", p.lambda1),
+                          CheckPositive("sigma2", p.sigma2),
+                          CheckNonNegative("theta_hat0", p.theta_hat0),  // (ru2): θ̂(0) ≥ 0
+                          Validate(p.nu)}) {
+    if (!st.ok()) return st;
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::unique_ptr<ProposedKnown>> ProposedKnown::Create(const ProposedKnownParams& p,
+                                                                     int m) {
+  if (absl::Status st = internal::CheckDof("m", m); !st.ok()) return st;
+  if (absl::Status st = Validate(p); !st.ok()) return st;
+  return std::unique_ptr<ProposedKnown>(new ProposedKnown(p, m));
+}
+
+ProposedKnown::ProposedKnown(const ProposedKnownParams& p, int m)
+    : p_(p), m_(m), theta_hat_(p.theta_hat0), e_(m), de_(m) {}
+
+int ProposedKnown::dof() const { return m_; }
+
+void ProposedKnown::reset() { theta_hat_ = p_.theta_hat0; }
+
+ControlTrace ProposedKnown::compute(const ControlInput& in, double h,
+                                    Eigen::Ref<Eigen::VectorXd> u, Eigen::Ref<Eigen::VectorXd> s) {
+  e_ = in.q - in.q_ref;     // e = q − q_d
+  de_ = in.dq - in.dq_ref;  // ė = q̇ − q̇_d
+  s = p_.lambda1 * e_ + de_;  // s = λ1·e + ė
+  const double ns = s.norm();
+  const double phi = CoreFunction(p_.core, p_.lambda1, in.q, in.dq, de_, s);  // (core)
+  const double nu = Nu(p_.nu, in.t);
+  const double den = phi * ns + nu;  // φ‖s‖ + ν(t); fraction terms → 0 when it vanishes
+  const double ratio = den > 0.0 ? phi * phi / den : 0.0;
+  u = -(p_.k + theta_hat_ * ratio) * s;  // u = −k·s − θ̂φ²s/(φ‖s‖ + ν)   (ru2)
+
+  ControlTrace trace;
+  trace.theta_hat = theta_hat_;
+  if (h > 0.0) theta_hat_ += h * p_.sigma2 * ratio * ns * ns;  // θ̂̇ = σ2φ²‖s‖²/(φ‖s‖+ν)  (ru2)
+  return trace;
+}
+
+}  // namespace armbench::controllers

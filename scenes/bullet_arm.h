@@ -8,6 +8,8 @@
 #include "scenes/plant.h"
 #include "scenes/scenario.h"
 
+class btMultiBody;
+
 namespace armbench::scenes {
 
 /// Check of an arm spec, field-named ("links[1].mass: must be > 0, got 0").
@@ -37,6 +39,18 @@ class BulletArm final : public Plant {
 
   /// Kinetic + potential energy [J] at the current state (for tests).
   double Energy() const;
+
+  /// Bullet's forward dynamics q̈ = M⁻¹(τ − C q̇ − G) [rad/s²] (dim m) at the current state under
+  /// joint torque tau (dim m), from the articulated-body algorithm; the state is not changed
+  /// (for tests and oracles).
+  Eigen::VectorXd Acceleration(const Eigen::Ref<const Eigen::VectorXd>& tau) const;
+
+  /// The underlying Featherstone body, for tests and benchmarks that step it through a
+  /// btMultiBodyDynamicsWorld (callers need BT_USE_DOUBLE_PRECISION). q()/dq() only follow
+  /// Step() and Reset(): after moving the body by other means, call SyncState().
+  btMultiBody& multibody();
+  /// Re-reads q, q̇ from the multibody into the q()/dq() cache.
+  void SyncState();
 
  private:
   struct Impl;

@@ -1,1 +1,125 @@
-// placeholder: being written
+#include "scenes/expression.h"
+
+#include <muParser.h>
+
+#include <cassert>
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+
+namespace armbench::scenes {
+namespace expression_internal {
+namespace {
+
+// "t, q1..q3, dq1..dq3" (short lists spelled out).
+std::string KnownVariables(int m) {
+  if (m == 0) return "t";
+  if (m == 1) return "t, q1, dq1";
+  if (m == 2) return "t, q1, q2, dq1, dq2";
+  return absl::StrCat("t, q1..q", m, ", dq1..dq", m);
+}
+
+// muparser's '=' assigns to a bound variable (and so would write into the run's state): refuse a
+// '=' that is not part of "==", "<=", ">=" or "!=".
+bool HasAssignment(std::string_view text) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '=') continue;
+    const char prev = i > 0 ? text[i - 1] : '\0';
+    const char next = i + 1 < text.size() ? text[i + 1] : '\0';
+    if (next == '=') {  // the first '=' of "=="
+      ++i;
+      continue;
+    }
+    if (prev == '<' || prev == '>' || prev == '!') continue;
+    return true;
+  }
+  return false;
+}
+
+// absl here predates std::string_view support (ABSL_OPTION_USE_STD_STRING_VIEW 0).
+absl::string_view Sv(std::string_view s) { return absl::string_view(s.data(), s.size()); }
+
+}  // namespace
+}  // namespace expression_internal
+
+struct ExpressionContext::Impl {
+  explicit Impl(int dof)
+      : m(dof), q(static_cast<std::size_t>(dof), 0.0), dq(static_cast<std::size_t>(dof), 0.0) {}
+  int m;
+  // Bound by address into every parser: never resized after construction.
+  double t{0.0};
+  std::vector<double> q, dq;
+  // One parser per expression; unique_ptr so a parser never moves (its bytecode points into it).
+  std::vector<std::unique_ptr<mu::Parser>> parsers;
+};
+
+ExpressionContext::ExpressionContext(int m) : impl_(std::make_unique<Impl>(m < 0 ? 0 : m)) {}
+ExpressionContext::~ExpressionContext() = default;
+
+int ExpressionContext::dof() const { return impl_->m; }
+
+void ExpressionContext::Set(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
+                            const Eigen::Ref<const Eigen::VectorXd>& dq) {
+  assert(q.size() == impl_->m && dq.size() == impl_->m);
+  impl_->t = t;
+  const Eigen::Index n = impl_->m;
+  for (Eigen::Index i = 0; i < n && i < q.size(); ++i) impl_->q[i] = q[i];
+  for (Eigen::Index i = 0; i < n && i < dq.size(); ++i) impl_->dq[i] = dq[i];
+}
+
+void ExpressionContext::SetTime(double t) { impl_->t = t; }
+
+absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
+                                               std::string_view field_in) {
+  const absl::string_view text = expression_internal::Sv(text_in);
+  const absl::string_view field = expression_internal::Sv(field_in);
+  if (expression_internal::HasAssignment(text_in)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": assignment '=' is not allowed in '", text, "' (compare with '==')"));
+  }
+  auto parser = std::make_unique<mu::Parser>();
+  try {
+    parser->DefineVar("t", &impl_->t);
+    for (int i = 0; i < impl_->m; ++i) {
+      parser->DefineVar(absl::StrCat("q", i + 1), &impl_->q[static_cast<std::size_t>(i)]);
+      parser->DefineVar(absl::StrCat("dq", i + 1), &impl_->dq[static_cast<std::size_t>(i)]);
+    }
+    parser->SetExpr(std::string(text_in));
+    // GetUsedVar parses with undefined variables tolerated (they come back with a null address),
+    // so an unknown name is reported as such rather than as muparser's "Unexpected token".
+    for (const auto& [name, address] : parser->GetUsedVar()) {
+      if (address == nullptr) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(field, ": unknown variable '", name,
+                         "' (known: ", expression_internal::KnownVariables(impl_->m), ")"));
+      }
+    }
+    // The first Eval() parses into bytecode; every later Eval() runs the bytecode.
+    parser->Eval();
+    if (parser->GetNumResults() != 1) {
+      return absl::InvalidArgumentError(absl::StrCat(field, ": expected one value, got ",
+                                                     parser->GetNumResults(), " in '", text, "'"));
+    }
+  } catch (const mu::Parser::exception_type& e) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ": ", e.GetMsg(), " in '", text, "'"));
+  }
+  impl_->parsers.push_back(std::move(parser));
+  return static_cast<int>(impl_->parsers.size()) - 1;
+}
+
+double ExpressionContext::Evaluate(int index) const {
+  if (index < 0 || static_cast<std::size_t>(index) >= impl_->parsers.size()) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  try {
+    return impl_->parsers[static_cast<std::size_t>(index)]->Eval();
+  } catch (...) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+}  // namespace armbench::scenes

@@ -1,1 +1,214 @@
-// placeholder: being written
+#include "scenes/fault_model.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <numeric>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+
+namespace armbench::scenes {
+// Named (not only anonymous): the scenes library is a unity build, so helpers of different files
+// share one translation unit.
+namespace fault_model_internal {
+
+// One [t_start, t_end) piece of ρ_i, ε_i, compiled.
+struct CompiledSegment {
+  double t_start;
+  double t_end;
+  int rho;      // expression index
+  int epsilon;  // expression index
+};
+
+struct Actuator {
+  std::vector<CompiledSegment> segments;  // sorted by t_start, disjoint
+  // Index of the last segment with t_start ≤ t at the previous call (−1: none). Moves forward as
+  // t grows and backward if t goes back (after a reset), so a lookup is O(1) amortised.
+  int cursor{-1};
+
+  // The segment containing t, or null (healthy).
+  const CompiledSegment* Active(double t) {
+    const int n = static_cast<int>(segments.size());
+    while (cursor + 1 < n && segments[static_cast<std::size_t>(cursor + 1)].t_start <= t) ++cursor;
+    while (cursor >= 0 && segments[static_cast<std::size_t>(cursor)].t_start > t) --cursor;
+    if (cursor < 0) return nullptr;
+    const CompiledSegment& s = segments[static_cast<std::size_t>(cursor)];
+    return t < s.t_end ? &s : nullptr;
+  }
+};
+
+std::string Interval(double a, double b) { return absl::StrCat("[", a, ", ", b, ")"); }
+
+}  // namespace fault_model_internal
+
+struct FaultModel::Impl {
+  explicit Impl(int dof) : m(dof), context(dof) {}
+  int m;
+  double polarity{1.0};
+  ExpressionContext context;
+  std::vector<fault_model_internal::Actuator> actuators;  // m entries (no segments: healthy)
+  std::vector<int> disturbance;                           // m expression indices, or empty
+  Eigen::VectorXd saturation;                             // m limits, or empty
+  double first_fault_time{kForever};
+};
+
+FaultModel::FaultModel(int m) : impl_(std::make_unique<Impl>(m)) {}
+FaultModel::~FaultModel() = default;
+
+absl::StatusOr<std::unique_ptr<FaultModel>> FaultModel::Create(const FaultScenarioSpec& spec,
+                                                               int m) {
+  using absl::InvalidArgumentError;
+  using absl::StrCat;
+  if (m < 1) return InvalidArgumentError(StrCat("faults: actuator count must be >= 1, got ", m));
+  if (spec.polarity != 1.0 && spec.polarity != -1.0) {
+    return InvalidArgumentError(StrCat("faults.polarity: must be +1 or -1, got ", spec.polarity));
+  }
+  const std::size_t mm = static_cast<std::size_t>(m);
+  if (!spec.actuators.empty() && spec.actuators.size() != mm) {
+    return InvalidArgumentError(StrCat("faults.actuators: ", spec.actuators.size(),
+                                       " actuators for a ", m, "-joint plant (give 0 or ", m, ")"));
+  }
+  if (!spec.disturbance.empty() && spec.disturbance.size() != mm) {
+    return InvalidArgumentError(StrCat("faults.disturbance: ", spec.disturbance.size(),
+                                       " expressions for a ", m, "-joint plant (give 0 or ", m,
+                                       ")"));
+  }
+  const std::size_t ns = spec.saturation.size();
+  if (ns != 0 && ns != 1 && ns != mm) {
+    return InvalidArgumentError(StrCat("faults.saturation: ", ns, " limits for a ", m,
+                                       "-joint plant (give 0, 1 or ", m, ")"));
+  }
+
+  std::unique_ptr<FaultModel> model(new FaultModel(m));
+  Impl& impl = *model->impl_;
+  impl.polarity = spec.polarity;
+
+  for (std::size_t i = 0; i < ns; ++i) {
+    const double limit = spec.saturation[i];
+    if (!(limit > 0.0) || !std::isfinite(limit)) {
+      return InvalidArgumentError(
+          StrCat("faults.saturation[", i, "]: must be > 0 and finite, got ", limit));
+    }
+  }
+  if (ns == 1) {
+    impl.saturation = Eigen::VectorXd::Constant(m, spec.saturation[0]);
+  } else if (ns == mm) {
+    impl.saturation = Eigen::Map<const Eigen::VectorXd>(spec.saturation.data(), m);
+  }
+
+  impl.actuators.resize(mm);
+  for (std::size_t a = 0; a < spec.actuators.size(); ++a) {
+    const std::vector<FaultSegment>& segs = spec.actuators[a];
+    for (std::size_t j = 0; j < segs.size(); ++j) {
+      const std::string field = StrCat("faults.actuators[", a, "][", j, "]");
+      const FaultSegment& s = segs[j];
+      if (!(s.t_start >= 0.0) || !std::isfinite(s.t_start)) {
+        return InvalidArgumentError(
+            StrCat(field, ".t_start: must be >= 0 and finite, got ", s.t_start));
+      }
+      if (!(s.t_end > s.t_start)) {  // also refuses NaN; +Inf is allowed
+        return InvalidArgumentError(
+            StrCat(field, ".t_end: must be > t_start (", s.t_start, "), got ", s.t_end));
+      }
+    }
+    // Segments may be listed in any order; they must not overlap once sorted by t_start.
+    std::vector<std::size_t> order(segs.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+      return segs[x].t_start < segs[y].t_start;
+    });
+    for (std::size_t k = 1; k < order.size(); ++k) {
+      const FaultSegment& prev = segs[order[k - 1]];
+      const FaultSegment& cur = segs[order[k]];
+      if (cur.t_start < prev.t_end) {
+        return InvalidArgumentError(StrCat(
+            "faults.actuators[", a, "][", order[k], "]: ",
+            fault_model_internal::Interval(cur.t_start, cur.t_end), " overlaps faults.actuators[",
+            a, "][", order[k - 1], "] ", fault_model_internal::Interval(prev.t_start, prev.t_end)));
+      }
+    }
+    auto& act = impl.actuators[a];
+    act.segments.reserve(segs.size());
+    for (std::size_t j : order) {
+      const FaultSegment& s = segs[j];
+      const std::string field = StrCat("faults.actuators[", a, "][", j, "]");
+      absl::StatusOr<int> rho = impl.context.Compile(s.rho, StrCat(field, ".rho"));
+      if (!rho.ok()) return rho.status();
+      absl::StatusOr<int> eps = impl.context.Compile(s.epsilon, StrCat(field, ".epsilon"));
+      if (!eps.ok()) return eps.status();
+      act.segments.push_back({s.t_start, s.t_end, *rho, *eps});
+      if (s.t_start > 0.0) impl.first_fault_time = std::min(impl.first_fault_time, s.t_start);
+      if (s.t_end > 0.0 && std::isfinite(s.t_end)) {
+        impl.first_fault_time = std::min(impl.first_fault_time, s.t_end);
+      }
+    }
+  }
+
+  impl.disturbance.reserve(spec.disturbance.size());
+  for (std::size_t i = 0; i < spec.disturbance.size(); ++i) {
+    absl::StatusOr<int> d =
+        impl.context.Compile(spec.disturbance[i], StrCat("faults.disturbance[", i, "]"));
+    if (!d.ok()) return d.status();
+    impl.disturbance.push_back(*d);
+  }
+  return model;
+}
+
+bool FaultModel::Apply(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
+                       const Eigen::Ref<const Eigen::VectorXd>& dq,
+                       const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> u_a,
+                       Eigen::Ref<Eigen::VectorXd> rho, std::string* bad_signal) {
+  Impl& impl = *impl_;
+  assert(u.size() == impl.m && u_a.size() == impl.m && rho.size() == impl.m);
+  impl.context.Set(t, q, dq);
+  const bool saturated = impl.saturation.size() != 0;
+  for (int i = 0; i < impl.m; ++i) {
+    const auto* s = impl.actuators[static_cast<std::size_t>(i)].Active(t);
+    const double r = s ? impl.context.Evaluate(s->rho) : 1.0;
+    const double e = s ? impl.context.Evaluate(s->epsilon) : 0.0;
+    rho[i] = r;
+    if (!std::isfinite(r)) {
+      if (bad_signal) *bad_signal = absl::StrCat("rho", i + 1);
+      return false;
+    }
+    if (!std::isfinite(e)) {
+      if (bad_signal) *bad_signal = absl::StrCat("epsilon", i + 1);
+      return false;
+    }
+    // Checked before saturation so that an infinite control is not clamped into a finite one.
+    double ua = impl.polarity * r * u[i] + e;
+    if (!std::isfinite(ua)) {
+      u_a[i] = ua;
+      if (bad_signal) *bad_signal = absl::StrCat("ua", i + 1);
+      return false;
+    }
+    if (saturated) ua = std::clamp(ua, -impl.saturation[i], impl.saturation[i]);
+    u_a[i] = ua;
+  }
+  return true;
+}
+
+void FaultModel::Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
+                          const Eigen::Ref<const Eigen::VectorXd>& dq,
+                          Eigen::Ref<Eigen::VectorXd> out) {
+  Impl& impl = *impl_;
+  if (impl.disturbance.empty()) {
+    out.setZero();
+    return;
+  }
+  impl.context.Set(t, q, dq);
+  for (std::size_t i = 0; i < impl.disturbance.size(); ++i) {
+    out[static_cast<Eigen::Index>(i)] = impl.context.Evaluate(impl.disturbance[i]);
+  }
+}
+
+bool FaultModel::has_disturbance() const { return !impl_->disturbance.empty(); }
+
+double FaultModel::first_fault_time() const { return impl_->first_fault_time; }
+
+}  // namespace armbench::scenes

@@ -1,1 +1,60 @@
-// placeholder: being written
+#include "scenes/mimo_plant.h"
+
+#include <cassert>
+#include <cmath>
+
+namespace armbench::scenes {
+
+PaperMimo2Plant::PaperMimo2Plant() : x1_(Eigen::VectorXd::Zero(2)), x2_(Eigen::VectorXd::Zero(2)) {}
+
+void PaperMimo2Plant::Reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
+                            const Eigen::Ref<const Eigen::VectorXd>& dq0) {
+  assert(q0.size() == 2 && dq0.size() == 2);
+  x1_ = q0;  // same size: no reallocation
+  x2_ = dq0;
+}
+
+void PaperMimo2Plant::Acceleration(double t, const Eigen::Vector2d& x1, const Eigen::Vector2d& x2,
+                                   const Eigen::Vector2d& u_a, Disturbance* disturbance,
+                                   Eigen::Vector2d& out) const {
+  // Paper notation: x1 = [x11, x12], x2 = [x21, x22].
+  const double x11 = x1[0], x12 = x1[1], x21 = x2[0], x22 = x2[1];
+  const double f1 = 0.5 * x21 * std::sin(x11);
+  const double f2 = 0.6 * x22 * std::tanh(x21);
+  const double g11 = 2.0 + 0.1 * std::cos(t);
+  const double g12 = 2.0 + 0.1 * std::cos(x11 * x21);
+  const double g21 = 2.0 + 0.1 * std::sin(x12 * x22);
+  const double g22 = 3.0 + 0.1 * std::sin(t);
+  Eigen::Vector2d d = Eigen::Vector2d::Zero();
+  if (disturbance != nullptr) disturbance->Evaluate(t, x1, x2, d);
+  out[0] = f1 + g11 * u_a[0] + g12 * u_a[1] + d[0];
+  out[1] = f2 + g21 * u_a[0] + g22 * u_a[1] + d[1];
+}
+
+void PaperMimo2Plant::Step(double t, double dt, const Eigen::Ref<const Eigen::VectorXd>& u_a,
+                           Disturbance* disturbance) {
+  assert(u_a.size() == 2);
+  // Classic RK4 of x = (x1, x2), ẋ1 = x2, ẋ2 = a(t, x1, x2), u_a held over [t, t + dt].
+  const Eigen::Vector2d u(u_a[0], u_a[1]);
+  const Eigen::Vector2d p0(x1_[0], x1_[1]);
+  const Eigen::Vector2d v0(x2_[0], x2_[1]);
+  const double h = dt, h2 = 0.5 * dt;
+
+  Eigen::Vector2d a1, a2, a3, a4;
+  Acceleration(t, p0, v0, u, disturbance, a1);
+  const Eigen::Vector2d p1 = p0 + h2 * v0, v1 = v0 + h2 * a1;
+  Acceleration(t + h2, p1, v1, u, disturbance, a2);
+  const Eigen::Vector2d p2 = p0 + h2 * v1, v2 = v0 + h2 * a2;
+  Acceleration(t + h2, p2, v2, u, disturbance, a3);
+  const Eigen::Vector2d p3 = p0 + h * v2, v3 = v0 + h * a3;
+  Acceleration(t + h, p3, v3, u, disturbance, a4);
+
+  const Eigen::Vector2d p = p0 + (h / 6.0) * (v0 + 2.0 * v1 + 2.0 * v2 + v3);
+  const Eigen::Vector2d v = v0 + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+  x1_[0] = p[0];
+  x1_[1] = p[1];
+  x2_[0] = v[0];
+  x2_[1] = v[1];
+}
+
+}  // namespace armbench::scenes

@@ -30,8 +30,9 @@ class PaperMimo2Plant final : public Plant {
                     Eigen::Vector2d& out) const;
 
  private:
+  // State (dim 2 each), allocated once; Step() writes into them. The disturbance is called with
+  // the fixed-size RK4 stage vectors directly (an Eigen::Ref binds them without a copy).
   Eigen::VectorXd x1_, x2_;
-  Eigen::VectorXd dist_q_, dist_dq_, dist_out_;  // scratch for the disturbance call
 };
 
 }  // namespace armbench::scenes

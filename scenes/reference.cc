@@ -1,1 +1,119 @@
-// placeholder: being written
+#include "scenes/reference.h"
+
+#include <cassert>
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+
+namespace armbench::scenes {
+
+struct Reference::Impl {
+  ReferenceSpec::Kind kind{ReferenceSpec::Kind::kSinusoid};
+  int m{0};
+  std::vector<Sinusoid> sinusoids;
+  ExpressionContext context{0};                       // expressions of t only
+  std::vector<int> position, velocity, acceleration;  // expression indices, m each
+};
+
+Reference::Reference() : impl_(std::make_unique<Impl>()) {}
+Reference::~Reference() = default;
+
+absl::StatusOr<std::unique_ptr<Reference>> Reference::Create(const ReferenceSpec& spec, int m) {
+  using absl::InvalidArgumentError;
+  using absl::StrCat;
+  if (m < 1) return InvalidArgumentError(StrCat("reference: joint count must be >= 1, got ", m));
+  const std::size_t mm = static_cast<std::size_t>(m);
+  std::unique_ptr<Reference> ref(new Reference());
+  Impl& impl = *ref->impl_;
+  impl.kind = spec.kind;
+  impl.m = m;
+
+  switch (spec.kind) {
+    case ReferenceSpec::Kind::kSinusoid: {
+      if (spec.sinusoids.size() != mm) {
+        return InvalidArgumentError(StrCat("reference.sinusoids: ", spec.sinusoids.size(),
+                                           " sinusoids for a ", m, "-joint plant"));
+      }
+      for (std::size_t i = 0; i < mm; ++i) {
+        const Sinusoid& s = spec.sinusoids[i];
+        const std::pair<const char*, double> fields[] = {{"offset", s.offset},
+                                                         {"amplitude", s.amplitude},
+                                                         {"omega", s.omega},
+                                                         {"phase", s.phase}};
+        for (const auto& [name, value] : fields) {
+          if (!std::isfinite(value)) {
+            return InvalidArgumentError(
+                StrCat("reference.sinusoids[", i, "].", name, ": must be finite, got ", value));
+          }
+        }
+      }
+      impl.sinusoids = spec.sinusoids;
+      return ref;
+    }
+    case ReferenceSpec::Kind::kExpression: {
+      if (spec.position.size() != mm) {
+        return InvalidArgumentError(StrCat("reference.position: ", spec.position.size(),
+                                           " expressions for a ", m, "-joint plant"));
+      }
+      const std::pair<const char*, const std::vector<std::string>*> derivatives[] = {
+          {"velocity", &spec.velocity}, {"acceleration", &spec.acceleration}};
+      for (const auto& [name, list] : derivatives) {
+        if (list->size() != mm) {
+          return InvalidArgumentError(StrCat("reference.", name,
+                                             ": required with reference.position (", m,
+                                             " expressions), got ", list->size()));
+        }
+      }
+      const std::pair<const char*, const std::vector<std::string>*> all[] = {
+          {"position", &spec.position},
+          {"velocity", &spec.velocity},
+          {"acceleration", &spec.acceleration}};
+      std::vector<int>* out[] = {&impl.position, &impl.velocity, &impl.acceleration};
+      for (int k = 0; k < 3; ++k) {
+        out[k]->reserve(mm);
+        for (std::size_t i = 0; i < mm; ++i) {
+          absl::StatusOr<int> index = impl.context.Compile(
+              (*all[k].second)[i], StrCat("reference.", all[k].first, "[", i, "]"));
+          if (!index.ok()) return index.status();
+          out[k]->push_back(*index);
+        }
+      }
+      return ref;
+    }
+  }
+  return InvalidArgumentError("reference.kind: unknown kind");
+}
+
+bool Reference::Evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> dq,
+                         Eigen::Ref<Eigen::VectorXd> ddq) {
+  const Impl& impl = *impl_;
+  assert(q.size() == impl.m && dq.size() == impl.m && ddq.size() == impl.m);
+  if (impl.kind == ReferenceSpec::Kind::kSinusoid) {
+    // q = c + A sin(ωt + φ), q̇ = Aω cos(ωt + φ), q̈ = −Aω² sin(ωt + φ).
+    for (int i = 0; i < impl.m; ++i) {
+      const Sinusoid& s = impl.sinusoids[static_cast<std::size_t>(i)];
+      const double arg = s.omega * t + s.phase;
+      const double sn = std::sin(arg);
+      const double cs = std::cos(arg);
+      q[i] = s.offset + s.amplitude * sn;
+      dq[i] = s.amplitude * s.omega * cs;
+      ddq[i] = -s.amplitude * s.omega * s.omega * sn;
+    }
+  } else {
+    impl_->context.SetTime(t);
+    for (int i = 0; i < impl.m; ++i) {
+      const std::size_t k = static_cast<std::size_t>(i);
+      q[i] = impl.context.Evaluate(impl.position[k]);
+      dq[i] = impl.context.Evaluate(impl.velocity[k]);
+      ddq[i] = impl.context.Evaluate(impl.acceleration[k]);
+    }
+  }
+  return q.allFinite() && dq.allFinite() && ddq.allFinite();
+}
+
+}  // namespace armbench::scenes

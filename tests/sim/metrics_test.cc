@@ -42,7 +42,7 @@ TEST(MetricsAccumulator, SplitsAtTheFaultAndTimesTheRecovery) {
   // ‖e‖ = 0.1 until 0.5 s, 0 until the fault, 0.2 for 0.3 s after it, then 0.
   const long steps = std::lround(T / dt);
   for (long k = 0; k < steps; ++k) {
-    const double t = k * dt;
+    const double t = static_cast<double>(k) * dt;
     e[0] = t < 0.5 ? 0.1 : (t >= fault && t < fault + 0.3 ? 0.2 : 0.0);
     acc.Add(t, e, u, true, 1.0 + t, 2.0 * t);
   }

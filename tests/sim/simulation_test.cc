@@ -184,7 +184,7 @@ TEST(Simulation, MetricsAgreeWithTheRecordedTrajectory) {
     }
     sum_e2 += e2;
   }
-  EXPECT_NEAR(*r.metrics.rms_e, std::sqrt(sum_e2 / tr.size()), 1e-12);
+  EXPECT_NEAR(*r.metrics.rms_e, std::sqrt(sum_e2 / static_cast<double>(tr.size())), 1e-12);
   EXPECT_DOUBLE_EQ(*r.metrics.max_abs_u, max_u);
   EXPECT_DOUBLE_EQ(*r.metrics.final_zeta, tr.zeta.back());
   EXPECT_DOUBLE_EQ(r.fault_time, 5.0);
