@@ -1,8 +1,8 @@
 #include "controllers/config.h"
 
 #include "absl/strings/str_cat.h"
-#include "controllers/param_check.h"
 #include "absl/strings/str_join.h"
+#include "controllers/param_check.h"
 
 namespace armbench::controllers {
 
@@ -29,8 +29,8 @@ absl::StatusOr<ControllerKind> ParseControllerKind(std::string_view name) {
     if (name == ControllerName(k)) return k;
   }
   return absl::InvalidArgumentError(absl::StrCat(
-      "unknown controller \"", internal::ToAbsl(name), "\"; known: ",
-      absl::StrJoin(kAllControllers, ", ", [](std::string* out, ControllerKind k) {
+      "unknown controller \"", internal::ToAbsl(name),
+      "\"; known: ", absl::StrJoin(kAllControllers, ", ", [](std::string* out, ControllerKind k) {
         absl::StrAppend(out, internal::ToAbsl(ControllerName(k)));
       })));
 }

@@ -42,8 +42,9 @@ absl::StatusOr<NussbaumKind> ParseNussbaumKind(std::string_view name) {
                          NussbaumKind::kExpSqSin}) {
     if (name == NussbaumName(k)) return k;
   }
-  return absl::InvalidArgumentError(absl::StrCat(
-      "unknown Nussbaum function \"", internal::ToAbsl(name), "\"; known: exp_sq_cos, zeta2_sin, exp_sin, exp_sq_sin"));
+  return absl::InvalidArgumentError(
+      absl::StrCat("unknown Nussbaum function \"", internal::ToAbsl(name),
+                   "\"; known: exp_sq_cos, zeta2_sin, exp_sin, exp_sq_sin"));
 }
 
 double Nu(const NuParams& p, double t) {
@@ -76,8 +77,8 @@ absl::StatusOr<NuKind> ParseNuKind(std::string_view name) {
   for (NuKind k : {NuKind::kExp, NuKind::kConstant, NuKind::kInverseSquare}) {
     if (name == NuName(k)) return k;
   }
-  return absl::InvalidArgumentError(
-      absl::StrCat("unknown nu function \"", internal::ToAbsl(name), "\"; known: exp, constant, inverse_square"));
+  return absl::InvalidArgumentError(absl::StrCat("unknown nu function \"", internal::ToAbsl(name),
+                                                 "\"; known: exp, constant, inverse_square"));
 }
 
 // a and b are checked whatever the kind (they are only used by exp_sq_cos, but a value ≤ 0 is

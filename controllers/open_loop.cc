@@ -18,8 +18,8 @@ int OpenLoop::dof() const { return m_; }
 
 void OpenLoop::reset() {}
 
-ControlTrace OpenLoop::compute(const ControlInput& in, double /*h*/,
-                               Eigen::Ref<Eigen::VectorXd> u, Eigen::Ref<Eigen::VectorXd> s) {
+ControlTrace OpenLoop::compute(const ControlInput& in, double /*h*/, Eigen::Ref<Eigen::VectorXd> u,
+                               Eigen::Ref<Eigen::VectorXd> s) {
   if (profile_) {
     profile_(in.t, u);
   } else {

@@ -55,8 +55,7 @@ int ComputedTorque::dof() const { return model_->dof(); }
 void ComputedTorque::reset() {}
 
 ControlTrace ComputedTorque::compute(const ControlInput& in, double /*h*/,
-                                     Eigen::Ref<Eigen::VectorXd> u,
-                                     Eigen::Ref<Eigen::VectorXd> s) {
+                                     Eigen::Ref<Eigen::VectorXd> u, Eigen::Ref<Eigen::VectorXd> s) {
   // u = M(q)(q̈_d − Kp·e − Kd·ė) + C(q,q̇)q̇ + G(q) = InverseDynamics(q, q̇, q̈_cmd).
   ddq_cmd_ = in.ddq_ref - p_.kp * (in.q - in.q_ref) - p_.kd * (in.dq - in.dq_ref);
   model_->InverseDynamics(in.q, in.dq, ddq_cmd_, u);

@@ -38,8 +38,8 @@ void Proposed::reset() {
 
 ControlTrace Proposed::compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
                                Eigen::Ref<Eigen::VectorXd> s) {
-  e_ = in.q - in.q_ref;     // e = q − q_d
-  de_ = in.dq - in.dq_ref;  // ė = q̇ − q̇_d
+  e_ = in.q - in.q_ref;       // e = q − q_d
+  de_ = in.dq - in.dq_ref;    // ė = q̇ − q̇_d
   s = p_.lambda1 * e_ + de_;  // (z) with n = 2: s = λ1·e + ė
   const double ns = s.norm();
   const double phi = CoreFunction(p_.core, p_.lambda1, in.q, in.dq, de_, s);  // (core)
@@ -53,9 +53,10 @@ ControlTrace Proposed::compute(const ControlInput& in, double h, Eigen::Ref<Eige
   u = (hbar * gain) * s;  // u = ħ(ζ)·η   (fu2)
 
   const ControlTrace trace{zeta_, theta_hat_, hbar};
+  // One explicit Euler step of length h; h ≤ 0 or NaN leaves the states (θ̂ never decreases).
   if (h > 0.0) {
     const double ns2 = ns * ns;
-    zeta_ += h * p_.sigma1 * gain * ns2;          // ζ̇ = σ1·sᵀη = σ1·gain·‖s‖²       (fa2)
+    zeta_ += h * p_.sigma1 * gain * ns2;  // ζ̇ = σ1·sᵀη = σ1·gain·‖s‖²       (fa2)
     theta_hat_ += h * p_.sigma2 * ratio * ns2;  // θ̂̇ = σ2·φ²‖s‖²/(φ‖s‖ + ν) ≥ 0     (fa2)
   }
   return trace;

@@ -40,10 +40,10 @@ int ProposedKnown::dof() const { return m_; }
 
 void ProposedKnown::reset() { theta_hat_ = p_.theta_hat0; }
 
-ControlTrace ProposedKnown::compute(const ControlInput& in, double h,
-                                    Eigen::Ref<Eigen::VectorXd> u, Eigen::Ref<Eigen::VectorXd> s) {
-  e_ = in.q - in.q_ref;     // e = q − q_d
-  de_ = in.dq - in.dq_ref;  // ė = q̇ − q̇_d
+ControlTrace ProposedKnown::compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+                                    Eigen::Ref<Eigen::VectorXd> s) {
+  e_ = in.q - in.q_ref;       // e = q − q_d
+  de_ = in.dq - in.dq_ref;    // ė = q̇ − q̇_d
   s = p_.lambda1 * e_ + de_;  // s = λ1·e + ė
   const double ns = s.norm();
   const double phi = CoreFunction(p_.core, p_.lambda1, in.q, in.dq, de_, s);  // (core)
@@ -54,6 +54,7 @@ ControlTrace ProposedKnown::compute(const ControlInput& in, double h,
 
   ControlTrace trace;
   trace.theta_hat = theta_hat_;
+  // One explicit Euler step of length h; h ≤ 0 or NaN leaves the states (θ̂ never decreases).
   if (h > 0.0) theta_hat_ += h * p_.sigma2 * ratio * ns * ns;  // θ̂̇ = σ2φ²‖s‖²/(φ‖s‖+ν)  (ru2)
   return trace;
 }

@@ -7,10 +7,10 @@
 namespace armbench::controllers::core_function_test {
 namespace {
 
-// A concrete state with round norms: ‖q‖ = 0.5, ‖q̇‖ = 1, ‖ė‖ = 0.5, ‖s‖ = 5.
+// A concrete state with round norms: ‖q‖ = 0.5, ‖q̇‖ = 2, ‖ė‖ = 0.5, ‖s‖ = 5.
 struct State {
   Eigen::VectorXd q{{0.3, -0.4}};
-  Eigen::VectorXd dq{{0.6, 0.8}};
+  Eigen::VectorXd dq{{1.2, 1.6}};
   Eigen::VectorXd de{{0.3, 0.4}};
   Eigen::VectorXd s{{3.0, 4.0}};
 };
@@ -18,24 +18,24 @@ constexpr double kLambda1 = 20.0;
 
 TEST(CoreFunctionTest, RobotFormMatchesSectionVWithSTerm) {
   const State x;
-  // ‖Φ‖ = 20·0.5 = 10; φ*_f = 1 + 1·0.5 + 1 + 0.5 + 1 = 4; φ = 10 + 4 + 1 + ½·1·5 = 17.5.
+  // ‖Φ‖ = 20·0.5 = 10; φ*_f = 4 + 2·0.5 + 2 + 0.5 + 1 = 8.5; φ = 10 + 8.5 + 1 + ½·2·5 = 24.5.
   const CoreFunctionParams p{CoreFunctionKind::kRobot, true};
-  EXPECT_DOUBLE_EQ(CoreFunction(p, kLambda1, x.q, x.dq, x.de, x.s), 17.5);
+  EXPECT_DOUBLE_EQ(CoreFunction(p, kLambda1, x.q, x.dq, x.de, x.s), 24.5);
 }
 
 TEST(CoreFunctionTest, RobotFormWithoutSTermIsSongHuangCoreFunction) {
   const State x;
   const CoreFunctionParams p{CoreFunctionKind::kRobot, false};
-  EXPECT_DOUBLE_EQ(CoreFunction(p, kLambda1, x.q, x.dq, x.de, x.s), 15.0);
+  EXPECT_DOUBLE_EQ(CoreFunction(p, kLambda1, x.q, x.dq, x.de, x.s), 19.5);
 }
 
 TEST(CoreFunctionTest, MimoFormMatchesSectionIVWithUnitPhi1Phi2) {
   const State x;
-  // φ*_f = 0.5·1 + 1 + 1 = 2.5; φ = (10 + 2.5 + 1) + ½·5 = 16.
+  // φ*_f = 0.5·2 + 2 + 1 = 4; φ = (10 + 4 + 1) + ½·5 = 17.5.
   const CoreFunctionParams with{CoreFunctionKind::kMimo, true};
   const CoreFunctionParams without{CoreFunctionKind::kMimo, false};
-  EXPECT_DOUBLE_EQ(CoreFunction(with, kLambda1, x.q, x.dq, x.de, x.s), 16.0);
-  EXPECT_DOUBLE_EQ(CoreFunction(without, kLambda1, x.q, x.dq, x.de, x.s), 13.5);
+  EXPECT_DOUBLE_EQ(CoreFunction(with, kLambda1, x.q, x.dq, x.de, x.s), 17.5);
+  EXPECT_DOUBLE_EQ(CoreFunction(without, kLambda1, x.q, x.dq, x.de, x.s), 15.0);
 }
 
 TEST(CoreFunctionTest, RobotFormMatchesFormulaForThreeJoints) {
@@ -46,8 +46,7 @@ TEST(CoreFunctionTest, RobotFormMatchesFormulaForThreeJoints) {
   const double ndq = std::sqrt(0.09 + 0.49 + 0.04);
   const double nphi = lambda1 * std::sqrt(0.0025 + 0.04 + 0.16);
   const double ns = std::sqrt(1.21 + 0.36 + 5.29);
-  const double expected =
-      nphi + (ndq * ndq + ndq * nq + ndq + nq + 1.0) + 1.0 + 0.5 * ndq * ns;
+  const double expected = nphi + (ndq * ndq + ndq * nq + ndq + nq + 1.0) + 1.0 + 0.5 * ndq * ns;
   EXPECT_NEAR(CoreFunction({CoreFunctionKind::kRobot, true}, lambda1, q, dq, de, s), expected,
               1e-12 * expected);
 }

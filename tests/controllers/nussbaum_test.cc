@@ -107,8 +107,8 @@ TEST(NussbaumTest, OverflowsToInfinityRatherThanSaturating) {
 }
 
 TEST(NussbaumTest, NamesRoundTripAndUnknownNameListsKnownOnes) {
-  for (NussbaumKind kind : {NussbaumKind::kExpSqCos, NussbaumKind::kZeta2Sin,
-                            NussbaumKind::kExpSin, NussbaumKind::kExpSqSin}) {
+  for (NussbaumKind kind : {NussbaumKind::kExpSqCos, NussbaumKind::kZeta2Sin, NussbaumKind::kExpSin,
+                            NussbaumKind::kExpSqSin}) {
     auto parsed = ParseNussbaumKind(NussbaumName(kind));
     ASSERT_TRUE(parsed.ok()) << NussbaumName(kind);
     EXPECT_EQ(*parsed, kind);
@@ -138,6 +138,7 @@ TEST(NuTest, KindsMatchTheirFormulas) {
 
 // ν ≥ 0, decreasing, and ∫₀^T ν matches the closed form ν0/c·(1 − e^{−cT}) resp.
 // ν0·(1 − 1/(1+T)), bounded by ν0/c resp. ν0; the constant ν grows as ν0·T (not integrable).
+// Midpoint rule: it under-estimates the integral of a convex ν, so the bounds are strict.
 TEST(NuTest, ExpAndInverseSquareDecreaseAndAreIntegrableConstantIsNot) {
   const NuParams exp_nu{NuKind::kExp, 0.5, 0.5};
   const NuParams inverse{NuKind::kInverseSquare, 0.5, 0.5};
@@ -148,9 +149,9 @@ TEST(NuTest, ExpAndInverseSquareDecreaseAndAreIntegrableConstantIsNot) {
     EXPECT_LT(Nu(exp_nu, t + dt), Nu(exp_nu, t));
     EXPECT_LT(Nu(inverse, t + dt), Nu(inverse, t));
     EXPECT_GE(Nu(exp_nu, t + dt), 0.0);
-    i_exp += 0.5 * (Nu(exp_nu, t) + Nu(exp_nu, t + dt)) * dt;
-    i_inv += 0.5 * (Nu(inverse, t) + Nu(inverse, t + dt)) * dt;
-    i_const += 0.5 * (Nu(constant, t) + Nu(constant, t + dt)) * dt;
+    i_exp += Nu(exp_nu, t + dt / 2) * dt;
+    i_inv += Nu(inverse, t + dt / 2) * dt;
+    i_const += Nu(constant, t + dt / 2) * dt;
   }
   EXPECT_NEAR(i_exp, 0.5 / 0.5 * (1.0 - std::exp(-0.5 * T)), 1e-6);
   EXPECT_NEAR(i_inv, 0.5 * (1.0 - 1.0 / (1.0 + T)), 1e-6);

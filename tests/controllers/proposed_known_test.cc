@@ -113,8 +113,9 @@ TEST(ProposedKnownTest, ThetaHatNeverDecreasesOverRandomStates) {
   Eigen::VectorXd q(2), dq(2), qr(2), dqr(2), ddqr(2), u(2), s(2);
   double last = -1.0;
   for (int i = 0; i < 2000; ++i) {
-    for (Eigen::VectorXd* v : {&q, &dq, &qr, &dqr, &ddqr}) v->setRandom();
-    q(0) = d(rng);
+    for (Eigen::VectorXd* v : {&q, &dq, &qr, &dqr, &ddqr}) {
+      for (int j = 0; j < 2; ++j) (*v)(j) = d(rng);
+    }
     const ControlTrace tr = c->compute({1e-2 * i, q, dq, qr, dqr, ddqr}, 1e-5, u, s);
     EXPECT_GE(tr.theta_hat, last) << i;
     last = tr.theta_hat;

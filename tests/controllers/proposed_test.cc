@@ -16,13 +16,13 @@ constexpr double kPi = std::numbers::pi;
 // Measured state and reference for an m = 2 arm.
 struct Sample {
   double t{0.7};
-  Eigen::VectorXd q{{0.3, -0.4}}, dq{{0.6, 0.8}};
+  Eigen::VectorXd q{{0.3, -0.4}}, dq{{0.9, 1.2}};
   Eigen::VectorXd q_ref{{0.25, -0.3}}, dq_ref{{0.5, 1.0}}, ddq_ref{{0.0, 0.0}};
   ControlInput input() const { return {t, q, dq, q_ref, dq_ref, ddq_ref}; }
 };
 
 ProposedParams RobotParams() {
-  ProposedParams p;  // Section V-B: k = 100, λ1 = 20, σ1 = 0.1, ν = 0.5e^{−0.5t}, robot φ
+  ProposedParams p;    // Section V-B: k = 100, λ1 = 20, σ1 = 0.1, ν = 0.5e^{−0.5t}, robot φ
   p.theta_hat0 = 2.0;  // non-zero so that the adaptive term of η is exercised
   p.zeta0 = 1.0;
   return p;
@@ -45,7 +45,8 @@ Expected HandComputed(const ProposedParams& p, const Sample& x, double h) {
   const double ns = std::sqrt(s1 * s1 + s2 * s2);
   const double nq = std::sqrt(x.q(0) * x.q(0) + x.q(1) * x.q(1));
   const double ndq = std::sqrt(x.dq(0) * x.dq(0) + x.dq(1) * x.dq(1));
-  const double nPhi = std::sqrt(p.lambda1 * de1 * p.lambda1 * de1 + p.lambda1 * de2 * p.lambda1 * de2);
+  const double nPhi =
+      std::sqrt(p.lambda1 * de1 * p.lambda1 * de1 + p.lambda1 * de2 * p.lambda1 * de2);
   const double phi_f = ndq * ndq + ndq * nq + ndq + nq + 1.0;
   const double phi = nPhi + phi_f + 1.0 + 0.5 * ndq * ns;
   const double nu = p.nu.nu0 * std::exp(-p.nu.c * x.t);
@@ -257,12 +258,13 @@ void RunPaperMimoExample(double b, double* late_max_error, ControlTrace* last) {
     g << 2 + 0.1 * std::cos(t), 2 + 0.1 * std::cos(x1(0) * x2(0)),
         2 + 0.1 * std::sin(x1(1) * x2(1)), 3 + 0.1 * std::sin(t);
     const Eigen::Vector2d d(0.05 * x1(0) * x2(0) * std::sin(t), 0.05 * x1(1) * x2(1) * std::sin(t));
-    const Eigen::Vector2d rho = t <= 3.0 ? Eigen::Vector2d(0.9 + 0.1 * std::sin(t), 1 - 0.2 * std::tanh(t))
-                                         : Eigen::Vector2d(0.8 + 0.2 * std::sin(t), 0.2);
+    const Eigen::Vector2d rho =
+        t <= 3.0 ? Eigen::Vector2d(0.9 + 0.1 * std::sin(t), 1 - 0.2 * std::tanh(t))
+                 : Eigen::Vector2d(0.8 + 0.2 * std::sin(t), 0.2);
     const Eigen::Vector2d eps(0.02 * std::tanh(2 * t), 0.02 * std::cos(3 * t));
     const Eigen::Vector2d u_a = rho.cwiseProduct(u) + eps;  // (af)
-    const Eigen::Vector2d acc = f + b * g * u_a + d;          // (afs1)
-    x2 += h * acc;  // semi-implicit Euler
+    const Eigen::Vector2d acc = f + b * g * u_a + d;        // (afs1)
+    x2 += h * acc;                                          // semi-implicit Euler
     x1 += h * x2;
     if (t > 15.0) *late_max_error = std::max(*late_max_error, (x1 - qd).cwiseAbs().maxCoeff());
   }
