@@ -2,6 +2,7 @@
 
 #include <muParser.h>
 
+#include <algorithm>
 #include <cassert>
 #include <cstddef>
 #include <limits>
@@ -66,9 +67,9 @@ void ExpressionContext::Set(double t, const Eigen::Ref<const Eigen::VectorXd>& q
                             const Eigen::Ref<const Eigen::VectorXd>& dq) {
   assert(q.size() == impl_->m && dq.size() == impl_->m);
   impl_->t = t;
-  const Eigen::Index n = impl_->m;
-  for (Eigen::Index i = 0; i < n && i < q.size(); ++i) impl_->q[i] = q[i];
-  for (Eigen::Index i = 0; i < n && i < dq.size(); ++i) impl_->dq[i] = dq[i];
+  // Ref<const VectorXd> has unit inner stride: plain copies.
+  std::copy_n(q.data(), std::min<Eigen::Index>(impl_->m, q.size()), impl_->q.data());
+  std::copy_n(dq.data(), std::min<Eigen::Index>(impl_->m, dq.size()), impl_->dq.data());
 }
 
 void ExpressionContext::SetTime(double t) { impl_->t = t; }

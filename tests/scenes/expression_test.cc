@@ -1,1 +1,167 @@
-// placeholder: being written
+#include "scenes/expression.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+#include "absl/status/status.h"
+
+// Counts global operator new calls, so tests can check that a hot-path call does not allocate
+// (muparser's and the standard library's allocations go through it; Eigen's go to malloc and are
+// not seen here). Shared by the other scenes tests of this executable. Only new is replaced:
+// libstdc++'s default operator delete is free(), which matches the malloc below.
+namespace armbench::scenes::alloc_count {
+std::atomic<long long> g_new_calls{0};
+}  // namespace armbench::scenes::alloc_count
+
+void* operator new(std::size_t n) {
+  armbench::scenes::alloc_count::g_new_calls.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+
+namespace armbench::scenes {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+int CompileOrDie(ExpressionContext& ctx, std::string_view text) {
+  absl::StatusOr<int> index = ctx.Compile(text, "test");
+  EXPECT_TRUE(index.ok()) << index.status();
+  return index.ok() ? *index : -1;
+}
+
+TEST(ExpressionTest, PaperFormulasEvaluateAsWritten) {
+  ExpressionContext ctx(2);
+  const int rho = CompileOrDie(ctx, "0.9+0.1*sin(t)");
+  const int tanh_rho = CompileOrDie(ctx, "1-0.2*tanh(t)");
+  const int eps = CompileOrDie(ctx, "0.02*cos(3*t)");
+  for (double t : {0.0, 0.25, 1.0, 2.999, 3.0, 5.0, 17.3}) {
+    ctx.SetTime(t);
+    EXPECT_NEAR(ctx.Evaluate(rho), 0.9 + 0.1 * std::sin(t), 1e-15) << "t = " << t;
+    EXPECT_NEAR(ctx.Evaluate(tanh_rho), 1.0 - 0.2 * std::tanh(t), 1e-15) << "t = " << t;
+    EXPECT_NEAR(ctx.Evaluate(eps), 0.02 * std::cos(3.0 * t), 1e-15) << "t = " << t;
+  }
+}
+
+TEST(ExpressionTest, StateVariablesAreBoundNotCopied) {
+  ExpressionContext ctx(2);
+  const int e = CompileOrDie(ctx, "t + 10*q1 + 100*q2 + 1000*dq1 + 10000*dq2");
+  ctx.Set(0.5, Eigen::Vector2d(1.0, 2.0), Eigen::Vector2d(3.0, 4.0));
+  EXPECT_DOUBLE_EQ(ctx.Evaluate(e), 0.5 + 10 + 200 + 3000 + 40000);
+  ctx.Set(0.25, Eigen::Vector2d(-1.0, 0.0), Eigen::Vector2d(0.0, 1.0));
+  EXPECT_DOUBLE_EQ(ctx.Evaluate(e), 0.25 - 10 + 10000);
+  EXPECT_EQ(ctx.dof(), 2);
+}
+
+TEST(ExpressionTest, ExpressionsAreIndependent) {
+  ExpressionContext ctx(1);
+  const int a = CompileOrDie(ctx, "2*t");
+  const int b = CompileOrDie(ctx, "q1-dq1");
+  EXPECT_NE(a, b);
+  ctx.Set(3.0, Eigen::VectorXd::Constant(1, 5.0), Eigen::VectorXd::Constant(1, 1.5));
+  EXPECT_DOUBLE_EQ(ctx.Evaluate(a), 6.0);
+  EXPECT_DOUBLE_EQ(ctx.Evaluate(b), 3.5);
+}
+
+TEST(ExpressionTest, UnknownVariableIsRefusedNamingFieldAndKnownVariables) {
+  ExpressionContext ctx(3);
+  absl::StatusOr<int> r = ctx.Compile("0.9+x*sin(t)", "faults.actuators[1][0].rho");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(r.status().message(),
+            "faults.actuators[1][0].rho: unknown variable 'x' (known: t, q1..q3, dq1..dq3)");
+}
+
+TEST(ExpressionTest, JointVariableBeyondDofIsUnknown) {
+  ExpressionContext ctx(3);
+  absl::StatusOr<int> r = ctx.Compile("q4", "faults.disturbance[0]");
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(std::string(r.status().message()),
+              StartsWith("faults.disturbance[0]: unknown variable 'q4'"));
+}
+
+TEST(ExpressionTest, TimeOnlyContextKnowsOnlyT) {
+  ExpressionContext ctx(0);
+  EXPECT_TRUE(ctx.Compile("0.2+0.2*cos(t)", "reference.position[0]").ok());
+  absl::StatusOr<int> r = ctx.Compile("q1", "reference.position[1]");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(), "reference.position[1]: unknown variable 'q1' (known: t)");
+}
+
+TEST(ExpressionTest, SyntaxErrorIsRefusedWithFieldAndParserMessage) {
+  ExpressionContext ctx(2);
+  absl::StatusOr<int> r = ctx.Compile("0.9+0.1*sin(", "faults.actuators[0][1].epsilon");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(r.status().message()), StartsWith("faults.actuators[0][1].epsilon: "));
+  EXPECT_THAT(std::string(r.status().message()), HasSubstr("Unexpected end of expression"));
+}
+
+TEST(ExpressionTest, UnknownFunctionAndEmptyTextAreRefused) {
+  ExpressionContext ctx(1);
+  for (std::string_view text : {"foo(t)", "", "   ", "t t", "2*"}) {
+    absl::StatusOr<int> r = ctx.Compile(text, "f");
+    EXPECT_FALSE(r.ok()) << "'" << text << "'";
+    if (!r.ok()) {
+      EXPECT_THAT(std::string(r.status().message()), StartsWith("f: "));
+    }
+  }
+}
+
+TEST(ExpressionTest, AssignmentIsRefusedButComparisonsAreAllowed) {
+  ExpressionContext ctx(1);
+  absl::StatusOr<int> r = ctx.Compile("(q1=3)+t", "faults.disturbance[0]");
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(std::string(r.status().message()), StartsWith("faults.disturbance[0]: assignment"));
+  const int cmp = CompileOrDie(ctx, "(t==1) + (t<=1) + (t>=2) + (t!=1)");
+  ctx.SetTime(1.0);
+  EXPECT_DOUBLE_EQ(ctx.Evaluate(cmp), 2.0);
+}
+
+TEST(ExpressionTest, SeveralResultsAreRefused) {
+  ExpressionContext ctx(1);
+  absl::StatusOr<int> r = ctx.Compile("t, 2", "g");
+  ASSERT_FALSE(r.ok());
+  EXPECT_THAT(std::string(r.status().message()), StartsWith("g: expected one value, got 2"));
+}
+
+TEST(ExpressionTest, NonFiniteResultsComeBackForTheCallerToCheck) {
+  ExpressionContext ctx(1);
+  const int pole = CompileOrDie(ctx, "1/(t-1)");
+  const int root = CompileOrDie(ctx, "sqrt(-1)");
+  ctx.SetTime(1.0);
+  EXPECT_TRUE(std::isinf(ctx.Evaluate(pole)));
+  EXPECT_TRUE(std::isnan(ctx.Evaluate(root)));
+  ctx.SetTime(2.0);
+  EXPECT_DOUBLE_EQ(ctx.Evaluate(pole), 1.0);
+  EXPECT_TRUE(std::isnan(ctx.Evaluate(7)));  // no such expression
+  EXPECT_TRUE(std::isnan(ctx.Evaluate(-1)));
+}
+
+TEST(ExpressionTest, SetAndEvaluateDoNotAllocate) {
+  ExpressionContext ctx(3);
+  const int a = CompileOrDie(ctx, "0.02*dq1*sin(t)");
+  const int b = CompileOrDie(ctx, "0.9+0.1*cos(t)*q2");
+  const Eigen::Vector3d q(0.1, 0.2, 0.3), dq(1.0, 2.0, 3.0);
+  double sum = 0.0;
+  const long long before = alloc_count::g_new_calls.load();
+  for (int i = 0; i < 1000; ++i) {
+    ctx.Set(i * 1e-3, q, dq);
+    sum += ctx.Evaluate(a) + ctx.Evaluate(b);
+  }
+  const long long after = alloc_count::g_new_calls.load();
+  EXPECT_EQ(after - before, 0);
+  EXPECT_TRUE(std::isfinite(sum));
+  // The counter does see muparser's allocations (compiling allocates).
+  ASSERT_TRUE(ctx.Compile("t*q1", "counter check").ok());
+  EXPECT_GT(alloc_count::g_new_calls.load(), after);
+}
+
+}  // namespace
+}  // namespace armbench::scenes
