@@ -1,1 +1,336 @@
-// placeholder: being written
+#include "scenes/fault_model.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "absl/status/status.h"
+#include "scenes/presets.h"
+
+namespace armbench::scenes::alloc_count {
+extern std::atomic<long long> g_new_calls;  // expression_test.cc
+}  // namespace armbench::scenes::alloc_count
+
+namespace armbench::scenes {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The jump fault of the Section IV example, written out here from the paper (not the preset).
+FaultScenarioSpec PaperMimoFaults(double polarity) {
+  FaultScenarioSpec f;
+  f.polarity = polarity;
+  f.actuators = {
+      {{0.0, 3.0, "0.9+0.1*sin(t)", "0.02*tanh(2*t)"},
+       {3.0, kInf, "0.8+0.2*sin(t)", "0.02*tanh(2*t)"}},
+      {{0.0, 3.0, "1-0.2*tanh(t)", "0.02*cos(3*t)"}, {3.0, kInf, "0.2", "0.02*cos(3*t)"}},
+  };
+  return f;
+}
+
+std::unique_ptr<FaultModel> CreateOrDie(const FaultScenarioSpec& spec, int m) {
+  absl::StatusOr<std::unique_ptr<FaultModel>> model = FaultModel::Create(spec, m);
+  EXPECT_TRUE(model.ok()) << model.status();
+  return model.ok() ? *std::move(model) : nullptr;
+}
+
+std::string CreateError(const FaultScenarioSpec& spec, int m) {
+  absl::StatusOr<std::unique_ptr<FaultModel>> model = FaultModel::Create(spec, m);
+  if (model.ok()) return "(created)";
+  EXPECT_EQ(model.status().code(), absl::StatusCode::kInvalidArgument);
+  return std::string(model.status().message());
+}
+
+struct Applied {
+  bool ok;
+  Eigen::VectorXd ua, rho;
+  std::string bad;
+};
+
+Applied ApplyAt(FaultModel& model, double t, const Eigen::VectorXd& u) {
+  const Eigen::Index m = u.size();
+  Applied a{false, Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m), ""};
+  a.ok = model.Apply(t, Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m), u, a.ua, a.rho, &a.bad);
+  return a;
+}
+
+TEST(FaultModelTest, PaperRhoAndEpsilonBeforeTheJump) {
+  auto model = CreateOrDie(PaperMimoFaults(1.0), 2);
+  ASSERT_NE(model, nullptr);
+  const Eigen::Vector2d u(1.5, -2.0);
+  for (double t : {0.0, 1.0, 2.9999}) {
+    const Applied a = ApplyAt(*model, t, u);
+    ASSERT_TRUE(a.ok) << a.bad;
+    const double rho1 = 0.9 + 0.1 * std::sin(t), rho2 = 1.0 - 0.2 * std::tanh(t);
+    const double eps1 = 0.02 * std::tanh(2 * t), eps2 = 0.02 * std::cos(3 * t);
+    EXPECT_NEAR(a.rho[0], rho1, 1e-15) << "t = " << t;
+    EXPECT_NEAR(a.rho[1], rho2, 1e-15) << "t = " << t;
+    EXPECT_NEAR(a.ua[0], rho1 * 1.5 + eps1, 1e-15) << "t = " << t;
+    EXPECT_NEAR(a.ua[1], rho2 * -2.0 + eps2, 1e-15) << "t = " << t;
+  }
+}
+
+TEST(FaultModelTest, PaperRhoJumpsAtThreeSeconds) {
+  auto model = CreateOrDie(PaperMimoFaults(1.0), 2);
+  ASSERT_NE(model, nullptr);
+  const Eigen::Vector2d u(1.5, -2.0);
+  for (double t : {3.0, 4.0, 12.5}) {
+    const Applied a = ApplyAt(*model, t, u);
+    ASSERT_TRUE(a.ok) << a.bad;
+    const double rho1 = 0.8 + 0.2 * std::sin(t), rho2 = 0.2;
+    EXPECT_NEAR(a.rho[0], rho1, 1e-15) << "t = " << t;
+    EXPECT_DOUBLE_EQ(a.rho[1], rho2) << "t = " << t;
+    EXPECT_NEAR(a.ua[0], rho1 * 1.5 + 0.02 * std::tanh(2 * t), 1e-15) << "t = " << t;
+    EXPECT_NEAR(a.ua[1], rho2 * -2.0 + 0.02 * std::cos(3 * t), 1e-15) << "t = " << t;
+  }
+  // Just before the jump ρ2 is still 1 − 0.2 tanh t ≈ 0.801, far from 0.2.
+  EXPECT_NEAR(ApplyAt(*model, 3.0 - 1e-9, u).rho[1], 1.0 - 0.2 * std::tanh(3.0), 1e-9);
+}
+
+TEST(FaultModelTest, NegativePolarityFlipsTheControlButNotTheBias) {
+  auto plus = CreateOrDie(PaperMimoFaults(1.0), 2);
+  auto minus = CreateOrDie(PaperMimoFaults(-1.0), 2);
+  ASSERT_NE(plus, nullptr);
+  ASSERT_NE(minus, nullptr);
+  const Eigen::Vector2d u(0.7, 1.3);
+  const double t = 1.7;
+  const Applied p = ApplyAt(*plus, t, u);
+  const Applied n = ApplyAt(*minus, t, u);
+  ASSERT_TRUE(p.ok && n.ok);
+  const Eigen::Vector2d eps(0.02 * std::tanh(2 * t), 0.02 * std::cos(3 * t));
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(n.ua[i], -p.rho[i] * u[i] + eps[i], 1e-15);
+    EXPECT_NEAR(p.ua[i] - eps[i], -(n.ua[i] - eps[i]), 1e-15);
+    EXPECT_DOUBLE_EQ(n.rho[i], p.rho[i]);  // ρ itself stays positive
+  }
+}
+
+TEST(FaultModelTest, SaturationClampsActuatorOutput) {
+  FaultScenarioSpec spec;
+  spec.saturation = {2.0};  // one limit for all
+  auto same = CreateOrDie(spec, 3);
+  ASSERT_NE(same, nullptr);
+  Applied a = ApplyAt(*same, 0.0, Eigen::Vector3d(5.0, -5.0, 1.0));
+  ASSERT_TRUE(a.ok);
+  EXPECT_EQ(a.ua, Eigen::Vector3d(2.0, -2.0, 1.0));
+
+  spec.saturation = {1.0, 10.0, 0.5};  // one per actuator
+  auto each = CreateOrDie(spec, 3);
+  ASSERT_NE(each, nullptr);
+  a = ApplyAt(*each, 0.0, Eigen::Vector3d(-3.0, 3.0, 0.75));
+  ASSERT_TRUE(a.ok);
+  EXPECT_EQ(a.ua, Eigen::Vector3d(-1.0, 3.0, 0.5));
+}
+
+TEST(FaultModelTest, ActuatorIsHealthyOutsideItsSegments) {
+  FaultScenarioSpec spec;
+  spec.actuators = {{{1.0, 2.0, "0.5", "0.25"}}, {}};
+  auto model = CreateOrDie(spec, 2);
+  ASSERT_NE(model, nullptr);
+  const Eigen::Vector2d u(2.0, 3.0);
+  // Forward in time, then back (as after a reset): the segment cursor must follow both ways.
+  const struct {
+    double t;
+    double rho1, ua1;
+  } cases[] = {{0.5, 1.0, 2.0}, {1.0, 0.5, 1.25}, {1.5, 0.5, 1.25}, {2.0, 1.0, 2.0},
+               {7.0, 1.0, 2.0}, {1.2, 0.5, 1.25}, {0.0, 1.0, 2.0},  {1.9, 0.5, 1.25}};
+  for (const auto& c : cases) {
+    const Applied a = ApplyAt(*model, c.t, u);
+    ASSERT_TRUE(a.ok);
+    EXPECT_DOUBLE_EQ(a.rho[0], c.rho1) << "t = " << c.t;
+    EXPECT_DOUBLE_EQ(a.ua[0], c.ua1) << "t = " << c.t;
+    EXPECT_DOUBLE_EQ(a.rho[1], 1.0) << "t = " << c.t;  // no segments: always healthy
+    EXPECT_DOUBLE_EQ(a.ua[1], 3.0) << "t = " << c.t;
+  }
+}
+
+TEST(FaultModelTest, NoActuatorsMeansAllHealthy) {
+  auto model = CreateOrDie(FaultScenarioSpec{}, 3);
+  ASSERT_NE(model, nullptr);
+  const Applied a = ApplyAt(*model, 4.0, Eigen::Vector3d(1.0, -2.0, 3.0));
+  ASSERT_TRUE(a.ok);
+  EXPECT_EQ(a.ua, Eigen::Vector3d(1.0, -2.0, 3.0));
+  EXPECT_EQ(a.rho, Eigen::Vector3d::Ones());
+}
+
+TEST(FaultModelTest, SegmentsListedOutOfOrderAreAccepted) {
+  FaultScenarioSpec spec;
+  spec.actuators = {{{2.0, kInf, "0.3", "0"}, {0.0, 2.0, "0.6", "0"}}};
+  auto model = CreateOrDie(spec, 1);
+  ASSERT_NE(model, nullptr);
+  EXPECT_DOUBLE_EQ(ApplyAt(*model, 1.0, Eigen::VectorXd::Ones(1)).rho[0], 0.6);
+  EXPECT_DOUBLE_EQ(ApplyAt(*model, 2.5, Eigen::VectorXd::Ones(1)).rho[0], 0.3);
+  EXPECT_DOUBLE_EQ(model->first_fault_time(), 2.0);
+}
+
+TEST(FaultModelTest, FaultExpressionsMaySeeTheState) {
+  FaultScenarioSpec spec;
+  spec.actuators = {{{0.0, kInf, "1-0.1*q1", "0.01*dq1"}}};
+  auto model = CreateOrDie(spec, 1);
+  ASSERT_NE(model, nullptr);
+  Eigen::VectorXd ua(1), rho(1);
+  ASSERT_TRUE(model->Apply(0.0, Eigen::VectorXd::Constant(1, 2.0),
+                           Eigen::VectorXd::Constant(1, 3.0), Eigen::VectorXd::Constant(1, 10.0),
+                           ua, rho, nullptr));
+  EXPECT_DOUBLE_EQ(rho[0], 0.8);
+  EXPECT_DOUBLE_EQ(ua[0], 0.8 * 10.0 + 0.03);
+}
+
+TEST(FaultModelTest, OverlappingSegmentsAreRefused) {
+  FaultScenarioSpec spec;
+  spec.actuators = {{}, {{0.0, 3.0, "1", "0"}, {2.0, 5.0, "0.5", "0"}}};
+  const std::string err = CreateError(spec, 2);
+  EXPECT_THAT(err, StartsWith("faults.actuators[1][1]: [2, 5) overlaps faults.actuators[1][0]"));
+}
+
+TEST(FaultModelTest, BadSegmentTimesAreRefused) {
+  FaultScenarioSpec spec;
+  spec.actuators = {{{-1.0, 2.0, "1", "0"}}};
+  EXPECT_THAT(CreateError(spec, 1), StartsWith("faults.actuators[0][0].t_start: must be >= 0"));
+  spec.actuators = {{{2.0, 2.0, "1", "0"}}};
+  EXPECT_THAT(CreateError(spec, 1), StartsWith("faults.actuators[0][0].t_end: must be > t_start"));
+  spec.actuators = {{{0.0, std::nan(""), "1", "0"}}};
+  EXPECT_THAT(CreateError(spec, 1), StartsWith("faults.actuators[0][0].t_end:"));
+}
+
+TEST(FaultModelTest, PolarityOtherThanPlusOrMinusOneIsRefused) {
+  FaultScenarioSpec spec;
+  spec.polarity = 0.5;
+  EXPECT_EQ(CreateError(spec, 2), "faults.polarity: must be +1 or -1, got 0.5");
+  spec.polarity = 0.0;
+  EXPECT_EQ(CreateError(spec, 2), "faults.polarity: must be +1 or -1, got 0");
+}
+
+TEST(FaultModelTest, DimensionMismatchesAreRefusedNamingTheField) {
+  FaultScenarioSpec spec;
+  spec.actuators.resize(3);
+  EXPECT_THAT(CreateError(spec, 7),
+              StartsWith("faults.actuators: 3 actuators for a 7-joint plant"));
+
+  spec = {};
+  spec.disturbance = {"0", "0"};
+  EXPECT_THAT(CreateError(spec, 3),
+              StartsWith("faults.disturbance: 2 expressions for a 3-joint plant"));
+
+  spec = {};
+  spec.saturation = {1.0, 2.0};
+  EXPECT_THAT(CreateError(spec, 3), StartsWith("faults.saturation: 2 limits for a 3-joint plant"));
+
+  spec.saturation = {1.0, 0.0, 2.0};
+  EXPECT_EQ(CreateError(spec, 3), "faults.saturation[1]: must be > 0 and finite, got 0");
+  spec.saturation = {kInf};
+  EXPECT_EQ(CreateError(spec, 3), "faults.saturation[0]: must be > 0 and finite, got inf");
+}
+
+TEST(FaultModelTest, ExpressionErrorsNameTheSegmentField) {
+  FaultScenarioSpec spec = PaperMimoFaults(1.0);
+  spec.actuators[1][0].rho = "1-0.2*tanh(x)";
+  EXPECT_EQ(CreateError(spec, 2),
+            "faults.actuators[1][0].rho: unknown variable 'x' (known: t, q1, q2, dq1, dq2)");
+
+  spec = PaperMimoFaults(1.0);
+  spec.actuators[0][1].epsilon = "0.02*tanh(2*t";
+  EXPECT_THAT(CreateError(spec, 2), StartsWith("faults.actuators[0][1].epsilon: "));
+
+  spec = PaperMimoFaults(1.0);
+  spec.disturbance = {"0.05*q1*dq1*sin(t)", "0.05*q2*dq2*sin("};
+  EXPECT_THAT(CreateError(spec, 2), StartsWith("faults.disturbance[1]: "));
+}
+
+TEST(FaultModelTest, NonFiniteRhoEpsilonOrOutputIsReportedByName) {
+  FaultScenarioSpec spec;
+  spec.actuators = {{}, {{0.0, kInf, "1/(t-1)", "0"}}};
+  auto pole = CreateOrDie(spec, 2);
+  ASSERT_NE(pole, nullptr);
+  EXPECT_TRUE(ApplyAt(*pole, 0.5, Eigen::Vector2d(1, 1)).ok);
+  Applied a = ApplyAt(*pole, 1.0, Eigen::Vector2d(1, 1));
+  EXPECT_FALSE(a.ok);
+  EXPECT_EQ(a.bad, "rho2");
+
+  spec.actuators = {{{0.0, kInf, "1", "sqrt(-1)"}}, {}};
+  auto root = CreateOrDie(spec, 2);
+  ASSERT_NE(root, nullptr);
+  a = ApplyAt(*root, 0.0, Eigen::Vector2d(1, 1));
+  EXPECT_FALSE(a.ok);
+  EXPECT_EQ(a.bad, "epsilon1");
+
+  // An infinite control is reported, not clamped into a finite one by the saturation.
+  spec = {};
+  spec.saturation = {5.0};
+  auto sat = CreateOrDie(spec, 3);
+  ASSERT_NE(sat, nullptr);
+  a = ApplyAt(*sat, 0.0, Eigen::Vector3d(0.0, 0.0, kInf));
+  EXPECT_FALSE(a.ok);
+  EXPECT_EQ(a.bad, "ua3");
+}
+
+TEST(FaultModelTest, FirstFaultTimeIsTheEarliestSwitch) {
+  absl::StatusOr<Scenario> arm = FindPreset("paper-arm3");
+  absl::StatusOr<Scenario> mimo = FindPreset("paper-mimo2");
+  ASSERT_TRUE(arm.ok() && mimo.ok());
+  auto arm_faults = CreateOrDie(arm->faults, 3);
+  auto mimo_faults = CreateOrDie(mimo->faults, 2);
+  ASSERT_NE(arm_faults, nullptr);
+  ASSERT_NE(mimo_faults, nullptr);
+  EXPECT_DOUBLE_EQ(arm_faults->first_fault_time(), 5.0);
+  EXPECT_DOUBLE_EQ(mimo_faults->first_fault_time(), 3.0);
+
+  EXPECT_EQ(CreateOrDie(FaultScenarioSpec{}, 2)->first_fault_time(), kInf);
+  FaultScenarioSpec spec;
+  spec.actuators = {{{0.0, kInf, "0.5", "0"}}};  // faulty from the start, never switches
+  EXPECT_EQ(CreateOrDie(spec, 1)->first_fault_time(), kInf);
+  spec.actuators = {{{0.0, 4.0, "0.5", "0"}}, {{6.0, 7.0, "0.5", "0"}}};  // ends at 4
+  EXPECT_DOUBLE_EQ(CreateOrDie(spec, 2)->first_fault_time(), 4.0);
+}
+
+TEST(FaultModelTest, DisturbanceEvaluatesThePaperFormula) {
+  FaultScenarioSpec spec;
+  spec.disturbance = {"0.05*q1*dq1*sin(t)", "0.05*q2*dq2*sin(t)"};
+  auto model = CreateOrDie(spec, 2);
+  ASSERT_NE(model, nullptr);
+  EXPECT_TRUE(model->has_disturbance());
+  const Eigen::Vector2d q(0.3, -0.4), dq(1.2, 0.7);
+  const double t = 2.2;
+  Eigen::Vector2d d;
+  model->Evaluate(t, q, dq, d);
+  EXPECT_NEAR(d[0], 0.05 * 0.3 * 1.2 * std::sin(t), 1e-16);
+  EXPECT_NEAR(d[1], 0.05 * -0.4 * 0.7 * std::sin(t), 1e-16);
+
+  auto none = CreateOrDie(FaultScenarioSpec{}, 2);
+  EXPECT_FALSE(none->has_disturbance());
+  d.setConstant(9.0);
+  none->Evaluate(t, q, dq, d);
+  EXPECT_EQ(d, Eigen::Vector2d::Zero());
+}
+
+TEST(FaultModelTest, ApplyAndEvaluateDoNotAllocate) {
+  FaultScenarioSpec spec = PaperMimoFaults(-1.0);
+  spec.disturbance = {"0.05*q1*dq1*sin(t)", "0.05*q2*dq2*sin(t)"};
+  spec.saturation = {50.0};
+  auto model = CreateOrDie(spec, 2);
+  ASSERT_NE(model, nullptr);
+  Eigen::VectorXd q = Eigen::Vector2d(0.1, 0.2), dq = Eigen::Vector2d(0.3, 0.4);
+  Eigen::VectorXd u = Eigen::Vector2d(1.0, 2.0), ua(2), rho(2), d(2);
+  std::string bad;
+  bool ok = true;
+  const long long before = alloc_count::g_new_calls.load();
+  for (int i = 0; i < 60000; ++i) {  // crosses the jump at 3 s
+    const double t = i * 1e-4;
+    ok = model->Apply(t, q, dq, u, ua, rho, &bad) && ok;
+    model->Evaluate(t, q, dq, d);
+  }
+  const long long after = alloc_count::g_new_calls.load();
+  EXPECT_TRUE(ok);
+  EXPECT_EQ(after - before, 0);
+  EXPECT_DOUBLE_EQ(rho[1], 0.2);
+}
+
+}  // namespace
+}  // namespace armbench::scenes

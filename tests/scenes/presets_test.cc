@@ -1,1 +1,179 @@
-// placeholder: being written
+#include "scenes/presets.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "scenes/fault_model.h"
+#include "scenes/plant_factory.h"
+#include "scenes/reference.h"
+
+namespace armbench::scenes {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using ::testing::UnorderedElementsAre;
+
+Scenario PresetOrDie(std::string_view name) {
+  absl::StatusOr<Scenario> s = FindPreset(name);
+  EXPECT_TRUE(s.ok()) << s.status();
+  return s.ok() ? *s : Scenario{};
+}
+
+// ρ and u_a = b·ρ·u + ε at (t, zero state) for a unit control on every actuator.
+void RhoAt(const Scenario& s, int m, double t, Eigen::VectorXd& rho, Eigen::VectorXd& ua) {
+  absl::StatusOr<std::unique_ptr<FaultModel>> faults = FaultModel::Create(s.faults, m);
+  ASSERT_TRUE(faults.ok()) << faults.status();
+  rho.resize(m);
+  ua.resize(m);
+  std::string bad;
+  ASSERT_TRUE((*faults)->Apply(t, Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m),
+                               Eigen::VectorXd::Ones(m), ua, rho, &bad))
+      << bad;
+}
+
+void ReferenceAt(const Scenario& s, int m, double t, Eigen::VectorXd& q, Eigen::VectorXd& dq) {
+  absl::StatusOr<std::unique_ptr<Reference>> ref = Reference::Create(s.reference, m);
+  ASSERT_TRUE(ref.ok()) << ref.status();
+  q.resize(m);
+  dq.resize(m);
+  Eigen::VectorXd ddq(m);
+  ASSERT_TRUE((*ref)->Evaluate(t, q, dq, ddq));
+}
+
+TEST(PresetsTest, TheThreePaperPresetsExist) {
+  std::vector<std::string> names;
+  for (const Scenario& s : Presets()) names.push_back(s.name);
+  EXPECT_THAT(names, UnorderedElementsAre("paper-arm3", "paper-mimo2", "paper-mimo2-reversed"));
+}
+
+TEST(PresetsTest, UnknownPresetFailsNamingTheKnownOnes) {
+  absl::StatusOr<Scenario> s = FindPreset("paper-arm7");
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(s.status().message()),
+              AllOf(HasSubstr("paper-arm7"), HasSubstr("paper-arm3"), HasSubstr("paper-mimo2"),
+                    HasSubstr("paper-mimo2-reversed")));
+}
+
+TEST(PresetsTest, PaperArm3HasTheValuesOfSectionV) {
+  const Scenario s = PresetOrDie("paper-arm3");
+  ASSERT_EQ(s.scene.kind, SceneKind::kArm);
+  ASSERT_EQ(s.scene.arm.links.size(), 3u);
+  const double izz[3] = {1.5, 1.0, 0.5};  // Table I
+  for (int i = 0; i < 3; ++i) {
+    const LinkSpec& l = s.scene.arm.links[static_cast<std::size_t>(i)];
+    EXPECT_DOUBLE_EQ(l.mass, 0.5);
+    EXPECT_DOUBLE_EQ(l.length, 1.0);
+    EXPECT_DOUBLE_EQ(l.com_offset, 0.5);
+    EXPECT_DOUBLE_EQ(l.inertia_diag.z(), izz[i]);
+  }
+  EXPECT_EQ(s.scene.q0, Eigen::Vector3d(0.5, 0.1, 0.12));
+  EXPECT_EQ(s.scene.dq0, Eigen::Vector3d::Zero());
+  EXPECT_DOUBLE_EQ(s.faults.polarity, 1.0);
+
+  // q_d(0) = [0.5 + 0.5 sin 0; 0.5 − 0.5 cos 0; 0.5 − 0.5 sin 0], q̇_d(0) = [0.5; 0; −0.5].
+  Eigen::VectorXd q, dq;
+  ReferenceAt(s, 3, 0.0, q, dq);
+  EXPECT_NEAR(q[0], 0.5, 1e-15);
+  EXPECT_NEAR(q[1], 0.0, 1e-15);
+  EXPECT_NEAR(q[2], 0.5, 1e-15);
+  EXPECT_NEAR(dq[0], 0.5, 1e-15);
+  EXPECT_NEAR(dq[1], 0.0, 1e-15);
+  EXPECT_NEAR(dq[2], -0.5, 1e-15);
+
+  // After the jump at 5 s: ρ = diag{0.8 + 0.05 sin t, 0.2 + 0.05 cos t, 0.2 − 0.05 tanh t},
+  // ε = [0.01 tanh 2t; 0.01 cos t; 0.01 sin 3t].
+  const double t = 6.0;
+  Eigen::VectorXd rho, ua;
+  RhoAt(s, 3, t, rho, ua);
+  EXPECT_NEAR(rho[0], 0.8 + 0.05 * std::sin(t), 1e-15);
+  EXPECT_NEAR(rho[1], 0.2 + 0.05 * std::cos(t), 1e-15);
+  EXPECT_NEAR(rho[2], 0.2 - 0.05 * std::tanh(t), 1e-15);
+  EXPECT_NEAR(ua[0] - rho[0], 0.01 * std::tanh(2 * t), 1e-15);
+  EXPECT_NEAR(ua[1] - rho[1], 0.01 * std::cos(t), 1e-15);
+  EXPECT_NEAR(ua[2] - rho[2], 0.01 * std::sin(3 * t), 1e-15);
+
+  // τ_d = [0.02 q̇1 sin t; 0.02 q̇2 cos t; 0.02 q̇3 sin t].
+  absl::StatusOr<std::unique_ptr<FaultModel>> faults = FaultModel::Create(s.faults, 3);
+  ASSERT_TRUE(faults.ok());
+  Eigen::Vector3d d;
+  (*faults)->Evaluate(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(1.0, 2.0, 3.0), d);
+  EXPECT_NEAR(d[0], 0.02 * 1.0 * std::sin(t), 1e-16);
+  EXPECT_NEAR(d[1], 0.02 * 2.0 * std::cos(t), 1e-16);
+  EXPECT_NEAR(d[2], 0.02 * 3.0 * std::sin(t), 1e-16);
+
+  EXPECT_DOUBLE_EQ(s.controllers.proposed.k, 100.0);
+  EXPECT_DOUBLE_EQ(s.controllers.proposed.lambda1, 20.0);
+  EXPECT_DOUBLE_EQ(s.controllers.proposed.sigma1, 0.1);
+  EXPECT_DOUBLE_EQ(s.controllers.proposed.theta_hat0, 0.0);
+}
+
+TEST(PresetsTest, PaperMimo2HasTheValuesOfSectionIV) {
+  const Scenario s = PresetOrDie("paper-mimo2");
+  ASSERT_EQ(s.scene.kind, SceneKind::kPaperMimo2);
+  EXPECT_EQ(s.scene.q0, Eigen::Vector2d(0.2, 0.1));
+  EXPECT_EQ(s.scene.dq0, Eigen::Vector2d::Zero());
+  EXPECT_DOUBLE_EQ(s.faults.polarity, 1.0);
+
+  // y*(0) = [0.2 + 0.2 cos 0; 0.25 + 0.25 sin 0] = [0.4; 0.25], ẏ*(0) = [0; 0.25].
+  Eigen::VectorXd q, dq;
+  ReferenceAt(s, 2, 0.0, q, dq);
+  EXPECT_NEAR(q[0], 0.4, 1e-15);
+  EXPECT_NEAR(q[1], 0.25, 1e-15);
+  EXPECT_NEAR(dq[0], 0.0, 1e-15);
+  EXPECT_NEAR(dq[1], 0.25, 1e-15);
+
+  // After the jump at 3 s: ρ = diag{0.8 + 0.2 sin t, 0.2}.
+  const double t = 4.0;
+  Eigen::VectorXd rho, ua;
+  RhoAt(s, 2, t, rho, ua);
+  EXPECT_NEAR(rho[0], 0.8 + 0.2 * std::sin(t), 1e-15);
+  EXPECT_DOUBLE_EQ(rho[1], 0.2);
+  EXPECT_NEAR(ua[0] - rho[0], 0.02 * std::tanh(2 * t), 1e-15);
+  EXPECT_NEAR(ua[1] - rho[1], 0.02 * std::cos(3 * t), 1e-15);
+
+  EXPECT_DOUBLE_EQ(s.controllers.proposed.k, 100.0);
+  EXPECT_DOUBLE_EQ(s.controllers.proposed.lambda1, 10.0);
+  EXPECT_DOUBLE_EQ(s.controllers.proposed.sigma1, 1.0);
+  EXPECT_DOUBLE_EQ(s.controllers.proposed.sigma2, 0.1);
+  EXPECT_DOUBLE_EQ(s.controllers.proposed.zeta0, 1.0);
+  EXPECT_DOUBLE_EQ(s.controllers.proposed.theta_hat0, 0.0);
+}
+
+TEST(PresetsTest, ReversedMimo2DiffersOnlyInPolarity) {
+  const Scenario plus = PresetOrDie("paper-mimo2");
+  const Scenario minus = PresetOrDie("paper-mimo2-reversed");
+  EXPECT_DOUBLE_EQ(minus.faults.polarity, -1.0);
+  EXPECT_EQ(minus.scene.q0, plus.scene.q0);
+  EXPECT_EQ(minus.faults.actuators.size(), plus.faults.actuators.size());
+  EXPECT_EQ(minus.faults.disturbance, plus.faults.disturbance);
+  EXPECT_DOUBLE_EQ(minus.controllers.proposed.k, plus.controllers.proposed.k);
+  EXPECT_DOUBLE_EQ(minus.controllers.proposed.sigma1, plus.controllers.proposed.sigma1);
+
+  Eigen::VectorXd rho, ua;
+  RhoAt(minus, 2, 4.0, rho, ua);  // u_a = −ρ·1 + ε
+  EXPECT_NEAR(ua[0], -rho[0] + 0.02 * std::tanh(8.0), 1e-15);
+}
+
+TEST(PresetsTest, EveryPresetBuildsItsPlantFaultsAndReference) {
+  for (const Scenario& s : Presets()) {
+    SCOPED_TRACE(s.name);
+    absl::StatusOr<int> m = SceneDof(s.scene);
+    ASSERT_TRUE(m.ok()) << m.status();
+    absl::StatusOr<std::unique_ptr<Plant>> plant = CreatePlant(s.scene);
+    ASSERT_TRUE(plant.ok()) << plant.status();
+    EXPECT_EQ((*plant)->dof(), *m);
+    EXPECT_TRUE((*plant)->q().isApprox(s.scene.q0));
+    EXPECT_TRUE(FaultModel::Create(s.faults, *m).ok());
+    EXPECT_TRUE(Reference::Create(s.reference, *m).ok());
+  }
+}
+
+}  // namespace
+}  // namespace armbench::scenes
