@@ -8,7 +8,6 @@
 #include <cmath>
 #include <limits>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -23,7 +22,7 @@ static_assert(sizeof(btScalar) == sizeof(double), "Bullet must be double precisi
 namespace armbench::scenes {
 namespace {
 
-absl::Status NotFinite(std::string_view field, double value) {
+absl::Status NotFinite(const std::string& field, double value) {
   return absl::InvalidArgumentError(absl::StrCat(field, ": must be finite, got ", value));
 }
 
