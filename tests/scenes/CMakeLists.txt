@@ -3,7 +3,7 @@ armbench_test(armbench_physics_test
   SOURCES
     arm_dynamics_test.cc
     bullet_arm_test.cc
-  LIBS armbench::scenes)
+  LIBS armbench::scenes PkgConfig::BULLET64)
 target_compile_definitions(armbench_physics_test PRIVATE BT_USE_DOUBLE_PRECISION)
 
 armbench_test(armbench_scenes_test
