@@ -3,4 +3,6 @@ add_executable(armbench_bench
   closed_loop_bench.cc
 )
 target_link_libraries(armbench_bench PRIVATE armbench::sim armbench::scenes benchmark::benchmark_main
-                                             armbench::warnings)
+                                             PkgConfig::BULLET64 armbench::warnings)
+# plant_bench.cc steps the arm through a btMultiBodyDynamicsWorld: double-precision Bullet headers.
+target_compile_definitions(armbench_bench PRIVATE BT_USE_DOUBLE_PRECISION)
