@@ -248,8 +248,8 @@ ArmSpec FreeWheel() {
   return spec;
 }
 
-// Without gravity or torque a joint spins at constant rate: no damping (Bullet's default 0.04
-// would lose ~5% per second at 5 rad/s). Only rounding can change q̇.
+// Without gravity or torque a joint spins at constant rate: no damping (with Bullet's default
+// 0.04 this wheel slows from 5 to 1.6 rad/s in the 10 s below). Only rounding can change q̇.
 TEST(BulletArmTest, FreeJointKeepsItsVelocity) {
   auto arm = MakeArm(FreeWheel());
   Eigen::VectorXd q0(1), dq0(1), zero = Eigen::VectorXd::Zero(1);
