@@ -25,5 +25,5 @@ add_custom_command(
 add_library(armbench_proto ${ARMBENCH_PROTO_GENERATED})
 add_library(armbench::proto ALIAS armbench_proto)
 # Generated code includes "armbench/v1/armbench.pb.h"; users do the same.
-target_include_directories(armbench_proto PUBLIC ${ARMBENCH_PROTO_OUT})
+target_include_directories(armbench_proto SYSTEM PUBLIC ${ARMBENCH_PROTO_OUT})
 target_link_libraries(armbench_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)

@@ -1,1 +1,19 @@
-# armbench_server: being written
+# armbench_server: proto ↔ scenario translation, the service, admission, streaming, shutdown.
+add_library(armbench_server
+  bindings.cc
+  chunk_sink.cc
+  server.cc
+  service.cc
+  translate.cc
+  worker_pool.cc
+)
+add_library(armbench::server ALIAS armbench_server)
+target_include_directories(armbench_server PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armbench_server
+  PUBLIC armbench::sim armbench::proto gRPC::grpc++ absl::status absl::statusor
+  PRIVATE gRPC::grpc++_reflection spdlog::spdlog absl::strings absl::str_format armbench::warnings)
+target_compile_definitions(armbench_server PRIVATE ARMBENCH_VERSION="${PROJECT_VERSION}")
+
+add_executable(armbench-server main.cc)
+target_link_libraries(armbench-server PRIVATE armbench::server CLI11::CLI11 spdlog::spdlog
+                                              armbench::warnings)

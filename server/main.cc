@@ -1,0 +1,64 @@
+// armbench-server: serves armbench.v1.ArmBench until SIGTERM/SIGINT, then drains and exits 0.
+
+#include <csignal>
+#include <cstdio>
+#include <pthread.h>
+
+#include "CLI/CLI.hpp"
+#include "server/server.h"
+#include "spdlog/spdlog.h"
+
+int main(int argc, char** argv) {
+  armbench::server::ServerOptions o;
+  std::string log_level = "info";
+  CLI::App app{"armbench-server: the armbench gRPC benchmark service (armbench.v1.ArmBench)"};
+  app.add_option("--listen", o.listen, "host:port to listen on")->capture_default_str();
+  app.add_option("--workers", o.workers, "simulations run at once")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-queue", o.max_queue, "admitted runs waiting for a worker")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-duration", o.max_duration, "longest simulated duration per run [s]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-steps", o.max_steps, "most physics steps per run")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--grace-period", o.grace_period,
+                 "on SIGTERM/SIGINT, time running streams get before they are cancelled [s]")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-request-bytes", o.max_request_bytes, "largest request accepted")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-chunk-bytes", o.max_chunk_bytes, "sample bytes per SampleChunk")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(log_level));
+
+  // Signals go to this thread only (sigwait below), never to gRPC's or the workers' threads.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  auto server = armbench::server::Server::Start(o);
+  if (!server.ok()) {
+    std::fprintf(stderr, "armbench-server: %s\n", std::string(server.status().message()).c_str());
+    return 1;
+  }
+  spdlog::info("{} listening on {} (port {}), {} workers, queue {}",
+               armbench::server::ServerVersion(), o.listen, (*server)->port(), o.workers,
+               o.max_queue);
+  int received = 0;
+  sigwait(&signals, &received);
+  spdlog::info("received {}: draining", received == SIGTERM ? "SIGTERM" : "SIGINT");
+  (*server)->Shutdown();
+  return 0;
+}

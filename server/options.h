@@ -1,0 +1,23 @@
+#pragma once
+// The server's flags, as one struct (main.cc parses them; tests set them directly).
+
+#include <cstdint>
+#include <string>
+#include <thread>
+
+namespace armbench::server {
+
+struct ServerOptions {
+  std::string listen{"127.0.0.1:50051"};  ///< host:port for TCP; empty: in-process only
+  int workers{static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))};  ///< ≥ 1
+  int max_queue{16};               ///< runs admitted beyond `workers` to wait, ≥ 0
+  double max_duration{3600.0};     ///< per run [s]
+  std::int64_t max_steps{1'000'000'000};  ///< physics steps per run
+  double grace_period{10.0};       ///< [s] running streams get on shutdown before cancellation
+  int max_request_bytes{4 << 20};  ///< larger requests: RESOURCE_EXHAUSTED
+  int max_chunk_bytes{1 << 20};    ///< sample data per SampleChunk (chunks shrink to fit)
+  int max_compare_runs{16};        ///< controllers per Compare
+  int max_joints{64};              ///< links of an inline arm
+};
+
+}  // namespace armbench::server

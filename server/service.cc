@@ -1,0 +1,286 @@
+#include "server/service.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <type_traits>
+#include <utility>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "scenes/presets.h"
+#include "server/chunk_sink.h"
+#include "server/stream_queue.h"
+#include "sim/simulation.h"
+#include "spdlog/spdlog.h"
+
+#ifndef ARMBENCH_VERSION
+#define ARMBENCH_VERSION "unknown"
+#endif
+
+namespace armbench::server {
+namespace {
+
+// absl and gRPC share the canonical status codes, number for number.
+grpc::Status ToGrpc(const absl::Status& s) {
+  return grpc::Status(static_cast<grpc::StatusCode>(s.code()), std::string(s.message()));
+}
+
+grpc::Status Unavailable() {
+  return grpc::Status(grpc::StatusCode::UNAVAILABLE, "armbench-server is shutting down");
+}
+
+// How often a run without chunks (summary_only, sparse decimation) polls for cancellation.
+constexpr int kPollSteps = 1000;
+// Messages waiting per run between its worker and the stream's writer.
+constexpr std::size_t kQueuedPerRun = 2;
+
+// A response of the call's type, tagged with the run's label when the type has one.
+template <class Response>
+Response Tagged(const std::string& label) {
+  Response r;
+  if constexpr (std::is_same_v<Response, v1::CompareResponse>) r.set_label(label);
+  return r;
+}
+
+std::string_view SceneName(const scenes::Scenario& s) {
+  return s.name.empty() ? std::string_view("(inline)") : std::string_view(s.name);
+}
+
+}  // namespace
+
+std::string ServerVersion() { return absl::StrCat("armbench ", ARMBENCH_VERSION); }
+
+struct Service::Job {
+  std::string run_id;
+  std::string label;
+  std::unique_ptr<sim::Simulation> sim;
+  v1::RunHeader header;
+  int chunk_samples{kDefaultChunkSamples};
+};
+
+Service::Service(const ServerOptions& options)
+    : options_(options), pool_(options.workers, options.max_queue) {}
+
+Service::~Service() = default;
+
+void Service::BeginDrain() { draining_ = true; }
+void Service::CancelAll() { cancel_all_ = true; }
+bool Service::WaitIdle(std::chrono::steady_clock::time_point deadline) const {
+  return pool_.WaitIdle(deadline);
+}
+
+grpc::Status Service::ListPresets(grpc::ServerContext*, const v1::ListPresetsRequest*,
+                                  v1::ListPresetsResponse* response) {
+  if (draining_) return Unavailable();
+  for (const scenes::Scenario& preset : scenes::Presets()) {
+    *response->add_presets() = PresetToProto(preset);
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status Service::ListControllers(grpc::ServerContext*,
+                                      const v1::ListControllersRequest* request,
+                                      v1::ListControllersResponse* response) {
+  if (draining_) return Unavailable();
+  controllers::ControllerSet defaults;
+  if (!request->preset().empty()) {
+    auto preset = scenes::FindPreset(request->preset());
+    if (!preset.ok()) return ToGrpc(preset.status());
+    defaults = preset->controllers;
+  }
+  *response = DescribeControllers(defaults);
+  return grpc::Status::OK;
+}
+
+absl::StatusOr<Service::Job> Service::MakeJob(ResolvedRun run, std::string label,
+                                              absl::string_view field_prefix) {
+  const scenes::Scenario& s = run.scenario;
+  const scenes::RunOptions& o = s.options;
+  const auto links = static_cast<int>(s.scene.arm.links.size());
+  if (s.scene.kind == scenes::SceneKind::kArm && links > options_.max_joints) {
+    return absl::ResourceExhaustedError(absl::StrCat("scene.arm.links: must have <= ",
+                                                     options_.max_joints,
+                                                     " links (server limit), got ", links));
+  }
+  if (std::isfinite(o.duration) && o.duration > options_.max_duration) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("options.duration: must be <= ", options_.max_duration,
+                     " s (server limit --max-duration), got ", o.duration));
+  }
+  const double steps = o.duration / o.dt;
+  if (std::isfinite(steps) && o.dt > 0 && steps > static_cast<double>(options_.max_steps)) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("options.dt: duration / dt must be <= ", options_.max_steps,
+                     " steps (server limit --max-steps), got ", steps));
+  }
+  auto sim = sim::Simulation::Create(s);
+  if (!sim.ok()) {
+    std::string message = RequestFieldPath(sim.status().message());
+    if (absl::StartsWith(message, "controller.")) message = absl::StrCat(field_prefix, message);
+    return absl::Status(sim.status().code(), message);
+  }
+  Job job;
+  job.run_id = absl::StrFormat("r%06d", next_run_++);
+  job.label = std::move(label);
+  job.sim = *std::move(sim);
+  const int m = job.sim->dof();
+  const std::int64_t bytes_per_sample = ChunkSink::ChunkBytes(m, 1);
+  job.chunk_samples = static_cast<int>(std::clamp<std::int64_t>(
+      options_.max_chunk_bytes / bytes_per_sample, 1, run.chunk_samples));
+  v1::RunHeader& h = job.header;
+  h.set_run_id(job.run_id);
+  *h.mutable_scenario() = ScenarioToProto(s, job.chunk_samples);
+  for (const sim::SignalInfo& signal : sim::Signals(m)) {
+    v1::SignalInfo* info = h.add_signals();
+    info->set_name(std::string(signal.name));
+    info->set_width(signal.width);
+  }
+  h.set_server_version(ServerVersion());
+  h.set_dof(m);
+  h.set_total_steps(job.sim->total_steps());
+  h.set_expected_samples(job.sim->expected_samples());
+  h.set_chunk_samples(job.chunk_samples);
+  return job;
+}
+
+template <class Response, class Queue>
+void Service::RunJob(Job& job, Queue& queue, const std::function<bool()>& cancelled,
+                     bool summary_only) {
+  const scenes::Scenario& s = job.sim->scenario();
+  spdlog::info("run {} start: preset={} controller={}{} steps={} dt={} samples={}", job.run_id,
+               SceneName(s), controllers::ControllerName(s.controller),
+               job.label.empty() ? "" : absl::StrCat(" label=", job.label), job.sim->total_steps(),
+               s.options.dt, summary_only ? 0 : job.sim->expected_samples());
+  sim::RunResult result;
+  if (cancelled()) {
+    result.reason = sim::EndReason::kCancelled;  // cancelled while it waited in the queue
+  } else {
+    ChunkSink sink(
+        job.sim->dof(), job.chunk_samples,
+        [&](v1::SampleChunk chunk) {
+          Response r = Tagged<Response>(job.label);
+          *r.mutable_chunk() = std::move(chunk);
+          return queue.Push(std::move(r));
+        },
+        cancelled);
+    result = job.sim->Run(summary_only ? nullptr : &sink, cancelled, kPollSteps);
+    if (!summary_only && result.reason != sim::EndReason::kCancelled) sink.Flush();
+  }
+  Response r = Tagged<Response>(job.label);
+  *r.mutable_summary() = SummaryToProto(result);
+  queue.Push(std::move(r));
+  spdlog::info("run {} end: reason={} steps={} samples={} wall={:.3f}s{}", job.run_id,
+               sim::EndReasonName(result.reason), result.steps, result.samples,
+               result.wall_time_s, result.detail.empty() ? "" : absl::StrCat(" (", result.detail, ")"));
+}
+
+template <class Response>
+grpc::Status Service::Stream(grpc::ServerContext* context, grpc::ServerWriter<Response>* writer,
+                             std::vector<Job>& jobs, bool summary_only) {
+  StreamQueue<Response> queue(kQueuedPerRun * jobs.size(), static_cast<int>(jobs.size()));
+  const std::function<bool()> cancelled = [&] {
+    return cancel_all_.load() || queue.closed() || context->IsCancelled();
+  };
+  std::vector<WorkerPool::Task> tasks;
+  for (Job& job : jobs) {
+    tasks.push_back([this, &job, &queue, &cancelled, summary_only] {
+      RunJob<Response>(job, queue, cancelled, summary_only);
+      queue.ProducerDone();
+    });
+  }
+  std::vector<std::uint64_t> ids;
+  if (!pool_.TrySubmit(std::move(tasks), &ids)) {
+    return grpc::Status(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        absl::StrCat("server busy: ", pool_.pending(), " runs admitted (--workers ",
+                     pool_.workers(), ", --max-queue ", pool_.max_queue(), "); this call needs ",
+                     jobs.size(), ", retry later"));
+  }
+  // The handler is the stream's only writer: headers first, then what the runs queue.
+  bool open = true;
+  for (Job& job : jobs) {
+    Response r = Tagged<Response>(job.label);
+    *r.mutable_header() = std::move(job.header);
+    open = open && writer->Write(r);
+  }
+  if (!open) queue.Close();
+  Response message;
+  while (true) {
+    const auto got = queue.Pop(&message, std::chrono::milliseconds(50));
+    if (got == StreamQueue<Response>::PopResult::kFinished) break;
+    if (got == StreamQueue<Response>::PopResult::kMessage) {
+      if (!writer->Write(message)) queue.Close();
+      continue;
+    }
+    if (queue.closed() || context->IsCancelled()) {
+      // The runs that have not started will not: take them back so the call can end now.
+      queue.Close();
+      queue.ProducerDone(pool_.Withdraw(ids));
+    }
+  }
+  if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+  if (cancel_all_) return Unavailable();
+  return grpc::Status::OK;
+}
+
+grpc::Status Service::Simulate(grpc::ServerContext* context, const v1::SimulateRequest* request,
+                               grpc::ServerWriter<v1::SimulateResponse>* writer) {
+  if (draining_) return Unavailable();
+  auto run = ResolveScenario(request->preset(), request->scene(), request->faults(),
+                             request->reference(), request->options());
+  if (!run.ok()) return ToGrpc(run.status());
+  if (absl::Status s = ApplyController(request->controller(), "", &run->scenario); !s.ok()) {
+    return ToGrpc(s);
+  }
+  auto job = MakeJob(*std::move(run), "", "");
+  if (!job.ok()) return ToGrpc(job.status());
+  std::vector<Job> jobs;
+  jobs.push_back(*std::move(job));
+  return Stream(context, writer, jobs, request->summary_only());
+}
+
+grpc::Status Service::Compare(grpc::ServerContext* context, const v1::CompareRequest* request,
+                              grpc::ServerWriter<v1::CompareResponse>* writer) {
+  if (draining_) return Unavailable();
+  if (request->runs_size() == 0) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "runs: must have >= 1 run, got 0");
+  }
+  if (request->runs_size() > options_.max_compare_runs) {
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        absl::StrCat("runs: must have <= ", options_.max_compare_runs,
+                                     " runs (server limit), got ", request->runs_size()));
+  }
+  auto base = ResolveScenario(request->preset(), request->scene(), request->faults(),
+                              request->reference(), request->options());
+  if (!base.ok()) return ToGrpc(base.status());
+  std::vector<Job> jobs;
+  std::set<std::string> labels;
+  for (int i = 0; i < request->runs_size(); ++i) {
+    const v1::ComparedRun& compared = request->runs(i);
+    const std::string prefix = absl::StrCat("runs[", i, "].");
+    if (!HasController(compared.controller())) {
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          absl::StrCat(prefix, "controller: must select a controller"));
+    }
+    ResolvedRun run = *base;
+    if (absl::Status s = ApplyController(compared.controller(), prefix, &run.scenario); !s.ok()) {
+      return ToGrpc(s);
+    }
+    std::string label = compared.label().empty()
+                            ? std::string(controllers::ControllerName(run.scenario.controller))
+                            : compared.label();
+    if (!labels.insert(label).second) {
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          absl::StrCat(prefix, "label: must be unique, got '", label,
+                                       "' twice"));
+    }
+    auto job = MakeJob(std::move(run), std::move(label), prefix);
+    if (!job.ok()) return ToGrpc(job.status());
+    jobs.push_back(*std::move(job));
+  }
+  return Stream(context, writer, jobs, request->summary_only());
+}
+
+}  // namespace armbench::server
