@@ -73,7 +73,12 @@ Scenario PaperArm3() {
   c.song_huang.core.kind = CoreFunctionKind::kRobot;
   s.controller = ControllerKind::kProposed;
 
-  s.options.dt = 1e-4;
+  // The step is the finding of docs/choices.md: at dt = 1e-4 the Nussbaum transient overshoots
+  // (ζ → 11.6, |ħ| ≈ 1e4) and the discrete loop diverges at t ≈ 0.04 s; from dt = 5e-5 down it
+  // completes, and at 1e-5 ζ and the tail error are within 0.3% / 15% of their dt → 0 values.
+  // Samples every 1 ms (decimation 100) are plenty for the figures.
+  s.options.dt = 1e-5;
+  s.options.decimation = 100;
   s.options.duration = 20.0;
   return s;
 }
@@ -126,7 +131,10 @@ Scenario PaperMimo2(double polarity) {
   c.song_huang.core.kind = CoreFunctionKind::kMimo;
   s.controller = ControllerKind::kProposed;
 
-  s.options.dt = 1e-4;
+  // b = +1 diverges at dt = 2e-4 and completes from 1e-4 down (docs/choices.md); 1e-5 keeps the
+  // same margin to the stiff Nussbaum transient as the arm.
+  s.options.dt = 1e-5;
+  s.options.decimation = 100;
   s.options.duration = 20.0;
   return s;
 }

@@ -21,6 +21,9 @@ using Eigen::VectorXd;
 // Upper bound on the steps of one run, so a typo (duration 1e9) is refused, not attempted.
 constexpr double kMaxSteps = 1e10;
 
+// |ħ(ζ)| from which a divergence is reported as possibly step-size related.
+constexpr double kStiffNussbaumGain = 100.0;
+
 absl::Status FieldError(const std::string& field, const std::string& bound, double got) {
   return absl::InvalidArgumentError(absl::StrCat(field, ": must be ", bound, ", got ", got));
 }
@@ -270,6 +273,19 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     result.diverged_signal = std::move(signal);
     result.detail = std::move(detail);
     result.end_time = t;
+    // Make the step-size finding visible: a Nussbaum gain this large turns the discrete loop
+    // stiff, and whether it diverges then depends on dt.
+    if (std::isfinite(trace.zeta)) {
+      absl::StrAppendFormat(&result.detail, " (zeta = %.4g, hbar = %.3g at the last control update",
+                            trace.zeta, trace.hbar);
+      if (!(std::abs(trace.hbar) < kStiffNussbaumGain)) {
+        absl::StrAppendFormat(&result.detail,
+                              "; a gain this large can make the loop too stiff for dt = %g s: "
+                              "compare a smaller dt",
+                              o.dt);
+      }
+      result.detail += ")";
+    }
   };
 
   std::int64_t k = 0;

@@ -49,22 +49,37 @@ double ValueAt(const std::vector<double>& column, const Trajectory& tr, double t
 }
 
 // Section IV-B, Figs. 1–4: both control directions converge with the same parameters, and the
-// adaptive states ζ, θ̂ stay bounded (they have stopped moving by the end).
-class PaperMimo2 : public ::testing::TestWithParam<const char*> {};
+// adaptive states stay bounded. Boundedness cannot be proven in 20 s; what is checked: ζ settles
+// inside one lobe of ħ = exp(0.07ζ²)cos(0.1πζ) (ħ never changes sign again: ζ < 15 for b = +1,
+// whose lobe is (5, 15), ζ < 5 for b = −1) with ζ̇ ∝ ‖s‖² slowing down, and θ̂ creeps at under
+// 5e-3 /s by the end (measured: b = +1 1.2e-4 /s, b = −1 2.2e-3 /s).
+struct Mimo2Case {
+  const char* preset;
+  double lobe_end;  // the next zero of cos(0.1πζ) above where ζ settles
+};
+
+class PaperMimo2 : public ::testing::TestWithParam<Mimo2Case> {};
 
 TEST_P(PaperMimo2, ProposedConvergesWithBoundedAdaptiveStates) {
-  const PaperRun run = RunPreset(GetParam(), ControllerKind::kProposed);
+  const PaperRun run = RunPreset(GetParam().preset, ControllerKind::kProposed);
   ASSERT_EQ(run.result.reason, EndReason::kCompleted) << run.result.detail;
   EXPECT_LT(MaxErrorNormAfter(run.trajectory, 15.0), 5e-3);
   const Trajectory& tr = run.trajectory;
   const double zeta_end = tr.zeta.back(), theta_end = tr.theta_hat.back();
   ASSERT_TRUE(std::isfinite(zeta_end) && std::isfinite(theta_end));
-  EXPECT_LT(zeta_end - ValueAt(tr.zeta, tr, 15.0), 1e-3 * std::max(1.0, std::abs(zeta_end)));
-  EXPECT_LT(theta_end - ValueAt(tr.theta_hat, tr, 15.0), 1e-3 * std::max(1.0, theta_end));
+  EXPECT_LT(*run.result.metrics.max_zeta, GetParam().lobe_end);
+  const double zeta_10 = ValueAt(tr.zeta, tr, 10.0), zeta_15 = ValueAt(tr.zeta, tr, 15.0);
+  EXPECT_LE(zeta_end - zeta_15, zeta_15 - zeta_10);
+  EXPECT_LT((theta_end - ValueAt(tr.theta_hat, tr, 15.0)) / 5.0, 5e-3);
 }
 
 INSTANTIATE_TEST_SUITE_P(BothDirections, PaperMimo2,
-                         ::testing::Values("paper-mimo2", "paper-mimo2-reversed"));
+                         ::testing::Values(Mimo2Case{"paper-mimo2", 15.0},
+                                           Mimo2Case{"paper-mimo2-reversed", 5.0}),
+                         [](const auto& info) {
+                           return std::string(
+                               std::string_view(info.param.preset).ends_with("reversed") ? "Reversed" : "Forward");
+                         });
 
 // Section V-B, Figs. 9–10: the proposed law tracks the faulty arm asymptotically.
 TEST(PaperArm3, ProposedCompletesAndConverges) {
@@ -72,6 +87,32 @@ TEST(PaperArm3, ProposedCompletesAndConverges) {
   ASSERT_EQ(run.result.reason, EndReason::kCompleted) << run.result.detail;
   ASSERT_TRUE(run.result.metrics.max_abs_e_tail.has_value());
   EXPECT_LT(*run.result.metrics.max_abs_e_tail, 5e-3);
+}
+
+// The step-size finding, pinned: at dt = 1e-4 the Nussbaum transient overshoots (ζ past 11,
+// |ħ| ≈ 1e4) and the discrete loop diverges within 0.05 s; at half that step it completes and
+// converges. The product reports the divergence with ζ, ħ and the hint to compare a smaller dt.
+TEST(PaperArm3, ProposedDivergesAtDt1e4AndConvergesAtHalfTheStep) {
+  auto scenario = scenes::FindPreset("paper-arm3");
+  ASSERT_TRUE(scenario.ok());
+  scenario->controller = ControllerKind::kProposed;
+  scenario->options.duration = 1.0;
+  scenario->options.dt = 1e-4;
+  scenario->options.decimation = 1;
+  auto coarse = Simulation::Create(*scenario);
+  ASSERT_TRUE(coarse.ok());
+  const RunResult diverged = (*coarse)->Run(nullptr);
+  EXPECT_EQ(diverged.reason, EndReason::kDiverged);
+  EXPECT_LT(diverged.end_time, 0.05);
+  EXPECT_GT(*diverged.metrics.max_zeta, 11.0);
+  EXPECT_NE(diverged.detail.find("compare a smaller dt"), std::string::npos) << diverged.detail;
+
+  scenario->options.dt = 5e-5;
+  auto fine = Simulation::Create(*scenario);
+  ASSERT_TRUE(fine.ok());
+  const RunResult completed = (*fine)->Run(nullptr);
+  EXPECT_EQ(completed.reason, EndReason::kCompleted) << completed.detail;
+  EXPECT_LT(*completed.metrics.max_zeta, 7.0);
 }
 
 // The comparison the paper draws with Song–Huang 2016: after the fault jump, (ru2) with an

@@ -17,6 +17,8 @@ scenes::Scenario Preset(std::string_view name, double duration) {
   auto s = scenes::FindPreset(name);
   EXPECT_TRUE(s.ok()) << s.status();
   s->options.duration = duration;
+  s->options.dt = 1e-5;  // the presets' step, stated here because the counts below depend on it
+  s->options.decimation = 1;
   return *s;
 }
 
@@ -45,7 +47,7 @@ TEST(Simulation, RefusesBadOptionsNamingTheField) {
   s.options.dt = -1;
   EXPECT_THAT(std::string(Simulation::Create(s).status().message()), HasSubstr("options.dt: must be > 0"));
   s = Preset("paper-arm3", 1.0);
-  s.options.control_period = 1.5e-4;
+  s.options.control_period = 1.5e-5;
   EXPECT_THAT(std::string(Simulation::Create(s).status().message()),
               HasSubstr("options.control_period: must be a multiple of dt"));
   s = Preset("paper-arm3", 1.0);
@@ -61,14 +63,14 @@ TEST(Simulation, RefusesBadOptionsNamingTheField) {
 }
 
 TEST(Simulation, RecordsOneSamplePerDecimatedStepWithEverySignal) {
-  scenes::Scenario s = Preset("paper-arm3", 0.1);
+  scenes::Scenario s = Preset("paper-arm3", 0.01);
   RunResult full_result;
   const Trajectory full = RunToTrajectory(s, &full_result);
   EXPECT_EQ(full_result.reason, EndReason::kCompleted);
   EXPECT_EQ(full_result.steps, 1000);
   EXPECT_EQ(full.size(), 1000);
-  EXPECT_DOUBLE_EQ(full.t[999], 0.0999);
-  EXPECT_DOUBLE_EQ(full_result.end_time, 0.1);
+  EXPECT_DOUBLE_EQ(full.t[999], 0.00999);
+  EXPECT_DOUBLE_EQ(full_result.end_time, 0.01);
 
   s.options.decimation = 7;
   const Trajectory sparse = RunToTrajectory(s);
@@ -87,7 +89,7 @@ TEST(Simulation, ErrorIsMeasuredMinusReference) {
 }
 
 TEST(Simulation, HoldsTheControlOverTheControlPeriod) {
-  scenes::Scenario s = Preset("paper-arm3", 0.05);
+  scenes::Scenario s = Preset("paper-arm3", 0.005);
   s.options.control_period = 10 * s.options.dt;
   const Trajectory tr = RunToTrajectory(s);
   int changes_inside_period = 0, changes_at_ticks = 0;
@@ -170,6 +172,7 @@ TEST(Simulation, TheCancelCallbackIsPolled) {
   const RunResult r = (*sim)->Run(nullptr, [&polls] { return ++polls == 3; }, 100);
   EXPECT_EQ(r.reason, EndReason::kCancelled);
   EXPECT_EQ(r.steps, 300);
+  EXPECT_DOUBLE_EQ(r.end_time, 0.003);
 }
 
 TEST(Simulation, MetricsAgreeWithTheRecordedTrajectory) {
