@@ -271,13 +271,13 @@ grpc::Status Service::Compare(grpc::ServerContext* context, const v1::CompareReq
     std::string label = compared.label().empty()
                             ? std::string(controllers::ControllerName(run.scenario.controller))
                             : compared.label();
+    auto job = MakeJob(std::move(run), label, prefix);
+    if (!job.ok()) return ToGrpc(job.status());
     if (!labels.insert(label).second) {
       return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
                           absl::StrCat(prefix, "label: must be unique, got '", label,
                                        "' twice"));
     }
-    auto job = MakeJob(std::move(run), std::move(label), prefix);
-    if (!job.ok()) return ToGrpc(job.status());
     jobs.push_back(*std::move(job));
   }
   return Stream(context, writer, jobs, request->summary_only());

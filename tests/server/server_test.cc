@@ -1,0 +1,191 @@
+// The server over loopback TCP: exclusive ports, health, shutdown, and the binary's signals.
+
+#include "server/server.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstring>
+#include <future>
+#include <thread>
+
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "scenes/presets.h"
+#include "sim/simulation.h"
+#include "tests/server/test_server.h"
+
+extern char** environ;
+
+namespace armbench::server {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::ShortArm3;
+using testing::TestOptions;
+
+ServerOptions TcpOptions() {
+  ServerOptions o = TestOptions();
+  o.listen = "127.0.0.1:0";  // any free port
+  return o;
+}
+
+std::shared_ptr<grpc::Channel> TcpChannel(int port) {
+  return grpc::CreateChannel("127.0.0.1:" + std::to_string(port),
+                             grpc::InsecureChannelCredentials());
+}
+
+grpc::health::v1::HealthCheckResponse::ServingStatus Health(
+    const std::shared_ptr<grpc::Channel>& channel, const std::string& service = "") {
+  auto stub = grpc::health::v1::Health::NewStub(channel);
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service(service);
+  grpc::health::v1::HealthCheckResponse response;
+  const grpc::Status status = stub->Check(&context, request, &response);
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  return response.status();
+}
+
+TEST(ServerTest, SimulateOverLoopbackTcpMatchesTheLibraryBitForBit) {
+  auto server = testing::StartServer(TcpOptions());
+  ASSERT_NE(server, nullptr);
+  ASSERT_GT(server->port(), 0);
+  auto stub = v1::ArmBench::NewStub(TcpChannel(server->port()));
+  const auto streamed = testing::Simulate(*stub, ShortArm3(2.0));
+  ASSERT_TRUE(streamed.status.ok()) << streamed.status.error_message();
+
+  scenes::Scenario s = *scenes::FindPreset("paper-arm3");
+  s.options.duration = 2.0;
+  auto simulation = sim::Simulation::Create(s);
+  ASSERT_TRUE(simulation.ok());
+  sim::Trajectory direct(3);
+  const sim::RunResult result = (*simulation)->Run(&direct);
+  ASSERT_EQ(streamed.run.columns.size(), sim::Signals(3).size());
+  for (int i = 0; i < streamed.run.header.signals_size(); ++i) {
+    const auto& column = *direct.column(streamed.run.header.signals(i).name());
+    const auto& got = streamed.run.columns[static_cast<std::size_t>(i)];
+    ASSERT_EQ(got.size(), column.size());
+    EXPECT_EQ(std::memcmp(got.data(), column.data(), got.size() * sizeof(double)), 0)
+        << streamed.run.header.signals(i).name();
+  }
+  EXPECT_EQ(streamed.run.summary.metrics().at("rms_e"), *result.metrics.rms_e);
+}
+
+TEST(ServerTest, ASecondServerOnATakenPortFailsAtStart) {
+  auto first = testing::StartServer(TcpOptions());
+  ASSERT_NE(first, nullptr);
+  ServerOptions o = TcpOptions();
+  o.listen = "127.0.0.1:" + std::to_string(first->port());
+  auto second = Server::Start(o);
+  ASSERT_FALSE(second.ok());
+  EXPECT_THAT(std::string(second.status().message()),
+              HasSubstr("cannot listen on " + o.listen));
+  // The first one still serves.
+  EXPECT_EQ(Health(TcpChannel(first->port())),
+            grpc::health::v1::HealthCheckResponse::SERVING);
+}
+
+TEST(ServerTest, HealthServesTheServiceByName) {
+  auto server = testing::StartServer(TcpOptions());
+  ASSERT_NE(server, nullptr);
+  EXPECT_EQ(Health(TcpChannel(server->port()), "armbench.v1.ArmBench"),
+            grpc::health::v1::HealthCheckResponse::SERVING);
+}
+
+// A stream that is live when shutdown begins: health goes NOT_SERVING and new calls are refused
+// during the grace period, then the stream is cancelled and ends with a summary.
+TEST(ServerTest, ShutdownWhileStreamingDrainsThenCancelsWithinTheGracePeriod) {
+  ServerOptions o = TcpOptions();
+  o.grace_period = 1.0;
+  auto server = testing::StartServer(o);
+  ASSERT_NE(server, nullptr);
+  auto channel = TcpChannel(server->port());
+  auto stub = v1::ArmBench::NewStub(channel);
+
+  grpc::ClientContext context;
+  v1::SimulateRequest long_run = ShortArm3(20.0);
+  long_run.mutable_options()->set_chunk_samples(50);
+  auto reader = stub->Simulate(&context, long_run);
+  v1::SimulateResponse response;
+  ASSERT_TRUE(reader->Read(&response));
+  ASSERT_TRUE(reader->Read(&response));  // streaming
+
+  const auto begun = std::chrono::steady_clock::now();
+  auto shutdown = std::async(std::launch::async, [&] { server->Shutdown(); });
+  // During the grace period: NOT_SERVING, and new calls are refused.
+  while (Health(channel) != grpc::health::v1::HealthCheckResponse::NOT_SERVING) {
+    std::this_thread::yield();
+  }
+  const auto refused = testing::Simulate(*stub, ShortArm3(0.05));
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::UNAVAILABLE);
+
+  testing::CollectedRun rest;
+  while (reader->Read(&response)) rest.AddResponse(response);
+  const grpc::Status status = reader->Finish();
+  shutdown.get();
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE) << status.error_message();
+  ASSERT_TRUE(rest.has_summary);
+  EXPECT_EQ(rest.summary.reason(), v1::END_REASON_CANCELLED);
+  EXPECT_LT(rest.summary.end_time(), 20.0);
+  // Not a speed bound: the 20 s run would take far longer than the grace period plus the
+  // cancellation's allowance if shutdown waited for it.
+  EXPECT_LT(took, o.grace_period + 10.0);
+}
+
+TEST(ServerTest, ShutdownWithoutRunsIsImmediateAndIdempotent) {
+  auto server = testing::StartServer(TcpOptions());
+  ASSERT_NE(server, nullptr);
+  server->Shutdown();
+  server->Shutdown();
+}
+
+#ifdef ARMBENCH_SERVER_BINARY
+// The binary: serves, and on SIGTERM drains and exits 0; a second one on its port exits 1.
+pid_t Spawn(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  EXPECT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
+  return pid;
+}
+
+int ExitCode(pid_t pid) {
+  int status = 0;
+  EXPECT_EQ(waitpid(pid, &status, 0), pid);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+TEST(ServerBinaryTest, ExitsZeroOnSigtermAndRefusesATakenPort) {
+  // A free port: bind one, note it, let it go.
+  int port = 0;
+  {
+    auto probe = testing::StartServer(TcpOptions());
+    ASSERT_NE(probe, nullptr);
+    port = probe->port();
+  }
+  const std::string listen = "127.0.0.1:" + std::to_string(port);
+  const pid_t server = Spawn({ARMBENCH_SERVER_BINARY, "--listen", listen, "--workers", "1",
+                              "--grace-period", "0.5", "--log-level", "warn"});
+  auto channel = TcpChannel(port);
+  ASSERT_TRUE(channel->WaitForConnected(std::chrono::system_clock::now() +
+                                        std::chrono::seconds(60)));
+  EXPECT_EQ(Health(channel), grpc::health::v1::HealthCheckResponse::SERVING);
+
+  const pid_t second = Spawn({ARMBENCH_SERVER_BINARY, "--listen", listen});
+  EXPECT_EQ(ExitCode(second), 1);
+
+  ASSERT_EQ(kill(server, SIGTERM), 0);
+  EXPECT_EQ(ExitCode(server), 0);
+}
+#endif
+
+}  // namespace
+}  // namespace armbench::server

@@ -1,0 +1,556 @@
+// The service end to end over an in-process channel: results, tagging, validation, admission,
+// cancellation.
+
+#include "server/service.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <thread>
+
+#include "scenes/presets.h"
+#include "sim/simulation.h"
+#include "tests/server/test_server.h"
+
+namespace armbench::server {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::CollectedRun;
+using testing::ShortArm3;
+using testing::TestOptions;
+
+// The library's own run of a preset with one controller and a duration override.
+struct DirectRun {
+  std::unique_ptr<sim::Trajectory> trajectory;
+  sim::RunResult result;
+};
+DirectRun RunDirectly(const std::string& preset, controllers::ControllerKind kind,
+                      double duration) {
+  scenes::Scenario s = *scenes::FindPreset(preset);
+  s.controller = kind;
+  s.options.duration = duration;
+  auto simulation = sim::Simulation::Create(s);
+  EXPECT_TRUE(simulation.ok()) << simulation.status();
+  DirectRun out;
+  out.trajectory = std::make_unique<sim::Trajectory>((*simulation)->dof());
+  out.result = (*simulation)->Run(out.trajectory.get());
+  return out;
+}
+
+// Bit-for-bit equality of two columns (NaN included).
+bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+void ExpectSameSamples(const CollectedRun& streamed, const sim::Trajectory& direct) {
+  ASSERT_TRUE(streamed.has_header);
+  for (int i = 0; i < streamed.header.signals_size(); ++i) {
+    const std::string& name = streamed.header.signals(i).name();
+    const std::vector<double>* column = direct.column(name);
+    ASSERT_NE(column, nullptr) << name;
+    EXPECT_TRUE(SameBits(streamed.columns[static_cast<std::size_t>(i)], *column))
+        << name << ": " << streamed.columns[static_cast<std::size_t>(i)].size() << " streamed vs "
+        << column->size() << " direct values";
+  }
+}
+
+void ExpectSameMetrics(const v1::RunSummary& summary, const sim::Metrics& metrics) {
+  for (const auto& [name, value] : metrics.Named()) {
+    const auto it = summary.metrics().find(std::string(name));
+    if (value.has_value()) {
+      ASSERT_NE(it, summary.metrics().end()) << name;
+      EXPECT_EQ(it->second, *value) << name;
+    } else {
+      EXPECT_EQ(it, summary.metrics().end()) << name << " is undefined but was sent";
+    }
+  }
+}
+
+class ServiceTest : public ::testing::Test {
+ protected:
+  void StartWith(const ServerOptions& options) {
+    server_ = testing::StartServer(options);
+    ASSERT_NE(server_, nullptr);
+    stub_ = testing::InProcessStub(*server_);
+  }
+  void SetUp() override { StartWith(TestOptions()); }
+
+  // Waits (without a bound on speed) until no run is admitted.
+  void WaitUntilIdle() {
+    ASSERT_TRUE(server_->service().WaitIdle(std::chrono::steady_clock::now() +
+                                            std::chrono::seconds(60)));
+  }
+
+  std::unique_ptr<Server> server_;
+  std::unique_ptr<v1::ArmBench::Stub> stub_;
+};
+
+TEST_F(ServiceTest, SimulateStreamsExactlyTheLibrarysSamplesAndMetrics) {
+  v1::SimulateRequest request = ShortArm3(2.0);
+  request.mutable_options()->set_chunk_samples(777);  // not a divisor: a partial last chunk
+  const auto streamed = testing::Simulate(*stub_, request);
+  ASSERT_TRUE(streamed.status.ok()) << streamed.status.error_message();
+  const DirectRun direct = RunDirectly("paper-arm3", controllers::ControllerKind::kProposed, 2.0);
+
+  ExpectSameSamples(streamed.run, *direct.trajectory);
+  ASSERT_TRUE(streamed.run.has_summary);
+  const v1::RunSummary& summary = streamed.run.summary;
+  EXPECT_EQ(summary.reason(), v1::END_REASON_COMPLETED);
+  EXPECT_EQ(summary.steps(), direct.result.steps);
+  EXPECT_EQ(summary.samples(), direct.result.samples);
+  EXPECT_EQ(summary.end_time(), direct.result.end_time);
+  ExpectSameMetrics(summary, direct.result.metrics);
+  EXPECT_FALSE(streamed.run.message_after_summary);
+}
+
+TEST_F(ServiceTest, HeaderDescribesTheResolvedRun) {
+  const auto streamed = testing::Simulate(*stub_, ShortArm3(0.5));
+  ASSERT_TRUE(streamed.status.ok()) << streamed.status.error_message();
+  const v1::RunHeader& h = streamed.run.header;
+  const scenes::RunOptions preset = scenes::FindPreset("paper-arm3")->options;
+  const std::int64_t steps = std::llround(0.5 / preset.dt);
+  EXPECT_EQ(h.dof(), 3);
+  EXPECT_EQ(h.total_steps(), steps);
+  EXPECT_EQ(h.expected_samples(), (steps + preset.decimation - 1) / preset.decimation);
+  EXPECT_EQ(h.server_version(), ServerVersion());
+  EXPECT_FALSE(h.run_id().empty());
+  const std::vector<sim::SignalInfo> signals = sim::Signals(3);
+  ASSERT_EQ(h.signals_size(), static_cast<int>(signals.size()));
+  for (int i = 0; i < h.signals_size(); ++i) {
+    EXPECT_EQ(h.signals(i).name(), signals[static_cast<std::size_t>(i)].name);
+    EXPECT_EQ(h.signals(i).width(), signals[static_cast<std::size_t>(i)].width);
+  }
+  // Every default filled in: the preset's tuning and options, with the override.
+  EXPECT_EQ(h.scenario().preset(), "paper-arm3");
+  EXPECT_EQ(h.scenario().options().duration(), 0.5);
+  EXPECT_EQ(h.scenario().options().dt(), preset.dt);
+  EXPECT_EQ(h.scenario().options().decimation(), preset.decimation);
+  ASSERT_TRUE(h.scenario().controller().has_proposed());
+  EXPECT_EQ(h.scenario().controller().proposed().k(), 100.0);
+  EXPECT_EQ(h.scenario().controller().proposed().nussbaum().kind(),
+            v1::NUSSBAUM_KIND_EXP_SQ_COS);
+  EXPECT_EQ(h.scenario().scene().arm().links_size(), 3);
+  EXPECT_EQ(h.scenario().faults().actuators_size(), 3);
+}
+
+TEST_F(ServiceTest, ChunksAreBoundedInSamplesAndCoverTheRunInOrder) {
+  v1::SimulateRequest request = ShortArm3(0.03);
+  request.mutable_options()->set_dt(1e-5);
+  request.mutable_options()->set_decimation(1);
+  request.mutable_options()->set_chunk_samples(400);
+  const auto streamed = testing::Simulate(*stub_, request);
+  ASSERT_TRUE(streamed.status.ok());
+  std::int64_t next = 0;
+  for (std::size_t i = 0; i < streamed.run.chunk_sizes.size(); ++i) {
+    EXPECT_LE(streamed.run.chunk_sizes[i], 400);
+    EXPECT_EQ(streamed.run.chunk_starts[i], next);
+    next += streamed.run.chunk_sizes[i];
+  }
+  EXPECT_EQ(next, 3000);
+}
+
+TEST_F(ServiceTest, ChunksShrinkToTheServersByteBound) {
+  ServerOptions o = TestOptions();
+  o.max_chunk_bytes = 64 * 1024;
+  StartWith(o);
+  v1::SimulateRequest request = ShortArm3(0.3);
+  request.mutable_options()->set_chunk_samples(100000);
+  const auto streamed = testing::Simulate(*stub_, request);
+  ASSERT_TRUE(streamed.status.ok());
+  const int per_chunk = streamed.run.header.chunk_samples();
+  EXPECT_LE(per_chunk * 28 * 8, o.max_chunk_bytes);  // 28 doubles per sample for m = 3
+  for (int n : streamed.run.chunk_sizes) EXPECT_LE(n, per_chunk);
+}
+
+TEST_F(ServiceTest, SummaryOnlySendsNoChunksButTheSameMetrics) {
+  v1::SimulateRequest request = ShortArm3(0.5);
+  request.set_summary_only(true);
+  const auto streamed = testing::Simulate(*stub_, request);
+  ASSERT_TRUE(streamed.status.ok());
+  EXPECT_TRUE(streamed.run.chunk_sizes.empty());
+  const DirectRun direct = RunDirectly("paper-arm3", controllers::ControllerKind::kProposed, 0.5);
+  ExpectSameMetrics(streamed.run.summary, direct.result.metrics);
+}
+
+TEST_F(ServiceTest, CompareTagsEveryMessageWithItsRunAndSummarisesEachRun) {
+  ServerOptions o = TestOptions();
+  o.workers = 3;
+  StartWith(o);
+  v1::CompareRequest request;
+  request.set_preset("paper-arm3");
+  request.mutable_options()->set_duration(1.0);
+  request.mutable_options()->set_chunk_samples(100);
+  request.add_runs()->mutable_controller()->mutable_proposed();
+  auto* known = request.add_runs();
+  known->set_label("known");
+  known->mutable_controller()->mutable_proposed_known();
+  request.add_runs()->mutable_controller()->mutable_pd()->set_kp(300.0);
+
+  grpc::ClientContext context;
+  auto reader = stub_->Compare(&context, request);
+  std::map<std::string, CollectedRun> runs;
+  std::map<std::string, std::pair<int, int>> first_last;  // message positions of each run
+  v1::CompareResponse response;
+  for (int position = 0; reader->Read(&response); ++position) {
+    runs[response.label()].AddResponse(response);
+    auto [it, fresh] = first_last.try_emplace(response.label(), position, position);
+    it->second.second = position;
+  }
+  ASSERT_TRUE(reader->Finish().ok());
+  ASSERT_EQ(runs.size(), 3u);
+  const std::pair<std::string, controllers::ControllerKind> expected[] = {
+      {"proposed", controllers::ControllerKind::kProposed},
+      {"known", controllers::ControllerKind::kProposedKnown},
+      {"pd", controllers::ControllerKind::kPd}};
+  for (const auto& [label, kind] : expected) {
+    SCOPED_TRACE(label);
+    const CollectedRun& run = runs[label];
+    ASSERT_TRUE(run.has_header);
+    ASSERT_TRUE(run.has_summary);
+    EXPECT_FALSE(run.message_before_header);
+    EXPECT_FALSE(run.message_after_summary);
+    EXPECT_EQ(run.summary.reason(), v1::END_REASON_COMPLETED);
+    // Concurrent runs give the bits of a run alone.
+    scenes::Scenario s = *scenes::FindPreset("paper-arm3");
+    s.controller = kind;
+    s.options.duration = 1.0;
+    s.controllers.pd.kp = 300.0;
+    auto simulation = sim::Simulation::Create(s);
+    ASSERT_TRUE(simulation.ok());
+    sim::Trajectory direct((*simulation)->dof());
+    const sim::RunResult result = (*simulation)->Run(&direct);
+    ExpectSameSamples(run, direct);
+    ExpectSameMetrics(run.summary, result.metrics);
+  }
+  EXPECT_EQ(runs["pd"].header.scenario().controller().pd().kp(), 300.0);
+  // The runs overlapped: each one's messages interleave with another's.
+  int overlapping = 0;
+  for (const auto& [a, ra] : first_last) {
+    for (const auto& [b, rb] : first_last) {
+      if (a < b && ra.first < rb.second && rb.first < ra.second) ++overlapping;
+    }
+  }
+  EXPECT_GT(overlapping, 0);
+}
+
+// ---- Validation ----------------------------------------------------------------------------
+
+struct BadRequest {
+  std::string name;
+  std::function<void(v1::SimulateRequest&)> edit;
+  grpc::StatusCode code;
+  std::string field;  // what the message must name
+};
+
+class InvalidSimulateTest : public ServiceTest,
+                            public ::testing::WithParamInterface<BadRequest> {};
+
+TEST_P(InvalidSimulateTest, IsRefusedNamingTheFieldAndTheServerServesTheNextRequest) {
+  v1::SimulateRequest request = ShortArm3(0.05);
+  GetParam().edit(request);
+  const auto refused = testing::Simulate(*stub_, request);
+  EXPECT_EQ(refused.status.error_code(), GetParam().code) << refused.status.error_message();
+  EXPECT_THAT(refused.status.error_message(), HasSubstr(GetParam().field));
+  EXPECT_FALSE(refused.run.has_header);
+
+  const auto next = testing::Simulate(*stub_, ShortArm3(0.05));
+  EXPECT_TRUE(next.status.ok()) << next.status.error_message();
+  EXPECT_EQ(next.run.summary.reason(), v1::END_REASON_COMPLETED);
+}
+
+void ThreeActuators(v1::SimulateRequest& r, const std::string& rho0) {
+  for (int i = 0; i < 3; ++i) {
+    auto* segment = r.mutable_faults()->add_actuators()->add_segments();
+    segment->set_rho(i == 0 ? rho0 : "1");
+  }
+}
+
+const BadRequest kBadRequests[] = {
+    {"NegativeGain",
+     [](auto& r) { r.mutable_controller()->mutable_proposed()->set_k(-1); },
+     grpc::StatusCode::INVALID_ARGUMENT, "controller.proposed.k: must be > 0, got -1"},
+    {"NanNuRate",
+     [](auto& r) { r.mutable_controller()->mutable_proposed()->mutable_nu()->set_c(NAN); },
+     grpc::StatusCode::INVALID_ARGUMENT, "controller.proposed.nu.c"},
+    {"NegativeThetaHat0",
+     [](auto& r) { r.mutable_controller()->mutable_song_huang()->set_theta_hat0(-0.5); },
+     grpc::StatusCode::INVALID_ARGUMENT, "controller.song_huang.theta_hat0"},
+    {"UnknownNussbaumKind",
+     [](auto& r) {
+       r.mutable_controller()->mutable_proposed()->mutable_nussbaum()->set_kind(
+           static_cast<v1::NussbaumKind>(42));
+     },
+     grpc::StatusCode::INVALID_ARGUMENT, "controller.proposed.nussbaum.kind"},
+    {"InfiniteDt", [](auto& r) { r.mutable_options()->set_dt(INFINITY); },
+     grpc::StatusCode::INVALID_ARGUMENT, "options.dt"},
+    {"ControlPeriodNotAMultiple",
+     [](auto& r) {
+       r.mutable_options()->set_dt(1e-4);
+       r.mutable_options()->set_control_period(1.5e-4);
+     },
+     grpc::StatusCode::INVALID_ARGUMENT, "options.control_period"},
+    {"ZeroDecimation", [](auto& r) { r.mutable_options()->set_decimation(0); },
+     grpc::StatusCode::INVALID_ARGUMENT, "options.decimation"},
+    {"ZeroChunk", [](auto& r) { r.mutable_options()->set_chunk_samples(0); },
+     grpc::StatusCode::INVALID_ARGUMENT, "options.chunk_samples"},
+    {"UnknownPreset", [](auto& r) { r.set_preset("paper-arm7"); },
+     grpc::StatusCode::INVALID_ARGUMENT, "preset"},
+    {"UnknownVariable", [](auto& r) { ThreeActuators(r, "0.9+x"); },
+     grpc::StatusCode::INVALID_ARGUMENT, "faults.actuators[0].segments[0].rho"},
+    {"BadSyntax", [](auto& r) { ThreeActuators(r, "0.9+*"); },
+     grpc::StatusCode::INVALID_ARGUMENT, "faults.actuators[0].segments[0].rho"},
+    {"TooFewActuators",
+     [](auto& r) { r.mutable_faults()->add_actuators()->add_segments()->set_rho("1"); },
+     grpc::StatusCode::INVALID_ARGUMENT, "faults.actuators"},
+    {"ClearAndGiveActuators",
+     [](auto& r) {
+       ThreeActuators(r, "1");
+       r.mutable_faults()->set_clear_actuators(true);
+     },
+     grpc::StatusCode::INVALID_ARGUMENT, "faults.clear_actuators"},
+    {"WrongInitialStateDimension",
+     [](auto& r) {
+       r.mutable_scene()->add_q0(0.1);
+       r.mutable_scene()->add_q0(0.2);
+     },
+     grpc::StatusCode::INVALID_ARGUMENT, "scene.q0"},
+    {"NegativeLinkMass",
+     [](auto& r) {
+       auto* arm = r.mutable_scene()->mutable_arm();
+       for (int i = 0; i < 3; ++i) arm->add_links()->set_mass(i == 1 ? -2.0 : 0.5);
+     },
+     grpc::StatusCode::INVALID_ARGUMENT, "scene.arm.links[1].mass"},
+    {"BothReferenceKinds",
+     [](auto& r) {
+       r.mutable_reference()->add_sinusoids();
+       r.mutable_reference()->add_position("sin(t)");
+     },
+     grpc::StatusCode::INVALID_ARGUMENT, "reference"},
+    {"ReferenceWithoutDerivatives",
+     [](auto& r) {
+       for (int i = 0; i < 3; ++i) r.mutable_reference()->add_position("sin(t)");
+     },
+     grpc::StatusCode::INVALID_ARGUMENT, "reference.velocity"},
+    {"OpenLoopWrongDimension",
+     [](auto& r) { r.mutable_controller()->mutable_open_loop()->add_torque("1"); },
+     grpc::StatusCode::INVALID_ARGUMENT, "controller.open_loop.torque"},
+    {"SaturationNotPositive",
+     [](auto& r) {
+       for (double limit : {10.0, 0.0, 10.0}) r.mutable_faults()->add_saturation(limit);
+     },
+     grpc::StatusCode::INVALID_ARGUMENT, "faults.saturation[1]"},
+    {"DurationOverTheServerLimit", [](auto& r) { r.mutable_options()->set_duration(1e4); },
+     grpc::StatusCode::RESOURCE_EXHAUSTED, "options.duration: must be <= 60"},
+    {"StepsOverTheServerLimit", [](auto& r) { r.mutable_options()->set_dt(1e-9); },
+     grpc::StatusCode::RESOURCE_EXHAUSTED, "options.dt: duration / dt must be <= 10000000"},
+    {"TooManyLinks",
+     [](auto& r) {
+       auto* arm = r.mutable_scene()->mutable_arm();
+       for (int i = 0; i < 100; ++i) arm->add_links();
+     },
+     grpc::StatusCode::RESOURCE_EXHAUSTED, "scene.arm.links"},
+    {"OversizedRequest",
+     [](auto& r) { r.mutable_faults()->add_disturbance(std::string(5 << 20, '1')); },
+     grpc::StatusCode::RESOURCE_EXHAUSTED, ""},
+};
+
+INSTANTIATE_TEST_SUITE_P(EveryClass, InvalidSimulateTest, ::testing::ValuesIn(kBadRequests),
+                         [](const auto& test) { return test.param.name; });
+
+TEST_F(ServiceTest, ComputedTorqueNeedsAnArmScene) {
+  v1::SimulateRequest request;
+  request.set_preset("paper-mimo2");
+  request.mutable_options()->set_duration(0.1);
+  request.mutable_controller()->mutable_computed_torque();
+  const auto refused = testing::Simulate(*stub_, request);
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(refused.status.error_message(), HasSubstr("controller.computed_torque"));
+}
+
+grpc::Status CompareStatus(v1::ArmBench::Stub& stub, const v1::CompareRequest& request) {
+  grpc::ClientContext context;
+  auto reader = stub.Compare(&context, request);
+  v1::CompareResponse response;
+  while (reader->Read(&response)) {
+  }
+  return reader->Finish();
+}
+
+TEST_F(ServiceTest, CompareRefusesBadRunsNamingTheRun) {
+  v1::CompareRequest request;
+  request.set_preset("paper-arm3");
+  request.mutable_options()->set_duration(0.05);
+  EXPECT_THAT(CompareStatus(*stub_, request).error_message(), HasSubstr("runs: must have >= 1"));
+
+  request.add_runs()->mutable_controller()->mutable_pd();
+  request.add_runs()->mutable_controller()->mutable_pd()->set_kp(-3);
+  grpc::Status status = CompareStatus(*stub_, request);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("runs[1].controller.pd.kp: must be > 0, got -3"));
+
+  request.mutable_runs(1)->mutable_controller()->mutable_pd()->set_kp(3);
+  status = CompareStatus(*stub_, request);
+  EXPECT_THAT(status.error_message(), HasSubstr("runs[1].label: must be unique"));
+
+  request.mutable_runs(1)->set_label("pd-soft");
+  request.add_runs();
+  status = CompareStatus(*stub_, request);
+  EXPECT_THAT(status.error_message(), HasSubstr("runs[2].controller: must select"));
+
+  request.mutable_runs()->RemoveLast();
+  EXPECT_TRUE(CompareStatus(*stub_, request).ok());
+}
+
+TEST_F(ServiceTest, CompareOfMoreRunsThanTheServerHoldsIsRefusedAtOnce) {
+  v1::CompareRequest request;
+  request.set_preset("paper-arm3");
+  request.mutable_options()->set_duration(0.05);
+  for (int i = 0; i < 5; ++i) {  // workers 2 + queue 2
+    auto* run = request.add_runs();
+    run->set_label(std::to_string(i));
+    run->mutable_controller()->mutable_pd();
+  }
+  EXPECT_EQ(CompareStatus(*stub_, request).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  request.mutable_runs()->RemoveLast();
+  EXPECT_TRUE(CompareStatus(*stub_, request).ok());
+}
+
+TEST_F(ServiceTest, ListPresetsGivesEveryPresetFullyResolved) {
+  grpc::ClientContext context;
+  v1::ListPresetsResponse response;
+  ASSERT_TRUE(stub_->ListPresets(&context, {}, &response).ok());
+  ASSERT_EQ(response.presets_size(), static_cast<int>(scenes::Presets().size()));
+  for (const v1::Preset& p : response.presets()) {
+    EXPECT_FALSE(p.description().empty());
+    EXPECT_EQ(p.scenario().preset(), p.name());
+    EXPECT_TRUE(p.scenario().controller().params_case() != v1::Controller::PARAMS_NOT_SET);
+    EXPECT_GT(p.scenario().scene().q0_size(), 0);
+    EXPECT_EQ(p.controllers_size(), std::size(controllers::kAllControllers));
+  }
+  EXPECT_EQ(response.presets(0).name(), "paper-arm3");
+  EXPECT_TRUE(response.presets(1).scenario().scene().has_paper_mimo2());
+}
+
+TEST_F(ServiceTest, ListControllersGivesEachParameterItsDefaultBoundsAndDoc) {
+  grpc::ClientContext context;
+  v1::ListControllersRequest request;
+  request.set_preset("paper-mimo2");
+  v1::ListControllersResponse response;
+  ASSERT_TRUE(stub_->ListControllers(&context, request, &response).ok());
+  ASSERT_EQ(response.controllers_size(), std::size(controllers::kAllControllers));
+  std::map<std::string, v1::ParamInfo> proposed;
+  for (const v1::ControllerInfo& c : response.controllers()) {
+    EXPECT_FALSE(c.description().empty());
+    for (const v1::ParamInfo& p : c.params()) {
+      EXPECT_FALSE(p.doc().empty()) << c.name() << "." << p.name();
+      if (c.name() == "proposed") proposed[p.name()] = p;
+    }
+  }
+  EXPECT_EQ(proposed["k"].default_value(), "100");
+  EXPECT_EQ(proposed["k"].bounds(), "> 0");
+  EXPECT_EQ(proposed["lambda1"].default_value(), "10");  // the preset's tuning
+  EXPECT_EQ(proposed["lambda1"].unit(), "1/s");
+  EXPECT_EQ(proposed["nussbaum.kind"].type(), v1::PARAM_TYPE_ENUM);
+  EXPECT_THAT(proposed["nussbaum.kind"].choices(), ::testing::Contains("zeta2_sin"));
+  EXPECT_EQ(proposed["core.kind"].default_value(), "mimo");
+}
+
+// ---- Admission and cancellation ---------------------------------------------------------------
+
+// A long paper-arm3 run in small chunks, so that its stream stays open for the test.
+v1::SimulateRequest LongRun() {
+  v1::SimulateRequest r = ShortArm3(20.0);
+  r.mutable_options()->set_chunk_samples(50);
+  return r;
+}
+
+TEST_F(ServiceTest, CancelledCallFreesItsWorkerForTheNextCall) {
+  ServerOptions o = TestOptions();
+  o.workers = 1;
+  o.max_queue = 0;
+  StartWith(o);
+
+  grpc::ClientContext first;
+  auto reader = stub_->Simulate(&first, LongRun());
+  v1::SimulateResponse response;
+  ASSERT_TRUE(reader->Read(&response));  // header
+  ASSERT_TRUE(reader->Read(&response));  // a chunk: the run is on the worker
+  ASSERT_TRUE(response.has_chunk());
+
+  // The worker is busy and there is no queue: refused at once.
+  const auto refused = testing::Simulate(*stub_, ShortArm3(0.05));
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(refused.status.error_message(), HasSubstr("--workers 1"));
+
+  first.TryCancel();
+  while (reader->Read(&response)) {
+  }
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  WaitUntilIdle();
+
+  const auto admitted = testing::Simulate(*stub_, ShortArm3(0.05));
+  EXPECT_TRUE(admitted.status.ok()) << admitted.status.error_message();
+}
+
+TEST_F(ServiceTest, ExpiredDeadlineStopsTheRun) {
+  ServerOptions o = TestOptions();
+  o.workers = 1;
+  o.max_queue = 0;
+  StartWith(o);
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(300));
+  const auto expired = testing::Simulate(*stub_, LongRun(), &context);
+  EXPECT_EQ(expired.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  WaitUntilIdle();
+  EXPECT_TRUE(testing::Simulate(*stub_, ShortArm3(0.05)).status.ok());
+}
+
+TEST_F(ServiceTest, QueuedCallRunsWhenTheWorkerFrees) {
+  ServerOptions o = TestOptions();
+  o.workers = 1;
+  o.max_queue = 1;
+  StartWith(o);
+  testing::SimulateResult first, second;
+  std::thread a([&] { first = testing::Simulate(*stub_, ShortArm3(0.5)); });
+  std::thread b([&] { second = testing::Simulate(*stub_, ShortArm3(0.5)); });
+  a.join();
+  b.join();
+  EXPECT_TRUE(first.status.ok()) << first.status.error_message();
+  EXPECT_TRUE(second.status.ok()) << second.status.error_message();
+  EXPECT_TRUE(SameBits(first.run.columns[1], second.run.columns[1]));
+}
+
+TEST_F(ServiceTest, CancelledWhileQueuedLeavesTheQueue) {
+  ServerOptions o = TestOptions();
+  o.workers = 1;
+  o.max_queue = 1;
+  StartWith(o);
+  grpc::ClientContext running;
+  auto reader = stub_->Simulate(&running, LongRun());
+  v1::SimulateResponse response;
+  ASSERT_TRUE(reader->Read(&response));
+  ASSERT_TRUE(reader->Read(&response));  // running on the only worker
+
+  grpc::ClientContext queued;
+  auto waiting = stub_->Simulate(&queued, LongRun());
+  ASSERT_TRUE(waiting->Read(&response));  // its header: admitted, queued
+  ASSERT_TRUE(response.has_header());
+  queued.TryCancel();
+  while (waiting->Read(&response)) {
+  }
+  EXPECT_EQ(waiting->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  // Only the running call remains admitted: one more fits in the queue again.
+  while (server_->service().pool().pending() != 1) std::this_thread::yield();
+  running.TryCancel();
+  while (reader->Read(&response)) {
+  }
+  reader->Finish();
+}
+
+}  // namespace
+}  // namespace armbench::server

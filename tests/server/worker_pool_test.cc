@@ -1,0 +1,78 @@
+#include "server/worker_pool.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <future>
+#include <latch>
+
+namespace armbench::server {
+namespace {
+
+TEST(WorkerPoolTest, AdmitsUpToWorkersPlusQueueAndAllOrNothing) {
+  WorkerPool pool(1, 1);
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  std::latch started(1);
+  std::vector<std::uint64_t> ids;
+  ASSERT_TRUE(pool.TrySubmit({[&] {
+                                started.count_down();
+                                gate.wait();
+                              }},
+                             &ids));
+  started.wait();
+  // One worker busy, one queue slot: two more do not fit, even though one would.
+  EXPECT_FALSE(pool.TrySubmit({[] {}, [] {}}, &ids));
+  EXPECT_EQ(ids.size(), 1u);
+  std::atomic<int> ran{0};
+  EXPECT_TRUE(pool.TrySubmit({[&] { ++ran; }}, &ids));
+  EXPECT_FALSE(pool.TrySubmit({[&] { ++ran; }}, &ids));
+  EXPECT_EQ(pool.pending(), 2);
+  release.set_value();
+  EXPECT_TRUE(pool.WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
+  EXPECT_EQ(ran.load(), 1);
+}
+
+TEST(WorkerPoolTest, WithdrawnTasksNeverRun) {
+  WorkerPool pool(1, 2);
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  std::latch started(1);
+  std::vector<std::uint64_t> busy, queued;
+  ASSERT_TRUE(pool.TrySubmit({[&] {
+                                started.count_down();
+                                gate.wait();
+                              }},
+                             &busy));
+  started.wait();
+  std::atomic<bool> ran{false};
+  ASSERT_TRUE(pool.TrySubmit({[&] { ran = true; }}, &queued));
+  EXPECT_EQ(pool.Withdraw(busy), 0);  // started: not withdrawn
+  EXPECT_EQ(pool.Withdraw(queued), 1);
+  EXPECT_EQ(pool.pending(), 1);
+  release.set_value();
+  EXPECT_TRUE(pool.WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
+  EXPECT_FALSE(ran.load());
+}
+
+TEST(WorkerPoolTest, RunsTasksConcurrentlyOnItsWorkers) {
+  WorkerPool pool(3, 0);
+  std::latch all_running(3);
+  std::vector<std::uint64_t> ids;
+  std::vector<WorkerPool::Task> tasks(3, [&] { all_running.arrive_and_wait(); });
+  ASSERT_TRUE(pool.TrySubmit(std::move(tasks), &ids));
+  EXPECT_TRUE(pool.WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
+}
+
+TEST(WorkerPoolTest, DestructionRunsWhatIsQueued) {
+  std::atomic<int> ran{0};
+  {
+    WorkerPool pool(1, 4);
+    std::vector<std::uint64_t> ids;
+    ASSERT_TRUE(pool.TrySubmit({[&] { ++ran; }, [&] { ++ran; }, [&] { ++ran; }}, &ids));
+  }
+  EXPECT_EQ(ran.load(), 3);
+}
+
+}  // namespace
+}  // namespace armbench::server
