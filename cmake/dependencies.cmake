@@ -16,3 +16,5 @@ find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+# Scenario files and suites of the CLI.
+find_package(yaml-cpp CONFIG REQUIRED)

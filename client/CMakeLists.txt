@@ -1,0 +1,23 @@
+# The armbench CLI: a library of its testable pieces and the `armbench` executable.
+add_library(armbench_client_lib STATIC
+  commands.cc
+  connection.cc
+  in_process_server.cc
+  overrides.cc
+  plots.cc
+  progress.cc
+  request.cc
+  runner.cc
+  scenario_file.cc
+  suite.cc
+  summary.cc
+  trajectory_csv.cc
+)
+add_library(armbench::client ALIAS armbench_client_lib)
+target_include_directories(armbench_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armbench_client_lib
+  PUBLIC armbench::proto yaml-cpp absl::status absl::statusor absl::strings absl::str_format
+  PRIVATE armbench::server spdlog::spdlog armbench::warnings)
+
+add_executable(armbench main.cc)
+target_link_libraries(armbench PRIVATE armbench::client CLI11::CLI11 armbench::warnings)

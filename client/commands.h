@@ -1,0 +1,35 @@
+#pragma once
+// The CLI's commands, each returning the process exit code or an error for main() to print as
+// one line.
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "client/connection.h"
+#include "client/request.h"
+
+namespace armbench::client {
+
+/// Output and display options shared by run and compare.
+struct OutputOptions {
+  std::string out_dir;
+  double sample_rate_hz{0.0};  ///< > 0: CSV sample rate unless options.decimation is set
+  bool plots{true};
+  bool progress{true};            ///< still only when stderr is a terminal
+};
+
+absl::StatusOr<int> ListPresets(Connection& connection);
+absl::StatusOr<int> ListControllers(Connection& connection, const std::string& preset);
+absl::StatusOr<int> ShowPreset(Connection& connection, const std::string& preset,
+                               const std::string& controller);
+absl::StatusOr<int> RunCommand(Connection& connection, const RequestSpec& spec,
+                               const OutputOptions& output);
+absl::StatusOr<int> CompareCommand(Connection& connection, const RequestSpec& spec,
+                                   const std::vector<std::string>& controllers,
+                                   const OutputOptions& output);
+/// Exit 0 when every check passes, 1 otherwise.
+absl::StatusOr<int> BenchCommand(Connection& connection, const std::string& suite_path,
+                                 const std::string& junit_path, bool progress);
+
+}  // namespace armbench::client

@@ -1,0 +1,43 @@
+#pragma once
+// The client's connection: a remote armbench server (--server host:port), or an in-process
+// server started here and reached over an in-process channel, so every command works with
+// nothing else running.
+
+#include <grpcpp/grpcpp.h>
+
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "armbench/v1/armbench.grpc.pb.h"
+
+namespace armbench::client {
+
+class Connection {
+ public:
+  /// `server` empty: start an in-process server; else "host:port", checked reachable within
+  /// `connect_timeout` (an unreachable server is an error naming the address).
+  static absl::StatusOr<std::unique_ptr<Connection>> Open(
+      const std::string& server,
+      std::chrono::milliseconds connect_timeout = std::chrono::seconds(5));
+  ~Connection();
+
+  v1::ArmBench::Stub& stub() { return *stub_; }
+  /// "in-process" or the address.
+  const std::string& target() const { return target_; }
+
+ private:
+  Connection() = default;
+  struct InProcess;
+  std::unique_ptr<InProcess> in_process_;  // keeps the server alive; destroyed after the stub
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::ArmBench::Stub> stub_;
+  std::string target_;
+};
+
+/// A gRPC status as one line for the user: "invalid request: controller.proposed.k: must be > 0,
+/// got -1", "server unavailable at 127.0.0.1:50051: ...".
+std::string DescribeRpcError(const grpc::Status& status, const std::string& target);
+
+}  // namespace armbench::client

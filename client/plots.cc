@@ -1,0 +1,225 @@
+#include "client/plots.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_replace.h"
+#include "absl/strings/str_split.h"
+
+extern char** environ;
+
+namespace armbench::client {
+namespace {
+
+// A gnuplot single-quoted string (only ' needs escaping, as '').
+std::string Quote(const std::string& text) {
+  return absl::StrCat("'", absl::StrReplaceAll(text, {{"'", "''"}}), "'");
+}
+
+int Column(const FigureSet& set, const std::string& name) {
+  const auto it = std::find(set.columns.begin(), set.columns.end(), name);
+  return it == set.columns.end() ? 0 : static_cast<int>(it - set.columns.begin()) + 1;
+}
+
+constexpr const char* kColors[] = {"#0072b2", "#d55e00", "#009e73", "#cc79a7",
+                                   "#e69f00", "#56b4e9", "#000000", "#f0e442"};
+
+std::string Line(const PlotSeries& s, std::size_t i, const std::string& using_expr) {
+  return absl::StrCat(Quote(s.csv_path), " skip 1 using ", using_expr, " with lines lw 1.5 lc rgb '",
+                      kColors[i % (sizeof(kColors) / sizeof(kColors[0]))], "' title ",
+                      Quote(s.label), " noenhanced");
+}
+
+struct Panel {
+  std::string ylabel;
+  std::vector<std::string> lines;  // plot elements
+  bool log_y{false};
+  bool key{false};                 // draw the legend on this panel
+  std::string range;               // gnuplot commands that set the y range; empty: autoscale
+};
+
+// Commands that set the y range of column `column` to what the series reach after t >= from
+// (so that an initial transient does not flatten the rest of the plot).
+std::string RangeAfter(const FigureSet& set, int column, double from) {
+  std::string g = "set autoscale y\n";  // stats ignores points outside the current range
+  for (std::size_t k = 0; k < set.series.size(); ++k) {
+    absl::StrAppend(&g, "stats ", Quote(set.series[k].csv_path), " skip 1 using (($1 >= ", from,
+                    ") ? $", column, " : NaN) nooutput name 'S", k, "'\n");
+    absl::StrAppend(&g, k == 0 ? "ymin = S0_min; ymax = S0_max\n"
+                               : absl::StrCat("ymin = (S", k, "_min < ymin) ? S", k,
+                                              "_min : ymin; ymax = (S", k, "_max > ymax) ? S", k,
+                                              "_max : ymax\n"));
+  }
+  absl::StrAppend(&g, "pad = 0.05 * (ymax - ymin) + 1e-9 * (abs(ymax) + 1)\n",
+                  "set yrange [ymin - pad : ymax + pad]\n");
+  return g;
+}
+
+// One figure: panels stacked vertically, the time axis labelled on the bottom panel.
+std::string Figure(const FigureSet& set, const std::string& name, const std::string& title,
+                   const std::vector<Panel>& panels, const std::string& terminal) {
+  std::string g;
+  absl::StrAppend(&g, terminal, "\n");
+  absl::StrAppend(&g, "set output ", Quote(name), "\n");
+  absl::StrAppend(&g, "set multiplot layout ", panels.size(), ",1 title ",
+                  Quote(absl::StrCat(set.title, ": ", title)), " noenhanced\n");
+  for (std::size_t p = 0; p < panels.size(); ++p) {
+    const Panel& panel = panels[p];
+    absl::StrAppend(&g, "set ylabel ", Quote(panel.ylabel), "\n");
+    absl::StrAppend(&g, "set xlabel ", Quote(p + 1 == panels.size() ? "t [s]" : ""), "\n");
+    absl::StrAppend(&g, panel.log_y ? "set logscale y\nset format y '10^{%L}'\n"
+                                    : "unset logscale y\nset format y '% g'\n");
+    absl::StrAppend(&g, "set key ", panel.key ? "top right box opaque" : "off", "\n");
+    absl::StrAppend(&g, panel.range.empty() ? "set autoscale y\n" : panel.range);
+    absl::StrAppend(&g, "plot ", absl::StrJoin(panel.lines, ", \\\n     "), "\n");
+  }
+  absl::StrAppend(&g, "unset multiplot\nunset output\n");
+  return g;
+}
+
+std::string OutPath(const FigureSet& set, const std::string& stem, const std::string& ext) {
+  return (std::filesystem::path(set.out_dir) / absl::StrCat(stem, ".", ext)).string();
+}
+
+}  // namespace
+
+std::string FindGnuplot() {
+  if (const char* env = std::getenv("ARMBENCH_GNUPLOT")) {
+    const std::string path = env;
+    return !path.empty() && ::access(path.c_str(), X_OK) == 0 ? path : "";
+  }
+  const char* path_env = std::getenv("PATH");
+  for (absl::string_view dir : absl::StrSplit(path_env ? path_env : "/usr/bin:/bin", ':')) {
+    if (dir.empty()) continue;
+    const std::string candidate = absl::StrCat(dir, "/gnuplot");
+    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return "";
+}
+
+std::string GnuplotScript(const FigureSet& set) {
+  const int m = set.dof;
+  std::vector<std::pair<std::string, std::vector<Panel>>> figures;  // stem → panels
+  std::vector<std::string> titles;
+
+  std::vector<Panel> error, input;
+  for (int i = 1; i <= m; ++i) {
+    Panel e{absl::StrCat("e_", i, " [rad]"), {}, false, i == 1, ""};
+    Panel u{absl::StrCat("u_", i, " [N·m]"), {}, false, i == 1, ""};
+    if (set.clip_before > 0) u.range = RangeAfter(set, Column(set, absl::StrCat("u", i)), set.clip_before);
+    for (std::size_t k = 0; k < set.series.size(); ++k) {
+      e.lines.push_back(Line(set.series[k], k, absl::StrCat("1:", Column(set, absl::StrCat("e", i)))));
+      u.lines.push_back(Line(set.series[k], k, absl::StrCat("1:", Column(set, absl::StrCat("u", i)))));
+    }
+    error.push_back(e);
+    input.push_back(u);
+  }
+  figures.emplace_back("tracking_error", error);
+  titles.push_back("tracking error e = q - q_d per joint");
+  figures.emplace_back("control_input", input);
+  titles.push_back(set.clip_before > 0
+                       ? absl::StrCat("control input u per joint (y range from t = ",
+                                      set.clip_before, " s: the initial transient is clipped)")
+                       : "control input u per joint");
+
+  std::vector<std::string> squares;
+  for (int i = 1; i <= m; ++i) squares.push_back(absl::StrCat("$", Column(set, absl::StrCat("e", i)), "**2"));
+  const std::string norm = absl::StrCat("1:(sqrt(", absl::StrJoin(squares, "+"), "))");
+  Panel e_norm{"‖e‖ [rad]", {}, true, true, ""};
+  for (std::size_t k = 0; k < set.series.size(); ++k) {
+    e_norm.lines.push_back(Line(set.series[k], k, norm));
+  }
+  figures.push_back({"error_norm", {e_norm}});
+  titles.push_back("tracking error norm ‖e‖ (log scale)");
+
+  Panel zeta{"ζ", {}, false, true, ""}, theta{"θ̂", {}, false, true, ""};
+  for (std::size_t k = 0; k < set.series.size(); ++k) {
+    if (set.series[k].has_zeta) {
+      zeta.lines.push_back(Line(set.series[k], k, absl::StrCat("1:", Column(set, "zeta"))));
+    }
+    if (set.series[k].has_theta_hat) {
+      theta.lines.push_back(Line(set.series[k], k, absl::StrCat("1:", Column(set, "theta_hat"))));
+    }
+  }
+  std::vector<Panel> adaptive;
+  if (!zeta.lines.empty()) adaptive.push_back(zeta);
+  if (!theta.lines.empty()) adaptive.push_back(theta);
+  if (!adaptive.empty()) {
+    figures.emplace_back("adaptive_states", adaptive);
+    titles.push_back("adaptive states: Nussbaum argument ζ and estimate θ̂");
+  }
+
+  std::string g = "# armbench figures; rerun with: gnuplot plot.gp\n"
+                  "set encoding utf8\nset datafile separator ','\nset grid\n"
+                  "set tics nomirror\nset border 3\nset lmargin 12\n";
+  if (set.fault_time) {
+    absl::StrAppend(&g, "set arrow 1 from ", *set.fault_time, ", graph 0 to ", *set.fault_time,
+                    ", graph 1 nohead dt 2 lw 1.2 lc rgb '#888888' front\n",
+                    "set label 1 'fault' at ", *set.fault_time,
+                    ", graph 0.92 offset 0.6,0 tc rgb '#666666' front\n");
+  }
+  for (std::size_t f = 0; f < figures.size(); ++f) {
+    const auto& [stem, panels] = figures[f];
+    const int height = static_cast<int>(std::max<std::size_t>(panels.size(), 1) * 260 + 60);
+    g += Figure(set, OutPath(set, stem, "png"), titles[f], panels,
+                absl::StrCat("set terminal pngcairo size 1000,", height,
+                             " enhanced font 'sans,10' linewidth 1"));
+    g += Figure(set, OutPath(set, stem, "svg"), titles[f], panels,
+                absl::StrCat("set terminal svg size 1000,", height,
+                             " enhanced font 'sans,11' background '#ffffff'"));
+  }
+  return g;
+}
+
+absl::StatusOr<std::vector<std::string>> WriteFigures(const FigureSet& set) {
+  const std::string gnuplot = FindGnuplot();
+  if (gnuplot.empty()) return absl::NotFoundError("gnuplot not found");
+  std::error_code ec;
+  std::filesystem::create_directories(set.out_dir, ec);
+  const std::string script_path = (std::filesystem::path(set.out_dir) / "plot.gp").string();
+  const std::string log_path = (std::filesystem::path(set.out_dir) / "gnuplot.log").string();
+  {
+    std::ofstream script(script_path, std::ios::trunc);
+    script << GnuplotScript(set);
+    if (!script) return absl::PermissionDeniedError(absl::StrCat(script_path, ": cannot write"));
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  std::vector<std::string> args = {gnuplot, script_path};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, gnuplot.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return absl::NotFoundError(absl::StrCat("cannot start ", gnuplot));
+  int wstatus = 0;
+  while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
+  }
+  if (!WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0) {
+    return absl::InternalError(absl::StrCat("gnuplot failed (see ", log_path, ")"));
+  }
+  std::vector<std::string> files;
+  for (const char* stem : {"tracking_error", "control_input", "error_norm", "adaptive_states"}) {
+    for (const char* ext : {"png", "svg"}) {
+      const std::string path = OutPath(set, stem, ext);
+      if (std::filesystem::exists(path)) files.push_back(path);
+    }
+  }
+  return files;
+}
+
+}  // namespace armbench::client

@@ -1,0 +1,44 @@
+#pragma once
+// Figures from the written trajectories, PNG and SVG, drawn by gnuplot (Debian gnuplot-nox):
+// tracking error per joint, control input per joint, ‖e‖ on a log axis, ζ and θ̂ over time —
+// runs overlaid, the fault time marked, axes labelled with units (the paper's Figs. 5–10).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+
+namespace armbench::client {
+
+struct PlotSeries {
+  std::string label;     ///< legend entry ("proposed")
+  std::string csv_path;  ///< its trajectory.csv
+  bool has_zeta{false};       ///< the run has a Nussbaum argument ζ
+  bool has_theta_hat{false};  ///< the run has an estimate θ̂
+};
+
+struct FigureSet {
+  std::string out_dir;               ///< figures and plot.gp go here
+  std::string title;                 ///< "paper-arm3"
+  int dof{0};                        ///< joints m
+  std::vector<std::string> columns;  ///< the CSV header (same for every series)
+  std::optional<double> fault_time;  ///< [s]; marked when present
+  /// > 0: the control-input panels' y range covers t >= clip_before only [s] (the start-up
+  /// transient of a high-gain law would otherwise flatten the rest).
+  double clip_before{0};
+  std::vector<PlotSeries> series;
+};
+
+/// The gnuplot executable: $ARMBENCH_GNUPLOT if set (empty or missing: none), else `gnuplot` on
+/// PATH; empty when there is none.
+std::string FindGnuplot();
+
+/// The gnuplot script that draws every figure of `set` in both formats.
+std::string GnuplotScript(const FigureSet& set);
+
+/// Writes out_dir/plot.gp and runs gnuplot on it (its output in out_dir/gnuplot.log). Returns
+/// the figure files written. NotFound when there is no gnuplot.
+absl::StatusOr<std::vector<std::string>> WriteFigures(const FigureSet& set);
+
+}  // namespace armbench::client

@@ -1,0 +1,47 @@
+#pragma once
+// Building a request: a scenario file (or a suite's tree), then --preset, --controller and the
+// --set overrides, all applied on the YAML tree; then one parse into the proto.
+
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "armbench/v1/armbench.pb.h"
+
+namespace armbench::client {
+
+struct RequestSpec {
+  std::string scenario_file;       ///< --scenario FILE.yaml; empty: none
+  YAML::Node scenario_tree;        ///< used when scenario_file is empty (suites)
+  std::string preset;              ///< --preset; empty: the file's
+  std::string controller;          ///< --controller (run only); empty: the file's or the preset's
+  std::vector<std::string> sets;   ///< --set PATH=VALUE, in order
+};
+
+/// The controller names of the proto's Controller oneof.
+std::vector<std::string> ControllerNames();
+/// OK when `name` is one of them; else an error listing them.
+absl::Status CheckControllerName(const std::string& name);
+
+/// The request tree: the file (or tree), then preset, controller, overrides.
+absl::StatusOr<YAML::Node> BuildRequestTree(const RequestSpec& spec);
+
+/// Where errors in the tree are reported from ("scenario.yaml" or "request").
+std::string TreeSource(const RequestSpec& spec);
+
+absl::StatusOr<v1::SimulateRequest> ToSimulateRequest(const YAML::Node& tree,
+                                                      const std::string& where);
+
+/// A Compare request from a Simulate-shaped tree: `controller` may hold overrides for several
+/// of `controllers` ({proposed: {k: 50}, song_huang: {}}); one run per name, labelled by it.
+absl::StatusOr<v1::CompareRequest> ToCompareRequest(const YAML::Node& tree,
+                                                    const std::vector<std::string>& controllers,
+                                                    const std::string& where);
+
+/// Sets options.decimation so that samples are recorded at about `rate_hz` (at least every
+/// step), unless the request sets it or rate_hz <= 0. `dt` is the request's physics step.
+void ApplySampleRate(double rate_hz, double dt, v1::RunOptions* options);
+
+}  // namespace armbench::client

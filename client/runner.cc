@@ -1,0 +1,185 @@
+#include "client/runner.h"
+
+#include <map>
+#include <memory>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+#include "client/progress.h"
+#include "client/trajectory_csv.h"
+
+namespace armbench::client {
+namespace {
+
+// The last simulated time of a chunk, from its "t" column.
+double ChunkEndTime(const v1::SampleChunk& chunk) {
+  for (const auto& column : chunk.columns()) {
+    if (column.name() == "t" && column.values_size() > 0) {
+      return column.values(column.values_size() - 1);
+    }
+  }
+  return 0.0;
+}
+
+// The state of one run while its stream is read.
+struct LiveRun {
+  RunRecord record;
+  std::unique_ptr<TrajectoryCsv> csv;
+  double done{0};
+};
+
+class StreamState {
+ public:
+  StreamState(const StreamOptions& options, bool per_label_dirs)
+      : options_(options), per_label_dirs_(per_label_dirs) {}
+
+  absl::Status OnHeader(const std::string& label, const v1::RunHeader& header) {
+    LiveRun& run = runs_[label];
+    order_.push_back(label);
+    run.record.label = label.empty() ? ControllerName(header.scenario().controller()) : label;
+    run.record.header = header;
+    total_ += header.scenario().options().duration();
+    if (!progress_) {
+      progress_ = std::make_unique<Progress>(options_.progress, options_.progress_label, total_);
+    }
+    if (!options_.out_dir.empty()) {
+      const std::string path = per_label_dirs_
+                                   ? absl::StrCat(options_.out_dir, "/", label, "/trajectory.csv")
+                                   : absl::StrCat(options_.out_dir, "/trajectory.csv");
+      run.csv = std::make_unique<TrajectoryCsv>();
+      if (auto status = run.csv->Open(path, header); !status.ok()) return status;
+      run.record.csv_path = path;
+    }
+    return absl::OkStatus();
+  }
+
+  absl::Status OnChunk(const std::string& label, const v1::SampleChunk& chunk) {
+    auto it = runs_.find(label);
+    if (it == runs_.end()) {
+      return absl::DataLossError(absl::StrCat("a chunk for run '", label, "' before its header"));
+    }
+    LiveRun& run = it->second;
+    if (run.csv) {
+      if (auto status = run.csv->Append(chunk); !status.ok()) return status;
+      run.record.rows = run.csv->rows();
+    }
+    const double done = ChunkEndTime(chunk);
+    done_all_ += done - run.done;
+    run.done = done;
+    if (progress_) progress_->Update(done_all_);
+    return absl::OkStatus();
+  }
+
+  absl::Status OnSummary(const std::string& label, const v1::RunSummary& summary) {
+    auto it = runs_.find(label);
+    if (it == runs_.end()) {
+      return absl::DataLossError(absl::StrCat("a summary for run '", label, "' before its header"));
+    }
+    LiveRun& run = it->second;
+    run.record.summary = summary;
+    run.record.has_summary = true;
+    if (run.csv) {
+      if (auto status = run.csv->Close(); !status.ok()) return status;
+    }
+    const double duration = run.record.header.scenario().options().duration();
+    done_all_ += duration - run.done;  // a run that ended early counts as done
+    run.done = duration;
+    if (progress_) progress_->Update(done_all_);
+    return absl::OkStatus();
+  }
+
+  std::vector<RunRecord> Finish() {
+    if (progress_) progress_->Finish();
+    std::vector<RunRecord> records;
+    for (const std::string& label : order_) records.push_back(std::move(runs_[label].record));
+    return records;
+  }
+
+ private:
+  const StreamOptions& options_;
+  bool per_label_dirs_;
+  std::map<std::string, LiveRun> runs_;
+  std::vector<std::string> order_;
+  std::unique_ptr<Progress> progress_;
+  double total_{0}, done_all_{0};
+};
+
+}  // namespace
+
+std::string ControllerName(const v1::Controller& controller) {
+  if (controller.params_case() == v1::Controller::PARAMS_NOT_SET) return "";
+  const auto* field = v1::Controller::descriptor()->FindFieldByNumber(controller.params_case());
+  return field ? field->name() : "";
+}
+
+std::string EndReasonName(v1::EndReason reason) {
+  std::string name = v1::EndReason_Name(reason);
+  constexpr std::string_view kPrefix = "END_REASON_";
+  if (name.rfind(kPrefix, 0) == 0) name = name.substr(kPrefix.size());
+  return absl::AsciiStrToLower(name);
+}
+
+absl::StatusOr<std::vector<RunRecord>> RunSimulate(Connection& connection,
+                                                   const v1::SimulateRequest& request,
+                                                   const StreamOptions& options) {
+  grpc::ClientContext context;
+  auto reader = connection.stub().Simulate(&context, request);
+  StreamState state(options, /*per_label_dirs=*/false);
+  v1::SimulateResponse response;
+  absl::Status local;
+  while (local.ok() && reader->Read(&response)) {
+    switch (response.kind_case()) {
+      case v1::SimulateResponse::kHeader: local = state.OnHeader("", response.header()); break;
+      case v1::SimulateResponse::kChunk: local = state.OnChunk("", response.chunk()); break;
+      case v1::SimulateResponse::kSummary: local = state.OnSummary("", response.summary()); break;
+      default: break;
+    }
+  }
+  if (!local.ok()) context.TryCancel();
+  const grpc::Status status = reader->Finish();
+  std::vector<RunRecord> records = state.Finish();
+  if (!local.ok()) return local;
+  if (!status.ok()) return absl::UnknownError(DescribeRpcError(status, connection.target()));
+  if (records.empty() || !records.back().has_summary) {
+    return absl::DataLossError("the server ended the stream without a run summary");
+  }
+  return records;
+}
+
+absl::StatusOr<std::vector<RunRecord>> RunCompare(Connection& connection,
+                                                  const v1::CompareRequest& request,
+                                                  const StreamOptions& options) {
+  grpc::ClientContext context;
+  auto reader = connection.stub().Compare(&context, request);
+  StreamState state(options, /*per_label_dirs=*/true);
+  v1::CompareResponse response;
+  absl::Status local;
+  while (local.ok() && reader->Read(&response)) {
+    switch (response.kind_case()) {
+      case v1::CompareResponse::kHeader:
+        local = state.OnHeader(response.label(), response.header());
+        break;
+      case v1::CompareResponse::kChunk:
+        local = state.OnChunk(response.label(), response.chunk());
+        break;
+      case v1::CompareResponse::kSummary:
+        local = state.OnSummary(response.label(), response.summary());
+        break;
+      default: break;
+    }
+  }
+  if (!local.ok()) context.TryCancel();
+  const grpc::Status status = reader->Finish();
+  std::vector<RunRecord> records = state.Finish();
+  if (!local.ok()) return local;
+  if (!status.ok()) return absl::UnknownError(DescribeRpcError(status, connection.target()));
+  for (const RunRecord& record : records) {
+    if (!record.has_summary) {
+      return absl::DataLossError(
+          absl::StrCat("the server ended the stream without a summary for '", record.label, "'"));
+    }
+  }
+  return records;
+}
+
+}  // namespace armbench::client

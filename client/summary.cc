@@ -1,0 +1,285 @@
+#include "client/summary.h"
+
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "client/scenario_file.h"
+
+namespace armbench::client {
+namespace {
+
+namespace pb = google::protobuf;
+
+struct MetricDoc {
+  std::string_view name;
+  std::string_view unit;
+  bool lower_is_better;
+};
+
+// The metrics of sim/metrics.h, in its order.
+constexpr MetricDoc kMetrics[] = {
+    {"rms_e", "rad", true},
+    {"rms_e_pre_fault", "rad", true},
+    {"rms_e_post_fault", "rad", true},
+    {"max_abs_e_tail", "rad", true},
+    {"iae", "rad·s", true},
+    {"ise", "rad²·s", true},
+    {"max_abs_u", "N·m", true},
+    {"u_energy", "N²·m²·s", true},
+    {"u_tv_rate", "N·m/s", true},
+    {"post_fault_peak_e", "rad", true},
+    {"settling_time", "s", true},
+    {"recovery_time", "s", true},
+    {"max_zeta", "", false},
+    {"max_theta_hat", "", false},
+    {"final_zeta", "", false},
+    {"final_theta_hat", "", false},
+};
+
+const MetricDoc* FindMetric(std::string_view name) {
+  for (const MetricDoc& doc : kMetrics) {
+    if (doc.name == name) return &doc;
+  }
+  return nullptr;
+}
+
+pb::Value Number(double x) {
+  pb::Value v;
+  if (std::isfinite(x)) {
+    v.set_number_value(x);
+  } else {
+    v.set_null_value(pb::NULL_VALUE);
+  }
+  return v;
+}
+pb::Value Text(const std::string& s) {
+  pb::Value v;
+  v.set_string_value(s);
+  return v;
+}
+
+absl::StatusOr<pb::Value> MessageValue(const pb::Message& message) {
+  auto json = MessageToJson(message, /*pretty=*/false);
+  if (!json.ok()) return json.status();
+  pb::Value value;
+  if (!pb::util::JsonStringToMessage(*json, &value).ok()) {
+    return absl::InternalError("cannot convert the scenario to JSON");
+  }
+  return value;
+}
+
+absl::StatusOr<pb::Struct> RunStruct(const RunRecord& run, const std::string& csv_relative) {
+  pb::Struct out;
+  auto& f = *out.mutable_fields();
+  const v1::RunSummary& s = run.summary;
+  f["label"] = Text(run.label);
+  f["controller"] = Text(ControllerName(run.header.scenario().controller()));
+  f["preset"] = Text(run.header.scenario().preset());
+  f["run_id"] = Text(run.header.run_id());
+  f["server_version"] = Text(run.header.server_version());
+  f["end_reason"] = Text(EndReasonName(s.reason()));
+  f["detail"] = Text(s.detail());
+  f["diverged_signal"] = Text(s.diverged_signal());
+  f["end_time"] = Number(s.end_time());
+  f["steps"] = Number(static_cast<double>(s.steps()));
+  f["samples"] = Number(static_cast<double>(s.samples()));
+  f["wall_time_s"] = Number(s.wall_time_s());
+  f["fault_time"] = s.has_fault_time() ? Number(s.fault_time()) : Number(NAN);
+  pb::Struct metrics;
+  for (const std::string& name : MetricRows({run})) {
+    (*metrics.mutable_fields())[name] = Number(s.metrics().at(name));
+  }
+  *f["metrics"].mutable_struct_value() = std::move(metrics);
+  auto scenario = MessageValue(run.header.scenario());
+  if (!scenario.ok()) return scenario.status();
+  f["scenario"] = std::move(*scenario);
+  f["trajectory"] = csv_relative.empty() ? Number(NAN) : Text(csv_relative);
+  return out;
+}
+
+absl::Status WriteJson(const std::string& path, const pb::Struct& root) {
+  auto json = MessageToJson(root, /*pretty=*/true);
+  if (!json.ok()) return json.status();
+  std::error_code ec;
+  const auto dir = std::filesystem::path(path).parent_path();
+  if (!dir.empty()) std::filesystem::create_directories(dir, ec);
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << *json;
+  if (json->empty() || json->back() != '\n') out << '\n';
+  if (!out) return absl::PermissionDeniedError(absl::StrCat(path, ": cannot write"));
+  return absl::OkStatus();
+}
+
+std::string Relative(const std::string& path, const std::string& base_dir) {
+  if (path.empty()) return "";
+  std::error_code ec;
+  auto rel = std::filesystem::relative(path, base_dir, ec);
+  return ec ? path : rel.string();
+}
+
+// Display width of UTF-8 text (code points; the table's symbols are all one column wide).
+std::size_t Width(std::string_view text) {
+  std::size_t n = 0;
+  for (unsigned char c : text) n += (c & 0xC0) != 0x80;
+  return n;
+}
+
+std::string Pad(std::string_view text, std::size_t width, bool right) {
+  const std::size_t w = Width(text);
+  const std::string fill(width > w ? width - w : 0, ' ');
+  return right ? fill + std::string(text) : std::string(text) + fill;
+}
+
+}  // namespace
+
+std::string_view MetricUnit(std::string_view metric) {
+  const MetricDoc* doc = FindMetric(metric);
+  return doc ? doc->unit : std::string_view();
+}
+
+bool LowerIsBetter(std::string_view metric) {
+  const MetricDoc* doc = FindMetric(metric);
+  return doc && doc->lower_is_better;
+}
+
+std::vector<std::string> MetricRows(const std::vector<RunRecord>& runs) {
+  std::vector<std::string> rows;
+  const auto present = [&](const std::string& name) {
+    return std::any_of(runs.begin(), runs.end(), [&](const RunRecord& r) {
+      return r.summary.metrics().contains(name);
+    });
+  };
+  for (const MetricDoc& doc : kMetrics) {
+    if (present(std::string(doc.name))) rows.emplace_back(doc.name);
+  }
+  std::vector<std::string> extra;
+  for (const RunRecord& r : runs) {
+    for (const auto& [name, value] : r.summary.metrics()) {
+      if (FindMetric(name) == nullptr &&
+          std::find(extra.begin(), extra.end(), name) == extra.end()) {
+        extra.push_back(name);
+      }
+    }
+  }
+  std::sort(extra.begin(), extra.end());
+  rows.insert(rows.end(), extra.begin(), extra.end());
+  return rows;
+}
+
+std::optional<std::string> BestRun(const std::vector<RunRecord>& runs, const std::string& metric) {
+  if (!LowerIsBetter(metric)) return std::nullopt;
+  std::optional<std::string> best;
+  double best_value = 0;
+  int defined = 0;
+  for (const RunRecord& r : runs) {
+    if (r.summary.reason() != v1::END_REASON_COMPLETED) continue;
+    const auto it = r.summary.metrics().find(metric);
+    if (it == r.summary.metrics().end() || !std::isfinite(it->second)) continue;
+    ++defined;
+    if (!best || it->second < best_value) {
+      best = r.label;
+      best_value = it->second;
+    }
+  }
+  if (defined < 2) return std::nullopt;
+  return best;
+}
+
+absl::Status WriteRunSummary(const std::string& path, const RunRecord& run,
+                             double client_wall_time_s) {
+  const std::string base = std::filesystem::path(path).parent_path().string();
+  auto root = RunStruct(run, Relative(run.csv_path, base.empty() ? "." : base));
+  if (!root.ok()) return root.status();
+  (*root->mutable_fields())["client_wall_time_s"] = Number(client_wall_time_s);
+  return WriteJson(path, *root);
+}
+
+absl::Status WriteCompareSummary(const std::string& path, const std::string& preset,
+                                 const std::vector<RunRecord>& runs, double client_wall_time_s) {
+  const std::string base = std::filesystem::path(path).parent_path().string();
+  pb::Struct root;
+  auto& f = *root.mutable_fields();
+  f["preset"] = Text(preset);
+  f["client_wall_time_s"] = Number(client_wall_time_s);
+  pb::ListValue* labels = f["controllers"].mutable_list_value();
+  pb::Struct* by_label = f["runs"].mutable_struct_value();
+  for (const RunRecord& run : runs) {
+    *labels->add_values() = Text(run.label);
+    auto one = RunStruct(run, Relative(run.csv_path, base.empty() ? "." : base));
+    if (!one.ok()) return one.status();
+    *(*by_label->mutable_fields())[run.label].mutable_struct_value() = std::move(*one);
+  }
+  pb::Struct* best = f["best"].mutable_struct_value();
+  for (const std::string& metric : MetricRows(runs)) {
+    if (auto label = BestRun(runs, metric)) (*best->mutable_fields())[metric] = Text(*label);
+  }
+  return WriteJson(path, root);
+}
+
+std::string FormatMetricsTable(const std::vector<RunRecord>& runs) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> head = {"metric"};
+  for (const RunRecord& r : runs) head.push_back(r.label + "  ");
+  rows.push_back(head);
+  {
+    std::vector<std::string> row = {"end reason"};
+    for (const RunRecord& r : runs) row.push_back(EndReasonName(r.summary.reason()) + "  ");
+    rows.push_back(row);
+  }
+  bool any_best = false;
+  for (const std::string& metric : MetricRows(runs)) {
+    const std::string_view unit = MetricUnit(metric);
+    std::vector<std::string> row = {unit.empty() ? metric : absl::StrCat(metric, " [", std::string(unit), "]")};
+    const auto best = BestRun(runs, metric);
+    for (const RunRecord& r : runs) {
+      const auto it = r.summary.metrics().find(metric);
+      std::string cell = it == r.summary.metrics().end() ? "-" : absl::StrFormat("%.4g", it->second);
+      if (best && *best == r.label) {
+        cell += " *";
+        any_best = true;
+      } else {
+        cell += "  ";
+      }
+      row.push_back(cell);
+    }
+    rows.push_back(row);
+  }
+  {
+    std::vector<std::string> row = {"wall time [s]"};
+    for (const RunRecord& r : runs) row.push_back(absl::StrFormat("%.3g  ", r.summary.wall_time_s()));
+    rows.push_back(row);
+  }
+  std::vector<std::size_t> widths(head.size(), 0);
+  for (const auto& row : rows) {
+    for (std::size_t c = 0; c < row.size(); ++c) widths[c] = std::max(widths[c], Width(row[c]));
+  }
+  std::string out;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    for (std::size_t c = 0; c < rows[i].size(); ++c) {
+      const std::string& cell = rows[i][c];
+      out += c == 0 ? Pad(cell, widths[0], false) : absl::StrCat("  ", Pad(cell, widths[c], true));
+    }
+    out += '\n';
+    if (i == 0) {
+      std::size_t total = widths[0];
+      for (std::size_t c = 1; c < widths.size(); ++c) total += widths[c] + 2;
+      out += std::string(total, '-') + '\n';
+    }
+  }
+  for (const RunRecord& r : runs) {
+    if (!r.summary.detail().empty()) out += absl::StrCat(r.label, ": ", r.summary.detail(), "\n");
+  }
+  if (any_best) out += "* best of the row (lower is better; completed runs only)\n";
+  return out;
+}
+
+}  // namespace armbench::client
