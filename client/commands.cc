@@ -84,6 +84,17 @@ absl::StatusOr<double> RequestDt(Connection& connection, const std::string& pres
   return (*found)->scenario().options().dt();
 }
 
+// The preset's resolved request as a YAML tree (for --set paths into its lists).
+PresetTreeFn PresetTrees(Connection& connection) {
+  return [&connection](const std::string& name) -> absl::StatusOr<YAML::Node> {
+    auto presets = FetchPresets(connection);
+    if (!presets.ok()) return presets.status();
+    auto found = FindPreset(*presets, name);
+    if (!found.ok()) return found.status();
+    return MessageToYaml((*found)->scenario());
+  };
+}
+
 // A clear error for an unknown preset before anything is written.
 absl::Status CheckPreset(Connection& connection, const std::string& preset) {
   if (preset.empty()) return absl::OkStatus();
@@ -231,7 +242,7 @@ absl::StatusOr<int> ShowPreset(Connection& connection, const std::string& name,
 absl::StatusOr<int> RunCommand(Connection& connection, const RequestSpec& spec,
                                const OutputOptions& output) {
   const auto start = Clock::now();
-  auto tree = BuildRequestTree(spec);
+  auto tree = BuildRequestTree(spec, PresetTrees(connection));
   if (!tree.ok()) return tree.status();
   auto request = ToSimulateRequest(*tree, TreeSource(spec));
   if (!request.ok()) return request.status();
@@ -269,7 +280,7 @@ absl::StatusOr<int> CompareCommand(Connection& connection, const RequestSpec& sp
                                    const std::vector<std::string>& controllers,
                                    const OutputOptions& output) {
   const auto start = Clock::now();
-  auto tree = BuildRequestTree(spec);
+  auto tree = BuildRequestTree(spec, PresetTrees(connection));
   if (!tree.ok()) return tree.status();
   auto request = ToCompareRequest(*tree, controllers, TreeSource(spec));
   if (!request.ok()) return request.status();
@@ -319,7 +330,7 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const std::string& suit
     spec.sets = c.sets;
     std::fflush(stdout);
     absl::StatusOr<std::vector<RunRecord>> runs = [&]() -> absl::StatusOr<std::vector<RunRecord>> {
-      auto tree = BuildRequestTree(spec);
+      auto tree = BuildRequestTree(spec, PresetTrees(connection));
       if (!tree.ok()) return tree.status();
       auto request = ToCompareRequest(*tree, c.controllers, absl::StrCat(suite_path, " case ", c.name));
       if (!request.ok()) return request.status();

@@ -55,7 +55,6 @@ int Main(int argc, char** argv) {
   auto* list = app.add_subcommand("list", "list presets or controllers");
   std::string what, list_preset;
   list->add_option("what", what, "presets | controllers")
-      ->required()
       ->check(CLI::IsMember({"presets", "controllers"}));
   list->add_option("--preset", list_preset, "controllers: report this preset's tuning");
 
@@ -81,6 +80,25 @@ int Main(int argc, char** argv) {
   bench->add_option("--junit", junit, "write JUnit XML here");
   bench->add_flag("--no-progress", no_progress, "no progress bar");
 
+  // An unknown command is named as such (CLI11 would only say that one is required).
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--server" || arg == "--connect-timeout") {
+      ++i;
+      continue;
+    }
+    if (arg.empty() || arg[0] == '-') continue;
+    bool known = false;
+    for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+      known = known || sub->check_name(arg);
+    }
+    if (!known) {
+      return Fail("unknown command '" + arg +
+                      "' (commands: list, show-preset, run, compare, bench; see armbench --help)",
+                  2);
+    }
+    break;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -92,6 +110,7 @@ int Main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return Fail(std::string(e.what()) + " (see armbench --help)", 2);
   }
+  if (*list && what.empty()) return Fail("list: what to list? presets or controllers", 2);
   output.plots = !no_plots;
   output.progress = !no_progress;
 

@@ -16,11 +16,32 @@ bool ParseIndex(const std::string& text, std::size_t* index) {
   return ec == std::errc() && end == text.data() + text.size();
 }
 
+// A copy without source marks: an error in a --set value must not point at "line 1" of a file.
+YAML::Node Unmarked(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Scalar: return YAML::Node(node.Scalar());
+    case YAML::NodeType::Sequence: {
+      YAML::Node out(YAML::NodeType::Sequence);
+      for (const auto& item : node) out.push_back(Unmarked(item));
+      return out;
+    }
+    case YAML::NodeType::Map: {
+      YAML::Node out(YAML::NodeType::Map);
+      for (const auto& entry : node) out[entry.first.Scalar()] = Unmarked(entry.second);
+      return out;
+    }
+    default: return YAML::Node();
+  }
+}
+
 std::string Prefix(const SetOverride& set, std::size_t n) {
   return JoinPath(std::vector<std::string>(set.path.begin(), set.path.begin() + n));
 }
 
-absl::Status ApplyAt(YAML::Node node, const SetOverride& set, std::size_t i) {
+// `base` is the same place in the preset's resolved request (null when unknown): a list the
+// override reaches into starts as the preset's list, since a non-empty list replaces it whole.
+absl::Status ApplyAt(YAML::Node node, const YAML::Node& base, const SetOverride& set,
+                     std::size_t i) {
   const std::string& key = set.path[i];
   const bool last = i + 1 == set.path.size();
   const std::string where = absl::StrCat("--set ", JoinPath(set.path));
@@ -54,7 +75,9 @@ absl::Status ApplyAt(YAML::Node node, const SetOverride& set, std::size_t i) {
       return absl::OkStatus();
     }
     if (!node[index].IsMap() && !node[index].IsSequence()) node[index] = fresh();
-    return ApplyAt(node[index], set, i + 1);
+    const YAML::Node base_child =
+        base.IsSequence() && index < base.size() ? base[index] : YAML::Node();
+    return ApplyAt(node[index], base_child, set, i + 1);
   }
   // A mapping (or null, which becomes one).
   if (last) {
@@ -65,11 +88,22 @@ absl::Status ApplyAt(YAML::Node node, const SetOverride& set, std::size_t i) {
     }
     return absl::OkStatus();
   }
-  if (!node[key].IsMap() && !node[key].IsSequence()) node[key] = fresh();
-  return ApplyAt(node[key], set, i + 1);
+  const YAML::Node base_child = base.IsMap() ? base[key] : YAML::Node();
+  if (!node[key].IsMap() && !node[key].IsSequence()) {
+    node[key] = next_is_index && base_child.IsSequence() ? YAML::Clone(base_child) : fresh();
+  }
+  return ApplyAt(node[key], base_child, set, i + 1);
 }
 
 }  // namespace
+
+bool IndexesIntoList(const SetOverride& set) {
+  for (const std::string& part : set.path) {
+    std::size_t index = 0;
+    if (ParseIndex(part, &index)) return true;
+  }
+  return false;
+}
 
 std::string JoinPath(const std::vector<std::string>& path) { return absl::StrJoin(path, "."); }
 
@@ -100,17 +134,17 @@ absl::StatusOr<SetOverride> ParseSetOverride(const std::string& flag) {
   if (!set.value_text.empty()) {
     auto value = ParseYaml(set.value_text, absl::StrCat("--set ", flag.substr(0, eq)));
     if (!value.ok()) return value.status();
-    set.value = *value;
+    set.value = Unmarked(*value);
   }
   return set;
 }
 
-absl::Status ApplySetOverride(YAML::Node& root, const SetOverride& set) {
+absl::Status ApplySetOverride(YAML::Node& root, const SetOverride& set, const YAML::Node& base) {
   if (root.IsNull() || !root.IsDefined()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) {
     return absl::InvalidArgumentError("--set: the scenario is not a mapping");
   }
-  return ApplyAt(root, set, 0);
+  return ApplyAt(root, base, set, 0);
 }
 
 }  // namespace armbench::client

@@ -6,6 +6,9 @@
 //   --set scene.q0=[0.1,0.2,0.3]              any YAML value (flow style)
 //   --set faults.actuators.0.segments.1.rho=0.5   list elements by index (or actuators[0])
 //   --set options.duration=                   an empty value removes the field (unset)
+//
+// A path into a list the request does not give (faults.actuators.1.segments.0.rho with only a
+// preset) starts from the preset's list, so only the addressed element changes.
 
 #include <yaml-cpp/yaml.h>
 
@@ -27,8 +30,14 @@ struct SetOverride {
 absl::StatusOr<SetOverride> ParseSetOverride(const std::string& flag);
 
 /// Applies one override to `root` (a mapping, created when null). Intermediate mappings are
-/// created as needed; a list index may address an element or append one past the end.
-absl::Status ApplySetOverride(YAML::Node& root, const SetOverride& set);
+/// created as needed; a list index may address an element or append one past the end. `base`
+/// (may be null) is the preset's resolved request: a list that the path indexes into and that
+/// `root` lacks starts as a copy of the preset's (a non-empty list replaces the preset's whole).
+absl::Status ApplySetOverride(YAML::Node& root, const SetOverride& set,
+                              const YAML::Node& base = YAML::Node());
+
+/// True when the path indexes into a list.
+bool IndexesIntoList(const SetOverride& set);
 
 /// The dotted path with indices, for messages ("faults.actuators.0.rho").
 std::string JoinPath(const std::vector<std::string>& path);

@@ -28,7 +28,8 @@ std::string TreeSource(const RequestSpec& spec) {
   return spec.scenario_file.empty() ? "request" : spec.scenario_file;
 }
 
-absl::StatusOr<YAML::Node> BuildRequestTree(const RequestSpec& spec) {
+absl::StatusOr<YAML::Node> BuildRequestTree(const RequestSpec& spec,
+                                            const PresetTreeFn& preset_tree) {
   YAML::Node tree;
   if (!spec.scenario_file.empty()) {
     auto loaded = LoadYamlFile(spec.scenario_file);
@@ -53,10 +54,18 @@ absl::StatusOr<YAML::Node> BuildRequestTree(const RequestSpec& spec) {
       tree["controller"] = controller;
     }
   }
+  YAML::Node base;
+  bool have_base = false;
   for (const std::string& flag : spec.sets) {
     auto set = ParseSetOverride(flag);
     if (!set.ok()) return set.status();
-    if (auto status = ApplySetOverride(tree, *set); !status.ok()) return status;
+    if (!have_base && preset_tree && IndexesIntoList(*set) && tree["preset"].IsScalar()) {
+      auto resolved = preset_tree(tree["preset"].Scalar());
+      if (!resolved.ok()) return resolved.status();
+      base = *resolved;
+      have_base = true;
+    }
+    if (auto status = ApplySetOverride(tree, *set, base); !status.ok()) return status;
   }
   return tree;
 }

@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -25,8 +26,13 @@ std::vector<std::string> ControllerNames();
 /// OK when `name` is one of them; else an error listing them.
 absl::Status CheckControllerName(const std::string& name);
 
-/// The request tree: the file (or tree), then preset, controller, overrides.
-absl::StatusOr<YAML::Node> BuildRequestTree(const RequestSpec& spec);
+/// The preset's resolved request as a tree, for --set paths into lists.
+using PresetTreeFn = std::function<absl::StatusOr<YAML::Node>(const std::string& preset)>;
+
+/// The request tree: the file (or tree), then preset, controller, overrides. `preset_tree` (may
+/// be empty) is asked for the preset's resolved request when an override indexes into a list.
+absl::StatusOr<YAML::Node> BuildRequestTree(const RequestSpec& spec,
+                                            const PresetTreeFn& preset_tree = {});
 
 /// Where errors in the tree are reported from ("scenario.yaml" or "request").
 std::string TreeSource(const RequestSpec& spec);

@@ -29,7 +29,8 @@ std::string StatusText(const pb::util::Status& status) {
 // "where:line:col" for a node that came from a file; "where" otherwise.
 std::string Locate(const std::string& where, const YAML::Node& node) {
   const YAML::Mark mark = node.Mark();
-  if (mark.is_null() || mark.line < 0) return std::string(where);
+  // Nodes made in code (--set values) carry 0:0, indistinguishable from a file's first byte.
+  if (mark.is_null() || mark.line < 0 || (mark.line == 0 && mark.column == 0)) return where;
   return absl::StrCat(where, ":", mark.line + 1, ":", mark.column + 1);
 }
 
