@@ -1,8 +1,11 @@
 add_executable(armbench_bench
   plant_bench.cc
   closed_loop_bench.cc
+  stream_bench.cc
 )
 target_link_libraries(armbench_bench PRIVATE armbench::sim armbench::scenes benchmark::benchmark_main
                                              PkgConfig::BULLET64 armbench::warnings)
 # plant_bench.cc steps the arm through a btMultiBodyDynamicsWorld: double-precision Bullet headers.
 target_compile_definitions(armbench_bench PRIVATE BT_USE_DOUBLE_PRECISION)
+# stream_bench.cc: every sample over loopback TCP through armbench-server's library.
+target_link_libraries(armbench_bench PRIVATE armbench::server)

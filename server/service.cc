@@ -33,8 +33,11 @@ grpc::Status Unavailable() {
 
 // How often a run without chunks (summary_only, sparse decimation) polls for cancellation.
 constexpr int kPollSteps = 1000;
-// Messages waiting per run between its worker and the stream's writer.
-constexpr std::size_t kQueuedPerRun = 2;
+// Sample bytes that may wait per run between its worker and the stream's writer: enough chunks
+// to ride out the writer being descheduled for a few milliseconds without stalling the
+// simulation, few enough that a slow reader costs a bounded 2 MiB per run.
+constexpr std::int64_t kQueuedBytesPerRun = 2 << 20;
+constexpr std::int64_t kMinQueuedPerRun = 2, kMaxQueuedPerRun = 16;
 
 // A response of the call's type, tagged with the run's label when the type has one.
 template <class Response>
@@ -179,7 +182,12 @@ void Service::RunJob(Job& job, Queue& queue, const std::function<bool()>& cancel
 template <class Response>
 grpc::Status Service::Stream(grpc::ServerContext* context, grpc::ServerWriter<Response>* writer,
                              std::vector<Job>& jobs, bool summary_only) {
-  StreamQueue<Response> queue(kQueuedPerRun * jobs.size(), static_cast<int>(jobs.size()));
+  std::int64_t capacity = 0;
+  for (const Job& job : jobs) {
+    const std::int64_t bytes = ChunkSink::ChunkBytes(job.sim->dof(), job.chunk_samples);
+    capacity += std::clamp(kQueuedBytesPerRun / bytes, kMinQueuedPerRun, kMaxQueuedPerRun);
+  }
+  StreamQueue<Response> queue(static_cast<std::size_t>(capacity), static_cast<int>(jobs.size()));
   const std::function<bool()> cancelled = [&] {
     return cancel_all_.load() || queue.closed() || context->IsCancelled();
   };
