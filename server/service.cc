@@ -174,9 +174,11 @@ void Service::RunJob(Job& job, Queue& queue, const std::function<bool()>& cancel
   Response r = Tagged<Response>(job.label);
   *r.mutable_summary() = SummaryToProto(result);
   queue.Push(std::move(r));
-  spdlog::info("run {} end: reason={} steps={} samples={} wall={:.3f}s{}", job.run_id,
+  spdlog::info("run {} end: preset={} controller={} reason={} steps={} samples={} wall={:.3f}s{}",
+               job.run_id, SceneName(s), controllers::ControllerName(s.controller),
                sim::EndReasonName(result.reason), result.steps, result.samples,
-               result.wall_time_s, result.detail.empty() ? "" : absl::StrCat(" (", result.detail, ")"));
+               result.wall_time_s,
+               result.detail.empty() ? "" : absl::StrCat(" (", result.detail, ")"));
 }
 
 template <class Response>

@@ -13,7 +13,9 @@
 #include <future>
 #include <thread>
 
+#include "google/protobuf/dynamic_message.h"
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "grpcpp/generic/generic_stub.h"
 #include "scenes/presets.h"
 #include "sim/simulation.h"
 #include "tests/server/test_server.h"
@@ -95,6 +97,80 @@ TEST(ServerTest, HealthServesTheServiceByName) {
   ASSERT_NE(server, nullptr);
   EXPECT_EQ(Health(TcpChannel(server->port()), "armbench.v1.ArmBench"),
             grpc::health::v1::HealthCheckResponse::SERVING);
+}
+
+// What server reflection lists, asked the way generic tools (grpcurl) ask: a
+// ServerReflectionInfo stream with list_services. The messages come from the reflection
+// library's generated descriptors, built dynamically (Debian ships no reflection headers).
+std::vector<std::string> ReflectedServices(const std::shared_ptr<grpc::Channel>& channel) {
+  namespace pb = google::protobuf;
+  const pb::DescriptorPool* pool = pb::DescriptorPool::generated_pool();
+  const pb::Descriptor* request_type =
+      pool->FindMessageTypeByName("grpc.reflection.v1alpha.ServerReflectionRequest");
+  const pb::Descriptor* response_type =
+      pool->FindMessageTypeByName("grpc.reflection.v1alpha.ServerReflectionResponse");
+  if (request_type == nullptr || response_type == nullptr) return {"no reflection descriptors"};
+  pb::DynamicMessageFactory factory(pool);
+  std::unique_ptr<pb::Message> request(factory.GetPrototype(request_type)->New());
+  request->GetReflection()->SetString(request.get(),
+                                      request_type->FindFieldByName("list_services"), "*");
+  std::string bytes = request->SerializeAsString();
+
+  grpc::GenericStub stub(channel);
+  grpc::CompletionQueue cq;
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  auto call = stub.PrepareCall(
+      &context, "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo", &cq);
+  void* tag = nullptr;
+  bool ok = false;
+  const auto step = [&](int id) {
+    return cq.Next(&tag, &ok) && ok && tag == reinterpret_cast<void*>(id);
+  };
+  call->StartCall(reinterpret_cast<void*>(1));
+  if (!step(1)) return {"start failed"};
+  grpc::Slice slice(bytes);
+  grpc::ByteBuffer out(&slice, 1);
+  call->Write(out, reinterpret_cast<void*>(2));
+  if (!step(2)) return {"write failed"};
+  grpc::ByteBuffer in;
+  call->Read(&in, reinterpret_cast<void*>(3));
+  if (!step(3)) return {"read failed"};
+  std::vector<grpc::Slice> slices;
+  (void)in.Dump(&slices);
+  std::string received;
+  for (const grpc::Slice& piece : slices) {
+    received.append(reinterpret_cast<const char*>(piece.begin()), piece.size());
+  }
+  std::unique_ptr<pb::Message> response(factory.GetPrototype(response_type)->New());
+  if (!response->ParseFromString(received)) return {"unparsable response"};
+  call->WritesDone(reinterpret_cast<void*>(4));
+  step(4);
+  grpc::Status status;
+  call->Finish(&status, reinterpret_cast<void*>(5));
+  step(5);
+  cq.Shutdown();
+  while (cq.Next(&tag, &ok)) {
+  }
+
+  std::vector<std::string> names;
+  const pb::Reflection* r = response->GetReflection();
+  const pb::Message& list =
+      r->GetMessage(*response, response_type->FindFieldByName("list_services_response"));
+  const pb::FieldDescriptor* services = list.GetDescriptor()->FindFieldByName("service");
+  for (int i = 0; i < list.GetReflection()->FieldSize(list, services); ++i) {
+    const pb::Message& service = list.GetReflection()->GetRepeatedMessage(list, services, i);
+    names.push_back(service.GetReflection()->GetString(
+        service, service.GetDescriptor()->FindFieldByName("name")));
+  }
+  return names;
+}
+
+TEST(ServerTest, ReflectionListsTheServiceForGenericTools) {
+  auto server = testing::StartServer(TcpOptions());
+  ASSERT_NE(server, nullptr);
+  EXPECT_THAT(ReflectedServices(TcpChannel(server->port())),
+              ::testing::IsSupersetOf({"armbench.v1.ArmBench", "grpc.health.v1.Health"}));
 }
 
 // A stream that is live when shutdown begins: health goes NOT_SERVING and new calls are refused
