@@ -74,7 +74,7 @@ absl::Status ApplyAt(YAML::Node node, const YAML::Node& base, const SetOverride&
       node[index] = YAML::Clone(set.value);
       return absl::OkStatus();
     }
-    if (!node[index].IsMap() && !node[index].IsSequence()) node[index] = fresh();
+    if (!node[index].IsDefined() || node[index].IsNull()) node[index] = fresh();
     const YAML::Node base_child =
         base.IsSequence() && index < base.size() ? base[index] : YAML::Node();
     return ApplyAt(node[index], base_child, set, i + 1);
@@ -89,7 +89,7 @@ absl::Status ApplyAt(YAML::Node node, const YAML::Node& base, const SetOverride&
     return absl::OkStatus();
   }
   const YAML::Node base_child = base.IsMap() ? base[key] : YAML::Node();
-  if (!node[key].IsMap() && !node[key].IsSequence()) {
+  if (!node[key].IsDefined() || node[key].IsNull()) {
     node[key] = next_is_index && base_child.IsSequence() ? YAML::Clone(base_child) : fresh();
   }
   return ApplyAt(node[key], base_child, set, i + 1);

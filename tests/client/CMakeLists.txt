@@ -1,1 +1,15 @@
-# CLI tests: being written
+# The CLI: unit tests of its pieces, tests that run the real `armbench` binary, and the paper's
+# suite (bench/paper.yaml) as a ctest entry, so `make test` fails when armbench stops
+# reproducing the paper.
+armbench_test(armbench_client_test
+  SOURCES cli_test.cc overrides_test.cc scenario_file_test.cc suite_test.cc
+  LIBS armbench::client)
+add_dependencies(armbench_client_test armbench)
+target_compile_definitions(armbench_client_test PRIVATE
+  ARMBENCH_BIN="$<TARGET_FILE:armbench>"
+  ARMBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_test(NAME client.paper_suite
+  COMMAND armbench bench ${PROJECT_SOURCE_DIR}/bench/paper.yaml
+          --junit ${CMAKE_CURRENT_BINARY_DIR}/paper-junit.xml --no-progress)
+set_tests_properties(client.paper_suite PROPERTIES TIMEOUT 900 LABELS paper)

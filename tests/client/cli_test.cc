@@ -1,0 +1,346 @@
+// The real `armbench` binary, run as a user would (in-process server, short runs).
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace pb = google::protobuf;
+
+struct CliResult {
+  int code{-1};
+  std::string out, err;
+};
+
+std::string ReadText(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::trunc) << text;
+}
+
+std::string ShellQuote(const std::string& arg) {
+  std::string q = "'";
+  for (char c : arg) {
+    if (c == '\'') {
+      q.append("'\\''");
+    } else {
+      q.push_back(c);
+    }
+  }
+  return q + "'";
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           (std::string("armbench_cli_") + info->name() + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  // Runs armbench with `args`; `env` is prepended to the command ("ARMBENCH_GNUPLOT=").
+  CliResult Run(const std::vector<std::string>& args, const std::string& env = "") {
+    std::string command = env;
+    command += " ";
+    command += ShellQuote(ARMBENCH_BIN);
+    for (const std::string& a : args) {
+      command += " ";
+      command += ShellQuote(a);
+    }
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    command += " > ";
+    command += ShellQuote(out.string());
+    command += " 2> ";
+    command += ShellQuote(err.string());
+    command += " < /dev/null";
+    const int status = std::system(command.c_str());
+    CliResult r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = ReadText(out);
+    r.err = ReadText(err);
+    return r;
+  }
+
+  pb::Struct ReadJson(const fs::path& path) {
+    pb::Struct root;
+    const auto status = pb::util::JsonStringToMessage(ReadText(path), &root);
+    EXPECT_TRUE(status.ok()) << path;
+    return root;
+  }
+
+  // A bad-input case: nonzero exit, one line on stderr that contains `expected`, no crash text.
+  void ExpectOneLineError(const CliResult& r, const std::string& expected) {
+    EXPECT_NE(r.code, 0);
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.rfind("armbench: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(expected), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("terminate"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("what()"), std::string::npos) << r.err;
+  }
+
+  fs::path dir_;
+};
+
+const pb::Value& Field(const pb::Struct& s, const std::string& key) {
+  static const pb::Value kNull;
+  const auto it = s.fields().find(key);
+  return it == s.fields().end() ? kNull : it->second;
+}
+
+TEST_F(CliTest, RunWritesTheDocumentedCsvHeaderAndOneRowPerSample) {
+  const fs::path out = dir_ / "run";
+  const CliResult r =
+      Run({"run", "--preset", "paper-arm3", "--set", "options.duration=0.2", "--out", out.string(),
+           "--no-plots"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream csv(out / "trajectory.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header,
+            "t,q1,q2,q3,dq1,dq2,dq3,q_ref1,q_ref2,q_ref3,e1,e2,e3,s1,s2,s3,u1,u2,u3,ua1,ua2,ua3,"
+            "rho1,rho2,rho3,zeta,theta_hat,hbar");
+  int rows = 0;
+  for (std::string line; std::getline(csv, line);) {
+    ++rows;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 27) << "row " << rows;
+  }
+  const pb::Struct summary = ReadJson(out / "summary.json");
+  // 0.2 s at the preset's dt = 1e-5 and decimation 100: 200 samples.
+  EXPECT_EQ(Field(summary, "samples").number_value(), 200);
+  EXPECT_EQ(rows, 200);
+}
+
+TEST_F(CliTest, RunWritesSummaryJsonWithConfigurationMetricsEndReasonAndWallTime) {
+  const fs::path out = dir_ / "run";
+  const CliResult r = Run({"run", "--preset", "paper-mimo2", "--set", "options.duration=0.2",
+                           "--out", out.string(), "--no-plots"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const pb::Struct summary = ReadJson(out / "summary.json");
+  for (const char* key : {"label", "controller", "preset", "run_id", "server_version",
+                          "end_reason", "end_time", "steps", "samples", "wall_time_s",
+                          "client_wall_time_s", "fault_time", "metrics", "scenario", "trajectory"}) {
+    EXPECT_TRUE(summary.fields().contains(key)) << key;
+  }
+  EXPECT_EQ(Field(summary, "end_reason").string_value(), "completed");
+  EXPECT_EQ(Field(summary, "preset").string_value(), "paper-mimo2");
+  EXPECT_TRUE(Field(summary, "metrics").struct_value().fields().contains("rms_e"));
+  const pb::Struct& scenario = Field(summary, "scenario").struct_value();
+  for (const char* key : {"scene", "faults", "reference", "controller", "options"}) {
+    EXPECT_TRUE(scenario.fields().contains(key)) << key;
+  }
+  EXPECT_GT(Field(summary, "wall_time_s").number_value(), 0);
+  // Not a terminal: no progress bar, nothing on stderr.
+  EXPECT_EQ(r.err, "");
+}
+
+TEST_F(CliTest, SetOverridesAFieldOfTheRequest) {
+  const fs::path out = dir_ / "run";
+  const CliResult r =
+      Run({"run", "--preset", "paper-arm3", "--set", "controller.proposed.k=50", "--set",
+           "options.duration=0.1", "--out", out.string(), "--no-plots"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const pb::Struct summary = ReadJson(out / "summary.json");
+  const auto& proposed = Field(Field(Field(summary, "scenario").struct_value(), "controller")
+                                   .struct_value(),
+                               "proposed")
+                             .struct_value();
+  EXPECT_EQ(Field(proposed, "k").number_value(), 50);
+  EXPECT_EQ(Field(summary, "samples").number_value(), 100);
+}
+
+TEST_F(CliTest, ScenarioFileOverridesThePresetAndSetOverridesTheFile) {
+  WriteText(dir_ / "scenario.yaml",
+            "preset: paper-arm3\n"
+            "controller:\n  song_huang:\n    lambda1: 10\n"
+            "faults:\n  polarity: negative\n"
+            "options:\n  duration: 0.3\n");
+  const fs::path out = dir_ / "run";
+  const CliResult r = Run({"run", "--scenario", (dir_ / "scenario.yaml").string(), "--set",
+                           "options.duration=0.1", "--out", out.string(), "--no-plots"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const pb::Struct summary = ReadJson(out / "summary.json");
+  const pb::Struct& scenario = Field(summary, "scenario").struct_value();
+  EXPECT_EQ(Field(summary, "controller").string_value(), "song_huang");
+  const auto& song_huang =
+      Field(Field(scenario, "controller").struct_value(), "song_huang").struct_value();
+  EXPECT_EQ(Field(song_huang, "lambda1").number_value(), 10);
+  EXPECT_EQ(Field(Field(scenario, "faults").struct_value(), "polarity").string_value(),
+            "POLARITY_NEGATIVE");
+  EXPECT_EQ(Field(Field(scenario, "options").struct_value(), "duration").number_value(), 0.1);
+}
+
+TEST_F(CliTest, ShowPresetPrintsAScenarioFileThatRunsAsThePreset) {
+  const CliResult shown = Run({"show-preset", "paper-mimo2-reversed"});
+  ASSERT_EQ(shown.code, 0) << shown.err;
+  EXPECT_NE(shown.out.find("preset: paper-mimo2-reversed"), std::string::npos);
+  EXPECT_NE(shown.out.find("POLARITY_NEGATIVE"), std::string::npos);
+  WriteText(dir_ / "preset.yaml", shown.out);
+  // The preset's own values, sent back without the preset name, give the same run.
+  const fs::path a = dir_ / "a", b = dir_ / "b";
+  ASSERT_EQ(Run({"run", "--scenario", (dir_ / "preset.yaml").string(), "--set", "preset=",
+                 "--set", "options.duration=0.2", "--out", a.string(), "--no-plots"})
+                .code,
+            0);
+  ASSERT_EQ(Run({"run", "--preset", "paper-mimo2-reversed", "--set", "options.duration=0.2",
+                 "--out", b.string(), "--no-plots"})
+                .code,
+            0);
+  EXPECT_EQ(ReadText(a / "trajectory.csv"), ReadText(b / "trajectory.csv"));
+}
+
+TEST_F(CliTest, ListShowsPresetsAndControllers) {
+  const CliResult presets = Run({"list", "presets"});
+  ASSERT_EQ(presets.code, 0) << presets.err;
+  for (const char* name : {"paper-arm3", "paper-mimo2", "paper-mimo2-reversed"}) {
+    EXPECT_NE(presets.out.find(name), std::string::npos) << name;
+  }
+  const CliResult controllers = Run({"list", "controllers"});
+  ASSERT_EQ(controllers.code, 0) << controllers.err;
+  for (const char* name : {"proposed", "proposed_known", "song_huang", "pd", "lambda1"}) {
+    EXPECT_NE(controllers.out.find(name), std::string::npos) << name;
+  }
+}
+
+TEST_F(CliTest, CompareWritesOneCsvPerControllerTheSummaryTheTableAndTheFigures) {
+  const fs::path out = dir_ / "cmp";
+  const CliResult r = Run({"compare", "--preset", "paper-mimo2", "--controllers",
+                           "proposed,song_huang", "--set", "options.duration=0.5", "--out",
+                           out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out / "proposed" / "trajectory.csv"));
+  EXPECT_TRUE(fs::exists(out / "song_huang" / "trajectory.csv"));
+  const pb::Struct summary = ReadJson(out / "summary.json");
+  const pb::Struct& runs = Field(summary, "runs").struct_value();
+  EXPECT_TRUE(runs.fields().contains("proposed"));
+  EXPECT_TRUE(runs.fields().contains("song_huang"));
+  EXPECT_TRUE(summary.fields().contains("best"));
+  // The table: a row per metric, a column per controller, the best of a row marked.
+  EXPECT_NE(r.out.find("rms_e [rad]"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("song_huang"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" *"), std::string::npos) << r.out;
+  if (!fs::exists("/usr/bin/gnuplot")) GTEST_SKIP() << "gnuplot-nox is not installed";
+  for (const char* stem : {"tracking_error", "control_input", "error_norm", "adaptive_states"}) {
+    for (const char* ext : {".png", ".svg"}) {
+      const fs::path figure = out / (std::string(stem) + ext);
+      EXPECT_TRUE(fs::exists(figure) && fs::file_size(figure) > 1000) << figure;
+    }
+  }
+}
+
+TEST_F(CliTest, WithoutGnuplotTheDataIsWrittenAndANoteSaysSo) {
+  const fs::path out = dir_ / "cmp";
+  const CliResult r =
+      Run({"compare", "--preset", "paper-mimo2", "--controllers", "proposed", "--set",
+           "options.duration=0.2", "--out", out.string()},
+          "ARMBENCH_GNUPLOT=");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("gnuplot not found"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(out / "proposed" / "trajectory.csv"));
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_FALSE(fs::exists(out / "tracking_error.png"));
+}
+
+constexpr const char* kTinySuite =
+    "name: tiny\n"
+    "cases:\n"
+    "  - name: mimo2-short\n"
+    "    preset: paper-mimo2\n"
+    "    controllers: [proposed, song_huang]\n"
+    "    set: [options.duration=0.5]\n"
+    "    expect:\n"
+    "      - \"*.diverged == 0\"\n"
+    "      - proposed.rms_e > 0\n";
+
+TEST_F(CliTest, BenchExitsZeroWhenEveryCheckPassesAndWritesJUnit) {
+  WriteText(dir_ / "suite.yaml", kTinySuite);
+  const fs::path junit = dir_ / "junit.xml";
+  const CliResult r = Run({"bench", (dir_ / "suite.yaml").string(), "--junit", junit.string()});
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("PASS  song_huang.diverged == 0"), std::string::npos) << r.out;
+  const std::string xml = ReadText(junit);
+  EXPECT_NE(xml.find("<testsuites name=\"tiny\" tests=\"3\" failures=\"0\" errors=\"0\""),
+            std::string::npos)
+      << xml;
+  EXPECT_NE(xml.find("<testcase classname=\"tiny.mimo2-short\" name=\"proposed.rms_e &gt; 0\""),
+            std::string::npos)
+      << xml;
+}
+
+TEST_F(CliTest, BenchExitsOneWhenACheckFailsAndTheJUnitFileSaysWhich) {
+  WriteText(dir_ / "suite.yaml", std::string(kTinySuite) +
+                                     "      - proposed.max_abs_e_tail < 0\n");
+  const fs::path junit = dir_ / "junit.xml";
+  const CliResult r = Run({"bench", (dir_ / "suite.yaml").string(), "--junit", junit.string()});
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("FAIL  proposed.max_abs_e_tail < 0"), std::string::npos) << r.out;
+  const std::string xml = ReadText(junit);
+  EXPECT_NE(xml.find("failures=\"1\""), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<failure message=\"proposed.max_abs_e_tail = "), std::string::npos) << xml;
+}
+
+TEST_F(CliTest, UnknownFlagIsOneClearLine) {
+  ExpectOneLineError(Run({"run", "--preset", "paper-arm3", "--out", dir_.string(), "--bogus"}),
+                     "--bogus");
+  ExpectOneLineError(Run({"frobnicate"}), "unknown command 'frobnicate'");
+}
+
+TEST_F(CliTest, UnknownPresetIsOneClearLine) {
+  ExpectOneLineError(Run({"run", "--preset", "paper-arm99", "--out", dir_.string()}),
+                     "unknown preset 'paper-arm99'");
+  ExpectOneLineError(Run({"show-preset", "nope"}), "unknown preset 'nope'");
+}
+
+TEST_F(CliTest, MalformedYamlIsOneClearLineWithItsPosition) {
+  WriteText(dir_ / "bad.yaml", "preset: paper-arm3\noptions: {duration: 0.1\n");
+  ExpectOneLineError(
+      Run({"run", "--scenario", (dir_ / "bad.yaml").string(), "--out", dir_.string()}),
+      "bad.yaml:3:1: malformed YAML");
+  WriteText(dir_ / "suite.yaml", "name: x\ncases: [\n");
+  ExpectOneLineError(Run({"bench", (dir_ / "suite.yaml").string()}), "malformed YAML");
+}
+
+TEST_F(CliTest, AFieldThatDoesNotExistIsNamedByItsPath) {
+  WriteText(dir_ / "typo.yaml", "preset: paper-arm3\ncontroller:\n  proposed:\n    gain: 3\n");
+  ExpectOneLineError(
+      Run({"run", "--scenario", (dir_ / "typo.yaml").string(), "--out", dir_.string()}),
+      "typo.yaml:4:5: controller.proposed.gain: no such field in armbench.v1.ProposedParams");
+  ExpectOneLineError(Run({"run", "--preset", "paper-arm3", "--set", "options.durration=1",
+                          "--out", dir_.string()}),
+                     "options.durration: no such field in armbench.v1.RunOptions");
+  ExpectOneLineError(Run({"run", "--preset", "paper-arm3", "--set", "options.duration=abc",
+                          "--out", dir_.string()}),
+                     "options.duration: expected a number, got 'abc'");
+}
+
+TEST_F(CliTest, AValueTheServerRejectsIsNamedByItsPath) {
+  ExpectOneLineError(Run({"run", "--preset", "paper-arm3", "--set", "controller.proposed.k=-1",
+                          "--out", dir_.string()}),
+                     "controller.proposed.k: must be > 0, got -1");
+}
+
+TEST_F(CliTest, UnreachableServerIsOneClearLine) {
+  ExpectOneLineError(Run({"--server", "127.0.0.1:1", "list", "presets"}),
+                     "cannot reach the armbench server at 127.0.0.1:1");
+  ExpectOneLineError(Run({"--server", "no-port", "list", "presets"}), "expected host:port");
+}
+
+}  // namespace

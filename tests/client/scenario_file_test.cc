@@ -1,0 +1,103 @@
+#include "client/scenario_file.h"
+
+#include <gtest/gtest.h>
+
+#include "armbench/v1/armbench.pb.h"
+
+namespace armbench::client {
+namespace {
+
+v1::SimulateRequest ParseRequest(const std::string& yaml, absl::Status* status) {
+  v1::SimulateRequest request;
+  auto tree = ParseYaml(yaml, "test.yaml");
+  *status = tree.ok() ? YamlToMessage(*tree, &request, "test.yaml") : tree.status();
+  return request;
+}
+
+TEST(ScenarioFile, YamlMapsOntoTheRequestThroughTheJsonMapping) {
+  absl::Status status;
+  const v1::SimulateRequest r = ParseRequest(
+      "preset: paper-arm3\n"
+      "controller: {proposed: {k: 50, nussbaum: {kind: zeta2_sin}}}\n"
+      "faults:\n  polarity: POLARITY_NEGATIVE\n  disturbance: [0, 0.1*sin(t), '2']\n"
+      "scene: {q0: [0.1, -.inf, 3]}\n"
+      "options: {decimation: 10, duration: 2.5}\n"
+      "summary_only: yes\n",
+      &status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(r.preset(), "paper-arm3");
+  EXPECT_EQ(r.controller().proposed().k(), 50);
+  EXPECT_EQ(r.controller().proposed().nussbaum().kind(), v1::NUSSBAUM_KIND_ZETA2_SIN);
+  EXPECT_EQ(r.faults().polarity(), v1::POLARITY_NEGATIVE);
+  ASSERT_EQ(r.faults().disturbance_size(), 3);
+  EXPECT_EQ(r.faults().disturbance(0), "0");  // a string field keeps a number's text
+  EXPECT_EQ(r.faults().disturbance(1), "0.1*sin(t)");
+  EXPECT_EQ(r.scene().q0(1), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(r.options().decimation(), 10);
+  EXPECT_TRUE(r.options().has_duration());
+  EXPECT_FALSE(r.options().has_dt());
+  EXPECT_TRUE(r.summary_only());
+}
+
+TEST(ScenarioFile, CamelCaseJsonNamesAreAcceptedToo) {
+  absl::Status status;
+  const v1::SimulateRequest r = ParseRequest("options: {chunkSamples: 7}\n", &status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(r.options().chunk_samples(), 7);
+}
+
+TEST(ScenarioFile, AnUnknownFieldIsNamedByItsPathAndPosition) {
+  absl::Status status;
+  ParseRequest("controller:\n  proposed:\n    kk: 3\n", &status);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("test.yaml:3:5: controller.proposed.kk: no such field"),
+            std::string::npos)
+      << status;
+}
+
+TEST(ScenarioFile, WrongShapesAndValuesAreNamed) {
+  absl::Status status;
+  ParseRequest("options: {decimation: 2.5}\n", &status);
+  EXPECT_NE(status.message().find("options.decimation: expected an integer"), std::string::npos)
+      << status;
+  ParseRequest("scene: {q0: 3}\n", &status);
+  EXPECT_NE(status.message().find("scene.q0: expected a list"), std::string::npos) << status;
+  ParseRequest("faults: {polarity: up}\n", &status);
+  EXPECT_NE(status.message().find("expected one of positive, negative"), std::string::npos)
+      << status;
+  ParseRequest("[1, 2]\n", &status);
+  EXPECT_NE(status.message().find("expected a mapping"), std::string::npos) << status;
+  ParseRequest("controller: {proposed: {}, pd: {}}\n", &status);  // protobuf: a oneof set twice
+  EXPECT_FALSE(status.ok());
+}
+
+TEST(ScenarioFile, MalformedYamlReportsLineAndColumn) {
+  const auto tree = ParseYaml("a: [1, 2\n", "x.yaml");
+  ASSERT_FALSE(tree.ok());
+  EXPECT_NE(tree.status().message().find("x.yaml:"), std::string::npos);
+  EXPECT_NE(tree.status().message().find("malformed YAML"), std::string::npos);
+}
+
+TEST(ScenarioFile, MessageToYamlRoundTrips) {
+  v1::SimulateRequest request;
+  request.set_preset("paper-arm3");
+  request.mutable_controller()->mutable_song_huang()->set_k(12.5);
+  request.mutable_faults()->set_polarity(v1::POLARITY_NEGATIVE);
+  auto* segment = request.mutable_faults()->add_actuators()->add_segments();
+  segment->set_t_start(0);
+  segment->set_rho("1");
+  request.mutable_scene()->add_q0(0.1);
+  request.mutable_scene()->add_q0(1e-300);
+  request.mutable_scene()->mutable_arm()->mutable_base_position();
+  const auto text = MessageToYamlText(request, "a comment");
+  ASSERT_TRUE(text.ok());
+  EXPECT_EQ(text->rfind("# a comment\n", 0), 0u);
+  auto tree = ParseYaml(*text, "round-trip");
+  ASSERT_TRUE(tree.ok());
+  v1::SimulateRequest back;
+  ASSERT_TRUE(YamlToMessage(*tree, &back, "round-trip").ok());
+  EXPECT_EQ(back.SerializeAsString(), request.SerializeAsString()) << *text;
+}
+
+}  // namespace
+}  // namespace armbench::client
