@@ -288,6 +288,8 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     }
   };
 
+  // Countdowns instead of k % n: two 64-bit divisions per step are measurable here.
+  std::int64_t until_control = 0, until_sample = 0, until_poll = poll;
   std::int64_t k = 0;
   for (; k < x.steps; ++k) {
     const double t = static_cast<double>(k) * o.dt;
@@ -297,7 +299,8 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
       diverge("q_ref", absl::StrFormat("the reference is not finite at t = %.6g s", t), t);
       break;
     }
-    const bool new_control = k % x.control_every == 0;
+    const bool new_control = until_control == 0;
+    until_control = (new_control ? x.control_every : until_control) - 1;
     if (new_control) {
       trace = x.controller->compute({t, q, dq, x.q_ref, x.dq_ref, x.ddq_ref}, x.control_period,
                                     x.u, x.s);
@@ -317,7 +320,9 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     }
     x.e.noalias() = q - x.q_ref;
     metrics.Add(t, x.e, x.u, new_control, trace.zeta, trace.theta_hat);
-    if (k % decimation == 0) {
+    const bool record = until_sample == 0;
+    until_sample = (record ? decimation : until_sample) - 1;
+    if (record) {
       ++result.samples;
       if (sink != nullptr &&
           !sink->OnSample({t, q, dq, x.q_ref, x.e, x.s, x.u, x.u_a, x.rho, trace.zeta,
@@ -353,11 +358,14 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
       ++k;
       break;
     }
-    if (cancelled && (k + 1) % poll == 0 && cancelled()) {
-      result.reason = EndReason::kCancelled;
-      result.end_time = t_next;
-      ++k;
-      break;
+    if (--until_poll == 0) {
+      until_poll = poll;
+      if (cancelled && cancelled()) {
+        result.reason = EndReason::kCancelled;
+        result.end_time = t_next;
+        ++k;
+        break;
+      }
     }
   }
   result.steps = k;
