@@ -27,8 +27,14 @@ test: build
 bench: build
 	$(BUILD)/bench/armbench_bench
 
+# The paper's studies through the CLI: metrics tables on stdout; CSV, JSON and figures under out/.
 demo: build
-	$(BUILD)/examples/armbench_example
+	$(BUILD)/client/armbench compare --preset paper-arm3 \
+	  --controllers proposed,proposed_known,song_huang --out out/paper-arm3
+	$(BUILD)/client/armbench compare --preset paper-mimo2 \
+	  --controllers proposed,proposed_known,song_huang --out out/paper-mimo2
+	$(BUILD)/client/armbench compare --preset paper-mimo2-reversed \
+	  --controllers proposed,proposed_known,song_huang --out out/paper-mimo2-reversed
 
 clean:
 	rm -rf $(BUILD)

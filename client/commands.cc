@@ -125,10 +125,15 @@ void Figures(const std::string& out_dir, const std::string& title,
     }
     if (!set.fault_time && run.summary.has_fault_time()) set.fault_time = run.summary.fault_time();
     PlotSeries series;
-    series.label = run.label;
+    series.label = run.summary.reason() == v1::END_REASON_COMPLETED
+                       ? run.label
+                       : absl::StrFormat("%s (%s at t = %.3g s)", run.label,
+                                         EndReasonName(run.summary.reason()),
+                                         run.summary.end_time());
     series.csv_path = run.csv_path;
     series.has_zeta = run.summary.metrics().contains("max_zeta");
     series.has_theta_hat = run.summary.metrics().contains("max_theta_hat");
+    series.end_time = run.summary.end_time();
     set.series.push_back(series);
   }
   if (set.series.empty()) {

@@ -49,16 +49,22 @@ struct Panel {
 
 // Commands that set the y range of column `column` to what the series reach after t >= from
 // (so that an initial transient does not flatten the rest of the plot).
+// Only runs that reach well past `from` count: a run that diverged at once has no such points
+// (and its blow-up would flatten the others anyway).
 std::string RangeAfter(const FigureSet& set, int column, double from) {
   std::string g = "set autoscale y\n";  // stats ignores points outside the current range
+  bool any = false;
   for (std::size_t k = 0; k < set.series.size(); ++k) {
+    if (set.series[k].end_time < 2 * from) continue;
     absl::StrAppend(&g, "stats ", Quote(set.series[k].csv_path), " skip 1 using (($1 >= ", from,
                     ") ? $", column, " : NaN) nooutput name 'S", k, "'\n");
-    absl::StrAppend(&g, k == 0 ? "ymin = S0_min; ymax = S0_max\n"
+    absl::StrAppend(&g, !any ? absl::StrCat("ymin = S", k, "_min; ymax = S", k, "_max\n")
                                : absl::StrCat("ymin = (S", k, "_min < ymin) ? S", k,
                                               "_min : ymin; ymax = (S", k, "_max > ymax) ? S", k,
                                               "_max : ymax\n"));
+    any = true;
   }
+  if (!any) return "";
   absl::StrAppend(&g, "pad = 0.05 * (ymax - ymin) + 1e-9 * (abs(ymax) + 1)\n",
                   "set yrange [ymin - pad : ymax + pad]\n");
   return g;
@@ -212,6 +218,8 @@ absl::StatusOr<std::vector<std::string>> WriteFigures(const FigureSet& set) {
   if (!WIFEXITED(wstatus) || WEXITSTATUS(wstatus) != 0) {
     return absl::InternalError(absl::StrCat("gnuplot failed (see ", log_path, ")"));
   }
+  std::error_code ignored;
+  if (std::filesystem::file_size(log_path, ignored) == 0) std::filesystem::remove(log_path, ignored);
   std::vector<std::string> files;
   for (const char* stem : {"tracking_error", "control_input", "error_norm", "adaptive_states"}) {
     for (const char* ext : {"png", "svg"}) {

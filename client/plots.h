@@ -12,10 +12,11 @@
 namespace armbench::client {
 
 struct PlotSeries {
-  std::string label;     ///< legend entry ("proposed")
+  std::string label;     ///< legend entry ("proposed", "song_huang (diverged at t = 0.0087 s)")
   std::string csv_path;  ///< its trajectory.csv
   bool has_zeta{false};       ///< the run has a Nussbaum argument ζ
   bool has_theta_hat{false};  ///< the run has an estimate θ̂
+  double end_time{0};         ///< where its samples end [s] (a diverged run ends early)
 };
 
 struct FigureSet {

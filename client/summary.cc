@@ -239,11 +239,29 @@ std::string FormatMetricsTable(const std::vector<RunRecord>& runs) {
   for (const std::string& metric : MetricRows(runs)) {
     const std::string_view unit = MetricUnit(metric);
     std::vector<std::string> row = {unit.empty() ? metric : absl::StrCat(metric, " [", std::string(unit), "]")};
+    // Every run that ties with the best is marked; when all tie, none is.
     const auto best = BestRun(runs, metric);
+    double best_value = 0;
+    int ties = 0, defined = 0;
+    for (const RunRecord& r : runs) {
+      const auto it = r.summary.metrics().find(metric);
+      if (r.label == best.value_or("")) best_value = it->second;
+    }
+    for (const RunRecord& r : runs) {
+      const auto it = r.summary.metrics().find(metric);
+      if (!best || r.summary.reason() != v1::END_REASON_COMPLETED ||
+          it == r.summary.metrics().end() || !std::isfinite(it->second)) {
+        continue;
+      }
+      ++defined;
+      ties += it->second == best_value ? 1 : 0;
+    }
+    const bool mark = best && ties < defined;
     for (const RunRecord& r : runs) {
       const auto it = r.summary.metrics().find(metric);
       std::string cell = it == r.summary.metrics().end() ? "-" : absl::StrFormat("%.4g", it->second);
-      if (best && *best == r.label) {
+      if (mark && r.summary.reason() == v1::END_REASON_COMPLETED &&
+          it != r.summary.metrics().end() && it->second == best_value) {
         cell += " *";
         any_best = true;
       } else {
