@@ -2,8 +2,10 @@
 // library alone: samples/s of each and the ratio (goal: streaming adds ≤ 15%).
 #include <benchmark/benchmark.h>
 #include <grpcpp/grpcpp.h>
+#include <malloc.h>
 
 #include <chrono>
+#include <ctime>
 
 #include "scenes/presets.h"
 #include "server/server.h"
@@ -27,6 +29,13 @@ double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
+// CPU time of the whole process (every thread: simulation, server, transport, client) [s].
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 // 200,000 samples, one per physics step (decimation 1) at the preset's dt: 20 s at dt = 1e-4,
 // 2 s at dt = 1e-5 (the presets' step since 1e-4 was found to diverge).
 void BM_StreamAllSamples(benchmark::State& state, const char* preset) {
@@ -44,6 +53,9 @@ void BM_StreamAllSamples(benchmark::State& state, const char* preset) {
     state.SkipWithError(std::string(simulation.status().message()).c_str());
     return;
   }
+  // As armbench-server's main() does: chunk-sized buffers stay on the heap.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   ServerOptions options;
   options.listen = "127.0.0.1:0";
   options.workers = 1;
@@ -59,16 +71,19 @@ void BM_StreamAllSamples(benchmark::State& state, const char* preset) {
   request.mutable_options()->set_decimation(1);
   request.mutable_options()->set_duration(scenario->options.duration);
 
-  double alone_s = 0, streamed_s = 0;
+  double alone_s = 0, streamed_s = 0, alone_cpu_s = 0, streamed_cpu_s = 0;
   std::int64_t alone_samples = 0, streamed_samples = 0;
   for (auto _ : state) {
     auto start = std::chrono::steady_clock::now();
+    double cpu = ProcessCpuSeconds();
     CountingSink sink;
     (*simulation)->Run(&sink);
     alone_s += Seconds(start);
+    alone_cpu_s += ProcessCpuSeconds() - cpu;
     alone_samples += sink.samples;
 
     start = std::chrono::steady_clock::now();
+    cpu = ProcessCpuSeconds();
     grpc::ClientContext context;
     auto reader = stub->Simulate(&context, request);
     v1::SimulateResponse response;
@@ -77,6 +92,7 @@ void BM_StreamAllSamples(benchmark::State& state, const char* preset) {
     }
     const grpc::Status status = reader->Finish();
     const double took = Seconds(start);
+    streamed_cpu_s += ProcessCpuSeconds() - cpu;
     streamed_s += took;
     state.SetIterationTime(took);
     if (!status.ok()) {
@@ -90,6 +106,10 @@ void BM_StreamAllSamples(benchmark::State& state, const char* preset) {
   // Streamed time / alone time per sample: 1.15 is the goal's bound.
   state.counters["ratio"] = (streamed_s / static_cast<double>(streamed_samples)) /
                             (alone_s / static_cast<double>(alone_samples));
+  // The same for CPU time over all threads: what streaming costs in total, whether or not a
+  // spare core hides it from the wall clock (robust to other load on the machine).
+  state.counters["cpu_ratio"] = (streamed_cpu_s / static_cast<double>(streamed_samples)) /
+                                (alone_cpu_s / static_cast<double>(alone_samples));
 }
 
 BENCHMARK_CAPTURE(BM_StreamAllSamples, paper-arm3, "paper-arm3")

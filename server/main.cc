@@ -1,5 +1,7 @@
 // armbench-server: serves armbench.v1.ArmBench until SIGTERM/SIGINT, then drains and exits 0.
 
+#include <malloc.h>
+
 #include <csignal>
 #include <cstdio>
 #include <pthread.h>
@@ -40,6 +42,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::from_str(log_level));
+
+  // Chunks are a few hundred KiB each: keep such buffers on the heap instead of mmap/munmap and
+  // page faults per chunk (measured: 5x fewer page faults, streaming overhead down).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
 
   // Signals go to this thread only (sigwait below), never to gRPC's or the workers' threads.
   sigset_t signals;

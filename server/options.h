@@ -1,6 +1,7 @@
 #pragma once
 // The server's flags, as one struct (main.cc parses them; tests set them directly).
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <thread>
