@@ -12,6 +12,8 @@ class Progress {
   /// `enabled` false: every call is a no-op. `total` is the simulated time to cover [s].
   Progress(bool enabled, std::string label, double total);
   ~Progress();
+  /// The simulated time to cover [s] (grows as a comparison's runs announce themselves).
+  void SetTotal(double total) { total_ = total; }
   /// Simulated time covered so far [s]; redraws at most 10 times a second.
   void Update(double done);
   /// Clears the line.

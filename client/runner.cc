@@ -42,6 +42,7 @@ class StreamState {
     if (!progress_) {
       progress_ = std::make_unique<Progress>(options_.progress, options_.progress_label, total_);
     }
+    progress_->SetTotal(total_);
     if (!options_.out_dir.empty()) {
       const std::string path = per_label_dirs_
                                    ? absl::StrCat(options_.out_dir, "/", label, "/trajectory.csv")

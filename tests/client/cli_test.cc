@@ -246,6 +246,34 @@ TEST_F(CliTest, CompareWritesOneCsvPerControllerTheSummaryTheTableAndTheFigures)
   }
 }
 
+TEST_F(CliTest, CompareGivesEachControllerItsOwnOverrides) {
+  WriteText(dir_ / "cmp.yaml",
+            "preset: paper-mimo2\n"
+            "controller:\n  proposed: {k: 50}\n  song_huang: {lambda1: 10}\n"
+            "options: {duration: 0.2}\n");
+  const fs::path out = dir_ / "cmp";
+  const CliResult r = Run({"compare", "--scenario", (dir_ / "cmp.yaml").string(), "--controllers",
+                           "proposed,song_huang", "--set", "controller.song_huang.k=7", "--out",
+                           out.string(), "--no-plots"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const pb::Struct summary = ReadJson(out / "summary.json");
+  const pb::Struct& runs = Field(summary, "runs").struct_value();
+  const auto params = [&](const std::string& name) {
+    return Field(Field(Field(Field(runs, name).struct_value(), "scenario").struct_value(),
+                       "controller")
+                     .struct_value(),
+                 name)
+        .struct_value();
+  };
+  EXPECT_EQ(Field(params("proposed"), "k").number_value(), 50);
+  EXPECT_EQ(Field(params("song_huang"), "lambda1").number_value(), 10);
+  EXPECT_EQ(Field(params("song_huang"), "k").number_value(), 7);
+  // Overrides for a controller that is not compared are an error, not silently dropped.
+  ExpectOneLineError(Run({"compare", "--scenario", (dir_ / "cmp.yaml").string(), "--controllers",
+                          "proposed", "--out", out.string()}),
+                     "controller.song_huang: overrides for a controller that is not compared");
+}
+
 TEST_F(CliTest, WithoutGnuplotTheDataIsWrittenAndANoteSaysSo) {
   const fs::path out = dir_ / "cmp";
   const CliResult r =
