@@ -76,9 +76,10 @@ TEST_P(PaperMimo2, ProposedConvergesWithBoundedAdaptiveStates) {
 INSTANTIATE_TEST_SUITE_P(BothDirections, PaperMimo2,
                          ::testing::Values(Mimo2Case{"paper-mimo2", 15.0},
                                            Mimo2Case{"paper-mimo2-reversed", 5.0}),
-                         [](const auto& info) {
-                           return std::string(
-                               std::string_view(info.param.preset).ends_with("reversed") ? "Reversed" : "Forward");
+                         [](const ::testing::TestParamInfo<Mimo2Case>& test) {
+                           const bool reversed =
+                               std::string_view(test.param.preset).ends_with("reversed");
+                           return std::string(reversed ? "Reversed" : "Forward");
                          });
 
 // Section V-B, Figs. 9–10: the proposed law tracks the faulty arm asymptotically.
