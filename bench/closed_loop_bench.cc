@@ -8,7 +8,7 @@ namespace armbench::sim {
 namespace {
 
 void BM_ClosedLoopStep(benchmark::State& state, const char* preset,
-                       controllers::ControllerKind controller) {
+                       controllers::ControllerKind controller, bool healthy = false) {
   auto scenario = scenes::FindPreset(preset);
   if (!scenario.ok()) {
     state.SkipWithError(std::string(scenario.status().message()).c_str());
@@ -16,16 +16,20 @@ void BM_ClosedLoopStep(benchmark::State& state, const char* preset,
   }
   scenario->controller = controller;
   scenario->options.duration = 2.0;
+  scenario->options.decimation = 1;  // record every step: the worst case of the product
+  // Healthy: no fault profile, no disturbance — what the muparser expressions cost per step.
+  if (healthy) scenario->faults = scenes::FaultScenarioSpec{};
   auto sim = Simulation::Create(*scenario);
   if (!sim.ok()) {
     state.SkipWithError(std::string(sim.status().message()).c_str());
     return;
   }
   std::int64_t steps = 0;
+  // Storage reserved once and reused: first-touch page faults are the allocator's cost, not the
+  // step's (they are expensive on this VM).
+  Trajectory trajectory((*sim)->dof(), (*sim)->expected_samples());
   for (auto _ : state) {
-    state.PauseTiming();
-    Trajectory trajectory((*sim)->dof(), (*sim)->expected_samples());  // storage is not the step
-    state.ResumeTiming();
+    trajectory.clear();
     const RunResult r = (*sim)->Run(&trajectory);
     steps += r.steps;
     benchmark::DoNotOptimize(trajectory.q.data());
@@ -42,6 +46,9 @@ BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3, "paper-arm3", ControllerKind::k
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/song_huang, "paper-arm3",
                   ControllerKind::kSongHuang)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/healthy, "paper-arm3", ControllerKind::kProposed,
+                  true)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-mimo2, "paper-mimo2", ControllerKind::kProposed)
     ->Unit(benchmark::kMillisecond);

@@ -104,6 +104,12 @@ bool Trajectory::OnSample(const SampleView& x) {
   return true;
 }
 
+void Trajectory::clear() {
+  for (auto* column : {&t, &q, &dq, &q_ref, &e, &s, &u, &u_a, &rho, &zeta, &theta_hat, &hbar}) {
+    column->clear();
+  }
+}
+
 const std::vector<double>* Trajectory::column(std::string_view name) const {
   const std::pair<std::string_view, const std::vector<double>*> columns[] = {
       {"t", &t},     {"q", &q},         {"dq", &dq},   {"q_ref", &q_ref},

@@ -60,6 +60,9 @@ class Trajectory final : public SampleSink {
  public:
   explicit Trajectory(int m, std::int64_t reserve = 0);
   bool OnSample(const SampleView& sample) override;
+  /// Drops the samples, keeps the storage (a second run into the same buffers touches no new
+  /// pages).
+  void clear();
   int dof() const { return m_; }
   std::int64_t size() const { return static_cast<std::int64_t>(t.size()); }
   std::vector<double> t, q, dq, q_ref, e, s, u, u_a, rho, zeta, theta_hat, hbar;
