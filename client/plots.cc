@@ -49,13 +49,13 @@ struct Panel {
 
 // Commands that set the y range of column `column` to what the series reach after t >= from
 // (so that an initial transient does not flatten the rest of the plot).
-// Only runs that reach well past `from` count: a run that diverged at once has no such points
-// (and its blow-up would flatten the others anyway).
-std::string RangeAfter(const FigureSet& set, int column, double from) {
+// Only runs whose samples reach min_end_time count: a run that diverged at once has no such
+// points (and its blow-up would flatten the others anyway).
+std::string RangeAfter(const FigureSet& set, int column, double from, double min_end_time) {
   std::string g = "set autoscale y\n";  // stats ignores points outside the current range
   bool any = false;
   for (std::size_t k = 0; k < set.series.size(); ++k) {
-    if (set.series[k].end_time < 2 * from) continue;
+    if (set.series[k].end_time < min_end_time) continue;
     absl::StrAppend(&g, "stats ", Quote(set.series[k].csv_path), " skip 1 using (($1 >= ", from,
                     ") ? $", column, " : NaN) nooutput name 'S", k, "'\n");
     absl::StrAppend(&g, !any ? absl::StrCat("ymin = S", k, "_min; ymax = S", k, "_max\n")
@@ -121,7 +121,10 @@ std::string GnuplotScript(const FigureSet& set) {
   for (int i = 1; i <= m; ++i) {
     Panel e{absl::StrCat("e_", i, " [rad]"), {}, false, i == 1, ""};
     Panel u{absl::StrCat("u_", i, " [N·m]"), {}, false, i == 1, ""};
-    if (set.clip_before > 0) u.range = RangeAfter(set, Column(set, absl::StrCat("u", i)), set.clip_before);
+    if (set.clip_before > 0) {
+      u.range = RangeAfter(set, Column(set, absl::StrCat("u", i)), set.clip_before,
+                           2 * set.clip_before);
+    }
     for (std::size_t k = 0; k < set.series.size(); ++k) {
       e.lines.push_back(Line(set.series[k], k, absl::StrCat("1:", Column(set, absl::StrCat("e", i)))));
       u.lines.push_back(Line(set.series[k], k, absl::StrCat("1:", Column(set, absl::StrCat("u", i)))));
@@ -155,6 +158,16 @@ std::string GnuplotScript(const FigureSet& set) {
     if (set.series[k].has_theta_hat) {
       theta.lines.push_back(Line(set.series[k], k, absl::StrCat("1:", Column(set, "theta_hat"))));
     }
+  }
+  // A run that diverged early would set the adaptive panels' scale with its blow-up: when one
+  // did, scale them to the runs that got at least halfway.
+  double longest = 0;
+  for (const PlotSeries& s : set.series) longest = std::max(longest, s.end_time);
+  const bool some_diverged = std::any_of(set.series.begin(), set.series.end(),
+                                         [&](const PlotSeries& s) { return s.end_time < 0.5 * longest; });
+  if (some_diverged) {
+    zeta.range = RangeAfter(set, Column(set, "zeta"), 0.0, 0.5 * longest);
+    theta.range = RangeAfter(set, Column(set, "theta_hat"), 0.0, 0.5 * longest);
   }
   std::vector<Panel> adaptive;
   if (!zeta.lines.empty()) adaptive.push_back(zeta);
