@@ -27,3 +27,24 @@ add_library(armbench::proto ALIAS armbench_proto)
 # Generated code includes "armbench/v1/armbench.pb.h"; users do the same.
 target_include_directories(armbench_proto SYSTEM PUBLIC ${ARMBENCH_PROTO_OUT})
 target_link_libraries(armbench_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+
+# Python stubs for remote clients (client/python): protoc + grpc_python_plugin, both Debian's.
+set(ARMBENCH_PROTO_PY_OUT ${CMAKE_CURRENT_BINARY_DIR}/python)
+set(ARMBENCH_PROTO_PY_GENERATED
+  ${ARMBENCH_PROTO_PY_OUT}/armbench/v1/armbench_pb2.py
+  ${ARMBENCH_PROTO_PY_OUT}/armbench/v1/armbench_pb2_grpc.py
+)
+add_custom_command(
+  OUTPUT ${ARMBENCH_PROTO_PY_GENERATED}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${ARMBENCH_PROTO_PY_OUT}
+  COMMAND protobuf::protoc
+    --proto_path=${CMAKE_CURRENT_SOURCE_DIR}
+    --python_out=${ARMBENCH_PROTO_PY_OUT}
+    --grpc_out=${ARMBENCH_PROTO_PY_OUT}
+    --plugin=protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_python_plugin>
+    ${ARMBENCH_PROTO_SRC}
+  DEPENDS ${ARMBENCH_PROTO_SRC} protobuf::protoc gRPC::grpc_python_plugin
+  COMMENT "protoc armbench/v1/armbench.proto (Python)"
+  VERBATIM
+)
+add_custom_target(armbench_proto_python ALL DEPENDS ${ARMBENCH_PROTO_PY_GENERATED})

@@ -13,3 +13,10 @@ add_test(NAME client.paper_suite
   COMMAND armbench bench ${PROJECT_SOURCE_DIR}/bench/paper.yaml
           --junit ${CMAKE_CURRENT_BINARY_DIR}/paper-junit.xml --no-progress)
 set_tests_properties(client.paper_suite PROPERTIES TIMEOUT 900 LABELS paper)
+
+# The Python client against a real server (Debian's python3-grpcio, not a virtualenv's Python).
+add_test(NAME client.python_client
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_client_test.py
+          $<TARGET_FILE:armbench-server> ${PROJECT_SOURCE_DIR}/client/python/armbench_client.py)
+set_tests_properties(client.python_client PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/proto/python" TIMEOUT 180)
