@@ -12,7 +12,7 @@ absl::Status Validate(const ProposedParams& p) {
   using internal::CheckPositive;
   for (absl::Status st : {CheckPositive("k", p.k), CheckPositive("lambda1", p.lambda1),
                           CheckPositive("sigma1", p.sigma1), CheckPositive("sigma2", p.sigma2),
-                          CheckFinite("zeta0", p.zeta0),
+                          CheckNonNegative("zeta0", p.zeta0),
                           CheckNonNegative("theta_hat0", p.theta_hat0),  // (fa2): θ̂(0) ≥ 0
                           Validate(p.nussbaum), Validate(p.nu)}) {
     if (!st.ok()) return st;

@@ -20,7 +20,7 @@ struct ProposedParams {
   double lambda1{20.0};    ///< filtered-error slope λ1 > 0 [1/s]
   double sigma1{0.1};      ///< Nussbaum adaptation rate σ1 > 0
   double sigma2{0.1};      ///< θ̂ adaptation rate σ2 > 0
-  double zeta0{1.0};       ///< ζ(0) (finite)
+  double zeta0{1.0};       ///< ζ(0) ≥ 0 (ħ is defined on [0, ∞), Definition 1)
   double theta_hat0{0.0};  ///< θ̂(0) ≥ 0
   NussbaumParams nussbaum{};
   NuParams nu{};

@@ -66,7 +66,7 @@ Bindings<controllers::ProposedParams> ProposedBindings() {
   using S = controllers::ProposedParams;
   Bindings<S> out = {
       internal::Number<S>(ARMBENCH_BIND(sigma1), "> 0", "", "Nussbaum adaptation rate σ1"),
-      internal::Number<S>(ARMBENCH_BIND(zeta0), "finite", "", "initial Nussbaum argument ζ(0)"),
+      internal::Number<S>(ARMBENCH_BIND(zeta0), ">= 0", "", "initial Nussbaum argument ζ(0)"),
   };
   Append(out, internal::Nested<S>(ARMBENCH_BIND(nussbaum), NussbaumBindings()));
   return Append(out, AdaptiveBindings<S>());

@@ -195,7 +195,8 @@ TEST(ProposedValidateTest, RefusesBadParametersNamingTheField) {
       {[](ProposedParams& p, double, double) { p.lambda1 = -1.0; }, "lambda1: must be > 0, got -1"},
       {[](ProposedParams& p, double, double) { p.sigma1 = -1.0; }, "sigma1: must be > 0, got -1"},
       {[](ProposedParams& p, double n, double) { p.sigma2 = n; }, "sigma2: must be > 0, got nan"},
-      {[](ProposedParams& p, double n, double) { p.zeta0 = n; }, "zeta0: must be finite, got nan"},
+      {[](ProposedParams& p, double n, double) { p.zeta0 = n; }, "zeta0: must be >= 0, got nan"},
+      {[](ProposedParams& p, double, double) { p.zeta0 = -3.0; }, "zeta0: must be >= 0, got -3"},
       {[](ProposedParams& p, double, double) { p.theta_hat0 = -1.0; },
        "theta_hat0: must be >= 0, got -1"},
       {[](ProposedParams& p, double, double) { p.nussbaum.a = -1.0; },
@@ -262,8 +263,8 @@ void RunPaperMimoExample(double b, double* late_max_error, ControlTrace* last) {
         t <= 3.0 ? Eigen::Vector2d(0.9 + 0.1 * std::sin(t), 1 - 0.2 * std::tanh(t))
                  : Eigen::Vector2d(0.8 + 0.2 * std::sin(t), 0.2);
     const Eigen::Vector2d eps(0.02 * std::tanh(2 * t), 0.02 * std::cos(3 * t));
-    const Eigen::Vector2d u_a = rho.cwiseProduct(u) + eps;  // (af)
-    const Eigen::Vector2d acc = f + b * g * u_a + d;        // (afs1)
+    const Eigen::Vector2d u_a = b * rho.cwiseProduct(u) + eps;  // (af), polarity b on ρ·u
+    const Eigen::Vector2d acc = f + g * u_a + d;                // (afs1)
     x2 += h * acc;                                          // semi-implicit Euler
     x1 += h * x2;
     if (t > 15.0) *late_max_error = std::max(*late_max_error, (x1 - qd).cwiseAbs().maxCoeff());
