@@ -55,6 +55,7 @@ struct FaultModel::Impl {
   std::vector<int> disturbance;                           // m expression indices, or empty
   Eigen::VectorXd saturation;                             // m limits, or empty
   double first_fault_time{kForever};
+  int disturbance_error{-1};  // first non-finite τ_d component seen, or −1
 };
 
 FaultModel::FaultModel(int m) : impl_(std::make_unique<Impl>(m)) {}
@@ -203,11 +204,17 @@ void FaultModel::Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
   }
   impl.context.Set(t, q, dq);
   for (std::size_t i = 0; i < impl.disturbance.size(); ++i) {
-    out[static_cast<Eigen::Index>(i)] = impl.context.Evaluate(impl.disturbance[i]);
+    const double value = impl.context.Evaluate(impl.disturbance[i]);
+    if (!std::isfinite(value) && impl.disturbance_error < 0) {
+      impl.disturbance_error = static_cast<int>(i);
+    }
+    out[static_cast<Eigen::Index>(i)] = value;
   }
 }
 
 bool FaultModel::has_disturbance() const { return !impl_->disturbance.empty(); }
+int FaultModel::disturbance_error() const { return impl_->disturbance_error; }
+void FaultModel::ClearDisturbanceError() { impl_->disturbance_error = -1; }
 
 double FaultModel::first_fault_time() const { return impl_->first_fault_time; }
 

@@ -36,6 +36,11 @@ class FaultModel final : public Disturbance {
   /// True when the scenario has a disturbance (else plants may skip the call).
   bool has_disturbance() const;
 
+  /// Index (0-based) of the first τ_d component that evaluated non-finite since the last
+  /// Create/ClearDisturbanceError, or −1: the loop names it when the state blows up.
+  int disturbance_error() const;
+  void ClearDisturbanceError();
+
   /// The first instant > 0 at which any actuator's profile switches segment (the paper's jump
   /// at 3 s / 5 s); +Inf when the profile never switches.
   double first_fault_time() const;

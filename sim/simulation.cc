@@ -38,6 +38,11 @@ absl::Status ValidateOptions(const scenes::RunOptions& o) {
   if (!(std::isfinite(o.duration) && o.duration > 0)) {
     return FieldError("options.duration", "> 0 and finite", o.duration);
   }
+  if (const double steps = o.duration / o.dt;
+      std::abs(steps - std::round(steps)) > 1e-9 * steps || std::round(steps) < 1) {
+    return absl::InvalidArgumentError(absl::StrCat("options.duration: must be a multiple of dt = ",
+                                                   o.dt, ", got ", o.duration));
+  }
   if (o.duration / o.dt > kMaxSteps) {
     return absl::InvalidArgumentError(absl::StrCat("options.duration: must be <= ", kMaxSteps,
                                                    " steps of dt, got ", o.duration / o.dt));
@@ -268,6 +273,7 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   x.plant->Reset(x.scenario.scene.q0, x.scenario.scene.dq0);
   x.controller->reset();
   x.u.setZero();
+  x.faults->ClearDisturbanceError();
   scenes::Disturbance* disturbance = x.faults->has_disturbance() ? x.faults.get() : nullptr;
   controllers::ControlTrace trace;
   std::string bad_signal;
@@ -341,6 +347,12 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     x.plant->Step(t, o.dt, x.u_a, disturbance);
 
     const double t_next = static_cast<double>(k + 1) * o.dt;
+    if (const int i = x.faults->disturbance_error(); i >= 0) {
+      diverge(absl::StrCat("tau_d", i + 1),
+              absl::StrFormat("tau_d%d is not finite at t = %.6g s", i + 1, t), t_next);
+      ++k;
+      break;
+    }
     if (const Eigen::Index i = FirstNonFinite(q); i >= 0) {
       diverge(absl::StrCat("q", i + 1),
               absl::StrFormat("q%d = %g is not finite at t = %.6g s", i + 1, q[i], t_next), t_next);

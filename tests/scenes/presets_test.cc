@@ -108,10 +108,33 @@ TEST(PresetsTest, PaperArm3HasTheValuesOfSectionV) {
   EXPECT_NEAR(d[1], 0.02 * 2.0 * std::cos(t), 1e-16);
   EXPECT_NEAR(d[2], 0.02 * 3.0 * std::sin(t), 1e-16);
 
+  // Before the jump: ρ = diag{1 − 0.2 tanh t, 0.9 + 0.1 sin t, 0.9 + 0.1 cos t}, same ε.
+  const double t_pre = 1.0;
+  RhoAt(s, 3, t_pre, rho, ua);
+  EXPECT_NEAR(rho[0], 1 - 0.2 * std::tanh(t_pre), 1e-15);
+  EXPECT_NEAR(rho[1], 0.9 + 0.1 * std::sin(t_pre), 1e-15);
+  EXPECT_NEAR(rho[2], 0.9 + 0.1 * std::cos(t_pre), 1e-15);
+  EXPECT_NEAR(ua[0] - rho[0], 0.01 * std::tanh(2 * t_pre), 1e-15);
+  EXPECT_NEAR(ua[1] - rho[1], 0.01 * std::cos(t_pre), 1e-15);
+  EXPECT_NEAR(ua[2] - rho[2], 0.01 * std::sin(3 * t_pre), 1e-15);
+
   EXPECT_DOUBLE_EQ(s.controllers.proposed.k, 100.0);
   EXPECT_DOUBLE_EQ(s.controllers.proposed.lambda1, 20.0);
   EXPECT_DOUBLE_EQ(s.controllers.proposed.sigma1, 0.1);
   EXPECT_DOUBLE_EQ(s.controllers.proposed.theta_hat0, 0.0);
+  EXPECT_EQ(s.controllers.proposed.nu.kind, controllers::NuKind::kExp);
+  EXPECT_DOUBLE_EQ(s.controllers.proposed.nu.nu0, 0.5);
+  EXPECT_DOUBLE_EQ(s.controllers.proposed.nu.c, 0.5);
+  EXPECT_TRUE(s.controllers.proposed.core.include_s_term);
+  // The baseline (Remark 7): the same k, λ1, but ν = 0.5 constant and no ½‖q̇‖‖s‖ term.
+  EXPECT_DOUBLE_EQ(s.controllers.song_huang.k, 100.0);
+  EXPECT_DOUBLE_EQ(s.controllers.song_huang.lambda1, 20.0);
+  EXPECT_EQ(s.controllers.song_huang.nu.kind, controllers::NuKind::kConstant);
+  EXPECT_DOUBLE_EQ(s.controllers.song_huang.nu.nu0, 0.5);
+  EXPECT_FALSE(s.controllers.song_huang.core.include_s_term);
+  EXPECT_EQ(s.controllers.song_huang.core.kind, controllers::CoreFunctionKind::kRobot);
+  EXPECT_TRUE(s.controllers.proposed_known.core.include_s_term);
+  EXPECT_EQ(s.controllers.proposed_known.nu.kind, controllers::NuKind::kExp);
 }
 
 TEST(PresetsTest, PaperMimo2HasTheValuesOfSectionIV) {
@@ -137,6 +160,23 @@ TEST(PresetsTest, PaperMimo2HasTheValuesOfSectionIV) {
   EXPECT_DOUBLE_EQ(rho[1], 0.2);
   EXPECT_NEAR(ua[0] - rho[0], 0.02 * std::tanh(2 * t), 1e-15);
   EXPECT_NEAR(ua[1] - rho[1], 0.02 * std::cos(3 * t), 1e-15);
+
+  // Before the jump: ρ = diag{0.9 + 0.1 sin t, 1 − 0.2 tanh t}.
+  const double t_pre = 1.0;
+  RhoAt(s, 2, t_pre, rho, ua);
+  EXPECT_NEAR(rho[0], 0.9 + 0.1 * std::sin(t_pre), 1e-15);
+  EXPECT_NEAR(rho[1], 1 - 0.2 * std::tanh(t_pre), 1e-15);
+
+  // d = [0.05 x11 x21 sin t; 0.05 x12 x22 sin t] with x1 = q, x2 = q̇.
+  absl::StatusOr<std::unique_ptr<FaultModel>> faults = FaultModel::Create(s.faults, 2);
+  ASSERT_TRUE(faults.ok());
+  Eigen::Vector2d d;
+  (*faults)->Evaluate(t, Eigen::Vector2d(0.3, -0.7), Eigen::Vector2d(1.5, 2.5), d);
+  EXPECT_NEAR(d[0], 0.05 * 0.3 * 1.5 * std::sin(t), 1e-16);
+  EXPECT_NEAR(d[1], 0.05 * -0.7 * 2.5 * std::sin(t), 1e-16);
+  EXPECT_EQ(s.controllers.proposed.core.kind, controllers::CoreFunctionKind::kMimo);
+  EXPECT_EQ(s.controllers.song_huang.nu.kind, controllers::NuKind::kConstant);
+  EXPECT_DOUBLE_EQ(s.controllers.song_huang.lambda1, 10.0);
 
   EXPECT_DOUBLE_EQ(s.controllers.proposed.k, 100.0);
   EXPECT_DOUBLE_EQ(s.controllers.proposed.lambda1, 10.0);

@@ -48,6 +48,14 @@ long AllocationsOfARun(std::string_view preset, controllers::ControllerKind cont
   return g_allocations.load() - before;
 }
 
+TEST(Allocation, TheCounterSeesAllocations) {
+  const long before = g_allocations.load();
+  auto* v = new Eigen::VectorXd(64);  // operator new and Eigen's aligned malloc: two
+  const long after = g_allocations.load();
+  delete v;
+  EXPECT_GE(after - before, 2);
+}
+
 TEST(Allocation, TheClosedLoopDoesNotAllocatePerStep) {
   using controllers::ControllerKind;
   for (auto [preset, controller] :

@@ -47,8 +47,10 @@ TEST(MetricsAccumulator, SplitsAtTheFaultAndTimesTheRecovery) {
     acc.Add(t, e, u, true, 1.0 + t, 2.0 * t);
   }
   const Metrics m = acc.Finish(T);
-  EXPECT_NEAR(*m.rms_e_pre_fault, std::sqrt(0.01 * 0.5 / 2.0), 1e-3);
-  EXPECT_NEAR(*m.rms_e_post_fault, std::sqrt(0.04 * 0.3 / 2.0), 1e-3);
+  // t = k·dt rounds, so a band edge (0.5 s, 2.3 s) may move by one sample: 1 of 500 (300)
+  // samples of error shifts the RMS by half that fraction: 5e-5 (1.3e-4) here.
+  EXPECT_NEAR(*m.rms_e_pre_fault, std::sqrt(0.01 * 0.5 / 2.0), 6e-5);
+  EXPECT_NEAR(*m.rms_e_post_fault, std::sqrt(0.04 * 0.3 / 2.0), 1.5e-4);
   EXPECT_DOUBLE_EQ(*m.post_fault_peak_e, 0.2);
   EXPECT_NEAR(*m.settling_time, fault + 0.3, 1.5 * dt);
   EXPECT_NEAR(*m.recovery_time, 0.3, 1.5 * dt);

@@ -67,6 +67,7 @@ TEST_P(PaperMimo2, ProposedConvergesWithBoundedAdaptiveStates) {
   const Trajectory& tr = run.trajectory;
   const double zeta_end = tr.zeta.back(), theta_end = tr.theta_hat.back();
   ASSERT_TRUE(std::isfinite(zeta_end) && std::isfinite(theta_end));
+  ASSERT_TRUE(run.result.metrics.max_zeta.has_value());
   EXPECT_LT(*run.result.metrics.max_zeta, GetParam().lobe_end);
   const double zeta_10 = ValueAt(tr.zeta, tr, 10.0), zeta_15 = ValueAt(tr.zeta, tr, 15.0);
   EXPECT_LE(zeta_end - zeta_15, zeta_15 - zeta_10);
@@ -105,6 +106,7 @@ TEST(PaperArm3, ProposedDivergesAtDt1e4AndConvergesAtHalfTheStep) {
   const RunResult diverged = (*coarse)->Run(nullptr);
   EXPECT_EQ(diverged.reason, EndReason::kDiverged);
   EXPECT_LT(diverged.end_time, 0.05);
+  ASSERT_TRUE(diverged.metrics.max_zeta.has_value());
   EXPECT_GT(*diverged.metrics.max_zeta, 11.0);
   EXPECT_NE(diverged.detail.find("compare a smaller dt"), std::string::npos) << diverged.detail;
 
@@ -113,6 +115,7 @@ TEST(PaperArm3, ProposedDivergesAtDt1e4AndConvergesAtHalfTheStep) {
   ASSERT_TRUE(fine.ok());
   const RunResult completed = (*fine)->Run(nullptr);
   EXPECT_EQ(completed.reason, EndReason::kCompleted) << completed.detail;
+  ASSERT_TRUE(completed.metrics.max_zeta.has_value());
   EXPECT_LT(*completed.metrics.max_zeta, 7.0);
 }
 
@@ -123,6 +126,8 @@ TEST(PaperArm3, KnownDirectionLawBeatsSongHuangAfterTheFault) {
   const PaperRun song_huang = RunPreset("paper-arm3", ControllerKind::kSongHuang);
   ASSERT_EQ(proposed_known.result.reason, EndReason::kCompleted);
   ASSERT_EQ(song_huang.result.reason, EndReason::kCompleted);
+  ASSERT_TRUE(proposed_known.result.metrics.rms_e_post_fault.has_value());
+  ASSERT_TRUE(song_huang.result.metrics.rms_e_post_fault.has_value());
   EXPECT_LT(*proposed_known.result.metrics.rms_e_post_fault,
             *song_huang.result.metrics.rms_e_post_fault);
 }

@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <thread>
 #include <vector>
 
@@ -112,15 +114,73 @@ TEST(Simulation, SameScenarioTwiceGivesTheSameBits) {
   ExpectBitIdentical(a, RunToTrajectory(s));
 }
 
-TEST(Simulation, FourConcurrentRunsGiveTheSameBitsAsASerialOne) {
-  const scenes::Scenario s = Preset("paper-mimo2", 0.5);
+class Concurrent : public ::testing::TestWithParam<const char*> {};
+
+// Bullet (paper-arm3) and the analytic plant (paper-mimo2) alike: no shared mutable state.
+TEST_P(Concurrent, FourConcurrentRunsGiveTheSameBitsAsASerialOne) {
+  const scenes::Scenario s = Preset(GetParam(), 0.3);
   const Trajectory serial = RunToTrajectory(s);
-  std::vector<Trajectory> parallel(4, Trajectory(2));
+  std::vector<Trajectory> parallel(4, Trajectory(serial.dof()));
   {
     std::vector<std::jthread> threads;
     for (Trajectory& tr : parallel) threads.emplace_back([&s, &tr] { tr = RunToTrajectory(s); });
   }
   for (const Trajectory& tr : parallel) ExpectBitIdentical(serial, tr);
+}
+
+INSTANTIATE_TEST_SUITE_P(Presets, Concurrent, ::testing::Values("paper-arm3", "paper-mimo2"),
+                         [](const ::testing::TestParamInfo<const char*>& test) {
+                           return std::string(test.param) == "paper-arm3" ? "Arm" : "Mimo";
+                         });
+
+TEST(Simulation, EndsWithDivergedOnANonFiniteControlAndNamesIt) {
+  scenes::Scenario s = Preset("paper-arm3", 0.01);
+  s.controllers.proposed.zeta0 = 200.0;  // ħ(200) = exp(2800) = +Inf: u is not finite at once
+  RunResult r;
+  RunToTrajectory(s, &r);
+  EXPECT_EQ(r.reason, EndReason::kDiverged);
+  EXPECT_THAT(r.diverged_signal, ::testing::StartsWith("u"));
+  EXPECT_THAT(r.detail, HasSubstr("is not finite at t = 0 s"));
+  EXPECT_THAT(r.detail, HasSubstr("zeta = 200"));
+  EXPECT_EQ(r.steps, 0);
+}
+
+TEST(Simulation, EndsWithDivergedNamingANonFiniteDisturbance) {
+  scenes::Scenario s = Preset("paper-arm3", 0.01);
+  s.faults.disturbance[1] = "1/(t-0.005)^0.5";  // NaN before t = 0.005 s
+  RunResult r;
+  RunToTrajectory(s, &r);
+  EXPECT_EQ(r.reason, EndReason::kDiverged);
+  EXPECT_EQ(r.diverged_signal, "tau_d2");
+  EXPECT_EQ(r.steps, 1);
+}
+
+TEST(Simulation, OpenLoopExpressionsSeeTheMeasuredState) {
+  scenes::Scenario s = Preset("paper-arm3", 0.001);
+  s.controller = controllers::ControllerKind::kOpenLoop;
+  s.controllers.open_loop.torque = {"10*q1 + dq2", "t", "0"};
+  const Trajectory tr = RunToTrajectory(s);
+  for (std::int64_t k = 0; k < tr.size(); ++k) {
+    EXPECT_DOUBLE_EQ(tr.u[3 * k], 10 * tr.q[3 * k] + tr.dq[3 * k + 1]);
+    EXPECT_DOUBLE_EQ(tr.u[3 * k + 1], tr.t[k]);
+  }
+}
+
+TEST(Simulation, RefusesEveryBadRunOption) {
+  const auto message = [](auto mutate) {
+    scenes::Scenario s = Preset("paper-arm3", 1.0);
+    mutate(s.options);
+    return std::string(Simulation::Create(s).status().message());
+  };
+  EXPECT_THAT(message([](auto& o) { o.duration = -1; }), HasSubstr("options.duration: must be > 0"));
+  EXPECT_THAT(message([](auto& o) { o.duration = 1.000005; }),
+              HasSubstr("options.duration: must be a multiple of dt"));
+  EXPECT_THAT(message([](auto& o) { o.max_joint_velocity = 0; }),
+              HasSubstr("options.max_joint_velocity: must be > 0"));
+  EXPECT_THAT(message([](auto& o) { o.settle_band = std::nan(""); }),
+              HasSubstr("options.settle_band: must be > 0"));
+  EXPECT_THAT(message([](auto& o) { o.dt = std::numeric_limits<double>::infinity(); }),
+              HasSubstr("options.dt: must be > 0 and finite"));
 }
 
 TEST(Simulation, EndsWithDivergedAndTheReasonWhenJointsRunAway) {
