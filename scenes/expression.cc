@@ -44,6 +44,18 @@ bool HasAssignment(std::string_view text) {
 // absl here predates std::string_view support (ABSL_OPTION_USE_STD_STRING_VIEW 0).
 absl::string_view Sv(std::string_view s) { return absl::string_view(s.data(), s.size()); }
 
+// At most `limit` bytes of `text` (cut at a UTF-8 character boundary) and "…" when cut: errors
+// quote the text they are about, but an error message must stay small whatever the input's size
+// (a status message travels in a gRPC header, limited to 8 KiB).
+std::string Excerpt(std::string_view text, std::size_t limit) {
+  if (text.size() <= limit) return std::string(text);
+  std::size_t end = limit;
+  while (end > 0 && (static_cast<unsigned char>(text[end]) & 0xC0) == 0x80) --end;
+  return absl::StrCat(Sv(text.substr(0, end)), "…");
+}
+constexpr std::size_t kQuotedChars = 80;     // of the expression text
+constexpr std::size_t kMessageChars = 200;   // of muparser's message (it may quote a token)
+
 }  // namespace
 }  // namespace expression_internal
 
@@ -76,7 +88,8 @@ void ExpressionContext::SetTime(double t) { impl_->t = t; }
 
 absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
                                                std::string_view field_in) {
-  const absl::string_view text = expression_internal::Sv(text_in);
+  using expression_internal::Excerpt;
+  const std::string text = Excerpt(text_in, expression_internal::kQuotedChars);
   const absl::string_view field = expression_internal::Sv(field_in);
   if (expression_internal::HasAssignment(text_in)) {
     return absl::InvalidArgumentError(
@@ -95,7 +108,8 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
     for (const auto& [name, address] : parser->GetUsedVar()) {
       if (address == nullptr) {
         return absl::InvalidArgumentError(
-            absl::StrCat(field, ": unknown variable '", name,
+            absl::StrCat(field, ": unknown variable '",
+                         Excerpt(name, expression_internal::kQuotedChars),
                          "' (known: ", expression_internal::KnownVariables(impl_->m), ")"));
       }
     }
@@ -106,7 +120,9 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
                                                      parser->GetNumResults(), " in '", text, "'"));
     }
   } catch (const mu::Parser::exception_type& e) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": ", e.GetMsg(), " in '", text, "'"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": ", Excerpt(e.GetMsg(), expression_internal::kMessageChars),
+                     " in '", text, "'"));
   }
   impl_->parsers.push_back(std::move(parser));
   return static_cast<int>(impl_->parsers.size()) - 1;

@@ -28,6 +28,18 @@ namespace armbench::server::internal {
 
 namespace pb = google::protobuf;
 
+/// The longest expression a request may give [bytes]; longer: RESOURCE_EXHAUSTED naming the
+/// field, like the server's other size limits (the proto's expression fields document it).
+inline constexpr std::size_t kMaxExpressionBytes = 4096;
+
+/// OK, or RESOURCE_EXHAUSTED ": must be <= 4096 bytes (server limit), got N" (to be prefixed
+/// with the field's path).
+inline absl::Status CheckExpressionSize(const std::string& text) {
+  if (text.size() <= kMaxExpressionBytes) return absl::OkStatus();
+  return absl::ResourceExhaustedError(absl::StrCat(": must be <= ", kMaxExpressionBytes,
+                                                   " bytes (server limit), got ", text.size()));
+}
+
 /// One field of S bound to the proto field at `path` (dotted, relative to the bound message).
 template <class S>
 struct Binding {
@@ -170,7 +182,9 @@ template <class S, class Get>
 Binding<S> Text(std::string path, Get get, std::string doc) {
   return {std::move(path), v1::PARAM_TYPE_UNSPECIFIED, "", "", std::move(doc), {},
           [get](const pb::Message& m, const pb::FieldDescriptor* f, S& s) {
-            get(s) = m.GetReflection()->GetString(m, f);
+            std::string text = m.GetReflection()->GetString(m, f);
+            if (absl::Status st = CheckExpressionSize(text); !st.ok()) return st;
+            get(s) = std::move(text);
             return absl::OkStatus();
           },
           [get](const S& s, pb::Message* m, const pb::FieldDescriptor* f) {
@@ -186,6 +200,11 @@ Binding<S> Expressions(std::string path, Get get, std::string doc) {
           {},
           [get](const pb::Message& m, const pb::FieldDescriptor* f, S& s) {
             const auto list = m.GetReflection()->GetRepeatedFieldRef<std::string>(m, f);
+            for (int i = 0; i < list.size(); ++i) {
+              if (absl::Status st = CheckExpressionSize(list.Get(i)); !st.ok()) {
+                return Prefixed(st, absl::StrCat("[", i, "]"));
+              }
+            }
             get(s).assign(list.begin(), list.end());
             return absl::OkStatus();
           },
