@@ -8,7 +8,27 @@
 
 #include "CLI/CLI.hpp"
 #include "server/server.h"
+#include "spdlog/fmt/fmt.h"
 #include "spdlog/spdlog.h"
+
+namespace {
+
+// A bound check that says what it wants: "--workers: must be >= 1, got 0" (CLI11 adds the
+// flag's name), rather than CLI11's "Value 0 not in range 0.000000 to 1.797693e+308".
+template <class T>
+CLI::Validator AtLeast(T min, bool strictly = false) {
+  const std::string bound = fmt::format("{}", min);
+  return CLI::Validator(
+      [=](std::string& input) -> std::string {
+        T value{};
+        if (!CLI::detail::lexical_cast(input, value)) return "must be a number, got " + input;
+        if (strictly ? value > min : value >= min) return {};
+        return std::string("must be ") + (strictly ? "> " : ">= ") + bound + ", got " + input;
+      },
+      std::string(strictly ? "> " : ">= ") + bound);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   armbench::server::ServerOptions o;
@@ -17,26 +37,31 @@ int main(int argc, char** argv) {
   app.add_option("--listen", o.listen, "host:port to listen on")->capture_default_str();
   app.add_option("--workers", o.workers, "simulations run at once")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(AtLeast(1));
   app.add_option("--max-queue", o.max_queue, "admitted runs waiting for a worker")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(AtLeast(0));
   app.add_option("--max-duration", o.max_duration, "longest simulated duration per run [s]")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(AtLeast(0.0, /*strictly=*/true));
   app.add_option("--max-steps", o.max_steps, "most physics steps per run")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(AtLeast<std::int64_t>(1));
   app.add_option("--grace-period", o.grace_period,
                  "on SIGTERM/SIGINT, time running streams get before they are cancelled [s]")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(AtLeast(0.0));
+  app.add_option("--stall-timeout", o.stall_timeout,
+                 "a stream whose client accepts no message for this long is cancelled, freeing "
+                 "its worker [s]; 0: never")
+      ->capture_default_str()
+      ->check(AtLeast(0.0));
   app.add_option("--max-request-bytes", o.max_request_bytes, "largest request accepted")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(AtLeast(1));
   app.add_option("--max-chunk-bytes", o.max_chunk_bytes, "sample bytes per SampleChunk")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(AtLeast(1));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));

@@ -15,6 +15,8 @@ struct ServerOptions {
   double max_duration{3600.0};     ///< per run [s]
   std::int64_t max_steps{1'000'000'000};  ///< physics steps per run
   double grace_period{10.0};       ///< [s] running streams get on shutdown before cancellation
+  double stall_timeout{60.0};      ///< [s] a stream whose client accepts no write for this long is
+                                   ///< cancelled; 0: never
   int max_request_bytes{4 << 20};  ///< larger requests: RESOURCE_EXHAUSTED
   int max_chunk_bytes{1 << 20};    ///< sample data per SampleChunk (chunks shrink to fit)
   int max_compare_runs{16};        ///< controllers per Compare

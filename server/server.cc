@@ -1,8 +1,14 @@
 #include "server/server.h"
 
 #include <chrono>
+#include <mutex>
+#include <string>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/strip.h"
+#include "absl/strings/ascii.h"
+#include "grpc/support/log.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/health_check_service_interface.h"
 #include "grpcpp/security/server_credentials.h"
@@ -12,8 +18,86 @@
 namespace armbench::server {
 namespace {
 
-// After the grace period and the cancellation, how long the streams get to say goodbye.
-constexpr auto kCancelGrace = std::chrono::seconds(5);
+// After the grace period and the cancellation, how long the streams get to send their
+// summaries before they are aborted (a client that stopped reading never takes them).
+constexpr auto kSummaryGrace = std::chrono::milliseconds(500);
+// After the abort, gRPC's own shutdown deadline: every handler returns at once by then, so this
+// only bounds what is not ours (a health Watch, a stuck unary call).
+constexpr auto kAbortGrace = std::chrono::seconds(1);
+
+// gRPC core's log goes through spdlog (so --log-level applies), except during Start(), when
+// its errors are collected instead: a taken port would otherwise print core's multi-line error
+// dump before our one clear line.
+std::mutex log_mu;
+std::string* log_capture = nullptr;  // guarded by log_mu
+
+void RouteGrpcLog(gpr_log_func_args* args) {
+  {
+    std::lock_guard lock(log_mu);
+    if (log_capture != nullptr) {
+      if (args->severity == GPR_LOG_SEVERITY_ERROR) {
+        absl::StrAppend(log_capture, args->message, "\n");
+      }
+      return;
+    }
+  }
+  const auto level = args->severity == GPR_LOG_SEVERITY_ERROR  ? spdlog::level::err
+                     : args->severity == GPR_LOG_SEVERITY_INFO ? spdlog::level::info
+                                                               : spdlog::level::debug;
+  spdlog::log(level, "grpc {}:{}: {}", args->file, args->line, args->message);
+}
+
+// Collects gRPC's errors for its lifetime; one at a time (Start() calls are serialized).
+class StartupLog {
+ public:
+  StartupLog() : serial_(Serial()) {
+    static std::once_flag routed;
+    std::call_once(routed, [] { gpr_set_log_function(RouteGrpcLog); });
+    std::lock_guard lock(log_mu);
+    log_capture = &text_;
+  }
+  ~StartupLog() {
+    std::lock_guard lock(log_mu);
+    log_capture = nullptr;
+  }
+  std::string text() const {
+    std::lock_guard lock(log_mu);
+    return text_;
+  }
+
+ private:
+  static std::mutex& Serial() {
+    static std::mutex mu;
+    return mu;
+  }
+  std::lock_guard<std::mutex> serial_;
+  std::string text_;
+};
+
+// `key:"value"` in gRPC's error dump, or empty.
+absl::string_view Field(absl::string_view dump, absl::string_view key) {
+  const std::string needle = absl::StrCat(key, ":\"");
+  const auto at = dump.find(needle);
+  if (at == absl::string_view::npos) return {};
+  const auto begin = at + needle.size();
+  const auto end = dump.find('"', begin);
+  return end == absl::string_view::npos ? absl::string_view{} : dump.substr(begin, end - begin);
+}
+
+// Why binding failed, in a few words, from gRPC's error dump: "bind: Address already in use";
+// else core's first message without its {…} details; else a guess.
+std::string BindFailure(absl::string_view dump) {
+  const absl::string_view os_error = Field(dump, "os_error");
+  if (!os_error.empty()) {
+    const absl::string_view syscall = Field(dump, "syscall");
+    return syscall.empty() ? std::string(os_error) : absl::StrCat(syscall, ": ", os_error);
+  }
+  absl::string_view first = dump.substr(0, dump.find_first_of("{\n"));
+  absl::ConsumePrefix(&first, "UNKNOWN:");
+  first = absl::StripTrailingAsciiWhitespace(first);
+  if (!first.empty()) return std::string(first.substr(0, 300));
+  return "the address is in use or invalid";
+}
 
 std::chrono::steady_clock::duration Seconds(double s) {
   return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -37,12 +121,18 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.SetMaxReceiveMessageSize(options.max_request_bytes);
   builder.RegisterService(s->service_.get());
-  s->server_ = builder.BuildAndStart();
-  if (s->server_ == nullptr || (!options.listen.empty() && s->port_ == 0)) {
-    return absl::UnavailableError(absl::StrCat(
-        "cannot listen on ", options.listen,
-        ": the address is in use (another armbench-server?) or invalid"));
+  std::string startup_errors;
+  {
+    const StartupLog log;
+    s->server_ = builder.BuildAndStart();
+    startup_errors = log.text();
   }
+  if (s->server_ == nullptr || (!options.listen.empty() && s->port_ == 0)) {
+    std::string cause = BindFailure(startup_errors);
+    if (absl::StrContains(cause, "in use")) absl::StrAppend(&cause, " (another armbench-server?)");
+    return absl::UnavailableError(absl::StrCat("cannot listen on ", options.listen, ": ", cause));
+  }
+  if (!startup_errors.empty()) spdlog::warn("grpc at startup: {}", startup_errors);
   if (auto* health = s->server_->GetHealthCheckService()) {
     health->SetServingStatus(true);
     health->SetServingStatus(std::string(v1::ArmBench::service_full_name()), true);
@@ -62,16 +152,21 @@ void Server::Shutdown() {
     if (auto* health = server_->GetHealthCheckService()) health->SetServingStatus(false);
     service_->BeginDrain();
     const int running = service_->pool().pending();
-    if (running > 0) {
-      spdlog::info("shutting down: {} runs get a grace period of {} s", running,
-                   options_.grace_period);
+    if (running > 0 || service_->live_calls() > 0) {
+      spdlog::info("shutting down: {} runs ({} streams) get a grace period of {} s", running,
+                   service_->live_calls(), options_.grace_period);
     }
     const auto deadline = std::chrono::steady_clock::now() + Seconds(options_.grace_period);
     if (!service_->WaitIdle(deadline)) {
       spdlog::warn("grace period over: cancelling {} runs", service_->pool().pending());
       service_->CancelAll();
+      if (!service_->WaitIdle(std::chrono::steady_clock::now() + kSummaryGrace)) {
+        spdlog::warn("{} streams still open (clients not reading?): aborting them",
+                     service_->live_calls());
+        service_->AbortAll();
+      }
     }
-    server_->Shutdown(std::chrono::system_clock::now() + kCancelGrace);
+    server_->Shutdown(std::chrono::system_clock::now() + kAbortGrace);
     spdlog::info("armbench-server stopped");
   });
 }

@@ -22,9 +22,9 @@
 namespace armbench::server {
 namespace {
 
-// absl and gRPC share the canonical status codes, number for number.
-grpc::Status ToGrpc(const absl::Status& s) {
-  return grpc::Status(static_cast<grpc::StatusCode>(s.code()), std::string(s.message()));
+// A status with the message capped (what the call sends must fit in gRPC's header limit).
+grpc::Status Error(grpc::StatusCode code, std::string message) {
+  return grpc::Status(code, CappedMessage(std::move(message)));
 }
 
 grpc::Status Unavailable() {
@@ -51,9 +51,73 @@ std::string_view SceneName(const scenes::Scenario& s) {
   return s.name.empty() ? std::string_view("(inline)") : std::string_view(s.name);
 }
 
+std::int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
 }  // namespace
 
 std::string ServerVersion() { return absl::StrCat("armbench ", ARMBENCH_VERSION); }
+
+std::string CappedMessage(std::string message) {
+  static constexpr std::string_view kEllipsis = "…";
+  if (message.size() <= kMaxStatusMessageBytes) return message;
+  std::size_t end = kMaxStatusMessageBytes - kEllipsis.size();
+  while (end > 0 && (static_cast<unsigned char>(message[end]) & 0xC0) == 0x80) --end;
+  message.resize(end);
+  message += kEllipsis;
+  return message;
+}
+
+// absl and gRPC share the canonical status codes, number for number.
+grpc::Status ToGrpc(const absl::Status& s) {
+  return Error(static_cast<grpc::StatusCode>(s.code()), std::string(s.message()));
+}
+
+// A streaming call in progress, as CancelAll/AbortAll and the stall watchdog see it.
+struct Service::Call {
+  grpc::ServerContext* context;
+  std::function<void()> close_queue;  // StreamQueue::Close of the call's queue
+  std::string runs;                   // the run ids, for logs
+  // When the write in flight began (steady clock [ns]); 0 while no write is in flight.
+  std::atomic<std::int64_t> write_since{0};
+  std::atomic<bool> stalled{false};   // cancelled by the stall watchdog
+  std::atomic<bool> aborted{false};   // cancelled by AbortAll
+
+  // Thread-safe: TryCancel may be called from any thread; Close wakes a blocked Push().
+  void Cancel() {
+    context->TryCancel();
+    close_queue();
+  }
+};
+
+// Keeps a Call in the registry for the scope of Stream().
+class Service::Registration {
+ public:
+  Registration(Service& service, Call& call) : service_(service), call_(call) {
+    std::lock_guard lock(service_.calls_mu_);
+    service_.calls_.insert(&call_);
+    if (service_.abort_all_) {  // registered after AbortAll went through the calls
+      call_.aborted = true;
+      call_.Cancel();
+    }
+  }
+  ~Registration() {
+    {
+      std::lock_guard lock(service_.calls_mu_);
+      service_.calls_.erase(&call_);
+    }
+    service_.calls_cv_.notify_all();
+  }
+  Registration(const Registration&) = delete;
+  Registration& operator=(const Registration&) = delete;
+
+ private:
+  Service& service_;
+  Call& call_;
+};
 
 struct Service::Job {
   std::string run_id;
@@ -64,14 +128,66 @@ struct Service::Job {
 };
 
 Service::Service(const ServerOptions& options)
-    : options_(options), pool_(options.workers, options.max_queue) {}
+    : options_(options), pool_(options.workers, options.max_queue) {
+  if (options_.stall_timeout > 0) {
+    watcher_ = std::jthread([this](std::stop_token stop) { Watch(stop); });
+  }
+}
 
 Service::~Service() = default;
 
 void Service::BeginDrain() { draining_ = true; }
 void Service::CancelAll() { cancel_all_ = true; }
+
+void Service::AbortAll() {
+  cancel_all_ = true;
+  std::lock_guard lock(calls_mu_);
+  abort_all_ = true;
+  for (Call* call : calls_) {
+    call->aborted = true;
+    call->Cancel();
+  }
+}
+
 bool Service::WaitIdle(std::chrono::steady_clock::time_point deadline) const {
+  {
+    std::unique_lock lock(calls_mu_);
+    if (!calls_cv_.wait_until(lock, deadline, [this] { return calls_.empty(); })) return false;
+  }
   return pool_.WaitIdle(deadline);
+}
+
+int Service::live_calls() const {
+  std::lock_guard lock(calls_mu_);
+  return static_cast<int>(calls_.size());
+}
+
+// The stall watchdog: a call whose write has been in flight for --stall-timeout (its client
+// stopped reading, and HTTP/2 flow control holds the write) is cancelled, which frees its
+// worker; otherwise such a client would hold a worker for as long as it keeps the call open.
+void Service::Watch(std::stop_token stop) {
+  // (Capped at 30 years: nanoseconds in an int64 reach 292.)
+  const auto timeout = std::chrono::duration<double>(std::min(options_.stall_timeout, 1e9));
+  const std::int64_t timeout_ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+  // Checked a few times per timeout: a stall is caught at most a quarter late.
+  const auto period = std::clamp<std::chrono::steady_clock::duration>(
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(timeout / 4),
+      std::chrono::milliseconds(10), std::chrono::seconds(1));
+  std::unique_lock lock(calls_mu_);
+  while (!stop.stop_requested()) {
+    calls_cv_.wait_for(lock, stop, period, [] { return false; });
+    const std::int64_t now = NowNs();
+    for (Call* call : calls_) {
+      const std::int64_t since = call->write_since.load();
+      if (since == 0 || now - since < timeout_ns || call->stalled) continue;
+      call->stalled = true;
+      spdlog::warn("call of run(s) {} stalled: its client accepted no write for {} s "
+                   "(--stall-timeout); cancelling it",
+                   call->runs, options_.stall_timeout);
+      call->Cancel();
+    }
+  }
 }
 
 grpc::Status Service::ListPresets(grpc::ServerContext*, const v1::ListPresetsRequest*,
@@ -149,8 +265,8 @@ absl::StatusOr<Service::Job> Service::MakeJob(ResolvedRun run, std::string label
 }
 
 template <class Response, class Queue>
-void Service::RunJob(Job& job, Queue& queue, const std::function<bool()>& cancelled,
-                     bool summary_only) {
+void Service::RunJob(Job& job, Queue& queue, const Call& call,
+                     const std::function<bool()>& cancelled, bool summary_only) {
   const scenes::Scenario& s = job.sim->scenario();
   spdlog::info("run {} start: preset={} controller={}{} steps={} dt={} samples={}", job.run_id,
                SceneName(s), controllers::ControllerName(s.controller),
@@ -165,15 +281,26 @@ void Service::RunJob(Job& job, Queue& queue, const std::function<bool()>& cancel
         [&](v1::SampleChunk chunk) {
           Response r = Tagged<Response>(job.label);
           *r.mutable_chunk() = std::move(chunk);
-          return queue.Push(std::move(r));
+          return queue.Push(std::move(r), [&call] { return call.context->IsCancelled(); });
         },
         cancelled);
     result = job.sim->Run(summary_only ? nullptr : &sink, cancelled, kPollSteps);
     if (!summary_only && result.reason != sim::EndReason::kCancelled) sink.Flush();
   }
+  if (result.reason == sim::EndReason::kCancelled && result.detail.empty()) {
+    // Why, for the summary and the log line (a client's own cancel needs no explanation).
+    if (call.stalled) {
+      result.detail = absl::StrCat("the client accepted no write for ", options_.stall_timeout,
+                                   " s (--stall-timeout)");
+    } else if (call.aborted) {
+      result.detail = "the server is shutting down; the stream did not end after its grace period";
+    } else if (cancel_all_) {
+      result.detail = "the server is shutting down (--grace-period over)";
+    }
+  }
   Response r = Tagged<Response>(job.label);
   *r.mutable_summary() = SummaryToProto(result);
-  queue.Push(std::move(r));
+  queue.Push(std::move(r), [&call] { return call.context->IsCancelled(); });
   spdlog::info("run {} end: preset={} controller={} reason={} steps={} samples={} wall={:.3f}s{}",
                job.run_id, SceneName(s), controllers::ControllerName(s.controller),
                sim::EndReasonName(result.reason), result.steps, result.samples,
@@ -190,30 +317,39 @@ grpc::Status Service::Stream(grpc::ServerContext* context, grpc::ServerWriter<Re
     capacity += std::clamp(kQueuedBytesPerRun / bytes, kMinQueuedPerRun, kMaxQueuedPerRun);
   }
   StreamQueue<Response> queue(static_cast<std::size_t>(capacity), static_cast<int>(jobs.size()));
+  Call call{context, [&queue] { queue.Close(); }, {}};
+  for (const Job& job : jobs) absl::StrAppend(&call.runs, call.runs.empty() ? "" : ",", job.run_id);
+  const Registration registration(*this, call);
   const std::function<bool()> cancelled = [&] {
     return cancel_all_.load() || queue.closed() || context->IsCancelled();
   };
   std::vector<WorkerPool::Task> tasks;
   for (Job& job : jobs) {
-    tasks.push_back([this, &job, &queue, &cancelled, summary_only] {
-      RunJob<Response>(job, queue, cancelled, summary_only);
+    tasks.push_back([this, &job, &queue, &call, &cancelled, summary_only] {
+      RunJob<Response>(job, queue, call, cancelled, summary_only);
       queue.ProducerDone();
     });
   }
   std::vector<std::uint64_t> ids;
   if (!pool_.TrySubmit(std::move(tasks), &ids)) {
-    return grpc::Status(
-        grpc::StatusCode::RESOURCE_EXHAUSTED,
-        absl::StrCat("server busy: ", pool_.pending(), " runs admitted (--workers ",
-                     pool_.workers(), ", --max-queue ", pool_.max_queue(), "); this call needs ",
-                     jobs.size(), ", retry later"));
+    return Error(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                 absl::StrCat("server busy: ", pool_.pending(), " runs admitted (--workers ",
+                              pool_.workers(), ", --max-queue ", pool_.max_queue(),
+                              "); this call needs ", jobs.size(), ", retry later"));
   }
-  // The handler is the stream's only writer: headers first, then what the runs queue.
+  // The handler is the stream's only writer: headers first, then what the runs queue. A write
+  // in flight is timed for the stall watchdog; a cancelled call's write returns false.
+  const auto write = [&](const Response& r) {
+    call.write_since = NowNs();
+    const bool ok = writer->Write(r);
+    call.write_since = 0;
+    return ok;
+  };
   bool open = true;
   for (Job& job : jobs) {
     Response r = Tagged<Response>(job.label);
     *r.mutable_header() = std::move(job.header);
-    open = open && writer->Write(r);
+    open = open && write(r);
   }
   if (!open) queue.Close();
   Response message;
@@ -221,7 +357,7 @@ grpc::Status Service::Stream(grpc::ServerContext* context, grpc::ServerWriter<Re
     const auto got = queue.Pop(&message, std::chrono::milliseconds(50));
     if (got == StreamQueue<Response>::PopResult::kFinished) break;
     if (got == StreamQueue<Response>::PopResult::kMessage) {
-      if (!writer->Write(message)) queue.Close();
+      if (!write(message)) queue.Close();
       continue;
     }
     if (queue.closed() || context->IsCancelled()) {
@@ -230,6 +366,15 @@ grpc::Status Service::Stream(grpc::ServerContext* context, grpc::ServerWriter<Re
       queue.ProducerDone(pool_.Withdraw(ids));
     }
   }
+  // Every run has pushed its last message; return only once their workers are free again, so
+  // a call that has ended never still counts against admission.
+  pool_.WaitDone(ids);
+  if (call.stalled) {
+    return Error(grpc::StatusCode::CANCELLED,
+                 absl::StrCat("cancelled: the client accepted no write for ",
+                              options_.stall_timeout, " s (--stall-timeout)"));
+  }
+  if (call.aborted) return Unavailable();
   if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
   if (cancel_all_) return Unavailable();
   return grpc::Status::OK;
@@ -255,12 +400,12 @@ grpc::Status Service::Compare(grpc::ServerContext* context, const v1::CompareReq
                               grpc::ServerWriter<v1::CompareResponse>* writer) {
   if (draining_) return Unavailable();
   if (request->runs_size() == 0) {
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "runs: must have >= 1 run, got 0");
+    return Error(grpc::StatusCode::INVALID_ARGUMENT, "runs: must have >= 1 run, got 0");
   }
   if (request->runs_size() > options_.max_compare_runs) {
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        absl::StrCat("runs: must have <= ", options_.max_compare_runs,
-                                     " runs (server limit), got ", request->runs_size()));
+    return Error(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                 absl::StrCat("runs: must have <= ", options_.max_compare_runs,
+                              " runs (server limit), got ", request->runs_size()));
   }
   auto base = ResolveScenario(request->preset(), request->scene(), request->faults(),
                               request->reference(), request->options());
@@ -271,8 +416,8 @@ grpc::Status Service::Compare(grpc::ServerContext* context, const v1::CompareReq
     const v1::ComparedRun& compared = request->runs(i);
     const std::string prefix = absl::StrCat("runs[", i, "].");
     if (!HasController(compared.controller())) {
-      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                          absl::StrCat(prefix, "controller: must select a controller"));
+      return Error(grpc::StatusCode::INVALID_ARGUMENT,
+                   absl::StrCat(prefix, "controller: must select a controller"));
     }
     ResolvedRun run = *base;
     if (absl::Status s = ApplyController(compared.controller(), prefix, &run.scenario); !s.ok()) {
@@ -284,9 +429,8 @@ grpc::Status Service::Compare(grpc::ServerContext* context, const v1::CompareReq
     auto job = MakeJob(std::move(run), label, prefix);
     if (!job.ok()) return ToGrpc(job.status());
     if (!labels.insert(label).second) {
-      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                          absl::StrCat(prefix, "label: must be unique, got '", label,
-                                       "' twice"));
+      return Error(grpc::StatusCode::INVALID_ARGUMENT,
+                   absl::StrCat(prefix, "label: must be unique, got '", label, "' twice"));
     }
     jobs.push_back(*std::move(job));
   }

@@ -3,10 +3,14 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
+#include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "armbench/v1/armbench.grpc.pb.h"
@@ -18,6 +22,14 @@ namespace armbench::server {
 
 /// The server's version string ("armbench 0.1.0").
 std::string ServerVersion();
+
+/// The longest status message a call returns [bytes]: gRPC sends it in a header, and headers
+/// beyond 8 KiB reach the client as RESOURCE_EXHAUSTED instead of the error itself.
+inline constexpr std::size_t kMaxStatusMessageBytes = 1024;
+/// `message` cut to kMaxStatusMessageBytes (at a UTF-8 character boundary, ending in "…").
+std::string CappedMessage(std::string message);
+/// The gRPC status for `s`: the same code, the message capped.
+grpc::Status ToGrpc(const absl::Status& s);
 
 /// Sync-API service. A call is validated on its handler thread, admitted onto the worker pool
 /// (all of a Compare's runs or none; beyond workers + max_queue: RESOURCE_EXHAUSTED at once),
@@ -39,28 +51,44 @@ class Service final : public v1::ArmBench::Service {
 
   /// New calls are refused with UNAVAILABLE from now on.
   void BeginDrain();
-  /// Every admitted run stops within one chunk (its stream ends with UNAVAILABLE).
+  /// Every admitted run stops within one chunk; a stream whose client reads still gets its
+  /// summaries and ends with UNAVAILABLE.
   void CancelAll();
-  /// Waits until no run is admitted, or `deadline`; true when idle.
+  /// Every live call is cancelled outright (ServerContext::TryCancel) and its queue closed, so
+  /// its runs and its writer return even when the client has stopped reading. Calls that
+  /// start later are aborted as they register.
+  void AbortAll();
+  /// Waits until no call is live and no run admitted, or `deadline`; true when idle.
   bool WaitIdle(std::chrono::steady_clock::time_point deadline) const;
+  /// Streaming calls in progress.
+  int live_calls() const;
 
   const WorkerPool& pool() const { return pool_; }
 
  private:
   struct Job;
+  struct Call;
+  class Registration;
+  void Watch(std::stop_token stop);
   absl::StatusOr<Job> MakeJob(ResolvedRun run, std::string label,
                               absl::string_view field_prefix);
   template <class Response>
   grpc::Status Stream(grpc::ServerContext* context, grpc::ServerWriter<Response>* writer,
                       std::vector<Job>& jobs, bool summary_only);
   template <class Response, class Queue>
-  void RunJob(Job& job, Queue& queue, const std::function<bool()>& cancelled, bool summary_only);
+  void RunJob(Job& job, Queue& queue, const Call& call, const std::function<bool()>& cancelled,
+              bool summary_only);
 
   const ServerOptions options_;
   std::atomic<bool> draining_{false};
   std::atomic<bool> cancel_all_{false};
   std::atomic<std::uint64_t> next_run_{1};
-  WorkerPool pool_;  // last: its workers are joined before the rest goes away
+  mutable std::mutex calls_mu_;
+  mutable std::condition_variable_any calls_cv_;  // a call ended
+  std::set<Call*> calls_;                         // live streaming calls
+  bool abort_all_{false};                         // guarded by calls_mu_
+  WorkerPool pool_;       // its workers are joined before the rest goes away
+  std::jthread watcher_;  // last: stopped first; the stall watchdog (--stall-timeout > 0)
 };
 
 }  // namespace armbench::server

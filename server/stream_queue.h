@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <cstddef>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <utility>
 
@@ -19,19 +20,38 @@ template <class Message>
 class StreamQueue {
  public:
   enum class PopResult { kMessage, kTimeout, kFinished };
+  /// How often a blocked Push() asks its `give_up`.
+  static constexpr auto kPushStep = std::chrono::milliseconds(50);
 
   /// producers: how many runs will call ProducerDone().
   StreamQueue(std::size_t capacity, int producers)
       : capacity_(capacity < 1 ? 1 : capacity), producers_(producers) {}
 
-  /// Blocks while full; false when closed (the message is dropped).
-  bool Push(Message message) {
+  /// Blocks while full; false when closed or when `give_up` (asked every kPushStep while full,
+  /// without the queue's lock held) says so: the message is then dropped.
+  bool Push(Message message, const std::function<bool()>& give_up = {}) {
     std::unique_lock lock(mu_);
-    not_full_.wait(lock, [this] { return closed_ || queue_.size() < capacity_; });
+    while (!closed_ && queue_.size() >= capacity_) {
+      ++blocked_;
+      const bool room = not_full_.wait_for(
+          lock, kPushStep, [this] { return closed_ || queue_.size() < capacity_; });
+      --blocked_;
+      if (room || !give_up) continue;
+      lock.unlock();
+      const bool stop = give_up();
+      lock.lock();
+      if (stop) return false;
+    }
     if (closed_) return false;
     queue_.push_back(std::move(message));
     not_empty_.notify_one();
     return true;
+  }
+
+  /// Producers blocked in Push() right now (for tests and diagnostics).
+  int blocked_producers() const {
+    std::lock_guard lock(mu_);
+    return blocked_;
   }
 
   /// The next message; kTimeout after `timeout`; kFinished once every producer is done and
@@ -75,6 +95,7 @@ class StreamQueue {
   std::condition_variable not_full_, not_empty_;
   std::deque<Message> queue_;
   int producers_;
+  int blocked_{0};
   bool closed_{false};
 };
 

@@ -61,6 +61,18 @@ bool WorkerPool::WaitIdle(std::chrono::steady_clock::time_point deadline) const 
   return idle_.wait_until(lock, deadline, [this] { return queue_.empty() && running_ == 0; });
 }
 
+void WorkerPool::WaitDone(std::span<const std::uint64_t> ids) const {
+  const auto contains = [&](std::uint64_t id) {
+    return std::find(ids.begin(), ids.end(), id) != ids.end();
+  };
+  std::unique_lock lock(mu_);
+  idle_.wait(lock, [&] {
+    return std::none_of(running_ids_.begin(), running_ids_.end(), contains) &&
+           std::none_of(queue_.begin(), queue_.end(),
+                        [&](const Entry& e) { return contains(e.id); });
+  });
+}
+
 void WorkerPool::Work(std::stop_token stop) {
   std::unique_lock lock(mu_);
   while (true) {
@@ -69,11 +81,13 @@ void WorkerPool::Work(std::stop_token stop) {
     Entry entry = std::move(queue_.front());
     queue_.pop_front();
     ++running_;
+    running_ids_.push_back(entry.id);
     lock.unlock();
     entry.task();
     entry.task = nullptr;  // release the task's captures before reporting it done
     lock.lock();
     --running_;
+    std::erase(running_ids_, entry.id);
     idle_.notify_all();
   }
 }

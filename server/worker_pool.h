@@ -40,6 +40,10 @@ class WorkerPool {
   /// Waits until pending() == 0 or `deadline`; true when idle.
   bool WaitIdle(std::chrono::steady_clock::time_point deadline) const;
 
+  /// Waits until none of the tasks `ids` is queued or running (each has finished or was
+  /// withdrawn) and its worker is counted free again.
+  void WaitDone(std::span<const std::uint64_t> ids) const;
+
   int workers() const { return workers_; }
   int max_queue() const { return max_queue_; }
 
@@ -56,6 +60,7 @@ class WorkerPool {
   std::condition_variable_any work_;   // a task was queued, or stop
   mutable std::condition_variable idle_;  // pending_ dropped
   std::deque<Entry> queue_;
+  std::vector<std::uint64_t> running_ids_;  // size() == running_
   int running_{0};
   std::uint64_t next_id_{1};
   std::vector<std::jthread> threads_;  // last: joined first on destruction

@@ -210,16 +210,112 @@ TEST(ServerTest, ShutdownWhileStreamingDrainsThenCancelsWithinTheGracePeriod) {
   ASSERT_TRUE(rest.has_summary);
   EXPECT_EQ(rest.summary.reason(), v1::END_REASON_CANCELLED);
   EXPECT_LT(rest.summary.end_time(), 20.0);
-  // Not a speed bound: the 20 s run would take far longer than the grace period plus the
-  // cancellation's allowance if shutdown waited for it.
-  EXPECT_LT(took, o.grace_period + 10.0);
+  // Not a speed bound: shutdown waits the grace period, then at most 0.5 s for the cancelled
+  // streams' summaries (this client reads, so its stream ends well within that).
+  EXPECT_LT(took, o.grace_period + 1.0);
+}
+
+// A client that stops reading: its run blocks on the full stream and its handler in Write. The
+// cancellation at the end of the grace period must still reach both (TryCancel + closing the
+// queue), so shutdown takes the grace period plus a bounded allowance, not gRPC's own deadline.
+TEST(ServerTest, ShutdownWithAStalledReaderEndsWithinTheGracePeriodPlusASecond) {
+  ServerOptions o = TcpOptions();
+  o.grace_period = 1.0;
+  o.stall_timeout = 0;  // never: the shutdown alone must free the stream
+  auto server = testing::StartServer(o);
+  ASSERT_NE(server, nullptr);
+  auto stub = v1::ArmBench::NewStub(TcpChannel(server->port()));
+
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  // Far more data than the transport and the stream's queue can hold: 600,000 samples.
+  v1::SimulateRequest request = ShortArm3(60.0);
+  request.mutable_options()->set_decimation(1);
+  request.mutable_options()->set_chunk_samples(50);
+  auto reader = stub->Simulate(&context, request);
+  v1::SimulateResponse response;
+  ASSERT_TRUE(reader->Read(&response));
+  ASSERT_TRUE(reader->Read(&response));  // streaming; from now on nothing is read
+
+  const auto begun = std::chrono::steady_clock::now();
+  server->Shutdown();
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
+  // The grace period, 0.5 s for summaries nobody reads, then the abort: bounded, not gRPC's
+  // own shutdown deadline.
+  EXPECT_LT(took, o.grace_period + 1.5);
+  EXPECT_EQ(server->service().pool().pending(), 0);
+  EXPECT_EQ(server->service().live_calls(), 0);
+  while (reader->Read(&response)) {  // what the transport holds, then the reset stream
+  }
+  EXPECT_FALSE(reader->Finish().ok());
+}
+
+// A client that neither reads nor cancels: after --stall-timeout its call is cancelled and its
+// worker freed for the next call (here the only worker, with no queue).
+TEST(ServerTest, AStalledClientIsCancelledAfterTheStallTimeoutAndFreesItsWorker) {
+  ServerOptions o = TcpOptions();
+  o.workers = 1;
+  o.max_queue = 0;
+  o.stall_timeout = 0.5;
+  auto server = testing::StartServer(o);
+  ASSERT_NE(server, nullptr);
+  auto stub = v1::ArmBench::NewStub(TcpChannel(server->port()));
+
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  v1::SimulateRequest request = ShortArm3(60.0);
+  request.mutable_options()->set_decimation(1);
+  request.mutable_options()->set_chunk_samples(50);
+  auto reader = stub->Simulate(&context, request);
+  v1::SimulateResponse response;
+  ASSERT_TRUE(reader->Read(&response));
+  ASSERT_TRUE(reader->Read(&response));  // streaming; from now on nothing is read
+
+  // Refused while the stalled call holds the worker, admitted once the watchdog cancelled it.
+  // Bounded (not a speed bound): the stall is seen within 0.5 s + a quarter of it.
+  const auto begun = std::chrono::steady_clock::now();
+  testing::SimulateResult next;
+  do {
+    grpc::ClientContext within;
+    within.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    next = testing::Simulate(*stub, ShortArm3(0.05), &within);
+    if (next.status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  } while (next.status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
+           std::chrono::steady_clock::now() - begun < std::chrono::seconds(10));
+  EXPECT_TRUE(next.status.ok()) << next.status.error_message();
+
+  while (reader->Read(&response)) {
+  }
+  const grpc::Status stalled = reader->Finish();
+  EXPECT_EQ(stalled.error_code(), grpc::StatusCode::CANCELLED) << stalled.error_message();
 }
 
 TEST(ServerTest, ShutdownWithoutRunsIsImmediateAndIdempotent) {
-  auto server = testing::StartServer(TcpOptions());
+  ServerOptions o = TcpOptions();
+  o.grace_period = 30.0;  // without a stream there is nothing to wait for
+  auto server = testing::StartServer(o);
   ASSERT_NE(server, nullptr);
+  auto channel = TcpChannel(server->port());
+  ASSERT_EQ(Health(channel), grpc::health::v1::HealthCheckResponse::SERVING);
+
+  const auto begun = std::chrono::steady_clock::now();
   server->Shutdown();
   server->Shutdown();
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
+  EXPECT_LT(took, o.grace_period);  // the grace period was not waited out
+
+  // Stopped: a call fails instead of being served (or hanging).
+  auto stub = v1::ArmBench::NewStub(channel);
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  v1::ListPresetsResponse presets;
+  const grpc::Status status = stub->ListPresets(&context, {}, &presets);
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << status.error_message();
 }
 
 #ifdef ARMBENCH_SERVER_BINARY

@@ -357,10 +357,64 @@ const BadRequest kBadRequests[] = {
     {"OversizedRequest",
      [](auto& r) { r.mutable_faults()->add_disturbance(std::string(5 << 20, '1')); },
      grpc::StatusCode::RESOURCE_EXHAUSTED, ""},
+    // Expressions over the 4096-byte limit: refused by size, valid or not, the field named (and
+    // the message small: quoted whole, 10 KB of text would exceed gRPC's 8 KiB header limit).
+    {"LongInvalidExpression",
+     [](auto& r) { ThreeActuators(r, "0.9+" + std::string(10 << 10, 'x')); },
+     grpc::StatusCode::RESOURCE_EXHAUSTED,
+     "faults.actuators[0].segments[0].rho: must be <= 4096 bytes (server limit), got 10244"},
+    {"HugeValidExpression",
+     [](auto& r) {
+       std::string sum = "0";
+       while (sum.size() < (600 << 10)) sum += "+0";
+       for (int i = 0; i < 3; ++i) r.mutable_faults()->add_disturbance(i == 1 ? sum : "0");
+     },
+     grpc::StatusCode::RESOURCE_EXHAUSTED, "faults.disturbance[1]: must be <= 4096 bytes"},
+    {"LongReferenceExpression",
+     [](auto& r) {
+       for (int i = 0; i < 3; ++i) {
+         r.mutable_reference()->add_position(i == 2 ? std::string(5000, '1') : "0");
+       }
+     },
+     grpc::StatusCode::RESOURCE_EXHAUSTED, "reference.position[2]: must be <= 4096 bytes"},
 };
 
 INSTANTIATE_TEST_SUITE_P(EveryClass, InvalidSimulateTest, ::testing::ValuesIn(kBadRequests),
                          [](const auto& test) { return test.param.name; });
+
+// Invalid expressions just under the size limit: INVALID_ARGUMENT naming the field, quoting
+// only the start of the text, so the status stays far below gRPC's header limit.
+TEST_F(ServiceTest, AnInvalidLongExpressionIsQuotedShortly) {
+  const std::string long_name(4000, 'x');
+  const std::string cases[] = {"0.9+" + long_name, "0.9+*" + std::string(4000, '1'),
+                               "1=" + long_name, long_name + "+"};
+  for (const std::string& rho : cases) {
+    v1::SimulateRequest request = ShortArm3(0.05);
+    ThreeActuators(request, rho);
+    const auto refused = testing::Simulate(*stub_, request);
+    EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+        << refused.status.error_message().substr(0, 200);
+    EXPECT_THAT(refused.status.error_message(),
+                HasSubstr("faults.actuators[0].segments[0].rho: "));
+    EXPECT_LT(refused.status.error_message().size(), 600u) << refused.status.error_message();
+    EXPECT_THAT(refused.status.error_message(), HasSubstr("…"));
+  }
+  EXPECT_TRUE(testing::Simulate(*stub_, ShortArm3(0.05)).status.ok());
+}
+
+TEST(ToGrpcTest, KeepsTheCodeAndCapsTheMessageAtACharacterBoundary) {
+  const grpc::Status small = ToGrpc(absl::InvalidArgumentError("options.dt: must be > 0"));
+  EXPECT_EQ(small.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(small.error_message(), "options.dt: must be > 0");
+
+  std::string big = "preset: unknown '";
+  while (big.size() < 100'000) big += "ρ";  // two bytes each: a cut may fall inside one
+  const grpc::Status capped = ToGrpc(absl::InvalidArgumentError(big));
+  EXPECT_EQ(capped.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_LE(capped.error_message().size(), kMaxStatusMessageBytes);
+  EXPECT_TRUE(capped.error_message().starts_with("preset: unknown 'ρρ"));
+  EXPECT_TRUE(capped.error_message().ends_with("ρ…")) << capped.error_message();
+}
 
 TEST_F(ServiceTest, ComputedTorqueNeedsAnArmScene) {
   v1::SimulateRequest request;
@@ -396,6 +450,15 @@ TEST_F(ServiceTest, CompareRefusesBadRunsNamingTheRun) {
   request.mutable_runs(1)->mutable_controller()->mutable_pd()->set_kp(3);
   status = CompareStatus(*stub_, request);
   EXPECT_THAT(status.error_message(), HasSubstr("runs[1].label: must be unique"));
+
+  // A long duplicate label is quoted in a message that still fits in a header.
+  request.mutable_runs(0)->set_label(std::string(100'000, 'a'));
+  request.mutable_runs(1)->set_label(std::string(100'000, 'a'));
+  status = CompareStatus(*stub_, request);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("runs[1].label: must be unique"));
+  EXPECT_LE(status.error_message().size(), kMaxStatusMessageBytes);
+  request.mutable_runs(0)->clear_label();
 
   request.mutable_runs(1)->set_label("pd-soft");
   request.add_runs();
@@ -469,6 +532,13 @@ v1::SimulateRequest LongRun() {
   return r;
 }
 
+// A deadline for calls that must come back promptly: a hang fails as DEADLINE_EXCEEDED.
+std::unique_ptr<grpc::ClientContext> Within(std::chrono::seconds limit) {
+  auto context = std::make_unique<grpc::ClientContext>();
+  context->set_deadline(std::chrono::system_clock::now() + limit);
+  return context;
+}
+
 TEST_F(ServiceTest, CancelledCallFreesItsWorkerForTheNextCall) {
   ServerOptions o = TestOptions();
   o.workers = 1;
@@ -482,19 +552,41 @@ TEST_F(ServiceTest, CancelledCallFreesItsWorkerForTheNextCall) {
   ASSERT_TRUE(reader->Read(&response));  // a chunk: the run is on the worker
   ASSERT_TRUE(response.has_chunk());
 
-  // The worker is busy and there is no queue: refused at once.
-  const auto refused = testing::Simulate(*stub_, ShortArm3(0.05));
-  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  // The worker is busy and there is no queue: refused at once (not after a wait).
+  const auto refused =
+      testing::Simulate(*stub_, ShortArm3(0.05), Within(std::chrono::seconds(5)).get());
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED)
+      << refused.status.error_message();
   EXPECT_THAT(refused.status.error_message(), HasSubstr("--workers 1"));
 
   first.TryCancel();
   while (reader->Read(&response)) {
   }
   EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
-  WaitUntilIdle();
 
-  const auto admitted = testing::Simulate(*stub_, ShortArm3(0.05));
+  // The client's cancel ends its call at once on its side; the server learns of it, stops the
+  // run within one chunk and frees the worker right after: admitted within 2 s, retrying.
+  const auto cancelled_at = std::chrono::steady_clock::now();
+  testing::SimulateResult admitted;
+  do {
+    admitted = testing::Simulate(*stub_, ShortArm3(0.05), Within(std::chrono::seconds(5)).get());
+  } while (admitted.status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
+           std::chrono::steady_clock::now() - cancelled_at < std::chrono::seconds(2));
   EXPECT_TRUE(admitted.status.ok()) << admitted.status.error_message();
+}
+
+// Once a call's status has reached its client, its runs no longer count against admission:
+// the handler returns only after its worker is free.
+TEST_F(ServiceTest, AFinishedCallNeverStillHoldsItsWorker) {
+  ServerOptions o = TestOptions();
+  o.workers = 1;
+  o.max_queue = 0;
+  StartWith(o);
+  for (int i = 0; i < 20; ++i) {
+    const auto run =
+        testing::Simulate(*stub_, ShortArm3(0.01), Within(std::chrono::seconds(30)).get());
+    ASSERT_TRUE(run.status.ok()) << "call " << i << ": " << run.status.error_message();
+  }
 }
 
 TEST_F(ServiceTest, ExpiredDeadlineStopsTheRun) {
@@ -545,7 +637,11 @@ TEST_F(ServiceTest, CancelledWhileQueuedLeavesTheQueue) {
   }
   EXPECT_EQ(waiting->Finish().error_code(), grpc::StatusCode::CANCELLED);
   // Only the running call remains admitted: one more fits in the queue again.
-  while (server_->service().pool().pending() != 1) std::this_thread::yield();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (server_->service().pool().pending() != 1 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_EQ(server_->service().pool().pending(), 1);
   running.TryCancel();
   while (reader->Read(&response)) {
   }

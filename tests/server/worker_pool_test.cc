@@ -74,5 +74,20 @@ TEST(WorkerPoolTest, DestructionRunsWhatIsQueued) {
   EXPECT_EQ(ran.load(), 3);
 }
 
+TEST(WorkerPoolTest, WaitDoneReturnsOnceTheTasksWorkerIsFree) {
+  WorkerPool pool(1, 1);
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  std::vector<std::uint64_t> first, second;
+  ASSERT_TRUE(pool.TrySubmit({[&] { gate.wait(); }}, &first));
+  ASSERT_TRUE(pool.TrySubmit({[] {}}, &second));  // queued behind it
+  EXPECT_EQ(pool.Withdraw(second), 1);
+  pool.WaitDone(second);  // withdrawn: done at once
+  std::thread releaser([&] { release.set_value(); });
+  pool.WaitDone(first);
+  EXPECT_EQ(pool.pending(), 0);  // the worker is counted free by the time WaitDone returns
+  releaser.join();
+}
+
 }  // namespace
 }  // namespace armbench::server
