@@ -8,4 +8,4 @@ target_link_libraries(armbench_bench PRIVATE armbench::sim armbench::scenes benc
 # plant_bench.cc steps the arm through a btMultiBodyDynamicsWorld: double-precision Bullet headers.
 target_compile_definitions(armbench_bench PRIVATE BT_USE_DOUBLE_PRECISION)
 # stream_bench.cc: every sample over loopback TCP through armbench-server's library.
-target_link_libraries(armbench_bench PRIVATE armbench::server)
+target_link_libraries(armbench_bench PRIVATE armbench::server spdlog::spdlog)

@@ -10,6 +10,7 @@
 #include "scenes/presets.h"
 #include "server/server.h"
 #include "sim/simulation.h"
+#include "spdlog/spdlog.h"
 
 namespace armbench::server {
 namespace {
@@ -56,6 +57,8 @@ void BM_StreamAllSamples(benchmark::State& state, const char* preset) {
   // As armbench-server's main() does: chunk-sized buffers stay on the heap.
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  // The server's per-run log lines would land in the benchmark's output: warnings only.
+  spdlog::set_level(spdlog::level::warn);
   ServerOptions options;
   options.listen = "127.0.0.1:0";
   options.workers = 1;
