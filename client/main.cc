@@ -2,7 +2,9 @@
 // --server host:port, else in-process), write CSV/JSON/figures, and check benchmark suites.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <string>
 #include <vector>
@@ -19,6 +21,20 @@ int Fail(const std::string& message, int code = 1) {
   return code;
 }
 
+// A finite number > 0. CLI11 prefixes the option's name: "--sample-rate: must be a number > 0,
+// got 0" (its PositiveNumber would print the range up to DBL_MAX in full).
+const CLI::Validator kPositive(
+    [](std::string& text) -> std::string {
+      char* end = nullptr;
+      const double value = std::strtod(text.c_str(), &end);
+      if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value) ||
+          !(value > 0)) {
+        return "must be a number > 0, got " + text;
+      }
+      return "";
+    },
+    "NUMBER > 0");
+
 int Main(int argc, char** argv) {
   CLI::App app{"armbench: benchmark robust adaptive fault-tolerant controllers on faulty robot "
                "arms (Zhou, Huang & Song)"};
@@ -29,7 +45,7 @@ int Main(int argc, char** argv) {
   app.add_option("--server", server,
                  "armbench server host:port (default: start an in-process server)");
   app.add_option("--connect-timeout", connect_timeout_s, "seconds to wait for --server")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
 
   armbench::client::RequestSpec spec;
   armbench::client::OutputOptions output;
@@ -47,7 +63,7 @@ int Main(int argc, char** argv) {
     cmd->add_option("--sample-rate", output.sample_rate_hz,
                     "record samples at about this rate [Hz] (sets options.decimation from dt, "
                     "unless the request sets it; default: the preset's decimation)")
-        ->check(CLI::PositiveNumber);
+        ->check(kPositive);
     cmd->add_flag("--no-plots", no_plots, "do not draw figures");
     cmd->add_flag("--no-progress", no_progress, "no progress bar");
   };

@@ -7,8 +7,11 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cstdint>
 #include <cmath>
 #include <fstream>
+#include <limits>
+#include <map>
 #include <sstream>
 #include <vector>
 
@@ -57,6 +60,29 @@ std::string TypeName(const pb::FieldDescriptor& field) {
   }
 }
 
+// The range of an integer field's type: its bounds as text, and as doubles to compare a value
+// with (the upper one exclusive, max + 1 = 2^digits, which a double holds exactly).
+struct IntegerRange {
+  std::string min, max;
+  double lower{0}, upper_exclusive{0};
+};
+
+template <typename T>
+IntegerRange RangeOf() {
+  using L = std::numeric_limits<T>;
+  return {absl::StrCat(L::min()), absl::StrCat(L::max()), static_cast<double>(L::min()),
+          std::ldexp(1.0, L::digits)};
+}
+
+IntegerRange RangeOf(const pb::FieldDescriptor& field) {
+  switch (field.cpp_type()) {
+    case pb::FieldDescriptor::CPPTYPE_INT32: return RangeOf<std::int32_t>();
+    case pb::FieldDescriptor::CPPTYPE_UINT32: return RangeOf<std::uint32_t>();
+    case pb::FieldDescriptor::CPPTYPE_UINT64: return RangeOf<std::uint64_t>();
+    default: return RangeOf<std::int64_t>();
+  }
+}
+
 // "POLARITY_" for an enum whose zero value is POLARITY_UNSPECIFIED; "" otherwise.
 std::string EnumPrefix(const pb::EnumDescriptor& type) {
   const std::string zero = type.value_count() > 0 ? type.value(0)->name() : "";
@@ -79,6 +105,7 @@ class Converter {
       return Error(node, path, absl::StrCat("expected a mapping of ", type.name(), " fields, got ",
                                             YamlKind(node)));
     }
+    std::map<std::string, std::string> spelled;  // field name -> the key that set it
     for (const auto& entry : node) {
       const std::string key = entry.first.as<std::string>();
       const std::string field_path = path.empty() ? key : absl::StrCat(path, ".", key);
@@ -93,6 +120,12 @@ class Converter {
                      absl::StrCat("no such field in ", type.full_name(), " (fields: ",
                                   absl::StrJoin(names, ", "), ")"));
       }
+      if (const auto it = spelled.find(field->name()); it != spelled.end()) {
+        return Error(entry.first, field_path,
+                     absl::StrCat("duplicate key: '", it->second, "' already sets ",
+                                  field->name()));
+      }
+      spelled.emplace(field->name(), key);
       if (entry.second.IsNull()) continue;  // unset
       pb::Value value;
       if (auto status = Field(entry.second, *field, field_path, &value); !status.ok()) {
@@ -194,6 +227,15 @@ class Converter {
     if (integral && (!std::isfinite(value) || value != std::floor(value))) {
       return Error(node, path, absl::StrCat("expected an integer, got '", text, "'"));
     }
+    if (integral) {
+      // Here, where the field is known, rather than protobuf's "invalid value ... for type
+      // TYPE_INT32" after the JSON round trip.
+      const IntegerRange range = RangeOf(field);
+      if (value < range.lower || value >= range.upper_exclusive) {
+        return Error(node, path, absl::StrCat("must be an integer in [", range.min, ", ",
+                                              range.max, "], got ", text));
+      }
+    }
     if (std::isnan(value)) {
       out->set_string_value("NaN");
     } else if (std::isinf(value)) {
@@ -239,11 +281,39 @@ void UseFlowStyle(YAML::Node node) {
   }
 }
 
+// yaml-cpp keeps every entry of a mapping that gives a key twice, and the last one would win
+// silently: refuse it at the second key's position.
+absl::Status CheckDuplicateKeys(const YAML::Node& node, const std::string& where) {
+  if (node.IsSequence()) {
+    for (const auto& item : node) {
+      if (auto status = CheckDuplicateKeys(item, where); !status.ok()) return status;
+    }
+  } else if (node.IsMap()) {
+    std::map<std::string, YAML::Mark> seen;
+    for (const auto& entry : node) {
+      if (entry.first.IsScalar()) {
+        const YAML::Mark mark = entry.first.Mark();
+        const auto [it, fresh] = seen.emplace(entry.first.Scalar(), mark);
+        if (!fresh) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              where, ":", mark.line + 1, ":", mark.column + 1, ": duplicate key '",
+              entry.first.Scalar(), "' (first at ", it->second.line + 1, ":",
+              it->second.column + 1, ")"));
+        }
+      }
+      if (auto status = CheckDuplicateKeys(entry.second, where); !status.ok()) return status;
+    }
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<YAML::Node> ParseYaml(const std::string& text, const std::string& where) {
   try {
-    return YAML::Load(text);
+    YAML::Node tree = YAML::Load(text);
+    if (auto status = CheckDuplicateKeys(tree, where); !status.ok()) return status;
+    return tree;
   } catch (const YAML::Exception& e) {
     return absl::InvalidArgumentError(absl::StrCat(where, ":", e.mark.line + 1, ":",
                                                    e.mark.column + 1, ": malformed YAML: ", e.msg));

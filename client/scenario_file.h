@@ -16,7 +16,8 @@
 namespace armbench::client {
 
 /// Parses YAML text (a scenario file or a suite). `where` names the source in errors
-/// ("scenario.yaml:3:7: ...").
+/// ("scenario.yaml:3:7: ..."). A mapping that gives a key twice is an error at the second one
+/// ("scenario.yaml:4:1: duplicate key 'preset' (first at 1:1)"), never last-one-wins.
 absl::StatusOr<YAML::Node> ParseYaml(const std::string& text, const std::string& where);
 
 /// Reads and parses a YAML file.

@@ -359,6 +359,31 @@ TEST_F(CliTest, AFieldThatDoesNotExistIsNamedByItsPath) {
                      "options.duration: expected a number, got 'abc'");
 }
 
+TEST_F(CliTest, ADuplicateKeyIsOneClearLineWithItsPosition) {
+  WriteText(dir_ / "dup.yaml", "preset: paper-arm3\noptions: {duration: 0.1}\npreset: paper-mimo2\n");
+  ExpectOneLineError(
+      Run({"run", "--scenario", (dir_ / "dup.yaml").string(), "--out", dir_.string()}),
+      "dup.yaml:3:1: duplicate key 'preset'");
+  WriteText(dir_ / "suite.yaml", "name: x\ncases: []\nname: y\n");
+  ExpectOneLineError(Run({"bench", (dir_ / "suite.yaml").string()}),
+                     "suite.yaml:3:1: duplicate key 'name'");
+}
+
+TEST_F(CliTest, AnIntegerOutOfRangeNamesTheFieldAndTheBounds) {
+  ExpectOneLineError(Run({"run", "--preset", "paper-arm3", "--set",
+                          "options.decimation=99999999999", "--out", dir_.string()}),
+                     "options.decimation: must be an integer in [-2147483648, 2147483647], got "
+                     "99999999999");
+}
+
+TEST_F(CliTest, ANumericOptionOutOfRangeSaysWhatItMustBe) {
+  ExpectOneLineError(Run({"run", "--preset", "paper-arm3", "--sample-rate", "0", "--out",
+                          dir_.string()}),
+                     "--sample-rate: must be a number > 0, got 0");
+  ExpectOneLineError(Run({"--connect-timeout", "-1", "list", "presets"}),
+                     "--connect-timeout: must be a number > 0, got -1");
+}
+
 TEST_F(CliTest, AValueTheServerRejectsIsNamedByItsPath) {
   ExpectOneLineError(Run({"run", "--preset", "paper-arm3", "--set", "controller.proposed.k=-1",
                           "--out", dir_.string()}),

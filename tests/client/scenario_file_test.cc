@@ -71,6 +71,46 @@ TEST(ScenarioFile, WrongShapesAndValuesAreNamed) {
   EXPECT_FALSE(status.ok());
 }
 
+TEST(ScenarioFile, ADuplicateKeyIsRefusedAtItsSecondPosition) {
+  absl::Status status;
+  ParseRequest("preset: paper-arm3\npreset: paper-mimo2\n", &status);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("test.yaml:2:1: duplicate key 'preset' (first at 1:1)"),
+            std::string::npos)
+      << status;
+  // Nested, in flow style, and inside a list.
+  ParseRequest("controller:\n  proposed: {k: 1, k: 2}\n", &status);
+  EXPECT_NE(status.message().find("test.yaml:2:20: duplicate key 'k'"), std::string::npos)
+      << status;
+  ParseRequest("faults:\n  actuators:\n    - segments: []\n      segments: []\n", &status);
+  EXPECT_NE(status.message().find("test.yaml:4:7: duplicate key 'segments'"), std::string::npos)
+      << status;
+  // One field spelled both ways (proto and JSON names) is the same key twice.
+  ParseRequest("options: {chunk_samples: 3, chunkSamples: 4}\n", &status);
+  EXPECT_NE(status.message().find(
+                "options.chunkSamples: duplicate key: 'chunk_samples' already sets chunk_samples"),
+            std::string::npos)
+      << status;
+}
+
+TEST(ScenarioFile, AnIntegerOutOfItsTypesRangeNamesTheFieldAndTheBounds) {
+  absl::Status status;
+  ParseRequest("options: {decimation: 99999999999}\n", &status);
+  EXPECT_NE(status.message().find("test.yaml:1:23: options.decimation: must be an integer in "
+                                  "[-2147483648, 2147483647], got 99999999999"),
+            std::string::npos)
+      << status;
+  ParseRequest("options: {decimation: -2147483649}\n", &status);
+  EXPECT_NE(status.message().find("must be an integer in [-2147483648, 2147483647], got "
+                                  "-2147483649"),
+            std::string::npos)
+      << status;
+  // The bounds themselves are values of the type (the server judges whether they make sense).
+  const v1::SimulateRequest r = ParseRequest("options: {decimation: 2147483647}\n", &status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(r.options().decimation(), 2147483647);
+}
+
 TEST(ScenarioFile, MalformedYamlReportsLineAndColumn) {
   const auto tree = ParseYaml("a: [1, 2\n", "x.yaml");
   ASSERT_FALSE(tree.ok());
