@@ -11,6 +11,7 @@ add_library(armbench_client_lib STATIC
   scenario_file.cc
   suite.cc
   summary.cc
+  table.cc
   trajectory_csv.cc
 )
 add_library(armbench::client ALIAS armbench_client_lib)

@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "client/scenario_file.h"
+#include "client/table.h"
 
 namespace armbench::client {
 namespace {
@@ -126,19 +127,6 @@ std::string Relative(const std::string& path, const std::string& base_dir) {
   return ec ? path : rel.string();
 }
 
-// Display width of UTF-8 text (code points; the table's symbols are all one column wide).
-std::size_t Width(std::string_view text) {
-  std::size_t n = 0;
-  for (unsigned char c : text) n += (c & 0xC0) != 0x80;
-  return n;
-}
-
-std::string Pad(std::string_view text, std::size_t width, bool right) {
-  const std::size_t w = Width(text);
-  const std::string fill(width > w ? width - w : 0, ' ');
-  return right ? fill + std::string(text) : std::string(text) + fill;
-}
-
 }  // namespace
 
 std::string_view MetricUnit(std::string_view metric) {
@@ -175,22 +163,23 @@ std::vector<std::string> MetricRows(const std::vector<RunRecord>& runs) {
   return rows;
 }
 
-std::optional<std::string> BestRun(const std::vector<RunRecord>& runs, const std::string& metric) {
-  if (!LowerIsBetter(metric)) return std::nullopt;
-  std::optional<std::string> best;
-  double best_value = 0;
-  int defined = 0;
+std::vector<std::string> BestRuns(const std::vector<RunRecord>& runs, const std::string& metric) {
+  if (!LowerIsBetter(metric)) return {};
+  std::vector<std::pair<std::string, double>> defined;
   for (const RunRecord& r : runs) {
     if (r.summary.reason() != v1::END_REASON_COMPLETED) continue;
     const auto it = r.summary.metrics().find(metric);
     if (it == r.summary.metrics().end() || !std::isfinite(it->second)) continue;
-    ++defined;
-    if (!best || it->second < best_value) {
-      best = r.label;
-      best_value = it->second;
-    }
+    defined.emplace_back(r.label, it->second);
   }
-  if (defined < 2) return std::nullopt;
+  if (defined.size() < 2) return {};
+  double best_value = defined.front().second;
+  for (const auto& [label, value] : defined) best_value = std::min(best_value, value);
+  std::vector<std::string> best;
+  for (const auto& [label, value] : defined) {
+    if (value == best_value) best.push_back(label);
+  }
+  if (best.size() == defined.size()) return {};  // all tie: nothing to choose between
   return best;
 }
 
@@ -220,7 +209,10 @@ absl::Status WriteCompareSummary(const std::string& path, const std::string& pre
   }
   pb::Struct* best = f["best"].mutable_struct_value();
   for (const std::string& metric : MetricRows(runs)) {
-    if (auto label = BestRun(runs, metric)) (*best->mutable_fields())[metric] = Text(*label);
+    const std::vector<std::string> tied = BestRuns(runs, metric);
+    if (tied.empty()) continue;
+    pb::ListValue* list = (*best->mutable_fields())[metric].mutable_list_value();
+    for (const std::string& label : tied) *list->add_values() = Text(label);
   }
   return WriteJson(path, root);
 }
@@ -239,29 +231,12 @@ std::string FormatMetricsTable(const std::vector<RunRecord>& runs) {
   for (const std::string& metric : MetricRows(runs)) {
     const std::string_view unit = MetricUnit(metric);
     std::vector<std::string> row = {unit.empty() ? metric : absl::StrCat(metric, " [", std::string(unit), "]")};
-    // Every run that ties with the best is marked; when all tie, none is.
-    const auto best = BestRun(runs, metric);
-    double best_value = 0;
-    int ties = 0, defined = 0;
-    for (const RunRecord& r : runs) {
-      const auto it = r.summary.metrics().find(metric);
-      if (r.label == best.value_or("")) best_value = it->second;
-    }
-    for (const RunRecord& r : runs) {
-      const auto it = r.summary.metrics().find(metric);
-      if (!best || r.summary.reason() != v1::END_REASON_COMPLETED ||
-          it == r.summary.metrics().end() || !std::isfinite(it->second)) {
-        continue;
-      }
-      ++defined;
-      ties += it->second == best_value ? 1 : 0;
-    }
-    const bool mark = best && ties < defined;
+    // The runs BestRuns names (every one tied with the best; none when all tie), as summary.json.
+    const std::vector<std::string> best = BestRuns(runs, metric);
     for (const RunRecord& r : runs) {
       const auto it = r.summary.metrics().find(metric);
       std::string cell = it == r.summary.metrics().end() ? "-" : absl::StrFormat("%.4g", it->second);
-      if (mark && r.summary.reason() == v1::END_REASON_COMPLETED &&
-          it != r.summary.metrics().end() && it->second == best_value) {
+      if (std::find(best.begin(), best.end(), r.label) != best.end()) {
         cell += " *";
         any_best = true;
       } else {
@@ -276,23 +251,10 @@ std::string FormatMetricsTable(const std::vector<RunRecord>& runs) {
     for (const RunRecord& r : runs) row.push_back(absl::StrFormat("%.3g  ", r.summary.wall_time_s()));
     rows.push_back(row);
   }
-  std::vector<std::size_t> widths(head.size(), 0);
-  for (const auto& row : rows) {
-    for (std::size_t c = 0; c < row.size(); ++c) widths[c] = std::max(widths[c], Width(row[c]));
-  }
-  std::string out;
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    for (std::size_t c = 0; c < rows[i].size(); ++c) {
-      const std::string& cell = rows[i][c];
-      out += c == 0 ? Pad(cell, widths[0], false) : absl::StrCat("  ", Pad(cell, widths[c], true));
-    }
-    out += '\n';
-    if (i == 0) {
-      std::size_t total = widths[0];
-      for (std::size_t c = 1; c < widths.size(); ++c) total += widths[c] + 2;
-      out += std::string(total, '-') + '\n';
-    }
-  }
+  TableStyle style;
+  style.right_align_after_first = true;
+  style.rule_after_header = true;
+  std::string out = FormatTable(rows, style);
   for (const RunRecord& r : runs) {
     if (!r.summary.detail().empty()) out += absl::StrCat(r.label, ": ", r.summary.detail(), "\n");
   }

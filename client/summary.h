@@ -6,9 +6,8 @@
 //   diverged_signal, end_time, steps, samples, wall_time_s, fault_time, metrics{}, scenario{},
 //   trajectory}
 // summary.json of a comparison: {preset, controllers[], client_wall_time_s, runs{label: <run>},
-//   best{metric: label}}
+//   best{metric: [label, ...]}}   (every run tied for the best; see BestRuns)
 
-#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -27,9 +26,11 @@ bool LowerIsBetter(std::string_view metric);
 /// The metrics present in any run, the documented ones first in their documented order.
 std::vector<std::string> MetricRows(const std::vector<RunRecord>& runs);
 
-/// The label of the best run of a metric among completed runs; nullopt when there is no basis
-/// for a ranking (not a lower-is-better metric, or fewer than two runs define it).
-std::optional<std::string> BestRun(const std::vector<RunRecord>& runs, const std::string& metric);
+/// The labels of the best runs of a metric among completed runs, in run order: every run tied
+/// with the lowest value. Empty when there is no basis for a ranking (not a lower-is-better
+/// metric, fewer than two runs define it, or all of them tie). The table marks these runs and
+/// summary.json's `best` lists them.
+std::vector<std::string> BestRuns(const std::vector<RunRecord>& runs, const std::string& metric);
 
 absl::Status WriteRunSummary(const std::string& path, const RunRecord& run,
                              double client_wall_time_s);

@@ -232,7 +232,16 @@ TEST_F(CliTest, CompareWritesOneCsvPerControllerTheSummaryTheTableAndTheFigures)
   const pb::Struct& runs = Field(summary, "runs").struct_value();
   EXPECT_TRUE(runs.fields().contains("proposed"));
   EXPECT_TRUE(runs.fields().contains("song_huang"));
-  EXPECT_TRUE(summary.fields().contains("best"));
+  // best: every metric with a ranking names its best runs as a list (all of them on a tie).
+  const pb::Struct& best = Field(summary, "best").struct_value();
+  EXPECT_TRUE(best.fields().contains("rms_e"));
+  for (const auto& [metric, labels] : best.fields()) {
+    ASSERT_TRUE(labels.has_list_value()) << metric;
+    ASSERT_GE(labels.list_value().values_size(), 1) << metric;
+    for (const pb::Value& label : labels.list_value().values()) {
+      EXPECT_TRUE(runs.fields().contains(label.string_value())) << metric;
+    }
+  }
   // The table: a row per metric, a column per controller, the best of a row marked.
   EXPECT_NE(r.out.find("rms_e [rad]"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("song_huang"), std::string::npos) << r.out;

@@ -1,0 +1,95 @@
+#include "client/summary.h"
+
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <map>
+#include <fstream>
+#include <sstream>
+
+#include "client/table.h"
+
+namespace armbench::client {
+namespace {
+
+RunRecord Record(const std::string& label, std::map<std::string, double> metrics,
+              v1::EndReason reason = v1::END_REASON_COMPLETED) {
+  RunRecord r;
+  r.label = label;
+  r.summary.set_reason(reason);
+  r.has_summary = true;
+  for (const auto& [name, value] : metrics) (*r.summary.mutable_metrics())[name] = value;
+  return r;
+}
+
+using Labels = std::vector<std::string>;
+
+TEST(BestRuns, NamesEveryRunTiedForTheBest) {
+  const std::vector<RunRecord> runs = {Record("proposed", {{"rms_e", 0.2}}),
+                                       Record("proposed_known", {{"rms_e", 0.1}}),
+                                       Record("song_huang", {{"rms_e", 0.1}})};
+  EXPECT_EQ(BestRuns(runs, "rms_e"), (Labels{"proposed_known", "song_huang"}));
+}
+
+TEST(BestRuns, NoneWithoutABasisForARanking) {
+  // All tie; one run defines it; higher is not better; a diverged run does not count.
+  EXPECT_EQ(BestRuns({Record("a", {{"rms_e", 1}}), Record("b", {{"rms_e", 1}})}, "rms_e"), Labels{});
+  EXPECT_EQ(BestRuns({Record("a", {{"rms_e", 1}}), Record("b", {})}, "rms_e"), Labels{});
+  EXPECT_EQ(BestRuns({Record("a", {{"max_zeta", 1}}), Record("b", {{"max_zeta", 2}})}, "max_zeta"),
+            Labels{});
+  EXPECT_EQ(BestRuns({Record("a", {{"rms_e", 2}}), Record("b", {{"rms_e", 3}}),
+                      Record("c", {{"rms_e", 1}}, v1::END_REASON_DIVERGED)},
+                     "rms_e"),
+            Labels{"a"});
+}
+
+TEST(Summary, CompareSummaryListsEveryTiedBestLabelAndTheTableMarksTheSame) {
+  const std::vector<RunRecord> runs = {Record("proposed", {{"rms_e", 0.2}, {"iae", 1}}),
+                                       Record("proposed_known", {{"rms_e", 0.1}, {"iae", 1}}),
+                                       Record("song_huang", {{"rms_e", 0.1}, {"iae", 2}})};
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("armbench_summary_test_" + std::to_string(::getpid()));
+  const std::string path = (dir / "summary.json").string();
+  ASSERT_TRUE(WriteCompareSummary(path, "paper-arm3", runs, 1.0).ok());
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::filesystem::remove_all(dir);
+  google::protobuf::Struct root;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(text.str(), &root).ok()) << text.str();
+  const auto& best = root.fields().at("best").struct_value().fields();
+  const auto labels = [&](const std::string& metric) {
+    Labels out;
+    for (const auto& v : best.at(metric).list_value().values()) out.push_back(v.string_value());
+    return out;
+  };
+  EXPECT_EQ(labels("rms_e"), (Labels{"proposed_known", "song_huang"}));
+  EXPECT_EQ(labels("iae"), (Labels{"proposed", "proposed_known"}));
+
+  const std::string table = FormatMetricsTable(runs);
+  EXPECT_NE(table.find("\nrms_e [rad]          0.2               0.1 *         0.1 *\n"), std::string::npos)
+      << table;
+  EXPECT_NE(table.find("\niae [rad·s]            1 *               1 *           2  \n"), std::string::npos)
+      << table;
+}
+
+TEST(Table, ColumnsAreAsWideAsTheirWidestCellCountingCodePoints) {
+  EXPECT_EQ(Width("rad²·s"), 6u);
+  EXPECT_EQ(FormatTable({{"NAME", "DOC"}, {"ħ", "x"}, {"longer", "y"}}, {.indent = "  "}),
+            "  NAME    DOC\n"
+            "  ħ       x\n"
+            "  longer  y\n");
+  TableStyle numbers;
+  numbers.right_align_after_first = true;
+  numbers.rule_after_header = true;
+  EXPECT_EQ(FormatTable({{"metric", "a"}, {"rms_e", "0.25"}}, numbers),
+            "metric     a\n"
+            "------------\n"
+            "rms_e   0.25\n");
+}
+
+}  // namespace
+}  // namespace armbench::client
