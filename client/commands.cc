@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -15,6 +16,7 @@
 #include "client/scenario_file.h"
 #include "client/suite.h"
 #include "client/summary.h"
+#include "client/table.h"
 #include "client/trajectory_csv.h"
 
 namespace armbench::client {
@@ -26,81 +28,53 @@ double Since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-std::size_t Width(std::string_view text) {
-  std::size_t n = 0;
-  for (unsigned char c : text) n += (c & 0xC0) != 0x80;
-  return n;
-}
+// The server's presets, fetched on first use and reused for the rest of the command (one
+// ListPresets call however many times a command asks).
+class PresetCatalog {
+ public:
+  explicit PresetCatalog(Connection& connection) : connection_(connection) {}
 
-// Left-aligned columns; the last column is not padded.
-std::string FormatTable(const std::vector<std::vector<std::string>>& rows, std::string indent = "") {
-  std::vector<std::size_t> widths;
-  for (const auto& row : rows) {
-    if (widths.size() < row.size()) widths.resize(row.size(), 0);
-    for (std::size_t c = 0; c < row.size(); ++c) widths[c] = std::max(widths[c], Width(row[c]));
+  absl::StatusOr<const v1::ListPresetsResponse*> All() {
+    if (!fetched_) fetched_ = Fetch();
+    if (!fetched_->ok()) return fetched_->status();
+    return &**fetched_;
   }
-  std::string out;
-  for (const auto& row : rows) {
-    out += indent;
-    for (std::size_t c = 0; c < row.size(); ++c) {
-      out += row[c];
-      if (c + 1 < row.size()) out += std::string(widths[c] - Width(row[c]) + 2, ' ');
+
+  /// The preset, or an error naming the known ones.
+  absl::StatusOr<const v1::Preset*> Find(const std::string& name) {
+    auto all = All();
+    if (!all.ok()) return all.status();
+    std::vector<std::string> names;
+    for (const v1::Preset& preset : (*all)->presets()) {
+      if (preset.name() == name) return &preset;
+      names.push_back(preset.name());
     }
-    out += '\n';
+    return absl::NotFoundError(absl::StrCat("unknown preset '", name, "' (known: ",
+                                            absl::StrJoin(names, ", "), ")"));
   }
-  return out;
-}
 
-absl::StatusOr<v1::ListPresetsResponse> FetchPresets(Connection& connection) {
-  grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
-  v1::ListPresetsResponse response;
-  const grpc::Status status =
-      connection.stub().ListPresets(&context, v1::ListPresetsRequest(), &response);
-  if (!status.ok()) return absl::UnknownError(DescribeRpcError(status, connection.target()));
-  return response;
-}
-
-absl::StatusOr<const v1::Preset*> FindPreset(const v1::ListPresetsResponse& presets,
-                                             const std::string& name) {
-  std::vector<std::string> names;
-  for (const v1::Preset& preset : presets.presets()) {
-    if (preset.name() == name) return &preset;
-    names.push_back(preset.name());
+ private:
+  absl::StatusOr<v1::ListPresetsResponse> Fetch() {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    v1::ListPresetsResponse response;
+    const grpc::Status status =
+        connection_.stub().ListPresets(&context, v1::ListPresetsRequest(), &response);
+    if (!status.ok()) return absl::UnknownError(DescribeRpcError(status, connection_.target()));
+    return response;
   }
-  return absl::NotFoundError(absl::StrCat("unknown preset '", name, "' (known: ",
-                                          absl::StrJoin(names, ", "), ")"));
-}
 
-// The physics step the request will run at: its own, else its preset's, else the default.
-absl::StatusOr<double> RequestDt(Connection& connection, const std::string& preset,
-                                 const v1::RunOptions& options) {
-  if (preset.empty()) return options.has_dt() ? options.dt() : 1e-4;
-  auto presets = FetchPresets(connection);
-  if (!presets.ok()) return presets.status();
-  auto found = FindPreset(*presets, preset);
-  if (!found.ok()) return found.status();
-  if (options.has_dt()) return options.dt();
-  return (*found)->scenario().options().dt();
-}
+  Connection& connection_;
+  std::optional<absl::StatusOr<v1::ListPresetsResponse>> fetched_;
+};
 
 // The preset's resolved request as a YAML tree (for --set paths into its lists).
-PresetTreeFn PresetTrees(Connection& connection) {
-  return [&connection](const std::string& name) -> absl::StatusOr<YAML::Node> {
-    auto presets = FetchPresets(connection);
-    if (!presets.ok()) return presets.status();
-    auto found = FindPreset(*presets, name);
+PresetTreeFn PresetTrees(PresetCatalog& presets) {
+  return [&presets](const std::string& name) -> absl::StatusOr<YAML::Node> {
+    auto found = presets.Find(name);
     if (!found.ok()) return found.status();
     return MessageToYaml((*found)->scenario());
   };
-}
-
-// A clear error for an unknown preset before anything is written.
-absl::Status CheckPreset(Connection& connection, const std::string& preset) {
-  if (preset.empty()) return absl::OkStatus();
-  auto presets = FetchPresets(connection);
-  if (!presets.ok()) return presets.status();
-  return FindPreset(*presets, preset).status();
 }
 
 absl::Status MakeDir(const std::string& dir) {
@@ -108,6 +82,33 @@ absl::Status MakeDir(const std::string& dir) {
   std::filesystem::create_directories(dir, ec);
   if (ec) return absl::PermissionDeniedError(absl::StrCat(dir, ": ", ec.message()));
   return absl::OkStatus();
+}
+
+// What run and compare do between building the request and streaming it: a clear error for
+// an unknown preset before anything is written, --sample-rate at the request's physics step (its
+// own, else its preset's, else the default), the output directory.
+template <typename Request>
+absl::StatusOr<StreamOptions> Prepare(PresetCatalog& presets, Request& request,
+                                      const OutputOptions& output, const std::string& label) {
+  const v1::Preset* preset = nullptr;
+  if (!request.preset().empty()) {
+    auto found = presets.Find(request.preset());
+    if (!found.ok()) return found.status();
+    preset = *found;
+  }
+  if (output.sample_rate_hz > 0) {
+    const v1::RunOptions& options = request.options();
+    const double dt = options.has_dt() ? options.dt()
+                      : preset        ? preset->scenario().options().dt()
+                                      : 1e-4;
+    ApplySampleRate(output.sample_rate_hz, dt, request.mutable_options());
+  }
+  if (auto status = MakeDir(output.out_dir); !status.ok()) return status;
+  StreamOptions stream;
+  stream.out_dir = output.out_dir;
+  stream.progress = output.progress && Progress::StderrIsTerminal();
+  stream.progress_label = label;
+  return stream;
 }
 
 void Figures(const std::string& out_dir, const std::string& title,
@@ -171,10 +172,11 @@ std::string Describe(const RunRecord& run) {
 }  // namespace
 
 absl::StatusOr<int> ListPresets(Connection& connection) {
-  auto presets = FetchPresets(connection);
+  PresetCatalog catalog(connection);
+  auto presets = catalog.All();
   if (!presets.ok()) return presets.status();
   std::vector<std::vector<std::string>> rows = {{"NAME", "DOF", "CONTROLLER", "DURATION", "DESCRIPTION"}};
-  for (const v1::Preset& p : presets->presets()) {
+  for (const v1::Preset& p : (*presets)->presets()) {
     rows.push_back({p.name(), absl::StrCat(p.scenario().scene().q0_size()),
                     ControllerName(p.scenario().controller()),
                     absl::StrCat(p.scenario().options().duration(), " s"), p.description()});
@@ -199,7 +201,7 @@ absl::StatusOr<int> ListControllers(Connection& connection, const std::string& p
       rows.push_back({p.name(), p.default_value().empty() ? "\"\"" : p.default_value(),
                       p.bounds(), p.unit().empty() ? "-" : p.unit(), p.doc()});
     }
-    if (c.params_size() > 0) out += FormatTable(rows, "  ");
+    if (c.params_size() > 0) out += FormatTable(rows, {.indent = "  "});
     out += "\n";
   }
   std::fputs(out.c_str(), stdout);
@@ -208,9 +210,8 @@ absl::StatusOr<int> ListControllers(Connection& connection, const std::string& p
 
 absl::StatusOr<int> ShowPreset(Connection& connection, const std::string& name,
                                const std::string& controller) {
-  auto presets = FetchPresets(connection);
-  if (!presets.ok()) return presets.status();
-  auto found = FindPreset(*presets, name);
+  PresetCatalog presets(connection);
+  auto found = presets.Find(name);
   if (!found.ok()) return found.status();
   const v1::Preset& preset = **found;
   const v1::Scenario& s = preset.scenario();
@@ -247,23 +248,14 @@ absl::StatusOr<int> ShowPreset(Connection& connection, const std::string& name,
 absl::StatusOr<int> RunCommand(Connection& connection, const RequestSpec& spec,
                                const OutputOptions& output) {
   const auto start = Clock::now();
-  auto tree = BuildRequestTree(spec, PresetTrees(connection));
+  PresetCatalog presets(connection);
+  auto tree = BuildRequestTree(spec, PresetTrees(presets));
   if (!tree.ok()) return tree.status();
   auto request = ToSimulateRequest(*tree, TreeSource(spec));
   if (!request.ok()) return request.status();
-  if (auto status = CheckPreset(connection, request->preset()); !status.ok()) return status;
-  if (output.sample_rate_hz > 0) {
-    auto dt = RequestDt(connection, request->preset(), request->options());
-    if (!dt.ok()) return dt.status();
-    ApplySampleRate(output.sample_rate_hz, *dt, request->mutable_options());
-  }
-  if (auto status = MakeDir(output.out_dir); !status.ok()) return status;
-
-  StreamOptions stream;
-  stream.out_dir = output.out_dir;
-  stream.progress = output.progress && Progress::StderrIsTerminal();
-  stream.progress_label = "run";
-  auto runs = RunSimulate(connection, *request, stream);
+  auto stream = Prepare(presets, *request, output, "run");
+  if (!stream.ok()) return stream.status();
+  auto runs = RunSimulate(connection, *request, *stream);
   if (!runs.ok()) return runs.status();
   const RunRecord& run = runs->front();
   const std::string summary_path = output.out_dir + "/summary.json";
@@ -285,23 +277,14 @@ absl::StatusOr<int> CompareCommand(Connection& connection, const RequestSpec& sp
                                    const std::vector<std::string>& controllers,
                                    const OutputOptions& output) {
   const auto start = Clock::now();
-  auto tree = BuildRequestTree(spec, PresetTrees(connection));
+  PresetCatalog presets(connection);
+  auto tree = BuildRequestTree(spec, PresetTrees(presets));
   if (!tree.ok()) return tree.status();
   auto request = ToCompareRequest(*tree, controllers, TreeSource(spec));
   if (!request.ok()) return request.status();
-  if (auto status = CheckPreset(connection, request->preset()); !status.ok()) return status;
-  if (output.sample_rate_hz > 0) {
-    auto dt = RequestDt(connection, request->preset(), request->options());
-    if (!dt.ok()) return dt.status();
-    ApplySampleRate(output.sample_rate_hz, *dt, request->mutable_options());
-  }
-  if (auto status = MakeDir(output.out_dir); !status.ok()) return status;
-
-  StreamOptions stream;
-  stream.out_dir = output.out_dir;
-  stream.progress = output.progress && Progress::StderrIsTerminal();
-  stream.progress_label = "compare";
-  auto runs = RunCompare(connection, *request, stream);
+  auto stream = Prepare(presets, *request, output, "compare");
+  if (!stream.ok()) return stream.status();
+  auto runs = RunCompare(connection, *request, *stream);
   if (!runs.ok()) return runs.status();
   const std::string summary_path = output.out_dir + "/summary.json";
   const std::string preset = runs->empty() ? request->preset()
@@ -325,6 +308,7 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const std::string& suit
   std::printf("bench %s: %zu cases\n", suite->name.c_str(), suite->cases.size());
   std::vector<CaseResult> results;
   int checks = 0, passed = 0, errors = 0;
+  PresetCatalog presets(connection);
   for (const SuiteCase& c : suite->cases) {
     const auto start = Clock::now();
     CaseResult result;
@@ -335,7 +319,7 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const std::string& suit
     spec.sets = c.sets;
     std::fflush(stdout);
     absl::StatusOr<std::vector<RunRecord>> runs = [&]() -> absl::StatusOr<std::vector<RunRecord>> {
-      auto tree = BuildRequestTree(spec, PresetTrees(connection));
+      auto tree = BuildRequestTree(spec, PresetTrees(presets));
       if (!tree.ok()) return tree.status();
       auto request = ToCompareRequest(*tree, c.controllers, absl::StrCat(suite_path, " case ", c.name));
       if (!request.ok()) return request.status();
