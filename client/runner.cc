@@ -55,11 +55,9 @@ class StreamState {
   }
 
   absl::Status OnChunk(const std::string& label, const v1::SampleChunk& chunk) {
-    auto it = runs_.find(label);
-    if (it == runs_.end()) {
-      return absl::DataLossError(absl::StrCat("a chunk for run '", label, "' before its header"));
-    }
-    LiveRun& run = it->second;
+    auto found = Live(label, "a chunk");
+    if (!found.ok()) return found.status();
+    LiveRun& run = **found;
     if (run.csv) {
       if (auto status = run.csv->Append(chunk); !status.ok()) return status;
       run.record.rows = run.csv->rows();
@@ -72,11 +70,9 @@ class StreamState {
   }
 
   absl::Status OnSummary(const std::string& label, const v1::RunSummary& summary) {
-    auto it = runs_.find(label);
-    if (it == runs_.end()) {
-      return absl::DataLossError(absl::StrCat("a summary for run '", label, "' before its header"));
-    }
-    LiveRun& run = it->second;
+    auto found = Live(label, "a summary");
+    if (!found.ok()) return found.status();
+    LiveRun& run = **found;
     run.record.summary = summary;
     run.record.has_summary = true;
     if (run.csv) {
@@ -97,6 +93,15 @@ class StreamState {
   }
 
  private:
+  // The run a chunk or summary (`what`) belongs to; its header must have come first.
+  absl::StatusOr<LiveRun*> Live(const std::string& label, const char* what) {
+    auto it = runs_.find(label);
+    if (it == runs_.end()) {
+      return absl::DataLossError(absl::StrCat(what, " for run '", label, "' before its header"));
+    }
+    return &it->second;
+  }
+
   const StreamOptions& options_;
   bool per_label_dirs_;
   std::map<std::string, LiveRun> runs_;
@@ -104,6 +109,47 @@ class StreamState {
   std::unique_ptr<Progress> progress_;
   double total_{0}, done_all_{0};
 };
+
+// A Simulate stream's messages carry no label (one run); a Compare stream's name their run.
+std::string LabelOf(const v1::SimulateResponse&) { return ""; }
+std::string LabelOf(const v1::CompareResponse& response) { return response.label(); }
+
+// Reads a Simulate or Compare stream to its end: `start` opens it on the given context.
+template <typename Response, typename Start>
+absl::StatusOr<std::vector<RunRecord>> ReadRuns(Connection& connection,
+                                                const StreamOptions& options, bool per_label_dirs,
+                                                const Start& start) {
+  grpc::ClientContext context;
+  auto reader = start(&context);
+  StreamState state(options, per_label_dirs);
+  Response response;
+  absl::Status local;
+  while (local.ok() && reader->Read(&response)) {
+    switch (response.kind_case()) {
+      case Response::kHeader: local = state.OnHeader(LabelOf(response), response.header()); break;
+      case Response::kChunk: local = state.OnChunk(LabelOf(response), response.chunk()); break;
+      case Response::kSummary:
+        local = state.OnSummary(LabelOf(response), response.summary());
+        break;
+      default: break;
+    }
+  }
+  if (!local.ok()) context.TryCancel();
+  const grpc::Status status = reader->Finish();
+  std::vector<RunRecord> records = state.Finish();
+  if (!local.ok()) return local;
+  if (!status.ok()) return absl::UnknownError(DescribeRpcError(status, connection.target()));
+  if (records.empty()) {
+    return absl::DataLossError("the server ended the stream without a run summary");
+  }
+  for (const RunRecord& record : records) {
+    if (!record.has_summary) {
+      return absl::DataLossError(
+          absl::StrCat("the server ended the stream without a summary for '", record.label, "'"));
+    }
+  }
+  return records;
+}
 
 }  // namespace
 
@@ -123,64 +169,17 @@ std::string EndReasonName(v1::EndReason reason) {
 absl::StatusOr<std::vector<RunRecord>> RunSimulate(Connection& connection,
                                                    const v1::SimulateRequest& request,
                                                    const StreamOptions& options) {
-  grpc::ClientContext context;
-  auto reader = connection.stub().Simulate(&context, request);
-  StreamState state(options, /*per_label_dirs=*/false);
-  v1::SimulateResponse response;
-  absl::Status local;
-  while (local.ok() && reader->Read(&response)) {
-    switch (response.kind_case()) {
-      case v1::SimulateResponse::kHeader: local = state.OnHeader("", response.header()); break;
-      case v1::SimulateResponse::kChunk: local = state.OnChunk("", response.chunk()); break;
-      case v1::SimulateResponse::kSummary: local = state.OnSummary("", response.summary()); break;
-      default: break;
-    }
-  }
-  if (!local.ok()) context.TryCancel();
-  const grpc::Status status = reader->Finish();
-  std::vector<RunRecord> records = state.Finish();
-  if (!local.ok()) return local;
-  if (!status.ok()) return absl::UnknownError(DescribeRpcError(status, connection.target()));
-  if (records.empty() || !records.back().has_summary) {
-    return absl::DataLossError("the server ended the stream without a run summary");
-  }
-  return records;
+  return ReadRuns<v1::SimulateResponse>(
+      connection, options, /*per_label_dirs=*/false,
+      [&](grpc::ClientContext* context) { return connection.stub().Simulate(context, request); });
 }
 
 absl::StatusOr<std::vector<RunRecord>> RunCompare(Connection& connection,
                                                   const v1::CompareRequest& request,
                                                   const StreamOptions& options) {
-  grpc::ClientContext context;
-  auto reader = connection.stub().Compare(&context, request);
-  StreamState state(options, /*per_label_dirs=*/true);
-  v1::CompareResponse response;
-  absl::Status local;
-  while (local.ok() && reader->Read(&response)) {
-    switch (response.kind_case()) {
-      case v1::CompareResponse::kHeader:
-        local = state.OnHeader(response.label(), response.header());
-        break;
-      case v1::CompareResponse::kChunk:
-        local = state.OnChunk(response.label(), response.chunk());
-        break;
-      case v1::CompareResponse::kSummary:
-        local = state.OnSummary(response.label(), response.summary());
-        break;
-      default: break;
-    }
-  }
-  if (!local.ok()) context.TryCancel();
-  const grpc::Status status = reader->Finish();
-  std::vector<RunRecord> records = state.Finish();
-  if (!local.ok()) return local;
-  if (!status.ok()) return absl::UnknownError(DescribeRpcError(status, connection.target()));
-  for (const RunRecord& record : records) {
-    if (!record.has_summary) {
-      return absl::DataLossError(
-          absl::StrCat("the server ended the stream without a summary for '", record.label, "'"));
-    }
-  }
-  return records;
+  return ReadRuns<v1::CompareResponse>(
+      connection, options, /*per_label_dirs=*/true,
+      [&](grpc::ClientContext* context) { return connection.stub().Compare(context, request); });
 }
 
 }  // namespace armbench::client
