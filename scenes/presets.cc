@@ -20,6 +20,19 @@ FaultSegment Segment(double t_start, double t_end, std::string rho, std::string 
   return FaultSegment{t_start, t_end, std::move(rho), std::move(epsilon)};
 }
 
+// The known-direction laws with the proposed law's k, λ1, σ2 and core form, so that a comparison
+// changes one thing: proposed_known drops ħ (ru2), song_huang also takes ν = 0.5 constant and drops
+// the ½‖q̇‖‖s‖ term (Remark 7).
+void KnownDirectionLawsLike(controllers::ControllerSet& c) {
+  c.song_huang = controllers::SongHuangDefaults();
+  for (controllers::ProposedKnownParams* law : {&c.proposed_known, &c.song_huang}) {
+    law->k = c.proposed.k;
+    law->lambda1 = c.proposed.lambda1;
+    law->sigma2 = c.proposed.sigma2;
+    law->core.kind = c.proposed.core.kind;
+  }
+}
+
 // Section V-B: the 3-DOF arm of Table I, planar in the vertical (x, y) plane.
 Scenario PaperArm3() {
   Scenario s;
@@ -62,15 +75,7 @@ Scenario PaperArm3() {
   auto& c = s.controllers;
   c.proposed = controllers::ProposedParams{};
   c.proposed.core.kind = CoreFunctionKind::kRobot;
-  c.proposed_known.k = c.proposed.k;
-  c.proposed_known.lambda1 = c.proposed.lambda1;
-  c.proposed_known.sigma2 = c.proposed.sigma2;
-  c.proposed_known.core.kind = CoreFunctionKind::kRobot;
-  c.song_huang = controllers::SongHuangDefaults();
-  c.song_huang.k = c.proposed.k;
-  c.song_huang.lambda1 = c.proposed.lambda1;
-  c.song_huang.sigma2 = c.proposed.sigma2;
-  c.song_huang.core.kind = CoreFunctionKind::kRobot;
+  KnownDirectionLawsLike(c);
   s.controller = ControllerKind::kProposed;
 
   // The step is the finding of docs/choices.md: at dt = 1e-4 the Nussbaum transient overshoots
@@ -120,15 +125,7 @@ Scenario PaperMimo2(double polarity) {
   c.proposed.zeta0 = 1.0;
   c.proposed.theta_hat0 = 0.0;
   c.proposed.core.kind = CoreFunctionKind::kMimo;
-  c.proposed_known.k = 100.0;
-  c.proposed_known.lambda1 = 10.0;
-  c.proposed_known.sigma2 = 0.1;
-  c.proposed_known.core.kind = CoreFunctionKind::kMimo;
-  c.song_huang = controllers::SongHuangDefaults();
-  c.song_huang.k = 100.0;
-  c.song_huang.lambda1 = 10.0;
-  c.song_huang.sigma2 = 0.1;
-  c.song_huang.core.kind = CoreFunctionKind::kMimo;
+  KnownDirectionLawsLike(c);
   s.controller = ControllerKind::kProposed;
 
   // b = +1 diverges at dt = 2e-4 and completes from 1e-4 down (docs/choices.md); 1e-5 keeps the
