@@ -28,6 +28,7 @@ void BM_ClosedLoopStep(benchmark::State& state, const char* preset,
   // Storage reserved once and reused: first-touch page faults are the allocator's cost, not the
   // step's (they are expensive on this VM).
   Trajectory trajectory((*sim)->dof(), (*sim)->expected_samples());
+  (*sim)->Run(&trajectory);  // warm-up: touches the storage's pages once
   for (auto _ : state) {
     trajectory.clear();
     const RunResult r = (*sim)->Run(&trajectory);
