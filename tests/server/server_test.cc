@@ -215,6 +215,20 @@ TEST(ServerTest, ShutdownWhileStreamingDrainsThenCancelsWithinTheGracePeriod) {
   EXPECT_LT(took, o.grace_period + 1.0);
 }
 
+// Starts a run with far more data than the transport and the stream's queue can hold (600,000
+// samples in 50-sample chunks), reads two messages and from then on reads nothing. Null if the
+// stream did not start.
+std::unique_ptr<grpc::ClientReader<v1::SimulateResponse>> StartThenStopReading(
+    v1::ArmBench::Stub& stub, grpc::ClientContext& context) {
+  v1::SimulateRequest request = ShortArm3(60.0);
+  request.mutable_options()->set_decimation(1);
+  request.mutable_options()->set_chunk_samples(50);
+  auto reader = stub.Simulate(&context, request);
+  v1::SimulateResponse response;
+  if (!reader->Read(&response) || !reader->Read(&response)) return nullptr;
+  return reader;
+}
+
 // A client that stops reading: its run blocks on the full stream and its handler in Write. The
 // cancellation at the end of the grace period must still reach both (TryCancel + closing the
 // queue), so shutdown takes the grace period plus a bounded allowance, not gRPC's own deadline.
@@ -228,14 +242,9 @@ TEST(ServerTest, ShutdownWithAStalledReaderEndsWithinTheGracePeriodPlusASecond) 
 
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
-  // Far more data than the transport and the stream's queue can hold: 600,000 samples.
-  v1::SimulateRequest request = ShortArm3(60.0);
-  request.mutable_options()->set_decimation(1);
-  request.mutable_options()->set_chunk_samples(50);
-  auto reader = stub->Simulate(&context, request);
+  auto reader = StartThenStopReading(*stub, context);
+  ASSERT_NE(reader, nullptr);
   v1::SimulateResponse response;
-  ASSERT_TRUE(reader->Read(&response));
-  ASSERT_TRUE(reader->Read(&response));  // streaming; from now on nothing is read
 
   const auto begun = std::chrono::steady_clock::now();
   server->Shutdown();
@@ -264,13 +273,9 @@ TEST(ServerTest, AStalledClientIsCancelledAfterTheStallTimeoutAndFreesItsWorker)
 
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
-  v1::SimulateRequest request = ShortArm3(60.0);
-  request.mutable_options()->set_decimation(1);
-  request.mutable_options()->set_chunk_samples(50);
-  auto reader = stub->Simulate(&context, request);
+  auto reader = StartThenStopReading(*stub, context);
+  ASSERT_NE(reader, nullptr);
   v1::SimulateResponse response;
-  ASSERT_TRUE(reader->Read(&response));
-  ASSERT_TRUE(reader->Read(&response));  // streaming; from now on nothing is read
 
   // Refused while the stalled call holds the worker, admitted once the watchdog cancelled it.
   // Bounded (not a speed bound): the stall is seen within 0.5 s + a quarter of it.
