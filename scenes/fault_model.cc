@@ -75,13 +75,13 @@ absl::StatusOr<std::unique_ptr<FaultModel>> FaultModel::Create(const FaultScenar
                                        " actuators for a ", m, "-joint plant (give 0 or ", m, ")"));
   }
   if (!spec.disturbance.empty() && spec.disturbance.size() != mm) {
-    return InvalidArgumentError(StrCat("faults.disturbance: ", spec.disturbance.size(),
+    return InvalidArgumentError(StrCat("faults.disturbances: ", spec.disturbance.size(),
                                        " expressions for a ", m, "-joint plant (give 0 or ", m,
                                        ")"));
   }
   const std::size_t ns = spec.saturation.size();
   if (ns != 0 && ns != 1 && ns != mm) {
-    return InvalidArgumentError(StrCat("faults.saturation: ", ns, " limits for a ", m,
+    return InvalidArgumentError(StrCat("faults.saturation_limits: ", ns, " limits for a ", m,
                                        "-joint plant (give 0, 1 or ", m, ")"));
   }
 
@@ -93,7 +93,7 @@ absl::StatusOr<std::unique_ptr<FaultModel>> FaultModel::Create(const FaultScenar
     const double limit = spec.saturation[i];
     if (!(limit > 0.0) || !std::isfinite(limit)) {
       return InvalidArgumentError(
-          StrCat("faults.saturation[", i, "]: must be > 0 and finite, got ", limit));
+          StrCat("faults.saturation_limits[", i, "]: must be > 0 and finite, got ", limit));
     }
   }
   if (ns == 1) {
@@ -153,7 +153,7 @@ absl::StatusOr<std::unique_ptr<FaultModel>> FaultModel::Create(const FaultScenar
   impl.disturbance.reserve(spec.disturbance.size());
   for (std::size_t i = 0; i < spec.disturbance.size(); ++i) {
     absl::StatusOr<int> d =
-        impl.context.Compile(spec.disturbance[i], StrCat("faults.disturbance[", i, "]"));
+        impl.context.Compile(spec.disturbance[i], StrCat("faults.disturbances[", i, "]"));
     if (!d.ok()) return d.status();
     impl.disturbance.push_back(*d);
   }

@@ -57,22 +57,22 @@ absl::StatusOr<std::unique_ptr<Reference>> Reference::Create(const ReferenceSpec
     }
     case ReferenceSpec::Kind::kExpression: {
       if (spec.position.size() != mm) {
-        return InvalidArgumentError(StrCat("reference.position: ", spec.position.size(),
+        return InvalidArgumentError(StrCat("reference.positions: ", spec.position.size(),
                                            " expressions for a ", m, "-joint plant"));
       }
       const std::pair<const char*, const std::vector<std::string>*> derivatives[] = {
-          {"velocity", &spec.velocity}, {"acceleration", &spec.acceleration}};
+          {"velocities", &spec.velocity}, {"accelerations", &spec.acceleration}};
       for (const auto& [name, list] : derivatives) {
         if (list->size() != mm) {
           return InvalidArgumentError(StrCat("reference.", name,
-                                             ": required with reference.position (", m,
+                                             ": required with reference.positions (", m,
                                              " expressions), got ", list->size()));
         }
       }
       const std::pair<const char*, const std::vector<std::string>*> all[] = {
-          {"position", &spec.position},
-          {"velocity", &spec.velocity},
-          {"acceleration", &spec.acceleration}};
+          {"positions", &spec.position},
+          {"velocities", &spec.velocity},
+          {"accelerations", &spec.acceleration}};
       std::vector<int>* out[] = {&impl.position, &impl.velocity, &impl.acceleration};
       for (int k = 0; k < 3; ++k) {
         out[k]->reserve(mm);

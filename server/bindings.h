@@ -4,10 +4,12 @@
 // A Binding ties one field of a plain library struct S (controllers::ProposedParams,
 // scenes::RunOptions, …) to the proto field of the same name and path: the proto mirrors the
 // library's field names, so "nussbaum.a" is both ProposedParams::nussbaum.a and the proto's
-// `nussbaum.a`, and error paths read the same on both sides. A table of bindings then drives
-// all three directions — apply a request's present fields onto S, export S into a message with
-// every field set, and describe S's fields (ListControllers) — so no field is translated by
-// hand twice.
+// `nussbaum.a`, and error paths read the same on both sides. Where the proto's name differs (its
+// repeated fields are plural: FaultScenarioSpec::disturbance is `disturbances`), the binding
+// names the proto field (ARMBENCH_BIND_AS) and the library's own messages use the proto path. A
+// table of bindings then drives all three directions — apply a request's present fields onto S,
+// export S into a message with every field set, and describe S's fields (ListControllers) — so
+// no field is translated by hand twice.
 
 #include <Eigen/Core>
 #include <cmath>
@@ -313,3 +315,7 @@ Bindings<S>& Append(Bindings<S>& into, Bindings<S> more) {
 /// "member", [](auto& s) -> auto& { return s.member; } — a binding's path and accessor from one
 /// member name (dotted for nested members), so the two cannot drift apart.
 #define ARMBENCH_BIND(member) #member, [](auto& s) -> auto& { return s.member; }
+
+/// "path", [](auto& s) -> auto& { return s.member; } — a binding to the proto field `path` of a
+/// library member with another name (the proto's plural names of repeated fields).
+#define ARMBENCH_BIND_AS(path, member) path, [](auto& s) -> auto& { return s.member; }

@@ -83,7 +83,7 @@ Bindings<S> GainBindings(std::string kp_unit, std::string kd_unit) {
 
 Bindings<controllers::OpenLoopParams> OpenLoopBindings() {
   using S = controllers::OpenLoopParams;
-  return {internal::Expressions<S>(ARMBENCH_BIND(torque),
+  return {internal::Expressions<S>(ARMBENCH_BIND_AS("torques", torque),
                                    "u_i(t) per joint [N·m]; empty: zero torque")};
 }
 
@@ -190,8 +190,10 @@ Bindings<scenes::FaultScenarioSpec> FaultBindings() {
       internal::Messages<S>(ARMBENCH_BIND(actuators),
                             std::make_shared<const Bindings<ActuatorProfile>>(ActuatorBindings()),
                             "per-actuator fault profiles"),
-      internal::Expressions<S>(ARMBENCH_BIND(disturbance), "τ_d per joint [N·m]"),
-      internal::Doubles<S>(ARMBENCH_BIND(saturation), "N·m", "|u_a,i| limits"),
+      internal::Expressions<S>(ARMBENCH_BIND_AS("disturbances", disturbance),
+                               "τ_d per joint [N·m]"),
+      internal::Doubles<S>(ARMBENCH_BIND_AS("saturation_limits", saturation), "N·m",
+                           "|u_a,i| limits"),
   };
 }
 
@@ -211,9 +213,10 @@ Bindings<scenes::ReferenceSpec> ReferenceBindings() {
       internal::Messages<S>(ARMBENCH_BIND(sinusoids),
                             std::make_shared<const Bindings<scenes::Sinusoid>>(SinusoidBindings()),
                             "one sinusoid per joint"),
-      internal::Expressions<S>(ARMBENCH_BIND(position), "q_d,i(t) [rad]"),
-      internal::Expressions<S>(ARMBENCH_BIND(velocity), "q̇_d,i(t) [rad/s]"),
-      internal::Expressions<S>(ARMBENCH_BIND(acceleration), "q̈_d,i(t) [rad/s²]"),
+      internal::Expressions<S>(ARMBENCH_BIND_AS("positions", position), "q_d,i(t) [rad]"),
+      internal::Expressions<S>(ARMBENCH_BIND_AS("velocities", velocity), "q̇_d,i(t) [rad/s]"),
+      internal::Expressions<S>(ARMBENCH_BIND_AS("accelerations", acceleration),
+                               "q̈_d,i(t) [rad/s²]"),
   };
 }
 
@@ -242,20 +245,23 @@ const Tables& T() {
   return tables;
 }
 
-absl::Status ClearFlagConflict(bool clear, int given, const char* list) {
+absl::Status ClearFlagConflict(bool clear, const char* flag, int given, const char* list) {
   if (clear && given > 0) {
     return absl::InvalidArgumentError(
-        absl::StrCat("faults.clear_", list, ": must be false when faults.", list, " is given"));
+        absl::StrCat("faults.", flag, ": must be false when faults.", list, " is given"));
   }
   return absl::OkStatus();
 }
 
 absl::Status ApplyFaults(const v1::FaultScenario& faults, scenes::FaultScenarioSpec* spec) {
-  for (const auto& [clear, given, list] :
-       {std::tuple{faults.clear_actuators(), faults.actuators_size(), "actuators"},
-        std::tuple{faults.clear_disturbance(), faults.disturbance_size(), "disturbance"},
-        std::tuple{faults.clear_saturation(), faults.saturation_size(), "saturation"}}) {
-    if (absl::Status s = ClearFlagConflict(clear, given, list); !s.ok()) return s;
+  for (const auto& [clear, flag, given, list] :
+       {std::tuple{faults.clear_actuators(), "clear_actuators", faults.actuators_size(),
+                   "actuators"},
+        std::tuple{faults.clear_disturbance(), "clear_disturbance", faults.disturbances_size(),
+                   "disturbances"},
+        std::tuple{faults.clear_saturation(), "clear_saturation",
+                   faults.saturation_limits_size(), "saturation_limits"}}) {
+    if (absl::Status s = ClearFlagConflict(clear, flag, given, list); !s.ok()) return s;
   }
   if (faults.clear_actuators()) spec->actuators.clear();
   if (faults.clear_disturbance()) spec->disturbance.clear();
@@ -265,11 +271,11 @@ absl::Status ApplyFaults(const v1::FaultScenario& faults, scenes::FaultScenarioS
 
 absl::Status ApplyReference(const v1::Reference& reference, scenes::ReferenceSpec* spec) {
   const bool sinusoids = reference.sinusoids_size() > 0;
-  const bool expressions = reference.position_size() + reference.velocity_size() +
-                               reference.acceleration_size() > 0;
+  const bool expressions = reference.positions_size() + reference.velocities_size() +
+                               reference.accelerations_size() > 0;
   if (sinusoids && expressions) {
     return absl::InvalidArgumentError(
-        "reference: give either sinusoids or position/velocity/acceleration, not both");
+        "reference: give either sinusoids or positions/velocities/accelerations, not both");
   }
   if (sinusoids || expressions) *spec = scenes::ReferenceSpec{};
   if (expressions) spec->kind = scenes::ReferenceSpec::Kind::kExpression;

@@ -149,14 +149,14 @@ absl::StatusOr<controllers::OpenLoop::Profile> Simulation::Impl::OpenLoopProfile
   if (exprs.empty()) return controllers::OpenLoop::Profile{};
   if (static_cast<int>(exprs.size()) != m) {
     return absl::InvalidArgumentError(
-        absl::StrCat("controller.open_loop.torque: must have ", m, " expressions (one per joint), got ",
-                     exprs.size()));
+        absl::StrCat("controller.open_loop.torques: must have ", m,
+                     " expressions (one per joint), got ", exprs.size()));
   }
   open_loop_context = std::make_unique<scenes::ExpressionContext>(m);
   std::vector<int> ids;
   for (std::size_t i = 0; i < exprs.size(); ++i) {
     auto id = open_loop_context->Compile(exprs[i],
-                                         absl::StrCat("controller.open_loop.torque[", i, "]"));
+                                         absl::StrCat("controller.open_loop.torques[", i, "]"));
     if (!id.ok()) return id.status();
     ids.push_back(*id);
   }

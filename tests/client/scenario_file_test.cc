@@ -19,7 +19,7 @@ TEST(ScenarioFile, YamlMapsOntoTheRequestThroughTheJsonMapping) {
   const v1::SimulateRequest r = ParseRequest(
       "preset: paper-arm3\n"
       "controller: {proposed: {k: 50, nussbaum: {kind: zeta2_sin}}}\n"
-      "faults:\n  polarity: POLARITY_NEGATIVE\n  disturbance: [0, 0.1*sin(t), '2']\n"
+      "faults:\n  polarity: POLARITY_NEGATIVE\n  disturbances: [0, 0.1*sin(t), '2']\n"
       "scene: {q0: [0.1, -.inf, 3]}\n"
       "options: {decimation: 10, duration: 2.5}\n"
       "summary_only: yes\n",
@@ -29,9 +29,9 @@ TEST(ScenarioFile, YamlMapsOntoTheRequestThroughTheJsonMapping) {
   EXPECT_EQ(r.controller().proposed().k(), 50);
   EXPECT_EQ(r.controller().proposed().nussbaum().kind(), v1::NUSSBAUM_KIND_ZETA2_SIN);
   EXPECT_EQ(r.faults().polarity(), v1::POLARITY_NEGATIVE);
-  ASSERT_EQ(r.faults().disturbance_size(), 3);
-  EXPECT_EQ(r.faults().disturbance(0), "0");  // a string field keeps a number's text
-  EXPECT_EQ(r.faults().disturbance(1), "0.1*sin(t)");
+  ASSERT_EQ(r.faults().disturbances_size(), 3);
+  EXPECT_EQ(r.faults().disturbances(0), "0");  // a string field keeps a number's text
+  EXPECT_EQ(r.faults().disturbances(1), "0.1*sin(t)");
   EXPECT_EQ(r.scene().q0(1), -std::numeric_limits<double>::infinity());
   EXPECT_EQ(r.options().decimation(), 10);
   EXPECT_TRUE(r.options().has_duration());

@@ -80,18 +80,18 @@ TEST(ExpressionTest, UnknownVariableIsRefusedNamingFieldAndKnownVariables) {
 
 TEST(ExpressionTest, JointVariableBeyondDofIsUnknown) {
   ExpressionContext ctx(3);
-  absl::StatusOr<int> r = ctx.Compile("q4", "faults.disturbance[0]");
+  absl::StatusOr<int> r = ctx.Compile("q4", "faults.disturbances[0]");
   ASSERT_FALSE(r.ok());
   EXPECT_THAT(std::string(r.status().message()),
-              StartsWith("faults.disturbance[0]: unknown variable 'q4'"));
+              StartsWith("faults.disturbances[0]: unknown variable 'q4'"));
 }
 
 TEST(ExpressionTest, TimeOnlyContextKnowsOnlyT) {
   ExpressionContext ctx(0);
-  EXPECT_TRUE(ctx.Compile("0.2+0.2*cos(t)", "reference.position[0]").ok());
-  absl::StatusOr<int> r = ctx.Compile("q1", "reference.position[1]");
+  EXPECT_TRUE(ctx.Compile("0.2+0.2*cos(t)", "reference.positions[0]").ok());
+  absl::StatusOr<int> r = ctx.Compile("q1", "reference.positions[1]");
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().message(), "reference.position[1]: unknown variable 'q1' (known: t)");
+  EXPECT_EQ(r.status().message(), "reference.positions[1]: unknown variable 'q1' (known: t)");
 }
 
 TEST(ExpressionTest, SyntaxErrorIsRefusedWithFieldAndParserMessage) {
@@ -116,9 +116,9 @@ TEST(ExpressionTest, UnknownFunctionAndEmptyTextAreRefused) {
 
 TEST(ExpressionTest, AssignmentIsRefusedButComparisonsAreAllowed) {
   ExpressionContext ctx(1);
-  absl::StatusOr<int> r = ctx.Compile("(q1=3)+t", "faults.disturbance[0]");
+  absl::StatusOr<int> r = ctx.Compile("(q1=3)+t", "faults.disturbances[0]");
   ASSERT_FALSE(r.ok());
-  EXPECT_THAT(std::string(r.status().message()), StartsWith("faults.disturbance[0]: assignment"));
+  EXPECT_THAT(std::string(r.status().message()), StartsWith("faults.disturbances[0]: assignment"));
   const int cmp = CompileOrDie(ctx, "(t==1) + (t<=1) + (t>=2) + (t!=1)");
   ctx.SetTime(1.0);
   EXPECT_DOUBLE_EQ(ctx.Evaluate(cmp), 2.0);

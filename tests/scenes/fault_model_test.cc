@@ -217,16 +217,17 @@ TEST(FaultModelTest, DimensionMismatchesAreRefusedNamingTheField) {
   spec = {};
   spec.disturbance = {"0", "0"};
   EXPECT_THAT(CreateError(spec, 3),
-              StartsWith("faults.disturbance: 2 expressions for a 3-joint plant"));
+              StartsWith("faults.disturbances: 2 expressions for a 3-joint plant"));
 
   spec = {};
   spec.saturation = {1.0, 2.0};
-  EXPECT_THAT(CreateError(spec, 3), StartsWith("faults.saturation: 2 limits for a 3-joint plant"));
+  EXPECT_THAT(CreateError(spec, 3),
+              StartsWith("faults.saturation_limits: 2 limits for a 3-joint plant"));
 
   spec.saturation = {1.0, 0.0, 2.0};
-  EXPECT_EQ(CreateError(spec, 3), "faults.saturation[1]: must be > 0 and finite, got 0");
+  EXPECT_EQ(CreateError(spec, 3), "faults.saturation_limits[1]: must be > 0 and finite, got 0");
   spec.saturation = {kInf};
-  EXPECT_EQ(CreateError(spec, 3), "faults.saturation[0]: must be > 0 and finite, got inf");
+  EXPECT_EQ(CreateError(spec, 3), "faults.saturation_limits[0]: must be > 0 and finite, got inf");
 }
 
 TEST(FaultModelTest, ExpressionErrorsNameTheSegmentField) {
@@ -241,7 +242,7 @@ TEST(FaultModelTest, ExpressionErrorsNameTheSegmentField) {
 
   spec = PaperMimoFaults(1.0);
   spec.disturbance = {"0.05*q1*dq1*sin(t)", "0.05*q2*dq2*sin("};
-  EXPECT_THAT(CreateError(spec, 2), StartsWith("faults.disturbance[1]: "));
+  EXPECT_THAT(CreateError(spec, 2), StartsWith("faults.disturbances[1]: "));
 }
 
 TEST(FaultModelTest, NonFiniteRhoEpsilonOrOutputIsReportedByName) {

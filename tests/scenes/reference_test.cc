@@ -115,10 +115,10 @@ TEST(ReferenceTest, ExpressionReferenceRequiresVelocityAndAcceleration) {
   spec.kind = ReferenceSpec::Kind::kExpression;
   spec.position = {"t", "2*t", "3*t"};
   EXPECT_EQ(CreateError(spec, 3),
-            "reference.velocity: required with reference.position (3 expressions), got 0");
+            "reference.velocities: required with reference.positions (3 expressions), got 0");
   spec.velocity = {"1", "2", "3"};
   EXPECT_EQ(CreateError(spec, 3),
-            "reference.acceleration: required with reference.position (3 expressions), got 0");
+            "reference.accelerations: required with reference.positions (3 expressions), got 0");
   spec.acceleration = {"0", "0", "0"};
   EXPECT_EQ(CreateError(spec, 3), "(created)");
 }
@@ -132,7 +132,7 @@ TEST(ReferenceTest, SizesMustMatchTheJointCount) {
   spec.velocity = {"1"};
   spec.acceleration = {"0"};
   EXPECT_THAT(CreateError(spec, 2),
-              StartsWith("reference.position: 1 expressions for a 2-joint plant"));
+              StartsWith("reference.positions: 1 expressions for a 2-joint plant"));
 }
 
 TEST(ReferenceTest, NonFiniteSinusoidParameterIsRefusedByName) {
@@ -150,10 +150,10 @@ TEST(ReferenceTest, ExpressionsMayUseOnlyTime) {
   spec.position = {"t", "q1"};
   spec.velocity = {"1", "0"};
   spec.acceleration = {"0", "0"};
-  EXPECT_EQ(CreateError(spec, 2), "reference.position[1]: unknown variable 'q1' (known: t)");
+  EXPECT_EQ(CreateError(spec, 2), "reference.positions[1]: unknown variable 'q1' (known: t)");
   spec.position = {"t", "t"};
   spec.acceleration = {"0", "0*"};
-  EXPECT_THAT(CreateError(spec, 2), StartsWith("reference.acceleration[1]: "));
+  EXPECT_THAT(CreateError(spec, 2), StartsWith("reference.accelerations[1]: "));
 }
 
 TEST(ReferenceTest, NonFiniteValueIsReported) {

@@ -313,6 +313,16 @@ const BadRequest kBadRequests[] = {
        r.mutable_faults()->set_clear_actuators(true);
      },
      grpc::StatusCode::INVALID_ARGUMENT, "faults.clear_actuators"},
+    {"ClearAndGiveDisturbances",
+     [](auto& r) {
+       for (const char* d : {"0", "0", "0"}) r.mutable_faults()->add_disturbances(d);
+       r.mutable_faults()->set_clear_disturbance(true);
+     },
+     grpc::StatusCode::INVALID_ARGUMENT,
+     "faults.clear_disturbance: must be false when faults.disturbances is given"},
+    {"WrongDisturbanceDimension",
+     [](auto& r) { r.mutable_faults()->add_disturbances("0"); },
+     grpc::StatusCode::INVALID_ARGUMENT, "faults.disturbances: 1 expressions for a 3-joint plant"},
     {"WrongInitialStateDimension",
      [](auto& r) {
        r.mutable_scene()->add_q0(0.1);
@@ -328,22 +338,22 @@ const BadRequest kBadRequests[] = {
     {"BothReferenceKinds",
      [](auto& r) {
        r.mutable_reference()->add_sinusoids();
-       r.mutable_reference()->add_position("sin(t)");
+       r.mutable_reference()->add_positions("sin(t)");
      },
      grpc::StatusCode::INVALID_ARGUMENT, "reference"},
     {"ReferenceWithoutDerivatives",
      [](auto& r) {
-       for (int i = 0; i < 3; ++i) r.mutable_reference()->add_position("sin(t)");
+       for (int i = 0; i < 3; ++i) r.mutable_reference()->add_positions("sin(t)");
      },
-     grpc::StatusCode::INVALID_ARGUMENT, "reference.velocity"},
+     grpc::StatusCode::INVALID_ARGUMENT, "reference.velocities: required with reference.positions"},
     {"OpenLoopWrongDimension",
-     [](auto& r) { r.mutable_controller()->mutable_open_loop()->add_torque("1"); },
-     grpc::StatusCode::INVALID_ARGUMENT, "controller.open_loop.torque"},
+     [](auto& r) { r.mutable_controller()->mutable_open_loop()->add_torques("1"); },
+     grpc::StatusCode::INVALID_ARGUMENT, "controller.open_loop.torques"},
     {"SaturationNotPositive",
      [](auto& r) {
-       for (double limit : {10.0, 0.0, 10.0}) r.mutable_faults()->add_saturation(limit);
+       for (double limit : {10.0, 0.0, 10.0}) r.mutable_faults()->add_saturation_limits(limit);
      },
-     grpc::StatusCode::INVALID_ARGUMENT, "faults.saturation[1]"},
+     grpc::StatusCode::INVALID_ARGUMENT, "faults.saturation_limits[1]"},
     {"DurationOverTheServerLimit", [](auto& r) { r.mutable_options()->set_duration(1e4); },
      grpc::StatusCode::RESOURCE_EXHAUSTED, "options.duration: must be <= 60"},
     {"StepsOverTheServerLimit", [](auto& r) { r.mutable_options()->set_dt(1e-9); },
@@ -355,7 +365,7 @@ const BadRequest kBadRequests[] = {
      },
      grpc::StatusCode::RESOURCE_EXHAUSTED, "scene.arm.links"},
     {"OversizedRequest",
-     [](auto& r) { r.mutable_faults()->add_disturbance(std::string(5 << 20, '1')); },
+     [](auto& r) { r.mutable_faults()->add_disturbances(std::string(5 << 20, '1')); },
      grpc::StatusCode::RESOURCE_EXHAUSTED, ""},
     // Expressions over the 4096-byte limit: refused by size, valid or not, the field named (and
     // the message small: quoted whole, 10 KB of text would exceed gRPC's 8 KiB header limit).
@@ -367,16 +377,16 @@ const BadRequest kBadRequests[] = {
      [](auto& r) {
        std::string sum = "0";
        while (sum.size() < (600 << 10)) sum += "+0";
-       for (int i = 0; i < 3; ++i) r.mutable_faults()->add_disturbance(i == 1 ? sum : "0");
+       for (int i = 0; i < 3; ++i) r.mutable_faults()->add_disturbances(i == 1 ? sum : "0");
      },
-     grpc::StatusCode::RESOURCE_EXHAUSTED, "faults.disturbance[1]: must be <= 4096 bytes"},
+     grpc::StatusCode::RESOURCE_EXHAUSTED, "faults.disturbances[1]: must be <= 4096 bytes"},
     {"LongReferenceExpression",
      [](auto& r) {
        for (int i = 0; i < 3; ++i) {
-         r.mutable_reference()->add_position(i == 2 ? std::string(5000, '1') : "0");
+         r.mutable_reference()->add_positions(i == 2 ? std::string(5000, '1') : "0");
        }
      },
-     grpc::StatusCode::RESOURCE_EXHAUSTED, "reference.position[2]: must be <= 4096 bytes"},
+     grpc::StatusCode::RESOURCE_EXHAUSTED, "reference.positions[2]: must be <= 4096 bytes"},
 };
 
 INSTANTIATE_TEST_SUITE_P(EveryClass, InvalidSimulateTest, ::testing::ValuesIn(kBadRequests),

@@ -111,7 +111,7 @@ TEST(TranslateTest, ListsReplaceAndClearFlagsEmpty) {
   v1::SimulateRequest r;
   r.mutable_faults()->set_clear_actuators(true);
   r.mutable_faults()->set_clear_disturbance(true);
-  for (double limit : {5.0, 6.0, 7.0}) r.mutable_faults()->add_saturation(limit);
+  for (double limit : {5.0, 6.0, 7.0}) r.mutable_faults()->add_saturation_limits(limit);
   r.mutable_scene()->add_q0(0.0);
   r.mutable_scene()->add_q0(0.0);
   r.mutable_scene()->add_q0(1.0);
@@ -159,7 +159,7 @@ TEST(TranslateTest, ErrorsNameTheRequestField) {
               HasSubstr("controller.proposed.core.kind: unknown value 9"));
   v1::SimulateRequest both;
   both.mutable_reference()->add_sinusoids();
-  both.mutable_reference()->add_velocity("0");
+  both.mutable_reference()->add_velocities("0");
   EXPECT_THAT(std::string(Resolve("paper-arm3", both).status().message()),
               HasSubstr("reference: give either"));
   v1::Controller c;
