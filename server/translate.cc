@@ -257,15 +257,15 @@ absl::Status ApplyFaults(const v1::FaultScenario& faults, scenes::FaultScenarioS
   for (const auto& [clear, flag, given, list] :
        {std::tuple{faults.clear_actuators(), "clear_actuators", faults.actuators_size(),
                    "actuators"},
-        std::tuple{faults.clear_disturbance(), "clear_disturbance", faults.disturbances_size(),
+        std::tuple{faults.clear_disturbances(), "clear_disturbances", faults.disturbances_size(),
                    "disturbances"},
-        std::tuple{faults.clear_saturation(), "clear_saturation",
+        std::tuple{faults.clear_saturation_limits(), "clear_saturation_limits",
                    faults.saturation_limits_size(), "saturation_limits"}}) {
     if (absl::Status s = ClearFlagConflict(clear, flag, given, list); !s.ok()) return s;
   }
   if (faults.clear_actuators()) spec->actuators.clear();
-  if (faults.clear_disturbance()) spec->disturbance.clear();
-  if (faults.clear_saturation()) spec->saturation.clear();
+  if (faults.clear_disturbances()) spec->disturbance.clear();
+  if (faults.clear_saturation_limits()) spec->saturation.clear();
   return internal::Apply(T().faults, faults, "faults.", *spec);
 }
 
@@ -360,8 +360,8 @@ v1::Scenario ScenarioToProto(const scenes::Scenario& s, int chunk_samples) {
   internal::Export(T().faults, s.faults, out.mutable_faults());
   // Empty lists mean "none" here; say so, so that the scenario replays as overrides.
   out.mutable_faults()->set_clear_actuators(s.faults.actuators.empty());
-  out.mutable_faults()->set_clear_disturbance(s.faults.disturbance.empty());
-  out.mutable_faults()->set_clear_saturation(s.faults.saturation.empty());
+  out.mutable_faults()->set_clear_disturbances(s.faults.disturbance.empty());
+  out.mutable_faults()->set_clear_saturation_limits(s.faults.saturation.empty());
   scenes::ReferenceSpec reference = s.reference;
   if (reference.kind == scenes::ReferenceSpec::Kind::kSinusoid) {
     reference.position.clear();

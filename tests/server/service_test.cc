@@ -316,10 +316,10 @@ const BadRequest kBadRequests[] = {
     {"ClearAndGiveDisturbances",
      [](auto& r) {
        for (const char* d : {"0", "0", "0"}) r.mutable_faults()->add_disturbances(d);
-       r.mutable_faults()->set_clear_disturbance(true);
+       r.mutable_faults()->set_clear_disturbances(true);
      },
      grpc::StatusCode::INVALID_ARGUMENT,
-     "faults.clear_disturbance: must be false when faults.disturbances is given"},
+     "faults.clear_disturbances: must be false when faults.disturbances is given"},
     {"WrongDisturbanceDimension",
      [](auto& r) { r.mutable_faults()->add_disturbances("0"); },
      grpc::StatusCode::INVALID_ARGUMENT, "faults.disturbances: 1 expressions for a 3-joint plant"},

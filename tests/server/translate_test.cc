@@ -110,7 +110,7 @@ TEST(TranslateTest, SelectingAControllerKeepsThePresetsTuningOfIt) {
 TEST(TranslateTest, ListsReplaceAndClearFlagsEmpty) {
   v1::SimulateRequest r;
   r.mutable_faults()->set_clear_actuators(true);
-  r.mutable_faults()->set_clear_disturbance(true);
+  r.mutable_faults()->set_clear_disturbances(true);
   for (double limit : {5.0, 6.0, 7.0}) r.mutable_faults()->add_saturation_limits(limit);
   r.mutable_scene()->add_q0(0.0);
   r.mutable_scene()->add_q0(0.0);
