@@ -29,7 +29,7 @@ using base::Bound;
 template <class P, class Get>
 ParamField Real(std::string path, Get get, Bound bound, std::string unit, std::string doc) {
   ParamField f{std::move(path), ParamType::kDouble, bound, std::move(unit), std::move(doc), {},
-               {}, {}};
+               {}, {}, {}};
   f.get = [get](const Params& p) -> ParamValue { return get(p.As<P>()); };
   f.set = [get](Params& p, const ParamValue& v, const base::FieldPath&) {
     get(p.As<P>()) = std::get<double>(v);
@@ -40,7 +40,8 @@ ParamField Real(std::string path, Get get, Bound bound, std::string unit, std::s
 
 template <class P, class Get>
 ParamField Flag(std::string path, Get get, std::string doc) {
-  ParamField f{std::move(path), ParamType::kBool, Bound::kFinite, "", std::move(doc), {}, {}, {}};
+  ParamField f{std::move(path), ParamType::kBool, Bound::kFinite, "", std::move(doc), {}, {}, {},
+               {}};
   f.get = [get](const Params& p) -> ParamValue { return get(p.As<P>()); };
   f.set = [get](Params& p, const ParamValue& v, const base::FieldPath&) {
     get(p.As<P>()) = std::get<bool>(v);
@@ -56,7 +57,7 @@ ParamField Choice(std::string path, Get get, std::initializer_list<E> all, NameF
   std::vector<std::string> choices;
   for (E e : all) choices.emplace_back(name(e));
   ParamField f{std::move(path), ParamType::kChoice, Bound::kFinite, "", std::move(doc),
-               std::move(choices), {}, {}};
+               std::move(choices), {}, {}, {}};
   f.get = [get, name](const Params& p) -> ParamValue {
     return std::string(name(get(p.As<P>())));
   };
@@ -76,13 +77,19 @@ ParamField Choice(std::string path, Get get, std::initializer_list<E> all, NameF
 template <class P, class Get>
 ParamField Expressions(std::string path, Get get, std::string doc) {
   ParamField f{std::move(path), ParamType::kExpressionList, Bound::kFinite, "", std::move(doc),
-               {}, {}, {}};
+               {}, {}, {}, {}};
   f.get = [get](const Params& p) -> ParamValue { return get(p.As<P>()); };
   f.set = [get](Params& p, const ParamValue& v, const base::FieldPath&) {
     get(p.As<P>()) = std::get<std::vector<std::string>>(v);
     return absl::OkStatus();
   };
   return f;
+}
+
+// `field`, meaningful only when the choice field `choice` has one of `values`.
+ParamField When(ParamField field, std::string choice, std::vector<std::string> values) {
+  field.applies_when = ParamField::Condition{std::move(choice), std::move(values)};
+  return field;
 }
 
 // ---- Shared blocks of fields.
@@ -93,8 +100,9 @@ void AddNu(std::vector<ParamField>& out) {
                           {NuKind::kExp, NuKind::kConstant, NuKind::kInverseSquare}, NuName,
                           ParseNuKind, "form of ν(t) in θ̂φ²s/(φ‖s‖+ν(t))"));
   out.push_back(Real<P>(ARMBENCH_PARAM(nu.nu0), Bound::kPositive, "", "ν(0)"));
-  out.push_back(
-      Real<P>(ARMBENCH_PARAM(nu.c), Bound::kPositive, "1/s", "decay rate c of ν0·exp(−c·t) (exp)"));
+  out.push_back(When(
+      Real<P>(ARMBENCH_PARAM(nu.c), Bound::kPositive, "1/s", "decay rate c of ν0·exp(−c·t) (exp)"),
+      "nu.kind", {std::string(NuName(NuKind::kExp))}));
 }
 
 template <class P>
@@ -120,10 +128,12 @@ std::vector<ParamField> ProposedFields() {
                 {NussbaumKind::kExpSqCos, NussbaumKind::kZeta2Sin, NussbaumKind::kExpSin,
                  NussbaumKind::kExpSqSin},
                 NussbaumName, ParseNussbaumKind, "Nussbaum function ħ(ζ)"),
-      Real<P>(ARMBENCH_PARAM(nussbaum.a), Bound::kPositive, "",
-              "growth rate a of exp(a·ζ²) (exp_sq_cos)"),
-      Real<P>(ARMBENCH_PARAM(nussbaum.b), Bound::kPositive, "",
-              "frequency b of cos(b·π·ζ) (exp_sq_cos)"),
+      When(Real<P>(ARMBENCH_PARAM(nussbaum.a), Bound::kPositive, "",
+                   "growth rate a of exp(a·ζ²) (exp_sq_cos)"),
+           "nussbaum.kind", {std::string(NussbaumName(NussbaumKind::kExpSqCos))}),
+      When(Real<P>(ARMBENCH_PARAM(nussbaum.b), Bound::kPositive, "",
+                   "frequency b of cos(b·π·ζ) (exp_sq_cos)"),
+           "nussbaum.kind", {std::string(NussbaumName(NussbaumKind::kExpSqCos))}),
   };
   AddNu<P>(out);
   AddCore<P>(out);

@@ -91,6 +91,14 @@ struct ParamField {
   /// Sets the field; an unknown choice is an error naming `path`. The value's alternative is
   /// the one `type` says.
   std::function<absl::Status(Params&, const ParamValue&, const base::FieldPath& path)> set;
+  /// A field that means something only for some values of one choice field of the same law
+  /// (`nussbaum.a` only with `nussbaum.kind` exp_sq_cos): a request that sets it while the
+  /// resolved choice is another value is refused, rather than the value silently ignored.
+  struct Condition {
+    std::string choice;               ///< the choice field's path ("nussbaum.kind")
+    std::vector<std::string> values;  ///< the choices under which this field applies
+  };
+  std::optional<Condition> applies_when;
 
   /// "> 0", "true or false", the choices, "one per joint": what ListControllers shows.
   std::string BoundText() const;

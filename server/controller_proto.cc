@@ -1,5 +1,6 @@
 #include "server/controller_proto.h"
 
+#include <algorithm>
 #include <cctype>
 #include <set>
 #include <string>
@@ -108,6 +109,19 @@ std::string ValueText(const ParamValue& v) {
   return absl::StrJoin(std::get<std::vector<std::string>>(v), ", ");
 }
 
+// Whether `field` means something under `params` (always, unless its condition's choice field
+// holds another value, which goes to `choice`).
+bool Applies(const ControllerRow& row, const ParamField& field, const controllers::Params& params,
+             std::string* choice) {
+  if (!field.applies_when) return true;
+  const ParamField::Condition& when = *field.applies_when;
+  const auto it = std::find_if(row.params.begin(), row.params.end(),
+                               [&](const ParamField& f) { return f.path == when.choice; });
+  if (it == row.params.end()) return true;  // CheckControllerSchemas() reports it
+  *choice = ValueText(it->get(params));
+  return std::find(when.values.begin(), when.values.end(), *choice) != when.values.end();
+}
+
 v1::ParamType ProtoType(ParamType type) {
   switch (type) {
     case ParamType::kDouble: return v1::PARAM_TYPE_DOUBLE;
@@ -143,6 +157,21 @@ absl::Status CheckControllerSchemas() {
       if (leaf == nullptr) return base::Check::Invalid(at, "no such proto field");
       if (!TypeMatches(p, leaf)) return base::Check::Invalid(at, "proto field of another type");
       if (!bound.insert(p.path).second) return base::Check::Invalid(at, "bound twice");
+      if (p.applies_when) {
+        const auto choice = std::find_if(row.params.begin(), row.params.end(), [&](const auto& f) {
+          return f.path == p.applies_when->choice && f.type == ParamType::kChoice;
+        });
+        if (choice == row.params.end()) {
+          return base::Check::Invalid(at, absl::StrCat("condition on ", p.applies_when->choice,
+                                                       ", which is not a choice field"));
+        }
+        for (const std::string& v : p.applies_when->values) {
+          if (std::find(choice->choices.begin(), choice->choices.end(), v) ==
+              choice->choices.end()) {
+            return base::Check::Invalid(at, absl::StrCat("condition value ", v, " is not a choice"));
+          }
+        }
+      }
       if (p.type == ParamType::kChoice) {
         std::vector<std::string> proto_choices;
         for (int i = 0; i < leaf->enum_type()->value_count(); ++i) {
@@ -177,6 +206,7 @@ absl::Status CheckControllerSchemas() {
 
 absl::Status ApplyParams(const ControllerRow& row, const pb::Message& params,
                          const base::FieldPath& path, controllers::Params& out) {
+  std::vector<const ParamField*> applied;
   for (const ParamField& p : row.params) {
     // Walk to the leaf through present messages only: an unset field keeps `out`'s value.
     const pb::Message* m = &params;
@@ -219,6 +249,17 @@ absl::Status ApplyParams(const ControllerRow& row, const pb::Message& params,
       }
     }
     if (absl::Status st = p.set(out, value, at); !st.ok()) return st;
+    applied.push_back(&p);
+  }
+  // Only once every field is in: the condition reads the resolved choice (the request's, or the
+  // preset's when the request leaves it).
+  for (const ParamField* p : applied) {
+    std::string choice;
+    if (Applies(row, *p, out, &choice)) continue;
+    const ParamField::Condition& when = *p->applies_when;
+    return base::Check::Invalid(
+        Under(path, p->path), absl::StrCat("applies only when ", when.choice, " is ",
+                                           absl::StrJoin(when.values, " or "), ", got ", choice));
   }
   return absl::OkStatus();
 }
@@ -231,6 +272,9 @@ v1::Controller ControllerToProto(const controllers::ControllerConfig& config) {
   if (law == nullptr) return out;  // CheckControllerSchemas() reports it
   pb::Message* params = out.GetReflection()->MutableMessage(&out, law);
   for (const ParamField& p : (*row)->params) {
+    // A field that does not apply is not part of what runs: exporting it would make the export
+    // a request that ApplyParams refuses.
+    if (std::string choice; !Applies(**row, p, config.params, &choice)) continue;
     pb::Message* m = params;
     const pb::FieldDescriptor* f = nullptr;
     const std::vector<std::string> parts = PathParts(p.path);

@@ -43,6 +43,54 @@ TEST(ControllerProtoTest, AppliesOnlyPresentFieldsAndNamesErrorsByPath) {
             "controller.proposed.core.kind: unknown value 9");
 }
 
+TEST(ControllerProtoTest, AParameterThatDoesNotApplyToTheResolvedKindIsRefused) {
+  auto row = controllers::FindController("proposed");
+  ASSERT_TRUE(row.ok());
+  const base::FieldPath path = base::FieldPath().Field("controller").Field("proposed");
+  // The kind from the same request.
+  controllers::Params params = (*row)->defaults;
+  v1::ProposedParams msg;
+  msg.mutable_nussbaum()->set_kind(v1::NUSSBAUM_KIND_ZETA2_SIN);
+  msg.mutable_nussbaum()->set_a(0.5);
+  EXPECT_EQ(ApplyParams(**row, msg, path, params).message(),
+            "controller.proposed.nussbaum.a: applies only when nussbaum.kind is exp_sq_cos, got "
+            "zeta2_sin");
+  // The kind from the preset (already in `params`), the request setting b alone.
+  params = (*row)->defaults;
+  params.As<controllers::ProposedParams>().nussbaum.kind = controllers::NussbaumKind::kExpSin;
+  msg.Clear();
+  msg.mutable_nussbaum()->set_b(0.2);
+  EXPECT_EQ(ApplyParams(**row, msg, path, params).message(),
+            "controller.proposed.nussbaum.b: applies only when nussbaum.kind is exp_sq_cos, got "
+            "exp_sin");
+  // Where it applies it is taken.
+  params = (*row)->defaults;
+  msg.mutable_nussbaum()->set_kind(v1::NUSSBAUM_KIND_EXP_SQ_COS);
+  ASSERT_TRUE(ApplyParams(**row, msg, path, params).ok());
+  EXPECT_EQ(params.As<controllers::ProposedParams>().nussbaum.b, 0.2);
+
+  // song_huang's ν is constant: a decay rate means nothing there.
+  auto song = controllers::FindController("song_huang");
+  ASSERT_TRUE(song.ok());
+  controllers::Params song_params = (*song)->defaults;
+  v1::ProposedKnownParams known;
+  known.mutable_nu()->set_c(2.0);
+  EXPECT_EQ(ApplyParams(**song, known, base::FieldPath().Field("controller").Field("song_huang"),
+                        song_params)
+                .message(),
+            "controller.song_huang.nu.c: applies only when nu.kind is exp, got constant");
+}
+
+TEST(ControllerProtoTest, TheExportLeavesOutWhatDoesNotApplySoItReplays) {
+  auto song = controllers::FindController("song_huang");
+  ASSERT_TRUE(song.ok());
+  const v1::Controller exported = ControllerToProto({"song_huang", (*song)->defaults});
+  EXPECT_TRUE(exported.song_huang().nu().has_nu0());
+  EXPECT_FALSE(exported.song_huang().nu().has_c());
+  controllers::Params replayed = (*song)->defaults;
+  EXPECT_TRUE(ApplyParams(**song, exported.song_huang(), base::FieldPath(), replayed).ok());
+}
+
 TEST(ControllerProtoTest, LongExpressionsAreRefusedNamingTheEntry) {
   auto row = controllers::FindController("open_loop");
   ASSERT_TRUE(row.ok());

@@ -8,6 +8,7 @@
 #include <functional>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_split.h"
 #include "controllers/proposed.h"
 #include "controllers/proposed_known.h"
@@ -90,6 +91,46 @@ class LeafFiller {
   int next_int_{7};
 };
 
+// The leaf at dotted `path` under `m` (its parent message into `*parent`), or null.
+const pb::FieldDescriptor* Leaf(pb::Message* m, const std::string& path, pb::Message** parent) {
+  const pb::FieldDescriptor* f = nullptr;
+  const std::vector<std::string> parts = absl::StrSplit(path, '.');
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    f = m->GetDescriptor()->FindFieldByName(parts[i]);
+    if (f == nullptr) return nullptr;
+    if (i + 1 < parts.size()) m = m->GetReflection()->MutableMessage(m, f);
+  }
+  *parent = m;
+  return f;
+}
+
+// For each field of `law` with a condition: `hold` sets its choice field to the first value
+// under which it applies, otherwise the field is cleared.
+void ApplyConditions(const std::string& law, bool hold, v1::Controller* controller) {
+  auto row = controllers::FindController(law);
+  ASSERT_TRUE(row.ok());
+  pb::Message* params = controller->GetReflection()->MutableMessage(
+      controller, v1::Controller::descriptor()->FindFieldByName(law));
+  for (const controllers::ParamField& p : (*row)->params) {
+    if (!p.applies_when) continue;
+    pb::Message* parent = nullptr;
+    if (hold) {
+      const pb::FieldDescriptor* choice = Leaf(params, p.applies_when->choice, &parent);
+      ASSERT_NE(choice, nullptr) << p.applies_when->choice;
+      std::string name = absl::AsciiStrToUpper(p.applies_when->values.front());
+      const std::string& zero = choice->enum_type()->FindValueByNumber(0)->name();
+      name = zero.substr(0, zero.size() - std::string("UNSPECIFIED").size()) + name;
+      const pb::EnumValueDescriptor* value = choice->enum_type()->FindValueByName(name);
+      ASSERT_NE(value, nullptr) << name;
+      parent->GetReflection()->SetEnum(parent, choice, value);
+    } else {
+      const pb::FieldDescriptor* leaf = Leaf(params, p.path, &parent);
+      ASSERT_NE(leaf, nullptr) << p.path;
+      parent->GetReflection()->ClearField(parent, leaf);
+    }
+  }
+}
+
 // Every leaf of a v1.Scenario set, resolved from nothing, exported: the same message. Variants
 // cover both members of each oneof-like choice (the scene's plant, every controller of the
 // params oneof, the reference's two forms) and both values of every bool (so that a binding
@@ -131,6 +172,10 @@ TEST(TranslateTest, EveryLeafOfAScenarioSurvivesResolveAndExport) {
           } else {
             full.mutable_reference()->clear_sinusoids();
           }
+          // A field that applies only under some values of a choice (nussbaum.a with
+          // exp_sq_cos): with `flag` the choice takes such a value, without it the field goes
+          // (the enum keeps its last value), so that both the field and the choice are covered.
+          ApplyConditions(params->field(law)->name(), flag, full.mutable_controller());
           v1::SimulateRequest request;
           *request.mutable_scene() = full.scene();
           *request.mutable_faults() = full.faults();
