@@ -1,6 +1,7 @@
 #include "client/commands.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -250,6 +251,34 @@ absl::StatusOr<int> ListControllers(Connection& connection, const std::string& p
                       p.bounds(), p.unit().empty() ? "-" : p.unit(), p.doc()});
     }
     if (c.params_size() > 0) out += FormatTable(rows, {.indent = "  "});
+    out += "\n";
+  }
+  std::fputs(out.c_str(), stdout);
+  return 0;
+}
+
+absl::StatusOr<int> ListModels(Connection& connection) {
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  v1::ListModelsResponse response;
+  const grpc::Status status =
+      connection.stub().ListModels(&context, v1::ListModelsRequest(), &response);
+  if (!status.ok()) return RpcError(status, connection.target());
+  // Infinite limits are "none" (continuous joints, missing <limit> attributes).
+  const auto limit = [](double v) {
+    return std::isfinite(v) ? absl::StrCat(v) : std::string("none");
+  };
+  std::string out;
+  for (const v1::ModelInfo& m : response.models()) {
+    absl::StrAppend(&out, m.name(), " (", m.dof(), " DOF) — ", m.description(), "\n");
+    std::vector<std::vector<std::string>> rows = {
+        {"JOINT", "TYPE", "LOWER", "UPPER", "VELOCITY", "EFFORT", "DAMPING", "FRICTION"}};
+    for (const v1::JointInfo& j : m.joints()) {
+      rows.push_back({j.name(), j.type(), limit(j.lower()), limit(j.upper()),
+                      limit(j.velocity_limit()), limit(j.effort_limit()),
+                      absl::StrCat(j.damping()), absl::StrCat(j.friction())});
+    }
+    out += FormatTable(rows, {.indent = "  "});
     out += "\n";
   }
   std::fputs(out.c_str(), stdout);

@@ -25,6 +25,8 @@ struct OutputOptions {
 
 absl::StatusOr<int> ListPresets(Connection& connection);
 absl::StatusOr<int> ListControllers(Connection& connection, const std::string& preset);
+/// The bundled arms (scene.arm.model): a line each, then their joints and limits.
+absl::StatusOr<int> ListModels(Connection& connection);
 /// show-preset: by default the preset's resolved request naming the preset; `standalone`: the
 /// same values without the preset name, clear_* flags or options.decimation.
 struct ShowOptions {

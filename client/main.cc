@@ -80,10 +80,10 @@ int Main(int argc, char** argv) {
     cmd->add_flag("--no-progress", no_progress, "no progress bar");
   };
 
-  auto* list = app.add_subcommand("list", "list presets or controllers");
+  auto* list = app.add_subcommand("list", "list presets, controllers or bundled arm models");
   std::string what, list_preset;
-  list->add_option("what", what, "presets | controllers")
-      ->check(CLI::IsMember({"presets", "controllers"}));
+  list->add_option("what", what, "presets | controllers | models")
+      ->check(CLI::IsMember({"presets", "controllers", "models"}));
   list->add_option("--preset", list_preset, "controllers: report this preset's tuning");
 
   auto* show = app.add_subcommand("show-preset", "print a preset's resolved request as YAML");
@@ -217,7 +217,7 @@ int Main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return Fail(std::string(e.what()) + " (see armbench --help)", 2);
   }
-  if (*list && what.empty()) return Fail("list: what to list? presets or controllers", 2);
+  if (*list && what.empty()) return Fail("list: what to list? presets, controllers or models", 2);
   output.plots = !no_plots;
   output.progress = !no_progress;
 
@@ -231,8 +231,9 @@ int Main(int argc, char** argv) {
 
   absl::StatusOr<int> result = 1;
   if (*list) {
-    result = what == "presets" ? armbench::client::ListPresets(c)
-                               : armbench::client::ListControllers(c, list_preset);
+    if (what == "presets") result = armbench::client::ListPresets(c);
+    else if (what == "models") result = armbench::client::ListModels(c);
+    else result = armbench::client::ListControllers(c, list_preset);
   } else if (*show) {
     result = armbench::client::ShowPreset(c, show_name, show_controller, show_options);
   } else if (*run) {

@@ -230,6 +230,23 @@ TEST_F(CliTest, ListShowsPresetsAndControllers) {
   }
 }
 
+TEST_F(CliTest, ListModelsShowsTheBundledArmsWithTheirJoints) {
+  const CliResult models = Run({"list", "models"});
+  ASSERT_EQ(models.code, 0) << models.err;
+  for (const char* text : {"panda (7 DOF)", "ur5 (6 DOF)", "panda_joint7", "EFFORT"}) {
+    EXPECT_NE(models.out.find(text), std::string::npos) << text << "\n" << models.out;
+  }
+}
+
+TEST_F(CliTest, AParameterThatDoesNotApplyToTheChosenKindIsRefused) {
+  const CliResult r = Run({"run", "--preset", "paper-mimo2", "--set",
+                           "controller.proposed.nussbaum.kind=zeta2_sin", "--set",
+                           "controller.proposed.nussbaum.a=0.2", "--out", (dir_ / "na").string()});
+  EXPECT_EQ(r.code, 3) << r.err;  // INVALID_ARGUMENT
+  ExpectOneLineError(r, "controller.proposed.nussbaum.a: applies only when nussbaum.kind is "
+                        "exp_sq_cos, got zeta2_sin");
+}
+
 TEST_F(CliTest, CompareWritesOneCsvPerControllerTheSummaryTheTableAndTheFigures) {
   const fs::path out = dir_ / "cmp";
   const CliResult r = Run({"compare", "--preset", "paper-mimo2", "--controllers",

@@ -74,6 +74,14 @@ try:
                  lambda: client.simulate(preset="paper-arm3",
                                          overrides={"options.duration": 0.1,
                                                     "options.durration": 1}))
+    expect_error("parameter of another Nussbaum kind", "INVALID_ARGUMENT",
+                 "controller.proposed.nussbaum.a: applies only when nussbaum.kind is exp_sq_cos",
+                 lambda: client.simulate(preset="paper-mimo2", controller="proposed",
+                                         overrides=["controller.proposed.nussbaum.kind=zeta2_sin",
+                                                    "controller.proposed.nussbaum.a=0.2"]))
+    models = client.models()
+    check("bundled models", models["panda"].dof == 7 and models["ur5"].dof == 6
+          and models["panda"].joints[0].name == "panda_joint1", list(models))
     expect_error("bad preset", "INVALID_ARGUMENT", "no-such-preset",
                  lambda: client.simulate(preset="no-such-preset"))
 

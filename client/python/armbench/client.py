@@ -177,6 +177,15 @@ class Client:
             raise _error(error) from None
         return {c.name: c.description for c in response.controllers}
 
+    def models(self):
+        """{name: ModelInfo} of the server's bundled arms (scene.arm.model): dof, joints with
+        their limits, description with the source of the parameters, and the URDF text."""
+        try:
+            response = self._stub.ListModels(pb.ListModelsRequest())
+        except grpc.RpcError as error:
+            raise _error(error) from None
+        return {m.name: m for m in response.models}
+
     # Runs. Every request is: the scenario (a dict or a YAML file's path, as the CLI's
     # --scenario), then `preset`, then `controller`, then `overrides` ({PATH: value} or
     # ["PATH=VALUE", …], as the CLI's --set), applied by the server in that order.
