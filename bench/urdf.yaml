@@ -25,3 +25,14 @@ cases:
       - "*.diverged == 0"
       - proposed_known.max_abs_e_tail < 0.05
       - song_huang.max_abs_e_tail < 0.05
+
+  # UR5, the proposed law (k = 50, σ1 = 0.01, ζ(0) = 5.5): it diverges at dt = 2e-6 (t ≈ 0.07 s)
+  # and completes at 1e-6 with max_abs_e_tail 0.0248 rad, the same to 0.3% as at 5e-7 (0.0248):
+  # its step bound lies in (1e-6, 2e-6), half the known-direction laws' (docs/choices.md).
+  - name: ur5-proposed
+    preset: ur5-faults
+    controllers: [proposed]
+    set: [options.dt=1e-6]
+    expect:
+      - "*.diverged == 0"
+      - proposed.max_abs_e_tail < 0.05
