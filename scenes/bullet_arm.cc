@@ -68,6 +68,13 @@ absl::Status Validate(const ArmSpec& spec) {
       }
     }
     if (auto s = CheckFiniteVector(prefix + "joint_axis", link.joint_axis); !s.ok()) return s;
+    // The axis is normalised by its norm: a norm that overflows (components beyond ~1e154)
+    // would turn it into NaN/zero and the run would fail later, blamed on the state.
+    if (!std::isfinite(link.joint_axis.squaredNorm())) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          prefix, "joint_axis: its norm must be finite (|components| < 1e154), got (",
+          link.joint_axis.x(), ", ", link.joint_axis.y(), ", ", link.joint_axis.z(), ")"));
+    }
     if (!(link.joint_axis.norm() > 1e-12)) {
       return absl::InvalidArgumentError(absl::StrCat(
           prefix, "joint_axis: must be a nonzero vector, got (", link.joint_axis.x(), ", ",
@@ -76,6 +83,10 @@ absl::Status Validate(const ArmSpec& spec) {
   }
   if (auto s = CheckFiniteVector("base_position", spec.base_position); !s.ok()) return s;
   if (auto s = CheckFiniteVector("base_orientation", spec.base_orientation); !s.ok()) return s;
+  if (!std::isfinite(spec.base_orientation.squaredNorm())) {
+    return absl::InvalidArgumentError(
+        "base_orientation: its norm must be finite (|components| < 1e154)");
+  }
   if (!(spec.base_orientation.norm() > 1e-12)) {
     return absl::InvalidArgumentError("base_orientation: must be a nonzero quaternion");
   }

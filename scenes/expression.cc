@@ -4,7 +4,11 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <limits>
 #include <string>
 #include <utility>
@@ -39,6 +43,22 @@ bool HasAssignment(std::string_view text) {
     return true;
   }
   return false;
+}
+
+// The first control character of `text` (NUL, ESC, DEL, …; tab and newlines are spacing), or
+// npos. muparser reads a string up to its first NUL, so "1\0+q9" would be judged by its "1".
+std::size_t FirstControlCharacter(std::string_view text) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F) return i;
+  }
+  return std::string_view::npos;
+}
+
+// A token muparser could not read as a number but that starts like one ("1e999", "1.2.3"):
+// muparser reports it as an unknown variable.
+bool LooksNumeric(std::string_view name) {
+  return !name.empty() && (std::isdigit(static_cast<unsigned char>(name[0])) || name[0] == '.');
 }
 
 // absl here predates std::string_view support (ABSL_OPTION_USE_STD_STRING_VIEW 0).
@@ -91,6 +111,13 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
   using expression_internal::Excerpt;
   const std::string text = Excerpt(text_in, expression_internal::kQuotedChars);
   const absl::string_view field = expression_internal::Sv(field_in);
+  if (const std::size_t at = expression_internal::FirstControlCharacter(text_in);
+      at != std::string_view::npos) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        field, ": must not contain control characters, got 0x",
+        absl::Hex(static_cast<unsigned char>(text_in[at]), absl::kZeroPad2), " at byte ", at,
+        " of ", text_in.size()));
+  }
   if (expression_internal::HasAssignment(text_in)) {
     return absl::InvalidArgumentError(
         absl::StrCat(field, ": assignment '=' is not allowed in '", text, "' (compare with '==')"));
@@ -106,6 +133,18 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
     // GetUsedVar parses with undefined variables tolerated (they come back with a null address),
     // so an unknown name is reported as such rather than as muparser's "Unexpected token".
     for (const auto& [name, address] : parser->GetUsedVar()) {
+      if (address == nullptr && expression_internal::LooksNumeric(name)) {
+        const std::string quoted = Excerpt(name, expression_internal::kQuotedChars);
+        errno = 0;
+        const double value = std::strtod(name.c_str(), nullptr);
+        if (errno == ERANGE && std::abs(value) > 1.0) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              field, ": the number '", quoted,
+              "' is out of range of a double (|x| <= 1.7976931348623157e308) in '", text, "'"));
+        }
+        return absl::InvalidArgumentError(
+            absl::StrCat(field, ": '", quoted, "' is not a number in '", text, "'"));
+      }
       if (address == nullptr) {
         return absl::InvalidArgumentError(
             absl::StrCat(field, ": unknown variable '",
@@ -120,6 +159,13 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
                                                      parser->GetNumResults(), " in '", text, "'"));
     }
   } catch (const mu::Parser::exception_type& e) {
+    if (e.GetCode() == mu::ecINTERNAL_ERROR) {
+      // muparser says "Internal error" for an operator without operands ("+", "-").
+      return absl::InvalidArgumentError(absl::StrCat(
+          field, ": incomplete expression, '",
+          Excerpt(e.GetToken(), expression_internal::kQuotedChars),
+          "' lacks an operand in '", text, "'"));
+    }
     return absl::InvalidArgumentError(
         absl::StrCat(field, ": ", Excerpt(e.GetMsg(), expression_internal::kMessageChars),
                      " in '", text, "'"));

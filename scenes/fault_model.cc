@@ -1,6 +1,7 @@
 #include "scenes/fault_model.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cassert>
 #include <cmath>
 #include <cstddef>
@@ -42,7 +43,18 @@ struct Actuator {
   }
 };
 
-std::string Interval(double a, double b) { return absl::StrCat("[", a, ", ", b, ")"); }
+// Shortest round-trip digits: two segments 1e-9 apart must not print as the same interval.
+std::string Interval(double a, double b) {
+  char text[64];
+  char* end = text;
+  *end++ = '[';
+  end = std::to_chars(end, text + sizeof(text), a).ptr;
+  *end++ = ',';
+  *end++ = ' ';
+  end = std::to_chars(end, text + sizeof(text), b).ptr;
+  *end++ = ')';
+  return std::string(text, end);
+}
 
 }  // namespace fault_model_internal
 
@@ -128,9 +140,10 @@ absl::StatusOr<std::unique_ptr<FaultModel>> FaultModel::Create(const FaultScenar
       const FaultSegment& cur = segs[order[k]];
       if (cur.t_start < prev.t_end) {
         return InvalidArgumentError(StrCat(
-            "faults.actuators[", a, "][", order[k], "]: ",
-            fault_model_internal::Interval(cur.t_start, cur.t_end), " overlaps faults.actuators[",
-            a, "][", order[k - 1], "] ", fault_model_internal::Interval(prev.t_start, prev.t_end)));
+            "faults.actuators[", a, "].segments[", order[k], "]: ",
+            fault_model_internal::Interval(cur.t_start, cur.t_end),
+            " overlaps faults.actuators[", a, "].segments[", order[k - 1], "] ",
+            fault_model_internal::Interval(prev.t_start, prev.t_end)));
       }
     }
     auto& act = impl.actuators[a];

@@ -1,9 +1,16 @@
 # armbench_server: proto ↔ scenario translation, the service, admission, streaming, shutdown.
 add_library(armbench_server
   bindings.cc
+  call_registry.cc
   chunk_sink.cc
+  listen_address.cc
+  request_limits.cc
+  request_parsing.cc
+  run_header.cc
   server.cc
   service.cc
+  status.cc
+  streaming.cc
   translate.cc
   worker_pool.cc
 )

@@ -52,10 +52,11 @@ bool ChunkSink::OnSample(const sim::SampleView& x) {
   ++next_sample_;
   chunk_.set_sample_count(chunk_.sample_count() + 1);
   if (chunk_.sample_count() < chunk_samples_) return true;
-  if (cancelled_ && cancelled_()) return false;
+  // A full chunk is sent even when the run is being cancelled: its samples are recorded (the
+  // summary counts them), so they must reach the client before the summary does.
   const bool accepted = emit_(std::move(chunk_));
   StartChunk();
-  return accepted;
+  return accepted && !(cancelled_ && cancelled_());
 }
 
 bool ChunkSink::Flush() {

@@ -21,6 +21,16 @@ struct ServerOptions {
   int max_chunk_bytes{1 << 20};    ///< sample data per SampleChunk (chunks shrink to fit)
   int max_compare_runs{16};        ///< controllers per Compare
   int max_joints{64};              ///< links of an inline arm
+  // Connections (issue 10): what an idle or hostile client may hold.
+  double max_connection_idle{300.0};  ///< [s] a connection without calls is closed (GOAWAY)
+  double handshake_timeout{10.0};     ///< [s] a connection that sends no HTTP/2 preface is closed
+  int max_streams_per_connection{32}; ///< concurrent calls on one connection (HTTP/2 setting)
+  int max_handler_threads{0};         ///< gRPC handler threads; 0: 4·(workers + max_queue) + 16
 };
+
+/// The handler threads `options` allow (resolving max_handler_threads = 0).
+inline int HandlerThreads(const ServerOptions& o) {
+  return o.max_handler_threads > 0 ? o.max_handler_threads : 4 * (o.workers + o.max_queue) + 16;
+}
 
 }  // namespace armbench::server

@@ -1,6 +1,8 @@
 #include "server/server.h"
 
+#include <algorithm>
 #include <chrono>
+#include <functional>
 #include <mutex>
 #include <string>
 
@@ -11,6 +13,7 @@
 #include "grpc/support/log.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/health_check_service_interface.h"
+#include "grpcpp/resource_quota.h"
 #include "grpcpp/security/server_credentials.h"
 #include "grpcpp/server_builder.h"
 #include "spdlog/spdlog.h"
@@ -31,9 +34,16 @@ constexpr auto kAbortGrace = std::chrono::seconds(1);
 std::mutex log_mu;
 std::string* log_capture = nullptr;  // guarded by log_mu
 
+std::function<void(const std::string&)>* listener_failure = nullptr;  // guarded by log_mu
+
 void RouteGrpcLog(gpr_log_func_args* args) {
   {
     std::lock_guard lock(log_mu);
+    // tcp_server_posix.cc: on any accept4 error but EAGAIN/ECONNABORTED (EMFILE, ENFILE,
+    // ENOBUFS) gRPC 1.51 logs this and stops accepting on the listener for good.
+    if (listener_failure != nullptr && absl::StrContains(args->message, "Failed accept4")) {
+      (*listener_failure)(args->message);
+    }
     if (log_capture != nullptr) {
       if (args->severity == GPR_LOG_SEVERITY_ERROR) {
         absl::StrAppend(log_capture, args->message, "\n");
@@ -47,12 +57,16 @@ void RouteGrpcLog(gpr_log_func_args* args) {
   spdlog::log(level, "grpc {}:{}: {}", args->file, args->line, args->message);
 }
 
+void RouteGrpcLogOnce() {
+  static std::once_flag routed;
+  std::call_once(routed, [] { gpr_set_log_function(RouteGrpcLog); });
+}
+
 // Collects gRPC's errors for its lifetime; one at a time (Start() calls are serialized).
 class StartupLog {
  public:
   StartupLog() : serial_(Serial()) {
-    static std::once_flag routed;
-    std::call_once(routed, [] { gpr_set_log_function(RouteGrpcLog); });
+    RouteGrpcLogOnce();
     std::lock_guard lock(log_mu);
     log_capture = &text_;
   }
@@ -99,12 +113,28 @@ std::string BindFailure(absl::string_view dump) {
   return "the address is in use or invalid";
 }
 
+// Keepalive pings on a connection that has been quiet this long [s], and the wait for the ack
+// before the connection is closed as dead [s].
+constexpr double kKeepaliveTime = 60.0;
+constexpr double kKeepaliveTimeout = 20.0;
+
+// Seconds as a channel argument's milliseconds (capped at INT_MAX: "never" in practice).
+int Millis(double s) { return static_cast<int>(std::clamp(s * 1e3, 1.0, 2147483647.0)); }
+
 std::chrono::steady_clock::duration Seconds(double s) {
   return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(s));
 }
 
 }  // namespace
+
+void SetListenerFailureHandler(std::function<void(const std::string& why)> handler) {
+  RouteGrpcLogOnce();
+  std::lock_guard lock(log_mu);
+  delete listener_failure;
+  listener_failure = handler ? new std::function<void(const std::string&)>(std::move(handler))
+                             : nullptr;
+}
 
 Server::Server(const ServerOptions& options)
     : options_(options), service_(std::make_unique<Service>(options)) {}
@@ -119,6 +149,20 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   }
   // A second server on a taken port must fail, not silently share it.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  // What one client may hold (issue 10): connections without calls are closed after
+  // --max-connection-idle, connections that never complete the HTTP/2 handshake after
+  // --handshake-timeout, dead peers are found by keepalive pings; one connection carries at
+  // most --max-streams-per-connection calls, and the handler threads are bounded (beyond them
+  // gRPC answers RESOURCE_EXHAUSTED before any of our code runs).
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_IDLE_MS, Millis(options.max_connection_idle));
+  builder.AddChannelArgument(GRPC_ARG_SERVER_HANDSHAKE_TIMEOUT_MS,
+                             Millis(options.handshake_timeout));
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, Millis(kKeepaliveTime));
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, Millis(kKeepaliveTimeout));
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, options.max_streams_per_connection);
+  grpc::ResourceQuota quota("armbench-server");
+  quota.SetMaxThreads(HandlerThreads(options));
+  builder.SetResourceQuota(quota);
   builder.SetMaxReceiveMessageSize(options.max_request_bytes);
   builder.RegisterService(s->service_.get());
   std::string startup_errors;

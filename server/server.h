@@ -1,7 +1,9 @@
 #pragma once
 // armbench-server: the gRPC server around the Service, with health, reflection and shutdown.
 
+#include <functional>
 #include <memory>
+#include <string>
 #include <mutex>
 
 #include "absl/status/statusor.h"
@@ -11,6 +13,13 @@
 #include "server/service.h"
 
 namespace armbench::server {
+
+/// Called (from a gRPC thread) when gRPC reports that its listener failed to accept, e.g.
+/// "Failed accept4: Too many open files": gRPC 1.51 then never accepts on that listener again,
+/// so the process must be restarted (armbench-server exits with kExitListenerFailed).
+void SetListenerFailureHandler(std::function<void(const std::string& why)> handler);
+/// armbench-server's exit status when its listener failed (EX_TEMPFAIL: restart me).
+inline constexpr int kExitListenerFailed = 75;
 
 class Server {
  public:

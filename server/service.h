@@ -1,39 +1,33 @@
 #pragma once
 // The armbench.v1.ArmBench service: validation, admission, runs on the worker pool, streaming.
+//
+// Split by job: server/status.* (statuses), server/call_registry.* (live calls, stall watchdog),
+// server/run_header.* (a run's header), server/request_limits.* (size and cost bounds),
+// server/request_parsing.* (requests parsed with field-named errors), server/streaming.cc (runs
+// and their stream), this file's .cc (the handlers).
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <mutex>
-#include <set>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "armbench/v1/armbench.grpc.pb.h"
+#include "server/call_registry.h"
 #include "server/options.h"
+#include "server/request_limits.h"
+#include "server/status.h"
 #include "server/translate.h"
 #include "server/worker_pool.h"
 
 namespace armbench::server {
 
-/// The server's version string ("armbench 0.1.0").
-std::string ServerVersion();
-
-/// The longest status message a call returns [bytes]: gRPC sends it in a header, and headers
-/// beyond 8 KiB reach the client as RESOURCE_EXHAUSTED instead of the error itself.
-inline constexpr std::size_t kMaxStatusMessageBytes = 1024;
-/// `message` cut to kMaxStatusMessageBytes (at a UTF-8 character boundary, ending in "…").
-std::string CappedMessage(std::string message);
-/// The gRPC status for `s`: the same code, the message capped.
-grpc::Status ToGrpc(const absl::Status& s);
-
-/// Sync-API service. A call is validated on its handler thread, admitted onto the worker pool
-/// (all of a Compare's runs or none; beyond workers + max_queue: RESOURCE_EXHAUSTED at once),
-/// and streamed by the handler thread alone while the runs fill a bounded queue.
+/// Sync-API service. A call is validated on its handler thread (sizes before anything is
+/// resolved, costs before admission), admitted onto the worker pool (all of a Compare's runs or
+/// none; beyond workers + max_queue: RESOURCE_EXHAUSTED at once) before any simulation is
+/// built, and streamed by the handler thread alone while the runs fill a bounded queue.
 class Service final : public v1::ArmBench::Service {
  public:
   explicit Service(const ServerOptions& options);
@@ -52,7 +46,7 @@ class Service final : public v1::ArmBench::Service {
   /// New calls are refused with UNAVAILABLE from now on.
   void BeginDrain();
   /// Every admitted run stops within one chunk; a stream whose client reads still gets its
-  /// summaries and ends with UNAVAILABLE.
+  /// samples, its summaries and ends with UNAVAILABLE.
   void CancelAll();
   /// Every live call is cancelled outright (ServerContext::TryCancel) and its queue closed, so
   /// its runs and its writer return even when the client has stopped reading. Calls that
@@ -64,31 +58,60 @@ class Service final : public v1::ArmBench::Service {
   int live_calls() const;
 
   const WorkerPool& pool() const { return pool_; }
+  const CallRegistry& calls() const { return calls_; }
+
+  /// Test-only: called on the worker at the start of every run with its run id (a throw from
+  /// it stands for any failure inside a run, e.g. bad_alloc on a chunk). Set before serving.
+  using RunHook = std::function<void(const std::string& run_id)>;
+  void SetRunHookForTesting(RunHook hook) { run_hook_ = std::move(hook); }
+
+  /// A run resolved and checked, not built yet.
+  struct PlannedRun {
+    ResolvedRun run;
+    std::string label;
+    std::string field_prefix;  // "runs[2]." in a Compare
+  };
+  /// A built run.
+  struct Job {
+    std::string run_id;
+    std::string label;
+    std::unique_ptr<sim::Simulation> sim;
+    v1::RunHeader header;
+    int chunk_samples{kDefaultChunkSamples};
+  };
+  template <class Response>
+  struct CallState;
 
  private:
-  struct Job;
-  struct Call;
-  class Registration;
-  void Watch(std::stop_token stop);
-  absl::StatusOr<Job> MakeJob(ResolvedRun run, std::string label,
-                              absl::string_view field_prefix);
+  template <class Response, class Writer>
+  grpc::Status SimulateWith(grpc::ServerContext* context, const v1::SimulateRequest& request,
+                            Writer* writer);
+  template <class Response, class Writer>
+  grpc::Status CompareWith(grpc::ServerContext* context, const v1::CompareRequest& request,
+                           Writer* writer);
+  // Admission, then the simulations are built, then streamed (server/streaming.cc).
+  template <class Response, class Writer>
+  grpc::Status AdmitAndStream(grpc::ServerContext* context, Writer* writer,
+                              std::vector<PlannedRun> planned, bool summary_only);
+  absl::StatusOr<Job> BuildJob(PlannedRun planned);
+  template <class Response, class Writer>
+  grpc::Status Stream(grpc::ServerContext* context, Writer* writer, std::vector<Job> jobs,
+                      bool summary_only, std::vector<std::uint64_t>& ids,
+                      WorkerPool::Admission admission);
   template <class Response>
-  grpc::Status Stream(grpc::ServerContext* context, grpc::ServerWriter<Response>* writer,
-                      std::vector<Job>& jobs, bool summary_only);
-  template <class Response, class Queue>
-  void RunJob(Job& job, Queue& queue, const Call& call, const std::function<bool()>& cancelled,
-              bool summary_only);
+  void RunJob(std::size_t index, CallState<Response>& state, bool summary_only);
+  // Routes Simulate, Compare and ListControllers through request_parsing (field-named errors
+  // for bad UTF-8, which the generated handlers answer with INTERNAL and no message).
+  void ParseRequestsHere();
 
   const ServerOptions options_;
+  const RequestLimits limits_;
   std::atomic<bool> draining_{false};
   std::atomic<bool> cancel_all_{false};
   std::atomic<std::uint64_t> next_run_{1};
-  mutable std::mutex calls_mu_;
-  mutable std::condition_variable_any calls_cv_;  // a call ended
-  std::set<Call*> calls_;                         // live streaming calls
-  bool abort_all_{false};                         // guarded by calls_mu_
-  WorkerPool pool_;       // its workers are joined before the rest goes away
-  std::jthread watcher_;  // last: stopped first; the stall watchdog (--stall-timeout > 0)
+  RunHook run_hook_;
+  WorkerPool pool_;       // its workers are joined before the registry goes away
+  CallRegistry calls_;    // last: its watchdog stops first
 };
 
 }  // namespace armbench::server

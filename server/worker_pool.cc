@@ -1,13 +1,22 @@
 #include "server/worker_pool.h"
 
 #include <algorithm>
+#include <exception>
+#include <typeinfo>
+
+#include "spdlog/spdlog.h"
 
 namespace armbench::server {
 
 WorkerPool::WorkerPool(int workers, int max_queue)
-    : workers_(std::max(1, workers)), max_queue_(std::max(0, max_queue)) {
-  threads_.reserve(static_cast<std::size_t>(workers_));
-  for (int i = 0; i < workers_; ++i) {
+    : workers_(std::max(1, workers)),
+      max_queue_(std::max(0, max_queue)),
+      max_parked_(workers_ + max_queue_) {
+  // One thread per worker and per parking place: a parked task keeps its thread (it is blocked
+  // in its stream) while another thread runs the next task.
+  const int threads = workers_ + max_parked_;
+  threads_.reserve(static_cast<std::size_t>(threads));
+  for (int i = 0; i < threads; ++i) {
     threads_.emplace_back([this](std::stop_token stop) { Work(stop); });
   }
 }
@@ -23,17 +32,52 @@ WorkerPool::~WorkerPool() {
   threads_.clear();
 }
 
-bool WorkerPool::TrySubmit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids) {
+int WorkerPool::PendingLocked() const {
+  return static_cast<int>(queue_.size()) + running_ - parked_ + held_;
+}
+
+WorkerPool::Admission::Admission(Admission&& other) noexcept
+    : pool_(other.pool_), slots_(other.slots_) {
+  other.pool_ = nullptr;
+  other.slots_ = 0;
+}
+
+WorkerPool::Admission::~Admission() {
+  if (pool_ == nullptr || slots_ == 0) return;
   {
-    std::lock_guard lock(mu_);
-    const std::size_t pending = queue_.size() + static_cast<std::size_t>(running_);
-    if (pending + tasks.size() > static_cast<std::size_t>(workers_ + max_queue_)) return false;
-    for (Task& task : tasks) {
-      ids->push_back(next_id_);
-      queue_.push_back({next_id_++, std::move(task)});
-    }
+    std::lock_guard lock(pool_->mu_);
+    pool_->held_ -= slots_;
   }
-  work_.notify_all();
+  pool_->idle_.notify_all();
+}
+
+void WorkerPool::Admission::Submit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids) {
+  if (pool_ == nullptr) return;
+  {
+    std::lock_guard lock(pool_->mu_);
+    const int n = std::min(slots_, static_cast<int>(tasks.size()));
+    for (int i = 0; i < n; ++i) {
+      ids->push_back(pool_->next_id_);
+      pool_->queue_.push_back({pool_->next_id_++, std::move(tasks[static_cast<std::size_t>(i)])});
+    }
+    pool_->held_ -= slots_;
+    slots_ = 0;
+  }
+  pool_->work_.notify_all();
+  pool_->idle_.notify_all();
+}
+
+std::optional<WorkerPool::Admission> WorkerPool::TryAdmit(int n) {
+  std::lock_guard lock(mu_);
+  if (PendingLocked() + n > workers_ + max_queue_) return std::nullopt;
+  held_ += n;
+  return Admission(this, n);
+}
+
+bool WorkerPool::TrySubmit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids) {
+  auto admission = TryAdmit(static_cast<int>(tasks.size()));
+  if (!admission) return false;
+  admission->Submit(std::move(tasks), ids);
   return true;
 }
 
@@ -46,19 +90,43 @@ int WorkerPool::Withdraw(std::span<const std::uint64_t> ids) {
   return static_cast<int>(removed);
 }
 
+bool WorkerPool::Park() {
+  {
+    std::lock_guard lock(mu_);
+    if (parked_ >= max_parked_) return false;
+    ++parked_;
+  }
+  work_.notify_all();  // a queued task may start on another thread
+  idle_.notify_all();
+  return true;
+}
+
+void WorkerPool::Unpark() {
+  // Back to running at once (briefly more than `workers` may run): blocking here would hold
+  // the stream that just got room.
+  std::lock_guard lock(mu_);
+  --parked_;
+}
+
 int WorkerPool::pending() const {
   std::lock_guard lock(mu_);
-  return static_cast<int>(queue_.size()) + running_;
+  return PendingLocked();
 }
 
 int WorkerPool::running() const {
   std::lock_guard lock(mu_);
-  return running_;
+  return running_ - parked_;
+}
+
+int WorkerPool::parked() const {
+  std::lock_guard lock(mu_);
+  return parked_;
 }
 
 bool WorkerPool::WaitIdle(std::chrono::steady_clock::time_point deadline) const {
   std::unique_lock lock(mu_);
-  return idle_.wait_until(lock, deadline, [this] { return queue_.empty() && running_ == 0; });
+  return idle_.wait_until(lock, deadline,
+                          [this] { return queue_.empty() && running_ == 0 && held_ == 0; });
 }
 
 void WorkerPool::WaitDone(std::span<const std::uint64_t> ids) const {
@@ -76,19 +144,31 @@ void WorkerPool::WaitDone(std::span<const std::uint64_t> ids) const {
 void WorkerPool::Work(std::stop_token stop) {
   std::unique_lock lock(mu_);
   while (true) {
-    work_.wait(lock, stop, [this] { return !queue_.empty(); });
-    if (queue_.empty()) return;  // stop requested and nothing left
+    // Stop comes only once the queue has drained (see the destructor).
+    if (!work_.wait(lock, stop,
+                    [this] { return !queue_.empty() && running_ - parked_ < workers_; })) {
+      return;
+    }
     Entry entry = std::move(queue_.front());
     queue_.pop_front();
     ++running_;
     running_ids_.push_back(entry.id);
     lock.unlock();
-    entry.task();
+    // The pool's edge: a task's exception must not reach std::jthread (std::terminate would
+    // take the server down). Tasks report their own failures; this is the last line.
+    try {
+      entry.task();
+    } catch (const std::exception& e) {
+      spdlog::error("worker: task {} threw {}: {}", entry.id, typeid(e).name(), e.what());
+    } catch (...) {
+      spdlog::error("worker: task {} threw a non-standard exception", entry.id);
+    }
     entry.task = nullptr;  // release the task's captures before reporting it done
     lock.lock();
     --running_;
     std::erase(running_ids_, entry.id);
     idle_.notify_all();
+    work_.notify_all();  // a worker is free: a queued task may start on any thread
   }
 }
 

@@ -7,6 +7,7 @@
 #include <deque>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <span>
 #include <thread>
 #include <vector>
@@ -15,6 +16,14 @@ namespace armbench::server {
 
 /// At most `workers` tasks run at once and at most `max_queue` wait; a submission that does not
 /// fit is refused at once (the caller answers RESOURCE_EXHAUSTED), never queued unboundedly.
+///
+/// Admission comes before the work is even built: TryAdmit() holds slots, which the caller then
+/// fills (Admission::Submit) or gives back (the Admission's destruction).
+///
+/// A running task that waits on its client (its stream is full) parks: it then counts neither
+/// against the workers nor against admission, so a client that does not read holds no CPU slot
+/// and no queue slot while ordinary requests wait. At most `workers + max_queue` tasks are
+/// parked at once (one thread each); beyond that, a waiting task keeps its slot.
 class WorkerPool {
  public:
   using Task = std::function<void()>;
@@ -26,6 +35,27 @@ class WorkerPool {
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
+  /// Slots held for tasks not built yet. Move-only; releases what was not submitted.
+  class Admission {
+   public:
+    Admission(Admission&& other) noexcept;
+    Admission& operator=(Admission&&) = delete;
+    ~Admission();
+    /// Queues the tasks (at most the slots held; the rest of the slots are released). Their
+    /// ids (for Withdraw and WaitDone) are appended to `ids`.
+    void Submit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids);
+    int slots() const { return slots_; }
+
+   private:
+    friend class WorkerPool;
+    Admission(WorkerPool* pool, int slots) : pool_(pool), slots_(slots) {}
+    WorkerPool* pool_;
+    int slots_;
+  };
+
+  /// `n` slots, or nothing when pending() + n > workers + max_queue.
+  std::optional<Admission> TryAdmit(int n);
+
   /// Admits every task or none: they fit when pending() + tasks.size() ≤ workers + max_queue.
   /// On success the tasks' ids (for Withdraw) are appended to `ids`.
   bool TrySubmit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids);
@@ -33,11 +63,18 @@ class WorkerPool {
   /// Removes the tasks among `ids` that have not started; returns how many it removed.
   int Withdraw(std::span<const std::uint64_t> ids);
 
-  /// Tasks admitted and not finished (running + queued).
+  /// Called from a running task that is about to wait on its client: true when it is parked
+  /// (its worker and admission slot are free for others until Unpark()), false when the parking
+  /// places are full (it keeps its slot). Unpark() only after a true.
+  bool Park();
+  void Unpark();
+
+  /// Slots taken: admitted and not finished (running + queued + held), parked tasks excluded.
   int pending() const;
   int running() const;
+  int parked() const;
 
-  /// Waits until pending() == 0 or `deadline`; true when idle.
+  /// Waits until nothing is admitted, running or parked, or `deadline`; true when idle.
   bool WaitIdle(std::chrono::steady_clock::time_point deadline) const;
 
   /// Waits until none of the tasks `ids` is queued or running (each has finished or was
@@ -53,15 +90,19 @@ class WorkerPool {
     Task task;
   };
   void Work(std::stop_token stop);
+  int PendingLocked() const;
 
   const int workers_;
   const int max_queue_;
+  const int max_parked_;
   mutable std::mutex mu_;
-  std::condition_variable_any work_;   // a task was queued, or stop
+  std::condition_variable_any work_;   // a task was queued, a worker freed, or stop
   mutable std::condition_variable idle_;  // pending_ dropped
   std::deque<Entry> queue_;
   std::vector<std::uint64_t> running_ids_;  // size() == running_
-  int running_{0};
+  int running_{0};   // started and not finished, parked ones included
+  int parked_{0};
+  int held_{0};      // slots of Admissions not yet submitted
   std::uint64_t next_id_{1};
   std::vector<std::jthread> threads_;  // last: joined first on destruction
 };

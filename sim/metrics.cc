@@ -26,6 +26,15 @@ std::vector<std::pair<std::string_view, std::optional<double>>> Metrics::Named()
   };
 }
 
+void Metrics::DropNonFinite() {
+  for (std::optional<double>* m :
+       {&rms_e, &rms_e_pre_fault, &rms_e_post_fault, &max_abs_e_tail, &iae, &ise, &max_abs_u,
+        &u_energy, &u_tv_rate, &post_fault_peak_e, &settling_time, &recovery_time, &max_zeta,
+        &max_theta_hat, &final_zeta, &final_theta_hat}) {
+    if (m->has_value() && !std::isfinite(**m)) m->reset();
+  }
+}
+
 MetricsAccumulator::MetricsAccumulator(int m, double dt, double duration, double fault_time,
                                        double band)
     : dt_(dt),

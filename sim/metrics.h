@@ -32,6 +32,8 @@ struct Metrics {
 
   /// Every metric by its API name, in the order above.
   std::vector<std::pair<std::string_view, std::optional<double>>> Named() const;
+  /// Resets every metric that is not finite (a sum that overflowed): undefined, not inf.
+  void DropNonFinite();
 };
 
 /// Online accumulator. Add() once per physics step with the state at that step's start.

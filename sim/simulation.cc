@@ -1,7 +1,10 @@
 #include "sim/simulation.h"
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <string>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -18,13 +21,27 @@ namespace {
 using controllers::ControllerKind;
 using Eigen::VectorXd;
 
-// Upper bound on the steps of one run, so a typo (duration 1e9) is refused, not attempted.
-constexpr double kMaxSteps = 1e10;
+// The most steps (duration / dt, control_period / dt) a run can count: beyond 2^53 a double no
+// longer tells consecutive integers apart (and the int64 conversion would soon overflow). A
+// server bounds runs far lower (its --max-steps) before it builds one.
+constexpr double kMaxCountableSteps = 9007199254740992.0;  // 2^53
 
 // |ħ(ζ)| from which a divergence is reported as possibly step-size related.
 constexpr double kStiffNussbaumGain = 100.0;
 
+// The shortest text that reads back as `v` ("0.1", "1e+19", "5e-324"): a value and the bound
+// it broke never print alike when they differ.
+std::string Shortest(double v) {
+  char text[32];
+  const auto end = std::to_chars(text, text + sizeof(text), v).ptr;
+  return std::string(text, end);
+}
+
 absl::Status FieldError(const std::string& field, const std::string& bound, double got) {
+  return absl::InvalidArgumentError(absl::StrCat(field, ": must be ", bound, ", got ",
+                                                 Shortest(got)));
+}
+absl::Status FieldError(const std::string& field, const std::string& bound, std::int64_t got) {
   return absl::InvalidArgumentError(absl::StrCat(field, ": must be ", bound, ", got ", got));
 }
 
@@ -41,24 +58,34 @@ absl::Status ValidateOptions(const scenes::RunOptions& o) {
   if (const double steps = o.duration / o.dt;
       std::abs(steps - std::round(steps)) > 1e-9 * steps || std::round(steps) < 1) {
     return absl::InvalidArgumentError(absl::StrCat("options.duration: must be a multiple of dt = ",
-                                                   o.dt, ", got ", o.duration));
+                                                   Shortest(o.dt), ", got ", Shortest(o.duration)));
   }
-  if (o.duration / o.dt > kMaxSteps) {
-    return absl::InvalidArgumentError(absl::StrCat("options.duration: must be <= ", kMaxSteps,
-                                                   " steps of dt, got ", o.duration / o.dt));
+  if (!(o.duration / o.dt <= kMaxCountableSteps)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "options.dt: duration / dt must be <= 2^53 = 9007199254740992 steps, got ",
+        Shortest(o.duration / o.dt)));
   }
   if (!(std::isfinite(o.control_period) && o.control_period >= 0)) {
     return FieldError("options.control_period", ">= 0 (0 = dt) and finite", o.control_period);
   }
   if (o.control_period > 0) {
     const double ratio = o.control_period / o.dt;
+    // Before any conversion to an integer: beyond int64 the cast is undefined (it behaved as
+    // control_period = dt while the header reported the value asked for).
+    if (!(ratio <= kMaxCountableSteps)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "options.control_period: control_period / dt must be <= 2^53 = 9007199254740992 "
+          "steps, got ", Shortest(ratio)));
+    }
     if (std::round(ratio) < 1 || std::abs(ratio - std::round(ratio)) > 1e-9 * ratio) {
       return absl::InvalidArgumentError(
-          absl::StrCat("options.control_period: must be a multiple of dt = ", o.dt, ", got ",
-                       o.control_period));
+          absl::StrCat("options.control_period: must be a multiple of dt = ", Shortest(o.dt),
+                       ", got ", Shortest(o.control_period)));
     }
   }
-  if (o.decimation < 1) return FieldError("options.decimation", ">= 1", o.decimation);
+  if (o.decimation < 1) {
+    return FieldError("options.decimation", ">= 1", static_cast<std::int64_t>(o.decimation));
+  }
   if (!(std::isfinite(o.max_joint_velocity) && o.max_joint_velocity > 0)) {
     return FieldError("options.max_joint_velocity", "> 0 and finite", o.max_joint_velocity);
   }
@@ -391,6 +418,14 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     result.end_time = static_cast<double>(k) * o.dt;
   }
   result.metrics = metrics.Finish(result.end_time);
+  // A metric that overflowed a double (u_energy of a run with |u| ~ 1e155) is absent, not inf,
+  // and the summary says why.
+  for (const auto& [name, value] : result.metrics.Named()) {
+    if (!value.has_value() || std::isfinite(*value)) continue;
+    absl::StrAppend(&result.detail, result.detail.empty() ? "" : "; ", std::string(name),
+                    ": absent, its value overflows a double (", Shortest(*value), ")");
+  }
+  result.metrics.DropNonFinite();
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;

@@ -187,7 +187,18 @@ TEST(FaultModelTest, OverlappingSegmentsAreRefused) {
   FaultScenarioSpec spec;
   spec.actuators = {{}, {{0.0, 3.0, "1", "0"}, {2.0, 5.0, "0.5", "0"}}};
   const std::string err = CreateError(spec, 2);
-  EXPECT_THAT(err, StartsWith("faults.actuators[1][1]: [2, 5) overlaps faults.actuators[1][0]"));
+  EXPECT_EQ(err,
+            "faults.actuators[1].segments[1]: [2, 5) overlaps faults.actuators[1].segments[0] "
+            "[0, 3)");
+}
+
+TEST(FaultModelTest, OverlapErrorsPrintTimesThatDifferAsDifferent) {
+  // Six significant digits printed both of these as "[1, 2)" (issue 10).
+  FaultScenarioSpec spec;
+  spec.actuators = {{{0.0, 1.0000001, "1", "0"}, {1.0000000999, 2.0, "0.5", "0"}}};
+  EXPECT_EQ(CreateError(spec, 1),
+            "faults.actuators[0].segments[1]: [1.0000000999, 2) overlaps "
+            "faults.actuators[0].segments[0] [0, 1.0000001)");
 }
 
 TEST(FaultModelTest, BadSegmentTimesAreRefused) {

@@ -1,0 +1,93 @@
+#pragma once
+// The streaming calls in progress: what shutdown cancels or aborts, what the stall watchdog
+// watches, and when the process gives freed memory back.
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <set>
+#include <stop_token>
+#include <string>
+#include <thread>
+
+#include "grpcpp/server_context.h"
+
+namespace armbench::server {
+
+/// Steady clock [ns].
+std::int64_t NowNs();
+
+/// A streaming call in progress, as shutdown and the stall watchdog see it.
+struct Call {
+  Call(grpc::ServerContext* context, std::function<void()> close_queue, std::string runs);
+
+  grpc::ServerContext* const context;
+  const std::function<void()> close_queue;  // StreamQueue::Close of the call's queue
+  const std::string runs;                   // the run ids, for logs
+  // Progress: when the client last accepted a write (the stream's start before the first).
+  std::atomic<std::int64_t> last_progress_ns;
+  std::atomic<bool> writing{false};   // a write is in flight
+  std::atomic<bool> stalled{false};   // cancelled by the stall watchdog
+  std::atomic<double> stalled_for_s{0};  // how long it had made no progress then
+  std::atomic<bool> aborted{false};   // cancelled by AbortAll
+
+  /// Marks a write as begun / accepted by the client.
+  void BeginWrite() { writing = true; }
+  void EndWrite() {
+    last_progress_ns = NowNs();
+    writing = false;
+  }
+  /// Thread-safe: TryCancel may be called from any thread; Close wakes a blocked Push().
+  void Cancel() {
+    context->TryCancel();
+    close_queue();
+  }
+};
+
+class CallRegistry {
+ public:
+  /// stall_timeout [s] > 0: a call whose write has waited that long since the client last
+  /// accepted one is cancelled; 0: never.
+  explicit CallRegistry(double stall_timeout);
+  ~CallRegistry();
+  CallRegistry(const CallRegistry&) = delete;
+  CallRegistry& operator=(const CallRegistry&) = delete;
+
+  /// Keeps a Call registered for its scope. A call registered after AbortAll() is aborted at once.
+  class Registration {
+   public:
+    Registration(CallRegistry& registry, Call& call);
+    ~Registration();
+    Registration(const Registration&) = delete;
+    Registration& operator=(const Registration&) = delete;
+
+   private:
+    CallRegistry& registry_;
+    Call& call_;
+  };
+
+  /// Every live call is cancelled outright and its queue closed; later ones as they register.
+  void AbortAll();
+  /// Waits until no call is registered, or `deadline`; true when none is.
+  bool WaitEmpty(std::chrono::steady_clock::time_point deadline) const;
+  int size() const;
+  /// How often the process gave memory back to the system once idle (for tests and logs).
+  int trims() const { return trims_.load(); }
+
+ private:
+  void Watch(std::stop_token stop);
+
+  const double stall_timeout_;
+  mutable std::mutex mu_;
+  mutable std::condition_variable_any cv_;  // a call ended
+  std::set<Call*> calls_;
+  bool abort_all_{false};       // guarded by mu_
+  int ended_since_trim_{0};     // guarded by mu_
+  std::atomic<int> trims_{0};
+  std::jthread watcher_;  // last: stopped first
+};
+
+}  // namespace armbench::server

@@ -1,0 +1,154 @@
+#include "server/request_limits.h"
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "spdlog/fmt/fmt.h"
+
+namespace armbench::server {
+namespace {
+
+namespace pb = google::protobuf;
+
+// A double as the shortest text that reads back as the same value ("1e+19", "0.1", "5e-324"),
+// so a bound and the value that broke it never print alike when they differ.
+std::string Exact(double v) { return fmt::format("{}", v); }
+
+// The request walk: counts, then recursion, so a huge list is refused before it is visited.
+class SizeWalk {
+ public:
+  explicit SizeWalk(const RequestLimits& limits) : limits_(limits) {}
+
+  absl::Status Visit(const pb::Message& message, const std::string& prefix) {
+    const pb::Reflection* r = message.GetReflection();
+    std::vector<const pb::FieldDescriptor*> fields;
+    r->ListFields(message, &fields);
+    for (const pb::FieldDescriptor* f : fields) {
+      const std::string path = absl::StrCat(prefix, f->name());
+      if (f->is_repeated()) {
+        const int n = r->FieldSize(message, f);
+        if (absl::Status s = CheckCount(f, path, n); !s.ok()) return s;
+        for (int i = 0; i < n; ++i) {
+          const std::string item = absl::StrCat(path, "[", i, "]");
+          if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
+            if (absl::Status s = Visit(r->GetRepeatedMessage(message, f, i), item + ".");
+                !s.ok()) {
+              return s;
+            }
+          } else if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_STRING) {
+            std::string scratch;
+            if (absl::Status s = CheckText(f, item, r->GetRepeatedStringReference(
+                                                         message, f, i, &scratch));
+                !s.ok()) {
+              return s;
+            }
+          }
+        }
+      } else if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
+        if (absl::Status s = Visit(r->GetMessage(message, f), path + "."); !s.ok()) return s;
+      } else if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_STRING) {
+        std::string scratch;
+        if (absl::Status s = CheckText(f, path, r->GetStringReference(message, f, &scratch));
+            !s.ok()) {
+          return s;
+        }
+      }
+    }
+    return absl::OkStatus();
+  }
+
+ private:
+  absl::Status CheckCount(const pb::FieldDescriptor* f, const std::string& path, int n) {
+    int bound = limits_.max_list_entries;
+    const std::string& name = f->name();
+    if (name == "segments") {
+      bound = limits_.max_segments_per_actuator;
+      segments_ += n;
+      if (segments_ > limits_.max_segments_total) {
+        return absl::ResourceExhaustedError(absl::StrCat(
+            path, ": the request's fault segments must total <= ", limits_.max_segments_total,
+            " (server limit), got ", segments_, " by here"));
+      }
+    } else if (name == "runs") {
+      bound = limits_.max_compare_runs;
+    }
+    if (n <= bound) return absl::OkStatus();
+    return absl::ResourceExhaustedError(
+        absl::StrCat(path, ": must have <= ", bound, " entries (server limit), got ", n));
+  }
+
+  absl::Status CheckText(const pb::FieldDescriptor* f, const std::string& path,
+                         const std::string& text) {
+    const std::string& name = f->name();
+    if (name == "label" || name == "preset") {
+      if (text.size() <= limits_.max_name_bytes) return absl::OkStatus();
+      return absl::ResourceExhaustedError(absl::StrCat(
+          path, ": must be <= ", limits_.max_name_bytes, " bytes (server limit), got ",
+          text.size()));
+    }
+    text_bytes_ += text.size();
+    if (text_bytes_ <= limits_.max_total_text_bytes) return absl::OkStatus();
+    return absl::ResourceExhaustedError(absl::StrCat(
+        path, ": the request's expressions and texts must total <= ",
+        limits_.max_total_text_bytes, " bytes (server limit), got ", text_bytes_, " by here"));
+  }
+
+  const RequestLimits& limits_;
+  int segments_{0};
+  std::size_t text_bytes_{0};
+};
+
+}  // namespace
+
+RequestLimits RequestLimits::FromOptions(const ServerOptions& options) {
+  RequestLimits limits;
+  limits.max_list_entries = options.max_joints;
+  limits.max_compare_runs = options.max_compare_runs;
+  return limits;
+}
+
+absl::Status CheckRequestSize(const pb::Message& request, const RequestLimits& limits) {
+  return SizeWalk(limits).Visit(request, "");
+}
+
+absl::Status CheckRunCost(const scenes::Scenario& s, const ServerOptions& options) {
+  const scenes::RunOptions& o = s.options;
+  const auto links = static_cast<std::int64_t>(s.scene.arm.links.size());
+  if (s.scene.kind == scenes::SceneKind::kArm && links > options.max_joints) {
+    return absl::ResourceExhaustedError(absl::StrCat("scene.arm.links: must have <= ",
+                                                     options.max_joints,
+                                                     " links (server limit --max-joints), got ",
+                                                     links));
+  }
+  if (std::isfinite(o.duration) && o.duration > options.max_duration) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("options.duration: must be <= ", Exact(options.max_duration),
+                     " s (server limit --max-duration), got ", Exact(o.duration)));
+  }
+  // Step counts as doubles: duration / dt may be far beyond int64 (dt = 5e-324 gives inf);
+  // only a count within --max-steps is ever converted to an integer.
+  const auto max_steps = static_cast<double>(options.max_steps);
+  if (std::isfinite(o.duration) && o.duration > 0 && o.dt > 0) {
+    const double steps = o.duration / o.dt;
+    if (!(steps <= max_steps)) {
+      return absl::ResourceExhaustedError(absl::StrCat(
+          "options.dt: duration / dt must be <= ", options.max_steps,
+          " steps (server limit --max-steps), got ", Exact(steps), " (duration ",
+          Exact(o.duration), " s, dt ", Exact(o.dt), " s)"));
+    }
+  }
+  if (std::isfinite(o.control_period) && o.control_period > 0 && o.dt > 0) {
+    const double ratio = o.control_period / o.dt;
+    if (!(ratio <= max_steps)) {
+      return absl::ResourceExhaustedError(absl::StrCat(
+          "options.control_period: control_period / dt must be <= ", options.max_steps,
+          " steps (server limit --max-steps), got ", Exact(ratio)));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace armbench::server

@@ -1,0 +1,43 @@
+#pragma once
+// The server's bounds on a request's size and on a run's cost, checked before the expensive work
+// they guard: the request walk before any resolution, the run bounds before admission and before
+// a simulation is built.
+
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+#include "absl/status/status.h"
+#include "google/protobuf/message.h"
+#include "scenes/scenario.h"
+#include "server/options.h"
+
+namespace armbench::server {
+
+/// Size bounds on one request, one place. Every repeated field of a request is bounded: those
+/// not named here by `max_list_entries` (per-joint lists cannot be longer than the arm).
+struct RequestLimits {
+  int max_list_entries{64};           ///< any list without its own bound (links, q0, …)
+  int max_segments_per_actuator{256}; ///< faults.actuators[i].segments
+  int max_segments_total{1024};       ///< over all actuators of a request
+  int max_compare_runs{16};           ///< CompareRequest.runs
+  std::size_t max_name_bytes{256};    ///< labels and preset names (tagged on every message)
+  std::size_t max_total_text_bytes{64 << 10};  ///< every other string of the request, summed
+
+  /// The limits implied by the server's options (--max-joints, --max-compare-runs).
+  static RequestLimits FromOptions(const ServerOptions& options);
+};
+
+/// OK, or RESOURCE_EXHAUSTED naming the first field over its bound and the bound
+/// ("faults.actuators[0].segments: must have <= 256 entries (server limit), got 100000").
+/// Walks the message by reflection, so a field added later is bounded too. Linear in the
+/// request's size and allocation-free apart from the error.
+absl::Status CheckRequestSize(const google::protobuf::Message& request,
+                              const RequestLimits& limits);
+
+/// A run's cost against the server's limits, from its resolved scenario alone (nothing built):
+/// links, duration, steps (duration / dt) and the control period's steps (control_period / dt).
+/// RESOURCE_EXHAUSTED naming the field, the bound and the flag that sets it.
+absl::Status CheckRunCost(const scenes::Scenario& scenario, const ServerOptions& options);
+
+}  // namespace armbench::server

@@ -1,0 +1,20 @@
+#pragma once
+// Requests parsed from their bytes with errors that name the field: proto3 refuses a string
+// that is not UTF-8, and gRPC's generated handlers turn that into INTERNAL with no message.
+
+#include <string_view>
+
+#include "absl/status/status.h"
+#include "google/protobuf/message.h"
+#include "grpcpp/support/byte_buffer.h"
+
+namespace armbench::server {
+
+/// Parses `bytes` into `out`. INVALID_ARGUMENT naming the first string field that is not valid
+/// UTF-8 ("faults.actuators[0].segments[2].rho: must be valid UTF-8, byte 3 is not"), or
+/// saying the bytes are not a `<type>` message at all.
+absl::Status ParseRequest(std::string_view bytes, google::protobuf::Message* out);
+/// The same from a received gRPC message.
+absl::Status ParseRequest(const grpc::ByteBuffer& buffer, google::protobuf::Message* out);
+
+}  // namespace armbench::server

@@ -1,0 +1,36 @@
+#include "server/run_header.h"
+
+#include <algorithm>
+
+#include "server/chunk_sink.h"
+#include "server/status.h"
+#include "server/translate.h"
+
+namespace armbench::server {
+
+int ChunkSamplesFor(int m, int asked, std::int64_t max_chunk_bytes) {
+  const std::int64_t bytes_per_sample = ChunkSink::ChunkBytes(m, 1);
+  return static_cast<int>(
+      std::clamp<std::int64_t>(max_chunk_bytes / bytes_per_sample, 1, std::max(1, asked)));
+}
+
+v1::RunHeader BuildRunHeader(const std::string& run_id, const sim::Simulation& sim,
+                             int chunk_samples) {
+  const int m = sim.dof();
+  v1::RunHeader h;
+  h.set_run_id(run_id);
+  *h.mutable_scenario() = ScenarioToProto(sim.scenario(), chunk_samples);
+  for (const sim::SignalInfo& signal : sim::Signals(m)) {
+    v1::SignalInfo* info = h.add_signals();
+    info->set_name(std::string(signal.name));
+    info->set_width(signal.width);
+  }
+  h.set_server_version(ServerVersion());
+  h.set_dof(m);
+  h.set_total_steps(sim.total_steps());
+  h.set_expected_samples(sim.expected_samples());
+  h.set_chunk_samples(chunk_samples);
+  return h;
+}
+
+}  // namespace armbench::server

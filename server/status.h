@@ -1,0 +1,27 @@
+#pragma once
+// The statuses the service answers with: capped messages, absl → gRPC, the shutdown answer.
+
+#include <cstddef>
+#include <string>
+
+#include "absl/status/status.h"
+#include "grpcpp/support/status.h"
+
+namespace armbench::server {
+
+/// The server's version string ("armbench 0.1.0").
+std::string ServerVersion();
+
+/// The longest status message a call returns [bytes]: gRPC sends it in a header, and headers
+/// beyond 8 KiB reach the client as RESOURCE_EXHAUSTED instead of the error itself.
+inline constexpr std::size_t kMaxStatusMessageBytes = 1024;
+/// `message` cut to kMaxStatusMessageBytes (at a UTF-8 character boundary, ending in "…").
+std::string CappedMessage(std::string message);
+/// A status with the message capped (what a call sends must fit in gRPC's header limit).
+grpc::Status Error(grpc::StatusCode code, std::string message);
+/// The gRPC status for `s`: the same code, the message capped.
+grpc::Status ToGrpc(const absl::Status& s);
+/// UNAVAILABLE: the server is shutting down.
+grpc::Status Unavailable();
+
+}  // namespace armbench::server
