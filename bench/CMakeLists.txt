@@ -9,3 +9,9 @@ target_link_libraries(armbench_bench PRIVATE armbench::sim armbench::scenes benc
 target_compile_definitions(armbench_bench PRIVATE BT_USE_DOUBLE_PRECISION)
 # stream_bench.cc: every sample over loopback TCP through armbench-server's library.
 target_link_libraries(armbench_bench PRIVATE armbench::server spdlog::spdlog)
+
+# armbench_load: issue 10's findings 1-5 reproduced against an armbench-server binary (loopback
+# only, bounded); `build/bench/armbench_load --server-binary build/server/armbench-server`.
+add_executable(armbench_load load_tool.cc)
+target_link_libraries(armbench_load PRIVATE armbench::proto gRPC::grpc++ CLI11::CLI11
+                                            armbench::warnings)

@@ -97,14 +97,17 @@ void CallRegistry::Watch(std::stop_token stop) {
     if (!watch_stalls) continue;
     const std::int64_t now = NowNs();
     for (Call* call : calls_) {
-      if (!call->writing || call->stalled) continue;
-      const std::int64_t idle = now - call->last_progress_ns.load();
-      if (idle < timeout_ns) continue;
-      call->stalled_for_s = static_cast<double>(idle) * 1e-9;
+      if (call->stalled) continue;
+      const std::int64_t waiting = call->WaitingNs(now);
+      if (waiting < timeout_ns) continue;
+      call->stalled_for_s = static_cast<double>(waiting) * 1e-9;
       call->stalled = true;
-      spdlog::warn("call of run(s) {} stalled: a write has waited while its client accepted "
-                   "none for {:.1f} s (--stall-timeout {} s); cancelling it",
-                   call->runs, call->stalled_for_s.load(), stall_timeout_);
+      spdlog::warn("call of run(s) {} stalled: a write has waited {:.1f} s for HTTP/2 flow "
+                   "control (its client took no data the server could see; last accepted "
+                   "write {:.1f} s ago; --stall-timeout {} s): cancelling it",
+                   call->runs, call->stalled_for_s.load(),
+                   static_cast<double>(now - call->last_progress_ns.load()) * 1e-9,
+                   stall_timeout_);
       call->Cancel();
     }
   }

@@ -2,6 +2,7 @@
 // The streaming calls in progress: what shutdown cancels or aborts, what the stall watchdog
 // watches, and when the process gives freed memory back.
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -27,15 +28,26 @@ struct Call {
   grpc::ServerContext* const context;
   const std::function<void()> close_queue;  // StreamQueue::Close of the call's queue
   const std::string runs;                   // the run ids, for logs
-  // Progress: when the client last accepted a write (the stream's start before the first).
+  // Progress: when the client last accepted a write (the stream's start before the first),
+  // and when the write in flight began (a writer that had nothing to write is not stalled).
   std::atomic<std::int64_t> last_progress_ns;
+  std::atomic<std::int64_t> write_started_ns{0};
   std::atomic<bool> writing{false};   // a write is in flight
   std::atomic<bool> stalled{false};   // cancelled by the stall watchdog
   std::atomic<double> stalled_for_s{0};  // how long it had made no progress then
   std::atomic<bool> aborted{false};   // cancelled by AbortAll
 
   /// Marks a write as begun / accepted by the client.
-  void BeginWrite() { writing = true; }
+  void BeginWrite() {
+    write_started_ns = NowNs();
+    writing = true;
+  }
+  /// How long the stream has waited for its client [ns]: 0 without a write in flight, else
+  /// since the later of the last accepted write and the current write's start.
+  std::int64_t WaitingNs(std::int64_t now) const {
+    if (!writing) return 0;
+    return now - std::max(last_progress_ns.load(), write_started_ns.load());
+  }
   void EndWrite() {
     last_progress_ns = NowNs();
     writing = false;

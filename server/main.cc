@@ -105,6 +105,13 @@ int main(int argc, char** argv) {
   app.add_option("--max-chunk-bytes", o.max_chunk_bytes, "sample bytes per SampleChunk")
       ->capture_default_str()
       ->check(AtLeast(1));
+  app.add_option("--max-joints", o.max_joints,
+                 "links of an inline arm, and entries of any per-joint list of a request")
+      ->capture_default_str()
+      ->check(AtLeast(1));
+  app.add_option("--max-compare-runs", o.max_compare_runs, "runs of one Compare")
+      ->capture_default_str()
+      ->check(AtLeast(1));
   app.add_option("--max-connection-idle", o.max_connection_idle,
                  "a connection without calls for this long is closed [s]")
       ->capture_default_str()

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "server/bindings.h"
 #include "spdlog/fmt/fmt.h"
 
 namespace armbench::server {
@@ -66,6 +67,10 @@ class SizeWalk {
     const std::string& name = f->name();
     if (name == "segments") {
       bound = limits_.max_segments_per_actuator;
+      if (n > bound) {
+        return absl::ResourceExhaustedError(
+            absl::StrCat(path, ": must have <= ", bound, " entries (server limit), got ", n));
+      }
       segments_ += n;
       if (segments_ > limits_.max_segments_total) {
         return absl::ResourceExhaustedError(absl::StrCat(
@@ -88,6 +93,12 @@ class SizeWalk {
       return absl::ResourceExhaustedError(absl::StrCat(
           path, ": must be <= ", limits_.max_name_bytes, " bytes (server limit), got ",
           text.size()));
+    }
+    // (The per-expression bound, the one the bindings apply: said here first, so a single huge
+    // expression is named as such rather than as the request's total.)
+    if (text.size() > internal::kMaxExpressionBytes) {
+      return absl::ResourceExhaustedError(absl::StrCat(path, ": must be <= ", internal::kMaxExpressionBytes,
+                                                       " bytes (server limit), got ", text.size()));
     }
     text_bytes_ += text.size();
     if (text_bytes_ <= limits_.max_total_text_bytes) return absl::OkStatus();

@@ -181,7 +181,7 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
     // Why, for the summary and the log line (a client's own cancel needs no explanation).
     if (state.call.stalled) {
       result.detail = absl::StrFormat(
-          "the client accepted no write for %.1f s (--stall-timeout %g s)",
+          "stalled: a write waited %.1f s for the client to take data (--stall-timeout %g s)",
           state.call.stalled_for_s.load(), options_.stall_timeout);
     } else if (state.call.aborted) {
       result.detail = "the server is shutting down; the stream did not end after its grace period";
@@ -272,8 +272,8 @@ grpc::Status Service::Stream(grpc::ServerContext* context, Writer* writer, std::
   }
   if (state->call.stalled) {
     return Error(grpc::StatusCode::CANCELLED,
-                 absl::StrFormat("cancelled: the client accepted no write for %.1f s "
-                                 "(--stall-timeout %g s)",
+                 absl::StrFormat("cancelled: a write waited %.1f s for the client to take "
+                                 "data (--stall-timeout %g s)",
                                  state->call.stalled_for_s.load(), options_.stall_timeout));
   }
   if (state->call.aborted) return Unavailable();

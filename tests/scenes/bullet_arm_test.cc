@@ -371,6 +371,12 @@ TEST(BulletArmTest, ValidateNamesTheBadField) {
       {"nan gravity", [nan](ArmSpec& s) { s.gravity[1] = nan; }, "gravity[1]: must be finite"},
       {"zero quaternion", [](ArmSpec& s) { s.base_orientation.setZero(); },
        "base_orientation: must be a nonzero quaternion"},
+      // Finite components whose norm overflows: normalising made the axis NaN/zero and the run
+      // failed later, blamed on the state (issue 10).
+      {"overflowing axis", [](ArmSpec& s) { s.links[1].joint_axis = {1e200, 0.0, 0.0}; },
+       "links[1].joint_axis: its norm must be finite"},
+      {"overflowing quaternion", [](ArmSpec& s) { s.base_orientation[3] = 1e300; },
+       "base_orientation: its norm must be finite"},
   };
   EXPECT_TRUE(Validate(TableIArm()).ok());
   for (const BadSpecCase& c : cases) {

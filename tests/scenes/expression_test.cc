@@ -78,6 +78,28 @@ TEST(ExpressionTest, UnknownVariableIsRefusedNamingFieldAndKnownVariables) {
             "faults.actuators[1][0].rho: unknown variable 'x' (known: t, q1..q3, dq1..dq3)");
 }
 
+// Issue 10: what muparser misreports ("unknown variable '1'" for a NUL, "unknown variable" for
+// 1e999, "Internal error" for '+') is said plainly, naming the field.
+TEST(ExpressionTest, ControlCharactersNumbersOutOfRangeAndLoneOperatorsAreNamed) {
+  ExpressionContext ctx(1);
+  const std::pair<std::string, std::string> cases[] = {
+      {std::string("1\0+q9", 5), "f: must not contain control characters, got 0x00 at byte 1 of 5"},
+      {"t\x1b", "f: must not contain control characters, got 0x1b at byte 1 of 2"},
+      {"1e999", "f: the number '1e999' is out of range of a double (|x| <= 1.7976931348623157e308) "
+                "in '1e999'"},
+      {"2*1e400", "f: the number '1e400' is out of range of a double"},
+      {"+", "f: incomplete expression, '+' lacks an operand in '+'"},
+      {"-", "f: incomplete expression, '-' lacks an operand in '-'"},
+  };
+  for (const auto& [text, message] : cases) {
+    absl::StatusOr<int> r = ctx.Compile(text, "f");
+    ASSERT_FALSE(r.ok()) << text;
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_THAT(std::string(r.status().message()), ::testing::StartsWith(message)) << text;
+  }
+  EXPECT_TRUE(ctx.Compile("1e300*0+t", "f").ok());  // a large number in range is fine
+}
+
 TEST(ExpressionTest, JointVariableBeyondDofIsUnknown) {
   ExpressionContext ctx(3);
   absl::StatusOr<int> r = ctx.Compile("q4", "faults.disturbances[0]");

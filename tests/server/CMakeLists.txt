@@ -19,9 +19,15 @@ target_link_libraries(armbench_test_health_proto PUBLIC protobuf::libprotobuf gR
 armbench_test(armbench_server_test
   SOURCES
     bindings_test.cc
+    call_registry_test.cc
     chunk_sink_test.cc
+    listen_address_test.cc
+    request_limits_test.cc
+    request_parsing_test.cc
+    run_header_test.cc
     server_test.cc
     service_test.cc
+    status_test.cc
     stream_queue_test.cc
     translate_test.cc
     worker_pool_test.cc

@@ -59,8 +59,10 @@ TEST(ChunkSinkTest, RefusedChunkOrCancellationStopsTheRun) {
   EXPECT_TRUE(cancelling.OnSample(x.View(1)));
   cancelled = true;
   EXPECT_TRUE(cancelling.OnSample(x.View(2)));
+  // The chunk completed while cancelling is still sent (its samples are recorded and counted
+  // by the summary), then the run stops.
   EXPECT_FALSE(cancelling.OnSample(x.View(3)));
-  EXPECT_EQ(emitted, 1);
+  EXPECT_EQ(emitted, 2);
 }
 
 TEST(ChunkSinkTest, ChunkBytesCountEveryDouble) {

@@ -2,9 +2,13 @@
 
 #include "server/server.h"
 
+#include <arpa/inet.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
+#include <unistd.h>
 #include <spawn.h>
 #include <sys/wait.h>
 
@@ -277,8 +281,8 @@ TEST(ServerTest, AStalledClientIsCancelledAfterTheStallTimeoutAndFreesItsWorker)
   ASSERT_NE(reader, nullptr);
   v1::SimulateResponse response;
 
-  // Refused while the stalled call holds the worker, admitted once the watchdog cancelled it.
-  // Bounded (not a speed bound): the stall is seen within 0.5 s + a quarter of it.
+  // Admitted as soon as the stalled run parks on its full stream (before, only once the
+  // watchdog had cancelled it). Bounded, not a speed bound.
   const auto begun = std::chrono::steady_clock::now();
   testing::SimulateResult next;
   do {
@@ -292,10 +296,114 @@ TEST(ServerTest, AStalledClientIsCancelledAfterTheStallTimeoutAndFreesItsWorker)
            std::chrono::steady_clock::now() - begun < std::chrono::seconds(10));
   EXPECT_TRUE(next.status.ok()) << next.status.error_message();
 
+  // Still not reading: the watchdog (every 0.125 s here) cancels the call after 0.5 s without
+  // progress. Only then does this client read what its transport holds.
+  std::this_thread::sleep_for(std::chrono::seconds(3));
   while (reader->Read(&response)) {
   }
   const grpc::Status stalled = reader->Finish();
   EXPECT_EQ(stalled.error_code(), grpc::StatusCode::CANCELLED) << stalled.error_message();
+}
+
+// Shutdown cancels a run mid-chunk: the samples it recorded are all delivered before its
+// summary, and the summary counts exactly those (the partial last chunk used to be dropped).
+TEST(ServerTest, ShutdownDeliversEveryRecordedSampleBeforeTheSummary) {
+  ServerOptions o = TcpOptions();
+  o.grace_period = 0.3;
+  auto server = testing::StartServer(o);
+  ASSERT_NE(server, nullptr);
+  auto stub = v1::ArmBench::NewStub(TcpChannel(server->port()));
+
+  grpc::ClientContext simulate_context;
+  v1::SimulateRequest long_run = ShortArm3(20.0);
+  long_run.mutable_options()->set_chunk_samples(997);  // a partial chunk at any cancellation
+  auto simulate = stub->Simulate(&simulate_context, long_run);
+  grpc::ClientContext compare_context;
+  v1::CompareRequest compare;
+  compare.set_preset("paper-arm3");
+  compare.mutable_options()->set_duration(20.0);
+  compare.mutable_options()->set_chunk_samples(997);
+  compare.add_runs()->mutable_controller()->mutable_pd();
+  auto compared = stub->Compare(&compare_context, compare);
+  v1::SimulateResponse first;
+  ASSERT_TRUE(simulate->Read(&first));  // both streams are live
+  v1::CompareResponse compare_first;
+  ASSERT_TRUE(compared->Read(&compare_first));
+
+  auto shutdown = std::async(std::launch::async, [&] { server->Shutdown(); });
+  testing::CollectedRun simulated;
+  simulated.AddResponse(first);
+  v1::SimulateResponse response;
+  testing::CollectedRun compared_run;
+  compared_run.AddResponse(compare_first);
+  v1::CompareResponse compare_response;
+  // Both read to their ends (alternately: neither stream may stall behind the other).
+  bool simulate_open = true, compare_open = true;
+  while (simulate_open || compare_open) {
+    if (simulate_open && (simulate_open = simulate->Read(&response))) {
+      simulated.AddResponse(response);
+    }
+    if (compare_open && (compare_open = compared->Read(&compare_response))) {
+      compared_run.AddResponse(compare_response);
+    }
+  }
+  EXPECT_EQ(simulate->Finish().error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_EQ(compared->Finish().error_code(), grpc::StatusCode::UNAVAILABLE);
+  shutdown.get();
+  for (const testing::CollectedRun* run : {&simulated, &compared_run}) {
+    ASSERT_TRUE(run->has_summary);
+    EXPECT_EQ(run->summary.reason(), v1::END_REASON_CANCELLED);
+    std::int64_t delivered = 0;
+    for (std::size_t i = 0; i < run->chunk_sizes.size(); ++i) {
+      EXPECT_EQ(run->chunk_starts[i], delivered);  // contiguous, nothing skipped
+      delivered += run->chunk_sizes[i];
+    }
+    EXPECT_GT(delivered, 0);
+    EXPECT_EQ(run->summary.samples(), delivered);
+    EXPECT_EQ(static_cast<std::int64_t>(run->columns[0].size()), delivered);
+  }
+}
+
+// Clients that never read hold no worker and no queue slot while an ordinary request waits:
+// their runs park on their full streams (the stall timeout, far away here, would free them
+// only after 60 s).
+TEST(ServerTest, NeverReadingClientsDoNotKeepAnOrdinaryRequestWaiting) {
+  ServerOptions o = TcpOptions();
+  o.workers = 1;
+  o.max_queue = 1;
+  o.stall_timeout = 60;
+  auto server = testing::StartServer(o);
+  ASSERT_NE(server, nullptr);
+  auto stub = v1::ArmBench::NewStub(TcpChannel(server->port()));
+  grpc::ClientContext first_context, second_context;
+  first_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  second_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  auto first = StartThenStopReading(*stub, first_context);
+  ASSERT_NE(first, nullptr);
+  auto second = StartThenStopReading(*stub, second_context);
+  ASSERT_NE(second, nullptr);
+
+  // Retried while refused, within a bound far below the stall timeout.
+  const auto begun = std::chrono::steady_clock::now();
+  testing::SimulateResult ordinary;
+  do {
+    ordinary = testing::Simulate(*stub, ShortArm3(0.05));
+    if (ordinary.status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  } while (ordinary.status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
+           std::chrono::steady_clock::now() - begun < std::chrono::seconds(30));
+  EXPECT_TRUE(ordinary.status.ok()) << ordinary.status.error_message();
+  EXPECT_EQ(ordinary.run.summary.reason(), v1::END_REASON_COMPLETED);
+  first_context.TryCancel();
+  second_context.TryCancel();
+  v1::SimulateResponse response;
+  while (first->Read(&response)) {
+  }
+  while (second->Read(&response)) {
+  }
+  first->Finish();
+  second->Finish();
 }
 
 TEST(ServerTest, ShutdownWithoutRunsIsImmediateAndIdempotent) {
@@ -361,6 +469,64 @@ TEST(ServerBinaryTest, ExitsZeroOnSigtermAndRefusesATakenPort) {
 
   ASSERT_EQ(kill(server, SIGTERM), 0);
   EXPECT_EQ(ExitCode(server), 0);
+}
+
+// gRPC 1.51 never accepts again on a listener that hit EMFILE. Under a low file limit, idle
+// connections exhaust it; the binary must then exit with status 75 (restart me) rather than
+// stay alive and deaf. Before: it kept running, and fresh clients timed out for good.
+TEST(ServerBinaryTest, ExitsToBeRestartedWhenItsListenerRunsOutOfFileHandles) {
+  int port = 0;
+  {
+    auto probe = testing::StartServer(TcpOptions());
+    ASSERT_NE(probe, nullptr);
+    port = probe->port();
+  }
+  const pid_t server = Spawn({ARMBENCH_SERVER_BINARY, "--listen",
+                              "127.0.0.1:" + std::to_string(port), "--workers", "1",
+                              "--grace-period", "0.5", "--max-open-files", "64",
+                              "--log-level", "critical"});
+  auto channel = TcpChannel(port);
+  ASSERT_TRUE(channel->WaitForConnected(std::chrono::system_clock::now() +
+                                        std::chrono::seconds(60)));
+  EXPECT_EQ(Health(channel), grpc::health::v1::HealthCheckResponse::SERVING);
+  // 100 idle loopback connections: more than the 64 handles the server may hold.
+  std::vector<int> connections;
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  address.sin_port = htons(static_cast<std::uint16_t>(port));
+  for (int i = 0; i < 100; ++i) {
+    const int fd = socket(AF_INET, SOCK_STREAM, 0);
+    ASSERT_GE(fd, 0);
+    if (connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0) {
+      connections.push_back(fd);
+    } else {
+      close(fd);
+    }
+  }
+  // Bounded wait for the exit (the grace period plus shutdown), not a speed bound.
+  int status = 0;
+  pid_t waited = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while ((waited = waitpid(server, &status, WNOHANG)) == 0 &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  for (const int fd : connections) close(fd);
+  if (waited == 0) {
+    kill(server, SIGKILL);
+    waitpid(server, &status, 0);
+    FAIL() << "the server neither recovered nor exited";
+  }
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), kExitListenerFailed);
+}
+
+TEST(ServerBinaryTest, RefusesAListenValueGrpcWouldMisread) {
+  for (const char* bad : {"", "127.0.0.1", "127.0.0.1:99999"}) {
+    const pid_t server = Spawn({ARMBENCH_SERVER_BINARY, "--listen", bad});
+    EXPECT_NE(ExitCode(server), 0) << "--listen '" << bad << "'";
+  }
 }
 #endif
 

@@ -9,7 +9,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <future>
+#include <latch>
+#include <limits>
 #include <map>
+#include <new>
 #include <thread>
 
 #include "scenes/presets.h"
@@ -387,10 +391,117 @@ const BadRequest kBadRequests[] = {
        }
      },
      grpc::StatusCode::RESOURCE_EXHAUSTED, "reference.positions[2]: must be <= 4096 bytes"},
+    // Issue 10.
+    {"HundredThousandSegments",
+     [](auto& r) {
+       auto* actuator = r.mutable_faults()->add_actuators();
+       for (int i = 0; i < 100000; ++i) actuator->add_segments()->set_rho("0.5");
+     },
+     grpc::StatusCode::RESOURCE_EXHAUSTED,
+     "faults.actuators[0].segments: must have <= 256 entries (server limit), got 100000"},
+    {"ControlPeriodBeyondInt64Steps",
+     [](auto& r) { r.mutable_options()->set_control_period(1e14); },  // 1e19 steps of dt
+     grpc::StatusCode::RESOURCE_EXHAUSTED,
+     "options.control_period: control_period / dt must be <= 10000000 steps (server limit "
+     "--max-steps), got 1e+19"},
+    {"SmallestDoubleDt", [](auto& r) { r.mutable_options()->set_dt(5e-324); },
+     grpc::StatusCode::RESOURCE_EXHAUSTED,
+     "options.dt: duration / dt must be <= 10000000 steps (server limit --max-steps), got inf"},
+    {"MostNegativeDecimation",
+     [](auto& r) { r.mutable_options()->set_decimation(std::numeric_limits<int>::min()); },
+     grpc::StatusCode::INVALID_ARGUMENT, "options.decimation: must be >= 1, got -2147483648"},
+    {"NulInExpression",
+     [](auto& r) { ThreeActuators(r, std::string("1\0+q9", 5)); },
+     grpc::StatusCode::INVALID_ARGUMENT,
+     "faults.actuators[0].segments[0].rho: must not contain control characters, got 0x00 at "
+     "byte 1 of 5"},
+    {"NumberBeyondADouble", [](auto& r) { ThreeActuators(r, "1e999"); },
+     grpc::StatusCode::INVALID_ARGUMENT,
+     "faults.actuators[0].segments[0].rho: the number '1e999' is out of range of a double"},
+    {"LonePlus", [](auto& r) { ThreeActuators(r, "+"); }, grpc::StatusCode::INVALID_ARGUMENT,
+     "faults.actuators[0].segments[0].rho: incomplete expression, '+' lacks an operand"},
+    {"InvalidUtf8", [](auto& r) { ThreeActuators(r, "0.5\xff"); },
+     grpc::StatusCode::INVALID_ARGUMENT,
+     "faults.actuators[0].segments[0].rho: must be valid UTF-8, byte 3 of 4 is not"},
+    {"OverlapPrintsEveryDigit",
+     [](auto& r) {
+       auto* actuator = r.mutable_faults()->add_actuators();
+       auto* a = actuator->add_segments();
+       a->set_t_start(0);
+       a->set_t_end(1.0000001);
+       auto* b = actuator->add_segments();
+       b->set_t_start(1.0000000999);
+       r.mutable_faults()->add_actuators();
+       r.mutable_faults()->add_actuators();
+     },
+     grpc::StatusCode::INVALID_ARGUMENT,
+     "faults.actuators[0].segments[1]: [1.0000000999, inf) overlaps "
+     "faults.actuators[0].segments[0] [0, 1.0000001)"},
 };
 
 INSTANTIATE_TEST_SUITE_P(EveryClass, InvalidSimulateTest, ::testing::ValuesIn(kBadRequests),
                          [](const auto& test) { return test.param.name; });
+
+// A metric beyond a double (|u| = 1e160: ∫‖u‖² dt overflows) is absent, with the reason, never
+// inf (issue 10).
+TEST_F(ServiceTest, AMetricThatOverflowsIsAbsentWithTheReason) {
+  v1::SimulateRequest request = ShortArm3(0.001);
+  auto* open_loop = request.mutable_controller()->mutable_open_loop();
+  for (int i = 0; i < 3; ++i) open_loop->add_torques("1e160");
+  const auto result = testing::Simulate(*stub_, request);
+  ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+  ASSERT_TRUE(result.run.has_summary);
+  for (const auto& [name, value] : result.run.summary.metrics()) {
+    EXPECT_TRUE(std::isfinite(value)) << name << " = " << value;
+  }
+  EXPECT_EQ(result.run.summary.metrics().count("u_energy"), 0u);
+  EXPECT_EQ(result.run.summary.metrics().at("max_abs_u"), 1e160);
+  EXPECT_THAT(result.run.summary.detail(), HasSubstr("u_energy: absent, its value overflows"));
+}
+
+// An exception inside a run (standing for bad_alloc on a chunk) ends that call INTERNAL, names
+// the run, and the server goes on serving (it used to reach std::terminate).
+TEST_F(ServiceTest, AThrowInsideARunEndsItsCallInternalAndTheServerStaysUp) {
+  server_->service().SetRunHookForTesting([](const std::string& run_id) {
+    if (run_id == "r000001") throw std::bad_alloc();
+  });
+  const auto failed = testing::Simulate(*stub_, ShortArm3(0.05));
+  EXPECT_EQ(failed.status.error_code(), grpc::StatusCode::INTERNAL);
+  EXPECT_THAT(failed.status.error_message(), HasSubstr("run r000001 failed inside the server"));
+  EXPECT_FALSE(failed.run.has_summary);
+  WaitUntilIdle();
+  EXPECT_EQ(server_->service().pool().pending(), 0);
+  const auto next = testing::Simulate(*stub_, ShortArm3(0.05));
+  EXPECT_TRUE(next.status.ok()) << next.status.error_message();
+  EXPECT_EQ(next.run.summary.reason(), v1::END_REASON_COMPLETED);
+}
+
+// Admission comes before the simulation is built: with every slot taken, a request whose
+// build would fail (an unknown variable, found only when the expressions compile) is refused
+// as busy, so nothing of it was built.
+TEST_F(ServiceTest, ABusyServerRefusesBeforeBuildingTheSimulation) {
+  ServerOptions o = TestOptions();
+  o.workers = 1;
+  o.max_queue = 0;
+  StartWith(o);
+  std::latch started(1), release(1);
+  server_->service().SetRunHookForTesting([&](const std::string&) {
+    started.count_down();
+    release.wait();
+  });
+  auto busy = std::async(std::launch::async, [&] { return testing::Simulate(*stub_, ShortArm3(0.05)); });
+  started.wait();
+  v1::SimulateRequest unbuildable = ShortArm3(0.05);
+  ThreeActuators(unbuildable, "q42");
+  EXPECT_EQ(testing::Simulate(*stub_, unbuildable).status.error_code(),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
+  release.count_down();
+  EXPECT_TRUE(busy.get().status.ok());
+  // Once free, the same request is built and its error is the field's.
+  const auto refused = testing::Simulate(*stub_, unbuildable);
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(refused.status.error_message(), HasSubstr("faults.actuators[0].segments[0].rho"));
+}
 
 // Invalid expressions just under the size limit: INVALID_ARGUMENT naming the field, quoting
 // only the start of the text, so the status stays far below gRPC's header limit.
@@ -453,21 +564,27 @@ TEST_F(ServiceTest, CompareRefusesBadRunsNamingTheRun) {
 
   request.add_runs()->mutable_controller()->mutable_pd();
   request.add_runs()->mutable_controller()->mutable_pd()->set_kp(-3);
+  request.mutable_runs(1)->set_label("pd-soft");
   grpc::Status status = CompareStatus(*stub_, request);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(status.error_message(), HasSubstr("runs[1].controller.pd.kp: must be > 0, got -3"));
 
+  // The cheap checks come before any run is built: a duplicate label is found first.
+  request.mutable_runs(1)->clear_label();
+  status = CompareStatus(*stub_, request);
+  EXPECT_THAT(status.error_message(), HasSubstr("runs[1].label: must be unique"));
   request.mutable_runs(1)->mutable_controller()->mutable_pd()->set_kp(3);
   status = CompareStatus(*stub_, request);
   EXPECT_THAT(status.error_message(), HasSubstr("runs[1].label: must be unique"));
 
-  // A long duplicate label is quoted in a message that still fits in a header.
+  // A label is tagged on every message of its run: a long one is refused by size (a 1 MB label
+  // made 202 MB of output), in a message that still fits in a header.
   request.mutable_runs(0)->set_label(std::string(100'000, 'a'));
   request.mutable_runs(1)->set_label(std::string(100'000, 'a'));
   status = CompareStatus(*stub_, request);
-  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_THAT(status.error_message(), HasSubstr("runs[1].label: must be unique"));
-  EXPECT_LE(status.error_message().size(), kMaxStatusMessageBytes);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(status.error_message(),
+            "runs[0].label: must be <= 256 bytes (server limit), got 100000");
   request.mutable_runs(0)->clear_label();
 
   request.mutable_runs(1)->set_label("pd-soft");

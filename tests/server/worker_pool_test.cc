@@ -5,6 +5,7 @@
 #include <atomic>
 #include <future>
 #include <latch>
+#include <new>
 
 namespace armbench::server {
 namespace {
@@ -87,6 +88,89 @@ TEST(WorkerPoolTest, WaitDoneReturnsOnceTheTasksWorkerIsFree) {
   pool.WaitDone(first);
   EXPECT_EQ(pool.pending(), 0);  // the worker is counted free by the time WaitDone returns
   releaser.join();
+}
+
+}  // namespace
+}  // namespace armbench::server
+
+namespace armbench::server {
+namespace {
+
+TEST(WorkerPoolAdmissionTest, AnAdmissionHoldsItsSlotsUntilSubmittedOrDropped) {
+  WorkerPool pool(1, 1);
+  auto admission = pool.TryAdmit(2);
+  ASSERT_TRUE(admission.has_value());
+  EXPECT_EQ(pool.pending(), 2);
+  EXPECT_FALSE(pool.TryAdmit(1).has_value());  // full while the work is still being built
+  admission.reset();                             // building failed: the slots go back
+  EXPECT_EQ(pool.pending(), 0);
+  auto again = pool.TryAdmit(1);
+  ASSERT_TRUE(again.has_value());
+  std::atomic<bool> ran{false};
+  std::vector<std::uint64_t> ids;
+  again->Submit({[&] { ran = true; }}, &ids);
+  pool.WaitDone(ids);
+  EXPECT_TRUE(ran);
+  EXPECT_EQ(pool.pending(), 0);
+}
+
+TEST(WorkerPoolAdmissionTest, AParkedTaskFreesItsWorkerAndItsSlot) {
+  WorkerPool pool(1, 0);
+  std::latch parked(1), release(1);
+  std::vector<std::uint64_t> first, second;
+  ASSERT_TRUE(pool.TrySubmit({[&] {
+                                ASSERT_TRUE(pool.Park());
+                                parked.count_down();
+                                release.wait();  // waiting on its client
+                                pool.Unpark();
+                              }},
+                             &first));
+  parked.wait();
+  EXPECT_EQ(pool.pending(), 0);
+  EXPECT_EQ(pool.parked(), 1);
+  // The single worker's slot is free: another task is admitted and runs meanwhile.
+  std::atomic<bool> ran{false};
+  ASSERT_TRUE(pool.TrySubmit({[&] { ran = true; }}, &second));
+  pool.WaitDone(second);
+  EXPECT_TRUE(ran);
+  release.count_down();
+  pool.WaitDone(first);
+  EXPECT_EQ(pool.parked(), 0);
+  EXPECT_TRUE(pool.WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(30)));
+}
+
+TEST(WorkerPoolAdmissionTest, ParkingPlacesAreBounded) {
+  WorkerPool pool(1, 0);  // one parking place
+  std::latch done(1);
+  std::atomic<bool> second_parked{true};
+  std::vector<std::uint64_t> ids;
+  ASSERT_TRUE(pool.TrySubmit({[&] {
+                                ASSERT_TRUE(pool.Park());
+                                std::vector<std::uint64_t> inner;
+                                // A second task runs on the freed worker and cannot park.
+                                ASSERT_TRUE(pool.TrySubmit({[&] {
+                                                              second_parked = pool.Park();
+                                                              done.count_down();
+                                                            }},
+                                                           &inner));
+                                done.wait();
+                                pool.Unpark();
+                              }},
+                             &ids));
+  pool.WaitDone(ids);
+  EXPECT_FALSE(second_parked);
+}
+
+TEST(WorkerPoolAdmissionTest, AThrowingTaskDoesNotTakeThePoolDown) {
+  WorkerPool pool(1, 1);
+  std::vector<std::uint64_t> ids;
+  ASSERT_TRUE(pool.TrySubmit({[] { throw std::bad_alloc(); }, [] { throw 42; }}, &ids));
+  pool.WaitDone(ids);
+  std::atomic<bool> ran{false};
+  ASSERT_TRUE(pool.TrySubmit({[&] { ran = true; }}, &ids));
+  pool.WaitDone(ids);
+  EXPECT_TRUE(ran);
+  EXPECT_EQ(pool.pending(), 0);
 }
 
 }  // namespace

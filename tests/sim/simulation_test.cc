@@ -44,6 +44,31 @@ void ExpectBitIdentical(const Trajectory& a, const Trajectory& b) {
   }
 }
 
+// Step counts beyond what a double counts exactly are refused before any integer conversion:
+// a control_period / dt beyond int64 used to overflow the cast and run as control_period = dt.
+TEST(Simulation, RefusesStepCountsBeyondTwoToThe53BeforeCastingThem) {
+  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  s.options.control_period = 1e14;  // 1e19 steps of dt
+  EXPECT_EQ(std::string(Simulation::Create(s).status().message()),
+            "options.control_period: control_period / dt must be <= 2^53 = 9007199254740992 "
+            "steps, got 1e+19");
+  s = Preset("paper-arm3", 1.0);
+  s.options.dt = 5e-324;
+  EXPECT_EQ(std::string(Simulation::Create(s).status().message()),
+            "options.dt: duration / dt must be <= 2^53 = 9007199254740992 steps, got inf");
+}
+
+TEST(Simulation, PrintsIntegersAsIntegersAndDoublesInFull) {
+  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  s.options.decimation = std::numeric_limits<int>::min();
+  EXPECT_EQ(std::string(Simulation::Create(s).status().message()),
+            "options.decimation: must be >= 1, got -2147483648");
+  s = Preset("paper-arm3", 1.0);
+  s.options.control_period = 1.0000001e-5;
+  EXPECT_EQ(std::string(Simulation::Create(s).status().message()),
+            "options.control_period: must be a multiple of dt = 1e-05, got 1.0000001e-05");
+}
+
 TEST(Simulation, RefusesBadOptionsNamingTheField) {
   scenes::Scenario s = Preset("paper-arm3", 1.0);
   s.options.dt = -1;
