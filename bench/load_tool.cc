@@ -331,7 +331,11 @@ void StallAttack(const std::string& binary) {
   for (int i = 0; i < kAttackers; ++i) {
     auto a = std::make_unique<Attacker>();
     a->stub = NewStub(server.address(), true);
-    a->reader = a->stub->Simulate(&a->ctx, Arm3(20));
+    // Every step recorded (100 kHz): far more data than the transport buffers, so the stream
+    // is full within a fraction of a second (at 1 kHz a 20 s run fits in the buffers whole).
+    auto heavy = Arm3(20);
+    heavy.mutable_options()->set_decimation(1);
+    a->reader = a->stub->Simulate(&a->ctx, heavy);
     attackers.push_back(std::move(a));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(500));

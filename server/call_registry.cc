@@ -86,8 +86,10 @@ void CallRegistry::Watch(std::stop_token stop) {
   std::unique_lock lock(mu_);
   while (!stop.stop_requested()) {
     cv_.wait_for(lock, stop, period, [] { return false; });
-    if (calls_.empty() && ended_since_trim_ > 0) {
+    const std::uint64_t ended = ended_calls_.load();
+    if (calls_.empty() && (ended_since_trim_ > 0 || ended != ended_calls_at_trim_)) {
       ended_since_trim_ = 0;
+      ended_calls_at_trim_ = ended;
       lock.unlock();
       malloc_trim(0);
       ++trims_;

@@ -86,6 +86,9 @@ class CallRegistry {
   /// Waits until no call is registered, or `deadline`; true when none is.
   bool WaitEmpty(std::chrono::steady_clock::time_point deadline) const;
   int size() const;
+  /// Counts a call that ended (any call, also one refused before it streamed): once none is
+  /// live, the memory it freed goes back to the system.
+  void NoteCallEnded() { ++ended_calls_; }
   /// How often the process gave memory back to the system once idle (for tests and logs).
   int trims() const { return trims_.load(); }
 
@@ -99,6 +102,8 @@ class CallRegistry {
   bool abort_all_{false};       // guarded by mu_
   int ended_since_trim_{0};     // guarded by mu_
   std::atomic<int> trims_{0};
+  std::atomic<std::uint64_t> ended_calls_{0};
+  std::uint64_t ended_calls_at_trim_{0};  // watchdog thread only
   std::jthread watcher_;  // last: stopped first
 };
 

@@ -145,6 +145,10 @@ int main(int argc, char** argv) {
   // page faults per chunk (measured: 5x fewer page faults, streaming overhead down).
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  // A burst of calls runs on many gRPC threads; glibc gives each its own arena (up to 8 per
+  // core), each keeping its freed memory. A few arenas, trimmed once idle (call_registry.cc),
+  // keep a stream flood from leaving its peak resident.
+  mallopt(M_ARENA_MAX, 4);
 
   // Signals go to this thread only (sigwait below), never to gRPC's or the workers' threads.
   sigset_t signals;

@@ -5,6 +5,7 @@
 #include <set>
 #include <utility>
 
+#include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
 #include "grpcpp/support/byte_buffer.h"
 #include "grpcpp/support/method_handler.h"
@@ -124,6 +125,7 @@ grpc::Status Service::Compare(grpc::ServerContext* context, const v1::CompareReq
 template <class Response, class Writer>
 grpc::Status Service::SimulateWith(grpc::ServerContext* context,
                                    const v1::SimulateRequest& request, Writer* writer) {
+  const absl::Cleanup ended = [this] { calls_.NoteCallEnded(); };
   if (draining_) return Unavailable();
   // Sizes before anything is resolved, costs before admission, admission before building.
   if (absl::Status s = CheckRequestSize(request, limits_); !s.ok()) return ToGrpc(s);
@@ -142,6 +144,7 @@ grpc::Status Service::SimulateWith(grpc::ServerContext* context,
 template <class Response, class Writer>
 grpc::Status Service::CompareWith(grpc::ServerContext* context, const v1::CompareRequest& request,
                                   Writer* writer) {
+  const absl::Cleanup ended = [this] { calls_.NoteCallEnded(); };
   if (draining_) return Unavailable();
   if (request.runs_size() == 0) {
     return Error(grpc::StatusCode::INVALID_ARGUMENT, "runs: must have >= 1 run, got 0");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <exception>
 #include <mutex>
+#include <thread>
 #include <type_traits>
 #include <typeinfo>
 #include <utility>
@@ -32,6 +33,10 @@ constexpr std::int64_t kQueuedBytesPerRun = 2 << 20;
 constexpr std::int64_t kMinQueuedPerRun = 2, kMaxQueuedPerRun = 16;
 // How often the writer looks at the call's cancellation while it has nothing to write.
 constexpr auto kWriterPoll = std::chrono::milliseconds(50);
+// A write that has waited this long on the client pauses the call's runs, which then look
+// again every kPausedPoll.
+constexpr std::int64_t kParkAfterNs = 100'000'000;  // 100 ms
+constexpr auto kPausedPoll = std::chrono::milliseconds(20);
 
 // A response of the call's type, tagged with the run's label when the type has one.
 template <class Response>
@@ -153,6 +158,17 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
     if (parked) pool_.Unpark();
     return pushed;
   };
+  // A run whose writer has waited on the client for kParkAfter is paused (parked) before it
+  // computes more: a client that takes no data gets no CPU, not a full queue's worth of it, and
+  // its worker serves the next run. It resumes as soon as the client takes the data.
+  const auto pause_while_client_waits = [&] {
+    if (state.call.WaitingNs(NowNs()) < kParkAfterNs) return;
+    const bool parked = pool_.Park();
+    while (state.call.WaitingNs(NowNs()) >= kParkAfterNs && !cancelled()) {
+      std::this_thread::sleep_for(kPausedPoll);
+    }
+    if (parked) pool_.Unpark();
+  };
   sim::RunResult result;
   if (cancelled()) {
     result.reason = sim::EndReason::kCancelled;  // cancelled while it waited in the queue
@@ -161,6 +177,7 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
     ChunkSink sink(
         job.sim->dof(), job.chunk_samples,
         [&](v1::SampleChunk chunk) {
+          pause_while_client_waits();
           const std::int64_t n = chunk.sample_count();
           Response r = Tagged<Response>(job.label);
           *r.mutable_chunk() = std::move(chunk);
