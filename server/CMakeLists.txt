@@ -1,8 +1,8 @@
 # armbench_server: proto ↔ scenario translation, the service, admission, streaming, shutdown.
 add_library(armbench_server
-  bindings.cc
   call_registry.cc
   chunk_sink.cc
+  controller_proto.cc
   listen_address.cc
   request_limits.cc
   request_parsing.cc

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "server/bindings.h"
+#include "server/controller_proto.h"
 #include "spdlog/fmt/fmt.h"
 
 namespace armbench::server {
@@ -96,8 +96,8 @@ class SizeWalk {
     }
     // (The per-expression bound, the one the bindings apply: said here first, so a single huge
     // expression is named as such rather than as the request's total.)
-    if (text.size() > internal::kMaxExpressionBytes) {
-      return absl::ResourceExhaustedError(absl::StrCat(path, ": must be <= ", internal::kMaxExpressionBytes,
+    if (text.size() > kMaxExpressionBytes) {
+      return absl::ResourceExhaustedError(absl::StrCat(path, ": must be <= ", kMaxExpressionBytes,
                                                        " bytes (server limit), got ", text.size()));
     }
     text_bytes_ += text.size();

@@ -9,10 +9,16 @@
 #include "absl/strings/str_cat.h"
 #include "grpcpp/support/byte_buffer.h"
 #include "grpcpp/support/method_handler.h"
+#include "base/check.h"
 #include "scenes/presets.h"
+#include "server/controller_proto.h"
 #include "server/request_parsing.h"
 
 namespace armbench::server {
+
+using base::Check;
+using base::FieldPath;
+
 namespace {
 
 // The generated service's method indices (the order of `service ArmBench` in the proto).
@@ -102,13 +108,11 @@ grpc::Status Service::ListControllers(grpc::ServerContext*,
                                       const v1::ListControllersRequest* request,
                                       v1::ListControllersResponse* response) {
   if (draining_) return Unavailable();
-  controllers::ControllerSet defaults;
   if (!request->preset().empty()) {
     auto preset = scenes::FindPreset(request->preset());
     if (!preset.ok()) return ToGrpc(preset.status());
-    defaults = preset->controllers;
   }
-  *response = DescribeControllers(defaults);
+  *response = DescribeControllers(request->preset());
   return grpc::Status::OK;
 }
 
@@ -132,12 +136,14 @@ grpc::Status Service::SimulateWith(grpc::ServerContext* context,
   auto run = ResolveScenario(request.preset(), request.scene(), request.faults(),
                              request.reference(), request.options());
   if (!run.ok()) return ToGrpc(run.status());
-  if (absl::Status s = ApplyController(request.controller(), "", &run->scenario); !s.ok()) {
+  const FieldPath controller = FieldPath().Field("controller");
+  if (absl::Status s = ApplyController(request.controller(), controller, &run->scenario);
+      !s.ok()) {
     return ToGrpc(s);
   }
   if (absl::Status s = CheckRunCost(run->scenario, options_); !s.ok()) return ToGrpc(s);
   std::vector<PlannedRun> planned;
-  planned.push_back({*std::move(run), "", ""});
+  planned.push_back({*std::move(run), "", controller});
   return AdmitAndStream<Response>(context, writer, std::move(planned), request.summary_only());
 }
 
@@ -158,23 +164,24 @@ grpc::Status Service::CompareWith(grpc::ServerContext* context, const v1::Compar
   std::set<std::string> labels;
   for (int i = 0; i < request.runs_size(); ++i) {
     const v1::ComparedRun& compared = request.runs(i);
-    const std::string prefix = absl::StrCat("runs[", i, "].");
+    const FieldPath run_path = FieldPath().Field("runs").Index(static_cast<std::size_t>(i));
+    const FieldPath controller = run_path.Field("controller");
     if (!HasController(compared.controller())) {
-      return Error(grpc::StatusCode::INVALID_ARGUMENT,
-                   absl::StrCat(prefix, "controller: must select a controller"));
+      return ToGrpc(Check::Invalid(controller, "must select a controller"));
     }
     ResolvedRun run = *base;
-    if (absl::Status s = ApplyController(compared.controller(), prefix, &run.scenario); !s.ok()) {
+    if (absl::Status s = ApplyController(compared.controller(), controller, &run.scenario);
+        !s.ok()) {
       return ToGrpc(s);
     }
-    std::string label = compared.label().empty()
-                            ? std::string(controllers::ControllerName(run.scenario.controller))
-                            : compared.label();
+    std::string label =
+        compared.label().empty() ? run.scenario.controller.name : compared.label();
     if (!labels.insert(label).second) {
       return Error(grpc::StatusCode::INVALID_ARGUMENT,
-                   absl::StrCat(prefix, "label: must be unique, got '", label, "' twice"));
+                   absl::StrCat(run_path.Field("label").str(), ": must be unique, got '", label,
+                                "' twice"));
     }
-    planned.push_back({std::move(run), std::move(label), prefix});
+    planned.push_back({std::move(run), std::move(label), controller});
   }
   return AdmitAndStream<Response>(context, writer, std::move(planned), request.summary_only());
 }

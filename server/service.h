@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "armbench/v1/armbench.grpc.pb.h"
+#include "base/field_path.h"
 #include "server/call_registry.h"
 #include "server/options.h"
 #include "server/request_limits.h"
@@ -69,7 +70,7 @@ class Service final : public v1::ArmBench::Service {
   struct PlannedRun {
     ResolvedRun run;
     std::string label;
-    std::string field_prefix;  // "runs[2]." in a Compare
+    base::FieldPath controller_path;  // the run's Controller: "controller", "runs[2].controller"
   };
   /// A built run.
   struct Job {

@@ -92,14 +92,8 @@ struct Service::CallState {
 };
 
 absl::StatusOr<Service::Job> Service::BuildJob(PlannedRun planned) {
-  auto sim = sim::Simulation::Create(planned.run.scenario);
-  if (!sim.ok()) {
-    std::string message = RequestFieldPath(sim.status().message());
-    if (absl::StartsWith(message, "controller.")) {
-      message = absl::StrCat(planned.field_prefix, message);
-    }
-    return absl::Status(sim.status().code(), message);
-  }
+  auto sim = sim::Simulation::Create(planned.run.scenario, planned.controller_path);
+  if (!sim.ok()) return sim.status();
   Job job;
   job.run_id = absl::StrFormat("r%06d", next_run_++);
   job.label = std::move(planned.label);
@@ -141,7 +135,7 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
   if (run_hook_) run_hook_(job.run_id);
   const scenes::Scenario& s = job.sim->scenario();
   spdlog::info("run {} start: preset={} controller={}{} steps={} dt={} samples={}", job.run_id,
-               SceneName(s), controllers::ControllerName(s.controller),
+               SceneName(s), s.controller.name,
                job.label.empty() ? "" : absl::StrCat(" label=", job.label), job.sim->total_steps(),
                s.options.dt, summary_only ? 0 : job.sim->expected_samples());
   const std::function<bool()> cancelled = [&] {
@@ -210,7 +204,7 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
   *r.mutable_summary() = SummaryToProto(result);
   push(std::move(r));
   spdlog::info("run {} end: preset={} controller={} reason={} steps={} samples={} wall={:.3f}s{}",
-               job.run_id, SceneName(s), controllers::ControllerName(s.controller),
+               job.run_id, SceneName(s), s.controller.name,
                sim::EndReasonName(result.reason), result.steps, result.samples,
                result.wall_time_s,
                result.detail.empty() ? "" : absl::StrCat(" (", result.detail, ")"));

@@ -18,9 +18,9 @@ target_link_libraries(armbench_test_health_proto PUBLIC protobuf::libprotobuf gR
 
 armbench_test(armbench_server_test
   SOURCES
-    bindings_test.cc
     call_registry_test.cc
     chunk_sink_test.cc
+    controller_proto_test.cc
     listen_address_test.cc
     request_limits_test.cc
     request_parsing_test.cc
