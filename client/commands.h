@@ -8,8 +8,12 @@
 #include "absl/status/statusor.h"
 #include "client/connection.h"
 #include "client/request.h"
+#include "client/stability.h"
 
 namespace armbench::client {
+
+/// `run`'s exit status when the run diverged (README, "Exit status").
+inline constexpr int kExitRunDiverged = 9;
 
 /// Output and display options shared by run and compare.
 struct OutputOptions {
@@ -21,15 +25,36 @@ struct OutputOptions {
 
 absl::StatusOr<int> ListPresets(Connection& connection);
 absl::StatusOr<int> ListControllers(Connection& connection, const std::string& preset);
+/// show-preset: by default the preset's resolved request naming the preset; `standalone`: the
+/// same values without the preset name, clear_* flags or options.decimation.
+struct ShowOptions {
+  bool standalone{false};
+  double sample_rate_hz{0.0};  ///< > 0: write options.decimation for this rate
+};
 absl::StatusOr<int> ShowPreset(Connection& connection, const std::string& preset,
-                               const std::string& controller);
+                               const std::string& controller, const ShowOptions& options = {});
 absl::StatusOr<int> RunCommand(Connection& connection, const RequestSpec& spec,
                                const OutputOptions& output);
 absl::StatusOr<int> CompareCommand(Connection& connection, const RequestSpec& spec,
                                    const std::vector<std::string>& controllers,
                                    const OutputOptions& output);
+struct BenchOptions {
+  std::string suite_path;
+  std::string junit_path;     ///< empty: no JUnit XML
+  bool progress{true};
+  std::string case_name;      ///< --case: only this case; empty: every case
+  std::string out_dir;        ///< --out: DIR/summary.json, failing cases' trajectories
+  std::string baseline_path;  ///< --baseline OLD/summary.json (of an earlier --out)
+  double tolerance{0.05};     ///< --tolerance, as a fraction
+};
+
+/// The step-size study of `controllers` on the scenario: table on stdout, figures and data in
+/// output.out_dir.
+absl::StatusOr<int> StabilityCommand(Connection& connection, const RequestSpec& spec,
+                                     const std::vector<std::string>& controllers,
+                                     const StabilitySettings& settings,
+                                     const OutputOptions& output);
 /// Exit 0 when every check passes, 1 otherwise.
-absl::StatusOr<int> BenchCommand(Connection& connection, const std::string& suite_path,
-                                 const std::string& junit_path, bool progress);
+absl::StatusOr<int> BenchCommand(Connection& connection, const BenchOptions& options);
 
 }  // namespace armbench::client

@@ -12,10 +12,12 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "client/scenario_file.h"
 #include "client/table.h"
+#include "server/scenario_file.h"
 
 namespace armbench::client {
+
+using server::MessageToJson;
 namespace {
 
 namespace pb = google::protobuf;
@@ -44,6 +46,15 @@ constexpr MetricDoc kMetrics[] = {
     {"max_theta_hat", "", false},
     {"final_zeta", "", false},
     {"final_theta_hat", "", false},
+    // Assumption 4 along the run (sim/controllability.h), when options.controllability is on.
+    {"controllability_min_margin", "", false},
+    {"controllability_fail_fraction", "", true},
+    {"controllability_first_violation_time", "s", false},
+    {"controllability_last_violation_time", "s", false},
+    {"controllability_lambda_min", "", false},
+    {"controllability_lambda_max", "", false},
+    {"alpha_min_eigenvalue", "", false},
+    {"alpha_first_not_positive_time", "s", false},
 };
 
 const MetricDoc* FindMetric(std::string_view name) {
@@ -132,6 +143,14 @@ std::string Relative(const std::string& path, const std::string& base_dir) {
 std::string_view MetricUnit(std::string_view metric) {
   const MetricDoc* doc = FindMetric(metric);
   return doc ? doc->unit : std::string_view();
+}
+
+bool IsKnownMetric(std::string_view metric) { return FindMetric(metric) != nullptr; }
+
+std::vector<std::string> KnownMetrics() {
+  std::vector<std::string> names;
+  for (const MetricDoc& doc : kMetrics) names.emplace_back(doc.name);
+  return names;
 }
 
 bool LowerIsBetter(std::string_view metric) {

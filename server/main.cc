@@ -134,6 +134,10 @@ int main(int argc, char** argv) {
                  "soft limit on open files (connections); 0: raise it to the hard limit")
       ->capture_default_str()
       ->check(AtLeast<std::int64_t>(0));
+  app.add_option("--max-sweep-runs", o.max_sweep_runs,
+                 "runs per Sweep call (each is validated before any starts)")
+      ->capture_default_str()
+      ->check(AtLeast(1));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));

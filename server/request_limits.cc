@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "scenes/urdf_arm.h"
 #include "server/controller_proto.h"
 #include "spdlog/fmt/fmt.h"
 
@@ -78,7 +79,10 @@ class SizeWalk {
             " (server limit), got ", segments_, " by here"));
       }
     } else if (name == "runs") {
-      bound = limits_.max_compare_runs;
+      bound = f->containing_type()->name() == "SweepRequest" ? limits_.max_sweep_runs
+                                                             : limits_.max_compare_runs;
+    } else if (name == "set") {
+      bound = limits_.max_set_entries;
     }
     if (n <= bound) return absl::OkStatus();
     return absl::ResourceExhaustedError(
@@ -88,7 +92,14 @@ class SizeWalk {
   absl::Status CheckText(const pb::FieldDescriptor* f, const std::string& path,
                          const std::string& text) {
     const std::string& name = f->name();
-    if (name == "label" || name == "preset") {
+    if (name == "urdf") {  // a whole model, bounded on its own (scenes/urdf_arm.h)
+      if (text.size() <= limits_.max_urdf_bytes) return absl::OkStatus();
+      return absl::ResourceExhaustedError(absl::StrCat(
+          path, ": must be <= ", limits_.max_urdf_bytes, " bytes (server limit), got ",
+          text.size()));
+    }
+    if (name == "label" || name == "preset" || name == "model" || name == "variant" ||
+        name == "key") {
       if (text.size() <= limits_.max_name_bytes) return absl::OkStatus();
       return absl::ResourceExhaustedError(absl::StrCat(
           path, ": must be <= ", limits_.max_name_bytes, " bytes (server limit), got ",
@@ -118,11 +129,14 @@ RequestLimits RequestLimits::FromOptions(const ServerOptions& options) {
   RequestLimits limits;
   limits.max_list_entries = options.max_joints;
   limits.max_compare_runs = options.max_compare_runs;
+  limits.max_sweep_runs = options.max_sweep_runs;
+  limits.max_urdf_bytes = scenes::kMaxUrdfBytes;
   return limits;
 }
 
-absl::Status CheckRequestSize(const pb::Message& request, const RequestLimits& limits) {
-  return SizeWalk(limits).Visit(request, "");
+absl::Status CheckRequestSize(const pb::Message& request, const RequestLimits& limits,
+                              const std::string& prefix) {
+  return SizeWalk(limits).Visit(request, prefix);
 }
 
 absl::Status CheckRunCost(const scenes::Scenario& s, const ServerOptions& options) {

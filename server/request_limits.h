@@ -8,9 +8,11 @@
 #include <string_view>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "google/protobuf/message.h"
 #include "scenes/scenario.h"
 #include "server/options.h"
+#include "server/overrides.h"
 
 namespace armbench::server {
 
@@ -20,11 +22,15 @@ struct RequestLimits {
   int max_list_entries{64};           ///< any list without its own bound (links, q0, …)
   int max_segments_per_actuator{256}; ///< faults.actuators[i].segments
   int max_segments_total{1024};       ///< over all actuators of a request
-  int max_compare_runs{16};           ///< CompareRequest.runs
+  int max_compare_runs{16};           ///< CompareRequest.runs, StabilityRequest.runs
+  int max_sweep_runs{1024};           ///< SweepRequest.runs
+  int max_set_entries{kMaxSetEntries};  ///< `set` of any request (server/overrides.h)
   std::size_t max_name_bytes{256};    ///< labels and preset names (tagged on every message)
   std::size_t max_total_text_bytes{64 << 10};  ///< every other string of the request, summed
+  std::size_t max_urdf_bytes{std::size_t{1} << 20};  ///< scene.arm.urdf (not in the sum above)
 
-  /// The limits implied by the server's options (--max-joints, --max-compare-runs).
+  /// The limits implied by the server's options (--max-joints, --max-compare-runs,
+  /// --max-sweep-runs).
   static RequestLimits FromOptions(const ServerOptions& options);
 };
 
@@ -32,8 +38,25 @@ struct RequestLimits {
 /// ("faults.actuators[0].segments: must have <= 256 entries (server limit), got 100000").
 /// Walks the message by reflection, so a field added later is bounded too. Linear in the
 /// request's size and allocation-free apart from the error.
+/// `prefix` goes in front of every path ("runs[3]." for one run of a Sweep, whose runs are
+/// bounded one by one: each is a run of its own).
 absl::Status CheckRequestSize(const google::protobuf::Message& request,
-                              const RequestLimits& limits);
+                              const RequestLimits& limits, const std::string& prefix = "");
+
+/// `request` with its `set` entries applied (server/overrides.h): its size is checked before
+/// (the entries are bounded before they are parsed) and after (what they added is bounded too).
+/// Points at `request` itself when it has no entries, else at `*scratch`.
+template <class Request>
+absl::StatusOr<const Request*> WithSetsApplied(const Request& request,
+                                               const RequestLimits& limits, Request* scratch,
+                                               const std::string& prefix = "") {
+  if (absl::Status s = CheckRequestSize(request, limits, prefix); !s.ok()) return s;
+  if (request.set_size() == 0) return &request;
+  *scratch = request;
+  if (absl::Status s = ApplySets(scratch); !s.ok()) return s;
+  if (absl::Status s = CheckRequestSize(*scratch, limits, prefix); !s.ok()) return s;
+  return scratch;
+}
 
 /// A run's cost against the server's limits, from its resolved scenario alone (nothing built):
 /// links, duration, steps (duration / dt) and the control period's steps (control_period / dt).

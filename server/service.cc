@@ -12,7 +12,9 @@
 #include "base/check.h"
 #include "scenes/presets.h"
 #include "server/controller_proto.h"
+#include "server/overrides.h"
 #include "server/request_parsing.h"
+#include "server/urdf_models.h"
 
 namespace armbench::server {
 
@@ -25,6 +27,8 @@ namespace {
 constexpr int kListControllersMethod = 1;
 constexpr int kSimulateMethod = 2;
 constexpr int kCompareMethod = 3;
+constexpr int kSweepMethod = 5;
+constexpr int kStabilityMethod = 6;
 
 }  // namespace
 
@@ -78,6 +82,33 @@ void Service::ParseRequestsHere() {
             bytes.Clear();
             return CompareWith<v1::CompareResponse>(context, request, stream);
           }));
+  MarkMethodStreamed(
+      kSweepMethod,
+      new grpc::internal::SplitServerStreamingHandler<ByteBuffer, v1::SweepResponse>(
+          [this](grpc::ServerContext* context,
+                 grpc::ServerSplitStreamer<ByteBuffer, v1::SweepResponse>* stream) {
+            ByteBuffer bytes;
+            v1::SweepRequest request;
+            if (!stream->Read(&bytes)) return grpc::Status(grpc::StatusCode::CANCELLED, "no request");
+            if (absl::Status s = ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
+            bytes.Clear();
+            return SweepWith(context, request, stream);
+          }));
+  MarkMethodStreamed(
+      kStabilityMethod,
+      new grpc::internal::StreamedUnaryHandler<ByteBuffer, v1::StabilityResponse>(
+          [this](grpc::ServerContext* context,
+                 grpc::ServerUnaryStreamer<ByteBuffer, v1::StabilityResponse>* stream) {
+            ByteBuffer bytes;
+            v1::StabilityRequest request;
+            if (!stream->Read(&bytes)) return grpc::Status(grpc::StatusCode::CANCELLED, "no request");
+            if (absl::Status s = ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
+            bytes.Clear();
+            v1::StabilityResponse response;
+            grpc::Status status = Stability(context, &request, &response);
+            if (status.ok()) stream->Write(response);
+            return status;
+          }));
 }
 
 void Service::BeginDrain() { draining_ = true; }
@@ -101,6 +132,13 @@ grpc::Status Service::ListPresets(grpc::ServerContext*, const v1::ListPresetsReq
   for (const scenes::Scenario& preset : scenes::Presets()) {
     *response->add_presets() = PresetToProto(preset);
   }
+  return grpc::Status::OK;
+}
+
+grpc::Status Service::ListModels(grpc::ServerContext*, const v1::ListModelsRequest*,
+                                 v1::ListModelsResponse* response) {
+  if (draining_) return Unavailable();
+  *response = DescribeModels();
   return grpc::Status::OK;
 }
 
@@ -132,19 +170,20 @@ grpc::Status Service::SimulateWith(grpc::ServerContext* context,
   const absl::Cleanup ended = [this] { calls_.NoteCallEnded(); };
   if (draining_) return Unavailable();
   // Sizes before anything is resolved, costs before admission, admission before building.
-  if (absl::Status s = CheckRequestSize(request, limits_); !s.ok()) return ToGrpc(s);
-  auto run = ResolveScenario(request.preset(), request.scene(), request.faults(),
-                             request.reference(), request.options());
+  v1::SimulateRequest scratch;
+  auto with_sets = WithSetsApplied(request, limits_, &scratch);
+  if (!with_sets.ok()) return ToGrpc(with_sets.status());
+  const v1::SimulateRequest& r = **with_sets;
+  auto run = ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
   if (!run.ok()) return ToGrpc(run.status());
   const FieldPath controller = FieldPath().Field("controller");
-  if (absl::Status s = ApplyController(request.controller(), controller, &run->scenario);
-      !s.ok()) {
+  if (absl::Status s = ApplyController(r.controller(), controller, &run->scenario); !s.ok()) {
     return ToGrpc(s);
   }
   if (absl::Status s = CheckRunCost(run->scenario, options_); !s.ok()) return ToGrpc(s);
   std::vector<PlannedRun> planned;
-  planned.push_back({*std::move(run), "", controller});
-  return AdmitAndStream<Response>(context, writer, std::move(planned), request.summary_only());
+  planned.push_back({*std::move(run), "", controller, nullptr});
+  return AdmitAndStream<Response>(context, writer, std::move(planned), r.summary_only());
 }
 
 template <class Response, class Writer>
@@ -152,18 +191,20 @@ grpc::Status Service::CompareWith(grpc::ServerContext* context, const v1::Compar
                                   Writer* writer) {
   const absl::Cleanup ended = [this] { calls_.NoteCallEnded(); };
   if (draining_) return Unavailable();
-  if (request.runs_size() == 0) {
+  v1::CompareRequest scratch;
+  auto with_sets = WithSetsApplied(request, limits_, &scratch);
+  if (!with_sets.ok()) return ToGrpc(with_sets.status());
+  const v1::CompareRequest& r = **with_sets;
+  if (r.runs_size() == 0) {
     return Error(grpc::StatusCode::INVALID_ARGUMENT, "runs: must have >= 1 run, got 0");
   }
-  if (absl::Status s = CheckRequestSize(request, limits_); !s.ok()) return ToGrpc(s);
-  auto base = ResolveScenario(request.preset(), request.scene(), request.faults(),
-                              request.reference(), request.options());
+  auto base = ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
   if (!base.ok()) return ToGrpc(base.status());
   if (absl::Status s = CheckRunCost(base->scenario, options_); !s.ok()) return ToGrpc(s);
   std::vector<PlannedRun> planned;
   std::set<std::string> labels;
-  for (int i = 0; i < request.runs_size(); ++i) {
-    const v1::ComparedRun& compared = request.runs(i);
+  for (int i = 0; i < r.runs_size(); ++i) {
+    const v1::ComparedRun& compared = r.runs(i);
     const FieldPath run_path = FieldPath().Field("runs").Index(static_cast<std::size_t>(i));
     const FieldPath controller = run_path.Field("controller");
     if (!HasController(compared.controller())) {
@@ -181,9 +222,9 @@ grpc::Status Service::CompareWith(grpc::ServerContext* context, const v1::Compar
                    absl::StrCat(run_path.Field("label").str(), ": must be unique, got '", label,
                                 "' twice"));
     }
-    planned.push_back({std::move(run), std::move(label), controller});
+    planned.push_back({std::move(run), std::move(label), controller, nullptr});
   }
-  return AdmitAndStream<Response>(context, writer, std::move(planned), request.summary_only());
+  return AdmitAndStream<Response>(context, writer, std::move(planned), r.summary_only());
 }
 
 }  // namespace armbench::server

@@ -4,7 +4,9 @@
 // Split by job: server/status.* (statuses), server/call_registry.* (live calls, stall watchdog),
 // server/run_header.* (a run's header), server/request_limits.* (size and cost bounds),
 // server/request_parsing.* (requests parsed with field-named errors), server/streaming.cc (runs
-// and their stream), this file's .cc (the handlers).
+// and their stream), this file's .cc (the handlers of Simulate, Compare and the lists), and one
+// file per newer call: server/sweep_call.cc, server/stability_call.cc, server/control_call.cc,
+// which share server/service_call.h and use the same registry, statuses, header and guards.
 
 #include <atomic>
 #include <chrono>
@@ -16,6 +18,7 @@
 
 #include "armbench/v1/armbench.grpc.pb.h"
 #include "base/field_path.h"
+#include "controllers/controller.h"
 #include "server/call_registry.h"
 #include "server/options.h"
 #include "server/request_limits.h"
@@ -36,6 +39,8 @@ class Service final : public v1::ArmBench::Service {
 
   grpc::Status ListPresets(grpc::ServerContext* context, const v1::ListPresetsRequest* request,
                            v1::ListPresetsResponse* response) override;
+  grpc::Status ListModels(grpc::ServerContext* context, const v1::ListModelsRequest* request,
+                          v1::ListModelsResponse* response) override;
   grpc::Status ListControllers(grpc::ServerContext* context,
                                const v1::ListControllersRequest* request,
                                v1::ListControllersResponse* response) override;
@@ -43,6 +48,16 @@ class Service final : public v1::ArmBench::Service {
                         grpc::ServerWriter<v1::SimulateResponse>* writer) override;
   grpc::Status Compare(grpc::ServerContext* context, const v1::CompareRequest* request,
                        grpc::ServerWriter<v1::CompareResponse>* writer) override;
+  /// In server/sweep_call.cc.
+  grpc::Status Sweep(grpc::ServerContext* context, const v1::SweepRequest* request,
+                     grpc::ServerWriter<v1::SweepResponse>* writer) override;
+  /// In server/stability_call.cc.
+  grpc::Status Stability(grpc::ServerContext* context, const v1::StabilityRequest* request,
+                         v1::StabilityResponse* response) override;
+  /// In server/control_call.cc.
+  grpc::Status Control(
+      grpc::ServerContext* context,
+      grpc::ServerReaderWriter<v1::ControlResponse, v1::ControlRequest>* stream) override;
 
   /// New calls are refused with UNAVAILABLE from now on.
   void BeginDrain();
@@ -61,8 +76,10 @@ class Service final : public v1::ArmBench::Service {
   const WorkerPool& pool() const { return pool_; }
   const CallRegistry& calls() const { return calls_; }
 
-  /// Test-only: called on the worker at the start of every run with its run id (a throw from
-  /// it stands for any failure inside a run, e.g. bad_alloc on a chunk). Set before serving.
+  /// Test-only: called at the start of every run with its run id, on the thread that runs it
+  /// (a pool worker; a Control call's handler; a Stability study's worker, with the study's
+  /// label): a throw from it stands for any failure inside a run, e.g. bad_alloc on a chunk.
+  /// Set before serving.
   using RunHook = std::function<void(const std::string& run_id)>;
   void SetRunHookForTesting(RunHook hook) { run_hook_ = std::move(hook); }
 
@@ -71,6 +88,8 @@ class Service final : public v1::ArmBench::Service {
     ResolvedRun run;
     std::string label;
     base::FieldPath controller_path;  // the run's Controller: "controller", "runs[2].controller"
+    // Replaces the scenario's law when set (a Control client's RemoteController).
+    std::unique_ptr<controllers::Controller> controller;
   };
   /// A built run.
   struct Job {
@@ -82,6 +101,7 @@ class Service final : public v1::ArmBench::Service {
   };
   template <class Response>
   struct CallState;
+  struct SweepRunState;  // server/sweep_call.cc
 
  private:
   template <class Response, class Writer>
@@ -90,18 +110,32 @@ class Service final : public v1::ArmBench::Service {
   template <class Response, class Writer>
   grpc::Status CompareWith(grpc::ServerContext* context, const v1::CompareRequest& request,
                            Writer* writer);
+  template <class Writer>
+  grpc::Status SweepWith(grpc::ServerContext* context, const v1::SweepRequest& request,
+                         Writer* writer);
+  void RunSweepRun(SweepRunState& run, const Call& call, const std::function<bool()>& cancelled,
+                   v1::SweepResponse* out);
+  /// Why a run was cancelled, for its summary and the log line ("" for a client's own cancel).
+  std::string CancelDetail(const Call& call) const;
+  /// The status of a streaming call that ended without a failure inside a run: stalled,
+  /// aborted, cancelled by its client, or cut short by shutdown; OK otherwise.
+  grpc::Status EndStatus(const Call& call, grpc::ServerContext* context) const;
   // Admission, then the simulations are built, then streamed (server/streaming.cc).
   template <class Response, class Writer>
   grpc::Status AdmitAndStream(grpc::ServerContext* context, Writer* writer,
                               std::vector<PlannedRun> planned, bool summary_only);
-  absl::StatusOr<Job> BuildJob(PlannedRun planned);
+  /// `run_id` empty: a fresh one (NewRunId).
+  absl::StatusOr<Job> BuildJob(PlannedRun planned, std::string run_id = "");
+  /// The job of `planned` once its simulation `sim` is built.
+  Job JobOf(PlannedRun planned, std::unique_ptr<sim::Simulation> sim, std::string run_id);
+  std::string NewRunId();
   template <class Response, class Writer>
   grpc::Status Stream(grpc::ServerContext* context, Writer* writer, std::vector<Job> jobs,
                       bool summary_only, std::vector<std::uint64_t>& ids,
                       WorkerPool::Admission admission);
   template <class Response>
   void RunJob(std::size_t index, CallState<Response>& state, bool summary_only);
-  // Routes Simulate, Compare and ListControllers through request_parsing (field-named errors
+  // Routes Simulate, Compare, Sweep, Stability and ListControllers through request_parsing (field-named errors
   // for bad UTF-8, which the generated handlers answer with INTERNAL and no message).
   void ParseRequestsHere();
 

@@ -17,6 +17,7 @@
 #include "server/chunk_sink.h"
 #include "server/run_header.h"
 #include "server/service.h"
+#include "server/service_call.h"
 #include "server/stream_queue.h"
 #include "sim/simulation.h"
 #include "spdlog/spdlog.h"
@@ -24,8 +25,6 @@
 namespace armbench::server {
 namespace {
 
-// How often a run without chunks (summary_only, sparse decimation) polls for cancellation.
-constexpr int kPollSteps = 1000;
 // Sample bytes that may wait per run between its worker and the stream's writer: enough chunks
 // to ride out the writer being descheduled for a few milliseconds without stalling the
 // simulation, few enough that a slow reader costs a bounded 2 MiB per run.
@@ -74,10 +73,10 @@ struct Service::CallState {
   std::atomic<bool> client_gone{false};  // the handler saw the call cancelled
 
   // The first failure inside a run (an exception), for the call's INTERNAL status.
-  void Fail(const std::string& run_id, const std::string& what) {
+  void Fail(std::string what) {
     {
       std::lock_guard lock(mu);
-      if (failure.empty()) failure = absl::StrCat("run ", run_id, " failed inside the server: ", what);
+      if (failure.empty()) failure = std::move(what);
     }
     queue.Close();  // the call ends now; the other runs stop within one chunk
   }
@@ -91,13 +90,48 @@ struct Service::CallState {
   std::string failure;  // guarded by mu
 };
 
-absl::StatusOr<Service::Job> Service::BuildJob(PlannedRun planned) {
-  auto sim = sim::Simulation::Create(planned.run.scenario, planned.controller_path);
+std::string Service::NewRunId() { return absl::StrFormat("r%06d", next_run_++); }
+
+std::string Service::CancelDetail(const Call& call) const {
+  if (call.stalled) {
+    return absl::StrFormat(
+        "stalled: a write waited %.1f s for the client to take data (--stall-timeout %g s)",
+        call.stalled_for_s.load(), options_.stall_timeout);
+  }
+  if (call.aborted) {
+    return "the server is shutting down; the stream did not end after its grace period";
+  }
+  if (cancel_all_) return "the server is shutting down (--grace-period over)";
+  return "";
+}
+
+grpc::Status Service::EndStatus(const Call& call, grpc::ServerContext* context) const {
+  if (call.stalled) {
+    return Error(grpc::StatusCode::CANCELLED,
+                 absl::StrFormat("cancelled: a write waited %.1f s for the client to take "
+                                 "data (--stall-timeout %g s)",
+                                 call.stalled_for_s.load(), options_.stall_timeout));
+  }
+  if (call.aborted) return Unavailable();
+  if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+  if (cancel_all_) return Unavailable();
+  return grpc::Status::OK;
+}
+
+absl::StatusOr<Service::Job> Service::BuildJob(PlannedRun planned, std::string run_id) {
+  auto sim = planned.controller
+                 ? sim::Simulation::Create(planned.run.scenario, std::move(planned.controller))
+                 : sim::Simulation::Create(planned.run.scenario, planned.controller_path);
   if (!sim.ok()) return sim.status();
+  return JobOf(std::move(planned), *std::move(sim), std::move(run_id));
+}
+
+Service::Job Service::JobOf(PlannedRun planned, std::unique_ptr<sim::Simulation> sim,
+                            std::string run_id) {
   Job job;
-  job.run_id = absl::StrFormat("r%06d", next_run_++);
+  job.run_id = run_id.empty() ? NewRunId() : std::move(run_id);
   job.label = std::move(planned.label);
-  job.sim = *std::move(sim);
+  job.sim = std::move(sim);
   job.chunk_samples =
       ChunkSamplesFor(job.sim->dof(), planned.run.chunk_samples, options_.max_chunk_bytes);
   job.header = BuildRunHeader(job.run_id, *job.sim, job.chunk_samples);
@@ -112,10 +146,7 @@ grpc::Status Service::AdmitAndStream(grpc::ServerContext* context, Writer* write
   // no more memory than the runs the server can hold.
   auto admission = pool_.TryAdmit(static_cast<int>(planned.size()));
   if (!admission) {
-    return Error(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                 absl::StrCat("server busy: ", pool_.pending(), " runs admitted (--workers ",
-                              pool_.workers(), ", --max-queue ", pool_.max_queue(),
-                              "); this call needs ", planned.size(), ", retry later"));
+    return Busy(pool_, absl::StrCat("this call needs ", planned.size()));
   }
   std::vector<Job> jobs;
   jobs.reserve(planned.size());
@@ -190,15 +221,7 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
   }
   if (result.reason == sim::EndReason::kCancelled && result.detail.empty()) {
     // Why, for the summary and the log line (a client's own cancel needs no explanation).
-    if (state.call.stalled) {
-      result.detail = absl::StrFormat(
-          "stalled: a write waited %.1f s for the client to take data (--stall-timeout %g s)",
-          state.call.stalled_for_s.load(), options_.stall_timeout);
-    } else if (state.call.aborted) {
-      result.detail = "the server is shutting down; the stream did not end after its grace period";
-    } else if (cancel_all_) {
-      result.detail = "the server is shutting down (--grace-period over)";
-    }
+    result.detail = CancelDetail(state.call);
   }
   Response r = Tagged<Response>(job.label);
   *r.mutable_summary() = SummaryToProto(result);
@@ -227,15 +250,9 @@ grpc::Status Service::Stream(grpc::ServerContext* context, Writer* writer, std::
     tasks.push_back([this, state, i, summary_only] {
       // Whatever happens in the run, its producer slot is given back (the writer waits for it).
       const absl::Cleanup done = [&state] { state->queue.ProducerDone(); };
-      try {
-        RunJob<Response>(i, *state, summary_only);
-      } catch (const std::exception& e) {
-        spdlog::error("run {} failed: {}: {}", state->jobs[i].run_id, typeid(e).name(), e.what());
-        state->Fail(state->jobs[i].run_id, e.what());
-      } catch (...) {
-        spdlog::error("run {} failed: a non-standard exception", state->jobs[i].run_id);
-        state->Fail(state->jobs[i].run_id, "a non-standard exception");
-      }
+      std::string failure =
+          Contained(state->jobs[i].run_id, [&] { RunJob<Response>(i, *state, summary_only); });
+      if (!failure.empty()) state->Fail(std::move(failure));
     });
   }
   admission.Submit(std::move(tasks), &ids);
@@ -281,16 +298,7 @@ grpc::Status Service::Stream(grpc::ServerContext* context, Writer* writer, std::
   if (std::string failure = state->Failure(); !failure.empty()) {
     return Error(grpc::StatusCode::INTERNAL, std::move(failure));
   }
-  if (state->call.stalled) {
-    return Error(grpc::StatusCode::CANCELLED,
-                 absl::StrFormat("cancelled: a write waited %.1f s for the client to take "
-                                 "data (--stall-timeout %g s)",
-                                 state->call.stalled_for_s.load(), options_.stall_timeout));
-  }
-  if (state->call.aborted) return Unavailable();
-  if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-  if (cancel_all_) return Unavailable();
-  return grpc::Status::OK;
+  return EndStatus(state->call, context);
 }
 
 // The writers the handlers stream through: the generated typed API and the split streamer the

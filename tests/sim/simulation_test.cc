@@ -8,7 +8,9 @@
 #include <thread>
 #include <vector>
 
+#include "controllers/pd.h"
 #include "controllers/proposed.h"
+#include "controllers/registry.h"
 #include "scenes/presets.h"
 
 namespace armbench::sim {
@@ -139,6 +141,33 @@ TEST(Simulation, SameScenarioTwiceGivesTheSameBits) {
   (*sim)->Run(&b);  // the same object again: Run() resets every state
   ExpectBitIdentical(a, b);
   ExpectBitIdentical(a, RunToTrajectory(s));
+}
+
+// An externally supplied law (what a Control client's adapter is): here the library's own PD
+// law behind the hook, which must give the same bits as the scenario selecting pd.
+TEST(Simulation, AnExternallySuppliedLawRunsExactlyLikeTheBuiltInOne) {
+  scenes::Scenario s = Preset("paper-arm3", 0.05);
+  s.controller = *controllers::TunedController("pd", s.name);
+  const Trajectory built_in = RunToTrajectory(s);
+  auto pd = controllers::Pd::Create(s.controller.params.As<controllers::PdParams>(), 3);
+  ASSERT_TRUE(pd.ok()) << pd.status();
+  s.controller = controllers::DefaultController(s.name);  // not built: the supplied law runs
+  auto sim = Simulation::Create(s, std::unique_ptr<controllers::Controller>(*std::move(pd)));
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  Trajectory supplied(3);
+  EXPECT_EQ((*sim)->Run(&supplied).reason, EndReason::kCompleted);
+  ExpectBitIdentical(built_in, supplied);
+}
+
+TEST(Simulation, RefusesASuppliedLawOfTheWrongDimension) {
+  const scenes::Scenario s = Preset("paper-arm3", 0.05);
+  auto pd = controllers::Pd::Create(controllers::PdParams{}, 2);
+  ASSERT_TRUE(pd.ok());
+  EXPECT_THAT(std::string(Simulation::Create(s, std::unique_ptr<controllers::Controller>(
+                                                    *std::move(pd)))
+                              .status()
+                              .message()),
+              HasSubstr("controller: must have dof 3 (the scene's), got 2"));
 }
 
 class Concurrent : public ::testing::TestWithParam<const char*> {};

@@ -1,0 +1,258 @@
+#include "server/overrides.h"
+
+#include <charconv>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "scenes/presets.h"
+#include "server/scenario_file.h"
+#include "server/translate.h"
+
+namespace armbench::server {
+namespace {
+
+bool ParseIndex(const std::string& text, std::size_t* index) {
+  if (text.empty()) return false;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), *index);
+  return ec == std::errc() && end == text.data() + text.size();
+}
+
+// A copy without source marks: an error in a --set value must not point at "line 1" of a file.
+YAML::Node Unmarked(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Scalar: return YAML::Node(node.Scalar());
+    case YAML::NodeType::Sequence: {
+      YAML::Node out(YAML::NodeType::Sequence);
+      for (const auto& item : node) out.push_back(Unmarked(item));
+      return out;
+    }
+    case YAML::NodeType::Map: {
+      YAML::Node out(YAML::NodeType::Map);
+      for (const auto& entry : node) out[entry.first.Scalar()] = Unmarked(entry.second);
+      return out;
+    }
+    default: return YAML::Node();
+  }
+}
+
+std::string Prefix(const SetOverride& set, std::size_t n) {
+  return JoinPath(std::vector<std::string>(set.path.begin(), set.path.begin() + n));
+}
+
+// `base` is the same place in the preset's resolved request (null when unknown): a list the
+// override reaches into starts as the preset's list, since a non-empty list replaces it whole.
+absl::Status ApplyAt(YAML::Node node, const YAML::Node& base, const SetOverride& set,
+                     std::size_t i) {
+  const std::string& key = set.path[i];
+  const bool last = i + 1 == set.path.size();
+  const std::string where = absl::StrCat(set.label, ": ", JoinPath(set.path));
+  const bool next_is_index = !last && [&] {
+    std::size_t unused = 0;
+    return ParseIndex(set.path[i + 1], &unused);
+  }();
+  const auto fresh = [&] {
+    return YAML::Node(next_is_index ? YAML::NodeType::Sequence : YAML::NodeType::Map);
+  };
+
+  if (node.IsScalar()) {
+    return absl::InvalidArgumentError(absl::StrCat(where, ": ", Prefix(set, i),
+                                                   " is a value, not a mapping or a list"));
+  }
+  if (node.IsSequence()) {
+    std::size_t index = 0;
+    if (!ParseIndex(key, &index)) {
+      return absl::InvalidArgumentError(absl::StrCat(where, ": ", Prefix(set, i),
+                                                     " is a list; expected an index, got '", key,
+                                                     "'"));
+    }
+    if (index > node.size()) {
+      return absl::InvalidArgumentError(absl::StrCat(where, ": index ", index, " is out of range (",
+                                                     Prefix(set, i), " has ", node.size(),
+                                                     " elements)"));
+    }
+    if (index == node.size()) node.push_back(last ? YAML::Clone(set.value) : fresh());
+    if (last) {
+      node[index] = YAML::Clone(set.value);
+      return absl::OkStatus();
+    }
+    if (!node[index].IsDefined() || node[index].IsNull()) node[index] = fresh();
+    const YAML::Node base_child =
+        base.IsSequence() && index < base.size() ? base[index] : YAML::Node();
+    return ApplyAt(node[index], base_child, set, i + 1);
+  }
+  // A mapping (or null, which becomes one).
+  if (last) {
+    if (set.value.IsNull()) {
+      if (node.IsMap()) node.remove(key);
+    } else {
+      node[key] = YAML::Clone(set.value);
+    }
+    return absl::OkStatus();
+  }
+  // (A key the preset lacks gives an invalid node, which must not be looked into.)
+  const YAML::Node base_child =
+      base.IsMap() && base[key].IsDefined() ? base[key] : YAML::Node();
+  if (!node[key].IsDefined() || node[key].IsNull()) {
+    node[key] = next_is_index && base_child.IsSequence() ? YAML::Clone(base_child) : fresh();
+  }
+  return ApplyAt(node[key], base_child, set, i + 1);
+}
+
+}  // namespace
+
+bool IndexesIntoList(const SetOverride& set) {
+  for (const std::string& part : set.path) {
+    std::size_t index = 0;
+    if (ParseIndex(part, &index)) return true;
+  }
+  return false;
+}
+
+std::string JoinPath(const std::vector<std::string>& path) { return absl::StrJoin(path, "."); }
+
+absl::StatusOr<SetOverride> ParseSetOverride(const std::string& flag, const std::string& label) {
+  const std::size_t eq = flag.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        label, ": expected PATH=VALUE (e.g. controller.proposed.k=50), got '", flag, "'"));
+  }
+  SetOverride set;
+  set.label = label;
+  // "faults.actuators[0].rho" → faults, actuators, 0, rho.
+  std::string path = flag.substr(0, eq);
+  for (char& c : path) {
+    if (c == '[') c = '.';
+  }
+  std::string cleaned;
+  for (char c : path) {
+    if (c != ']') cleaned += c;
+  }
+  for (absl::string_view part : absl::StrSplit(cleaned, '.')) {
+    if (part.empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(label, ": empty component in the path '", flag.substr(0, eq), "'"));
+    }
+    set.path.emplace_back(part);
+  }
+  set.value_text = flag.substr(eq + 1);
+  if (!set.value_text.empty()) {
+    auto value = ParseYaml(set.value_text, absl::StrCat(label, ": ", flag.substr(0, eq)));
+    if (!value.ok()) return value.status();
+    set.value = Unmarked(*value);
+  }
+  return set;
+}
+
+absl::Status ApplySetOverride(YAML::Node& root, const SetOverride& set, const YAML::Node& base) {
+  if (root.IsNull() || !root.IsDefined()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) {
+    return absl::InvalidArgumentError(absl::StrCat(set.label, ": the request is not a mapping"));
+  }
+  return ApplyAt(root, base, set, 0);
+}
+
+namespace {
+
+// The preset's resolved scenario as a tree; null when the preset is unknown (the request then
+// reports it by its own field).
+YAML::Node PresetTree(const YAML::Node& tree) {
+  if (!tree["preset"].IsScalar()) return YAML::Node();
+  auto preset = scenes::FindPreset(tree["preset"].Scalar());
+  if (!preset.ok()) return YAML::Node();
+  auto base = MessageToYaml(ScenarioToProto(*preset, kDefaultChunkSamples));
+  return base.ok() ? *base : YAML::Node();
+}
+
+// `controller.NAME.REST` of a Compare: the same override on every run comparing NAME.
+absl::Status ApplyToComparedRuns(YAML::Node& tree, const SetOverride& set) {
+  if (set.path.size() < 2) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(set.label, ": ", JoinPath(set.path),
+                     ": a Compare takes controller.NAME[.FIELD] (the runs comparing NAME), or "
+                     "runs.I.controller…"));
+  }
+  const std::string& name = set.path[1];
+  std::vector<std::size_t> comparing;
+  {
+    const YAML::Node& view = tree;  // const access: looking inserts nothing
+    const YAML::Node list = view["runs"];
+    for (std::size_t i = 0; list.IsSequence() && i < list.size(); ++i) {
+      const YAML::Node controller = list[i]["controller"];
+      if (controller.IsMap() && controller[name].IsDefined()) comparing.push_back(i);
+    }
+  }
+  int applied = 0;
+  for (const std::size_t i : comparing) {
+    SetOverride one = set;
+    one.path = {"runs", std::to_string(i)};
+    one.path.insert(one.path.end(), set.path.begin(), set.path.end());
+    if (absl::Status s = ApplySetOverride(tree, one); !s.ok()) return s;
+    ++applied;
+  }
+  if (applied == 0) {
+    return absl::InvalidArgumentError(absl::StrCat(set.label, ": ", JoinPath(set.path),
+                                                   ": no compared run uses controller '", name,
+                                                   "'"));
+  }
+  return absl::OkStatus();
+}
+
+// Applies entries [0, n) onto the request's tree; parses the result after each of them when
+// `parse_each` (to name the entry a failure belongs to), else once at the end.
+template <class Request>
+absl::Status ApplyEntries(const YAML::Node& original, const std::vector<std::string>& texts,
+                          std::size_t n, bool compare, bool parse_each, Request* request) {
+  YAML::Node tree = YAML::Clone(original);
+  YAML::Node base;
+  bool have_base = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string label = absl::StrCat("set[", i, "]");
+    auto set = ParseSetOverride(texts[i], label);
+    if (!set.ok()) return set.status();
+    if (!have_base && IndexesIntoList(*set)) {
+      base = PresetTree(tree);
+      have_base = true;
+    }
+    const absl::Status applied = compare && set->path.front() == "controller"
+                                     ? ApplyToComparedRuns(tree, *set)
+                                     : ApplySetOverride(tree, *set, base);
+    if (!applied.ok()) return applied;
+    if (parse_each || i + 1 == n) {
+      if (absl::Status parsed = YamlToMessage(tree, request, label); !parsed.ok()) return parsed;
+    }
+  }
+  return absl::OkStatus();
+}
+
+template <class Request>
+absl::Status ApplyAll(Request* request, bool compare) {
+  if (request->set_size() == 0) return absl::OkStatus();
+  if (request->set_size() > kMaxSetEntries) {
+    return absl::ResourceExhaustedError(absl::StrCat("set: must have <= ", kMaxSetEntries,
+                                                     " entries (server limit), got ",
+                                                     request->set_size()));
+  }
+  const std::vector<std::string> texts(request->set().begin(), request->set().end());
+  request->clear_set();
+  auto tree = MessageToYaml(*request);
+  if (!tree.ok()) return tree.status();
+  // One parse when every entry is good; a failure is replayed entry by entry, so that it is
+  // reported as the first entry the request cannot take.
+  const absl::Status status =
+      ApplyEntries(*tree, texts, texts.size(), compare, /*parse_each=*/false, request);
+  if (status.ok() || !absl::IsInvalidArgument(status)) return status;
+  Request scratch;
+  const absl::Status located =
+      ApplyEntries(*tree, texts, texts.size(), compare, /*parse_each=*/true, &scratch);
+  return located.ok() ? status : located;
+}
+
+}  // namespace
+
+absl::Status ApplySets(v1::SimulateRequest* request) { return ApplyAll(request, false); }
+absl::Status ApplySets(v1::CompareRequest* request) { return ApplyAll(request, true); }
+absl::Status ApplySets(v1::ControlStart* request) { return ApplyAll(request, false); }
+absl::Status ApplySets(v1::StabilityRequest* request) { return ApplyAll(request, true); }
+
+}  // namespace armbench::server

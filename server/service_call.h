@@ -1,0 +1,50 @@
+#pragma once
+// What the files of Service's calls share (server/service.cc, server/streaming.cc,
+// server/sweep_call.cc, server/stability_call.cc, server/control_call.cc), beyond the one
+// mechanism they all use: live calls and the stall watchdog (server/call_registry.h: Call,
+// CallRegistry::Registration, NowNs), statuses (server/status.h: Error, ToGrpc, Unavailable),
+// request bounds (server/request_limits.h) and run headers (server/run_header.h).
+
+#include <exception>
+#include <string>
+#include <typeinfo>
+
+#include "absl/strings/str_cat.h"
+#include "server/call_registry.h"
+#include "server/request_limits.h"
+#include "server/run_header.h"
+#include "server/service.h"
+#include "server/status.h"
+#include "spdlog/spdlog.h"
+
+namespace armbench::server {
+
+/// How often a run without chunks (summary_only, sparse decimation) polls for cancellation.
+inline constexpr int kPollSteps = 1000;
+
+/// The RESOURCE_EXHAUSTED of a call the pool cannot admit now.
+inline grpc::Status Busy(const WorkerPool& pool, const std::string& needs) {
+  return Error(grpc::StatusCode::RESOURCE_EXHAUSTED,
+               absl::StrCat("server busy: ", pool.pending(), " runs admitted (--workers ",
+                            pool.workers(), ", --max-queue ", pool.max_queue(), "); ", needs,
+                            ", retry later"));
+}
+
+/// Runs `body` (a run, on whatever thread runs it) and contains what it throws: the failure is
+/// logged and returned as "run ID failed inside the server: WHAT" (the call's INTERNAL status),
+/// "" when nothing was thrown.
+template <class Body>
+std::string Contained(const std::string& run_id, Body&& body) {
+  try {
+    body();
+    return "";
+  } catch (const std::exception& e) {
+    spdlog::error("run {} failed: {}: {}", run_id, typeid(e).name(), e.what());
+    return absl::StrCat("run ", run_id, " failed inside the server: ", e.what());
+  } catch (...) {
+    spdlog::error("run {} failed: a non-standard exception", run_id);
+    return absl::StrCat("run ", run_id, " failed inside the server: a non-standard exception");
+  }
+}
+
+}  // namespace armbench::server

@@ -1,0 +1,208 @@
+#include "server/stability_call.h"
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/cleanup/cleanup.h"
+#include "absl/strings/str_cat.h"
+#include "base/check.h"
+#include "base/field_path.h"
+#include "sim/stability.h"
+#include "server/service.h"
+#include "server/service_call.h"
+#include "server/translate.h"
+
+namespace armbench::server {
+namespace {
+
+grpc::Status Invalid(std::string message) {
+  return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, std::move(message));
+}
+
+// One study to run: the scenario of a controller and a bracket; the outcome lands in `out`.
+struct StudyTask {
+  scenes::Scenario scenario;
+  sim::StabilityBracket bracket;
+  std::string name;  // "proposed_known dt", for logs and failures
+  sim::StabilityOutcome out;
+  std::string failure;  // what a throw inside the study said; "" when none
+};
+
+v1::StabilityStudy StudyToProto(const StudyTask& task) {
+  v1::StabilityStudy study;
+  study.set_variable(task.bracket.variable == sim::StabilityVariable::kDt ? "dt"
+                                                                          : "control_period");
+  for (const sim::StabilityPoint& p : task.out.points) {
+    v1::StabilityPoint* point = study.add_points();
+    point->set_value(p.value);
+    point->set_reason(EndReasonToProto(p.reason));
+    if (p.metric.has_value()) point->set_metric(*p.metric);
+    point->set_passes(p.passes);
+    if (p.reason == sim::EndReason::kDiverged) {
+      point->set_cause(std::string(sim::DivergenceCauseName(p.cause)));
+    }
+    point->set_end_time(p.end_time);
+  }
+  if (task.out.reference_metric) study.set_reference_metric(*task.out.reference_metric);
+  if (task.out.largest_passing) study.set_largest_passing(*task.out.largest_passing);
+  if (task.out.smallest_failing) study.set_smallest_failing(*task.out.smallest_failing);
+  study.set_note(task.out.note);
+  return study;
+}
+
+}  // namespace
+
+grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const ServerOptions& options,
+                              const RequestLimits& limits, WorkerPool& pool,
+                              const std::function<bool()>& cancelled,
+                              const std::function<bool()>& shutting_down,
+                              const std::function<void(const std::string&)>& run_hook,
+                              v1::StabilityResponse* response) {
+  // Sizes (runs, set entries, texts) before anything is parsed or resolved.
+  v1::StabilityRequest scratch;
+  auto with_sets = WithSetsApplied(original, limits, &scratch);
+  if (!with_sets.ok()) return ToGrpc(with_sets.status());
+  const v1::StabilityRequest& request = **with_sets;
+  if (request.runs_size() == 0) return Invalid("runs: must have >= 1 run, got 0");
+  auto base = ResolveScenario(request.preset(), request.scene(), request.faults(),
+                              request.reference(), request.options());
+  if (!base.ok()) return ToGrpc(base.status());
+  if (absl::Status s = CheckRunCost(base->scenario, options); !s.ok()) return ToGrpc(s);
+  const scenes::RunOptions& o = base->scenario.options;
+
+  sim::StabilityBracket dt;
+  dt.variable = sim::StabilityVariable::kDt;
+  dt.low = request.dt().has_low() ? request.dt().low() : 1e-5;
+  dt.high = request.dt().has_high() ? request.dt().high() : 1e-3;
+  sim::StabilityBracket period;
+  period.variable = sim::StabilityVariable::kControlPeriod;
+  period.low = request.control_period().has_low() ? request.control_period().low() : o.dt;
+  period.high = request.control_period().has_high() ? request.control_period().high() : 100 * o.dt;
+  for (sim::StabilityBracket* b : {&dt, &period}) {
+    if (!request.metric().empty()) b->metric = request.metric();
+    if (request.has_tolerance()) b->tolerance = request.tolerance();
+    if (request.has_resolution()) b->resolution = request.resolution();
+  }
+  if (absl::Status s = sim::ValidateBracket(dt, base->scenario, "dt."); !s.ok()) return ToGrpc(s);
+  if (!request.skip_control_period()) {
+    if (absl::Status s = sim::ValidateBracket(period, base->scenario, "control_period.");
+        !s.ok()) {
+      return ToGrpc(s);
+    }
+  }
+  // The largest run of the dt study is its reference at dt.low.
+  if (const double steps = o.duration / dt.low; !(steps <= static_cast<double>(options.max_steps))) {
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        absl::StrCat("dt.low: duration / dt.low must be <= ", options.max_steps,
+                                     " steps (server limit --max-steps), got ", steps));
+  }
+
+  std::vector<std::string> labels;
+  std::vector<base::FieldPath> controller_paths;
+  // Per run: dt, then control period. Owned jointly with the tasks, so none refers into this
+  // frame.
+  const auto studies = std::make_shared<std::vector<std::unique_ptr<StudyTask>>>();
+  for (int i = 0; i < request.runs_size(); ++i) {
+    const v1::ComparedRun& compared = request.runs(i);
+    const std::string prefix = absl::StrCat("runs[", i, "].");
+    const base::FieldPath controller =
+        base::FieldPath().Field("runs").Index(static_cast<std::size_t>(i)).Field("controller");
+    if (!HasController(compared.controller())) {
+      return ToGrpc(base::Check::Invalid(controller, "must select a controller"));
+    }
+    ResolvedRun run = *base;
+    if (absl::Status s = ApplyController(compared.controller(), controller, &run.scenario);
+        !s.ok()) {
+      return ToGrpc(s);
+    }
+    std::string label =
+        compared.label().empty() ? run.scenario.controller.name : compared.label();
+    for (const std::string& seen : labels) {
+      if (seen == label) {
+        return Invalid(absl::StrCat(prefix, "label: must be unique, got '", label, "' twice"));
+      }
+    }
+    labels.push_back(label);
+    controller_paths.push_back(controller);
+    studies->push_back(std::make_unique<StudyTask>(
+        StudyTask{run.scenario, dt, absl::StrCat(label, " dt"), {}, {}}));
+    if (!request.skip_control_period()) {
+      studies->push_back(std::make_unique<StudyTask>(
+          StudyTask{run.scenario, period, absl::StrCat(label, " control_period"), {}, {}}));
+    }
+  }
+
+  // Admission before any simulation is built.
+  auto admission = pool.TryAdmit(static_cast<int>(studies->size()));
+  if (!admission) {
+    return Busy(pool, absl::StrCat("the study needs ", studies->size(), " workers' turns"));
+  }
+  // The scenario as given must build (every field checked before any run starts); one at a
+  // time, dropped at once.
+  const std::size_t per_run = request.skip_control_period() ? 1 : 2;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    if (auto sim = sim::Simulation::Create((*studies)[i * per_run]->scenario, controller_paths[i]);
+        !sim.ok()) {
+      return ToGrpc(sim.status());
+    }
+  }
+
+  std::vector<WorkerPool::Task> tasks;
+  for (std::size_t k = 0; k < studies->size(); ++k) {
+    tasks.push_back([studies, k, cancelled, run_hook] {
+      StudyTask& t = *(*studies)[k];
+      t.failure = Contained(t.name, [&] {
+        if (run_hook) run_hook(t.name);
+        t.out = sim::RunStabilityStudy(t.scenario, t.bracket, cancelled);
+      });
+    });
+  }
+  std::vector<std::uint64_t> ids;
+  // Whichever way this frame is left, no study is still running (nor will start) after it.
+  absl::Cleanup finish = [&] {
+    pool.Withdraw(ids);
+    pool.WaitDone(ids);
+  };
+  admission->Submit(std::move(tasks), &ids);
+  pool.WaitDone(ids);  // every study runs (a cancelled one ends at its next poll)
+  std::move(finish).Invoke();
+  for (const auto& study : *studies) {
+    if (!study->failure.empty()) {
+      return Error(grpc::StatusCode::INTERNAL, study->failure);
+    }
+  }
+  if (cancelled()) {
+    if (shutting_down()) return Unavailable();
+    return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+  }
+
+  response->set_metric(dt.metric);
+  response->set_tolerance(dt.tolerance);
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    v1::StabilityResult* result = response->add_results();
+    result->set_label(labels[i]);
+    *result->mutable_dt() = StudyToProto(*(*studies)[i * per_run]);
+    if (per_run == 2) {
+      *result->mutable_control_period() = StudyToProto(*(*studies)[i * per_run + 1]);
+    }
+  }
+  return grpc::Status::OK;
+}
+
+// The step-size study: its studies run on the same pool as the streams.
+grpc::Status Service::Stability(grpc::ServerContext* context, const v1::StabilityRequest* request,
+                                v1::StabilityResponse* response) {
+  const absl::Cleanup ended = [this] { calls_.NoteCallEnded(); };
+  if (draining_) return Unavailable();
+  const std::function<bool()> cancelled = [this, context] {
+    return cancel_all_.load() || context->IsCancelled();
+  };
+  const std::function<bool()> shutting_down = [this] { return cancel_all_.load(); };
+  return RunStabilityCall(*request, options_, limits_, pool_, cancelled, shutting_down, run_hook_,
+                          response);
+}
+
+}  // namespace armbench::server
