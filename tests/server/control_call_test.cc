@@ -8,7 +8,9 @@
 #include <cstring>
 #include <functional>
 #include <limits>
+#include <new>
 #include <optional>
+#include <string>
 #include <thread>
 
 #include "tests/server/test_server.h"
@@ -258,6 +260,71 @@ TEST_F(ControlCallTest, IsAdmittedThroughTheWorkerPool) {
   EXPECT_TRUE(server->service().pool().WaitIdle(std::chrono::steady_clock::now() +
                                                 std::chrono::seconds(10)));
   EXPECT_TRUE(testing::Simulate(*stub, testing::ShortArm3(0.01)).status.ok());
+}
+
+// Sizes before anything is parsed, costs before admission.
+TEST_F(ControlCallTest, OversizedAndCostlyStartsAreRefusedNamingTheBound) {
+  const auto never = [](const v1::Observation&) -> std::optional<std::vector<double>> {
+    ADD_FAILURE() << "no tick expected";
+    return std::nullopt;
+  };
+  v1::ControlStart start = Arm3(0.01);
+  for (int i = 0; i < 65; ++i) start.add_set("options.duration=0.01");
+  ControlResult r = Control(*stub_, start, never);
+  EXPECT_EQ(r.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(r.status.error_message(), "set: must have <= 64 entries (server limit), got 65");
+
+  start = Arm3(0.01);
+  start.set_label(std::string(300, 'x'));
+  r = Control(*stub_, start, never);
+  EXPECT_EQ(r.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(r.status.error_message(), "label: must be <= 256 bytes (server limit), got 300");
+
+  start = Arm3(100.0);  // over --max-duration 60
+  r = Control(*stub_, start, never);
+  EXPECT_EQ(r.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(r.status.error_message(), HasSubstr("options.duration: must be <= 60 s"));
+  EXPECT_FALSE(r.run.has_header);
+}
+
+// A throw inside the run (standing for bad_alloc) ends the call INTERNAL naming the run; the
+// worker slot is given back and the server goes on serving.
+TEST_F(ControlCallTest, AThrowInsideTheRunEndsTheCallInternalAndTheServerStaysUp) {
+  server_->service().SetRunHookForTesting([](const std::string& run_id) {
+    if (run_id == "r000001") throw std::bad_alloc();
+  });
+  const ControlResult failed = Control(*stub_, Arm3(0.01), Pd);
+  EXPECT_EQ(failed.status.error_code(), grpc::StatusCode::INTERNAL);
+  EXPECT_THAT(failed.status.error_message(), HasSubstr("run r000001 failed inside the server"));
+  EXPECT_TRUE(server_->service().WaitIdle(std::chrono::steady_clock::now() +
+                                          std::chrono::seconds(10)));
+  EXPECT_EQ(server_->service().pool().pending(), 0);
+  const ControlResult next = Control(*stub_, Arm3(0.001), Pd);
+  EXPECT_TRUE(next.status.ok()) << next.status.error_message();
+}
+
+// A client that takes long over an answer parks its worker slot: with the only worker held by
+// the Control run, a Simulate is admitted while the client thinks, and the run then goes on.
+TEST(ControlCallParkTest, AClientThatThinksLongFreesItsWorkerMeanwhile) {
+  ServerOptions options = testing::TestOptions();
+  options.workers = 1;
+  options.max_queue = 0;
+  auto server = testing::StartServer(options);
+  ASSERT_NE(server, nullptr);
+  auto stub = testing::InProcessStub(*server);
+  grpc::Status meanwhile;
+  const ControlResult r = Control(*stub, Arm3(0.001), [&](const v1::Observation& x) {
+    if (x.tick() == 2) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // > 1 s: parked
+      meanwhile = testing::Simulate(*stub, testing::ShortArm3(0.01)).status;
+    }
+    return Pd(x);
+  });
+  ASSERT_TRUE(r.status.ok()) << r.status.error_message();
+  EXPECT_EQ(r.observations, 100);
+  EXPECT_TRUE(meanwhile.ok()) << meanwhile.error_message();
+  EXPECT_TRUE(server->service().pool().WaitIdle(std::chrono::steady_clock::now() +
+                                                std::chrono::seconds(10)));
 }
 
 }  // namespace

@@ -91,6 +91,47 @@ TEST(RequestLimitsTest, TheRequestsTextsAreBoundedInTotal) {
                                     "expressions and texts must total <= 65536 bytes"));
 }
 
+// The newer calls' lists: `set` entries (of any request), a Sweep's runs (its own flag), and
+// each Sweep run bounded as a request of its own under its path.
+TEST(RequestLimitsTest, SetEntriesAndSweepRunsAreBounded) {
+  v1::SimulateRequest r;
+  for (int i = 0; i < 65; ++i) r.add_set("options.duration=0.1");
+  EXPECT_EQ(Message(CheckRequestSize(r, RequestLimits{})),
+            "set: must have <= 64 entries (server limit), got 65");
+  v1::ControlStart start;
+  for (int i = 0; i < 65; ++i) start.add_set("options.duration=0.1");
+  EXPECT_EQ(CheckRequestSize(start, RequestLimits{}).code(), absl::StatusCode::kResourceExhausted);
+
+  ServerOptions options;
+  options.max_sweep_runs = 3;
+  const RequestLimits limits = RequestLimits::FromOptions(options);
+  v1::SweepRequest sweep;
+  for (int i = 0; i < 4; ++i) sweep.add_runs();
+  EXPECT_EQ(Message(CheckRequestSize(sweep, limits)),
+            "runs: must have <= 3 entries (server limit), got 4");
+  v1::SweepRun run;
+  *run.mutable_request() = WithSegments(257);
+  EXPECT_EQ(Message(CheckRequestSize(run, limits, "runs[2].")),
+            "runs[2].request.faults.actuators[0].segments: must have <= 256 entries (server "
+            "limit), got 257");
+  run.Clear();
+  run.set_key(std::string(300, 'k'));
+  EXPECT_EQ(Message(CheckRequestSize(run, limits, "runs[0].")),
+            "runs[0].key: must be <= 256 bytes (server limit), got 300");
+}
+
+// A URDF is a whole model: bounded on its own (1 MiB, as scenes/urdf_arm.h), not by the
+// per-expression bound nor counted in the request's text total.
+TEST(RequestLimitsTest, AUrdfIsBoundedOnItsOwn) {
+  const RequestLimits limits = RequestLimits::FromOptions(ServerOptions{});
+  v1::SimulateRequest r;
+  r.mutable_scene()->mutable_arm()->set_urdf(std::string(200 << 10, ' '));
+  EXPECT_TRUE(CheckRequestSize(r, limits).ok());
+  r.mutable_scene()->mutable_arm()->set_urdf(std::string((1 << 20) + 1, ' '));
+  EXPECT_EQ(Message(CheckRequestSize(r, limits)),
+            "scene.arm.urdf: must be <= 1048576 bytes (server limit), got 1048577");
+}
+
 scenes::Scenario Arm3() { return *scenes::FindPreset("paper-arm3"); }
 
 TEST(RequestLimitsTest, StepCountsBeyondMaxStepsAreResourceExhaustedNamingTheFlag) {

@@ -1,8 +1,11 @@
 // The Stability RPC through a real in-process server: its answer, its field-named errors, and
-// admission on the worker pool.
+// admission on the worker pool, the request bounds, and a throw inside a study.
 #include "server/stability_call.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <new>
 
 #include "tests/server/test_server.h"
 
@@ -85,6 +88,62 @@ TEST(StabilityCall, MoreStudiesThanThePoolAdmitsAreRefusedAtOnce) {
   // Two studies (dt and control period) for one worker and no queue.
   const grpc::Status status = stub->Stability(&context, ShortStudy(), &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << status.error_message();
+}
+
+// Sizes before anything is parsed, costs before admission: `set` entries, runs, the duration.
+TEST(StabilityCall, OversizedAndCostlyRequestsAreRefusedNamingTheBound) {
+  ServerOptions options = TestOptions();
+  options.max_compare_runs = 2;
+  auto server = StartServer(options);
+  ASSERT_NE(server, nullptr);
+  auto stub = InProcessStub(*server);
+  const auto call = [&](const v1::StabilityRequest& request) {
+    grpc::ClientContext context;
+    v1::StabilityResponse response;
+    return stub->Stability(&context, request, &response);
+  };
+  v1::StabilityRequest sets = ShortStudy();
+  for (int i = 0; i < 65; ++i) sets.add_set("options.duration=0.2");
+  grpc::Status s = call(sets);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(s.error_message(), "set: must have <= 64 entries (server limit), got 65");
+
+  v1::StabilityRequest runs = ShortStudy();
+  for (int i = 0; i < 2; ++i) runs.add_runs()->mutable_controller()->mutable_pd();
+  s = call(runs);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(s.error_message(), "runs: must have <= 2 entries (server limit), got 3");
+
+  v1::StabilityRequest long_study = ShortStudy();
+  long_study.add_set("options.duration=100");  // over --max-duration 60, once applied
+  s = call(long_study);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(s.error_message(), ::testing::HasSubstr("options.duration: must be <= 60 s"));
+}
+
+// A throw inside a study (standing for bad_alloc) ends the call INTERNAL naming the study, every
+// study's worker is free again, and the server goes on serving.
+TEST(StabilityCall, AThrowInsideAStudyEndsTheCallInternalAndTheServerStaysUp) {
+  auto server = StartServer(TestOptions());
+  ASSERT_NE(server, nullptr);
+  auto stub = InProcessStub(*server);
+  server->service().SetRunHookForTesting([](const std::string& name) {
+    if (name == "proposed_known control_period") throw std::bad_alloc();
+  });
+  grpc::ClientContext context;
+  v1::StabilityResponse response;
+  const grpc::Status failed = stub->Stability(&context, ShortStudy(), &response);
+  EXPECT_EQ(failed.error_code(), grpc::StatusCode::INTERNAL);
+  EXPECT_THAT(failed.error_message(),
+              ::testing::HasSubstr("run proposed_known control_period failed inside the server"));
+  EXPECT_EQ(server->service().pool().pending(), 0);
+  v1::StabilityRequest dt_only = ShortStudy();
+  dt_only.set_skip_control_period(true);
+  grpc::ClientContext next_context;
+  v1::StabilityResponse next;
+  const grpc::Status ok = stub->Stability(&next_context, dt_only, &next);
+  EXPECT_TRUE(ok.ok()) << ok.error_message();
+  EXPECT_EQ(next.results_size(), 1);
 }
 
 }  // namespace

@@ -1,10 +1,13 @@
 // The Sweep RPC: every run answered once with its point, the same summaries as Simulate, runs
-// validated before any starts, admission bounded, cancellation.
+// validated before any starts, admission bounded, cancellation; the request bounds, a throw
+// inside a run, and shutdown delivering every point that ran.
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
+#include <new>
 #include <set>
 #include <thread>
 
@@ -171,6 +174,93 @@ TEST(SweepTest, ACancelledSweepEndsPromptlyAndFreesTheWorkers) {
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(20));
   EXPECT_TRUE(server->service().WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(10)));
   EXPECT_EQ(server->service().pool().pending(), 0);
+}
+
+// Each run is bounded as a request of its own, under its path, before anything is resolved:
+// its `set` entries and its fault segments.
+TEST(SweepTest, EachRunsListsAreBoundedNamingTheRun) {
+  auto server = testing::StartServer(TestOptions());
+  ASSERT_NE(server, nullptr);
+  auto stub = testing::InProcessStub(*server);
+  v1::SweepRequest sets;
+  *sets.add_runs() = SweepRunOf(0, "a", ShortMimo2(0.1, 50));
+  v1::SimulateRequest many_sets = ShortMimo2(0.1, 50);
+  for (int i = 0; i < 65; ++i) many_sets.add_set("options.duration=0.1");
+  *sets.add_runs() = SweepRunOf(1, "a", many_sets);
+  const SweepResult refused = Sweep(*stub, sets);
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(refused.status.error_message(),
+            "runs[1].request.set: must have <= 64 entries (server limit), got 65");
+  EXPECT_TRUE(refused.responses.empty());
+
+  v1::SweepRequest segments;
+  v1::SimulateRequest faulty = ShortMimo2(0.1, 50);
+  auto* actuator = faulty.mutable_faults()->add_actuators();
+  for (int i = 0; i < 257; ++i) actuator->add_segments()->set_rho("0.5");
+  *segments.add_runs() = SweepRunOf(0, "a", faulty);
+  const SweepResult too_many = Sweep(*stub, segments);
+  EXPECT_EQ(too_many.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(too_many.status.error_message(),
+              HasSubstr("runs[0].request.faults.actuators[0].segments: must have <= 256"));
+
+  // A `set` entry's own expansion is bounded too (checked again once applied).
+  v1::SweepRequest steps;
+  v1::SimulateRequest long_run = ShortMimo2(0.1, 50);
+  long_run.add_set("options.duration=1000");  // over --max-duration 60
+  *steps.add_runs() = SweepRunOf(0, "a", long_run);
+  const SweepResult costly = Sweep(*stub, steps);
+  EXPECT_EQ(costly.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(costly.status.error_message(), HasSubstr("runs[0].request.options.duration"));
+}
+
+// A throw inside one run (standing for bad_alloc) ends the sweep INTERNAL naming the run, and
+// the server goes on serving.
+TEST(SweepTest, AThrowInsideARunEndsTheSweepInternalAndTheServerStaysUp) {
+  auto server = testing::StartServer(TestOptions());
+  ASSERT_NE(server, nullptr);
+  auto stub = testing::InProcessStub(*server);
+  server->service().SetRunHookForTesting([](const std::string& run_id) {
+    if (run_id == "r000002") throw std::bad_alloc();
+  });
+  v1::SweepRequest request;
+  for (int i = 0; i < 4; ++i) *request.add_runs() = SweepRunOf(i, "a", ShortMimo2(0.1, 50));
+  const SweepResult failed = Sweep(*stub, request);
+  EXPECT_EQ(failed.status.error_code(), grpc::StatusCode::INTERNAL);
+  EXPECT_THAT(failed.status.error_message(), HasSubstr("run r000002 failed inside the server"));
+  EXPECT_TRUE(server->service().WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(10)));
+  EXPECT_EQ(server->service().pool().pending(), 0);
+  const SweepResult next = Sweep(*stub, request);
+  EXPECT_TRUE(next.status.ok()) << next.status.error_message();
+  EXPECT_EQ(next.responses.size(), 4u);
+}
+
+// Shutdown (the grace period over: CancelAll) mid-sweep: the runs not started are not, and
+// every run that started is answered (finished points are not lost); the call ends UNAVAILABLE.
+TEST(SweepTest, ShutdownDeliversEveryRunThatStarted) {
+  auto server = testing::StartServer(TestOptions());
+  ASSERT_NE(server, nullptr);
+  auto stub = testing::InProcessStub(*server);
+  std::atomic<int> started{0};
+  server->service().SetRunHookForTesting([&](const std::string&) { ++started; });
+  v1::SweepRequest request;
+  for (int i = 0; i < 40; ++i) *request.add_runs() = SweepRunOf(i, "a", ShortMimo2(0.2, 50));
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  auto reader = stub->Sweep(&context, request);
+  std::vector<v1::SweepResponse> responses(1);
+  ASSERT_TRUE(reader->Read(&responses[0]));  // the sweep is running
+  server->service().CancelAll();
+  v1::SweepResponse r;
+  while (reader->Read(&r)) responses.push_back(r);
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_EQ(static_cast<int>(responses.size()), started.load());
+  EXPECT_LT(responses.size(), 40u);
+  std::set<std::int64_t> points;
+  for (const v1::SweepResponse& response : responses) {
+    EXPECT_TRUE(points.insert(response.point()).second) << response.point();
+    EXPECT_TRUE(response.has_summary());
+  }
+  EXPECT_EQ(responses[0].summary().reason(), v1::END_REASON_COMPLETED);
 }
 
 }  // namespace
