@@ -7,10 +7,12 @@
 //
 // PATH is a base::FieldPath (see field_path.h); the status is INVALID_ARGUMENT.
 
+#include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
@@ -20,6 +22,14 @@ namespace armbench::base {
 
 /// Debian's Abseil has its own string_view (ABSL_USES_STD_STRING_VIEW off): convert for StrCat.
 inline absl::string_view ToAbsl(std::string_view v) { return {v.data(), v.size()}; }
+
+/// The shortest text that reads back as `v` ("0.1", "1e+19", "5e-324", "1.0000001e-05"): a
+/// value and the bound it broke never print alike when they differ (six digits did).
+inline std::string Shortest(double v) {
+  char text[32];
+  const auto end = std::to_chars(text, text + sizeof(text), v).ptr;
+  return std::string(text, end);
+}
 
 /// The bound of a real parameter, as declared in a schema (controllers/registry.h) and checked
 /// by Check::Satisfies.
@@ -46,9 +56,15 @@ struct Check {
     return absl::InvalidArgumentError(absl::StrCat(path.str(), ": ", ToAbsl(what)));
   }
   /// "PATH: must be <bound>, got <v>".
+  /// Integers print as integers (-2147483648, not -2.14748e+09), reals in full (Shortest).
   template <class T>
   static absl::Status Violated(const FieldPath& path, std::string_view bound, T got) {
-    return Invalid(path, absl::StrCat("must be ", ToAbsl(bound), ", got ", got));
+    if constexpr (std::is_floating_point_v<T>) {
+      return Invalid(path, absl::StrCat("must be ", ToAbsl(bound), ", got ",
+                                        Shortest(static_cast<double>(got))));
+    } else {
+      return Invalid(path, absl::StrCat("must be ", ToAbsl(bound), ", got ", got));
+    }
   }
 
   /// v not NaN and not ±Inf.

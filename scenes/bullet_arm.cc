@@ -60,6 +60,15 @@ absl::Status Validate(const ArmSpec& spec, const base::FieldPath& path) {
       }
     }
     if (auto s = CheckFiniteVector(at.Field("joint_axis"), link.joint_axis); !s.ok()) return s;
+    // The axis is normalised by its norm: a norm that overflows (components beyond ~1e154)
+    // would turn it into NaN/zero and the run would fail later, blamed on the state.
+    if (!std::isfinite(link.joint_axis.squaredNorm())) {
+      return Check::Invalid(
+          at.Field("joint_axis"),
+          absl::StrCat("its norm must be finite (|components| < 1e154), got (",
+                       link.joint_axis.x(), ", ", link.joint_axis.y(), ", ",
+                       link.joint_axis.z(), ")"));
+    }
     if (!(link.joint_axis.norm() > 1e-12)) {
       return Check::Invalid(at.Field("joint_axis"),
                             absl::StrCat("must be a nonzero vector, got (", link.joint_axis.x(),
@@ -73,6 +82,10 @@ absl::Status Validate(const ArmSpec& spec, const base::FieldPath& path) {
   if (auto s = CheckFiniteVector(path.Field("base_orientation"), spec.base_orientation);
       !s.ok()) {
     return s;
+  }
+  if (!std::isfinite(spec.base_orientation.squaredNorm())) {
+    return Check::Invalid(path.Field("base_orientation"),
+                          "its norm must be finite (|components| < 1e154)");
   }
   if (!(spec.base_orientation.norm() > 1e-12)) {
     return Check::Invalid(path.Field("base_orientation"), "must be a nonzero quaternion");

@@ -1,6 +1,7 @@
 #include "scenes/fault_model.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cassert>
 #include <cmath>
 #include <cstddef>
@@ -43,7 +44,18 @@ struct Actuator {
   }
 };
 
-std::string Interval(double a, double b) { return absl::StrCat("[", a, ", ", b, ")"); }
+// Shortest round-trip digits: two segments 1e-9 apart must not print as the same interval.
+std::string Interval(double a, double b) {
+  char text[64];
+  char* end = text;
+  *end++ = '[';
+  end = std::to_chars(end, text + sizeof(text), a).ptr;
+  *end++ = ',';
+  *end++ = ' ';
+  end = std::to_chars(end, text + sizeof(text), b).ptr;
+  *end++ = ')';
+  return std::string(text, end);
+}
 
 }  // namespace fault_model_internal
 

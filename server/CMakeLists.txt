@@ -1,15 +1,22 @@
 # armbench_server: proto ↔ scenario translation, the service, admission, streaming, shutdown.
 add_library(armbench_server
+  call_registry.cc
   chunk_sink.cc
   controller_proto.cc
   control_call.cc
+  listen_address.cc
   overrides.cc
   remote_controller.cc
+  request_limits.cc
+  request_parsing.cc
+  run_header.cc
   scenario_file.cc
   server.cc
   service.cc
-  sweep_call.cc
   stability_call.cc
+  status.cc
+  streaming.cc
+  sweep_call.cc
   translate.cc
   urdf_models.cc
   worker_pool.cc

@@ -43,24 +43,31 @@ using Clock = std::chrono::steady_clock;
 constexpr double kDefaultTickTimeout = 10.0;
 constexpr double kMaxTickTimeout = 600.0;
 
-grpc::Status Error(grpc::StatusCode code, std::string message) {
-  return grpc::Status(code, CappedMessage(std::move(message)));
-}
-
 // Copies an Eigen vector into a repeated field sized once (no allocation per tick).
 void Fill(google::protobuf::RepeatedField<double>* field, const Eigen::Ref<const Eigen::VectorXd>& v) {
   std::copy_n(v.data(), v.size(), field->mutable_data());
 }
 
+// An answer awaited this long parks the call's worker slot (server/worker_pool.h): a client
+// that thinks slowly holds no CPU slot while ordinary requests wait. Far above a tick's usual
+// round trip (the lockstep waits every tick), so a working client keeps its slot. Looked at
+// this often.
+constexpr std::int64_t kParkAfterNs = 1'000'000'000;  // 1 s
+constexpr auto kParkPoll = std::chrono::milliseconds(250);
+
 // Waits, off the handler thread, for the client's answer to each tick: when one takes longer
 // than the timeout, `on_timeout` runs once (on the watch thread, while the handler is still
 // blocked in Read) and End() reports it. Begin/End cost one uncontended lock each, no wake-up:
-// the watch thread sleeps until the current tick's deadline.
+// the watch thread looks every kParkPoll. An answer awaited kParkAfterNs calls `park` (true:
+// parked) once, and End() then `unpark`.
 class TickWatch {
  public:
-  TickWatch(double timeout_s, std::function<void()> on_timeout)
+  TickWatch(double timeout_s, std::function<void()> on_timeout,
+            std::function<bool()> park = {}, std::function<void()> unpark = {})
       : timeout_ns_(static_cast<std::int64_t>(timeout_s * 1e9)),
         on_timeout_(std::move(on_timeout)),
+        park_(std::move(park)),
+        unpark_(std::move(unpark)),
         thread_([this](std::stop_token stop) { Watch(stop); }) {}
   ~TickWatch() {
     thread_.request_stop();
@@ -78,6 +85,10 @@ class TickWatch {
   bool End() {
     std::lock_guard lock(mu_);
     since_ns_ = 0;
+    if (parked_) {
+      parked_ = false;
+      unpark_();
+    }
     return !fired_;
   }
 
@@ -85,26 +96,35 @@ class TickWatch {
   void Watch(std::stop_token stop) {
     std::unique_lock lock(mu_);
     while (!stop.stop_requested()) {
-      if (since_ns_ == 0) {
-        cv_.wait_for(lock, stop, std::chrono::nanoseconds(timeout_ns_), [] { return false; });
-        continue;
+      const std::int64_t now = NowNs();
+      std::int64_t sleep_ns = std::min<std::int64_t>(timeout_ns_, kParkPoll.count() * 1'000'000);
+      if (since_ns_ != 0) {
+        const std::int64_t deadline = since_ns_ + timeout_ns_;
+        if (now >= deadline) {
+          fired_ = true;
+          on_timeout_();  // under the lock: End() returns only once the summary is out
+          break;
+        }
+        if (park_ && !parked_ && now - since_ns_ >= kParkAfterNs) parked_ = park_();
+        sleep_ns = std::min(sleep_ns, deadline - now);
       }
-      const std::int64_t deadline = since_ns_ + timeout_ns_;
-      if (NowNs() >= deadline) {
-        fired_ = true;
-        on_timeout_();  // under the lock: End() returns only once the summary is out
-        return;
-      }
-      cv_.wait_for(lock, stop, std::chrono::nanoseconds(deadline - NowNs()), [] { return false; });
+      cv_.wait_for(lock, stop, std::chrono::nanoseconds(sleep_ns), [] { return false; });
+    }
+    if (parked_) {  // stopped while parked (the handler left its Read by another way)
+      parked_ = false;
+      unpark_();
     }
   }
 
   const std::int64_t timeout_ns_;
   std::function<void()> on_timeout_;
+  std::function<bool()> park_;
+  std::function<void()> unpark_;
   std::mutex mu_;
   std::condition_variable_any cv_;
   std::int64_t since_ns_{0};  // guarded by mu_; 0 while no answer is awaited
   bool fired_{false};         // guarded by mu_
+  bool parked_{false};        // guarded by mu_
   std::jthread thread_;       // last: stopped and joined first
 };
 
@@ -136,9 +156,8 @@ struct WorkerSlot {
 grpc::Status Service::Control(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<v1::ControlResponse, v1::ControlRequest>* stream) {
-  if (draining_) {
-    return grpc::Status(grpc::StatusCode::UNAVAILABLE, "armbench-server is shutting down");
-  }
+  const absl::Cleanup ended = [this] { calls_.NoteCallEnded(); };
+  if (draining_) return Unavailable();
   v1::ControlRequest first;
   {
     // A client that opens the call and sends nothing must not hold this thread either.
@@ -159,8 +178,12 @@ grpc::Status Service::Control(
     return Error(grpc::StatusCode::INVALID_ARGUMENT,
                  "start: the first message must be a ControlStart, got a ControlAction");
   }
-  v1::ControlStart& start = *first.mutable_start();
-  if (absl::Status s = ApplySets(&start); !s.ok()) return ToGrpc(s);
+  // Sizes before anything is parsed or resolved, costs before admission, admission before
+  // building.
+  v1::ControlStart scratch;
+  auto with_sets = WithSetsApplied(first.start(), limits_, &scratch);
+  if (!with_sets.ok()) return ToGrpc(with_sets.status());
+  const v1::ControlStart& start = **with_sets;
   const double tick_timeout = start.has_tick_timeout() ? start.tick_timeout() : kDefaultTickTimeout;
   if (!(std::isfinite(tick_timeout) && tick_timeout > 0 && tick_timeout <= kMaxTickTimeout)) {
     return Error(grpc::StatusCode::INVALID_ARGUMENT,
@@ -173,6 +196,7 @@ grpc::Status Service::Control(
   const auto dof = scenes::SceneDof(run->scenario.scene);
   if (!dof.ok()) return ToGrpc(dof.status());
   const int m = *dof;
+  if (absl::Status s = CheckRunCost(run->scenario, options_); !s.ok()) return ToGrpc(s);
 
   // Per tick: the observation goes out in one reused message (its vectors sized once), the
   // answer comes into another; RemoteController reads u straight from it.
@@ -183,29 +207,36 @@ grpc::Status Service::Control(
     field->Resize(m, 0.0);
   }
   v1::ControlRequest answer;
-  Call call{context, [] {}, {}};
+  const std::string run_id = NewRunId();
+  Call call(context, [] {}, run_id);
+  const CallRegistry::Registration registration(calls_, call);
   // Set once the tick timeout fired: from then on the watch thread owns the stream's writes.
   bool timed_out = false;
   double waiting_t = 0;  // t of the tick whose answer is awaited
+  // Every write is watched for progress by the stall watchdog.
   const auto write = [&](const v1::ControlResponse& r) {
-    call.write_since = NowNs();
+    call.BeginWrite();
     const bool ok = stream->Write(r);
-    call.write_since = 0;
+    call.EndWrite();
     return ok;
   };
   std::string timeout_reason;
-  TickWatch watch(tick_timeout, [&] {
-    timeout_reason = absl::StrFormat("the client sent no u within the tick timeout of %g s "
-                                     "(tick %d, t = %.6g s)",
-                                     tick_timeout, observation.tick(), waiting_t);
-    v1::ControlResponse r;
-    v1::RunSummary& summary = *r.mutable_summary();
-    summary.set_reason(v1::END_REASON_CANCELLED);
-    summary.set_detail(timeout_reason);
-    summary.set_end_time(waiting_t);
-    write(r);
-    context->TryCancel();  // the handler's Read returns; the worker is freed
-  });
+  TickWatch watch(
+      tick_timeout,
+      [&] {
+        timeout_reason = absl::StrFormat("the client sent no u within the tick timeout of %g s "
+                                         "(tick %d, t = %.6g s)",
+                                         tick_timeout, observation.tick(), waiting_t);
+        v1::ControlResponse r;
+        v1::RunSummary& summary = *r.mutable_summary();
+        summary.set_reason(v1::END_REASON_CANCELLED);
+        summary.set_detail(timeout_reason);
+        summary.set_end_time(waiting_t);
+        write(r);
+        context->TryCancel();  // the handler's Read returns; the worker is freed
+      },
+      // While the client thinks, its worker slot is parked (free for other runs).
+      [this] { return pool_.Park(); }, [this] { pool_.Unpark(); });
   auto remote = std::make_unique<RemoteController>(
       m, [&](std::int64_t tick, const controllers::ControlInput& in)
              -> absl::StatusOr<std::span<const double>> {
@@ -239,32 +270,29 @@ grpc::Status Service::Control(
       });
   RemoteController* law = remote.get();
   const std::string label = start.label().empty() ? "client" : start.label();
-  auto job = MakeJob(*std::move(run), label, base::FieldPath().Field("controller"),
-                     std::move(remote));
-  if (!job.ok()) return ToGrpc(job.status());
-  // The client is the controller: the resolved scenario names none.
-  job->header.mutable_scenario()->clear_controller();
-  call.runs = job->run_id;
-  const Registration registration(*this, call);
 
+  // Admission before the simulation is built: a placeholder task holds a worker for the run.
   WorkerSlot slot;
   std::vector<std::uint64_t> ids;
   {
     std::vector<WorkerPool::Task> tasks;
     tasks.push_back([&slot] { slot.Hold(); });
-    if (!pool_.TrySubmit(std::move(tasks), &ids)) {
-      return Error(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                   absl::StrCat("server busy: ", pool_.pending(), " runs admitted (--workers ",
-                                pool_.workers(), ", --max-queue ", pool_.max_queue(),
-                                "); retry later"));
-    }
+    if (!pool_.TrySubmit(std::move(tasks), &ids)) return Busy(pool_, "this call needs 1");
   }
-  // Whatever happens next, the slot is given back and its worker counted free before the call
-  // ends.
+  // Whatever happens next (a return, a throw), the slot is given back and its worker counted
+  // free before the call ends.
   absl::Cleanup free_slot = [&] {
     slot.Release();
+    pool_.Withdraw(ids);
     pool_.WaitDone(ids);
   };
+  auto job = BuildJob(PlannedRun{*std::move(run), label, base::FieldPath().Field("controller"),
+                                 std::move(remote)},
+                      run_id);
+  if (!job.ok()) return ToGrpc(job.status());
+  // The client is the controller: the resolved scenario names none.
+  job->header.mutable_scenario()->clear_controller();
+
   v1::ControlResponse message;
   *message.mutable_header() = std::move(job->header);
   bool open = write(message);
@@ -288,30 +316,38 @@ grpc::Status Service::Control(
                job->run_id, s.name.empty() ? "(inline)" : s.name, label, job->sim->total_steps(),
                s.options.dt, summary_only ? 0 : job->sim->expected_samples(), tick_timeout);
   sim::RunResult result;
+  std::string failure;
   if (!open || stopping()) {
     result.reason = sim::EndReason::kCancelled;
   } else {
     // Checked every physics step: a refused or missing answer ends the run at that tick.
     const std::function<bool()> cancelled = [&] { return law->failed() || stopping(); };
+    std::int64_t delivered = 0;
     ChunkSink sink(
         m, job->chunk_samples,
         [&](v1::SampleChunk chunk) {
+          const std::int64_t n = chunk.sample_count();
           *message.mutable_chunk() = std::move(chunk);
-          return write(message);
+          if (!write(message)) return false;
+          delivered += n;
+          return true;
         },
         cancelled);
-    result = job->sim->Run(summary_only ? nullptr : &sink, cancelled, 1);
-    if (!summary_only && result.reason != sim::EndReason::kCancelled) sink.Flush();
+    // A throw inside the run (run_hook_ stands for one) ends the call INTERNAL.
+    failure = Contained(run_id, [&] {
+      if (run_hook_) run_hook_(run_id);
+      result = job->sim->Run(summary_only ? nullptr : &sink, cancelled, 1);
+      if (!summary_only) {
+        // Every end path (completed, diverged, cancelled by shutdown) sends what was recorded
+        // before the summary, and the summary counts what was sent.
+        sink.Flush();
+        result.samples = delivered;
+      }
+    });
   }
+  if (!failure.empty()) return Error(grpc::StatusCode::INTERNAL, std::move(failure));
   if (result.reason == sim::EndReason::kCancelled && result.detail.empty()) {
-    if (law->failed()) {
-      result.detail = std::string(law->status().message());
-    } else if (call.stalled) {
-      result.detail = absl::StrCat("the client accepted no write for ", options_.stall_timeout,
-                                   " s (--stall-timeout)");
-    } else if (cancel_all_ || call.aborted) {
-      result.detail = "the server is shutting down";
-    }
+    result.detail = law->failed() ? std::string(law->status().message()) : CancelDetail(call);
   }
   if (!timed_out) {
     *message.mutable_summary() = SummaryToProto(result);
@@ -328,16 +364,7 @@ grpc::Status Service::Control(
     if (absl::IsInvalidArgument(why)) return ToGrpc(why);
     return Error(grpc::StatusCode::CANCELLED, std::string(why.message()));
   }
-  if (call.stalled) {
-    return Error(grpc::StatusCode::CANCELLED,
-                 absl::StrCat("cancelled: the client accepted no write for ",
-                              options_.stall_timeout, " s (--stall-timeout)"));
-  }
-  if (call.aborted || (cancel_all_ && !context->IsCancelled())) {
-    return grpc::Status(grpc::StatusCode::UNAVAILABLE, "armbench-server is shutting down");
-  }
-  if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-  return grpc::Status::OK;
+  return EndStatus(call, context);
 }
 
 }  // namespace armbench::server

@@ -1,39 +1,37 @@
 #pragma once
 // The armbench.v1.ArmBench service: validation, admission, runs on the worker pool, streaming.
+//
+// Split by job: server/status.* (statuses), server/call_registry.* (live calls, stall watchdog),
+// server/run_header.* (a run's header), server/request_limits.* (size and cost bounds),
+// server/request_parsing.* (requests parsed with field-named errors), server/streaming.cc (runs
+// and their stream), this file's .cc (the handlers of Simulate, Compare and the lists), and one
+// file per newer call: server/sweep_call.cc, server/stability_call.cc, server/control_call.cc,
+// which share server/service_call.h and use the same registry, statuses, header and guards.
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <mutex>
-#include <set>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "armbench/v1/armbench.grpc.pb.h"
+#include "base/field_path.h"
+#include "controllers/controller.h"
+#include "server/call_registry.h"
 #include "server/options.h"
+#include "server/request_limits.h"
+#include "server/status.h"
 #include "server/translate.h"
 #include "server/worker_pool.h"
 
 namespace armbench::server {
 
-/// The server's version string ("armbench 0.1.0").
-std::string ServerVersion();
-
-/// The longest status message a call returns [bytes]: gRPC sends it in a header, and headers
-/// beyond 8 KiB reach the client as RESOURCE_EXHAUSTED instead of the error itself.
-inline constexpr std::size_t kMaxStatusMessageBytes = 1024;
-/// `message` cut to kMaxStatusMessageBytes (at a UTF-8 character boundary, ending in "…").
-std::string CappedMessage(std::string message);
-/// The gRPC status for `s`: the same code, the message capped.
-grpc::Status ToGrpc(const absl::Status& s);
-
-/// Sync-API service. A call is validated on its handler thread, admitted onto the worker pool
-/// (all of a Compare's runs or none; beyond workers + max_queue: RESOURCE_EXHAUSTED at once),
-/// and streamed by the handler thread alone while the runs fill a bounded queue.
+/// Sync-API service. A call is validated on its handler thread (sizes before anything is
+/// resolved, costs before admission), admitted onto the worker pool (all of a Compare's runs or
+/// none; beyond workers + max_queue: RESOURCE_EXHAUSTED at once) before any simulation is
+/// built, and streamed by the handler thread alone while the runs fill a bounded queue.
 class Service final : public v1::ArmBench::Service {
  public:
   explicit Service(const ServerOptions& options);
@@ -50,12 +48,13 @@ class Service final : public v1::ArmBench::Service {
                         grpc::ServerWriter<v1::SimulateResponse>* writer) override;
   grpc::Status Compare(grpc::ServerContext* context, const v1::CompareRequest* request,
                        grpc::ServerWriter<v1::CompareResponse>* writer) override;
-  /// Defined in server/sweep_call.cc.
+  /// In server/sweep_call.cc.
   grpc::Status Sweep(grpc::ServerContext* context, const v1::SweepRequest* request,
                      grpc::ServerWriter<v1::SweepResponse>* writer) override;
+  /// In server/stability_call.cc.
   grpc::Status Stability(grpc::ServerContext* context, const v1::StabilityRequest* request,
                          v1::StabilityResponse* response) override;
-  /// In control_call.cc.
+  /// In server/control_call.cc.
   grpc::Status Control(
       grpc::ServerContext* context,
       grpc::ServerReaderWriter<v1::ControlResponse, v1::ControlRequest>* stream) override;
@@ -63,7 +62,7 @@ class Service final : public v1::ArmBench::Service {
   /// New calls are refused with UNAVAILABLE from now on.
   void BeginDrain();
   /// Every admitted run stops within one chunk; a stream whose client reads still gets its
-  /// summaries and ends with UNAVAILABLE.
+  /// samples, its summaries and ends with UNAVAILABLE.
   void CancelAll();
   /// Every live call is cancelled outright (ServerContext::TryCancel) and its queue closed, so
   /// its runs and its writer return even when the client has stopped reading. Calls that
@@ -75,38 +74,79 @@ class Service final : public v1::ArmBench::Service {
   int live_calls() const;
 
   const WorkerPool& pool() const { return pool_; }
+  const CallRegistry& calls() const { return calls_; }
+
+  /// Test-only: called at the start of every run with its run id, on the thread that runs it
+  /// (a pool worker; a Control call's handler; a Stability study's worker, with the study's
+  /// label): a throw from it stands for any failure inside a run, e.g. bad_alloc on a chunk.
+  /// Set before serving.
+  using RunHook = std::function<void(const std::string& run_id)>;
+  void SetRunHookForTesting(RunHook hook) { run_hook_ = std::move(hook); }
+
+  /// A run resolved and checked, not built yet.
+  struct PlannedRun {
+    ResolvedRun run;
+    std::string label;
+    base::FieldPath controller_path;  // the run's Controller: "controller", "runs[2].controller"
+    // Replaces the scenario's law when set (a Control client's RemoteController).
+    std::unique_ptr<controllers::Controller> controller;
+  };
+  /// A built run.
+  struct Job {
+    std::string run_id;
+    std::string label;
+    std::unique_ptr<sim::Simulation> sim;
+    v1::RunHeader header;
+    int chunk_samples{kDefaultChunkSamples};
+  };
+  template <class Response>
+  struct CallState;
+  struct SweepRunState;  // server/sweep_call.cc
 
  private:
-  struct Job;
-  struct Call;
-  class Registration;
-  void Watch(std::stop_token stop);
-  /// `controller_path`: where the run's Controller is in the request ("runs[1].controller").
-  /// `controller` (may be null) replaces the scenario's law (a Control client's).
-  absl::StatusOr<Job> MakeJob(ResolvedRun run, std::string label,
-                              const base::FieldPath& controller_path,
-                              std::unique_ptr<controllers::Controller> controller = nullptr);
-  template <class Response>
-  grpc::Status Stream(grpc::ServerContext* context, grpc::ServerWriter<Response>* writer,
-                      std::vector<Job>& jobs, bool summary_only);
-  struct SweepJob;
-  std::string CancelDetail(const Call& call) const;
-  void RunSweepJob(SweepJob& job, const Call& call, const std::function<bool()>& cancelled,
+  template <class Response, class Writer>
+  grpc::Status SimulateWith(grpc::ServerContext* context, const v1::SimulateRequest& request,
+                            Writer* writer);
+  template <class Response, class Writer>
+  grpc::Status CompareWith(grpc::ServerContext* context, const v1::CompareRequest& request,
+                           Writer* writer);
+  template <class Writer>
+  grpc::Status SweepWith(grpc::ServerContext* context, const v1::SweepRequest& request,
+                         Writer* writer);
+  void RunSweepRun(SweepRunState& run, const Call& call, const std::function<bool()>& cancelled,
                    v1::SweepResponse* out);
-  template <class Response, class Queue>
-  void RunJob(Job& job, Queue& queue, const Call& call, const std::function<bool()>& cancelled,
-              bool summary_only);
+  /// Why a run was cancelled, for its summary and the log line ("" for a client's own cancel).
+  std::string CancelDetail(const Call& call) const;
+  /// The status of a streaming call that ended without a failure inside a run: stalled,
+  /// aborted, cancelled by its client, or cut short by shutdown; OK otherwise.
+  grpc::Status EndStatus(const Call& call, grpc::ServerContext* context) const;
+  // Admission, then the simulations are built, then streamed (server/streaming.cc).
+  template <class Response, class Writer>
+  grpc::Status AdmitAndStream(grpc::ServerContext* context, Writer* writer,
+                              std::vector<PlannedRun> planned, bool summary_only);
+  /// `run_id` empty: a fresh one (NewRunId).
+  absl::StatusOr<Job> BuildJob(PlannedRun planned, std::string run_id = "");
+  /// The job of `planned` once its simulation `sim` is built.
+  Job JobOf(PlannedRun planned, std::unique_ptr<sim::Simulation> sim, std::string run_id);
+  std::string NewRunId();
+  template <class Response, class Writer>
+  grpc::Status Stream(grpc::ServerContext* context, Writer* writer, std::vector<Job> jobs,
+                      bool summary_only, std::vector<std::uint64_t>& ids,
+                      WorkerPool::Admission admission);
+  template <class Response>
+  void RunJob(std::size_t index, CallState<Response>& state, bool summary_only);
+  // Routes Simulate, Compare, Sweep, Stability and ListControllers through request_parsing (field-named errors
+  // for bad UTF-8, which the generated handlers answer with INTERNAL and no message).
+  void ParseRequestsHere();
 
   const ServerOptions options_;
+  const RequestLimits limits_;
   std::atomic<bool> draining_{false};
   std::atomic<bool> cancel_all_{false};
   std::atomic<std::uint64_t> next_run_{1};
-  mutable std::mutex calls_mu_;
-  mutable std::condition_variable_any calls_cv_;  // a call ended
-  std::set<Call*> calls_;                         // live streaming calls
-  bool abort_all_{false};                         // guarded by calls_mu_
-  WorkerPool pool_;       // its workers are joined before the rest goes away
-  std::jthread watcher_;  // last: stopped first; the stall watchdog (--stall-timeout > 0)
+  RunHook run_hook_;
+  WorkerPool pool_;       // its workers are joined before the registry goes away
+  CallRegistry calls_;    // last: its watchdog stops first
 };
 
 }  // namespace armbench::server

@@ -1,18 +1,18 @@
 #include "server/stability_call.h"
 
-#include "server/overrides.h"
-
 #include <cmath>
-#include <set>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
 #include "base/check.h"
 #include "base/field_path.h"
 #include "sim/stability.h"
 #include "server/service.h"
+#include "server/service_call.h"
 #include "server/translate.h"
 
 namespace armbench::server {
@@ -26,7 +26,9 @@ grpc::Status Invalid(std::string message) {
 struct StudyTask {
   scenes::Scenario scenario;
   sim::StabilityBracket bracket;
+  std::string name;  // "proposed_known dt", for logs and failures
   sim::StabilityOutcome out;
+  std::string failure;  // what a throw inside the study said; "" when none
 };
 
 v1::StabilityStudy StudyToProto(const StudyTask& task) {
@@ -54,25 +56,22 @@ v1::StabilityStudy StudyToProto(const StudyTask& task) {
 }  // namespace
 
 grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const ServerOptions& options,
-                              WorkerPool& pool, const std::function<bool()>& cancelled,
+                              const RequestLimits& limits, WorkerPool& pool,
+                              const std::function<bool()>& cancelled,
+                              const std::function<bool()>& shutting_down,
+                              const std::function<void(const std::string&)>& run_hook,
                               v1::StabilityResponse* response) {
-  v1::StabilityRequest request = original;
-  if (absl::Status s = ApplySets(&request); !s.ok()) return ToGrpc(s);
+  // Sizes (runs, set entries, texts) before anything is parsed or resolved.
+  v1::StabilityRequest scratch;
+  auto with_sets = WithSetsApplied(original, limits, &scratch);
+  if (!with_sets.ok()) return ToGrpc(with_sets.status());
+  const v1::StabilityRequest& request = **with_sets;
   if (request.runs_size() == 0) return Invalid("runs: must have >= 1 run, got 0");
-  if (request.runs_size() > options.max_compare_runs) {
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        absl::StrCat("runs: must have <= ", options.max_compare_runs,
-                                     " runs (server limit), got ", request.runs_size()));
-  }
   auto base = ResolveScenario(request.preset(), request.scene(), request.faults(),
                               request.reference(), request.options());
   if (!base.ok()) return ToGrpc(base.status());
+  if (absl::Status s = CheckRunCost(base->scenario, options); !s.ok()) return ToGrpc(s);
   const scenes::RunOptions& o = base->scenario.options;
-  if (std::isfinite(o.duration) && o.duration > options.max_duration) {
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        absl::StrCat("options.duration: must be <= ", options.max_duration,
-                                     " s (server limit --max-duration), got ", o.duration));
-  }
 
   sim::StabilityBracket dt;
   dt.variable = sim::StabilityVariable::kDt;
@@ -95,14 +94,17 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
     }
   }
   // The largest run of the dt study is its reference at dt.low.
-  if (const double steps = o.duration / dt.low; steps > static_cast<double>(options.max_steps)) {
+  if (const double steps = o.duration / dt.low; !(steps <= static_cast<double>(options.max_steps))) {
     return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
                         absl::StrCat("dt.low: duration / dt.low must be <= ", options.max_steps,
                                      " steps (server limit --max-steps), got ", steps));
   }
 
   std::vector<std::string> labels;
-  std::vector<std::unique_ptr<StudyTask>> studies;  // per run: dt, then control period
+  std::vector<base::FieldPath> controller_paths;
+  // Per run: dt, then control period. Owned jointly with the tasks, so none refers into this
+  // frame.
+  const auto studies = std::make_shared<std::vector<std::unique_ptr<StudyTask>>>();
   for (int i = 0; i < request.runs_size(); ++i) {
     const v1::ComparedRun& compared = request.runs(i);
     const std::string prefix = absl::StrCat("runs[", i, "].");
@@ -116,10 +118,6 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
         !s.ok()) {
       return ToGrpc(s);
     }
-    // The scenario as given must build (every field checked before any run starts).
-    if (auto sim = sim::Simulation::Create(run.scenario, controller); !sim.ok()) {
-      return ToGrpc(sim.status());
-    }
     std::string label =
         compared.label().empty() ? run.scenario.controller.name : compared.label();
     for (const std::string& seen : labels) {
@@ -128,37 +126,83 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
       }
     }
     labels.push_back(label);
-    studies.push_back(std::make_unique<StudyTask>(StudyTask{run.scenario, dt, {}}));
+    controller_paths.push_back(controller);
+    studies->push_back(std::make_unique<StudyTask>(
+        StudyTask{run.scenario, dt, absl::StrCat(label, " dt"), {}, {}}));
     if (!request.skip_control_period()) {
-      studies.push_back(std::make_unique<StudyTask>(StudyTask{run.scenario, period, {}}));
+      studies->push_back(std::make_unique<StudyTask>(
+          StudyTask{run.scenario, period, absl::StrCat(label, " control_period"), {}, {}}));
+    }
+  }
+
+  // Admission before any simulation is built.
+  auto admission = pool.TryAdmit(static_cast<int>(studies->size()));
+  if (!admission) {
+    return Busy(pool, absl::StrCat("the study needs ", studies->size(), " workers' turns"));
+  }
+  // The scenario as given must build (every field checked before any run starts); one at a
+  // time, dropped at once.
+  const std::size_t per_run = request.skip_control_period() ? 1 : 2;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    if (auto sim = sim::Simulation::Create((*studies)[i * per_run]->scenario, controller_paths[i]);
+        !sim.ok()) {
+      return ToGrpc(sim.status());
     }
   }
 
   std::vector<WorkerPool::Task> tasks;
-  for (const auto& study : studies) {
-    StudyTask* t = study.get();
-    tasks.push_back([t, &cancelled] { t->out = sim::RunStabilityStudy(t->scenario, t->bracket, cancelled); });
+  for (std::size_t k = 0; k < studies->size(); ++k) {
+    tasks.push_back([studies, k, cancelled, run_hook] {
+      StudyTask& t = *(*studies)[k];
+      t.failure = Contained(t.name, [&] {
+        if (run_hook) run_hook(t.name);
+        t.out = sim::RunStabilityStudy(t.scenario, t.bracket, cancelled);
+      });
+    });
   }
   std::vector<std::uint64_t> ids;
-  if (!pool.TrySubmit(std::move(tasks), &ids)) {
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        absl::StrCat("server busy: ", pool.pending(), " runs admitted (--workers ",
-                                     pool.workers(), ", --max-queue ", pool.max_queue(),
-                                     "); the study needs ", studies.size(), " workers' turns"));
+  // Whichever way this frame is left, no study is still running (nor will start) after it.
+  absl::Cleanup finish = [&] {
+    pool.Withdraw(ids);
+    pool.WaitDone(ids);
+  };
+  admission->Submit(std::move(tasks), &ids);
+  pool.WaitDone(ids);  // every study runs (a cancelled one ends at its next poll)
+  std::move(finish).Invoke();
+  for (const auto& study : *studies) {
+    if (!study->failure.empty()) {
+      return Error(grpc::StatusCode::INTERNAL, study->failure);
+    }
   }
-  pool.WaitDone(ids);
-  if (cancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+  if (cancelled()) {
+    if (shutting_down()) return Unavailable();
+    return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+  }
 
   response->set_metric(dt.metric);
   response->set_tolerance(dt.tolerance);
-  const std::size_t per_run = request.skip_control_period() ? 1 : 2;
   for (std::size_t i = 0; i < labels.size(); ++i) {
     v1::StabilityResult* result = response->add_results();
     result->set_label(labels[i]);
-    *result->mutable_dt() = StudyToProto(*studies[i * per_run]);
-    if (per_run == 2) *result->mutable_control_period() = StudyToProto(*studies[i * per_run + 1]);
+    *result->mutable_dt() = StudyToProto(*(*studies)[i * per_run]);
+    if (per_run == 2) {
+      *result->mutable_control_period() = StudyToProto(*(*studies)[i * per_run + 1]);
+    }
   }
   return grpc::Status::OK;
+}
+
+// The step-size study: its studies run on the same pool as the streams.
+grpc::Status Service::Stability(grpc::ServerContext* context, const v1::StabilityRequest* request,
+                                v1::StabilityResponse* response) {
+  const absl::Cleanup ended = [this] { calls_.NoteCallEnded(); };
+  if (draining_) return Unavailable();
+  const std::function<bool()> cancelled = [this, context] {
+    return cancel_all_.load() || context->IsCancelled();
+  };
+  const std::function<bool()> shutting_down = [this] { return cancel_all_.load(); };
+  return RunStabilityCall(*request, options_, limits_, pool_, cancelled, shutting_down, run_hook_,
+                          response);
 }
 
 }  // namespace armbench::server

@@ -1,16 +1,25 @@
 // The Sweep RPC: many summary-only runs (a study's points) on the worker pool, each streamed as
-// it finishes. All runs are validated before any starts; the call then keeps at most --workers
-// of its runs admitted at a time, so a long sweep neither needs a queue slot per run nor shuts
-// other calls out for its whole length.
+// it finishes. Every run is bounded, resolved and validated before any starts; the call then
+// keeps at most --workers of its runs admitted at a time, so a long sweep neither needs a queue
+// slot per run nor shuts other calls out for its whole length. A run's simulation is built on
+// its worker when its turn comes (memory: one simulation per admitted run, not one per point).
 
 #include <algorithm>
 #include <atomic>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
+#include "absl/cleanup/cleanup.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "base/field_path.h"
+#include "grpcpp/support/byte_buffer.h"
+#include "grpcpp/support/sync_stream.h"
 #include "server/service.h"
-#include "server/overrides.h"
 #include "server/service_call.h"
 #include "server/stream_queue.h"
 #include "spdlog/spdlog.h"
@@ -26,58 +35,116 @@ absl::Status Prefixed(const absl::Status& status, const std::string& prefix) {
 
 }  // namespace
 
-struct Service::SweepJob {
-  const v1::SweepRun* run{nullptr};  // what is echoed back
-  Job job;
+// One run of the sweep: what is echoed back, and the run resolved and checked (built on its
+// worker).
+struct Service::SweepRunState {
+  const v1::SweepRun* run{nullptr};
+  std::string run_id;
+  PlannedRun planned;
+  std::unique_ptr<sim::Simulation> built;  // the first window's, kept from the validation
 };
 
-void Service::RunSweepJob(SweepJob& sweep_job, const Call& call,
-                          const std::function<bool()>& cancelled, v1::SweepResponse* out) {
-  Job& job = sweep_job.job;
-  spdlog::debug("sweep run {} start: point {} variant {} steps={}", job.run_id,
-                sweep_job.run->point(), sweep_job.run->variant(), job.sim->total_steps());
-  sim::RunResult result;
-  if (cancelled()) {
-    result.reason = sim::EndReason::kCancelled;
-  } else {
-    result = job.sim->Run(nullptr, cancelled, kPollSteps);
+namespace {
+
+// What a sweep's runs share with its handler, owned jointly (shared_ptr) by the handler and
+// every task, so no task refers into the handler's stack frame whichever way it leaves.
+struct SweepState {
+  SweepState(std::size_t n, grpc::ServerContext* context, std::string run_ids)
+      : queue(n, static_cast<int>(n)), call(context, [this] { queue.Close(); }, std::move(run_ids)) {}
+
+  // Summaries are small: the queue holds every run's, so no run ever waits for the writer.
+  StreamQueue<v1::SweepResponse> queue;
+  Call call;
+  std::vector<Service::SweepRunState> runs;
+  std::atomic<int> finished{0};
+
+  void Fail(std::string what) {
+    {
+      std::lock_guard lock(mu);
+      if (failure.empty()) failure = std::move(what);
+    }
+    queue.Close();  // the call ends now; the other runs stop at their next poll
   }
+  std::string Failure() {
+    std::lock_guard lock(mu);
+    return failure;
+  }
+
+ private:
+  std::mutex mu;
+  std::string failure;  // guarded by mu
+};
+
+}  // namespace
+
+void Service::RunSweepRun(SweepRunState& state, const Call& call,
+                          const std::function<bool()>& cancelled, v1::SweepResponse* out) {
+  if (run_hook_) run_hook_(state.run_id);
+  const v1::SweepRun& run = *state.run;
+  sim::RunResult result;
+  v1::RunHeader header;
+  if (cancelled()) {
+    result.reason = sim::EndReason::kCancelled;  // cancelled while it waited in the queue
+  } else {
+    // Validated on the handler before any run started: a failure here is the server's.
+    absl::StatusOr<Job> job =
+        state.built ? JobOf(std::move(state.planned), std::move(state.built), state.run_id)
+                    : BuildJob(std::move(state.planned), state.run_id);
+    if (!job.ok()) {
+      throw std::runtime_error(absl::StrCat("a validated run failed to build: ",
+                                            job.status().message()));
+    }
+    spdlog::debug("sweep run {} start: point {} variant {} steps={}", job->run_id, run.point(),
+                  run.variant(), job->sim->total_steps());
+    result = job->sim->Run(nullptr, cancelled, kPollSteps);
+    header = std::move(job->header);
+  }  // the simulation's memory goes as soon as the run is over, not with the call
   if (result.reason == sim::EndReason::kCancelled && result.detail.empty()) {
     result.detail = CancelDetail(call);
   }
-  const v1::SweepRun& run = *sweep_job.run;
   out->set_point(run.point());
   out->set_variant(run.variant());
   *out->mutable_coordinates() = run.coordinates();
   out->set_key(run.key());
-  *out->mutable_header() = std::move(job.header);
+  *out->mutable_header() = std::move(header);
   *out->mutable_summary() = SummaryToProto(result);
-  job.sim.reset();  // its memory goes as soon as the run is over, not with the call
-  spdlog::debug("sweep run {} end: reason={} steps={} wall={:.3f}s", job.run_id,
+  spdlog::debug("sweep run {} end: reason={} steps={} wall={:.3f}s", state.run_id,
                 sim::EndReasonName(result.reason), result.steps, result.wall_time_s);
 }
 
 grpc::Status Service::Sweep(grpc::ServerContext* context, const v1::SweepRequest* request,
                             grpc::ServerWriter<v1::SweepResponse>* writer) {
+  return SweepWith(context, *request, writer);
+}
+
+template <class Writer>
+grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepRequest& request,
+                                Writer* writer) {
+  const absl::Cleanup ended = [this] { calls_.NoteCallEnded(); };
   if (draining_) return Unavailable();
-  const int n = request->runs_size();
+  const int n = request.runs_size();
   if (n == 0) return ToGrpc(absl::InvalidArgumentError("runs: must have >= 1 run, got 0"));
   if (n > options_.max_sweep_runs) {
     return ToGrpc(absl::ResourceExhaustedError(
         absl::StrCat("runs: must have <= ", options_.max_sweep_runs,
                      " runs (server limit --max-sweep-runs), got ", n)));
   }
-  // Every run validated (and over no limit) before any starts.
-  std::vector<SweepJob> jobs(static_cast<std::size_t>(n));
+  // Every run bounded, resolved and checked against the cost limits before anything is built:
+  // each run is a run of its own, so each is bounded as a Simulate request would be.
+  std::vector<SweepRunState> runs(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
-    const v1::SweepRun& run = request->runs(i);
+    const v1::SweepRun& run = request.runs(i);
+    const std::string run_prefix = absl::StrCat("runs[", i, "].");
     const base::FieldPath request_path =
         base::FieldPath().Field("runs").Index(static_cast<std::size_t>(i)).Field("request");
     const base::FieldPath controller = request_path.Field("controller");
     const std::string prefix = absl::StrCat(request_path.str(), ".");
+    if (absl::Status s = CheckRequestSize(run, limits_, run_prefix); !s.ok()) return ToGrpc(s);
     // A study point's overrides travel in its request's `set`, applied as Simulate applies them.
-    v1::SimulateRequest r = run.request();
-    if (absl::Status s = ApplySets(&r); !s.ok()) return ToGrpc(Prefixed(s, prefix));
+    v1::SimulateRequest scratch;
+    auto with_sets = WithSetsApplied(run.request(), limits_, &scratch, prefix);
+    if (!with_sets.ok()) return ToGrpc(Prefixed(with_sets.status(), prefix));
+    const v1::SimulateRequest& r = **with_sets;
     auto resolved =
         ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
     if (!resolved.ok()) return ToGrpc(Prefixed(resolved.status(), prefix));
@@ -85,81 +152,125 @@ grpc::Status Service::Sweep(grpc::ServerContext* context, const v1::SweepRequest
         !s.ok()) {
       return ToGrpc(Prefixed(s, prefix));
     }
-    auto job = MakeJob(*std::move(resolved), run.variant(), controller);
-    if (!job.ok()) return ToGrpc(Prefixed(job.status(), prefix));
-    jobs[static_cast<std::size_t>(i)].run = &run;
-    jobs[static_cast<std::size_t>(i)].job = *std::move(job);
+    if (absl::Status s = CheckRunCost(resolved->scenario, options_); !s.ok()) {
+      return ToGrpc(Prefixed(s, prefix));
+    }
+    SweepRunState& state = runs[static_cast<std::size_t>(i)];
+    state.run = &run;
+    state.planned = PlannedRun{*std::move(resolved), run.variant(), controller, nullptr};
   }
 
-  // Summaries are small: the queue holds every run's, so no run ever waits for the writer.
-  StreamQueue<v1::SweepResponse> queue(static_cast<std::size_t>(n), n);
-  Call call{context, [&queue] { queue.Close(); }, {}};
-  call.runs = absl::StrCat(jobs.front().job.run_id, n > 1 ? absl::StrCat("..", jobs.back().job.run_id) : "");
-  const Registration registration(*this, call);
-  const std::function<bool()> cancelled = [&] {
-    return cancel_all_.load() || queue.closed() || context->IsCancelled();
+  // Admission before any simulation is built: the first window all at once, or the call is
+  // refused before anything runs.
+  const int window = std::min(n, pool_.workers());
+  auto admission = pool_.TryAdmit(window);
+  if (!admission) {
+    return Busy(pool_, absl::StrCat("this sweep needs ", window, " at a time"));
+  }
+  // Every run validated before any starts, so a bad point refuses the whole call and names its
+  // index: built one at a time, the first window's kept for their runs, the others dropped at
+  // once (memory: the window's simulations and one more; they are built again on their turn).
+  for (int i = 0; i < n; ++i) {
+    if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+    if (cancel_all_) return Unavailable();
+    SweepRunState& state = runs[static_cast<std::size_t>(i)];
+    const std::string prefix = absl::StrCat("runs[", i, "].request.");
+    auto sim = sim::Simulation::Create(state.planned.run.scenario, state.planned.controller_path);
+    if (!sim.ok()) return ToGrpc(Prefixed(sim.status(), prefix));
+    if (i < window) state.built = *std::move(sim);
+    state.run_id = NewRunId();
+  }
+
+  const auto state = std::make_shared<SweepState>(
+      static_cast<std::size_t>(n), context,
+      absl::StrCat(runs.front().run_id, n > 1 ? absl::StrCat("..", runs.back().run_id) : ""));
+  state->runs = std::move(runs);
+  const CallRegistry::Registration registration(calls_, state->call);
+  const auto client_gone = [context] { return context->IsCancelled(); };
+  const std::function<bool()> cancelled = [this, state_ptr = state.get(), client_gone] {
+    return cancel_all_.load() || state_ptr->queue.closed() || client_gone();
   };
-  std::atomic<int> finished{0};
-  const auto task = [&](std::size_t i) -> WorkerPool::Task {
-    return [this, &jobs, &queue, &call, &cancelled, &finished, i] {
-      v1::SweepResponse response;
-      RunSweepJob(jobs[i], call, cancelled, &response);
-      queue.Push(std::move(response), [&call] { return call.context->IsCancelled(); });
-      ++finished;
-      queue.ProducerDone();
+  const auto task = [this, &state, &cancelled, client_gone](std::size_t i) -> WorkerPool::Task {
+    return [this, state, cancelled, client_gone, i] {
+      // Whatever happens in the run, its producer slot is given back (the writer waits for it).
+      const absl::Cleanup done = [&state] { state->queue.ProducerDone(); };
+      SweepRunState& run = state->runs[i];
+      std::string failure = Contained(run.run_id, [&] {
+        v1::SweepResponse response;
+        RunSweepRun(run, state->call, cancelled, &response);
+        ++state->finished;
+        state->queue.Push(std::move(response), client_gone);
+      });
+      if (!failure.empty()) state->Fail(std::move(failure));
     };
   };
-  // Admission: the first window all at once, or the call is refused before anything runs.
-  const int window = std::min(n, pool_.workers());
-  std::vector<WorkerPool::Task> first;
-  for (int i = 0; i < window; ++i) first.push_back(task(static_cast<std::size_t>(i)));
   std::vector<std::uint64_t> ids;
-  if (!pool_.TrySubmit(std::move(first), &ids)) {
-    return ToGrpc(absl::ResourceExhaustedError(
-        absl::StrCat("server busy: ", pool_.pending(), " runs admitted (--workers ",
-                     pool_.workers(), ", --max-queue ", pool_.max_queue(), "); this sweep needs ",
-                     window, " at a time, retry later")));
+  {
+    std::vector<WorkerPool::Task> first;
+    for (int i = 0; i < window; ++i) first.push_back(task(static_cast<std::size_t>(i)));
+    admission->Submit(std::move(first), &ids);
   }
-  spdlog::info("sweep {}: {} runs, {} at a time", call.runs, n, window);
-  int next = window;  // the next run to submit
-  bool open = true;
+  spdlog::info("sweep {}: {} runs, {} at a time", state->call.runs, n, window);
+  int next = window;      // the next run to submit
   bool given_up = false;  // the runs not submitted were counted done
+  // On every way out of this frame: the runs that have not started never will, and the frame
+  // is left only once every run's worker is free.
+  absl::Cleanup finish = [&] {
+    state->queue.Close();
+    state->queue.ProducerDone(pool_.Withdraw(ids) + (given_up ? 0 : n - next));
+    given_up = true;
+    pool_.WaitDone(ids);
+  };
+  // Stops submitting; the runs not started are taken back and counted done. `keep`: what is
+  // queued or still finishing is delivered (shutdown: no finished point is lost).
+  const auto give_up = [&](bool keep) {
+    if (!keep) state->queue.Close();
+    if (given_up) return;
+    state->queue.ProducerDone(pool_.Withdraw(ids) + (n - next));
+    given_up = true;
+  };
+  bool open = true;
   v1::SweepResponse message;
   while (true) {
-    // Keep `window` runs admitted; when the pool is full (other calls), try again later.
-    while (!given_up && next < n && next - finished.load() < window && !cancelled()) {
+    // Keep `window` runs admitted; when the pool is full (other calls), try again later. While
+    // the writer waits on its client nothing new is submitted (the loop is in Write), so a
+    // client that stops reading costs at most the window's runs.
+    while (!given_up && next < n && next - state->finished.load() < window && !cancelled()) {
       std::vector<WorkerPool::Task> one;
       one.push_back(task(static_cast<std::size_t>(next)));
       if (!pool_.TrySubmit(std::move(one), &ids)) break;
       ++next;
     }
-    const auto got = queue.Pop(&message, std::chrono::milliseconds(50));
+    const auto got = state->queue.Pop(&message, std::chrono::milliseconds(50));
     if (got == StreamQueue<v1::SweepResponse>::PopResult::kFinished) break;
     if (got == StreamQueue<v1::SweepResponse>::PopResult::kMessage) {
-      call.write_since = NowNs();
+      state->call.BeginWrite();
       open = writer->Write(message);
-      call.write_since = 0;
-      if (!open) queue.Close();
+      state->call.EndWrite();
+      if (!open) give_up(false);
       continue;
     }
-    if (!given_up && (cancelled() || !open)) {
-      // The runs not started will not: take them back, count the unsubmitted ones done.
-      queue.Close();
-      queue.ProducerDone(pool_.Withdraw(ids) + (n - next));
-      given_up = true;
+    if (client_gone() || state->queue.closed()) {
+      give_up(false);
+    } else if (cancel_all_) {
+      give_up(true);  // shutdown: the running runs end at their next poll and are delivered
     }
   }
-  pool_.WaitDone(ids);
-  spdlog::info("sweep {} end: {} of {} runs finished", call.runs, finished.load(), n);
-  if (call.stalled) {
-    return ToGrpc(absl::CancelledError(absl::StrCat("cancelled: the client accepted no write for ",
-                                                    options_.stall_timeout,
-                                                    " s (--stall-timeout)")));
+  std::move(finish).Invoke();
+  spdlog::info("sweep {} end: {} of {} runs finished", state->call.runs, state->finished.load(),
+               n);
+  if (std::string failure = state->Failure(); !failure.empty()) {
+    return Error(grpc::StatusCode::INTERNAL, std::move(failure));
   }
-  if (call.aborted) return Unavailable();
-  if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-  if (cancel_all_ || given_up) return Unavailable();
-  return grpc::Status::OK;
+  return EndStatus(state->call, context);
 }
+
+// The writers Sweep streams through: the generated typed API and the split streamer the
+// service routes its calls through (server/request_parsing.h).
+template grpc::Status Service::SweepWith(grpc::ServerContext*, const v1::SweepRequest&,
+                                         grpc::ServerWriter<v1::SweepResponse>*);
+template grpc::Status Service::SweepWith(
+    grpc::ServerContext*, const v1::SweepRequest&,
+    grpc::ServerSplitStreamer<grpc::ByteBuffer, v1::SweepResponse>*);
 
 }  // namespace armbench::server

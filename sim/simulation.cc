@@ -1,8 +1,11 @@
 #include "sim/simulation.h"
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <string>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -21,19 +24,22 @@ using base::Check;
 using base::FieldPath;
 using Eigen::VectorXd;
 
-// Upper bound on the steps of one run, so a typo (duration 1e9) is refused, not attempted.
-constexpr double kMaxSteps = 1e10;
+// The most steps (duration / dt, control_period / dt) a run can count: beyond 2^53 a double no
+// longer tells consecutive integers apart (and the int64 conversion would soon overflow). A
+// server bounds runs far lower (its --max-steps) before it builds one.
+constexpr double kMaxCountableSteps = 9007199254740992.0;  // 2^53
 
 absl::Status ValidateOptions(const scenes::RunOptions& o, const FieldPath& path) {
   if (absl::Status s = Check::Positive(path.Field("dt"), o.dt); !s.ok()) return s;
   if (absl::Status s = Check::Positive(path.Field("duration"), o.duration); !s.ok()) return s;
   if (const double steps = o.duration / o.dt;
       std::abs(steps - std::round(steps)) > 1e-9 * steps || std::round(steps) < 1) {
-    return Check::Violated(path.Field("duration"), absl::StrCat("a multiple of dt = ", o.dt),
-                           o.duration);
+    return Check::Violated(path.Field("duration"),
+                           absl::StrCat("a multiple of dt = ", base::Shortest(o.dt)), o.duration);
   }
-  if (o.duration / o.dt > kMaxSteps) {
-    return Check::Violated(path.Field("duration"), absl::StrCat("<= ", kMaxSteps, " steps of dt"),
+  if (!(o.duration / o.dt <= kMaxCountableSteps)) {
+    return Check::Violated(path.Field("dt"),
+                           "such that duration / dt <= 2^53 = 9007199254740992 steps",
                            o.duration / o.dt);
   }
   // 0 means "dt".
@@ -43,9 +49,17 @@ absl::Status ValidateOptions(const scenes::RunOptions& o, const FieldPath& path)
   }
   if (o.control_period > 0) {
     const double ratio = o.control_period / o.dt;
+    // Before any conversion to an integer: beyond int64 the cast is undefined (it behaved as
+    // control_period = dt while the header reported the value asked for).
+    if (!(ratio <= kMaxCountableSteps)) {
+      return Check::Violated(path.Field("control_period"),
+                             "such that control_period / dt <= 2^53 = 9007199254740992 steps",
+                             ratio);
+    }
     if (std::round(ratio) < 1 || std::abs(ratio - std::round(ratio)) > 1e-9 * ratio) {
       return Check::Violated(path.Field("control_period"),
-                             absl::StrCat("a multiple of dt = ", o.dt), o.control_period);
+                             absl::StrCat("a multiple of dt = ", base::Shortest(o.dt)),
+                             o.control_period);
     }
   }
   if (absl::Status s = Check::AtLeast(path.Field("decimation"), o.decimation, 1); !s.ok()) {
@@ -446,6 +460,14 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     result.end_time = static_cast<double>(k) * o.dt;
   }
   result.metrics = metrics.Finish(result.end_time);
+  // A metric that overflowed a double (u_energy of a run with |u| ~ 1e155) is absent, not inf,
+  // and the summary says why.
+  for (const auto& [name, value] : result.metrics.Named()) {
+    if (!value.has_value() || std::isfinite(*value)) continue;
+    absl::StrAppend(&result.detail, result.detail.empty() ? "" : "; ", std::string(name),
+                    ": absent, its value overflows a double (", base::Shortest(*value), ")");
+  }
+  result.metrics.DropNonFinite();
   if (x.controllability) result.controllability = x.controllability->Finish();
   if (result.reason == EndReason::kDiverged && o.confirm_divergence) {
     ConfirmAtHalfStep(x.scenario, cancelled, poll_steps, &result);

@@ -18,15 +18,21 @@ target_link_libraries(armbench_test_health_proto PUBLIC protobuf::libprotobuf gR
 
 armbench_test(armbench_server_test
   SOURCES
+    call_registry_test.cc
     chunk_sink_test.cc
     controller_proto_test.cc
     control_call_test.cc
+    listen_address_test.cc
     overrides_test.cc
     remote_controller_test.cc
+    request_limits_test.cc
+    request_parsing_test.cc
+    run_header_test.cc
     scenario_file_test.cc
     server_test.cc
     service_test.cc
     stability_call_test.cc
+    status_test.cc
     stream_queue_test.cc
     sweep_call_test.cc
     translate_test.cc
