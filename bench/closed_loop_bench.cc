@@ -27,13 +27,13 @@ void BM_ClosedLoopStep(benchmark::State& state, const char* preset,
   std::int64_t steps = 0;
   // Storage reserved once and reused: first-touch page faults are the allocator's cost, not the
   // step's (they are expensive on this VM).
-  Trajectory trajectory((*sim)->dof(), (*sim)->expected_samples());
+  Trajectory trajectory(**sim);
   (*sim)->Run(&trajectory);  // warm-up: touches the storage's pages once
   for (auto _ : state) {
     trajectory.clear();
     const RunResult r = (*sim)->Run(&trajectory);
     steps += r.steps;
-    benchmark::DoNotOptimize(trajectory.q.data());
+    benchmark::DoNotOptimize(trajectory.column("q")->data());
   }
   state.SetItemsProcessed(steps);
   // Seconds per physics step (printed with an SI prefix: "1.5u" = 1.5 µs).

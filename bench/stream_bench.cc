@@ -19,7 +19,7 @@ namespace {
 class CountingSink final : public sim::SampleSink {
  public:
   bool OnSample(const sim::SampleView& x) override {
-    benchmark::DoNotOptimize(x.q.data());
+    benchmark::DoNotOptimize(x.values[1]);  // q
     ++samples;
     return true;
   }

@@ -118,8 +118,7 @@ void Figures(const std::string& out_dir, const std::string& title,
   set.title = title;
   for (const RunRecord& run : runs) {
     if (run.csv_path.empty() || run.rows == 0) continue;
-    if (set.columns.empty()) {
-      set.columns = CsvColumns(run.header);
+    if (set.series.empty()) {
       set.dof = run.header.dof();
       const double duration = run.header.scenario().options().duration();
       if (duration >= 4.0) set.clip_before = 0.025 * duration;
@@ -132,8 +131,12 @@ void Figures(const std::string& out_dir, const std::string& title,
                                          EndReasonName(run.summary.reason()),
                                          run.summary.end_time());
     series.csv_path = run.csv_path;
-    series.has_zeta = run.summary.metrics().contains("max_zeta");
-    series.has_theta_hat = run.summary.metrics().contains("max_theta_hat");
+    series.columns = CsvColumns(run.header);
+    for (const v1::SignalInfo& signal : run.header.signals()) {
+      series.signals.push_back({signal.name(), signal.unit(), signal.width(),
+                                signal.shape() == v1::SIGNAL_SHAPE_PER_JOINT,
+                                signal.source() == v1::SIGNAL_SOURCE_CONTROLLER});
+    }
     series.end_time = run.summary.end_time();
     set.series.push_back(series);
   }

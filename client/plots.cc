@@ -25,9 +25,30 @@ std::string Quote(const std::string& text) {
   return absl::StrCat("'", absl::StrReplaceAll(text, {{"'", "''"}}), "'");
 }
 
-int Column(const FigureSet& set, const std::string& name) {
-  const auto it = std::find(set.columns.begin(), set.columns.end(), name);
-  return it == set.columns.end() ? 0 : static_cast<int>(it - set.columns.begin()) + 1;
+// The 1-based CSV column of `name` in a series' file; 0 when it has none.
+int Column(const PlotSeries& series, const std::string& name) {
+  const auto it = std::find(series.columns.begin(), series.columns.end(), name);
+  return it == series.columns.end() ? 0 : static_cast<int>(it - series.columns.begin()) + 1;
+}
+
+// The signal `name` of the first series that records it; null when none does.
+const PlotSignal* FindSignal(const FigureSet& set, const std::string& name) {
+  for (const PlotSeries& series : set.series) {
+    for (const PlotSignal& signal : series.signals) {
+      if (signal.name == name) return &signal;
+    }
+  }
+  return nullptr;
+}
+
+// A signal name as gnuplot's enhanced text shows it literally (theta_hat, not theta subscript h).
+std::string Literal(const std::string& name) {
+  return absl::StrReplaceAll(name, {{"_", "\\_"}});
+}
+
+// "label [unit]", or the label alone when dimensionless; `label` is enhanced text (e_1: e₁).
+std::string Label(const std::string& label, const std::string& unit) {
+  return unit.empty() ? label : absl::StrCat(label, " [", unit, "]");
 }
 
 constexpr const char* kColors[] = {"#0072b2", "#d55e00", "#009e73", "#cc79a7",
@@ -47,15 +68,17 @@ struct Panel {
   std::string range;               // gnuplot commands that set the y range; empty: autoscale
 };
 
-// Commands that set the y range of column `column` to what the series reach after t >= from
+// Commands that set the y range of CSV column `column` to what the series reach after t >= from
 // (so that an initial transient does not flatten the rest of the plot).
 // Only runs whose samples reach min_end_time count: a run that diverged at once has no such
 // points (and its blow-up would flatten the others anyway).
-std::string RangeAfter(const FigureSet& set, int column, double from, double min_end_time) {
+std::string RangeAfter(const FigureSet& set, const std::string& column_name, double from,
+                       double min_end_time) {
   std::string g = "set autoscale y\n";  // stats ignores points outside the current range
   bool any = false;
   for (std::size_t k = 0; k < set.series.size(); ++k) {
-    if (set.series[k].end_time < min_end_time) continue;
+    const int column = Column(set.series[k], column_name);
+    if (set.series[k].end_time < min_end_time || column == 0) continue;
     absl::StrAppend(&g, "stats ", Quote(set.series[k].csv_path), " skip 1 using (($1 >= ", from,
                     ") ? $", column, " : NaN) nooutput name 'S", k, "'\n");
     absl::StrAppend(&g, !any ? absl::StrCat("ymin = S", k, "_min; ymax = S", k, "_max\n")
@@ -112,71 +135,124 @@ std::string FindGnuplot() {
   return "";
 }
 
-std::string GnuplotScript(const FigureSet& set) {
-  const int m = set.dof;
-  std::vector<std::pair<std::string, std::vector<Panel>>> figures;  // stem → panels
-  std::vector<std::string> titles;
+namespace {
 
-  std::vector<Panel> error, input;
-  for (int i = 1; i <= m; ++i) {
-    Panel e{absl::StrCat("e_", i, " [rad]"), {}, false, i == 1, ""};
-    Panel u{absl::StrCat("u_", i, " [N·m]"), {}, false, i == 1, ""};
-    if (set.clip_before > 0) {
-      u.range = RangeAfter(set, Column(set, absl::StrCat("u", i)), set.clip_before,
-                           2 * set.clip_before);
-    }
-    for (std::size_t k = 0; k < set.series.size(); ++k) {
-      e.lines.push_back(Line(set.series[k], k, absl::StrCat("1:", Column(set, absl::StrCat("e", i)))));
-      u.lines.push_back(Line(set.series[k], k, absl::StrCat("1:", Column(set, absl::StrCat("u", i)))));
-    }
-    error.push_back(e);
-    input.push_back(u);
+struct FigureSpec {
+  std::string stem;
+  std::string title;
+  std::vector<Panel> panels;
+};
+
+// A line for every series that records CSV column `column`.
+void AddLines(const FigureSet& set, const std::string& column, Panel& panel) {
+  for (std::size_t k = 0; k < set.series.size(); ++k) {
+    const int c = Column(set.series[k], column);
+    if (c > 0) panel.lines.push_back(Line(set.series[k], k, absl::StrCat("1:", c)));
   }
-  figures.emplace_back("tracking_error", error);
-  titles.push_back("tracking error e = q - q_d per joint");
-  figures.emplace_back("control_input", input);
-  titles.push_back(set.clip_before > 0
+}
+
+// The signals the runs' controllers declare, in first-seen order.
+std::vector<const PlotSignal*> ControllerSignals(const FigureSet& set) {
+  std::vector<const PlotSignal*> out;
+  for (const PlotSeries& series : set.series) {
+    for (const PlotSignal& signal : series.signals) {
+      if (!signal.from_controller) continue;
+      if (std::none_of(out.begin(), out.end(),
+                       [&](const PlotSignal* s) { return s->name == signal.name; })) {
+        out.push_back(&signal);
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<FigureSpec> Figures(const FigureSet& set) {
+  const int m = set.dof;
+  std::vector<FigureSpec> figures;
+  const PlotSignal* e_signal = FindSignal(set, "e");
+  const PlotSignal* u_signal = FindSignal(set, "u");
+  const std::string e_unit = e_signal ? e_signal->unit : "";
+  const std::string u_unit = u_signal ? u_signal->unit : "";
+
+  FigureSpec error{"tracking_error", "tracking error e = q - q_d per joint", {}};
+  FigureSpec input{"control_input",
+                   set.clip_before > 0
                        ? absl::StrCat("control input u per joint (y range from t = ",
                                       set.clip_before, " s: the initial transient is clipped)")
-                       : "control input u per joint");
-
-  std::vector<std::string> squares;
-  for (int i = 1; i <= m; ++i) squares.push_back(absl::StrCat("$", Column(set, absl::StrCat("e", i)), "**2"));
-  const std::string norm = absl::StrCat("1:(sqrt(", absl::StrJoin(squares, "+"), "))");
-  Panel e_norm{"‖e‖ [rad]", {}, true, true, ""};
-  for (std::size_t k = 0; k < set.series.size(); ++k) {
-    e_norm.lines.push_back(Line(set.series[k], k, norm));
-  }
-  figures.push_back({"error_norm", {e_norm}});
-  titles.push_back("tracking error norm ‖e‖ (log scale)");
-
-  Panel zeta{"ζ", {}, false, true, ""}, theta{"θ̂", {}, false, true, ""};
-  for (std::size_t k = 0; k < set.series.size(); ++k) {
-    if (set.series[k].has_zeta) {
-      zeta.lines.push_back(Line(set.series[k], k, absl::StrCat("1:", Column(set, "zeta"))));
+                       : "control input u per joint",
+                   {}};
+  for (int i = 1; i <= m; ++i) {
+    Panel e{Label(absl::StrCat("e_", i), e_unit), {}, false, i == 1, ""};
+    Panel u{Label(absl::StrCat("u_", i), u_unit), {}, false, i == 1, ""};
+    if (set.clip_before > 0) {
+      u.range = RangeAfter(set, absl::StrCat("u", i), set.clip_before, 2 * set.clip_before);
     }
-    if (set.series[k].has_theta_hat) {
-      theta.lines.push_back(Line(set.series[k], k, absl::StrCat("1:", Column(set, "theta_hat"))));
-    }
+    AddLines(set, absl::StrCat("e", i), e);
+    AddLines(set, absl::StrCat("u", i), u);
+    error.panels.push_back(e);
+    input.panels.push_back(u);
   }
-  // A run that diverged early would set the adaptive panels' scale with its blow-up: when one
-  // did, scale them to the runs that got at least halfway.
+  figures.push_back(error);
+  figures.push_back(input);
+
+  Panel e_norm{Label("‖e‖", e_unit), {}, true, true, ""};
+  for (std::size_t k = 0; k < set.series.size(); ++k) {
+    std::vector<std::string> squares;
+    for (int i = 1; i <= m; ++i) {
+      squares.push_back(absl::StrCat("$", Column(set.series[k], absl::StrCat("e", i)), "**2"));
+    }
+    e_norm.lines.push_back(Line(set.series[k], k,
+                                absl::StrCat("1:(sqrt(", absl::StrJoin(squares, "+"), "))")));
+  }
+  figures.push_back({"error_norm", "tracking error norm ‖e‖ (log scale)", {e_norm}});
+
+  // The controllers' own signals, as their headers declare them: the scalars in one figure, one
+  // figure per per-joint signal. A run that diverged early would set a panel's scale with its
+  // blow-up: when one did, the panels are scaled to the runs that got at least halfway.
   double longest = 0;
   for (const PlotSeries& s : set.series) longest = std::max(longest, s.end_time);
   const bool some_diverged = std::any_of(set.series.begin(), set.series.end(),
                                          [&](const PlotSeries& s) { return s.end_time < 0.5 * longest; });
-  if (some_diverged) {
-    zeta.range = RangeAfter(set, Column(set, "zeta"), 0.0, 0.5 * longest);
-    theta.range = RangeAfter(set, Column(set, "theta_hat"), 0.0, 0.5 * longest);
+  FigureSpec scalars{"adaptive_states", "", {}};
+  std::vector<std::string> scalar_names;
+  for (const PlotSignal* signal : ControllerSignals(set)) {
+    if (!signal->per_joint) {
+      Panel panel{Label(Literal(signal->name), signal->unit), {}, false, true, ""};
+      AddLines(set, signal->name, panel);
+      if (some_diverged) panel.range = RangeAfter(set, signal->name, 0.0, 0.5 * longest);
+      scalars.panels.push_back(panel);
+      scalar_names.push_back(signal->name);
+      continue;
+    }
+    FigureSpec vector{signal->name, absl::StrCat("controller signal ", signal->name, " per joint"),
+                      {}};
+    for (int i = 1; i <= m; ++i) {
+      const std::string column = absl::StrCat(signal->name, i);
+      Panel panel{Label(absl::StrCat(Literal(signal->name), "_", i), signal->unit), {}, false,
+                  i == 1, ""};
+      AddLines(set, column, panel);
+      if (some_diverged) panel.range = RangeAfter(set, column, 0.0, 0.5 * longest);
+      vector.panels.push_back(panel);
+    }
+    figures.push_back(vector);
   }
-  std::vector<Panel> adaptive;
-  if (!zeta.lines.empty()) adaptive.push_back(zeta);
-  if (!theta.lines.empty()) adaptive.push_back(theta);
-  if (!adaptive.empty()) {
-    figures.emplace_back("adaptive_states", adaptive);
-    titles.push_back("adaptive states: Nussbaum argument ζ and estimate θ̂");
+  if (!scalars.panels.empty()) {
+    scalars.title = absl::StrCat("controller states: ", absl::StrJoin(scalar_names, ", "));
+    figures.push_back(scalars);
   }
+  return figures;
+}
 
+}  // namespace
+
+std::vector<std::string> FigureStems(const FigureSet& set) {
+  std::vector<std::string> stems;
+  for (const FigureSpec& f : Figures(set)) stems.push_back(f.stem);
+  return stems;
+}
+
+std::string GnuplotScript(const FigureSet& set) {
+  const std::vector<FigureSpec> figures = Figures(set);
   std::string g = "# armbench figures; rerun with: gnuplot plot.gp\n"
                   "set encoding utf8\nset datafile separator ','\nset grid\n"
                   "set tics nomirror\nset border 3\nset lmargin 12\n";
@@ -186,13 +262,13 @@ std::string GnuplotScript(const FigureSet& set) {
                     "set label 1 'fault' at ", *set.fault_time,
                     ", graph 0.92 offset 0.6,0 tc rgb '#666666' front\n");
   }
-  for (std::size_t f = 0; f < figures.size(); ++f) {
-    const auto& [stem, panels] = figures[f];
+  for (const FigureSpec& figure : figures) {
+    const std::vector<Panel>& panels = figure.panels;
     const int height = static_cast<int>(std::max<std::size_t>(panels.size(), 1) * 260 + 60);
-    g += Figure(set, OutPath(set, stem, "png"), titles[f], panels,
+    g += Figure(set, OutPath(set, figure.stem, "png"), figure.title, panels,
                 absl::StrCat("set terminal pngcairo size 1000,", height,
                              " enhanced font 'sans,10' linewidth 1"));
-    g += Figure(set, OutPath(set, stem, "svg"), titles[f], panels,
+    g += Figure(set, OutPath(set, figure.stem, "svg"), figure.title, panels,
                 absl::StrCat("set terminal svg size 1000,", height,
                              " enhanced font 'sans,11' background '#ffffff'"));
   }
@@ -234,7 +310,7 @@ absl::StatusOr<std::vector<std::string>> WriteFigures(const FigureSet& set) {
   std::error_code ignored;
   if (std::filesystem::file_size(log_path, ignored) == 0) std::filesystem::remove(log_path, ignored);
   std::vector<std::string> files;
-  for (const char* stem : {"tracking_error", "control_input", "error_norm", "adaptive_states"}) {
+  for (const std::string& stem : FigureStems(set)) {
     for (const char* ext : {"png", "svg"}) {
       const std::string path = OutPath(set, stem, ext);
       if (std::filesystem::exists(path)) files.push_back(path);

@@ -20,35 +20,13 @@ namespace {
 
 namespace pb = google::protobuf;
 
-struct MetricDoc {
-  std::string_view name;
-  std::string_view unit;
-  bool lower_is_better;
-};
-
-// The metrics of sim/metrics.h, in its order.
-constexpr MetricDoc kMetrics[] = {
-    {"rms_e", "rad", true},
-    {"rms_e_pre_fault", "rad", true},
-    {"rms_e_post_fault", "rad", true},
-    {"max_abs_e_tail", "rad", true},
-    {"iae", "rad·s", true},
-    {"ise", "rad²·s", true},
-    {"max_abs_u", "N·m", true},
-    {"u_energy", "N²·m²·s", true},
-    {"u_tv_rate", "N·m/s", true},
-    {"post_fault_peak_e", "rad", true},
-    {"settling_time", "s", true},
-    {"recovery_time", "s", true},
-    {"max_zeta", "", false},
-    {"max_theta_hat", "", false},
-    {"final_zeta", "", false},
-    {"final_theta_hat", "", false},
-};
-
-const MetricDoc* FindMetric(std::string_view name) {
-  for (const MetricDoc& doc : kMetrics) {
-    if (doc.name == name) return &doc;
+// The definition of `name` in the first run's header that has one: the server's metric table
+// (RunHeader.metrics) is the only source of units, directions and definitions.
+const v1::MetricInfo* FindMetric(const std::vector<RunRecord>& runs, std::string_view name) {
+  for (const RunRecord& r : runs) {
+    for (const v1::MetricInfo& info : r.header.metrics()) {
+      if (info.name() == name) return &info;
+    }
   }
   return nullptr;
 }
@@ -129,31 +107,37 @@ std::string Relative(const std::string& path, const std::string& base_dir) {
 
 }  // namespace
 
-std::string_view MetricUnit(std::string_view metric) {
-  const MetricDoc* doc = FindMetric(metric);
-  return doc ? doc->unit : std::string_view();
+std::string MetricUnit(const std::vector<RunRecord>& runs, std::string_view metric) {
+  const v1::MetricInfo* info = FindMetric(runs, metric);
+  return info != nullptr ? info->unit() : "";
 }
 
-bool LowerIsBetter(std::string_view metric) {
-  const MetricDoc* doc = FindMetric(metric);
-  return doc && doc->lower_is_better;
+bool LowerIsBetter(const std::vector<RunRecord>& runs, std::string_view metric) {
+  const v1::MetricInfo* info = FindMetric(runs, metric);
+  return info != nullptr && info->lower_is_better();
 }
 
 std::vector<std::string> MetricRows(const std::vector<RunRecord>& runs) {
   std::vector<std::string> rows;
+  const auto listed = [&](const std::string& name) {
+    return std::find(rows.begin(), rows.end(), name) != rows.end();
+  };
   const auto present = [&](const std::string& name) {
     return std::any_of(runs.begin(), runs.end(), [&](const RunRecord& r) {
       return r.summary.metrics().contains(name);
     });
   };
-  for (const MetricDoc& doc : kMetrics) {
-    if (present(std::string(doc.name))) rows.emplace_back(doc.name);
+  // The headers' order (the first run's table, then what later runs' controllers add).
+  for (const RunRecord& r : runs) {
+    for (const v1::MetricInfo& info : r.header.metrics()) {
+      if (!listed(info.name()) && present(info.name())) rows.push_back(info.name());
+    }
   }
+  // A metric no header defines (a server that does not publish its table) goes last, sorted.
   std::vector<std::string> extra;
   for (const RunRecord& r : runs) {
     for (const auto& [name, value] : r.summary.metrics()) {
-      if (FindMetric(name) == nullptr &&
-          std::find(extra.begin(), extra.end(), name) == extra.end()) {
+      if (!listed(name) && std::find(extra.begin(), extra.end(), name) == extra.end()) {
         extra.push_back(name);
       }
     }
@@ -164,7 +148,7 @@ std::vector<std::string> MetricRows(const std::vector<RunRecord>& runs) {
 }
 
 std::vector<std::string> BestRuns(const std::vector<RunRecord>& runs, const std::string& metric) {
-  if (!LowerIsBetter(metric)) return {};
+  if (!LowerIsBetter(runs, metric)) return {};
   std::vector<std::pair<std::string, double>> defined;
   for (const RunRecord& r : runs) {
     if (r.summary.reason() != v1::END_REASON_COMPLETED) continue;
@@ -229,8 +213,8 @@ std::string FormatMetricsTable(const std::vector<RunRecord>& runs) {
   }
   bool any_best = false;
   for (const std::string& metric : MetricRows(runs)) {
-    const std::string_view unit = MetricUnit(metric);
-    std::vector<std::string> row = {unit.empty() ? metric : absl::StrCat(metric, " [", std::string(unit), "]")};
+    const std::string unit = MetricUnit(runs, metric);
+    std::vector<std::string> row = {unit.empty() ? metric : absl::StrCat(metric, " [", unit, "]")};
     // The runs BestRuns names (every one tied with the best; none when all tie), as summary.json.
     const std::vector<std::string> best = BestRuns(runs, metric);
     for (const RunRecord& r : runs) {

@@ -17,13 +17,17 @@
 
 namespace armbench::client {
 
-/// A metric's unit for tables and figures ("rad", "N·m"); empty when dimensionless or unknown.
-std::string_view MetricUnit(std::string_view metric);
+// Units, directions and the order of metrics come from the runs' headers (RunHeader.metrics, the
+// server's metric table); the client keeps no list of its own.
 
-/// True when lower values of the metric are better (errors, effort, times).
-bool LowerIsBetter(std::string_view metric);
+/// A metric's unit for tables and figures ("rad", "N·m"), as the runs' headers define it; empty
+/// when dimensionless or undefined.
+std::string MetricUnit(const std::vector<RunRecord>& runs, std::string_view metric);
 
-/// The metrics present in any run, the documented ones first in their documented order.
+/// True when the runs' headers define the metric as lower-is-better (errors, effort, times).
+bool LowerIsBetter(const std::vector<RunRecord>& runs, std::string_view metric);
+
+/// The metrics present in any run: in the headers' order, then any no header defines (sorted).
 std::vector<std::string> MetricRows(const std::vector<RunRecord>& runs);
 
 /// The labels of the best runs of a metric among completed runs, in run order: every run tied

@@ -9,12 +9,6 @@
 namespace armbench::client {
 namespace {
 
-bool IsScalarSignal(const std::string& name) {
-  return name == "t" || name == "zeta" || name == "theta_hat" || name == "hbar";
-}
-
-std::string ColumnStem(const std::string& name) { return name == "u_a" ? "ua" : name; }
-
 void AppendNumber(std::string& out, double value) {
   char text[32];
   const auto result = std::to_chars(text, text + sizeof(text), value);
@@ -26,12 +20,11 @@ void AppendNumber(std::string& out, double value) {
 std::vector<std::string> CsvColumns(const v1::RunHeader& header) {
   std::vector<std::string> columns;
   for (const auto& signal : header.signals()) {
-    if (IsScalarSignal(signal.name()) && signal.width() == 1) {
+    if (signal.shape() == v1::SIGNAL_SHAPE_SCALAR ||
+        (signal.shape() == v1::SIGNAL_SHAPE_UNSPECIFIED && signal.width() == 1)) {
       columns.push_back(signal.name());
     } else {
-      for (int j = 1; j <= signal.width(); ++j) {
-        columns.push_back(absl::StrCat(ColumnStem(signal.name()), j));
-      }
+      for (int j = 1; j <= signal.width(); ++j) columns.push_back(absl::StrCat(signal.name(), j));
     }
   }
   return columns;

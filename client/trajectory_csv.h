@@ -1,7 +1,8 @@
 #pragma once
 // DIR/trajectory.csv from a run's stream: one row per sample, one column per signal component,
-// header `t, q1..qn, dq1..dqn, q_ref1..q_refn, e1..en, s1..sn, u1..un, ua1..uan, rho1..rhon,
-// zeta, theta_hat, hbar` (the RunHeader's signal order; u_a's columns are named ua1..uan).
+// in the RunHeader's signal order (the server's table, then the controller's own signals):
+// `t, q1..qm, dq1..dqm, q_ref1..q_refm, e1..em, u1..um, u_a1..u_am, rho1..rhom` and, for the
+// proposed law, `s1..sm, zeta, theta_hat, hbar`.
 
 #include <cstdint>
 #include <fstream>
@@ -13,8 +14,8 @@
 
 namespace armbench::client {
 
-/// Column names of the signals: scalars (t, zeta, theta_hat, hbar) by name, joint vectors by name
-/// and 1-based joint index (q1, q2, …; u_a → ua1, …).
+/// Column names of the signals: scalar signals by name, per-joint ones by name and 1-based
+/// joint index (q1, q2, …, u_a1, …), as RunHeader.signals declares their shapes.
 std::vector<std::string> CsvColumns(const v1::RunHeader& header);
 
 class TrajectoryCsv {

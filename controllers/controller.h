@@ -2,9 +2,11 @@
 // The controller interface: one call per control period, caller-owned buffers, no allocation.
 
 #include <Eigen/Core>
-#include <limits>
 #include <memory>
-#include <string_view>
+#include <span>
+#include <string>
+
+#include "controllers/state_info.h"
 
 namespace armbench::controllers {
 
@@ -18,20 +20,16 @@ struct ControlInput {
   Eigen::Ref<const Eigen::VectorXd> ddq_ref;  ///< q̈_d(t) [rad/s²]
 };
 
-/// What a controller reports besides u, for the log. NaN where the law has no such signal.
-struct ControlTrace {
-  double zeta{std::numeric_limits<double>::quiet_NaN()};       ///< Nussbaum argument ζ
-  double theta_hat{std::numeric_limits<double>::quiet_NaN()};  ///< adaptive estimate θ̂
-  double hbar{std::numeric_limits<double>::quiet_NaN()};       ///< Nussbaum gain ħ(ζ)
-};
-
 /// A control law u = κ(t, q, q̇, q_d, …) with internal (adaptive) state.
 ///
-/// compute() is called once per control period h: it writes u and the filtered error s for the
-/// state measured at t, using the adaptive states *at t*, then advances those states to t + h by
-/// one explicit Euler step of their laws (the adaptive states integrate at the control rate).
-/// The trace returned describes the states used for this u (their values at t).
+/// compute() is called once per control period h: it writes u for the state measured at t,
+/// using the adaptive states *at t*, and the values at t of the signals the law declares in
+/// states(); then it advances its states to t + h by one explicit Euler step of their laws (the
+/// adaptive states integrate at the control rate).
 /// Never allocates, never throws: the parameters were validated at construction.
+///
+/// The closed loop records, streams, writes and plots every declared signal, and derives the
+/// metrics max_<name> and final_<name> of every adaptive one; nothing else names them.
 class Controller {
  public:
   virtual ~Controller() = default;
@@ -42,10 +40,24 @@ class Controller {
   /// Restores the initial adaptive state (ζ(0), θ̂(0)).
   virtual void reset() = 0;
 
-  /// u: dim m, control input [N·m]; s: dim m, filtered error s = λ1·e + ė (NaN for laws without
-  /// one); h: control period [s] > 0.
-  virtual ControlTrace compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
-                               Eigen::Ref<Eigen::VectorXd> s) = 0;
+  /// The law's own signals, in the order compute() writes them (empty: none). A law with a
+  /// filtered error declares it (s, per joint); a law without one (PD, computed torque, open
+  /// loop) declares none, so its records have no s columns rather than columns of NaN.
+  virtual std::span<const StateInfo> states() const { return {}; }
+
+  /// u: dim m, control input [the plant's input unit]; states: StatesWidth(states(), m) values,
+  /// the declared signals at t in states() order (per-joint ones as m consecutive values);
+  /// h: control period [s] > 0.
+  virtual void compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+                       std::span<double> states) = 0;
+
+  /// Appended to the reason of a diverged run when the law's own numerics may be the cause (for
+  /// the proposed law: a Nussbaum gain large enough to make the loop stiff at this dt); empty
+  /// otherwise. Called after a divergence only.
+  virtual std::string DivergenceHint(double dt) const {
+    (void)dt;
+    return {};
+  }
 };
 
 }  // namespace armbench::controllers

@@ -1,6 +1,5 @@
 #include "controllers/open_loop.h"
 
-#include <limits>
 #include <utility>
 
 #include "controllers/param_check.h"
@@ -18,15 +17,13 @@ int OpenLoop::dof() const { return m_; }
 
 void OpenLoop::reset() {}
 
-ControlTrace OpenLoop::compute(const ControlInput& in, double /*h*/, Eigen::Ref<Eigen::VectorXd> u,
-                               Eigen::Ref<Eigen::VectorXd> s) {
+void OpenLoop::compute(const ControlInput& in, double /*h*/, Eigen::Ref<Eigen::VectorXd> u,
+                       std::span<double> /*states: none*/) {
   if (profile_) {
     profile_(in.t, u);
   } else {
     u.setZero();
   }
-  s.setConstant(std::numeric_limits<double>::quiet_NaN());
-  return ControlTrace{};
 }
 
 }  // namespace armbench::controllers

@@ -18,8 +18,8 @@ class OpenLoop final : public Controller {
   static absl::StatusOr<std::unique_ptr<OpenLoop>> Create(int m, Profile profile = {});
   int dof() const override;
   void reset() override;
-  ControlTrace compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
-                       Eigen::Ref<Eigen::VectorXd> s) override;
+  void compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+               std::span<double> states) override;
 
  private:
   OpenLoop(int m, Profile profile);

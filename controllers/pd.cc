@@ -1,14 +1,8 @@
 #include "controllers/pd.h"
 
-#include <limits>
-
 #include "controllers/param_check.h"
 
 namespace armbench::controllers {
-
-namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-}  // namespace
 
 absl::Status Validate(const PdParams& p) {
   if (absl::Status st = internal::CheckPositive("kp", p.kp); !st.ok()) return st;
@@ -27,11 +21,9 @@ int Pd::dof() const { return m_; }
 
 void Pd::reset() {}
 
-ControlTrace Pd::compute(const ControlInput& in, double /*h*/, Eigen::Ref<Eigen::VectorXd> u,
-                         Eigen::Ref<Eigen::VectorXd> s) {
+void Pd::compute(const ControlInput& in, double /*h*/, Eigen::Ref<Eigen::VectorXd> u,
+                 std::span<double> /*states: none*/) {
   u = -p_.kp * (in.q - in.q_ref) - p_.kd * (in.dq - in.dq_ref);  // u = −Kp·e − Kd·ė
-  s.setConstant(kNaN);
-  return ControlTrace{};
 }
 
 absl::Status Validate(const ComputedTorqueParams& p) {
@@ -54,13 +46,11 @@ int ComputedTorque::dof() const { return model_->dof(); }
 
 void ComputedTorque::reset() {}
 
-ControlTrace ComputedTorque::compute(const ControlInput& in, double /*h*/,
-                                     Eigen::Ref<Eigen::VectorXd> u, Eigen::Ref<Eigen::VectorXd> s) {
+void ComputedTorque::compute(const ControlInput& in, double /*h*/,
+                             Eigen::Ref<Eigen::VectorXd> u, std::span<double> /*states: none*/) {
   // u = M(q)(q̈_d − Kp·e − Kd·ė) + C(q,q̇)q̇ + G(q) = InverseDynamics(q, q̇, q̈_cmd).
   ddq_cmd_ = in.ddq_ref - p_.kp * (in.q - in.q_ref) - p_.kd * (in.dq - in.dq_ref);
   model_->InverseDynamics(in.q, in.dq, ddq_cmd_, u);
-  s.setConstant(kNaN);
-  return ControlTrace{};
 }
 
 }  // namespace armbench::controllers

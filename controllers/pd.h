@@ -21,9 +21,9 @@ class Pd final : public Controller {
   static absl::StatusOr<std::unique_ptr<Pd>> Create(const PdParams& p, int m);
   int dof() const override;
   void reset() override;
-  /// s is reported as NaN: PD has no filtered error.
-  ControlTrace compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
-                       Eigen::Ref<Eigen::VectorXd> s) override;
+  /// Declares no signals of its own (no filtered error, no adaptive state).
+  void compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+               std::span<double> states) override;
 
  private:
   Pd(const PdParams& p, int m);
@@ -46,8 +46,8 @@ class ComputedTorque final : public Controller {
                                                                 const ArmModel* model);
   int dof() const override;
   void reset() override;
-  ControlTrace compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
-                       Eigen::Ref<Eigen::VectorXd> s) override;
+  void compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+               std::span<double> states) override;
 
  private:
   ComputedTorque(const ComputedTorqueParams& p, const ArmModel* model);

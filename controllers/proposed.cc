@@ -1,10 +1,29 @@
 #include "controllers/proposed.h"
 
+#include <cassert>
+#include <cmath>
 #include <limits>
 
+#include "absl/strings/str_cat.h"
 #include "controllers/param_check.h"
 
 namespace armbench::controllers {
+namespace {
+
+constexpr StateInfo kProposedStates[] = {
+    {"s", Width::kPerJoint, {.position = 1, .time = -1}, StateKind::kDerived,
+     "filtered error s = λ1·e + ė (z)"},
+    {"zeta", Width::kScalar, {}, StateKind::kAdaptive,
+     "Nussbaum argument ζ, ζ̇ = σ1·sᵀη (fa2)"},
+    {"theta_hat", Width::kScalar, {}, StateKind::kAdaptive,
+     "estimate θ̂, θ̂̇ = σ2·φ²‖s‖²/(φ‖s‖ + ν(t)) (fa2)"},
+    {"hbar", Width::kScalar, {}, StateKind::kDerived, "Nussbaum gain ħ(ζ) in u = ħ(ζ)·η (fu2)"},
+};
+
+// |ħ(ζ)| from which a divergence is reported as possibly step-size related.
+constexpr double kStiffNussbaumGain = 100.0;
+
+}  // namespace
 
 absl::Status Validate(const ProposedParams& p) {
   using internal::CheckFinite;
@@ -27,17 +46,28 @@ absl::StatusOr<std::unique_ptr<Proposed>> Proposed::Create(const ProposedParams&
 }
 
 Proposed::Proposed(const ProposedParams& p, int m)
-    : p_(p), m_(m), zeta_(p.zeta0), theta_hat_(p.theta_hat0), e_(m), de_(m) {}
+    : p_(p),
+      m_(m),
+      zeta_(p.zeta0),
+      theta_hat_(p.theta_hat0),
+      last_hbar_(std::numeric_limits<double>::quiet_NaN()),
+      e_(m),
+      de_(m) {}
 
 int Proposed::dof() const { return m_; }
 
 void Proposed::reset() {
   zeta_ = p_.zeta0;
   theta_hat_ = p_.theta_hat0;
+  last_hbar_ = std::numeric_limits<double>::quiet_NaN();
 }
 
-ControlTrace Proposed::compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
-                               Eigen::Ref<Eigen::VectorXd> s) {
+std::span<const StateInfo> Proposed::states() const { return kProposedStates; }
+
+void Proposed::compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+                       std::span<double> states) {
+  assert(static_cast<int>(states.size()) == StatesWidth(kProposedStates, m_));
+  Eigen::Map<Eigen::VectorXd> s(states.data(), m_);
   e_ = in.q - in.q_ref;       // e = q − q_d
   de_ = in.dq - in.dq_ref;    // ė = q̇ − q̇_d
   s = p_.lambda1 * e_ + de_;  // (z) with n = 2: s = λ1·e + ė
@@ -52,14 +82,24 @@ ControlTrace Proposed::compute(const ControlInput& in, double h, Eigen::Ref<Eige
   const double hbar = NussbaumGain(p_.nussbaum, zeta_);
   u = (hbar * gain) * s;  // u = ħ(ζ)·η   (fu2)
 
-  const ControlTrace trace{zeta_, theta_hat_, hbar};
+  states[m_] = zeta_;  // the states used for this u: their values at t
+  states[m_ + 1] = theta_hat_;
+  states[m_ + 2] = hbar;
+  last_hbar_ = hbar;
   // One explicit Euler step of length h; h ≤ 0 or NaN leaves the states (θ̂ never decreases).
   if (h > 0.0) {
     const double ns2 = ns * ns;
     zeta_ += h * p_.sigma1 * gain * ns2;  // ζ̇ = σ1·sᵀη = σ1·gain·‖s‖²       (fa2)
     theta_hat_ += h * p_.sigma2 * ratio * ns2;  // θ̂̇ = σ2·φ²‖s‖²/(φ‖s‖ + ν) ≥ 0     (fa2)
   }
-  return trace;
+}
+
+std::string Proposed::DivergenceHint(double dt) const {
+  // A Nussbaum gain this large turns the discrete loop stiff, and whether it diverges then
+  // depends on dt (docs/choices.md).
+  if (!(std::abs(last_hbar_) >= kStiffNussbaumGain)) return {};  // also: no update yet (NaN)
+  return absl::StrCat("a Nussbaum gain |hbar| = ", std::abs(last_hbar_),
+                      " can make the loop too stiff for dt = ", dt, " s: compare a smaller dt");
 }
 
 }  // namespace armbench::controllers

@@ -37,8 +37,12 @@ class Proposed final : public Controller {
 
   int dof() const override;
   void reset() override;
-  ControlTrace compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
-                       Eigen::Ref<Eigen::VectorXd> s) override;
+  /// s (per joint), zeta, theta_hat, hbar.
+  std::span<const StateInfo> states() const override;
+  void compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+               std::span<double> states) override;
+  /// When |ħ(ζ)| at the last update is at least 100: the discrete loop may be too stiff for dt.
+  std::string DivergenceHint(double dt) const override;
 
  private:
   Proposed(const ProposedParams& p, int m);
@@ -46,6 +50,7 @@ class Proposed final : public Controller {
   int m_;
   double zeta_;
   double theta_hat_;
+  double last_hbar_;        // ħ(ζ) of the last compute(), for DivergenceHint()
   Eigen::VectorXd e_, de_;  // scratch, dim m
 };
 

@@ -1,10 +1,21 @@
 #include "controllers/proposed_known.h"
 
+#include <cassert>
 #include <limits>
 
 #include "controllers/param_check.h"
 
 namespace armbench::controllers {
+namespace {
+
+constexpr StateInfo kProposedKnownStates[] = {
+    {"s", Width::kPerJoint, {.position = 1, .time = -1}, StateKind::kDerived,
+     "filtered error s = λ1·e + ė"},
+    {"theta_hat", Width::kScalar, {}, StateKind::kAdaptive,
+     "estimate θ̂, θ̂̇ = σ2·φ²‖s‖²/(φ‖s‖ + ν(t)) (ru2)"},
+};
+
+}  // namespace
 
 ProposedKnownParams SongHuangDefaults() {
   ProposedKnownParams p;
@@ -40,8 +51,12 @@ int ProposedKnown::dof() const { return m_; }
 
 void ProposedKnown::reset() { theta_hat_ = p_.theta_hat0; }
 
-ControlTrace ProposedKnown::compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
-                                    Eigen::Ref<Eigen::VectorXd> s) {
+std::span<const StateInfo> ProposedKnown::states() const { return kProposedKnownStates; }
+
+void ProposedKnown::compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+                            std::span<double> states) {
+  assert(static_cast<int>(states.size()) == StatesWidth(kProposedKnownStates, m_));
+  Eigen::Map<Eigen::VectorXd> s(states.data(), m_);
   e_ = in.q - in.q_ref;       // e = q − q_d
   de_ = in.dq - in.dq_ref;    // ė = q̇ − q̇_d
   s = p_.lambda1 * e_ + de_;  // s = λ1·e + ė
@@ -52,11 +67,9 @@ ControlTrace ProposedKnown::compute(const ControlInput& in, double h, Eigen::Ref
   const double ratio = den > 0.0 ? phi * phi / den : 0.0;
   u = -(p_.k + theta_hat_ * ratio) * s;  // u = −k·s − θ̂φ²s/(φ‖s‖ + ν)   (ru2)
 
-  ControlTrace trace;
-  trace.theta_hat = theta_hat_;
+  states[m_] = theta_hat_;  // its value at t, used for this u
   // One explicit Euler step of length h; h ≤ 0 or NaN leaves the states (θ̂ never decreases).
   if (h > 0.0) theta_hat_ += h * p_.sigma2 * ratio * ns * ns;  // θ̂̇ = σ2φ²‖s‖²/(φ‖s‖+ν)  (ru2)
-  return trace;
 }
 
 }  // namespace armbench::controllers

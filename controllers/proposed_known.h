@@ -36,8 +36,10 @@ class ProposedKnown final : public Controller {
 
   int dof() const override;
   void reset() override;
-  ControlTrace compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
-                       Eigen::Ref<Eigen::VectorXd> s) override;
+  /// s (per joint), theta_hat.
+  std::span<const StateInfo> states() const override;
+  void compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+               std::span<double> states) override;
 
  private:
   ProposedKnown(const ProposedKnownParams& p, int m);

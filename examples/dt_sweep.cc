@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
     const auto show = [](const std::optional<double>& v) { return v ? *v : -1.0; };
     std::printf("%-10g %-10s %12.6g %12.6g %12.6g %12.6g %10.3f  %s\n", dt,
                 std::string(armbench::sim::EndReasonName(r.reason)).c_str(), r.end_time,
-                show(r.metrics.max_zeta), show(r.metrics.max_abs_e_tail),
+                show(r.metrics.Find("max_zeta")), show(r.metrics.max_abs_e_tail),
                 show(r.metrics.rms_e_post_fault), r.wall_time_s, r.detail.c_str());
   }
   return 0;

@@ -36,11 +36,11 @@ int main(int argc, char** argv) {
   for (const auto& r : results) {
     std::printf(" %16s", std::string(armbench::sim::EndReasonName(r.reason)).c_str());
   }
-  const auto rows = results.front().metrics.Named();
-  for (std::size_t row = 0; row < rows.size(); ++row) {
-    std::printf("\n%-20s", std::string(rows[row].first).c_str());
+  // The proposed law's metrics name every row: the others' adaptive states are a subset of its.
+  for (const auto& [name, unused] : results.front().metrics.Named()) {
+    std::printf("\n%-20s", std::string(name).c_str());
     for (const auto& r : results) {
-      const auto value = r.metrics.Named()[row].second;
+      const auto value = r.metrics.Find(name);
       if (value) {
         std::printf(" %16.6g", *value);
       } else {

@@ -32,6 +32,8 @@ class BulletArm final : public Plant {
   const Eigen::VectorXd& q() const override;
   const Eigen::VectorXd& dq() const override;
   const controllers::ArmModel* nominal_model() const override;
+  /// Revolute joints: rad and N·m.
+  PlantUnits units() const override { return {"rad", "N·m"}; }
 
   /// Bullet's own joint-space mass matrix M(q) at the current q (dim m×m), from the
   /// articulated-body unit responses of the multibody (for tests and oracles).

@@ -23,6 +23,8 @@ class PaperMimo2Plant final : public Plant {
             Disturbance* disturbance) override;
   const Eigen::VectorXd& q() const override { return x1_; }
   const Eigen::VectorXd& dq() const override { return x2_; }
+  /// The example is stated without units: x1, x2 and u are pure numbers.
+  PlantUnits units() const override { return {"", ""}; }
 
   /// ẋ2 at (t, x1, x2) for the given u_a and disturbance (exposed for tests).
   void Acceleration(double t, const Eigen::Vector2d& x1, const Eigen::Vector2d& x2,

@@ -2,6 +2,7 @@
 // The plant interface: an m-input, m-output second-order system stepped at a fixed dt.
 
 #include <Eigen/Core>
+#include <string_view>
 
 #include "controllers/arm_model.h"
 
@@ -18,6 +19,13 @@ class Disturbance {
                         Eigen::Ref<Eigen::VectorXd> out) = 0;
 };
 
+/// The units of a plant's quantities, from which every recorded signal's and metric's unit is
+/// resolved (sim::FormatUnit). Factors are joined by "·" ("N·m"); empty: dimensionless.
+struct PlantUnits {
+  std::string_view position;  ///< of q and q_d ("rad" for a revolute arm)
+  std::string_view input;     ///< of u and u_a ("N·m" for joint torques)
+};
+
 /// A plant: state (q, q̇) advanced by one fixed step per call with the actuator output u_a held
 /// over the step. Step() never allocates; a non-finite state is left for the caller to detect.
 class Plant {
@@ -27,12 +35,14 @@ class Plant {
   /// Sets the state; q0, dq0: dim m.
   virtual void Reset(const Eigen::Ref<const Eigen::VectorXd>& q0,
                      const Eigen::Ref<const Eigen::VectorXd>& dq0) = 0;
-  /// Advances from t to t + dt [s] under actuator output u_a (dim m) [N·m]; disturbance may be
-  /// null (none).
+  /// Advances from t to t + dt [s] under actuator output u_a (dim m) [units().input];
+  /// disturbance may be null (none).
   virtual void Step(double t, double dt, const Eigen::Ref<const Eigen::VectorXd>& u_a,
                     Disturbance* disturbance) = 0;
   virtual const Eigen::VectorXd& q() const = 0;
   virtual const Eigen::VectorXd& dq() const = 0;
+  /// The units of q and of u.
+  virtual PlantUnits units() const = 0;
   /// The nominal rigid-body model, for oracle controllers (computed torque); null if the plant
   /// is not an arm.
   virtual const controllers::ArmModel* nominal_model() const { return nullptr; }

@@ -13,19 +13,17 @@ void Append(google::protobuf::RepeatedField<double>* column, const double* v, in
 
 }  // namespace
 
-ChunkSink::ChunkSink(int m, int chunk_samples, Emit emit, std::function<bool()> cancelled)
-    : m_(m),
+ChunkSink::ChunkSink(std::vector<sim::SignalInfo> signals, int chunk_samples, Emit emit,
+                     std::function<bool()> cancelled)
+    : signals_(std::move(signals)),
       chunk_samples_(std::max(1, chunk_samples)),
       emit_(std::move(emit)),
-      cancelled_(std::move(cancelled)),
-      signals_(sim::Signals(m)) {
+      cancelled_(std::move(cancelled)) {
   StartChunk();
 }
 
-std::int64_t ChunkSink::ChunkBytes(int m, int chunk_samples) {
-  std::int64_t width = 0;
-  for (const sim::SignalInfo& s : sim::Signals(m)) width += s.width;
-  return 8 * width * chunk_samples;
+std::int64_t ChunkSink::ChunkBytes(std::span<const sim::SignalInfo> signals, int chunk_samples) {
+  return 8 * static_cast<std::int64_t>(sim::SampleWidth(signals)) * chunk_samples;
 }
 
 void ChunkSink::StartChunk() {
@@ -41,14 +39,9 @@ void ChunkSink::StartChunk() {
 }
 
 bool ChunkSink::OnSample(const sim::SampleView& x) {
-  // The order of sim::Signals(): t, q, dq, q_ref, e, s, u, u_a, rho, zeta, theta_hat, hbar.
-  const double* scalars_head[] = {&x.t};
-  const Eigen::VectorXd* vectors[] = {&x.q, &x.dq, &x.q_ref, &x.e, &x.s, &x.u, &x.u_a, &x.rho};
-  const double scalars_tail[] = {x.zeta, x.theta_hat, x.hbar};
-  std::size_t c = 0;
-  for (const double* v : scalars_head) Append(columns_[c++], v, 1);
-  for (const Eigen::VectorXd* v : vectors) Append(columns_[c++], v->data(), m_);
-  for (const double& v : scalars_tail) Append(columns_[c++], &v, 1);
+  for (std::size_t c = 0; c < columns_.size(); ++c) {
+    Append(columns_[c], x.values[c], signals_[c].width);
+  }
   ++next_sample_;
   chunk_.set_sample_count(chunk_.sample_count() + 1);
   if (chunk_.sample_count() < chunk_samples_) return true;
@@ -63,6 +56,27 @@ bool ChunkSink::Flush() {
   const bool accepted = emit_(std::move(chunk_));
   StartChunk();
   return accepted;
+}
+
+void DescribeRun(const sim::Simulation& sim, v1::RunHeader* header) {
+  for (const sim::SignalInfo& signal : sim.signals()) {
+    v1::SignalInfo* info = header->add_signals();
+    info->set_name(signal.name);
+    info->set_width(signal.width);
+    info->set_unit(signal.unit);
+    info->set_doc(signal.doc);
+    info->set_shape(signal.shape == controllers::Width::kScalar ? v1::SIGNAL_SHAPE_SCALAR
+                                                                : v1::SIGNAL_SHAPE_PER_JOINT);
+    info->set_source(signal.source == sim::SignalSource::kLoop ? v1::SIGNAL_SOURCE_LOOP
+                                                               : v1::SIGNAL_SOURCE_CONTROLLER);
+  }
+  for (const sim::MetricInfo& metric : sim.metrics()) {
+    v1::MetricInfo* info = header->add_metrics();
+    info->set_name(metric.name);
+    info->set_unit(metric.unit);
+    info->set_lower_is_better(metric.lower_is_better);
+    info->set_definition(metric.definition);
+  }
 }
 
 }  // namespace armbench::server

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <vector>
 
 #include "armbench/v1/armbench.pb.h"
@@ -10,13 +11,14 @@
 
 namespace armbench::server {
 
-/// Collects samples into chunks of `chunk_samples`, one packed column per signal in
-/// sim::Signals() order (vector signals row-major), and hands each full chunk to `emit`.
+/// Collects samples into chunks of `chunk_samples`, one packed column per signal of the run
+/// (Simulation::signals(), per-joint signals row-major), and hands each full chunk to `emit`.
 /// A false from `emit` or a true from `cancelled` (checked once per chunk) stops the run.
 class ChunkSink final : public sim::SampleSink {
  public:
   using Emit = std::function<bool(v1::SampleChunk chunk)>;
-  ChunkSink(int m, int chunk_samples, Emit emit, std::function<bool()> cancelled);
+  ChunkSink(std::vector<sim::SignalInfo> signals, int chunk_samples, Emit emit,
+            std::function<bool()> cancelled);
 
   bool OnSample(const sim::SampleView& sample) override;
 
@@ -24,19 +26,21 @@ class ChunkSink final : public sim::SampleSink {
   bool Flush();
 
   /// The bytes of a full chunk's sample data (8 bytes per double).
-  static std::int64_t ChunkBytes(int m, int chunk_samples);
+  static std::int64_t ChunkBytes(std::span<const sim::SignalInfo> signals, int chunk_samples);
 
  private:
   void StartChunk();
 
-  int m_;
+  std::vector<sim::SignalInfo> signals_;
   int chunk_samples_;
   Emit emit_;
   std::function<bool()> cancelled_;
-  std::vector<sim::SignalInfo> signals_;
   std::int64_t next_sample_{0};
   v1::SampleChunk chunk_;
   std::vector<google::protobuf::RepeatedField<double>*> columns_;  // into chunk_
 };
+
+/// The run's signals and metrics, from the simulation's tables, into its header.
+void DescribeRun(const sim::Simulation& sim, v1::RunHeader* header);
 
 }  // namespace armbench::server

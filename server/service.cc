@@ -245,17 +245,13 @@ absl::StatusOr<Service::Job> Service::MakeJob(ResolvedRun run, std::string label
   job.label = std::move(label);
   job.sim = *std::move(sim);
   const int m = job.sim->dof();
-  const std::int64_t bytes_per_sample = ChunkSink::ChunkBytes(m, 1);
+  const std::int64_t bytes_per_sample = ChunkSink::ChunkBytes(job.sim->signals(), 1);
   job.chunk_samples = static_cast<int>(std::clamp<std::int64_t>(
       options_.max_chunk_bytes / bytes_per_sample, 1, run.chunk_samples));
   v1::RunHeader& h = job.header;
   h.set_run_id(job.run_id);
   *h.mutable_scenario() = ScenarioToProto(s, job.chunk_samples);
-  for (const sim::SignalInfo& signal : sim::Signals(m)) {
-    v1::SignalInfo* info = h.add_signals();
-    info->set_name(std::string(signal.name));
-    info->set_width(signal.width);
-  }
+  DescribeRun(*job.sim, &h);
   h.set_server_version(ServerVersion());
   h.set_dof(m);
   h.set_total_steps(job.sim->total_steps());
@@ -277,7 +273,7 @@ void Service::RunJob(Job& job, Queue& queue, const Call& call,
     result.reason = sim::EndReason::kCancelled;  // cancelled while it waited in the queue
   } else {
     ChunkSink sink(
-        job.sim->dof(), job.chunk_samples,
+        job.sim->signals(), job.chunk_samples,
         [&](v1::SampleChunk chunk) {
           Response r = Tagged<Response>(job.label);
           *r.mutable_chunk() = std::move(chunk);
@@ -313,7 +309,7 @@ grpc::Status Service::Stream(grpc::ServerContext* context, grpc::ServerWriter<Re
                              std::vector<Job>& jobs, bool summary_only) {
   std::int64_t capacity = 0;
   for (const Job& job : jobs) {
-    const std::int64_t bytes = ChunkSink::ChunkBytes(job.sim->dof(), job.chunk_samples);
+    const std::int64_t bytes = ChunkSink::ChunkBytes(job.sim->signals(), job.chunk_samples);
     capacity += std::clamp(kQueuedBytesPerRun / bytes, kMinQueuedPerRun, kMaxQueuedPerRun);
   }
   StreamQueue<Response> queue(static_cast<std::size_t>(capacity), static_cast<int>(jobs.size()));

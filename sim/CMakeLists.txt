@@ -1,5 +1,6 @@
 add_library(armbench_sim
   metrics.cc
+  signals.cc
   simulation.cc
 )
 add_library(armbench::sim ALIAS armbench_sim)

@@ -2,41 +2,83 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+
+#include "absl/strings/str_cat.h"
+#include "sim/signals.h"
 
 namespace armbench::sim {
 
 std::vector<std::pair<std::string_view, std::optional<double>>> Metrics::Named() const {
-  return {
-      {"rms_e", rms_e},
-      {"rms_e_pre_fault", rms_e_pre_fault},
-      {"rms_e_post_fault", rms_e_post_fault},
-      {"max_abs_e_tail", max_abs_e_tail},
-      {"iae", iae},
-      {"ise", ise},
-      {"max_abs_u", max_abs_u},
-      {"u_energy", u_energy},
-      {"u_tv_rate", u_tv_rate},
-      {"post_fault_peak_e", post_fault_peak_e},
-      {"settling_time", settling_time},
-      {"recovery_time", recovery_time},
-      {"max_zeta", max_zeta},
-      {"max_theta_hat", max_theta_hat},
-      {"final_zeta", final_zeta},
-      {"final_theta_hat", final_theta_hat},
-  };
+  std::vector<std::pair<std::string_view, std::optional<double>>> named;
+  named.reserve(std::size(kMetricTable) + states.size());
+  for (const MetricSpec& spec : kMetricTable) named.emplace_back(spec.name, this->*spec.value);
+  for (const auto& [name, value] : states) named.emplace_back(name, value);
+  return named;
+}
+
+std::optional<double> Metrics::Find(std::string_view name) const {
+  for (const auto& [n, value] : Named()) {
+    if (n == name) return value;
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+// Calls f(name, offset) for every adaptive component of `states` (per-joint states by 1-based
+// component: theta1, theta2, …), in the order of Metrics::states.
+template <class F>
+void ForEachAdaptive(int m, std::span<const controllers::StateInfo> states, F f) {
+  int offset = 0;
+  for (const controllers::StateInfo& s : states) {
+    const int width = s.width == controllers::Width::kScalar ? 1 : m;
+    if (s.kind == controllers::StateKind::kAdaptive) {
+      for (int i = 0; i < width; ++i) {
+        f(s, s.width == controllers::Width::kScalar ? std::string(s.name)
+                                                    : absl::StrCat(std::string(s.name), i + 1),
+          offset + i);
+      }
+    }
+    offset += width;
+  }
+}
+
+}  // namespace
+
+std::vector<MetricInfo> RunMetrics(int m, const scenes::PlantUnits& units,
+                                   std::span<const controllers::StateInfo> states) {
+  std::vector<MetricInfo> out;
+  for (const MetricSpec& spec : kMetricTable) {
+    out.push_back({std::string(spec.name), FormatUnit(spec.unit, units), spec.lower_is_better,
+                   std::string(spec.definition)});
+  }
+  for (const StateMetricSpec& spec : kStateMetricTable) {
+    ForEachAdaptive(m, states, [&](const controllers::StateInfo& s, const std::string& name, int) {
+      out.push_back({absl::StrCat(std::string(spec.prefix), name), FormatUnit(s.unit, units),
+                     false,
+                     absl::StrCat(std::string(spec.definition), " ", name, ": ",
+                                  std::string(s.doc))});
+    });
+  }
+  return out;
 }
 
 MetricsAccumulator::MetricsAccumulator(int m, double dt, double duration, double fault_time,
-                                       double band)
+                                       double band,
+                                       std::span<const controllers::StateInfo> states)
     : dt_(dt),
       fault_time_(fault_time),
       band_(band),
       tail_start_(0.75 * duration),
-      prev_u_(Eigen::VectorXd::Zero(m)) {}
+      prev_u_(Eigen::VectorXd::Zero(m)) {
+  ForEachAdaptive(m, states, [&](const controllers::StateInfo&, const std::string& name,
+                                 int offset) { adaptive_.push_back({offset, name}); });
+}
 
 void MetricsAccumulator::Add(double t, const Eigen::Ref<const Eigen::VectorXd>& e,
                              const Eigen::Ref<const Eigen::VectorXd>& u, bool new_control,
-                             double zeta, double theta_hat) {
+                             std::span<const double> states) {
   const double e2 = e.squaredNorm();
   const double e_norm = std::sqrt(e2);
   ++n_;
@@ -62,16 +104,14 @@ void MetricsAccumulator::Add(double t, const Eigen::Ref<const Eigen::VectorXd>& 
     if (has_prev_u_) tv_ += (u - prev_u_).lpNorm<1>();
     prev_u_ = u;
     has_prev_u_ = true;
-  }
-  if (std::isfinite(zeta)) {
-    max_zeta_ = has_zeta_ ? std::max(max_zeta_, zeta) : zeta;
-    final_zeta_ = zeta;
-    has_zeta_ = true;
-  }
-  if (std::isfinite(theta_hat)) {
-    max_theta_ = has_theta_ ? std::max(max_theta_, theta_hat) : theta_hat;
-    final_theta_ = theta_hat;
-    has_theta_ = true;
+    // The states change at control updates only.
+    for (Adaptive& a : adaptive_) {
+      const double x = states[static_cast<std::size_t>(a.offset)];
+      if (!std::isfinite(x)) continue;
+      a.max = a.seen ? std::max(a.max, x) : x;
+      a.last = x;
+      a.seen = true;
+    }
   }
 }
 
@@ -103,13 +143,13 @@ Metrics MetricsAccumulator::Finish(double end_time) const {
   r.u_energy = sum_u2_ * dt_;
   if (end_time > 0) r.u_tv_rate = tv_ / end_time;
   r.settling_time = SettledAfter(last_outside_, last_t, 0.0, dt_);
-  if (has_zeta_) {
-    r.max_zeta = max_zeta_;
-    r.final_zeta = final_zeta_;
-  }
-  if (has_theta_) {
-    r.max_theta_hat = max_theta_;
-    r.final_theta_hat = final_theta_;
+  // The order of RunMetrics(): the table's rows, each over every adaptive component.
+  for (const StateMetricSpec& spec : kStateMetricTable) {
+    for (const Adaptive& a : adaptive_) {
+      std::optional<double> value;
+      if (a.seen) value = spec.reduction == StateMetricSpec::Reduction::kMax ? a.max : a.last;
+      r.states.emplace_back(absl::StrCat(std::string(spec.prefix), a.name), value);
+    }
   }
   return r;
 }

@@ -1,51 +1,127 @@
 #pragma once
 // Tracking and effort metrics, accumulated online at every physics step (so they do not depend
-// on the output decimation).
+// on the output decimation), and the metric table that names, documents and gives the unit of
+// each. The server publishes the resolved table in every RunHeader (MetricInfo); the CLI's
+// tables, units and best-marking read it from there.
 
 #include <Eigen/Core>
 #include <optional>
+#include <span>
+#include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
+
+#include "controllers/state_info.h"
+#include "scenes/plant.h"
 
 namespace armbench::sim {
 
 /// The metrics of a run; names are the API (CLI, server, suites). nullopt = undefined for this
 /// run (no fault, never settled, no adaptive state).
 struct Metrics {
-  std::optional<double> rms_e;              ///< RMS of ‖e‖ [rad]
-  std::optional<double> rms_e_pre_fault;    ///< … over [0, t_fault) [rad]
-  std::optional<double> rms_e_post_fault;   ///< … over [t_fault, T] [rad]
-  std::optional<double> max_abs_e_tail;     ///< max |e_i| over the last 25% of the run [rad]
-  std::optional<double> iae;                ///< ∫ Σ|e_i| dt [rad·s]
-  std::optional<double> ise;                ///< ∫ ‖e‖² dt [rad²·s]
-  std::optional<double> max_abs_u;          ///< max |u_i| [N·m]
-  std::optional<double> u_energy;           ///< ∫ ‖u‖² dt [N²·m²·s]
-  std::optional<double> u_tv_rate;          ///< Σ‖Δu‖₁ per second over control updates [N·m/s]
-  std::optional<double> post_fault_peak_e;  ///< max ‖e‖ after t_fault [rad]
-  std::optional<double> settling_time;      ///< from start: ‖e‖ stays under the band after it [s]
-  std::optional<double> recovery_time;      ///< from t_fault: the same, measured from t_fault [s]
-  std::optional<double> max_zeta;
-  std::optional<double> max_theta_hat;
-  std::optional<double> final_zeta;
-  std::optional<double> final_theta_hat;
+  // The closed loop's metrics: one row of kMetricTable each.
+  std::optional<double> rms_e;
+  std::optional<double> rms_e_pre_fault;
+  std::optional<double> rms_e_post_fault;
+  std::optional<double> max_abs_e_tail;
+  std::optional<double> iae;
+  std::optional<double> ise;
+  std::optional<double> max_abs_u;
+  std::optional<double> u_energy;
+  std::optional<double> u_tv_rate;
+  std::optional<double> post_fault_peak_e;
+  std::optional<double> settling_time;
+  std::optional<double> recovery_time;
+  /// The metrics of the controller's adaptive states (max_<state> of each, then final_<state> of
+  /// each, as RunMetrics() lists them).
+  std::vector<std::pair<std::string, std::optional<double>>> states;
 
-  /// Every metric by its API name, in the order above.
+  /// Every metric by its API name: kMetricTable's order, then `states`.
   std::vector<std::pair<std::string_view, std::optional<double>>> Named() const;
+  /// The metric called `name`; nullopt when undefined or unknown.
+  std::optional<double> Find(std::string_view name) const;
 };
+
+/// A row of the metric table. Windows: a run covers [0, t_end) (t_end = duration unless it
+/// diverged or was cancelled); sums run over every physics step k of length dt.
+struct MetricSpec {
+  std::string_view name;
+  std::optional<double> Metrics::*value;
+  controllers::Dimension unit;
+  bool lower_is_better;
+  std::string_view definition;  ///< formula, norm and window, one line
+};
+
+// clang-format off
+inline constexpr MetricSpec kMetricTable[] = {
+    {"rms_e", &Metrics::rms_e, {.position = 1}, true,
+     "sqrt(mean over the steps of ‖e‖₂²), window [0, t_end)"},
+    {"rms_e_pre_fault", &Metrics::rms_e_pre_fault, {.position = 1}, true,
+     "sqrt(mean over the steps of ‖e‖₂²), window [0, t_fault)"},
+    {"rms_e_post_fault", &Metrics::rms_e_post_fault, {.position = 1}, true,
+     "sqrt(mean over the steps of ‖e‖₂²), window [t_fault, t_end)"},
+    {"max_abs_e_tail", &Metrics::max_abs_e_tail, {.position = 1}, true,
+     "max over the steps of max_i |e_i| (‖e‖∞), window [0.75·duration, t_end)"},
+    {"iae", &Metrics::iae, {.position = 1, .time = 1}, true,
+     "Σ_k ‖e‖₁·dt (‖e‖₁ = Σ_i |e_i|), window [0, t_end)"},
+    {"ise", &Metrics::ise, {.position = 2, .time = 1}, true,
+     "Σ_k ‖e‖₂²·dt, window [0, t_end)"},
+    {"max_abs_u", &Metrics::max_abs_u, {.input = 1}, true,
+     "max over the steps of max_i |u_i| (‖u‖∞ of the commanded u), window [0, t_end)"},
+    {"u_energy", &Metrics::u_energy, {.input = 2, .time = 1}, true,
+     "Σ_k ‖u‖₂²·dt of the commanded u, window [0, t_end)"},
+    {"u_tv_rate", &Metrics::u_tv_rate, {.input = 1, .time = -1}, true,
+     "Σ over control updates of ‖u_j − u_j−1‖₁, divided by t_end; window [0, t_end)"},
+    {"post_fault_peak_e", &Metrics::post_fault_peak_e, {.position = 1}, true,
+     "max over the steps of ‖e‖₂, window [t_fault, t_end)"},
+    {"settling_time", &Metrics::settling_time, {.time = 1}, true,
+     "time from 0 after which ‖e‖₂ stays below options.settle_band until t_end"},
+    {"recovery_time", &Metrics::recovery_time, {.time = 1}, true,
+     "time from t_fault after which ‖e‖₂ stays below options.settle_band until t_end"},
+};
+// clang-format on
+
+/// The metrics derived from each adaptive state a controller declares (StateKind::kAdaptive):
+/// "max_" + state and "final_" + state, per component for per-joint states (max_theta1, …).
+struct StateMetricSpec {
+  enum class Reduction { kMax, kLast };
+  std::string_view prefix;      ///< "max_"
+  Reduction reduction;          ///< over the state's finite values at the control updates
+  std::string_view definition;  ///< "max over the control updates of" (the state's doc follows)
+};
+inline constexpr StateMetricSpec kStateMetricTable[] = {
+    {"max_", StateMetricSpec::Reduction::kMax, "max over the control updates in [0, t_end) of"},
+    {"final_", StateMetricSpec::Reduction::kLast,
+     "value at the last control update before t_end of"},
+};
+
+/// One metric of a run, resolved: its unit for the plant, its definition.
+struct MetricInfo {
+  std::string name;
+  std::string unit;  ///< empty when dimensionless
+  bool lower_is_better{false};
+  std::string definition;
+};
+
+/// The metrics of a run in Metrics::Named() order: kMetricTable, then kStateMetricTable for the
+/// controller's adaptive states.
+std::vector<MetricInfo> RunMetrics(int m, const scenes::PlantUnits& units,
+                                   std::span<const controllers::StateInfo> states);
 
 /// Online accumulator. Add() once per physics step with the state at that step's start.
 class MetricsAccumulator {
  public:
   /// dt: physics step; duration: run length T; fault_time: first fault (+Inf: none);
-  /// band: the settling band on ‖e‖; m: dimension.
-  MetricsAccumulator(int m, double dt, double duration, double fault_time, double band);
+  /// band: the settling band on ‖e‖; m: dimension; states: the controller's declaration.
+  MetricsAccumulator(int m, double dt, double duration, double fault_time, double band,
+                     std::span<const controllers::StateInfo> states = {});
 
-  /// e, u: dim m. new_control: u was recomputed at this step (for u_tv_rate). zeta / theta_hat
-  /// NaN when the law has none.
+  /// e, u: dim m. new_control: u was recomputed at this step (for u_tv_rate and the states).
+  /// states: the controller's signals of the last update, StatesWidth(states, m) values.
   void Add(double t, const Eigen::Ref<const Eigen::VectorXd>& e,
-           const Eigen::Ref<const Eigen::VectorXd>& u, bool new_control, double zeta,
-           double theta_hat);
+           const Eigen::Ref<const Eigen::VectorXd>& u, bool new_control,
+           std::span<const double> states = {});
 
   /// The metrics over what was added up to end_time (a diverged or cancelled run is summarised
   /// up to where it stopped).
@@ -58,10 +134,17 @@ class MetricsAccumulator {
   double max_abs_e_tail_{0}, max_abs_u_{0}, sum_u2_{0}, tv_{0}, post_peak_{0};
   double last_outside_{-1.0}, last_outside_post_{-1.0};
   bool has_tail_{false};
-  bool has_zeta_{false}, has_theta_{false};
-  double max_zeta_{0}, max_theta_{0}, final_zeta_{0}, final_theta_{0};
   bool has_prev_u_{false};
   Eigen::VectorXd prev_u_;
+  // One entry per adaptive component: its offset in the states buffer, its name, max and final
+  // (unset until a finite value arrived).
+  struct Adaptive {
+    int offset;
+    std::string name;
+    bool seen{false};
+    double max{0}, last{0};
+  };
+  std::vector<Adaptive> adaptive_;
 };
 
 }  // namespace armbench::sim

@@ -1,11 +1,15 @@
 #include "sim/simulation.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
+#include <limits>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "controllers/open_loop.h"
 #include "scenes/expression.h"
 #include "scenes/fault_model.h"
@@ -20,9 +24,6 @@ using Eigen::VectorXd;
 
 // Upper bound on the steps of one run, so a typo (duration 1e9) is refused, not attempted.
 constexpr double kMaxSteps = 1e10;
-
-// |ħ(ζ)| from which a divergence is reported as possibly step-size related.
-constexpr double kStiffNussbaumGain = 100.0;
 
 absl::Status FieldError(const std::string& field, const std::string& bound, double got) {
   return absl::InvalidArgumentError(absl::StrCat(field, ": must be ", bound, ", got ", got));
@@ -79,49 +80,41 @@ std::string_view EndReasonName(EndReason reason) {
   return "unknown";
 }
 
-std::vector<SignalInfo> Signals(int m) {
-  return {{"t", 1},   {"q", m},   {"dq", m},  {"q_ref", m}, {"e", m},         {"s", m},
-          {"u", m},   {"u_a", m}, {"rho", m}, {"zeta", 1},  {"theta_hat", 1}, {"hbar", 1}};
+Trajectory::Trajectory(const Simulation& sim) { Layout(sim.signals(), sim.expected_samples()); }
+
+void Trajectory::Layout(std::span<const SignalInfo> signals, std::int64_t reserve) {
+  signals_.assign(signals.begin(), signals.end());
+  columns_.assign(signals_.size(), {});
+  for (std::size_t c = 0; c < signals_.size(); ++c) {
+    columns_[c].reserve(static_cast<std::size_t>(reserve * signals_[c].width));
+  }
 }
 
-Trajectory::Trajectory(int m, std::int64_t reserve) : m_(m) {
-  const auto n = static_cast<std::size_t>(reserve);
-  for (auto* column : {&t, &zeta, &theta_hat, &hbar}) column->reserve(n);
-  for (auto* column : {&q, &dq, &q_ref, &e, &s, &u, &u_a, &rho}) column->reserve(n * m);
+void Trajectory::OnStart(std::span<const SignalInfo> signals) {
+  if (!std::equal(signals.begin(), signals.end(), signals_.begin(), signals_.end())) {
+    Layout(signals, 0);
+  }
 }
 
 bool Trajectory::OnSample(const SampleView& x) {
-  t.push_back(x.t);
-  const auto append = [](std::vector<double>& column, const VectorXd& v) {
-    column.insert(column.end(), v.data(), v.data() + v.size());
-  };
-  append(q, x.q);
-  append(dq, x.dq);
-  append(q_ref, x.q_ref);
-  append(e, x.e);
-  append(s, x.s);
-  append(u, x.u);
-  append(u_a, x.u_a);
-  append(rho, x.rho);
-  zeta.push_back(x.zeta);
-  theta_hat.push_back(x.theta_hat);
-  hbar.push_back(x.hbar);
+  for (std::size_t c = 0; c < columns_.size(); ++c) {
+    const double* v = x.values[c];
+    columns_[c].insert(columns_[c].end(), v, v + signals_[c].width);
+  }
   return true;
 }
 
 void Trajectory::clear() {
-  for (auto* column : {&t, &q, &dq, &q_ref, &e, &s, &u, &u_a, &rho, &zeta, &theta_hat, &hbar}) {
-    column->clear();
-  }
+  for (std::vector<double>& column : columns_) column.clear();
+}
+
+std::int64_t Trajectory::size() const {
+  return columns_.empty() ? 0 : static_cast<std::int64_t>(columns_.front().size());
 }
 
 const std::vector<double>* Trajectory::column(std::string_view name) const {
-  const std::pair<std::string_view, const std::vector<double>*> columns[] = {
-      {"t", &t},     {"q", &q},         {"dq", &dq},   {"q_ref", &q_ref},
-      {"e", &e},     {"s", &s},         {"u", &u},     {"u_a", &u_a},
-      {"rho", &rho}, {"zeta", &zeta},   {"theta_hat", &theta_hat}, {"hbar", &hbar}};
-  for (const auto& [n, c] : columns) {
-    if (n == name) return c;
+  for (std::size_t c = 0; c < signals_.size(); ++c) {
+    if (signals_[c].name == name) return &columns_[c];
   }
   return nullptr;
 }
@@ -137,8 +130,16 @@ struct Simulation::Impl {
   std::unique_ptr<scenes::Reference> reference;
   std::unique_ptr<scenes::ExpressionContext> open_loop_context;  // open_loop only
   std::unique_ptr<controllers::Controller> controller;
+  std::vector<SignalInfo> signals;  // RunSignals(): the loop's, then the controller's
+  std::vector<MetricInfo> metric_infos;
   // Loop buffers, dim m: allocated once here, reused by every step.
-  VectorXd q_ref, dq_ref, ddq_ref, e, s, u, u_a, rho;
+  VectorXd q_ref, dq_ref, ddq_ref, e, u, u_a, rho;
+  std::vector<double> law_states;  // the controller's signals of its last update
+  double sample_t{0};              // t of the sample being recorded
+  std::vector<const double*> sample_values;  // one per signal, into the buffers above
+
+  // Points sample_values at the buffers (the plant's q and q̇ are stable after Reset()).
+  void BindSample();
 
   absl::Status BuildController();
   absl::StatusOr<controllers::OpenLoop::Profile> OpenLoopProfile();
@@ -231,10 +232,27 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(const scenes::Sce
   impl->control_every = std::max<std::int64_t>(1, std::llround(impl->control_period / o.dt));
   // The controller integrates its states over exactly the held interval.
   impl->control_period = static_cast<double>(impl->control_every) * o.dt;
-  for (VectorXd* v : {&impl->q_ref, &impl->dq_ref, &impl->ddq_ref, &impl->e, &impl->s, &impl->u,
+  for (VectorXd* v : {&impl->q_ref, &impl->dq_ref, &impl->ddq_ref, &impl->e, &impl->u,
                       &impl->u_a, &impl->rho}) {
     v->setZero(impl->m);
   }
+  const std::span<const controllers::StateInfo> states = impl->controller->states();
+  const scenes::PlantUnits units = impl->plant->units();
+  impl->signals = RunSignals(impl->m, units, states);
+  for (std::size_t i = 0; i < impl->signals.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (impl->signals[i].name == impl->signals[j].name) {
+        return absl::InternalError(absl::StrCat("the controller ",
+                                                std::string(controllers::ControllerName(scenario.controller)),
+                                                " declares a signal named ", impl->signals[i].name,
+                                                ", which the run already records"));
+      }
+    }
+  }
+  impl->metric_infos = RunMetrics(impl->m, units, states);
+  impl->law_states.assign(static_cast<std::size_t>(controllers::StatesWidth(states, impl->m)),
+                          std::numeric_limits<double>::quiet_NaN());
+  impl->sample_values.resize(impl->signals.size());
   return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
 }
 
@@ -243,6 +261,22 @@ Simulation::~Simulation() = default;
 
 int Simulation::dof() const { return impl_->m; }
 const scenes::Scenario& Simulation::scenario() const { return impl_->scenario; }
+const std::vector<SignalInfo>& Simulation::signals() const { return impl_->signals; }
+const std::vector<MetricInfo>& Simulation::metrics() const { return impl_->metric_infos; }
+
+void Simulation::Impl::BindSample() {
+  // The order of kLoopSignals, then the controller's states() (their values, consecutive).
+  const double* loop[] = {&sample_t, plant->q().data(), plant->dq().data(), q_ref.data(),
+                          e.data(),  u.data(),          u_a.data(),         rho.data()};
+  static_assert(std::size(loop) == std::size(kLoopSignals));
+  std::size_t c = 0;
+  for (const double* v : loop) sample_values[c++] = v;
+  const double* state = law_states.data();
+  for (; c < signals.size(); ++c) {
+    sample_values[c] = state;
+    state += signals[c].width;
+  }
+}
 std::int64_t Simulation::total_steps() const { return impl_->steps; }
 std::int64_t Simulation::expected_samples() const {
   const std::int64_t d = impl_->scenario.options.decimation;
@@ -269,13 +303,19 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
 
   RunResult result;
   result.fault_time = x.faults->first_fault_time();
-  MetricsAccumulator metrics(x.m, o.dt, o.duration, result.fault_time, o.settle_band);
+  MetricsAccumulator metrics(x.m, o.dt, o.duration, result.fault_time, o.settle_band,
+                             x.controller->states());
   x.plant->Reset(x.scenario.scene.q0, x.scenario.scene.dq0);
   x.controller->reset();
   x.u.setZero();
   x.faults->ClearDisturbanceError();
   scenes::Disturbance* disturbance = x.faults->has_disturbance() ? x.faults.get() : nullptr;
-  controllers::ControlTrace trace;
+  std::fill(x.law_states.begin(), x.law_states.end(), std::numeric_limits<double>::quiet_NaN());
+  x.BindSample();
+  const std::span<const double* const> sample_values(x.sample_values);
+  const std::span<double> law_states(x.law_states);
+  if (sink != nullptr) sink->OnStart(x.signals);
+  bool controlled = false;  // compute() ran at least once
   std::string bad_signal;
   const std::int64_t decimation = o.decimation;
   const std::int64_t poll = std::max(1, poll_steps);
@@ -285,19 +325,21 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     result.diverged_signal = std::move(signal);
     result.detail = std::move(detail);
     result.end_time = t;
-    // Make the step-size finding visible: a Nussbaum gain this large turns the discrete loop
-    // stiff, and whether it diverges then depends on dt.
-    if (std::isfinite(trace.zeta)) {
-      absl::StrAppendFormat(&result.detail, " (zeta = %.4g, hbar = %.3g at the last control update",
-                            trace.zeta, trace.hbar);
-      if (!(std::abs(trace.hbar) < kStiffNussbaumGain)) {
-        absl::StrAppendFormat(&result.detail,
-                              "; a gain this large can make the loop too stiff for dt = %g s: "
-                              "compare a smaller dt",
-                              o.dt);
+    // The law's scalar signals at its last update (ζ, ħ(ζ), …), and its own hint: they make
+    // a divergence of the law's numerics visible (docs/choices.md: the step-size finding).
+    if (!controlled) return;
+    std::vector<std::string> values;
+    for (std::size_t c = std::size(kLoopSignals), offset = 0; c < x.signals.size(); ++c) {
+      if (x.signals[c].width == 1 && x.signals[c].shape == controllers::Width::kScalar) {
+        values.push_back(absl::StrFormat("%s = %.4g", x.signals[c].name, x.law_states[offset]));
       }
-      result.detail += ")";
+      offset += static_cast<std::size_t>(x.signals[c].width);
     }
+    std::string hint = x.controller->DivergenceHint(o.dt);
+    if (values.empty() && hint.empty()) return;
+    absl::StrAppend(&result.detail, " (", absl::StrJoin(values, ", "),
+                    values.empty() ? "" : " at the last control update",
+                    values.empty() || hint.empty() ? "" : "; ", hint, ")");
   };
 
   // Countdowns instead of k % n: two 64-bit divisions per step are measurable here.
@@ -314,14 +356,12 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     const bool new_control = until_control == 0;
     until_control = (new_control ? x.control_every : until_control) - 1;
     if (new_control) {
-      trace = x.controller->compute({t, q, dq, x.q_ref, x.dq_ref, x.ddq_ref}, x.control_period,
-                                    x.u, x.s);
+      x.controller->compute({t, q, dq, x.q_ref, x.dq_ref, x.ddq_ref}, x.control_period, x.u,
+                            law_states);
+      controlled = true;
       if (const Eigen::Index i = FirstNonFinite(x.u); i >= 0) {
         const std::string name = absl::StrCat("u", i + 1);
-        diverge(name,
-                absl::StrFormat("%s = %g is not finite at t = %.6g s (zeta = %g, hbar = %g)", name,
-                                x.u[i], t, trace.zeta, trace.hbar),
-                t);
+        diverge(name, absl::StrFormat("%s = %g is not finite at t = %.6g s", name, x.u[i], t), t);
         break;
       }
     }
@@ -331,14 +371,13 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
       break;
     }
     x.e.noalias() = q - x.q_ref;
-    metrics.Add(t, x.e, x.u, new_control, trace.zeta, trace.theta_hat);
+    metrics.Add(t, x.e, x.u, new_control, law_states);
     const bool record = until_sample == 0;
     until_sample = (record ? decimation : until_sample) - 1;
     if (record) {
       ++result.samples;
-      if (sink != nullptr &&
-          !sink->OnSample({t, q, dq, x.q_ref, x.e, x.s, x.u, x.u_a, x.rho, trace.zeta,
-                           trace.theta_hat, trace.hbar})) {
+      x.sample_t = t;
+      if (sink != nullptr && !sink->OnSample({sample_values})) {
         result.reason = EndReason::kCancelled;
         result.end_time = t;
         break;

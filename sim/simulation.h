@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "absl/status/statusor.h"
 #include "scenes/scenario.h"
 #include "sim/metrics.h"
+#include "sim/signals.h"
 
 namespace armbench::sim {
 
@@ -22,55 +24,49 @@ enum class EndReason {
 };
 std::string_view EndReasonName(EndReason reason);  // "completed", "diverged", "cancelled"
 
-/// One recorded sample; references into the loop's buffers, valid only during the callback.
-/// Vectors have dimension m; rho is the diagonal of ρ(t).
+/// One recorded sample, valid only during the callback: one pointer per signal of the run
+/// (Simulation::signals(), the order of RunSignals()) to that signal's `width` values.
 struct SampleView {
-  double t;
-  const Eigen::VectorXd& q;
-  const Eigen::VectorXd& dq;
-  const Eigen::VectorXd& q_ref;
-  const Eigen::VectorXd& e;
-  const Eigen::VectorXd& s;
-  const Eigen::VectorXd& u;
-  const Eigen::VectorXd& u_a;
-  const Eigen::VectorXd& rho;
-  double zeta;
-  double theta_hat;
-  double hbar;
+  std::span<const double* const> values;
+  double t() const { return *values.front(); }
 };
 
-/// Receives the recorded samples in time order. Return false to cancel the run.
+/// Receives the recorded samples in time order.
 class SampleSink {
  public:
   virtual ~SampleSink() = default;
+  /// Called by Run() before its first sample with the run's signals (valid during the run).
+  virtual void OnStart(std::span<const SignalInfo> signals) { (void)signals; }
+  /// Return false to cancel the run.
   virtual bool OnSample(const SampleView& sample) = 0;
 };
 
-/// Name and width of every recorded signal, in record order: t(1), q(m), dq(m), q_ref(m), e(m),
-/// s(m), u(m), u_a(m), rho(m), zeta(1), theta_hat(1), hbar(1).
-struct SignalInfo {
-  std::string_view name;
-  int width;
-};
-std::vector<SignalInfo> Signals(int m);
+class Simulation;
 
-/// A sink that keeps every sample, columnar (one vector per signal, vector signals row-major:
-/// sample k of q is q[k*m .. k*m+m)).
+/// A sink that keeps every sample, columnar: one vector per signal (per-joint signals
+/// row-major: sample k of q is q[k*m .. k*m+m)). Its layout is the run's signal list, taken at
+/// OnStart(); a run with the same list appends, a different list starts over.
 class Trajectory final : public SampleSink {
  public:
-  explicit Trajectory(int m, std::int64_t reserve = 0);
+  Trajectory() = default;
+  /// Laid out for `sim`'s signals, with room for a completed run's samples (reserved up front,
+  /// so that recording allocates nothing).
+  explicit Trajectory(const Simulation& sim);
+
+  void OnStart(std::span<const SignalInfo> signals) override;
   bool OnSample(const SampleView& sample) override;
   /// Drops the samples, keeps the storage (a second run into the same buffers touches no new
   /// pages).
   void clear();
-  int dof() const { return m_; }
-  std::int64_t size() const { return static_cast<std::int64_t>(t.size()); }
-  std::vector<double> t, q, dq, q_ref, e, s, u, u_a, rho, zeta, theta_hat, hbar;
-  /// Column of `name` as in Signals(); null when unknown.
+  std::int64_t size() const;
+  const std::vector<SignalInfo>& signals() const { return signals_; }
+  /// Column of the signal `name`; null when the run has no such signal.
   const std::vector<double>* column(std::string_view name) const;
 
  private:
-  int m_;
+  void Layout(std::span<const SignalInfo> signals, std::int64_t reserve);
+  std::vector<SignalInfo> signals_;
+  std::vector<std::vector<double>> columns_;
 };
 
 struct RunResult {
@@ -98,6 +94,10 @@ class Simulation {
 
   int dof() const;
   const scenes::Scenario& scenario() const;
+  /// What every sample records: the loop's signals, then the controller's (RunSignals()).
+  const std::vector<SignalInfo>& signals() const;
+  /// The metrics a run reports, in Metrics::Named() order, with units for this plant.
+  const std::vector<MetricInfo>& metrics() const;
   std::int64_t total_steps() const;      ///< N = round(duration / dt)
   std::int64_t expected_samples() const; ///< samples of a completed run: ceil(N / decimation)
 

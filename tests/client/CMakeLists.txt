@@ -2,7 +2,8 @@
 # suite (bench/paper.yaml) as a ctest entry, so `make test` fails when armbench stops
 # reproducing the paper.
 armbench_test(armbench_client_test
-  SOURCES cli_test.cc overrides_test.cc scenario_file_test.cc suite_test.cc summary_test.cc
+  SOURCES cli_test.cc overrides_test.cc plots_test.cc scenario_file_test.cc suite_test.cc
+          summary_test.cc
   LIBS armbench::client)
 add_dependencies(armbench_client_test armbench)
 target_compile_definitions(armbench_client_test PRIVATE

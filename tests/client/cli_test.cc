@@ -116,8 +116,8 @@ TEST_F(CliTest, RunWritesTheDocumentedCsvHeaderAndOneRowPerSample) {
   std::string header;
   std::getline(csv, header);
   EXPECT_EQ(header,
-            "t,q1,q2,q3,dq1,dq2,dq3,q_ref1,q_ref2,q_ref3,e1,e2,e3,s1,s2,s3,u1,u2,u3,ua1,ua2,ua3,"
-            "rho1,rho2,rho3,zeta,theta_hat,hbar");
+            "t,q1,q2,q3,dq1,dq2,dq3,q_ref1,q_ref2,q_ref3,e1,e2,e3,u1,u2,u3,u_a1,u_a2,u_a3,"
+            "rho1,rho2,rho3,s1,s2,s3,zeta,theta_hat,hbar");
   int rows = 0;
   for (std::string line; std::getline(csv, line);) {
     ++rows;
@@ -242,12 +242,16 @@ TEST_F(CliTest, CompareWritesOneCsvPerControllerTheSummaryTheTableAndTheFigures)
       EXPECT_TRUE(runs.fields().contains(label.string_value())) << metric;
     }
   }
-  // The table: a row per metric, a column per controller, the best of a row marked.
-  EXPECT_NE(r.out.find("rms_e [rad]"), std::string::npos) << r.out;
+  // The table: a row per metric, a column per controller, the best of a row marked, with the
+  // units of the header's metric table: the analytic MIMO plant is dimensionless.
+  EXPECT_NE(r.out.find("\nrms_e  "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\niae [s]  "), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("[rad"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("N·m"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("song_huang"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(" *"), std::string::npos) << r.out;
   if (!fs::exists("/usr/bin/gnuplot")) GTEST_SKIP() << "gnuplot-nox is not installed";
-  for (const char* stem : {"tracking_error", "control_input", "error_norm", "adaptive_states"}) {
+  for (const char* stem : {"tracking_error", "control_input", "error_norm", "s", "adaptive_states"}) {
     for (const char* ext : {".png", ".svg"}) {
       const fs::path figure = out / (std::string(stem) + ext);
       EXPECT_TRUE(fs::exists(figure) && fs::file_size(figure) > 1000) << figure;

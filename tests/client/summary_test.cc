@@ -15,10 +15,23 @@
 namespace armbench::client {
 namespace {
 
+// The header's metric table of these runs (the server's, in a real stream).
+void AddMetricInfo(v1::RunHeader& header, const std::string& name, const std::string& unit,
+                   bool lower_is_better) {
+  v1::MetricInfo* info = header.add_metrics();
+  info->set_name(name);
+  info->set_unit(unit);
+  info->set_lower_is_better(lower_is_better);
+  info->set_definition("a definition");
+}
+
 RunRecord Record(const std::string& label, std::map<std::string, double> metrics,
               v1::EndReason reason = v1::END_REASON_COMPLETED) {
   RunRecord r;
   r.label = label;
+  AddMetricInfo(r.header, "rms_e", "rad", true);
+  AddMetricInfo(r.header, "iae", "rad·s", true);
+  AddMetricInfo(r.header, "max_zeta", "", false);
   r.summary.set_reason(reason);
   r.has_summary = true;
   for (const auto& [name, value] : metrics) (*r.summary.mutable_metrics())[name] = value;
@@ -44,6 +57,25 @@ TEST(BestRuns, NoneWithoutABasisForARanking) {
                       Record("c", {{"rms_e", 1}}, v1::END_REASON_DIVERGED)},
                      "rms_e"),
             Labels{"a"});
+}
+
+TEST(MetricRows, FollowTheHeadersTableAndReadUnitsAndDirectionsFromIt) {
+  std::vector<RunRecord> runs = {Record("a", {{"iae", 1}, {"rms_e", 2}, {"zz", 3}}),
+                                 Record("b", {{"max_zeta", 1}, {"aa", 4}})};
+  AddMetricInfo(runs[1].header, "max_w", "N·m", false);  // b's controller declares more
+  (*runs[1].summary.mutable_metrics())["max_w"] = 5;
+  EXPECT_EQ(MetricRows(runs), (Labels{"rms_e", "iae", "max_zeta", "max_w", "aa", "zz"}));
+  EXPECT_EQ(MetricUnit(runs, "iae"), "rad·s");
+  EXPECT_EQ(MetricUnit(runs, "max_w"), "N·m");
+  EXPECT_EQ(MetricUnit(runs, "aa"), "");  // not in any header
+  EXPECT_TRUE(LowerIsBetter(runs, "rms_e"));
+  EXPECT_FALSE(LowerIsBetter(runs, "max_zeta"));
+  EXPECT_FALSE(LowerIsBetter(runs, "aa"));  // undefined: never ranked
+  // Another unit in the header is what the table prints (a dimensionless plant: none).
+  runs[0].header.mutable_metrics(0)->set_unit("");
+  runs[1].header.mutable_metrics(0)->set_unit("");
+  EXPECT_NE(FormatMetricsTable(runs).find("\nrms_e "), std::string::npos);
+  EXPECT_EQ(FormatMetricsTable(runs).find("rms_e ["), std::string::npos);
 }
 
 TEST(Summary, CompareSummaryListsEveryTiedBestLabelAndTheTableMarksTheSame) {

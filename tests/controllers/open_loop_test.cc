@@ -7,15 +7,14 @@
 namespace armbench::controllers::open_loop_test {
 namespace {
 
-TEST(OpenLoopTest, DefaultProfileIsZeroTorqueAndNoFilteredError) {
+TEST(OpenLoopTest, DefaultProfileIsZeroTorqueAndDeclaresNoSignals) {
   auto c = OpenLoop::Create(3);
   ASSERT_TRUE(c.ok());
   const Eigen::VectorXd z = Eigen::VectorXd::Zero(3), q{{1.0, 2.0, 3.0}};
-  Eigen::VectorXd u = Eigen::VectorXd::Constant(3, 7.0), s(3);
-  const ControlTrace tr = (*c)->compute({0.5, q, q, z, z, z}, 1e-3, u, s);
+  Eigen::VectorXd u = Eigen::VectorXd::Constant(3, 7.0);
+  (*c)->compute({0.5, q, q, z, z, z}, 1e-3, u, {});
   EXPECT_TRUE(u.isZero(0.0));
-  EXPECT_TRUE(s.array().isNaN().all());
-  EXPECT_TRUE(std::isnan(tr.zeta) && std::isnan(tr.theta_hat) && std::isnan(tr.hbar));
+  EXPECT_TRUE((*c)->states().empty());  // no filtered error, no adaptive state
   EXPECT_EQ((*c)->dof(), 3);
 }
 
@@ -26,8 +25,8 @@ TEST(OpenLoopTest, ProfileIsEvaluatedAtTheMeasurementTime) {
   });
   ASSERT_TRUE(c.ok());
   const Eigen::VectorXd z = Eigen::VectorXd::Zero(2);
-  Eigen::VectorXd u(2), s(2);
-  (*c)->compute({1.25, z, z, z, z, z}, 1e-3, u, s);
+  Eigen::VectorXd u(2);
+  (*c)->compute({1.25, z, z, z, z, z}, 1e-3, u, {});
   EXPECT_DOUBLE_EQ(u(0), std::sin(1.25));
   EXPECT_DOUBLE_EQ(u(1), 2.5);
 }

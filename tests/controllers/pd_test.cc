@@ -15,23 +15,19 @@ struct Sample {
   ControlInput input() const { return {t, q, dq, q_ref, dq_ref, ddq_ref}; }
 };
 
-void ExpectNoFilteredErrorAndNanTrace(const Eigen::VectorXd& s, const ControlTrace& tr) {
-  EXPECT_TRUE(s.array().isNaN().all()) << s.transpose();
-  EXPECT_TRUE(std::isnan(tr.zeta));
-  EXPECT_TRUE(std::isnan(tr.theta_hat));
-  EXPECT_TRUE(std::isnan(tr.hbar));
-}
+// No filtered error, no adaptive state: the law declares no signals, so its records have none.
+void ExpectNoSignalsOfItsOwn(const Controller& c) { EXPECT_TRUE(c.states().empty()); }
 
 TEST(PdTest, ComputeIsMinusKpErrorMinusKdErrorRate) {
   auto c = Pd::Create(PdParams{400.0, 40.0}, 2);
   ASSERT_TRUE(c.ok());
   const Sample x;
-  Eigen::VectorXd u(2), s(2);
-  const ControlTrace tr = (*c)->compute(x.input(), 1e-3, u, s);
+  Eigen::VectorXd u(2);
+  (*c)->compute(x.input(), 1e-3, u, {});
   // e = (0.2, −0.2), ė = (0.5, 0): u = (−80 − 20, 80 − 0).
   EXPECT_NEAR(u(0), -100.0, 1e-12);
   EXPECT_NEAR(u(1), 80.0, 1e-12);
-  ExpectNoFilteredErrorAndNanTrace(s, tr);
+  ExpectNoSignalsOfItsOwn(**c);
   EXPECT_EQ((*c)->dof(), 2);
 }
 
@@ -74,14 +70,14 @@ TEST(ComputedTorqueTest, ComputeIsInverseDynamicsOfReferencePlusPdAcceleration) 
   auto c = ComputedTorque::Create(ComputedTorqueParams{25.0, 10.0}, &arm);
   ASSERT_TRUE(c.ok()) << c.status();
   const Sample x;
-  Eigen::VectorXd u(2), s(2);
-  const ControlTrace tr = (*c)->compute(x.input(), 1e-3, u, s);
+  Eigen::VectorXd u(2);
+  (*c)->compute(x.input(), 1e-3, u, {});
   // q̈_cmd = q̈_d − 25·e − 10·ė with e = (0.2, −0.2), ė = (0.5, 0): (1.5 − 5 − 5, −2 + 5) =
   // (−8.5, 3).
   const double a0 = -8.5, a1 = 3.0;
   EXPECT_NEAR(u(0), 2.0 * a0 + 0.5 * a1 + 0.3 * 0.04 + 9.81 * std::cos(0.3), 1e-12);
   EXPECT_NEAR(u(1), 0.5 * a0 + 1.0 * a1 + 0.3 * 0.2 * 0.5 + 2.0 * std::sin(-0.1), 1e-12);
-  ExpectNoFilteredErrorAndNanTrace(s, tr);
+  ExpectNoSignalsOfItsOwn(**c);
   EXPECT_EQ((*c)->dof(), 2);
 }
 
@@ -91,8 +87,8 @@ TEST(ComputedTorqueTest, OnItsExactModelTheErrorObeysTheLinearPdDynamics) {
   auto c = ComputedTorque::Create(ComputedTorqueParams{25.0, 10.0}, &arm);
   ASSERT_TRUE(c.ok());
   const Sample x;
-  Eigen::VectorXd u(2), s(2);
-  (*c)->compute(x.input(), 1e-3, u, s);
+  Eigen::VectorXd u(2);
+  (*c)->compute(x.input(), 1e-3, u, {});
   const Eigen::Vector2d ddq = arm.ForwardDynamics(x.q, x.dq, u);
   const Eigen::Vector2d e = x.q - x.q_ref, de = x.dq - x.dq_ref;
   const Eigen::Vector2d dde = ddq - x.ddq_ref;

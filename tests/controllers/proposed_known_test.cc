@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 namespace armbench::controllers::proposed_known_test {
 namespace {
@@ -16,6 +17,19 @@ struct Sample {
   Eigen::VectorXd q_ref{{0.45, 0.15, 0.1}}, dq_ref{{0.1, 0.0, 0.25}}, ddq_ref{{0.0, 0.0, 0.0}};
   ControlInput input() const { return {t, q, dq, q_ref, dq_ref, ddq_ref}; }
 };
+
+// The signals compute() writes, unpacked by its declaration: s (into `s`), then theta_hat.
+struct Trace {
+  double theta_hat;
+};
+Trace Compute(Controller& c, const ControlInput& in, double h, Eigen::VectorXd& u,
+              Eigen::VectorXd& s) {
+  const int m = c.dof();
+  std::vector<double> states(static_cast<std::size_t>(StatesWidth(c.states(), m)));
+  c.compute(in, h, u, states);
+  s = Eigen::Map<const Eigen::VectorXd>(states.data(), m);
+  return {states[m]};
+}
 
 std::unique_ptr<ProposedKnown> Make(const ProposedKnownParams& p, int m = 3) {
   auto c = ProposedKnown::Create(p, m);
@@ -57,15 +71,17 @@ void ExpectMatches(const ProposedKnownParams& p) {
   const double h = 2e-3;
   const Expected want = HandComputed(p, x, h);
   Eigen::VectorXd u(3), s(3);
-  const ControlTrace tr = c->compute(x.input(), h, u, s);
+  const Trace tr = Compute(*c, x.input(), h, u, s);
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(s(i), want.s[i], 1e-12 * std::max(1.0, std::abs(want.s[i]))) << i;
     EXPECT_NEAR(u(i), want.u[i], 1e-12 * std::max(1.0, std::abs(want.u[i]))) << i;
   }
   EXPECT_EQ(tr.theta_hat, p.theta_hat0);
-  EXPECT_TRUE(std::isnan(tr.zeta));
-  EXPECT_TRUE(std::isnan(tr.hbar));
-  const ControlTrace next = c->compute(x.input(), h, u, s);
+  ASSERT_EQ(c->states().size(), 2u);  // s and θ̂; no Nussbaum argument or gain
+  EXPECT_EQ(c->states()[0].name, "s");
+  EXPECT_EQ(c->states()[1].name, "theta_hat");
+  EXPECT_EQ(c->states()[1].kind, StateKind::kAdaptive);
+  const Trace next = Compute(*c, x.input(), h, u, s);
   EXPECT_NEAR(next.theta_hat, want.theta_next, 1e-12 * want.theta_next);
   EXPECT_GT(next.theta_hat, p.theta_hat0);
 }
@@ -100,7 +116,7 @@ TEST(ProposedKnownTest, ControlOpposesFilteredError) {
   auto c = Make(ProposedKnownParams{});
   const Sample x;
   Eigen::VectorXd u(3), s(3);
-  c->compute(x.input(), 1e-3, u, s);
+  Compute(*c, x.input(), 1e-3, u, s);
   EXPECT_LT(u.dot(s), 0.0);
   // With θ̂ = 0 the law is exactly −k·s.
   EXPECT_TRUE(u.isApprox(-100.0 * s, 1e-14));
@@ -116,7 +132,7 @@ TEST(ProposedKnownTest, ThetaHatNeverDecreasesOverRandomStates) {
     for (Eigen::VectorXd* v : {&q, &dq, &qr, &dqr, &ddqr}) {
       for (int j = 0; j < 2; ++j) (*v)(j) = d(rng);
     }
-    const ControlTrace tr = c->compute({1e-2 * i, q, dq, qr, dqr, ddqr}, 1e-5, u, s);
+    const Trace tr = Compute(*c, {1e-2 * i, q, dq, qr, dqr, ddqr}, 1e-5, u, s);
     EXPECT_GE(tr.theta_hat, last) << i;
     last = tr.theta_hat;
   }
@@ -132,8 +148,8 @@ TEST(ProposedKnownTest, ZeroErrorWithVanishedNuGivesZeroControlNotNaN) {
   x.q_ref = x.q;
   x.dq_ref = x.dq;
   Eigen::VectorXd u(3), s(3);
-  c->compute(x.input(), 1e-3, u, s);
-  const ControlTrace tr = c->compute(x.input(), 1e-3, u, s);
+  Compute(*c, x.input(), 1e-3, u, s);
+  const Trace tr = Compute(*c, x.input(), 1e-3, u, s);
   EXPECT_TRUE(u.isZero(0.0)) << u.transpose();
   EXPECT_EQ(tr.theta_hat, 3.0);
 }
@@ -144,9 +160,9 @@ TEST(ProposedKnownTest, ResetRestoresThetaHat0) {
   auto c = Make(p);
   const Sample x;
   Eigen::VectorXd u(3), s(3);
-  for (int i = 0; i < 3; ++i) c->compute(x.input(), 1e-2, u, s);
+  for (int i = 0; i < 3; ++i) Compute(*c, x.input(), 1e-2, u, s);
   c->reset();
-  EXPECT_EQ(c->compute(x.input(), 1e-2, u, s).theta_hat, 0.25);
+  EXPECT_EQ(Compute(*c, x.input(), 1e-2, u, s).theta_hat, 0.25);
   EXPECT_EQ(c->dof(), 3);
 }
 
@@ -195,7 +211,7 @@ TEST(ProposedKnownClosedLoopTest, TracksFaultyDoubleIntegratorWithKnownDirection
       qd << std::sin(t), 0.5 * std::cos(t);
       dqd << std::cos(t), -0.5 * std::sin(t);
       ddqd << -std::sin(t), -0.5 * std::cos(t);
-      c->compute({t, x1, x2, qd, dqd, ddqd}, h, u, s);
+      Compute(*c, {t, x1, x2, qd, dqd, ddqd}, h, u, s);
       Eigen::Matrix2d g;
       g << 1.0, 0.2, 0.2, 0.8;
       const Eigen::Vector2d rho = t < 2.0 ? Eigen::Vector2d(1.0, 1.0) : Eigen::Vector2d(0.8, 0.2);

@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <vector>
 
 namespace armbench::controllers::proposed_test {
 namespace {
@@ -26,6 +27,19 @@ ProposedParams RobotParams() {
   p.theta_hat0 = 2.0;  // non-zero so that the adaptive term of η is exercised
   p.zeta0 = 1.0;
   return p;
+}
+
+// The signals compute() writes, unpacked by its declaration: s (into `s`), zeta, theta_hat, hbar.
+struct Trace {
+  double zeta, theta_hat, hbar;
+};
+Trace Compute(Controller& c, const ControlInput& in, double h, Eigen::VectorXd& u,
+              Eigen::VectorXd& s) {
+  const int m = c.dof();
+  std::vector<double> states(static_cast<std::size_t>(StatesWidth(c.states(), m)));
+  c.compute(in, h, u, states);
+  s = Eigen::Map<const Eigen::VectorXd>(states.data(), m);
+  return {states[m], states[m + 1], states[m + 2]};
 }
 
 std::unique_ptr<Proposed> Make(const ProposedParams& p, int m = 2) {
@@ -67,6 +81,37 @@ void ExpectRel(double actual, double expected, const char* what) {
   EXPECT_NEAR(actual, expected, 1e-12 * std::max(1.0, std::abs(expected))) << what;
 }
 
+TEST(ProposedTest, DeclaresTheFilteredErrorItsAdaptiveStatesAndTheNussbaumGain) {
+  auto c = Make(RobotParams());
+  const auto states = c->states();
+  ASSERT_EQ(states.size(), 4u);
+  const std::pair<std::string_view, StateKind> want[] = {{"s", StateKind::kDerived},
+                                                         {"zeta", StateKind::kAdaptive},
+                                                         {"theta_hat", StateKind::kAdaptive},
+                                                         {"hbar", StateKind::kDerived}};
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    EXPECT_EQ(states[i].name, want[i].first);
+    EXPECT_EQ(states[i].kind, want[i].second) << want[i].first;
+    EXPECT_FALSE(states[i].doc.empty());
+  }
+  EXPECT_EQ(states[0].width, Width::kPerJoint);
+  EXPECT_EQ(StatesWidth(states, 2), 5);
+}
+
+TEST(ProposedTest, HintsAtStiffnessOnlyWhenTheNussbaumGainIsLarge) {
+  ProposedParams p = RobotParams();
+  auto c = Make(p);
+  EXPECT_EQ(c->DivergenceHint(1e-4), "");  // no update yet
+  const Sample x;
+  Eigen::VectorXd u(2), s(2);
+  Compute(*c, x.input(), 1e-3, u, s);  // ħ(1) = exp(0.07)cos(0.1π) ≈ 1.02
+  EXPECT_EQ(c->DivergenceHint(1e-4), "");
+  p.zeta0 = 12.0;  // ħ(12) = exp(10.08)cos(1.2π) ≈ −1.9e4
+  c = Make(p);
+  Compute(*c, x.input(), 1e-3, u, s);
+  EXPECT_NE(c->DivergenceHint(1e-4).find("compare a smaller dt"), std::string::npos);
+}
+
 TEST(ProposedTest, ComputeWritesFu2ControlAndFilteredError) {
   const ProposedParams p = RobotParams();
   auto c = Make(p);
@@ -74,7 +119,7 @@ TEST(ProposedTest, ComputeWritesFu2ControlAndFilteredError) {
   const double h = 1e-3;
   const Expected want = HandComputed(p, x, h);
   Eigen::VectorXd u(2), s(2);
-  const ControlTrace tr = c->compute(x.input(), h, u, s);
+  const Trace tr = Compute(*c, x.input(), h, u, s);
   ExpectRel(s(0), want.s1, "s1");
   ExpectRel(s(1), want.s2, "s2");
   ExpectRel(u(0), want.u1, "u1");
@@ -92,8 +137,8 @@ TEST(ProposedTest, ZetaAndThetaHatAdvanceByOneEulerStepOfFa2) {
   const double h = 1e-3;
   const Expected want = HandComputed(p, x, h);
   Eigen::VectorXd u(2), s(2);
-  c->compute(x.input(), h, u, s);
-  const ControlTrace next = c->compute(x.input(), h, u, s);
+  Compute(*c, x.input(), h, u, s);
+  const Trace next = Compute(*c, x.input(), h, u, s);
   ExpectRel(next.zeta, want.zeta_next, "zeta(t+h)");
   ExpectRel(next.theta_hat, want.theta_next, "theta_hat(t+h)");
   EXPECT_GT(next.zeta, p.zeta0);
@@ -105,9 +150,9 @@ TEST(ProposedTest, ResetRestoresInitialAdaptiveStates) {
   auto c = Make(p);
   const Sample x;
   Eigen::VectorXd u(2), s(2);
-  for (int i = 0; i < 5; ++i) c->compute(x.input(), 1e-2, u, s);
+  for (int i = 0; i < 5; ++i) Compute(*c, x.input(), 1e-2, u, s);
   c->reset();
-  const ControlTrace tr = c->compute(x.input(), 1e-2, u, s);
+  const Trace tr = Compute(*c, x.input(), 1e-2, u, s);
   EXPECT_EQ(tr.zeta, p.zeta0);
   EXPECT_EQ(tr.theta_hat, p.theta_hat0);
   EXPECT_EQ(c->dof(), 2);
@@ -121,7 +166,7 @@ TEST(ProposedTest, ControlReversesDirectionWhenZetaCrossesFive) {
     ProposedParams p = RobotParams();
     p.zeta0 = zeta0;
     auto c = Make(p);
-    c->compute(x.input(), 1e-3, u, s);
+    Compute(*c, x.input(), 1e-3, u, s);
     const double along = u.dot(s);
     if (zeta0 < 5.0) {
       EXPECT_GT(along, 0.0);
@@ -142,7 +187,7 @@ TEST(ProposedTest, ThetaHatAndZetaNeverDecreaseOverRandomStates) {
       for (int j = 0; j < 3; ++j) (*v)(j) = d(rng);
     }
     const double t = 1e-2 * i;
-    const ControlTrace tr = c->compute({t, q, dq, qr, dqr, ddqr}, 1e-5, u, s);
+    const Trace tr = Compute(*c, {t, q, dq, qr, dqr, ddqr}, 1e-5, u, s);
     ASSERT_TRUE(std::isfinite(tr.theta_hat));
     EXPECT_GE(tr.theta_hat, last_theta) << i;
     EXPECT_GE(tr.zeta, last_zeta) << i;
@@ -162,8 +207,8 @@ TEST(ProposedTest, ZeroErrorWithVanishedNuGivesZeroControlNotNaN) {
   x.q_ref = x.q;
   x.dq_ref = x.dq;
   Eigen::VectorXd u(2), s(2);
-  c->compute(x.input(), 1e-3, u, s);
-  const ControlTrace tr = c->compute(x.input(), 1e-3, u, s);
+  Compute(*c, x.input(), 1e-3, u, s);
+  const Trace tr = Compute(*c, x.input(), 1e-3, u, s);
   EXPECT_TRUE(u.isZero(0.0)) << u.transpose();
   EXPECT_TRUE(s.isZero(0.0));
   EXPECT_EQ(tr.theta_hat, p.theta_hat0);
@@ -176,7 +221,7 @@ TEST(ProposedTest, OverflowingNussbaumGainYieldsNonFiniteControl) {
   auto c = Make(p);
   const Sample x;
   Eigen::VectorXd u(2), s(2);
-  const ControlTrace tr = c->compute(x.input(), 1e-3, u, s);
+  const Trace tr = Compute(*c, x.input(), 1e-3, u, s);
   EXPECT_FALSE(std::isfinite(tr.hbar));
   EXPECT_FALSE(u.allFinite());
 }
@@ -231,7 +276,7 @@ TEST(ProposedValidateTest, AcceptsZeroThetaHat0AndRefusesZeroJoints) {
 // The numerical example (afs1) of Section IV-B with the paper's design parameters, for both
 // control directions b = ±1: the same controller must track. For b = +1 (αgρ + ρgᵀα > 0) the
 // stabilising gain is ħ < 0, which ζ reaches by crossing 5; for b = −1 ħ(ζ) stays > 0.
-void RunPaperMimoExample(double b, double* late_max_error, ControlTrace* last) {
+void RunPaperMimoExample(double b, double* late_max_error, Trace* last) {
   ProposedParams p;
   p.k = 100.0;
   p.sigma1 = 1.0;
@@ -251,7 +296,7 @@ void RunPaperMimoExample(double b, double* late_max_error, ControlTrace* last) {
     qd << 0.2 + 0.2 * std::cos(t), 0.25 + 0.25 * std::sin(t);
     dqd << -0.2 * std::sin(t), 0.25 * std::cos(t);
     ddqd << -0.2 * std::cos(t), -0.25 * std::sin(t);
-    *last = c->compute({t, x1, x2, qd, dqd, ddqd}, h, u, s);
+    *last = Compute(*c, {t, x1, x2, qd, dqd, ddqd}, h, u, s);
     ASSERT_GE(last->zeta, last_zeta);  // ζ̇ = σ1·sᵀη ≥ 0
     last_zeta = last->zeta;
     const Eigen::Vector2d f(0.5 * x2(0) * std::sin(x1(0)), 0.6 * x2(1) * std::tanh(x2(0)));
@@ -274,7 +319,7 @@ void RunPaperMimoExample(double b, double* late_max_error, ControlTrace* last) {
 TEST(ProposedClosedLoopTest, TracksPaperMimoExampleInBothControlDirections) {
   // Initial error ‖e(0)‖ = 0.25; "tracks" = every |e_i| < 5e-3 (2% of the amplitude) on [15, 20].
   double err_pos = 0.0, err_neg = 0.0;
-  ControlTrace pos, neg;
+  Trace pos, neg;
   RunPaperMimoExample(+1.0, &err_pos, &pos);
   RunPaperMimoExample(-1.0, &err_neg, &neg);
   EXPECT_LT(err_pos, 5e-3);

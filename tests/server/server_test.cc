@@ -65,9 +65,9 @@ TEST(ServerTest, SimulateOverLoopbackTcpMatchesTheLibraryBitForBit) {
   s.options.duration = 2.0;
   auto simulation = sim::Simulation::Create(s);
   ASSERT_TRUE(simulation.ok());
-  sim::Trajectory direct(3);
+  sim::Trajectory direct(**simulation);
   const sim::RunResult result = (*simulation)->Run(&direct);
-  ASSERT_EQ(streamed.run.columns.size(), sim::Signals(3).size());
+  ASSERT_EQ(streamed.run.columns.size(), (*simulation)->signals().size());
   for (int i = 0; i < streamed.run.header.signals_size(); ++i) {
     const auto& column = *direct.column(streamed.run.header.signals(i).name());
     const auto& got = streamed.run.columns[static_cast<std::size_t>(i)];

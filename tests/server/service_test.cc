@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -37,7 +38,7 @@ DirectRun RunDirectly(const std::string& preset, controllers::ControllerKind kin
   auto simulation = sim::Simulation::Create(s);
   EXPECT_TRUE(simulation.ok()) << simulation.status();
   DirectRun out;
-  out.trajectory = std::make_unique<sim::Trajectory>((*simulation)->dof());
+  out.trajectory = std::make_unique<sim::Trajectory>(**simulation);
   out.result = (*simulation)->Run(out.trajectory.get());
   return out;
 }
@@ -119,11 +120,24 @@ TEST_F(ServiceTest, HeaderDescribesTheResolvedRun) {
   EXPECT_EQ(h.expected_samples(), (steps + preset.decimation - 1) / preset.decimation);
   EXPECT_EQ(h.server_version(), ServerVersion());
   EXPECT_FALSE(h.run_id().empty());
-  const std::vector<sim::SignalInfo> signals = sim::Signals(3);
+  auto simulation = sim::Simulation::Create(*scenes::FindPreset("paper-arm3"));
+  ASSERT_TRUE(simulation.ok());
+  const std::vector<sim::SignalInfo>& signals = (*simulation)->signals();
   ASSERT_EQ(h.signals_size(), static_cast<int>(signals.size()));
   for (int i = 0; i < h.signals_size(); ++i) {
     EXPECT_EQ(h.signals(i).name(), signals[static_cast<std::size_t>(i)].name);
     EXPECT_EQ(h.signals(i).width(), signals[static_cast<std::size_t>(i)].width);
+    EXPECT_EQ(h.signals(i).unit(), signals[static_cast<std::size_t>(i)].unit);
+  }
+  // The metric table, with the arm's units; the summary's keys are among its names.
+  ASSERT_EQ(h.metrics_size(), static_cast<int>((*simulation)->metrics().size()));
+  EXPECT_EQ(h.metrics(0).name(), "rms_e");
+  EXPECT_EQ(h.metrics(0).unit(), "rad");
+  EXPECT_TRUE(h.metrics(0).lower_is_better());
+  for (const auto& [name, value] : streamed.run.summary.metrics()) {
+    EXPECT_TRUE(std::any_of(h.metrics().begin(), h.metrics().end(),
+                            [&](const v1::MetricInfo& m) { return m.name() == name; }))
+        << name;
   }
   // Every default filled in: the preset's tuning and options, with the override.
   EXPECT_EQ(h.scenario().preset(), "paper-arm3");
@@ -222,7 +236,7 @@ TEST_F(ServiceTest, CompareTagsEveryMessageWithItsRunAndSummarisesEachRun) {
     s.controllers.pd.kp = 300.0;
     auto simulation = sim::Simulation::Create(s);
     ASSERT_TRUE(simulation.ok());
-    sim::Trajectory direct((*simulation)->dof());
+    sim::Trajectory direct(**simulation);
     const sim::RunResult result = (*simulation)->Run(&direct);
     ExpectSameSamples(run, direct);
     ExpectSameMetrics(run.summary, result.metrics);

@@ -2,6 +2,7 @@ armbench_test(armbench_sim_test
   SOURCES
     allocation_test.cc
     metrics_test.cc
+    signals_test.cc
     simulation_test.cc
   LIBS armbench::sim)
 

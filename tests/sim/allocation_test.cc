@@ -41,7 +41,7 @@ long AllocationsOfARun(std::string_view preset, controllers::ControllerKind cont
   scenario->options.duration = duration;
   auto sim = Simulation::Create(*scenario);
   EXPECT_TRUE(sim.ok()) << sim.status();
-  Trajectory trajectory((*sim)->dof(), (*sim)->expected_samples());  // reserved up front
+  Trajectory trajectory(**sim);  // reserved up front
   const long before = g_allocations.load();
   const RunResult r = (*sim)->Run(&trajectory);
   EXPECT_EQ(r.reason, EndReason::kCompleted);

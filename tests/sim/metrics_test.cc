@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 namespace armbench::sim {
@@ -11,12 +12,20 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+using controllers::StateInfo;
+using controllers::StateKind;
+using controllers::Width;
+constexpr StateInfo kTwoStates[] = {
+    {"zeta", Width::kScalar, {}, StateKind::kAdaptive, "a state"},
+    {"theta_hat", Width::kScalar, {}, StateKind::kAdaptive, "another"},
+};
+
 TEST(MetricsAccumulator, ConstantErrorGivesClosedFormIntegrals) {
   const double dt = 0.01, T = 1.0;
   MetricsAccumulator acc(2, dt, T, kInf, 0.01);
   const Eigen::Vector2d e(0.3, -0.4);  // ‖e‖ = 0.5, Σ|e_i| = 0.7
   const Eigen::Vector2d u(2.0, -1.0);
-  for (int k = 0; k < 100; ++k) acc.Add(k * dt, e, u, true, kNaN, kNaN);
+  for (int k = 0; k < 100; ++k) acc.Add(k * dt, e, u, true);
   const Metrics m = acc.Finish(T);
   EXPECT_DOUBLE_EQ(*m.rms_e, 0.5);
   EXPECT_DOUBLE_EQ(*m.rms_e_pre_fault, 0.5);
@@ -30,13 +39,12 @@ TEST(MetricsAccumulator, ConstantErrorGivesClosedFormIntegrals) {
   EXPECT_DOUBLE_EQ(*m.u_tv_rate, 0.0);  // u never changes
   EXPECT_DOUBLE_EQ(*m.max_abs_e_tail, 0.4);
   EXPECT_FALSE(m.settling_time.has_value());  // ‖e‖ = 0.5 never enters the 0.01 band
-  EXPECT_FALSE(m.max_zeta.has_value());
-  EXPECT_FALSE(m.final_theta_hat.has_value());
+  EXPECT_TRUE(m.states.empty());  // no controller states declared
 }
 
 TEST(MetricsAccumulator, SplitsAtTheFaultAndTimesTheRecovery) {
   const double dt = 0.001, T = 4.0, fault = 2.0, band = 0.01;
-  MetricsAccumulator acc(1, dt, T, fault, band);
+  MetricsAccumulator acc(1, dt, T, fault, band, kTwoStates);
   Eigen::VectorXd e(1), u(1);
   u << 0.0;
   // ‖e‖ = 0.1 until 0.5 s, 0 until the fault, 0.2 for 0.3 s after it, then 0.
@@ -44,7 +52,8 @@ TEST(MetricsAccumulator, SplitsAtTheFaultAndTimesTheRecovery) {
   for (long k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * dt;
     e[0] = t < 0.5 ? 0.1 : (t >= fault && t < fault + 0.3 ? 0.2 : 0.0);
-    acc.Add(t, e, u, true, 1.0 + t, 2.0 * t);
+    const double states[] = {1.0 + t, 2.0 * t};
+    acc.Add(t, e, u, true, states);
   }
   const Metrics m = acc.Finish(T);
   // t = k·dt rounds, so a band edge (0.5 s, 2.3 s) may move by one sample: 1 of 500 (300)
@@ -54,8 +63,8 @@ TEST(MetricsAccumulator, SplitsAtTheFaultAndTimesTheRecovery) {
   EXPECT_DOUBLE_EQ(*m.post_fault_peak_e, 0.2);
   EXPECT_NEAR(*m.settling_time, fault + 0.3, 1.5 * dt);
   EXPECT_NEAR(*m.recovery_time, 0.3, 1.5 * dt);
-  EXPECT_NEAR(*m.max_zeta, 1.0 + T - dt, 1e-9);
-  EXPECT_NEAR(*m.final_theta_hat, 2.0 * (T - dt), 1e-9);
+  EXPECT_NEAR(*m.Find("max_zeta"), 1.0 + T - dt, 1e-9);
+  EXPECT_NEAR(*m.Find("final_theta_hat"), 2.0 * (T - dt), 1e-9);
 }
 
 TEST(MetricsAccumulator, TotalVariationCountsOnlyControlUpdates) {
@@ -66,10 +75,68 @@ TEST(MetricsAccumulator, TotalVariationCountsOnlyControlUpdates) {
   // the 5 updates count: |1-0| + |0-1| + |1-0| + |0-1| = 4.
   for (int k = 0; k < 10; ++k) {
     u[0] = (k / 2) % 2;
-    acc.Add(k * dt, e, u, k % 2 == 0, kNaN, kNaN);
+    acc.Add(k * dt, e, u, k % 2 == 0);
   }
   EXPECT_DOUBLE_EQ(*acc.Finish(1.0).u_tv_rate, 4.0);
   EXPECT_DOUBLE_EQ(*acc.Finish(1.0).settling_time, 0.0);  // always inside the band
+}
+
+TEST(MetricsAccumulator, StateMetricsComeFromTheDeclarationAndSkipNonFiniteValues) {
+  // A derived scalar (no metrics), then a per-joint adaptive state (one pair per component).
+  constexpr StateInfo kStates[] = {
+      {"gain", Width::kScalar, {}, StateKind::kDerived, "derived"},
+      {"w", Width::kPerJoint, {.input = 1}, StateKind::kAdaptive, "per joint"},
+  };
+  MetricsAccumulator acc(2, 0.1, 1.0, kInf, 0.01, kStates);
+  const Eigen::Vector2d e = Eigen::Vector2d::Zero(), u = Eigen::Vector2d::Zero();
+  const double updates[][3] = {{5, 1, -1}, {6, 3, kNaN}, {7, 2, -4}};
+  for (const auto& states : updates) acc.Add(0, e, u, true, states);
+  const double between[] = {kNaN, 100, 100};  // not an update: ignored
+  acc.Add(0, e, u, false, between);
+  const Metrics m = acc.Finish(1.0);
+  ASSERT_EQ(m.states.size(), 4u);
+  EXPECT_EQ(m.states[0].first, "max_w1");
+  EXPECT_EQ(m.states[1].first, "max_w2");
+  EXPECT_EQ(m.states[2].first, "final_w1");
+  EXPECT_EQ(m.states[3].first, "final_w2");
+  EXPECT_EQ(*m.Find("max_w1"), 3.0);
+  EXPECT_EQ(*m.Find("max_w2"), -1.0);
+  EXPECT_EQ(*m.Find("final_w1"), 2.0);
+  EXPECT_EQ(*m.Find("final_w2"), -4.0);
+  EXPECT_FALSE(m.Find("max_gain").has_value());
+}
+
+TEST(RunMetrics, ListsTheTableThenTheStateMetricsInNamedOrderWithThePlantsUnits) {
+  const scenes::PlantUnits arm{"rad", "N·m"}, mimo{"", ""};
+  const std::vector<MetricInfo> infos = RunMetrics(3, arm, kTwoStates);
+  MetricsAccumulator acc(3, 0.1, 1.0, kInf, 0.01, kTwoStates);
+  const double states[] = {1, 2};
+  acc.Add(0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), true, states);
+  const auto named = acc.Finish(0.1).Named();
+  ASSERT_EQ(infos.size(), named.size());
+  for (std::size_t i = 0; i < infos.size(); ++i) EXPECT_EQ(infos[i].name, named[i].first);
+  ASSERT_EQ(infos.size(), std::size(kMetricTable) + 4);
+  EXPECT_EQ(infos.back().name, "final_theta_hat");
+  EXPECT_FALSE(infos.back().lower_is_better);
+  EXPECT_NE(infos.back().definition.find("another"), std::string::npos);  // the state's doc
+  const auto unit = [](const std::vector<MetricInfo>& list, std::string_view name) {
+    for (const MetricInfo& info : list) {
+      if (info.name == name) return info.unit;
+    }
+    return std::string("?");
+  };
+  EXPECT_EQ(unit(infos, "iae"), "rad·s");
+  EXPECT_EQ(unit(infos, "ise"), "rad²·s");
+  EXPECT_EQ(unit(infos, "u_energy"), "N²·m²·s");
+  EXPECT_EQ(unit(infos, "u_tv_rate"), "N·m/s");
+  const std::vector<MetricInfo> dimensionless = RunMetrics(2, mimo, {});
+  EXPECT_EQ(unit(dimensionless, "rms_e"), "");
+  EXPECT_EQ(unit(dimensionless, "iae"), "s");
+  EXPECT_EQ(unit(dimensionless, "u_tv_rate"), "1/s");
+  for (const MetricInfo& info : dimensionless) {
+    EXPECT_TRUE(info.lower_is_better) << info.name;
+    EXPECT_FALSE(info.definition.empty()) << info.name;
+  }
 }
 
 }  // namespace

@@ -11,11 +11,20 @@
 namespace armbench::sim {
 namespace {
 
+// A recorded column by name; the run must have it.
+const std::vector<double>& Col(const Trajectory& tr, std::string_view name) {
+  const std::vector<double>* column = tr.column(name);
+  EXPECT_NE(column, nullptr) << name;
+  static const std::vector<double> kNone;
+  return column != nullptr ? *column : kNone;
+}
+
+
 using controllers::ControllerKind;
 
 struct PaperRun {
   RunResult result;
-  Trajectory trajectory{0};
+  Trajectory trajectory;
 };
 
 PaperRun RunPreset(std::string_view preset, ControllerKind controller) {
@@ -25,7 +34,7 @@ PaperRun RunPreset(std::string_view preset, ControllerKind controller) {
   auto sim = Simulation::Create(*scenario);
   EXPECT_TRUE(sim.ok()) << sim.status();
   PaperRun run;
-  run.trajectory = Trajectory((*sim)->dof(), (*sim)->expected_samples());
+  run.trajectory = Trajectory(**sim);
   run.result = (*sim)->Run(&run.trajectory);
   return run;
 }
@@ -33,18 +42,20 @@ PaperRun RunPreset(std::string_view preset, ControllerKind controller) {
 // max ‖e‖ over samples with t ≥ from.
 double MaxErrorNormAfter(const Trajectory& tr, double from) {
   double worst = 0;
-  const int m = tr.dof();
+  const int m = tr.signals()[1].width;  // q's
   for (std::int64_t k = 0; k < tr.size(); ++k) {
-    if (tr.t[k] < from) continue;
+    if (Col(tr, "t")[k] < from) continue;
     double e2 = 0;
-    for (int i = 0; i < m; ++i) e2 += tr.e[m * k + i] * tr.e[m * k + i];
+    const std::vector<double>& e = Col(tr, "e");
+    for (int i = 0; i < m; ++i) e2 += e[m * k + i] * e[m * k + i];
     worst = std::max(worst, std::sqrt(e2));
   }
   return worst;
 }
 
 double ValueAt(const std::vector<double>& column, const Trajectory& tr, double t) {
-  const auto k = static_cast<std::size_t>(std::lower_bound(tr.t.begin(), tr.t.end(), t) - tr.t.begin());
+  const std::vector<double>& ts = Col(tr, "t");
+  const auto k = static_cast<std::size_t>(std::lower_bound(ts.begin(), ts.end(), t) - ts.begin());
   return column[std::min(k, column.size() - 1)];
 }
 
@@ -65,13 +76,14 @@ TEST_P(PaperMimo2, ProposedConvergesWithBoundedAdaptiveStates) {
   ASSERT_EQ(run.result.reason, EndReason::kCompleted) << run.result.detail;
   EXPECT_LT(MaxErrorNormAfter(run.trajectory, 15.0), 5e-3);
   const Trajectory& tr = run.trajectory;
-  const double zeta_end = tr.zeta.back(), theta_end = tr.theta_hat.back();
+  const double zeta_end = Col(tr, "zeta").back(), theta_end = Col(tr, "theta_hat").back();
   ASSERT_TRUE(std::isfinite(zeta_end) && std::isfinite(theta_end));
-  ASSERT_TRUE(run.result.metrics.max_zeta.has_value());
-  EXPECT_LT(*run.result.metrics.max_zeta, GetParam().lobe_end);
-  const double zeta_10 = ValueAt(tr.zeta, tr, 10.0), zeta_15 = ValueAt(tr.zeta, tr, 15.0);
+  ASSERT_TRUE(run.result.metrics.Find("max_zeta").has_value());
+  EXPECT_LT(*run.result.metrics.Find("max_zeta"), GetParam().lobe_end);
+  const std::vector<double>& zeta = Col(tr, "zeta");
+  const double zeta_10 = ValueAt(zeta, tr, 10.0), zeta_15 = ValueAt(zeta, tr, 15.0);
   EXPECT_LE(zeta_end - zeta_15, zeta_15 - zeta_10);
-  EXPECT_LT((theta_end - ValueAt(tr.theta_hat, tr, 15.0)) / 5.0, 5e-3);
+  EXPECT_LT((theta_end - ValueAt(Col(tr, "theta_hat"), tr, 15.0)) / 5.0, 5e-3);
 }
 
 INSTANTIATE_TEST_SUITE_P(BothDirections, PaperMimo2,
@@ -106,8 +118,8 @@ TEST(PaperArm3, ProposedDivergesAtDt1e4AndConvergesAtHalfTheStep) {
   const RunResult diverged = (*coarse)->Run(nullptr);
   EXPECT_EQ(diverged.reason, EndReason::kDiverged);
   EXPECT_LT(diverged.end_time, 0.05);
-  ASSERT_TRUE(diverged.metrics.max_zeta.has_value());
-  EXPECT_GT(*diverged.metrics.max_zeta, 11.0);
+  ASSERT_TRUE(diverged.metrics.Find("max_zeta").has_value());
+  EXPECT_GT(*diverged.metrics.Find("max_zeta"), 11.0);
   EXPECT_NE(diverged.detail.find("compare a smaller dt"), std::string::npos) << diverged.detail;
 
   scenario->options.dt = 5e-5;
@@ -115,8 +127,8 @@ TEST(PaperArm3, ProposedDivergesAtDt1e4AndConvergesAtHalfTheStep) {
   ASSERT_TRUE(fine.ok());
   const RunResult completed = (*fine)->Run(nullptr);
   EXPECT_EQ(completed.reason, EndReason::kCompleted) << completed.detail;
-  ASSERT_TRUE(completed.metrics.max_zeta.has_value());
-  EXPECT_LT(*completed.metrics.max_zeta, 7.0);
+  ASSERT_TRUE(completed.metrics.Find("max_zeta").has_value());
+  EXPECT_LT(*completed.metrics.Find("max_zeta"), 7.0);
 }
 
 // The comparison the paper draws with Song–Huang 2016: after the fault jump, (ru2) with an

@@ -3,7 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <thread>
 #include <vector>
@@ -12,6 +14,15 @@
 
 namespace armbench::sim {
 namespace {
+
+// A recorded column by name; the run must have it.
+const std::vector<double>& Col(const Trajectory& tr, std::string_view name) {
+  const std::vector<double>* column = tr.column(name);
+  EXPECT_NE(column, nullptr) << name;
+  static const std::vector<double> kNone;
+  return column != nullptr ? *column : kNone;
+}
+
 
 using ::testing::HasSubstr;
 
@@ -27,7 +38,7 @@ scenes::Scenario Preset(std::string_view name, double duration) {
 Trajectory RunToTrajectory(const scenes::Scenario& scenario, RunResult* result = nullptr) {
   auto sim = Simulation::Create(scenario);
   EXPECT_TRUE(sim.ok()) << sim.status();
-  Trajectory trajectory((*sim)->dof(), (*sim)->expected_samples());
+  Trajectory trajectory(**sim);
   RunResult r = (*sim)->Run(&trajectory);
   if (result != nullptr) *result = r;
   return trajectory;
@@ -35,7 +46,8 @@ Trajectory RunToTrajectory(const scenes::Scenario& scenario, RunResult* result =
 
 void ExpectBitIdentical(const Trajectory& a, const Trajectory& b) {
   ASSERT_EQ(a.size(), b.size());
-  for (const SignalInfo& signal : Signals(a.dof())) {
+  ASSERT_EQ(a.signals(), b.signals());
+  for (const SignalInfo& signal : a.signals()) {
     const std::vector<double>& ca = *a.column(signal.name);
     const std::vector<double>& cb = *b.column(signal.name);
     ASSERT_EQ(ca.size(), cb.size()) << signal.name;
@@ -71,23 +83,85 @@ TEST(Simulation, RecordsOneSamplePerDecimatedStepWithEverySignal) {
   EXPECT_EQ(full_result.reason, EndReason::kCompleted);
   EXPECT_EQ(full_result.steps, 1000);
   EXPECT_EQ(full.size(), 1000);
-  EXPECT_DOUBLE_EQ(full.t[999], 0.00999);
+  EXPECT_DOUBLE_EQ(Col(full, "t")[999], 0.00999);
   EXPECT_DOUBLE_EQ(full_result.end_time, 0.01);
 
   s.options.decimation = 7;
   const Trajectory sparse = RunToTrajectory(s);
   ASSERT_EQ(sparse.size(), 143);  // ceil(1000 / 7)
   for (std::int64_t k = 0; k < sparse.size(); ++k) {
-    EXPECT_EQ(sparse.t[k], full.t[7 * k]);
-    EXPECT_EQ(sparse.q[3 * k + 2], full.q[3 * 7 * k + 2]);
-    EXPECT_EQ(sparse.zeta[k], full.zeta[7 * k]);
+    EXPECT_EQ(Col(sparse, "t")[k], Col(full, "t")[7 * k]);
+    EXPECT_EQ(Col(sparse, "q")[3 * k + 2], Col(full, "q")[3 * 7 * k + 2]);
+    EXPECT_EQ(Col(sparse, "zeta")[k], Col(full, "zeta")[7 * k]);
   }
+}
+
+std::vector<std::string> SignalNames(const Simulation& sim) {
+  std::vector<std::string> names;
+  for (const SignalInfo& signal : sim.signals()) names.push_back(signal.name);
+  return names;
+}
+
+TEST(Simulation, RecordsTheLoopsSignalsThenTheControllersOwn) {
+  scenes::Scenario s = Preset("paper-arm3", 0.001);
+  const std::vector<std::string> loop = {"t", "q", "dq", "q_ref", "e", "u", "u_a", "rho"};
+  const auto with = [&](std::vector<std::string> own) {
+    std::vector<std::string> all = loop;
+    all.insert(all.end(), own.begin(), own.end());
+    return all;
+  };
+  const std::pair<controllers::ControllerKind, std::vector<std::string>> cases[] = {
+      {controllers::ControllerKind::kProposed, with({"s", "zeta", "theta_hat", "hbar"})},
+      {controllers::ControllerKind::kProposedKnown, with({"s", "theta_hat"})},
+      {controllers::ControllerKind::kSongHuang, with({"s", "theta_hat"})},
+      {controllers::ControllerKind::kPd, loop},
+      {controllers::ControllerKind::kComputedTorque, loop},
+      {controllers::ControllerKind::kOpenLoop, loop},
+  };
+  for (const auto& [kind, names] : cases) {
+    s.controller = kind;
+    auto sim = Simulation::Create(s);
+    ASSERT_TRUE(sim.ok()) << sim.status();
+    EXPECT_EQ(SignalNames(**sim), names) << controllers::ControllerName(kind);
+    Trajectory tr(**sim);
+    (*sim)->Run(&tr);
+    for (const SignalInfo& signal : (*sim)->signals()) {
+      EXPECT_EQ(Col(tr, signal.name).size(), static_cast<std::size_t>(100 * signal.width))
+          << signal.name;
+    }
+    // The metrics of the adaptive states come with their declaration.
+    std::vector<std::string> metrics;
+    for (const MetricInfo& info : (*sim)->metrics()) metrics.push_back(info.name);
+    const bool has_zeta = kind == controllers::ControllerKind::kProposed;
+    const bool has_theta = std::count(names.begin(), names.end(), "theta_hat") == 1;
+    EXPECT_EQ(std::count(metrics.begin(), metrics.end(), "max_zeta"), has_zeta ? 1 : 0);
+    EXPECT_EQ(std::count(metrics.begin(), metrics.end(), "final_theta_hat"), has_theta ? 1 : 0);
+    EXPECT_EQ(std::count(metrics.begin(), metrics.end(), "max_hbar"), 0);  // derived: none
+  }
+  EXPECT_EQ(Col(RunToTrajectory(s), "u").size(), 300u);
+}
+
+TEST(Simulation, UnitsComeFromThePlant) {
+  const auto unit = [](const Simulation& sim, std::string_view name) {
+    for (const SignalInfo& signal : sim.signals()) {
+      if (signal.name == name) return signal.unit;
+    }
+    return std::string("?");
+  };
+  auto arm = Simulation::Create(Preset("paper-arm3", 0.001));
+  auto mimo = Simulation::Create(Preset("paper-mimo2", 0.001));
+  ASSERT_TRUE(arm.ok() && mimo.ok());
+  EXPECT_EQ(unit(**arm, "u"), "N·m");
+  EXPECT_EQ(unit(**arm, "s"), "rad/s");
+  EXPECT_EQ(unit(**mimo, "u"), "");  // the analytic example is dimensionless
+  EXPECT_EQ(unit(**mimo, "q"), "");
+  EXPECT_EQ(unit(**mimo, "t"), "s");
 }
 
 TEST(Simulation, ErrorIsMeasuredMinusReference) {
   const Trajectory tr = RunToTrajectory(Preset("paper-arm3", 0.01));
-  for (std::size_t i = 0; i < tr.e.size(); ++i) EXPECT_EQ(tr.e[i], tr.q[i] - tr.q_ref[i]);
-  EXPECT_DOUBLE_EQ(tr.q_ref[1], 0.0);  // 0.5 − 0.5 cos 0
+  for (std::size_t i = 0; i < Col(tr, "e").size(); ++i) EXPECT_EQ(Col(tr, "e")[i], Col(tr, "q")[i] - Col(tr, "q_ref")[i]);
+  EXPECT_DOUBLE_EQ(Col(tr, "q_ref")[1], 0.0);  // 0.5 − 0.5 cos 0
 }
 
 TEST(Simulation, HoldsTheControlOverTheControlPeriod) {
@@ -96,7 +170,7 @@ TEST(Simulation, HoldsTheControlOverTheControlPeriod) {
   const Trajectory tr = RunToTrajectory(s);
   int changes_inside_period = 0, changes_at_ticks = 0;
   for (std::int64_t k = 1; k < tr.size(); ++k) {
-    const bool changed = tr.u[3 * k] != tr.u[3 * (k - 1)];
+    const bool changed = Col(tr, "u")[3 * k] != Col(tr, "u")[3 * (k - 1)];
     (k % 10 == 0 ? changes_at_ticks : changes_inside_period) += changed;
   }
   EXPECT_EQ(changes_inside_period, 0);
@@ -107,7 +181,7 @@ TEST(Simulation, SameScenarioTwiceGivesTheSameBits) {
   const scenes::Scenario s = Preset("paper-arm3", 0.5);
   auto sim = Simulation::Create(s);
   ASSERT_TRUE(sim.ok());
-  Trajectory a(3), b(3);
+  Trajectory a, b;
   (*sim)->Run(&a);
   (*sim)->Run(&b);  // the same object again: Run() resets every state
   ExpectBitIdentical(a, b);
@@ -120,7 +194,7 @@ class Concurrent : public ::testing::TestWithParam<const char*> {};
 TEST_P(Concurrent, FourConcurrentRunsGiveTheSameBitsAsASerialOne) {
   const scenes::Scenario s = Preset(GetParam(), 0.3);
   const Trajectory serial = RunToTrajectory(s);
-  std::vector<Trajectory> parallel(4, Trajectory(serial.dof()));
+  std::vector<Trajectory> parallel(4);
   {
     std::vector<std::jthread> threads;
     for (Trajectory& tr : parallel) threads.emplace_back([&s, &tr] { tr = RunToTrajectory(s); });
@@ -161,8 +235,8 @@ TEST(Simulation, OpenLoopExpressionsSeeTheMeasuredState) {
   s.controllers.open_loop.torque = {"10*q1 + dq2", "t", "0"};
   const Trajectory tr = RunToTrajectory(s);
   for (std::int64_t k = 0; k < tr.size(); ++k) {
-    EXPECT_DOUBLE_EQ(tr.u[3 * k], 10 * tr.q[3 * k] + tr.dq[3 * k + 1]);
-    EXPECT_DOUBLE_EQ(tr.u[3 * k + 1], tr.t[k]);
+    EXPECT_DOUBLE_EQ(Col(tr, "u")[3 * k], 10 * Col(tr, "q")[3 * k] + Col(tr, "dq")[3 * k + 1]);
+    EXPECT_DOUBLE_EQ(Col(tr, "u")[3 * k + 1], Col(tr, "t")[k]);
   }
 }
 
@@ -242,14 +316,14 @@ TEST(Simulation, MetricsAgreeWithTheRecordedTrajectory) {
   for (std::int64_t k = 0; k < tr.size(); ++k) {
     double e2 = 0;
     for (int i = 0; i < 3; ++i) {
-      e2 += tr.e[3 * k + i] * tr.e[3 * k + i];
-      max_u = std::max(max_u, std::abs(tr.u[3 * k + i]));
+      e2 += Col(tr, "e")[3 * k + i] * Col(tr, "e")[3 * k + i];
+      max_u = std::max(max_u, std::abs(Col(tr, "u")[3 * k + i]));
     }
     sum_e2 += e2;
   }
   EXPECT_NEAR(*r.metrics.rms_e, std::sqrt(sum_e2 / static_cast<double>(tr.size())), 1e-12);
   EXPECT_DOUBLE_EQ(*r.metrics.max_abs_u, max_u);
-  EXPECT_DOUBLE_EQ(*r.metrics.final_zeta, tr.zeta.back());
+  EXPECT_DOUBLE_EQ(*r.metrics.Find("final_zeta"), Col(tr, "zeta").back());
   EXPECT_DOUBLE_EQ(r.fault_time, 5.0);
   EXPECT_FALSE(r.metrics.rms_e_post_fault.has_value());  // the run ends before the fault
 }

@@ -1,0 +1,71 @@
+#pragma once
+// The signal table: what every run records, and how a run's list is resolved from it, the
+// controller's own declaration (Controller::states()) and the plant's units. Trajectory, the
+// server's chunks and RunHeader, the CLI's CSV and its figures all read the resolved list; no
+// other list of signals exists.
+
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "controllers/state_info.h"
+#include "scenes/plant.h"
+
+namespace armbench::sim {
+
+using controllers::Dimension;
+using controllers::Width;
+
+/// A row of the closed loop's own signal table.
+struct SignalSpec {
+  std::string_view name;
+  Width width;
+  Dimension unit;
+  std::string_view doc;
+};
+
+/// The signals of every run, in record order; the controller's declared signals follow them.
+inline constexpr SignalSpec kLoopSignals[] = {
+    {"t", Width::kScalar, {.time = 1}, "time at the start of the physics step"},
+    {"q", Width::kPerJoint, {.position = 1}, "joint positions q (x1)"},
+    {"dq", Width::kPerJoint, {.position = 1, .time = -1}, "joint velocities q̇ (x2)"},
+    {"q_ref", Width::kPerJoint, {.position = 1}, "desired positions q_d(t)"},
+    {"e", Width::kPerJoint, {.position = 1}, "tracking error e = q − q_d"},
+    {"u", Width::kPerJoint, {.input = 1},
+     "control input u commanded by the law (held over the control period)"},
+    {"u_a", Width::kPerJoint, {.input = 1},
+     "actuator output u_a = sat(b·ρ(t)·u + ε(t)) the plant receives"},
+    {"rho", Width::kPerJoint, {}, "actuator effectiveness ρ_i(t) (the diagonal of ρ(t))"},
+};
+
+/// Who declares a signal.
+enum class SignalSource {
+  kLoop,        ///< kLoopSignals: every run has it
+  kController,  ///< the run's controller (Controller::states())
+};
+
+/// One signal of a run, resolved.
+struct SignalInfo {
+  std::string name;
+  Width shape{Width::kScalar};
+  int width{1};      ///< values per sample: 1, or m for per-joint signals
+  std::string unit;  ///< for this plant ("rad/s"); empty when dimensionless
+  std::string doc;
+  SignalSource source{SignalSource::kLoop};
+  bool operator==(const SignalInfo&) const = default;
+};
+
+/// The unit of `d` for a plant with `units`: factors with positive powers joined by "·", then
+/// "/" and the negative ones ("rad/s", "N²·m²·s", "rad/s²"); "1/s" when only negative powers
+/// remain, "" when dimensionless.
+std::string FormatUnit(Dimension d, const scenes::PlantUnits& units);
+
+/// The signals of a run with m joints: kLoopSignals, then the controller's `states`.
+std::vector<SignalInfo> RunSignals(int m, const scenes::PlantUnits& units,
+                                   std::span<const controllers::StateInfo> states);
+
+/// Values per sample of `signals` (the sum of their widths).
+int SampleWidth(std::span<const SignalInfo> signals);
+
+}  // namespace armbench::sim
