@@ -179,7 +179,7 @@ std::vector<FigureSpec> Figures(const FigureSet& set) {
                    set.clip_before > 0
                        ? absl::StrCat("control input u per joint (y range from t = ",
                                       set.clip_before, " s: the initial transient is clipped)")
-                       : "control input u per joint",
+                       : "control input u per joint (band: min/max over each sample's window)",
                    {}};
   for (int i = 1; i <= m; ++i) {
     Panel e{Label(absl::StrCat("e_", i), e_unit), {}, false, i == 1, ""};
@@ -188,6 +188,18 @@ std::vector<FigureSpec> Figures(const FigureSet& set) {
       u.range = RangeAfter(set, absl::StrCat("u", i), set.clip_before, 2 * set.clip_before);
     }
     AddLines(set, absl::StrCat("e", i), e);
+    // u's envelope band over each sample's decimation window under its line: chattering at the
+    // step rate shows at its true width, not aliased by the decimation.
+    for (std::size_t k = 0; k < set.series.size(); ++k) {
+      const int low = Column(set.series[k], absl::StrCat("u_min", i));
+      const int high = Column(set.series[k], absl::StrCat("u_max", i));
+      if (low == 0 || high == 0) continue;
+      u.lines.push_back(absl::StrCat(Quote(set.series[k].csv_path), " skip 1 using 1:", low, ":",
+                                     high, " with filledcurves fs transparent solid 0.25 "
+                                     "noborder lc rgb '",
+                                     kColors[k % (sizeof(kColors) / sizeof(kColors[0]))],
+                                     "' notitle"));
+    }
     AddLines(set, absl::StrCat("u", i), u);
     error.panels.push_back(e);
     input.panels.push_back(u);

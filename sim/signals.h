@@ -37,6 +37,17 @@ inline constexpr SignalSpec kLoopSignals[] = {
     {"u_a", Width::kPerJoint, {.input = 1},
      "actuator output u_a = sat(b·ρ(t)·u + ε(t)) the plant receives"},
     {"rho", Width::kPerJoint, {}, "actuator effectiveness ρ_i(t) (the diagonal of ρ(t))"},
+    // The envelopes: what decimation would hide (a law chattering at the step rate shows its
+    // true width). A sample at step k stands for the steps [k, k + decimation) before the next
+    // sample (fewer at the end of a run).
+    {"u_min", Width::kPerJoint, {.input = 1},
+     "min of u_i over the sample's decimation window [t, t + decimation·dt)"},
+    {"u_max", Width::kPerJoint, {.input = 1},
+     "max of u_i over the sample's decimation window [t, t + decimation·dt)"},
+    {"u_a_min", Width::kPerJoint, {.input = 1},
+     "min of u_a,i over the sample's decimation window [t, t + decimation·dt)"},
+    {"u_a_max", Width::kPerJoint, {.input = 1},
+     "max of u_a,i over the sample's decimation window [t, t + decimation·dt)"},
 };
 
 /// Who declares a signal.

@@ -136,10 +136,18 @@ struct Simulation::Impl {
   VectorXd q_ref, dq_ref, ddq_ref, e, u, u_a, rho;
   std::vector<double> law_states;  // the controller's signals of its last update
   double sample_t{0};              // t of the sample being recorded
-  std::vector<const double*> sample_values;  // one per signal, into the buffers above
+  // The envelopes of u and u_a over the window of the sample being recorded.
+  VectorXd u_min, u_max, u_a_min, u_a_max;
+  // One pointer per signal: into the loop's buffers (live), and into pending_row, the copy a
+  // sample keeps while its decimation window runs (decimation > 1 only).
+  std::vector<const double*> live_values, pending_values;
+  std::vector<double> pending_row;
 
-  // Points sample_values at the buffers (the plant's q and q̇ are stable after Reset()).
-  void BindSample();
+  // Points live_values at the buffers (the plant's q and q̇ are stable after Reset()), and
+  // pending_values into pending_row (the envelopes stay in their buffers).
+  void BindSample(std::int64_t decimation);
+  // Copies the live values of every signal but the envelopes into pending_row.
+  void HoldSample();
 
   absl::Status BuildController();
   absl::StatusOr<controllers::OpenLoop::Profile> OpenLoopProfile();
@@ -233,7 +241,8 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(const scenes::Sce
   // The controller integrates its states over exactly the held interval.
   impl->control_period = static_cast<double>(impl->control_every) * o.dt;
   for (VectorXd* v : {&impl->q_ref, &impl->dq_ref, &impl->ddq_ref, &impl->e, &impl->u,
-                      &impl->u_a, &impl->rho}) {
+                      &impl->u_a, &impl->rho, &impl->u_min, &impl->u_max, &impl->u_a_min,
+                      &impl->u_a_max}) {
     v->setZero(impl->m);
   }
   const std::span<const controllers::StateInfo> states = impl->controller->states();
@@ -252,7 +261,9 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(const scenes::Sce
   impl->metric_infos = RunMetrics(impl->m, units, states);
   impl->law_states.assign(static_cast<std::size_t>(controllers::StatesWidth(states, impl->m)),
                           std::numeric_limits<double>::quiet_NaN());
-  impl->sample_values.resize(impl->signals.size());
+  impl->live_values.resize(impl->signals.size());
+  impl->pending_values.resize(impl->signals.size());
+  impl->pending_row.resize(static_cast<std::size_t>(SampleWidth(impl->signals)));
   return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
 }
 
@@ -264,23 +275,53 @@ const scenes::Scenario& Simulation::scenario() const { return impl_->scenario; }
 const std::vector<SignalInfo>& Simulation::signals() const { return impl_->signals; }
 const std::vector<MetricInfo>& Simulation::metrics() const { return impl_->metric_infos; }
 
-void Simulation::Impl::BindSample() {
-  // The order of kLoopSignals, then the controller's states() (their values, consecutive).
-  const double* loop[] = {&sample_t, plant->q().data(), plant->dq().data(), q_ref.data(),
-                          e.data(),  u.data(),          u_a.data(),         rho.data()};
-  static_assert(std::size(loop) == std::size(kLoopSignals));
-  std::size_t c = 0;
-  for (const double* v : loop) sample_values[c++] = v;
-  const double* state = law_states.data();
-  for (; c < signals.size(); ++c) {
-    sample_values[c] = state;
-    state += signals[c].width;
-  }
-}
 std::int64_t Simulation::total_steps() const { return impl_->steps; }
 std::int64_t Simulation::expected_samples() const {
   const std::int64_t d = impl_->scenario.options.decimation;
   return (impl_->steps + d - 1) / d;
+}
+
+// The loop's signals that are envelopes: [kFirstEnvelope, std::size(kLoopSignals)).
+constexpr std::size_t kFirstEnvelope = 8;
+
+void Simulation::Impl::BindSample(std::int64_t decimation) {
+  // The order of kLoopSignals, then the controller's states() (their values, consecutive). With
+  // decimation 1 a window is its one step: the envelopes are u and u_a themselves.
+  const bool every_step = decimation == 1;
+  const double* loop[] = {&sample_t,
+                          plant->q().data(),
+                          plant->dq().data(),
+                          q_ref.data(),
+                          e.data(),
+                          u.data(),
+                          u_a.data(),
+                          rho.data(),
+                          every_step ? u.data() : u_min.data(),
+                          every_step ? u.data() : u_max.data(),
+                          every_step ? u_a.data() : u_a_min.data(),
+                          every_step ? u_a.data() : u_a_max.data()};
+  static_assert(std::size(loop) == std::size(kLoopSignals));
+  static_assert(kLoopSignals[kFirstEnvelope].name == std::string_view("u_min"));
+  std::size_t c = 0;
+  for (const double* v : loop) live_values[c++] = v;
+  const double* state = law_states.data();
+  for (; c < signals.size(); ++c) {
+    live_values[c] = state;
+    state += signals[c].width;
+  }
+  double* held = pending_row.data();
+  for (c = 0; c < signals.size(); ++c) {
+    const bool envelope = c >= kFirstEnvelope && c < std::size(kLoopSignals);
+    pending_values[c] = envelope ? live_values[c] : held;
+    held += signals[c].width;
+  }
+}
+
+void Simulation::Impl::HoldSample() {
+  for (std::size_t c = 0; c < signals.size(); ++c) {
+    if (c >= kFirstEnvelope && c < std::size(kLoopSignals)) continue;
+    std::copy_n(live_values[c], signals[c].width, const_cast<double*>(pending_values[c]));
+  }
 }
 
 namespace {
@@ -311,8 +352,12 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   x.faults->ClearDisturbanceError();
   scenes::Disturbance* disturbance = x.faults->has_disturbance() ? x.faults.get() : nullptr;
   std::fill(x.law_states.begin(), x.law_states.end(), std::numeric_limits<double>::quiet_NaN());
-  x.BindSample();
-  const std::span<const double* const> sample_values(x.sample_values);
+  x.BindSample(o.decimation);
+  // Decimation 1: every sample is emitted at once from the live buffers. Otherwise a sample is
+  // held (copied) at its step and emitted when its window's last step has updated the envelopes.
+  const bool hold = o.decimation > 1;
+  const std::span<const double* const> sample_values(hold ? x.pending_values : x.live_values);
+  bool pending = false;  // a held sample awaits the end of its window
   const std::span<double> law_states(x.law_states);
   if (sink != nullptr) sink->OnStart(x.signals);
   bool controlled = false;  // compute() ran at least once
@@ -377,11 +422,29 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     if (record) {
       ++result.samples;
       x.sample_t = t;
-      if (sink != nullptr && !sink->OnSample({sample_values})) {
+      if (hold) {
+        x.HoldSample();
+        x.u_min = x.u;
+        x.u_max = x.u;
+        x.u_a_min = x.u_a;
+        x.u_a_max = x.u_a;
+        pending = true;
+      }
+    } else if (hold) {
+      x.u_min = x.u_min.cwiseMin(x.u);
+      x.u_max = x.u_max.cwiseMax(x.u);
+      x.u_a_min = x.u_a_min.cwiseMin(x.u_a);
+      x.u_a_max = x.u_a_max.cwiseMax(x.u_a);
+    }
+    // The sample's window ends with this step when the next one starts another (or the run).
+    if (until_sample == 0 || k + 1 == x.steps) {
+      if ((record || pending) && sink != nullptr && !sink->OnSample({sample_values})) {
+        pending = false;
         result.reason = EndReason::kCancelled;
         result.end_time = t;
         break;
       }
+      pending = false;
     }
     x.plant->Step(t, o.dt, x.u_a, disturbance);
 
@@ -425,6 +488,8 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
       }
     }
   }
+  // A run that stopped inside a window still emits its sample, with the extremes seen so far.
+  if (pending && sink != nullptr) sink->OnSample({sample_values});
   result.steps = k;
   if (k == x.steps && result.reason == EndReason::kCompleted) {
     result.end_time = static_cast<double>(k) * o.dt;

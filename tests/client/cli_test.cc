@@ -117,11 +117,12 @@ TEST_F(CliTest, RunWritesTheDocumentedCsvHeaderAndOneRowPerSample) {
   std::getline(csv, header);
   EXPECT_EQ(header,
             "t,q1,q2,q3,dq1,dq2,dq3,q_ref1,q_ref2,q_ref3,e1,e2,e3,u1,u2,u3,u_a1,u_a2,u_a3,"
-            "rho1,rho2,rho3,s1,s2,s3,zeta,theta_hat,hbar");
+            "rho1,rho2,rho3,u_min1,u_min2,u_min3,u_max1,u_max2,u_max3,u_a_min1,u_a_min2,u_a_min3,"
+            "u_a_max1,u_a_max2,u_a_max3,s1,s2,s3,zeta,theta_hat,hbar");
   int rows = 0;
   for (std::string line; std::getline(csv, line);) {
     ++rows;
-    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 27) << "row " << rows;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 39) << "row " << rows;
   }
   const pb::Struct summary = ReadJson(out / "summary.json");
   // 0.2 s at the preset's dt = 1e-5 and decimation 100: 200 samples.

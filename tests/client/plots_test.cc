@@ -13,10 +13,13 @@ PlotSeries Series(const std::string& label, const std::string& position_unit,
   s.label = label;
   s.csv_path = label + "/trajectory.csv";
   s.end_time = 1.0;
+  const std::string input_unit = position_unit.empty() ? "" : "N·m";
   std::vector<PlotSignal> signals = {{"t", "s", 1, false, false},
                                      {"q", position_unit, 2, true, false},
                                      {"e", position_unit, 2, true, false},
-                                     {"u", position_unit.empty() ? "" : "N·m", 2, true, false}};
+                                     {"u", input_unit, 2, true, false},
+                                     {"u_min", input_unit, 2, true, false},
+                                     {"u_max", input_unit, 2, true, false}};
   signals.insert(signals.end(), own.begin(), own.end());
   for (const PlotSignal& signal : signals) {
     s.signals.push_back(signal);
@@ -51,10 +54,13 @@ TEST(Plots, EveryControllerSignalGetsAPanelLabelledWithItsUnit) {
   EXPECT_NE(g.find("set ylabel 'w [N·m]'"), std::string::npos);
   EXPECT_NE(g.find("set ylabel 'theta\\_hat'"), std::string::npos);  // literal, not subscript
   EXPECT_NE(g.find("controller states: zeta, theta_hat, hbar, w"), std::string::npos);
-  // zeta is column 1 + 2·3 + 2 + 1 = 10 of proposed's file; pd's file has no such line.
-  EXPECT_NE(g.find("'proposed/trajectory.csv' skip 1 using 1:10 "), std::string::npos);
-  // w is column 8 of custom's file (its controller declares nothing else).
-  EXPECT_NE(g.find("'custom/trajectory.csv' skip 1 using 1:8 "), std::string::npos);
+  // zeta is column 1 + 2·5 + 2 + 1 = 14 of proposed's file; pd's file has no such line.
+  EXPECT_NE(g.find("'proposed/trajectory.csv' skip 1 using 1:14 "), std::string::npos);
+  // w is column 12 of custom's file (its controller declares nothing else).
+  EXPECT_NE(g.find("'custom/trajectory.csv' skip 1 using 1:12 "), std::string::npos);
+  // u_2's envelope band: u_min2 is column 9, u_max2 column 11.
+  EXPECT_NE(g.find("'pd/trajectory.csv' skip 1 using 1:9:11 with filledcurves"),
+            std::string::npos);
 }
 
 TEST(Plots, ADimensionlessPlantGetsNoUnitsAndALawWithoutSignalsNoStateFigure) {

@@ -87,8 +87,8 @@ TEST(ChunkSinkTest, RefusedChunkOrCancellationStopsTheRun) {
 }
 
 TEST(ChunkSinkTest, ChunkBytesCountEveryDouble) {
-  // t, 7 loop vectors of 3, s of 3, zeta, theta_hat.
-  EXPECT_EQ(ChunkSink::ChunkBytes(Signals(3), 1000), 8 * (1 + 7 * 3 + 3 + 2) * 1000);
+  // t, 11 loop vectors of 3 (4 of them envelopes), s of 3, zeta, theta_hat.
+  EXPECT_EQ(ChunkSink::ChunkBytes(Signals(3), 1000), 8 * (1 + 11 * 3 + 3 + 2) * 1000);
 }
 
 TEST(DescribeRunTest, TheHeaderCarriesTheSimulationsSignalAndMetricTables) {

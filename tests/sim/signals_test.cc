@@ -78,7 +78,7 @@ TEST(RunSignals, TheLoopsTableThenTheControllersDeclaration) {
   EXPECT_EQ(s.source, SignalSource::kController);
   EXPECT_EQ(signals.back().name, "zeta");
   EXPECT_EQ(signals.back().width, 1);
-  EXPECT_EQ(SampleWidth(signals), 1 + 7 * 3 + 3 + 1);
+  EXPECT_EQ(SampleWidth(signals), 1 + 11 * 3 + 3 + 1);  // t, 11 loop vectors, s, zeta
   EXPECT_EQ(RunSignals(3, kDimensionless, kStates)[1].unit, "");
 }
 

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "scenes/presets.h"
@@ -104,7 +105,8 @@ std::vector<std::string> SignalNames(const Simulation& sim) {
 
 TEST(Simulation, RecordsTheLoopsSignalsThenTheControllersOwn) {
   scenes::Scenario s = Preset("paper-arm3", 0.001);
-  const std::vector<std::string> loop = {"t", "q", "dq", "q_ref", "e", "u", "u_a", "rho"};
+  const std::vector<std::string> loop = {"t",   "q",     "dq",    "q_ref",   "e",      "u",
+                                         "u_a", "rho",   "u_min", "u_max",   "u_a_min", "u_a_max"};
   const auto with = [&](std::vector<std::string> own) {
     std::vector<std::string> all = loop;
     all.insert(all.end(), own.begin(), own.end());
@@ -139,6 +141,70 @@ TEST(Simulation, RecordsTheLoopsSignalsThenTheControllersOwn) {
     EXPECT_EQ(std::count(metrics.begin(), metrics.end(), "max_hbar"), 0);  // derived: none
   }
   EXPECT_EQ(Col(RunToTrajectory(s), "u").size(), 300u);
+}
+
+// max (or min) of component i of a per-joint column over the samples with t < t_end.
+double Extreme(const Trajectory& tr, std::string_view column, int i, double t_end, bool max) {
+  const std::vector<double>& t = Col(tr, "t");
+  const std::vector<double>& v = Col(tr, column);
+  double out = max ? -std::numeric_limits<double>::infinity()
+                   : std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < t.size() && t[k] < t_end; ++k) {
+    out = max ? std::max(out, v[3 * k + i]) : std::min(out, v[3 * k + i]);
+  }
+  return out;
+}
+
+TEST(Simulation, EnvelopesShowWhatDecimationHides) {
+  // The proposed law chatters at the step rate on paper-arm3: a 100th-step sample sees one
+  // side of it. Over a window both decimations tile exactly ([0, 0.101 s) = 101 windows of 100
+  // steps = 100 of 101), the envelopes reach the full-rate extremes, whatever the decimation.
+  scenes::Scenario s = Preset("paper-arm3", 0.2);
+  const Trajectory every = RunToTrajectory(s);
+  s.options.decimation = 100;
+  const Trajectory by100 = RunToTrajectory(s);
+  s.options.decimation = 101;
+  const Trajectory by101 = RunToTrajectory(s);
+  const double window = 0.101 - 1e-9;
+  for (int i = 0; i < 3; ++i) {
+    for (const auto& [signal, low, high] :
+         {std::tuple{"u", "u_min", "u_max"}, std::tuple{"u_a", "u_a_min", "u_a_max"}}) {
+      const double full_max = Extreme(every, signal, i, window, true);
+      const double full_min = Extreme(every, signal, i, window, false);
+      EXPECT_EQ(Extreme(by100, high, i, window, true), full_max) << high << i;
+      EXPECT_EQ(Extreme(by101, high, i, window, true), full_max) << high << i;
+      EXPECT_EQ(Extreme(by100, low, i, window, false), full_min) << low << i;
+      EXPECT_EQ(Extreme(by101, low, i, window, false), full_min) << low << i;
+      // At decimation 1 a window is one step: the envelope is the value.
+      EXPECT_EQ(Col(every, high), Col(every, signal));
+    }
+  }
+  // Each sample's envelope brackets its own value, and the last one covers the run's tail.
+  const std::vector<double>& u = Col(by101, "u");
+  for (std::size_t j = 0; j < u.size(); ++j) {
+    EXPECT_LE(Col(by101, "u_min")[j], u[j]);
+    EXPECT_GE(Col(by101, "u_max")[j], u[j]);
+  }
+  EXPECT_EQ(Extreme(by101, "u_max", 0, 1.0, true), Extreme(every, "u", 0, 1.0, true));
+  // What the samples alone would show: less than the envelope (the finding of the issue).
+  double sampled = 0, enveloped = 0;
+  for (int i = 0; i < 3; ++i) {
+    sampled = std::max(sampled, Extreme(by100, "u", i, 1.0, true));
+    enveloped = std::max(enveloped, Extreme(by100, "u_max", i, 1.0, true));
+  }
+  EXPECT_LT(sampled, enveloped);
+}
+
+TEST(Simulation, ADivergedRunEmitsItsLastPartialWindow) {
+  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  s.options.decimation = 1000;
+  s.options.max_joint_velocity = 1e-3;  // over it within the first window
+  RunResult r;
+  const Trajectory tr = RunToTrajectory(s, &r);
+  ASSERT_EQ(r.reason, EndReason::kDiverged);
+  ASSERT_LT(r.steps, 1000);
+  EXPECT_EQ(r.samples, 1);
+  EXPECT_EQ(tr.size(), 1);
 }
 
 TEST(Simulation, UnitsComeFromThePlant) {
