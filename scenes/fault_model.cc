@@ -216,6 +216,8 @@ bool FaultModel::has_disturbance() const { return !impl_->disturbance.empty(); }
 int FaultModel::disturbance_error() const { return impl_->disturbance_error; }
 void FaultModel::ClearDisturbanceError() { impl_->disturbance_error = -1; }
 
+const Eigen::VectorXd& FaultModel::saturation_limits() const { return impl_->saturation; }
+
 double FaultModel::first_fault_time() const { return impl_->first_fault_time; }
 
 }  // namespace armbench::scenes

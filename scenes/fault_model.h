@@ -44,6 +44,8 @@ class FaultModel final : public Disturbance {
   /// The first instant > 0 at which any actuator's profile switches segment (the paper's jump
   /// at 3 s / 5 s); +Inf when the profile never switches.
   double first_fault_time() const;
+  /// The torque limits |u_a,i| <= limit_i, dim m; empty when there is no saturation.
+  const Eigen::VectorXd& saturation_limits() const;
 
  private:
   FaultModel(int m);

@@ -66,18 +66,22 @@ std::vector<MetricInfo> RunMetrics(int m, const scenes::PlantUnits& units,
 
 MetricsAccumulator::MetricsAccumulator(int m, double dt, double duration, double fault_time,
                                        double band,
-                                       std::span<const controllers::StateInfo> states)
+                                       std::span<const controllers::StateInfo> states,
+                                       const Eigen::VectorXd& saturation_limits)
     : dt_(dt),
       fault_time_(fault_time),
       band_(band),
       tail_start_(0.75 * duration),
-      prev_u_(Eigen::VectorXd::Zero(m)) {
+      prev_u_(Eigen::VectorXd::Zero(m)),
+      prev_ua_(Eigen::VectorXd::Zero(m)),
+      saturation_(saturation_limits) {
   ForEachAdaptive(m, states, [&](const controllers::StateInfo&, const std::string& name,
                                  int offset) { adaptive_.push_back({offset, name}); });
 }
 
 void MetricsAccumulator::Add(double t, const Eigen::Ref<const Eigen::VectorXd>& e,
-                             const Eigen::Ref<const Eigen::VectorXd>& u, bool new_control,
+                             const Eigen::Ref<const Eigen::VectorXd>& u,
+                             const Eigen::Ref<const Eigen::VectorXd>& u_a, bool new_control,
                              std::span<const double> states) {
   const double e2 = e.squaredNorm();
   const double e_norm = std::sqrt(e2);
@@ -100,6 +104,14 @@ void MetricsAccumulator::Add(double t, const Eigen::Ref<const Eigen::VectorXd>& 
   }
   max_abs_u_ = std::max(max_abs_u_, u.lpNorm<Eigen::Infinity>());
   sum_u2_ += u.squaredNorm();
+  max_abs_ua_ = std::max(max_abs_ua_, u_a.lpNorm<Eigen::Infinity>());
+  sum_ua2_ += u_a.squaredNorm();
+  if (n_ > 1) tv_ua_ += (u_a - prev_ua_).lpNorm<1>();  // n_ counts this step already
+  prev_ua_ = u_a;
+  // u_a is clamped to exactly ±limit_i, so "at the limit" is an equality.
+  if (saturation_.size() != 0 && (u_a.cwiseAbs().array() >= saturation_.array()).any()) {
+    ++n_saturated_;
+  }
   if (new_control) {
     if (has_prev_u_) tv_ += (u - prev_u_).lpNorm<1>();
     prev_u_ = u;
@@ -142,6 +154,12 @@ Metrics MetricsAccumulator::Finish(double end_time) const {
   r.max_abs_u = max_abs_u_;
   r.u_energy = sum_u2_ * dt_;
   if (end_time > 0) r.u_tv_rate = tv_ / end_time;
+  r.max_abs_ua = max_abs_ua_;
+  r.ua_energy = sum_ua2_ * dt_;
+  if (end_time > 0) r.ua_tv_rate = tv_ua_ / end_time;
+  if (saturation_.size() != 0) {
+    r.saturated_fraction = static_cast<double>(n_saturated_) / static_cast<double>(n_);
+  }
   r.settling_time = SettledAfter(last_outside_, last_t, 0.0, dt_);
   // The order of RunMetrics(): the table's rows, each over every adaptive component.
   for (const StateMetricSpec& spec : kStateMetricTable) {

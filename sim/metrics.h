@@ -33,6 +33,10 @@ struct Metrics {
   std::optional<double> post_fault_peak_e;
   std::optional<double> settling_time;
   std::optional<double> recovery_time;
+  std::optional<double> max_abs_ua;
+  std::optional<double> ua_energy;
+  std::optional<double> ua_tv_rate;
+  std::optional<double> saturated_fraction;
   /// The metrics of the controller's adaptive states (max_<state> of each, then final_<state> of
   /// each, as RunMetrics() lists them).
   std::vector<std::pair<std::string, std::optional<double>>> states;
@@ -79,6 +83,16 @@ inline constexpr MetricSpec kMetricTable[] = {
      "time from 0 after which ‖e‖₂ stays below options.settle_band until t_end"},
     {"recovery_time", &Metrics::recovery_time, {.time = 1}, true,
      "time from t_fault after which ‖e‖₂ stays below options.settle_band until t_end"},
+    // What the actuators applied: u_a = sat(b·ρ(t)·u + ε(t)), the plant's input.
+    {"max_abs_ua", &Metrics::max_abs_ua, {.input = 1}, true,
+     "max over the steps of max_i |u_a,i| (‖u_a‖∞ of the applied u_a), window [0, t_end)"},
+    {"ua_energy", &Metrics::ua_energy, {.input = 2, .time = 1}, true,
+     "Σ_k ‖u_a‖₂²·dt of the applied u_a, window [0, t_end)"},
+    {"ua_tv_rate", &Metrics::ua_tv_rate, {.input = 1, .time = -1}, true,
+     "Σ over the steps of ‖u_a,k − u_a,k−1‖₁, divided by t_end; window [0, t_end)"},
+    {"saturated_fraction", &Metrics::saturated_fraction, {}, true,
+     "fraction of the steps at which some |u_a,i| is at its limit faults.saturation_limits[i], "
+     "window [0, t_end); absent without limits"},
 };
 // clang-format on
 
@@ -114,13 +128,17 @@ class MetricsAccumulator {
  public:
   /// dt: physics step; duration: run length T; fault_time: first fault (+Inf: none);
   /// band: the settling band on ‖e‖; m: dimension; states: the controller's declaration.
+  /// saturation_limits: dim m, or empty without saturation.
   MetricsAccumulator(int m, double dt, double duration, double fault_time, double band,
-                     std::span<const controllers::StateInfo> states = {});
+                     std::span<const controllers::StateInfo> states = {},
+                     const Eigen::VectorXd& saturation_limits = {});
 
-  /// e, u: dim m. new_control: u was recomputed at this step (for u_tv_rate and the states).
-  /// states: the controller's signals of the last update, StatesWidth(states, m) values.
+  /// e, u, u_a: dim m. new_control: u was recomputed at this step (for u_tv_rate and the
+  /// states). states: the controller's signals of the last update, StatesWidth(states, m)
+  /// values.
   void Add(double t, const Eigen::Ref<const Eigen::VectorXd>& e,
-           const Eigen::Ref<const Eigen::VectorXd>& u, bool new_control,
+           const Eigen::Ref<const Eigen::VectorXd>& u,
+           const Eigen::Ref<const Eigen::VectorXd>& u_a, bool new_control,
            std::span<const double> states = {});
 
   /// The metrics over what was added up to end_time (a diverged or cancelled run is summarised
@@ -136,6 +154,9 @@ class MetricsAccumulator {
   bool has_tail_{false};
   bool has_prev_u_{false};
   Eigen::VectorXd prev_u_;
+  double max_abs_ua_{0}, sum_ua2_{0}, tv_ua_{0};
+  long long n_saturated_{0};
+  Eigen::VectorXd prev_ua_, saturation_;
   // One entry per adaptive component: its offset in the states buffer, its name, max and final
   // (unset until a finite value arrived).
   struct Adaptive {

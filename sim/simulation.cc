@@ -345,7 +345,7 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   RunResult result;
   result.fault_time = x.faults->first_fault_time();
   MetricsAccumulator metrics(x.m, o.dt, o.duration, result.fault_time, o.settle_band,
-                             x.controller->states());
+                             x.controller->states(), x.faults->saturation_limits());
   x.plant->Reset(x.scenario.scene.q0, x.scenario.scene.dq0);
   x.controller->reset();
   x.u.setZero();
@@ -416,7 +416,7 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
       break;
     }
     x.e.noalias() = q - x.q_ref;
-    metrics.Add(t, x.e, x.u, new_control, law_states);
+    metrics.Add(t, x.e, x.u, x.u_a, new_control, law_states);
     const bool record = until_sample == 0;
     until_sample = (record ? decimation : until_sample) - 1;
     if (record) {

@@ -25,7 +25,7 @@ TEST(MetricsAccumulator, ConstantErrorGivesClosedFormIntegrals) {
   MetricsAccumulator acc(2, dt, T, kInf, 0.01);
   const Eigen::Vector2d e(0.3, -0.4);  // ‖e‖ = 0.5, Σ|e_i| = 0.7
   const Eigen::Vector2d u(2.0, -1.0);
-  for (int k = 0; k < 100; ++k) acc.Add(k * dt, e, u, true);
+  for (int k = 0; k < 100; ++k) acc.Add(k * dt, e, u, u, true);
   const Metrics m = acc.Finish(T);
   EXPECT_DOUBLE_EQ(*m.rms_e, 0.5);
   EXPECT_DOUBLE_EQ(*m.rms_e_pre_fault, 0.5);
@@ -53,7 +53,7 @@ TEST(MetricsAccumulator, SplitsAtTheFaultAndTimesTheRecovery) {
     const double t = static_cast<double>(k) * dt;
     e[0] = t < 0.5 ? 0.1 : (t >= fault && t < fault + 0.3 ? 0.2 : 0.0);
     const double states[] = {1.0 + t, 2.0 * t};
-    acc.Add(t, e, u, true, states);
+    acc.Add(t, e, u, u, true, states);
   }
   const Metrics m = acc.Finish(T);
   // t = k·dt rounds, so a band edge (0.5 s, 2.3 s) may move by one sample: 1 of 500 (300)
@@ -75,10 +75,36 @@ TEST(MetricsAccumulator, TotalVariationCountsOnlyControlUpdates) {
   // the 5 updates count: |1-0| + |0-1| + |1-0| + |0-1| = 4.
   for (int k = 0; k < 10; ++k) {
     u[0] = (k / 2) % 2;
-    acc.Add(k * dt, e, u, k % 2 == 0);
+    acc.Add(k * dt, e, u, u, k % 2 == 0);
   }
   EXPECT_DOUBLE_EQ(*acc.Finish(1.0).u_tv_rate, 4.0);
   EXPECT_DOUBLE_EQ(*acc.Finish(1.0).settling_time, 0.0);  // always inside the band
+}
+
+TEST(MetricsAccumulator, AppliedInputMetricsAreOnUaAtEveryStepAndCountTheSaturation) {
+  // u = 100 constant; the actuator applies u_a = ±30 (a limit of 30 on joint 1), alternating at
+  // every step, and 10 on joint 2 (limit 50): max |u_a| 30, ‖u_a‖² = 1000, ‖Δu_a‖₁ = 60 a step,
+  // at a limit at every step.
+  const double dt = 0.01, T = 1.0;
+  Eigen::VectorXd limits(2);
+  limits << 30.0, 50.0;
+  MetricsAccumulator acc(2, dt, T, kInf, 0.01, {}, limits);
+  const Eigen::Vector2d e = Eigen::Vector2d::Zero(), u(100.0, 100.0);
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::Vector2d u_a(k % 2 == 0 ? 30.0 : -30.0, k < 50 ? 10.0 : 50.0);
+    acc.Add(k * dt, e, u, u_a, k == 0);
+  }
+  const Metrics m = acc.Finish(T);
+  EXPECT_DOUBLE_EQ(*m.max_abs_u, 100.0);  // the commanded u
+  EXPECT_DOUBLE_EQ(*m.max_abs_ua, 50.0);
+  EXPECT_NEAR(*m.ua_energy, (50 * (900 + 100) + 50 * (900 + 2500)) * dt, 1e-9);
+  EXPECT_NEAR(*m.ua_tv_rate, (99 * 60.0 + 40.0) / T, 1e-9);  // joint 2 jumps 10 → 50 once
+  EXPECT_DOUBLE_EQ(*m.saturated_fraction, 1.0);  // joint 1 is always at ±30
+  EXPECT_DOUBLE_EQ(*m.u_tv_rate, 0.0);
+  // Without limits: no fraction.
+  MetricsAccumulator free(2, dt, T, kInf, 0.01);
+  free.Add(0, e, u, u, true);
+  EXPECT_FALSE(free.Finish(dt).saturated_fraction.has_value());
 }
 
 TEST(MetricsAccumulator, StateMetricsComeFromTheDeclarationAndSkipNonFiniteValues) {
@@ -90,9 +116,9 @@ TEST(MetricsAccumulator, StateMetricsComeFromTheDeclarationAndSkipNonFiniteValue
   MetricsAccumulator acc(2, 0.1, 1.0, kInf, 0.01, kStates);
   const Eigen::Vector2d e = Eigen::Vector2d::Zero(), u = Eigen::Vector2d::Zero();
   const double updates[][3] = {{5, 1, -1}, {6, 3, kNaN}, {7, 2, -4}};
-  for (const auto& states : updates) acc.Add(0, e, u, true, states);
+  for (const auto& states : updates) acc.Add(0, e, u, u, true, states);
   const double between[] = {kNaN, 100, 100};  // not an update: ignored
-  acc.Add(0, e, u, false, between);
+  acc.Add(0, e, u, u, false, between);
   const Metrics m = acc.Finish(1.0);
   ASSERT_EQ(m.states.size(), 4u);
   EXPECT_EQ(m.states[0].first, "max_w1");
@@ -111,7 +137,8 @@ TEST(RunMetrics, ListsTheTableThenTheStateMetricsInNamedOrderWithThePlantsUnits)
   const std::vector<MetricInfo> infos = RunMetrics(3, arm, kTwoStates);
   MetricsAccumulator acc(3, 0.1, 1.0, kInf, 0.01, kTwoStates);
   const double states[] = {1, 2};
-  acc.Add(0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), true, states);
+  acc.Add(0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), true,
+          states);
   const auto named = acc.Finish(0.1).Named();
   ASSERT_EQ(infos.size(), named.size());
   for (std::size_t i = 0; i < infos.size(); ++i) EXPECT_EQ(infos[i].name, named[i].first);

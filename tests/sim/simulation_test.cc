@@ -207,6 +207,19 @@ TEST(Simulation, ADivergedRunEmitsItsLastPartialWindow) {
   EXPECT_EQ(tr.size(), 1);
 }
 
+TEST(Simulation, MetricsOfTheAppliedInputSeeTheSaturation) {
+  scenes::Scenario s = Preset("paper-arm3", 0.2);
+  s.faults.saturation = {50.0};
+  RunResult r;
+  RunToTrajectory(s, &r);
+  ASSERT_EQ(r.reason, EndReason::kCompleted) << r.detail;
+  EXPECT_GT(*r.metrics.max_abs_u, 50.0);  // the law asks for more than the actuators give
+  EXPECT_DOUBLE_EQ(*r.metrics.max_abs_ua, 50.0);
+  EXPECT_GT(*r.metrics.saturated_fraction, 0.0);
+  EXPECT_LE(*r.metrics.saturated_fraction, 1.0);
+  EXPECT_LT(*r.metrics.ua_energy, *r.metrics.u_energy);
+}
+
 TEST(Simulation, UnitsComeFromThePlant) {
   const auto unit = [](const Simulation& sim, std::string_view name) {
     for (const SignalInfo& signal : sim.signals()) {
