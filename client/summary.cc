@@ -73,9 +73,20 @@ absl::StatusOr<pb::Struct> RunStruct(const RunRecord& run, const std::string& cs
   f["samples"] = Number(static_cast<double>(s.samples()));
   f["wall_time_s"] = Number(s.wall_time_s());
   f["fault_time"] = s.has_fault_time() ? Number(s.fault_time()) : Number(NAN);
+  // A stopped run's metrics cover [0, end_time) only: said next to them, never mixed in.
+  f["metrics_partial"].set_bool_value(s.partial_metrics());
+  pb::ListValue* window = f["metrics_window"].mutable_list_value();
+  *window->add_values() = Number(0.0);
+  *window->add_values() = Number(s.end_time());
+  pb::Struct undefined;
+  for (const auto& [name, reason] : s.undefined_metrics()) {
+    (*undefined.mutable_fields())[name] = Text(reason);
+  }
+  *f["undefined_metrics"].mutable_struct_value() = std::move(undefined);
   pb::Struct metrics;
   for (const std::string& name : MetricRows({run})) {
-    (*metrics.mutable_fields())[name] = Number(s.metrics().at(name));
+    const auto it = s.metrics().find(name);
+    if (it != s.metrics().end()) (*metrics.mutable_fields())[name] = Number(it->second);
   }
   *f["metrics"].mutable_struct_value() = std::move(metrics);
   auto scenario = MessageValue(run.header.scenario());
@@ -204,7 +215,12 @@ absl::Status WriteCompareSummary(const std::string& path, const std::string& pre
 std::string FormatMetricsTable(const std::vector<RunRecord>& runs) {
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> head = {"metric"};
-  for (const RunRecord& r : runs) head.push_back(r.label + "  ");
+  // A stopped run's column says its metrics' window: they are not comparable with the others.
+  for (const RunRecord& r : runs) {
+    head.push_back(r.summary.partial_metrics()
+                       ? absl::StrFormat("%s [0, %.3g s)  ", r.label, r.summary.end_time())
+                       : r.label + "  ");
+  }
   rows.push_back(head);
   {
     std::vector<std::string> row = {"end reason"};

@@ -429,8 +429,16 @@ v1::RunSummary SummaryToProto(const sim::RunResult& result) {
   out.set_samples(result.samples);
   out.set_wall_time_s(result.wall_time_s);
   if (std::isfinite(result.fault_time)) out.set_fault_time(result.fault_time);
+  out.set_partial_metrics(result.reason != sim::EndReason::kCompleted);
   for (const auto& [name, value] : result.metrics.Named()) {
-    if (value.has_value()) (*out.mutable_metrics())[std::string(name)] = *value;
+    if (!value.has_value()) continue;
+    if (std::isfinite(*value)) {
+      (*out.mutable_metrics())[std::string(name)] = *value;
+    } else {
+      (*out.mutable_undefined_metrics())[std::string(name)] =
+          absl::StrCat("not finite (", *value, ") over [0, ", result.end_time, " s)",
+                       result.reason == sim::EndReason::kDiverged ? ": the run diverged" : "");
+    }
   }
   return out;
 }

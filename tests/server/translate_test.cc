@@ -5,6 +5,8 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "absl/strings/str_split.h"
 #include "scenes/presets.h"
 
@@ -209,6 +211,25 @@ TEST(TranslateTest, SummaryLeavesUndefinedMetricsOut) {
   EXPECT_EQ(s.metrics().size(), 1u);
   EXPECT_EQ(s.metrics().at("rms_e"), 0.25);
   EXPECT_FALSE(s.has_fault_time());
+  EXPECT_TRUE(s.partial_metrics());  // diverged: [0, end_time) only
+}
+
+TEST(TranslateTest, SummaryGivesANonFiniteMetricAReasonInsteadOfAValue) {
+  sim::RunResult result;
+  result.reason = sim::EndReason::kDiverged;
+  result.end_time = 0.008;
+  result.metrics.rms_e = 0.5;
+  result.metrics.u_energy = std::numeric_limits<double>::infinity();
+  result.metrics.iae = std::numeric_limits<double>::quiet_NaN();
+  const v1::RunSummary s = SummaryToProto(result);
+  EXPECT_EQ(s.metrics().size(), 1u);
+  EXPECT_FALSE(s.metrics().contains("u_energy"));
+  ASSERT_TRUE(s.undefined_metrics().contains("u_energy"));
+  EXPECT_EQ(s.undefined_metrics().at("u_energy"),
+            "not finite (inf) over [0, 0.008 s): the run diverged");
+  EXPECT_TRUE(s.undefined_metrics().contains("iae"));
+  result.reason = sim::EndReason::kCompleted;
+  EXPECT_FALSE(SummaryToProto(result).partial_metrics());
 }
 
 }  // namespace
