@@ -11,6 +11,7 @@
 #include <tuple>
 #include <vector>
 
+#include "controllers/proposed.h"
 #include "scenes/presets.h"
 
 namespace armbench::sim {
@@ -69,11 +70,11 @@ TEST(Simulation, RefusesBadOptionsNamingTheField) {
   s.options.decimation = 0;
   EXPECT_THAT(std::string(Simulation::Create(s).status().message()), HasSubstr("options.decimation"));
   s = Preset("paper-arm3", 1.0);
-  s.controllers.proposed.k = -1;
+  s.controller.params.As<controllers::ProposedParams>().k = -1;
   EXPECT_THAT(std::string(Simulation::Create(s).status().message()),
               HasSubstr("controller.proposed.k: must be > 0, got -1"));
   s = Preset("paper-mimo2", 1.0);
-  s.controller = controllers::ControllerKind::kComputedTorque;
+  s.controller = *controllers::TunedController("computed_torque", s.name);
   EXPECT_THAT(std::string(Simulation::Create(s).status().message()), HasSubstr("controller.computed_torque"));
 }
 
@@ -112,19 +113,20 @@ TEST(Simulation, RecordsTheLoopsSignalsThenTheControllersOwn) {
     all.insert(all.end(), own.begin(), own.end());
     return all;
   };
-  const std::pair<controllers::ControllerKind, std::vector<std::string>> cases[] = {
-      {controllers::ControllerKind::kProposed, with({"s", "zeta", "theta_hat", "hbar"})},
-      {controllers::ControllerKind::kProposedKnown, with({"s", "theta_hat"})},
-      {controllers::ControllerKind::kSongHuang, with({"s", "theta_hat"})},
-      {controllers::ControllerKind::kPd, loop},
-      {controllers::ControllerKind::kComputedTorque, loop},
-      {controllers::ControllerKind::kOpenLoop, loop},
+  const std::pair<std::string, std::vector<std::string>> cases[] = {
+      {"proposed", with({"s", "zeta", "theta_hat", "hbar"})},
+      {"proposed_known", with({"s", "theta_hat"})},
+      {"song_huang", with({"s", "theta_hat"})},
+      {"sliding_mode", with({"s"})},
+      {"pd", loop},
+      {"computed_torque", loop},
+      {"open_loop", loop},
   };
   for (const auto& [kind, names] : cases) {
-    s.controller = kind;
+    s.controller = *controllers::TunedController(kind, s.name);
     auto sim = Simulation::Create(s);
     ASSERT_TRUE(sim.ok()) << sim.status();
-    EXPECT_EQ(SignalNames(**sim), names) << controllers::ControllerName(kind);
+    EXPECT_EQ(SignalNames(**sim), names) << kind;
     Trajectory tr(**sim);
     (*sim)->Run(&tr);
     for (const SignalInfo& signal : (*sim)->signals()) {
@@ -134,7 +136,7 @@ TEST(Simulation, RecordsTheLoopsSignalsThenTheControllersOwn) {
     // The metrics of the adaptive states come with their declaration.
     std::vector<std::string> metrics;
     for (const MetricInfo& info : (*sim)->metrics()) metrics.push_back(info.name);
-    const bool has_zeta = kind == controllers::ControllerKind::kProposed;
+    const bool has_zeta = kind == "proposed";
     const bool has_theta = std::count(names.begin(), names.end(), "theta_hat") == 1;
     EXPECT_EQ(std::count(metrics.begin(), metrics.end(), "max_zeta"), has_zeta ? 1 : 0);
     EXPECT_EQ(std::count(metrics.begin(), metrics.end(), "final_theta_hat"), has_theta ? 1 : 0);
@@ -209,7 +211,7 @@ TEST(Simulation, ADivergedRunEmitsItsLastPartialWindow) {
 
 TEST(Simulation, MetricsOfTheAppliedInputSeeTheSaturation) {
   scenes::Scenario s = Preset("paper-arm3", 0.2);
-  s.faults.saturation = {50.0};
+  s.faults.saturation_limits = {50.0};
   RunResult r;
   RunToTrajectory(s, &r);
   ASSERT_EQ(r.reason, EndReason::kCompleted) << r.detail;
@@ -288,7 +290,7 @@ INSTANTIATE_TEST_SUITE_P(Presets, Concurrent, ::testing::Values("paper-arm3", "p
 
 TEST(Simulation, EndsWithDivergedOnANonFiniteControlAndNamesIt) {
   scenes::Scenario s = Preset("paper-arm3", 0.01);
-  s.controllers.proposed.zeta0 = 200.0;  // ħ(200) = exp(2800) = +Inf: u is not finite at once
+  s.controller.params.As<controllers::ProposedParams>().zeta0 = 200.0;  // ħ(200) = exp(2800) = +Inf: u is not finite at once
   RunResult r;
   RunToTrajectory(s, &r);
   EXPECT_EQ(r.reason, EndReason::kDiverged);
@@ -300,7 +302,7 @@ TEST(Simulation, EndsWithDivergedOnANonFiniteControlAndNamesIt) {
 
 TEST(Simulation, EndsWithDivergedNamingANonFiniteDisturbance) {
   scenes::Scenario s = Preset("paper-arm3", 0.01);
-  s.faults.disturbance[1] = "1/(t-0.005)^0.5";  // NaN before t = 0.005 s
+  s.faults.disturbances[1] = "1/(t-0.005)^0.5";  // NaN before t = 0.005 s
   RunResult r;
   RunToTrajectory(s, &r);
   EXPECT_EQ(r.reason, EndReason::kDiverged);
@@ -310,8 +312,8 @@ TEST(Simulation, EndsWithDivergedNamingANonFiniteDisturbance) {
 
 TEST(Simulation, OpenLoopExpressionsSeeTheMeasuredState) {
   scenes::Scenario s = Preset("paper-arm3", 0.001);
-  s.controller = controllers::ControllerKind::kOpenLoop;
-  s.controllers.open_loop.torque = {"10*q1 + dq2", "t", "0"};
+  s.controller = *controllers::TunedController("open_loop", s.name);
+  s.controller.params.As<controllers::OpenLoopParams>().torques = {"10*q1 + dq2", "t", "0"};
   const Trajectory tr = RunToTrajectory(s);
   for (std::int64_t k = 0; k < tr.size(); ++k) {
     EXPECT_DOUBLE_EQ(Col(tr, "u")[3 * k], 10 * Col(tr, "q")[3 * k] + Col(tr, "dq")[3 * k + 1]);
@@ -331,15 +333,15 @@ TEST(Simulation, RefusesEveryBadRunOption) {
   EXPECT_THAT(message([](auto& o) { o.max_joint_velocity = 0; }),
               HasSubstr("options.max_joint_velocity: must be > 0"));
   EXPECT_THAT(message([](auto& o) { o.settle_band = std::nan(""); }),
-              HasSubstr("options.settle_band: must be > 0"));
+              HasSubstr("options.settle_band: must be finite, got nan"));
   EXPECT_THAT(message([](auto& o) { o.dt = std::numeric_limits<double>::infinity(); }),
-              HasSubstr("options.dt: must be > 0 and finite"));
+              HasSubstr("options.dt: must be finite, got inf"));
 }
 
 TEST(Simulation, EndsWithDivergedAndTheReasonWhenJointsRunAway) {
   scenes::Scenario s = Preset("paper-arm3", 2.0);
-  s.controller = controllers::ControllerKind::kOpenLoop;
-  s.controllers.open_loop.torque = {"1e5", "0", "0"};
+  s.controller = *controllers::TunedController("open_loop", s.name);
+  s.controller.params.As<controllers::OpenLoopParams>().torques = {"1e5", "0", "0"};
   RunResult r;
   RunToTrajectory(s, &r);
   EXPECT_EQ(r.reason, EndReason::kDiverged);
@@ -351,7 +353,7 @@ TEST(Simulation, EndsWithDivergedAndTheReasonWhenJointsRunAway) {
 
 TEST(Simulation, EndsWithDivergedWhenAFaultProfileIsNotFinite) {
   scenes::Scenario s = Preset("paper-arm3", 1.0);
-  s.faults.actuators[1][0].rho = "1/(t-0.25)^0.5";  // NaN before t = 0.25: sqrt of a negative
+  s.faults.actuators[1].segments[0].rho = "1/(t-0.25)^0.5";  // NaN before t = 0.25: sqrt of a negative
   RunResult r;
   RunToTrajectory(s, &r);
   EXPECT_EQ(r.reason, EndReason::kDiverged);
