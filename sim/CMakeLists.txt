@@ -1,5 +1,6 @@
 add_library(armbench_sim
   metrics.cc
+  metrics_doc.cc
   signals.cc
   simulation.cc
 )

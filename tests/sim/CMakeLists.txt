@@ -1,10 +1,12 @@
 armbench_test(armbench_sim_test
   SOURCES
     allocation_test.cc
+    metrics_doc_test.cc
     metrics_test.cc
     signals_test.cc
     simulation_test.cc
   LIBS armbench::sim)
+target_compile_definitions(armbench_sim_test PRIVATE ARMBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The paper's claims, reproduced from the presets (slower: full 20 s runs).
 armbench_test(armbench_paper_test
