@@ -8,7 +8,8 @@ namespace armbench::sim {
 namespace {
 
 void BM_ClosedLoopStep(benchmark::State& state, const char* preset,
-                       const char* controller, bool healthy = false) {
+                       const char* controller, bool healthy = false,
+                       bool controllability = false) {
   auto scenario = scenes::FindPreset(preset);
   if (!scenario.ok()) {
     state.SkipWithError(std::string(scenario.status().message()).c_str());
@@ -24,6 +25,9 @@ void BM_ClosedLoopStep(benchmark::State& state, const char* preset,
   scenario->options.decimation = 1;  // record every step: the worst case of the product
   // Healthy: no fault profile, no disturbance — what the muparser expressions cost per step.
   if (healthy) scenario->faults = scenes::FaultScenarioSpec{};
+  // The presets measure Assumption 4 with the paper's α; the step's own cost is without it, the
+  // /controllability variant prices the measurement (m unit responses + an m×m eigensolve per tick).
+  if (!controllability) scenario->options.controllability.alpha = scenes::AlphaKind::kOff;
   auto sim = Simulation::Create(*scenario);
   if (!sim.ok()) {
     state.SkipWithError(std::string(sim.status().message()).c_str());
@@ -55,7 +59,19 @@ BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/song_huang, "paper-arm3",
 BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/healthy, "paper-arm3", "proposed",
                   true)
     ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/controllability, "paper-arm3", "proposed",
+                  false, true)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-mimo2, "paper-mimo2", "proposed")
+    ->Unit(benchmark::kMillisecond);
+// Per joint count on the URDF arms (6 and 7 DOF; 3 DOF is paper-arm3 above).
+// The UR5 with proposed_known: the proposed law finds no stable dt there (docs/choices.md).
+BENCHMARK_CAPTURE(BM_ClosedLoopStep, ur5-faults, "ur5-faults", "proposed_known")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ClosedLoopStep, panda7-faults, "panda7-faults", "proposed")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ClosedLoopStep, panda7-faults/healthy, "panda7-faults",
+                  "proposed", true)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -12,10 +12,13 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "client/scenario_file.h"
 #include "client/table.h"
+#include "server/scenario_file.h"
+#include "sim/metrics.h"
 
 namespace armbench::client {
+
+using server::MessageToJson;
 namespace {
 
 namespace pb = google::protobuf;
@@ -127,6 +130,10 @@ bool LowerIsBetter(const std::vector<RunRecord>& runs, std::string_view metric) 
   const v1::MetricInfo* info = FindMetric(runs, metric);
   return info != nullptr && info->lower_is_better();
 }
+
+bool IsKnownMetric(std::string_view metric) { return sim::IsKnownMetricName(metric); }
+
+std::vector<std::string> KnownMetrics() { return sim::KnownMetricNames(); }
 
 std::vector<std::string> MetricRows(const std::vector<RunRecord>& runs) {
   std::vector<std::string> rows;

@@ -18,11 +18,19 @@
 namespace armbench::client {
 
 // Units, directions and the order of metrics come from the runs' headers (RunHeader.metrics, the
-// server's metric table); the client keeps no list of its own.
+// server's metric table); the client keeps no list of its own. Only checks of names made before
+// any run read the table itself (IsKnownMetric).
 
 /// A metric's unit for tables and figures ("rad", "N·m"), as the runs' headers define it; empty
 /// when dimensionless or undefined.
 std::string MetricUnit(const std::vector<RunRecord>& runs, std::string_view metric);
+
+/// True when a run of a registered controller may report the metric (sim::IsKnownMetricName:
+/// the server's metric table and its laws' declared adaptive states), for checks made before any
+/// run, such as a suite's expectations when it loads.
+bool IsKnownMetric(std::string_view metric);
+/// Every such metric, in the table's order (sim::KnownMetricNames).
+std::vector<std::string> KnownMetrics();
 
 /// True when the runs' headers define the metric as lower-is-better (errors, effort, times).
 bool LowerIsBetter(const std::vector<RunRecord>& runs, std::string_view metric);

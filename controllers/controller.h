@@ -50,14 +50,6 @@ class Controller {
   /// h: control period [s] > 0.
   virtual void compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
                        std::span<double> states) = 0;
-
-  /// Appended to the reason of a diverged run when the law's own numerics may be the cause (for
-  /// the proposed law: a Nussbaum gain large enough to make the loop stiff at this dt); empty
-  /// otherwise. Called after a divergence only.
-  virtual std::string DivergenceHint(double dt) const {
-    (void)dt;
-    return {};
-  }
 };
 
 }  // namespace armbench::controllers

@@ -20,9 +20,6 @@ constexpr StateInfo kProposedStates[] = {
     {"hbar", Width::kScalar, {}, StateKind::kDerived, "Nussbaum gain ħ(ζ) in u = ħ(ζ)·η (fu2)"},
 };
 
-// |ħ(ζ)| from which a divergence is reported as possibly step-size related.
-constexpr double kStiffNussbaumGain = 100.0;
-
 }  // namespace
 
 absl::Status Validate(const ProposedParams& p, const base::FieldPath& path) {
@@ -53,7 +50,6 @@ Proposed::Proposed(const ProposedParams& p, int m)
       m_(m),
       zeta_(p.zeta0),
       theta_hat_(p.theta_hat0),
-      last_hbar_(std::numeric_limits<double>::quiet_NaN()),
       e_(m),
       de_(m) {}
 
@@ -62,10 +58,10 @@ int Proposed::dof() const { return m_; }
 void Proposed::reset() {
   zeta_ = p_.zeta0;
   theta_hat_ = p_.theta_hat0;
-  last_hbar_ = std::numeric_limits<double>::quiet_NaN();
 }
 
-std::span<const StateInfo> Proposed::states() const { return kProposedStates; }
+std::span<const StateInfo> Proposed::DeclaredStates() { return kProposedStates; }
+std::span<const StateInfo> Proposed::states() const { return DeclaredStates(); }
 
 void Proposed::compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
                        std::span<double> states) {
@@ -88,21 +84,12 @@ void Proposed::compute(const ControlInput& in, double h, Eigen::Ref<Eigen::Vecto
   states[m_] = zeta_;  // the states used for this u: their values at t
   states[m_ + 1] = theta_hat_;
   states[m_ + 2] = hbar;
-  last_hbar_ = hbar;
   // One explicit Euler step of length h; h ≤ 0 or NaN leaves the states (θ̂ never decreases).
   if (h > 0.0) {
     const double ns2 = ns * ns;
     zeta_ += h * p_.sigma1 * gain * ns2;  // ζ̇ = σ1·sᵀη = σ1·gain·‖s‖²       (fa2)
     theta_hat_ += h * p_.sigma2 * ratio * ns2;  // θ̂̇ = σ2·φ²‖s‖²/(φ‖s‖ + ν) ≥ 0     (fa2)
   }
-}
-
-std::string Proposed::DivergenceHint(double dt) const {
-  // A Nussbaum gain this large turns the discrete loop stiff, and whether it diverges then
-  // depends on dt (docs/choices.md).
-  if (!(std::abs(last_hbar_) >= kStiffNussbaumGain)) return {};  // also: no update yet (NaN)
-  return absl::StrCat("a Nussbaum gain |hbar| = ", std::abs(last_hbar_),
-                      " can make the loop too stiff for dt = ", dt, " s: compare a smaller dt");
 }
 
 }  // namespace armbench::controllers

@@ -54,7 +54,8 @@ int ProposedKnown::dof() const { return m_; }
 
 void ProposedKnown::reset() { theta_hat_ = p_.theta_hat0; }
 
-std::span<const StateInfo> ProposedKnown::states() const { return kProposedKnownStates; }
+std::span<const StateInfo> ProposedKnown::DeclaredStates() { return kProposedKnownStates; }
+std::span<const StateInfo> ProposedKnown::states() const { return DeclaredStates(); }
 
 void ProposedKnown::compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
                             std::span<double> states) {

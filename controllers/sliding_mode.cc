@@ -45,7 +45,8 @@ int SlidingMode::dof() const { return model_->dof(); }
 
 void SlidingMode::reset() {}
 
-std::span<const StateInfo> SlidingMode::states() const { return kSlidingModeStates; }
+std::span<const StateInfo> SlidingMode::DeclaredStates() { return kSlidingModeStates; }
+std::span<const StateInfo> SlidingMode::states() const { return DeclaredStates(); }
 
 void SlidingMode::compute(const ControlInput& in, double /*h*/, Eigen::Ref<Eigen::VectorXd> u,
                           std::span<double> states) {

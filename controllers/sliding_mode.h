@@ -44,6 +44,8 @@ class SlidingMode final : public Controller {
   int dof() const override;
   void reset() override;
   /// Declares s, the sliding variable ė + λ·e (per joint).
+  /// The law's declaration, the same for every instance (the registry row reads it too).
+  static std::span<const StateInfo> DeclaredStates();
   std::span<const StateInfo> states() const override;
   void compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
                std::span<double> states) override;

@@ -3,12 +3,14 @@
 #include <cmath>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "base/check.h"
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "scenes/bullet_arm.h"
 #include "scenes/mimo_plant.h"
+#include "scenes/urdf_arm.h"
 
 namespace armbench::scenes {
 namespace plant_factory_internal {
@@ -38,14 +40,29 @@ absl::Status CheckInitial(const Eigen::VectorXd& v, const base::FieldPath& field
 }  // namespace
 }  // namespace plant_factory_internal
 
+namespace {
+
+// A status whose message names a field relative to the arm ("urdf: …") moved under `path`.
+absl::Status UnderPath(const absl::Status& status, const base::FieldPath& path) {
+  return absl::Status(status.code(), absl::StrCat(path.str(), ".", status.message()));
+}
+
+}  // namespace
+
 absl::StatusOr<int> SceneDof(const SceneSpec& spec, const base::FieldPath& path) {
   switch (spec.kind) {
-    case SceneKind::kArm:
-      if (spec.arm.links.empty()) {
+    case SceneKind::kArm: {
+      if (spec.arm.links.empty() && spec.arm.urdf.empty() && spec.arm.model.empty()) {
         return base::Check::Invalid(path.Field("arm").Field("links"),
                                     "must have at least 1 link, got 0");
       }
-      return static_cast<int>(spec.arm.links.size());
+      if (spec.arm.urdf.empty() && spec.arm.model.empty()) {
+        return static_cast<int>(spec.arm.links.size());
+      }
+      absl::StatusOr<Chain> chain = BuildChain(spec.arm);
+      if (!chain.ok()) return UnderPath(chain.status(), path.Field("arm"));
+      return static_cast<int>(chain->links.size());
+    }
     case SceneKind::kPaperMimo2:
       return 2;
   }
@@ -68,9 +85,10 @@ absl::StatusOr<std::unique_ptr<Plant>> CreatePlant(const SceneSpec& spec,
   std::unique_ptr<Plant> plant;
   switch (spec.kind) {
     case SceneKind::kArm: {
-      absl::StatusOr<std::unique_ptr<BulletArm>> arm =
-          BulletArm::Create(spec.arm, path.Field("arm"));
-      if (!arm.ok()) return arm.status();
+      absl::StatusOr<Chain> chain = BuildChain(spec.arm);
+      if (!chain.ok()) return UnderPath(chain.status(), path.Field("arm"));
+      absl::StatusOr<std::unique_ptr<BulletArm>> arm = BulletArm::Create(*chain);
+      if (!arm.ok()) return UnderPath(arm.status(), path.Field("arm"));
       plant = *std::move(arm);
       break;
     }
@@ -81,6 +99,35 @@ absl::StatusOr<std::unique_ptr<Plant>> CreatePlant(const SceneSpec& spec,
   if (plant == nullptr) return base::Check::Invalid(path.Field("kind"), "unknown scene kind");
   plant->Reset(spec.q0, spec.dq0);
   return plant;
+}
+
+absl::Status ApplyEffortLimits(const SceneSpec& spec, FaultScenarioSpec* faults) {
+  if (spec.kind != SceneKind::kArm || !spec.arm.saturate_at_effort_limits) return absl::OkStatus();
+  if (spec.arm.urdf.empty() && spec.arm.model.empty()) {
+    return absl::InvalidArgumentError(
+        "scene.arm.saturate_at_effort_limits: needs a URDF arm (scene.arm.urdf or model)");
+  }
+  if (!faults->saturation_limits.empty()) {
+    return absl::InvalidArgumentError(
+        "scene.arm.saturate_at_effort_limits: must be false when faults.saturation_limits is "
+        "given");
+  }
+  absl::StatusOr<Chain> chain = BuildChain(spec.arm);
+  if (!chain.ok()) {
+    return absl::Status(chain.status().code(),
+                        absl::StrCat("scene.arm.", chain.status().message()));
+  }
+  std::vector<double> limits;
+  for (const ChainLink& link : chain->links) {
+    if (!std::isfinite(link.effort_limit)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("scene.arm.saturate_at_effort_limits: joint \"", link.joint_name,
+                       "\" has no <limit effort>"));
+    }
+    limits.push_back(link.effort_limit);
+  }
+  faults->saturation_limits = std::move(limits);
+  return absl::OkStatus();
 }
 
 }  // namespace armbench::scenes

@@ -5,6 +5,7 @@
 #include <iterator>
 
 #include "absl/strings/str_cat.h"
+#include "controllers/registry.h"
 #include "sim/signals.h"
 
 namespace armbench::sim {
@@ -46,10 +47,16 @@ void ForEachAdaptive(int m, std::span<const controllers::StateInfo> states, F f)
 
 }  // namespace
 
+bool IsControllabilityMetric(std::string_view name) {
+  return name.starts_with("controllability_") || name.starts_with("alpha_");
+}
+
 std::vector<MetricInfo> RunMetrics(int m, const scenes::PlantUnits& units,
-                                   std::span<const controllers::StateInfo> states) {
+                                   std::span<const controllers::StateInfo> states,
+                                   bool controllability) {
   std::vector<MetricInfo> out;
   for (const MetricSpec& spec : kMetricTable) {
+    if (!controllability && IsControllabilityMetric(spec.name)) continue;
     out.push_back({std::string(spec.name), FormatUnit(spec.unit, units), spec.lower_is_better,
                    std::string(spec.definition)});
   }
@@ -62,6 +69,41 @@ std::vector<MetricInfo> RunMetrics(int m, const scenes::PlantUnits& units,
     });
   }
   return out;
+}
+
+std::vector<std::string> KnownMetricNames() {
+  std::vector<std::string> names;
+  const auto add = [&](std::string name) {
+    if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+  };
+  for (const MetricSpec& spec : kMetricTable) add(std::string(spec.name));
+  for (const StateMetricSpec& spec : kStateMetricTable) {
+    for (const controllers::ControllerRow& row : controllers::Controllers()) {
+      for (const controllers::StateInfo& s : row.states) {
+        if (s.kind != controllers::StateKind::kAdaptive) continue;
+        add(absl::StrCat(std::string(spec.prefix), std::string(s.name),
+                         s.width == controllers::Width::kScalar ? "" : "<i>"));
+      }
+    }
+  }
+  return names;
+}
+
+bool IsKnownMetricName(std::string_view name) {
+  for (const std::string& known : KnownMetricNames()) {
+    if (known == name) return true;
+    // A per-joint state's component: "max_w<i>" stands for max_w1, max_w2, …
+    if (known.ends_with("<i>")) {
+      const std::string_view stem = std::string_view(known).substr(0, known.size() - 3);
+      if (!name.starts_with(stem) || name.size() == stem.size()) continue;
+      const std::string_view index = name.substr(stem.size());
+      if (index.front() != '0' &&
+          std::all_of(index.begin(), index.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+        return true;
+      }
+    }
+  }
+  return false;
 }
 
 MetricsAccumulator::MetricsAccumulator(int m, double dt, double duration, double fault_time,

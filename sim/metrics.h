@@ -37,6 +37,16 @@ struct Metrics {
   std::optional<double> ua_energy;
   std::optional<double> ua_tv_rate;
   std::optional<double> saturated_fraction;
+  // Assumption 4 along the run (sim/controllability.h): set from RunResult::controllability when
+  // options.controllability.alpha is on, absent otherwise.
+  std::optional<double> controllability_min_margin;
+  std::optional<double> controllability_fail_fraction;
+  std::optional<double> controllability_first_violation_time;
+  std::optional<double> controllability_last_violation_time;
+  std::optional<double> controllability_lambda_min;
+  std::optional<double> controllability_lambda_max;
+  std::optional<double> alpha_min_eigenvalue;
+  std::optional<double> alpha_first_not_positive_time;
   /// The metrics of the controller's adaptive states (max_<state> of each, then final_<state> of
   /// each, as RunMetrics() lists them).
   std::vector<std::pair<std::string, std::optional<double>>> states;
@@ -93,6 +103,35 @@ inline constexpr MetricSpec kMetricTable[] = {
     {"saturated_fraction", &Metrics::saturated_fraction, {}, true,
      "fraction of the steps at which some |u_a,i| is at its limit faults.saturation_limits[i], "
      "window [0, t_end); absent without limits"},
+    // Assumption 4 (controllability) at the control ticks, only with options.controllability.
+    // The eigenvalues are those of αGρ + ρGᵀα (G = b·g, g = M⁻¹(q) for an arm): their unit is
+    // that of α·g (none for α = M(q) and for the MIMO plant), so no unit is claimed for them.
+    {"controllability_min_margin", &Metrics::controllability_min_margin, {}, false,
+     "min over the control ticks of the margin of αGρ + ρGᵀα (λ*_m(t), or −λ*_M(t) when it "
+     "started negative definite; > 0 where Assumption 4 holds), window [0, t_end)"},
+    {"controllability_fail_fraction", &Metrics::controllability_fail_fraction, {}, true,
+     "fraction of the control ticks with margin ≤ 0 (Assumption 4 fails), window [0, t_end)"},
+    {"controllability_first_violation_time", &Metrics::controllability_first_violation_time,
+     {.time = 1}, false,
+     "first control tick with margin ≤ 0, window [0, t_end); absent when Assumption 4 holds "
+     "throughout"},
+    {"controllability_last_violation_time", &Metrics::controllability_last_violation_time,
+     {.time = 1}, false,
+     "last control tick with margin ≤ 0, window [0, t_end); absent when Assumption 4 holds "
+     "throughout"},
+    {"controllability_lambda_min", &Metrics::controllability_lambda_min, {}, false,
+     "min over the control ticks of λ*_m(t), the smallest eigenvalue of αGρ + ρGᵀα, window "
+     "[0, t_end)"},
+    {"controllability_lambda_max", &Metrics::controllability_lambda_max, {}, false,
+     "max over the control ticks of λ*_M(t), the largest eigenvalue of αGρ + ρGᵀα, window "
+     "[0, t_end)"},
+    {"alpha_min_eigenvalue", &Metrics::alpha_min_eigenvalue, {}, false,
+     "min over the control ticks of the smallest eigenvalue of a given matrix α(q, q̇, t) "
+     "(options.controllability.alpha = matrix only), window [0, t_end)"},
+    {"alpha_first_not_positive_time", &Metrics::alpha_first_not_positive_time, {.time = 1},
+     false,
+     "first control tick at which a given matrix α is not positive definite, window "
+     "[0, t_end); absent when it is throughout (alpha = matrix only)"},
 };
 // clang-format on
 
@@ -118,10 +157,23 @@ struct MetricInfo {
   std::string definition;
 };
 
-/// The metrics of a run in Metrics::Named() order: kMetricTable, then kStateMetricTable for the
-/// controller's adaptive states.
+/// True for kMetricTable's rows of Assumption 4 (controllability_*, alpha_*): a run has them
+/// only when it measures the condition (options.controllability.alpha is not off).
+bool IsControllabilityMetric(std::string_view name);
+
+/// The metrics of a run in Metrics::Named() order: kMetricTable (its controllability rows only
+/// when `controllability` is measured), then kStateMetricTable for the controller's adaptive
+/// states.
 std::vector<MetricInfo> RunMetrics(int m, const scenes::PlantUnits& units,
-                                   std::span<const controllers::StateInfo> states);
+                                   std::span<const controllers::StateInfo> states,
+                                   bool controllability = false);
+
+/// Every metric name a run of a registered controller may report, for readers that check names
+/// before any run (a suite's expectations): kMetricTable's, then kStateMetricTable's for each
+/// adaptive state a registry row declares (a per-joint one as "max_w<i>"). Without duplicates.
+std::vector<std::string> KnownMetricNames();
+/// True when `name` is one of KnownMetricNames() (a per-joint state's with any index i ≥ 1).
+bool IsKnownMetricName(std::string_view name);
 
 /// Online accumulator. Add() once per physics step with the state at that step's start.
 class MetricsAccumulator {

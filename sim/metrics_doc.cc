@@ -22,8 +22,8 @@ std::string MetricsMarkdown() {
       "     sim::MetricsMarkdown(); tests/sim/metrics_doc_test.cc fails when this file differs.\n"
       "     Regenerate: ARMBENCH_UPDATE_DOCS=1 build/tests/sim/armbench_sim_test "
       "--gtest_filter='MetricsDoc.*' -->\n\n"
-      "Every metric is accumulated online at every physics step k of length dt, so none depends "
-      "on the output decimation. A run covers [0, t_end): t_end is the duration of a completed "
+      "Every metric is accumulated online at every physics step k of length dt (those of "
+      "Assumption 4 at every control tick), so none depends on the output decimation. A run covers [0, t_end): t_end is the duration of a completed "
       "run, or where a diverged or cancelled run stopped; such a run's metrics are partial "
       "(`RunSummary.partial_metrics`) and never ranked against completed runs. t_fault is the "
       "first fault time (`RunSummary.fault_time`). Norms: ‖x‖₂ is the Euclidean norm, "
@@ -33,6 +33,11 @@ std::string MetricsMarkdown() {
       "Units: [q] is the plant's position unit (rad for a Bullet arm) and [u] its input unit "
       "(N·m); the paper's analytic MIMO plant has neither. Every `RunHeader` lists the run's "
       "metrics with their units resolved (`MetricInfo`).\n\n"
+      "The controllability rows (`controllability_*`, `alpha_*`) exist only when the run "
+      "measures Assumption 4 (`options.controllability.alpha` not `off`); G = b·g with "
+      "g = M⁻¹(q) for an arm and the (afs1) g for the MIMO example. Their eigenvalues carry the "
+      "unit of α·g, which the choice of α decides (none for α = M(q) or the MIMO plant); the "
+      "table lists them as 1 rather than claim one.\n\n"
       "| metric | unit | better | definition |\n|---|---|---|---|\n";
   for (const MetricSpec& spec : kMetricTable) {
     const std::string unit = FormatUnit(spec.unit, symbolic);

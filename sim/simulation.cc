@@ -151,6 +151,9 @@ struct Simulation::Impl {
   std::unique_ptr<controllers::Controller> controller;
   std::vector<SignalInfo> signals;  // RunSignals(): the loop's, then the controller's
   std::vector<MetricInfo> metric_infos;
+  std::unique_ptr<ControllabilityMonitor> controllability;  // null: not measured
+  std::unique_ptr<DivergenceWatch> divergence;
+  std::vector<std::string> warnings;
   // Loop buffers, dim m: allocated once here, reused by every step.
   VectorXd q_ref, dq_ref, ddq_ref, e, u, u_a, rho;
   std::vector<double> law_states;  // the controller's signals of its last update
@@ -187,6 +190,18 @@ absl::Status Simulation::Impl::BuildController(const FieldPath& path) {
 
 absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(const scenes::Scenario& scenario,
                                                            const FieldPath& controller_path) {
+  return Build(scenario, controller_path, nullptr);
+}
+
+absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
+    const scenes::Scenario& scenario, std::unique_ptr<controllers::Controller> controller) {
+  return Build(scenario, FieldPath().Field("controller"), std::move(controller));
+}
+
+absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
+    const scenes::Scenario& scenario, const FieldPath& controller_path,
+    std::unique_ptr<controllers::Controller> controller) {
+  const bool supplied = controller != nullptr;
   auto impl = std::make_unique<Impl>();
   impl->scenario = scenario;
   const scenes::RunOptions& o = scenario.options;
@@ -198,13 +213,26 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(const scenes::Sce
   auto plant = scenes::CreatePlant(scenario.scene);
   if (!plant.ok()) return plant.status();
   impl->plant = *std::move(plant);
-  auto faults = scenes::FaultModel::Create(scenario.faults, impl->m);
+  // A URDF arm's effort limits as the saturation, when the scenario asks (plant_factory.h).
+  if (absl::Status st = scenes::ApplyEffortLimits(scenario.scene, &impl->scenario.faults);
+      !st.ok()) {
+    return st;
+  }
+  auto faults = scenes::FaultModel::Create(impl->scenario.faults, impl->m);
   if (!faults.ok()) return faults.status();
   impl->faults = *std::move(faults);
   auto reference = scenes::Reference::Create(scenario.reference, impl->m);
   if (!reference.ok()) return reference.status();
   impl->reference = *std::move(reference);
-  if (absl::Status s = impl->BuildController(controller_path); !s.ok()) return s;
+  if (controller == nullptr) {
+    if (absl::Status s = impl->BuildController(controller_path); !s.ok()) return s;
+  } else if (controller->dof() != impl->m) {
+    return absl::InvalidArgumentError(absl::StrCat(controller_path.str(),
+                                                   ": must have dof ", impl->m,
+                                                   " (the scene's), got ", controller->dof()));
+  } else {
+    impl->controller = std::move(controller);
+  }
 
   impl->steps = std::llround(o.duration / o.dt);
   impl->control_period = o.control_period > 0 ? o.control_period : o.dt;
@@ -228,12 +256,45 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(const scenes::Sce
       }
     }
   }
-  impl->metric_infos = RunMetrics(impl->m, units, states);
+  impl->metric_infos = RunMetrics(impl->m, units, states,
+                                  o.controllability.alpha != scenes::AlphaKind::kOff);
   impl->law_states.assign(static_cast<std::size_t>(controllers::StatesWidth(states, impl->m)),
                           std::numeric_limits<double>::quiet_NaN());
   impl->live_values.resize(impl->signals.size());
   impl->pending_values.resize(impl->signals.size());
   impl->pending_row.resize(static_cast<std::size_t>(SampleWidth(impl->signals)));
+  if (o.controllability.alpha != scenes::AlphaKind::kOff) {
+    auto monitor = ControllabilityMonitor::Create(o.controllability, impl->m,
+                                                  scenario.faults.polarity,
+                                                  impl->plant->has_mass_matrix());
+    if (!monitor.ok()) return monitor.status();
+    impl->controllability = *std::move(monitor);
+  }
+  // The check before the run: ρ_i(t) at the control ticks against the PLOE model 0 < ρ ≤ 1.
+  DivergenceSetting setting;
+  setting.rho_violations =
+      CheckRhoProfiles(*impl->faults, impl->m, impl->control_period,
+                       (impl->steps + impl->control_every - 1) / impl->control_every,
+                       scenario.scene.q0, scenario.scene.dq0);
+  for (const RhoViolation& v : setting.rho_violations) impl->warnings.push_back(RhoWarning(v));
+  setting.dt = o.dt;
+  setting.control_period = impl->control_period;
+  setting.polarity = scenario.faults.polarity;
+  // A law with a Nussbaum gain (it declares ħ) searches the direction; the registry's others
+  // assume b = +1. A supplied law (a client's) is not known to assume either.
+  const bool nussbaum = std::any_of(states.begin(), states.end(), [](const auto& s) {
+    return s.name == std::string_view("hbar");
+  });
+  setting.known_direction = !supplied && !nussbaum;
+  setting.controller = supplied ? std::string("the client's law") : scenario.controller.name;
+  setting.input_unit = std::string(units.input);
+  // The limits the run applies (a URDF arm's effort limits included).
+  const std::vector<double>& limits = impl->scenario.faults.saturation_limits;
+  if (!limits.empty()) {
+    setting.saturation =
+        Eigen::Map<const VectorXd>(limits.data(), static_cast<Eigen::Index>(limits.size()));
+  }
+  impl->divergence = std::make_unique<DivergenceWatch>(impl->m, std::move(setting), states);
   return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
 }
 
@@ -246,6 +307,7 @@ const std::vector<SignalInfo>& Simulation::signals() const { return impl_->signa
 const std::vector<MetricInfo>& Simulation::metrics() const { return impl_->metric_infos; }
 
 std::int64_t Simulation::total_steps() const { return impl_->steps; }
+const std::vector<std::string>& Simulation::warnings() const { return impl_->warnings; }
 std::int64_t Simulation::expected_samples() const {
   const std::int64_t d = impl_->scenario.options.decimation;
   return (impl_->steps + d - 1) / d;
@@ -304,6 +366,40 @@ Eigen::Index FirstNonFinite(const VectorXd& v) {
   return -1;
 }
 
+// The option confirm_divergence: runs the scenario again at dt/2 (the control period stays what
+// it was: a given period is a multiple of dt/2 too, and 0 follows dt) and says how that ended.
+void ConfirmAtHalfStep(const scenes::Scenario& scenario, const std::function<bool()>& cancelled,
+                       int poll_steps, RunResult* result) {
+  scenes::Scenario half = scenario;
+  half.options.dt = scenario.options.dt / 2;
+  half.options.confirm_divergence = false;
+  auto sim = Simulation::Create(half);
+  if (!sim.ok()) {
+    absl::StrAppend(&result->detail, " [re-run at dt/2 not possible: ", sim.status().message(),
+                    "]");
+    return;
+  }
+  const RunResult again = (*sim)->Run(nullptr, cancelled, poll_steps);
+  switch (again.reason) {
+    case EndReason::kDiverged:
+      absl::StrAppendFormat(&result->detail,
+                            " [re-run at dt/2 = %g s: diverged too, at t = %.6g s (%s)]",
+                            half.options.dt, again.end_time,
+                            std::string(DivergenceCauseName(again.cause)));
+      break;
+    case EndReason::kCompleted:
+      absl::StrAppendFormat(&result->detail,
+                            " [re-run at dt/2 = %g s: completed%s]", half.options.dt,
+                            result->cause == DivergenceCause::kStep
+                                ? ": the step was the cause"
+                                : ", so the step mattered after all");
+      break;
+    case EndReason::kCancelled:
+      absl::StrAppend(&result->detail, " [re-run at dt/2 cancelled]");
+      break;
+  }
+}
+
 }  // namespace
 
 RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancelled,
@@ -330,31 +426,23 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   bool pending = false;  // a held sample awaits the end of its window
   const std::span<double> law_states(x.law_states);
   if (sink != nullptr) sink->OnStart(x.signals);
-  bool controlled = false;  // compute() ran at least once
   std::string bad_signal;
   const std::int64_t decimation = o.decimation;
   const std::int64_t poll = std::max(1, poll_steps);
 
+  if (x.controllability) x.controllability->Reset();
+  x.divergence->Reset();
+  // What was seen, then why (sim/divergence.h): the signal, its value and the time, then the
+  // cause with its evidence.
   const auto diverge = [&](std::string signal, std::string detail, double t) {
     result.reason = EndReason::kDiverged;
     result.diverged_signal = std::move(signal);
-    result.detail = std::move(detail);
     result.end_time = t;
-    // The law's scalar signals at its last update (ζ, ħ(ζ), …), and its own hint: they make
-    // a divergence of the law's numerics visible (docs/choices.md: the step-size finding).
-    if (!controlled) return;
-    std::vector<std::string> values;
-    for (std::size_t c = std::size(kLoopSignals), offset = 0; c < x.signals.size(); ++c) {
-      if (x.signals[c].width == 1 && x.signals[c].shape == controllers::Width::kScalar) {
-        values.push_back(absl::StrFormat("%s = %.4g", x.signals[c].name, x.law_states[offset]));
-      }
-      offset += static_cast<std::size_t>(x.signals[c].width);
-    }
-    std::string hint = x.controller->DivergenceHint(o.dt);
-    if (values.empty() && hint.empty()) return;
-    absl::StrAppend(&result.detail, " (", absl::StrJoin(values, ", "),
-                    values.empty() ? "" : " at the last control update",
-                    values.empty() || hint.empty() ? "" : "; ", hint, ")");
+    // What the watch saw and why (sim/divergence.h), with the law's ζ and ħ at its last update
+    // when it declares them.
+    const Diagnosis diagnosis = x.divergence->Explain(t, law_states);
+    result.cause = diagnosis.cause;
+    result.detail = absl::StrCat(detail, ": ", diagnosis.text);
   };
 
   // Countdowns instead of k % n: two 64-bit divisions per step are measurable here.
@@ -373,7 +461,6 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     if (new_control) {
       x.controller->compute({t, q, dq, x.q_ref, x.dq_ref, x.ddq_ref}, x.control_period, x.u,
                             law_states);
-      controlled = true;
       if (const Eigen::Index i = FirstNonFinite(x.u); i >= 0) {
         const std::string name = absl::StrCat("u", i + 1);
         diverge(name, absl::StrFormat("%s = %g is not finite at t = %.6g s", name, x.u[i], t), t);
@@ -386,6 +473,14 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
       break;
     }
     x.e.noalias() = q - x.q_ref;
+    if (new_control) {
+      double margin = std::numeric_limits<double>::quiet_NaN();
+      if (x.controllability) {
+        x.controllability->Update(t, q, dq, *x.plant, x.rho);
+        margin = x.controllability->margin();
+      }
+      x.divergence->OnControl(t, x.e, x.u, x.u_a, x.rho, law_states, margin, *x.plant);
+    }
     metrics.Add(t, x.e, x.u, x.u_a, new_control, law_states);
     const bool record = until_sample == 0;
     until_sample = (record ? decimation : until_sample) - 1;
@@ -465,6 +560,23 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     result.end_time = static_cast<double>(k) * o.dt;
   }
   result.metrics = metrics.Finish(result.end_time);
+  if (x.controllability) {
+    result.controllability = x.controllability->Finish();
+    // Its rows of the metric table.
+    const ControllabilityResult& a4 = result.controllability;
+    Metrics& out = result.metrics;
+    out.controllability_min_margin = a4.min_margin;
+    out.controllability_fail_fraction = a4.fail_fraction;
+    out.controllability_first_violation_time = a4.first_violation_time;
+    out.controllability_last_violation_time = a4.last_violation_time;
+    out.controllability_lambda_min = a4.lambda_min_min;
+    out.controllability_lambda_max = a4.lambda_max_max;
+    out.alpha_min_eigenvalue = a4.alpha_min_eigenvalue;
+    out.alpha_first_not_positive_time = a4.alpha_first_not_positive_time;
+  }
+  if (result.reason == EndReason::kDiverged && o.confirm_divergence) {
+    ConfirmAtHalfStep(x.scenario, cancelled, poll_steps, &result);
+  }
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;

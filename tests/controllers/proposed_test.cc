@@ -98,20 +98,6 @@ TEST(ProposedTest, DeclaresTheFilteredErrorItsAdaptiveStatesAndTheNussbaumGain) 
   EXPECT_EQ(StatesWidth(states, 2), 5);
 }
 
-TEST(ProposedTest, HintsAtStiffnessOnlyWhenTheNussbaumGainIsLarge) {
-  ProposedParams p = RobotParams();
-  auto c = Make(p);
-  EXPECT_EQ(c->DivergenceHint(1e-4), "");  // no update yet
-  const Sample x;
-  Eigen::VectorXd u(2), s(2);
-  Compute(*c, x.input(), 1e-3, u, s);  // ħ(1) = exp(0.07)cos(0.1π) ≈ 1.02
-  EXPECT_EQ(c->DivergenceHint(1e-4), "");
-  p.zeta0 = 12.0;  // ħ(12) = exp(10.08)cos(1.2π) ≈ −1.9e4
-  c = Make(p);
-  Compute(*c, x.input(), 1e-3, u, s);
-  EXPECT_NE(c->DivergenceHint(1e-4).find("compare a smaller dt"), std::string::npos);
-}
-
 TEST(ProposedTest, ComputeWritesFu2ControlAndFilteredError) {
   const ProposedParams p = RobotParams();
   auto c = Make(p);

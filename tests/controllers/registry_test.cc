@@ -78,6 +78,9 @@ TEST(RegistryTest, EveryDefaultAndEveryTuningBuildsAndRuns) {
       std::vector<double> states(static_cast<std::size_t>(StatesWidth((*c)->states(), 3)));
       (*c)->compute({0.0, q, zero, zero, zero, zero}, 1e-4, u, states);
       EXPECT_TRUE(u.allFinite()) << row.name;
+      // The row's declaration is the instances' own.
+      EXPECT_EQ((*c)->states().data(), row.states.data()) << row.name;
+      EXPECT_EQ((*c)->states().size(), row.states.size()) << row.name;
       for (const StateInfo& a : (*c)->states()) {
         EXPECT_FALSE(a.doc.empty()) << row.name << "." << a.name;
         int same = 0;

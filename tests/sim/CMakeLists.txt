@@ -1,10 +1,13 @@
 armbench_test(armbench_sim_test
   SOURCES
     allocation_test.cc
+    controllability_test.cc
+    divergence_test.cc
     metrics_doc_test.cc
     metrics_test.cc
     signals_test.cc
     simulation_test.cc
+    stability_test.cc
   LIBS armbench::sim)
 target_compile_definitions(armbench_sim_test PRIVATE ARMBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -2,9 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <string>
+#include <vector>
 
 namespace armbench::sim {
 namespace {
@@ -134,7 +137,7 @@ TEST(MetricsAccumulator, StateMetricsComeFromTheDeclarationAndSkipNonFiniteValue
 
 TEST(RunMetrics, ListsTheTableThenTheStateMetricsInNamedOrderWithThePlantsUnits) {
   const scenes::PlantUnits arm{"rad", "N·m"}, mimo{"", ""};
-  const std::vector<MetricInfo> infos = RunMetrics(3, arm, kTwoStates);
+  const std::vector<MetricInfo> infos = RunMetrics(3, arm, kTwoStates, /*controllability=*/true);
   MetricsAccumulator acc(3, 0.1, 1.0, kInf, 0.01, kTwoStates);
   const double states[] = {1, 2};
   acc.Add(0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), true,
@@ -156,7 +159,11 @@ TEST(RunMetrics, ListsTheTableThenTheStateMetricsInNamedOrderWithThePlantsUnits)
   EXPECT_EQ(unit(infos, "ise"), "rad²·s");
   EXPECT_EQ(unit(infos, "u_energy"), "N²·m²·s");
   EXPECT_EQ(unit(infos, "u_tv_rate"), "N·m/s");
+  EXPECT_EQ(unit(infos, "controllability_first_violation_time"), "s");
+  // Without the controllability measurement its rows are not listed: the run cannot have them.
   const std::vector<MetricInfo> dimensionless = RunMetrics(2, mimo, {});
+  EXPECT_EQ(unit(dimensionless, "controllability_min_margin"), "?");
+  EXPECT_EQ(unit(dimensionless, "alpha_min_eigenvalue"), "?");
   EXPECT_EQ(unit(dimensionless, "rms_e"), "");
   EXPECT_EQ(unit(dimensionless, "iae"), "s");
   EXPECT_EQ(unit(dimensionless, "u_tv_rate"), "1/s");
@@ -164,6 +171,24 @@ TEST(RunMetrics, ListsTheTableThenTheStateMetricsInNamedOrderWithThePlantsUnits)
     EXPECT_TRUE(info.lower_is_better) << info.name;
     EXPECT_FALSE(info.definition.empty()) << info.name;
   }
+}
+
+// The names a suite may check before any run: the table's, and max_/final_ of the adaptive
+// states the registry's laws declare (proposed: ζ, θ̂; song_huang: θ̂), never of derived ones.
+TEST(KnownMetricNames, AreTheTableAndTheRegisteredLawsAdaptiveStates) {
+  const std::vector<std::string> names = KnownMetricNames();
+  ASSERT_GE(names.size(), std::size(kMetricTable));
+  for (std::size_t i = 0; i < std::size(kMetricTable); ++i) {
+    EXPECT_EQ(names[i], kMetricTable[i].name);
+  }
+  for (const char* name : {"rms_e", "saturated_fraction", "controllability_min_margin",
+                           "max_zeta", "final_zeta", "max_theta_hat", "final_theta_hat"}) {
+    EXPECT_TRUE(IsKnownMetricName(name)) << name;
+  }
+  for (const char* name : {"rms_ee", "max_hbar", "max_s", "max_s1", "final_", "max_zeta1", ""}) {
+    EXPECT_FALSE(IsKnownMetricName(name)) << name;
+  }
+  EXPECT_EQ(std::count(names.begin(), names.end(), "max_theta_hat"), 1);
 }
 
 }  // namespace
