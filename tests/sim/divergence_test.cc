@@ -117,5 +117,19 @@ TEST(Divergence, AKnownDirectionLawOnReversedActuatorsIsNamed) {
   EXPECT_EQ(r.detail.find("zeta"), std::string::npos) << r.detail;
 }
 
+// A law that declares no signals of its own (pd: no s, no ζ, no ħ) on reversed actuators: the
+// evidence is its tracking error, and nothing of a Nussbaum law is printed.
+TEST(Divergence, ALawWithoutDeclaredSignalsShowsItsErrorAndNoNussbaumState) {
+  const RunResult r = RunCase("paper-arm3", "pd", 2.0, [](scenes::Scenario& s) {
+    s.faults.polarity = -1;
+  });
+  ASSERT_EQ(r.reason, EndReason::kDiverged);
+  EXPECT_EQ(r.cause, DivergenceCause::kReversedPolarity) << r.detail;
+  EXPECT_NE(r.detail.find("||e|| went from"), std::string::npos) << r.detail;
+  EXPECT_EQ(r.detail.find("nan"), std::string::npos) << r.detail;
+  EXPECT_EQ(r.detail.find("zeta"), std::string::npos) << r.detail;
+  EXPECT_EQ(r.detail.find("hbar"), std::string::npos) << r.detail;
+}
+
 }  // namespace
 }  // namespace armbench::sim
