@@ -14,6 +14,7 @@
 #include "absl/strings/str_format.h"
 #include "client/table.h"
 #include "server/scenario_file.h"
+#include "sim/metrics.h"
 
 namespace armbench::client {
 
@@ -22,44 +23,13 @@ namespace {
 
 namespace pb = google::protobuf;
 
-struct MetricDoc {
-  std::string_view name;
-  std::string_view unit;
-  bool lower_is_better;
-};
-
-// The metrics of sim/metrics.h, in its order.
-constexpr MetricDoc kMetrics[] = {
-    {"rms_e", "rad", true},
-    {"rms_e_pre_fault", "rad", true},
-    {"rms_e_post_fault", "rad", true},
-    {"max_abs_e_tail", "rad", true},
-    {"iae", "rad·s", true},
-    {"ise", "rad²·s", true},
-    {"max_abs_u", "N·m", true},
-    {"u_energy", "N²·m²·s", true},
-    {"u_tv_rate", "N·m/s", true},
-    {"post_fault_peak_e", "rad", true},
-    {"settling_time", "s", true},
-    {"recovery_time", "s", true},
-    {"max_zeta", "", false},
-    {"max_theta_hat", "", false},
-    {"final_zeta", "", false},
-    {"final_theta_hat", "", false},
-    // Assumption 4 along the run (sim/controllability.h), when options.controllability is on.
-    {"controllability_min_margin", "", false},
-    {"controllability_fail_fraction", "", true},
-    {"controllability_first_violation_time", "s", false},
-    {"controllability_last_violation_time", "s", false},
-    {"controllability_lambda_min", "", false},
-    {"controllability_lambda_max", "", false},
-    {"alpha_min_eigenvalue", "", false},
-    {"alpha_first_not_positive_time", "s", false},
-};
-
-const MetricDoc* FindMetric(std::string_view name) {
-  for (const MetricDoc& doc : kMetrics) {
-    if (doc.name == name) return &doc;
+// The definition of `name` in the first run's header that has one: the server's metric table
+// (RunHeader.metrics) is the only source of units, directions and definitions.
+const v1::MetricInfo* FindMetric(const std::vector<RunRecord>& runs, std::string_view name) {
+  for (const RunRecord& r : runs) {
+    for (const v1::MetricInfo& info : r.header.metrics()) {
+      if (info.name() == name) return &info;
+    }
   }
   return nullptr;
 }
@@ -106,9 +76,20 @@ absl::StatusOr<pb::Struct> RunStruct(const RunRecord& run, const std::string& cs
   f["samples"] = Number(static_cast<double>(s.samples()));
   f["wall_time_s"] = Number(s.wall_time_s());
   f["fault_time"] = s.has_fault_time() ? Number(s.fault_time()) : Number(NAN);
+  // A stopped run's metrics cover [0, end_time) only: said next to them, never mixed in.
+  f["metrics_partial"].set_bool_value(s.partial_metrics());
+  pb::ListValue* window = f["metrics_window"].mutable_list_value();
+  *window->add_values() = Number(0.0);
+  *window->add_values() = Number(s.end_time());
+  pb::Struct undefined;
+  for (const auto& [name, reason] : s.undefined_metrics()) {
+    (*undefined.mutable_fields())[name] = Text(reason);
+  }
+  *f["undefined_metrics"].mutable_struct_value() = std::move(undefined);
   pb::Struct metrics;
   for (const std::string& name : MetricRows({run})) {
-    (*metrics.mutable_fields())[name] = Number(s.metrics().at(name));
+    const auto it = s.metrics().find(name);
+    if (it != s.metrics().end()) (*metrics.mutable_fields())[name] = Number(it->second);
   }
   *f["metrics"].mutable_struct_value() = std::move(metrics);
   auto scenario = MessageValue(run.header.scenario());
@@ -140,39 +121,41 @@ std::string Relative(const std::string& path, const std::string& base_dir) {
 
 }  // namespace
 
-std::string_view MetricUnit(std::string_view metric) {
-  const MetricDoc* doc = FindMetric(metric);
-  return doc ? doc->unit : std::string_view();
+std::string MetricUnit(const std::vector<RunRecord>& runs, std::string_view metric) {
+  const v1::MetricInfo* info = FindMetric(runs, metric);
+  return info != nullptr ? info->unit() : "";
 }
 
-bool IsKnownMetric(std::string_view metric) { return FindMetric(metric) != nullptr; }
-
-std::vector<std::string> KnownMetrics() {
-  std::vector<std::string> names;
-  for (const MetricDoc& doc : kMetrics) names.emplace_back(doc.name);
-  return names;
+bool LowerIsBetter(const std::vector<RunRecord>& runs, std::string_view metric) {
+  const v1::MetricInfo* info = FindMetric(runs, metric);
+  return info != nullptr && info->lower_is_better();
 }
 
-bool LowerIsBetter(std::string_view metric) {
-  const MetricDoc* doc = FindMetric(metric);
-  return doc && doc->lower_is_better;
-}
+bool IsKnownMetric(std::string_view metric) { return sim::IsKnownMetricName(metric); }
+
+std::vector<std::string> KnownMetrics() { return sim::KnownMetricNames(); }
 
 std::vector<std::string> MetricRows(const std::vector<RunRecord>& runs) {
   std::vector<std::string> rows;
+  const auto listed = [&](const std::string& name) {
+    return std::find(rows.begin(), rows.end(), name) != rows.end();
+  };
   const auto present = [&](const std::string& name) {
     return std::any_of(runs.begin(), runs.end(), [&](const RunRecord& r) {
       return r.summary.metrics().contains(name);
     });
   };
-  for (const MetricDoc& doc : kMetrics) {
-    if (present(std::string(doc.name))) rows.emplace_back(doc.name);
+  // The headers' order (the first run's table, then what later runs' controllers add).
+  for (const RunRecord& r : runs) {
+    for (const v1::MetricInfo& info : r.header.metrics()) {
+      if (!listed(info.name()) && present(info.name())) rows.push_back(info.name());
+    }
   }
+  // A metric no header defines (a server that does not publish its table) goes last, sorted.
   std::vector<std::string> extra;
   for (const RunRecord& r : runs) {
     for (const auto& [name, value] : r.summary.metrics()) {
-      if (FindMetric(name) == nullptr &&
-          std::find(extra.begin(), extra.end(), name) == extra.end()) {
+      if (!listed(name) && std::find(extra.begin(), extra.end(), name) == extra.end()) {
         extra.push_back(name);
       }
     }
@@ -183,7 +166,7 @@ std::vector<std::string> MetricRows(const std::vector<RunRecord>& runs) {
 }
 
 std::vector<std::string> BestRuns(const std::vector<RunRecord>& runs, const std::string& metric) {
-  if (!LowerIsBetter(metric)) return {};
+  if (!LowerIsBetter(runs, metric)) return {};
   std::vector<std::pair<std::string, double>> defined;
   for (const RunRecord& r : runs) {
     if (r.summary.reason() != v1::END_REASON_COMPLETED) continue;
@@ -239,7 +222,12 @@ absl::Status WriteCompareSummary(const std::string& path, const std::string& pre
 std::string FormatMetricsTable(const std::vector<RunRecord>& runs) {
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> head = {"metric"};
-  for (const RunRecord& r : runs) head.push_back(r.label + "  ");
+  // A stopped run's column says its metrics' window: they are not comparable with the others.
+  for (const RunRecord& r : runs) {
+    head.push_back(r.summary.partial_metrics()
+                       ? absl::StrFormat("%s [0, %.3g s)  ", r.label, r.summary.end_time())
+                       : r.label + "  ");
+  }
   rows.push_back(head);
   {
     std::vector<std::string> row = {"end reason"};
@@ -248,8 +236,8 @@ std::string FormatMetricsTable(const std::vector<RunRecord>& runs) {
   }
   bool any_best = false;
   for (const std::string& metric : MetricRows(runs)) {
-    const std::string_view unit = MetricUnit(metric);
-    std::vector<std::string> row = {unit.empty() ? metric : absl::StrCat(metric, " [", std::string(unit), "]")};
+    const std::string unit = MetricUnit(runs, metric);
+    std::vector<std::string> row = {unit.empty() ? metric : absl::StrCat(metric, " [", unit, "]")};
     // The runs BestRuns names (every one tied with the best; none when all tie), as summary.json.
     const std::vector<std::string> best = BestRuns(runs, metric);
     for (const RunRecord& r : runs) {

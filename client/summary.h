@@ -17,18 +17,25 @@
 
 namespace armbench::client {
 
-/// A metric's unit for tables and figures ("rad", "N·m"); empty when dimensionless or unknown.
-std::string_view MetricUnit(std::string_view metric);
+// Units, directions and the order of metrics come from the runs' headers (RunHeader.metrics, the
+// server's metric table); the client keeps no list of its own. Only checks of names made before
+// any run read the table itself (IsKnownMetric).
 
-/// True when the metric table has the metric.
+/// A metric's unit for tables and figures ("rad", "N·m"), as the runs' headers define it; empty
+/// when dimensionless or undefined.
+std::string MetricUnit(const std::vector<RunRecord>& runs, std::string_view metric);
+
+/// True when a run of a registered controller may report the metric (sim::IsKnownMetricName:
+/// the server's metric table and its laws' declared adaptive states), for checks made before any
+/// run, such as a suite's expectations when it loads.
 bool IsKnownMetric(std::string_view metric);
-/// Every metric of the table, in its order.
+/// Every such metric, in the table's order (sim::KnownMetricNames).
 std::vector<std::string> KnownMetrics();
 
-/// True when lower values of the metric are better (errors, effort, times).
-bool LowerIsBetter(std::string_view metric);
+/// True when the runs' headers define the metric as lower-is-better (errors, effort, times).
+bool LowerIsBetter(const std::vector<RunRecord>& runs, std::string_view metric);
 
-/// The metrics present in any run, the documented ones first in their documented order.
+/// The metrics present in any run: in the headers' order, then any no header defines (sorted).
 std::vector<std::string> MetricRows(const std::vector<RunRecord>& runs);
 
 /// The labels of the best runs of a metric among completed runs, in run order: every run tied

@@ -24,9 +24,9 @@ class Pd final : public Controller {
                                                     const base::FieldPath& path = {});
   int dof() const override;
   void reset() override;
-  /// s is reported as NaN: PD has no filtered error.
-  ControlTrace compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
-                       Eigen::Ref<Eigen::VectorXd> s) override;
+  /// Declares no signals of its own (no filtered error, no adaptive state).
+  void compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+               std::span<double> states) override;
 
  private:
   Pd(const PdParams& p, int m);
@@ -49,8 +49,8 @@ class ComputedTorque final : public Controller {
       const ComputedTorqueParams& p, const ArmModel* model, const base::FieldPath& path = {});
   int dof() const override;
   void reset() override;
-  ControlTrace compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
-                       Eigen::Ref<Eigen::VectorXd> s) override;
+  void compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+               std::span<double> states) override;
 
  private:
   ComputedTorque(const ComputedTorqueParams& p, const ArmModel* model);

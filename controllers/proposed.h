@@ -40,8 +40,12 @@ class Proposed final : public Controller {
 
   int dof() const override;
   void reset() override;
-  ControlTrace compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
-                       Eigen::Ref<Eigen::VectorXd> s) override;
+  /// s (per joint), zeta, theta_hat, hbar.
+  /// The law's declaration, the same for every instance (the registry row reads it too).
+  static std::span<const StateInfo> DeclaredStates();
+  std::span<const StateInfo> states() const override;
+  void compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+               std::span<double> states) override;
 
  private:
   Proposed(const ProposedParams& p, int m);

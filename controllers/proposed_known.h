@@ -39,8 +39,12 @@ class ProposedKnown final : public Controller {
 
   int dof() const override;
   void reset() override;
-  ControlTrace compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
-                       Eigen::Ref<Eigen::VectorXd> s) override;
+  /// s (per joint), theta_hat.
+  /// The law's declaration, the same for every instance (the registry row reads it too).
+  static std::span<const StateInfo> DeclaredStates();
+  std::span<const StateInfo> states() const override;
+  void compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+               std::span<double> states) override;
 
  private:
   ProposedKnown(const ProposedKnownParams& p, int m);

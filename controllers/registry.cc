@@ -247,12 +247,14 @@ std::vector<ControllerRow> BuildRegistry() {
       [](const ProposedParams& p, const LawContext& c) {
         return Proposed::Create(p, c.m, c.path);
       }));
+  rows.back().states = Proposed::DeclaredStates();
   rows.push_back(Row<ProposedKnownParams>(
       "proposed_known", "known-direction law (ru2): u = −k·s − θ̂φ²s/(φ‖s‖+ν(t))",
       ProposedKnownParams{}, KnownDirectionFields(), KnownDirectionTunings(ProposedKnownParams{}),
       [](const ProposedKnownParams& p, const LawContext& c) {
         return ProposedKnown::Create(p, c.m, c.path);
       }));
+  rows.back().states = ProposedKnown::DeclaredStates();
   rows.push_back(Row<ProposedKnownParams>(
       "song_huang",
       "Song–Huang 2016 baseline: (ru2) with a constant ν and φ without the ½‖q̇‖‖s‖ term",
@@ -260,6 +262,7 @@ std::vector<ControllerRow> BuildRegistry() {
       [](const ProposedKnownParams& p, const LawContext& c) {
         return ProposedKnown::Create(p, c.m, c.path);
       }));
+  rows.back().states = ProposedKnown::DeclaredStates();
   rows.push_back(Row<PdParams>("pd", "u = −kp·e − kd·ė", PdParams{},
                                GainFields<PdParams>("N·m/rad", "N·m·s/rad"), {},
                                [](const PdParams& p, const LawContext& c) {
@@ -312,6 +315,7 @@ std::vector<ControllerRow> BuildRegistry() {
       [](const SlidingModeParams& p, const LawContext& c) {
         return SlidingMode::Create(p, c.nominal, c.path);
       }));
+  rows.back().states = SlidingMode::DeclaredStates();
   return rows;
 }
 

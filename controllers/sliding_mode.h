@@ -43,9 +43,12 @@ class SlidingMode final : public Controller {
                                                              const base::FieldPath& path = {});
   int dof() const override;
   void reset() override;
-  /// s is the sliding variable ė + λ·e.
-  ControlTrace compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
-                       Eigen::Ref<Eigen::VectorXd> s) override;
+  /// Declares s, the sliding variable ė + λ·e (per joint).
+  /// The law's declaration, the same for every instance (the registry row reads it too).
+  static std::span<const StateInfo> DeclaredStates();
+  std::span<const StateInfo> states() const override;
+  void compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+               std::span<double> states) override;
 
  private:
   SlidingMode(const SlidingModeParams& p, const ArmModel* model);

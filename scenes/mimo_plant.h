@@ -23,6 +23,8 @@ class PaperMimo2Plant final : public Plant {
             Disturbance* disturbance) override;
   const Eigen::VectorXd& q() const override { return x1_; }
   const Eigen::VectorXd& dq() const override { return x2_; }
+  /// The example is stated without units: x1, x2 and u are pure numbers.
+  PlantUnits units() const override { return {"", ""}; }
 
   /// g(x̄, t) of (afs1) at the current state (the polarity b is the fault model's, not here).
   bool InputGain(double t, Eigen::Ref<Eigen::MatrixXd> g) const override;

@@ -133,7 +133,7 @@ Service::Job Service::JobOf(PlannedRun planned, std::unique_ptr<sim::Simulation>
   job.label = std::move(planned.label);
   job.sim = std::move(sim);
   job.chunk_samples =
-      ChunkSamplesFor(job.sim->dof(), planned.run.chunk_samples, options_.max_chunk_bytes);
+      ChunkSamplesFor(job.sim->signals(), planned.run.chunk_samples, options_.max_chunk_bytes);
   job.header = BuildRunHeader(job.run_id, *job.sim, job.chunk_samples);
   return job;
 }
@@ -200,7 +200,7 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
   } else {
     std::int64_t delivered = 0;
     ChunkSink sink(
-        job.sim->dof(), job.chunk_samples,
+        job.sim->signals(), job.chunk_samples,
         [&](v1::SampleChunk chunk) {
           pause_while_client_waits();
           const std::int64_t n = chunk.sample_count();
@@ -239,7 +239,7 @@ grpc::Status Service::Stream(grpc::ServerContext* context, Writer* writer, std::
                              WorkerPool::Admission admission) {
   std::int64_t capacity = 0;
   for (const Job& job : jobs) {
-    const std::int64_t bytes = ChunkSink::ChunkBytes(job.sim->dof(), job.chunk_samples);
+    const std::int64_t bytes = ChunkSink::ChunkBytes(job.sim->signals(), job.chunk_samples);
     capacity += std::clamp(kQueuedBytesPerRun / bytes, kMinQueuedPerRun, kMaxQueuedPerRun);
   }
   const auto state = std::make_shared<CallState<Response>>(static_cast<std::size_t>(capacity),

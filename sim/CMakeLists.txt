@@ -2,6 +2,8 @@ add_library(armbench_sim
   controllability.cc
   divergence.cc
   metrics.cc
+  metrics_doc.cc
+  signals.cc
   simulation.cc
   stability.cc
 )

@@ -43,10 +43,8 @@ struct ControllabilityResult {
   /// not positive definite (Assumption 4 needs α > 0).
   std::optional<double> alpha_min_eigenvalue;
   std::optional<double> alpha_first_not_positive_time;
-
-  /// The metrics by their API name (controllability_min_margin, …; see the proto's
-  /// Controllability); empty when not measured.
-  std::vector<std::pair<std::string_view, std::optional<double>>> Named() const;
+  // Its metrics (controllability_min_margin, …) are rows of the metric table (sim/metrics.h);
+  // Simulation::Run() copies them into RunResult::metrics.
 };
 
 /// The measurement for one run. Not thread-safe; Reset() before each run; Update() never

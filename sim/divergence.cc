@@ -27,7 +27,8 @@ std::string_view DivergenceCauseName(DivergenceCause cause) {
   return "unidentified";
 }
 
-DivergenceWatch::DivergenceWatch(int m, DivergenceSetting setting)
+DivergenceWatch::DivergenceWatch(int m, DivergenceSetting setting,
+                                 std::span<const controllers::StateInfo> states)
     : m_(m),
       setting_(std::move(setting)),
       bucket_length_(kWindow / kBuckets),
@@ -35,7 +36,21 @@ DivergenceWatch::DivergenceWatch(int m, DivergenceSetting setting)
       grho_(Eigen::MatrixXd::Zero(m, m)),
       gram_(Eigen::MatrixXd::Zero(m, m)),
       solver_(m) {
+  int offset = 0;
+  for (const controllers::StateInfo& s : states) {
+    const bool scalar = s.width == controllers::Width::kScalar;
+    if (s.name == "s" && !scalar) s_at_ = offset;
+    if (s.name == "zeta" && scalar) zeta_at_ = offset;
+    if (s.name == "hbar" && scalar) hbar_at_ = offset;
+    offset += scalar ? 1 : m;
+  }
   Reset();
+}
+
+double DivergenceWatch::At(std::span<const double> states, int offset) {
+  return offset >= 0 && static_cast<std::size_t>(offset) < states.size()
+             ? states[static_cast<std::size_t>(offset)]
+             : kUnknown;
 }
 
 void DivergenceWatch::Reset() {
@@ -47,19 +62,25 @@ void DivergenceWatch::Reset() {
   flip_zeta_ = gain_before_flip_ = 0;
 }
 
-void DivergenceWatch::OnControl(double t, const Eigen::VectorXd& s, const Eigen::VectorXd& u,
+void DivergenceWatch::OnControl(double t, const Eigen::VectorXd& e, const Eigen::VectorXd& u,
                                 const Eigen::VectorXd& u_a, const Eigen::VectorXd& rho,
-                                const controllers::ControlTrace& trace, double margin,
+                                std::span<const double> law_states, double margin,
                                 const scenes::Plant& plant) {
   const auto index = static_cast<long long>(std::floor(t / bucket_length_));
   Bucket& b = buckets_[static_cast<std::size_t>(index % kBuckets)];
-  const double s_norm = s.norm();
+  // ‖s‖ of a law that declares s (and then the loop gain), else ‖e‖ for the evidence only.
+  const double s_norm =
+      s_at_ >= 0 && static_cast<std::size_t>(s_at_ + m_) <= law_states.size()
+          ? Eigen::Map<const Eigen::VectorXd>(law_states.data() + s_at_, m_).norm()
+          : kUnknown;
+  const double error_norm = s_at_ >= 0 ? s_norm : e.norm();
+  const double zeta = At(law_states, zeta_at_), hbar = At(law_states, hbar_at_);
   if (b.index != index) {
     b = Bucket{};
     b.index = index;
     b.t_first = t;
-    b.zeta_first = trace.zeta;
-    b.s_first = s_norm;
+    b.zeta_first = zeta;
+    b.s_first = error_norm;
     b.margin_min = margin;
     // ‖g·ρ‖₂ once per bucket: g costs m unit responses on an arm.
     if (plant.InputGain(t, g_) && g_.allFinite() && rho.allFinite()) {
@@ -74,9 +95,9 @@ void DivergenceWatch::OnControl(double t, const Eigen::VectorXd& s, const Eigen:
   }
   ++b.ticks;
   b.t_last = t;
-  b.zeta_last = trace.zeta;
-  b.hbar_last = trace.hbar;
-  b.s_last = s_norm;
+  b.zeta_last = zeta;
+  b.hbar_last = hbar;
+  b.s_last = error_norm;
   if (!(margin >= b.margin_min)) b.margin_min = margin;  // NaN-safe: NaN never replaces
   if (!(margin > 0) && std::isfinite(margin)) ++b.margin_failing;
   if (setting_.saturation.size() == m_) {
@@ -95,11 +116,11 @@ void DivergenceWatch::OnControl(double t, const Eigen::VectorXd& s, const Eigen:
   }
   b.gain_last = gain;
   if (gain > b.gain_max) b.gain_max = gain;
-  if (std::isfinite(trace.hbar) && trace.hbar != 0) {
-    const bool wrong = setting_.polarity * trace.hbar > 0;
+  if (std::isfinite(hbar) && hbar != 0) {
+    const bool wrong = setting_.polarity * hbar > 0;
     if (wrong && seen_sign_ && !wrong_sign_) {  // rare: once per lobe left
       flip_time_ = t;
-      flip_zeta_ = trace.zeta;
+      flip_zeta_ = zeta;
       gain_before_flip_ = GainMaxBefore(t);
     }
     wrong_sign_ = wrong;
@@ -151,20 +172,24 @@ DivergenceWatch::Window DivergenceWatch::Aggregate(double t_end) const {
   return w;
 }
 
-Diagnosis DivergenceWatch::Explain(double t_end, const controllers::ControlTrace& last) const {
+Diagnosis DivergenceWatch::Explain(double t_end, std::span<const double> last_states) const {
   const DivergenceSetting& x = setting_;
   const Window w = Aggregate(t_end);
   const double span = std::max(w.t_to - w.t_from, x.control_period);
-  const bool has_zeta = std::isfinite(last.zeta);
+  // ζ and ħ as the law declares them: a law without them prints neither (no "zeta = nan").
+  const double last_zeta = At(last_states, zeta_at_), last_hbar = At(last_states, hbar_at_);
+  const bool has_zeta = std::isfinite(last_zeta);
+  const std::string hbar_text =
+      std::isfinite(last_hbar) ? absl::StrFormat(", hbar = %.3g", last_hbar) : "";
   const std::string zeta_text =
-      has_zeta ? absl::StrFormat("; at the last control update zeta = %.4g, hbar = %.3g",
-                                 last.zeta, last.hbar)
+      has_zeta ? absl::StrFormat("; at the last control update zeta = %.4g%s", last_zeta,
+                                 hbar_text)
                : "";
   const std::string s_text =
       w.ticks == 0
           ? std::string("at the first control update")
-          : absl::StrFormat("||s|| went from %.3g to %.3g over the last %.3g s", w.s_from,
-                            w.s_to, span);
+          : absl::StrFormat("%s went from %.3g to %.3g over the last %.3g s",
+                            s_at_ >= 0 ? "||s||" : "||e||", w.s_from, w.s_to, span);
   const std::string gain_text =
       std::isfinite(w.gain_max) ? absl::StrFormat("; loop gain at most %.3g", w.gain_max) : "";
   const bool hold = x.control_period > x.dt * (1 + 1e-9);
@@ -214,20 +239,26 @@ Diagnosis DivergenceWatch::Explain(double t_end, const controllers::ControlTrace
   if (x.saturation.size() > 0 && pinned >= kPinnedFraction) {
     d.cause = DivergenceCause::kSaturation;
     const std::string what =
-        has_zeta ? absl::StrFormat("zeta grew from %.4g to %.4g (hbar = %.3g at the last control "
-                                   "update)",
-                                   w.zeta_from, last.zeta, last.hbar)
-                  : s_text;
+        has_zeta ? absl::StrFormat("zeta grew from %.4g to %.4g%s", w.zeta_from, last_zeta,
+                                   std::isfinite(last_hbar)
+                                       ? absl::StrFormat(" (hbar = %.3g at the last control "
+                                                         "update)",
+                                                         last_hbar)
+                                       : "")
+                 : s_text;
+    const std::string limit =
+        x.input_unit.empty() ? absl::StrFormat("%g", w.pinned_limit)
+                             : absl::StrFormat("%g %s", w.pinned_limit, x.input_unit);
     d.text = absl::StrFormat(
-        "%s while u_a was pinned at the %g N·m limit for %.0f%% of the last %.3g s: saturation "
+        "%s while u_a was pinned at the %s limit for %.0f%% of the last %.3g s: saturation "
         "wind-up; a smaller dt will not help, a larger limit or a law that knows the limit will",
-        what, w.pinned_limit, 100.0 * pinned, span);
+        what, limit, 100.0 * pinned, span);
     return d;
   }
   // (fu2) stabilises when b·ħ(ζ) < 0 (Assumption 4 with α > 0: the sign of αGρ + ρGᵀα is b's
   // for an arm and for (afs1)). Which came first tells the step from the lobe: a discrete loop
   // past its bound throws ζ out of its lobe; a loop within it leaves the lobe by itself.
-  if (has_zeta && std::isfinite(last.hbar) && x.polarity * last.hbar > 0 && flip_time_ >= 0) {
+  if (has_zeta && std::isfinite(last_hbar) && x.polarity * last_hbar > 0 && flip_time_ >= 0) {
     if (gain_before_flip_ > kLoopGainBound) {
       d.cause = hold ? DivergenceCause::kHold : DivergenceCause::kStep;
       d.smaller_dt_may_help = !hold;

@@ -55,6 +55,14 @@ try:
     check("e = q - q_ref", np.array_equal(run["e"], run["q"] - run["q_ref"]))
     check("samples", run.summary.samples == 500)
     check("metrics", "rms_e_pre_fault" in run.metrics and math.isfinite(run.metrics["rms_e"]))
+    # The signals and metrics as the server's tables and the law declare them, with units.
+    check("declared signals", "s" in run.signals and "theta_hat" in run.signals
+          and "zeta" not in run.signals, list(run.signals))
+    check("units", run.units["q"] == "rad" and run.units["u_a"] == "N·m", run.units)
+    check("metric info", run.metric_info["rms_e"].unit == "rad"
+          and run.metric_info["rms_e"].lower_is_better
+          and not run.metric_info["max_theta_hat"].lower_is_better
+          and set(run.metrics) <= set(run.metric_info), sorted(run.metric_info))
     check("resolved scenario", run.scenario["options"]["duration"] == 0.5
           and "proposed_known" in run.scenario["controller"], run.scenario["options"])
 
@@ -70,6 +78,8 @@ try:
           and run.scenario["faults"]["actuators"][1]["segments"][0]["rho"] == "0.25"
           and len(run.scenario["faults"]["actuators"]) == 3
           and run["t"].shape == (100, 1), run.scenario)
+    check("pd declares no signals", "s" not in run.signals and "theta_hat" not in run.signals,
+          list(run.signals))
     expect_error("bad path", "INVALID_ARGUMENT", "set[1]: options.durration: no such field",
                  lambda: client.simulate(preset="paper-arm3",
                                          overrides={"options.duration": 0.1,

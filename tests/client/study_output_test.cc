@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "client/plots.h"
@@ -49,6 +50,14 @@ v1::SweepResponse Result(std::int64_t point, const std::string& variant, v1::End
   r.mutable_summary()->set_reason(reason);
   r.mutable_summary()->set_end_time(1.5);
   for (const auto& [k, v] : metrics) (*r.mutable_summary()->mutable_metrics())[k] = v;
+  // The header's metric table, as the server publishes it for an arm (its first rows).
+  for (const auto& [name, unit] : {std::pair<std::string, std::string>{"rms_e", "rad"},
+                                   {"rms_e_pre_fault", "rad"}, {"iae", "rad·s"}}) {
+    v1::MetricInfo* info = r.mutable_header()->add_metrics();
+    info->set_name(name);
+    info->set_unit(unit);
+    info->set_lower_is_better(true);
+  }
   return r;
 }
 

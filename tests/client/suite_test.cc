@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <utility>
 
 namespace armbench::client {
 namespace {
@@ -77,20 +78,37 @@ TEST(Expectation, AFailureNamesTheDivergenceOfTheRunsItReads) {
       << r[0].measured;
 }
 
+// A run as the server streams it: its header's metric table says which metrics are
+// lower-is-better (the baseline, read back from a file, has no header).
+RunRecord MakeStreamedRun(const std::string& label, v1::EndReason reason,
+                          std::map<std::string, double> metrics) {
+  RunRecord r = MakeRun(label, reason, std::move(metrics));
+  for (const auto& [name, lower] : {std::pair<std::string, bool>{"rms_e", true},
+                                    {"iae", true}, {"max_zeta", false}}) {
+    v1::MetricInfo* info = r.header.add_metrics();
+    info->set_name(name);
+    info->set_lower_is_better(lower);
+  }
+  return r;
+}
+
 TEST(Baseline, AMetricPastItsToleranceFailsAndNamesIt) {
   const std::map<std::string, RunRecord> baseline = {
       {"p", MakeRun("p", v1::END_REASON_COMPLETED, {{"rms_e", 1.0}, {"iae", 2.0}, {"max_zeta", 5}})}};
   const auto within = CompareWithBaseline(
-      {MakeRun("p", v1::END_REASON_COMPLETED, {{"rms_e", 1.04}, {"iae", 1.0}, {"max_zeta", 50}})},
+      {MakeStreamedRun("p", v1::END_REASON_COMPLETED,
+                       {{"rms_e", 1.04}, {"iae", 1.0}, {"max_zeta", 50}})},
       baseline, 0.05);
   ASSERT_EQ(within.size(), 1u);
   EXPECT_TRUE(within[0].passed) << within[0].measured;  // max_zeta has no better direction
   const auto past = CompareWithBaseline(
-      {MakeRun("p", v1::END_REASON_COMPLETED, {{"rms_e", 1.06}, {"iae", 2.0}})}, baseline, 0.05);
+      {MakeStreamedRun("p", v1::END_REASON_COMPLETED, {{"rms_e", 1.06}, {"iae", 2.0}})}, baseline,
+      0.05);
   ASSERT_EQ(past.size(), 1u);
   EXPECT_FALSE(past[0].passed);
   EXPECT_EQ(past[0].measured, "p.rms_e = 1.06 (baseline 1, bound 1.05)");
-  const auto ended = CompareWithBaseline({MakeRun("p", v1::END_REASON_DIVERGED, {})}, baseline, 0.05);
+  const auto ended =
+      CompareWithBaseline({MakeStreamedRun("p", v1::END_REASON_DIVERGED, {})}, baseline, 0.05);
   EXPECT_FALSE(ended[0].passed);
   EXPECT_NE(ended[0].measured.find("diverged now"), std::string::npos);
 }
@@ -140,6 +158,18 @@ TEST(Suite, AMetricNameWithATypoIsRefusedWhenTheSuiteLoads) {
   auto suite = LoadSuite(path.string());
   ASSERT_FALSE(suite.ok());
   EXPECT_NE(suite.status().message().find("unknown metric 'rms_ee'"), std::string::npos)
+      << suite.status();
+  // The laws' declared adaptive states are known by name before any run; a typo in one is not.
+  std::ofstream(path, std::ios::trunc)
+      << "cases:\n  - preset: paper-mimo2\n    controllers: [proposed]\n"
+         "    expect: [\"proposed.max_zeta < 10\", \"proposed.final_theta_hat >= 0\"]\n";
+  EXPECT_TRUE(LoadSuite(path.string()).ok());
+  std::ofstream(path, std::ios::trunc)
+      << "cases:\n  - preset: paper-mimo2\n    controllers: [proposed]\n"
+         "    expect: [\"proposed.max_zetaa < 10\"]\n";
+  suite = LoadSuite(path.string());
+  ASSERT_FALSE(suite.ok());
+  EXPECT_NE(suite.status().message().find("unknown metric 'max_zetaa'"), std::string::npos)
       << suite.status();
   std::ofstream(path, std::ios::trunc)
       << "cases:\n  - study: s.yaml\n    expect: [proposed.failure_rat < 0.1]\n";

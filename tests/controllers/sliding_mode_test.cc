@@ -39,7 +39,7 @@ TEST(SlidingModeTest, OneStepIsTheLawsEquation) {
   const Eigen::VectorXd q{{0.4, -0.3}}, dq{{0.7, 0.1}};
   const Eigen::VectorXd q_d{{0.35, 0.0}}, dq_d{{0.65, 0.2}}, ddq_d{{-1.0, 2.0}};
   Eigen::VectorXd u(2), s(2);
-  (*c)->compute({0.3, q, dq, q_d, dq_d, ddq_d}, 1e-3, u, s);
+  (*c)->compute({0.3, q, dq, q_d, dq_d, ddq_d}, 1e-3, u, std::span<double>(s.data(), 2));
 
   // e = (0.05, −0.3), ė = (0.05, −0.1): s = ė + λe = (0.3, −1.6); s1/Φ = 1.5 and s2/Φ = −8
   // are both outside the layer, so sat = (1, −1). Then one joint inside the layer below.
@@ -58,7 +58,7 @@ TEST(SlidingModeTest, OneStepIsTheLawsEquation) {
   // Inside the layer the switching term is linear: s = (0.05, −0.1) + 5·(0.01, 0) = (0.1, −0.1),
   // s/Φ = (0.5, −0.5).
   const Eigen::VectorXd q_in{{0.36, 0.0}};
-  (*c)->compute({0.3, q_in, dq, q_d, dq_d, ddq_d}, 1e-3, u, s);
+  (*c)->compute({0.3, q_in, dq, q_d, dq_d, ddq_d}, 1e-3, u, std::span<double>(s.data(), 2));
   const Eigen::Vector2d de_in = dq - dq_d;
   const Eigen::Vector2d inside = TwoLink::Mass(q_in) * (ddq_d - p.lambda * de_in) +
                                  TwoLink::Coriolis(dq) + TwoLink::Gravity(q_in) -
@@ -73,7 +73,8 @@ TEST(SlidingModeTest, OnTheSurfaceWithAPerfectModelItIsTheNominalInverseDynamics
   ASSERT_TRUE(c.ok());
   const Eigen::VectorXd q{{0.2, 0.1}}, dq{{-0.4, 0.3}}, ddq_d{{0.5, -0.5}};
   Eigen::VectorXd u(2), s(2), tau(2);
-  (*c)->compute({0.0, q, dq, q, dq, ddq_d}, 1e-3, u, s);  // e = ė = 0: s = 0, sat = 0
+  // e = ė = 0: s = 0, sat = 0
+  (*c)->compute({0.0, q, dq, q, dq, ddq_d}, 1e-3, u, std::span<double>(s.data(), 2));
   model.InverseDynamics(q, dq, ddq_d, tau);
   EXPECT_EQ(s, Eigen::VectorXd::Zero(2));
   EXPECT_NEAR((u - tau).norm(), 0.0, 1e-12);

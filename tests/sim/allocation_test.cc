@@ -46,7 +46,7 @@ long AllocationsOfARun(std::string_view preset, const controllers::ControllerRow
     EXPECT_NE(sim.status().message().find(": needs"), std::string::npos) << sim.status();
     return -1;
   }
-  Trajectory trajectory((*sim)->dof(), (*sim)->expected_samples());  // reserved up front
+  Trajectory trajectory(**sim);  // reserved up front
   const long before = g_allocations.load();
   const RunResult r = (*sim)->Run(&trajectory);
   EXPECT_EQ(r.reason, EndReason::kCompleted);

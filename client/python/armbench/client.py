@@ -26,8 +26,11 @@ def _error(error):
 
 class Run:
     """One run as streamed: `signals` maps every signal of the RunHeader (in its order) to a
-    numpy array of shape (samples, width); `metrics` the summary's metrics; `scenario` the
-    resolved configuration (a dict in the proto's field names; `header.scenario` is the message).
+    numpy array of shape (samples, width), the loop's and those the controller declares (a law
+    without a filtered error has no "s"); `units` their units; `metrics` the summary's metrics,
+    `metric_info` the server's definition of each (RunHeader.metrics: unit, lower_is_better,
+    definition); `scenario` the resolved configuration (a dict in the proto's field names;
+    `header.scenario` is the message).
     """
 
     def __init__(self, label=""):
@@ -68,8 +71,18 @@ class Run:
         return json_format.MessageToDict(self.header.scenario, preserving_proto_field_name=True)
 
     @property
+    def units(self):
+        """Signal name → unit for this plant ("rad", "N·m"; "" when dimensionless)."""
+        return {s.name: s.unit for s in self.header.signals}
+
+    @property
     def metrics(self):
         return dict(self.summary.metrics)
+
+    @property
+    def metric_info(self):
+        """Metric name → its MetricInfo (unit, lower_is_better, definition) from the header."""
+        return {m.name: m for m in self.header.metrics}
 
     @property
     def reason(self):
