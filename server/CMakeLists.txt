@@ -4,6 +4,7 @@ add_library(armbench_server
   chunk_sink.cc
   server.cc
   service.cc
+  tls.cc
   translate.cc
   worker_pool.cc
 )

@@ -62,6 +62,14 @@ int main(int argc, char** argv) {
   app.add_option("--max-chunk-bytes", o.max_chunk_bytes, "sample bytes per SampleChunk")
       ->capture_default_str()
       ->check(AtLeast(1));
+  app.add_option("--tls-cert", o.tls.cert,
+                 "serve TLS with this certificate chain (PEM); needs --tls-key")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-key", o.tls.key, "the private key of --tls-cert (PEM)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-client-ca", o.tls.client_ca,
+                 "mutual TLS: require a client certificate signed by this CA (PEM)")
+      ->check(CLI::ExistingFile);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));

@@ -6,6 +6,8 @@
 #include <string>
 #include <thread>
 
+#include "server/tls.h"
+
 namespace armbench::server {
 
 struct ServerOptions {
@@ -21,6 +23,7 @@ struct ServerOptions {
   int max_chunk_bytes{1 << 20};    ///< sample data per SampleChunk (chunks shrink to fit)
   int max_compare_runs{16};        ///< controllers per Compare
   int max_joints{64};              ///< links of an inline arm
+  TlsFiles tls;                    ///< TLS (and mutual TLS) files; empty: plaintext
 };
 
 }  // namespace armbench::server

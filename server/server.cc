@@ -13,6 +13,7 @@
 #include "grpcpp/health_check_service_interface.h"
 #include "grpcpp/security/server_credentials.h"
 #include "grpcpp/server_builder.h"
+#include "server/tls.h"
 #include "spdlog/spdlog.h"
 
 namespace armbench::server {
@@ -113,9 +114,11 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   std::unique_ptr<Server> s(new Server(options));
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  auto credentials = MakeServerCredentials(options.tls);
+  if (!credentials.ok()) return credentials.status();
   grpc::ServerBuilder builder;
   if (!options.listen.empty()) {
-    builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(), &s->port_);
+    builder.AddListeningPort(options.listen, *credentials, &s->port_);
   }
   // A second server on a taken port must fail, not silently share it.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
@@ -130,9 +133,18 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   if (s->server_ == nullptr || (!options.listen.empty() && s->port_ == 0)) {
     std::string cause = BindFailure(startup_errors);
     if (absl::StrContains(cause, "in use")) absl::StrAppend(&cause, " (another armbench-server?)");
+    if (options.tls.enabled()) {
+      absl::StrAppend(&cause, " (TLS is on: do --tls-cert and --tls-key form a pair?)");
+    }
     return absl::UnavailableError(absl::StrCat("cannot listen on ", options.listen, ": ", cause));
   }
   if (!startup_errors.empty()) spdlog::warn("grpc at startup: {}", startup_errors);
+  if (!options.tls.enabled() && !IsLoopbackOnly(options.listen)) {
+    spdlog::warn("listening on {} without TLS: anyone who can reach it can run simulations and "
+                 "read every stream in plaintext (use --tls-cert/--tls-key, and "
+                 "--tls-client-ca to admit only clients with a certificate)",
+                 options.listen);
+  }
   if (auto* health = s->server_->GetHealthCheckService()) {
     health->SetServingStatus(true);
     health->SetServingStatus(std::string(v1::ArmBench::service_full_name()), true);

@@ -23,6 +23,7 @@ armbench_test(armbench_server_test
     server_test.cc
     service_test.cc
     stream_queue_test.cc
+    tls_test.cc
     translate_test.cc
     worker_pool_test.cc
   LIBS armbench::server armbench_test_health_proto)
