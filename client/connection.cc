@@ -4,6 +4,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "client/in_process_server.h"
+#include "server/tls.h"
 
 namespace armbench::client {
 namespace {
@@ -27,6 +28,31 @@ absl::Status CheckAddress(const std::string& server) {
 
 }  // namespace
 
+absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> MakeChannelCredentials(
+    const ClientTls& tls) {
+  if (!tls.enabled()) return grpc::InsecureChannelCredentials();
+  if (tls.cert.empty() != tls.key.empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(tls.cert.empty() ? "--tls-key" : "--tls-cert",
+                     ": a client certificate needs both --tls-cert and --tls-key"));
+  }
+  grpc::SslCredentialsOptions ssl;
+  if (!tls.ca.empty()) {
+    auto ca = server::ReadPemFile("--tls-ca", tls.ca);
+    if (!ca.ok()) return ca.status();
+    ssl.pem_root_certs = *std::move(ca);
+  }
+  if (!tls.cert.empty()) {
+    auto cert = server::ReadPemFile("--tls-cert", tls.cert);
+    if (!cert.ok()) return cert.status();
+    auto key = server::ReadPemFile("--tls-key", tls.key);
+    if (!key.ok()) return key.status();
+    ssl.pem_cert_chain = *std::move(cert);
+    ssl.pem_private_key = *std::move(key);
+  }
+  return grpc::SslCredentials(ssl);
+}
+
 struct Connection::InProcess {
   std::unique_ptr<InProcessServer> server;
 };
@@ -38,8 +64,12 @@ Connection::~Connection() {
 }
 
 absl::StatusOr<std::unique_ptr<Connection>> Connection::Open(
-    const std::string& server, std::chrono::milliseconds connect_timeout) {
+    const std::string& server, std::chrono::milliseconds connect_timeout, const ClientTls& tls) {
   std::unique_ptr<Connection> connection(new Connection());
+  if (server.empty() && tls.enabled()) {
+    return absl::InvalidArgumentError(
+        "--tls-ca, --tls-cert and --tls-key need --server (the in-process server needs no TLS)");
+  }
   if (server.empty()) {
     auto started = StartInProcessServer();
     if (!started.ok()) return started.status();
@@ -49,10 +79,11 @@ absl::StatusOr<std::unique_ptr<Connection>> Connection::Open(
     connection->target_ = "in-process";
   } else {
     if (auto status = CheckAddress(server); !status.ok()) return status;
+    auto credentials = MakeChannelCredentials(tls);
+    if (!credentials.ok()) return credentials.status();
     grpc::ChannelArguments args;
     args.SetMaxReceiveMessageSize(kMaxMessageBytes);
-    auto channel =
-        grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), args);
+    auto channel = grpc::CreateCustomChannel(server, *credentials, args);
     // Fail fast: wait for READY, give up at the first TRANSIENT_FAILURE or the timeout.
     const auto deadline = std::chrono::system_clock::now() + connect_timeout;
     grpc_connectivity_state state = channel->GetState(/*try_to_connect=*/true);
@@ -60,7 +91,10 @@ absl::StatusOr<std::unique_ptr<Connection>> Connection::Open(
       if (state == GRPC_CHANNEL_TRANSIENT_FAILURE || state == GRPC_CHANNEL_SHUTDOWN) {
         return absl::UnavailableError(
             absl::StrCat("cannot reach the armbench server at ", server,
-                         " (connection failed; is armbench-server running there?)"));
+                         tls.enabled() ? " (connection or TLS handshake failed; is armbench-server "
+                                         "running there with TLS, signed by --tls-ca?)"
+                                       : " (connection failed; is armbench-server running there, "
+                                         "without TLS?)"));
       }
       if (!channel->WaitForStateChange(state, deadline)) {
         return absl::DeadlineExceededError(absl::StrCat(

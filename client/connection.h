@@ -14,13 +14,30 @@
 
 namespace armbench::client {
 
+/// TLS towards a remote server (--tls-ca, --tls-cert, --tls-key); all empty: plaintext.
+struct ClientTls {
+  std::string ca;    ///< PEM file of the CA that signed the server's certificate; empty with
+                     ///< cert/key set: the system's trusted roots
+  std::string cert;  ///< mutual TLS: this client's certificate (PEM); needs `key`
+  std::string key;   ///< its private key (PEM)
+  bool enabled() const { return !ca.empty() || !cert.empty() || !key.empty(); }
+};
+
+/// The channel credentials for `tls`: insecure when it is empty, else TLS verifying the server
+/// against `tls.ca` and presenting the client certificate if one is given. File errors name the
+/// flag ("--tls-ca: cannot read 'ca.pem': No such file or directory").
+absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> MakeChannelCredentials(
+    const ClientTls& tls);
+
 class Connection {
  public:
   /// `server` empty: start an in-process server; else "host:port", checked reachable within
-  /// `connect_timeout` (an unreachable server is an error naming the address).
+  /// `connect_timeout` (an unreachable server is an error naming the address), over TLS when
+  /// `tls` says so (a TLS handshake that fails is reported as unreachable, naming TLS).
   static absl::StatusOr<std::unique_ptr<Connection>> Open(
       const std::string& server,
-      std::chrono::milliseconds connect_timeout = std::chrono::seconds(5));
+      std::chrono::milliseconds connect_timeout = std::chrono::seconds(5),
+      const ClientTls& tls = {});
   ~Connection();
 
   v1::ArmBench::Stub& stub() { return *stub_; }

@@ -46,6 +46,15 @@ int Main(int argc, char** argv) {
                  "armbench server host:port (default: start an in-process server)");
   app.add_option("--connect-timeout", connect_timeout_s, "seconds to wait for --server")
       ->check(kPositive);
+  armbench::client::ClientTls tls;
+  app.add_option("--tls-ca", tls.ca,
+                 "talk TLS to --server, trusting the CA in this PEM file (default: plaintext)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-cert", tls.cert,
+                 "mutual TLS: present this client certificate (PEM) to --server; needs --tls-key")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-key", tls.key, "the private key of --tls-cert (PEM)")
+      ->check(CLI::ExistingFile);
 
   armbench::client::RequestSpec spec;
   armbench::client::OutputOptions output;
@@ -99,7 +108,8 @@ int Main(int argc, char** argv) {
   // An unknown command is named as such (CLI11 would only say that one is required).
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--server" || arg == "--connect-timeout") {
+    if (arg == "--server" || arg == "--connect-timeout" || arg == "--tls-ca" ||
+        arg == "--tls-cert" || arg == "--tls-key") {
       ++i;
       continue;
     }
@@ -131,7 +141,7 @@ int Main(int argc, char** argv) {
   output.progress = !no_progress;
 
   auto connection = Connection::Open(
-      server, std::chrono::milliseconds(static_cast<long long>(connect_timeout_s * 1000)));
+      server, std::chrono::milliseconds(static_cast<long long>(connect_timeout_s * 1000)), tls);
   if (!connection.ok()) return Fail(std::string(connection.status().message()));
   Connection& c = **connection;
 
