@@ -12,8 +12,10 @@
 
 // Counts global operator new calls, so tests can check that a hot-path call does not allocate
 // (muparser's and the standard library's allocations go through it; Eigen's go to malloc and are
-// not seen here). Shared by the other scenes tests of this executable. Only new is replaced:
-// libstdc++'s default operator delete is free(), which matches the malloc below.
+// not seen here). Shared by the other scenes tests of this executable. The matching deletes are
+// replaced too: that the default delete happens to be free() is libstdc++'s detail, and under
+// ASan (make test-sanitize) it is not (a new from malloc freed by ASan's delete is an
+// alloc-dealloc mismatch).
 namespace armbench::scenes::alloc_count {
 std::atomic<long long> g_new_calls{0};
 }  // namespace armbench::scenes::alloc_count
@@ -23,6 +25,8 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
   throw std::bad_alloc();
 }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace armbench::scenes {
 namespace {

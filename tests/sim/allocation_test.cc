@@ -11,6 +11,19 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+#if defined(__SANITIZE_ADDRESS__)
+// Under ASan (make test-sanitize) malloc is ASan's own, and interposing it would hand ASan
+// pointers it never allocated: count through its allocation hook instead, which sees every
+// allocation (operator new, Eigen's aligned_malloc, calloc, realloc) the same way.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(
+    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
+namespace {
+void CountAllocation(const volatile void*, std::size_t) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+const int g_hook_installed = __sanitizer_install_malloc_and_free_hooks(CountAllocation, nullptr);
+}  // namespace
+#else
 // Interpose glibc's allocator: counts operator new, Eigen's aligned_malloc and everything else.
 extern "C" {
 void* __libc_malloc(std::size_t size);
@@ -29,6 +42,7 @@ void* realloc(void* p, std::size_t size) {
   return __libc_realloc(p, size);
 }
 }
+#endif
 
 namespace armbench::sim {
 namespace {
