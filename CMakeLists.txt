@@ -16,6 +16,31 @@ endif()
 
 include(cmake/dependencies.cmake)
 
+# `make test-sanitize`: every target with AddressSanitizer and UndefinedBehaviorSanitizer, any
+# UB report fatal, asserts on (configure with CMAKE_BUILD_TYPE=Debug: -O1, no NDEBUG).
+# The Debian libraries (gRPC, abseil, protobuf, Bullet) are not instrumented: ASan still sees
+# every access our code makes, and their allocations go through its malloc.
+# float-cast-overflow (a double out of an integer's range, cast) is part of clang's "undefined"
+# but not of GCC's: named explicitly.
+option(ARMBENCH_SANITIZE "build with -fsanitize=address,undefined" OFF)
+if(ARMBENCH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+endif()
+
+# `make fuzz`: the libFuzzer targets of tests/fuzz/ with clang (Debian's clang-14), everything
+# they link instrumented for coverage, ASan and UBSan.
+option(ARMBENCH_FUZZ "build the libFuzzer targets (needs clang)" OFF)
+if(ARMBENCH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ARMBENCH_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Warnings as an interface target, linked PRIVATE by every armbench target.
 add_library(armbench_warnings INTERFACE)
 add_library(armbench::warnings ALIAS armbench_warnings)

@@ -3,7 +3,17 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: deps configure build test bench demo clean
+SANITIZE_BUILD ?= build-sanitize
+# Every sanitizer report fails its test: ASan reports and leaks abort, UBSan halts with a stack.
+SANITIZE_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1:$(ASAN_OPTIONS) \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:$(UBSAN_OPTIONS) \
+  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp:print_suppressions=0:$(LSAN_OPTIONS)
+
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS = request scenario_file
+
+.PHONY: deps configure build test test-sanitize fuzz bench demo clean
 
 deps:
 	@missing=$$(grep -v '^#' packages.txt | while read -r p; do \
@@ -24,6 +34,32 @@ build: configure
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
+# Every test again, built with ASan + UBSan and asserts on (-O1, no NDEBUG), in build-sanitize/.
+# Tests labelled no-sanitize cannot run under ASan (see their LABELS for why).
+test-sanitize: deps
+	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
+	  -DARMBENCH_SANITIZE=ON
+	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
+	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) -LE no-sanitize
+
+# The libFuzzer targets (tests/fuzz/), built with clang-14 in build-fuzz/, each run for
+# FUZZ_SECONDS on its committed corpus (tests/fuzz/corpus/<target>/; what it finds new goes to
+# build-fuzz/corpus/). A crash, a UB or ASan report, a hang (> 10 s) or > 2 GB fails, leaving
+# the input in build-fuzz/artifacts/<target>/: add it to the corpus and a regression test.
+fuzz: deps
+	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=Debug \
+	  -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" -DARMBENCH_FUZZ=ON
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(FUZZ_TARGETS:%=armbench_%_fuzzer)
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p $(FUZZ_BUILD)/corpus/$$t $(FUZZ_BUILD)/artifacts/$$t; \
+	  echo "fuzzing $$t for $(FUZZ_SECONDS) s"; \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  $(FUZZ_BUILD)/tests/fuzz/armbench_$${t}_fuzzer -max_total_time=$(FUZZ_SECONDS) -timeout=10 \
+	    -rss_limit_mb=2048 -print_final_stats=1 -dict=tests/fuzz/$$t.dict \
+	    -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$t/ $(FUZZ_BUILD)/corpus/$$t tests/fuzz/corpus/$$t \
+	    || { echo "fuzz target $$t failed: its input is in $(FUZZ_BUILD)/artifacts/$$t/"; exit 1; }; \
+	done
+
 bench: build
 	$(BUILD)/bench/armbench_bench
 
@@ -37,4 +73,4 @@ demo: build
 	  --controllers proposed,proposed_known,song_huang --out out/paper-mimo2-reversed
 
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) $(SANITIZE_BUILD) $(FUZZ_BUILD)

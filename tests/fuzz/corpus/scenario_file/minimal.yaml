@@ -1,0 +1,3 @@
+
+preset: paper-arm3
+options: {duration: 0.5}

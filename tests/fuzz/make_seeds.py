@@ -1,0 +1,119 @@
+#!/usr/bin/env python3
+"""Regenerates the fuzz targets' seed corpora and dictionaries (tests/fuzz/), from the presets'
+resolved requests as the armbench CLI shows them. Not run by the build: its output is
+committed. Needs the build's Python stubs and python3-yaml:
+
+    PYTHONPATH=build/proto/python /usr/bin/python3 tests/fuzz/make_seeds.py build/client/armbench
+
+Seeds: request/ holds each preset's resolved request in protobuf text format, with each
+controller, as a SimulateRequest and as one CompareRequest (first line "compare"); and a few
+small hand-made ones. scenario_file/ holds the same requests as scenario files, each with a
+--set line in front (the first line; empty: none).
+"""
+import hashlib
+import json
+import os
+import subprocess
+import sys
+
+import yaml
+from google.protobuf import json_format, text_format
+from armbench.v1 import armbench_pb2 as pb
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+armbench = sys.argv[1]
+CONTROLLERS = [f.name for f in pb.Controller.DESCRIPTOR.oneofs_by_name["params"].fields]
+
+
+def cli(*args):
+    return subprocess.run([armbench, *args], check=True, capture_output=True, text=True).stdout
+
+
+def strings_as_strings(value, descriptor):
+    """YAML reads an expression such as `rho: 1` as a number: make string fields strings."""
+    if isinstance(value, dict) and descriptor is not None:
+        for key, item in value.items():
+            field = descriptor.fields_by_name.get(key)
+            if field is None:
+                continue
+            if field.type == field.TYPE_STRING:
+                value[key] = [str(v) for v in item] if isinstance(item, list) else str(item)
+            elif field.message_type is not None:
+                for element in item if isinstance(item, list) else [item]:
+                    strings_as_strings(element, field.message_type)
+    return value
+
+
+def write(corpus, name, text):
+    d = os.path.join(HERE, "corpus", corpus)
+    os.makedirs(d, exist_ok=True)
+    with open(os.path.join(d, name), "w") as f:
+        f.write(text)
+
+
+presets = [line.split()[0] for line in cli("list", "presets").splitlines()[1:] if line.strip()]
+for preset in presets:
+    for controller in CONTROLLERS:
+        shown = cli("show-preset", preset, "--controller", controller)
+        request = json_format.ParseDict(
+            strings_as_strings(yaml.safe_load(shown), pb.SimulateRequest.DESCRIPTOR),
+            pb.SimulateRequest())
+        write("request", f"{preset}-{controller}.txtpb", text_format.MessageToString(request))
+        write("scenario_file", f"{preset}-{controller}.yaml", "\n" + shown)
+    compare = pb.CompareRequest(preset=preset)
+    for controller in CONTROLLERS:
+        getattr(compare.runs.add(label=controller).controller, controller).SetInParent()
+    compare.options.duration = 1.0
+    write("request", f"{preset}-compare.txtpb", "compare\n" + text_format.MessageToString(compare))
+
+# Small ones: each field alone is a short path for the mutator to start from.
+small = {
+    "preset-only.txtpb": 'preset: "paper-arm3"\n',
+    "mimo-short.txtpb": 'preset: "paper-mimo2"\noptions { duration: 0.01 }\ncontroller { proposed {} }\n',
+    "fault-expression.txtpb": 'preset: "paper-arm3"\noptions { duration: 0.01 }\n'
+                              'faults { actuators { segments { t_start: 0 rho: "0.5+0.1*sin(t)" epsilon: "0.2*q1" } } }\n',
+    "empty.txtpb": "",
+}
+for name, text in small.items():
+    write("request", name, text)
+sets = ["controller.proposed.k=50", "scene.q0=[0.1,0.2,0.3]", "faults.actuators.1.segments.0.rho=0.5",
+        "options.duration=", "faults.polarity=negative", "faults.actuators[0].segments[1].t_start=2"]
+base = cli("show-preset", "paper-arm3")
+for i, flag in enumerate(sets):
+    write("scenario_file", f"set-{i}.yaml", flag + "\n" + base)
+write("scenario_file", "minimal.yaml", "\npreset: paper-arm3\noptions: {duration: 0.5}\n")
+
+# Dictionaries: every field name (text format "name:" / "name {", YAML "name:"), enum value.
+names, values = set(), set()
+def walk(descriptor, seen):
+    if descriptor.full_name in seen:
+        return
+    seen.add(descriptor.full_name)
+    for field in descriptor.fields:
+        names.add(field.name)
+        if field.enum_type:
+            values.update(v.name for v in field.enum_type.values)
+        if field.message_type:
+            walk(field.message_type, seen)
+for message in (pb.SimulateRequest, pb.CompareRequest):
+    walk(message.DESCRIPTOR, set())
+with open(os.path.join(HERE, "request.dict"), "w") as f:
+    f.write("# Field names and enum values of v1.SimulateRequest/CompareRequest (make_seeds.py)\n")
+    for n in sorted(names):
+        f.write(f'"{n}: "\n"{n} {{ "\n')
+    for v in sorted(values):
+        f.write(f'"{v}"\n')
+    for token in ["compare\\x0a", "nan", "inf", "-inf", "1e308", "5e-324", "-2147483648",
+                  "9223372036854775807", "\\x00"]:
+        f.write(f'"{token}"\n')
+with open(os.path.join(HERE, "scenario_file.dict"), "w") as f:
+    f.write("# Field names, enum suffixes and YAML tokens for scenario files (make_seeds.py)\n")
+    for n in sorted(names):
+        f.write(f'"{n}: "\n"{n}."\n')
+    for v in sorted(values):
+        f.write(f'"{v}"\n"{v.split("_", 1)[-1].lower()}"\n')
+    for token in ["=", "[", "]", "{", "}", ": ", "- ", "&a ", "*a", "<<: ", "!!str ", "---",
+                  "...", ".nan", ".inf", "~", "null", "0x10", "1e999", "-2147483648",
+                  "18446744073709551616", "\\x0a  "]:
+        f.write(f'"{token}"\n')
+print(f"{len(presets)} presets, {len(CONTROLLERS)} controllers")
