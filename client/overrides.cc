@@ -76,7 +76,7 @@ absl::Status ApplyAt(YAML::Node node, const YAML::Node& base, const SetOverride&
     }
     if (!node[index].IsDefined() || node[index].IsNull()) node[index] = fresh();
     const YAML::Node base_child =
-        base.IsSequence() && index < base.size() ? base[index] : YAML::Node();
+        base.IsDefined() && base.IsSequence() && index < base.size() ? base[index] : YAML::Node();
     return ApplyAt(node[index], base_child, set, i + 1);
   }
   // A mapping (or null, which becomes one).
@@ -88,7 +88,9 @@ absl::Status ApplyAt(YAML::Node node, const YAML::Node& base, const SetOverride&
     }
     return absl::OkStatus();
   }
-  const YAML::Node base_child = base.IsMap() ? base[key] : YAML::Node();
+  // A key the base lacks gives yaml-cpp's invalid node, whose IsMap() throws: test IsDefined()
+  // first (found by the scenario-file fuzzer: --set through a key the preset does not have).
+  const YAML::Node base_child = base.IsDefined() && base.IsMap() ? base[key] : YAML::Node();
   if (!node[key].IsDefined() || node[key].IsNull()) {
     node[key] = next_is_index && base_child.IsSequence() ? YAML::Clone(base_child) : fresh();
   }

@@ -79,5 +79,20 @@ TEST(SetOverride, AListThePresetHoldsStartsAsThePresetsList) {
   EXPECT_EQ(base["faults"]["actuators"][1]["segments"][1]["rho"].Scalar(), "c");
 }
 
+// Found by the scenario-file fuzzer: a path through a key the preset lacks, two levels deep,
+// threw yaml-cpp's InvalidNode (the CLI printed "internal error: invalid node").
+TEST(SetOverride, APathThroughAKeyThePresetLacksIsSetNotThrown) {
+  const YAML::Node base = YAML::Load("controller: {proposed: {k: 1}}\nfaults: {polarity: x}");
+  absl::Status status;
+  YAML::Node root;
+  ASSERT_NO_THROW(root = Apply("preset: p", {"controller.proposed.nope.x=1"}, &status, base));
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(root["controller"]["proposed"]["nope"]["x"].Scalar(), "1");
+  ASSERT_NO_THROW(root = Apply("preset: p", {"faults.actuators.1.segments.0.rho=0.5"}, &status,
+                               base));
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(root["faults"]["actuators"][1]["segments"][0]["rho"].Scalar(), "0.5");
+}
+
 }  // namespace
 }  // namespace armbench::client
