@@ -12,17 +12,10 @@ std::atomic<long> g_allocations{0};
 }  // namespace
 
 #if defined(__SANITIZE_ADDRESS__)
-// Under ASan (make test-sanitize) malloc is ASan's own, and interposing it would hand ASan
-// pointers it never allocated: count through its allocation hook instead, which sees every
-// allocation (operator new, Eigen's aligned_malloc, calloc, realloc) the same way.
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
-namespace {
-void CountAllocation(const volatile void*, std::size_t) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-const int g_hook_installed = __sanitizer_install_malloc_and_free_hooks(CountAllocation, nullptr);
-}  // namespace
+// Under ASan (make test-sanitize) malloc is ASan's own: interposing it would hand ASan pointers
+// it never allocated, and its allocation hook is not called for every allocation in GCC 12's
+// runtime. The counting tests skip there; make test runs them.
+constexpr bool kCounting = false;
 #else
 // Interpose glibc's allocator: counts operator new, Eigen's aligned_malloc and everything else.
 extern "C" {
@@ -42,6 +35,7 @@ void* realloc(void* p, std::size_t size) {
   return __libc_realloc(p, size);
 }
 }
+constexpr bool kCounting = true;
 #endif
 
 namespace armbench::sim {
@@ -63,6 +57,7 @@ long AllocationsOfARun(std::string_view preset, controllers::ControllerKind cont
 }
 
 TEST(Allocation, TheCounterSeesAllocations) {
+  if (!kCounting) GTEST_SKIP() << "allocation counting needs the uninstrumented malloc";
   const long before = g_allocations.load();
   auto* v = new Eigen::VectorXd(64);  // operator new and Eigen's aligned malloc: two
   const long after = g_allocations.load();
@@ -71,6 +66,7 @@ TEST(Allocation, TheCounterSeesAllocations) {
 }
 
 TEST(Allocation, TheClosedLoopDoesNotAllocatePerStep) {
+  if (!kCounting) GTEST_SKIP() << "allocation counting needs the uninstrumented malloc";
   using controllers::ControllerKind;
   for (auto [preset, controller] :
        {std::pair{"paper-arm3", ControllerKind::kProposed},
