@@ -16,6 +16,7 @@
 #include <string_view>
 
 #include "armbench/v1/armbench.pb.h"
+#include "base/field_path.h"
 #include "server/options.h"
 #include "server/translate.h"
 #include "sim/simulation.h"
@@ -58,7 +59,8 @@ absl::StatusOr<ResolvedRun> Resolve(const Request& r) {
 void Simulate(const armbench::v1::SimulateRequest& request) {
   auto run = Resolve(request);
   if (!run.ok()) return;
-  if (!armbench::server::ApplyController(request.controller(), "", &run->scenario).ok()) return;
+  const auto path = armbench::base::FieldPath().Field("controller");
+  if (!armbench::server::ApplyController(request.controller(), path, &run->scenario).ok()) return;
   BuildAndStep(run->scenario);
 }
 
@@ -70,8 +72,8 @@ void Compare(const armbench::v1::CompareRequest& request) {
   for (const armbench::v1::ComparedRun& compared : request.runs()) {
     if (!armbench::server::HasController(compared.controller())) return;
     ResolvedRun run = *base;
-    if (!armbench::server::ApplyController(compared.controller(), "runs[0].", &run.scenario)
-             .ok()) {
+    const auto path = armbench::base::FieldPath().Field("runs").Index(0).Field("controller");
+    if (!armbench::server::ApplyController(compared.controller(), path, &run.scenario).ok()) {
       return;
     }
     BuildAndStep(run.scenario);
