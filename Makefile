@@ -35,12 +35,14 @@ test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 # Every test again, built with ASan + UBSan and asserts on (-O1, no NDEBUG), in build-sanitize/.
-# Tests labelled no-sanitize cannot run under ASan (see their LABELS for why).
+# Not repeated here: the ctest labelled paper (client.paper_suite, bench/paper.yaml through the
+# CLI: its 20 s runs are the slowest thing under ASan), whose code paths the sim paper tests
+# (PaperArm3.*, PaperMimo2.*) run under ASan too.
 test-sanitize: deps
 	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
 	  -DARMBENCH_SANITIZE=ON
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
-	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) -LE no-sanitize
+	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) -LE paper
 
 # The libFuzzer targets (tests/fuzz/), built with clang-14 in build-fuzz/, each run for
 # FUZZ_SECONDS on its committed corpus (tests/fuzz/corpus/<target>/; what it finds new goes to
