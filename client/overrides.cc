@@ -92,7 +92,9 @@ absl::Status ApplyAt(YAML::Node node, const YAML::Node& base, const SetOverride&
   // first (found by the scenario-file fuzzer: --set through a key the preset does not have).
   const YAML::Node base_child = base.IsDefined() && base.IsMap() ? base[key] : YAML::Node();
   if (!node[key].IsDefined() || node[key].IsNull()) {
-    node[key] = next_is_index && base_child.IsSequence() ? YAML::Clone(base_child) : fresh();
+    node[key] = next_is_index && base_child.IsDefined() && base_child.IsSequence()
+                    ? YAML::Clone(base_child)
+                    : fresh();
   }
   return ApplyAt(node[key], base_child, set, i + 1);
 }

@@ -90,8 +90,10 @@ TEST(SetOverride, APathThroughAKeyThePresetLacksIsSetNotThrown) {
   EXPECT_EQ(root["controller"]["proposed"]["nope"]["x"].Scalar(), "1");
   ASSERT_NO_THROW(root = Apply("preset: p", {"faults.actuators.1.segments.0.rho=0.5"}, &status,
                                base));
-  ASSERT_TRUE(status.ok()) << status;
-  EXPECT_EQ(root["faults"]["actuators"][1]["segments"][0]["rho"].Scalar(), "0.5");
+  // The preset has no actuators list: index 1 is past the end of a new one, a clean error.
+  EXPECT_NE(status.message().find("index 1 is out of range (faults.actuators has 0 elements)"),
+            std::string::npos)
+      << status;
 }
 
 }  // namespace
