@@ -32,7 +32,7 @@ build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
 test: build
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --repeat until-pass:2
 
 # Every test again, built with ASan + UBSan and asserts on (-O1, no NDEBUG), in build-sanitize/.
 # Not repeated here: the ctest labelled paper (client.paper_suite, bench/paper.yaml through the

@@ -5,22 +5,38 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <optional>
+#include <sstream>
 
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+#include <unistd.h>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "client/interrupt.h"
+#include "client/manifest.h"
 #include "client/plots.h"
+#include "client/study_command.h"
+#include "client/study_output.h"
+#include "client/study_spec.h"
 #include "client/progress.h"
 #include "client/runner.h"
-#include "client/scenario_file.h"
 #include "client/suite.h"
 #include "client/summary.h"
 #include "client/table.h"
 #include "client/trajectory_csv.h"
+#include "server/scenario_file.h"
 
 namespace armbench::client {
 namespace {
+
+using server::MessageToYamlText;
+using server::MessageToJson;
 
 using Clock = std::chrono::steady_clock;
 
@@ -68,15 +84,6 @@ class PresetCatalog {
   std::optional<absl::StatusOr<v1::ListPresetsResponse>> fetched_;
 };
 
-// The preset's resolved request as a YAML tree (for --set paths into its lists).
-PresetTreeFn PresetTrees(PresetCatalog& presets) {
-  return [&presets](const std::string& name) -> absl::StatusOr<YAML::Node> {
-    auto found = presets.Find(name);
-    if (!found.ok()) return found.status();
-    return MessageToYaml((*found)->scenario());
-  };
-}
-
 absl::Status MakeDir(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -97,6 +104,22 @@ absl::StatusOr<StreamOptions> Prepare(PresetCatalog& presets, Request& request,
     preset = *found;
   }
   if (output.sample_rate_hz > 0) {
+    // A flag and a field of the file (or a --set, which the server applies) never fight
+    // silently.
+    std::string decimation;
+    if (request.options().has_decimation()) decimation = absl::StrCat(request.options().decimation());
+    for (const std::string& set : request.set()) {
+      if (absl::StartsWith(set, "options.decimation=")) {
+        decimation = set.substr(std::string("options.decimation=").size());
+      }
+    }
+    if (!decimation.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--sample-rate conflicts with options.decimation = ", decimation,
+          " (set by the scenario file or --set); give one of them"));
+    }
+  }
+  if (output.sample_rate_hz > 0) {
     const v1::RunOptions& options = request.options();
     const double dt = options.has_dt() ? options.dt()
                       : preset        ? preset->scenario().options().dt()
@@ -104,6 +127,7 @@ absl::StatusOr<StreamOptions> Prepare(PresetCatalog& presets, Request& request,
     ApplySampleRate(output.sample_rate_hz, dt, request.mutable_options());
   }
   if (auto status = MakeDir(output.out_dir); !status.ok()) return status;
+  if (auto status = RemovePreviousRun(output.out_dir); !status.ok()) return status;
   StreamOptions stream;
   stream.out_dir = output.out_dir;
   stream.progress = output.progress && Progress::StderrIsTerminal();
@@ -111,8 +135,9 @@ absl::StatusOr<StreamOptions> Prepare(PresetCatalog& presets, Request& request,
   return stream;
 }
 
-void Figures(const std::string& out_dir, const std::string& title,
-             const std::vector<RunRecord>& runs) {
+// Draws the figures; returns the files written (figures, plot.gp, gnuplot.log) for the manifest.
+std::vector<std::string> Figures(const std::string& out_dir, const std::string& title,
+                                 const std::vector<RunRecord>& runs) {
   FigureSet set;
   set.out_dir = out_dir;
   set.title = title;
@@ -139,20 +164,22 @@ void Figures(const std::string& out_dir, const std::string& title,
   }
   if (set.series.empty()) {
     std::fprintf(stderr, "armbench: note: no samples were recorded, so no figures\n");
-    return;
+    return {};
   }
   auto files = WriteFigures(set);
+  const std::vector<std::string> scripts = {(std::filesystem::path(out_dir) / "plot.gp").string(),
+                                            (std::filesystem::path(out_dir) / "gnuplot.log").string()};
   if (absl::IsNotFound(files.status())) {
     std::fprintf(stderr,
                  "armbench: note: gnuplot not found (Debian: apt-get install gnuplot-nox); "
                  "figures skipped, data written to %s\n",
                  out_dir.c_str());
-    return;
+    return scripts;
   }
   if (!files.ok()) {
     std::fprintf(stderr, "armbench: note: %s; figures skipped, data written to %s\n",
                  std::string(files.status().message()).c_str(), out_dir.c_str());
-    return;
+    return scripts;
   }
   std::vector<std::string> stems;
   for (const std::string& f : *files) {
@@ -160,6 +187,8 @@ void Figures(const std::string& out_dir, const std::string& title,
     if (stems.empty() || stems.back() != stem) stems.push_back(stem);
   }
   std::printf("figures: %s/{%s}.{png,svg}\n", out_dir.c_str(), absl::StrJoin(stems, ",").c_str());
+  files->insert(files->end(), scripts.begin(), scripts.end());
+  return *files;
 }
 
 std::string Describe(const RunRecord& run) {
@@ -167,6 +196,25 @@ std::string Describe(const RunRecord& run) {
   return absl::StrFormat("%s: %s at t = %g s, %d steps, %d samples, %.2f s wall%s", run.label,
                          EndReasonName(s.reason()), s.end_time(), s.steps(), s.samples(),
                          s.wall_time_s(), s.detail().empty() ? "" : absl::StrCat(" (", s.detail(), ")"));
+}
+
+// A diverged run is not a success: its own exit status, said on stderr.
+int ExitStatusOf(const RunRecord& run) {
+  if (run.summary.reason() != v1::END_REASON_DIVERGED) return 0;
+  std::fprintf(stderr, "armbench: the run diverged at t = %g s%s (exit status %d)\n",
+               run.summary.end_time(),
+               run.summary.detail().empty() ? "" : absl::StrCat(": ", run.summary.detail()).c_str(),
+               kExitRunDiverged);
+  return kExitRunDiverged;
+}
+
+// After Ctrl-C: the data and a summary marked cancelled are written, no figures.
+int InterruptedExit(const std::string& out_dir) {
+  std::fprintf(stderr,
+               "armbench: interrupted: what was recorded is in %s (summary marked cancelled, "
+               "no figures) (exit status %d)\n",
+               out_dir.c_str(), kExitInterrupted);
+  return kExitInterrupted;
 }
 
 }  // namespace
@@ -209,7 +257,7 @@ absl::StatusOr<int> ListControllers(Connection& connection, const std::string& p
 }
 
 absl::StatusOr<int> ShowPreset(Connection& connection, const std::string& name,
-                               const std::string& controller) {
+                               const std::string& controller, const ShowOptions& options) {
   PresetCatalog presets(connection);
   auto found = presets.Find(name);
   if (!found.ok()) return found.status();
@@ -236,10 +284,30 @@ absl::StatusOr<int> ShowPreset(Connection& connection, const std::string& name,
           absl::StrCat("preset '", name, "' has no tuning of controller '", controller, "'"));
     }
   }
+  if (options.standalone) {
+    // Means what it says: no preset to fall back to, so no clear_* flags are needed (an absent
+    // or empty list is empty) and the sample rate is the run's to choose.
+    request.clear_preset();
+    request.mutable_faults()->clear_clear_actuators();
+    request.mutable_faults()->clear_clear_disturbances();
+    request.mutable_faults()->clear_clear_saturation_limits();
+    request.mutable_options()->clear_decimation();
+  }
+  if (options.sample_rate_hz > 0) {
+    request.mutable_options()->clear_decimation();
+    ApplySampleRate(options.sample_rate_hz, request.options().dt(), request.mutable_options());
+  }
   auto text = MessageToYamlText(
-      request, absl::StrCat("armbench scenario: preset ", preset.name(), ", fully resolved\n",
-                            preset.description(),
-                            "\nRun it: armbench run --scenario THIS.yaml --out DIR"));
+      request,
+      options.standalone
+          ? absl::StrCat("armbench scenario: standalone copy of preset ", preset.name(),
+                         " (no preset fallback: a deleted list is empty; options.decimation ",
+                         options.sample_rate_hz > 0 ? "from --sample-rate" : "unset: every step",
+                         ")\n", preset.description(),
+                         "\nRun it: armbench run --scenario THIS.yaml --out DIR [--sample-rate HZ]")
+          : absl::StrCat("armbench scenario: preset ", preset.name(), ", fully resolved\n",
+                         preset.description(),
+                         "\nRun it: armbench run --scenario THIS.yaml --out DIR"));
   if (!text.ok()) return text.status();
   std::fputs(text->c_str(), stdout);
   return 0;
@@ -249,9 +317,9 @@ absl::StatusOr<int> RunCommand(Connection& connection, const RequestSpec& spec,
                                const OutputOptions& output) {
   const auto start = Clock::now();
   PresetCatalog presets(connection);
-  auto tree = BuildRequestTree(spec, PresetTrees(presets));
+  auto tree = BuildRequestTree(spec);
   if (!tree.ok()) return tree.status();
-  auto request = ToSimulateRequest(*tree, TreeSource(spec));
+  auto request = ToSimulateRequest(*tree, TreeSource(spec), spec.sets);
   if (!request.ok()) return request.status();
   auto stream = Prepare(presets, *request, output, "run");
   if (!stream.ok()) return stream.status();
@@ -264,11 +332,46 @@ absl::StatusOr<int> RunCommand(Connection& connection, const RequestSpec& spec,
   std::printf("%s\n\n%s", Describe(run).c_str(), FormatMetricsTable(*runs).c_str());
   std::printf("\nwrote %s (%lld rows), %s\n", run.csv_path.c_str(),
               static_cast<long long>(run.rows), summary_path.c_str());
+  std::vector<std::string> written = {summary_path, run.csv_path};
+  if (output.plots && !Interrupted()) {
+    const auto figures =
+        Figures(output.out_dir, run.header.scenario().preset().empty()
+                                    ? run.label
+                                    : absl::StrCat(run.header.scenario().preset(), ", ", run.label),
+                *runs);
+    written.insert(written.end(), figures.begin(), figures.end());
+  }
+  if (auto status = WriteManifest(output.out_dir, "run", written); !status.ok()) return status;
+  if (Interrupted()) return InterruptedExit(output.out_dir);
+  return ExitStatusOf(run);
+}
+
+absl::StatusOr<int> StabilityCommand(Connection& connection, const RequestSpec& spec,
+                                     const std::vector<std::string>& controllers,
+                                     const StabilitySettings& settings,
+                                     const OutputOptions& output) {
+  const auto start = Clock::now();
+  PresetCatalog presets(connection);
+  auto tree = BuildRequestTree(spec);
+  if (!tree.ok()) return tree.status();
+  auto compare = ToCompareRequest(*tree, controllers, TreeSource(spec), spec.sets);
+  if (!compare.ok()) return compare.status();
+  const v1::StabilityRequest request = ToStabilityRequest(*compare, settings);
+  grpc::ClientContext context;  // no deadline: a study takes as long as its runs
+  v1::StabilityResponse response;
+  const grpc::Status status = connection.stub().Stability(&context, request, &response);
+  if (!status.ok()) return absl::UnknownError(DescribeRpcError(status, connection.target()));
+  std::printf("stability %s: %s (%.2f s wall)\n\n%s",
+              request.preset().empty() ? "scenario" : request.preset().c_str(),
+              absl::StrJoin(controllers, ", ").c_str(), Since(start),
+              FormatStabilityTable(response).c_str());
   if (output.plots) {
-    Figures(output.out_dir, run.header.scenario().preset().empty()
-                                ? run.label
-                                : absl::StrCat(run.header.scenario().preset(), ", ", run.label),
-            *runs);
+    auto files = WriteStabilityFigures(response, output.out_dir);
+    if (files.ok()) {
+      std::printf("\nfigures: %s\n", absl::StrJoin(*files, ", ").c_str());
+    } else {
+      std::fprintf(stderr, "armbench: no figure: %s\n", std::string(files.status().message()).c_str());
+    }
   }
   return 0;
 }
@@ -278,9 +381,9 @@ absl::StatusOr<int> CompareCommand(Connection& connection, const RequestSpec& sp
                                    const OutputOptions& output) {
   const auto start = Clock::now();
   PresetCatalog presets(connection);
-  auto tree = BuildRequestTree(spec, PresetTrees(presets));
+  auto tree = BuildRequestTree(spec);
   if (!tree.ok()) return tree.status();
-  auto request = ToCompareRequest(*tree, controllers, TreeSource(spec));
+  auto request = ToCompareRequest(*tree, controllers, TreeSource(spec), spec.sets);
   if (!request.ok()) return request.status();
   auto stream = Prepare(presets, *request, output, "compare");
   if (!stream.ok()) return stream.status();
@@ -292,40 +395,202 @@ absl::StatusOr<int> CompareCommand(Connection& connection, const RequestSpec& sp
   if (auto status = WriteCompareSummary(summary_path, preset, *runs, Since(start)); !status.ok()) {
     return status;
   }
+  std::vector<std::string> labels;
+  for (const v1::ComparedRun& run : request->runs()) labels.push_back(run.label());
   std::printf("compare %s: %s (%.2f s wall)\n\n%s", preset.empty() ? "scenario" : preset.c_str(),
-              absl::StrJoin(controllers, ", ").c_str(), Since(start),
+              absl::StrJoin(labels, ", ").c_str(), Since(start),
               FormatMetricsTable(*runs).c_str());
   std::printf("\nwrote %s/{%s}/trajectory.csv, %s\n", output.out_dir.c_str(),
-              absl::StrJoin(controllers, ",").c_str(), summary_path.c_str());
-  if (output.plots) Figures(output.out_dir, preset.empty() ? "comparison" : preset, *runs);
+              absl::StrJoin(labels, ",").c_str(), summary_path.c_str());
+  std::vector<std::string> written = {summary_path};
+  for (const RunRecord& run : *runs) written.push_back(run.csv_path);
+  if (output.plots && !Interrupted()) {
+    const auto figures = Figures(output.out_dir, preset.empty() ? "comparison" : preset, *runs);
+    written.insert(written.end(), figures.begin(), figures.end());
+  }
+  if (auto status = WriteManifest(output.out_dir, "compare", written); !status.ok()) return status;
+  if (Interrupted()) return InterruptedExit(output.out_dir);
   return 0;
 }
 
-absl::StatusOr<int> BenchCommand(Connection& connection, const std::string& suite_path,
-                                 const std::string& junit_path, bool progress) {
+namespace {
+
+namespace pb = google::protobuf;
+
+// A bench summary.json (of `bench --out`): case → label → the run's end and metrics.
+using BenchRuns = std::map<std::string, std::map<std::string, RunRecord>>;
+
+absl::StatusOr<BenchRuns> LoadBenchSummary(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrCat("--baseline ", path, ": cannot read"));
+  std::ostringstream text;
+  text << in.rdbuf();
+  pb::Struct root;
+  if (!pb::util::JsonStringToMessage(text.str(), &root).ok() ||
+      !root.fields().contains("cases")) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--baseline ", path, ": not a summary.json of `armbench bench --out` (no 'cases')"));
+  }
+  BenchRuns out;
+  for (const auto& [name, c] : root.fields().at("cases").struct_value().fields()) {
+    if (!c.struct_value().fields().contains("runs")) continue;
+    for (const auto& [label, run] : c.struct_value().fields().at("runs").struct_value().fields()) {
+      RunRecord record;
+      record.label = label;
+      const auto& f = run.struct_value().fields();
+      v1::EndReason reason = v1::END_REASON_UNSPECIFIED;
+      if (f.contains("end_reason")) {
+        v1::EndReason_Parse("END_REASON_" + absl::AsciiStrToUpper(f.at("end_reason").string_value()),
+                            &reason);
+      }
+      record.summary.set_reason(reason);
+      if (f.contains("metrics")) {
+        for (const auto& [metric, value] : f.at("metrics").struct_value().fields()) {
+          if (value.has_number_value()) (*record.summary.mutable_metrics())[metric] = value.number_value();
+        }
+      }
+      out[name][label] = std::move(record);
+    }
+  }
+  return out;
+}
+
+pb::Value RunValue(const RunRecord& run) {
+  pb::Value v;
+  auto& f = *v.mutable_struct_value()->mutable_fields();
+  f["end_reason"].set_string_value(EndReasonName(run.summary.reason()));
+  f["end_time"].set_number_value(run.summary.end_time());
+  f["detail"].set_string_value(run.summary.detail());
+  auto& metrics = *f["metrics"].mutable_struct_value()->mutable_fields();
+  for (const auto& [name, value] : run.summary.metrics()) {
+    if (std::isfinite(value)) metrics[name].set_number_value(value);
+  }
+  return v;
+}
+
+// A study case's per-variant statistics (suite.h): failure_rate, completed, diverged, runs and
+// METRIC_mean, _std, ... over the completed runs.
+StudyStats VariantStats(const StudyOutcome& outcome) {
+  StudyStats stats;
+  std::map<std::string, std::map<std::string, std::vector<double>>> values;
+  for (const v1::SweepRun& run : outcome.runs) stats[run.variant()]["runs"] += 1;
+  for (const v1::SweepResponse& r : outcome.results) {
+    auto& s = stats[r.variant()];
+    s["finished"] += 1;
+    if (r.summary().reason() == v1::END_REASON_DIVERGED) s["diverged"] += 1;
+    if (r.summary().reason() != v1::END_REASON_COMPLETED) continue;
+    s["completed"] += 1;
+    for (const auto& [metric, value] : r.summary().metrics()) values[r.variant()][metric].push_back(value);
+  }
+  for (auto& [label, s] : stats) {
+    s.try_emplace("completed", 0);
+    s.try_emplace("diverged", 0);
+    s["failure_rate"] = s["finished"] > 0 ? (s["finished"] - s["completed"]) / s["finished"] : NAN;
+    for (const auto& [metric, list] : values[label]) {
+      const Aggregate a = Aggregated(list);
+      s[metric + "_mean"] = a.mean;
+      s[metric + "_std"] = a.std;
+      s[metric + "_median"] = a.median;
+      s[metric + "_p5"] = a.p5;
+      s[metric + "_p95"] = a.p95;
+      s[metric + "_min"] = a.min;
+      s[metric + "_max"] = a.max;
+    }
+  }
+  return stats;
+}
+
+}  // namespace
+
+absl::StatusOr<int> BenchCommand(Connection& connection, const BenchOptions& options) {
+  const std::string& suite_path = options.suite_path;
   auto suite = LoadSuite(suite_path);
   if (!suite.ok()) return suite.status();
-  std::printf("bench %s: %zu cases\n", suite->name.c_str(), suite->cases.size());
+  std::vector<const SuiteCase*> selected;
+  std::vector<std::string> names;
+  for (const SuiteCase& c : suite->cases) {
+    names.push_back(c.name);
+    if (options.case_name.empty() || c.name == options.case_name) selected.push_back(&c);
+  }
+  if (selected.empty()) {
+    return absl::NotFoundError(absl::StrCat("--case ", options.case_name, ": no such case in ",
+                                            suite_path, " (cases: ", absl::StrJoin(names, ", "),
+                                            ")"));
+  }
+  BenchRuns baseline;
+  if (!options.baseline_path.empty()) {
+    auto loaded = LoadBenchSummary(options.baseline_path);
+    if (!loaded.ok()) return loaded.status();
+    baseline = *std::move(loaded);
+  }
+  std::printf("bench %s: %zu cases\n", suite->name.c_str(), selected.size());
   std::vector<CaseResult> results;
   int checks = 0, passed = 0, errors = 0;
   PresetCatalog presets(connection);
-  for (const SuiteCase& c : suite->cases) {
+  pb::Struct bench_summary;
+  (*bench_summary.mutable_fields())["suite"].set_string_value(suite->name);
+  auto& case_values = *(*bench_summary.mutable_fields())["cases"].mutable_struct_value()->mutable_fields();
+  for (const SuiteCase* cp : selected) {
+    const SuiteCase& c = *cp;
     const auto start = Clock::now();
     CaseResult result;
     result.name = c.name;
+    std::fflush(stdout);
+    const auto report = [&](std::vector<CheckResult> found) {
+      for (CheckResult& r : found) {
+        ++checks;
+        passed += r.passed ? 1 : 0;
+        std::printf("  %s  %s   (%s)\n", r.passed ? "PASS" : "FAIL", r.text.c_str(),
+                    r.measured.c_str());
+        result.checks.push_back(std::move(r));
+      }
+    };
+    if (!c.study.empty()) {
+      // A study case: its statistics per variant.
+      const std::string dir =
+          options.out_dir.empty()
+              ? (std::filesystem::temp_directory_path() /
+                 absl::StrCat("armbench-bench-", ::getpid(), "-", c.name))
+                    .string()
+              : (std::filesystem::path(options.out_dir) / c.name).string();
+      absl::StatusOr<StudyOutcome> outcome = [&]() -> absl::StatusOr<StudyOutcome> {
+        auto spec = LoadStudySpec(c.study, c.sets);
+        if (!spec.ok()) return spec.status();
+        StudyOptions study;
+        study.out_dir = dir;
+        study.plots = !options.out_dir.empty();
+        study.progress = options.progress;
+        return RunStudy(connection, *std::move(spec), study);
+      }();
+      if (options.out_dir.empty()) std::filesystem::remove_all(dir);
+      result.time_s = Since(start);
+      std::printf("\n[%s] study %s  (%.1f s)\n", c.name.c_str(), c.study.c_str(), result.time_s);
+      if (!outcome.ok() || outcome->interrupted) {
+        result.error = outcome.ok() ? "interrupted" : std::string(outcome.status().message());
+        std::printf("  ERROR %s\n", result.error.c_str());
+        ++errors;
+      } else {
+        const StudyStats stats = VariantStats(*outcome);
+        for (const Expectation& e : c.expect) report(EvaluateStudy(e, stats));
+      }
+      results.push_back(std::move(result));
+      continue;
+    }
     RequestSpec spec;
     spec.scenario_tree = c.scenario;
     spec.preset = c.preset;
     spec.sets = c.sets;
-    std::fflush(stdout);
+    std::optional<v1::CompareRequest> request_used;
     absl::StatusOr<std::vector<RunRecord>> runs = [&]() -> absl::StatusOr<std::vector<RunRecord>> {
-      auto tree = BuildRequestTree(spec, PresetTrees(presets));
+      auto tree = BuildRequestTree(spec);
       if (!tree.ok()) return tree.status();
-      auto request = ToCompareRequest(*tree, c.controllers, absl::StrCat(suite_path, " case ", c.name));
+      auto request = ToCompareRequest(*tree, c.controllers,
+                                      absl::StrCat(suite_path, " case ", c.name), spec.sets);
       if (!request.ok()) return request.status();
       request->set_summary_only(true);
+      request_used = *request;
       StreamOptions stream;
-      stream.progress = progress && Progress::StderrIsTerminal();
+      stream.progress = options.progress && Progress::StderrIsTerminal();
       stream.progress_label = c.name;
       return RunCompare(connection, *request, stream);
     }();
@@ -336,20 +601,31 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const std::string& suit
       result.error = std::string(runs.status().message());
       std::printf("  ERROR %s\n", result.error.c_str());
       ++errors;
-    } else {
-      for (const RunRecord& run : *runs) {
-        if (run.summary.reason() != v1::END_REASON_COMPLETED) {
-          std::printf("  note  %s\n", Describe(run).c_str());
-        }
+      results.push_back(std::move(result));
+      continue;
+    }
+    pb::Value& values = case_values[c.name];
+    auto& run_values = *(*values.mutable_struct_value()->mutable_fields())["runs"].mutable_struct_value()->mutable_fields();
+    for (const RunRecord& run : *runs) {
+      run_values[run.label] = RunValue(run);
+      if (run.summary.reason() != v1::END_REASON_COMPLETED) {
+        std::printf("  note  %s\n", Describe(run).c_str());
       }
-      for (const Expectation& e : c.expect) {
-        for (CheckResult& r : Evaluate(e, *runs)) {
-          ++checks;
-          passed += r.passed ? 1 : 0;
-          std::printf("  %s  %s   (%s)\n", r.passed ? "PASS" : "FAIL", r.text.c_str(),
-                      r.measured.c_str());
-          result.checks.push_back(std::move(r));
-        }
+    }
+    for (const Expectation& e : c.expect) report(Evaluate(e, *runs));
+    if (baseline.contains(c.name)) {
+      report(CompareWithBaseline(*runs, baseline.at(c.name), options.tolerance));
+    }
+    const bool failed = std::any_of(result.checks.begin(), result.checks.end(),
+                                    [](const CheckResult& r) { return !r.passed; });
+    if (failed && !options.out_dir.empty() && request_used) {
+      // The failing case again with its samples, for a look at what went wrong.
+      request_used->set_summary_only(false);
+      StreamOptions stream;
+      stream.out_dir = (std::filesystem::path(options.out_dir) / c.name).string();
+      if (MakeDir(stream.out_dir).ok()) {
+        auto kept = RunCompare(connection, *request_used, stream);
+        if (kept.ok()) std::printf("  trajectories of the failing case: %s/\n", stream.out_dir.c_str());
       }
     }
     results.push_back(std::move(result));
@@ -357,14 +633,22 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const std::string& suit
   const bool ok = passed == checks && errors == 0;
   std::printf("\n%s %s: %d of %d checks passed%s\n", ok ? "PASS" : "FAIL", suite->name.c_str(),
               passed, checks, errors ? absl::StrCat(", ", errors, " cases did not run").c_str() : "");
-  if (!junit_path.empty()) {
-    const auto dir = std::filesystem::path(junit_path).parent_path();
+  if (!options.out_dir.empty()) {
+    if (auto status = MakeDir(options.out_dir); !status.ok()) return status;
+    auto json = MessageToJson(bench_summary);
+    if (!json.ok()) return json.status();
+    const std::string path = options.out_dir + "/summary.json";
+    std::ofstream(path, std::ios::trunc) << *json;
+    std::printf("summary: %s\n", path.c_str());
+  }
+  if (!options.junit_path.empty()) {
+    const auto dir = std::filesystem::path(options.junit_path).parent_path();
     std::error_code ec;
     if (!dir.empty()) std::filesystem::create_directories(dir, ec);
-    std::ofstream out(junit_path, std::ios::trunc);
+    std::ofstream out(options.junit_path, std::ios::trunc);
     out << JUnitXml(suite->name, results);
-    if (!out) return absl::PermissionDeniedError(absl::StrCat(junit_path, ": cannot write"));
-    std::printf("junit: %s\n", junit_path.c_str());
+    if (!out) return absl::PermissionDeniedError(absl::StrCat(options.junit_path, ": cannot write"));
+    std::printf("junit: %s\n", options.junit_path.c_str());
   }
   return ok ? 0 : 1;
 }

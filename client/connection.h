@@ -6,6 +6,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
+#include <string>
 #include <memory>
 #include <string>
 
@@ -13,6 +14,15 @@
 #include "armbench/v1/armbench.grpc.pb.h"
 
 namespace armbench::client {
+
+/// The service config of every remote channel: calls spread over the target's addresses.
+inline constexpr char kRoundRobinServiceConfig[] =
+    R"({"loadBalancingConfig": [{"round_robin": {}}]})";
+
+/// The gRPC target for --server: one "host:port" as given (a DNS name may resolve to several
+/// replicas, e.g. a Kubernetes headless service), or a comma-separated list of IP addresses
+/// ("127.0.0.1:5001,127.0.0.1:5002" → "ipv4:127.0.0.1:5001,127.0.0.1:5002").
+absl::StatusOr<std::string> ChannelTarget(const std::string& servers);
 
 /// TLS towards a remote server (--tls-ca, --tls-cert, --tls-key); all empty: plaintext.
 struct ClientTls {
@@ -31,9 +41,12 @@ absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> MakeChannelCredentials
 
 class Connection {
  public:
-  /// `server` empty: start an in-process server; else "host:port", checked reachable within
-  /// `connect_timeout` (an unreachable server is an error naming the address), over TLS when
-  /// `tls` says so (a TLS handshake that fails is reported as unreachable, naming TLS).
+  /// `server` empty: start an in-process server; else "host:port" or a list of replicas (see
+  /// ChannelTarget), calls spread over them round_robin; checked reachable within
+  /// `connect_timeout` (an unreachable server is an error naming the address; of a list, one
+  /// replica up is enough). Over TLS when `tls` says so, every replica verified against
+  /// `tls.ca` (a TLS handshake that fails is reported as unreachable, naming TLS); the replicas
+  /// of a list must then share one host, the name their certificates must carry.
   static absl::StatusOr<std::unique_ptr<Connection>> Open(
       const std::string& server,
       std::chrono::milliseconds connect_timeout = std::chrono::seconds(5),

@@ -9,8 +9,12 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_split.h"
 #include "client/commands.h"
 #include "client/connection.h"
+#include "client/interrupt.h"
+#include "client/study_command.h"
+#include "client/suite.h"
 
 namespace {
 
@@ -40,10 +44,13 @@ int Main(int argc, char** argv) {
                "arms (Zhou, Huang & Song)"};
   app.require_subcommand(1);
   app.fallthrough();
+  app.set_version_flag("--version", std::string("armbench ") + ARMBENCH_VERSION);
   std::string server;
   double connect_timeout_s = 5.0;
   app.add_option("--server", server,
-                 "armbench server host:port (default: start an in-process server)");
+                 "armbench server host:port, or replicas a:p1,b:p2 (IP addresses) or one DNS "
+                 "name resolving to several; calls spread over them round_robin (default: start "
+                 "an in-process server)");
   app.add_option("--connect-timeout", connect_timeout_s, "seconds to wait for --server")
       ->check(kPositive);
   armbench::client::ClientTls tls;
@@ -60,18 +67,23 @@ int Main(int argc, char** argv) {
   armbench::client::OutputOptions output;
   bool no_plots = false, no_progress = false;
   const auto add_request_options = [&](CLI::App* cmd) {
-    cmd->add_option("--preset", spec.preset, "preset to start from (armbench list presets)");
+    cmd->add_option("--preset", spec.preset,
+                    "preset to run (armbench list presets); give this or --scenario");
     cmd->add_option("--scenario", spec.scenario_file,
-                    "scenario file: the request in YAML (see armbench show-preset)")
+                    "scenario file: the request in YAML, naming its own preset or none (see "
+                    "armbench show-preset); give this or --preset")
         ->check(CLI::ExistingFile);
     cmd->add_option("--set", spec.sets,
                     "override any request field, PATH=VALUE (e.g. controller.proposed.k=50, "
                     "options.duration=5); repeatable")
         ->allow_extra_args(false);
-    cmd->add_option("--out", output.out_dir, "output directory")->required();
+    cmd->add_option("--out", output.out_dir,
+                    "output directory; what its manifest.json lists (a previous run) is removed")
+        ->required();
     cmd->add_option("--sample-rate", output.sample_rate_hz,
-                    "record samples at about this rate [Hz] (sets options.decimation from dt, "
-                    "unless the request sets it; default: the preset's decimation)")
+                    "record samples at about this rate [Hz] (sets options.decimation from dt; "
+                    "an error when the file or --set also sets it; default: the preset's "
+                    "decimation)")
         ->check(kPositive);
     cmd->add_flag("--no-plots", no_plots, "do not draw figures");
     cmd->add_flag("--no-progress", no_progress, "no progress bar");
@@ -85,8 +97,15 @@ int Main(int argc, char** argv) {
 
   auto* show = app.add_subcommand("show-preset", "print a preset's resolved request as YAML");
   std::string show_name, show_controller;
+  armbench::client::ShowOptions show_options;
   show->add_option("preset", show_name, "preset name")->required();
   show->add_option("--controller", show_controller, "show this controller's tuning");
+  show->add_flag("--standalone", show_options.standalone,
+                 "a scenario without the preset: no preset fallback, no clear_* flags, no "
+                 "options.decimation (a deleted list is empty)");
+  show->add_option("--sample-rate", show_options.sample_rate_hz,
+                   "write options.decimation for this sample rate [Hz]")
+      ->check(kPositive);
 
   auto* run = app.add_subcommand("run", "one run: trajectory.csv, summary.json, figures");
   add_request_options(run);
@@ -95,15 +114,86 @@ int Main(int argc, char** argv) {
   auto* compare = app.add_subcommand("compare", "several controllers on one scenario, concurrently");
   add_request_options(compare);
   std::vector<std::string> controllers;
-  compare->add_option("--controllers", controllers, "controllers, comma separated")
+  compare->add_option("--controllers", controllers,
+                      "controllers, comma separated; NAME:PARAM=VALUE[:...] for a variant "
+                      "(labelled by the entry, e.g. proposed:k=50; a repeated entry gets #2)")
       ->required()
       ->delimiter(',');
 
+  auto* stability = app.add_subcommand(
+      "stability", "the step-size study: the largest dt and control period per controller");
+  add_request_options(stability);
+  stability->add_option("--controllers", controllers, "controllers, comma separated")
+      ->required()
+      ->delimiter(',');
+  armbench::client::StabilitySettings stability_settings;
+  stability->add_option("--dt-low", stability_settings.dt_low, "reference dt, the bracket's low end [s] (1e-5)")
+      ->check(kPositive);
+  stability->add_option("--dt-high", stability_settings.dt_high, "the dt bracket's top [s] (1e-3)")
+      ->check(kPositive);
+  stability->add_option("--period-low", stability_settings.period_low,
+                        "reference control period [s] (default: options.dt)")
+      ->check(kPositive);
+  stability->add_option("--period-high", stability_settings.period_high,
+                        "the control-period bracket's top [s] (100·dt)")
+      ->check(kPositive);
+  stability->add_flag("--no-control-period", stability_settings.skip_control_period,
+                      "skip the control-period study");
+  stability->add_option("--metric", stability_settings.metric, "metric compared (max_abs_e_tail)");
+  stability->add_option("--tolerance", stability_settings.tolerance,
+                        "allowed |metric - reference| in the metric's unit (1e-3)")
+      ->check(kPositive);
+  stability->add_option("--resolution", stability_settings.resolution,
+                        "bisect until high/low <= 1 + this (0.1)")
+      ->check(kPositive);
+
   auto* bench = app.add_subcommand("bench", "run a suite of cases and check its expectations");
-  std::string suite, junit;
-  bench->add_option("suite", suite, "suite file (YAML)")->required()->check(CLI::ExistingFile);
-  bench->add_option("--junit", junit, "write JUnit XML here");
+  armbench::client::BenchOptions bench_options;
+  std::string tolerance = "5%";
+  bench->add_option("suite", bench_options.suite_path, "suite file (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  bench->add_option("--junit", bench_options.junit_path, "write JUnit XML here");
+  bench->add_option("--case", bench_options.case_name, "run only this case");
+  bench->add_option("--out", bench_options.out_dir,
+                    "write DIR/summary.json (a baseline for later runs) and keep the "
+                    "trajectories of failing cases under DIR/<case>/");
+  bench->add_option("--baseline", bench_options.baseline_path,
+                    "the summary.json of an earlier --out: every lower-is-better metric must "
+                    "stay within --tolerance of it")
+      ->check(CLI::ExistingFile);
+  bench->add_option("--tolerance", tolerance, "allowed regression against --baseline (5% or 0.05)")
+      ->capture_default_str();
   bench->add_flag("--no-progress", no_progress, "no progress bar");
+
+  auto* study = app.add_subcommand(
+      "study", "a grid / Monte Carlo study: results.csv, summary.json, figures; resumable");
+  std::string study_spec;
+  armbench::client::StudyOptions study_options;
+  std::string plot_metrics;
+  study->add_option("spec", study_spec, "study file (YAML; see studies/)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  study->add_option("--out", study_options.out_dir,
+                    "output directory (rerunning into it skips the runs it holds)")
+      ->required();
+  std::vector<std::string> study_sets;
+  study->add_option("--set", study_sets,
+                    "override a field of the study file, PATH=VALUE (base.options.duration=1, "
+                    "monte_carlo.samples=10, axes.0.values=[1,2]); repeatable")
+      ->allow_extra_args(false);
+  study->add_option("--parallel", study_options.parallel,
+                    "Sweep calls in flight (default: 2 per replica of --server, or the cores "
+                    "in-process)")
+      ->check(CLI::PositiveNumber);
+  study->add_option("--runs-per-call", study_options.runs_per_call, "runs per Sweep call")
+      ->check(CLI::PositiveNumber);
+  study->add_option("--plot-metrics", plot_metrics,
+                    "metrics to draw, comma separated (default: every metric)");
+  study->add_flag("--plan", study_options.plan_only,
+                  "only write DIR/plan.jsonl (the runs, for a client that executes them itself)");
+  study->add_flag("--no-plots", no_plots, "do not draw figures");
+  study->add_flag("--no-progress", no_progress, "no progress bar");
 
   // An unknown command is named as such (CLI11 would only say that one is required).
   for (int i = 1; i < argc; ++i) {
@@ -120,7 +210,8 @@ int Main(int argc, char** argv) {
     }
     if (!known) {
       return Fail("unknown command '" + arg +
-                      "' (commands: list, show-preset, run, compare, bench; see armbench --help)",
+                      "' (commands: list, show-preset, run, compare, stability, study, bench; "
+                      "see armbench --help)",
                   2);
     }
     break;
@@ -153,13 +244,26 @@ int Main(int argc, char** argv) {
     result = what == "presets" ? armbench::client::ListPresets(c)
                                : armbench::client::ListControllers(c, list_preset);
   } else if (*show) {
-    result = armbench::client::ShowPreset(c, show_name, show_controller);
+    result = armbench::client::ShowPreset(c, show_name, show_controller, show_options);
   } else if (*run) {
     result = armbench::client::RunCommand(c, spec, output);
   } else if (*compare) {
     result = armbench::client::CompareCommand(c, spec, controllers, output);
+  } else if (*study) {
+    study_options.plots = !no_plots;
+    study_options.progress = !no_progress;
+    for (absl::string_view m : absl::StrSplit(plot_metrics, ',', absl::SkipEmpty())) {
+      study_options.plot_metrics.emplace_back(m);
+    }
+    result = armbench::client::StudyCommand(c, study_spec, study_sets, study_options);
+  } else if (*stability) {
+    result = armbench::client::StabilityCommand(c, spec, controllers, stability_settings, output);
   } else if (*bench) {
-    result = armbench::client::BenchCommand(c, suite, junit, output.progress);
+    auto parsed = armbench::client::ParseTolerance(tolerance);
+    if (!parsed.ok()) return Fail(std::string(parsed.status().message()), 2);
+    bench_options.tolerance = *parsed;
+    bench_options.progress = output.progress;
+    result = armbench::client::BenchCommand(c, bench_options);
   }
   std::fflush(stdout);
   if (!result.ok()) {
@@ -172,6 +276,7 @@ int Main(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  armbench::client::InstallInterruptWatcher();  // before any thread starts
   try {
     return Main(argc, argv);
   } catch (const std::exception& e) {

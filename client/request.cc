@@ -2,13 +2,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "client/overrides.h"
-#include "client/scenario_file.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/strip.h"
+#include "absl/strings/ascii.h"
+#include "server/overrides.h"
+#include "server/scenario_file.h"
 
 namespace armbench::client {
+
+using server::ApplySetOverride;
+using server::LoadYamlFile;
+using server::ParseSetOverride;
+using server::YamlToMessage;
 
 std::vector<std::string> ControllerNames() {
   std::vector<std::string> names;
@@ -28,8 +37,21 @@ std::string TreeSource(const RequestSpec& spec) {
   return spec.scenario_file.empty() ? "request" : spec.scenario_file;
 }
 
-absl::StatusOr<YAML::Node> BuildRequestTree(const RequestSpec& spec,
-                                            const PresetTreeFn& preset_tree) {
+absl::StatusOr<YAML::Node> BuildRequestTree(const RequestSpec& spec) {
+  // One rule: a scenario file names its own preset (its `preset:` field) or is standalone, so
+  // --scenario with --preset is refused rather than merged into a hybrid of both.
+  if (!spec.scenario_file.empty() && !spec.preset.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--scenario and --preset both given: give one (a scenario file names its preset in its "
+        "'preset:' field; to start ", spec.scenario_file, " from another preset, edit that field "
+        "or --set preset=", spec.preset, ")"));
+  }
+  const bool have_tree = spec.scenario_tree.IsDefined() && !spec.scenario_tree.IsNull();
+  if (spec.scenario_file.empty() && spec.preset.empty() && !have_tree) {
+    return absl::InvalidArgumentError(
+        "nothing to run: give --preset NAME (armbench list presets) or --scenario FILE "
+        "(armbench show-preset NAME > FILE)");
+  }
   YAML::Node tree;
   if (!spec.scenario_file.empty()) {
     auto loaded = LoadYamlFile(spec.scenario_file);
@@ -54,35 +76,84 @@ absl::StatusOr<YAML::Node> BuildRequestTree(const RequestSpec& spec,
       tree["controller"] = controller;
     }
   }
-  YAML::Node base;
-  bool have_base = false;
-  for (const std::string& flag : spec.sets) {
-    auto set = ParseSetOverride(flag);
-    if (!set.ok()) return set.status();
-    if (!have_base && preset_tree && IndexesIntoList(*set) && tree["preset"].IsScalar()) {
-      auto resolved = preset_tree(tree["preset"].Scalar());
-      if (!resolved.ok()) return resolved.status();
-      base = *resolved;
-      have_base = true;
+  // --controller chooses the law; an override for another one is refused by name (rather than
+  // as the proto's "oneof already set"), whether it comes from the file or from --set.
+  if (!spec.controller.empty()) {
+    const auto other = [&](const std::string& name) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "controller.", name, ": not the controller being run (", spec.controller, ")"));
+    };
+    const YAML::Node controllers = tree["controller"];
+    if (controllers.IsMap()) {
+      for (const auto& entry : controllers) {
+        const std::string name = entry.first.as<std::string>();
+        if (name != spec.controller) return other(name);
+      }
     }
-    if (auto status = ApplySetOverride(tree, *set, base); !status.ok()) return status;
+    for (const std::string& flag : spec.sets) {
+      auto set = ParseSetOverride(flag, "--set");
+      if (!set.ok()) return set.status();
+      if (set->path.size() >= 2 && set->path[0] == "controller" && set->path[1] != spec.controller) {
+        return other(set->path[1]);
+      }
+    }
   }
   return tree;
 }
 
 absl::StatusOr<v1::SimulateRequest> ToSimulateRequest(const YAML::Node& tree,
-                                                      const std::string& where) {
+                                                      const std::string& where,
+                                                      const std::vector<std::string>& sets) {
   v1::SimulateRequest request;
   if (auto status = YamlToMessage(tree, &request, where); !status.ok()) return status;
+  for (const std::string& set : sets) request.add_set(set);
   return request;
+}
+
+absl::StatusOr<std::vector<CompareEntry>> ParseCompareEntries(
+    const std::vector<std::string>& entries) {
+  std::vector<CompareEntry> parsed;
+  std::map<std::string, int> seen;
+  for (const std::string& raw : entries) {
+    const std::vector<std::string> parts =
+        absl::StrSplit(absl::StripAsciiWhitespace(raw), ':');
+    CompareEntry entry;
+    entry.controller = std::string(absl::StripAsciiWhitespace(parts.front()));
+    if (entry.controller.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--controllers: empty entry '", raw, "' (expected NAME or NAME:PARAM=VALUE[:...])"));
+    }
+    if (auto status = CheckControllerName(entry.controller); !status.ok()) return status;
+    std::string label = entry.controller;
+    for (size_t i = 1; i < parts.size(); ++i) {
+      const std::string param(absl::StripAsciiWhitespace(parts[i]));
+      if (param.find('=') == std::string::npos || param.front() == '=') {
+        return absl::InvalidArgumentError(absl::StrCat("--controllers '", raw, "': expected ",
+                                                       entry.controller, ":PARAM=VALUE, got '",
+                                                       param, "'"));
+      }
+      entry.params.push_back(param);
+      absl::StrAppend(&label, ":", param);
+    }
+    // The same variant twice gets a numbered label, so each run is told apart.
+    const int n = ++seen[label];
+    entry.label = n == 1 ? label : absl::StrCat(label, "#", n);
+    parsed.push_back(std::move(entry));
+  }
+  return parsed;
 }
 
 absl::StatusOr<v1::CompareRequest> ToCompareRequest(const YAML::Node& tree,
                                                     const std::vector<std::string>& controllers,
-                                                    const std::string& where) {
+                                                    const std::string& where,
+                                                    const std::vector<std::string>& sets) {
   if (controllers.empty()) {
     return absl::InvalidArgumentError("no controllers to compare (give --controllers a,b,...)");
   }
+  auto entries = ParseCompareEntries(controllers);
+  if (!entries.ok()) return entries.status();
+  std::vector<std::string> names;
+  for (const CompareEntry& e : *entries) names.push_back(e.controller);
   YAML::Node rest = YAML::Clone(tree);
   YAML::Node overrides;
   if (rest.IsMap() && rest["controller"].IsDefined()) {
@@ -96,40 +167,47 @@ absl::StatusOr<v1::CompareRequest> ToCompareRequest(const YAML::Node& tree,
   if (overrides.IsMap()) {
     for (const auto& entry : overrides) {
       const std::string name = entry.first.as<std::string>();
-      if (std::find(controllers.begin(), controllers.end(), name) == controllers.end()) {
+      if (std::find(names.begin(), names.end(), name) == names.end()) {
         if (auto status = CheckControllerName(name); !status.ok()) {
           return absl::InvalidArgumentError(absl::StrCat(where, ": controller.", name, ": ",
                                                          status.message()));
         }
         return absl::InvalidArgumentError(
             absl::StrCat(where, ": controller.", name, ": overrides for a controller that is not "
-                         "compared (compared: ", absl::StrJoin(controllers, ", "), ")"));
+                         "compared (compared: ", absl::StrJoin(names, ", "), ")"));
       }
     }
   }
   v1::CompareRequest request;
   if (auto status = YamlToMessage(rest, &request, where); !status.ok()) return status;
-  for (const std::string& name : controllers) {
-    if (auto status = CheckControllerName(name); !status.ok()) return status;
-    for (const auto& run : request.runs()) {
-      if (run.label() == name) {
-        return absl::InvalidArgumentError(absl::StrCat("controller '", name, "' given twice"));
-      }
-    }
+  for (const CompareEntry& entry : *entries) {
+    const std::string& name = entry.controller;
     // Parse {controller: {name: overrides}} as a SimulateRequest so errors read
-    // "controller.proposed.k".
+    // "controller.proposed.k"; the entry's own PARAM=VALUE go on top of the file's.
     YAML::Node one(YAML::NodeType::Map);
     YAML::Node controller(YAML::NodeType::Map);
     controller[name] = overrides.IsMap() && overrides[name].IsDefined() && !overrides[name].IsNull()
                            ? YAML::Clone(overrides[name])
                            : YAML::Node(YAML::NodeType::Map);
     one["controller"] = controller;
+    for (const std::string& param : entry.params) {
+      auto set = ParseSetOverride(absl::StrCat("controller.", name, ".", param));
+      if (!set.ok()) return set.status();
+      if (auto status = ApplySetOverride(one, *set); !status.ok()) return status;
+    }
     v1::SimulateRequest parsed;
-    if (auto status = YamlToMessage(one, &parsed, where); !status.ok()) return status;
+    if (auto status = YamlToMessage(one, &parsed,
+                                    entry.params.empty()
+                                        ? where
+                                        : absl::StrCat("--controllers '", entry.label, "'"));
+        !status.ok()) {
+      return status;
+    }
     v1::ComparedRun* run = request.add_runs();
-    run->set_label(name);
+    run->set_label(entry.label);
     *run->mutable_controller() = parsed.controller();
   }
+  for (const std::string& set : sets) request.add_set(set);
   return request;
 }
 

@@ -1,5 +1,8 @@
 #include "controllers/registry.h"
 
+#include <string_view>
+#include <utility>
+
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "controllers/core_function.h"
@@ -165,9 +168,24 @@ std::vector<std::pair<std::string, ProposedParams>> ProposedTunings() {
   mimo2.zeta0 = 1.0;
   mimo2.theta_hat0 = 0.0;
   mimo2.core.kind = CoreFunctionKind::kMimo;
+  // The URDF arms (scenes/presets.cc, docs/choices.md): a Nussbaum search from ζ(0) = 1 spins
+  // their light wrists up and diverges; ζ(0) = 5.5 starts in the lobe ħ < 0 and σ1 = 0.01 keeps
+  // it there; k = 50 with λ1 = 10 is stable on the Panda from dt = 5e-5 down.
+  ProposedParams urdf_arm;
+  urdf_arm.k = 50.0;
+  urdf_arm.lambda1 = 10.0;
+  urdf_arm.sigma1 = 0.01;
+  urdf_arm.zeta0 = 5.5;
+  urdf_arm.core.kind = CoreFunctionKind::kRobot;
   return {{"paper-arm3", ProposedParams{}}, {"paper-mimo2", mimo2},
-          {"paper-mimo2-reversed", mimo2}};
+          {"paper-mimo2-reversed", mimo2},  {"panda7-faults", urdf_arm},
+          {"ur5-faults", urdf_arm}};
 }
+
+// Presets where the known-direction laws take their own k: without ħ they need k = 100 to hold
+// the URDF arms' heavy shoulders (docs/choices.md).
+constexpr std::pair<std::string_view, double> kKnownDirectionGains[] = {{"panda7-faults", 100.0},
+                                                                       {"ur5-faults", 100.0}};
 
 // The known-direction laws with the proposed law's k, λ1, σ2 and core form in every preset, so
 // that a comparison changes one thing: proposed_known drops ħ (ru2), song_huang also takes
@@ -181,6 +199,9 @@ std::vector<std::pair<std::string, ProposedKnownParams>> KnownDirectionTunings(
     law.lambda1 = proposed.lambda1;
     law.sigma2 = proposed.sigma2;
     law.core.kind = proposed.core.kind;
+    for (const auto& [name, k] : kKnownDirectionGains) {
+      if (name == preset) law.k = k;
+    }
     out.emplace_back(preset, law);
   }
   return out;

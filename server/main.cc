@@ -62,6 +62,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-chunk-bytes", o.max_chunk_bytes, "sample bytes per SampleChunk")
       ->capture_default_str()
       ->check(AtLeast(1));
+  app.add_option("--max-sweep-runs", o.max_sweep_runs,
+                 "runs per Sweep call (each is validated before any starts)")
+      ->capture_default_str()
+      ->check(AtLeast(1));
   app.add_option("--tls-cert", o.tls.cert,
                  "serve TLS with this certificate chain (PEM); needs --tls-key")
       ->check(CLI::ExistingFile);

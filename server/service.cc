@@ -12,7 +12,11 @@
 #include "base/check.h"
 #include "scenes/presets.h"
 #include "server/chunk_sink.h"
+#include "server/service_call.h"
+#include "server/stability_call.h"
+#include "server/overrides.h"
 #include "server/stream_queue.h"
+#include "server/urdf_models.h"
 #include "sim/simulation.h"
 #include "spdlog/spdlog.h"
 
@@ -32,12 +36,6 @@ grpc::Status Error(grpc::StatusCode code, std::string message) {
   return grpc::Status(code, CappedMessage(std::move(message)));
 }
 
-grpc::Status Unavailable() {
-  return grpc::Status(grpc::StatusCode::UNAVAILABLE, "armbench-server is shutting down");
-}
-
-// How often a run without chunks (summary_only, sparse decimation) polls for cancellation.
-constexpr int kPollSteps = 1000;
 // Sample bytes that may wait per run between its worker and the stream's writer: enough chunks
 // to ride out the writer being descheduled for a few milliseconds without stalling the
 // simulation, few enough that a slow reader costs a bounded 2 MiB per run.
@@ -54,12 +52,6 @@ Response Tagged(const std::string& label) {
 
 std::string_view SceneName(const scenes::Scenario& s) {
   return s.name.empty() ? std::string_view("(inline)") : std::string_view(s.name);
-}
-
-std::int64_t NowNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
 }
 
 }  // namespace
@@ -80,57 +72,6 @@ std::string CappedMessage(std::string message) {
 grpc::Status ToGrpc(const absl::Status& s) {
   return Error(static_cast<grpc::StatusCode>(s.code()), std::string(s.message()));
 }
-
-// A streaming call in progress, as CancelAll/AbortAll and the stall watchdog see it.
-struct Service::Call {
-  grpc::ServerContext* context;
-  std::function<void()> close_queue;  // StreamQueue::Close of the call's queue
-  std::string runs;                   // the run ids, for logs
-  // When the write in flight began (steady clock [ns]); 0 while no write is in flight.
-  std::atomic<std::int64_t> write_since{0};
-  std::atomic<bool> stalled{false};   // cancelled by the stall watchdog
-  std::atomic<bool> aborted{false};   // cancelled by AbortAll
-
-  // Thread-safe: TryCancel may be called from any thread; Close wakes a blocked Push().
-  void Cancel() {
-    context->TryCancel();
-    close_queue();
-  }
-};
-
-// Keeps a Call in the registry for the scope of Stream().
-class Service::Registration {
- public:
-  Registration(Service& service, Call& call) : service_(service), call_(call) {
-    std::lock_guard lock(service_.calls_mu_);
-    service_.calls_.insert(&call_);
-    if (service_.abort_all_) {  // registered after AbortAll went through the calls
-      call_.aborted = true;
-      call_.Cancel();
-    }
-  }
-  ~Registration() {
-    {
-      std::lock_guard lock(service_.calls_mu_);
-      service_.calls_.erase(&call_);
-    }
-    service_.calls_cv_.notify_all();
-  }
-  Registration(const Registration&) = delete;
-  Registration& operator=(const Registration&) = delete;
-
- private:
-  Service& service_;
-  Call& call_;
-};
-
-struct Service::Job {
-  std::string run_id;
-  std::string label;
-  std::unique_ptr<sim::Simulation> sim;
-  v1::RunHeader header;
-  int chunk_samples{kDefaultChunkSamples};
-};
 
 Service::Service(const ServerOptions& options)
     : options_(options), pool_(options.workers, options.max_queue) {
@@ -204,6 +145,13 @@ grpc::Status Service::ListPresets(grpc::ServerContext*, const v1::ListPresetsReq
   return grpc::Status::OK;
 }
 
+grpc::Status Service::ListModels(grpc::ServerContext*, const v1::ListModelsRequest*,
+                                 v1::ListModelsResponse* response) {
+  if (draining_) return Unavailable();
+  *response = DescribeModels();
+  return grpc::Status::OK;
+}
+
 grpc::Status Service::ListControllers(grpc::ServerContext*,
                                       const v1::ListControllersRequest* request,
                                       v1::ListControllersResponse* response) {
@@ -216,8 +164,9 @@ grpc::Status Service::ListControllers(grpc::ServerContext*,
   return grpc::Status::OK;
 }
 
-absl::StatusOr<Service::Job> Service::MakeJob(ResolvedRun run, std::string label,
-                                              const base::FieldPath& controller_path) {
+absl::StatusOr<Service::Job> Service::MakeJob(
+    ResolvedRun run, std::string label, const base::FieldPath& controller_path,
+    std::unique_ptr<controllers::Controller> controller) {
   const scenes::Scenario& s = run.scenario;
   const scenes::RunOptions& o = s.options;
   const auto links = static_cast<int>(s.scene.arm.links.size());
@@ -237,7 +186,8 @@ absl::StatusOr<Service::Job> Service::MakeJob(ResolvedRun run, std::string label
         absl::StrCat("options.dt: duration / dt must be <= ", options_.max_steps,
                      " steps (server limit --max-steps), got ", steps));
   }
-  auto sim = sim::Simulation::Create(s, controller_path);
+  auto sim = controller ? sim::Simulation::Create(s, std::move(controller))
+                        : sim::Simulation::Create(s, controller_path);
   if (!sim.ok()) return sim.status();
   Job job;
   job.run_id = absl::StrFormat("r%06d", next_run_++);
@@ -260,7 +210,22 @@ absl::StatusOr<Service::Job> Service::MakeJob(ResolvedRun run, std::string label
   h.set_total_steps(job.sim->total_steps());
   h.set_expected_samples(job.sim->expected_samples());
   h.set_chunk_samples(job.chunk_samples);
+  for (const std::string& warning : job.sim->warnings()) h.add_warnings(warning);
   return job;
+}
+
+// Why a run was cancelled, for its summary and the log line (a client's own cancel needs no
+// explanation).
+std::string Service::CancelDetail(const Call& call) const {
+  if (call.stalled) {
+    return absl::StrCat("the client accepted no write for ", options_.stall_timeout,
+                        " s (--stall-timeout)");
+  }
+  if (call.aborted) {
+    return "the server is shutting down; the stream did not end after its grace period";
+  }
+  if (cancel_all_) return "the server is shutting down (--grace-period over)";
+  return "";
 }
 
 template <class Response, class Queue>
@@ -287,15 +252,7 @@ void Service::RunJob(Job& job, Queue& queue, const Call& call,
     if (!summary_only && result.reason != sim::EndReason::kCancelled) sink.Flush();
   }
   if (result.reason == sim::EndReason::kCancelled && result.detail.empty()) {
-    // Why, for the summary and the log line (a client's own cancel needs no explanation).
-    if (call.stalled) {
-      result.detail = absl::StrCat("the client accepted no write for ", options_.stall_timeout,
-                                   " s (--stall-timeout)");
-    } else if (call.aborted) {
-      result.detail = "the server is shutting down; the stream did not end after its grace period";
-    } else if (cancel_all_) {
-      result.detail = "the server is shutting down (--grace-period over)";
-    }
+    result.detail = CancelDetail(call);
   }
   Response r = Tagged<Response>(job.label);
   *r.mutable_summary() = SummaryToProto(result);
@@ -382,6 +339,12 @@ grpc::Status Service::Stream(grpc::ServerContext* context, grpc::ServerWriter<Re
 grpc::Status Service::Simulate(grpc::ServerContext* context, const v1::SimulateRequest* request,
                                grpc::ServerWriter<v1::SimulateResponse>* writer) {
   if (draining_) return Unavailable();
+  v1::SimulateRequest with_sets;
+  if (request->set_size() > 0) {
+    with_sets = *request;
+    if (absl::Status s = ApplySets(&with_sets); !s.ok()) return ToGrpc(s);
+    request = &with_sets;
+  }
   auto run = ResolveScenario(request->preset(), request->scene(), request->faults(),
                              request->reference(), request->options());
   if (!run.ok()) return ToGrpc(run.status());
@@ -400,6 +363,12 @@ grpc::Status Service::Simulate(grpc::ServerContext* context, const v1::SimulateR
 grpc::Status Service::Compare(grpc::ServerContext* context, const v1::CompareRequest* request,
                               grpc::ServerWriter<v1::CompareResponse>* writer) {
   if (draining_) return Unavailable();
+  v1::CompareRequest with_sets;
+  if (request->set_size() > 0) {
+    with_sets = *request;
+    if (absl::Status s = ApplySets(&with_sets); !s.ok()) return ToGrpc(s);
+    request = &with_sets;
+  }
   if (request->runs_size() == 0) {
     return Error(grpc::StatusCode::INVALID_ARGUMENT, "runs: must have >= 1 run, got 0");
   }
@@ -437,6 +406,16 @@ grpc::Status Service::Compare(grpc::ServerContext* context, const v1::CompareReq
     jobs.push_back(*std::move(job));
   }
   return Stream(context, writer, jobs, request->summary_only());
+}
+
+// The step-size study (server/stability_call.h): its studies run on the same pool as the streams.
+grpc::Status Service::Stability(grpc::ServerContext* context, const v1::StabilityRequest* request,
+                                v1::StabilityResponse* response) {
+  if (draining_) return Unavailable();
+  const std::function<bool()> cancelled = [this, context] {
+    return cancel_all_.load() || context->IsCancelled();
+  };
+  return RunStabilityCall(*request, options_, pool_, cancelled, response);
 }
 
 }  // namespace armbench::server

@@ -41,6 +41,8 @@ class Service final : public v1::ArmBench::Service {
 
   grpc::Status ListPresets(grpc::ServerContext* context, const v1::ListPresetsRequest* request,
                            v1::ListPresetsResponse* response) override;
+  grpc::Status ListModels(grpc::ServerContext* context, const v1::ListModelsRequest* request,
+                          v1::ListModelsResponse* response) override;
   grpc::Status ListControllers(grpc::ServerContext* context,
                                const v1::ListControllersRequest* request,
                                v1::ListControllersResponse* response) override;
@@ -48,6 +50,15 @@ class Service final : public v1::ArmBench::Service {
                         grpc::ServerWriter<v1::SimulateResponse>* writer) override;
   grpc::Status Compare(grpc::ServerContext* context, const v1::CompareRequest* request,
                        grpc::ServerWriter<v1::CompareResponse>* writer) override;
+  /// Defined in server/sweep_call.cc.
+  grpc::Status Sweep(grpc::ServerContext* context, const v1::SweepRequest* request,
+                     grpc::ServerWriter<v1::SweepResponse>* writer) override;
+  grpc::Status Stability(grpc::ServerContext* context, const v1::StabilityRequest* request,
+                         v1::StabilityResponse* response) override;
+  /// In control_call.cc.
+  grpc::Status Control(
+      grpc::ServerContext* context,
+      grpc::ServerReaderWriter<v1::ControlResponse, v1::ControlRequest>* stream) override;
 
   /// New calls are refused with UNAVAILABLE from now on.
   void BeginDrain();
@@ -71,11 +82,17 @@ class Service final : public v1::ArmBench::Service {
   class Registration;
   void Watch(std::stop_token stop);
   /// `controller_path`: where the run's Controller is in the request ("runs[1].controller").
+  /// `controller` (may be null) replaces the scenario's law (a Control client's).
   absl::StatusOr<Job> MakeJob(ResolvedRun run, std::string label,
-                              const base::FieldPath& controller_path);
+                              const base::FieldPath& controller_path,
+                              std::unique_ptr<controllers::Controller> controller = nullptr);
   template <class Response>
   grpc::Status Stream(grpc::ServerContext* context, grpc::ServerWriter<Response>* writer,
                       std::vector<Job>& jobs, bool summary_only);
+  struct SweepJob;
+  std::string CancelDetail(const Call& call) const;
+  void RunSweepJob(SweepJob& job, const Call& call, const std::function<bool()>& cancelled,
+                   v1::SweepResponse* out);
   template <class Response, class Queue>
   void RunJob(Job& job, Queue& queue, const Call& call, const std::function<bool()>& cancelled,
               bool summary_only);

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -22,9 +23,6 @@ using Eigen::VectorXd;
 
 // Upper bound on the steps of one run, so a typo (duration 1e9) is refused, not attempted.
 constexpr double kMaxSteps = 1e10;
-
-// |ħ(ζ)| from which a divergence is reported as possibly step-size related.
-constexpr double kStiffNussbaumGain = 100.0;
 
 absl::Status ValidateOptions(const scenes::RunOptions& o, const FieldPath& path) {
   if (absl::Status s = Check::Positive(path.Field("dt"), o.dt); !s.ok()) return s;
@@ -156,6 +154,9 @@ struct Simulation::Impl {
   std::unique_ptr<scenes::FaultModel> faults;
   std::unique_ptr<scenes::Reference> reference;
   std::unique_ptr<controllers::Controller> controller;
+  std::unique_ptr<ControllabilityMonitor> controllability;  // null: not measured
+  std::unique_ptr<DivergenceWatch> divergence;
+  std::vector<std::string> warnings;
   // Loop buffers, dim m: allocated once here, reused by every step.
   VectorXd q_ref, dq_ref, ddq_ref, e, s, u, u_a, rho;
 
@@ -178,6 +179,17 @@ absl::Status Simulation::Impl::BuildController(const FieldPath& path) {
 
 absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(const scenes::Scenario& scenario,
                                                            const FieldPath& controller_path) {
+  return Build(scenario, controller_path, nullptr);
+}
+
+absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
+    const scenes::Scenario& scenario, std::unique_ptr<controllers::Controller> controller) {
+  return Build(scenario, FieldPath().Field("controller"), std::move(controller));
+}
+
+absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
+    const scenes::Scenario& scenario, const FieldPath& controller_path,
+    std::unique_ptr<controllers::Controller> controller) {
   auto impl = std::make_unique<Impl>();
   impl->scenario = scenario;
   const scenes::RunOptions& o = scenario.options;
@@ -189,13 +201,26 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(const scenes::Sce
   auto plant = scenes::CreatePlant(scenario.scene);
   if (!plant.ok()) return plant.status();
   impl->plant = *std::move(plant);
-  auto faults = scenes::FaultModel::Create(scenario.faults, impl->m);
+  // A URDF arm's effort limits as the saturation, when the scenario asks (plant_factory.h).
+  if (absl::Status st = scenes::ApplyEffortLimits(scenario.scene, &impl->scenario.faults);
+      !st.ok()) {
+    return st;
+  }
+  auto faults = scenes::FaultModel::Create(impl->scenario.faults, impl->m);
   if (!faults.ok()) return faults.status();
   impl->faults = *std::move(faults);
   auto reference = scenes::Reference::Create(scenario.reference, impl->m);
   if (!reference.ok()) return reference.status();
   impl->reference = *std::move(reference);
-  if (absl::Status s = impl->BuildController(controller_path); !s.ok()) return s;
+  if (controller == nullptr) {
+    if (absl::Status s = impl->BuildController(controller_path); !s.ok()) return s;
+  } else if (controller->dof() != impl->m) {
+    return absl::InvalidArgumentError(absl::StrCat(controller_path.str(),
+                                                   ": must have dof ", impl->m,
+                                                   " (the scene's), got ", controller->dof()));
+  } else {
+    impl->controller = std::move(controller);
+  }
 
   impl->steps = std::llround(o.duration / o.dt);
   impl->control_period = o.control_period > 0 ? o.control_period : o.dt;
@@ -206,6 +231,32 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(const scenes::Sce
                       &impl->u_a, &impl->rho}) {
     v->setZero(impl->m);
   }
+  if (o.controllability.alpha != scenes::AlphaKind::kOff) {
+    auto monitor = ControllabilityMonitor::Create(o.controllability, impl->m,
+                                                  scenario.faults.polarity,
+                                                  impl->plant->has_mass_matrix());
+    if (!monitor.ok()) return monitor.status();
+    impl->controllability = *std::move(monitor);
+  }
+  // The check before the run: ρ_i(t) at the control ticks against the PLOE model 0 < ρ ≤ 1.
+  DivergenceSetting setting;
+  setting.rho_violations =
+      CheckRhoProfiles(*impl->faults, impl->m, impl->control_period,
+                       (impl->steps + impl->control_every - 1) / impl->control_every,
+                       scenario.scene.q0, scenario.scene.dq0);
+  for (const RhoViolation& v : setting.rho_violations) impl->warnings.push_back(RhoWarning(v));
+  setting.dt = o.dt;
+  setting.control_period = impl->control_period;
+  setting.polarity = scenario.faults.polarity;
+  // Only the proposed law searches the direction (its Nussbaum gain); the others assume b = +1.
+  setting.known_direction = scenario.controller.name != "proposed";
+  setting.controller = scenario.controller.name;
+  const std::vector<double>& limits = scenario.faults.saturation_limits;
+  if (!limits.empty()) {
+    setting.saturation =
+        Eigen::Map<const VectorXd>(limits.data(), static_cast<Eigen::Index>(limits.size()));
+  }
+  impl->divergence = std::make_unique<DivergenceWatch>(impl->m, std::move(setting));
   return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
 }
 
@@ -215,6 +266,7 @@ Simulation::~Simulation() = default;
 int Simulation::dof() const { return impl_->m; }
 const scenes::Scenario& Simulation::scenario() const { return impl_->scenario; }
 std::int64_t Simulation::total_steps() const { return impl_->steps; }
+const std::vector<std::string>& Simulation::warnings() const { return impl_->warnings; }
 std::int64_t Simulation::expected_samples() const {
   const std::int64_t d = impl_->scenario.options.decimation;
   return (impl_->steps + d - 1) / d;
@@ -228,6 +280,40 @@ Eigen::Index FirstNonFinite(const VectorXd& v) {
     if (!std::isfinite(v[i])) return i;
   }
   return -1;
+}
+
+// The option confirm_divergence: runs the scenario again at dt/2 (the control period stays what
+// it was: a given period is a multiple of dt/2 too, and 0 follows dt) and says how that ended.
+void ConfirmAtHalfStep(const scenes::Scenario& scenario, const std::function<bool()>& cancelled,
+                       int poll_steps, RunResult* result) {
+  scenes::Scenario half = scenario;
+  half.options.dt = scenario.options.dt / 2;
+  half.options.confirm_divergence = false;
+  auto sim = Simulation::Create(half);
+  if (!sim.ok()) {
+    absl::StrAppend(&result->detail, " [re-run at dt/2 not possible: ", sim.status().message(),
+                    "]");
+    return;
+  }
+  const RunResult again = (*sim)->Run(nullptr, cancelled, poll_steps);
+  switch (again.reason) {
+    case EndReason::kDiverged:
+      absl::StrAppendFormat(&result->detail,
+                            " [re-run at dt/2 = %g s: diverged too, at t = %.6g s (%s)]",
+                            half.options.dt, again.end_time,
+                            std::string(DivergenceCauseName(again.cause)));
+      break;
+    case EndReason::kCompleted:
+      absl::StrAppendFormat(&result->detail,
+                            " [re-run at dt/2 = %g s: completed%s]", half.options.dt,
+                            result->cause == DivergenceCause::kStep
+                                ? ": the step was the cause"
+                                : ", so the step mattered after all");
+      break;
+    case EndReason::kCancelled:
+      absl::StrAppend(&result->detail, " [re-run at dt/2 cancelled]");
+      break;
+  }
 }
 
 }  // namespace
@@ -251,24 +337,17 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   const std::int64_t decimation = o.decimation;
   const std::int64_t poll = std::max(1, poll_steps);
 
+  if (x.controllability) x.controllability->Reset();
+  x.divergence->Reset();
+  // What was seen, then why (sim/divergence.h): the signal, its value and the time, then the
+  // cause with its evidence.
   const auto diverge = [&](std::string signal, std::string detail, double t) {
     result.reason = EndReason::kDiverged;
     result.diverged_signal = std::move(signal);
-    result.detail = std::move(detail);
     result.end_time = t;
-    // Make the step-size finding visible: a Nussbaum gain this large turns the discrete loop
-    // stiff, and whether it diverges then depends on dt.
-    if (std::isfinite(trace.zeta)) {
-      absl::StrAppendFormat(&result.detail, " (zeta = %.4g, hbar = %.3g at the last control update",
-                            trace.zeta, trace.hbar);
-      if (!(std::abs(trace.hbar) < kStiffNussbaumGain)) {
-        absl::StrAppendFormat(&result.detail,
-                              "; a gain this large can make the loop too stiff for dt = %g s: "
-                              "compare a smaller dt",
-                              o.dt);
-      }
-      result.detail += ")";
-    }
+    const Diagnosis diagnosis = x.divergence->Explain(t, trace);
+    result.cause = diagnosis.cause;
+    result.detail = absl::StrCat(detail, ": ", diagnosis.text);
   };
 
   // Countdowns instead of k % n: two 64-bit divisions per step are measurable here.
@@ -289,10 +368,7 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
                                     x.u, x.s);
       if (const Eigen::Index i = FirstNonFinite(x.u); i >= 0) {
         const std::string name = absl::StrCat("u", i + 1);
-        diverge(name,
-                absl::StrFormat("%s = %g is not finite at t = %.6g s (zeta = %g, hbar = %g)", name,
-                                x.u[i], t, trace.zeta, trace.hbar),
-                t);
+        diverge(name, absl::StrFormat("%s = %g is not finite at t = %.6g s", name, x.u[i], t), t);
         break;
       }
     }
@@ -300,6 +376,14 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
       diverge(bad_signal,
               absl::StrFormat("%s is not finite at t = %.6g s", bad_signal, t), t);
       break;
+    }
+    if (new_control) {
+      double margin = std::numeric_limits<double>::quiet_NaN();
+      if (x.controllability) {
+        x.controllability->Update(t, q, dq, *x.plant, x.rho);
+        margin = x.controllability->margin();
+      }
+      x.divergence->OnControl(t, x.s, x.u, x.u_a, x.rho, trace, margin, *x.plant);
     }
     x.e.noalias() = q - x.q_ref;
     metrics.Add(t, x.e, x.u, new_control, trace.zeta, trace.theta_hat);
@@ -362,6 +446,10 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     result.end_time = static_cast<double>(k) * o.dt;
   }
   result.metrics = metrics.Finish(result.end_time);
+  if (x.controllability) result.controllability = x.controllability->Finish();
+  if (result.reason == EndReason::kDiverged && o.confirm_divergence) {
+    ConfirmAtHalfStep(x.scenario, cancelled, poll_steps, &result);
+  }
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;

@@ -2,29 +2,48 @@
 # suite (bench/paper.yaml) as a ctest entry, so `make test` fails when armbench stops
 # reproducing the paper.
 armbench_test(armbench_client_test
-  SOURCES cli_test.cc connection_test.cc overrides_test.cc scenario_file_test.cc suite_test.cc
-          summary_test.cc
+  SOURCES cli_test.cc connection_test.cc manifest_test.cc stability_test.cc study_command_test.cc
+          study_output_test.cc study_random_test.cc study_runner_test.cc study_spec_test.cc
+          suite_test.cc summary_test.cc
   LIBS armbench::client armbench::server)
-add_dependencies(armbench_client_test armbench)
+add_dependencies(armbench_client_test armbench armbench-server)
+# The CLI tests' files share helper names in anonymous namespaces.
+set_target_properties(armbench_client_test PROPERTIES UNITY_BUILD OFF)
 target_compile_definitions(armbench_client_test PRIVATE
   ARMBENCH_BIN="$<TARGET_FILE:armbench>"
+  ARMBENCH_SERVER_BINARY="$<TARGET_FILE:armbench-server>"
   ARMBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_test(NAME client.paper_suite
   COMMAND armbench bench ${PROJECT_SOURCE_DIR}/bench/paper.yaml
           --junit ${CMAKE_CURRENT_BINARY_DIR}/paper-junit.xml --no-progress)
 set_tests_properties(client.paper_suite PROPERTIES TIMEOUT 900 LABELS paper)
+# The URDF arms' suite (bench/urdf.yaml): panda7-faults and ur5-faults.
+add_test(NAME client.urdf_suite
+  COMMAND armbench bench ${PROJECT_SOURCE_DIR}/bench/urdf.yaml
+          --junit ${CMAKE_CURRENT_BINARY_DIR}/urdf-junit.xml --no-progress)
+set_tests_properties(client.urdf_suite PROPERTIES TIMEOUT 900 LABELS paper)
 
-# The Python client against a real server (Debian's python3-grpcio, not a virtualenv's Python).
+# The Python module (client/python/armbench) and examples/python_pd.py against a real server
+# (Debian's python3-grpcio and python3-numpy, not a virtualenv's Python).
 add_test(NAME client.python_client
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_client_test.py
-          $<TARGET_FILE:armbench-server> ${PROJECT_SOURCE_DIR}/client/python/armbench_client.py)
+          $<TARGET_FILE:armbench-server> ${PROJECT_SOURCE_DIR}/examples/python_pd.py)
 set_tests_properties(client.python_client PROPERTIES
-  ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/proto/python" TIMEOUT 180)
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
+  TIMEOUT 180)
 
-# The Python client over mutual TLS (certificates made by the openssl CLI at test time).
+# Studies from Python (client/python/armbench_study.py) over two real replicas.
+add_test(NAME client.python_study
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_study_test.py
+          $<TARGET_FILE:armbench-server> $<TARGET_FILE:armbench> ${PROJECT_SOURCE_DIR})
+set_tests_properties(client.python_study PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/proto/python" TIMEOUT 300)
+
+# The Python module over mutual TLS (certificates made by the openssl CLI at test time).
 add_test(NAME client.python_tls
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_tls_test.py
-          $<TARGET_FILE:armbench-server> ${PROJECT_SOURCE_DIR}/client/python/armbench_client.py)
+          $<TARGET_FILE:armbench-server>)
 set_tests_properties(client.python_tls PROPERTIES
-  ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/proto/python" TIMEOUT 180)
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
+  TIMEOUT 180)

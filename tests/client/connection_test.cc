@@ -1,5 +1,6 @@
-// The client's connection: plaintext, TLS and mutual TLS to a real server on loopback, with
-// certificates made at test time by the openssl CLI; and the CLI's --tls-* flags.
+// The client's connection: the --server target (one address or a list of replicas); plaintext,
+// TLS and mutual TLS to real servers on loopback, with certificates made at test time by the
+// openssl CLI; and the CLI's --tls-* flags.
 
 #include "client/connection.h"
 
@@ -170,6 +171,49 @@ TEST_F(ConnectionTest, TheCliTalksMutualTlsWithItsFlags) {
   EXPECT_THAT(missing.output, HasSubstr("missing.pem"));
 }
 #endif
+
+TEST_F(ConnectionTest, TlsToAListOfReplicasConnectsAndCalls) {
+  auto one = StartServer(/*tls=*/true, /*mutual=*/true);
+  auto two = StartServer(/*tls=*/true, /*mutual=*/true);
+  ASSERT_NE(one, nullptr);
+  ASSERT_NE(two, nullptr);
+  ClientTls tls{certs_->ca, certs_->client_cert, certs_->client_key};
+  auto c = Connection::Open(Address(*one) + "," + Address(*two), std::chrono::seconds(10), tls);
+  ASSERT_TRUE(c.ok()) << c.status();
+  for (int i = 0; i < 4; ++i) {
+    v1::ListPresetsResponse presets;
+    const grpc::Status status = ListPresets(**c, &presets);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+    EXPECT_GT(presets.presets_size(), 0);
+  }
+  // Replicas on several hosts cannot share the certificate name gRPC would check (the list).
+  auto several = Connection::Open(Address(*one) + ",127.0.0.2:1", std::chrono::seconds(1), tls);
+  ASSERT_FALSE(several.ok());
+  EXPECT_THAT(several.status().message(),
+              HasSubstr("over TLS a list of replicas must share one host"));
+}
+
+TEST(ChannelTarget, OneAddressAsGivenAListOfReplicasAsAnAddressList) {
+  EXPECT_EQ(*ChannelTarget("127.0.0.1:50051"), "127.0.0.1:50051");
+  // One DNS name: the resolver gives every address (a headless service's pods).
+  EXPECT_EQ(*ChannelTarget("armbench.default.svc.cluster.local:50051"),
+            "armbench.default.svc.cluster.local:50051");
+  EXPECT_EQ(*ChannelTarget("127.0.0.1:5001,127.0.0.1:5002, 10.0.0.3:5003"),
+            "ipv4:127.0.0.1:5001,127.0.0.1:5002,10.0.0.3:5003");
+  EXPECT_EQ(*ChannelTarget("[::1]:5001,[::1]:5002"), "ipv6:[::1]:5001,[::1]:5002");
+}
+
+TEST(ChannelTarget, BadListsAreRefusedNamingTheFlag) {
+  EXPECT_EQ(ChannelTarget("127.0.0.1").status().message(),
+            "--server: expected host:port, got '127.0.0.1'");
+  EXPECT_EQ(ChannelTarget("127.0.0.1:1,127.0.0.1:x").status().message(),
+            "--server: expected host:port, got '127.0.0.1:x'");
+  EXPECT_NE(ChannelTarget("a.example:1,b.example:2").status().message().find(
+                "give one DNS name that resolves to every replica"),
+            std::string::npos);
+  EXPECT_FALSE(ChannelTarget("127.0.0.1:1,[::1]:2").ok());
+  EXPECT_FALSE(ChannelTarget(",").ok());
+}
 
 }  // namespace
 }  // namespace armbench::client

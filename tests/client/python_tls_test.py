@@ -1,14 +1,16 @@
 #!/usr/bin/env python3
-"""Runs the Python client over mutual TLS against a real armbench-server on a free loopback
-port, with certificates made here by the openssl CLI: with the client certificate the run
-completes; without it, or in plaintext, the server refuses the client."""
+"""The Python module (client/python/armbench) over mutual TLS against a real armbench-server on a
+free loopback port, with certificates made here by the openssl CLI: with the client certificate
+the run completes; without it, or in plaintext, the server refuses the client."""
 import os
 import re
 import subprocess
 import sys
 import tempfile
 
-server_binary, client_script = sys.argv[1], sys.argv[2]
+import armbench
+
+server_binary = sys.argv[1]
 
 
 def make_certs(d):
@@ -44,27 +46,37 @@ with tempfile.TemporaryDirectory(prefix="armbench-pytls-") as d:
                 port = match.group(1)
                 break
         assert port, "the server did not say which port it listens on"
-        common = [sys.executable, client_script, "--server", f"127.0.0.1:{port}",
-                  "--preset", "paper-arm3", "--controller", "proposed_known", "--duration", "0.1"]
-        ok = subprocess.run(common + ["--tls-ca", path("ca.pem"), "--tls-cert", path("client.pem"),
-                                      "--tls-key", path("client.key")],
-                            capture_output=True, text=True, timeout=120)
-        print(ok.stdout, ok.stderr)
-        assert ok.returncode == 0, f"client exit {ok.returncode}"
+        target = f"127.0.0.1:{port}"
+        run_args = dict(preset="paper-arm3", controller="proposed_known",
+                        overrides={"options.duration": 0.1})
+        with armbench.Client(target, tls_ca=path("ca.pem"), tls_cert=path("client.pem"),
+                             tls_key=path("client.key")) as client:
+            run = client.simulate(**run_args)
         # paper-arm3: dt 1e-5, decimation 100 → 0.1 s gives 100 samples of 3 joints.
-        assert "100 samples of 3 joints, end END_REASON_COMPLETED" in ok.stdout, ok.stdout
+        assert run.reason == "completed", run.reason
+        assert run.signals["q"].shape == (100, 3), run.signals["q"].shape
 
-        no_cert = subprocess.run(common + ["--tls-ca", path("ca.pem")],
-                                 capture_output=True, text=True, timeout=120)
-        assert no_cert.returncode == 1 and "UNAVAILABLE" in no_cert.stderr, no_cert.stderr
+        def refused(**tls):
+            try:
+                with armbench.Client(target, **tls) as client:
+                    client.simulate(**run_args)
+            except armbench.ArmbenchError as error:
+                return error.code == "UNAVAILABLE"
+            return False
 
-        plaintext = subprocess.run(common, capture_output=True, text=True, timeout=120)
-        assert plaintext.returncode == 1 and "UNAVAILABLE" in plaintext.stderr, plaintext.stderr
-
-        half = subprocess.run(common + ["--tls-cert", path("client.pem")],
-                              capture_output=True, text=True, timeout=60)
-        assert half.returncode == 2 and "--tls-key" in half.stderr, half.stderr
+        assert refused(tls_ca=path("ca.pem")), "no client certificate: not refused"
+        assert refused(), "plaintext: not refused"
+        try:
+            armbench.Client(target, tls_cert=path("client.pem"))
+            raise AssertionError("half a client certificate was accepted")
+        except ValueError as error:
+            assert "tls_key" in str(error), error
+        try:
+            armbench.Client(target, tls_ca=path("missing.pem"))
+            raise AssertionError("a missing CA file was accepted")
+        except OSError as error:
+            assert "missing.pem" in str(error), error
     finally:
         server.terminate()
         server.wait(timeout=30)
-print("1 passed, 0 failed")
+print("6 passed, 0 failed")

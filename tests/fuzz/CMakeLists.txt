@@ -18,4 +18,4 @@ function(armbench_fuzzer name)
 endfunction()
 
 armbench_fuzzer(request SOURCES request_fuzzer.cc LIBS armbench::server)
-armbench_fuzzer(scenario_file SOURCES scenario_file_fuzzer.cc LIBS armbench::client)
+armbench_fuzzer(scenario_file SOURCES scenario_file_fuzzer.cc LIBS armbench::server)

@@ -1,6 +1,7 @@
 // libFuzzer target: bytes → a v1.SimulateRequest or v1.CompareRequest (protobuf text format;
 // a first line "compare" selects CompareRequest) → the server's resolution and validation
-// (ResolveScenario, ApplyController, the admission limits, sim::Simulation::Create) → a few
+// (ApplySets for the request's `set` entries, ResolveScenario, ApplyController, the admission
+// limits, sim::Simulation::Create) → a few
 // control periods of the closed loop. Every input must end in a clean error or a bounded run:
 // ASan/UBSan reports, aborts, hangs (-timeout) and runaway memory (-rss_limit_mb) are findings.
 //
@@ -18,6 +19,7 @@
 #include "armbench/v1/armbench.pb.h"
 #include "base/field_path.h"
 #include "server/options.h"
+#include "server/overrides.h"
 #include "server/translate.h"
 #include "sim/simulation.h"
 
@@ -56,7 +58,8 @@ absl::StatusOr<ResolvedRun> Resolve(const Request& r) {
                                            r.options());
 }
 
-void Simulate(const armbench::v1::SimulateRequest& request) {
+void Simulate(armbench::v1::SimulateRequest& request) {
+  if (!armbench::server::ApplySets(&request).ok()) return;  // as Service::Simulate
   auto run = Resolve(request);
   if (!run.ok()) return;
   const auto path = armbench::base::FieldPath().Field("controller");
@@ -64,8 +67,9 @@ void Simulate(const armbench::v1::SimulateRequest& request) {
   BuildAndStep(run->scenario);
 }
 
-void Compare(const armbench::v1::CompareRequest& request) {
+void Compare(armbench::v1::CompareRequest& request) {
   static const armbench::server::ServerOptions limits;
+  if (!armbench::server::ApplySets(&request).ok()) return;  // as Service::Compare
   if (request.runs_size() == 0 || request.runs_size() > limits.max_compare_runs) return;
   auto base = Resolve(request);
   if (!base.ok()) return;
