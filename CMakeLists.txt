@@ -62,6 +62,10 @@ endif()
 if(PROJECT_IS_TOP_LEVEL)
   enable_testing()
   add_subdirectory(tests)
-  add_subdirectory(bench)
+  # Benchmarks measure nothing useful under ASan, and no test runs them: the sanitizer and fuzz
+  # builds (CI time) leave them out.
+  if(NOT ARMBENCH_SANITIZE AND NOT ARMBENCH_FUZZ)
+    add_subdirectory(bench)
+  endif()
   add_subdirectory(examples)
 endif()

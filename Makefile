@@ -35,9 +35,10 @@ test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --repeat until-pass:2
 
 # Every test again, built with ASan + UBSan and asserts on (-O1, no NDEBUG), in build-sanitize/.
-# Not repeated here: the ctest labelled paper (client.paper_suite, bench/paper.yaml through the
-# CLI: its 20 s runs are the slowest thing under ASan), whose code paths the sim paper tests
-# (PaperArm3.*, PaperMimo2.*) run under ASan too.
+# Not repeated here: the ctests labelled paper (client.paper_suite and client.urdf_suite,
+# bench/paper.yaml and bench/urdf.yaml through the CLI: their 20 s runs are the slowest thing
+# under ASan), whose code paths the sim paper tests (PaperArm3.*, PaperMimo2.*), the URDF arm
+# tests (tests/scenes/urdf_arm_test.cc) and the CLI's own tests run under ASan too.
 test-sanitize: deps
 	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
 	  -DARMBENCH_SANITIZE=ON
