@@ -9,6 +9,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "client/in_process_server.h"
+#include "server/tls.h"
 
 namespace armbench::client {
 namespace {
@@ -42,6 +43,54 @@ bool IsBracketedIpv6(const std::string& host) {
 }
 
 }  // namespace
+
+absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> MakeChannelCredentials(
+    const ClientTls& tls) {
+  if (!tls.enabled()) return grpc::InsecureChannelCredentials();
+  if (tls.cert.empty() != tls.key.empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(tls.cert.empty() ? "--tls-key" : "--tls-cert",
+                     ": a client certificate needs both --tls-cert and --tls-key"));
+  }
+  grpc::SslCredentialsOptions ssl;
+  if (!tls.ca.empty()) {
+    auto ca = server::ReadPemFile("--tls-ca", tls.ca);
+    if (!ca.ok()) return ca.status();
+    ssl.pem_root_certs = *std::move(ca);
+  }
+  if (!tls.cert.empty()) {
+    auto cert = server::ReadPemFile("--tls-cert", tls.cert);
+    if (!cert.ok()) return cert.status();
+    auto key = server::ReadPemFile("--tls-key", tls.key);
+    if (!key.ok()) return key.status();
+    ssl.pem_cert_chain = *std::move(cert);
+    ssl.pem_private_key = *std::move(key);
+  }
+  return grpc::SslCredentials(ssl);
+}
+
+// Over TLS every replica's certificate is verified against one name. gRPC would take the whole
+// address list as that name, so a list must share one host, which is then the name (replicas
+// on one machine); replicas on several hosts are one DNS name that resolves to each of them.
+absl::StatusOr<std::string> TlsNameOfList(const std::string& servers) {
+  std::string common;
+  for (absl::string_view entry : absl::StrSplit(servers, ',', absl::SkipWhitespace())) {
+    std::string host;
+    if (auto status = CheckAddress(std::string(absl::StripAsciiWhitespace(entry)), &host);
+        !status.ok()) {
+      return status;
+    }
+    if (host.size() > 2 && host.front() == '[') host = host.substr(1, host.size() - 2);
+    if (!common.empty() && host != common) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--server: over TLS a list of replicas must share one host (got '", servers,
+          "'); for replicas on several hosts give one DNS name that resolves to every replica "
+          "and that their certificates carry"));
+    }
+    common = host;
+  }
+  return common;
+}
 
 absl::StatusOr<std::string> ChannelTarget(const std::string& servers) {
   std::vector<std::string> list = absl::StrSplit(servers, ',', absl::SkipWhitespace());
@@ -78,8 +127,12 @@ Connection::~Connection() {
 }
 
 absl::StatusOr<std::unique_ptr<Connection>> Connection::Open(
-    const std::string& server, std::chrono::milliseconds connect_timeout) {
+    const std::string& server, std::chrono::milliseconds connect_timeout, const ClientTls& tls) {
   std::unique_ptr<Connection> connection(new Connection());
+  if (server.empty() && tls.enabled()) {
+    return absl::InvalidArgumentError(
+        "--tls-ca, --tls-cert and --tls-key need --server (the in-process server needs no TLS)");
+  }
   if (server.empty()) {
     auto started = StartInProcessServer();
     if (!started.ok()) return started.status();
@@ -90,6 +143,8 @@ absl::StatusOr<std::unique_ptr<Connection>> Connection::Open(
   } else {
     auto target = ChannelTarget(server);
     if (!target.ok()) return target.status();
+    auto credentials = MakeChannelCredentials(tls);
+    if (!credentials.ok()) return credentials.status();
     grpc::ChannelArguments args;
     args.SetMaxReceiveMessageSize(kMaxMessageBytes);
     // Every call to the next replica of the target's addresses (gRPC's own load balancing).
@@ -97,8 +152,12 @@ absl::StatusOr<std::unique_ptr<Connection>> Connection::Open(
     // A replica that stops answering is noticed while a long run streams nothing.
     args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 10'000);
     args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 5'000);
-    auto channel =
-        grpc::CreateCustomChannel(*target, grpc::InsecureChannelCredentials(), args);
+    if (tls.enabled() && server.find(',') != std::string::npos) {
+      auto name = TlsNameOfList(server);
+      if (!name.ok()) return name.status();
+      args.SetSslTargetNameOverride(*name);
+    }
+    auto channel = grpc::CreateCustomChannel(*target, *credentials, args);
     // Fail fast: wait for READY, give up at the first TRANSIENT_FAILURE or the timeout.
     const auto deadline = std::chrono::system_clock::now() + connect_timeout;
     grpc_connectivity_state state = channel->GetState(/*try_to_connect=*/true);
@@ -107,7 +166,10 @@ absl::StatusOr<std::unique_ptr<Connection>> Connection::Open(
                                              server.find(',') == std::string::npos)) {
         return absl::UnavailableError(
             absl::StrCat("cannot reach the armbench server at ", server,
-                         " (connection failed; is armbench-server running there?)"));
+                         tls.enabled() ? " (connection or TLS handshake failed; is armbench-server "
+                                         "running there with TLS, signed by --tls-ca?)"
+                                       : " (connection failed; is armbench-server running there, "
+                                         "without TLS?)"));
       }
       if (!channel->WaitForStateChange(state, deadline)) {
         return absl::DeadlineExceededError(absl::StrCat(

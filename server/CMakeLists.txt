@@ -17,6 +17,7 @@ add_library(armbench_server
   status.cc
   streaming.cc
   sweep_call.cc
+  tls.cc
   translate.cc
   urdf_models.cc
   worker_pool.cc

@@ -5,7 +5,7 @@ armbench_test(armbench_client_test
   SOURCES cli_test.cc connection_test.cc manifest_test.cc plots_test.cc stability_test.cc
           study_command_test.cc study_output_test.cc study_random_test.cc study_runner_test.cc
           study_spec_test.cc suite_test.cc summary_test.cc
-  LIBS armbench::client)
+  LIBS armbench::client armbench::server)
 add_dependencies(armbench_client_test armbench armbench-server)
 # The CLI tests' files share helper names in anonymous namespaces.
 set_target_properties(armbench_client_test PROPERTIES UNITY_BUILD OFF)
@@ -39,3 +39,11 @@ add_test(NAME client.python_study
           $<TARGET_FILE:armbench-server> $<TARGET_FILE:armbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(client.python_study PROPERTIES
   ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/proto/python" TIMEOUT 300)
+
+# The Python module over mutual TLS (certificates made by the openssl CLI at test time).
+add_test(NAME client.python_tls
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_tls_test.py
+          $<TARGET_FILE:armbench-server>)
+set_tests_properties(client.python_tls PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
+  TIMEOUT 180)

@@ -35,6 +35,7 @@ armbench_test(armbench_server_test
     status_test.cc
     stream_queue_test.cc
     sweep_call_test.cc
+    tls_test.cc
     translate_test.cc
     urdf_models_test.cc
     worker_pool_test.cc

@@ -11,6 +11,12 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+#if defined(__SANITIZE_ADDRESS__)
+// Under ASan (make test-sanitize) malloc is ASan's own: interposing it would hand ASan pointers
+// it never allocated, and its allocation hook is not called for every allocation in GCC 12's
+// runtime. The counting tests skip there; make test runs them.
+constexpr bool kCounting = false;
+#else
 // Interpose glibc's allocator: counts operator new, Eigen's aligned_malloc and everything else.
 extern "C" {
 void* __libc_malloc(std::size_t size);
@@ -29,6 +35,8 @@ void* realloc(void* p, std::size_t size) {
   return __libc_realloc(p, size);
 }
 }
+constexpr bool kCounting = true;
+#endif
 
 namespace armbench::sim {
 namespace {
@@ -54,6 +62,7 @@ long AllocationsOfARun(std::string_view preset, const controllers::ControllerRow
 }
 
 TEST(Allocation, TheCounterSeesAllocations) {
+  if (!kCounting) GTEST_SKIP() << "allocation counting needs the uninstrumented malloc";
   const long before = g_allocations.load();
   auto* v = new Eigen::VectorXd(64);  // operator new and Eigen's aligned malloc: two
   const long after = g_allocations.load();
@@ -62,6 +71,7 @@ TEST(Allocation, TheCounterSeesAllocations) {
 }
 
 TEST(Allocation, TheClosedLoopDoesNotAllocatePerStep) {
+  if (!kCounting) GTEST_SKIP() << "allocation counting needs the uninstrumented malloc";
   int runs = 0;
   for (const char* preset : {"paper-arm3", "paper-mimo2"}) {
     for (const controllers::ControllerRow& row : controllers::Controllers()) {

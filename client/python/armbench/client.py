@@ -154,13 +154,37 @@ class Observation:
         return self.dq - self.dq_ref
 
 
-class Client:
-    """A connection to armbench-server at `target` ("127.0.0.1:50051")."""
+def channel_credentials(tls_ca=None, tls_cert=None, tls_key=None):
+    """TLS credentials for a channel, as the CLI's --tls-ca/--tls-cert/--tls-key: the server is
+    verified against the CA in the PEM file `tls_ca` (None: the system's roots); `tls_cert` and
+    `tls_key` (PEM files, both or neither) are this client's certificate for a server that
+    requires one (--tls-client-ca). A file that cannot be read raises OSError."""
+    if (tls_cert is None) != (tls_key is None):
+        raise ValueError("a client certificate needs both tls_cert and tls_key")
 
-    def __init__(self, target="127.0.0.1:50051"):
+    def read(path):
+        with open(path, "rb") as f:
+            return f.read()
+
+    return grpc.ssl_channel_credentials(
+        root_certificates=read(tls_ca) if tls_ca else None,
+        private_key=read(tls_key) if tls_key else None,
+        certificate_chain=read(tls_cert) if tls_cert else None)
+
+
+class Client:
+    """A connection to armbench-server at `target` ("127.0.0.1:50051"): plaintext, or TLS when
+    any of `tls_ca`, `tls_cert`, `tls_key` is given (see channel_credentials)."""
+
+    def __init__(self, target="127.0.0.1:50051", tls_ca=None, tls_cert=None, tls_key=None):
         self.target = target
         # Lockstep calls gain nothing from transparent retries, which buffer every message.
-        self._channel = grpc.insecure_channel(target, options=[("grpc.enable_retries", 0)])
+        options = [("grpc.enable_retries", 0)]
+        if tls_ca is None and tls_cert is None and tls_key is None:
+            self._channel = grpc.insecure_channel(target, options=options)
+        else:
+            self._channel = grpc.secure_channel(
+                target, channel_credentials(tls_ca, tls_cert, tls_key), options=options)
         self._stub = rpc.ArmBenchStub(self._channel)
 
     def close(self):
