@@ -83,6 +83,20 @@ std::optional<Replica> StartReplica(const fs::path& log) {
   return std::nullopt;
 }
 
+// Whether the replica logging to `log` is serving a Sweep call: it logged the call's start
+// ("sweep r…: N runs, …") more often than its end ("sweep r… end: …").
+bool ServingASweep(const fs::path& log) {
+  std::ifstream in(log);
+  int started = 0;
+  int ended = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.find("] sweep ") == std::string::npos) continue;
+    if (line.find(" end: ") != std::string::npos) ++ended;
+    else if (line.find(" runs, ") != std::string::npos) ++started;
+  }
+  return started > ended;
+}
+
 std::map<std::int64_t, v1::SweepResponse> Collect(Connection& c,
                                                   const std::vector<v1::SweepRun>& runs,
                                                   SweepOptions options, absl::Status* status,
@@ -119,10 +133,22 @@ TEST(RunSweep, ThreeReplicasOneKilledMidStudyGiveTheInProcessResults) {
   absl::Status status;
   bool killed = false;
   const auto got = Collect(**remote, runs, options, &status, [&](int finished) {
-    if (finished == 3 && !killed) {
-      killed = true;
-      kill(replicas[1].pid, SIGKILL);
+    if (finished != 3 || killed) return;
+    // Kill a replica that has a call in flight (which one round_robin gave the next calls
+    // depends on timing: a fixed choice could find it idle, and nothing to retry).
+    std::size_t victim = 1;
+    for (int attempt = 0; attempt < 200; ++attempt) {
+      for (std::size_t i = 0; i < replicas.size(); ++i) {
+        if (ServingASweep(dir / absl::StrCat("replica", i, ".log"))) {
+          victim = i;
+          attempt = 200;
+          break;
+        }
+      }
+      if (attempt < 200) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
+    killed = true;
+    kill(replicas[victim].pid, SIGKILL);
   });
   ASSERT_TRUE(killed);
   EXPECT_TRUE(status.ok()) << status;
