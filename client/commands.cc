@@ -1,5 +1,6 @@
 #include "client/commands.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -136,13 +137,185 @@ absl::StatusOr<StreamOptions> Prepare(PresetCatalog& presets, Request& request,
   return stream;
 }
 
+namespace pb = google::protobuf;
+
+// An enum value as a scenario file writes it: its name without the enum's common prefix,
+// lower case (POLARITY_NEGATIVE: "negative").
+std::string EnumText(const pb::EnumValueDescriptor* value) {
+  const pb::EnumDescriptor* type = value->type();
+  std::string prefix = type->value(0)->name();
+  for (int i = 1; i < type->value_count(); ++i) {
+    const std::string& name = type->value(i)->name();
+    std::size_t n = 0;
+    while (n < prefix.size() && n < name.size() && prefix[n] == name[n]) ++n;
+    prefix.resize(n);
+  }
+  const std::size_t cut = prefix.rfind('_');
+  prefix = cut == std::string::npos ? "" : prefix.substr(0, cut + 1);
+  return absl::AsciiStrToLower(value->name().substr(std::min(prefix.size(), value->name().size())));
+}
+
+// A scalar field's value (element `index` of a repeated one, -1 for a singular one).
+std::string ScalarText(const pb::Message& message, const pb::FieldDescriptor* field, int index) {
+  const pb::Reflection* r = message.GetReflection();
+  const bool rep = index >= 0;
+  switch (field->cpp_type()) {
+    case pb::FieldDescriptor::CPPTYPE_INT32:
+      return absl::StrCat(rep ? r->GetRepeatedInt32(message, field, index) : r->GetInt32(message, field));
+    case pb::FieldDescriptor::CPPTYPE_INT64:
+      return absl::StrCat(rep ? r->GetRepeatedInt64(message, field, index) : r->GetInt64(message, field));
+    case pb::FieldDescriptor::CPPTYPE_UINT32:
+      return absl::StrCat(rep ? r->GetRepeatedUInt32(message, field, index) : r->GetUInt32(message, field));
+    case pb::FieldDescriptor::CPPTYPE_UINT64:
+      return absl::StrCat(rep ? r->GetRepeatedUInt64(message, field, index) : r->GetUInt64(message, field));
+    case pb::FieldDescriptor::CPPTYPE_DOUBLE:
+      return absl::StrCat(rep ? r->GetRepeatedDouble(message, field, index) : r->GetDouble(message, field));
+    case pb::FieldDescriptor::CPPTYPE_FLOAT:
+      return absl::StrCat(rep ? r->GetRepeatedFloat(message, field, index) : r->GetFloat(message, field));
+    case pb::FieldDescriptor::CPPTYPE_BOOL:
+      return (rep ? r->GetRepeatedBool(message, field, index) : r->GetBool(message, field)) ? "true" : "false";
+    case pb::FieldDescriptor::CPPTYPE_ENUM:
+      return EnumText(rep ? r->GetRepeatedEnum(message, field, index) : r->GetEnum(message, field));
+    case pb::FieldDescriptor::CPPTYPE_STRING: {
+      const std::string text = rep ? r->GetRepeatedString(message, field, index) : r->GetString(message, field);
+      return text.size() > 40 ? absl::StrCat("'", text.substr(0, 37), "...'") : absl::StrCat("'", text, "'");
+    }
+    case pb::FieldDescriptor::CPPTYPE_MESSAGE:
+      break;
+  }
+  return "?";
+}
+
+// Every field of `run` that differs from `base`, as PATH=VALUE in --set's syntax
+// ("faults.polarity=negative", "faults.saturation_limits=[50,50,50]"), in field order.
+void Differences(const pb::Message& base, const pb::Message& run, const std::string& prefix,
+                 const std::vector<std::string>& skip, std::vector<std::string>& out) {
+  const pb::Descriptor* d = run.GetDescriptor();
+  const pb::Reflection* rb = base.GetReflection();
+  const pb::Reflection* rr = run.GetReflection();
+  for (int i = 0; i < d->field_count(); ++i) {
+    const pb::FieldDescriptor* f = d->field(i);
+    const std::string path = absl::StrCat(prefix, f->name());
+    if (std::find(skip.begin(), skip.end(), path) != skip.end()) continue;
+    if (f->is_repeated()) {
+      const int nb = rb->FieldSize(base, f), nr = rr->FieldSize(run, f);
+      if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
+        if (nb == nr) {
+          for (int j = 0; j < nr; ++j) {
+            Differences(rb->GetRepeatedMessage(base, f, j), rr->GetRepeatedMessage(run, f, j),
+                        absl::StrCat(path, ".", j, "."), skip, out);
+          }
+        } else {
+          out.push_back(nr == 0 ? absl::StrCat(path, "=[]")
+                                : absl::StrCat(path, "=(", nr, " entries; the preset has ", nb, ")"));
+        }
+        continue;
+      }
+      std::vector<std::string> vb, vr;
+      for (int j = 0; j < nb; ++j) vb.push_back(ScalarText(base, f, j));
+      for (int j = 0; j < nr; ++j) vr.push_back(ScalarText(run, f, j));
+      if (vb != vr) out.push_back(absl::StrCat(path, "=[", absl::StrJoin(vr, ","), "]"));
+      continue;
+    }
+    if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
+      if (!rb->HasField(base, f) && !rr->HasField(run, f)) continue;
+      if (rb->HasField(base, f) != rr->HasField(run, f) && f->containing_oneof() != nullptr) {
+        // Another kind of the oneof (another plant, another reference): the kind is what differs.
+        if (rr->HasField(run, f)) out.push_back(absl::StrCat(path, "=(set)"));
+        continue;
+      }
+      Differences(rb->GetMessage(base, f), rr->GetMessage(run, f), absl::StrCat(path, "."), skip,
+                  out);
+      continue;
+    }
+    const bool has_b = !f->has_presence() || rb->HasField(base, f);
+    const bool has_r = !f->has_presence() || rr->HasField(run, f);
+    const std::string tb = ScalarText(base, f, -1), tr = ScalarText(run, f, -1);
+    if (has_b != has_r || tb != tr) out.push_back(absl::StrCat(path, "=", has_r ? tr : "unset"));
+  }
+}
+
+// The preset's tuning of the run's controller kind; null when it has none.
+const v1::Controller* PresetTuning(const v1::Preset& preset, const v1::Controller& controller) {
+  for (const v1::Controller& c : preset.controllers()) {
+    if (ControllerName(c) == ControllerName(controller)) return &c;
+  }
+  return nullptr;
+}
+
+// The controller parameters of `run` that differ from the preset's tuning of its kind.
+std::vector<std::string> ControllerDifferences(const v1::Preset* preset, const RunRecord& run) {
+  std::vector<std::string> out;
+  const v1::Controller& controller = run.header.scenario().controller();
+  const v1::Controller* tuning = preset ? PresetTuning(*preset, controller) : nullptr;
+  if (tuning != nullptr) Differences(*tuning, controller, "controller.", {}, out);
+  return out;
+}
+
+// What the figures show was run: the preset and every field of the run that differs from it
+// (PATH=VALUE in --set's syntax), or that it is a standalone scenario. `label_notes` gets, per
+// run, the controller parameters of its own that neither the title nor its label says.
+std::string FigureTitle(const v1::Preset* preset, const std::string& scenario_file,
+                        const std::vector<RunRecord>& runs, std::vector<std::string>* label_notes) {
+  std::vector<std::string> parts;
+  const std::string file = std::filesystem::path(scenario_file).filename().string();
+  if (preset == nullptr) {
+    parts.push_back(file.empty() ? "standalone scenario (no preset)"
+                                 : absl::StrCat("standalone scenario ", file, " (no preset)"));
+  } else {
+    parts.push_back(file.empty() ? preset->name()
+                                 : absl::StrCat(preset->name(), " (scenario file ", file, ")"));
+    if (!runs.empty()) {
+      Differences(preset->scenario(), runs.front().header.scenario(), "",
+                  {"preset", "description", "controller"}, parts);
+    }
+  }
+  // A controller parameter every run of that kind has (a --set, the file's) goes in the title;
+  // the others (variants) in the runs' legend entries unless their labels say them.
+  std::map<std::string, std::vector<std::vector<std::string>>> by_kind;
+  std::vector<std::vector<std::string>> per_run;
+  for (const RunRecord& run : runs) {
+    per_run.push_back(ControllerDifferences(preset, run));
+    by_kind[ControllerName(run.header.scenario().controller())].push_back(per_run.back());
+  }
+  std::vector<std::string> common;
+  for (const auto& [kind, lists] : by_kind) {
+    for (const std::string& d : lists.front()) {
+      if (std::all_of(lists.begin(), lists.end(), [&](const std::vector<std::string>& l) {
+            return std::find(l.begin(), l.end(), d) != l.end();
+          })) {
+        common.push_back(d);
+      }
+    }
+  }
+  parts.insert(parts.end(), common.begin(), common.end());
+  if (label_notes != nullptr) {
+    label_notes->clear();
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      std::vector<std::string> own;
+      for (const std::string& d : per_run[k]) {
+        if (std::find(common.begin(), common.end(), d) != common.end()) continue;
+        // "controller.proposed.k=50" is said by the label "proposed:k=50".
+        const std::string leaf = d.substr(d.rfind('.', d.find('=')) + 1);
+        if (!absl::StrContains(runs[k].label, leaf)) own.push_back(leaf);
+      }
+      label_notes->push_back(absl::StrJoin(own, ", "));
+    }
+  }
+  return absl::StrJoin(parts, ", ");
+}
+
 // Draws the figures; returns the files written (figures, plot.gp, gnuplot.log) for the manifest.
-std::vector<std::string> Figures(const std::string& out_dir, const std::string& title,
-                                 const std::vector<RunRecord>& runs) {
+std::vector<std::string> Figures(const OutputOptions& output, const RequestSpec& spec,
+                                 const v1::Preset* preset, const std::vector<RunRecord>& runs) {
+  const std::string& out_dir = output.out_dir;
   FigureSet set;
   set.out_dir = out_dir;
-  set.title = title;
-  for (const RunRecord& run : runs) {
+  set.formats = output.formats;
+  std::vector<std::string> notes;
+  set.title = FigureTitle(preset, spec.scenario_file, runs, &notes);
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const RunRecord& run = runs[k];
     if (run.csv_path.empty() || run.rows == 0) continue;
     if (set.series.empty()) {
       set.dof = run.header.dof();
@@ -151,9 +324,11 @@ std::vector<std::string> Figures(const std::string& out_dir, const std::string& 
     }
     if (!set.fault_time && run.summary.has_fault_time()) set.fault_time = run.summary.fault_time();
     PlotSeries series;
+    const std::string label =
+        notes[k].empty() ? run.label : absl::StrCat(run.label, " (", notes[k], ")");
     series.label = run.summary.reason() == v1::END_REASON_COMPLETED
-                       ? run.label
-                       : absl::StrFormat("%s (%s at t = %.3g s)", run.label,
+                       ? label
+                       : absl::StrFormat("%s (%s at t = %.3g s)", label,
                                          EndReasonName(run.summary.reason()),
                                          run.summary.end_time());
     series.csv_path = run.csv_path;
@@ -164,35 +339,79 @@ std::vector<std::string> Figures(const std::string& out_dir, const std::string& 
                                 signal.source() == v1::SIGNAL_SOURCE_CONTROLLER});
     }
     series.end_time = run.summary.end_time();
+    series.diverged = run.summary.reason() == v1::END_REASON_DIVERGED;
     set.series.push_back(series);
   }
   if (set.series.empty()) {
     std::fprintf(stderr, "armbench: note: no samples were recorded, so no figures\n");
     return {};
   }
-  auto files = WriteFigures(set);
+  auto figures = WriteFigures(set);
   const std::vector<std::string> scripts = {(std::filesystem::path(out_dir) / "plot.gp").string(),
                                             (std::filesystem::path(out_dir) / "gnuplot.log").string()};
-  if (absl::IsNotFound(files.status())) {
+  if (absl::IsNotFound(figures.status())) {
     std::fprintf(stderr,
                  "armbench: note: gnuplot not found (Debian: apt-get install gnuplot-nox); "
-                 "figures skipped, data written to %s\n",
+                 "no figures, data written to %s\n",
                  out_dir.c_str());
     return scripts;
   }
-  if (!files.ok()) {
-    std::fprintf(stderr, "armbench: note: %s; figures skipped, data written to %s\n",
-                 std::string(files.status().message()).c_str(), out_dir.c_str());
+  if (!figures.ok()) {
+    std::fprintf(stderr, "armbench: figures: %s\n", std::string(figures.status().message()).c_str());
     return scripts;
   }
-  std::vector<std::string> stems;
-  for (const std::string& f : *files) {
-    const std::string stem = std::filesystem::path(f).stem().string();
-    if (stems.empty() || stems.back() != stem) stems.push_back(stem);
+  for (const std::string& failure : figures->failures) {
+    std::fprintf(stderr, "armbench: figure %s\n", failure.c_str());
   }
-  std::printf("figures: %s/{%s}.{png,svg}\n", out_dir.c_str(), absl::StrJoin(stems, ",").c_str());
-  files->insert(files->end(), scripts.begin(), scripts.end());
-  return *files;
+  std::vector<std::string> stems;
+  for (const std::string& f : figures->files) {
+    const std::string stem = std::filesystem::path(f).stem().string();
+    if (std::find(stems.begin(), stems.end(), stem) == stems.end()) stems.push_back(stem);
+  }
+  if (!stems.empty()) {
+    std::printf("figures: %s/{%s}.{%s} (redraw: cd %s && gnuplot plot.gp)\n", out_dir.c_str(),
+                absl::StrJoin(stems, ",").c_str(), absl::StrJoin(set.formats, ",").c_str(),
+                out_dir.c_str());
+  }
+  std::vector<std::string> files = figures->files;
+  files.insert(files.end(), scripts.begin(), scripts.end());
+  return files;
+}
+
+// The preset a run started from; null for a standalone scenario.
+const v1::Preset* FindRunPreset(PresetCatalog& presets, const RunRecord& run) {
+  const std::string& name = run.header.scenario().preset();
+  if (name.empty()) return nullptr;
+  auto found = presets.Find(name);
+  return found.ok() ? *found : nullptr;
+}
+
+// Decimation can alias a law's step-rate chattering away (issue 8): when the full-rate u_tv_rate
+// exceeds what the written samples show by more than 10×, says so and what to do.
+void WarnIfDecimationHidesVariation(const std::vector<RunRecord>& runs) {
+  for (const RunRecord& run : runs) {
+    const auto metric = run.summary.metrics().find("u_tv_rate");
+    const double end = run.summary.end_time();
+    if (metric == run.summary.metrics().end() || !std::isfinite(metric->second) || !(end > 0) ||
+        run.rows < 2) {
+      continue;
+    }
+    const double sampled = run.sampled_u_tv / end;
+    if (!(metric->second > 10 * sampled)) continue;
+    std::string unit;
+    for (const v1::MetricInfo& info : run.header.metrics()) {
+      if (info.name() == "u_tv_rate") unit = info.unit().empty() ? "" : " " + info.unit();
+    }
+    std::fprintf(stderr,
+                 "warning: %s: u_tv_rate = %.3g%s at full rate, but the written samples' u "
+                 "varies at %.3g%s (%s): options.decimation = %lld hides the step-rate "
+                 "variation of u; the figures' u band (u_min..u_max per sample) shows its true "
+                 "width, and --set options.decimation=1 records every step\n",
+                 run.label.c_str(), metric->second, unit.c_str(), sampled, unit.c_str(),
+                 sampled > 0 ? absl::StrFormat("%.0f× less", metric->second / sampled).c_str()
+                             : "none at all",
+                 static_cast<long long>(run.header.scenario().options().decimation()));
+  }
 }
 
 std::string Describe(const RunRecord& run) {
@@ -365,12 +584,9 @@ absl::StatusOr<int> RunCommand(Connection& connection, const RequestSpec& spec,
   std::printf("\nwrote %s (%lld rows), %s\n", run.csv_path.c_str(),
               static_cast<long long>(run.rows), summary_path.c_str());
   std::vector<std::string> written = {summary_path, run.csv_path};
+  WarnIfDecimationHidesVariation(*runs);
   if (output.plots && !Interrupted()) {
-    const auto figures =
-        Figures(output.out_dir, run.header.scenario().preset().empty()
-                                    ? run.label
-                                    : absl::StrCat(run.header.scenario().preset(), ", ", run.label),
-                *runs);
+    const auto figures = Figures(output, spec, FindRunPreset(presets, run), *runs);
     written.insert(written.end(), figures.begin(), figures.end());
   }
   if (auto status = WriteManifest(output.out_dir, "run", written); !status.ok()) return status;
@@ -436,8 +652,10 @@ absl::StatusOr<int> CompareCommand(Connection& connection, const RequestSpec& sp
               absl::StrJoin(labels, ",").c_str(), summary_path.c_str());
   std::vector<std::string> written = {summary_path};
   for (const RunRecord& run : *runs) written.push_back(run.csv_path);
+  WarnIfDecimationHidesVariation(*runs);
   if (output.plots && !Interrupted()) {
-    const auto figures = Figures(output.out_dir, preset.empty() ? "comparison" : preset, *runs);
+    const auto figures =
+        Figures(output, spec, runs->empty() ? nullptr : FindRunPreset(presets, runs->front()), *runs);
     written.insert(written.end(), figures.begin(), figures.end());
   }
   if (auto status = WriteManifest(output.out_dir, "compare", written); !status.ok()) return status;

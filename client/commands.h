@@ -20,6 +20,7 @@ struct OutputOptions {
   std::string out_dir;
   double sample_rate_hz{0.0};  ///< > 0: CSV sample rate unless options.decimation is set
   bool plots{true};
+  std::vector<std::string> formats{"png", "svg"};  ///< --formats: the figures' formats
   bool progress{true};            ///< still only when stderr is a terminal
 };
 

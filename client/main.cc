@@ -7,12 +7,14 @@
 #include <cstdlib>
 #include <exception>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/str_split.h"
 #include "client/commands.h"
 #include "client/connection.h"
 #include "client/interrupt.h"
+#include "client/plots.h"
 #include "client/study_command.h"
 #include "client/suite.h"
 
@@ -102,8 +104,17 @@ int Main(int argc, char** argv) {
   add_request_options(run);
   run->add_option("--controller", spec.controller, "controller (default: the preset's)");
 
+  // The figures' formats (run and compare; stability draws its own one figure).
+  std::string formats = "png,svg";
+  const auto add_formats = [&](CLI::App* cmd) {
+    cmd->add_option("--formats", formats, "figure formats, comma separated: png, svg")
+        ->capture_default_str();
+  };
+  add_formats(run);
+
   auto* compare = app.add_subcommand("compare", "several controllers on one scenario, concurrently");
   add_request_options(compare);
+  add_formats(compare);
   std::vector<std::string> controllers;
   compare->add_option("--controllers", controllers,
                       "controllers, comma separated; NAME:PARAM=VALUE[:...] for a variant "
@@ -219,6 +230,11 @@ int Main(int argc, char** argv) {
   }
   if (*list && what.empty()) return Fail("list: what to list? presets, controllers or models", 2);
   output.plots = !no_plots;
+  if (auto parsed = armbench::client::ParseFigureFormats(formats, "--formats"); parsed.ok()) {
+    output.formats = *std::move(parsed);
+  } else {
+    return Fail(std::string(parsed.status().message()), 2);
+  }
   output.progress = !no_progress;
 
   auto connection = Connection::Open(

@@ -1,8 +1,10 @@
 #include "client/runner.h"
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <vector>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
@@ -28,7 +30,23 @@ struct LiveRun {
   RunRecord record;
   std::unique_ptr<TrajectoryCsv> csv;
   double done{0};
+  std::vector<double> last_u;  // the previous sample's u, for RunRecord::sampled_u_tv
 };
+
+// Adds the chunk's Σ‖Δu‖₁ between consecutive samples (the previous chunk's last included).
+void AddSampledVariation(const v1::SampleChunk& chunk, int m, LiveRun& run) {
+  for (const v1::SignalColumn& column : chunk.columns()) {
+    if (column.name() != "u" || m <= 0) continue;
+    for (int k = 0; (k + 1) * m <= column.values_size(); ++k) {
+      if (!run.last_u.empty()) {
+        for (int i = 0; i < m; ++i) {
+          run.record.sampled_u_tv += std::abs(column.values(k * m + i) - run.last_u[i]);
+        }
+      }
+      run.last_u.assign(column.values().begin() + k * m, column.values().begin() + (k + 1) * m);
+    }
+  }
+}
 
 class StreamState {
  public:
@@ -68,6 +86,7 @@ class StreamState {
       if (auto status = run.csv->Append(chunk); !status.ok()) return status;
       run.record.rows = run.csv->rows();
     }
+    AddSampledVariation(chunk, run.record.header.dof(), run);
     const double done = ChunkEndTime(chunk);
     done_all_ += done - run.done;
     run.done = done;

@@ -20,6 +20,9 @@ struct RunRecord {
   bool has_summary{false};
   std::string csv_path;     ///< empty when no samples were written
   std::int64_t rows{0};     ///< CSV rows written
+  /// Σ_k ‖u(t_k+1) − u(t_k)‖₁ over the streamed samples: what the written samples show of the
+  /// total variation the full-rate `u_tv_rate` metric measures (decimation hides the rest).
+  double sampled_u_tv{0};
 };
 
 struct StreamOptions {

@@ -279,12 +279,98 @@ TEST_F(CliTest, CompareWritesOneCsvPerControllerTheSummaryTheTableAndTheFigures)
   EXPECT_NE(r.out.find("song_huang"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(" *"), std::string::npos) << r.out;
   if (!fs::exists("/usr/bin/gnuplot")) GTEST_SKIP() << "gnuplot-nox is not installed";
-  for (const char* stem : {"tracking_error", "control_input", "error_norm", "s", "adaptive_states"}) {
+  for (const char* stem : {"joint_positions", "tracking_error", "control_input", "actuator_output",
+                           "error_norm", "actuator_effectiveness", "s", "adaptive_states"}) {
     for (const char* ext : {".png", ".svg"}) {
       const fs::path figure = out / (std::string(stem) + ext);
       EXPECT_TRUE(fs::exists(figure) && fs::file_size(figure) > 1000) << figure;
     }
   }
+  // The analytic plant's figures print no rad and no N·m either; the title is the preset (the
+  // duration is the only field that differs from it).
+  const std::string script = ReadText(out / "plot.gp");
+  EXPECT_EQ(script.find("[rad"), std::string::npos);
+  EXPECT_EQ(script.find("N·m"), std::string::npos);
+  EXPECT_NE(script.find("title \"paper-mimo2, options.duration=0.5\\n"), std::string::npos)
+      << script;
+}
+
+// The figures' title says what was run: the preset and every field that differs from it.
+TEST_F(CliTest, FigureTitlesNameThePresetAndEveryFieldThatDiffersFromIt) {
+  if (!fs::exists("/usr/bin/gnuplot")) GTEST_SKIP() << "gnuplot-nox is not installed";
+  const fs::path out = dir_ / "run";
+  const CliResult r = Run({"run", "--preset", "paper-arm3", "--set", "faults.polarity=negative",
+                           "--set", "faults.saturation_limits=[50,50,50]", "--set",
+                           "controller.proposed.k=50", "--set", "options.duration=0.02",
+                           "--formats", "png", "--no-progress", "--out", out.string()});
+  ASSERT_TRUE(r.code == 0 || r.code == 9) << r.err;
+  const std::string script = ReadText(out / "plot.gp");
+  // (wrapped at a comma past 110 characters)
+  EXPECT_NE(script.find("title \"paper-arm3, faults.polarity=negative, "
+                        "faults.saturation_limits=[50,50,50], options.duration=0.02,\\n"
+                        "controller.proposed.k=50\\n"),
+            std::string::npos)
+      << script;
+  // --formats png: no SVG.
+  EXPECT_TRUE(fs::exists(out / "joint_positions.png"));
+  EXPECT_FALSE(fs::exists(out / "joint_positions.svg"));
+  EXPECT_NE(r.out.find("(redraw: cd "), std::string::npos) << r.out;
+  ExpectOneLineError(Run({"run", "--preset", "paper-arm3", "--formats", "png,pdf", "--out",
+                          out.string()}),
+                     "--formats: unknown figure format 'pdf' (known: png, svg)");
+}
+
+TEST_F(CliTest, AStandaloneScenarioSaysSoInTheFigureTitles) {
+  if (!fs::exists("/usr/bin/gnuplot")) GTEST_SKIP() << "gnuplot-nox is not installed";
+  const CliResult shown = Run({"show-preset", "paper-mimo2", "--standalone"});
+  ASSERT_EQ(shown.code, 0) << shown.err;
+  WriteText(dir_ / "mine.yaml", shown.out);
+  const fs::path out = dir_ / "run";
+  const CliResult r = Run({"run", "--scenario", (dir_ / "mine.yaml").string(), "--set",
+                           "options.duration=0.05", "--formats", "svg", "--no-progress", "--out",
+                           out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(ReadText(out / "plot.gp").find("title \"standalone scenario mine.yaml (no preset)"),
+            std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "tracking_error.svg"));
+}
+
+// A run that diverges early (reversed actuators, t < 0.1 s) still gets every figure, drawn.
+TEST_F(CliTest, ARunThatDivergesEarlyGetsEveryFigure) {
+  if (!fs::exists("/usr/bin/gnuplot")) GTEST_SKIP() << "gnuplot-nox is not installed";
+  const fs::path out = dir_ / "run";
+  const CliResult r = Run({"run", "--preset", "paper-arm3", "--set", "faults.polarity=negative",
+                           "--set", "options.duration=8", "--formats", "png", "--no-progress",
+                           "--out", out.string()});
+  ASSERT_EQ(r.code, 9) << r.err;
+  EXPECT_EQ(r.err.find("armbench: figure"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("skipped"), std::string::npos) << r.err;
+  for (const char* stem : {"joint_positions", "tracking_error", "control_input", "actuator_output",
+                           "error_norm", "actuator_effectiveness", "s", "adaptive_states"}) {
+    const fs::path figure = out / (std::string(stem) + ".png");
+    EXPECT_TRUE(fs::exists(figure) && fs::file_size(figure) > 1000) << figure;
+  }
+}
+
+// paper-arm3 records every 100th step while the proposed law chatters at the step rate: the
+// written samples show a fraction of u's total variation, and the CLI says so and what to do.
+TEST_F(CliTest, DecimationThatHidesTheVariationOfUIsWarnedWithWhatToDo) {
+  const fs::path out = dir_ / "run";
+  const CliResult r = Run({"run", "--preset", "paper-arm3", "--set", "options.duration=0.05",
+                           "--no-plots", "--no-progress", "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: proposed: u_tv_rate = "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("options.decimation = 100 hides the step-rate variation of u"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("--set options.decimation=1 records every step"), std::string::npos)
+      << r.err;
+  // Every step recorded: the samples show it all, no warning.
+  const CliResult full = Run({"run", "--preset", "paper-arm3", "--set", "options.duration=0.05",
+                              "--set", "options.decimation=1", "--no-plots", "--no-progress",
+                              "--out", out.string()});
+  ASSERT_EQ(full.code, 0) << full.err;
+  EXPECT_EQ(full.err.find("u_tv_rate"), std::string::npos) << full.err;
 }
 
 TEST_F(CliTest, CompareGivesEachControllerItsOwnOverrides) {
