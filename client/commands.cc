@@ -197,6 +197,9 @@ void Differences(const pb::Message& base, const pb::Message& run, const std::str
     const pb::FieldDescriptor* f = d->field(i);
     const std::string path = absl::StrCat(prefix, f->name());
     if (std::find(skip.begin(), skip.end(), path) != skip.end()) continue;
+    // The clear_* flags say how a request edits its preset's lists, not what was run: the lists
+    // themselves are compared.
+    if (absl::StartsWith(f->name(), "clear_")) continue;
     if (f->is_repeated()) {
       const int nb = rb->FieldSize(base, f), nr = rr->FieldSize(run, f);
       if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {

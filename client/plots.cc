@@ -175,7 +175,8 @@ struct Extent {
 // when that is set and they reach 2·clip_before); the other values (a diverged run, its tail, a
 // start-up transient) may widen it by up to 3 of its spans each way, and what lies beyond is
 // clipped at the panel's border, so the blow-up is seen leaving the panel without flattening the
-// rest. With no such base, the diverged runs' recorded samples set it, then their tails.
+// rest. With no such base, the diverged runs' samples before the last tenth of their time set
+// it, then all their samples, then their tails.
 // Returns "set yrange [...]" (a fixed range: gnuplot never autoscales onto no points).
 std::string RangeCommand(const FigureSet& set, const std::vector<SeriesData>& data,
                          const Panel& panel) {
@@ -195,7 +196,9 @@ std::string RangeCommand(const FigureSet& set, const std::vector<SeriesData>& da
             if (!(v > 0)) continue;
             v = std::log10(v);
           }
-          if (is_tail || (clip && !(t >= panel.clip_before))) {
+          // A diverged run's last tenth is where it blows up: not part of the scale.
+          const bool blow_up = series.diverged && series.end_time > 0 && t > 0.9 * series.end_time;
+          if (is_tail || blow_up || (clip && !(t >= panel.clip_before))) {
             rest.Add(v);
           } else if (series.diverged) {
             diverged_main.Add(v);
@@ -340,7 +343,7 @@ std::string Figure(const FigureSet& set, const std::vector<SeriesData>* data,
     absl::StrAppend(&g, "set xlabel ", Quote(p + 1 == figure.panels.size() ? "t [s]" : ""), "\n");
     absl::StrAppend(&g, panel.log_y ? "set logscale y\nset format y '10^{%L}'\n"
                                     : "unset logscale y\nset format y '% g'\n");
-    absl::StrAppend(&g, panel.key ? "set key at screen 0.76, graph 1 left top Left reverse "
+    absl::StrAppend(&g, panel.key ? "set key at screen 0.715, graph 1 left top Left reverse "
                                     "nobox noopaque samplen 2\n"
                                   : "set key off\n");
     if (data != nullptr) absl::StrAppend(&g, RangeCommand(set, *data, panel));
@@ -416,20 +419,16 @@ std::vector<FigureSpec> Figures(const FigureSet& set) {
   std::vector<FigureSpec> figures;
   const std::string q_unit = UnitOf(set, "q"), e_unit = UnitOf(set, "e"),
                     u_unit = UnitOf(set, "u"), ua_unit = UnitOf(set, "u_a");
-  const std::string band = "band: min/max over each sample's decimation window";
+  const std::string band = "band: min/max over each sample's window";
   const std::string clipped =
-      set.clip_before > 0
-          ? absl::StrCat("; scale from t = ", set.clip_before, " s, the start-up transient clipped")
-          : "";
+      set.clip_before > 0 ? absl::StrCat("; scaled from t = ", set.clip_before, " s") : "";
 
   FigureSpec positions{"joint_positions", "joint positions q and reference q_d per joint", {}};
   FigureSpec error{"tracking_error", "tracking error e = q - q_d per joint", {}};
   FigureSpec input{"control_input",
                    absl::StrCat("control input u per joint (", band, clipped, ")"), {}};
   FigureSpec output{"actuator_output",
-                    absl::StrCat("actuator output u_a = sat(b·ρ(t)·u + ε(t)) per joint (", band,
-                                 clipped, ")"),
-                    {}};
+                    absl::StrCat("applied input u_a per joint (", band, clipped, ")"), {}};
   FigureSpec rho{"actuator_effectiveness", "actuator effectiveness ρ_i(t) per actuator", {}};
   for (int i = 1; i <= m; ++i) {
     const bool first = i == 1;
@@ -479,7 +478,7 @@ std::vector<FigureSpec> Figures(const FigureSet& set) {
   std::vector<std::string> scalar_names;
   for (const PlotSignal* signal : ControllerSignals(set)) {
     if (!signal->per_joint) {
-      Panel panel{Label(Literal(signal->name), signal->unit), {}, false, true};
+      Panel panel{Label(Literal(signal->name), signal->unit), {}, false, scalars.panels.empty()};
       AddLines(set, signal->name, panel);
       scalars.panels.push_back(panel);
       scalar_names.push_back(signal->name);
@@ -521,7 +520,7 @@ Script BuildScript(const FigureSet& set, const std::vector<FigureSpec>& figures,
       "set encoding utf8\nset datafile separator ','\nset grid\n"
       "set tics nomirror\nset border 3\n"
       // Fixed margins: every panel's time axis lines up, the legends sit right of the data.
-      "set lmargin at screen 0.08\nset rmargin at screen 0.74\n"
+      "set lmargin at screen 0.10\nset rmargin at screen 0.70\n"
       "set clip two\n"
       "fin(x) = (abs(x) < 1e300) ? x : NaN  # a value that is not finite: a gap\n";
   if (set.fault_time) {

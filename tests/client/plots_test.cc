@@ -173,9 +173,9 @@ TEST_F(PlotsTest, LegendsSitOutsideTheDataAndTheFaultLineBehindThem) {
   set.fault_time = 0.5;
   set.series.push_back(Series(set.out_dir, "proposed", "rad", kProposedStates));
   const std::string g = GnuplotScript(set);
-  // Every panel's data area ends at 74% of the width; the legend starts right of it.
-  EXPECT_NE(g.find("set rmargin at screen 0.74\n"), std::string::npos) << g;
-  EXPECT_NE(g.find("set key at screen 0.76, graph 1 left top"), std::string::npos);
+  // Every panel's data area ends at 70% of the width; the legend starts right of it.
+  EXPECT_NE(g.find("set rmargin at screen 0.70\n"), std::string::npos) << g;
+  EXPECT_NE(g.find("set key at screen 0.715, graph 1 left top"), std::string::npos);
   EXPECT_EQ(g.find("opaque box"), std::string::npos);
   EXPECT_EQ(g.find("top right box"), std::string::npos);
   EXPECT_NE(g.find("set arrow 1 from 0.5, graph 0 to 0.5, graph 1 nohead"), std::string::npos);
