@@ -335,6 +335,11 @@ std::vector<std::string> Figures(const OutputOptions& output, const RequestSpec&
                                          EndReasonName(run.summary.reason()),
                                          run.summary.end_time());
     series.csv_path = run.csv_path;
+    // A diverged run's last steps at full rate, when the stream carried them (issue 8, point 2).
+    if (const auto tail = std::filesystem::path(run.csv_path).parent_path() / "divergence_tail.csv";
+        std::filesystem::exists(tail)) {
+      series.tail_csv_path = tail.string();
+    }
     series.columns = CsvColumns(run.header);
     for (const v1::SignalInfo& signal : run.header.signals()) {
       series.signals.push_back({signal.name(), signal.unit(), signal.width(),

@@ -42,8 +42,9 @@ struct FigureSet {
   std::string title;
   int dof{0};                        ///< joints m
   std::optional<double> fault_time;  ///< [s]; marked when present
-  /// > 0: the control-input panels' y range covers t >= clip_before only [s] (the start-up
-  /// transient of a high-gain law would otherwise flatten the rest).
+  /// > 0: the u and u_a panels are scaled by t >= clip_before [s]; the start-up transient of a
+  /// high-gain law widens them by at most 3 spans and is clipped beyond (it would otherwise
+  /// flatten the rest).
   double clip_before{0};
   std::vector<PlotSeries> series;
   std::vector<std::string> formats{"png", "svg"};  ///< of kFigureFormats

@@ -213,7 +213,7 @@ TEST_F(PlotsTest, ADivergedRunWithFewAndNonFiniteSamplesIsDrawnInEveryPanel) {
   diverged.tail_csv_path = (fs::path(set.out_dir) / "proposed" / "divergence_tail.csv").string();
   WriteCsv(completed.csv_path, completed, 101, 0.01, [](double t, const std::string& c) {
     if (c.rfind("rho", 0) == 0) return std::string(t < 0.5 ? "1" : "0.4");
-    return absl::StrCat(std::sin(10 * t + c.size()));
+    return absl::StrCat(std::sin(10 * t + static_cast<double>(c.size())));
   });
   WriteCsv(diverged.csv_path, diverged, 2, 0.01, [](double t, const std::string& c) {
     return t > 0 && c == "u1" ? std::string("nan") : absl::StrCat(0.5 * std::cos(t));
