@@ -352,6 +352,22 @@ TEST_F(CliTest, ARunThatDivergesEarlyGetsEveryFigure) {
   }
 }
 
+// A figure gnuplot cannot draw is named with gnuplot's reason; the others are drawn.
+TEST_F(CliTest, AFigureGnuplotFailsOnIsNamedWithTheReason) {
+  if (!fs::exists("/usr/bin/gnuplot")) GTEST_SKIP() << "gnuplot-nox is not installed";
+  const fs::path out = dir_ / "run";
+  fs::create_directories(out / "control_input.png");  // not writable as a file
+  const CliResult r = Run({"run", "--preset", "paper-mimo2", "--set", "options.duration=0.1",
+                           "--formats", "png", "--no-progress", "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("armbench: figure control_input (control_input.png): gnuplot: cannot open "
+                       "file"),
+            std::string::npos)
+      << r.err;
+  EXPECT_TRUE(fs::exists(out / "error_norm.png"));
+  EXPECT_EQ(ReadText(out / "manifest.json").find("control_input.png"), std::string::npos);
+}
+
 // paper-arm3 records every 100th step while the proposed law chatters at the step rate: the
 // written samples show a fraction of u's total variation, and the CLI says so and what to do.
 TEST_F(CliTest, DecimationThatHidesTheVariationOfUIsWarnedWithWhatToDo) {
