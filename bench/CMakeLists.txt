@@ -1,4 +1,5 @@
 add_executable(armbench_bench
+  build_bench.cc
   plant_bench.cc
   closed_loop_bench.cc
   control_bench.cc

@@ -88,6 +88,7 @@ struct ExpressionContext::Impl {
   std::vector<double> q, dq;
   // One parser per expression; unique_ptr so a parser never moves (its bytecode points into it).
   std::vector<std::unique_ptr<mu::Parser>> parsers;
+  std::vector<bool> uses_time;  // per parser: the expression reads t
 };
 
 ExpressionContext::ExpressionContext(int m) : impl_(std::make_unique<Impl>(m < 0 ? 0 : m)) {}
@@ -123,6 +124,7 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
         absl::StrCat(field, ": assignment '=' is not allowed in '", text, "' (compare with '==')"));
   }
   auto parser = std::make_unique<mu::Parser>();
+  bool uses_time = false;
   try {
     parser->DefineVar("t", &impl_->t);
     for (int i = 0; i < impl_->m; ++i) {
@@ -132,7 +134,9 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
     parser->SetExpr(std::string(text_in));
     // GetUsedVar parses with undefined variables tolerated (they come back with a null address),
     // so an unknown name is reported as such rather than as muparser's "Unexpected token".
-    for (const auto& [name, address] : parser->GetUsedVar()) {
+    const mu::varmap_type used = parser->GetUsedVar();
+    uses_time = used.count("t") > 0;
+    for (const auto& [name, address] : used) {
       if (address == nullptr && expression_internal::LooksNumeric(name)) {
         const std::string quoted = Excerpt(name, expression_internal::kQuotedChars);
         errno = 0;
@@ -171,7 +175,13 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
                      " in '", text, "'"));
   }
   impl_->parsers.push_back(std::move(parser));
+  impl_->uses_time.push_back(uses_time);
   return static_cast<int>(impl_->parsers.size()) - 1;
+}
+
+bool ExpressionContext::UsesTime(int index) const {
+  return index >= 0 && static_cast<std::size_t>(index) < impl_->uses_time.size() &&
+         impl_->uses_time[static_cast<std::size_t>(index)];
 }
 
 double ExpressionContext::Evaluate(int index) const {

@@ -34,6 +34,10 @@ class ExpressionContext {
   /// Value of expression `index` at the current variables. May be non-finite: callers check.
   double Evaluate(int index) const;
 
+  /// True when expression `index` reads t (else its value depends on the state alone: muparser's
+  /// functions are pure, it has no random one).
+  bool UsesTime(int index) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -37,6 +37,18 @@ class FaultModel final : public Disturbance {
   void Rho(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
            const Eigen::Ref<const Eigen::VectorXd>& dq, Eigen::Ref<Eigen::VectorXd> rho);
 
+  /// One piece [t_start, t_end) of an actuator's ρ profile; outside its pieces ρ_i = 1.
+  struct RhoPiece {
+    double t_start;
+    double t_end;
+    bool uses_time;  ///< ρ reads t; else it is one value for a given state (q, q̇)
+  };
+  /// Actuator `i`'s pieces (0-based), in time order and disjoint.
+  std::vector<RhoPiece> RhoPieces(int i) const;
+  /// ρ of actuator `i`'s piece `piece` (an index into RhoPieces(i)) at (t, q, q̇).
+  double PieceRho(int i, int piece, double t, const Eigen::Ref<const Eigen::VectorXd>& q,
+                  const Eigen::Ref<const Eigen::VectorXd>& dq);
+
   /// τ_d (the plant calls this). Non-finite values pass through to the plant's state.
   void Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
                 const Eigen::Ref<const Eigen::VectorXd>& dq,

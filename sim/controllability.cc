@@ -212,38 +212,65 @@ ControllabilityResult ControllabilityMonitor::Finish() const {
   return r;
 }
 
+namespace {
+
+// The first control tick k in [0, ticks] with k·h ≥ t, computed as the sampler's t_k = k·h (so
+// a piece holds exactly the ticks at which FaultModel::Active would find it).
+std::int64_t FirstTickAtOrAfter(double t, double h, std::int64_t ticks) {
+  if (!(t > 0)) return 0;
+  const double guess = std::ceil(t / h);
+  if (!(guess < static_cast<double>(ticks))) return ticks;  // also +Inf
+  auto k = static_cast<std::int64_t>(guess);
+  while (k > 0 && static_cast<double>(k - 1) * h >= t) --k;
+  while (k < ticks && static_cast<double>(k) * h < t) ++k;
+  return k;
+}
+
+}  // namespace
+
 std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, double control_period,
                                            std::int64_t ticks, const Eigen::VectorXd& q0,
                                            const Eigen::VectorXd& dq0) {
-  // Per actuator: [0] ρ ≤ 0, [1] ρ > 1.
-  std::vector<RhoViolation> found[2];
-  std::vector<bool> seen[2] = {std::vector<bool>(static_cast<std::size_t>(m)),
-                               std::vector<bool>(static_cast<std::size_t>(m))};
-  for (auto& list : found) list.resize(static_cast<std::size_t>(m));
-  Eigen::VectorXd rho(m);
-  for (std::int64_t k = 0; k < ticks; ++k) {
-    const double t = static_cast<double>(k) * control_period;
-    faults.Rho(t, q0, dq0, rho);
-    for (int i = 0; i < m; ++i) {
-      const double r = rho[i];
+  std::vector<RhoViolation> out;
+  // Per actuator, piece by piece in time order (outside the pieces ρ = 1, inside the model):
+  // a piece whose ρ does not read t is one value at (q0, q̇0) over all its ticks, checked once;
+  // only a piece that reads t is sampled, at its own ticks. The cost is the pieces plus the
+  // ticks of time-varying pieces, not the run's length.
+  for (int i = 0; i < m; ++i) {
+    // [0] ρ ≤ 0, [1] ρ > 1.
+    RhoViolation found[2];
+    bool seen[2] = {false, false};
+    const auto note = [&](double r, double first, double last) {
       // NaN is the loop's business (it ends the run naming rhoN); here only the model's range.
       const int which = r <= 0 ? 0 : (r > 1 ? 1 : -1);
-      if (which < 0) continue;
-      RhoViolation& v = found[which][static_cast<std::size_t>(i)];
-      if (!seen[which][static_cast<std::size_t>(i)]) {
-        seen[which][static_cast<std::size_t>(i)] = true;
-        v = {i, t, t, r, which == 0};
+      if (which < 0) return;
+      RhoViolation& v = found[which];
+      if (!seen[which]) {
+        seen[which] = true;
+        v = {i, first, last, r, which == 0};
       }
-      v.last_time = t;
+      v.last_time = last;
       v.worst = which == 0 ? std::min(v.worst, r) : std::max(v.worst, r);
-    }
-  }
-  std::vector<RhoViolation> out;
-  for (int i = 0; i < m; ++i) {
-    for (int which = 0; which < 2; ++which) {
-      if (seen[which][static_cast<std::size_t>(i)]) {
-        out.push_back(found[which][static_cast<std::size_t>(i)]);
+    };
+    const std::vector<scenes::FaultModel::RhoPiece> pieces = faults.RhoPieces(i);
+    for (std::size_t p = 0; p < pieces.size(); ++p) {
+      const std::int64_t k0 = FirstTickAtOrAfter(pieces[p].t_start, control_period, ticks);
+      const std::int64_t k1 = FirstTickAtOrAfter(pieces[p].t_end, control_period, ticks);
+      if (k0 >= k1) continue;  // no tick falls in it
+      const int piece = static_cast<int>(p);
+      if (!pieces[p].uses_time) {
+        const double t0 = static_cast<double>(k0) * control_period;
+        note(faults.PieceRho(i, piece, t0, q0, dq0), t0,
+             static_cast<double>(k1 - 1) * control_period);
+        continue;
       }
+      for (std::int64_t k = k0; k < k1; ++k) {
+        const double t = static_cast<double>(k) * control_period;
+        note(faults.PieceRho(i, piece, t, q0, dq0), t, t);
+      }
+    }
+    for (int which = 0; which < 2; ++which) {
+      if (seen[which]) out.push_back(found[which]);
     }
   }
   return out;

@@ -98,10 +98,10 @@ struct RhoViolation {
   bool non_positive{false};  ///< true: ρ ≤ 0 (the actuator's sign flips or it is lost); false: ρ > 1
 };
 
-/// Samples every actuator's ρ_i(t) at the control ticks t_k = k·h < duration (state held at
+/// Checks every actuator's ρ_i(t) at the control ticks t_k = k·h, k < ticks (state held at
 /// q0, q̇0: a profile that depends on the state is checked there only) and lists where it leaves
-/// the PLOE range 0 < ρ ≤ 1. The faults' internal cursor is left at the end: Reset it by
-/// running (Apply goes back by itself).
+/// the PLOE range 0 < ρ ≤ 1. A fault piece whose ρ does not read t is evaluated once; only the
+/// pieces that read t are sampled, at their own ticks (the cost does not grow with the run).
 std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, double control_period,
                                            std::int64_t ticks, const Eigen::VectorXd& q0,
                                            const Eigen::VectorXd& dq0);

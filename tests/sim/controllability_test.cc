@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 #include "scenes/bullet_arm.h"
 #include "scenes/fault_model.h"
@@ -186,6 +187,92 @@ TEST(Controllability, ThePreRunCheckFindsRhoOutsideThePloeModel) {
   EXPECT_NEAR(found[1].worst, 1.5, 1e-4);
   EXPECT_NE(RhoWarning(found[0]).find("faults.actuators[1]: rho2 <= 0"), std::string::npos)
       << RhoWarning(found[0]);
+}
+
+// What the pre-run check must find, tick by tick: ρ_i(k·h) through FaultModel::Rho at every
+// control tick (the check's definition; it used to be its implementation, at a cost that grew
+// with the run's steps).
+std::vector<RhoViolation> RhoViolationsTickByTick(scenes::FaultModel& faults, int m, double h,
+                                                  std::int64_t ticks, const Eigen::VectorXd& q0,
+                                                  const Eigen::VectorXd& dq0) {
+  std::vector<std::optional<RhoViolation>> found(2 * static_cast<std::size_t>(m));
+  Eigen::VectorXd rho(m);
+  for (std::int64_t k = 0; k < ticks; ++k) {
+    const double t = static_cast<double>(k) * h;
+    faults.Rho(t, q0, dq0, rho);
+    for (int i = 0; i < m; ++i) {
+      const double r = rho[i];
+      if (!(r <= 0 || r > 1)) continue;
+      auto& v = found[2 * static_cast<std::size_t>(i) + (r <= 0 ? 0 : 1)];
+      if (!v) v = RhoViolation{i, t, t, r, r <= 0};
+      v->last_time = t;
+      v->worst = r <= 0 ? std::min(v->worst, r) : std::max(v->worst, r);
+    }
+  }
+  std::vector<RhoViolation> out;
+  for (const auto& v : found) {
+    if (v) out.push_back(*v);
+  }
+  return out;
+}
+
+// Constant pieces (one evaluation each, also one that reads the state only), pieces that read t,
+// gaps, boundaries on and between ticks, a piece past the run's end, listed out of order: the
+// check finds exactly what sampling every tick finds.
+TEST(Controllability, ThePreRunCheckFindsWhatEveryTickFinds) {
+  scenes::FaultScenarioSpec spec;
+  spec.actuators.resize(3);
+  spec.actuators[0].segments = {{2.5, 3.0, "-0.25", "0"},
+                                {0.1, 0.7, "1.5", "0"},
+                                {0.7, 1.2, "0.5+0.7*sin(3*t)", "0"},
+                                {1.2345, 2.0, "2*q1+0.5", "0"},  // q1 = 0.5 at q0: ρ = 1.5
+                                {3.9951, scenes::kForever, "-2", "0"}};
+  spec.actuators[1].segments = {{0, 1, "0.5", "0"}, {1, 3, "1.25-0.5*t", "0"}};
+  spec.actuators[2].segments = {{1e-3, 1e300, "1.0000001", "0"}};
+  const Eigen::VectorXd q0 = Eigen::Vector3d(0.5, 0, 0), dq0 = Eigen::Vector3d::Zero();
+  for (double h : {0.01, 1e-3, 0.003}) {
+    for (std::int64_t ticks : {std::int64_t{1}, std::int64_t{250}, std::int64_t{400}, std::int64_t{4000}}) {
+      auto a = scenes::FaultModel::Create(spec, 3);
+      auto b = scenes::FaultModel::Create(spec, 3);
+      ASSERT_TRUE(a.ok() && b.ok());
+      const std::vector<RhoViolation> expected = RhoViolationsTickByTick(**a, 3, h, ticks, q0, dq0);
+      const std::vector<RhoViolation> found = CheckRhoProfiles(**b, 3, h, ticks, q0, dq0);
+      ASSERT_EQ(found.size(), expected.size()) << "h " << h << " ticks " << ticks;
+      for (std::size_t j = 0; j < found.size(); ++j) {
+        SCOPED_TRACE(::testing::Message() << "h " << h << " ticks " << ticks << " #" << j);
+        EXPECT_EQ(found[j].actuator, expected[j].actuator);
+        EXPECT_EQ(found[j].non_positive, expected[j].non_positive);
+        EXPECT_EQ(found[j].first_time, expected[j].first_time);
+        EXPECT_EQ(found[j].last_time, expected[j].last_time);
+        EXPECT_EQ(found[j].worst, expected[j].worst);
+      }
+    }
+  }
+}
+
+// A constant ρ is checked once, whatever the run's length: 10^15 control ticks (sampling each
+// would not finish) give the violation over the whole run at once.
+TEST(Controllability, ThePreRunCheckOfConstantPiecesDoesNotGrowWithTheRun) {
+  scenes::FaultScenarioSpec spec;
+  spec.actuators.resize(2);
+  spec.actuators[0].segments = {{0, 5, "0.5", "0"}, {5, scenes::kForever, "-0.5", "0"}};
+  spec.actuators[1].segments = {{0, scenes::kForever, "1.2", "0"}};
+  auto faults = scenes::FaultModel::Create(spec, 2);
+  ASSERT_TRUE(faults.ok());
+  constexpr std::int64_t kTicks = 1'000'000'000'000'000;
+  const double h = 1e-6;
+  const std::vector<RhoViolation> found =
+      CheckRhoProfiles(**faults, 2, h, kTicks, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(2));
+  ASSERT_EQ(found.size(), 2u);
+  EXPECT_EQ(found[0].actuator, 0);
+  EXPECT_TRUE(found[0].non_positive);
+  EXPECT_NEAR(found[0].first_time, 5.0, 1e-9);
+  EXPECT_EQ(found[0].last_time, static_cast<double>(kTicks - 1) * h);
+  EXPECT_EQ(found[0].worst, -0.5);
+  EXPECT_EQ(found[1].actuator, 1);
+  EXPECT_FALSE(found[1].non_positive);
+  EXPECT_EQ(found[1].first_time, 0.0);
+  EXPECT_EQ(found[1].worst, 1.2);
 }
 
 // The measurement only observes: the trajectory is the same bits with it on and off.

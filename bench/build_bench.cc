@@ -1,0 +1,93 @@
+// What building a run costs before its first step (Simulation::Create: the Bullet world, the
+// expressions, the pre-run check of ρ against the PLOE model), for a 20 s paper-arm3 run at
+// dt = 1e-5 (2,000,000 control ticks) with the paper's time-varying faults and with constant
+// ones; and the pre-run check alone against checking every control tick (what it used to do),
+// both in every iteration.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+
+#include <Eigen/Core>
+
+#include "scenes/fault_model.h"
+#include "scenes/presets.h"
+#include "sim/controllability.h"
+#include "sim/simulation.h"
+
+namespace armbench::sim {
+namespace {
+
+scenes::Scenario Arm3(bool constant_faults) {
+  scenes::Scenario s = *scenes::FindPreset("paper-arm3");
+  if (constant_faults) {
+    // The paper's jump at 5 s, with constant effectiveness: ρ = 1, then 0.8 / 0.2 / 0.2.
+    for (std::size_t i = 0; i < s.faults.actuators.size(); ++i) {
+      auto& segments = s.faults.actuators[i].segments;
+      segments[0].rho = "1";
+      segments[1].rho = i == 0 ? "0.8" : "0.2";
+    }
+  }
+  return s;
+}
+
+void BM_BuildRun(benchmark::State& state, bool constant_faults) {
+  const scenes::Scenario scenario = Arm3(constant_faults);
+  for (auto _ : state) {
+    auto sim = Simulation::Create(scenario);
+    if (!sim.ok()) {
+      state.SkipWithError(std::string(sim.status().message()).c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(sim->get());
+  }
+}
+BENCHMARK_CAPTURE(BM_BuildRun, paper-arm3/expression_faults, false)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_BuildRun, paper-arm3/constant_faults, true)->Unit(benchmark::kMillisecond);
+
+// The check as it was: ρ_i(k·h) at every control tick.
+std::int64_t EveryTick(scenes::FaultModel& faults, int m, double h, std::int64_t ticks) {
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m);
+  Eigen::VectorXd rho(m);
+  std::int64_t outside = 0;
+  for (std::int64_t k = 0; k < ticks; ++k) {
+    faults.Rho(static_cast<double>(k) * h, zero, zero, rho);
+    for (int i = 0; i < m; ++i) outside += (rho[i] <= 0 || rho[i] > 1) ? 1 : 0;
+  }
+  return outside;
+}
+
+// Counters: seconds per check, piece by piece (CheckRhoProfiles) and tick by tick.
+void BM_PreRunRhoCheck(benchmark::State& state, bool constant_faults) {
+  const scenes::Scenario scenario = Arm3(constant_faults);
+  const double h = scenario.options.dt;
+  const auto ticks = static_cast<std::int64_t>(scenario.options.duration / h);
+  auto faults = scenes::FaultModel::Create(scenario.faults, 3);
+  if (!faults.ok()) {
+    state.SkipWithError(std::string(faults.status().message()).c_str());
+    return;
+  }
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(3);
+  double pieces_s = 0, every_tick_s = 0;
+  for (auto _ : state) {
+    auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(CheckRhoProfiles(**faults, 3, h, ticks, zero, zero));
+    auto t1 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(EveryTick(**faults, 3, h, ticks));
+    auto t2 = std::chrono::steady_clock::now();
+    pieces_s += std::chrono::duration<double>(t1 - t0).count();
+    every_tick_s += std::chrono::duration<double>(t2 - t1).count();
+  }
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["pieces_ms"] = 1e3 * pieces_s / n;
+  state.counters["every_tick_ms"] = 1e3 * every_tick_s / n;
+}
+BENCHMARK_CAPTURE(BM_PreRunRhoCheck, paper-arm3/expression_faults, false)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_PreRunRhoCheck, paper-arm3/constant_faults, true)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+
+}  // namespace
+}  // namespace armbench::sim
