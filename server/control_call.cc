@@ -153,9 +153,32 @@ struct WorkerSlot {
 
 }  // namespace
 
+namespace {
+
+// The generated typed stream (what gRPC calls Control with when the service does not route it).
+class TypedControlStream final : public Service::ControlStream {
+ public:
+  explicit TypedControlStream(
+      grpc::ServerReaderWriter<v1::ControlResponse, v1::ControlRequest>* stream)
+      : stream_(stream) {}
+  bool Read(v1::ControlRequest* message) override { return stream_->Read(message); }
+  bool Write(const v1::ControlResponse& message) override { return stream_->Write(message); }
+
+ private:
+  grpc::ServerReaderWriter<v1::ControlResponse, v1::ControlRequest>* stream_;
+};
+
+}  // namespace
+
 grpc::Status Service::Control(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<v1::ControlResponse, v1::ControlRequest>* stream) {
+  TypedControlStream typed(stream);
+  return ControlWith(context, typed);
+}
+
+grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& stream_ref) {
+  ControlStream* const stream = &stream_ref;
   const absl::Cleanup ended = [this] { calls_.NoteCallEnded(); };
   if (draining_) return Unavailable();
   v1::ControlRequest first;
@@ -169,6 +192,7 @@ grpc::Status Service::Control(
                    absl::StrCat("the client sent no ControlStart within ", kDefaultTickTimeout,
                                 " s"));
     }
+    if (!got && !stream->parse_error().ok()) return ToGrpc(stream->parse_error());
     if (!got) {
       return Error(grpc::StatusCode::CANCELLED,
                    "the client ended the call before its ControlStart");
@@ -257,6 +281,7 @@ grpc::Status Service::Control(
           timed_out = true;
           return absl::DeadlineExceededError(timeout_reason);
         }
+        if (!got && !stream->parse_error().ok()) return stream->parse_error();
         if (!got) {
           return absl::CancelledError(absl::StrFormat(
               "the client ended its stream at tick %d (t = %.6g s)", tick, in.t));

@@ -29,6 +29,26 @@ constexpr int kSimulateMethod = 2;
 constexpr int kCompareMethod = 3;
 constexpr int kSweepMethod = 5;
 constexpr int kStabilityMethod = 6;
+constexpr int kControlMethod = 7;
+
+// Control's stream with every message parsed from its bytes (field-named errors).
+class ParsingControlStream final : public Service::ControlStream {
+ public:
+  explicit ParsingControlStream(
+      grpc::ServerReaderWriter<v1::ControlResponse, grpc::ByteBuffer>* stream)
+      : stream_(stream) {}
+  bool Read(v1::ControlRequest* message) override {
+    if (!stream_->Read(&bytes_)) return false;
+    parse_error_ = ParseRequest(bytes_, message);
+    bytes_.Clear();
+    return parse_error_.ok();
+  }
+  bool Write(const v1::ControlResponse& message) override { return stream_->Write(message); }
+
+ private:
+  grpc::ServerReaderWriter<v1::ControlResponse, grpc::ByteBuffer>* stream_;
+  grpc::ByteBuffer bytes_;
+};
 
 }  // namespace
 
@@ -109,6 +129,15 @@ void Service::ParseRequestsHere() {
             if (status.ok()) stream->Write(response);
             return status;
           }));
+  MarkMethodStreamed(
+      kControlMethod,
+      new grpc::internal::BidiStreamingHandler<Service, ByteBuffer, v1::ControlResponse>(
+          [](Service* service, grpc::ServerContext* context,
+             grpc::ServerReaderWriter<v1::ControlResponse, ByteBuffer>* stream) {
+            ParsingControlStream parsing(stream);
+            return service->ControlWith(context, parsing);
+          },
+          this));
 }
 
 void Service::BeginDrain() { draining_ = true; }
@@ -169,6 +198,7 @@ grpc::Status Service::SimulateWith(grpc::ServerContext* context,
                                    const v1::SimulateRequest& request, Writer* writer) {
   const absl::Cleanup ended = [this] { calls_.NoteCallEnded(); };
   if (draining_) return Unavailable();
+  if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
   // Sizes before anything is resolved, costs before admission, admission before building.
   v1::SimulateRequest scratch;
   auto with_sets = WithSetsApplied(request, limits_, &scratch);
@@ -191,6 +221,7 @@ grpc::Status Service::CompareWith(grpc::ServerContext* context, const v1::Compar
                                   Writer* writer) {
   const absl::Cleanup ended = [this] { calls_.NoteCallEnded(); };
   if (draining_) return Unavailable();
+  if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
   v1::CompareRequest scratch;
   auto with_sets = WithSetsApplied(request, limits_, &scratch);
   if (!with_sets.ok()) return ToGrpc(with_sets.status());

@@ -59,6 +59,21 @@ class Service final : public v1::ArmBench::Service {
       grpc::ServerContext* context,
       grpc::ServerReaderWriter<v1::ControlResponse, v1::ControlRequest>* stream) override;
 
+  /// A Control call's stream as its handler uses it (server/control_call.cc): the generated
+  /// typed one, or the one the service routes the call through, which parses every message with
+  /// field-named errors (server/request_parsing.h).
+  class ControlStream {
+   public:
+    virtual ~ControlStream() = default;
+    /// False when the stream ended or the message did not parse (then parse_error() says why).
+    virtual bool Read(v1::ControlRequest* message) = 0;
+    virtual bool Write(const v1::ControlResponse& message) = 0;
+    const absl::Status& parse_error() const { return parse_error_; }
+
+   protected:
+    absl::Status parse_error_;
+  };
+
   /// New calls are refused with UNAVAILABLE from now on.
   void BeginDrain();
   /// Every admitted run stops within one chunk; a stream whose client reads still gets its
@@ -113,6 +128,7 @@ class Service final : public v1::ArmBench::Service {
   template <class Writer>
   grpc::Status SweepWith(grpc::ServerContext* context, const v1::SweepRequest& request,
                          Writer* writer);
+  grpc::Status ControlWith(grpc::ServerContext* context, ControlStream& stream);
   void RunSweepRun(SweepRunState& run, const Call& call, const std::function<bool()>& cancelled,
                    v1::SweepResponse* out);
   /// Why a run was cancelled, for its summary and the log line ("" for a client's own cancel).
@@ -135,8 +151,9 @@ class Service final : public v1::ArmBench::Service {
                       WorkerPool::Admission admission);
   template <class Response>
   void RunJob(std::size_t index, CallState<Response>& state, bool summary_only);
-  // Routes Simulate, Compare, Sweep, Stability and ListControllers through request_parsing (field-named errors
-  // for bad UTF-8, which the generated handlers answer with INTERNAL and no message).
+  // Routes Simulate, Compare, Sweep, Stability, Control and ListControllers through
+  // request_parsing (field-named errors for bad UTF-8, which the generated handlers answer with
+  // INTERNAL and no message, or as a stream that ended).
   void ParseRequestsHere();
 
   const ServerOptions options_;

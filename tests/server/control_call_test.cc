@@ -231,6 +231,30 @@ TEST_F(ControlCallTest, BadStartsAreRefusedNamingTheField) {
   EXPECT_THAT(r.status.error_message(), HasSubstr("set[0]: controller: no such field"));
 }
 
+// Proto3 refuses a string that is not UTF-8; the generated handler's Read then just failed
+// (the call ended as if the client had sent no start). Named like Simulate's and Sweep's.
+TEST_F(ControlCallTest, InvalidUtf8InTheStartIsRefusedNamingTheField) {
+  const auto never = [](const v1::Observation&) -> std::optional<std::vector<double>> {
+    ADD_FAILURE() << "no tick expected";
+    return std::nullopt;
+  };
+  v1::ControlStart start = Arm3(0.01);
+  start.set_label("pd\xff");
+  ControlResult r = Control(*stub_, start, never);
+  EXPECT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(r.status.error_message(), "start.label: must be valid UTF-8, byte 2 of 3 is not");
+
+  start = Arm3(0.01);
+  auto* segment = start.mutable_faults()->add_actuators()->add_segments();
+  segment->set_rho("0.5\xc3");
+  r = Control(*stub_, start, never);
+  EXPECT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(r.status.error_message(),
+            "start.faults.actuators[0].segments[0].rho: must be valid UTF-8, byte 3 of 4 is not");
+  // The server serves the next call.
+  EXPECT_EQ(Control(*stub_, Arm3(0.002), Pd).status.error_code(), grpc::StatusCode::OK);
+}
+
 TEST_F(ControlCallTest, SetEntriesOverrideTheStart) {
   v1::ControlStart start = Arm3(1.0);
   start.add_set("options.duration=0.001");
