@@ -305,6 +305,68 @@ TEST(ServerTest, AStalledClientIsCancelledAfterTheStallTimeoutAndFreesItsWorker)
   EXPECT_EQ(stalled.error_code(), grpc::StatusCode::CANCELLED) << stalled.error_message();
 }
 
+// Issue 10, finding 3: the stall clock is progress, not a per-message budget. A client that
+// reads one message per 0.25 s under a 1 s stall timeout (the issue's one per second under 3 s,
+// scaled down) makes steady progress, each write waiting well under the timeout, and keeps
+// streaming for 5 timeouts; a client that reads nothing is cancelled after the timeout, and its
+// status says why truthfully.
+TEST(ServerTest, ASteadySlowReaderIsNeverTakenForStalledWhileASilentOneIs) {
+  ServerOptions o = TcpOptions();
+  o.workers = 2;
+  o.stall_timeout = 1.0;
+  auto server = testing::StartServer(o);
+  ASSERT_NE(server, nullptr);
+  auto stub = v1::ArmBench::NewStub(TcpChannel(server->port()));
+
+  // 600,000 samples in 1000-sample (~220 KB) messages: far more than the transport buffers, so
+  // after the first few the server's every write waits for this client's next read.
+  grpc::ClientContext slow;
+  slow.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  v1::SimulateRequest request = ShortArm3(60.0);
+  request.mutable_options()->set_decimation(1);
+  request.mutable_options()->set_chunk_samples(1000);
+  auto reader = stub->Simulate(&slow, request);
+  v1::SimulateResponse response;
+  constexpr auto kReadEvery = std::chrono::milliseconds(250);
+  constexpr int kReads = 20;  // 5 s: five stall timeouts
+  int read = 0, parked_seen = 0;
+  for (; read < kReads && reader->Read(&response); ++read) {
+    ASSERT_FALSE(response.has_summary()) << response.summary().detail();
+    std::this_thread::sleep_for(kReadEvery);
+    // The run parks while its writer waits on this client: proof that the writes do wait.
+    if (server->service().pool().parked() > 0) ++parked_seen;
+  }
+  EXPECT_EQ(read, kReads) << "the slow reader's stream ended early";
+  EXPECT_GT(parked_seen, kReads / 2) << "the stream was not held back by the reader";
+  EXPECT_EQ(server->service().live_calls(), 1);
+  slow.TryCancel();
+  while (reader->Read(&response)) {
+  }
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
+
+  // The same stream to a client that stops reading: cancelled after the timeout, saying so.
+  grpc::ClientContext silent;
+  silent.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  const auto begun = std::chrono::steady_clock::now();  // no write can wait before this
+  auto stopped = stub->Simulate(&silent, request);
+  ASSERT_TRUE(stopped->Read(&response));
+  while (server->service().live_calls() > 0 &&
+         std::chrono::steady_clock::now() - begun < std::chrono::seconds(30)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
+  EXPECT_EQ(server->service().live_calls(), 0);
+  EXPECT_GE(took, o.stall_timeout);  // not before the timeout
+  while (stopped->Read(&response)) {
+  }
+  const grpc::Status status = stopped->Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::CANCELLED);
+  EXPECT_THAT(status.error_message(),
+              ::testing::MatchesRegex("cancelled: a write waited [0-9.]+ s for the client to take "
+                                      "data \\(--stall-timeout 1 s\\)"));
+}
+
 // Shutdown cancels a run mid-chunk: the samples it recorded are all delivered before its
 // summary, and the summary counts exactly those (the partial last chunk used to be dropped).
 TEST(ServerTest, ShutdownDeliversEveryRecordedSampleBeforeTheSummary) {
