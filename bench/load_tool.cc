@@ -3,12 +3,14 @@
 // limit are its own), is bounded in calls and in time, and stops the server at the end.
 //
 //   armbench_load --server-binary build/server/armbench-server [--scenario all|emfile|segments|
-//                 slow-reader|stall-attack|flood] [--flood-calls 20000] [--flood-rounds 4]
+//                 slow-reader|stall-attack|flood|sweep-flood|silent-control]
+//                 [--flood-calls 20000] [--sweep-flood-calls 2000] [--flood-rounds 4]
 //
 // Figures: recovery after EMFILE (or the exit status when the server exits to be restarted),
 // RSS and time of a 100,000-segment request (and its rejection latency with the worker busy),
 // when a steady slow reader is cancelled, the wait of an ordinary request under a stall attack,
-// RSS over rounds of a stream flood.
+// RSS before and after each round of a stream flood (Simulate, and Sweep) with the server's CPU
+// per call, and when a Control client that never answers frees its worker.
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -23,6 +25,9 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <future>
+#include <iterator>
+#include <sstream>
 #include <memory>
 #include <optional>
 #include <string>
@@ -37,6 +42,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using armbench::v1::ArmBench;
+
+// How long a started server may take to answer (longer under heaptrack or valgrind).
+double start_timeout_s = 10;
 
 double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -113,6 +121,32 @@ class ServerProcess {
     return -1;
   }
 
+  // The server's thread count (/proc/PID/status).
+  int Threads() const {
+    std::ifstream status("/proc/" + std::to_string(pid_) + "/status");
+    std::string line;
+    while (std::getline(status, line)) {
+      if (line.rfind("Threads:", 0) == 0) return std::stoi(line.substr(8));
+    }
+    return -1;
+  }
+
+  // User + system CPU time the server has used [s] (/proc/PID/stat, fields 14 and 15).
+  double CpuSeconds() const {
+    std::ifstream stat("/proc/" + std::to_string(pid_) + "/stat");
+    std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+    // The command name (field 2) may hold spaces: count fields after its closing parenthesis.
+    const auto close = text.rfind(')');
+    if (close == std::string::npos) return -1;
+    std::istringstream rest(text.substr(close + 2));
+    std::string field;
+    double ticks = 0;
+    for (int i = 3; i <= 15 && rest >> field; ++i) {
+      if (i >= 14) ticks += std::stod(field);
+    }
+    return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
+  }
+
   // The exit status if the server has exited (waits up to `timeout_s`), else nullopt.
   std::optional<int> WaitExit(double timeout_s) {
     const auto t0 = Clock::now();
@@ -165,7 +199,7 @@ void Emfile(const std::string& binary) {
   std::printf("\n[1] EMFILE: server under RLIMIT_NOFILE %d, %d idle loopback connections\n",
               static_cast<int>(kLimit), kConnections);
   ServerProcess server(binary, {"--workers", "1"}, kLimit);
-  if (!server.WaitReady(10)) {
+  if (!server.WaitReady(start_timeout_s)) {
     std::printf("    server did not start\n");
     return;
   }
@@ -227,7 +261,7 @@ void Segments(const std::string& binary) {
               static_cast<double>(request.ByteSizeLong()) / 1e6);
   {
     ServerProcess server(binary, {"--workers", "1", "--max-request-bytes", "16777216"});
-    if (!server.WaitReady(10)) return;
+    if (!server.WaitReady(start_timeout_s)) return;
     const double before = server.RssMb();
     auto stub = NewStub(server.address(), true);
     grpc::ClientContext ctx;
@@ -245,7 +279,7 @@ void Segments(const std::string& binary) {
   {
     ServerProcess server(binary, {"--workers", "1", "--max-queue", "0", "--max-request-bytes",
                                   "16777216"});
-    if (!server.WaitReady(10)) return;
+    if (!server.WaitReady(start_timeout_s)) return;
     // The only worker busy with a long run.
     auto busy_stub = NewStub(server.address(), true);
     grpc::ClientContext busy_ctx;
@@ -279,7 +313,7 @@ void SlowReader(const std::string& binary, int chunk_samples, double interval) {
               chunk_samples, interval, kStall);
   const double kInterval = interval;
   ServerProcess server(binary, {"--stall-timeout", "3"});
-  if (!server.WaitReady(10)) return;
+  if (!server.WaitReady(start_timeout_s)) return;
   auto stub = NewStub(server.address(), true);
   grpc::ClientContext ctx;
   auto request = Arm3(20);
@@ -321,7 +355,7 @@ void StallAttack(const std::string& binary) {
               "the wait of an ordinary request\n",
               kAttackers);
   ServerProcess server(binary, {"--stall-timeout", "3", "--workers", "2", "--max-queue", "16"});
-  if (!server.WaitReady(10)) return;
+  if (!server.WaitReady(start_timeout_s)) return;
   struct Attacker {
     std::unique_ptr<ArmBench::Stub> stub;
     grpc::ClientContext ctx;
@@ -364,34 +398,155 @@ void StallAttack(const std::string& binary) {
 
 // ---- 5: a stream flood ------------------------------------------------------------------------
 
-void Flood(const std::string& binary, int calls, int rounds) {
-  constexpr int kThreads = 8;
-  std::printf("\n[5] one connection opening and resetting %d calls, %d rounds\n", calls, rounds);
-  ServerProcess server(binary, {});
-  if (!server.WaitReady(10)) return;
-  auto stub = NewStub(server.address(), true);  // one channel: one connection
-  std::printf("    RSS before: %.0f MB\n", server.RssMb());
-  const auto request = Arm3(20);
+// `calls` calls opened and reset at once by kFloodThreads threads on one connection, `rounds`
+// times; per round the server's RSS before and after (once it settled), its peak, and its CPU
+// time per call. `open_and_reset(stub)` opens one call and resets it.
+template <class OpenAndReset>
+void FloodRounds(const ServerProcess& server, ArmBench::Stub& stub, int calls, int rounds,
+                 const OpenAndReset& open_and_reset) {
+  constexpr int kFloodThreads = 8;
   for (int round = 0; round < rounds; ++round) {
+    const double rss_before = server.RssMb();
+    const double cpu_before = server.CpuSeconds();
     const auto t0 = Clock::now();
     std::atomic<int> next{0};
     std::vector<std::thread> threads;
-    for (int k = 0; k < kThreads; ++k) {
+    for (int k = 0; k < kFloodThreads; ++k) {
       threads.emplace_back([&] {
-        while (next.fetch_add(1) < calls && Since(t0) < 120) {
-          grpc::ClientContext ctx;
-          auto reader = stub->Simulate(&ctx, request);
-          ctx.TryCancel();
-          reader->Finish();
-        }
+        while (next.fetch_add(1) < calls && Since(t0) < 120) open_and_reset(stub);
       });
     }
     for (std::thread& t : threads) t.join();
     const double took = Since(t0);
+    const int made = std::min(next.load(), calls);
     std::this_thread::sleep_for(std::chrono::seconds(2));  // let the server settle (and trim)
-    std::printf("    round %d: %.1f s, RSS %.0f MB (peak %.0f MB)\n", round + 1, took,
-                server.RssMb(), server.RssMb("VmHWM:"));
+    const double cpu = server.CpuSeconds() - cpu_before;
+    std::printf("    round %d: %d calls in %.1f s; server CPU %.2f s (%.0f us per call); "
+                "RSS %.0f -> %.0f MB (peak so far %.0f MB), %d threads\n",
+                round + 1, made, took, cpu, 1e6 * cpu / std::max(1, made), rss_before,
+                server.RssMb(), server.RssMb("VmHWM:"), server.Threads());
   }
+}
+
+void Flood(const std::string& binary, int calls, int rounds) {
+  std::printf("\n[5] one connection opening and resetting %d Simulate calls, %d rounds\n", calls,
+              rounds);
+  ServerProcess server(binary, {});
+  if (!server.WaitReady(start_timeout_s)) return;
+  auto stub = NewStub(server.address(), true);  // one channel: one connection
+  std::printf("    RSS at start: %.0f MB\n", server.RssMb());
+  const auto request = Arm3(20);
+  FloodRounds(server, *stub, calls, rounds, [&](ArmBench::Stub& s) {
+    grpc::ClientContext ctx;
+    auto reader = s.Simulate(&ctx, request);
+    ctx.TryCancel();
+    reader->Finish();
+  });
+  // The same with a call that is no run at all: what the transport and gRPC keep per call.
+  std::printf("    the same connection, %d ListPresets calls opened and reset per round:\n", calls);
+  FloodRounds(server, *stub, calls, 1, [&](ArmBench::Stub& s) {
+    grpc::ClientContext ctx;
+    armbench::v1::ListPresetsRequest request_presets;
+    armbench::v1::ListPresetsResponse response;
+    std::promise<void> done;
+    s.async()->ListPresets(&ctx, &request_presets, &response,
+                           [&done](const grpc::Status&) { done.set_value(); });
+    ctx.TryCancel();
+    done.get_future().wait();
+  });
+  stub.reset();  // the connection closes
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  std::printf("    the flooding connection closed: RSS %.0f MB\n", server.RssMb());
+}
+
+// ---- 5b: a Sweep flood ------------------------------------------------------------------------
+
+void SweepFlood(const std::string& binary, int calls, int rounds) {
+  constexpr int kRuns = 16;
+  std::printf("\n[5b] one connection opening and resetting %d Sweep calls of %d runs, %d rounds\n",
+              calls, kRuns, rounds);
+  ServerProcess server(binary, {});
+  if (!server.WaitReady(start_timeout_s)) return;
+  auto stub = NewStub(server.address(), true);
+  std::printf("    RSS at start: %.0f MB\n", server.RssMb());
+  armbench::v1::SweepRequest request;
+  for (int i = 0; i < kRuns; ++i) {
+    auto* run = request.add_runs();
+    run->set_point(i);
+    *run->mutable_request() = Arm3(20);
+    run->mutable_request()->mutable_options()->set_control_period(1e-3 * (i + 1));
+  }
+  FloodRounds(server, *stub, calls, rounds, [&](ArmBench::Stub& s) {
+    grpc::ClientContext ctx;
+    auto reader = s.Sweep(&ctx, request);
+    ctx.TryCancel();
+    reader->Finish();
+  });
+}
+
+// ---- 5c: a Control client that never answers ---------------------------------------------------
+
+void SilentControl(const std::string& binary) {
+  constexpr double kTickTimeout = 3.0;
+  std::printf("\n[5c] a Control client that sends its start and never answers (tick_timeout %.0f "
+              "s), --workers 1 --max-queue 0\n",
+              kTickTimeout);
+  ServerProcess server(binary, {"--workers", "1", "--max-queue", "0"});
+  if (!server.WaitReady(start_timeout_s)) return;
+  auto stub = NewStub(server.address(), true);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  auto stream = stub->Control(&ctx);
+  armbench::v1::ControlRequest start;
+  start.mutable_start()->set_preset("paper-arm3");
+  start.mutable_start()->mutable_options()->set_duration(20);
+  start.mutable_start()->set_summary_only(true);
+  start.mutable_start()->set_tick_timeout(kTickTimeout);
+  const auto t0 = Clock::now();
+  stream->Write(start);
+  // An ordinary request retried while refused: admitted once the silent client's worker slot
+  // is free (parked while it thinks, or released at the tick timeout).
+  std::thread ordinary([&] {
+    auto other = NewStub(server.address(), true);
+    auto request = Arm3(0.05);
+    request.set_summary_only(true);
+    int refusals = 0;
+    grpc::Status status;
+    while (Since(t0) < 30) {
+      grpc::ClientContext c;
+      auto reader = other->Simulate(&c, request);
+      armbench::v1::SimulateResponse r;
+      while (reader->Read(&r)) {
+      }
+      status = reader->Finish();
+      if (status.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED) break;
+      ++refusals;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    std::printf("    an ordinary request: code %d after %.2f s (%d RESOURCE_EXHAUSTED retries)\n",
+                status.error_code(), Since(t0), refusals);
+  });
+  armbench::v1::ControlResponse response;
+  std::string reason;
+  while (stream->Read(&response)) {
+    if (response.has_summary()) reason = response.summary().detail();
+  }
+  const grpc::Status status = stream->Finish();
+  std::printf("    the silent call ended after %.2f s: code %d '%s' (summary: '%s')\n", Since(t0),
+              status.error_code(), status.error_message().c_str(), reason.c_str());
+  ordinary.join();
+  // The worker is free again: an ordinary request is served at once.
+  auto request = Arm3(0.05);
+  request.set_summary_only(true);
+  grpc::ClientContext c;
+  const auto t1 = Clock::now();
+  auto reader = stub->Simulate(&c, request);
+  armbench::v1::SimulateResponse r;
+  while (reader->Read(&r)) {
+  }
+  const grpc::Status after = reader->Finish();
+  std::printf("    after it: a request is answered code %d in %.3f s\n", after.error_code(),
+              Since(t1));
 }
 
 }  // namespace
@@ -399,15 +554,26 @@ void Flood(const std::string& binary, int calls, int rounds) {
 int main(int argc, char** argv) {
   std::string binary = "build/server/armbench-server";
   std::string scenario = "all";
-  int flood_calls = 20000, flood_rounds = 4;
+  int flood_calls = 20000, flood_rounds = 4, sweep_flood_calls = 2000;
   CLI::App app{"armbench_load: issue 10's findings 1-5 against an armbench-server binary"};
   app.add_option("--server-binary", binary, "the armbench-server to start")->capture_default_str();
-  app.add_option("--scenario", scenario, "all, emfile, segments, slow-reader, stall-attack, flood")
+  app.add_option("--scenario", scenario,
+                 "all, emfile, segments, slow-reader, stall-attack, flood, sweep-flood, "
+                 "silent-control")
       ->capture_default_str()
-      ->check(CLI::IsMember({"all", "emfile", "segments", "slow-reader", "stall-attack", "flood"}));
+      ->check(CLI::IsMember({"all", "emfile", "segments", "slow-reader", "stall-attack", "flood",
+                             "sweep-flood", "silent-control"}));
   app.add_option("--flood-calls", flood_calls, "calls per flood round")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  app.add_option("--sweep-flood-calls", sweep_flood_calls, "Sweep calls per sweep-flood round")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--start-timeout", start_timeout_s,
+                 "seconds a started server may take to answer (a wrapper such as heaptrack is "
+                 "slower)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--flood-rounds", flood_rounds, "flood rounds")
       ->capture_default_str()
       ->check(CLI::Range(1, 10));
@@ -423,5 +589,7 @@ int main(int argc, char** argv) {
   }
   if (all || scenario == "stall-attack") StallAttack(binary);
   if (all || scenario == "flood") Flood(binary, flood_calls, flood_rounds);
+  if (all || scenario == "sweep-flood") SweepFlood(binary, sweep_flood_calls, flood_rounds);
+  if (all || scenario == "silent-control") SilentControl(binary);
   return 0;
 }

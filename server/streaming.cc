@@ -151,6 +151,10 @@ grpc::Status Service::AdmitAndStream(grpc::ServerContext* context, Writer* write
   std::vector<Job> jobs;
   jobs.reserve(planned.size());
   for (PlannedRun& p : planned) {
+    // A call its client reset (a stream flood opens and resets calls by the thousand) builds
+    // nothing: a simulation costs milliseconds of CPU, and the handler thread it holds is one of
+    // a bounded few (--max-handler-threads).
+    if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
     auto job = BuildJob(std::move(p));
     if (!job.ok()) return ToGrpc(job.status());  // the admission's slots go back
     jobs.push_back(*std::move(job));
@@ -169,8 +173,10 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
                SceneName(s), s.controller.name,
                job.label.empty() ? "" : absl::StrCat(" label=", job.label), job.sim->total_steps(),
                s.options.dt, summary_only ? 0 : job.sim->expected_samples());
+  // The client's reset is seen here directly, not only once the writer notices it.
   const std::function<bool()> cancelled = [&] {
-    return cancel_all_.load() || state.queue.closed() || state.client_gone.load();
+    return cancel_all_.load() || state.queue.closed() || state.client_gone.load() ||
+           state.call.context->IsCancelled();
   };
   // A push that waits on the client parks the run: its worker and admission slot serve others
   // meanwhile (a client that stops reading must not hold a CPU slot for --stall-timeout).
@@ -280,18 +286,20 @@ grpc::Status Service::Stream(grpc::ServerContext* context, Writer* writer, std::
   }
   if (!open) state->queue.Close();
   Response message;
+  bool withdrawn = false;
   while (true) {
     if (context->IsCancelled()) state->client_gone = true;
+    if (!withdrawn && (state->queue.closed() || state->client_gone)) {
+      // The runs that have not started will not: take them back so the call ends now, not a
+      // poll later (a reset call must give its handler thread back at once).
+      state->queue.Close();
+      state->queue.ProducerDone(pool_.Withdraw(ids));
+      withdrawn = true;
+    }
     const auto got = state->queue.Pop(&message, kWriterPoll);
     if (got == StreamQueue<Response>::PopResult::kFinished) break;
     if (got == StreamQueue<Response>::PopResult::kMessage) {
       if (!write(message)) state->queue.Close();
-      continue;
-    }
-    if (state->queue.closed() || state->client_gone) {
-      // The runs that have not started will not: take them back so the call can end now.
-      state->queue.Close();
-      state->queue.ProducerDone(pool_.Withdraw(ids));
     }
   }
   std::move(finish).Invoke();

@@ -122,6 +122,7 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
                                 Writer* writer) {
   const absl::Cleanup ended = [this] { calls_.NoteCallEnded(); };
   if (draining_) return Unavailable();
+  if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
   const int n = request.runs_size();
   if (n == 0) return ToGrpc(absl::InvalidArgumentError("runs: must have >= 1 run, got 0"));
   if (n > options_.max_sweep_runs) {
@@ -241,6 +242,12 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
       if (!pool_.TrySubmit(std::move(one), &ids)) break;
       ++next;
     }
+    // Before the wait, not after it: a reset call gives its handler thread back at once.
+    if (client_gone() || state->queue.closed()) {
+      give_up(false);
+    } else if (cancel_all_) {
+      give_up(true);  // shutdown: the running runs end at their next poll and are delivered
+    }
     const auto got = state->queue.Pop(&message, std::chrono::milliseconds(50));
     if (got == StreamQueue<v1::SweepResponse>::PopResult::kFinished) break;
     if (got == StreamQueue<v1::SweepResponse>::PopResult::kMessage) {
@@ -248,12 +255,6 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
       open = writer->Write(message);
       state->call.EndWrite();
       if (!open) give_up(false);
-      continue;
-    }
-    if (client_gone() || state->queue.closed()) {
-      give_up(false);
-    } else if (cancel_all_) {
-      give_up(true);  // shutdown: the running runs end at their next poll and are delivered
     }
   }
   std::move(finish).Invoke();
