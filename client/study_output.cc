@@ -95,9 +95,15 @@ std::string Quoted(const std::string& text) {
   return out + "'";
 }
 
-std::string AxisLabel(const std::string& metric) {
-  const std::string_view unit = MetricUnit(metric);
-  return unit.empty() ? metric : absl::StrCat(metric, " [", std::string(unit), "]");
+// The metric with its unit as the runs' headers define it (RunHeader.metrics).
+std::string AxisLabel(const std::vector<v1::SweepResponse>& results, const std::string& metric) {
+  for (const v1::SweepResponse& r : results) {
+    for (const v1::MetricInfo& info : r.header().metrics()) {
+      if (info.name() != metric) continue;
+      return info.unit().empty() ? metric : absl::StrCat(metric, " [", info.unit(), "]");
+    }
+  }
+  return metric;
 }
 
 }  // namespace
@@ -372,7 +378,7 @@ absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
       if (auto s = WriteText((plots / (stem + ".dat")).string(), data); !s.ok()) return s;
       figure(stem);
       absl::StrAppend(&g, axis.has_logspace() ? "set logscale x\n" : "unset logscale x\n",
-                      "set xlabel ", Quoted(name), "\nset ylabel ", Quoted(AxisLabel(m)),
+                      "set xlabel ", Quoted(name), "\nset ylabel ", Quoted(AxisLabel(results, m)),
                       "\nset title ", Quoted(absl::StrCat(spec.name(), ": ", m, " against ", name)),
                       "\nplot ", absl::StrJoin(plot, ", \\\n     "), "\n");
     }
@@ -409,7 +415,7 @@ absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
         if (auto s = WriteText((plots / (stem + ".dat")).string(), data); !s.ok()) return s;
         figure(stem);
         absl::StrAppend(&g, "set xlabel ", Quoted(xn), "\nset ylabel ", Quoted(yn),
-                        "\nset cblabel ", Quoted(AxisLabel(m)), "\nset title ",
+                        "\nset cblabel ", Quoted(AxisLabel(results, m)), "\nset title ",
                         Quoted(absl::StrCat(spec.name(), ", ", label, ": ", m,
                                             " (blank: the run failed)")),
                         "\nset view map\nset pm3d map corners2color c1\n"
@@ -456,7 +462,7 @@ absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
       if (plot.empty()) continue;
       if (auto s = WriteText((plots / (stem + ".dat")).string(), data); !s.ok()) return s;
       figure(stem);
-      absl::StrAppend(&g, "set xlabel ", Quoted(AxisLabel(m)),
+      absl::StrAppend(&g, "set xlabel ", Quoted(AxisLabel(results, m)),
                       "\nset ylabel 'fraction of runs'\nset yrange [0:1.05]\nset title ",
                       Quoted(absl::StrCat(spec.name(), ": ECDF of ", m)), "\nplot ",
                       absl::StrJoin(plot, ", \\\n     "), "\nset yrange [*:*]\n");

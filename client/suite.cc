@@ -549,7 +549,8 @@ std::vector<CheckResult> CompareWithBaseline(const std::vector<RunRecord>& runs,
                                           now.detail().empty() ? "" : ": " + now.detail()));
     }
     for (const auto& [metric, old_value] : then.metrics()) {
-      if (!LowerIsBetter(metric) || !std::isfinite(old_value)) continue;
+      // The direction as the run's header defines it (the baseline's file has no header).
+      if (!LowerIsBetter({run}, metric) || !std::isfinite(old_value)) continue;
       const auto it = now.metrics().find(metric);
       if (it == now.metrics().end()) continue;  // an undefined metric is the end reason's story
       const double bound = old_value + tolerance * std::abs(old_value);

@@ -16,6 +16,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <typeinfo>
@@ -138,6 +139,10 @@ struct ControllerRow {
   std::vector<ParamField> params;     ///< every field of the parameters
   std::vector<PresetTuning> tunings;  ///< presets that tune the law differently from defaults
   LawFactory create;                  ///< validates (errors under ctx.path) and builds
+  /// The law's own signals, its declaration (Controller::states() of every instance it builds):
+  /// what its runs record beyond the loop's table, and which adaptive states get metrics. Empty:
+  /// none. For readers that have no instance (a suite checking metric names when it loads).
+  std::span<const StateInfo> states;
 
   /// The tuning of `preset`, or the defaults when it has none (or `preset` is empty).
   const Params& Tuning(std::string_view preset) const;

@@ -3,6 +3,14 @@
 #include "base/check.h"
 
 namespace armbench::controllers {
+namespace {
+
+constexpr StateInfo kSlidingModeStates[] = {
+    {"s", Width::kPerJoint, {.position = 1, .time = -1}, StateKind::kDerived,
+     "sliding variable s = ė + λ·e (Slotine & Li, Section 7.1)"},
+};
+
+}  // namespace
 
 absl::Status Validate(const SlidingModeParams& p, const base::FieldPath& path) {
   using base::Check;
@@ -37,8 +45,12 @@ int SlidingMode::dof() const { return model_->dof(); }
 
 void SlidingMode::reset() {}
 
-ControlTrace SlidingMode::compute(const ControlInput& in, double /*h*/,
-                                  Eigen::Ref<Eigen::VectorXd> u, Eigen::Ref<Eigen::VectorXd> s) {
+std::span<const StateInfo> SlidingMode::DeclaredStates() { return kSlidingModeStates; }
+std::span<const StateInfo> SlidingMode::states() const { return DeclaredStates(); }
+
+void SlidingMode::compute(const ControlInput& in, double /*h*/, Eigen::Ref<Eigen::VectorXd> u,
+                          std::span<double> states) {
+  Eigen::Map<Eigen::VectorXd> s(states.data(), static_cast<Eigen::Index>(states.size()));
   de_ = in.dq - in.dq_ref;                  // ė = q̇ − q̇_d
   s = de_ + p_.lambda * (in.q - in.q_ref);  // s = ė + λ·e (Section 7.1, n = 2)
   ddq_eq_ = in.ddq_ref - p_.lambda * de_;   // q̈_d − λ·ė: the nominal model's ṡ = 0
@@ -46,7 +58,6 @@ ControlTrace SlidingMode::compute(const ControlInput& in, double /*h*/,
   model_->InverseDynamics(in.q, in.dq, ddq_eq_, u);
   // − K·sat(s/Φ), sat(x) = x on [−1, 1], sign(x) outside: the boundary layer.
   u.array() -= p_.k * (s.array() / p_.phi).max(-1.0).min(1.0);
-  return ControlTrace{};
 }
 
 }  // namespace armbench::controllers

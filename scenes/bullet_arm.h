@@ -43,6 +43,8 @@ class BulletArm final : public Plant {
   const Eigen::VectorXd& q() const override;
   const Eigen::VectorXd& dq() const override;
   const controllers::ArmModel* nominal_model() const override;
+  /// Revolute joints: rad and N·m.
+  PlantUnits units() const override { return {"rad", "N·m"}; }
 
   /// M⁻¹(q) (dim m×m) from Bullet's articulated-body unit responses (no allocation).
   bool InputGain(double t, Eigen::Ref<Eigen::MatrixXd> g) const override;

@@ -349,7 +349,7 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
     const std::function<bool()> cancelled = [&] { return law->failed() || stopping(); };
     std::int64_t delivered = 0;
     ChunkSink sink(
-        m, job->chunk_samples,
+        job->sim->signals(), job->chunk_samples,
         [&](v1::SampleChunk chunk) {
           const std::int64_t n = chunk.sample_count();
           *message.mutable_chunk() = std::move(chunk);

@@ -1,7 +1,6 @@
 #include "server/remote_controller.h"
 
 #include <cmath>
-#include <limits>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -29,24 +28,21 @@ absl::Status RemoteController::CheckAction(std::span<const double> u, int m) {
   return absl::OkStatus();
 }
 
-controllers::ControlTrace RemoteController::compute(const controllers::ControlInput& in,
-                                                    double /*h*/, Eigen::Ref<Eigen::VectorXd> u,
-                                                    Eigen::Ref<Eigen::VectorXd> s) {
-  s.setConstant(std::numeric_limits<double>::quiet_NaN());
-  if (!status_.ok()) return {};  // the run is ending: hold u
+void RemoteController::compute(const controllers::ControlInput& in, double /*h*/,
+                               Eigen::Ref<Eigen::VectorXd> u, std::span<double> /*states*/) {
+  if (!status_.ok()) return;  // the run is ending: hold u
   absl::StatusOr<std::span<const double>> answer = exchange_(tick_, in);
   if (!answer.ok()) {
     status_ = answer.status();
-    return {};
+    return;
   }
   if (absl::Status checked = CheckAction(*answer, m_); !checked.ok()) {
     status_ = absl::Status(checked.code(), absl::StrCat(checked.message(), " (tick ", tick_,
                                                         ", t = ", in.t, " s)"));
-    return {};
+    return;
   }
   ++tick_;
   u = Eigen::Map<const Eigen::VectorXd>(answer->data(), m_);
-  return {};
 }
 
 }  // namespace armbench::server

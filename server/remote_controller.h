@@ -17,8 +17,9 @@ namespace armbench::server {
 /// `exchange`, which returns the remote answer, and takes it as u when it has m finite entries.
 /// The first failure (the exchange fails, or the answer is refused) is kept in status(); from
 /// then on u holds its last accepted value and no more exchanges happen, so the caller's
-/// cancellation check ends the run. The law has no filtered error: s is NaN. Its adaptive
-/// state, if any, lives with the client: reset() has nothing to restore.
+/// cancellation check ends the run. The law declares no signals of its own (states() is empty:
+/// its records have no s, ζ, θ̂ or ħ columns); its adaptive state, if any, lives with the client:
+/// reset() has nothing to restore.
 class RemoteController final : public controllers::Controller {
  public:
   /// The remote answer for one tick: a view valid until the next call. A non-OK status ends
@@ -30,9 +31,8 @@ class RemoteController final : public controllers::Controller {
 
   int dof() const override { return m_; }
   void reset() override;
-  controllers::ControlTrace compute(const controllers::ControlInput& in, double h,
-                                    Eigen::Ref<Eigen::VectorXd> u,
-                                    Eigen::Ref<Eigen::VectorXd> s) override;
+  void compute(const controllers::ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+               std::span<double> states) override;
 
   /// OK until the first failure; then why ("u[1]: must be finite, got nan").
   const absl::Status& status() const { return status_; }

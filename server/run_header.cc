@@ -8,8 +8,9 @@
 
 namespace armbench::server {
 
-int ChunkSamplesFor(int m, int asked, std::int64_t max_chunk_bytes) {
-  const std::int64_t bytes_per_sample = ChunkSink::ChunkBytes(m, 1);
+int ChunkSamplesFor(std::span<const sim::SignalInfo> signals, int asked,
+                    std::int64_t max_chunk_bytes) {
+  const std::int64_t bytes_per_sample = ChunkSink::ChunkBytes(signals, 1);
   return static_cast<int>(
       std::clamp<std::int64_t>(max_chunk_bytes / bytes_per_sample, 1, std::max(1, asked)));
 }
@@ -20,11 +21,7 @@ v1::RunHeader BuildRunHeader(const std::string& run_id, const sim::Simulation& s
   v1::RunHeader h;
   h.set_run_id(run_id);
   *h.mutable_scenario() = ScenarioToProto(sim.scenario(), chunk_samples);
-  for (const sim::SignalInfo& signal : sim::Signals(m)) {
-    v1::SignalInfo* info = h.add_signals();
-    info->set_name(std::string(signal.name));
-    info->set_width(signal.width);
-  }
+  DescribeRun(sim, &h);
   h.set_server_version(ServerVersion());
   h.set_dof(m);
   h.set_total_steps(sim.total_steps());

@@ -30,19 +30,6 @@ std::string WithoutSpaces(std::string_view text) {
 
 }  // namespace
 
-std::vector<std::pair<std::string_view, std::optional<double>>> ControllabilityResult::Named()
-    const {
-  if (!measured) return {};
-  return {{"controllability_min_margin", min_margin},
-          {"controllability_fail_fraction", fail_fraction},
-          {"controllability_first_violation_time", first_violation_time},
-          {"controllability_last_violation_time", last_violation_time},
-          {"controllability_lambda_min", lambda_min_min},
-          {"controllability_lambda_max", lambda_max_max},
-          {"alpha_min_eigenvalue", alpha_min_eigenvalue},
-          {"alpha_first_not_positive_time", alpha_first_not_positive_time}};
-}
-
 std::string_view AlphaName(AlphaKind kind) {
   for (const auto& [k, name] : kAlphaNames) {
     if (k == kind) return name;

@@ -15,11 +15,12 @@
 #include <Eigen/Eigenvalues>
 #include <array>
 #include <limits>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include "controllers/controller.h"
+#include "controllers/state_info.h"
 #include "scenes/plant.h"
 #include "sim/controllability.h"
 
@@ -47,6 +48,7 @@ struct DivergenceSetting {
   bool known_direction{false};  ///< the law assumes b = +1 (no Nussbaum gain)
   std::string controller;       ///< its name, for the message
   Eigen::VectorXd saturation;   ///< limits, or empty
+  std::string input_unit;       ///< the plant's unit of u_a ("N·m"; empty: dimensionless)
   std::vector<RhoViolation> rho_violations;  ///< from the pre-run check
 };
 
@@ -57,19 +59,27 @@ struct Diagnosis {
 };
 
 /// Not thread-safe; Reset() before each run; OnControl() never allocates.
+///
+/// The law's evidence is read from its own declaration (Controller::states()): its filtered
+/// error "s" (per joint) for the loop gain, its Nussbaum argument "zeta" and gain "hbar"
+/// (scalars) for the lobe. A law that declares none of them (pd, a client's law) gets no loop
+/// gain and no Nussbaum evidence, and its diagnosis prints no ζ or ħ.
 class DivergenceWatch {
  public:
-  DivergenceWatch(int m, DivergenceSetting setting);
+  /// states: the law's declaration; the buffers given to OnControl() and Explain() hold
+  /// StatesWidth(states, m) values in its order.
+  DivergenceWatch(int m, DivergenceSetting setting,
+                  std::span<const controllers::StateInfo> states = {});
   void Reset();
-  /// At a control tick t, after the faults: s, u, u_a, ρ (dim m) and the law's trace; margin of
-  /// Assumption 4 when measured (else NaN). `plant` gives g at the start of each bucket.
-  void OnControl(double t, const Eigen::VectorXd& s, const Eigen::VectorXd& u,
+  /// At a control tick t, after the faults: e, u, u_a, ρ (dim m) and the law's signals at t
+  /// (`law_states`); margin of Assumption 4 when measured (else NaN). `plant` gives g at the
+  /// start of each bucket.
+  void OnControl(double t, const Eigen::VectorXd& e, const Eigen::VectorXd& u,
                  const Eigen::VectorXd& u_a, const Eigen::VectorXd& rho,
-                 const controllers::ControlTrace& trace, double margin,
-                 const scenes::Plant& plant);
-  /// The cause of a divergence at t_end; `last` is the law's trace at the last control update
-  /// (ζ and ħ are printed from it, once, for laws that have them).
-  Diagnosis Explain(double t_end, const controllers::ControlTrace& last) const;
+                 std::span<const double> law_states, double margin, const scenes::Plant& plant);
+  /// The cause of a divergence at t_end; `last_states` are the law's signals at the last control
+  /// update (ζ and ħ are printed from them, once, for laws that declare them).
+  Diagnosis Explain(double t_end, std::span<const double> last_states) const;
   const DivergenceSetting& setting() const { return setting_; }
 
  private:
@@ -80,7 +90,7 @@ class DivergenceWatch {
     long long ticks{0}, saturated{0}, margin_failing{0};
     double t_first{0}, t_last{0};
     double zeta_first{0}, zeta_last{0}, hbar_last{0};
-    double s_first{0}, s_last{0};
+    double s_first{0}, s_last{0};  // ‖s‖, or ‖e‖ for a law without s
     double gain_max{0}, gain_last{0};
     double margin_min{0};
     double pinned_limit{0};
@@ -90,8 +100,13 @@ class DivergenceWatch {
   // The largest Γ over the buckets of the second before t.
   double GainMaxBefore(double t) const;
 
+  // The declared signal's value in `states` (NaN when the law declares no such signal).
+  static double At(std::span<const double> states, int offset);
+
   int m_;
   DivergenceSetting setting_;
+  // Offsets of the law's s (m values), ζ and ħ in its signals; −1: not declared.
+  int s_at_{-1}, zeta_at_{-1}, hbar_at_{-1};
   double bucket_length_;
   std::array<Bucket, kBuckets> buckets_{};
   double gain_norm_{std::numeric_limits<double>::quiet_NaN()};  // ‖g·ρ‖₂ of this bucket

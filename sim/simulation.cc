@@ -1,15 +1,18 @@
 #include "sim/simulation.h"
 
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "base/check.h"
 #include "controllers/registry.h"
 #include "scenes/expression.h"
@@ -111,49 +114,41 @@ std::string_view EndReasonName(EndReason reason) {
   return "unknown";
 }
 
-std::vector<SignalInfo> Signals(int m) {
-  return {{"t", 1},   {"q", m},   {"dq", m},  {"q_ref", m}, {"e", m},         {"s", m},
-          {"u", m},   {"u_a", m}, {"rho", m}, {"zeta", 1},  {"theta_hat", 1}, {"hbar", 1}};
+Trajectory::Trajectory(const Simulation& sim) { Layout(sim.signals(), sim.expected_samples()); }
+
+void Trajectory::Layout(std::span<const SignalInfo> signals, std::int64_t reserve) {
+  signals_.assign(signals.begin(), signals.end());
+  columns_.assign(signals_.size(), {});
+  for (std::size_t c = 0; c < signals_.size(); ++c) {
+    columns_[c].reserve(static_cast<std::size_t>(reserve * signals_[c].width));
+  }
 }
 
-Trajectory::Trajectory(int m, std::int64_t reserve) : m_(m) {
-  const auto n = static_cast<std::size_t>(reserve);
-  for (auto* column : {&t, &zeta, &theta_hat, &hbar}) column->reserve(n);
-  for (auto* column : {&q, &dq, &q_ref, &e, &s, &u, &u_a, &rho}) column->reserve(n * m);
+void Trajectory::OnStart(std::span<const SignalInfo> signals) {
+  if (!std::equal(signals.begin(), signals.end(), signals_.begin(), signals_.end())) {
+    Layout(signals, 0);
+  }
 }
 
 bool Trajectory::OnSample(const SampleView& x) {
-  t.push_back(x.t);
-  const auto append = [](std::vector<double>& column, const VectorXd& v) {
-    column.insert(column.end(), v.data(), v.data() + v.size());
-  };
-  append(q, x.q);
-  append(dq, x.dq);
-  append(q_ref, x.q_ref);
-  append(e, x.e);
-  append(s, x.s);
-  append(u, x.u);
-  append(u_a, x.u_a);
-  append(rho, x.rho);
-  zeta.push_back(x.zeta);
-  theta_hat.push_back(x.theta_hat);
-  hbar.push_back(x.hbar);
+  for (std::size_t c = 0; c < columns_.size(); ++c) {
+    const double* v = x.values[c];
+    columns_[c].insert(columns_[c].end(), v, v + signals_[c].width);
+  }
   return true;
 }
 
 void Trajectory::clear() {
-  for (auto* column : {&t, &q, &dq, &q_ref, &e, &s, &u, &u_a, &rho, &zeta, &theta_hat, &hbar}) {
-    column->clear();
-  }
+  for (std::vector<double>& column : columns_) column.clear();
+}
+
+std::int64_t Trajectory::size() const {
+  return columns_.empty() ? 0 : static_cast<std::int64_t>(columns_.front().size());
 }
 
 const std::vector<double>* Trajectory::column(std::string_view name) const {
-  const std::pair<std::string_view, const std::vector<double>*> columns[] = {
-      {"t", &t},     {"q", &q},         {"dq", &dq},   {"q_ref", &q_ref},
-      {"e", &e},     {"s", &s},         {"u", &u},     {"u_a", &u_a},
-      {"rho", &rho}, {"zeta", &zeta},   {"theta_hat", &theta_hat}, {"hbar", &hbar}};
-  for (const auto& [n, c] : columns) {
-    if (n == name) return c;
+  for (std::size_t c = 0; c < signals_.size(); ++c) {
+    if (signals_[c].name == name) return &columns_[c];
   }
   return nullptr;
 }
@@ -168,11 +163,27 @@ struct Simulation::Impl {
   std::unique_ptr<scenes::FaultModel> faults;
   std::unique_ptr<scenes::Reference> reference;
   std::unique_ptr<controllers::Controller> controller;
+  std::vector<SignalInfo> signals;  // RunSignals(): the loop's, then the controller's
+  std::vector<MetricInfo> metric_infos;
   std::unique_ptr<ControllabilityMonitor> controllability;  // null: not measured
   std::unique_ptr<DivergenceWatch> divergence;
   std::vector<std::string> warnings;
   // Loop buffers, dim m: allocated once here, reused by every step.
-  VectorXd q_ref, dq_ref, ddq_ref, e, s, u, u_a, rho;
+  VectorXd q_ref, dq_ref, ddq_ref, e, u, u_a, rho;
+  std::vector<double> law_states;  // the controller's signals of its last update
+  double sample_t{0};              // t of the sample being recorded
+  // The envelopes of u and u_a over the window of the sample being recorded.
+  VectorXd u_min, u_max, u_a_min, u_a_max;
+  // One pointer per signal: into the loop's buffers (live), and into pending_row, the copy a
+  // sample keeps while its decimation window runs (decimation > 1 only).
+  std::vector<const double*> live_values, pending_values;
+  std::vector<double> pending_row;
+
+  // Points live_values at the buffers (the plant's q and q̇ are stable after Reset()), and
+  // pending_values into pending_row (the envelopes stay in their buffers).
+  void BindSample(std::int64_t decimation);
+  // Copies the live values of every signal but the envelopes into pending_row.
+  void HoldSample();
 
   absl::Status BuildController(const FieldPath& path);
 };
@@ -204,6 +215,7 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
 absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
     const scenes::Scenario& scenario, const FieldPath& controller_path,
     std::unique_ptr<controllers::Controller> controller) {
+  const bool supplied = controller != nullptr;
   auto impl = std::make_unique<Impl>();
   impl->scenario = scenario;
   const scenes::RunOptions& o = scenario.options;
@@ -241,10 +253,30 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   impl->control_every = std::max<std::int64_t>(1, std::llround(impl->control_period / o.dt));
   // The controller integrates its states over exactly the held interval.
   impl->control_period = static_cast<double>(impl->control_every) * o.dt;
-  for (VectorXd* v : {&impl->q_ref, &impl->dq_ref, &impl->ddq_ref, &impl->e, &impl->s, &impl->u,
-                      &impl->u_a, &impl->rho}) {
+  for (VectorXd* v : {&impl->q_ref, &impl->dq_ref, &impl->ddq_ref, &impl->e, &impl->u,
+                      &impl->u_a, &impl->rho, &impl->u_min, &impl->u_max, &impl->u_a_min,
+                      &impl->u_a_max}) {
     v->setZero(impl->m);
   }
+  const std::span<const controllers::StateInfo> states = impl->controller->states();
+  const scenes::PlantUnits units = impl->plant->units();
+  impl->signals = RunSignals(impl->m, units, states);
+  for (std::size_t i = 0; i < impl->signals.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (impl->signals[i].name == impl->signals[j].name) {
+        return absl::InternalError(absl::StrCat("the controller ", scenario.controller.name,
+                                                " declares a signal named ", impl->signals[i].name,
+                                                ", which the run already records"));
+      }
+    }
+  }
+  impl->metric_infos = RunMetrics(impl->m, units, states,
+                                  o.controllability.alpha != scenes::AlphaKind::kOff);
+  impl->law_states.assign(static_cast<std::size_t>(controllers::StatesWidth(states, impl->m)),
+                          std::numeric_limits<double>::quiet_NaN());
+  impl->live_values.resize(impl->signals.size());
+  impl->pending_values.resize(impl->signals.size());
+  impl->pending_row.resize(static_cast<std::size_t>(SampleWidth(impl->signals)));
   if (o.controllability.alpha != scenes::AlphaKind::kOff) {
     auto monitor = ControllabilityMonitor::Create(o.controllability, impl->m,
                                                   scenario.faults.polarity,
@@ -262,15 +294,21 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   setting.dt = o.dt;
   setting.control_period = impl->control_period;
   setting.polarity = scenario.faults.polarity;
-  // Only the proposed law searches the direction (its Nussbaum gain); the others assume b = +1.
-  setting.known_direction = scenario.controller.name != "proposed";
-  setting.controller = scenario.controller.name;
-  const std::vector<double>& limits = scenario.faults.saturation_limits;
+  // A law with a Nussbaum gain (it declares ħ) searches the direction; the registry's others
+  // assume b = +1. A supplied law (a client's) is not known to assume either.
+  const bool nussbaum = std::any_of(states.begin(), states.end(), [](const auto& s) {
+    return s.name == std::string_view("hbar");
+  });
+  setting.known_direction = !supplied && !nussbaum;
+  setting.controller = supplied ? std::string("the client's law") : scenario.controller.name;
+  setting.input_unit = std::string(units.input);
+  // The limits the run applies (a URDF arm's effort limits included).
+  const std::vector<double>& limits = impl->scenario.faults.saturation_limits;
   if (!limits.empty()) {
     setting.saturation =
         Eigen::Map<const VectorXd>(limits.data(), static_cast<Eigen::Index>(limits.size()));
   }
-  impl->divergence = std::make_unique<DivergenceWatch>(impl->m, std::move(setting));
+  impl->divergence = std::make_unique<DivergenceWatch>(impl->m, std::move(setting), states);
   return std::unique_ptr<Simulation>(new Simulation(std::move(impl)));
 }
 
@@ -279,11 +317,57 @@ Simulation::~Simulation() = default;
 
 int Simulation::dof() const { return impl_->m; }
 const scenes::Scenario& Simulation::scenario() const { return impl_->scenario; }
+const std::vector<SignalInfo>& Simulation::signals() const { return impl_->signals; }
+const std::vector<MetricInfo>& Simulation::metrics() const { return impl_->metric_infos; }
+
 std::int64_t Simulation::total_steps() const { return impl_->steps; }
 const std::vector<std::string>& Simulation::warnings() const { return impl_->warnings; }
 std::int64_t Simulation::expected_samples() const {
   const std::int64_t d = impl_->scenario.options.decimation;
   return (impl_->steps + d - 1) / d;
+}
+
+// The loop's signals that are envelopes: [kFirstEnvelope, std::size(kLoopSignals)).
+constexpr std::size_t kFirstEnvelope = 8;
+
+void Simulation::Impl::BindSample(std::int64_t decimation) {
+  // The order of kLoopSignals, then the controller's states() (their values, consecutive). With
+  // decimation 1 a window is its one step: the envelopes are u and u_a themselves.
+  const bool every_step = decimation == 1;
+  const double* loop[] = {&sample_t,
+                          plant->q().data(),
+                          plant->dq().data(),
+                          q_ref.data(),
+                          e.data(),
+                          u.data(),
+                          u_a.data(),
+                          rho.data(),
+                          every_step ? u.data() : u_min.data(),
+                          every_step ? u.data() : u_max.data(),
+                          every_step ? u_a.data() : u_a_min.data(),
+                          every_step ? u_a.data() : u_a_max.data()};
+  static_assert(std::size(loop) == std::size(kLoopSignals));
+  static_assert(kLoopSignals[kFirstEnvelope].name == std::string_view("u_min"));
+  std::size_t c = 0;
+  for (const double* v : loop) live_values[c++] = v;
+  const double* state = law_states.data();
+  for (; c < signals.size(); ++c) {
+    live_values[c] = state;
+    state += signals[c].width;
+  }
+  double* held = pending_row.data();
+  for (c = 0; c < signals.size(); ++c) {
+    const bool envelope = c >= kFirstEnvelope && c < std::size(kLoopSignals);
+    pending_values[c] = envelope ? live_values[c] : held;
+    held += signals[c].width;
+  }
+}
+
+void Simulation::Impl::HoldSample() {
+  for (std::size_t c = 0; c < signals.size(); ++c) {
+    if (c >= kFirstEnvelope && c < std::size(kLoopSignals)) continue;
+    std::copy_n(live_values[c], signals[c].width, const_cast<double*>(pending_values[c]));
+  }
 }
 
 namespace {
@@ -340,13 +424,22 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
 
   RunResult result;
   result.fault_time = x.faults->first_fault_time();
-  MetricsAccumulator metrics(x.m, o.dt, o.duration, result.fault_time, o.settle_band);
+  MetricsAccumulator metrics(x.m, o.dt, o.duration, result.fault_time, o.settle_band,
+                             x.controller->states(), x.faults->saturation_limits());
   x.plant->Reset(x.scenario.scene.q0, x.scenario.scene.dq0);
   x.controller->reset();
   x.u.setZero();
   x.faults->ClearDisturbanceError();
   scenes::Disturbance* disturbance = x.faults->has_disturbance() ? x.faults.get() : nullptr;
-  controllers::ControlTrace trace;
+  std::fill(x.law_states.begin(), x.law_states.end(), std::numeric_limits<double>::quiet_NaN());
+  x.BindSample(o.decimation);
+  // Decimation 1: every sample is emitted at once from the live buffers. Otherwise a sample is
+  // held (copied) at its step and emitted when its window's last step has updated the envelopes.
+  const bool hold = o.decimation > 1;
+  const std::span<const double* const> sample_values(hold ? x.pending_values : x.live_values);
+  bool pending = false;  // a held sample awaits the end of its window
+  const std::span<double> law_states(x.law_states);
+  if (sink != nullptr) sink->OnStart(x.signals);
   std::string bad_signal;
   const std::int64_t decimation = o.decimation;
   const std::int64_t poll = std::max(1, poll_steps);
@@ -359,7 +452,9 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     result.reason = EndReason::kDiverged;
     result.diverged_signal = std::move(signal);
     result.end_time = t;
-    const Diagnosis diagnosis = x.divergence->Explain(t, trace);
+    // What the watch saw and why (sim/divergence.h), with the law's ζ and ħ at its last update
+    // when it declares them.
+    const Diagnosis diagnosis = x.divergence->Explain(t, law_states);
     result.cause = diagnosis.cause;
     result.detail = absl::StrCat(detail, ": ", diagnosis.text);
   };
@@ -378,8 +473,8 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     const bool new_control = until_control == 0;
     until_control = (new_control ? x.control_every : until_control) - 1;
     if (new_control) {
-      trace = x.controller->compute({t, q, dq, x.q_ref, x.dq_ref, x.ddq_ref}, x.control_period,
-                                    x.u, x.s);
+      x.controller->compute({t, q, dq, x.q_ref, x.dq_ref, x.ddq_ref}, x.control_period, x.u,
+                            law_states);
       if (const Eigen::Index i = FirstNonFinite(x.u); i >= 0) {
         const std::string name = absl::StrCat("u", i + 1);
         diverge(name, absl::StrFormat("%s = %g is not finite at t = %.6g s", name, x.u[i], t), t);
@@ -391,27 +486,44 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
               absl::StrFormat("%s is not finite at t = %.6g s", bad_signal, t), t);
       break;
     }
+    x.e.noalias() = q - x.q_ref;
     if (new_control) {
       double margin = std::numeric_limits<double>::quiet_NaN();
       if (x.controllability) {
         x.controllability->Update(t, q, dq, *x.plant, x.rho);
         margin = x.controllability->margin();
       }
-      x.divergence->OnControl(t, x.s, x.u, x.u_a, x.rho, trace, margin, *x.plant);
+      x.divergence->OnControl(t, x.e, x.u, x.u_a, x.rho, law_states, margin, *x.plant);
     }
-    x.e.noalias() = q - x.q_ref;
-    metrics.Add(t, x.e, x.u, new_control, trace.zeta, trace.theta_hat);
+    metrics.Add(t, x.e, x.u, x.u_a, new_control, law_states);
     const bool record = until_sample == 0;
     until_sample = (record ? decimation : until_sample) - 1;
     if (record) {
       ++result.samples;
-      if (sink != nullptr &&
-          !sink->OnSample({t, q, dq, x.q_ref, x.e, x.s, x.u, x.u_a, x.rho, trace.zeta,
-                           trace.theta_hat, trace.hbar})) {
+      x.sample_t = t;
+      if (hold) {
+        x.HoldSample();
+        x.u_min = x.u;
+        x.u_max = x.u;
+        x.u_a_min = x.u_a;
+        x.u_a_max = x.u_a;
+        pending = true;
+      }
+    } else if (hold) {
+      x.u_min = x.u_min.cwiseMin(x.u);
+      x.u_max = x.u_max.cwiseMax(x.u);
+      x.u_a_min = x.u_a_min.cwiseMin(x.u_a);
+      x.u_a_max = x.u_a_max.cwiseMax(x.u_a);
+    }
+    // The sample's window ends with this step when the next one starts another (or the run).
+    if (until_sample == 0 || k + 1 == x.steps) {
+      if ((record || pending) && sink != nullptr && !sink->OnSample({sample_values})) {
+        pending = false;
         result.reason = EndReason::kCancelled;
         result.end_time = t;
         break;
       }
+      pending = false;
     }
     x.plant->Step(t, o.dt, x.u_a, disturbance);
 
@@ -455,20 +567,27 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
       }
     }
   }
+  // A run that stopped inside a window still emits its sample, with the extremes seen so far.
+  if (pending && sink != nullptr) sink->OnSample({sample_values});
   result.steps = k;
   if (k == x.steps && result.reason == EndReason::kCompleted) {
     result.end_time = static_cast<double>(k) * o.dt;
   }
   result.metrics = metrics.Finish(result.end_time);
-  // A metric that overflowed a double (u_energy of a run with |u| ~ 1e155) is absent, not inf,
-  // and the summary says why.
-  for (const auto& [name, value] : result.metrics.Named()) {
-    if (!value.has_value() || std::isfinite(*value)) continue;
-    absl::StrAppend(&result.detail, result.detail.empty() ? "" : "; ", std::string(name),
-                    ": absent, its value overflows a double (", base::Shortest(*value), ")");
+  if (x.controllability) {
+    result.controllability = x.controllability->Finish();
+    // Its rows of the metric table.
+    const ControllabilityResult& a4 = result.controllability;
+    Metrics& out = result.metrics;
+    out.controllability_min_margin = a4.min_margin;
+    out.controllability_fail_fraction = a4.fail_fraction;
+    out.controllability_first_violation_time = a4.first_violation_time;
+    out.controllability_last_violation_time = a4.last_violation_time;
+    out.controllability_lambda_min = a4.lambda_min_min;
+    out.controllability_lambda_max = a4.lambda_max_max;
+    out.alpha_min_eigenvalue = a4.alpha_min_eigenvalue;
+    out.alpha_first_not_positive_time = a4.alpha_first_not_positive_time;
   }
-  result.metrics.DropNonFinite();
-  if (x.controllability) result.controllability = x.controllability->Finish();
   if (result.reason == EndReason::kDiverged && o.confirm_divergence) {
     ConfirmAtHalfStep(x.scenario, cancelled, poll_steps, &result);
   }

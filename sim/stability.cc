@@ -39,13 +39,7 @@ double ValueOf(const scenes::Scenario& s, StabilityVariable v) {
 }  // namespace
 
 std::optional<double> MetricByName(const RunResult& result, std::string_view name) {
-  for (const auto& [n, value] : result.metrics.Named()) {
-    if (n == name) return value;
-  }
-  for (const auto& [n, value] : result.controllability.Named()) {
-    if (n == name) return value;
-  }
-  return std::nullopt;
+  return result.metrics.Find(name);
 }
 
 absl::Status ValidateBracket(const StabilityBracket& b, const scenes::Scenario& scenario,
@@ -80,7 +74,9 @@ absl::Status ValidateBracket(const StabilityBracket& b, const scenes::Scenario& 
   }
   // The study's runs measure tracking (no controllability): a metric of sim/metrics.h.
   bool known = false;
-  for (const auto& [name, value] : Metrics{}.Named()) known = known || name == b.metric;
+  for (const auto& [name, value] : Metrics{}.Named()) {
+    known = known || (name == b.metric && !IsControllabilityMetric(name));
+  }
   if (!known) {
     return absl::InvalidArgumentError(absl::StrCat(
         "metric: must be a metric of RunSummary.metrics (e.g. max_abs_e_tail, "

@@ -125,12 +125,13 @@ TEST_F(CliTest, RunWritesTheDocumentedCsvHeaderAndOneRowPerSample) {
   std::string header;
   std::getline(csv, header);
   EXPECT_EQ(header,
-            "t,q1,q2,q3,dq1,dq2,dq3,q_ref1,q_ref2,q_ref3,e1,e2,e3,s1,s2,s3,u1,u2,u3,ua1,ua2,ua3,"
-            "rho1,rho2,rho3,zeta,theta_hat,hbar");
+            "t,q1,q2,q3,dq1,dq2,dq3,q_ref1,q_ref2,q_ref3,e1,e2,e3,u1,u2,u3,u_a1,u_a2,u_a3,"
+            "rho1,rho2,rho3,u_min1,u_min2,u_min3,u_max1,u_max2,u_max3,u_a_min1,u_a_min2,u_a_min3,"
+            "u_a_max1,u_a_max2,u_a_max3,s1,s2,s3,zeta,theta_hat,hbar");
   int rows = 0;
   for (std::string line; std::getline(csv, line);) {
     ++rows;
-    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 27) << "row " << rows;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 39) << "row " << rows;
   }
   const pb::Struct summary = ReadJson(out / "summary.json");
   // 0.2 s at the preset's dt = 1e-5 and decimation 100: 200 samples.
@@ -269,12 +270,16 @@ TEST_F(CliTest, CompareWritesOneCsvPerControllerTheSummaryTheTableAndTheFigures)
       EXPECT_TRUE(runs.fields().contains(label.string_value())) << metric;
     }
   }
-  // The table: a row per metric, a column per controller, the best of a row marked.
-  EXPECT_NE(r.out.find("rms_e [rad]"), std::string::npos) << r.out;
+  // The table: a row per metric, a column per controller, the best of a row marked, with the
+  // units of the header's metric table: the analytic MIMO plant is dimensionless.
+  EXPECT_NE(r.out.find("\nrms_e  "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\niae [s]  "), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("[rad"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("N·m"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("song_huang"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(" *"), std::string::npos) << r.out;
   if (!fs::exists("/usr/bin/gnuplot")) GTEST_SKIP() << "gnuplot-nox is not installed";
-  for (const char* stem : {"tracking_error", "control_input", "error_norm", "adaptive_states"}) {
+  for (const char* stem : {"tracking_error", "control_input", "error_norm", "s", "adaptive_states"}) {
     for (const char* ext : {".png", ".svg"}) {
       const fs::path figure = out / (std::string(stem) + ext);
       EXPECT_TRUE(fs::exists(figure) && fs::file_size(figure) > 1000) << figure;

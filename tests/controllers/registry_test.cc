@@ -73,9 +73,20 @@ TEST(RegistryTest, EveryDefaultAndEveryTuningBuildsAndRuns) {
       auto c = row.create(*params, Context(row, &arm));
       ASSERT_TRUE(c.ok()) << row.name << ": " << c.status();
       EXPECT_EQ((*c)->dof(), 3);
-      Eigen::VectorXd u(3), s(3);
-      (*c)->compute({0.0, q, zero, zero, zero, zero}, 1e-4, u, s);
+      Eigen::VectorXd u(3);
+      // The law's declared signals: unique names, one buffer of their total width.
+      std::vector<double> states(static_cast<std::size_t>(StatesWidth((*c)->states(), 3)));
+      (*c)->compute({0.0, q, zero, zero, zero, zero}, 1e-4, u, states);
       EXPECT_TRUE(u.allFinite()) << row.name;
+      // The row's declaration is the instances' own.
+      EXPECT_EQ((*c)->states().data(), row.states.data()) << row.name;
+      EXPECT_EQ((*c)->states().size(), row.states.size()) << row.name;
+      for (const StateInfo& a : (*c)->states()) {
+        EXPECT_FALSE(a.doc.empty()) << row.name << "." << a.name;
+        int same = 0;
+        for (const StateInfo& b : (*c)->states()) same += a.name == b.name;
+        EXPECT_EQ(same, 1) << row.name << "." << a.name;
+      }
     }
   }
 }

@@ -9,6 +9,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -494,7 +495,10 @@ TEST(UrdfArmPhysicsTest, ComputedTorqueTracksOnThePandaWithTheNominalModel) {
   q0 << 0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.5;
   arm->Reset(q0 + Eigen::VectorXd::Constant(7, 0.05), Eigen::VectorXd::Zero(7));
   const double dt = 1e-3;
-  Eigen::VectorXd u(7), s(7), q_ref(7), dq_ref(7), ddq_ref(7);
+  Eigen::VectorXd u(7), q_ref(7), dq_ref(7), ddq_ref(7);
+  // Computed torque declares no signals of its own: an empty buffer of the width they need.
+  ASSERT_EQ(controllers::StatesWidth((*law)->states(), 7), 0);
+  std::vector<double> states;
   double final_error = 0.0;
   for (int k = 0; k < 3000; ++k) {
     const double t = k * dt;
@@ -504,7 +508,7 @@ TEST(UrdfArmPhysicsTest, ComputedTorqueTracksOnThePandaWithTheNominalModel) {
       dq_ref[i] = 0.3 * w * std::cos(w * t);
       ddq_ref[i] = -0.3 * w * w * std::sin(w * t);
     }
-    (*law)->compute({t, arm->q(), arm->dq(), q_ref, dq_ref, ddq_ref}, dt, u, s);
+    (*law)->compute({t, arm->q(), arm->dq(), q_ref, dq_ref, ddq_ref}, dt, u, states);
     arm->Step(t, dt, u, nullptr);
     final_error = (arm->q() - q_ref).norm();
   }

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <span>
 #include <vector>
 
 namespace armbench::server {
@@ -44,10 +45,11 @@ TEST(RemoteController, TakesTheAnswerAsUAndShowsTheObservation) {
   Script script({{1.0, -2.0}, {3.0, 4.0}});
   RemoteController law(2, script.Exchange());
   const Measured x;
-  Eigen::VectorXd u(2), s(2);
+  Eigen::VectorXd u(2);
+  EXPECT_TRUE(law.states().empty());  // no signals of its own: no s, no ζ
+  const std::span<double> s;
   law.compute(x.At(0.0), 1e-3, u, s);
   EXPECT_EQ(u, Eigen::Vector2d(1.0, -2.0));
-  EXPECT_TRUE(std::isnan(s[0]) && std::isnan(s[1]));  // no filtered error of its own
   law.compute(x.At(1e-3), 1e-3, u, s);
   EXPECT_EQ(u, Eigen::Vector2d(3.0, 4.0));
   EXPECT_EQ(script.ticks, (std::vector<std::int64_t>{0, 1}));
@@ -61,7 +63,8 @@ TEST(RemoteController, RefusesAnAnswerOfTheWrongSizeAndHoldsU) {
   Script script({{1.0, 2.0}, {5.0}, {7.0, 8.0}});
   RemoteController law(2, script.Exchange());
   const Measured x;
-  Eigen::VectorXd u(2), s(2);
+  Eigen::VectorXd u(2);
+  const std::span<double> s;
   law.compute(x.At(0.0), 1e-3, u, s);
   law.compute(x.At(1e-3), 1e-3, u, s);
   EXPECT_TRUE(absl::IsInvalidArgument(law.status()));
@@ -77,7 +80,8 @@ TEST(RemoteController, RefusesANonFiniteEntryNamingItsIndex) {
   for (const double bad : {kNaN, std::numeric_limits<double>::infinity()}) {
     Script script({{0.0, bad}});
     RemoteController law(2, script.Exchange());
-    Eigen::VectorXd u = Eigen::VectorXd::Zero(2), s(2);
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(2);
+    const std::span<double> s;
     law.compute(Measured().At(0.0), 1e-3, u, s);
     EXPECT_THAT(std::string(law.status().message()), HasSubstr("u[1]: must be finite, got "));
     EXPECT_EQ(u, Eigen::Vector2d::Zero());
@@ -91,7 +95,8 @@ TEST(RemoteController, KeepsTheExchangesFailureAndResetClearsIt) {
     ++calls;
     return absl::DeadlineExceededError("no answer within 1 s");
   });
-  Eigen::VectorXd u = Eigen::VectorXd::Zero(2), s(2);
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(2);
+  const std::span<double> s;
   law.compute(Measured().At(0.0), 1e-3, u, s);
   law.compute(Measured().At(1e-3), 1e-3, u, s);
   EXPECT_EQ(calls, 1);

@@ -12,11 +12,16 @@ namespace armbench::server {
 namespace {
 
 TEST(RunHeaderTest, ChunkSamplesStayWithinTheByteBoundAndAtLeastOne) {
-  const std::int64_t per_sample = ChunkSink::ChunkBytes(3, 1);
-  EXPECT_EQ(ChunkSamplesFor(3, 1000, 1 << 20), 1000);
-  EXPECT_EQ(ChunkSamplesFor(3, 1000, 10 * per_sample), 10);
-  EXPECT_EQ(ChunkSamplesFor(3, 1000, per_sample / 2), 1);
-  EXPECT_EQ(ChunkSamplesFor(3, 0, 1 << 20), 1);
+  scenes::Scenario s = *scenes::FindPreset("paper-arm3");
+  s.options.duration = 0.01;
+  auto sim = sim::Simulation::Create(s);
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  const auto& signals = (*sim)->signals();
+  const std::int64_t per_sample = ChunkSink::ChunkBytes(signals, 1);
+  EXPECT_EQ(ChunkSamplesFor(signals, 1000, 1 << 20), 1000);
+  EXPECT_EQ(ChunkSamplesFor(signals, 1000, 10 * per_sample), 10);
+  EXPECT_EQ(ChunkSamplesFor(signals, 1000, per_sample / 2), 1);
+  EXPECT_EQ(ChunkSamplesFor(signals, 0, 1 << 20), 1);
 }
 
 TEST(RunHeaderTest, DescribesTheBuiltSimulation) {
@@ -32,7 +37,12 @@ TEST(RunHeaderTest, DescribesTheBuiltSimulation) {
   EXPECT_EQ(h.chunk_samples(), 7);
   EXPECT_EQ(h.scenario().options().chunk_samples(), 7);
   EXPECT_EQ(h.server_version(), ServerVersion());
-  EXPECT_EQ(h.signals_size(), static_cast<int>(sim::Signals(3).size()));
+  ASSERT_EQ(h.signals_size(), static_cast<int>((*sim)->signals().size()));
+  for (int i = 0; i < h.signals_size(); ++i) {
+    EXPECT_EQ(h.signals(i).name(), (*sim)->signals()[static_cast<std::size_t>(i)].name);
+    EXPECT_EQ(h.signals(i).unit(), (*sim)->signals()[static_cast<std::size_t>(i)].unit);
+  }
+  EXPECT_EQ(h.metrics_size(), static_cast<int>((*sim)->metrics().size()));
 }
 
 }  // namespace

@@ -286,11 +286,12 @@ TEST(Controllability, MeasuringDoesNotChangeTheRun) {
     scenario->options.controllability.alpha = alpha;
     auto sim = Simulation::Create(*scenario);
     ASSERT_TRUE(sim.ok()) << sim.status();
-    Trajectory tr((*sim)->dof());
+    Trajectory tr(**sim);
     const RunResult r = (*sim)->Run(&tr);
     ASSERT_EQ(r.reason, EndReason::kCompleted);
     EXPECT_EQ(r.controllability.measured, alpha != AlphaKind::kOff);
-    q[alpha == AlphaKind::kOff ? 0 : 1] = tr.q;
+    ASSERT_NE(tr.column("q"), nullptr);
+    q[alpha == AlphaKind::kOff ? 0 : 1] = *tr.column("q");
   }
   EXPECT_EQ(q[0], q[1]);
 }
