@@ -535,18 +535,27 @@ void SilentControl(const std::string& binary) {
   std::printf("    the silent call ended after %.2f s: code %d '%s' (summary: '%s')\n", Since(t0),
               status.error_code(), status.error_message().c_str(), reason.c_str());
   ordinary.join();
-  // The worker is free again: an ordinary request is served at once.
+  // The worker is free again: how long after the call ended (the client learns of the end
+  // when the server cancels the call, a moment before its handler has unwound).
   auto request = Arm3(0.05);
   request.set_summary_only(true);
-  grpc::ClientContext c;
   const auto t1 = Clock::now();
-  auto reader = stub->Simulate(&c, request);
-  armbench::v1::SimulateResponse r;
-  while (reader->Read(&r)) {
+  int refusals = 0;
+  grpc::Status after;
+  while (Since(t1) < 10) {
+    grpc::ClientContext c;
+    auto reader = stub->Simulate(&c, request);
+    armbench::v1::SimulateResponse r;
+    while (reader->Read(&r)) {
+    }
+    after = reader->Finish();
+    if (after.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED) break;
+    ++refusals;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  const grpc::Status after = reader->Finish();
-  std::printf("    after it: a request is answered code %d in %.3f s\n", after.error_code(),
-              Since(t1));
+  std::printf("    after it: a request is answered code %d %.3f s later (%d RESOURCE_EXHAUSTED "
+              "first)\n",
+              after.error_code(), Since(t1), refusals);
 }
 
 }  // namespace
