@@ -48,7 +48,7 @@ void BuildAndStep(const armbench::scenes::Scenario& scenario) {
   auto simulation = armbench::sim::Simulation::Create(scenario);
   if (!simulation.ok()) return;
   int polls = 0;
-  armbench::sim::Trajectory samples((*simulation)->dof());
+  armbench::sim::Trajectory samples(**simulation);
   (void)(*simulation)->Run(&samples, [&polls] { return ++polls > 3; }, /*poll_steps=*/8);
 }
 
