@@ -52,12 +52,19 @@ std::string FormatUnit(Dimension d, const scenes::PlantUnits& units) {
 }
 
 std::vector<SignalInfo> RunSignals(int m, const scenes::PlantUnits& units,
-                                   std::span<const controllers::StateInfo> states) {
+                                   std::span<const controllers::StateInfo> states,
+                                   bool controllability) {
   std::vector<SignalInfo> signals;
   const auto width = [m](Width w) { return w == Width::kScalar ? 1 : m; };
   for (const SignalSpec& s : kLoopSignals) {
     signals.push_back({std::string(s.name), s.width, width(s.width), FormatUnit(s.unit, units),
                        std::string(s.doc), SignalSource::kLoop});
+  }
+  if (controllability) {
+    for (const SignalSpec& s : kControllabilitySignals) {
+      signals.push_back({std::string(s.name), s.width, width(s.width), FormatUnit(s.unit, units),
+                         std::string(s.doc), SignalSource::kLoop});
+    }
   }
   for (const controllers::StateInfo& s : states) {
     signals.push_back({std::string(s.name), s.width, width(s.width), FormatUnit(s.unit, units),

@@ -50,6 +50,20 @@ inline constexpr SignalSpec kLoopSignals[] = {
      "max of u_a,i over the sample's decimation window [t, t + decimation·dt)"},
 };
 
+/// Assumption 4 along the run: recorded only when options.controllability.alpha is not off (the
+/// eigen-decomposition is paid only then), right after kLoopSignals. Values of the last control
+/// tick (held like u); NaN before the first tick or where g is not available. No unit is
+/// claimed: it is that of α·g (none for α = M(q) and for the MIMO plant), as for the metrics
+/// controllability_lambda_min/max.
+inline constexpr SignalSpec kControllabilitySignals[] = {
+    {"controllability_lambda_min", Width::kScalar, {},
+     "λ*_m(t): smallest eigenvalue of αGρ + ρGᵀα, G = b·g (Assumption 4), at the last control "
+     "tick"},
+    {"controllability_lambda_max", Width::kScalar, {},
+     "λ*_M(t): largest eigenvalue of αGρ + ρGᵀα, G = b·g (Assumption 4), at the last control "
+     "tick"},
+};
+
 /// Who declares a signal.
 enum class SignalSource {
   kLoop,        ///< kLoopSignals: every run has it
@@ -72,9 +86,11 @@ struct SignalInfo {
 /// remain, "" when dimensionless.
 std::string FormatUnit(Dimension d, const scenes::PlantUnits& units);
 
-/// The signals of a run with m joints: kLoopSignals, then the controller's `states`.
+/// The signals of a run with m joints: kLoopSignals, then kControllabilitySignals when the run
+/// measures Assumption 4 (`controllability`), then the controller's `states`.
 std::vector<SignalInfo> RunSignals(int m, const scenes::PlantUnits& units,
-                                   std::span<const controllers::StateInfo> states);
+                                   std::span<const controllers::StateInfo> states,
+                                   bool controllability = false);
 
 /// Values per sample of `signals` (the sum of their widths).
 int SampleWidth(std::span<const SignalInfo> signals);

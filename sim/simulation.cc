@@ -119,8 +119,13 @@ Trajectory::Trajectory(const Simulation& sim) { Layout(sim.signals(), sim.expect
 void Trajectory::Layout(std::span<const SignalInfo> signals, std::int64_t reserve) {
   signals_.assign(signals.begin(), signals.end());
   columns_.assign(signals_.size(), {});
+  tail_columns_.assign(signals_.size(), {});
   for (std::size_t c = 0; c < signals_.size(); ++c) {
     columns_[c].reserve(static_cast<std::size_t>(reserve * signals_[c].width));
+    if (reserve > 0) {
+      tail_columns_[c].reserve(
+          static_cast<std::size_t>((kDivergenceTailSteps + 1) * signals_[c].width));
+    }
   }
 }
 
@@ -138,12 +143,31 @@ bool Trajectory::OnSample(const SampleView& x) {
   return true;
 }
 
+void Trajectory::OnTailSample(const SampleView& x) {
+  for (std::size_t c = 0; c < tail_columns_.size(); ++c) {
+    const double* v = x.values[c];
+    tail_columns_[c].insert(tail_columns_[c].end(), v, v + signals_[c].width);
+  }
+}
+
 void Trajectory::clear() {
   for (std::vector<double>& column : columns_) column.clear();
+  for (std::vector<double>& column : tail_columns_) column.clear();
 }
 
 std::int64_t Trajectory::size() const {
   return columns_.empty() ? 0 : static_cast<std::int64_t>(columns_.front().size());
+}
+
+std::int64_t Trajectory::tail_size() const {
+  return tail_columns_.empty() ? 0 : static_cast<std::int64_t>(tail_columns_.front().size());
+}
+
+const std::vector<double>* Trajectory::tail_column(std::string_view name) const {
+  for (std::size_t c = 0; c < signals_.size(); ++c) {
+    if (signals_[c].name == name) return &tail_columns_[c];
+  }
+  return nullptr;
 }
 
 const std::vector<double>* Trajectory::column(std::string_view name) const {
@@ -178,6 +202,30 @@ struct Simulation::Impl {
   // sample keeps while its decimation window runs (decimation > 1 only).
   std::vector<const double*> live_values, pending_values;
   std::vector<double> pending_row;
+  // λ*_m, λ*_M of the last control tick (kControllabilitySignals; measured runs only).
+  double lambda_min{std::numeric_limits<double>::quiet_NaN()};
+  double lambda_max{std::numeric_limits<double>::quiet_NaN()};
+  std::size_t first_state{0};  // index of the controller's first signal in `signals`
+  // The divergence tail (decimation > 1 with a sink): every step's values of every signal, from
+  // tail_sources (live_values with the envelopes on u and u_a: a step is its own window, and t
+  // from tail_t), into a ring of kDivergenceTailSteps rows allocated once.
+  std::vector<const double*> tail_sources, tail_view;
+  std::vector<std::size_t> row_offsets;  // of each signal in a row
+  std::vector<double> tail_ring;
+  double tail_t{0};
+  std::size_t ring_next{0};   // the row the next step goes to
+  std::int64_t ring_steps{0};  // steps pushed since the run began
+
+  // Copies this step's values into the ring.
+  void PushTail(double t) {
+    tail_t = t;
+    double* row = tail_ring.data() + ring_next * row_offsets.back();
+    for (std::size_t c = 0; c < signals.size(); ++c) {
+      std::copy_n(tail_sources[c], signals[c].width, row + row_offsets[c]);
+    }
+    if (++ring_next == static_cast<std::size_t>(kDivergenceTailSteps)) ring_next = 0;
+    ++ring_steps;
+  }
 
   // Points live_values at the buffers (the plant's q and q̇ are stable after Reset()), and
   // pending_values into pending_row (the envelopes stay in their buffers).
@@ -260,7 +308,10 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   }
   const std::span<const controllers::StateInfo> states = impl->controller->states();
   const scenes::PlantUnits units = impl->plant->units();
-  impl->signals = RunSignals(impl->m, units, states);
+  const bool measure_controllability = o.controllability.alpha != scenes::AlphaKind::kOff;
+  impl->signals = RunSignals(impl->m, units, states, measure_controllability);
+  impl->first_state =
+      std::size(kLoopSignals) + (measure_controllability ? std::size(kControllabilitySignals) : 0);
   for (std::size_t i = 0; i < impl->signals.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (impl->signals[i].name == impl->signals[j].name) {
@@ -277,6 +328,12 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   impl->live_values.resize(impl->signals.size());
   impl->pending_values.resize(impl->signals.size());
   impl->pending_row.resize(static_cast<std::size_t>(SampleWidth(impl->signals)));
+  impl->tail_sources.resize(impl->signals.size());
+  impl->tail_view.resize(impl->signals.size());
+  impl->row_offsets.assign(1, 0);
+  for (const SignalInfo& signal : impl->signals) {
+    impl->row_offsets.push_back(impl->row_offsets.back() + static_cast<std::size_t>(signal.width));
+  }
   if (o.controllability.alpha != scenes::AlphaKind::kOff) {
     auto monitor = ControllabilityMonitor::Create(o.controllability, impl->m,
                                                   scenario.faults.polarity,
@@ -350,6 +407,11 @@ void Simulation::Impl::BindSample(std::int64_t decimation) {
   static_assert(kLoopSignals[kFirstEnvelope].name == std::string_view("u_min"));
   std::size_t c = 0;
   for (const double* v : loop) live_values[c++] = v;
+  if (first_state > c) {
+    static_assert(std::size(kControllabilitySignals) == 2);
+    live_values[c++] = &lambda_min;
+    live_values[c++] = &lambda_max;
+  }
   const double* state = law_states.data();
   for (; c < signals.size(); ++c) {
     live_values[c] = state;
@@ -361,6 +423,13 @@ void Simulation::Impl::BindSample(std::int64_t decimation) {
     pending_values[c] = envelope ? live_values[c] : held;
     held += signals[c].width;
   }
+  // The tail's sources: a step is its own window (u_min = u_max = u, and so for u_a).
+  std::copy(live_values.begin(), live_values.end(), tail_sources.begin());
+  tail_sources[0] = &tail_t;
+  for (c = kFirstEnvelope; c < std::size(kLoopSignals); ++c) {
+    tail_sources[c] = (c - kFirstEnvelope) < 2 ? u.data() : u_a.data();
+  }
+  static_assert(kLoopSignals[kFirstEnvelope + 2].name == std::string_view("u_a_min"));
 }
 
 void Simulation::Impl::HoldSample() {
@@ -432,7 +501,17 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   x.faults->ClearDisturbanceError();
   scenes::Disturbance* disturbance = x.faults->has_disturbance() ? x.faults.get() : nullptr;
   std::fill(x.law_states.begin(), x.law_states.end(), std::numeric_limits<double>::quiet_NaN());
+  x.lambda_min = x.lambda_max = std::numeric_limits<double>::quiet_NaN();
   x.BindSample(o.decimation);
+  // The divergence tail's ring: only when recording, and only with decimation > 1 (otherwise
+  // every step is a regular sample already). Allocated by the first run that needs it.
+  const bool keep_tail = sink != nullptr && o.decimation > 1;
+  if (keep_tail) {
+    x.tail_ring.resize(static_cast<std::size_t>(kDivergenceTailSteps) * x.row_offsets.back());
+  }
+  x.ring_next = 0;
+  x.ring_steps = 0;
+  std::int64_t last_sample_step = -1;  // the step of the last regular sample
   // Decimation 1: every sample is emitted at once from the live buffers. Otherwise a sample is
   // held (copied) at its step and emitted when its window's last step has updated the envelopes.
   const bool hold = o.decimation > 1;
@@ -492,6 +571,8 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
       if (x.controllability) {
         x.controllability->Update(t, q, dq, *x.plant, x.rho);
         margin = x.controllability->margin();
+        x.lambda_min = x.controllability->lambda_min();
+        x.lambda_max = x.controllability->lambda_max();
       }
       x.divergence->OnControl(t, x.e, x.u, x.u_a, x.rho, law_states, margin, *x.plant);
     }
@@ -500,6 +581,7 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     until_sample = (record ? decimation : until_sample) - 1;
     if (record) {
       ++result.samples;
+      last_sample_step = k;
       x.sample_t = t;
       if (hold) {
         x.HoldSample();
@@ -525,6 +607,7 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
       }
       pending = false;
     }
+    if (keep_tail) x.PushTail(t);
     x.plant->Step(t, o.dt, x.u_a, disturbance);
 
     const double t_next = static_cast<double>(k + 1) * o.dt;
@@ -570,6 +653,29 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   // A run that stopped inside a window still emits its sample, with the extremes seen so far.
   if (pending && sink != nullptr) sink->OnSample({sample_values});
   result.steps = k;
+  if (result.reason == EndReason::kDiverged && sink != nullptr) {
+    // The steps after the last regular sample that the ring still holds, oldest first.
+    const std::int64_t first =
+        std::max(last_sample_step + 1, x.ring_steps - kDivergenceTailSteps);
+    for (std::int64_t step = first; step < x.ring_steps; ++step) {
+      const std::int64_t back = x.ring_steps - step;  // 1: the newest row
+      const auto row = static_cast<std::size_t>(
+          (static_cast<std::int64_t>(x.ring_next) - back + kDivergenceTailSteps) %
+          kDivergenceTailSteps);
+      const double* values = x.tail_ring.data() + row * x.row_offsets.back();
+      for (std::size_t c = 0; c < x.signals.size(); ++c) {
+        x.tail_view[c] = values + x.row_offsets[c];
+      }
+      sink->OnTailSample({x.tail_view});
+      ++result.tail_samples;
+    }
+    // The diverging state itself, with the reference and the error at the divergence time.
+    x.tail_t = result.end_time;
+    x.reference->Evaluate(result.end_time, x.q_ref, x.dq_ref, x.ddq_ref);
+    x.e.noalias() = x.plant->q() - x.q_ref;
+    sink->OnTailSample({x.tail_sources});
+    ++result.tail_samples;
+  }
   if (k == x.steps && result.reason == EndReason::kCompleted) {
     result.end_time = static_cast<double>(k) * o.dt;
   }

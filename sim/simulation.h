@@ -35,6 +35,11 @@ struct SampleView {
   double t() const { return *values.front(); }
 };
 
+/// A diverged run's end at full rate: the physics steps it keeps before the divergence (issue 8:
+/// decimation would hide the blow-up). With its diverging state, a tail has at most
+/// kDivergenceTailSteps + 1 samples.
+inline constexpr int kDivergenceTailSteps = 1000;
+
 /// Receives the recorded samples in time order.
 class SampleSink {
  public:
@@ -43,13 +48,21 @@ class SampleSink {
   virtual void OnStart(std::span<const SignalInfo> signals) { (void)signals; }
   /// Return false to cancel the run.
   virtual bool OnSample(const SampleView& sample) = 0;
+  /// A diverged run only, after its last regular sample: the divergence tail in time order, at
+  /// full rate (spacing dt): the steps after the last regular sample's step, the last
+  /// kDivergenceTailSteps of them at most, then the diverging state itself (t = the divergence
+  /// time, q and q̇ as the plant holds them, q_ref and e at that t, u, u_a, ρ and the law's
+  /// states as last computed). A tail sample's window is its one step: its envelopes equal u and
+  /// u_a. Nothing a regular sample carries is repeated.
+  virtual void OnTailSample(const SampleView& sample) { (void)sample; }
 };
 
 class Simulation;
 
 /// A sink that keeps every sample, columnar: one vector per signal (per-joint signals
 /// row-major: sample k of q is q[k*m .. k*m+m)). Its layout is the run's signal list, taken at
-/// OnStart(); a run with the same list appends, a different list starts over.
+/// OnStart(); a run with the same list appends, a different list starts over. A diverged run's
+/// tail samples (OnTailSample) go to separate columns of the same layout (tail_column()).
 class Trajectory final : public SampleSink {
  public:
   Trajectory() = default;
@@ -59,18 +72,22 @@ class Trajectory final : public SampleSink {
 
   void OnStart(std::span<const SignalInfo> signals) override;
   bool OnSample(const SampleView& sample) override;
-  /// Drops the samples, keeps the storage (a second run into the same buffers touches no new
-  /// pages).
+  void OnTailSample(const SampleView& sample) override;
+  /// Drops the samples (the tail's too), keeps the storage (a second run into the same buffers
+  /// touches no new pages).
   void clear();
   std::int64_t size() const;
+  std::int64_t tail_size() const;  ///< the divergence tail's samples; 0 unless diverged
   const std::vector<SignalInfo>& signals() const { return signals_; }
   /// Column of the signal `name`; null when the run has no such signal.
   const std::vector<double>* column(std::string_view name) const;
+  /// The divergence tail's column of the signal `name`; null when the run has no such signal.
+  const std::vector<double>* tail_column(std::string_view name) const;
 
  private:
   void Layout(std::span<const SignalInfo> signals, std::int64_t reserve);
   std::vector<SignalInfo> signals_;
-  std::vector<std::vector<double>> columns_;
+  std::vector<std::vector<double>> columns_, tail_columns_;
 };
 
 struct RunResult {
@@ -82,6 +99,9 @@ struct RunResult {
   double end_time{0.0};         ///< simulated time reached [s]
   std::int64_t steps{0};        ///< physics steps taken
   std::int64_t samples{0};      ///< samples recorded
+  /// Divergence tail samples given to the sink after the regular ones (SampleSink::OnTailSample;
+  /// at most kDivergenceTailSteps + 1); 0 unless diverged with a sink.
+  std::int64_t tail_samples{0};
   double fault_time{0.0};       ///< first fault time used by the metrics (+Inf: none) [s]
   Metrics metrics;
   double wall_time_s{0.0};
@@ -111,7 +131,8 @@ class Simulation {
 
   int dof() const;
   const scenes::Scenario& scenario() const;
-  /// What every sample records: the loop's signals, then the controller's (RunSignals()).
+  /// What every sample records: the loop's signals, λ*_m and λ*_M when Assumption 4 is
+  /// measured, then the controller's (RunSignals()).
   const std::vector<SignalInfo>& signals() const;
   /// The metrics a run reports, in Metrics::Named() order, with units for this plant.
   const std::vector<MetricInfo>& metrics() const;
@@ -122,7 +143,9 @@ class Simulation {
   const std::vector<std::string>& warnings() const;
 
   /// Runs from t = 0. Samples at steps k = 0, d, 2d, … < N (decimation d) go to `sink` (may be
-  /// null). `cancelled` (may be empty) is polled every `poll_steps` physics steps.
+  /// null); a diverged run then gives it its divergence tail (SampleSink::OnTailSample; with
+  /// d > 1 a ring of the last kDivergenceTailSteps steps is kept while recording, allocated
+  /// once). `cancelled` (may be empty) is polled every `poll_steps` physics steps.
   RunResult Run(SampleSink* sink, const std::function<bool()>& cancelled = {},
                 int poll_steps = 1000);
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <deque>
 #include <limits>
 #include <thread>
 #include <tuple>
@@ -134,8 +135,12 @@ std::vector<std::string> SignalNames(const Simulation& sim) {
 
 TEST(Simulation, RecordsTheLoopsSignalsThenTheControllersOwn) {
   scenes::Scenario s = Preset("paper-arm3", 0.001);
-  const std::vector<std::string> loop = {"t",   "q",     "dq",    "q_ref",   "e",      "u",
-                                         "u_a", "rho",   "u_min", "u_max",   "u_a_min", "u_a_max"};
+  // The preset measures Assumption 4 with the paper's α (Alpha): λ*_m and λ*_M follow the
+  // loop's own signals.
+  const std::vector<std::string> loop = {"t",       "q",       "dq",    "q_ref",   "e",
+                                         "u",       "u_a",     "rho",   "u_min",   "u_max",
+                                         "u_a_min", "u_a_max", "controllability_lambda_min",
+                                         "controllability_lambda_max"};
   const auto with = [&](std::vector<std::string> own) {
     std::vector<std::string> all = loop;
     all.insert(all.end(), own.begin(), own.end());
@@ -462,6 +467,211 @@ TEST(Simulation, MetricsAgreeWithTheRecordedTrajectory) {
   EXPECT_DOUBLE_EQ(*r.metrics.Find("final_zeta"), Col(tr, "zeta").back());
   EXPECT_DOUBLE_EQ(r.fault_time, 5.0);
   EXPECT_FALSE(r.metrics.rms_e_post_fault.has_value());  // the run ends before the fault
+}
+
+
+// A sink that keeps only the last `capacity` samples, regular or tail, in arrival order: what a
+// full-rate recording of a run's end holds, without keeping the whole run.
+class LastSamples final : public SampleSink {
+ public:
+  explicit LastSamples(std::size_t capacity) : capacity_(capacity) {}
+  void OnStart(std::span<const SignalInfo> signals) override {
+    signals_.assign(signals.begin(), signals.end());
+  }
+  bool OnSample(const SampleView& x) override {
+    Keep(x);
+    return true;
+  }
+  void OnTailSample(const SampleView& x) override { Keep(x); }
+  const std::deque<std::vector<double>>& rows() const { return rows_; }
+
+ private:
+  void Keep(const SampleView& x) {
+    std::vector<double> row;
+    for (std::size_t c = 0; c < signals_.size(); ++c) {
+      row.insert(row.end(), x.values[c], x.values[c] + signals_[c].width);
+    }
+    rows_.push_back(std::move(row));
+    if (rows_.size() > capacity_) rows_.pop_front();
+  }
+  std::size_t capacity_;
+  std::vector<SignalInfo> signals_;
+  std::deque<std::vector<double>> rows_;
+};
+
+// Row k of a trajectory's divergence tail, every signal's values in record order.
+std::vector<double> TailRow(const Trajectory& tr, std::int64_t k) {
+  std::vector<double> row;
+  for (const SignalInfo& signal : tr.signals()) {
+    const std::vector<double>& column = *tr.tail_column(signal.name);
+    row.insert(row.end(), column.begin() + k * signal.width,
+               column.begin() + (k + 1) * signal.width);
+  }
+  return row;
+}
+
+// Issue 8 point 2, the finding: paper-arm3 with reversed polarity diverges at t ≈ 5.695 s; its
+// 100th-step samples ended at ζ = 6.27 while the summary said 11.37. The tail carries the last
+// 1,000 steps and the diverging state at full rate: it ends where the run ended, with the ζ the
+// summary reports, and equals, bit for bit, what a decimation-1 recording of the same run ends
+// with.
+TEST(Simulation, ADivergedRunEndsWithItsLastStepsAtFullRate) {
+  scenes::Scenario s = Preset("paper-arm3", 6.0);
+  s.options.controllability.alpha = scenes::AlphaKind::kOff;
+  s.faults.polarity = -1.0;
+  s.options.decimation = 100;  // the preset's
+  RunResult r;
+  const Trajectory tr = RunToTrajectory(s, &r);
+  ASSERT_EQ(r.reason, EndReason::kDiverged) << r.detail;
+  EXPECT_NEAR(r.end_time, 5.695, 0.005);
+  ASSERT_GT(tr.tail_size(), 1);
+  EXPECT_LE(tr.tail_size(), kDivergenceTailSteps + 1);
+  EXPECT_EQ(r.tail_samples, tr.tail_size());
+  const std::vector<double>& t = *tr.tail_column("t");
+  // After the last regular sample, at spacing dt, ending at the divergence time.
+  EXPECT_GT(t.front(), Col(tr, "t").back());
+  EXPECT_NEAR(t.front() - Col(tr, "t").back(), s.options.dt, 1e-12);
+  for (std::size_t k = 1; k < t.size(); ++k) EXPECT_NEAR(t[k] - t[k - 1], s.options.dt, 1e-12);
+  EXPECT_EQ(t.back(), r.end_time);
+  EXPECT_EQ(r.samples, tr.size());
+  // ζ at the end of the tail is the summary's; the regular samples end far below it.
+  const double final_zeta = *r.metrics.Find("final_zeta");
+  EXPECT_EQ(tr.tail_column("zeta")->back(), final_zeta);
+  EXPECT_GT(final_zeta, 11.0);
+  EXPECT_LT(Col(tr, "zeta").back(), 7.0);
+  // The tail's envelopes are its one step: u itself.
+  EXPECT_EQ(*tr.tail_column("u_min"), *tr.tail_column("u"));
+  EXPECT_EQ(*tr.tail_column("u_a_max"), *tr.tail_column("u_a"));
+
+  // The same run at decimation 1: every step a regular sample, the diverging state its tail.
+  s.options.decimation = 1;
+  auto every = Simulation::Create(s);
+  ASSERT_TRUE(every.ok());
+  LastSamples last(static_cast<std::size_t>(tr.tail_size()));
+  const RunResult r1 = (*every)->Run(&last);
+  ASSERT_EQ(r1.reason, EndReason::kDiverged);
+  EXPECT_EQ(r1.tail_samples, 1);  // nothing else to add: every step was sent
+  EXPECT_EQ(r1.end_time, r.end_time);
+  ASSERT_EQ(static_cast<std::int64_t>(last.rows().size()), tr.tail_size());
+  for (std::int64_t k = 0; k < tr.tail_size(); ++k) {
+    const std::vector<double> want = last.rows()[static_cast<std::size_t>(k)];
+    const std::vector<double> got = TailRow(tr, k);
+    ASSERT_EQ(got.size(), want.size());
+    EXPECT_EQ(0, std::memcmp(got.data(), want.data(), got.size() * sizeof(double))) << k;
+  }
+}
+
+// A divergence inside the first decimation window: the tail holds every step after the one
+// regular sample (step 0), then the diverging state.
+TEST(Simulation, ADivergenceInTheFirstWindowHasEveryLaterStepInItsTail) {
+  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  s.options.decimation = 1000;
+  s.options.max_joint_velocity = 1e-3;
+  RunResult r;
+  const Trajectory tr = RunToTrajectory(s, &r);
+  ASSERT_EQ(r.reason, EndReason::kDiverged);
+  ASSERT_LT(r.steps, 1000);
+  EXPECT_EQ(tr.size(), 1);
+  // Steps 1 .. steps−1, then the state at t = steps·dt.
+  EXPECT_EQ(tr.tail_size(), r.steps);
+  EXPECT_NEAR(tr.tail_column("t")->front(), s.options.dt, 1e-15);
+  EXPECT_EQ(tr.tail_column("t")->back(), r.end_time);
+  // The diverging state is the one over the bound.
+  const std::vector<double>& dq = *tr.tail_column("dq");
+  const double* last_dq = dq.data() + dq.size() - 3;
+  EXPECT_GT(std::max({std::abs(last_dq[0]), std::abs(last_dq[1]), std::abs(last_dq[2])}),
+            s.options.max_joint_velocity);
+}
+
+TEST(Simulation, ACompletedOrUnrecordedRunHasNoTail) {
+  scenes::Scenario s = Preset("paper-arm3", 0.05);
+  s.options.decimation = 100;
+  RunResult r;
+  const Trajectory tr = RunToTrajectory(s, &r);
+  ASSERT_EQ(r.reason, EndReason::kCompleted);
+  EXPECT_EQ(tr.tail_size(), 0);
+  EXPECT_EQ(r.tail_samples, 0);
+  // Without a sink a diverged run keeps no ring and gives no tail.
+  s.options.max_joint_velocity = 1e-3;
+  auto sim = Simulation::Create(s);
+  ASSERT_TRUE(sim.ok());
+  const RunResult unrecorded = (*sim)->Run(nullptr);
+  ASSERT_EQ(unrecorded.reason, EndReason::kDiverged);
+  EXPECT_EQ(unrecorded.tail_samples, 0);
+}
+
+// Keeping the ring changes nothing the run computes: a decimated run's regular samples and its
+// metrics are those it had without a tail (the same run unrecorded, and a sample for sample
+// comparison with decimation 1 on the sampled steps).
+TEST(Simulation, TheTailLeavesTheRunsSamplesAndMetricsAsTheyWere) {
+  scenes::Scenario s = Preset("paper-arm3", 0.2);
+  s.options.decimation = 100;
+  RunResult recorded;
+  const Trajectory tr = RunToTrajectory(s, &recorded);
+  auto sim = Simulation::Create(s);
+  ASSERT_TRUE(sim.ok());
+  const RunResult bare = (*sim)->Run(nullptr);
+  ASSERT_EQ(recorded.metrics.Named().size(), bare.metrics.Named().size());
+  for (std::size_t i = 0; i < bare.metrics.Named().size(); ++i) {
+    EXPECT_EQ(recorded.metrics.Named()[i], bare.metrics.Named()[i]);
+  }
+  s.options.decimation = 1;
+  const Trajectory every = RunToTrajectory(s);
+  for (std::int64_t k = 0; k < tr.size(); ++k) {
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(Col(tr, "q")[3 * k + i], Col(every, "q")[3 * (100 * k) + i]);
+      EXPECT_EQ(Col(tr, "u")[3 * k + i], Col(every, "u")[3 * (100 * k) + i]);
+    }
+  }
+}
+
+// Issue 9 point 1: with options.controllability.alpha on, λ*_m(t) and λ*_M(t) are signals of the
+// run, after the loop's and before the law's; every control tick is a sample at decimation 1
+// with control_period = dt, so their extremes over the samples are the metrics'.
+TEST(Simulation, RecordsTheControllabilityEigenvaluesWhenAlphaIsOn) {
+  scenes::Scenario s = Preset("paper-arm3", 0.3);
+  s.options.control_period = 0;
+  s.options.controllability.alpha = scenes::AlphaKind::kIdentity;
+  RunResult r;
+  const Trajectory tr = RunToTrajectory(s, &r);
+  ASSERT_EQ(r.reason, EndReason::kCompleted);
+  ASSERT_EQ(tr.signals().size(), std::size(kLoopSignals) + 2 + 4);  // + s, ζ, θ̂, ħ
+  EXPECT_EQ(tr.signals()[std::size(kLoopSignals)].name, "controllability_lambda_min");
+  EXPECT_EQ(tr.signals()[std::size(kLoopSignals) + 1].name, "controllability_lambda_max");
+  EXPECT_EQ(tr.signals()[std::size(kLoopSignals) + 2].name, "s");
+  const std::vector<double>& low = Col(tr, "controllability_lambda_min");
+  const std::vector<double>& high = Col(tr, "controllability_lambda_max");
+  ASSERT_EQ(static_cast<std::int64_t>(low.size()), tr.size());
+  for (std::size_t k = 0; k < low.size(); ++k) {
+    ASSERT_TRUE(std::isfinite(low[k])) << k;
+    EXPECT_LE(low[k], high[k]);
+  }
+  ASSERT_TRUE(r.metrics.controllability_lambda_min.has_value());
+  EXPECT_EQ(*std::min_element(low.begin(), low.end()), *r.metrics.controllability_lambda_min);
+  EXPECT_EQ(*std::max_element(high.begin(), high.end()), *r.metrics.controllability_lambda_max);
+  // Independently: at t = 0 with α = I, ρ = I (no fault yet), b = +1, the matrix is 2·M⁻¹(q0),
+  // whose eigenvalues are 2 / the eigenvalues of M(q0); they are positive.
+  EXPECT_GT(low.front(), 0.0);
+
+  // With a control period of 10 steps, each sample holds the value of its last tick.
+  s.options.control_period = 10 * s.options.dt;
+  RunResult held;
+  const Trajectory by10 = RunToTrajectory(s, &held);
+  const std::vector<double>& low10 = Col(by10, "controllability_lambda_min");
+  for (std::size_t k = 0; k + 10 <= low10.size(); k += 10) {
+    for (std::size_t j = 1; j < 10; ++j) EXPECT_EQ(low10[k + j], low10[k]) << k + j;
+  }
+  EXPECT_EQ(*std::min_element(low10.begin(), low10.end()),
+            *held.metrics.controllability_lambda_min);
+}
+
+TEST(Simulation, RecordsNoControllabilitySignalsWhenAlphaIsOff) {
+  scenes::Scenario s = Preset("paper-arm3", 0.01);
+  s.options.controllability.alpha = scenes::AlphaKind::kOff;
+  const Trajectory tr = RunToTrajectory(s);
+  EXPECT_EQ(tr.column("controllability_lambda_min"), nullptr);
+  EXPECT_EQ(tr.column("controllability_lambda_max"), nullptr);
+  EXPECT_EQ(tr.signals().size(), std::size(kLoopSignals) + 4);
 }
 
 }  // namespace
