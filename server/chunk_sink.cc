@@ -7,7 +7,7 @@ namespace armbench::server {
 namespace {
 
 // Appends v (n values) to a column reserved for the whole chunk.
-void Append(google::protobuf::RepeatedField<double>* column, const double* v, int n) {
+void AppendValues(google::protobuf::RepeatedField<double>* column, const double* v, int n) {
   std::copy_n(v, n, column->AddNAlreadyReserved(n));
 }
 
@@ -29,6 +29,7 @@ std::int64_t ChunkSink::ChunkBytes(std::span<const sim::SignalInfo> signals, int
 void ChunkSink::StartChunk() {
   chunk_ = v1::SampleChunk();
   chunk_.set_first_sample(next_sample_);
+  chunk_.set_divergence_tail(in_tail_);
   columns_.clear();
   for (const sim::SignalInfo& s : signals_) {
     v1::SignalColumn* column = chunk_.add_columns();
@@ -38,23 +39,44 @@ void ChunkSink::StartChunk() {
   }
 }
 
-bool ChunkSink::OnSample(const sim::SampleView& x) {
+void ChunkSink::Append(const sim::SampleView& x) {
   for (std::size_t c = 0; c < columns_.size(); ++c) {
-    Append(columns_[c], x.values[c], signals_[c].width);
+    AppendValues(columns_[c], x.values[c], signals_[c].width);
   }
   ++next_sample_;
   chunk_.set_sample_count(chunk_.sample_count() + 1);
+}
+
+bool ChunkSink::OnSample(const sim::SampleView& x) {
+  Append(x);
   if (chunk_.sample_count() < chunk_samples_) return true;
   // A full chunk is sent even when the run is being cancelled: its samples are recorded (the
   // summary counts them), so they must reach the client before the summary does.
   const bool accepted = emit_(std::move(chunk_));
+  refused_ = refused_ || !accepted;
   StartChunk();
   return accepted && !(cancelled_ && cancelled_());
 }
 
+void ChunkSink::OnTailSample(const sim::SampleView& x) {
+  if (refused_) return;
+  if (!in_tail_) {
+    // The regular samples end here: their last chunk goes first, the tail counts from 0.
+    if (!Flush()) return;
+    in_tail_ = true;
+    next_sample_ = 0;
+    StartChunk();
+  }
+  Append(x);
+  if (chunk_.sample_count() < chunk_samples_) return;
+  Flush();
+}
+
 bool ChunkSink::Flush() {
+  if (refused_) return false;
   if (chunk_.sample_count() == 0) return true;
   const bool accepted = emit_(std::move(chunk_));
+  refused_ = refused_ || !accepted;
   StartChunk();
   return accepted;
 }

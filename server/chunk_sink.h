@@ -21,6 +21,9 @@ class ChunkSink final : public sim::SampleSink {
             std::function<bool()> cancelled);
 
   bool OnSample(const sim::SampleView& sample) override;
+  /// The divergence tail: the regular chunk in progress is emitted first, then the tail's go in
+  /// chunks of the same size with divergence_tail set (first_sample counting within the tail).
+  void OnTailSample(const sim::SampleView& sample) override;
 
   /// Emits the partial last chunk, if any; false when emit refused it.
   bool Flush();
@@ -30,12 +33,15 @@ class ChunkSink final : public sim::SampleSink {
 
  private:
   void StartChunk();
+  void Append(const sim::SampleView& sample);
 
   std::vector<sim::SignalInfo> signals_;
   int chunk_samples_;
   Emit emit_;
   std::function<bool()> cancelled_;
   std::int64_t next_sample_{0};
+  bool in_tail_{false};  // the chunks are the divergence tail's from here on
+  bool refused_{false};  // emit refused a chunk: the client is gone, send no more
   v1::SampleChunk chunk_;
   std::vector<google::protobuf::RepeatedField<double>*> columns_;  // into chunk_
 };

@@ -322,14 +322,15 @@ grpc::Status Service::Control(
   } else {
     // Checked every physics step: a refused or missing answer ends the run at that tick.
     const std::function<bool()> cancelled = [&] { return law->failed() || stopping(); };
-    std::int64_t delivered = 0;
+    std::int64_t delivered = 0, delivered_tail = 0;  // regular and divergence-tail samples
     ChunkSink sink(
         job->sim->signals(), job->chunk_samples,
         [&](v1::SampleChunk chunk) {
           const std::int64_t n = chunk.sample_count();
+          const bool chunk_is_tail = chunk.divergence_tail();
           *message.mutable_chunk() = std::move(chunk);
           if (!write(message)) return false;
-          delivered += n;
+          (chunk_is_tail ? delivered_tail : delivered) += n;
           return true;
         },
         cancelled);
@@ -342,6 +343,7 @@ grpc::Status Service::Control(
         // before the summary, and the summary counts what was sent.
         sink.Flush();
         result.samples = delivered;
+        result.tail_samples = delivered_tail;
       }
     });
   }

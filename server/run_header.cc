@@ -27,6 +27,7 @@ v1::RunHeader BuildRunHeader(const std::string& run_id, const sim::Simulation& s
   h.set_total_steps(sim.total_steps());
   h.set_expected_samples(sim.expected_samples());
   h.set_chunk_samples(chunk_samples);
+  h.set_divergence_tail_steps(sim::kDivergenceTailSteps);
   for (const std::string& warning : sim.warnings()) h.add_warnings(warning);
   return h;
 }

@@ -198,16 +198,17 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
   if (cancelled()) {
     result.reason = sim::EndReason::kCancelled;  // cancelled while it waited in the queue
   } else {
-    std::int64_t delivered = 0;
+    std::int64_t delivered = 0, delivered_tail = 0;  // regular and divergence-tail samples
     ChunkSink sink(
         job.sim->signals(), job.chunk_samples,
         [&](v1::SampleChunk chunk) {
           pause_while_client_waits();
           const std::int64_t n = chunk.sample_count();
+          const bool chunk_is_tail = chunk.divergence_tail();
           Response r = Tagged<Response>(job.label);
           *r.mutable_chunk() = std::move(chunk);
           if (!push(std::move(r))) return false;
-          delivered += n;
+          (chunk_is_tail ? delivered_tail : delivered) += n;
           return true;
         },
         cancelled);
@@ -217,6 +218,7 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
       // before the summary, and the summary counts what was sent.
       sink.Flush();
       result.samples = delivered;
+      result.tail_samples = delivered_tail;
     }
   }
   if (result.reason == sim::EndReason::kCancelled && result.detail.empty()) {

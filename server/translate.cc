@@ -410,6 +410,7 @@ v1::RunSummary SummaryToProto(const sim::RunResult& result) {
   out.set_end_time(result.end_time);
   out.set_steps(result.steps);
   out.set_samples(result.samples);
+  out.set_tail_samples(result.tail_samples);
   out.set_wall_time_s(result.wall_time_s);
   if (std::isfinite(result.fault_time)) out.set_fault_time(result.fault_time);
   out.set_partial_metrics(result.reason != sim::EndReason::kCompleted);

@@ -69,6 +69,41 @@ TEST(ChunkSinkTest, ChunksAreColumnarRowMajorAndCoverEverySample) {
   EXPECT_EQ(chunks[1].columns(last).values(2), 100 * last + 50);  // sample 5
 }
 
+// A diverged run's tail: the partial regular chunk goes first, then the tail's chunks, flagged
+// and counted from 0, of the same size; nothing after a refused chunk.
+TEST(ChunkSinkTest, TheDivergenceTailComesAfterTheRegularChunksFlagged) {
+  std::vector<v1::SampleChunk> chunks;
+  FakeSample x(2);
+  ChunkSink sink(x.signals, 3, [&](v1::SampleChunk c) {
+    chunks.push_back(std::move(c));
+    return true;
+  }, {});
+  for (int k = 0; k < 4; ++k) ASSERT_TRUE(sink.OnSample(x.View(k)));
+  for (int k = 4; k < 9; ++k) sink.OnTailSample(x.View(k));
+  ASSERT_TRUE(sink.Flush());
+  ASSERT_EQ(chunks.size(), 4u);
+  EXPECT_FALSE(chunks[0].divergence_tail());
+  EXPECT_FALSE(chunks[1].divergence_tail());
+  EXPECT_EQ(chunks[1].first_sample(), 3);
+  EXPECT_EQ(chunks[1].sample_count(), 1);
+  EXPECT_TRUE(chunks[2].divergence_tail());
+  EXPECT_EQ(chunks[2].first_sample(), 0);
+  EXPECT_EQ(chunks[2].sample_count(), 3);
+  EXPECT_TRUE(chunks[3].divergence_tail());
+  EXPECT_EQ(chunks[3].first_sample(), 3);
+  EXPECT_EQ(chunks[3].sample_count(), 2);
+  EXPECT_EQ(chunks[2].columns(0).values(0), 40);  // t of sample 4, the tail's first
+  EXPECT_EQ(chunks[3].columns(1).values(2), 180);  // q1 of sample 8, the tail's last
+
+  int emitted = 0;
+  ChunkSink refusing(x.signals, 2, [&](v1::SampleChunk) { return ++emitted < 1; }, {});
+  EXPECT_TRUE(refusing.OnSample(x.View(0)));
+  EXPECT_FALSE(refusing.OnSample(x.View(1)));  // refused: the client is gone
+  for (int k = 2; k < 6; ++k) refusing.OnTailSample(x.View(k));
+  EXPECT_FALSE(refusing.Flush());
+  EXPECT_EQ(emitted, 1);
+}
+
 TEST(ChunkSinkTest, RefusedChunkOrCancellationStopsTheRun) {
   FakeSample x(1);
   ChunkSink refusing(x.signals, 2, [](v1::SampleChunk) { return false; }, {});

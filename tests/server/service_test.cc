@@ -113,6 +113,45 @@ TEST_F(ServiceTest, SimulateStreamsExactlyTheLibrarysSamplesAndMetrics) {
   EXPECT_FALSE(streamed.run.message_after_summary);
 }
 
+// Issue 8 point 2 over the wire: a diverged run's tail comes after its regular chunks, flagged,
+// counted from 0, bit for bit the library's; the summary counts it apart from the samples.
+TEST_F(ServiceTest, ADivergedRunStreamsItsTailAfterTheRegularChunks) {
+  v1::SimulateRequest request;
+  request.set_preset("paper-mimo2-reversed");
+  request.mutable_controller()->mutable_song_huang();
+  request.mutable_options()->set_duration(1.0);
+  request.mutable_options()->set_chunk_samples(10);  // the tail spans several chunks
+  const auto streamed = testing::Simulate(*stub_, request);
+  ASSERT_TRUE(streamed.status.ok()) << streamed.status.error_message();
+  const DirectRun direct = RunDirectly("paper-mimo2-reversed", "song_huang", 1.0);
+  ASSERT_EQ(direct.result.reason, sim::EndReason::kDiverged);
+  ASSERT_GT(direct.result.tail_samples, 10);
+
+  EXPECT_EQ(streamed.run.header.divergence_tail_steps(), sim::kDivergenceTailSteps);
+  ExpectSameSamples(streamed.run, *direct.trajectory);
+  const v1::RunSummary& summary = streamed.run.summary;
+  EXPECT_EQ(summary.reason(), v1::END_REASON_DIVERGED);
+  EXPECT_EQ(summary.samples(), direct.result.samples);
+  EXPECT_EQ(summary.tail_samples(), direct.result.tail_samples);
+  EXPECT_EQ(streamed.run.tail_samples, direct.result.tail_samples);
+  EXPECT_FALSE(streamed.run.regular_after_tail);
+  EXPECT_EQ(streamed.run.tail_chunk_starts.front(), 0);
+  EXPECT_EQ(streamed.run.tail_chunk_starts.back(), 10 * ((direct.result.tail_samples - 1) / 10));
+  for (int i = 0; i < streamed.run.header.signals_size(); ++i) {
+    const std::string& name = streamed.run.header.signals(i).name();
+    EXPECT_TRUE(SameBits(streamed.run.tail_columns[static_cast<std::size_t>(i)],
+                         *direct.trajectory->tail_column(name)))
+        << name;
+  }
+  EXPECT_EQ(streamed.run.tail_columns[0].back(), summary.end_time());
+
+  // A completed run sends no tail.
+  const auto completed = testing::Simulate(*stub_, ShortArm3(0.05));
+  ASSERT_TRUE(completed.status.ok());
+  EXPECT_EQ(completed.run.tail_samples, 0);
+  EXPECT_EQ(completed.run.summary.tail_samples(), 0);
+}
+
 TEST_F(ServiceTest, HeaderDescribesTheResolvedRun) {
   const auto streamed = testing::Simulate(*stub_, ShortArm3(0.5));
   ASSERT_TRUE(streamed.status.ok()) << streamed.status.error_message();

@@ -43,6 +43,11 @@ struct CollectedRun {
   std::vector<std::vector<double>> columns;  // in header signal order
   std::vector<int> chunk_sizes;
   std::vector<std::int64_t> chunk_starts;
+  // The divergence tail's chunks (SampleChunk.divergence_tail), kept apart.
+  std::vector<std::vector<double>> tail_columns;
+  std::vector<std::int64_t> tail_chunk_starts;
+  std::int64_t tail_samples{0};
+  bool regular_after_tail{false};  // a regular chunk came after a tail chunk
   v1::RunSummary summary;
   bool message_after_summary{false};
   bool message_before_header{false};
@@ -51,15 +56,24 @@ struct CollectedRun {
     has_header = true;
     header = h;
     columns.assign(static_cast<std::size_t>(h.signals_size()), {});
+    tail_columns.assign(static_cast<std::size_t>(h.signals_size()), {});
   }
   void Add(const v1::SampleChunk& c) {
     if (!has_header) message_before_header = true;
     if (has_summary) message_after_summary = true;
-    chunk_sizes.push_back(c.sample_count());
-    chunk_starts.push_back(c.first_sample());
-    for (int i = 0; i < c.columns_size() && i < static_cast<int>(columns.size()); ++i) {
+    std::vector<std::vector<double>>* into = &columns;
+    if (c.divergence_tail()) {
+      tail_chunk_starts.push_back(c.first_sample());
+      tail_samples += c.sample_count();
+      into = &tail_columns;
+    } else {
+      if (tail_samples > 0) regular_after_tail = true;
+      chunk_sizes.push_back(c.sample_count());
+      chunk_starts.push_back(c.first_sample());
+    }
+    for (int i = 0; i < c.columns_size() && i < static_cast<int>(into->size()); ++i) {
       const auto& v = c.columns(i).values();
-      columns[static_cast<std::size_t>(i)].insert(columns[static_cast<std::size_t>(i)].end(),
+      (*into)[static_cast<std::size_t>(i)].insert((*into)[static_cast<std::size_t>(i)].end(),
                                                   v.begin(), v.end());
     }
   }
