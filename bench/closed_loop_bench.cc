@@ -9,7 +9,7 @@ namespace {
 
 void BM_ClosedLoopStep(benchmark::State& state, const char* preset,
                        const char* controller, bool healthy = false,
-                       bool controllability = false) {
+                       bool controllability = false, int decimation = 1) {
   auto scenario = scenes::FindPreset(preset);
   if (!scenario.ok()) {
     state.SkipWithError(std::string(scenario.status().message()).c_str());
@@ -22,7 +22,10 @@ void BM_ClosedLoopStep(benchmark::State& state, const char* preset,
   }
   scenario->controller = *tuned;
   scenario->options.duration = 2.0;
-  scenario->options.decimation = 1;  // record every step: the worst case of the product
+  // Record every step: the worst case of the product. The /decimated variant records at the
+  // preset's 1 kHz (decimation 100): envelopes and the divergence tail's ring (a row copy per
+  // step) instead of a sample per step.
+  scenario->options.decimation = decimation;
   // Healthy: no fault profile, no disturbance — what the muparser expressions cost per step.
   if (healthy) scenario->faults = scenes::FaultScenarioSpec{};
   // The presets measure Assumption 4 with the paper's α; the step's own cost is without it, the
@@ -61,6 +64,9 @@ BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/healthy, "paper-arm3", "proposed
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/controllability, "paper-arm3", "proposed",
                   false, true)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/decimated, "paper-arm3", "proposed", false,
+                  false, 100)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-mimo2, "paper-mimo2", "proposed")
     ->Unit(benchmark::kMillisecond);

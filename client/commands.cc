@@ -157,6 +157,7 @@ std::vector<std::string> Figures(const std::string& out_dir, const std::string& 
                                          EndReasonName(run.summary.reason()),
                                          run.summary.end_time());
     series.csv_path = run.csv_path;
+    series.tail_csv_path = run.tail_csv_path;
     series.columns = CsvColumns(run.header);
     for (const v1::SignalInfo& signal : run.header.signals()) {
       series.signals.push_back({signal.name(), signal.unit(), signal.width(),
@@ -365,6 +366,11 @@ absl::StatusOr<int> RunCommand(Connection& connection, const RequestSpec& spec,
   std::printf("\nwrote %s (%lld rows), %s\n", run.csv_path.c_str(),
               static_cast<long long>(run.rows), summary_path.c_str());
   std::vector<std::string> written = {summary_path, run.csv_path};
+  if (!run.tail_csv_path.empty()) {
+    std::printf("wrote %s (%lld rows: the last steps before the divergence at full rate)\n",
+                run.tail_csv_path.c_str(), static_cast<long long>(run.tail_rows));
+    written.push_back(run.tail_csv_path);
+  }
   if (output.plots && !Interrupted()) {
     const auto figures =
         Figures(output.out_dir, run.header.scenario().preset().empty()
@@ -435,7 +441,10 @@ absl::StatusOr<int> CompareCommand(Connection& connection, const RequestSpec& sp
   std::printf("\nwrote %s/{%s}/trajectory.csv, %s\n", output.out_dir.c_str(),
               absl::StrJoin(labels, ",").c_str(), summary_path.c_str());
   std::vector<std::string> written = {summary_path};
-  for (const RunRecord& run : *runs) written.push_back(run.csv_path);
+  for (const RunRecord& run : *runs) {
+    written.push_back(run.csv_path);
+    if (!run.tail_csv_path.empty()) written.push_back(run.tail_csv_path);
+  }
   if (output.plots && !Interrupted()) {
     const auto figures = Figures(output.out_dir, preset.empty() ? "comparison" : preset, *runs);
     written.insert(written.end(), figures.begin(), figures.end());

@@ -25,6 +25,7 @@ struct PlotSignal {
 struct PlotSeries {
   std::string label;     ///< legend entry ("proposed", "song_huang (diverged at t = 0.0087 s)")
   std::string csv_path;  ///< its trajectory.csv
+  std::string tail_csv_path;  ///< divergence_tail.csv of a diverged run; empty when none
   std::vector<std::string> columns;  ///< its CSV header (controllers differ in their signals)
   std::vector<PlotSignal> signals;   ///< its RunHeader's signals, in order
   double end_time{0};                ///< where its samples end [s] (a diverged run ends early)

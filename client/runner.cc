@@ -1,6 +1,7 @@
 #include "client/runner.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <memory>
 
@@ -27,6 +28,7 @@ double ChunkEndTime(const v1::SampleChunk& chunk) {
 struct LiveRun {
   RunRecord record;
   std::unique_ptr<TrajectoryCsv> csv;
+  std::unique_ptr<TrajectoryCsv> tail_csv;  // opened by the first divergence-tail chunk
   double done{0};
 };
 
@@ -64,6 +66,7 @@ class StreamState {
     auto found = Live(label, "a chunk");
     if (!found.ok()) return found.status();
     LiveRun& run = **found;
+    if (chunk.divergence_tail()) return OnTailChunk(run, chunk);
     if (run.csv) {
       if (auto status = run.csv->Append(chunk); !status.ok()) return status;
       run.record.rows = run.csv->rows();
@@ -83,6 +86,9 @@ class StreamState {
     run.record.has_summary = true;
     if (run.csv) {
       if (auto status = run.csv->Close(); !status.ok()) return status;
+    }
+    if (run.tail_csv) {
+      if (auto status = run.tail_csv->Close(); !status.ok()) return status;
     }
     const double duration = run.record.header.scenario().options().duration();
     done_all_ += duration - run.done;  // a run that ended early counts as done
@@ -109,6 +115,9 @@ class StreamState {
       if (run.csv) {
         if (auto status = run.csv->Close(); !status.ok()) return status;
       }
+      if (run.tail_csv) {
+        if (auto status = run.tail_csv->Close(); !status.ok()) return status;
+      }
     }
     return absl::OkStatus();
   }
@@ -121,6 +130,23 @@ class StreamState {
   }
 
  private:
+  // A diverged run's tail: divergence_tail.csv beside its trajectory.csv, same columns. The
+  // progress bar has seen the run's end already (the tail adds no simulated time).
+  absl::Status OnTailChunk(LiveRun& run, const v1::SampleChunk& chunk) {
+    if (!run.csv) return absl::OkStatus();
+    if (!run.tail_csv) {
+      const std::string path =
+          (std::filesystem::path(run.record.csv_path).parent_path() / "divergence_tail.csv")
+              .string();
+      run.tail_csv = std::make_unique<TrajectoryCsv>();
+      if (auto status = run.tail_csv->Open(path, run.record.header); !status.ok()) return status;
+      run.record.tail_csv_path = path;
+    }
+    if (auto status = run.tail_csv->Append(chunk); !status.ok()) return status;
+    run.record.tail_rows = run.tail_csv->rows();
+    return absl::OkStatus();
+  }
+
   // The run a chunk or summary (`what`) belongs to; its header must have come first.
   absl::StatusOr<LiveRun*> Live(const std::string& label, const char* what) {
     auto it = runs_.find(label);

@@ -20,6 +20,10 @@ struct RunRecord {
   bool has_summary{false};
   std::string csv_path;     ///< empty when no samples were written
   std::int64_t rows{0};     ///< CSV rows written
+  /// divergence_tail.csv beside trajectory.csv: a diverged run's last steps at full rate and its
+  /// diverging state (the chunks with divergence_tail set); empty when none came.
+  std::string tail_csv_path;
+  std::int64_t tail_rows{0};
 };
 
 struct StreamOptions {

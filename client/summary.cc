@@ -59,7 +59,8 @@ absl::StatusOr<pb::Value> MessageValue(const pb::Message& message) {
   return value;
 }
 
-absl::StatusOr<pb::Struct> RunStruct(const RunRecord& run, const std::string& csv_relative) {
+absl::StatusOr<pb::Struct> RunStruct(const RunRecord& run, const std::string& csv_relative,
+                                     const std::string& tail_relative) {
   pb::Struct out;
   auto& f = *out.mutable_fields();
   const v1::RunSummary& s = run.summary;
@@ -74,6 +75,7 @@ absl::StatusOr<pb::Struct> RunStruct(const RunRecord& run, const std::string& cs
   f["end_time"] = Number(s.end_time());
   f["steps"] = Number(static_cast<double>(s.steps()));
   f["samples"] = Number(static_cast<double>(s.samples()));
+  f["tail_samples"] = Number(static_cast<double>(s.tail_samples()));
   f["wall_time_s"] = Number(s.wall_time_s());
   f["fault_time"] = s.has_fault_time() ? Number(s.fault_time()) : Number(NAN);
   // A stopped run's metrics cover [0, end_time) only: said next to them, never mixed in.
@@ -96,6 +98,12 @@ absl::StatusOr<pb::Struct> RunStruct(const RunRecord& run, const std::string& cs
   if (!scenario.ok()) return scenario.status();
   f["scenario"] = std::move(*scenario);
   f["trajectory"] = csv_relative.empty() ? Number(NAN) : Text(csv_relative);
+  // A diverged run's last steps at full rate (divergence_tail.csv); null when none.
+  if (tail_relative.empty()) {
+    f["divergence_tail"].set_null_value(pb::NULL_VALUE);
+  } else {
+    f["divergence_tail"] = Text(tail_relative);
+  }
   return out;
 }
 
@@ -188,7 +196,8 @@ std::vector<std::string> BestRuns(const std::vector<RunRecord>& runs, const std:
 absl::Status WriteRunSummary(const std::string& path, const RunRecord& run,
                              double client_wall_time_s) {
   const std::string base = std::filesystem::path(path).parent_path().string();
-  auto root = RunStruct(run, Relative(run.csv_path, base.empty() ? "." : base));
+  auto root = RunStruct(run, Relative(run.csv_path, base.empty() ? "." : base),
+                        Relative(run.tail_csv_path, base.empty() ? "." : base));
   if (!root.ok()) return root.status();
   (*root->mutable_fields())["client_wall_time_s"] = Number(client_wall_time_s);
   return WriteJson(path, *root);
@@ -205,7 +214,8 @@ absl::Status WriteCompareSummary(const std::string& path, const std::string& pre
   pb::Struct* by_label = f["runs"].mutable_struct_value();
   for (const RunRecord& run : runs) {
     *labels->add_values() = Text(run.label);
-    auto one = RunStruct(run, Relative(run.csv_path, base.empty() ? "." : base));
+    auto one = RunStruct(run, Relative(run.csv_path, base.empty() ? "." : base),
+                         Relative(run.tail_csv_path, base.empty() ? "." : base));
     if (!one.ok()) return one.status();
     *(*by_label->mutable_fields())[run.label].mutable_struct_value() = std::move(*one);
   }

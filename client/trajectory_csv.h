@@ -2,7 +2,10 @@
 // DIR/trajectory.csv from a run's stream: one row per sample, one column per signal component,
 // in the RunHeader's signal order (the server's table, then the controller's own signals):
 // `t, q1..qm, dq1..dqm, q_ref1..q_refm, e1..em, u1..um, u_a1..u_am, rho1..rhom, u_min1..,
-// u_max1.., u_a_min1.., u_a_max1..` and, for the proposed law, `s1..sm, zeta, theta_hat, hbar`.
+// u_max1.., u_a_min1.., u_a_max1..`, with options.controllability.alpha on
+// `controllability_lambda_min, controllability_lambda_max`, and, for the proposed law,
+// `s1..sm, zeta, theta_hat, hbar`. A diverged run's tail goes to a second file of the same
+// columns (divergence_tail.csv, client/runner.h).
 
 #include <cstdint>
 #include <fstream>

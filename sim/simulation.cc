@@ -208,11 +208,13 @@ struct Simulation::Impl {
   std::size_t first_state{0};  // index of the controller's first signal in `signals`
   // The divergence tail (decimation > 1 with a sink): every step's values of every signal, from
   // tail_sources (live_values with the envelopes on u and u_a: a step is its own window, and t
-  // from tail_t), into a ring of kDivergenceTailSteps rows allocated once.
+  // from tail_t), into a ring of min(decimation − 1, kDivergenceTailSteps) rows (no more steps
+  // can follow the last regular sample), allocated once.
   std::vector<const double*> tail_sources, tail_view;
   std::vector<std::size_t> row_offsets;  // of each signal in a row
   std::vector<double> tail_ring;
   double tail_t{0};
+  std::size_t ring_rows{0};   // the ring's capacity in this run
   std::size_t ring_next{0};   // the row the next step goes to
   std::int64_t ring_steps{0};  // steps pushed since the run began
 
@@ -223,7 +225,7 @@ struct Simulation::Impl {
     for (std::size_t c = 0; c < signals.size(); ++c) {
       std::copy_n(tail_sources[c], signals[c].width, row + row_offsets[c]);
     }
-    if (++ring_next == static_cast<std::size_t>(kDivergenceTailSteps)) ring_next = 0;
+    if (++ring_next == ring_rows) ring_next = 0;
     ++ring_steps;
   }
 
@@ -506,8 +508,11 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   // The divergence tail's ring: only when recording, and only with decimation > 1 (otherwise
   // every step is a regular sample already). Allocated by the first run that needs it.
   const bool keep_tail = sink != nullptr && o.decimation > 1;
-  if (keep_tail) {
-    x.tail_ring.resize(static_cast<std::size_t>(kDivergenceTailSteps) * x.row_offsets.back());
+  x.ring_rows = keep_tail ? static_cast<std::size_t>(std::min<std::int64_t>(
+                                o.decimation - 1, kDivergenceTailSteps))
+                          : 0;
+  if (x.tail_ring.size() < x.ring_rows * x.row_offsets.back()) {
+    x.tail_ring.resize(x.ring_rows * x.row_offsets.back());
   }
   x.ring_next = 0;
   x.ring_steps = 0;
@@ -655,13 +660,12 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   result.steps = k;
   if (result.reason == EndReason::kDiverged && sink != nullptr) {
     // The steps after the last regular sample that the ring still holds, oldest first.
-    const std::int64_t first =
-        std::max(last_sample_step + 1, x.ring_steps - kDivergenceTailSteps);
+    const auto rows = static_cast<std::int64_t>(x.ring_rows);
+    const std::int64_t first = std::max(last_sample_step + 1, x.ring_steps - rows);
     for (std::int64_t step = first; step < x.ring_steps; ++step) {
       const std::int64_t back = x.ring_steps - step;  // 1: the newest row
       const auto row = static_cast<std::size_t>(
-          (static_cast<std::int64_t>(x.ring_next) - back + kDivergenceTailSteps) %
-          kDivergenceTailSteps);
+          (static_cast<std::int64_t>(x.ring_next) - back + rows) % rows);
       const double* values = x.tail_ring.data() + row * x.row_offsets.back();
       for (std::size_t c = 0; c < x.signals.size(); ++c) {
         x.tail_view[c] = values + x.row_offsets[c];

@@ -144,8 +144,8 @@ class Simulation {
 
   /// Runs from t = 0. Samples at steps k = 0, d, 2d, … < N (decimation d) go to `sink` (may be
   /// null); a diverged run then gives it its divergence tail (SampleSink::OnTailSample; with
-  /// d > 1 a ring of the last kDivergenceTailSteps steps is kept while recording, allocated
-  /// once). `cancelled` (may be empty) is polled every `poll_steps` physics steps.
+  /// d > 1 a ring of the last min(d − 1, kDivergenceTailSteps) steps is kept while recording,
+  /// allocated once). `cancelled` (may be empty) is polled every `poll_steps` physics steps.
   RunResult Run(SampleSink* sink, const std::function<bool()>& cancelled = {},
                 int poll_steps = 1000);
 

@@ -127,11 +127,12 @@ TEST_F(CliTest, RunWritesTheDocumentedCsvHeaderAndOneRowPerSample) {
   EXPECT_EQ(header,
             "t,q1,q2,q3,dq1,dq2,dq3,q_ref1,q_ref2,q_ref3,e1,e2,e3,u1,u2,u3,u_a1,u_a2,u_a3,"
             "rho1,rho2,rho3,u_min1,u_min2,u_min3,u_max1,u_max2,u_max3,u_a_min1,u_a_min2,u_a_min3,"
-            "u_a_max1,u_a_max2,u_a_max3,s1,s2,s3,zeta,theta_hat,hbar");
+            "u_a_max1,u_a_max2,u_a_max3,controllability_lambda_min,controllability_lambda_max,"
+            "s1,s2,s3,zeta,theta_hat,hbar");  // the preset measures Assumption 4 with (Alpha)
   int rows = 0;
   for (std::string line; std::getline(csv, line);) {
     ++rows;
-    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 39) << "row " << rows;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 41) << "row " << rows;
   }
   const pb::Struct summary = ReadJson(out / "summary.json");
   // 0.2 s at the preset's dt = 1e-5 and decimation 100: 200 samples.
@@ -602,6 +603,74 @@ TEST_F(CliTest, ADivergedRunExitsNineAndSaysSo) {
   EXPECT_NE(r.err.find("(exit status 9)"), std::string::npos) << r.err;
   EXPECT_EQ(Field(ReadJson(out / "summary.json"), "end_reason").string_value(), "diverged");
   EXPECT_TRUE(fs::exists(out / "manifest.json"));
+}
+
+// The rows of a CSV, split at commas; the header is row 0.
+std::vector<std::vector<std::string>> CsvRows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> cells;
+    std::istringstream fields(line);
+    for (std::string cell; std::getline(fields, cell, ',');) cells.push_back(cell);
+    rows.push_back(std::move(cells));
+  }
+  return rows;
+}
+
+double CsvValue(const std::vector<std::vector<std::string>>& rows, std::size_t row,
+                const std::string& column) {
+  const auto& header = rows.front();
+  const auto it = std::find(header.begin(), header.end(), column);
+  EXPECT_NE(it, header.end()) << column;
+  return std::stod(rows[row][static_cast<std::size_t>(it - header.begin())]);
+}
+
+// Issue 8 point 2, the finding rerun: paper-arm3 with reversed polarity diverges at t ≈ 5.695 s;
+// trajectory.csv (every 100th step) ended at ζ = 6.27 while the summary said 11.37. Now
+// divergence_tail.csv beside it has the last steps at full rate, ending at the divergence with
+// the summary's ζ, in the same columns, listed in the manifest and the summary.
+TEST_F(CliTest, ADivergedRunWritesItsLastStepsToDivergenceTailCsv) {
+  const fs::path out = dir_ / "run";
+  const CliResult r = Run({"run", "--preset", "paper-arm3", "--set", "faults.polarity=negative",
+                           "--set", "options.duration=6", "--out", out.string(), "--no-plots"});
+  ASSERT_EQ(r.code, 9) << r.err;
+  ASSERT_TRUE(fs::exists(out / "divergence_tail.csv")) << r.out;
+  const auto regular = CsvRows(ReadText(out / "trajectory.csv"));
+  const auto tail = CsvRows(ReadText(out / "divergence_tail.csv"));
+  EXPECT_EQ(tail.front(), regular.front()) << "the same columns";
+  // The steps after the last regular sample (decimation 100: fewer than 100), then the diverging
+  // state.
+  ASSERT_GE(tail.size(), 3u);
+  EXPECT_LE(tail.size() - 1, 100u);
+  const pb::Struct summary = ReadJson(out / "summary.json");
+  const double end_time = Field(summary, "end_time").number_value();
+  EXPECT_NEAR(end_time, 5.695, 0.005);
+  EXPECT_EQ(Field(summary, "tail_samples").number_value(), static_cast<double>(tail.size() - 1));
+  EXPECT_EQ(Field(summary, "divergence_tail").string_value(), "divergence_tail.csv");
+  const double final_zeta =
+      Field(summary, "metrics").struct_value().fields().at("final_zeta").number_value();
+  EXPECT_GT(final_zeta, 11.0);
+  EXPECT_LT(CsvValue(regular, regular.size() - 1, "zeta"), 7.0);  // what the CSV alone showed
+  EXPECT_EQ(CsvValue(tail, tail.size() - 1, "zeta"), final_zeta);
+  EXPECT_EQ(CsvValue(tail, tail.size() - 1, "t"), end_time);
+  // Full rate, right after the last regular sample.
+  EXPECT_NEAR(CsvValue(tail, 1, "t") - CsvValue(regular, regular.size() - 1, "t"), 1e-5, 1e-12);
+  EXPECT_NEAR(CsvValue(tail, 2, "t") - CsvValue(tail, 1, "t"), 1e-5, 1e-12);
+  const pb::Struct manifest = ReadJson(out / "manifest.json");
+  std::vector<std::string> listed;
+  for (const pb::Value& v : Field(manifest, "files").list_value().values()) {
+    listed.push_back(v.string_value());
+  }
+  EXPECT_NE(std::find(listed.begin(), listed.end(), "divergence_tail.csv"), listed.end());
+
+  // A completed run into the same directory: no tail, and the previous one is gone.
+  ASSERT_EQ(Run({"run", "--preset", "paper-arm3", "--set", "options.duration=0.05", "--out",
+                 out.string(), "--no-plots"})
+                .code,
+            0);
+  EXPECT_FALSE(fs::exists(out / "divergence_tail.csv"));
+  EXPECT_TRUE(Field(ReadJson(out / "summary.json"), "divergence_tail").has_null_value());
 }
 
 TEST_F(CliTest, CtrlCWritesWhatItHasAndASummaryMarkedCancelled) {

@@ -103,6 +103,26 @@ try:
           and "pd" not in runs["proposed"].scenario["controller"])
     check("compare arrays", runs["proposed"]["q"].shape[1] == 2)
 
+    # A diverged run's end at full rate: run.tail, shaped as run.signals, after the regular
+    # samples at spacing dt, ending at the divergence with the summary's final ζ... (song_huang
+    # has no ζ: its final θ̂); a completed run's tail is empty.
+    blown = client.simulate(preset="paper-mimo2-reversed", controller="song_huang",
+                            overrides={"options.duration": 1.0})
+    dt = blown.scenario["options"]["dt"]
+    tail_t = blown.tail["t"][:, 0]
+    check("diverged", blown.reason == "diverged", blown)
+    check("tail length", 1 < len(tail_t) <= blown.header.divergence_tail_steps + 1
+          and len(tail_t) == blown.summary.tail_samples, len(tail_t))
+    check("tail shapes", all(blown.tail[s.name].shape == (len(tail_t), s.width)
+                             for s in blown.header.signals))
+    check("tail after the samples at dt", np.allclose(np.diff(tail_t), dt, rtol=0, atol=1e-12)
+          and abs(tail_t[0] - blown["t"][-1, 0] - dt) < 1e-12, tail_t[:3])
+    check("tail ends at the divergence", tail_t[-1] == blown.summary.end_time)
+    check("tail's last state is the summary's",
+          blown.tail["theta_hat"][-1, 0] == blown.metrics["final_theta_hat"],
+          (blown.tail["theta_hat"][-1], blown.metrics.get("final_theta_hat")))
+    check("no tail when completed", runs["pd"].tail["t"].shape == (0, 1))
+
     # run_controller: a PD law in Python gives the built-in PD's samples and metrics exactly.
     short = {"options.duration": 0.05}
     mine = client.run_controller(lambda obs: -400.0 * obs.e - 40.0 * obs.de,

@@ -511,28 +511,38 @@ std::vector<double> TailRow(const Trajectory& tr, std::int64_t k) {
 }
 
 // Issue 8 point 2, the finding: paper-arm3 with reversed polarity diverges at t ≈ 5.695 s; its
-// 100th-step samples ended at ζ = 6.27 while the summary said 11.37. The tail carries the last
-// 1,000 steps and the diverging state at full rate: it ends where the run ended, with the ζ the
-// summary reports, and equals, bit for bit, what a decimation-1 recording of the same run ends
-// with.
-TEST(Simulation, ADivergedRunEndsWithItsLastStepsAtFullRate) {
+// 100th-step samples ended at ζ = 6.27 while the summary said 11.37. The tail carries the steps
+// after the last regular sample (the last 1,000 at most) and the diverging state at full rate: it
+// ends where the run ended, with the ζ the summary reports, and equals, bit for bit, what a
+// decimation-1 recording of the same run ends with. At decimation 100 the tail is the < 100
+// steps since the last sample; at 5000 (a sample every 50 ms) it is the ring's full 1,000.
+class DivergenceTail : public ::testing::TestWithParam<int> {};
+
+TEST_P(DivergenceTail, ADivergedRunEndsWithItsLastStepsAtFullRate) {
+  const int decimation = GetParam();
   scenes::Scenario s = Preset("paper-arm3", 6.0);
   s.options.controllability.alpha = scenes::AlphaKind::kOff;
   s.faults.polarity = -1.0;
-  s.options.decimation = 100;  // the preset's
+  s.options.decimation = decimation;
   RunResult r;
   const Trajectory tr = RunToTrajectory(s, &r);
   ASSERT_EQ(r.reason, EndReason::kDiverged) << r.detail;
   EXPECT_NEAR(r.end_time, 5.695, 0.005);
+  // Steps after the last regular sample (the run stopped after stepping: steps counts the last
+  // one), the last 1,000 of them at most, then the diverging state.
+  const std::int64_t last_sample_step = (r.samples - 1) * decimation;
+  const std::int64_t after = r.steps - 1 - last_sample_step;
+  EXPECT_EQ(tr.tail_size(), std::min<std::int64_t>(after, kDivergenceTailSteps) + 1);
+  if (decimation > kDivergenceTailSteps) EXPECT_EQ(tr.tail_size(), kDivergenceTailSteps + 1);
   ASSERT_GT(tr.tail_size(), 1);
-  EXPECT_LE(tr.tail_size(), kDivergenceTailSteps + 1);
   EXPECT_EQ(r.tail_samples, tr.tail_size());
   const std::vector<double>& t = *tr.tail_column("t");
   // After the last regular sample, at spacing dt, ending at the divergence time.
   EXPECT_GT(t.front(), Col(tr, "t").back());
-  EXPECT_NEAR(t.front() - Col(tr, "t").back(), s.options.dt, 1e-12);
   for (std::size_t k = 1; k < t.size(); ++k) EXPECT_NEAR(t[k] - t[k - 1], s.options.dt, 1e-12);
   EXPECT_EQ(t.back(), r.end_time);
+  EXPECT_NEAR(t.front(), r.end_time - static_cast<double>(tr.tail_size() - 1) * s.options.dt,
+              1e-9);
   EXPECT_EQ(r.samples, tr.size());
   // ζ at the end of the tail is the summary's; the regular samples end far below it.
   const double final_zeta = *r.metrics.Find("final_zeta");
@@ -560,6 +570,8 @@ TEST(Simulation, ADivergedRunEndsWithItsLastStepsAtFullRate) {
     EXPECT_EQ(0, std::memcmp(got.data(), want.data(), got.size() * sizeof(double))) << k;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Decimations, DivergenceTail, ::testing::Values(100, 5000));
 
 // A divergence inside the first decimation window: the tail holds every step after the one
 // regular sample (step 0), then the diverging state.

@@ -30,7 +30,10 @@ class Run:
     without a filtered error has no "s"); `units` their units; `metrics` the summary's metrics,
     `metric_info` the server's definition of each (RunHeader.metrics: unit, lower_is_better,
     definition); `scenario` the resolved configuration (a dict in the proto's field names;
-    `header.scenario` is the message).
+    `header.scenario` is the message). A diverged run's end at full rate is `tail`, shaped as
+    `signals` (the steps after the last regular sample, at most RunHeader.divergence_tail_steps,
+    then the diverging state: `run.tail["zeta"][-1]` is ζ at the divergence); every array in it
+    has 0 rows for a run that did not diverge.
     """
 
     def __init__(self, label=""):
@@ -38,16 +41,20 @@ class Run:
         self.header = None
         self.summary = None
         self._columns = {}
+        self._tail_columns = {}
         self.signals = {}
+        self.tail = {}
 
     def _add(self, response):
         kind = response.WhichOneof("kind")
         if kind == "header":
             self.header = response.header
             self._columns = {s.name: [] for s in self.header.signals}
+            self._tail_columns = {s.name: [] for s in self.header.signals}
         elif kind == "chunk":
+            into = (self._tail_columns if response.chunk.divergence_tail else self._columns)
             for column in response.chunk.columns:
-                self._columns[column.name].append(np.array(column.values, dtype=np.float64))
+                into[column.name].append(np.array(column.values, dtype=np.float64))
         elif kind == "summary":
             self.summary = response.summary
             self._finish()
@@ -56,7 +63,10 @@ class Run:
         for signal in self.header.signals:
             parts = self._columns.get(signal.name) or [np.empty(0)]
             self.signals[signal.name] = np.concatenate(parts).reshape(-1, signal.width)
+            parts = self._tail_columns.get(signal.name) or [np.empty(0)]
+            self.tail[signal.name] = np.concatenate(parts).reshape(-1, signal.width)
         self._columns = {}
+        self._tail_columns = {}
 
     @property
     def run_id(self):
