@@ -23,6 +23,10 @@ struct RunRecord {
   /// Σ_k ‖u(t_k+1) − u(t_k)‖₁ over the streamed samples: what the written samples show of the
   /// total variation the full-rate `u_tv_rate` metric measures (decimation hides the rest).
   double sampled_u_tv{0};
+  /// divergence_tail.csv beside trajectory.csv: a diverged run's last steps at full rate and its
+  /// diverging state (the chunks with divergence_tail set); empty when none came.
+  std::string tail_csv_path;
+  std::int64_t tail_rows{0};
 };
 
 struct StreamOptions {
