@@ -6,8 +6,10 @@
 // request bounds (server/request_limits.h) and run headers (server/run_header.h).
 
 #include <exception>
+#include <mutex>
 #include <string>
 #include <typeinfo>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "server/call_registry.h"
@@ -29,6 +31,25 @@ inline grpc::Status Busy(const WorkerPool& pool, const std::string& needs) {
                             pool.workers(), ", --max-queue ", pool.max_queue(), "); ", needs,
                             ", retry later"));
 }
+
+/// The first failure inside any of a call's runs (an exception), for the call's INTERNAL
+/// status; later ones are dropped (thread-safe).
+class FirstFailure {
+ public:
+  /// Keeps `what` if it is the first.
+  void Set(std::string what) {
+    std::lock_guard lock(mu_);
+    if (failure_.empty()) failure_ = std::move(what);
+  }
+  std::string Get() const {
+    std::lock_guard lock(mu_);
+    return failure_;
+  }
+
+ private:
+  mutable std::mutex mu_;
+  std::string failure_;  // guarded by mu_
+};
 
 /// Runs `body` (a run, on whatever thread runs it) and contains what it throws: the failure is
 /// logged and returned as "run ID failed inside the server: WHAT" (the call's INTERNAL status),

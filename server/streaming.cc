@@ -74,20 +74,13 @@ struct Service::CallState {
 
   // The first failure inside a run (an exception), for the call's INTERNAL status.
   void Fail(std::string what) {
-    {
-      std::lock_guard lock(mu);
-      if (failure.empty()) failure = std::move(what);
-    }
+    failure.Set(std::move(what));
     queue.Close();  // the call ends now; the other runs stop within one chunk
   }
-  std::string Failure() {
-    std::lock_guard lock(mu);
-    return failure;
-  }
+  std::string Failure() const { return failure.Get(); }
 
  private:
-  std::mutex mu;
-  std::string failure;  // guarded by mu
+  FirstFailure failure;
 };
 
 std::string Service::NewRunId() { return absl::StrFormat("r%06d", next_run_++); }

@@ -59,20 +59,13 @@ struct SweepState {
   std::atomic<int> finished{0};
 
   void Fail(std::string what) {
-    {
-      std::lock_guard lock(mu);
-      if (failure.empty()) failure = std::move(what);
-    }
+    failure.Set(std::move(what));
     queue.Close();  // the call ends now; the other runs stop at their next poll
   }
-  std::string Failure() {
-    std::lock_guard lock(mu);
-    return failure;
-  }
+  std::string Failure() const { return failure.Get(); }
 
  private:
-  std::mutex mu;
-  std::string failure;  // guarded by mu
+  FirstFailure failure;
 };
 
 }  // namespace
