@@ -532,9 +532,9 @@ TEST_P(DivergenceTail, ADivergedRunEndsWithItsLastStepsAtFullRate) {
   EXPECT_EQ(tr.tail_size(), kDivergenceTailSteps + 1);
   EXPECT_EQ(r.tail_samples, tr.tail_size());
   const std::vector<double>& t = *tr.tail_column("t");
-  // Spacing dt, ending at the divergence time; it reaches back over the last regular samples
-  // (10 of them at decimation 100) and past the last one.
-  EXPECT_LE(t.front(), Col(tr, "t").back());
+  // Spacing dt, ending at the divergence time. Where samples are closer than 1,000 steps it
+  // reaches back over the last ones (10 of them at decimation 100).
+  if (decimation < kDivergenceTailSteps) EXPECT_LE(t.front(), Col(tr, "t").back());
   for (std::size_t k = 1; k < t.size(); ++k) EXPECT_NEAR(t[k] - t[k - 1], s.options.dt, 1e-12);
   EXPECT_EQ(t.back(), r.end_time);
   EXPECT_NEAR(t.front(), r.end_time - static_cast<double>(tr.tail_size() - 1) * s.options.dt,
