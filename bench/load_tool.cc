@@ -193,6 +193,27 @@ armbench::v1::SimulateRequest Arm3(double duration) {
 
 // ---- 1: file handles -------------------------------------------------------------------------
 
+// Sends `request` (read to its end) until the server admits it or `timeout_s` pass, waiting
+// `retry` between RESOURCE_EXHAUSTED answers, which it counts in `refusals`.
+grpc::Status SimulateUntilAdmitted(ArmBench::Stub& stub,
+                                   const armbench::v1::SimulateRequest& request, double timeout_s,
+                                   std::chrono::milliseconds retry, int* refusals) {
+  const auto t0 = Clock::now();
+  grpc::Status status;
+  while (Since(t0) < timeout_s) {
+    grpc::ClientContext ctx;
+    auto reader = stub.Simulate(&ctx, request);
+    armbench::v1::SimulateResponse r;
+    while (reader->Read(&r)) {
+    }
+    status = reader->Finish();
+    if (status.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED) break;
+    ++*refusals;
+    std::this_thread::sleep_for(retry);
+  }
+  return status;
+}
+
 void Emfile(const std::string& binary) {
   constexpr rlim_t kLimit = 64;
   constexpr int kConnections = 100;
@@ -378,18 +399,8 @@ void StallAttack(const std::string& binary) {
   ordinary.set_summary_only(true);
   const auto t0 = Clock::now();
   int refusals = 0;
-  grpc::Status status;
-  while (Since(t0) < 120) {
-    grpc::ClientContext ctx;
-    auto reader = stub->Simulate(&ctx, ordinary);
-    armbench::v1::SimulateResponse r;
-    while (reader->Read(&r)) {
-    }
-    status = reader->Finish();
-    if (status.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED) break;
-    ++refusals;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
+  const grpc::Status status =
+      SimulateUntilAdmitted(*stub, ordinary, 120, std::chrono::milliseconds(100), &refusals);
   std::printf("    ordinary request: code %d after %.1f s (%d RESOURCE_EXHAUSTED retries)\n",
               status.error_code(), Since(t0), refusals);
   for (auto& a : attackers) a->ctx.TryCancel();
@@ -541,18 +552,8 @@ void SilentControl(const std::string& binary) {
   request.set_summary_only(true);
   const auto t1 = Clock::now();
   int refusals = 0;
-  grpc::Status after;
-  while (Since(t1) < 10) {
-    grpc::ClientContext c;
-    auto reader = stub->Simulate(&c, request);
-    armbench::v1::SimulateResponse r;
-    while (reader->Read(&r)) {
-    }
-    after = reader->Finish();
-    if (after.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED) break;
-    ++refusals;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+  const grpc::Status after =
+      SimulateUntilAdmitted(*stub, request, 10, std::chrono::milliseconds(5), &refusals);
   std::printf("    after it: a request is answered code %d %.3f s later (%d RESOURCE_EXHAUSTED "
               "first)\n",
               after.error_code(), Since(t1), refusals);
