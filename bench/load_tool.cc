@@ -193,6 +193,14 @@ armbench::v1::SimulateRequest Arm3(double duration) {
 
 // ---- 1: file handles -------------------------------------------------------------------------
 
+// Reads a Simulate stream to its end; its status.
+grpc::Status ReadToEnd(grpc::ClientReader<armbench::v1::SimulateResponse>& reader) {
+  armbench::v1::SimulateResponse r;
+  while (reader.Read(&r)) {
+  }
+  return reader.Finish();
+}
+
 // Sends `request` (read to its end) until the server admits it or `timeout_s` pass, waiting
 // `retry` between RESOURCE_EXHAUSTED answers, which it counts in `refusals`.
 grpc::Status SimulateUntilAdmitted(ArmBench::Stub& stub,
@@ -202,11 +210,7 @@ grpc::Status SimulateUntilAdmitted(ArmBench::Stub& stub,
   grpc::Status status;
   while (Since(t0) < timeout_s) {
     grpc::ClientContext ctx;
-    auto reader = stub.Simulate(&ctx, request);
-    armbench::v1::SimulateResponse r;
-    while (reader->Read(&r)) {
-    }
-    status = reader->Finish();
+    status = ReadToEnd(*stub.Simulate(&ctx, request));
     if (status.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED) break;
     ++*refusals;
     std::this_thread::sleep_for(retry);
@@ -287,11 +291,7 @@ void Segments(const std::string& binary) {
     auto stub = NewStub(server.address(), true);
     grpc::ClientContext ctx;
     const auto t0 = Clock::now();
-    auto reader = stub->Simulate(&ctx, request);
-    armbench::v1::SimulateResponse r;
-    while (reader->Read(&r)) {
-    }
-    const grpc::Status status = reader->Finish();
+    const grpc::Status status = ReadToEnd(*stub->Simulate(&ctx, request));
     std::printf("    idle server: %s after %.3f s; RSS %.0f MB before, peak %.0f MB\n",
                 status.ok() ? "OK" : ("code " + std::to_string(status.error_code()) + " '" +
                                       status.error_message().substr(0, 100) + "'").c_str(),
@@ -313,11 +313,7 @@ void Segments(const std::string& binary) {
     auto stub = NewStub(server.address(), true);
     grpc::ClientContext ctx;
     const auto t0 = Clock::now();
-    auto reader = stub->Simulate(&ctx, request);
-    armbench::v1::SimulateResponse r;
-    while (reader->Read(&r)) {
-    }
-    const grpc::Status status = reader->Finish();
+    const grpc::Status status = ReadToEnd(*stub->Simulate(&ctx, request));
     std::printf("    worker busy: code %d after %.3f s (rejection latency); RSS %.0f MB before, "
                 "peak %.0f MB\n",
                 status.error_code(), Since(t0), before, server.RssMb("VmHWM:"));
@@ -522,18 +518,8 @@ void SilentControl(const std::string& binary) {
     auto request = Arm3(0.05);
     request.set_summary_only(true);
     int refusals = 0;
-    grpc::Status status;
-    while (Since(t0) < 30) {
-      grpc::ClientContext c;
-      auto reader = other->Simulate(&c, request);
-      armbench::v1::SimulateResponse r;
-      while (reader->Read(&r)) {
-      }
-      status = reader->Finish();
-      if (status.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED) break;
-      ++refusals;
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
+    const grpc::Status status =
+        SimulateUntilAdmitted(*other, request, 30, std::chrono::milliseconds(50), &refusals);
     std::printf("    an ordinary request: code %d after %.2f s (%d RESOURCE_EXHAUSTED retries)\n",
                 status.error_code(), Since(t0), refusals);
   });

@@ -158,7 +158,7 @@ Scenario Panda7Faults() {
   s.scene.dq0 = Eigen::VectorXd::Zero(7);
   RealArmFaults(s, ready, 0.2, 0.05, 5.0);
 
-  // The step-size study (examples/dt_sweep, docs/choices.md): the proposed law diverges at
+  // The step-size study (docs/choices.md): the proposed law diverges at
   // dt = 1e-4 (the light wrist, M⁻¹₇₇ ≈ 200 /kg·m², sees |ħ|·k·dt·M⁻¹ > 2) and completes from
   // 5e-5 down; max_abs_e_tail 0.0222 / 0.0230 / 0.0231 rad at 5e-5 / 2e-5 / 1e-5, so 2e-5 is
   // within 0.2% of the small-step limit. ζ(0) = 5.5 (ħ = −1.3, inside the lobe b = +1 needs):
@@ -177,7 +177,8 @@ Scenario Panda7Faults() {
 // link is a 0.19 kg flange: without the motors' reflected inertia (which URDF cannot express)
 // M⁻¹₆₆ ≈ 7600 /kg·m² at q0, so the discrete loop is stiff: the known-direction laws with k = 100
 // need dt ≤ 2e-6 (they diverge at 1e-5 with k = 20 and at 5e-6 with k = 50), and the proposed
-// law found no dt ≥ 2e-6 that lasts the run (docs/choices.md). A short run keeps the cost down.
+// law dt = 1e-6 (it diverges at 2e-6; bench/urdf.yaml's ur5-proposed case sets it; see
+// docs/choices.md). A short run keeps the cost down.
 Scenario Ur5Faults() {
   Scenario s;
   s.name = "ur5-faults";
