@@ -4,6 +4,11 @@
 //     same run in the sim library alone (goal: ≤ 5% overhead);
 //   - throughput of a sweep on a server with 2 workers against 1 (goal on 2 idle cores: ≥ 1.8×);
 //   - 2 replicas with 1 worker each through round_robin against 1 replica (goal: ≥ 1.8×).
+// The scaling benchmarks also print, per side, the process's CPU per step (cpu_ns_per_step_*)
+// and the cores it kept busy (cores_busy_* = CPU seconds / wall seconds), which split a ratio
+// below 2 into its two causes: more CPU per step with 2 (contention: allocator, shared cache
+// lines, locks) or cores left idle (the pipeline: too few points in flight to cover each
+// point's setup and round trip). Both sides keep 2 calls in flight per worker, the CLI's rule.
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
@@ -53,12 +58,27 @@ std::vector<v1::SweepRun> Runs(const char* preset, int n, double duration) {
   return runs;
 }
 
+// One side of a scaling ratio, summed over the iterations.
+struct Throughput {
+  std::int64_t steps{0};
+  double wall_s{0};
+  double cpu_s{0};  // the whole process's: simulation, server, transport and client
+
+  void Report(benchmark::State& state, const std::string& side) const {
+    state.counters["steps_per_s_" + side] = static_cast<double>(steps) / wall_s;
+    state.counters["cpu_ns_per_step_" + side] = 1e9 * cpu_s / static_cast<double>(steps);
+    state.counters["cores_busy_" + side] = cpu_s / wall_s;
+  }
+  double StepsPerSecond() const { return static_cast<double>(steps) / wall_s; }
+};
+
 // Steps of a sweep over `connection` per wall second; false on an error.
 bool SweepSteps(client::Connection& connection, const std::vector<v1::SweepRun>& runs,
-                int concurrency, std::int64_t* steps, double* seconds) {
+                int concurrency, std::int64_t* steps, double* seconds, double* cpu_seconds = nullptr) {
   client::SweepOptions options;
   options.concurrency = concurrency;
   std::int64_t total = 0;
+  const double cpu_start = bench::ProcessCpuSeconds();
   const auto start = std::chrono::steady_clock::now();
   const absl::Status status =
       client::RunSweep(connection.stub(), runs, options, [&](const v1::SweepResponse& r) {
@@ -66,8 +86,14 @@ bool SweepSteps(client::Connection& connection, const std::vector<v1::SweepRun>&
         return absl::OkStatus();
       });
   *seconds += Seconds(start);
+  if (cpu_seconds != nullptr) *cpu_seconds += bench::ProcessCpuSeconds() - cpu_start;
   *steps += total;
   return status.ok();
+}
+
+bool SweepSteps(client::Connection& connection, const std::vector<v1::SweepRun>& runs,
+                int concurrency, Throughput* side) {
+  return SweepSteps(connection, runs, concurrency, &side->steps, &side->wall_s, &side->cpu_s);
 }
 
 void BM_SweepPointOverhead(benchmark::State& state) {
@@ -106,23 +132,22 @@ void BM_SweepPointOverhead(benchmark::State& state) {
 }
 BENCHMARK(BM_SweepPointOverhead)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
 
-// 8 runs of 0.5 s paper-mimo2 (50,000 steps each) in one study, 2 calls in flight.
+// 8 runs of 0.5 s paper-mimo2 (50,000 steps each) in one study, 2 calls in flight per worker.
 void BM_SweepTwoWorkersAgainstOne(benchmark::State& state) {
   auto one = StartTcpServer(1), two = StartTcpServer(2);
   auto c1 = client::Connection::Open(absl::StrCat("127.0.0.1:", one->port()));
   auto c2 = client::Connection::Open(absl::StrCat("127.0.0.1:", two->port()));
   const std::vector<v1::SweepRun> runs = Runs("paper-mimo2", 8, 0.5);
-  std::int64_t steps1 = 0, steps2 = 0;
-  double s1 = 0, s2 = 0;
+  Throughput w1, w2;
   for (auto _ : state) {
-    if (!SweepSteps(**c1, runs, 2, &steps1, &s1) || !SweepSteps(**c2, runs, 2, &steps2, &s2)) {
+    if (!SweepSteps(**c1, runs, 2, &w1) || !SweepSteps(**c2, runs, 4, &w2)) {
       state.SkipWithError("sweep failed");
       return;
     }
   }
-  state.counters["steps_per_s_1_worker"] = static_cast<double>(steps1) / s1;
-  state.counters["steps_per_s_2_workers"] = static_cast<double>(steps2) / s2;
-  state.counters["ratio"] = (static_cast<double>(steps2) / s2) / (static_cast<double>(steps1) / s1);
+  w1.Report(state, "1_worker");
+  w2.Report(state, "2_workers");
+  state.counters["ratio"] = w2.StepsPerSecond() / w1.StepsPerSecond();
 }
 BENCHMARK(BM_SweepTwoWorkersAgainstOne)->Unit(benchmark::kMillisecond)->Iterations(3);
 
@@ -147,19 +172,21 @@ void BM_LibraryTwoThreadsAgainstOne(benchmark::State& state) {
     for (auto& t : pool) t.join();
     return steps.load();
   };
-  std::int64_t steps1 = 0, steps2 = 0;
-  double s1 = 0, s2 = 0;
+  Throughput t1, t2;
+  const auto measure = [&](Throughput& side, int threads, int runs_each) {
+    const double cpu = bench::ProcessCpuSeconds();
+    const auto start = std::chrono::steady_clock::now();
+    side.steps += run_all(threads, runs_each);
+    side.wall_s += Seconds(start);
+    side.cpu_s += bench::ProcessCpuSeconds() - cpu;
+  };
   for (auto _ : state) {
-    auto start = std::chrono::steady_clock::now();
-    steps1 += run_all(1, 8);
-    s1 += Seconds(start);
-    start = std::chrono::steady_clock::now();
-    steps2 += run_all(2, 4);
-    s2 += Seconds(start);
+    measure(t1, 1, 8);
+    measure(t2, 2, 4);
   }
-  state.counters["steps_per_s_1_thread"] = static_cast<double>(steps1) / s1;
-  state.counters["steps_per_s_2_threads"] = static_cast<double>(steps2) / s2;
-  state.counters["ratio"] = (static_cast<double>(steps2) / s2) / (static_cast<double>(steps1) / s1);
+  t1.Report(state, "1_thread");
+  t2.Report(state, "2_threads");
+  state.counters["ratio"] = t2.StepsPerSecond() / t1.StepsPerSecond();
 }
 BENCHMARK(BM_LibraryTwoThreadsAgainstOne)->Unit(benchmark::kMillisecond)->Iterations(3);
 
@@ -170,18 +197,16 @@ void BM_SweepTwoReplicasAgainstOne(benchmark::State& state) {
   auto pair = client::Connection::Open(
       absl::StrCat("127.0.0.1:", a->port(), ",127.0.0.1:", b->port()));
   const std::vector<v1::SweepRun> runs = Runs("paper-mimo2", 8, 0.5);
-  std::int64_t steps1 = 0, steps2 = 0;
-  double s1 = 0, s2 = 0;
+  Throughput r1, r2;
   for (auto _ : state) {
-    if (!SweepSteps(**single, runs, 2, &steps1, &s1) ||
-        !SweepSteps(**pair, runs, 4, &steps2, &s2)) {
+    if (!SweepSteps(**single, runs, 2, &r1) || !SweepSteps(**pair, runs, 4, &r2)) {
       state.SkipWithError("sweep failed");
       return;
     }
   }
-  state.counters["steps_per_s_1_replica"] = static_cast<double>(steps1) / s1;
-  state.counters["steps_per_s_2_replicas"] = static_cast<double>(steps2) / s2;
-  state.counters["ratio"] = (static_cast<double>(steps2) / s2) / (static_cast<double>(steps1) / s1);
+  r1.Report(state, "1_replica");
+  r2.Report(state, "2_replicas");
+  state.counters["ratio"] = r2.StepsPerSecond() / r1.StepsPerSecond();
 }
 BENCHMARK(BM_SweepTwoReplicasAgainstOne)->Unit(benchmark::kMillisecond)->Iterations(3);
 

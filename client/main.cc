@@ -194,8 +194,8 @@ int Main(int argc, char** argv) {
                     "monte_carlo.samples=10, axes.0.values=[1,2]); repeatable")
       ->allow_extra_args(false);
   study->add_option("--parallel", study_options.parallel,
-                    "Sweep calls in flight (default: 2 per replica of --server, or the cores "
-                    "in-process)")
+                    "Sweep calls in flight (default: 4 per replica of --server, or 2 per core "
+                    "in-process: a worker's next point waits queued while its last one ends)")
       ->check(CLI::PositiveNumber);
   study->add_option("--runs-per-call", study_options.runs_per_call, "runs per Sweep call")
       ->check(CLI::PositiveNumber);

@@ -26,12 +26,17 @@ using server::MessageToJson;
 using server::MessageToYaml;
 namespace {
 
+// Calls in flight: two per worker. A worker is idle while its next point is resolved, built
+// (the pre-run checks) and answered, unless another point already waits in the server's queue;
+// with one call per worker, 2 workers gave 1.5–1.66× one worker's throughput. A remote server's
+// worker count is not known here: 4 per replica feeds a 2-core replica (default --workers =
+// cores). Points beyond the workers wait in the server's queue (--max-queue, default 16).
 int DefaultParallel(const Connection& connection) {
   if (connection.target() == "in-process") {
-    return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    return static_cast<int>(2 * std::max(1u, std::thread::hardware_concurrency()));
   }
   const auto replicas = std::count(connection.target().begin(), connection.target().end(), ',') + 1;
-  return static_cast<int>(2 * replicas);
+  return static_cast<int>(4 * replicas);
 }
 
 }  // namespace

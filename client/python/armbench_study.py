@@ -28,6 +28,7 @@ import grpc
 from google.protobuf import json_format
 from armbench.v1 import armbench_pb2 as pb
 from armbench.v1 import armbench_pb2_grpc as rpc
+from armbench.client import channel_credentials
 
 ROUND_ROBIN = json.dumps({"loadBalancingConfig": [{"round_robin": {}}]})
 
@@ -63,14 +64,20 @@ def channel_target(servers):
     return ("ipv4:" if versions == {4} else "ipv6:") + ",".join(entries)
 
 
-def open_channel(servers):
-    """A channel whose calls go round_robin over the servers' addresses."""
-    return grpc.insecure_channel(channel_target(servers), options=[
+def open_channel(servers, tls_ca=None, tls_cert=None, tls_key=None):
+    """A channel whose calls go round_robin over the servers' addresses: plaintext, or TLS when
+    any of `tls_ca`, `tls_cert`, `tls_key` is given (armbench.client.channel_credentials, as the
+    CLI's --tls-ca/--tls-cert/--tls-key)."""
+    options = [
         ("grpc.service_config", ROUND_ROBIN),
         ("grpc.keepalive_time_ms", 10000),
         ("grpc.keepalive_timeout_ms", 5000),
         ("grpc.max_receive_message_length", 64 << 20),
-    ])
+    ]
+    if tls_ca is None and tls_cert is None and tls_key is None:
+        return grpc.insecure_channel(channel_target(servers), options=options)
+    return grpc.secure_channel(channel_target(servers),
+                               channel_credentials(tls_ca, tls_cert, tls_key), options=options)
 
 
 def sweep_call(stub, runs):
@@ -132,19 +139,24 @@ def _read_jsonl(path, message_type):
     return out
 
 
-def study(spec, out_dir, server, sets=(), armbench="armbench", concurrency=None):
+def study(spec, out_dir, server, sets=(), armbench="armbench", concurrency=None,
+          tls_ca=None, tls_cert=None, tls_key=None):
     """Runs the study file `spec` into `out_dir` over `server` (see the module doc). Returns
-    summary.json as a dict. Resumes: runs already in out_dir/results.jsonl are not run again."""
+    summary.json as a dict. Resumes: runs already in out_dir/results.jsonl are not run again.
+    `concurrency`: Sweep calls in flight, by default 4 per server (the CLI's --parallel rule).
+    `tls_*`: as open_channel, passed to the CLI as its --tls-* flags too."""
     set_args = [arg for s in sets for arg in ("--set", s)]
-    cli = [armbench, "--server", server, "study", spec, "--out", out_dir, *set_args]
+    tls_args = [arg for flag, path in (("--tls-ca", tls_ca), ("--tls-cert", tls_cert),
+                                       ("--tls-key", tls_key)) if path for arg in (flag, path)]
+    cli = [armbench, "--server", server, *tls_args, "study", spec, "--out", out_dir, *set_args]
     subprocess.run(cli + ["--plan"], check=True, stdout=subprocess.DEVNULL)
     plan = _read_jsonl(os.path.join(out_dir, "plan.jsonl"), pb.SweepRun)
     results_path = os.path.join(out_dir, "results.jsonl")
     done = {r.key for r in _read_jsonl(results_path, pb.SweepResponse)}
     todo = [run for run in plan if run.key not in done]
     if concurrency is None:
-        concurrency = 2 * len([s for s in server.split(",") if s.strip()])
-    with open_channel(server) as channel, open(results_path, "a", encoding="utf-8") as out:
+        concurrency = 4 * len([s for s in server.split(",") if s.strip()])
+    with open_channel(server, tls_ca, tls_cert, tls_key) as channel, open(results_path, "a", encoding="utf-8") as out:
         for response in sweep(channel, todo, concurrency=concurrency):
             out.write(json_format.MessageToJson(response, indent=None,
                                                 preserving_proto_field_name=True) + "\n")

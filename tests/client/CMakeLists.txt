@@ -43,7 +43,7 @@ set_tests_properties(client.python_study PROPERTIES
 # The Python module over mutual TLS (certificates made by the openssl CLI at test time).
 add_test(NAME client.python_tls
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_tls_test.py
-          $<TARGET_FILE:armbench-server>)
+          $<TARGET_FILE:armbench-server> $<TARGET_FILE:armbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(client.python_tls PROPERTIES
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
   TIMEOUT 180)

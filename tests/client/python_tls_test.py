@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The Python module (client/python/armbench) over mutual TLS against a real armbench-server on a
 free loopback port, with certificates made here by the openssl CLI: with the client certificate
-the run completes; without it, or in plaintext, the server refuses the client."""
+the run completes; without it, or in plaintext, the server refuses the client. armbench_study's
+study() over the same mutual TLS (its channel and the CLI it calls)."""
 import os
 import re
 import subprocess
@@ -11,6 +12,9 @@ import tempfile
 import armbench
 
 server_binary = sys.argv[1]
+armbench_binary, source_dir = sys.argv[2], sys.argv[3]
+sys.path.insert(0, os.path.join(source_dir, "client", "python"))
+import armbench_study  # noqa: E402
 
 
 def make_certs(d):
@@ -56,6 +60,22 @@ with tempfile.TemporaryDirectory(prefix="armbench-pytls-") as d:
         assert run.reason == "completed", run.reason
         assert run.signals["q"].shape == (100, 3), run.signals["q"].shape
 
+        # A study over the same mutual TLS: its Sweep calls and the CLI's plan and outputs.
+        tls = dict(tls_ca=path("ca.pem"), tls_cert=path("client.pem"), tls_key=path("client.key"))
+        with tempfile.TemporaryDirectory(prefix="armbench-pytls-study-") as out:
+            summary = armbench_study.study(
+                os.path.join(source_dir, "studies", "arm3-k-sweep.yaml"), out, target,
+                sets=["base.options.duration=0.05", "axes.0.logspace.count=2"],
+                armbench=armbench_binary, **tls)
+            assert summary["runs"] == 6 and summary["finished"] == 6, summary
+        try:
+            armbench_study.study(os.path.join(source_dir, "studies", "arm3-k-sweep.yaml"),
+                                 d, target, sets=["base.options.duration=0.05"],
+                                 armbench=armbench_binary)
+            raise AssertionError("a plaintext study was not refused")
+        except subprocess.CalledProcessError:
+            pass  # the CLI's plan already fails: the server refuses plaintext
+
         def refused(**tls):
             try:
                 with armbench.Client(target, **tls) as client:
@@ -79,4 +99,4 @@ with tempfile.TemporaryDirectory(prefix="armbench-pytls-") as d:
     finally:
         server.terminate()
         server.wait(timeout=30)
-print("6 passed, 0 failed")
+print("8 passed, 0 failed")

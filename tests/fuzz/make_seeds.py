@@ -73,6 +73,13 @@ small = {
     "fault-expression.txtpb": 'preset: "paper-arm3"\noptions { duration: 0.01 }\n'
                               'faults { actuators { segments { t_start: 0 rho: "0.5+0.1*sin(t)" epsilon: "0.2*q1" } } }\n',
     "empty.txtpb": "",
+    # The request's own `set` entries (server/overrides.h), applied and bounded by the server.
+    "set-entries.txtpb": 'preset: "paper-arm3"\noptions { duration: 0.01 }\ncontroller { proposed {} }\n'
+                         'set: "controller.proposed.k=50"\nset: "faults.polarity=negative"\n'
+                         'set: "faults.actuators[0].segments[1].t_start=0.005"\n',
+    "compare-set-entries.txtpb": 'compare\npreset: "paper-mimo2"\nruns { controller { proposed {} } }\n'
+                                 'runs { controller { pd {} } }\nset: "options.duration=0.01"\n'
+                                 'set: "controller.pd.kp=100"\n',
 }
 for name, text in small.items():
     write("request", name, text)
@@ -82,6 +89,9 @@ base = cli("show-preset", "paper-arm3")
 for i, flag in enumerate(sets):
     write("scenario_file", f"set-{i}.yaml", flag + "\n" + base)
 write("scenario_file", "minimal.yaml", "\npreset: paper-arm3\noptions: {duration: 0.5}\n")
+# A file's own `set:` list (the request's field), beside a --set flag.
+write("scenario_file", "set-list.yaml", "options.duration=0.2\npreset: paper-arm3\n"
+      "set:\n  - controller.proposed.k=50\n  - faults.polarity=negative\n")
 
 # Dictionaries: every field name (text format "name:" / "name {", YAML "name:"), enum value.
 names, values = set(), set()

@@ -1,7 +1,7 @@
 // libFuzzer target: bytes → a v1.SimulateRequest or v1.CompareRequest (protobuf text format;
 // a first line "compare" selects CompareRequest) → the server's resolution and validation
-// (ApplySets for the request's `set` entries, ResolveScenario, ApplyController, the admission
-// limits, sim::Simulation::Create) → a few
+// (the request's size bounds, its `set` entries applied and bounded again, ResolveScenario,
+// ApplyController, the run's cost limits, sim::Simulation::Create) → a few
 // control periods of the closed loop. Every input must end in a clean error or a bounded run:
 // ASan/UBSan reports, aborts, hangs (-timeout) and runaway memory (-rss_limit_mb) are findings.
 //
@@ -20,6 +20,7 @@
 #include "base/field_path.h"
 #include "server/options.h"
 #include "server/overrides.h"
+#include "server/request_limits.h"
 #include "server/translate.h"
 #include "sim/simulation.h"
 
@@ -27,24 +28,22 @@ namespace {
 
 using armbench::server::ResolvedRun;
 
-// The server's admission with its default limits (Service::MakeJob), so that what the fuzzer
-// builds is what a default server would build.
-bool Admitted(const armbench::scenes::Scenario& s) {
-  static const armbench::server::ServerOptions limits;
-  if (s.scene.kind == armbench::scenes::SceneKind::kArm &&
-      static_cast<int>(s.scene.arm.links.size()) > limits.max_joints) {
-    return false;
-  }
-  const auto& o = s.options;
-  if (std::isfinite(o.duration) && o.duration > limits.max_duration) return false;
-  const double steps = o.duration / o.dt;
-  return !(std::isfinite(steps) && o.dt > 0 && steps > static_cast<double>(limits.max_steps));
+// A default server's options and the request limits they imply: the fuzzer applies the
+// server's own checks (server/request_limits.h), not a copy of them, so what it builds is what a
+// default server would admit and build.
+const armbench::server::ServerOptions& DefaultOptions() {
+  static const armbench::server::ServerOptions options;
+  return options;
+}
+const armbench::server::RequestLimits& DefaultLimits() {
+  static const auto limits = armbench::server::RequestLimits::FromOptions(DefaultOptions());
+  return limits;
 }
 
 // Builds the run and steps it a little: `cancelled` is polled every 8 physics steps, and asks
 // to stop at its fourth poll.
 void BuildAndStep(const armbench::scenes::Scenario& scenario) {
-  if (!Admitted(scenario)) return;
+  if (!armbench::server::CheckRunCost(scenario, DefaultOptions()).ok()) return;
   auto simulation = armbench::sim::Simulation::Create(scenario);
   if (!simulation.ok()) return;
   int polls = 0;
@@ -58,8 +57,11 @@ absl::StatusOr<ResolvedRun> Resolve(const Request& r) {
                                            r.options());
 }
 
-void Simulate(armbench::v1::SimulateRequest& request) {
-  if (!armbench::server::ApplySets(&request).ok()) return;  // as Service::Simulate
+void Simulate(const armbench::v1::SimulateRequest& given) {
+  armbench::v1::SimulateRequest scratch;  // as Service::Simulate: bounded, `set` applied, bounded
+  auto with_sets = armbench::server::WithSetsApplied(given, DefaultLimits(), &scratch);
+  if (!with_sets.ok()) return;
+  const armbench::v1::SimulateRequest& request = **with_sets;
   auto run = Resolve(request);
   if (!run.ok()) return;
   const auto path = armbench::base::FieldPath().Field("controller");
@@ -67,10 +69,12 @@ void Simulate(armbench::v1::SimulateRequest& request) {
   BuildAndStep(run->scenario);
 }
 
-void Compare(armbench::v1::CompareRequest& request) {
-  static const armbench::server::ServerOptions limits;
-  if (!armbench::server::ApplySets(&request).ok()) return;  // as Service::Compare
-  if (request.runs_size() == 0 || request.runs_size() > limits.max_compare_runs) return;
+void Compare(const armbench::v1::CompareRequest& given) {
+  armbench::v1::CompareRequest scratch;  // as Service::Compare
+  auto with_sets = armbench::server::WithSetsApplied(given, DefaultLimits(), &scratch);
+  if (!with_sets.ok()) return;
+  const armbench::v1::CompareRequest& request = **with_sets;
+  if (request.runs_size() == 0) return;
   auto base = Resolve(request);
   if (!base.ok()) return;
   for (const armbench::v1::ComparedRun& compared : request.runs()) {

@@ -41,3 +41,7 @@ options:
   chunk_samples: 1000
   max_joint_velocity: 1000
   settle_band: 0.01
+  controllability:
+    alpha: ALPHA_KIND_MATRIX
+    alpha_entries: [1+0.1*sin(t), 0.1*sin(q1), 0.1*sin(q1), 0.4+0.1*cos(t)]
+  confirm_divergence: false

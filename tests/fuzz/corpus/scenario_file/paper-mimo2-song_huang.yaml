@@ -13,7 +13,7 @@ controller:
     lambda1: 10
     sigma2: 0.1
     theta_hat0: 0
-    nu: {kind: NU_KIND_CONSTANT, nu0: 0.5, c: 0.5}
+    nu: {kind: NU_KIND_CONSTANT, nu0: 0.5}
     core: {kind: CORE_FUNCTION_KIND_MIMO, include_s_term: false}
 faults:
   polarity: POLARITY_POSITIVE
@@ -38,3 +38,7 @@ options:
   chunk_samples: 1000
   max_joint_velocity: 1000
   settle_band: 0.01
+  controllability:
+    alpha: ALPHA_KIND_MATRIX
+    alpha_entries: [1+0.1*sin(t), 0.1*sin(q1), 0.1*sin(q1), 0.4+0.1*cos(t)]
+  confirm_divergence: false

@@ -24,6 +24,7 @@ scene:
     base_position: {}
     base_orientation: {w: 1}
     gravity: {y: -9.81}
+    saturate_at_effort_limits: false
   q0: [0.5, 0.1, 0.12]
   dq0: [0, 0, 0]
 controller:
@@ -64,3 +65,7 @@ options:
   chunk_samples: 1000
   max_joint_velocity: 1000
   settle_band: 0.01
+  controllability:
+    alpha: ALPHA_KIND_MATRIX
+    alpha_entries: [0.6+0.05*sin(t), 0.01*sin(q1), 0, 0.01*sin(q1), 0.2+0.05*cos(t), 0.01*sin(q2), 0, 0.01*sin(q2), 0.2-0.05*tanh(t)]
+  confirm_divergence: false
