@@ -3,17 +3,23 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
+# One clang-14 build serves the sanitizer pass and the fuzzers: every target with ASan + UBSan
+# (asserts on: -O1, no NDEBUG) and libFuzzer's coverage instrumentation, the fuzz targets linked
+# with libFuzzer's main. One build instead of two is what keeps CI under 30 minutes on 2 cores.
 SANITIZE_BUILD ?= build-sanitize
+# lld links the large instrumented test executables several times faster than ld.bfd.
+SANITIZE_FLAGS = -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=Debug \
+  -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" -DARMBENCH_SANITIZE=ON -DARMBENCH_FUZZ=ON \
+  -DCMAKE_EXE_LINKER_FLAGS=-fuse-ld=lld
 # Every sanitizer report fails its test: ASan reports and leaks abort, UBSan halts with a stack.
 SANITIZE_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1:$(ASAN_OPTIONS) \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:$(UBSAN_OPTIONS) \
   LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp:print_suppressions=0:$(LSAN_OPTIONS)
 
-FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS = request scenario_file
 
-.PHONY: deps configure build test test-sanitize fuzz bench demo clean
+.PHONY: deps configure build test sanitize-build test-sanitize fuzz bench demo clean
 
 deps:
 	@missing=$$(grep -v '^#' packages.txt | while read -r p; do \
@@ -34,33 +40,32 @@ build: configure
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --repeat until-pass:2
 
-# Every test again, built with ASan + UBSan and asserts on (-O1, no NDEBUG), in build-sanitize/.
-# Not repeated here: the ctests labelled paper (client.paper_suite and client.urdf_suite,
-# bench/paper.yaml and bench/urdf.yaml through the CLI: their 20 s runs are the slowest thing
-# under ASan), whose code paths the sim paper tests (PaperArm3.*, PaperMimo2.*), the URDF arm
-# tests (tests/scenes/urdf_arm_test.cc) and the CLI's own tests run under ASan too.
-test-sanitize: deps
-	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
-	  -DARMBENCH_SANITIZE=ON
+sanitize-build: deps
+	cmake -S . -B $(SANITIZE_BUILD) $(SANITIZE_FLAGS)
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
+
+# Every test again under ASan + UBSan, in build-sanitize/. Not repeated here: the ctests
+# labelled paper (client.paper_suite and client.urdf_suite, bench/paper.yaml and bench/urdf.yaml
+# through the CLI: their 20 s runs are the slowest thing under ASan), whose code paths the sim
+# paper tests (PaperArm3.*, PaperMimo2.*), the URDF arm tests (tests/scenes/urdf_arm_test.cc) and
+# the CLI's own tests run under ASan too.
+test-sanitize: sanitize-build
 	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) -LE paper
 
-# The libFuzzer targets (tests/fuzz/), built with clang-14 in build-fuzz/, each run for
-# FUZZ_SECONDS on its committed corpus (tests/fuzz/corpus/<target>/; what it finds new goes to
-# build-fuzz/corpus/). A crash, a UB or ASan report, a hang (> 10 s) or > 2 GB fails, leaving
-# the input in build-fuzz/artifacts/<target>/: add it to the corpus and a regression test.
-fuzz: deps
-	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=Debug \
-	  -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" -DARMBENCH_FUZZ=ON
-	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target $(FUZZ_TARGETS:%=armbench_%_fuzzer)
+# The libFuzzer targets (tests/fuzz/) of the same build, each run for FUZZ_SECONDS on its
+# committed corpus (tests/fuzz/corpus/<target>/; what it finds new goes to
+# build-sanitize/corpus/). A crash, a UB or ASan report, a hang (> 10 s) or > 2 GB fails,
+# leaving the input in build-sanitize/artifacts/<target>/: add it to the corpus and a
+# regression test.
+fuzz: sanitize-build
 	@for t in $(FUZZ_TARGETS); do \
-	  mkdir -p $(FUZZ_BUILD)/corpus/$$t $(FUZZ_BUILD)/artifacts/$$t; \
+	  mkdir -p $(SANITIZE_BUILD)/corpus/$$t $(SANITIZE_BUILD)/artifacts/$$t; \
 	  echo "fuzzing $$t for $(FUZZ_SECONDS) s"; \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  $(FUZZ_BUILD)/tests/fuzz/armbench_$${t}_fuzzer -max_total_time=$(FUZZ_SECONDS) -timeout=10 \
+	  $(SANITIZE_BUILD)/tests/fuzz/armbench_$${t}_fuzzer -max_total_time=$(FUZZ_SECONDS) -timeout=10 \
 	    -rss_limit_mb=2048 -print_final_stats=1 -dict=tests/fuzz/$$t.dict \
-	    -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$t/ $(FUZZ_BUILD)/corpus/$$t tests/fuzz/corpus/$$t \
-	    || { echo "fuzz target $$t failed: its input is in $(FUZZ_BUILD)/artifacts/$$t/"; exit 1; }; \
+	    -artifact_prefix=$(SANITIZE_BUILD)/artifacts/$$t/ $(SANITIZE_BUILD)/corpus/$$t tests/fuzz/corpus/$$t \
+	    || { echo "fuzz target $$t failed: its input is in $(SANITIZE_BUILD)/artifacts/$$t/"; exit 1; }; \
 	done
 
 bench: build
@@ -76,4 +81,4 @@ demo: build
 	  --controllers proposed,proposed_known,song_huang --out out/paper-mimo2-reversed
 
 clean:
-	rm -rf $(BUILD) $(SANITIZE_BUILD) $(FUZZ_BUILD)
+	rm -rf $(BUILD) $(SANITIZE_BUILD)

@@ -3,7 +3,9 @@
 #include <malloc.h>
 #include <sys/resource.h>
 
+#include <fcntl.h>
 #include <pthread.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <condition_variable>
@@ -169,6 +171,12 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
+  // Two descriptors held back for the exit path of a process that ran out of them (the
+  // listener's EMFILE): its log line, the drain and the runtime's own checks (a sanitizer's
+  // memory probe opens a pipe) get descriptors again once these are closed.
+  int reserved_fds[2] = {open("/dev/null", O_RDONLY | O_CLOEXEC),
+                         open("/dev/null", O_RDONLY | O_CLOEXEC)};
+
   // Stops main(): a signal (exit 0 after draining) or the listener's failure (exit 75).
   std::mutex stop_mu;
   std::condition_variable stop_cv;
@@ -201,6 +209,10 @@ int main(int argc, char** argv) {
     // gRPC 1.51 stops accepting on a listener after an accept4 error (EMFILE: out of file
     // handles) and never resumes, while the process stays alive: exit non-zero so that the
     // supervisor restarts the server, after the running streams had their grace period.
+    for (int& fd : reserved_fds) {
+      if (fd >= 0) close(fd);
+      fd = -1;
+    }
     spdlog::critical("the listener stopped accepting connections ({}); gRPC does not recover "
                      "from this: draining, then exiting with status {} to be restarted",
                      listener_failure, armbench::server::kExitListenerFailed);

@@ -10,7 +10,7 @@
 
 namespace armbench::sim {
 
-std::vector<std::pair<std::string_view, std::optional<double>>> Metrics::Named() const {
+std::vector<std::pair<std::string_view, std::optional<double>>> Metrics::Named() const& {
   std::vector<std::pair<std::string_view, std::optional<double>>> named;
   named.reserve(std::size(kMetricTable) + states.size());
   for (const MetricSpec& spec : kMetricTable) named.emplace_back(spec.name, this->*spec.value);

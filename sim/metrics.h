@@ -51,8 +51,10 @@ struct Metrics {
   /// each, as RunMetrics() lists them).
   std::vector<std::pair<std::string, std::optional<double>>> states;
 
-  /// Every metric by its API name: kMetricTable's order, then `states`.
-  std::vector<std::pair<std::string_view, std::optional<double>>> Named() const;
+  /// Every metric by its API name: kMetricTable's order, then `states`. The names view `states`:
+  /// not callable on a temporary, whose names would dangle (found by the sanitizer pass).
+  std::vector<std::pair<std::string_view, std::optional<double>>> Named() const&;
+  std::vector<std::pair<std::string_view, std::optional<double>>> Named() const&& = delete;
   /// The metric called `name`; nullopt when undefined or unknown.
   std::optional<double> Find(std::string_view name) const;
 };

@@ -74,7 +74,8 @@ absl::Status ValidateBracket(const StabilityBracket& b, const scenes::Scenario& 
   }
   // The study's runs measure tracking (no controllability): a metric of sim/metrics.h.
   bool known = false;
-  for (const auto& [name, value] : Metrics{}.Named()) {
+  const Metrics no_run;  // outlives the names it lends
+  for (const auto& [name, value] : no_run.Named()) {
     known = known || (name == b.metric && !IsControllabilityMetric(name));
   }
   if (!known) {

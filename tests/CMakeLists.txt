@@ -6,7 +6,18 @@ function(armbench_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock armbench::warnings)
   set_target_properties(${name} PROPERTIES UNITY_BUILD ON)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(ARMBENCH_SANITIZE)
+    # The sanitizer pass runs each executable whole, in two shards (GoogleTest's own sharding),
+    # not one process per test: under ASan a process costs about 0.3 s to start and to
+    # leak-check at exit, paid 550 times. The build does not run the binaries to list them.
+    foreach(shard 0 1)
+      add_test(NAME ${name}.shard${shard} COMMAND ${name})
+      set_tests_properties(${name}.shard${shard} PROPERTIES
+        ENVIRONMENT "GTEST_TOTAL_SHARDS=2;GTEST_SHARD_INDEX=${shard}" TIMEOUT 1500)
+    endforeach()
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 add_subdirectory(base)

@@ -1,5 +1,5 @@
 # libFuzzer targets. `make fuzz` builds them with clang-14 and ARMBENCH_FUZZ=ON
-# (-fsanitize=fuzzer,address,undefined) into build-fuzz/ and runs each for a bounded time on its
+# (-fsanitize=fuzzer,address,undefined) into build-sanitize/ (the sanitizer pass's build) and runs each for a bounded time on its
 # corpus (corpus/<target>/). In every other build the same sources link replay_main.cc instead,
 # and the ctest fuzz.<target>_corpus replays the committed corpus once.
 function(armbench_fuzzer name)

@@ -5,8 +5,8 @@
 // control periods of the closed loop. Every input must end in a clean error or a bounded run:
 // ASan/UBSan reports, aborts, hangs (-timeout) and runaway memory (-rss_limit_mb) are findings.
 //
-//   make fuzz                                   # builds build-fuzz/, runs each target 60 s
-//   build-fuzz/tests/fuzz/armbench_request_fuzzer tests/fuzz/corpus/request   # by hand
+//   make fuzz                                   # builds build-sanitize/, runs each target 60 s
+//   build-sanitize/tests/fuzz/armbench_request_fuzzer tests/fuzz/corpus/request   # by hand
 
 #include <google/protobuf/text_format.h>
 

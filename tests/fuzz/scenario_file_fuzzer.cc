@@ -4,7 +4,7 @@
 // turned into a v1.SimulateRequest (YamlToMessage: field paths, enums, integer ranges); a request
 // that parses is written back as YAML and must parse again to the same request.
 //
-//   build-fuzz/tests/fuzz/armbench_scenario_file_fuzzer tests/fuzz/corpus/scenario_file
+//   build-sanitize/tests/fuzz/armbench_scenario_file_fuzzer tests/fuzz/corpus/scenario_file
 
 #include <google/protobuf/util/field_comparator.h>
 #include <google/protobuf/util/message_differencer.h>

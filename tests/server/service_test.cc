@@ -177,7 +177,8 @@ TEST_F(ServiceTest, HeaderDescribesTheResolvedRun) {
   EXPECT_EQ(h.metrics(0).name(), "rms_e");
   EXPECT_EQ(h.metrics(0).unit(), "rad");
   EXPECT_TRUE(h.metrics(0).lower_is_better());
-  for (const auto& [name, value] : streamed.run.summary.metrics()) {
+  for (const auto& entry : streamed.run.summary.metrics()) {
+    const std::string& name = entry.first;  // (clang 14 cannot capture a structured binding)
     EXPECT_TRUE(std::any_of(h.metrics().begin(), h.metrics().end(),
                             [&](const v1::MetricInfo& m) { return m.name() == name; }))
         << name;

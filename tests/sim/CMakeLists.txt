@@ -10,6 +10,11 @@ armbench_test(armbench_sim_test
     stability_test.cc
   LIBS armbench::sim)
 target_compile_definitions(armbench_sim_test PRIVATE ARMBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(ARMBENCH_SANITIZE)
+  # allocation_test.cc must not interpose malloc under ASan. GCC says so with
+  # __SANITIZE_ADDRESS__, clang 14 does not.
+  target_compile_definitions(armbench_sim_test PRIVATE ARMBENCH_SANITIZE=1)
+endif()
 
 # The paper's claims, reproduced from the presets (slower: full 20 s runs).
 armbench_test(armbench_paper_test

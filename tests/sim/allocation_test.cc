@@ -11,10 +11,10 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(ARMBENCH_SANITIZE) || defined(__SANITIZE_ADDRESS__)
 // Under ASan (make test-sanitize) malloc is ASan's own: interposing it would hand ASan pointers
-// it never allocated, and its allocation hook is not called for every allocation in GCC 12's
-// runtime. The counting tests skip there; make test runs them.
+// it never allocated (clang's runtime fails its start-up check), and its allocation hook is not
+// called for every allocation in GCC 12's runtime. The counting tests skip there; make test runs them.
 constexpr bool kCounting = false;
 #else
 // Interpose glibc's allocator: counts operator new, Eigen's aligned_malloc and everything else.

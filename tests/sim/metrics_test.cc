@@ -142,7 +142,8 @@ TEST(RunMetrics, ListsTheTableThenTheStateMetricsInNamedOrderWithThePlantsUnits)
   const double states[] = {1, 2};
   acc.Add(0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), true,
           states);
-  const auto named = acc.Finish(0.1).Named();
+  const Metrics metrics = acc.Finish(0.1);
+  const auto named = metrics.Named();  // views into `metrics`: it must outlive them
   ASSERT_EQ(infos.size(), named.size());
   for (std::size_t i = 0; i < infos.size(); ++i) EXPECT_EQ(infos[i].name, named[i].first);
   ASSERT_EQ(infos.size(), std::size(kMetricTable) + 4);
