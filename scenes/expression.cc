@@ -1,6 +1,7 @@
 #include "scenes/expression.h"
 
 #include <muParser.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cassert>
@@ -76,7 +77,40 @@ std::string Excerpt(std::string_view text, std::size_t limit) {
 constexpr std::size_t kQuotedChars = 80;     // of the expression text
 constexpr std::size_t kMessageChars = 200;   // of muparser's message (it may quote a token)
 
+// Values per bulk call: the twin's arrays (t, and q, q̇ for an expression of the state).
+constexpr int kBulkBlock = 8192;
+
+// muparser is built with OpenMP here (Debian's libmuparser links libgomp): its bulk mode runs
+// a parallel loop on omp_get_max_threads() threads. A run is one thread of the server's worker
+// pool (and of a benchmark measuring one core): the bulk loop stays on the calling thread.
+class CallingThreadOnly {
+ public:
+  CallingThreadOnly() : before_(omp_get_max_threads()) { omp_set_num_threads(1); }
+  ~CallingThreadOnly() { omp_set_num_threads(before_); }
+  CallingThreadOnly(const CallingThreadOnly&) = delete;
+  CallingThreadOnly& operator=(const CallingThreadOnly&) = delete;
+
+ private:
+  int before_;
+};
+
 }  // namespace
+
+// A second parser of an expression's text whose variables are arrays of kBulkBlock values (bulk
+// mode reads variable v of value i at &v + i).
+struct BulkTwin {
+  // The state's arrays only for an expression that reads it (others bind q_i, q̇_i to one
+  // unused value each: muparser never reads them).
+  BulkTwin(int m, bool state)
+      : t(kBulkBlock, 0.0),
+        q(static_cast<std::size_t>(m), std::vector<double>(state ? kBulkBlock : 1, 0.0)),
+        dq(static_cast<std::size_t>(m), std::vector<double>(state ? kBulkBlock : 1, 0.0)) {}
+  mu::Parser parser;
+  // Bound by address: never resized.
+  std::vector<double> t;
+  std::vector<std::vector<double>> q, dq;
+};
+
 }  // namespace expression_internal
 
 struct ExpressionContext::Impl {
@@ -88,7 +122,10 @@ struct ExpressionContext::Impl {
   std::vector<double> q, dq;
   // One parser per expression; unique_ptr so a parser never moves (its bytecode points into it).
   std::vector<std::unique_ptr<mu::Parser>> parsers;
-  std::vector<bool> uses_time;  // per parser: the expression reads t
+  std::vector<bool> uses_time;   // per parser: the expression reads t
+  std::vector<bool> uses_state;  // per parser: the expression reads some q_i or q̇_i
+  std::vector<std::string> texts;  // per parser: its text (a bulk twin compiles it again)
+  std::vector<std::unique_ptr<expression_internal::BulkTwin>> twins;  // made on first use
 };
 
 ExpressionContext::ExpressionContext(int m) : impl_(std::make_unique<Impl>(m < 0 ? 0 : m)) {}
@@ -125,6 +162,7 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
   }
   auto parser = std::make_unique<mu::Parser>();
   bool uses_time = false;
+  bool uses_state = false;
   try {
     parser->DefineVar("t", &impl_->t);
     for (int i = 0; i < impl_->m; ++i) {
@@ -136,6 +174,7 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
     // so an unknown name is reported as such rather than as muparser's "Unexpected token".
     const mu::varmap_type used = parser->GetUsedVar();
     uses_time = used.count("t") > 0;
+    uses_state = used.size() > (uses_time ? 1u : 0u);
     for (const auto& [name, address] : used) {
       if (address == nullptr && expression_internal::LooksNumeric(name)) {
         const std::string quoted = Excerpt(name, expression_internal::kQuotedChars);
@@ -176,12 +215,73 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
   }
   impl_->parsers.push_back(std::move(parser));
   impl_->uses_time.push_back(uses_time);
+  impl_->uses_state.push_back(uses_state);
+  impl_->texts.emplace_back(text_in);
+  impl_->twins.emplace_back();
   return static_cast<int>(impl_->parsers.size()) - 1;
 }
 
 bool ExpressionContext::UsesTime(int index) const {
   return index >= 0 && static_cast<std::size_t>(index) < impl_->uses_time.size() &&
          impl_->uses_time[static_cast<std::size_t>(index)];
+}
+
+bool ExpressionContext::UsesState(int index) const {
+  return index >= 0 && static_cast<std::size_t>(index) < impl_->uses_state.size() &&
+         impl_->uses_state[static_cast<std::size_t>(index)];
+}
+
+const std::string& ExpressionContext::Text(int index) const {
+  static const std::string* const kNone = new std::string();
+  if (index < 0 || static_cast<std::size_t>(index) >= impl_->texts.size()) return *kNone;
+  return impl_->texts[static_cast<std::size_t>(index)];
+}
+
+void ExpressionContext::EvaluateAtTimes(int index, std::span<const double> times,
+                                        const Eigen::Ref<const Eigen::VectorXd>& q,
+                                        const Eigen::Ref<const Eigen::VectorXd>& dq,
+                                        std::span<double> out) {
+  using expression_internal::kBulkBlock;
+  assert(out.size() == times.size());
+  assert(q.size() == impl_->m && dq.size() == impl_->m);
+  const auto nan = std::numeric_limits<double>::quiet_NaN();
+  if (index < 0 || static_cast<std::size_t>(index) >= impl_->parsers.size()) {
+    std::fill(out.begin(), out.end(), nan);
+    return;
+  }
+  const auto k = static_cast<std::size_t>(index);
+  auto& twin = impl_->twins[k];
+  const int m = impl_->m;
+  const bool state = impl_->uses_state[k];
+  try {
+    if (twin == nullptr) {
+      auto made = std::make_unique<expression_internal::BulkTwin>(m, state);
+      made->parser.DefineVar("t", made->t.data());
+      for (int i = 0; i < m; ++i) {
+        const auto j = static_cast<std::size_t>(i);
+        made->parser.DefineVar(absl::StrCat("q", i + 1), made->q[j].data());
+        made->parser.DefineVar(absl::StrCat("dq", i + 1), made->dq[j].data());
+      }
+      made->parser.SetExpr(impl_->texts[k]);  // compiled once already: it parses
+      twin = std::move(made);
+    }
+    const expression_internal::CallingThreadOnly one_thread;
+    for (std::size_t first = 0; first < times.size(); first += kBulkBlock) {
+      const int n = static_cast<int>(std::min<std::size_t>(kBulkBlock, times.size() - first));
+      std::copy_n(times.data() + first, n, twin->t.data());
+      if (state) {
+        for (int i = 0; i < m; ++i) {
+          const auto j = static_cast<std::size_t>(i);
+          std::fill_n(twin->q[j].data(), n, q[i]);
+          std::fill_n(twin->dq[j].data(), n, dq[i]);
+        }
+      }
+      twin->parser.Eval(out.data() + first, n);
+    }
+  } catch (...) {
+    // Evaluate()'s convention: what cannot be evaluated is NaN (the callers check).
+    std::fill(out.begin(), out.end(), nan);
+  }
 }
 
 double ExpressionContext::Evaluate(int index) const {

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,6 +38,21 @@ class ExpressionContext {
   /// True when expression `index` reads t (else its value depends on the state alone: muparser's
   /// functions are pure, it has no random one).
   bool UsesTime(int index) const;
+
+  /// True when expression `index` reads q or q̇ (else it is a function of t alone).
+  bool UsesState(int index) const;
+
+  /// The text expression `index` was compiled from ("" for an unknown index).
+  const std::string& Text(int index) const;
+
+  /// Expression `index` at every time of `times` with the state held at (q, q̇), into `out`
+  /// (same size): muparser's bulk mode on a twin parser of the same text bound to arrays, on the
+  /// calling thread only. Bit for bit what SetTime(times[i]) (state (q, q̇)) and Evaluate(index)
+  /// give: one text, one bytecode, one evaluator (muparser's ParseCmdCodeBulk), without the
+  /// per-value call. Leaves the context's variables as they were. Non-finite values as they are.
+  void EvaluateAtTimes(int index, std::span<const double> times,
+                       const Eigen::Ref<const Eigen::VectorXd>& q,
+                       const Eigen::Ref<const Eigen::VectorXd>& dq, std::span<double> out);
 
  private:
   struct Impl;

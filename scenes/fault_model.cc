@@ -227,7 +227,8 @@ std::vector<FaultModel::RhoPiece> FaultModel::RhoPieces(int i) const {
   std::vector<RhoPiece> pieces;
   if (i < 0 || i >= impl_->m) return pieces;
   for (const auto& s : impl_->actuators[static_cast<std::size_t>(i)].segments) {
-    pieces.push_back({s.t_start, s.t_end, impl_->context.UsesTime(s.rho)});
+    pieces.push_back({s.t_start, s.t_end, impl_->context.UsesTime(s.rho),
+                      impl_->context.UsesState(s.rho), impl_->context.Text(s.rho)});
   }
   return pieces;
 }
@@ -240,6 +241,17 @@ double FaultModel::PieceRho(int i, int piece, double t, const Eigen::Ref<const E
   assert(piece >= 0 && static_cast<std::size_t>(piece) < segments.size());
   impl.context.Set(t, q, dq);
   return impl.context.Evaluate(segments[static_cast<std::size_t>(piece)].rho);
+}
+
+void FaultModel::PieceRhoAtTimes(int i, int piece, std::span<const double> times,
+                                 const Eigen::Ref<const Eigen::VectorXd>& q,
+                                 const Eigen::Ref<const Eigen::VectorXd>& dq,
+                                 std::span<double> out) {
+  Impl& impl = *impl_;
+  assert(i >= 0 && i < impl.m);
+  const auto& segments = impl.actuators[static_cast<std::size_t>(i)].segments;
+  assert(piece >= 0 && static_cast<std::size_t>(piece) < segments.size());
+  impl.context.EvaluateAtTimes(segments[static_cast<std::size_t>(piece)].rho, times, q, dq, out);
 }
 
 void FaultModel::Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& q,

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -42,12 +43,21 @@ class FaultModel final : public Disturbance {
     double t_start;
     double t_end;
     bool uses_time;  ///< ρ reads t; else it is one value for a given state (q, q̇)
+    bool uses_state;  ///< ρ reads some q_i or q̇_i; else it is a function of t alone
+    /// ρ's text: with t (and the state when it reads it) it determines ρ's value, muparser's
+    /// functions being pure (the pre-run check memoises by it).
+    std::string rho;
   };
   /// Actuator `i`'s pieces (0-based), in time order and disjoint.
   std::vector<RhoPiece> RhoPieces(int i) const;
   /// ρ of actuator `i`'s piece `piece` (an index into RhoPieces(i)) at (t, q, q̇).
   double PieceRho(int i, int piece, double t, const Eigen::Ref<const Eigen::VectorXd>& q,
                   const Eigen::Ref<const Eigen::VectorXd>& dq);
+  /// PieceRho at every time of `times` (state held at (q, q̇)) into `out`, bit for bit, in
+  /// muparser's bulk mode (ExpressionContext::EvaluateAtTimes).
+  void PieceRhoAtTimes(int i, int piece, std::span<const double> times,
+                       const Eigen::Ref<const Eigen::VectorXd>& q,
+                       const Eigen::Ref<const Eigen::VectorXd>& dq, std::span<double> out);
 
   /// τ_d (the plant calls this). Non-finite values pass through to the plant's state.
   void Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& q,

@@ -2,9 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <span>
+#include <string>
 #include <utility>
+#include <vector>
 
+#include "absl/base/thread_annotations.h"
+#include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "absl/strings/str_format.h"
 
 namespace armbench::sim {
@@ -201,6 +208,124 @@ ControllabilityResult ControllabilityMonitor::Finish() const {
 
 namespace {
 
+// Ticks per block: block b holds the control ticks [b·kRhoBlock, (b+1)·kRhoBlock), whatever
+// the pieces; one bulk evaluation each.
+constexpr std::int64_t kRhoBlock = 4096;
+// The memo's bound (blocks of all profiles, ~100 B each): past it, it starts again empty.
+constexpr std::size_t kMemoBlocks = std::size_t{1} << 16;
+
+// What the check keeps of a run of ticks, per side of the PLOE range ([0] ρ ≤ 0, [1] ρ > 1):
+// the first and the last tick there and the extreme value. Noting ticks in order, or merging
+// the summaries of consecutive runs of ticks in order, gives the same summary: first is the
+// earliest, last the latest, and std::min / std::max keep the first of equal values (0 and −0),
+// so the extreme is the earliest extreme value however the ticks are grouped.
+struct TickSummary {
+  bool seen[2] = {false, false};
+  std::int64_t first[2] = {0, 0}, last[2] = {0, 0};
+  double worst[2] = {0, 0};
+
+  // ρ = r at the ticks [k_first, k_last] (later than every tick noted so far).
+  void Note(double r, std::int64_t k_first, std::int64_t k_last) {
+    // NaN is the loop's business (it ends the run naming rhoN); here only the model's range.
+    const int which = r <= 0 ? 0 : (r > 1 ? 1 : -1);
+    if (which < 0) return;
+    Merge(which, k_first, k_last, r);
+  }
+  // A later run of ticks.
+  void Append(const TickSummary& later) {
+    for (int which = 0; which < 2; ++which) {
+      if (later.seen[which]) {
+        Merge(which, later.first[which], later.last[which], later.worst[which]);
+      }
+    }
+  }
+
+ private:
+  void Merge(int which, std::int64_t k_first, std::int64_t k_last, double r) {
+    if (!seen[which]) {
+      seen[which] = true;
+      first[which] = k_first;
+      worst[which] = r;
+    }
+    last[which] = k_last;
+    worst[which] = which == 0 ? std::min(worst[which], r) : std::max(worst[which], r);
+  }
+};
+
+// Block summaries of time-varying profiles, shared by every run of the process: a study's
+// points (the Sweep builds them one after another) mostly repeat their fault profiles with other
+// gains or other fault times, and a block's summary is a function of the profile's text, h, the
+// held state (when the profile reads it) and the block's index alone: the ticks t_k = k·h and
+// ρ(t_k) evaluated by the same code. One lookup per piece under a mutex; evaluation outside it.
+class RhoBlockMemo {
+ public:
+  struct Entry {
+    bool known{false};
+    TickSummary summary;
+  };
+  static RhoBlockMemo& Get() {
+    static RhoBlockMemo* const memo = new RhoBlockMemo();
+    return *memo;
+  }
+  // The blocks [b0, b1) of `profile`, known or not.
+  void Fetch(const std::string& profile, std::int64_t b0, std::int64_t b1,
+             std::vector<Entry>* out) {
+    out->assign(static_cast<std::size_t>(b1 - b0), Entry{});
+    const absl::MutexLock lock(&mutex_);
+    const auto p = blocks_.find(profile);
+    if (p == blocks_.end()) return;
+    const std::vector<Entry>& kept = p->second;
+    for (std::int64_t b = b0; b < b1 && b < static_cast<std::int64_t>(kept.size()); ++b) {
+      (*out)[static_cast<std::size_t>(b - b0)] = kept[static_cast<std::size_t>(b)];
+    }
+  }
+  // Keeps the known entries of the blocks [b0, b0 + entries.size()).
+  void Store(const std::string& profile, std::int64_t b0, const std::vector<Entry>& entries) {
+    const auto b1 = b0 + static_cast<std::int64_t>(entries.size());
+    const absl::MutexLock lock(&mutex_);
+    if (count_ + entries.size() > kMemoBlocks) {
+      blocks_.clear();
+      count_ = 0;
+    }
+    std::vector<Entry>& kept = blocks_[profile];
+    if (static_cast<std::int64_t>(kept.size()) < b1) kept.resize(static_cast<std::size_t>(b1));
+    for (std::size_t j = 0; j < entries.size(); ++j) {
+      Entry& slot = kept[static_cast<std::size_t>(b0) + j];
+      if (!entries[j].known || slot.known) continue;
+      slot = entries[j];
+      ++count_;
+    }
+  }
+  void Clear() {
+    const absl::MutexLock lock(&mutex_);
+    blocks_.clear();
+    count_ = 0;
+  }
+
+ private:
+  absl::Mutex mutex_;
+  // Per profile, its blocks from 0 by index (unknown ones marked so).
+  absl::flat_hash_map<std::string, std::vector<Entry>> blocks_ ABSL_GUARDED_BY(mutex_);
+  std::size_t count_ ABSL_GUARDED_BY(mutex_) = 0;  // known entries
+};
+
+// The memo's key of a profile: its text, then the bits of h and, when it reads the state, of
+// (q0, q̇0) (its value is then a function of them too).
+std::string ProfileKey(const scenes::FaultModel::RhoPiece& piece, double h,
+                       const Eigen::VectorXd& q0, const Eigen::VectorXd& dq0) {
+  std::string key = piece.rho;
+  key.push_back('\0');
+  const auto append = [&key](const double* v, std::size_t n) {
+    key.append(reinterpret_cast<const char*>(v), n * sizeof(double));
+  };
+  append(&h, 1);
+  if (piece.uses_state) {
+    append(q0.data(), static_cast<std::size_t>(q0.size()));
+    append(dq0.data(), static_cast<std::size_t>(dq0.size()));
+  }
+  return key;
+}
+
 // The first control tick k in [0, ticks] with k·h ≥ t, computed as the sampler's t_k = k·h (so
 // a piece holds exactly the ticks at which FaultModel::Active would find it).
 std::int64_t FirstTickAtOrAfter(double t, double h, std::int64_t ticks) {
@@ -215,49 +340,78 @@ std::int64_t FirstTickAtOrAfter(double t, double h, std::int64_t ticks) {
 
 }  // namespace
 
+void ClearRhoCheckMemo() { RhoBlockMemo::Get().Clear(); }
+
 std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, double control_period,
                                            std::int64_t ticks, const Eigen::VectorXd& q0,
                                            const Eigen::VectorXd& dq0) {
+  const double h = control_period;
   std::vector<RhoViolation> out;
+  std::vector<double> times(kRhoBlock), values(kRhoBlock);
+  RhoBlockMemo& memo = RhoBlockMemo::Get();
+  std::vector<RhoBlockMemo::Entry> entries;
   // Per actuator, piece by piece in time order (outside the pieces ρ = 1, inside the model):
   // a piece whose ρ does not read t is one value at (q0, q̇0) over all its ticks, checked once;
-  // only a piece that reads t is sampled, at its own ticks. The cost is the pieces plus the
-  // ticks of time-varying pieces, not the run's length.
+  // only a piece that reads t is sampled, at every one of its ticks, in blocks: the blocks it
+  // covers whole from the memo (or evaluated and kept there), its partial blocks at its ends
+  // evaluated. Uncached, the cost is the pieces plus the ticks of time-varying pieces; cached,
+  // the pieces plus two blocks per time-varying piece.
   for (int i = 0; i < m; ++i) {
-    // [0] ρ ≤ 0, [1] ρ > 1.
-    RhoViolation found[2];
-    bool seen[2] = {false, false};
-    const auto note = [&](double r, double first, double last) {
-      // NaN is the loop's business (it ends the run naming rhoN); here only the model's range.
-      const int which = r <= 0 ? 0 : (r > 1 ? 1 : -1);
-      if (which < 0) return;
-      RhoViolation& v = found[which];
-      if (!seen[which]) {
-        seen[which] = true;
-        v = {i, first, last, r, which == 0};
-      }
-      v.last_time = last;
-      v.worst = which == 0 ? std::min(v.worst, r) : std::max(v.worst, r);
-    };
+    TickSummary found;
     const std::vector<scenes::FaultModel::RhoPiece> pieces = faults.RhoPieces(i);
     for (std::size_t p = 0; p < pieces.size(); ++p) {
-      const std::int64_t k0 = FirstTickAtOrAfter(pieces[p].t_start, control_period, ticks);
-      const std::int64_t k1 = FirstTickAtOrAfter(pieces[p].t_end, control_period, ticks);
+      const std::int64_t k0 = FirstTickAtOrAfter(pieces[p].t_start, h, ticks);
+      const std::int64_t k1 = FirstTickAtOrAfter(pieces[p].t_end, h, ticks);
       if (k0 >= k1) continue;  // no tick falls in it
       const int piece = static_cast<int>(p);
       if (!pieces[p].uses_time) {
-        const double t0 = static_cast<double>(k0) * control_period;
-        note(faults.PieceRho(i, piece, t0, q0, dq0), t0,
-             static_cast<double>(k1 - 1) * control_period);
+        found.Note(faults.PieceRho(i, piece, static_cast<double>(k0) * h, q0, dq0), k0, k1 - 1);
         continue;
       }
-      for (std::int64_t k = k0; k < k1; ++k) {
-        const double t = static_cast<double>(k) * control_period;
-        note(faults.PieceRho(i, piece, t, q0, dq0), t, t);
+      const std::string key = ProfileKey(pieces[p], h, q0, dq0);
+      // ρ at the ticks [first, first + n) in muparser's bulk mode: the same values as PieceRho
+      // tick by tick (tests/scenes/fault_model_test.cc), without a call per tick.
+      const auto sample = [&](std::int64_t first, std::int64_t count, TickSummary* into) {
+        for (std::int64_t done = 0; done < count; done += kRhoBlock) {
+          const auto n = static_cast<std::size_t>(std::min(kRhoBlock, count - done));
+          for (std::size_t j = 0; j < n; ++j) {
+            times[j] = static_cast<double>(first + done + static_cast<std::int64_t>(j)) * h;
+          }
+          faults.PieceRhoAtTimes(i, piece, std::span<const double>(times.data(), n), q0, dq0,
+                                 std::span<double>(values.data(), n));
+          for (std::size_t j = 0; j < n; ++j) {
+            const std::int64_t k = first + done + static_cast<std::int64_t>(j);
+            into->Note(values[j], k, k);
+          }
+        }
+      };
+      // [k0, k1) = a partial block up to b0·kRhoBlock, the whole blocks [b0, b1), a partial
+      // block from b1·kRhoBlock (either partial one possibly empty; all of it partial when the
+      // piece lies inside one block).
+      // A piece longer than the memo holds is sampled without it.
+      const std::int64_t b0 = (k0 + kRhoBlock - 1) / kRhoBlock, b1 = k1 / kRhoBlock;
+      if (b0 >= b1 || b1 > static_cast<std::int64_t>(kMemoBlocks)) {
+        sample(k0, k1 - k0, &found);
+        continue;
       }
+      sample(k0, b0 * kRhoBlock - k0, &found);
+      memo.Fetch(key, b0, b1, &entries);
+      bool evaluated = false;
+      for (std::int64_t b = b0; b < b1; ++b) {
+        RhoBlockMemo::Entry& entry = entries[static_cast<std::size_t>(b - b0)];
+        if (!entry.known) {
+          sample(b * kRhoBlock, kRhoBlock, &entry.summary);
+          entry.known = evaluated = true;
+        }
+        found.Append(entry.summary);
+      }
+      if (evaluated) memo.Store(key, b0, entries);
+      sample(b1 * kRhoBlock, k1 - b1 * kRhoBlock, &found);
     }
     for (int which = 0; which < 2; ++which) {
-      if (seen[which]) out.push_back(found[which]);
+      if (!found.seen[which]) continue;
+      out.push_back({i, static_cast<double>(found.first[which]) * h,
+                     static_cast<double>(found.last[which]) * h, found.worst[which], which == 0});
     }
   }
   return out;

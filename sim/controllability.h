@@ -99,10 +99,16 @@ struct RhoViolation {
 /// Checks every actuator's ρ_i(t) at the control ticks t_k = k·h, k < ticks (state held at
 /// q0, q̇0: a profile that depends on the state is checked there only) and lists where it leaves
 /// the PLOE range 0 < ρ ≤ 1. A fault piece whose ρ does not read t is evaluated once; only the
-/// pieces that read t are sampled, at their own ticks (the cost does not grow with the run).
+/// pieces that read t are sampled, at every one of their ticks, in blocks of ticks whose
+/// summaries a process-wide memo keeps (by profile text, h and the held state): a study's later
+/// points with the same profiles evaluate only the partial blocks at their pieces' ends.
+/// Thread-safe for distinct FaultModels.
 std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, double control_period,
                                            std::int64_t ticks, const Eigen::VectorXd& q0,
                                            const Eigen::VectorXd& dq0);
+
+/// Empties CheckRhoProfiles' memo (benchmarks of the uncached cost; tests).
+void ClearRhoCheckMemo();
 
 /// "rho2 <= 0 on [2, 20) s (min -0.5): outside the paper's PLOE model 0 < rho <= 1; the actuator
 /// pushes the wrong way, Assumption 4 fails there"

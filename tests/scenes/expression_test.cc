@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <cstdlib>
 #include <new>
+#include <vector>
 
 #include "absl/status/status.h"
 
@@ -191,6 +194,44 @@ TEST(ExpressionTest, SetAndEvaluateDoNotAllocate) {
   // The counter does see muparser's allocations (compiling allocates).
   ASSERT_TRUE(ctx.Compile("t*q1", "counter check").ok());
   EXPECT_GT(alloc_count::g_new_calls.load(), after);
+}
+
+
+// The bulk path against the straightforward one: EvaluateAtTimes gives, bit for bit, what
+// Set(t, q, q̇) + Evaluate gives at every time, over more times than one bulk block, for
+// expressions of t alone, of the state, constants, and values that are not finite.
+TEST(ExpressionTest, EvaluateAtTimesIsEvaluateBitForBit) {
+  ExpressionContext context(2);
+  const char* texts[] = {"0.9+0.1*sin(t)", "1-0.2*tanh(t)",  "0.01*sin(3*t)",
+                         "2*q1+0.5*dq2*t", "0.2",            "sqrt(t-1)",
+                         "t>3?1/(t-t):log(t)", "0.02*dq1*cos(t)+q2^2"};
+  std::vector<int> ids;
+  for (const char* text : texts) {
+    auto id = context.Compile(text, "f");
+    ASSERT_TRUE(id.ok()) << id.status();
+    ids.push_back(*id);
+  }
+  EXPECT_FALSE(context.UsesState(ids[0]));
+  EXPECT_TRUE(context.UsesState(ids[3]));
+  EXPECT_FALSE(context.UsesState(ids[4]));
+  EXPECT_EQ(context.Text(ids[1]), "1-0.2*tanh(t)");
+  const Eigen::Vector2d q(0.3, -1.7), dq(2.5, 0.125);
+  std::vector<double> times;
+  for (int k = -100; k < 20000; ++k) times.push_back(static_cast<double>(k) * 3.7e-4);
+  std::vector<double> bulk(times.size());
+  for (std::size_t e = 0; e < ids.size(); ++e) {
+    context.EvaluateAtTimes(ids[e], times, q, dq, bulk);
+    for (std::size_t j = 0; j < times.size(); ++j) {
+      context.Set(times[j], q, dq);
+      const double one = context.Evaluate(ids[e]);
+      if (std::isnan(one)) {
+        ASSERT_TRUE(std::isnan(bulk[j])) << texts[e] << " at t = " << times[j];
+      } else {
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(bulk[j]), std::bit_cast<std::uint64_t>(one))
+            << texts[e] << " at t = " << times[j] << ": " << bulk[j] << " vs " << one;
+      }
+    }
+  }
 }
 
 }  // namespace

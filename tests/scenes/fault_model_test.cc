@@ -4,9 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "scenes/presets.h"
@@ -354,6 +358,37 @@ TEST(FaultModelTest, ApplyAndEvaluateDoNotAllocate) {
   EXPECT_TRUE(ok);
   EXPECT_EQ(after - before, 0);
   EXPECT_DOUBLE_EQ(rho[1], 0.2);
+}
+
+
+// A piece's ρ over many times in bulk is PieceRho at each, bit for bit (the pre-run check's
+// blocks against the per-tick path), for pieces of t and of the state.
+TEST(FaultModelTest, PieceRhoAtTimesIsPieceRhoBitForBit) {
+  FaultScenarioSpec spec;
+  spec.actuators.resize(2);
+  spec.actuators[0].segments = {{0, 5, "1-0.2*tanh(t)", "0"}, {5, kForever, "0.8+0.05*sin(t)", "0"}};
+  spec.actuators[1].segments = {{0, kForever, "0.9+0.1*cos(t)*q1-dq2", "0"}};
+  auto faults = FaultModel::Create(spec, 2);
+  ASSERT_TRUE(faults.ok()) << faults.status();
+  const Eigen::Vector2d q(0.5, 0.1), dq(0.0, -0.25);
+  std::vector<double> times, bulk;
+  for (int k = 0; k < 9000; ++k) times.push_back(static_cast<double>(k) * 1e-3);
+  bulk.resize(times.size());
+  const std::pair<int, int> pieces[] = {{0, 0}, {0, 1}, {1, 0}};
+  for (const auto& [i, piece] : pieces) {
+    (*faults)->PieceRhoAtTimes(i, piece, times, q, dq, bulk);
+    for (std::size_t j = 0; j < times.size(); ++j) {
+      const double one = (*faults)->PieceRho(i, piece, times[j], q, dq);
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(bulk[j]), std::bit_cast<std::uint64_t>(one))
+          << "actuator " << i << " piece " << piece << " t = " << times[j];
+    }
+  }
+  const std::vector<FaultModel::RhoPiece> listed = (*faults)->RhoPieces(1);
+  ASSERT_EQ(listed.size(), 1u);
+  EXPECT_TRUE(listed[0].uses_time);
+  EXPECT_TRUE(listed[0].uses_state);
+  EXPECT_EQ(listed[0].rho, "0.9+0.1*cos(t)*q1-dq2");
+  EXPECT_FALSE((*faults)->RhoPieces(0)[1].uses_state);
 }
 
 }  // namespace

@@ -250,6 +250,45 @@ TEST(Controllability, ThePreRunCheckFindsWhatEveryTickFinds) {
   }
 }
 
+// The memo of block summaries: over a run of many blocks, with the fault time moved from one
+// check to the next (the memo filled by the earlier ones: whole blocks from it, partial ones
+// evaluated) and with the memo emptied, the check finds exactly what every tick finds; profiles
+// of the state are kept apart by the held state.
+TEST(Controllability, ThePreRunCheckWithItsMemoFindsWhatEveryTickFinds) {
+  ClearRhoCheckMemo();
+  const double h = 1e-4;
+  const std::int64_t ticks = 60'000;  // ~15 blocks
+  const Eigen::VectorXd dq0 = Eigen::Vector2d::Zero();
+  int checks = 0;
+  for (double q1 : {0.5, -3.0}) {
+    const Eigen::VectorXd q0 = Eigen::Vector2d(q1, 0);
+    for (double jump : {2.0, 2.5, 0.40961, 5.99999, 2.5, 3.3}) {
+      if (checks % 4 == 3) ClearRhoCheckMemo();
+      ++checks;
+      scenes::FaultScenarioSpec spec;
+      spec.actuators.resize(2);
+      spec.actuators[0].segments = {{0, jump, "0.5+0.7*sin(3*t)", "0"},
+                                    {jump, scenes::kForever, "1.05-0.1*cos(2*t)+0.2*q1", "0"}};
+      spec.actuators[1].segments = {{0.1, jump, "0.3-0.4*sin(t)", "0"}};
+      auto a = scenes::FaultModel::Create(spec, 2);
+      auto b = scenes::FaultModel::Create(spec, 2);
+      ASSERT_TRUE(a.ok() && b.ok());
+      const std::vector<RhoViolation> expected = RhoViolationsTickByTick(**a, 2, h, ticks, q0, dq0);
+      const std::vector<RhoViolation> found = CheckRhoProfiles(**b, 2, h, ticks, q0, dq0);
+      ASSERT_FALSE(expected.empty());
+      ASSERT_EQ(found.size(), expected.size()) << "q1 " << q1 << " jump " << jump;
+      for (std::size_t j = 0; j < found.size(); ++j) {
+        SCOPED_TRACE(::testing::Message() << "q1 " << q1 << " jump " << jump << " #" << j);
+        EXPECT_EQ(found[j].actuator, expected[j].actuator);
+        EXPECT_EQ(found[j].non_positive, expected[j].non_positive);
+        EXPECT_EQ(found[j].first_time, expected[j].first_time);
+        EXPECT_EQ(found[j].last_time, expected[j].last_time);
+        EXPECT_EQ(found[j].worst, expected[j].worst);
+      }
+    }
+  }
+}
+
 // A constant ρ is checked once, whatever the run's length: 10^15 control ticks (sampling each
 // would not finish) give the violation over the whole run at once.
 TEST(Controllability, ThePreRunCheckOfConstantPiecesDoesNotGrowWithTheRun) {
