@@ -135,18 +135,25 @@ void Trajectory::OnStart(std::span<const SignalInfo> signals) {
   }
 }
 
+namespace {
+// Appends a signal's 1 or m values one by one: within the reserved capacity a push_back is a
+// store, where insert() calls memmove, which costs more than the copy of so few values (at
+// every recorded step, for every signal, it was the loop's largest cost after the physics).
+void AppendValues(const double* v, int width, std::vector<double>& column) {
+  for (int j = 0; j < width; ++j) column.push_back(v[j]);
+}
+}  // namespace
+
 bool Trajectory::OnSample(const SampleView& x) {
   for (std::size_t c = 0; c < columns_.size(); ++c) {
-    const double* v = x.values[c];
-    columns_[c].insert(columns_[c].end(), v, v + signals_[c].width);
+    AppendValues(x.values[c], signals_[c].width, columns_[c]);
   }
   return true;
 }
 
 void Trajectory::OnTailSample(const SampleView& x) {
   for (std::size_t c = 0; c < tail_columns_.size(); ++c) {
-    const double* v = x.values[c];
-    tail_columns_[c].insert(tail_columns_[c].end(), v, v + signals_[c].width);
+    AppendValues(x.values[c], signals_[c].width, tail_columns_[c]);
   }
 }
 
@@ -176,6 +183,22 @@ const std::vector<double>* Trajectory::column(std::string_view name) const {
   }
   return nullptr;
 }
+
+namespace {
+// Copies a signal's values (1 or m): the loop's copies per step of every signal into the
+// divergence tail's ring and into a held sample. For the widths of up to 4 joints an inline copy,
+// since a memmove call costs more than copying so few values.
+inline void CopyValues(const double* from, int width, double* to) {
+  switch (width) {
+    case 4: to[3] = from[3]; [[fallthrough]];
+    case 3: to[2] = from[2]; [[fallthrough]];
+    case 2: to[1] = from[1]; [[fallthrough]];
+    case 1: to[0] = from[0]; [[fallthrough]];
+    case 0: return;
+    default: std::copy_n(from, width, to);
+  }
+}
+}  // namespace
 
 struct Simulation::Impl {
   scenes::Scenario scenario;
@@ -222,7 +245,7 @@ struct Simulation::Impl {
     tail_t = t;
     double* row = tail_ring.data() + ring_next * row_offsets.back();
     for (std::size_t c = 0; c < signals.size(); ++c) {
-      std::copy_n(tail_sources[c], signals[c].width, row + row_offsets[c]);
+      CopyValues(tail_sources[c], signals[c].width, row + row_offsets[c]);
     }
     if (++ring_next == ring_rows) ring_next = 0;
     ++ring_steps;
@@ -436,7 +459,7 @@ void Simulation::Impl::BindSample(std::int64_t decimation) {
 void Simulation::Impl::HoldSample() {
   for (std::size_t c = 0; c < signals.size(); ++c) {
     if (c >= kFirstEnvelope && c < std::size(kLoopSignals)) continue;
-    std::copy_n(live_values[c], signals[c].width, const_cast<double*>(pending_values[c]));
+    CopyValues(live_values[c], signals[c].width, const_cast<double*>(pending_values[c]));
   }
 }
 
