@@ -9,7 +9,8 @@ namespace {
 
 void BM_ClosedLoopStep(benchmark::State& state, const char* preset,
                        const char* controller, bool healthy = false,
-                       bool controllability = false, int decimation = 1) {
+                       bool controllability = false, int decimation = 1,
+                       bool recorded = true) {
   auto scenario = scenes::FindPreset(preset);
   if (!scenario.ok()) {
     state.SkipWithError(std::string(scenario.status().message()).c_str());
@@ -43,7 +44,8 @@ void BM_ClosedLoopStep(benchmark::State& state, const char* preset,
   (*sim)->Run(&trajectory);  // warm-up: touches the storage's pages once
   for (auto _ : state) {
     trajectory.clear();
-    const RunResult r = (*sim)->Run(&trajectory);
+    // /unrecorded: no sink (what the recording costs is the difference).
+    const RunResult r = (*sim)->Run(recorded ? &trajectory : nullptr);
     steps += r.steps;
     benchmark::DoNotOptimize(trajectory.column("q")->data());
   }
@@ -67,6 +69,9 @@ BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/controllability, "paper-arm3", "
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/decimated, "paper-arm3", "proposed", false,
                   false, 100)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/unrecorded, "paper-arm3", "proposed", false,
+                  false, 1, false)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-mimo2, "paper-mimo2", "proposed")
     ->Unit(benchmark::kMillisecond);
