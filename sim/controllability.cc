@@ -209,10 +209,15 @@ ControllabilityResult ControllabilityMonitor::Finish() const {
 namespace {
 
 // Ticks per block: block b holds the control ticks [b·kRhoBlock, (b+1)·kRhoBlock), whatever
-// the pieces; one bulk evaluation each.
-constexpr std::int64_t kRhoBlock = 4096;
-// The memo's bound (blocks of all profiles, ~100 B each): past it, it starts again empty.
-constexpr std::size_t kMemoBlocks = std::size_t{1} << 16;
+// the pieces. Small, so that a piece's partial blocks at its ends (evaluated even when the memo
+// knows the blocks between) are few ticks.
+constexpr std::int64_t kRhoBlock = 512;
+// Ticks per bulk evaluation (one muparser Eval(results, n) call, which first rebuilds its
+// bytecode: a few µs, so calls must not be too short).
+constexpr std::int64_t kBulkTicks = 8192;
+// The memo's bound (blocks of all profiles, ~60 B each, so ~8 MB): past it, it starts again
+// empty; a piece reaching past block kMemoBlocks (67 M ticks) is sampled without it.
+constexpr std::size_t kMemoBlocks = std::size_t{1} << 17;
 
 // What the check keeps of a run of ticks, per side of the PLOE range ([0] ρ ≤ 0, [1] ρ > 1):
 // the first and the last tick there and the extreme value. Noting ticks in order, or merging
@@ -347,7 +352,7 @@ std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, do
                                            const Eigen::VectorXd& dq0) {
   const double h = control_period;
   std::vector<RhoViolation> out;
-  std::vector<double> times(kRhoBlock), values(kRhoBlock);
+  std::vector<double> times(kBulkTicks), values(kBulkTicks);
   RhoBlockMemo& memo = RhoBlockMemo::Get();
   std::vector<RhoBlockMemo::Entry> entries;
   // Per actuator, piece by piece in time order (outside the pieces ρ = 1, inside the model):
@@ -371,9 +376,12 @@ std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, do
       const std::string key = ProfileKey(pieces[p], h, q0, dq0);
       // ρ at the ticks [first, first + n) in muparser's bulk mode: the same values as PieceRho
       // tick by tick (tests/scenes/fault_model_test.cc), without a call per tick.
-      const auto sample = [&](std::int64_t first, std::int64_t count, TickSummary* into) {
-        for (std::int64_t done = 0; done < count; done += kRhoBlock) {
-          const auto n = static_cast<std::size_t>(std::min(kRhoBlock, count - done));
+      // ρ at the ticks [first, first + count) in muparser's bulk mode (the same values as
+      // PieceRho tick by tick, tests/scenes/fault_model_test.cc, without a call per tick), each
+      // noted into the summary `into(k)` gives for its tick k.
+      const auto sample = [&](std::int64_t first, std::int64_t count, const auto& into) {
+        for (std::int64_t done = 0; done < count; done += kBulkTicks) {
+          const auto n = static_cast<std::size_t>(std::min(kBulkTicks, count - done));
           for (std::size_t j = 0; j < n; ++j) {
             times[j] = static_cast<double>(first + done + static_cast<std::int64_t>(j)) * h;
           }
@@ -381,32 +389,41 @@ std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, do
                                  std::span<double>(values.data(), n));
           for (std::size_t j = 0; j < n; ++j) {
             const std::int64_t k = first + done + static_cast<std::int64_t>(j);
-            into->Note(values[j], k, k);
+            into(k).Note(values[j], k, k);
           }
         }
       };
+      const auto into_found = [&found](std::int64_t) -> TickSummary& { return found; };
       // [k0, k1) = a partial block up to b0·kRhoBlock, the whole blocks [b0, b1), a partial
       // block from b1·kRhoBlock (either partial one possibly empty; all of it partial when the
-      // piece lies inside one block).
-      // A piece longer than the memo holds is sampled without it.
+      // piece lies inside one block). A piece longer than the memo holds is sampled without it.
       const std::int64_t b0 = (k0 + kRhoBlock - 1) / kRhoBlock, b1 = k1 / kRhoBlock;
       if (b0 >= b1 || b1 > static_cast<std::int64_t>(kMemoBlocks)) {
-        sample(k0, k1 - k0, &found);
+        sample(k0, k1 - k0, into_found);
         continue;
       }
-      sample(k0, b0 * kRhoBlock - k0, &found);
+      sample(k0, b0 * kRhoBlock - k0, into_found);
       memo.Fetch(key, b0, b1, &entries);
+      const auto into_entry = [&](std::int64_t k) -> TickSummary& {
+        return entries[static_cast<std::size_t>(k / kRhoBlock - b0)].summary;
+      };
+      // Runs of blocks the memo does not know, each in as few bulk calls as it can.
       bool evaluated = false;
-      for (std::int64_t b = b0; b < b1; ++b) {
-        RhoBlockMemo::Entry& entry = entries[static_cast<std::size_t>(b - b0)];
-        if (!entry.known) {
-          sample(b * kRhoBlock, kRhoBlock, &entry.summary);
-          entry.known = evaluated = true;
+      for (std::int64_t b = b0; b < b1;) {
+        if (entries[static_cast<std::size_t>(b - b0)].known) {
+          ++b;
+          continue;
         }
-        found.Append(entry.summary);
+        std::int64_t end = b;
+        while (end < b1 && !entries[static_cast<std::size_t>(end - b0)].known) ++end;
+        sample(b * kRhoBlock, (end - b) * kRhoBlock, into_entry);
+        for (std::int64_t u = b; u < end; ++u) entries[static_cast<std::size_t>(u - b0)].known = true;
+        evaluated = true;
+        b = end;
       }
+      for (const RhoBlockMemo::Entry& entry : entries) found.Append(entry.summary);
       if (evaluated) memo.Store(key, b0, entries);
-      sample(b1 * kRhoBlock, k1 - b1 * kRhoBlock, &found);
+      sample(b1 * kRhoBlock, k1 - b1 * kRhoBlock, into_found);
     }
     for (int which = 0; which < 2; ++which) {
       if (!found.seen[which]) continue;
