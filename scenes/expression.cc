@@ -4,11 +4,13 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
 #include <cassert>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <limits>
 #include <string>
@@ -96,6 +98,39 @@ class CallingThreadOnly {
 
 }  // namespace
 
+// sin, cos, tanh and exp that remember their last two arguments, per thread: a run's
+// expressions repeat sinusoids of t (paper-arm3 has sin(t) in ρ2, τ_d1 and τ_d3 and cos(t) in ρ3,
+// ε2 and τ_d2), so each is computed once per step. The same libm function on the same argument
+// (compared bit for bit, so 0 and −0 stay apart): the values are those of muparser's own.
+template <double (*F)(double), double kAtZero>
+double Remembered(double x) {
+  struct Kept {
+    std::uint64_t bits;
+    double value;
+  };
+  thread_local constinit Kept kept[2] = {{0, kAtZero}, {0, kAtZero}};  // F(+0) exactly
+  thread_local constinit int next = 0;
+  const auto bits = std::bit_cast<std::uint64_t>(x);
+  if (kept[0].bits == bits) return kept[0].value;
+  if (kept[1].bits == bits) return kept[1].value;
+  const double y = F(x);
+  kept[next] = {bits, y};
+  next ^= 1;
+  return y;
+}
+double Sin(double x) { return std::sin(x); }
+double Cos(double x) { return std::cos(x); }
+double Tanh(double x) { return std::tanh(x); }
+double Exp(double x) { return std::exp(x); }
+
+// Replaces muparser's sin, cos, tanh and exp (std:: functions too) by the remembering ones.
+void DefineRememberedFunctions(mu::Parser& parser) {
+  parser.DefineFun("sin", Remembered<Sin, 0.0>);
+  parser.DefineFun("cos", Remembered<Cos, 1.0>);
+  parser.DefineFun("tanh", Remembered<Tanh, 0.0>);
+  parser.DefineFun("exp", Remembered<Exp, 1.0>);
+}
+
 // A second parser of an expression's text whose variables are arrays of kBulkBlock values (bulk
 // mode reads variable v of value i at &v + i).
 struct BulkTwin {
@@ -164,6 +199,7 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
   bool uses_time = false;
   bool uses_state = false;
   try {
+    expression_internal::DefineRememberedFunctions(*parser);
     parser->DefineVar("t", &impl_->t);
     for (int i = 0; i < impl_->m; ++i) {
       parser->DefineVar(absl::StrCat("q", i + 1), &impl_->q[static_cast<std::size_t>(i)]);
@@ -256,6 +292,7 @@ void ExpressionContext::EvaluateAtTimes(int index, std::span<const double> times
   try {
     if (twin == nullptr) {
       auto made = std::make_unique<expression_internal::BulkTwin>(m, state);
+      expression_internal::DefineRememberedFunctions(made->parser);
       made->parser.DefineVar("t", made->t.data());
       for (int i = 0; i < m; ++i) {
         const auto j = static_cast<std::size_t>(i);

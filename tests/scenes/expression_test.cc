@@ -234,5 +234,39 @@ TEST(ExpressionTest, EvaluateAtTimesIsEvaluateBitForBit) {
   }
 }
 
+// sin, cos, tanh and exp remember their last two arguments (expression.cc): calls interleaving
+// arguments (t and q1, repeated and new, ±0, NaN, overflow) give the std:: values bit for bit.
+TEST(ExpressionTest, RememberedFunctionsAreTheStdOnes) {
+  ExpressionContext context(1);
+  const char* texts[] = {"sin(t)",  "sin(q1)", "cos(t)", "cos(q1)",
+                         "tanh(t)", "tanh(q1)", "exp(t)", "exp(q1)"};
+  double (*const std_fns[])(double) = {[](double x) { return std::sin(x); },
+                                       [](double x) { return std::cos(x); },
+                                       [](double x) { return std::tanh(x); },
+                                       [](double x) { return std::exp(x); }};
+  std::vector<int> ids;
+  for (const char* text : texts) {
+    auto id = context.Compile(text, "f");
+    ASSERT_TRUE(id.ok()) << id.status();
+    ids.push_back(*id);
+  }
+  const auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
+  const double values[] = {0.0, -0.0, 1e-5, 1e-5, 2.0, 0.0, -0.0, 3.5, 1e-5, std::nan(""), 710.0};
+  for (std::size_t a = 0; a < std::size(values); ++a) {
+    const double t = values[a], q1 = values[(a * 7 + 3) % std::size(values)];
+    context.Set(t, Eigen::VectorXd::Constant(1, q1), Eigen::VectorXd::Zero(1));
+    for (std::size_t e = 0; e < ids.size(); ++e) {
+      const double x = e % 2 == 0 ? t : q1;
+      const double expected = std_fns[e / 2](x);
+      const double got = context.Evaluate(ids[e]);
+      if (std::isnan(expected)) {
+        EXPECT_TRUE(std::isnan(got)) << texts[e] << " at " << x;
+      } else {
+        EXPECT_EQ(bits(got), bits(expected)) << texts[e] << " at " << x;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace armbench::scenes
