@@ -11,15 +11,16 @@
 //     round-off only).
 //   BM_StepRatios/paper-arm3: the plant step, the closed-loop step (as BM_ClosedLoopStep: faults,
 //     proposed, every step recorded, envelopes on) and MuJoCo's step, interleaved in each
-//     iteration so that all three see the same machine load; prints each side and the ratios
+//     iteration so that all three see the same machine load, in this thread's CPU time; prints
+//     each side and the ratios
 //     (issue 8 point 9: closed_loop/plant ≤ 1.15, closed_loop/mujoco ≤ 1.2).
 
 #include <benchmark/benchmark.h>
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -224,9 +225,12 @@ BENCHMARK_CAPTURE(BM_MuJoCoStep, paper-arm3, "paper-arm3");
 BENCHMARK_CAPTURE(BM_MuJoCoStep, ur5-faults, "ur5-faults");
 BENCHMARK_CAPTURE(BM_MuJoCoStep, panda7-faults, "panda7-faults");
 
-using Clock = std::chrono::steady_clock;
-double Seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
+// This thread's CPU time [s]: on a shared machine a preempted stretch is not counted (wall time
+// would charge it to whichever side was running).
+double ThreadSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 void BM_StepRatios(benchmark::State& state, const char* preset_name, const char* controller) {
@@ -265,28 +269,28 @@ void BM_StepRatios(benchmark::State& state, const char* preset_name, const char*
   const double dt = preset->options.dt;
   double closed_s = 0, plant_s = 0, mujoco_s = 0;
   for (auto _ : state) {
-    const auto t0 = Clock::now();
+    const double t0 = ThreadSeconds();
     trajectory.clear();
     benchmark::DoNotOptimize((*sim)->Run(&trajectory).steps);
-    const auto t1 = Clock::now();
+    const double t1 = ThreadSeconds();
     bullet->Reset(preset->scene.q0, preset->scene.dq0);
     for (std::int64_t k = 0; k < steps; ++k) {
       bullet->Step(static_cast<double>(k) * dt, dt, u, nullptr);
       benchmark::DoNotOptimize(bullet->q().data());
     }
-    const auto t2 = Clock::now();
+    const double t2 = ThreadSeconds();
     mj.Reset();
     for (std::int64_t k = 0; k < steps; ++k) {
       mj.Step();
       benchmark::DoNotOptimize(mj.data().qpos);
     }
-    const auto t3 = Clock::now();
-    closed_s += Seconds(t0, t1);
-    plant_s += Seconds(t1, t2);
-    mujoco_s += Seconds(t2, t3);
+    const double t3 = ThreadSeconds();
+    closed_s += t1 - t0;
+    plant_s += t2 - t1;
+    mujoco_s += t3 - t2;
   }
   const double n = static_cast<double>(state.iterations()) * static_cast<double>(steps);
-  state.counters["plant"] = plant_s / n;          // s per step ("1.05u" = 1.05 µs)
+  state.counters["plant"] = plant_s / n;  // CPU s per step ("1.05u" = 1.05 µs)
   state.counters["closed_loop"] = closed_s / n;
   state.counters["mujoco"] = mujoco_s / n;
   state.counters["closed_over_plant"] = closed_s / plant_s;  // goal ≤ 1.15
