@@ -215,8 +215,8 @@ constexpr std::int64_t kRhoBlock = 512;
 // Ticks per bulk evaluation (one muparser Eval(results, n) call, which first rebuilds its
 // bytecode: a few µs, so calls must not be too short).
 constexpr std::int64_t kBulkTicks = 8192;
-// The memo's bound (blocks of all profiles, ~60 B each, so ~8 MB): past it, it starts again
-// empty; a piece reaching past block kMemoBlocks (67 M ticks) is sampled without it.
+// The memo's bound (block slots of all profiles, ~60 B each, so ~8 MB): past it, it starts
+// again empty; a piece reaching past block kMemoBlocks (67 M ticks) is sampled without it.
 constexpr std::size_t kMemoBlocks = std::size_t{1} << 17;
 
 // What the check keeps of a run of ticks, per side of the PLOE range ([0] ρ ≤ 0, [1] ρ > 1):
@@ -288,30 +288,37 @@ class RhoBlockMemo {
   void Store(const std::string& profile, std::int64_t b0, const std::vector<Entry>& entries) {
     const auto b1 = b0 + static_cast<std::int64_t>(entries.size());
     const absl::MutexLock lock(&mutex_);
-    if (count_ + entries.size() > kMemoBlocks) {
+    // Bounded by the slots held (known or not: a profile's blocks are kept from block 0).
+    const auto held = [&]() -> std::size_t {
+      const auto p = blocks_.find(profile);
+      return p == blocks_.end() ? 0 : p->second.size();
+    };
+    const auto wanted = static_cast<std::size_t>(b1);
+    if (wanted > held() && slots_ + (wanted - held()) > kMemoBlocks) {
       blocks_.clear();
-      count_ = 0;
+      slots_ = 0;
     }
     std::vector<Entry>& kept = blocks_[profile];
-    if (static_cast<std::int64_t>(kept.size()) < b1) kept.resize(static_cast<std::size_t>(b1));
+    if (kept.size() < wanted) {
+      slots_ += wanted - kept.size();
+      kept.resize(wanted);
+    }
     for (std::size_t j = 0; j < entries.size(); ++j) {
       Entry& slot = kept[static_cast<std::size_t>(b0) + j];
-      if (!entries[j].known || slot.known) continue;
-      slot = entries[j];
-      ++count_;
+      if (entries[j].known && !slot.known) slot = entries[j];
     }
   }
   void Clear() {
     const absl::MutexLock lock(&mutex_);
     blocks_.clear();
-    count_ = 0;
+    slots_ = 0;
   }
 
  private:
   absl::Mutex mutex_;
   // Per profile, its blocks from 0 by index (unknown ones marked so).
   absl::flat_hash_map<std::string, std::vector<Entry>> blocks_ ABSL_GUARDED_BY(mutex_);
-  std::size_t count_ ABSL_GUARDED_BY(mutex_) = 0;  // known entries
+  std::size_t slots_ ABSL_GUARDED_BY(mutex_) = 0;  // entries of all profiles' vectors
 };
 
 // The memo's key of a profile: its text, then the bits of h and, when it reads the state, of
