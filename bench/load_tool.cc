@@ -45,6 +45,8 @@ using armbench::v1::ArmBench;
 
 // How long a started server may take to answer (longer under heaptrack or valgrind).
 double start_timeout_s = 10;
+// Extra flags for the flood scenarios' servers (--flood-server-flag), e.g. to compare limits.
+std::vector<std::string> flood_server_flags;
 
 double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -324,23 +326,50 @@ void Segments(const std::string& binary) {
 
 // ---- 3: a steady slow reader ----------------------------------------------------------------
 
-void SlowReader(const std::string& binary, int chunk_samples, double interval) {
-  constexpr double kStall = 3.0, kBound = 20.0;
-  std::printf("\n[3] a reader taking one message (%d samples) per %.2f s, --stall-timeout %.0f\n",
-              chunk_samples, interval, kStall);
-  const double kInterval = interval;
-  ServerProcess server(binary, {"--stall-timeout", "3"});
+// `polling`: a thread of the client's process waits on a completion queue meanwhile, which
+// (epoll1: one poller for the process) keeps the client's connection read between its Read()s,
+// as the Python client's channel thread and the callback API do. Without it, a C++ sync client
+// reads its socket only inside a call that has to wait, or at gRPC's backup poll (every 5 s,
+// GRPC_CLIENT_CHANNEL_BACKUP_POLL_INTERVAL_MS): it answers the server's pings, and sends the
+// window updates for what it has read, no sooner.
+void SlowReader(const std::string& binary, int chunk_samples, double interval, double stall,
+                bool polling, double bound) {
+  std::printf("\n[3] a %s reader taking one message (%d samples) per %.2f s, --stall-timeout "
+              "%g\n",
+              polling ? "polling" : "sync C++", chunk_samples, interval, stall);
+  std::ostringstream stall_flag;
+  stall_flag << stall;
+  ServerProcess server(binary, {"--stall-timeout", stall_flag.str()});
   if (!server.WaitReady(start_timeout_s)) return;
+  std::atomic<bool> stop_polling{false};
+  std::thread poller;
+  if (polling) {
+    poller = std::thread([&stop_polling] {
+      grpc::CompletionQueue cq;
+      void* tag = nullptr;
+      bool ok = false;
+      while (!stop_polling) {
+        cq.AsyncNext(&tag, &ok, std::chrono::system_clock::now() + std::chrono::milliseconds(50));
+      }
+      cq.Shutdown();
+      while (cq.Next(&tag, &ok)) {
+      }
+    });
+  }
   auto stub = NewStub(server.address(), true);
   grpc::ClientContext ctx;
-  auto request = Arm3(20);
+  // Every step recorded: far more messages than the client's window holds, so the server's
+  // writes wait on the reader (at the default decimation the whole run fits in the window and
+  // the reader is never waited on).
+  auto request = Arm3(60);
+  request.mutable_options()->set_decimation(1);
   request.mutable_options()->set_chunk_samples(chunk_samples);
   auto reader = stub->Simulate(&ctx, request);
   armbench::v1::SimulateResponse r;
   const auto t0 = Clock::now();
   int messages = 0;
   bool ended = false;
-  while (Since(t0) < kBound) {
+  while (Since(t0) < bound) {
     if (!reader->Read(&r)) {
       ended = true;
       break;
@@ -350,18 +379,32 @@ void SlowReader(const std::string& binary, int chunk_samples, double interval) {
       std::printf("    summary at %.1f s: reason %d '%s'\n", Since(t0), r.summary().reason(),
                   r.summary().detail().c_str());
     }
-    std::this_thread::sleep_for(std::chrono::duration<double>(kInterval));
+    std::this_thread::sleep_for(std::chrono::duration<double>(interval));
   }
-  if (!ended) {
-    std::printf("    still streaming after %.0f s (%d messages read): not taken for stalled\n",
-                kBound, messages);
-    ctx.TryCancel();
-    reader->Finish();
-    return;
+  // A call the server cancelled still delivers what the client's transport holds (megabytes),
+  // and a sync client sees the reset only once it has read that: read on at full speed for a
+  // while, then its status tells.
+  const double slow_for = Since(t0);
+  const auto drain_start = Clock::now();
+  while (!ended && Since(drain_start) < 5.0) {
+    ended = !reader->Read(&r);
+    if (!ended) ++messages;
   }
+  if (!ended) ctx.TryCancel();
   const grpc::Status status = reader->Finish();
-  std::printf("    stream ended at %.1f s after %d messages: code %d '%s'\n", Since(t0), messages,
-              status.error_code(), status.error_message().c_str());
+  const bool by_server = status.error_message().find("server side") != std::string::npos;
+  if (status.ok()) {
+    std::printf("    the run completed (%d messages): not taken for stalled\n", messages);
+  } else if (!by_server) {
+    std::printf("    still streaming after %.0f s read slowly and 5 s at full speed (%d "
+                "messages): not taken for stalled\n",
+                slow_for, messages);
+  } else {
+    std::printf("    cancelled by the server (seen at %.1f s, after %d messages): code %d '%s'\n",
+                Since(t0), messages, status.error_code(), status.error_message().c_str());
+  }
+  stop_polling = true;
+  if (poller.joinable()) poller.join();
 }
 
 // ---- 4: a stall attack ------------------------------------------------------------------------
@@ -438,7 +481,7 @@ void FloodRounds(const ServerProcess& server, ArmBench::Stub& stub, int calls, i
 void Flood(const std::string& binary, int calls, int rounds) {
   std::printf("\n[5] one connection opening and resetting %d Simulate calls, %d rounds\n", calls,
               rounds);
-  ServerProcess server(binary, {});
+  ServerProcess server(binary, flood_server_flags);
   if (!server.WaitReady(start_timeout_s)) return;
   auto stub = NewStub(server.address(), true);  // one channel: one connection
   std::printf("    RSS at start: %.0f MB\n", server.RssMb());
@@ -472,7 +515,7 @@ void SweepFlood(const std::string& binary, int calls, int rounds) {
   constexpr int kRuns = 16;
   std::printf("\n[5b] one connection opening and resetting %d Sweep calls of %d runs, %d rounds\n",
               calls, kRuns, rounds);
-  ServerProcess server(binary, {});
+  ServerProcess server(binary, flood_server_flags);
   if (!server.WaitReady(start_timeout_s)) return;
   auto stub = NewStub(server.address(), true);
   std::printf("    RSS at start: %.0f MB\n", server.RssMb());
@@ -565,6 +608,9 @@ int main(int argc, char** argv) {
   app.add_option("--sweep-flood-calls", sweep_flood_calls, "Sweep calls per sweep-flood round")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  app.add_option("--flood-server-flag", flood_server_flags,
+                 "a flag for the flood scenarios' servers (repeatable: --flood-server-flag "
+                 "--max-handler-threads --flood-server-flag 300)");
   app.add_option("--start-timeout", start_timeout_s,
                  "seconds a started server may take to answer (a wrapper such as heaptrack is "
                  "slower)")
@@ -580,8 +626,12 @@ int main(int argc, char** argv) {
   if (all || scenario == "emfile") Emfile(binary);
   if (all || scenario == "segments") Segments(binary);
   if (all || scenario == "slow-reader") {
-    SlowReader(binary, 1000, 1.0);  // ~220 KB messages
-    SlowReader(binary, 10, 0.05);   // ~2 KB messages: progress seen once per HTTP/2 window update
+    // ~220 KB messages: the two cases, then the first with a client that polls.
+    SlowReader(binary, 1000, 1.0, 3, false, 20);
+    SlowReader(binary, 1000, 0.5, 10, false, 45);
+    SlowReader(binary, 1000, 1.0, 3, true, 20);
+    // ~2 KB messages, many per window update.
+    SlowReader(binary, 10, 0.05, 3, true, 20);
   }
   if (all || scenario == "stall-attack") StallAttack(binary);
   if (all || scenario == "flood") Flood(binary, flood_calls, flood_rounds);

@@ -63,10 +63,13 @@ int CallRegistry::size() const {
   return static_cast<int>(calls_.size());
 }
 
-// The stall watchdog: a call whose write is waiting and whose client has accepted nothing for
-// --stall-timeout (HTTP/2 flow control holds the write: the client stopped reading) is
-// cancelled, which frees its run. The clock is progress, not a per-message budget: a slow but
-// steady reader resets it with every message it takes.
+// The stall watchdog: a call whose write has waited --stall-timeout on the client's HTTP/2
+// receive window (no window update arrived meanwhile) is cancelled, which frees its run. The
+// clock is progress, not a per-message budget: every window update that lets a write complete
+// resets it. A gRPC client sends the update for what its application has read with its next
+// write of any kind, and the server's keepalive pings (every stall timeout / 4, PingInterval)
+// make it write, so a slow but steady reader resets the clock with the messages it takes. What
+// the log and the status say is only what the server saw: the window stayed closed.
 //
 // Also, once no call is live after some ended, the allocator's free memory goes back to the
 // system (malloc_trim): a burst of calls otherwise leaves its peak resident for good.
@@ -104,9 +107,9 @@ void CallRegistry::Watch(std::stop_token stop) {
       if (waiting < timeout_ns) continue;
       call->stalled_for_s = static_cast<double>(waiting) * 1e-9;
       call->stalled = true;
-      spdlog::warn("call of run(s) {} stalled: a write has waited {:.1f} s for HTTP/2 flow "
-                   "control (its client took no data the server could see; last accepted "
-                   "write {:.1f} s ago; --stall-timeout {} s): cancelling it",
+      spdlog::warn("call of run(s) {} stalled: the client's HTTP/2 receive window stayed "
+                   "closed for {:.1f} s (a write waited that long for a window update; last "
+                   "accepted write {:.1f} s ago; --stall-timeout {} s): cancelling it",
                    call->runs, call->stalled_for_s.load(),
                    static_cast<double>(now - call->last_progress_ns.load()) * 1e-9,
                    stall_timeout_);

@@ -61,8 +61,8 @@ struct Call {
 
 class CallRegistry {
  public:
-  /// stall_timeout [s] > 0: a call whose write has waited that long since the client last
-  /// accepted one is cancelled; 0: never.
+  /// stall_timeout [s] > 0: a call whose write has waited that long on the client's receive
+  /// window, since the client last accepted a write, is cancelled; 0: never.
   explicit CallRegistry(double stall_timeout);
   ~CallRegistry();
   CallRegistry(const CallRegistry&) = delete;

@@ -95,8 +95,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(AtLeast(0.0));
   app.add_option("--stall-timeout", o.stall_timeout,
-                 "a stream whose client accepts no message for this long is cancelled, freeing "
-                 "its worker [s]; 0: never")
+                 "a stream whose client keeps its receive window closed for this long is "
+                 "cancelled [s]; connections with calls are pinged every quarter of it (at "
+                 "least 0.1 s) so that a slow reader's progress shows; 0: never")
       ->capture_default_str()
       ->check(AtLeast(0.0));
   app.add_option("--max-request-bytes", o.max_request_bytes, "largest request accepted")

@@ -32,6 +32,19 @@ struct ServerOptions {
   TlsFiles tls;                    ///< TLS (and mutual TLS) files; empty: plaintext
 };
 
+/// How often the server pings a connection that has calls [s]: a quarter of --stall-timeout
+/// (at least 0.1 s, at most 60 s; 60 s without a stall timeout). Besides finding dead peers,
+/// the ping is what makes a slow reader's progress visible: a gRPC (chttp2) client does not send
+/// the window update for a message its application has read until it writes anyway (or until
+/// half its window, megabytes once BDP probing has grown it, is free again), and the ack of a
+/// ping is such a write. So a client that reads at least one message per
+/// (stall_timeout − this) shows progress before its stall timeout (issue 10, finding 3).
+inline double PingInterval(const ServerOptions& o) {
+  constexpr double kWithoutStallTimeout = 60.0, kFastest = 0.1;
+  return o.stall_timeout > 0 ? std::clamp(o.stall_timeout / 4, kFastest, kWithoutStallTimeout)
+                             : kWithoutStallTimeout;
+}
+
 /// The handler threads `options` allow (resolving max_handler_threads = 0).
 inline int HandlerThreads(const ServerOptions& o) {
   return o.max_handler_threads > 0 ? o.max_handler_threads : 4 * (o.workers + o.max_queue) + 16;

@@ -115,9 +115,8 @@ std::string BindFailure(absl::string_view dump) {
   return "the address is in use or invalid";
 }
 
-// Keepalive pings on a connection that has been quiet this long [s], and the wait for the ack
-// before the connection is closed as dead [s].
-constexpr double kKeepaliveTime = 60.0;
+// The wait for a keepalive ping's ack before the connection is closed as dead [s] (the pings
+// themselves: PingInterval in server/options.h).
 constexpr double kKeepaliveTimeout = 20.0;
 
 // Seconds as a channel argument's milliseconds (capped at INT_MAX: "never" in practice).
@@ -163,11 +162,14 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   // --max-connection-idle, connections that never complete the HTTP/2 handshake after
   // --handshake-timeout, dead peers are found by keepalive pings; one connection carries at
   // most --max-streams-per-connection calls, and the handler threads are bounded (beyond them
-  // gRPC answers RESOURCE_EXHAUSTED before any of our code runs).
+  // gRPC answers RESOURCE_EXHAUSTED before any of our code runs). The keepalive pings also make
+  // a slow reader's window updates arrive (PingInterval): the stall watchdog sees its progress.
+  // gRPC 1.51 throttles a server's pings to one per half keepalive time and exempts servers
+  // from the pings-without-data limit, so the interval is what the client gets.
   builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_IDLE_MS, Millis(options.max_connection_idle));
   builder.AddChannelArgument(GRPC_ARG_SERVER_HANDSHAKE_TIMEOUT_MS,
                              Millis(options.handshake_timeout));
-  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, Millis(kKeepaliveTime));
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, Millis(PingInterval(options)));
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, Millis(kKeepaliveTimeout));
   builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, options.max_streams_per_connection);
   grpc::ResourceQuota quota("armbench-server");

@@ -88,7 +88,8 @@ std::string Service::NewRunId() { return absl::StrFormat("r%06d", next_run_++); 
 std::string Service::CancelDetail(const Call& call) const {
   if (call.stalled) {
     return absl::StrFormat(
-        "stalled: a write waited %.1f s for the client to take data (--stall-timeout %g s)",
+        "stalled: the client's HTTP/2 receive window stayed closed for %.1f s "
+        "(--stall-timeout %g s)",
         call.stalled_for_s.load(), options_.stall_timeout);
   }
   if (call.aborted) {
@@ -101,8 +102,8 @@ std::string Service::CancelDetail(const Call& call) const {
 grpc::Status Service::EndStatus(const Call& call, grpc::ServerContext* context) const {
   if (call.stalled) {
     return Error(grpc::StatusCode::CANCELLED,
-                 absl::StrFormat("cancelled: a write waited %.1f s for the client to take "
-                                 "data (--stall-timeout %g s)",
+                 absl::StrFormat("cancelled: the client's HTTP/2 receive window stayed "
+                                 "closed for %.1f s (--stall-timeout %g s)",
                                  call.stalled_for_s.load(), options_.stall_timeout));
   }
   if (call.aborted) return Unavailable();

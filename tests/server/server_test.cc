@@ -313,15 +313,16 @@ v1::SimulateRequest LargeMessages() {
   return request;
 }
 
-// Issue 10, finding 3, NOT FIXED (disabled so that the tree stays green; run it with
-// --gtest_also_run_disabled_tests): a client that reads one message per 0.25 s under a 1 s
-// stall timeout (the issue's one per second under 3 s, scaled down) is cancelled as stalled
-// about 1.5 s into its run, after ~15 reads. The server sees a reader's progress only when its
-// writes complete, i.e. when the client's HTTP/2 window updates arrive, and the client batches
-// them over its BDP-sized window (about 20 of these messages): a steady reader slower than
-// (client window / stall timeout) looks stalled. The watchdog's clock is progress, but the
-// progress it can see is that coarse.
-TEST(ServerTest, DISABLED_ASteadySlowReaderIsNeverTakenForStalled) {
+// Issue 10, finding 3: a client that reads one message per 0.25 s under a 1 s stall timeout
+// (the issue's one per second under 3 s, scaled down) streams on. The server sees a reader's
+// progress only when its writes complete, i.e. when the client's HTTP/2 window updates arrive;
+// a gRPC client sends the update for what it has read only with its next write, or once half
+// its BDP-grown window (about 20 of these messages) is free. Without the server's pings (every
+// stall timeout / 4, whose acks are such writes) this reader was cancelled as stalled about
+// 1.5 s into its run, after ~15 reads. (This client shares the server's poller, so its
+// connection is read at once, as a Python or callback-API client's is; a C++ sync client in a
+// process of its own reads it only inside a waiting call or at gRPC's 5 s backup poll: README.)
+TEST(ServerTest, ASteadySlowReaderIsNeverTakenForStalled) {
   ServerOptions o = TcpOptions();
   o.stall_timeout = 1.0;
   auto server = testing::StartServer(o);
