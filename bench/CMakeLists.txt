@@ -18,6 +18,14 @@ target_link_libraries(armbench_bench PRIVATE armbench::server spdlog::spdlog)
 add_executable(armbench_load load_tool.cc)
 target_link_libraries(armbench_load PRIVATE armbench::proto gRPC::grpc++ CLI11::CLI11
                                             armbench::warnings)
+# Issue 10, finding 5 as a check (~25 s, loopback): one round of 10,000 calls opened and
+# reset on one connection must not leave the server's RSS high once it settled (it used to keep
+# ~15 KB per call resident: ~150 MB here). Not under the sanitizers (bench/ is not built there): their allocator is
+# not glibc's.
+add_test(NAME armbench_server_flood_rss
+         COMMAND armbench_load --server-binary $<TARGET_FILE:armbench-server> --scenario flood
+                 --flood-calls 10000 --flood-rounds 1 --flood-settle 8 --check-flood-rss 120)
+set_tests_properties(armbench_server_flood_rss PROPERTIES TIMEOUT 120 LABELS "server;load")
 # MuJoCo's mj_step on the same URDF arms, when Debian's libmujoco-dev is installed (optional).
 # Found by header and library: Debian's mujocoConfig.cmake names a qhull include path that the
 # package does not install.

@@ -20,6 +20,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -47,6 +48,12 @@ using armbench::v1::ArmBench;
 double start_timeout_s = 10;
 // Extra flags for the flood scenarios' servers (--flood-server-flag), e.g. to compare limits.
 std::vector<std::string> flood_server_flags;
+// How long a flood round lets the server settle before its RSS is read [s].
+double flood_settle_s = 2;
+// --check-flood-rss: the largest RSS a flood round may leave once it settled [MB]; 0: no check.
+double check_flood_rss_mb = 0;
+// The largest RSS a flood round left once it settled [MB] (for the check).
+double flood_settled_rss_mb = 0;
 
 double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -469,8 +476,9 @@ void FloodRounds(const ServerProcess& server, ArmBench::Stub& stub, int calls, i
     for (std::thread& t : threads) t.join();
     const double took = Since(t0);
     const int made = std::min(next.load(), calls);
-    std::this_thread::sleep_for(std::chrono::seconds(2));  // let the server settle (and trim)
+    std::this_thread::sleep_for(std::chrono::duration<double>(flood_settle_s));  // and trim
     const double cpu = server.CpuSeconds() - cpu_before;
+    flood_settled_rss_mb = std::max(flood_settled_rss_mb, server.RssMb());
     std::printf("    round %d: %d calls in %.1f s; server CPU %.2f s (%.0f us per call); "
                 "RSS %.0f -> %.0f MB (peak so far %.0f MB), %d threads\n",
                 round + 1, made, took, cpu, 1e6 * cpu / std::max(1, made), rss_before,
@@ -611,6 +619,15 @@ int main(int argc, char** argv) {
   app.add_option("--flood-server-flag", flood_server_flags,
                  "a flag for the flood scenarios' servers (repeatable: --flood-server-flag "
                  "--max-handler-threads --flood-server-flag 300)");
+  app.add_option("--check-flood-rss", check_flood_rss_mb,
+                 "exit 1 if a flood round leaves the server's RSS above this once it settled "
+                 "[MB] (issue 10, finding 5; 0: no check)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
+  app.add_option("--flood-settle", flood_settle_s,
+                 "seconds a flood round lets the server settle before its RSS is read")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 600.0));
   app.add_option("--start-timeout", start_timeout_s,
                  "seconds a started server may take to answer (a wrapper such as heaptrack is "
                  "slower)")
@@ -637,5 +654,11 @@ int main(int argc, char** argv) {
   if (all || scenario == "flood") Flood(binary, flood_calls, flood_rounds);
   if (all || scenario == "sweep-flood") SweepFlood(binary, sweep_flood_calls, flood_rounds);
   if (all || scenario == "silent-control") SilentControl(binary);
+  if (check_flood_rss_mb > 0 && flood_settled_rss_mb > check_flood_rss_mb) {
+    std::printf("\nCHECK FAILED: a flood round left the server at %.0f MB once it settled "
+                "(--check-flood-rss %.0f MB): the freed memory stayed resident\n",
+                flood_settled_rss_mb, check_flood_rss_mb);
+    return 1;
+  }
   return 0;
 }

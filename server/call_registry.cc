@@ -19,7 +19,8 @@ Call::Call(grpc::ServerContext* ctx, std::function<void()> close, std::string ru
     : context(ctx), close_queue(std::move(close)), runs(std::move(run_ids)),
       last_progress_ns(NowNs()) {}
 
-CallRegistry::CallRegistry(double stall_timeout) : stall_timeout_(stall_timeout) {
+CallRegistry::CallRegistry(double stall_timeout, std::int64_t max_free_heap)
+    : stall_timeout_(stall_timeout), max_free_heap_(max_free_heap) {
   watcher_ = std::jthread([this](std::stop_token stop) { Watch(stop); });
 }
 
@@ -42,6 +43,27 @@ CallRegistry::Registration::~Registration() {
     ++registry_.ended_since_trim_;
   }
   registry_.cv_.notify_all();
+}
+
+// A stream flood (issue 10, finding 5: one connection opening and resetting calls by the
+// thousand) piles up gRPC's calls (about 15 KB each, its arenas) faster than the handler threads
+// take them; most never reach our code, since gRPC answers them RESOURCE_EXHAUSTED itself once
+// --max-handler-threads are busy, so no call of ours ends to trigger the idle trim. Once the pile
+// is gone, glibc keeps the freed heap resident (measured: 0.7 MB in use, 316 MB held), round
+// after round. So the allocator's free bytes are what is watched: over --max-free-heap they go
+// back to the system. mallinfo2 walks the arenas' bins (microseconds to a few milliseconds), so
+// it runs at most once a second, and malloc_trim only when it pays.
+void CallRegistry::TrimIfMuchIsFree(std::chrono::steady_clock::time_point now) {
+  constexpr auto kFreeHeapCheck = std::chrono::seconds(1);
+  if (max_free_heap_ <= 0 || now - free_heap_checked_ < kFreeHeapCheck) return;
+  free_heap_checked_ = now;
+  const struct mallinfo2 heap = mallinfo2();
+  if (static_cast<std::int64_t>(heap.fordblks) <= max_free_heap_) return;
+  malloc_trim(0);
+  ++trims_;
+  spdlog::debug("gave freed memory back to the system: {} MiB of the heap were free "
+                "(--max-free-heap {} MiB)",
+                heap.fordblks >> 20, max_free_heap_ >> 20);
 }
 
 void CallRegistry::AbortAll() {
@@ -71,8 +93,9 @@ int CallRegistry::size() const {
 // make it write, so a slow but steady reader resets the clock with the messages it takes. What
 // the log and the status say is only what the server saw: the window stayed closed.
 //
-// Also, once no call is live after some ended, the allocator's free memory goes back to the
-// system (malloc_trim): a burst of calls otherwise leaves its peak resident for good.
+// Also, once no call is live after some ended, or once the allocator holds more than
+// --max-free-heap of freed memory (TrimIfMuchIsFree), the free memory goes back to the system
+// (malloc_trim): a burst of calls otherwise leaves its peak resident for good.
 void CallRegistry::Watch(std::stop_token stop) {
   const bool watch_stalls = stall_timeout_ > 0;
   // (Capped at 30 years: nanoseconds in an int64 reach 292.)
@@ -89,6 +112,9 @@ void CallRegistry::Watch(std::stop_token stop) {
   std::unique_lock lock(mu_);
   while (!stop.stop_requested()) {
     cv_.wait_for(lock, stop, period, [] { return false; });
+    lock.unlock();
+    TrimIfMuchIsFree(std::chrono::steady_clock::now());
+    lock.lock();
     const std::uint64_t ended = ended_calls_.load();
     if (calls_.empty() && (ended_since_trim_ > 0 || ended != ended_calls_at_trim_)) {
       ended_since_trim_ = 0;

@@ -63,7 +63,9 @@ class CallRegistry {
  public:
   /// stall_timeout [s] > 0: a call whose write has waited that long on the client's receive
   /// window, since the client last accepted a write, is cancelled; 0: never.
-  explicit CallRegistry(double stall_timeout);
+  /// max_free_heap [bytes] > 0: once the allocator holds more freed heap than this, it goes
+  /// back to the system (checked at most once a second).
+  CallRegistry(double stall_timeout, std::int64_t max_free_heap);
   ~CallRegistry();
   CallRegistry(const CallRegistry&) = delete;
   CallRegistry& operator=(const CallRegistry&) = delete;
@@ -89,13 +91,19 @@ class CallRegistry {
   /// Counts a call that ended (any call, also one refused before it streamed): once none is
   /// live, the memory it freed goes back to the system.
   void NoteCallEnded() { ++ended_calls_; }
-  /// How often the process gave memory back to the system once idle (for tests and logs).
+  /// How often the process gave memory back to the system, once idle or once over
+  /// max_free_heap (for tests and logs).
   int trims() const { return trims_.load(); }
 
  private:
   void Watch(std::stop_token stop);
+  /// malloc_trim when the allocator holds more than max_free_heap_ freed bytes; at most once
+  /// per kFreeHeapCheck. Watchdog thread only, without mu_ held.
+  void TrimIfMuchIsFree(std::chrono::steady_clock::time_point now);
 
   const double stall_timeout_;
+  const std::int64_t max_free_heap_;
+  std::chrono::steady_clock::time_point free_heap_checked_{};  // watchdog thread only
   mutable std::mutex mu_;
   mutable std::condition_variable_any cv_;  // a call ended
   std::set<Call*> calls_;

@@ -130,6 +130,11 @@ int main(int argc, char** argv) {
                  "0: 4*(workers + max-queue) + 16")
       ->capture_default_str()
       ->check(AtLeast(0));
+  app.add_option("--max-free-heap", o.max_free_heap_mb,
+                 "freed heap the process keeps before it gives it back to the system [MiB] "
+                 "(a stream flood frees hundreds of MiB at once)")
+      ->capture_default_str()
+      ->check(AtLeast(1));
   std::int64_t max_open_files = 0;
   app.add_option("--max-open-files", max_open_files,
                  "soft limit on open files (connections); 0: raise it to the hard limit")

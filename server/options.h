@@ -29,6 +29,7 @@ struct ServerOptions {
   double handshake_timeout{10.0};     ///< [s] a connection that sends no HTTP/2 preface is closed
   int max_streams_per_connection{32}; ///< concurrent calls on one connection (HTTP/2 setting)
   int max_handler_threads{0};         ///< gRPC handler threads; 0: 4·(workers + max_queue) + 16
+  int max_free_heap_mb{64};         ///< [MiB] freed heap kept before it goes back to the system
   TlsFiles tls;                    ///< TLS (and mutual TLS) files; empty: plaintext
 };
 

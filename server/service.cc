@@ -56,7 +56,7 @@ Service::Service(const ServerOptions& options)
     : options_(options),
       limits_(RequestLimits::FromOptions(options)),
       pool_(options.workers, options.max_queue),
-      calls_(options.stall_timeout) {
+      calls_(options.stall_timeout, std::int64_t{options.max_free_heap_mb} << 20) {
   ParseRequestsHere();
 }
 
