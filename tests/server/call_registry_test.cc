@@ -54,8 +54,16 @@ std::int64_t ResidentBytes() {
 // while no call of ours ends (gRPC refuses most of them itself). Freed heap over the bound goes
 // back to the system without any call ending. (Before, only a call's end triggered a trim: this
 // registry never trimmed, and the 64 MB stayed resident.)
-TEST(CallRegistryTest, GivesFreedHeapBackOnceOverItsBoundWithoutAnyCallEnding) {
 #if defined(__SANITIZE_ADDRESS__)
+#define ARMBENCH_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define ARMBENCH_TEST_ASAN 1
+#endif
+#endif
+
+TEST(CallRegistryTest, GivesFreedHeapBackOnceOverItsBoundWithoutAnyCallEnding) {
+#ifdef ARMBENCH_TEST_ASAN
   GTEST_SKIP() << "AddressSanitizer's allocator is not glibc's: mallinfo2 and malloc_trim do "
                   "not apply";
 #endif
