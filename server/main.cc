@@ -97,8 +97,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(AtLeast(0.0));
   app.add_option("--stall-timeout", o.stall_timeout,
-                 "a stream whose client accepts no message for this long is cancelled, freeing "
-                 "its worker [s]; 0: never")
+                 "a stream whose client keeps its receive window closed for this long is "
+                 "cancelled [s]; connections with calls are pinged every quarter of it (at "
+                 "least 0.1 s) so that a slow reader's progress shows; 0: never")
       ->capture_default_str()
       ->check(AtLeast(0.0));
   app.add_option("--max-request-bytes", o.max_request_bytes, "largest request accepted")
@@ -131,6 +132,11 @@ int main(int argc, char** argv) {
                  "0: 4*(workers + max-queue) + 16")
       ->capture_default_str()
       ->check(AtLeast(0));
+  app.add_option("--max-free-heap", o.max_free_heap_mb,
+                 "freed heap the process keeps before it gives it back to the system [MiB] "
+                 "(a stream flood frees hundreds of MiB at once)")
+      ->capture_default_str()
+      ->check(AtLeast(1));
   std::int64_t max_open_files = 0;
   app.add_option("--max-open-files", max_open_files,
                  "soft limit on open files (connections); 0: raise it to the hard limit")
