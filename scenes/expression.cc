@@ -1,7 +1,6 @@
 #include "scenes/expression.h"
 
 #include <muParser.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <bit>
@@ -81,6 +80,12 @@ constexpr std::size_t kMessageChars = 200;   // of muparser's message (it may qu
 
 // Values per bulk call: the twin's arrays (t, and q, q̇ for an expression of the state).
 constexpr int kBulkBlock = 8192;
+
+// libgomp's (OpenMP 1.0's C API): declared here, since clang's builds have no <omp.h> of GCC's.
+extern "C" {
+int omp_get_max_threads(void);
+void omp_set_num_threads(int threads);
+}
 
 // muparser is built with OpenMP here (Debian's libmuparser links libgomp): its bulk mode runs
 // a parallel loop on omp_get_max_threads() threads. A run is one thread of the server's worker
