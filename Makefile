@@ -7,9 +7,12 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 # (asserts on: -O1, no NDEBUG) and libFuzzer's coverage instrumentation, the fuzz targets linked
 # with libFuzzer's main. One build instead of two is what keeps CI under 30 minutes on 2 cores.
 SANITIZE_BUILD ?= build-sanitize
-# lld links the large instrumented test executables several times faster than ld.bfd.
+# lld links the large instrumented test executables several times faster than ld.bfd. No debug
+# information by default (CI's time): reports name functions, not lines; for lines,
+# make test-sanitize SANITIZE_DEBUG=-g1.
+SANITIZE_DEBUG ?= -g0
 SANITIZE_FLAGS = -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=Debug \
-  -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" -DARMBENCH_SANITIZE=ON -DARMBENCH_FUZZ=ON \
+  -DCMAKE_CXX_FLAGS_DEBUG="-O1 $(SANITIZE_DEBUG)" -DARMBENCH_SANITIZE=ON -DARMBENCH_FUZZ=ON \
   -DCMAKE_EXE_LINKER_FLAGS=-fuse-ld=lld
 # Every sanitizer report fails its test: ASan reports and leaks abort, UBSan halts with a stack.
 SANITIZE_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks=1:$(ASAN_OPTIONS) \
@@ -45,10 +48,11 @@ sanitize-build: deps
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 
 # Every test again under ASan + UBSan, in build-sanitize/. Not repeated here: the ctests
-# labelled paper (client.paper_suite and client.urdf_suite, bench/paper.yaml and bench/urdf.yaml
-# through the CLI: their 20 s runs are the slowest thing under ASan), whose code paths the sim
-# paper tests (PaperArm3.*, PaperMimo2.*), the URDF arm tests (tests/scenes/urdf_arm_test.cc) and
-# the CLI's own tests run under ASan too.
+# labelled paper, the paper's claims over their whole 5–20 s horizons (the sim paper tests
+# PaperArm3.*, PaperMimo2.*, and bench/paper.yaml, bench/urdf.yaml through the CLI): millions of
+# steps each, about 5 minutes of CI under ASan. The same presets, laws, faults and recording run
+# under ASan over shorter horizons in the sim, server and CLI tests (divergence tails, Compare,
+# the CLI's runs, the URDF arm tests); make test runs the paper tests whole.
 test-sanitize: sanitize-build
 	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) -LE paper
 

@@ -107,13 +107,16 @@ class CallingThreadOnly {
 // expressions repeat sinusoids of t (paper-arm3 has sin(t) in ρ2, τ_d1 and τ_d3 and cos(t) in ρ3,
 // ε2 and τ_d2), so each is computed once per step. The same libm function on the same argument
 // (compared bit for bit, so 0 and −0 stay apart): the values are those of muparser's own.
-template <double (*F)(double), double kAtZero>
+// kAtZero = F(+0) exactly (0 or 1 here): an int, since clang 14 takes no double template
+// parameters.
+template <double (*F)(double), int kAtZero>
 double Remembered(double x) {
   struct Kept {
     std::uint64_t bits;
     double value;
   };
-  thread_local constinit Kept kept[2] = {{0, kAtZero}, {0, kAtZero}};  // F(+0) exactly
+  constexpr double kValueAtZero = kAtZero;
+  thread_local constinit Kept kept[2] = {{0, kValueAtZero}, {0, kValueAtZero}};
   thread_local constinit int next = 0;
   const auto bits = std::bit_cast<std::uint64_t>(x);
   if (kept[0].bits == bits) return kept[0].value;
@@ -130,10 +133,10 @@ double Exp(double x) { return std::exp(x); }
 
 // Replaces muparser's sin, cos, tanh and exp (std:: functions too) by the remembering ones.
 void DefineRememberedFunctions(mu::Parser& parser) {
-  parser.DefineFun("sin", Remembered<Sin, 0.0>);
-  parser.DefineFun("cos", Remembered<Cos, 1.0>);
-  parser.DefineFun("tanh", Remembered<Tanh, 0.0>);
-  parser.DefineFun("exp", Remembered<Exp, 1.0>);
+  parser.DefineFun("sin", Remembered<Sin, 0>);
+  parser.DefineFun("cos", Remembered<Cos, 1>);
+  parser.DefineFun("tanh", Remembered<Tanh, 0>);
+  parser.DefineFun("exp", Remembered<Exp, 1>);
 }
 
 // A second parser of an expression's text whose variables are arrays of kBulkBlock values (bulk

@@ -7,13 +7,15 @@ function(armbench_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock armbench::warnings)
   set_target_properties(${name} PROPERTIES UNITY_BUILD ON)
   if(ARMBENCH_SANITIZE)
-    # The sanitizer pass runs each executable whole, in two shards (GoogleTest's own sharding),
-    # not one process per test: under ASan a process costs about 0.3 s to start and to
-    # leak-check at exit, paid 550 times. The build does not run the binaries to list them.
-    foreach(shard 0 1)
+    # The sanitizer pass runs each executable whole, in three shards (GoogleTest's own
+    # sharding), not one process per test: under ASan a process costs about 0.3 s to start and
+    # to leak-check at exit, paid 550 times. Three shards keep ctest -j2's two lanes even (the
+    # client and paper tests take minutes each). The build does not run the binaries to list
+    # them.
+    foreach(shard 0 1 2)
       add_test(NAME ${name}.shard${shard} COMMAND ${name})
       set_tests_properties(${name}.shard${shard} PROPERTIES
-        ENVIRONMENT "GTEST_TOTAL_SHARDS=2;GTEST_SHARD_INDEX=${shard}" TIMEOUT 1500)
+        ENVIRONMENT "GTEST_TOTAL_SHARDS=3;GTEST_SHARD_INDEX=${shard}" TIMEOUT 1500)
     endforeach()
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)

@@ -12,11 +12,17 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string_view>
 #include <future>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "google/protobuf/dynamic_message.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpcpp/generic/generic_stub.h"
@@ -332,6 +338,14 @@ TEST(ServerTest, ASteadySlowReaderIsNeverTakenForStalled) {
   slow.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
   auto reader = stub->Simulate(&slow, LargeMessages());
   v1::SimulateResponse response;
+  // Not a read until the writer waits on this client (its window full and the run parked), so
+  // that the slow reads below hold the stream back at any build's speed (ASan's runs are ~10×
+  // slower than release and would otherwise spend the reads filling the window).
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (server->service().pool().parked() == 0 && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_GT(server->service().pool().parked(), 0) << "the writer never waited on the client";
   constexpr auto kReadEvery = std::chrono::milliseconds(250);
   constexpr int kReads = 20;  // 5 s: five stall timeouts
   int read = 0, parked_seen = 0;
@@ -507,12 +521,24 @@ TEST(ServerTest, ShutdownWithoutRunsIsImmediateAndIdempotent) {
 
 #ifdef ARMBENCH_SERVER_BINARY
 // The binary: serves, and on SIGTERM drains and exits 0; a second one on its port exits 1.
-pid_t Spawn(const std::vector<std::string>& args) {
+// `args` as a process with this one's environment, plus `extra_env` ("NAME=value", replacing
+// the same names).
+pid_t Spawn(const std::vector<std::string>& args, const std::vector<std::string>& extra_env = {}) {
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  std::vector<char*> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string_view entry(*e);
+    const bool replaced = std::any_of(extra_env.begin(), extra_env.end(), [&](const std::string& x) {
+      return entry.substr(0, entry.find('=') + 1) == x.substr(0, x.find('=') + 1);
+    });
+    if (!replaced) env.push_back(*e);
+  }
+  for (const std::string& x : extra_env) env.push_back(const_cast<char*>(x.c_str()));
+  env.push_back(nullptr);
   pid_t pid = 0;
-  EXPECT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
+  EXPECT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), env.data()), 0);
   return pid;
 }
 
@@ -555,10 +581,24 @@ TEST(ServerBinaryTest, ExitsToBeRestartedWhenItsListenerRunsOutOfFileHandles) {
     ASSERT_NE(probe, nullptr);
     port = probe->port();
   }
+  // Under the sanitizer pass: UBSan's vptr check probes memory through a pipe, which a process
+  // out of descriptors cannot open, so there it takes every polymorphic object for an invalid
+  // one (gRPC's completion-queue tags, fmt's buffers). This server runs out of descriptors on
+  // purpose: its vptr checks are off (by type name, which needs no descriptor). A build without
+  // UBSan ignores the variable.
+  const std::string suppressions =
+      std::filesystem::temp_directory_path() / ("armbench-emfile-ubsan-" + std::to_string(getpid()));
+  {
+    std::ofstream file(suppressions);
+    file << "vptr_check:*\n";
+  }
+  const char* ubsan = std::getenv("UBSAN_OPTIONS");
   const pid_t server = Spawn({ARMBENCH_SERVER_BINARY, "--listen",
                               "127.0.0.1:" + std::to_string(port), "--workers", "1",
                               "--grace-period", "0.5", "--max-open-files", "64",
-                              "--log-level", "critical"});
+                              "--log-level", "critical"},
+                             {absl::StrCat("UBSAN_OPTIONS=", ubsan != nullptr ? ubsan : "",
+                                           ":suppressions=", suppressions)});
   auto channel = TcpChannel(port);
   ASSERT_TRUE(channel->WaitForConnected(std::chrono::system_clock::now() +
                                         std::chrono::seconds(60)));
@@ -587,6 +627,7 @@ TEST(ServerBinaryTest, ExitsToBeRestartedWhenItsListenerRunsOutOfFileHandles) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   for (const int fd : connections) close(fd);
+  std::filesystem::remove(suppressions);
   if (waited == 0) {
     kill(server, SIGKILL);
     waitpid(server, &status, 0);

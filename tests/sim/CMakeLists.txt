@@ -21,3 +21,10 @@ armbench_test(armbench_paper_test
   SOURCES
     paper_test.cc
   LIBS armbench::sim)
+if(ARMBENCH_SANITIZE)
+  # The paper's claims over their whole horizons (millions of steps each, about 260 s of CPU
+  # under ASan): labelled paper, which the sanitizer pass leaves to make test (Makefile).
+  foreach(shard 0 1 2)
+    set_tests_properties(armbench_paper_test.shard${shard} PROPERTIES LABELS paper)
+  endforeach()
+endif()
