@@ -9,9 +9,6 @@
 // below 2 into its two causes: more CPU per step with 2 (contention: allocator, shared cache
 // lines, locks) or cores left idle (the pipeline: too few points in flight to cover each
 // point's setup and round trip). Both sides keep 2 calls in flight per worker, the CLI's rule.
-// And machine_ratio: what this machine gives 2 threads of plain arithmetic against 1 in the
-// same iteration. On a VM it varies with the host's load (2.00 and 1.79 in one afternoon), and no
-// study can scale past it.
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
@@ -21,7 +18,6 @@
 #include <thread>
 #include <vector>
 
-#include <Eigen/Core>
 #include "absl/strings/str_cat.h"
 #include "client/connection.h"
 #include "client/study_runner.h"
@@ -60,28 +56,6 @@ std::vector<v1::SweepRun> Runs(const char* preset, int n, double duration) {
     run.mutable_request()->mutable_options()->set_duration(duration);
   }
   return runs;
-}
-
-// Throughput of 2 threads against 1 on a fixed amount of arithmetic per thread (no memory
-// traffic, no allocation, no shared data): the ceiling the machine sets on any 2-way ratio.
-double MachineRatio() {
-  const auto work = [] {
-    Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Identity() * 0.5, b = a;
-    for (int i = 0; i < 400'000; ++i) {
-      b = a * b + Eigen::Matrix<double, 6, 6>::Identity() * 0.25;
-      benchmark::DoNotOptimize(b.data());
-    }
-  };
-  auto start = std::chrono::steady_clock::now();
-  work();
-  const double one = Seconds(start);
-  start = std::chrono::steady_clock::now();
-  {
-    std::jthread other(work);
-    work();
-  }
-  const double two = Seconds(start);
-  return 2.0 * one / two;
 }
 
 // One side of a scaling ratio, summed over the iterations.
@@ -165,15 +139,12 @@ void BM_SweepTwoWorkersAgainstOne(benchmark::State& state) {
   auto c2 = client::Connection::Open(absl::StrCat("127.0.0.1:", two->port()));
   const std::vector<v1::SweepRun> runs = Runs("paper-mimo2", 8, 0.5);
   Throughput w1, w2;
-  double machine = 0;
   for (auto _ : state) {
     if (!SweepSteps(**c1, runs, 2, &w1) || !SweepSteps(**c2, runs, 4, &w2)) {
       state.SkipWithError("sweep failed");
       return;
     }
-    machine += MachineRatio() / static_cast<double>(state.max_iterations);
   }
-  state.counters["machine_ratio"] = machine;
   w1.Report(state, "1_worker");
   w2.Report(state, "2_workers");
   state.counters["ratio"] = w2.StepsPerSecond() / w1.StepsPerSecond();
@@ -209,13 +180,10 @@ void BM_LibraryTwoThreadsAgainstOne(benchmark::State& state) {
     side.wall_s += Seconds(start);
     side.cpu_s += bench::ProcessCpuSeconds() - cpu;
   };
-  double machine = 0;
   for (auto _ : state) {
     measure(t1, 1, 8);
     measure(t2, 2, 4);
-    machine += MachineRatio() / static_cast<double>(state.max_iterations);
   }
-  state.counters["machine_ratio"] = machine;
   t1.Report(state, "1_thread");
   t2.Report(state, "2_threads");
   state.counters["ratio"] = t2.StepsPerSecond() / t1.StepsPerSecond();
@@ -230,15 +198,12 @@ void BM_SweepTwoReplicasAgainstOne(benchmark::State& state) {
       absl::StrCat("127.0.0.1:", a->port(), ",127.0.0.1:", b->port()));
   const std::vector<v1::SweepRun> runs = Runs("paper-mimo2", 8, 0.5);
   Throughput r1, r2;
-  double machine = 0;
   for (auto _ : state) {
     if (!SweepSteps(**single, runs, 2, &r1) || !SweepSteps(**pair, runs, 4, &r2)) {
       state.SkipWithError("sweep failed");
       return;
     }
-    machine += MachineRatio() / static_cast<double>(state.max_iterations);
   }
-  state.counters["machine_ratio"] = machine;
   r1.Report(state, "1_replica");
   r2.Report(state, "2_replicas");
   state.counters["ratio"] = r2.StepsPerSecond() / r1.StepsPerSecond();
