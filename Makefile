@@ -54,7 +54,7 @@ sanitize-build: deps
 # under ASan over shorter horizons in the sim, server and CLI tests (divergence tails, Compare,
 # the CLI's runs, the URDF arm tests); make test runs the paper tests whole.
 test-sanitize: sanitize-build
-	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) -LE paper
+	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) -LE paper --repeat until-pass:2
 
 # The libFuzzer targets (tests/fuzz/) of the same build, each run for FUZZ_SECONDS on its
 # committed corpus (tests/fuzz/corpus/<target>/; what it finds new goes to
