@@ -72,9 +72,9 @@ struct Throughput {
   double StepsPerSecond() const { return static_cast<double>(steps) / wall_s; }
 };
 
-// Steps of a sweep over `connection` per wall second; false on an error.
+// A sweep over `connection`, its steps, wall and CPU time added to `side`; false on an error.
 bool SweepSteps(client::Connection& connection, const std::vector<v1::SweepRun>& runs,
-                int concurrency, std::int64_t* steps, double* seconds, double* cpu_seconds = nullptr) {
+                int concurrency, Throughput* side) {
   client::SweepOptions options;
   options.concurrency = concurrency;
   std::int64_t total = 0;
@@ -85,15 +85,10 @@ bool SweepSteps(client::Connection& connection, const std::vector<v1::SweepRun>&
         total += r.summary().steps();
         return absl::OkStatus();
       });
-  *seconds += Seconds(start);
-  if (cpu_seconds != nullptr) *cpu_seconds += bench::ProcessCpuSeconds() - cpu_start;
-  *steps += total;
+  side->wall_s += Seconds(start);
+  side->cpu_s += bench::ProcessCpuSeconds() - cpu_start;
+  side->steps += total;
   return status.ok();
-}
-
-bool SweepSteps(client::Connection& connection, const std::vector<v1::SweepRun>& runs,
-                int concurrency, Throughput* side) {
-  return SweepSteps(connection, runs, concurrency, &side->steps, &side->wall_s, &side->cpu_s);
 }
 
 void BM_SweepPointOverhead(benchmark::State& state) {
@@ -107,28 +102,26 @@ void BM_SweepPointOverhead(benchmark::State& state) {
     return;
   }
   const std::vector<v1::SweepRun> runs = Runs("paper-arm3", 1, 2.0);
-  double alone_s = 0, swept_s = 0, alone_cpu = 0, swept_cpu = 0;
-  std::int64_t steps = 0;
+  double alone_s = 0, alone_cpu = 0;
+  Throughput swept;
   for (auto _ : state) {
     auto start = std::chrono::steady_clock::now();
-    double cpu = bench::ProcessCpuSeconds();
+    const double cpu = bench::ProcessCpuSeconds();
     auto simulation = sim::Simulation::Create(*scenario);  // the point's setup counts, too
     const sim::RunResult result = (*simulation)->Run(nullptr);
     benchmark::DoNotOptimize(result.steps);
     alone_s += Seconds(start);
     alone_cpu += bench::ProcessCpuSeconds() - cpu;
 
-    cpu = bench::ProcessCpuSeconds();
-    const double before = swept_s;
-    if (!SweepSteps(**connection, runs, 1, &steps, &swept_s)) {
+    const double before = swept.wall_s;
+    if (!SweepSteps(**connection, runs, 1, &swept)) {
       state.SkipWithError("sweep failed");
       return;
     }
-    swept_cpu += bench::ProcessCpuSeconds() - cpu;
-    state.SetIterationTime(swept_s - before);
+    state.SetIterationTime(swept.wall_s - before);
   }
-  state.counters["ratio"] = swept_s / alone_s;
-  state.counters["cpu_ratio"] = swept_cpu / alone_cpu;
+  state.counters["ratio"] = swept.wall_s / alone_s;
+  state.counters["cpu_ratio"] = swept.cpu_s / alone_cpu;
 }
 BENCHMARK(BM_SweepPointOverhead)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
 

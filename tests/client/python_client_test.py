@@ -11,10 +11,10 @@ import tempfile
 import numpy as np
 
 import armbench
+from server_process import start_server
 
 server_binary, example = sys.argv[1], sys.argv[2]
-server = subprocess.Popen([server_binary, "--listen", "127.0.0.1:0", "--workers", "2"],
-                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+server, port = start_server(server_binary, "--workers", "2")
 passed = 0
 
 
@@ -34,13 +34,6 @@ def expect_error(name, code, text, call):
 
 
 try:
-    port = None
-    for line in server.stdout:
-        match = re.search(r"\(port (\d+)\)", line)
-        if match:
-            port = match.group(1)
-            break
-    assert port, "the server did not say which port it listens on"
     target = f"127.0.0.1:{port}"
     client = armbench.Client(target)
 

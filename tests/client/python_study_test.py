@@ -3,8 +3,6 @@
 study (shortened) through study(), the same runs in one Sweep call on one replica, identical."""
 import csv
 import os
-import re
-import subprocess
 import sys
 import tempfile
 
@@ -12,19 +10,10 @@ server_binary, armbench_binary, source_dir = sys.argv[1], sys.argv[2], sys.argv[
 sys.path.insert(0, os.path.join(source_dir, "client", "python"))
 import armbench_study  # noqa: E402
 from armbench.v1 import armbench_pb2_grpc as rpc  # noqa: E402
+from server_process import start_server  # noqa: E402
 
 
-def start_replica():
-    server = subprocess.Popen([server_binary, "--listen", "127.0.0.1:0", "--workers", "1"],
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    for line in server.stdout:
-        match = re.search(r"\(port (\d+)\)", line)
-        if match:
-            return server, match.group(1)
-    raise AssertionError("a replica did not say which port it listens on")
-
-
-replicas = [start_replica() for _ in range(2)]
+replicas = [start_server(server_binary, "--workers", "1") for _ in range(2)]
 try:
     servers = ",".join(f"127.0.0.1:{port}" for _, port in replicas)
     assert armbench_study.channel_target(servers).startswith("ipv4:127.0.0.1:")

@@ -4,12 +4,12 @@ free loopback port, with certificates made here by the openssl CLI: with the cli
 the run completes; without it, or in plaintext, the server refuses the client. armbench_study's
 study() over the same mutual TLS (its channel and the CLI it calls)."""
 import os
-import re
 import subprocess
 import sys
 import tempfile
 
 import armbench
+from server_process import start_server
 
 server_binary = sys.argv[1]
 armbench_binary, source_dir = sys.argv[2], sys.argv[3]
@@ -38,18 +38,10 @@ def make_certs(d):
 with tempfile.TemporaryDirectory(prefix="armbench-pytls-") as d:
     make_certs(d)
     path = lambda name: os.path.join(d, name)
-    server = subprocess.Popen([server_binary, "--listen", "127.0.0.1:0", "--workers", "1",
-                               "--tls-cert", path("server.pem"), "--tls-key", path("server.key"),
-                               "--tls-client-ca", path("ca.pem")],
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    server, port = start_server(server_binary, "--workers", "1",
+                                "--tls-cert", path("server.pem"), "--tls-key", path("server.key"),
+                                "--tls-client-ca", path("ca.pem"))
     try:
-        port = None
-        for line in server.stdout:
-            match = re.search(r"\(port (\d+)\)", line)
-            if match:
-                port = match.group(1)
-                break
-        assert port, "the server did not say which port it listens on"
         target = f"127.0.0.1:{port}"
         run_args = dict(preset="paper-arm3", controller="proposed_known",
                         overrides={"options.duration": 0.1})
