@@ -1,6 +1,7 @@
 #include "client/study_runner.h"
 
 #include <algorithm>
+#include <condition_variable>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -148,14 +149,19 @@ absl::Status RunSweep(v1::ArmBench::StubInterface& stub, const std::vector<v1::S
         }
       });
     }
-    // The interrupt watcher: cancels the calls in flight once interrupted.
+    // The interrupt watcher: cancels the calls in flight once interrupted. It polls the flag (a
+    // signal handler sets it and cannot notify), but its wait ends at once when the study is
+    // over: a plain sleep made every study end up to 50 ms after its last result (the
+    // 2-worker benchmark lost 8% of its throughput to it).
     std::jthread watcher([&](std::stop_token token) {
+      std::mutex watch_mu;
+      std::condition_variable_any wake;
+      std::unique_lock lock(watch_mu);
       while (!token.stop_requested()) {
-        if (interrupted()) {
+        if (wake.wait_for(lock, token, std::chrono::milliseconds(50), interrupted)) {
           live.CancelAll();
           return;
         }
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
       }
     });
     for (auto& c : callers) c.join();
