@@ -120,13 +120,15 @@ void Trajectory::Layout(std::span<const SignalInfo> signals, std::int64_t reserv
   signals_.assign(signals.begin(), signals.end());
   columns_.assign(signals_.size(), {});
   tail_columns_.assign(signals_.size(), {});
+  row_offsets_.assign(1, 0);
   for (std::size_t c = 0; c < signals_.size(); ++c) {
-    columns_[c].reserve(static_cast<std::size_t>(reserve * signals_[c].width));
-    if (reserve > 0) {
-      tail_columns_[c].reserve(
-          static_cast<std::size_t>((kDivergenceTailSteps + 1) * signals_[c].width));
-    }
+    const auto width = static_cast<std::size_t>(signals_[c].width);
+    row_offsets_.push_back(row_offsets_.back() + width);
+    columns_[c].reserve(static_cast<std::size_t>(reserve) * width);
+    if (reserve > 0) tail_columns_[c].reserve((kDivergenceTailSteps + 1) * width);
   }
+  block_.assign(kBlockRows * row_offsets_.back(), 0.0);
+  block_rows_ = 0;
 }
 
 void Trajectory::OnStart(std::span<const SignalInfo> signals) {
@@ -136,19 +138,50 @@ void Trajectory::OnStart(std::span<const SignalInfo> signals) {
 }
 
 namespace {
+// Copies a signal's 1 or m values: the loop's copies per step of every signal into a recorded
+// row, the divergence tail's ring and a held sample. For the widths of up to 4 joints an inline
+// copy, since a memmove call costs more than copying so few values.
+inline void CopyValues(const double* from, int width, double* to) {
+  switch (width) {
+    case 4: to[3] = from[3]; [[fallthrough]];
+    case 3: to[2] = from[2]; [[fallthrough]];
+    case 2: to[1] = from[1]; [[fallthrough]];
+    case 1: to[0] = from[0]; [[fallthrough]];
+    case 0: return;
+    default: std::copy_n(from, width, to);
+  }
+}
+
 // Appends a signal's 1 or m values one by one: within the reserved capacity a push_back is a
-// store, where insert() calls memmove, which costs more than the copy of so few values (at
-// every recorded step, for every signal, it was the loop's largest cost after the physics).
+// store, where insert() calls memmove, which costs more than the copy of so few values.
 void AppendValues(const double* v, int width, std::vector<double>& column) {
   for (int j = 0; j < width; ++j) column.push_back(v[j]);
 }
 }  // namespace
 
 bool Trajectory::OnSample(const SampleView& x) {
-  for (std::size_t c = 0; c < columns_.size(); ++c) {
-    AppendValues(x.values[c], signals_[c].width, columns_[c]);
+  double* row = block_.data() + block_rows_ * row_offsets_.back();
+  for (std::size_t c = 0; c < signals_.size(); ++c) {
+    CopyValues(x.values[c], signals_[c].width, row + row_offsets_[c]);
   }
+  if (++block_rows_ == kBlockRows) FlushBlock();
   return true;
+}
+
+void Trajectory::FlushBlock() const {
+  const std::size_t row_width = row_offsets_.back();
+  for (std::size_t c = 0; c < columns_.size(); ++c) {
+    const auto width = static_cast<std::size_t>(signals_[c].width);
+    std::vector<double>& column = columns_[c];
+    const std::size_t at = column.size();
+    column.resize(at + block_rows_ * width);  // within the reserved capacity: no reallocation
+    double* out = column.data() + at;
+    const double* in = block_.data() + row_offsets_[c];
+    for (std::size_t r = 0; r < block_rows_; ++r, in += row_width, out += width) {
+      CopyValues(in, static_cast<int>(width), out);
+    }
+  }
+  block_rows_ = 0;
 }
 
 void Trajectory::OnTailSample(const SampleView& x) {
@@ -160,9 +193,11 @@ void Trajectory::OnTailSample(const SampleView& x) {
 void Trajectory::clear() {
   for (std::vector<double>& column : columns_) column.clear();
   for (std::vector<double>& column : tail_columns_) column.clear();
+  block_rows_ = 0;
 }
 
 std::int64_t Trajectory::size() const {
+  FlushBlock();
   return columns_.empty() ? 0 : static_cast<std::int64_t>(columns_.front().size());
 }
 
@@ -178,27 +213,13 @@ const std::vector<double>* Trajectory::tail_column(std::string_view name) const 
 }
 
 const std::vector<double>* Trajectory::column(std::string_view name) const {
+  FlushBlock();
   for (std::size_t c = 0; c < signals_.size(); ++c) {
     if (signals_[c].name == name) return &columns_[c];
   }
   return nullptr;
 }
 
-namespace {
-// Copies a signal's values (1 or m): the loop's copies per step of every signal into the
-// divergence tail's ring and into a held sample. For the widths of up to 4 joints an inline copy,
-// since a memmove call costs more than copying so few values.
-inline void CopyValues(const double* from, int width, double* to) {
-  switch (width) {
-    case 4: to[3] = from[3]; [[fallthrough]];
-    case 3: to[2] = from[2]; [[fallthrough]];
-    case 2: to[1] = from[1]; [[fallthrough]];
-    case 1: to[0] = from[0]; [[fallthrough]];
-    case 0: return;
-    default: std::copy_n(from, width, to);
-  }
-}
-}  // namespace
 
 struct Simulation::Impl {
   scenes::Scenario scenario;

@@ -499,6 +499,58 @@ class LastSamples final : public SampleSink {
   std::deque<std::vector<double>> rows_;
 };
 
+// Trajectory gathers samples in blocks of rows before moving them into its columns: every
+// column holds exactly what the sink was given, in order, whether the run's sample count is a
+// multiple of the block or not, and when a column is read while the run goes on (the reader
+// sees every sample given so far).
+class ReadsMidRun final : public SampleSink {
+ public:
+  ReadsMidRun(Trajectory* into, LastSamples* rows) : into_(into), rows_(rows) {}
+  void OnStart(std::span<const SignalInfo> signals) override {
+    into_->OnStart(signals);
+    rows_->OnStart(signals);
+  }
+  bool OnSample(const SampleView& x) override {
+    into_->OnSample(x);
+    rows_->OnSample(x);
+    if (++seen_ == 100) seen_at_100_ = into_->size();
+    return true;
+  }
+  std::int64_t seen_at_100() const { return seen_at_100_; }
+
+ private:
+  Trajectory* into_;
+  LastSamples* rows_;
+  std::int64_t seen_ = 0, seen_at_100_ = -1;
+};
+
+TEST(Trajectory, ColumnsHoldEverySampleGivenInOrderReadMidRunOrNot) {
+  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  s.options.decimation = 1;
+  s.options.duration = 203 * s.options.dt;  // 203 samples: 3 blocks of 64 and 11 rows
+  auto sim = Simulation::Create(s);
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  Trajectory tr(**sim);
+  LastSamples rows(1000);
+  ReadsMidRun sink(&tr, &rows);
+  const RunResult r = (*sim)->Run(&sink);
+  ASSERT_EQ(r.samples, 203);
+  EXPECT_EQ(sink.seen_at_100(), 100);
+  ASSERT_EQ(tr.size(), 203);
+  ASSERT_EQ(rows.rows().size(), 203u);
+  for (std::size_t k = 0; k < rows.rows().size(); ++k) {
+    std::size_t at = 0;
+    for (const SignalInfo& signal : tr.signals()) {
+      const std::vector<double>& column = Col(tr, signal.name);
+      for (int j = 0; j < signal.width; ++j, ++at) {
+        ASSERT_EQ(column[k * static_cast<std::size_t>(signal.width) + static_cast<std::size_t>(j)],
+                  rows.rows()[k][at])
+            << signal.name << " sample " << k;
+      }
+    }
+  }
+}
+
 // Row k of a trajectory's divergence tail, every signal's values in record order.
 std::vector<double> TailRow(const Trajectory& tr, std::int64_t k) {
   std::vector<double> row;
