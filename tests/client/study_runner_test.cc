@@ -83,9 +83,9 @@ std::optional<Replica> StartReplica(const fs::path& log) {
   return std::nullopt;
 }
 
-// Whether the replica logging to `log` is serving a Sweep call: it logged the call's start
-// ("sweep r…: N runs, …") more often than its end ("sweep r… end: …").
-bool ServingASweep(const fs::path& log) {
+// The Sweep calls the replica logging to `log` has open: the calls whose start it logged
+// ("sweep r…: N runs, …") and not yet their end ("sweep r… end: …").
+int OpenSweeps(const fs::path& log) {
   std::ifstream in(log);
   int started = 0;
   int ended = 0;
@@ -94,7 +94,7 @@ bool ServingASweep(const fs::path& log) {
     if (line.find(" end: ") != std::string::npos) ++ended;
     else if (line.find(" runs, ") != std::string::npos) ++started;
   }
-  return started > ended;
+  return started - ended;
 }
 
 std::map<std::int64_t, v1::SweepResponse> Collect(Connection& c,
@@ -134,18 +134,25 @@ TEST(RunSweep, ThreeReplicasOneKilledMidStudyGiveTheInProcessResults) {
   bool killed = false;
   const auto got = Collect(**remote, runs, options, &status, [&](int finished) {
     if (finished != 3 || killed) return;
-    // Kill a replica that has a call in flight (which one round_robin gave the next calls
-    // depends on timing: a fixed choice could find it idle, and nothing to retry).
+    // Kill a replica that has a call not yet answered (which one round_robin gave the next
+    // calls depends on timing: a fixed choice could find it idle, and nothing to retry). With
+    // one worker a replica answers one call at a time, and a call it has answered logs its end
+    // a moment later: of two open calls, one at least is unanswered. One open call is the
+    // fallback (it may be the one just answered; under the sanitizers' slowness it was, now and
+    // then, and the study had nothing to retry).
     std::size_t victim = 1;
-    for (int attempt = 0; attempt < 200; ++attempt) {
-      for (std::size_t i = 0; i < replicas.size(); ++i) {
-        if (ServingASweep(dir / absl::StrCat("replica", i, ".log"))) {
-          victim = i;
-          attempt = 200;
-          break;
+    bool found = false;
+    for (int need : {2, 1}) {
+      for (int attempt = 0; attempt < 100 && !found; ++attempt) {
+        for (std::size_t i = 0; i < replicas.size() && !found; ++i) {
+          if (OpenSweeps(dir / absl::StrCat("replica", i, ".log")) >= need) {
+            victim = i;
+            found = true;
+          }
         }
+        if (!found) std::this_thread::sleep_for(std::chrono::milliseconds(10));
       }
-      if (attempt < 200) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      if (found) break;
     }
     killed = true;
     kill(replicas[victim].pid, SIGKILL);
