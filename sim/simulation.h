@@ -95,7 +95,7 @@ class Trajectory final : public SampleSink {
   /// single-threaded, as every sink).
   void FlushBlock() const;
   std::vector<SignalInfo> signals_;
-  std::vector<std::size_t> row_offsets_;  // of each signal in a block row; back() = row width
+  std::vector<std::size_t> row_offsets_{0};  // of each signal in a block row; back() = row width
   mutable std::vector<std::vector<double>> columns_;
   std::vector<std::vector<double>> tail_columns_;
   mutable std::vector<double> block_;  // kBlockRows rows of row_offsets_.back() values
