@@ -614,6 +614,9 @@ absl::StatusOr<int> StabilityCommand(Connection& connection, const RequestSpec& 
   auto compare = ToCompareRequest(*tree, controllers, TreeSource(spec), spec.sets);
   if (!compare.ok()) return compare.status();
   const v1::StabilityRequest request = ToStabilityRequest(*compare, settings);
+  // The directory holds one run, as for run and compare: the previous one's files go first.
+  if (auto status = MakeDir(output.out_dir); !status.ok()) return status;
+  if (auto status = RemovePreviousRun(output.out_dir); !status.ok()) return status;
   grpc::ClientContext context;  // no deadline: a study takes as long as its runs
   v1::StabilityResponse response;
   const grpc::Status status = connection.stub().Stability(&context, request, &response);
@@ -622,13 +625,17 @@ absl::StatusOr<int> StabilityCommand(Connection& connection, const RequestSpec& 
               request.preset().empty() ? "scenario" : request.preset().c_str(),
               absl::StrJoin(controllers, ", ").c_str(), Since(start),
               FormatStabilityTable(response).c_str());
+  std::vector<std::string> written;
   if (output.plots) {
-    auto files = WriteStabilityFigures(response, output.out_dir);
+    auto files = WriteStabilityFigures(response, output.out_dir, output.formats, &written);
     if (files.ok()) {
       std::printf("\nfigures: %s\n", absl::StrJoin(*files, ", ").c_str());
     } else {
       std::fprintf(stderr, "armbench: no figure: %s\n", std::string(files.status().message()).c_str());
     }
+  }
+  if (auto status = WriteManifest(output.out_dir, "stability", written); !status.ok()) {
+    return status;
   }
   return 0;
 }

@@ -113,7 +113,7 @@ int Main(int argc, char** argv) {
   add_request_options(run);
   run->add_option("--controller", spec.controller, "controller (default: the preset's)");
 
-  // The figures' formats (run and compare; stability draws its own one figure).
+  // The figures' formats (run, compare, stability and study).
   std::string formats = "png,svg";
   const auto add_formats = [&](CLI::App* cmd) {
     cmd->add_option("--formats", formats, "figure formats, comma separated: png, svg")
@@ -134,6 +134,7 @@ int Main(int argc, char** argv) {
   auto* stability = app.add_subcommand(
       "stability", "the step-size study: the largest dt and control period per controller");
   add_request_options(stability);
+  add_formats(stability);
   stability->add_option("--controllers", controllers, "controllers, comma separated")
       ->required()
       ->delimiter(',');
@@ -201,6 +202,9 @@ int Main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   study->add_option("--plot-metrics", plot_metrics,
                     "metrics to draw, comma separated (default: every metric)");
+  std::string study_formats = "png";  // a study draws dozens of figures: PNG unless asked
+  study->add_option("--formats", study_formats, "figure formats, comma separated: png, svg")
+      ->capture_default_str();
   study->add_flag("--plan", study_options.plan_only,
                   "only write DIR/plan.jsonl (the runs, for a client that executes them itself)");
   study->add_flag("--no-plots", no_plots, "do not draw figures");
@@ -272,6 +276,9 @@ int Main(int argc, char** argv) {
     for (absl::string_view m : absl::StrSplit(plot_metrics, ',', absl::SkipEmpty())) {
       study_options.plot_metrics.emplace_back(m);
     }
+    auto parsed = armbench::client::ParseFigureFormats(study_formats, "--formats");
+    if (!parsed.ok()) return Fail(std::string(parsed.status().message()), 2);
+    study_options.formats = *std::move(parsed);
     result = armbench::client::StudyCommand(c, study_spec, study_sets, study_options);
   } else if (*stability) {
     result = armbench::client::StabilityCommand(c, spec, controllers, stability_settings, output);

@@ -677,7 +677,8 @@ absl::Status RunGnuplot(const std::string& out_dir, const std::string& script_na
     script << script_text;
     if (!script) return absl::PermissionDeniedError(absl::StrCat(script_path, ": cannot write"));
   }
-  const int rc = SpawnGnuplot(gnuplot, out_dir, script_path, log_path, /*chdir=*/false);
+  const int rc = SpawnGnuplot(gnuplot, out_dir, fs::absolute(script_path, ec).string(), log_path,
+                              /*chdir=*/true);
   if (rc != 0) {
     return absl::InternalError(absl::StrCat(
         "gnuplot failed: ", ParseError(ReadAll(log_path), script_path).message, " (see ",

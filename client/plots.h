@@ -69,8 +69,9 @@ std::string GnuplotScript(const FigureSet& set);
 
 /// The stems of the figures GnuplotScript(set) draws ("tracking_error", …, "s").
 std::vector<std::string> FigureStems(const FigureSet& set);
-/// Writes `script` to out_dir/script_name and runs gnuplot on it (its output in
-/// out_dir/gnuplot.log, removed when empty). NotFound when there is no gnuplot.
+/// Writes `script` to out_dir/script_name and runs gnuplot on it inside out_dir, so that the
+/// script's relative paths hold there when a user reruns it (its output in out_dir/gnuplot.log,
+/// removed when empty). NotFound when there is no gnuplot.
 absl::Status RunGnuplot(const std::string& out_dir, const std::string& script_name,
                         const std::string& script);
 

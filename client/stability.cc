@@ -25,9 +25,9 @@ std::string EndName(v1::EndReason reason) {
 
 std::string Seconds(bool has, double value) { return has ? absl::StrFormat("%.4g", value) : "-"; }
 
-std::string DataPath(const std::string& out_dir, const std::string& label, const char* study) {
-  return (std::filesystem::path(out_dir) / absl::StrCat("stability_", label, "_", study, ".dat"))
-      .string();
+// A data file's name: the script names it relative to its own directory, where gnuplot runs.
+std::string DataName(const std::string& label, const char* study) {
+  return absl::StrCat("stability_", label, "_", study, ".dat");
 }
 
 // A gnuplot single-quoted string.
@@ -99,7 +99,8 @@ std::string FormatStabilityTable(const v1::StabilityResponse& response) {
       detail);
 }
 
-std::string StabilityScript(const v1::StabilityResponse& response, const std::string& out_dir) {
+std::string StabilityScript(const v1::StabilityResponse& response,
+                            const std::vector<std::string>& formats) {
   // Diverged runs have no metric: drawn as crosses along the top of the panel.
   double top = 0;
   for (const v1::StabilityResult& result : response.results()) {
@@ -110,7 +111,8 @@ std::string StabilityScript(const v1::StabilityResponse& response, const std::st
     }
   }
   top = top > 0 ? top * 3 : 1;
-  std::string g = "# armbench stability figure; rerun with: gnuplot stability.gp\n";
+  std::string g =
+      "# armbench stability figure; rerun with: gnuplot stability.gp (in this directory)\n";
   const auto panels = [&](const std::string& terminal, const std::string& path) {
     std::string s = absl::StrCat(terminal, "\nset output ", Quote(path),
                                  "\nset multiplot layout 1,2 title 'step-size study: ",
@@ -125,7 +127,7 @@ std::string StabilityScript(const v1::StabilityResponse& response, const std::st
             std::string_view(study) == "dt" ? result.dt() : result.control_period();
         if (st.variable().empty()) continue;
         const std::string color = kColors[i++ % (sizeof(kColors) / sizeof(kColors[0]))];
-        const std::string data = Quote(DataPath(out_dir, result.label(), study));
+        const std::string data = Quote(DataName(result.label(), study));
         lines.push_back(absl::StrCat(data, " using 1:2 with linespoints pt 7 lc rgb '", color,
                                      "' title ", Quote(result.label())));
         lines.push_back(absl::StrCat(data, " using 1:($3 > 0 ? ", top,
@@ -138,16 +140,20 @@ std::string StabilityScript(const v1::StabilityResponse& response, const std::st
     }
     return s + "unset multiplot\n";
   };
-  const std::filesystem::path dir(out_dir);
-  g += panels("set terminal pngcairo size 1200,500 font 'sans,10'",
-              (dir / "stability.png").string());
-  g += panels("set terminal svg size 1200,500 font 'sans,11' background '#ffffff'",
-              (dir / "stability.svg").string());
+  for (const std::string& format : formats) {
+    g += panels(format == "svg" ? "set terminal svg size 1200,500 font 'sans,11' background '#ffffff'"
+                                : "set terminal pngcairo size 1200,500 font 'sans,10'",
+                absl::StrCat("stability.", format));
+  }
   return g;
 }
 
 absl::StatusOr<std::vector<std::string>> WriteStabilityFigures(
-    const v1::StabilityResponse& response, const std::string& out_dir) {
+    const v1::StabilityResponse& response, const std::string& out_dir,
+    const std::vector<std::string>& formats, std::vector<std::string>* written) {
+  const auto wrote = [&](const std::string& path) {
+    if (written != nullptr && std::filesystem::exists(path)) written->push_back(path);
+  };
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   for (const v1::StabilityResult& result : response.results()) {
@@ -155,7 +161,8 @@ absl::StatusOr<std::vector<std::string>> WriteStabilityFigures(
       const v1::StabilityStudy& st =
           std::string_view(study) == "dt" ? result.dt() : result.control_period();
       if (st.variable().empty()) continue;
-      const std::string path = DataPath(out_dir, result.label(), study);
+      const std::string path =
+          (std::filesystem::path(out_dir) / DataName(result.label(), study)).string();
       std::ofstream data(path, std::ios::trunc);
       data << "# value metric diverged\n";
       for (const v1::StabilityPoint& p : st.points()) {
@@ -163,18 +170,20 @@ absl::StatusOr<std::vector<std::string>> WriteStabilityFigures(
                                 p.has_metric() ? absl::StrFormat("%.17g", p.metric()) : "NaN",
                                 p.reason() == v1::END_REASON_DIVERGED ? 1 : 0);
       }
+      wrote(path);
       if (!data) return absl::PermissionDeniedError(absl::StrCat(path, ": cannot write"));
     }
   }
-  if (auto status = RunGnuplot(out_dir, "stability.gp", StabilityScript(response, out_dir));
-      !status.ok()) {
-    return status;
-  }
+  const absl::Status drawn = RunGnuplot(out_dir, "stability.gp", StabilityScript(response, formats));
+  wrote((std::filesystem::path(out_dir) / "stability.gp").string());
+  wrote((std::filesystem::path(out_dir) / "gnuplot.log").string());
   std::vector<std::string> files;
-  for (const char* ext : {"png", "svg"}) {
+  for (const std::string& ext : formats) {
     const std::string path = (std::filesystem::path(out_dir) / absl::StrCat("stability.", ext)).string();
     if (std::filesystem::exists(path)) files.push_back(path);
   }
+  if (written != nullptr) written->insert(written->end(), files.begin(), files.end());
+  if (!drawn.ok()) return drawn;
   return files;
 }
 

@@ -27,12 +27,16 @@ v1::StabilityRequest ToStabilityRequest(const v1::CompareRequest& compare,
 /// metric, and every run (value, end, metric, pass).
 std::string FormatStabilityTable(const v1::StabilityResponse& response);
 
-/// The gnuplot script drawing DIR/stability.{png,svg} from DIR/stability_<label>_<study>.dat.
-std::string StabilityScript(const v1::StabilityResponse& response, const std::string& out_dir);
+/// The gnuplot script drawing stability.<format> (each of `formats`: "png", "svg") from
+/// stability_<label>_<study>.dat, every path relative to the script's directory.
+std::string StabilityScript(const v1::StabilityResponse& response,
+                            const std::vector<std::string>& formats);
 
-/// Writes the data files and the script (DIR/stability.gp) and runs gnuplot; returns the
-/// figures written.
+/// Writes the data files and the script (DIR/stability.gp) and runs gnuplot in DIR; returns the
+/// figures written. `written` (optional) gets every file written, figures or not, for the
+/// directory's manifest (also when gnuplot fails).
 absl::StatusOr<std::vector<std::string>> WriteStabilityFigures(
-    const v1::StabilityResponse& response, const std::string& out_dir);
+    const v1::StabilityResponse& response, const std::string& out_dir,
+    const std::vector<std::string>& formats, std::vector<std::string>* written = nullptr);
 
 }  // namespace armbench::client

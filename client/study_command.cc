@@ -122,7 +122,8 @@ absl::StatusOr<StudyOutcome> RunStudy(Connection& connection, v1::StudySpec spec
                                      "; rerun to resume)"));
   }
   if (options.plots && !outcome.interrupted) {
-    auto figures = WriteStudyFigures(dir, spec, outcome.results, options.plot_metrics);
+    auto figures = WriteStudyFigures(dir, spec, outcome.results, options.plot_metrics,
+                                     options.formats);
     if (absl::IsNotFound(figures.status())) {
       std::fprintf(stderr, "armbench: note: gnuplot not found; figures skipped\n");
     } else if (!figures.ok()) {

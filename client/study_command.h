@@ -21,6 +21,7 @@ struct StudyOptions {
   bool plots{true};
   bool progress{true};
   std::vector<std::string> plot_metrics;  ///< empty: every metric
+  std::vector<std::string> formats{"png"};  ///< --formats: the figures' formats
   const std::atomic<bool>* interrupted{nullptr};  ///< null: the command installs a SIGINT flag
   /// Only write DIR/plan.jsonl (every run as a SweepRun, protobuf JSON, in point order) and
   /// run nothing: for clients that execute the runs themselves (client/python/armbench_study.py)

@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/str_replace.h"
 #include "client/plots.h"
 #include "client/runner.h"
 #include "server/scenario_file.h"
@@ -307,7 +308,8 @@ absl::Status WriteStudySummary(const std::string& path, const v1::StudySpec& spe
 
 absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
     const std::string& dir, const v1::StudySpec& spec,
-    const std::vector<v1::SweepResponse>& results, const std::vector<std::string>& wanted) {
+    const std::vector<v1::SweepResponse>& results, const std::vector<std::string>& wanted,
+    const std::vector<std::string>& formats) {
   const std::string gnuplot = FindGnuplot();
   if (gnuplot.empty()) return absl::NotFoundError("gnuplot not found");
   const std::filesystem::path plots = std::filesystem::path(dir) / "plots";
@@ -316,15 +318,13 @@ absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
   if (ec) return absl::PermissionDeniedError(absl::StrCat(plots.string(), ": ", ec.message()));
   std::vector<std::string> metrics = wanted.empty() ? StudyMetricNames(results) : wanted;
   const std::vector<std::string> labels = Labels(spec);
-  std::string g =
-      "# armbench study figures; rerun with: gnuplot plot.gp (in this directory)\n"
-      "set encoding utf8\nset grid\nset tics nomirror\nset border 3\nset key outside right\n"
-      "set terminal pngcairo size 900,560 noenhanced font 'sans,10'\n";
-  std::vector<std::string> files;
+  // The figures once, their outputs named with kExtension, repeated per format at the end.
+  constexpr absl::string_view kExtension = "@FORMAT@";
+  std::string g;
+  std::vector<std::string> stems;
   const auto figure = [&](const std::string& stem) {
-    const std::string png = (std::filesystem::path(dir) / (stem + ".png")).string();
-    files.push_back(png);
-    absl::StrAppend(&g, "\nset output ", Quoted(stem + ".png"), "\n");
+    stems.push_back(stem);
+    absl::StrAppend(&g, "\nset output ", Quoted(absl::StrCat(stem, ".", kExtension)), "\n");
   };
   const auto completed = [](const v1::SweepResponse& r) {
     return r.summary().reason() == v1::END_REASON_COMPLETED;
@@ -468,9 +468,24 @@ absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
                       absl::StrJoin(plot, ", \\\n     "), "\nset yrange [*:*]\n");
     }
   }
-  if (files.empty()) return files;
+  std::vector<std::string> files;
+  if (stems.empty()) return files;
+  std::string script_text =
+      "# armbench study figures; rerun with: gnuplot plot.gp (in this directory)\n"
+      "set encoding utf8\nset grid\nset tics nomirror\nset border 3\nset key outside right\n";
+  for (const std::string& format : formats) {
+    absl::StrAppend(&script_text, "\n",
+                    format == "svg"
+                        ? "set terminal svg size 900,560 noenhanced font 'sans,11' "
+                          "background '#ffffff'\n"
+                        : "set terminal pngcairo size 900,560 noenhanced font 'sans,10'\n",
+                    absl::StrReplaceAll(g, {{kExtension, format}}));
+    for (const std::string& stem : stems) {
+      files.push_back((std::filesystem::path(dir) / absl::StrCat(stem, ".", format)).string());
+    }
+  }
   const std::string script = (std::filesystem::path(dir) / "plot.gp").string();
-  if (auto s = WriteText(script, g); !s.ok()) return s;
+  if (auto s = WriteText(script, script_text); !s.ok()) return s;
   // gnuplot runs in the output directory, so the script's relative paths hold.
   if (auto s = RunGnuplot(plots.string(), "run.gp",
                           absl::StrCat("cd ", Quoted(std::filesystem::absolute(dir).string()),

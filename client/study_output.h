@@ -68,10 +68,12 @@ absl::Status WriteStudySummary(const std::string& path, const v1::StudySpec& spe
                                const std::vector<v1::SweepRun>& runs,
                                const std::vector<v1::SweepResponse>& results);
 
-/// The gnuplot script and its data files under DIR/plots/; runs gnuplot. Returns the figures
-/// written; NotFound when there is no gnuplot. `metrics` empty: every metric.
+/// The gnuplot script (DIR/plot.gp, its paths relative to DIR) and its data files under
+/// DIR/plots/; runs gnuplot. Each figure in each of `formats` ("png", "svg"). Returns the
+/// figures written; NotFound when there is no gnuplot. `metrics` empty: every metric.
 absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
     const std::string& dir, const v1::StudySpec& spec,
-    const std::vector<v1::SweepResponse>& results, const std::vector<std::string>& metrics);
+    const std::vector<v1::SweepResponse>& results, const std::vector<std::string>& metrics,
+    const std::vector<std::string>& formats = {"png"});
 
 }  // namespace armbench::client

@@ -461,6 +461,37 @@ TEST_F(CliTest, StabilityPrintsTheBoundsAndDrawsTheFigure) {
   EXPECT_NE(ReadText(out / "stability.gp").find("set logscale xy"), std::string::npos);
 }
 
+// A rerun of the study into the same --out holds that run alone (the manifest's files of the
+// previous one go), in the formats asked, and its script redraws it from inside the directory.
+TEST_F(CliTest, AStabilityRerunReplacesThePreviousOneInTheFormatsAsked) {
+  const fs::path out = dir_ / "stability";
+  const auto study = [&](const char* controllers, const char* formats) {
+    return Run({"stability", "--preset", "paper-mimo2", "--controllers", controllers, "--set",
+                "options.duration=0.1", "--dt-high", "4e-4", "--no-control-period",
+                "--no-progress", "--formats", formats, "--out", out.string()});
+  };
+  const CliResult first = study("proposed_known,song_huang", "png,svg");
+  ASSERT_EQ(first.code, 0) << first.err;
+  EXPECT_TRUE(fs::exists(out / "stability_song_huang_dt.dat"));
+  EXPECT_TRUE(fs::exists(out / "stability.png")) << first.err;
+  const CliResult second = study("proposed_known", "svg");
+  ASSERT_EQ(second.code, 0) << second.err;
+  EXPECT_FALSE(fs::exists(out / "stability_song_huang_dt.dat")) << "the previous run's data";
+  EXPECT_FALSE(fs::exists(out / "stability.png")) << "--formats svg draws no PNG";
+  EXPECT_TRUE(fs::exists(out / "stability.svg")) << second.err;
+  const pb::Struct manifest = ReadJson(out / "manifest.json");
+  EXPECT_EQ(Field(manifest, "command").string_value(), "stability");
+  for (const pb::Value& v : Field(manifest, "files").list_value().values()) {
+    EXPECT_TRUE(fs::exists(out / v.string_value())) << v.string_value();
+  }
+  // The script's paths are relative to its directory: gnuplot there redraws the figure.
+  fs::remove(out / "stability.svg");
+  const std::string redraw =
+      "cd '" + out.string() + "' && gnuplot stability.gp > /dev/null 2>&1";
+  ASSERT_EQ(std::system(redraw.c_str()), 0);
+  EXPECT_TRUE(fs::exists(out / "stability.svg"));
+}
+
 // The pre-run check's warnings reach the user, and the run goes ahead.
 TEST_F(CliTest, RhoOutsideThePloeModelIsWarnedAndTheRunGoesAhead) {
   const CliResult r =

@@ -59,13 +59,18 @@ TEST(StabilityClient, TheTableGivesTheBoundsAndEveryRun) {
 }
 
 TEST(StabilityClient, TheFigureHasLogAxesAndMarksTheDivergedRuns) {
-  const std::string script = StabilityScript(Answer(), "/tmp/out");
+  const std::string script = StabilityScript(Answer(), {"png", "svg"});
   EXPECT_NE(script.find("set logscale xy"), std::string::npos);
-  EXPECT_NE(script.find("'/tmp/out/stability_proposed_dt.dat' using 1:2"), std::string::npos)
+  // Paths relative to the script's directory: `gnuplot stability.gp` there redraws it.
+  EXPECT_NE(script.find("plot 'stability_proposed_dt.dat' using 1:2"), std::string::npos)
       << script;
   EXPECT_NE(script.find("($3 > 0 ? "), std::string::npos);  // diverged: crosses at the top
-  EXPECT_NE(script.find("/tmp/out/stability.png"), std::string::npos);
-  EXPECT_NE(script.find("/tmp/out/stability.svg"), std::string::npos);
+  EXPECT_NE(script.find("set output 'stability.png'"), std::string::npos) << script;
+  EXPECT_NE(script.find("set output 'stability.svg'"), std::string::npos) << script;
+  // --formats svg: the SVG alone.
+  const std::string svg = StabilityScript(Answer(), {"svg"});
+  EXPECT_EQ(svg.find("stability.png"), std::string::npos) << svg;
+  EXPECT_NE(svg.find("set output 'stability.svg'"), std::string::npos) << svg;
   // No control-period study in the answer: no second panel's data file.
   EXPECT_EQ(script.find("stability_proposed_control_period.dat"), std::string::npos);
 }

@@ -177,6 +177,14 @@ TEST_F(StudyOutputTest, FiguresPlotEachMetricAgainstTheAxisAndMarkFailures) {
   EXPECT_TRUE(fs::exists((*files)[0])) << (*files)[0];
   const std::string data = ReadText(dir_ / "plots" / "rms_e_vs_k.dat");
   EXPECT_NE(data.find("3 0.1"), std::string::npos) << data;  // the failed run, × at the lowest value
+
+  // --formats png,svg: each figure in both, from one script.
+  auto both = WriteStudyFigures(dir_.string(), spec, results, {}, {"png", "svg"});
+  ASSERT_TRUE(both.ok()) << both.status();
+  ASSERT_EQ(both->size(), 2u);
+  EXPECT_EQ(fs::path((*both)[1]).filename(), "rms_e_vs_k.svg");
+  for (const std::string& f : *both) EXPECT_TRUE(fs::exists(f)) << f;
+  EXPECT_NE(ReadText(dir_ / "plot.gp").find("set terminal svg"), std::string::npos);
 }
 
 }  // namespace
