@@ -160,26 +160,22 @@ void AppendValues(const double* v, int width, std::vector<double>& column) {
 }  // namespace
 
 bool Trajectory::OnSample(const SampleView& x) {
-  double* row = block_.data() + block_rows_ * row_offsets_.back();
   for (std::size_t c = 0; c < signals_.size(); ++c) {
-    CopyValues(x.values[c], signals_[c].width, row + row_offsets_[c]);
+    const int width = signals_[c].width;
+    CopyValues(x.values[c], width,
+               block_.data() + kBlockRows * row_offsets_[c] +
+                   block_rows_ * static_cast<std::size_t>(width));
   }
   if (++block_rows_ == kBlockRows) FlushBlock();
   return true;
 }
 
 void Trajectory::FlushBlock() const {
-  const std::size_t row_width = row_offsets_.back();
   for (std::size_t c = 0; c < columns_.size(); ++c) {
-    const auto width = static_cast<std::size_t>(signals_[c].width);
-    std::vector<double>& column = columns_[c];
-    const std::size_t at = column.size();
-    column.resize(at + block_rows_ * width);  // within the reserved capacity: no reallocation
-    double* out = column.data() + at;
-    const double* in = block_.data() + row_offsets_[c];
-    for (std::size_t r = 0; r < block_rows_; ++r, in += row_width, out += width) {
-      CopyValues(in, static_cast<int>(width), out);
-    }
+    const double* first = block_.data() + kBlockRows * row_offsets_[c];
+    // Within the reserved capacity: one copy, no reallocation.
+    columns_[c].insert(columns_[c].end(), first,
+                       first + block_rows_ * static_cast<std::size_t>(signals_[c].width));
   }
   block_rows_ = 0;
 }

@@ -85,20 +85,21 @@ class Trajectory final : public SampleSink {
   const std::vector<double>* tail_column(std::string_view name) const;
 
  private:
-  /// Samples gathered row by row before they are moved into the columns, kBlockRows at a time.
-  /// Appending each sample straight to its ~20 columns stored into ~20 streams of cold memory
-  /// at every step, which cost as much as the closed loop's law, reference and metrics together;
-  /// the block stays in L1 and each column then takes a run of consecutive values.
+  /// Samples gathered in a block of kBlockRows, each signal's values consecutive there (its
+  /// kBlockRows × width values at kBlockRows·row_offsets_[c]), then appended to the columns one
+  /// copy per signal. Appending each sample straight to its ~20 columns stored into ~20 streams
+  /// of cold memory at every step, which cost as much as the closed loop's law, reference and
+  /// metrics together; the block stays in L1 and each column then takes a run of values.
   static constexpr std::size_t kBlockRows = 64;
   void Layout(std::span<const SignalInfo> signals, std::int64_t reserve);
   /// Moves the block's rows into the columns (const: the accessors call it; a Trajectory is
   /// single-threaded, as every sink).
   void FlushBlock() const;
   std::vector<SignalInfo> signals_;
-  std::vector<std::size_t> row_offsets_{0};  // of each signal in a block row; back() = row width
+  std::vector<std::size_t> row_offsets_{0};  // of each signal in a sample; back() = its width
   mutable std::vector<std::vector<double>> columns_;
   std::vector<std::vector<double>> tail_columns_;
-  mutable std::vector<double> block_;  // kBlockRows rows of row_offsets_.back() values
+  mutable std::vector<double> block_;  // kBlockRows samples, signal by signal
   mutable std::size_t block_rows_{0};
 };
 
