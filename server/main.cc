@@ -39,6 +39,23 @@ CLI::Validator AtLeast(T min, bool strictly = false) {
       std::string(strictly ? "> " : ">= ") + bound);
 }
 
+// --stall-timeout: 0 (never) or at least kMinStallTimeout, with the reason in the message.
+CLI::Validator StallTimeoutValidator() {
+  using armbench::server::kMinStallTimeout;
+  return CLI::Validator(
+      [](std::string& input) -> std::string {
+        double value = 0;
+        if (!CLI::detail::lexical_cast(input, value)) return "must be a number, got " + input;
+        if (value == 0 || value >= kMinStallTimeout) return {};
+        return fmt::format(
+            "must be 0 (never) or >= {} s, got {}: a gRPC C++ sync client reads its connection "
+            "only inside a call that waits or at gRPC's 5 s backup poll, so the server may see "
+            "a steady reader's progress up to 5 s late",
+            kMinStallTimeout, input);
+      },
+      fmt::format("0 or >= {}", kMinStallTimeout));
+}
+
 // --listen checked before gRPC sees it (server/listen_address.h).
 CLI::Validator ListenValidator() {
   return CLI::Validator(
@@ -101,7 +118,7 @@ int main(int argc, char** argv) {
                  "cancelled [s]; connections with calls are pinged every quarter of it (at "
                  "least 0.1 s) so that a slow reader's progress shows; 0: never")
       ->capture_default_str()
-      ->check(AtLeast(0.0));
+      ->check(StallTimeoutValidator());
   app.add_option("--max-request-bytes", o.max_request_bytes, "largest request accepted")
       ->capture_default_str()
       ->check(AtLeast(1));

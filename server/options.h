@@ -33,6 +33,14 @@ struct ServerOptions {
   TlsFiles tls;                    ///< TLS (and mutual TLS) files; empty: plaintext
 };
 
+/// The shortest --stall-timeout the binary accepts (0, never, aside) [s]. The server sees a
+/// client's progress only through the HTTP/2 window updates its transport sends, and a gRPC C++
+/// sync client reads its connection only inside a call that has to wait or at gRPC's backup poll
+/// (every 5 s, GRPC_CLIENT_CHANNEL_BACKUP_POLL_INTERVAL_MS): a steady reader's progress may show
+/// up to 5 s late, so twice that (issue 10, finding 3). In-process servers (the tests) may go
+/// lower: their clients share the server's poller.
+inline constexpr double kMinStallTimeout = 10.0;
+
 /// How often the server pings a connection that has calls [s]: a quarter of --stall-timeout
 /// (at least 0.1 s, at most 60 s; 60 s without a stall timeout). Besides finding dead peers,
 /// the ping is what makes a slow reader's progress visible: a gRPC (chttp2) client does not send

@@ -13,8 +13,10 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <future>
+#include <string>
 #include <thread>
 
 #include "google/protobuf/dynamic_message.h"
@@ -628,6 +630,25 @@ TEST(ServerBinaryTest, RefusesAListenValueGrpcWouldMisread) {
     const pid_t server = Spawn({ARMBENCH_SERVER_BINARY, "--listen", bad});
     EXPECT_NE(ExitCode(server), 0) << "--listen '" << bad << "'";
   }
+}
+
+// Issue 10, finding 3: a C++ sync client's progress reaches the server only when it polls (at
+// worst gRPC's 5 s backup poll), so a stall timeout of 3 s cancelled a steady reader of one
+// message per second. Such a timeout is refused at start, naming the flag and the bound; the
+// binary used to start with it (`timeout` bounds that case: exit 124, no message).
+TEST(ServerBinaryTest, RefusesAStallTimeoutBelowWhatASyncClientCanAnswer) {
+  const std::string command = std::string("timeout 20 ") + ARMBENCH_SERVER_BINARY +
+                              " --listen 127.0.0.1:0 --stall-timeout 3 2>&1";
+  FILE* out = popen(command.c_str(), "r");
+  ASSERT_NE(out, nullptr);
+  std::string text;
+  char buffer[512];
+  while (std::fgets(buffer, sizeof buffer, out) != nullptr) text += buffer;
+  const int status = pclose(out);
+  ASSERT_TRUE(WIFEXITED(status)) << text;
+  EXPECT_EQ(WEXITSTATUS(status), 105) << text;  // CLI11's validation failure
+  EXPECT_THAT(text, HasSubstr("--stall-timeout"));
+  EXPECT_THAT(text, HasSubstr("must be 0 (never) or >= 10 s, got 3"));
 }
 #endif
 
