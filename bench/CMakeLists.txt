@@ -26,6 +26,14 @@ add_test(NAME armbench_server_flood_rss
          COMMAND armbench_load --server-binary $<TARGET_FILE:armbench-server> --scenario flood
                  --flood-calls 10000 --flood-rounds 1 --flood-settle 8 --check-flood-rss 120)
 set_tests_properties(armbench_server_flood_rss PROPERTIES TIMEOUT 120 LABELS "server;load")
+# Issue 10, finding 3 as a check (~25 s, loopback): a C++ sync client reading one ~220 KB message
+# per second is not taken for stalled under the shortest --stall-timeout the server accepts
+# (10 s: such a client shows its progress only at gRPC's 5 s backup poll; 3 s cancelled it).
+add_test(NAME armbench_server_sync_slow_reader
+         COMMAND armbench_load --server-binary $<TARGET_FILE:armbench-server> --scenario slow-reader
+                 --reader-chunk-samples 1000 --reader-interval 1 --reader-stall-timeout 10
+                 --reader-seconds 15 --check-slow-reader)
+set_tests_properties(armbench_server_sync_slow_reader PROPERTIES TIMEOUT 90 LABELS "server;load")
 # MuJoCo's mj_step on the same URDF arms, when Debian's libmujoco-dev is installed (optional).
 # Found by header and library: Debian's mujocoConfig.cmake names a qhull include path that the
 # package does not install.

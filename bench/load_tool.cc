@@ -54,6 +54,8 @@ double flood_settle_s = 2;
 double check_flood_rss_mb = 0;
 // The largest RSS a flood round left once it settled [MB] (for the check).
 double flood_settled_rss_mb = 0;
+// The started servers' --log-level (debug shows gRPC's own tracers, GRPC_TRACE).
+std::string server_log_level = "warn";
 
 double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -78,7 +80,7 @@ class ServerProcess {
   ServerProcess(const std::string& binary, std::vector<std::string> flags, rlim_t nofile = 0)
       : port_(FreePort()) {
     flags.insert(flags.begin(), {binary, "--listen", "127.0.0.1:" + std::to_string(port_),
-                                 "--log-level", "warn"});
+                                 "--log-level", server_log_level});
     pid_ = fork();
     if (pid_ == 0) {
       if (nofile > 0) {
@@ -338,8 +340,8 @@ void Segments(const std::string& binary) {
 // as the Python client's channel thread and the callback API do. Without it, a C++ sync client
 // reads its socket only inside a call that has to wait, or at gRPC's backup poll (every 5 s,
 // GRPC_CLIENT_CHANNEL_BACKUP_POLL_INTERVAL_MS): it answers the server's pings, and sends the
-// window updates for what it has read, no sooner.
-void SlowReader(const std::string& binary, int chunk_samples, double interval, double stall,
+// window updates for what it has read, no sooner. True when the server cancelled the reader.
+bool SlowReader(const std::string& binary, int chunk_samples, double interval, double stall,
                 bool polling, double bound) {
   std::printf("\n[3] a %s reader taking one message (%d samples) per %.2f s, --stall-timeout "
               "%g\n",
@@ -347,7 +349,10 @@ void SlowReader(const std::string& binary, int chunk_samples, double interval, d
   std::ostringstream stall_flag;
   stall_flag << stall;
   ServerProcess server(binary, {"--stall-timeout", stall_flag.str()});
-  if (!server.WaitReady(start_timeout_s)) return;
+  if (!server.WaitReady(start_timeout_s)) {
+    std::printf("    server did not start\n");
+    return true;
+  }
   std::atomic<bool> stop_polling{false};
   std::thread poller;
   if (polling) {
@@ -375,6 +380,7 @@ void SlowReader(const std::string& binary, int chunk_samples, double interval, d
   armbench::v1::SimulateResponse r;
   const auto t0 = Clock::now();
   int messages = 0;
+  std::int64_t slow_bytes = 0, drained_bytes = 0;  // gRPC framing (5 bytes) included
   bool ended = false;
   while (Since(t0) < bound) {
     if (!reader->Read(&r)) {
@@ -382,6 +388,7 @@ void SlowReader(const std::string& binary, int chunk_samples, double interval, d
       break;
     }
     ++messages;
+    slow_bytes += static_cast<std::int64_t>(r.ByteSizeLong()) + 5;
     if (r.has_summary()) {
       std::printf("    summary at %.1f s: reason %d '%s'\n", Since(t0), r.summary().reason(),
                   r.summary().detail().c_str());
@@ -395,8 +402,16 @@ void SlowReader(const std::string& binary, int chunk_samples, double interval, d
   const auto drain_start = Clock::now();
   while (!ended && Since(drain_start) < 5.0) {
     ended = !reader->Read(&r);
-    if (!ended) ++messages;
+    if (!ended) {
+      ++messages;
+      drained_bytes += static_cast<std::int64_t>(r.ByteSizeLong()) + 5;
+    }
   }
+  // What the client's transport held once the slow reads ended: what a server that has
+  // stopped sending (cancelled the call) had sent beyond what was read.
+  std::printf("    read slowly: %.2f MB; then at full speed: %.2f MB%s\n",
+              static_cast<double>(slow_bytes) / 1e6, static_cast<double>(drained_bytes) / 1e6,
+              ended ? " (all the transport held)" : "");
   if (!ended) ctx.TryCancel();
   const grpc::Status status = reader->Finish();
   const bool by_server = status.error_message().find("server side") != std::string::npos;
@@ -412,16 +427,17 @@ void SlowReader(const std::string& binary, int chunk_samples, double interval, d
   }
   stop_polling = true;
   if (poller.joinable()) poller.join();
+  return !status.ok() && by_server;
 }
 
 // ---- 4: a stall attack ------------------------------------------------------------------------
 
 void StallAttack(const std::string& binary) {
   constexpr int kAttackers = 18;
-  std::printf("\n[4] %d never-reading streams, --stall-timeout 3, --workers 2 --max-queue 16; "
+  std::printf("\n[4] %d never-reading streams, --stall-timeout 10, --workers 2 --max-queue 16; "
               "the wait of an ordinary request\n",
               kAttackers);
-  ServerProcess server(binary, {"--stall-timeout", "3", "--workers", "2", "--max-queue", "16"});
+  ServerProcess server(binary, {"--stall-timeout", "10", "--workers", "2", "--max-queue", "16"});
   if (!server.WaitReady(start_timeout_s)) return;
   struct Attacker {
     std::unique_ptr<ArmBench::Stub> stub;
@@ -636,24 +652,62 @@ int main(int argc, char** argv) {
   app.add_option("--flood-rounds", flood_rounds, "flood rounds")
       ->capture_default_str()
       ->check(CLI::Range(1, 10));
+  // One slow-reader case of its own instead of the scenario's three.
+  int reader_chunk_samples = 0;
+  double reader_interval = 1.0, reader_stall_timeout = 10.0, reader_seconds = 20.0;
+  bool reader_polling = false, check_slow_reader = false;
+  app.add_option("--reader-chunk-samples", reader_chunk_samples,
+                 "slow-reader: run one case with messages of this many samples (~220 bytes "
+                 "each) instead of the scenario's three")
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--reader-interval", reader_interval, "slow-reader case: seconds per message")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 60.0));
+  app.add_option("--reader-stall-timeout", reader_stall_timeout,
+                 "slow-reader case: the server's --stall-timeout")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 3600.0));
+  app.add_option("--reader-seconds", reader_seconds, "slow-reader case: how long it reads slowly")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 600.0));
+  app.add_flag("--reader-polling", reader_polling,
+               "slow-reader case: a thread of the client polls a completion queue meanwhile");
+  app.add_flag("--check-slow-reader", check_slow_reader,
+               "exit 1 if the server cancels a slow reader (issue 10, finding 3)");
+  app.add_option("--server-log-level", server_log_level,
+                 "the started servers' --log-level (debug: gRPC's GRPC_TRACE output too)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   signal(SIGPIPE, SIG_IGN);
   setvbuf(stdout, nullptr, _IOLBF, 0);  // figures appear as they are measured
   const bool all = scenario == "all";
   if (all || scenario == "emfile") Emfile(binary);
   if (all || scenario == "segments") Segments(binary);
+  int readers_cancelled = 0;
   if (all || scenario == "slow-reader") {
-    // ~220 KB messages: the issue's two cases, then the first with a client that polls.
-    SlowReader(binary, 1000, 1.0, 3, false, 20);
-    SlowReader(binary, 1000, 0.5, 10, false, 45);
-    SlowReader(binary, 1000, 1.0, 3, true, 20);
-    // ~2 KB messages, many per window update.
-    SlowReader(binary, 10, 0.05, 3, true, 20);
+    if (reader_chunk_samples > 0) {
+      readers_cancelled += SlowReader(binary, reader_chunk_samples, reader_interval,
+                                      reader_stall_timeout, reader_polling, reader_seconds);
+    } else {
+      // ~220 KB messages, one per second (the issue's reader) under the shortest stall timeout
+      // the server accepts (kMinStallTimeout: the issue's 3 s is refused at start), by a sync
+      // client and by one that polls.
+      readers_cancelled += SlowReader(binary, 1000, 1.0, 10, false, 25);
+      readers_cancelled += SlowReader(binary, 1000, 1.0, 10, true, 25);
+      // ~3.5 KB messages, 20 per second: the client's transport holds more than its window and
+      // sends no window update until its application has read the excess (README: still open).
+      readers_cancelled += SlowReader(binary, 10, 0.05, 10, true, 25);
+    }
   }
   if (all || scenario == "stall-attack") StallAttack(binary);
   if (all || scenario == "flood") Flood(binary, flood_calls, flood_rounds);
   if (all || scenario == "sweep-flood") SweepFlood(binary, sweep_flood_calls, flood_rounds);
   if (all || scenario == "silent-control") SilentControl(binary);
+  if (check_slow_reader && readers_cancelled > 0) {
+    std::printf("\nCHECK FAILED: the server cancelled %d steady slow reader(s) as stalled\n",
+                readers_cancelled);
+    return 1;
+  }
   if (check_flood_rss_mb > 0 && flood_settled_rss_mb > check_flood_rss_mb) {
     std::printf("\nCHECK FAILED: a flood round left the server at %.0f MB once it settled "
                 "(--check-flood-rss %.0f MB): the freed memory stayed resident\n",
