@@ -34,6 +34,16 @@ add_test(NAME armbench_server_sync_slow_reader
                  --reader-chunk-samples 1000 --reader-interval 1 --reader-stall-timeout 10
                  --reader-seconds 15 --check-slow-reader)
 set_tests_properties(armbench_server_sync_slow_reader PROPERTIES TIMEOUT 90 LABELS "server;load")
+# What the README tells a client reading small messages slowly (~25 s, loopback): ~3.5 KB messages,
+# 20 per second, by a client whose window does not grow by BDP probing, stream on under 10 s.
+# (With gRPC's 4 MiB window its transport holds an excess it must read first, during which the
+# server sees no sign of its reads: such a reader is cancelled under 10 s, not fixed.)
+add_test(NAME armbench_server_small_window_slow_reader
+         COMMAND armbench_load --server-binary $<TARGET_FILE:armbench-server> --scenario slow-reader
+                 --reader-chunk-samples 10 --reader-interval 0.05 --reader-stall-timeout 10
+                 --reader-polling --reader-no-bdp-probe --reader-seconds 15 --check-slow-reader)
+set_tests_properties(armbench_server_small_window_slow_reader PROPERTIES TIMEOUT 90
+                     LABELS "server;load")
 # MuJoCo's mj_step on the same URDF arms, when Debian's libmujoco-dev is installed (optional).
 # Found by header and library: Debian's mujocoConfig.cmake names a qhull include path that the
 # package does not install.

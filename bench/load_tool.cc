@@ -187,9 +187,12 @@ class ServerProcess {
   pid_t pid_{-1};
 };
 
-std::unique_ptr<ArmBench::Stub> NewStub(const std::string& address, bool own_connection) {
+// `bdp_probe` false: the channel's receive window stays at 64 KB (gRPC grows it by probing).
+std::unique_ptr<ArmBench::Stub> NewStub(const std::string& address, bool own_connection,
+                                        bool bdp_probe = true) {
   grpc::ChannelArguments args;
   if (own_connection) args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
+  if (!bdp_probe) args.SetInt(GRPC_ARG_HTTP2_BDP_PROBE, 0);
   args.SetMaxReceiveMessageSize(-1);
   return ArmBench::NewStub(
       grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args));
@@ -342,10 +345,11 @@ void Segments(const std::string& binary) {
 // GRPC_CLIENT_CHANNEL_BACKUP_POLL_INTERVAL_MS): it answers the server's pings, and sends the
 // window updates for what it has read, no sooner. True when the server cancelled the reader.
 bool SlowReader(const std::string& binary, int chunk_samples, double interval, double stall,
-                bool polling, double bound) {
+                bool polling, double bound, bool bdp_probe = true) {
   std::printf("\n[3] a %s reader taking one message (%d samples) per %.2f s, --stall-timeout "
-              "%g\n",
-              polling ? "polling" : "sync C++", chunk_samples, interval, stall);
+              "%g%s\n",
+              polling ? "polling" : "sync C++", chunk_samples, interval, stall,
+              bdp_probe ? "" : ", BDP probing off");
   std::ostringstream stall_flag;
   stall_flag << stall;
   ServerProcess server(binary, {"--stall-timeout", stall_flag.str()});
@@ -368,7 +372,7 @@ bool SlowReader(const std::string& binary, int chunk_samples, double interval, d
       }
     });
   }
-  auto stub = NewStub(server.address(), true);
+  auto stub = NewStub(server.address(), true, bdp_probe);
   grpc::ClientContext ctx;
   // Every step recorded: far more messages than the client's window holds, so the server's
   // writes wait on the reader (at the default decimation the whole run fits in the window and
@@ -652,13 +656,13 @@ int main(int argc, char** argv) {
   app.add_option("--flood-rounds", flood_rounds, "flood rounds")
       ->capture_default_str()
       ->check(CLI::Range(1, 10));
-  // One slow-reader case of its own instead of the scenario's three.
+  // One slow-reader case of its own instead of the scenario's four.
   int reader_chunk_samples = 0;
   double reader_interval = 1.0, reader_stall_timeout = 10.0, reader_seconds = 20.0;
-  bool reader_polling = false, check_slow_reader = false;
+  bool reader_polling = false, reader_no_bdp_probe = false, check_slow_reader = false;
   app.add_option("--reader-chunk-samples", reader_chunk_samples,
                  "slow-reader: run one case with messages of this many samples (~220 bytes "
-                 "each) instead of the scenario's three")
+                 "each) instead of the scenario's four")
       ->check(CLI::Range(1, 100000));
   app.add_option("--reader-interval", reader_interval, "slow-reader case: seconds per message")
       ->capture_default_str()
@@ -672,6 +676,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1.0, 600.0));
   app.add_flag("--reader-polling", reader_polling,
                "slow-reader case: a thread of the client polls a completion queue meanwhile");
+  app.add_flag("--reader-no-bdp-probe", reader_no_bdp_probe,
+               "slow-reader case: the client's channel does not grow its window by BDP probing "
+               "(GRPC_ARG_HTTP2_BDP_PROBE 0: 64 KB)");
   app.add_flag("--check-slow-reader", check_slow_reader,
                "exit 1 if the server cancels a slow reader (issue 10, finding 3)");
   app.add_option("--server-log-level", server_log_level,
@@ -686,8 +693,9 @@ int main(int argc, char** argv) {
   int readers_cancelled = 0;
   if (all || scenario == "slow-reader") {
     if (reader_chunk_samples > 0) {
-      readers_cancelled += SlowReader(binary, reader_chunk_samples, reader_interval,
-                                      reader_stall_timeout, reader_polling, reader_seconds);
+      readers_cancelled +=
+          SlowReader(binary, reader_chunk_samples, reader_interval, reader_stall_timeout,
+                     reader_polling, reader_seconds, !reader_no_bdp_probe);
     } else {
       // ~220 KB messages, one per second (the issue's reader) under the shortest stall timeout
       // the server accepts (kMinStallTimeout: the issue's 3 s is refused at start), by a sync
@@ -697,6 +705,8 @@ int main(int argc, char** argv) {
       // ~3.5 KB messages, 20 per second: the client's transport holds more than its window and
       // sends no window update until its application has read the excess (README: still open).
       readers_cancelled += SlowReader(binary, 10, 0.05, 10, true, 25);
+      // The same with a client whose window stays at 64 KB: no excess to read first.
+      readers_cancelled += SlowReader(binary, 10, 0.05, 10, true, 25, /*bdp_probe=*/false);
     }
   }
   if (all || scenario == "stall-attack") StallAttack(binary);
