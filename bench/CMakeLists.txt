@@ -20,12 +20,15 @@ target_link_libraries(armbench_load PRIVATE armbench::proto gRPC::grpc++ CLI11::
                                             armbench::warnings)
 # Issue 10, finding 5 as a check (~25 s, loopback): one round of 10,000 calls opened and
 # reset on one connection must not leave the server's RSS high once it settled (it used to keep
-# ~15 KB per call resident: ~150 MB here). Not under the sanitizers (bench/ is not built there): their allocator is
-# not glibc's.
+# ~15 KB per call resident: ~150 MB here, for good). Settled: the RSS is read until it is within
+# the bound, for up to 60 s after the calls (a niced server on a busy machine drained them only
+# after 8-30 s). Not under the sanitizers (bench/ is not built there): their allocator is not
+# glibc's.
 add_test(NAME armbench_server_flood_rss
          COMMAND armbench_load --server-binary $<TARGET_FILE:armbench-server> --scenario flood
-                 --flood-calls 10000 --flood-rounds 1 --flood-settle 8 --check-flood-rss 120)
-set_tests_properties(armbench_server_flood_rss PROPERTIES TIMEOUT 120 LABELS "server;load")
+                 --flood-calls 10000 --flood-rounds 1 --flood-settle 2 --flood-settle-max 60
+                 --check-flood-rss 120)
+set_tests_properties(armbench_server_flood_rss PROPERTIES TIMEOUT 300 LABELS "server;load")
 # Issue 10, finding 3 as a check (~25 s, loopback): a C++ sync client reading one ~220 KB message
 # per second is not taken for stalled under the shortest --stall-timeout the server accepts
 # (10 s: such a client shows its progress only at gRPC's 5 s backup poll; 3 s cancelled it).

@@ -50,6 +50,10 @@ double start_timeout_s = 10;
 std::vector<std::string> flood_server_flags;
 // How long a flood round lets the server settle before its RSS is read [s].
 double flood_settle_s = 2;
+// With --check-flood-rss: how long after a round's calls its RSS may take to fall to the bound,
+// read every 0.25 s once flood_settle_s passed [s] (a server starved of CPU, e.g. by a niced
+// run beside a busy machine, drains its calls seconds late); 0: flood_settle_s only.
+double flood_settle_max_s = 0;
 // --check-flood-rss: the largest RSS a flood round may leave once it settled [MB]; 0: no check.
 double check_flood_rss_mb = 0;
 // The largest RSS a flood round left once it settled [MB] (for the check).
@@ -496,13 +500,20 @@ void FloodRounds(const ServerProcess& server, ArmBench::Stub& stub, int calls, i
     for (std::thread& t : threads) t.join();
     const double took = Since(t0);
     const int made = std::min(next.load(), calls);
+    const auto ended = Clock::now();
     std::this_thread::sleep_for(std::chrono::duration<double>(flood_settle_s));  // and trim
+    while (check_flood_rss_mb > 0 && server.RssMb() > check_flood_rss_mb &&
+           Since(ended) < flood_settle_max_s) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    }
+    const double settled_after = Since(ended);
     const double cpu = server.CpuSeconds() - cpu_before;
-    flood_settled_rss_mb = std::max(flood_settled_rss_mb, server.RssMb());
+    const double rss = server.RssMb();
+    flood_settled_rss_mb = std::max(flood_settled_rss_mb, rss);
     std::printf("    round %d: %d calls in %.1f s; server CPU %.2f s (%.0f us per call); "
-                "RSS %.0f -> %.0f MB (peak so far %.0f MB), %d threads\n",
-                round + 1, made, took, cpu, 1e6 * cpu / std::max(1, made), rss_before,
-                server.RssMb(), server.RssMb("VmHWM:"), server.Threads());
+                "RSS %.0f -> %.0f MB %.1f s later (peak so far %.0f MB), %d threads\n",
+                round + 1, made, took, cpu, 1e6 * cpu / std::max(1, made), rss_before, rss,
+                settled_after, server.RssMb("VmHWM:"), server.Threads());
   }
 }
 
@@ -646,6 +657,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--flood-settle", flood_settle_s,
                  "seconds a flood round lets the server settle before its RSS is read")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 600.0));
+  app.add_option("--flood-settle-max", flood_settle_max_s,
+                 "with --check-flood-rss: seconds after a round's calls its RSS may take to fall "
+                 "to the bound (read every 0.25 s after --flood-settle; 0: --flood-settle only)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 600.0));
   app.add_option("--start-timeout", start_timeout_s,
