@@ -639,14 +639,10 @@ TEST(ServerBinaryTest, RefusesAListenValueGrpcWouldMisread) {
 TEST(ServerBinaryTest, RefusesAStallTimeoutBelowWhatASyncClientCanAnswer) {
   const std::string command = std::string("timeout 20 ") + ARMBENCH_SERVER_BINARY +
                               " --listen 127.0.0.1:0 --stall-timeout 3 2>&1";
-  FILE* out = popen(command.c_str(), "r");
-  ASSERT_NE(out, nullptr);
-  std::string text;
-  char buffer[512];
-  while (std::fgets(buffer, sizeof buffer, out) != nullptr) text += buffer;
-  const int status = pclose(out);
-  ASSERT_TRUE(WIFEXITED(status)) << text;
-  EXPECT_EQ(WEXITSTATUS(status), 105) << text;  // CLI11's validation failure
+  const testing::CommandResult r = testing::RunCommand(command);
+  const std::string& text = r.output;
+  ASSERT_TRUE(r.exited) << text;
+  EXPECT_EQ(r.code, 105) << text;  // CLI11's validation failure
   EXPECT_THAT(text, HasSubstr("--stall-timeout"));
   EXPECT_THAT(text, HasSubstr("must be 0 (never) or >= 10 s, got 3"));
 }

@@ -2,7 +2,9 @@
 // Helpers shared by the server tests: a started server, a stub, and a stream read to its end.
 
 #include <grpcpp/grpcpp.h>
+#include <sys/wait.h>
 
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -115,6 +117,24 @@ inline v1::SimulateRequest ShortArm3(double duration) {
   v1::SimulateRequest r;
   r.set_preset("paper-arm3");
   r.mutable_options()->set_duration(duration);
+  return r;
+}
+
+/// A shell command's exit and its output (stdout and stderr, when the command redirects it).
+struct CommandResult {
+  bool exited{false};  ///< ended by exit() rather than a signal
+  int code{-1};        ///< its exit code when exited
+  std::string output;
+};
+inline CommandResult RunCommand(const std::string& command) {
+  CommandResult r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return r;
+  char buffer[512];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) r.output += buffer;
+  const int status = pclose(pipe);
+  r.exited = WIFEXITED(status);
+  if (r.exited) r.code = WEXITSTATUS(status);
   return r;
 }
 

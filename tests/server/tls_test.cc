@@ -191,14 +191,10 @@ TEST_F(TlsTest, TheBinaryRefusesAMissingCertificateFileByItsFlag) {
                               " --listen 127.0.0.1:0 --tls-cert '" +
                               certs_->Path("missing.pem") + "' --tls-key '" + certs_->server_key +
                               "' 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string output;
-  char buffer[512];
-  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
-  const int status = pclose(pipe);
-  ASSERT_TRUE(WIFEXITED(status)) << output;
-  EXPECT_NE(WEXITSTATUS(status), 0) << output;
+  const testing::CommandResult r = testing::RunCommand(command);
+  const std::string& output = r.output;
+  ASSERT_TRUE(r.exited) << output;
+  EXPECT_NE(r.code, 0) << output;
   EXPECT_THAT(output, HasSubstr("--tls-cert"));
   EXPECT_THAT(output, HasSubstr("missing.pem"));
 }
