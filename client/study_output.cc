@@ -471,10 +471,12 @@ absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
   std::vector<std::string> files;
   if (stems.empty()) return files;
   std::string script_text =
-      "# armbench study figures; rerun with: gnuplot plot.gp (in this directory)\n"
-      "set encoding utf8\nset grid\nset tics nomirror\nset border 3\nset key outside right\n";
+      "# armbench study figures; rerun with: gnuplot plot.gp (in this directory)\n";
   for (const std::string& format : formats) {
-    absl::StrAppend(&script_text, "\n",
+    // Each format's pass starts from the same settings, whatever the last figure left.
+    absl::StrAppend(&script_text, "\nreset\n",
+                    "set encoding utf8\nset grid\nset tics nomirror\nset border 3\n"
+                    "set key outside right\n",
                     format == "svg"
                         ? "set terminal svg size 900,560 noenhanced font 'sans,11' "
                           "background '#ffffff'\n"
