@@ -365,6 +365,16 @@ double BulletArm::Energy() const {
 
 const Chain& BulletArm::chain() const { return impl_->chain; }
 
+PlantUnits BulletArm::units() const {
+  bool revolute = false, prismatic = false;
+  for (const ChainLink& link : impl_->chain.links) {
+    (link.type == JointType::kPrismatic ? prismatic : revolute) = true;
+  }
+  if (prismatic && !revolute) return {"m", "N"};
+  if (prismatic) return {"(rad|m)", "(N·m|N)"};
+  return {"rad", "N·m"};
+}
+
 btMultiBody& BulletArm::multibody() { return *impl_->body; }
 
 void BulletArm::SyncState() { impl_->CacheState(); }

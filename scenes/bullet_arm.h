@@ -43,8 +43,9 @@ class BulletArm final : public Plant {
   const Eigen::VectorXd& q() const override;
   const Eigen::VectorXd& dq() const override;
   const controllers::ArmModel* nominal_model() const override;
-  /// Revolute joints: rad and N·m.
-  PlantUnits units() const override { return {"rad", "N·m"}; }
+  /// Revolute joints: rad and N·m; prismatic ones: m and N. An arm with both has one unit per
+  /// signal for joints of two kinds: "(rad|m)" and "(N·m|N)", each joint's the one of its kind.
+  PlantUnits units() const override;
 
   /// M⁻¹(q) (dim m×m) from Bullet's articulated-body unit responses (no allocation).
   bool InputGain(double t, Eigen::Ref<Eigen::MatrixXd> g) const override;

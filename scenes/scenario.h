@@ -113,7 +113,7 @@ struct RunOptions {
   double control_period{0.0};   ///< [s]; 0 = dt; must be a multiple of dt
   double duration{20.0};        ///< [s] > 0
   int decimation{1};            ///< record every n-th physics step, n ≥ 1
-  double max_joint_velocity{1e3};  ///< |q̇_i| above this ends the run as diverged [rad/s]
+  double max_joint_velocity{1e3};  ///< |q̇_i| above this ends the run as diverged [q's unit/s]
   double settle_band{0.01};     ///< ‖e‖ band of settling_time / recovery_time [rad]
   ControllabilitySpec controllability{};  ///< Assumption 4 along the run (off by default)
   /// A diverged run is run again at dt/2 (same control period when it is a multiple of dt/2)

@@ -14,7 +14,12 @@ using Factors = std::vector<std::pair<std::string, int>>;
 
 void Multiply(Factors& out, std::string_view unit, int power) {
   if (power == 0 || unit.empty()) return;
-  for (absl::string_view base : absl::StrSplit(absl::string_view(unit.data(), unit.size()), "·", absl::SkipEmpty())) {
+  // A parenthesised unit ("(N·m|N)": a per-joint choice, scenes/bullet_arm.h) is one factor.
+  const std::vector<absl::string_view> bases =
+      unit.front() == '('
+          ? std::vector<absl::string_view>{absl::string_view(unit.data(), unit.size())}
+          : absl::StrSplit(absl::string_view(unit.data(), unit.size()), "·", absl::SkipEmpty());
+  for (absl::string_view base : bases) {
     auto it = out.begin();
     while (it != out.end() && absl::string_view(it->first) != base) ++it;
     if (it == out.end()) {

@@ -673,9 +673,14 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     Eigen::Index fastest = 0;
     if (dq.cwiseAbs().maxCoeff(&fastest) > o.max_joint_velocity) {
       const std::string name = absl::StrCat("dq", fastest + 1);
+      // In the plant's unit of q̇ (rad/s on a revolute arm, 1/s on the analytic plants).
+      std::string unit;
+      for (const SignalInfo& signal : x.signals) {
+        if (signal.name == "dq" && !signal.unit.empty()) unit = " " + signal.unit;
+      }
       diverge(name,
-              absl::StrFormat("%s = %.4g rad/s is over the bound %g rad/s at t = %.6g s", name,
-                              dq[fastest], o.max_joint_velocity, t_next),
+              absl::StrFormat("%s = %.4g%s is over the bound %g%s at t = %.6g s", name,
+                              dq[fastest], unit, o.max_joint_velocity, unit, t_next),
               t_next);
       ++k;
       break;

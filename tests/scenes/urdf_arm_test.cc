@@ -180,6 +180,22 @@ TEST(UrdfArmTest, PrismaticJointFallsFreelyUnderGravity) {
   EXPECT_NEAR(tau[0], 2.0 * (1.0 + 9.81), 1e-12);
 }
 
+// Units follow the joints: a slider's q is in m and its u in N; an arm with both kinds says
+// so, each joint's unit the one of its kind (what the files and figures print).
+TEST(UrdfArmTest, UnitsAreThoseOfTheJointKinds) {
+  auto slider = MakeArm(Parse(Robot(Joint("j", "prismatic", "base", "a", "0 0 0", "0 0 0",
+                                          "0 0 1") +
+                                    Link("a", Inertial(2.0, "0 0 0")))));
+  EXPECT_EQ(slider->units().position, "m");
+  EXPECT_EQ(slider->units().input, "N");
+  auto mixed = MakeArm(Parse(MixedChainUrdf(0.0)));
+  EXPECT_EQ(mixed->units().position, "(rad|m)");
+  EXPECT_EQ(mixed->units().input, "(N·m|N)");
+  auto panda = MakeArm(Bundled("panda"));
+  EXPECT_EQ(panda->units().position, "rad");
+  EXPECT_EQ(panda->units().input, "N·m");
+}
+
 TEST(UrdfArmTest, DynamicsDampingAndFrictionAreJointLosses) {
   // A rotor about the vertical: no gravity torque, I = Izz + m r² about the joint; the joint
   // feels −d q̇ − f sgn(q̇): q̈ = (τ − d q̇ − f sgn q̇)/I.

@@ -28,6 +28,13 @@ TEST(FormatUnit, ComposesThePlantsUnitsWithPowers) {
   EXPECT_EQ(FormatUnit({.time = 7}, kArm), "s^7");
 }
 
+TEST(FormatUnit, AParenthesisedUnitOfJointsOfTwoKindsIsOneFactor) {
+  const scenes::PlantUnits mixed{"(rad|m)", "(N·m|N)"};
+  EXPECT_EQ(FormatUnit({.position = 1, .time = -1}, mixed), "(rad|m)/s");
+  EXPECT_EQ(FormatUnit({.input = 2, .time = 1}, mixed), "(N·m|N)²·s");
+  EXPECT_EQ(FormatUnit({.position = -1, .input = 1}, mixed), "(N·m|N)/(rad|m)");
+}
+
 TEST(FormatUnit, ADimensionlessPlantLeavesOnlySeconds) {
   EXPECT_EQ(FormatUnit({.position = 1}, kDimensionless), "");
   EXPECT_EQ(FormatUnit({.input = 1}, kDimensionless), "");

@@ -409,6 +409,16 @@ TEST(Simulation, EndsWithDivergedAndTheReasonWhenJointsRunAway) {
   EXPECT_THAT(r.detail, HasSubstr("over the bound 1000 rad/s"));
   EXPECT_LT(r.end_time, 2.0);
   EXPECT_GT(r.steps, 0);
+
+  // The bound in the plant's unit of q̇: 1/s on the analytic MIMO plant (x1 has no unit).
+  scenes::Scenario mimo = Preset("paper-mimo2", 1.0);
+  mimo.scene.dq0 = Eigen::Vector2d(0.5, 0.0);
+  mimo.options.max_joint_velocity = 0.1;
+  RunResult m;
+  RunToTrajectory(mimo, &m);
+  EXPECT_EQ(m.reason, EndReason::kDiverged);
+  EXPECT_THAT(m.detail, HasSubstr(" 1/s is over the bound 0.1 1/s at t = ")) << m.detail;
+  EXPECT_THAT(m.detail, ::testing::Not(HasSubstr("rad"))) << m.detail;
 }
 
 TEST(Simulation, EndsWithDivergedWhenAFaultProfileIsNotFinite) {
