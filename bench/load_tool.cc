@@ -347,7 +347,8 @@ void Segments(const std::string& binary) {
 // as the Python client's channel thread and the callback API do. Without it, a C++ sync client
 // reads its socket only inside a call that has to wait, or at gRPC's backup poll (every 5 s,
 // GRPC_CLIENT_CHANNEL_BACKUP_POLL_INTERVAL_MS): it answers the server's pings, and sends the
-// window updates for what it has read, no sooner. True when the server cancelled the reader.
+// window updates for what it has read, no sooner. True when the reader did not stream on (the
+// server cancelled it, or the server did not start).
 bool SlowReader(const std::string& binary, int chunk_samples, double interval, double stall,
                 bool polling, double bound, bool bdp_probe = true) {
   std::printf("\n[3] a %s reader taking one message (%d samples) per %.2f s, --stall-timeout "
@@ -696,7 +697,7 @@ int main(int argc, char** argv) {
                "slow-reader case: the client's channel does not grow its window by BDP probing "
                "(GRPC_ARG_HTTP2_BDP_PROBE 0: 64 KB)");
   app.add_flag("--check-slow-reader", check_slow_reader,
-               "exit 1 if the server cancels a slow reader (issue 10, finding 3)");
+               "exit 1 if a slow reader does not stream on (issue 10, finding 3)");
   app.add_option("--server-log-level", server_log_level,
                  "the started servers' --log-level (debug: gRPC's GRPC_TRACE output too)")
       ->capture_default_str();
@@ -706,32 +707,33 @@ int main(int argc, char** argv) {
   const bool all = scenario == "all";
   if (all || scenario == "emfile") Emfile(binary);
   if (all || scenario == "segments") Segments(binary);
-  int readers_cancelled = 0;
+  int readers_stopped = 0;
   if (all || scenario == "slow-reader") {
     if (reader_chunk_samples > 0) {
-      readers_cancelled +=
+      readers_stopped +=
           SlowReader(binary, reader_chunk_samples, reader_interval, reader_stall_timeout,
                      reader_polling, reader_seconds, !reader_no_bdp_probe);
     } else {
       // ~220 KB messages, one per second (the issue's reader) under the shortest stall timeout
       // the server accepts (kMinStallTimeout: the issue's 3 s is refused at start), by a sync
       // client and by one that polls.
-      readers_cancelled += SlowReader(binary, 1000, 1.0, 10, false, 25);
-      readers_cancelled += SlowReader(binary, 1000, 1.0, 10, true, 25);
+      readers_stopped += SlowReader(binary, 1000, 1.0, 10, false, 25);
+      readers_stopped += SlowReader(binary, 1000, 1.0, 10, true, 25);
       // ~3.5 KB messages, 20 per second: the client's transport holds more than its window and
       // sends no window update until its application has read the excess (README: still open).
-      readers_cancelled += SlowReader(binary, 10, 0.05, 10, true, 25);
+      readers_stopped += SlowReader(binary, 10, 0.05, 10, true, 25);
       // The same with a client whose window stays at 64 KB: no excess to read first.
-      readers_cancelled += SlowReader(binary, 10, 0.05, 10, true, 25, /*bdp_probe=*/false);
+      readers_stopped += SlowReader(binary, 10, 0.05, 10, true, 25, /*bdp_probe=*/false);
     }
   }
   if (all || scenario == "stall-attack") StallAttack(binary);
   if (all || scenario == "flood") Flood(binary, flood_calls, flood_rounds);
   if (all || scenario == "sweep-flood") SweepFlood(binary, sweep_flood_calls, flood_rounds);
   if (all || scenario == "silent-control") SilentControl(binary);
-  if (check_slow_reader && readers_cancelled > 0) {
-    std::printf("\nCHECK FAILED: the server cancelled %d steady slow reader(s) as stalled\n",
-                readers_cancelled);
+  if (check_slow_reader && readers_stopped > 0) {
+    std::printf("\nCHECK FAILED: %d steady slow reader(s) did not stream on (cancelled as "
+                "stalled, or no server: above)\n",
+                readers_stopped);
     return 1;
   }
   if (check_flood_rss_mb > 0 && flood_settled_rss_mb > check_flood_rss_mb) {
