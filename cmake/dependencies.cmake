@@ -7,11 +7,6 @@ find_package(PkgConfig REQUIRED)
 # target that sees a Bullet header (the Debian default library is single precision).
 pkg_check_modules(BULLET64 REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
-# Debian's muparser is built with OpenMP: scenes/expression.cc keeps its bulk mode on the calling
-# thread (omp_set_num_threads), so it links the OpenMP runtime muparser already uses: GCC's
-# libgomp, by name. (find_package(OpenMP) would give clang's builds LLVM's libomp instead, a
-# second runtime that muparser never reads, and one Debian's clang-14 does not ship.)
-find_library(ARMBENCH_GOMP_LIBRARY NAMES libgomp.so.1 gomp REQUIRED)
 # URDF arms: urdfdom parses the model; TinyXML (its XML parser) reports a syntax error's line.
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)

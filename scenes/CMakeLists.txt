@@ -22,7 +22,7 @@ target_include_directories(armbench_scenes PUBLIC ${PROJECT_SOURCE_DIR}
                                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(armbench_scenes
   PUBLIC armbench::base armbench::controllers Eigen3::Eigen absl::status absl::statusor absl::strings
-  PRIVATE PkgConfig::BULLET64 PkgConfig::MUPARSER ${ARMBENCH_GOMP_LIBRARY} PkgConfig::URDFDOM PkgConfig::TINYXML
+  PRIVATE PkgConfig::BULLET64 PkgConfig::MUPARSER PkgConfig::URDFDOM PkgConfig::TINYXML
           armbench::warnings)
 # Bullet headers are double precision only with this define (bullet-float64.pc sets it too).
 target_compile_definitions(armbench_scenes PRIVATE BT_USE_DOUBLE_PRECISION)

@@ -1,8 +1,10 @@
 #include "scenes/expression.h"
 
 #include <muParser.h>
+#include <muParserBytecode.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cassert>
 #include <cctype>
@@ -11,6 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <utility>
@@ -78,29 +81,6 @@ std::string Excerpt(std::string_view text, std::size_t limit) {
 constexpr std::size_t kQuotedChars = 80;     // of the expression text
 constexpr std::size_t kMessageChars = 200;   // of muparser's message (it may quote a token)
 
-// Values per bulk call: the twin's arrays (t, and q, q̇ for an expression of the state).
-constexpr int kBulkBlock = 8192;
-
-// libgomp's (OpenMP 1.0's C API): declared here, since clang's builds have no <omp.h> of GCC's.
-extern "C" {
-int omp_get_max_threads(void);
-void omp_set_num_threads(int threads);
-}
-
-// muparser is built with OpenMP here (Debian's libmuparser links libgomp): its bulk mode runs
-// a parallel loop on omp_get_max_threads() threads. A run is one thread of the server's worker
-// pool (and of a benchmark measuring one core): the bulk loop stays on the calling thread.
-class CallingThreadOnly {
- public:
-  CallingThreadOnly() : before_(omp_get_max_threads()) { omp_set_num_threads(1); }
-  ~CallingThreadOnly() { omp_set_num_threads(before_); }
-  CallingThreadOnly(const CallingThreadOnly&) = delete;
-  CallingThreadOnly& operator=(const CallingThreadOnly&) = delete;
-
- private:
-  int before_;
-};
-
 }  // namespace
 
 // sin, cos, tanh and exp that remember their last two arguments, per thread: a run's
@@ -110,50 +90,270 @@ class CallingThreadOnly {
 // kAtZero = F(+0) exactly (0 or 1 here): an int, since clang 14 takes no double template
 // parameters.
 template <double (*F)(double), int kAtZero>
-double Remembered(double x) {
+struct Remembered {
   struct Kept {
     std::uint64_t bits;
     double value;
   };
-  constexpr double kValueAtZero = kAtZero;
-  thread_local constinit Kept kept[2] = {{0, kValueAtZero}, {0, kValueAtZero}};
-  thread_local constinit int next = 0;
-  const auto bits = std::bit_cast<std::uint64_t>(x);
-  if (kept[0].bits == bits) return kept[0].value;
-  if (kept[1].bits == bits) return kept[1].value;
-  const double y = F(x);
-  kept[next] = {bits, y};
-  next ^= 1;
-  return y;
-}
+  static constexpr double kValueAtZero = kAtZero;
+  static inline thread_local constinit Kept kept[2] = {{0, kValueAtZero}, {0, kValueAtZero}};
+  static inline thread_local constinit int next = 0;
+
+  static double Call(double x) {
+    const auto bits = std::bit_cast<std::uint64_t>(x);
+    if (kept[0].bits == bits) return kept[0].value;
+    if (kept[1].bits == bits) return kept[1].value;
+    const double y = F(x);
+    Keep(bits, y);
+    return y;
+  }
+  static void Keep(std::uint64_t bits, double y) {
+    kept[next] = {bits, y};
+    next ^= 1;
+  }
+};
 double Sin(double x) { return std::sin(x); }
 double Cos(double x) { return std::cos(x); }
 double Tanh(double x) { return std::tanh(x); }
 double Exp(double x) { return std::exp(x); }
 
 // Replaces muparser's sin, cos, tanh and exp (std:: functions too) by the remembering ones.
+using RememberedSin = Remembered<Sin, 0>;
+using RememberedCos = Remembered<Cos, 1>;
+using RememberedTanh = Remembered<Tanh, 0>;
+using RememberedExp = Remembered<Exp, 1>;
 void DefineRememberedFunctions(mu::Parser& parser) {
-  parser.DefineFun("sin", Remembered<Sin, 0>);
-  parser.DefineFun("cos", Remembered<Cos, 1>);
-  parser.DefineFun("tanh", Remembered<Tanh, 0>);
-  parser.DefineFun("exp", Remembered<Exp, 1>);
+  parser.DefineFun("sin", RememberedSin::Call);
+  parser.DefineFun("cos", RememberedCos::Call);
+  parser.DefineFun("tanh", RememberedTanh::Call);
+  parser.DefineFun("exp", RememberedExp::Call);
 }
 
-// A second parser of an expression's text whose variables are arrays of kBulkBlock values (bulk
-// mode reads variable v of value i at &v + i).
-struct BulkTwin {
-  // The state's arrays only for an expression that reads it (others bind q_i, q̇_i to one
-  // unused value each: muparser never reads them).
-  BulkTwin(int m, bool state)
-      : t(kBulkBlock, 0.0),
-        q(static_cast<std::size_t>(m), std::vector<double>(state ? kBulkBlock : 1, 0.0)),
-        dq(static_cast<std::size_t>(m), std::vector<double>(state ? kBulkBlock : 1, 0.0)) {}
-  mu::Parser parser;
-  // Bound by address: never resized.
-  std::vector<double> t;
-  std::vector<std::vector<double>> q, dq;
+// Gives F(x) = y to the remembering function whose muparser callback is `fn`, if it is one.
+void KeepInRemembered(mu::erased_fun_type fn, double x, double y) {
+  const auto bits = std::bit_cast<std::uint64_t>(x);
+  const auto is = [fn](double (*call)(double)) {
+    return fn == reinterpret_cast<mu::erased_fun_type>(call);
+  };
+  if (is(RememberedSin::Call)) RememberedSin::Keep(bits, y);
+  else if (is(RememberedCos::Call)) RememberedCos::Keep(bits, y);
+  else if (is(RememberedTanh::Call)) RememberedTanh::Keep(bits, y);
+  else if (is(RememberedExp::Call)) RememberedExp::Keep(bits, y);
+}
+
+constexpr int kBlock = ExpressionContext::kBlockValues;
+
+// muparser's bytecode of one expression, run over a block of values at once: each token is one
+// operation over all the block's values before the next token (a loop the compiler vectorises),
+// where Eval() dispatches every token once per value. Bit for bit what Eval() gives: the same
+// IEEE operations in the same order on each value, the same function pointers
+// (ParserBase::ParseCmdCodeBulk of muparser 2.3.3 is the reference; the tests compare the two).
+// Tokens it does not run (the ternary's jumps, string and bulk functions, assignment) leave the
+// expression to a loop of Eval().
+struct BlockOp {
+  mu::ECmdCode cmd;
+  // For the variable tokens: where the value comes from, the block's times (kTime) or a held
+  // state value (kQ / kDq with its index).
+  enum class Source { kNone, kTime, kQ, kDq } source{Source::kNone};
+  int variable{0};
+  double data{0}, data2{0};  // cmVARMUL: x·data + data2; cmVAL: data2
+  mu::generic_callable_type fn{};
+  int argc{0};
 };
 
+struct BlockProgram {
+  std::vector<BlockOp> ops;  // empty: not runnable in blocks (Eval() per value)
+  std::size_t stack_rows{0};  // muparser's stack size (its index 0 unused)
+};
+
+// Results of one-argument functions over a block's arguments, by function and argument values
+// (bit for bit): muparser's functions are pure, so a match is the value. cos(t) in two of a
+// run's expressions is computed once per time, as the remembering functions do within a step.
+struct FunctionCache {
+  static constexpr int kEntries = 8;
+  struct Entry {
+    mu::erased_fun_type fn{nullptr};
+    void* user{nullptr};
+    int n{0};
+    std::array<double, kBlock> args{}, values{};
+  };
+  std::array<Entry, kEntries> entries;
+  int next{0};
+};
+
+// The block program of `parser`'s bytecode (parsed: Eval() ran once) whose variables are bound to
+// t, q and dq. Empty when a token is not one it runs, or when its stack does not end with one
+// value (muparser's result of a single expression is its stack's index 1).
+BlockProgram MakeBlockProgram(const mu::ParserBase& parser, const double* t,
+                              const std::vector<double>& q, const std::vector<double>& dq) {
+  BlockProgram program;
+  const mu::ParserByteCode& code = parser.GetByteCode();
+  program.stack_rows = code.GetMaxStackSize();
+  const auto rows = static_cast<int>(program.stack_rows);
+  int sidx = 0;  // as muparser's: the top's index, 0 when empty
+  std::vector<BlockOp> ops;
+  const auto source = [&](const double* ptr, BlockOp& op) {
+    if (ptr == t) {
+      op.source = BlockOp::Source::kTime;
+      return true;
+    }
+    for (std::size_t j = 0; j < q.size(); ++j) {
+      if (ptr == &q[j]) op.source = BlockOp::Source::kQ;
+      if (ptr == &dq[j]) op.source = BlockOp::Source::kDq;
+      if (op.source != BlockOp::Source::kNone) {
+        op.variable = static_cast<int>(j);
+        return true;
+      }
+    }
+    return false;
+  };
+  for (const mu::SToken* tok = code.GetBase(); tok->Cmd != mu::cmEND; ++tok) {
+    BlockOp op{.cmd = tok->Cmd};
+    switch (tok->Cmd) {
+      case mu::cmLE: case mu::cmGE: case mu::cmNEQ: case mu::cmEQ: case mu::cmLT: case mu::cmGT:
+      case mu::cmADD: case mu::cmSUB: case mu::cmMUL: case mu::cmDIV: case mu::cmPOW:
+      case mu::cmLAND: case mu::cmLOR:
+        if (--sidx < 1) return {};
+        break;
+      case mu::cmVAR: case mu::cmVARPOW2: case mu::cmVARPOW3: case mu::cmVARPOW4:
+      case mu::cmVARMUL:
+        if (!source(tok->Val.ptr, op)) return {};
+        op.data = tok->Val.data;
+        op.data2 = tok->Val.data2;
+        ++sidx;
+        break;
+      case mu::cmVAL:
+        op.data2 = tok->Val.data2;
+        ++sidx;
+        break;
+      case mu::cmFUNC:
+        op.fn = tok->Fun.cb;
+        op.argc = tok->Fun.argc;
+        if (op.argc == 0) {
+          ++sidx;
+        } else if (op.argc > 0 && op.argc <= 3) {
+          sidx -= op.argc - 1;
+        } else if (op.argc < 0) {  // variable count, stored negated
+          sidx -= -op.argc - 1;
+        } else {
+          return {};
+        }
+        if (sidx < 1) return {};
+        break;
+      default:  // the ternary's jumps, string and bulk functions, assignment
+        return {};
+    }
+    if (sidx >= rows) return {};
+    ops.push_back(op);
+  }
+  if (sidx != 1) return {};
+  program.ops = std::move(ops);
+  return program;
+}
+
+// Runs `program` on n ≤ kBlock values: t = times[j], the state held at (q, q̇). `stack` holds
+// program.stack_rows × kBlock values, `gathered` room for the largest variable argument count.
+void RunBlock(const BlockProgram& program, const double* times, int n, const double* q,
+              const double* dq, FunctionCache& cache, double* stack, double* gathered,
+              double* out) {
+  const auto row = [stack](int i) { return stack + static_cast<std::ptrdiff_t>(i) * kBlock; };
+  int sidx = 0;
+  // A variable token's values: the times, or one held state value for all.
+  const auto load = [&](const BlockOp& op, auto&& f) {
+    double* r = row(++sidx);
+    if (op.source == BlockOp::Source::kTime) {
+      for (int j = 0; j < n; ++j) r[j] = f(times[j]);
+    } else {
+      const double x = op.source == BlockOp::Source::kQ ? q[op.variable] : dq[op.variable];
+      const double y = f(x);
+      for (int j = 0; j < n; ++j) r[j] = y;
+    }
+  };
+  const auto binary = [&](auto&& f) {
+    --sidx;
+    double* a = row(sidx);
+    const double* b = row(sidx + 1);
+    for (int j = 0; j < n; ++j) a[j] = f(a[j], b[j]);
+  };
+  for (const BlockOp& op : program.ops) {
+    switch (op.cmd) {
+      // As ParseCmdCodeBulk: comparisons and logic give 1 or 0.
+      case mu::cmLE: binary([](double a, double b) { return double(a <= b); }); break;
+      case mu::cmGE: binary([](double a, double b) { return double(a >= b); }); break;
+      case mu::cmNEQ: binary([](double a, double b) { return double(a != b); }); break;
+      case mu::cmEQ: binary([](double a, double b) { return double(a == b); }); break;
+      case mu::cmLT: binary([](double a, double b) { return double(a < b); }); break;
+      case mu::cmGT: binary([](double a, double b) { return double(a > b); }); break;
+      case mu::cmADD: binary([](double a, double b) { return a + b; }); break;
+      case mu::cmSUB: binary([](double a, double b) { return a - b; }); break;
+      case mu::cmMUL: binary([](double a, double b) { return a * b; }); break;
+      case mu::cmDIV: binary([](double a, double b) { return a / b; }); break;
+      case mu::cmPOW: binary([](double a, double b) { return std::pow(a, b); }); break;
+      case mu::cmLAND: binary([](double a, double b) { return double(a && b); }); break;
+      case mu::cmLOR: binary([](double a, double b) { return double(a || b); }); break;
+      case mu::cmVAR: load(op, [](double x) { return x; }); break;
+      case mu::cmVAL: {
+        double* r = row(++sidx);
+        for (int j = 0; j < n; ++j) r[j] = op.data2;
+        break;
+      }
+      case mu::cmVARPOW2: load(op, [](double x) { return x * x; }); break;
+      case mu::cmVARPOW3: load(op, [](double x) { return x * x * x; }); break;
+      case mu::cmVARPOW4: load(op, [](double x) { return x * x * x * x; }); break;
+      case mu::cmVARMUL:
+        load(op, [&op](double x) { return x * op.data + op.data2; });
+        break;
+      case mu::cmFUNC:
+        if (op.argc == 0) {
+          double* r = row(++sidx);
+          for (int j = 0; j < n; ++j) r[j] = op.fn.call_fun<0>();
+        } else if (op.argc == 1) {
+          double* r = row(sidx);
+          const std::size_t bytes = static_cast<std::size_t>(n) * sizeof(double);
+          auto* hit = std::find_if(cache.entries.begin(), cache.entries.end(), [&](const auto& e) {
+            return e.fn == op.fn._pRawFun && e.user == op.fn._pUserData && e.n == n &&
+                   std::memcmp(e.args.data(), r, bytes) == 0;
+          });
+          if (hit != cache.entries.end()) {
+            std::copy_n(hit->values.data(), n, r);
+            break;
+          }
+          FunctionCache::Entry& kept = cache.entries[static_cast<std::size_t>(cache.next)];
+          cache.next = (cache.next + 1) % FunctionCache::kEntries;
+          kept.fn = op.fn._pRawFun;
+          kept.user = op.fn._pUserData;
+          kept.n = n;
+          std::copy_n(r, n, kept.args.data());
+          for (int j = 0; j < n; ++j) r[j] = op.fn.call_fun<1>(r[j]);
+          std::copy_n(r, n, kept.values.data());
+        } else if (op.argc == 2) {
+          --sidx;
+          double* a = row(sidx);
+          const double* b = row(sidx + 1);
+          for (int j = 0; j < n; ++j) a[j] = op.fn.call_fun<2>(a[j], b[j]);
+        } else if (op.argc == 3) {
+          sidx -= 2;
+          double* a = row(sidx);
+          const double* b = row(sidx + 1);
+          const double* c = row(sidx + 2);
+          for (int j = 0; j < n; ++j) a[j] = op.fn.call_fun<3>(a[j], b[j], c[j]);
+        } else {  // variable count: its arguments are consecutive on muparser's stack
+          const int count = -op.argc;
+          sidx -= count - 1;
+          double* a = row(sidx);
+          for (int j = 0; j < n; ++j) {
+            for (int i = 0; i < count; ++i) gathered[i] = row(sidx + i)[j];
+            a[j] = op.fn.call_multfun(gathered, count);
+          }
+        }
+        break;
+      default:  // MakeBlockProgram admits no other token
+        assert(false);
+        break;
+    }
+  }
+  std::copy_n(row(1), n, out);
+}
 }  // namespace expression_internal
 
 struct ExpressionContext::Impl {
@@ -167,8 +367,13 @@ struct ExpressionContext::Impl {
   std::vector<std::unique_ptr<mu::Parser>> parsers;
   std::vector<bool> uses_time;   // per parser: the expression reads t
   std::vector<bool> uses_state;  // per parser: the expression reads some q_i or q̇_i
-  std::vector<std::string> texts;  // per parser: its text (a bulk twin compiles it again)
-  std::vector<std::unique_ptr<expression_internal::BulkTwin>> twins;  // made on first use
+  std::vector<std::string> texts;  // per parser: its text
+  std::vector<expression_internal::BlockProgram> programs;  // per parser
+  // EvaluateAtTimes' working memory: muparser's stack a block wide, the gathered arguments of a
+  // function of variable argument count, the function results kept.
+  std::vector<double> block_stack;
+  std::vector<double> gathered;
+  expression_internal::FunctionCache function_cache;
 };
 
 ExpressionContext::ExpressionContext(int m) : impl_(std::make_unique<Impl>(m < 0 ? 0 : m)) {}
@@ -261,7 +466,16 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
   impl_->uses_time.push_back(uses_time);
   impl_->uses_state.push_back(uses_state);
   impl_->texts.emplace_back(text_in);
-  impl_->twins.emplace_back();
+  impl_->programs.push_back(
+      expression_internal::MakeBlockProgram(*impl_->parsers.back(), &impl_->t, impl_->q, impl_->dq));
+  const expression_internal::BlockProgram& program = impl_->programs.back();
+  impl_->block_stack.resize(std::max(impl_->block_stack.size(),
+                                     program.stack_rows * expression_internal::kBlock));
+  for (const expression_internal::BlockOp& op : program.ops) {
+    if (op.argc < 0) {
+      impl_->gathered.resize(std::max(impl_->gathered.size(), static_cast<std::size_t>(-op.argc)));
+    }
+  }
   return static_cast<int>(impl_->parsers.size()) - 1;
 }
 
@@ -285,47 +499,49 @@ void ExpressionContext::EvaluateAtTimes(int index, std::span<const double> times
                                         const Eigen::Ref<const Eigen::VectorXd>& q,
                                         const Eigen::Ref<const Eigen::VectorXd>& dq,
                                         std::span<double> out) {
-  using expression_internal::kBulkBlock;
+  using expression_internal::kBlock;
   assert(out.size() == times.size());
   assert(q.size() == impl_->m && dq.size() == impl_->m);
-  const auto nan = std::numeric_limits<double>::quiet_NaN();
-  if (index < 0 || static_cast<std::size_t>(index) >= impl_->parsers.size()) {
-    std::fill(out.begin(), out.end(), nan);
+  Impl& x = *impl_;
+  if (index < 0 || static_cast<std::size_t>(index) >= x.parsers.size()) {
+    std::fill(out.begin(), out.end(), std::numeric_limits<double>::quiet_NaN());
     return;
   }
-  const auto k = static_cast<std::size_t>(index);
-  auto& twin = impl_->twins[k];
-  const int m = impl_->m;
-  const bool state = impl_->uses_state[k];
-  try {
-    if (twin == nullptr) {
-      auto made = std::make_unique<expression_internal::BulkTwin>(m, state);
-      expression_internal::DefineRememberedFunctions(made->parser);
-      made->parser.DefineVar("t", made->t.data());
-      for (int i = 0; i < m; ++i) {
-        const auto j = static_cast<std::size_t>(i);
-        made->parser.DefineVar(absl::StrCat("q", i + 1), made->q[j].data());
-        made->parser.DefineVar(absl::StrCat("dq", i + 1), made->dq[j].data());
-      }
-      made->parser.SetExpr(impl_->texts[k]);  // compiled once already: it parses
-      twin = std::move(made);
+  const expression_internal::BlockProgram& program = x.programs[static_cast<std::size_t>(index)];
+  if (program.ops.empty()) {
+    // Not runnable in blocks: Eval() per value, the context's variables restored after.
+    const double t_before = x.t;
+    const std::vector<double> q_before = x.q, dq_before = x.dq;
+    std::copy_n(q.data(), x.m, x.q.data());
+    std::copy_n(dq.data(), x.m, x.dq.data());
+    for (std::size_t j = 0; j < times.size(); ++j) {
+      x.t = times[j];
+      out[j] = Evaluate(index);
     }
-    const expression_internal::CallingThreadOnly one_thread;
-    for (std::size_t first = 0; first < times.size(); first += kBulkBlock) {
-      const int n = static_cast<int>(std::min<std::size_t>(kBulkBlock, times.size() - first));
-      std::copy_n(times.data() + first, n, twin->t.data());
-      if (state) {
-        for (int i = 0; i < m; ++i) {
-          const auto j = static_cast<std::size_t>(i);
-          std::fill_n(twin->q[j].data(), n, q[i]);
-          std::fill_n(twin->dq[j].data(), n, dq[i]);
-        }
-      }
-      twin->parser.Eval(out.data() + first, n);
+    x.t = t_before;
+    std::copy(q_before.begin(), q_before.end(), x.q.begin());  // in place: bound by address
+    std::copy(dq_before.begin(), dq_before.end(), x.dq.begin());
+    return;
+  }
+  try {
+    for (std::size_t first = 0; first < times.size(); first += kBlock) {
+      const int n = static_cast<int>(std::min<std::size_t>(kBlock, times.size() - first));
+      expression_internal::RunBlock(program, times.data() + first, n, q.data(), dq.data(),
+                                    x.function_cache, x.block_stack.data(), x.gathered.data(),
+                                    out.data() + first);
     }
   } catch (...) {
     // Evaluate()'s convention: what cannot be evaluated is NaN (the callers check).
-    std::fill(out.begin(), out.end(), nan);
+    std::fill(out.begin(), out.end(), std::numeric_limits<double>::quiet_NaN());
+  }
+}
+
+void ExpressionContext::RememberBlockValues(int row) {
+  if (row < 0) return;
+  for (const auto& kept : impl_->function_cache.entries) {
+    if (kept.fn == nullptr || kept.user != nullptr || row >= kept.n) continue;
+    const auto i = static_cast<std::size_t>(row);
+    expression_internal::KeepInRemembered(kept.fn, kept.args[i], kept.values[i]);
   }
 }
 

@@ -45,14 +45,26 @@ class ExpressionContext {
   /// The text expression `index` was compiled from ("" for an unknown index).
   const std::string& Text(int index) const;
 
+  /// Values EvaluateAtTimes computes per pass over the bytecode.
+  static constexpr int kBlockValues = 64;
+
   /// Expression `index` at every time of `times` with the state held at (q, q̇), into `out`
-  /// (same size): muparser's bulk mode on a twin parser of the same text bound to arrays, on the
-  /// calling thread only. Bit for bit what SetTime(times[i]) (state (q, q̇)) and Evaluate(index)
-  /// give: one text, one bytecode, one evaluator (muparser's ParseCmdCodeBulk), without the
-  /// per-value call. Leaves the context's variables as they were. Non-finite values as they are.
+  /// (same size). muparser's bytecode of the expression run kBlockValues values at a time, each
+  /// token one operation over all of them (where Evaluate() dispatches every token per value),
+  /// and one-argument functions computed once per argument across the expressions of a block
+  /// (cos(t) of two expressions at the same times). Bit for bit what SetTime(times[i]) (state
+  /// (q, q̇)) and Evaluate(index) give: the same IEEE operations in the same order, the same
+  /// functions. Expressions with a token it does not run (the ternary ?:) are evaluated value by
+  /// value. Leaves the context's variables as they were. Non-finite values as they are.
   void EvaluateAtTimes(int index, std::span<const double> times,
                        const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& dq, std::span<double> out);
+
+  /// Hands value `row` of the functions EvaluateAtTimes kept (sin, cos, tanh, exp of the last
+  /// blocks' arguments) to the per-step remembering ones, so that Evaluate() of another
+  /// expression with the same function and argument takes it (τ_d's sin(t) after ρ's sin(t) was
+  /// evaluated ahead). Values only ever come from the same function of the same argument.
+  void RememberBlockValues(int row);
 
  private:
   struct Impl;

@@ -1,6 +1,9 @@
 #include "scenes/fault_model.h"
 
 #include <algorithm>
+#include <array>
+#include <bit>
+#include <cstdint>
 #include <charconv>
 #include <cassert>
 #include <cmath>
@@ -60,7 +63,7 @@ std::string Interval(double a, double b) {
 }  // namespace fault_model_internal
 
 struct FaultModel::Impl {
-  explicit Impl(int dof) : m(dof), context(dof) {}
+  explicit Impl(int dof) : m(dof), context(dof), zeros(Eigen::VectorXd::Zero(dof)) {}
   int m;
   double polarity{1.0};
   ExpressionContext context;
@@ -69,7 +72,73 @@ struct FaultModel::Impl {
   Eigen::VectorXd saturation;                             // m limits, or empty
   double first_fault_time{kForever};
   int disturbance_error{-1};  // first non-finite τ_d component seen, or −1
+
+  // SetStepTimes: ρ and ε of the actuators whose pieces read no state (`ahead`), evaluated at the
+  // block of steps [block_first, block_first + kBlockSteps) (block_first −1: none yet).
+  static constexpr int kRows = kBlockSteps;
+  double step_dt{0.0};  // 0: per call
+  std::vector<bool> ahead;  // per actuator
+  bool any_ahead{false};
+  std::int64_t block_first{-1};
+  int next_row{0};  // the row Apply() at the next step reads
+  std::array<double, kRows> block_times{};
+  std::vector<double> block_rho, block_epsilon;  // m × kRows, actuator by actuator
+  Eigen::VectorXd zeros;  // the state EvaluateAtTimes is given (these expressions never read it)
+
+  // The block row of time t: −1 when t is not a step time k·dt; refills the block when t is
+  // outside it.
+  int BlockRow(double t);
+  void FillBlock(std::int64_t first);
 };
+
+int FaultModel::Impl::BlockRow(double t) {
+  const auto bits = std::bit_cast<std::uint64_t>(t);
+  // The loop's next step first (bit for bit: −0 is not the step time +0).
+  if (block_first >= 0 && next_row < kRows &&
+      std::bit_cast<std::uint64_t>(block_times[static_cast<std::size_t>(next_row)]) == bits) {
+    return next_row++;
+  }
+  const double steps = std::nearbyint(t / step_dt);
+  if (!(steps >= 0.0 && steps < 0x1p53)) return -1;
+  const auto k = static_cast<std::int64_t>(steps);
+  if (std::bit_cast<std::uint64_t>(static_cast<double>(k) * step_dt) != bits) return -1;
+  if (block_first < 0 || k < block_first || k >= block_first + kRows) FillBlock(k);
+  const auto row = static_cast<int>(k - block_first);
+  next_row = row + 1;
+  return row;
+}
+
+void FaultModel::Impl::FillBlock(std::int64_t first) {
+  block_first = first;
+  for (int i = 0; i < kRows; ++i) {
+    block_times[static_cast<std::size_t>(i)] = static_cast<double>(first + i) * step_dt;
+  }
+  const std::span<const double> times(block_times);
+  for (int a = 0; a < m; ++a) {
+    if (!ahead[static_cast<std::size_t>(a)]) continue;
+    auto& actuator = actuators[static_cast<std::size_t>(a)];
+    double* rho = block_rho.data() + static_cast<std::ptrdiff_t>(a) * kRows;
+    double* epsilon = block_epsilon.data() + static_cast<std::ptrdiff_t>(a) * kRows;
+    // Runs of the block's steps in one piece (or in none: healthy).
+    for (int i = 0; i < kRows;) {
+      const fault_model_internal::CompiledSegment* piece =
+          actuator.Active(times[static_cast<std::size_t>(i)]);
+      int end = i + 1;
+      while (end < kRows && actuator.Active(times[static_cast<std::size_t>(end)]) == piece) ++end;
+      const auto n = static_cast<std::size_t>(end - i);
+      if (piece == nullptr) {
+        std::fill_n(rho + i, n, 1.0);
+        std::fill_n(epsilon + i, n, 0.0);
+      } else {
+        const auto run = times.subspan(static_cast<std::size_t>(i), n);
+        context.EvaluateAtTimes(piece->rho, run, zeros, zeros, std::span<double>(rho + i, n));
+        context.EvaluateAtTimes(piece->epsilon, run, zeros, zeros,
+                                std::span<double>(epsilon + i, n));
+      }
+      i = end;
+    }
+  }
+}
 
 FaultModel::FaultModel(int m) : impl_(std::make_unique<Impl>(m)) {}
 FaultModel::~FaultModel() = default;
@@ -184,12 +253,21 @@ bool FaultModel::Apply(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
                        Eigen::Ref<Eigen::VectorXd> rho, std::string* bad_signal) {
   Impl& impl = *impl_;
   assert(u.size() == impl.m && u_a.size() == impl.m && rho.size() == impl.m);
+  const int row = impl.any_ahead && impl.step_dt > 0.0 ? impl.BlockRow(t) : -1;
+  // τ_d at this step reads sin(t), cos(t), … evaluated ahead (only a pure function's value).
+  impl.context.RememberBlockValues(row);
   impl.context.Set(t, q, dq);
   const bool saturated = impl.saturation.size() != 0;
   for (int i = 0; i < impl.m; ++i) {
-    const auto* s = impl.actuators[static_cast<std::size_t>(i)].Active(t);
-    const double r = s ? impl.context.Evaluate(s->rho) : 1.0;
-    const double e = s ? impl.context.Evaluate(s->epsilon) : 0.0;
+    double r = 1.0, e = 0.0;
+    if (row >= 0 && impl.ahead[static_cast<std::size_t>(i)]) {
+      const std::ptrdiff_t at = static_cast<std::ptrdiff_t>(i) * Impl::kRows + row;
+      r = impl.block_rho[static_cast<std::size_t>(at)];
+      e = impl.block_epsilon[static_cast<std::size_t>(at)];
+    } else if (const auto* s = impl.actuators[static_cast<std::size_t>(i)].Active(t)) {
+      r = impl.context.Evaluate(s->rho);
+      e = impl.context.Evaluate(s->epsilon);
+    }
     rho[i] = r;
     if (!std::isfinite(r)) {
       if (bad_signal) *bad_signal = absl::StrCat("rho", i + 1);
@@ -210,6 +288,27 @@ bool FaultModel::Apply(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
     u_a[i] = ua;
   }
   return true;
+}
+
+void FaultModel::SetStepTimes(double dt) {
+  Impl& impl = *impl_;
+  impl.step_dt = dt > 0.0 && std::isfinite(dt) ? dt : 0.0;
+  impl.block_first = -1;
+  impl.ahead.assign(static_cast<std::size_t>(impl.m), false);
+  impl.any_ahead = false;
+  for (std::size_t a = 0; a < impl.actuators.size(); ++a) {
+    const auto& segments = impl.actuators[a].segments;
+    const bool ahead = !segments.empty() && std::none_of(segments.begin(), segments.end(),
+                                                         [&](const auto& s) {
+                                                           return impl.context.UsesState(s.rho) ||
+                                                                  impl.context.UsesState(s.epsilon);
+                                                         });
+    impl.ahead[a] = ahead;
+    impl.any_ahead = impl.any_ahead || ahead;
+  }
+  const auto values = static_cast<std::size_t>(impl.m) * Impl::kRows;
+  impl.block_rho.assign(impl.any_ahead ? values : 0, 0.0);
+  impl.block_epsilon.assign(impl.any_ahead ? values : 0, 0.0);
 }
 
 void FaultModel::Rho(double t, const Eigen::Ref<const Eigen::VectorXd>& q,

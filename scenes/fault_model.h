@@ -33,6 +33,14 @@ class FaultModel final : public Disturbance {
              const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> u_a,
              Eigen::Ref<Eigen::VectorXd> rho, std::string* bad_signal);
 
+  /// Tells the model that Apply() is called at the times k·dt (as the loop computes them,
+  /// static_cast<double>(k)·dt, k = 0, 1, …). Then ρ_i and ε_i of an actuator whose pieces all
+  /// read no state are evaluated ahead, kBlockSteps steps at a time
+  /// (ExpressionContext::EvaluateAtTimes), instead of once per Apply(): the same values, bit
+  /// for bit. Apply() at any other time evaluates per call, as without it. dt ≤ 0 turns it off.
+  void SetStepTimes(double dt);
+  static constexpr int kBlockSteps = ExpressionContext::kBlockValues;
+
   /// The diagonal of ρ (dim m) alone at (t, q, q̇): what Apply() would use, without u (the check
   /// before a run samples the profiles with it). Non-finite values are written as they are.
   void Rho(double t, const Eigen::Ref<const Eigen::VectorXd>& q,

@@ -324,6 +324,8 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   auto faults = scenes::FaultModel::Create(impl->scenario.faults, impl->m);
   if (!faults.ok()) return faults.status();
   impl->faults = *std::move(faults);
+  // The loop's times are k·dt: ρ(t) and ε(t) of t alone evaluated ahead, a block at a time.
+  impl->faults->SetStepTimes(impl->scenario.options.dt);
   auto reference = scenes::Reference::Create(scenario.reference, impl->m);
   if (!reference.ok()) return reference.status();
   impl->reference = *std::move(reference);

@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
+#include <string>
 #include <new>
 #include <vector>
 
@@ -232,6 +234,73 @@ TEST(ExpressionTest, EvaluateAtTimesIsEvaluateBitForBit) {
       }
     }
   }
+}
+
+// Random expressions over every token the block evaluator runs (operators, comparisons, logic,
+// unary minus, powers muparser turns into x², x³, x⁴, a·x + b, functions of 1, 2 and any count
+// of arguments) and the ternary it leaves to Evaluate(): EvaluateAtTimes against Set + Evaluate,
+// bit for bit, over times that cross blocks and include −0, large and non-finite values. The
+// expressions are evaluated one after another at the same times, so that functions of the same
+// arguments are taken from the block's kept results.
+std::string RandomExpression(std::uint64_t& seed, int depth) {
+  const auto next = [&seed](int n) {
+    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<int>((seed >> 33) % static_cast<std::uint64_t>(n));
+  };
+  const char* leaves[] = {"t", "q1", "dq2", "0.5", "-3", "2", "1e-3", "0", "t", "t"};
+  if (depth == 0 || next(5) == 0) return leaves[next(10)];
+  const auto sub = [&] { return RandomExpression(seed, depth - 1); };
+  switch (next(12)) {
+    case 0: {
+      const char* ops[] = {"+", "-", "*", "/", "^", "<", "<=", ">", ">=", "==", "!=", "&&", "||"};
+      return "(" + sub() + ops[next(13)] + sub() + ")";
+    }
+    case 1: return "-(" + sub() + ")";
+    case 2: return "t^" + std::to_string(2 + next(3));  // cmVARPOW2..4
+    case 3: return "(" + std::to_string(next(7) - 3) + "*t+" + std::to_string(next(5)) + ")";
+    case 4: {
+      const char* fns[] = {"sin", "cos", "tanh", "exp", "sqrt", "abs", "log", "sign", "rint"};
+      return std::string(fns[next(9)]) + "(" + sub() + ")";
+    }
+    case 5: return "atan2(" + sub() + "," + sub() + ")";
+    case 6: {
+      const char* fns[] = {"min", "max", "sum", "avg"};
+      return std::string(fns[next(4)]) + "(" + sub() + "," + sub() + "," + sub() + ")";
+    }
+    case 7: return "(" + sub() + ">0?" + sub() + ":" + sub() + ")";
+    case 8: return "sin(t)*" + sub();
+    case 9: return "cos(2*t)+" + sub();
+    default: return "(" + sub() + "*" + sub() + "+" + sub() + ")";
+  }
+}
+
+TEST(ExpressionTest, EvaluateAtTimesIsEvaluateBitForBitOnRandomExpressions) {
+  ExpressionContext context(2);
+  const Eigen::Vector2d q(0.3, -1.7), dq(2.5, -0.0);
+  std::vector<double> times = {0.0, -0.0, 1e300, -1e-310, std::nan(""),
+                               std::numeric_limits<double>::infinity()};
+  for (int k = 0; k < 300; ++k) times.push_back(static_cast<double>(k) * 1e-2 - 0.5);
+  std::vector<double> block(times.size());
+  std::uint64_t seed = 12345;
+  int compiled = 0;
+  for (int e = 0; e < 400; ++e) {
+    const std::string text = RandomExpression(seed, 4);
+    auto id = context.Compile(text, "f");
+    if (!id.ok()) continue;  // e.g. "--3": not this test's subject
+    ++compiled;
+    context.EvaluateAtTimes(*id, times, q, dq, block);
+    for (std::size_t j = 0; j < times.size(); ++j) {
+      context.Set(times[j], q, dq);
+      const double one = context.Evaluate(*id);
+      if (std::isnan(one)) {
+        ASSERT_TRUE(std::isnan(block[j])) << text << " at t = " << times[j];
+      } else {
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(block[j]), std::bit_cast<std::uint64_t>(one))
+            << text << " at t = " << times[j] << ": " << block[j] << " vs " << one;
+      }
+    }
+  }
+  EXPECT_GT(compiled, 300);
 }
 
 // sin, cos, tanh and exp remember their last two arguments (expression.cc): calls interleaving

@@ -361,6 +361,68 @@ TEST(FaultModelTest, ApplyAndEvaluateDoNotAllocate) {
 }
 
 
+// SetStepTimes: ρ and ε of t alone evaluated a block of steps ahead give, bit for bit, what
+// Apply() evaluates per call — across pieces that switch inside a block, an actuator whose ρ
+// reads the state (per call), a healthy one, a piece with healthy gaps, τ_d sharing sin(t) and
+// cos(t) with them; at times off the steps, −0, and back to t = 0 as a second run does. And the
+// loop allocates nothing.
+TEST(FaultModelTest, ApplyAtStepTimesEvaluatesAheadBitForBit) {
+  FaultScenarioSpec spec;
+  spec.actuators.resize(4);
+  spec.actuators[0].segments = {{0, 0.05, "1-0.2*tanh(t)", "0.01*tanh(2*t)"},
+                                {0.05, kForever, "0.8+0.05*sin(t)", "0.01*cos(t)"}};
+  spec.actuators[1].segments = {{0, kForever, "0.9+0.1*cos(t)*q1", "0.01*dq2"}};
+  spec.actuators[3].segments = {{0.0123, 0.0456, "0.2+0.05*cos(t)", "1/(t-0.03)"}};
+  spec.disturbances = {"0.02*dq1*sin(t)", "0.02*dq2*cos(t)", "0", "q4*cos(t)^2"};
+  spec.saturation_limits = {30.0};
+  auto ahead = CreateOrDie(spec, 4);
+  auto per_call = CreateOrDie(spec, 4);
+  ASSERT_NE(ahead, nullptr);
+  ASSERT_NE(per_call, nullptr);
+  const double dt = 3e-5;
+  ahead->SetStepTimes(dt);
+  // Bit for bit, without allocating (the loop below counts allocations).
+  const auto same = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    for (Eigen::Index i = 0; i < a.size(); ++i) {
+      if (std::bit_cast<std::uint64_t>(a[i]) != std::bit_cast<std::uint64_t>(b[i])) return false;
+    }
+    return a.size() == b.size();
+  };
+  Eigen::VectorXd q(4), dq(4), u(4), ua(4), ua_ref(4), rho(4), rho_ref(4), d(4), d_ref(4);
+  std::string bad, bad_ref;
+  const auto compare = [&](double t, int k) {
+    q << 0.1 * k, -0.2, 0.3, std::sin(0.01 * k);
+    dq << 1.0, 0.001 * k, -0.5, 0.0;
+    u << 10.0, -k * 0.01, 5.0, 40.0;
+    const bool ok = ahead->Apply(t, q, dq, u, ua, rho, &bad);
+    const bool ok_ref = per_call->Apply(t, q, dq, u, ua_ref, rho_ref, &bad_ref);
+    ASSERT_EQ(ok, ok_ref) << "t = " << t;
+    if (!ok) ASSERT_EQ(bad, bad_ref) << "t = " << t;
+    if (ok) {
+      ASSERT_TRUE(same(ua, ua_ref)) << "t = " << t << ": " << ua.transpose() << " vs "
+                                    << ua_ref.transpose();
+      ASSERT_TRUE(same(rho, rho_ref)) << "t = " << t << ": " << rho.transpose() << " vs "
+                                      << rho_ref.transpose();
+    }
+    ahead->Evaluate(t, q, dq, d);
+    per_call->Evaluate(t, q, dq, d_ref);
+    ASSERT_TRUE(same(d, d_ref)) << "t = " << t << ": " << d.transpose() << " vs "
+                                << d_ref.transpose();
+  };
+  compare(0.0, 0);  // the first block is filled here (filling allocates nothing, but be sure)
+  const long long before = alloc_count::g_new_calls.load();
+  for (int k = 1; k < 3000; ++k) {  // 47 blocks; the switches at 0.0123, 0.03, 0.0456, 0.05 s
+    compare(static_cast<double>(k) * dt, k);  // (ASSERT_NO_FATAL_FAILURE would allocate)
+    if (HasFatalFailure()) return;
+  }
+  EXPECT_EQ(alloc_count::g_new_calls.load() - before, 0);
+  // Off the steps, −0, and a second run from t = 0.
+  for (const double t : {0.0123 + dt / 3, -0.0, 0.0301, 1e-300}) {
+    ASSERT_NO_FATAL_FAILURE(compare(t, 7));
+  }
+  for (int k = 0; k < 200; ++k) ASSERT_NO_FATAL_FAILURE(compare(static_cast<double>(k) * dt, k));
+}
+
 // A piece's ρ over many times in bulk is PieceRho at each, bit for bit (the pre-run check's
 // blocks against the per-tick path), for pieces of t and of the state.
 TEST(FaultModelTest, PieceRhoAtTimesIsPieceRhoBitForBit) {
