@@ -129,16 +129,17 @@ void DefineRememberedFunctions(mu::Parser& parser) {
   parser.DefineFun("exp", RememberedExp::Call);
 }
 
-// Gives F(x) = y to the remembering function whose muparser callback is `fn`, if it is one.
-void KeepInRemembered(mu::erased_fun_type fn, double x, double y) {
-  const auto bits = std::bit_cast<std::uint64_t>(x);
+// The Keep of the remembering function whose muparser callback is `fn`, or null.
+using KeepFunction = void (*)(std::uint64_t, double);
+KeepFunction RememberedKeep(mu::erased_fun_type fn) {
   const auto is = [fn](double (*call)(double)) {
     return fn == reinterpret_cast<mu::erased_fun_type>(call);
   };
-  if (is(RememberedSin::Call)) RememberedSin::Keep(bits, y);
-  else if (is(RememberedCos::Call)) RememberedCos::Keep(bits, y);
-  else if (is(RememberedTanh::Call)) RememberedTanh::Keep(bits, y);
-  else if (is(RememberedExp::Call)) RememberedExp::Keep(bits, y);
+  if (is(RememberedSin::Call)) return RememberedSin::Keep;
+  if (is(RememberedCos::Call)) return RememberedCos::Keep;
+  if (is(RememberedTanh::Call)) return RememberedTanh::Keep;
+  if (is(RememberedExp::Call)) return RememberedExp::Keep;
+  return nullptr;
 }
 
 constexpr int kBlock = ExpressionContext::kBlockValues;
@@ -174,6 +175,8 @@ struct FunctionCache {
   struct Entry {
     mu::erased_fun_type fn{nullptr};
     void* user{nullptr};
+    // The remembering function's Keep when fn is one (RememberBlockValues), else null.
+    void (*keep)(std::uint64_t, double){nullptr};
     int n{0};
     std::array<double, kBlock> args{}, values{};
   };
@@ -322,6 +325,7 @@ void RunBlock(const BlockProgram& program, const double* times, int n, const dou
           cache.next = (cache.next + 1) % FunctionCache::kEntries;
           kept.fn = op.fn._pRawFun;
           kept.user = op.fn._pUserData;
+          kept.keep = kept.user == nullptr ? RememberedKeep(kept.fn) : nullptr;
           kept.n = n;
           std::copy_n(r, n, kept.args.data());
           for (int j = 0; j < n; ++j) r[j] = op.fn.call_fun<1>(r[j]);
@@ -538,10 +542,11 @@ void ExpressionContext::EvaluateAtTimes(int index, std::span<const double> times
 
 void ExpressionContext::RememberBlockValues(int row) {
   if (row < 0) return;
+  const auto i = static_cast<std::size_t>(row);
   for (const auto& kept : impl_->function_cache.entries) {
-    if (kept.fn == nullptr || kept.user != nullptr || row >= kept.n) continue;
-    const auto i = static_cast<std::size_t>(row);
-    expression_internal::KeepInRemembered(kept.fn, kept.args[i], kept.values[i]);
+    if (kept.keep != nullptr && row < kept.n) {
+      kept.keep(std::bit_cast<std::uint64_t>(kept.args[i]), kept.values[i]);
+    }
   }
 }
 

@@ -250,6 +250,7 @@ struct Simulation::Impl {
   // tail_sources (live_values with the envelopes on u and u_a: a step is its own window, and t
   // from tail_t), into a ring of kDivergenceTailSteps rows, allocated once.
   std::vector<const double*> tail_sources, tail_view;
+  std::vector<const double*> tail_scalars;  // tail_sources value by value: a ring row's sources
   std::vector<std::size_t> row_offsets;  // of each signal in a row
   std::vector<double> tail_ring;
   double tail_t{0};
@@ -261,9 +262,9 @@ struct Simulation::Impl {
   void PushTail(double t) {
     tail_t = t;
     double* row = tail_ring.data() + ring_next * row_offsets.back();
-    for (std::size_t c = 0; c < signals.size(); ++c) {
-      CopyValues(tail_sources[c], signals[c].width, row + row_offsets[c]);
-    }
+    // A gather of single values: a copy per signal dispatched on its width cost twice as much.
+    const double* const* from = tail_scalars.data();
+    for (std::size_t i = 0, n = tail_scalars.size(); i < n; ++i) row[i] = *from[i];
     if (++ring_next == ring_rows) ring_next = 0;
     ++ring_steps;
   }
@@ -473,6 +474,10 @@ void Simulation::Impl::BindSample(std::int64_t decimation) {
     tail_sources[c] = (c - kFirstEnvelope) < 2 ? u.data() : u_a.data();
   }
   static_assert(kLoopSignals[kFirstEnvelope + 2].name == std::string_view("u_a_min"));
+  tail_scalars.clear();  // keeps its capacity: a later run allocates nothing
+  for (c = 0; c < signals.size(); ++c) {
+    for (int j = 0; j < signals[c].width; ++j) tail_scalars.push_back(tail_sources[c] + j);
+  }
 }
 
 void Simulation::Impl::HoldSample() {
