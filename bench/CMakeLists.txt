@@ -2,6 +2,7 @@ add_executable(armbench_bench
   build_bench.cc
   plant_bench.cc
   closed_loop_bench.cc
+  fault_bench.cc
   control_bench.cc
   stream_bench.cc
   sweep_bench.cc
