@@ -62,7 +62,7 @@ class FaultModel final : public Disturbance {
   double PieceRho(int i, int piece, double t, const Eigen::Ref<const Eigen::VectorXd>& q,
                   const Eigen::Ref<const Eigen::VectorXd>& dq);
   /// PieceRho at every time of `times` (state held at (q, q̇)) into `out`, bit for bit, in
-  /// muparser's bulk mode (ExpressionContext::EvaluateAtTimes).
+  /// blocks (ExpressionContext::EvaluateAtTimes).
   void PieceRhoAtTimes(int i, int piece, std::span<const double> times,
                        const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& dq, std::span<double> out);

@@ -212,8 +212,7 @@ namespace {
 // the pieces. Small, so that a piece's partial blocks at its ends (evaluated even when the memo
 // knows the blocks between) are few ticks.
 constexpr std::int64_t kRhoBlock = 512;
-// Ticks per bulk evaluation (one muparser Eval(results, n) call, which first rebuilds its
-// bytecode: a few µs, so calls must not be too short).
+// Ticks per EvaluateAtTimes call (the times' buffer; the expression runs in blocks of 64 inside).
 constexpr std::int64_t kBulkTicks = 8192;
 // The memo's bound (block slots of all profiles, ~60 B each, so ~8 MB): past it, it starts
 // again empty; a piece reaching past block kMemoBlocks (67 M ticks) is sampled without it.
@@ -381,11 +380,9 @@ std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, do
         continue;
       }
       const std::string key = ProfileKey(pieces[p], h, q0, dq0);
-      // ρ at the ticks [first, first + n) in muparser's bulk mode: the same values as PieceRho
-      // tick by tick (tests/scenes/fault_model_test.cc), without a call per tick.
-      // ρ at the ticks [first, first + count) in muparser's bulk mode (the same values as
-      // PieceRho tick by tick, tests/scenes/fault_model_test.cc, without a call per tick), each
-      // noted into the summary `into(k)` gives for its tick k.
+      // ρ at the ticks [first, first + count) in blocks (ExpressionContext::EvaluateAtTimes: the
+      // same values as PieceRho tick by tick, tests/scenes/fault_model_test.cc, without a call
+      // per tick), each noted into the summary `into(k)` gives for its tick k.
       const auto sample = [&](std::int64_t first, std::int64_t count, const auto& into) {
         for (std::int64_t done = 0; done < count; done += kBulkTicks) {
           const auto n = static_cast<std::size_t>(std::min(kBulkTicks, count - done));
