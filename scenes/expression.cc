@@ -176,7 +176,7 @@ struct FunctionCache {
     mu::erased_fun_type fn{nullptr};
     void* user{nullptr};
     // The remembering function's Keep when fn is one (RememberBlockValues), else null.
-    void (*keep)(std::uint64_t, double){nullptr};
+    KeepFunction keep{nullptr};
     int n{0};
     std::array<double, kBlock> args{}, values{};
   };
@@ -362,7 +362,11 @@ void RunBlock(const BlockProgram& program, const double* times, int n, const dou
 
 struct ExpressionContext::Impl {
   explicit Impl(int dof)
-      : m(dof), q(static_cast<std::size_t>(dof), 0.0), dq(static_cast<std::size_t>(dof), 0.0) {}
+      : m(dof),
+        q(static_cast<std::size_t>(dof), 0.0),
+        dq(static_cast<std::size_t>(dof), 0.0),
+        saved_q(q),
+        saved_dq(dq) {}
   int m;
   // Bound by address into every parser: never resized after construction.
   double t{0.0};
@@ -377,6 +381,7 @@ struct ExpressionContext::Impl {
   // function of variable argument count, the function results kept.
   std::vector<double> block_stack;
   std::vector<double> gathered;
+  std::vector<double> saved_q, saved_dq;  // the variables EvaluateAtTimes restores (dim m)
   expression_internal::FunctionCache function_cache;
 };
 
@@ -515,7 +520,8 @@ void ExpressionContext::EvaluateAtTimes(int index, std::span<const double> times
   if (program.ops.empty()) {
     // Not runnable in blocks: Eval() per value, the context's variables restored after.
     const double t_before = x.t;
-    const std::vector<double> q_before = x.q, dq_before = x.dq;
+    std::copy(x.q.begin(), x.q.end(), x.saved_q.begin());
+    std::copy(x.dq.begin(), x.dq.end(), x.saved_dq.begin());
     std::copy_n(q.data(), x.m, x.q.data());
     std::copy_n(dq.data(), x.m, x.dq.data());
     for (std::size_t j = 0; j < times.size(); ++j) {
@@ -523,8 +529,8 @@ void ExpressionContext::EvaluateAtTimes(int index, std::span<const double> times
       out[j] = Evaluate(index);
     }
     x.t = t_before;
-    std::copy(q_before.begin(), q_before.end(), x.q.begin());  // in place: bound by address
-    std::copy(dq_before.begin(), dq_before.end(), x.dq.begin());
+    std::copy(x.saved_q.begin(), x.saved_q.end(), x.q.begin());  // in place: bound by address
+    std::copy(x.saved_dq.begin(), x.saved_dq.end(), x.dq.begin());
     return;
   }
   try {

@@ -363,16 +363,17 @@ TEST(FaultModelTest, ApplyAndEvaluateDoNotAllocate) {
 
 // SetStepTimes: ρ and ε of t alone evaluated a block of steps ahead give, bit for bit, what
 // Apply() evaluates per call — across pieces that switch inside a block, an actuator whose ρ
-// reads the state (per call), a healthy one, a piece with healthy gaps, τ_d sharing sin(t) and
-// cos(t) with them; at times off the steps, −0, and back to t = 0 as a second run does. And the
-// loop allocates nothing.
+// reads the state (per call), a healthy one, pieces with healthy gaps and a ternary (evaluated
+// value by value inside the block), τ_d sharing sin(t) and cos(t) with them; at times off the
+// steps, −0, and back to t = 0 as a second run does. And the loop allocates nothing.
 TEST(FaultModelTest, ApplyAtStepTimesEvaluatesAheadBitForBit) {
   FaultScenarioSpec spec;
   spec.actuators.resize(4);
   spec.actuators[0].segments = {{0, 0.05, "1-0.2*tanh(t)", "0.01*tanh(2*t)"},
                                 {0.05, kForever, "0.8+0.05*sin(t)", "0.01*cos(t)"}};
   spec.actuators[1].segments = {{0, kForever, "0.9+0.1*cos(t)*q1", "0.01*dq2"}};
-  spec.actuators[3].segments = {{0.0123, 0.0456, "0.2+0.05*cos(t)", "1/(t-0.03)"}};
+  spec.actuators[3].segments = {{0.0123, 0.0456, "0.2+0.05*cos(t)", "1/(t-0.03)"},
+                                {0.06, kForever, "t>0.07?0.5:0.9", "0"}};  // ?: runs per value
   spec.disturbances = {"0.02*dq1*sin(t)", "0.02*dq2*cos(t)", "0", "q4*cos(t)^2"};
   spec.saturation_limits = {30.0};
   auto ahead = CreateOrDie(spec, 4);
