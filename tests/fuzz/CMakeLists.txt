@@ -19,3 +19,4 @@ endfunction()
 
 armbench_fuzzer(request SOURCES request_fuzzer.cc LIBS armbench::server)
 armbench_fuzzer(scenario_file SOURCES scenario_file_fuzzer.cc LIBS armbench::server)
+armbench_fuzzer(expression SOURCES expression_fuzzer.cc LIBS armbench::scenes)
