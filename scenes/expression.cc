@@ -475,8 +475,8 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
   impl_->uses_time.push_back(uses_time);
   impl_->uses_state.push_back(uses_state);
   impl_->texts.emplace_back(text_in);
-  impl_->programs.push_back(
-      expression_internal::MakeBlockProgram(*impl_->parsers.back(), &impl_->t, impl_->q, impl_->dq));
+  impl_->programs.push_back(expression_internal::MakeBlockProgram(*impl_->parsers.back(),
+                                                                  &impl_->t, impl_->q, impl_->dq));
   const expression_internal::BlockProgram& program = impl_->programs.back();
   impl_->block_stack.resize(std::max(impl_->block_stack.size(),
                                      program.stack_rows * expression_internal::kBlock));
