@@ -138,9 +138,9 @@ void Trajectory::OnStart(std::span<const SignalInfo> signals) {
 }
 
 namespace {
-// Copies a signal's 1 or m values: the loop's copies per step of every signal into a recorded
-// row, the divergence tail's ring and a held sample. For the widths of up to 4 joints an inline
-// copy, since a memmove call costs more than copying so few values.
+// Copies a signal's 1 or m values: a recorded sample into the trajectory's block, and a held
+// sample. For the widths of up to 4 joints an inline copy, since a memmove call costs more than
+// copying so few values (the divergence tail's ring gathers value by value instead: PushTail).
 inline void CopyValues(const double* from, int width, double* to) {
   switch (width) {
     case 4: to[3] = from[3]; [[fallthrough]];
