@@ -153,9 +153,10 @@ constexpr int kBlock = ExpressionContext::kBlockValues;
 // expression to a loop of Eval().
 struct BlockOp {
   mu::ECmdCode cmd;
-  // For the variable tokens: where the value comes from, the block's times (kTime) or a held
-  // state value (kQ / kDq with its index).
-  enum class Source { kNone, kTime, kQ, kDq } source{Source::kNone};
+  // For the variable tokens: where the value comes from, the block's times (kTime), a held
+  // state value (kQ / kDq with its index), or a part's value given with the state (kPart with
+  // the part's index: SplitProgram).
+  enum class Source { kNone, kTime, kQ, kDq, kPart } source{Source::kNone};
   int variable{0};
   double data{0}, data2{0};  // cmVARMUL: x·data + data2; cmVAL: data2
   mu::generic_callable_type fn{};
@@ -165,6 +166,18 @@ struct BlockOp {
 struct BlockProgram {
   std::vector<BlockOp> ops;  // empty: not runnable in blocks (Eval() per value)
   std::size_t stack_rows{0};  // muparser's stack size (its index 0 unused)
+};
+
+// An expression that reads the state split for EvaluateWithParts: its largest sub-expressions
+// of t alone that compute something (more than a single token: "sin(t)" in "0.02*dq1*sin(t)"),
+// each a program of its own run over a block of step times ahead of the loop, and the rest, run
+// per step with each part replaced by a token that loads the part's value. In RPN a
+// sub-expression is a contiguous run of tokens that leaves one value, so the rest performs the
+// whole's operations in the same order on the same values: the result is Eval()'s, bit for bit.
+struct SplitProgram {
+  bool runnable{false};  // false: the whole is not runnable (Eval() only)
+  std::vector<BlockProgram> parts;
+  BlockProgram rest;
 };
 
 // Results of one-argument functions over a block's arguments, by function and argument values
@@ -254,8 +267,81 @@ BlockProgram MakeBlockProgram(const mu::ParserBase& parser, const double* t,
   return program;
 }
 
+// The split of `whole` (MakeBlockProgram's): follows muparser's stack, each value with the first
+// token that computes it and whether it is of t alone. An operation on values of which some read
+// the state makes each of its operands of t alone (of two tokens or more) a part. The result of
+// an expression of t alone is one part (the rest loads it).
+SplitProgram MakeSplitProgram(const BlockProgram& whole) {
+  SplitProgram split;
+  if (whole.ops.empty()) return split;
+  struct Value {
+    int first;  // its first token
+    bool of_time;
+  };
+  std::vector<Value> stack;
+  std::vector<std::pair<int, int>> ranges;  // [first, end) tokens of each part
+  const auto keep = [&ranges](const Value& v, int end) {
+    if (v.of_time && end - v.first >= 2) ranges.emplace_back(v.first, end);
+  };
+  const int n = static_cast<int>(whole.ops.size());
+  for (int i = 0; i < n; ++i) {
+    const BlockOp& op = whole.ops[static_cast<std::size_t>(i)];
+    int operands = 2;
+    switch (op.cmd) {
+      case mu::cmVAR: case mu::cmVARPOW2: case mu::cmVARPOW3: case mu::cmVARPOW4:
+      case mu::cmVARMUL:
+        stack.push_back({i, op.source == BlockOp::Source::kTime});
+        continue;
+      case mu::cmVAL:
+        stack.push_back({i, true});
+        continue;
+      case mu::cmFUNC:
+        operands = op.argc >= 0 ? op.argc : -op.argc;  // variable count: stored negated
+        break;
+      default:  // the binary operators (MakeBlockProgram admits no other token)
+        break;
+    }
+    if (operands == 0) {  // a function of no argument: a constant
+      stack.push_back({i, true});
+      continue;
+    }
+    if (static_cast<int>(stack.size()) < operands) return {};  // MakeBlockProgram checked it
+    const auto args = stack.end() - operands;
+    const bool of_time = std::all_of(args, stack.end(), [](const Value& v) { return v.of_time; });
+    if (!of_time) {
+      for (auto arg = args; arg != stack.end(); ++arg) {
+        keep(*arg, arg + 1 != stack.end() ? (arg + 1)->first : i);
+      }
+    }
+    const int first = args->first;
+    stack.erase(args, stack.end());
+    stack.push_back({first, of_time});
+  }
+  if (stack.size() != 1) return {};
+  keep(stack.front(), n);
+  std::sort(ranges.begin(), ranges.end());
+  split.rest.stack_rows = whole.stack_rows;
+  int next = 0;
+  for (const auto& [first, end] : ranges) {
+    split.rest.ops.insert(split.rest.ops.end(), whole.ops.begin() + next,
+                          whole.ops.begin() + first);
+    split.rest.ops.push_back({.cmd = mu::cmVAR,
+                              .source = BlockOp::Source::kPart,
+                              .variable = static_cast<int>(split.parts.size())});
+    BlockProgram part;
+    part.ops.assign(whole.ops.begin() + first, whole.ops.begin() + end);
+    part.stack_rows = whole.stack_rows;
+    split.parts.push_back(std::move(part));
+    next = end;
+  }
+  split.rest.ops.insert(split.rest.ops.end(), whole.ops.begin() + next, whole.ops.end());
+  split.runnable = true;
+  return split;
+}
+
 // Runs `program` on n ≤ kBlock values: t = times[j], the state held at (q, q̇). `stack` holds
 // program.stack_rows × kBlock values, `gathered` room for the largest variable argument count.
+// (Whole expressions and parts: no kPart token, which only the rest of a split has: RunOne.)
 void RunBlock(const BlockProgram& program, const double* times, int n, const double* q,
               const double* dq, FunctionCache& cache, double* stack, double* gathered,
               double* out) {
@@ -267,6 +353,7 @@ void RunBlock(const BlockProgram& program, const double* times, int n, const dou
     if (op.source == BlockOp::Source::kTime) {
       for (int j = 0; j < n; ++j) r[j] = f(times[j]);
     } else {
+      assert(op.source != BlockOp::Source::kPart);
       const double x = op.source == BlockOp::Source::kQ ? q[op.variable] : dq[op.variable];
       const double y = f(x);
       for (int j = 0; j < n; ++j) r[j] = y;
@@ -358,6 +445,83 @@ void RunBlock(const BlockProgram& program, const double* times, int n, const dou
   }
   std::copy_n(row(1), n, out);
 }
+
+// RunBlock for a single value: the rest of a split expression at one step, t and the state
+// given, the same operations in the same order on scalars. RunBlock's loops and its final copy
+// cost more than the arithmetic for one value. `stack` holds program.stack_rows values.
+double RunOne(const BlockProgram& program, double t, const double* q, const double* dq,
+              const double* parts, double* stack, double* gathered) {
+  int sidx = 0;
+  const auto value = [&](const BlockOp& op) {
+    switch (op.source) {
+      case BlockOp::Source::kTime: return t;
+      case BlockOp::Source::kQ: return q[op.variable];
+      case BlockOp::Source::kDq: return dq[op.variable];
+      default: return parts[op.variable];
+    }
+  };
+  const auto binary = [&](auto&& f) {
+    --sidx;
+    stack[sidx] = f(stack[sidx], stack[sidx + 1]);
+  };
+  for (const BlockOp& op : program.ops) {
+    switch (op.cmd) {
+      case mu::cmLE: binary([](double a, double b) { return double(a <= b); }); break;
+      case mu::cmGE: binary([](double a, double b) { return double(a >= b); }); break;
+      case mu::cmNEQ: binary([](double a, double b) { return double(a != b); }); break;
+      case mu::cmEQ: binary([](double a, double b) { return double(a == b); }); break;
+      case mu::cmLT: binary([](double a, double b) { return double(a < b); }); break;
+      case mu::cmGT: binary([](double a, double b) { return double(a > b); }); break;
+      case mu::cmADD: binary([](double a, double b) { return a + b; }); break;
+      case mu::cmSUB: binary([](double a, double b) { return a - b; }); break;
+      case mu::cmMUL: binary([](double a, double b) { return a * b; }); break;
+      case mu::cmDIV: binary([](double a, double b) { return a / b; }); break;
+      case mu::cmPOW: binary([](double a, double b) { return std::pow(a, b); }); break;
+      case mu::cmLAND: binary([](double a, double b) { return double(a && b); }); break;
+      case mu::cmLOR: binary([](double a, double b) { return double(a || b); }); break;
+      case mu::cmVAR: stack[++sidx] = value(op); break;
+      case mu::cmVAL: stack[++sidx] = op.data2; break;
+      case mu::cmVARPOW2: {
+        const double x = value(op);
+        stack[++sidx] = x * x;
+        break;
+      }
+      case mu::cmVARPOW3: {
+        const double x = value(op);
+        stack[++sidx] = x * x * x;
+        break;
+      }
+      case mu::cmVARPOW4: {
+        const double x = value(op);
+        stack[++sidx] = x * x * x * x;
+        break;
+      }
+      case mu::cmVARMUL: stack[++sidx] = value(op) * op.data + op.data2; break;
+      case mu::cmFUNC:
+        if (op.argc == 0) {
+          stack[++sidx] = op.fn.call_fun<0>();
+        } else if (op.argc == 1) {
+          stack[sidx] = op.fn.call_fun<1>(stack[sidx]);
+        } else if (op.argc == 2) {
+          --sidx;
+          stack[sidx] = op.fn.call_fun<2>(stack[sidx], stack[sidx + 1]);
+        } else if (op.argc == 3) {
+          sidx -= 2;
+          stack[sidx] = op.fn.call_fun<3>(stack[sidx], stack[sidx + 1], stack[sidx + 2]);
+        } else {  // variable count: its arguments are consecutive on muparser's stack
+          const int count = -op.argc;
+          sidx -= count - 1;
+          std::copy_n(stack + sidx, count, gathered);
+          stack[sidx] = op.fn.call_multfun(gathered, count);
+        }
+        break;
+      default:  // MakeBlockProgram admits no other token
+        assert(false);
+        break;
+    }
+  }
+  return stack[1];
+}
 }  // namespace expression_internal
 
 struct ExpressionContext::Impl {
@@ -377,11 +541,13 @@ struct ExpressionContext::Impl {
   std::vector<bool> uses_state;  // per parser: the expression reads some q_i or q̇_i
   std::vector<std::string> texts;  // per parser: its text
   std::vector<expression_internal::BlockProgram> programs;  // per parser
+  std::vector<expression_internal::SplitProgram> splits;    // per parser
   // EvaluateAtTimes' working memory: muparser's stack a block wide, the gathered arguments of a
   // function of variable argument count, the function results kept.
   std::vector<double> block_stack;
   std::vector<double> gathered;
   std::vector<double> saved_q, saved_dq;  // the variables EvaluateAtTimes restores (dim m)
+  std::array<double, expression_internal::kBlock> part_block{};  // one part over a block
   expression_internal::FunctionCache function_cache;
 };
 
@@ -477,6 +643,7 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
   impl_->texts.emplace_back(text_in);
   impl_->programs.push_back(expression_internal::MakeBlockProgram(*impl_->parsers.back(),
                                                                   &impl_->t, impl_->q, impl_->dq));
+  impl_->splits.push_back(expression_internal::MakeSplitProgram(impl_->programs.back()));
   const expression_internal::BlockProgram& program = impl_->programs.back();
   impl_->block_stack.resize(std::max(impl_->block_stack.size(),
                                      program.stack_rows * expression_internal::kBlock));
@@ -543,6 +710,52 @@ void ExpressionContext::EvaluateAtTimes(int index, std::span<const double> times
   } catch (...) {
     // Evaluate()'s convention: what cannot be evaluated is NaN (the callers check).
     std::fill(out.begin(), out.end(), std::numeric_limits<double>::quiet_NaN());
+  }
+}
+
+int ExpressionContext::PartCount(int index) const {
+  if (index < 0 || static_cast<std::size_t>(index) >= impl_->splits.size()) return -1;
+  const expression_internal::SplitProgram& split = impl_->splits[static_cast<std::size_t>(index)];
+  return split.runnable ? static_cast<int>(split.parts.size()) : -1;
+}
+
+void ExpressionContext::EvaluatePartsAtTimes(int index, std::span<const double> times,
+                                             std::span<double> out) {
+  using expression_internal::kBlock;
+  const int count = PartCount(index);
+  assert(count >= 0 && out.size() == times.size() * static_cast<std::size_t>(count));
+  if (count <= 0) return;
+  Impl& x = *impl_;
+  const expression_internal::SplitProgram& split = x.splits[static_cast<std::size_t>(index)];
+  const auto parts = static_cast<std::size_t>(count);
+  try {
+    for (std::size_t first = 0; first < times.size(); first += kBlock) {
+      const int n = static_cast<int>(std::min<std::size_t>(kBlock, times.size() - first));
+      for (std::size_t p = 0; p < parts; ++p) {
+        // Parts read no state: q and q̇ are only the runner's arguments.
+        expression_internal::RunBlock(split.parts[p], times.data() + first, n, x.q.data(),
+                                      x.dq.data(), x.function_cache, x.block_stack.data(),
+                                      x.gathered.data(), x.part_block.data());
+        for (int j = 0; j < n; ++j) {
+          out[(first + static_cast<std::size_t>(j)) * parts + p] =
+              x.part_block[static_cast<std::size_t>(j)];
+        }
+      }
+    }
+  } catch (...) {
+    std::fill(out.begin(), out.end(), std::numeric_limits<double>::quiet_NaN());
+  }
+}
+
+double ExpressionContext::EvaluateWithParts(int index, const double* parts) {
+  if (PartCount(index) < 0) return Evaluate(index);
+  Impl& x = *impl_;
+  try {
+    return expression_internal::RunOne(x.splits[static_cast<std::size_t>(index)].rest, x.t,
+                                       x.q.data(), x.dq.data(), parts, x.block_stack.data(),
+                                       x.gathered.data());
+  } catch (...) {
+    return std::numeric_limits<double>::quiet_NaN();
   }
 }
 

@@ -60,6 +60,25 @@ class ExpressionContext {
                        const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& dq, std::span<double> out);
 
+  /// Splitting an expression that reads the state, for the loop's τ_d = 0.02*dq1*sin(t): its
+  /// largest sub-expressions of t alone that compute something ("sin(t)") are its parts,
+  /// evaluated ahead at a block of step times by EvaluatePartsAtTimes; EvaluateWithParts
+  /// evaluates the rest at each step with the parts' values at that time. The number of parts of
+  /// expression `index` (an expression of t alone is one part); −1 when it has a token the block
+  /// runner does not run (the ternary ?:), which leaves it to Evaluate().
+  int PartCount(int index) const;
+
+  /// The parts of expression `index` (PartCount ≥ 0) at each time of `times`: part p at
+  /// times[j] into out[j·PartCount + p] (out has times.size()·PartCount values). Bit for bit
+  /// what the expression computes for them at that time; one-argument functions shared with the
+  /// block's other expressions as in EvaluateAtTimes. Allocates nothing.
+  void EvaluatePartsAtTimes(int index, std::span<const double> times, std::span<double> out);
+
+  /// Expression `index` at the current variables (Set) with its parts' values `parts` (PartCount
+  /// values, those EvaluatePartsAtTimes gave at the current time): bit for bit Evaluate(index).
+  /// Evaluate(index) itself when PartCount(index) is −1. Allocates nothing.
+  double EvaluateWithParts(int index, const double* parts);
+
   /// Hands value `row` of the functions EvaluateAtTimes kept (sin, cos, tanh, exp of the last
   /// blocks' arguments) to the per-step remembering ones, so that Evaluate() of another
   /// expression with the same function and argument takes it (τ_d's sin(t) after ρ's sin(t) was

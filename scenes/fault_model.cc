@@ -84,11 +84,42 @@ struct FaultModel::Impl {
   std::array<double, kRows> block_times{};
   std::vector<double> block_rho, block_epsilon;  // m × kRows, actuator by actuator
   Eigen::VectorXd zeros;  // the state EvaluateAtTimes is given (these expressions never read it)
+  // The expressions evaluated per step at step times (τ_d, and ρ, ε of the actuators not ahead):
+  // by expression index, its PartCount (−1: not split, or not one of them) and its parts at the
+  // block's rows (kRows × PartCount, row by row). RememberBlockValues is only needed for those
+  // not split (any_unsplit).
+  std::vector<int> part_count;
+  std::vector<std::vector<double>> block_parts;
+  bool any_split{false};
+  bool any_unsplit{false};
 
   // The block row of time t: −1 when t is not a step time k·dt; refills the block when t is
   // outside it.
   int BlockRow(double t);
+  // The row of the last BlockRow() when t is its time, else −1 (τ_d after Apply at the same t).
+  int LastRow(double t) const;
   void FillBlock(std::int64_t first);
+  // Expression e at the current variables: with its parts at block row `row` when split.
+  double EvaluateAtRow(int e, int row) {
+    const int parts = row >= 0 ? part_count[static_cast<std::size_t>(e)] : -1;
+    if (parts < 0) return context.Evaluate(e);
+    const double* values =
+        parts == 0 ? nullptr
+                   : block_parts[static_cast<std::size_t>(e)].data() +
+                         static_cast<std::ptrdiff_t>(row) * parts;
+    return context.EvaluateWithParts(e, values);
+  }
+  // The parts of expression e (when split) at block rows [first, first + times.size()).
+  void FillParts(int e, int first, std::span<const double> times) {
+    const int parts = part_count[static_cast<std::size_t>(e)];
+    if (parts <= 0) return;
+    const auto count = static_cast<std::size_t>(parts);
+    context.EvaluatePartsAtTimes(
+        e, times,
+        std::span<double>(block_parts[static_cast<std::size_t>(e)].data() +
+                              static_cast<std::size_t>(first) * count,
+                          times.size() * count));
+  }
 };
 
 int FaultModel::Impl::BlockRow(double t) {
@@ -108,15 +139,43 @@ int FaultModel::Impl::BlockRow(double t) {
   return row;
 }
 
+int FaultModel::Impl::LastRow(double t) const {
+  if (block_first < 0 || next_row < 1) return -1;
+  const auto row = static_cast<std::size_t>(next_row - 1);
+  return std::bit_cast<std::uint64_t>(block_times[row]) == std::bit_cast<std::uint64_t>(t)
+             ? next_row - 1
+             : -1;
+}
+
 void FaultModel::Impl::FillBlock(std::int64_t first) {
   block_first = first;
   for (int i = 0; i < kRows; ++i) {
     block_times[static_cast<std::size_t>(i)] = static_cast<double>(first + i) * step_dt;
   }
   const std::span<const double> times(block_times);
+  for (const int e : disturbance) FillParts(e, 0, times);
   for (int a = 0; a < m; ++a) {
-    if (!ahead[static_cast<std::size_t>(a)]) continue;
     auto& actuator = actuators[static_cast<std::size_t>(a)];
+    if (!ahead[static_cast<std::size_t>(a)]) {
+      // Read the state: only the parts of each run's piece, for the rest per step.
+      if (!any_split || actuator.segments.empty()) continue;
+      for (int i = 0; i < kRows;) {
+        const fault_model_internal::CompiledSegment* piece =
+            actuator.Active(times[static_cast<std::size_t>(i)]);
+        int end = i + 1;
+        while (end < kRows && actuator.Active(times[static_cast<std::size_t>(end)]) == piece) {
+          ++end;
+        }
+        if (piece != nullptr) {
+          const auto run =
+              times.subspan(static_cast<std::size_t>(i), static_cast<std::size_t>(end - i));
+          FillParts(piece->rho, i, run);
+          FillParts(piece->epsilon, i, run);
+        }
+        i = end;
+      }
+      continue;
+    }
     double* rho = block_rho.data() + static_cast<std::ptrdiff_t>(a) * kRows;
     double* epsilon = block_epsilon.data() + static_cast<std::ptrdiff_t>(a) * kRows;
     // Runs of the block's steps in one piece (or in none: healthy).
@@ -253,9 +312,11 @@ bool FaultModel::Apply(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
                        Eigen::Ref<Eigen::VectorXd> rho, std::string* bad_signal) {
   Impl& impl = *impl_;
   assert(u.size() == impl.m && u_a.size() == impl.m && rho.size() == impl.m);
-  const int row = impl.any_ahead && impl.step_dt > 0.0 ? impl.BlockRow(t) : -1;
-  // τ_d at this step reads sin(t), cos(t), … evaluated ahead (only a pure function's value).
-  impl.context.RememberBlockValues(row);
+  const int row =
+      (impl.any_ahead || impl.any_split) && impl.step_dt > 0.0 ? impl.BlockRow(t) : -1;
+  // An expression evaluated per step whole reads sin(t), cos(t), … evaluated ahead (only a pure
+  // function's value).
+  if (impl.any_unsplit) impl.context.RememberBlockValues(row);
   impl.context.Set(t, q, dq);
   const bool saturated = impl.saturation.size() != 0;
   for (int i = 0; i < impl.m; ++i) {
@@ -265,8 +326,8 @@ bool FaultModel::Apply(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
       r = impl.block_rho[static_cast<std::size_t>(at)];
       e = impl.block_epsilon[static_cast<std::size_t>(at)];
     } else if (const auto* s = impl.actuators[static_cast<std::size_t>(i)].Active(t)) {
-      r = impl.context.Evaluate(s->rho);
-      e = impl.context.Evaluate(s->epsilon);
+      r = impl.EvaluateAtRow(s->rho, row);
+      e = impl.EvaluateAtRow(s->epsilon, row);
     }
     rho[i] = r;
     if (!std::isfinite(r)) {
@@ -309,6 +370,29 @@ void FaultModel::SetStepTimes(double dt) {
   const auto values = static_cast<std::size_t>(impl.m) * Impl::kRows;
   impl.block_rho.assign(impl.any_ahead ? values : 0, 0.0);
   impl.block_epsilon.assign(impl.any_ahead ? values : 0, 0.0);
+  // The expressions evaluated per step: τ_d and the pieces of the actuators not ahead.
+  std::vector<int> per_step(impl.disturbance);
+  for (std::size_t a = 0; a < impl.actuators.size(); ++a) {
+    if (impl.ahead[a]) continue;
+    for (const auto& segment : impl.actuators[a].segments) {
+      per_step.push_back(segment.rho);
+      per_step.push_back(segment.epsilon);
+    }
+  }
+  const int expressions =
+      per_step.empty() ? 0 : *std::max_element(per_step.begin(), per_step.end()) + 1;
+  impl.part_count.assign(static_cast<std::size_t>(expressions), -1);
+  impl.block_parts.assign(static_cast<std::size_t>(expressions), {});
+  impl.any_split = impl.any_unsplit = false;
+  if (impl.step_dt <= 0.0) return;
+  for (const int e : per_step) {
+    const int parts = impl.context.PartCount(e);
+    impl.part_count[static_cast<std::size_t>(e)] = parts;
+    impl.block_parts[static_cast<std::size_t>(e)].assign(
+        static_cast<std::size_t>(std::max(parts, 0)) * Impl::kRows, 0.0);
+    impl.any_split = impl.any_split || parts >= 0;
+    impl.any_unsplit = impl.any_unsplit || parts < 0;
+  }
 }
 
 void FaultModel::Rho(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -361,9 +445,11 @@ void FaultModel::Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
     out.setZero();
     return;
   }
+  // Right after Apply() at a step time: the parts are those of this time's block row.
+  const int row = impl.any_split ? impl.LastRow(t) : -1;
   impl.context.Set(t, q, dq);
   for (std::size_t i = 0; i < impl.disturbance.size(); ++i) {
-    const double value = impl.context.Evaluate(impl.disturbance[i]);
+    const double value = impl.EvaluateAtRow(impl.disturbance[i], row);
     if (!std::isfinite(value) && impl.disturbance_error < 0) {
       impl.disturbance_error = static_cast<int>(i);
     }

@@ -37,7 +37,10 @@ class FaultModel final : public Disturbance {
   /// static_cast<double>(k)·dt, k = 0, 1, …). Then ρ_i and ε_i of an actuator whose pieces all
   /// read no state are evaluated ahead, kBlockSteps steps at a time
   /// (ExpressionContext::EvaluateAtTimes), instead of once per Apply(): the same values, bit
-  /// for bit. Apply() at any other time evaluates per call, as without it. dt ≤ 0 turns it off.
+  /// for bit. The expressions that read the state (τ_d = 0.02*dq1*sin(t), the other actuators'
+  /// ρ_i, ε_i) get their parts of t alone evaluated ahead the same way, and the rest per step
+  /// (ExpressionContext::EvaluateWithParts): bit for bit too. Apply() and Evaluate() at any
+  /// other time evaluate per call, as without it. dt ≤ 0 turns it off.
   void SetStepTimes(double dt);
   static constexpr int kBlockSteps = ExpressionContext::kBlockValues;
 

@@ -1,8 +1,9 @@
 // libFuzzer target, differential: bytes → an expression (ExpressionContext::Compile, two joints)
 // → its values at 70 times (more than one block of 64, with −0, ±∞, NaN, huge and tiny times)
-// by EvaluateAtTimes (muparser's bytecode run a block at a time) and by SetTime + Evaluate
-// (muparser's Eval, value by value). They must agree bit for bit (NaN with NaN): a difference is
-// a finding, reported by abort(), as are ASan/UBSan reports and hangs.
+// by EvaluateAtTimes (muparser's bytecode run a block at a time), by EvaluateWithParts (its parts
+// of t alone evaluated ahead, the rest per time) and by SetTime + Evaluate (muparser's Eval,
+// value by value). They must agree bit for bit (NaN with NaN): a difference is a finding,
+// reported by abort(), as are ASan/UBSan reports and hangs.
 //
 //   make fuzz                                   # builds build-sanitize/, runs each target
 //   build-sanitize/tests/fuzz/armbench_expression_fuzzer tests/fuzz/corpus/expression  # by hand
@@ -50,15 +51,28 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::vector<double>& times = Times();
   std::vector<double> block(times.size());
   context.EvaluateAtTimes(*id, times, q, dq, block);
+  const int parts = context.PartCount(*id);
+  std::vector<double> part_values(parts > 0 ? times.size() * static_cast<std::size_t>(parts) : 0);
+  if (parts >= 0) context.EvaluatePartsAtTimes(*id, times, part_values);
+  const auto same = [](double a, double b) {
+    return (std::isnan(a) && std::isnan(b)) ||
+           std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+  };
   context.Set(0.0, q, dq);
   for (std::size_t j = 0; j < times.size(); ++j) {
     context.SetTime(times[j]);
     const double one = context.Evaluate(*id);
-    const bool same = (std::isnan(one) && std::isnan(block[j])) ||
-                      std::bit_cast<std::uint64_t>(one) == std::bit_cast<std::uint64_t>(block[j]);
-    if (!same) {
+    if (!same(one, block[j])) {
       std::fprintf(stderr, "'%.*s' at t = %.17g: EvaluateAtTimes %.17g, Evaluate %.17g\n",
                    static_cast<int>(size), text.data(), times[j], block[j], one);
+      std::abort();
+    }
+    if (parts < 0) continue;
+    const double split = context.EvaluateWithParts(
+        *id, parts > 0 ? part_values.data() + j * static_cast<std::size_t>(parts) : nullptr);
+    if (!same(one, split)) {
+      std::fprintf(stderr, "'%.*s' at t = %.17g: EvaluateWithParts %.17g, Evaluate %.17g\n",
+                   static_cast<int>(size), text.data(), times[j], split, one);
       std::abort();
     }
   }

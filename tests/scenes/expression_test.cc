@@ -303,6 +303,74 @@ TEST(ExpressionTest, EvaluateAtTimesIsEvaluateBitForBitOnRandomExpressions) {
   EXPECT_GT(compiled, 300);
 }
 
+// A state-reading expression split into its parts of t alone (evaluated ahead at the times)
+// and the rest (per time, with the state): EvaluateWithParts against Set + Evaluate, bit for
+// bit, on the random expressions above and states that change with the time.
+TEST(ExpressionTest, EvaluateWithPartsIsEvaluateBitForBitOnRandomExpressions) {
+  ExpressionContext context(2);
+  std::vector<double> times = {0.0, -0.0, 1e300, -1e-310, std::nan(""),
+                               std::numeric_limits<double>::infinity()};
+  for (int k = 0; k < 150; ++k) times.push_back(static_cast<double>(k) * 1e-2 - 0.5);
+  std::vector<double> parts;
+  std::uint64_t seed = 777;
+  int split = 0, with_parts = 0;
+  for (int e = 0; e < 400; ++e) {
+    const std::string text = RandomExpression(seed, 4);
+    auto id = context.Compile(text, "f");
+    if (!id.ok()) continue;
+    const int count = context.PartCount(*id);
+    if (count < 0) continue;  // a ternary: Evaluate() only
+    ++split;
+    with_parts += count > 0;
+    parts.assign(times.size() * static_cast<std::size_t>(count), 0.0);
+    context.EvaluatePartsAtTimes(*id, times, parts);
+    for (std::size_t j = 0; j < times.size(); ++j) {
+      const double x = static_cast<double>(j);
+      context.Set(times[j], Eigen::Vector2d(0.3 - 0.01 * x, -1.7), Eigen::Vector2d(2.5, -0.0 * x));
+      const double one = context.Evaluate(*id);
+      const double got =
+          context.EvaluateWithParts(*id, parts.data() + j * static_cast<std::size_t>(count));
+      if (std::isnan(one)) {
+        ASSERT_TRUE(std::isnan(got)) << text << " at t = " << times[j];
+      } else {
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(got), std::bit_cast<std::uint64_t>(one))
+            << text << " at t = " << times[j] << ": " << got << " vs " << one;
+      }
+    }
+  }
+  // Enough of both kinds are exercised (289 split here, 132 of them with parts).
+  EXPECT_GT(split, 250);
+  EXPECT_GT(with_parts, 100);
+}
+
+// What is a part: the largest sub-expressions of t alone of more than one token.
+TEST(ExpressionTest, PartsAreTheLargestSubExpressionsOfTimeAlone) {
+  ExpressionContext context(1);
+  const std::pair<const char*, int> cases[] = {
+      {"0.02*dq1*sin(t)", 1},               // sin(t)
+      {"0.02*dq1", 0},                      // no t
+      {"dq1*t", 0},                         // t alone is a single token
+      {"0.9+0.1*sin(t)", 1},                // of t alone: the whole
+      {"q1*sin(t)+dq1*cos(2*t)^2", 2},      // sin(t) and cos(2t)²
+      {"sin(q1+t)*(1-0.2*tanh(t))", 1},     // 1 − 0.2·tanh(t); q1 + t reads the state
+      {"t>1?q1:0", -1}};                    // the ternary: not run in blocks
+  const std::vector<double> times = {0.0, 0.5, 2.0};
+  for (const auto& [text, expected] : cases) {
+    auto id = context.Compile(text, "f");
+    ASSERT_TRUE(id.ok()) << id.status();
+    EXPECT_EQ(context.PartCount(*id), expected) << text;
+  }
+  // The part's value at each time is the sub-expression's.
+  auto id = context.Compile("dq1*(1-0.2*tanh(t))", "f");
+  ASSERT_TRUE(id.ok());
+  ASSERT_EQ(context.PartCount(*id), 1);
+  std::vector<double> parts(times.size());
+  context.EvaluatePartsAtTimes(*id, times, parts);
+  for (std::size_t j = 0; j < times.size(); ++j) {
+    EXPECT_EQ(parts[j], 1 - 0.2 * std::tanh(times[j]));
+  }
+}
+
 // sin, cos, tanh and exp remember their last two arguments (expression.cc): calls interleaving
 // arguments (t and q1, repeated and new, ±0, NaN, overflow) give the std:: values bit for bit.
 TEST(ExpressionTest, RememberedFunctionsAreTheStdOnes) {
