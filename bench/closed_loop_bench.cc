@@ -10,7 +10,7 @@ namespace {
 void BM_ClosedLoopStep(benchmark::State& state, const char* preset,
                        const char* controller, bool healthy = false,
                        bool controllability = false, int decimation = 1,
-                       bool recorded = true) {
+                       bool recorded = true, bool expression_reference = false) {
   auto scenario = scenes::FindPreset(preset);
   if (!scenario.ok()) {
     state.SkipWithError(std::string(scenario.status().message()).c_str());
@@ -32,6 +32,14 @@ void BM_ClosedLoopStep(benchmark::State& state, const char* preset,
   // The presets measure Assumption 4 with the paper's α; the step's own cost is without it, the
   // /controllability variant prices the measurement (m unit responses + an m×m eigensolve per tick).
   if (!controllability) scenario->options.controllability.alpha = scenes::AlphaKind::kOff;
+  // The same q_d written as expressions of t (a user's own reference): 3m of them per step.
+  if (expression_reference) {
+    scenes::ReferenceSpec& reference = scenario->reference;
+    reference.kind = scenes::ReferenceSpec::Kind::kExpression;
+    reference.positions = {"0.5+0.5*sin(t)", "0.5-0.5*cos(t)", "0.5-0.5*sin(t)"};
+    reference.velocities = {"0.5*cos(t)", "0.5*sin(t)", "-0.5*cos(t)"};
+    reference.accelerations = {"-0.5*sin(t)", "0.5*cos(t)", "0.5*sin(t)"};
+  }
   auto sim = Simulation::Create(*scenario);
   if (!sim.ok()) {
     state.SkipWithError(std::string(sim.status().message()).c_str());
@@ -72,6 +80,9 @@ BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/decimated, "paper-arm3", "propos
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/unrecorded, "paper-arm3", "proposed", false,
                   false, 1, false)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/expression_reference, "paper-arm3", "proposed",
+                  false, false, 1, true, true)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-mimo2, "paper-mimo2", "proposed")
     ->Unit(benchmark::kMillisecond);

@@ -16,6 +16,7 @@
 #include "base/check.h"
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "scenes/step_blocks.h"
 
 namespace armbench::scenes {
 // Named (not only anonymous): the scenes library is a unity build, so helpers of different files
@@ -74,14 +75,11 @@ struct FaultModel::Impl {
   int disturbance_error{-1};  // first non-finite τ_d component seen, or −1
 
   // SetStepTimes: ρ and ε of the actuators whose pieces read no state (`ahead`), evaluated at the
-  // block of steps [block_first, block_first + kBlockSteps) (block_first −1: none yet).
+  // block of steps of `steps`.
   static constexpr int kRows = kBlockSteps;
-  double step_dt{0.0};  // 0: per call
+  StepBlocks steps;  // off: per call
   std::vector<bool> ahead;  // per actuator
   bool any_ahead{false};
-  std::int64_t block_first{-1};
-  int next_row{0};  // the row Apply() at the next step reads
-  std::array<double, kRows> block_times{};
   std::vector<double> block_rho, block_epsilon;  // m × kRows, actuator by actuator
   Eigen::VectorXd zeros;  // the state EvaluateAtTimes is given (these expressions never read it)
   // The expressions evaluated per step at step times (τ_d, and ρ, ε of the actuators not ahead):
@@ -93,12 +91,8 @@ struct FaultModel::Impl {
   bool any_split{false};
   bool any_unsplit{false};
 
-  // The block row of time t: −1 when t is not a step time k·dt; refills the block when t is
-  // outside it.
-  int BlockRow(double t);
-  // The row of the last BlockRow() when t is its time, else −1 (τ_d after Apply at the same t).
-  int LastRow(double t) const;
-  void FillBlock(std::int64_t first);
+  // Evaluates the block at its step times.
+  void FillBlock(std::span<const double> times);
   // Expression e at the current variables: with its parts at block row `row` when split.
   double EvaluateAtRow(int e, int row) {
     const int parts = row >= 0 ? part_count[static_cast<std::size_t>(e)] : -1;
@@ -122,37 +116,7 @@ struct FaultModel::Impl {
   }
 };
 
-int FaultModel::Impl::BlockRow(double t) {
-  const auto bits = std::bit_cast<std::uint64_t>(t);
-  // The loop's next step first (bit for bit: −0 is not the step time +0).
-  if (block_first >= 0 && next_row < kRows &&
-      std::bit_cast<std::uint64_t>(block_times[static_cast<std::size_t>(next_row)]) == bits) {
-    return next_row++;
-  }
-  const double steps = std::nearbyint(t / step_dt);
-  if (!(steps >= 0.0 && steps < 0x1p53)) return -1;
-  const auto k = static_cast<std::int64_t>(steps);
-  if (std::bit_cast<std::uint64_t>(static_cast<double>(k) * step_dt) != bits) return -1;
-  if (block_first < 0 || k < block_first || k >= block_first + kRows) FillBlock(k);
-  const auto row = static_cast<int>(k - block_first);
-  next_row = row + 1;
-  return row;
-}
-
-int FaultModel::Impl::LastRow(double t) const {
-  if (block_first < 0 || next_row < 1) return -1;
-  const auto row = static_cast<std::size_t>(next_row - 1);
-  return std::bit_cast<std::uint64_t>(block_times[row]) == std::bit_cast<std::uint64_t>(t)
-             ? next_row - 1
-             : -1;
-}
-
-void FaultModel::Impl::FillBlock(std::int64_t first) {
-  block_first = first;
-  for (int i = 0; i < kRows; ++i) {
-    block_times[static_cast<std::size_t>(i)] = static_cast<double>(first + i) * step_dt;
-  }
-  const std::span<const double> times(block_times);
+void FaultModel::Impl::FillBlock(std::span<const double> times) {
   for (const int e : disturbance) FillParts(e, 0, times);
   for (int a = 0; a < m; ++a) {
     auto& actuator = actuators[static_cast<std::size_t>(a)];
@@ -312,8 +276,9 @@ bool FaultModel::Apply(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
                        Eigen::Ref<Eigen::VectorXd> rho, std::string* bad_signal) {
   Impl& impl = *impl_;
   assert(u.size() == impl.m && u_a.size() == impl.m && rho.size() == impl.m);
-  const int row =
-      (impl.any_ahead || impl.any_split) && impl.step_dt > 0.0 ? impl.BlockRow(t) : -1;
+  const int row = impl.any_ahead || impl.any_split
+                      ? impl.steps.Row(t, [&impl](auto times) { impl.FillBlock(times); })
+                      : -1;
   // An expression evaluated per step whole reads sin(t), cos(t), … evaluated ahead (only a pure
   // function's value).
   if (impl.any_unsplit) impl.context.RememberBlockValues(row);
@@ -353,8 +318,7 @@ bool FaultModel::Apply(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
 
 void FaultModel::SetStepTimes(double dt) {
   Impl& impl = *impl_;
-  impl.step_dt = dt > 0.0 && std::isfinite(dt) ? dt : 0.0;
-  impl.block_first = -1;
+  impl.steps.Reset(dt);
   impl.ahead.assign(static_cast<std::size_t>(impl.m), false);
   impl.any_ahead = false;
   for (std::size_t a = 0; a < impl.actuators.size(); ++a) {
@@ -384,7 +348,7 @@ void FaultModel::SetStepTimes(double dt) {
   impl.part_count.assign(static_cast<std::size_t>(expressions), -1);
   impl.block_parts.assign(static_cast<std::size_t>(expressions), {});
   impl.any_split = impl.any_unsplit = false;
-  if (impl.step_dt <= 0.0) return;
+  if (!impl.steps.on()) return;
   for (const int e : per_step) {
     const int parts = impl.context.PartCount(e);
     impl.part_count[static_cast<std::size_t>(e)] = parts;
@@ -446,7 +410,7 @@ void FaultModel::Evaluate(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
     return;
   }
   // Right after Apply() at a step time: the parts are those of this time's block row.
-  const int row = impl.any_split ? impl.LastRow(t) : -1;
+  const int row = impl.any_split ? impl.steps.LastRow(t) : -1;
   impl.context.Set(t, q, dq);
   for (std::size_t i = 0; i < impl.disturbance.size(); ++i) {
     const double value = impl.EvaluateAtRow(impl.disturbance[i], row);

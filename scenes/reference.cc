@@ -1,8 +1,11 @@
 #include "scenes/reference.h"
 
+#include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <cstddef>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -10,6 +13,7 @@
 #include "base/check.h"
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "scenes/step_blocks.h"
 
 namespace armbench::scenes {
 
@@ -19,7 +23,35 @@ struct Reference::Impl {
   std::vector<Sinusoid> sinusoids;
   ExpressionContext context{0};                       // expressions of t only
   std::vector<int> position, velocity, acceleration;  // expression indices, m each
+
+  // SetStepTimes (expressions): the values at the block's steps, row by row (q, then q̇, then q̈,
+  // m each), and whether a row's values are all finite.
+  static constexpr int kRows = StepBlocks::kRows;
+  StepBlocks steps;
+  std::vector<double> block;
+  std::array<bool, kRows> row_finite{};
+  std::array<double, kRows> column{};  // one expression over the block
+
+  void FillBlock(std::span<const double> times);
 };
+
+void Reference::Impl::FillBlock(std::span<const double> times) {
+  const auto width = static_cast<std::size_t>(3 * m);
+  const auto mm = static_cast<std::size_t>(m);
+  const Eigen::VectorXd none = Eigen::VectorXd::Zero(0);  // expressions of t only
+  const std::vector<int>* lists[] = {&position, &velocity, &acceleration};
+  for (std::size_t d = 0; d < 3; ++d) {
+    for (std::size_t i = 0; i < mm; ++i) {
+      const std::span<double> values(column.data(), times.size());
+      context.EvaluateAtTimes((*lists[d])[i], times, none, none, values);
+      for (std::size_t j = 0; j < times.size(); ++j) block[j * width + d * mm + i] = values[j];
+    }
+  }
+  for (std::size_t j = 0; j < times.size(); ++j) {
+    const double* row = block.data() + j * width;
+    row_finite[j] = std::all_of(row, row + width, [](double x) { return std::isfinite(x); });
+  }
+}
 
 Reference::Reference() : impl_(std::make_unique<Impl>()) {}
 Reference::~Reference() = default;
@@ -95,8 +127,20 @@ absl::StatusOr<std::unique_ptr<Reference>> Reference::Create(const ReferenceSpec
 
 bool Reference::Evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> dq,
                          Eigen::Ref<Eigen::VectorXd> ddq) {
-  const Impl& impl = *impl_;
+  Impl& impl = *impl_;
   assert(q.size() == impl.m && dq.size() == impl.m && ddq.size() == impl.m);
+  if (const int r = impl.steps.on()
+                        ? impl.steps.Row(t, [&impl](auto times) { impl.FillBlock(times); })
+                        : -1;
+      r >= 0) {
+    const double* row = impl.block.data() + static_cast<std::ptrdiff_t>(r) * 3 * impl.m;
+    for (int i = 0; i < impl.m; ++i) {
+      q[i] = row[i];
+      dq[i] = row[impl.m + i];
+      ddq[i] = row[2 * impl.m + i];
+    }
+    return impl.row_finite[static_cast<std::size_t>(r)];
+  }
   if (impl.kind == ReferenceSpec::Kind::kSinusoid) {
     // q = c + A sin(ωt + φ), q̇ = Aω cos(ωt + φ), q̈ = −Aω² sin(ωt + φ).
     for (int i = 0; i < impl.m; ++i) {
@@ -118,6 +162,14 @@ bool Reference::Evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eig
     }
   }
   return q.allFinite() && dq.allFinite() && ddq.allFinite();
+}
+
+void Reference::SetStepTimes(double dt) {
+  // Expressions only: sinusoids cost their sincos either way, and computing them ahead measured
+  // no faster (BM_StepRatios, 2026-12-18).
+  impl_->steps.Reset(impl_->kind == ReferenceSpec::Kind::kExpression ? dt : 0.0);
+  impl_->block.assign(impl_->steps.on() ? static_cast<std::size_t>(3 * impl_->m * Impl::kRows) : 0,
+                      0.0);
 }
 
 }  // namespace armbench::scenes

@@ -24,6 +24,12 @@ class Reference {
   bool Evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> dq,
                 Eigen::Ref<Eigen::VectorXd> ddq);
 
+  /// Tells the reference that Evaluate() is called at the loop's times k·dt (StepBlocks): an
+  /// expression reference is then evaluated a block of steps ahead (ExpressionContext::
+  /// EvaluateAtTimes), the same bits as per call. Any other time, and sinusoids, are evaluated
+  /// per call. dt ≤ 0 turns it off.
+  void SetStepTimes(double dt);
+
  private:
   Reference();
   struct Impl;

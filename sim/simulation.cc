@@ -331,6 +331,7 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   auto reference = scenes::Reference::Create(scenario.reference, impl->m);
   if (!reference.ok()) return reference.status();
   impl->reference = *std::move(reference);
+  impl->reference->SetStepTimes(impl->scenario.options.dt);  // q_d(t) too
   if (controller == nullptr) {
     if (absl::Status s = impl->BuildController(controller_path); !s.ok()) return s;
   } else if (controller->dof() != impl->m) {
