@@ -121,8 +121,10 @@ void Trajectory::Layout(std::span<const SignalInfo> signals, std::int64_t reserv
   columns_.assign(signals_.size(), {});
   tail_columns_.assign(signals_.size(), {});
   row_offsets_.assign(1, 0);
+  slots_.clear();
   for (std::size_t c = 0; c < signals_.size(); ++c) {
     const auto width = static_cast<std::size_t>(signals_[c].width);
+    slots_.push_back({kBlockRows * row_offsets_.back(), width});
     row_offsets_.push_back(row_offsets_.back() + width);
     columns_[c].reserve(static_cast<std::size_t>(reserve) * width);
     if (reserve > 0) tail_columns_[c].reserve((kDivergenceTailSteps + 1) * width);
@@ -160,11 +162,12 @@ void AppendValues(const double* v, int width, std::vector<double>& column) {
 }  // namespace
 
 bool Trajectory::OnSample(const SampleView& x) {
-  for (std::size_t c = 0; c < signals_.size(); ++c) {
-    const int width = signals_[c].width;
-    CopyValues(x.values[c], width,
-               block_.data() + kBlockRows * row_offsets_[c] +
-                   block_rows_ * static_cast<std::size_t>(width));
+  double* const block = block_.data();
+  const double* const* values = x.values.data();
+  for (std::size_t c = 0, n = slots_.size(); c < n; ++c) {
+    const Slot slot = slots_[c];
+    CopyValues(values[c], static_cast<int>(slot.width),
+               block + slot.block_offset + block_rows_ * slot.width);
   }
   if (++block_rows_ == kBlockRows) FlushBlock();
   return true;

@@ -97,6 +97,13 @@ class Trajectory final : public SampleSink {
   void FlushBlock() const;
   std::vector<SignalInfo> signals_;
   std::vector<std::size_t> row_offsets_{0};  // of each signal in a sample; back() = its width
+  // What OnSample reads per signal, packed (a SignalInfo spans several cache lines): where the
+  // signal's values start in the block and their count.
+  struct Slot {
+    std::size_t block_offset;  // kBlockRows · row_offsets_[c]
+    std::size_t width;
+  };
+  std::vector<Slot> slots_;
   mutable std::vector<std::vector<double>> columns_;
   std::vector<std::vector<double>> tail_columns_;
   mutable std::vector<double> block_;  // kBlockRows samples, signal by signal
