@@ -339,6 +339,41 @@ SplitProgram MakeSplitProgram(const BlockProgram& whole) {
   return split;
 }
 
+// The one table of what each token computes, as ParseCmdCodeBulk computes it (comparisons and
+// logic give 1 or 0; cmVARMUL is x·data + data2), for both runners: a binary operator calls
+// binary(f) with f(a, b), a variable token variable(op, f) with f(x) of the variable's value x,
+// a constant constant(value), a function call function(op). One switch per token, inlined into
+// each runner (a call per token would cost more than most tokens).
+template <class Binary, class Variable, class Constant, class Function>
+[[gnu::always_inline]] inline void Dispatch(const BlockOp& op, Binary&& binary, Variable&& variable, Constant&& constant,
+              Function&& function) {
+  switch (op.cmd) {
+    case mu::cmLE: binary([](double a, double b) { return double(a <= b); }); break;
+    case mu::cmGE: binary([](double a, double b) { return double(a >= b); }); break;
+    case mu::cmNEQ: binary([](double a, double b) { return double(a != b); }); break;
+    case mu::cmEQ: binary([](double a, double b) { return double(a == b); }); break;
+    case mu::cmLT: binary([](double a, double b) { return double(a < b); }); break;
+    case mu::cmGT: binary([](double a, double b) { return double(a > b); }); break;
+    case mu::cmADD: binary([](double a, double b) { return a + b; }); break;
+    case mu::cmSUB: binary([](double a, double b) { return a - b; }); break;
+    case mu::cmMUL: binary([](double a, double b) { return a * b; }); break;
+    case mu::cmDIV: binary([](double a, double b) { return a / b; }); break;
+    case mu::cmPOW: binary([](double a, double b) { return std::pow(a, b); }); break;
+    case mu::cmLAND: binary([](double a, double b) { return double(a && b); }); break;
+    case mu::cmLOR: binary([](double a, double b) { return double(a || b); }); break;
+    case mu::cmVAR: variable(op, [](double x) { return x; }); break;
+    case mu::cmVARPOW2: variable(op, [](double x) { return x * x; }); break;
+    case mu::cmVARPOW3: variable(op, [](double x) { return x * x * x; }); break;
+    case mu::cmVARPOW4: variable(op, [](double x) { return x * x * x * x; }); break;
+    case mu::cmVARMUL: variable(op, [&op](double x) { return x * op.data + op.data2; }); break;
+    case mu::cmVAL: constant(op.data2); break;
+    case mu::cmFUNC: function(op); break;
+    default:  // MakeBlockProgram admits no other token
+      assert(false);
+      break;
+  }
+}
+
 // Runs `program` on n ≤ kBlock values: t = times[j], the state held at (q, q̇). `stack` holds
 // program.stack_rows × kBlock values, `gathered` room for the largest variable argument count.
 // (Whole expressions and parts: no kPart token, which only the rest of a split has: RunOne.)
@@ -347,8 +382,14 @@ void RunBlock(const BlockProgram& program, const double* times, int n, const dou
               double* out) {
   const auto row = [stack](int i) { return stack + static_cast<std::ptrdiff_t>(i) * kBlock; };
   int sidx = 0;
+  const auto binary = [&](auto&& f) {
+    --sidx;
+    double* a = row(sidx);
+    const double* b = row(sidx + 1);
+    for (int j = 0; j < n; ++j) a[j] = f(a[j], b[j]);
+  };
   // A variable token's values: the times, or one held state value for all.
-  const auto load = [&](const BlockOp& op, auto&& f) {
+  const auto variable = [&](const BlockOp& op, auto&& f) {
     double* r = row(++sidx);
     if (op.source == BlockOp::Source::kTime) {
       for (int j = 0; j < n; ++j) r[j] = f(times[j]);
@@ -359,90 +400,56 @@ void RunBlock(const BlockProgram& program, const double* times, int n, const dou
       for (int j = 0; j < n; ++j) r[j] = y;
     }
   };
-  const auto binary = [&](auto&& f) {
-    --sidx;
-    double* a = row(sidx);
-    const double* b = row(sidx + 1);
-    for (int j = 0; j < n; ++j) a[j] = f(a[j], b[j]);
+  const auto constant = [&](double value) {
+    double* r = row(++sidx);
+    for (int j = 0; j < n; ++j) r[j] = value;
   };
-  for (const BlockOp& op : program.ops) {
-    switch (op.cmd) {
-      // As ParseCmdCodeBulk: comparisons and logic give 1 or 0.
-      case mu::cmLE: binary([](double a, double b) { return double(a <= b); }); break;
-      case mu::cmGE: binary([](double a, double b) { return double(a >= b); }); break;
-      case mu::cmNEQ: binary([](double a, double b) { return double(a != b); }); break;
-      case mu::cmEQ: binary([](double a, double b) { return double(a == b); }); break;
-      case mu::cmLT: binary([](double a, double b) { return double(a < b); }); break;
-      case mu::cmGT: binary([](double a, double b) { return double(a > b); }); break;
-      case mu::cmADD: binary([](double a, double b) { return a + b; }); break;
-      case mu::cmSUB: binary([](double a, double b) { return a - b; }); break;
-      case mu::cmMUL: binary([](double a, double b) { return a * b; }); break;
-      case mu::cmDIV: binary([](double a, double b) { return a / b; }); break;
-      case mu::cmPOW: binary([](double a, double b) { return std::pow(a, b); }); break;
-      case mu::cmLAND: binary([](double a, double b) { return double(a && b); }); break;
-      case mu::cmLOR: binary([](double a, double b) { return double(a || b); }); break;
-      case mu::cmVAR: load(op, [](double x) { return x; }); break;
-      case mu::cmVAL: {
-        double* r = row(++sidx);
-        for (int j = 0; j < n; ++j) r[j] = op.data2;
-        break;
+  const auto function = [&](const BlockOp& op) {
+    if (op.argc == 0) {
+      double* r = row(++sidx);
+      for (int j = 0; j < n; ++j) r[j] = op.fn.call_fun<0>();
+    } else if (op.argc == 1) {
+      double* r = row(sidx);
+      const std::size_t bytes = static_cast<std::size_t>(n) * sizeof(double);
+      auto* hit = std::find_if(cache.entries.begin(), cache.entries.end(), [&](const auto& e) {
+        return e.fn == op.fn._pRawFun && e.user == op.fn._pUserData && e.n == n &&
+               std::memcmp(e.args.data(), r, bytes) == 0;
+      });
+      if (hit != cache.entries.end()) {
+        std::copy_n(hit->values.data(), n, r);
+        return;
       }
-      case mu::cmVARPOW2: load(op, [](double x) { return x * x; }); break;
-      case mu::cmVARPOW3: load(op, [](double x) { return x * x * x; }); break;
-      case mu::cmVARPOW4: load(op, [](double x) { return x * x * x * x; }); break;
-      case mu::cmVARMUL:
-        load(op, [&op](double x) { return x * op.data + op.data2; });
-        break;
-      case mu::cmFUNC:
-        if (op.argc == 0) {
-          double* r = row(++sidx);
-          for (int j = 0; j < n; ++j) r[j] = op.fn.call_fun<0>();
-        } else if (op.argc == 1) {
-          double* r = row(sidx);
-          const std::size_t bytes = static_cast<std::size_t>(n) * sizeof(double);
-          auto* hit = std::find_if(cache.entries.begin(), cache.entries.end(), [&](const auto& e) {
-            return e.fn == op.fn._pRawFun && e.user == op.fn._pUserData && e.n == n &&
-                   std::memcmp(e.args.data(), r, bytes) == 0;
-          });
-          if (hit != cache.entries.end()) {
-            std::copy_n(hit->values.data(), n, r);
-            break;
-          }
-          FunctionCache::Entry& kept = cache.entries[static_cast<std::size_t>(cache.next)];
-          cache.next = (cache.next + 1) % FunctionCache::kEntries;
-          kept.fn = op.fn._pRawFun;
-          kept.user = op.fn._pUserData;
-          kept.keep = kept.user == nullptr ? RememberedKeep(kept.fn) : nullptr;
-          kept.n = n;
-          std::copy_n(r, n, kept.args.data());
-          for (int j = 0; j < n; ++j) r[j] = op.fn.call_fun<1>(r[j]);
-          std::copy_n(r, n, kept.values.data());
-        } else if (op.argc == 2) {
-          --sidx;
-          double* a = row(sidx);
-          const double* b = row(sidx + 1);
-          for (int j = 0; j < n; ++j) a[j] = op.fn.call_fun<2>(a[j], b[j]);
-        } else if (op.argc == 3) {
-          sidx -= 2;
-          double* a = row(sidx);
-          const double* b = row(sidx + 1);
-          const double* c = row(sidx + 2);
-          for (int j = 0; j < n; ++j) a[j] = op.fn.call_fun<3>(a[j], b[j], c[j]);
-        } else {  // variable count: its arguments are consecutive on muparser's stack
-          const int count = -op.argc;
-          sidx -= count - 1;
-          double* a = row(sidx);
-          for (int j = 0; j < n; ++j) {
-            for (int i = 0; i < count; ++i) gathered[i] = row(sidx + i)[j];
-            a[j] = op.fn.call_multfun(gathered, count);
-          }
-        }
-        break;
-      default:  // MakeBlockProgram admits no other token
-        assert(false);
-        break;
+      FunctionCache::Entry& kept = cache.entries[static_cast<std::size_t>(cache.next)];
+      cache.next = (cache.next + 1) % FunctionCache::kEntries;
+      kept.fn = op.fn._pRawFun;
+      kept.user = op.fn._pUserData;
+      kept.keep = kept.user == nullptr ? RememberedKeep(kept.fn) : nullptr;
+      kept.n = n;
+      std::copy_n(r, n, kept.args.data());
+      for (int j = 0; j < n; ++j) r[j] = op.fn.call_fun<1>(r[j]);
+      std::copy_n(r, n, kept.values.data());
+    } else if (op.argc == 2) {
+      --sidx;
+      double* a = row(sidx);
+      const double* b = row(sidx + 1);
+      for (int j = 0; j < n; ++j) a[j] = op.fn.call_fun<2>(a[j], b[j]);
+    } else if (op.argc == 3) {
+      sidx -= 2;
+      double* a = row(sidx);
+      const double* b = row(sidx + 1);
+      const double* c = row(sidx + 2);
+      for (int j = 0; j < n; ++j) a[j] = op.fn.call_fun<3>(a[j], b[j], c[j]);
+    } else {  // variable count: its arguments are consecutive on muparser's stack
+      const int count = -op.argc;
+      sidx -= count - 1;
+      double* a = row(sidx);
+      for (int j = 0; j < n; ++j) {
+        for (int i = 0; i < count; ++i) gathered[i] = row(sidx + i)[j];
+        a[j] = op.fn.call_multfun(gathered, count);
+      }
     }
-  }
+  };
+  for (const BlockOp& op : program.ops) Dispatch(op, binary, variable, constant, function);
   std::copy_n(row(1), n, out);
 }
 
@@ -452,74 +459,40 @@ void RunBlock(const BlockProgram& program, const double* times, int n, const dou
 double RunOne(const BlockProgram& program, double t, const double* q, const double* dq,
               const double* parts, double* stack, double* gathered) {
   int sidx = 0;
-  const auto value = [&](const BlockOp& op) {
-    switch (op.source) {
-      case BlockOp::Source::kTime: return t;
-      case BlockOp::Source::kQ: return q[op.variable];
-      case BlockOp::Source::kDq: return dq[op.variable];
-      default: return parts[op.variable];
-    }
-  };
   const auto binary = [&](auto&& f) {
     --sidx;
     stack[sidx] = f(stack[sidx], stack[sidx + 1]);
   };
-  for (const BlockOp& op : program.ops) {
-    switch (op.cmd) {
-      case mu::cmLE: binary([](double a, double b) { return double(a <= b); }); break;
-      case mu::cmGE: binary([](double a, double b) { return double(a >= b); }); break;
-      case mu::cmNEQ: binary([](double a, double b) { return double(a != b); }); break;
-      case mu::cmEQ: binary([](double a, double b) { return double(a == b); }); break;
-      case mu::cmLT: binary([](double a, double b) { return double(a < b); }); break;
-      case mu::cmGT: binary([](double a, double b) { return double(a > b); }); break;
-      case mu::cmADD: binary([](double a, double b) { return a + b; }); break;
-      case mu::cmSUB: binary([](double a, double b) { return a - b; }); break;
-      case mu::cmMUL: binary([](double a, double b) { return a * b; }); break;
-      case mu::cmDIV: binary([](double a, double b) { return a / b; }); break;
-      case mu::cmPOW: binary([](double a, double b) { return std::pow(a, b); }); break;
-      case mu::cmLAND: binary([](double a, double b) { return double(a && b); }); break;
-      case mu::cmLOR: binary([](double a, double b) { return double(a || b); }); break;
-      case mu::cmVAR: stack[++sidx] = value(op); break;
-      case mu::cmVAL: stack[++sidx] = op.data2; break;
-      case mu::cmVARPOW2: {
-        const double x = value(op);
-        stack[++sidx] = x * x;
-        break;
-      }
-      case mu::cmVARPOW3: {
-        const double x = value(op);
-        stack[++sidx] = x * x * x;
-        break;
-      }
-      case mu::cmVARPOW4: {
-        const double x = value(op);
-        stack[++sidx] = x * x * x * x;
-        break;
-      }
-      case mu::cmVARMUL: stack[++sidx] = value(op) * op.data + op.data2; break;
-      case mu::cmFUNC:
-        if (op.argc == 0) {
-          stack[++sidx] = op.fn.call_fun<0>();
-        } else if (op.argc == 1) {
-          stack[sidx] = op.fn.call_fun<1>(stack[sidx]);
-        } else if (op.argc == 2) {
-          --sidx;
-          stack[sidx] = op.fn.call_fun<2>(stack[sidx], stack[sidx + 1]);
-        } else if (op.argc == 3) {
-          sidx -= 2;
-          stack[sidx] = op.fn.call_fun<3>(stack[sidx], stack[sidx + 1], stack[sidx + 2]);
-        } else {  // variable count: its arguments are consecutive on muparser's stack
-          const int count = -op.argc;
-          sidx -= count - 1;
-          std::copy_n(stack + sidx, count, gathered);
-          stack[sidx] = op.fn.call_multfun(gathered, count);
-        }
-        break;
-      default:  // MakeBlockProgram admits no other token
-        assert(false);
-        break;
+  const auto variable = [&](const BlockOp& op, auto&& f) {
+    double x;
+    switch (op.source) {
+      case BlockOp::Source::kTime: x = t; break;
+      case BlockOp::Source::kQ: x = q[op.variable]; break;
+      case BlockOp::Source::kDq: x = dq[op.variable]; break;
+      default: x = parts[op.variable]; break;
     }
-  }
+    stack[++sidx] = f(x);
+  };
+  const auto constant = [&](double value) { stack[++sidx] = value; };
+  const auto function = [&](const BlockOp& op) {
+    if (op.argc == 0) {
+      stack[++sidx] = op.fn.call_fun<0>();
+    } else if (op.argc == 1) {
+      stack[sidx] = op.fn.call_fun<1>(stack[sidx]);
+    } else if (op.argc == 2) {
+      --sidx;
+      stack[sidx] = op.fn.call_fun<2>(stack[sidx], stack[sidx + 1]);
+    } else if (op.argc == 3) {
+      sidx -= 2;
+      stack[sidx] = op.fn.call_fun<3>(stack[sidx], stack[sidx + 1], stack[sidx + 2]);
+    } else {  // variable count: its arguments are consecutive on muparser's stack
+      const int count = -op.argc;
+      sidx -= count - 1;
+      std::copy_n(stack + sidx, count, gathered);
+      stack[sidx] = op.fn.call_multfun(gathered, count);
+    }
+  };
+  for (const BlockOp& op : program.ops) Dispatch(op, binary, variable, constant, function);
   return stack[1];
 }
 }  // namespace expression_internal

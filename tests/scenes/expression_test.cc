@@ -34,8 +34,13 @@ void* operator new(std::size_t n, const std::nothrow_t&) noexcept {  // std::sta
   armbench::scenes::alloc_count::g_new_calls.fetch_add(1, std::memory_order_relaxed);
   return std::malloc(n == 0 ? 1 : n);
 }
+// GCC 12 flags free() of what `operator new` returned once it inlines the two, not knowing that
+// this operator new is malloc (-Wmismatched-new-delete's false positive with replaced operators).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace armbench::scenes {
 namespace {

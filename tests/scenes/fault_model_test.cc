@@ -398,7 +398,9 @@ TEST(FaultModelTest, ApplyAtStepTimesEvaluatesAheadBitForBit) {
     const bool ok = ahead->Apply(t, q, dq, u, ua, rho, &bad);
     const bool ok_ref = per_call->Apply(t, q, dq, u, ua_ref, rho_ref, &bad_ref);
     ASSERT_EQ(ok, ok_ref) << "t = " << t;
-    if (!ok) ASSERT_EQ(bad, bad_ref) << "t = " << t;
+    if (!ok) {
+      ASSERT_EQ(bad, bad_ref) << "t = " << t;
+    }
     if (ok) {
       ASSERT_TRUE(same(ua, ua_ref)) << "t = " << t << ": " << ua.transpose() << " vs "
                                     << ua_ref.transpose();

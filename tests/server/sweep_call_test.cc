@@ -76,7 +76,8 @@ TEST(SweepTest, AnswersEveryRunOnceWithItsPointAndTheSameSummaryAsSimulate) {
     ASSERT_EQ(r.coordinates_size(), 1);
     EXPECT_EQ(r.coordinates(0).value(), absl::StrCat(r.point()));
     EXPECT_EQ(r.summary().reason(), v1::END_REASON_COMPLETED);
-    EXPECT_EQ(r.header().scenario().controller().proposed().k(), 50.0 + 10.0 * r.point());
+    EXPECT_EQ(r.header().scenario().controller().proposed().k(),
+              50.0 + 10.0 * static_cast<double>(r.point()));
   }
   // Point 3 as a plain summary-only Simulate: the same metrics, bit for bit.
   v1::SimulateRequest alone = ShortMimo2(0.2, 80.0);

@@ -596,7 +596,9 @@ TEST_P(DivergenceTail, ADivergedRunEndsWithItsLastStepsAtFullRate) {
   const std::vector<double>& t = *tr.tail_column("t");
   // Spacing dt, ending at the divergence time. Where samples are closer than 1,000 steps it
   // reaches back over the last ones (10 of them at decimation 100).
-  if (decimation < kDivergenceTailSteps) EXPECT_LE(t.front(), Col(tr, "t").back());
+  if (decimation < kDivergenceTailSteps) {
+    EXPECT_LE(t.front(), Col(tr, "t").back());
+  }
   for (std::size_t k = 1; k < t.size(); ++k) EXPECT_NEAR(t[k] - t[k - 1], s.options.dt, 1e-12);
   EXPECT_EQ(t.back(), r.end_time);
   EXPECT_NEAR(t.front(), r.end_time - static_cast<double>(tr.tail_size() - 1) * s.options.dt,
