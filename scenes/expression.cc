@@ -175,9 +175,8 @@ struct BlockProgram {
 // sub-expression is a contiguous run of tokens that leaves one value, so the rest performs the
 // whole's operations in the same order on the same values: the result is Eval()'s, bit for bit.
 struct SplitProgram {
-  bool runnable{false};  // false: the whole is not runnable (Eval() only)
   std::vector<BlockProgram> parts;
-  BlockProgram rest;
+  BlockProgram rest;  // empty: the whole is not runnable (Eval() only)
 };
 
 // Results of one-argument functions over a block's arguments, by function and argument values
@@ -196,6 +195,21 @@ struct FunctionCache {
   std::array<Entry, kEntries> entries;
   int next{0};
 };
+
+// The values a runnable token takes off muparser's stack (each leaves one there): two for a binary
+// operator, a function's argument count (stored negated when variable), none for a variable or a
+// constant.
+int Operands(const BlockOp& op) {
+  switch (op.cmd) {
+    case mu::cmVAR: case mu::cmVARPOW2: case mu::cmVARPOW3: case mu::cmVARPOW4:
+    case mu::cmVARMUL: case mu::cmVAL:
+      return 0;
+    case mu::cmFUNC:
+      return op.argc >= 0 ? op.argc : -op.argc;
+    default:  // the binary operators (MakeBlockProgram admits no other token)
+      return 2;
+  }
+}
 
 // The block program of `parser`'s bytecode (parsed: Eval() ran once) whose variables are bound to
 // t, q and dq. Empty when a token is not one it runs, or when its stack does not end with one
@@ -229,37 +243,26 @@ BlockProgram MakeBlockProgram(const mu::ParserBase& parser, const double* t,
       case mu::cmLE: case mu::cmGE: case mu::cmNEQ: case mu::cmEQ: case mu::cmLT: case mu::cmGT:
       case mu::cmADD: case mu::cmSUB: case mu::cmMUL: case mu::cmDIV: case mu::cmPOW:
       case mu::cmLAND: case mu::cmLOR:
-        if (--sidx < 1) return {};
         break;
       case mu::cmVAR: case mu::cmVARPOW2: case mu::cmVARPOW3: case mu::cmVARPOW4:
       case mu::cmVARMUL:
         if (!source(tok->Val.ptr, op)) return {};
         op.data = tok->Val.data;
         op.data2 = tok->Val.data2;
-        ++sidx;
         break;
       case mu::cmVAL:
         op.data2 = tok->Val.data2;
-        ++sidx;
         break;
       case mu::cmFUNC:
         op.fn = tok->Fun.cb;
         op.argc = tok->Fun.argc;
-        if (op.argc == 0) {
-          ++sidx;
-        } else if (op.argc > 0 && op.argc <= 3) {
-          sidx -= op.argc - 1;
-        } else if (op.argc < 0) {  // variable count, stored negated
-          sidx -= -op.argc - 1;
-        } else {
-          return {};
-        }
-        if (sidx < 1) return {};
+        if (op.argc > 3) return {};  // fixed counts above 3: no runner case
         break;
       default:  // the ternary's jumps, string and bulk functions, assignment
         return {};
     }
-    if (sidx >= rows) return {};
+    sidx += 1 - Operands(op);
+    if (sidx < 1 || sidx >= rows) return {};
     ops.push_back(op);
   }
   if (sidx != 1) return {};
@@ -286,23 +289,11 @@ SplitProgram MakeSplitProgram(const BlockProgram& whole) {
   const int n = static_cast<int>(whole.ops.size());
   for (int i = 0; i < n; ++i) {
     const BlockOp& op = whole.ops[static_cast<std::size_t>(i)];
-    int operands = 2;
-    switch (op.cmd) {
-      case mu::cmVAR: case mu::cmVARPOW2: case mu::cmVARPOW3: case mu::cmVARPOW4:
-      case mu::cmVARMUL:
-        stack.push_back({i, op.source == BlockOp::Source::kTime});
-        continue;
-      case mu::cmVAL:
-        stack.push_back({i, true});
-        continue;
-      case mu::cmFUNC:
-        operands = op.argc >= 0 ? op.argc : -op.argc;  // variable count: stored negated
-        break;
-      default:  // the binary operators (MakeBlockProgram admits no other token)
-        break;
-    }
-    if (operands == 0) {  // a function of no argument: a constant
-      stack.push_back({i, true});
+    const int operands = Operands(op);
+    if (operands == 0) {  // a variable, a constant, a function of no argument
+      const bool of_time =
+          op.source == BlockOp::Source::kNone || op.source == BlockOp::Source::kTime;
+      stack.push_back({i, of_time});
       continue;
     }
     if (static_cast<int>(stack.size()) < operands) return {};  // MakeBlockProgram checked it
@@ -335,7 +326,6 @@ SplitProgram MakeSplitProgram(const BlockProgram& whole) {
     next = end;
   }
   split.rest.ops.insert(split.rest.ops.end(), whole.ops.begin() + next, whole.ops.end());
-  split.runnable = true;
   return split;
 }
 
@@ -689,7 +679,7 @@ void ExpressionContext::EvaluateAtTimes(int index, std::span<const double> times
 int ExpressionContext::PartCount(int index) const {
   if (index < 0 || static_cast<std::size_t>(index) >= impl_->splits.size()) return -1;
   const expression_internal::SplitProgram& split = impl_->splits[static_cast<std::size_t>(index)];
-  return split.runnable ? static_cast<int>(split.parts.size()) : -1;
+  return split.rest.ops.empty() ? -1 : static_cast<int>(split.parts.size());
 }
 
 void ExpressionContext::EvaluatePartsAtTimes(int index, std::span<const double> times,

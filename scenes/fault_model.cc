@@ -120,28 +120,13 @@ void FaultModel::Impl::FillBlock(std::span<const double> times) {
   for (const int e : disturbance) FillParts(e, 0, times);
   for (int a = 0; a < m; ++a) {
     auto& actuator = actuators[static_cast<std::size_t>(a)];
-    if (!ahead[static_cast<std::size_t>(a)]) {
-      // Read the state: only the parts of each run's piece, for the rest per step.
-      if (!any_split || actuator.segments.empty()) continue;
-      for (int i = 0; i < kRows;) {
-        const fault_model_internal::CompiledSegment* piece =
-            actuator.Active(times[static_cast<std::size_t>(i)]);
-        int end = i + 1;
-        while (end < kRows && actuator.Active(times[static_cast<std::size_t>(end)]) == piece) {
-          ++end;
-        }
-        if (piece != nullptr) {
-          const auto run =
-              times.subspan(static_cast<std::size_t>(i), static_cast<std::size_t>(end - i));
-          FillParts(piece->rho, i, run);
-          FillParts(piece->epsilon, i, run);
-        }
-        i = end;
-      }
-      continue;
-    }
-    double* rho = block_rho.data() + static_cast<std::ptrdiff_t>(a) * kRows;
-    double* epsilon = block_epsilon.data() + static_cast<std::ptrdiff_t>(a) * kRows;
+    // An actuator that reads the state: only the parts of its pieces, the rest per step.
+    const bool values = ahead[static_cast<std::size_t>(a)];
+    if (!values && (!any_split || actuator.segments.empty())) continue;
+    // (block_rho and block_epsilon hold only when some actuator is ahead.)
+    double* rho = values ? block_rho.data() + static_cast<std::ptrdiff_t>(a) * kRows : nullptr;
+    double* epsilon =
+        values ? block_epsilon.data() + static_cast<std::ptrdiff_t>(a) * kRows : nullptr;
     // Runs of the block's steps in one piece (or in none: healthy).
     for (int i = 0; i < kRows;) {
       const fault_model_internal::CompiledSegment* piece =
@@ -149,11 +134,16 @@ void FaultModel::Impl::FillBlock(std::span<const double> times) {
       int end = i + 1;
       while (end < kRows && actuator.Active(times[static_cast<std::size_t>(end)]) == piece) ++end;
       const auto n = static_cast<std::size_t>(end - i);
-      if (piece == nullptr) {
+      const auto run = times.subspan(static_cast<std::size_t>(i), n);
+      if (!values) {
+        if (piece != nullptr) {
+          FillParts(piece->rho, i, run);
+          FillParts(piece->epsilon, i, run);
+        }
+      } else if (piece == nullptr) {
         std::fill_n(rho + i, n, 1.0);
         std::fill_n(epsilon + i, n, 0.0);
       } else {
-        const auto run = times.subspan(static_cast<std::size_t>(i), n);
         context.EvaluateAtTimes(piece->rho, run, zeros, zeros, std::span<double>(rho + i, n));
         context.EvaluateAtTimes(piece->epsilon, run, zeros, zeros,
                                 std::span<double>(epsilon + i, n));

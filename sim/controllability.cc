@@ -213,7 +213,7 @@ namespace {
 // knows the blocks between) are few ticks.
 constexpr std::int64_t kRhoBlock = 512;
 // Ticks per EvaluateAtTimes call (the times' buffer; the expression runs in blocks of 64 inside).
-constexpr std::int64_t kBulkTicks = 8192;
+constexpr std::int64_t kTicksPerCall = 8192;
 // The memo's bound (block slots of all profiles, ~60 B each, so ~8 MB): past it, it starts
 // again empty; a piece reaching past block kMemoBlocks (67 M ticks) is sampled without it.
 constexpr std::size_t kMemoBlocks = std::size_t{1} << 17;
@@ -358,7 +358,7 @@ std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, do
                                            const Eigen::VectorXd& dq0) {
   const double h = control_period;
   std::vector<RhoViolation> out;
-  std::vector<double> times(kBulkTicks), values(kBulkTicks);
+  std::vector<double> times(kTicksPerCall), values(kTicksPerCall);
   RhoBlockMemo& memo = RhoBlockMemo::Get();
   std::vector<RhoBlockMemo::Entry> entries;
   // Per actuator, piece by piece in time order (outside the pieces ρ = 1, inside the model):
@@ -384,8 +384,8 @@ std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, do
       // same values as PieceRho tick by tick, tests/scenes/fault_model_test.cc, without a call
       // per tick), each noted into the summary `into(k)` gives for its tick k.
       const auto sample = [&](std::int64_t first, std::int64_t count, const auto& into) {
-        for (std::int64_t done = 0; done < count; done += kBulkTicks) {
-          const auto n = static_cast<std::size_t>(std::min(kBulkTicks, count - done));
+        for (std::int64_t done = 0; done < count; done += kTicksPerCall) {
+          const auto n = static_cast<std::size_t>(std::min(kTicksPerCall, count - done));
           for (std::size_t j = 0; j < n; ++j) {
             times[j] = static_cast<double>(first + done + static_cast<std::int64_t>(j)) * h;
           }

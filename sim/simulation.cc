@@ -120,16 +120,16 @@ void Trajectory::Layout(std::span<const SignalInfo> signals, std::int64_t reserv
   signals_.assign(signals.begin(), signals.end());
   columns_.assign(signals_.size(), {});
   tail_columns_.assign(signals_.size(), {});
-  row_offsets_.assign(1, 0);
   slots_.clear();
+  std::size_t sample_width = 0;
   for (std::size_t c = 0; c < signals_.size(); ++c) {
     const auto width = static_cast<std::size_t>(signals_[c].width);
-    slots_.push_back({kBlockRows * row_offsets_.back(), width});
-    row_offsets_.push_back(row_offsets_.back() + width);
+    slots_.push_back({kBlockRows * sample_width, width});
+    sample_width += width;
     columns_[c].reserve(static_cast<std::size_t>(reserve) * width);
     if (reserve > 0) tail_columns_[c].reserve((kDivergenceTailSteps + 1) * width);
   }
-  block_.assign(kBlockRows * row_offsets_.back(), 0.0);
+  block_.assign(kBlockRows * sample_width, 0.0);
   block_rows_ = 0;
 }
 
@@ -175,10 +175,9 @@ bool Trajectory::OnSample(const SampleView& x) {
 
 void Trajectory::FlushBlock() const {
   for (std::size_t c = 0; c < columns_.size(); ++c) {
-    const double* first = block_.data() + kBlockRows * row_offsets_[c];
+    const double* first = block_.data() + slots_[c].block_offset;
     // Within the reserved capacity: one copy, no reallocation.
-    columns_[c].insert(columns_[c].end(), first,
-                       first + block_rows_ * static_cast<std::size_t>(signals_[c].width));
+    columns_[c].insert(columns_[c].end(), first, first + block_rows_ * slots_[c].width);
   }
   block_rows_ = 0;
 }

@@ -86,7 +86,7 @@ class Trajectory final : public SampleSink {
 
  private:
   /// Samples gathered in a block of kBlockRows, each signal's values consecutive there (its
-  /// kBlockRows × width values at kBlockRows·row_offsets_[c]), then appended to the columns one
+  /// kBlockRows × width values at slots_[c].block_offset), then appended to the columns one
   /// copy per signal. Appending each sample straight to its ~20 columns stored into ~20 streams
   /// of cold memory at every step, which cost as much as the closed loop's law, reference and
   /// metrics together; the block stays in L1 and each column then takes a run of values.
@@ -96,11 +96,10 @@ class Trajectory final : public SampleSink {
   /// single-threaded, as every sink).
   void FlushBlock() const;
   std::vector<SignalInfo> signals_;
-  std::vector<std::size_t> row_offsets_{0};  // of each signal in a sample; back() = its width
-  // What OnSample reads per signal, packed (a SignalInfo spans several cache lines): where the
-  // signal's values start in the block and their count.
+  // Per signal, what each sample reads, packed (a SignalInfo spans several cache lines): where
+  // the signal's values start in the block and their count per sample.
   struct Slot {
-    std::size_t block_offset;  // kBlockRows · row_offsets_[c]
+    std::size_t block_offset;  // kBlockRows × the widths of the signals before it
     std::size_t width;
   };
   std::vector<Slot> slots_;

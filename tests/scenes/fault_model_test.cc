@@ -400,8 +400,7 @@ TEST(FaultModelTest, ApplyAtStepTimesEvaluatesAheadBitForBit) {
     ASSERT_EQ(ok, ok_ref) << "t = " << t;
     if (!ok) {
       ASSERT_EQ(bad, bad_ref) << "t = " << t;
-    }
-    if (ok) {
+    } else {
       ASSERT_TRUE(same(ua, ua_ref)) << "t = " << t << ": " << ua.transpose() << " vs "
                                     << ua_ref.transpose();
       ASSERT_TRUE(same(rho, rho_ref)) << "t = " << t << ": " << rho.transpose() << " vs "

@@ -172,44 +172,41 @@ TEST(ReferenceTest, NonFiniteValueIsReported) {
   EXPECT_FALSE(ref->Evaluate(1.0, q, dq, ddq));
 }
 
-// Evaluated ahead at the loop's step times (SetStepTimes) against per call, bit for bit, for
-// both kinds, over several blocks, off the steps, at −0 and after going back to t = 0; a
-// non-finite row is reported as per call.
+// An expression reference evaluated ahead at the loop's step times (SetStepTimes) against per
+// call, bit for bit, over several blocks, off the steps, at −0 and after going back to t = 0; a
+// non-finite row is reported as per call. (Sinusoids are evaluated per call either way.)
 TEST(ReferenceTest, StepTimesAheadAreThePerCallValuesBitForBit) {
-  ReferenceSpec expressions;
-  expressions.kind = ReferenceSpec::Kind::kExpression;
+  ReferenceSpec spec;
+  spec.kind = ReferenceSpec::Kind::kExpression;
   // A pole at the step time 410·2⁻¹⁵ (exact), under a ternary (run value by value).
-  expressions.positions = {"0.2+0.2*cos(t)", "t>0.01?1/(t-0.01251220703125):0", "sin(3*t)^2"};
-  expressions.velocities = {"-0.2*sin(t)", "0", "6*sin(3*t)*cos(3*t)"};
-  expressions.accelerations = {"-0.2*cos(t)", "0", "18*cos(6*t)"};
-  ReferenceSpec sinusoids = RobotReference();
+  spec.positions = {"0.2+0.2*cos(t)", "t>0.01?1/(t-0.01251220703125):0", "sin(3*t)^2"};
+  spec.velocities = {"-0.2*sin(t)", "0", "6*sin(3*t)*cos(3*t)"};
+  spec.accelerations = {"-0.2*cos(t)", "0", "18*cos(6*t)"};
   const double dt = 0x1p-15;
-  for (const ReferenceSpec* spec : {&sinusoids, &expressions}) {
-    auto ahead = CreateOrDie(*spec, 3);
-    auto per_call = CreateOrDie(*spec, 3);
-    ASSERT_NE(ahead, nullptr);
-    ASSERT_NE(per_call, nullptr);
-    ahead->SetStepTimes(dt);
-    Eigen::VectorXd q(3), dq(3), ddq(3), q_ref(3), dq_ref(3), ddq_ref(3);
-    const auto bits = [](const Eigen::VectorXd& v) {
-      std::vector<std::uint64_t> b;
-      for (double x : v) b.push_back(std::bit_cast<std::uint64_t>(x));
-      return b;
-    };
-    const auto compare = [&](double t) {
-      const bool finite = ahead->Evaluate(t, q, dq, ddq);
-      EXPECT_EQ(finite, per_call->Evaluate(t, q_ref, dq_ref, ddq_ref)) << "t = " << t;
-      EXPECT_EQ(bits(q), bits(q_ref)) << "t = " << t;
-      EXPECT_EQ(bits(dq), bits(dq_ref)) << "t = " << t;
-      EXPECT_EQ(bits(ddq), bits(ddq_ref)) << "t = " << t;
-      return finite;
-    };
-    int not_finite = 0;
-    for (int k = 0; k < 1000; ++k) not_finite += !compare(static_cast<double>(k) * dt);
-    for (double t : {0.0123, dt / 3, -0.0, 1e-300}) compare(t);
-    for (int k = 0; k < 100; ++k) compare(static_cast<double>(k) * dt);
-    EXPECT_EQ(not_finite, spec == &expressions ? 1 : 0);  // the pole at k = 410
-  }
+  auto ahead = CreateOrDie(spec, 3);
+  auto per_call = CreateOrDie(spec, 3);
+  ASSERT_NE(ahead, nullptr);
+  ASSERT_NE(per_call, nullptr);
+  ahead->SetStepTimes(dt);
+  Eigen::VectorXd q(3), dq(3), ddq(3), q_ref(3), dq_ref(3), ddq_ref(3);
+  const auto bits = [](const Eigen::VectorXd& v) {
+    std::vector<std::uint64_t> b;
+    for (double x : v) b.push_back(std::bit_cast<std::uint64_t>(x));
+    return b;
+  };
+  const auto compare = [&](double t) {
+    const bool finite = ahead->Evaluate(t, q, dq, ddq);
+    EXPECT_EQ(finite, per_call->Evaluate(t, q_ref, dq_ref, ddq_ref)) << "t = " << t;
+    EXPECT_EQ(bits(q), bits(q_ref)) << "t = " << t;
+    EXPECT_EQ(bits(dq), bits(dq_ref)) << "t = " << t;
+    EXPECT_EQ(bits(ddq), bits(ddq_ref)) << "t = " << t;
+    return finite;
+  };
+  int not_finite = 0;
+  for (int k = 0; k < 1000; ++k) not_finite += !compare(static_cast<double>(k) * dt);
+  for (double t : {0.0123, dt / 3, -0.0, 1e-300}) compare(t);
+  for (int k = 0; k < 100; ++k) compare(static_cast<double>(k) * dt);
+  EXPECT_EQ(not_finite, 1);  // the pole at k = 410
 }
 
 }  // namespace
