@@ -36,6 +36,16 @@ YAML::Node Unmarked(const YAML::Node& node) {
   }
 }
 
+// `map[key]`, or an undefined node when `map` is not a mapping or lacks `key`. yaml-cpp's const
+// operator[] gives an invalid node for a missing key, and asking an invalid node its kind
+// throws: a request tree is looked into only through this.
+YAML::Node Child(const YAML::Node& map, const std::string& key) {
+  const YAML::Node absent(YAML::NodeType::Undefined);
+  if (!map.IsDefined() || !map.IsMap()) return absent;
+  const YAML::Node child = map[key];
+  return child.IsDefined() ? child : absent;
+}
+
 std::string Prefix(const SetOverride& set, std::size_t n) {
   return JoinPath(std::vector<std::string>(set.path.begin(), set.path.begin() + n));
 }
@@ -90,9 +100,7 @@ absl::Status ApplyAt(YAML::Node node, const YAML::Node& base, const SetOverride&
     }
     return absl::OkStatus();
   }
-  // (A key the preset lacks gives an invalid node, which must not be looked into.)
-  const YAML::Node base_child =
-      base.IsMap() && base[key].IsDefined() ? base[key] : YAML::Node();
+  const YAML::Node base_child = Child(base, key);
   if (!node[key].IsDefined() || node[key].IsNull()) {
     node[key] = next_is_index && base_child.IsSequence() ? YAML::Clone(base_child) : fresh();
   }
@@ -157,8 +165,9 @@ namespace {
 // The preset's resolved scenario as a tree; null when the preset is unknown (the request then
 // reports it by its own field).
 YAML::Node PresetTree(const YAML::Node& tree) {
-  if (!tree["preset"].IsScalar()) return YAML::Node();
-  auto preset = scenes::FindPreset(tree["preset"].Scalar());
+  const YAML::Node name = Child(tree, "preset");
+  if (!name.IsScalar()) return YAML::Node();
+  auto preset = scenes::FindPreset(name.Scalar());
   if (!preset.ok()) return YAML::Node();
   auto base = MessageToYaml(ScenarioToProto(*preset, kDefaultChunkSamples));
   return base.ok() ? *base : YAML::Node();
@@ -174,13 +183,9 @@ absl::Status ApplyToComparedRuns(YAML::Node& tree, const SetOverride& set) {
   }
   const std::string& name = set.path[1];
   std::vector<std::size_t> comparing;
-  {
-    const YAML::Node& view = tree;  // const access: looking inserts nothing
-    const YAML::Node list = view["runs"];
-    for (std::size_t i = 0; list.IsSequence() && i < list.size(); ++i) {
-      const YAML::Node controller = list[i]["controller"];
-      if (controller.IsMap() && controller[name].IsDefined()) comparing.push_back(i);
-    }
+  const YAML::Node runs = Child(tree, "runs");  // (a request without runs compares none)
+  for (std::size_t i = 0; runs.IsSequence() && i < runs.size(); ++i) {
+    if (Child(Child(runs[i], "controller"), name).IsDefined()) comparing.push_back(i);
   }
   int applied = 0;
   for (const std::size_t i : comparing) {

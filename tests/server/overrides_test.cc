@@ -177,6 +177,37 @@ TEST(ApplySets, InACompareAControllerPathReachesTheRunsComparingIt) {
                                     "'pd'"));
 }
 
+// Found by the request fuzzer: each of these threw yaml-cpp's InvalidNode out of ApplySets (a
+// key the request lacks, looked into).
+TEST(ApplySets, ARequestLackingWhatAnEntryLooksForIsNotAnException) {
+  v1::CompareRequest no_runs;
+  no_runs.set_preset("no-such-preset");
+  no_runs.add_set("controller.pd.kp=100");
+  absl::Status status;
+  ASSERT_NO_THROW(status = ApplySets(&no_runs));
+  EXPECT_THAT(std::string(status.message()),
+              ::testing::StartsWith("set[0]: controller.pd.kp: no compared run uses controller "
+                                    "'pd'"));
+
+  v1::CompareRequest a_run_without_controller;
+  a_run_without_controller.set_preset("paper-mimo2");
+  a_run_without_controller.add_runs()->set_label("a");
+  a_run_without_controller.add_runs()->mutable_controller()->mutable_pd();
+  a_run_without_controller.add_set("controller.pd.kp=100");
+  ASSERT_NO_THROW(status = ApplySets(&a_run_without_controller));
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_FALSE(a_run_without_controller.runs(0).has_controller());
+  EXPECT_EQ(a_run_without_controller.runs(1).controller().pd().kp(), 100);
+
+  // No preset to start the list from: index 0 appends to an empty one.
+  v1::SimulateRequest no_preset;
+  no_preset.add_set("faults.actuators.0.segments.0.rho=1");
+  ASSERT_NO_THROW(status = ApplySets(&no_preset));
+  ASSERT_TRUE(status.ok()) << status;
+  ASSERT_EQ(no_preset.faults().actuators_size(), 1);
+  EXPECT_EQ(no_preset.faults().actuators(0).segments(0).rho(), "1");
+}
+
 TEST(ApplySets, AppliesToAControlStart) {
   v1::ControlStart start;
   start.add_set("preset=paper-arm3");
