@@ -619,8 +619,8 @@ absl::StatusOr<int> StabilityCommand(Connection& connection, const RequestSpec& 
   if (auto status = RemovePreviousRun(output.out_dir); !status.ok()) return status;
   grpc::ClientContext context;  // no deadline: a study takes as long as its runs
   v1::StabilityResponse response;
-  const grpc::Status status = connection.stub().Stability(&context, request, &response);
-  if (!status.ok()) return absl::UnknownError(DescribeRpcError(status, connection.target()));
+  const grpc::Status rpc = connection.stub().Stability(&context, request, &response);
+  if (!rpc.ok()) return absl::UnknownError(DescribeRpcError(rpc, connection.target()));
   std::printf("stability %s: %s (%.2f s wall)\n\n%s",
               request.preset().empty() ? "scenario" : request.preset().c_str(),
               absl::StrJoin(controllers, ", ").c_str(), Since(start),

@@ -33,6 +33,16 @@ absl::Status CheckControllerName(const std::string& name) {
                                                  absl::StrJoin(names, ", "), ")"));
 }
 
+namespace {
+// A key of the `controller:` mapping: a controller's name (YAML also allows a list or a mapping
+// as a key, which names nothing).
+absl::StatusOr<std::string> ControllerKey(const YAML::Node& key, const std::string& where) {
+  if (key.IsScalar()) return key.Scalar();
+  return absl::InvalidArgumentError(absl::StrCat(
+      where, ": controller: expected controller names as keys, got ", server::YamlKind(key)));
+}
+}  // namespace
+
 std::string TreeSource(const RequestSpec& spec) {
   return spec.scenario_file.empty() ? "request" : spec.scenario_file;
 }
@@ -86,8 +96,9 @@ absl::StatusOr<YAML::Node> BuildRequestTree(const RequestSpec& spec) {
     const YAML::Node controllers = tree["controller"];
     if (controllers.IsMap()) {
       for (const auto& entry : controllers) {
-        const std::string name = entry.first.as<std::string>();
-        if (name != spec.controller) return other(name);
+        auto name = ControllerKey(entry.first, TreeSource(spec));
+        if (!name.ok()) return name.status();
+        if (*name != spec.controller) return other(*name);
       }
     }
     for (const std::string& flag : spec.sets) {
@@ -166,7 +177,9 @@ absl::StatusOr<v1::CompareRequest> ToCompareRequest(const YAML::Node& tree,
   }
   if (overrides.IsMap()) {
     for (const auto& entry : overrides) {
-      const std::string name = entry.first.as<std::string>();
+      auto key = ControllerKey(entry.first, where);
+      if (!key.ok()) return key.status();
+      const std::string& name = *key;
       if (std::find(names.begin(), names.end(), name) == names.end()) {
         if (auto status = CheckControllerName(name); !status.ok()) {
           return absl::InvalidArgumentError(absl::StrCat(where, ": controller.", name, ": ",

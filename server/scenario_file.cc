@@ -37,15 +37,6 @@ std::string Locate(const std::string& where, const YAML::Node& node) {
   return absl::StrCat(where, ":", mark.line + 1, ":", mark.column + 1);
 }
 
-std::string YamlKind(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Map: return "a mapping";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Scalar: return absl::StrCat("'", node.Scalar(), "'");
-    default: return "nothing";
-  }
-}
-
 std::string TypeName(const pb::FieldDescriptor& field) {
   switch (field.cpp_type()) {
     case pb::FieldDescriptor::CPPTYPE_STRING: return "a string";
@@ -107,7 +98,11 @@ class Converter {
     }
     std::map<std::string, std::string> spelled;  // field name -> the key that set it
     for (const auto& entry : node) {
-      const std::string key = entry.first.as<std::string>();
+      if (!entry.first.IsScalar()) {
+        return Error(entry.first, path,
+                     "expected a field name as key, got " + YamlKind(entry.first));
+      }
+      const std::string key = entry.first.Scalar();
       const std::string field_path = path.empty() ? key : absl::StrCat(path, ".", key);
       const pb::FieldDescriptor* field = type.FindFieldByName(key);
       for (int i = 0; field == nullptr && i < type.field_count(); ++i) {
@@ -150,7 +145,10 @@ class Converter {
       const pb::FieldDescriptor& value_field = *field.message_type()->FindFieldByName("value");
       pb::Struct* map = out->mutable_struct_value();
       for (const auto& entry : node) {
-        const std::string key = entry.first.as<std::string>();
+        if (!entry.first.IsScalar()) {
+          return Error(entry.first, path, "expected a text key, got " + YamlKind(entry.first));
+        }
+        const std::string key = entry.first.Scalar();
         pb::Value value;
         if (auto s = Single(entry.second, value_field, absl::StrCat(path, ".", key), &value);
             !s.ok()) {
@@ -308,6 +306,15 @@ absl::Status CheckDuplicateKeys(const YAML::Node& node, const std::string& where
 }
 
 }  // namespace
+
+std::string YamlKind(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Map: return "a mapping";
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Scalar: return absl::StrCat("'", node.Scalar(), "'");
+    default: return "nothing";
+  }
+}
 
 absl::StatusOr<YAML::Node> ParseYaml(const std::string& text, const std::string& where) {
   try {

@@ -20,6 +20,9 @@ namespace armbench::server {
 /// ("scenario.yaml:4:1: duplicate key 'preset' (first at 1:1)"), never last-one-wins.
 absl::StatusOr<YAML::Node> ParseYaml(const std::string& text, const std::string& where);
 
+/// What a node is, for errors: "a mapping", "a list", "'text'" or "nothing".
+std::string YamlKind(const YAML::Node& node);
+
 /// Reads and parses a YAML file.
 absl::StatusOr<YAML::Node> LoadYamlFile(const std::string& path);
 

@@ -249,6 +249,19 @@ TEST_F(CliTest, AParameterThatDoesNotApplyToTheChosenKindIsRefused) {
                         "exp_sq_cos, got zeta2_sin");
 }
 
+TEST_F(CliTest, AControllerKeyThatIsNotANameIsRefused) {
+  WriteText(dir_ / "scenario.yaml", "preset: paper-mimo2\ncontroller: {pd: {}, [a]: {}}\n");
+  const std::string scenario = (dir_ / "scenario.yaml").string();
+  const std::string out = (dir_ / "key").string();
+  const CliResult run = Run({"run", "--scenario", scenario, "--controller", "pd", "--out", out});
+  EXPECT_EQ(run.code, 3) << run.err;
+  ExpectOneLineError(run, "controller: expected controller names as keys, got a list");
+  const CliResult compare =
+      Run({"compare", "--scenario", scenario, "--controllers", "pd", "--out", out});
+  EXPECT_EQ(compare.code, 3) << compare.err;
+  ExpectOneLineError(compare, "controller: expected controller names as keys, got a list");
+}
+
 TEST_F(CliTest, CompareWritesOneCsvPerControllerTheSummaryTheTableAndTheFigures) {
   const fs::path out = dir_ / "cmp";
   const CliResult r = Run({"compare", "--preset", "paper-mimo2", "--controllers",

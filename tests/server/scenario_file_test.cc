@@ -71,6 +71,17 @@ TEST(ScenarioFile, WrongShapesAndValuesAreNamed) {
   EXPECT_FALSE(status.ok());
 }
 
+// YAML allows a list or a mapping as a key; it names no field (this threw yaml-cpp's
+// BadConversion, reported as "bad conversion" without a place).
+TEST(ScenarioFile, AKeyThatIsNotTextIsRefusedAtItsPosition) {
+  absl::Status status;
+  ParseRequest("preset: paper-mimo2\n[x]: 1\n", &status);
+  EXPECT_EQ(status.message(), "test.yaml:2:1: expected a field name as key, got a list");
+  ParseRequest("controller:\n  {a: 1}: {}\n", &status);
+  EXPECT_EQ(status.message(), "test.yaml:2:3: controller: expected a field name as key, got a "
+                              "mapping");
+}
+
 TEST(ScenarioFile, ADuplicateKeyIsRefusedAtItsSecondPosition) {
   absl::Status status;
   ParseRequest("preset: paper-arm3\npreset: paper-mimo2\n", &status);
