@@ -129,17 +129,23 @@ void DefineRememberedFunctions(mu::Parser& parser) {
   parser.DefineFun("exp", RememberedExp::Call);
 }
 
-// The Keep of the remembering function whose muparser callback is `fn`, or null.
+// A remembering function seen from the block runner: the function it wraps, called directly on
+// a block's values (distinct times, which a memo of two never matches; the same values, since
+// a memo hit is the wrapped function's result), and its Keep. Both null for other functions.
 using KeepFunction = void (*)(std::uint64_t, double);
-KeepFunction RememberedKeep(mu::erased_fun_type fn) {
+struct Unwrapped {
+  double (*plain)(double){nullptr};
+  KeepFunction keep{nullptr};
+};
+Unwrapped Unwrap(mu::erased_fun_type fn) {
   const auto is = [fn](double (*call)(double)) {
     return fn == reinterpret_cast<mu::erased_fun_type>(call);
   };
-  if (is(RememberedSin::Call)) return RememberedSin::Keep;
-  if (is(RememberedCos::Call)) return RememberedCos::Keep;
-  if (is(RememberedTanh::Call)) return RememberedTanh::Keep;
-  if (is(RememberedExp::Call)) return RememberedExp::Keep;
-  return nullptr;
+  if (is(RememberedSin::Call)) return {Sin, RememberedSin::Keep};
+  if (is(RememberedCos::Call)) return {Cos, RememberedCos::Keep};
+  if (is(RememberedTanh::Call)) return {Tanh, RememberedTanh::Keep};
+  if (is(RememberedExp::Call)) return {Exp, RememberedExp::Keep};
+  return {};
 }
 
 constexpr int kBlock = ExpressionContext::kBlockValues;
@@ -187,8 +193,8 @@ struct FunctionCache {
   struct Entry {
     mu::erased_fun_type fn{nullptr};
     void* user{nullptr};
-    // The remembering function's Keep when fn is one (RememberBlockValues), else null.
-    KeepFunction keep{nullptr};
+    // The remembering function's parts when fn is one (RememberBlockValues), else null.
+    Unwrapped remembered;
     int n{0};
     std::array<double, kBlock> args{}, values{};
   };
@@ -413,10 +419,14 @@ void RunBlock(const BlockProgram& program, const double* times, int n, const dou
       cache.next = (cache.next + 1) % FunctionCache::kEntries;
       kept.fn = op.fn._pRawFun;
       kept.user = op.fn._pUserData;
-      kept.keep = kept.user == nullptr ? RememberedKeep(kept.fn) : nullptr;
+      kept.remembered = kept.user == nullptr ? Unwrap(kept.fn) : Unwrapped{};
       kept.n = n;
       std::copy_n(r, n, kept.args.data());
-      for (int j = 0; j < n; ++j) r[j] = op.fn.call_fun<1>(r[j]);
+      if (const auto plain = kept.remembered.plain; plain != nullptr) {
+        for (int j = 0; j < n; ++j) r[j] = plain(r[j]);
+      } else {
+        for (int j = 0; j < n; ++j) r[j] = op.fn.call_fun<1>(r[j]);
+      }
       std::copy_n(r, n, kept.values.data());
     } else if (op.argc == 2) {
       --sidx;
@@ -726,8 +736,8 @@ void ExpressionContext::RememberBlockValues(int row) {
   if (row < 0) return;
   const auto i = static_cast<std::size_t>(row);
   for (const auto& kept : impl_->function_cache.entries) {
-    if (kept.keep != nullptr && row < kept.n) {
-      kept.keep(std::bit_cast<std::uint64_t>(kept.args[i]), kept.values[i]);
+    if (kept.remembered.keep != nullptr && row < kept.n) {
+      kept.remembered.keep(std::bit_cast<std::uint64_t>(kept.args[i]), kept.values[i]);
     }
   }
 }
