@@ -341,8 +341,9 @@ SplitProgram MakeSplitProgram(const BlockProgram& whole) {
 // a constant constant(value), a function call function(op). One switch per token, inlined into
 // each runner (a call per token would cost more than most tokens).
 template <class Binary, class Variable, class Constant, class Function>
-[[gnu::always_inline]] inline void Dispatch(const BlockOp& op, Binary&& binary, Variable&& variable, Constant&& constant,
-              Function&& function) {
+[[gnu::always_inline]] inline void Dispatch(const BlockOp& op, Binary&& binary,
+                                            Variable&& variable, Constant&& constant,
+                                            Function&& function) {
   switch (op.cmd) {
     case mu::cmLE: binary([](double a, double b) { return double(a <= b); }); break;
     case mu::cmGE: binary([](double a, double b) { return double(a >= b); }); break;
