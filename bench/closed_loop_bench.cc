@@ -81,6 +81,15 @@ BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/decimated, "paper-arm3", "propos
 BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/unrecorded, "paper-arm3", "proposed", false,
                   false, 1, false)
     ->Unit(benchmark::kMillisecond);
+// The least closed loop the product runs: no fault profile, no disturbance, nothing recorded;
+// with the proposed law, then with pd (reference, metrics and the divergence watch around the
+// cheapest law). What these cost over BM_PlantStep is the floor of the loop's overhead.
+BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/healthy/unrecorded, "paper-arm3", "proposed",
+                  true, false, 1, false)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/pd/healthy/unrecorded, "paper-arm3", "pd", true,
+                  false, 1, false)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ClosedLoopStep, paper-arm3/expression_reference, "paper-arm3", "proposed",
                   false, false, 1, true, true)
     ->Unit(benchmark::kMillisecond);

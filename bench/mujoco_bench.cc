@@ -13,7 +13,10 @@
 //     proposed, every step recorded, envelopes on) and MuJoCo's step, interleaved in each
 //     iteration so that all three see the same machine load, in this thread's CPU time; prints
 //     each side and the ratios
-//     (issue 8 point 9: closed_loop/plant ≤ 1.15, closed_loop/mujoco ≤ 1.2).
+//     (issue 8 point 9: closed_loop/plant ≤ 1.15, closed_loop/mujoco ≤ 1.2). least_loop: the
+//     cheapest closed loop the product runs, in the same interleaving (pd, no faults, no
+//     disturbance, nothing recorded: the reference, metrics and divergence watch around the
+//     plant step); least_loop/plant is the floor under closed_loop/plant.
 
 #include <benchmark/benchmark.h>
 #include <mujoco/mujoco.h>
@@ -258,7 +261,27 @@ void BM_StepRatios(benchmark::State& state, const char* preset_name, const char*
   }
   sim::Trajectory trajectory(**sim);
   (*sim)->Run(&trajectory);  // warm-up: touches the storage's pages once
+  Scenario least = *preset;
+  auto pd = controllers::TunedController("pd", preset_name);
+  if (!pd.ok()) {
+    state.SkipWithError(std::string(pd.status().message()).c_str());
+    return;
+  }
+  least.controller = *pd;
+  least.options.duration = scenario.options.duration;
+  least.options.controllability.alpha = AlphaKind::kOff;
+  least.faults = FaultScenarioSpec{};
+  auto least_sim = sim::Simulation::Create(least);
+  if (!least_sim.ok()) {
+    state.SkipWithError(std::string(least_sim.status().message()).c_str());
+    return;
+  }
   const std::int64_t steps = (*sim)->total_steps();
+  // Whole (pd does not diverge here) and as long as the closed loop's run.
+  if ((*least_sim)->Run(nullptr).steps != steps) {
+    state.SkipWithError("the least loop did not run as many steps as the closed loop");
+    return;
+  }
   auto bullet = BulletFor(*preset, &error);
   MuJoCoArm mj;
   if (bullet == nullptr || !mj.Load(*preset, &error)) {
@@ -267,7 +290,7 @@ void BM_StepRatios(benchmark::State& state, const char* preset_name, const char*
   }
   const Eigen::VectorXd u = Eigen::VectorXd::Constant(bullet->dof(), kTorque);
   const double dt = preset->options.dt;
-  double closed_s = 0, plant_s = 0, mujoco_s = 0;
+  double closed_s = 0, plant_s = 0, mujoco_s = 0, least_s = 0;
   for (auto _ : state) {
     const double t0 = ThreadSeconds();
     trajectory.clear();
@@ -285,9 +308,12 @@ void BM_StepRatios(benchmark::State& state, const char* preset_name, const char*
       benchmark::DoNotOptimize(mj.data().qpos);
     }
     const double t3 = ThreadSeconds();
+    benchmark::DoNotOptimize((*least_sim)->Run(nullptr).steps);
+    const double t4 = ThreadSeconds();
     closed_s += t1 - t0;
     plant_s += t2 - t1;
     mujoco_s += t3 - t2;
+    least_s += t4 - t3;
   }
   const double n = static_cast<double>(state.iterations()) * static_cast<double>(steps);
   state.counters["plant"] = plant_s / n;  // CPU s per step ("1.05u" = 1.05 µs)
@@ -296,6 +322,8 @@ void BM_StepRatios(benchmark::State& state, const char* preset_name, const char*
   state.counters["closed_over_plant"] = closed_s / plant_s;  // goal ≤ 1.15
   state.counters["closed_over_mujoco"] = closed_s / mujoco_s;  // goal ≤ 1.2 (stretch 1.0)
   state.counters["mujoco_over_plant"] = mujoco_s / plant_s;
+  state.counters["least_loop"] = least_s / n;
+  state.counters["least_loop_over_plant"] = least_s / plant_s;
 }
 BENCHMARK_CAPTURE(BM_StepRatios, paper-arm3, "paper-arm3", "proposed")
     ->Unit(benchmark::kMillisecond)
