@@ -250,6 +250,34 @@ TEST_F(PlotsTest, ADivergedRunWithFewAndNonFiniteSamplesIsDrawnInEveryPanel) {
   EXPECT_LT(hi, 10.0) << "but does not flatten the completed run";
 }
 
+// ħ(ζ) stays near 1.05 and, in the diverged run's tail, turns negative and blows up to −1e4:
+// the hbar panel shows the sign change (its range takes in 0) and the blow-up leaving it, not a
+// curve that leaves the panel at 0.9 still positive.
+TEST_F(PlotsTest, ASignChangeInTheBlowUpIsNotClippedAway) {
+  FigureSet set = Set();
+  PlotSeries diverged = Series(set.out_dir, "proposed", "rad", kProposedStates);
+  diverged.end_time = 1.0;
+  diverged.diverged = true;
+  diverged.tail_csv_path = (fs::path(set.out_dir) / "proposed" / "divergence_tail.csv").string();
+  WriteCsv(diverged.csv_path, diverged, 100, 0.01, [](double t, const std::string& c) {
+    return c == "hbar" ? absl::StrCat(1.0 + 0.1 * t) : std::string("0.5");
+  });
+  WriteCsv(diverged.tail_csv_path, diverged, 10, 1e-3, [](double t, const std::string& c) {
+    return c == "hbar" ? absl::StrCat(1.1 - 1e7 * t * t * t) : std::string("0.5");
+  });
+  set.series = {diverged};
+  const std::string g = GnuplotScript(set);
+  const std::size_t states = g.find("# figure adaptive_states");
+  ASSERT_NE(states, std::string::npos) << g;
+  const auto ranges = YRanges(g.substr(states));
+  ASSERT_GE(ranges.size(), 3u);
+  const auto [lo, hi] = ranges[2];  // zeta, theta_hat, hbar
+  EXPECT_LT(lo, -0.5) << "the crossing of 0 and some of the negative side are drawn";
+  EXPECT_GT(lo, -10.0) << "the blow-up to -1e4 leaves the panel instead of flattening it";
+  EXPECT_GT(hi, 1.09);
+  EXPECT_LT(hi, 1.5);
+}
+
 // A run that diverged at its first sample, alone: no completed run to set the scale.
 TEST_F(PlotsTest, ARunWithOneSampleAloneIsStillDrawn) {
   if (FindGnuplot().empty()) GTEST_SKIP() << "no gnuplot";
