@@ -1,7 +1,9 @@
 #include "client/runner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -16,37 +18,49 @@
 namespace armbench::client {
 namespace {
 
-// The last simulated time of a chunk, from its "t" column.
-double ChunkEndTime(const v1::SampleChunk& chunk) {
-  for (const auto& column : chunk.columns()) {
-    if (column.name() == "t" && column.values_size() > 0) {
-      return column.values(column.values_size() - 1);
-    }
-  }
-  return 0.0;
-}
-
 // The state of one run while its stream is read.
 struct LiveRun {
   RunRecord record;
   std::unique_ptr<TrajectoryCsv> csv;
   std::unique_ptr<TrajectoryCsv> tail_csv;  // opened by the first divergence-tail chunk
   double done{0};
-  std::vector<double> last_u;  // the previous sample's u, for RunRecord::sampled_u_tv
+  std::vector<double> last_u;       // the previous sample's u, for RunRecord::sampled_u_tv
+  std::vector<double> last_tail_u;  // the previous tail row's u, for RunRecord::tail_u_tv
+  // (t, sampled_u_tv up to it) of the latest regular samples, as many as a divergence tail's
+  // window can hold: where the tail starts is known only when it comes.
+  std::deque<std::pair<double, double>> recent;
 };
 
-// Adds the chunk's Σ‖Δu‖₁ between consecutive samples (the previous chunk's last included).
-void AddSampledVariation(const v1::SampleChunk& chunk, int m, LiveRun& run) {
+const v1::SignalColumn* FindColumn(const v1::SampleChunk& chunk, const char* name) {
   for (const v1::SignalColumn& column : chunk.columns()) {
-    if (column.name() != "u" || m <= 0) continue;
-    for (int k = 0; (k + 1) * m <= column.values_size(); ++k) {
-      if (!run.last_u.empty()) {
-        for (int i = 0; i < m; ++i) {
-          run.record.sampled_u_tv += std::abs(column.values(k * m + i) - run.last_u[i]);
-        }
-      }
-      run.last_u.assign(column.values().begin() + k * m, column.values().begin() + (k + 1) * m);
+    if (column.name() == name) return &column;
+  }
+  return nullptr;
+}
+
+// The last simulated time of a chunk, from its "t" column.
+double ChunkEndTime(const v1::SampleChunk& chunk) {
+  const v1::SignalColumn* t = FindColumn(chunk, "t");
+  return t != nullptr && t->values_size() > 0 ? t->values(t->values_size() - 1) : 0.0;
+}
+
+// Adds the chunk's Σ‖Δu‖₁ between consecutive rows (the previous chunk's last row, `last_u`,
+// included) to `tv`; a difference that is not finite (a blow-up's last row) adds nothing. Calls
+// row_done(t, tv) after each row.
+template <typename RowDone>
+void AddVariation(const v1::SampleChunk& chunk, int m, std::vector<double>& last_u, double& tv,
+                  const RowDone& row_done) {
+  const v1::SignalColumn* u = FindColumn(chunk, "u");
+  const v1::SignalColumn* t = FindColumn(chunk, "t");
+  if (u == nullptr || t == nullptr || m <= 0) return;
+  for (int k = 0; (k + 1) * m <= u->values_size() && k < t->values_size(); ++k) {
+    if (!last_u.empty()) {
+      double step = 0;
+      for (int i = 0; i < m; ++i) step += std::abs(u->values(k * m + i) - last_u[i]);
+      if (std::isfinite(step)) tv += step;
     }
+    last_u.assign(u->values().begin() + k * m, u->values().begin() + (k + 1) * m);
+    row_done(t->values(k), tv);
   }
 }
 
@@ -89,7 +103,13 @@ class StreamState {
       if (auto status = run.csv->Append(chunk); !status.ok()) return status;
       run.record.rows = run.csv->rows();
     }
-    AddSampledVariation(chunk, run.record.header.dof(), run);
+    const std::size_t recent_limit =
+        static_cast<std::size_t>(std::max(0, run.record.header.divergence_tail_steps())) + 2;
+    AddVariation(chunk, run.record.header.dof(), run.last_u, run.record.sampled_u_tv,
+                 [&run, recent_limit](double t, double tv) {
+                   run.recent.emplace_back(t, tv);
+                   if (run.recent.size() > recent_limit) run.recent.pop_front();
+                 });
     const double done = ChunkEndTime(chunk);
     done_all_ += done - run.done;
     run.done = done;
@@ -152,6 +172,19 @@ class StreamState {
   // A diverged run's tail: divergence_tail.csv beside its trajectory.csv, same columns. The
   // progress bar has seen the run's end already (the tail adds no simulated time).
   absl::Status OnTailChunk(LiveRun& run, const v1::SampleChunk& chunk) {
+    RunRecord& record = run.record;
+    bool first = run.last_tail_u.empty();
+    AddVariation(chunk, record.header.dof(), run.last_tail_u, record.tail_u_tv,
+                 [&run, &record, &first](double t, double) {
+                   if (!first) return;
+                   first = false;
+                   // The regular samples' variation up to the tail's first row.
+                   record.tail_start = t;
+                   record.sampled_u_tv_before_tail = 0;
+                   for (const auto& [sample_t, tv] : run.recent) {
+                     if (sample_t <= t) record.sampled_u_tv_before_tail = tv;
+                   }
+                 });
     if (!run.csv) return absl::OkStatus();
     if (!run.tail_csv) {
       const std::string path =

@@ -23,6 +23,12 @@ struct RunRecord {
   /// Σ_k ‖u(t_k+1) − u(t_k)‖₁ over the streamed samples: what the written samples show of the
   /// total variation the full-rate `u_tv_rate` metric measures (decimation hides the rest).
   double sampled_u_tv{0};
+  /// The same sum over the regular samples up to the divergence tail's first row, and over the
+  /// tail's rows (every step, so what the full-rate metric counts in that window); zero when no
+  /// tail came. tail_start: the time of the tail's first row.
+  double sampled_u_tv_before_tail{0};
+  double tail_u_tv{0};
+  double tail_start{0};
   /// divergence_tail.csv beside trajectory.csv: a diverged run's last steps at full rate and its
   /// diverging state (the chunks with divergence_tail set); empty when none came.
   std::string tail_csv_path;

@@ -403,6 +403,30 @@ TEST_F(CliTest, DecimationThatHidesTheVariationOfUIsWarnedWithWhatToDo) {
   EXPECT_EQ(full.err.find("u_tv_rate"), std::string::npos) << full.err;
 }
 
+// A diverged run's tail is written at full rate: its blow-up is not what decimation hides. Only
+// the variation before the tail counts (here 1000 steps from t = 0.03024 s on, after a 1e6 N·m
+// disturbance at t = 0.04 s; a decimation-1 run measures 2.78e8 N·m/s over [0, 0.03024] against
+// 1.05e6 in the written samples). A run whose tail holds every step gets no warning.
+TEST_F(CliTest, DecimationWarningCountsOnlyWhatLiesBeforeTheFullRateTail) {
+  const CliResult r =
+      Run({"run", "--preset", "paper-arm3", "--set", "options.duration=0.05", "--set",
+           R"(faults.disturbances=["t > 0.04 ? 1e6 : 0", "0", "0"])", "--no-plots",
+           "--no-progress", "--out", (dir_ / "late").string()});
+  ASSERT_EQ(r.code, 9) << r.err;  // diverged
+  EXPECT_NE(r.err.find("warning: proposed: before its full-rate divergence tail (t < 0.03024 s), "
+                       "u varies at 2.78e+08 N·m/s at full rate, but the written samples' u "
+                       "varies at 1.05e+06 N·m/s (265× less)"),
+            std::string::npos)
+      << r.err;
+  // proposed_known against reversed actuators diverges in 9 ms: its tail holds every step.
+  const CliResult all = Run({"run", "--preset", "paper-mimo2-reversed", "--controller",
+                             "proposed_known", "--no-plots", "--no-progress", "--out",
+                             (dir_ / "early").string()});
+  ASSERT_EQ(all.code, 9) << all.err;
+  EXPECT_EQ(all.err.find("u_tv_rate"), std::string::npos) << all.err;
+  EXPECT_EQ(all.err.find("hides"), std::string::npos) << all.err;
+}
+
 TEST_F(CliTest, CompareGivesEachControllerItsOwnOverrides) {
   WriteText(dir_ / "cmp.yaml",
             "preset: paper-mimo2\n"
