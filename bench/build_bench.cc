@@ -96,9 +96,9 @@ void BM_PreRunRhoCheck(benchmark::State& state, bool constant_faults) {
   for (auto _ : state) {
     ClearRhoCheckMemo();
     auto t0 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(CheckRhoProfiles(**faults, 3, h, ticks, zero, zero));
+    benchmark::DoNotOptimize(CheckRhoProfiles(**faults, 3, h, ticks, zero, zero)->size());
     auto t1 = std::chrono::steady_clock::now();
-    benchmark::DoNotOptimize(CheckRhoProfiles(**faults, 3, h, ticks, zero, zero));
+    benchmark::DoNotOptimize(CheckRhoProfiles(**faults, 3, h, ticks, zero, zero)->size());
     auto t2 = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(EveryTick(**faults, 3, h, ticks));
     auto t3 = std::chrono::steady_clock::now();

@@ -313,8 +313,8 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
   };
   auto job = BuildJob(PlannedRun{*std::move(run), label, base::FieldPath().Field("controller"),
                                  std::move(remote)},
-                      run_id);
-  if (!job.ok()) return ToGrpc(job.status());
+                      run_id, Stopping(context));
+  if (!job.ok()) return BuildFailure(job.status());
   // The client is the controller: the resolved scenario names none.
   job->header.mutable_scenario()->clear_controller();
 

@@ -140,8 +140,15 @@ class Service final : public v1::ArmBench::Service {
   template <class Response, class Writer>
   grpc::Status AdmitAndStream(grpc::ServerContext* context, Writer* writer,
                               std::vector<PlannedRun> planned, bool summary_only);
-  /// `run_id` empty: a fresh one (NewRunId).
-  absl::StatusOr<Job> BuildJob(PlannedRun planned, std::string run_id = "");
+  /// `run_id` empty: a fresh one (NewRunId). `cancelled` is polled by the simulation's pre-run
+  /// check (its cost grows with the run's length): true ends the build with CANCELLED.
+  absl::StatusOr<Job> BuildJob(PlannedRun planned, std::string run_id,
+                               const std::function<bool()>& cancelled);
+  /// Whether a call's building should stop: its client went away or the server is stopping.
+  std::function<bool()> Stopping(grpc::ServerContext* context) const;
+  /// The status of a call whose build `status` failed: UNAVAILABLE when the server's shutdown
+  /// cancelled it, the build's error otherwise.
+  grpc::Status BuildFailure(const absl::Status& status) const;
   /// The job of `planned` once its simulation `sim` is built.
   Job JobOf(PlannedRun planned, std::unique_ptr<sim::Simulation> sim, std::string run_id);
   std::string NewRunId();

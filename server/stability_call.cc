@@ -144,8 +144,10 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
   // time, dropped at once.
   const std::size_t per_run = request.skip_control_period() ? 1 : 2;
   for (std::size_t i = 0; i < labels.size(); ++i) {
-    if (auto sim = sim::Simulation::Create((*studies)[i * per_run]->scenario, controller_paths[i]);
+    if (auto sim = sim::Simulation::Create((*studies)[i * per_run]->scenario, controller_paths[i],
+                                           cancelled);
         !sim.ok()) {
+      if (absl::IsCancelled(sim.status()) && shutting_down()) return Unavailable();
       return ToGrpc(sim.status());
     }
   }

@@ -112,12 +112,24 @@ grpc::Status Service::EndStatus(const Call& call, grpc::ServerContext* context) 
   return grpc::Status::OK;
 }
 
-absl::StatusOr<Service::Job> Service::BuildJob(PlannedRun planned, std::string run_id) {
+absl::StatusOr<Service::Job> Service::BuildJob(PlannedRun planned, std::string run_id,
+                                               const std::function<bool()>& cancelled) {
   auto sim = planned.controller
-                 ? sim::Simulation::Create(planned.run.scenario, std::move(planned.controller))
-                 : sim::Simulation::Create(planned.run.scenario, planned.controller_path);
+                 ? sim::Simulation::Create(planned.run.scenario, std::move(planned.controller),
+                                           cancelled)
+                 : sim::Simulation::Create(planned.run.scenario, planned.controller_path,
+                                           cancelled);
   if (!sim.ok()) return sim.status();
   return JobOf(std::move(planned), *std::move(sim), std::move(run_id));
+}
+
+std::function<bool()> Service::Stopping(grpc::ServerContext* context) const {
+  return [this, context] { return cancel_all_.load() || context->IsCancelled(); };
+}
+
+grpc::Status Service::BuildFailure(const absl::Status& status) const {
+  if (absl::IsCancelled(status) && cancel_all_) return Unavailable();
+  return ToGrpc(status);
 }
 
 Service::Job Service::JobOf(PlannedRun planned, std::unique_ptr<sim::Simulation> sim,
@@ -146,11 +158,12 @@ grpc::Status Service::AdmitAndStream(grpc::ServerContext* context, Writer* write
   jobs.reserve(planned.size());
   for (PlannedRun& p : planned) {
     // A call its client reset (a stream flood opens and resets calls by the thousand) builds
-    // nothing: a simulation costs milliseconds of CPU, and the handler thread it holds is one of
-    // a bounded few (--max-handler-threads).
+    // nothing: a simulation costs milliseconds of CPU (seconds for the pre-run check of a very
+    // long run, which polls the same), and the handler thread it holds is one of a bounded few
+    // (--max-handler-threads).
     if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-    auto job = BuildJob(std::move(p));
-    if (!job.ok()) return ToGrpc(job.status());  // the admission's slots go back
+    auto job = BuildJob(std::move(p), "", Stopping(context));
+    if (!job.ok()) return BuildFailure(job.status());  // the admission's slots go back
     jobs.push_back(*std::move(job));
   }
   std::vector<std::uint64_t> ids;

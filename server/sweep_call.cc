@@ -82,15 +82,18 @@ void Service::RunSweepRun(SweepRunState& state, const Call& call,
     // Validated on the handler before any run started: a failure here is the server's.
     absl::StatusOr<Job> job =
         state.built ? JobOf(std::move(state.planned), std::move(state.built), state.run_id)
-                    : BuildJob(std::move(state.planned), state.run_id);
-    if (!job.ok()) {
+                    : BuildJob(std::move(state.planned), state.run_id, cancelled);
+    if (absl::IsCancelled(job.status())) {
+      result.reason = sim::EndReason::kCancelled;  // cancelled while its pre-run check ran
+    } else if (!job.ok()) {
       throw std::runtime_error(absl::StrCat("a validated run failed to build: ",
                                             job.status().message()));
+    } else {
+      spdlog::debug("sweep run {} start: point {} variant {} steps={}", job->run_id, run.point(),
+                    run.variant(), job->sim->total_steps());
+      result = job->sim->Run(nullptr, cancelled, kPollSteps);
+      header = std::move(job->header);
     }
-    spdlog::debug("sweep run {} start: point {} variant {} steps={}", job->run_id, run.point(),
-                  run.variant(), job->sim->total_steps());
-    result = job->sim->Run(nullptr, cancelled, kPollSteps);
-    header = std::move(job->header);
   }  // the simulation's memory goes as soon as the run is over, not with the call
   if (result.reason == sim::EndReason::kCancelled && result.detail.empty()) {
     result.detail = CancelDetail(call);
@@ -169,7 +172,9 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
     if (cancel_all_) return Unavailable();
     SweepRunState& state = runs[static_cast<std::size_t>(i)];
     const std::string prefix = absl::StrCat("runs[", i, "].request.");
-    auto sim = sim::Simulation::Create(state.planned.run.scenario, state.planned.controller_path);
+    auto sim = sim::Simulation::Create(state.planned.run.scenario, state.planned.controller_path,
+                                       Stopping(context));
+    if (absl::IsCancelled(sim.status())) return BuildFailure(sim.status());
     if (!sim.ok()) return ToGrpc(Prefixed(sim.status(), prefix));
     if (i < window) state.built = *std::move(sim);
     state.run_id = NewRunId();

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
+#include "absl/status/status.h"
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
@@ -353,9 +354,10 @@ std::int64_t FirstTickAtOrAfter(double t, double h, std::int64_t ticks) {
 
 void ClearRhoCheckMemo() { RhoBlockMemo::Get().Clear(); }
 
-std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, double control_period,
-                                           std::int64_t ticks, const Eigen::VectorXd& q0,
-                                           const Eigen::VectorXd& dq0) {
+absl::StatusOr<std::vector<RhoViolation>> CheckRhoProfiles(
+    scenes::FaultModel& faults, int m, double control_period, std::int64_t ticks,
+    const Eigen::VectorXd& q0, const Eigen::VectorXd& dq0,
+    const std::function<bool()>& cancelled) {
   const double h = control_period;
   std::vector<RhoViolation> out;
   std::vector<double> times(kTicksPerCall), values(kTicksPerCall);
@@ -383,8 +385,11 @@ std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, do
       // ρ at the ticks [first, first + count) in blocks (ExpressionContext::EvaluateAtTimes: the
       // same values as PieceRho tick by tick, tests/scenes/fault_model_test.cc, without a call
       // per tick), each noted into the summary `into(k)` gives for its tick k.
+      // False when cancelled (before its next call): the caller returns at once, storing nothing
+      // of the blocks it was sampling.
       const auto sample = [&](std::int64_t first, std::int64_t count, const auto& into) {
         for (std::int64_t done = 0; done < count; done += kTicksPerCall) {
+          if (cancelled && cancelled()) return false;
           const auto n = static_cast<std::size_t>(std::min(kTicksPerCall, count - done));
           for (std::size_t j = 0; j < n; ++j) {
             times[j] = static_cast<double>(first + done + static_cast<std::int64_t>(j)) * h;
@@ -396,6 +401,11 @@ std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, do
             into(k).Note(values[j], k, k);
           }
         }
+        return true;
+      };
+      const auto stopped = [&] {
+        return absl::CancelledError(absl::StrCat(
+            "cancelled while checking faults.actuators[", i, "]'s rho before the run"));
       };
       const auto into_found = [&found](std::int64_t) -> TickSummary& { return found; };
       // [k0, k1) = a partial block up to b0·kRhoBlock, the whole blocks [b0, b1), a partial
@@ -403,10 +413,10 @@ std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, do
       // piece lies inside one block). A piece longer than the memo holds is sampled without it.
       const std::int64_t b0 = (k0 + kRhoBlock - 1) / kRhoBlock, b1 = k1 / kRhoBlock;
       if (b0 >= b1 || b1 > static_cast<std::int64_t>(kMemoBlocks)) {
-        sample(k0, k1 - k0, into_found);
+        if (!sample(k0, k1 - k0, into_found)) return stopped();
         continue;
       }
-      sample(k0, b0 * kRhoBlock - k0, into_found);
+      if (!sample(k0, b0 * kRhoBlock - k0, into_found)) return stopped();
       memo.Fetch(key, b0, b1, &entries);
       const auto into_entry = [&](std::int64_t k) -> TickSummary& {
         return entries[static_cast<std::size_t>(k / kRhoBlock - b0)].summary;
@@ -420,14 +430,14 @@ std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, do
         }
         std::int64_t end = b;
         while (end < b1 && !entries[static_cast<std::size_t>(end - b0)].known) ++end;
-        sample(b * kRhoBlock, (end - b) * kRhoBlock, into_entry);
+        if (!sample(b * kRhoBlock, (end - b) * kRhoBlock, into_entry)) return stopped();
         for (std::int64_t u = b; u < end; ++u) entries[static_cast<std::size_t>(u - b0)].known = true;
         evaluated = true;
         b = end;
       }
       for (const RhoBlockMemo::Entry& entry : entries) found.Append(entry.summary);
       if (evaluated) memo.Store(key, b0, entries);
-      sample(b1 * kRhoBlock, k1 - b1 * kRhoBlock, into_found);
+      if (!sample(b1 * kRhoBlock, k1 - b1 * kRhoBlock, into_found)) return stopped();
     }
     for (int which = 0; which < 2; ++which) {
       if (!found.seen[which]) continue;

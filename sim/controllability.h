@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Cholesky>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -102,10 +103,13 @@ struct RhoViolation {
 /// pieces that read t are sampled, at every one of their ticks, in blocks of ticks whose
 /// summaries a process-wide memo keeps (by profile text, h and the held state): a study's later
 /// points with the same profiles evaluate only the partial blocks at their pieces' ends.
-/// Thread-safe for distinct FaultModels.
-std::vector<RhoViolation> CheckRhoProfiles(scenes::FaultModel& faults, int m, double control_period,
-                                           std::int64_t ticks, const Eigen::VectorXd& q0,
-                                           const Eigen::VectorXd& dq0);
+/// Thread-safe for distinct FaultModels. Its cost grows with the ticks (a 10^9-step run's check
+/// takes tens of seconds uncached), so `cancelled` is polled every 8192 ticks sampled: true
+/// ends the check with CANCELLED (what the memo holds stays whole).
+absl::StatusOr<std::vector<RhoViolation>> CheckRhoProfiles(
+    scenes::FaultModel& faults, int m, double control_period, std::int64_t ticks,
+    const Eigen::VectorXd& q0, const Eigen::VectorXd& dq0,
+    const std::function<bool()>& cancelled = {});
 
 /// Empties CheckRhoProfiles' memo (benchmarks of the uncached cost; tests).
 void ClearRhoCheckMemo();

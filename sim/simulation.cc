@@ -295,19 +295,21 @@ absl::Status Simulation::Impl::BuildController(const FieldPath& path) {
   return absl::OkStatus();
 }
 
-absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(const scenes::Scenario& scenario,
-                                                           const FieldPath& controller_path) {
-  return Build(scenario, controller_path, nullptr);
+absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
+    const scenes::Scenario& scenario, const FieldPath& controller_path,
+    const std::function<bool()>& cancelled) {
+  return Build(scenario, controller_path, nullptr, cancelled);
 }
 
 absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
-    const scenes::Scenario& scenario, std::unique_ptr<controllers::Controller> controller) {
-  return Build(scenario, FieldPath().Field("controller"), std::move(controller));
+    const scenes::Scenario& scenario, std::unique_ptr<controllers::Controller> controller,
+    const std::function<bool()>& cancelled) {
+  return Build(scenario, FieldPath().Field("controller"), std::move(controller), cancelled);
 }
 
 absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
     const scenes::Scenario& scenario, const FieldPath& controller_path,
-    std::unique_ptr<controllers::Controller> controller) {
+    std::unique_ptr<controllers::Controller> controller, const std::function<bool()>& cancelled) {
   const bool supplied = controller != nullptr;
   auto impl = std::make_unique<Impl>();
   impl->scenario = scenario;
@@ -391,10 +393,12 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   }
   // The check before the run: ρ_i(t) at the control ticks against the PLOE model 0 < ρ ≤ 1.
   DivergenceSetting setting;
-  setting.rho_violations =
+  auto violations =
       CheckRhoProfiles(*impl->faults, impl->m, impl->control_period,
                        (impl->steps + impl->control_every - 1) / impl->control_every,
-                       scenario.scene.q0, scenario.scene.dq0);
+                       scenario.scene.q0, scenario.scene.dq0, cancelled);
+  if (!violations.ok()) return violations.status();
+  setting.rho_violations = *std::move(violations);
   for (const RhoViolation& v : setting.rho_violations) impl->warnings.push_back(RhoWarning(v));
   setting.dt = o.dt;
   setting.control_period = impl->control_period;
@@ -508,7 +512,7 @@ void ConfirmAtHalfStep(const scenes::Scenario& scenario, const std::function<boo
   scenes::Scenario half = scenario;
   half.options.dt = scenario.options.dt / 2;
   half.options.confirm_divergence = false;
-  auto sim = Simulation::Create(half);
+  auto sim = Simulation::Create(half, FieldPath().Field("controller"), cancelled);
   if (!sim.ok()) {
     absl::StrAppend(&result->detail, " [re-run at dt/2 not possible: ", sim.status().message(),
                     "]");

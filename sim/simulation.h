@@ -138,14 +138,17 @@ class Simulation {
   /// Validates the whole scenario; errors name the field and the bound
   /// ("options.control_period: must be a multiple of dt = 0.0001, got 0.00015"). The
   /// controller's fields are named under `controller_path` (a compared run's is
-  /// "runs[i].controller").
+  /// "runs[i].controller"). The pre-run check of the fault profiles (CheckRhoProfiles) grows
+  /// with the run's length; it polls `cancelled` and ends with CANCELLED when it says so.
   static absl::StatusOr<std::unique_ptr<Simulation>> Create(
       const scenes::Scenario& scenario,
-      const base::FieldPath& controller_path = base::FieldPath().Field("controller"));
+      const base::FieldPath& controller_path = base::FieldPath().Field("controller"),
+      const std::function<bool()>& cancelled = {});
   /// The same loop around an externally supplied law (dim dof(); e.g. one that runs in a
   /// client): `controller` replaces the scenario's controller, which is then not built.
   static absl::StatusOr<std::unique_ptr<Simulation>> Create(
-      const scenes::Scenario& scenario, std::unique_ptr<controllers::Controller> controller);
+      const scenes::Scenario& scenario, std::unique_ptr<controllers::Controller> controller,
+      const std::function<bool()>& cancelled = {});
   ~Simulation();
 
   int dof() const;
@@ -174,7 +177,7 @@ class Simulation {
   /// Both Create()s: `supplied` (may be null) replaces the scenario's controller.
   static absl::StatusOr<std::unique_ptr<Simulation>> Build(
       const scenes::Scenario& scenario, const base::FieldPath& controller_path,
-      std::unique_ptr<controllers::Controller> supplied);
+      std::unique_ptr<controllers::Controller> supplied, const std::function<bool()>& cancelled);
   std::unique_ptr<Impl> impl_;
 };
 

@@ -99,7 +99,13 @@ StabilityOutcome RunStabilityStudy(const scenes::Scenario& scenario, const Stabi
       if (done.value == p.value) return done;  // the grid gave a value already run
     }
     ++runs;
-    auto sim = Simulation::Create(s);
+    auto sim = Simulation::Create(s, base::FieldPath().Field("controller"), cancelled);
+    if (absl::IsCancelled(sim.status())) {  // during the pre-run check
+      p.reason = EndReason::kCancelled;
+      stopped = true;
+      out.points.push_back(p);
+      return p;
+    }
     if (!sim.ok()) {
       p.reason = EndReason::kDiverged;
       p.detail = std::string(sim.status().message());

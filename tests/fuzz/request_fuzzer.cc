@@ -41,10 +41,15 @@ const armbench::server::RequestLimits& DefaultLimits() {
 }
 
 // Builds the run and steps it a little: `cancelled` is polled every 8 physics steps, and asks
-// to stop at its fourth poll.
+// to stop at its fourth poll. The pre-run check of ρ, which grows with the run's length (up to
+// the server's 10^9 steps, tens of seconds), is cancelled at its 17th poll (~130k ticks), as the
+// server's is when its client goes away.
 void BuildAndStep(const armbench::scenes::Scenario& scenario) {
   if (!armbench::server::CheckRunCost(scenario, DefaultOptions()).ok()) return;
-  auto simulation = armbench::sim::Simulation::Create(scenario);
+  int check_polls = 0;
+  auto simulation = armbench::sim::Simulation::Create(
+      scenario, armbench::base::FieldPath().Field("controller"),
+      [&check_polls] { return ++check_polls > 16; });
   if (!simulation.ok()) return;
   int polls = 0;
   armbench::sim::Trajectory samples(**simulation);

@@ -754,6 +754,34 @@ TEST_F(ServiceTest, CancelledCallFreesItsWorkerForTheNextCall) {
   EXPECT_TRUE(admitted.status.ok()) << admitted.status.error_message();
 }
 
+// A run of 3.6e8 steps spends ~11 s in its pre-run check of ρ (the paper's faults vary with t)
+// before its header. A client that gives up during it frees the worker at once: the check polls
+// the call's cancellation. Without the poll the slot stays held for the whole check.
+TEST_F(ServiceTest, AClientThatLeavesDuringAVeryLongRunsPreRunCheckFreesItsWorker) {
+  ServerOptions o = TestOptions();
+  o.workers = 1;
+  o.max_queue = 0;
+  o.max_duration = 3600.0;
+  o.max_steps = 1'000'000'000;
+  StartWith(o);
+  v1::SimulateRequest very_long = ShortArm3(3600.0);
+  very_long.set_summary_only(true);
+  grpc::ClientContext leaving;
+  leaving.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(300));
+  auto reader = stub_->Simulate(&leaving, very_long);
+  v1::SimulateResponse response;
+  EXPECT_FALSE(reader->Read(&response)) << "no header before the check is over";
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+
+  const auto left_at = std::chrono::steady_clock::now();
+  testing::SimulateResult admitted;
+  do {
+    admitted = testing::Simulate(*stub_, ShortArm3(0.05), Within(std::chrono::seconds(5)).get());
+  } while (admitted.status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
+           std::chrono::steady_clock::now() - left_at < std::chrono::seconds(5));
+  EXPECT_TRUE(admitted.status.ok()) << admitted.status.error_message();
+}
+
 // Once a call's status has reached its client, its runs no longer count against admission:
 // the handler returns only after its worker is free.
 TEST_F(ServiceTest, AFinishedCallNeverStillHoldsItsWorker) {

@@ -174,7 +174,7 @@ TEST(Controllability, ThePreRunCheckFindsRhoOutsideThePloeModel) {
   auto faults = scenes::FaultModel::Create(spec, 3);
   ASSERT_TRUE(faults.ok());
   const std::vector<RhoViolation> found =
-      CheckRhoProfiles(**faults, 3, 0.01, 400, Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3));
+      *CheckRhoProfiles(**faults, 3, 0.01, 400, Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3));
   ASSERT_EQ(found.size(), 2u);
   EXPECT_EQ(found[0].actuator, 1);
   EXPECT_TRUE(found[0].non_positive);
@@ -236,7 +236,7 @@ TEST(Controllability, ThePreRunCheckFindsWhatEveryTickFinds) {
       auto b = scenes::FaultModel::Create(spec, 3);
       ASSERT_TRUE(a.ok() && b.ok());
       const std::vector<RhoViolation> expected = RhoViolationsTickByTick(**a, 3, h, ticks, q0, dq0);
-      const std::vector<RhoViolation> found = CheckRhoProfiles(**b, 3, h, ticks, q0, dq0);
+      const std::vector<RhoViolation> found = *CheckRhoProfiles(**b, 3, h, ticks, q0, dq0);
       ASSERT_EQ(found.size(), expected.size()) << "h " << h << " ticks " << ticks;
       for (std::size_t j = 0; j < found.size(); ++j) {
         SCOPED_TRACE(::testing::Message() << "h " << h << " ticks " << ticks << " #" << j);
@@ -274,7 +274,7 @@ TEST(Controllability, ThePreRunCheckWithItsMemoFindsWhatEveryTickFinds) {
       auto b = scenes::FaultModel::Create(spec, 2);
       ASSERT_TRUE(a.ok() && b.ok());
       const std::vector<RhoViolation> expected = RhoViolationsTickByTick(**a, 2, h, ticks, q0, dq0);
-      const std::vector<RhoViolation> found = CheckRhoProfiles(**b, 2, h, ticks, q0, dq0);
+      const std::vector<RhoViolation> found = *CheckRhoProfiles(**b, 2, h, ticks, q0, dq0);
       ASSERT_FALSE(expected.empty());
       ASSERT_EQ(found.size(), expected.size()) << "q1 " << q1 << " jump " << jump;
       for (std::size_t j = 0; j < found.size(); ++j) {
@@ -301,7 +301,7 @@ TEST(Controllability, ThePreRunCheckOfConstantPiecesDoesNotGrowWithTheRun) {
   constexpr std::int64_t kTicks = 1'000'000'000'000'000;
   const double h = 1e-6;
   const std::vector<RhoViolation> found =
-      CheckRhoProfiles(**faults, 2, h, kTicks, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(2));
+      *CheckRhoProfiles(**faults, 2, h, kTicks, Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(2));
   ASSERT_EQ(found.size(), 2u);
   EXPECT_EQ(found[0].actuator, 0);
   EXPECT_TRUE(found[0].non_positive);
@@ -312,6 +312,40 @@ TEST(Controllability, ThePreRunCheckOfConstantPiecesDoesNotGrowWithTheRun) {
   EXPECT_FALSE(found[1].non_positive);
   EXPECT_EQ(found[1].first_time, 0.0);
   EXPECT_EQ(found[1].worst, 1.2);
+}
+
+// The check of a long run is cancellable: asked to stop at its third poll, it ends with
+// CANCELLED after sampling two calls' worth of ticks, and what it had sampled of the profile is
+// not kept half-done (the memo's later check gives the full answer).
+TEST(RhoCheck, ACancelledCheckStopsAtItsNextPollAndLeavesTheMemoWhole) {
+  ClearRhoCheckMemo();
+  scenes::FaultScenarioSpec spec;
+  spec.actuators.resize(1);
+  spec.actuators[0].segments = {{0, scenes::kForever, "1+0.5*sin(t)", "0"}};
+  auto faults = scenes::FaultModel::Create(spec, 1);
+  ASSERT_TRUE(faults.ok());
+  // Within the memo's reach (67 M ticks), ~2 s of checking uncached.
+  constexpr std::int64_t kTicks = 50'000'000;
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(1);
+  int polls = 0;
+  const auto cancelled = [&polls] { return ++polls > 2; };
+  const auto stopped = CheckRhoProfiles(**faults, 1, 1e-5, kTicks, zero, zero, cancelled);
+  EXPECT_EQ(stopped.status().code(), absl::StatusCode::kCancelled);
+  EXPECT_NE(stopped.status().message().find("cancelled while checking faults.actuators[0]'s rho"),
+            std::string_view::npos)
+      << stopped.status();
+  EXPECT_EQ(polls, 3);
+  // The same profile and h over a short horizon, after the cancelled check: as from an empty
+  // memo.
+  const auto after = CheckRhoProfiles(**faults, 1, 1e-5, 5000, zero, zero);
+  ClearRhoCheckMemo();
+  const auto fresh = CheckRhoProfiles(**faults, 1, 1e-5, 5000, zero, zero);
+  ASSERT_TRUE(after.ok() && fresh.ok());
+  ASSERT_EQ(after->size(), 1u);
+  ASSERT_EQ(fresh->size(), 1u);
+  EXPECT_EQ((*after)[0].first_time, (*fresh)[0].first_time);
+  EXPECT_EQ((*after)[0].last_time, (*fresh)[0].last_time);
+  EXPECT_EQ((*after)[0].worst, (*fresh)[0].worst);
 }
 
 // The measurement only observes: the trajectory is the same bits with it on and off.
