@@ -10,11 +10,9 @@
 #include "google/protobuf/unknown_field_set.h"
 
 namespace armbench::server {
-namespace {
 
 namespace pb = google::protobuf;
 
-// The first byte offset at which `text` stops being valid UTF-8, or nullopt.
 std::optional<std::size_t> FirstInvalidUtf8(std::string_view text) {
   if (pb::internal::IsStructurallyValidUTF8(text.data(), static_cast<int>(text.size()))) {
     return std::nullopt;
@@ -31,6 +29,8 @@ std::optional<std::size_t> FirstInvalidUtf8(std::string_view text) {
   }
   return lo;
 }
+
+namespace {
 
 // Walks the wire data as unknown fields alongside the message's descriptor, so that the string
 // the typed parser refused is found and named by its path.

@@ -2,6 +2,8 @@
 // Requests parsed from their bytes with errors that name the field: proto3 refuses a string
 // that is not UTF-8, and gRPC's generated handlers turn that into INTERNAL with no message.
 
+#include <cstddef>
+#include <optional>
 #include <string_view>
 
 #include "absl/status/status.h"
@@ -9,6 +11,9 @@
 #include "grpcpp/support/byte_buffer.h"
 
 namespace armbench::server {
+
+/// The first byte offset at which `text` stops being valid UTF-8, or nullopt when it is valid.
+std::optional<std::size_t> FirstInvalidUtf8(std::string_view text);
 
 /// Parses `bytes` into `out`. INVALID_ARGUMENT naming the first string field that is not valid
 /// UTF-8 ("faults.actuators[0].segments[2].rho: must be valid UTF-8, byte 3 is not"), or

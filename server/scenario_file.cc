@@ -12,12 +12,15 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
+#include <string_view>
 #include <vector>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "server/request_parsing.h"
 
 namespace armbench::server {
 namespace {
@@ -138,6 +141,14 @@ class Converter {
         absl::StrCat(Locate(where_, node), ": ", path.empty() ? "" : path + ": ", message));
   }
 
+  // A proto string holds UTF-8 (what a file or a --set flag gives is bytes).
+  absl::Status Utf8(const YAML::Node& node, const std::string& path, std::string_view text) const {
+    const std::optional<std::size_t> at = FirstInvalidUtf8(text);
+    if (!at) return absl::OkStatus();
+    return Error(node, path, absl::StrCat("must be valid UTF-8, byte ", *at, " of ", text.size(),
+                                          " is not"));
+  }
+
   absl::Status Field(const YAML::Node& node, const pb::FieldDescriptor& field,
                      const std::string& path, pb::Value* out) const {
     if (field.is_map()) {
@@ -149,6 +160,7 @@ class Converter {
           return Error(entry.first, path, "expected a text key, got " + YamlKind(entry.first));
         }
         const std::string key = entry.first.Scalar();
+        if (auto bad = Utf8(entry.first, path, key); !bad.ok()) return bad;
         pb::Value value;
         if (auto s = Single(entry.second, value_field, absl::StrCat(path, ".", key), &value);
             !s.ok()) {
@@ -187,6 +199,7 @@ class Converter {
     const std::string& text = node.Scalar();
     switch (field.cpp_type()) {
       case FD::CPPTYPE_STRING:
+        if (auto bad = Utf8(node, path, text); !bad.ok()) return bad;
         out->set_string_value(text);
         return absl::OkStatus();
       case FD::CPPTYPE_BOOL: {
@@ -317,6 +330,19 @@ std::string YamlKind(const YAML::Node& node) {
 }
 
 absl::StatusOr<YAML::Node> ParseYaml(const std::string& text, const std::string& where) {
+  // UTF-8 text only: yaml-cpp reads a stream that starts with a NUL pattern (x 00, 00 x) as
+  // UTF-16 or UTF-32 and would turn bytes into other characters than the ones written.
+  const std::size_t nul = text.find('\0');
+  const std::optional<std::size_t> invalid = FirstInvalidUtf8(text);
+  if (nul != std::string::npos || invalid) {
+    const std::size_t at = std::min(nul, invalid.value_or(std::string::npos));
+    const std::size_t line_start = at == 0 ? 0 : text.rfind('\n', at - 1) + 1;  // npos + 1 = 0
+    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at),
+                                     '\n');
+    return absl::InvalidArgumentError(absl::StrCat(
+        where, ":", line, ":", at - line_start + 1, ": expected UTF-8 text, byte ", at, " is ",
+        at == nul ? "a NUL" : "not valid UTF-8"));
+  }
   try {
     YAML::Node tree = YAML::Load(text);
     if (auto status = CheckDuplicateKeys(tree, where); !status.ok()) return status;

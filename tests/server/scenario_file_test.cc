@@ -82,6 +82,31 @@ TEST(ScenarioFile, AKeyThatIsNotTextIsRefusedAtItsPosition) {
                               "mapping");
 }
 
+// A file (or a --set flag's value) is bytes; a proto string holds UTF-8. A fuzzer input put
+// "\x01\x00…" into a --set value: yaml-cpp read it as UTF-16 and the rho expression came out as
+// other characters than the bytes given. Text that is not UTF-8 is refused at its position.
+TEST(ScenarioFile, TextThatIsNotUtf8IsRefusedAtItsPosition) {
+  absl::Status status;
+  ParseRequest("faults:\n  actuators:\n    - segments:\n        - {rho: \"1-\xe6\xe6t\"}\n",
+               &status);
+  EXPECT_EQ(status.message(),
+            "test.yaml:4:20: expected UTF-8 text, byte 56 is not valid UTF-8");
+  ParseRequest(std::string("preset: paper-arm3\n\x01\x00x: 1\n", 25), &status);
+  EXPECT_EQ(status.message(), "test.yaml:2:2: expected UTF-8 text, byte 20 is a NUL");
+  ParseRequest(std::string("\x01\x00", 2), &status);
+  EXPECT_EQ(status.message(), "test.yaml:1:2: expected UTF-8 text, byte 1 is a NUL");
+  // Valid UTF-8 beyond ASCII reads as written.
+  const v1::SimulateRequest ok = ParseRequest("preset: \"paper-\xce\xb1\"\n", &status);
+  EXPECT_TRUE(status.ok()) << status;
+  EXPECT_EQ(ok.preset(), "paper-\xce\xb1");
+  // A tree built by code is checked field by field.
+  YAML::Node tree;
+  tree["preset"] = std::string("paper-\xff");
+  v1::SimulateRequest request;
+  EXPECT_EQ(YamlToMessage(tree, &request, "built").message(),
+            "built: preset: must be valid UTF-8, byte 6 of 7 is not");
+}
+
 TEST(ScenarioFile, ADuplicateKeyIsRefusedAtItsSecondPosition) {
   absl::Status status;
   ParseRequest("preset: paper-arm3\npreset: paper-mimo2\n", &status);
