@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <string>
 
 #include <Eigen/Core>
 
@@ -24,8 +25,9 @@ scenes::Scenario Arm3(bool constant_faults) {
     // The paper's jump at 5 s, with constant effectiveness: ρ = 1, then 0.8 / 0.2 / 0.2.
     for (std::size_t i = 0; i < s.faults.actuators.size(); ++i) {
       auto& segments = s.faults.actuators[i].segments;
-      segments[0].rho = "1";
-      segments[1].rho = i == 0 ? "0.8" : "0.2";
+      // Assigned as std::string: GCC 12's -Wrestrict misfires on operator=(const char*) here.
+      segments[0].rho = std::string("1");
+      segments[1].rho = std::string(i == 0 ? "0.8" : "0.2");
     }
   }
   return s;
