@@ -77,6 +77,29 @@ std::optional<double> Coordinate(const v1::SweepResponse& r, const std::string& 
   return std::nullopt;
 }
 
+std::string AxisName(const v1::StudyAxis& axis) {
+  return axis.name().empty() ? axis.paths(0) : axis.name();
+}
+
+// The study's numeric grid axes that take more than one value in `results`: its dimensions. An
+// axis with one value is a constant of the study (a figure against it would stack every run at
+// one x), and one with a value that is not a number has no axis to draw on.
+std::vector<const v1::StudyAxis*> Dimensions(const v1::StudySpec& spec,
+                                             const std::vector<v1::SweepResponse>& results) {
+  std::vector<const v1::StudyAxis*> out;
+  for (const v1::StudyAxis& axis : spec.axes()) {
+    std::set<double> values;
+    bool numeric = !results.empty();
+    for (const v1::SweepResponse& r : results) {
+      const auto x = Coordinate(r, AxisName(axis));
+      numeric = numeric && x.has_value();
+      if (x) values.insert(*x);
+    }
+    if (numeric && values.size() > 1) out.push_back(&axis);
+  }
+  return out;
+}
+
 std::vector<std::string> Labels(const v1::StudySpec& spec) {
   std::vector<std::string> labels;
   for (const v1::StudyVariant& v : StudyVariants(spec)) labels.push_back(v.label());
@@ -330,15 +353,14 @@ absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
     return r.summary().reason() == v1::END_REASON_COMPLETED;
   };
 
-  // A metric against each numeric grid axis, per variant; failed runs as × at the lowest value.
-  // Lines join the points only when the axis is the study's one dimension.
-  const bool one_line = spec.axes_size() == 1 &&
-                        (!spec.has_monte_carlo() || spec.monte_carlo().samples() == 1);
-  for (const v1::StudyAxis& axis : spec.axes()) {
-    const std::string name = axis.name().empty() ? axis.paths(0) : axis.name();
-    bool numeric = true;
-    for (const v1::SweepResponse& r : results) numeric = numeric && Coordinate(r, name).has_value();
-    if (!numeric || results.empty()) continue;
+  // A metric against each dimension, per variant; failed runs as × at the lowest value. Lines
+  // join the points only when the axis is the study's one dimension.
+  const std::vector<const v1::StudyAxis*> dimensions = Dimensions(spec, results);
+  const bool sampled = spec.has_monte_carlo() && spec.monte_carlo().samples() > 1;
+  const bool one_line = dimensions.size() == 1 && !sampled;
+  for (const v1::StudyAxis* dimension : dimensions) {
+    const v1::StudyAxis& axis = *dimension;
+    const std::string name = AxisName(axis);
     for (const std::string& m : metrics) {
       const std::string stem = absl::StrCat(Stem(m), "_vs_", Stem(name));
       std::string data;
@@ -385,42 +407,45 @@ absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
   }
   g += "unset logscale x\n";
 
-  // A heatmap per variant and metric for a 2-D numeric product grid without sampling.
-  const bool grid2 = spec.axes_size() == 2 && spec.combine() != v1::STUDY_COMBINE_ZIP &&
-                     (!spec.has_monte_carlo() || spec.monte_carlo().samples() == 1);
-  if (grid2) {
-    const std::string xn = spec.axes(0).name().empty() ? spec.axes(0).paths(0) : spec.axes(0).name();
-    const std::string yn = spec.axes(1).name().empty() ? spec.axes(1).paths(0) : spec.axes(1).name();
+  // A map per variant and metric for a 2-D product grid without sampling: each run a square at
+  // its (x, y) coloured by its value, each failed run a ×, so that every value is seen (pm3d's
+  // cells would colour (n−1)·(m−1) cells by one corner each and hide the rest).
+  if (dimensions.size() == 2 && spec.combine() != v1::STUDY_COMBINE_ZIP && !sampled) {
+    const v1::StudyAxis& x_axis = *dimensions[0];
+    const v1::StudyAxis& y_axis = *dimensions[1];
+    const std::string xn = AxisName(x_axis), yn = AxisName(y_axis);
     for (const std::string& label : labels) {
       for (const std::string& m : metrics) {
-        std::string data;
-        std::optional<double> previous_x;
-        bool numeric = true, any = false;
+        std::string ok, failed;
         for (const v1::SweepResponse& r : results) {
           if (r.variant() != label) continue;
-          const auto x = Coordinate(r, xn), y = Coordinate(r, yn);
-          if (!x || !y) {
-            numeric = false;
-            break;
+          const double x = *Coordinate(r, xn), y = *Coordinate(r, yn);
+          if (const auto v = Metric(r, m); v && completed(r)) {
+            absl::StrAppend(&ok, FormatNumber(x), " ", FormatNumber(y), " ", FormatNumber(*v),
+                            "\n");
+          } else {
+            absl::StrAppend(&failed, FormatNumber(x), " ", FormatNumber(y), "\n");
           }
-          if (previous_x && *previous_x != *x) data += "\n";  // a new row of the grid
-          previous_x = x;
-          const auto v = Metric(r, m);
-          any = any || (v && completed(r));
-          absl::StrAppend(&data, FormatNumber(*x), " ", FormatNumber(*y), " ",
-                          v && completed(r) ? FormatNumber(*v) : "nan", "\n");
         }
-        if (!numeric || !any) continue;
+        if (ok.empty()) continue;
         const std::string stem = absl::StrCat("heatmap_", Stem(m), "_", Stem(label));
-        if (auto s = WriteText((plots / (stem + ".dat")).string(), data); !s.ok()) return s;
+        if (auto s = WriteText((plots / (stem + ".dat")).string(),
+                               absl::StrCat(ok, "\n\n", failed.empty() ? "nan nan\n" : failed));
+            !s.ok()) {
+          return s;
+        }
         figure(stem);
-        absl::StrAppend(&g, "set xlabel ", Quoted(xn), "\nset ylabel ", Quoted(yn),
-                        "\nset cblabel ", Quoted(AxisLabel(results, m)), "\nset title ",
-                        Quoted(absl::StrCat(spec.name(), ", ", label, ": ", m,
-                                            " (blank: the run failed)")),
-                        "\nset view map\nset pm3d map corners2color c1\n"
-                        "splot 'plots/", stem, ".dat' using 1:2:3 with pm3d notitle\n"
-                        "unset view\nunset pm3d\n");
+        absl::StrAppend(
+            &g, x_axis.has_logspace() ? "set logscale x\n" : "unset logscale x\n",
+            y_axis.has_logspace() ? "set logscale y\n" : "unset logscale y\n", "set xlabel ",
+            Quoted(xn), "\nset ylabel ", Quoted(yn), "\nset cblabel ",
+            Quoted(AxisLabel(results, m)), "\nset title ",
+            Quoted(absl::StrCat(spec.name(), ", ", label, ": ", m, " (×: the run failed)")),
+            "\nset offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n"
+            "plot 'plots/", stem, ".dat' index 0 using 1:2:3 with points pt 5 ps 3 lc palette "
+            "notitle, \\\n     'plots/", stem,
+            ".dat' index 1 using 1:2 with points pt 2 ps 2 lw 2 lc rgb 'black' notitle\n"
+            "set offsets 0, 0, 0, 0\nunset logscale x\nunset logscale y\n");
       }
     }
   }

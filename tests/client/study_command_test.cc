@@ -134,7 +134,10 @@ TEST_F(StudyCommandTest, TheArmRhoStudyRunsShortened) {
             2);
   if (fs::exists("/usr/bin/gnuplot")) {
     EXPECT_TRUE(fs::exists(out / "rms_e_vs_rho_after.png")) << err_;
-    EXPECT_TRUE(fs::exists(out / "heatmap_rms_e_proposed.png")) << err_;  // 2-D grid
+    // t_fault takes one value here: a constant, not a dimension (no figure against it, and the
+    // study is 1-D: no map).
+    EXPECT_FALSE(fs::exists(out / "rms_e_vs_t_fault.png")) << err_;
+    EXPECT_FALSE(fs::exists(out / "heatmap_rms_e_proposed.png")) << err_;
   }
 }
 

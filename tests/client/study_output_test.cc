@@ -1,5 +1,6 @@
 #include "client/study_output.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
@@ -185,6 +186,48 @@ TEST_F(StudyOutputTest, FiguresPlotEachMetricAgainstTheAxisAndMarkFailures) {
   EXPECT_EQ(fs::path((*both)[1]).filename(), "rms_e_vs_k.svg");
   for (const std::string& f : *both) EXPECT_TRUE(fs::exists(f)) << f;
   EXPECT_NE(ReadText(dir_ / "plot.gp").find("set terminal svg"), std::string::npos);
+}
+
+// A 2-D grid (k × c, 2 × 2) with one failed run: the map draws every run where it lies, its
+// value as a coloured square (the three completed ones) or a × (the failed one). A third axis
+// with one value is a constant of the study: no figure against it, and the grid stays 2-D.
+TEST_F(StudyOutputTest, TheMapOfATwoDimensionalGridShowsEveryRunAndAConstantAxisIsNoDimension) {
+  if (FindGnuplot().empty()) GTEST_SKIP() << "no gnuplot";
+  v1::StudySpec spec;
+  spec.set_name("s");
+  for (const char* name : {"k", "c", "fixed"}) {
+    v1::StudyAxis* axis = spec.add_axes();
+    axis->set_name(name);
+    axis->add_paths(absl::StrCat("x.", name));
+  }
+  spec.add_variants()->set_label("a");
+  std::vector<v1::SweepResponse> results;
+  for (int i = 0; i < 4; ++i) {
+    v1::SweepResponse r = Result(i, "a", i == 3 ? v1::END_REASON_DIVERGED : v1::END_REASON_COMPLETED,
+                                 {{"rms_e", 0.25 * (i + 1)}});
+    for (const auto& [name, value] :
+         {std::pair<std::string, int>{"k", 1 + i / 2}, {"c", 10 + i % 2}, {"fixed", 7}}) {
+      v1::StudyCoordinate* c = r.add_coordinates();
+      c->set_name(name);
+      c->set_value(absl::StrCat(value));
+    }
+    results.push_back(r);
+  }
+  auto files = WriteStudyFigures(dir_.string(), spec, results, {"rms_e"});
+  ASSERT_TRUE(files.ok()) << files.status();
+  std::vector<std::string> names;
+  for (const std::string& f : *files) names.push_back(fs::path(f).filename().string());
+  EXPECT_THAT(names, ::testing::UnorderedElementsAre("rms_e_vs_k.png", "rms_e_vs_c.png",
+                                                     "heatmap_rms_e_a.png"));
+  EXPECT_EQ(ReadText(dir_ / "plots" / "heatmap_rms_e_a.dat"),
+            "1 10 0.25\n1 11 0.5\n2 10 0.75\n\n\n2 11\n");
+  const std::string g = ReadText(dir_ / "plot.gp");
+  EXPECT_NE(g.find("index 0 using 1:2:3 with points pt 5 ps 3 lc palette"), std::string::npos)
+      << g;
+  EXPECT_EQ(g.find("pm3d"), std::string::npos) << g;
+  // Two dimensions: the points against one axis are not joined (they come from several values of
+  // the other).
+  EXPECT_EQ(g.find("linespoints"), std::string::npos) << g;
 }
 
 }  // namespace
