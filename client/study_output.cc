@@ -77,6 +77,14 @@ std::optional<double> Coordinate(const v1::SweepResponse& r, const std::string& 
   return std::nullopt;
 }
 
+// A run's value of the coordinate `name` as written ("" when it has none).
+std::string CoordinateText(const v1::SweepResponse& r, const std::string& name) {
+  for (const v1::StudyCoordinate& c : r.coordinates()) {
+    if (c.name() == name) return c.value();
+  }
+  return "";
+}
+
 std::string AxisName(const v1::StudyAxis& axis) {
   return axis.name().empty() ? axis.paths(0) : axis.name();
 }
@@ -450,47 +458,82 @@ absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
     }
   }
 
-  // ECDFs of each metric per variant for Monte Carlo studies.
-  if (spec.has_monte_carlo() && spec.monte_carlo().samples() > 1) {
+  // ECDFs of each metric for Monte Carlo studies: one curve per variant and grid point (the
+  // values of the grid axes that vary, "polarity=negative"), so that a distribution is never a
+  // mixture of conditions the study tells apart.
+  if (sampled) {
+    std::vector<std::string> varying;
+    for (const v1::StudyAxis& axis : spec.axes()) {
+      std::set<std::string> values;
+      for (const v1::SweepResponse& r : results) values.insert(CoordinateText(r, AxisName(axis)));
+      if (values.size() > 1) varying.push_back(AxisName(axis));
+    }
+    const auto grid_point = [&varying](const v1::SweepResponse& r) {
+      std::vector<std::string> parts;
+      for (const std::string& name : varying) {
+        parts.push_back(absl::StrCat(name, "=", CoordinateText(r, name)));
+      }
+      return absl::StrJoin(parts, ", ");
+    };
+    std::vector<std::string> grid_points;  // in the order the results first show them
+    for (const v1::SweepResponse& r : results) {
+      const std::string point = grid_point(r);
+      if (std::find(grid_points.begin(), grid_points.end(), point) == grid_points.end()) {
+        grid_points.push_back(point);
+      }
+    }
     for (const std::string& m : metrics) {
       const std::string stem = absl::StrCat("ecdf_", Stem(m));
       std::string data;
       std::vector<std::string> plot;
-      int block = 0;
+      int block = 0, color = 0;  // the data file's blocks; the curves (with failed-only ones)
       for (const std::string& label : labels) {
-        std::vector<double> values;
-        int failed = 0, finished = 0;
-        for (const v1::SweepResponse& r : results) {
-          if (r.variant() != label) continue;
-          ++finished;
-          const auto v = Metric(r, m);
-          if (completed(r) && v) {
-            values.push_back(*v);
-          } else {
-            ++failed;
+        for (const std::string& point : grid_points) {
+          const std::string curve = point.empty() ? label : absl::StrCat(label, ", ", point);
+          std::vector<double> values;
+          int failed = 0, finished = 0;
+          for (const v1::SweepResponse& r : results) {
+            if (r.variant() != label || grid_point(r) != point) continue;
+            ++finished;
+            const auto v = Metric(r, m);
+            if (completed(r) && v) {
+              values.push_back(*v);
+            } else {
+              ++failed;
+            }
           }
+          if (finished == 0) continue;
+          ++color;
+          if (values.empty()) {  // every run failed: no curve, but the legend says so
+            plot.push_back(absl::StrFormat("NaN with steps lw 1.5 lc %d title %s", color,
+                                           Quoted(absl::StrFormat("%s (all %d failed)", curve,
+                                                                  finished))));
+            continue;
+          }
+          std::sort(values.begin(), values.end());
+          // The share of all finished runs at or below each value: failures keep it below 1.
+          for (std::size_t i = 0; i < values.size(); ++i) {
+            absl::StrAppend(&data, FormatNumber(values[i]), " ",
+                            FormatNumber(static_cast<double>(i + 1) / finished), "\n");
+          }
+          data += "\n\n";
+          plot.push_back(absl::StrFormat(
+              "'plots/%s.dat' index %d with steps lw 1.5 lc %d title %s", stem, block, color,
+              Quoted(failed ? absl::StrFormat("%s (%d of %d failed)", curve, failed, finished)
+                            : curve)));
+          ++block;
         }
-        if (values.empty()) continue;
-        std::sort(values.begin(), values.end());
-        // The share of all finished runs at or below each value: failures keep it below 1.
-        for (std::size_t i = 0; i < values.size(); ++i) {
-          absl::StrAppend(&data, FormatNumber(values[i]), " ",
-                          FormatNumber(static_cast<double>(i + 1) / finished), "\n");
-        }
-        data += "\n\n";
-        plot.push_back(absl::StrFormat(
-            "'plots/%s.dat' index %d with steps lw 1.5 lc %d title %s", stem, block, block + 1,
-            Quoted(failed ? absl::StrFormat("%s (%d of %d failed)", label, failed, finished)
-                          : label)));
-        ++block;
       }
       if (plot.empty()) continue;
       if (auto s = WriteText((plots / (stem + ".dat")).string(), data); !s.ok()) return s;
       figure(stem);
-      absl::StrAppend(&g, "set xlabel ", Quoted(AxisLabel(results, m)),
+      // The legend under the plot: a curve per variant and grid point makes long names.
+      absl::StrAppend(&g, "set key below left Left reverse\nset xlabel ",
+                      Quoted(AxisLabel(results, m)),
                       "\nset ylabel 'fraction of runs'\nset yrange [0:1.05]\nset title ",
                       Quoted(absl::StrCat(spec.name(), ": ECDF of ", m)), "\nplot ",
-                      absl::StrJoin(plot, ", \\\n     "), "\nset yrange [*:*]\n");
+                      absl::StrJoin(plot, ", \\\n     "),
+                      "\nset yrange [*:*]\nset key outside right\n");
     }
   }
   std::vector<std::string> files;

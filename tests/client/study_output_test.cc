@@ -230,5 +230,42 @@ TEST_F(StudyOutputTest, TheMapOfATwoDimensionalGridShowsEveryRunAndAConstantAxis
   EXPECT_EQ(g.find("linespoints"), std::string::npos) << g;
 }
 
+// A Monte Carlo study over a grid axis (polarity: positive, negative): an ECDF per variant and
+// grid point, never a mixture of both directions; a grid point whose runs all failed has no
+// curve but a legend entry that says so.
+TEST_F(StudyOutputTest, EcdfsAreDrawnPerGridPointAndAGroupThatAllFailedIsNamed) {
+  if (FindGnuplot().empty()) GTEST_SKIP() << "no gnuplot";
+  v1::StudySpec spec;
+  spec.set_name("s");
+  v1::StudyAxis* axis = spec.add_axes();
+  axis->set_name("polarity");
+  axis->add_paths("faults.polarity");
+  spec.mutable_monte_carlo()->set_samples(2);
+  spec.add_variants()->set_label("a");
+  std::vector<v1::SweepResponse> results;
+  for (int i = 0; i < 4; ++i) {
+    const bool negative = i >= 2;
+    v1::SweepResponse r =
+        Result(i, "a", negative ? v1::END_REASON_DIVERGED : v1::END_REASON_COMPLETED,
+               {{"rms_e", 0.25 * (i + 1)}});
+    v1::StudyCoordinate* c = r.add_coordinates();
+    c->set_name("polarity");
+    c->set_value(negative ? "negative" : "positive");
+    results.push_back(r);
+  }
+  auto files = WriteStudyFigures(dir_.string(), spec, results, {"rms_e"});
+  ASSERT_TRUE(files.ok()) << files.status();
+  ASSERT_EQ(files->size(), 1u);
+  EXPECT_EQ(fs::path((*files)[0]).filename(), "ecdf_rms_e.png");
+  EXPECT_EQ(ReadText(dir_ / "plots" / "ecdf_rms_e.dat"), "0.25 0.5\n0.5 1\n\n\n");
+  const std::string g = ReadText(dir_ / "plot.gp");
+  EXPECT_NE(g.find("index 0 with steps lw 1.5 lc 1 title 'a, polarity=positive'"),
+            std::string::npos)
+      << g;
+  EXPECT_NE(g.find("NaN with steps lw 1.5 lc 2 title 'a, polarity=negative (all 2 failed)'"),
+            std::string::npos)
+      << g;
+}
+
 }  // namespace
 }  // namespace armbench::client
