@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 
 #include "absl/strings/str_cat.h"
@@ -70,13 +71,6 @@ std::optional<double> ParseNumber(const std::string& text) {
   return v;
 }
 
-std::optional<double> Coordinate(const v1::SweepResponse& r, const std::string& name) {
-  for (const v1::StudyCoordinate& c : r.coordinates()) {
-    if (c.name() == name) return ParseNumber(c.value());
-  }
-  return std::nullopt;
-}
-
 // A run's value of the coordinate `name` as written ("" when it has none).
 std::string CoordinateText(const v1::SweepResponse& r, const std::string& name) {
   for (const v1::StudyCoordinate& c : r.coordinates()) {
@@ -85,8 +79,49 @@ std::string CoordinateText(const v1::SweepResponse& r, const std::string& name) 
   return "";
 }
 
+// The same as a number; nullopt when it has none or it is not one.
+std::optional<double> Coordinate(const v1::SweepResponse& r, const std::string& name) {
+  return ParseNumber(CoordinateText(r, name));
+}
+
 std::string AxisName(const v1::StudyAxis& axis) {
   return axis.name().empty() ? axis.paths(0) : axis.name();
+}
+
+// The names of the grid axes whose value varies among the results.
+std::vector<std::string> VaryingAxes(const v1::StudySpec& spec,
+                                     const std::vector<v1::SweepResponse>& results) {
+  std::vector<std::string> varying;
+  for (const v1::StudyAxis& axis : spec.axes()) {
+    std::set<std::string> values;
+    for (const v1::SweepResponse& r : results) values.insert(CoordinateText(r, AxisName(axis)));
+    if (values.size() > 1) varying.push_back(AxisName(axis));
+  }
+  return varying;
+}
+
+// A run's grid point: its values of the varying axes ("polarity=negative, k=2"; "" for none).
+std::string GridPoint(const v1::SweepResponse& r, const std::vector<std::string>& varying) {
+  std::vector<std::string> parts;
+  for (const std::string& name : varying) {
+    parts.push_back(absl::StrCat(name, "=", CoordinateText(r, name)));
+  }
+  return absl::StrJoin(parts, ", ");
+}
+
+// The grid points of the results, in the order they first show them.
+std::vector<std::string> GridPoints(const std::vector<v1::SweepResponse>& results,
+                                    const std::vector<std::string>& varying) {
+  std::vector<std::string> points;
+  for (const v1::SweepResponse& r : results) {
+    const std::string point = GridPoint(r, varying);
+    if (std::find(points.begin(), points.end(), point) == points.end()) points.push_back(point);
+  }
+  return points;
+}
+
+bool IsMonteCarlo(const v1::StudySpec& spec) {
+  return spec.has_monte_carlo() && spec.monte_carlo().samples() > 1;
 }
 
 // The study's numeric grid axes that take more than one value in `results`: its dimensions. An
@@ -258,13 +293,7 @@ absl::Status WriteStudyCsv(const std::string& path, const v1::StudySpec& spec,
   for (const v1::SweepResponse& r : results) {
     const v1::RunSummary& s = r.summary();
     std::vector<std::string> row = {absl::StrCat(r.point()), r.variant()};
-    for (const std::string& name : coordinates) {
-      std::string value;
-      for (const v1::StudyCoordinate& c : r.coordinates()) {
-        if (c.name() == name) value = c.value();
-      }
-      row.push_back(value);
-    }
+    for (const std::string& name : coordinates) row.push_back(CoordinateText(r, name));
     row.push_back(EndReasonName(s.reason()));
     row.push_back(Num(s.end_time()));
     row.push_back(s.has_fault_time() ? Num(s.fault_time()) : "");
@@ -281,6 +310,55 @@ absl::Status WriteStudyCsv(const std::string& path, const v1::StudySpec& spec,
   return WriteText(path, text);
 }
 
+// A variant's counts and metric statistics over its results (those `in` selects; all when
+// null). `runs` counts the planned runs: all of the variant's, or, with `in`, the finished ones
+// selected (a run not yet finished has no grid point to select it by).
+pb::Struct RunStats(const std::vector<std::string>& metrics, const std::string& label,
+                    const std::vector<v1::SweepRun>& runs,
+                    const std::vector<v1::SweepResponse>& results,
+                    const std::function<bool(const v1::SweepResponse&)>& in) {
+  int total = 0, completed = 0, diverged = 0, finished = 0;
+  if (!in) {
+    for (const v1::SweepRun& run : runs) total += run.variant() == label ? 1 : 0;
+  }
+  std::map<std::string, std::vector<double>> values;
+  for (const v1::SweepResponse& r : results) {
+    if (r.variant() != label || (in && !in(r))) continue;
+    ++finished;
+    if (r.summary().reason() == v1::END_REASON_DIVERGED) ++diverged;
+    if (r.summary().reason() != v1::END_REASON_COMPLETED) continue;
+    ++completed;
+    for (const std::string& m : metrics) {
+      if (const auto v = Metric(r, m)) values[m].push_back(*v);
+    }
+  }
+  if (in) total = finished;
+  pb::Struct v;
+  auto& vf = *v.mutable_fields();
+  vf["runs"] = Number(total);
+  vf["finished"] = Number(finished);
+  vf["completed"] = Number(completed);
+  vf["diverged"] = Number(diverged);
+  // Of the finished runs, the share that did not complete.
+  vf["failure_rate"] = Number(finished ? static_cast<double>(finished - completed) / finished : NAN);
+  pb::Struct* by_metric = vf["metrics"].mutable_struct_value();
+  for (const std::string& m : metrics) {
+    const Aggregate a = Aggregated(values[m]);
+    pb::Struct s;
+    auto& sf = *s.mutable_fields();
+    sf["n"] = Number(a.n);
+    sf["mean"] = Number(a.mean);
+    sf["std"] = Number(a.std);
+    sf["min"] = Number(a.min);
+    sf["p5"] = Number(a.p5);
+    sf["median"] = Number(a.median);
+    sf["p95"] = Number(a.p95);
+    sf["max"] = Number(a.max);
+    *(*by_metric->mutable_fields())[m].mutable_struct_value() = std::move(s);
+  }
+  return v;
+}
+
 absl::Status WriteStudySummary(const std::string& path, const v1::StudySpec& spec,
                                const std::vector<v1::SweepRun>& runs,
                                const std::vector<v1::SweepResponse>& results) {
@@ -293,42 +371,21 @@ absl::Status WriteStudySummary(const std::string& path, const v1::StudySpec& spe
   for (const std::string& n : CoordinateNames(spec)) names->add_values()->set_string_value(n);
   const std::vector<std::string> metrics = StudyMetricNames(results);
   pb::Struct* variants = f["variants"].mutable_struct_value();
+  // A Monte Carlo study over a grid: each variant's figures also per grid point, so that a rate
+  // or a mean is not only a mixture of conditions the grid tells apart.
+  const std::vector<std::string> varying =
+      IsMonteCarlo(spec) ? VaryingAxes(spec, results) : std::vector<std::string>{};
   for (const std::string& label : Labels(spec)) {
-    int total = 0, completed = 0, diverged = 0, finished = 0;
-    for (const v1::SweepRun& run : runs) total += run.variant() == label ? 1 : 0;
-    std::map<std::string, std::vector<double>> values;
-    for (const v1::SweepResponse& r : results) {
-      if (r.variant() != label) continue;
-      ++finished;
-      if (r.summary().reason() == v1::END_REASON_DIVERGED) ++diverged;
-      if (r.summary().reason() != v1::END_REASON_COMPLETED) continue;
-      ++completed;
-      for (const std::string& m : metrics) {
-        if (const auto v = Metric(r, m)) values[m].push_back(*v);
+    pb::Struct v = RunStats(metrics, label, runs, results, nullptr);
+    if (!varying.empty()) {
+      pb::Struct* by_point = (*v.mutable_fields())["by_grid_point"].mutable_struct_value();
+      for (const std::string& point : GridPoints(results, varying)) {
+        const auto in_point = [&](const v1::SweepResponse& r) {
+          return GridPoint(r, varying) == point;
+        };
+        *(*by_point->mutable_fields())[point].mutable_struct_value() =
+            RunStats(metrics, label, runs, results, in_point);
       }
-    }
-    pb::Struct v;
-    auto& vf = *v.mutable_fields();
-    vf["runs"] = Number(total);
-    vf["finished"] = Number(finished);
-    vf["completed"] = Number(completed);
-    vf["diverged"] = Number(diverged);
-    // Of the finished runs, the share that did not complete.
-    vf["failure_rate"] = Number(finished ? static_cast<double>(finished - completed) / finished : NAN);
-    pb::Struct* by_metric = vf["metrics"].mutable_struct_value();
-    for (const std::string& m : metrics) {
-      const Aggregate a = Aggregated(values[m]);
-      pb::Struct s;
-      auto& sf = *s.mutable_fields();
-      sf["n"] = Number(a.n);
-      sf["mean"] = Number(a.mean);
-      sf["std"] = Number(a.std);
-      sf["min"] = Number(a.min);
-      sf["p5"] = Number(a.p5);
-      sf["median"] = Number(a.median);
-      sf["p95"] = Number(a.p95);
-      sf["max"] = Number(a.max);
-      *(*by_metric->mutable_fields())[m].mutable_struct_value() = std::move(s);
     }
     *(*variants->mutable_fields())[label].mutable_struct_value() = std::move(v);
   }
@@ -364,7 +421,7 @@ absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
   // A metric against each dimension, per variant; failed runs as × at the lowest value. Lines
   // join the points only when the axis is the study's one dimension.
   const std::vector<const v1::StudyAxis*> dimensions = Dimensions(spec, results);
-  const bool sampled = spec.has_monte_carlo() && spec.monte_carlo().samples() > 1;
+  const bool sampled = IsMonteCarlo(spec);
   const bool one_line = dimensions.size() == 1 && !sampled;
   for (const v1::StudyAxis* dimension : dimensions) {
     const v1::StudyAxis& axis = *dimension;
@@ -462,26 +519,8 @@ absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
   // values of the grid axes that vary, "polarity=negative"), so that a distribution is never a
   // mixture of conditions the study tells apart.
   if (sampled) {
-    std::vector<std::string> varying;
-    for (const v1::StudyAxis& axis : spec.axes()) {
-      std::set<std::string> values;
-      for (const v1::SweepResponse& r : results) values.insert(CoordinateText(r, AxisName(axis)));
-      if (values.size() > 1) varying.push_back(AxisName(axis));
-    }
-    const auto grid_point = [&varying](const v1::SweepResponse& r) {
-      std::vector<std::string> parts;
-      for (const std::string& name : varying) {
-        parts.push_back(absl::StrCat(name, "=", CoordinateText(r, name)));
-      }
-      return absl::StrJoin(parts, ", ");
-    };
-    std::vector<std::string> grid_points;  // in the order the results first show them
-    for (const v1::SweepResponse& r : results) {
-      const std::string point = grid_point(r);
-      if (std::find(grid_points.begin(), grid_points.end(), point) == grid_points.end()) {
-        grid_points.push_back(point);
-      }
-    }
+    const std::vector<std::string> varying = VaryingAxes(spec, results);
+    const std::vector<std::string> grid_points = GridPoints(results, varying);
     for (const std::string& m : metrics) {
       const std::string stem = absl::StrCat("ecdf_", Stem(m));
       std::string data;
@@ -493,7 +532,7 @@ absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
           std::vector<double> values;
           int failed = 0, finished = 0;
           for (const v1::SweepResponse& r : results) {
-            if (r.variant() != label || grid_point(r) != point) continue;
+            if (r.variant() != label || GridPoint(r, varying) != point) continue;
             ++finished;
             const auto v = Metric(r, m);
             if (completed(r) && v) {

@@ -232,8 +232,8 @@ TEST_F(StudyOutputTest, TheMapOfATwoDimensionalGridShowsEveryRunAndAConstantAxis
 
 // A Monte Carlo study over a grid axis (polarity: positive, negative): an ECDF per variant and
 // grid point, never a mixture of both directions; a grid point whose runs all failed has no
-// curve but a legend entry that says so.
-TEST_F(StudyOutputTest, EcdfsAreDrawnPerGridPointAndAGroupThatAllFailedIsNamed) {
+// curve but a legend entry that says so; summary.json gives the variant per grid point too.
+TEST_F(StudyOutputTest, EcdfsAndTheSummaryArePerGridPointAndAGroupThatAllFailedIsNamed) {
   if (FindGnuplot().empty()) GTEST_SKIP() << "no gnuplot";
   v1::StudySpec spec;
   spec.set_name("s");
@@ -265,6 +265,27 @@ TEST_F(StudyOutputTest, EcdfsAreDrawnPerGridPointAndAGroupThatAllFailedIsNamed) 
   EXPECT_NE(g.find("NaN with steps lw 1.5 lc 2 title 'a, polarity=negative (all 2 failed)'"),
             std::string::npos)
       << g;
+
+  // summary.json: the variant over all its runs, and per grid point.
+  std::vector<v1::SweepRun> runs(4);
+  for (v1::SweepRun& run : runs) run.set_variant("a");
+  ASSERT_TRUE(WriteStudySummary((dir_ / "summary.json").string(), spec, runs, results).ok());
+  google::protobuf::Struct summary;
+  ASSERT_TRUE(
+      google::protobuf::util::JsonStringToMessage(ReadText(dir_ / "summary.json"), &summary).ok());
+  const auto& a = summary.fields().at("variants").struct_value().fields().at("a").struct_value();
+  EXPECT_EQ(a.fields().at("failure_rate").number_value(), 0.5);
+  const auto& points = a.fields().at("by_grid_point").struct_value().fields();
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_EQ(points.at("polarity=positive").struct_value().fields().at("failure_rate")
+                .number_value(),
+            0.0);
+  const auto& negative = points.at("polarity=negative").struct_value().fields();
+  EXPECT_EQ(negative.at("failure_rate").number_value(), 1.0);
+  EXPECT_EQ(negative.at("runs").number_value(), 2);
+  EXPECT_EQ(negative.at("metrics").struct_value().fields().at("rms_e").struct_value().fields()
+                .at("n").number_value(),
+            0);
 }
 
 }  // namespace
