@@ -458,6 +458,17 @@ int InterruptedExit(const std::string& out_dir) {
   return kExitInterrupted;
 }
 
+// Ctrl-C before any run's header came (the server was still building the runs: a long run's
+// pre-run check takes seconds): nothing ran and nothing is recorded; DIR keeps an empty manifest.
+absl::StatusOr<int> InterruptedBeforeAnyRun(const std::string& out_dir, const char* command) {
+  if (auto status = WriteManifest(out_dir, command, {}); !status.ok()) return status;
+  std::fprintf(stderr,
+               "armbench: interrupted before the run started: nothing was recorded in %s (exit "
+               "status %d)\n",
+               out_dir.c_str(), kExitInterrupted);
+  return kExitInterrupted;
+}
+
 }  // namespace
 
 absl::StatusOr<int> ListPresets(Connection& connection) {
@@ -594,6 +605,8 @@ absl::StatusOr<int> RunCommand(Connection& connection, const RequestSpec& spec,
   if (!stream.ok()) return stream.status();
   auto runs = RunSimulate(connection, *request, *stream);
   if (!runs.ok()) return runs.status();
+  // No run: Ctrl-C before its header (RunSimulate returns none only then).
+  if (runs->empty()) return InterruptedBeforeAnyRun(output.out_dir, "run");
   const RunRecord& run = runs->front();
   const std::string summary_path = output.out_dir + "/summary.json";
   if (auto status = WriteRunSummary(summary_path, run, Since(start)); !status.ok()) return status;
@@ -667,9 +680,9 @@ absl::StatusOr<int> CompareCommand(Connection& connection, const RequestSpec& sp
   if (!stream.ok()) return stream.status();
   auto runs = RunCompare(connection, *request, *stream);
   if (!runs.ok()) return runs.status();
+  if (runs->empty()) return InterruptedBeforeAnyRun(output.out_dir, "compare");
   const std::string summary_path = output.out_dir + "/summary.json";
-  const std::string preset = runs->empty() ? request->preset()
-                                           : runs->front().header.scenario().preset();
+  const std::string preset = runs->front().header.scenario().preset();
   if (auto status = WriteCompareSummary(summary_path, preset, *runs, Since(start)); !status.ok()) {
     return status;
   }
@@ -687,8 +700,7 @@ absl::StatusOr<int> CompareCommand(Connection& connection, const RequestSpec& sp
   }
   WarnIfDecimationHidesVariation(*runs);
   if (output.plots && !Interrupted()) {
-    const auto figures =
-        Figures(output, spec, runs->empty() ? nullptr : FindRunPreset(presets, runs->front()), *runs);
+    const auto figures = Figures(output, spec, FindRunPreset(presets, runs->front()), *runs);
     written.insert(written.end(), figures.begin(), figures.end());
   }
   if (auto status = WriteManifest(output.out_dir, "compare", written); !status.ok()) return status;

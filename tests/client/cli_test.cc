@@ -886,6 +886,47 @@ TEST_F(CliTest, CtrlCWritesWhatItHasAndASummaryMarkedCancelled) {
   EXPECT_TRUE(fs::exists(out / "manifest.json"));
 }
 
+// Ctrl-C while the server still builds the run (a 3600 s run's pre-run check of ρ takes ~11 s
+// before its header): no run came, so nothing is recorded, and the CLI says so and exits 130
+// (it used to dereference the empty list of runs and crash).
+TEST_F(CliTest, CtrlCBeforeTheRunStartsRecordsNothingAndSaysSo) {
+  const fs::path out = dir_ / "run";
+  std::vector<std::string> args = {ARMBENCH_BIN, "run", "--preset", "paper-arm3", "--set",
+                                   "options.duration=3600", "--out", out.string(), "--no-plots",
+                                   "--no-progress"};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  const std::string err_path = (dir_ / "stderr.txt").string();
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, ARMBENCH_BIN, &actions, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  // The output directory is prepared just before the call: interrupt a moment after it exists.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  std::error_code ec;
+  while (std::chrono::steady_clock::now() < deadline && !fs::exists(out, ec)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal " << WTERMSIG(status) << ": "
+                                 << ReadText(err_path);
+  EXPECT_EQ(WEXITSTATUS(status), 130) << ReadText(err_path);
+  EXPECT_NE(ReadText(err_path).find("interrupted before the run started: nothing was recorded"),
+            std::string::npos)
+      << ReadText(err_path);
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  EXPECT_FALSE(fs::exists(out / "trajectory.csv"));
+  EXPECT_EQ(Field(ReadJson(out / "manifest.json"), "files").list_value().values_size(), 0);
+}
+
 TEST_F(CliTest, AnOverrideForAControllerThatIsNotRunIsRefusedByName) {
   ExpectOneLineError(Run({"run", "--preset", "paper-arm3", "--controller", "pd", "--set",
                           "controller.proposed.k=50", "--out", dir_.string()}),
