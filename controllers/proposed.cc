@@ -3,6 +3,7 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "absl/strings/str_cat.h"
 #include "base/check.h"
@@ -32,6 +33,14 @@ absl::Status Validate(const ProposedParams& p, const base::FieldPath& path) {
         Check::NonNegative(path.Field("theta_hat0"), p.theta_hat0),  // (fa2): θ̂(0) ≥ 0
         Validate(p.nussbaum, path.Field("nussbaum")), Validate(p.nu, path.Field("nu"))}) {
     if (!st.ok()) return st;
+  }
+  // (fu2) at t = 0: a gain that overflows already at ζ(0) is an input, not a divergence.
+  if (const double hbar0 = NussbaumGain(p.nussbaum, p.zeta0); !std::isfinite(hbar0)) {
+    return Check::Invalid(
+        path.Field("zeta0"),
+        absl::StrCat("the Nussbaum gain hbar(zeta0) = ", hbar0, " is not finite at zeta0 = ",
+                     p.zeta0, " (nussbaum ", std::string(NussbaumName(p.nussbaum.kind)), ", a = ",
+                     p.nussbaum.a, ", b = ", p.nussbaum.b, ")"));
   }
   return absl::OkStatus();
 }

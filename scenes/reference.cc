@@ -5,6 +5,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstddef>
+#include <iterator>
 #include <span>
 #include <string>
 #include <utility>
@@ -85,6 +86,19 @@ absl::StatusOr<std::unique_ptr<Reference>> Reference::Create(const ReferenceSpec
               !st.ok()) {
             return st;
           }
+        }
+        // q_d, q̇_d and q̈_d are then finite at every t (their bounds |c| + |A|, |A·ω|, |A·ω²|):
+        // a reference that overflows is an input, not a divergence.
+        const double bounds[] = {std::abs(s.offset) + std::abs(s.amplitude),
+                                 std::abs(s.amplitude * s.omega),
+                                 std::abs(s.amplitude * s.omega * s.omega)};
+        if (!std::all_of(std::begin(bounds), std::end(bounds),
+                         [](double b) { return std::isfinite(b); })) {
+          return Check::Invalid(
+              path.Field("sinusoids").Index(i),
+              StrCat("q_d = offset + amplitude·sin(omega·t + phase) and its derivatives up to "
+                     "amplitude·omega² must be finite, got offset ",
+                     s.offset, ", amplitude ", s.amplitude, ", omega ", s.omega));
         }
       }
       impl.sinusoids = spec.sinusoids;

@@ -201,14 +201,21 @@ TEST(ProposedTest, ZeroErrorWithVanishedNuGivesZeroControlNotNaN) {
   EXPECT_EQ(tr.zeta, p.zeta0);
 }
 
+// ħ(0) = 1, then ζ > 0 after one step (ζ̇ = σ1·sᵀη > 0) and exp(1e300·ζ²) = Inf: the law
+// reports the overflow as a non-finite control (what the loop's divergence watch acts on).
 TEST(ProposedTest, OverflowingNussbaumGainYieldsNonFiniteControl) {
   ProposedParams p = RobotParams();
-  p.zeta0 = 200.0;  // exp(0.07·4e4) = Inf
+  p.zeta0 = 0.0;
+  p.nussbaum.a = 1e300;
   auto c = Make(p);
   const Sample x;
   Eigen::VectorXd u(2), s(2);
-  const Trace tr = Compute(*c, x.input(), 1e-3, u, s);
-  EXPECT_FALSE(std::isfinite(tr.hbar));
+  const Trace first = Compute(*c, x.input(), 1e-3, u, s);
+  EXPECT_EQ(first.hbar, 1.0);
+  EXPECT_TRUE(u.allFinite());
+  const Trace second = Compute(*c, x.input(), 1e-3, u, s);
+  EXPECT_GT(second.zeta, 0.0);
+  EXPECT_FALSE(std::isfinite(second.hbar));
   EXPECT_FALSE(u.allFinite());
 }
 
@@ -236,6 +243,10 @@ TEST(ProposedValidateTest, RefusesBadParametersNamingTheField) {
        "nussbaum.b: must be > 0, got -1"},
       {[](ProposedParams& p, double, double) { p.nu.nu0 = -1.0; }, "nu.nu0: must be > 0, got -1"},
       {[](ProposedParams& p, double, double) { p.nu.c = -1.0; }, "nu.c: must be > 0, got -1"},
+      // A gain that overflows at ζ(0) already: exp(0.07·200²) = Inf.
+      {[](ProposedParams& p, double, double) { p.zeta0 = 200.0; },
+       "zeta0: the Nussbaum gain hbar(zeta0) = inf is not finite at zeta0 = 200 (nussbaum "
+       "exp_sq_cos, a = 0.07, b = 0.1)"},
   };
   EXPECT_TRUE(Validate(ProposedParams{}).ok());
   for (const Case& c : cases) {

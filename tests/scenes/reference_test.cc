@@ -145,6 +145,13 @@ TEST(ReferenceTest, NonFiniteSinusoidParameterIsRefusedByName) {
   spec = RobotReference();
   spec.sinusoids[2].phase = std::nan("");
   EXPECT_THAT(CreateError(spec, 3), StartsWith("reference.sinusoids[2].phase: must be finite"));
+  // Finite parameters whose q̈_d = −A·ω²·sin(·) overflows: refused, not a divergence at t = 0.
+  spec = RobotReference();
+  spec.sinusoids[0].omega = 1e300;
+  EXPECT_EQ(CreateError(spec, 3),
+            "reference.sinusoids[0]: q_d = offset + amplitude·sin(omega·t + phase) and its "
+            "derivatives up to amplitude·omega² must be finite, got offset 0.5, amplitude 0.5, "
+            "omega 1e+300");
 }
 
 TEST(ReferenceTest, ExpressionsMayUseOnlyTime) {

@@ -350,14 +350,17 @@ INSTANTIATE_TEST_SUITE_P(Presets, Concurrent, ::testing::Values("paper-arm3", "p
 
 TEST(Simulation, EndsWithDivergedOnANonFiniteControlAndNamesIt) {
   scenes::Scenario s = Preset("paper-arm3", 0.01);
-  s.controller.params.As<controllers::ProposedParams>().zeta0 = 200.0;  // ħ(200) = exp(2800) = +Inf: u is not finite at once
+  // ħ(ζ(0) = 0) = 1, then ζ > 0 and exp(1e300·ζ²) = +Inf: u is not finite at the second step.
+  // (A gain that overflows at ζ(0) already is refused when the law is built.)
+  auto& p = s.controller.params.As<controllers::ProposedParams>();
+  p.zeta0 = 0.0;
+  p.nussbaum.a = 1e300;
   RunResult r;
   RunToTrajectory(s, &r);
   EXPECT_EQ(r.reason, EndReason::kDiverged);
   EXPECT_THAT(r.diverged_signal, ::testing::StartsWith("u"));
-  EXPECT_THAT(r.detail, HasSubstr("is not finite at t = 0 s"));
-  EXPECT_THAT(r.detail, HasSubstr("zeta = 200"));
-  EXPECT_EQ(r.steps, 0);
+  EXPECT_THAT(r.detail, HasSubstr("is not finite at t = 1e-05 s"));
+  EXPECT_EQ(r.steps, 1);
 }
 
 TEST(Simulation, EndsWithDivergedNamingANonFiniteDisturbance) {
