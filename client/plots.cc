@@ -14,6 +14,7 @@
 #include <limits>
 #include <map>
 #include <regex>
+#include <set>
 #include <sstream>
 
 #include "absl/strings/ascii.h"
@@ -333,7 +334,9 @@ double TimeEnd(const FigureSet& set, const std::vector<SeriesData>* data) {
 }
 
 // One figure: panels stacked vertically, the time axis labelled on the bottom panel, the legend
-// right of the first panel (outside the data).
+// right of the first panel (outside the data), and right of any later panel that draws a run the
+// legends above do not name (the controller-state panels of runs with other laws: θ̂ of
+// song_huang under ζ of proposed alone).
 std::string Figure(const FigureSet& set, const std::vector<SeriesData>* data,
                    const FigureSpec& figure, const std::string& terminal, const std::string& file) {
   std::string g;
@@ -343,13 +346,23 @@ std::string Figure(const FigureSet& set, const std::vector<SeriesData>* data,
                   DoubleQuote(absl::StrCat(Wrap(set.title, 110), "\n", figure.title)),
                   " noenhanced\n");
   absl::StrAppend(&g, "set xrange [0:", TimeEnd(set, data), "]\n");
+  std::set<std::size_t> named;  // the series the legends so far list
   for (std::size_t p = 0; p < figure.panels.size(); ++p) {
     const Panel& panel = figure.panels[p];
+    bool key = panel.key;
+    for (const Curve& curve : panel.curves) {
+      if (curve.kind == Curve::kLine && !named.contains(curve.series)) key = true;
+    }
+    if (key) {
+      for (const Curve& curve : panel.curves) {
+        if (curve.kind == Curve::kLine) named.insert(curve.series);
+      }
+    }
     absl::StrAppend(&g, "set ylabel ", Quote(panel.ylabel), "\n");
     absl::StrAppend(&g, "set xlabel ", Quote(p + 1 == figure.panels.size() ? "t [s]" : ""), "\n");
     absl::StrAppend(&g, panel.log_y ? "set logscale y\nset format y '10^{%L}'\n"
                                     : "unset logscale y\nset format y '% g'\n");
-    absl::StrAppend(&g, panel.key ? "set key at screen 0.715, graph 1 left top Left reverse "
+    absl::StrAppend(&g, key ? "set key at screen 0.715, graph 1 left top Left reverse "
                                     "nobox noopaque samplen 2\n"
                                   : "set key off\n");
     if (data != nullptr) absl::StrAppend(&g, RangeCommand(set, *data, panel));

@@ -278,6 +278,32 @@ TEST_F(PlotsTest, ASignChangeInTheBlowUpIsNotClippedAway) {
   EXPECT_LT(hi, 1.5);
 }
 
+// proposed declares ζ, θ̂ and ħ; song_huang only θ̂. The legend beside the ζ panel names
+// proposed alone, so the θ̂ panel gets its own legend (song_huang is named somewhere); the ħ
+// panel, whose run is named already, gets none.
+TEST_F(PlotsTest, EveryRunDrawnInAFigureIsNamedInOneOfItsLegends) {
+  FigureSet set = Set();
+  set.series.push_back(Series(set.out_dir, "proposed", "rad", kProposedStates));
+  set.series.push_back(
+      Series(set.out_dir, "song_huang", "rad", {{"theta_hat", "", 1, false, true}}));
+  for (const PlotSeries& s : set.series) {
+    WriteCsv(s.csv_path, s, 3, 0.01, [](double, const std::string&) { return std::string("1"); });
+  }
+  const std::string g = GnuplotScript(set);
+  const std::size_t begin = g.find("# figure adaptive_states");
+  ASSERT_NE(begin, std::string::npos) << g;
+  const std::string figure = g.substr(begin, g.find("unset multiplot", begin) - begin);
+  std::vector<std::string> keys;
+  for (std::size_t at = figure.find("set key"); at != std::string::npos;
+       at = figure.find("set key", at + 1)) {
+    keys.push_back(figure.substr(at, figure.find('\n', at) - at));
+  }
+  ASSERT_EQ(keys.size(), 3u) << figure;  // zeta, theta_hat, hbar
+  EXPECT_NE(keys[0], "set key off");
+  EXPECT_NE(keys[1], "set key off") << "song_huang's theta_hat is named nowhere else";
+  EXPECT_EQ(keys[2], "set key off");
+}
+
 // A run that diverged at its first sample, alone: no completed run to set the scale.
 TEST_F(PlotsTest, ARunWithOneSampleAloneIsStillDrawn) {
   if (FindGnuplot().empty()) GTEST_SKIP() << "no gnuplot";
