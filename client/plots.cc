@@ -172,15 +172,15 @@ struct Extent {
   }
 };
 
-// The y range of a panel. The scale is set by the runs that did not diverge (after clip_before
-// when that is set and they reach 2·clip_before); the other values (a diverged run, its tail, a
-// start-up transient) may widen it by up to 3 of its spans each way, and what lies beyond is
-// clipped at the panel's border, so the blow-up is seen leaving the panel without flattening the
-// rest. A sign change is never clipped away: when the other values cross zero, the base takes in
-// 0 (ħ(ζ) turning negative as the Nussbaum search leaves its lobe is what the diagnosis of such
-// a divergence names, and the panel shows it). With no such base, the diverged runs' samples before the last tenth of their time set
-// it, then all their samples, then their tails.
-// Returns "set yrange [...]" (a fixed range: gnuplot never autoscales onto no points).
+// The y range of a panel. The scale is set by the runs that did not diverge (after clip_before when
+// that is set and they reach 2·clip_before); the other values (a diverged run, its tail, a start-up
+// transient) may widen it by up to 3 of its spans each way, and what lies beyond is clipped at the
+// panel's border, so the blow-up is seen leaving the panel without flattening the rest. A sign
+// change is never clipped away: when the other values cross zero, the base takes in 0 (ħ(ζ) turning
+// negative as the Nussbaum search leaves its lobe is what the diagnosis of such a divergence names,
+// and the panel shows it). With no such base, the diverged runs' samples before the last tenth of
+// their time set it, then all their samples, then their tails. Returns "set yrange [...]" (a fixed
+// range: gnuplot never autoscales onto no points).
 std::string RangeCommand(const FigureSet& set, const std::vector<SeriesData>& data,
                          const Panel& panel) {
   Extent healthy, diverged_main, rest;

@@ -340,7 +340,8 @@ pb::Struct RunStats(const std::vector<std::string>& metrics, const std::string& 
   vf["completed"] = Number(completed);
   vf["diverged"] = Number(diverged);
   // Of the finished runs, the share that did not complete.
-  vf["failure_rate"] = Number(finished ? static_cast<double>(finished - completed) / finished : NAN);
+  vf["failure_rate"] =
+      Number(finished ? static_cast<double>(finished - completed) / finished : NAN);
   pb::Struct* by_metric = vf["metrics"].mutable_struct_value();
   for (const std::string& m : metrics) {
     const Aggregate a = Aggregated(values[m]);

@@ -843,23 +843,31 @@ TEST_F(CliTest, ADivergedRunWritesItsLastStepsToDivergenceTailCsv) {
   EXPECT_TRUE(Field(ReadJson(out / "summary.json"), "divergence_tail").has_null_value());
 }
 
-TEST_F(CliTest, CtrlCWritesWhatItHasAndASummaryMarkedCancelled) {
-  const fs::path out = dir_ / "run";
-  std::vector<std::string> args = {ARMBENCH_BIN, "run", "--preset", "paper-arm3", "--set",
-                                   "options.duration=20", "--out", out.string(), "--no-plots",
-                                   "--no-progress"};
+// Starts armbench with `args` in the background (stdout to /dev/null, stderr to `err_path`), for
+// a test that signals it; its pid, or -1.
+pid_t SpawnArmbench(std::vector<std::string> args, const std::string& err_path) {
+  args.insert(args.begin(), ARMBENCH_BIN);
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  const std::string err_path = (dir_ / "stderr.txt").string();
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_path.c_str(),
                                    O_WRONLY | O_CREAT | O_TRUNC, 0644);
   pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, ARMBENCH_BIN, &actions, nullptr, argv.data(), environ), 0);
+  const int spawned = posix_spawn(&pid, ARMBENCH_BIN, &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
+  return spawned == 0 ? pid : -1;
+}
+
+TEST_F(CliTest, CtrlCWritesWhatItHasAndASummaryMarkedCancelled) {
+  const fs::path out = dir_ / "run";
+  const std::string err_path = (dir_ / "stderr.txt").string();
+  const pid_t pid = SpawnArmbench({"run", "--preset", "paper-arm3", "--set", "options.duration=20",
+                                   "--out", out.string(), "--no-plots", "--no-progress"},
+                                  err_path);
+  ASSERT_GT(pid, 0);
   // Interrupt once samples are on disk (bounded wait: the whole run takes seconds).
   const fs::path csv = out / "trajectory.csv";
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
@@ -891,21 +899,12 @@ TEST_F(CliTest, CtrlCWritesWhatItHasAndASummaryMarkedCancelled) {
 // (it used to dereference the empty list of runs and crash).
 TEST_F(CliTest, CtrlCBeforeTheRunStartsRecordsNothingAndSaysSo) {
   const fs::path out = dir_ / "run";
-  std::vector<std::string> args = {ARMBENCH_BIN, "run", "--preset", "paper-arm3", "--set",
-                                   "options.duration=3600", "--out", out.string(), "--no-plots",
-                                   "--no-progress"};
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
   const std::string err_path = (dir_ / "stderr.txt").string();
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_path.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, ARMBENCH_BIN, &actions, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&actions);
+  const pid_t pid =
+      SpawnArmbench({"run", "--preset", "paper-arm3", "--set", "options.duration=3600", "--out",
+                     out.string(), "--no-plots", "--no-progress"},
+                    err_path);
+  ASSERT_GT(pid, 0);
   // The output directory is prepared just before the call: interrupt a moment after it exists.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   std::error_code ec;

@@ -203,8 +203,9 @@ TEST_F(StudyOutputTest, TheMapOfATwoDimensionalGridShowsEveryRunAndAConstantAxis
   spec.add_variants()->set_label("a");
   std::vector<v1::SweepResponse> results;
   for (int i = 0; i < 4; ++i) {
-    v1::SweepResponse r = Result(i, "a", i == 3 ? v1::END_REASON_DIVERGED : v1::END_REASON_COMPLETED,
-                                 {{"rms_e", 0.25 * (i + 1)}});
+    v1::SweepResponse r =
+        Result(i, "a", i == 3 ? v1::END_REASON_DIVERGED : v1::END_REASON_COMPLETED,
+               {{"rms_e", 0.25 * (i + 1)}});
     for (const auto& [name, value] :
          {std::pair<std::string, int>{"k", 1 + i / 2}, {"c", 10 + i % 2}, {"fixed", 7}}) {
       v1::StudyCoordinate* c = r.add_coordinates();

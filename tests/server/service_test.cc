@@ -718,6 +718,20 @@ std::unique_ptr<grpc::ClientContext> Within(std::chrono::seconds limit) {
   return context;
 }
 
+// A short run, asked again while the server answers RESOURCE_EXHAUSTED, for at most `bound`
+// (a worker that a cancelled call frees is free again at once, but the server learns of the
+// cancel asynchronously).
+testing::SimulateResult AShortRunRetriedWhileBusy(v1::ArmBench::Stub& stub,
+                                                  std::chrono::seconds bound) {
+  const auto start = std::chrono::steady_clock::now();
+  testing::SimulateResult admitted;
+  do {
+    admitted = testing::Simulate(stub, ShortArm3(0.05), Within(std::chrono::seconds(5)).get());
+  } while (admitted.status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
+           std::chrono::steady_clock::now() - start < bound);
+  return admitted;
+}
+
 TEST_F(ServiceTest, CancelledCallFreesItsWorkerForTheNextCall) {
   ServerOptions o = TestOptions();
   o.workers = 1;
@@ -745,12 +759,8 @@ TEST_F(ServiceTest, CancelledCallFreesItsWorkerForTheNextCall) {
 
   // The client's cancel ends its call at once on its side; the server learns of it, stops the
   // run within one chunk and frees the worker right after: admitted within 2 s, retrying.
-  const auto cancelled_at = std::chrono::steady_clock::now();
-  testing::SimulateResult admitted;
-  do {
-    admitted = testing::Simulate(*stub_, ShortArm3(0.05), Within(std::chrono::seconds(5)).get());
-  } while (admitted.status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
-           std::chrono::steady_clock::now() - cancelled_at < std::chrono::seconds(2));
+  const testing::SimulateResult admitted =
+      AShortRunRetriedWhileBusy(*stub_, std::chrono::seconds(2));
   EXPECT_TRUE(admitted.status.ok()) << admitted.status.error_message();
 }
 
@@ -773,12 +783,8 @@ TEST_F(ServiceTest, AClientThatLeavesDuringAVeryLongRunsPreRunCheckFreesItsWorke
   EXPECT_FALSE(reader->Read(&response)) << "no header before the check is over";
   EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
 
-  const auto left_at = std::chrono::steady_clock::now();
-  testing::SimulateResult admitted;
-  do {
-    admitted = testing::Simulate(*stub_, ShortArm3(0.05), Within(std::chrono::seconds(5)).get());
-  } while (admitted.status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
-           std::chrono::steady_clock::now() - left_at < std::chrono::seconds(5));
+  const testing::SimulateResult admitted =
+      AShortRunRetriedWhileBusy(*stub_, std::chrono::seconds(5));
   EXPECT_TRUE(admitted.status.ok()) << admitted.status.error_message();
 }
 
