@@ -372,8 +372,8 @@ absl::Status WriteStudySummary(const std::string& path, const v1::StudySpec& spe
   for (const std::string& n : CoordinateNames(spec)) names->add_values()->set_string_value(n);
   const std::vector<std::string> metrics = StudyMetricNames(results);
   pb::Struct* variants = f["variants"].mutable_struct_value();
-  // A Monte Carlo study over a grid: each variant's figures also per grid point, so that a rate
-  // or a mean is not only a mixture of conditions the grid tells apart.
+  // A Monte Carlo study over a grid: each variant's counts and statistics per grid point too, so
+  // that a rate or a mean is not only a mixture of conditions the grid tells apart.
   const std::vector<std::string> varying =
       IsMonteCarlo(spec) ? VaryingAxes(spec, results) : std::vector<std::string>{};
   for (const std::string& label : Labels(spec)) {
