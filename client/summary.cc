@@ -250,10 +250,29 @@ std::string FormatMetricsTable(const std::vector<RunRecord>& runs) {
     std::vector<std::string> row = {unit.empty() ? metric : absl::StrCat(metric, " [", unit, "]")};
     // The runs BestRuns names (every one tied with the best; none when all tie), as summary.json.
     const std::vector<std::string> best = BestRuns(runs, metric);
-    for (const RunRecord& r : runs) {
+    const auto is_best = [&best](const RunRecord& r) {
+      return std::find(best.begin(), best.end(), r.label) != best.end();
+    };
+    // 4 significant digits, more when a starred value and an unstarred one would print the same
+    // (a star between equal-looking numbers is no ranking a reader can check).
+    const auto text = [&](const RunRecord& r, int digits) {
       const auto it = r.summary.metrics().find(metric);
-      std::string cell = it == r.summary.metrics().end() ? "-" : absl::StrFormat("%.4g", it->second);
-      if (std::find(best.begin(), best.end(), r.label) != best.end()) {
+      return it == r.summary.metrics().end() ? std::string("-")
+                                             : absl::StrFormat("%.*g", digits, it->second);
+    };
+    int digits = 4;
+    const auto looks_tied = [&] {
+      for (const RunRecord& a : runs) {
+        for (const RunRecord& b : runs) {
+          if (is_best(a) && !is_best(b) && text(a, digits) == text(b, digits)) return true;
+        }
+      }
+      return false;
+    };
+    while (digits < 17 && looks_tied()) ++digits;
+    for (const RunRecord& r : runs) {
+      std::string cell = text(r, digits);
+      if (is_best(r)) {
         cell += " *";
         any_best = true;
       } else {

@@ -108,6 +108,17 @@ TEST(Summary, CompareSummaryListsEveryTiedBestLabelAndTheTableMarksTheSame) {
       << table;
 }
 
+// 0.31631 is best and 0.31634 is not: at 4 digits both print 0.3163, so the row gets the digits
+// that tell them apart (a star between equal-looking numbers could not be checked).
+TEST(Summary, AStarredValueNeverPrintsLikeAnUnstarredOne) {
+  const std::vector<RunRecord> runs = {Record("a", {{"rms_e", 0.31631}, {"iae", 1.5}}),
+                                       Record("b", {{"rms_e", 0.31634}, {"iae", 2.5}})};
+  const std::string table = FormatMetricsTable(runs);
+  EXPECT_NE(table.find("0.31631 *"), std::string::npos) << table;
+  EXPECT_NE(table.find("0.31634  "), std::string::npos) << table;
+  EXPECT_NE(table.find("1.5 *"), std::string::npos) << table;  // other rows keep 4 digits
+}
+
 TEST(Table, ColumnsAreAsWideAsTheirWidestCellCountingCodePoints) {
   EXPECT_EQ(Width("rad²·s"), 6u);
   EXPECT_EQ(FormatTable({{"NAME", "DOC"}, {"ħ", "x"}, {"longer", "y"}}, {.indent = "  "}),
