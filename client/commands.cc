@@ -826,6 +826,7 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const BenchOptions& opt
   (*bench_summary.mutable_fields())["suite"].set_string_value(suite->name);
   auto& case_values = *(*bench_summary.mutable_fields())["cases"].mutable_struct_value()->mutable_fields();
   for (const SuiteCase* cp : selected) {
+    if (Interrupted()) break;  // Ctrl-C during the previous case's rerun with samples
     const SuiteCase& c = *cp;
     const auto start = Clock::now();
     CaseResult result;
@@ -899,6 +900,12 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const BenchOptions& opt
       results.push_back(std::move(result));
       continue;
     }
+    if (Interrupted()) {
+      // Ctrl-C: this case's runs were cancelled part way, so its checks are not judged (their
+      // metrics cover [0, t_end) only), and no later case starts.
+      std::printf("  interrupted: not judged; the suite stops here\n");
+      break;
+    }
     pb::Value& values = case_values[c.name];
     auto& run_values = *(*values.mutable_struct_value()->mutable_fields())["runs"].mutable_struct_value()->mutable_fields();
     for (const RunRecord& run : *runs) {
@@ -926,8 +933,14 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const BenchOptions& opt
     results.push_back(std::move(result));
   }
   const bool ok = passed == checks && errors == 0;
-  std::printf("\n%s %s: %d of %d checks passed%s\n", ok ? "PASS" : "FAIL", suite->name.c_str(),
-              passed, checks, errors ? absl::StrCat(", ", errors, " cases did not run").c_str() : "");
+  const bool interrupted = Interrupted();
+  std::printf("\n%s %s: %d of %d checks passed%s%s\n",
+              interrupted ? "INTERRUPTED" : (ok ? "PASS" : "FAIL"), suite->name.c_str(), passed,
+              checks, errors ? absl::StrCat(", ", errors, " cases did not run").c_str() : "",
+              interrupted ? absl::StrCat(" in the ", results.size(), " of ", selected.size(),
+                                         " cases judged before Ctrl-C")
+                                .c_str()
+                          : "");
   if (!options.out_dir.empty()) {
     if (auto status = MakeDir(options.out_dir); !status.ok()) return status;
     auto json = MessageToJson(bench_summary);
@@ -945,6 +958,7 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const BenchOptions& opt
     if (!out) return absl::PermissionDeniedError(absl::StrCat(options.junit_path, ": cannot write"));
     std::printf("junit: %s\n", options.junit_path.c_str());
   }
+  if (interrupted) return kExitInterrupted;
   return ok ? 0 : 1;
 }
 

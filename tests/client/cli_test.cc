@@ -843,16 +843,18 @@ TEST_F(CliTest, ADivergedRunWritesItsLastStepsToDivergenceTailCsv) {
   EXPECT_TRUE(Field(ReadJson(out / "summary.json"), "divergence_tail").has_null_value());
 }
 
-// Starts armbench with `args` in the background (stdout to /dev/null, stderr to `err_path`), for
+// Starts armbench with `args` in the background (stdout to `out_path`, stderr to `err_path`), for
 // a test that signals it; its pid, or -1.
-pid_t SpawnArmbench(std::vector<std::string> args, const std::string& err_path) {
+pid_t SpawnArmbench(std::vector<std::string> args, const std::string& err_path,
+                    const std::string& out_path = "/dev/null") {
   args.insert(args.begin(), ARMBENCH_BIN);
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_path.c_str(),
                                    O_WRONLY | O_CREAT | O_TRUNC, 0644);
   pid_t pid = 0;
@@ -924,6 +926,36 @@ TEST_F(CliTest, CtrlCBeforeTheRunStartsRecordsNothingAndSaysSo) {
   EXPECT_FALSE(fs::exists(out / "summary.json"));
   EXPECT_FALSE(fs::exists(out / "trajectory.csv"));
   EXPECT_EQ(Field(ReadJson(out / "manifest.json"), "files").list_value().values_size(), 0);
+}
+
+// Ctrl-C in a suite: the case whose runs it cancelled is not judged on their partial metrics, no
+// later case starts, the JUnit file holds the cases judged before, and the exit status is 130.
+TEST_F(CliTest, CtrlCStopsASuiteWithoutJudgingTheCancelledCase) {
+  const std::string err_path = (dir_ / "stderr.txt").string();
+  const std::string out_path = (dir_ / "stdout.txt").string();
+  const fs::path junit = dir_ / "junit.xml";
+  const pid_t pid = SpawnArmbench(
+      {"bench", ARMBENCH_SOURCE_DIR "/bench/paper.yaml", "--no-progress", "--junit", junit.string()},
+      err_path, out_path);
+  ASSERT_GT(pid, 0);
+  // The suite's first line comes before its first case, whose runs take seconds: interrupt them.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline &&
+         ReadText(out_path).find("cases\n") == std::string::npos) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << ReadText(err_path);
+  EXPECT_EQ(WEXITSTATUS(status), 130) << ReadText(out_path) << ReadText(err_path);
+  const std::string out = ReadText(out_path);
+  EXPECT_NE(out.find("interrupted: not judged; the suite stops here"), std::string::npos) << out;
+  EXPECT_NE(out.find("INTERRUPTED paper: 0 of 0 checks passed in the 0 of "), std::string::npos)
+      << out;
+  EXPECT_EQ(out.find("FAIL"), std::string::npos) << out;
+  EXPECT_TRUE(fs::exists(junit));
 }
 
 TEST_F(CliTest, AnOverrideForAControllerThatIsNotRunIsRefusedByName) {
