@@ -2,6 +2,7 @@
 add_library(armbench_client_lib STATIC
   commands.cc
   connection.cc
+  exit_code.cc
   in_process_server.cc
   interrupt.cc
   manifest.cc

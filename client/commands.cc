@@ -20,6 +20,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "client/exit_code.h"
 #include "client/interrupt.h"
 #include "client/manifest.h"
 #include "client/plots.h"
@@ -647,7 +648,7 @@ absl::StatusOr<int> StabilityCommand(Connection& connection, const RequestSpec& 
   grpc::ClientContext context;  // no deadline: a study takes as long as its runs
   v1::StabilityResponse response;
   const grpc::Status rpc = connection.stub().Stability(&context, request, &response);
-  if (!rpc.ok()) return absl::UnknownError(DescribeRpcError(rpc, connection.target()));
+  if (!rpc.ok()) return RpcError(rpc, connection.target());
   std::printf("stability %s: %s (%.2f s wall)\n\n%s",
               request.preset().empty() ? "scenario" : request.preset().c_str(),
               absl::StrJoin(controllers, ", ").c_str(), Since(start),
@@ -821,6 +822,7 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const BenchOptions& opt
   std::printf("bench %s: %zu cases\n", suite->name.c_str(), selected.size());
   std::vector<CaseResult> results;
   int checks = 0, passed = 0, errors = 0;
+  absl::Status first_error;  // of the first case that could not run: the suite's exit status
   PresetCatalog presets(connection);
   pb::Struct bench_summary;
   (*bench_summary.mutable_fields())["suite"].set_string_value(suite->name);
@@ -865,6 +867,7 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const BenchOptions& opt
         result.error = outcome.ok() ? "interrupted" : std::string(outcome.status().message());
         std::printf("  ERROR %s\n", result.error.c_str());
         ++errors;
+        if (first_error.ok() && !outcome.ok()) first_error = outcome.status();
       } else {
         const StudyStats stats = VariantStats(*outcome);
         for (const Expectation& e : c.expect) report(EvaluateStudy(e, stats));
@@ -897,6 +900,7 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const BenchOptions& opt
       result.error = std::string(runs.status().message());
       std::printf("  ERROR %s\n", result.error.c_str());
       ++errors;
+      if (first_error.ok()) first_error = runs.status();
       results.push_back(std::move(result));
       continue;
     }
@@ -959,7 +963,9 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const BenchOptions& opt
     std::printf("junit: %s\n", options.junit_path.c_str());
   }
   if (interrupted) return kExitInterrupted;
-  return ok ? 0 : 1;
+  // A case that could not run is no verdict: the suite exits as that case's failure did.
+  if (!first_error.ok()) return ExitCodeFor(first_error);
+  return ok ? kExitSuccess : kExitClaimFailed;
 }
 
 }  // namespace armbench::client

@@ -1,19 +1,17 @@
 #pragma once
 // The CLI's commands, each returning the process exit code or an error for main() to print as
-// one line.
+// one line (client/exit_code.h: the exit statuses and how a failure maps onto them).
 
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
 #include "client/connection.h"
+#include "client/exit_code.h"
 #include "client/request.h"
 #include "client/stability.h"
 
 namespace armbench::client {
-
-/// `run`'s exit status when the run diverged (README, "Exit status").
-inline constexpr int kExitRunDiverged = 9;
 
 /// Output and display options shared by run and compare.
 struct OutputOptions {
@@ -57,7 +55,8 @@ absl::StatusOr<int> StabilityCommand(Connection& connection, const RequestSpec& 
                                      const std::vector<std::string>& controllers,
                                      const StabilitySettings& settings,
                                      const OutputOptions& output);
-/// Exit 0 when every check passes, 1 otherwise.
+/// Exit 0 when every check passes, kExitClaimFailed when one fails; a case that could not run
+/// makes it exit as that failure (ExitCodeFor), Ctrl-C kExitInterrupted.
 absl::StatusOr<int> BenchCommand(Connection& connection, const BenchOptions& options);
 
 }  // namespace armbench::client

@@ -8,6 +8,7 @@
 #include "absl/strings/strip.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "client/exit_code.h"
 #include "client/in_process_server.h"
 #include "server/tls.h"
 
@@ -204,20 +205,8 @@ std::string DescribeRpcError(const grpc::Status& status, const std::string& targ
 }
 
 absl::Status RpcError(const grpc::Status& status, const std::string& target) {
-  return absl::Status(static_cast<absl::StatusCode>(status.error_code()),
-                      DescribeRpcError(status, target));
-}
-
-int ExitCodeFor(absl::StatusCode code) {
-  switch (code) {
-    case absl::StatusCode::kOk: return 0;
-    case absl::StatusCode::kInvalidArgument: return 3;
-    case absl::StatusCode::kResourceExhausted: return 4;
-    case absl::StatusCode::kUnavailable: return 5;
-    case absl::StatusCode::kDeadlineExceeded: return 6;
-    case absl::StatusCode::kCancelled: return 7;
-    default: return 8;
-  }
+  return FromCall(absl::Status(static_cast<absl::StatusCode>(status.error_code()),
+                               DescribeRpcError(status, target)));
 }
 
 }  // namespace armbench::client

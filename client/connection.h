@@ -71,14 +71,8 @@ class Connection {
 std::string DescribeRpcError(const grpc::Status& status, const std::string& target);
 
 /// A failed call as an absl::Status with the call's own code (gRPC and absl number their codes
-/// alike) and DescribeRpcError's message, so that the code reaches the exit status.
+/// alike) and DescribeRpcError's message, marked FromCall (client/exit_code.h), so that the code
+/// reaches the exit status.
 absl::Status RpcError(const grpc::Status& status, const std::string& target);
-
-/// The CLI's exit status for a failed command, by status code (README "Exit status"):
-///   3 INVALID_ARGUMENT (a bad request, refused by the server or found before sending it),
-///   4 RESOURCE_EXHAUSTED (over a server limit, or no free worker), 5 UNAVAILABLE (server not
-///   reachable or shutting down), 6 DEADLINE_EXCEEDED, 7 CANCELLED, 8 any other code.
-/// 0 is success, 1 a benchmark claim that failed, 2 a command-line usage error.
-int ExitCodeFor(absl::StatusCode code);
 
 }  // namespace armbench::client

@@ -7,10 +7,9 @@
 
 #include <atomic>
 
-namespace armbench::client {
+#include "client/exit_code.h"  // kExitInterrupted
 
-/// `armbench`'s exit status after Ctrl-C (128 + SIGINT, as shells report it).
-inline constexpr int kExitInterrupted = 130;
+namespace armbench::client {
 
 /// Blocks SIGINT in the calling thread (and so in every thread started after it) and starts the
 /// watcher. Call first in main(), before any thread is started. On SIGINT the watcher cancels

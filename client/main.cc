@@ -13,6 +13,7 @@
 #include "absl/strings/str_split.h"
 #include "client/commands.h"
 #include "client/connection.h"
+#include "client/exit_code.h"
 #include "client/interrupt.h"
 #include "client/plots.h"
 #include "client/study_command.h"
@@ -22,7 +23,9 @@ namespace {
 
 using armbench::client::Connection;
 
-int Fail(const std::string& message, int code = 1) {
+using armbench::client::kExitUsage;
+
+int Fail(const std::string& message, int code) {
   std::fprintf(stderr, "armbench: %s\n", message.c_str());
   return code;
 }
@@ -41,7 +44,7 @@ const CLI::Validator kPositive(
     },
     "NUMBER > 0");
 
-int Main(int argc, char** argv) {
+absl::StatusOr<int> Main(int argc, char** argv) {
   CLI::App app{"armbench: benchmark robust adaptive fault-tolerant controllers on faulty robot "
                "arms (Zhou, Huang & Song)"};
   app.require_subcommand(1);
@@ -227,7 +230,7 @@ int Main(int argc, char** argv) {
       return Fail("unknown command '" + arg +
                       "' (commands: list, show-preset, run, compare, stability, study, bench; "
                       "see armbench --help)",
-                  2);
+                  kExitUsage);
     }
     break;
   }
@@ -240,26 +243,25 @@ int Main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    return Fail(std::string(e.what()) + " (see armbench --help)", 2);
+    return Fail(std::string(e.what()) + " (see armbench --help)", kExitUsage);
   }
-  if (*list && what.empty()) return Fail("list: what to list? presets, controllers or models", 2);
+  if (*list && what.empty()) {
+    return Fail("list: what to list? presets, controllers or models", kExitUsage);
+  }
   output.plots = !no_plots;
   if (auto parsed = armbench::client::ParseFigureFormats(formats, "--formats"); parsed.ok()) {
     output.formats = *std::move(parsed);
   } else {
-    return Fail(std::string(parsed.status().message()), 2);
+    return Fail(std::string(parsed.status().message()), kExitUsage);
   }
   output.progress = !no_progress;
 
   auto connection = Connection::Open(
       server, std::chrono::milliseconds(static_cast<long long>(connect_timeout_s * 1000)), tls);
-  if (!connection.ok()) {
-    return Fail(std::string(connection.status().message()),
-                armbench::client::ExitCodeFor(connection.status().code()));
-  }
+  if (!connection.ok()) return connection.status();
   Connection& c = **connection;
 
-  absl::StatusOr<int> result = 1;
+  absl::StatusOr<int> result = absl::InternalError("no command ran");
   if (*list) {
     if (what == "presets") result = armbench::client::ListPresets(c);
     else if (what == "models") result = armbench::client::ListModels(c);
@@ -277,35 +279,26 @@ int Main(int argc, char** argv) {
       study_options.plot_metrics.emplace_back(m);
     }
     auto parsed = armbench::client::ParseFigureFormats(study_formats, "--formats");
-    if (!parsed.ok()) return Fail(std::string(parsed.status().message()), 2);
+    if (!parsed.ok()) return Fail(std::string(parsed.status().message()), kExitUsage);
     study_options.formats = *std::move(parsed);
     result = armbench::client::StudyCommand(c, study_spec, study_sets, study_options);
   } else if (*stability) {
     result = armbench::client::StabilityCommand(c, spec, controllers, stability_settings, output);
   } else if (*bench) {
     auto parsed = armbench::client::ParseTolerance(tolerance);
-    if (!parsed.ok()) return Fail(std::string(parsed.status().message()), 2);
+    if (!parsed.ok()) return Fail(std::string(parsed.status().message()), kExitUsage);
     bench_options.tolerance = *parsed;
     bench_options.progress = output.progress;
     result = armbench::client::BenchCommand(c, bench_options);
   }
-  std::fflush(stdout);
-  if (!result.ok()) {
-    return Fail(std::string(result.status().message()),
-                armbench::client::ExitCodeFor(result.status().code()));
-  }
-  return *result;
+  return result;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   armbench::client::InstallInterruptWatcher();  // before any thread starts
-  try {
-    return Main(argc, argv);
-  } catch (const std::exception& e) {
-    return Fail(std::string("internal error: ") + e.what());
-  } catch (...) {
-    return Fail("internal error");
-  }
+  // The one exit policy (client/exit_code.h): a failure's message on stderr, its status code's
+  // exit status; an exception is an internal error.
+  return armbench::client::Conclude([&] { return Main(argc, argv); });
 }

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "client/exit_code.h"
 #include "absl/strings/str_join.h"
 #include "client/point_request.h"
 #include "client/progress.h"
@@ -116,10 +117,9 @@ absl::StatusOr<StudyOutcome> RunStudy(Connection& connection, v1::StudySpec spec
     return s;
   }
   if (!status.ok() && !outcome.interrupted) {
-    return absl::Status(status.code(),
-                        absl::StrCat(status.message(), " (", outcome.results.size(), " of ",
-                                     outcome.runs.size(), " runs are done in ", dir,
-                                     "; rerun to resume)"));
+    return Annotated(status, absl::StrCat(" (", outcome.results.size(), " of ",
+                                          outcome.runs.size(), " runs are done in ", dir,
+                                          "; rerun to resume)"));
   }
   if (options.plots && !outcome.interrupted) {
     auto figures = WriteStudyFigures(dir, spec, outcome.results, options.plot_metrics,
@@ -156,7 +156,7 @@ absl::StatusOr<int> StudyCommand(Connection& connection, const std::string& spec
   if (outcome->interrupted) {
     std::printf("rerun the same command to run the remaining %zu\n",
                 outcome->runs.size() - outcome->results.size());
-    return 130;
+    return kExitInterrupted;
   }
   return 0;
 }

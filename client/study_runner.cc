@@ -117,8 +117,7 @@ absl::Status RunSweep(v1::ArmBench::StubInterface& stub, const std::vector<v1::S
                  (status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
                   !absl::StartsWith(status.error_message(), "server busy"))) {
         // (A request over a server limit fails on every replica; only "busy" passes.)
-        fail(absl::Status(static_cast<absl::StatusCode>(status.error_code()),
-                          DescribeRpcError(status, "the server")));
+        fail(RpcError(status, "the server"));
         return;
       }
       if (attempt >= options.max_attempts) {

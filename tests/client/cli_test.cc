@@ -688,6 +688,43 @@ TEST_F(CliTest, TheExitStatusTellsTheStatusCodeOfAFailedCall) {
   EXPECT_EQ(Run({"show-preset", "nope"}).code, 3);
 }
 
+// One exit policy in every command (issue 28, finding 8: stability exited 8 for both).
+TEST_F(CliTest, EveryCommandExitsWithTheStatusCodeOfItsFailedCall) {
+  struct Case {
+    std::vector<std::string> command;
+    std::string over_limit, limit_error;  // a --set over a server limit: RESOURCE_EXHAUSTED
+    std::string bad_value, value_error;   // a --set of a bad value: INVALID_ARGUMENT
+  };
+  const std::string study = std::string(ARMBENCH_SOURCE_DIR) + "/studies/arm3-k-sweep.yaml";
+  const std::vector<Case> cases = {
+      {{"run", "--preset", "paper-mimo2"}, "options.duration=1e9",
+       "options.duration: must be <= 3600 s", "options.dt=-1", "options.dt: must be > 0, got -1"},
+      {{"compare", "--preset", "paper-mimo2", "--controllers", "proposed,pd"},
+       "options.duration=1e9", "options.duration: must be <= 3600 s", "options.dt=-1",
+       "options.dt: must be > 0, got -1"},
+      {{"stability", "--preset", "paper-mimo2", "--controllers", "proposed"},
+       "options.duration=1e9", "options.duration: must be <= 3600 s", "controller.proposed.k=-1",
+       "runs[0].controller.proposed.k: must be > 0, got -1"},
+      {{"study", study}, "base.options.duration=1e9",
+       "runs[0].request.options.duration: must be <= 3600 s", "base.options.dt=-1",
+       "runs[0].request.options.dt: must be > 0, got -1"},
+  };
+  for (const Case& c : cases) {
+    const auto with = [&](const std::string& set) {
+      std::vector<std::string> args = c.command;
+      args.insert(args.end(),
+                  {"--set", set, "--out", (dir_ / "out").string(), "--no-plots", "--no-progress"});
+      return Run(args);
+    };
+    const CliResult limit = with(c.over_limit);
+    EXPECT_EQ(limit.code, 4) << c.command[0] << ": " << limit.err;
+    EXPECT_NE(limit.err.find(c.limit_error), std::string::npos) << limit.err;
+    const CliResult bad = with(c.bad_value);
+    EXPECT_EQ(bad.code, 3) << c.command[0] << ": " << bad.err;
+    EXPECT_NE(bad.err.find(c.value_error), std::string::npos) << bad.err;
+  }
+}
+
 TEST_F(CliTest, UnreachableServerIsOneClearLine) {
   const CliResult unreachable = Run({"--server", "127.0.0.1:1", "list", "presets"});
   ExpectOneLineError(unreachable, "cannot reach the armbench server at 127.0.0.1:1");
