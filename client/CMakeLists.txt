@@ -17,6 +17,7 @@ add_library(armbench_client_lib STATIC
   study_runner.cc
   study_spec.cc
   stability.cc
+  stream_check.cc
   suite.cc
   summary.cc
   table.cc

@@ -470,6 +470,40 @@ absl::StatusOr<int> InterruptedBeforeAnyRun(const std::string& out_dir, const ch
   return kExitInterrupted;
 }
 
+// A stream that did not complete, once what arrived is written: the command fails with its error
+// (the call's code, or DATA_LOSS "the server sent …"), saying what is kept.
+absl::Status StreamFailure(const StreamOutcome& outcome, const std::string& out_dir) {
+  std::int64_t rows = 0;
+  bool servers_summaries = true;
+  for (const RunRecord& run : outcome.runs) {
+    rows += run.rows;
+    servers_summaries = servers_summaries && run.stream_end == StreamEnd::kComplete;
+  }
+  return Annotated(outcome.error,
+                   servers_summaries
+                       ? absl::StrCat("; what arrived is in ", out_dir, " (", rows,
+                                      " samples and the server's summary)")
+                       : absl::StrCat("; what arrived is in ", out_dir, " (", rows,
+                                      " samples; summary.json says the stream was ",
+                                      StreamEndName(outcome.end), ")"));
+}
+
+// No run's header arrived (or the first was refused): a rejected stream leaves a summary.json
+// that says so, a call refused before it started (a bad request, a busy server) leaves nothing.
+absl::Status NothingArrived(const StreamOutcome& outcome, const std::string& out_dir,
+                            const char* command) {
+  if (outcome.end != StreamEnd::kRejected) return outcome.error;
+  const std::string path = out_dir + "/summary.json";
+  if (auto status = WriteStreamFailureSummary(path, outcome.end,
+                                              std::string(outcome.error.message()));
+      !status.ok()) {
+    return status;
+  }
+  if (auto status = WriteManifest(out_dir, command, {path}); !status.ok()) return status;
+  return Annotated(outcome.error, absl::StrCat("; no run was recorded (", path,
+                                               " says the stream was rejected)"));
+}
+
 }  // namespace
 
 absl::StatusOr<int> ListPresets(Connection& connection) {
@@ -604,15 +638,21 @@ absl::StatusOr<int> RunCommand(Connection& connection, const RequestSpec& spec,
   if (!request.ok()) return request.status();
   auto stream = Prepare(presets, *request, output, "run");
   if (!stream.ok()) return stream.status();
-  auto runs = RunSimulate(connection, *request, *stream);
-  if (!runs.ok()) return runs.status();
-  // No run: Ctrl-C before its header (RunSimulate returns none only then).
-  if (runs->empty()) return InterruptedBeforeAnyRun(output.out_dir, "run");
-  const RunRecord& run = runs->front();
+  auto outcome = RunSimulate(connection, *request, *stream);
+  if (!outcome.ok()) return outcome.status();
+  const std::vector<RunRecord>& runs = outcome->runs;
+  if (runs.empty()) {
+    // Ctrl-C before its header, or a call that failed or was rejected before it.
+    if (outcome->end == StreamEnd::kInterrupted) {
+      return InterruptedBeforeAnyRun(output.out_dir, "run");
+    }
+    return NothingArrived(*outcome, output.out_dir, "run");
+  }
+  const RunRecord& run = runs.front();
   const std::string summary_path = output.out_dir + "/summary.json";
   if (auto status = WriteRunSummary(summary_path, run, Since(start)); !status.ok()) return status;
 
-  std::printf("%s\n\n%s", Describe(run).c_str(), FormatMetricsTable(*runs).c_str());
+  std::printf("%s\n\n%s", Describe(run).c_str(), FormatMetricsTable(runs).c_str());
   std::printf("\nwrote %s (%lld rows), %s\n", run.csv_path.c_str(),
               static_cast<long long>(run.rows), summary_path.c_str());
   std::vector<std::string> written = {summary_path, run.csv_path};
@@ -621,13 +661,15 @@ absl::StatusOr<int> RunCommand(Connection& connection, const RequestSpec& spec,
                 run.tail_csv_path.c_str(), static_cast<long long>(run.tail_rows));
     written.push_back(run.tail_csv_path);
   }
-  WarnIfDecimationHidesVariation(*runs);
-  if (output.plots && !Interrupted()) {
-    const auto figures = Figures(output, spec, FindRunPreset(presets, run), *runs);
+  WarnIfDecimationHidesVariation(runs);
+  // Figures of a whole stream only (not of what a failed or interrupted one left).
+  if (output.plots && outcome->end == StreamEnd::kComplete && !Interrupted()) {
+    const auto figures = Figures(output, spec, FindRunPreset(presets, run), runs);
     written.insert(written.end(), figures.begin(), figures.end());
   }
   if (auto status = WriteManifest(output.out_dir, "run", written); !status.ok()) return status;
   if (Interrupted()) return InterruptedExit(output.out_dir);
+  if (!outcome->error.ok()) return StreamFailure(*outcome, output.out_dir);
   return ExitStatusOf(run);
 }
 
@@ -679,33 +721,42 @@ absl::StatusOr<int> CompareCommand(Connection& connection, const RequestSpec& sp
   if (!request.ok()) return request.status();
   auto stream = Prepare(presets, *request, output, "compare");
   if (!stream.ok()) return stream.status();
-  auto runs = RunCompare(connection, *request, *stream);
-  if (!runs.ok()) return runs.status();
-  if (runs->empty()) return InterruptedBeforeAnyRun(output.out_dir, "compare");
+  auto outcome = RunCompare(connection, *request, *stream);
+  if (!outcome.ok()) return outcome.status();
+  const std::vector<RunRecord>& runs = outcome->runs;
+  if (runs.empty()) {
+    if (outcome->end == StreamEnd::kInterrupted) {
+      return InterruptedBeforeAnyRun(output.out_dir, "compare");
+    }
+    return NothingArrived(*outcome, output.out_dir, "compare");
+  }
   const std::string summary_path = output.out_dir + "/summary.json";
-  const std::string preset = runs->front().header.scenario().preset();
-  if (auto status = WriteCompareSummary(summary_path, preset, *runs, Since(start)); !status.ok()) {
+  const std::string preset = runs.front().header.scenario().preset();
+  if (auto status = WriteCompareSummary(summary_path, preset, runs, Since(start), outcome->end,
+                                        std::string(outcome->error.message()));
+      !status.ok()) {
     return status;
   }
   std::vector<std::string> labels;
   for (const v1::ComparedRun& run : request->runs()) labels.push_back(run.label());
   std::printf("compare %s: %s (%.2f s wall)\n\n%s", preset.empty() ? "scenario" : preset.c_str(),
               absl::StrJoin(labels, ", ").c_str(), Since(start),
-              FormatMetricsTable(*runs).c_str());
+              FormatMetricsTable(runs).c_str());
   std::printf("\nwrote %s/{%s}/trajectory.csv, %s\n", output.out_dir.c_str(),
               absl::StrJoin(labels, ",").c_str(), summary_path.c_str());
   std::vector<std::string> written = {summary_path};
-  for (const RunRecord& run : *runs) {
+  for (const RunRecord& run : runs) {
     written.push_back(run.csv_path);
     if (!run.tail_csv_path.empty()) written.push_back(run.tail_csv_path);
   }
-  WarnIfDecimationHidesVariation(*runs);
-  if (output.plots && !Interrupted()) {
-    const auto figures = Figures(output, spec, FindRunPreset(presets, runs->front()), *runs);
+  WarnIfDecimationHidesVariation(runs);
+  if (output.plots && outcome->end == StreamEnd::kComplete && !Interrupted()) {
+    const auto figures = Figures(output, spec, FindRunPreset(presets, runs.front()), runs);
     written.insert(written.end(), figures.begin(), figures.end());
   }
   if (auto status = WriteManifest(output.out_dir, "compare", written); !status.ok()) return status;
   if (Interrupted()) return InterruptedExit(output.out_dir);
+  if (!outcome->error.ok()) return StreamFailure(*outcome, output.out_dir);
   return 0;
 }
 
@@ -891,7 +942,10 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const BenchOptions& opt
       StreamOptions stream;
       stream.progress = options.progress && Progress::StderrIsTerminal();
       stream.progress_label = c.name;
-      return RunCompare(connection, *request, stream);
+      auto outcome = RunCompare(connection, *request, stream);
+      if (!outcome.ok()) return outcome.status();
+      if (!outcome->error.ok()) return outcome->error;  // a case cut off or rejected
+      return std::move(outcome->runs);
     }();
     result.time_s = Since(start);
     std::printf("\n[%s] %s: %s  (%.1f s)\n", c.name.c_str(), c.preset.c_str(),
@@ -931,7 +985,7 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const BenchOptions& opt
       stream.out_dir = (std::filesystem::path(options.out_dir) / c.name).string();
       if (MakeDir(stream.out_dir).ok()) {
         auto kept = RunCompare(connection, *request_used, stream);
-        if (kept.ok()) std::printf("  trajectories of the failing case: %s/\n", stream.out_dir.c_str());
+        if (kept.ok() && kept->error.ok()) std::printf("  trajectories of the failing case: %s/\n", stream.out_dir.c_str());
       }
     }
     results.push_back(std::move(result));

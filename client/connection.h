@@ -6,7 +6,6 @@
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
-#include <string>
 #include <memory>
 #include <string>
 
@@ -18,6 +17,9 @@ namespace armbench::client {
 /// The service config of every remote channel: calls spread over the target's addresses.
 inline constexpr char kRoundRobinServiceConfig[] =
     R"({"loadBalancingConfig": [{"round_robin": {}}]})";
+
+/// --idle-timeout's default.
+inline constexpr std::chrono::seconds kDefaultIdleTimeout{60};
 
 /// The gRPC target for --server: one "host:port" as given (a DNS name may resolve to several
 /// replicas, e.g. a Kubernetes headless service), or a comma-separated list of IP addresses
@@ -56,6 +58,10 @@ class Connection {
   v1::ArmBench::Stub& stub() { return *stub_; }
   /// "in-process" or the address.
   const std::string& target() const { return target_; }
+  /// How long a stream may send nothing before the client gives up on it (--idle-timeout; see
+  /// client/stream_check.h's IdleWatchdog).
+  std::chrono::milliseconds idle_timeout() const { return idle_timeout_; }
+  void set_idle_timeout(std::chrono::milliseconds timeout) { idle_timeout_ = timeout; }
 
  private:
   Connection() = default;
@@ -64,6 +70,7 @@ class Connection {
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::ArmBench::Stub> stub_;
   std::string target_;
+  std::chrono::milliseconds idle_timeout_{kDefaultIdleTimeout};
 };
 
 /// A gRPC status as one line for the user: "invalid request: controller.proposed.k: must be > 0,

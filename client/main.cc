@@ -58,6 +58,12 @@ absl::StatusOr<int> Main(int argc, char** argv) {
                  "an in-process server)");
   app.add_option("--connect-timeout", connect_timeout_s, "seconds to wait for --server")
       ->check(kPositive);
+  double idle_timeout_s =
+      std::chrono::duration<double>(armbench::client::kDefaultIdleTimeout).count();
+  app.add_option("--idle-timeout", idle_timeout_s,
+                 "seconds a run's stream may send nothing before the call is given up (60; a "
+                 "summary-only run, as bench's, is silent while it computes and not bounded)")
+      ->check(kPositive);
   armbench::client::ClientTls tls;
   app.add_option("--tls-ca", tls.ca,
                  "talk TLS to --server, trusting the CA in this PEM file (default: plaintext)")
@@ -216,8 +222,8 @@ absl::StatusOr<int> Main(int argc, char** argv) {
   // An unknown command is named as such (CLI11 would only say that one is required).
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--server" || arg == "--connect-timeout" || arg == "--tls-ca" ||
-        arg == "--tls-cert" || arg == "--tls-key") {
+    if (arg == "--server" || arg == "--connect-timeout" || arg == "--idle-timeout" ||
+        arg == "--tls-ca" || arg == "--tls-cert" || arg == "--tls-key") {
       ++i;
       continue;
     }
@@ -260,6 +266,8 @@ absl::StatusOr<int> Main(int argc, char** argv) {
       server, std::chrono::milliseconds(static_cast<long long>(connect_timeout_s * 1000)), tls);
   if (!connection.ok()) return connection.status();
   Connection& c = **connection;
+  c.set_idle_timeout(
+      std::chrono::milliseconds(static_cast<long long>(std::ceil(idle_timeout_s * 1000))));
 
   absl::StatusOr<int> result = absl::InternalError("no command ran");
   if (*list) {

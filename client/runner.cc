@@ -13,7 +13,9 @@
 #include "absl/strings/str_cat.h"
 #include "client/interrupt.h"
 #include "client/progress.h"
+#include "client/stream_check.h"
 #include "client/trajectory_csv.h"
+#include "server/overrides.h"
 
 namespace armbench::client {
 namespace {
@@ -136,20 +138,27 @@ class StreamState {
     return absl::OkStatus();
   }
 
-  /// Closes every run that has no summary yet with one marked cancelled at its last sample.
-  absl::Status CancelUnfinished() {
+  /// Closes every run that has no summary yet with one marked cancelled at its last sample, its
+  /// stream ended as `end` (`why`: the reason, "" after Ctrl-C).
+  absl::Status CloseUnfinished(StreamEnd end, const std::string& why) {
     for (const std::string& label : order_) {
       LiveRun& run = runs_[label];
       if (run.record.has_summary) continue;
+      MarkEnded(label, end, why);
       v1::RunSummary& summary = run.record.summary;
       summary.set_reason(v1::END_REASON_CANCELLED);
       summary.set_end_time(run.done);
       summary.set_samples(run.record.rows);
+      summary.set_tail_samples(run.record.tail_rows);
       // The steps known done: those up to the last recorded sample.
       const std::int64_t decimation = run.record.header.scenario().options().decimation();
       summary.set_steps(run.record.rows > 0 ? (run.record.rows - 1) * decimation + 1 : 0);
-      summary.set_detail(absl::StrCat("interrupted (Ctrl-C); the samples up to t = ", run.done,
-                                      " s are written, metrics are not computed"));
+      const std::string kept =
+          absl::StrCat("the samples up to t = ", run.done, " s are written, metrics are not computed");
+      summary.set_detail(end == StreamEnd::kInterrupted
+                             ? absl::StrCat("interrupted (Ctrl-C); ", kept)
+                             : absl::StrCat("the stream was ", StreamEndName(end), " (", why,
+                                            "); ", kept));
       run.record.has_summary = true;
       if (run.csv) {
         if (auto status = run.csv->Close(); !status.ok()) return status;
@@ -159,6 +168,14 @@ class StreamState {
       }
     }
     return absl::OkStatus();
+  }
+
+  /// Says of the run `label`, if it has a header, that its stream ended as `end`.
+  void MarkEnded(const std::string& label, StreamEnd end, const std::string& why) {
+    const auto it = runs_.find(label);
+    if (it == runs_.end()) return;
+    it->second.record.stream_end = end;
+    it->second.record.stream_error = why;
   }
 
   std::vector<RunRecord> Finish() {
@@ -216,49 +233,92 @@ class StreamState {
   double total_{0}, done_all_{0};
 };
 
+// Whether the server streams no samples: the request's summary_only as its `set` entries leave
+// it (`--set summary_only=true`), resolved as the server resolves them.
+template <typename Request>
+bool SummaryOnly(const Request& request) {
+  if (request.set_size() == 0) return request.summary_only();
+  Request resolved = request;
+  return server::ApplySets(&resolved).ok() ? resolved.summary_only() : request.summary_only();
+}
+
 // A Simulate stream's messages carry no label (one run); a Compare stream's name their run.
 std::string LabelOf(const v1::SimulateResponse&) { return ""; }
 std::string LabelOf(const v1::CompareResponse& response) { return response.label(); }
 
-// Reads a Simulate or Compare stream to its end: `start` opens it on the given context.
+// Reads a Simulate or Compare stream to its end: `start` opens it on the given context. Every
+// message is checked before it is recorded; the first that fails the check ends the call.
 template <typename Response, typename Start>
-absl::StatusOr<std::vector<RunRecord>> ReadRuns(Connection& connection,
-                                                const StreamOptions& options, bool per_label_dirs,
-                                                const Start& start) {
+absl::StatusOr<StreamOutcome> ReadRuns(Connection& connection, const StreamOptions& options,
+                                       StreamCheck check, bool per_label_dirs,
+                                       const Start& start) {
   grpc::ClientContext context;
   CancelOnInterrupt cancel_on_interrupt(&context);
+  IdleWatchdog idle(&context, connection.idle_timeout());
   auto reader = start(&context);
   StreamState state(options, per_label_dirs);
   Response response;
-  absl::Status local;
-  while (local.ok() && reader->Read(&response)) {
+  absl::Status rejected, local;
+  std::string rejected_label;
+  while (rejected.ok() && local.ok() && reader->Read(&response)) {
+    const std::string label = LabelOf(response);
     switch (response.kind_case()) {
-      case Response::kHeader: local = state.OnHeader(LabelOf(response), response.header()); break;
-      case Response::kChunk: local = state.OnChunk(LabelOf(response), response.chunk()); break;
-      case Response::kSummary:
-        local = state.OnSummary(LabelOf(response), response.summary());
+      case Response::kHeader:
+        rejected = check.Header(label, response.header());
+        if (rejected.ok()) local = state.OnHeader(label, response.header());
         break;
-      default: break;
+      case Response::kChunk:
+        rejected = check.Chunk(label, response.chunk());
+        if (rejected.ok()) local = state.OnChunk(label, response.chunk());
+        break;
+      case Response::kSummary:
+        rejected = check.Summary(label, response.summary());
+        if (rejected.ok()) local = state.OnSummary(label, response.summary());
+        break;
+      default: rejected = check.Unknown(); break;
     }
+    if (!rejected.ok()) rejected_label = label;
+    if (check.AwaitsOnlySummaries()) idle.Suspend();
+    idle.Heard();  // the silence starts when the client waits again (its own writes are no part)
   }
-  if (!local.ok()) context.TryCancel();
+  if (!rejected.ok() || !local.ok()) context.TryCancel();
   const grpc::Status status = reader->Finish();
-  // Ctrl-C: what was recorded stands, each unfinished run with a summary marked cancelled.
-  if (local.ok() && Interrupted()) local = state.CancelUnfinished();
-  if (local.ok() && Interrupted()) return state.Finish();
-  std::vector<RunRecord> records = state.Finish();
-  if (!local.ok()) return local;
-  if (!status.ok()) return RpcError(status, connection.target());
-  if (records.empty()) {
-    return absl::DataLossError("the server ended the stream without a run summary");
+  if (!local.ok()) {
+    state.Finish();
+    return local;
   }
-  for (const RunRecord& record : records) {
-    if (!record.has_summary) {
-      return absl::DataLossError(
-          absl::StrCat("the server ended the stream without a summary for '", record.label, "'"));
+  StreamOutcome outcome;
+  if (Interrupted()) {
+    // Ctrl-C: what was recorded stands, each unfinished run with a summary marked cancelled.
+    outcome.end = StreamEnd::kInterrupted;
+    if (auto s = state.CloseUnfinished(StreamEnd::kInterrupted, ""); !s.ok()) return s;
+    outcome.runs = state.Finish();
+    return outcome;
+  }
+  if (rejected.ok() && status.ok()) {
+    rejected = check.End();
+  } else if (rejected.ok() && idle.fired()) {  // it cancelled the call
+    rejected = absl::DataLossError(absl::StrCat(
+        "the server sent nothing for ",
+        std::chrono::duration<double>(connection.idle_timeout()).count(), " s ", check.Position(),
+        " (--idle-timeout)"));
+  }
+  if (!rejected.ok()) {
+    outcome.end = StreamEnd::kRejected;
+    outcome.error = rejected;
+    state.MarkEnded(rejected_label, StreamEnd::kRejected, std::string(rejected.message()));
+  } else if (!status.ok()) {
+    outcome.end = StreamEnd::kCutOff;
+    outcome.error = RpcError(status, connection.target());
+  }
+  if (outcome.end != StreamEnd::kComplete) {
+    if (auto s = state.CloseUnfinished(outcome.end, std::string(outcome.error.message()));
+        !s.ok()) {
+      return s;
     }
   }
-  return records;
+  outcome.runs = state.Finish();
+  return outcome;
 }
 
 }  // namespace
@@ -276,19 +336,34 @@ std::string EndReasonName(v1::EndReason reason) {
   return absl::AsciiStrToLower(name);
 }
 
-absl::StatusOr<std::vector<RunRecord>> RunSimulate(Connection& connection,
-                                                   const v1::SimulateRequest& request,
-                                                   const StreamOptions& options) {
+const char* StreamEndName(StreamEnd end) {
+  switch (end) {
+    case StreamEnd::kComplete: return "complete";
+    case StreamEnd::kInterrupted: return "interrupted";
+    case StreamEnd::kCutOff: return "cut off";
+    case StreamEnd::kRejected: return "rejected";
+  }
+  return "";
+}
+
+absl::StatusOr<StreamOutcome> RunSimulate(Connection& connection,
+                                          const v1::SimulateRequest& request,
+                                          const StreamOptions& options) {
   return ReadRuns<v1::SimulateResponse>(
-      connection, options, /*per_label_dirs=*/false,
+      connection, options, StreamCheck({""}, SummaryOnly(request)), /*per_label_dirs=*/false,
       [&](grpc::ClientContext* context) { return connection.stub().Simulate(context, request); });
 }
 
-absl::StatusOr<std::vector<RunRecord>> RunCompare(Connection& connection,
-                                                  const v1::CompareRequest& request,
-                                                  const StreamOptions& options) {
+absl::StatusOr<StreamOutcome> RunCompare(Connection& connection,
+                                         const v1::CompareRequest& request,
+                                         const StreamOptions& options) {
+  std::vector<std::string> labels;
+  for (const v1::ComparedRun& run : request.runs()) {
+    labels.push_back(run.label().empty() ? ControllerName(run.controller()) : run.label());
+  }
   return ReadRuns<v1::CompareResponse>(
-      connection, options, /*per_label_dirs=*/true,
+      connection, options, StreamCheck(std::move(labels), SummaryOnly(request)),
+      /*per_label_dirs=*/true,
       [&](grpc::ClientContext* context) { return connection.stub().Compare(context, request); });
 }
 

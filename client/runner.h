@@ -1,6 +1,8 @@
 #pragma once
-// Drives a Simulate or Compare stream: records each run's header and summary, writes each run's
-// samples to its trajectory.csv as the chunks arrive, and draws the progress bar.
+// Drives a Simulate or Compare stream: checks every message (client/stream_check.h), records each
+// run's header and summary, writes each run's samples to its trajectory.csv as the chunks arrive,
+// and draws the progress bar. Whatever arrived is kept on every end path: a run the stream did not
+// finish gets a summary of the client's, marked cancelled, that says why.
 
 #include <cstdint>
 #include <string>
@@ -11,6 +13,15 @@
 #include "client/connection.h"
 
 namespace armbench::client {
+
+/// How the stream of a run ended, as summary.json's `stream` says: complete (its summary came
+/// and every check held), interrupted (Ctrl-C), cut off (the call failed before its summary:
+/// the server went away, cancelled the call or ran out of time) or rejected (the server sent
+/// something the stream's contract forbids, or nothing for --idle-timeout).
+enum class StreamEnd { kComplete, kInterrupted, kCutOff, kRejected };
+
+/// "complete", "interrupted", "cut off", "rejected".
+const char* StreamEndName(StreamEnd end);
 
 /// One run of a stream.
 struct RunRecord {
@@ -33,6 +44,22 @@ struct RunRecord {
   /// diverging state (the chunks with divergence_tail set); empty when none came.
   std::string tail_csv_path;
   std::int64_t tail_rows{0};
+  /// How its stream ended; not kComplete: `summary` is the client's (cancelled, at the last
+  /// sample that arrived, no metrics) unless the server's came before the end, and
+  /// `stream_error` says why.
+  StreamEnd stream_end{StreamEnd::kComplete};
+  std::string stream_error;
+};
+
+/// What a stream delivered: every run whose header arrived (and passed the checks), with what
+/// arrived of it, and how the stream ended.
+struct StreamOutcome {
+  std::vector<RunRecord> runs;
+  /// kComplete: every run's summary came (or, after Ctrl-C, kInterrupted: what came is kept).
+  /// kCutOff or kRejected: `error` says why (the call's own error, or DATA_LOSS "the server
+  /// sent …") and is the command's failure.
+  StreamEnd end{StreamEnd::kComplete};
+  absl::Status error;
 };
 
 struct StreamOptions {
@@ -49,12 +76,16 @@ std::string ControllerName(const v1::Controller& controller);
 /// The lower-case name of an end reason ("completed", "diverged", "cancelled").
 std::string EndReasonName(v1::EndReason reason);
 
-absl::StatusOr<std::vector<RunRecord>> RunSimulate(Connection& connection,
-                                                   const v1::SimulateRequest& request,
-                                                   const StreamOptions& options);
+/// The stream of `request` to its end. An error only when the client itself fails (a file it
+/// cannot write); the server's failures are the outcome's. A stream that sends nothing for
+/// connection.idle_timeout() is rejected, except while a summary-only request's runs compute
+/// (after every header: the server sends nothing until each summary).
+absl::StatusOr<StreamOutcome> RunSimulate(Connection& connection,
+                                          const v1::SimulateRequest& request,
+                                          const StreamOptions& options);
 
-absl::StatusOr<std::vector<RunRecord>> RunCompare(Connection& connection,
-                                                  const v1::CompareRequest& request,
-                                                  const StreamOptions& options);
+absl::StatusOr<StreamOutcome> RunCompare(Connection& connection,
+                                         const v1::CompareRequest& request,
+                                         const StreamOptions& options);
 
 }  // namespace armbench::client

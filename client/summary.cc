@@ -77,6 +77,10 @@ absl::StatusOr<pb::Struct> RunStruct(const RunRecord& run, const std::string& cs
   f["samples"] = Number(static_cast<double>(s.samples()));
   f["tail_samples"] = Number(static_cast<double>(s.tail_samples()));
   f["wall_time_s"] = Number(s.wall_time_s());
+  // Whether the stream delivered the run whole; when not, why (the summary is then the client's
+  // unless the server's came first).
+  f["stream"] = Text(StreamEndName(run.stream_end));
+  f["stream_error"] = Text(run.stream_error);
   f["fault_time"] = s.has_fault_time() ? Number(s.fault_time()) : Number(NAN);
   // A stopped run's metrics cover [0, end_time) only: said next to them, never mixed in.
   f["metrics_partial"].set_bool_value(s.partial_metrics());
@@ -204,11 +208,14 @@ absl::Status WriteRunSummary(const std::string& path, const RunRecord& run,
 }
 
 absl::Status WriteCompareSummary(const std::string& path, const std::string& preset,
-                                 const std::vector<RunRecord>& runs, double client_wall_time_s) {
+                                 const std::vector<RunRecord>& runs, double client_wall_time_s,
+                                 StreamEnd stream, const std::string& stream_error) {
   const std::string base = std::filesystem::path(path).parent_path().string();
   pb::Struct root;
   auto& f = *root.mutable_fields();
   f["preset"] = Text(preset);
+  f["stream"] = Text(StreamEndName(stream));
+  f["stream_error"] = Text(stream_error);
   f["client_wall_time_s"] = Number(client_wall_time_s);
   pb::ListValue* labels = f["controllers"].mutable_list_value();
   pb::Struct* by_label = f["runs"].mutable_struct_value();
@@ -226,6 +233,15 @@ absl::Status WriteCompareSummary(const std::string& path, const std::string& pre
     pb::ListValue* list = (*best->mutable_fields())[metric].mutable_list_value();
     for (const std::string& label : tied) *list->add_values() = Text(label);
   }
+  return WriteJson(path, root);
+}
+
+absl::Status WriteStreamFailureSummary(const std::string& path, StreamEnd stream,
+                                       const std::string& stream_error) {
+  pb::Struct root;
+  auto& f = *root.mutable_fields();
+  f["stream"] = Text(StreamEndName(stream));
+  f["stream_error"] = Text(stream_error);
   return WriteJson(path, root);
 }
 

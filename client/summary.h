@@ -3,10 +3,13 @@
 // metrics table printed by `compare`.
 //
 // summary.json of a run:  {label, controller, preset, run_id, server_version, end_reason, detail,
-//   diverged_signal, end_time, steps, samples, wall_time_s, fault_time, metrics{}, scenario{},
-//   trajectory}
-// summary.json of a comparison: {preset, controllers[], client_wall_time_s, runs{label: <run>},
-//   best{metric: [label, ...]}}   (every run tied for the best; see BestRuns)
+//   diverged_signal, end_time, steps, samples, wall_time_s, stream, stream_error, fault_time,
+//   metrics{}, scenario{}, trajectory}
+// summary.json of a comparison: {preset, stream, stream_error, controllers[], client_wall_time_s,
+//   runs{label: <run>}, best{metric: [label, ...]}}   (every run tied for the best; see BestRuns)
+// `stream` is how the stream ended (StreamEndName: complete, interrupted, cut off, rejected),
+// `stream_error` why, when it did not complete. A stream rejected or cut off before any run's
+// header leaves only {stream, stream_error}.
 
 #include <string>
 #include <string_view>
@@ -47,7 +50,12 @@ std::vector<std::string> BestRuns(const std::vector<RunRecord>& runs, const std:
 absl::Status WriteRunSummary(const std::string& path, const RunRecord& run,
                              double client_wall_time_s);
 absl::Status WriteCompareSummary(const std::string& path, const std::string& preset,
-                                 const std::vector<RunRecord>& runs, double client_wall_time_s);
+                                 const std::vector<RunRecord>& runs, double client_wall_time_s,
+                                 StreamEnd stream = StreamEnd::kComplete,
+                                 const std::string& stream_error = "");
+/// {stream, stream_error}: what a stream that delivered no run leaves.
+absl::Status WriteStreamFailureSummary(const std::string& path, StreamEnd stream,
+                                       const std::string& stream_error);
 
 /// The comparison table: a row per metric, a column per run, the best of each row marked '*'.
 std::string FormatMetricsTable(const std::vector<RunRecord>& runs);

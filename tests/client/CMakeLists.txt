@@ -3,8 +3,9 @@
 # reproducing the paper.
 armbench_test(armbench_client_test
   SOURCES cli_test.cc connection_test.cc exit_code_test.cc manifest_test.cc plots_test.cc
-          stability_test.cc study_command_test.cc study_output_test.cc study_random_test.cc
-          study_runner_test.cc study_spec_test.cc suite_test.cc summary_test.cc
+          stability_test.cc stream_check_test.cc study_command_test.cc study_output_test.cc
+          study_random_test.cc study_runner_test.cc study_spec_test.cc suite_test.cc
+          summary_test.cc
   LIBS armbench::client armbench::server)
 add_dependencies(armbench_client_test armbench armbench-server)
 # The CLI tests' files share helper names in anonymous namespaces.
@@ -47,3 +48,13 @@ add_test(NAME client.python_tls
 set_tests_properties(client.python_tls PROPERTIES
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
   TIMEOUT 180)
+
+# Both clients against a hostile server (tests/client/fake_server.py, in the test's process on a
+# free loopback port): the CLI's exit status, message and files, the Python module's errors and
+# what they keep, for every way a stream can break its contract or end early (issue 28).
+add_test(NAME client.hostile_server
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/hostile_server_test.py
+          $<TARGET_FILE:armbench>)
+set_tests_properties(client.hostile_server PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
+  TIMEOUT 300)
