@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""The CLI against a hostile server (issue 28, findings 9 and 10): the fake of
+"""Both clients against a hostile server (issue 28, findings 9 and 10): the fake of
 tests/client/fake_server.py plays each behaviour on a loopback port; for each, a test of the CLI
-(`armbench run`, `compare` or `bench`: exit status, message, the files it writes, bounded).
+(`armbench run`, `compare` or `bench`: exit status, message, the files it writes, bounded) and a
+test of the Python module (ArmbenchError, `.run`, bounded).
 
     hostile_server_test.py ARMBENCH_BINARY [unittest arguments]
 """
@@ -16,6 +17,7 @@ import unittest
 
 ARMBENCH = sys.argv.pop(1)
 
+import armbench  # noqa: E402
 from fake_server import CAP_CHUNKS, EXPECTED, FakeServer  # noqa: E402
 
 # A bound on the CLI's and this process's memory: the endless and wide streams grew them to
@@ -238,6 +240,155 @@ class Cli(Fake, unittest.TestCase):
         result = self.run_cli("bench", suite, "--no-progress")
         self.assertEqual(result.returncode, 5, result.stdout + result.stderr)
         self.assertIn("ERROR server unavailable at", result.stdout)
+
+
+class Python(Fake, unittest.TestCase):
+    """armbench.Client against the fake: the error, what `.run` holds."""
+
+    def setUp(self):
+        self.client = armbench.Client(self.server.target, idle_timeout=0.5)
+
+    def tearDown(self):
+        self.client.close()
+
+    def expect_error(self, call, code, text):
+        with self.assertRaises(armbench.ArmbenchError) as caught:
+            call()
+        error = caught.exception
+        self.assertEqual(error.code, code, error)
+        self.assertIn(text, error.details)
+        return error
+
+    def simulate_error(self, behaviour, code, text):
+        return self.expect_error(lambda: self.client.simulate(preset=behaviour), code, text)
+
+    def expect_kept(self, error, rows, stream):
+        run = error.run
+        self.assertIsNotNone(run)
+        self.assertEqual(error.runs, {"": run})
+        self.assertEqual(run.reason, "cancelled")
+        self.assertEqual(run.stream, stream)
+        self.assertEqual(run.stream_error, error.details)
+        self.assertEqual(run.metrics, {})
+        for signal in run.header.signals:
+            self.assertEqual(run[signal.name].shape, (rows, signal.width), signal.name)
+        self.assertEqual(run.summary.samples, rows)
+
+    def test_a_well_formed_stream_completes(self):
+        run = self.client.simulate(preset="good")
+        self.assertEqual((run.reason, run.stream, run["q"].shape), ("completed", "complete",
+                                                                    (EXPECTED, 2)))
+
+    def test_an_endless_stream_stops_at_the_headers_expected_count(self):
+        error = self.simulate_error("endless", "DATA_LOSS",
+                                    "the server sent a chunk of the run with samples 500..599, "
+                                    "past the header's 500 expected samples")
+        self.expect_kept(error, EXPECTED, "rejected")
+        call = self.assertStoppedByTheClient()
+        self.assertLess(call.chunks, CAP_CHUNKS)
+        self.assertLess(max_rss_mb(resource.RUSAGE_SELF), MAX_RSS_MB)
+
+    def test_a_header_then_silence_ends_at_the_idle_timeout(self):
+        error = self.simulate_error("silent", "DATA_LOSS",
+                                    "the server sent nothing for 0.5 s after the header of the "
+                                    "run (idle_timeout)")
+        self.expect_kept(error, 0, "rejected")
+        self.assertStoppedByTheClient()
+
+    def test_a_signal_width_of_2_to_the_31_is_refused(self):
+        error = self.simulate_error("wide", "DATA_LOSS",
+                                    "the server sent a header of the run whose signal 'q' has "
+                                    "width 2147483647 (a per-joint signal's is the dof, 2)")
+        self.assertIsNone(error.run)
+        self.assertEqual(error.runs, {})
+
+    def test_a_summary_claiming_more_samples_than_arrived_is_refused(self):
+        error = self.simulate_error("lying_summary", "DATA_LOSS",
+                                    "the server sent a summary of the run counting 1000000000 "
+                                    "samples after 500 arrived")
+        self.expect_kept(error, EXPECTED, "rejected")
+
+    def test_a_chunk_missing_values_is_refused(self):
+        error = self.simulate_error("missing_values", "DATA_LOSS",
+                                    "the server sent a chunk of the run whose column 'q' has 150 "
+                                    "values, not 100 samples × width 2")
+        self.expect_kept(error, 0, "rejected")
+
+    def test_a_signal_name_with_a_newline_and_a_formula_is_refused(self):
+        error = self.simulate_error("hostile_name", "DATA_LOSS",
+                                    "the server sent a header of the run naming a signal "
+                                    "\"q\\n\\\"=cmd|\\' /C calc\\'!A0\"")
+        self.assertNotIn("\n", error.details)
+        self.assertIsNone(error.run)
+
+    def test_a_summary_first_is_refused(self):
+        error = self.simulate_error("summary_first", "DATA_LOSS",
+                                    "the server sent a summary of the run before its header")
+        self.assertIsNone(error.run)
+
+    def test_a_stream_without_its_summary_is_refused_and_keeps_its_samples(self):
+        error = self.simulate_error("no_summary", "DATA_LOSS",
+                                    "the server sent no summary of the run before it ended the "
+                                    "stream (after 500 of 500 samples)")
+        self.expect_kept(error, EXPECTED, "rejected")
+
+    def test_a_server_shutting_down_leaves_its_summary_and_the_samples(self):
+        error = self.simulate_error("shutdown", "UNAVAILABLE", "the server is shutting down")
+        run = error.run
+        self.assertEqual((run.reason, run.stream, run.summary.samples, run["t"].shape),
+                         ("cancelled", "complete", 300, (300, 1)))
+        self.assertEqual(run.summary.detail, "cancelled: the server is shutting down")
+
+    def test_a_call_cut_off_after_the_header_keeps_what_arrived(self):
+        for behaviour, code in (("cut_unavailable", "UNAVAILABLE"),
+                                ("cut_cancelled", "CANCELLED"),
+                                ("cut_deadline", "DEADLINE_EXCEEDED")):
+            with self.subTest(behaviour):
+                error = self.simulate_error(behaviour, code, "")
+                self.expect_kept(error, 300, "cut off")
+                self.assertEqual(error.run.summary.end_time, 0.299)
+                self.assertEqual(error.run["q"][-1].tolist(), [299.0, 299.0])
+
+    def test_compare_refuses_a_run_it_did_not_ask_for(self):
+        error = self.expect_error(lambda: self.client.compare(["pd"], preset="stray_label"),
+                                  "DATA_LOSS", "the server sent a header of run \"../stray\", "
+                                               "which was not asked for (runs: pd)")
+        self.assertEqual(error.runs, {})
+
+    def test_compare_keeps_what_arrived_of_an_endless_run(self):
+        error = self.expect_error(lambda: self.client.compare(["pd"], preset="endless"),
+                                  "DATA_LOSS", "the server sent a chunk of run 'pd' with samples "
+                                               "500..599")
+        self.assertEqual(list(error.runs), ["pd"])
+        self.assertEqual(error.runs["pd"]["t"].shape, (EXPECTED, 1))
+        self.assertStoppedByTheClient()
+
+    def test_a_summary_only_run_computing_longer_than_the_idle_timeout_is_not_given_up(self):
+        client = armbench.Client(self.server.target, idle_timeout=0.2)
+        run = client.simulate(preset="summary_only_slow", summary_only=True)
+        client.close()
+        self.assertEqual((run.reason, run.stream), ("completed", "complete"))
+        self.assertFalse(self.server.last_call().cancelled)
+
+    def test_a_control_call_that_falls_silent_ends_at_the_idle_timeout(self):
+        error = self.expect_error(
+            lambda: self.client.run_controller(lambda obs: [0.0, 0.0], preset="silent"),
+            "DATA_LOSS", "the server sent nothing for 0.5 s after the header of the run "
+                         "(idle_timeout)")
+        self.expect_kept(error, 0, "rejected")
+        self.assertStoppedByTheClient()
+
+    def test_a_control_call_streaming_endlessly_stops_at_the_expected_count(self):
+        error = self.expect_error(
+            lambda: self.client.run_controller(lambda obs: [0.0, 0.0], preset="endless"),
+            "DATA_LOSS", "past the header's 500 expected samples")
+        self.expect_kept(error, EXPECTED, "rejected")
+        self.assertStoppedByTheClient()
+
+    def test_the_idle_timeout_is_a_number_of_seconds(self):
+        for bad in (0, -1, float("nan"), "60"):
+            with self.subTest(bad), self.assertRaises(ValueError):
+                armbench.Client(self.server.target, idle_timeout=bad)
 
 
 if __name__ == "__main__":

@@ -1,27 +1,131 @@
 """Client: Simulate, Compare and Control (a law written in Python) on an armbench-server."""
+import math
 import threading
 
 import grpc
 import numpy as np
+import yaml
 from google.protobuf import json_format
 
 from armbench.requests import fill_request, load_scenario, set_entries
+from armbench.stream_check import IdleWatchdog, StreamCheck, StreamRejected
 from armbench.v1 import armbench_pb2 as pb
 from armbench.v1 import armbench_pb2_grpc as rpc
 
 
 class ArmbenchError(RuntimeError):
     """A failed call: `code` is the gRPC status code ("INVALID_ARGUMENT"), `details` the
-    server's message, which names the field (`set[1]: options.durration: no such field …`)."""
+    server's message, which names the field (`set[1]: options.durration: no such field …`).
+    DATA_LOSS: the client rejected the stream, `details` says what "the server sent …" (see
+    armbench.stream_check; also a stream silent for the client's idle_timeout). What arrived
+    before a run's call failed is kept: `run` is the run (simulate, run_controller) and `runs`
+    {label: Run} (compare) of every run whose header came, each with the summary the server
+    sent, or, when none came, the client's: reason "cancelled", `stream` "cut off" or "rejected"
+    and `stream_error` why. None when no header came."""
 
     def __init__(self, code, details):
         super().__init__(f"{code}: {details}")
         self.code = code
         self.details = details
+        self.run = None
+        self.runs = None
 
 
 def _error(error):
     return ArmbenchError(error.code().name, error.details())
+
+
+def _summary_only(request):
+    """The request's summary_only as its `set` entries leave it (the server applies them: a
+    scenario's or an override's `summary_only`)."""
+    value = request.summary_only
+    for entry in request.set:
+        path, _, text = entry.partition("=")
+        if path.strip() == "summary_only":
+            parsed = yaml.safe_load(text) if text.strip() else False
+            value = parsed if isinstance(parsed, bool) else value
+    return value
+
+
+class _CheckedStream:
+    """A call's responses, each checked (StreamCheck) before it is yielded, under an idle
+    watchdog. A violation or a silence of `idle_timeout` seconds cancels the call and raises
+    StreamRejected (its `label` the run concerned); the call's own failure raises its
+    grpc.RpcError. Only the time spent waiting for the server counts (not the caller's between
+    two reads: a Control law's). `computes_silently`: a Simulate or Compare stream, whose
+    watchdog is suspended once a summary-only request's runs compute (after every header the
+    server sends nothing until each summary); a Control stream sends an Observation every tick."""
+
+    def __init__(self, call, check, idle_timeout, computes_silently=True):
+        self._call = call
+        self._check = check
+        self._idle_timeout = idle_timeout
+        self._computes_silently = computes_silently
+        self._watchdog = IdleWatchdog(call.cancel, idle_timeout)
+
+    def __iter__(self):
+        return self
+
+    def __next__(self):
+        self._watchdog.heard()  # the silence starts now
+        try:
+            response = next(self._call)
+        except StopIteration:
+            self._watchdog.stop()
+            self._checked("", self._check.end)
+            raise
+        except grpc.RpcError:
+            self._watchdog.stop()
+            if self._watchdog.fired:
+                rejected = StreamRejected(
+                    f"the server sent nothing for {self._idle_timeout:g} s "
+                    f"{self._check.position()} (idle_timeout)")
+                rejected.label = None
+                raise rejected from None
+            raise
+        kind = response.WhichOneof("kind")
+        label = getattr(response, "label", "")
+        if kind == "observation":
+            self._checked(label, self._check.observation, label)
+        elif kind in ("header", "chunk", "summary"):
+            self._checked(label, getattr(self._check, kind), label, getattr(response, kind))
+        else:
+            self._checked(label, self._check.unknown)
+        if self._computes_silently and self._check.awaits_only_summaries():
+            self._watchdog.suspend()
+        return response
+
+    def _checked(self, label, check, *args):
+        try:
+            check(*args)
+        except StreamRejected as rejected:
+            self._call.cancel()
+            self._watchdog.stop()
+            rejected.label = label
+            raise
+
+    def cancel(self):
+        self._call.cancel()
+        self._watchdog.stop()
+
+
+def _cut_short(error, runs):
+    """The ArmbenchError of a call that failed (a grpc.RpcError) or was rejected
+    (StreamRejected), after closing each run of `runs` that has no summary with the client's."""
+    rejected = isinstance(error, StreamRejected)
+    failure = ArmbenchError("DATA_LOSS", str(error)) if rejected else _error(error)
+    end = "rejected" if rejected else "cut off"
+    for label, run in runs.items():
+        if run.header is None:
+            continue
+        if run.summary is None:
+            run._close(end, failure.details)
+        elif rejected and error.label == label:
+            run.stream, run.stream_error = end, failure.details
+    received = {label: run for label, run in runs.items() if run.header is not None}
+    failure.runs = received
+    failure.run = next(iter(received.values())) if len(runs) == 1 and received else None
+    return failure
 
 
 class Run:
@@ -33,13 +137,17 @@ class Run:
     `header.scenario` is the message). A diverged run's end at full rate is `tail`, shaped as
     `signals` (the last RunHeader.divergence_tail_steps physics steps at full rate,
     then the diverging state: `run.tail["zeta"][-1]` is ζ at the divergence); every array in it
-    has 0 rows for a run that did not diverge.
+    has 0 rows for a run that did not diverge. `stream` says whether the stream delivered the run
+    whole ("complete"), or was "cut off" or "rejected" before (see ArmbenchError), and
+    `stream_error` why.
     """
 
     def __init__(self, label=""):
         self.label = label
         self.header = None
         self.summary = None
+        self.stream = "complete"
+        self.stream_error = ""
         self._columns = {}
         self._tail_columns = {}
         self.signals = {}
@@ -58,6 +166,20 @@ class Run:
         elif kind == "summary":
             self.summary = response.summary
             self._finish()
+
+    def _close(self, end, why):
+        """The client's summary of a run whose stream ended before the server's came (as the
+        CLI's): cancelled at its last sample, no metrics; `end` "cut off" or "rejected"."""
+        t = self._columns.get("t") or []
+        samples = sum(len(part) for part in t)
+        end_time = float(t[-1][-1]) if samples else 0.0
+        self.summary = pb.RunSummary(
+            reason=pb.END_REASON_CANCELLED, end_time=end_time, samples=samples,
+            tail_samples=sum(len(part) for part in self._tail_columns.get("t") or []),
+            detail=f"the stream was {end} ({why}); the samples up to t = {end_time:g} s are "
+                   "kept, metrics are not computed")
+        self.stream, self.stream_error = end, why
+        self._finish()
 
     def _finish(self):
         for signal in self.header.signals:
@@ -184,10 +306,19 @@ def channel_credentials(tls_ca=None, tls_cert=None, tls_key=None):
 
 class Client:
     """A connection to armbench-server at `target` ("127.0.0.1:50051"): plaintext, or TLS when
-    any of `tls_ca`, `tls_cert`, `tls_key` is given (see channel_credentials)."""
+    any of `tls_ca`, `tls_cert`, `tls_key` is given (see channel_credentials). Every stream is
+    checked (armbench.stream_check) and given up when it sends nothing for `idle_timeout`
+    seconds (ArmbenchError DATA_LOSS)."""
 
-    def __init__(self, target="127.0.0.1:50051", tls_ca=None, tls_cert=None, tls_key=None):
+    def __init__(self, target="127.0.0.1:50051", tls_ca=None, tls_cert=None, tls_key=None,
+                 idle_timeout=60.0):
+        if not (isinstance(idle_timeout, (int, float)) and math.isfinite(idle_timeout)
+                and idle_timeout > 0):
+            raise ValueError(f"idle_timeout: must be a number > 0 [s], got {idle_timeout!r}")
         self.target = target
+        # How long a run's stream may send nothing before the call is given up [s]; a
+        # summary-only run is silent while it computes and not bounded by it.
+        self.idle_timeout = idle_timeout
         # Lockstep calls gain nothing from transparent retries, which buffer every message.
         options = [("grpc.enable_retries", 0)]
         if tls_ca is None and tls_cert is None and tls_key is None:
@@ -244,11 +375,13 @@ class Client:
         fill_request(request, scenario, preset, controller)
         request.set.extend(set_entries(overrides))
         run = Run(controller or "")
+        stream = _CheckedStream(self._stub.Simulate(request),
+                                StreamCheck([""], _summary_only(request)), self.idle_timeout)
         try:
-            for response in self._stub.Simulate(request):
+            for response in stream:
                 run._add(response)
-        except grpc.RpcError as error:
-            raise _error(error) from None
+        except (grpc.RpcError, StreamRejected) as error:
+            raise _cut_short(error, {"": run}) from None
         return run
 
     def compare(self, controllers, preset=None, overrides=None, scenario=None,
@@ -268,11 +401,13 @@ class Client:
             entries += set_entries({f"controller.{name}": params or {}})
         request.set.extend(entries + set_entries(overrides))
         runs = {name: Run(name) for name in controllers}
+        stream = _CheckedStream(self._stub.Compare(request),
+                                StreamCheck(runs, _summary_only(request)), self.idle_timeout)
         try:
-            for response in self._stub.Compare(request):
+            for response in stream:
                 runs[response.label]._add(response)
-        except grpc.RpcError as error:
-            raise _error(error) from None
+        except (grpc.RpcError, StreamRejected) as error:
+            raise _cut_short(error, runs) from None
         return runs
 
     def run_controller(self, fn, preset=None, overrides=None, scenario=None, label="python",
@@ -325,7 +460,9 @@ class Client:
                 done.set()
 
         call = self._stub.Control(requests())
-        shared["call"] = call
+        # The loop reads the call through the stream's checks: a violation raised there ends it.
+        shared["call"] = _CheckedStream(call, StreamCheck([""], _summary_only(start)),
+                                        self.idle_timeout, computes_silently=False)
         ready.set()
         # Waiting on the call itself would wake this thread at every message (the call's
         # condition is notified per event): wait for the loop's end instead. A call that ends
@@ -335,17 +472,20 @@ class Client:
                 with reading:
                     shared["stop"] = True
                     try:
-                        for response in call:
+                        for response in shared["call"]:
                             if response.WhichOneof("kind") != "observation":
                                 run._add(response)
                     except grpc.RpcError:
                         pass
+                    except StreamRejected as exc:
+                        failure.append(exc)
                 break
         code = call.code()
+        if failure and isinstance(failure[0], StreamRejected):
+            raise _cut_short(failure[0], {"": run})
         if failure:
             raise failure[0]
         if code != grpc.StatusCode.OK:
-            error = ArmbenchError(code.name, call.details())
-            error.run = run  # what was streamed, the summary saying why when the server sent it
-            raise error
+            # What was streamed, with the summary saying why when the server sent it.
+            raise _cut_short(call, {"": run})
         return run
