@@ -293,6 +293,17 @@ absl::Status StreamCheck::Summary(const std::string& label, const v1::RunSummary
   return absl::OkStatus();
 }
 
+absl::Status StreamCheck::SweepResult(const v1::SweepResponse& response) {
+  if (response.summary().reason() == v1::END_REASON_CANCELLED) return absl::OkStatus();
+  const std::string of =
+      absl::StrCat(" of point ", response.point(), " (", Shown(response.variant()), ")");
+  const StreamCheck check({""}, /*summary_only=*/true);
+  if (auto status = check.CheckHeader(of, response.header()); !status.ok()) return status;
+  Run run;
+  run.expected = response.header().expected_samples();
+  return check.CheckSummary(of, run, response.summary());
+}
+
 absl::Status StreamCheck::Unknown() const {
   return Sent("a message that is no header, chunk or summary");
 }

@@ -21,7 +21,9 @@
 //     samples <= expected_samples, no tail); a completed run every expected sample; end_time,
 //     wall_time_s, fault_time and every metric finite (the proto promises finite metrics);
 //     metric names IsSafeName.
-// Sample values are not checked: a diverging run's last samples are not finite by design.
+// Sample values are not checked: a diverging run's last samples are not finite by design. A Sweep
+// (the study command) gets each result's header and summary checked the same way, and no silence
+// bound: a Sweep is silent while its runs compute.
 
 #include <grpcpp/client_context.h>
 
@@ -69,6 +71,11 @@ class StreamCheck {
   absl::Status Unknown() const;
   /// At the stream's end (the call ended OK): every run asked for sent its header and summary.
   absl::Status End() const;
+
+  /// The checks of one Sweep result, a summary-only run's header and summary in one message:
+  /// OK, or DATA_LOSS "the server sent a header of point 3 ("proposed") …". A cancelled run's
+  /// (no result: the study retries it) carries no header and passes.
+  static absl::Status SweepResult(const v1::SweepResponse& response);
 
   /// True once a summary-only stream has sent every run's header: the server now computes the
   /// runs and sends nothing until each one's summary, however long that takes.

@@ -7,8 +7,10 @@
 #include <thread>
 
 #include "absl/strings/match.h"
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "client/connection.h"
+#include "client/stream_check.h"
 
 namespace armbench::client {
 namespace {
@@ -87,20 +89,39 @@ absl::Status RunSweep(v1::ArmBench::StubInterface& stub, const std::vector<v1::S
       std::vector<bool> answered(pending.size(), false);
       v1::SweepResponse response;
       while (reader->Read(&response)) {
-        if (response.summary().reason() == v1::END_REASON_CANCELLED) continue;  // not a result
-        for (std::size_t k = 0; k < pending.size(); ++k) {
-          const v1::SweepRun& run = runs[pending[k]];
-          if (answered[k] || run.point() != response.point() ||
-              run.variant() != response.variant()) {
-            continue;
-          }
-          answered[k] = true;
-          std::lock_guard lock(mu);
-          if (absl::Status s = on_result(response); !s.ok()) {
-            if (error.ok()) error = s;
-            stop = true;
-          }
+        // What the server sent is checked before it is recorded (client/stream_check.h); a
+        // violation fails the study (no retry: the server would send it again).
+        absl::Status violation = StreamCheck::SweepResult(response);
+        if (violation.ok() && response.summary().reason() == v1::END_REASON_CANCELLED) {
+          continue;  // not a result
+        }
+        std::size_t k = 0;
+        while (violation.ok() && k < pending.size() &&
+               (runs[pending[k]].point() != response.point() ||
+                runs[pending[k]].variant() != response.variant())) {
+          ++k;
+        }
+        const auto sent = [&response](const char* what, const char* after) {
+          return absl::DataLossError(absl::StrCat("the server sent ", what, " of point ",
+                                                  response.point(), " (\"",
+                                                  absl::CHexEscape(response.variant()), "\")",
+                                                  after));
+        };
+        if (violation.ok() && k == pending.size()) {
+          violation = sent("a result", ", which the call did not ask for");
+        } else if (violation.ok() && answered[k]) {
+          violation = sent("a second result", "");
+        }
+        if (!violation.ok()) {
+          fail(std::move(violation));
+          context.TryCancel();
           break;
+        }
+        answered[k] = true;
+        std::lock_guard lock(mu);
+        if (absl::Status s = on_result(response); !s.ok()) {
+          if (error.ok()) error = s;
+          stop = true;
         }
       }
       const grpc::Status status = reader->Finish();

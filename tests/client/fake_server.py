@@ -2,8 +2,8 @@
 for the tests of both clients: the CLI (tests/client/hostile_server_test.py runs the `armbench`
 binary against it) and the Python module meet the same bytes.
 
-The preset of a Simulate, Compare or Control request names the behaviour (BEHAVIOURS below), so
-neither client needs a hook: `armbench run --preset endless`, `client.simulate(preset="endless")`.
+The preset of a Simulate, Compare or Control request names the behaviour (BEHAVIOURS below; a
+Sweep's first run's, SWEEP_BEHAVIOURS), so neither client needs a hook: `armbench run --preset endless`, `client.simulate(preset="endless")`.
 Every call is recorded (FakeServer.calls): what it sent and whether the client cancelled it, with
 an Event set when the call is over, so a test can wait for the fake's side of a call instead of
 sleeping. A behaviour that would stream forever or wait forever gives up after a cap (CAP_CHUNKS,
@@ -145,6 +145,32 @@ def _cut(code, details):
     return [("header", header()), *samples(300), ("abort", (code, details))]
 
 
+def _sweep_result(run, **summary_fields):
+    """The result of a Sweep run: a summary-only run's header and completed summary."""
+    result = pb.SweepResponse(point=run.point, variant=run.variant, key=run.key,
+                              coordinates=run.coordinates, header=header(),
+                              summary=summary(samples=EXPECTED))
+    for field, value in summary_fields.items():
+        if field == "metrics":
+            result.summary.metrics.update(value)
+        else:
+            setattr(result.summary, field, value)
+    return result
+
+
+# Sweep behaviours (the study command): the base request's preset names one; each gives the
+# results of the call's runs, in order.
+SWEEP_BEHAVIOURS = {
+    "sweep_good": lambda runs: [_sweep_result(r) for r in runs],
+    # A metric that is not finite (the proto promises finite metrics).
+    "sweep_nan": lambda runs: [_sweep_result(runs[0], metrics={"rms_e": float("nan")})],
+    # A result of a point the call did not ask for.
+    "sweep_stray": lambda runs: [_sweep_result(pb.SweepRun(point=999, variant=runs[0].variant))],
+    # The first run's result twice.
+    "sweep_twice": lambda runs: [_sweep_result(runs[0]), _sweep_result(runs[0])],
+}
+
+
 class CallRecord:
     """One call as the fake saw it."""
 
@@ -163,7 +189,7 @@ class _Service(rpc.ArmBenchServicer):
 
     def ListPresets(self, request, context):
         response = pb.ListPresetsResponse()
-        for name in BEHAVIOURS:
+        for name in [*BEHAVIOURS, *SWEEP_BEHAVIOURS]:
             preset = response.presets.add(name=name, description="fake")
             preset.scenario.options.dt = 0.001
         return response
@@ -174,6 +200,15 @@ class _Service(rpc.ArmBenchServicer):
     def Compare(self, request, context):
         for run in request.runs[:1]:
             yield from self._play(request.preset, context, pb.CompareResponse, run.label)
+
+    def Sweep(self, request, context):
+        behaviour = request.runs[0].request.preset
+        record = CallRecord(behaviour)
+        self._server.calls.append(record)
+        context.add_callback(record.done.set)
+        for result in SWEEP_BEHAVIOURS[behaviour](list(request.runs)):
+            yield result
+            record.sent += 1
 
     def Control(self, request_iterator, context):
         start = next(request_iterator).start

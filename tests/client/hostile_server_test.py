@@ -241,6 +241,39 @@ class Cli(Fake, unittest.TestCase):
         self.assertEqual(result.returncode, 5, result.stdout + result.stderr)
         self.assertIn("ERROR server unavailable at", result.stdout)
 
+    def run_study(self, behaviour):
+        spec = os.path.join(self.dir, "study.yaml")
+        with open(spec, "w", encoding="utf-8") as f:
+            f.write(f"name: fake\nbase: {{preset: {behaviour}}}\n"
+                    "axes:\n  - {name: k, paths: [controller.pd.kp], values: [1, 2]}\n"
+                    "variants:\n  - {label: pd, controller: {pd: {}}}\n")
+        # One call with both runs, so the fake's misbehaviour meets the first.
+        return self.run_cli("study", spec, "--out", self.out, "--runs-per-call", "2",
+                            "--parallel", "1", "--no-plots", "--no-progress")
+
+    def study_rows(self):
+        with open(os.path.join(self.out, "results.csv"), encoding="utf-8") as f:
+            return f.read().splitlines()[1:]
+
+    def test_a_study_records_well_formed_results(self):
+        result = self.run_study("sweep_good")
+        self.assertEqual(result.returncode, 0, result.stderr)
+        self.assertEqual(len(self.study_rows()), 2)
+
+    def test_a_study_refuses_a_result_that_breaks_the_contract(self):
+        for behaviour, text in (
+                ("sweep_nan", "the server sent a summary of point 0 (\"pd\") whose metric "
+                              "'rms_e' is nan (must be finite)"),
+                ("sweep_stray", "the server sent a result of point 999 (\"pd\"), which the call"
+                                " did not ask for"),
+                ("sweep_twice", "the server sent a second result of point 0 (\"pd\")")):
+            with self.subTest(behaviour):
+                result = self.run_study(behaviour)
+                self.expect_failure(result, 8, text)
+                # What was recorded before stays (a rerun resumes from it).
+                self.assertIn(f"runs are done in {self.out}; rerun to resume", result.stderr)
+                self.assertEqual(len(self.study_rows()), 1 if behaviour == "sweep_twice" else 0)
+
 
 class Python(Fake, unittest.TestCase):
     """armbench.Client against the fake: the error, what `.run` holds."""

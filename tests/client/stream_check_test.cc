@@ -255,6 +255,25 @@ TEST(StreamCheck, ACompareRunIsOneTheRequestAskedFor) {
   ExpectRejected(check.End(), "no header of run 'proposed' before it ended the stream");
 }
 
+TEST(StreamCheck, ASweepResultIsASummaryOnlyRunsHeaderAndSummary) {
+  v1::SweepResponse result;
+  result.set_point(3);
+  result.set_variant("proposed");
+  *result.mutable_header() = Header();
+  *result.mutable_summary() = Summary();
+  EXPECT_TRUE(StreamCheck::SweepResult(result).ok());
+  (*result.mutable_summary()->mutable_metrics())["rms_e"] = INFINITY;
+  ExpectRejected(StreamCheck::SweepResult(result),
+                 "a summary of point 3 (\"proposed\") whose metric 'rms_e' is inf");
+  result.mutable_header()->mutable_signals(1)->set_name("q\r");
+  ExpectRejected(StreamCheck::SweepResult(result),
+                 "a header of point 3 (\"proposed\") naming a signal \"q\\r\"");
+  // A cancelled run is no result (the study retries it): the server sends it without a header.
+  v1::SweepResponse cancelled;
+  cancelled.mutable_summary()->set_reason(v1::END_REASON_CANCELLED);
+  EXPECT_TRUE(StreamCheck::SweepResult(cancelled).ok());
+}
+
 TEST(StreamCheck, PositionSaysWhereTheStreamStands) {
   StreamCheck check({""}, false);
   EXPECT_EQ(check.Position(), "before any header");
