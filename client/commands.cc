@@ -985,7 +985,9 @@ absl::StatusOr<int> BenchCommand(Connection& connection, const BenchOptions& opt
       stream.out_dir = (std::filesystem::path(options.out_dir) / c.name).string();
       if (MakeDir(stream.out_dir).ok()) {
         auto kept = RunCompare(connection, *request_used, stream);
-        if (kept.ok() && kept->error.ok()) std::printf("  trajectories of the failing case: %s/\n", stream.out_dir.c_str());
+        if (kept.ok() && kept->error.ok()) {
+          std::printf("  trajectories of the failing case: %s/\n", stream.out_dir.c_str());
+        }
       }
     }
     results.push_back(std::move(result));

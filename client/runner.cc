@@ -153,8 +153,8 @@ class StreamState {
       // The steps known done: those up to the last recorded sample.
       const std::int64_t decimation = run.record.header.scenario().options().decimation();
       summary.set_steps(run.record.rows > 0 ? (run.record.rows - 1) * decimation + 1 : 0);
-      const std::string kept =
-          absl::StrCat("the samples up to t = ", run.done, " s are written, metrics are not computed");
+      const std::string kept = absl::StrCat("the samples up to t = ", run.done,
+                                            " s are written, metrics are not computed");
       summary.set_detail(end == StreamEnd::kInterrupted
                              ? absl::StrCat("interrupted (Ctrl-C); ", kept)
                              : absl::StrCat("the stream was ", StreamEndName(end), " (", why,

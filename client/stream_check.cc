@@ -49,7 +49,9 @@ const char* ReasonName(v1::EndReason reason) {
 
 bool IsSafeName(absl::string_view name) {
   if (name.empty() || name.size() > kMaxStreamNameBytes) return false;
-  const auto letter = [](char c) { return absl::ascii_isalpha(static_cast<unsigned char>(c)) || c == '_'; };
+  const auto letter = [](char c) {
+    return absl::ascii_isalpha(static_cast<unsigned char>(c)) || c == '_';
+  };
   if (!letter(name.front())) return false;
   return std::all_of(name.begin(), name.end(), [&](char c) {
     return letter(c) || absl::ascii_isdigit(static_cast<unsigned char>(c));

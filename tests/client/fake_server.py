@@ -3,7 +3,8 @@ for the tests of both clients: the CLI (tests/client/hostile_server_test.py runs
 binary against it) and the Python module meet the same bytes.
 
 The preset of a Simulate, Compare or Control request names the behaviour (BEHAVIOURS below; a
-Sweep's first run's, SWEEP_BEHAVIOURS), so neither client needs a hook: `armbench run --preset endless`, `client.simulate(preset="endless")`.
+Sweep's first run's, SWEEP_BEHAVIOURS), so neither client needs a hook:
+`armbench run --preset endless`, `client.simulate(preset="endless")`.
 Every call is recorded (FakeServer.calls): what it sent and whether the client cancelled it, with
 an Event set when the call is over, so a test can wait for the fake's side of a call instead of
 sleeping. A behaviour that would stream forever or wait forever gives up after a cap (CAP_CHUNKS,
