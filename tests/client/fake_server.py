@@ -25,6 +25,8 @@ CHUNK = 100
 # test (the fake's record says so) instead of hanging it.
 CAP_CHUNKS = 20_000
 CAP_WAIT_S = 60.0
+# How long the summary-only run computes silently (summary_only_slow).
+SLOW_SUMMARY_S = 6.0
 
 
 def header(**overrides):
@@ -130,9 +132,10 @@ BEHAVIOURS = {
     # of the CLI's --out (DIR/<label>/trajectory.csv).
     "stray_label": lambda: [("label", "../stray"), ("header", header()), *samples(EXPECTED),
                             ("summary", summary())],
-    # Not hostile: a summary-only run that computes for 1 s between its header and its summary
-    # (a client's idle timeout must not end it).
-    "summary_only_slow": lambda: [("header", header()), ("pause", 1.0), ("summary", summary())],
+    # Not hostile: a summary-only run that computes for SLOW_SUMMARY_S between its header and its
+    # summary (a client's shorter idle timeout must not end it).
+    "summary_only_slow": lambda: [("header", header()), ("pause", SLOW_SUMMARY_S),
+                                  ("summary", summary())],
 }
 
 

@@ -18,11 +18,14 @@ import unittest
 ARMBENCH = sys.argv.pop(1)
 
 import armbench  # noqa: E402
-from fake_server import CAP_CHUNKS, EXPECTED, FakeServer  # noqa: E402
+from fake_server import CAP_CHUNKS, EXPECTED, SLOW_SUMMARY_S, FakeServer  # noqa: E402
 
 # A bound on the CLI's and this process's memory: the endless and wide streams grew them to
 # gigabytes before the clients checked the stream.
 MAX_RSS_MB = 300
+# The idle timeout of the tests that need one: long enough that a loaded machine (a sanitizer
+# build's CLI, ctest -j2) sends the header before it, a third of the slow summary-only run.
+IDLE_S = SLOW_SUMMARY_S / 3
 
 
 def max_rss_mb(who):
@@ -131,10 +134,10 @@ class Cli(Fake, unittest.TestCase):
         self.assertLess(max_rss_mb(resource.RUSAGE_CHILDREN), MAX_RSS_MB)
 
     def test_a_header_then_silence_ends_at_the_idle_timeout(self):
-        result = self.run_preset("silent", "--idle-timeout", "0.5")
-        self.expect_failure(result, 8, "the server sent nothing for 0.5 s after the header of "
-                                       "the run (--idle-timeout)")
-        self.expect_rejected_run(0, "the server sent nothing for 0.5 s")
+        result = self.run_preset("silent", "--idle-timeout", f"{IDLE_S:g}")
+        self.expect_failure(result, 8, f"the server sent nothing for {IDLE_S:g} s after the "
+                                       "header of the run (--idle-timeout)")
+        self.expect_rejected_run(0, f"the server sent nothing for {IDLE_S:g} s")
         self.assertStoppedByTheClient()
 
     def test_a_signal_width_of_2_to_the_31_is_refused_before_any_allocation(self):
@@ -226,8 +229,9 @@ class Cli(Fake, unittest.TestCase):
         with open(suite, "w", encoding="utf-8") as f:
             f.write("name: slow\ncases:\n  - name: slow\n    preset: summary_only_slow\n"
                     "    controllers: [pd]\n    expect: [pd.rms_e > 0]\n")
-        # The fake computes 1 s between the header and the summary, the idle timeout is 0.2 s.
-        result = self.run_cli("bench", suite, "--no-progress", flags=("--idle-timeout", "0.2"))
+        # The fake computes 3 idle timeouts between the header and the summary.
+        result = self.run_cli("bench", suite, "--no-progress",
+                              flags=("--idle-timeout", f"{IDLE_S:g}"))
         self.assertEqual(result.returncode, 0, result.stdout + result.stderr)
         self.assertIn("PASS  pd.rms_e > 0", result.stdout)
         self.assertFalse(self.server.last_call().cancelled)
@@ -279,10 +283,12 @@ class Python(Fake, unittest.TestCase):
     """armbench.Client against the fake: the error, what `.run` holds."""
 
     def setUp(self):
-        self.client = armbench.Client(self.server.target, idle_timeout=0.5)
+        self.client = armbench.Client(self.server.target)
+        self.impatient = armbench.Client(self.server.target, idle_timeout=IDLE_S)
 
     def tearDown(self):
         self.client.close()
+        self.impatient.close()
 
     def expect_error(self, call, code, text):
         with self.assertRaises(armbench.ArmbenchError) as caught:
@@ -322,9 +328,9 @@ class Python(Fake, unittest.TestCase):
         self.assertLess(max_rss_mb(resource.RUSAGE_SELF), MAX_RSS_MB)
 
     def test_a_header_then_silence_ends_at_the_idle_timeout(self):
-        error = self.simulate_error("silent", "DATA_LOSS",
-                                    "the server sent nothing for 0.5 s after the header of the "
-                                    "run (idle_timeout)")
+        error = self.expect_error(lambda: self.impatient.simulate(preset="silent"), "DATA_LOSS",
+                                  f"the server sent nothing for {IDLE_S:g} s after the header of "
+                                  "the run (idle_timeout)")
         self.expect_kept(error, 0, "rejected")
         self.assertStoppedByTheClient()
 
@@ -397,16 +403,14 @@ class Python(Fake, unittest.TestCase):
         self.assertStoppedByTheClient()
 
     def test_a_summary_only_run_computing_longer_than_the_idle_timeout_is_not_given_up(self):
-        client = armbench.Client(self.server.target, idle_timeout=0.2)
-        run = client.simulate(preset="summary_only_slow", summary_only=True)
-        client.close()
+        run = self.impatient.simulate(preset="summary_only_slow", summary_only=True)
         self.assertEqual((run.reason, run.stream), ("completed", "complete"))
         self.assertFalse(self.server.last_call().cancelled)
 
     def test_a_control_call_that_falls_silent_ends_at_the_idle_timeout(self):
         error = self.expect_error(
-            lambda: self.client.run_controller(lambda obs: [0.0, 0.0], preset="silent"),
-            "DATA_LOSS", "the server sent nothing for 0.5 s after the header of the run "
+            lambda: self.impatient.run_controller(lambda obs: [0.0, 0.0], preset="silent"),
+            "DATA_LOSS", f"the server sent nothing for {IDLE_S:g} s after the header of the run "
                          "(idle_timeout)")
         self.expect_kept(error, 0, "rejected")
         self.assertStoppedByTheClient()
