@@ -2,6 +2,7 @@
 add_library(armbench_client_lib STATIC
   commands.cc
   connection.cc
+  exit_code.cc
   in_process_server.cc
   interrupt.cc
   manifest.cc
@@ -16,6 +17,7 @@ add_library(armbench_client_lib STATIC
   study_runner.cc
   study_spec.cc
   stability.cc
+  stream_check.cc
   suite.cc
   summary.cc
   table.cc

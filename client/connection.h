@@ -6,7 +6,6 @@
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
-#include <string>
 #include <memory>
 #include <string>
 
@@ -18,6 +17,9 @@ namespace armbench::client {
 /// The service config of every remote channel: calls spread over the target's addresses.
 inline constexpr char kRoundRobinServiceConfig[] =
     R"({"loadBalancingConfig": [{"round_robin": {}}]})";
+
+/// --idle-timeout's default.
+inline constexpr std::chrono::seconds kDefaultIdleTimeout{60};
 
 /// The gRPC target for --server: one "host:port" as given (a DNS name may resolve to several
 /// replicas, e.g. a Kubernetes headless service), or a comma-separated list of IP addresses
@@ -56,6 +58,10 @@ class Connection {
   v1::ArmBench::Stub& stub() { return *stub_; }
   /// "in-process" or the address.
   const std::string& target() const { return target_; }
+  /// How long a stream may send nothing before the client gives up on it (--idle-timeout; see
+  /// client/stream_check.h's IdleWatchdog).
+  std::chrono::milliseconds idle_timeout() const { return idle_timeout_; }
+  void set_idle_timeout(std::chrono::milliseconds timeout) { idle_timeout_ = timeout; }
 
  private:
   Connection() = default;
@@ -64,6 +70,7 @@ class Connection {
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::ArmBench::Stub> stub_;
   std::string target_;
+  std::chrono::milliseconds idle_timeout_{kDefaultIdleTimeout};
 };
 
 /// A gRPC status as one line for the user: "invalid request: controller.proposed.k: must be > 0,
@@ -71,14 +78,8 @@ class Connection {
 std::string DescribeRpcError(const grpc::Status& status, const std::string& target);
 
 /// A failed call as an absl::Status with the call's own code (gRPC and absl number their codes
-/// alike) and DescribeRpcError's message, so that the code reaches the exit status.
+/// alike) and DescribeRpcError's message, marked FromCall (client/exit_code.h), so that the code
+/// reaches the exit status.
 absl::Status RpcError(const grpc::Status& status, const std::string& target);
-
-/// The CLI's exit status for a failed command, by status code (README "Exit status"):
-///   3 INVALID_ARGUMENT (a bad request, refused by the server or found before sending it),
-///   4 RESOURCE_EXHAUSTED (over a server limit, or no free worker), 5 UNAVAILABLE (server not
-///   reachable or shutting down), 6 DEADLINE_EXCEEDED, 7 CANCELLED, 8 any other code.
-/// 0 is success, 1 a benchmark claim that failed, 2 a command-line usage error.
-int ExitCodeFor(absl::StatusCode code);
 
 }  // namespace armbench::client
