@@ -47,7 +47,7 @@ absl::StatusOr<std::unique_ptr<ComputedTorque>> ComputedTorque::Create(
 }
 
 ComputedTorque::ComputedTorque(const ComputedTorqueParams& p, const ArmModel* model)
-    : p_(p), model_(model), ddq_cmd_(model->dof()) {}
+    : p_(p), model_(model), model_data_(model->MakeData()), ddq_cmd_(model->dof()) {}
 
 int ComputedTorque::dof() const { return model_->dof(); }
 
@@ -57,7 +57,7 @@ void ComputedTorque::compute(const ControlInput& in, double /*h*/,
                              Eigen::Ref<Eigen::VectorXd> u, std::span<double> /*states: none*/) {
   // u = M(q)(q̈_d − Kp·e − Kd·ė) + C(q,q̇)q̇ + G(q) = InverseDynamics(q, q̇, q̈_cmd).
   ddq_cmd_ = in.ddq_ref - p_.kp * (in.q - in.q_ref) - p_.kd * (in.dq - in.dq_ref);
-  model_->InverseDynamics(in.q, in.dq, ddq_cmd_, u);
+  model_->InverseDynamics(*model_data_, in.q, in.dq, ddq_cmd_, u);
 }
 
 }  // namespace armbench::controllers

@@ -56,6 +56,7 @@ class ComputedTorque final : public Controller {
   ComputedTorque(const ComputedTorqueParams& p, const ArmModel* model);
   ComputedTorqueParams p_;
   const ArmModel* model_;
+  std::unique_ptr<ArmModel::Data> model_data_;  // the model's working memory in this run
   Eigen::VectorXd ddq_cmd_;
 };
 

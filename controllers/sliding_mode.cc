@@ -39,7 +39,11 @@ absl::StatusOr<std::unique_ptr<SlidingMode>> SlidingMode::Create(const SlidingMo
 }
 
 SlidingMode::SlidingMode(const SlidingModeParams& p, const ArmModel* model)
-    : p_(p), model_(model), de_(model->dof()), ddq_eq_(model->dof()) {}
+    : p_(p),
+      model_(model),
+      model_data_(model->MakeData()),
+      de_(model->dof()),
+      ddq_eq_(model->dof()) {}
 
 int SlidingMode::dof() const { return model_->dof(); }
 
@@ -55,7 +59,7 @@ void SlidingMode::compute(const ControlInput& in, double /*h*/, Eigen::Ref<Eigen
   s = de_ + p_.lambda * (in.q - in.q_ref);  // s = ė + λ·e (Section 7.1, n = 2)
   ddq_eq_ = in.ddq_ref - p_.lambda * de_;   // q̈_d − λ·ė: the nominal model's ṡ = 0
   // M̂(q)(q̈_d − λė) + Ĉ(q,q̇)q̇ + Ĝ(q) = InverseDynamics(q, q̇, q̈_d − λė).
-  model_->InverseDynamics(in.q, in.dq, ddq_eq_, u);
+  model_->InverseDynamics(*model_data_, in.q, in.dq, ddq_eq_, u);
   // − K·sat(s/Φ), sat(x) = x on [−1, 1], sign(x) outside: the boundary layer.
   u.array() -= p_.k * (s.array() / p_.phi).max(-1.0).min(1.0);
 }

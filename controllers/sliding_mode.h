@@ -54,6 +54,7 @@ class SlidingMode final : public Controller {
   SlidingMode(const SlidingModeParams& p, const ArmModel* model);
   SlidingModeParams p_;
   const ArmModel* model_;
+  std::unique_ptr<ArmModel::Data> model_data_;  // the model's working memory in this run
   Eigen::VectorXd de_, ddq_eq_;  // scratch, dim m
 };
 

@@ -42,15 +42,16 @@ Chain ChainFromLinks(const ArmSpec& spec) {
 // with c_i the COM and I_i the inertia about it, both in link i's frame.
 ArmDynamics::ArmDynamics(const ArmSpec& spec) : ArmDynamics(ChainFromLinks(spec)) {}
 
-ArmDynamics::ArmDynamics(Chain chain)
-    : chain_(std::move(chain)),
-      rotation_(chain_.links.size()),
-      offset_(chain_.links.size() + 1, Eigen::Vector3d::Zero()),
-      omega_(chain_.links.size()),
-      domega_(chain_.links.size()),
-      acc_(chain_.links.size()),
-      force_(chain_.links.size()),
-      torque_(chain_.links.size()) {
+ArmDynamicsData::ArmDynamicsData(std::size_t links)
+    : rotation(links),
+      offset(links + 1, Eigen::Vector3d::Zero()),
+      omega(links),
+      domega(links),
+      acc(links),
+      force(links),
+      torque(links) {}
+
+ArmDynamics::ArmDynamics(Chain chain) : chain_(std::move(chain)) {
   for (ChainLink& link : chain_.links) {
     const double norm = link.axis.norm();
     if (norm > 0.0) link.axis /= norm;
@@ -59,12 +60,19 @@ ArmDynamics::ArmDynamics(Chain chain)
 
 int ArmDynamics::dof() const { return static_cast<int>(chain_.links.size()); }
 
-void ArmDynamics::InverseDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
+std::unique_ptr<controllers::ArmModel::Data> ArmDynamics::MakeData() const {
+  return std::make_unique<ArmDynamicsData>(chain_.links.size());
+}
+
+void ArmDynamics::InverseDynamics(Data& data, const Eigen::Ref<const Eigen::VectorXd>& q,
                                   const Eigen::Ref<const Eigen::VectorXd>& dq,
                                   const Eigen::Ref<const Eigen::VectorXd>& ddq,
                                   Eigen::Ref<Eigen::VectorXd> tau) const {
   const int n = dof();
   assert(q.size() == n && dq.size() == n && ddq.size() == n && tau.size() == n);
+  // From this model's MakeData() (UBSan's vptr check verifies the cast in the sanitizer build).
+  auto& d = static_cast<ArmDynamicsData&>(data);
+  assert(d.rotation.size() == chain_.links.size());
   // Base frame: fixed, so ω = ω̇ = 0 and its "acceleration" is −g expressed in the base frame.
   Eigen::Vector3d omega_parent = Eigen::Vector3d::Zero();
   Eigen::Vector3d domega_parent = Eigen::Vector3d::Zero();
@@ -75,39 +83,41 @@ void ArmDynamics::InverseDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
     const Eigen::Vector3d& axis = link.axis;
     const bool revolute = link.type == JointType::kRevolute;
     if (revolute) {
-      rotation_[i] = link.origin_rotation * Eigen::AngleAxisd(q[i], axis).toRotationMatrix();
-      offset_[i] = link.origin_translation;
+      d.rotation[i] = link.origin_rotation * Eigen::AngleAxisd(q[i], axis).toRotationMatrix();
+      d.offset[i] = link.origin_translation;
     } else {
-      rotation_[i] = link.origin_rotation;
-      offset_[i] = link.origin_translation + link.origin_rotation * (axis * q[i]);
+      d.rotation[i] = link.origin_rotation;
+      d.offset[i] = link.origin_translation + link.origin_rotation * (axis * q[i]);
     }
-    const Eigen::Matrix3d& rot = rotation_[i];  // child→parent; parent→child is rotᵀ
-    const Eigen::Vector3d& r = offset_[i];
+    const Eigen::Matrix3d& rot = d.rotation[i];  // child→parent; parent→child is rotᵀ
+    const Eigen::Vector3d& r = d.offset[i];
 
     const Eigen::Vector3d omega_in = rot.transpose() * omega_parent;
-    acc_[i] = rot.transpose() *
-              (acc_parent + domega_parent.cross(r) + omega_parent.cross(omega_parent.cross(r)));
+    d.acc[i] = rot.transpose() *
+               (acc_parent + domega_parent.cross(r) + omega_parent.cross(omega_parent.cross(r)));
     if (revolute) {
-      omega_[i] = omega_in + axis * dq[i];
-      domega_[i] = rot.transpose() * domega_parent + omega_in.cross(axis * dq[i]) + axis * ddq[i];
+      d.omega[i] = omega_in + axis * dq[i];
+      d.domega[i] =
+          rot.transpose() * domega_parent + omega_in.cross(axis * dq[i]) + axis * ddq[i];
     } else {
-      omega_[i] = omega_in;
-      domega_[i] = rot.transpose() * domega_parent;
-      acc_[i] += 2.0 * omega_[i].cross(axis * dq[i]) + axis * ddq[i];
+      d.omega[i] = omega_in;
+      d.domega[i] = rot.transpose() * domega_parent;
+      d.acc[i] += 2.0 * d.omega[i].cross(axis * dq[i]) + axis * ddq[i];
     }
 
     const Eigen::Vector3d& c = link.com;
     const Eigen::Vector3d acc_com =
-        acc_[i] + domega_[i].cross(c) + omega_[i].cross(omega_[i].cross(c));
-    force_[i] = link.mass * acc_com;
-    torque_[i] = link.inertia * domega_[i] + omega_[i].cross(link.inertia * omega_[i]);
+        d.acc[i] + d.domega[i].cross(c) + d.omega[i].cross(d.omega[i].cross(c));
+    d.force[i] = link.mass * acc_com;
+    d.torque[i] = link.inertia * d.domega[i] + d.omega[i].cross(link.inertia * d.omega[i]);
 
-    omega_parent = omega_[i];
-    domega_parent = domega_[i];
-    acc_parent = acc_[i];
+    omega_parent = d.omega[i];
+    domega_parent = d.domega[i];
+    acc_parent = d.acc[i];
   }
 
-  // Inward: force_/torque_ become the force/moment the parent exerts on link i (about its joint).
+  // Inward: d.force/d.torque become the force/moment the parent exerts on link i (about its
+  // joint).
   Eigen::Vector3d f_child = Eigen::Vector3d::Zero();
   Eigen::Vector3d n_child = Eigen::Vector3d::Zero();
   for (int i = n - 1; i >= 0; --i) {
@@ -117,14 +127,15 @@ void ArmDynamics::InverseDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
     Eigen::Vector3d n_in = Eigen::Vector3d::Zero();
     Eigen::Vector3d r_child = Eigen::Vector3d::Zero();
     if (i + 1 < n) {
-      f_in = rotation_[i + 1] * f_child;
-      n_in = rotation_[i + 1] * n_child;
-      r_child = offset_[i + 1];
+      f_in = d.rotation[i + 1] * f_child;
+      n_in = d.rotation[i + 1] * n_child;
+      r_child = d.offset[i + 1];
     }
-    const Eigen::Vector3d f = force_[i] + f_in;
-    const Eigen::Vector3d moment = torque_[i] + n_in + c.cross(force_[i]) + r_child.cross(f_in);
-    force_[i] = f;
-    torque_[i] = moment;
+    const Eigen::Vector3d f = d.force[i] + f_in;
+    const Eigen::Vector3d moment =
+        d.torque[i] + n_in + c.cross(d.force[i]) + r_child.cross(f_in);
+    d.force[i] = f;
+    d.torque[i] = moment;
     const double joint = link.type == JointType::kRevolute ? link.axis.dot(moment)
                                                            : link.axis.dot(f);
     const double sign = dq[i] > 0.0 ? 1.0 : (dq[i] < 0.0 ? -1.0 : 0.0);
@@ -140,11 +151,12 @@ Eigen::MatrixXd ArmDynamics::MassMatrix(const Eigen::Ref<const Eigen::VectorXd>&
   Eigen::MatrixXd mass(n, n);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
   Eigen::VectorXd bias(n), column(n), unit(n);
-  InverseDynamics(q, zero, zero, bias);
+  ArmDynamicsData data(chain_.links.size());
+  InverseDynamics(data, q, zero, zero, bias);
   for (int j = 0; j < n; ++j) {
     unit.setZero();
     unit[j] = 1.0;
-    InverseDynamics(q, zero, unit, column);
+    InverseDynamics(data, q, zero, unit, column);
     mass.col(j) = column - bias;
   }
   return mass;

@@ -47,7 +47,7 @@ TEST(PdValidateTest, RefusesNonPositiveKpNegativeKdAndZeroJoints) {
 class FakeArm final : public ArmModel {
  public:
   int dof() const override { return 2; }
-  void InverseDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
+  void InverseDynamics(Data& /*none*/, const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& dq,
                        const Eigen::Ref<const Eigen::VectorXd>& ddq,
                        Eigen::Ref<Eigen::VectorXd> tau) const override {

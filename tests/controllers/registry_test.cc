@@ -21,7 +21,7 @@ class UnitArm final : public ArmModel {
  public:
   explicit UnitArm(int m) : m_(m) {}
   int dof() const override { return m_; }
-  void InverseDynamics(const Eigen::Ref<const Eigen::VectorXd>&,
+  void InverseDynamics(Data& /*none*/, const Eigen::Ref<const Eigen::VectorXd>&,
                        const Eigen::Ref<const Eigen::VectorXd>& dq,
                        const Eigen::Ref<const Eigen::VectorXd>& ddq,
                        Eigen::Ref<Eigen::VectorXd> tau) const override {

@@ -14,7 +14,7 @@ namespace {
 class TwoLink final : public ArmModel {
  public:
   int dof() const override { return 2; }
-  void InverseDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
+  void InverseDynamics(Data& /*none*/, const Eigen::Ref<const Eigen::VectorXd>& q,
                        const Eigen::Ref<const Eigen::VectorXd>& dq,
                        const Eigen::Ref<const Eigen::VectorXd>& ddq,
                        Eigen::Ref<Eigen::VectorXd> tau) const override {
@@ -75,7 +75,7 @@ TEST(SlidingModeTest, OnTheSurfaceWithAPerfectModelItIsTheNominalInverseDynamics
   Eigen::VectorXd u(2), s(2), tau(2);
   // e = ė = 0: s = 0, sat = 0
   (*c)->compute({0.0, q, dq, q, dq, ddq_d}, 1e-3, u, std::span<double>(s.data(), 2));
-  model.InverseDynamics(q, dq, ddq_d, tau);
+  model.InverseDynamics(*model.MakeData(), q, dq, ddq_d, tau);
   EXPECT_EQ(s, Eigen::VectorXd::Zero(2));
   EXPECT_NEAR((u - tau).norm(), 0.0, 1e-12);
 }

@@ -22,6 +22,7 @@ constexpr double kExact = 1e-9;
 TEST(ArmDynamicsTest, InverseDynamicsEqualsLagrangianMassCoriolisGravity) {
   const ArmSpec spec = TableIArm();
   const ArmDynamics rnea(spec);
+  const auto data = rnea.MakeData();
   const PlanarArm3 lagrange = PlanarArm3::FromSpec(spec);
   ASSERT_EQ(rnea.dof(), 3);
   std::mt19937 rng(20240601);
@@ -32,16 +33,16 @@ TEST(ArmDynamicsTest, InverseDynamicsEqualsLagrangianMassCoriolisGravity) {
     const Eigen::Vector3d dq(rate(rng), rate(rng), rate(rng));
     const Eigen::Vector3d ddq(rate(rng), rate(rng), rate(rng));
     Eigen::VectorXd tau(3);
-    rnea.InverseDynamics(q, dq, ddq, tau);
+    rnea.InverseDynamics(*data, q, dq, ddq, tau);
     const Eigen::Vector3d expected =
         lagrange.Mass(q) * ddq + lagrange.Coriolis(q, dq) + lagrange.Gravity(q);
     EXPECT_LT((tau - expected).cwiseAbs().maxCoeff(), kExact) << "trial " << trial;
 
     // The three parts separately: G at rest, C q̇ + G without acceleration, M column by column.
     const Eigen::VectorXd zero = Eigen::VectorXd::Zero(3);
-    rnea.InverseDynamics(q, zero, zero, tau);
+    rnea.InverseDynamics(*data, q, zero, zero, tau);
     EXPECT_LT((tau - lagrange.Gravity(q)).cwiseAbs().maxCoeff(), kExact);
-    rnea.InverseDynamics(q, dq, zero, tau);
+    rnea.InverseDynamics(*data, q, dq, zero, tau);
     EXPECT_LT((tau - lagrange.Coriolis(q, dq) - lagrange.Gravity(q)).cwiseAbs().maxCoeff(), kExact);
     EXPECT_LT((rnea.MassMatrix(q) - lagrange.Mass(q)).cwiseAbs().maxCoeff(), kExact);
   }
@@ -69,11 +70,12 @@ TEST(ArmDynamicsTest, SinglePendulumClosedForm) {
                                 .inertia_diag = Eigen::Vector3d(0.3, 0.2, 0.1),
                                 .joint_axis = Eigen::Vector3d::UnitZ()});
   const ArmDynamics rnea(spec);
+  const auto data = rnea.MakeData();
   Eigen::VectorXd q(1), dq(1), ddq(1), tau(1);
   q << 0.7;
   dq << 3.0;
   ddq << -1.5;
-  rnea.InverseDynamics(q, dq, ddq, tau);
+  rnea.InverseDynamics(*data, q, dq, ddq, tau);
   const double expected = (0.1 + 2.0 * 0.4 * 0.4) * -1.5 + 2.0 * 9.81 * 0.4 * std::cos(0.7);
   EXPECT_NEAR(tau[0], expected, kExact);
 }
@@ -87,12 +89,13 @@ TEST(ArmDynamicsTest, BaseOrientationRotatesTheChain) {
   const double h = std::sqrt(0.5);
   spec.base_orientation = Eigen::Vector4d(0.0, 0.0, h, h);  // (x, y, z, w): +90° about z
   const ArmDynamics rnea(spec);
+  const auto data = rnea.MakeData();
   Eigen::VectorXd q(1), zero = Eigen::VectorXd::Zero(1), tau(1);
   q << 0.0;
-  rnea.InverseDynamics(q, zero, zero, tau);
+  rnea.InverseDynamics(*data, q, zero, zero, tau);
   EXPECT_NEAR(tau[0], 0.0, kExact);
   q << -std::numbers::pi / 2;
-  rnea.InverseDynamics(q, zero, zero, tau);
+  rnea.InverseDynamics(*data, q, zero, zero, tau);
   EXPECT_NEAR(tau[0], 9.81 * 0.5, kExact);
 }
 
@@ -102,10 +105,11 @@ TEST(ArmDynamicsTest, JointAxisIsNormalised) {
   ArmSpec scaled = unit;
   for (LinkSpec& link : scaled.links) link.joint_axis *= 3.0;
   const ArmDynamics a(unit), b(scaled);
+  const auto data_a = a.MakeData(), data_b = b.MakeData();
   const Eigen::Vector3d q(0.3, -0.2, 1.1), dq(1.0, 2.0, -0.5), ddq(0.1, 0.2, 0.3);
   Eigen::VectorXd ta(3), tb(3);
-  a.InverseDynamics(q, dq, ddq, ta);
-  b.InverseDynamics(q, dq, ddq, tb);
+  a.InverseDynamics(*data_a, q, dq, ddq, ta);
+  b.InverseDynamics(*data_b, q, dq, ddq, tb);
   EXPECT_LT((ta - tb).cwiseAbs().maxCoeff(), kExact);
 }
 

@@ -143,6 +143,7 @@ TEST(BulletArmTest, MassMatrixEnergyAndAccelerationMatchLagrangianAndNewtonEuler
   const PlanarArm3 lagrange = PlanarArm3::FromSpec(spec);
   auto arm = MakeArm(spec);
   const ArmDynamics rnea(spec);
+  const auto rnea_data = rnea.MakeData();
   std::mt19937 rng(12345);
   std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
   std::uniform_real_distribution<double> rate(-4.0, 4.0);
@@ -161,7 +162,7 @@ TEST(BulletArmTest, MassMatrixEnergyAndAccelerationMatchLagrangianAndNewtonEuler
     EXPECT_LT((ddq - lagrange.Acceleration(q, dq, tau)).cwiseAbs().maxCoeff(), kExact);
     // Forward dynamics (ABA) inverted by inverse dynamics (RNEA) gives the torque back.
     Eigen::VectorXd tau_back(3);
-    rnea.InverseDynamics(q, dq, ddq, tau_back);
+    rnea.InverseDynamics(*rnea_data, q, dq, ddq, tau_back);
     EXPECT_LT((tau_back - tau).cwiseAbs().maxCoeff(), kExact);
     // The oracles leave the state alone.
     EXPECT_EQ(arm->q(), q);
@@ -190,6 +191,7 @@ TEST(BulletArmTest, NonPlanarChainMatchesNewtonEuler) {
   spec.gravity = Eigen::Vector3d(0.5, -9.81, 1.0);
   auto arm = MakeArm(spec);
   const ArmDynamics rnea(spec);
+  const auto rnea_data = rnea.MakeData();
   std::mt19937 rng(99);
   std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
   std::uniform_real_distribution<double> rate(-6.0, 6.0);
@@ -201,7 +203,7 @@ TEST(BulletArmTest, NonPlanarChainMatchesNewtonEuler) {
     EXPECT_LT((arm->MassMatrix() - rnea.MassMatrix(q)).cwiseAbs().maxCoeff(), kExact);
     const Eigen::VectorXd ddq = arm->Acceleration(tau);
     Eigen::VectorXd tau_back(3);
-    rnea.InverseDynamics(q, dq, ddq, tau_back);
+    rnea.InverseDynamics(*rnea_data, q, dq, ddq, tau_back);
     EXPECT_LT((tau_back - tau).cwiseAbs().maxCoeff(), kExact) << "trial " << trial;
   }
 }
@@ -318,12 +320,13 @@ TEST(BulletArmTest, StepInverseDynamicsAndInputGainDoNotAllocate) {
   Eigen::VectorXd tau(3);
   const Eigen::VectorXd ddq = Eigen::VectorXd::Ones(3);
   const controllers::ArmModel& model = *arm->nominal_model();
+  const auto model_data = model.MakeData();  // a run's: made before its loop
   btAlignedAllocSetCustom(CountingBulletAlloc, CountingBulletFree);
   const long before = g_heap_allocations.load();
   Eigen::MatrixXd g(3, 3);
   for (int s = 0; s < 100; ++s) {
     arm->Step(s * 1e-4, 1e-4, u, s % 2 == 0 ? &d : nullptr);
-    model.InverseDynamics(arm->q(), arm->dq(), ddq, tau);
+    model.InverseDynamics(*model_data, arm->q(), arm->dq(), ddq, tau);
     (void)arm->InputGain(s * 1e-4, g);
   }
   const long after = g_heap_allocations.load();

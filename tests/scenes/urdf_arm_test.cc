@@ -174,9 +174,9 @@ TEST(UrdfArmTest, PrismaticJointFallsFreelyUnderGravity) {
   arm->Reset(Eigen::VectorXd::Constant(1, 0.4), Eigen::VectorXd::Constant(1, 0.7));
   EXPECT_NEAR(arm->Acceleration(Eigen::VectorXd::Constant(1, 5.0))[0], 5.0 / 2.0 - 9.81, 1e-12);
   Eigen::VectorXd tau(1);
-  ArmDynamics(chain).InverseDynamics(Eigen::VectorXd::Constant(1, 0.4),
-                                     Eigen::VectorXd::Constant(1, 0.7),
-                                     Eigen::VectorXd::Constant(1, 1.0), tau);
+  const ArmDynamics model(chain);
+  model.InverseDynamics(*model.MakeData(), Eigen::VectorXd::Constant(1, 0.4),
+                        Eigen::VectorXd::Constant(1, 0.7), Eigen::VectorXd::Constant(1, 1.0), tau);
   EXPECT_NEAR(tau[0], 2.0 * (1.0 + 9.81), 1e-12);
 }
 
@@ -407,6 +407,7 @@ TEST(UrdfArmPhysicsTest, MassMatrixIsSymmetricPositiveDefinite) {
 void ExpectBulletAgreesWithNewtonEuler(const Chain& chain, unsigned seed) {
   auto arm = MakeArm(chain);
   const ArmDynamics model(chain);
+  const auto model_data = model.MakeData();
   const int n = static_cast<int>(chain.links.size());
   std::mt19937 rng(seed);
   double worst_mass = 0.0, worst_bias = 0.0, worst_acc = 0.0;
@@ -422,7 +423,7 @@ void ExpectBulletAgreesWithNewtonEuler(const Chain& chain, unsigned seed) {
     // h = τ − M q̈ from Bullet's forward dynamics, against Newton–Euler with q̈ = 0.
     const Eigen::VectorXd ddq = arm->Acceleration(tau);
     Eigen::VectorXd bias_ne(n), zero = Eigen::VectorXd::Zero(n), tau_ne(n);
-    model.InverseDynamics(q, dq, zero, bias_ne);
+    model.InverseDynamics(*model_data, q, dq, zero, bias_ne);
     const Eigen::VectorXd bias = tau - mass * ddq;
     worst_bias = std::max(worst_bias, (bias - bias_ne).cwiseAbs().maxCoeff() /
                                           std::max(1.0, bias_ne.cwiseAbs().maxCoeff()));
