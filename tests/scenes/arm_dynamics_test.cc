@@ -2,9 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <latch>
 #include <numbers>
 #include <random>
+#include <thread>
+#include <vector>
 
 #include "tests/scenes/planar_arm3_model.h"
 
@@ -111,6 +115,45 @@ TEST(ArmDynamicsTest, JointAxisIsNormalised) {
   a.InverseDynamics(*data_a, q, dq, ddq, ta);
   b.InverseDynamics(*data_b, q, dq, ddq, tb);
   EXPECT_LT((ta - tb).cwiseAbs().maxCoeff(), kExact);
+}
+
+// The model is immutable: threads evaluating one ArmDynamics at once, each with its own Data,
+// give the bits one thread gives (a shared scratch would mix their links' frames).
+TEST(ArmDynamicsTest, OneModelServesSeveralThreadsEachWithItsOwnData) {
+  const ArmDynamics rnea(TableIArm());
+  constexpr int kThreads = 4, kTrials = 2000;
+  const auto state = [](int thread, int trial) {
+    const double x = 0.001 * trial + thread;
+    return std::array<Eigen::Vector3d, 3>{Eigen::Vector3d(std::sin(x), std::cos(2 * x), x),
+                                          Eigen::Vector3d(1 - x, 0.5 * x, -x),
+                                          Eigen::Vector3d(x * x, -2.0, std::sin(3 * x))};
+  };
+  std::vector<std::vector<Eigen::VectorXd>> concurrent(kThreads);
+  std::latch start(kThreads);
+  std::vector<std::thread> threads;
+  for (int k = 0; k < kThreads; ++k) {
+    threads.emplace_back([&, k] {
+      const auto data = rnea.MakeData();
+      Eigen::VectorXd tau(3);
+      start.arrive_and_wait();
+      for (int trial = 0; trial < kTrials; ++trial) {
+        const auto [q, dq, ddq] = state(k, trial);
+        rnea.InverseDynamics(*data, q, dq, ddq, tau);
+        concurrent[static_cast<std::size_t>(k)].push_back(tau);
+      }
+    });
+  }
+  for (std::thread& thread : threads) thread.join();
+  const auto data = rnea.MakeData();
+  Eigen::VectorXd tau(3);
+  for (int k = 0; k < kThreads; ++k) {
+    for (int trial = 0; trial < kTrials; ++trial) {
+      const auto [q, dq, ddq] = state(k, trial);
+      rnea.InverseDynamics(*data, q, dq, ddq, tau);
+      ASSERT_EQ(concurrent[static_cast<std::size_t>(k)][static_cast<std::size_t>(trial)], tau)
+          << "thread " << k << " trial " << trial;
+    }
+  }
 }
 
 }  // namespace arm_dynamics_test
