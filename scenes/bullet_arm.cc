@@ -105,16 +105,16 @@ struct BulletArm::Impl {
   bool joint_losses{false};      // some joint has <dynamics> damping or friction
   std::vector<btVector3> principal_inertia;  // Bullet's diagonal inertia of each link frame
   // Scratch of the articulated-body algorithm, sized once in Create (resize within capacity
-  // does not allocate). The const oracles (MassMatrix, Acceleration) use their own set.
+  // does not allocate). The oracles (InputGain, MassMatrix, Acceleration) use their own set.
   btAlignedObjectArray<btScalar> scratch_r;
   btAlignedObjectArray<btVector3> scratch_v;
   btAlignedObjectArray<btMatrix3x3> scratch_m;
-  mutable btAlignedObjectArray<btScalar> oracle_r;
-  mutable btAlignedObjectArray<btVector3> oracle_v;
-  mutable btAlignedObjectArray<btMatrix3x3> oracle_m;
+  btAlignedObjectArray<btScalar> oracle_r;
+  btAlignedObjectArray<btVector3> oracle_v;
+  btAlignedObjectArray<btMatrix3x3> oracle_m;
   Eigen::VectorXd q, dq, tau_d;
   // Unit force and response of InputGain (6 base + n joint entries), sized once in Create.
-  mutable std::vector<btScalar> unit_force, unit_response;
+  std::vector<btScalar> unit_force, unit_response;
 
   void CacheState() {
     for (int i = 0; i < n; ++i) {
@@ -125,7 +125,7 @@ struct BulletArm::Impl {
 
   // The joints' <dynamics> losses −d·q̇ − f·sgn(q̇) at the current q̇, added as joint torques
   // (explicit: evaluated at the step's start like the controls).
-  void AddJointLosses() const {
+  void AddJointLosses() {
     for (int i = 0; i < n; ++i) {
       const ChainLink& link = chain.links[i];
       const double v = dq[i];
@@ -137,7 +137,7 @@ struct BulletArm::Impl {
   // One ABA pass at the current state, dt = 0: refreshes the q-dependent caches (h, D⁻¹, the
   // parent rotations) and leaves q̈ at oracle_r[n + 6 ..]; velocities are untouched (Bullet adds
   // q̈·dt only for dt > 0). Forces and torques are zero between steps and are cleared after.
-  void OracleAba() const {
+  void OracleAba() {
     body->computeAccelerationsArticulatedBodyAlgorithmMultiDof(0.0, oracle_r, oracle_v, oracle_m,
                                                                false, false, false);
   }
@@ -145,7 +145,7 @@ struct BulletArm::Impl {
   // M⁻¹(q) column by column: the joint-acceleration response to a unit torque at joint j with no
   // velocity or gravity terms (calcAccelerationDeltasMultiDof, on the caches OracleAba refreshed).
   template <class Out>
-  void InverseMass(Out& inverse) const {
+  void InverseMass(Out& inverse) {
     OracleAba();
     for (int j = 0; j < n; ++j) {
       std::fill(unit_force.begin(), unit_force.end(), 0.0);
@@ -315,20 +315,20 @@ const Eigen::VectorXd& BulletArm::q() const { return impl_->q; }
 const Eigen::VectorXd& BulletArm::dq() const { return impl_->dq; }
 const controllers::ArmModel* BulletArm::nominal_model() const { return &impl_->model; }
 
-Eigen::MatrixXd BulletArm::MassMatrix() const {
+Eigen::MatrixXd BulletArm::MassMatrix() {
   Eigen::MatrixXd inverse(impl_->n, impl_->n);
   impl_->InverseMass(inverse);
   return inverse.inverse();
 }
 
-bool BulletArm::InputGain(double /*t*/, Eigen::Ref<Eigen::MatrixXd> g) const {
+bool BulletArm::InputGain(double /*t*/, Eigen::Ref<Eigen::MatrixXd> g) {
   assert(g.rows() == impl_->n && g.cols() == impl_->n);
   impl_->InverseMass(g);
   return true;
 }
 
-Eigen::VectorXd BulletArm::Acceleration(const Eigen::Ref<const Eigen::VectorXd>& tau) const {
-  const Impl& im = *impl_;
+Eigen::VectorXd BulletArm::Acceleration(const Eigen::Ref<const Eigen::VectorXd>& tau) {
+  Impl& im = *impl_;
   assert(tau.size() == im.n);
   btMultiBody& body = *im.body;
   for (int i = 0; i < im.n; ++i) {

@@ -47,13 +47,15 @@ class BulletArm final : public Plant {
   /// signal for joints of two kinds: "(rad|m)" and "(N·m|N)", each joint's the one of its kind.
   PlantUnits units() const override;
 
-  /// M⁻¹(q) (dim m×m) from Bullet's articulated-body unit responses (no allocation).
-  bool InputGain(double t, Eigen::Ref<Eigen::MatrixXd> g) const override;
+  /// M⁻¹(q) (dim m×m) from Bullet's articulated-body unit responses (no allocation); refreshes
+  /// the multibody's q-dependent caches (the next Step() computes its own).
+  bool InputGain(double t, Eigen::Ref<Eigen::MatrixXd> g) override;
   bool has_mass_matrix() const override { return true; }
 
   /// Bullet's own joint-space mass matrix M(q) at the current q (dim m×m), from the
-  /// articulated-body unit responses of the multibody (for tests and oracles).
-  Eigen::MatrixXd MassMatrix() const;
+  /// articulated-body unit responses of the multibody (for tests and oracles). Refreshes the
+  /// multibody's caches, as InputGain.
+  Eigen::MatrixXd MassMatrix();
 
   /// The chain the arm was built from (joint names, limits, <dynamics>).
   const Chain& chain() const;
@@ -63,8 +65,8 @@ class BulletArm final : public Plant {
 
   /// Bullet's forward dynamics q̈ = M⁻¹(τ − C q̇ − G) [rad/s²] (dim m) at the current state under
   /// joint torque tau (dim m), from the articulated-body algorithm; the state is not changed
-  /// (for tests and oracles).
-  Eigen::VectorXd Acceleration(const Eigen::Ref<const Eigen::VectorXd>& tau) const;
+  /// (for tests and oracles). Refreshes the multibody's caches, as InputGain.
+  Eigen::VectorXd Acceleration(const Eigen::Ref<const Eigen::VectorXd>& tau);
 
   /// The underlying Featherstone body, for tests and benchmarks that step it through a
   /// btMultiBodyDynamicsWorld (callers need BT_USE_DOUBLE_PRECISION). q()/dq() only follow

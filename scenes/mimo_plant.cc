@@ -26,7 +26,7 @@ Eigen::Matrix2d MimoGain(double t, double x11, double x12, double x21, double x2
 
 }  // namespace
 
-bool PaperMimo2Plant::InputGain(double t, Eigen::Ref<Eigen::MatrixXd> g) const {
+bool PaperMimo2Plant::InputGain(double t, Eigen::Ref<Eigen::MatrixXd> g) {
   assert(g.rows() == 2 && g.cols() == 2);
   g = MimoGain(t, x1_[0], x1_[1], x2_[0], x2_[1]);
   return true;

@@ -27,7 +27,7 @@ class PaperMimo2Plant final : public Plant {
   PlantUnits units() const override { return {"", ""}; }
 
   /// g(x̄, t) of (afs1) at the current state (the polarity b is the fault model's, not here).
-  bool InputGain(double t, Eigen::Ref<Eigen::MatrixXd> g) const override;
+  bool InputGain(double t, Eigen::Ref<Eigen::MatrixXd> g) override;
 
   /// ẋ2 at (t, x1, x2) for the given u_a and disturbance (exposed for tests).
   void Acceleration(double t, const Eigen::Vector2d& x1, const Eigen::Vector2d& x2,

@@ -46,8 +46,9 @@ class Plant {
   /// The input gain g of ẋ2 = f + g·u_a + d at the current state and time t (dim m×m): M⁻¹(q)
   /// for an arm, the g(x̄, t) of (afs1) for the MIMO example. For measuring the controllability
   /// condition of Assumption 4 (sim/controllability.h). Never allocates. False: the plant cannot
-  /// say (then `g` is untouched).
-  virtual bool InputGain(double t, Eigen::Ref<Eigen::MatrixXd> g) const {
+  /// say (then `g` is untouched). Not const: a plant may compute g with its own dynamics caches
+  /// (the Bullet arm runs its articulated-body pass), which leaves the state as it was.
+  virtual bool InputGain(double t, Eigen::Ref<Eigen::MatrixXd> g) {
     (void)t;
     (void)g;
     return false;

@@ -124,7 +124,7 @@ void ControllabilityMonitor::Reset() {
 }
 
 bool ControllabilityMonitor::Update(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
-                                    const scenes::Plant& plant, const Eigen::VectorXd& rho) {
+                                    scenes::Plant& plant, const Eigen::VectorXd& rho) {
   if (!plant.InputGain(t, g_) || !g_.allFinite()) {
     lambda_min_ = lambda_max_ = margin_ = kNoValue;
     return false;

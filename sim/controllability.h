@@ -61,7 +61,7 @@ class ControllabilityMonitor {
   /// At a control tick t: reads g from the plant, ρ (diagonal, dim m) from the fault model.
   /// False when g is not available or not finite (then λ* are NaN for this tick).
   bool Update(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& dq,
-              const scenes::Plant& plant, const Eigen::VectorXd& rho);
+              scenes::Plant& plant, const Eigen::VectorXd& rho);
   double lambda_min() const { return lambda_min_; }  ///< λ*_m at the last tick (NaN before)
   double lambda_max() const { return lambda_max_; }  ///< λ*_M at the last tick
   double margin() const { return margin_; }          ///< margin at the last tick (NaN before)

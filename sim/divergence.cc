@@ -65,7 +65,7 @@ void DivergenceWatch::Reset() {
 void DivergenceWatch::OnControl(double t, const Eigen::VectorXd& e, const Eigen::VectorXd& u,
                                 const Eigen::VectorXd& u_a, const Eigen::VectorXd& rho,
                                 std::span<const double> law_states, double margin,
-                                const scenes::Plant& plant) {
+                                scenes::Plant& plant) {
   const auto index = static_cast<long long>(std::floor(t / bucket_length_));
   Bucket& b = buckets_[static_cast<std::size_t>(index % kBuckets)];
   // ‖s‖ of a law that declares s (and then the loop gain), else ‖e‖ for the evidence only.

@@ -76,7 +76,7 @@ class DivergenceWatch {
   /// start of each bucket.
   void OnControl(double t, const Eigen::VectorXd& e, const Eigen::VectorXd& u,
                  const Eigen::VectorXd& u_a, const Eigen::VectorXd& rho,
-                 std::span<const double> law_states, double margin, const scenes::Plant& plant);
+                 std::span<const double> law_states, double margin, scenes::Plant& plant);
   /// The cause of a divergence at t_end; `last_states` are the law's signals at the last control
   /// update (ζ and ħ are printed from them, once, for laws that declare them).
   Diagnosis Explain(double t_end, std::span<const double> last_states) const;
