@@ -169,11 +169,13 @@ bool Trajectory::OnSample(const SampleView& x) {
     CopyValues(values[c], static_cast<int>(slot.width),
                block + slot.block_offset + block_rows_ * slot.width);
   }
-  if (++block_rows_ == kBlockRows) FlushBlock();
+  if (++block_rows_ == kBlockRows) Flush();
   return true;
 }
 
-void Trajectory::FlushBlock() const {
+void Trajectory::OnEnd() { Flush(); }
+
+void Trajectory::Flush() {
   for (std::size_t c = 0; c < columns_.size(); ++c) {
     const double* first = block_.data() + slots_[c].block_offset;
     // Within the reserved capacity: one copy, no reallocation.
@@ -195,7 +197,6 @@ void Trajectory::clear() {
 }
 
 std::int64_t Trajectory::size() const {
-  FlushBlock();
   return columns_.empty() ? 0 : static_cast<std::int64_t>(columns_.front().size());
 }
 
@@ -211,7 +212,6 @@ const std::vector<double>* Trajectory::tail_column(std::string_view name) const 
 }
 
 const std::vector<double>* Trajectory::column(std::string_view name) const {
-  FlushBlock();
   for (std::size_t c = 0; c < signals_.size(); ++c) {
     if (signals_[c].name == name) return &columns_[c];
   }
@@ -253,7 +253,7 @@ struct Simulation::Impl {
   // from tail_t), into a ring of kDivergenceTailSteps rows, allocated once.
   std::vector<const double*> tail_sources, tail_view;
   std::vector<const double*> tail_scalars;  // tail_sources value by value: a ring row's sources
-  std::vector<std::size_t> row_offsets;  // of each signal in a row
+  std::vector<std::size_t> row_offsets;  // of each signal in a row (and in pending_row)
   std::vector<double> tail_ring;
   double tail_t{0};
   std::size_t ring_rows{0};   // the ring's capacity in this run
@@ -491,7 +491,7 @@ void Simulation::Impl::BindSample(std::int64_t decimation) {
 void Simulation::Impl::HoldSample() {
   for (std::size_t c = 0; c < signals.size(); ++c) {
     if (c >= kFirstEnvelope && c < std::size(kLoopSignals)) continue;
-    CopyValues(live_values[c], signals[c].width, const_cast<double*>(pending_values[c]));
+    CopyValues(live_values[c], signals[c].width, pending_row.data() + row_offsets[c]);
   }
 }
 
@@ -736,6 +736,7 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     sink->OnTailSample({x.tail_sources});
     ++result.tail_samples;
   }
+  if (sink != nullptr) sink->OnEnd();
   if (k == x.steps && result.reason == EndReason::kCompleted) {
     result.end_time = static_cast<double>(k) * o.dt;
   }

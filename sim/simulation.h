@@ -55,6 +55,9 @@ class SampleSink {
   /// states as last computed). A tail sample's window is its one step: its envelopes equal u and
   /// u_a. The regular samples inside that window appear in it again, at full rate.
   virtual void OnTailSample(const SampleView& sample) { (void)sample; }
+  /// Called by Run() once the run has ended, on every end (completed, diverged, cancelled),
+  /// after its last sample and tail sample: nothing more comes.
+  virtual void OnEnd() {}
 };
 
 class Simulation;
@@ -63,6 +66,9 @@ class Simulation;
 /// row-major: sample k of q is q[k*m .. k*m+m)). Its layout is the run's signal list, taken at
 /// OnStart(); a run with the same list appends, a different list starts over. A diverged run's
 /// tail samples (OnTailSample) go to separate columns of the same layout (tail_column()).
+/// Recording (the non-const methods) is one run's, on its thread. The columns are complete once
+/// the run has ended (OnEnd(), or Flush() during the run); the const methods only read, so a
+/// finished Trajectory may be read from any number of threads at once.
 class Trajectory final : public SampleSink {
  public:
   Trajectory() = default;
@@ -73,10 +79,14 @@ class Trajectory final : public SampleSink {
   void OnStart(std::span<const SignalInfo> signals) override;
   bool OnSample(const SampleView& sample) override;
   void OnTailSample(const SampleView& sample) override;
+  /// Flush(): the run's last samples into the columns.
+  void OnEnd() override;
+  /// Moves the samples gathered so far into the columns (a reader during a run calls it first).
+  void Flush();
   /// Drops the samples (the tail's too), keeps the storage (a second run into the same buffers
   /// touches no new pages).
   void clear();
-  std::int64_t size() const;
+  std::int64_t size() const;  ///< samples in the columns
   std::int64_t tail_size() const;  ///< the divergence tail's samples; 0 unless diverged
   const std::vector<SignalInfo>& signals() const { return signals_; }
   /// Column of the signal `name`; null when the run has no such signal.
@@ -92,9 +102,6 @@ class Trajectory final : public SampleSink {
   /// metrics together; the block stays in L1 and each column then takes a run of values.
   static constexpr std::size_t kBlockRows = 64;
   void Layout(std::span<const SignalInfo> signals, std::int64_t reserve);
-  /// Moves the block's rows into the columns (const: the accessors call it; a Trajectory is
-  /// single-threaded, as every sink).
-  void FlushBlock() const;
   std::vector<SignalInfo> signals_;
   // Per signal, what each sample reads, packed (a SignalInfo spans several cache lines): where
   // the signal's values start in the block and their count per sample.
@@ -103,10 +110,10 @@ class Trajectory final : public SampleSink {
     std::size_t width;
   };
   std::vector<Slot> slots_;
-  mutable std::vector<std::vector<double>> columns_;
+  std::vector<std::vector<double>> columns_;
   std::vector<std::vector<double>> tail_columns_;
-  mutable std::vector<double> block_;  // kBlockRows samples, signal by signal
-  mutable std::size_t block_rows_{0};
+  std::vector<double> block_;  // kBlockRows samples, signal by signal
+  std::size_t block_rows_{0};
 };
 
 struct RunResult {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <deque>
+#include <latch>
 #include <limits>
 #include <thread>
 #include <tuple>
@@ -514,8 +515,8 @@ class LastSamples final : public SampleSink {
 
 // Trajectory gathers samples in blocks of rows before moving them into its columns: every
 // column holds exactly what the sink was given, in order, whether the run's sample count is a
-// multiple of the block or not, and when a column is read while the run goes on (the reader
-// sees every sample given so far).
+// multiple of the block or not, and when a column is read while the run goes on (after
+// Flush(), the reader sees every sample given so far).
 class ReadsMidRun final : public SampleSink {
  public:
   ReadsMidRun(Trajectory* into, LastSamples* rows) : into_(into), rows_(rows) {}
@@ -526,9 +527,13 @@ class ReadsMidRun final : public SampleSink {
   bool OnSample(const SampleView& x) override {
     into_->OnSample(x);
     rows_->OnSample(x);
-    if (++seen_ == 100) seen_at_100_ = into_->size();
+    if (++seen_ == 100) {
+      into_->Flush();
+      seen_at_100_ = into_->size();
+    }
     return true;
   }
+  void OnEnd() override { into_->OnEnd(); }
   std::int64_t seen_at_100() const { return seen_at_100_; }
 
  private:
@@ -559,6 +564,60 @@ TEST(Trajectory, ColumnsHoldEverySampleGivenInOrderReadMidRunOrNot) {
         ASSERT_EQ(column[k * static_cast<std::size_t>(signal.width) + static_cast<std::size_t>(j)],
                   rows.rows()[k][at])
             << signal.name << " sample " << k;
+      }
+    }
+  }
+}
+
+// A finished Trajectory is only read by its const methods: readers on several threads, each
+// reading every column at once as the first reads after the run (a read that still moved the
+// run's last rows into the columns would race with the others), see what one serial read sees
+// and every sample of the run. The run's sample count is not a multiple of the block, so rows
+// remain to move at its end. Under the sanitizer build a read that wrote would be caught where
+// it grows a column past the capacity reserved for the run while another thread reads it
+// (heap-use-after-free); ThreadSanitizer would flag any such write.
+TEST(Trajectory, AFinishedTrajectoryReadsTheSameFromSeveralThreadsAtOnce) {
+  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  s.options.duration = 203 * s.options.dt;  // 3 blocks of 64 and 11 rows
+  auto sim = Simulation::Create(s);
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  constexpr int kReaders = 4;
+  constexpr int kRounds = 10;  // runs, each read concurrently first
+  for (int round = 0; round < kRounds; ++round) {
+    Trajectory recording(**sim);  // room for exactly the run's samples
+    const RunResult r = (*sim)->Run(&recording);
+    ASSERT_EQ(r.samples, 203);
+    const Trajectory& finished = recording;
+    struct Read {
+      std::int64_t size{-1};
+      std::vector<std::vector<double>> columns;
+    };
+    std::vector<Read> reads(kReaders);
+    std::latch start(kReaders);
+    std::vector<std::thread> readers;
+    for (int i = 0; i < kReaders; ++i) {
+      readers.emplace_back([&finished, &start, &read = reads[static_cast<std::size_t>(i)]] {
+        start.arrive_and_wait();
+        for (const SignalInfo& signal : finished.signals()) {
+          const std::vector<double>* column = finished.column(signal.name);
+          read.columns.push_back(column != nullptr ? *column : std::vector<double>{});
+        }
+        read.size = finished.size();
+      });
+    }
+    for (std::thread& reader : readers) reader.join();
+    ASSERT_EQ(finished.size(), 203);
+    for (const Read& read : reads) {
+      EXPECT_EQ(read.size, 203);
+      ASSERT_EQ(read.columns.size(), finished.signals().size());
+      for (std::size_t c = 0; c < read.columns.size(); ++c) {
+        const SignalInfo& signal = finished.signals()[c];
+        const std::vector<double>& serial = Col(finished, signal.name);
+        ASSERT_EQ(serial.size(), 203u * static_cast<std::size_t>(signal.width)) << signal.name;
+        ASSERT_EQ(read.columns[c].size(), serial.size()) << signal.name << " round " << round;
+        EXPECT_EQ(0, std::memcmp(read.columns[c].data(), serial.data(),
+                                 serial.size() * sizeof(double)))
+            << signal.name << " round " << round;
       }
     }
   }
