@@ -6,7 +6,8 @@ find_package(PkgConfig REQUIRED)
 # Bullet in double precision: the -float64 libraries and BT_USE_DOUBLE_PRECISION on every
 # target that sees a Bullet header (the Debian default library is single precision).
 pkg_check_modules(BULLET64 REQUIRED IMPORTED_TARGET bullet-float64)
-pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
+# muparser at the version scenes/expression.cc was written for (a configure with another fails).
+include(${CMAKE_CURRENT_LIST_DIR}/muparser_pin.cmake)
 # URDF arms: urdfdom parses the model; TinyXML (its XML parser) reports a syntax error's line.
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)

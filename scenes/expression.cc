@@ -150,6 +150,62 @@ Unwrapped Unwrap(mu::erased_fun_type fn) {
 
 constexpr int kBlock = ExpressionContext::kBlockValues;
 
+// The runners' operations: the bytecode tokens they run, a function call by the argument count
+// they dispatch it on, with the token's kind (what it reads from the bytecode and its effect on
+// muparser's stack). MakeBlockProgram admits a token through this table only (any other leaves
+// the expression to Eval()); Dispatch says what each computes. The tokens, their fields and
+// their meaning are muparser 2.3.3's, which cmake/muparser_pin.cmake pins; the differential
+// test (tests/scenes/expression_test.cc) has a case for every row, checked against Eval().
+// Functions of 0 or 3 and more fixed arguments are not rows: muparser defines none, and a
+// context defines only sin, cos, tanh and exp (DefineRememberedFunctions).
+enum class OperationKind {
+  kBinary,    // pops two, pushes one
+  kVariable,  // pushes f(x) of a bound variable x (Val.ptr; cmVARMUL: x·Val.data + Val.data2)
+  kValue,     // pushes Val.data2
+  kFunction,  // pops its arguments, pushes its value (Fun.cb, Fun.argc)
+};
+inline constexpr int kVariadic = -1;  // argc of a row: any count (muparser stores it negated)
+struct Operation {
+  mu::ECmdCode cmd;
+  int argc;  // kFunction rows: the argument count (kVariadic: any); 0 for the others
+  OperationKind kind;
+  std::string_view name;
+};
+inline constexpr Operation kOperations[] = {
+    {mu::cmLE, 0, OperationKind::kBinary, "cmLE"},
+    {mu::cmGE, 0, OperationKind::kBinary, "cmGE"},
+    {mu::cmNEQ, 0, OperationKind::kBinary, "cmNEQ"},
+    {mu::cmEQ, 0, OperationKind::kBinary, "cmEQ"},
+    {mu::cmLT, 0, OperationKind::kBinary, "cmLT"},
+    {mu::cmGT, 0, OperationKind::kBinary, "cmGT"},
+    {mu::cmADD, 0, OperationKind::kBinary, "cmADD"},
+    {mu::cmSUB, 0, OperationKind::kBinary, "cmSUB"},
+    {mu::cmMUL, 0, OperationKind::kBinary, "cmMUL"},
+    {mu::cmDIV, 0, OperationKind::kBinary, "cmDIV"},
+    {mu::cmPOW, 0, OperationKind::kBinary, "cmPOW"},
+    {mu::cmLAND, 0, OperationKind::kBinary, "cmLAND"},
+    {mu::cmLOR, 0, OperationKind::kBinary, "cmLOR"},
+    {mu::cmVAR, 0, OperationKind::kVariable, "cmVAR"},
+    {mu::cmVARPOW2, 0, OperationKind::kVariable, "cmVARPOW2"},
+    {mu::cmVARPOW3, 0, OperationKind::kVariable, "cmVARPOW3"},
+    {mu::cmVARPOW4, 0, OperationKind::kVariable, "cmVARPOW4"},
+    {mu::cmVARMUL, 0, OperationKind::kVariable, "cmVARMUL"},
+    {mu::cmVAL, 0, OperationKind::kValue, "cmVAL"},
+    {mu::cmFUNC, 1, OperationKind::kFunction, "cmFUNC/1"},
+    {mu::cmFUNC, 2, OperationKind::kFunction, "cmFUNC/2"},
+    {mu::cmFUNC, kVariadic, OperationKind::kFunction, "cmFUNC/n"},
+};
+
+// The row of a token with command `cmd` and, for a function, argument count `argc` (muparser's:
+// negative for a variable count); null when the runners do not run it.
+const Operation* FindOperation(mu::ECmdCode cmd, int argc) {
+  const int row_argc = cmd != mu::cmFUNC ? 0 : (argc < 0 ? kVariadic : argc);
+  for (const Operation& operation : kOperations) {
+    if (operation.cmd == cmd && operation.argc == row_argc) return &operation;
+  }
+  return nullptr;
+}
+
 // muparser's bytecode of one expression, run over a block of values at once: each token is one
 // operation over all the block's values before the next token (a loop the compiler vectorises),
 // where Eval() dispatches every token once per value. Bit for bit what Eval() gives: the same
@@ -206,14 +262,13 @@ struct FunctionCache {
 // operator, a function's argument count (stored negated when variable), none for a variable or a
 // constant.
 int Operands(const BlockOp& op) {
-  switch (op.cmd) {
-    case mu::cmVAR: case mu::cmVARPOW2: case mu::cmVARPOW3: case mu::cmVARPOW4:
-    case mu::cmVARMUL: case mu::cmVAL:
-      return 0;
-    case mu::cmFUNC:
-      return op.argc >= 0 ? op.argc : -op.argc;
-    default:  // the binary operators (MakeBlockProgram admits no other token)
+  switch (FindOperation(op.cmd, op.argc)->kind) {  // MakeBlockProgram admits no other token
+    case OperationKind::kBinary:
       return 2;
+    case OperationKind::kFunction:
+      return op.argc >= 0 ? op.argc : -op.argc;
+    default:
+      return 0;
   }
 }
 
@@ -244,28 +299,26 @@ BlockProgram MakeBlockProgram(const mu::ParserBase& parser, const double* t,
     return false;
   };
   for (const mu::SToken* tok = code.GetBase(); tok->Cmd != mu::cmEND; ++tok) {
+    // Not a row (the ternary's jumps, string and bulk functions, assignment): Eval() per value.
+    const Operation* operation =
+        FindOperation(tok->Cmd, tok->Cmd == mu::cmFUNC ? tok->Fun.argc : 0);
+    if (operation == nullptr) return {};
     BlockOp op{.cmd = tok->Cmd};
-    switch (tok->Cmd) {
-      case mu::cmLE: case mu::cmGE: case mu::cmNEQ: case mu::cmEQ: case mu::cmLT: case mu::cmGT:
-      case mu::cmADD: case mu::cmSUB: case mu::cmMUL: case mu::cmDIV: case mu::cmPOW:
-      case mu::cmLAND: case mu::cmLOR:
+    switch (operation->kind) {
+      case OperationKind::kBinary:
         break;
-      case mu::cmVAR: case mu::cmVARPOW2: case mu::cmVARPOW3: case mu::cmVARPOW4:
-      case mu::cmVARMUL:
+      case OperationKind::kVariable:
         if (!source(tok->Val.ptr, op)) return {};
         op.data = tok->Val.data;
         op.data2 = tok->Val.data2;
         break;
-      case mu::cmVAL:
+      case OperationKind::kValue:
         op.data2 = tok->Val.data2;
         break;
-      case mu::cmFUNC:
+      case OperationKind::kFunction:
         op.fn = tok->Fun.cb;
         op.argc = tok->Fun.argc;
-        if (op.argc > 3) return {};  // fixed counts above 3: no runner case
         break;
-      default:  // the ternary's jumps, string and bulk functions, assignment
-        return {};
     }
     sidx += 1 - Operands(op);
     if (sidx < 1 || sidx >= rows) return {};
@@ -296,7 +349,7 @@ SplitProgram MakeSplitProgram(const BlockProgram& whole) {
   for (int i = 0; i < n; ++i) {
     const BlockOp& op = whole.ops[static_cast<std::size_t>(i)];
     const int operands = Operands(op);
-    if (operands == 0) {  // a variable, a constant, a function of no argument
+    if (operands == 0) {  // a variable or a constant
       const bool of_time =
           op.source == BlockOp::Source::kNone || op.source == BlockOp::Source::kTime;
       stack.push_back({i, of_time});
@@ -401,11 +454,8 @@ void RunBlock(const BlockProgram& program, const double* times, int n, const dou
     double* r = row(++sidx);
     for (int j = 0; j < n; ++j) r[j] = value;
   };
-  const auto function = [&](const BlockOp& op) {
-    if (op.argc == 0) {
-      double* r = row(++sidx);
-      for (int j = 0; j < n; ++j) r[j] = op.fn.call_fun<0>();
-    } else if (op.argc == 1) {
+  const auto function = [&](const BlockOp& op) {  // argc: 1, 2 or variable (kOperations)
+    if (op.argc == 1) {
       double* r = row(sidx);
       const std::size_t bytes = static_cast<std::size_t>(n) * sizeof(double);
       auto* hit = std::find_if(cache.entries.begin(), cache.entries.end(), [&](const auto& e) {
@@ -434,12 +484,6 @@ void RunBlock(const BlockProgram& program, const double* times, int n, const dou
       double* a = row(sidx);
       const double* b = row(sidx + 1);
       for (int j = 0; j < n; ++j) a[j] = op.fn.call_fun<2>(a[j], b[j]);
-    } else if (op.argc == 3) {
-      sidx -= 2;
-      double* a = row(sidx);
-      const double* b = row(sidx + 1);
-      const double* c = row(sidx + 2);
-      for (int j = 0; j < n; ++j) a[j] = op.fn.call_fun<3>(a[j], b[j], c[j]);
     } else {  // variable count: its arguments are consecutive on muparser's stack
       const int count = -op.argc;
       sidx -= count - 1;
@@ -475,17 +519,12 @@ double RunOne(const BlockProgram& program, double t, const double* q, const doub
     stack[++sidx] = f(x);
   };
   const auto constant = [&](double value) { stack[++sidx] = value; };
-  const auto function = [&](const BlockOp& op) {
-    if (op.argc == 0) {
-      stack[++sidx] = op.fn.call_fun<0>();
-    } else if (op.argc == 1) {
+  const auto function = [&](const BlockOp& op) {  // argc: 1, 2 or variable (kOperations)
+    if (op.argc == 1) {
       stack[sidx] = op.fn.call_fun<1>(stack[sidx]);
     } else if (op.argc == 2) {
       --sidx;
       stack[sidx] = op.fn.call_fun<2>(stack[sidx], stack[sidx + 1]);
-    } else if (op.argc == 3) {
-      sidx -= 2;
-      stack[sidx] = op.fn.call_fun<3>(stack[sidx], stack[sidx + 1], stack[sidx + 2]);
     } else {  // variable count: its arguments are consecutive on muparser's stack
       const int count = -op.argc;
       sidx -= count - 1;
@@ -733,6 +772,28 @@ double ExpressionContext::EvaluateWithParts(int index, const double* parts) {
   }
 }
 
+std::vector<std::string_view> ExpressionContext::RunnerOperations() {
+  std::vector<std::string_view> names;
+  for (const expression_internal::Operation& operation : expression_internal::kOperations) {
+    names.push_back(operation.name);
+  }
+  return names;
+}
+
+std::vector<std::string_view> ExpressionContext::ProgramOperations(int index,
+                                                                   Program program) const {
+  std::vector<std::string_view> names;
+  if (PartCount(index) < 0) return names;
+  const auto i = static_cast<std::size_t>(index);
+  const expression_internal::BlockProgram& ops =
+      program == Program::kWhole ? impl_->programs[i] : impl_->splits[i].rest;
+  for (const expression_internal::BlockOp& op : ops.ops) {
+    if (op.source == expression_internal::BlockOp::Source::kPart) continue;
+    names.push_back(expression_internal::FindOperation(op.cmd, op.argc)->name);
+  }
+  return names;
+}
+
 void ExpressionContext::RememberBlockValues(int row) {
   if (row < 0) return;
   const auto i = static_cast<std::size_t>(row);
@@ -743,7 +804,7 @@ void ExpressionContext::RememberBlockValues(int row) {
   }
 }
 
-double ExpressionContext::Evaluate(int index) const {
+double ExpressionContext::Evaluate(int index) {
   if (index < 0 || static_cast<std::size_t>(index) >= impl_->parsers.size()) {
     return std::numeric_limits<double>::quiet_NaN();
   }

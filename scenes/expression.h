@@ -33,7 +33,9 @@ class ExpressionContext {
   absl::StatusOr<int> Compile(std::string_view text, std::string_view field);
 
   /// Value of expression `index` at the current variables. May be non-finite: callers check.
-  double Evaluate(int index) const;
+  /// Not const: muparser's Eval() writes its parser's stack, and sin, cos, tanh and exp their
+  /// per-thread memo.
+  double Evaluate(int index);
 
   /// True when expression `index` reads t (else its value depends on the state alone: muparser's
   /// functions are pure, it has no random one).
@@ -84,6 +86,19 @@ class ExpressionContext {
   /// expression with the same function and argument takes it (τ_d's sin(t) after ρ's sin(t) was
   /// evaluated ahead). Values only ever come from the same function of the same argument.
   void RememberBlockValues(int row);
+
+  /// For the differential test (tests/scenes/expression_test.cc): the operations the block and
+  /// the one-value runners run, by the names of muparser's bytecode tokens ("cmVARMUL"; a
+  /// function call by its argument count: "cmFUNC/1", "cmFUNC/2", "cmFUNC/n" for any count),
+  /// from the runners' own table.
+  static std::vector<std::string_view> RunnerOperations();
+  enum class Program {
+    kWhole,  ///< the expression's program: what EvaluateAtTimes runs
+    kRest,   ///< the rest of its split: what EvaluateWithParts runs, its parts' loads not listed
+  };
+  /// The runners' operations of expression `index`'s `program`, in order; empty when the
+  /// expression is left to Evaluate() (PartCount −1) or unknown.
+  std::vector<std::string_view> ProgramOperations(int index, Program program) const;
 
  private:
   struct Impl;

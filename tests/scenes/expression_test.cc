@@ -8,10 +8,16 @@
 #include <cstdint>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <new>
+#include <utility>
 #include <vector>
+
+#include <muParser.h>
 
 #include "absl/status/status.h"
 
@@ -408,6 +414,191 @@ TEST(ExpressionTest, RememberedFunctionsAreTheStdOnes) {
       }
     }
   }
+}
+
+// The differential test of the runners (issue 27: scenes/expression.cc runs muparser 2.3.3's
+// bytecode, which cmake/dependencies.cmake pins). Each expression is evaluated by the block
+// runner (EvaluateAtTimes at fixed states, EvaluatePartsAtTimes), the one-value runner
+// (EvaluateWithParts, the state changing at every time) and the context's Evaluate(), against
+// muparser's own public Eval() of a stock mu::Parser (its own sin, cos, tanh and exp) with the
+// same variables: bit for bit, ±0 included, and NaN where Eval() gives NaN. A NaN's sign and
+// payload are the one tolerance: when both operands of cmADD or cmMUL are NaN, x86's addsd and
+// mulsd return the first one, and the compiler may swap the operands of a commutative operation
+// (C++ leaves NaN payloads unspecified; GCC does so in the vectorised block loop), so -nan and
+// nan differ there (sin(t)*cos(t) + q1*dq1 with NaN on both sides) while the operations are
+// the same. The expressions: a case for every operation of the runners' table (read from the
+// table itself, so an operation without a case fails), each running the operation in the block
+// program and in the rest of its split, then the expression fuzzer's corpus.
+class StockParser {
+ public:
+  explicit StockParser(const std::string& text) {
+    parser_.DefineVar("t", &t_);
+    for (int i = 0; i < 2; ++i) {
+      parser_.DefineVar("q" + std::to_string(i + 1), &q_[i]);
+      parser_.DefineVar("dq" + std::to_string(i + 1), &dq_[i]);
+    }
+    parser_.SetExpr(text);
+  }
+  double Eval(double t, const Eigen::Vector2d& q, const Eigen::Vector2d& dq) {
+    t_ = t;
+    for (int i = 0; i < 2; ++i) {
+      q_[i] = q[i];
+      dq_[i] = dq[i];
+    }
+    try {
+      return parser_.Eval();
+    } catch (const mu::Parser::exception_type&) {
+      return std::numeric_limits<double>::quiet_NaN();  // the context's convention
+    }
+  }
+
+ private:
+  mu::Parser parser_;
+  double t_{0}, q_[2]{}, dq_[2]{};
+};
+
+// Times as the fuzzer's: signed zeros, a subnormal, huge, infinite and NaN, then a grid, 70 in
+// all (more than one block of 64).
+std::vector<double> DifferentialTimes() {
+  std::vector<double> t = {0.0, -0.0, 1e-310, -1e300, 1e300,
+                           std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity(), std::nan("")};
+  for (int k = 0; t.size() < 70; ++k) t.push_back(static_cast<double>(k) * 0.37 - 3.0);
+  return t;
+}
+
+// The state at time index j for the one-value runner: values that make comparisons true and
+// false, ±0, NaN, infinities, a subnormal.
+std::pair<Eigen::Vector2d, Eigen::Vector2d> StateAt(std::size_t j) {
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double values[] = {0.0, -0.0, 1.0, -1.0, 0.5, 2.0, std::nan(""), kInf, -kInf, 1e-310, 3.25};
+  const auto at = [&values](std::size_t i) { return values[i % std::size(values)]; };
+  return {Eigen::Vector2d(at(j), at(j * 7 + 2)), Eigen::Vector2d(at(j * 3 + 1), at(j * 5 + 4))};
+}
+
+// Evaluates `text` by every runner and by the stock parser; the number of values compared.
+int ExpectRunnersAreEvalBitForBit(const std::string& text) {
+  ExpressionContext context(2);
+  const absl::StatusOr<int> id = context.Compile(text, "f");
+  if (!id.ok()) {
+    ADD_FAILURE() << text << ": " << id.status();
+    return 0;
+  }
+  StockParser stock(text);
+  const std::vector<double> times = DifferentialTimes();
+  // Bit for bit, or NaN for NaN (see above).
+  const auto bits = [](double x) {
+    return std::isnan(x) ? std::numeric_limits<std::uint64_t>::max()
+                         : std::bit_cast<std::uint64_t>(x);
+  };
+  int compared = 0;
+  // The block runner at held states.
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  const std::pair<Eigen::Vector2d, Eigen::Vector2d> held[] = {
+      {Eigen::Vector2d(0.25, -1.5), Eigen::Vector2d(3.0, -0.0)},
+      {Eigen::Vector2d(-0.0, std::nan("")), Eigen::Vector2d(kInf, 1e-310)},
+      {Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(0.5, -kInf)}};
+  std::vector<double> block(times.size());
+  for (const auto& [q, dq] : held) {
+    context.EvaluateAtTimes(*id, times, q, dq, block);
+    for (std::size_t j = 0; j < times.size(); ++j, ++compared) {
+      const double expected = stock.Eval(times[j], q, dq);
+      EXPECT_EQ(bits(block[j]), bits(expected))
+          << text << ": EvaluateAtTimes " << block[j] << ", Eval " << expected << " at t = "
+          << times[j] << ", q = " << q.transpose() << ", dq = " << dq.transpose();
+    }
+  }
+  // The one-value runner with the parts evaluated ahead, and Evaluate(), the state changing.
+  const int count = context.PartCount(*id);
+  std::vector<double> parts(count > 0 ? times.size() * static_cast<std::size_t>(count) : 0);
+  if (count >= 0) context.EvaluatePartsAtTimes(*id, times, parts);
+  for (std::size_t j = 0; j < times.size(); ++j) {
+    const auto [q, dq] = StateAt(j);
+    const double expected = stock.Eval(times[j], q, dq);
+    context.Set(times[j], q, dq);
+    const double one = context.Evaluate(*id);
+    EXPECT_EQ(bits(one), bits(expected)) << text << ": Evaluate " << one << ", Eval " << expected
+                                         << " at t = " << times[j] << ", q = " << q.transpose()
+                                         << ", dq = " << dq.transpose();
+    ++compared;
+    if (count < 0) continue;
+    const double split = context.EvaluateWithParts(
+        *id, count > 0 ? parts.data() + j * static_cast<std::size_t>(count) : nullptr);
+    EXPECT_EQ(bits(split), bits(expected))
+        << text << ": EvaluateWithParts " << split << ", Eval " << expected << " at t = "
+        << times[j] << ", q = " << q.transpose() << ", dq = " << dq.transpose();
+    ++compared;
+  }
+  return compared;
+}
+
+// Per operation of the runners' table, expressions that run it in the whole program (the block
+// runner) and in the rest of the split (the one-value runner): one operand of t alone, the
+// other of the state. A new row of the table needs its case here.
+std::vector<std::string> OperationCases(std::string_view operation) {
+  static const std::pair<std::string_view, const char*> kBinary[] = {
+      {"cmLE", "<="}, {"cmGE", ">="}, {"cmNEQ", "!="}, {"cmEQ", "=="}, {"cmLT", "<"},
+      {"cmGT", ">"},  {"cmADD", "+"}, {"cmSUB", "-"},  {"cmMUL", "*"}, {"cmDIV", "/"},
+      {"cmPOW", "^"}, {"cmLAND", "&&"}, {"cmLOR", "||"}};
+  for (const auto& [name, op] : kBinary) {
+    if (name != operation) continue;
+    const std::string o = op;
+    return {"(sin(t)" + o + "cos(t))+(q1" + o + "dq1)",
+            "(t" + o + "0.5)*(q1" + o + "dq2)-(dq1" + o + "t)"};
+  }
+  static const std::pair<std::string_view, std::vector<std::string>> kOthers[] = {
+      {"cmVAR", {"sin(t)*q1", "q2+dq1*t"}},
+      {"cmVARPOW2", {"sin(t^2)*q1^2", "cos(t*t)+dq2*dq2"}},  // x·x is x² too
+      {"cmVARPOW3", {"sin(t^3)*q1^3"}},
+      {"cmVARPOW4", {"sin(t^4)*dq1^4"}},
+      {"cmVARMUL", {"sin(2*t+1)*(3*q1-0.5)", "cos(t/4-2)+(q2+q2)*dq1"}},  // q2+q2: 2·q2 + 0
+      {"cmVAL", {"sin(t)*2+q1*dq1*0.5", "_pi*cos(t)-sin(dq2)*_e"}},  // dq2*_e: cmVARMUL
+      {"cmFUNC/1", {"sin(t)+cos(q1)-(-dq1)", "exp(-t)*tanh(dq2)+sqrt(abs(q1))+log(q2)"}},
+      {"cmFUNC/2", {"atan2(t,0.5)+atan2(q1,dq1)"}},
+      {"cmFUNC/n", {"sum(sin(t),t,2)*avg(q1,dq1,t)", "min(cos(t),0.5)-max(q2)"}},
+  };
+  for (const auto& [name, texts] : kOthers) {
+    if (name == operation) return texts;
+  }
+  return {};
+}
+
+TEST(ExpressionDifferentialTest, EveryOperationOfTheRunnersIsEvalBitForBit) {
+  const std::vector<std::string_view> operations = ExpressionContext::RunnerOperations();
+  ASSERT_GE(operations.size(), 20u);
+  for (const std::string_view operation : operations) {
+    const std::vector<std::string> texts = OperationCases(operation);
+    ASSERT_FALSE(texts.empty()) << "the runners' table has " << operation
+                                << ", which OperationCases has no case for: add one";
+    for (const std::string& text : texts) {
+      ExpressionContext context(2);
+      const absl::StatusOr<int> id = context.Compile(text, "f");
+      ASSERT_TRUE(id.ok()) << text << ": " << id.status();
+      // The case runs the operation in both runners (muparser's optimiser decides the tokens).
+      EXPECT_THAT(context.ProgramOperations(*id, ExpressionContext::Program::kWhole),
+                  ::testing::Contains(operation))
+          << text;
+      EXPECT_THAT(context.ProgramOperations(*id, ExpressionContext::Program::kRest),
+                  ::testing::Contains(operation))
+          << text;
+      EXPECT_GT(ExpectRunnersAreEvalBitForBit(text), 0) << text;
+    }
+  }
+}
+
+TEST(ExpressionDifferentialTest, TheFuzzersCorpusIsEvalBitForBit) {
+  const std::filesystem::path corpus =
+      std::filesystem::path(ARMBENCH_SOURCE_DIR) / "tests/fuzz/corpus/expression";
+  int files = 0, compared = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(corpus)) {
+    std::ifstream in(entry.path(), std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!ExpressionContext(2).Compile(text, "f").ok()) continue;  // as the fuzzer: not its case
+    ++files;
+    compared += ExpectRunnersAreEvalBitForBit(text);
+  }
+  EXPECT_GE(files, 13) << corpus;  // the committed seeds
+  EXPECT_GT(compared, 13 * 70);
 }
 
 }  // namespace
