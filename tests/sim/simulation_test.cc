@@ -582,7 +582,7 @@ TEST(Trajectory, AFinishedTrajectoryReadsTheSameFromSeveralThreadsAtOnce) {
   auto sim = Simulation::Create(s);
   ASSERT_TRUE(sim.ok()) << sim.status();
   constexpr int kReaders = 4;
-  constexpr int kRounds = 10;  // runs, each read concurrently first
+  constexpr int kRounds = 20;  // runs, each read concurrently first
   for (int round = 0; round < kRounds; ++round) {
     Trajectory recording(**sim);  // room for exactly the run's samples
     const RunResult r = (*sim)->Run(&recording);
