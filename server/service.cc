@@ -229,6 +229,15 @@ grpc::Status Service::CompareWith(grpc::ServerContext* context, const v1::Compar
   if (r.runs_size() == 0) {
     return Error(grpc::StatusCode::INVALID_ARGUMENT, "runs: must have >= 1 run, got 0");
   }
+  // A Compare's runs are admitted together: more than the pool ever admits is a limit of this
+  // server (retrying cannot help), not "busy".
+  if (const int most = pool_.workers() + pool_.max_queue(); r.runs_size() > most) {
+    return Error(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                 absl::StrCat("runs: must have <= ", most, " runs on this server (server limit "
+                              "--workers ", pool_.workers(), " + --max-queue ",
+                              pool_.max_queue(), ": a Compare's runs are admitted together), got ",
+                              r.runs_size()));
+  }
   auto base = ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
   if (!base.ok()) return ToGrpc(base.status());
   if (absl::Status s = CheckRunCost(base->scenario, options_); !s.ok()) return ToGrpc(s);

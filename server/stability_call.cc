@@ -1,5 +1,6 @@
 #include "server/stability_call.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -97,7 +98,8 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
   if (const double steps = o.duration / dt.low; !(steps <= static_cast<double>(options.max_steps))) {
     return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
                         absl::StrCat("dt.low: duration / dt.low must be <= ", options.max_steps,
-                                     " steps (server limit --max-steps), got ", steps));
+                                     " steps (server limit --max-steps), got ",
+                                     base::Shortest(steps)));
   }
 
   std::vector<std::string> labels;
@@ -135,10 +137,15 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
     }
   }
 
-  // Admission before any simulation is built.
-  auto admission = pool.TryAdmit(static_cast<int>(studies->size()));
+  // Admission before any simulation is built: a window of at most --workers slots, through
+  // which every study runs in turn (WorkerPool::Admission::SubmitThrough), so a study of any
+  // size runs on any server, and a worker freed between two of its studies goes to whoever
+  // queued first. Refused only when the window does not fit now (retrying helps then).
+  const int window = std::min(static_cast<int>(studies->size()), pool.workers());
+  auto admission = pool.TryAdmit(window);
   if (!admission) {
-    return Busy(pool, absl::StrCat("the study needs ", studies->size(), " workers' turns"));
+    return Busy(pool, absl::StrCat("the study needs ", window, " at a time (", studies->size(),
+                                   " studies in turn)"));
   }
   // The scenario as given must build (every field checked before any run starts); one at a
   // time, dropped at once.
@@ -156,6 +163,7 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
   for (std::size_t k = 0; k < studies->size(); ++k) {
     tasks.push_back([studies, k, cancelled, run_hook] {
       StudyTask& t = *(*studies)[k];
+      if (cancelled()) return;  // its turn came after the call ended: nothing to run
       t.failure = Contained(t.name, [&] {
         if (run_hook) run_hook(t.name);
         t.out = sim::RunStabilityStudy(t.scenario, t.bracket, cancelled);
@@ -168,7 +176,7 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
     pool.Withdraw(ids);
     pool.WaitDone(ids);
   };
-  admission->Submit(std::move(tasks), &ids);
+  admission->SubmitThrough(std::move(tasks), &ids);
   pool.WaitDone(ids);  // every study runs (a cancelled one ends at its next poll)
   std::move(finish).Invoke();
   for (const auto& study : *studies) {

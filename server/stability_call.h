@@ -1,6 +1,7 @@
 #pragma once
 // The Stability RPC: the step-size study (sim/stability.h) of each requested controller, its dt
-// study and its control-period study run as separate tasks on the service's worker pool.
+// study and its control-period study run as separate tasks on the service's worker pool, at most
+// --workers of them at a time.
 
 #include <functional>
 #include <string>
@@ -14,9 +15,10 @@
 namespace armbench::server {
 
 /// Bounds the request (`limits`, before its `set` entries are parsed and after), resolves it and
-/// checks its cost (errors name its fields: "runs[1].controller…", "dt.high: …"), admits every
-/// study on `pool` at once or none (RESOURCE_EXHAUSTED) before any simulation is built,
-/// validates every run, waits for the studies and fills `response`. `cancelled` is polled by
+/// checks its cost (errors name its fields: "runs[1].controller…", "dt.high: …"), admits a
+/// window of at most `pool.workers()` slots (RESOURCE_EXHAUSTED when it does not fit now) before
+/// any simulation is built, validates every run, runs the studies through the window in turn,
+/// waits for them and fills `response`. `cancelled` is polled by
 /// every run; `shutting_down` says whether a cancel is the server's (UNAVAILABLE). A throw inside
 /// a study (`run_hook`, may be empty, is called first with the study's name) ends the call
 /// INTERNAL; whichever way the call ends, it returns only once no study is running.

@@ -25,7 +25,7 @@ WorkerPool::~WorkerPool() {
   {
     // Let the workers drain the queue before they see the stop request.
     std::unique_lock lock(mu_);
-    idle_.wait(lock, [this] { return queue_.empty(); });
+    idle_.wait(lock, [this] { return queue_.empty() && backlog_.empty(); });
   }
   for (std::jthread& t : threads_) t.request_stop();
   work_.notify_all();
@@ -67,11 +67,43 @@ void WorkerPool::Admission::Submit(std::vector<Task> tasks, std::vector<std::uin
   pool_->idle_.notify_all();
 }
 
+void WorkerPool::Admission::SubmitThrough(std::vector<Task> tasks,
+                                          std::vector<std::uint64_t>* ids) {
+  if (pool_ == nullptr) return;
+  {
+    std::lock_guard lock(pool_->mu_);
+    const std::uint64_t group = pool_->next_group_++;
+    for (std::size_t i = 0; i < tasks.size(); ++i) {
+      ids->push_back(pool_->next_id_);
+      Entry entry{pool_->next_id_++, std::move(tasks[i]), group};
+      (static_cast<int>(i) < slots_ ? pool_->queue_ : pool_->backlog_).push_back(std::move(entry));
+    }
+    pool_->held_ -= slots_;
+    slots_ = 0;
+  }
+  pool_->work_.notify_all();
+  pool_->idle_.notify_all();
+}
+
+void WorkerPool::PassSlotLocked(std::uint64_t group) {
+  if (group == 0) return;
+  const auto next = std::find_if(backlog_.begin(), backlog_.end(),
+                                 [group](const Entry& e) { return e.group == group; });
+  if (next == backlog_.end()) return;
+  queue_.push_back(std::move(*next));
+  backlog_.erase(next);
+}
+
 std::optional<WorkerPool::Admission> WorkerPool::TryAdmit(int n) {
   std::lock_guard lock(mu_);
   if (PendingLocked() + n > workers_ + max_queue_) return std::nullopt;
   held_ += n;
   return Admission(this, n);
+}
+
+bool WorkerPool::HasRoom(int n) const {
+  std::lock_guard lock(mu_);
+  return PendingLocked() + n <= workers_ + max_queue_;
 }
 
 bool WorkerPool::TrySubmit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids) {
@@ -82,11 +114,28 @@ bool WorkerPool::TrySubmit(std::vector<Task> tasks, std::vector<std::uint64_t>* 
 }
 
 int WorkerPool::Withdraw(std::span<const std::uint64_t> ids) {
-  std::lock_guard lock(mu_);
-  const auto removed = std::erase_if(queue_, [&](const Entry& e) {
+  const auto listed = [&](const Entry& e) {
     return std::find(ids.begin(), ids.end(), e.id) != ids.end();
-  });
-  if (removed > 0) idle_.notify_all();
+  };
+  std::lock_guard lock(mu_);
+  // The backlog first, so that a withdrawn queued task's slot never passes to a task that is
+  // being withdrawn too.
+  std::size_t removed = std::erase_if(backlog_, listed);
+  std::vector<std::uint64_t> freed_groups;
+  for (auto it = queue_.begin(); it != queue_.end();) {
+    if (!listed(*it)) {
+      ++it;
+      continue;
+    }
+    freed_groups.push_back(it->group);
+    it = queue_.erase(it);
+    ++removed;
+  }
+  for (const std::uint64_t group : freed_groups) PassSlotLocked(group);
+  if (removed > 0) {
+    idle_.notify_all();
+    work_.notify_all();
+  }
   return static_cast<int>(removed);
 }
 
@@ -135,9 +184,10 @@ void WorkerPool::WaitDone(std::span<const std::uint64_t> ids) const {
   };
   std::unique_lock lock(mu_);
   idle_.wait(lock, [&] {
+    const auto listed = [&](const Entry& e) { return contains(e.id); };
     return std::none_of(running_ids_.begin(), running_ids_.end(), contains) &&
-           std::none_of(queue_.begin(), queue_.end(),
-                        [&](const Entry& e) { return contains(e.id); });
+           std::none_of(queue_.begin(), queue_.end(), listed) &&
+           std::none_of(backlog_.begin(), backlog_.end(), listed);
   });
 }
 
@@ -167,6 +217,7 @@ void WorkerPool::Work(std::stop_token stop) {
     lock.lock();
     --running_;
     std::erase(running_ids_, entry.id);
+    PassSlotLocked(entry.group);  // its group's next task takes the slot (queued last)
     idle_.notify_all();
     work_.notify_all();  // a worker is free: a queued task may start on any thread
   }

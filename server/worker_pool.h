@@ -44,6 +44,12 @@ class WorkerPool {
     /// Queues the tasks (at most the slots held; the rest of the slots are released). Their
     /// ids (for Withdraw and WaitDone) are appended to `ids`.
     void Submit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids);
+    /// Queues the first slots() tasks and each further one as soon as one of these ends, in
+    /// the slot it frees (FIFO: behind whatever was queued meanwhile): any number of tasks runs
+    /// through slots() slots, never more admitted at once, and a freed worker goes to whoever
+    /// queued first. The tasks not yet queued wait in the admission's backlog, counted neither
+    /// as admitted nor as queued (Withdraw removes them too). Ids as Submit, in task order.
+    void SubmitThrough(std::vector<Task> tasks, std::vector<std::uint64_t>* ids);
     int slots() const { return slots_; }
 
    private:
@@ -55,6 +61,10 @@ class WorkerPool {
 
   /// `n` slots, or nothing when pending() + n > workers + max_queue.
   std::optional<Admission> TryAdmit(int n);
+
+  /// Whether `n` slots would be admitted now (nothing is held: a call asks before work that
+  /// must not hold slots, and admits afterwards).
+  bool HasRoom(int n) const;
 
   /// Admits every task or none: they fit when pending() + tasks.size() ≤ workers + max_queue.
   /// On success the tasks' ids (for Withdraw) are appended to `ids`.
@@ -88,9 +98,13 @@ class WorkerPool {
   struct Entry {
     std::uint64_t id;
     Task task;
+    std::uint64_t group{0};  // the SubmitThrough whose slot it runs in; 0: none
   };
   void Work(std::stop_token stop);
   int PendingLocked() const;
+  /// A task of `group` left its slot (it ended, or was withdrawn from the queue): the group's
+  /// next backlogged task is queued in it. Under mu_.
+  void PassSlotLocked(std::uint64_t group);
 
   const int workers_;
   const int max_queue_;
@@ -99,11 +113,13 @@ class WorkerPool {
   std::condition_variable_any work_;   // a task was queued, a worker freed, or stop
   mutable std::condition_variable idle_;  // pending_ dropped
   std::deque<Entry> queue_;
+  std::deque<Entry> backlog_;  // SubmitThrough's tasks waiting for their group's next free slot
   std::vector<std::uint64_t> running_ids_;  // size() == running_
   int running_{0};   // started and not finished, parked ones included
   int parked_{0};
   int held_{0};      // slots of Admissions not yet submitted
   std::uint64_t next_id_{1};
+  std::uint64_t next_group_{1};
   std::vector<std::jthread> threads_;  // last: joined first on destruction
 };
 

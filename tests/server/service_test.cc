@@ -657,7 +657,13 @@ TEST_F(ServiceTest, CompareOfMoreRunsThanTheServerHoldsIsRefusedAtOnce) {
     run->set_label(std::to_string(i));
     run->mutable_controller()->mutable_pd();
   }
-  EXPECT_EQ(CompareStatus(*stub_, request).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  const grpc::Status refused = CompareStatus(*stub_, request);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  // Issue 28, finding 7: a limit of this server, named with its flags ("server busy …, retry
+  // later" before: retrying could never help).
+  EXPECT_EQ(refused.error_message(),
+            "runs: must have <= 4 runs on this server (server limit --workers 2 + --max-queue 2: "
+            "a Compare's runs are admitted together), got 5");
   request.mutable_runs()->RemoveLast();
   EXPECT_TRUE(CompareStatus(*stub_, request).ok());
 }

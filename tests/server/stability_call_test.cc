@@ -5,7 +5,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <future>
+#include <latch>
 #include <new>
+
+#include "absl/strings/str_cat.h"
+#include "base/check.h"
 
 #include "tests/server/test_server.h"
 
@@ -76,18 +81,91 @@ TEST(StabilityCall, BadRequestsNameTheField) {
   EXPECT_EQ(call(tolerance).error_message(), "tolerance: must be > 0 and finite, got 0");
 }
 
-TEST(StabilityCall, MoreStudiesThanThePoolAdmitsAreRefusedAtOnce) {
+// Issue 28, finding 7: a study of more pieces than the pool admits at once was refused forever
+// ("the study needs 24 workers' turns, retry later": Stability with 10–16 controllers on an
+// idle default server). Its studies now run through a window of --workers slots in turn: two
+// studies (dt and control period) on one worker and no queue complete; only a server with no
+// free slot now refuses, at once (retrying helps then).
+TEST(StabilityCall, AStudyLargerThanThePoolRunsThroughItInTurnAndABusyPoolRefusesAtOnce) {
   ServerOptions options = TestOptions();
   options.workers = 1;
   options.max_queue = 0;
   auto server = StartServer(options);
   ASSERT_NE(server, nullptr);
   auto stub = InProcessStub(*server);
+  {
+    grpc::ClientContext context;
+    v1::StabilityResponse response;
+    const grpc::Status status = stub->Stability(&context, ShortStudy(), &response);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+    ASSERT_EQ(response.results_size(), 1);
+    EXPECT_EQ(response.results(0).dt().points_size(), 2);
+    EXPECT_GT(response.results(0).control_period().points_size(), 0);
+  }
+  // A run holds the only worker: the study is refused at once.
+  std::latch started(1), release(1);
+  server->service().SetRunHookForTesting([&](const std::string&) {
+    started.count_down();
+    release.wait();
+  });
+  auto busy = std::async(std::launch::async,
+                         [&] { return testing::Simulate(*stub, testing::ShortArm3(0.01)); });
+  started.wait();
   grpc::ClientContext context;
   v1::StabilityResponse response;
-  // Two studies (dt and control period) for one worker and no queue.
   const grpc::Status status = stub->Stability(&context, ShortStudy(), &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << status.error_message();
+  EXPECT_THAT(status.error_message(), ::testing::HasSubstr("server busy"));
+  release.count_down();
+  EXPECT_TRUE(busy.get().status.ok());
+}
+
+// Finding 7 at the bound: 16 controllers (32 studies) on an idle server of 2 workers and a queue
+// of 2 (short horizons), each study answered.
+TEST(StabilityCall, SixteenControllersCompleteOnAnIdleTwoWorkerServer) {
+  auto server = StartServer(TestOptions());  // 2 workers, queue 2, --max-compare-runs 16
+  ASSERT_NE(server, nullptr);
+  auto stub = InProcessStub(*server);
+  v1::StabilityRequest request = ShortStudy();
+  request.mutable_options()->set_duration(0.01);
+  request.clear_runs();
+  for (int i = 0; i < 16; ++i) {
+    v1::ComparedRun* run = request.add_runs();
+    run->set_label(absl::StrCat("pd", i));
+    run->mutable_controller()->mutable_pd()->set_kp(100.0 + 10.0 * i);
+  }
+  grpc::ClientContext context;
+  v1::StabilityResponse response;
+  const grpc::Status status = stub->Stability(&context, request, &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_EQ(response.results_size(), 16);
+  for (int i = 0; i < 16; ++i) {
+    const v1::StabilityResult& r = response.results(i);
+    EXPECT_EQ(r.label(), absl::StrCat("pd", i));
+    EXPECT_GT(r.dt().points_size(), 0) << r.label();
+    EXPECT_GT(r.control_period().points_size(), 0) << r.label();
+  }
+  EXPECT_EQ(server->service().pool().pending(), 0);
+}
+
+// Issue 28, finding 11: the step count that breaks --max-steps with the digits that show it
+// (six digits printed 10000000.5 as "1e+07", alike the bound 10000000).
+TEST(StabilityCall, TheStepBoundSaysTheStepsItGot) {
+  auto server = StartServer(TestOptions());  // --max-steps 1e7
+  ASSERT_NE(server, nullptr);
+  auto stub = InProcessStub(*server);
+  v1::StabilityRequest request = ShortStudy();
+  request.mutable_options()->set_duration(0.2);
+  request.mutable_dt()->set_low(0.2 / 10'000'000.5);
+  grpc::ClientContext context;
+  v1::StabilityResponse response;
+  const grpc::Status status = stub->Stability(&context, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << status.error_message();
+  EXPECT_EQ(status.error_message(),
+            absl::StrCat("dt.low: duration / dt.low must be <= 10000000 steps (server limit "
+                         "--max-steps), got ",
+                         base::Shortest(0.2 / (0.2 / 10'000'000.5))));
+  EXPECT_THAT(status.error_message(), ::testing::HasSubstr("got 10000000.5"));
 }
 
 // Sizes before anything is parsed, costs before admission: `set` entries, runs, the duration.

@@ -173,5 +173,91 @@ TEST(WorkerPoolAdmissionTest, AThrowingTaskDoesNotTakeThePoolDown) {
   EXPECT_EQ(pool.pending(), 0);
 }
 
+// Issue 28, finding 7: any number of tasks runs through a window of slots, never more admitted
+// at once, each freed slot taken by the window's next task behind whatever queued meanwhile.
+TEST(WorkerPoolAdmissionTest, SubmitThroughRunsEveryTaskThroughItsSlotsInTurn) {
+  WorkerPool pool(1, 1);
+  auto window = pool.TryAdmit(1);
+  ASSERT_TRUE(window.has_value());
+  std::vector<int> order;  // written by the one worker only
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  std::latch first_started(1);
+  std::vector<WorkerPool::Task> tasks;
+  tasks.push_back([&] {
+    order.push_back(0);
+    first_started.count_down();
+    gate.wait();
+  });
+  for (int i = 1; i < 5; ++i) tasks.push_back([&order, i] { order.push_back(i); });
+  std::vector<std::uint64_t> ids;
+  window->SubmitThrough(std::move(tasks), &ids);
+  EXPECT_EQ(ids.size(), 5u);
+  first_started.wait();
+  EXPECT_EQ(pool.pending(), 1);  // five tasks, one slot
+  // Another call's task queues while the window's first one runs: it gets the worker first.
+  std::vector<std::uint64_t> other;
+  ASSERT_TRUE(pool.TrySubmit({[&order] { order.push_back(100); }}, &other));
+  EXPECT_FALSE(pool.TrySubmit({[] {}}, &other));  // full: the window's slot plus that one
+  release.set_value();
+  pool.WaitDone(ids);
+  pool.WaitDone(other);
+  EXPECT_EQ(order, (std::vector<int>{0, 100, 1, 2, 3, 4}));
+  EXPECT_EQ(pool.pending(), 0);
+}
+
+TEST(WorkerPoolAdmissionTest, WithdrawTakesBackTheBacklogAndPassesNoSlotToIt) {
+  WorkerPool pool(1, 2);
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  std::latch started(1);
+  std::vector<std::uint64_t> busy;
+  ASSERT_TRUE(pool.TrySubmit({[&] {
+                                started.count_down();
+                                gate.wait();
+                              }},
+                             &busy));
+  started.wait();
+  auto window = pool.TryAdmit(2);
+  ASSERT_TRUE(window.has_value());
+  std::atomic<int> ran{0};
+  std::vector<std::uint64_t> ids;
+  window->SubmitThrough(std::vector<WorkerPool::Task>(5, [&] { ++ran; }), &ids);
+  EXPECT_EQ(pool.pending(), 3);
+  // Two queued, three in the backlog: all five come back, none runs.
+  EXPECT_EQ(pool.Withdraw(ids), 5);
+  EXPECT_EQ(pool.pending(), 1);
+  pool.WaitDone(ids);
+  release.set_value();
+  EXPECT_TRUE(pool.WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
+  EXPECT_EQ(ran.load(), 0);
+}
+
+TEST(WorkerPoolAdmissionTest, AWithdrawnQueuedTaskPassesItsSlotToTheBacklog) {
+  WorkerPool pool(1, 1);
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  std::latch started(1);
+  std::vector<std::uint64_t> busy;
+  ASSERT_TRUE(pool.TrySubmit({[&] {
+                                started.count_down();
+                                gate.wait();
+                              }},
+                             &busy));
+  started.wait();
+  auto window = pool.TryAdmit(1);
+  ASSERT_TRUE(window.has_value());
+  std::atomic<int> ran{0};
+  std::vector<std::uint64_t> ids;
+  window->SubmitThrough(std::vector<WorkerPool::Task>(3, [&] { ++ran; }), &ids);
+  const std::vector<std::uint64_t> first{ids[0]};
+  EXPECT_EQ(pool.Withdraw(first), 1);  // the queued one: its slot goes to the next
+  EXPECT_EQ(pool.pending(), 2);
+  release.set_value();
+  pool.WaitDone(ids);
+  EXPECT_EQ(ran.load(), 2);
+  EXPECT_EQ(pool.pending(), 0);
+}
+
 }  // namespace
 }  // namespace armbench::server
