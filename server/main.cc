@@ -163,6 +163,11 @@ int main(int argc, char** argv) {
                  "runs per Sweep call (each is validated before any starts)")
       ->capture_default_str()
       ->check(AtLeast(1));
+  app.add_option("--max-sweep-steps", o.max_sweep_steps,
+                 "physics steps (duration / dt) of a Sweep call's runs in total (checked before "
+                 "any is validated)")
+      ->capture_default_str()
+      ->check(AtLeast<std::int64_t>(1));
   app.add_option("--tls-cert", o.tls.cert,
                  "serve TLS with this certificate chain (PEM); needs --tls-key")
       ->check(CLI::ExistingFile);

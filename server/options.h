@@ -23,6 +23,10 @@ struct ServerOptions {
   int max_chunk_bytes{1 << 20};    ///< sample data per SampleChunk (chunks shrink to fit)
   int max_compare_runs{16};        ///< controllers per Compare
   int max_sweep_runs{1024};        ///< runs per Sweep call (all are validated before any starts)
+  /// Physics steps (duration / dt) of a Sweep call's runs in total: what its validation (each
+  /// run's pre-run check grows with its steps) and its runs cost. Ten runs at the default
+  /// --max-steps; a 1,024-point study of 20 s paper-arm3 runs is 2.048e9.
+  std::int64_t max_sweep_steps{10'000'000'000};
   int max_joints{64};              ///< links of an inline arm
   // Connections (issue 10): what an idle or hostile client may hold.
   double max_connection_idle{300.0};  ///< [s] a connection without calls is closed (GOAWAY)

@@ -97,6 +97,10 @@ class Service final : public v1::ArmBench::Service {
   /// Set before serving.
   using RunHook = std::function<void(const std::string& run_id)>;
   void SetRunHookForTesting(RunHook hook) { run_hook_ = std::move(hook); }
+  /// Test-only: called on a Sweep's handler thread before each of its runs is validated (built
+  /// with its pre-run checks, before any run is admitted), with the run's path ("runs[3]"): a
+  /// sync point for what happens while a sweep validates. Set before serving.
+  void SetValidationHookForTesting(RunHook hook) { validation_hook_ = std::move(hook); }
 
   /// A run resolved and checked, not built yet.
   struct PlannedRun {
@@ -169,6 +173,7 @@ class Service final : public v1::ArmBench::Service {
   std::atomic<bool> cancel_all_{false};
   std::atomic<std::uint64_t> next_run_{1};
   RunHook run_hook_;
+  RunHook validation_hook_;
   WorkerPool pool_;       // its workers are joined before the registry goes away
   CallRegistry calls_;    // last: its watchdog stops first
 };

@@ -1,11 +1,15 @@
 // The Sweep RPC: many summary-only runs (a study's points) on the worker pool, each streamed as
-// it finishes. Every run is bounded, resolved and validated before any starts; the call then
-// keeps at most --workers of its runs admitted at a time, so a long sweep neither needs a queue
-// slot per run nor shuts other calls out for its whole length. A run's simulation is built on
-// its worker when its turn comes (memory: one simulation per admitted run, not one per point).
+// it finishes. Every run is bounded (the call's physics steps too: --max-sweep-steps), resolved
+// and validated before any starts, without holding a slot of the pool; the call then keeps at
+// most --workers of its runs admitted at a time, so a long sweep neither needs a queue slot per
+// run nor shuts other calls out for its whole length (nor for its validation). A run's
+// simulation is built on its worker when its turn comes (memory: one simulation per admitted
+// run, not one per point).
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -127,8 +131,10 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
                      " runs (server limit --max-sweep-runs), got ", n)));
   }
   // Every run bounded, resolved and checked against the cost limits before anything is built:
-  // each run is a run of its own, so each is bounded as a Simulate request would be.
+  // each run is a run of its own, so each is bounded as a Simulate request would be, and the
+  // call as a whole by its physics steps (what its pre-run checks and its runs cost grows with).
   std::vector<SweepRunState> runs(static_cast<std::size_t>(n));
+  std::int64_t total_steps = 0;
   for (int i = 0; i < n; ++i) {
     const v1::SweepRun& run = request.runs(i);
     const std::string run_prefix = absl::StrCat("runs[", i, "].");
@@ -152,24 +158,34 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
     if (absl::Status s = CheckRunCost(resolved->scenario, options_); !s.ok()) {
       return ToGrpc(Prefixed(s, prefix));
     }
+    // The run's steps as the simulation counts them; within --max-steps (CheckRunCost), so the
+    // sum is compared without overflow.
+    const scenes::RunOptions& o = resolved->scenario.options;
+    const std::int64_t steps = std::llround(o.duration / o.dt);
+    if (steps > options_.max_sweep_steps - total_steps) {
+      return ToGrpc(absl::ResourceExhaustedError(absl::StrCat(
+          "runs: the physics steps of a Sweep's runs (duration / dt each) must total <= ",
+          options_.max_sweep_steps, " (server limit --max-sweep-steps), got ",
+          total_steps + steps, " by runs[", i, "] (", n, " runs)")));
+    }
+    total_steps += steps;
     SweepRunState& state = runs[static_cast<std::size_t>(i)];
     state.run = &run;
     state.planned = PlannedRun{*std::move(resolved), run.variant(), controller, nullptr};
   }
 
-  // Admission before any simulation is built: the first window all at once, or the call is
-  // refused before anything runs.
+  // A busy server refuses at once, before the validation (which may take long) is spent.
   const int window = std::min(n, pool_.workers());
-  auto admission = pool_.TryAdmit(window);
-  if (!admission) {
-    return Busy(pool_, absl::StrCat("this sweep needs ", window, " at a time"));
-  }
+  if (!pool_.HasRoom(1)) return Busy(pool_, "this sweep needs 1 to start");
   // Every run validated before any starts, so a bad point refuses the whole call and names its
   // index: built one at a time, the first window's kept for their runs, the others dropped at
   // once (memory: the window's simulations and one more; they are built again on their turn).
+  // No slot is held meanwhile (validation is bounded by --max-sweep-steps, not by the pool):
+  // the runs are admitted afterwards, as workers free up.
   for (int i = 0; i < n; ++i) {
     if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
     if (cancel_all_) return Unavailable();
+    if (validation_hook_) validation_hook_(absl::StrCat("runs[", i, "]"));
     SweepRunState& state = runs[static_cast<std::size_t>(i)];
     const std::string prefix = absl::StrCat("runs[", i, "].request.");
     auto sim = sim::Simulation::Create(state.planned.run.scenario, state.planned.controller_path,
@@ -204,13 +220,8 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
     };
   };
   std::vector<std::uint64_t> ids;
-  {
-    std::vector<WorkerPool::Task> first;
-    for (int i = 0; i < window; ++i) first.push_back(task(static_cast<std::size_t>(i)));
-    admission->Submit(std::move(first), &ids);
-  }
   spdlog::info("sweep {}: {} runs, {} at a time", state->call.runs, n, window);
-  int next = window;      // the next run to submit
+  int next = 0;           // the next run to submit
   bool given_up = false;  // the runs not submitted were counted done
   // On every way out of this frame: the runs that have not started never will, and the frame
   // is left only once every run's worker is free.

@@ -7,6 +7,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <future>
+#include <latch>
 #include <new>
 #include <set>
 #include <thread>
@@ -262,6 +264,80 @@ TEST(SweepTest, ShutdownDeliversEveryRunThatStarted) {
     EXPECT_TRUE(response.has_summary());
   }
   EXPECT_EQ(responses[0].summary().reason(), v1::END_REASON_COMPLETED);
+}
+
+// paper-arm3 for `duration` s at its dt of 1e-5 (100,000 steps per second), its first
+// actuator's rho `rho0`: "q42" names no variable, which only building the run finds.
+v1::SimulateRequest Arm3WithRho(double duration, const std::string& rho0) {
+  v1::SimulateRequest r = ShortArm3(duration);
+  for (int i = 0; i < 3; ++i) {
+    r.mutable_faults()->add_actuators()->add_segments()->set_rho(i == 0 ? rho0 : "1");
+  }
+  return r;
+}
+
+// Issue 28, finding 6: a Sweep's cost was unbounded per call (1,024 runs of 3,600 s: ~3.4 h of
+// pre-run validation before the first result). Its runs' steps are bounded in total, checked
+// with the cheap checks, before any run is built or checked.
+TEST(SweepTest, TheCallsTotalStepsAreBoundedBeforeAnyRunIsValidated) {
+  ServerOptions o = TestOptions();
+  o.max_sweep_steps = 50'000;
+  auto server = testing::StartServer(o);
+  ASSERT_NE(server, nullptr);
+  auto stub = testing::InProcessStub(*server);
+  std::atomic<int> validated{0};
+  server->service().SetValidationHookForTesting([&](const std::string&) { ++validated; });
+  v1::SweepRequest request;
+  *request.add_runs() = SweepRunOf(0, "a", Arm3WithRho(0.2, "q42"));  // unbuildable
+  *request.add_runs() = SweepRunOf(1, "a", Arm3WithRho(0.2, "1"));
+  *request.add_runs() = SweepRunOf(2, "a", Arm3WithRho(0.1, "1"));  // 50,000 in all: fits
+  *request.add_runs() = SweepRunOf(3, "a", Arm3WithRho(0.001, "1"));  // 100 more
+  const SweepResult refused = Sweep(*stub, request);
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(refused.status.error_message(),
+            "runs: the physics steps of a Sweep's runs (duration / dt each) must total <= 50000 "
+            "(server limit --max-sweep-steps), got 50100 by runs[3] (4 runs)");
+  EXPECT_TRUE(refused.responses.empty());
+  EXPECT_EQ(validated.load(), 0);  // nothing was built: runs[0]'s error was not reached
+
+  // Within the bound, the same runs are validated, and runs[0]'s error is found.
+  request.mutable_runs()->RemoveLast();
+  const SweepResult invalid = Sweep(*stub, request);
+  EXPECT_EQ(invalid.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(invalid.status.error_message(),
+              HasSubstr("runs[0].request.faults.actuators[0].segments[0].rho"));
+  EXPECT_EQ(validated.load(), 1);
+}
+
+// Finding 6 too: validation held the call's admission window, so nine large Sweeps kept
+// ordinary calls refused for 21 s. Now nothing is admitted while a sweep validates: with the
+// only worker and no queue, an ordinary Simulate runs while the sweep is held inside its
+// validation, and the sweep's runs are admitted afterwards.
+TEST(SweepTest, OrdinaryCallsAreAdmittedWhileASweepValidates) {
+  ServerOptions o = TestOptions();
+  o.workers = 1;
+  o.max_queue = 0;
+  auto server = testing::StartServer(o);
+  ASSERT_NE(server, nullptr);
+  auto stub = testing::InProcessStub(*server);
+  std::latch validating(1), release(1);
+  server->service().SetValidationHookForTesting([&](const std::string& run) {
+    if (run != "runs[1]") return;
+    validating.count_down();
+    release.wait();
+  });
+  v1::SweepRequest request;
+  for (int i = 0; i < 3; ++i) *request.add_runs() = SweepRunOf(i, "a", ShortMimo2(0.1, 50));
+  auto sweep = std::async(std::launch::async, [&] { return Sweep(*stub, request); });
+  validating.wait();  // the sweep is inside its validation, runs[0] already validated
+  EXPECT_EQ(server->service().pool().pending(), 0);
+  const testing::SimulateResult ordinary = testing::Simulate(*stub, ShortArm3(0.05));
+  EXPECT_TRUE(ordinary.status.ok()) << ordinary.status.error_message();
+  EXPECT_EQ(ordinary.run.summary.reason(), v1::END_REASON_COMPLETED);
+  release.count_down();
+  const SweepResult got = sweep.get();
+  EXPECT_TRUE(got.status.ok()) << got.status.error_message();
+  EXPECT_EQ(got.responses.size(), 3u);
 }
 
 }  // namespace
