@@ -47,6 +47,7 @@ void BM_ControlLockstep(benchmark::State& state, bool summary_only) {
       for (int i = 0; i < x.q_size(); ++i) {
         u->Set(i, -400.0 * (x.q(i) - x.q_ref(i)) - 40.0 * (x.dq(i) - x.dq_ref(i)));
       }
+      answer.mutable_action()->set_tick(x.tick());
       stream->Write(answer);
       ++ticks;
     }

@@ -25,6 +25,7 @@
 #include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "base/check.h"
 #include "base/field_path.h"
 #include "scenes/plant_factory.h"
 #include "server/chunk_sink.h"
@@ -48,38 +49,50 @@ void Fill(google::protobuf::RepeatedField<double>* field, const Eigen::Ref<const
   std::copy_n(v.data(), v.size(), field->mutable_data());
 }
 
+// What the handler waits on its client for.
+enum class Waiting { kAnswer, kWrite };
+
 // An answer awaited this long parks the call's worker slot (server/worker_pool.h): a client
 // that thinks slowly holds no CPU slot while ordinary requests wait. Far above a tick's usual
-// round trip (the lockstep waits every tick), so a working client keeps its slot. Looked at
-// this often.
-constexpr std::int64_t kParkAfterNs = 1'000'000'000;  // 1 s
-constexpr auto kParkPoll = std::chrono::milliseconds(250);
+// round trip (the lockstep waits every tick), so a working client keeps its slot.
+constexpr std::int64_t kAnswerParkAfterNs = 1'000'000'000;  // 1 s
+// A write held back this long by the client's receive window parks the slot too, as a Simulate's
+// run parks on its full stream (server/streaming.cc): a client that does not read holds no
+// worker for --stall-timeout. A write that is not held back completes at once.
+constexpr std::int64_t kWriteParkAfterNs = 100'000'000;  // 100 ms
 
-// Waits, off the handler thread, for the client's answer to each tick: when one takes longer
-// than the timeout, `on_timeout` runs once (on the watch thread, while the handler is still
-// blocked in Read) and End() reports it. Begin/End cost one uncontended lock each, no wake-up:
-// the watch thread looks every kParkPoll. An answer awaited kParkAfterNs calls `park` (true:
-// parked) once, and End() then `unpark`.
-class TickWatch {
+// Watches, off the handler thread, the handler's waits on its client. An answer awaited longer
+// than the timeout runs `on_timeout` once (on the watch thread, while the handler is still
+// blocked in Read) and End() reports it. A wait that lasts (an answer kAnswerParkAfterNs, a
+// write kWriteParkAfterNs) calls `park` (true: parked) once, and End() then `unpark`.
+//
+// Begin/End cost one uncontended lock each and wake nobody while waits follow each other: the
+// watch thread looks at the wait in progress every kWriteParkAfterNs at most (sooner when the
+// timeout falls due); with nothing to watch it sleeps until Begin wakes it.
+class WaitWatch {
  public:
-  TickWatch(double timeout_s, std::function<void()> on_timeout,
+  WaitWatch(double timeout_s, std::function<void()> on_timeout,
             std::function<bool()> park = {}, std::function<void()> unpark = {})
       : timeout_ns_(static_cast<std::int64_t>(timeout_s * 1e9)),
         on_timeout_(std::move(on_timeout)),
         park_(std::move(park)),
         unpark_(std::move(unpark)),
         thread_([this](std::stop_token stop) { Watch(stop); }) {}
-  ~TickWatch() {
+  ~WaitWatch() {
     thread_.request_stop();
     cv_.notify_all();
   }
-  TickWatch(const TickWatch&) = delete;
-  TickWatch& operator=(const TickWatch&) = delete;
+  WaitWatch(const WaitWatch&) = delete;
+  WaitWatch& operator=(const WaitWatch&) = delete;
 
-  /// The server now waits for an answer.
-  void Begin() {
+  /// The handler now waits on its client for `what`.
+  void Begin(Waiting what) {
     std::lock_guard lock(mu_);
     since_ns_ = NowNs();
+    what_ = what;
+    park_tried_ = false;
+    ++begun_;
+    if (idle_) cv_.notify_one();
   }
   /// The wait is over; false when the timeout fired first (on_timeout has then returned).
   bool End() {
@@ -96,21 +109,35 @@ class TickWatch {
   void Watch(std::stop_token stop) {
     std::unique_lock lock(mu_);
     while (!stop.stop_requested()) {
+      // Nothing to watch: no wait in progress, or a write whose parking is settled (writes
+      // have no timeout of their own: the stall watchdog has theirs). Until the next Begin.
+      if (since_ns_ == 0 || (what_ == Waiting::kWrite && (park_tried_ || !park_))) {
+        idle_ = true;
+        const std::uint64_t seen = begun_;
+        cv_.wait(lock, stop, [&] { return begun_ != seen; });
+        idle_ = false;
+        continue;
+      }
       const std::int64_t now = NowNs();
-      std::int64_t sleep_ns = std::min<std::int64_t>(timeout_ns_, kParkPoll.count() * 1'000'000);
-      if (since_ns_ != 0) {
-        const std::int64_t deadline = since_ns_ + timeout_ns_;
-        if (now >= deadline) {
+      const std::int64_t waited = now - since_ns_;
+      std::int64_t sleep_ns = kWriteParkAfterNs;
+      if (what_ == Waiting::kAnswer) {
+        if (waited >= timeout_ns_) {
           fired_ = true;
           on_timeout_();  // under the lock: End() returns only once the summary is out
           break;
         }
-        if (park_ && !parked_ && now - since_ns_ >= kParkAfterNs) parked_ = park_();
-        sleep_ns = std::min(sleep_ns, deadline - now);
+        sleep_ns = std::min(sleep_ns, timeout_ns_ - waited);
+      }
+      const std::int64_t park_after =
+          what_ == Waiting::kAnswer ? kAnswerParkAfterNs : kWriteParkAfterNs;
+      if (park_ && !park_tried_ && waited >= park_after) {
+        park_tried_ = true;
+        parked_ = park_();
       }
       cv_.wait_for(lock, stop, std::chrono::nanoseconds(sleep_ns), [] { return false; });
     }
-    if (parked_) {  // stopped while parked (the handler left its Read by another way)
+    if (parked_) {  // stopped while parked (the handler left its wait by another way)
       parked_ = false;
       unpark_();
     }
@@ -122,7 +149,11 @@ class TickWatch {
   std::function<void()> unpark_;
   std::mutex mu_;
   std::condition_variable_any cv_;
-  std::int64_t since_ns_{0};  // guarded by mu_; 0 while no answer is awaited
+  std::int64_t since_ns_{0};  // guarded by mu_; 0 while the handler does not wait
+  Waiting what_{Waiting::kAnswer};  // guarded by mu_
+  std::uint64_t begun_{0};    // guarded by mu_: waits begun so far
+  bool park_tried_{false};    // guarded by mu_: park_ was called for the wait in progress
+  bool idle_{false};          // guarded by mu_: the watch thread sleeps until Begin
   bool fired_{false};         // guarded by mu_
   bool parked_{false};        // guarded by mu_
   std::jthread thread_;       // last: stopped and joined first
@@ -183,15 +214,18 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
   if (draining_) return Unavailable();
   v1::ControlRequest first;
   {
-    // A client that opens the call and sends nothing must not hold this thread either.
-    TickWatch start_watch(kDefaultTickTimeout, [context] { context->TryCancel(); });
-    start_watch.Begin();
+    // A client that opens the call and sends nothing must not hold this thread either. Only
+    // a cancel ends the blocked Read, and the cancel carries the reason (TryCancel's would be
+    // gRPC's "Cancelled on the server side").
+    const grpc::Status no_start =
+        Error(grpc::StatusCode::CANCELLED,
+              absl::StrCat("the client sent no ControlStart within ",
+                           base::Shortest(kDefaultTickTimeout), " s"));
+    WaitWatch start_watch(kDefaultTickTimeout,
+                          [context, &no_start] { CancelWithStatus(context, no_start); });
+    start_watch.Begin(Waiting::kAnswer);
     const bool got = stream->Read(&first);
-    if (!start_watch.End()) {
-      return Error(grpc::StatusCode::CANCELLED,
-                   absl::StrCat("the client sent no ControlStart within ", kDefaultTickTimeout,
-                                " s"));
-    }
+    if (!start_watch.End()) return no_start;
     if (!got && !stream->parse_error().ok()) return ToGrpc(stream->parse_error());
     if (!got) {
       return Error(grpc::StatusCode::CANCELLED,
@@ -211,8 +245,8 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
   const double tick_timeout = start.has_tick_timeout() ? start.tick_timeout() : kDefaultTickTimeout;
   if (!(std::isfinite(tick_timeout) && tick_timeout > 0 && tick_timeout <= kMaxTickTimeout)) {
     return Error(grpc::StatusCode::INVALID_ARGUMENT,
-                 absl::StrCat("tick_timeout: must be > 0 and <= ", kMaxTickTimeout, " s, got ",
-                              tick_timeout));
+                 absl::StrCat("tick_timeout: must be > 0 and <= ", base::Shortest(kMaxTickTimeout),
+                              " s, got ", base::Shortest(tick_timeout)));
   }
   auto run = ResolveScenario(start.preset(), start.scene(), start.faults(), start.reference(),
                              start.options());
@@ -245,22 +279,33 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
     return ok;
   };
   std::string timeout_reason;
-  TickWatch watch(
+  WaitWatch watch(
       tick_timeout,
       [&] {
-        timeout_reason = absl::StrFormat("the client sent no u within the tick timeout of %g s "
+        timeout_reason = absl::StrFormat("the client sent no u within the tick timeout of %s s "
                                          "(tick %d, t = %.6g s)",
-                                         tick_timeout, observation.tick(), waiting_t);
+                                         base::Shortest(tick_timeout), observation.tick(),
+                                         waiting_t);
         v1::ControlResponse r;
         v1::RunSummary& summary = *r.mutable_summary();
         summary.set_reason(v1::END_REASON_CANCELLED);
         summary.set_detail(timeout_reason);
         summary.set_end_time(waiting_t);
         write(r);
-        context->TryCancel();  // the handler's Read returns; the worker is freed
+        // The handler's Read returns and the worker is freed; the call's status says why.
+        CancelWithStatus(context, Error(grpc::StatusCode::CANCELLED, timeout_reason));
       },
-      // While the client thinks, its worker slot is parked (free for other runs).
+      // While the client thinks, or does not read, its worker slot is parked (free for other
+      // runs).
       [this] { return pool_.Park(); }, [this] { pool_.Unpark(); });
+  // The run's writes once its worker slot is held: one the client's window holds back parks the
+  // slot like a long think does.
+  const auto watched_write = [&](const v1::ControlResponse& r) {
+    watch.Begin(Waiting::kWrite);
+    const bool ok = write(r);
+    watch.End();
+    return ok;
+  };
   auto remote = std::make_unique<RemoteController>(
       m, [&](std::int64_t tick, const controllers::ControlInput& in)
              -> absl::StatusOr<std::span<const double>> {
@@ -271,11 +316,11 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
         Fill(observation.mutable_q_ref(), in.q_ref);
         Fill(observation.mutable_dq_ref(), in.dq_ref);
         Fill(observation.mutable_ddq_ref(), in.ddq_ref);
-        if (!write(observation_message)) {
+        if (!watched_write(observation_message)) {
           return absl::CancelledError(absl::StrCat("the stream broke at tick ", tick));
         }
         waiting_t = in.t;
-        watch.Begin();
+        watch.Begin(Waiting::kAnswer);
         const bool got = stream->Read(&answer);
         if (!watch.End()) {
           timed_out = true;
@@ -289,6 +334,16 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
         if (!answer.has_action()) {
           return absl::InvalidArgumentError(absl::StrCat(
               "action: expected a ControlAction answering tick ", tick, ", got a ControlStart"));
+        }
+        // The lockstep: one answer per observation, in order. An answer for another tick
+        // (twice, stale, early or ahead) would be applied to a tick it was not computed for.
+        if (const std::int64_t echoed = answer.action().tick(); echoed != tick) {
+          return base::Check::Invalid(
+              base::FieldPath().Field("action").Field("tick"),
+              absl::StrCat("must be ", tick, " (the latest Observation's tick), got ", echoed,
+                           echoed < tick ? ": an answer to an earlier tick (sent twice, or stale)"
+                                         : ": an answer to a tick not observed yet (sent ahead)",
+                           absl::StrFormat(" (t = %.6g s)", in.t)));
         }
         const auto& u = answer.action().u();
         return std::span<const double>(u.data(), static_cast<std::size_t>(u.size()));
@@ -322,6 +377,7 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
   *message.mutable_header() = std::move(job->header);
   bool open = write(message);
   const auto stopping = [&] { return cancel_all_.load() || context->IsCancelled(); };
+  bool holds_worker = false;  // the placeholder runs: only then may the slot park
   {
     std::unique_lock lock(slot.mu);
     while (open && !slot.started) {
@@ -332,6 +388,7 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
         lock.lock();
       }
     }
+    holds_worker = slot.started;
   }
 
   const scenes::Scenario& s = job->sim->scenario();
@@ -354,7 +411,7 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
           const std::int64_t n = chunk.sample_count();
           const bool chunk_is_tail = chunk.divergence_tail();
           *message.mutable_chunk() = std::move(chunk);
-          if (!write(message)) return false;
+          if (!watched_write(message)) return false;
           (chunk_is_tail ? delivered_tail : delivered) += n;
           return true;
         },
@@ -378,7 +435,11 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
   }
   if (!timed_out) {
     *message.mutable_summary() = SummaryToProto(result);
-    write(message);
+    if (holds_worker) {
+      watched_write(message);
+    } else {
+      write(message);
+    }
   }
   spdlog::info("run {} end: controller=client label={} reason={} ticks={} steps={} samples={} "
                "wall={:.3f}s{}",

@@ -4,6 +4,8 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "grpc/grpc.h"
+#include "spdlog/spdlog.h"
 
 #ifndef ARMBENCH_VERSION
 #define ARMBENCH_VERSION "unknown"
@@ -34,6 +36,17 @@ grpc::Status ToGrpc(const absl::Status& s) {
 
 grpc::Status Unavailable() {
   return grpc::Status(grpc::StatusCode::UNAVAILABLE, "armbench-server is shutting down");
+}
+
+// What TryCancel does (gRPC 1.51, server_context.cc: grpc_call_cancel_with_status on the call,
+// after the cancel interceptors, of which this server has none) with the status of our choice:
+// the transport sends it as the call's trailers before it resets the stream
+// (tests/server/control_call_test.cc checks the message arrives, in-process and over TCP).
+void CancelWithStatus(grpc::ServerContext* context, const grpc::Status& status) {
+  const grpc_call_error error = grpc_call_cancel_with_status(
+      context->c_call(), static_cast<grpc_status_code>(status.error_code()),
+      status.error_message().c_str(), nullptr);
+  if (error != GRPC_CALL_OK) spdlog::error("cancelling a call failed: grpc_call_error {}", error);
 }
 
 }  // namespace armbench::server

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "grpcpp/server_context.h"
 #include "grpcpp/support/status.h"
 
 namespace armbench::server {
@@ -23,5 +24,11 @@ grpc::Status Error(grpc::StatusCode code, std::string message);
 grpc::Status ToGrpc(const absl::Status& s);
 /// UNAVAILABLE: the server is shutting down.
 grpc::Status Unavailable();
+
+/// Cancels the call at once with `status`: its code and message are what the client gets
+/// (ServerContext::TryCancel sends only "Cancelled on the server side"), and a Read or Write the
+/// handler is blocked in returns false. Thread-safe, like TryCancel; the handler's own returned
+/// status is then dropped by gRPC, so it should return the same. The call must not have ended.
+void CancelWithStatus(grpc::ServerContext* context, const grpc::Status& status);
 
 }  // namespace armbench::server

@@ -63,9 +63,45 @@ ControlResult Control(v1::ArmBench::Stub& stub, const v1::ControlStart& start, c
         continue;
       }
       answer.mutable_action()->mutable_u()->Assign(u->begin(), u->end());
+      answer.mutable_action()->set_tick(response.observation().tick());
       stream->Write(answer);
     } else {
       out.run.AddResponse(response);
+    }
+  }
+  stream->WritesDone();
+  out.status = stream->Finish();
+  return out;
+}
+
+// Drives a Control call whose client sends, for each observation, the answers `answers` gives
+// (each a tick and u: the lockstep's one answer with the observation's tick, or others).
+struct Answer {
+  std::int64_t tick;
+  std::vector<double> u;
+};
+using Answers = std::function<std::vector<Answer>(const v1::Observation&)>;
+ControlResult ControlAnswering(v1::ArmBench::Stub& stub, const v1::ControlStart& start,
+                               const Answers& answers) {
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  auto stream = stub.Control(&context);
+  v1::ControlRequest first;
+  *first.mutable_start() = start;
+  ControlResult out;
+  stream->Write(first);
+  v1::ControlResponse response;
+  v1::ControlRequest message;
+  while (stream->Read(&response)) {
+    if (!response.has_observation()) {
+      out.run.AddResponse(response);
+      continue;
+    }
+    ++out.observations;
+    for (const Answer& a : answers(response.observation())) {
+      message.mutable_action()->set_tick(a.tick);
+      message.mutable_action()->mutable_u()->Assign(a.u.begin(), a.u.end());
+      stream->Write(message);
     }
   }
   stream->WritesDone();
@@ -162,6 +198,74 @@ TEST_F(ControlCallTest, ANonFiniteAnswerIsRefusedNamingItsIndex) {
   EXPECT_THAT(r.status.error_message(), HasSubstr("u[2]: must be finite, got nan"));
 }
 
+// Issue 28, finding 5: the lockstep was not enforced. A client that answered each observation
+// twice, or sent answers ahead, had them applied to later ticks (the applied u1 read 0, 1000,
+// 1, 1001, …). Every answer echoes its observation's tick; any other tick is refused at once.
+// Over TCP: a client that writes more answers than it reads observations relies on the
+// transport buffering them (the in-process transport hands a message over only to a waiting
+// read, so such a client and the server would block in their writes at once).
+TEST(ControlCallTcpTest, AnAnswerForAnotherTickIsRefusedNamingActionTick) {
+  ServerOptions options = testing::TestOptions();
+  options.listen = "127.0.0.1:0";
+  auto server = testing::StartServer(options);
+  ASSERT_NE(server, nullptr);
+  auto stub = v1::ArmBench::NewStub(grpc::CreateChannel(
+      "127.0.0.1:" + std::to_string(server->port()), grpc::InsecureChannelCredentials()));
+  struct Case {
+    const char* name;
+    Answers answers;
+    std::string message;  // the whole status message
+  };
+  const std::vector<Case> cases = {
+      {"twice",
+       [](const v1::Observation& x) {
+         return std::vector<Answer>{{x.tick(), Pd(x)}, {x.tick(), Pd(x)}};
+       },
+       "action.tick: must be 1 (the latest Observation's tick), got 0: an answer to an "
+       "earlier tick (sent twice, or stale) (t = 1e-05 s)"},
+      {"stale",
+       [](const v1::Observation& x) {
+         return std::vector<Answer>{{x.tick() < 3 ? x.tick() : x.tick() - 1, Pd(x)}};
+       },
+       "action.tick: must be 3 (the latest Observation's tick), got 2: an answer to an "
+       "earlier tick (sent twice, or stale) (t = 3e-05 s)"},
+      {"early",
+       [](const v1::Observation& x) { return std::vector<Answer>{{x.tick() + 1, Pd(x)}}; },
+       "action.tick: must be 0 (the latest Observation's tick), got 1: an answer to a tick "
+       "not observed yet (sent ahead) (t = 0 s)"},
+      {"5000 ahead",
+       [](const v1::Observation& x) { return std::vector<Answer>{{x.tick() + 5000, Pd(x)}}; },
+       "action.tick: must be 0 (the latest Observation's tick), got 5000: an answer to a tick "
+       "not observed yet (sent ahead) (t = 0 s)"},
+      // The issue's probe: 5,000 answers at once after the first observation, none echoing a
+      // tick (an old client): the first is taken for tick 0, the second refused.
+      {"a burst without ticks",
+       [](const v1::Observation& x) {
+         std::vector<Answer> burst;
+         if (x.tick() == 0) {
+           for (int i = 0; i < 5000; ++i) burst.push_back({0, {double(i), 0, 0}});
+         }
+         return burst;
+       },
+       "action.tick: must be 1 (the latest Observation's tick), got 0: an answer to an "
+       "earlier tick (sent twice, or stale) (t = 1e-05 s)"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const ControlResult r = ControlAnswering(*stub, Arm3(0.01), c.answers);
+    EXPECT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(r.status.error_message(), c.message);
+    // The run ends at the refused tick with its summary saying why; no answer was applied to a
+    // tick it was not sent for.
+    ASSERT_TRUE(r.run.has_summary);
+    EXPECT_EQ(r.run.summary.reason(), v1::END_REASON_CANCELLED);
+    EXPECT_EQ(r.run.summary.detail(), c.message);
+    EXPECT_LE(r.observations, 4);
+  }
+  // The server serves the next call, whose answers echo their ticks.
+  EXPECT_TRUE(Control(*stub, Arm3(0.002), Pd).status.ok());
+}
+
 TEST_F(ControlCallTest, ASilentClientIsCancelledAfterTheTickTimeoutAndFreesItsWorker) {
   v1::ControlStart start = Arm3(1.0);
   start.set_tick_timeout(0.2);
@@ -175,6 +279,8 @@ TEST_F(ControlCallTest, ASilentClientIsCancelledAfterTheTickTimeoutAndFreesItsWo
   ASSERT_TRUE(r.run.has_summary);
   EXPECT_EQ(r.run.summary.reason(), v1::END_REASON_CANCELLED);
   EXPECT_THAT(r.run.summary.detail(), HasSubstr("no u within the tick timeout of 0.2 s (tick 10"));
+  // The call's status says the same (it was gRPC's "Cancelled on the server side").
+  EXPECT_EQ(r.status.error_message(), r.run.summary.detail());
   EXPECT_LT(took, 30.0);  // bounded: not the call's own 60 s deadline
   // The worker is free again: both workers take a run.
   EXPECT_TRUE(server_->service().pool().WaitIdle(std::chrono::steady_clock::now() +
@@ -203,8 +309,11 @@ TEST_F(ControlCallTest, AClientThatSendsNoStartIsCancelledAfterTheDefaultTickTim
   v1::ControlResponse response;
   const auto begin = std::chrono::steady_clock::now();
   EXPECT_FALSE(stream->Read(&response));  // the server gives up after its default of 10 s
-  EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  const grpc::Status status = stream->Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::CANCELLED);
   EXPECT_LT(std::chrono::steady_clock::now() - begin, std::chrono::seconds(30));
+  // Issue 28, finding 11: the server's reason, not gRPC's "Cancelled on the server side".
+  EXPECT_EQ(status.error_message(), "the client sent no ControlStart within 10 s");
 }
 
 TEST_F(ControlCallTest, BadStartsAreRefusedNamingTheField) {
@@ -217,6 +326,14 @@ TEST_F(ControlCallTest, BadStartsAreRefusedNamingTheField) {
   ControlResult r = Control(*stub_, start, never);
   EXPECT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(r.status.error_message(), HasSubstr("tick_timeout: must be > 0 and <= 600 s, got -1"));
+  // Issue 28, finding 11: the value with the digits that show the violation (was "got 600").
+  start.set_tick_timeout(600.0001);
+  r = Control(*stub_, start, never);
+  EXPECT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(r.status.error_message(), "tick_timeout: must be > 0 and <= 600 s, got 600.0001");
+  start.set_tick_timeout(std::numeric_limits<double>::quiet_NaN());
+  r = Control(*stub_, start, never);
+  EXPECT_EQ(r.status.error_message(), "tick_timeout: must be > 0 and <= 600 s, got nan");
 
   start = Arm3(0.01);
   start.mutable_options()->set_dt(-1);
@@ -349,6 +466,86 @@ TEST(ControlCallParkTest, AClientThatThinksLongFreesItsWorkerMeanwhile) {
   EXPECT_TRUE(meanwhile.ok()) << meanwhile.error_message();
   EXPECT_TRUE(server->service().pool().WaitIdle(std::chrono::steady_clock::now() +
                                                 std::chrono::seconds(10)));
+}
+
+// Issue 28, finding 4: a Control client that never reads kept its worker until the stall
+// timeout (beside it with --workers 1, an ordinary 0.05 s Simulate waited 58.6 s). Now a write
+// its receive window holds back parks the run's worker slot as a Simulate's full stream does.
+// Over TCP (the HTTP/2 window is what holds the writes back), with no stall timeout at all: the
+// ordinary Simulate, queued behind the Control run on the only worker, completes only if that
+// worker is handed over while the Control run is still live.
+TEST(ControlCallParkTest, AClientThatDoesNotReadHoldsNoWorkerWhileAnOrdinaryCallWaits) {
+  ServerOptions options = testing::TestOptions();
+  options.listen = "127.0.0.1:0";
+  options.workers = 1;
+  options.max_queue = 1;
+  options.stall_timeout = 0;  // never: only parking can free the worker
+  auto server = testing::StartServer(options);
+  ASSERT_NE(server, nullptr);
+  auto stub = v1::ArmBench::NewStub(grpc::CreateChannel(
+      "127.0.0.1:" + std::to_string(server->port()), grpc::InsecureChannelCredentials()));
+
+  grpc::ClientContext control_context;
+  control_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  auto control = stub->Control(&control_context);
+  v1::ControlRequest first;
+  *first.mutable_start() = Arm3(60.0);
+  // Every step recorded in 1000-sample chunks (~220 KB): the client's window fills fast.
+  first.mutable_start()->mutable_options()->set_decimation(1);
+  first.mutable_start()->mutable_options()->set_chunk_samples(1000);
+  ASSERT_TRUE(control->Write(first));
+  v1::ControlResponse header;
+  ASSERT_TRUE(control->Read(&header));  // admitted: it holds the only worker
+  ASSERT_TRUE(header.has_header());
+  // From here on the client never reads: it answers every tick blindly (the ticks are known),
+  // until the server stops reading too and the call is cancelled.
+  std::thread answers([&] {
+    v1::ControlRequest answer;
+    answer.mutable_action()->mutable_u()->Resize(3, 0.0);
+    for (std::int64_t tick = 0;; ++tick) {
+      answer.mutable_action()->set_tick(tick);
+      if (!control->Write(answer)) return;
+    }
+  });
+
+  // Queued behind the Control run (FIFO): it runs only on the worker the Control run frees.
+  grpc::ClientContext ordinary_context;
+  ordinary_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  const testing::SimulateResult ordinary =
+      testing::Simulate(*stub, testing::ShortArm3(0.05), &ordinary_context);
+  EXPECT_TRUE(ordinary.status.ok()) << ordinary.status.error_message();
+  EXPECT_EQ(ordinary.run.summary.reason(), v1::END_REASON_COMPLETED);
+  // The Control call is still live, parked on its full stream.
+  EXPECT_EQ(server->service().live_calls(), 1);
+  EXPECT_EQ(server->service().pool().parked(), 1);
+
+  control_context.TryCancel();
+  answers.join();
+  v1::ControlResponse rest;
+  while (control->Read(&rest)) {
+  }
+  EXPECT_EQ(control->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  EXPECT_TRUE(server->service().WaitIdle(std::chrono::steady_clock::now() +
+                                         std::chrono::seconds(30)));
+}
+
+// The tick timeout's reason reaches a client over TCP as the call's status too (the cancel
+// carries it: server/status.h, CancelWithStatus).
+TEST(ControlCallTcpTest, TheTickTimeoutsReasonIsTheCallsStatusOverTcp) {
+  ServerOptions options = testing::TestOptions();
+  options.listen = "127.0.0.1:0";
+  auto server = testing::StartServer(options);
+  ASSERT_NE(server, nullptr);
+  auto stub = v1::ArmBench::NewStub(grpc::CreateChannel(
+      "127.0.0.1:" + std::to_string(server->port()), grpc::InsecureChannelCredentials()));
+  v1::ControlStart start = Arm3(1.0);
+  start.set_tick_timeout(0.1);
+  const ControlResult r = Control(*stub, start, [](const v1::Observation& x) {
+    return x.tick() < 2 ? std::optional(Pd(x)) : std::nullopt;
+  });
+  EXPECT_EQ(r.status.error_code(), grpc::StatusCode::CANCELLED);
+  EXPECT_EQ(r.status.error_message(),
+            "the client sent no u within the tick timeout of 0.1 s (tick 2, t = 2e-05 s)");
 }
 
 }  // namespace

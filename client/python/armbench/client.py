@@ -315,6 +315,7 @@ class Client:
                         u = fn(Observation(response.observation))
                     # One message reused: gRPC serializes it before pulling the next one.
                     answer[:] = np.asarray(u, dtype=np.float64).ravel().tolist()
+                    action.action.tick = response.observation.tick  # the tick it answers
                     yield action
             except grpc.RpcError:
                 pass  # reported by the call itself
