@@ -96,7 +96,7 @@ struct Check {
                               double other) {
     if (std::isnan(v)) return Violated(path, "finite", v);
     if (v > other) return absl::OkStatus();
-    return Violated(path, absl::StrCat("> ", ToAbsl(other_name), " = ", other), v);
+    return Violated(path, absl::StrCat("> ", ToAbsl(other_name), " = ", Shortest(other)), v);
   }
   /// An integer v >= min.
   static absl::Status AtLeast(const FieldPath& path, long long v, long long min) {

@@ -6,18 +6,14 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "base/check.h"
 #include "scenes/urdf_arm.h"
 #include "server/controller_proto.h"
-#include "spdlog/fmt/fmt.h"
 
 namespace armbench::server {
 namespace {
 
 namespace pb = google::protobuf;
-
-// A double as the shortest text that reads back as the same value ("1e+19", "0.1", "5e-324"),
-// so a bound and the value that broke it never print alike when they differ.
-std::string Exact(double v) { return fmt::format("{}", v); }
 
 // The request walk: counts, then recursion, so a huge list is refused before it is visited.
 class SizeWalk {
@@ -150,8 +146,8 @@ absl::Status CheckRunCost(const scenes::Scenario& s, const ServerOptions& option
   }
   if (std::isfinite(o.duration) && o.duration > options.max_duration) {
     return absl::ResourceExhaustedError(
-        absl::StrCat("options.duration: must be <= ", Exact(options.max_duration),
-                     " s (server limit --max-duration), got ", Exact(o.duration)));
+        absl::StrCat("options.duration: must be <= ", base::Shortest(options.max_duration),
+                     " s (server limit --max-duration), got ", base::Shortest(o.duration)));
   }
   // Step counts as doubles: duration / dt may be far beyond int64 (dt = 5e-324 gives inf);
   // only a count within --max-steps is ever converted to an integer.
@@ -161,8 +157,8 @@ absl::Status CheckRunCost(const scenes::Scenario& s, const ServerOptions& option
     if (!(steps <= max_steps)) {
       return absl::ResourceExhaustedError(absl::StrCat(
           "options.dt: duration / dt must be <= ", options.max_steps,
-          " steps (server limit --max-steps), got ", Exact(steps), " (duration ",
-          Exact(o.duration), " s, dt ", Exact(o.dt), " s)"));
+          " steps (server limit --max-steps), got ", base::Shortest(steps), " (duration ",
+          base::Shortest(o.duration), " s, dt ", base::Shortest(o.dt), " s)"));
     }
   }
   if (std::isfinite(o.control_period) && o.control_period > 0 && o.dt > 0) {
@@ -170,7 +166,7 @@ absl::Status CheckRunCost(const scenes::Scenario& s, const ServerOptions& option
     if (!(ratio <= max_steps)) {
       return absl::ResourceExhaustedError(absl::StrCat(
           "options.control_period: control_period / dt must be <= ", options.max_steps,
-          " steps (server limit --max-steps), got ", Exact(ratio)));
+          " steps (server limit --max-steps), got ", base::Shortest(ratio)));
     }
   }
   return absl::OkStatus();

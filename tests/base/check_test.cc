@@ -30,6 +30,14 @@ TEST(CheckTest, OneMessagePerBound) {
   }
 }
 
+// Issue 28, finding 11: a bound prints with the digits that tell it from the value that broke
+// it (six digits printed "t_start = 1, got 1").
+TEST(CheckTest, ABoundAndTheValueThatBrokeItNeverPrintAlike) {
+  EXPECT_EQ(Check::Greater(FieldPath().Field("t_end"), 1.00000005, "t_start", 1.0000001).message(),
+            "t_end: must be > t_start = 1.0000001, got 1.00000005");
+  EXPECT_EQ(Check::Positive(kK, -1e-300).message(), "controller.proposed.k: must be > 0, got -1e-300");
+}
+
 TEST(CheckTest, NotFiniteAlwaysSaysFiniteWhateverTheBound) {
   for (Bound bound : {Bound::kFinite, Bound::kPositive, Bound::kNonNegative}) {
     EXPECT_EQ(Check::Satisfies(kK, kNaN, bound).message(),
