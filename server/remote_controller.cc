@@ -4,6 +4,8 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "base/check.h"
+#include "base/field_path.h"
 
 namespace armbench::server {
 
@@ -21,8 +23,9 @@ absl::Status RemoteController::CheckAction(std::span<const double> u, int m) {
         absl::StrCat("u: must have ", m, " values (one per joint), got ", u.size()));
   }
   for (std::size_t i = 0; i < u.size(); ++i) {
-    if (!std::isfinite(u[i])) {
-      return absl::InvalidArgumentError(absl::StrCat("u[", i, "]: must be finite, got ", u[i]));
+    if (absl::Status s = base::Check::Finite(base::FieldPath().Field("u").Index(i), u[i]);
+        !s.ok()) {
+      return s;
     }
   }
   return absl::OkStatus();

@@ -12,6 +12,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "base/check.h"
 #include "grpcpp/support/byte_buffer.h"
 #include "grpcpp/support/sync_stream.h"
 #include "server/chunk_sink.h"
@@ -89,8 +90,8 @@ std::string Service::CancelDetail(const Call& call) const {
   if (call.stalled) {
     return absl::StrFormat(
         "stalled: the client's HTTP/2 receive window stayed closed for %.1f s "
-        "(--stall-timeout %g s)",
-        call.stalled_for_s.load(), options_.stall_timeout);
+        "(--stall-timeout %s s)",
+        call.stalled_for_s.load(), base::Shortest(options_.stall_timeout));
   }
   if (call.aborted) {
     return "the server is shutting down; the stream did not end after its grace period";
@@ -103,8 +104,9 @@ grpc::Status Service::EndStatus(const Call& call, grpc::ServerContext* context) 
   if (call.stalled) {
     return Error(grpc::StatusCode::CANCELLED,
                  absl::StrFormat("cancelled: the client's HTTP/2 receive window stayed "
-                                 "closed for %.1f s (--stall-timeout %g s)",
-                                 call.stalled_for_s.load(), options_.stall_timeout));
+                                 "closed for %.1f s (--stall-timeout %s s)",
+                                 call.stalled_for_s.load(),
+                                 base::Shortest(options_.stall_timeout)));
   }
   if (call.aborted) return Unavailable();
   if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");

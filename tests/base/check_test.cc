@@ -35,7 +35,8 @@ TEST(CheckTest, OneMessagePerBound) {
 TEST(CheckTest, ABoundAndTheValueThatBrokeItNeverPrintAlike) {
   EXPECT_EQ(Check::Greater(FieldPath().Field("t_end"), 1.00000005, "t_start", 1.0000001).message(),
             "t_end: must be > t_start = 1.0000001, got 1.00000005");
-  EXPECT_EQ(Check::Positive(kK, -1e-300).message(), "controller.proposed.k: must be > 0, got -1e-300");
+  EXPECT_EQ(Check::Positive(kK, -1e-300).message(),
+            "controller.proposed.k: must be > 0, got -1e-300");
 }
 
 TEST(CheckTest, NotFiniteAlwaysSaysFiniteWhateverTheBound) {
