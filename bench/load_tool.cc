@@ -1,6 +1,7 @@
-// armbench_load: reproduces issue 10's findings 1–5 against an armbench-server binary and prints
-// their figures. Loopback only; every scenario starts its own server (so its RSS and its file
-// limit are its own), is bounded in calls and in time, and stops the server at the end.
+// armbench_load: reproduces issue 10's findings 1–5, and issue 28's at the server's edge (4–7,
+// 11: --scenario issue28), against an armbench-server binary and prints their figures. Loopback
+// only; every scenario starts its own server (so its RSS and its file limit are its own), is
+// bounded in calls and in time, and stops the server at the end.
 //
 //   armbench_load --server-binary build/server/armbench-server [--scenario all|emfile|segments|
 //                 slow-reader|stall-attack|flood|sweep-flood|silent-control]
@@ -628,6 +629,329 @@ void SilentControl(const std::string& binary) {
               after.error_code(), Since(t1), refusals);
 }
 
+// ---- issue 28: Control, Sweep and Stability at the server's edge ------------------------------
+
+// Finding 4: a Control client that never reads beside an ordinary Simulate, --workers 1.
+void NonReadingControl(const std::string& binary, double stall_timeout) {
+  std::printf("\n[28.4] a Control client that never reads (it answers every tick blindly), "
+              "--workers 1 --stall-timeout %g; the wait of an ordinary 0.05 s Simulate\n",
+              stall_timeout);
+  ServerProcess server(binary,
+                       {"--workers", "1", "--stall-timeout", std::to_string(stall_timeout)});
+  if (!server.WaitReady(start_timeout_s)) return;
+  auto stub = NewStub(server.address(), true);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(600));
+  auto stream = stub->Control(&ctx);
+  armbench::v1::ControlRequest start;
+  start.mutable_start()->set_preset("paper-arm3");
+  start.mutable_start()->mutable_options()->set_duration(600);
+  start.mutable_start()->mutable_options()->set_decimation(1);
+  start.mutable_start()->mutable_options()->set_chunk_samples(1000);
+  stream->Write(start);
+  armbench::v1::ControlResponse header;
+  if (!stream->Read(&header)) {
+    std::printf("    the Control call ended at once: %s\n",
+                stream->Finish().error_message().c_str());
+    return;
+  }
+  std::thread answers([&] {
+    armbench::v1::ControlRequest answer;
+    answer.mutable_action()->mutable_u()->Resize(3, 0.0);
+    for (std::int64_t tick = 0;; ++tick) {
+      answer.mutable_action()->set_tick(tick);
+      if (!stream->Write(answer)) return;
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // the client's window fills
+  auto other = NewStub(server.address(), true);
+  auto request = Arm3(0.05);
+  request.set_summary_only(true);
+  const auto t0 = Clock::now();
+  int refusals = 0;
+  const grpc::Status status =
+      SimulateUntilAdmitted(*other, request, stall_timeout + 60, std::chrono::milliseconds(50),
+                            &refusals);
+  std::printf("    the ordinary Simulate: code %d after %.2f s (%d RESOURCE_EXHAUSTED retries)\n",
+              status.error_code(), Since(t0), refusals);
+  ctx.TryCancel();
+  answers.join();
+  armbench::v1::ControlResponse rest;
+  while (stream->Read(&rest)) {
+  }
+  const grpc::Status ended = stream->Finish();
+  std::printf("    the Control call: code %d '%s'\n", ended.error_code(),
+              ended.error_message().c_str());
+}
+
+// Finding 5: answers that do not follow the lockstep (each observation answered twice; 5,000
+// answers sent at once, none echoing its tick). Over the server's answer: the applied u1 of the
+// first ticks (the run's `u` column), which shows where the answers went.
+void Lockstep(const std::string& binary) {
+  std::printf("\n[28.5] Control answers out of lockstep: the call's end and the u1 applied at "
+              "ticks 0-5\n");
+  ServerProcess server(binary, {"--workers", "1"});
+  if (!server.WaitReady(start_timeout_s)) return;
+  auto stub = NewStub(server.address(), true);
+  const auto run = [&](const char* name, bool twice) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+    auto stream = stub->Control(&ctx);
+    armbench::v1::ControlRequest start;
+    start.mutable_start()->set_preset("paper-arm3");
+    start.mutable_start()->mutable_options()->set_duration(0.01);
+    start.mutable_start()->mutable_options()->set_decimation(1);
+    stream->Write(start);
+    armbench::v1::ControlResponse response;
+    armbench::v1::ControlRequest answer;
+    int u_column = -1;
+    std::vector<double> u1;
+    std::int64_t observed = 0;
+    std::string summary;
+    while (stream->Read(&response)) {
+      if (response.has_header()) {
+        for (int i = 0; i < response.header().signals_size(); ++i) {
+          if (response.header().signals(i).name() == "u") u_column = i;
+        }
+      } else if (response.has_chunk() && u_column >= 0 && u1.size() < 6) {
+        const auto& values = response.chunk().columns(u_column).values();
+        for (int k = 0; k < response.chunk().sample_count() && u1.size() < 6; ++k) {
+          u1.push_back(values[k * 3]);  // u is 3 wide, sample-major
+        }
+      } else if (response.has_summary()) {
+        summary = response.summary().detail();
+      } else if (response.has_observation()) {
+        const std::int64_t tick = response.observation().tick();
+        ++observed;
+        if (twice) {
+          for (int copy = 0; copy < 2; ++copy) {
+            answer.mutable_action()->set_tick(tick);
+            answer.mutable_action()->clear_u();
+            for (int j = 0; j < 3; ++j) {
+              answer.mutable_action()->add_u(copy * 1000.0 + static_cast<double>(tick));
+            }
+            stream->Write(answer);
+          }
+        } else if (tick == 0) {
+          for (int i = 0; i < 5000; ++i) {  // answers for ticks not observed yet, no tick set
+            answer.mutable_action()->clear_tick();
+            answer.mutable_action()->clear_u();
+            for (int j = 0; j < 3; ++j) answer.mutable_action()->add_u(i);
+            stream->Write(answer);
+          }
+        }
+      }
+    }
+    const grpc::Status status = stream->Finish();
+    std::string applied;
+    for (double v : u1) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%g ", v);
+      applied += text;
+    }
+    std::printf("    %s: code %d after %lld observations '%s'; u1 at ticks 0-5: %s\n", name,
+                status.error_code(), static_cast<long long>(observed),
+                status.error_message().c_str(), applied.c_str());
+  };
+  run("each observation answered twice (u = tick, then 1000 + tick)", true);
+  run("5,000 answers after the first observation (u = 0, 1, 2, …), no tick echoed", false);
+}
+
+// A Sweep run of paper-arm3 for `duration` s whose first actuator's rho varies in time with a
+// profile of its own (`k`): its pre-run check samples every tick, and no memo helps. Its law is
+// a PD far past the step's stability bound, so the run itself diverges within a few steps: the
+// call's cost is its validation.
+armbench::v1::SweepRun CostlySweepRun(int point, double duration, int k) {
+  armbench::v1::SweepRun run;
+  run.set_point(point);
+  run.set_key(std::to_string(point));
+  *run.mutable_request() = Arm3(duration);
+  run.mutable_request()->set_summary_only(true);
+  run.mutable_request()->mutable_controller()->mutable_pd()->set_kp(1e12);
+  std::string rho = "0.6+0.3*sin(";
+  rho += std::to_string(k);
+  rho += ".5*t)";
+  for (int i = 0; i < 3; ++i) {
+    run.mutable_request()->mutable_faults()->add_actuators()->add_segments()->set_rho(
+        i == 0 ? rho : std::string("1"));
+  }
+  return run;
+}
+
+// Finding 6: a Sweep's cost per call, and its validation holding the admission window.
+void SweepCost(const std::string& binary, int sweeps, int runs_per_sweep, double duration) {
+  std::printf("\n[28.6] the issue's Sweep: 1,024 runs of 3,600 s (dt 1e-5, time-varying rho), "
+              "--workers 2 --max-queue 16\n");
+  {
+    ServerProcess server(binary, {"--workers", "2", "--max-queue", "16"});
+    if (!server.WaitReady(start_timeout_s)) return;
+    auto stub = NewStub(server.address(), true);
+    armbench::v1::SweepRequest request;
+    for (int i = 0; i < 1024; ++i) *request.add_runs() = CostlySweepRun(i, 3600, i);
+    grpc::ClientContext ctx;
+    constexpr int kWatch = 20;  // s: how long a call still validating is watched
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(kWatch));
+    const auto t0 = Clock::now();
+    const double cpu0 = server.CpuSeconds();
+    auto reader = stub->Sweep(&ctx, request);
+    armbench::v1::SweepResponse r;
+    const bool got = reader->Read(&r);
+    const grpc::Status status = reader->Finish();
+    std::printf("    %s after %.3f s: code %d '%s' (server CPU %.1f s)\n",
+                got ? "a first result" : "no result", Since(t0), status.error_code(),
+                status.error_message().substr(0, 200).c_str(), server.CpuSeconds() - cpu0);
+  }
+  std::printf("\n[28.6] %d Sweeps of %d runs of %g s (dt 1e-5, each run's rho its own "
+              "time-varying profile; the runs diverge at once) validating at once, --workers 2 "
+              "--max-queue 16: when an ordinary 0.05 s Simulate is answered\n",
+              sweeps, runs_per_sweep, duration);
+  ServerProcess server(binary, {"--workers", "2", "--max-queue", "16"});
+  if (!server.WaitReady(start_timeout_s)) return;
+  std::vector<std::thread> callers;
+  const auto n = static_cast<std::size_t>(sweeps);
+  std::vector<std::unique_ptr<grpc::ClientContext>> contexts(n);
+  for (auto& c : contexts) c = std::make_unique<grpc::ClientContext>();
+  // A sweep's first result comes once every run of it is validated; then the sweep is
+  // cancelled (its runs would cost far longer than their checks).
+  std::vector<std::atomic<double>> first_result(n);
+  std::atomic<int> validated{0};
+  for (auto& f : first_result) f = -1;
+  const auto t0 = Clock::now();
+  for (int c = 0; c < sweeps; ++c) {
+    callers.emplace_back([&, c] {
+      const auto i = static_cast<std::size_t>(c);
+      auto stub = NewStub(server.address(), true);
+      armbench::v1::SweepRequest request;
+      for (int r = 0; r < runs_per_sweep; ++r) {
+        *request.add_runs() = CostlySweepRun(r, duration, c * runs_per_sweep + r);
+      }
+      auto reader = stub->Sweep(contexts[i].get(), request);
+      armbench::v1::SweepResponse response;
+      if (reader->Read(&response)) first_result[i] = Since(t0);
+      ++validated;
+      while (reader->Read(&response)) {
+      }
+      reader->Finish();
+    });
+  }
+  // Once every sweep is validated, all are cancelled: what follows measures the validation only.
+  std::thread canceller([&] {
+    while (validated.load() < sweeps && Since(t0) < 600) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    for (auto& c : contexts) c->TryCancel();
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the sweeps are validating
+  auto stub = NewStub(server.address(), true);
+  auto request = Arm3(0.05);
+  request.set_summary_only(true);
+  const auto t1 = Clock::now();
+  int refusals = 0;
+  const grpc::Status status =
+      SimulateUntilAdmitted(*stub, request, 600, std::chrono::milliseconds(100), &refusals);
+  std::printf("    the ordinary Simulate: code %d after %.2f s (%d RESOURCE_EXHAUSTED retries)\n",
+              status.error_code(), Since(t1), refusals);
+  canceller.join();
+  for (std::thread& t : callers) t.join();
+  double first = 1e300, last = 0;
+  for (const auto& f : first_result) {
+    first = std::min(first, f.load());
+    last = std::max(last, f.load());
+  }
+  std::printf("    the sweeps' first results (every run validated) from %.2f s to %.2f s "
+              "(then cancelled)\n",
+              first, last);
+}
+
+// Finding 7: a Stability study of 16 controllers on an idle default server; a Compare that the
+// server can never hold at once.
+void StudyAdmission(const std::string& binary) {
+  std::printf("\n[28.7] an idle server, --workers 2 --max-queue 16: Stability with 10 and 16 "
+              "controllers (0.05 s horizons); with --max-queue 2, a Compare of 5 runs\n");
+  {
+    ServerProcess server(binary, {"--workers", "2", "--max-queue", "16"});
+    if (!server.WaitReady(start_timeout_s)) return;
+    auto stub = NewStub(server.address(), true);
+    for (int controllers : {10, 16}) {
+      armbench::v1::StabilityRequest request;
+      request.set_preset("paper-arm3");
+      request.mutable_options()->set_duration(0.05);
+      request.mutable_dt()->set_high(4e-5);
+      request.mutable_control_period()->set_high(4e-5);
+      for (int i = 0; i < controllers; ++i) {
+        auto* run = request.add_runs();
+        run->set_label("pd" + std::to_string(i));
+        run->mutable_controller()->mutable_pd()->set_kp(100.0 + 10.0 * i);
+      }
+      grpc::ClientContext ctx;
+      armbench::v1::StabilityResponse response;
+      const auto t0 = Clock::now();
+      const grpc::Status status = stub->Stability(&ctx, request, &response);
+      std::printf("    Stability, %d controllers: code %d after %.2f s, %d results '%s'\n",
+                  controllers, status.error_code(), Since(t0), response.results_size(),
+                  status.error_message().c_str());
+    }
+  }
+  ServerProcess server(binary, {"--workers", "2", "--max-queue", "2"});
+  if (!server.WaitReady(start_timeout_s)) return;
+  auto stub = NewStub(server.address(), true);
+  armbench::v1::CompareRequest compare;
+  compare.set_preset("paper-arm3");
+  compare.mutable_options()->set_duration(0.05);
+  for (int i = 0; i < 5; ++i) {
+    auto* run = compare.add_runs();
+    run->set_label("pd" + std::to_string(i));
+    run->mutable_controller()->mutable_pd();
+  }
+  grpc::ClientContext ctx;
+  auto reader = stub->Compare(&ctx, compare);
+  armbench::v1::CompareResponse response;
+  while (reader->Read(&response)) {
+  }
+  const grpc::Status status = reader->Finish();
+  std::printf("    Compare, 5 runs, --max-queue 2: code %d '%s'\n", status.error_code(),
+              status.error_message().c_str());
+}
+
+// Finding 11: the messages.
+void Messages(const std::string& binary) {
+  std::printf("\n[28.11] messages: tick_timeout 600.0001, a tick timeout, no ControlStart\n");
+  ServerProcess server(binary, {"--workers", "1"});
+  if (!server.WaitReady(start_timeout_s)) return;
+  auto stub = NewStub(server.address(), true);
+  const auto control = [&](const armbench::v1::ControlRequest* first, int answers) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+    auto stream = stub->Control(&ctx);
+    if (first != nullptr) stream->Write(*first);
+    armbench::v1::ControlResponse response;
+    armbench::v1::ControlRequest answer;
+    answer.mutable_action()->mutable_u()->Resize(3, 0.0);
+    while (stream->Read(&response)) {
+      if (response.has_observation() && answers-- > 0) {
+        answer.mutable_action()->set_tick(response.observation().tick());
+        stream->Write(answer);
+      }
+    }
+    return stream->Finish();
+  };
+  armbench::v1::ControlRequest start;
+  start.mutable_start()->set_preset("paper-arm3");
+  start.mutable_start()->mutable_options()->set_duration(0.01);
+  start.mutable_start()->set_tick_timeout(600.0001);
+  grpc::Status s = control(&start, 0);
+  std::printf("    tick_timeout 600.0001: code %d '%s'\n", s.error_code(),
+              s.error_message().c_str());
+  start.mutable_start()->set_tick_timeout(0.2);
+  s = control(&start, 3);
+  std::printf("    no answer to tick 3 within 0.2 s: code %d '%s'\n", s.error_code(),
+              s.error_message().c_str());
+  const auto t0 = Clock::now();
+  s = control(nullptr, 0);
+  std::printf("    no ControlStart: code %d '%s' after %.1f s\n", s.error_code(),
+              s.error_message().c_str(), Since(t0));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -638,10 +962,12 @@ int main(int argc, char** argv) {
   app.add_option("--server-binary", binary, "the armbench-server to start")->capture_default_str();
   app.add_option("--scenario", scenario,
                  "all, emfile, segments, slow-reader, stall-attack, flood, sweep-flood, "
-                 "silent-control")
+                 "silent-control; issue 28: issue28 (all of its), nonreading-control, lockstep, "
+                 "sweep-cost, study-admission, messages")
       ->capture_default_str()
       ->check(CLI::IsMember({"all", "emfile", "segments", "slow-reader", "stall-attack", "flood",
-                             "sweep-flood", "silent-control"}));
+                             "sweep-flood", "silent-control", "issue28", "nonreading-control",
+                             "lockstep", "sweep-cost", "study-admission", "messages"}));
   app.add_option("--flood-calls", flood_calls, "calls per flood round")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
@@ -701,6 +1027,23 @@ int main(int argc, char** argv) {
   app.add_option("--server-log-level", server_log_level,
                  "the started servers' --log-level (debug: gRPC's GRPC_TRACE output too)")
       ->capture_default_str();
+  double control_stall_timeout = 60;
+  app.add_option("--control-stall-timeout", control_stall_timeout,
+                 "nonreading-control: the server's --stall-timeout (the issue's 60 s)")
+      ->capture_default_str()
+      ->check(CLI::Range(10.0, 3600.0));
+  int cost_sweeps = 9, cost_sweep_runs = 8;
+  double cost_sweep_duration = 60;
+  app.add_option("--cost-sweeps", cost_sweeps, "sweep-cost: Sweeps validating at once")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app.add_option("--cost-sweep-runs", cost_sweep_runs, "sweep-cost: runs per Sweep")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--cost-sweep-duration", cost_sweep_duration,
+                 "sweep-cost: seconds per run (dt 1e-5)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 3600.0));
   CLI11_PARSE(app, argc, argv);
   signal(SIGPIPE, SIG_IGN);
   setvbuf(stdout, nullptr, _IOLBF, 0);  // figures appear as they are measured
@@ -730,6 +1073,14 @@ int main(int argc, char** argv) {
   if (all || scenario == "flood") Flood(binary, flood_calls, flood_rounds);
   if (all || scenario == "sweep-flood") SweepFlood(binary, sweep_flood_calls, flood_rounds);
   if (all || scenario == "silent-control") SilentControl(binary);
+  const bool issue28 = all || scenario == "issue28";
+  if (issue28 || scenario == "nonreading-control") NonReadingControl(binary, control_stall_timeout);
+  if (issue28 || scenario == "lockstep") Lockstep(binary);
+  if (issue28 || scenario == "sweep-cost") {
+    SweepCost(binary, cost_sweeps, cost_sweep_runs, cost_sweep_duration);
+  }
+  if (issue28 || scenario == "study-admission") StudyAdmission(binary);
+  if (issue28 || scenario == "messages") Messages(binary);
   if (check_slow_reader && readers_stopped > 0) {
     std::printf("\nCHECK FAILED: %d steady slow reader(s) did not stream on (cancelled as "
                 "stalled, or no server: above)\n",
