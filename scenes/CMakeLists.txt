@@ -16,6 +16,7 @@ add_library(armbench_scenes
   presets.cc
   reference.cc
   urdf_arm.cc
+  urdf_scan.cc
 )
 add_library(armbench::scenes ALIAS armbench_scenes)
 target_include_directories(armbench_scenes PUBLIC ${PROJECT_SOURCE_DIR}
@@ -23,7 +24,7 @@ target_include_directories(armbench_scenes PUBLIC ${PROJECT_SOURCE_DIR}
 target_link_libraries(armbench_scenes
   PUBLIC armbench::base armbench::controllers Eigen3::Eigen absl::status absl::statusor absl::strings
   PRIVATE PkgConfig::BULLET64 PkgConfig::MUPARSER PkgConfig::URDFDOM PkgConfig::TINYXML
-          armbench::warnings)
+          absl::cleanup armbench::warnings)
 # Bullet headers are double precision only with this define (bullet-float64.pc sets it too).
 target_compile_definitions(armbench_scenes PRIVATE BT_USE_DOUBLE_PRECISION)
 set_target_properties(armbench_scenes PROPERTIES UNITY_BUILD ON)

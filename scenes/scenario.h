@@ -5,12 +5,15 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "controllers/registry.h"
 
 namespace armbench::scenes {
+
+class ParsedUrdf;  // scenes/urdf_arm.h
 
 inline constexpr double kForever = std::numeric_limits<double>::infinity();
 
@@ -37,6 +40,9 @@ struct ArmSpec {
   std::string model;
   /// URDF arms: |u_a,i| ≤ joint i's <limit effort> (faults.saturation_limits must then be empty).
   bool saturate_at_effort_limits{false};
+  /// `urdf` parsed at most once, shared by the copies of this spec (urdf_arm.h ShareUrdfParse);
+  /// null, or made for another text: BuildChain parses `urdf` itself.
+  std::shared_ptr<const ParsedUrdf> parsed_urdf;
 };
 
 enum class SceneKind {

@@ -15,7 +15,8 @@ armbench_test(armbench_scenes_test
     model_catalogue_test.cc
     presets_test.cc
     reference_test.cc
-  LIBS armbench::scenes PkgConfig::MUPARSER)
+    urdf_scan_test.cc
+  LIBS armbench::scenes PkgConfig::MUPARSER PkgConfig::TINYXML)
 # The expression runners' differential test reads the fuzzer's corpus (tests/fuzz/corpus/).
 target_compile_definitions(armbench_scenes_test PRIVATE ARMBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -9,6 +9,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -349,6 +350,156 @@ TEST(UrdfArmErrorTest, UrdfOverOneMegabyteIsResourceExhaustedBeforeParsing) {
   EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted);
   EXPECT_THAT(std::string(s.message()),
               HasSubstr("urdf: must be <= 1048576 bytes (server limit), got 1048577"));
+}
+
+// Finding 2 of issue 28: joints a→b, b→c, c→b made the walk from the root grow the chain without
+// end (7.2 GB after 60 s). Every loop is refused before urdfdom links it, naming the link reached
+// again; so is one whose names are written with character references (read as decoded).
+TEST(UrdfArmErrorTest, AKinematicLoopIsRefusedNamingTheLinkReachedTwice) {
+  const std::string rooted =
+      Robot(Joint("ab", "revolute", "base", "b") + Link("b", Inertial(1)) +
+            Joint("bc", "revolute", "b", "c") + Link("c", Inertial(1)) +
+            Joint("cb", "revolute", "c", "b"));
+  const absl::Status s = ParseError(rooted);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(std::string(s.message()), "urdf: kinematic loop through link \"b\"");
+  // Without a root (urdfdom would refuse it, leaking the loop), and a joint onto itself.
+  EXPECT_EQ(std::string(ParseError(Robot(Link("b", Inertial(1)) + Link("c", Inertial(1)) +
+                                         Joint("bc", "fixed", "b", "c") +
+                                         Joint("cb", "fixed", "c", "b")))
+                            .message()),
+            "urdf: kinematic loop through link \"b\"");
+  EXPECT_EQ(std::string(ParseError(Robot(Joint("j", "revolute", "base", "a") +
+                                         Link("a", Inertial(1)) + Joint("aa", "fixed", "a", "a")))
+                            .message()),
+            "urdf: kinematic loop through link \"a\"");
+  const std::string referenced =
+      Robot(Joint("ab", "revolute", "base", "b") + Link("b", Inertial(1)) +
+            Joint("bc", "revolute", "b", "c") + Link("c", Inertial(1)) +
+            Joint("cb", "revolute", "c", "&#98;"));
+  EXPECT_EQ(std::string(ParseError(referenced).message()),
+            "urdf: kinematic loop through link \"b\"");
+  // A link that is two joints' child without a loop is urdfdom's to refuse, as before.
+  const absl::Status two_parents =
+      ParseError(Robot(Joint("j1", "revolute", "base", "a") + Link("a", Inertial(1)) +
+                       Link("x", Inertial(1)) + Joint("j2", "revolute", "x", "a")));
+  EXPECT_EQ(two_parents.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(two_parents.message()), ::testing::Not(HasSubstr("loop")));
+}
+
+// Finding 11 of issue 28: urdfdom reads an <inertial> it cannot parse as 0 (it logs the failure
+// and keeps the link), so a mass of abc, nan or inf said "must be > 0, got 0". The message now
+// says what the text holds, for each part urdfdom drops that way.
+TEST(UrdfArmErrorTest, AnUnreadableInertialValueSaysWhatItGot) {
+  const auto with_inertial = [](const std::string& inertial) {
+    return ParseError(Robot(Joint("j", "revolute", "base", "arm") + Link("arm", inertial)));
+  };
+  const std::string unit =
+      "<inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/>";
+  const std::string where = "urdf: link \"arm\" <inertial>";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"abc", "<mass value>: must be a number > 0, got abc"},
+      {"nan", "<mass value>: must be finite, got nan"},
+      {"inf", "<mass value>: must be finite, got inf"},
+      {"-inf", "<mass value>: must be finite, got -inf"},
+      {"1e999", "<mass value>: must be finite, got 1e999"},
+      {"2 kg", "<mass value>: must be a number > 0, got \"2 kg\""},
+      {"", "<mass value>: must be a number > 0, got \"\""},
+  };
+  for (const auto& [mass, message] : cases) {
+    const absl::Status s =
+        with_inertial("<inertial><mass value=\"" + mass + "\"/>" + unit + "</inertial>");
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << mass;
+    EXPECT_EQ(std::string(s.message()), where + message) << mass;
+  }
+  EXPECT_EQ(std::string(with_inertial("<inertial>" + unit + "</inertial>").message()),
+            where + "<mass value>: missing");
+  EXPECT_EQ(std::string(with_inertial("<inertial><mass value=\"1\"/><inertia ixx=\"abc\" ixy=\"0\" "
+                                      "ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial>")
+                            .message()),
+            where + "<inertia ixx>: must be a number, got abc");
+  EXPECT_EQ(std::string(with_inertial("<inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" "
+                                      "ixz=\"0\" iyy=\"nan\" iyz=\"0\" izz=\"0.1\"/></inertial>")
+                            .message()),
+            where + "<inertia iyy>: must be finite, got nan");
+  EXPECT_EQ(std::string(with_inertial("<inertial><mass value=\"1\"/></inertial>").message()),
+            where + "<inertia>: missing");
+  EXPECT_EQ(std::string(with_inertial("<inertial><origin xyz=\"nan 0 0\"/><mass value=\"1\"/>" +
+                                      unit + "</inertial>")
+                            .message()),
+            where + "<origin xyz>: must be 3 numbers, got \"nan 0 0\"");
+  EXPECT_EQ(std::string(with_inertial("<inertial><origin rpy=\"0 0\"/><mass value=\"1\"/>" + unit +
+                                      "</inertial>")
+                            .message()),
+            where + "<origin rpy>: must be 3 numbers, got \"0 0\"");
+  // A readable non-positive mass is shown as written.
+  EXPECT_EQ(std::string(with_inertial("<inertial><mass value=\"-0.5e-3\"/>" + unit + "</inertial>")
+                            .message()),
+            where + "<mass value>: must be > 0, got -0.5e-3");
+}
+
+// The joints' numbers are urdfdom's to refuse (it refuses the model); its messages say what they
+// got.
+TEST(UrdfArmErrorTest, AnUnreadableJointValueIsRefusedSayingWhatItGot) {
+  const auto refused = [](const std::string& joint) {
+    return ParseError(Robot(joint + Link("arm", Inertial(1))));
+  };
+  const std::string ends = "<parent link=\"base\"/><child link=\"arm\"/>";
+  for (const auto& [element, got] : std::vector<std::pair<std::string, std::string>>{
+           {"<origin xyz=\"inf 0 0\"/>", "inf"},
+           {"<axis xyz=\"nan 0 1\"/>", "nan"},
+           {"<limit lower=\"abc\" upper=\"1\" effort=\"1\" velocity=\"1\"/>", "abc"},
+           {"<limit lower=\"-1\" upper=\"1\" effort=\"nan\" velocity=\"1\"/>", "nan"},
+           {"<dynamics damping=\"inf\"/>", "inf"},
+           {"<dynamics friction=\"1e999\"/>", "1e999"},
+       }) {
+    const absl::Status s =
+        refused("<joint name=\"j\" type=\"continuous\">" + ends + element + "</joint>\n");
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << element;
+    EXPECT_THAT(std::string(s.message()), HasSubstr(got)) << element;
+    EXPECT_THAT(std::string(s.message()), HasSubstr("joint")) << element;
+  }
+}
+
+// Findings 1 and 3 of issue 28 through ChainFromUrdf: refused by the pre-scan, before TinyXML.
+TEST(UrdfArmErrorTest, AUrdfOverTheIntakeBoundsIsRefusedNamingTheBoundAndTheLine) {
+  std::string nested = "<robot name=\"r\">";
+  for (int i = 0; i < 40'000; ++i) nested += "<a>";
+  for (int i = 0; i < 40'000; ++i) nested += "</a>";
+  const absl::Status deep = ParseError(nested + "</robot>");
+  EXPECT_EQ(deep.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(std::string(deep.message()), "urdf: line 1: elements nested deeper than 64 levels");
+  std::string attributes = "<robot name=\"r\">\n<link name=\"a\"";
+  for (int i = 0; i < 60'000; ++i) attributes += absl::StrCat(" a", i, "=\"\"");
+  const absl::Status wide = ParseError(attributes + "/></robot>");
+  EXPECT_EQ(wide.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(std::string(wide.message()), "urdf: line 2: an element with more than 32 attributes");
+}
+
+// One parse per request: copies of a spec share its ParsedUrdf, which parses on first use only; a
+// copy whose text changed parses its own text.
+TEST(UrdfArmTest, CopiesOfASpecShareOneParseOfItsUrdf) {
+  ArmSpec spec;
+  spec.links.clear();
+  spec.urdf = Robot(Joint("j", "revolute", "base", "a") + Link("a", Inertial(2.0)));
+  ShareUrdfParse(&spec);
+  ASSERT_NE(spec.parsed_urdf, nullptr);
+  const ArmSpec copy = spec;
+  EXPECT_EQ(copy.parsed_urdf, spec.parsed_urdf);
+  const std::shared_ptr<const ParsedUrdf> shared = spec.parsed_urdf;
+  ShareUrdfParse(&spec);  // already has the parse of its text
+  EXPECT_EQ(spec.parsed_urdf, shared);
+  const absl::StatusOr<Chain>& first = shared->chain();
+  EXPECT_EQ(&shared->chain(), &first);  // kept, not parsed again
+  ASSERT_TRUE(first.ok()) << first.status();
+  EXPECT_EQ(BuildChain(copy)->links[0].mass, 2.0);
+  ArmSpec changed = copy;
+  changed.urdf = Robot(Joint("j", "revolute", "base", "a") + Link("a", Inertial(3.0)));
+  EXPECT_FALSE(changed.parsed_urdf->Describes(changed.urdf));
+  EXPECT_EQ(BuildChain(changed)->links[0].mass, 3.0);
+  ShareUrdfParse(&changed);
+  EXPECT_NE(changed.parsed_urdf, shared);
+  EXPECT_EQ(changed.parsed_urdf->chain()->links[0].mass, 3.0);
 }
 
 // ---- Physics -----------------------------------------------------------------------------------
