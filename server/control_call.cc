@@ -251,10 +251,27 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
   auto run = ResolveScenario(start.preset(), start.scene(), start.faults(), start.reference(),
                              start.options());
   if (!run.ok()) return ToGrpc(run.status());
+  if (absl::Status s = CheckRunCost(run->scenario, options_); !s.ok()) return ToGrpc(s);
+
+  // Admission before the scene is parsed (a URDF) and the simulation built: a placeholder task
+  // holds a worker for the run.
+  WorkerSlot slot;
+  std::vector<std::uint64_t> ids;
+  {
+    std::vector<WorkerPool::Task> tasks;
+    tasks.push_back([&slot] { slot.Hold(); });
+    if (!pool_.TrySubmit(std::move(tasks), &ids)) return Busy(pool_, "this call needs 1");
+  }
+  // Whatever happens next (a return, a throw), the slot is given back and its worker counted
+  // free before the call ends.
+  absl::Cleanup free_slot = [&] {
+    slot.Release();
+    pool_.Withdraw(ids);
+    pool_.WaitDone(ids);
+  };
   const auto dof = scenes::SceneDof(run->scenario.scene);
   if (!dof.ok()) return ToGrpc(dof.status());
   const int m = *dof;
-  if (absl::Status s = CheckRunCost(run->scenario, options_); !s.ok()) return ToGrpc(s);
 
   // Per tick: the observation goes out in one reused message (its vectors sized once), the
   // answer comes into another; RemoteController reads u straight from it.
@@ -351,21 +368,6 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
   RemoteController* law = remote.get();
   const std::string label = start.label().empty() ? "client" : start.label();
 
-  // Admission before the simulation is built: a placeholder task holds a worker for the run.
-  WorkerSlot slot;
-  std::vector<std::uint64_t> ids;
-  {
-    std::vector<WorkerPool::Task> tasks;
-    tasks.push_back([&slot] { slot.Hold(); });
-    if (!pool_.TrySubmit(std::move(tasks), &ids)) return Busy(pool_, "this call needs 1");
-  }
-  // Whatever happens next (a return, a throw), the slot is given back and its worker counted
-  // free before the call ends.
-  absl::Cleanup free_slot = [&] {
-    slot.Release();
-    pool_.Withdraw(ids);
-    pool_.WaitDone(ids);
-  };
   auto job = BuildJob(PlannedRun{*std::move(run), label, base::FieldPath().Field("controller"),
                                  std::move(remote)},
                       run_id, Stopping(context));

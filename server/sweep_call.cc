@@ -26,6 +26,7 @@
 #include "server/service.h"
 #include "server/service_call.h"
 #include "server/stream_queue.h"
+#include "server/urdf_models.h"
 #include "spdlog/spdlog.h"
 
 namespace armbench::server {
@@ -135,6 +136,7 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
   // call as a whole by its physics steps (what its pre-run checks and its runs cost grows with).
   std::vector<SweepRunState> runs(static_cast<std::size_t>(n));
   std::int64_t total_steps = 0;
+  UrdfParses urdf_parses;  // points with the same URDF parse it once, on the first build
   for (int i = 0; i < n; ++i) {
     const v1::SweepRun& run = request.runs(i);
     const std::string run_prefix = absl::StrCat("runs[", i, "].");
@@ -169,6 +171,7 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
           total_steps + steps, " by runs[", i, "] (", n, " runs)")));
     }
     total_steps += steps;
+    urdf_parses.Share(&resolved->scenario.scene.arm);
     SweepRunState& state = runs[static_cast<std::size_t>(i)];
     state.run = &run;
     state.planned = PlannedRun{*std::move(resolved), run.variant(), controller, nullptr};

@@ -25,6 +25,8 @@ absl::Status ApplyArmDescription(const v1::ArmSpec& arm, scenes::ArmSpec* spec) 
     spec->links.clear();
     spec->urdf = arm.urdf();
     spec->model = arm.model();
+    // Parsed on its first build, after admission, once for every copy of the spec.
+    scenes::ShareUrdfParse(spec);
   }
   if (arm.has_saturate_at_effort_limits()) {
     spec->saturate_at_effort_limits = arm.saturate_at_effort_limits();
@@ -38,6 +40,16 @@ void ExportArmDescription(const scenes::ArmSpec& spec, v1::ArmSpec* out) {
   out->set_saturate_at_effort_limits(spec.saturate_at_effort_limits);
 }
 
+void UrdfParses::Share(scenes::ArmSpec* spec) {
+  if (spec->urdf.empty()) return;
+  if (const auto it = parses_.find(std::string_view(spec->urdf)); it != parses_.end()) {
+    spec->parsed_urdf = it->second;
+    return;
+  }
+  scenes::ShareUrdfParse(spec);
+  parses_.emplace(spec->parsed_urdf->text(), spec->parsed_urdf);  // keyed by the parse's copy
+}
+
 v1::ListModelsResponse DescribeModels() {
   v1::ListModelsResponse out;
   for (const scenes::BundledModel& model : scenes::BundledModels()) {
@@ -45,7 +57,7 @@ v1::ListModelsResponse DescribeModels() {
     info->set_name(std::string(model.name));
     info->set_description(std::string(model.description));
     info->set_urdf(std::string(model.urdf));
-    absl::StatusOr<scenes::Chain> chain = scenes::ChainFromUrdf(model.urdf);
+    const absl::StatusOr<scenes::Chain>& chain = scenes::BundledChain(model);
     if (!chain.ok()) continue;  // a bundled file always parses (tests/scenes)
     info->set_dof(static_cast<int>(chain->links.size()));
     for (const scenes::ChainLink& link : chain->links) {

@@ -19,6 +19,7 @@
 #include "scenes/fault_model.h"
 #include "scenes/plant_factory.h"
 #include "scenes/reference.h"
+#include "scenes/urdf_arm.h"
 
 namespace armbench::sim {
 namespace {
@@ -316,14 +317,18 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   const scenes::RunOptions& o = scenario.options;
   if (absl::Status s = ValidateOptions(o, FieldPath().Field("options")); !s.ok()) return s;
 
-  auto m = scenes::SceneDof(scenario.scene);
+  // A URDF arm is parsed once here (if its spec carries no parse yet), for the checks and the
+  // plant alike.
+  scenes::ShareUrdfParse(&impl->scenario.scene.arm);
+  const scenes::SceneSpec& scene = impl->scenario.scene;
+  auto m = scenes::SceneDof(scene);
   if (!m.ok()) return m.status();
   impl->m = *m;
-  auto plant = scenes::CreatePlant(scenario.scene);
+  auto plant = scenes::CreatePlant(scene);
   if (!plant.ok()) return plant.status();
   impl->plant = *std::move(plant);
   // A URDF arm's effort limits as the saturation, when the scenario asks (plant_factory.h).
-  if (absl::Status st = scenes::ApplyEffortLimits(scenario.scene, &impl->scenario.faults);
+  if (absl::Status st = scenes::ApplyEffortLimits(scene, &impl->scenario.faults);
       !st.ok()) {
     return st;
   }
