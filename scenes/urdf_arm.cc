@@ -38,14 +38,22 @@ using absl::InvalidArgumentError;
 using absl::StrCat;
 
 // urdfdom reports why it refused a model through console_bridge, a process-wide sink: collect
-// those messages while one parse runs (parses are serialised; they are short and bounded by
-// kMaxUrdfBytes).
+// those messages while one parse runs (parses are serialised; they are short, bounded by the
+// intake bounds), the first few only (a refusal quotes them; urdfdom logs one or two per element
+// it cannot read).
 class CollectingHandler final : public console_bridge::OutputHandler {
  public:
+  static constexpr std::size_t kKept = 4;
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) messages.push_back(text);
+    if (level < console_bridge::CONSOLE_BRIDGE_LOG_ERROR) return;
+    if (messages.size() < kKept) {
+      messages.push_back(text);
+    } else {
+      ++dropped;
+    }
   }
   std::vector<std::string> messages;
+  std::size_t dropped{0};
 };
 
 std::mutex& ParseMutex() {
@@ -331,7 +339,8 @@ absl::Status CheckNoLoop(const UrdfScan& scan, WrittenText& text) {
 // urdfdom's model of `text`, or why it refused it (its console_bridge messages).
 struct UrdfdomParse {
   urdf::ModelInterfaceSharedPtr model;
-  std::vector<std::string> messages;
+  std::vector<std::string> messages;  // the first CollectingHandler::kKept
+  std::size_t more_messages{0};
 };
 
 UrdfdomParse ParseWithUrdfdom(const std::string& text) {
@@ -346,18 +355,21 @@ UrdfdomParse ParseWithUrdfdom(const std::string& text) {
   }
   console_bridge::restorePreviousOutputHandler();
   out.messages = std::move(handler.messages);
+  out.more_messages = handler.dropped;
   return out;
 }
 
 // Why urdfdom refused `text`: malformed XML with TinyXML's position, or urdfdom's own messages.
-absl::Status Refusal(WrittenText& text, std::vector<std::string> messages) {
+absl::Status Refusal(WrittenText& text, UrdfdomParse parsed) {
   const TiXmlDocument& document = text.Document();
   if (document.Error()) {
     return InvalidArgumentError(StrCat("urdf: malformed XML at line ", document.ErrorRow(),
                                        ", column ", document.ErrorCol(), ": ",
                                        document.ErrorDesc()));
   }
+  std::vector<std::string>& messages = parsed.messages;
   if (messages.empty()) messages.push_back("not a valid URDF model");
+  if (parsed.more_messages > 0) messages.push_back(StrCat("… (", parsed.more_messages, " more)"));
   return InvalidArgumentError(StrCat("urdf: ", absl::StrJoin(messages, "; ")));
 }
 
@@ -370,11 +382,16 @@ absl::StatusOr<Chain> ChainFromUrdf(std::string_view urdf_text) {
   }
   absl::StatusOr<UrdfScan> scan = ScanUrdf(urdf_text);
   if (!scan.ok()) return scan.status();
+  // Counted before urdfdom parses them (the <joint> children of the first <robot>, as urdfdom's).
+  if (scan->joints.size() > static_cast<std::size_t>(kMaxUrdfJoints)) {
+    return InvalidArgumentError(StrCat("urdf: ", scan->joints.size(),
+                                       " <joint> elements, at most ", kMaxUrdfJoints));
+  }
   const std::string text(urdf_text);
   WrittenText written(text);
   if (absl::Status s = CheckNoLoop(*scan, written); !s.ok()) return s;
   UrdfdomParse parsed = ParseWithUrdfdom(text);
-  if (parsed.model == nullptr) return Refusal(written, std::move(parsed.messages));
+  if (parsed.model == nullptr) return Refusal(written, std::move(parsed));
   // urdfdom's links hold their children by shared_ptr: unlinked when done, whatever the walk
   // found, so that no cycle outlives the model.
   const absl::Cleanup unlink = [model = parsed.model] {

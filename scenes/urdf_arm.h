@@ -41,10 +41,13 @@ inline constexpr int kMaxUrdfDepth = 64;
 inline constexpr int kMaxUrdfNodes = 10'000;
 /// Most attributes on one element (TinyXML finds each by a linear search: quadratic).
 inline constexpr int kMaxUrdfAttributes = 32;
+/// Most attributes in all (TinyXML allocates each: ~0.6 µs apiece).
+inline constexpr int kMaxUrdfAllAttributes = 20'000;
 /// Most space-separated entries in one attribute value (a URDF vector has 3 or 4; urdfdom
-/// parses every entry, ~0.7 µs each, before it counts them).
-inline constexpr int kMaxUrdfValueEntries = 16;
-/// Most joints (of any type) a URDF may declare.
+/// parses every entry, ~1 µs each, before it counts them).
+inline constexpr int kMaxUrdfValueEntries = 8;
+/// Most joints (of any type) a URDF may declare (counted by the pre-scan, before urdfdom parses
+/// them).
 inline constexpr int kMaxUrdfJoints = 64;
 
 /// The chain of a URDF (base pose and gravity left at their defaults), or an error naming the

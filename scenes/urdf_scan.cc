@@ -330,6 +330,7 @@ class Scanner {
     }
     bool link_seen = false;
     int attributes = 0;
+    std::string_view names[kMaxUrdfAttributes];  // of the attributes read so far
     p = name_end;
     while (true) {
       p = SkipWhiteSpace(p);
@@ -346,6 +347,9 @@ class Scanner {
         return Stop(start, absl::StrCat("an element with more than ", kMaxUrdfAttributes,
                                         " attributes"));
       }
+      if (++all_attributes_ > kMaxUrdfAllAttributes) {
+        return Stop(p, absl::StrCat("more than ", kMaxUrdfAllAttributes, " attributes in all"));
+      }
       const std::size_t attribute = p;
       std::size_t attribute_name_end = 0, value_begin = 0, value_end = 0;
       const std::size_t references = references_;
@@ -355,10 +359,15 @@ class Scanner {
         return Stop(attribute, absl::StrCat("an attribute value with more than ",
                                             kMaxUrdfValueEntries, " space-separated entries"));
       }
-      // TinyXML stops at a second attribute of the same name, so the first is the one read.
       const std::size_t name_begin = SkipWhiteSpace(attribute);
-      if (link != nullptr && !link_seen &&
-          text_.substr(name_begin, attribute_name_end - name_begin) == "link") {
+      const std::string_view attribute_name =
+          text_.substr(name_begin, attribute_name_end - name_begin);
+      // TinyXML stops at an attribute named twice (at most kMaxUrdfAttributes compared).
+      for (int i = 0; i + 1 < attributes; ++i) {
+        if (names[i] == attribute_name) return kStop;
+      }
+      names[attributes - 1] = attribute_name;
+      if (link != nullptr && !link_seen && attribute_name == "link") {
         link_seen = true;
         *link = text_.substr(value_begin, value_end - value_begin);
         if (link->find('&') != std::string_view::npos) scan_.link_names_have_entities = true;
@@ -372,6 +381,7 @@ class Scanner {
   bool declared_utf8_{true};  // what the last declaration's encoding attribute says
   absl::Status status_;
   int nodes_{0};
+  int all_attributes_{0};  // of elements
   std::size_t references_{0};  // character references read so far
   std::size_t line_pos_{0};
   int line_{1};

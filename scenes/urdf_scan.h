@@ -1,7 +1,7 @@
 #pragma once
 // The pre-scan of a URDF text: one linear pass before TinyXML (inside urdfdom) sees it, which
 // refuses a text over the intake bounds of urdf_arm.h (nesting depth, XML nodes, attributes per
-// element, entries per attribute value) with the line where it broke one. TinyXML 2.6.2 recurses
+// element and in all, entries per attribute value) with the line where it broke one. TinyXML 2.6.2 recurses
 // once per nesting level (40,000 levels overflowed a handler's stack), finds an attribute by a
 // linear search (60,000 attributes on one element cost 97 s), and urdfdom reads every entry of a
 // vector attribute with a std::stringstream (~0.7 µs each) before it counts them.
@@ -42,8 +42,8 @@ struct UrdfScan {
 
 /// The pre-scan of `urdf` (at most kMaxUrdfBytes, checked by the caller): the joints it noted, or
 /// INVALID_ARGUMENT "urdf: line N: …" naming the bound (kMaxUrdfDepth, kMaxUrdfNodes,
-/// kMaxUrdfAttributes, kMaxUrdfValueEntries of urdf_arm.h) or the construct TinyXML would read
-/// past the end of. Linear in the text's length.
+/// kMaxUrdfAttributes, kMaxUrdfAllAttributes, kMaxUrdfValueEntries of urdf_arm.h) or the
+/// construct TinyXML would read past the end of. Linear in the text's length.
 absl::StatusOr<UrdfScan> ScanUrdf(std::string_view urdf);
 
 }  // namespace armbench::scenes

@@ -112,6 +112,11 @@ TEST(UrdfScanTest, MoreAttributesThanTheBoundOnOneElementAreRefusedAtItsLine) {
   EXPECT_TRUE(Scan(element(kMaxUrdfAttributes)).ok());
   ExpectRefused(element(kMaxUrdfAttributes + 1),
                 "urdf: line 3: an element with more than 32 attributes");
+  // And at most kMaxUrdfAllAttributes in all, refused at the first one over.
+  const std::string four = "<a b='1' c='2' d='3' e='4'/>\n";
+  EXPECT_TRUE(Scan("<robot>\n" + Repeat(four, kMaxUrdfAllAttributes / 4) + "</robot>").ok());
+  ExpectRefused("<robot name='r'>\n" + Repeat(four, kMaxUrdfAllAttributes / 4) + "</robot>",
+                "urdf: line 5001: more than 20000 attributes in all");
   // Finding 3's text: 60,000 attributes on one element.
   std::string many = "<robot name=\"r\"><link name=\"a\"";
   for (int i = 0; i < 60'000; ++i) absl::StrAppend(&many, " a", i, "=\"\"");
@@ -126,10 +131,10 @@ TEST(UrdfScanTest, AnAttributeValueWithMoreEntriesThanTheBoundIsRefused) {
   // Runs of spaces separate, they are no entries.
   EXPECT_TRUE(Scan(origin("  0   0     0  " + Repeat("1 ", kMaxUrdfValueEntries - 3))).ok());
   ExpectRefused(origin(Repeat("0 ", kMaxUrdfValueEntries + 1)),
-                "urdf: line 3: an attribute value with more than 16 space-separated entries");
+                "urdf: line 3: an attribute value with more than 8 space-separated entries");
   // A character reference may stand for a space: each counts as an entry.
   ExpectRefused(origin(Repeat("0&#32;", kMaxUrdfValueEntries)),
-                "urdf: line 3: an attribute value with more than 16 space-separated entries");
+                "urdf: line 3: an attribute value with more than 8 space-separated entries");
   // A long value of few entries is fine (a name, a path).
   EXPECT_TRUE(Scan(origin(std::string(100'000, '1'))).ok());
 }
@@ -193,7 +198,9 @@ TEST(UrdfScanTest, MalformedXmlIsLeftToTinyxmlToReport) {
   // The scan stops where TinyXML stops (it parses nothing after), and accepts.
   for (const std::string text : std::vector<std::string>{
            "<robot name=\"r\"><link name=\"a\"></robot>", "<robot name=r\"x\">", "<robot =\"x\"/>",
-        "", "text", "<robot name=\"r\"><a b=\"&#xq;\"/></robot>" + Repeat("<a>", 100)}) {
+        "", "text", "<robot name=\"r\"><a b=\"&#xq;\"/></robot>" + Repeat("<a>", 100),
+        // TinyXML stops at an attribute named twice, even on the root (without an error).
+        "<robot name=\"r\" name=\"s\">" + Repeat("<a>", 100)}) {
     EXPECT_TRUE(Scan(text).ok()) << text;
   }
 }
