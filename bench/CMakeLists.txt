@@ -6,6 +6,7 @@ add_executable(armbench_bench
   control_bench.cc
   stream_bench.cc
   sweep_bench.cc
+  urdf_intake_bench.cc
 )
 target_link_libraries(armbench_bench PRIVATE armbench::sim armbench::scenes benchmark::benchmark_main
                                              PkgConfig::BULLET64 armbench::warnings)
