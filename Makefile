@@ -20,7 +20,7 @@ SANITIZE_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks
   LSAN_OPTIONS=suppressions=$(CURDIR)/tests/sanitize/lsan.supp:print_suppressions=0:$(LSAN_OPTIONS)
 
 FUZZ_SECONDS ?= 60
-FUZZ_TARGETS = request scenario_file expression
+FUZZ_TARGETS = request scenario_file expression urdf
 
 .PHONY: deps configure build test sanitize-build test-sanitize fuzz bench demo clean
 

@@ -8,7 +8,9 @@ committed. Needs the build's Python stubs and python3-yaml:
 Seeds: request/ holds each preset's resolved request in protobuf text format, with each
 controller, as a SimulateRequest and as one CompareRequest (first line "compare"); and a few
 small hand-made ones. scenario_file/ holds the same requests as scenario files, each with a
---set line in front (the first line; empty: none).
+--set line in front (the first line; empty: none). urdf/ holds the bundled models and texts at
+and over each intake bound of scenes/urdf_arm.h (nesting, attributes, entries), kinematic loops,
+unreadable numbers, and XML the pre-scan must read as TinyXML does.
 """
 import hashlib
 import json
@@ -126,4 +128,85 @@ with open(os.path.join(HERE, "scenario_file.dict"), "w") as f:
                   "...", ".nan", ".inf", "~", "null", "0x10", "1e999", "-2147483648",
                   "18446744073709551616", "\\x0a  "]:
         f.write(f'"{token}"\n')
-print(f"{len(presets)} presets, {len(CONTROLLERS)} controllers")
+# URDF seeds: the bundled models, and small texts at the edges of the intake (issue 28).
+ROOT = os.path.dirname(os.path.dirname(HERE))
+for model in ("panda", "ur5"):
+    with open(os.path.join(ROOT, "models", f"{model}.urdf")) as f:
+        write("urdf", f"{model}.urdf", f.read())
+INERTIAL = ('<inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="{m}"/><inertia ixx="0.1" '
+            'ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>')
+
+
+def joint(name, parent, child, kind="revolute", extra=""):
+    return (f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+            f'<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/>{extra}'
+            '</joint>\n')
+
+
+def arm(body):
+    return f'<?xml version="1.0"?>\n<robot name="seed">\n<link name="base"/>\n{body}</robot>\n'
+
+
+def link(name, mass="1"):
+    return f'<link name="{name}">{INERTIAL.format(m=mass)}</link>\n'
+
+
+urdf = {
+    "two-links.urdf": arm(joint("j1", "base", "a") + link("a") + joint("j2", "a", "b", "continuous",
+                          '<dynamics damping="0.1" friction="0.2"/>') + link("b")),
+    "nested-64.urdf": '<robot name="r">' + "<a>" * 63 + "</a>" * 63 + "</robot>",
+    "nested-65.urdf": '<robot name="r">' + "<a>\n" * 64 + "</a>" * 64 + "</robot>",
+    "attributes-32.urdf": '<robot name="r"><link' + "".join(f' a{i}="{i}"' for i in range(31))
+                          + ' name="l"/></robot>',
+    "attributes-33.urdf": '<robot name="r"><link' + "".join(f' a{i}="{i}"' for i in range(33))
+                          + "/></robot>",
+    "entries-9.urdf": arm(joint("j", "base", "a") + '<link name="a"><inertial><origin xyz="'
+                          + " ".join(["0"] * 9) + '"/></inertial></link>\n'),
+    "repeated-attribute.urdf": '<robot name="r" name="s"><link name="a"/></robot>',
+    "loop.urdf": arm(joint("ab", "base", "b") + link("b") + joint("bc", "b", "c") + link("c")
+                     + joint("cb", "c", "b")),
+    "rootless-loop.urdf": '<robot name="r">' + link("b") + link("c") + joint("bc", "b", "c", "fixed")
+                          + joint("cb", "c", "b", "fixed") + "</robot>",
+    "self-loop.urdf": arm(joint("j", "base", "a") + link("a") + joint("aa", "a", "a", "fixed")),
+    "loop-by-reference.urdf": arm(joint("ab", "base", "b") + link("b") + joint("bc", "b", "c")
+                                  + link("c") + joint("cb", "c", "&#98;")),
+    "mass-abc.urdf": arm(joint("j", "base", "a") + link("a", "abc")),
+    "mass-nan.urdf": arm(joint("j", "base", "a") + link("a", "nan")),
+    "mass-inf.urdf": arm(joint("j", "base", "a") + link("a", "inf")),
+    "limit-nan.urdf": arm(joint("j", "base", "a").replace('effort="10"', 'effort="nan"') + link("a")),
+    "tricky.urdf": ('<?xml version="1.0" encoding="UTF-8"?>\n<?xml-stylesheet href="a.xsl"?>\n'
+                    '<!DOCTYPE robot>\n<!-- <a><a><a> -->\n<robot name="r&gt;&#60;" note="<a>">\n'
+                    '<![CDATA[<a><a>]]><?pi <a>?>\n<link name="base"/>'
+                    + joint("j", "base", "a") + link("a") + "text &amp; &#x3e;&#x<b>x41;\n</robot>\n"),
+    "utf8-quote.urdf": '<?xml version="1.0"?>\n<robot name="r"><link a="\u00c3"/>' + "<b>" * 70
+                       + "</b>" * 70 + '"/></robot>',
+    "latin1-quote.urdf": '<?xml version="1.0" encoding="ISO-8859-1"?>\n<robot name="r"><link a="'
+                         + "\u00c3" + '"/>' + "<b>" * 70 + "</b>" * 70 + '"/></robot>',
+    "unclosed-comment.urdf": '<robot name="r"><!-- <a>',
+    "unclosed-value.urdf": '<robot name="r"><link name="a',
+}
+for name, text in urdf.items():
+    # Latin-1 where its declaration says so: one byte C3 before the quote, not the two of UTF-8.
+    data = text.encode("latin-1" if name.startswith("latin1") else "utf-8")
+    if name == "utf8-quote.urdf":
+        data = data.replace("\u00c3".encode("utf-8"), b"\xc3")
+    d = os.path.join(HERE, "corpus", "urdf")
+    os.makedirs(d, exist_ok=True)
+    with open(os.path.join(d, name), "wb") as f:
+        f.write(data)
+with open(os.path.join(HERE, "urdf.dict"), "w") as f:
+    f.write("# URDF elements and attributes urdfdom reads, and XML constructs the pre-scan follows "
+            "(make_seeds.py)\n")
+    for token in ["<robot ", "</robot>", "<link ", "</link>", "<joint ", "</joint>", "<inertial>",
+                  "</inertial>", "<mass ", "<inertia ", "<origin ", "<axis ", "<limit ", "<dynamics ",
+                  "<parent ", "<child ", "<visual>", "<collision>", "<geometry>", "<box ",
+                  "<mimic ", "<material ", "name=\\\"", "link=\\\"", "type=\\\"revolute\\\"",
+                  "type=\\\"fixed\\\"", "type=\\\"continuous\\\"", "type=\\\"prismatic\\\"",
+                  "value=\\\"", "xyz=\\\"", "rpy=\\\"", "ixx=\\\"", "izz=\\\"", "effort=\\\"",
+                  "lower=\\\"", "upper=\\\"", "damping=\\\"", "/>", "</", "<!--", "-->",
+                  "<![CDATA[", "]]>", "<?xml ", "?>", "<?pi ", "<!DOCTYPE ", "encoding=\\\"UTF-8\\\"",
+                  "encoding=\\\"latin1\\\"", "&#x", "&#", "&amp;", "&lt;", "&quot;", ";",
+                  "\\xc3", "\\xe2\\x82", "\\xef\\xbb\\xbf", "\\x00", "nan", "inf", "-inf", "1e999",
+                  "abc", " 0 0 0", "<a>", "</a>"]:
+        f.write(f'"{token}"\n')
+print(f"{len(presets)} presets, {len(CONTROLLERS)} controllers, {len(urdf) + 2} URDF seeds")

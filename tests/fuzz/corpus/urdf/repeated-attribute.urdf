@@ -1,0 +1,1 @@
+<robot name="r" name="s"><link name="a"/></robot>
