@@ -339,9 +339,10 @@ class Scanner {
       if (text_[p] == '>') {
         p = ReadValue(p + 1, depth, inner);
         if (p == kStop) return kStop;
-        // The end tag is exactly "</name>".
-        if (!(Equal(p + 2, name) && At(p + 2 + name.size()) == '>')) return kStop;
-        return p + name.size() + 3;
+        // The end tag is "</name", white space, '>'.
+        if (!Equal(p + 2, name)) return kStop;
+        p = SkipWhiteSpace(p + 2 + name.size());
+        return At(p) == '>' ? p + 1 : kStop;
       }
       if (++attributes > kMaxUrdfAttributes) {
         return Stop(start, absl::StrCat("an element with more than ", kMaxUrdfAttributes,

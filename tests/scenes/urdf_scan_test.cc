@@ -209,7 +209,7 @@ TEST(UrdfScanTest, NotesEachJointsParentAndChildLinkAsUrdfdomReadsThem) {
   const std::string text =
       "<robot name=\"loop\">\n"
       "<link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>\n"
-      "<joint name=\"ab\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint>\n"
+      "<joint name=\"ab\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint\n >\n"
       "<joint name=\"bc\" type=\"fixed\"><child link='c'/><parent link='b' x='1'/>"
       "<parent link=\"ignored\"/></joint>\n"
       "<joint name=\"cb\" type=\"fixed\"><origin><parent link=\"nested\"/></origin>"
@@ -219,10 +219,13 @@ TEST(UrdfScanTest, NotesEachJointsParentAndChildLinkAsUrdfdomReadsThem) {
       "<robot name=\"second\"><joint><parent link=\"x\"/><child link=\"y\"/></joint></robot>";
   auto scan = ScanUrdf(text);
   ASSERT_TRUE(scan.ok()) << scan.status();
+  // The first joint's end tag has white space before its '>' (a fuzzer finding: the scan stopped
+  // there, and noted none of the joints after it).
   ASSERT_EQ(scan->joints.size(), 3u);
   EXPECT_EQ(scan->joints[0].parent, "a");
   EXPECT_EQ(scan->joints[0].child, "b");
   EXPECT_EQ(scan->joints[0].line, 3);
+  EXPECT_EQ(scan->joints[1].line, 5);
   EXPECT_EQ(scan->joints[1].parent, "b");
   EXPECT_EQ(scan->joints[1].child, "c");
   EXPECT_EQ(scan->joints[2].parent, "c");
