@@ -10,9 +10,10 @@
 // where each construct ends (comments, CDATA, <?xml …?>, <!DOCTYPE …> and other unknown markup,
 // quoted attribute values holding '>' or '<', entities, UTF-8 multi-byte characters in UTF-8
 // documents), so that what it counts is what TinyXML builds. Where TinyXML would stop with an
-// error the scan stops too and accepts: TinyXML then reports the error (with its line). Where
-// TinyXML 2.6.2 would read past the end of the text (an unclosed comment, CDATA section or quoted
-// value; a text ending inside a UTF-8 character) or through a NUL byte, the scan refuses.
+// error the scan stops too and accepts: TinyXML then reports the error (with its line). A text
+// that ends inside a comment, CDATA section, quoted value or XML declaration is refused with its
+// own line (TinyXML reports line 0 or, at the top level, no error at all); one that TinyXML 2.6.2
+// would read past the end of (a UTF-8 character cut off by the end) or on past a NUL byte, too.
 //
 // It also notes each <joint>'s parent and child link (of the first <robot>, as urdfdom reads
 // them), so that a kinematic loop is refused before urdfdom builds it (urdfdom 3.0.1 links a loop
@@ -43,7 +44,7 @@ struct UrdfScan {
 /// The pre-scan of `urdf` (at most kMaxUrdfBytes, checked by the caller): the joints it noted, or
 /// INVALID_ARGUMENT "urdf: line N: …" naming the bound (kMaxUrdfDepth, kMaxUrdfNodes,
 /// kMaxUrdfAttributes, kMaxUrdfAllAttributes, kMaxUrdfValueEntries of urdf_arm.h) or the
-/// construct TinyXML would read past the end of. Linear in the text's length.
+/// construct the text ends inside of. Linear in the text's length.
 absl::StatusOr<UrdfScan> ScanUrdf(std::string_view urdf);
 
 }  // namespace armbench::scenes

@@ -181,7 +181,7 @@ TEST(UrdfScanTest, AUtf8DocumentsMultiByteCharactersAreReadWholeAsTinyxmlReadsTh
                 "urdf: line 2: elements nested deeper than 64 levels");
 }
 
-TEST(UrdfScanTest, WhatTinyxmlWouldReadPastTheEndOfIsRefused) {
+TEST(UrdfScanTest, ATextEndingInsideAConstructOrHoldingANulIsRefusedWithItsLine) {
   ExpectRefused("<robot name=\"r\">\n<!-- open", "urdf: line 2: a comment is not closed by -->");
   ExpectRefused("<robot name=\"r\">\n<![CDATA[ open",
                 "urdf: line 2: a CDATA section is not closed by ]]>");
