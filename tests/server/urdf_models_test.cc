@@ -196,14 +196,15 @@ grpc::Status ControlStatus(v1::ArmBench::Stub& stub, const std::string& urdf) {
   return stream->Finish();
 }
 
-grpc::Status CompareStatus(v1::ArmBench::Stub& stub, const std::string& urdf) {
+// A Compare of `runs` runs (pd, then proposed).
+grpc::Status CompareStatus(v1::ArmBench::Stub& stub, const std::string& urdf, int runs) {
   v1::CompareRequest r;
   r.set_preset("panda7-faults");
   r.mutable_scene()->mutable_arm()->set_urdf(urdf);
   r.mutable_options()->set_duration(0.01);
   r.set_summary_only(true);
   r.add_runs()->mutable_controller()->mutable_pd();
-  r.add_runs()->mutable_controller()->mutable_proposed();
+  if (runs > 1) r.add_runs()->mutable_controller()->mutable_proposed();
   grpc::ClientContext context;
   SetDeadline(&context);
   auto reader = stub.Compare(&context, r);
@@ -275,7 +276,7 @@ TEST_F(UrdfIntakeTest, EveryCallRefusesTheHostileUrdfsNamingTheBoundWithItsMemor
     };
     expect(SimulateStatus(*stub_, SimulateUrdf(h.urdf)), "Simulate");
     expect(ControlStatus(*stub_, h.urdf), "Control");
-    expect(CompareStatus(*stub_, h.urdf), "Compare");
+    expect(CompareStatus(*stub_, h.urdf, 2), "Compare");
     expect(SweepStatus(*stub_, h.urdf), "Sweep", "runs[0].request.");
     expect(StabilityStatus(*stub_, h.urdf), "Stability");
     // The loop's walk grew by ~100 MB/s on main; a parse leaves a few MB at most.
@@ -304,7 +305,7 @@ TEST_F(UrdfIntakeTest, ABusyServerRefusesEveryCallBeforeParsingItsUrdf) {
     for (const auto& [call, status] : std::vector<std::pair<std::string, grpc::Status>>{
              {"Simulate", SimulateStatus(*stub_, SimulateUrdf(h.urdf))},
              {"Control", ControlStatus(*stub_, h.urdf)},
-             {"Compare", CompareStatus(*stub_, h.urdf)},
+             {"Compare", CompareStatus(*stub_, h.urdf, 1)},  // one run fits the server
              {"Sweep", SweepStatus(*stub_, h.urdf)},
              {"Stability", StabilityStatus(*stub_, h.urdf)}}) {
       EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << h.name << " " << call;
