@@ -28,6 +28,7 @@ import grpc
 from google.protobuf import json_format
 from armbench.v1 import armbench_pb2 as pb
 from armbench.v1 import armbench_pb2_grpc as rpc
+from armbench import stream_check
 from armbench.client import channel_credentials
 
 ROUND_ROBIN = json.dumps({"loadBalancingConfig": [{"round_robin": {}}]})
@@ -102,9 +103,15 @@ def sweep(channel, runs, concurrency=4, attempts=8):
         last = None
         for attempt in range(1, attempts + 1):
             try:
+                result = None
+                answered = {(run.point, run.variant): False}
                 for response in sweep_call(stub, [run]):
-                    if response.summary.reason != pb.END_REASON_CANCELLED:
-                        return response
+                    # Checked before it is recorded, as the CLI checks it (a violation is not
+                    # retried: the server would send it again).
+                    if stream_check.sweep_result(response, answered):
+                        result = response
+                if result is not None:
+                    return result
                 last = "cancelled by the server"
             except grpc.RpcError as error:
                 if not _retryable(error):

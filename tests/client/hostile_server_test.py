@@ -428,5 +428,33 @@ class Python(Fake, unittest.TestCase):
                 armbench.Client(self.server.target, idle_timeout=bad)
 
 
+class PythonStudy(Fake, unittest.TestCase):
+    """armbench_study.sweep against the fake: each Sweep result is checked as the CLI checks it."""
+
+    def sweep(self, behaviour):
+        import grpc
+        import armbench_study
+        from armbench.v1 import armbench_pb2 as pb
+        base = pb.SimulateRequest(preset=behaviour)
+        runs = [pb.SweepRun(point=p, variant="pd", key=f"k{p}", request=base) for p in (0, 1)]
+        with grpc.insecure_channel(self.server.target) as channel:
+            return list(armbench_study.sweep(channel, runs, concurrency=1, attempts=1))
+
+    def test_well_formed_results_are_returned(self):
+        self.assertEqual(sorted(r.point for r in self.sweep("sweep_good")), [0, 1])
+
+    def test_a_result_that_breaks_the_contract_is_refused(self):
+        from armbench.stream_check import StreamRejected
+        for behaviour, text in (
+                ("sweep_nan", "the server sent a summary of point 0 (\"pd\") whose metric "
+                              "'rms_e' is nan (must be finite)"),
+                ("sweep_stray", "the server sent a result of point 999 (\"pd\"), which the call did "
+                                "not ask for"),
+                ("sweep_twice", "the server sent a second result of point 0 (\"pd\")")):
+            with self.subTest(behaviour), self.assertRaises(StreamRejected) as caught:
+                self.sweep(behaviour)
+            self.assertIn(text, str(caught.exception))
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -296,6 +296,28 @@ def _check_header(of, h):
                     ">= 0)")
 
 
+def sweep_result(response, answered):
+    """A Sweep's result checked as the CLI's study checks it (client/study_runner.cc): its header
+    and summary as a summary-only run stream's, and that it answers a run the call asked for, once.
+    `answered`: {(point, variant): bool} of the call's runs, updated. Returns False for a cancelled
+    run (not a result: its run is asked again), True for a result."""
+    if response.summary.reason == pb.END_REASON_CANCELLED:
+        return False
+    of = f" of point {response.point} ({_shown(response.variant)})"
+    key = (response.point, response.variant)
+    if key not in answered:
+        raise _sent(f"a result{of}, which the call did not ask for")
+    if answered[key]:
+        raise _sent(f"a second result{of}")
+    check = StreamCheck([""], summary_only=True)
+    _check_header(of, response.header)
+    run = _Run()
+    run.expected = response.header.expected_samples
+    check._check_summary(of, run, response.summary)
+    answered[key] = True
+    return True
+
+
 class IdleWatchdog:
     """Cancels a call (`cancel()`) when it has sent nothing for `timeout` seconds: a server that
     sends a header and then nothing must not hold the client forever. heard() after every
