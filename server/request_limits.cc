@@ -74,15 +74,20 @@ class SizeWalk {
             path, ": the request's fault segments must total <= ", limits_.max_segments_total,
             " (server limit), got ", segments_, " by here"));
       }
-    } else if (name == "runs") {
-      bound = f->containing_type()->name() == "SweepRequest" ? limits_.max_sweep_runs
-                                                             : limits_.max_compare_runs;
+    }
+    // The flag that sets the bound, where one does: a client that can never fit is told which.
+    std::string_view flag;
+    if (name == "runs") {
+      const bool sweep = f->containing_type()->name() == "SweepRequest";
+      bound = sweep ? limits_.max_sweep_runs : limits_.max_compare_runs;
+      flag = sweep ? " --max-sweep-runs" : " --max-compare-runs";
     } else if (name == "set") {
       bound = limits_.max_set_entries;
     }
     if (n <= bound) return absl::OkStatus();
-    return absl::ResourceExhaustedError(
-        absl::StrCat(path, ": must have <= ", bound, " entries (server limit), got ", n));
+    return absl::ResourceExhaustedError(absl::StrCat(path, ": must have <= ", bound,
+                                                     " entries (server limit", base::ToAbsl(flag),
+                                                     "), got ", n));
   }
 
   absl::Status CheckText(const pb::FieldDescriptor* f, const std::string& path,

@@ -73,7 +73,7 @@ TEST(RequestLimitsTest, CompareRunsAndLabelsAreBounded) {
   v1::CompareRequest r;
   for (int i = 0; i < 17; ++i) r.add_runs()->mutable_controller()->mutable_pd();
   EXPECT_EQ(Message(CheckRequestSize(r, RequestLimits{})),
-            "runs: must have <= 16 entries (server limit), got 17");
+            "runs: must have <= 16 entries (server limit --max-compare-runs), got 17");
   r.mutable_runs()->RemoveLast();
   r.mutable_runs(3)->set_label(std::string(1 << 20, 'x'));  // the 1 MB label
   EXPECT_EQ(Message(CheckRequestSize(r, RequestLimits{})),
@@ -108,7 +108,7 @@ TEST(RequestLimitsTest, SetEntriesAndSweepRunsAreBounded) {
   v1::SweepRequest sweep;
   for (int i = 0; i < 4; ++i) sweep.add_runs();
   EXPECT_EQ(Message(CheckRequestSize(sweep, limits)),
-            "runs: must have <= 3 entries (server limit), got 4");
+            "runs: must have <= 3 entries (server limit --max-sweep-runs), got 4");
   v1::SweepRun run;
   *run.mutable_request() = WithSegments(257);
   EXPECT_EQ(Message(CheckRequestSize(run, limits, "runs[2].")),

@@ -190,7 +190,7 @@ TEST(StabilityCall, OversizedAndCostlyRequestsAreRefusedNamingTheBound) {
   for (int i = 0; i < 2; ++i) runs.add_runs()->mutable_controller()->mutable_pd();
   s = call(runs);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
-  EXPECT_EQ(s.error_message(), "runs: must have <= 2 entries (server limit), got 3");
+  EXPECT_EQ(s.error_message(), "runs: must have <= 2 entries (server limit --max-compare-runs), got 3");
 
   v1::StabilityRequest long_study = ShortStudy();
   long_study.add_set("options.duration=100");  // over --max-duration 60, once applied
