@@ -66,14 +66,16 @@ absl::Status Validate(const ArmSpec& spec, const base::FieldPath& path) {
       return Check::Invalid(
           at.Field("joint_axis"),
           absl::StrCat("its norm must be finite (|components| < 1e154), got (",
-                       link.joint_axis.x(), ", ", link.joint_axis.y(), ", ",
-                       link.joint_axis.z(), ")"));
+                       base::Shortest(link.joint_axis.x()), ", ",
+                       base::Shortest(link.joint_axis.y()), ", ",
+                       base::Shortest(link.joint_axis.z()), ")"));
     }
     if (!(link.joint_axis.norm() > 1e-12)) {
       return Check::Invalid(at.Field("joint_axis"),
-                            absl::StrCat("must be a nonzero vector, got (", link.joint_axis.x(),
-                                         ", ", link.joint_axis.y(), ", ", link.joint_axis.z(),
-                                         ")"));
+                            absl::StrCat("must be a nonzero vector, got (",
+                                         base::Shortest(link.joint_axis.x()), ", ",
+                                         base::Shortest(link.joint_axis.y()), ", ",
+                                         base::Shortest(link.joint_axis.z()), ")"));
     }
   }
   if (auto s = CheckFiniteVector(path.Field("base_position"), spec.base_position); !s.ok()) {

@@ -204,7 +204,7 @@ absl::StatusOr<MassProperties> Inertial(const urdf::Link& link, const Pose& fram
     const TiXmlElement* mass = inertial ? inertial->FirstChildElement("mass") : nullptr;
     const char* value = mass ? mass->Attribute("value") : nullptr;
     return refuse(StrCat(where, " <inertial><mass value>: must be > 0, got ",
-                         value ? Shown(value) : StrCat(in.mass)));
+                         value ? Shown(value) : base::Shortest(in.mass)));
   }
   Eigen::Matrix3d inertia;
   inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;

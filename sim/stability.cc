@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "base/check.h"
 
 namespace armbench::sim {
 namespace {
@@ -46,16 +47,18 @@ absl::Status ValidateBracket(const StabilityBracket& b, const scenes::Scenario& 
                              std::string_view prefix) {
   const auto bad = [prefix](std::string_view field, std::string_view bound, double got) {
     return absl::InvalidArgumentError(
-        absl::StrCat(std::string(prefix), std::string(field), ": must be ", std::string(bound), ", got ", got));
+        absl::StrCat(std::string(prefix), std::string(field), ": must be ", std::string(bound),
+                     ", got ", base::Shortest(got)));
   };
   if (!(std::isfinite(b.low) && b.low > 0)) return bad("low", "> 0 and finite", b.low);
   if (!(std::isfinite(b.high) && b.high > b.low)) {
-    return bad("high", absl::StrCat("> low = ", b.low, " and finite"), b.high);
+    return bad("high", absl::StrCat("> low = ", base::Shortest(b.low), " and finite"), b.high);
   }
   // The study-wide settings (tolerance, resolution, metric) are named without the prefix.
   const auto bad_setting = [](std::string_view field, std::string_view bound, double got) {
     return absl::InvalidArgumentError(
-        absl::StrCat(std::string(field), ": must be ", std::string(bound), ", got ", got));
+        absl::StrCat(std::string(field), ": must be ", std::string(bound), ", got ",
+                     base::Shortest(got)));
   };
   if (!(std::isfinite(b.tolerance) && b.tolerance > 0)) {
     return bad_setting("tolerance", "> 0 and finite", b.tolerance);
@@ -65,10 +68,10 @@ absl::Status ValidateBracket(const StabilityBracket& b, const scenes::Scenario& 
   }
   if (b.max_runs < 3) return bad_setting("max_runs", ">= 3", b.max_runs);
   if (b.variable == StabilityVariable::kDt && b.high > scenario.options.duration) {
-    return bad("high", absl::StrCat("<= options.duration = ", scenario.options.duration), b.high);
+    return bad("high", absl::StrCat("<= options.duration = ", base::Shortest(scenario.options.duration)), b.high);
   }
   if (b.variable == StabilityVariable::kControlPeriod && b.low < scenario.options.dt * 0.5) {
-    return bad("low", absl::StrCat(">= options.dt = ", scenario.options.dt, " (a control period "
+    return bad("low", absl::StrCat(">= options.dt = ", base::Shortest(scenario.options.dt), " (a control period "
                                    "is a multiple of dt)"),
                b.low);
   }

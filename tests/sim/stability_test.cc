@@ -82,10 +82,13 @@ TEST(Stability, BadBracketsNameTheField) {
   b.low = 1e-4;
   b.high = 1e-5;
   EXPECT_EQ(ValidateBracket(b, s, "dt.").message(),
-            "dt.high: must be > low = 0.0001 and finite, got 1e-05");
+            "dt.high: must be > low = 1e-04 and finite, got 1e-05");
   b.high = 2;
   EXPECT_EQ(ValidateBracket(b, s, "dt.").message(),
             "dt.high: must be <= options.duration = 1, got 2");
+  b.high = 1.0000001;  // in full: six digits printed "got 1", the bound's own value
+  EXPECT_EQ(ValidateBracket(b, s, "dt.").message(),
+            "dt.high: must be <= options.duration = 1, got 1.0000001");
   b.high = 1e-3;
   b.tolerance = -1;
   EXPECT_EQ(ValidateBracket(b, s, "dt.").message(), "tolerance: must be > 0 and finite, got -1");
