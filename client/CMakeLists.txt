@@ -1,33 +1,58 @@
-# The armbench CLI: a library of its testable pieces and the `armbench` executable.
-add_library(armbench_client_lib STATIC
-  commands.cc
+# The armbench CLI, in three layers: its testable pieces (armbench::client_core: the connection,
+# the stream runner, requests, summaries, studies, suites), the figures (armbench::figures,
+# client/figures/), and the commands (armbench::client: a file per command), which the
+# `armbench` executable dispatches to.
+add_library(armbench_client_core STATIC
   connection.cc
   exit_code.cc
   in_process_server.cc
   interrupt.cc
   manifest.cc
-  plots.cc
   point_request.cc
+  preset_catalog.cc
   progress.cc
   request.cc
   runner.cc
-  study_command.cc
+  stability.cc
+  stream_check.cc
+  study_axes.cc
   study_output.cc
   study_random.cc
   study_runner.cc
   study_spec.cc
-  stability.cc
-  stream_check.cc
   suite.cc
   summary.cc
   table.cc
   trajectory_csv.cc
 )
-add_library(armbench::client ALIAS armbench_client_lib)
-target_include_directories(armbench_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(armbench_client_lib
+add_library(armbench::client_core ALIAS armbench_client_core)
+target_include_directories(armbench_client_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armbench_client_core
   PUBLIC armbench::proto yaml-cpp absl::status absl::statusor absl::strings absl::str_format
   PRIVATE armbench::server spdlog::spdlog PkgConfig::MUPARSER armbench::warnings)
+
+add_subdirectory(figures)
+
+add_library(armbench_client_lib STATIC
+  bench_command.cc
+  bench_summary.cc
+  command.cc
+  compare_command.cc
+  connection_flags.cc
+  decimation_warning.cc
+  list_command.cc
+  output_options.cc
+  request_flags.cc
+  run_command.cc
+  show_command.cc
+  stability_command.cc
+  stream_ending.cc
+  study_command.cc
+)
+add_library(armbench::client ALIAS armbench_client_lib)
+target_link_libraries(armbench_client_lib
+  PUBLIC armbench::client_core armbench::figures CLI11::CLI11
+  PRIVATE armbench::base armbench::server armbench::warnings)
 
 add_executable(armbench main.cc)
 target_link_libraries(armbench PRIVATE armbench::client CLI11::CLI11 armbench::warnings)

@@ -27,6 +27,16 @@ absl::Status Annotated(const absl::Status& status, absl::string_view note) {
   return out;
 }
 
+int ExitCodeOf(Ending ending) {
+  switch (ending) {
+    case Ending::kSuccess: return kExitSuccess;
+    case Ending::kClaimFailed: return kExitClaimFailed;
+    case Ending::kRunDiverged: return kExitRunDiverged;
+    case Ending::kInterrupted: return kExitInterrupted;
+  }
+  return kExitInternal;  // not an Ending
+}
+
 int ExitCodeFor(const absl::Status& status) {
   switch (status.code()) {
     case absl::StatusCode::kOk: return kExitSuccess;

@@ -1,8 +1,9 @@
 #pragma once
 // The CLI's exit statuses, one policy for every command (README "Exit status"): a command that
-// ran to its end returns its own (0, kExitClaimFailed, kExitRunDiverged, kExitInterrupted); a
-// failed one exits by its status code (ExitCodeFor), a failed call with the gRPC code the call
-// ended with; an exception is a bug, kExitInternal.
+// ran to its end says how it ended (an Ending: 0, kExitClaimFailed, kExitRunDiverged,
+// kExitInterrupted); a failed one exits by its status code (ExitCodeFor), a failed call with the
+// gRPC code the call ended with; an exception is a bug, kExitInternal. Only main() turns these
+// into the process's exit status: the commands return Endings and statuses.
 
 #include <functional>
 
@@ -26,6 +27,18 @@ inline constexpr int kExitOtherError = 8;         ///< any other code; the serve
 inline constexpr int kExitRunDiverged = 9;        ///< run: the run diverged
 inline constexpr int kExitInternal = 70;          ///< a bug in the client (EX_SOFTWARE)
 inline constexpr int kExitInterrupted = 130;      ///< Ctrl-C (128 + SIGINT, as shells say)
+
+/// How a command that ran to its end ended (a command that failed returns its status instead).
+enum class Ending {
+  kSuccess,
+  kClaimFailed,  ///< bench: a benchmark claim failed
+  kRunDiverged,  ///< run: the run diverged
+  kInterrupted,  ///< Ctrl-C: what was recorded is kept
+};
+
+/// The exit status of an Ending: kExitSuccess, kExitClaimFailed, kExitRunDiverged,
+/// kExitInterrupted.
+int ExitCodeOf(Ending ending);
 
 /// Marks `status` as the end of a call, so that a server's INTERNAL or UNKNOWN is told from
 /// the client's own (client/connection.h's RpcError marks every call's error).

@@ -32,6 +32,25 @@ std::string Inside(const fs::path& dir, const fs::path& path) {
 
 }  // namespace
 
+absl::Status CreateDirectories(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return absl::PermissionDeniedError(absl::StrCat(dir, ": ", ec.message()));
+  return absl::OkStatus();
+}
+
+absl::Status WriteTextFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  if (!out) return absl::PermissionDeniedError(absl::StrCat(path, ": cannot write"));
+  return absl::OkStatus();
+}
+
+absl::Status ClearForNewRun(const std::string& dir) {
+  if (absl::Status status = CreateDirectories(dir); !status.ok()) return status;
+  return RemovePreviousRun(dir);
+}
+
 absl::Status RemovePreviousRun(const std::string& dir) {
   const fs::path manifest = fs::path(dir) / kManifestName;
   std::error_code ec;

@@ -14,6 +14,16 @@ namespace armbench::client {
 
 inline constexpr char kManifestName[] = "manifest.json";
 
+/// Creates `dir` and its parents; PERMISSION_DENIED naming it when it cannot.
+absl::Status CreateDirectories(const std::string& dir);
+
+/// Writes `text` to `path` (replacing it); PERMISSION_DENIED naming it when it cannot.
+absl::Status WriteTextFile(const std::string& path, const std::string& text);
+
+/// `dir` made ready for a new run: created, and what the previous run's manifest lists removed
+/// (RemovePreviousRun).
+absl::Status ClearForNewRun(const std::string& dir);
+
 /// Removes the files `dir`/manifest.json lists, the directories left empty, and the manifest
 /// itself. OK when there is no manifest. A listed path that is absolute or leaves `dir` ("..")
 /// is an error and nothing is removed.

@@ -15,9 +15,10 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
-#include "client/plots.h"
+#include "client/manifest.h"
 #include "client/runner.h"
 #include "server/scenario_file.h"
+#include "client/study_axes.h"
 #include "client/study_spec.h"
 #include "client/summary.h"
 
@@ -49,128 +50,6 @@ pb::Value Number(double x) {
     v.set_null_value(pb::NULL_VALUE);
   }
   return v;
-}
-
-absl::Status WriteText(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-  if (!out) return absl::PermissionDeniedError(absl::StrCat(path, ": cannot write"));
-  return absl::OkStatus();
-}
-
-std::optional<double> Metric(const v1::SweepResponse& r, const std::string& name) {
-  const auto it = r.summary().metrics().find(name);
-  if (it == r.summary().metrics().end()) return std::nullopt;
-  return it->second;
-}
-
-std::optional<double> ParseNumber(const std::string& text) {
-  double v = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (text.empty() || ec != std::errc() || end != text.data() + text.size()) return std::nullopt;
-  return v;
-}
-
-// A run's value of the coordinate `name` as written ("" when it has none).
-std::string CoordinateText(const v1::SweepResponse& r, const std::string& name) {
-  for (const v1::StudyCoordinate& c : r.coordinates()) {
-    if (c.name() == name) return c.value();
-  }
-  return "";
-}
-
-// The same as a number; nullopt when it has none or it is not one.
-std::optional<double> Coordinate(const v1::SweepResponse& r, const std::string& name) {
-  return ParseNumber(CoordinateText(r, name));
-}
-
-std::string AxisName(const v1::StudyAxis& axis) {
-  return axis.name().empty() ? axis.paths(0) : axis.name();
-}
-
-// The names of the grid axes whose value varies among the results.
-std::vector<std::string> VaryingAxes(const v1::StudySpec& spec,
-                                     const std::vector<v1::SweepResponse>& results) {
-  std::vector<std::string> varying;
-  for (const v1::StudyAxis& axis : spec.axes()) {
-    std::set<std::string> values;
-    for (const v1::SweepResponse& r : results) values.insert(CoordinateText(r, AxisName(axis)));
-    if (values.size() > 1) varying.push_back(AxisName(axis));
-  }
-  return varying;
-}
-
-// A run's grid point: its values of the varying axes ("polarity=negative, k=2"; "" for none).
-std::string GridPoint(const v1::SweepResponse& r, const std::vector<std::string>& varying) {
-  std::vector<std::string> parts;
-  for (const std::string& name : varying) {
-    parts.push_back(absl::StrCat(name, "=", CoordinateText(r, name)));
-  }
-  return absl::StrJoin(parts, ", ");
-}
-
-// The grid points of the results, in the order they first show them.
-std::vector<std::string> GridPoints(const std::vector<v1::SweepResponse>& results,
-                                    const std::vector<std::string>& varying) {
-  std::vector<std::string> points;
-  for (const v1::SweepResponse& r : results) {
-    const std::string point = GridPoint(r, varying);
-    if (std::find(points.begin(), points.end(), point) == points.end()) points.push_back(point);
-  }
-  return points;
-}
-
-bool IsMonteCarlo(const v1::StudySpec& spec) {
-  return spec.has_monte_carlo() && spec.monte_carlo().samples() > 1;
-}
-
-// The study's numeric grid axes that take more than one value in `results`: its dimensions. An
-// axis with one value is a constant of the study (a figure against it would stack every run at
-// one x), and one with a value that is not a number has no axis to draw on.
-std::vector<const v1::StudyAxis*> Dimensions(const v1::StudySpec& spec,
-                                             const std::vector<v1::SweepResponse>& results) {
-  std::vector<const v1::StudyAxis*> out;
-  for (const v1::StudyAxis& axis : spec.axes()) {
-    std::set<double> values;
-    bool numeric = !results.empty();
-    for (const v1::SweepResponse& r : results) {
-      const auto x = Coordinate(r, AxisName(axis));
-      numeric = numeric && x.has_value();
-      if (x) values.insert(*x);
-    }
-    if (numeric && values.size() > 1) out.push_back(&axis);
-  }
-  return out;
-}
-
-std::vector<std::string> Labels(const v1::StudySpec& spec) {
-  std::vector<std::string> labels;
-  for (const v1::StudyVariant& v : StudyVariants(spec)) labels.push_back(v.label());
-  return labels;
-}
-
-// A name usable in a file name.
-std::string Stem(const std::string& name) {
-  std::string out;
-  for (char c : name) out += std::isalnum(static_cast<unsigned char>(c)) || c == '_' ? c : '_';
-  return out;
-}
-
-std::string Quoted(const std::string& text) {
-  std::string out = "'";
-  for (char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
-// The metric with its unit as the runs' headers define it (RunHeader.metrics).
-std::string AxisLabel(const std::vector<v1::SweepResponse>& results, const std::string& metric) {
-  for (const v1::SweepResponse& r : results) {
-    for (const v1::MetricInfo& info : r.header().metrics()) {
-      if (info.name() != metric) continue;
-      return info.unit().empty() ? metric : absl::StrCat(metric, " [", info.unit(), "]");
-    }
-  }
-  return metric;
 }
 
 }  // namespace
@@ -300,14 +179,14 @@ absl::Status WriteStudyCsv(const std::string& path, const v1::StudySpec& spec,
     row.push_back(absl::StrCat(s.steps()));
     row.push_back(Num(s.wall_time_s()));
     for (const std::string& m : metrics) {
-      const auto v = Metric(r, m);
+      const auto v = RunMetric(r, m);
       row.push_back(v ? Num(*v) : "");
     }
     row.push_back(s.detail());
     for (std::size_t i = 0; i < row.size(); ++i) absl::StrAppend(&text, i ? "," : "", CsvField(row[i]));
     text += '\n';
   }
-  return WriteText(path, text);
+  return WriteTextFile(path, text);
 }
 
 // A variant's counts and metric statistics over its results (those `in` selects; all when
@@ -329,7 +208,7 @@ pb::Struct RunStats(const std::vector<std::string>& metrics, const std::string& 
     if (r.summary().reason() != v1::END_REASON_COMPLETED) continue;
     ++completed;
     for (const std::string& m : metrics) {
-      if (const auto v = Metric(r, m)) values[m].push_back(*v);
+      if (const auto v = RunMetric(r, m)) values[m].push_back(*v);
     }
   }
   if (in) total = finished;
@@ -376,7 +255,7 @@ absl::Status WriteStudySummary(const std::string& path, const v1::StudySpec& spe
   // that a rate or a mean is not only a mixture of conditions the grid tells apart.
   const std::vector<std::string> varying =
       IsMonteCarlo(spec) ? VaryingAxes(spec, results) : std::vector<std::string>{};
-  for (const std::string& label : Labels(spec)) {
+  for (const std::string& label : VariantLabels(spec)) {
     pb::Struct v = RunStats(metrics, label, runs, results, nullptr);
     if (!varying.empty()) {
       pb::Struct* by_point = (*v.mutable_fields())["by_grid_point"].mutable_struct_value();
@@ -392,218 +271,7 @@ absl::Status WriteStudySummary(const std::string& path, const v1::StudySpec& spe
   }
   auto json = MessageToJson(root, /*pretty=*/true);
   if (!json.ok()) return json.status();
-  return WriteText(path, *json + (json->empty() || json->back() != '\n' ? "\n" : ""));
-}
-
-absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
-    const std::string& dir, const v1::StudySpec& spec,
-    const std::vector<v1::SweepResponse>& results, const std::vector<std::string>& wanted,
-    const std::vector<std::string>& formats) {
-  const std::string gnuplot = FindGnuplot();
-  if (gnuplot.empty()) return absl::NotFoundError("gnuplot not found");
-  const std::filesystem::path plots = std::filesystem::path(dir) / "plots";
-  std::error_code ec;
-  std::filesystem::create_directories(plots, ec);
-  if (ec) return absl::PermissionDeniedError(absl::StrCat(plots.string(), ": ", ec.message()));
-  std::vector<std::string> metrics = wanted.empty() ? StudyMetricNames(results) : wanted;
-  const std::vector<std::string> labels = Labels(spec);
-  // The figures once, their outputs named with kExtension, repeated per format at the end.
-  constexpr absl::string_view kExtension = "@FORMAT@";
-  std::string g;
-  std::vector<std::string> stems;
-  const auto figure = [&](const std::string& stem) {
-    stems.push_back(stem);
-    absl::StrAppend(&g, "\nset output ", Quoted(absl::StrCat(stem, ".", kExtension)), "\n");
-  };
-  const auto completed = [](const v1::SweepResponse& r) {
-    return r.summary().reason() == v1::END_REASON_COMPLETED;
-  };
-
-  // A metric against each dimension, per variant; failed runs as × at the lowest value. Lines
-  // join the points only when the axis is the study's one dimension.
-  const std::vector<const v1::StudyAxis*> dimensions = Dimensions(spec, results);
-  const bool sampled = IsMonteCarlo(spec);
-  const bool one_line = dimensions.size() == 1 && !sampled;
-  for (const v1::StudyAxis* dimension : dimensions) {
-    const v1::StudyAxis& axis = *dimension;
-    const std::string name = AxisName(axis);
-    for (const std::string& m : metrics) {
-      const std::string stem = absl::StrCat(Stem(m), "_vs_", Stem(name));
-      std::string data;
-      double lowest = INFINITY;
-      for (const v1::SweepResponse& r : results) {
-        if (const auto v = Metric(r, m); v && completed(r)) lowest = std::min(lowest, *v);
-      }
-      if (!std::isfinite(lowest)) continue;
-      std::vector<std::string> plot;
-      int block = 0, color = 0;
-      for (const std::string& label : labels) {
-        ++color;
-        std::string ok, failed;
-        for (const v1::SweepResponse& r : results) {
-          if (r.variant() != label) continue;
-          const double x = *Coordinate(r, name);
-          const auto v = Metric(r, m);
-          if (completed(r) && v) {
-            absl::StrAppend(&ok, FormatNumber(x), " ", FormatNumber(*v), "\n");
-          } else {
-            absl::StrAppend(&failed, FormatNumber(x), " ", FormatNumber(lowest), "\n");
-          }
-        }
-        absl::StrAppend(&data, ok.empty() ? "nan nan\n" : ok, "\n\n");
-        plot.push_back(absl::StrFormat(
-            "'plots/%s.dat' index %d with %s pt 7 ps 0.8 lc %d title %s", stem, block,
-            one_line ? "linespoints" : "points", color, Quoted(label)));
-        ++block;
-        if (!failed.empty()) {
-          absl::StrAppend(&data, failed, "\n\n");
-          plot.push_back(absl::StrFormat(
-              "'plots/%s.dat' index %d with points pt 2 ps 1.6 lw 2 lc %d title %s", stem, block,
-              color, Quoted(label + " failed")));
-          ++block;
-        }
-      }
-      if (auto s = WriteText((plots / (stem + ".dat")).string(), data); !s.ok()) return s;
-      figure(stem);
-      absl::StrAppend(&g, axis.has_logspace() ? "set logscale x\n" : "unset logscale x\n",
-                      "set xlabel ", Quoted(name), "\nset ylabel ", Quoted(AxisLabel(results, m)),
-                      "\nset title ", Quoted(absl::StrCat(spec.name(), ": ", m, " against ", name)),
-                      "\nplot ", absl::StrJoin(plot, ", \\\n     "), "\n");
-    }
-  }
-  g += "unset logscale x\n";
-
-  // A map per variant and metric for a 2-D product grid without sampling: each run a square at
-  // its (x, y) coloured by its value, each failed run a ×, so that every value is seen (pm3d's
-  // cells would colour (n−1)·(m−1) cells by one corner each and hide the rest).
-  if (dimensions.size() == 2 && spec.combine() != v1::STUDY_COMBINE_ZIP && !sampled) {
-    const v1::StudyAxis& x_axis = *dimensions[0];
-    const v1::StudyAxis& y_axis = *dimensions[1];
-    const std::string xn = AxisName(x_axis), yn = AxisName(y_axis);
-    for (const std::string& label : labels) {
-      for (const std::string& m : metrics) {
-        std::string ok, failed;
-        for (const v1::SweepResponse& r : results) {
-          if (r.variant() != label) continue;
-          const double x = *Coordinate(r, xn), y = *Coordinate(r, yn);
-          if (const auto v = Metric(r, m); v && completed(r)) {
-            absl::StrAppend(&ok, FormatNumber(x), " ", FormatNumber(y), " ", FormatNumber(*v),
-                            "\n");
-          } else {
-            absl::StrAppend(&failed, FormatNumber(x), " ", FormatNumber(y), "\n");
-          }
-        }
-        if (ok.empty()) continue;
-        const std::string stem = absl::StrCat("heatmap_", Stem(m), "_", Stem(label));
-        if (auto s = WriteText((plots / (stem + ".dat")).string(),
-                               absl::StrCat(ok, "\n\n", failed.empty() ? "nan nan\n" : failed));
-            !s.ok()) {
-          return s;
-        }
-        figure(stem);
-        absl::StrAppend(
-            &g, x_axis.has_logspace() ? "set logscale x\n" : "unset logscale x\n",
-            y_axis.has_logspace() ? "set logscale y\n" : "unset logscale y\n", "set xlabel ",
-            Quoted(xn), "\nset ylabel ", Quoted(yn), "\nset cblabel ",
-            Quoted(AxisLabel(results, m)), "\nset title ",
-            Quoted(absl::StrCat(spec.name(), ", ", label, ": ", m, " (×: the run failed)")),
-            "\nset offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n"
-            "plot 'plots/", stem, ".dat' index 0 using 1:2:3 with points pt 5 ps 3 lc palette "
-            "notitle, \\\n     'plots/", stem,
-            ".dat' index 1 using 1:2 with points pt 2 ps 2 lw 2 lc rgb 'black' notitle\n"
-            "set offsets 0, 0, 0, 0\nunset logscale x\nunset logscale y\n");
-      }
-    }
-  }
-
-  // ECDFs of each metric for Monte Carlo studies: one curve per variant and grid point (the
-  // values of the grid axes that vary, "polarity=negative"), so that a distribution is never a
-  // mixture of conditions the study tells apart.
-  if (sampled) {
-    const std::vector<std::string> varying = VaryingAxes(spec, results);
-    const std::vector<std::string> grid_points = GridPoints(results, varying);
-    for (const std::string& m : metrics) {
-      const std::string stem = absl::StrCat("ecdf_", Stem(m));
-      std::string data;
-      std::vector<std::string> plot;
-      int block = 0, color = 0;  // the data file's blocks; the curves (with failed-only ones)
-      for (const std::string& label : labels) {
-        for (const std::string& point : grid_points) {
-          const std::string curve = point.empty() ? label : absl::StrCat(label, ", ", point);
-          std::vector<double> values;
-          int failed = 0, finished = 0;
-          for (const v1::SweepResponse& r : results) {
-            if (r.variant() != label || GridPoint(r, varying) != point) continue;
-            ++finished;
-            const auto v = Metric(r, m);
-            if (completed(r) && v) {
-              values.push_back(*v);
-            } else {
-              ++failed;
-            }
-          }
-          if (finished == 0) continue;
-          ++color;
-          if (values.empty()) {  // every run failed: no curve, but the legend says so
-            plot.push_back(absl::StrFormat("NaN with steps lw 1.5 lc %d title %s", color,
-                                           Quoted(absl::StrFormat("%s (all %d failed)", curve,
-                                                                  finished))));
-            continue;
-          }
-          std::sort(values.begin(), values.end());
-          // The share of all finished runs at or below each value: failures keep it below 1.
-          for (std::size_t i = 0; i < values.size(); ++i) {
-            absl::StrAppend(&data, FormatNumber(values[i]), " ",
-                            FormatNumber(static_cast<double>(i + 1) / finished), "\n");
-          }
-          data += "\n\n";
-          plot.push_back(absl::StrFormat(
-              "'plots/%s.dat' index %d with steps lw 1.5 lc %d title %s", stem, block, color,
-              Quoted(failed ? absl::StrFormat("%s (%d of %d failed)", curve, failed, finished)
-                            : curve)));
-          ++block;
-        }
-      }
-      if (plot.empty()) continue;
-      if (auto s = WriteText((plots / (stem + ".dat")).string(), data); !s.ok()) return s;
-      figure(stem);
-      // The legend under the plot: a curve per variant and grid point makes long names.
-      absl::StrAppend(&g, "set key below left Left reverse\nset xlabel ",
-                      Quoted(AxisLabel(results, m)),
-                      "\nset ylabel 'fraction of runs'\nset yrange [0:1.05]\nset title ",
-                      Quoted(absl::StrCat(spec.name(), ": ECDF of ", m)), "\nplot ",
-                      absl::StrJoin(plot, ", \\\n     "),
-                      "\nset yrange [*:*]\nset key outside right\n");
-    }
-  }
-  std::vector<std::string> files;
-  if (stems.empty()) return files;
-  std::string script_text =
-      "# armbench study figures; rerun with: gnuplot plot.gp (in this directory)\n";
-  for (const std::string& format : formats) {
-    // Each format's pass starts from the same settings, whatever the last figure left.
-    absl::StrAppend(&script_text, "\nreset\n",
-                    "set encoding utf8\nset grid\nset tics nomirror\nset border 3\n"
-                    "set key outside right\n",
-                    format == "svg"
-                        ? "set terminal svg size 900,560 noenhanced font 'sans,11' "
-                          "background '#ffffff'\n"
-                        : "set terminal pngcairo size 900,560 noenhanced font 'sans,10'\n",
-                    absl::StrReplaceAll(g, {{kExtension, format}}));
-    for (const std::string& stem : stems) {
-      files.push_back((std::filesystem::path(dir) / absl::StrCat(stem, ".", format)).string());
-    }
-  }
-  const std::string script = (std::filesystem::path(dir) / "plot.gp").string();
-  if (auto s = WriteText(script, script_text); !s.ok()) return s;
-  // gnuplot runs in the output directory, so the script's relative paths hold.
-  if (auto s = RunGnuplot(plots.string(), "run.gp",
-                          absl::StrCat("cd ", Quoted(std::filesystem::absolute(dir).string()),
-                                       "\nload 'plot.gp'\n"));
-      !s.ok()) {
-    return s;
-  }
-  return files;
+  return WriteTextFile(path, *json + (json->empty() || json->back() != '\n' ? "\n" : ""));
 }
 
 }  // namespace armbench::client

@@ -7,9 +7,9 @@
 //                   reason, end time, fault time, steps, wall time, every metric, detail)
 //   summary.json    per variant: runs, completed, diverged, failure_rate and, per metric over
 //                   its completed runs, n, mean, std, min, p5, median, p95, max
-//   plot.gp, figures (PNG, gnuplot): each metric against each numeric grid axis per variant
-//                   (failed runs marked ×), a heatmap per variant for a 2-D numeric product grid,
-//                   and ECDFs per metric for Monte Carlo studies
+//   plot.gp, figures (PNG, gnuplot; client/figures/study_figures.h): each metric against each
+//                   numeric grid axis per variant (failed runs marked ×), a heatmap per variant
+//                   for a 2-D numeric product grid, and ECDFs per metric for Monte Carlo studies
 
 #include <map>
 #include <memory>
@@ -67,13 +67,5 @@ absl::Status WriteStudyCsv(const std::string& path, const v1::StudySpec& spec,
 absl::Status WriteStudySummary(const std::string& path, const v1::StudySpec& spec,
                                const std::vector<v1::SweepRun>& runs,
                                const std::vector<v1::SweepResponse>& results);
-
-/// The gnuplot script (DIR/plot.gp, its paths relative to DIR) and its data files under
-/// DIR/plots/; runs gnuplot. Each figure in each of `formats` ("png", "svg"). Returns the
-/// figures written; NotFound when there is no gnuplot. `metrics` empty: every metric.
-absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
-    const std::string& dir, const v1::StudySpec& spec,
-    const std::vector<v1::SweepResponse>& results, const std::vector<std::string>& metrics,
-    const std::vector<std::string>& formats = {"png"});
 
 }  // namespace armbench::client

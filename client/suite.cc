@@ -571,7 +571,7 @@ std::string JUnitXml(const std::string& suite_name, const std::vector<CaseResult
   double time = 0;
   for (const CaseResult& c : cases) {
     time += c.time_s;
-    if (!c.error.empty()) {
+    if (!c.error.ok()) {
       ++tests;
       ++errors;
       continue;
@@ -587,20 +587,20 @@ std::string JUnitXml(const std::string& suite_name, const std::vector<CaseResult
                         "time=\"%.3f\">\n",
                         XmlEscape(suite_name), tests, failures, errors, time);
   for (const CaseResult& c : cases) {
-    const int n = c.error.empty() ? static_cast<int>(c.checks.size()) : 1;
+    const int n = c.error.ok() ? static_cast<int>(c.checks.size()) : 1;
     int f = 0;
     for (const CheckResult& r : c.checks) f += r.passed ? 0 : 1;
     absl::StrAppendFormat(&x,
                           "  <testsuite name=\"%s\" tests=\"%d\" failures=\"%d\" errors=\"%d\" "
                           "time=\"%.3f\">\n",
-                          XmlEscape(c.name), n, c.error.empty() ? f : 0, c.error.empty() ? 0 : 1,
+                          XmlEscape(c.name), n, c.error.ok() ? f : 0, c.error.ok() ? 0 : 1,
                           c.time_s);
     const std::string classname = XmlEscape(absl::StrCat(suite_name, ".", c.name));
-    if (!c.error.empty()) {
+    if (!c.error.ok()) {
       absl::StrAppendFormat(&x,
                             "    <testcase classname=\"%s\" name=\"run\" time=\"%.3f\">\n"
                             "      <error message=\"%s\"/>\n    </testcase>\n",
-                            classname, c.time_s, XmlEscape(c.error));
+                            classname, c.time_s, XmlEscape(std::string(c.error.message())));
     }
     for (const CheckResult& r : c.checks) {
       absl::StrAppendFormat(&x, "    <testcase classname=\"%s\" name=\"%s\" time=\"0\">\n",

@@ -109,7 +109,7 @@ absl::StatusOr<double> ParseTolerance(const std::string& text);
 /// The outcome of a case: its checks, or the error that kept it from running.
 struct CaseResult {
   std::string name;
-  std::string error;  ///< non-empty: the case did not run
+  absl::Status error;  ///< not OK: the case did not run, for this reason
   double time_s{0};
   std::vector<CheckResult> checks;
 };

@@ -245,6 +245,13 @@ absl::Status WriteStreamFailureSummary(const std::string& path, StreamEnd stream
   return WriteJson(path, root);
 }
 
+std::string DescribeRun(const RunRecord& run) {
+  const v1::RunSummary& s = run.summary;
+  return absl::StrFormat("%s: %s at t = %g s, %d steps, %d samples, %.2f s wall%s", run.label,
+                         EndReasonName(s.reason()), s.end_time(), s.steps(), s.samples(),
+                         s.wall_time_s(), s.detail().empty() ? "" : absl::StrCat(" (", s.detail(), ")"));
+}
+
 std::string FormatMetricsTable(const std::vector<RunRecord>& runs) {
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> head = {"metric"};

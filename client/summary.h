@@ -57,6 +57,10 @@ absl::Status WriteCompareSummary(const std::string& path, const std::string& pre
 absl::Status WriteStreamFailureSummary(const std::string& path, StreamEnd stream,
                                        const std::string& stream_error);
 
+/// A run in one line: "proposed: completed at t = 20 s, 200000 steps, 2000 samples, 1.23 s wall"
+/// (and the summary's detail in parentheses).
+std::string DescribeRun(const RunRecord& run);
+
 /// The comparison table: a row per metric, a column per run, the best of each row marked '*'.
 std::string FormatMetricsTable(const std::vector<RunRecord>& runs);
 

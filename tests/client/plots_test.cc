@@ -1,4 +1,4 @@
-#include "client/plots.h"
+#include "client/figures/plots.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

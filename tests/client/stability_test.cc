@@ -1,5 +1,6 @@
 // The stability command's pieces: the request it sends, its table, its gnuplot script.
 #include "client/stability.h"
+#include "client/figures/stability_figures.h"
 
 #include <gtest/gtest.h>
 

@@ -12,7 +12,8 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "client/plots.h"
+#include "client/figures/plots.h"
+#include "client/figures/study_figures.h"
 #include "server/scenario_file.h"
 
 namespace armbench::client {

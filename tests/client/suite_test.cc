@@ -94,7 +94,8 @@ RunRecord MakeStreamedRun(const std::string& label, v1::EndReason reason,
 
 TEST(Baseline, AMetricPastItsToleranceFailsAndNamesIt) {
   const std::map<std::string, RunRecord> baseline = {
-      {"p", MakeRun("p", v1::END_REASON_COMPLETED, {{"rms_e", 1.0}, {"iae", 2.0}, {"max_zeta", 5}})}};
+      {"p",
+       MakeRun("p", v1::END_REASON_COMPLETED, {{"rms_e", 1.0}, {"iae", 2.0}, {"max_zeta", 5}})}};
   const auto within = CompareWithBaseline(
       {MakeStreamedRun("p", v1::END_REASON_COMPLETED,
                        {{"rms_e", 1.04}, {"iae", 1.0}, {"max_zeta", 50}})},
@@ -181,8 +182,11 @@ TEST(Suite, AMetricNameWithATypoIsRefusedWhenTheSuiteLoads) {
 }
 
 TEST(JUnit, CountsFailuresAndErrorsAndEscapesText) {
-  CaseResult ok{"c1", "", 1.5, {{"a.x < 1", true, "a.x = 0.5"}, {"a.y > 2 & up", false, "<3>"}}};
-  CaseResult broken{"c2", "invalid request: \"k\"", 0.1, {}};
+  CaseResult ok{"c1",
+                absl::OkStatus(),
+                1.5,
+                {{"a.x < 1", true, "a.x = 0.5"}, {"a.y > 2 & up", false, "<3>"}}};
+  CaseResult broken{"c2", absl::InvalidArgumentError("invalid request: \"k\""), 0.1, {}};
   const std::string xml = JUnitXml("s", {ok, broken});
   EXPECT_NE(xml.find("<testsuites name=\"s\" tests=\"3\" failures=\"1\" errors=\"1\""),
             std::string::npos)

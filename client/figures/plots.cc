@@ -1,4 +1,4 @@
-#include "client/plots.h"
+#include "client/figures/plots.h"
 
 #include <fcntl.h>
 #include <spawn.h>

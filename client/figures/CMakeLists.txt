@@ -1,0 +1,13 @@
+# The CLI's figures, drawn by gnuplot: a run's or a comparison's (plots, their caption from the
+# runs' differences to their preset), a study's and the step-size study's.
+add_library(armbench_figures STATIC
+  figure_title.cc
+  plots.cc
+  run_figures.cc
+  stability_figures.cc
+  study_figures.cc
+)
+add_library(armbench::figures ALIAS armbench_figures)
+target_link_libraries(armbench_figures
+  PUBLIC armbench::client_core armbench::proto absl::status absl::statusor
+  PRIVATE absl::strings absl::str_format armbench::warnings)

@@ -1,0 +1,47 @@
+#include "client/request_flags.h"
+
+#include <utility>
+
+#include "client/command.h"
+#include "client/figures/plots.h"
+
+namespace armbench::client {
+
+void RequestFlags::Add(CLI::App* command) {
+  command->add_option("--preset", spec_.preset,
+                      "preset to run (armbench list presets); give this or --scenario");
+  command->add_option("--scenario", spec_.scenario_file,
+                      "scenario file: the request in YAML, naming its own preset or none (see "
+                      "armbench show-preset); give this or --preset")
+      ->check(CLI::ExistingFile);
+  command->add_option("--set", spec_.sets,
+                      "override any request field, PATH=VALUE (e.g. controller.proposed.k=50, "
+                      "options.duration=5); repeatable")
+      ->allow_extra_args(false);
+  command->add_option("--out", output_.out_dir,
+                      "output directory; what its manifest.json lists (a previous run) is removed")
+      ->required();
+  command->add_option("--sample-rate", output_.sample_rate_hz,
+                      "record samples at about this rate [Hz] (sets options.decimation from dt; "
+                      "an error when the file or --set also sets it; default: the preset's "
+                      "decimation)")
+      ->check(PositiveNumber());
+  command->add_flag("--no-plots", no_plots_, "do not draw figures");
+  command->add_flag("--no-progress", no_progress_, "no progress bar");
+}
+
+void RequestFlags::AddFormats(CLI::App* command) {
+  command->add_option("--formats", formats_, "figure formats, comma separated: png, svg")
+      ->capture_default_str();
+}
+
+absl::Status RequestFlags::CheckUsage() {
+  output_.plots = !no_plots_;
+  output_.progress = !no_progress_;
+  auto formats = ParseFigureFormats(formats_, "--formats");
+  if (!formats.ok()) return formats.status();
+  output_.formats = *std::move(formats);
+  return absl::OkStatus();
+}
+
+}  // namespace armbench::client
