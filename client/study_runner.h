@@ -32,12 +32,17 @@ struct SweepOptions {
   /// finished has been delivered. May be null.
   const std::atomic<bool>* interrupted{nullptr};
   SweepStats* stats{nullptr};  ///< may be null
+
+  /// OK, or INVALID_ARGUMENT naming the first count below 1 ("runs_per_call: must be >= 1,
+  /// got 0").
+  absl::Status Validate() const;
 };
 
 /// Called once per finished run (never concurrently). An error stops the sweep.
 using SweepResultFn = std::function<absl::Status(const v1::SweepResponse&)>;
 
-/// OK when every run was answered; CANCELLED when interrupted; else the first error that is not
+/// OK when every run was answered; CANCELLED when interrupted; INVALID_ARGUMENT for `options`
+/// out of their bounds (SweepOptions::Validate); else the first error that is not
 /// worth a retry (INVALID_ARGUMENT of a bad point, a limit) or the last one after max_attempts.
 /// A run whose summary says CANCELLED (its server shut down) counts as unanswered.
 absl::Status RunSweep(v1::ArmBench::StubInterface& stub, const std::vector<v1::SweepRun>& runs,

@@ -136,18 +136,27 @@ absl::StatusOr<std::vector<std::string>> AxisValues(const v1::StudyAxis& axis) {
   return out;
 }
 
-absl::Status CheckStudySpec(const v1::StudySpec& spec) {
-  std::set<std::string> names;
-  const auto unique_name = [&](const std::string& name, const std::string& where) {
+namespace {
+
+// The coordinates' names seen so far: each unique and none a column of results.csv.
+class CoordinateNameSet {
+ public:
+  absl::Status Add(const std::string& name, const std::string& where) {
     if (std::find(kResultColumns.begin(), kResultColumns.end(), name) != kResultColumns.end()) {
       return Bad(where + ".name", absl::StrCat("'", name, "' is a column of results.csv "
                                                "already; give the coordinate another name"));
     }
-    if (!names.insert(name).second) {
+    if (!names_.insert(name).second) {
       return Bad(where + ".name", absl::StrCat("coordinate '", name, "' given twice"));
     }
     return absl::OkStatus();
-  };
+  }
+
+ private:
+  std::set<std::string> names_;
+};
+
+absl::Status CheckAxes(const v1::StudySpec& spec, CoordinateNameSet& names) {
   std::size_t zip_length = 0;
   for (int i = 0; i < spec.axes_size(); ++i) {
     const v1::StudyAxis& a = spec.axes(i);
@@ -164,7 +173,7 @@ absl::Status CheckStudySpec(const v1::StudySpec& spec) {
     if (a.has_logspace()) {
       if (auto s = CheckRange(a.logspace(), where + ".logspace", true); !s.ok()) return s;
     }
-    if (auto s = unique_name(CoordinateName(a.name(), a.paths()), where); !s.ok()) return s;
+    if (auto s = names.Add(CoordinateName(a.name(), a.paths()), where); !s.ok()) return s;
     auto values = AxisValues(a);
     if (!values.ok()) return values.status();
     if (spec.combine() == v1::STUDY_COMBINE_ZIP) {
@@ -175,34 +184,46 @@ absl::Status CheckStudySpec(const v1::StudySpec& spec) {
       zip_length = values->size();
     }
   }
-  if (spec.has_monte_carlo()) {
-    const v1::StudyMonteCarlo& mc = spec.monte_carlo();
-    if (mc.samples() < 1) {
-      return Bad("monte_carlo.samples", absl::StrCat("must be >= 1, got ", mc.samples()));
-    }
-    for (int i = 0; i < mc.distributions_size(); ++i) {
-      const v1::StudyDistribution& d = mc.distributions(i);
-      const std::string where = absl::StrCat("monte_carlo.distributions.", i);
-      if (auto s = CheckPaths(d.paths(), where); !s.ok()) return s;
-      const int given = d.has_uniform() + d.has_normal() + d.has_log_uniform() +
-                        (d.choice_size() > 0);
-      if (given != 1) {
-        return Bad(where, absl::StrCat("give exactly one of uniform, normal, log_uniform, choice "
-                                       "(got ", given, ")"));
-      }
-      if (d.has_uniform()) {
-        if (auto s = CheckBounds(d.uniform(), where + ".uniform", false); !s.ok()) return s;
-      }
-      if (d.has_log_uniform()) {
-        if (auto s = CheckBounds(d.log_uniform(), where + ".log_uniform", true); !s.ok()) return s;
-      }
-      if (d.has_normal() && !(std::isfinite(d.normal().mean()) && d.normal().std() >= 0 &&
-                              std::isfinite(d.normal().std()))) {
-        return Bad(where + ".normal", "mean must be finite and std finite and >= 0");
-      }
-      if (auto s = unique_name(CoordinateName(d.name(), d.paths()), where); !s.ok()) return s;
-    }
+  return absl::OkStatus();
+}
+
+absl::Status CheckDistribution(const v1::StudyDistribution& d, const std::string& where,
+                               CoordinateNameSet& names) {
+  if (auto s = CheckPaths(d.paths(), where); !s.ok()) return s;
+  const int given = d.has_uniform() + d.has_normal() + d.has_log_uniform() +
+                    (d.choice_size() > 0);
+  if (given != 1) {
+    return Bad(where, absl::StrCat("give exactly one of uniform, normal, log_uniform, choice "
+                                   "(got ", given, ")"));
   }
+  if (d.has_uniform()) {
+    if (auto s = CheckBounds(d.uniform(), where + ".uniform", false); !s.ok()) return s;
+  }
+  if (d.has_log_uniform()) {
+    if (auto s = CheckBounds(d.log_uniform(), where + ".log_uniform", true); !s.ok()) return s;
+  }
+  if (d.has_normal() && !(std::isfinite(d.normal().mean()) && d.normal().std() >= 0 &&
+                          std::isfinite(d.normal().std()))) {
+    return Bad(where + ".normal", "mean must be finite and std finite and >= 0");
+  }
+  return names.Add(CoordinateName(d.name(), d.paths()), where);
+}
+
+absl::Status CheckMonteCarlo(const v1::StudySpec& spec, CoordinateNameSet& names) {
+  if (!spec.has_monte_carlo()) return absl::OkStatus();
+  const v1::StudyMonteCarlo& mc = spec.monte_carlo();
+  if (mc.samples() < 1) {
+    return Bad("monte_carlo.samples", absl::StrCat("must be >= 1, got ", mc.samples()));
+  }
+  for (int i = 0; i < mc.distributions_size(); ++i) {
+    const std::string where = absl::StrCat("monte_carlo.distributions.", i);
+    if (auto s = CheckDistribution(mc.distributions(i), where, names); !s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
+// The variants' labels: unique and none empty. Their number.
+absl::StatusOr<std::size_t> CheckVariants(const v1::StudySpec& spec) {
   std::set<std::string> labels;
   for (const v1::StudyVariant& v : StudyVariants(spec)) {
     if (!labels.insert(v.label()).second) {
@@ -214,7 +235,11 @@ absl::Status CheckStudySpec(const v1::StudySpec& spec) {
       return Bad(absl::StrCat("variants.", i, ".label"), "must not be empty");
     }
   }
-  // The size, before anything is expanded.
+  return labels.size();
+}
+
+// The study's size, before anything is expanded.
+absl::Status CheckSize(const v1::StudySpec& spec, std::size_t variants) {
   double grid = 1;
   for (const v1::StudyAxis& a : spec.axes()) {
     const double n = a.values_size() > 0 ? a.values_size()
@@ -223,12 +248,23 @@ absl::Status CheckStudySpec(const v1::StudySpec& spec) {
     grid = spec.combine() == v1::STUDY_COMBINE_ZIP ? n : grid * n;
   }
   const double runs = grid * (spec.has_monte_carlo() ? spec.monte_carlo().samples() : 1) *
-                      static_cast<double>(labels.size());
+                      static_cast<double>(variants);
   if (runs > static_cast<double>(kMaxStudyRuns)) {
     return absl::ResourceExhaustedError(absl::StrCat(
         "the study has ", runs, " runs (points × variants); at most ", kMaxStudyRuns));
   }
   return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status CheckStudySpec(const v1::StudySpec& spec) {
+  CoordinateNameSet names;
+  if (absl::Status s = CheckAxes(spec, names); !s.ok()) return s;
+  if (absl::Status s = CheckMonteCarlo(spec, names); !s.ok()) return s;
+  auto variants = CheckVariants(spec);
+  if (!variants.ok()) return variants.status();
+  return CheckSize(spec, *variants);
 }
 
 absl::StatusOr<v1::StudySpec> LoadStudySpec(const std::string& path,

@@ -235,66 +235,54 @@ absl::StatusOr<std::vector<std::string>> StringList(const std::string& file, con
   return out;
 }
 
-absl::StatusOr<SuiteCase> LoadCase(const std::string& file, const YAML::Node& node,
-                                   std::size_t index) {
-  const std::string what = absl::StrCat("cases.", index);
-  if (!node.IsMap()) return Bad(file, node, absl::StrCat(what, ": expected a mapping"));
-  SuiteCase c;
-  for (const auto& entry : node) {
-    const std::string key = entry.first.as<std::string>();
-    const YAML::Node& value = entry.second;
-    if (key == "name") {
-      c.name = value.as<std::string>();
-    } else if (key == "preset") {
-      c.preset = value.as<std::string>();
-    } else if (key == "controllers") {
-      auto list = StringList(file, value, what + ".controllers");
-      if (!list.ok()) return list.status();
-      c.controllers = *list;
-    } else if (key == "study") {
-      c.study = value.as<std::string>();
-    } else if (key == "scenario") {
-      c.scenario = YAML::Clone(value);
-    } else if (key == "set") {
-      if (value.IsMap()) {
-        for (const auto& kv : value) {
-          c.sets.push_back(absl::StrCat(kv.first.as<std::string>(), "=",
-                                        kv.second.IsScalar() ? kv.second.Scalar()
-                                                             : YAML::Dump(kv.second)));
-        }
-      } else {
-        auto list = StringList(file, value, what + ".set");
-        if (!list.ok()) return list.status();
-        c.sets = *list;
-      }
-    } else if (key == "expect") {
-      auto list = StringList(file, value, what + ".expect");
-      if (!list.ok()) return list.status();
-      for (const std::string& text : *list) {
-        auto e = ParseExpectation(text);
-        if (!e.ok()) return Bad(file, value, absl::StrCat(what, ".expect: ", e.status().message()));
-        c.expect.push_back(*e);
+// One `key: value` of a case into `c`; `what` names the case ("cases.2").
+absl::Status ReadCaseEntry(const std::string& file, const std::string& what,
+                           const YAML::Node& key_node, const YAML::Node& value, SuiteCase& c) {
+  const std::string key = key_node.as<std::string>();
+  if (key == "name") {
+    c.name = value.as<std::string>();
+  } else if (key == "preset") {
+    c.preset = value.as<std::string>();
+  } else if (key == "controllers") {
+    auto list = StringList(file, value, what + ".controllers");
+    if (!list.ok()) return list.status();
+    c.controllers = *list;
+  } else if (key == "study") {
+    c.study = value.as<std::string>();
+  } else if (key == "scenario") {
+    c.scenario = YAML::Clone(value);
+  } else if (key == "set") {
+    if (value.IsMap()) {
+      for (const auto& kv : value) {
+        c.sets.push_back(absl::StrCat(kv.first.as<std::string>(), "=",
+                                      kv.second.IsScalar() ? kv.second.Scalar()
+                                                           : YAML::Dump(kv.second)));
       }
     } else {
-      return Bad(file, entry.first,
-                 absl::StrCat(what, ": unknown key '", key,
-                              "' (known: name, preset, controllers, study, scenario, set, expect)"));
+      auto list = StringList(file, value, what + ".set");
+      if (!list.ok()) return list.status();
+      c.sets = *list;
     }
+  } else if (key == "expect") {
+    auto list = StringList(file, value, what + ".expect");
+    if (!list.ok()) return list.status();
+    for (const std::string& text : *list) {
+      auto e = ParseExpectation(text);
+      if (!e.ok()) return Bad(file, value, absl::StrCat(what, ".expect: ", e.status().message()));
+      c.expect.push_back(*e);
+    }
+  } else {
+    return Bad(file, key_node,
+               absl::StrCat(what, ": unknown key '", key,
+                            "' (known: name, preset, controllers, study, scenario, set, expect)"));
   }
-  if (c.name.empty()) c.name = !c.preset.empty() ? c.preset : !c.study.empty() ? c.study : what;
-  const std::string where = absl::StrCat(what, " (", c.name, ")");
-  if (c.study.empty() && c.controllers.empty()) return Bad(file, node, where + ": no controllers");
-  if (!c.study.empty() && (!c.controllers.empty() || !c.preset.empty() ||
-                            (c.scenario.IsDefined() && !c.scenario.IsNull()))) {
-    return Bad(file, node, where + ": a study case takes study and set only (the study file "
-                                   "names its base, its variants and its points)");
-  }
-  if (c.expect.empty()) return Bad(file, node, where + ": no expect");
-  if (!c.study.empty()) {
-    c.study = (std::filesystem::path(file).parent_path() / c.study).lexically_normal().string();
-  }
-  // Every reference names a run (or a variant) of the case and a value it has, checked here,
-  // before anything runs.
+  return absl::OkStatus();
+}
+
+// Every reference of the case's expectations names a run (or a variant) of the case and a value
+// it has, checked before anything runs; `where` names the case ("cases.2 (arm3)").
+absl::Status CheckReferences(const std::string& file, const YAML::Node& node,
+                             const std::string& where, const SuiteCase& c) {
   for (const Expectation& e : c.expect) {
     for (const Operand* o : {&e.lhs, &e.rhs}) {
       for (const std::string& ref : o->refs) {
@@ -325,6 +313,32 @@ absl::StatusOr<SuiteCase> LoadCase(const std::string& file, const YAML::Node& no
       }
     }
   }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<SuiteCase> LoadCase(const std::string& file, const YAML::Node& node,
+                                   std::size_t index) {
+  const std::string what = absl::StrCat("cases.", index);
+  if (!node.IsMap()) return Bad(file, node, absl::StrCat(what, ": expected a mapping"));
+  SuiteCase c;
+  for (const auto& entry : node) {
+    if (absl::Status s = ReadCaseEntry(file, what, entry.first, entry.second, c); !s.ok()) {
+      return s;
+    }
+  }
+  if (c.name.empty()) c.name = !c.preset.empty() ? c.preset : !c.study.empty() ? c.study : what;
+  const std::string where = absl::StrCat(what, " (", c.name, ")");
+  if (c.study.empty() && c.controllers.empty()) return Bad(file, node, where + ": no controllers");
+  if (!c.study.empty() && (!c.controllers.empty() || !c.preset.empty() ||
+                            (c.scenario.IsDefined() && !c.scenario.IsNull()))) {
+    return Bad(file, node, where + ": a study case takes study and set only (the study file "
+                                   "names its base, its variants and its points)");
+  }
+  if (c.expect.empty()) return Bad(file, node, where + ": no expect");
+  if (!c.study.empty()) {
+    c.study = (std::filesystem::path(file).parent_path() / c.study).lexically_normal().string();
+  }
+  if (absl::Status s = CheckReferences(file, node, where, c); !s.ok()) return s;
   return c;
 }
 

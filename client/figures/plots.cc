@@ -433,9 +433,9 @@ std::string UnitOf(const FigureSet& set, const std::string& name) {
   return signal ? signal->unit : "";
 }
 
-std::vector<FigureSpec> Figures(const FigureSet& set) {
+// The figures per joint and actuator (q with q_d, e, u, u_a, ρ) and ‖e‖, appended to `figures`.
+void AddJointFigures(const FigureSet& set, std::vector<FigureSpec>& figures) {
   const int m = set.dof;
-  std::vector<FigureSpec> figures;
   const std::string q_unit = UnitOf(set, "q"), e_unit = UnitOf(set, "e"),
                     u_unit = UnitOf(set, "u"), ua_unit = UnitOf(set, "u_a");
   const std::string band = "band: min/max over each sample's window";
@@ -490,9 +490,11 @@ std::vector<FigureSpec> Figures(const FigureSet& set) {
   }
   figures.push_back({"error_norm", "tracking error norm ‖e‖ (log scale)", {e_norm}});
   if (AnyColumn(set, "rho1")) figures.push_back(rho);
+}
 
-  // The controllers' own signals, as their headers declare them: the scalars in one figure, one
-  // figure per per-joint signal.
+// The controllers' own signals, as their headers declare them: the scalars in one figure, one
+// figure per per-joint signal; appended to `figures`.
+void AddControllerFigures(const FigureSet& set, std::vector<FigureSpec>& figures) {
   FigureSpec scalars{"adaptive_states", "", {}};
   std::vector<std::string> scalar_names;
   for (const PlotSignal* signal : ControllerSignals(set)) {
@@ -505,7 +507,7 @@ std::vector<FigureSpec> Figures(const FigureSet& set) {
     }
     FigureSpec vector{signal->name, absl::StrCat("controller signal ", signal->name, " per joint"),
                       {}};
-    for (int i = 1; i <= m; ++i) {
+    for (int i = 1; i <= set.dof; ++i) {
       Panel panel{Label(absl::StrCat(Literal(signal->name), "_", i), signal->unit), {}, false,
                   i == 1};
       AddLines(set, absl::StrCat(signal->name, i), panel);
@@ -517,6 +519,12 @@ std::vector<FigureSpec> Figures(const FigureSet& set) {
     scalars.title = absl::StrCat("controller states: ", absl::StrJoin(scalar_names, ", "));
     figures.push_back(scalars);
   }
+}
+
+std::vector<FigureSpec> Figures(const FigureSet& set) {
+  std::vector<FigureSpec> figures;
+  AddJointFigures(set, figures);
+  AddControllerFigures(set, figures);
   return figures;
 }
 
