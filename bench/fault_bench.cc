@@ -29,13 +29,12 @@ void BM_FaultModelStep(benchmark::State& state, bool ahead) {
   const Eigen::VectorXd q = preset->scene.q0, dq = Eigen::VectorXd::Constant(m, 0.5);
   const Eigen::VectorXd u = Eigen::VectorXd::Constant(m, 10.0);
   Eigen::VectorXd u_a(m), rho(m), tau_d(m);
-  std::string bad;
   // 8 s of steps cycled: both sides of the fault jump at 5 s.
   const std::int64_t steps = static_cast<std::int64_t>(8.0 / dt);
   std::int64_t k = 0;
   for (auto _ : state) {
     const double t = static_cast<double>(k) * dt;
-    benchmark::DoNotOptimize((*faults)->Apply(t, q, dq, u, u_a, rho, &bad));
+    benchmark::DoNotOptimize((*faults)->Apply(t, q, dq, u, u_a, rho));
     (*faults)->Evaluate(t, q, dq, tau_d);
     benchmark::DoNotOptimize(tau_d.data());
     if (++k == steps) k = 0;

@@ -260,10 +260,17 @@ absl::StatusOr<std::unique_ptr<FaultModel>> FaultModel::Create(const FaultScenar
   return model;
 }
 
-bool FaultModel::Apply(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
-                       const Eigen::Ref<const Eigen::VectorXd>& dq,
-                       const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> u_a,
-                       Eigen::Ref<Eigen::VectorXd> rho, std::string* bad_signal) {
+std::string FaultModel::NonFinite::name() const {
+  const char* prefix = signal == Signal::kRho       ? "rho"
+                       : signal == Signal::kEpsilon ? "epsilon"
+                                                    : "ua";
+  return absl::StrCat(prefix, actuator + 1);
+}
+
+std::optional<FaultModel::NonFinite> FaultModel::Apply(
+    double t, const Eigen::Ref<const Eigen::VectorXd>& q,
+    const Eigen::Ref<const Eigen::VectorXd>& dq, const Eigen::Ref<const Eigen::VectorXd>& u,
+    Eigen::Ref<Eigen::VectorXd> u_a, Eigen::Ref<Eigen::VectorXd> rho) {
   Impl& impl = *impl_;
   assert(u.size() == impl.m && u_a.size() == impl.m && rho.size() == impl.m);
   const int row = impl.any_ahead || impl.any_split
@@ -285,25 +292,18 @@ bool FaultModel::Apply(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
       e = impl.EvaluateAtRow(s->epsilon, row);
     }
     rho[i] = r;
-    if (!std::isfinite(r)) {
-      if (bad_signal) *bad_signal = absl::StrCat("rho", i + 1);
-      return false;
-    }
-    if (!std::isfinite(e)) {
-      if (bad_signal) *bad_signal = absl::StrCat("epsilon", i + 1);
-      return false;
-    }
+    if (!std::isfinite(r)) return NonFinite{NonFinite::Signal::kRho, i};
+    if (!std::isfinite(e)) return NonFinite{NonFinite::Signal::kEpsilon, i};
     // Checked before saturation so that an infinite control is not clamped into a finite one.
     double ua = impl.polarity * r * u[i] + e;
     if (!std::isfinite(ua)) {
       u_a[i] = ua;
-      if (bad_signal) *bad_signal = absl::StrCat("ua", i + 1);
-      return false;
+      return NonFinite{NonFinite::Signal::kAppliedInput, i};
     }
     if (saturated) ua = std::clamp(ua, -impl.saturation[i], impl.saturation[i]);
     u_a[i] = ua;
   }
-  return true;
+  return std::nullopt;
 }
 
 void FaultModel::SetStepTimes(double dt) {

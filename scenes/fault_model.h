@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -26,12 +27,22 @@ class FaultModel final : public Disturbance {
       const base::FieldPath& path = base::FieldPath().Field("faults"));
   ~FaultModel() override;
 
-  /// Writes u_a and the diagonal of ρ (dim m) at (t, q, q̇) for the control u.
-  /// Returns false when ρ, ε or u_a is not finite; `bad_signal` then names it ("rho2").
-  bool Apply(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
-             const Eigen::Ref<const Eigen::VectorXd>& dq,
-             const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> u_a,
-             Eigen::Ref<Eigen::VectorXd> rho, std::string* bad_signal);
+  /// A signal of (af) that came out non-finite in Apply(): ρ_i, ε_i or u_a,i.
+  struct NonFinite {
+    enum class Signal { kRho, kEpsilon, kAppliedInput };
+    Signal signal;
+    int actuator;  ///< i, 0-based
+    /// Its name in the run's signals and divergence reason: "rho2", "epsilon1", "ua3".
+    std::string name() const;
+  };
+
+  /// Writes u_a and the diagonal of ρ (dim m) at (t, q, q̇) for the control u. A non-finite ρ_i,
+  /// ε_i or u_a,i is no fault of the model but the run's divergence: the first one stops it and
+  /// is returned; nullopt when every value is finite. Allocation-free.
+  std::optional<NonFinite> Apply(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                 const Eigen::Ref<const Eigen::VectorXd>& dq,
+                                 const Eigen::Ref<const Eigen::VectorXd>& u,
+                                 Eigen::Ref<Eigen::VectorXd> u_a, Eigen::Ref<Eigen::VectorXd> rho);
 
   /// Tells the model that Apply() is called at the times k·dt (as the loop computes them,
   /// static_cast<double>(k)·dt, k = 0, 1, …). Then ρ_i and ε_i of an actuator whose pieces all

@@ -400,7 +400,7 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
                job->run_id, s.name.empty() ? "(inline)" : s.name, label, job->sim->total_steps(),
                s.options.dt, summary_only ? 0 : job->sim->expected_samples(), tick_timeout);
   sim::RunResult result;
-  std::string failure;
+  absl::Status failure;
   if (!open || stopping()) {
     result.reason = sim::EndReason::kCancelled;
   } else {
@@ -431,7 +431,7 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
       }
     });
   }
-  if (!failure.empty()) return Error(grpc::StatusCode::INTERNAL, std::move(failure));
+  if (!failure.ok()) return ToGrpc(failure);
   if (result.reason == sim::EndReason::kCancelled && result.detail.empty()) {
     result.detail = law->failed() ? std::string(law->status().message()) : CancelDetail(call);
   }

@@ -133,8 +133,10 @@ class Service final : public v1::ArmBench::Service {
   grpc::Status SweepWith(grpc::ServerContext* context, const v1::SweepRequest& request,
                          Writer* writer);
   grpc::Status ControlWith(grpc::ServerContext* context, ControlStream& stream);
-  void RunSweepRun(SweepRunState& run, const Call& call, const std::function<bool()>& cancelled,
-                   v1::SweepResponse* out);
+  /// One run of a sweep into `out`; INTERNAL when its validated scenario fails to build (the
+  /// server's failure, not the request's).
+  absl::Status RunSweepRun(SweepRunState& run, const Call& call,
+                           const std::function<bool()>& cancelled, v1::SweepResponse* out);
   /// Why a run was cancelled, for its summary and the log line ("" for a client's own cancel).
   std::string CancelDetail(const Call& call) const;
   /// The status of a streaming call that ended without a failure inside a run: stalled,

@@ -8,9 +8,11 @@
 #include <exception>
 #include <mutex>
 #include <string>
+#include <type_traits>
 #include <typeinfo>
 #include <utility>
 
+#include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "server/call_registry.h"
 #include "server/request_limits.h"
@@ -32,39 +34,52 @@ inline grpc::Status Busy(const WorkerPool& pool, const std::string& needs) {
                             ", retry later"));
 }
 
-/// The first failure inside any of a call's runs (an exception), for the call's INTERNAL
-/// status; later ones are dropped (thread-safe).
+/// The first failure inside any of a call's runs, for the call's INTERNAL status; later ones are
+/// dropped (thread-safe).
 class FirstFailure {
  public:
-  /// Keeps `what` if it is the first.
-  void Set(std::string what) {
+  /// Keeps `failure` if it is the first (an OK status is no failure and is ignored).
+  void Set(absl::Status failure) {
+    if (failure.ok()) return;
     std::lock_guard lock(mu_);
-    if (failure_.empty()) failure_ = std::move(what);
+    if (failure_.ok()) failure_ = std::move(failure);
   }
-  std::string Get() const {
+  /// The first failure; OK when there was none.
+  absl::Status Get() const {
     std::lock_guard lock(mu_);
     return failure_;
   }
 
  private:
   mutable std::mutex mu_;
-  std::string failure_;  // guarded by mu_
+  absl::Status failure_;  // guarded by mu_
 };
 
-/// Runs `body` (a run, on whatever thread runs it) and contains what it throws: the failure is
-/// logged and returned as "run ID failed inside the server: WHAT" (the call's INTERNAL status),
-/// "" when nothing was thrown.
+/// Runs `body` (a run, on whatever thread runs it; it returns void or an absl::Status) and
+/// contains its failure, a thrown exception or a returned error: the failure is logged and
+/// returned as INTERNAL "run ID failed inside the server: WHAT" (the call's status). OK when
+/// the body succeeded.
 template <class Body>
-std::string Contained(const std::string& run_id, Body&& body) {
+absl::Status Contained(const std::string& run_id, Body&& body) {
+  const auto failed = [&run_id](absl::string_view what) {
+    return absl::InternalError(absl::StrCat("run ", run_id, " failed inside the server: ", what));
+  };
   try {
-    body();
-    return "";
+    if constexpr (std::is_void_v<std::invoke_result_t<Body>>) {
+      body();
+      return absl::OkStatus();
+    } else {
+      const absl::Status status = body();
+      if (status.ok()) return status;
+      spdlog::error("run {} failed: {}", run_id, status.ToString());
+      return failed(status.message());
+    }
   } catch (const std::exception& e) {
     spdlog::error("run {} failed: {}: {}", run_id, typeid(e).name(), e.what());
-    return absl::StrCat("run ", run_id, " failed inside the server: ", e.what());
+    return failed(e.what());
   } catch (...) {
     spdlog::error("run {} failed: a non-standard exception", run_id);
-    return absl::StrCat("run ", run_id, " failed inside the server: a non-standard exception");
+    return failed("a non-standard exception");
   }
 }
 

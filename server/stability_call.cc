@@ -29,7 +29,7 @@ struct StudyTask {
   sim::StabilityBracket bracket;
   std::string name;  // "proposed_known dt", for logs and failures
   sim::StabilityOutcome out;
-  std::string failure;  // what a throw inside the study said; "" when none
+  absl::Status failure;  // a throw inside the study (Contained); OK when none
 };
 
 v1::StabilityStudy StudyToProto(const StudyTask& task) {
@@ -180,9 +180,7 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
   pool.WaitDone(ids);  // every study runs (a cancelled one ends at its next poll)
   std::move(finish).Invoke();
   for (const auto& study : *studies) {
-    if (!study->failure.empty()) {
-      return Error(grpc::StatusCode::INTERNAL, study->failure);
-    }
+    if (!study->failure.ok()) return ToGrpc(study->failure);
   }
   if (cancelled()) {
     if (shutting_down()) return Unavailable();

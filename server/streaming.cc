@@ -74,11 +74,11 @@ struct Service::CallState {
   std::atomic<bool> client_gone{false};  // the handler saw the call cancelled
 
   // The first failure inside a run (an exception), for the call's INTERNAL status.
-  void Fail(std::string what) {
+  void Fail(absl::Status what) {
     failure.Set(std::move(what));
     queue.Close();  // the call ends now; the other runs stop within one chunk
   }
-  std::string Failure() const { return failure.Get(); }
+  absl::Status Failure() const { return failure.Get(); }
 
  private:
   FirstFailure failure;
@@ -267,9 +267,9 @@ grpc::Status Service::Stream(grpc::ServerContext* context, Writer* writer, std::
     tasks.push_back([this, state, i, summary_only] {
       // Whatever happens in the run, its producer slot is given back (the writer waits for it).
       const absl::Cleanup done = [&state] { state->queue.ProducerDone(); };
-      std::string failure =
+      absl::Status failure =
           Contained(state->jobs[i].run_id, [&] { RunJob<Response>(i, *state, summary_only); });
-      if (!failure.empty()) state->Fail(std::move(failure));
+      if (!failure.ok()) state->Fail(std::move(failure));
     });
   }
   admission.Submit(std::move(tasks), &ids);
@@ -314,9 +314,7 @@ grpc::Status Service::Stream(grpc::ServerContext* context, Writer* writer, std::
     }
   }
   std::move(finish).Invoke();
-  if (std::string failure = state->Failure(); !failure.empty()) {
-    return Error(grpc::StatusCode::INTERNAL, std::move(failure));
-  }
+  if (absl::Status failure = state->Failure(); !failure.ok()) return ToGrpc(failure);
   return EndStatus(state->call, context);
 }
 

@@ -12,7 +12,6 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
-#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -63,11 +62,11 @@ struct SweepState {
   std::vector<Service::SweepRunState> runs;
   std::atomic<int> finished{0};
 
-  void Fail(std::string what) {
+  void Fail(absl::Status what) {
     failure.Set(std::move(what));
     queue.Close();  // the call ends now; the other runs stop at their next poll
   }
-  std::string Failure() const { return failure.Get(); }
+  absl::Status Failure() const { return failure.Get(); }
 
  private:
   FirstFailure failure;
@@ -75,8 +74,9 @@ struct SweepState {
 
 }  // namespace
 
-void Service::RunSweepRun(SweepRunState& state, const Call& call,
-                          const std::function<bool()>& cancelled, v1::SweepResponse* out) {
+absl::Status Service::RunSweepRun(SweepRunState& state, const Call& call,
+                                  const std::function<bool()>& cancelled,
+                                  v1::SweepResponse* out) {
   if (run_hook_) run_hook_(state.run_id);
   const v1::SweepRun& run = *state.run;
   sim::RunResult result;
@@ -91,8 +91,8 @@ void Service::RunSweepRun(SweepRunState& state, const Call& call,
     if (absl::IsCancelled(job.status())) {
       result.reason = sim::EndReason::kCancelled;  // cancelled while its pre-run check ran
     } else if (!job.ok()) {
-      throw std::runtime_error(absl::StrCat("a validated run failed to build: ",
-                                            job.status().message()));
+      return absl::InternalError(
+          absl::StrCat("a validated run failed to build: ", job.status().message()));
     } else {
       spdlog::debug("sweep run {} start: point {} variant {} steps={}", job->run_id, run.point(),
                     run.variant(), job->sim->total_steps());
@@ -111,6 +111,7 @@ void Service::RunSweepRun(SweepRunState& state, const Call& call,
   *out->mutable_summary() = SummaryToProto(result);
   spdlog::debug("sweep run {} end: reason={} steps={} wall={:.3f}s", state.run_id,
                 sim::EndReasonName(result.reason), result.steps, result.wall_time_s);
+  return absl::OkStatus();
 }
 
 grpc::Status Service::Sweep(grpc::ServerContext* context, const v1::SweepRequest* request,
@@ -213,13 +214,16 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
       // Whatever happens in the run, its producer slot is given back (the writer waits for it).
       const absl::Cleanup done = [&state] { state->queue.ProducerDone(); };
       SweepRunState& run = state->runs[i];
-      std::string failure = Contained(run.run_id, [&] {
+      absl::Status failure = Contained(run.run_id, [&]() -> absl::Status {
         v1::SweepResponse response;
-        RunSweepRun(run, state->call, cancelled, &response);
+        if (absl::Status s = RunSweepRun(run, state->call, cancelled, &response); !s.ok()) {
+          return s;
+        }
         ++state->finished;
         state->queue.Push(std::move(response), client_gone);
+        return absl::OkStatus();
       });
-      if (!failure.empty()) state->Fail(std::move(failure));
+      if (!failure.ok()) state->Fail(std::move(failure));
     };
   };
   std::vector<std::uint64_t> ids;
@@ -272,9 +276,7 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
   std::move(finish).Invoke();
   spdlog::info("sweep {} end: {} of {} runs finished", state->call.runs, state->finished.load(),
                n);
-  if (std::string failure = state->Failure(); !failure.empty()) {
-    return Error(grpc::StatusCode::INTERNAL, std::move(failure));
-  }
+  if (absl::Status failure = state->Failure(); !failure.ok()) return ToGrpc(failure);
   return EndStatus(state->call, context);
 }
 

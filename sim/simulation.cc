@@ -580,7 +580,6 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   bool pending = false;  // a held sample awaits the end of its window
   const std::span<double> law_states(x.law_states);
   if (sink != nullptr) sink->OnStart(x.signals);
-  std::string bad_signal;
   const std::int64_t decimation = o.decimation;
   const std::int64_t poll = std::max(1, poll_steps);
 
@@ -621,9 +620,9 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
         break;
       }
     }
-    if (!x.faults->Apply(t, q, dq, x.u, x.u_a, x.rho, &bad_signal)) {
-      diverge(bad_signal,
-              absl::StrFormat("%s is not finite at t = %.6g s", bad_signal, t), t);
+    if (const auto bad = x.faults->Apply(t, q, dq, x.u, x.u_a, x.rho)) {
+      const std::string name = bad->name();
+      diverge(name, absl::StrFormat("%s is not finite at t = %.6g s", name, t), t);
       break;
     }
     x.e.noalias() = q - x.q_ref;

@@ -61,7 +61,10 @@ struct Applied {
 Applied ApplyAt(FaultModel& model, double t, const Eigen::VectorXd& u) {
   const Eigen::Index m = u.size();
   Applied a{false, Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m), ""};
-  a.ok = model.Apply(t, Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m), u, a.ua, a.rho, &a.bad);
+  const auto bad =
+      model.Apply(t, Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m), u, a.ua, a.rho);
+  a.ok = !bad.has_value();
+  if (bad) a.bad = bad->name();
   return a;
 }
 
@@ -192,9 +195,10 @@ TEST(FaultModelTest, FaultExpressionsMaySeeTheState) {
   auto model = CreateOrDie(spec, 1);
   ASSERT_NE(model, nullptr);
   Eigen::VectorXd ua(1), rho(1);
-  ASSERT_TRUE(model->Apply(0.0, Eigen::VectorXd::Constant(1, 2.0),
-                           Eigen::VectorXd::Constant(1, 3.0), Eigen::VectorXd::Constant(1, 10.0),
-                           ua, rho, nullptr));
+  ASSERT_FALSE(model->Apply(0.0, Eigen::VectorXd::Constant(1, 2.0),
+                            Eigen::VectorXd::Constant(1, 3.0), Eigen::VectorXd::Constant(1, 10.0),
+                            ua, rho)
+                   .has_value());
   EXPECT_DOUBLE_EQ(rho[0], 0.8);
   EXPECT_DOUBLE_EQ(ua[0], 0.8 * 10.0 + 0.03);
 }
@@ -346,12 +350,11 @@ TEST(FaultModelTest, ApplyAndEvaluateDoNotAllocate) {
   ASSERT_NE(model, nullptr);
   Eigen::VectorXd q = Eigen::Vector2d(0.1, 0.2), dq = Eigen::Vector2d(0.3, 0.4);
   Eigen::VectorXd u = Eigen::Vector2d(1.0, 2.0), ua(2), rho(2), d(2);
-  std::string bad;
   bool ok = true;
   const long long before = alloc_count::g_new_calls.load();
   for (int i = 0; i < 60000; ++i) {  // crosses the jump at 3 s
     const double t = i * 1e-4;
-    ok = model->Apply(t, q, dq, u, ua, rho, &bad) && ok;
+    ok = !model->Apply(t, q, dq, u, ua, rho).has_value() && ok;
     model->Evaluate(t, q, dq, d);
   }
   const long long after = alloc_count::g_new_calls.load();
@@ -390,16 +393,16 @@ TEST(FaultModelTest, ApplyAtStepTimesEvaluatesAheadBitForBit) {
     return a.size() == b.size();
   };
   Eigen::VectorXd q(4), dq(4), u(4), ua(4), ua_ref(4), rho(4), rho_ref(4), d(4), d_ref(4);
-  std::string bad, bad_ref;
   const auto compare = [&](double t, int k) {
     q << 0.1 * k, -0.2, 0.3, std::sin(0.01 * k);
     dq << 1.0, 0.001 * k, -0.5, 0.0;
     u << 10.0, -k * 0.01, 5.0, 40.0;
-    const bool ok = ahead->Apply(t, q, dq, u, ua, rho, &bad);
-    const bool ok_ref = per_call->Apply(t, q, dq, u, ua_ref, rho_ref, &bad_ref);
+    const auto bad = ahead->Apply(t, q, dq, u, ua, rho);
+    const auto bad_ref = per_call->Apply(t, q, dq, u, ua_ref, rho_ref);
+    const bool ok = !bad.has_value(), ok_ref = !bad_ref.has_value();
     ASSERT_EQ(ok, ok_ref) << "t = " << t;
     if (!ok) {
-      ASSERT_EQ(bad, bad_ref) << "t = " << t;
+      ASSERT_EQ(bad->name(), bad_ref->name()) << "t = " << t;
     } else {
       ASSERT_TRUE(same(ua, ua_ref)) << "t = " << t << ": " << ua.transpose() << " vs "
                                     << ua_ref.transpose();

@@ -34,10 +34,9 @@ void RhoAt(const Scenario& s, int m, double t, Eigen::VectorXd& rho, Eigen::Vect
   ASSERT_TRUE(faults.ok()) << faults.status();
   rho.resize(m);
   ua.resize(m);
-  std::string bad;
-  ASSERT_TRUE((*faults)->Apply(t, Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m),
-                               Eigen::VectorXd::Ones(m), ua, rho, &bad))
-      << bad;
+  const auto bad = (*faults)->Apply(t, Eigen::VectorXd::Zero(m), Eigen::VectorXd::Zero(m),
+                                    Eigen::VectorXd::Ones(m), ua, rho);
+  ASSERT_FALSE(bad.has_value()) << bad->name();
 }
 
 void ReferenceAt(const Scenario& s, int m, double t, Eigen::VectorXd& q, Eigen::VectorXd& dq) {

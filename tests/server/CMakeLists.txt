@@ -30,6 +30,7 @@ armbench_test(armbench_server_test
     run_header_test.cc
     scenario_file_test.cc
     server_test.cc
+    service_call_test.cc
     service_test.cc
     stability_call_test.cc
     status_test.cc
