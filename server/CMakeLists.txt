@@ -5,6 +5,7 @@ add_library(armbench_server
   controller_proto.cc
   control_call.cc
   listen_address.cc
+  options.cc
   overrides.cc
   remote_controller.cc
   request_limits.cc

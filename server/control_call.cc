@@ -260,14 +260,14 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
   {
     std::vector<WorkerPool::Task> tasks;
     tasks.push_back([&slot] { slot.Hold(); });
-    if (!pool_.TrySubmit(std::move(tasks), &ids)) return Busy(pool_, "this call needs 1");
+    if (!pool_->TrySubmit(std::move(tasks), &ids)) return Busy(*pool_, "this call needs 1");
   }
   // Whatever happens next (a return, a throw), the slot is given back and its worker counted
   // free before the call ends.
   absl::Cleanup free_slot = [&] {
     slot.Release();
-    pool_.Withdraw(ids);
-    pool_.WaitDone(ids);
+    pool_->Withdraw(ids);
+    pool_->WaitDone(ids);
   };
   const auto dof = scenes::SceneDof(run->scenario.scene);
   if (!dof.ok()) return ToGrpc(dof.status());
@@ -314,7 +314,7 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
       },
       // While the client thinks, or does not read, its worker slot is parked (free for other
       // runs).
-      [this] { return pool_.Park(); }, [this] { pool_.Unpark(); });
+      [this] { return pool_->Park(); }, [this] { pool_->Unpark(); });
   // The run's writes once its worker slot is held: one the client's window holds back parks the
   // slot like a long think does.
   const auto watched_write = [&](const v1::ControlResponse& r) {
@@ -386,7 +386,7 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
       slot.cv.wait_for(lock, std::chrono::milliseconds(50));
       if (!slot.started && stopping()) {
         lock.unlock();
-        if (pool_.Withdraw(ids) == 1) open = false;  // never started: nothing holds a worker
+        if (pool_->Withdraw(ids) == 1) open = false;  // never started: nothing holds a worker
         lock.lock();
       }
     }

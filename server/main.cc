@@ -11,12 +11,18 @@
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <thread>
+#include <variant>
 
 #include "CLI/CLI.hpp"
+#include "absl/status/status.h"
+#include "base/check.h"
+#include "server/options.h"
 #include "server/listen_address.h"
 #include "server/server.h"
 #include "spdlog/fmt/fmt.h"
@@ -24,28 +30,48 @@
 
 namespace {
 
-// A bound check that says what it wants: "--workers: must be >= 1, got 0" (CLI11 adds the
-// flag's name), rather than CLI11's "Value 0 not in range 0.000000 to 1.797693e+308".
-template <class T>
-CLI::Validator AtLeast(T min, bool strictly = false) {
-  const std::string bound = fmt::format("{}", min);
-  return CLI::Validator(
-      [=](std::string& input) -> std::string {
-        T value{};
-        if (!CLI::detail::lexical_cast(input, value)) return "must be a number, got " + input;
-        if (strictly ? value > min : value >= min) return {};
-        return std::string("must be ") + (strictly ? "> " : ">= ") + bound + ", got " + input;
-      },
-      std::string(strictly ? "> " : ">= ") + bound);
+// armbench-server's exit statuses (a flag CLI11 refuses exits with CLI11's own, 105 for a value
+// out of its bound): its listener failed (EX_TEMPFAIL: restart me), or it could not start (the
+// open-file limit, the address).
+constexpr int kExitListenerFailed = 75;
+constexpr int kExitStartFailed = 1;
+
+using armbench::server::ServerOptionBound;
+
+// A flag's value against its bound (server/options.h's row, the one ServerOptions::Validate and
+// Server::Start apply), as a CLI11 check: "must be >= 1, got 0" (CLI11 adds the flag's name:
+// "--workers: must be >= 1, got 0"); empty when it holds, as CLI11 wants.
+std::string CheckFlag(const ServerOptionBound& bound, const std::string& input) {
+  armbench::server::ServerOptions probe;
+  const bool number = std::visit(
+      [&](auto member) { return CLI::detail::lexical_cast(input, probe.*member); }, bound.field);
+  if (!number) return "must be a number, got " + input;
+  const absl::Status status = bound.Check(probe, armbench::base::FieldPath());
+  return status.ok() ? std::string() : std::string(status.message());
 }
 
-// --stall-timeout: 0 (never) or at least kMinStallTimeout, with the reason in the message.
+// The CLI11 validator of a flag that has a row in server/options.h (every numeric option does).
+CLI::Validator Bounded(std::string_view flag) {
+  const ServerOptionBound* bound = armbench::server::FindServerOptionBound(flag);
+  if (bound == nullptr) {  // a flag added here without its row: a bug, found at start
+    std::fprintf(stderr, "armbench-server: %.*s has no bound in server/options.h\n",
+                 static_cast<int>(flag.size()), flag.data());
+    std::abort();
+  }
+  return CLI::Validator([bound](std::string& input) { return CheckFlag(*bound, input); },
+                        bound->Text());
+}
+
+// --stall-timeout: its bound, and beyond it 0 (never) or at least kMinStallTimeout, with the
+// reason in the message (the binary's own floor: in-process servers may go lower).
 CLI::Validator StallTimeoutValidator() {
   using armbench::server::kMinStallTimeout;
+  const ServerOptionBound* bound = armbench::server::FindServerOptionBound("--stall-timeout");
   return CLI::Validator(
-      [](std::string& input) -> std::string {
+      [bound](std::string& input) -> std::string {
+        if (std::string refused = CheckFlag(*bound, input); !refused.empty()) return refused;
         double value = 0;
-        if (!CLI::detail::lexical_cast(input, value)) return "must be a number, got " + input;
+        CLI::detail::lexical_cast(input, value);
         if (value == 0 || value >= kMinStallTimeout) return {};
         return fmt::format(
             "must be 0 (never) or >= {} s, got {}: a gRPC C++ sync client reads its connection "
@@ -54,6 +80,19 @@ CLI::Validator StallTimeoutValidator() {
             kMinStallTimeout, input);
       },
       fmt::format("0 or >= {}", kMinStallTimeout));
+}
+
+// --max-open-files (the process's, not the service's): an integer >= 0.
+CLI::Validator OpenFilesValidator() {
+  return CLI::Validator(
+      [](std::string& input) -> std::string {
+        std::int64_t value = 0;
+        if (!CLI::detail::lexical_cast(input, value)) return "must be a number, got " + input;
+        const absl::Status status =
+            armbench::base::Check::AtLeast(armbench::base::FieldPath(), value, 0);
+        return status.ok() ? std::string() : std::string(status.message());
+      },
+      ">= 0");
 }
 
 // --listen checked before gRPC sees it (server/listen_address.h).
@@ -69,105 +108,72 @@ CLI::Validator ListenValidator() {
 // The soft RLIMIT_NOFILE: `limit` > 0 sets it (at most the hard limit), 0 raises it to the
 // hard limit. Every connection is a file handle, and the usual soft default (1024) is what a
 // thousand idle connections exhaust.
-bool SetOpenFileLimit(std::int64_t limit) {
+absl::Status SetOpenFileLimit(std::int64_t limit) {
   rlimit nofile{};
-  if (getrlimit(RLIMIT_NOFILE, &nofile) != 0) return true;  // keep what we have
+  if (getrlimit(RLIMIT_NOFILE, &nofile) != 0) return absl::OkStatus();  // keep what we have
   const rlim_t wanted = limit > 0 ? static_cast<rlim_t>(limit) : nofile.rlim_max;
   if (nofile.rlim_max != RLIM_INFINITY && wanted > nofile.rlim_max) {
-    std::fprintf(stderr, "--max-open-files: must be <= %llu (the hard limit), got %lld\n",
-                 static_cast<unsigned long long>(nofile.rlim_max), static_cast<long long>(limit));
-    return false;
+    return absl::InvalidArgumentError(
+        fmt::format("--max-open-files: must be <= {} (the hard limit), got {}",
+                    static_cast<unsigned long long>(nofile.rlim_max), limit));
   }
   nofile.rlim_cur = wanted;
   if (setrlimit(RLIMIT_NOFILE, &nofile) != 0) {
-    std::fprintf(stderr, "--max-open-files: setrlimit failed: %s\n", std::strerror(errno));
-    return false;
+    return absl::PermissionDeniedError(
+        fmt::format("--max-open-files: setrlimit failed: {}", std::strerror(errno)));
   }
   spdlog::info("open file limit {} (hard limit {})", static_cast<unsigned long long>(wanted),
                static_cast<unsigned long long>(nofile.rlim_max));
-  return true;
+  return absl::OkStatus();
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  armbench::server::ServerOptions o;
-  std::string log_level = "info";
-  CLI::App app{"armbench-server: the armbench gRPC benchmark service (armbench.v1.ArmBench)"};
+// The flags, each numeric one checked by its row of server/options.h.
+void AddFlags(CLI::App& app, armbench::server::ServerOptions& o, std::string& log_level,
+              std::int64_t& max_open_files) {
+  const auto bounded = [&app](const char* flag, auto& field, const char* description) {
+    return app.add_option(flag, field, description)->capture_default_str()->check(Bounded(flag));
+  };
   app.add_option("--listen", o.listen, "host:port to listen on (port 0: the system picks)")
       ->capture_default_str()
       ->check(ListenValidator());
-  app.add_option("--workers", o.workers, "simulations run at once")
-      ->capture_default_str()
-      ->check(AtLeast(1));
-  app.add_option("--max-queue", o.max_queue, "admitted runs waiting for a worker")
-      ->capture_default_str()
-      ->check(AtLeast(0));
-  app.add_option("--max-duration", o.max_duration, "longest simulated duration per run [s]")
-      ->capture_default_str()
-      ->check(AtLeast(0.0, /*strictly=*/true));
-  app.add_option("--max-steps", o.max_steps, "most physics steps per run")
-      ->capture_default_str()
-      ->check(AtLeast<std::int64_t>(1));
-  app.add_option("--grace-period", o.grace_period,
-                 "on SIGTERM/SIGINT, time running streams get before they are cancelled [s]")
-      ->capture_default_str()
-      ->check(AtLeast(0.0));
+  bounded("--workers", o.workers, "simulations run at once");
+  bounded("--max-queue", o.max_queue, "admitted runs waiting for a worker");
+  bounded("--max-duration", o.max_duration, "longest simulated duration per run [s]");
+  bounded("--max-steps", o.max_steps, "most physics steps per run");
+  bounded("--grace-period", o.grace_period,
+          "on SIGTERM/SIGINT, time running streams get before they are cancelled [s]");
   app.add_option("--stall-timeout", o.stall_timeout,
                  "a stream whose client keeps its receive window closed for this long is "
                  "cancelled [s]; connections with calls are pinged every quarter of it (at "
                  "least 0.1 s) so that a slow reader's progress shows; 0: never")
       ->capture_default_str()
       ->check(StallTimeoutValidator());
-  app.add_option("--max-request-bytes", o.max_request_bytes, "largest request accepted")
-      ->capture_default_str()
-      ->check(AtLeast(1));
-  app.add_option("--max-chunk-bytes", o.max_chunk_bytes, "sample bytes per SampleChunk")
-      ->capture_default_str()
-      ->check(AtLeast(1));
-  app.add_option("--max-joints", o.max_joints,
-                 "links of an inline arm, and entries of any per-joint list of a request")
-      ->capture_default_str()
-      ->check(AtLeast(1));
-  app.add_option("--max-compare-runs", o.max_compare_runs, "runs of one Compare")
-      ->capture_default_str()
-      ->check(AtLeast(1));
-  app.add_option("--max-connection-idle", o.max_connection_idle,
-                 "a connection without calls for this long is closed [s]")
-      ->capture_default_str()
-      ->check(AtLeast(0.0, /*strictly=*/true));
-  app.add_option("--handshake-timeout", o.handshake_timeout,
-                 "a connection that does not start HTTP/2 within this is closed [s]")
-      ->capture_default_str()
-      ->check(AtLeast(0.0, /*strictly=*/true));
-  app.add_option("--max-streams-per-connection", o.max_streams_per_connection,
-                 "concurrent calls one connection may carry")
-      ->capture_default_str()
-      ->check(AtLeast(1));
-  app.add_option("--max-handler-threads", o.max_handler_threads,
-                 "gRPC handler threads (beyond them calls get RESOURCE_EXHAUSTED); "
-                 "0: 4*(workers + max-queue) + 16")
-      ->capture_default_str()
-      ->check(AtLeast(0));
-  app.add_option("--max-free-heap", o.max_free_heap_mb,
-                 "freed heap the process keeps before it gives it back to the system [MiB] "
-                 "(a stream flood frees hundreds of MiB at once)")
-      ->capture_default_str()
-      ->check(AtLeast(1));
-  std::int64_t max_open_files = 0;
+  bounded("--max-request-bytes", o.max_request_bytes, "largest request accepted");
+  bounded("--max-chunk-bytes", o.max_chunk_bytes, "sample bytes per SampleChunk");
+  bounded("--max-joints", o.max_joints,
+          "links of an inline arm, and entries of any per-joint list of a request");
+  bounded("--max-compare-runs", o.max_compare_runs, "runs of one Compare");
+  bounded("--max-connection-idle", o.max_connection_idle,
+          "a connection without calls for this long is closed [s]");
+  bounded("--handshake-timeout", o.handshake_timeout,
+          "a connection that does not start HTTP/2 within this is closed [s]");
+  bounded("--max-streams-per-connection", o.max_streams_per_connection,
+          "concurrent calls one connection may carry");
+  bounded("--max-handler-threads", o.max_handler_threads,
+          "gRPC handler threads (beyond them calls get RESOURCE_EXHAUSTED); "
+          "0: 4*(workers + max-queue) + 16");
+  bounded("--max-free-heap", o.max_free_heap_mb,
+          "freed heap the process keeps before it gives it back to the system [MiB] "
+          "(a stream flood frees hundreds of MiB at once)");
   app.add_option("--max-open-files", max_open_files,
                  "soft limit on open files (connections); 0: raise it to the hard limit")
       ->capture_default_str()
-      ->check(AtLeast<std::int64_t>(0));
-  app.add_option("--max-sweep-runs", o.max_sweep_runs,
-                 "runs per Sweep call (each is validated before any starts)")
-      ->capture_default_str()
-      ->check(AtLeast(1));
-  app.add_option("--max-sweep-steps", o.max_sweep_steps,
-                 "physics steps (duration / dt) of a Sweep call's runs in total (checked before "
-                 "any is validated)")
-      ->capture_default_str()
-      ->check(AtLeast<std::int64_t>(1));
+      ->check(OpenFilesValidator());
+  bounded("--max-sweep-runs", o.max_sweep_runs,
+          "runs per Sweep call (each is validated before any starts)");
+  bounded("--max-sweep-steps", o.max_sweep_steps,
+          "physics steps (duration / dt) of a Sweep call's runs in total (checked before "
+          "any is validated)");
   app.add_option("--tls-cert", o.tls.cert,
                  "serve TLS with this certificate chain (PEM); needs --tls-key")
       ->check(CLI::ExistingFile);
@@ -179,9 +185,22 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  armbench::server::ServerOptions o;
+  std::string log_level = "info";
+  std::int64_t max_open_files = 0;
+  CLI::App app{"armbench-server: the armbench gRPC benchmark service (armbench.v1.ArmBench)"};
+  AddFlags(app, o, log_level, max_open_files);
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::from_str(log_level));
-  if (!SetOpenFileLimit(max_open_files)) return 1;
+  if (absl::Status limit = SetOpenFileLimit(max_open_files); !limit.ok()) {
+    std::fprintf(stderr, "%s\n", std::string(limit.message()).c_str());
+    return kExitStartFailed;
+  }
 
   // Chunks are a few hundred KiB each: keep such buffers on the heap instead of mmap/munmap and
   // page faults per chunk (measured: 5x fewer page faults, streaming overhead down).
@@ -219,7 +238,7 @@ int main(int argc, char** argv) {
   auto server = armbench::server::Server::Start(o);
   if (!server.ok()) {
     std::fprintf(stderr, "armbench-server: %s\n", std::string(server.status().message()).c_str());
-    return 1;
+    return kExitStartFailed;
   }
   spdlog::info("{} listening on {} (port {}), {} workers, queue {}",
                armbench::server::ServerVersion(), o.listen, (*server)->port(), o.workers,
@@ -243,12 +262,12 @@ int main(int argc, char** argv) {
     }
     spdlog::critical("the listener stopped accepting connections ({}); gRPC does not recover "
                      "from this: draining, then exiting with status {} to be restarted",
-                     listener_failure, armbench::server::kExitListenerFailed);
+                     listener_failure, kExitListenerFailed);
     lock.unlock();
     pthread_kill(signal_waiter.native_handle(), SIGTERM);  // ends its sigwait
     signal_waiter.join();
     (*server)->Shutdown();
-    return armbench::server::kExitListenerFailed;
+    return kExitListenerFailed;
   }
   lock.unlock();
   signal_waiter.join();

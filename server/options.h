@@ -1,11 +1,19 @@
 #pragma once
-// The server's flags, as one struct (main.cc parses them; tests set them directly).
+// The server's flags, as one struct (main.cc parses them; tests set them directly), and their
+// bounds, once: ServerOptions::Validate checks every field by them, armbench-server's flag parser
+// checks each flag's value by the same rows (ServerOptionBound), and Server::Start refuses
+// options that fail them.
 
 #include <algorithm>
 #include <cstdint>
+#include <span>
 #include <string>
+#include <string_view>
 #include <thread>
+#include <variant>
 
+#include "absl/status/status.h"
+#include "base/field_path.h"
 #include "server/tls.h"
 
 namespace armbench::server {
@@ -35,7 +43,36 @@ struct ServerOptions {
   int max_handler_threads{0};         ///< gRPC handler threads; 0: 4·(workers + max_queue) + 16
   int max_free_heap_mb{64};         ///< [MiB] freed heap kept before it goes back to the system
   TlsFiles tls;                    ///< TLS (and mutual TLS) files; empty: plaintext
+
+  /// OK when every option is within its bound (kServerOptionBounds; `listen` empty or a
+  /// host:port, ParseListenAddress); else INVALID_ARGUMENT naming the first that is not by its
+  /// flag, with the bound: "--workers: must be >= 1, got 0", "--grace-period: must be finite,
+  /// got inf".
+  absl::Status Validate() const;
 };
+
+/// The lower bound of one numeric option, as its flag says it: a finite value >= `min` (> `min`
+/// when `strict`); integers by their own type. One row per option of ServerOptions.
+struct ServerOptionBound {
+  using Field = std::variant<int ServerOptions::*, std::int64_t ServerOptions::*,
+                             double ServerOptions::*>;
+  std::string_view flag;  ///< "--workers"
+  Field field;            ///< &ServerOptions::workers
+  double min;
+  bool strict{false};
+
+  /// The field's value in `options` against the bound: "must be >= 1, got 0" under `path` (the
+  /// flag's name, or none when the caller names it, as CLI11 does).
+  absl::Status Check(const ServerOptions& options, const base::FieldPath& path) const;
+  /// ">= 1", "> 0": the bound, as the messages and --help say it.
+  std::string Text() const;
+};
+
+/// Every bounded option of ServerOptions, in the order of its fields.
+std::span<const ServerOptionBound> ServerOptionBounds();
+
+/// The row of `flag`; null when the flag has no bound.
+const ServerOptionBound* FindServerOptionBound(std::string_view flag);
 
 /// The shortest --stall-timeout the binary accepts (0, never, aside) [s]. The server sees a
 /// client's progress only through the HTTP/2 window updates its transport sends, and a gRPC C++

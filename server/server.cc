@@ -137,8 +137,8 @@ void SetListenerFailureHandler(std::function<void(const std::string& why)> handl
                              : nullptr;
 }
 
-Server::Server(const ServerOptions& options)
-    : options_(options), service_(std::make_unique<Service>(options)) {}
+Server::Server(const ServerOptions& options, std::unique_ptr<Service> service)
+    : options_(options), service_(std::move(service)) {}
 
 absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   // A build whose controller registry and proto disagree would drop or ignore parameters: refuse
@@ -147,7 +147,11 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
     return absl::InternalError(absl::StrCat("controller registry and proto differ: ",
                                             schemas.message()));
   }
-  std::unique_ptr<Server> s(new Server(options));
+  // Options out of their bounds (a test's, a caller's) are refused as the flags would be, naming
+  // the flag: nothing is clamped or defaulted.
+  auto service = Service::Create(options);
+  if (!service.ok()) return service.status();
+  std::unique_ptr<Server> s(new Server(options, *std::move(service)));
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   auto credentials = MakeServerCredentials(options.tls);

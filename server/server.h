@@ -16,15 +16,15 @@ namespace armbench::server {
 
 /// Called (from a gRPC thread) when gRPC reports that its listener failed to accept, e.g.
 /// "Failed accept4: Too many open files": gRPC 1.51 then never accepts on that listener again,
-/// so the process must be restarted (armbench-server exits with kExitListenerFailed).
+/// so the process must be restarted (armbench-server then exits with a status of its own,
+/// server/main.cc).
 void SetListenerFailureHandler(std::function<void(const std::string& why)> handler);
-/// armbench-server's exit status when its listener failed (EX_TEMPFAIL: restart me).
-inline constexpr int kExitListenerFailed = 75;
 
 class Server {
  public:
-  /// Binds `options.listen` (exclusively: no SO_REUSEPORT sharing) and starts serving. A port in
-  /// use fails here with UNAVAILABLE naming the address.
+  /// Binds `options.listen` (exclusively: no SO_REUSEPORT sharing) and starts serving. Options
+  /// out of their bounds fail with INVALID_ARGUMENT naming the flag (ServerOptions::Validate); a
+  /// port in use fails with UNAVAILABLE naming the address.
   static absl::StatusOr<std::unique_ptr<Server>> Start(const ServerOptions& options);
   /// Shutdown() if it has not run.
   ~Server();
@@ -41,7 +41,7 @@ class Server {
   Service& service() { return *service_; }
 
  private:
-  Server(const ServerOptions& options);
+  Server(const ServerOptions& options, std::unique_ptr<Service> service);
   ServerOptions options_;
   std::unique_ptr<Service> service_;     // outlives server_
   std::unique_ptr<grpc::Server> server_;

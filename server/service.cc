@@ -52,10 +52,17 @@ class ParsingControlStream final : public Service::ControlStream {
 
 }  // namespace
 
-Service::Service(const ServerOptions& options)
+absl::StatusOr<std::unique_ptr<Service>> Service::Create(const ServerOptions& options) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  auto pool = WorkerPool::Create(options.workers, options.max_queue);
+  if (!pool.ok()) return pool.status();
+  return std::unique_ptr<Service>(new Service(options, *std::move(pool)));
+}
+
+Service::Service(const ServerOptions& options, std::unique_ptr<WorkerPool> pool)
     : options_(options),
       limits_(RequestLimits::FromOptions(options)),
-      pool_(options.workers, options.max_queue),
+      pool_(std::move(pool)),
       calls_(options.stall_timeout, std::int64_t{options.max_free_heap_mb} << 20) {
   ParseRequestsHere();
 }
@@ -150,7 +157,7 @@ void Service::AbortAll() {
 
 bool Service::WaitIdle(std::chrono::steady_clock::time_point deadline) const {
   if (!calls_.WaitEmpty(deadline)) return false;
-  return pool_.WaitIdle(deadline);
+  return pool_->WaitIdle(deadline);
 }
 
 int Service::live_calls() const { return calls_.size(); }
@@ -231,11 +238,11 @@ grpc::Status Service::CompareWith(grpc::ServerContext* context, const v1::Compar
   }
   // A Compare's runs are admitted together: more than the pool ever admits is a limit of this
   // server (retrying cannot help), not "busy".
-  if (const int most = pool_.workers() + pool_.max_queue(); r.runs_size() > most) {
+  if (const int most = pool_->workers() + pool_->max_queue(); r.runs_size() > most) {
     return Error(grpc::StatusCode::RESOURCE_EXHAUSTED,
                  absl::StrCat("runs: must have <= ", most, " runs on this server (server limit "
-                              "--workers ", pool_.workers(), " + --max-queue ",
-                              pool_.max_queue(), ": a Compare's runs are admitted together), got ",
+                              "--workers ", pool_->workers(), " + --max-queue ",
+                              pool_->max_queue(), ": a Compare's runs are admitted together), got ",
                               r.runs_size()));
   }
   auto base = ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());

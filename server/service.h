@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/status/statusor.h"
 #include "armbench/v1/armbench.grpc.pb.h"
 #include "base/field_path.h"
 #include "controllers/controller.h"
@@ -34,7 +35,9 @@ namespace armbench::server {
 /// built, and streamed by the handler thread alone while the runs fill a bounded queue.
 class Service final : public v1::ArmBench::Service {
  public:
-  explicit Service(const ServerOptions& options);
+  /// A service of `options`; INVALID_ARGUMENT naming the flag of an option out of its bounds
+  /// (ServerOptions::Validate).
+  static absl::StatusOr<std::unique_ptr<Service>> Create(const ServerOptions& options);
   ~Service() override;
 
   grpc::Status ListPresets(grpc::ServerContext* context, const v1::ListPresetsRequest* request,
@@ -88,7 +91,7 @@ class Service final : public v1::ArmBench::Service {
   /// Streaming calls in progress.
   int live_calls() const;
 
-  const WorkerPool& pool() const { return pool_; }
+  const WorkerPool& pool() const { return *pool_; }
   const CallRegistry& calls() const { return calls_; }
 
   /// Test-only: called at the start of every run with its run id, on the thread that runs it
@@ -168,6 +171,7 @@ class Service final : public v1::ArmBench::Service {
   // request_parsing (field-named errors for bad UTF-8, which the generated handlers answer with
   // INTERNAL and no message, or as a stream that ended).
   void ParseRequestsHere();
+  Service(const ServerOptions& options, std::unique_ptr<WorkerPool> pool);
 
   const ServerOptions options_;
   const RequestLimits limits_;
@@ -176,7 +180,7 @@ class Service final : public v1::ArmBench::Service {
   std::atomic<std::uint64_t> next_run_{1};
   RunHook run_hook_;
   RunHook validation_hook_;
-  WorkerPool pool_;       // its workers are joined before the registry goes away
+  std::unique_ptr<WorkerPool> pool_;  // its workers are joined before the registry goes away
   CallRegistry calls_;    // last: its watchdog stops first
 };
 

@@ -209,7 +209,7 @@ grpc::Status Service::Stability(grpc::ServerContext* context, const v1::Stabilit
     return cancel_all_.load() || context->IsCancelled();
   };
   const std::function<bool()> shutting_down = [this] { return cancel_all_.load(); };
-  return RunStabilityCall(*request, options_, limits_, pool_, cancelled, shutting_down, run_hook_,
+  return RunStabilityCall(*request, options_, limits_, *pool_, cancelled, shutting_down, run_hook_,
                           response);
 }
 

@@ -152,9 +152,9 @@ grpc::Status Service::AdmitAndStream(grpc::ServerContext* context, Writer* write
   // Admission first: a simulation (a Bullet world, compiled expressions) is built only for a
   // run that has its slot, so a busy server refuses in microseconds and a flood of calls costs
   // no more memory than the runs the server can hold.
-  auto admission = pool_.TryAdmit(static_cast<int>(planned.size()));
+  auto admission = pool_->TryAdmit(static_cast<int>(planned.size()));
   if (!admission) {
-    return Busy(pool_, absl::StrCat("this call needs ", planned.size()));
+    return Busy(*pool_, absl::StrCat("this call needs ", planned.size()));
   }
   std::vector<Job> jobs;
   jobs.reserve(planned.size());
@@ -192,10 +192,10 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
   const auto push = [&](Response r) {
     bool parked = false;
     const bool pushed = state.queue.Push(std::move(r), [&] {
-      if (!parked) parked = pool_.Park();
+      if (!parked) parked = pool_->Park();
       return state.client_gone.load();
     });
-    if (parked) pool_.Unpark();
+    if (parked) pool_->Unpark();
     return pushed;
   };
   // A run whose writer has waited on the client for kParkAfter is paused (parked) before it
@@ -203,11 +203,11 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
   // its worker serves the next run. It resumes as soon as the client takes the data.
   const auto pause_while_client_waits = [&] {
     if (state.call.WaitingNs(NowNs()) < kParkAfterNs) return;
-    const bool parked = pool_.Park();
+    const bool parked = pool_->Park();
     while (state.call.WaitingNs(NowNs()) >= kParkAfterNs && !cancelled()) {
       std::this_thread::sleep_for(kPausedPoll);
     }
-    if (parked) pool_.Unpark();
+    if (parked) pool_->Unpark();
   };
   sim::RunResult result;
   if (cancelled()) {
@@ -278,8 +278,8 @@ grpc::Status Service::Stream(grpc::ServerContext* context, Writer* writer, std::
   // against admission).
   absl::Cleanup finish = [&] {
     state->queue.Close();
-    state->queue.ProducerDone(pool_.Withdraw(ids));
-    pool_.WaitDone(ids);
+    state->queue.ProducerDone(pool_->Withdraw(ids));
+    pool_->WaitDone(ids);
   };
   // The handler is the stream's only writer: headers first, then what the runs queue. A write
   // in flight is watched for progress by the stall watchdog; a cancelled call's write fails.
@@ -304,7 +304,7 @@ grpc::Status Service::Stream(grpc::ServerContext* context, Writer* writer, std::
       // The runs that have not started will not: take them back so the call ends now, not a
       // poll later (a reset call must give its handler thread back at once).
       state->queue.Close();
-      state->queue.ProducerDone(pool_.Withdraw(ids));
+      state->queue.ProducerDone(pool_->Withdraw(ids));
       withdrawn = true;
     }
     const auto got = state->queue.Pop(&message, kWriterPoll);

@@ -179,8 +179,8 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
   }
 
   // A busy server refuses at once, before the validation (which may take long) is spent.
-  const int window = std::min(n, pool_.workers());
-  if (!pool_.HasRoom(1)) return Busy(pool_, "this sweep needs 1 to start");
+  const int window = std::min(n, pool_->workers());
+  if (!pool_->HasRoom(1)) return Busy(*pool_, "this sweep needs 1 to start");
   // Every run validated before any starts, so a bad point refuses the whole call and names its
   // index: built one at a time, the first window's kept for their runs, the others dropped at
   // once (memory: the window's simulations and one more; they are built again on their turn).
@@ -234,16 +234,16 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
   // is left only once every run's worker is free.
   absl::Cleanup finish = [&] {
     state->queue.Close();
-    state->queue.ProducerDone(pool_.Withdraw(ids) + (given_up ? 0 : n - next));
+    state->queue.ProducerDone(pool_->Withdraw(ids) + (given_up ? 0 : n - next));
     given_up = true;
-    pool_.WaitDone(ids);
+    pool_->WaitDone(ids);
   };
   // Stops submitting; the runs not started are taken back and counted done. `keep`: what is
   // queued or still finishing is delivered (shutdown: no finished point is lost).
   const auto give_up = [&](bool keep) {
     if (!keep) state->queue.Close();
     if (given_up) return;
-    state->queue.ProducerDone(pool_.Withdraw(ids) + (n - next));
+    state->queue.ProducerDone(pool_->Withdraw(ids) + (n - next));
     given_up = true;
   };
   bool open = true;
@@ -255,7 +255,7 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
     while (!given_up && next < n && next - state->finished.load() < window && !cancelled()) {
       std::vector<WorkerPool::Task> one;
       one.push_back(task(static_cast<std::size_t>(next)));
-      if (!pool_.TrySubmit(std::move(one), &ids)) break;
+      if (!pool_->TrySubmit(std::move(one), &ids)) break;
       ++next;
     }
     // Before the wait, not after it: a reset call gives its handler thread back at once.

@@ -4,14 +4,22 @@
 #include <exception>
 #include <typeinfo>
 
+#include "base/check.h"
 #include "spdlog/spdlog.h"
 
 namespace armbench::server {
 
+absl::StatusOr<std::unique_ptr<WorkerPool>> WorkerPool::Create(int workers, int max_queue) {
+  const base::FieldPath root;
+  if (absl::Status s = base::Check::AtLeast(root.Field("workers"), workers, 1); !s.ok()) return s;
+  if (absl::Status s = base::Check::AtLeast(root.Field("max_queue"), max_queue, 0); !s.ok()) {
+    return s;
+  }
+  return std::unique_ptr<WorkerPool>(new WorkerPool(workers, max_queue));
+}
+
 WorkerPool::WorkerPool(int workers, int max_queue)
-    : workers_(std::max(1, workers)),
-      max_queue_(std::max(0, max_queue)),
-      max_parked_(workers_ + max_queue_) {
+    : workers_(workers), max_queue_(max_queue), max_parked_(workers_ + max_queue_) {
   // One thread per worker and per parking place: a parked task keeps its thread (it is blocked
   // in its stream) while another thread runs the next task.
   const int threads = workers_ + max_parked_;

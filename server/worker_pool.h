@@ -6,11 +6,14 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <span>
 #include <thread>
 #include <vector>
+
+#include "absl/status/statusor.h"
 
 namespace armbench::server {
 
@@ -28,8 +31,9 @@ class WorkerPool {
  public:
   using Task = std::function<void()>;
 
-  /// workers ≥ 1, max_queue ≥ 0.
-  WorkerPool(int workers, int max_queue);
+  /// A pool of `workers` ≥ 1 workers admitting `max_queue` ≥ 0 tasks beyond them; nothing out of
+  /// these bounds is clamped: INVALID_ARGUMENT names it ("workers: must be >= 1, got 0").
+  static absl::StatusOr<std::unique_ptr<WorkerPool>> Create(int workers, int max_queue);
   /// Runs what is still queued, then joins the workers.
   ~WorkerPool();
   WorkerPool(const WorkerPool&) = delete;
@@ -95,6 +99,7 @@ class WorkerPool {
   int max_queue() const { return max_queue_; }
 
  private:
+  WorkerPool(int workers, int max_queue);  // within Create's bounds
   struct Entry {
     std::uint64_t id;
     Task task;

@@ -23,6 +23,7 @@ armbench_test(armbench_server_test
     controller_proto_test.cc
     control_call_test.cc
     listen_address_test.cc
+    options_test.cc
     overrides_test.cc
     remote_controller_test.cc
     request_limits_test.cc

@@ -18,6 +18,7 @@
 #include <future>
 #include <string>
 #include <thread>
+#include <tuple>
 
 #include "google/protobuf/dynamic_message.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -622,7 +623,7 @@ TEST(ServerBinaryTest, ExitsToBeRestartedWhenItsListenerRunsOutOfFileHandles) {
     FAIL() << "the server neither recovered nor exited";
   }
   ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), kExitListenerFailed);
+  EXPECT_EQ(WEXITSTATUS(status), 75);  // EX_TEMPFAIL: armbench-server asks to be restarted
 }
 
 TEST(ServerBinaryTest, RefusesAListenValueGrpcWouldMisread) {
@@ -645,6 +646,22 @@ TEST(ServerBinaryTest, RefusesAStallTimeoutBelowWhatASyncClientCanAnswer) {
   EXPECT_EQ(r.code, 105) << text;  // CLI11's validation failure
   EXPECT_THAT(text, HasSubstr("--stall-timeout"));
   EXPECT_THAT(text, HasSubstr("must be 0 (never) or >= 10 s, got 3"));
+}
+
+// The flags are checked by the options' own bounds (server/options.h), in the same words
+// ServerOptions::Validate and Server::Start use.
+TEST(ServerBinaryTest, RefusesAFlagOutOfItsBoundInTheOptionsOwnWords) {
+  for (const auto& [flag, value, message] :
+       {std::tuple{"--workers", "0", "--workers: must be >= 1, got 0"},
+        {"--grace-period", "inf", "--grace-period: must be finite, got inf"},
+        {"--max-duration", "0", "--max-duration: must be > 0, got 0"}}) {
+    const testing::CommandResult r = testing::RunCommand(
+        std::string("timeout 20 ") + ARMBENCH_SERVER_BINARY + " --listen 127.0.0.1:0 " + flag +
+        " " + value + " 2>&1");
+    ASSERT_TRUE(r.exited) << r.output;
+    EXPECT_EQ(r.code, 105) << r.output;  // CLI11's validation failure
+    EXPECT_THAT(r.output, HasSubstr(message));
+  }
 }
 #endif
 

@@ -5,88 +5,96 @@
 #include <atomic>
 #include <future>
 #include <latch>
+#include <memory>
 #include <new>
 
 namespace armbench::server {
 namespace {
 
+// A pool of that size (every size here is within WorkerPool::Create's bounds).
+std::unique_ptr<WorkerPool> Pool(int workers, int max_queue) {
+  auto pool = WorkerPool::Create(workers, max_queue);
+  EXPECT_TRUE(pool.ok()) << pool.status();
+  return pool.ok() ? *std::move(pool) : nullptr;
+}
+
 TEST(WorkerPoolTest, AdmitsUpToWorkersPlusQueueAndAllOrNothing) {
-  WorkerPool pool(1, 1);
+  const auto pool = Pool(1, 1);
   std::promise<void> release;
   std::shared_future<void> gate = release.get_future().share();
   std::latch started(1);
   std::vector<std::uint64_t> ids;
-  ASSERT_TRUE(pool.TrySubmit({[&] {
+  ASSERT_TRUE(pool->TrySubmit({[&] {
                                 started.count_down();
                                 gate.wait();
                               }},
                              &ids));
   started.wait();
   // One worker busy, one queue slot: two more do not fit, even though one would.
-  EXPECT_FALSE(pool.TrySubmit({[] {}, [] {}}, &ids));
+  EXPECT_FALSE(pool->TrySubmit({[] {}, [] {}}, &ids));
   EXPECT_EQ(ids.size(), 1u);
   std::atomic<int> ran{0};
-  EXPECT_TRUE(pool.TrySubmit({[&] { ++ran; }}, &ids));
-  EXPECT_FALSE(pool.TrySubmit({[&] { ++ran; }}, &ids));
-  EXPECT_EQ(pool.pending(), 2);
+  EXPECT_TRUE(pool->TrySubmit({[&] { ++ran; }}, &ids));
+  EXPECT_FALSE(pool->TrySubmit({[&] { ++ran; }}, &ids));
+  EXPECT_EQ(pool->pending(), 2);
   release.set_value();
-  EXPECT_TRUE(pool.WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
+  EXPECT_TRUE(pool->WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
   EXPECT_EQ(ran.load(), 1);
 }
 
 TEST(WorkerPoolTest, WithdrawnTasksNeverRun) {
-  WorkerPool pool(1, 2);
+  const auto pool = Pool(1, 2);
   std::promise<void> release;
   std::shared_future<void> gate = release.get_future().share();
   std::latch started(1);
   std::vector<std::uint64_t> busy, queued;
-  ASSERT_TRUE(pool.TrySubmit({[&] {
+  ASSERT_TRUE(pool->TrySubmit({[&] {
                                 started.count_down();
                                 gate.wait();
                               }},
                              &busy));
   started.wait();
   std::atomic<bool> ran{false};
-  ASSERT_TRUE(pool.TrySubmit({[&] { ran = true; }}, &queued));
-  EXPECT_EQ(pool.Withdraw(busy), 0);  // started: not withdrawn
-  EXPECT_EQ(pool.Withdraw(queued), 1);
-  EXPECT_EQ(pool.pending(), 1);
+  ASSERT_TRUE(pool->TrySubmit({[&] { ran = true; }}, &queued));
+  EXPECT_EQ(pool->Withdraw(busy), 0);  // started: not withdrawn
+  EXPECT_EQ(pool->Withdraw(queued), 1);
+  EXPECT_EQ(pool->pending(), 1);
   release.set_value();
-  EXPECT_TRUE(pool.WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
+  EXPECT_TRUE(pool->WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
   EXPECT_FALSE(ran.load());
 }
 
 TEST(WorkerPoolTest, RunsTasksConcurrentlyOnItsWorkers) {
-  WorkerPool pool(3, 0);
+  const auto pool = Pool(3, 0);
   std::latch all_running(3);
   std::vector<std::uint64_t> ids;
   std::vector<WorkerPool::Task> tasks(3, [&] { all_running.arrive_and_wait(); });
-  ASSERT_TRUE(pool.TrySubmit(std::move(tasks), &ids));
-  EXPECT_TRUE(pool.WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
+  ASSERT_TRUE(pool->TrySubmit(std::move(tasks), &ids));
+  EXPECT_TRUE(pool->WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
 }
 
 TEST(WorkerPoolTest, DestructionRunsWhatIsQueued) {
   std::atomic<int> ran{0};
   {
-    WorkerPool pool(1, 4);
+    const auto pool = Pool(1, 4);
     std::vector<std::uint64_t> ids;
-    ASSERT_TRUE(pool.TrySubmit({[&] { ++ran; }, [&] { ++ran; }, [&] { ++ran; }}, &ids));
+    ASSERT_TRUE(pool->TrySubmit({[&] { ++ran; }, [&] { ++ran; }, [&] { ++ran; }}, &ids));
   }
   EXPECT_EQ(ran.load(), 3);
 }
 
 TEST(WorkerPoolTest, WaitDoneReturnsOnceTheTasksWorkerIsFree) {
-  WorkerPool pool(1, 1);
+  const auto pool = Pool(1, 1);
   std::promise<void> release;
   std::shared_future<void> gate = release.get_future().share();
   std::vector<std::uint64_t> first, second;
-  ASSERT_TRUE(pool.TrySubmit({[&] { gate.wait(); }}, &first));
-  ASSERT_TRUE(pool.TrySubmit({[] {}}, &second));  // queued behind it
-  EXPECT_EQ(pool.Withdraw(second), 1);
-  pool.WaitDone(second);  // withdrawn: done at once
+  ASSERT_TRUE(pool->TrySubmit({[&] { gate.wait(); }}, &first));
+  ASSERT_TRUE(pool->TrySubmit({[] {}}, &second));  // queued behind it
+  EXPECT_EQ(pool->Withdraw(second), 1);
+  pool->WaitDone(second);  // withdrawn: done at once
   std::thread releaser([&] { release.set_value(); });
-  pool.WaitDone(first);
-  EXPECT_EQ(pool.pending(), 0);  // the worker is counted free by the time WaitDone returns
+  pool->WaitDone(first);
+  EXPECT_EQ(pool->pending(), 0);  // the worker is counted free by the time WaitDone returns
   releaser.join();
 }
 
@@ -97,87 +105,87 @@ namespace armbench::server {
 namespace {
 
 TEST(WorkerPoolAdmissionTest, AnAdmissionHoldsItsSlotsUntilSubmittedOrDropped) {
-  WorkerPool pool(1, 1);
-  auto admission = pool.TryAdmit(2);
+  const auto pool = Pool(1, 1);
+  auto admission = pool->TryAdmit(2);
   ASSERT_TRUE(admission.has_value());
-  EXPECT_EQ(pool.pending(), 2);
-  EXPECT_FALSE(pool.TryAdmit(1).has_value());  // full while the work is still being built
+  EXPECT_EQ(pool->pending(), 2);
+  EXPECT_FALSE(pool->TryAdmit(1).has_value());  // full while the work is still being built
   admission.reset();                             // building failed: the slots go back
-  EXPECT_EQ(pool.pending(), 0);
-  auto again = pool.TryAdmit(1);
+  EXPECT_EQ(pool->pending(), 0);
+  auto again = pool->TryAdmit(1);
   ASSERT_TRUE(again.has_value());
   std::atomic<bool> ran{false};
   std::vector<std::uint64_t> ids;
   again->Submit({[&] { ran = true; }}, &ids);
-  pool.WaitDone(ids);
+  pool->WaitDone(ids);
   EXPECT_TRUE(ran);
-  EXPECT_EQ(pool.pending(), 0);
+  EXPECT_EQ(pool->pending(), 0);
 }
 
 TEST(WorkerPoolAdmissionTest, AParkedTaskFreesItsWorkerAndItsSlot) {
-  WorkerPool pool(1, 0);
+  const auto pool = Pool(1, 0);
   std::latch parked(1), release(1);
   std::vector<std::uint64_t> first, second;
-  ASSERT_TRUE(pool.TrySubmit({[&] {
-                                ASSERT_TRUE(pool.Park());
+  ASSERT_TRUE(pool->TrySubmit({[&] {
+                                ASSERT_TRUE(pool->Park());
                                 parked.count_down();
                                 release.wait();  // waiting on its client
-                                pool.Unpark();
+                                pool->Unpark();
                               }},
                              &first));
   parked.wait();
-  EXPECT_EQ(pool.pending(), 0);
-  EXPECT_EQ(pool.parked(), 1);
+  EXPECT_EQ(pool->pending(), 0);
+  EXPECT_EQ(pool->parked(), 1);
   // The single worker's slot is free: another task is admitted and runs meanwhile.
   std::atomic<bool> ran{false};
-  ASSERT_TRUE(pool.TrySubmit({[&] { ran = true; }}, &second));
-  pool.WaitDone(second);
+  ASSERT_TRUE(pool->TrySubmit({[&] { ran = true; }}, &second));
+  pool->WaitDone(second);
   EXPECT_TRUE(ran);
   release.count_down();
-  pool.WaitDone(first);
-  EXPECT_EQ(pool.parked(), 0);
-  EXPECT_TRUE(pool.WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(30)));
+  pool->WaitDone(first);
+  EXPECT_EQ(pool->parked(), 0);
+  EXPECT_TRUE(pool->WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(30)));
 }
 
 TEST(WorkerPoolAdmissionTest, ParkingPlacesAreBounded) {
-  WorkerPool pool(1, 0);  // one parking place
+  const auto pool = Pool(1, 0);  // one parking place
   std::latch done(1);
   std::atomic<bool> second_parked{true};
   std::vector<std::uint64_t> ids;
-  ASSERT_TRUE(pool.TrySubmit({[&] {
-                                ASSERT_TRUE(pool.Park());
+  ASSERT_TRUE(pool->TrySubmit({[&] {
+                                ASSERT_TRUE(pool->Park());
                                 std::vector<std::uint64_t> inner;
                                 // A second task runs on the freed worker and cannot park.
-                                ASSERT_TRUE(pool.TrySubmit({[&] {
-                                                              second_parked = pool.Park();
+                                ASSERT_TRUE(pool->TrySubmit({[&] {
+                                                              second_parked = pool->Park();
                                                               done.count_down();
                                                             }},
                                                            &inner));
                                 done.wait();
-                                pool.Unpark();
+                                pool->Unpark();
                               }},
                              &ids));
-  pool.WaitDone(ids);
+  pool->WaitDone(ids);
   EXPECT_FALSE(second_parked);
 }
 
 TEST(WorkerPoolAdmissionTest, AThrowingTaskDoesNotTakeThePoolDown) {
-  WorkerPool pool(1, 1);
+  const auto pool = Pool(1, 1);
   std::vector<std::uint64_t> ids;
-  ASSERT_TRUE(pool.TrySubmit({[] { throw std::bad_alloc(); }, [] { throw 42; }}, &ids));
-  pool.WaitDone(ids);
+  ASSERT_TRUE(pool->TrySubmit({[] { throw std::bad_alloc(); }, [] { throw 42; }}, &ids));
+  pool->WaitDone(ids);
   std::atomic<bool> ran{false};
-  ASSERT_TRUE(pool.TrySubmit({[&] { ran = true; }}, &ids));
-  pool.WaitDone(ids);
+  ASSERT_TRUE(pool->TrySubmit({[&] { ran = true; }}, &ids));
+  pool->WaitDone(ids);
   EXPECT_TRUE(ran);
-  EXPECT_EQ(pool.pending(), 0);
+  EXPECT_EQ(pool->pending(), 0);
 }
 
 // Issue 28, finding 7: any number of tasks runs through a window of slots, never more admitted
 // at once, each freed slot taken by the window's next task behind whatever queued meanwhile.
 TEST(WorkerPoolAdmissionTest, SubmitThroughRunsEveryTaskThroughItsSlotsInTurn) {
-  WorkerPool pool(1, 1);
-  auto window = pool.TryAdmit(1);
+  const auto pool = Pool(1, 1);
+  auto window = pool->TryAdmit(1);
   ASSERT_TRUE(window.has_value());
   std::vector<int> order;  // written by the one worker only
   std::promise<void> release;
@@ -194,69 +202,69 @@ TEST(WorkerPoolAdmissionTest, SubmitThroughRunsEveryTaskThroughItsSlotsInTurn) {
   window->SubmitThrough(std::move(tasks), &ids);
   EXPECT_EQ(ids.size(), 5u);
   first_started.wait();
-  EXPECT_EQ(pool.pending(), 1);  // five tasks, one slot
+  EXPECT_EQ(pool->pending(), 1);  // five tasks, one slot
   // Another call's task queues while the window's first one runs: it gets the worker first.
   std::vector<std::uint64_t> other;
-  ASSERT_TRUE(pool.TrySubmit({[&order] { order.push_back(100); }}, &other));
-  EXPECT_FALSE(pool.TrySubmit({[] {}}, &other));  // full: the window's slot plus that one
+  ASSERT_TRUE(pool->TrySubmit({[&order] { order.push_back(100); }}, &other));
+  EXPECT_FALSE(pool->TrySubmit({[] {}}, &other));  // full: the window's slot plus that one
   release.set_value();
-  pool.WaitDone(ids);
-  pool.WaitDone(other);
+  pool->WaitDone(ids);
+  pool->WaitDone(other);
   EXPECT_EQ(order, (std::vector<int>{0, 100, 1, 2, 3, 4}));
-  EXPECT_EQ(pool.pending(), 0);
+  EXPECT_EQ(pool->pending(), 0);
 }
 
 TEST(WorkerPoolAdmissionTest, WithdrawTakesBackTheBacklogAndPassesNoSlotToIt) {
-  WorkerPool pool(1, 2);
+  const auto pool = Pool(1, 2);
   std::promise<void> release;
   std::shared_future<void> gate = release.get_future().share();
   std::latch started(1);
   std::vector<std::uint64_t> busy;
-  ASSERT_TRUE(pool.TrySubmit({[&] {
+  ASSERT_TRUE(pool->TrySubmit({[&] {
                                 started.count_down();
                                 gate.wait();
                               }},
                              &busy));
   started.wait();
-  auto window = pool.TryAdmit(2);
+  auto window = pool->TryAdmit(2);
   ASSERT_TRUE(window.has_value());
   std::atomic<int> ran{0};
   std::vector<std::uint64_t> ids;
   window->SubmitThrough(std::vector<WorkerPool::Task>(5, [&] { ++ran; }), &ids);
-  EXPECT_EQ(pool.pending(), 3);
+  EXPECT_EQ(pool->pending(), 3);
   // Two queued, three in the backlog: all five come back, none runs.
-  EXPECT_EQ(pool.Withdraw(ids), 5);
-  EXPECT_EQ(pool.pending(), 1);
-  pool.WaitDone(ids);
+  EXPECT_EQ(pool->Withdraw(ids), 5);
+  EXPECT_EQ(pool->pending(), 1);
+  pool->WaitDone(ids);
   release.set_value();
-  EXPECT_TRUE(pool.WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
+  EXPECT_TRUE(pool->WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
   EXPECT_EQ(ran.load(), 0);
 }
 
 TEST(WorkerPoolAdmissionTest, AWithdrawnQueuedTaskPassesItsSlotToTheBacklog) {
-  WorkerPool pool(1, 1);
+  const auto pool = Pool(1, 1);
   std::promise<void> release;
   std::shared_future<void> gate = release.get_future().share();
   std::latch started(1);
   std::vector<std::uint64_t> busy;
-  ASSERT_TRUE(pool.TrySubmit({[&] {
+  ASSERT_TRUE(pool->TrySubmit({[&] {
                                 started.count_down();
                                 gate.wait();
                               }},
                              &busy));
   started.wait();
-  auto window = pool.TryAdmit(1);
+  auto window = pool->TryAdmit(1);
   ASSERT_TRUE(window.has_value());
   std::atomic<int> ran{0};
   std::vector<std::uint64_t> ids;
   window->SubmitThrough(std::vector<WorkerPool::Task>(3, [&] { ++ran; }), &ids);
   const std::vector<std::uint64_t> first{ids[0]};
-  EXPECT_EQ(pool.Withdraw(first), 1);  // the queued one: its slot goes to the next
-  EXPECT_EQ(pool.pending(), 2);
+  EXPECT_EQ(pool->Withdraw(first), 1);  // the queued one: its slot goes to the next
+  EXPECT_EQ(pool->pending(), 2);
   release.set_value();
-  pool.WaitDone(ids);
+  pool->WaitDone(ids);
   EXPECT_EQ(ran.load(), 2);
-  EXPECT_EQ(pool.pending(), 0);
+  EXPECT_EQ(pool->pending(), 0);
 }
 
 }  // namespace
