@@ -152,9 +152,8 @@ std::string Resolved(const Operand& o, const std::string& label) {
   return out;
 }
 
-// The value of LABEL.METRIC in `runs`; an explanation when it has none.
-std::optional<double> Lookup(const std::string& ref, const std::vector<RunRecord>& runs,
-                             std::string* why) {
+// The value of LABEL.METRIC in `runs`; NOT_FOUND saying why when it has none.
+absl::StatusOr<double> Lookup(const std::string& ref, const std::vector<RunRecord>& runs) {
   const auto [label, metric] = SplitRef(ref);
   const RunRecord* run = nullptr;
   std::vector<std::string> labels;
@@ -163,8 +162,8 @@ std::optional<double> Lookup(const std::string& ref, const std::vector<RunRecord
     if (r.label == label) run = &r;
   }
   if (run == nullptr) {
-    *why = absl::StrCat("no run labelled '", label, "' (runs: ", absl::StrJoin(labels, ", "), ")");
-    return std::nullopt;
+    return absl::NotFoundError(
+        absl::StrCat("no run labelled '", label, "' (runs: ", absl::StrJoin(labels, ", "), ")"));
   }
   const v1::RunSummary& s = run->summary;
   if (metric == "completed") return s.reason() == v1::END_REASON_COMPLETED ? 1.0 : 0.0;
@@ -175,9 +174,8 @@ std::optional<double> Lookup(const std::string& ref, const std::vector<RunRecord
   if (metric == "wall_time_s") return s.wall_time_s();
   const auto it = s.metrics().find(metric);
   if (it == s.metrics().end()) {
-    *why = absl::StrCat(label, ".", metric, " is undefined for this run (",
-                        EndReasonName(s.reason()), ")");
-    return std::nullopt;
+    return absl::NotFoundError(absl::StrCat(label, ".", metric, " is undefined for this run (",
+                                            EndReasonName(s.reason()), ")"));
   }
   return it->second;
 }
@@ -416,7 +414,7 @@ bool HasWildcard(const Expectation& e) {
 
 // Evaluates `e` with "*" as `label`, each reference's value from `lookup`.
 CheckResult Check(const Expectation& e, const std::string& label,
-                  const std::function<std::optional<double>(const std::string&, std::string*)>& lookup,
+                  const std::function<absl::StatusOr<double>(const std::string&)>& lookup,
                   std::set<std::string>* labels_read) {
   CheckResult r;
   const std::string lhs = Resolved(e.lhs, label), rhs = Resolved(e.rhs, label);
@@ -428,11 +426,10 @@ CheckResult Check(const Expectation& e, const std::string& label,
       if (SplitRef(ref).first == "*") ref = absl::StrCat(label, ".", SplitRef(ref).second);
       labels_read->insert(SplitRef(ref).first);
       if (values.contains(ref)) continue;
-      std::string why;
-      const auto v = lookup(ref, &why);
-      if (!v) {
+      const absl::StatusOr<double> v = lookup(ref);
+      if (!v.ok()) {
         r.passed = false;
-        r.measured = why;
+        r.measured = std::string(v.status().message());
         return r;
       }
       values[ref] = *v;
@@ -470,9 +467,8 @@ std::vector<CheckResult> Evaluate(const Expectation& expectation,
   std::vector<CheckResult> results;
   for (const std::string& label : labels) {
     std::set<std::string> read;
-    CheckResult r = Check(
-        expectation, label,
-        [&](const std::string& ref, std::string* why) { return Lookup(ref, runs, why); }, &read);
+    CheckResult r =
+        Check(expectation, label, [&](const std::string& ref) { return Lookup(ref, runs); }, &read);
     if (!r.passed) {
       const std::string notes = EndNotes(read, runs);
       if (!notes.empty()) absl::StrAppend(&r.measured, r.measured.empty() ? "" : "; ", notes);
@@ -489,19 +485,18 @@ std::vector<CheckResult> EvaluateStudy(const Expectation& expectation, const Stu
   } else {
     labels.push_back("");
   }
-  const auto lookup = [&](const std::string& ref, std::string* why) -> std::optional<double> {
+  const auto lookup = [&](const std::string& ref) -> absl::StatusOr<double> {
     const auto [label, stat] = SplitRef(ref);
     const auto variant = stats.find(label);
     if (variant == stats.end()) {
       std::vector<std::string> known;
       for (const auto& [l, unused] : stats) known.push_back(l);
-      *why = absl::StrCat("no variant labelled '", label, "' (variants: ", absl::StrJoin(known, ", "), ")");
-      return std::nullopt;
+      return absl::NotFoundError(absl::StrCat("no variant labelled '", label, "' (variants: ",
+                                              absl::StrJoin(known, ", "), ")"));
     }
     const auto it = variant->second.find(stat);
     if (it == variant->second.end() || !std::isfinite(it->second)) {
-      *why = absl::StrCat(ref, " is undefined (no completed run defines it)");
-      return std::nullopt;
+      return absl::NotFoundError(absl::StrCat(ref, " is undefined (no completed run defines it)"));
     }
     return it->second;
   };

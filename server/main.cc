@@ -39,14 +39,18 @@ constexpr int kExitStartFailed = 1;
 using armbench::server::ServerOptionBound;
 
 // A flag's value against its bound (server/options.h's row, the one ServerOptions::Validate and
-// Server::Start apply), as a CLI11 check: "must be >= 1, got 0" (CLI11 adds the flag's name:
-// "--workers: must be >= 1, got 0"); empty when it holds, as CLI11 wants.
-std::string CheckFlag(const ServerOptionBound& bound, const std::string& input) {
+// Server::Start apply): "must be >= 1, got 0", unnamed (CLI11 adds the flag's name: "--workers:
+// must be >= 1, got 0").
+absl::Status CheckFlag(const ServerOptionBound& bound, const std::string& input) {
   armbench::server::ServerOptions probe;
   const bool number = std::visit(
       [&](auto member) { return CLI::detail::lexical_cast(input, probe.*member); }, bound.field);
-  if (!number) return "must be a number, got " + input;
-  const absl::Status status = bound.Check(probe, armbench::base::FieldPath());
+  if (!number) return absl::InvalidArgumentError("must be a number, got " + input);
+  return bound.Check(probe, armbench::base::FieldPath());
+}
+
+// A status as a CLI11 validator's answer: empty when it is OK, else its message.
+std::string ForCli11(const absl::Status& status) {
   return status.ok() ? std::string() : std::string(status.message());
 }
 
@@ -58,7 +62,7 @@ CLI::Validator Bounded(std::string_view flag) {
                  static_cast<int>(flag.size()), flag.data());
     std::abort();
   }
-  return CLI::Validator([bound](std::string& input) { return CheckFlag(*bound, input); },
+  return CLI::Validator([bound](std::string& input) { return ForCli11(CheckFlag(*bound, input)); },
                         bound->Text());
 }
 
@@ -69,7 +73,9 @@ CLI::Validator StallTimeoutValidator() {
   const ServerOptionBound* bound = armbench::server::FindServerOptionBound("--stall-timeout");
   return CLI::Validator(
       [bound](std::string& input) -> std::string {
-        if (std::string refused = CheckFlag(*bound, input); !refused.empty()) return refused;
+        if (absl::Status refused = CheckFlag(*bound, input); !refused.ok()) {
+          return ForCli11(refused);
+        }
         double value = 0;
         CLI::detail::lexical_cast(input, value);
         if (value == 0 || value >= kMinStallTimeout) return {};
@@ -88,9 +94,7 @@ CLI::Validator OpenFilesValidator() {
       [](std::string& input) -> std::string {
         std::int64_t value = 0;
         if (!CLI::detail::lexical_cast(input, value)) return "must be a number, got " + input;
-        const absl::Status status =
-            armbench::base::Check::AtLeast(armbench::base::FieldPath(), value, 0);
-        return status.ok() ? std::string() : std::string(status.message());
+        return ForCli11(armbench::base::Check::AtLeast(armbench::base::FieldPath(), value, 0));
       },
       ">= 0");
 }
@@ -99,8 +103,7 @@ CLI::Validator OpenFilesValidator() {
 CLI::Validator ListenValidator() {
   return CLI::Validator(
       [](std::string& input) -> std::string {
-        auto parsed = armbench::server::ParseListenAddress(input);
-        return parsed.ok() ? std::string() : std::string(parsed.status().message());
+        return ForCli11(armbench::server::ParseListenAddress(input).status());
       },
       "HOST:PORT");
 }
