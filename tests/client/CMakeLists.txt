@@ -2,10 +2,10 @@
 # suite (bench/paper.yaml) as a ctest entry, so `make test` fails when armbench stops
 # reproducing the paper.
 armbench_test(armbench_client_test
-  SOURCES cli_test.cc connection_test.cc exit_code_test.cc manifest_test.cc plots_test.cc
-          stability_test.cc stream_check_test.cc study_command_test.cc study_output_test.cc
-          study_random_test.cc study_runner_test.cc study_spec_test.cc suite_test.cc
-          summary_test.cc
+  SOURCES cli_test.cc connection_test.cc exit_code_test.cc manifest_test.cc options_test.cc stability_test.cc
+          stream_check_test.cc study_command_test.cc study_output_test.cc study_random_test.cc
+          study_runner_test.cc study_spec_test.cc suite_test.cc summary_test.cc
+          figures/figure_title_test.cc figures/plots_test.cc
   LIBS armbench::client armbench::server)
 add_dependencies(armbench_client_test armbench armbench-server)
 # The CLI tests' files share helper names in anonymous namespaces.

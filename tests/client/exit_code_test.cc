@@ -23,6 +23,13 @@ TEST(ExitCodeFor, MapsEachStatusCodeAsTheReadmeSays) {
   EXPECT_EQ(ExitCodeFor(absl::PermissionDeniedError("x")), 8);
 }
 
+TEST(ExitCodeOf, MapsEachEndingOfACommandAsTheReadmeSays) {
+  EXPECT_EQ(ExitCodeOf(Ending::kSuccess), 0);
+  EXPECT_EQ(ExitCodeOf(Ending::kClaimFailed), 1);
+  EXPECT_EQ(ExitCodeOf(Ending::kRunDiverged), 9);
+  EXPECT_EQ(ExitCodeOf(Ending::kInterrupted), 130);
+}
+
 TEST(ExitCodeFor, AnInternalErrorIsTheClientsUnlessACallEndedWithIt) {
   EXPECT_EQ(ExitCodeFor(absl::InternalError("a bug")), kExitInternal);
   EXPECT_EQ(ExitCodeFor(absl::UnknownError("a bug")), kExitInternal);

@@ -18,7 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A series as commands.cc builds it from a RunHeader: the loop's signals for m = 2 (the order of
+// A series as client/figures/run_figures.cc builds it from a RunHeader: the loop's signals for m = 2 (the order of
 // sim/signals.h), then `own` (the controller's). Its CSV is `dir`/`label`/trajectory.csv.
 PlotSeries Series(const std::string& dir, const std::string& label,
                   const std::string& position_unit, const std::vector<PlotSignal>& own) {
