@@ -5,10 +5,6 @@
 #include <vector>
 
 #include "absl/strings/str_join.h"
-#include "client/decimation_warning.h"
-#include "client/figures/run_figures.h"
-#include "client/interrupt.h"
-#include "client/manifest.h"
 #include "client/output_options.h"
 #include "client/preset_catalog.h"
 #include "client/request_flags.h"
@@ -75,20 +71,9 @@ class CompareCommand final : public Command {
         !status.ok()) {
       return status;
     }
-    std::vector<std::string> written =
-        Report(*request, *outcome, output.out_dir, summary_path, wall.seconds());
-    WarnIfDecimationHidesVariation(runs);
-    if (output.plots && outcome->end == StreamEnd::kComplete && !Interrupted()) {
-      const auto figures = DrawRunFigures({output.out_dir, output.formats, spec.scenario_file},
-                                          presets.OfRun(runs.front()), runs);
-      written.insert(written.end(), figures.begin(), figures.end());
-    }
-    if (auto status = WriteManifest(output.out_dir, "compare", written); !status.ok()) {
-      return status;
-    }
-    if (Interrupted()) return InterruptedAfterTheRunStarted(output.out_dir);
-    if (!outcome->error.ok()) return StreamFailure(*outcome, output.out_dir);
-    return Ending::kSuccess;
+    return FinishStream(*outcome, output, spec.scenario_file, presets, "compare",
+                        Report(*request, *outcome, output.out_dir, summary_path, wall.seconds()),
+                        [] { return Ending::kSuccess; });
   }
 
  private:

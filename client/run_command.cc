@@ -5,10 +5,6 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "client/decimation_warning.h"
-#include "client/figures/run_figures.h"
-#include "client/interrupt.h"
-#include "client/manifest.h"
 #include "client/output_options.h"
 #include "client/preset_catalog.h"
 #include "client/request_flags.h"
@@ -74,18 +70,8 @@ class RunCommand final : public Command {
     if (auto status = WriteRunSummary(summary_path, run, wall.seconds()); !status.ok()) {
       return status;
     }
-    std::vector<std::string> written = Report(run, outcome->runs, summary_path);
-    WarnIfDecimationHidesVariation(outcome->runs);
-    // Figures of a whole stream only (not of what a failed or interrupted one left).
-    if (output.plots && outcome->end == StreamEnd::kComplete && !Interrupted()) {
-      const auto figures = DrawRunFigures({output.out_dir, output.formats, spec.scenario_file},
-                                          presets.OfRun(run), outcome->runs);
-      written.insert(written.end(), figures.begin(), figures.end());
-    }
-    if (auto status = WriteManifest(output.out_dir, "run", written); !status.ok()) return status;
-    if (Interrupted()) return InterruptedAfterTheRunStarted(output.out_dir);
-    if (!outcome->error.ok()) return StreamFailure(*outcome, output.out_dir);
-    return EndingOf(run);
+    return FinishStream(*outcome, output, spec.scenario_file, presets, "run",
+                        Report(run, outcome->runs, summary_path), [&run] { return EndingOf(run); });
   }
 
  private:

@@ -4,6 +4,9 @@
 #include <cstdio>
 
 #include "absl/strings/str_cat.h"
+#include "client/decimation_warning.h"
+#include "client/figures/run_figures.h"
+#include "client/interrupt.h"
 #include "client/manifest.h"
 #include "client/summary.h"
 
@@ -21,6 +24,22 @@ absl::StatusOr<Ending> InterruptedBeforeAnyRun(const std::string& out_dir, const
 }
 
 }  // namespace
+
+absl::StatusOr<Ending> FinishStream(const StreamOutcome& outcome, const OutputOptions& output,
+                                    const std::string& scenario_file, PresetCatalog& presets,
+                                    const char* command, std::vector<std::string> written,
+                                    const std::function<Ending()>& ending) {
+  WarnIfDecimationHidesVariation(outcome.runs);
+  if (output.plots && outcome.end == StreamEnd::kComplete && !Interrupted()) {
+    const auto figures = DrawRunFigures({output.out_dir, output.formats, scenario_file},
+                                        presets.OfRun(outcome.runs.front()), outcome.runs);
+    written.insert(written.end(), figures.begin(), figures.end());
+  }
+  if (auto status = WriteManifest(output.out_dir, command, written); !status.ok()) return status;
+  if (Interrupted()) return InterruptedAfterTheRunStarted(output.out_dir);
+  if (!outcome.error.ok()) return StreamFailure(outcome, output.out_dir);
+  return ending();
+}
 
 Ending InterruptedAfterTheRunStarted(const std::string& out_dir) {
   std::fprintf(stderr,
