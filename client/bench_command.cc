@@ -194,10 +194,8 @@ class SuiteRun {
     spec.scenario_tree = c.scenario;
     spec.preset = c.preset;
     spec.sets = c.sets;
-    auto tree = BuildRequestTree(spec);
-    if (!tree.ok()) return tree.status();
-    auto built = ToCompareRequest(*tree, c.controllers,
-                                  absl::StrCat(options_.suite_path, " case ", c.name), spec.sets);
+    auto built =
+        CompareRequestOf(spec, c.controllers, absl::StrCat(options_.suite_path, " case ", c.name));
     if (!built.ok()) return built.status();
     built->set_summary_only(true);
     request = *built;

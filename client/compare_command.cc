@@ -54,9 +54,7 @@ class CompareCommand final : public Command {
     const RequestSpec& spec = flags_.spec();
     const OutputOptions& output = flags_.output();
     PresetCatalog presets(connection);
-    auto tree = BuildRequestTree(spec);
-    if (!tree.ok()) return tree.status();
-    auto request = ToCompareRequest(*tree, controllers_, TreeSource(spec), spec.sets);
+    auto request = CompareRequestOf(spec, controllers_);
     if (!request.ok()) return request.status();
     auto stream = PrepareStream(presets, *request, output, "compare");
     if (!stream.ok()) return stream.status();

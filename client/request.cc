@@ -224,6 +224,20 @@ absl::StatusOr<v1::CompareRequest> ToCompareRequest(const YAML::Node& tree,
   return request;
 }
 
+absl::StatusOr<v1::SimulateRequest> SimulateRequestOf(const RequestSpec& spec) {
+  auto tree = BuildRequestTree(spec);
+  if (!tree.ok()) return tree.status();
+  return ToSimulateRequest(*tree, TreeSource(spec), spec.sets);
+}
+
+absl::StatusOr<v1::CompareRequest> CompareRequestOf(const RequestSpec& spec,
+                                                    const std::vector<std::string>& controllers,
+                                                    const std::string& where) {
+  auto tree = BuildRequestTree(spec);
+  if (!tree.ok()) return tree.status();
+  return ToCompareRequest(*tree, controllers, where.empty() ? TreeSource(spec) : where, spec.sets);
+}
+
 void ApplySampleRate(double rate_hz, double dt, v1::RunOptions* options) {
   if (rate_hz <= 0 || options->has_decimation() || !(dt > 0)) return;
   const double steps = std::floor(1.0 / (rate_hz * dt) + 0.5);

@@ -57,6 +57,16 @@ absl::StatusOr<v1::CompareRequest> ToCompareRequest(const YAML::Node& tree,
                                                     const std::string& where,
                                                     const std::vector<std::string>& sets = {});
 
+/// The Simulate request `spec` describes: its tree (BuildRequestTree), parsed with errors
+/// reported from TreeSource(spec), `spec.sets` in its `set` field.
+absl::StatusOr<v1::SimulateRequest> SimulateRequestOf(const RequestSpec& spec);
+
+/// The Compare request of `spec` with a run per entry of `controllers` (ToCompareRequest); errors
+/// are reported from `where` (empty: TreeSource(spec)).
+absl::StatusOr<v1::CompareRequest> CompareRequestOf(const RequestSpec& spec,
+                                                    const std::vector<std::string>& controllers,
+                                                    const std::string& where = "");
+
 /// Sets options.decimation so that samples are recorded at about `rate_hz` (at least every
 /// step), unless the request sets it or rate_hz <= 0. `dt` is the request's physics step.
 void ApplySampleRate(double rate_hz, double dt, v1::RunOptions* options);

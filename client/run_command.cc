@@ -55,9 +55,7 @@ class RunCommand final : public Command {
     const RequestSpec& spec = flags_.spec();
     const OutputOptions& output = flags_.output();
     PresetCatalog presets(connection);
-    auto tree = BuildRequestTree(spec);
-    if (!tree.ok()) return tree.status();
-    auto request = ToSimulateRequest(*tree, TreeSource(spec), spec.sets);
+    auto request = SimulateRequestOf(spec);
     if (!request.ok()) return request.status();
     auto stream = PrepareStream(presets, *request, output, "run");
     if (!stream.ok()) return stream.status();

@@ -75,10 +75,7 @@ class StabilityCommand final : public Command {
   }
 
   absl::StatusOr<v1::StabilityRequest> Request() const {
-    const RequestSpec& spec = flags_.spec();
-    auto tree = BuildRequestTree(spec);
-    if (!tree.ok()) return tree.status();
-    auto compare = ToCompareRequest(*tree, controllers_, TreeSource(spec), spec.sets);
+    auto compare = CompareRequestOf(flags_.spec(), controllers_);
     if (!compare.ok()) return compare.status();
     return ToStabilityRequest(*compare, settings_);
   }
