@@ -31,11 +31,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A gnuplot single-quoted string (only ' needs escaping, as '').
-std::string Quote(const std::string& text) {
-  return absl::StrCat("'", absl::StrReplaceAll(text, {{"'", "''"}}), "'");
-}
-
 // A gnuplot double-quoted string: "\n" breaks the line.
 std::string DoubleQuote(const std::string& text) {
   return absl::StrCat("\"", absl::StrReplaceAll(text, {{"\\", "\\\\"}, {"\"", "\\\""}, {"\n", "\\n"}}),
@@ -306,12 +301,13 @@ std::vector<std::string> Elements(const FigureSet& set, const std::vector<Series
   if (tail_style.empty()) tail_style = style;
   std::vector<std::string> out;
   const std::string using_expr = Using(curve);
-  out.push_back(absl::StrCat(Quote(RelativeTo(series.csv_path, set.out_dir)), " skip 1 using ",
-                             using_expr, " ", style, " ",
-                             title.empty() ? "notitle" : absl::StrCat("title ", Quote(title), " noenhanced")));
+  out.push_back(absl::StrCat(
+      GnuplotQuoted(RelativeTo(series.csv_path, set.out_dir)), " skip 1 using ", using_expr, " ",
+      style, " ",
+      title.empty() ? "notitle" : absl::StrCat("title ", GnuplotQuoted(title), " noenhanced")));
   std::error_code ec;
   if (!series.tail_csv_path.empty() && fs::exists(series.tail_csv_path, ec)) {
-    out.push_back(absl::StrCat(Quote(RelativeTo(series.tail_csv_path, set.out_dir)),
+    out.push_back(absl::StrCat(GnuplotQuoted(RelativeTo(series.tail_csv_path, set.out_dir)),
                                " skip 1 using ", using_expr, " ", tail_style, " notitle"));
   }
   return out;
@@ -341,7 +337,7 @@ std::string Figure(const FigureSet& set, const std::vector<SeriesData>* data,
                    const FigureSpec& figure, const std::string& terminal, const std::string& file) {
   std::string g;
   absl::StrAppend(&g, "# figure ", figure.stem, "\n", terminal, "\n");
-  absl::StrAppend(&g, "set output ", Quote(file), "\n");
+  absl::StrAppend(&g, "set output ", GnuplotQuoted(file), "\n");
   absl::StrAppend(&g, "set multiplot layout ", figure.panels.size(), ",1 title ",
                   DoubleQuote(absl::StrCat(Wrap(set.title, 110), "\n", figure.title)),
                   " noenhanced\n");
@@ -358,8 +354,9 @@ std::string Figure(const FigureSet& set, const std::vector<SeriesData>* data,
         if (curve.kind == Curve::kLine) named.insert(curve.series);
       }
     }
-    absl::StrAppend(&g, "set ylabel ", Quote(panel.ylabel), "\n");
-    absl::StrAppend(&g, "set xlabel ", Quote(p + 1 == figure.panels.size() ? "t [s]" : ""), "\n");
+    absl::StrAppend(&g, "set ylabel ", GnuplotQuoted(panel.ylabel), "\n");
+    absl::StrAppend(&g, "set xlabel ", GnuplotQuoted(p + 1 == figure.panels.size() ? "t [s]" : ""),
+                    "\n");
     absl::StrAppend(&g, panel.log_y ? "set logscale y\nset format y '10^{%L}'\n"
                                     : "unset logscale y\nset format y '% g'\n");
     absl::StrAppend(&g, key ? "set key at screen 0.715, graph 1 left top Left reverse "
@@ -664,6 +661,10 @@ absl::StatusOr<std::vector<std::string>> ParseFigureFormats(const std::string& l
     return absl::InvalidArgumentError(absl::StrCat(flag, ": give at least one of ", known));
   }
   return formats;
+}
+
+std::string GnuplotQuoted(const std::string& text) {
+  return absl::StrCat("'", absl::StrReplaceAll(text, {{"'", "''"}}), "'");
 }
 
 std::string FindGnuplot() {

@@ -58,6 +58,9 @@ inline constexpr const char* kFigureFormats[] = {"png", "svg"};
 absl::StatusOr<std::vector<std::string>> ParseFigureFormats(const std::string& list,
                                                             const std::string& flag);
 
+/// `text` as a gnuplot single-quoted string (a ' in it doubled).
+std::string GnuplotQuoted(const std::string& text);
+
 /// The gnuplot executable: $ARMBENCH_GNUPLOT if set (empty or missing: none), else `gnuplot` on
 /// PATH; empty when there is none.
 std::string FindGnuplot();

@@ -19,13 +19,6 @@ std::string DataName(const std::string& label, const char* study) {
   return absl::StrCat("stability_", label, "_", study, ".dat");
 }
 
-// A gnuplot single-quoted string.
-std::string Quote(const std::string& text) {
-  std::string out = "'";
-  for (char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
 constexpr const char* kColors[] = {"#0072b2", "#d55e00", "#009e73", "#cc79a7", "#e69f00"};
 
 }  // namespace
@@ -45,7 +38,7 @@ std::string StabilityScript(const v1::StabilityResponse& response,
   std::string g =
       "# armbench stability figure; rerun with: gnuplot stability.gp (in this directory)\n";
   const auto panels = [&](const std::string& terminal, const std::string& path) {
-    std::string s = absl::StrCat(terminal, "\nset output ", Quote(path),
+    std::string s = absl::StrCat(terminal, "\nset output ", GnuplotQuoted(path),
                                  "\nset multiplot layout 1,2 title 'step-size study: ",
                                  response.metric(), " vs step (crosses: diverged)'\n"
                                  "set termoption noenhanced\nset logscale xy\nset format x '%.0e'\n"
@@ -58,9 +51,9 @@ std::string StabilityScript(const v1::StabilityResponse& response,
             std::string_view(study) == "dt" ? result.dt() : result.control_period();
         if (st.variable().empty()) continue;
         const std::string color = kColors[i++ % (sizeof(kColors) / sizeof(kColors[0]))];
-        const std::string data = Quote(DataName(result.label(), study));
+        const std::string data = GnuplotQuoted(DataName(result.label(), study));
         lines.push_back(absl::StrCat(data, " using 1:2 with linespoints pt 7 lc rgb '", color,
-                                     "' title ", Quote(result.label())));
+                                     "' title ", GnuplotQuoted(result.label())));
         lines.push_back(absl::StrCat(data, " using 1:($3 > 0 ? ", top,
                                      " : NaN) with points pt 2 ps 1.5 lc rgb '", color,
                                      "' notitle"));

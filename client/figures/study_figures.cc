@@ -31,12 +31,6 @@ std::string Stem(const std::string& name) {
   return out;
 }
 
-std::string Quoted(const std::string& text) {
-  std::string out = "'";
-  for (char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
 // The metric with its unit as the runs' headers define it (RunHeader.metrics).
 std::string AxisLabel(const std::vector<v1::SweepResponse>& results, const std::string& metric) {
   for (const v1::SweepResponse& r : results) {
@@ -84,7 +78,8 @@ struct StudyPlot {
   // Starts the figure `stem`.
   void Figure(const std::string& stem) {
     stems.push_back(stem);
-    absl::StrAppend(&commands, "\nset output ", Quoted(absl::StrCat(stem, ".", kExtension)), "\n");
+    absl::StrAppend(&commands, "\nset output ", GnuplotQuoted(absl::StrCat(stem, ".", kExtension)),
+                    "\n");
   }
   absl::Status WriteData(const std::string& stem, const std::string& data) const {
     return WriteTextFile((plots / (stem + ".dat")).string(), data);
@@ -121,23 +116,23 @@ absl::Status AddMetricAgainstAxis(StudyPlot& plot, const v1::StudyAxis& axis,
     absl::StrAppend(&data, ok.empty() ? "nan nan\n" : ok, "\n\n");
     curves.push_back(absl::StrFormat("'plots/%s.dat' index %d with %s pt 7 ps 0.8 lc %d title %s",
                                      stem, block, one_line ? "linespoints" : "points", color,
-                                     Quoted(label)));
+                                     GnuplotQuoted(label)));
     ++block;
     if (!failed.empty()) {
       absl::StrAppend(&data, failed, "\n\n");
-      curves.push_back(absl::StrFormat(
-          "'plots/%s.dat' index %d with points pt 2 ps 1.6 lw 2 lc %d title %s", stem, block,
-          color, Quoted(label + " failed")));
+      curves.push_back(
+          absl::StrFormat("'plots/%s.dat' index %d with points pt 2 ps 1.6 lw 2 lc %d title %s",
+                          stem, block, color, GnuplotQuoted(label + " failed")));
       ++block;
     }
   }
   if (absl::Status s = plot.WriteData(stem, data); !s.ok()) return s;
   plot.Figure(stem);
   absl::StrAppend(&plot.commands, axis.has_logspace() ? "set logscale x\n" : "unset logscale x\n",
-                  "set xlabel ", Quoted(name), "\nset ylabel ",
-                  Quoted(AxisLabel(plot.results, m)), "\nset title ",
-                  Quoted(absl::StrCat(plot.spec.name(), ": ", m, " against ", name)), "\nplot ",
-                  absl::StrJoin(curves, ", \\\n     "), "\n");
+                  "set xlabel ", GnuplotQuoted(name), "\nset ylabel ",
+                  GnuplotQuoted(AxisLabel(plot.results, m)), "\nset title ",
+                  GnuplotQuoted(absl::StrCat(plot.spec.name(), ": ", m, " against ", name)),
+                  "\nplot ", absl::StrJoin(curves, ", \\\n     "), "\n");
   return absl::OkStatus();
 }
 
@@ -168,12 +163,15 @@ absl::Status AddHeatmap(StudyPlot& plot, const v1::StudyAxis& x_axis, const v1::
   absl::StrAppend(
       &plot.commands, x_axis.has_logspace() ? "set logscale x\n" : "unset logscale x\n",
       y_axis.has_logspace() ? "set logscale y\n" : "unset logscale y\n", "set xlabel ",
-      Quoted(xn), "\nset ylabel ", Quoted(yn), "\nset cblabel ",
-      Quoted(AxisLabel(plot.results, m)), "\nset title ",
-      Quoted(absl::StrCat(plot.spec.name(), ", ", label, ": ", m, " (×: the run failed)")),
+      GnuplotQuoted(xn), "\nset ylabel ", GnuplotQuoted(yn), "\nset cblabel ",
+      GnuplotQuoted(AxisLabel(plot.results, m)), "\nset title ",
+      GnuplotQuoted(absl::StrCat(plot.spec.name(), ", ", label, ": ", m, " (×: the run failed)")),
       "\nset offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n"
-      "plot 'plots/", stem, ".dat' index 0 using 1:2:3 with points pt 5 ps 3 lc palette "
-      "notitle, \\\n     'plots/", stem,
+      "plot 'plots/",
+      stem,
+      ".dat' index 0 using 1:2:3 with points pt 5 ps 3 lc palette "
+      "notitle, \\\n     'plots/",
+      stem,
       ".dat' index 1 using 1:2 with points pt 2 ps 2 lw 2 lc rgb 'black' notitle\n"
       "set offsets 0, 0, 0, 0\nunset logscale x\nunset logscale y\n");
   return absl::OkStatus();
@@ -206,9 +204,9 @@ absl::Status AddEcdf(StudyPlot& plot, const std::vector<std::string>& varying,
       if (finished == 0) continue;
       ++color;
       if (values.empty()) {  // every run failed: no curve, but the legend says so
-        curves.push_back(absl::StrFormat(
-            "NaN with steps lw 1.5 lc %d title %s", color,
-            Quoted(absl::StrFormat("%s (all %d failed)", curve, finished))));
+        curves.push_back(
+            absl::StrFormat("NaN with steps lw 1.5 lc %d title %s", color,
+                            GnuplotQuoted(absl::StrFormat("%s (all %d failed)", curve, finished))));
         continue;
       }
       std::sort(values.begin(), values.end());
@@ -220,8 +218,8 @@ absl::Status AddEcdf(StudyPlot& plot, const std::vector<std::string>& varying,
       data += "\n\n";
       curves.push_back(absl::StrFormat(
           "'plots/%s.dat' index %d with steps lw 1.5 lc %d title %s", stem, block, color,
-          Quoted(failed ? absl::StrFormat("%s (%d of %d failed)", curve, failed, finished)
-                        : curve)));
+          GnuplotQuoted(failed ? absl::StrFormat("%s (%d of %d failed)", curve, failed, finished)
+                               : curve)));
       ++block;
     }
   }
@@ -230,9 +228,9 @@ absl::Status AddEcdf(StudyPlot& plot, const std::vector<std::string>& varying,
   plot.Figure(stem);
   // The legend under the plot: a curve per variant and grid point makes long names.
   absl::StrAppend(&plot.commands, "set key below left Left reverse\nset xlabel ",
-                  Quoted(AxisLabel(plot.results, m)),
+                  GnuplotQuoted(AxisLabel(plot.results, m)),
                   "\nset ylabel 'fraction of runs'\nset yrange [0:1.05]\nset title ",
-                  Quoted(absl::StrCat(plot.spec.name(), ": ECDF of ", m)), "\nplot ",
+                  GnuplotQuoted(absl::StrCat(plot.spec.name(), ": ECDF of ", m)), "\nplot ",
                   absl::StrJoin(curves, ", \\\n     "),
                   "\nset yrange [*:*]\nset key outside right\n");
   return absl::OkStatus();
@@ -293,9 +291,9 @@ absl::StatusOr<std::vector<std::string>> DrawScript(const std::string& dir, cons
   const std::string script = (fs::path(dir) / "plot.gp").string();
   if (auto s = WriteTextFile(script, script_text); !s.ok()) return s;
   // gnuplot runs in the output directory, so the script's relative paths hold.
-  if (auto s = RunGnuplot(plot.plots.string(), "run.gp",
-                          absl::StrCat("cd ", Quoted(fs::absolute(dir).string()),
-                                       "\nload 'plot.gp'\n"));
+  if (auto s = RunGnuplot(
+          plot.plots.string(), "run.gp",
+          absl::StrCat("cd ", GnuplotQuoted(fs::absolute(dir).string()), "\nload 'plot.gp'\n"));
       !s.ok()) {
     return s;
   }
