@@ -152,9 +152,8 @@ std::string Resolved(const Operand& o, const std::string& label) {
   return out;
 }
 
-// The value of LABEL.METRIC in `runs`; an explanation when it has none.
-std::optional<double> Lookup(const std::string& ref, const std::vector<RunRecord>& runs,
-                             std::string* why) {
+// The value of LABEL.METRIC in `runs`; NOT_FOUND saying why when it has none.
+absl::StatusOr<double> Lookup(const std::string& ref, const std::vector<RunRecord>& runs) {
   const auto [label, metric] = SplitRef(ref);
   const RunRecord* run = nullptr;
   std::vector<std::string> labels;
@@ -163,8 +162,8 @@ std::optional<double> Lookup(const std::string& ref, const std::vector<RunRecord
     if (r.label == label) run = &r;
   }
   if (run == nullptr) {
-    *why = absl::StrCat("no run labelled '", label, "' (runs: ", absl::StrJoin(labels, ", "), ")");
-    return std::nullopt;
+    return absl::NotFoundError(
+        absl::StrCat("no run labelled '", label, "' (runs: ", absl::StrJoin(labels, ", "), ")"));
   }
   const v1::RunSummary& s = run->summary;
   if (metric == "completed") return s.reason() == v1::END_REASON_COMPLETED ? 1.0 : 0.0;
@@ -175,9 +174,8 @@ std::optional<double> Lookup(const std::string& ref, const std::vector<RunRecord
   if (metric == "wall_time_s") return s.wall_time_s();
   const auto it = s.metrics().find(metric);
   if (it == s.metrics().end()) {
-    *why = absl::StrCat(label, ".", metric, " is undefined for this run (",
-                        EndReasonName(s.reason()), ")");
-    return std::nullopt;
+    return absl::NotFoundError(absl::StrCat(label, ".", metric, " is undefined for this run (",
+                                            EndReasonName(s.reason()), ")"));
   }
   return it->second;
 }
@@ -235,66 +233,54 @@ absl::StatusOr<std::vector<std::string>> StringList(const std::string& file, con
   return out;
 }
 
-absl::StatusOr<SuiteCase> LoadCase(const std::string& file, const YAML::Node& node,
-                                   std::size_t index) {
-  const std::string what = absl::StrCat("cases.", index);
-  if (!node.IsMap()) return Bad(file, node, absl::StrCat(what, ": expected a mapping"));
-  SuiteCase c;
-  for (const auto& entry : node) {
-    const std::string key = entry.first.as<std::string>();
-    const YAML::Node& value = entry.second;
-    if (key == "name") {
-      c.name = value.as<std::string>();
-    } else if (key == "preset") {
-      c.preset = value.as<std::string>();
-    } else if (key == "controllers") {
-      auto list = StringList(file, value, what + ".controllers");
-      if (!list.ok()) return list.status();
-      c.controllers = *list;
-    } else if (key == "study") {
-      c.study = value.as<std::string>();
-    } else if (key == "scenario") {
-      c.scenario = YAML::Clone(value);
-    } else if (key == "set") {
-      if (value.IsMap()) {
-        for (const auto& kv : value) {
-          c.sets.push_back(absl::StrCat(kv.first.as<std::string>(), "=",
-                                        kv.second.IsScalar() ? kv.second.Scalar()
-                                                             : YAML::Dump(kv.second)));
-        }
-      } else {
-        auto list = StringList(file, value, what + ".set");
-        if (!list.ok()) return list.status();
-        c.sets = *list;
-      }
-    } else if (key == "expect") {
-      auto list = StringList(file, value, what + ".expect");
-      if (!list.ok()) return list.status();
-      for (const std::string& text : *list) {
-        auto e = ParseExpectation(text);
-        if (!e.ok()) return Bad(file, value, absl::StrCat(what, ".expect: ", e.status().message()));
-        c.expect.push_back(*e);
+// One `key: value` of a case into `c`; `what` names the case ("cases.2").
+absl::Status ReadCaseEntry(const std::string& file, const std::string& what,
+                           const YAML::Node& key_node, const YAML::Node& value, SuiteCase& c) {
+  const std::string key = key_node.as<std::string>();
+  if (key == "name") {
+    c.name = value.as<std::string>();
+  } else if (key == "preset") {
+    c.preset = value.as<std::string>();
+  } else if (key == "controllers") {
+    auto list = StringList(file, value, what + ".controllers");
+    if (!list.ok()) return list.status();
+    c.controllers = *list;
+  } else if (key == "study") {
+    c.study = value.as<std::string>();
+  } else if (key == "scenario") {
+    c.scenario = YAML::Clone(value);
+  } else if (key == "set") {
+    if (value.IsMap()) {
+      for (const auto& kv : value) {
+        c.sets.push_back(absl::StrCat(kv.first.as<std::string>(), "=",
+                                      kv.second.IsScalar() ? kv.second.Scalar()
+                                                           : YAML::Dump(kv.second)));
       }
     } else {
-      return Bad(file, entry.first,
-                 absl::StrCat(what, ": unknown key '", key,
-                              "' (known: name, preset, controllers, study, scenario, set, expect)"));
+      auto list = StringList(file, value, what + ".set");
+      if (!list.ok()) return list.status();
+      c.sets = *list;
     }
+  } else if (key == "expect") {
+    auto list = StringList(file, value, what + ".expect");
+    if (!list.ok()) return list.status();
+    for (const std::string& text : *list) {
+      auto e = ParseExpectation(text);
+      if (!e.ok()) return Bad(file, value, absl::StrCat(what, ".expect: ", e.status().message()));
+      c.expect.push_back(*e);
+    }
+  } else {
+    return Bad(file, key_node,
+               absl::StrCat(what, ": unknown key '", key,
+                            "' (known: name, preset, controllers, study, scenario, set, expect)"));
   }
-  if (c.name.empty()) c.name = !c.preset.empty() ? c.preset : !c.study.empty() ? c.study : what;
-  const std::string where = absl::StrCat(what, " (", c.name, ")");
-  if (c.study.empty() && c.controllers.empty()) return Bad(file, node, where + ": no controllers");
-  if (!c.study.empty() && (!c.controllers.empty() || !c.preset.empty() ||
-                            (c.scenario.IsDefined() && !c.scenario.IsNull()))) {
-    return Bad(file, node, where + ": a study case takes study and set only (the study file "
-                                   "names its base, its variants and its points)");
-  }
-  if (c.expect.empty()) return Bad(file, node, where + ": no expect");
-  if (!c.study.empty()) {
-    c.study = (std::filesystem::path(file).parent_path() / c.study).lexically_normal().string();
-  }
-  // Every reference names a run (or a variant) of the case and a value it has, checked here,
-  // before anything runs.
+  return absl::OkStatus();
+}
+
+// Every reference of the case's expectations names a run (or a variant) of the case and a value
+// it has, checked before anything runs; `where` names the case ("cases.2 (arm3)").
+absl::Status CheckReferences(const std::string& file, const YAML::Node& node,
+                             const std::string& where, const SuiteCase& c) {
   for (const Expectation& e : c.expect) {
     for (const Operand* o : {&e.lhs, &e.rhs}) {
       for (const std::string& ref : o->refs) {
@@ -325,6 +311,32 @@ absl::StatusOr<SuiteCase> LoadCase(const std::string& file, const YAML::Node& no
       }
     }
   }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<SuiteCase> LoadCase(const std::string& file, const YAML::Node& node,
+                                   std::size_t index) {
+  const std::string what = absl::StrCat("cases.", index);
+  if (!node.IsMap()) return Bad(file, node, absl::StrCat(what, ": expected a mapping"));
+  SuiteCase c;
+  for (const auto& entry : node) {
+    if (absl::Status s = ReadCaseEntry(file, what, entry.first, entry.second, c); !s.ok()) {
+      return s;
+    }
+  }
+  if (c.name.empty()) c.name = !c.preset.empty() ? c.preset : !c.study.empty() ? c.study : what;
+  const std::string where = absl::StrCat(what, " (", c.name, ")");
+  if (c.study.empty() && c.controllers.empty()) return Bad(file, node, where + ": no controllers");
+  if (!c.study.empty() && (!c.controllers.empty() || !c.preset.empty() ||
+                            (c.scenario.IsDefined() && !c.scenario.IsNull()))) {
+    return Bad(file, node, where + ": a study case takes study and set only (the study file "
+                                   "names its base, its variants and its points)");
+  }
+  if (c.expect.empty()) return Bad(file, node, where + ": no expect");
+  if (!c.study.empty()) {
+    c.study = (std::filesystem::path(file).parent_path() / c.study).lexically_normal().string();
+  }
+  if (absl::Status s = CheckReferences(file, node, where, c); !s.ok()) return s;
   return c;
 }
 
@@ -402,7 +414,7 @@ bool HasWildcard(const Expectation& e) {
 
 // Evaluates `e` with "*" as `label`, each reference's value from `lookup`.
 CheckResult Check(const Expectation& e, const std::string& label,
-                  const std::function<std::optional<double>(const std::string&, std::string*)>& lookup,
+                  const std::function<absl::StatusOr<double>(const std::string&)>& lookup,
                   std::set<std::string>* labels_read) {
   CheckResult r;
   const std::string lhs = Resolved(e.lhs, label), rhs = Resolved(e.rhs, label);
@@ -414,11 +426,10 @@ CheckResult Check(const Expectation& e, const std::string& label,
       if (SplitRef(ref).first == "*") ref = absl::StrCat(label, ".", SplitRef(ref).second);
       labels_read->insert(SplitRef(ref).first);
       if (values.contains(ref)) continue;
-      std::string why;
-      const auto v = lookup(ref, &why);
-      if (!v) {
+      const absl::StatusOr<double> v = lookup(ref);
+      if (!v.ok()) {
         r.passed = false;
-        r.measured = why;
+        r.measured = std::string(v.status().message());
         return r;
       }
       values[ref] = *v;
@@ -456,9 +467,8 @@ std::vector<CheckResult> Evaluate(const Expectation& expectation,
   std::vector<CheckResult> results;
   for (const std::string& label : labels) {
     std::set<std::string> read;
-    CheckResult r = Check(
-        expectation, label,
-        [&](const std::string& ref, std::string* why) { return Lookup(ref, runs, why); }, &read);
+    CheckResult r =
+        Check(expectation, label, [&](const std::string& ref) { return Lookup(ref, runs); }, &read);
     if (!r.passed) {
       const std::string notes = EndNotes(read, runs);
       if (!notes.empty()) absl::StrAppend(&r.measured, r.measured.empty() ? "" : "; ", notes);
@@ -475,19 +485,18 @@ std::vector<CheckResult> EvaluateStudy(const Expectation& expectation, const Stu
   } else {
     labels.push_back("");
   }
-  const auto lookup = [&](const std::string& ref, std::string* why) -> std::optional<double> {
+  const auto lookup = [&](const std::string& ref) -> absl::StatusOr<double> {
     const auto [label, stat] = SplitRef(ref);
     const auto variant = stats.find(label);
     if (variant == stats.end()) {
       std::vector<std::string> known;
       for (const auto& [l, unused] : stats) known.push_back(l);
-      *why = absl::StrCat("no variant labelled '", label, "' (variants: ", absl::StrJoin(known, ", "), ")");
-      return std::nullopt;
+      return absl::NotFoundError(absl::StrCat("no variant labelled '", label, "' (variants: ",
+                                              absl::StrJoin(known, ", "), ")"));
     }
     const auto it = variant->second.find(stat);
     if (it == variant->second.end() || !std::isfinite(it->second)) {
-      *why = absl::StrCat(ref, " is undefined (no completed run defines it)");
-      return std::nullopt;
+      return absl::NotFoundError(absl::StrCat(ref, " is undefined (no completed run defines it)"));
     }
     return it->second;
   };
@@ -571,7 +580,7 @@ std::string JUnitXml(const std::string& suite_name, const std::vector<CaseResult
   double time = 0;
   for (const CaseResult& c : cases) {
     time += c.time_s;
-    if (!c.error.empty()) {
+    if (!c.error.ok()) {
       ++tests;
       ++errors;
       continue;
@@ -587,20 +596,20 @@ std::string JUnitXml(const std::string& suite_name, const std::vector<CaseResult
                         "time=\"%.3f\">\n",
                         XmlEscape(suite_name), tests, failures, errors, time);
   for (const CaseResult& c : cases) {
-    const int n = c.error.empty() ? static_cast<int>(c.checks.size()) : 1;
+    const int n = c.error.ok() ? static_cast<int>(c.checks.size()) : 1;
     int f = 0;
     for (const CheckResult& r : c.checks) f += r.passed ? 0 : 1;
     absl::StrAppendFormat(&x,
                           "  <testsuite name=\"%s\" tests=\"%d\" failures=\"%d\" errors=\"%d\" "
                           "time=\"%.3f\">\n",
-                          XmlEscape(c.name), n, c.error.empty() ? f : 0, c.error.empty() ? 0 : 1,
+                          XmlEscape(c.name), n, c.error.ok() ? f : 0, c.error.ok() ? 0 : 1,
                           c.time_s);
     const std::string classname = XmlEscape(absl::StrCat(suite_name, ".", c.name));
-    if (!c.error.empty()) {
+    if (!c.error.ok()) {
       absl::StrAppendFormat(&x,
                             "    <testcase classname=\"%s\" name=\"run\" time=\"%.3f\">\n"
                             "      <error message=\"%s\"/>\n    </testcase>\n",
-                            classname, c.time_s, XmlEscape(c.error));
+                            classname, c.time_s, XmlEscape(std::string(c.error.message())));
     }
     for (const CheckResult& r : c.checks) {
       absl::StrAppendFormat(&x, "    <testcase classname=\"%s\" name=\"%s\" time=\"0\">\n",

@@ -74,11 +74,11 @@ struct Service::CallState {
   std::atomic<bool> client_gone{false};  // the handler saw the call cancelled
 
   // The first failure inside a run (an exception), for the call's INTERNAL status.
-  void Fail(std::string what) {
+  void Fail(absl::Status what) {
     failure.Set(std::move(what));
     queue.Close();  // the call ends now; the other runs stop within one chunk
   }
-  std::string Failure() const { return failure.Get(); }
+  absl::Status Failure() const { return failure.Get(); }
 
  private:
   FirstFailure failure;
@@ -152,9 +152,9 @@ grpc::Status Service::AdmitAndStream(grpc::ServerContext* context, Writer* write
   // Admission first: a simulation (a Bullet world, compiled expressions) is built only for a
   // run that has its slot, so a busy server refuses in microseconds and a flood of calls costs
   // no more memory than the runs the server can hold.
-  auto admission = pool_.TryAdmit(static_cast<int>(planned.size()));
+  auto admission = pool_->TryAdmit(static_cast<int>(planned.size()));
   if (!admission) {
-    return Busy(pool_, absl::StrCat("this call needs ", planned.size()));
+    return Busy(*pool_, absl::StrCat("this call needs ", planned.size()));
   }
   std::vector<Job> jobs;
   jobs.reserve(planned.size());
@@ -192,10 +192,10 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
   const auto push = [&](Response r) {
     bool parked = false;
     const bool pushed = state.queue.Push(std::move(r), [&] {
-      if (!parked) parked = pool_.Park();
+      if (!parked) parked = pool_->Park();
       return state.client_gone.load();
     });
-    if (parked) pool_.Unpark();
+    if (parked) pool_->Unpark();
     return pushed;
   };
   // A run whose writer has waited on the client for kParkAfter is paused (parked) before it
@@ -203,11 +203,11 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
   // its worker serves the next run. It resumes as soon as the client takes the data.
   const auto pause_while_client_waits = [&] {
     if (state.call.WaitingNs(NowNs()) < kParkAfterNs) return;
-    const bool parked = pool_.Park();
+    const bool parked = pool_->Park();
     while (state.call.WaitingNs(NowNs()) >= kParkAfterNs && !cancelled()) {
       std::this_thread::sleep_for(kPausedPoll);
     }
-    if (parked) pool_.Unpark();
+    if (parked) pool_->Unpark();
   };
   sim::RunResult result;
   if (cancelled()) {
@@ -267,9 +267,9 @@ grpc::Status Service::Stream(grpc::ServerContext* context, Writer* writer, std::
     tasks.push_back([this, state, i, summary_only] {
       // Whatever happens in the run, its producer slot is given back (the writer waits for it).
       const absl::Cleanup done = [&state] { state->queue.ProducerDone(); };
-      std::string failure =
+      absl::Status failure =
           Contained(state->jobs[i].run_id, [&] { RunJob<Response>(i, *state, summary_only); });
-      if (!failure.empty()) state->Fail(std::move(failure));
+      if (!failure.ok()) state->Fail(std::move(failure));
     });
   }
   admission.Submit(std::move(tasks), &ids);
@@ -278,8 +278,8 @@ grpc::Status Service::Stream(grpc::ServerContext* context, Writer* writer, std::
   // against admission).
   absl::Cleanup finish = [&] {
     state->queue.Close();
-    state->queue.ProducerDone(pool_.Withdraw(ids));
-    pool_.WaitDone(ids);
+    state->queue.ProducerDone(pool_->Withdraw(ids));
+    pool_->WaitDone(ids);
   };
   // The handler is the stream's only writer: headers first, then what the runs queue. A write
   // in flight is watched for progress by the stall watchdog; a cancelled call's write fails.
@@ -304,7 +304,7 @@ grpc::Status Service::Stream(grpc::ServerContext* context, Writer* writer, std::
       // The runs that have not started will not: take them back so the call ends now, not a
       // poll later (a reset call must give its handler thread back at once).
       state->queue.Close();
-      state->queue.ProducerDone(pool_.Withdraw(ids));
+      state->queue.ProducerDone(pool_->Withdraw(ids));
       withdrawn = true;
     }
     const auto got = state->queue.Pop(&message, kWriterPoll);
@@ -314,9 +314,7 @@ grpc::Status Service::Stream(grpc::ServerContext* context, Writer* writer, std::
     }
   }
   std::move(finish).Invoke();
-  if (std::string failure = state->Failure(); !failure.empty()) {
-    return Error(grpc::StatusCode::INTERNAL, std::move(failure));
-  }
+  if (absl::Status failure = state->Failure(); !failure.ok()) return ToGrpc(failure);
   return EndStatus(state->call, context);
 }
 
