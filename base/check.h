@@ -102,6 +102,20 @@ struct Check {
   static absl::Status AtLeast(const FieldPath& path, long long v, long long min) {
     return v >= min ? absl::OkStatus() : Violated(path, absl::StrCat(">= ", min), v);
   }
+  /// An integer v <= max.
+  static absl::Status AtMost(const FieldPath& path, long long v, long long max) {
+    return v <= max ? absl::OkStatus() : Violated(path, absl::StrCat("<= ", max), v);
+  }
+  /// A list of at most `max` entries ("must have <= 32 entries, got 40").
+  static absl::Status MaxCount(const FieldPath& path, std::size_t got, std::size_t max) {
+    if (got <= max) return absl::OkStatus();
+    return Invalid(path, absl::StrCat("must have <= ", max, " entries, got ", got));
+  }
+  /// A text of at most `max` bytes ("must be <= 64 bytes long, got 70").
+  static absl::Status MaxBytes(const FieldPath& path, std::size_t got, std::size_t max) {
+    if (got <= max) return absl::OkStatus();
+    return Invalid(path, absl::StrCat("must be <= ", max, " bytes long, got ", got));
+  }
   /// A list of `want` entries ("must have 3 entries (one per joint), got 2"); `what` may be
   /// empty.
   static absl::Status Count(const FieldPath& path, std::size_t got, std::size_t want,

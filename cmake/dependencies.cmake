@@ -22,3 +22,10 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 # Scenario files and suites of the CLI.
 find_package(yaml-cpp CONFIG REQUIRED)
+# The results store (store/): SQLite files, zlib for stored samples, OpenSSL's SHA-256 for the
+# request hash of a run's provenance.
+find_package(SQLite3 REQUIRED)
+# JSON outputs with sorted keys (nlohmann::json's objects are ordered maps).
+find_package(nlohmann_json 3 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(OpenSSL REQUIRED)
