@@ -25,6 +25,7 @@ find_package(yaml-cpp CONFIG REQUIRED)
 # The results store (store/): SQLite files, zlib for stored samples, OpenSSL's SHA-256 for the
 # request hash of a run's provenance.
 find_package(SQLite3 REQUIRED)
+pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)
 # JSON outputs with sorted keys (nlohmann::json's objects are ordered maps).
 find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)

@@ -16,6 +16,7 @@ add_library(armbench_server
   service.cc
   stability_call.cc
   status.cc
+  store_calls.cc
   streaming.cc
   sweep_call.cc
   tls.cc
@@ -26,8 +27,8 @@ add_library(armbench_server
 add_library(armbench::server ALIAS armbench_server)
 target_include_directories(armbench_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armbench_server
-  PUBLIC armbench::sim armbench::proto gRPC::grpc++ absl::status absl::statusor yaml-cpp
-  PRIVATE gRPC::grpc++_reflection spdlog::spdlog absl::strings absl::str_format absl::cleanup
+  PUBLIC armbench::sim armbench::proto armbench::store gRPC::grpc++ absl::status absl::statusor yaml-cpp
+  PRIVATE gRPC::grpc++_reflection spdlog::spdlog nlohmann_json::nlohmann_json absl::strings absl::str_format absl::cleanup
           armbench::warnings)
 target_compile_definitions(armbench_server PRIVATE ARMBENCH_VERSION="${PROJECT_VERSION}")
 

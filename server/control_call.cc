@@ -372,8 +372,10 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
                                  std::move(remote)},
                       run_id, Stopping(context));
   if (!job.ok()) return BuildFailure(job.status());
-  // The client is the controller: the resolved scenario names none.
+  // The client is the controller: the resolved scenario names none. The store keeps no Control
+  // run (its law is the client's; docs/choices.md).
   job->header.mutable_scenario()->clear_controller();
+  job->header.clear_stored_run_id();
 
   v1::ControlResponse message;
   *message.mutable_header() = std::move(job->header);

@@ -185,6 +185,16 @@ void AddFlags(CLI::App& app, armbench::server::ServerOptions& o, std::string& lo
   app.add_option("--tls-client-ca", o.tls.client_ca,
                  "mutual TLS: require a client certificate signed by this CA (PEM)")
       ->check(CLI::ExistingFile);
+  app.add_option("--store", o.store,
+                 "keep every run the server ends (completed, diverged or cancelled) in this "
+                 "SQLite file (WAL mode; created if absent) or PostgreSQL database "
+                 "(postgresql://USER@HOST/DB: replicas share it), for ListRuns, GetRun, DeleteRuns");
+  app.add_flag("--store-samples", o.store_samples,
+               "keep every run's samples in the store too (compressed); needs --store")
+      ->needs("--store");
+  bounded("--store-retention", o.store_retention_days,
+          "delete stored runs older than this many days (at start, then hourly); 0: keep all")
+      ->needs("--store");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));

@@ -34,6 +34,7 @@ constexpr ServerOptionBound kBounds[] = {
     {"--max-streams-per-connection", &O::max_streams_per_connection, 1},
     {"--max-handler-threads", &O::max_handler_threads, 0},
     {"--max-free-heap", &O::max_free_heap_mb, 1},
+    {"--store-retention", &O::store_retention_days, 0},
 };
 
 }  // namespace

@@ -43,6 +43,10 @@ struct ServerOptions {
   int max_handler_threads{0};         ///< gRPC handler threads; 0: 4·(workers + max_queue) + 16
   int max_free_heap_mb{64};         ///< [MiB] freed heap kept before it goes back to the system
   TlsFiles tls;                    ///< TLS (and mutual TLS) files; empty: plaintext
+  // The results store (issue 23): every run the server ends, kept (store/store.h).
+  std::string store;               ///< an SQLite file or postgresql:// URI; empty: no store
+  bool store_samples{false};       ///< keep every run's samples too (compressed)
+  double store_retention_days{0};  ///< [days] stored runs older than this are deleted; 0: none
 
   /// OK when every option is within its bound (kServerOptionBounds; `listen` empty or a
   /// host:port, ParseListenAddress); else INVALID_ARGUMENT naming the first that is not by its

@@ -1,5 +1,7 @@
 #include "server/scenario_file.h"
 
+#include <nlohmann/json.hpp>
+
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
@@ -389,7 +391,10 @@ absl::Status YamlToMessage(const YAML::Node& tree, pb::Message* message, const s
   return absl::OkStatus();
 }
 
-absl::StatusOr<std::string> MessageToJson(const pb::Message& message, bool pretty) {
+namespace {
+
+// Protobuf's JSON, fields in field order.
+absl::StatusOr<std::string> FieldOrderJson(const pb::Message& message, bool pretty) {
   pb::util::JsonPrintOptions options;
   options.preserve_proto_field_names = true;
   options.add_whitespace = pretty;
@@ -400,8 +405,20 @@ absl::StatusOr<std::string> MessageToJson(const pb::Message& message, bool prett
   return json;
 }
 
+}  // namespace
+
+absl::StatusOr<std::string> MessageToJson(const pb::Message& message, bool pretty) {
+  auto json = FieldOrderJson(message, /*pretty=*/false);
+  if (!json.ok()) return json.status();
+  // Sorted keys: protobuf prints a map (and a google.protobuf.Struct) in no fixed order;
+  // nlohmann::json's objects are ordered maps.
+  return nlohmann::json::parse(*json).dump(pretty ? 2 : -1, ' ', /*ensure_ascii=*/false,
+                                           nlohmann::json::error_handler_t::replace) +
+         (pretty ? "\n" : "");
+}
+
 absl::StatusOr<YAML::Node> MessageToYaml(const pb::Message& message) {
-  auto json = MessageToJson(message, /*pretty=*/false);
+  auto json = FieldOrderJson(message, /*pretty=*/false);
   if (!json.ok()) return json.status();
   auto tree = ParseYaml(*json, "json");  // JSON is YAML's flow syntax
   if (!tree.ok()) return tree.status();

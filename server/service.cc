@@ -15,6 +15,7 @@
 #include "server/overrides.h"
 #include "server/request_parsing.h"
 #include "server/urdf_models.h"
+#include "store/run_queries.h"
 
 namespace armbench::server {
 
@@ -56,12 +57,16 @@ absl::StatusOr<std::unique_ptr<Service>> Service::Create(const ServerOptions& op
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   auto pool = WorkerPool::Create(options.workers, options.max_queue);
   if (!pool.ok()) return pool.status();
-  return std::unique_ptr<Service>(new Service(options, *std::move(pool)));
+  auto recorder = OpenRecorder(options);
+  if (!recorder.ok()) return recorder.status();
+  return std::unique_ptr<Service>(new Service(options, *std::move(pool), *std::move(recorder)));
 }
 
-Service::Service(const ServerOptions& options, std::unique_ptr<WorkerPool> pool)
+Service::Service(const ServerOptions& options, std::unique_ptr<WorkerPool> pool,
+                 std::unique_ptr<store::RunRecorder> recorder)
     : options_(options),
       limits_(RequestLimits::FromOptions(options)),
+      recorder_(std::move(recorder)),
       pool_(std::move(pool)),
       calls_(options.stall_timeout, std::int64_t{options.max_free_heap_mb} << 20) {
   ParseRequestsHere();
@@ -218,8 +223,12 @@ grpc::Status Service::SimulateWith(grpc::ServerContext* context,
     return ToGrpc(s);
   }
   if (absl::Status s = CheckRunCost(run->scenario, options_); !s.ok()) return ToGrpc(s);
+  if (absl::Status s = store::CheckRunContext(r.context(), FieldPath().Field("context")); !s.ok()) {
+    return ToGrpc(s);
+  }
   std::vector<PlannedRun> planned;
   planned.push_back({*std::move(run), "", controller, nullptr});
+  planned.back().context = r.context();
   return AdmitAndStream<Response>(context, writer, std::move(planned), r.summary_only());
 }
 
@@ -248,6 +257,9 @@ grpc::Status Service::CompareWith(grpc::ServerContext* context, const v1::Compar
   auto base = ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
   if (!base.ok()) return ToGrpc(base.status());
   if (absl::Status s = CheckRunCost(base->scenario, options_); !s.ok()) return ToGrpc(s);
+  if (absl::Status s = store::CheckRunContext(r.context(), FieldPath().Field("context")); !s.ok()) {
+    return ToGrpc(s);
+  }
   std::vector<PlannedRun> planned;
   std::set<std::string> labels;
   for (int i = 0; i < r.runs_size(); ++i) {
@@ -270,6 +282,7 @@ grpc::Status Service::CompareWith(grpc::ServerContext* context, const v1::Compar
                                 "' twice"));
     }
     planned.push_back({std::move(run), std::move(label), controller, nullptr});
+    planned.back().context = r.context();
   }
   return AdmitAndStream<Response>(context, writer, std::move(planned), r.summary_only());
 }

@@ -26,6 +26,7 @@
 #include "server/status.h"
 #include "server/translate.h"
 #include "server/worker_pool.h"
+#include "store/recorder.h"
 
 namespace armbench::server {
 
@@ -61,6 +62,14 @@ class Service final : public v1::ArmBench::Service {
   grpc::Status Control(
       grpc::ServerContext* context,
       grpc::ServerReaderWriter<v1::ControlResponse, v1::ControlRequest>* stream) override;
+  /// The results store's calls (server/store_calls.cc), over store/run_queries.h; they need no
+  /// worker. FAILED_PRECONDITION when the server has no --store.
+  grpc::Status ListRuns(grpc::ServerContext* context, const v1::ListRunsRequest* request,
+                        v1::ListRunsResponse* response) override;
+  grpc::Status GetRun(grpc::ServerContext* context, const v1::GetRunRequest* request,
+                      v1::GetRunResponse* response) override;
+  grpc::Status DeleteRuns(grpc::ServerContext* context, const v1::DeleteRunsRequest* request,
+                          v1::DeleteRunsResponse* response) override;
 
   /// A Control call's stream as its handler uses it (server/control_call.cc): the generated
   /// typed one, or the one the service routes the call through, which parses every message with
@@ -112,6 +121,7 @@ class Service final : public v1::ArmBench::Service {
     base::FieldPath controller_path;  // the run's Controller: "controller", "runs[2].controller"
     // Replaces the scenario's law when set (a Control client's RemoteController).
     std::unique_ptr<controllers::Controller> controller;
+    v1::RunContext context{};  // the request's tags, command line and group
   };
   /// A built run.
   struct Job {
@@ -120,12 +130,17 @@ class Service final : public v1::ArmBench::Service {
     std::unique_ptr<sim::Simulation> sim;
     v1::RunHeader header;
     int chunk_samples{kDefaultChunkSamples};
+    v1::RunContext context;
   };
   template <class Response>
   struct CallState;
   struct SweepRunState;  // server/sweep_call.cc
 
  private:
+  /// The store's recorder of `options` (store, store_samples, store_retention_days); null
+  /// without a store; the store's refusal (newer, corrupt, locked) otherwise.
+  static absl::StatusOr<std::unique_ptr<store::RunRecorder>> OpenRecorder(
+      const ServerOptions& options);
   template <class Response, class Writer>
   grpc::Status SimulateWith(grpc::ServerContext* context, const v1::SimulateRequest& request,
                             Writer* writer);
@@ -161,6 +176,14 @@ class Service final : public v1::ArmBench::Service {
   /// The job of `planned` once its simulation `sim` is built.
   Job JobOf(PlannedRun planned, std::unique_ptr<sim::Simulation> sim, std::string run_id);
   std::string NewRunId();
+  /// The one call of a run's end path with the store (server/store_calls.cc): hands the ended
+  /// run to the store's writer and waits, parked (its worker and admission slot serve other
+  /// runs meanwhile), until it is committed, so a run reported ended is durable. Nothing
+  /// without --store, or for a run that was never built (no header).
+  void StoreEnded(const v1::RunHeader& header, const std::string& label,
+                  const v1::RunContext& context, const v1::RunSummary& summary,
+                  std::vector<v1::SampleChunk> chunks);
+  bool StoresSamples() const { return recorder_ && recorder_->keeps_samples(); }
   template <class Response, class Writer>
   grpc::Status Stream(grpc::ServerContext* context, Writer* writer, std::vector<Job> jobs,
                       bool summary_only, std::vector<std::uint64_t>& ids,
@@ -171,7 +194,8 @@ class Service final : public v1::ArmBench::Service {
   // request_parsing (field-named errors for bad UTF-8, which the generated handlers answer with
   // INTERNAL and no message, or as a stream that ended).
   void ParseRequestsHere();
-  Service(const ServerOptions& options, std::unique_ptr<WorkerPool> pool);
+  Service(const ServerOptions& options, std::unique_ptr<WorkerPool> pool,
+          std::unique_ptr<store::RunRecorder> recorder);
 
   const ServerOptions options_;
   const RequestLimits limits_;
@@ -180,6 +204,7 @@ class Service final : public v1::ArmBench::Service {
   std::atomic<std::uint64_t> next_run_{1};
   RunHook run_hook_;
   RunHook validation_hook_;
+  std::unique_ptr<store::RunRecorder> recorder_;  // null without --store; outlives the pool
   std::unique_ptr<WorkerPool> pool_;  // its workers are joined before the registry goes away
   CallRegistry calls_;    // last: its watchdog stops first
 };

@@ -22,6 +22,7 @@
 #include "server/stream_queue.h"
 #include "sim/simulation.h"
 #include "spdlog/spdlog.h"
+#include "store/provenance.h"
 
 namespace armbench::server {
 namespace {
@@ -143,6 +144,10 @@ Service::Job Service::JobOf(PlannedRun planned, std::unique_ptr<sim::Simulation>
   job.chunk_samples =
       ChunkSamplesFor(job.sim->signals(), planned.run.chunk_samples, options_.max_chunk_bytes);
   job.header = BuildRunHeader(job.run_id, *job.sim, job.chunk_samples);
+  *job.header.mutable_provenance() =
+      store::RunProvenanceOf(job.header.scenario(), absl::Now(), planned.context);
+  if (recorder_) job.header.set_stored_run_id(recorder_->StoredRunId(job.run_id));
+  job.context = std::move(planned.context);
   return job;
 }
 
@@ -210,6 +215,8 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
     if (parked) pool_->Unpark();
   };
   sim::RunResult result;
+  std::vector<v1::SampleChunk> stored_chunks;  // with --store-samples: what the client got
+  const bool store_samples = StoresSamples();
   if (cancelled()) {
     result.reason = sim::EndReason::kCancelled;  // cancelled while it waited in the queue
   } else {
@@ -218,6 +225,7 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
         job.sim->signals(), job.chunk_samples,
         [&](v1::SampleChunk chunk) {
           pause_while_client_waits();
+          if (store_samples) stored_chunks.push_back(chunk);
           const std::int64_t n = chunk.sample_count();
           const bool chunk_is_tail = chunk.divergence_tail();
           Response r = Tagged<Response>(job.label);
@@ -242,6 +250,7 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
   }
   Response r = Tagged<Response>(job.label);
   *r.mutable_summary() = SummaryToProto(result);
+  StoreEnded(job.header, job.label, job.context, r.summary(), std::move(stored_chunks));
   push(std::move(r));
   spdlog::info("run {} end: preset={} controller={} reason={} steps={} samples={} wall={:.3f}s{}",
                job.run_id, SceneName(s), s.controller.name,

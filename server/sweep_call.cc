@@ -27,6 +27,7 @@
 #include "server/stream_queue.h"
 #include "server/urdf_models.h"
 #include "spdlog/spdlog.h"
+#include "store/run_queries.h"
 
 namespace armbench::server {
 namespace {
@@ -81,6 +82,7 @@ absl::Status Service::RunSweepRun(SweepRunState& state, const Call& call,
   const v1::SweepRun& run = *state.run;
   sim::RunResult result;
   v1::RunHeader header;
+  v1::RunContext context;
   if (cancelled()) {
     result.reason = sim::EndReason::kCancelled;  // cancelled while it waited in the queue
   } else {
@@ -98,6 +100,7 @@ absl::Status Service::RunSweepRun(SweepRunState& state, const Call& call,
                     run.variant(), job->sim->total_steps());
       result = job->sim->Run(nullptr, cancelled, kPollSteps);
       header = std::move(job->header);
+      context = std::move(job->context);
     }
   }  // the simulation's memory goes as soon as the run is over, not with the call
   if (result.reason == sim::EndReason::kCancelled && result.detail.empty()) {
@@ -109,6 +112,7 @@ absl::Status Service::RunSweepRun(SweepRunState& state, const Call& call,
   out->set_key(run.key());
   *out->mutable_header() = std::move(header);
   *out->mutable_summary() = SummaryToProto(result);
+  StoreEnded(out->header(), run.variant(), context, out->summary(), {});
   spdlog::debug("sweep run {} end: reason={} steps={} wall={:.3f}s", state.run_id,
                 sim::EndReasonName(result.reason), result.steps, result.wall_time_s);
   return absl::OkStatus();
@@ -161,6 +165,10 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
     if (absl::Status s = CheckRunCost(resolved->scenario, options_); !s.ok()) {
       return ToGrpc(Prefixed(s, prefix));
     }
+    if (absl::Status s = store::CheckRunContext(r.context(), request_path.Field("context"));
+        !s.ok()) {
+      return ToGrpc(s);
+    }
     // The run's steps as the simulation counts them; within --max-steps (CheckRunCost), so the
     // sum is compared without overflow.
     const scenes::RunOptions& o = resolved->scenario.options;
@@ -176,6 +184,7 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
     SweepRunState& state = runs[static_cast<std::size_t>(i)];
     state.run = &run;
     state.planned = PlannedRun{*std::move(resolved), run.variant(), controller, nullptr};
+    state.planned.context = r.context();
   }
 
   // A busy server refuses at once, before the validation (which may take long) is spent.

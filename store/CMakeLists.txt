@@ -1,4 +1,4 @@
-# armbench_store: the results store (store/store.h; SQLite), the recorder the server hands
+# armbench_store: the results store (store/store.h; SQLite files, PostgreSQL through libpqxx), the recorder the server hands
 # every ended run to, the store's RPCs as functions, and the runs' provenance.
 
 # The git commit, in a file of its own rewritten only when the commit changes.
@@ -11,6 +11,7 @@ add_custom_target(armbench_git_commit
   VERBATIM)
 
 add_library(armbench_store
+  postgres_store.cc
   provenance.cc
   recorder.cc
   row_codec.cc
@@ -25,7 +26,7 @@ add_dependencies(armbench_store armbench_git_commit)
 target_include_directories(armbench_store PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armbench_store
   PUBLIC armbench::base armbench::proto absl::status absl::statusor absl::time
-  PRIVATE SQLite::SQLite3 OpenSSL::Crypto ZLIB::ZLIB PkgConfig::BULLET64 Eigen3::Eigen
+  PRIVATE SQLite::SQLite3 PkgConfig::PQXX OpenSSL::Crypto ZLIB::ZLIB PkgConfig::BULLET64 Eigen3::Eigen
           gRPC::grpc++ spdlog::spdlog absl::strings absl::str_format absl::cleanup
           armbench::warnings)
 target_compile_definitions(armbench_store PRIVATE ARMBENCH_VERSION="${PROJECT_VERSION}"

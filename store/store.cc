@@ -2,6 +2,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "store/postgres_store.h"
 #include "store/schema.h"
 #include "store/sqlite_store.h"
 
@@ -13,8 +14,7 @@ absl::StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& url,
                                                    const OpenOptions& options) {
   if (url.empty()) return absl::InvalidArgumentError("--store: must name a file or a postgresql:// URI");
   if (absl::StartsWith(url, "postgresql://") || absl::StartsWith(url, "postgres://")) {
-    return absl::UnimplementedError(
-        absl::StrCat("store ", url, ": this armbench keeps results in SQLite files only"));
+    return OpenPostgresStore(url, options);
   }
   return OpenSqliteStore(url, options);
 }

@@ -35,6 +35,7 @@ armbench_test(armbench_server_test
     service_test.cc
     stability_call_test.cc
     status_test.cc
+    store_calls_test.cc
     stream_queue_test.cc
     sweep_call_test.cc
     tls_test.cc

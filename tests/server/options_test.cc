@@ -70,6 +70,8 @@ std::vector<BoundCase> Cases() {
       {"--max-handler-threads", i(&O::max_handler_threads), -1,
        "--max-handler-threads: must be >= 0, got -1", 0},
       {"--max-free-heap", i(&O::max_free_heap_mb), 0, "--max-free-heap: must be >= 1, got 0", 1},
+      {"--store-retention", d(&O::store_retention_days), -1,
+       "--store-retention: must be >= 0, got -1", 0},
   };
 }
 

@@ -1,5 +1,6 @@
 armbench_test(armbench_store_test
   SOURCES
+    postgres_store_test.cc
     provenance_test.cc
     recorder_test.cc
     run_queries_test.cc

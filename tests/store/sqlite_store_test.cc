@@ -6,6 +6,8 @@
 
 #include <fstream>
 
+#include <google/protobuf/util/message_differencer.h>
+
 #include "store/schema.h"
 #include "store/store.h"
 #include "tests/store/store_test_util.h"
@@ -43,8 +45,9 @@ TEST(SqliteStore, KeepsWhatItIsGivenAndListsNewestFirst) {
 
   auto b = (*store)->Get("b");
   ASSERT_TRUE(b.ok()) << b.status();
-  EXPECT_EQ(b->entry().SerializeAsString(), runs[1].entry().SerializeAsString());
-  EXPECT_EQ(b->summary().SerializeAsString(), runs[1].summary().SerializeAsString());
+  using google::protobuf::util::MessageDifferencer;
+  EXPECT_TRUE(MessageDifferencer::Equals(b->entry(), runs[1].entry()));
+  EXPECT_TRUE(MessageDifferencer::Equals(b->summary(), runs[1].summary()));
   ASSERT_EQ(b->chunks_size(), 1);  // the samples come back as they went in
   EXPECT_EQ(b->chunks(0).SerializeAsString(), chunk.SerializeAsString());
   EXPECT_EQ((*store)->Get("a")->chunks_size(), 0);
@@ -200,11 +203,6 @@ TEST(SqliteStore, RefusesAStoreLockedByAnotherProcess) {
   sqlite3_exec(holder, "ROLLBACK", nullptr, nullptr, nullptr);
   sqlite3_close(holder);
   EXPECT_TRUE(Store::Open(path).ok());
-}
-
-TEST(SqliteStore, RefusesPostgresqlInThisBuild) {
-  const auto store = Store::Open("postgresql://localhost/armbench");
-  EXPECT_EQ(store.status().code(), absl::StatusCode::kUnimplemented);
 }
 
 }  // namespace
