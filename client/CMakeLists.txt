@@ -3,6 +3,7 @@
 # client/figures/), and the commands (armbench::client: a file per command), which the
 # `armbench` executable dispatches to.
 add_library(armbench_client_core STATIC
+  client_provenance.cc
   connection.cc
   exit_code.cc
   in_process_server.cc
@@ -14,6 +15,7 @@ add_library(armbench_client_core STATIC
   request.cc
   runner.cc
   stability.cc
+  stored_runs.cc
   stream_check.cc
   study_axes.cc
   study_output.cc
@@ -29,7 +31,7 @@ add_library(armbench::client_core ALIAS armbench_client_core)
 target_include_directories(armbench_client_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armbench_client_core
   PUBLIC armbench::proto yaml-cpp absl::status absl::statusor absl::strings absl::str_format
-  PRIVATE armbench::server spdlog::spdlog PkgConfig::MUPARSER armbench::warnings)
+  PRIVATE armbench::server armbench::store spdlog::spdlog PkgConfig::MUPARSER armbench::warnings)
 
 add_subdirectory(figures)
 
@@ -45,6 +47,8 @@ add_library(armbench_client_lib STATIC
   request_flags.cc
   run_command.cc
   show_command.cc
+  history_command.cc
+  show_run_command.cc
   stability_command.cc
   stream_ending.cc
   study_command.cc

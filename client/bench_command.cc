@@ -13,12 +13,16 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
 #include "base/check.h"
 #include "client/bench_summary.h"
+#include "client/client_provenance.h"
 #include "client/interrupt.h"
 #include "client/manifest.h"
 #include "client/progress.h"
+#include "client/stored_runs.h"
 #include "client/request.h"
 #include "client/stopwatch.h"
 #include "client/study_command.h"
@@ -92,6 +96,8 @@ class SuiteRun {
         baseline_(std::move(baseline)),
         summary_(suite.name) {}
 
+  void SetProvenance(const v1::RunProvenance& provenance) { summary_.SetProvenance(provenance); }
+
   /// Runs one case; false when the suite stops here (Ctrl-C during it).
   bool RunCase(const SuiteCase& c) {
     std::fflush(stdout);
@@ -153,8 +159,31 @@ class SuiteRun {
     return true;
   }
 
+  // The store baseline of a case: per label, the latest stored run of this suite's case that
+  // carries --baseline's tags (looked up before the case runs: its own runs are stored too).
+  absl::StatusOr<std::map<std::string, RunRecord>> StoreBaseline(const SuiteCase& c) {
+    v1::RunFilter filter;
+    for (const auto& [key, value] : options_.baseline_tags) (*filter.mutable_tags())[key] = value;
+    (*filter.mutable_tags())["suite"] = suite_.name;
+    (*filter.mutable_tags())["case"] = c.name;
+    auto stored = ListStoredRuns(connection_, filter, 100);
+    if (!stored.ok()) return stored.status();
+    std::map<std::string, RunRecord> baseline;
+    for (const v1::StoredRunEntry& e : *stored) {  // newest first: the first of a label wins
+      if (baseline.contains(e.label())) continue;
+      RunRecord& record = baseline[e.label()];
+      record.label = e.label();
+      record.summary.set_reason(e.reason());
+      *record.summary.mutable_metrics() = e.metrics();
+      record.has_summary = true;
+    }
+    return baseline;
+  }
+
   // A comparison case: its runs, summary-only; false when Ctrl-C cut them off.
   bool RunComparison(const SuiteCase& c, CaseResult& result) {
+    absl::StatusOr<std::map<std::string, RunRecord>> stored_baseline;
+    if (!options_.baseline_tags.empty()) stored_baseline = StoreBaseline(c);
     const Stopwatch wall;
     std::optional<v1::CompareRequest> request;
     absl::StatusOr<std::vector<RunRecord>> runs = Compare(c, request);
@@ -178,8 +207,19 @@ class SuiteRun {
       }
     }
     for (const Expectation& e : c.expect) Report(Evaluate(e, *runs), result);
+    const Tolerances tolerances{{options_.tolerance, true}, suite_.tolerances};
     if (baseline_.contains(c.name)) {
-      Report(CompareWithBaseline(*runs, baseline_.at(c.name), options_.tolerance), result);
+      Report(CompareWithBaseline(*runs, baseline_.at(c.name), tolerances), result);
+    }
+    if (!options_.baseline_tags.empty()) {
+      if (!stored_baseline.ok()) {
+        CouldNotRun(stored_baseline.status(), /*counts_as_failure=*/true, result);
+      } else if (stored_baseline->empty()) {
+        std::printf("  note  no stored run of this case carries %s: nothing to compare with\n",
+                    BaselineTags().c_str());
+      } else {
+        Report(CompareWithBaseline(*runs, *stored_baseline, tolerances), result);
+      }
     }
     const bool failed = std::any_of(result.checks.begin(), result.checks.end(),
                                     [](const CheckResult& r) { return !r.passed; });
@@ -198,6 +238,10 @@ class SuiteRun {
         CompareRequestOf(spec, c.controllers, absl::StrCat(options_.suite_path, " case ", c.name));
     if (!built.ok()) return built.status();
     built->set_summary_only(true);
+    // The suite and case the runs belong to, for a later --baseline store:… to find them.
+    (*built->mutable_context()->mutable_tags())["suite"] = suite_.name;
+    (*built->mutable_context()->mutable_tags())["case"] = c.name;
+    built->mutable_context()->set_group(absl::StrCat("suite:", suite_.name));
     request = *built;
     StreamOptions stream;
     stream.progress = options_.progress && Progress::StderrIsTerminal();
@@ -241,6 +285,12 @@ class SuiteRun {
     }
   }
 
+  std::string BaselineTags() const {
+    std::vector<std::string> tags;
+    for (const auto& [key, value] : options_.baseline_tags) tags.push_back(key + "=" + value);
+    return absl::StrJoin(tags, ",");
+  }
+
   absl::Status WriteOutputs() const {
     if (!options_.out_dir.empty()) {
       auto path = summary_.Write(options_.out_dir);
@@ -282,9 +332,10 @@ class BenchCommand final : public Command {
                     "write DIR/summary.json (a baseline for later runs) and keep the "
                     "trajectories of failing cases under DIR/<case>/");
     app->add_option("--baseline", options_.baseline_path,
-                    "the summary.json of an earlier --out: every lower-is-better metric must "
-                    "stay within --tolerance of it")
-        ->check(CLI::ExistingFile);
+                    "the summary.json of an earlier --out, or store:KEY=VALUE[,...] (the latest "
+                    "stored run of each case carrying those tags, e.g. store:branch=main): every "
+                    "lower-is-better metric must stay within its tolerance (the suite's "
+                    "tolerance map, else --tolerance) of it");
     app->add_option("--tolerance", tolerance_, "allowed regression against --baseline (5% or 0.05)")
         ->capture_default_str();
     app->add_flag("--no-progress", no_progress_, "no progress bar");
@@ -294,6 +345,22 @@ class BenchCommand final : public Command {
     auto tolerance = ParseTolerance(tolerance_);
     if (!tolerance.ok()) return tolerance.status();
     options_.tolerance = *tolerance;
+    if (absl::StartsWith(options_.baseline_path, "store:")) {
+      google::protobuf::Map<std::string, std::string> tags;
+      const std::vector<std::string> texts =
+          absl::StrSplit(options_.baseline_path.substr(6), ',', absl::SkipEmpty());
+      if (texts.empty()) {
+        return absl::InvalidArgumentError(
+            "--baseline: store: needs at least one tag, e.g. store:branch=main");
+      }
+      if (absl::Status s = ParseTags(texts, "--baseline", &tags); !s.ok()) return s;
+      options_.baseline_tags = {tags.begin(), tags.end()};
+      options_.baseline_path.clear();
+    } else if (!options_.baseline_path.empty() &&
+               !std::filesystem::is_regular_file(options_.baseline_path)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--baseline: File does not exist: ", options_.baseline_path));
+    }
     options_.progress = !no_progress_;
     return absl::OkStatus();
   }
@@ -312,6 +379,7 @@ class BenchCommand final : public Command {
     }
     std::printf("bench %s: %zu cases\n", suite->name.c_str(), selected->size());
     SuiteRun run(connection, options_, *suite, std::move(baseline));
+    run.SetProvenance(ClientProvenance(connection.run_context().command_line()));
     for (const SuiteCase* c : *selected) {
       if (Interrupted()) break;  // Ctrl-C during the previous case's rerun with samples
       if (!run.RunCase(*c)) break;

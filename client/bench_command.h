@@ -1,4 +1,5 @@
 #pragma once
+#include <map>
 // `armbench bench SUITE.yaml`: runs a suite's cases (client/suite.h) and checks their
 // expectations; a text report on stdout, JUnit XML with --junit, DIR/summary.json and the
 // failing cases' trajectories with --out, regressions against an earlier --out with --baseline.
@@ -22,6 +23,9 @@ struct BenchOptions {
   std::string case_name;      ///< --case: only this case; empty: every case
   std::string out_dir;        ///< --out: DIR/summary.json, failing cases' trajectories
   std::string baseline_path;  ///< --baseline OLD/summary.json (of an earlier --out)
+  /// --baseline store:KEY=VALUE[,KEY=VALUE]: each case against the latest stored run of the
+  /// same suite, case and label carrying these tags; empty: no store baseline.
+  std::map<std::string, std::string> baseline_tags;
   double tolerance{0.05};     ///< --tolerance, as a fraction, >= 0
 
   /// OK, or INVALID_ARGUMENT naming the first option out of its bounds ("suite: must not be

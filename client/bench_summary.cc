@@ -2,6 +2,8 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include "client/client_provenance.h"
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -75,6 +77,12 @@ absl::StatusOr<BenchRuns> LoadBenchSummary(const std::string& path) {
 BenchSummary::BenchSummary(const std::string& suite) {
   (*root_.mutable_fields())["suite"].set_string_value(suite);
   (*root_.mutable_fields())["cases"].mutable_struct_value();
+}
+
+void BenchSummary::SetProvenance(const v1::RunProvenance& provenance) {
+  if (auto value = ProvenanceValue(provenance); value.ok()) {
+    (*root_.mutable_fields())["provenance"] = *std::move(value);
+  }
 }
 
 void BenchSummary::AddCase(const std::string& name, const std::vector<RunRecord>& runs) {

@@ -23,6 +23,8 @@ absl::StatusOr<BenchRuns> LoadBenchSummary(const std::string& path);
 class BenchSummary {
  public:
   explicit BenchSummary(const std::string& suite);
+  /// The CLI's provenance (client/client_provenance.h), kept as "provenance".
+  void SetProvenance(const v1::RunProvenance& provenance);
   /// Records a case's runs.
   void AddCase(const std::string& name, const std::vector<RunRecord>& runs);
   /// Writes DIR/summary.json (DIR created); its path.

@@ -29,9 +29,10 @@ std::optional<std::string> UnknownCommand(const CLI::App& app, int argc, char** 
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (!arg.empty() && arg[0] == '-') {
-      // The value of a global option (--server HOST:PORT) is no command.
+      // The value of a global option (--server HOST:PORT) is no command; a flag (--no-store)
+      // takes none.
       const CLI::Option* option = app.get_option_no_throw(arg);
-      if (option != nullptr && option->get_type_size() > 0) ++i;
+      if (option != nullptr && option->get_expected_min() > 0) ++i;
       continue;
     }
     if (arg.empty()) continue;

@@ -52,7 +52,7 @@ class Connection {
   static absl::StatusOr<std::unique_ptr<Connection>> Open(
       const std::string& server,
       std::chrono::milliseconds connect_timeout = std::chrono::seconds(5),
-      const ClientTls& tls = {});
+      const ClientTls& tls = {}, const std::string& in_process_store = "");
   ~Connection();
 
   v1::ArmBench::Stub& stub() { return *stub_; }
@@ -62,6 +62,10 @@ class Connection {
   /// client/stream_check.h's IdleWatchdog).
   std::chrono::milliseconds idle_timeout() const { return idle_timeout_; }
   void set_idle_timeout(std::chrono::milliseconds timeout) { idle_timeout_ = timeout; }
+  /// What every run asked for over this connection says about itself (--tag, the command
+  /// line): RunSimulate, RunCompare and a study's sweeps send it in their requests' context.
+  const v1::RunContext& run_context() const { return run_context_; }
+  void set_run_context(v1::RunContext context) { run_context_ = std::move(context); }
 
  private:
   Connection() = default;
@@ -71,7 +75,22 @@ class Connection {
   std::unique_ptr<v1::ArmBench::Stub> stub_;
   std::string target_;
   std::chrono::milliseconds idle_timeout_{kDefaultIdleTimeout};
+  v1::RunContext run_context_;
 };
+
+/// `request` with `context` in its RunContext: the request's own tags win, its command line and
+/// group stay when set.
+template <class Request>
+Request WithRunContext(Request request, const v1::RunContext& context) {
+  v1::RunContext merged = context;
+  for (const auto& [key, value] : request.context().tags()) (*merged.mutable_tags())[key] = value;
+  if (!request.context().command_line().empty()) {
+    merged.set_command_line(request.context().command_line());
+  }
+  if (!request.context().group().empty()) merged.set_group(request.context().group());
+  *request.mutable_context() = std::move(merged);
+  return request;
+}
 
 /// A gRPC status as one line for the user: "invalid request: controller.proposed.k: must be > 0,
 /// got -1", "server unavailable at 127.0.0.1:50051: ...".

@@ -24,11 +24,12 @@ class Impl final : public InProcessServer {
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<InProcessServer>> StartInProcessServer() {
+absl::StatusOr<std::unique_ptr<InProcessServer>> StartInProcessServer(const std::string& store) {
   // The server logs a line per run; the CLI reports runs itself.
   spdlog::set_level(spdlog::level::warn);
   server::ServerOptions options;
   options.listen = "";  // in-process only
+  options.store = store;
   auto server = server::Server::Start(options);
   if (!server.ok()) return server.status();
   return std::unique_ptr<InProcessServer>(new Impl(std::move(*server)));

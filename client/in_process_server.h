@@ -18,7 +18,8 @@ class InProcessServer {
 };
 
 /// Starts the service with the server library's default limits (workers: the hardware
-/// concurrency).
-absl::StatusOr<std::unique_ptr<InProcessServer>> StartInProcessServer();
+/// concurrency), keeping its runs in the store `store` (an SQLite file; empty: none).
+absl::StatusOr<std::unique_ptr<InProcessServer>> StartInProcessServer(
+    const std::string& store = "");
 
 }  // namespace armbench::client

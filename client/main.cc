@@ -14,10 +14,12 @@
 #include "client/compare_command.h"
 #include "client/connection_flags.h"
 #include "client/exit_code.h"
+#include "client/history_command.h"
 #include "client/interrupt.h"
 #include "client/list_command.h"
 #include "client/run_command.h"
 #include "client/show_command.h"
+#include "client/show_run_command.h"
 #include "client/stability_command.h"
 #include "client/study_command.h"
 
@@ -39,6 +41,8 @@ std::vector<std::unique_ptr<Command>> AddCommands(CLI::App& app) {
   commands.push_back(AddStabilityCommand(app));
   commands.push_back(AddBenchCommand(app));
   commands.push_back(AddStudyCommand(app));
+  commands.push_back(AddHistoryCommand(app));
+  commands.push_back(AddShowRunCommand(app));
   return commands;
 }
 
@@ -65,10 +69,10 @@ absl::StatusOr<int> Main(int argc, char** argv) {
   }
   for (const std::unique_ptr<Command>& command : commands) {
     if (!command->Given()) continue;
-    if (absl::Status usage = command->CheckUsage(); !usage.ok()) {
-      return UsageError(std::string(usage.message()));
+    for (absl::Status usage : {connection_flags.CheckUsage(), command->CheckUsage()}) {
+      if (!usage.ok()) return UsageError(std::string(usage.message()));
     }
-    auto connection = connection_flags.Open();
+    auto connection = connection_flags.Open(CommandLineOf(argc, argv));
     if (!connection.ok()) return connection.status();
     absl::StatusOr<Ending> ending = command->Run(**connection);
     if (!ending.ok()) return ending.status();

@@ -351,7 +351,8 @@ absl::StatusOr<StreamOutcome> RunSimulate(Connection& connection,
                                           const StreamOptions& options) {
   return ReadRuns<v1::SimulateResponse>(
       connection, options, StreamCheck({""}, SummaryOnly(request)), /*per_label_dirs=*/false,
-      [&](grpc::ClientContext* context) { return connection.stub().Simulate(context, request); });
+      [&, sent = WithRunContext(request, connection.run_context())](
+          grpc::ClientContext* context) { return connection.stub().Simulate(context, sent); });
 }
 
 absl::StatusOr<StreamOutcome> RunCompare(Connection& connection,
@@ -364,7 +365,8 @@ absl::StatusOr<StreamOutcome> RunCompare(Connection& connection,
   return ReadRuns<v1::CompareResponse>(
       connection, options, StreamCheck(std::move(labels), SummaryOnly(request)),
       /*per_label_dirs=*/true,
-      [&](grpc::ClientContext* context) { return connection.stub().Compare(context, request); });
+      [&, sent = WithRunContext(request, connection.run_context())](
+          grpc::ClientContext* context) { return connection.stub().Compare(context, sent); });
 }
 
 }  // namespace armbench::client

@@ -1,5 +1,8 @@
 #include "client/study_command.h"
 
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +15,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "base/check.h"
+#include "client/client_provenance.h"
 #include "client/exit_code.h"
 #include "client/figures/plots.h"
 #include "client/figures/study_figures.h"
@@ -75,7 +79,7 @@ void ReportPlan(const v1::StudySpec& spec, std::size_t points, const StudyOutcom
 // Runs `todo`, each result appended to `done` as it arrives; the sweep's status (CANCELLED when
 // interrupted). Sets outcome.retries and outcome.interrupted.
 absl::Status RunPending(Connection& connection, const std::vector<v1::SweepRun>& todo,
-                        const StudyOptions& options, StudyResults& done, StudyOutcome& outcome) {
+                        const std::string& group, const StudyOptions& options, StudyResults& done, StudyOutcome& outcome) {
   std::optional<InterruptPoll> poll;
   if (options.interrupted == nullptr) poll.emplace();
   SweepOptions sweep;
@@ -87,9 +91,17 @@ absl::Status RunPending(Connection& connection, const std::vector<v1::SweepRun>&
   Progress progress(options.progress && Progress::StderrIsTerminal(), "study",
                     static_cast<double>(todo.size()));
   std::size_t finished = 0;
+  // Every run carries the command's context (tags, command line) and the study's group.
+  std::vector<v1::SweepRun> sent = todo;
+  for (v1::SweepRun& run : sent) {
+    *run.mutable_request() = WithRunContext(run.request(), connection.run_context());
+    if (run.request().context().group().empty()) {
+      run.mutable_request()->mutable_context()->set_group(group);
+    }
+  }
   const absl::Status status =
       todo.empty() ? absl::OkStatus()
-                   : RunSweep(connection.stub(), todo, sweep, [&](const v1::SweepResponse& r) {
+                   : RunSweep(connection.stub(), sent, sweep, [&](const v1::SweepResponse& r) {
                        progress.Update(static_cast<double>(++finished));
                        return done.Append(r);
                      });
@@ -152,11 +164,22 @@ absl::StatusOr<StudyOutcome> RunStudy(Connection& connection, v1::StudySpec spec
   }
   outcome.reused = outcome.runs.size() - todo.size();
   // The spec as run, for the record.
-  if (auto json = MessageToJson(spec); json.ok()) {
-    std::ofstream(std::filesystem::path(options.out_dir) / "study.json", std::ios::trunc) << *json;
+  // {spec, provenance}: the spec as run and the CLI's provenance.
+  if (auto json = MessageToJson(spec, /*pretty=*/false); json.ok()) {
+    google::protobuf::Struct root;
+    auto provenance = ProvenanceValue(ClientProvenance(connection.run_context().command_line()));
+    if (google::protobuf::util::JsonStringToMessage(*json, (*root.mutable_fields())["spec"].mutable_struct_value()).ok() &&
+        provenance.ok()) {
+      (*root.mutable_fields())["provenance"] = *std::move(provenance);
+      if (auto out = MessageToJson(root); out.ok()) {
+        std::ofstream(std::filesystem::path(options.out_dir) / "study.json", std::ios::trunc)
+            << *out;
+      }
+    }
   }
   ReportPlan(spec, points->size(), outcome, todo.size(), done, options.out_dir);
-  const absl::Status status = RunPending(connection, todo, options, done, outcome);
+  const absl::Status status =
+      RunPending(connection, todo, absl::StrCat("study:", spec.name()), options, done, outcome);
   outcome.results = OrderedResults(outcome.runs, done);
 
   // The outputs hold whatever finished, also after an interrupt or an error.

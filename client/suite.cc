@@ -67,6 +67,87 @@ std::string WithEachLabel(const std::string& text) {
   return out;
 }
 
+// A labelled variant's label ("proposed:k=300") holds characters muparser names may not (and
+// '=', which reads as a comparison): in a reference it is spelled in name characters, "_L_"
+// then each such character as _C_ (:), _E_ (=), _D_ (.), _K_ (,), _M_ (-), _P_ (+), before the
+// expectation is parsed, and spelled back wherever a label is read or shown.
+constexpr std::string_view kLabelMark = "_L_";
+constexpr std::pair<char, std::string_view> kLabelSpelling[] = {
+    {':', "_C_"}, {'=', "_E_"}, {'.', "_D_"}, {',', "_K_"}, {'-', "_M_"}, {'+', "_P_"}};
+
+bool NeedsSpelling(std::string_view label) {
+  return label.find_first_of(":=.,-+") != std::string_view::npos;
+}
+
+std::string SpelledLabel(std::string_view label) {
+  if (!NeedsSpelling(label)) return std::string(label);
+  std::string out(kLabelMark);
+  for (char c : label) {
+    const auto* it = std::find_if(std::begin(kLabelSpelling), std::end(kLabelSpelling),
+                                  [c](const auto& s) { return s.first == c; });
+    if (it != std::end(kLabelSpelling)) {
+      out += it->second;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::string UnspelledLabel(std::string_view label) {
+  if (label.substr(0, kLabelMark.size()) != kLabelMark) return std::string(label);
+  std::string out;
+  for (std::size_t i = kLabelMark.size(); i < label.size();) {
+    bool matched = false;
+    for (const auto& [c, spelling] : kLabelSpelling) {
+      if (label.substr(i, spelling.size()) == spelling) {
+        out += c;
+        i += spelling.size();
+        matched = true;
+        break;
+      }
+    }
+    if (!matched) out += label[i++];
+  }
+  return out;
+}
+
+// Every labelled reference LABEL:SPEC.METRIC of `text` ("proposed:k=300.max_abs_e_tail") with
+// its label spelled in name characters. The label's SPEC runs to the last '.' before the
+// metric, through letters, digits, _ = . , and a sign right after an exponent's e ("k=1e-3").
+std::string WithSpelledLabels(const std::string& text) {
+  std::string out;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const bool starts = (absl::ascii_isalpha(static_cast<unsigned char>(text[i])) || text[i] == '_') &&
+                        (i == 0 || !IsNameChar(text[i - 1]));
+    std::size_t colon = i;
+    while (starts && colon < text.size() && IsNameChar(text[colon]) && text[colon] != '.') ++colon;
+    if (!starts || colon >= text.size() || text[colon] != ':') {
+      out += text[i++];
+      continue;
+    }
+    std::size_t end = colon + 1;
+    while (end < text.size()) {
+      const char c = text[end];
+      const bool exponent_sign = (c == '-' || c == '+') && end > 0 &&
+                                 (text[end - 1] == 'e' || text[end - 1] == 'E') && end >= 2 &&
+                                 absl::ascii_isdigit(static_cast<unsigned char>(text[end - 2]));
+      if (!(IsNameChar(c) || c == '=' || c == ',' || exponent_sign)) break;
+      ++end;
+    }
+    const std::size_t dot = text.rfind('.', end);
+    if (dot == std::string::npos || dot <= colon || dot + 1 >= end) {
+      out += text[i++];
+      continue;
+    }
+    out += SpelledLabel(std::string_view(text).substr(i, dot - i));
+    out += text.substr(dot, end - dot);
+    i = end;
+  }
+  return out;
+}
+
 // One side, parsed by muparser; the references' values are given at evaluation.
 class SideParser {
  public:
@@ -138,16 +219,33 @@ absl::StatusOr<Operand> ParseOperand(absl::string_view text, const std::string& 
 
 std::pair<std::string, std::string> SplitRef(const std::string& ref) {
   const std::size_t dot = ref.find('.');
-  return {ref.substr(0, dot), ref.substr(dot + 1)};
+  return {UnspelledLabel(ref.substr(0, dot)), ref.substr(dot + 1)};
+}
+
+// `text` with every spelled label spelled back, for messages.
+std::string Shown(const std::string& text) {
+  std::string out;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const std::size_t at = text.find(kLabelMark, i);
+    if (at == std::string::npos) break;
+    std::size_t end = at;
+    while (end < text.size() && IsNameChar(text[end]) && text[end] != '.') ++end;
+    out += text.substr(i, at - i);
+    out += UnspelledLabel(std::string_view(text).substr(at, end - at));
+    i = end;
+  }
+  return out + text.substr(std::min(i, text.size()));
 }
 
 // The operand's text with "*" resolved to `label` (unchanged when `label` is empty).
 std::string Resolved(const Operand& o, const std::string& label) {
   if (label.empty()) return o.text;
+  const std::string spelled = SpelledLabel(label);
   std::string out = WithEachLabel(o.text);
   for (std::size_t at = out.find(kEachLabel); at != std::string::npos;
-       at = out.find(kEachLabel, at + label.size())) {
-    out.replace(at, kEachLabel.size(), label);
+       at = out.find(kEachLabel, at + spelled.size())) {
+    out.replace(at, kEachLabel.size(), spelled);
   }
   return out;
 }
@@ -345,24 +443,26 @@ absl::StatusOr<SuiteCase> LoadCase(const std::string& file, const YAML::Node& no
 absl::StatusOr<Expectation> ParseExpectation(const std::string& text) {
   Expectation e;
   e.text = std::string(absl::StripAsciiWhitespace(text));
+  // Labelled variants' references first: their '=' is no comparison.
+  const std::string spelled = WithSpelledLabels(e.text);
   std::size_t at = std::string::npos;
-  for (std::size_t i = 0; i < e.text.size() && at == std::string::npos; ++i) {
-    const char c = e.text[i];
+  for (std::size_t i = 0; i < spelled.size() && at == std::string::npos; ++i) {
+    const char c = spelled[i];
     if (c == '<' || c == '>' || c == '=' || c == '!') at = i;
   }
   if (at == std::string::npos) {
     return absl::InvalidArgumentError(absl::StrCat(
         "expectation '", e.text, "': no comparison (expected one of <, <=, >, >=, ==, !=)"));
   }
-  const bool two = at + 1 < e.text.size() && e.text[at + 1] == '=';
-  e.op = e.text.substr(at, two ? 2 : 1);
+  const bool two = at + 1 < spelled.size() && spelled[at + 1] == '=';
+  e.op = spelled.substr(at, two ? 2 : 1);
   if (e.op == "=" || e.op == "!") {
     return absl::InvalidArgumentError(
         absl::StrCat("expectation '", e.text, "': '", e.op, "' is not a comparison"));
   }
-  auto lhs = ParseOperand(absl::string_view(e.text).substr(0, at), e.text);
+  auto lhs = ParseOperand(absl::string_view(spelled).substr(0, at), e.text);
   if (!lhs.ok()) return lhs.status();
-  auto rhs = ParseOperand(absl::string_view(e.text).substr(at + e.op.size()), e.text);
+  auto rhs = ParseOperand(absl::string_view(spelled).substr(at + e.op.size()), e.text);
   if (!rhs.ok()) return rhs.status();
   e.lhs = *lhs;
   e.rhs = *rhs;
@@ -380,6 +480,24 @@ absl::StatusOr<Suite> LoadSuite(const std::string& path) {
       if (key == "name") {
         suite.name = entry.second.as<std::string>();
       } else if (key == "description") {
+      } else if (key == "tolerance") {
+        if (!entry.second.IsMap()) {
+          return Bad(path, entry.second,
+                     "tolerance: expected a map of metric: tolerance ({rms_e: 2%, "
+                     "settling_time: 0.05})");
+        }
+        for (const auto& kv : entry.second) {
+          const std::string metric = kv.first.as<std::string>();
+          if (!IsKnownMetric(metric)) {
+            return Bad(path, kv.first, absl::StrCat("tolerance: unknown metric '", metric,
+                                                    "' (known: ", absl::StrJoin(KnownMetrics(), ", "),
+                                                    ")"));
+          }
+          auto tolerance = ParseMetricTolerance(kv.second.as<std::string>(),
+                                                absl::StrCat("tolerance.", metric));
+          if (!tolerance.ok()) return Bad(path, kv.second, std::string(tolerance.status().message()));
+          suite.tolerances[metric] = *tolerance;
+        }
       } else if (key == "cases") {
         if (!entry.second.IsSequence()) return Bad(path, entry.second, "cases: expected a list");
         for (std::size_t i = 0; i < entry.second.size(); ++i) {
@@ -389,7 +507,8 @@ absl::StatusOr<Suite> LoadSuite(const std::string& path) {
         }
       } else {
         return Bad(path, entry.first,
-                   absl::StrCat("unknown key '", key, "' (known: name, description, cases)"));
+                   absl::StrCat("unknown key '", key,
+                                "' (known: name, description, tolerance, cases)"));
       }
     }
     if (suite.cases.empty()) return Bad(path, *root, "no cases");
@@ -418,12 +537,14 @@ CheckResult Check(const Expectation& e, const std::string& label,
                   std::set<std::string>* labels_read) {
   CheckResult r;
   const std::string lhs = Resolved(e.lhs, label), rhs = Resolved(e.rhs, label);
-  r.text = absl::StrCat(lhs, " ", e.op, " ", rhs);
+  r.text = Shown(absl::StrCat(lhs, " ", e.op, " ", rhs));
   std::map<std::string, double> values;
   std::vector<std::string> parts;
   for (const Operand* o : {&e.lhs, &e.rhs}) {
     for (std::string ref : o->refs) {
-      if (SplitRef(ref).first == "*") ref = absl::StrCat(label, ".", SplitRef(ref).second);
+      if (SplitRef(ref).first == "*") {
+        ref = absl::StrCat(SpelledLabel(label), ".", SplitRef(ref).second);
+      }
       labels_read->insert(SplitRef(ref).first);
       if (values.contains(ref)) continue;
       const absl::StatusOr<double> v = lookup(ref);
@@ -433,7 +554,7 @@ CheckResult Check(const Expectation& e, const std::string& label,
         return r;
       }
       values[ref] = *v;
-      parts.push_back(absl::StrFormat("%s = %.6g", ref, *v));
+      parts.push_back(absl::StrFormat("%s = %.6g", Shown(ref), *v));
     }
   }
   SideParser a(lhs), b(rhs);
@@ -447,7 +568,7 @@ CheckResult Check(const Expectation& e, const std::string& label,
   // The sides' values too when they are arithmetic (not a number, not one reference).
   for (const auto& [text, value, o] : {std::tuple(lhs, *x, &e.lhs), std::tuple(rhs, *y, &e.rhs)}) {
     if (!o->refs.empty() && !values.contains(text)) {
-      parts.push_back(absl::StrFormat("%s = %.6g", text, value));
+      parts.push_back(absl::StrFormat("%s = %.6g", Shown(text), value));
     }
   }
   r.measured = absl::StrJoin(parts, ", ");
@@ -540,15 +661,47 @@ absl::StatusOr<double> ParseTolerance(const std::string& text) {
   return percent ? v / 100.0 : v;
 }
 
+double Tolerance::Bound(double baseline) const {
+  return baseline + (relative ? value * std::abs(baseline) : value);
+}
+
+const Tolerance& Tolerances::For(const std::string& metric) const {
+  const auto it = per_metric.find(metric);
+  return it == per_metric.end() ? fallback : it->second;
+}
+
+absl::StatusOr<Tolerance> ParseMetricTolerance(const std::string& text, const std::string& what) {
+  std::string t(absl::StripAsciiWhitespace(text));
+  const bool percent = absl::EndsWith(t, "%");
+  if (percent) t.pop_back();
+  double v = 0;
+  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (t.empty() || ec != std::errc() || end != t.data() + t.size() || !std::isfinite(v) || v < 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        what, ": expected a percentage (2%, relative) or a number >= 0 (absolute, in the "
+        "metric's unit), got '", text, "'"));
+  }
+  return percent ? Tolerance{v / 100.0, true} : Tolerance{v, false};
+}
+
 std::vector<CheckResult> CompareWithBaseline(const std::vector<RunRecord>& runs,
                                              const std::map<std::string, RunRecord>& baseline,
                                              double tolerance) {
+  return CompareWithBaseline(runs, baseline, Tolerances{{tolerance, true}, {}});
+}
+
+std::vector<CheckResult> CompareWithBaseline(const std::vector<RunRecord>& runs,
+                                             const std::map<std::string, RunRecord>& baseline,
+                                             const Tolerances& tolerances) {
   std::vector<CheckResult> results;
   for (const RunRecord& run : runs) {
     const auto base = baseline.find(run.label);
     if (base == baseline.end()) continue;
     CheckResult r;
-    r.text = absl::StrFormat("%s within %g%% of the baseline", run.label, 100 * tolerance);
+    r.text = tolerances.per_metric.empty()
+                 ? absl::StrFormat("%s within %g%% of the baseline", run.label,
+                                   100 * tolerances.fallback.value)
+                 : absl::StrFormat("%s within its tolerances of the baseline", run.label);
     std::vector<std::string> regressed, kept;
     const v1::RunSummary& now = run.summary;
     const v1::RunSummary& then = base->second.summary;
@@ -562,9 +715,15 @@ std::vector<CheckResult> CompareWithBaseline(const std::vector<RunRecord>& runs,
       if (!LowerIsBetter({run}, metric) || !std::isfinite(old_value)) continue;
       const auto it = now.metrics().find(metric);
       if (it == now.metrics().end()) continue;  // an undefined metric is the end reason's story
-      const double bound = old_value + tolerance * std::abs(old_value);
-      const std::string line = absl::StrFormat("%s.%s = %.6g (baseline %.6g, bound %.6g)",
-                                               run.label, metric, it->second, old_value, bound);
+      const Tolerance& tolerance = tolerances.For(metric);
+      const double bound = tolerance.Bound(old_value);
+      const std::string line = absl::StrFormat(
+          "%s.%s = %.6g (baseline %.6g, bound %.6g%s)", run.label, metric, it->second, old_value,
+          bound,
+          tolerance.relative && old_value == 0
+              ? absl::StrCat(": a relative tolerance allows no rise over 0; give ", metric,
+                             " an absolute one in the suite's tolerance map")
+              : "");
       (it->second <= bound ? kept : regressed).push_back(line);
     }
     r.passed = regressed.empty();

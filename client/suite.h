@@ -74,9 +74,33 @@ struct SuiteCase {
   std::vector<Expectation> expect;
 };
 
+/// How far a lower-is-better metric may rise above its baseline value b: a fraction of |b|
+/// (relative) or an amount in the metric's unit (absolute). A relative tolerance allows no rise
+/// over a zero baseline; the check then says to give the metric an absolute one.
+struct Tolerance {
+  double value{0.05};
+  bool relative{true};
+  /// b + the allowed rise.
+  double Bound(double baseline) const;
+};
+
+/// The tolerances of a baseline comparison: per metric (a suite's `tolerance:` map), else the
+/// fallback (--tolerance, relative).
+struct Tolerances {
+  Tolerance fallback;
+  std::map<std::string, Tolerance> per_metric;
+  const Tolerance& For(const std::string& metric) const;
+};
+
+/// A suite's tolerance entry: "2%" (relative) or "0.05" (absolute, the metric's unit), >= 0;
+/// INVALID_ARGUMENT naming `what` otherwise.
+absl::StatusOr<Tolerance> ParseMetricTolerance(const std::string& text, const std::string& what);
+
 struct Suite {
   std::string name;
   std::vector<SuiteCase> cases;
+  /// `tolerance: {rms_e_post_fault: 2%, settling_time: 0.05}`: per metric, against a baseline.
+  std::map<std::string, Tolerance> tolerances;
 };
 
 /// Loads and checks a suite file; errors name the file, the case and the entry.
@@ -96,9 +120,13 @@ std::vector<CheckResult> Evaluate(const Expectation& expectation,
 using StudyStats = std::map<std::string, std::map<std::string, double>>;
 std::vector<CheckResult> EvaluateStudy(const Expectation& expectation, const StudyStats& stats);
 
-/// Checks the runs against a baseline's: every lower-is-better metric within (1 + tolerance) of
+/// Checks the runs against a baseline's: every lower-is-better metric within its tolerance of
 /// its baseline value, a run completed in the baseline completed now. One check per run; a
 /// failing check lists every metric that regressed.
+std::vector<CheckResult> CompareWithBaseline(const std::vector<RunRecord>& runs,
+                                             const std::map<std::string, RunRecord>& baseline,
+                                             const Tolerances& tolerances);
+/// The same with one relative tolerance for every metric.
 std::vector<CheckResult> CompareWithBaseline(const std::vector<RunRecord>& runs,
                                              const std::map<std::string, RunRecord>& baseline,
                                              double tolerance);

@@ -69,6 +69,12 @@ absl::StatusOr<pb::Struct> RunStruct(const RunRecord& run, const std::string& cs
   f["preset"] = Text(run.header.scenario().preset());
   f["run_id"] = Text(run.header.run_id());
   f["server_version"] = Text(run.header.server_version());
+  // Where the run came from (its server's build and machine, its start, the command line, the
+  // resolved request's hash), and the id its server's store keeps it under ("" without one).
+  auto provenance = MessageValue(run.header.provenance());
+  if (!provenance.ok()) return provenance.status();
+  f["provenance"] = std::move(*provenance);
+  f["stored_run_id"] = Text(run.header.stored_run_id());
   f["end_reason"] = Text(EndReasonName(s.reason()));
   f["detail"] = Text(s.detail());
   f["diverged_signal"] = Text(s.diverged_signal());

@@ -2,7 +2,8 @@
 // summary.json (written through protobuf's JSON mapping of a google.protobuf.Struct) and the
 // metrics table printed by `compare`.
 //
-// summary.json of a run:  {label, controller, preset, run_id, server_version, end_reason, detail,
+// summary.json of a run:  {label, controller, preset, run_id, server_version, provenance{},
+//   stored_run_id, end_reason, detail,
 //   diverged_signal, end_time, steps, samples, wall_time_s, stream, stream_error, fault_time,
 //   metrics{}, scenario{}, trajectory}
 // summary.json of a comparison: {preset, stream, stream_error, controllers[], client_wall_time_s,

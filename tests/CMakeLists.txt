@@ -1,5 +1,9 @@
 include(GoogleTest)
 
+# Every test that runs the CLI's in-process server stores into its default results store,
+# $XDG_DATA_HOME/armbench/results.db: here, never the real home.
+set(ARMBENCH_TEST_DATA_HOME "XDG_DATA_HOME=${PROJECT_BINARY_DIR}/tests/data-home")
+
 # One test executable per layer; one *_test.cc per source file.
 function(armbench_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
@@ -15,10 +19,12 @@ function(armbench_test name)
     foreach(shard 0 1 2)
       add_test(NAME ${name}.shard${shard} COMMAND ${name})
       set_tests_properties(${name}.shard${shard} PROPERTIES
-        ENVIRONMENT "GTEST_TOTAL_SHARDS=3;GTEST_SHARD_INDEX=${shard}" TIMEOUT 1500)
+        ENVIRONMENT "GTEST_TOTAL_SHARDS=3;GTEST_SHARD_INDEX=${shard};${ARMBENCH_TEST_DATA_HOME}"
+        TIMEOUT 1500)
     endforeach()
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                         PROPERTIES ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME}")
   endif()
 endfunction()
 

@@ -15,15 +15,18 @@ target_compile_definitions(armbench_client_test PRIVATE
   ARMBENCH_SERVER_BINARY="$<TARGET_FILE:armbench-server>"
   ARMBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Its runs go to a store of the build's own, which .ci/run shows (armbench history).
 add_test(NAME client.paper_suite
-  COMMAND armbench bench ${PROJECT_SOURCE_DIR}/bench/paper.yaml
+  COMMAND armbench --store ${CMAKE_CURRENT_BINARY_DIR}/paper-store.db bench ${PROJECT_SOURCE_DIR}/bench/paper.yaml
           --junit ${CMAKE_CURRENT_BINARY_DIR}/paper-junit.xml --no-progress)
-set_tests_properties(client.paper_suite PROPERTIES TIMEOUT 900 LABELS paper)
+set_tests_properties(client.paper_suite PROPERTIES TIMEOUT 900 LABELS paper
+  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME}")
 # The URDF arms' suite (bench/urdf.yaml): panda7-faults and ur5-faults.
 add_test(NAME client.urdf_suite
   COMMAND armbench bench ${PROJECT_SOURCE_DIR}/bench/urdf.yaml
           --junit ${CMAKE_CURRENT_BINARY_DIR}/urdf-junit.xml --no-progress)
-set_tests_properties(client.urdf_suite PROPERTIES TIMEOUT 900 LABELS paper)
+set_tests_properties(client.urdf_suite PROPERTIES TIMEOUT 900 LABELS paper
+  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME}")
 
 # The Python module (client/python/armbench) and examples/python_pd.py against a real server
 # (Debian's python3-grpcio and python3-numpy, not a virtualenv's Python).
@@ -31,6 +34,21 @@ add_test(NAME client.python_client
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_client_test.py
           $<TARGET_FILE:armbench-server> ${PROJECT_SOURCE_DIR}/examples/python_pd.py)
 set_tests_properties(client.python_client PROPERTIES
+  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME};PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
+  TIMEOUT 180)
+
+# The README's CI recipe: a branch compared with the last stored run of main, passing unchanged
+# and failing on a lowered gain (a real server with a temporary store).
+add_test(NAME client.ci_recipe
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ci_recipe_test.sh $<TARGET_FILE:armbench>
+          $<TARGET_FILE:armbench-server> ${CMAKE_CURRENT_SOURCE_DIR}/ci_recipe.yaml)
+set_tests_properties(client.ci_recipe PROPERTIES TIMEOUT 300)
+
+# The Python module's results-store calls against a real server with a temporary store.
+add_test(NAME client.python_store
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_store_test.py
+          $<TARGET_FILE:armbench-server>)
+set_tests_properties(client.python_store PROPERTIES
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
   TIMEOUT 180)
 
@@ -39,14 +57,14 @@ add_test(NAME client.python_study
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_study_test.py
           $<TARGET_FILE:armbench-server> $<TARGET_FILE:armbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(client.python_study PROPERTIES
-  ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/proto/python" TIMEOUT 300)
+  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME};PYTHONPATH=${PROJECT_BINARY_DIR}/proto/python" TIMEOUT 300)
 
 # The Python module over mutual TLS (certificates made by the openssl CLI at test time).
 add_test(NAME client.python_tls
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_tls_test.py
           $<TARGET_FILE:armbench-server> $<TARGET_FILE:armbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(client.python_tls PROPERTIES
-  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
+  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME};PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
   TIMEOUT 180)
 
 # Both clients against a hostile server (tests/client/fake_server.py, in the test's process on a
@@ -56,5 +74,5 @@ add_test(NAME client.hostile_server
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/hostile_server_test.py
           $<TARGET_FILE:armbench>)
 set_tests_properties(client.hostile_server PROPERTIES
-  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
+  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME};PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
   TIMEOUT 300)

@@ -605,6 +605,76 @@ TEST_F(CliTest, BenchFailsWhenAMetricRegressesPastItsBaselineTolerance) {
   EXPECT_EQ(r.code, 0) << r.out << r.err;
 }
 
+// The in-process server's store: every run kept (the default file under $XDG_DATA_HOME, or
+// --store), listed by history with its tags, shown by show, a store baseline for bench.
+TEST_F(CliTest, RunsAreStoredAndHistoryShowAndAStoreBaselineReadThem) {
+  const std::string env = "XDG_DATA_HOME=" + ShellQuote((dir_ / "data").string());
+  CliResult r = Run({"--tag", "branch=main", "--tag", "commit=c1", "run", "--preset",
+                     "paper-mimo2", "--set", "options.duration=0.2", "--out",
+                     (dir_ / "run").string(), "--no-plots"},
+                    env);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "data" / "armbench" / "results.db"));
+  const pb::Struct summary = ReadJson(dir_ / "run" / "summary.json");
+  const std::string id = Field(summary, "stored_run_id").string_value();
+  ASSERT_FALSE(id.empty());
+  const pb::Struct& provenance = Field(summary, "provenance").struct_value();
+  EXPECT_NE(Field(provenance, "command_line").string_value().find("--tag branch=main"),
+            std::string::npos);
+  EXPECT_EQ(Field(provenance, "request_hash").string_value().size(), 64u);
+
+  r = Run({"history", "--tag", "branch=main", "--metric", "rms_e", "--out",
+           (dir_ / "history").string()},
+          env);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find(id), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" c1 "), std::string::npos) << r.out;  // the commit tag
+  EXPECT_TRUE(fs::exists(dir_ / "history" / "history_rms_e.dat"));
+  r = Run({"history", "--tag", "branch=topic"}, env);
+  EXPECT_EQ(r.out, "no stored run matches\n");
+
+  r = Run({"show", id, "--out", (dir_ / "shown").string()}, env);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("branch=main commit=c1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("rms_e"), std::string::npos) << r.out;
+  EXPECT_EQ(Field(ReadJson(dir_ / "shown" / "summary.json"), "stored_run_id").string_value(), id);
+  r = Run({"show", "no-such-run"}, env);
+  ExpectOneLineError(r, "no stored run 'no-such-run'");
+
+  // --no-store keeps nothing; --store goes elsewhere; neither goes with --server.
+  r = Run({"--no-store", "run", "--preset", "paper-mimo2", "--set", "options.duration=0.1",
+           "--out", (dir_ / "unstored").string(), "--no-plots"},
+          env);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(Field(ReadJson(dir_ / "unstored" / "summary.json"), "stored_run_id").string_value(),
+            "");
+  r = Run({"--no-store", "history"}, env);
+  ExpectOneLineError(r, "this server keeps no results store");
+  r = Run({"--store", (dir_ / "other.db").string(), "history"}, env);
+  EXPECT_EQ(r.out, "no stored run matches\n");
+  r = Run({"--server", "127.0.0.1:1", "--no-store", "history"}, env);
+  ExpectOneLineError(r, "--store and --no-store choose the in-process server's store");
+  r = Run({"--tag", "branch", "history"}, env);
+  ExpectOneLineError(r, "--tag: must be KEY=VALUE, got 'branch'");
+}
+
+TEST_F(CliTest, BenchComparesWithTheLatestStoredRunOfTheSameCase) {
+  const std::string env = "XDG_DATA_HOME=" + ShellQuote((dir_ / "data").string());
+  WriteText(dir_ / "suite.yaml", kTinySuite);
+  const std::string suite = (dir_ / "suite.yaml").string();
+  CliResult r = Run({"bench", suite, "--baseline", "store:branch=main"}, env);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("no stored run of this case carries branch=main"), std::string::npos)
+      << r.out;
+  r = Run({"--tag", "branch=main", "bench", suite}, env);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  r = Run({"--tag", "branch=topic", "bench", suite, "--baseline", "store:branch=main"}, env);
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("PASS  proposed within 5% of the baseline"), std::string::npos) << r.out;
+  r = Run({"bench", suite, "--baseline", "store:"}, env);
+  ExpectOneLineError(r, "--baseline: store: needs at least one tag");
+}
+
 TEST_F(CliTest, BenchRunsOneCaseAndRefusesAnUnknownOne) {
   WriteText(dir_ / "suite.yaml", kTinySuite);
   CliResult r = Run({"bench", (dir_ / "suite.yaml").string(), "--case", "mimo2-short"});

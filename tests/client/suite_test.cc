@@ -121,6 +121,75 @@ TEST(Baseline, ToleranceTakesAPercentageOrAFraction) {
   EXPECT_FALSE(ParseTolerance("five").ok());
 }
 
+TEST(Baseline, PerMetricTolerancesAreRelativeOrAbsolute) {
+  EXPECT_EQ(ParseMetricTolerance("2%", "tolerance.rms_e")->relative, true);
+  EXPECT_EQ(ParseMetricTolerance("2%", "tolerance.rms_e")->value, 0.02);
+  EXPECT_EQ(ParseMetricTolerance("0.05", "tolerance.iae")->relative, false);
+  EXPECT_EQ(ParseMetricTolerance("-1", "tolerance.iae").status().message(),
+            "tolerance.iae: expected a percentage (2%, relative) or a number >= 0 (absolute, in "
+            "the metric's unit), got '-1'");
+  const std::map<std::string, RunRecord> baseline = {
+      {"p", MakeRun("p", v1::END_REASON_COMPLETED, {{"rms_e", 1.0}, {"iae", 0.0}})}};
+  Tolerances tolerances{{0.05, true}, {{"rms_e", {0.5, false}}, {"iae", {0.01, false}}}};
+  // rms_e: 1.4 is within 1 + 0.5 (absolute); iae: a zero baseline with an absolute 0.01.
+  const auto within = CompareWithBaseline(
+      {MakeStreamedRun("p", v1::END_REASON_COMPLETED, {{"rms_e", 1.4}, {"iae", 0.009}})},
+      baseline, tolerances);
+  ASSERT_EQ(within.size(), 1u);
+  EXPECT_TRUE(within[0].passed) << within[0].measured;
+  EXPECT_EQ(within[0].text, "p within its tolerances of the baseline");
+  const auto past = CompareWithBaseline(
+      {MakeStreamedRun("p", v1::END_REASON_COMPLETED, {{"rms_e", 1.6}, {"iae", 0.0}})}, baseline,
+      tolerances);
+  EXPECT_EQ(past[0].measured, "p.rms_e = 1.6 (baseline 1, bound 1.5)");
+  // A relative tolerance over a zero baseline allows no rise, and says what to do.
+  const auto zero = CompareWithBaseline(
+      {MakeStreamedRun("p", v1::END_REASON_COMPLETED, {{"rms_e", 1.0}, {"iae", 1e-9}})},
+      baseline, 0.05);
+  EXPECT_FALSE(zero[0].passed);
+  EXPECT_EQ(zero[0].measured,
+            "p.iae = 1e-09 (baseline 0, bound 0: a relative tolerance allows no rise over 0; "
+            "give iae an absolute one in the suite's tolerance map)");
+}
+
+TEST(Suite, ReadsPerMetricTolerances) {
+  const auto path = std::filesystem::temp_directory_path() / "armbench_suite_tolerance.yaml";
+  std::ofstream(path) << "tolerance: {rms_e_post_fault: 2%, settling_time: 0.05}\n"
+                         "cases:\n  - preset: paper-mimo2\n    controllers: [proposed]\n"
+                         "    expect: [\"proposed.rms_e < 1\"]\n";
+  auto suite = LoadSuite(path.string());
+  ASSERT_TRUE(suite.ok()) << suite.status();
+  EXPECT_EQ(suite->tolerances.at("rms_e_post_fault").value, 0.02);
+  EXPECT_TRUE(suite->tolerances.at("rms_e_post_fault").relative);
+  EXPECT_FALSE(suite->tolerances.at("settling_time").relative);
+  std::ofstream(path, std::ios::trunc) << "tolerance: {rms_ee: 2%}\ncases: []\n";
+  EXPECT_NE(LoadSuite(path.string()).status().message().find("tolerance: unknown metric 'rms_ee'"),
+            std::string::npos);
+  std::filesystem::remove(path);
+}
+
+TEST(Expectation, NamesALabelledVariant) {
+  const auto e = ParseExpectation("proposed:k=300.max_abs_e_tail < 0.5 * proposed:k=0.5.max_abs_e_tail");
+  ASSERT_TRUE(e.ok()) << e.status();
+  EXPECT_EQ(e->op, "<");
+  const StudyStats stats = {{"proposed:k=300", {{"max_abs_e_tail", 0.001}}},
+                            {"proposed:k=0.5", {{"max_abs_e_tail", 0.01}}}};
+  const auto checked = EvaluateStudy(*e, stats);
+  ASSERT_EQ(checked.size(), 1u);
+  EXPECT_TRUE(checked[0].passed) << checked[0].measured;
+  EXPECT_EQ(checked[0].text, "proposed:k=300.max_abs_e_tail < 0.5 * proposed:k=0.5.max_abs_e_tail");
+  EXPECT_NE(checked[0].measured.find("proposed:k=300.max_abs_e_tail = 0.001"), std::string::npos)
+      << checked[0].measured;
+  // Runs labelled so, and the wildcard over them.
+  const std::vector<RunRecord> runs = {
+      MakeRun("proposed:k=1e-3", v1::END_REASON_COMPLETED, {{"rms_e", 0.1}})};
+  EXPECT_TRUE(Evaluate(*ParseExpectation("proposed:k=1e-3.rms_e <= 0.1"), runs)[0].passed);
+  const auto each = Evaluate(*ParseExpectation("*.rms_e < 0.2"), runs);
+  ASSERT_EQ(each.size(), 1u);
+  EXPECT_TRUE(each[0].passed) << each[0].measured;
+  EXPECT_EQ(each[0].text, "proposed:k=1e-3.rms_e < 0.2");
+}
+
 TEST(StudyCase, StatisticsPerVariant) {
   const StudyStats stats = {{"proposed", {{"failure_rate", 0.02}, {"rms_e_median", 0.1}}}};
   EXPECT_TRUE(EvaluateStudy(*ParseExpectation("proposed.failure_rate <= 0.02"), stats)[0].passed);

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "client/table.h"
 
 namespace armbench::client {
@@ -76,6 +78,44 @@ TEST(MetricRows, FollowTheHeadersTableAndReadUnitsAndDirectionsFromIt) {
   runs[1].header.mutable_metrics(0)->set_unit("");
   EXPECT_NE(FormatMetricsTable(runs).find("\nrms_e "), std::string::npos);
   EXPECT_EQ(FormatMetricsTable(runs).find("rms_e ["), std::string::npos);
+}
+
+// Every object's keys in sorted order, at every depth (read without reordering them).
+bool KeysSorted(const nlohmann::ordered_json& value) {
+  if (value.is_array()) {
+    for (const auto& item : value) {
+      if (!KeysSorted(item)) return false;
+    }
+  }
+  if (!value.is_object()) return true;
+  std::string previous;
+  for (const auto& [key, item] : value.items()) {
+    if (key < previous || !KeysSorted(item)) return false;
+    previous = key;
+  }
+  return true;
+}
+
+TEST(Summary, ARunSummaryHasItsProvenanceAndSortedKeys) {
+  RunRecord run = Record("proposed", {{"rms_e", 0.2}, {"iae", 1}, {"max_zeta", 3}});
+  v1::RunProvenance& p = *run.header.mutable_provenance();
+  p.set_git_commit("abc1234-dirty");
+  p.set_start_time("2026-12-25T03:40:00.123Z");
+  p.set_command_line("armbench run --preset paper-arm3");
+  p.set_request_hash("00ff");
+  run.header.set_stored_run_id("0123456789ab-r000001");
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("armbench_summary_provenance_" + std::to_string(::getpid()));
+  const std::string path = (dir / "summary.json").string();
+  ASSERT_TRUE(WriteRunSummary(path, run, 1.0).ok());
+  std::ifstream in(path);
+  const nlohmann::ordered_json root = nlohmann::ordered_json::parse(in);
+  std::filesystem::remove_all(dir);
+  EXPECT_TRUE(KeysSorted(root)) << root.dump(2);
+  EXPECT_EQ(root["provenance"]["git_commit"], "abc1234-dirty");
+  EXPECT_EQ(root["provenance"]["start_time"], "2026-12-25T03:40:00.123Z");
+  EXPECT_EQ(root["provenance"]["command_line"], "armbench run --preset paper-arm3");
+  EXPECT_EQ(root["stored_run_id"], "0123456789ab-r000001");
 }
 
 TEST(Summary, CompareSummaryListsEveryTiedBestLabelAndTheTableMarksTheSame) {

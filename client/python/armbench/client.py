@@ -128,6 +128,26 @@ def _cut_short(error, runs):
     return failure
 
 
+def _entry_dict(entry):
+    """A StoredRunEntry as runs() lists it."""
+    return {
+        "run_id": entry.run_id,
+        "start_time": entry.start_time,
+        "end_time": entry.end_time,
+        "preset": entry.preset,
+        "controller": entry.controller,
+        "label": entry.label,
+        "reason": pb.EndReason.Name(entry.reason).removeprefix("END_REASON_").lower(),
+        "commit": entry.tags.get("commit", entry.provenance.git_commit),
+        "git_commit": entry.provenance.git_commit,
+        "group": entry.group,
+        "tags": dict(entry.tags),
+        "metrics": dict(entry.metrics),
+        "provenance": json_format.MessageToDict(entry.provenance,
+                                                preserving_proto_field_name=True),
+    }
+
+
 class Run:
     """One run as streamed: `signals` maps every signal of the RunHeader (in its order) to a
     numpy array of shape (samples, width), the loop's and those the controller declares (a law
@@ -369,10 +389,12 @@ class Client:
     # ["PATH=VALUE", …], as the CLI's --set), applied by the server in that order.
 
     def simulate(self, preset=None, overrides=None, scenario=None, controller=None,
-                 summary_only=False):
-        """Runs one simulation; returns a Run."""
+                 summary_only=False, tags=None):
+        """Runs one simulation; returns a Run. `tags` ({"branch": "main"}) are kept with the
+        run by a server with a results store (runs() filters on them)."""
         request = pb.SimulateRequest(summary_only=summary_only)
         fill_request(request, scenario, preset, controller)
+        request.context.tags.update(tags or {})
         request.set.extend(set_entries(overrides))
         run = Run(controller or "")
         stream = _CheckedStream(self._stub.Simulate(request),
@@ -385,10 +407,12 @@ class Client:
         return run
 
     def compare(self, controllers, preset=None, overrides=None, scenario=None,
-                summary_only=False):
+                summary_only=False, tags=None):
         """Runs one scenario under several controllers concurrently; returns {name: Run} in
-        the order given. `controller.NAME.FIELD` overrides reach the run of NAME only."""
+        the order given. `controller.NAME.FIELD` overrides reach the run of NAME only; `tags`
+        as for simulate."""
         request = pb.CompareRequest(summary_only=summary_only)
+        request.context.tags.update(tags or {})
         tree = load_scenario(scenario) if isinstance(scenario, str) else dict(scenario or {})
         per_controller = tree.pop("controller", None) or {}
         fill_request(request, tree, preset)
@@ -409,6 +433,64 @@ class Client:
         except (grpc.RpcError, StreamRejected) as error:
             raise _cut_short(error, runs) from None
         return runs
+
+    # The results store (a server started with --store): every run it ended.
+
+    def runs(self, preset=None, controller=None, label=None, tags=None, commit=None, since=None,
+             until=None, group=None, limit=100):
+        """The stored runs that match every filter given, newest first, at most `limit`: a list
+        of dicts {run_id, start_time, end_time, preset, controller, label, reason, commit,
+        git_commit, group, tags, metrics, provenance}. `since`/`until`: UTC ISO 8601 times;
+        `commit`: the runs' commit tag or armbench's git commit. runs_frame() gives the same
+        as a pandas DataFrame."""
+        if not (isinstance(limit, int) and limit >= 1):
+            raise ValueError(f"limit: must be an integer >= 1, got {limit!r}")
+        request = pb.ListRunsRequest(filter=pb.RunFilter(
+            preset=preset or "", controller=controller or "", label=label or "",
+            tags=dict(tags or {}), commit=commit or "", since=since or "", until=until or "",
+            group=group or ""))
+        entries = []
+        while len(entries) < limit:
+            request.page_size = min(1000, limit - len(entries))
+            try:
+                page = self._stub.ListRuns(request)
+            except grpc.RpcError as error:
+                raise _error(error) from None
+            entries += page.runs
+            if not page.next_page_token:
+                break
+            request.page_token = page.next_page_token
+        return [_entry_dict(e) for e in entries]
+
+    def runs_frame(self, **filters):
+        """runs(**filters) as a pandas DataFrame: a row per run, a column per entry field and
+        one per metric (NaN where a run lacks it). Needs pandas (Debian: python3-pandas)."""
+        try:
+            import pandas
+        except ImportError:
+            raise ImportError("runs_frame needs pandas (Debian: python3-pandas); runs() gives "
+                              "the same as a list") from None
+        rows = []
+        for entry in self.runs(**filters):
+            row = {k: v for k, v in entry.items() if k not in ("metrics", "provenance", "tags")}
+            row.update(entry["metrics"])
+            rows.append(row)
+        return pandas.DataFrame(rows)
+
+    def run(self, run_id):
+        """The stored run `run_id` as a Run (as simulate returns it: header, signals when the
+        server stored the samples, summary), with `entry` its stored entry (tags, provenance)."""
+        try:
+            stored = self._stub.GetRun(pb.GetRunRequest(run_id=run_id))
+        except grpc.RpcError as error:
+            raise _error(error) from None
+        run = Run(stored.entry.label)
+        run._add(pb.SimulateResponse(header=stored.header))
+        for chunk in stored.chunks:
+            run._add(pb.SimulateResponse(chunk=chunk))
+        run._add(pb.SimulateResponse(summary=stored.summary))
+        run.entry = stored.entry
+        return run
 
     def run_controller(self, fn, preset=None, overrides=None, scenario=None, label="python",
                        tick_timeout=None, summary_only=False):
