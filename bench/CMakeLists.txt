@@ -4,6 +4,7 @@ add_executable(armbench_bench
   closed_loop_bench.cc
   fault_bench.cc
   control_bench.cc
+  store_bench.cc
   stream_bench.cc
   sweep_bench.cc
   urdf_intake_bench.cc
@@ -13,7 +14,7 @@ target_link_libraries(armbench_bench PRIVATE armbench::sim armbench::scenes benc
 # plant_bench.cc steps the arm through a btMultiBodyDynamicsWorld: double-precision Bullet headers.
 target_compile_definitions(armbench_bench PRIVATE BT_USE_DOUBLE_PRECISION)
 # stream_bench.cc: every sample over loopback TCP through armbench-server's library.
-target_link_libraries(armbench_bench PRIVATE armbench::server spdlog::spdlog)
+target_link_libraries(armbench_bench PRIVATE armbench::server armbench::store spdlog::spdlog)
 
 # armbench_load: issue 10's findings 1-5 reproduced against an armbench-server binary (loopback
 # only, bounded); `build/bench/armbench_load --server-binary build/server/armbench-server`.
