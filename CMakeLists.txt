@@ -50,6 +50,7 @@ target_compile_options(armbench_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
 add_subdirectory(base)
 add_subdirectory(controllers)
 add_subdirectory(scenes)
+add_subdirectory(scenarios)
 add_subdirectory(sim)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proto/CMakeLists.txt)
   add_subdirectory(proto)

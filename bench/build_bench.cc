@@ -11,16 +11,16 @@
 
 #include <Eigen/Core>
 
+#include "scenarios/presets.h"
 #include "scenes/fault_model.h"
-#include "scenes/presets.h"
 #include "sim/controllability.h"
 #include "sim/simulation.h"
 
 namespace armbench::sim {
 namespace {
 
-scenes::Scenario Arm3(bool constant_faults) {
-  scenes::Scenario s = *scenes::FindPreset("paper-arm3");
+scenarios::Scenario Arm3(bool constant_faults) {
+  scenarios::Scenario s = *scenarios::FindPreset("paper-arm3");
   if (constant_faults) {
     // The paper's jump at 5 s, with constant effectiveness: ρ = 1, then 0.8 / 0.2 / 0.2.
     for (std::size_t i = 0; i < s.faults.actuators.size(); ++i) {
@@ -40,7 +40,7 @@ scenes::Scenario Arm3(bool constant_faults) {
 enum class Memo { kWarm, kCold, kNewFaultTime };
 
 void BM_BuildRun(benchmark::State& state, bool constant_faults, Memo memo) {
-  scenes::Scenario scenario = Arm3(constant_faults);
+  scenarios::Scenario scenario = Arm3(constant_faults);
   ClearRhoCheckMemo();
   double jump = 5.0;
   for (auto _ : state) {
@@ -85,7 +85,7 @@ std::int64_t EveryTick(scenes::FaultModel& faults, int m, double h, std::int64_t
 // Counters: milliseconds per check, piece by piece (CheckRhoProfiles: with its memo empty, and
 // again with the memo filled) and tick by tick.
 void BM_PreRunRhoCheck(benchmark::State& state, bool constant_faults) {
-  const scenes::Scenario scenario = Arm3(constant_faults);
+  const scenarios::Scenario scenario = Arm3(constant_faults);
   const double h = scenario.options.dt;
   const auto ticks = static_cast<std::int64_t>(scenario.options.duration / h);
   auto faults = scenes::FaultModel::Create(scenario.faults, 3);

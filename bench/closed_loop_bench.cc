@@ -1,7 +1,7 @@
 // One closed-loop step: reference + controller + faults + plant + metrics + recording.
 #include <benchmark/benchmark.h>
 
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 #include "sim/simulation.h"
 
 namespace armbench::sim {
@@ -11,12 +11,12 @@ void BM_ClosedLoopStep(benchmark::State& state, const char* preset,
                        const char* controller, bool healthy = false,
                        bool controllability = false, int decimation = 1,
                        bool recorded = true, bool expression_reference = false) {
-  auto scenario = scenes::FindPreset(preset);
+  auto scenario = scenarios::FindPreset(preset);
   if (!scenario.ok()) {
     state.SkipWithError(std::string(scenario.status().message()).c_str());
     return;
   }
-  auto tuned = controllers::TunedController(controller, preset);
+  auto tuned = scenarios::TunedController(controller, preset);
   if (!tuned.ok()) {
     state.SkipWithError(std::string(tuned.status().message()).c_str());
     return;
@@ -31,7 +31,7 @@ void BM_ClosedLoopStep(benchmark::State& state, const char* preset,
   if (healthy) scenario->faults = scenes::FaultScenarioSpec{};
   // The presets measure Assumption 4 with the paper's α; the step's own cost is without it, the
   // /controllability variant prices the measurement (m unit responses + an m×m eigensolve per tick).
-  if (!controllability) scenario->options.controllability.alpha = scenes::AlphaKind::kOff;
+  if (!controllability) scenario->options.controllability.alpha = scenarios::AlphaKind::kOff;
   // The same q_d written as expressions of t (a user's own reference): 3m of them per step.
   if (expression_reference) {
     scenes::ReferenceSpec& reference = scenario->reference;

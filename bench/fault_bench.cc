@@ -6,14 +6,14 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "scenarios/presets.h"
 #include "scenes/fault_model.h"
-#include "scenes/presets.h"
 
 namespace armbench::scenes {
 namespace {
 
 void BM_FaultModelStep(benchmark::State& state, bool ahead) {
-  auto preset = FindPreset("paper-arm3");
+  auto preset = scenarios::FindPreset("paper-arm3");
   if (!preset.ok()) {
     state.SkipWithError(std::string(preset.status().message()).c_str());
     return;

@@ -30,9 +30,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "controllers/registry.h"
+#include "scenarios/presets.h"
 #include "scenes/bullet_arm.h"
 #include "scenes/model_catalogue.h"
-#include "scenes/presets.h"
 #include "scenes/urdf_arm.h"
 #include "sim/simulation.h"
 
@@ -77,7 +77,7 @@ std::string ArmMjcf(const ArmSpec& arm) {
 }
 
 // The preset's model: a bundled URDF or the MJCF of its links, with the plant's options.
-mjModel* PresetModel(const Scenario& preset, std::string* error) {
+mjModel* PresetModel(const scenarios::Scenario& preset, std::string* error) {
   mjModel* m = nullptr;
   if (!preset.scene.arm.model.empty()) {
     const BundledModel* model = FindBundledModel(preset.scene.arm.model);
@@ -111,7 +111,7 @@ void PaperArm3Forces(double t, const mjtNum* dq, mjtNum* qfrc) {
 }
 
 // True when the preset's expressions are the ones PaperArm3Forces computes.
-bool SameFaultsAsC(const Scenario& s) {
+bool SameFaultsAsC(const scenarios::Scenario& s) {
   const char* rho[3][2] = {{"1-0.2*tanh(t)", "0.8+0.05*sin(t)"},
                            {"0.9+0.1*sin(t)", "0.2+0.05*cos(t)"},
                            {"0.9+0.1*cos(t)", "0.2-0.05*tanh(t)"}};
@@ -132,7 +132,7 @@ bool SameFaultsAsC(const Scenario& s) {
 // mj_step on a preset's arm; paper-arm3 with its faults in C (above).
 class MuJoCoArm {
  public:
-  bool Load(const Scenario& preset, std::string* error) {
+  bool Load(const scenarios::Scenario& preset, std::string* error) {
     model_ = PresetModel(preset, error);
     if (model_ == nullptr) return false;
     data_ = mj_makeData(model_);
@@ -169,7 +169,7 @@ class MuJoCoArm {
   Eigen::VectorXd q0_;
 };
 
-std::unique_ptr<BulletArm> BulletFor(const Scenario& preset, std::string* error) {
+std::unique_ptr<BulletArm> BulletFor(const scenarios::Scenario& preset, std::string* error) {
   auto chain = BuildChain(preset.scene.arm);
   if (!chain.ok()) {
     *error = std::string(chain.status().message());
@@ -185,7 +185,7 @@ std::unique_ptr<BulletArm> BulletFor(const Scenario& preset, std::string* error)
 }
 
 // Largest |q_MuJoCo − q_Bullet| after `steps` steps from q0 under the constant torque.
-double QAgainstBullet(const Scenario& preset, int steps, std::string* error) {
+double QAgainstBullet(const scenarios::Scenario& preset, int steps, std::string* error) {
   MuJoCoArm mj;
   if (!mj.Load(preset, error)) return NAN;
   auto bullet = BulletFor(preset, error);
@@ -203,7 +203,7 @@ double QAgainstBullet(const Scenario& preset, int steps, std::string* error) {
 }
 
 void BM_MuJoCoStep(benchmark::State& state, const char* preset_name) {
-  auto preset = FindPreset(preset_name);
+  auto preset = scenarios::FindPreset(preset_name);
   if (!preset.ok()) {
     state.SkipWithError(std::string(preset.status().message()).c_str());
     return;
@@ -237,15 +237,15 @@ double ThreadSeconds() {
 }
 
 void BM_StepRatios(benchmark::State& state, const char* preset_name, const char* controller) {
-  auto preset = FindPreset(preset_name);
+  auto preset = scenarios::FindPreset(preset_name);
   if (!preset.ok()) {
     state.SkipWithError(std::string(preset.status().message()).c_str());
     return;
   }
   std::string error;
   // The closed loop exactly as BM_ClosedLoopStep/paper-arm3: 2 s, every step recorded.
-  Scenario scenario = *preset;
-  auto tuned = controllers::TunedController(controller, preset_name);
+  scenarios::Scenario scenario = *preset;
+  auto tuned = scenarios::TunedController(controller, preset_name);
   if (!tuned.ok()) {
     state.SkipWithError(std::string(tuned.status().message()).c_str());
     return;
@@ -253,7 +253,7 @@ void BM_StepRatios(benchmark::State& state, const char* preset_name, const char*
   scenario.controller = *tuned;
   scenario.options.duration = 2.0;
   scenario.options.decimation = 1;
-  scenario.options.controllability.alpha = AlphaKind::kOff;
+  scenario.options.controllability.alpha = scenarios::AlphaKind::kOff;
   auto sim = sim::Simulation::Create(scenario);
   if (!sim.ok()) {
     state.SkipWithError(std::string(sim.status().message()).c_str());
@@ -261,15 +261,15 @@ void BM_StepRatios(benchmark::State& state, const char* preset_name, const char*
   }
   sim::Trajectory trajectory(**sim);
   (*sim)->Run(&trajectory);  // warm-up: touches the storage's pages once
-  Scenario least = *preset;
-  auto pd = controllers::TunedController("pd", preset_name);
+  scenarios::Scenario least = *preset;
+  auto pd = scenarios::TunedController("pd", preset_name);
   if (!pd.ok()) {
     state.SkipWithError(std::string(pd.status().message()).c_str());
     return;
   }
   least.controller = *pd;
   least.options.duration = scenario.options.duration;
-  least.options.controllability.alpha = AlphaKind::kOff;
+  least.options.controllability.alpha = scenarios::AlphaKind::kOff;
   least.faults = FaultScenarioSpec{};
   auto least_sim = sim::Simulation::Create(least);
   if (!least_sim.ok()) {

@@ -12,8 +12,8 @@
 
 #include <memory>
 
+#include "scenarios/presets.h"
 #include "scenes/bullet_arm.h"
-#include "scenes/presets.h"
 #include "scenes/urdf_arm.h"
 
 namespace armbench::scenes {
@@ -21,9 +21,9 @@ namespace {
 
 constexpr double kTorque = 0.5;  // [N·m] on every joint: the arm swings, bounded, under gravity
 
-std::unique_ptr<BulletArm> PresetArm(benchmark::State& state, Scenario& scenario,
+std::unique_ptr<BulletArm> PresetArm(benchmark::State& state, scenarios::Scenario& scenario,
                                      const char* name) {
-  auto preset = FindPreset(name);
+  auto preset = scenarios::FindPreset(name);
   if (!preset.ok()) {
     state.SkipWithError(preset.status().ToString().c_str());
     return nullptr;
@@ -43,12 +43,12 @@ std::unique_ptr<BulletArm> PresetArm(benchmark::State& state, Scenario& scenario
   return *std::move(arm);
 }
 
-std::unique_ptr<BulletArm> PaperArm(benchmark::State& state, Scenario& scenario) {
+std::unique_ptr<BulletArm> PaperArm(benchmark::State& state, scenarios::Scenario& scenario) {
   return PresetArm(state, scenario, "paper-arm3");
 }
 
 void BM_PlantStep(benchmark::State& state, const char* preset) {
-  Scenario scenario;
+  scenarios::Scenario scenario;
   auto arm = PresetArm(state, scenario, preset);
   if (arm == nullptr) return;
   const double dt = scenario.options.dt;
@@ -66,7 +66,7 @@ BENCHMARK_CAPTURE(BM_PlantStep, ur5-faults, "ur5-faults");
 BENCHMARK_CAPTURE(BM_PlantStep, panda7-faults, "panda7-faults");
 
 void BM_WorldStep(benchmark::State& state) {
-  Scenario scenario;
+  scenarios::Scenario scenario;
   auto arm = PaperArm(state, scenario);
   if (arm == nullptr) return;
   const double dt = scenario.options.dt;

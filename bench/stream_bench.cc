@@ -7,8 +7,8 @@
 #include <chrono>
 #include <ctime>
 
-#include "scenes/presets.h"
 #include "bench/loopback.h"
+#include "scenarios/presets.h"
 #include "server/server.h"
 #include "sim/simulation.h"
 #include "spdlog/spdlog.h"
@@ -35,7 +35,7 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 // 2 s at dt = 1e-5 (the presets' step since 1e-4 was found to diverge).
 void BM_StreamAllSamples(benchmark::State& state, const char* preset) {
   constexpr std::int64_t kSamples = 200'000;
-  auto scenario = scenes::FindPreset(preset);
+  auto scenario = scenarios::FindPreset(preset);
   if (!scenario.ok()) {
     state.SkipWithError(std::string(scenario.status().message()).c_str());
     return;

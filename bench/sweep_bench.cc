@@ -21,7 +21,7 @@
 #include "absl/strings/str_cat.h"
 #include "client/connection.h"
 #include "client/study_runner.h"
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 #include "bench/loopback.h"
 #include "server/server.h"
 #include "sim/simulation.h"
@@ -93,7 +93,7 @@ bool SweepSteps(client::Connection& connection, const std::vector<v1::SweepRun>&
 
 void BM_SweepPointOverhead(benchmark::State& state) {
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  auto scenario = scenes::FindPreset("paper-arm3");
+  auto scenario = scenarios::FindPreset("paper-arm3");
   scenario->options.duration = 2.0;  // 200,000 steps at the preset's dt = 1e-5
   auto server = StartTcpServer(1);
   auto connection = client::Connection::Open(absl::StrCat("127.0.0.1:", server->port()));
@@ -149,7 +149,7 @@ BENCHMARK(BM_SweepTwoWorkersAgainstOne)->Unit(benchmark::kMillisecond)->Iteratio
 // shortfall is the machine's (cores shared with other load, a shared cache, memory bandwidth),
 // not the server's queue, allocator or logging.
 void BM_LibraryTwoThreadsAgainstOne(benchmark::State& state) {
-  auto scenario = scenes::FindPreset("paper-mimo2");
+  auto scenario = scenarios::FindPreset("paper-mimo2");
   scenario->options.duration = 0.5;
   const auto run_all = [&](int threads, int runs_each) {
     std::vector<std::thread> pool;

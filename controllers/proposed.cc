@@ -13,12 +13,13 @@ namespace {
 
 constexpr StateInfo kProposedStates[] = {
     {"s", Width::kPerJoint, {.position = 1, .time = -1}, StateKind::kDerived,
-     "filtered error s = λ1·e + ė (z)"},
+     "filtered error s = λ1·e + ė (z)", StateRole::kSlidingVariable},
     {"zeta", Width::kScalar, {}, StateKind::kAdaptive,
-     "Nussbaum argument ζ, ζ̇ = σ1·sᵀη (fa2)"},
+     "Nussbaum argument ζ, ζ̇ = σ1·sᵀη (fa2)", StateRole::kNussbaumArgument},
     {"theta_hat", Width::kScalar, {}, StateKind::kAdaptive,
-     "estimate θ̂, θ̂̇ = σ2·φ²‖s‖²/(φ‖s‖ + ν(t)) (fa2)"},
-    {"hbar", Width::kScalar, {}, StateKind::kDerived, "Nussbaum gain ħ(ζ) in u = ħ(ζ)·η (fu2)"},
+     "estimate θ̂, θ̂̇ = σ2·φ²‖s‖²/(φ‖s‖ + ν(t)) (fa2)", StateRole::kAdaptiveGain},
+    {"hbar", Width::kScalar, {}, StateKind::kDerived, "Nussbaum gain ħ(ζ) in u = ħ(ζ)·η (fu2)",
+     StateRole::kNussbaumGain},
 };
 
 }  // namespace

@@ -10,9 +10,9 @@ namespace {
 
 constexpr StateInfo kProposedKnownStates[] = {
     {"s", Width::kPerJoint, {.position = 1, .time = -1}, StateKind::kDerived,
-     "filtered error s = λ1·e + ė"},
+     "filtered error s = λ1·e + ė", StateRole::kSlidingVariable},
     {"theta_hat", Width::kScalar, {}, StateKind::kAdaptive,
-     "estimate θ̂, θ̂̇ = σ2·φ²‖s‖²/(φ‖s‖ + ν(t)) (ru2)"},
+     "estimate θ̂, θ̂̇ = σ2·φ²‖s‖²/(φ‖s‖ + ν(t)) (ru2)", StateRole::kAdaptiveGain},
 };
 
 }  // namespace

@@ -162,73 +162,17 @@ std::vector<ParamField> GainFields(std::string kp_unit, std::string kd_unit) {
   };
 }
 
-// ---- Preset tunings.
-
-// The paper's tuning of the proposed law per preset. paper-arm3 (Section V-B: k = 100,
-// σ1 = 0.1, λ1 = 20, ν = 0.5·e^(−0.5t), ħ = exp(0.07ζ²)cos(0.1πζ), θ̂(0) = 0; the paper gives no
-// σ2 nor ζ(0) for the robot: 0.1 and 1 as in its Section IV example) is the library default.
-std::vector<std::pair<std::string, ProposedParams>> ProposedTunings() {
-  // Section IV-B: k = 100, σ1 = 1, σ2 = 0.1, λ1 = 10, ħ = exp(0.07ζ²)cos(0.1πζ),
-  // ν = 0.5e^(−0.5t), ζ(0) = 1, θ̂(0) = 0, φ*_f = ‖x1‖‖x2‖ + ‖x2‖ + 1.
-  ProposedParams mimo2;
-  mimo2.k = 100.0;
-  mimo2.sigma1 = 1.0;
-  mimo2.sigma2 = 0.1;
-  mimo2.lambda1 = 10.0;
-  mimo2.zeta0 = 1.0;
-  mimo2.theta_hat0 = 0.0;
-  mimo2.core.kind = CoreFunctionKind::kMimo;
-  // The URDF arms (scenes/presets.cc, docs/choices.md): a Nussbaum search from ζ(0) = 1 spins
-  // their light wrists up and diverges; ζ(0) = 5.5 starts in the lobe ħ < 0 and σ1 = 0.01 keeps
-  // it there; k = 50 with λ1 = 10 is stable on the Panda from dt = 5e-5 down.
-  ProposedParams urdf_arm;
-  urdf_arm.k = 50.0;
-  urdf_arm.lambda1 = 10.0;
-  urdf_arm.sigma1 = 0.01;
-  urdf_arm.zeta0 = 5.5;
-  urdf_arm.core.kind = CoreFunctionKind::kRobot;
-  return {{"paper-arm3", ProposedParams{}}, {"paper-mimo2", mimo2},
-          {"paper-mimo2-reversed", mimo2},  {"panda7-faults", urdf_arm},
-          {"ur5-faults", urdf_arm}};
-}
-
-// Presets where the known-direction laws take their own k: without ħ they need k = 100 to hold
-// the URDF arms' heavy shoulders (docs/choices.md).
-constexpr std::pair<std::string_view, double> kKnownDirectionGains[] = {{"panda7-faults", 100.0},
-                                                                       {"ur5-faults", 100.0}};
-
-// The known-direction laws with the proposed law's k, λ1, σ2 and core form in every preset, so
-// that a comparison changes one thing: proposed_known drops ħ (ru2), song_huang also takes
-// ν = 0.5 constant and drops the ½‖q̇‖‖s‖ term (Remark 7).
-std::vector<std::pair<std::string, ProposedKnownParams>> KnownDirectionTunings(
-    const ProposedKnownParams& defaults) {
-  std::vector<std::pair<std::string, ProposedKnownParams>> out;
-  for (const auto& [preset, proposed] : ProposedTunings()) {
-    ProposedKnownParams law = defaults;
-    law.k = proposed.k;
-    law.lambda1 = proposed.lambda1;
-    law.sigma2 = proposed.sigma2;
-    law.core.kind = proposed.core.kind;
-    for (const auto& [name, k] : kKnownDirectionGains) {
-      if (name == preset) law.k = k;
-    }
-    out.emplace_back(preset, law);
-  }
-  return out;
-}
-
 // ---- Rows.
 
 // A row of law P; `create(const P&, const LawContext&)` returns StatusOr<unique_ptr<Law>>.
 template <class P, class Create>
 ControllerRow Row(std::string name, std::string doc, P defaults, std::vector<ParamField> fields,
-                  std::vector<std::pair<std::string, P>> tunings, Create create) {
+                  Create create) {
   ControllerRow row;
   row.name = std::move(name);
   row.doc = std::move(doc);
   row.defaults = Params(std::move(defaults));
   row.params = std::move(fields);
-  for (auto& [preset, p] : tunings) row.tunings.push_back({preset, Params(std::move(p))});
   row.create = [create](const Params& p,
                         const LawContext& ctx) -> absl::StatusOr<std::unique_ptr<Controller>> {
     auto built = create(p.As<P>(), ctx);
@@ -243,14 +187,14 @@ std::vector<ControllerRow> BuildRegistry() {
   rows.push_back(Row<ProposedParams>(
       "proposed",
       "unknown-direction law (fu2)/(fa2): u = ħ(ζ)·(k·s + θ̂φ²s/(φ‖s‖+ν(t))), ζ̇ = σ1·sᵀη",
-      ProposedParams{}, ProposedFields(), ProposedTunings(),
+      ProposedParams{}, ProposedFields(),
       [](const ProposedParams& p, const LawContext& c) {
         return Proposed::Create(p, c.m, c.path);
       }));
   rows.back().states = Proposed::DeclaredStates();
   rows.push_back(Row<ProposedKnownParams>(
       "proposed_known", "known-direction law (ru2): u = −k·s − θ̂φ²s/(φ‖s‖+ν(t))",
-      ProposedKnownParams{}, KnownDirectionFields(), KnownDirectionTunings(ProposedKnownParams{}),
+      ProposedKnownParams{}, KnownDirectionFields(),
       [](const ProposedKnownParams& p, const LawContext& c) {
         return ProposedKnown::Create(p, c.m, c.path);
       }));
@@ -258,20 +202,20 @@ std::vector<ControllerRow> BuildRegistry() {
   rows.push_back(Row<ProposedKnownParams>(
       "song_huang",
       "Song–Huang 2016 baseline: (ru2) with a constant ν and φ without the ½‖q̇‖‖s‖ term",
-      SongHuangDefaults(), KnownDirectionFields(), KnownDirectionTunings(SongHuangDefaults()),
+      SongHuangDefaults(), KnownDirectionFields(),
       [](const ProposedKnownParams& p, const LawContext& c) {
         return ProposedKnown::Create(p, c.m, c.path);
       }));
   rows.back().states = ProposedKnown::DeclaredStates();
   rows.push_back(Row<PdParams>("pd", "u = −kp·e − kd·ė", PdParams{},
-                               GainFields<PdParams>("N·m/rad", "N·m·s/rad"), {},
+                               GainFields<PdParams>("N·m/rad", "N·m·s/rad"),
                                [](const PdParams& p, const LawContext& c) {
                                  return Pd::Create(p, c.m, c.path);
                                }));
   rows.push_back(Row<ComputedTorqueParams>(
       "computed_torque",
       "u = M(q)(q̈_d − kp·e − kd·ė) + C(q,q̇)q̇ + G(q) from the nominal arm (arm scenes only)",
-      ComputedTorqueParams{}, GainFields<ComputedTorqueParams>("1/s²", "1/s"), {},
+      ComputedTorqueParams{}, GainFields<ComputedTorqueParams>("1/s²", "1/s"),
       [](const ComputedTorqueParams& p,
          const LawContext& c) -> absl::StatusOr<std::unique_ptr<ComputedTorque>> {
         if (c.nominal == nullptr) {
@@ -284,7 +228,6 @@ std::vector<ControllerRow> BuildRegistry() {
       "open_loop", "u_i(t) given as one expression per joint (default: zero)", OpenLoopParams{},
       {Expressions<OpenLoopParams>(ARMBENCH_PARAM(torques),
                                    "u_i(t) per joint [N·m]; empty: zero torque")},
-      {},
       [](const OpenLoopParams& p,
          const LawContext& c) -> absl::StatusOr<std::unique_ptr<OpenLoop>> {
         if (p.torques.empty()) return OpenLoop::Create(c.m);
@@ -311,7 +254,6 @@ std::vector<ControllerRow> BuildRegistry() {
        Real<SlidingModeParams>(ARMBENCH_PARAM(k), Bound::kPositive, "N·m", "switching gain K"),
        Real<SlidingModeParams>(ARMBENCH_PARAM(phi), Bound::kPositive, "rad/s",
                                "boundary-layer thickness Φ")},
-      {},
       [](const SlidingModeParams& p, const LawContext& c) {
         return SlidingMode::Create(p, c.nominal, c.path);
       }));
@@ -329,13 +271,6 @@ std::string ParamField::BoundText() const {
     case ParamType::kExpressionList: return "one per joint";
   }
   return "";
-}
-
-const Params& ControllerRow::Tuning(std::string_view preset) const {
-  for (const PresetTuning& t : tunings) {
-    if (t.preset == preset) return t.params;
-  }
-  return defaults;
 }
 
 const std::vector<ControllerRow>& Controllers() {
@@ -357,16 +292,9 @@ absl::StatusOr<const ControllerRow*> FindController(std::string_view name,
                          })));
 }
 
-ControllerConfig DefaultController(std::string_view preset) {
+ControllerConfig DefaultController() {
   const ControllerRow& row = Controllers().front();
-  return {row.name, row.Tuning(preset)};
-}
-
-absl::StatusOr<ControllerConfig> TunedController(std::string_view name, std::string_view preset,
-                                                 const base::FieldPath& path) {
-  auto row = FindController(name, path);
-  if (!row.ok()) return row.status();
-  return ControllerConfig{(*row)->name, (*row)->Tuning(preset)};
+  return {row.name, row.defaults};
 }
 
 }  // namespace armbench::controllers

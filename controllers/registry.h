@@ -4,10 +4,11 @@
 // A row declares everything the rest of armbench needs to know about a law: its name (equal to
 // its field of the proto's `Controller.params` oneof), a one-line doc with the law, its
 // parameters (type-erased, with a schema of their fields: path, type, bound, unit, doc), its
-// tuning for each preset, and its factory. The names, ListControllers, the proto translation
-// (server/translate.cc, checked field by field against the proto descriptor), the factory of
-// sim/ and the presets all read these rows; adding a law is one row here (see
-// docs/adding-a-controller.md).
+// library defaults, its states and its factory. The names, ListControllers, the proto
+// translation (config/translate.cc, checked field by field against the proto descriptor), the
+// factory of sim/ and the presets all read these rows; adding a law is one row here (see
+// docs/adding-a-controller.md). A row names no preset: the presets' tunings of a law live with
+// the presets (scenarios/presets.h).
 
 #include <Eigen/Core>
 #include <any>
@@ -126,26 +127,16 @@ struct LawContext {
 using LawFactory =
     std::function<absl::StatusOr<std::unique_ptr<Controller>>(const Params&, const LawContext&)>;
 
-/// A preset's tuning of a law.
-struct PresetTuning {
-  std::string preset;  ///< preset name ("paper-mimo2")
-  Params params;
-};
-
 struct ControllerRow {
   std::string name;                   ///< = the proto's oneof field name ("proposed")
   std::string doc;                    ///< one line, with the law
   Params defaults;                    ///< the library defaults
   std::vector<ParamField> params;     ///< every field of the parameters
-  std::vector<PresetTuning> tunings;  ///< presets that tune the law differently from defaults
   LawFactory create;                  ///< validates (errors under ctx.path) and builds
   /// The law's own signals, its declaration (Controller::states() of every instance it builds):
   /// what its runs record beyond the loop's table, and which adaptive states get metrics. Empty:
   /// none. For readers that have no instance (a suite checking metric names when it loads).
   std::span<const StateInfo> states;
-
-  /// The tuning of `preset`, or the defaults when it has none (or `preset` is empty).
-  const Params& Tuning(std::string_view preset) const;
 };
 
 /// Every law, in ListControllers order. The first row is the default controller.
@@ -159,10 +150,7 @@ struct ControllerConfig {
   std::string name;  ///< a row's name
   Params params;     ///< of that row's type
 };
-/// The default controller (the first row) with `preset`'s tuning (empty: the library defaults).
-ControllerConfig DefaultController(std::string_view preset = {});
-/// `name` with `preset`'s tuning; unknown names as FindController.
-absl::StatusOr<ControllerConfig> TunedController(std::string_view name, std::string_view preset,
-                                                 const base::FieldPath& path = {});
+/// The default controller (the first row) with its library defaults.
+ControllerConfig DefaultController();
 
 }  // namespace armbench::controllers

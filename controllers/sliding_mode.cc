@@ -7,7 +7,7 @@ namespace {
 
 constexpr StateInfo kSlidingModeStates[] = {
     {"s", Width::kPerJoint, {.position = 1, .time = -1}, StateKind::kDerived,
-     "sliding variable s = ė + λ·e (Slotine & Li, Section 7.1)"},
+     "sliding variable s = ė + λ·e (Slotine & Li, Section 7.1)", StateRole::kSlidingVariable},
 };
 
 }  // namespace

@@ -1,8 +1,9 @@
 #pragma once
 // What a recorded quantity is: its width, its unit in terms of the plant's quantities, and for a
-// controller's own signals whether it is an adaptive state. The closed loop's signal table
-// (sim/signals.h) and every law's declaration (Controller::states()) use these types, so a law's
-// states reach the stream, the CSV, the figures and the metrics from its declaration alone.
+// controller's own signals whether it is an adaptive state and what role it plays in the law.
+// The closed loop's signal table (sim/signals.h) and every law's declaration
+// (Controller::states()) use these types, so a law's states reach the stream, the CSV, the
+// figures, the metrics and the divergence diagnosis from its declaration alone.
 
 #include <span>
 #include <string_view>
@@ -33,6 +34,17 @@ enum class StateKind {
   kDerived,
 };
 
+/// What part a law's signal plays in the law, for readers that reason about a law without knowing
+/// it by name (the divergence diagnosis, sim/divergence.h). A law declares at most one signal of
+/// each role but kNone.
+enum class StateRole {
+  kNone,              ///< none the readers use
+  kSlidingVariable,   ///< the filtered error the law is proportional to, s (per joint) (z)
+  kNussbaumArgument,  ///< ζ, the argument of the Nussbaum function (scalar) (fa2)
+  kNussbaumGain,      ///< ħ(ζ), whose sign is the law's guess of the control direction (scalar)
+  kAdaptiveGain,      ///< an estimated bound the robust term scales with, θ̂ (scalar) (fa2)
+};
+
 /// One signal a law declares. Names are lower snake case and unique in a run's signal list.
 struct StateInfo {
   std::string_view name;  ///< "zeta"
@@ -40,6 +52,7 @@ struct StateInfo {
   Dimension unit;
   StateKind kind;
   std::string_view doc;  ///< one line, with the paper's symbol and equation tag
+  StateRole role{StateRole::kNone};
 };
 
 /// The values a per-sample buffer needs for `states` with m joints.

@@ -5,12 +5,12 @@
 #include <string>
 #include <vector>
 
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 #include "sim/simulation.h"
 
 int main(int argc, char** argv) {
   const std::string preset = argc > 1 ? argv[1] : "paper-arm3";
-  auto scenario = armbench::scenes::FindPreset(preset);
+  auto scenario = armbench::scenarios::FindPreset(preset);
   if (!scenario.ok()) {
     std::fprintf(stderr, "%s\n", std::string(scenario.status().message()).c_str());
     return 2;
@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
   const char* laws[] = {"proposed", "proposed_known", "song_huang"};
   std::vector<armbench::sim::RunResult> results;
   for (const char* law : laws) {
-    scenario->controller = *armbench::controllers::TunedController(law, preset);
+    scenario->controller = *armbench::scenarios::TunedController(law, preset);
     auto sim = armbench::sim::Simulation::Create(*scenario);
     if (!sim.ok()) {
       std::fprintf(stderr, "%s\n", std::string(sim.status().message()).c_str());

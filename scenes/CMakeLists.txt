@@ -13,7 +13,6 @@ add_library(armbench_scenes
   mimo_plant.cc
   model_catalogue.cc
   plant_factory.cc
-  presets.cc
   reference.cc
   urdf_arm.cc
   urdf_scan.cc

@@ -10,7 +10,7 @@
 
 #include "controllers/arm_model.h"
 #include "scenes/chain.h"
-#include "scenes/scenario.h"
+#include "scenes/specs.h"
 
 namespace armbench::scenes {
 

@@ -9,7 +9,7 @@
 #include "base/field_path.h"
 #include "scenes/chain.h"
 #include "scenes/plant.h"
-#include "scenes/scenario.h"
+#include "scenes/specs.h"
 
 class btMultiBody;
 

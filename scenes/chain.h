@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "scenes/scenario.h"
+#include "scenes/specs.h"
 
 namespace armbench::scenes {
 

@@ -11,7 +11,7 @@
 #include "base/field_path.h"
 #include "scenes/expression.h"
 #include "scenes/plant.h"
-#include "scenes/scenario.h"
+#include "scenes/specs.h"
 
 namespace armbench::scenes {
 

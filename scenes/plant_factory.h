@@ -5,7 +5,7 @@
 #include "absl/status/statusor.h"
 #include "base/field_path.h"
 #include "scenes/plant.h"
-#include "scenes/scenario.h"
+#include "scenes/specs.h"
 
 namespace armbench::scenes {
 

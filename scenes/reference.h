@@ -8,7 +8,7 @@
 #include "absl/status/statusor.h"
 #include "base/field_path.h"
 #include "scenes/expression.h"
-#include "scenes/scenario.h"
+#include "scenes/specs.h"
 
 namespace armbench::scenes {
 

@@ -20,7 +20,7 @@
 #include "absl/status/statusor.h"
 #include "scenes/chain.h"
 #include "scenes/model_catalogue.h"
-#include "scenes/scenario.h"
+#include "scenes/specs.h"
 
 namespace armbench::scenes {
 

@@ -393,7 +393,7 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
     holds_worker = slot.started;
   }
 
-  const scenes::Scenario& s = job->sim->scenario();
+  const scenarios::Scenario& s = job->sim->scenario();
   const bool summary_only = start.summary_only();
   spdlog::info("run {} start: preset={} controller=client label={} steps={} dt={} samples={} "
                "tick_timeout={}s",

@@ -10,6 +10,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "base/check.h"
+#include "scenarios/presets.h"
 
 namespace armbench::server {
 namespace {
@@ -310,7 +311,7 @@ v1::ListControllersResponse DescribeControllers(std::string_view preset) {
     v1::ControllerInfo* info = out.add_controllers();
     info->set_name(row.name);
     info->set_description(row.doc);
-    const controllers::Params& tuning = row.Tuning(preset);
+    const controllers::Params& tuning = scenarios::Tuning(row, preset);
     for (const ParamField& p : row.params) {
       v1::ParamInfo* param = info->add_params();
       param->set_name(p.path);

@@ -5,7 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 #include "server/scenario_file.h"
 #include "server/translate.h"
 
@@ -167,7 +167,7 @@ namespace {
 YAML::Node PresetTree(const YAML::Node& tree) {
   const YAML::Node name = Child(tree, "preset");
   if (!name.IsScalar()) return YAML::Node();
-  auto preset = scenes::FindPreset(name.Scalar());
+  auto preset = scenarios::FindPreset(name.Scalar());
   if (!preset.ok()) return YAML::Node();
   auto base = MessageToYaml(ScenarioToProto(*preset, kDefaultChunkSamples));
   return base.ok() ? *base : YAML::Node();

@@ -135,8 +135,8 @@ absl::Status CheckRequestSize(const pb::Message& request, const RequestLimits& l
   return SizeWalk(limits).Visit(request, prefix);
 }
 
-absl::Status CheckRunCost(const scenes::Scenario& s, const ServerOptions& options) {
-  const scenes::RunOptions& o = s.options;
+absl::Status CheckRunCost(const scenarios::Scenario& s, const ServerOptions& options) {
+  const scenarios::RunOptions& o = s.options;
   const auto links = static_cast<std::int64_t>(s.scene.arm.links.size());
   if (s.scene.kind == scenes::SceneKind::kArm && links > options.max_joints) {
     return absl::ResourceExhaustedError(absl::StrCat("scene.arm.links: must have <= ",

@@ -10,7 +10,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "google/protobuf/message.h"
-#include "scenes/scenario.h"
+#include "scenarios/scenario.h"
 #include "server/options.h"
 #include "server/overrides.h"
 
@@ -61,6 +61,6 @@ absl::StatusOr<const Request*> WithSetsApplied(const Request& request,
 /// A run's cost against the server's limits, from its resolved scenario alone (nothing built):
 /// links, duration, steps (duration / dt) and the control period's steps (control_period / dt).
 /// RESOURCE_EXHAUSTED naming the field, the bound and the flag that sets it.
-absl::Status CheckRunCost(const scenes::Scenario& scenario, const ServerOptions& options);
+absl::Status CheckRunCost(const scenarios::Scenario& scenario, const ServerOptions& options);
 
 }  // namespace armbench::server

@@ -7,10 +7,10 @@
 
 #include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
+#include "base/check.h"
 #include "grpcpp/support/byte_buffer.h"
 #include "grpcpp/support/method_handler.h"
-#include "base/check.h"
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 #include "server/controller_proto.h"
 #include "server/overrides.h"
 #include "server/request_parsing.h"
@@ -158,7 +158,7 @@ int Service::live_calls() const { return calls_.size(); }
 grpc::Status Service::ListPresets(grpc::ServerContext*, const v1::ListPresetsRequest*,
                                   v1::ListPresetsResponse* response) {
   if (draining_) return Unavailable();
-  for (const scenes::Scenario& preset : scenes::Presets()) {
+  for (const scenarios::Scenario& preset : scenarios::Presets()) {
     *response->add_presets() = PresetToProto(preset);
   }
   return grpc::Status::OK;
@@ -176,7 +176,7 @@ grpc::Status Service::ListControllers(grpc::ServerContext*,
                                       v1::ListControllersResponse* response) {
   if (draining_) return Unavailable();
   if (!request->preset().empty()) {
-    auto preset = scenes::FindPreset(request->preset());
+    auto preset = scenarios::FindPreset(request->preset());
     if (!preset.ok()) return ToGrpc(preset.status());
   }
   *response = DescribeControllers(request->preset());

@@ -25,7 +25,7 @@ grpc::Status Invalid(std::string message) {
 
 // One study to run: the scenario of a controller and a bracket; the outcome lands in `out`.
 struct StudyTask {
-  scenes::Scenario scenario;
+  scenarios::Scenario scenario;
   sim::StabilityBracket bracket;
   std::string name;  // "proposed_known dt", for logs and failures
   sim::StabilityOutcome out;
@@ -72,7 +72,7 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
                               request.reference(), request.options());
   if (!base.ok()) return ToGrpc(base.status());
   if (absl::Status s = CheckRunCost(base->scenario, options); !s.ok()) return ToGrpc(s);
-  const scenes::RunOptions& o = base->scenario.options;
+  const scenarios::RunOptions& o = base->scenario.options;
 
   sim::StabilityBracket dt;
   dt.variable = sim::StabilityVariable::kDt;

@@ -46,7 +46,7 @@ Response Tagged(const std::string& label) {
   return r;
 }
 
-std::string_view SceneName(const scenes::Scenario& s) {
+std::string_view SceneName(const scenarios::Scenario& s) {
   return s.name.empty() ? std::string_view("(inline)") : std::string_view(s.name);
 }
 
@@ -177,7 +177,7 @@ template <class Response>
 void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary_only) {
   Job& job = state.jobs[index];
   if (run_hook_) run_hook_(job.run_id);
-  const scenes::Scenario& s = job.sim->scenario();
+  const scenarios::Scenario& s = job.sim->scenario();
   spdlog::info("run {} start: preset={} controller={}{} steps={} dt={} samples={}", job.run_id,
                SceneName(s), s.controller.name,
                job.label.empty() ? "" : absl::StrCat(" label=", job.label), job.sim->total_steps(),

@@ -162,7 +162,7 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
     }
     // The run's steps as the simulation counts them; within --max-steps (CheckRunCost), so the
     // sum is compared without overflow.
-    const scenes::RunOptions& o = resolved->scenario.options;
+    const scenarios::RunOptions& o = resolved->scenario.options;
     const std::int64_t steps = std::llround(o.duration / o.dt);
     if (steps > options_.max_sweep_steps - total_steps) {
       return ToGrpc(absl::ResourceExhaustedError(absl::StrCat(

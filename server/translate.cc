@@ -6,7 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "base/check.h"
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 #include "server/urdf_models.h"
 
 namespace armbench::server {
@@ -256,14 +256,14 @@ void ReferenceToProto(const scenes::ReferenceSpec& in, v1::Reference* out) {
 // ---- Options ---------------------------------------------------------------------------------
 
 absl::Status ApplyControllability(const v1::Controllability& in, const FieldPath& path,
-                                  scenes::ControllabilitySpec& out) {
+                                  scenarios::ControllabilitySpec& out) {
   switch (in.alpha()) {
     case v1::ALPHA_KIND_UNSPECIFIED: break;
-    case v1::ALPHA_KIND_OFF: out.alpha = scenes::AlphaKind::kOff; break;
-    case v1::ALPHA_KIND_IDENTITY: out.alpha = scenes::AlphaKind::kIdentity; break;
-    case v1::ALPHA_KIND_RHO: out.alpha = scenes::AlphaKind::kRho; break;
-    case v1::ALPHA_KIND_INERTIA: out.alpha = scenes::AlphaKind::kInertia; break;
-    case v1::ALPHA_KIND_MATRIX: out.alpha = scenes::AlphaKind::kMatrix; break;
+    case v1::ALPHA_KIND_OFF: out.alpha = scenarios::AlphaKind::kOff; break;
+    case v1::ALPHA_KIND_IDENTITY: out.alpha = scenarios::AlphaKind::kIdentity; break;
+    case v1::ALPHA_KIND_RHO: out.alpha = scenarios::AlphaKind::kRho; break;
+    case v1::ALPHA_KIND_INERTIA: out.alpha = scenarios::AlphaKind::kInertia; break;
+    case v1::ALPHA_KIND_MATRIX: out.alpha = scenarios::AlphaKind::kMatrix; break;
     default:
       return Check::Invalid(path.Field("alpha"),
                             absl::StrCat("unknown value ", static_cast<int>(in.alpha())));
@@ -271,18 +271,18 @@ absl::Status ApplyControllability(const v1::Controllability& in, const FieldPath
   return ReplaceExpressions(in.alpha_entries(), path.Field("alpha_entries"), out.alpha_entries);
 }
 
-v1::AlphaKind AlphaToProto(scenes::AlphaKind kind) {
+v1::AlphaKind AlphaToProto(scenarios::AlphaKind kind) {
   switch (kind) {
-    case scenes::AlphaKind::kOff: return v1::ALPHA_KIND_OFF;
-    case scenes::AlphaKind::kIdentity: return v1::ALPHA_KIND_IDENTITY;
-    case scenes::AlphaKind::kRho: return v1::ALPHA_KIND_RHO;
-    case scenes::AlphaKind::kInertia: return v1::ALPHA_KIND_INERTIA;
-    case scenes::AlphaKind::kMatrix: return v1::ALPHA_KIND_MATRIX;
+    case scenarios::AlphaKind::kOff: return v1::ALPHA_KIND_OFF;
+    case scenarios::AlphaKind::kIdentity: return v1::ALPHA_KIND_IDENTITY;
+    case scenarios::AlphaKind::kRho: return v1::ALPHA_KIND_RHO;
+    case scenarios::AlphaKind::kInertia: return v1::ALPHA_KIND_INERTIA;
+    case scenarios::AlphaKind::kMatrix: return v1::ALPHA_KIND_MATRIX;
   }
   return v1::ALPHA_KIND_UNSPECIFIED;
 }
 
-absl::Status ApplyOptions(const v1::RunOptions& in, scenes::RunOptions& out) {
+absl::Status ApplyOptions(const v1::RunOptions& in, scenarios::RunOptions& out) {
   if (in.has_confirm_divergence()) out.confirm_divergence = in.confirm_divergence();
   if (in.has_controllability()) {
     if (absl::Status s = ApplyControllability(
@@ -301,7 +301,7 @@ absl::Status ApplyOptions(const v1::RunOptions& in, scenes::RunOptions& out) {
   return absl::OkStatus();
 }
 
-void OptionsToProto(const scenes::RunOptions& in, int chunk_samples, v1::RunOptions* out) {
+void OptionsToProto(const scenarios::RunOptions& in, int chunk_samples, v1::RunOptions* out) {
   out->set_dt(in.dt);
   out->set_control_period(in.control_period);
   if (std::isfinite(in.duration)) out->set_duration(in.duration);
@@ -324,11 +324,11 @@ absl::StatusOr<ResolvedRun> ResolveScenario(std::string_view preset, const v1::S
                                             const v1::RunOptions& options) {
   ResolvedRun run;
   if (!preset.empty()) {
-    auto found = scenes::FindPreset(preset);
+    auto found = scenarios::FindPreset(preset);
     if (!found.ok()) return found.status();
     run.scenario = *std::move(found);
   }
-  scenes::Scenario& s = run.scenario;
+  scenarios::Scenario& s = run.scenario;
   // The arm's description (links, urdf or model) first: server/urdf_models.h.
   if (absl::Status st = ApplyArmDescription(scene.arm(), &s.scene.arm); !st.ok()) return st;
   ApplyScene(scene, s.scene);
@@ -356,7 +356,7 @@ bool HasController(const v1::Controller& controller) {
 }
 
 absl::Status ApplyController(const v1::Controller& controller, const FieldPath& path,
-                             scenes::Scenario* scenario) {
+                             scenarios::Scenario* scenario) {
   const google::protobuf::Reflection* r = controller.GetReflection();
   const google::protobuf::FieldDescriptor* field = r->GetOneofFieldDescriptor(
       controller, v1::Controller::descriptor()->FindOneofByName("params"));
@@ -364,13 +364,13 @@ absl::Status ApplyController(const v1::Controller& controller, const FieldPath& 
   auto row = controllers::FindController(field->name(), path);
   if (!row.ok()) return row.status();
   if (scenario->controller.name != (*row)->name) {
-    scenario->controller = {(*row)->name, (*row)->Tuning(scenario->name)};
+    scenario->controller = {(*row)->name, scenarios::Tuning(**row, scenario->name)};
   }
   return ApplyParams(**row, r->GetMessage(controller, field), path.Field((*row)->name),
                      scenario->controller.params);
 }
 
-v1::Scenario ScenarioToProto(const scenes::Scenario& s, int chunk_samples) {
+v1::Scenario ScenarioToProto(const scenarios::Scenario& s, int chunk_samples) {
   v1::Scenario out;
   out.set_preset(s.name);
   out.set_description(s.description);
@@ -382,13 +382,13 @@ v1::Scenario ScenarioToProto(const scenes::Scenario& s, int chunk_samples) {
   return out;
 }
 
-v1::Preset PresetToProto(const scenes::Scenario& preset) {
+v1::Preset PresetToProto(const scenarios::Scenario& preset) {
   v1::Preset out;
   out.set_name(preset.name);
   out.set_description(preset.description);
   *out.mutable_scenario() = ScenarioToProto(preset, kDefaultChunkSamples);
   for (const controllers::ControllerRow& row : controllers::Controllers()) {
-    *out.add_controllers() = ControllerToProto({row.name, row.Tuning(preset.name)});
+    *out.add_controllers() = ControllerToProto({row.name, scenarios::Tuning(row, preset.name)});
   }
   return out;
 }

@@ -1,5 +1,5 @@
 #pragma once
-// proto (armbench.v1) ↔ library (scenes::Scenario, sim::RunResult) translation.
+// proto (armbench.v1) ↔ library (scenarios::Scenario, sim::RunResult) translation.
 //
 // A request starts from a preset (or the library defaults) and overrides what it sets; field
 // errors name the request's field path ("controller.proposed.k: must be > 0, got -1"). The
@@ -14,7 +14,7 @@
 #include "absl/status/statusor.h"
 #include "armbench/v1/armbench.pb.h"
 #include "base/field_path.h"
-#include "scenes/scenario.h"
+#include "scenarios/scenario.h"
 #include "server/controller_proto.h"
 #include "sim/simulation.h"
 
@@ -25,7 +25,7 @@ inline constexpr int kDefaultChunkSamples = 1000;
 
 /// What a request resolves to: the scenario to run and the chunk size asked for.
 struct ResolvedRun {
-  scenes::Scenario scenario;
+  scenarios::Scenario scenario;
   int chunk_samples{kDefaultChunkSamples};
 };
 
@@ -42,12 +42,12 @@ bool HasController(const v1::Controller& controller);
 /// scenario's preset's tuning of it) and applies its parameter overrides. `path` is the
 /// Controller message's ("controller", "runs[2].controller"); errors name "<path>.<law>.<field>".
 absl::Status ApplyController(const v1::Controller& controller, const base::FieldPath& path,
-                             scenes::Scenario* scenario);
+                             scenarios::Scenario* scenario);
 
 /// The scenario with every field set (the controller run and its parameters included).
-v1::Scenario ScenarioToProto(const scenes::Scenario& scenario, int chunk_samples);
+v1::Scenario ScenarioToProto(const scenarios::Scenario& scenario, int chunk_samples);
 /// A preset: its resolved scenario and its tuning of every controller.
-v1::Preset PresetToProto(const scenes::Scenario& preset);
+v1::Preset PresetToProto(const scenarios::Scenario& preset);
 
 /// The end of a run: reason, metrics (undefined ones absent), counts, times.
 v1::RunSummary SummaryToProto(const sim::RunResult& result);

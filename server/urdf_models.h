@@ -8,7 +8,7 @@
 
 #include "absl/status/status.h"
 #include "armbench/v1/armbench.pb.h"
-#include "scenes/scenario.h"
+#include "scenes/specs.h"
 #include "scenes/urdf_arm.h"
 
 namespace armbench::server {

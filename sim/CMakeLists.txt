@@ -10,7 +10,7 @@ add_library(armbench_sim
 add_library(armbench::sim ALIAS armbench_sim)
 target_include_directories(armbench_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armbench_sim
-  PUBLIC armbench::scenes armbench::controllers
+  PUBLIC armbench::scenarios armbench::scenes armbench::controllers
   # controllability.cc: the pre-run check's memo (a hash map under a mutex).
   PRIVATE absl::flat_hash_map absl::synchronization armbench::warnings)
 set_target_properties(armbench_sim PROPERTIES UNITY_BUILD ON)

@@ -18,7 +18,7 @@
 namespace armbench::sim {
 namespace {
 
-using scenes::AlphaKind;
+using scenarios::AlphaKind;
 constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
@@ -53,7 +53,7 @@ absl::StatusOr<AlphaKind> ParseAlphaKind(std::string_view name) {
       "unknown alpha '", std::string(name), "' (known: off, identity, rho, inertia, matrix)"));
 }
 
-ControllabilityMonitor::ControllabilityMonitor(const scenes::ControllabilitySpec& spec, int m,
+ControllabilityMonitor::ControllabilityMonitor(const scenarios::ControllabilitySpec& spec, int m,
                                                double polarity)
     : kind_(spec.alpha),
       m_(m),
@@ -70,7 +70,7 @@ ControllabilityMonitor::ControllabilityMonitor(const scenes::ControllabilitySpec
 }
 
 absl::StatusOr<std::unique_ptr<ControllabilityMonitor>> ControllabilityMonitor::Create(
-    const scenes::ControllabilitySpec& spec, int m, double polarity, bool has_mass_matrix) {
+    const scenarios::ControllabilitySpec& spec, int m, double polarity, bool has_mass_matrix) {
   if (spec.alpha == AlphaKind::kOff) {
     return absl::InvalidArgumentError("options.controllability.alpha: is off: nothing to measure");
   }

@@ -1,7 +1,7 @@
 #pragma once
 // Assumption 4 measured along a run: the extreme eigenvalues λ*_m(t), λ*_M(t) of
 //   αGρ + ρGᵀα,   G = b·g(x̄, t),                                           (Assumption 4)
-// at every control tick, for a chosen auxiliary matrix α (scenes::ControllabilitySpec), and the
+// at every control tick, for a chosen auxiliary matrix α (scenarios::ControllabilitySpec), and the
 // pre-run check of the fault profiles against the PLOE model 0 < ρ_i ≤ 1 (Section IV-A).
 
 #include <Eigen/Core>
@@ -17,15 +17,16 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "scenarios/scenario.h"
 #include "scenes/expression.h"
 #include "scenes/fault_model.h"
 #include "scenes/plant.h"
-#include "scenes/scenario.h"
 
 namespace armbench::sim {
 
-std::string_view AlphaName(scenes::AlphaKind kind);  // "off", "identity", "rho", "inertia", "matrix"
-absl::StatusOr<scenes::AlphaKind> ParseAlphaKind(std::string_view name);
+/// "off", "identity", "rho", "inertia", "matrix".
+std::string_view AlphaName(scenarios::AlphaKind kind);
+absl::StatusOr<scenarios::AlphaKind> ParseAlphaKind(std::string_view name);
 
 /// What the run saw of Assumption 4. The margin is signed in the run's direction: the direction
 /// is the sign of the trace at the first tick (+1: positive definite expected, −1: negative
@@ -55,7 +56,7 @@ class ControllabilityMonitor {
   /// m: dimension; polarity: b; has_mass_matrix: the plant's g is M⁻¹ (α = M possible).
   /// Errors name "options.controllability.…".
   static absl::StatusOr<std::unique_ptr<ControllabilityMonitor>> Create(
-      const scenes::ControllabilitySpec& spec, int m, double polarity, bool has_mass_matrix);
+      const scenarios::ControllabilitySpec& spec, int m, double polarity, bool has_mass_matrix);
 
   void Reset();
   /// At a control tick t: reads g from the plant, ρ (diagonal, dim m) from the fault model.
@@ -69,9 +70,9 @@ class ControllabilityMonitor {
   ControllabilityResult Finish() const;
 
  private:
-  ControllabilityMonitor(const scenes::ControllabilitySpec& spec, int m, double polarity);
+  ControllabilityMonitor(const scenarios::ControllabilitySpec& spec, int m, double polarity);
 
-  scenes::AlphaKind kind_;
+  scenarios::AlphaKind kind_;
   int m_;
   double polarity_;
   std::unique_ptr<scenes::ExpressionContext> context_;  // kMatrix only

@@ -39,9 +39,10 @@ DivergenceWatch::DivergenceWatch(int m, DivergenceSetting setting,
   int offset = 0;
   for (const controllers::StateInfo& s : states) {
     const bool scalar = s.width == controllers::Width::kScalar;
-    if (s.name == "s" && !scalar) s_at_ = offset;
-    if (s.name == "zeta" && scalar) zeta_at_ = offset;
-    if (s.name == "hbar" && scalar) hbar_at_ = offset;
+    using controllers::StateRole;
+    if (s.role == StateRole::kSlidingVariable && !scalar) s_at_ = offset;
+    if (s.role == StateRole::kNussbaumArgument && scalar) zeta_at_ = offset;
+    if (s.role == StateRole::kNussbaumGain && scalar) hbar_at_ = offset;
     offset += scalar ? 1 : m;
   }
   Reset();

@@ -60,9 +60,9 @@ struct Diagnosis {
 
 /// Not thread-safe; Reset() before each run; OnControl() never allocates.
 ///
-/// The law's evidence is read from its own declaration (Controller::states()): its filtered
-/// error "s" (per joint) for the loop gain, its Nussbaum argument "zeta" and gain "hbar"
-/// (scalars) for the lobe. A law that declares none of them (pd, a client's law) gets no loop
+/// The law's evidence is read from its own declaration (Controller::states()) by role, not by
+/// name: its sliding variable s (per joint) for the loop gain, its Nussbaum argument ζ and gain
+/// ħ (scalars) for the lobe. A law that declares none of them (pd, a client's law) gets no loop
 /// gain and no Nussbaum evidence, and its diagnosis prints no ζ or ħ.
 class DivergenceWatch {
  public:

@@ -33,7 +33,7 @@ using Eigen::VectorXd;
 // server bounds runs far lower (its --max-steps) before it builds one.
 constexpr double kMaxCountableSteps = 9007199254740992.0;  // 2^53
 
-absl::Status ValidateOptions(const scenes::RunOptions& o, const FieldPath& path) {
+absl::Status ValidateOptions(const scenarios::RunOptions& o, const FieldPath& path) {
   if (absl::Status s = Check::Positive(path.Field("dt"), o.dt); !s.ok()) return s;
   if (absl::Status s = Check::Positive(path.Field("duration"), o.duration); !s.ok()) return s;
   if (const double steps = o.duration / o.dt;
@@ -221,7 +221,7 @@ const std::vector<double>* Trajectory::column(std::string_view name) const {
 
 
 struct Simulation::Impl {
-  scenes::Scenario scenario;
+  scenarios::Scenario scenario;
   int m{0};
   std::int64_t steps{0};
   std::int64_t control_every{1};
@@ -297,24 +297,24 @@ absl::Status Simulation::Impl::BuildController(const FieldPath& path) {
 }
 
 absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
-    const scenes::Scenario& scenario, const FieldPath& controller_path,
+    const scenarios::Scenario& scenario, const FieldPath& controller_path,
     const std::function<bool()>& cancelled) {
   return Build(scenario, controller_path, nullptr, cancelled);
 }
 
 absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(
-    const scenes::Scenario& scenario, std::unique_ptr<controllers::Controller> controller,
+    const scenarios::Scenario& scenario, std::unique_ptr<controllers::Controller> controller,
     const std::function<bool()>& cancelled) {
   return Build(scenario, FieldPath().Field("controller"), std::move(controller), cancelled);
 }
 
 absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
-    const scenes::Scenario& scenario, const FieldPath& controller_path,
+    const scenarios::Scenario& scenario, const FieldPath& controller_path,
     std::unique_ptr<controllers::Controller> controller, const std::function<bool()>& cancelled) {
   const bool supplied = controller != nullptr;
   auto impl = std::make_unique<Impl>();
   impl->scenario = scenario;
-  const scenes::RunOptions& o = scenario.options;
+  const scenarios::RunOptions& o = scenario.options;
   if (absl::Status s = ValidateOptions(o, FieldPath().Field("options")); !s.ok()) return s;
 
   // A URDF arm is parsed once here (if its spec carries no parse yet), for the checks and the
@@ -363,7 +363,7 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   }
   const std::span<const controllers::StateInfo> states = impl->controller->states();
   const scenes::PlantUnits units = impl->plant->units();
-  const bool measure_controllability = o.controllability.alpha != scenes::AlphaKind::kOff;
+  const bool measure_controllability = o.controllability.alpha != scenarios::AlphaKind::kOff;
   impl->signals = RunSignals(impl->m, units, states, measure_controllability);
   impl->first_state =
       std::size(kLoopSignals) + (measure_controllability ? std::size(kControllabilitySignals) : 0);
@@ -377,7 +377,7 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
     }
   }
   impl->metric_infos = RunMetrics(impl->m, units, states,
-                                  o.controllability.alpha != scenes::AlphaKind::kOff);
+                                  o.controllability.alpha != scenarios::AlphaKind::kOff);
   impl->law_states.assign(static_cast<std::size_t>(controllers::StatesWidth(states, impl->m)),
                           std::numeric_limits<double>::quiet_NaN());
   impl->live_values.resize(impl->signals.size());
@@ -389,7 +389,7 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   for (const SignalInfo& signal : impl->signals) {
     impl->row_offsets.push_back(impl->row_offsets.back() + static_cast<std::size_t>(signal.width));
   }
-  if (o.controllability.alpha != scenes::AlphaKind::kOff) {
+  if (o.controllability.alpha != scenarios::AlphaKind::kOff) {
     auto monitor = ControllabilityMonitor::Create(o.controllability, impl->m,
                                                   scenario.faults.polarity,
                                                   impl->plant->has_mass_matrix());
@@ -411,7 +411,7 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   // A law with a Nussbaum gain (it declares ħ) searches the direction; the registry's others
   // assume b = +1. A supplied law (a client's) is not known to assume either.
   const bool nussbaum = std::any_of(states.begin(), states.end(), [](const auto& s) {
-    return s.name == std::string_view("hbar");
+    return s.role == controllers::StateRole::kNussbaumGain;
   });
   setting.known_direction = !supplied && !nussbaum;
   setting.controller = supplied ? std::string("the client's law") : scenario.controller.name;
@@ -430,7 +430,7 @@ Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Simulation::~Simulation() = default;
 
 int Simulation::dof() const { return impl_->m; }
-const scenes::Scenario& Simulation::scenario() const { return impl_->scenario; }
+const scenarios::Scenario& Simulation::scenario() const { return impl_->scenario; }
 const std::vector<SignalInfo>& Simulation::signals() const { return impl_->signals; }
 const std::vector<MetricInfo>& Simulation::metrics() const { return impl_->metric_infos; }
 
@@ -512,9 +512,9 @@ Eigen::Index FirstNonFinite(const VectorXd& v) {
 
 // The option confirm_divergence: runs the scenario again at dt/2 (the control period stays what
 // it was: a given period is a multiple of dt/2 too, and 0 follows dt) and says how that ended.
-void ConfirmAtHalfStep(const scenes::Scenario& scenario, const std::function<bool()>& cancelled,
+void ConfirmAtHalfStep(const scenarios::Scenario& scenario, const std::function<bool()>& cancelled,
                        int poll_steps, RunResult* result) {
-  scenes::Scenario half = scenario;
+  scenarios::Scenario half = scenario;
   half.options.dt = scenario.options.dt / 2;
   half.options.confirm_divergence = false;
   auto sim = Simulation::Create(half, FieldPath().Field("controller"), cancelled);
@@ -549,7 +549,7 @@ void ConfirmAtHalfStep(const scenes::Scenario& scenario, const std::function<boo
 RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancelled,
                           int poll_steps) {
   Impl& x = *impl_;
-  const scenes::RunOptions& o = x.scenario.options;
+  const scenarios::RunOptions& o = x.scenario.options;
   const auto wall_start = std::chrono::steady_clock::now();
 
   RunResult result;

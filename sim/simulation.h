@@ -13,7 +13,7 @@
 #include "absl/status/statusor.h"
 #include "base/field_path.h"
 #include "controllers/controller.h"
-#include "scenes/scenario.h"
+#include "scenarios/scenario.h"
 #include "sim/controllability.h"
 #include "sim/divergence.h"
 #include "sim/metrics.h"
@@ -148,18 +148,18 @@ class Simulation {
   /// "runs[i].controller"). The pre-run check of the fault profiles (CheckRhoProfiles) grows
   /// with the run's length; it polls `cancelled` and ends with CANCELLED when it says so.
   static absl::StatusOr<std::unique_ptr<Simulation>> Create(
-      const scenes::Scenario& scenario,
+      const scenarios::Scenario& scenario,
       const base::FieldPath& controller_path = base::FieldPath().Field("controller"),
       const std::function<bool()>& cancelled = {});
   /// The same loop around an externally supplied law (dim dof(); e.g. one that runs in a
   /// client): `controller` replaces the scenario's controller, which is then not built.
   static absl::StatusOr<std::unique_ptr<Simulation>> Create(
-      const scenes::Scenario& scenario, std::unique_ptr<controllers::Controller> controller,
+      const scenarios::Scenario& scenario, std::unique_ptr<controllers::Controller> controller,
       const std::function<bool()>& cancelled = {});
   ~Simulation();
 
   int dof() const;
-  const scenes::Scenario& scenario() const;
+  const scenarios::Scenario& scenario() const;
   /// What every sample records: the loop's signals, λ*_m and λ*_M when Assumption 4 is
   /// measured, then the controller's (RunSignals()).
   const std::vector<SignalInfo>& signals() const;
@@ -183,7 +183,7 @@ class Simulation {
   explicit Simulation(std::unique_ptr<Impl> impl);
   /// Both Create()s: `supplied` (may be null) replaces the scenario's controller.
   static absl::StatusOr<std::unique_ptr<Simulation>> Build(
-      const scenes::Scenario& scenario, const base::FieldPath& controller_path,
+      const scenarios::Scenario& scenario, const base::FieldPath& controller_path,
       std::unique_ptr<controllers::Controller> supplied, const std::function<bool()>& cancelled);
   std::unique_ptr<Impl> impl_;
 };

@@ -15,9 +15,9 @@ std::string_view VariableName(StabilityVariable v) {
 
 // The scenario at `value`, on the grid the simulation accepts: dt = duration/N with N the
 // smallest step count whose dt does not exceed `value`; a control period n·dt, n ≥ 1.
-scenes::Scenario At(const scenes::Scenario& base, const StabilityBracket& b, double value) {
-  scenes::Scenario s = base;
-  scenes::RunOptions& o = s.options;
+scenarios::Scenario At(const scenarios::Scenario& base, const StabilityBracket& b, double value) {
+  scenarios::Scenario s = base;
+  scenarios::RunOptions& o = s.options;
   if (b.variable == StabilityVariable::kDt) {
     const double steps = std::max(1.0, std::ceil(o.duration / value * (1 - 1e-12)));
     o.dt = o.duration / steps;
@@ -28,11 +28,11 @@ scenes::Scenario At(const scenes::Scenario& base, const StabilityBracket& b, dou
   }
   // The study measures tracking: no second run at dt/2, no eigenvalues per tick.
   o.confirm_divergence = false;
-  o.controllability.alpha = scenes::AlphaKind::kOff;
+  o.controllability.alpha = scenarios::AlphaKind::kOff;
   return s;
 }
 
-double ValueOf(const scenes::Scenario& s, StabilityVariable v) {
+double ValueOf(const scenarios::Scenario& s, StabilityVariable v) {
   return v == StabilityVariable::kDt ? s.options.dt : s.options.control_period;
 }
 
@@ -42,7 +42,7 @@ std::optional<double> MetricByName(const RunResult& result, std::string_view nam
   return result.metrics.Find(name);
 }
 
-absl::Status ValidateBracket(const StabilityBracket& b, const scenes::Scenario& scenario,
+absl::Status ValidateBracket(const StabilityBracket& b, const scenarios::Scenario& scenario,
                              std::string_view prefix) {
   const auto bad = [prefix](std::string_view field, std::string_view bound, double got) {
     return absl::InvalidArgumentError(
@@ -86,13 +86,13 @@ absl::Status ValidateBracket(const StabilityBracket& b, const scenes::Scenario& 
   return absl::OkStatus();
 }
 
-StabilityOutcome RunStabilityStudy(const scenes::Scenario& scenario, const StabilityBracket& b,
+StabilityOutcome RunStabilityStudy(const scenarios::Scenario& scenario, const StabilityBracket& b,
                                    const std::function<bool()>& cancelled) {
   StabilityOutcome out;
   int runs = 0;
   bool stopped = false;
   const auto run_at = [&](double value) {
-    const scenes::Scenario s = At(scenario, b, value);
+    const scenarios::Scenario s = At(scenario, b, value);
     StabilityPoint p;
     p.value = ValueOf(s, b.variable);
     for (const StabilityPoint& done : out.points) {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "scenes/scenario.h"
+#include "scenarios/scenario.h"
 #include "sim/simulation.h"
 
 namespace armbench::sim {
@@ -53,12 +53,12 @@ struct StabilityOutcome {
 /// Checks a bracket against the scenario; errors name `prefix` + the field ("dt.low: must be
 /// > 0, got 0"). Values need not fit a grid: dt is snapped to duration/N, control periods to
 /// multiples of dt.
-absl::Status ValidateBracket(const StabilityBracket& bracket, const scenes::Scenario& scenario,
+absl::Status ValidateBracket(const StabilityBracket& bracket, const scenarios::Scenario& scenario,
                              std::string_view prefix);
 
 /// Runs the study. `cancelled` (may be empty) is polled by every run; a cancelled study returns
 /// what it has with a note saying so.
-StabilityOutcome RunStabilityStudy(const scenes::Scenario& scenario,
+StabilityOutcome RunStabilityStudy(const scenarios::Scenario& scenario,
                                    const StabilityBracket& bracket,
                                    const std::function<bool()>& cancelled = {});
 

@@ -10,31 +10,15 @@
 
 #include "absl/strings/str_cat.h"
 #include "controllers/proposed_known.h"
+#include "tests/controllers/law_check.h"
 
 namespace armbench::controllers::registry_test {
 namespace {
 
 using ::testing::HasSubstr;
 
-// τ = q̈ + q̇ (M = I, C q̇ = q̇, G = 0): enough for the model-based laws to build and run.
-class UnitArm final : public ArmModel {
- public:
-  explicit UnitArm(int m) : m_(m) {}
-  int dof() const override { return m_; }
-  void InverseDynamics(Data& /*none*/, const Eigen::Ref<const Eigen::VectorXd>&,
-                       const Eigen::Ref<const Eigen::VectorXd>& dq,
-                       const Eigen::Ref<const Eigen::VectorXd>& ddq,
-                       Eigen::Ref<Eigen::VectorXd> tau) const override {
-    tau = ddq + dq;
-  }
-
- private:
-  int m_;
-};
-
-LawContext Context(const ControllerRow& row, const ArmModel* model) {
-  return {model->dof(), model, nullptr, base::FieldPath().Field("controller").Field(row.name)};
-}
+using testing::Context;
+using testing::UnitArm;
 
 TEST(RegistryTest, NamesAreDistinctSnakeCaseAndFoundByName) {
   std::set<std::string> names;
@@ -63,32 +47,9 @@ TEST(RegistryTest, UnknownNameIsRefusedListingEveryRow) {
   EXPECT_FALSE(FindController("Proposed").ok());
 }
 
-TEST(RegistryTest, EveryDefaultAndEveryTuningBuildsAndRuns) {
-  const UnitArm arm(3);
-  const Eigen::VectorXd q{{0.1, 0.2, 0.3}}, zero = Eigen::VectorXd::Zero(3);
-  for (const ControllerRow& row : Controllers()) {
-    std::vector<const Params*> all = {&row.defaults};
-    for (const PresetTuning& t : row.tunings) all.push_back(&t.params);
-    for (const Params* params : all) {
-      auto c = row.create(*params, Context(row, &arm));
-      ASSERT_TRUE(c.ok()) << row.name << ": " << c.status();
-      EXPECT_EQ((*c)->dof(), 3);
-      Eigen::VectorXd u(3);
-      // The law's declared signals: unique names, one buffer of their total width.
-      std::vector<double> states(static_cast<std::size_t>(StatesWidth((*c)->states(), 3)));
-      (*c)->compute({0.0, q, zero, zero, zero, zero}, 1e-4, u, states);
-      EXPECT_TRUE(u.allFinite()) << row.name;
-      // The row's declaration is the instances' own.
-      EXPECT_EQ((*c)->states().data(), row.states.data()) << row.name;
-      EXPECT_EQ((*c)->states().size(), row.states.size()) << row.name;
-      for (const StateInfo& a : (*c)->states()) {
-        EXPECT_FALSE(a.doc.empty()) << row.name << "." << a.name;
-        int same = 0;
-        for (const StateInfo& b : (*c)->states()) same += a.name == b.name;
-        EXPECT_EQ(same, 1) << row.name << "." << a.name;
-      }
-    }
-  }
+// (Each preset's tunings: tests/scenarios/presets_test.cc.)
+TEST(RegistryTest, EveryDefaultBuildsAndRuns) {
+  for (const ControllerRow& row : Controllers()) testing::ExpectBuildsAndRuns(row, row.defaults);
 }
 
 // The schema's bound of every real parameter is the bound the law enforces, with the message

@@ -44,7 +44,7 @@ const armbench::server::RequestLimits& DefaultLimits() {
 // to stop at its fourth poll. The pre-run check of ρ, which grows with the run's length (up to
 // the server's 10^9 steps, tens of seconds), is cancelled at its 17th poll (~130k ticks), as the
 // server's is when its client goes away.
-void BuildAndStep(const armbench::scenes::Scenario& scenario) {
+void BuildAndStep(const armbench::scenarios::Scenario& scenario) {
   if (!armbench::server::CheckRunCost(scenario, DefaultOptions()).ok()) return;
   int check_polls = 0;
   auto simulation = armbench::sim::Simulation::Create(

@@ -13,7 +13,6 @@ armbench_test(armbench_scenes_test
     fault_model_test.cc
     mimo_plant_test.cc
     model_catalogue_test.cc
-    presets_test.cc
     reference_test.cc
     urdf_scan_test.cc
   LIBS armbench::scenes PkgConfig::MUPARSER PkgConfig::TINYXML)

@@ -19,7 +19,6 @@
 #include <random>
 
 #include "scenes/arm_dynamics.h"
-#include "scenes/presets.h"
 #include "tests/scenes/planar_arm3_model.h"
 
 // Allocation counters for the no-allocation tests: every operator new of the process and every
@@ -50,11 +49,8 @@ namespace bullet_arm_test {
 using testing::PlanarArm3;
 using testing::TableIArm;
 
-ArmSpec PaperArm3() {
-  auto preset = FindPreset("paper-arm3");
-  EXPECT_TRUE(preset.ok()) << preset.status();
-  return preset.ok() ? preset->scene.arm : TableIArm();
-}
+// The paper-arm3 preset's arm (tests/scenarios/presets_test.cc checks that it is this one).
+ArmSpec PaperArm3() { return TableIArm(); }
 
 Eigen::Vector3d PaperQ0() { return Eigen::Vector3d(0.5, 0.1, 0.12); }
 

@@ -13,7 +13,6 @@
 #include <vector>
 
 #include "absl/status/status.h"
-#include "scenes/presets.h"
 
 namespace armbench::scenes::alloc_count {
 extern std::atomic<long long> g_new_calls;  // expression_test.cc
@@ -299,15 +298,10 @@ TEST(FaultModelTest, NonFiniteRhoEpsilonOrOutputIsReportedByName) {
   EXPECT_EQ(a.bad, "ua3");
 }
 
+// (The presets' faults: tests/scenarios/presets_test.cc.)
 TEST(FaultModelTest, FirstFaultTimeIsTheEarliestSwitch) {
-  absl::StatusOr<Scenario> arm = FindPreset("paper-arm3");
-  absl::StatusOr<Scenario> mimo = FindPreset("paper-mimo2");
-  ASSERT_TRUE(arm.ok() && mimo.ok());
-  auto arm_faults = CreateOrDie(arm->faults, 3);
-  auto mimo_faults = CreateOrDie(mimo->faults, 2);
-  ASSERT_NE(arm_faults, nullptr);
+  auto mimo_faults = CreateOrDie(PaperMimoFaults(1.0), 2);
   ASSERT_NE(mimo_faults, nullptr);
-  EXPECT_DOUBLE_EQ(arm_faults->first_fault_time(), 5.0);
   EXPECT_DOUBLE_EQ(mimo_faults->first_fault_time(), 3.0);
 
   EXPECT_EQ(CreateOrDie(FaultScenarioSpec{}, 2)->first_fault_time(), kInf);

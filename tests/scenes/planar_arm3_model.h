@@ -7,7 +7,7 @@
 #include <cmath>
 #include <functional>
 
-#include "scenes/scenario.h"
+#include "scenes/specs.h"
 
 namespace armbench::scenes::testing {
 

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "controllers/state_info.h"
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 
 namespace armbench::server {
 namespace {
@@ -129,7 +129,7 @@ TEST(ChunkSinkTest, ChunkBytesCountEveryDouble) {
 }
 
 TEST(DescribeRunTest, TheHeaderCarriesTheSimulationsSignalAndMetricTables) {
-  scenes::Scenario s = *scenes::FindPreset("paper-mimo2");
+  scenarios::Scenario s = *scenarios::FindPreset("paper-mimo2");
   auto sim = sim::Simulation::Create(s);
   ASSERT_TRUE(sim.ok());
   v1::RunHeader header;

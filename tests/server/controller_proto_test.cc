@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "controllers/proposed.h"
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 
 namespace armbench::server {
 namespace {

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "armbench/v1/armbench.pb.h"
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 
 namespace armbench::server {
 namespace {
@@ -132,12 +132,12 @@ TEST(RequestLimitsTest, AUrdfIsBoundedOnItsOwn) {
             "scene.arm.urdf: must be <= 1048576 bytes (server limit), got 1048577");
 }
 
-scenes::Scenario Arm3() { return *scenes::FindPreset("paper-arm3"); }
+scenarios::Scenario Arm3() { return *scenarios::FindPreset("paper-arm3"); }
 
 TEST(RequestLimitsTest, StepCountsBeyondMaxStepsAreResourceExhaustedNamingTheFlag) {
   ServerOptions options;
   options.max_steps = 1'000'000;
-  scenes::Scenario s = Arm3();
+  scenarios::Scenario s = Arm3();
   s.options.duration = 20;
   s.options.dt = 1e-5;  // 2,000,000 steps
   absl::Status st = CheckRunCost(s, options);
@@ -153,7 +153,7 @@ TEST(RequestLimitsTest, StepCountsBeyondMaxStepsAreResourceExhaustedNamingTheFla
 
 TEST(RequestLimitsTest, AControlPeriodBeyondInt64StepsIsRefusedNotCast) {
   ServerOptions options;
-  scenes::Scenario s = Arm3();
+  scenarios::Scenario s = Arm3();
   s.options.dt = 1e-5;
   s.options.control_period = 1e14;  // 1e19 steps of dt: beyond int64 (9.2e18)
   const absl::Status st = CheckRunCost(s, options);
@@ -166,7 +166,7 @@ TEST(RequestLimitsTest, AControlPeriodBeyondInt64StepsIsRefusedNotCast) {
 TEST(RequestLimitsTest, DurationAndLinksAreBoundedByTheirFlags) {
   ServerOptions options;
   options.max_duration = 10;
-  scenes::Scenario s = Arm3();
+  scenarios::Scenario s = Arm3();
   s.options.duration = 10.5;
   EXPECT_EQ(Message(CheckRunCost(s, options)),
             "options.duration: must be <= 10 s (server limit --max-duration), got 10.5");

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 #include "server/chunk_sink.h"
 #include "server/status.h"
 
@@ -12,7 +12,7 @@ namespace armbench::server {
 namespace {
 
 TEST(RunHeaderTest, ChunkSamplesStayWithinTheByteBoundAndAtLeastOne) {
-  scenes::Scenario s = *scenes::FindPreset("paper-arm3");
+  scenarios::Scenario s = *scenarios::FindPreset("paper-arm3");
   s.options.duration = 0.01;
   auto sim = sim::Simulation::Create(s);
   ASSERT_TRUE(sim.ok()) << sim.status();
@@ -25,7 +25,7 @@ TEST(RunHeaderTest, ChunkSamplesStayWithinTheByteBoundAndAtLeastOne) {
 }
 
 TEST(RunHeaderTest, DescribesTheBuiltSimulation) {
-  scenes::Scenario s = *scenes::FindPreset("paper-arm3");
+  scenarios::Scenario s = *scenarios::FindPreset("paper-arm3");
   s.options.duration = 0.01;
   auto sim = sim::Simulation::Create(s);
   ASSERT_TRUE(sim.ok()) << sim.status();

@@ -22,7 +22,7 @@
 #include "google/protobuf/dynamic_message.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpcpp/generic/generic_stub.h"
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 #include "sim/simulation.h"
 #include "tests/server/test_server.h"
 
@@ -79,7 +79,7 @@ TEST(ServerTest, SimulateOverLoopbackTcpMatchesTheLibraryBitForBit) {
   const auto streamed = testing::Simulate(*stub, ShortArm3(2.0));
   ASSERT_TRUE(streamed.status.ok()) << streamed.status.error_message();
 
-  scenes::Scenario s = *scenes::FindPreset("paper-arm3");
+  scenarios::Scenario s = *scenarios::FindPreset("paper-arm3");
   s.options.duration = 2.0;
   auto simulation = sim::Simulation::Create(s);
   ASSERT_TRUE(simulation.ok());

@@ -18,7 +18,7 @@
 #include <thread>
 
 #include "controllers/pd.h"
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 #include "sim/simulation.h"
 #include "tests/server/test_server.h"
 
@@ -36,8 +36,8 @@ struct DirectRun {
   sim::RunResult result;
 };
 DirectRun RunDirectly(const std::string& preset, const std::string& law, double duration) {
-  scenes::Scenario s = *scenes::FindPreset(preset);
-  s.controller = *controllers::TunedController(law, preset);
+  scenarios::Scenario s = *scenarios::FindPreset(preset);
+  s.controller = *scenarios::TunedController(law, preset);
   s.options.duration = duration;
   auto simulation = sim::Simulation::Create(s);
   EXPECT_TRUE(simulation.ok()) << simulation.status();
@@ -156,14 +156,14 @@ TEST_F(ServiceTest, HeaderDescribesTheResolvedRun) {
   const auto streamed = testing::Simulate(*stub_, ShortArm3(0.5));
   ASSERT_TRUE(streamed.status.ok()) << streamed.status.error_message();
   const v1::RunHeader& h = streamed.run.header;
-  const scenes::RunOptions preset = scenes::FindPreset("paper-arm3")->options;
+  const scenarios::RunOptions preset = scenarios::FindPreset("paper-arm3")->options;
   const std::int64_t steps = std::llround(0.5 / preset.dt);
   EXPECT_EQ(h.dof(), 3);
   EXPECT_EQ(h.total_steps(), steps);
   EXPECT_EQ(h.expected_samples(), (steps + preset.decimation - 1) / preset.decimation);
   EXPECT_EQ(h.server_version(), ServerVersion());
   EXPECT_FALSE(h.run_id().empty());
-  auto simulation = sim::Simulation::Create(*scenes::FindPreset("paper-arm3"));
+  auto simulation = sim::Simulation::Create(*scenarios::FindPreset("paper-arm3"));
   ASSERT_TRUE(simulation.ok());
   const std::vector<sim::SignalInfo>& signals = (*simulation)->signals();
   ASSERT_EQ(h.signals_size(), static_cast<int>(signals.size()));
@@ -272,8 +272,8 @@ TEST_F(ServiceTest, CompareTagsEveryMessageWithItsRunAndSummarisesEachRun) {
     EXPECT_FALSE(run.message_after_summary);
     EXPECT_EQ(run.summary.reason(), v1::END_REASON_COMPLETED);
     // Concurrent runs give the bits of a run alone.
-    scenes::Scenario s = *scenes::FindPreset("paper-arm3");
-    s.controller = *controllers::TunedController(law, s.name);
+    scenarios::Scenario s = *scenarios::FindPreset("paper-arm3");
+    s.controller = *scenarios::TunedController(law, s.name);
     s.options.duration = 1.0;
     if (law == "pd") s.controller.params.As<controllers::PdParams>().kp = 300.0;
     auto simulation = sim::Simulation::Create(s);
@@ -672,7 +672,7 @@ TEST_F(ServiceTest, ListPresetsGivesEveryPresetFullyResolved) {
   grpc::ClientContext context;
   v1::ListPresetsResponse response;
   ASSERT_TRUE(stub_->ListPresets(&context, {}, &response).ok());
-  ASSERT_EQ(response.presets_size(), static_cast<int>(scenes::Presets().size()));
+  ASSERT_EQ(response.presets_size(), static_cast<int>(scenarios::Presets().size()));
   for (const v1::Preset& p : response.presets()) {
     EXPECT_FALSE(p.description().empty());
     EXPECT_EQ(p.scenario().preset(), p.name());

@@ -13,7 +13,7 @@
 #include "absl/strings/str_split.h"
 #include "controllers/proposed.h"
 #include "controllers/proposed_known.h"
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 
 namespace armbench::server {
 namespace {
@@ -202,7 +202,7 @@ TEST(TranslateTest, EveryLeafOfAScenarioSurvivesResolveAndExport) {
 }
 
 TEST(TranslateTest, APresetWithoutOverridesIsThePreset) {
-  for (const scenes::Scenario& preset : scenes::Presets()) {
+  for (const scenarios::Scenario& preset : scenarios::Presets()) {
     auto run = Resolve(preset.name, {});
     ASSERT_TRUE(run.ok()) << run.status();
     EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(
@@ -216,10 +216,10 @@ TEST(TranslateTest, APresetWithoutOverridesIsThePreset) {
 // The resolved scenario, sent back as overrides over nothing, resolves to itself: every field
 // the library has survives the round trip (JSON included, as scenario files use it).
 TEST(TranslateTest, EveryResolvedScenarioReplaysAsOverridesFromNothing) {
-  for (const scenes::Scenario& preset : scenes::Presets()) {
+  for (const scenarios::Scenario& preset : scenarios::Presets()) {
     for (const controllers::ControllerRow& row : controllers::Controllers()) {
-      scenes::Scenario s = preset;
-      s.controller = {row.name, row.Tuning(preset.name)};
+      scenarios::Scenario s = preset;
+      s.controller = {row.name, scenarios::Tuning(row, preset.name)};
       const v1::Scenario resolved = ScenarioToProto(s, 123);
       std::string json;
       ASSERT_TRUE(google::protobuf::util::MessageToJsonString(resolved, &json).ok());
@@ -253,8 +253,8 @@ TEST(TranslateTest, OverridesChangeOnlyWhatTheySet) {
   r.mutable_faults()->set_polarity(v1::POLARITY_NEGATIVE);
   auto run = Resolve("paper-arm3", r);
   ASSERT_TRUE(run.ok()) << run.status();
-  const scenes::Scenario preset = *scenes::FindPreset("paper-arm3");
-  const scenes::Scenario& s = run->scenario;
+  const scenarios::Scenario preset = *scenarios::FindPreset("paper-arm3");
+  const scenarios::Scenario& s = run->scenario;
   EXPECT_EQ(s.options.duration, 2.0);
   EXPECT_EQ(s.options.dt, preset.options.dt);
   const auto& p = s.controller.params.As<controllers::ProposedParams>();
@@ -348,7 +348,7 @@ TEST(TranslateTest, ErrorsNameTheRequestField) {
               HasSubstr("reference: give either"));
   v1::Controller c;
   c.mutable_pd()->set_kp(-1);
-  scenes::Scenario s = *scenes::FindPreset("paper-arm3");
+  scenarios::Scenario s = *scenarios::FindPreset("paper-arm3");
   const base::FieldPath compared = base::FieldPath().Field("runs").Index(3).Field("controller");
   EXPECT_TRUE(ApplyController(c, compared, &s).ok());
   EXPECT_EQ(s.controller.name, "pd");

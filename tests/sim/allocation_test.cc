@@ -4,7 +4,7 @@
 #include <atomic>
 #include <cstdlib>
 
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 #include "sim/simulation.h"
 
 namespace {
@@ -45,9 +45,9 @@ namespace {
 // the preset's plant (a model-based law on a plant without a model).
 long AllocationsOfARun(std::string_view preset, const controllers::ControllerRow& row,
                        double duration) {
-  auto scenario = scenes::FindPreset(preset);
+  auto scenario = scenarios::FindPreset(preset);
   EXPECT_TRUE(scenario.ok());
-  scenario->controller = {row.name, row.Tuning(preset)};
+  scenario->controller = {row.name, scenarios::Tuning(row, preset)};
   scenario->options.duration = duration;
   auto sim = Simulation::Create(*scenario);
   if (!sim.ok()) {

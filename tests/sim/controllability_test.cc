@@ -7,16 +7,16 @@
 #include <cmath>
 #include <optional>
 
+#include "scenarios/presets.h"
 #include "scenes/bullet_arm.h"
 #include "scenes/fault_model.h"
 #include "scenes/mimo_plant.h"
-#include "scenes/presets.h"
 #include "sim/simulation.h"
 
 namespace armbench::sim {
 namespace {
 
-using scenes::AlphaKind;
+using scenarios::AlphaKind;
 
 // Extreme eigenvalues of a symmetric 2×2 [a b; b d] in closed form.
 std::pair<double, double> Eigen2(double a, double b, double d) {
@@ -24,7 +24,7 @@ std::pair<double, double> Eigen2(double a, double b, double d) {
   return {mean - radius, mean + radius};
 }
 
-std::unique_ptr<ControllabilityMonitor> Monitor(scenes::ControllabilitySpec spec, int m,
+std::unique_ptr<ControllabilityMonitor> Monitor(scenarios::ControllabilitySpec spec, int m,
                                                 double polarity, bool mass) {
   auto monitor = ControllabilityMonitor::Create(spec, m, polarity, mass);
   EXPECT_TRUE(monitor.ok()) << monitor.status();
@@ -59,7 +59,7 @@ TEST(Controllability, TheMimoExamplesAlphaMakesTheSameStateDefinite) {
   plant.Reset(x1, x2);
   const double t = 4.0;
   const Eigen::VectorXd rho = Eigen::Vector2d(0.8 + 0.2 * std::sin(t), 0.2);
-  auto preset = scenes::FindPreset("paper-mimo2");
+  auto preset = scenarios::FindPreset("paper-mimo2");
   ASSERT_TRUE(preset.ok());
   auto monitor = Monitor(preset->options.controllability, 2, 1.0, false);
   ASSERT_TRUE(monitor->Update(t, x1, x2, plant, rho));
@@ -77,7 +77,7 @@ TEST(Controllability, TheMimoExamplesAlphaMakesTheSameStateDefinite) {
 
 // α = M makes αM⁻¹ρ + ρM⁻¹α = 2ρ: the eigenvalues are 2b·min ρ and 2b·max ρ, whatever q is.
 TEST(Controllability, InertiaAlphaOnAnArmGivesTwiceRho) {
-  auto preset = scenes::FindPreset("paper-arm3");
+  auto preset = scenarios::FindPreset("paper-arm3");
   ASSERT_TRUE(preset.ok());
   auto arm = scenes::BulletArm::Create(preset->scene.arm);
   ASSERT_TRUE(arm.ok());
@@ -95,7 +95,7 @@ TEST(Controllability, InertiaAlphaOnAnArmGivesTwiceRho) {
 
 // α = ρ on an arm: ρ(M⁻¹ + M⁻ᵀ)ρ = 2ρM⁻¹ρ, positive definite for any ρ > 0 (Remark 13 ii).
 TEST(Controllability, RhoAlphaOnAnArmIsTwiceRhoGRho) {
-  auto preset = scenes::FindPreset("paper-arm3");
+  auto preset = scenarios::FindPreset("paper-arm3");
   ASSERT_TRUE(preset.ok());
   auto arm = scenes::BulletArm::Create(preset->scene.arm);
   ASSERT_TRUE(arm.ok());
@@ -350,7 +350,7 @@ TEST(RhoCheck, ACancelledCheckStopsAtItsNextPollAndLeavesTheMemoWhole) {
 
 // The measurement only observes: the trajectory is the same bits with it on and off.
 TEST(Controllability, MeasuringDoesNotChangeTheRun) {
-  auto scenario = scenes::FindPreset("paper-arm3");
+  auto scenario = scenarios::FindPreset("paper-arm3");
   ASSERT_TRUE(scenario.ok());
   scenario->options.duration = 0.05;
   scenario->options.decimation = 1;

@@ -6,9 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <memory>
+#include <span>
 #include <string>
 
-#include "scenes/presets.h"
+#include "controllers/proposed.h"
+#include "scenarios/presets.h"
 #include "sim/simulation.h"
 
 namespace armbench::sim {
@@ -16,15 +19,15 @@ namespace {
 
 
 RunResult RunCase(std::string_view preset, std::string_view controller, double duration,
-              const std::function<void(scenes::Scenario&)>& edit,
+              const std::function<void(scenarios::Scenario&)>& edit,
               std::vector<std::string>* warnings = nullptr) {
-  auto scenario = scenes::FindPreset(preset);
+  auto scenario = scenarios::FindPreset(preset);
   EXPECT_TRUE(scenario.ok());
-  auto tuned = controllers::TunedController(controller, scenario->name);
+  auto tuned = scenarios::TunedController(controller, scenario->name);
   EXPECT_TRUE(tuned.ok()) << tuned.status();
   scenario->controller = *tuned;
   scenario->options.duration = duration;
-  scenario->options.controllability.alpha = scenes::AlphaKind::kOff;
+  scenario->options.controllability.alpha = scenarios::AlphaKind::kOff;
   edit(*scenario);
   auto sim = Simulation::Create(*scenario);
   EXPECT_TRUE(sim.ok()) << sim.status();
@@ -43,7 +46,7 @@ int Count(const std::string& text, std::string_view what) {
 // dt = 1e-4 on paper-arm3: the Nussbaum transient's gain outgrows the explicit step (Γ ≫ 2);
 // at dt/2 the run completes, which the option confirms.
 TEST(Divergence, TheStepIsNamedWhenTheLoopGainOutgrowsDtAndHalfTheStepConfirmsIt) {
-  const RunResult r = RunCase("paper-arm3", "proposed", 0.2, [](scenes::Scenario& s) {
+  const RunResult r = RunCase("paper-arm3", "proposed", 0.2, [](scenarios::Scenario& s) {
     s.options.dt = 1e-4;
     s.options.confirm_divergence = true;
   });
@@ -59,7 +62,7 @@ TEST(Divergence, TheStepIsNamedWhenTheLoopGainOutgrowsDtAndHalfTheStepConfirmsIt
 
 // dt = 1e-5 with a control period of 1e-4: the ZOH, not the step. Half the step diverges too.
 TEST(Divergence, TheControlPeriodIsNamedWhenTheHoldIsTooLong) {
-  const RunResult r = RunCase("paper-arm3", "proposed", 0.3, [](scenes::Scenario& s) {
+  const RunResult r = RunCase("paper-arm3", "proposed", 0.3, [](scenarios::Scenario& s) {
     s.options.control_period = 1e-4;
     s.options.confirm_divergence = true;
   });
@@ -75,7 +78,7 @@ TEST(Divergence, TheControlPeriodIsNamedWhenTheHoldIsTooLong) {
 
 // |u_a| ≤ 50 N·m: u_a pinned while ζ winds up (to ħ ≈ 1e305 in the issue).
 TEST(Divergence, SaturationWindUpIsNamed) {
-  const RunResult r = RunCase("paper-arm3", "proposed", 2.0, [](scenes::Scenario& s) {
+  const RunResult r = RunCase("paper-arm3", "proposed", 2.0, [](scenarios::Scenario& s) {
     s.faults.saturation_limits = {50, 50, 50};
   });
   ASSERT_EQ(r.reason, EndReason::kDiverged);
@@ -91,7 +94,7 @@ TEST(Divergence, ANegativeRhoIsWarnedBeforeTheRunAndNamedAsTheCause) {
   std::vector<std::string> warnings;
   const RunResult r = RunCase(
       "paper-arm3", "proposed", 4.0,
-      [](scenes::Scenario& s) {
+      [](scenarios::Scenario& s) {
         s.faults.actuators[1].segments = {{0, 2, "0.9+0.1*sin(t)", "0.01*cos(t)"},
                                           {2, scenes::kForever, "-0.5", "0.01*cos(t)"}};
       },
@@ -110,7 +113,7 @@ TEST(Divergence, ANegativeRhoIsWarnedBeforeTheRunAndNamedAsTheCause) {
 // without ζ.
 TEST(Divergence, AKnownDirectionLawOnReversedActuatorsIsNamed) {
   const RunResult r = RunCase("paper-mimo2-reversed", "proposed_known", 1.0,
-                          [](scenes::Scenario&) {});
+                          [](scenarios::Scenario&) {});
   ASSERT_EQ(r.reason, EndReason::kDiverged);
   EXPECT_EQ(r.cause, DivergenceCause::kReversedPolarity) << r.detail;
   EXPECT_EQ(r.detail.find("nan"), std::string::npos) << r.detail;
@@ -120,7 +123,7 @@ TEST(Divergence, AKnownDirectionLawOnReversedActuatorsIsNamed) {
 // A law that declares no signals of its own (pd: no s, no ζ, no ħ) on reversed actuators: the
 // evidence is its tracking error, and nothing of a Nussbaum law is printed.
 TEST(Divergence, ALawWithoutDeclaredSignalsShowsItsErrorAndNoNussbaumState) {
-  const RunResult r = RunCase("paper-arm3", "pd", 2.0, [](scenes::Scenario& s) {
+  const RunResult r = RunCase("paper-arm3", "pd", 2.0, [](scenarios::Scenario& s) {
     s.faults.polarity = -1;
   });
   ASSERT_EQ(r.reason, EndReason::kDiverged);
@@ -129,6 +132,77 @@ TEST(Divergence, ALawWithoutDeclaredSignalsShowsItsErrorAndNoNussbaumState) {
   EXPECT_EQ(r.detail.find("nan"), std::string::npos) << r.detail;
   EXPECT_EQ(r.detail.find("zeta"), std::string::npos) << r.detail;
   EXPECT_EQ(r.detail.find("hbar"), std::string::npos) << r.detail;
+}
+
+// The proposed law behind other signal declarations: its own signals in their order, under the
+// names and roles given.
+class Redeclared final : public controllers::Controller {
+ public:
+  Redeclared(std::unique_ptr<controllers::Controller> law,
+             std::span<const controllers::StateInfo> states)
+      : law_(std::move(law)), states_(states) {}
+  int dof() const override { return law_->dof(); }
+  void reset() override { law_->reset(); }
+  std::span<const controllers::StateInfo> states() const override { return states_; }
+  void compute(const controllers::ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+               std::span<double> states) override {
+    law_->compute(in, h, u, states);
+  }
+
+ private:
+  std::unique_ptr<controllers::Controller> law_;
+  std::span<const controllers::StateInfo> states_;
+};
+
+// The first case (dt = 1e-4 on paper-arm3) with the proposed law's signals declared as `states`.
+RunResult RunRedeclared(std::span<const controllers::StateInfo> states) {
+  auto scenario = scenarios::FindPreset("paper-arm3");
+  EXPECT_TRUE(scenario.ok());
+  scenario->options.duration = 0.2;
+  scenario->options.dt = 1e-4;
+  scenario->options.controllability.alpha = scenarios::AlphaKind::kOff;
+  auto law = controllers::Proposed::Create(
+      scenarios::Tuning(**controllers::FindController("proposed"), scenario->name)
+          .As<controllers::ProposedParams>(),
+      3);
+  EXPECT_TRUE(law.ok()) << law.status();
+  EXPECT_EQ((*law)->states().size(), states.size());
+  auto sim = Simulation::Create(*scenario, std::make_unique<Redeclared>(*std::move(law), states));
+  EXPECT_TRUE(sim.ok()) << sim.status();
+  return (*sim)->Run(nullptr);
+}
+
+// The diagnosis finds a law's evidence by the roles of its signals, not by their names: under
+// other names the proposed law's step divergence is still explained by its loop gain with ζ and ħ;
+// under its own names but without roles none of them is found.
+TEST(Divergence, TheLawsEvidenceIsFoundByTheRolesOfItsSignals) {
+  using controllers::StateKind;
+  using controllers::StateRole;
+  using controllers::Width;
+  static constexpr controllers::StateInfo kRenamed[] = {
+      {"sigma", Width::kPerJoint, {.position = 1, .time = -1}, StateKind::kDerived, "s",
+       StateRole::kSlidingVariable},
+      {"search", Width::kScalar, {}, StateKind::kAdaptive, "ζ", StateRole::kNussbaumArgument},
+      {"estimate", Width::kScalar, {}, StateKind::kAdaptive, "θ̂", StateRole::kAdaptiveGain},
+      {"direction", Width::kScalar, {}, StateKind::kDerived, "ħ", StateRole::kNussbaumGain},
+  };
+  const RunResult renamed = RunRedeclared(kRenamed);
+  ASSERT_EQ(renamed.reason, EndReason::kDiverged);
+  EXPECT_EQ(renamed.cause, DivergenceCause::kStep) << renamed.detail;
+  EXPECT_EQ(Count(renamed.detail, "zeta ="), 1) << renamed.detail;
+  EXPECT_EQ(Count(renamed.detail, "hbar ="), 1) << renamed.detail;
+
+  static constexpr controllers::StateInfo kNoRoles[] = {
+      {"s", Width::kPerJoint, {.position = 1, .time = -1}, StateKind::kDerived, "s"},
+      {"zeta", Width::kScalar, {}, StateKind::kAdaptive, "ζ"},
+      {"theta_hat", Width::kScalar, {}, StateKind::kAdaptive, "θ̂"},
+      {"hbar", Width::kScalar, {}, StateKind::kDerived, "ħ"},
+  };
+  const RunResult unnamed = RunRedeclared(kNoRoles);
+  ASSERT_EQ(unnamed.reason, EndReason::kDiverged);
+  EXPECT_NE(unnamed.cause, DivergenceCause::kStep) << unnamed.detail;
+  EXPECT_EQ(unnamed.detail.find("zeta ="), std::string::npos) << unnamed.detail;
+  EXPECT_EQ(unnamed.detail.find("hbar ="), std::string::npos) << unnamed.detail;
 }
 
 }  // namespace

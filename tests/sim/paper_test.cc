@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "controllers/sliding_mode.h"
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 #include "sim/simulation.h"
 
 namespace armbench::sim {
@@ -28,12 +28,12 @@ struct PaperRun {
 // `preset` run with its tuning of the law named `controller`; measure: Assumption 4 with the
 // preset's α along the run (its cost is only paid when asked).
 PaperRun RunPreset(std::string_view preset, std::string_view controller, bool measure = true) {
-  auto scenario = scenes::FindPreset(preset);
+  auto scenario = scenarios::FindPreset(preset);
   EXPECT_TRUE(scenario.ok());
-  auto tuned = controllers::TunedController(controller, preset);
+  auto tuned = scenarios::TunedController(controller, preset);
   EXPECT_TRUE(tuned.ok()) << tuned.status();
   scenario->controller = *tuned;
-  if (!measure) scenario->options.controllability.alpha = scenes::AlphaKind::kOff;
+  if (!measure) scenario->options.controllability.alpha = scenarios::AlphaKind::kOff;
   auto sim = Simulation::Create(*scenario);
   EXPECT_TRUE(sim.ok()) << sim.status();
   PaperRun run;
@@ -100,10 +100,10 @@ TEST_P(PaperMimo2, ProposedConvergesWithBoundedAdaptiveStates) {
 // Section IV-B's other statement: with α = I (gρ + ρgᵀ, the conditions of Jin 2019 and
 // Zhang–Yang 2020) the condition fails once ρ2 drops to 0.2 at t = 3 s. Measured over 6 s.
 TEST(PaperMimo2, TheTraditionalConditionFailsAfterTheJump) {
-  auto scenario = scenes::FindPreset("paper-mimo2");
+  auto scenario = scenarios::FindPreset("paper-mimo2");
   ASSERT_TRUE(scenario.ok());
   scenario->options.duration = 6.0;
-  scenario->options.controllability.alpha = scenes::AlphaKind::kIdentity;
+  scenario->options.controllability.alpha = scenarios::AlphaKind::kIdentity;
   auto sim = Simulation::Create(*scenario);
   ASSERT_TRUE(sim.ok());
   const RunResult r = (*sim)->Run(nullptr);
@@ -137,7 +137,7 @@ TEST(PaperArm3, ProposedCompletesAndConverges) {
 // t ≈ 1.37 and 3.07 s of the preset run (min ≈ −0.0107 at t ≈ 2.13 s; docs/choices.md, and
 // examples/controllability_check.py computes the same from the recorded q and ρ with numpy).
 TEST(PaperArm3, ThePapersAlphaFailsAssumption4BetweenOneAndAHalfAndThreeSeconds) {
-  auto scenario = scenes::FindPreset("paper-arm3");
+  auto scenario = scenarios::FindPreset("paper-arm3");
   ASSERT_TRUE(scenario.ok());
   scenario->options.duration = 4.0;
   auto sim = Simulation::Create(*scenario);
@@ -157,10 +157,10 @@ TEST(PaperArm3, ThePapersAlphaFailsAssumption4BetweenOneAndAHalfAndThreeSeconds)
 // With α = I (gρ + ρgᵀ) the condition fails after the fault, as Section V-B says (first at
 // t ≈ 6.98 s, a third of the time thereafter in the 20 s run).
 TEST(PaperArm3, TheTraditionalConditionFailsAfterTheFault) {
-  auto scenario = scenes::FindPreset("paper-arm3");
+  auto scenario = scenarios::FindPreset("paper-arm3");
   ASSERT_TRUE(scenario.ok());
   scenario->options.duration = 8.0;
-  scenario->options.controllability.alpha = scenes::AlphaKind::kIdentity;
+  scenario->options.controllability.alpha = scenarios::AlphaKind::kIdentity;
   auto sim = Simulation::Create(*scenario);
   ASSERT_TRUE(sim.ok());
   const RunResult r = (*sim)->Run(nullptr);
@@ -175,10 +175,10 @@ TEST(PaperArm3, TheTraditionalConditionFailsAfterTheFault) {
 // loop becomes a positive feedback whose gain grows as exp(0.07ζ²) (ζ = 11.4, ħ = −7.8e3 at the
 // end): the Nussbaum lobe.
 TEST(PaperArm3, ReversedPolarityLeavesTheNussbaumLobeAfterTheFault) {
-  auto scenario = scenes::FindPreset("paper-arm3");
+  auto scenario = scenarios::FindPreset("paper-arm3");
   ASSERT_TRUE(scenario.ok());
   scenario->options.duration = 6.0;
-  scenario->options.controllability.alpha = scenes::AlphaKind::kOff;
+  scenario->options.controllability.alpha = scenarios::AlphaKind::kOff;
   scenario->faults.polarity = -1.0;
   auto sim = Simulation::Create(*scenario);
   ASSERT_TRUE(sim.ok());
@@ -196,7 +196,7 @@ TEST(PaperArm3, ReversedPolarityLeavesTheNussbaumLobeAfterTheFault) {
 // |ħ| ≈ 1e4) and the discrete loop diverges within 0.05 s; at half that step it completes and
 // converges. The product reports the divergence with ζ, ħ and the hint to compare a smaller dt.
 TEST(PaperArm3, ProposedDivergesAtDt1e4AndConvergesAtHalfTheStep) {
-  auto scenario = scenes::FindPreset("paper-arm3");
+  auto scenario = scenarios::FindPreset("paper-arm3");
   ASSERT_TRUE(scenario.ok());
   scenario->options.duration = 1.0;
   scenario->options.dt = 1e-4;
@@ -244,9 +244,9 @@ TEST(PaperArm3, KnownDirectionLawBeatsSongHuangAfterTheFault) {
 // (measured 3.3e-3 rad), still within its own Φ/λ = 0.02 rad.
 TEST(PaperArm3, SlidingModeTracksWithinTheBoundaryLayerThroughTheFaults) {
   const auto tail_error = [](double phi) {
-    auto scenario = scenes::FindPreset("paper-arm3");
+    auto scenario = scenarios::FindPreset("paper-arm3");
     EXPECT_TRUE(scenario.ok());
-    scenario->controller = *controllers::TunedController("sliding_mode", "paper-arm3");
+    scenario->controller = *scenarios::TunedController("sliding_mode", "paper-arm3");
     scenario->controller.params.As<controllers::SlidingModeParams>().phi = phi;
     scenario->options.dt = 1e-4;
     scenario->options.decimation = 10;
@@ -265,9 +265,9 @@ TEST(PaperArm3, SlidingModeTracksWithinTheBoundaryLayerThroughTheFaults) {
 }
 
 TEST(PaperMimo2, SlidingModeRefusesAPlantWithoutANominalModel) {
-  auto scenario = scenes::FindPreset("paper-mimo2");
+  auto scenario = scenarios::FindPreset("paper-mimo2");
   ASSERT_TRUE(scenario.ok());
-  scenario->controller = *controllers::TunedController("sliding_mode", "paper-mimo2");
+  scenario->controller = *scenarios::TunedController("sliding_mode", "paper-mimo2");
   auto sim = Simulation::Create(*scenario);
   ASSERT_FALSE(sim.ok());
   EXPECT_EQ(sim.status().code(), absl::StatusCode::kInvalidArgument);

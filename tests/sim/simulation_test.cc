@@ -16,7 +16,7 @@
 #include "controllers/pd.h"
 #include "controllers/proposed.h"
 #include "controllers/registry.h"
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 
 namespace armbench::sim {
 namespace {
@@ -32,8 +32,8 @@ const std::vector<double>& Col(const Trajectory& tr, std::string_view name) {
 
 using ::testing::HasSubstr;
 
-scenes::Scenario Preset(std::string_view name, double duration) {
-  auto s = scenes::FindPreset(name);
+scenarios::Scenario Preset(std::string_view name, double duration) {
+  auto s = scenarios::FindPreset(name);
   EXPECT_TRUE(s.ok()) << s.status();
   s->options.duration = duration;
   s->options.dt = 1e-5;  // the presets' step, stated here because the counts below depend on it
@@ -41,7 +41,7 @@ scenes::Scenario Preset(std::string_view name, double duration) {
   return *s;
 }
 
-Trajectory RunToTrajectory(const scenes::Scenario& scenario, RunResult* result = nullptr) {
+Trajectory RunToTrajectory(const scenarios::Scenario& scenario, RunResult* result = nullptr) {
   auto sim = Simulation::Create(scenario);
   EXPECT_TRUE(sim.ok()) << sim.status();
   Trajectory trajectory(**sim);
@@ -65,7 +65,7 @@ void ExpectBitIdentical(const Trajectory& a, const Trajectory& b) {
 // Step counts beyond what a double counts exactly are refused before any integer conversion:
 // a control_period / dt beyond int64 used to overflow the cast and run as control_period = dt.
 TEST(Simulation, RefusesStepCountsBeyondTwoToThe53BeforeCastingThem) {
-  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  scenarios::Scenario s = Preset("paper-arm3", 1.0);
   s.options.control_period = 1e14;  // 1e19 steps of dt
   EXPECT_EQ(std::string(Simulation::Create(s).status().message()),
             "options.control_period: must be such that control_period / dt <= 2^53 = "
@@ -78,7 +78,7 @@ TEST(Simulation, RefusesStepCountsBeyondTwoToThe53BeforeCastingThem) {
 }
 
 TEST(Simulation, PrintsIntegersAsIntegersAndDoublesInFull) {
-  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  scenarios::Scenario s = Preset("paper-arm3", 1.0);
   s.options.decimation = std::numeric_limits<int>::min();
   EXPECT_EQ(std::string(Simulation::Create(s).status().message()),
             "options.decimation: must be >= 1, got -2147483648");
@@ -89,7 +89,7 @@ TEST(Simulation, PrintsIntegersAsIntegersAndDoublesInFull) {
 }
 
 TEST(Simulation, RefusesBadOptionsNamingTheField) {
-  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  scenarios::Scenario s = Preset("paper-arm3", 1.0);
   s.options.dt = -1;
   EXPECT_THAT(std::string(Simulation::Create(s).status().message()), HasSubstr("options.dt: must be > 0"));
   s = Preset("paper-arm3", 1.0);
@@ -104,12 +104,12 @@ TEST(Simulation, RefusesBadOptionsNamingTheField) {
   EXPECT_THAT(std::string(Simulation::Create(s).status().message()),
               HasSubstr("controller.proposed.k: must be > 0, got -1"));
   s = Preset("paper-mimo2", 1.0);
-  s.controller = *controllers::TunedController("computed_torque", s.name);
+  s.controller = *scenarios::TunedController("computed_torque", s.name);
   EXPECT_THAT(std::string(Simulation::Create(s).status().message()), HasSubstr("controller.computed_torque"));
 }
 
 TEST(Simulation, RecordsOneSamplePerDecimatedStepWithEverySignal) {
-  scenes::Scenario s = Preset("paper-arm3", 0.01);
+  scenarios::Scenario s = Preset("paper-arm3", 0.01);
   RunResult full_result;
   const Trajectory full = RunToTrajectory(s, &full_result);
   EXPECT_EQ(full_result.reason, EndReason::kCompleted);
@@ -135,7 +135,7 @@ std::vector<std::string> SignalNames(const Simulation& sim) {
 }
 
 TEST(Simulation, RecordsTheLoopsSignalsThenTheControllersOwn) {
-  scenes::Scenario s = Preset("paper-arm3", 0.001);
+  scenarios::Scenario s = Preset("paper-arm3", 0.001);
   // The preset measures Assumption 4 with the paper's α (Alpha): λ*_m and λ*_M follow the
   // loop's own signals.
   const std::vector<std::string> loop = {"t",       "q",       "dq",    "q_ref",   "e",
@@ -157,7 +157,7 @@ TEST(Simulation, RecordsTheLoopsSignalsThenTheControllersOwn) {
       {"open_loop", loop},
   };
   for (const auto& [kind, names] : cases) {
-    s.controller = *controllers::TunedController(kind, s.name);
+    s.controller = *scenarios::TunedController(kind, s.name);
     auto sim = Simulation::Create(s);
     ASSERT_TRUE(sim.ok()) << sim.status();
     EXPECT_EQ(SignalNames(**sim), names) << kind;
@@ -195,7 +195,7 @@ TEST(Simulation, EnvelopesShowWhatDecimationHides) {
   // The proposed law chatters at the step rate on paper-arm3: a 100th-step sample sees one
   // side of it. Over a window both decimations tile exactly ([0, 0.101 s) = 101 windows of 100
   // steps = 100 of 101), the envelopes reach the full-rate extremes, whatever the decimation.
-  scenes::Scenario s = Preset("paper-arm3", 0.2);
+  scenarios::Scenario s = Preset("paper-arm3", 0.2);
   const Trajectory every = RunToTrajectory(s);
   s.options.decimation = 100;
   const Trajectory by100 = RunToTrajectory(s);
@@ -232,7 +232,7 @@ TEST(Simulation, EnvelopesShowWhatDecimationHides) {
 }
 
 TEST(Simulation, ADivergedRunEmitsItsLastPartialWindow) {
-  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  scenarios::Scenario s = Preset("paper-arm3", 1.0);
   s.options.decimation = 1000;
   s.options.max_joint_velocity = 1e-3;  // over it within the first window
   RunResult r;
@@ -244,7 +244,7 @@ TEST(Simulation, ADivergedRunEmitsItsLastPartialWindow) {
 }
 
 TEST(Simulation, MetricsOfTheAppliedInputSeeTheSaturation) {
-  scenes::Scenario s = Preset("paper-arm3", 0.2);
+  scenarios::Scenario s = Preset("paper-arm3", 0.2);
   s.faults.saturation_limits = {50.0};
   RunResult r;
   RunToTrajectory(s, &r);
@@ -280,7 +280,7 @@ TEST(Simulation, ErrorIsMeasuredMinusReference) {
 }
 
 TEST(Simulation, HoldsTheControlOverTheControlPeriod) {
-  scenes::Scenario s = Preset("paper-arm3", 0.005);
+  scenarios::Scenario s = Preset("paper-arm3", 0.005);
   s.options.control_period = 10 * s.options.dt;
   const Trajectory tr = RunToTrajectory(s);
   int changes_inside_period = 0, changes_at_ticks = 0;
@@ -293,7 +293,7 @@ TEST(Simulation, HoldsTheControlOverTheControlPeriod) {
 }
 
 TEST(Simulation, SameScenarioTwiceGivesTheSameBits) {
-  const scenes::Scenario s = Preset("paper-arm3", 0.5);
+  const scenarios::Scenario s = Preset("paper-arm3", 0.5);
   auto sim = Simulation::Create(s);
   ASSERT_TRUE(sim.ok());
   Trajectory a, b;
@@ -306,12 +306,12 @@ TEST(Simulation, SameScenarioTwiceGivesTheSameBits) {
 // An externally supplied law (what a Control client's adapter is): here the library's own PD
 // law behind the hook, which must give the same bits as the scenario selecting pd.
 TEST(Simulation, AnExternallySuppliedLawRunsExactlyLikeTheBuiltInOne) {
-  scenes::Scenario s = Preset("paper-arm3", 0.05);
-  s.controller = *controllers::TunedController("pd", s.name);
+  scenarios::Scenario s = Preset("paper-arm3", 0.05);
+  s.controller = *scenarios::TunedController("pd", s.name);
   const Trajectory built_in = RunToTrajectory(s);
   auto pd = controllers::Pd::Create(s.controller.params.As<controllers::PdParams>(), 3);
   ASSERT_TRUE(pd.ok()) << pd.status();
-  s.controller = controllers::DefaultController(s.name);  // not built: the supplied law runs
+  s.controller = scenarios::DefaultController(s.name);  // not built: the supplied law runs
   auto sim = Simulation::Create(s, std::unique_ptr<controllers::Controller>(*std::move(pd)));
   ASSERT_TRUE(sim.ok()) << sim.status();
   Trajectory supplied(**sim);
@@ -320,7 +320,7 @@ TEST(Simulation, AnExternallySuppliedLawRunsExactlyLikeTheBuiltInOne) {
 }
 
 TEST(Simulation, RefusesASuppliedLawOfTheWrongDimension) {
-  const scenes::Scenario s = Preset("paper-arm3", 0.05);
+  const scenarios::Scenario s = Preset("paper-arm3", 0.05);
   auto pd = controllers::Pd::Create(controllers::PdParams{}, 2);
   ASSERT_TRUE(pd.ok());
   EXPECT_THAT(std::string(Simulation::Create(s, std::unique_ptr<controllers::Controller>(
@@ -334,7 +334,7 @@ class Concurrent : public ::testing::TestWithParam<const char*> {};
 
 // Bullet (paper-arm3) and the analytic plant (paper-mimo2) alike: no shared mutable state.
 TEST_P(Concurrent, FourConcurrentRunsGiveTheSameBitsAsASerialOne) {
-  const scenes::Scenario s = Preset(GetParam(), 0.3);
+  const scenarios::Scenario s = Preset(GetParam(), 0.3);
   const Trajectory serial = RunToTrajectory(s);
   std::vector<Trajectory> parallel(4);
   {
@@ -350,7 +350,7 @@ INSTANTIATE_TEST_SUITE_P(Presets, Concurrent, ::testing::Values("paper-arm3", "p
                          });
 
 TEST(Simulation, EndsWithDivergedOnANonFiniteControlAndNamesIt) {
-  scenes::Scenario s = Preset("paper-arm3", 0.01);
+  scenarios::Scenario s = Preset("paper-arm3", 0.01);
   // ħ(ζ(0) = 0) = 1, then ζ > 0 and exp(1e300·ζ²) = +Inf: u is not finite at the second step.
   // (A gain that overflows at ζ(0) already is refused when the law is built.)
   auto& p = s.controller.params.As<controllers::ProposedParams>();
@@ -365,7 +365,7 @@ TEST(Simulation, EndsWithDivergedOnANonFiniteControlAndNamesIt) {
 }
 
 TEST(Simulation, EndsWithDivergedNamingANonFiniteDisturbance) {
-  scenes::Scenario s = Preset("paper-arm3", 0.01);
+  scenarios::Scenario s = Preset("paper-arm3", 0.01);
   s.faults.disturbances[1] = "1/(t-0.005)^0.5";  // NaN before t = 0.005 s
   RunResult r;
   RunToTrajectory(s, &r);
@@ -375,8 +375,8 @@ TEST(Simulation, EndsWithDivergedNamingANonFiniteDisturbance) {
 }
 
 TEST(Simulation, OpenLoopExpressionsSeeTheMeasuredState) {
-  scenes::Scenario s = Preset("paper-arm3", 0.001);
-  s.controller = *controllers::TunedController("open_loop", s.name);
+  scenarios::Scenario s = Preset("paper-arm3", 0.001);
+  s.controller = *scenarios::TunedController("open_loop", s.name);
   s.controller.params.As<controllers::OpenLoopParams>().torques = {"10*q1 + dq2", "t", "0"};
   const Trajectory tr = RunToTrajectory(s);
   for (std::int64_t k = 0; k < tr.size(); ++k) {
@@ -387,7 +387,7 @@ TEST(Simulation, OpenLoopExpressionsSeeTheMeasuredState) {
 
 TEST(Simulation, RefusesEveryBadRunOption) {
   const auto message = [](auto mutate) {
-    scenes::Scenario s = Preset("paper-arm3", 1.0);
+    scenarios::Scenario s = Preset("paper-arm3", 1.0);
     mutate(s.options);
     return std::string(Simulation::Create(s).status().message());
   };
@@ -403,8 +403,8 @@ TEST(Simulation, RefusesEveryBadRunOption) {
 }
 
 TEST(Simulation, EndsWithDivergedAndTheReasonWhenJointsRunAway) {
-  scenes::Scenario s = Preset("paper-arm3", 2.0);
-  s.controller = *controllers::TunedController("open_loop", s.name);
+  scenarios::Scenario s = Preset("paper-arm3", 2.0);
+  s.controller = *scenarios::TunedController("open_loop", s.name);
   s.controller.params.As<controllers::OpenLoopParams>().torques = {"1e5", "0", "0"};
   RunResult r;
   RunToTrajectory(s, &r);
@@ -415,7 +415,7 @@ TEST(Simulation, EndsWithDivergedAndTheReasonWhenJointsRunAway) {
   EXPECT_GT(r.steps, 0);
 
   // The bound in the plant's unit of q̇: 1/s on the analytic MIMO plant (x1 has no unit).
-  scenes::Scenario mimo = Preset("paper-mimo2", 1.0);
+  scenarios::Scenario mimo = Preset("paper-mimo2", 1.0);
   mimo.scene.dq0 = Eigen::Vector2d(0.5, 0.0);
   mimo.options.max_joint_velocity = 0.1;
   RunResult m;
@@ -426,7 +426,7 @@ TEST(Simulation, EndsWithDivergedAndTheReasonWhenJointsRunAway) {
 }
 
 TEST(Simulation, EndsWithDivergedWhenAFaultProfileIsNotFinite) {
-  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  scenarios::Scenario s = Preset("paper-arm3", 1.0);
   s.faults.actuators[1].segments[0].rho = "1/(t-0.25)^0.5";  // NaN before t = 0.25: sqrt of a negative
   RunResult r;
   RunToTrajectory(s, &r);
@@ -543,7 +543,7 @@ class ReadsMidRun final : public SampleSink {
 };
 
 TEST(Trajectory, ColumnsHoldEverySampleGivenInOrderReadMidRunOrNot) {
-  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  scenarios::Scenario s = Preset("paper-arm3", 1.0);
   s.options.decimation = 1;
   s.options.duration = 203 * s.options.dt;  // 203 samples: 3 blocks of 64 and 11 rows
   auto sim = Simulation::Create(s);
@@ -577,7 +577,7 @@ TEST(Trajectory, ColumnsHoldEverySampleGivenInOrderReadMidRunOrNot) {
 // it grows a column past the capacity reserved for the run while another thread reads it
 // (heap-use-after-free); ThreadSanitizer would flag any such write.
 TEST(Trajectory, AFinishedTrajectoryReadsTheSameFromSeveralThreadsAtOnce) {
-  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  scenarios::Scenario s = Preset("paper-arm3", 1.0);
   s.options.duration = 203 * s.options.dt;  // 3 blocks of 64 and 11 rows
   auto sim = Simulation::Create(s);
   ASSERT_TRUE(sim.ok()) << sim.status();
@@ -643,8 +643,8 @@ class DivergenceTail : public ::testing::TestWithParam<int> {};
 
 TEST_P(DivergenceTail, ADivergedRunEndsWithItsLastStepsAtFullRate) {
   const int decimation = GetParam();
-  scenes::Scenario s = Preset("paper-arm3", 6.0);
-  s.options.controllability.alpha = scenes::AlphaKind::kOff;
+  scenarios::Scenario s = Preset("paper-arm3", 6.0);
+  s.options.controllability.alpha = scenarios::AlphaKind::kOff;
   s.faults.polarity = -1.0;
   s.options.decimation = decimation;
   RunResult r;
@@ -698,7 +698,7 @@ INSTANTIATE_TEST_SUITE_P(Decimations, DivergenceTail, ::testing::Values(100, 500
 // A divergence inside the first decimation window (fewer than 1,000 steps): the tail holds every
 // step from step 0, then the diverging state.
 TEST(Simulation, ADivergenceInTheFirstWindowHasEveryLaterStepInItsTail) {
-  scenes::Scenario s = Preset("paper-arm3", 1.0);
+  scenarios::Scenario s = Preset("paper-arm3", 1.0);
   s.options.decimation = 1000;
   s.options.max_joint_velocity = 1e-3;
   RunResult r;
@@ -718,7 +718,7 @@ TEST(Simulation, ADivergenceInTheFirstWindowHasEveryLaterStepInItsTail) {
 }
 
 TEST(Simulation, ACompletedOrUnrecordedRunHasNoTail) {
-  scenes::Scenario s = Preset("paper-arm3", 0.05);
+  scenarios::Scenario s = Preset("paper-arm3", 0.05);
   s.options.decimation = 100;
   RunResult r;
   const Trajectory tr = RunToTrajectory(s, &r);
@@ -738,7 +738,7 @@ TEST(Simulation, ACompletedOrUnrecordedRunHasNoTail) {
 // metrics are those it had without a tail (the same run unrecorded, and a sample for sample
 // comparison with decimation 1 on the sampled steps).
 TEST(Simulation, TheTailLeavesTheRunsSamplesAndMetricsAsTheyWere) {
-  scenes::Scenario s = Preset("paper-arm3", 0.2);
+  scenarios::Scenario s = Preset("paper-arm3", 0.2);
   s.options.decimation = 100;
   RunResult recorded;
   const Trajectory tr = RunToTrajectory(s, &recorded);
@@ -763,9 +763,9 @@ TEST(Simulation, TheTailLeavesTheRunsSamplesAndMetricsAsTheyWere) {
 // run, after the loop's and before the law's; every control tick is a sample at decimation 1
 // with control_period = dt, so their extremes over the samples are the metrics'.
 TEST(Simulation, RecordsTheControllabilityEigenvaluesWhenAlphaIsOn) {
-  scenes::Scenario s = Preset("paper-arm3", 0.3);
+  scenarios::Scenario s = Preset("paper-arm3", 0.3);
   s.options.control_period = 0;
-  s.options.controllability.alpha = scenes::AlphaKind::kIdentity;
+  s.options.controllability.alpha = scenarios::AlphaKind::kIdentity;
   RunResult r;
   const Trajectory tr = RunToTrajectory(s, &r);
   ASSERT_EQ(r.reason, EndReason::kCompleted);
@@ -800,8 +800,8 @@ TEST(Simulation, RecordsTheControllabilityEigenvaluesWhenAlphaIsOn) {
 }
 
 TEST(Simulation, RecordsNoControllabilitySignalsWhenAlphaIsOff) {
-  scenes::Scenario s = Preset("paper-arm3", 0.01);
-  s.options.controllability.alpha = scenes::AlphaKind::kOff;
+  scenarios::Scenario s = Preset("paper-arm3", 0.01);
+  s.options.controllability.alpha = scenarios::AlphaKind::kOff;
   const Trajectory tr = RunToTrajectory(s);
   EXPECT_EQ(tr.column("controllability_lambda_min"), nullptr);
   EXPECT_EQ(tr.column("controllability_lambda_max"), nullptr);

@@ -5,16 +5,16 @@
 
 #include <gtest/gtest.h>
 
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 
 namespace armbench::sim {
 namespace {
 
 
-scenes::Scenario Arm3(std::string_view controller, double duration) {
-  auto scenario = scenes::FindPreset("paper-arm3");
+scenarios::Scenario Arm3(std::string_view controller, double duration) {
+  auto scenario = scenarios::FindPreset("paper-arm3");
   EXPECT_TRUE(scenario.ok());
-  auto tuned = controllers::TunedController(controller, scenario->name);
+  auto tuned = scenarios::TunedController(controller, scenario->name);
   EXPECT_TRUE(tuned.ok()) << tuned.status();
   scenario->controller = *tuned;
   scenario->options.duration = duration;
@@ -75,7 +75,7 @@ TEST(Stability, FindsTheArmsControlPeriodBound) {
 }
 
 TEST(Stability, BadBracketsNameTheField) {
-  const scenes::Scenario s = Arm3("proposed", 1.0);
+  const scenarios::Scenario s = Arm3("proposed", 1.0);
   StabilityBracket b;
   b.low = 0;
   EXPECT_EQ(ValidateBracket(b, s, "dt.").message(), "dt.low: must be > 0 and finite, got 0");

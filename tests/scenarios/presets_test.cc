@@ -1,5 +1,4 @@
-#include "scenes/presets.h"
-#include "scenes/urdf_arm.h"
+#include "scenarios/presets.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -14,9 +13,19 @@
 #include "scenes/fault_model.h"
 #include "scenes/plant_factory.h"
 #include "scenes/reference.h"
+#include "scenes/urdf_arm.h"
+#include "tests/controllers/law_check.h"
+#include "tests/scenes/planar_arm3_model.h"
 
-namespace armbench::scenes {
+namespace armbench::scenarios {
 namespace {
+
+using scenes::FaultModel;
+using scenes::LinkSpec;
+using scenes::Plant;
+using scenes::Reference;
+using scenes::SceneKind;
+using scenes::Sinusoid;
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
@@ -49,22 +58,32 @@ void ReferenceAt(const Scenario& s, int m, double t, Eigen::VectorXd& q, Eigen::
   ASSERT_TRUE((*ref)->Evaluate(t, q, dq, ddq));
 }
 
-// A law's tuning for a preset, from its registry row.
+// A law's tuning for a preset.
 template <class P>
 const P& Tuning(std::string_view law, std::string_view preset) {
   auto row = controllers::FindController(law);
   EXPECT_TRUE(row.ok()) << row.status();
-  return (*row)->Tuning(preset).As<P>();
+  return scenarios::Tuning(**row, preset).As<P>();
 }
 
-TEST(PresetsTest, EveryTuningInTheRegistryNamesAPreset) {
-  for (const controllers::ControllerRow& row : controllers::Controllers()) {
-    for (const controllers::PresetTuning& t : row.tunings) {
-      EXPECT_TRUE(FindPreset(t.preset).ok()) << row.name << ": " << t.preset;
-    }
-  }
+TEST(PresetsTest, EveryTuningNamesALawAndEveryPresetRunsTheDefaultLawTuned) {
   for (const Scenario& s : Presets()) {
+    for (const controllers::ControllerConfig& t : PresetTunings(s.name)) {
+      EXPECT_TRUE(controllers::FindController(t.name).ok()) << s.name << ": " << t.name;
+    }
     EXPECT_EQ(s.controller.name, controllers::Controllers().front().name) << s.name;
+  }
+}
+
+// (Each law's defaults: tests/controllers/registry_test.cc.)
+TEST(PresetsTest, EveryTuningBuildsAndRuns) {
+  for (const Scenario& s : Presets()) {
+    for (const controllers::ControllerConfig& t : PresetTunings(s.name)) {
+      SCOPED_TRACE(s.name);
+      auto row = controllers::FindController(t.name);
+      ASSERT_TRUE(row.ok()) << row.status();
+      controllers::testing::ExpectBuildsAndRuns(**row, t.params);
+    }
   }
 }
 
@@ -81,7 +100,7 @@ TEST(PresetsTest, UrdfArmPresetsTrackInsideTheJointLimitsUnderPaperStyleFaults) 
   for (const char* name : {"panda7-faults", "ur5-faults"}) {
     auto s = FindPreset(name);
     ASSERT_TRUE(s.ok()) << s.status();
-    auto chain = BuildChain(s->scene.arm);
+    auto chain = scenes::BuildChain(s->scene.arm);
     ASSERT_TRUE(chain.ok()) << chain.status();
     const std::size_t m = chain->links.size();
     ASSERT_EQ(s->reference.sinusoids.size(), m) << name;
@@ -167,7 +186,7 @@ TEST(PresetsTest, PaperArm3HasTheValuesOfSectionV) {
   EXPECT_NEAR(ua[1] - rho[1], 0.01 * std::cos(t_pre), 1e-15);
   EXPECT_NEAR(ua[2] - rho[2], 0.01 * std::sin(3 * t_pre), 1e-15);
 
-  // The controllers' tuning for this preset lives in their registry rows.
+  // The controllers' tuning for this preset lives with it.
   const auto& proposed = Tuning<controllers::ProposedParams>("proposed", s.name);
   EXPECT_EQ(s.controller.name, "proposed");
   EXPECT_DOUBLE_EQ(s.controller.params.As<controllers::ProposedParams>().k, proposed.k);
@@ -260,12 +279,43 @@ TEST(PresetsTest, ReversedMimo2DiffersOnlyInPolarity) {
   EXPECT_NEAR(ua[0], -rho[0] + 0.02 * std::tanh(8.0), 1e-15);
 }
 
+TEST(PresetsTest, ThePaperPresetsFaultsFirstSwitchAtTheirJumps) {
+  const Scenario arm = PresetOrDie("paper-arm3");
+  const Scenario mimo = PresetOrDie("paper-mimo2");
+  auto arm_faults = FaultModel::Create(arm.faults, 3);
+  auto mimo_faults = FaultModel::Create(mimo.faults, 2);
+  ASSERT_TRUE(arm_faults.ok()) << arm_faults.status();
+  ASSERT_TRUE(mimo_faults.ok()) << mimo_faults.status();
+  EXPECT_DOUBLE_EQ((*arm_faults)->first_fault_time(), 5.0);
+  EXPECT_DOUBLE_EQ((*mimo_faults)->first_fault_time(), 3.0);
+}
+
+// The physics tests run the Table I arm (tests/scenes/planar_arm3_model.h): it is this preset's.
+TEST(PresetsTest, PaperArm3IsTheTableIArmOfThePhysicsTests) {
+  const scenes::ArmSpec arm = PresetOrDie("paper-arm3").scene.arm;
+  const scenes::ArmSpec table_i = scenes::testing::TableIArm();
+  ASSERT_EQ(arm.links.size(), table_i.links.size());
+  for (std::size_t i = 0; i < arm.links.size(); ++i) {
+    EXPECT_EQ(arm.links[i].mass, table_i.links[i].mass) << i;
+    EXPECT_EQ(arm.links[i].length, table_i.links[i].length) << i;
+    EXPECT_EQ(arm.links[i].com_offset, table_i.links[i].com_offset) << i;
+    EXPECT_EQ(arm.links[i].inertia_diag, table_i.links[i].inertia_diag) << i;
+    EXPECT_EQ(arm.links[i].joint_axis, table_i.links[i].joint_axis) << i;
+  }
+  EXPECT_EQ(arm.base_position, table_i.base_position);
+  EXPECT_EQ(arm.base_orientation, table_i.base_orientation);
+  EXPECT_EQ(arm.gravity, table_i.gravity);
+  EXPECT_TRUE(arm.urdf.empty());
+  EXPECT_TRUE(arm.model.empty());
+  EXPECT_EQ(arm.saturate_at_effort_limits, table_i.saturate_at_effort_limits);
+}
+
 TEST(PresetsTest, EveryPresetBuildsItsPlantFaultsAndReference) {
   for (const Scenario& s : Presets()) {
     SCOPED_TRACE(s.name);
-    absl::StatusOr<int> m = SceneDof(s.scene);
+    absl::StatusOr<int> m = scenes::SceneDof(s.scene);
     ASSERT_TRUE(m.ok()) << m.status();
-    absl::StatusOr<std::unique_ptr<Plant>> plant = CreatePlant(s.scene);
+    absl::StatusOr<std::unique_ptr<Plant>> plant = scenes::CreatePlant(s.scene);
     ASSERT_TRUE(plant.ok()) << plant.status();
     EXPECT_EQ((*plant)->dof(), *m);
     EXPECT_TRUE((*plant)->q().isApprox(s.scene.q0));
@@ -275,4 +325,4 @@ TEST(PresetsTest, EveryPresetBuildsItsPlantFaultsAndReference) {
 }
 
 }  // namespace
-}  // namespace armbench::scenes
+}  // namespace armbench::scenarios

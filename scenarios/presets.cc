@@ -1,24 +1,62 @@
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "controllers/proposed.h"
+#include "controllers/proposed_known.h"
 
-namespace armbench::scenes {
+namespace armbench::scenarios {
 namespace {
 
+using controllers::ControllerConfig;
+using controllers::Params;
+using controllers::ProposedKnownParams;
+using controllers::ProposedParams;
+using scenes::FaultSegment;
+using scenes::kForever;
+using scenes::LinkSpec;
+using scenes::ReferenceSpec;
+using scenes::SceneKind;
+
 constexpr double kPi = std::numbers::pi;
+
+/// A preset: its scenario and its tunings of the laws.
+struct Preset {
+  Scenario scenario;
+  std::vector<ControllerConfig> tunings;  ///< the laws it runs with other than their defaults
+};
+
+// The paper's tuning of the proposed law with the known-direction laws taking its k, λ1, σ2 and
+// core form, so that a comparison changes one thing: proposed_known drops ħ (ru2), song_huang
+// also takes ν = 0.5 constant and drops the ½‖q̇‖‖s‖ term (Remark 7). `known_k`: the
+// known-direction laws' own k, where they need another.
+std::vector<ControllerConfig> LawTunings(const ProposedParams& proposed,
+                                         std::optional<double> known_k = std::nullopt) {
+  auto known = [&](ProposedKnownParams law) {
+    law.k = known_k.value_or(proposed.k);
+    law.lambda1 = proposed.lambda1;
+    law.sigma2 = proposed.sigma2;
+    law.core.kind = proposed.core.kind;
+    return Params(law);
+  };
+  return {{"proposed", Params(proposed)},
+          {"proposed_known", known(ProposedKnownParams{})},
+          {"song_huang", known(controllers::SongHuangDefaults())}};
+}
 
 FaultSegment Segment(double t_start, double t_end, std::string rho, std::string epsilon) {
   return FaultSegment{t_start, t_end, std::move(rho), std::move(epsilon)};
 }
 
 // Section V-B: the 3-DOF arm of Table I, planar in the vertical (x, y) plane.
-Scenario PaperArm3() {
-  Scenario s;
+Preset PaperArm3() {
+  Preset p;
+  Scenario& s = p.scenario;
   s.name = "paper-arm3";
   s.description =
       "Section V-B: 3-DOF planar arm of Table I, PLOE + bias faults jumping at t = 5 s, 20 s";
@@ -52,8 +90,10 @@ Scenario PaperArm3() {
   s.reference.kind = ReferenceSpec::Kind::kSinusoid;
   s.reference.sinusoids = {{0.5, 0.5, 1.0, 0.0}, {0.5, 0.5, 1.0, -kPi / 2}, {0.5, 0.5, 1.0, kPi}};
 
-  // The controllers' tuning for this preset (Section V-B) is in their registry rows.
-  s.controller = controllers::DefaultController(s.name);
+  // Section V-B: k = 100, σ1 = 0.1, λ1 = 20, ν = 0.5·e^(−0.5t), ħ = exp(0.07ζ²)cos(0.1πζ),
+  // θ̂(0) = 0; the paper gives no σ2 nor ζ(0) for the robot: 0.1 and 1 as in its Section IV
+  // example. These are the proposed law's library defaults.
+  p.tunings = LawTunings(ProposedParams{});
 
   // The step is the finding of docs/choices.md: at dt = 1e-4 the Nussbaum transient overshoots
   // (ζ → 11.6, |ħ| ≈ 1e4) and the discrete loop diverges at t ≈ 0.04 s; from dt = 5e-5 down it
@@ -70,12 +110,13 @@ Scenario PaperArm3() {
       "0.6+0.05*sin(t)", "0.01*sin(q1)",    "0",             //
       "0.01*sin(q1)",    "0.2+0.05*cos(t)", "0.01*sin(q2)",  //
       "0",               "0.01*sin(q2)",    "0.2-0.05*tanh(t)"};
-  return s;
+  return p;
 }
 
 // Section IV-B: the numerical example (afs1), b = ±1, the jump fault at t = 3 s.
-Scenario PaperMimo2(double polarity) {
-  Scenario s;
+Preset PaperMimo2(double polarity) {
+  Preset p;
+  Scenario& s = p.scenario;
   const bool reversed = polarity < 0;
   s.name = reversed ? "paper-mimo2-reversed" : "paper-mimo2";
   s.description = absl::StrCat(
@@ -100,8 +141,17 @@ Scenario PaperMimo2(double polarity) {
   s.reference.kind = ReferenceSpec::Kind::kSinusoid;
   s.reference.sinusoids = {{0.2, 0.2, 1.0, kPi / 2}, {0.25, 0.25, 1.0, 0.0}};
 
-  // The controllers' tuning for this preset (Section IV-B) is in their registry rows.
-  s.controller = controllers::DefaultController(s.name);
+  // Section IV-B: k = 100, σ1 = 1, σ2 = 0.1, λ1 = 10, ħ = exp(0.07ζ²)cos(0.1πζ),
+  // ν = 0.5e^(−0.5t), ζ(0) = 1, θ̂(0) = 0, φ*_f = ‖x1‖‖x2‖ + ‖x2‖ + 1.
+  ProposedParams proposed;
+  proposed.k = 100.0;
+  proposed.sigma1 = 1.0;
+  proposed.sigma2 = 0.1;
+  proposed.lambda1 = 10.0;
+  proposed.zeta0 = 1.0;
+  proposed.theta_hat0 = 0.0;
+  proposed.core.kind = controllers::CoreFunctionKind::kMimo;
+  p.tunings = LawTunings(proposed);
 
   // b = +1 diverges at dt = 2e-4 and completes from 1e-4 down (docs/choices.md); 1e-5 keeps the
   // same margin to the stiff Nussbaum transient as the arm.
@@ -113,13 +163,13 @@ Scenario PaperMimo2(double polarity) {
   s.options.controllability.alpha = AlphaKind::kMatrix;
   s.options.controllability.alpha_entries = {"1+0.1*sin(t)", "0.1*sin(q1)",  //
                                              "0.1*sin(q1)", "0.4+0.1*cos(t)"};
-  return s;
+  return p;
 }
 
 // The paper's fault pattern (Section V-B) on a real arm: every actuator loses effectiveness
 // (PLOE) and jumps to a worse level at t = `jump`, with a smooth bias ε and a velocity-dependent
 // disturbance τ_d; the reference is a joint-space sinusoid about `centre` kept inside the joint
-// limits (amplitude ≤ 0.3 rad, checked in tests/scenes/presets_test.cc).
+// limits (amplitude ≤ 0.3 rad, checked in tests/scenarios/presets_test.cc).
 void RealArmFaults(Scenario& s, const std::vector<double>& centre, double bias, double disturbance,
                    double jump) {
   const int m = static_cast<int>(centre.size());
@@ -142,9 +192,24 @@ void RealArmFaults(Scenario& s, const std::vector<double>& centre, double bias, 
   }
 }
 
+// The URDF arms' tunings (docs/choices.md): a Nussbaum search from ζ(0) = 1 spins their light
+// wrists up and diverges; ζ(0) = 5.5 starts in the lobe ħ < 0 and σ1 = 0.01 keeps it there;
+// k = 50 with λ1 = 10 is stable on the Panda from dt = 5e-5 down. Without ħ the known-direction
+// laws need k = 100 to hold the arms' heavy shoulders.
+std::vector<ControllerConfig> UrdfArmTunings() {
+  ProposedParams proposed;
+  proposed.k = 50.0;
+  proposed.lambda1 = 10.0;
+  proposed.sigma1 = 0.01;
+  proposed.zeta0 = 5.5;
+  proposed.core.kind = controllers::CoreFunctionKind::kRobot;
+  return LawTunings(proposed, /*known_k=*/100.0);
+}
+
 // The Franka Emika Panda (models/panda.urdf: Gaz et al. 2019) about Franka's "ready" pose.
-Scenario Panda7Faults() {
-  Scenario s;
+Preset Panda7Faults() {
+  Preset p;
+  Scenario& s = p.scenario;
   s.name = "panda7-faults";
   s.description =
       "Franka Panda (URDF, Gaz et al. 2019 dynamics) under PLOE + bias faults jumping at t = 5 s, "
@@ -164,13 +229,12 @@ Scenario Panda7Faults() {
   // within 0.2% of the small-step limit. ζ(0) = 5.5 (ħ = −1.3, inside the lobe b = +1 needs):
   // from ζ(0) = 1 the Nussbaum search on the wrist overshoots to |ħ| > 300 within 1 ms and
   // diverges at every dt down to 2e-6. σ1 = 0.01 keeps ζ in that lobe (ζ → 5.85).
-  // The tuning (proposed: k = 50, λ1 = 10, σ1 = 0.01, ζ(0) = 5.5; the known-direction laws
-  // k = 100) is in the laws' registry rows (controllers/registry.cc).
-  s.controller = controllers::DefaultController(s.name);
+  // The tuning: proposed k = 50, λ1 = 10, σ1 = 0.01, ζ(0) = 5.5; the known-direction laws k = 100.
+  p.tunings = UrdfArmTunings();
   s.options.dt = 2e-5;
   s.options.decimation = 50;  // samples at 1 kHz
   s.options.duration = 10.0;
-  return s;
+  return p;
 }
 
 // The Universal Robots UR5 (models/ur5.urdf: UR's DH, masses and centres of mass). Its last
@@ -179,8 +243,9 @@ Scenario Panda7Faults() {
 // need dt ≤ 2e-6 (they diverge at 1e-5 with k = 20 and at 5e-6 with k = 50), and the proposed
 // law dt = 1e-6 (it diverges at 2e-6; bench/urdf.yaml's ur5-proposed case sets it; see
 // docs/choices.md). A short run keeps the cost down.
-Scenario Ur5Faults() {
-  Scenario s;
+Preset Ur5Faults() {
+  Preset p;
+  Scenario& s = p.scenario;
   s.name = "ur5-faults";
   s.description =
       "UR5 (URDF, UR's published DH and masses) under PLOE + bias faults jumping at t = 2 s, "
@@ -194,33 +259,85 @@ Scenario Ur5Faults() {
   s.scene.dq0 = Eigen::VectorXd::Zero(6);
   RealArmFaults(s, bent, 0.2, 0.05, 2.0);
 
-  // The tuning is in the laws' registry rows (as the Panda's); the default law is the
-  // registry's, which diverges here: run proposed_known or song_huang (bench/urdf.yaml).
-  s.controller = controllers::DefaultController(s.name);
+  // The Panda's tuning; the default law is the registry's, which diverges here: run
+  // proposed_known or song_huang (bench/urdf.yaml).
+  p.tunings = UrdfArmTunings();
   s.options.dt = 2e-6;
   s.options.decimation = 500;  // samples at 1 kHz
   s.options.duration = 4.0;
-  return s;
+  return p;
 }
 
-const std::vector<Scenario>& Catalogue() {
-  static const std::vector<Scenario> presets = {PaperArm3(), PaperMimo2(1.0), PaperMimo2(-1.0),
-                                                Panda7Faults(), Ur5Faults()};
+// `row`'s parameters among `tunings`, else its library defaults.
+const Params& TuningAmong(const std::vector<ControllerConfig>& tunings,
+                          const controllers::ControllerRow& row) {
+  for (const ControllerConfig& t : tunings) {
+    if (t.name == row.name) return t.params;
+  }
+  return row.defaults;
+}
+
+// Every preset runs the registry's default law with its own tuning of it.
+std::vector<Preset> BuildCatalogue() {
+  std::vector<Preset> presets = {PaperArm3(), PaperMimo2(1.0), PaperMimo2(-1.0), Panda7Faults(),
+                                 Ur5Faults()};
+  const controllers::ControllerRow& law = controllers::Controllers().front();
+  for (Preset& p : presets) p.scenario.controller = {law.name, TuningAmong(p.tunings, law)};
   return presets;
+}
+
+const std::vector<Preset>& Catalogue() {
+  static const std::vector<Preset> presets = BuildCatalogue();
+  return presets;
+}
+
+const Preset* Find(std::string_view name) {
+  for (const Preset& p : Catalogue()) {
+    if (p.scenario.name == name) return &p;
+  }
+  return nullptr;
 }
 
 }  // namespace
 
-std::span<const Scenario> Presets() { return Catalogue(); }
+std::span<const Scenario> Presets() {
+  static const std::vector<Scenario> scenarios = [] {
+    std::vector<Scenario> out;
+    for (const Preset& p : Catalogue()) out.push_back(p.scenario);
+    return out;
+  }();
+  return scenarios;
+}
 
 absl::StatusOr<Scenario> FindPreset(std::string_view name) {
+  if (const Preset* p = Find(name)) return p->scenario;
   std::vector<std::string> names;
-  for (const Scenario& s : Catalogue()) {
-    if (s.name == name) return s;
-    names.push_back(s.name);
-  }
+  for (const Preset& p : Catalogue()) names.push_back(p.scenario.name);
   return absl::InvalidArgumentError(absl::StrCat("preset: unknown preset '", std::string(name),
                                                  "' (known: ", absl::StrJoin(names, ", "), ")"));
 }
 
-}  // namespace armbench::scenes
+std::span<const ControllerConfig> PresetTunings(std::string_view preset) {
+  const Preset* p = Find(preset);
+  if (p == nullptr) return {};
+  return p->tunings;
+}
+
+const Params& Tuning(const controllers::ControllerRow& row, std::string_view preset) {
+  const Preset* p = Find(preset);
+  return p == nullptr ? row.defaults : TuningAmong(p->tunings, row);
+}
+
+ControllerConfig DefaultController(std::string_view preset) {
+  const controllers::ControllerRow& row = controllers::Controllers().front();
+  return {row.name, Tuning(row, preset)};
+}
+
+absl::StatusOr<ControllerConfig> TunedController(std::string_view name, std::string_view preset,
+                                                 const base::FieldPath& path) {
+  auto row = controllers::FindController(name, path);
+  if (!row.ok()) return row.status();
+  return ControllerConfig{(*row)->name, Tuning(**row, preset)};
+}
+
+}  // namespace armbench::scenarios

@@ -1,0 +1,11 @@
+# The scenario layer: a Scenario composes a scene, its faults and reference (scenes/) with a law
+# (controllers/) and the run options; the presets and their tunings of the laws.
+add_library(armbench_scenarios
+  presets.cc
+)
+add_library(armbench::scenarios ALIAS armbench_scenarios)
+target_include_directories(armbench_scenarios PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armbench_scenarios
+  PUBLIC armbench::base armbench::controllers armbench::scenes Eigen3::Eigen absl::status
+         absl::statusor
+  PRIVATE absl::strings armbench::warnings)
