@@ -3,7 +3,6 @@ add_library(armbench_client_lib STATIC
   commands.cc
   connection.cc
   exit_code.cc
-  in_process_server.cc
   interrupt.cc
   manifest.cc
   plots.cc
@@ -26,8 +25,17 @@ add_library(armbench_client_lib STATIC
 add_library(armbench::client ALIAS armbench_client_lib)
 target_include_directories(armbench_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(armbench_client_lib
-  PUBLIC armbench::proto yaml-cpp absl::status absl::statusor absl::strings absl::str_format
-  PRIVATE armbench::server spdlog::spdlog PkgConfig::MUPARSER armbench::warnings)
+  PUBLIC armbench::config armbench::proto yaml-cpp absl::status absl::statusor absl::strings
+         absl::str_format
+  PRIVATE armbench_in_process spdlog::spdlog PkgConfig::MUPARSER armbench::warnings)
+
+# The in-process server (no --server) is the one piece of the CLI that sees server/: it alone
+# links armbench::server, so the rest of client/ cannot include a server/ header.
+add_library(armbench_in_process STATIC in_process_server.cc)
+target_include_directories(armbench_in_process PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armbench_in_process
+  PUBLIC armbench::proto absl::statusor
+  PRIVATE armbench::server spdlog::spdlog armbench::warnings)
 
 add_executable(armbench main.cc)
 target_link_libraries(armbench PRIVATE armbench::client CLI11::CLI11 armbench::warnings)

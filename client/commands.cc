@@ -33,13 +33,13 @@
 #include "client/summary.h"
 #include "client/table.h"
 #include "client/trajectory_csv.h"
-#include "server/scenario_file.h"
+#include "config/scenario_file.h"
 
 namespace armbench::client {
 namespace {
 
-using server::MessageToYamlText;
-using server::MessageToJson;
+using config::MessageToYamlText;
+using config::MessageToJson;
 
 using Clock = std::chrono::steady_clock;
 

@@ -10,7 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "client/exit_code.h"
 #include "client/in_process_server.h"
-#include "server/tls.h"
+#include "config/pem_file.h"
 
 namespace armbench::client {
 namespace {
@@ -55,14 +55,14 @@ absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> MakeChannelCredentials
   }
   grpc::SslCredentialsOptions ssl;
   if (!tls.ca.empty()) {
-    auto ca = server::ReadPemFile("--tls-ca", tls.ca);
+    auto ca = config::ReadPemFile("--tls-ca", tls.ca);
     if (!ca.ok()) return ca.status();
     ssl.pem_root_certs = *std::move(ca);
   }
   if (!tls.cert.empty()) {
-    auto cert = server::ReadPemFile("--tls-cert", tls.cert);
+    auto cert = config::ReadPemFile("--tls-cert", tls.cert);
     if (!cert.ok()) return cert.status();
-    auto key = server::ReadPemFile("--tls-key", tls.key);
+    auto key = config::ReadPemFile("--tls-key", tls.key);
     if (!key.ok()) return key.status();
     ssl.pem_cert_chain = *std::move(cert);
     ssl.pem_private_key = *std::move(key);

@@ -10,11 +10,11 @@
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
-#include "server/scenario_file.h"
+#include "config/scenario_file.h"
 
 namespace armbench::client {
 
-using server::MessageToJson;
+using config::MessageToJson;
 namespace {
 
 namespace fs = std::filesystem;

@@ -9,15 +9,15 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "absl/strings/ascii.h"
-#include "server/overrides.h"
-#include "server/scenario_file.h"
+#include "config/overrides.h"
+#include "config/scenario_file.h"
 
 namespace armbench::client {
 
-using server::ApplySetOverride;
-using server::LoadYamlFile;
-using server::ParseSetOverride;
-using server::YamlToMessage;
+using config::ApplySetOverride;
+using config::LoadYamlFile;
+using config::ParseSetOverride;
+using config::YamlToMessage;
 
 std::vector<std::string> ControllerNames() {
   std::vector<std::string> names;
@@ -39,7 +39,7 @@ namespace {
 absl::StatusOr<std::string> ControllerKey(const YAML::Node& key, const std::string& where) {
   if (key.IsScalar()) return key.Scalar();
   return absl::InvalidArgumentError(absl::StrCat(
-      where, ": controller: expected controller names as keys, got ", server::YamlKind(key)));
+      where, ": controller: expected controller names as keys, got ", config::YamlKind(key)));
 }
 }  // namespace
 

@@ -1,7 +1,7 @@
 #pragma once
 // Building a request: a scenario file (or a suite's tree), then --preset and --controller,
 // applied on the YAML tree; then one parse into the proto. The --set overrides travel in the
-// request's `set` field: the server applies them (server/overrides.h), for every client alike.
+// request's `set` field: the server applies them (config/overrides.h), for every client alike.
 
 #include <yaml-cpp/yaml.h>
 

@@ -15,7 +15,7 @@
 #include "client/progress.h"
 #include "client/stream_check.h"
 #include "client/trajectory_csv.h"
-#include "server/overrides.h"
+#include "config/overrides.h"
 
 namespace armbench::client {
 namespace {
@@ -239,7 +239,7 @@ template <typename Request>
 bool SummaryOnly(const Request& request) {
   if (request.set_size() == 0) return request.summary_only();
   Request resolved = request;
-  return server::ApplySets(&resolved).ok() ? resolved.summary_only() : request.summary_only();
+  return config::ApplySets(&resolved).ok() ? resolved.summary_only() : request.summary_only();
 }
 
 // A Simulate stream's messages carry no label (one run); a Compare stream's name their run.

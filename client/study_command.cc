@@ -16,15 +16,15 @@
 #include "absl/strings/str_join.h"
 #include "client/point_request.h"
 #include "client/progress.h"
-#include "server/scenario_file.h"
 #include "client/study_output.h"
 #include "client/study_runner.h"
 #include "client/study_spec.h"
+#include "config/scenario_file.h"
 
 namespace armbench::client {
 
-using server::MessageToJson;
-using server::MessageToYaml;
+using config::MessageToJson;
+using config::MessageToYaml;
 namespace {
 
 // Calls in flight: two per worker. A worker is idle while its next point is resolved, built

@@ -17,13 +17,13 @@
 #include "absl/strings/str_replace.h"
 #include "client/plots.h"
 #include "client/runner.h"
-#include "server/scenario_file.h"
 #include "client/study_spec.h"
 #include "client/summary.h"
+#include "config/scenario_file.h"
 
 namespace armbench::client {
 
-using server::MessageToJson;
+using config::MessageToJson;
 namespace {
 
 namespace pb = google::protobuf;

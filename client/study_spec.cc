@@ -13,18 +13,18 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "server/overrides.h"
 #include "client/runner.h"
-#include "server/scenario_file.h"
 #include "client/study_random.h"
+#include "config/overrides.h"
+#include "config/scenario_file.h"
 
 namespace armbench::client {
 
-using server::LoadYamlFile;
-using server::YamlToMessage;
-using server::ApplySetOverride;
-using server::ParseSetOverride;
-using server::SetOverride;
+using config::LoadYamlFile;
+using config::YamlToMessage;
+using config::ApplySetOverride;
+using config::ParseSetOverride;
+using config::SetOverride;
 namespace {
 
 absl::Status Bad(const std::string& path, const std::string& message) {

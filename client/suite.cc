@@ -19,15 +19,15 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/strip.h"
-#include "server/scenario_file.h"
 #include "client/summary.h"
-#include "server/scenario_file.h"
+#include "config/scenario_file.h"
+#include "config/scenario_file.h"
 
 namespace armbench::client {
 
-using server::LoadYamlFile;
+using config::LoadYamlFile;
 
-using server::LoadYamlFile;
+using config::LoadYamlFile;
 namespace {
 
 std::string Where(const std::string& file, const YAML::Node& node) {

@@ -13,12 +13,12 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "client/table.h"
-#include "server/scenario_file.h"
+#include "config/scenario_file.h"
 #include "sim/metrics.h"
 
 namespace armbench::client {
 
-using server::MessageToJson;
+using config::MessageToJson;
 namespace {
 
 namespace pb = google::protobuf;

@@ -15,7 +15,7 @@
 
 /// "member", [](auto& p) -> auto& { return p.member; } — a field's path and accessor from one
 /// member name (dotted for nested members), so the two cannot drift apart; the proto field has
-/// the same path (server/translate.cc checks it against the descriptor).
+/// the same path (config/translate.cc checks it against the descriptor).
 #define ARMBENCH_PARAM(member) #member, [](auto& p) -> auto& { return p.member; }
 
 namespace armbench::controllers {

@@ -27,9 +27,9 @@
 #include "absl/strings/str_format.h"
 #include "base/check.h"
 #include "base/field_path.h"
+#include "config/overrides.h"
 #include "scenes/plant_factory.h"
 #include "server/chunk_sink.h"
-#include "server/overrides.h"
 #include "server/remote_controller.h"
 #include "server/service.h"
 #include "server/service_call.h"
@@ -248,8 +248,8 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
                  absl::StrCat("tick_timeout: must be > 0 and <= ", base::Shortest(kMaxTickTimeout),
                               " s, got ", base::Shortest(tick_timeout)));
   }
-  auto run = ResolveScenario(start.preset(), start.scene(), start.faults(), start.reference(),
-                             start.options());
+  auto run = config::ResolveScenario(start.preset(), start.scene(), start.faults(),
+                                     start.reference(), start.options());
   if (!run.ok()) return ToGrpc(run.status());
   if (absl::Status s = CheckRunCost(run->scenario, options_); !s.ok()) return ToGrpc(s);
 
@@ -436,7 +436,7 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
     result.detail = law->failed() ? std::string(law->status().message()) : CancelDetail(call);
   }
   if (!timed_out) {
-    *message.mutable_summary() = SummaryToProto(result);
+    *message.mutable_summary() = config::SummaryToProto(result);
     if (holds_worker) {
       watched_write(message);
     } else {

@@ -7,8 +7,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "base/check.h"
+#include "config/controller_proto.h"
 #include "scenes/urdf_arm.h"
-#include "server/controller_proto.h"
 
 namespace armbench::server {
 namespace {
@@ -103,8 +103,9 @@ class SizeWalk {
     }
     // (The per-expression bound, the one the bindings apply: said here first, so a single huge
     // expression is named as such rather than as the request's total.)
-    if (text.size() > kMaxExpressionBytes) {
-      return absl::ResourceExhaustedError(absl::StrCat(path, ": must be <= ", kMaxExpressionBytes,
+    if (text.size() > config::kMaxExpressionBytes) {
+      return absl::ResourceExhaustedError(absl::StrCat(path, ": must be <= ",
+                                                       config::kMaxExpressionBytes,
                                                        " bytes (server limit), got ", text.size()));
     }
     text_bytes_ += text.size();

@@ -9,10 +9,10 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "config/overrides.h"
 #include "google/protobuf/message.h"
 #include "scenarios/scenario.h"
 #include "server/options.h"
-#include "server/overrides.h"
 
 namespace armbench::server {
 
@@ -24,7 +24,7 @@ struct RequestLimits {
   int max_segments_total{1024};       ///< over all actuators of a request
   int max_compare_runs{16};           ///< CompareRequest.runs, StabilityRequest.runs
   int max_sweep_runs{1024};           ///< SweepRequest.runs
-  int max_set_entries{kMaxSetEntries};  ///< `set` of any request (server/overrides.h)
+  int max_set_entries{config::kMaxSetEntries};  ///< `set` of any request (config/overrides.h)
   std::size_t max_name_bytes{256};    ///< labels and preset names (tagged on every message)
   std::size_t max_total_text_bytes{64 << 10};  ///< every other string of the request, summed
   std::size_t max_urdf_bytes{std::size_t{1} << 20};  ///< scene.arm.urdf (not in the sum above)
@@ -43,7 +43,7 @@ struct RequestLimits {
 absl::Status CheckRequestSize(const google::protobuf::Message& request,
                               const RequestLimits& limits, const std::string& prefix = "");
 
-/// `request` with its `set` entries applied (server/overrides.h): its size is checked before
+/// `request` with its `set` entries applied (config/overrides.h): its size is checked before
 /// (the entries are bounded before they are parsed) and after (what they added is bounded too).
 /// Points at `request` itself when it has no entries, else at `*scratch`.
 template <class Request>
@@ -53,7 +53,7 @@ absl::StatusOr<const Request*> WithSetsApplied(const Request& request,
   if (absl::Status s = CheckRequestSize(request, limits, prefix); !s.ok()) return s;
   if (request.set_size() == 0) return &request;
   *scratch = request;
-  if (absl::Status s = ApplySets(scratch); !s.ok()) return s;
+  if (absl::Status s = config::ApplySets(scratch); !s.ok()) return s;
   if (absl::Status s = CheckRequestSize(*scratch, limits, prefix); !s.ok()) return s;
   return scratch;
 }

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 
+#include "config/translate.h"
 #include "server/chunk_sink.h"
 #include "server/status.h"
-#include "server/translate.h"
 
 namespace armbench::server {
 
@@ -20,7 +20,7 @@ v1::RunHeader BuildRunHeader(const std::string& run_id, const sim::Simulation& s
   const int m = sim.dof();
   v1::RunHeader h;
   h.set_run_id(run_id);
-  *h.mutable_scenario() = ScenarioToProto(sim.scenario(), chunk_samples);
+  *h.mutable_scenario() = config::ScenarioToProto(sim.scenario(), chunk_samples);
   DescribeRun(sim, &h);
   h.set_server_version(ServerVersion());
   h.set_dof(m);

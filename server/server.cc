@@ -10,9 +10,9 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
 #include "absl/strings/ascii.h"
+#include "config/controller_proto.h"
 #include "grpc/support/log.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
-#include "server/controller_proto.h"
 #include "grpcpp/health_check_service_interface.h"
 #include "grpcpp/resource_quota.h"
 #include "grpcpp/security/server_credentials.h"
@@ -143,7 +143,7 @@ Server::Server(const ServerOptions& options)
 absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   // A build whose controller registry and proto disagree would drop or ignore parameters: refuse
   // to serve (the tests check the same, CheckControllerSchemas in controller_proto.h).
-  if (absl::Status schemas = CheckControllerSchemas(); !schemas.ok()) {
+  if (absl::Status schemas = config::CheckControllerSchemas(); !schemas.ok()) {
     return absl::InternalError(absl::StrCat("controller registry and proto differ: ",
                                             schemas.message()));
   }

@@ -8,13 +8,13 @@
 #include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
 #include "base/check.h"
+#include "config/controller_proto.h"
+#include "config/overrides.h"
+#include "config/request_parsing.h"
+#include "config/urdf_models.h"
 #include "grpcpp/support/byte_buffer.h"
 #include "grpcpp/support/method_handler.h"
 #include "scenarios/presets.h"
-#include "server/controller_proto.h"
-#include "server/overrides.h"
-#include "server/request_parsing.h"
-#include "server/urdf_models.h"
 
 namespace armbench::server {
 
@@ -39,7 +39,7 @@ class ParsingControlStream final : public Service::ControlStream {
       : stream_(stream) {}
   bool Read(v1::ControlRequest* message) override {
     if (!stream_->Read(&bytes_)) return false;
-    parse_error_ = ParseRequest(bytes_, message);
+    parse_error_ = config::ParseRequest(bytes_, message);
     bytes_.Clear();
     return parse_error_.ok();
   }
@@ -72,7 +72,7 @@ void Service::ParseRequestsHere() {
             ByteBuffer bytes;
             v1::ListControllersRequest request;
             if (!stream->Read(&bytes)) return grpc::Status(grpc::StatusCode::CANCELLED, "no request");
-            if (absl::Status s = ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
+            if (absl::Status s = config::ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
             v1::ListControllersResponse response;
             grpc::Status status = ListControllers(context, &request, &response);
             if (status.ok()) stream->Write(response);
@@ -86,7 +86,7 @@ void Service::ParseRequestsHere() {
             ByteBuffer bytes;
             v1::SimulateRequest request;
             if (!stream->Read(&bytes)) return grpc::Status(grpc::StatusCode::CANCELLED, "no request");
-            if (absl::Status s = ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
+            if (absl::Status s = config::ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
             bytes.Clear();
             return SimulateWith<v1::SimulateResponse>(context, request, stream);
           }));
@@ -98,7 +98,7 @@ void Service::ParseRequestsHere() {
             ByteBuffer bytes;
             v1::CompareRequest request;
             if (!stream->Read(&bytes)) return grpc::Status(grpc::StatusCode::CANCELLED, "no request");
-            if (absl::Status s = ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
+            if (absl::Status s = config::ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
             bytes.Clear();
             return CompareWith<v1::CompareResponse>(context, request, stream);
           }));
@@ -110,7 +110,7 @@ void Service::ParseRequestsHere() {
             ByteBuffer bytes;
             v1::SweepRequest request;
             if (!stream->Read(&bytes)) return grpc::Status(grpc::StatusCode::CANCELLED, "no request");
-            if (absl::Status s = ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
+            if (absl::Status s = config::ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
             bytes.Clear();
             return SweepWith(context, request, stream);
           }));
@@ -122,7 +122,7 @@ void Service::ParseRequestsHere() {
             ByteBuffer bytes;
             v1::StabilityRequest request;
             if (!stream->Read(&bytes)) return grpc::Status(grpc::StatusCode::CANCELLED, "no request");
-            if (absl::Status s = ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
+            if (absl::Status s = config::ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
             bytes.Clear();
             v1::StabilityResponse response;
             grpc::Status status = Stability(context, &request, &response);
@@ -159,7 +159,7 @@ grpc::Status Service::ListPresets(grpc::ServerContext*, const v1::ListPresetsReq
                                   v1::ListPresetsResponse* response) {
   if (draining_) return Unavailable();
   for (const scenarios::Scenario& preset : scenarios::Presets()) {
-    *response->add_presets() = PresetToProto(preset);
+    *response->add_presets() = config::PresetToProto(preset);
   }
   return grpc::Status::OK;
 }
@@ -167,7 +167,7 @@ grpc::Status Service::ListPresets(grpc::ServerContext*, const v1::ListPresetsReq
 grpc::Status Service::ListModels(grpc::ServerContext*, const v1::ListModelsRequest*,
                                  v1::ListModelsResponse* response) {
   if (draining_) return Unavailable();
-  *response = DescribeModels();
+  *response = config::DescribeModels();
   return grpc::Status::OK;
 }
 
@@ -179,7 +179,7 @@ grpc::Status Service::ListControllers(grpc::ServerContext*,
     auto preset = scenarios::FindPreset(request->preset());
     if (!preset.ok()) return ToGrpc(preset.status());
   }
-  *response = DescribeControllers(request->preset());
+  *response = config::DescribeControllers(request->preset());
   return grpc::Status::OK;
 }
 
@@ -204,10 +204,11 @@ grpc::Status Service::SimulateWith(grpc::ServerContext* context,
   auto with_sets = WithSetsApplied(request, limits_, &scratch);
   if (!with_sets.ok()) return ToGrpc(with_sets.status());
   const v1::SimulateRequest& r = **with_sets;
-  auto run = ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
+  auto run = config::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
   if (!run.ok()) return ToGrpc(run.status());
   const FieldPath controller = FieldPath().Field("controller");
-  if (absl::Status s = ApplyController(r.controller(), controller, &run->scenario); !s.ok()) {
+  if (absl::Status s = config::ApplyController(r.controller(), controller, &run->scenario);
+      !s.ok()) {
     return ToGrpc(s);
   }
   if (absl::Status s = CheckRunCost(run->scenario, options_); !s.ok()) return ToGrpc(s);
@@ -238,7 +239,8 @@ grpc::Status Service::CompareWith(grpc::ServerContext* context, const v1::Compar
                               pool_.max_queue(), ": a Compare's runs are admitted together), got ",
                               r.runs_size()));
   }
-  auto base = ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
+  auto base =
+      config::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
   if (!base.ok()) return ToGrpc(base.status());
   if (absl::Status s = CheckRunCost(base->scenario, options_); !s.ok()) return ToGrpc(s);
   std::vector<PlannedRun> planned;
@@ -247,11 +249,11 @@ grpc::Status Service::CompareWith(grpc::ServerContext* context, const v1::Compar
     const v1::ComparedRun& compared = r.runs(i);
     const FieldPath run_path = FieldPath().Field("runs").Index(static_cast<std::size_t>(i));
     const FieldPath controller = run_path.Field("controller");
-    if (!HasController(compared.controller())) {
+    if (!config::HasController(compared.controller())) {
       return ToGrpc(Check::Invalid(controller, "must select a controller"));
     }
-    ResolvedRun run = *base;
-    if (absl::Status s = ApplyController(compared.controller(), controller, &run.scenario);
+    config::ResolvedRun run = *base;
+    if (absl::Status s = config::ApplyController(compared.controller(), controller, &run.scenario);
         !s.ok()) {
       return ToGrpc(s);
     }

@@ -3,7 +3,7 @@
 //
 // Split by job: server/status.* (statuses), server/call_registry.* (live calls, stall watchdog),
 // server/run_header.* (a run's header), server/request_limits.* (size and cost bounds),
-// server/request_parsing.* (requests parsed with field-named errors), server/streaming.cc (runs
+// config/request_parsing.* (requests parsed with field-named errors), server/streaming.cc (runs
 // and their stream), this file's .cc (the handlers of Simulate, Compare and the lists), and one
 // file per newer call: server/sweep_call.cc, server/stability_call.cc, server/control_call.cc,
 // which share server/service_call.h and use the same registry, statuses, header and guards.
@@ -18,12 +18,12 @@
 
 #include "armbench/v1/armbench.grpc.pb.h"
 #include "base/field_path.h"
+#include "config/translate.h"
 #include "controllers/controller.h"
 #include "server/call_registry.h"
 #include "server/options.h"
 #include "server/request_limits.h"
 #include "server/status.h"
-#include "server/translate.h"
 #include "server/worker_pool.h"
 
 namespace armbench::server {
@@ -61,7 +61,7 @@ class Service final : public v1::ArmBench::Service {
 
   /// A Control call's stream as its handler uses it (server/control_call.cc): the generated
   /// typed one, or the one the service routes the call through, which parses every message with
-  /// field-named errors (server/request_parsing.h).
+  /// field-named errors (config/request_parsing.h).
   class ControlStream {
    public:
     virtual ~ControlStream() = default;
@@ -104,7 +104,7 @@ class Service final : public v1::ArmBench::Service {
 
   /// A run resolved and checked, not built yet.
   struct PlannedRun {
-    ResolvedRun run;
+    config::ResolvedRun run;
     std::string label;
     base::FieldPath controller_path;  // the run's Controller: "controller", "runs[2].controller"
     // Replaces the scenario's law when set (a Control client's RemoteController).
@@ -116,7 +116,7 @@ class Service final : public v1::ArmBench::Service {
     std::string label;
     std::unique_ptr<sim::Simulation> sim;
     v1::RunHeader header;
-    int chunk_samples{kDefaultChunkSamples};
+    int chunk_samples{config::kDefaultChunkSamples};
   };
   template <class Response>
   struct CallState;

@@ -11,10 +11,10 @@
 #include "absl/strings/str_cat.h"
 #include "base/check.h"
 #include "base/field_path.h"
+#include "config/translate.h"
 #include "sim/stability.h"
 #include "server/service.h"
 #include "server/service_call.h"
-#include "server/translate.h"
 
 namespace armbench::server {
 namespace {
@@ -39,7 +39,7 @@ v1::StabilityStudy StudyToProto(const StudyTask& task) {
   for (const sim::StabilityPoint& p : task.out.points) {
     v1::StabilityPoint* point = study.add_points();
     point->set_value(p.value);
-    point->set_reason(EndReasonToProto(p.reason));
+    point->set_reason(config::EndReasonToProto(p.reason));
     if (p.metric.has_value()) point->set_metric(*p.metric);
     point->set_passes(p.passes);
     if (p.reason == sim::EndReason::kDiverged) {
@@ -68,8 +68,8 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
   if (!with_sets.ok()) return ToGrpc(with_sets.status());
   const v1::StabilityRequest& request = **with_sets;
   if (request.runs_size() == 0) return Invalid("runs: must have >= 1 run, got 0");
-  auto base = ResolveScenario(request.preset(), request.scene(), request.faults(),
-                              request.reference(), request.options());
+  auto base = config::ResolveScenario(request.preset(), request.scene(), request.faults(),
+                                      request.reference(), request.options());
   if (!base.ok()) return ToGrpc(base.status());
   if (absl::Status s = CheckRunCost(base->scenario, options); !s.ok()) return ToGrpc(s);
   const scenarios::RunOptions& o = base->scenario.options;
@@ -112,11 +112,11 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
     const std::string prefix = absl::StrCat("runs[", i, "].");
     const base::FieldPath controller =
         base::FieldPath().Field("runs").Index(static_cast<std::size_t>(i)).Field("controller");
-    if (!HasController(compared.controller())) {
+    if (!config::HasController(compared.controller())) {
       return ToGrpc(base::Check::Invalid(controller, "must select a controller"));
     }
-    ResolvedRun run = *base;
-    if (absl::Status s = ApplyController(compared.controller(), controller, &run.scenario);
+    config::ResolvedRun run = *base;
+    if (absl::Status s = config::ApplyController(compared.controller(), controller, &run.scenario);
         !s.ok()) {
       return ToGrpc(s);
     }

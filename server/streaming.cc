@@ -241,7 +241,7 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
     result.detail = CancelDetail(state.call);
   }
   Response r = Tagged<Response>(job.label);
-  *r.mutable_summary() = SummaryToProto(result);
+  *r.mutable_summary() = config::SummaryToProto(result);
   push(std::move(r));
   spdlog::info("run {} end: preset={} controller={} reason={} steps={} samples={} wall={:.3f}s{}",
                job.run_id, SceneName(s), s.controller.name,
@@ -321,7 +321,7 @@ grpc::Status Service::Stream(grpc::ServerContext* context, Writer* writer, std::
 }
 
 // The writers the handlers stream through: the generated typed API and the split streamer the
-// service routes its calls through (server/request_parsing.h).
+// service routes its calls through (config/request_parsing.h).
 template grpc::Status Service::AdmitAndStream<v1::SimulateResponse>(
     grpc::ServerContext*, grpc::ServerWriter<v1::SimulateResponse>*, std::vector<PlannedRun>,
     bool);

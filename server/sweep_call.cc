@@ -21,12 +21,12 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "base/field_path.h"
+#include "config/urdf_models.h"
 #include "grpcpp/support/byte_buffer.h"
 #include "grpcpp/support/sync_stream.h"
 #include "server/service.h"
 #include "server/service_call.h"
 #include "server/stream_queue.h"
-#include "server/urdf_models.h"
 #include "spdlog/spdlog.h"
 
 namespace armbench::server {
@@ -108,7 +108,7 @@ void Service::RunSweepRun(SweepRunState& state, const Call& call,
   *out->mutable_coordinates() = run.coordinates();
   out->set_key(run.key());
   *out->mutable_header() = std::move(header);
-  *out->mutable_summary() = SummaryToProto(result);
+  *out->mutable_summary() = config::SummaryToProto(result);
   spdlog::debug("sweep run {} end: reason={} steps={} wall={:.3f}s", state.run_id,
                 sim::EndReasonName(result.reason), result.steps, result.wall_time_s);
 }
@@ -136,7 +136,7 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
   // call as a whole by its physics steps (what its pre-run checks and its runs cost grows with).
   std::vector<SweepRunState> runs(static_cast<std::size_t>(n));
   std::int64_t total_steps = 0;
-  UrdfParses urdf_parses;  // points with the same URDF parse it once, on the first build
+  config::UrdfParses urdf_parses;  // points with the same URDF parse it once, on the first build
   for (int i = 0; i < n; ++i) {
     const v1::SweepRun& run = request.runs(i);
     const std::string run_prefix = absl::StrCat("runs[", i, "].");
@@ -151,9 +151,9 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
     if (!with_sets.ok()) return ToGrpc(Prefixed(with_sets.status(), prefix));
     const v1::SimulateRequest& r = **with_sets;
     auto resolved =
-        ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
+        config::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
     if (!resolved.ok()) return ToGrpc(Prefixed(resolved.status(), prefix));
-    if (absl::Status s = ApplyController(r.controller(), controller, &resolved->scenario);
+    if (absl::Status s = config::ApplyController(r.controller(), controller, &resolved->scenario);
         !s.ok()) {
       return ToGrpc(Prefixed(s, prefix));
     }
@@ -279,7 +279,7 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
 }
 
 // The writers Sweep streams through: the generated typed API and the split streamer the
-// service routes its calls through (server/request_parsing.h).
+// service routes its calls through (config/request_parsing.h).
 template grpc::Status Service::SweepWith(grpc::ServerContext*, const v1::SweepRequest&,
                                          grpc::ServerWriter<v1::SweepResponse>*);
 template grpc::Status Service::SweepWith(

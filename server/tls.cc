@@ -2,10 +2,6 @@
 
 #include <grpcpp/security/server_credentials.h>
 
-#include <cerrno>
-#include <cstring>
-#include <fstream>
-#include <sstream>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -14,28 +10,9 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
+#include "config/pem_file.h"
 
 namespace armbench::server {
-
-absl::StatusOr<std::string> ReadPemFile(absl::string_view flag, const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(flag, ": cannot read '", path, "': ", std::strerror(errno)));
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(flag, ": cannot read '", path, "': ", std::strerror(errno)));
-  }
-  std::string pem = std::move(text).str();
-  if (!absl::StrContains(pem, "-----BEGIN ")) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(flag, ": '", path, "' is not PEM (no -----BEGIN line)"));
-  }
-  return pem;
-}
 
 absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
     const TlsFiles& files) {
@@ -46,15 +23,15 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
         ": TLS needs both --tls-cert and --tls-key",
         files.client_ca.empty() ? "" : " (--tls-client-ca adds client verification to them)"));
   }
-  auto cert = ReadPemFile("--tls-cert", files.cert);
+  auto cert = config::ReadPemFile("--tls-cert", files.cert);
   if (!cert.ok()) return cert.status();
-  auto key = ReadPemFile("--tls-key", files.key);
+  auto key = config::ReadPemFile("--tls-key", files.key);
   if (!key.ok()) return key.status();
   grpc::SslServerCredentialsOptions options(
       files.client_ca.empty() ? GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE
                               : GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY);
   if (!files.client_ca.empty()) {
-    auto ca = ReadPemFile("--tls-client-ca", files.client_ca);
+    auto ca = config::ReadPemFile("--tls-client-ca", files.client_ca);
     if (!ca.ok()) return ca.status();
     options.pem_root_certs = *std::move(ca);
   }

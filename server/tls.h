@@ -23,11 +23,6 @@ struct TlsFiles {
   bool enabled() const { return !cert.empty() || !key.empty() || !client_ca.empty(); }
 };
 
-/// The file's text, which must hold a PEM block. Errors name the flag and the path:
-/// "--tls-cert: cannot read 'x.pem': No such file or directory", "--tls-key: 'k' is not PEM
-/// (no -----BEGIN line)".
-absl::StatusOr<std::string> ReadPemFile(absl::string_view flag, const std::string& path);
-
 /// Insecure credentials when `files` is empty; else TLS, requiring and verifying client
 /// certificates when `files.client_ca` is set. A certificate without its key (or the reverse),
 /// or a client CA without a server certificate, is an INVALID_ARGUMENT naming the flags.

@@ -13,7 +13,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "client/plots.h"
-#include "server/scenario_file.h"
+#include "config/scenario_file.h"
 
 namespace armbench::client {
 

@@ -5,12 +5,12 @@
 #include <filesystem>
 #include <fstream>
 
-#include "server/scenario_file.h"
+#include "config/scenario_file.h"
 
 namespace armbench::client {
 
-using server::ParseYaml;
-using server::YamlToMessage;
+using config::ParseYaml;
+using config::YamlToMessage;
 namespace {
 
 v1::StudySpec Parse(const std::string& yaml) {

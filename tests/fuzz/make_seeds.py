@@ -75,7 +75,7 @@ small = {
     "fault-expression.txtpb": 'preset: "paper-arm3"\noptions { duration: 0.01 }\n'
                               'faults { actuators { segments { t_start: 0 rho: "0.5+0.1*sin(t)" epsilon: "0.2*q1" } } }\n',
     "empty.txtpb": "",
-    # The request's own `set` entries (server/overrides.h), applied and bounded by the server.
+    # The request's own `set` entries (config/overrides.h), applied and bounded by the server.
     "set-entries.txtpb": 'preset: "paper-arm3"\noptions { duration: 0.01 }\ncontroller { proposed {} }\n'
                          'set: "controller.proposed.k=50"\nset: "faults.polarity=negative"\n'
                          'set: "faults.actuators[0].segments[1].t_start=0.005"\n',

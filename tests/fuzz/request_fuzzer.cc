@@ -18,15 +18,15 @@
 
 #include "armbench/v1/armbench.pb.h"
 #include "base/field_path.h"
+#include "config/overrides.h"
+#include "config/translate.h"
 #include "server/options.h"
-#include "server/overrides.h"
 #include "server/request_limits.h"
-#include "server/translate.h"
 #include "sim/simulation.h"
 
 namespace {
 
-using armbench::server::ResolvedRun;
+using armbench::config::ResolvedRun;
 
 // A default server's options and the request limits they imply: the fuzzer applies the
 // server's own checks (server/request_limits.h), not a copy of them, so what it builds is what a
@@ -58,8 +58,8 @@ void BuildAndStep(const armbench::scenarios::Scenario& scenario) {
 
 template <class Request>
 absl::StatusOr<ResolvedRun> Resolve(const Request& r) {
-  return armbench::server::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(),
-                                           r.options());
+  return armbench::config::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(),
+                                            r.options());
 }
 
 void Simulate(const armbench::v1::SimulateRequest& given) {
@@ -70,7 +70,7 @@ void Simulate(const armbench::v1::SimulateRequest& given) {
   auto run = Resolve(request);
   if (!run.ok()) return;
   const auto path = armbench::base::FieldPath().Field("controller");
-  if (!armbench::server::ApplyController(request.controller(), path, &run->scenario).ok()) return;
+  if (!armbench::config::ApplyController(request.controller(), path, &run->scenario).ok()) return;
   BuildAndStep(run->scenario);
 }
 
@@ -83,10 +83,10 @@ void Compare(const armbench::v1::CompareRequest& given) {
   auto base = Resolve(request);
   if (!base.ok()) return;
   for (const armbench::v1::ComparedRun& compared : request.runs()) {
-    if (!armbench::server::HasController(compared.controller())) return;
+    if (!armbench::config::HasController(compared.controller())) return;
     ResolvedRun run = *base;
     const auto path = armbench::base::FieldPath().Field("runs").Index(0).Field("controller");
-    if (!armbench::server::ApplyController(compared.controller(), path, &run.scenario).ok()) {
+    if (!armbench::config::ApplyController(compared.controller(), path, &run.scenario).ok()) {
       return;
     }
     BuildAndStep(run.scenario);

@@ -17,8 +17,8 @@
 #include <string_view>
 
 #include "armbench/v1/armbench.pb.h"
-#include "server/overrides.h"
-#include "server/scenario_file.h"
+#include "config/overrides.h"
+#include "config/scenario_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view input(reinterpret_cast<const char*>(data), size);
@@ -26,30 +26,30 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string flag(input.substr(0, newline));
   const std::string file(newline == std::string_view::npos ? std::string_view{}
                                                            : input.substr(newline + 1));
-  auto tree = armbench::server::ParseYaml(file, "fuzz.yaml");
+  auto tree = armbench::config::ParseYaml(file, "fuzz.yaml");
   if (!tree.ok()) return 0;
   if (!flag.empty()) {
-    auto set = armbench::server::ParseSetOverride(flag);
+    auto set = armbench::config::ParseSetOverride(flag);
     if (!set.ok()) return 0;
-    (void)armbench::server::IndexesIntoList(*set);
-    (void)armbench::server::JoinPath(set->path);
+    (void)armbench::config::IndexesIntoList(*set);
+    (void)armbench::config::JoinPath(set->path);
     // The server's base is the preset's resolved request: here, the file's own tree (a copy).
     const YAML::Node base = YAML::Clone(*tree);
-    if (!armbench::server::ApplySetOverride(*tree, *set, base).ok()) return 0;
+    if (!armbench::config::ApplySetOverride(*tree, *set, base).ok()) return 0;
   }
   armbench::v1::SimulateRequest request;
-  if (!armbench::server::YamlToMessage(*tree, &request, "fuzz.yaml").ok()) return 0;
+  if (!armbench::config::YamlToMessage(*tree, &request, "fuzz.yaml").ok()) return 0;
 
   // Round trip: what show-preset would write must read back as the same request.
-  auto text = armbench::server::MessageToYamlText(request);
+  auto text = armbench::config::MessageToYamlText(request);
   if (!text.ok()) return 0;
-  auto again = armbench::server::ParseYaml(*text, "written.yaml");
+  auto again = armbench::config::ParseYaml(*text, "written.yaml");
   armbench::v1::SimulateRequest reread;
   google::protobuf::util::DefaultFieldComparator exact_but_nan;  // NaN reads back as NaN
   exact_but_nan.set_treat_nan_as_equal(true);
   google::protobuf::util::MessageDifferencer differencer;
   differencer.set_field_comparator(&exact_but_nan);
-  if (!again.ok() || !armbench::server::YamlToMessage(*again, &reread, "written.yaml").ok() ||
+  if (!again.ok() || !armbench::config::YamlToMessage(*again, &reread, "written.yaml").ok() ||
       !differencer.Compare(request, reread)) {
     std::fprintf(stderr, "round trip failed:\n%s\n%s\n", text->c_str(),
                  again.ok() ? "" : std::string(again.status().message()).c_str());

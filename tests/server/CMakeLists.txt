@@ -20,15 +20,11 @@ armbench_test(armbench_server_test
   SOURCES
     call_registry_test.cc
     chunk_sink_test.cc
-    controller_proto_test.cc
     control_call_test.cc
     listen_address_test.cc
-    overrides_test.cc
     remote_controller_test.cc
     request_limits_test.cc
-    request_parsing_test.cc
     run_header_test.cc
-    scenario_file_test.cc
     server_test.cc
     service_test.cc
     stability_call_test.cc
@@ -36,8 +32,7 @@ armbench_test(armbench_server_test
     stream_queue_test.cc
     sweep_call_test.cc
     tls_test.cc
-    translate_test.cc
-    urdf_models_test.cc
+    urdf_intake_test.cc
     worker_pool_test.cc
   LIBS armbench::server armbench_test_health_proto)
 # The translation units share helper names in anonymous namespaces.

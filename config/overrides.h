@@ -21,7 +21,7 @@
 #include "absl/status/statusor.h"
 #include "armbench/v1/armbench.pb.h"
 
-namespace armbench::server {
+namespace armbench::config {
 
 struct SetOverride {
   std::string label;              ///< how errors name it ("set[2]")
@@ -60,4 +60,4 @@ absl::Status ApplySets(v1::CompareRequest* request);
 absl::Status ApplySets(v1::ControlStart* request);
 absl::Status ApplySets(v1::StabilityRequest* request);
 
-}  // namespace armbench::server
+}  // namespace armbench::config

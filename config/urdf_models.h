@@ -11,7 +11,7 @@
 #include "scenes/specs.h"
 #include "scenes/urdf_arm.h"
 
-namespace armbench::server {
+namespace armbench::config {
 
 /// Applies the request arm's choice of description onto the preset's: one of links, urdf and
 /// model replaces the others (links themselves are applied by the binding table); several at
@@ -37,4 +37,4 @@ void ExportArmDescription(const scenes::ArmSpec& spec, v1::ArmSpec* out);
 /// Every bundled model with its joints (parsed from the compiled-in URDF).
 v1::ListModelsResponse DescribeModels();
 
-}  // namespace armbench::server
+}  // namespace armbench::config

@@ -6,7 +6,7 @@
 // library's fields have the proto's names, so the paths read the same on both sides. Scene,
 // faults, reference and options are translated by plain code on the generated accessors (a
 // renamed proto field fails to build); the controllers' parameters through their registry
-// schema (server/controller_proto.h, checked one to one against the proto by a test).
+// schema (config/controller_proto.h, checked one to one against the proto by a test).
 
 #include <string>
 #include <string_view>
@@ -14,11 +14,11 @@
 #include "absl/status/statusor.h"
 #include "armbench/v1/armbench.pb.h"
 #include "base/field_path.h"
+#include "config/controller_proto.h"
 #include "scenarios/scenario.h"
-#include "server/controller_proto.h"
 #include "sim/simulation.h"
 
-namespace armbench::server {
+namespace armbench::config {
 
 /// Samples per SampleChunk when the request does not say.
 inline constexpr int kDefaultChunkSamples = 1000;
@@ -53,4 +53,4 @@ v1::Preset PresetToProto(const scenarios::Scenario& preset);
 v1::RunSummary SummaryToProto(const sim::RunResult& result);
 v1::EndReason EndReasonToProto(sim::EndReason reason);
 
-}  // namespace armbench::server
+}  // namespace armbench::config

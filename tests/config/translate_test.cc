@@ -1,4 +1,4 @@
-#include "server/translate.h"
+#include "config/translate.h"
 
 #include <gmock/gmock.h>
 #include <google/protobuf/util/json_util.h>
@@ -15,7 +15,7 @@
 #include "controllers/proposed_known.h"
 #include "scenarios/presets.h"
 
-namespace armbench::server {
+namespace armbench::config {
 namespace {
 
 namespace pb = google::protobuf;
@@ -419,4 +419,4 @@ TEST(TranslateTest, SummaryGivesANonFiniteMetricAReasonInsteadOfAValue) {
 }
 
 }  // namespace
-}  // namespace armbench::server
+}  // namespace armbench::config

@@ -1,10 +1,10 @@
-#include "server/scenario_file.h"
+#include "config/scenario_file.h"
 
 #include <gtest/gtest.h>
 
 #include "armbench/v1/armbench.pb.h"
 
-namespace armbench::server {
+namespace armbench::config {
 namespace {
 
 v1::SimulateRequest ParseRequest(const std::string& yaml, absl::Status* status) {
@@ -176,4 +176,4 @@ TEST(ScenarioFile, MessageToYamlRoundTrips) {
 }
 
 }  // namespace
-}  // namespace armbench::server
+}  // namespace armbench::config

@@ -10,7 +10,7 @@
 #include "google/protobuf/message.h"
 #include "grpcpp/support/byte_buffer.h"
 
-namespace armbench::server {
+namespace armbench::config {
 
 /// The first byte offset at which `text` stops being valid UTF-8, or nullopt when it is valid.
 std::optional<std::size_t> FirstInvalidUtf8(std::string_view text);
@@ -22,4 +22,4 @@ absl::Status ParseRequest(std::string_view bytes, google::protobuf::Message* out
 /// The same from a received gRPC message.
 absl::Status ParseRequest(const grpc::ByteBuffer& buffer, google::protobuf::Message* out);
 
-}  // namespace armbench::server
+}  // namespace armbench::config

@@ -1,6 +1,6 @@
 // Requests parsed from bytes: a string that is not UTF-8 is named by its path.
 
-#include "server/request_parsing.h"
+#include "config/request_parsing.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -11,7 +11,7 @@
 
 #include "armbench/v1/armbench.pb.h"
 
-namespace armbench::server {
+namespace armbench::config {
 namespace {
 
 // The bytes of a request whose second segment's rho is `rho`: a placeholder of the same length
@@ -59,4 +59,4 @@ TEST(RequestParsingTest, BytesThatAreNoMessageAtAllSaySo) {
 }
 
 }  // namespace
-}  // namespace armbench::server
+}  // namespace armbench::config

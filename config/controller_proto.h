@@ -1,6 +1,6 @@
 #pragma once
-// proto (armbench.v1.Controller) ↔ controller registry (controllers/registry.h), internal to
-// server/.
+// proto (armbench.v1.Controller) ↔ controller registry (controllers/registry.h), for the
+// translation (config/translate.h) and the server's request limits.
 //
 // A law's parameters are declared once, in its registry row, with a schema of their fields; the
 // proto has one message per law, selected by the `Controller.params` oneof field of the row's
@@ -14,7 +14,7 @@
 #include "base/field_path.h"
 #include "controllers/registry.h"
 
-namespace armbench::server {
+namespace armbench::config {
 
 /// The longest expression a request may give [bytes]; longer: RESOURCE_EXHAUSTED naming the
 /// field, like the server's other size limits (the proto's expression fields document it).
@@ -39,4 +39,4 @@ v1::Controller ControllerToProto(const controllers::ControllerConfig& config);
 /// defaults).
 v1::ListControllersResponse DescribeControllers(std::string_view preset);
 
-}  // namespace armbench::server
+}  // namespace armbench::config

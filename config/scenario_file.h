@@ -13,7 +13,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 
-namespace armbench::server {
+namespace armbench::config {
 
 /// Parses YAML text (a scenario file or a suite). `where` names the source in errors
 /// ("scenario.yaml:3:7: ..."). A mapping that gives a key twice is an error at the second one
@@ -45,4 +45,4 @@ absl::StatusOr<std::string> MessageToYamlText(const google::protobuf::Message& m
 absl::StatusOr<std::string> MessageToJson(const google::protobuf::Message& message,
                                           bool pretty = true);
 
-}  // namespace armbench::server
+}  // namespace armbench::config

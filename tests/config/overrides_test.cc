@@ -1,9 +1,9 @@
-#include "server/overrides.h"
+#include "config/overrides.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-namespace armbench::server {
+namespace armbench::config {
 namespace {
 
 YAML::Node Apply(const std::string& yaml, const std::vector<std::string>& flags,
@@ -218,4 +218,4 @@ TEST(ApplySets, AppliesToAControlStart) {
 }
 
 }  // namespace
-}  // namespace armbench::server
+}  // namespace armbench::config

@@ -1,15 +1,15 @@
-#include "server/overrides.h"
+#include "config/overrides.h"
 
 #include <charconv>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "config/scenario_file.h"
+#include "config/translate.h"
 #include "scenarios/presets.h"
-#include "server/scenario_file.h"
-#include "server/translate.h"
 
-namespace armbench::server {
+namespace armbench::config {
 namespace {
 
 bool ParseIndex(const std::string& text, std::size_t* index) {
@@ -260,4 +260,4 @@ absl::Status ApplySets(v1::CompareRequest* request) { return ApplyAll(request, t
 absl::Status ApplySets(v1::ControlStart* request) { return ApplyAll(request, false); }
 absl::Status ApplySets(v1::StabilityRequest* request) { return ApplyAll(request, true); }
 
-}  // namespace armbench::server
+}  // namespace armbench::config

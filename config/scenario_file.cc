@@ -1,4 +1,4 @@
-#include "server/scenario_file.h"
+#include "config/scenario_file.h"
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/struct.pb.h>
@@ -20,9 +20,9 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "server/request_parsing.h"
+#include "config/request_parsing.h"
 
-namespace armbench::server {
+namespace armbench::config {
 namespace {
 
 namespace pb = google::protobuf;
@@ -426,4 +426,4 @@ absl::StatusOr<std::string> MessageToYamlText(const pb::Message& message,
   return text;
 }
 
-}  // namespace armbench::server
+}  // namespace armbench::config

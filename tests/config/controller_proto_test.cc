@@ -1,4 +1,4 @@
-#include "server/controller_proto.h"
+#include "config/controller_proto.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -6,7 +6,7 @@
 #include "controllers/proposed.h"
 #include "scenarios/presets.h"
 
-namespace armbench::server {
+namespace armbench::config {
 namespace {
 
 using ::testing::HasSubstr;
@@ -123,4 +123,4 @@ TEST(ControllerProtoTest, DescriptionsCarryEachPresetsTuning) {
 }
 
 }  // namespace
-}  // namespace armbench::server
+}  // namespace armbench::config

@@ -1,4 +1,4 @@
-#include "server/request_parsing.h"
+#include "config/request_parsing.h"
 
 #include <optional>
 #include <string>
@@ -9,7 +9,7 @@
 #include "google/protobuf/stubs/common.h"
 #include "google/protobuf/unknown_field_set.h"
 
-namespace armbench::server {
+namespace armbench::config {
 
 namespace pb = google::protobuf;
 
@@ -90,4 +90,4 @@ absl::Status ParseRequest(const grpc::ByteBuffer& buffer, pb::Message* out) {
   return ParseRequest(bytes, out);
 }
 
-}  // namespace armbench::server
+}  // namespace armbench::config

@@ -1,4 +1,4 @@
-#include "server/urdf_models.h"
+#include "config/urdf_models.h"
 
 #include <string>
 
@@ -6,7 +6,7 @@
 #include "scenes/model_catalogue.h"
 #include "scenes/urdf_arm.h"
 
-namespace armbench::server {
+namespace armbench::config {
 
 absl::Status ApplyArmDescription(const v1::ArmSpec& arm, scenes::ArmSpec* spec) {
   if (arm.urdf().size() > scenes::kMaxUrdfBytes) {
@@ -75,4 +75,4 @@ v1::ListModelsResponse DescribeModels() {
   return out;
 }
 
-}  // namespace armbench::server
+}  // namespace armbench::config

@@ -1,4 +1,4 @@
-#include "server/translate.h"
+#include "config/translate.h"
 
 #include <cmath>
 #include <tuple>
@@ -6,10 +6,10 @@
 
 #include "absl/strings/str_cat.h"
 #include "base/check.h"
+#include "config/urdf_models.h"
 #include "scenarios/presets.h"
-#include "server/urdf_models.h"
 
-namespace armbench::server {
+namespace armbench::config {
 namespace {
 
 using base::Check;
@@ -329,7 +329,7 @@ absl::StatusOr<ResolvedRun> ResolveScenario(std::string_view preset, const v1::S
     run.scenario = *std::move(found);
   }
   scenarios::Scenario& s = run.scenario;
-  // The arm's description (links, urdf or model) first: server/urdf_models.h.
+  // The arm's description (links, urdf or model) first: config/urdf_models.h.
   if (absl::Status st = ApplyArmDescription(scene.arm(), &s.scene.arm); !st.ok()) return st;
   ApplyScene(scene, s.scene);
   if (absl::Status st = ApplyFaults(faults, FieldPath().Field("faults"), s.faults); !st.ok()) {
@@ -430,4 +430,4 @@ v1::RunSummary SummaryToProto(const sim::RunResult& result) {
   return out;
 }
 
-}  // namespace armbench::server
+}  // namespace armbench::config

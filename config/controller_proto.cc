@@ -1,4 +1,4 @@
-#include "server/controller_proto.h"
+#include "config/controller_proto.h"
 
 #include <algorithm>
 #include <cctype>
@@ -12,7 +12,7 @@
 #include "base/check.h"
 #include "scenarios/presets.h"
 
-namespace armbench::server {
+namespace armbench::config {
 namespace {
 
 namespace pb = google::protobuf;
@@ -326,4 +326,4 @@ v1::ListControllersResponse DescribeControllers(std::string_view preset) {
   return out;
 }
 
-}  // namespace armbench::server
+}  // namespace armbench::config

@@ -1,0 +1,12 @@
+armbench_test(armbench_config_test
+  SOURCES
+    controller_proto_test.cc
+    overrides_test.cc
+    pem_file_test.cc
+    request_parsing_test.cc
+    scenario_file_test.cc
+    translate_test.cc
+    urdf_models_test.cc
+  LIBS armbench::config)
+# The translation units share helper names in anonymous namespaces.
+set_target_properties(armbench_config_test PROPERTIES UNITY_BUILD OFF)
