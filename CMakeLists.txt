@@ -47,19 +47,29 @@ add_library(armbench::warnings ALIAS armbench_warnings)
 target_compile_options(armbench_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                                    -Wno-sign-conversion)
 
-add_subdirectory(base)
-add_subdirectory(controllers)
-add_subdirectory(scenes)
-add_subdirectory(scenarios)
-add_subdirectory(sim)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proto/CMakeLists.txt)
-  add_subdirectory(proto)
-  add_subdirectory(config)
-  add_subdirectory(server)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/client/CMakeLists.txt)
-  add_subdirectory(client)
-endif()
+# The layers, lowest first (docs/design.md: what each holds). A file includes only headers of its
+# own layer and of the layers below it, and the build enforces it: a library's include directory
+# is build/include/<layer>/, holding one link, <layer> -> its folder, so a library sees only its
+# own folder and those of the libraries it links (armbench_include_folder); a library that links
+# a higher layer fails the configure (armbench_check_layer_links). The ctest
+# layering.no_upward_include (tests/layering/check_layers.py) reads this list too and lists every
+# #include that reaches above its file's layer, in the libraries, their tests and bench/.
+set(ARMBENCH_LAYERS base controllers scenes scenarios sim proto config server client)
+
+# Gives `target` the include directory build/include/<folder>/ holding only <folder> -> the
+# source folder: `#include "<folder>/…"` resolves, no other folder of the tree does.
+function(armbench_include_folder target folder scope)
+  set(dir ${PROJECT_BINARY_DIR}/include/${folder})
+  file(MAKE_DIRECTORY ${dir})
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${dir}/${folder} SYMBOLIC)
+  target_include_directories(${target} ${scope} ${dir})
+endfunction()
+
+foreach(layer IN LISTS ARMBENCH_LAYERS)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
+    add_subdirectory(${layer})
+  endif()
+endforeach()
 
 if(PROJECT_IS_TOP_LEVEL)
   enable_testing()
@@ -71,3 +81,45 @@ if(PROJECT_IS_TOP_LEVEL)
   endif()
   add_subdirectory(examples)
 endif()
+
+# Every target of a layer's folder links only targets of its own layer and of the layers below
+# it (otherwise their include directories would reach its files).
+function(armbench_check_layer_links)
+  foreach(layer IN LISTS ARMBENCH_LAYERS)
+    list(FIND ARMBENCH_LAYERS ${layer} rank)
+    if(NOT EXISTS ${PROJECT_SOURCE_DIR}/${layer}/CMakeLists.txt)
+      continue()
+    endif()
+    set(dirs ${PROJECT_SOURCE_DIR}/${layer})
+    while(dirs)
+      list(POP_FRONT dirs dir)
+      get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+      list(APPEND dirs ${subdirs})
+      get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+      foreach(target IN LISTS targets)
+        get_target_property(direct ${target} LINK_LIBRARIES)
+        get_target_property(interface ${target} INTERFACE_LINK_LIBRARIES)
+        foreach(dep IN LISTS direct interface)
+          string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" dep "${dep}")
+          if(NOT TARGET ${dep})
+            continue()
+          endif()
+          get_target_property(aliased ${dep} ALIASED_TARGET)
+          if(aliased)
+            set(dep ${aliased})
+          endif()
+          get_target_property(dep_dir ${dep} SOURCE_DIR)
+          file(RELATIVE_PATH dep_path ${PROJECT_SOURCE_DIR} ${dep_dir})
+          string(REGEX REPLACE "/.*" "" dep_layer "${dep_path}")
+          list(FIND ARMBENCH_LAYERS "${dep_layer}" dep_rank)
+          if(dep_rank GREATER rank)
+            string(REPLACE ";" " " order "${ARMBENCH_LAYERS}")
+            message(FATAL_ERROR "${target} (layer ${layer}) links ${dep} of ${dep_layer}, a layer "
+                                "above it (ARMBENCH_LAYERS, lowest first: ${order})")
+          endif()
+        endforeach()
+      endforeach()
+    endwhile()
+  endforeach()
+endfunction()
+armbench_check_layer_links()

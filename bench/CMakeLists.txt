@@ -10,6 +10,7 @@ add_executable(armbench_bench
 )
 target_link_libraries(armbench_bench PRIVATE armbench::sim armbench::scenes benchmark::benchmark_main
                                              PkgConfig::BULLET64 armbench::warnings)
+armbench_include_folder(armbench_bench bench PRIVATE)  # bench/loopback.h
 # plant_bench.cc steps the arm through a btMultiBodyDynamicsWorld: double-precision Bullet headers.
 target_compile_definitions(armbench_bench PRIVATE BT_USE_DOUBLE_PRECISION)
 # stream_bench.cc: every sample over loopback TCP through armbench-server's library.

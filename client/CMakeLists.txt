@@ -23,7 +23,7 @@ add_library(armbench_client_lib STATIC
   trajectory_csv.cc
 )
 add_library(armbench::client ALIAS armbench_client_lib)
-target_include_directories(armbench_client_lib PUBLIC ${PROJECT_SOURCE_DIR})
+armbench_include_folder(armbench_client_lib client PUBLIC)
 target_link_libraries(armbench_client_lib
   PUBLIC armbench::config armbench::proto yaml-cpp absl::status absl::statusor absl::strings
          absl::str_format
@@ -32,7 +32,7 @@ target_link_libraries(armbench_client_lib
 # The in-process server (no --server) is the one piece of the CLI that sees server/: it alone
 # links armbench::server, so the rest of client/ cannot include a server/ header.
 add_library(armbench_in_process STATIC in_process_server.cc)
-target_include_directories(armbench_in_process PUBLIC ${PROJECT_SOURCE_DIR})
+armbench_include_folder(armbench_in_process client PUBLIC)
 target_link_libraries(armbench_in_process
   PUBLIC armbench::proto absl::statusor
   PRIVATE armbench::server spdlog::spdlog armbench::warnings)

@@ -11,7 +11,7 @@ add_library(armbench_config
   urdf_models.cc
 )
 add_library(armbench::config ALIAS armbench_config)
-target_include_directories(armbench_config PUBLIC ${PROJECT_SOURCE_DIR})
+armbench_include_folder(armbench_config config PUBLIC)
 target_link_libraries(armbench_config
   PUBLIC armbench::sim armbench::scenarios armbench::proto yaml-cpp absl::status absl::statusor
   PRIVATE absl::strings armbench::warnings)

@@ -9,7 +9,7 @@ add_library(armbench_controllers
   sliding_mode.cc
 )
 add_library(armbench::controllers ALIAS armbench_controllers)
-target_include_directories(armbench_controllers PUBLIC ${PROJECT_SOURCE_DIR})
+armbench_include_folder(armbench_controllers controllers PUBLIC)
 target_link_libraries(armbench_controllers
   PUBLIC armbench::base Eigen3::Eigen absl::status absl::statusor absl::strings
   PRIVATE armbench::warnings)

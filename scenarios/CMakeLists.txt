@@ -4,7 +4,7 @@ add_library(armbench_scenarios
   presets.cc
 )
 add_library(armbench::scenarios ALIAS armbench_scenarios)
-target_include_directories(armbench_scenarios PUBLIC ${PROJECT_SOURCE_DIR})
+armbench_include_folder(armbench_scenarios scenarios PUBLIC)
 target_link_libraries(armbench_scenarios
   PUBLIC armbench::base armbench::controllers armbench::scenes Eigen3::Eigen absl::status
          absl::statusor

@@ -18,8 +18,8 @@ add_library(armbench_scenes
   urdf_scan.cc
 )
 add_library(armbench::scenes ALIAS armbench_scenes)
-target_include_directories(armbench_scenes PUBLIC ${PROJECT_SOURCE_DIR}
-                                           PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+armbench_include_folder(armbench_scenes scenes PUBLIC)
+target_include_directories(armbench_scenes PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(armbench_scenes
   PUBLIC armbench::base armbench::controllers Eigen3::Eigen absl::status absl::statusor absl::strings
   PRIVATE PkgConfig::BULLET64 PkgConfig::MUPARSER PkgConfig::URDFDOM PkgConfig::TINYXML

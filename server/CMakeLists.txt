@@ -18,7 +18,7 @@ add_library(armbench_server
   worker_pool.cc
 )
 add_library(armbench::server ALIAS armbench_server)
-target_include_directories(armbench_server PUBLIC ${PROJECT_SOURCE_DIR})
+armbench_include_folder(armbench_server server PUBLIC)
 target_link_libraries(armbench_server
   PUBLIC armbench::config armbench::sim armbench::proto gRPC::grpc++ absl::status absl::statusor
   PRIVATE gRPC::grpc++_reflection spdlog::spdlog absl::strings absl::str_format absl::cleanup

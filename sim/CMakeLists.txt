@@ -8,7 +8,7 @@ add_library(armbench_sim
   stability.cc
 )
 add_library(armbench::sim ALIAS armbench_sim)
-target_include_directories(armbench_sim PUBLIC ${PROJECT_SOURCE_DIR})
+armbench_include_folder(armbench_sim sim PUBLIC)
 target_link_libraries(armbench_sim
   PUBLIC armbench::scenarios armbench::scenes armbench::controllers
   # controllability.cc: the pre-run check's memo (a hash map under a mutex).

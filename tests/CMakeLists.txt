@@ -5,6 +5,9 @@ function(armbench_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock armbench::warnings)
+  # "tests/<layer>/…" helpers; tests/layering/check_layers.py keeps each layer's tests to their
+  # layer and below.
+  armbench_include_folder(${name} tests PRIVATE)
   set_target_properties(${name} PROPERTIES UNITY_BUILD ON)
   if(ARMBENCH_SANITIZE)
     # The sanitizer pass runs each executable whole, in three shards (GoogleTest's own
@@ -35,3 +38,4 @@ if(TARGET armbench)
   add_subdirectory(client)
   add_subdirectory(fuzz)
 endif()
+add_subdirectory(layering)

@@ -18,6 +18,6 @@ function(armbench_fuzzer name)
 endfunction()
 
 armbench_fuzzer(request SOURCES request_fuzzer.cc LIBS armbench::server)
-armbench_fuzzer(scenario_file SOURCES scenario_file_fuzzer.cc LIBS armbench::server)
+armbench_fuzzer(scenario_file SOURCES scenario_file_fuzzer.cc LIBS armbench::config)
 armbench_fuzzer(expression SOURCES expression_fuzzer.cc LIBS armbench::scenes)
 armbench_fuzzer(urdf SOURCES urdf_fuzzer.cc LIBS armbench::scenes PkgConfig::TINYXML)
