@@ -5,6 +5,7 @@ add_library(armbench_server
   chunk_sink.cc
   control_call.cc
   listen_address.cc
+  options.cc
   remote_controller.cc
   request_limits.cc
   run_header.cc

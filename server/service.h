@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/status/statusor.h"
 #include "armbench/v1/armbench.grpc.pb.h"
 #include "base/field_path.h"
 #include "config/translate.h"
@@ -34,7 +35,9 @@ namespace armbench::server {
 /// built, and streamed by the handler thread alone while the runs fill a bounded queue.
 class Service final : public v1::ArmBench::Service {
  public:
-  explicit Service(const ServerOptions& options);
+  /// A service of `options`; INVALID_ARGUMENT naming the flag of an option out of its bounds
+  /// (ServerOptions::Validate).
+  static absl::StatusOr<std::unique_ptr<Service>> Create(const ServerOptions& options);
   ~Service() override;
 
   grpc::Status ListPresets(grpc::ServerContext* context, const v1::ListPresetsRequest* request,
@@ -88,7 +91,7 @@ class Service final : public v1::ArmBench::Service {
   /// Streaming calls in progress.
   int live_calls() const;
 
-  const WorkerPool& pool() const { return pool_; }
+  const WorkerPool& pool() const { return *pool_; }
   const CallRegistry& calls() const { return calls_; }
 
   /// Test-only: called at the start of every run with its run id, on the thread that runs it
@@ -133,8 +136,10 @@ class Service final : public v1::ArmBench::Service {
   grpc::Status SweepWith(grpc::ServerContext* context, const v1::SweepRequest& request,
                          Writer* writer);
   grpc::Status ControlWith(grpc::ServerContext* context, ControlStream& stream);
-  void RunSweepRun(SweepRunState& run, const Call& call, const std::function<bool()>& cancelled,
-                   v1::SweepResponse* out);
+  /// One run of a sweep into `out`; INTERNAL when its validated scenario fails to build (the
+  /// server's failure, not the request's).
+  absl::Status RunSweepRun(SweepRunState& run, const Call& call,
+                           const std::function<bool()>& cancelled, v1::SweepResponse* out);
   /// Why a run was cancelled, for its summary and the log line ("" for a client's own cancel).
   std::string CancelDetail(const Call& call) const;
   /// The status of a streaming call that ended without a failure inside a run: stalled,
@@ -166,6 +171,7 @@ class Service final : public v1::ArmBench::Service {
   // request_parsing (field-named errors for bad UTF-8, which the generated handlers answer with
   // INTERNAL and no message, or as a stream that ended).
   void ParseRequestsHere();
+  Service(const ServerOptions& options, std::unique_ptr<WorkerPool> pool);
 
   const ServerOptions options_;
   const RequestLimits limits_;
@@ -174,7 +180,7 @@ class Service final : public v1::ArmBench::Service {
   std::atomic<std::uint64_t> next_run_{1};
   RunHook run_hook_;
   RunHook validation_hook_;
-  WorkerPool pool_;       // its workers are joined before the registry goes away
+  std::unique_ptr<WorkerPool> pool_;  // its workers are joined before the registry goes away
   CallRegistry calls_;    // last: its watchdog stops first
 };
 

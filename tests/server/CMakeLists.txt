@@ -22,10 +22,12 @@ armbench_test(armbench_server_test
     chunk_sink_test.cc
     control_call_test.cc
     listen_address_test.cc
+    options_test.cc
     remote_controller_test.cc
     request_limits_test.cc
     run_header_test.cc
     server_test.cc
+    service_call_test.cc
     service_test.cc
     stability_call_test.cc
     status_test.cc
