@@ -15,9 +15,9 @@
 #include <future>
 
 #include "absl/strings/str_cat.h"
-#include "scenes/presets.h"
+#include "scenarios/presets.h"
 #include "server/run_header.h"
-#include "server/translate.h"
+#include "config/translate.h"
 #include "sim/simulation.h"
 #include "store/provenance.h"
 #include "store/recorder.h"
@@ -29,14 +29,14 @@ namespace {
 // A real run's header and summary (paper-arm3, proposed, 0.2 s).
 const v1::GetRunResponse& SampleRun() {
   static const v1::GetRunResponse run = [] {
-    scenes::Scenario s = *scenes::FindPreset("paper-arm3");
+    scenarios::Scenario s = *scenarios::FindPreset("paper-arm3");
     s.options.duration = 0.2;
     auto sim = sim::Simulation::Create(s);
     v1::GetRunResponse out;
     *out.mutable_header() = server::BuildRunHeader("r000001", **sim, 100);
     *out.mutable_header()->mutable_provenance() =
         store::RunProvenanceOf(out.header().scenario(), absl::Now(), v1::RunContext());
-    *out.mutable_summary() = server::SummaryToProto((*sim)->Run(nullptr));
+    *out.mutable_summary() = config::SummaryToProto((*sim)->Run(nullptr));
     return out;
   }();
   return run;

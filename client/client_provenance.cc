@@ -2,7 +2,7 @@
 
 #include <google/protobuf/util/json_util.h>
 
-#include "server/scenario_file.h"
+#include "config/scenario_file.h"
 #include "store/provenance.h"
 
 namespace armbench::client {
@@ -15,7 +15,7 @@ v1::RunProvenance ClientProvenance(const std::string& command_line) {
 }
 
 absl::StatusOr<google::protobuf::Value> ProvenanceValue(const v1::RunProvenance& provenance) {
-  auto json = server::MessageToJson(provenance, /*pretty=*/false);
+  auto json = config::MessageToJson(provenance, /*pretty=*/false);
   if (!json.ok()) return json.status();
   google::protobuf::Value value;
   if (!google::protobuf::util::JsonStringToMessage(*json, &value).ok()) {

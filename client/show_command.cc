@@ -7,7 +7,7 @@
 #include "base/check.h"
 #include "client/preset_catalog.h"
 #include "client/request.h"
-#include "server/scenario_file.h"
+#include "config/scenario_file.h"
 
 namespace armbench::client {
 namespace {
@@ -103,7 +103,7 @@ class ShowCommand final : public Command {
     auto request = PresetRequest(**preset, options_);
     if (!request.ok()) return request.status();
     Adjust(options_, *request);
-    auto text = server::MessageToYamlText(*request, Comment(**preset, options_));
+    auto text = config::MessageToYamlText(*request, Comment(**preset, options_));
     if (!text.ok()) return text.status();
     std::fputs(text->c_str(), stdout);
     return Ending::kSuccess;

@@ -25,11 +25,11 @@
 #include "client/study_output.h"
 #include "client/study_runner.h"
 #include "client/study_spec.h"
-#include "server/scenario_file.h"
+#include "config/scenario_file.h"
 
 namespace armbench::client {
 
-using server::MessageToJson;
+using config::MessageToJson;
 namespace {
 
 // Calls in flight: two per worker. A worker is idle while its next point is resolved, built

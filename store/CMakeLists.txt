@@ -23,7 +23,7 @@ add_library(armbench_store
 )
 add_library(armbench::store ALIAS armbench_store)
 add_dependencies(armbench_store armbench_git_commit)
-target_include_directories(armbench_store PUBLIC ${PROJECT_SOURCE_DIR})
+armbench_include_folder(armbench_store store PUBLIC)
 target_link_libraries(armbench_store
   PUBLIC armbench::base armbench::proto absl::status absl::statusor absl::time
   PRIVATE SQLite::SQLite3 PkgConfig::PQXX OpenSSL::Crypto ZLIB::ZLIB PkgConfig::BULLET64 Eigen3::Eigen
