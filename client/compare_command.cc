@@ -40,6 +40,7 @@ class CompareCommand final : public Command {
   explicit CompareCommand(CLI::App* app) : Command(app) {
     flags_.Add(app);
     flags_.AddFormats(app);
+    flags_.AddWindow(app);
     app->add_option("--controllers", controllers_,
                     "controllers, comma separated; NAME:PARAM=VALUE[:...] for a variant "
                     "(labelled by the entry, e.g. proposed:k=50; a repeated entry gets #2)")

@@ -1,13 +1,16 @@
 #pragma once
 // What run, compare and stability write and show (--out, --sample-rate, --no-plots, --formats,
-// --no-progress), and what run and compare do between building a request and streaming it.
+// --figure-size, --window, --no-progress), and what run and compare do between building a request and streaming it.
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "armbench/v1/armbench.pb.h"
+#include "client/figures/plots.h"
 #include "client/preset_catalog.h"
 #include "client/runner.h"
 
@@ -18,6 +21,8 @@ struct OutputOptions {
   double sample_rate_hz{0.0};  ///< > 0: CSV sample rate unless options.decimation is set; 0: none
   bool plots{true};
   std::vector<std::string> formats{"png", "svg"};  ///< --formats: of kFigureFormats, at least one
+  FigureSize figure_size;                          ///< --figure-size (page by default)
+  std::optional<std::pair<double, double>> window;  ///< --window T0,T1 [s]; unset: the whole run
   bool progress{true};            ///< still only when stderr is a terminal
 
   /// OK, or INVALID_ARGUMENT naming the flag of the first option out of its bounds ("--out: must

@@ -31,8 +31,12 @@ void RequestFlags::Add(CLI::App* command) {
 }
 
 void RequestFlags::AddFormats(CLI::App* command) {
-  command->add_option("--formats", formats_, "figure formats, comma separated: png, svg")
-      ->capture_default_str();
+  command->add_option("--formats", formats_, kFormatsHelp)->capture_default_str();
+  command->add_option("--figure-size", figure_size_, kFigureSizeHelp)->capture_default_str();
+}
+
+void RequestFlags::AddWindow(CLI::App* command) {
+  command->add_option("--window", window_, kWindowHelp);
 }
 
 absl::Status RequestFlags::CheckUsage() {
@@ -41,6 +45,14 @@ absl::Status RequestFlags::CheckUsage() {
   auto formats = ParseFigureFormats(formats_, "--formats");
   if (!formats.ok()) return formats.status();
   output_.formats = *std::move(formats);
+  auto size = ParseFigureSize(figure_size_, "--figure-size");
+  if (!size.ok()) return size.status();
+  output_.figure_size = *size;
+  if (!window_.empty()) {
+    auto window = ParseTimeWindow(window_, "--window");
+    if (!window.ok()) return window.status();
+    output_.window = *window;
+  }
   return absl::OkStatus();
 }
 

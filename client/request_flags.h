@@ -17,9 +17,11 @@ class RequestFlags {
  public:
   /// --preset, --scenario, --set, --out, --sample-rate, --no-plots, --no-progress.
   void Add(CLI::App* command);
-  /// --formats (png,svg by default).
+  /// --formats (png,svg by default), --figure-size (page).
   void AddFormats(CLI::App* command);
-  /// Once parsed: --formats read (a usage error for an unknown or empty list).
+  /// --window (none): the time-series figures of a run or a comparison.
+  void AddWindow(CLI::App* command);
+  /// Once parsed: --formats, --figure-size and --window read (a usage error naming the flag).
   absl::Status CheckUsage();
 
   RequestSpec& spec() { return spec_; }
@@ -33,6 +35,8 @@ class RequestFlags {
   bool no_plots_{false};
   bool no_progress_{false};
   std::string formats_{"png,svg"};
+  std::string figure_size_{"page"};
+  std::string window_;
 };
 
 }  // namespace armbench::client

@@ -46,6 +46,7 @@ class RunCommand final : public Command {
     flags_.Add(app);
     app->add_option("--controller", flags_.spec().controller, "controller (default: the preset's)");
     flags_.AddFormats(app);
+    flags_.AddWindow(app);
   }
 
   absl::Status CheckUsage() override { return flags_.CheckUsage(); }

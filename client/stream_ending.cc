@@ -31,7 +31,8 @@ absl::StatusOr<Ending> FinishStream(const StreamOutcome& outcome, const OutputOp
                                     const std::function<Ending()>& ending) {
   WarnIfDecimationHidesVariation(outcome.runs);
   if (output.plots && outcome.end == StreamEnd::kComplete && !Interrupted()) {
-    const auto figures = DrawRunFigures({output.out_dir, output.formats, scenario_file},
+    const auto figures = DrawRunFigures({output.out_dir, output.formats, scenario_file,
+                                         output.figure_size, output.window},
                                         presets.OfRun(outcome.runs.front()), outcome.runs);
     written.insert(written.end(), figures.begin(), figures.end());
   }

@@ -2,6 +2,8 @@
 # runs' differences to their preset), a study's and the step-size study's.
 add_library(armbench_figures STATIC
   figure_title.cc
+  m4.cc
+  palette.cc
   plots.cc
   run_figures.cc
   stability_figures.cc

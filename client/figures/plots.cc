@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -16,13 +18,17 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
 #include "absl/strings/str_split.h"
+#include "client/figures/m4.h"
+#include "client/figures/palette.h"
 
 extern char** environ;
 
@@ -30,6 +36,18 @@ namespace armbench::client {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The PNG's resolution, and the columns its curves are reduced at: a quarter pixel wide. M4 is
+// exact for lines one pixel wide; ours are 2.3 pixels wide and antialiased, so a step or the
+// edge of chattering drawn from whole-pixel columns differs in its edge pixels' shade (0.1-0.4%
+// of a figure's pixels), from quarter-pixel columns in 0.03% (plots_test.cc's pixel test).
+constexpr double kPngDpi = 150;
+constexpr double kPngReductionDpi = 4 * kPngDpi;
+// The vector formats' curves are reduced at their own grid (an SVG's user unit and a PDF's point
+// are 1/72 in), so that an SVG of 20,000 samples a run stays under 300 KB.
+constexpr double kVectorDpi = 72;
+// A run that diverges within this fraction of the horizon gets the divergence figure.
+constexpr double kEarlyDivergence = 0.01;
 
 // A gnuplot double-quoted string: "\n" breaks the line.
 std::string DoubleQuote(const std::string& text) {
@@ -52,6 +70,87 @@ std::string Wrap(const std::string& text, std::size_t width) {
   return out + line;
 }
 
+// Plain text as LaTeX typesets it literally (a label, a title, a legend entry).
+std::string LatexEscaped(const std::string& text) {
+  return absl::StrReplaceAll(text, {{"\\", "\\textbackslash{}"},
+                                    {"_", "\\_"},
+                                    {"%", "\\%"},
+                                    {"&", "\\&"},
+                                    {"#", "\\#"},
+                                    {"$", "\\$"},
+                                    {"{", "\\{"},
+                                    {"}", "\\}"},
+                                    {"^", "\\^{}"},
+                                    {"~", "\\~{}"},
+                                    {"θ̂", "$\\hat{\\theta}$"},
+                                    {"ζ", "$\\zeta$"},
+                                    {"ħ", "$\\hbar$"},
+                                    {"ρ", "$\\rho$"},
+                                    {"q̇", "$\\dot{q}$"},
+                                    {"·", "$\\cdot$"},
+                                    {"²", "$^2$"},
+                                    {"³", "$^3$"},
+                                    {"−", "$-$"},
+                                    {"‖", "$\\|$"}});
+}
+
+// A text in both of the figures' markups: gnuplot's enhanced text (UTF-8, _{} subscripts) for
+// png, svg and pdf, and LaTeX for tex.
+struct Text {
+  std::string enhanced;
+  std::string latex;
+  const std::string& In(bool latex_format) const { return latex_format ? latex : enhanced; }
+};
+
+// The paper's symbol of a signal (its name in the CSV), and the subscript it carries already.
+struct SignalSymbol {
+  absl::string_view name;
+  absl::string_view text;   // UTF-8
+  absl::string_view latex;  // math mode
+  absl::string_view subscript;
+};
+
+constexpr SignalSymbol kSymbols[] = {
+    {"q", "q", "q", ""},          {"dq", "q̇", "\\dot{q}", ""},
+    {"q_ref", "q", "q", "d"},     {"e", "e", "e", ""},
+    {"u", "u", "u", ""},          {"u_a", "u", "u", "a"},
+    {"rho", "ρ", "\\rho", ""},    {"s", "s", "s", ""},
+    {"zeta", "ζ", "\\zeta", ""},  {"theta_hat", "θ̂", "\\hat{\\theta}", ""},
+    {"hbar", "ħ(ζ)", "\\hbar(\\zeta)", ""},
+};
+
+// The symbol of signal `name`, its joint `index` (0: a scalar) subscripted: q_{1}, u_{a,2}, ζ;
+// a name without a symbol is written as it is (theta_hat, not theta subscript h).
+Text Symbol(const std::string& name, int index = 0) {
+  const auto* it = std::find_if(std::begin(kSymbols), std::end(kSymbols),
+                                [&](const SignalSymbol& s) { return s.name == name; });
+  std::string subscript = it == std::end(kSymbols) ? "" : std::string(it->subscript);
+  if (index > 0) absl::StrAppend(&subscript, subscript.empty() ? "" : ",", index);
+  if (it == std::end(kSymbols)) {
+    const std::string literal = absl::StrReplaceAll(name, {{"_", "\\_"}});
+    const std::string latex_literal = absl::StrCat("\\texttt{", LatexEscaped(name), "}");
+    if (index == 0) return {literal, latex_literal};
+    return {absl::StrCat(literal, "_{", index, "}"),
+            absl::StrCat(latex_literal, "$_{", index, "}$")};
+  }
+  const std::string sub = subscript.empty() ? "" : absl::StrCat("_{", subscript, "}");
+  return {absl::StrCat(it->text, sub), absl::StrCat("$", it->latex, sub, "$")};
+}
+
+// The symbol of signal `name` as plain UTF-8 text (a title): ζ, θ̂, w_x.
+std::string PlainSymbol(const std::string& name) {
+  const auto* it = std::find_if(std::begin(kSymbols), std::end(kSymbols),
+                                [&](const SignalSymbol& s) { return s.name == name; });
+  return it == std::end(kSymbols) || !it->subscript.empty() ? name : std::string(it->text);
+}
+
+// "symbol [unit]", or the symbol alone when dimensionless.
+Text Label(const Text& symbol, const std::string& unit) {
+  if (unit.empty()) return symbol;
+  return {absl::StrCat(symbol.enhanced, " [", unit, "]"),
+          absl::StrCat(symbol.latex, " [", LatexEscaped(unit), "]")};
+}
+
 // The 1-based CSV column of `name` in a series' file; 0 when it has none.
 int Column(const PlotSeries& series, const std::string& name) {
   const auto it = std::find(series.columns.begin(), series.columns.end(), name);
@@ -68,24 +167,10 @@ const PlotSignal* FindSignal(const FigureSet& set, const std::string& name) {
   return nullptr;
 }
 
-// A signal name as gnuplot's enhanced text shows it literally (theta_hat, not theta subscript h).
-std::string Literal(const std::string& name) {
-  return absl::StrReplaceAll(name, {{"_", "\\_"}});
-}
-
-// "label [unit]", or the label alone when dimensionless; `label` is enhanced text (e_1: e₁).
-std::string Label(const std::string& label, const std::string& unit) {
-  return unit.empty() ? label : absl::StrCat(label, " [", unit, "]");
-}
-
-constexpr const char* kColors[] = {"#0072b2", "#d55e00", "#009e73", "#cc79a7",
-                                   "#e69f00", "#56b4e9", "#000000", "#f0e442"};
-const char* Color(std::size_t k) { return kColors[k % (sizeof(kColors) / sizeof(kColors[0]))]; }
-
 // A series with fewer rows than this is drawn with points too (a line of one sample is nothing).
 constexpr std::size_t kFewRows = 30;
 
-// --- The CSVs' values, for the y ranges -------------------------------------------------------
+// --- The CSVs' values -------------------------------------------------------------------------
 
 // A trajectory.csv as columns; values that are not finite numbers ("nan", "inf") are NaN.
 struct CsvData {
@@ -131,17 +216,18 @@ struct Curve {
 };
 
 struct Panel {
-  std::string ylabel;
+  Text ylabel;
   std::vector<Curve> curves;
   bool log_y{false};
-  bool key{false};          // draw the legend (outside the data) next to this panel
-  double clip_before{0};    // > 0: the scale is set by t >= clip_before (see FigureSet)
+  double clip_before{0};  // > 0: the scale is set by t >= clip_before (see FigureSet)
+  bool diverged_sets_scale{false};  // the divergence figure: every value sets the scale
 };
 
 struct FigureSpec {
   std::string stem;
   std::string title;
   std::vector<Panel> panels;
+  std::optional<std::pair<double, double>> time_range;  // set: its own (the divergence figure)
 };
 
 // The value of `curve` (its first column for a band) in `row` of `data`; NaN when not finite.
@@ -154,6 +240,13 @@ double CurveValue(const Curve& curve, const CsvData& data, std::size_t row, std:
   double sum = 0;
   for (int column : curve.columns) sum += at(column) * at(column);
   return std::sqrt(sum);
+}
+
+// The values of `curve` in every row of `data` (`which`: a band's edge).
+std::vector<double> CurveValues(const Curve& curve, const CsvData& data, std::size_t which) {
+  std::vector<double> values(data.rows);
+  for (std::size_t row = 0; row < data.rows; ++row) values[row] = CurveValue(curve, data, row, which);
+  return values;
 }
 
 // A value range, in log10 for a log axis.
@@ -174,10 +267,13 @@ struct Extent {
 // change is never clipped away: when the other values cross zero, the base takes in 0 (ħ(ζ) turning
 // negative as the Nussbaum search leaves its lobe is what the diagnosis of such a divergence names,
 // and the panel shows it). With no such base, the diverged runs' samples before the last tenth of
-// their time set it, then all their samples, then their tails. Returns "set yrange [...]" (a fixed
-// range: gnuplot never autoscales onto no points).
-std::string RangeCommand(const FigureSet& set, const std::vector<SeriesData>& data,
-                         const Panel& panel) {
+// their time set it, then all their samples, then their tails. Only the samples in [t0, t1] (the
+// time axis) count. A fixed range: gnuplot never autoscales onto no points.
+struct YRange {
+  double lo{0}, hi{1};
+};
+YRange PanelRange(const FigureSet& set, const std::vector<SeriesData>& data, const Panel& panel,
+                  double t0, double t1) {
   Extent healthy, diverged_main, rest;
   for (const Curve& curve : panel.curves) {
     const PlotSeries& series = set.series[curve.series];
@@ -187,6 +283,7 @@ std::string RangeCommand(const FigureSet& set, const std::vector<SeriesData>& da
     const auto add = [&](const CsvData& csv, bool is_tail) {
       for (std::size_t row = 0; row < csv.rows; ++row) {
         const double t = csv.columns.empty() ? 0 : csv.columns[0][row];
+        if (!(t >= t0 && t <= t1)) continue;
         for (std::size_t w = 0; w < values; ++w) {
           double v = CurveValue(curve, csv, row, w);
           if (!std::isfinite(v)) continue;
@@ -196,7 +293,9 @@ std::string RangeCommand(const FigureSet& set, const std::vector<SeriesData>& da
           }
           // A diverged run's last tenth is where it blows up: not part of the scale.
           const bool blow_up = series.diverged && series.end_time > 0 && t > 0.9 * series.end_time;
-          if (is_tail || blow_up || (clip && !(t >= panel.clip_before))) {
+          if (panel.diverged_sets_scale) {
+            healthy.Add(v);
+          } else if (is_tail || blow_up || (clip && !(t >= panel.clip_before))) {
             rest.Add(v);
           } else if (series.diverged) {
             diverged_main.Add(v);
@@ -245,81 +344,21 @@ std::string RangeCommand(const FigureSet& set, const std::vector<SeriesData>& da
     lo -= pad;
     hi += pad;
   }
-  if (panel.log_y) {
-    return absl::StrCat("set yrange [", std::pow(10.0, lo), ":", std::pow(10.0, hi), "]\n");
-  }
-  return absl::StrCat("set yrange [", lo, ":", hi, "]\n");
+  if (panel.log_y) return {std::pow(10.0, lo), std::pow(10.0, hi)};
+  return {lo, hi};
 }
 
-// `path` relative to `dir` (plot.gp runs from inside its output directory).
-std::string RelativeTo(const std::string& path, const std::string& dir) {
-  std::error_code ec;
-  const fs::path absolute_path = fs::absolute(path, ec);
-  const fs::path absolute_dir = fs::absolute(dir.empty() ? "." : dir, ec);
-  const fs::path relative = absolute_path.lexically_normal().lexically_relative(absolute_dir.lexically_normal());
-  return relative.empty() ? path : relative.string();
-}
-
-// The `using` expression of a curve, each value through fin() (not finite: a gap).
-std::string Using(const Curve& curve) {
-  const auto value = [](int column) { return absl::StrCat("$", column); };
-  if (curve.kind == Curve::kBand) {
-    return absl::StrCat("1:(fin(", value(curve.columns[0]), ")):(fin(", value(curve.columns[1]),
-                        "))");
-  }
-  if (curve.columns.size() == 1) return absl::StrCat("1:(fin(", value(curve.columns[0]), "))");
-  std::vector<std::string> squares;
-  for (int column : curve.columns) squares.push_back(absl::StrCat(value(column), "**2"));
-  return absl::StrCat("1:(fin(sqrt(", absl::StrJoin(squares, "+"), ")))");
-}
-
-// The plot elements of a curve: its samples, and the diverged run's tail in the same style
-// without a legend entry.
-std::vector<std::string> Elements(const FigureSet& set, const std::vector<SeriesData>* data,
-                                  const Curve& curve) {
-  const PlotSeries& series = set.series[curve.series];
-  std::string style, tail_style;
-  std::string title;
-  switch (curve.kind) {
-    case Curve::kBand:
-      style = absl::StrCat("with filledcurves fs transparent solid 0.25 noborder lc rgb '",
-                           Color(curve.series), "'");
-      break;
-    case Curve::kReference:
-      style = "with lines dt 2 lw 1.2 lc rgb '#000000'";
-      title = "q_d";
-      break;
-    case Curve::kLine: {
-      const bool few = data != nullptr && (*data)[curve.series].main.rows < kFewRows;
-      style = absl::StrCat(few ? "with linespoints pt 7 ps 0.6" : "with lines", " lw 1.5 lc rgb '",
-                           Color(curve.series), "'");
-      title = series.label;
-      tail_style = absl::StrCat("with lines lw 1.5 lc rgb '", Color(curve.series), "'");
-      break;
-    }
-  }
-  if (tail_style.empty()) tail_style = style;
-  std::vector<std::string> out;
-  const std::string using_expr = Using(curve);
-  out.push_back(absl::StrCat(
-      GnuplotQuoted(RelativeTo(series.csv_path, set.out_dir)), " skip 1 using ", using_expr, " ",
-      style, " ",
-      title.empty() ? "notitle" : absl::StrCat("title ", GnuplotQuoted(title), " noenhanced")));
-  std::error_code ec;
-  if (!series.tail_csv_path.empty() && fs::exists(series.tail_csv_path, ec)) {
-    out.push_back(absl::StrCat(GnuplotQuoted(RelativeTo(series.tail_csv_path, set.out_dir)),
-                               " skip 1 using ", using_expr, " ", tail_style, " notitle"));
-  }
-  return out;
+std::string RangeCommand(const YRange& range) {
+  return absl::StrCat("set yrange [", range.lo, ":", range.hi, "]\n");
 }
 
 // The end of the time axis: the longest run's last sample (its tail's included).
-double TimeEnd(const FigureSet& set, const std::vector<SeriesData>* data) {
+double TimeEnd(const FigureSet& set, const std::vector<SeriesData>& data) {
   double end = 0;
   for (std::size_t k = 0; k < set.series.size(); ++k) {
     end = std::max(end, set.series[k].end_time);
-    if (data == nullptr) continue;
-    for (const CsvData* csv : {&(*data)[k].main, &(*data)[k].tail}) {
+    if (k >= data.size()) continue;
+    for (const CsvData* csv : {&data[k].main, &data[k].tail}) {
       if (csv->columns.empty()) continue;
       for (double t : csv->columns[0]) {
         if (std::isfinite(t)) end = std::max(end, t);
@@ -329,62 +368,7 @@ double TimeEnd(const FigureSet& set, const std::vector<SeriesData>* data) {
   return end > 0 ? end : 1.0;
 }
 
-// One figure: panels stacked vertically, the time axis labelled on the bottom panel, the legend
-// right of the first panel (outside the data), and right of any later panel that draws a run the
-// legends above do not name (the controller-state panels of runs with other laws: θ̂ of
-// song_huang under ζ of proposed alone).
-std::string Figure(const FigureSet& set, const std::vector<SeriesData>* data,
-                   const FigureSpec& figure, const std::string& terminal, const std::string& file) {
-  std::string g;
-  absl::StrAppend(&g, "# figure ", figure.stem, "\n", terminal, "\n");
-  absl::StrAppend(&g, "set output ", GnuplotQuoted(file), "\n");
-  absl::StrAppend(&g, "set multiplot layout ", figure.panels.size(), ",1 title ",
-                  DoubleQuote(absl::StrCat(Wrap(set.title, 110), "\n", figure.title)),
-                  " noenhanced\n");
-  absl::StrAppend(&g, "set xrange [0:", TimeEnd(set, data), "]\n");
-  std::set<std::size_t> named;  // the series the legends so far list
-  for (std::size_t p = 0; p < figure.panels.size(); ++p) {
-    const Panel& panel = figure.panels[p];
-    bool key = panel.key;
-    for (const Curve& curve : panel.curves) {
-      if (curve.kind == Curve::kLine && !named.contains(curve.series)) key = true;
-    }
-    if (key) {
-      for (const Curve& curve : panel.curves) {
-        if (curve.kind == Curve::kLine) named.insert(curve.series);
-      }
-    }
-    absl::StrAppend(&g, "set ylabel ", GnuplotQuoted(panel.ylabel), "\n");
-    absl::StrAppend(&g, "set xlabel ", GnuplotQuoted(p + 1 == figure.panels.size() ? "t [s]" : ""),
-                    "\n");
-    absl::StrAppend(&g, panel.log_y ? "set logscale y\nset format y '10^{%L}'\n"
-                                    : "unset logscale y\nset format y '% g'\n");
-    absl::StrAppend(&g, key ? "set key at screen 0.715, graph 1 left top Left reverse "
-                                    "nobox noopaque samplen 2\n"
-                                  : "set key off\n");
-    if (data != nullptr) absl::StrAppend(&g, RangeCommand(set, *data, panel));
-    std::vector<std::string> elements;
-    for (const Curve& curve : panel.curves) {
-      for (std::string& e : Elements(set, data, curve)) elements.push_back(std::move(e));
-    }
-    elements.push_back("NaN notitle");  // a panel whose runs have no finite value still draws
-    absl::StrAppend(&g, "plot ", absl::StrJoin(elements, ", \\\n     "), "\n");
-  }
-  absl::StrAppend(&g, "unset multiplot\nunset output\n");
-  return g;
-}
-
-std::string OutName(const std::string& stem, const std::string& format) {
-  return absl::StrCat(stem, ".", format);
-}
-
-std::string Terminal(const std::string& format, int height) {
-  if (format == "svg") {
-    return absl::StrCat("set terminal svg size 1200,", height,
-                        " enhanced font 'sans,11' background '#ffffff'");
-  }
-  return absl::StrCat("set terminal pngcairo size 1200,", height, " enhanced font 'sans,10' linewidth 1");
-}
+// --- Which figures ----------------------------------------------------------------------------
 
 // A line curve for every series that records CSV column `column`.
 void AddLines(const FigureSet& set, const std::string& column, Panel& panel) {
@@ -403,6 +387,17 @@ void AddBandedLines(const FigureSet& set, const std::string& name, const std::st
     if (lo > 0 && hi > 0) panel.curves.push_back({Curve::kBand, k, {lo, hi}});
   }
   AddLines(set, absl::StrCat(name, i), panel);
+}
+
+// For every series: the norm ‖·‖₂ of its columns `name`1..m.
+void AddNorms(const FigureSet& set, const std::string& name, Panel& panel) {
+  for (std::size_t k = 0; k < set.series.size(); ++k) {
+    Curve norm{Curve::kLine, k, {}};
+    for (int i = 1; i <= set.dof; ++i) {
+      if (const int c = Column(set.series[k], absl::StrCat(name, i)); c > 0) norm.columns.push_back(c);
+    }
+    if (!norm.columns.empty()) panel.curves.push_back(norm);
+  }
 }
 
 bool AnyColumn(const FigureSet& set, const std::string& column) {
@@ -439,32 +434,32 @@ void AddJointFigures(const FigureSet& set, std::vector<FigureSpec>& figures) {
   const std::string clipped =
       set.clip_before > 0 ? absl::StrCat("; scaled from t = ", set.clip_before, " s") : "";
 
-  FigureSpec positions{"joint_positions", "joint positions q and reference q_d per joint", {}};
-  FigureSpec error{"tracking_error", "tracking error e = q - q_d per joint", {}};
+  FigureSpec positions{"joint_positions", "joint positions q and reference q_d per joint", {}, {}};
+  FigureSpec error{"tracking_error", "tracking error e = q − q_d per joint", {}, {}};
   FigureSpec input{"control_input",
-                   absl::StrCat("control input u per joint (", band, clipped, ")"), {}};
+                   absl::StrCat("control input u per joint (", band, clipped, ")"), {}, {}};
   FigureSpec output{"actuator_output",
-                    absl::StrCat("applied input u_a per joint (", band, clipped, ")"), {}};
-  FigureSpec rho{"actuator_effectiveness", "actuator effectiveness ρ_i(t) per actuator", {}};
+                    absl::StrCat("applied input u_a per joint (", band, clipped, ")"), {}, {}};
+  FigureSpec rho{"actuator_effectiveness", "actuator effectiveness ρ_i(t) per actuator", {}, {}};
   for (int i = 1; i <= m; ++i) {
-    const bool first = i == 1;
-    Panel q{Label(absl::StrCat("q_", i), q_unit), {}, false, first};
+    Panel q{Label(Symbol("q", i), q_unit), {}};
+    AddLines(set, absl::StrCat("q", i), q);
+    // q_d over the runs (drawn last): one reference, the runs of a figure track the same q_d.
     for (std::size_t k = 0; k < set.series.size(); ++k) {
       if (const int c = Column(set.series[k], absl::StrCat("q_ref", i)); c > 0) {
         q.curves.push_back({Curve::kReference, k, {c}});
-        break;  // one reference: the runs of a figure track the same q_d
+        break;
       }
     }
-    AddLines(set, absl::StrCat("q", i), q);
-    Panel e{Label(absl::StrCat("e_", i), e_unit), {}, false, first};
+    Panel e{Label(Symbol("e", i), e_unit), {}};
     AddLines(set, absl::StrCat("e", i), e);
-    Panel u{Label(absl::StrCat("u_", i), u_unit), {}, false, first, set.clip_before};
+    Panel u{Label(Symbol("u", i), u_unit), {}, false, set.clip_before};
     // The envelope band under the line: chattering at the step rate shows at its true width,
     // not aliased by the decimation.
     AddBandedLines(set, "u", "u_min", "u_max", i, u);
-    Panel ua{Label(absl::StrCat("u_{a,", i, "}"), ua_unit), {}, false, first, set.clip_before};
+    Panel ua{Label(Symbol("u_a", i), ua_unit), {}, false, set.clip_before};
     AddBandedLines(set, "u_a", "u_a_min", "u_a_max", i, ua);
-    Panel r{Label(absl::StrCat("ρ_", i), UnitOf(set, "rho")), {}, false, first};
+    Panel r{Label(Symbol("rho", i), UnitOf(set, "rho")), {}};
     AddLines(set, absl::StrCat("rho", i), r);
     positions.panels.push_back(q);
     error.panels.push_back(e);
@@ -477,36 +472,32 @@ void AddJointFigures(const FigureSet& set, std::vector<FigureSpec>& figures) {
   figures.push_back(input);
   if (AnyColumn(set, "u_a1")) figures.push_back(output);
 
-  Panel e_norm{Label("‖e‖", e_unit), {}, true, true};
-  for (std::size_t k = 0; k < set.series.size(); ++k) {
-    Curve norm{Curve::kLine, k, {}};
-    for (int i = 1; i <= m; ++i) {
-      if (const int c = Column(set.series[k], absl::StrCat("e", i)); c > 0) norm.columns.push_back(c);
-    }
-    if (!norm.columns.empty()) e_norm.curves.push_back(norm);
-  }
-  figures.push_back({"error_norm", "tracking error norm ‖e‖ (log scale)", {e_norm}});
+  Panel e_norm{{absl::StrCat("‖e‖", e_unit.empty() ? "" : absl::StrCat(" [", e_unit, "]")),
+                absl::StrCat("$\\|e\\|$", e_unit.empty() ? "" : absl::StrCat(" [", LatexEscaped(e_unit), "]"))},
+               {}, true};
+  AddNorms(set, "e", e_norm);
+  figures.push_back({"error_norm", "tracking error norm ‖e‖ (log scale)", {e_norm}, {}});
   if (AnyColumn(set, "rho1")) figures.push_back(rho);
 }
 
 // The controllers' own signals, as their headers declare them: the scalars in one figure, one
 // figure per per-joint signal; appended to `figures`.
 void AddControllerFigures(const FigureSet& set, std::vector<FigureSpec>& figures) {
-  FigureSpec scalars{"adaptive_states", "", {}};
+  FigureSpec scalars{"adaptive_states", "", {}, {}};
   std::vector<std::string> scalar_names;
   for (const PlotSignal* signal : ControllerSignals(set)) {
     if (!signal->per_joint) {
-      Panel panel{Label(Literal(signal->name), signal->unit), {}, false, scalars.panels.empty()};
+      Panel panel{Label(Symbol(signal->name), signal->unit), {}};
       AddLines(set, signal->name, panel);
       scalars.panels.push_back(panel);
-      scalar_names.push_back(signal->name);
+      scalar_names.push_back(PlainSymbol(signal->name));
       continue;
     }
-    FigureSpec vector{signal->name, absl::StrCat("controller signal ", signal->name, " per joint"),
-                      {}};
+    FigureSpec vector{signal->name,
+                      absl::StrCat("controller signal ", PlainSymbol(signal->name), " per joint"),
+                      {}, {}};
     for (int i = 1; i <= set.dof; ++i) {
-      Panel panel{Label(absl::StrCat(Literal(signal->name), "_", i), signal->unit), {}, false,
-                  i == 1};
+      Panel panel{Label(Symbol(signal->name, i), signal->unit), {}};
       AddLines(set, absl::StrCat(signal->name, i), panel);
       vector.panels.push_back(panel);
     }
@@ -518,50 +509,407 @@ void AddControllerFigures(const FigureSet& set, std::vector<FigureSpec>& figures
   }
 }
 
+// A run that diverged within the first 1% of the horizon is a few pixels of a full-horizon axis:
+// its own figure draws ‖e‖ and ‖u‖ of every run over its time span (a quarter more), on log
+// axes scaled by every value, so that the blow-up is seen.
+void AddDivergenceFigure(const FigureSet& set, std::vector<FigureSpec>& figures) {
+  double horizon = 0, early_end = 0;
+  for (const PlotSeries& s : set.series) horizon = std::max(horizon, s.end_time);
+  horizon = std::max(horizon, set.duration);
+  std::vector<std::string> names;
+  for (const PlotSeries& s : set.series) {
+    if (s.diverged && s.end_time < kEarlyDivergence * horizon) {
+      early_end = std::max(early_end, s.end_time);
+      names.push_back(s.label);
+    }
+  }
+  if (names.empty() || !(early_end > 0)) return;
+  const std::string e_unit = UnitOf(set, "e"), u_unit = UnitOf(set, "u");
+  const auto unit = [](const std::string& u, bool latex) {
+    return u.empty() ? "" : absl::StrCat(" [", latex ? LatexEscaped(u) : u, "]");
+  };
+  Panel e{{absl::StrCat("‖e‖", unit(e_unit, false)), absl::StrCat("$\\|e\\|$", unit(e_unit, true))},
+          {}, true};
+  e.diverged_sets_scale = true;
+  AddNorms(set, "e", e);
+  Panel u{{absl::StrCat("‖u‖", unit(u_unit, false)), absl::StrCat("$\\|u\\|$", unit(u_unit, true))},
+          {}, true};
+  u.diverged_sets_scale = true;
+  AddNorms(set, "u", u);
+  figures.push_back({"divergence",
+                     absl::StrCat("the divergence of ", absl::StrJoin(names, ", "), " (log scales)"),
+                     {e, u},
+                     std::make_pair(0.0, 1.25 * early_end)});
+}
+
 std::vector<FigureSpec> Figures(const FigureSet& set) {
   std::vector<FigureSpec> figures;
   AddJointFigures(set, figures);
   AddControllerFigures(set, figures);
+  AddDivergenceFigure(set, figures);
   return figures;
 }
 
-// The script's parts: what every figure needs, then one block per figure (all its formats).
-struct Script {
-  std::string preamble;
-  std::vector<std::string> blocks;
-  std::string Text(std::size_t from = 0) const {
-    std::string g = preamble;
-    for (std::size_t i = from; i < blocks.size(); ++i) g += blocks[i];
-    return g;
-  }
+// --- Layout -----------------------------------------------------------------------------------
+
+// A figure's geometry in inches, the same in every format (the margins are set at screen
+// fractions of it, so the plot area's pixel columns follow from the size alone).
+struct Layout {
+  double width{0}, height{0};
+  double font_pt{9};
+  double left{0}, right{0};
+  std::vector<std::pair<double, double>> panels;  // each panel's top and bottom, from the top
+  double legend_top{0};                           // from the top
+  int legend_rows{1};
+  std::string title;  // wrapped
+  double PlotWidth() const { return width - left - right; }
 };
 
-Script BuildScript(const FigureSet& set, const std::vector<FigureSpec>& figures,
-                   const std::vector<SeriesData>* data) {
-  Script script;
-  std::string& g = script.preamble;
-  g = "# armbench figures; redraw from this directory: gnuplot plot.gp\n"
-      "set encoding utf8\nset datafile separator ','\nset grid\n"
-      "set tics nomirror\nset border 3\n"
-      // Fixed margins: every panel's time axis lines up, the legends sit right of the data.
-      "set lmargin at screen 0.10\nset rmargin at screen 0.70\n"
-      "set clip two\n"
-      "fin(x) = (abs(x) < 1e300) ? x : NaN  # a value that is not finite: a gap\n";
+double LineHeight(double pt) { return 1.3 * pt / 72.0; }
+// An estimate of a sans-serif text's width as gnuplot reckons it: 0.6 em per character.
+double TextWidth(std::size_t chars, double pt) { return 0.6 * pt / 72.0 * static_cast<double>(chars); }
+
+Layout LayoutOf(const FigureSet& set, const FigureSpec& figure, std::size_t legend_entries,
+                std::size_t longest_entry) {
+  Layout l;
+  l.width = set.size.width_in;
+  const bool narrow = l.width < 5;
+  l.font_pt = narrow ? 7 : 8;
+  const double line = LineHeight(l.font_pt);
+  l.left = line + TextWidth(7, l.font_pt) + 0.12;
+  l.right = 0.15;
+  const std::size_t chars = static_cast<std::size_t>(l.width / (0.5 * l.font_pt / 72.0));
+  l.title = Wrap(set.title, chars) + "\n" + figure.title;
+  const double title_h = line * static_cast<double>(1 + std::count(l.title.begin(), l.title.end(), '\n')) + 0.08;
+  // The legend: one band above the panels, as many entries a row as fit the plot's width (each
+  // column as wide as the longest entry, its line sample and gaps 4.5 characters).
+  const double entry = TextWidth(longest_entry + 5, l.font_pt);
+  const std::size_t columns = std::max<std::size_t>(1, static_cast<std::size_t>(l.PlotWidth() / entry));
+  const std::size_t rows = std::max<std::size_t>(1, (legend_entries + columns - 1) / columns);
+  l.legend_rows = static_cast<int>(rows);
+  const double legend_h = static_cast<double>(rows) * line * 1.1 + 0.05;
+  const double fault_h = set.fault_time ? line : 0.04;  // the fault's label above the first panel
+  const double bottom = 2.4 * line + 0.1;
+  const double gap = 0.1;
+  const std::size_t n = std::max<std::size_t>(figure.panels.size(), 1);
+  l.legend_top = 0.04 + title_h;
+  const double first_top = l.legend_top + legend_h + fault_h;
+  double panel_h = narrow ? 1.0 : 1.3;
+  if (set.size.height_in > 0) {
+    panel_h = std::max(0.3, (set.size.height_in - first_top - bottom - gap * static_cast<double>(n - 1)) /
+                                static_cast<double>(n));
+  }
+  double top = first_top;
+  for (std::size_t p = 0; p < n; ++p) {
+    l.panels.emplace_back(top, top + panel_h);
+    top += panel_h + gap;
+  }
+  l.height = set.size.height_in > 0 ? std::max(set.size.height_in, top - gap + bottom) : top - gap + bottom;
+  return l;
+}
+
+// Every format's terminal: PNG at kPngDpi (fonts and lines scaled to keep their size in points),
+// the others at the size in inches.
+std::string Terminal(const std::string& format, const Layout& l) {
+  const double scale = kPngDpi / 72.0;
+  if (format == "png") {
+    return absl::StrFormat(
+        "set terminal pngcairo size %d,%d enhanced font 'sans,%g' fontscale %g linewidth %g "
+        "background '#ffffff'",
+        static_cast<int>(std::lround(l.width * kPngDpi)), static_cast<int>(std::lround(l.height * kPngDpi)),
+        l.font_pt, scale, scale);
+  }
+  if (format == "svg") {
+    return absl::StrFormat("set terminal svg size %d,%d enhanced font 'sans,%g' background '#ffffff'",
+                           static_cast<int>(std::lround(l.width * 72)),
+                           static_cast<int>(std::lround(l.height * 72)), l.font_pt);
+  }
+  if (format == "pdf") {
+    return absl::StrFormat("set terminal pdfcairo size %gin,%gin enhanced font 'sans,%g'", l.width,
+                           l.height, l.font_pt);
+  }
+  return absl::StrFormat("set terminal cairolatex pdf input colortext size %gin,%gin font ',%g'",
+                         l.width, l.height, l.font_pt);
+}
+
+// The resolution a format's curves are reduced at [pixels per inch].
+double DpiOf(const std::string& format) { return format == "png" ? kPngReductionDpi : kVectorDpi; }
+
+// The name of a figure's data file at `dpi`.
+std::string DataName(const std::string& stem, double dpi) {
+  return absl::StrCat("plot/", stem, "_", static_cast<int>(dpi), "dpi.dat");
+}
+
+// --- Data and scripts -------------------------------------------------------------------------
+
+// The legend's entries of a figure: the series its panels draw lines of, in order.
+std::vector<std::size_t> LegendSeries(const FigureSpec& figure) {
+  std::set<std::size_t> seen;
+  for (const Panel& p : figure.panels) {
+    for (const Curve& c : p.curves) {
+      if (c.kind == Curve::kLine) seen.insert(c.series);
+    }
+  }
+  return {seen.begin(), seen.end()};
+}
+
+bool HasReference(const FigureSpec& figure) {
+  for (const Panel& p : figure.panels) {
+    for (const Curve& c : p.curves) {
+      if (c.kind == Curve::kReference) return true;
+    }
+  }
+  return false;
+}
+
+// Each series' style: its law's, a further run of the same law in a variant's dash.
+std::vector<LawStyle> SeriesStyles(const FigureSet& set) {
+  std::vector<LawStyle> styles;
+  std::map<std::string, int> runs_of_law;
+  for (const PlotSeries& s : set.series) styles.push_back(StyleOf(s.law, runs_of_law[s.law]++));
+  return styles;
+}
+
+// Line widths in points.
+constexpr double kRunWidth = 1.1;
+constexpr double kReferenceWidth = 0.9;
+
+// A figure's data file: one block (gnuplot's `index`) per curve and part (its samples, a diverged
+// run's tail), rows "t value" or "t low high", the M4 rows of the curve on the figure's columns.
+struct FigureData {
+  std::string text;
+  std::vector<YRange> ranges;  // per panel
+  // Per panel, per curve: the blocks of its samples and its tail (-1: none).
+  std::vector<std::vector<std::pair<int, int>>> blocks;
+  std::size_t points{0};
+};
+
+// A band is drawn under its run's line: where it is narrower than the line's half width it is
+// hidden by the line, and left out (a gap in the band) rather than written. The rows next to a
+// visible stretch stay, so that its polygon ends where the data does.
+void HideCoveredBand(std::vector<double>& low, std::vector<double>& high, double narrower_than) {
+  const std::size_t n = low.size();
+  std::vector<bool> visible(n);
+  for (std::size_t i = 0; i < n; ++i) visible[i] = !(high[i] - low[i] < narrower_than);
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool near = visible[i] || (i > 0 && visible[i - 1]) || (i + 1 < n && visible[i + 1]);
+    if (!near) low[i] = high[i] = std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+FigureData WriteData(const FigureSet& set, const std::vector<SeriesData>& data,
+                     const FigureSpec& figure, const Layout& layout, double dpi, double t0,
+                     double t1) {
+  FigureData out;
+  const PixelColumns area{t0, t1, std::max(1, static_cast<int>(std::lround(layout.PlotWidth() * dpi)))};
+  int next = 0;
+  double hidden_below = 0;  // the current panel's half line width in its y unit (linear axes)
+  const auto block = [&](const Curve& curve, const CsvData& csv) -> int {
+    if (csv.rows == 0 || csv.columns.empty()) return -1;
+    const std::vector<double>& t = csv.columns[0];
+    const std::size_t edges = curve.kind == Curve::kBand ? 2 : 1;
+    std::vector<std::vector<double>> values;
+    for (std::size_t w = 0; w < edges; ++w) values.push_back(CurveValues(curve, csv, w));
+    if (curve.kind == Curve::kBand && set.reduce && hidden_below > 0) {
+      HideCoveredBand(values[0], values[1], hidden_below);
+    }
+    std::vector<std::size_t> rows = edges == 2 ? M4BandRows(t, values[0], values[1], area)
+                                               : M4Rows(t, values[0], area);
+    if (!set.reduce) {
+      rows.resize(csv.rows);
+      for (std::size_t i = 0; i < csv.rows; ++i) rows[i] = i;
+    }
+    if (next > 0) out.text += "\n\n";
+    for (std::size_t row : rows) {
+      absl::StrAppend(&out.text, absl::StrFormat("%.10g", t[row]));
+      for (const std::vector<double>& v : values) {
+        if (std::isfinite(v[row])) {
+          absl::StrAppend(&out.text, absl::StrFormat(" %.9g", v[row]));
+        } else {
+          absl::StrAppend(&out.text, " NaN");
+        }
+      }
+      out.text += "\n";
+    }
+    out.points += rows.size() * edges;
+    return next++;
+  };
+  for (std::size_t p = 0; p < figure.panels.size(); ++p) {
+    const Panel& panel = figure.panels[p];
+    out.ranges.push_back(PanelRange(set, data, panel, t0, t1));
+    const double panel_px = (layout.panels[p].second - layout.panels[p].first) * dpi;
+    hidden_below = panel.log_y ? 0
+                               : 0.5 * kRunWidth / 72.0 * dpi * (out.ranges.back().hi - out.ranges.back().lo) /
+                                     std::max(panel_px, 1.0);
+    std::vector<std::pair<int, int>> panel_blocks;
+    for (const Curve& curve : panel.curves) {
+      const SeriesData& d = data[curve.series];
+      const int main = block(curve, d.main);
+      const int tail = curve.kind == Curve::kReference ? -1 : block(curve, d.tail);
+      panel_blocks.emplace_back(main, tail);
+    }
+    out.blocks.push_back(std::move(panel_blocks));
+  }
+  if (next == 0) out.text = "0 NaN\n";  // gnuplot refuses an empty file
+  return out;
+}
+
+
+std::string Quoted(const std::string& text, bool latex) {
+  return GnuplotQuoted(latex ? LatexEscaped(text) : text);
+}
+
+// One figure in one format: the panels stacked on one time axis (its labels on the bottom
+// panel), one legend above them, the fault's label above the first panel.
+std::string FigureCommands(const FigureSet& set, const std::vector<SeriesData>& data,
+                           const FigureSpec& figure, const FigureData& figure_data,
+                           const std::string& data_file, const Layout& l,
+                           const std::string& format, double t0, double t1) {
+  const bool latex = format == "tex";
+  const std::vector<LawStyle> styles = SeriesStyles(set);
+  std::string g;
+  absl::StrAppend(&g, Terminal(format, l), "\n");
+  absl::StrAppend(&g, "set output ", GnuplotQuoted(FigureFileName(figure.stem, format)), "\n");
+  absl::StrAppend(&g, "set multiplot title ",
+                  latex ? GnuplotQuoted(absl::StrReplaceAll(LatexEscaped(l.title), {{"\n", "\\\\"}}))
+                        : DoubleQuote(l.title),
+                  latex ? "\n" : " noenhanced\n");
+  absl::StrAppend(&g, "set xrange [", t0, ":", t1, "]\n");
+  absl::StrAppend(&g, absl::StrFormat("set lmargin at screen %.6f\nset rmargin at screen %.6f\n",
+                                      l.left / l.width, 1 - l.right / l.width));
+  const auto line_style = [&](std::size_t series) {
+    return absl::StrFormat("lw %g %s", kRunWidth, GnuplotStyle(styles[series]));
+  };
+  const std::string reference_style =
+      absl::StrFormat("lw %g lc rgb '%s' dt %s", kReferenceWidth, kReferenceColor, kReferenceDash);
+  for (std::size_t p = 0; p < figure.panels.size(); ++p) {
+    const Panel& panel = figure.panels[p];
+    const bool first = p == 0, last = p + 1 == figure.panels.size();
+    absl::StrAppend(&g, absl::StrFormat("set tmargin at screen %.6f\nset bmargin at screen %.6f\n",
+                                        1 - l.panels[p].first / l.height,
+                                        1 - l.panels[p].second / l.height));
+    absl::StrAppend(&g, "set ylabel ", GnuplotQuoted(panel.ylabel.In(latex)), "\n");
+    absl::StrAppend(&g, "set xlabel ", GnuplotQuoted(last ? (latex ? "$t$ [s]" : "t [s]") : ""), "\n");
+    absl::StrAppend(&g, last ? "set format x '% g'\n" : "set format x ''\n");
+    absl::StrAppend(&g, panel.log_y ? (latex ? "set logscale y\nset format y '$10^{%L}$'\n"
+                                             : "set logscale y\nset format y '10^{%L}'\n")
+                                    : "unset logscale y\nset format y '% g'\n");
+    if (set.fault_time && first) {
+      absl::StrAppend(&g, "set label 1 ", GnuplotQuoted("fault"), " at ", *set.fault_time,
+                      ", graph 1 center offset 0,0.6 tc rgb '#555555' front\n");
+    } else {
+      absl::StrAppend(&g, "unset label 1\n");
+    }
+    if (first) {
+      // Vertical with a row limit: gnuplot then fills the rows across (horizontal would choose
+      // its own, fewer columns).
+      absl::StrAppend(&g, absl::StrFormat("set key at screen %.6f, screen %.6f center top vertical "
+                                          "maxrows %d Left reverse nobox noopaque samplen 2.5 "
+                                          "spacing 1.1 width 1\n",
+                                          (l.left + 0.5 * l.PlotWidth()) / l.width,
+                                          1 - l.legend_top / l.height, l.legend_rows));
+    } else {
+      absl::StrAppend(&g, "set key off\n");
+    }
+    absl::StrAppend(&g, RangeCommand(figure_data.ranges[p]));
+    std::vector<std::string> elements, references;
+    for (std::size_t c = 0; c < panel.curves.size(); ++c) {
+      const Curve& curve = panel.curves[c];
+      const auto [main, tail] = figure_data.blocks[p][c];
+      std::string style;
+      switch (curve.kind) {
+        case Curve::kBand:
+          style = absl::StrCat("using 1:2:3 with filledcurves fs transparent solid 0.22 noborder lc rgb '",
+                               styles[curve.series].color, "'");
+          break;
+        case Curve::kReference:
+          style = absl::StrCat("using 1:2 with lines ", reference_style);
+          break;
+        case Curve::kLine: {
+          const bool few = data[curve.series].main.rows < kFewRows;
+          style = absl::StrCat("using 1:2 with ", few ? "linespoints pt 7 ps 0.5 " : "lines ",
+                               line_style(curve.series));
+          break;
+        }
+      }
+      auto& into = curve.kind == Curve::kReference ? references : elements;
+      for (int b : {main, tail}) {
+        if (b < 0) continue;
+        into.push_back(absl::StrCat(GnuplotQuoted(data_file), " index ", b, " ", style, " notitle"));
+      }
+    }
+    elements.insert(elements.end(), references.begin(), references.end());  // q_d on top
+    if (first) {
+      // The legend's entries, one per run and the reference, drawn as nothing.
+      for (std::size_t k : LegendSeries(figure)) {
+        elements.push_back(absl::StrCat("NaN with lines ", line_style(k), " title ",
+                                        Quoted(set.series[k].label, latex), latex ? "" : " noenhanced"));
+      }
+      if (HasReference(figure)) {
+        elements.push_back(absl::StrCat("NaN with lines ", reference_style, " title ",
+                                        GnuplotQuoted(latex ? "$q_d$" : "q_d")));
+      }
+    }
+    elements.push_back("NaN notitle");  // a panel whose runs have no finite value still draws
+    absl::StrAppend(&g, "plot ", absl::StrJoin(elements, ", \\\n     "), "\n");
+  }
+  absl::StrAppend(&g, "unset multiplot\nunset output\n");
+  return g;
+}
+
+// A figure ready to draw: its script and its data, by their names in the output directory.
+struct FigureFiles {
+  std::string stem;
+  std::string script_name;  // "plot/STEM.gp"
+  std::string script;
+  std::vector<std::pair<std::string, std::string>> data;  // "plot/STEM_150dpi.dat", its text
+};
+
+std::string Preamble(const FigureSet& set, const std::string& stem) {
+  std::string g = absl::StrCat(
+      "# armbench figure ", stem, "; redraw from the output directory: gnuplot plot/", stem,
+      ".gp\nreset\nset encoding utf8\nset grid lc rgb '#dddddd' lw 0.5\n"
+      "set tics nomirror out scale 0.5\nset border 3\nset clip two\nset samples 2\n"
+      "set ytics offset 0.3,0\nset ylabel offset 1.2,0\nset xlabel offset 0,0.6\n");
   if (set.fault_time) {
     absl::StrAppend(&g, "set arrow 1 from ", *set.fault_time, ", graph 0 to ", *set.fault_time,
-                    ", graph 1 nohead dt 2 lw 1.2 lc rgb '#888888' back\n",
-                    "set label 1 'fault' at ", *set.fault_time,
-                    ", graph 1 offset 0.4,-0.8 tc rgb '#666666' front\n");
+                    ", graph 1 nohead dt (4,3) lw 0.8 lc rgb '#777777' back\n");
   }
-  for (const FigureSpec& figure : figures) {
-    const int height = static_cast<int>(std::max<std::size_t>(figure.panels.size(), 1) * 240 + 100);
-    std::string block;
-    for (const std::string& format : set.formats) {
-      block += Figure(set, data, figure, Terminal(format, height), OutName(figure.stem, format));
+  return g;
+}
+
+std::vector<FigureFiles> BuildFigures(const FigureSet& set, const std::vector<SeriesData>& data) {
+  std::vector<FigureFiles> out;
+  const double end = TimeEnd(set, data);
+  for (const FigureSpec& figure : Figures(set)) {
+    double t0 = 0, t1 = end;
+    if (figure.time_range) {
+      std::tie(t0, t1) = *figure.time_range;
+    } else if (set.window) {
+      std::tie(t0, t1) = *set.window;
     }
-    script.blocks.push_back(block);
+    const std::vector<std::size_t> legend = LegendSeries(figure);
+    std::size_t longest = 3;
+    for (std::size_t k : legend) longest = std::max(longest, set.series[k].label.size());
+    const Layout layout = LayoutOf(set, figure, legend.size() + (HasReference(figure) ? 1 : 0), longest);
+    FigureFiles files;
+    files.stem = figure.stem;
+    files.script_name = absl::StrCat("plot/", figure.stem, ".gp");
+    files.script = Preamble(set, figure.stem);
+    std::map<double, FigureData> by_dpi;  // one data file per resolution the formats need
+    for (const std::string& format : set.formats) {
+      const double dpi = DpiOf(format);
+      auto it = by_dpi.find(dpi);
+      if (it == by_dpi.end()) {
+        it = by_dpi.emplace(dpi, WriteData(set, data, figure, layout, dpi, t0, t1)).first;
+        files.data.emplace_back(DataName(figure.stem, dpi), it->second.text);
+      }
+      files.script += FigureCommands(set, data, figure, it->second, DataName(figure.stem, dpi),
+                                     layout, format, t0, t1);
+    }
+    out.push_back(std::move(files));
   }
-  return script;
+  return out;
 }
 
 std::vector<SeriesData> LoadData(const FigureSet& set) {
@@ -637,11 +985,47 @@ GnuplotError ParseError(const std::string& log, const std::string& script_name) 
   return error;
 }
 
-int CountLines(const std::string& text) {
-  return static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+}  // namespace
+
+absl::StatusOr<FigureSize> ParseFigureSize(const std::string& text, const std::string& flag) {
+  const std::string value = absl::AsciiStrToLower(absl::StripAsciiWhitespace(text));
+  if (value == "column") return FigureSize{3.5, 0};
+  if (value == "page") return FigureSize{7.16, 0};
+  const std::vector<std::string> parts = absl::StrSplit(value, 'x');
+  double w = 0, h = 0;
+  if (parts.size() != 2 || !absl::SimpleAtod(parts[0], &w) || !absl::SimpleAtod(parts[1], &h)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        flag, ": must be column, page or WxH in inches (e.g. 5x3), got '", text, "'"));
+  }
+  // A figure smaller than a stamp has no room for its axes; larger than A0 is a mistake.
+  for (const auto& [name, v] : {std::pair<const char*, double>{"W", w}, {"H", h}}) {
+    if (!(v >= 1.5 && v <= 40)) {
+      return absl::InvalidArgumentError(absl::StrCat(flag, ": ", name,
+                                                     " must be in [1.5, 40] inches, got ", parts[name[0] == 'W' ? 0 : 1]));
+    }
+  }
+  return FigureSize{w, h};
 }
 
-}  // namespace
+absl::StatusOr<std::pair<double, double>> ParseTimeWindow(const std::string& text,
+                                                          const std::string& flag) {
+  const std::vector<std::string> parts = absl::StrSplit(text, ',');
+  double t0 = 0, t1 = 0;
+  if (parts.size() != 2 || !absl::SimpleAtod(absl::StripAsciiWhitespace(parts[0]), &t0) ||
+      !absl::SimpleAtod(absl::StripAsciiWhitespace(parts[1]), &t1) || !std::isfinite(t0) ||
+      !std::isfinite(t1)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(flag, ": must be T0,T1 in seconds (e.g. 0,0.5), got '", text, "'"));
+  }
+  if (!(t0 >= 0)) {
+    return absl::InvalidArgumentError(absl::StrCat(flag, ": T0 must be >= 0, got ", parts[0]));
+  }
+  if (!(t1 > t0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(flag, ": T1 must be > T0 = ", parts[0], ", got ", parts[1]));
+  }
+  return std::make_pair(t0, t1);
+}
 
 absl::StatusOr<std::vector<std::string>> ParseFigureFormats(const std::string& list,
                                                             const std::string& flag) {
@@ -661,6 +1045,10 @@ absl::StatusOr<std::vector<std::string>> ParseFigureFormats(const std::string& l
     return absl::InvalidArgumentError(absl::StrCat(flag, ": give at least one of ", known));
   }
   return formats;
+}
+
+std::string FigureFileName(const std::string& stem, const std::string& format) {
+  return format == "tex" ? absl::StrCat("tex/", stem, ".tex") : absl::StrCat(stem, ".", format);
 }
 
 std::string GnuplotQuoted(const std::string& text) {
@@ -687,9 +1075,12 @@ std::vector<std::string> FigureStems(const FigureSet& set) {
   return stems;
 }
 
-std::string GnuplotScript(const FigureSet& set) {
-  const std::vector<SeriesData> data = LoadData(set);
-  return BuildScript(set, Figures(set), &data).Text();
+std::vector<std::pair<std::string, std::string>> FigureScripts(const FigureSet& set) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (FigureFiles& f : BuildFigures(set, LoadData(set))) {
+    out.emplace_back(std::move(f.script_name), std::move(f.script));
+  }
+  return out;
 }
 
 absl::Status RunGnuplot(const std::string& out_dir, const std::string& script_name,
@@ -717,80 +1108,92 @@ absl::Status RunGnuplot(const std::string& out_dir, const std::string& script_na
 }
 
 absl::StatusOr<FiguresWritten> WriteFigures(const FigureSet& set) {
+  const auto start = std::chrono::steady_clock::now();
   const std::string gnuplot = FindGnuplot();
   if (gnuplot.empty()) return absl::NotFoundError("gnuplot not found");
   std::error_code ec;
-  fs::create_directories(set.out_dir, ec);
-  const std::string dir = fs::absolute(set.out_dir, ec).string();
-  const std::vector<FigureSpec> figures = Figures(set);
-  const std::vector<SeriesData> data = LoadData(set);
-  const Script script = BuildScript(set, figures, &data);
-  const std::string script_path = (fs::path(dir) / "plot.gp").string();
-  const std::string log_path = (fs::path(dir) / "gnuplot.log").string();
-  const auto write = [](const std::string& path, const std::string& text) {
+  const fs::path dir = fs::absolute(set.out_dir, ec);
+  fs::create_directories(dir / "plot", ec);
+  if (std::find(set.formats.begin(), set.formats.end(), "tex") != set.formats.end()) {
+    fs::create_directories(dir / "tex", ec);
+  }
+  const std::vector<FigureFiles> figures = BuildFigures(set, LoadData(set));
+  const auto write = [](const fs::path& path, const std::string& text) {
     std::ofstream out(path, std::ios::trunc);
     out << text;
     return static_cast<bool>(out);
   };
-  if (!write(script_path, script.Text())) {
-    return absl::PermissionDeniedError(absl::StrCat(script_path, ": cannot write"));
+  std::string all = "# armbench figures; redraw them all from this directory: gnuplot plot.gp\n";
+  for (const FigureFiles& f : figures) {
+    for (const auto& [name, text] : f.data) {
+      if (!write(dir / name, text)) {
+        return absl::PermissionDeniedError(absl::StrCat((dir / name).string(), ": cannot write"));
+      }
+    }
+    if (!write(dir / f.script_name, f.script)) {
+      return absl::PermissionDeniedError(absl::StrCat((dir / f.script_name).string(), ": cannot write"));
+    }
+    absl::StrAppend(&all, "load ", GnuplotQuoted(f.script_name), "\n");
+  }
+  if (!write(dir / "plot.gp", all)) {
+    return absl::PermissionDeniedError(absl::StrCat((dir / "plot.gp").string(), ": cannot write"));
+  }
+  // One gnuplot per figure, as many at once as there are cores; each its own log.
+  std::vector<int> status(figures.size(), 0);
+  std::atomic<std::size_t> next{0};
+  const std::size_t lanes = std::min<std::size_t>(
+      figures.size(), std::max(1u, std::thread::hardware_concurrency()));
+  {
+    std::vector<std::jthread> workers;
+    for (std::size_t w = 0; w < lanes; ++w) {
+      workers.emplace_back([&] {
+        for (std::size_t i = next++; i < figures.size(); i = next++) {
+          status[i] = SpawnGnuplot(gnuplot, dir.string(), figures[i].script_name,
+                                   (dir / "plot" / (figures[i].stem + ".log")).string(), /*chdir=*/true);
+        }
+      });
+    }
   }
   FiguresWritten written;
-  std::vector<bool> failed(figures.size(), false);
   std::string log;
-  // gnuplot stops at a script's first error: the figure it was drawing is named with the error,
-  // its partial files removed, and the figures after it drawn by a script of the rest.
-  const std::string rest_name = ".plot_rest.gp";
-  std::size_t from = 0;
-  std::string name = "plot.gp";
-  while (true) {
-    const int rc = SpawnGnuplot(gnuplot, dir, name, log_path, /*chdir=*/true);
-    const std::string this_log = ReadAll(log_path);
+  for (std::size_t i = 0; i < figures.size(); ++i) {
+    const fs::path log_path = dir / "plot" / (figures[i].stem + ".log");
+    const std::string this_log = ReadAll(log_path.string());
+    fs::remove(log_path, ec);
     log += this_log;
-    if (rc == 0) break;
-    const GnuplotError error = ParseError(this_log, name);
-    // The figure whose block holds the line.
-    std::size_t index = figures.size();
-    int line = CountLines(script.preamble);
-    for (std::size_t i = from; i < figures.size() && error.line > 0; ++i) {
-      const int end = line + CountLines(script.blocks[i]);
-      if (error.line > line && error.line <= end) {
-        index = i;
-        break;
-      }
-      line = end;
-    }
-    if (index == figures.size()) {
-      written.failures.push_back(absl::StrCat("plot.gp: gnuplot: ", error.message));
-      for (std::size_t i = from; i < figures.size(); ++i) failed[i] = true;
-      break;
-    }
     std::vector<std::string> files;
     for (const std::string& format : set.formats) {
-      files.push_back(OutName(figures[index].stem, format));
-      fs::remove(fs::path(dir) / files.back(), ec);  // no blank or partial figure
+      files.push_back(FigureFileName(figures[i].stem, format));
+      if (format == "tex") files.push_back(absl::StrCat("tex/", figures[i].stem, ".pdf"));
     }
-    written.failures.push_back(absl::StrCat(figures[index].stem, " (", absl::StrJoin(files, ", "),
-                                            "): gnuplot: ", error.message));
-    failed[index] = true;
-    from = index + 1;
-    if (from >= figures.size()) break;
-    name = rest_name;
-    if (!write((fs::path(dir) / rest_name).string(), script.Text(from))) break;
-  }
-  fs::remove(fs::path(dir) / rest_name, ec);
-  if (log.empty()) {
-    fs::remove(log_path, ec);
-  } else {
-    write(log_path, log);
-  }
-  for (std::size_t i = 0; i < figures.size(); ++i) {
-    if (failed[i]) continue;
-    for (const std::string& format : set.formats) {
-      const fs::path path = fs::path(set.out_dir) / OutName(figures[i].stem, format);
+    if (status[i] != 0) {
+      const GnuplotError error = ParseError(this_log, figures[i].script_name);
+      std::vector<std::string> named;
+      for (const std::string& f : files) {
+        fs::remove(dir / f, ec);  // no blank or partial figure
+        if (!absl::StrContains(f, "tex/") || absl::EndsWith(f, ".tex")) named.push_back(f);
+      }
+      written.failures.push_back(absl::StrCat(figures[i].stem, " (", absl::StrJoin(named, ", "),
+                                              "): gnuplot: ", error.message));
+      continue;
+    }
+    for (const std::string& f : files) {
+      const fs::path path = fs::path(set.out_dir) / f;
       if (fs::exists(path, ec)) written.files.push_back(path.string());
     }
   }
+  for (const FigureFiles& f : figures) {
+    written.scripts.push_back((fs::path(set.out_dir) / f.script_name).string());
+    for (const auto& data_file : f.data) {
+      written.scripts.push_back((fs::path(set.out_dir) / data_file.first).string());
+    }
+  }
+  if (log.empty()) {
+    fs::remove(dir / "gnuplot.log", ec);
+  } else {
+    write(dir / "gnuplot.log", log);
+  }
+  written.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return written;
 }
 

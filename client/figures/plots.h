@@ -1,16 +1,23 @@
 #pragma once
-// Figures from the written trajectories, PNG and/or SVG, drawn by gnuplot (Debian gnuplot-nox),
-// like the paper's Figs. 5–10: q vs q_d per joint, the tracking error per joint, the commanded u
-// and the applied u_a per joint (each with its min/max band over every sample's decimation
-// window), ‖e‖ on a log axis, ρ(t) per actuator, and every signal the runs' controllers declare
-// (scalars such as ζ, θ̂, ħ(ζ) in one figure, one figure per per-joint signal such as s; a law
-// that declares none gets no state figure). Runs are overlaid, the fault time marked, legends
-// outside the data, axes labelled with the units the run headers give. The y ranges are computed
-// here from the CSVs' finite values: a run that diverged (or has one sample) is drawn, its
-// blow-up leaves the panel instead of flattening the other runs.
+// Figures from the written trajectories, drawn by gnuplot (Debian gnuplot-nox) in PNG, SVG, PDF
+// and LaTeX (cairolatex), like the paper's Figs. 5–10: q_d over q per joint, the tracking error
+// per joint, the commanded u and the applied u_a per joint (each with its min/max band over every
+// sample's decimation window), ‖e‖ on a log axis, ρ(t) per actuator, and every signal the runs'
+// controllers declare (scalars such as ζ, θ̂, ħ(ζ) in one figure, one figure per per-joint signal
+// such as s; a law that declares none gets no state figure). Runs are overlaid, each law in its
+// own colour and dash (client/figures/palette.h), the fault time marked above the data, one legend
+// above the panels, axes labelled with the paper's symbols and the units the run headers give.
+//
+// Each figure is drawn from the M4 reduction of its curves (client/figures/m4.h) at the pixel
+// columns of its plot area, written beside its script (plot/STEM.dat, plot/STEM.gp), and the
+// figures are drawn in parallel, one gnuplot per figure. The y ranges are computed here from the
+// CSVs' finite values: a run that diverged (or has one sample) is drawn, its blow-up leaves the
+// panel instead of flattening the other runs, and a run that diverged within the first 1% of the
+// horizon gets a figure of its own time span (divergence), where the blow-up is seen.
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -28,6 +35,7 @@ struct PlotSignal {
 
 struct PlotSeries {
   std::string label;     ///< legend entry ("proposed", "song_huang (diverged at t = 0.0087 s)")
+  std::string law;       ///< its controller's registry name ("song_huang"): its colour and dash
   std::string csv_path;  ///< its trajectory.csv
   std::string tail_csv_path;  ///< divergence_tail.csv of a diverged run; empty when none
   std::vector<std::string> columns;  ///< its CSV header (controllers differ in their signals)
@@ -36,8 +44,22 @@ struct PlotSeries {
   bool diverged{false};              ///< its values do not set the panels' scale alone
 };
 
+/// A figure's physical size: IEEE's column (3.5 in) or page (7.16 in) width, or W×H inches.
+struct FigureSize {
+  double width_in{7.16};
+  /// > 0: the whole figure's height; 0: as many panel heights as the figure has panels.
+  double height_in{0};
+};
+
+/// "column", "page" or "WxH" (inches, e.g. "5x3"); an error naming `flag` and the forms.
+absl::StatusOr<FigureSize> ParseFigureSize(const std::string& text, const std::string& flag);
+
+/// "T0,T1" [s], 0 <= T0 < T1; an error naming `flag` and the bound.
+absl::StatusOr<std::pair<double, double>> ParseTimeWindow(const std::string& text,
+                                                          const std::string& flag);
+
 struct FigureSet {
-  std::string out_dir;               ///< figures and plot.gp go here
+  std::string out_dir;               ///< figures, plot.gp and plot/ go here
   /// What was run: "paper-arm3, faults.polarity=negative" (wrapped at its commas).
   std::string title;
   int dof{0};                        ///< joints m
@@ -46,17 +68,38 @@ struct FigureSet {
   /// high-gain law widens them by at most 3 spans and is clipped beyond (it would otherwise
   /// flatten the rest).
   double clip_before{0};
+  /// The runs' horizon [s] (options.duration); 0: the longest run's end. A run that diverged
+  /// within 1% of it gets the divergence figure.
+  double duration{0};
   std::vector<PlotSeries> series;
   std::vector<std::string> formats{"png", "svg"};  ///< of kFigureFormats
+  FigureSize size;
+  /// Set: the time-series figures draw [first, second] s alone (--window), scaled to it.
+  std::optional<std::pair<double, double>> window;
+  /// false: every sample is written for gnuplot, not the M4 reduction (the pixel test's
+  /// reference).
+  bool reduce{true};
 };
 
-/// The figure formats WriteFigures draws ("png", "svg").
-inline constexpr const char* kFigureFormats[] = {"png", "svg"};
+/// The figure formats WriteFigures draws: PNG (150 dpi), SVG, PDF (cairo) and tex (cairolatex:
+/// tex/STEM.tex typesets the labels with LaTeX over tex/STEM.pdf).
+inline constexpr const char* kFigureFormats[] = {"png", "svg", "pdf", "tex"};
 
 /// The formats of a comma-separated list ("png,svg", spaces ignored); an error naming `flag` and
 /// the known formats for an unknown or empty one.
 absl::StatusOr<std::vector<std::string>> ParseFigureFormats(const std::string& list,
                                                             const std::string& flag);
+
+/// The figure flags' --help, one wording for every command that draws.
+inline constexpr const char* kFormatsHelp = "figure formats, comma separated: png, svg, pdf, tex "
+                                           "(tex: cairolatex, labels typeset by LaTeX)";
+inline constexpr const char* kFigureSizeHelp =
+    "figure width: column (3.5 in), page (7.16 in) or WxH in inches";
+inline constexpr const char* kWindowHelp = "draw the time window T0,T1 [s] alone (e.g. 0,0.5)";
+
+/// The file a figure `stem` is drawn to in `format`, relative to the output directory
+/// ("error_norm.png", "tex/error_norm.tex").
+std::string FigureFileName(const std::string& stem, const std::string& format);
 
 /// `text` as a gnuplot single-quoted string (a ' in it doubled).
 std::string GnuplotQuoted(const std::string& text);
@@ -65,13 +108,13 @@ std::string GnuplotQuoted(const std::string& text);
 /// PATH; empty when there is none.
 std::string FindGnuplot();
 
-/// The gnuplot script that draws every figure of `set` in its formats. It reads the CSVs (for
-/// the y ranges) and names them relative to set.out_dir: it runs from inside that directory
-/// (`cd DIR && gnuplot plot.gp`).
-std::string GnuplotScript(const FigureSet& set);
-
-/// The stems of the figures GnuplotScript(set) draws ("tracking_error", …, "s").
+/// The stems of the figures WriteFigures(set) draws ("tracking_error", …, "s").
 std::vector<std::string> FigureStems(const FigureSet& set);
+
+/// The scripts WriteFigures(set) writes, by stem ("plot/STEM.gp"), in FigureStems' order; each
+/// draws its figure in every format from plot/STEM.dat, run from set.out_dir.
+std::vector<std::pair<std::string, std::string>> FigureScripts(const FigureSet& set);
+
 /// Writes `script` to out_dir/script_name and runs gnuplot on it inside out_dir, so that the
 /// script's relative paths hold there when a user reruns it (its output in out_dir/gnuplot.log,
 /// removed when empty). NotFound when there is no gnuplot.
@@ -81,13 +124,16 @@ absl::Status RunGnuplot(const std::string& out_dir, const std::string& script_na
 /// What WriteFigures drew.
 struct FiguresWritten {
   std::vector<std::string> files;     ///< the figure files written
+  std::vector<std::string> scripts;   ///< plot/STEM.gp and plot/STEM_*dpi.dat of every figure
+  double seconds{0};                  ///< how long they took to draw, wall time
   /// One line per figure gnuplot failed on: "control_input (control_input.png): gnuplot: …"
-  /// (the first lines of gnuplot's error). The figures after it are still drawn.
+  /// (the first lines of gnuplot's error). The other figures are still drawn.
   std::vector<std::string> failures;
 };
 
-/// Writes out_dir/plot.gp and runs gnuplot on it from out_dir (its output in out_dir/gnuplot.log).
-/// NotFound when there is no gnuplot.
+/// Writes plot/STEM.{dat,gp} per figure and out_dir/plot.gp (which loads them all), and runs one
+/// gnuplot per figure from out_dir, as many at once as there are cores (their output in
+/// out_dir/gnuplot.log). NotFound when there is no gnuplot.
 absl::StatusOr<FiguresWritten> WriteFigures(const FigureSet& set);
 
 }  // namespace armbench::client

@@ -24,6 +24,7 @@ PlotSeries SeriesOf(const RunRecord& run, const std::string& note) {
                      : absl::StrFormat("%s (%s at t = %.3g s)", label,
                                        EndReasonName(run.summary.reason()),
                                        run.summary.end_time());
+  series.law = ControllerName(run.header.scenario().controller());
   series.csv_path = run.csv_path;
   series.tail_csv_path = run.tail_csv_path;
   series.columns = CsvColumns(run.header);
@@ -43,6 +44,8 @@ FigureSet SetOf(const RunFigureOptions& options, const v1::Preset* preset,
   FigureSet set;
   set.out_dir = options.out_dir;
   set.formats = options.formats;
+  set.size = options.size;
+  set.window = options.window;
   FigureCaption caption = CaptionFigures(preset, options.scenario_file, runs);
   set.title = std::move(caption.title);
   for (std::size_t k = 0; k < runs.size(); ++k) {
@@ -52,6 +55,7 @@ FigureSet SetOf(const RunFigureOptions& options, const v1::Preset* preset,
       set.dof = run.header.dof();
       const double duration = run.header.scenario().options().duration();
       if (duration >= 4.0) set.clip_before = 0.025 * duration;
+      set.duration = duration;
     }
     if (!set.fault_time && run.summary.has_fault_time()) set.fault_time = run.summary.fault_time();
     set.series.push_back(SeriesOf(run, caption.label_notes[k]));
@@ -70,9 +74,9 @@ void ReportDrawn(const FigureSet& set, const FiguresWritten& figures) {
     if (std::find(stems.begin(), stems.end(), stem) == stems.end()) stems.push_back(stem);
   }
   if (!stems.empty()) {
-    std::printf("figures: %s/{%s}.{%s} (redraw: cd %s && gnuplot plot.gp)\n", set.out_dir.c_str(),
-                absl::StrJoin(stems, ",").c_str(), absl::StrJoin(set.formats, ",").c_str(),
-                set.out_dir.c_str());
+    std::printf("figures: %s/{%s}.{%s}, drawn in %.2f s (redraw: cd %s && gnuplot plot.gp)\n",
+                set.out_dir.c_str(), absl::StrJoin(stems, ",").c_str(),
+                absl::StrJoin(set.formats, ",").c_str(), figures.seconds, set.out_dir.c_str());
   }
 }
 
@@ -103,6 +107,7 @@ std::vector<std::string> DrawRunFigures(const RunFigureOptions& options, const v
   }
   ReportDrawn(set, *figures);
   std::vector<std::string> files = figures->files;
+  files.insert(files.end(), figures->scripts.begin(), figures->scripts.end());
   files.insert(files.end(), scripts.begin(), scripts.end());
   return files;
 }

@@ -3,10 +3,13 @@
 // series, captioned with what was run (client/figures/figure_title.h), and what became of them
 // said on stdout and stderr.
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "armbench/v1/armbench.pb.h"
+#include "client/figures/plots.h"
 #include "client/runner.h"
 
 namespace armbench::client {
@@ -15,6 +18,8 @@ struct RunFigureOptions {
   std::string out_dir;                             ///< the figures, plot.gp and gnuplot.log
   std::vector<std::string> formats{"png", "svg"};  ///< of kFigureFormats
   std::string scenario_file;                       ///< --scenario, for the title; empty: none
+  FigureSize size;                                 ///< --figure-size
+  std::optional<std::pair<double, double>> window;  ///< --window [s]
 };
 
 /// Draws the figures of `runs`, started from `preset` (null: a standalone scenario). Returns the

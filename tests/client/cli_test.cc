@@ -302,7 +302,10 @@ TEST_F(CliTest, CompareWritesOneCsvPerControllerTheSummaryTheTableAndTheFigures)
   }
   // The analytic plant's figures print no rad and no N·m either; the title is the preset (the
   // duration is the only field that differs from it).
-  const std::string script = ReadText(out / "plot.gp");
+  std::string script;
+  for (const auto& entry : fs::directory_iterator(out / "plot")) {
+    if (entry.path().extension() == ".gp") script += ReadText(entry.path());
+  }
   EXPECT_EQ(script.find("[rad"), std::string::npos);
   EXPECT_EQ(script.find("N·m"), std::string::npos);
   EXPECT_NE(script.find("title \"paper-mimo2, options.duration=0.5\\n"), std::string::npos)
@@ -318,20 +321,26 @@ TEST_F(CliTest, FigureTitlesNameThePresetAndEveryFieldThatDiffersFromIt) {
                            "controller.proposed.k=50", "--set", "options.duration=0.02",
                            "--formats", "png", "--no-progress", "--out", out.string()});
   ASSERT_TRUE(r.code == 0 || r.code == 9) << r.err;
-  const std::string script = ReadText(out / "plot.gp");
-  // (wrapped at a comma past 110 characters)
+  const std::string script = ReadText(out / "plot" / "joint_positions.gp");
+  // (wrapped at a comma past the page's width)
   EXPECT_NE(script.find("title \"paper-arm3, faults.polarity=negative, "
-                        "faults.saturation_limits=[50,50,50], options.duration=0.02,\\n"
-                        "controller.proposed.k=50\\n"),
+                        "faults.saturation_limits=[50,50,50], options.duration=0.02,"),
             std::string::npos)
       << script;
+  EXPECT_NE(script.find("controller.proposed.k=50\\njoint positions"), std::string::npos) << script;
   // --formats png: no SVG.
   EXPECT_TRUE(fs::exists(out / "joint_positions.png"));
   EXPECT_FALSE(fs::exists(out / "joint_positions.svg"));
   EXPECT_NE(r.out.find("(redraw: cd "), std::string::npos) << r.out;
-  ExpectOneLineError(Run({"run", "--preset", "paper-arm3", "--formats", "png,pdf", "--out",
+  ExpectOneLineError(Run({"run", "--preset", "paper-arm3", "--formats", "png,eps", "--out",
                           out.string()}),
-                     "--formats: unknown figure format 'pdf' (known: png, svg)");
+                     "--formats: unknown figure format 'eps' (known: png, svg, pdf, tex)");
+  ExpectOneLineError(Run({"run", "--preset", "paper-arm3", "--figure-size", "letter", "--out",
+                          out.string()}),
+                     "--figure-size: must be column, page or WxH in inches (e.g. 5x3), got 'letter'");
+  ExpectOneLineError(Run({"compare", "--preset", "paper-arm3", "--controllers", "pd", "--window",
+                          "1,0.5", "--out", out.string()}),
+                     "--window: T1 must be > T0 = 1, got 0.5");
 }
 
 TEST_F(CliTest, AStandaloneScenarioSaysSoInTheFigureTitles) {
@@ -344,7 +353,8 @@ TEST_F(CliTest, AStandaloneScenarioSaysSoInTheFigureTitles) {
                            "options.duration=0.05", "--formats", "svg", "--no-progress", "--out",
                            out.string()});
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(ReadText(out / "plot.gp").find("title \"standalone scenario mine.yaml (no preset)"),
+  EXPECT_NE(ReadText(out / "plot" / "tracking_error.gp")
+                .find("title \"standalone scenario mine.yaml (no preset)"),
             std::string::npos);
   EXPECT_TRUE(fs::exists(out / "tracking_error.svg"));
 }
@@ -363,6 +373,58 @@ TEST_F(CliTest, ARunThatDivergesEarlyGetsEveryFigure) {
                            "error_norm", "actuator_effectiveness", "s", "adaptive_states"}) {
     const fs::path figure = out / (std::string(stem) + ".png");
     EXPECT_TRUE(fs::exists(figure) && fs::file_size(figure) > 1000) << figure;
+  }
+}
+
+// The width of a PNG (its IHDR chunk's first field).
+std::uint32_t PngWidth(const fs::path& path) {
+  const std::string png = ReadText(path);
+  if (png.size() < 24 || png.compare(1, 3, "PNG") != 0) return 0;
+  std::uint32_t width = 0;
+  for (int i = 16; i < 20; ++i) width = width << 8 | static_cast<unsigned char>(png[i]);
+  return width;
+}
+
+// A law has its colour whatever its place in --controllers and whatever the preset; every
+// format is drawn at the size asked; an early divergence gets its own figure.
+TEST_F(CliTest, FiguresDrawEachLawInItsColourInEveryFormatAndSize) {
+  if (!fs::exists("/usr/bin/gnuplot")) GTEST_SKIP() << "gnuplot-nox is not installed";
+  const fs::path arm = dir_ / "arm", mimo = dir_ / "mimo";
+  const CliResult a = Run({"compare", "--preset", "paper-arm3", "--controllers",
+                           "proposed_known,proposed", "--set", "options.duration=0.05",
+                           "--formats", "png,svg,pdf,tex", "--figure-size", "column",
+                           "--no-progress", "--out", arm.string()});
+  ASSERT_EQ(a.code, 0) << a.err;
+  const CliResult m = Run({"compare", "--preset", "paper-mimo2", "--controllers",
+                           "song_huang,proposed_known", "--set", "options.duration=0.05",
+                           "--formats", "svg", "--window", "0.01,0.04", "--no-progress", "--out",
+                           mimo.string()});
+  ASSERT_EQ(m.code, 0) << m.err;
+  const std::string proposed_known = "stroke='rgb(213,  94,   0)'";  // #d55e00
+  const std::string proposed = "stroke='rgb(  0, 114, 178)'";        // #0072b2
+  const std::string song_huang = "stroke='rgb(  0, 158, 115)'";      // #009e73
+  const std::string arm_svg = ReadText(arm / "tracking_error.svg");
+  const std::string mimo_svg = ReadText(mimo / "tracking_error.svg");
+  EXPECT_NE(arm_svg.find(proposed_known), std::string::npos) << "first on paper-arm3";
+  EXPECT_NE(arm_svg.find(proposed), std::string::npos);
+  EXPECT_EQ(arm_svg.find(song_huang), std::string::npos);
+  EXPECT_NE(mimo_svg.find(proposed_known), std::string::npos) << "second on paper-mimo2";
+  EXPECT_NE(mimo_svg.find(song_huang), std::string::npos);
+  // The legend names the runs.
+  for (const char* label : {">proposed_known<", ">proposed<"}) {
+    EXPECT_NE(arm_svg.find(label), std::string::npos) << label;
+  }
+  EXPECT_EQ(PngWidth(arm / "tracking_error.png"), 525u) << "3.5 in at 150 dpi";
+  EXPECT_EQ(ReadText(arm / "tracking_error.pdf").rfind("%PDF", 0), 0u);
+  EXPECT_NE(ReadText(arm / "tex" / "tracking_error.tex").find("$e_{1}$ [rad]"), std::string::npos);
+  EXPECT_TRUE(fs::exists(arm / "tex" / "tracking_error.pdf"));
+  EXPECT_NE(ReadText(mimo / "plot" / "tracking_error.gp").find("set xrange [0.01:0.04]"),
+            std::string::npos);
+  // What was drawn is in the manifest, scripts and data included.
+  const std::string manifest = ReadText(arm / "manifest.json");
+  for (const char* file : {"tracking_error.pdf", "tex/tracking_error.tex", "plot/tracking_error.gp",
+                           "plot/tracking_error_600dpi.dat"}) {
+    EXPECT_NE(manifest.find(file), std::string::npos) << file;
   }
 }
 

@@ -44,8 +44,8 @@ TEST(OutputOptions, EachBoundNamesItsFlag) {
        {[](OutputOptions& o) { o.sample_rate_hz = -1; }, "--sample-rate: must be >= 0, got -1"},
        {[](OutputOptions& o) { o.sample_rate_hz = NAN; }, "--sample-rate: must be finite, got nan"},
        {[](OutputOptions& o) { o.formats = {"bmp"}; },
-        "--formats: unknown figure format 'bmp' (known: png, svg)"},
-       {[](OutputOptions& o) { o.formats.clear(); }, "--formats: give at least one of png, svg"}});
+        "--formats: unknown figure format 'bmp' (known: png, svg, pdf, tex)"},
+       {[](OutputOptions& o) { o.formats.clear(); }, "--formats: give at least one of png, svg, pdf, tex"}});
 }
 
 TEST(StudyOptions, EachBoundNamesItsFlag) {
@@ -57,7 +57,7 @@ TEST(StudyOptions, EachBoundNamesItsFlag) {
        {[](StudyOptions& o) { o.parallel = -1; }, "--parallel: must be >= 0, got -1"},
        {[](StudyOptions& o) { o.runs_per_call = 0; }, "--runs-per-call: must be >= 1, got 0"},
        {[](StudyOptions& o) { o.formats = {"gif"}; },
-        "--formats: unknown figure format 'gif' (known: png, svg)"}});
+        "--formats: unknown figure format 'gif' (known: png, svg, pdf, tex)"}});
 }
 
 TEST(BenchOptions, EachBoundNamesItsFlag) {

@@ -1,6 +1,7 @@
 #include "client/figures/plots.h"
 
 #include <gtest/gtest.h>
+#include <png.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -12,6 +13,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "client/figures/palette.h"
+#include "controllers/registry.h"
 
 namespace armbench::client {
 namespace {
@@ -82,6 +85,46 @@ std::vector<std::pair<double, double>> YRanges(const std::string& script) {
   return out;
 }
 
+// A PNG's pixels, RGB, row by row.
+struct Image {
+  int width{0}, height{0};
+  std::vector<unsigned char> rgb;
+  // The pixels of colour `hex` ("#0072b2") in rows [top, bottom).
+  int Count(const std::string& hex, int top = 0, int bottom = -1) const {
+    const unsigned value = static_cast<unsigned>(std::stoul(hex.substr(1), nullptr, 16));
+    const unsigned char r = value >> 16 & 0xff, g = value >> 8 & 0xff, b = value & 0xff;
+    int n = 0;
+    for (int y = top; y < (bottom < 0 ? height : bottom); ++y) {
+      for (int x = 0; x < width; ++x) {
+        const unsigned char* p = &rgb[3 * (static_cast<std::size_t>(y) * width + x)];
+        n += p[0] == r && p[1] == g && p[2] == b;
+      }
+    }
+    return n;
+  }
+};
+
+Image ReadPng(const fs::path& path) {
+  png_image png{};
+  png.version = PNG_IMAGE_VERSION;
+  Image image;
+  if (!png_image_begin_read_from_file(&png, path.c_str())) return image;
+  png.format = PNG_FORMAT_RGB;
+  image.rgb.resize(PNG_IMAGE_SIZE(png));
+  if (!png_image_finish_read(&png, nullptr, image.rgb.data(), 0, nullptr)) return {};
+  image.width = static_cast<int>(png.width);
+  image.height = static_cast<int>(png.height);
+  return image;
+}
+
+// The script of figure `stem` (plot/STEM.gp).
+std::string ScriptOf(const FigureSet& set, const std::string& stem) {
+  for (const auto& [name, script] : FigureScripts(set)) {
+    if (name == "plot/" + stem + ".gp") return script;
+  }
+  return "";
+}
+
 std::string ReadText(const fs::path& path) {
   std::ifstream in(path);
   std::ostringstream text;
@@ -111,48 +154,33 @@ class PlotsTest : public ::testing::Test {
   fs::path dir_;
 };
 
-TEST_F(PlotsTest, ThePapersPanelsAndEveryDeclaredStateGetAFigureLabelledWithItsUnit) {
+TEST_F(PlotsTest, ThePapersPanelsAndEveryDeclaredStateGetAFigureLabelledWithItsSymbolAndUnit) {
   FigureSet set = Set();
+  set.formats = {"png", "tex"};
   set.series.push_back(Series(set.out_dir, "proposed", "rad", kProposedStates));
   set.series.push_back(Series(set.out_dir, "pd", "rad", {}));
-  set.series.push_back(Series(set.out_dir, "custom", "rad", {{"w", "N·m", 1, false, true}}));
+  set.series.push_back(Series(set.out_dir, "custom", "rad", {{"w_x", "N·m", 1, false, true}}));
+  for (const PlotSeries& s : set.series) {
+    WriteCsv(s.csv_path, s, 3, 0.01, [](double, const std::string&) { return std::string("1"); });
+  }
   EXPECT_EQ(FigureStems(set),
             (std::vector<std::string>{"joint_positions", "tracking_error", "control_input",
                                       "actuator_output", "error_norm", "actuator_effectiveness",
                                       "s", "adaptive_states"}));
-  const std::string g = GnuplotScript(set);
-  EXPECT_NE(g.find("set ylabel 'q_1 [rad]'"), std::string::npos) << g;
-  EXPECT_NE(g.find("set ylabel 'e_1 [rad]'"), std::string::npos);
-  EXPECT_NE(g.find("set ylabel 'u_2 [N·m]'"), std::string::npos);
-  EXPECT_NE(g.find("set ylabel 'u_{a,2} [N·m]'"), std::string::npos);
-  EXPECT_NE(g.find("set ylabel 'ρ_1'"), std::string::npos);
-  EXPECT_NE(g.find("set ylabel 's_2 [rad/s]'"), std::string::npos);
-  EXPECT_NE(g.find("set ylabel 'zeta'"), std::string::npos);
-  EXPECT_NE(g.find("set ylabel 'w [N·m]'"), std::string::npos);
-  EXPECT_NE(g.find("set ylabel 'theta\\_hat'"), std::string::npos);  // literal, not subscript
-  EXPECT_NE(g.find("controller states: zeta, theta_hat, hbar, w"), std::string::npos);
-  // Paths relative to the output directory; every value through fin() (non-finite: a gap).
-  // q_d (q_ref1, column 6) once, dashed, from the first run; q1 is column 2.
-  EXPECT_NE(g.find("'proposed/trajectory.csv' skip 1 using 1:(fin($6)) with lines dt 2"),
-            std::string::npos);
-  EXPECT_NE(g.find("title 'q_d'"), std::string::npos);
-  EXPECT_EQ(g.find("'pd/trajectory.csv' skip 1 using 1:(fin($6)) with lines dt 2"),
-            std::string::npos);
-  EXPECT_NE(g.find("'pd/trajectory.csv' skip 1 using 1:(fin($2)) with lines"), std::string::npos);
-  // zeta is column 1 + 2·11 + 2 + 1 = 26 of proposed's file; pd's file has no such line.
-  EXPECT_NE(g.find("'proposed/trajectory.csv' skip 1 using 1:(fin($26)) "), std::string::npos);
-  // w is column 24 of custom's file (its controller declares nothing else).
-  EXPECT_NE(g.find("'custom/trajectory.csv' skip 1 using 1:(fin($24)) "), std::string::npos);
-  // u_2's band: u_min2 is column 17, u_max2 column 19; u_a_2's: columns 21 and 23.
-  EXPECT_NE(g.find("'pd/trajectory.csv' skip 1 using 1:(fin($17)):(fin($19)) with filledcurves"),
-            std::string::npos);
-  EXPECT_NE(g.find("'pd/trajectory.csv' skip 1 using 1:(fin($21)):(fin($23)) with filledcurves"),
-            std::string::npos);
-  // ρ_2 is column 15.
-  EXPECT_NE(g.find("'pd/trajectory.csv' skip 1 using 1:(fin($15)) "), std::string::npos);
-  // The title says what was run, then what the figure shows.
-  EXPECT_NE(g.find("title \"paper-arm3, faults.polarity=negative\\ncontrol input u per joint"),
-            std::string::npos);
+  std::string g;
+  for (const auto& [name, script] : FigureScripts(set)) g += script;
+  // The paper's symbols, subscripted by joint, with the units the headers give; in LaTeX for tex.
+  for (const char* label : {"'q_{1} [rad]'", "'e_{1} [rad]'", "'u_{2} [N·m]'", "'u_{a,2} [N·m]'",
+                            "'ρ_{1}'", "'s_{2} [rad/s]'", "'ζ'", "'θ̂'", "'ħ(ζ)'",
+                            "'w\\_x [N·m]'", "'$q_{1}$ [rad]'", "'$u_{a,2}$ [N$\\cdot$m]'",
+                            "'$\\hat{\\theta}$'", "'$\\hbar(\\zeta)$'", "'\\texttt{w\\_x} [N$\\cdot$m]'"}) {
+    EXPECT_NE(g.find(absl::StrCat("set ylabel ", label)), std::string::npos) << label;
+  }
+  EXPECT_NE(g.find("controller states: ζ, θ̂, ħ(ζ), w_x"), std::string::npos);
+  // Each figure draws from its own data file, named relative to the output directory.
+  EXPECT_NE(g.find("plot 'plot/joint_positions_600dpi.dat' index 0 "), std::string::npos) << g;
+  EXPECT_NE(g.find("'plot/joint_positions_72dpi.dat' index 0 "), std::string::npos);
+  EXPECT_EQ(g.find(set.out_dir), std::string::npos) << "no absolute path";
 }
 
 TEST_F(PlotsTest, ADimensionlessPlantGetsNoUnitsAndALawWithoutStatesNoStateFigure) {
@@ -161,51 +189,228 @@ TEST_F(PlotsTest, ADimensionlessPlantGetsNoUnitsAndALawWithoutStatesNoStateFigur
   EXPECT_EQ(FigureStems(set),
             (std::vector<std::string>{"joint_positions", "tracking_error", "control_input",
                                       "actuator_output", "error_norm", "actuator_effectiveness"}));
-  const std::string g = GnuplotScript(set);
-  EXPECT_NE(g.find("set ylabel 'e_1'"), std::string::npos) << g;
-  EXPECT_NE(g.find("set ylabel 'q_2'"), std::string::npos) << g;
+  std::string g;
+  for (const auto& [name, script] : FigureScripts(set)) g += script;
+  EXPECT_NE(g.find("set ylabel 'e_{1}'"), std::string::npos) << g;
+  EXPECT_NE(g.find("set ylabel 'q_{2}'"), std::string::npos) << g;
   EXPECT_EQ(g.find("[rad"), std::string::npos);
   EXPECT_EQ(g.find("N·m"), std::string::npos);
 }
 
-TEST_F(PlotsTest, LegendsSitOutsideTheDataAndTheFaultLineBehindThem) {
-  FigureSet set = Set();
-  set.fault_time = 0.5;
-  set.series.push_back(Series(set.out_dir, "proposed", "rad", kProposedStates));
-  const std::string g = GnuplotScript(set);
-  // Every panel's data area ends at 70% of the width; the legend starts right of it.
-  EXPECT_NE(g.find("set rmargin at screen 0.70\n"), std::string::npos) << g;
-  EXPECT_NE(g.find("set key at screen 0.715, graph 1 left top"), std::string::npos);
-  EXPECT_EQ(g.find("opaque box"), std::string::npos);
-  EXPECT_EQ(g.find("top right box"), std::string::npos);
-  EXPECT_NE(g.find("set arrow 1 from 0.5, graph 0 to 0.5, graph 1 nohead"), std::string::npos);
+TEST_F(PlotsTest, SizesAndBoundsOfTheFigureFlagsAreCheckedNamingTheFlag) {
+  EXPECT_DOUBLE_EQ(ParseFigureSize("column", "--figure-size")->width_in, 3.5);
+  EXPECT_DOUBLE_EQ(ParseFigureSize("page", "--figure-size")->width_in, 7.16);
+  const auto custom = ParseFigureSize("5x3", "--figure-size");
+  ASSERT_TRUE(custom.ok());
+  EXPECT_DOUBLE_EQ(custom->width_in, 5);
+  EXPECT_DOUBLE_EQ(custom->height_in, 3);
+  EXPECT_EQ(ParseFigureSize("wide", "--figure-size").status().message(),
+            "--figure-size: must be column, page or WxH in inches (e.g. 5x3), got 'wide'");
+  EXPECT_EQ(ParseFigureSize("0.5x3", "--figure-size").status().message(),
+            "--figure-size: W must be in [1.5, 40] inches, got 0.5");
+  EXPECT_EQ(ParseFigureSize("5x100", "--figure-size").status().message(),
+            "--figure-size: H must be in [1.5, 40] inches, got 100");
+  const auto window = ParseTimeWindow("0.5, 2", "--window");
+  ASSERT_TRUE(window.ok());
+  EXPECT_EQ(*window, std::make_pair(0.5, 2.0));
+  EXPECT_EQ(ParseTimeWindow("2", "--window").status().message(),
+            "--window: must be T0,T1 in seconds (e.g. 0,0.5), got '2'");
+  EXPECT_EQ(ParseTimeWindow("-1,2", "--window").status().message(),
+            "--window: T0 must be >= 0, got -1");
+  EXPECT_EQ(ParseTimeWindow("2,1", "--window").status().message(),
+            "--window: T1 must be > T0 = 2, got 1");
+  EXPECT_EQ(ParseTimeWindow("0,nan", "--window").status().message(),
+            "--window: must be T0,T1 in seconds (e.g. 0,0.5), got '0,nan'");
 }
 
 TEST_F(PlotsTest, FormatsAreChosenAndAnUnknownOneIsRefusedNamingTheFlag) {
   EXPECT_EQ(*ParseFigureFormats("png,svg", "--formats"), (std::vector<std::string>{"png", "svg"}));
-  EXPECT_EQ(*ParseFigureFormats(" svg ,SVG", "--formats"), (std::vector<std::string>{"svg"}));
-  const auto pdf = ParseFigureFormats("png,pdf", "--formats");
-  ASSERT_FALSE(pdf.ok());
-  EXPECT_EQ(pdf.status().message(), "--formats: unknown figure format 'pdf' (known: png, svg)");
+  EXPECT_EQ(*ParseFigureFormats(" svg ,SVG,pdf,tex", "--formats"),
+            (std::vector<std::string>{"svg", "pdf", "tex"}));
+  const auto eps = ParseFigureFormats("png,eps", "--formats");
+  ASSERT_FALSE(eps.ok());
+  EXPECT_EQ(eps.status().message(),
+            "--formats: unknown figure format 'eps' (known: png, svg, pdf, tex)");
   const auto none = ParseFigureFormats(",", "--formats");
   ASSERT_FALSE(none.ok());
-  EXPECT_EQ(none.status().message(), "--formats: give at least one of png, svg");
+  EXPECT_EQ(none.status().message(), "--formats: give at least one of png, svg, pdf, tex");
+}
+
+// Every law of the registry has its own colour and its own dash, so that the laws stay apart in
+// greyscale too; no law is drawn in the reference's black.
+TEST(PaletteTest, EveryRegisteredLawHasADistinctStyle) {
+  std::set<std::string> colors, dashes;
+  for (const controllers::ControllerRow& row : controllers::Controllers()) {
+    const auto& styles = LawStyles();
+    const bool listed = std::any_of(styles.begin(), styles.end(),
+                                    [&](const LawStyle& s) { return s.law == row.name; });
+    EXPECT_TRUE(listed) << row.name << " has no style in client/figures/palette.cc";
+    const LawStyle style = StyleOf(row.name);
+    EXPECT_TRUE(colors.insert(std::string(style.color)).second) << row.name << ": colour taken";
+    EXPECT_TRUE(dashes.insert(std::string(style.dash)).second) << row.name << ": dash taken";
+    EXPECT_NE(style.color, kReferenceColor) << row.name;
+  }
+  EXPECT_EQ(LawStyles().size(), controllers::Controllers().size()) << "a style of no law";
+  // A second run of a law (a variant) keeps the colour, not the dash.
+  EXPECT_EQ(StyleOf("proposed", 1).color, StyleOf("proposed").color);
+  EXPECT_NE(StyleOf("proposed", 1).dash, StyleOf("proposed").dash);
+}
+
+// Writes the CSVs of `set`'s series: a smooth response, u chattering at the step rate with its
+// band, over `rows` samples of 1 ms.
+void WriteRealisticCsvs(const FigureSet& set, int rows) {
+  for (std::size_t k = 0; k < set.series.size(); ++k) {
+    const double phase = static_cast<double>(k);
+    WriteCsv(set.series[k].csv_path, set.series[k], rows, 1e-3,
+             [&](double t, const std::string& c) {
+               const double smooth = std::sin(0.7 * t + phase) * std::exp(-0.1 * t);
+               const double chatter = (static_cast<long>(t * 1e3) % 2 ? 0.3 : -0.3) * (1 + phase);
+               if (c.rfind("u_min", 0) == 0 || c.rfind("u_a_min", 0) == 0) {
+                 return absl::StrCat(smooth - std::abs(chatter));
+               }
+               if (c.rfind("u_max", 0) == 0 || c.rfind("u_a_max", 0) == 0) {
+                 return absl::StrCat(smooth + std::abs(chatter));
+               }
+               if (c[0] == 'u') return absl::StrCat(smooth + chatter);
+               if (c.rfind("rho", 0) == 0) return std::string(t < 5 ? "1" : "0.4");
+               if (c.rfind("q_ref", 0) == 0) return absl::StrCat(std::sin(0.7 * t));
+               return absl::StrCat(smooth + 1e-3 * std::sin(40 * t + phase));
+             });
+  }
+}
+
+// Redraws every figure of `set` with solid lines: a dash
+// pattern's phase follows the path's vertices (gnuplot's cairo terminals stroke a long path in
+// pieces, each restarting the pattern), so dashes do not fall at the same places in a drawing of
+// 4 samples a column and one of 20. The reduction keeps each column's pixels, not its vertices.
+void RedrawSolid(const FigureSet& set) {
+  const std::regex dash(R"(dt \([0-9.,]+\))");
+  for (const std::string& stem : FigureStems(set)) {
+    const fs::path path = fs::path(set.out_dir) / "plot" / (stem + ".gp");
+    std::string script = std::regex_replace(ReadText(path), dash, "dt solid");
+    {
+      std::ofstream out(path, std::ios::trunc);
+      out << script;
+      ASSERT_TRUE(out.good()) << path;
+    }
+    ASSERT_EQ(ReadText(path).find("dt ("), std::string::npos) << path;
+    const std::string command = absl::StrCat("cd '", set.out_dir, "' && '", FindGnuplot(),
+                                             "' plot/", stem, ".gp > /dev/null 2>&1");
+    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  }
+}
+
+// The pixels of `a` and `b` whose colour differs by more than `tolerance` (of 255) in a channel.
+std::size_t PixelsDiffering(const Image& a, const Image& b, int tolerance) {
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i + 2 < a.rgb.size(); i += 3) {
+    bool d = false;
+    for (std::size_t c = 0; c < 3; ++c) d = d || std::abs(a.rgb[i + c] - b.rgb[i + c]) > tolerance;
+    differ += d;
+  }
+  return differ;
+}
+
+// The point of the M4 reduction: a figure drawn from it is the figure drawn from every sample.
+// Each PNG of a 20,000-sample comparison (u chattering at the step rate with its bands, smooth q
+// and e with a ripple, a step in rho) is drawn from both, and at most 0.1% of its pixels differ
+// by more than 1/16 of full scale in a channel (antialiasing: cairo's coverage of a line drawn
+// as 20 short segments and as 2 long ones differs in its last bits).
+TEST_F(PlotsTest, TheReductionDrawsThePixelsOfEverySample) {
+  if (FindGnuplot().empty()) GTEST_SKIP() << "no gnuplot";
   FigureSet set = Set();
-  set.formats = {"svg"};
-  set.series.push_back(Series(set.out_dir, "pd", "rad", {}));
-  const std::string g = GnuplotScript(set);
-  EXPECT_NE(g.find("set terminal svg"), std::string::npos);
-  EXPECT_EQ(g.find("pngcairo"), std::string::npos);
-  EXPECT_EQ(g.find(".png'"), std::string::npos);
+  set.formats = {"png"};
+  set.fault_time = 5;
+  set.series.push_back(Series(set.out_dir, "proposed", "rad", {}));
+  set.series.back().law = "proposed";
+  set.series.push_back(Series(set.out_dir, "other", "rad", {}));  // no law: grey, solid
+  for (PlotSeries& s : set.series) s.end_time = 20;
+  WriteRealisticCsvs(set, 20000);
+  FigureSet full = set;
+  full.out_dir = (dir_ / "full").string();
+  full.reduce = false;
+  ASSERT_TRUE(WriteFigures(set).ok());
+  ASSERT_TRUE(WriteFigures(full).ok());
+  for (const std::string& stem : FigureStems(set)) {
+    // And it is a reduction: the data gnuplot reads is a fraction of the samples.
+    const auto reduced_size = fs::file_size(fs::path(set.out_dir) / "plot" / (stem + "_600dpi.dat"));
+    const auto full_size = fs::file_size(fs::path(full.out_dir) / "plot" / (stem + "_600dpi.dat"));
+    EXPECT_LT(reduced_size * 2, full_size) << stem;
+  }
+  {
+    const int tolerance = 16;
+    RedrawSolid(set);
+    RedrawSolid(full);
+    for (const std::string& stem : FigureStems(set)) {
+      const Image reduced = ReadPng(fs::path(set.out_dir) / (stem + ".png"));
+      const Image all = ReadPng(fs::path(full.out_dir) / (stem + ".png"));
+      ASSERT_GT(reduced.width, 0) << stem;
+      ASSERT_EQ(reduced.width, all.width) << stem;
+      ASSERT_EQ(reduced.height, all.height) << stem;
+      const std::size_t differ = PixelsDiffering(reduced, all, tolerance);
+      const double pixels = static_cast<double>(all.rgb.size() / 3);
+      EXPECT_LE(static_cast<double>(differ), 0.001 * pixels)
+          << stem << ": " << differ << " of " << pixels << " pixels differ";
+      std::printf("%s: %zu of %.0f pixels differ\n", stem.c_str(), differ, pixels);
+    }
+  }
+}
+
+// The pictures' properties: the size of each format (IEEE's column and page widths), every law's
+// colour in the legend band and in the data, the same colour for a law wherever it is listed,
+// an SVG under 300 KB for 20,000 samples, the LaTeX form's labels.
+TEST_F(PlotsTest, EachFormatHasItsSizeAndEachLawItsColourWhereverItIsListed) {
+  if (FindGnuplot().empty()) GTEST_SKIP() << "no gnuplot";
+  FigureSet set = Set();
+  set.formats = {"png", "svg", "pdf", "tex"};
+  set.fault_time = 5;
+  for (const char* law : {"song_huang", "proposed_known", "proposed"}) {  // not the registry's order
+    set.series.push_back(Series(set.out_dir, law, "rad", {}));
+    set.series.back().law = law;
+    set.series.back().end_time = 20;
+  }
+  WriteRealisticCsvs(set, 20000);
+  auto written = WriteFigures(set);
+  ASSERT_TRUE(written.ok()) << written.status();
+  ASSERT_TRUE(written->failures.empty()) << absl::StrJoin(written->failures, "\n");
+  const fs::path out(set.out_dir);
+  const Image png = ReadPng(out / "tracking_error.png");
+  EXPECT_EQ(png.width, 1074) << "7.16 in at 150 dpi";
+  const int legend_band = png.height / 6;  // title and legend: above the first panel
+  for (const char* law : {"proposed", "proposed_known", "song_huang"}) {
+    const std::string color(StyleOf(law).color);
+    EXPECT_GT(png.Count(color, 0, legend_band), 8) << law << " " << color << " in the legend";
+    EXPECT_GT(png.Count(color, legend_band), 500) << law << " " << color << " in the panels";
+  }
+  EXPECT_GT(ReadPng(out / "joint_positions.png").Count(std::string(kReferenceColor), legend_band),
+            200) << "q_d drawn";
+  for (const std::string& stem : FigureStems(set)) {
+    const std::string svg = ReadText(out / (stem + ".svg"));
+    EXPECT_NE(svg.find("<svg"), std::string::npos) << stem;
+    EXPECT_LE(svg.size(), 300u * 1024) << stem << ".svg";
+    EXPECT_EQ(ReadText(out / (stem + ".pdf")).rfind("%PDF", 0), 0u) << stem;
+    EXPECT_TRUE(fs::exists(out / "tex" / (stem + ".pdf"))) << stem;
+  }
+  const std::string tex = ReadText(out / "tex" / "joint_positions.tex");
+  EXPECT_NE(tex.find("\\begin{picture}"), std::string::npos);
+  EXPECT_NE(tex.find("$q_{1}$ [rad]"), std::string::npos);
+  EXPECT_NE(tex.find("proposed\\_known"), std::string::npos) << "legend entries escaped";
+  // A column-wide figure.
+  set.size = {3.5, 0};
+  set.formats = {"png"};
+  ASSERT_TRUE(WriteFigures(set).ok());
+  EXPECT_EQ(ReadPng(out / "tracking_error.png").width, 525) << "3.5 in at 150 dpi";
 }
 
 // One run completes with |u| ≤ 1; one diverges after two samples (one of them NaN) and its
 // full-rate tail blows up to 1e12 and inf. Every figure is drawn; the u panels' scale is the
-// completed run's, widened to show the blow-up leaving the panel, not flattened by it.
+// completed run's, widened to show the blow-up leaving the panel, not flattened by it; the run
+// diverged within 1% of the horizon, so it gets the divergence figure, scaled by the blow-up.
 TEST_F(PlotsTest, ADivergedRunWithFewAndNonFiniteSamplesIsDrawnInEveryPanel) {
   if (FindGnuplot().empty()) GTEST_SKIP() << "no gnuplot";
   FigureSet set = Set();
   set.fault_time = 0.5;
+  set.duration = 2;
   PlotSeries completed = Series(set.out_dir, "proposed_known", "rad", {});
   PlotSeries diverged = Series(set.out_dir, "proposed", "rad", kProposedStates);
   diverged.end_time = 0.011;
@@ -223,6 +428,7 @@ TEST_F(PlotsTest, ADivergedRunWithFewAndNonFiniteSamplesIsDrawnInEveryPanel) {
     return absl::StrCat(std::exp(27.6 * t / 1e-3));  // up to 1e12
   });
   set.series = {completed, diverged};
+  EXPECT_EQ(FigureStems(set).back(), "divergence");
   auto written = WriteFigures(set);
   ASSERT_TRUE(written.ok()) << written.status();
   EXPECT_TRUE(written->failures.empty()) << absl::StrJoin(written->failures, "\n");
@@ -232,22 +438,20 @@ TEST_F(PlotsTest, ADivergedRunWithFewAndNonFiniteSamplesIsDrawnInEveryPanel) {
       EXPECT_TRUE(fs::exists(figure) && fs::file_size(figure) > 1000) << figure;
     }
   }
-  const std::string g = ReadText(fs::path(set.out_dir) / "plot.gp");
-  // The tail is part of the diverged run's lines (same colour, no legend entry).
-  EXPECT_NE(g.find("'proposed/divergence_tail.csv' skip 1 using 1:(fin($10)) with lines lw 1.5 "
-                   "lc rgb '#d55e00' notitle"),
-            std::string::npos)
-      << g;
   // The u_1 panel (the first panel of control_input): the completed run spans [-1, 1], the
   // blow-up widens it by at most 3 spans each way, so it is seen leaving the panel.
-  const std::size_t input = g.find("# figure control_input");
-  ASSERT_NE(input, std::string::npos);
-  const auto ranges = YRanges(g.substr(input));
+  const auto ranges = YRanges(ScriptOf(set, "control_input"));
   ASSERT_FALSE(ranges.empty());
   const auto [lo, hi] = ranges.front();
   EXPECT_LT(lo, -0.9);
   EXPECT_GT(hi, 2.5) << "the diverged run's tail widens the scale";
   EXPECT_LT(hi, 10.0) << "but does not flatten the completed run";
+  // The divergence figure: its own time span around the blow-up, ‖e‖ up to the tail's 1e12.
+  const std::string divergence = ScriptOf(set, "divergence");
+  EXPECT_NE(divergence.find("set xrange [0:0.01375]"), std::string::npos) << divergence;
+  const auto blow_up = YRanges(divergence);
+  ASSERT_FALSE(blow_up.empty());
+  EXPECT_GT(blow_up.front().second, 1e12);
 }
 
 // ħ(ζ) stays near 1.05 and, in the diverged run's tail, turns negative and blows up to −1e4:
@@ -266,10 +470,7 @@ TEST_F(PlotsTest, ASignChangeInTheBlowUpIsNotClippedAway) {
     return c == "hbar" ? absl::StrCat(1.1 - 1e7 * t * t * t) : std::string("0.5");
   });
   set.series = {diverged};
-  const std::string g = GnuplotScript(set);
-  const std::size_t states = g.find("# figure adaptive_states");
-  ASSERT_NE(states, std::string::npos) << g;
-  const auto ranges = YRanges(g.substr(states));
+  const auto ranges = YRanges(ScriptOf(set, "adaptive_states"));
   ASSERT_GE(ranges.size(), 3u);
   const auto [lo, hi] = ranges[2];  // zeta, theta_hat, hbar
   EXPECT_LT(lo, -0.5) << "the crossing of 0 and some of the negative side are drawn";
@@ -278,10 +479,9 @@ TEST_F(PlotsTest, ASignChangeInTheBlowUpIsNotClippedAway) {
   EXPECT_LT(hi, 1.5);
 }
 
-// proposed declares ζ, θ̂ and ħ; song_huang only θ̂. The legend beside the ζ panel names
-// proposed alone, so the θ̂ panel gets its own legend (song_huang is named somewhere); the ħ
-// panel, whose run is named already, gets none.
-TEST_F(PlotsTest, EveryRunDrawnInAFigureIsNamedInOneOfItsLegends) {
+// proposed declares ζ, θ̂ and ħ; song_huang only θ̂. The figure's one legend, above its panels,
+// names both.
+TEST_F(PlotsTest, EveryRunDrawnInAFigureIsNamedInItsLegend) {
   FigureSet set = Set();
   set.series.push_back(Series(set.out_dir, "proposed", "rad", kProposedStates));
   set.series.push_back(
@@ -289,19 +489,26 @@ TEST_F(PlotsTest, EveryRunDrawnInAFigureIsNamedInOneOfItsLegends) {
   for (const PlotSeries& s : set.series) {
     WriteCsv(s.csv_path, s, 3, 0.01, [](double, const std::string&) { return std::string("1"); });
   }
-  const std::string g = GnuplotScript(set);
-  const std::size_t begin = g.find("# figure adaptive_states");
-  ASSERT_NE(begin, std::string::npos) << g;
-  const std::string figure = g.substr(begin, g.find("unset multiplot", begin) - begin);
-  std::vector<std::string> keys;
-  for (std::size_t at = figure.find("set key"); at != std::string::npos;
-       at = figure.find("set key", at + 1)) {
-    keys.push_back(figure.substr(at, figure.find('\n', at) - at));
-  }
-  ASSERT_EQ(keys.size(), 3u) << figure;  // zeta, theta_hat, hbar
-  EXPECT_NE(keys[0], "set key off");
-  EXPECT_NE(keys[1], "set key off") << "song_huang's theta_hat is named nowhere else";
-  EXPECT_EQ(keys[2], "set key off");
+  const std::string figure = ScriptOf(set, "adaptive_states");
+  EXPECT_NE(figure.find("title 'proposed'"), std::string::npos) << figure;
+  EXPECT_NE(figure.find("title 'song_huang'"), std::string::npos) << figure;
+}
+
+// --window draws a time window alone, scaled to what happens in it.
+TEST_F(PlotsTest, AWindowDrawsItsTimeSpanScaledToIt) {
+  FigureSet set = Set();
+  set.window = std::make_pair(0.5, 0.75);
+  PlotSeries s = Series(set.out_dir, "pd", "rad", {});
+  s.end_time = 1;
+  WriteCsv(s.csv_path, s, 101, 0.01, [](double t, const std::string&) {
+    return absl::StrCat(t < 0.5 ? 100.0 : t);  // large before the window, t inside it
+  });
+  set.series = {s};
+  const std::string g = ScriptOf(set, "tracking_error");
+  EXPECT_NE(g.find("set xrange [0.5:0.75]"), std::string::npos) << g;
+  const auto ranges = YRanges(g);
+  ASSERT_FALSE(ranges.empty());
+  EXPECT_LT(ranges.front().second, 1.0) << "the values before the window do not scale it";
 }
 
 // A run that diverged at its first sample, alone: no completed run to set the scale.
@@ -324,7 +531,8 @@ TEST_F(PlotsTest, ARunWithOneSampleAloneIsStillDrawn) {
   EXPECT_FALSE(fs::exists(fs::path(set.out_dir) / "tracking_error.svg")) << "png only";
 }
 
-TEST_F(PlotsTest, PlotGpRunsFromInsideItsOutputDirectory) {
+// plot.gp redraws every figure and plot/STEM.gp its own, from inside the output directory.
+TEST_F(PlotsTest, EveryFigureRedrawsFromItsScriptInsideItsOutputDirectory) {
   if (FindGnuplot().empty()) GTEST_SKIP() << "no gnuplot";
   FigureSet set = Set();
   set.formats = {"png"};
@@ -334,17 +542,23 @@ TEST_F(PlotsTest, PlotGpRunsFromInsideItsOutputDirectory) {
   auto written = WriteFigures(set);
   ASSERT_TRUE(written.ok()) << written.status();
   ASSERT_TRUE(written->failures.empty()) << absl::StrJoin(written->failures, "\n");
-  const std::string g = ReadText(fs::path(set.out_dir) / "plot.gp");
-  EXPECT_EQ(g.find(dir_.string()), std::string::npos) << "no absolute path: " << g;
-  for (const std::string& f : written->files) fs::remove(f);
-  // Redrawn by hand from inside the directory (and from nowhere else).
-  const std::string command = absl::StrCat("cd '", set.out_dir, "' && '", FindGnuplot(),
-                                           "' plot.gp > /dev/null 2>&1");
-  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  for (const std::string& f : written->scripts) {
+    EXPECT_EQ(ReadText(f).find(dir_.string()), std::string::npos) << "no absolute path: " << f;
+  }
+  const auto redraw = [&](const std::string& script) {
+    for (const std::string& f : written->files) fs::remove(f);
+    const std::string command = absl::StrCat("cd '", set.out_dir, "' && '", FindGnuplot(), "' ",
+                                             script, " > /dev/null 2>&1");
+    return std::system(command.c_str());
+  };
+  ASSERT_EQ(redraw("plot.gp"), 0);
   for (const std::string& stem : FigureStems(set)) {
     const fs::path figure = fs::path(set.out_dir) / (stem + ".png");
     EXPECT_TRUE(fs::exists(figure) && fs::file_size(figure) > 1000) << figure;
   }
+  ASSERT_EQ(redraw("plot/error_norm.gp"), 0);
+  EXPECT_TRUE(fs::exists(fs::path(set.out_dir) / "error_norm.png"));
+  EXPECT_FALSE(fs::exists(fs::path(set.out_dir) / "tracking_error.png"));
 }
 
 TEST_F(PlotsTest, AGnuplotFailureNamesTheFigureAndTheReasonAndTheOthersAreDrawn) {
