@@ -83,7 +83,8 @@ class StabilityCommand final : public Command {
   // The figure; no figure is no failure (said on stderr).
   void Draw(const v1::StabilityResponse& response, std::vector<std::string>& written) const {
     const OutputOptions& output = flags_.output();
-    auto files = WriteStabilityFigures(response, output.out_dir, output.formats, &written);
+    auto files = WriteStabilityFigures(response, output.out_dir, output.formats,
+                                       output.figure_size.width_in, &written);
     if (files.ok()) {
       std::printf("\nfigures: %s\n", absl::StrJoin(*files, ", ").c_str());
     } else {

@@ -4,11 +4,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string_view>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/str_replace.h"
+#include "client/figures/palette.h"
 #include "client/figures/plots.h"
 
 namespace armbench::client {
@@ -19,12 +22,58 @@ std::string DataName(const std::string& label, const char* study) {
   return absl::StrCat("stability_", label, "_", study, ".dat");
 }
 
-constexpr const char* kColors[] = {"#0072b2", "#d55e00", "#009e73", "#cc79a7", "#e69f00"};
+// The law of a Compare label: "proposed:k=50" and "proposed #2" are proposed's.
+std::string LawOf(const std::string& label) {
+  return label.substr(0, std::min(label.find(':'), label.find(' ')));
+}
+
+// The studies of `response` that ran, in order ("dt", "control_period"): a panel each, so that
+// a skipped study leaves no empty half.
+std::vector<const char*> StudiesDrawn(const v1::StabilityResponse& response) {
+  std::vector<const char*> out;
+  for (const char* study : {"dt", "control_period"}) {
+    for (const v1::StabilityResult& result : response.results()) {
+      const v1::StabilityStudy& st =
+          std::string_view(study) == "dt" ? result.dt() : result.control_period();
+      if (!st.variable().empty()) {
+        out.push_back(study);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+// A format's terminal for a figure `width` in wide and 2.6 in high (labels as they are: no
+// enhanced text, max_abs_e_tail is not max subscript abs...).
+std::string StabilityTerminal(const std::string& format, double width) {
+  const double height = 2.6;
+  if (format == "png") {
+    return absl::StrFormat("set terminal pngcairo size %d,%d noenhanced font 'sans,8' fontscale "
+                           "2.08333 linewidth 2.08333 background '#ffffff'",
+                           static_cast<int>(std::lround(width * 150)),
+                           static_cast<int>(std::lround(height * 150)));
+  }
+  if (format == "svg") {
+    return absl::StrFormat("set terminal svg size %d,%d noenhanced font 'sans,8' background '#ffffff'",
+                           static_cast<int>(std::lround(width * 72)),
+                           static_cast<int>(std::lround(height * 72)));
+  }
+  if (format == "pdf") {
+    return absl::StrFormat("set terminal pdfcairo size %gin,%gin noenhanced font 'sans,8'", width,
+                           height);
+  }
+  return absl::StrFormat("set terminal cairolatex pdf input colortext size %gin,%gin", width, height);
+}
+
+std::string StabilityFile(const std::string& format) {
+  return format == "tex" ? "tex/stability.tex" : absl::StrCat("stability.", format);
+}
 
 }  // namespace
 
 std::string StabilityScript(const v1::StabilityResponse& response,
-                            const std::vector<std::string>& formats) {
+                            const std::vector<std::string>& formats, double width_in) {
   // Diverged runs have no metric: drawn as crosses along the top of the panel.
   double top = 0;
   for (const v1::StabilityResult& result : response.results()) {
@@ -35,52 +84,61 @@ std::string StabilityScript(const v1::StabilityResponse& response,
     }
   }
   top = top > 0 ? top * 3 : 1;
+  const std::vector<const char*> studies = StudiesDrawn(response);
   std::string g =
-      "# armbench stability figure; rerun with: gnuplot stability.gp (in this directory)\n";
-  const auto panels = [&](const std::string& terminal, const std::string& path) {
-    std::string s = absl::StrCat(terminal, "\nset output ", GnuplotQuoted(path),
-                                 "\nset multiplot layout 1,2 title 'step-size study: ",
-                                 response.metric(), " vs step (crosses: diverged)'\n"
-                                 "set termoption noenhanced\nset logscale xy\nset format x '%.0e'\n"
-                                 "set grid\nset key top left\n");
-    for (const char* study : {"dt", "control_period"}) {
+      "# armbench stability figure; rerun with: gnuplot stability.gp (in this directory)\n"
+      "set encoding utf8\n";
+  const auto panels = [&](const std::string& format) {
+    const bool latex = format == "tex";
+    const auto text = [&](const std::string& t) {
+      return GnuplotQuoted(latex ? absl::StrReplaceAll(t, {{"_", "\\_"}}) : t);
+    };
+    std::string s = absl::StrCat(StabilityTerminal(format, width_in), "\nset output ",
+                                 GnuplotQuoted(StabilityFile(format)), "\nset multiplot layout 1,",
+                                 std::max<std::size_t>(studies.size(), 1), " title ",
+                                 text(absl::StrCat("step-size study: ", response.metric(),
+                                                   " against the step (x: diverged)")),
+                                 "\nset logscale xy\nset format x ",
+                                 latex ? "'$10^{%L}$'\nset format y '$10^{%L}$'" : "'%.0e'\nset format y '%.0e'",
+                                 "\nset grid lc rgb '#dddddd'\nset key top left samplen 2.5\n"
+                                 "set tics nomirror out scale 0.5\nset border 3\n");
+    for (const char* study : studies) {
       std::vector<std::string> lines;
-      std::size_t i = 0;
+      std::map<std::string, int> runs_of_law;
       for (const v1::StabilityResult& result : response.results()) {
         const v1::StabilityStudy& st =
             std::string_view(study) == "dt" ? result.dt() : result.control_period();
+        const std::string law = LawOf(result.label());
+        const LawStyle style = StyleOf(law, runs_of_law[law]++);
         if (st.variable().empty()) continue;
-        const std::string color = kColors[i++ % (sizeof(kColors) / sizeof(kColors[0]))];
         const std::string data = GnuplotQuoted(DataName(result.label(), study));
-        lines.push_back(absl::StrCat(data, " using 1:2 with linespoints pt 7 lc rgb '", color,
-                                     "' title ", GnuplotQuoted(result.label())));
+        lines.push_back(absl::StrCat(data, " using 1:2 with linespoints pt 7 ps 0.5 lw 1.1 ",
+                                     GnuplotStyle(style), " title ", text(result.label())));
         lines.push_back(absl::StrCat(data, " using 1:($3 > 0 ? ", top,
-                                     " : NaN) with points pt 2 ps 1.5 lc rgb '", color,
+                                     " : NaN) with points pt 2 ps 1 lc rgb '", style.color,
                                      "' notitle"));
       }
-      if (lines.empty()) continue;
-      absl::StrAppend(&s, "set xlabel '", study, " [s]'\nset ylabel '", response.metric(),
-                      "'\nplot ", absl::StrJoin(lines, ", \\\n     "), "\n");
+      const std::string x = std::string_view(study) == "dt" ? "dt [s]" : "control period [s]";
+      absl::StrAppend(&s, "set xlabel ", text(x), "\nset ylabel ", text(response.metric()),
+                      "\nplot ", absl::StrJoin(lines, ", \\\n     "), "\n");
     }
-    return s + "unset multiplot\n";
+    return s + "unset multiplot\nunset output\n";
   };
-  for (const std::string& format : formats) {
-    g += panels(format == "svg"
-                    ? "set terminal svg size 1200,500 font 'sans,11' background '#ffffff'"
-                    : "set terminal pngcairo size 1200,500 font 'sans,10'",
-                absl::StrCat("stability.", format));
-  }
+  for (const std::string& format : formats) g += panels(format);
   return g;
 }
 
 absl::StatusOr<std::vector<std::string>> WriteStabilityFigures(
     const v1::StabilityResponse& response, const std::string& out_dir,
-    const std::vector<std::string>& formats, std::vector<std::string>* written) {
+    const std::vector<std::string>& formats, double width_in, std::vector<std::string>* written) {
   const auto wrote = [&](const std::string& path) {
     if (written != nullptr && std::filesystem::exists(path)) written->push_back(path);
   };
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
+  if (std::find(formats.begin(), formats.end(), "tex") != formats.end()) {
+    std::filesystem::create_directories(std::filesystem::path(out_dir) / "tex", ec);
+  }
   for (const v1::StabilityResult& result : response.results()) {
     for (const char* study : {"dt", "control_period"}) {
       const v1::StabilityStudy& st =
@@ -100,13 +158,12 @@ absl::StatusOr<std::vector<std::string>> WriteStabilityFigures(
     }
   }
   const absl::Status drawn =
-      RunGnuplot(out_dir, "stability.gp", StabilityScript(response, formats));
+      RunGnuplot(out_dir, "stability.gp", StabilityScript(response, formats, width_in));
   wrote((std::filesystem::path(out_dir) / "stability.gp").string());
   wrote((std::filesystem::path(out_dir) / "gnuplot.log").string());
   std::vector<std::string> files;
   for (const std::string& ext : formats) {
-    const std::string path =
-        (std::filesystem::path(out_dir) / absl::StrCat("stability.", ext)).string();
+    const std::string path = (std::filesystem::path(out_dir) / StabilityFile(ext)).string();
     if (std::filesystem::exists(path)) files.push_back(path);
   }
   if (written != nullptr) written->insert(written->end(), files.begin(), files.end());

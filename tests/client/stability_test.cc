@@ -1,8 +1,11 @@
 // The stability command's pieces: the request it sends, its table, its gnuplot script.
 #include "client/stability.h"
 #include "client/figures/stability_figures.h"
+#include "client/figures/palette.h"
 
 #include <gtest/gtest.h>
+
+#include "absl/strings/str_cat.h"
 
 namespace armbench::client {
 namespace {
@@ -72,8 +75,19 @@ TEST(StabilityClient, TheFigureHasLogAxesAndMarksTheDivergedRuns) {
   const std::string svg = StabilityScript(Answer(), {"svg"});
   EXPECT_EQ(svg.find("stability.png"), std::string::npos) << svg;
   EXPECT_NE(svg.find("set output 'stability.svg'"), std::string::npos) << svg;
-  // No control-period study in the answer: no second panel's data file.
+  // No control-period study in the answer: no second panel's data file, and no empty half.
   EXPECT_EQ(script.find("stability_proposed_control_period.dat"), std::string::npos);
+  EXPECT_NE(script.find("set multiplot layout 1,1 "), std::string::npos) << script;
+  // Labels as they are (no subscripts), the step's unit, proposed in its colour of every figure.
+  EXPECT_NE(script.find("noenhanced"), std::string::npos);
+  EXPECT_NE(script.find("set xlabel 'dt [s]'"), std::string::npos);
+  EXPECT_NE(script.find(absl::StrCat("lc rgb '", StyleOf("proposed").color, "'")),
+            std::string::npos);
+  // PDF and the LaTeX form too, at the width asked.
+  const std::string paper = StabilityScript(Answer(), {"pdf", "tex"}, 3.5);
+  EXPECT_NE(paper.find("set terminal pdfcairo size 3.5in"), std::string::npos) << paper;
+  EXPECT_NE(paper.find("set output 'tex/stability.tex'"), std::string::npos) << paper;
+  EXPECT_NE(paper.find("max\\_abs\\_e\\_tail"), std::string::npos) << "escaped for LaTeX";
 }
 
 }  // namespace
