@@ -7,8 +7,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "base/check.h"
+#include "config/controller_proto.h"
 #include "scenes/urdf_arm.h"
-#include "server/controller_proto.h"
 
 namespace armbench::server {
 namespace {
@@ -108,8 +108,9 @@ class SizeWalk {
     }
     // (The per-expression bound, the one the bindings apply: said here first, so a single huge
     // expression is named as such rather than as the request's total.)
-    if (text.size() > kMaxExpressionBytes) {
-      return absl::ResourceExhaustedError(absl::StrCat(path, ": must be <= ", kMaxExpressionBytes,
+    if (text.size() > config::kMaxExpressionBytes) {
+      return absl::ResourceExhaustedError(absl::StrCat(path, ": must be <= ",
+                                                       config::kMaxExpressionBytes,
                                                        " bytes (server limit), got ", text.size()));
     }
     text_bytes_ += text.size();
@@ -140,8 +141,8 @@ absl::Status CheckRequestSize(const pb::Message& request, const RequestLimits& l
   return SizeWalk(limits).Visit(request, prefix);
 }
 
-absl::Status CheckRunCost(const scenes::Scenario& s, const ServerOptions& options) {
-  const scenes::RunOptions& o = s.options;
+absl::Status CheckRunCost(const scenarios::Scenario& s, const ServerOptions& options) {
+  const scenarios::RunOptions& o = s.options;
   const auto links = static_cast<std::int64_t>(s.scene.arm.links.size());
   if (s.scene.kind == scenes::SceneKind::kArm && links > options.max_joints) {
     return absl::ResourceExhaustedError(absl::StrCat("scene.arm.links: must have <= ",

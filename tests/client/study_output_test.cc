@@ -14,7 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "client/figures/plots.h"
 #include "client/figures/study_figures.h"
-#include "server/scenario_file.h"
+#include "config/scenario_file.h"
 
 namespace armbench::client {
 
