@@ -348,8 +348,23 @@ YRange PanelRange(const FigureSet& set, const std::vector<SeriesData>& data, con
   return {lo, hi};
 }
 
-std::string RangeCommand(const YRange& range) {
-  return absl::StrCat("set yrange [", range.lo, ":", range.hi, "]\n");
+// The y range, and on a linear axis tics 1, 2 or 5 times a power of ten apart, 3 to 6 of them (a
+// short panel labelled every 0.002 had its tics' labels run into each other).
+std::string RangeCommand(const YRange& range, bool log_y) {
+  std::string g = absl::StrCat("set yrange [", range.lo, ":", range.hi, "]\n");
+  if (log_y) return g + "set ytics autofreq\n";
+  const double span = range.hi - range.lo;
+  if (!(span > 0) || !std::isfinite(span)) return g + "set ytics autofreq\n";
+  const double raw = span / 4;
+  const double power = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = power;
+  for (double m : {1.0, 2.0, 5.0, 10.0}) {
+    if (m * power >= raw) {
+      step = m * power;
+      break;
+    }
+  }
+  return absl::StrCat(g, "set ytics ", step, "\n");
 }
 
 // The end of the time axis: the longest run's last sample (its tail's included).
@@ -576,7 +591,7 @@ Layout LayoutOf(const FigureSet& set, const FigureSpec& figure, std::size_t lege
   const bool narrow = l.width < 5;
   l.font_pt = narrow ? 7 : 8;
   const double line = LineHeight(l.font_pt);
-  l.left = line + TextWidth(7, l.font_pt) + 0.12;
+  l.left = line + TextWidth(8, l.font_pt) + 0.1;
   l.right = 0.15;
   const std::size_t chars = static_cast<std::size_t>(l.width / (0.5 * l.font_pt / 72.0));
   l.title = Wrap(set.title, chars) + "\n" + figure.title;
@@ -811,7 +826,7 @@ std::string FigureCommands(const FigureSet& set, const std::vector<SeriesData>& 
     } else {
       absl::StrAppend(&g, "set key off\n");
     }
-    absl::StrAppend(&g, RangeCommand(figure_data.ranges[p]));
+    absl::StrAppend(&g, RangeCommand(figure_data.ranges[p], panel.log_y));
     std::vector<std::string> elements, references;
     for (std::size_t c = 0; c < panel.curves.size(); ++c) {
       const Curve& curve = panel.curves[c];
