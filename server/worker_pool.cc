@@ -159,10 +159,24 @@ bool WorkerPool::Park() {
 }
 
 void WorkerPool::Unpark() {
-  // Back to running at once (briefly more than `workers` may run): blocking here would hold
-  // the stream that just got room.
-  std::lock_guard lock(mu_);
+  // Into a free worker only, before any queued task starts: a resumed run holds its memory
+  // already, and computing beside `workers` others would break the bound.
+  std::unique_lock lock(mu_);
+  ++resuming_;
+  work_.wait(lock, [this] { return running_ - parked_ < workers_; });
+  --resuming_;
   --parked_;
+  NoteComputingLocked();
+  if (resuming_ == 0) work_.notify_all();  // queued tasks may take what is left
+}
+
+void WorkerPool::NoteComputingLocked() {
+  peak_computing_ = std::max(peak_computing_, running_ - parked_);
+}
+
+int WorkerPool::peak_computing() const {
+  std::lock_guard lock(mu_);
+  return peak_computing_;
 }
 
 int WorkerPool::pending() const {
@@ -203,13 +217,15 @@ void WorkerPool::Work(std::stop_token stop) {
   std::unique_lock lock(mu_);
   while (true) {
     // Stop comes only once the queue has drained (see the destructor).
-    if (!work_.wait(lock, stop,
-                    [this] { return !queue_.empty() && running_ - parked_ < workers_; })) {
+    if (!work_.wait(lock, stop, [this] {
+          return !queue_.empty() && running_ - parked_ < workers_ && resuming_ == 0;
+        })) {
       return;
     }
     Entry entry = std::move(queue_.front());
     queue_.pop_front();
     ++running_;
+    NoteComputingLocked();
     running_ids_.push_back(entry.id);
     lock.unlock();
     // The pool's edge: a task's exception must not reach std::jthread (std::terminate would

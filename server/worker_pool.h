@@ -26,7 +26,9 @@ namespace armbench::server {
 /// A running task that waits on its client (its stream is full) parks: it then counts neither
 /// against the workers nor against admission, so a client that does not read holds no CPU slot
 /// and no queue slot while ordinary requests wait. At most `workers + max_queue` tasks are
-/// parked at once (one thread each); beyond that, a waiting task keeps its slot.
+/// parked at once (one thread each); beyond that, a waiting task keeps its slot. A parked task
+/// resumes (Unpark) only into a free worker, ahead of the queue: `workers` is a hard bound on
+/// the tasks computing at once, parked and resumed ones included.
 class WorkerPool {
  public:
   using Task = std::function<void()>;
@@ -81,12 +83,15 @@ class WorkerPool {
   /// (its worker and admission slot are free for others until Unpark()), false when the parking
   /// places are full (it keeps its slot). Unpark() only after a true.
   bool Park();
+  /// Blocks until a worker is free (resumed tasks go before queued ones), then takes it.
   void Unpark();
 
   /// Slots taken: admitted and not finished (running + queued + held), parked tasks excluded.
   int pending() const;
   int running() const;
   int parked() const;
+  /// The most tasks that ever computed at once (running and not parked): never above workers().
+  int peak_computing() const;
 
   /// Waits until nothing is admitted, running or parked, or `deadline`; true when idle.
   bool WaitIdle(std::chrono::steady_clock::time_point deadline) const;
@@ -107,6 +112,8 @@ class WorkerPool {
   };
   void Work(std::stop_token stop);
   int PendingLocked() const;
+  /// One more task computes now (started or resumed): the peak follows. Under mu_.
+  void NoteComputingLocked();
   /// A task of `group` left its slot (it ended, or was withdrawn from the queue): the group's
   /// next backlogged task is queued in it. Under mu_.
   void PassSlotLocked(std::uint64_t group);
@@ -122,6 +129,8 @@ class WorkerPool {
   std::vector<std::uint64_t> running_ids_;  // size() == running_
   int running_{0};   // started and not finished, parked ones included
   int parked_{0};
+  int resuming_{0};  // parked tasks in Unpark waiting for a free worker (served first)
+  int peak_computing_{0};
   int held_{0};      // slots of Admissions not yet submitted
   std::uint64_t next_id_{1};
   std::uint64_t next_group_{1};

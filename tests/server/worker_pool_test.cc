@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <barrier>
 #include <future>
 #include <latch>
 #include <memory>
 #include <new>
+#include <vector>
 
 namespace armbench::server {
 namespace {
@@ -145,6 +147,42 @@ TEST(WorkerPoolAdmissionTest, AParkedTaskFreesItsWorkerAndItsSlot) {
   pool->WaitDone(first);
   EXPECT_EQ(pool->parked(), 0);
   EXPECT_TRUE(pool->WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(30)));
+}
+
+// Issue 21, point 3: `workers` bounds the tasks computing at once, parked and resumed ones
+// included. 18 tasks park (2 workers, 16 queue slots: 18 parking places), then resume together;
+// each computes in pairs (a barrier of 2, so the peak is reached) and the pool's instrumented
+// counter never sees more than 2 computing. Before the fix every Unpark returned at once and all
+// 18 computed together.
+TEST(WorkerPoolAdmissionTest, ParkedTasksResumeOnlyIntoAFreeWorker) {
+  constexpr int kWorkers = 2, kTasks = 18;
+  const auto pool = Pool(kWorkers, kTasks - kWorkers);
+  std::latch all_parked(kTasks), resume(1);
+  std::barrier pair(kWorkers);
+  std::atomic<int> computing{0}, most_computing{0};
+  std::vector<WorkerPool::Task> tasks(static_cast<std::size_t>(kTasks), [&] {
+    ASSERT_TRUE(pool->Park());
+    all_parked.count_down();
+    resume.wait();  // its client took the data
+    pool->Unpark();
+    const int now = ++computing;
+    int seen = most_computing.load();
+    while (now > seen && !most_computing.compare_exchange_weak(seen, now)) {
+    }
+    EXPECT_LE(pool->running(), kWorkers);
+    pair.arrive_and_wait();  // computes beside the other resumed task
+    --computing;
+  });
+  std::vector<std::uint64_t> ids;
+  ASSERT_TRUE(pool->TrySubmit(std::move(tasks), &ids));
+  all_parked.wait();
+  EXPECT_EQ(pool->parked(), kTasks);
+  EXPECT_EQ(pool->pending(), 0);
+  resume.count_down();
+  pool->WaitDone(ids);
+  EXPECT_EQ(pool->peak_computing(), kWorkers);
+  EXPECT_LE(most_computing.load(), kWorkers);
+  EXPECT_EQ(pool->parked(), 0);
 }
 
 TEST(WorkerPoolAdmissionTest, ParkingPlacesAreBounded) {
