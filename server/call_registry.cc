@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <utility>
+#include <vector>
 
 #include "spdlog/spdlog.h"
 
@@ -28,9 +29,13 @@ CallRegistry::~CallRegistry() = default;
 
 CallRegistry::Registration::Registration(CallRegistry& registry, Call& call)
     : registry_(registry), call_(call) {
-  std::lock_guard lock(registry_.mu_);
-  registry_.calls_.insert(&call_);
-  if (registry_.abort_all_) {  // registered after AbortAll went through the calls
+  bool abort = false;
+  {
+    std::lock_guard lock(registry_.mu_);
+    registry_.calls_.insert(&call_);
+    abort = registry_.abort_all_;  // registered after AbortAll went through the calls
+  }
+  if (abort) {
     call_.aborted = true;
     call_.Cancel();
   }
@@ -38,11 +43,25 @@ CallRegistry::Registration::Registration(CallRegistry& registry, Call& call)
 
 CallRegistry::Registration::~Registration() {
   {
-    std::lock_guard lock(registry_.mu_);
+    std::unique_lock lock(registry_.mu_);
+    // A cancel in progress (AbortAll, the watchdog) may still reach this call, off the lock.
+    registry_.cv_.wait(lock, [this] { return registry_.cancelling_ == 0; });
     registry_.calls_.erase(&call_);
     ++registry_.ended_since_trim_;
   }
   registry_.cv_.notify_all();
+}
+
+void CallRegistry::CancelOffTheLock(std::unique_lock<std::mutex>& lock,
+                                    const std::vector<Call*>& calls,
+                                    const std::function<void(Call&)>& cancel) {
+  if (calls.empty()) return;
+  ++cancelling_;  // the calls stay registered (alive) until it drops
+  lock.unlock();
+  for (Call* call : calls) cancel(*call);
+  lock.lock();
+  --cancelling_;
+  cv_.notify_all();
 }
 
 // A stream flood (issue 10, finding 5: one connection opening and resetting calls by the
@@ -67,12 +86,13 @@ void CallRegistry::TrimIfMuchIsFree(std::chrono::steady_clock::time_point now) {
 }
 
 void CallRegistry::AbortAll() {
-  std::lock_guard lock(mu_);
+  std::unique_lock lock(mu_);
   abort_all_ = true;
-  for (Call* call : calls_) {
-    call->aborted = true;
-    call->Cancel();
-  }
+  const std::vector<Call*> calls(calls_.begin(), calls_.end());
+  CancelOffTheLock(lock, calls, [](Call& call) {
+    call.aborted = true;
+    call.Cancel();
+  });
 }
 
 bool CallRegistry::WaitEmpty(std::chrono::steady_clock::time_point deadline) const {
@@ -127,20 +147,24 @@ void CallRegistry::Watch(std::stop_token stop) {
     }
     if (!watch_stalls) continue;
     const std::int64_t now = NowNs();
+    std::vector<Call*> stalled;
     for (Call* call : calls_) {
       if (call->stalled) continue;
       const std::int64_t waiting = call->WaitingNs(now);
       if (waiting < timeout_ns) continue;
       call->stalled_for_s = static_cast<double>(waiting) * 1e-9;
       call->stalled = true;
+      stalled.push_back(call);
+    }
+    CancelOffTheLock(lock, stalled, [this, now](Call& call) {
       spdlog::warn("call of run(s) {} stalled: the client's HTTP/2 receive window stayed "
                    "closed for {:.1f} s (a write waited that long for a window update; last "
                    "accepted write {:.1f} s ago; --stall-timeout {} s): cancelling it",
-                   call->runs, call->stalled_for_s.load(),
-                   static_cast<double>(now - call->last_progress_ns.load()) * 1e-9,
+                   call.runs, call.stalled_for_s.load(),
+                   static_cast<double>(now - call.last_progress_ns.load()) * 1e-9,
                    stall_timeout_);
-      call->Cancel();
-    }
+      call.Cancel();
+    });
   }
 }
 

@@ -13,6 +13,7 @@
 #include <stop_token>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "grpcpp/server_context.h"
 
@@ -97,6 +98,11 @@ class CallRegistry {
 
  private:
   void Watch(std::stop_token stop);
+  /// Runs `cancel` on each of `calls` (registered ones) with mu_ released: a cancel and its log
+  /// line call out (gRPC, a queue's lock, spdlog). The calls stay registered meanwhile, since
+  /// a Registration's end waits for it. `lock` holds mu_ on entry and on return.
+  void CancelOffTheLock(std::unique_lock<std::mutex>& lock, const std::vector<Call*>& calls,
+                        const std::function<void(Call&)>& cancel);
   /// malloc_trim when the allocator holds more than max_free_heap_ freed bytes; at most once
   /// per kFreeHeapCheck. Watchdog thread only, without mu_ held.
   void TrimIfMuchIsFree(std::chrono::steady_clock::time_point now);
@@ -104,9 +110,10 @@ class CallRegistry {
   const double stall_timeout_;
   const std::int64_t max_free_heap_;
   std::chrono::steady_clock::time_point free_heap_checked_{};  // watchdog thread only
-  mutable std::mutex mu_;
-  mutable std::condition_variable_any cv_;  // a call ended
+  mutable std::mutex mu_;  // guards calls_, abort_all_, ended_since_trim_, cancelling_
+  mutable std::condition_variable_any cv_;  // a call ended, or a cancel off the lock finished
   std::set<Call*> calls_;
+  int cancelling_{0};  // cancels in progress off the lock (CancelOffTheLock)
   bool abort_all_{false};       // guarded by mu_
   int ended_since_trim_{0};     // guarded by mu_
   std::atomic<int> trims_{0};

@@ -13,6 +13,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <latch>
 #include <memory>
 #include <mutex>
 #include <span>
@@ -27,6 +28,7 @@
 #include "absl/strings/str_format.h"
 #include "base/check.h"
 #include "base/field_path.h"
+#include "grpcpp/alarm.h"
 #include "scenes/plant_factory.h"
 #include "server/chunk_sink.h"
 #include "server/overrides.h"
@@ -60,6 +62,8 @@ constexpr std::int64_t kAnswerParkAfterNs = 1'000'000'000;  // 1 s
 // run parks on its full stream (server/streaming.cc): a client that does not read holds no
 // worker for --stall-timeout. A write that is not held back completes at once.
 constexpr std::int64_t kWriteParkAfterNs = 100'000'000;  // 100 ms
+// How long the tick timeout's summary may wait on the client before the call is cancelled.
+constexpr auto kSummaryWriteGrace = std::chrono::seconds(1);
 
 // Watches, off the handler thread, the handler's waits on its client. An answer awaited longer
 // than the timeout runs `on_timeout` once (on the watch thread, while the handler is still
@@ -96,13 +100,17 @@ class WaitWatch {
   }
   /// The wait is over; false when the timeout fired first (on_timeout has then returned).
   bool End() {
-    std::lock_guard lock(mu_);
-    since_ns_ = 0;
-    if (parked_) {
+    bool unpark = false, fired = false;
+    {
+      std::unique_lock lock(mu_);
+      cv_.wait(lock, [this] { return !timing_out_; });  // until on_timeout has returned
+      since_ns_ = 0;
+      unpark = parked_;
       parked_ = false;
-      unpark_();
+      fired = fired_;
     }
-    return !fired_;
+    if (unpark) unpark_();  // off the lock: it waits for a free worker
+    return !fired;
   }
 
  private:
@@ -124,7 +132,12 @@ class WaitWatch {
       if (what_ == Waiting::kAnswer) {
         if (waited >= timeout_ns_) {
           fired_ = true;
-          on_timeout_();  // under the lock: End() returns only once the summary is out
+          timing_out_ = true;
+          lock.unlock();
+          on_timeout_();  // off the lock; End() returns only once it has (the summary is out)
+          lock.lock();
+          timing_out_ = false;
+          cv_.notify_all();
           break;
         }
         sleep_ns = std::min(sleep_ns, timeout_ns_ - waited);
@@ -133,12 +146,13 @@ class WaitWatch {
           what_ == Waiting::kAnswer ? kAnswerParkAfterNs : kWriteParkAfterNs;
       if (park_ && !park_tried_ && waited >= park_after) {
         park_tried_ = true;
-        parked_ = park_();
+        parked_ = park_();  // under the lock, which End() takes: never blocks (WorkerPool::Park)
       }
       cv_.wait_for(lock, stop, std::chrono::nanoseconds(sleep_ns), [] { return false; });
     }
     if (parked_) {  // stopped while parked (the handler left its wait by another way)
       parked_ = false;
+      lock.unlock();
       unpark_();
     }
   }
@@ -147,14 +161,15 @@ class WaitWatch {
   std::function<void()> on_timeout_;
   std::function<bool()> park_;
   std::function<void()> unpark_;
-  std::mutex mu_;
-  std::condition_variable_any cv_;
+  std::mutex mu_;  // guards the wait in progress and the flags below
+  std::condition_variable_any cv_;  // a wait begun, on_timeout_ returned, or stop
   std::int64_t since_ns_{0};  // guarded by mu_; 0 while the handler does not wait
   Waiting what_{Waiting::kAnswer};  // guarded by mu_
   std::uint64_t begun_{0};    // guarded by mu_: waits begun so far
   bool park_tried_{false};    // guarded by mu_: park_ was called for the wait in progress
   bool idle_{false};          // guarded by mu_: the watch thread sleeps until Begin
   bool fired_{false};         // guarded by mu_
+  bool timing_out_{false};    // guarded by mu_: on_timeout_ is running (off the lock)
   bool parked_{false};        // guarded by mu_
   std::jthread thread_;       // last: stopped and joined first
 };
@@ -308,9 +323,23 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
         summary.set_reason(v1::END_REASON_CANCELLED);
         summary.set_detail(timeout_reason);
         summary.set_end_time(waiting_t);
-        write(r);
+        const grpc::Status why = Error(grpc::StatusCode::CANCELLED, timeout_reason);
+        // The summary's write is bounded: a client that reads nothing would hold it (and this
+        // call) for good when no stall timeout is set. After kSummaryWriteGrace the call is
+        // cancelled, which fails the write.
+        std::latch grace_over(1);
+        {
+          grpc::Alarm grace;
+          grace.Set(std::chrono::system_clock::now() + kSummaryWriteGrace, [&](bool fired) {
+            if (fired) CancelWithStatus(context, why);
+            grace_over.count_down();
+          });
+          write(r);
+          grace.Cancel();
+          grace_over.wait();  // the alarm's callback has run: nothing refers to this frame
+        }
         // The handler's Read returns and the worker is freed; the call's status says why.
-        CancelWithStatus(context, Error(grpc::StatusCode::CANCELLED, timeout_reason));
+        CancelWithStatus(context, why);
       },
       // While the client thinks, or does not read, its worker slot is parked (free for other
       // runs).
@@ -404,8 +433,15 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
   if (!open || stopping()) {
     result.reason = sim::EndReason::kCancelled;
   } else {
-    // Checked every physics step: a refused or missing answer ends the run at that tick.
-    const std::function<bool()> cancelled = [&] { return law->failed() || stopping(); };
+    // Checked every physics step: a refused or missing answer ends the run at that tick. The
+    // client's own cancel only every kPollSteps: the sync API's IsCancelled plucks the call's
+    // completion queue, a contended lock (one futex per physics step, ~14 us of the ~15.5 us
+    // per step between a 1 kHz law's ticks); a reset client also fails the next tick's Read.
+    std::int64_t polls = 0;
+    const std::function<bool()> cancelled = [&] {
+      return law->failed() || cancel_all_.load() ||
+             (++polls % kPollSteps == 0 && context->IsCancelled());
+    };
     std::int64_t delivered = 0, delivered_tail = 0;  // regular and divergence-tail samples
     ChunkSink sink(
         job->sim->signals(), job->chunk_samples,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <string>
 
@@ -36,23 +37,26 @@ constexpr auto kAbortGrace = std::chrono::seconds(1);
 std::mutex log_mu;
 std::string* log_capture = nullptr;  // guarded by log_mu
 
-std::function<void(const std::string&)>* listener_failure = nullptr;  // guarded by log_mu
+// Shared so that the hook runs off log_mu while a new one may be set.
+std::shared_ptr<const std::function<void(const std::string&)>> listener_failure;  // guarded by log_mu
 
 void RouteGrpcLog(gpr_log_func_args* args) {
+  std::shared_ptr<const std::function<void(const std::string&)>> on_listener_failure;
+  bool captured = false;
   {
     std::lock_guard lock(log_mu);
     // tcp_server_posix.cc: on any accept4 error but EAGAIN/ECONNABORTED (EMFILE, ENFILE,
     // ENOBUFS) gRPC 1.51 logs this and stops accepting on the listener for good.
-    if (listener_failure != nullptr && absl::StrContains(args->message, "Failed accept4")) {
-      (*listener_failure)(args->message);
-    }
+    if (absl::StrContains(args->message, "Failed accept4")) on_listener_failure = listener_failure;
     if (log_capture != nullptr) {
       if (args->severity == GPR_LOG_SEVERITY_ERROR) {
         absl::StrAppend(log_capture, args->message, "\n");
       }
-      return;
+      captured = true;
     }
   }
+  if (on_listener_failure != nullptr) (*on_listener_failure)(args->message);  // off the lock
+  if (captured) return;
   const auto level = args->severity == GPR_LOG_SEVERITY_ERROR  ? spdlog::level::err
                      : args->severity == GPR_LOG_SEVERITY_INFO ? spdlog::level::info
                                                                : spdlog::level::debug;
@@ -131,10 +135,11 @@ std::chrono::steady_clock::duration Seconds(double s) {
 
 void SetListenerFailureHandler(std::function<void(const std::string& why)> handler) {
   RouteGrpcLogOnce();
+  auto shared = handler ? std::make_shared<const std::function<void(const std::string&)>>(
+                              std::move(handler))
+                        : nullptr;
   std::lock_guard lock(log_mu);
-  delete listener_failure;
-  listener_failure = handler ? new std::function<void(const std::string&)>(std::move(handler))
-                             : nullptr;
+  listener_failure = std::move(shared);
 }
 
 Server::Server(const ServerOptions& options, std::unique_ptr<Service> service)
