@@ -2,6 +2,7 @@
 add_library(armbench_server
   call_registry.cc
   chunk_sink.cc
+  connection_quota.cc
   controller_proto.cc
   control_call.cc
   listen_address.cc

@@ -270,6 +270,9 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
 
   // Admission before the scene is parsed (a URDF) and the simulation built: a placeholder task
   // holds a worker for the run.
+  const std::string connection = context->peer();
+  const auto held = connections_.TryTake(connection, 1);
+  if (!held) return BusyConnection(connections_, connection, *pool_, 1);
   WorkerSlot slot;
   std::vector<std::uint64_t> ids;
   {

@@ -141,6 +141,9 @@ void AddFlags(CLI::App& app, armbench::server::ServerOptions& o, std::string& lo
       ->check(ListenValidator());
   bounded("--workers", o.workers, "simulations run at once");
   bounded("--max-queue", o.max_queue, "admitted runs waiting for a worker");
+  bounded("--max-queue-per-connection", o.max_queue_per_connection,
+          "queue slots the runs of one client connection may take beyond --workers (its "
+          "first call is bounded by the queue alone); -1: half of --max-queue");
   bounded("--max-duration", o.max_duration, "longest simulated duration per run [s]");
   bounded("--max-steps", o.max_steps, "most physics steps per run");
   bounded("--grace-period", o.grace_period,

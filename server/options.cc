@@ -19,6 +19,7 @@ using O = ServerOptions;
 constexpr ServerOptionBound kBounds[] = {
     {"--workers", &O::workers, 1},
     {"--max-queue", &O::max_queue, 0},
+    {"--max-queue-per-connection", &O::max_queue_per_connection, -1},
     {"--max-duration", &O::max_duration, 0, /*strict=*/true},
     {"--max-steps", &O::max_steps, 1},
     {"--grace-period", &O::grace_period, 0},

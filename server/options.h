@@ -22,6 +22,9 @@ struct ServerOptions {
   std::string listen{"127.0.0.1:50051"};  ///< host:port for TCP; empty: in-process only
   int workers{static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))};  ///< ≥ 1
   int max_queue{16};               ///< runs admitted beyond `workers` to wait, ≥ 0
+  /// Queue slots one client connection's runs may take beyond `workers` once it holds runs
+  /// (ConnectionQuota); -1: half of max_queue. A value ≥ max_queue leaves max_queue alone.
+  int max_queue_per_connection{-1};
   double max_duration{3600.0};     ///< per run [s]
   std::int64_t max_steps{1'000'000'000};  ///< physics steps per run
   double grace_period{10.0};       ///< [s] running streams get on shutdown before cancellation
@@ -93,6 +96,12 @@ inline double PingInterval(const ServerOptions& o) {
   constexpr double kWithoutStallTimeout = 60.0, kFastest = 0.1;
   return o.stall_timeout > 0 ? std::clamp(o.stall_timeout / 4, kFastest, kWithoutStallTimeout)
                              : kWithoutStallTimeout;
+}
+
+/// The runs one connection may hold at once (resolving max_queue_per_connection = -1).
+inline int RunsPerConnection(const ServerOptions& o) {
+  return o.workers +
+         (o.max_queue_per_connection >= 0 ? o.max_queue_per_connection : o.max_queue / 2);
 }
 
 /// The handler threads `options` allow (resolving max_handler_threads = 0).

@@ -63,6 +63,7 @@ Service::Service(const ServerOptions& options, std::unique_ptr<WorkerPool> pool)
     : options_(options),
       limits_(RequestLimits::FromOptions(options)),
       pool_(std::move(pool)),
+      connections_(RunsPerConnection(options)),
       calls_(options.stall_timeout, std::int64_t{options.max_free_heap_mb} << 20) {
   ParseRequestsHere();
 }
@@ -157,7 +158,8 @@ void Service::AbortAll() {
 
 bool Service::WaitIdle(std::chrono::steady_clock::time_point deadline) const {
   if (!calls_.WaitEmpty(deadline)) return false;
-  return pool_->WaitIdle(deadline);
+  if (!pool_->WaitIdle(deadline)) return false;
+  return connections_.WaitEmpty(deadline);
 }
 
 int Service::live_calls() const { return calls_.size(); }

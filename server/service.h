@@ -21,6 +21,7 @@
 #include "base/field_path.h"
 #include "controllers/controller.h"
 #include "server/call_registry.h"
+#include "server/connection_quota.h"
 #include "server/options.h"
 #include "server/request_limits.h"
 #include "server/status.h"
@@ -92,6 +93,7 @@ class Service final : public v1::ArmBench::Service {
   int live_calls() const;
 
   const WorkerPool& pool() const { return *pool_; }
+  const ConnectionQuota& connections() const { return connections_; }
   const CallRegistry& calls() const { return calls_; }
 
   /// Test-only: called at the start of every run with its run id, on the thread that runs it
@@ -181,6 +183,7 @@ class Service final : public v1::ArmBench::Service {
   RunHook run_hook_;
   RunHook validation_hook_;
   std::unique_ptr<WorkerPool> pool_;  // its workers are joined before the registry goes away
+  ConnectionQuota connections_;       // what each client connection holds of the pool
   CallRegistry calls_;    // last: its watchdog stops first
 };
 

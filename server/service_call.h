@@ -15,6 +15,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "server/call_registry.h"
+#include "server/connection_quota.h"
 #include "server/request_limits.h"
 #include "server/run_header.h"
 #include "server/service.h"
@@ -31,6 +32,17 @@ inline grpc::Status Busy(const WorkerPool& pool, const std::string& needs) {
   return Error(grpc::StatusCode::RESOURCE_EXHAUSTED,
                absl::StrCat("server busy: ", pool.pending(), " runs admitted (--workers ",
                             pool.workers(), ", --max-queue ", pool.max_queue(), "); ", needs,
+                            ", retry later"));
+}
+
+/// The RESOURCE_EXHAUSTED of a call whose connection holds its share of the pool already.
+inline grpc::Status BusyConnection(const ConnectionQuota& quota, const std::string& connection,
+                                   const WorkerPool& pool, int needs) {
+  return Error(grpc::StatusCode::RESOURCE_EXHAUSTED,
+               absl::StrCat("server busy for this connection: it holds ", quota.held(connection),
+                            " runs, at most ", quota.per_connection(), " once it holds any (--workers ",
+                            pool.workers(), " + --max-queue-per-connection ",
+                            quota.per_connection() - pool.workers(), "); this call needs ", needs,
                             ", retry later"));
 }
 

@@ -58,6 +58,7 @@ v1::StabilityStudy StudyToProto(const StudyTask& task) {
 
 grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const ServerOptions& options,
                               const RequestLimits& limits, WorkerPool& pool,
+                              ConnectionQuota& connections, const std::string& connection,
                               const std::function<bool()>& cancelled,
                               const std::function<bool()>& shutting_down,
                               const std::function<void(const std::string&)>& run_hook,
@@ -142,6 +143,8 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
   // size runs on any server, and a worker freed between two of its studies goes to whoever
   // queued first. Refused only when the window does not fit now (retrying helps then).
   const int window = std::min(static_cast<int>(studies->size()), pool.workers());
+  const auto held = connections.TryTake(connection, window);
+  if (!held) return BusyConnection(connections, connection, pool, window);
   auto admission = pool.TryAdmit(window);
   if (!admission) {
     return Busy(pool, absl::StrCat("the study needs ", window, " at a time (", studies->size(),
@@ -209,7 +212,8 @@ grpc::Status Service::Stability(grpc::ServerContext* context, const v1::Stabilit
     return cancel_all_.load() || context->IsCancelled();
   };
   const std::function<bool()> shutting_down = [this] { return cancel_all_.load(); };
-  return RunStabilityCall(*request, options_, limits_, *pool_, cancelled, shutting_down, run_hook_,
+  return RunStabilityCall(*request, options_, limits_, *pool_, connections_, context->peer(),
+                          cancelled, shutting_down, run_hook_,
                           response);
 }
 

@@ -8,6 +8,7 @@
 
 #include "armbench/v1/armbench.pb.h"
 #include "grpcpp/grpcpp.h"
+#include "server/connection_quota.h"
 #include "server/options.h"
 #include "server/request_limits.h"
 #include "server/worker_pool.h"
@@ -16,7 +17,8 @@ namespace armbench::server {
 
 /// Bounds the request (`limits`, before its `set` entries are parsed and after), resolves it and
 /// checks its cost (errors name its fields: "runs[1].controller…", "dt.high: …"), admits a
-/// window of at most `pool.workers()` slots (RESOURCE_EXHAUSTED when it does not fit now) before
+/// window of at most `pool.workers()` slots (RESOURCE_EXHAUSTED when it does not fit now, or
+/// when `connection` holds its share of `connections` already) before
 /// any simulation is built, validates every run, runs the studies through the window in turn,
 /// waits for them and fills `response`. `cancelled` is polled by
 /// every run; `shutting_down` says whether a cancel is the server's (UNAVAILABLE). A throw inside
@@ -24,6 +26,7 @@ namespace armbench::server {
 /// INTERNAL; whichever way the call ends, it returns only once no study is running.
 grpc::Status RunStabilityCall(const v1::StabilityRequest& request, const ServerOptions& options,
                               const RequestLimits& limits, WorkerPool& pool,
+                              ConnectionQuota& connections, const std::string& connection,
                               const std::function<bool()>& cancelled,
                               const std::function<bool()>& shutting_down,
                               const std::function<void(const std::string&)>& run_hook,

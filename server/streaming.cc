@@ -152,7 +152,11 @@ grpc::Status Service::AdmitAndStream(grpc::ServerContext* context, Writer* write
   // Admission first: a simulation (a Bullet world, compiled expressions) is built only for a
   // run that has its slot, so a busy server refuses in microseconds and a flood of calls costs
   // no more memory than the runs the server can hold.
-  auto admission = pool_->TryAdmit(static_cast<int>(planned.size()));
+  const std::string connection = context->peer();
+  const int runs = static_cast<int>(planned.size());
+  const auto held = connections_.TryTake(connection, runs);
+  if (!held) return BusyConnection(connections_, connection, *pool_, runs);
+  auto admission = pool_->TryAdmit(runs);
   if (!admission) {
     return Busy(*pool_, absl::StrCat("this call needs ", planned.size()));
   }

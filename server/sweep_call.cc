@@ -200,6 +200,10 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
     state.run_id = NewRunId();
   }
 
+  // The connection's share (its window) once validated, as the pool's slots are.
+  const std::string connection = context->peer();
+  const auto held = connections_.TryTake(connection, window);
+  if (!held) return BusyConnection(connections_, connection, *pool_, window);
   const auto state = std::make_shared<SweepState>(
       static_cast<std::size_t>(n), context,
       absl::StrCat(runs.front().run_id, n > 1 ? absl::StrCat("..", runs.back().run_id) : ""));

@@ -450,6 +450,8 @@ TEST(ControlCallParkTest, AClientThatThinksLongFreesItsWorkerMeanwhile) {
   ServerOptions options = testing::TestOptions();
   options.workers = 1;
   options.max_queue = 0;
+  // The ordinary call stands for another client: the one in-process channel carries both.
+  options.max_queue_per_connection = 1;
   auto server = testing::StartServer(options);
   ASSERT_NE(server, nullptr);
   auto stub = testing::InProcessStub(*server);
@@ -509,10 +511,16 @@ TEST(ControlCallParkTest, AClientThatDoesNotReadHoldsNoWorkerWhileAnOrdinaryCall
   });
 
   // Queued behind the Control run (FIFO): it runs only on the worker the Control run frees.
+  // Another client, on a connection of its own (one connection holds at most its share).
+  grpc::ChannelArguments own_connection;
+  own_connection.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
+  auto other = v1::ArmBench::NewStub(
+      grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(server->port()),
+                                grpc::InsecureChannelCredentials(), own_connection));
   grpc::ClientContext ordinary_context;
   ordinary_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
   const testing::SimulateResult ordinary =
-      testing::Simulate(*stub, testing::ShortArm3(0.05), &ordinary_context);
+      testing::Simulate(*other, testing::ShortArm3(0.05), &ordinary_context);
   EXPECT_TRUE(ordinary.status.ok()) << ordinary.status.error_message();
   EXPECT_EQ(ordinary.run.summary.reason(), v1::END_REASON_COMPLETED);
   // The Control call is still live, parked on its full stream.

@@ -46,6 +46,8 @@ std::vector<BoundCase> Cases() {
   return {
       {"--workers", i(&O::workers), 0, "--workers: must be >= 1, got 0", 1},
       {"--max-queue", i(&O::max_queue), -1, "--max-queue: must be >= 0, got -1", 0},
+      {"--max-queue-per-connection", i(&O::max_queue_per_connection), -2,
+       "--max-queue-per-connection: must be >= -1, got -2", -1},
       {"--max-duration", d(&O::max_duration), 0, "--max-duration: must be > 0, got 0", 1e-9},
       {"--max-steps", l(&O::max_steps), 0, "--max-steps: must be >= 1, got 0", 1},
       {"--grace-period", d(&O::grace_period), -0.5, "--grace-period: must be >= 0, got -0.5", 0},

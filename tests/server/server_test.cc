@@ -461,6 +461,61 @@ TEST(ServerTest, ShutdownDeliversEveryRecordedSampleBeforeTheSummary) {
   }
 }
 
+// A channel of its own connection (gRPC shares one connection between equal channels).
+std::shared_ptr<grpc::Channel> OwnConnection(int port) {
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
+  return grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(port),
+                                   grpc::InsecureChannelCredentials(), args);
+}
+
+// Issue 21, point 5: one connection holds at most --workers + --max-queue-per-connection runs
+// once it holds any (default: half of --max-queue), so a greedy client cannot take every queue
+// slot: its next call is refused naming the flag while another connection is still admitted.
+TEST(ServerTest, OneConnectionTakesAtMostItsShareOfTheQueue) {
+  ServerOptions o = TcpOptions();
+  o.workers = 1;
+  o.max_queue = 4;  // -1 (the default): 2 queue slots per connection
+  auto server = testing::StartServer(o);
+  ASSERT_NE(server, nullptr);
+  auto greedy = v1::ArmBench::NewStub(OwnConnection(server->port()));
+  constexpr int kHeld = 3;  // the worker's run and its 2 queue slots
+  v1::SimulateRequest long_run = ShortArm3(20.0);
+  long_run.mutable_options()->set_chunk_samples(50);
+  grpc::ClientContext contexts[kHeld];
+  std::unique_ptr<grpc::ClientReader<v1::SimulateResponse>> readers[kHeld];
+  v1::SimulateResponse response;
+  for (int i = 0; i < kHeld; ++i) {
+    contexts[i].set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+    readers[i] = greedy->Simulate(&contexts[i], long_run);
+    ASSERT_TRUE(readers[i]->Read(&response)) << i;  // its header: admitted
+    ASSERT_TRUE(response.has_header()) << i;
+  }
+  const auto refused = testing::Simulate(*greedy, ShortArm3(0.05));
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(refused.status.error_message(), HasSubstr("--max-queue-per-connection 2"));
+  EXPECT_THAT(refused.status.error_message(), HasSubstr("this connection: it holds 3 runs"));
+  // Another connection is still admitted (into the queue slots the greedy one cannot take).
+  auto other = v1::ArmBench::NewStub(OwnConnection(server->port()));
+  grpc::ClientContext other_context;
+  other_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  auto other_reader = other->Simulate(&other_context, long_run);
+  ASSERT_TRUE(other_reader->Read(&response));
+  EXPECT_TRUE(response.has_header()) << response.summary().detail();
+  for (auto& context : contexts) context.TryCancel();
+  other_context.TryCancel();
+  for (auto& reader : readers) {
+    while (reader->Read(&response)) {
+    }
+    reader->Finish();
+  }
+  while (other_reader->Read(&response)) {
+  }
+  other_reader->Finish();
+  EXPECT_TRUE(server->service().pool().WaitIdle(std::chrono::steady_clock::now() +
+                                                std::chrono::seconds(30)));
+}
+
 // Clients that never read hold no worker and no queue slot while an ordinary request waits:
 // their runs park on their full streams (the stall timeout, far away here, would free them
 // only after 60 s).
@@ -471,13 +526,16 @@ TEST(ServerTest, NeverReadingClientsDoNotKeepAnOrdinaryRequestWaiting) {
   o.stall_timeout = 60;
   auto server = testing::StartServer(o);
   ASSERT_NE(server, nullptr);
-  auto stub = v1::ArmBench::NewStub(TcpChannel(server->port()));
+  // Three clients, each on its own connection (one connection holds at most its share).
+  auto first_stub = v1::ArmBench::NewStub(OwnConnection(server->port()));
+  auto second_stub = v1::ArmBench::NewStub(OwnConnection(server->port()));
+  auto stub = v1::ArmBench::NewStub(OwnConnection(server->port()));
   grpc::ClientContext first_context, second_context;
   first_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
   second_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
-  auto first = StartThenStopReading(*stub, first_context);
+  auto first = StartThenStopReading(*first_stub, first_context);
   ASSERT_NE(first, nullptr);
-  auto second = StartThenStopReading(*stub, second_context);
+  auto second = StartThenStopReading(*second_stub, second_context);
   ASSERT_NE(second, nullptr);
 
   // Retried while refused, within a bound far below the stall timeout.

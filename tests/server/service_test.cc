@@ -825,6 +825,7 @@ TEST_F(ServiceTest, QueuedCallRunsWhenTheWorkerFrees) {
   ServerOptions o = TestOptions();
   o.workers = 1;
   o.max_queue = 1;
+  o.max_queue_per_connection = 1;  // the calls stand for two clients on one in-process channel
   StartWith(o);
   testing::SimulateResult first, second;
   std::thread a([&] { first = testing::Simulate(*stub_, ShortArm3(0.5)); });
@@ -840,6 +841,7 @@ TEST_F(ServiceTest, CancelledWhileQueuedLeavesTheQueue) {
   ServerOptions o = TestOptions();
   o.workers = 1;
   o.max_queue = 1;
+  o.max_queue_per_connection = 1;  // the calls stand for two clients on one in-process channel
   StartWith(o);
   grpc::ClientContext running;
   auto reader = stub_->Simulate(&running, LongRun());
