@@ -4,7 +4,7 @@
 // bounded in calls and in time, and stops the server at the end.
 //
 //   armbench_load --server-binary build/server/armbench-server [--scenario all|emfile|segments|
-//                 slow-reader|stall-attack|flood|sweep-flood|silent-control]
+//                 slow-reader|stall-attack|flood|sweep-flood|open-calls|silent-control]
 //                 [--flood-calls 20000] [--sweep-flood-calls 2000] [--flood-rounds 4]
 //
 // Figures: recovery after EMFILE (or the exit status when the server exits to be restarted),
@@ -59,6 +59,9 @@ double flood_settle_max_s = 0;
 double check_flood_rss_mb = 0;
 // The largest RSS a flood round left once it settled [MB] (for the check).
 double flood_settled_rss_mb = 0;
+// Ordinary calls (a short summary-only Simulate every 0.2 s from a second connection) that
+// failed during the stream flood's rounds (issue 21, point 5), for --check-flood-ordinary.
+int flood_ordinary_failed = 0;
 // The started servers' --log-level (debug shows gRPC's own tracers, GRPC_TRACE).
 std::string server_log_level = "warn";
 
@@ -520,12 +523,39 @@ void FloodRounds(const ServerProcess& server, ArmBench::Stub& stub, int calls, i
 }
 
 void Flood(const std::string& binary, int calls, int rounds) {
-  std::printf("\n[5] one connection opening and resetting %d Simulate calls, %d rounds\n", calls,
-              rounds);
+  std::printf("\n[5] one connection opening and resetting %d Simulate calls, %d rounds; an "
+              "ordinary Simulate every 0.2 s from a second connection meanwhile\n",
+              calls, rounds);
   ServerProcess server(binary, flood_server_flags);
   if (!server.WaitReady(start_timeout_s)) return;
   auto stub = NewStub(server.address(), true);  // one channel: one connection
   std::printf("    RSS at start: %.0f MB\n", server.RssMb());
+  // The other client: its calls must all succeed while the flood goes on (issue 21, point 5).
+  std::atomic<bool> flooding{true};
+  int ordinary_sent = 0;
+  std::string ordinary_failures;
+  std::thread ordinary([&] {
+    auto other = NewStub(server.address(), true);
+    auto short_run = Arm3(0.05);
+    short_run.set_summary_only(true);
+    auto next = Clock::now();
+    while (flooding) {
+      grpc::ClientContext ctx;
+      ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+      auto reader = other->Simulate(&ctx, short_run);
+      armbench::v1::SimulateResponse response;
+      while (reader->Read(&response)) {
+      }
+      const grpc::Status status = reader->Finish();
+      ++ordinary_sent;
+      if (!status.ok()) {
+        ++flood_ordinary_failed;
+        ordinary_failures += " " + std::to_string(status.error_code());
+      }
+      next += std::chrono::milliseconds(200);
+      std::this_thread::sleep_until(next);  // the client's pace, not an ordering of events
+    }
+  });
   const auto request = Arm3(20);
   FloodRounds(server, *stub, calls, rounds, [&](ArmBench::Stub& s) {
     grpc::ClientContext ctx;
@@ -533,6 +563,12 @@ void Flood(const std::string& binary, int calls, int rounds) {
     ctx.TryCancel();
     reader->Finish();
   });
+  flooding = false;
+  ordinary.join();
+  std::printf("    ordinary calls from a second connection during the rounds: %d sent, %d "
+              "failed%s%s\n",
+              ordinary_sent, flood_ordinary_failed, ordinary_failures.empty() ? "" : ", codes",
+              ordinary_failures.c_str());
   // The same with a call that is no run at all: what the transport and gRPC keep per call.
   std::printf("    the same connection, %d ListPresets calls opened and reset per round:\n", calls);
   FloodRounds(server, *stub, calls, 1, [&](ArmBench::Stub& s) {
@@ -548,6 +584,50 @@ void Flood(const std::string& binary, int calls, int rounds) {
   stub.reset();  // the connection closes
   std::this_thread::sleep_for(std::chrono::seconds(3));
   std::printf("    the flooding connection closed: RSS %.0f MB\n", server.RssMb());
+}
+
+// ---- 5c: calls held open -----------------------------------------------------------------------
+
+// `calls` Control calls opened over 10 connections and left without a ControlStart (each waits
+// up to 10 s for it): the server's threads and RSS while they are open, against its idle
+// figures (issue 21, point 7: threads independent of the open calls).
+void OpenCalls(const std::string& binary, int calls) {
+  constexpr int kConnections = 10;
+  std::printf("\n[5c] %d calls held open (Control without a ControlStart) over %d connections, "
+              "--workers 2 --max-queue 16\n",
+              calls, kConnections);
+  ServerProcess server(binary, {"--workers", "2", "--max-queue", "16"});
+  if (!server.WaitReady(start_timeout_s)) return;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // settled
+  const int idle_threads = server.Threads();
+  const double idle_rss = server.RssMb();
+  std::vector<std::unique_ptr<ArmBench::Stub>> stubs;
+  for (int i = 0; i < kConnections; ++i) stubs.push_back(NewStub(server.address(), true));
+  struct Open {
+    grpc::ClientContext ctx;
+    std::unique_ptr<grpc::ClientReaderWriter<armbench::v1::ControlRequest,
+                                             armbench::v1::ControlResponse>>
+        stream;
+  };
+  std::vector<std::unique_ptr<Open>> open;
+  for (int i = 0; i < calls; ++i) {
+    auto o = std::make_unique<Open>();
+    o->ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+    o->stream = stubs[static_cast<std::size_t>(i % kConnections)]->Control(&o->ctx);
+    open.push_back(std::move(o));
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // the server takes them up
+  const int threads = server.Threads();
+  const double rss = server.RssMb();
+  std::printf("    server threads: %d idle, %d with %d calls open; RSS %.1f -> %.1f MB (%.1f KB "
+              "per open call)\n",
+              idle_threads, threads, calls, idle_rss, rss, 1e3 * (rss - idle_rss) / calls);
+  int refused = 0;
+  for (auto& o : open) {
+    o->ctx.TryCancel();
+    if (o->stream->Finish().error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) ++refused;
+  }
+  std::printf("    of them refused RESOURCE_EXHAUSTED (before being cancelled): %d\n", refused);
 }
 
 // ---- 5b: a Sweep flood ------------------------------------------------------------------------
@@ -961,13 +1041,14 @@ int main(int argc, char** argv) {
   CLI::App app{"armbench_load: issue 10's findings 1-5 against an armbench-server binary"};
   app.add_option("--server-binary", binary, "the armbench-server to start")->capture_default_str();
   app.add_option("--scenario", scenario,
-                 "all, emfile, segments, slow-reader, stall-attack, flood, sweep-flood, "
+                 "all, emfile, segments, slow-reader, stall-attack, flood, sweep-flood, open-calls, "
                  "silent-control; issue 28: issue28 (all of its), nonreading-control, lockstep, "
                  "sweep-cost, study-admission, messages")
       ->capture_default_str()
       ->check(CLI::IsMember({"all", "emfile", "segments", "slow-reader", "stall-attack", "flood",
-                             "sweep-flood", "silent-control", "issue28", "nonreading-control",
-                             "lockstep", "sweep-cost", "study-admission", "messages"}));
+                             "sweep-flood", "open-calls", "silent-control", "issue28",
+                             "nonreading-control", "lockstep", "sweep-cost", "study-admission",
+                             "messages"}));
   app.add_option("--flood-calls", flood_calls, "calls per flood round")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
@@ -1044,6 +1125,13 @@ int main(int argc, char** argv) {
                  "sweep-cost: seconds per run (dt 1e-5)")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 3600.0));
+  int open_calls = 200;
+  app.add_option("--open-calls", open_calls, "open-calls: calls held open at once")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 2000));
+  bool check_flood_ordinary = false;
+  app.add_flag("--check-flood-ordinary", check_flood_ordinary,
+               "exit 1 if an ordinary call from the second connection failed during the flood");
   CLI11_PARSE(app, argc, argv);
   signal(SIGPIPE, SIG_IGN);
   setvbuf(stdout, nullptr, _IOLBF, 0);  // figures appear as they are measured
@@ -1072,6 +1160,7 @@ int main(int argc, char** argv) {
   if (all || scenario == "stall-attack") StallAttack(binary);
   if (all || scenario == "flood") Flood(binary, flood_calls, flood_rounds);
   if (all || scenario == "sweep-flood") SweepFlood(binary, sweep_flood_calls, flood_rounds);
+  if (all || scenario == "open-calls") OpenCalls(binary, open_calls);
   if (all || scenario == "silent-control") SilentControl(binary);
   const bool issue28 = all || scenario == "issue28";
   if (issue28 || scenario == "nonreading-control") NonReadingControl(binary, control_stall_timeout);
@@ -1085,6 +1174,12 @@ int main(int argc, char** argv) {
     std::printf("\nCHECK FAILED: %d steady slow reader(s) did not stream on (cancelled as "
                 "stalled, or no server: above)\n",
                 readers_stopped);
+    return 1;
+  }
+  if (check_flood_ordinary && flood_ordinary_failed > 0) {
+    std::printf("\nCHECK FAILED: %d ordinary call(s) from a second connection failed during "
+                "the stream flood\n",
+                flood_ordinary_failed);
     return 1;
   }
   if (check_flood_rss_mb > 0 && flood_settled_rss_mb > check_flood_rss_mb) {
