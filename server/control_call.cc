@@ -177,7 +177,7 @@ class WaitWatch {
 // A worker slot held by a placeholder task: Acquired() once a worker runs it, Release() lets
 // it return.
 struct WorkerSlot {
-  std::mutex mu;
+  std::mutex mu;  // guards started and released
   std::condition_variable cv;
   bool started{false};
   bool released{false};

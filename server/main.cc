@@ -231,7 +231,7 @@ int main(int argc, char** argv) {
                          open("/dev/null", O_RDONLY | O_CLOEXEC)};
 
   // Stops main(): a signal (exit 0 after draining) or the listener's failure (exit 75).
-  std::mutex stop_mu;
+  std::mutex stop_mu;  // guards received and listener_failure
   std::condition_variable stop_cv;
   int received = 0;
   std::string listener_failure;

@@ -34,7 +34,7 @@ constexpr auto kAbortGrace = std::chrono::seconds(1);
 // gRPC core's log goes through spdlog (so --log-level applies), except during Start(), when
 // its errors are collected instead: a taken port would otherwise print core's multi-line error
 // dump before our one clear line.
-std::mutex log_mu;
+std::mutex log_mu;  // guards log_capture and listener_failure
 std::string* log_capture = nullptr;  // guarded by log_mu
 
 // Shared so that the hook runs off log_mu while a new one may be set.
@@ -86,6 +86,7 @@ class StartupLog {
   }
 
  private:
+  // Serializes Start() calls: held across BuildAndStart, since core's log has one capture.
   static std::mutex& Serial() {
     static std::mutex mu;
     return mu;

@@ -63,8 +63,8 @@ class FirstFailure {
   }
 
  private:
-  mutable std::mutex mu_;
-  absl::Status failure_;  // guarded by mu_
+  mutable std::mutex mu_;  // guards failure_
+  absl::Status failure_;
 };
 
 /// Runs `body` (a run, on whatever thread runs it; it returns void or an absl::Status) and

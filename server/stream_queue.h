@@ -91,7 +91,7 @@ class StreamQueue {
 
  private:
   const std::size_t capacity_;
-  mutable std::mutex mu_;
+  mutable std::mutex mu_;  // guards every member below
   std::condition_variable not_full_, not_empty_;
   std::deque<Message> queue_;
   int producers_;

@@ -121,7 +121,7 @@ class WorkerPool {
   const int workers_;
   const int max_queue_;
   const int max_parked_;
-  mutable std::mutex mu_;
+  mutable std::mutex mu_;  // guards the queues, the counts and running_ids_ below
   std::condition_variable_any work_;   // a task was queued, a worker freed, or stop
   mutable std::condition_variable idle_;  // pending_ dropped
   std::deque<Entry> queue_;
