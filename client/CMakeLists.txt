@@ -5,7 +5,6 @@
 add_library(armbench_client_core STATIC
   connection.cc
   exit_code.cc
-  in_process_server.cc
   interrupt.cc
   manifest.cc
   point_request.cc
@@ -26,10 +25,19 @@ add_library(armbench_client_core STATIC
   trajectory_csv.cc
 )
 add_library(armbench::client_core ALIAS armbench_client_core)
-target_include_directories(armbench_client_core PUBLIC ${PROJECT_SOURCE_DIR})
+armbench_include_folder(armbench_client_core client PUBLIC)
 target_link_libraries(armbench_client_core
-  PUBLIC armbench::proto yaml-cpp absl::status absl::statusor absl::strings absl::str_format
-  PRIVATE armbench::server spdlog::spdlog PkgConfig::MUPARSER armbench::warnings)
+  PUBLIC armbench::config armbench::proto yaml-cpp absl::status absl::statusor absl::strings
+         absl::str_format
+  PRIVATE armbench_in_process spdlog::spdlog PkgConfig::MUPARSER armbench::warnings)
+
+# The in-process server (no --server) is the one piece of the CLI that sees server/: it alone
+# links armbench::server, so the rest of client/ cannot include a server/ header.
+add_library(armbench_in_process STATIC in_process_server.cc)
+armbench_include_folder(armbench_in_process client PUBLIC)
+target_link_libraries(armbench_in_process
+  PUBLIC armbench::proto absl::statusor
+  PRIVATE armbench::server spdlog::spdlog armbench::warnings)
 
 add_subdirectory(figures)
 
@@ -52,7 +60,7 @@ add_library(armbench_client_lib STATIC
 add_library(armbench::client ALIAS armbench_client_lib)
 target_link_libraries(armbench_client_lib
   PUBLIC armbench::client_core armbench::figures CLI11::CLI11
-  PRIVATE armbench::base armbench::server armbench::warnings)
+  PRIVATE armbench::base armbench::warnings)
 
 add_executable(armbench main.cc)
 target_link_libraries(armbench PRIVATE armbench::client CLI11::CLI11 armbench::warnings)

@@ -9,7 +9,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "client/manifest.h"
-#include "server/scenario_file.h"
+#include "config/scenario_file.h"
 
 namespace armbench::client {
 namespace {
@@ -87,7 +87,7 @@ void BenchSummary::AddCase(const std::string& name, const std::vector<RunRecord>
 
 absl::StatusOr<std::string> BenchSummary::Write(const std::string& dir) const {
   if (absl::Status status = CreateDirectories(dir); !status.ok()) return status;
-  auto json = server::MessageToJson(root_);
+  auto json = config::MessageToJson(root_);
   if (!json.ok()) return json.status();
   const std::string path = dir + "/summary.json";
   std::ofstream(path, std::ios::trunc) << *json;

@@ -46,7 +46,7 @@ Response Tagged(const std::string& label) {
   return r;
 }
 
-std::string_view SceneName(const scenes::Scenario& s) {
+std::string_view SceneName(const scenarios::Scenario& s) {
   return s.name.empty() ? std::string_view("(inline)") : std::string_view(s.name);
 }
 
@@ -181,7 +181,7 @@ template <class Response>
 void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary_only) {
   Job& job = state.jobs[index];
   if (run_hook_) run_hook_(job.run_id);
-  const scenes::Scenario& s = job.sim->scenario();
+  const scenarios::Scenario& s = job.sim->scenario();
   spdlog::info("run {} start: preset={} controller={}{} steps={} dt={} samples={}", job.run_id,
                SceneName(s), s.controller.name,
                job.label.empty() ? "" : absl::StrCat(" label=", job.label), job.sim->total_steps(),
@@ -245,7 +245,7 @@ void Service::RunJob(std::size_t index, CallState<Response>& state, bool summary
     result.detail = CancelDetail(state.call);
   }
   Response r = Tagged<Response>(job.label);
-  *r.mutable_summary() = SummaryToProto(result);
+  *r.mutable_summary() = config::SummaryToProto(result);
   push(std::move(r));
   spdlog::info("run {} end: preset={} controller={} reason={} steps={} samples={} wall={:.3f}s{}",
                job.run_id, SceneName(s), s.controller.name,
@@ -323,7 +323,7 @@ grpc::Status Service::Stream(grpc::ServerContext* context, Writer* writer, std::
 }
 
 // The writers the handlers stream through: the generated typed API and the split streamer the
-// service routes its calls through (server/request_parsing.h).
+// service routes its calls through (config/request_parsing.h).
 template grpc::Status Service::AdmitAndStream<v1::SimulateResponse>(
     grpc::ServerContext*, grpc::ServerWriter<v1::SimulateResponse>*, std::vector<PlannedRun>,
     bool);
