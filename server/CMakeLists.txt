@@ -3,6 +3,7 @@
 add_library(armbench_server
   call_registry.cc
   chunk_sink.cc
+  connection_quota.cc
   control_call.cc
   listen_address.cc
   options.cc

@@ -22,6 +22,7 @@
 #include "config/translate.h"
 #include "controllers/controller.h"
 #include "server/call_registry.h"
+#include "server/connection_quota.h"
 #include "server/options.h"
 #include "server/request_limits.h"
 #include "server/status.h"
@@ -101,6 +102,7 @@ class Service final : public v1::ArmBench::Service {
   int live_calls() const;
 
   const WorkerPool& pool() const { return *pool_; }
+  const ConnectionQuota& connections() const { return connections_; }
   const CallRegistry& calls() const { return calls_; }
 
   /// Test-only: called at the start of every run with its run id, on the thread that runs it
@@ -206,6 +208,7 @@ class Service final : public v1::ArmBench::Service {
   RunHook validation_hook_;
   std::unique_ptr<store::RunRecorder> recorder_;  // null without --store; outlives the pool
   std::unique_ptr<WorkerPool> pool_;  // its workers are joined before the registry goes away
+  ConnectionQuota connections_;       // what each client connection holds of the pool
   CallRegistry calls_;    // last: its watchdog stops first
 };
 
