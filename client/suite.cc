@@ -648,17 +648,31 @@ bool IsStudyStatName(const std::string& name) {
   return false;
 }
 
-absl::StatusOr<double> ParseTolerance(const std::string& text) {
+namespace {
+
+// A tolerance's text: a number >= 0 (absolute) or a percentage (relative: "5%" is 0.05);
+// nothing when it is neither.
+std::optional<Tolerance> ReadTolerance(const std::string& text) {
   std::string t(absl::StripAsciiWhitespace(text));
   const bool percent = absl::EndsWith(t, "%");
   if (percent) t.pop_back();
   double v = 0;
   const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
   if (t.empty() || ec != std::errc() || end != t.data() + t.size() || !std::isfinite(v) || v < 0) {
+    return std::nullopt;
+  }
+  return percent ? Tolerance{v / 100.0, true} : Tolerance{v, false};
+}
+
+}  // namespace
+
+absl::StatusOr<double> ParseTolerance(const std::string& text) {
+  const std::optional<Tolerance> tolerance = ReadTolerance(text);
+  if (!tolerance) {
     return absl::InvalidArgumentError(
         absl::StrCat("--tolerance: expected a number >= 0 or a percentage (5%), got '", text, "'"));
   }
-  return percent ? v / 100.0 : v;
+  return tolerance->value;
 }
 
 double Tolerance::Bound(double baseline) const {
@@ -671,17 +685,13 @@ const Tolerance& Tolerances::For(const std::string& metric) const {
 }
 
 absl::StatusOr<Tolerance> ParseMetricTolerance(const std::string& text, const std::string& what) {
-  std::string t(absl::StripAsciiWhitespace(text));
-  const bool percent = absl::EndsWith(t, "%");
-  if (percent) t.pop_back();
-  double v = 0;
-  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-  if (t.empty() || ec != std::errc() || end != t.data() + t.size() || !std::isfinite(v) || v < 0) {
+  std::optional<Tolerance> tolerance = ReadTolerance(text);
+  if (!tolerance) {
     return absl::InvalidArgumentError(absl::StrCat(
         what, ": expected a percentage (2%, relative) or a number >= 0 (absolute, in the "
         "metric's unit), got '", text, "'"));
   }
-  return percent ? Tolerance{v / 100.0, true} : Tolerance{v, false};
+  return *tolerance;
 }
 
 std::vector<CheckResult> CompareWithBaseline(const std::vector<RunRecord>& runs,
