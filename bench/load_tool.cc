@@ -1151,7 +1151,7 @@ int main(int argc, char** argv) {
       readers_stopped += SlowReader(binary, 1000, 1.0, 10, false, 25);
       readers_stopped += SlowReader(binary, 1000, 1.0, 10, true, 25);
       // ~3.5 KB messages, 20 per second: the client's transport holds more than its window and
-      // sends no window update until its application has read the excess (README: still open).
+      // sends no window update until its application has read the excess (docs/operations.md: still open).
       readers_stopped += SlowReader(binary, 10, 0.05, 10, true, 25);
       // The same with a client whose window stays at 64 KB: no excess to read first.
       readers_stopped += SlowReader(binary, 10, 0.05, 10, true, 25, /*bdp_probe=*/false);

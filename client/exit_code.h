@@ -1,5 +1,5 @@
 #pragma once
-// The CLI's exit statuses, one policy for every command (README "Exit status"): a command that
+// The CLI's exit statuses, one policy for every command (docs/cli.md "Exit status"): a command that
 // ran to its end says how it ended (an Ending: 0, kExitClaimFailed, kExitRunDiverged,
 // kExitInterrupted); a failed one exits by its status code (ExitCodeFor), a failed call with the
 // gRPC code the call ended with; an exception is a bug, kExitInternal. Only main() turns these

@@ -43,7 +43,7 @@ set_tests_properties(client.python_client PROPERTIES
   ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME};PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
   TIMEOUT 180)
 
-# The README's CI recipe: a branch compared with the last stored run of main, passing unchanged
+# The CI recipe (docs/suites.md): a branch compared with the last stored run of main, passing unchanged
 # and failing on a lowered gain (a real server with a temporary store).
 add_test(NAME client.ci_recipe
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ci_recipe_test.sh $<TARGET_FILE:armbench>

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's CI recipe, run as written against a real armbench-server with a temporary store:
+# The CI recipe (docs/suites.md), run as written against a real armbench-server with a temporary store:
 # a job on main stores its suite run (--tag branch=main); a job on a branch compares with it
 # (--baseline store:branch=main) and passes when the branch changed nothing, fails (exit 1, the
 # claim-failed status) when it lowered the proposed law's gain k. Usage: ARMBENCH SERVER SUITE.

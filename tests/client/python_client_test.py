@@ -145,7 +145,7 @@ try:
         passed += 1
     client.close()
 
-    # The README's example, shortened.
+    # docs/python.md's example, shortened.
     out = subprocess.run([sys.executable, example, target, "0.5"], capture_output=True,
                          text=True, timeout=120)
     print(out.stdout, out.stderr)

@@ -247,7 +247,7 @@ TEST_F(StudyCommandTest, CtrlCKeepsWhatFinishedAndTheRerunFindsIt) {
 TEST_F(StudyCommandTest, AStudyFieldThatDoesNotExistIsRefusedBeforeAnythingRuns) {
   EXPECT_EQ(Run({"study", Study("arm3-k-sweep.yaml"), "--out", (dir_ / "x").string(), "--set",
                  "monte_carlo.sample=3"}),
-            3);  // INVALID_ARGUMENT (README "Exit status")
+            3);  // INVALID_ARGUMENT (docs/cli.md "Exit status")
   EXPECT_NE(err_.find("monte_carlo.sample"), std::string::npos) << err_;
   EXPECT_FALSE(fs::exists(dir_ / "x" / "results.jsonl"));
 }

@@ -336,7 +336,7 @@ v1::SimulateRequest LargeMessages() {
 // stall timeout / 4, whose acks are such writes) this reader was cancelled as stalled about
 // 1.5 s into its run, after ~15 reads. (This client shares the server's poller, so its
 // connection is read at once, as a Python or callback-API client's is; a C++ sync client in a
-// process of its own reads it only inside a waiting call or at gRPC's 5 s backup poll: README.)
+// process of its own reads it only inside a waiting call or at gRPC's 5 s backup poll: docs/operations.md.)
 TEST(ServerTest, ASteadySlowReaderIsNeverTakenForStalled) {
   ServerOptions o = TcpOptions();
   o.stall_timeout = 1.0;
