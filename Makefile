@@ -41,7 +41,7 @@ build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
 test: build
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --repeat until-pass:2
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 sanitize-build: deps
 	cmake -S . -B $(SANITIZE_BUILD) $(SANITIZE_FLAGS)
@@ -54,7 +54,7 @@ sanitize-build: deps
 # under ASan over shorter horizons in the sim, server and CLI tests (divergence tails, Compare,
 # the CLI's runs, the URDF arm tests); make test runs the paper tests whole.
 test-sanitize: sanitize-build
-	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) -LE paper --repeat until-pass:2
+	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) -LE paper
 
 # The libFuzzer targets (tests/fuzz/) of the same build, each run for FUZZ_SECONDS on its
 # committed corpus (tests/fuzz/corpus/<target>/; what it finds new goes to

@@ -32,7 +32,8 @@ add_test(NAME armbench_server_flood_rss
          COMMAND armbench_load --server-binary $<TARGET_FILE:armbench-server> --scenario flood
                  --flood-calls 10000 --flood-rounds 1 --flood-settle 2 --flood-settle-max 60
                  --check-flood-rss 120)
-set_tests_properties(armbench_server_flood_rss PROPERTIES TIMEOUT 300 LABELS "server;load")
+set_tests_properties(armbench_server_flood_rss PROPERTIES TIMEOUT 300 LABELS "server;load"
+                     RUN_SERIAL TRUE)
 # Issue 10, finding 3 as a check (~25 s, loopback): a C++ sync client reading one ~220 KB message
 # per second is not taken for stalled under the shortest --stall-timeout the server accepts
 # (10 s: such a client shows its progress only at gRPC's 5 s backup poll; 3 s cancelled it).
@@ -40,8 +41,9 @@ add_test(NAME armbench_server_sync_slow_reader
          COMMAND armbench_load --server-binary $<TARGET_FILE:armbench-server> --scenario slow-reader
                  --reader-chunk-samples 1000 --reader-interval 1 --reader-stall-timeout 10
                  --reader-seconds 15 --check-slow-reader)
-set_tests_properties(armbench_server_sync_slow_reader PROPERTIES TIMEOUT 90 LABELS "server;load")
-# What the README tells a client reading small messages slowly (~25 s, loopback): ~3.5 KB messages,
+set_tests_properties(armbench_server_sync_slow_reader PROPERTIES TIMEOUT 90 LABELS "server;load"
+                     RUN_SERIAL TRUE)
+# What docs/operations.md tells a client reading small messages slowly (~25 s, loopback): ~3.5 KB messages,
 # 20 per second, by a client whose window does not grow by BDP probing, stream on under 10 s.
 # (With gRPC's 4 MiB window its transport holds an excess it must read first, during which the
 # server sees no sign of its reads: such a reader is cancelled under 10 s, not fixed.)
@@ -50,7 +52,8 @@ add_test(NAME armbench_server_small_window_slow_reader
                  --reader-chunk-samples 10 --reader-interval 0.05 --reader-stall-timeout 10
                  --reader-polling --reader-no-bdp-probe --reader-seconds 15 --check-slow-reader)
 set_tests_properties(armbench_server_small_window_slow_reader PROPERTIES TIMEOUT 90
-                     LABELS "server;load")
+                     LABELS "server;load"
+                     RUN_SERIAL TRUE)
 # MuJoCo's mj_step on the same URDF arms, when Debian's libmujoco-dev is installed (optional).
 # Found by header and library: Debian's mujocoConfig.cmake names a qhull include path that the
 # package does not install.

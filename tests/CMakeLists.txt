@@ -5,8 +5,14 @@ include(GoogleTest)
 set(ARMBENCH_TEST_DATA_HOME "XDG_DATA_HOME=${PROJECT_BINARY_DIR}/tests/data-home")
 
 # One test executable per layer; one *_test.cc per source file.
+# SERIAL: the executable holds tests whose outcome depends on timing (stall and tick timeouts,
+# slow readers): they run alone, never beside another test's load.
 function(armbench_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "" "SOURCES;LIBS" ${ARGN})
+  set(serial FALSE)
+  if(T_SERIAL)
+    set(serial TRUE)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock armbench::warnings)
   # "tests/<layer>/…" helpers; tests/layering/check_layers.py keeps each layer's tests to their
@@ -23,11 +29,11 @@ function(armbench_test name)
       add_test(NAME ${name}.shard${shard} COMMAND ${name})
       set_tests_properties(${name}.shard${shard} PROPERTIES
         ENVIRONMENT "GTEST_TOTAL_SHARDS=3;GTEST_SHARD_INDEX=${shard};${ARMBENCH_TEST_DATA_HOME}"
-        TIMEOUT 1500)
+        TIMEOUT 1500 RUN_SERIAL ${serial})
     endforeach()
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                         PROPERTIES ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME}")
+                         PROPERTIES ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME}" RUN_SERIAL ${serial})
   endif()
 endfunction()
 

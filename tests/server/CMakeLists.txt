@@ -16,7 +16,7 @@ add_library(armbench_test_health_proto STATIC ${HEALTH_GENERATED})
 target_include_directories(armbench_test_health_proto SYSTEM PUBLIC ${HEALTH_OUT})
 target_link_libraries(armbench_test_health_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
-armbench_test(armbench_server_test
+armbench_test(armbench_server_test SERIAL
   SOURCES
     call_registry_test.cc
     chunk_sink_test.cc
