@@ -24,9 +24,14 @@ FUZZ_TARGETS = request scenario_file expression urdf
 
 .PHONY: deps configure build test sanitize-build test-sanitize fuzz bench demo clean
 
+# deps: the packages of packages.txt's groups DEPS_GROUPS that are not installed yet.
+DEPS_GROUPS ?= run build
 deps:
-	@missing=$$(grep -v '^#' packages.txt | while read -r p; do \
-	  [ -n "$$p" ] && ! dpkg-query -W -f='$${Status}' "$$p" 2>/dev/null | grep -q 'install ok installed' && echo "$$p"; \
+	@missing=$$(awk -v groups=" $(DEPS_GROUPS) " \
+	  '/^\[.*\]$$/ { group = substr($$0, 2, length($$0) - 2); next } \
+	   /^#/ || NF == 0 { next } \
+	   index(groups, " " group " ") { print $$1 }' packages.txt | while read -r p; do \
+	  ! dpkg-query -W -f='$${Status}' "$$p" 2>/dev/null | grep -q 'install ok installed' && echo "$$p"; \
 	done); \
 	if [ -n "$$missing" ]; then \
 	  echo "installing:" $$missing; \
@@ -40,9 +45,11 @@ configure: deps
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
+test: DEPS_GROUPS = run build test
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
+sanitize-build test-sanitize fuzz: DEPS_GROUPS = run build test dev
 sanitize-build: deps
 	cmake -S . -B $(SANITIZE_BUILD) $(SANITIZE_FLAGS)
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
