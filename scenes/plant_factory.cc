@@ -77,8 +77,9 @@ absl::StatusOr<std::unique_ptr<Plant>> CreatePlant(const SceneSpec& spec,
       !s.ok()) {
     return s;
   }
-  if (absl::Status s =
-          plant_factory_internal::CheckInitial(spec.dq0, path.Field("dq0"), spec, *m);
+  // An empty dq0 is an arm at rest (the default); any other size must match the plant's.
+  const Eigen::VectorXd dq0 = spec.dq0.size() == 0 ? Eigen::VectorXd::Zero(*m) : spec.dq0;
+  if (absl::Status s = plant_factory_internal::CheckInitial(dq0, path.Field("dq0"), spec, *m);
       !s.ok()) {
     return s;
   }
@@ -97,7 +98,7 @@ absl::StatusOr<std::unique_ptr<Plant>> CreatePlant(const SceneSpec& spec,
       break;
   }
   if (plant == nullptr) return base::Check::Invalid(path.Field("kind"), "unknown scene kind");
-  plant->Reset(spec.q0, spec.dq0);
+  plant->Reset(spec.q0, dq0);
   return plant;
 }
 

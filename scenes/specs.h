@@ -53,7 +53,7 @@ struct SceneSpec {
   SceneKind kind{SceneKind::kArm};
   ArmSpec arm{};                 ///< kArm only
   Eigen::VectorXd q0;            ///< q(0) / x1(0), dim m [rad]
-  Eigen::VectorXd dq0;           ///< q̇(0) / x2(0), dim m [rad/s]
+  Eigen::VectorXd dq0;           ///< q̇(0) / x2(0), dim m [rad/s]; empty: zeros (at rest)
 };
 
 /// ρ_i(t), ε_i(t) on [t_start, t_end). Outside every segment an actuator is healthy (ρ = 1, ε = 0).

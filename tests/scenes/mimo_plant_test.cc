@@ -172,6 +172,21 @@ TEST(PlantFactoryTest, PaperMimo2SceneBuildsAtItsInitialState) {
   EXPECT_EQ((*plant)->nominal_model(), nullptr);
 }
 
+TEST(PlantFactoryTest, OmittedInitialVelocityStartsThePlantAtRest) {
+  SceneSpec scene;
+  scene.kind = SceneKind::kPaperMimo2;
+  scene.q0 = Eigen::Vector2d(0.2, 0.1);
+  absl::StatusOr<std::unique_ptr<Plant>> plant = CreatePlant(scene);
+  ASSERT_TRUE(plant.ok()) << plant.status();
+  EXPECT_EQ((*plant)->dq(), Eigen::Vector2d::Zero());
+  // A dq0 given with the wrong size is still refused, naming the size the plant needs.
+  scene.dq0 = Eigen::Vector3d::Zero();
+  plant = CreatePlant(scene);
+  ASSERT_FALSE(plant.ok());
+  EXPECT_THAT(std::string(plant.status().message()),
+              StartsWith("scene.dq0: 3 values for a 2-joint"));
+}
+
 TEST(PlantFactoryTest, InitialStateOfWrongSizeOrNotFiniteIsRefused) {
   SceneSpec scene;
   scene.kind = SceneKind::kPaperMimo2;
