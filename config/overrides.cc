@@ -1,6 +1,8 @@
 #include "config/overrides.h"
 
 #include <charconv>
+#include <optional>
+#include <string>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -203,6 +205,29 @@ absl::Status ApplyToComparedRuns(YAML::Node& tree, const SetOverride& set) {
   return absl::OkStatus();
 }
 
+// The law a Simulate or Control request runs: its own controller's, else its preset's; empty when
+// it names neither (an override of controller.NAME then chooses NAME).
+std::string LawBeingRun(const YAML::Node& tree) {
+  const YAML::Node own = Child(tree, "controller");
+  if (own.IsMap() && own.size() > 0) return own.begin()->first.Scalar();
+  const YAML::Node preset = Child(PresetTree(tree), "controller");
+  if (preset.IsMap() && preset.size() > 0) return preset.begin()->first.Scalar();
+  return "";
+}
+
+// `controller.NAME…` on a request that runs another law would switch the law silently (the
+// proto's oneof takes the last one set): refused, naming the law being run and how to choose one.
+absl::Status CheckOverridesTheLawBeingRun(const SetOverride& set, const std::string& law) {
+  if (law.empty() || set.path.size() < 2 || set.path[0] != "controller" || set.path[1] == law) {
+    return absl::OkStatus();
+  }
+  return absl::InvalidArgumentError(absl::StrCat(
+      set.label, ": ", JoinPath(set.path), ": the request runs controller '", law,
+      "', not '", set.path[1], "'; to run ", set.path[1], ", choose it (the CLI's --controller ",
+      set.path[1], ", or controller: {", set.path[1], ": {}} in the request) and override its "
+      "fields as controller.", set.path[1], ".FIELD=VALUE"));
+}
+
 // Applies entries [0, n) onto the request's tree; parses the result after each of them when
 // `parse_each` (to name the entry a failure belongs to), else once at the end.
 template <class Request>
@@ -211,10 +236,15 @@ absl::Status ApplyEntries(const YAML::Node& original, const std::vector<std::str
   YAML::Node tree = YAML::Clone(original);
   YAML::Node base;
   bool have_base = false;
+  std::optional<std::string> law;  // of a Simulate or Control request, read at its first need
   for (std::size_t i = 0; i < n; ++i) {
     const std::string label = absl::StrCat("set[", i, "]");
     auto set = ParseSetOverride(texts[i], label);
     if (!set.ok()) return set.status();
+    if (!compare && set->path.front() == "controller") {
+      if (!law) law = LawBeingRun(tree);
+      if (absl::Status s = CheckOverridesTheLawBeingRun(*set, *law); !s.ok()) return s;
+    }
     if (!have_base && IndexesIntoList(*set)) {
       base = PresetTree(tree);
       have_base = true;

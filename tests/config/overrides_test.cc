@@ -117,6 +117,39 @@ TEST(ApplySets, OverridesTheRequestInOrderAndClearsTheEntries) {
   EXPECT_EQ(request.scene().q0(2), 0.3);
 }
 
+TEST(ApplySets, AnOverrideOfAnotherLawThanTheOneBeingRunIsRefused) {
+  // paper-arm3 runs the proposed law (its preset's): controller.pd.kp would switch it to pd.
+  v1::SimulateRequest preset_law;
+  preset_law.set_preset("paper-arm3");
+  preset_law.add_set("controller.pd.kp=5");
+  absl::Status status = ApplySets(&preset_law);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(status.message()),
+              ::testing::StartsWith("set[0]: controller.pd.kp: the request runs controller "
+                                    "'proposed', not 'pd'; to run pd, choose it"))
+      << status;
+
+  // The request's own law wins over its preset's, for the check as for the run.
+  v1::SimulateRequest own_law;
+  own_law.set_preset("paper-arm3");
+  own_law.mutable_controller()->mutable_pd();
+  own_law.add_set("controller.pd.kp=5");
+  ASSERT_TRUE(ApplySets(&own_law).ok());
+  EXPECT_EQ(own_law.controller().pd().kp(), 5);
+  own_law.add_set("controller.proposed.k=50");
+  status = ApplySets(&own_law);
+  EXPECT_THAT(std::string(status.message()),
+              ::testing::StartsWith("set[0]: controller.proposed.k: the request runs controller "
+                                    "'pd', not 'proposed'"))
+      << status;
+
+  // A request naming no law at all (no preset, no controller): the override chooses it.
+  v1::SimulateRequest no_law;
+  no_law.add_set("controller.pd.kp=5");
+  ASSERT_TRUE(ApplySets(&no_law).ok());
+  EXPECT_EQ(no_law.controller().pd().kp(), 5);
+}
+
 TEST(ApplySets, APathIntoAPresetsListStartsFromThePresetsList) {
   v1::SimulateRequest request;
   request.set_preset("paper-arm3");
