@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <map>
+#include <sstream>
+#include <system_error>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -11,6 +16,7 @@
 #include "absl/strings/ascii.h"
 #include "config/overrides.h"
 #include "config/scenario_file.h"
+#include "scenes/urdf_arm.h"
 
 namespace armbench::client {
 
@@ -43,6 +49,51 @@ absl::StatusOr<std::string> ControllerKey(const YAML::Node& key, const std::stri
 }
 }  // namespace
 
+namespace {
+
+// A scenario file's scene.arm.urdf_file: PATH (relative to the file's folder) is read here and
+// sent as scene.arm.urdf, the text: the server opens no client paths. Its size is checked before
+// it is read, against the server's bound.
+absl::Status InlineUrdfFile(YAML::Node& tree, const std::string& scenario_file) {
+  if (!tree.IsMap()) return absl::OkStatus();  // (refused below, as not a mapping)
+  const YAML::Node& view = tree;  // (a non-const operator[] would add the keys it looks up)
+  const YAML::Node arm = view["scene"].IsMap() ? view["scene"]["arm"] : YAML::Node();
+  if (!arm.IsMap() || !arm["urdf_file"].IsDefined()) return absl::OkStatus();
+  const std::string where = absl::StrCat(scenario_file, ": scene.arm.urdf_file");
+  if (!arm["urdf_file"].IsScalar() || arm["urdf_file"].Scalar().empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(where, ": expected a file's path, got ", config::YamlKind(arm["urdf_file"])));
+  }
+  if (arm["urdf"].IsDefined() || arm["model"].IsDefined()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        where, ": give one of scene.arm.urdf_file, scene.arm.urdf and scene.arm.model"));
+  }
+  std::filesystem::path path(arm["urdf_file"].Scalar());
+  if (path.is_relative()) path = std::filesystem::path(scenario_file).parent_path() / path;
+  std::error_code error;
+  const std::uintmax_t bytes = std::filesystem::file_size(path, error);
+  if (error) {
+    return absl::NotFoundError(
+        absl::StrCat(where, ": cannot read ", path.string(), ": ", error.message()));
+  }
+  if (bytes > scenes::kMaxUrdfBytes) {
+    return absl::ResourceExhaustedError(absl::StrCat(where, ": ", path.string(), " is ", bytes,
+                                                     " bytes, at most ", scenes::kMaxUrdfBytes));
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in) {
+    return absl::NotFoundError(absl::StrCat(where, ": cannot read ", path.string()));
+  }
+  YAML::Node writable = tree["scene"]["arm"];
+  writable.remove("urdf_file");
+  writable["urdf"] = text.str();
+  return absl::OkStatus();
+}
+
+}  // namespace
+
 std::string TreeSource(const RequestSpec& spec) {
   return spec.scenario_file.empty() ? "request" : spec.scenario_file;
 }
@@ -67,6 +118,7 @@ absl::StatusOr<YAML::Node> BuildRequestTree(const RequestSpec& spec) {
     auto loaded = LoadYamlFile(spec.scenario_file);
     if (!loaded.ok()) return loaded.status();
     tree = *loaded;
+    if (absl::Status s = InlineUrdfFile(tree, spec.scenario_file); !s.ok()) return s;
   } else if (spec.scenario_tree.IsDefined() && !spec.scenario_tree.IsNull()) {
     tree = YAML::Clone(spec.scenario_tree);
   }

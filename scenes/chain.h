@@ -49,6 +49,9 @@ struct Chain {
   Eigen::Vector3d base_position{Eigen::Vector3d::Zero()};  ///< root frame in the world [m]
   Eigen::Quaterniond base_orientation{Eigen::Quaterniond::Identity()};  ///< root → world, unit
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};                           ///< world [m/s²]
+  /// Of a URDF: the elements read past and not simulated, with their counts ("7 <visual>"), in
+  /// kIgnoredUrdfElements' order (urdf_scan.h); empty when there were none.
+  std::vector<std::string> ignored_elements;
 };
 
 /// The link-by-link spec as a chain: joint i at (length_{i−1}, 0, 0) of link i−1 with no

@@ -410,6 +410,12 @@ absl::StatusOr<Chain> ChainFromUrdf(std::string_view urdf_text) {
   if (link == nullptr) return InvalidArgumentError("urdf: no root link");
 
   Chain chain;
+  for (std::size_t k = 0; k < kIgnoredUrdfElements.size(); ++k) {
+    if (const int count = scan->ignored_counts[k]; count > 0) {
+      chain.ignored_elements.push_back(
+          StrCat(count, " <", std::string(kIgnoredUrdfElements[k]), ">"));
+    }
+  }
   // Walk from the root: `frame` is the current URDF link's frame in the current body's frame
   // (the last moving link's, or the base's while `on_base`); fixed joints only extend it.
   Pose frame;

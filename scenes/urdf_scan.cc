@@ -311,6 +311,9 @@ class Scanner {
     const std::size_t name_end = ReadName(p);
     if (name_end == kStop || name_end >= n_) return kStop;
     const std::string_view name = text_.substr(p, name_end - p);
+    for (std::size_t k = 0; k < kIgnoredUrdfElements.size(); ++k) {
+      if (name == kIgnoredUrdfElements[k]) ++scan_.ignored_counts[k];
+    }
     // What urdfdom reads of this element: a joint's <parent link> and <child link>.
     Context inner = Context::kOther;
     std::string_view* link = nullptr;

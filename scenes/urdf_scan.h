@@ -19,6 +19,7 @@
 // them), so that a kinematic loop is refused before urdfdom builds it (urdfdom 3.0.1 links a loop
 // into a shared_ptr cycle, which it leaks when it then finds no root).
 
+#include <array>
 #include <string_view>
 #include <vector>
 
@@ -39,7 +40,16 @@ struct UrdfScan {
   /// Some parent or child link name holds '&' (an entity): `joints` has it as written, not as
   /// TinyXML decodes it.
   bool link_names_have_entities{false};
+  /// How many of each element of kIgnoredUrdfElements the text holds, anywhere in it (in that
+  /// table's order).
+  std::array<int, 5> ignored_counts{};
 };
+
+/// Elements of a URDF that the simulation reads past: geometry (no contact, no rendering) and the
+/// drive train and simulator tags (the actuators are ideal joint torques). A run names them in one
+/// warning, so that nobody takes their effect for granted.
+inline constexpr std::array<std::string_view, 5> kIgnoredUrdfElements = {
+    "visual", "collision", "mesh", "transmission", "gazebo"};
 
 /// The pre-scan of `urdf` (at most kMaxUrdfBytes, checked by the caller): the joints it noted, or
 /// INVALID_ARGUMENT "urdf: line N: …" naming the bound (kMaxUrdfDepth, kMaxUrdfNodes,

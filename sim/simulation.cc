@@ -324,6 +324,8 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   auto m = scenes::SceneDof(scene);
   if (!m.ok()) return m.status();
   impl->m = *m;
+  // No scene.dq0: the arm starts at rest. Resolved here, so the RunHeader shows the zeros used.
+  if (impl->scenario.scene.dq0.size() == 0) impl->scenario.scene.dq0 = Eigen::VectorXd::Zero(*m);
   auto plant = scenes::CreatePlant(scene);
   if (!plant.ok()) return plant.status();
   impl->plant = *std::move(plant);
@@ -401,10 +403,18 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   auto violations =
       CheckRhoProfiles(*impl->faults, impl->m, impl->control_period,
                        (impl->steps + impl->control_every - 1) / impl->control_every,
-                       scenario.scene.q0, scenario.scene.dq0, cancelled);
+                       scene.q0, scene.dq0, cancelled);
   if (!violations.ok()) return violations.status();
   setting.rho_violations = *std::move(violations);
   for (const RhoViolation& v : setting.rho_violations) impl->warnings.push_back(RhoWarning(v));
+  if (scene.kind == scenes::SceneKind::kArm && scene.arm.parsed_urdf != nullptr) {
+    const absl::StatusOr<scenes::Chain>& chain = scene.arm.parsed_urdf->chain();
+    if (chain.ok() && !chain->ignored_elements.empty()) {
+      impl->warnings.push_back(absl::StrCat(
+          "urdf: read past, not simulated: ", absl::StrJoin(chain->ignored_elements, ", "),
+          " (the arm has no geometry and no contact; its actuators are ideal joint torques)"));
+    }
+  }
   setting.dt = o.dt;
   setting.control_period = impl->control_period;
   setting.polarity = scenario.faults.polarity;

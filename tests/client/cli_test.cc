@@ -200,6 +200,50 @@ TEST_F(CliTest, ScenarioFileOverridesThePresetAndSetOverridesTheFile) {
   EXPECT_EQ(Field(Field(scenario, "options").struct_value(), "duration").number_value(), 0.1);
 }
 
+TEST_F(CliTest, AScenarioFilesUrdfFileIsReadByTheCliAndSentAsText) {
+  // A ROS-style copy of the bundled Panda: its visual is read past, with a warning saying so.
+  std::string urdf = ReadText(fs::path(ARMBENCH_SOURCE_DIR) / "models/panda.urdf");
+  const std::size_t end = urdf.rfind("</robot>");
+  ASSERT_NE(end, std::string::npos);
+  urdf.insert(end, "<gazebo reference=\"panda_link1\"/>\n");
+  fs::create_directories(dir_ / "arms");
+  WriteText(dir_ / "arms/panda.urdf", urdf);
+  WriteText(dir_ / "scenario.yaml",
+            "preset: panda7-faults\nscene:\n  arm:\n    urdf_file: arms/panda.urdf\n"
+            "options:\n  duration: 0.01\n");
+  const fs::path out = dir_ / "run";
+  const CliResult r = Run({"run", "--scenario", (dir_ / "scenario.yaml").string(), "--out",
+                           out.string(), "--no-plots"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("urdf: read past, not simulated: 1 <gazebo>"), std::string::npos) << r.err;
+  // The run's scenario carries the text (relative to the scenario file's folder), not the path.
+  const pb::Struct summary = ReadJson(out / "summary.json");
+  const pb::Struct& arm = Field(Field(Field(summary, "scenario").struct_value(), "scene")
+                                    .struct_value(), "arm").struct_value();
+  EXPECT_EQ(Field(arm, "urdf").string_value(), urdf);
+  EXPECT_EQ(arm.fields().count("urdf_file"), 0u);
+
+  // A missing file, or a file beside a text, is refused naming the field.
+  WriteText(dir_ / "missing.yaml",
+            "preset: panda7-faults\nscene:\n  arm:\n    urdf_file: arms/none.urdf\n");
+  ExpectOneLineError(Run({"run", "--scenario", (dir_ / "missing.yaml").string(), "--out",
+                          (dir_ / "missing").string(), "--no-plots"}),
+                     "scene.arm.urdf_file: cannot read ");
+  WriteText(dir_ / "both.yaml", "preset: panda7-faults\nscene:\n  arm:\n    urdf_file: "
+                                "arms/panda.urdf\n    model: panda\n");
+  ExpectOneLineError(Run({"run", "--scenario", (dir_ / "both.yaml").string(), "--out",
+                          (dir_ / "both").string(), "--no-plots"}),
+                     "scene.arm.urdf_file: give one of scene.arm.urdf_file, scene.arm.urdf and "
+                     "scene.arm.model");
+}
+
+TEST_F(CliTest, ASetOfAnotherLawThanThePresetsIsRefusedWithoutController) {
+  // paper-arm3 runs the proposed law: controller.pd.kp would silently switch it to pd.
+  ExpectOneLineError(Run({"run", "--preset", "paper-arm3", "--set", "controller.pd.kp=5",
+                          "--out", (dir_ / "run").string(), "--no-plots"}),
+                     "controller.pd.kp: the request runs controller 'proposed', not 'pd'");
+}
+
 TEST_F(CliTest, ShowPresetPrintsAScenarioFileThatRunsAsThePreset) {
   const CliResult shown = Run({"show-preset", "paper-mimo2-reversed"});
   ASSERT_EQ(shown.code, 0) << shown.err;
@@ -1076,13 +1120,13 @@ TEST_F(CliTest, CtrlCBeforeTheRunStartsRecordsNothingAndSaysSo) {
                      out.string(), "--no-plots", "--no-progress"},
                     err_path);
   ASSERT_GT(pid, 0);
-  // The output directory is prepared just before the call: interrupt a moment after it exists.
+  // The output directory is prepared just before the call, with Ctrl-C already the call's to
+  // answer: interrupt once it exists.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   std::error_code ec;
   while (std::chrono::steady_clock::now() < deadline && !fs::exists(out, ec)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ASSERT_EQ(::kill(pid, SIGINT), 0);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
@@ -1107,13 +1151,13 @@ TEST_F(CliTest, CtrlCStopsASuiteWithoutJudgingTheCancelledCase) {
       {"bench", ARMBENCH_SOURCE_DIR "/bench/paper.yaml", "--no-progress", "--junit", junit.string()},
       err_path, out_path);
   ASSERT_GT(pid, 0);
-  // The suite's first line comes before its first case, whose runs take seconds: interrupt them.
+  // The suite's first line comes before its first case, whose runs take seconds, with Ctrl-C
+  // already noted rather than a bare exit: interrupt once it is out.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < deadline &&
          ReadText(out_path).find("cases\n") == std::string::npos) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ASSERT_EQ(::kill(pid, SIGINT), 0);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);

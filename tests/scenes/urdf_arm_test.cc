@@ -684,5 +684,27 @@ TEST(UrdfArmPhysicsTest, ComputedTorqueTracksOnThePandaWithTheNominalModel) {
   EXPECT_LT(final_error, 1e-3);
 }
 
+TEST(UrdfArm, ElementsReadPastAreNamedWithTheirCounts) {
+  const std::string inertial = Inertial(2.0);
+  const std::string geometry =
+      "<geometry><mesh filename=\"package://arm/link1.stl\"/></geometry>";
+  const std::string ros_urdf = Robot(absl::StrCat(
+      "<link name=\"l1\">", inertial, "<visual>", geometry, "</visual><collision>", geometry,
+      "</collision></link>\n", Joint("j1", "revolute", "base", "l1"),
+      "<transmission name=\"t1\"><joint name=\"j1\"/></transmission>\n"
+      "<gazebo reference=\"l1\"/>\n"));
+  const Chain chain = Parse(ros_urdf);
+  EXPECT_THAT(chain.ignored_elements,
+              ::testing::ElementsAre("1 <visual>", "1 <collision>", "2 <mesh>",
+                                     "1 <transmission>", "1 <gazebo>"));
+  // Read past means no effect on the dynamics: the same chain as without them.
+  const Chain bare = Parse(Robot(absl::StrCat(Link("l1", inertial),
+                                              Joint("j1", "revolute", "base", "l1"))));
+  EXPECT_TRUE(bare.ignored_elements.empty());
+  ASSERT_EQ(chain.links.size(), bare.links.size());
+  EXPECT_EQ(chain.links[0].mass, bare.links[0].mass);
+  EXPECT_EQ(chain.links[0].inertia, bare.links[0].inertia);
+}
+
 }  // namespace urdf_arm_test
 }  // namespace armbench::scenes

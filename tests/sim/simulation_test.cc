@@ -17,6 +17,7 @@
 #include "controllers/proposed.h"
 #include "controllers/registry.h"
 #include "scenarios/presets.h"
+#include "scenes/model_catalogue.h"
 
 namespace armbench::sim {
 namespace {
@@ -423,6 +424,39 @@ TEST(Simulation, EndsWithDivergedAndTheReasonWhenJointsRunAway) {
   EXPECT_EQ(m.reason, EndReason::kDiverged);
   EXPECT_THAT(m.detail, HasSubstr(" 1/s is over the bound 0.1 1/s at t = ")) << m.detail;
   EXPECT_THAT(m.detail, ::testing::Not(HasSubstr("rad"))) << m.detail;
+}
+
+TEST(Simulation, AnOmittedDq0IsResolvedToZerosOfThePlantsSize) {
+  scenarios::Scenario s = Preset("paper-arm3", 0.01);
+  s.scene.dq0.resize(0);
+  absl::StatusOr<std::unique_ptr<Simulation>> sim = Simulation::Create(s);
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  // The scenario the run reports (its RunHeader's) carries the zeros it used.
+  EXPECT_EQ((*sim)->scenario().scene.dq0, Eigen::Vector3d::Zero());
+  RunResult r = (*sim)->Run(nullptr);
+  EXPECT_EQ(r.reason, EndReason::kCompleted);
+}
+
+TEST(Simulation, AUrdfsElementsReadPastAreOneWarningOfTheRun) {
+  scenarios::Scenario s = Preset("panda7-faults", 0.01);
+  const scenes::BundledModel* panda = scenes::FindBundledModel("panda");
+  ASSERT_NE(panda, nullptr);
+  std::string urdf(panda->urdf);
+  const std::size_t end = urdf.rfind("</robot>");
+  ASSERT_NE(end, std::string::npos);
+  urdf.insert(end, "<gazebo/><transmission name=\"t\"/><gazebo reference=\"panda_link1\"/>\n");
+  s.scene.arm.model.clear();
+  s.scene.arm.urdf = urdf;
+  absl::StatusOr<std::unique_ptr<Simulation>> sim = Simulation::Create(s);
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  EXPECT_THAT((*sim)->warnings(),
+              ::testing::Contains(::testing::StartsWith(
+                  "urdf: read past, not simulated: 1 <transmission>, 2 <gazebo> (")));
+  // The bundled text holds none: no such warning.
+  auto bundled = Simulation::Create(Preset("panda7-faults", 0.01));
+  ASSERT_TRUE(bundled.ok()) << bundled.status();
+  EXPECT_THAT((*bundled)->warnings(),
+              ::testing::Not(::testing::Contains(::testing::HasSubstr("read past"))));
 }
 
 TEST(Simulation, EndsWithDivergedWhenAFaultProfileIsNotFinite) {
