@@ -5,6 +5,7 @@ add_library(armbench_server
   chunk_sink.cc
   connection_quota.cc
   control_call.cc
+  flags.cc
   listen_address.cc
   options.cc
   remote_controller.cc
@@ -24,7 +25,7 @@ add_library(armbench::server ALIAS armbench_server)
 armbench_include_folder(armbench_server server PUBLIC)
 target_link_libraries(armbench_server
   PUBLIC armbench::config armbench::sim armbench::proto armbench::store gRPC::grpc++ absl::status
-         absl::statusor
+         absl::statusor CLI11::CLI11
   PRIVATE gRPC::grpc++_reflection spdlog::spdlog absl::strings absl::str_format absl::cleanup
           armbench::warnings)
 target_compile_definitions(armbench_server PRIVATE ARMBENCH_VERSION="${PROJECT_VERSION}")

@@ -21,6 +21,7 @@ armbench_test(armbench_server_test SERIAL
     call_registry_test.cc
     chunk_sink_test.cc
     control_call_test.cc
+    flags_doc_test.cc
     listen_address_test.cc
     options_test.cc
     remote_controller_test.cc
@@ -41,5 +42,6 @@ armbench_test(armbench_server_test SERIAL
 # The translation units share helper names in anonymous namespaces.
 set_target_properties(armbench_server_test PROPERTIES UNITY_BUILD OFF)
 target_compile_definitions(armbench_server_test PRIVATE
-  ARMBENCH_SERVER_BINARY="$<TARGET_FILE:armbench-server>")
+  ARMBENCH_SERVER_BINARY="$<TARGET_FILE:armbench-server>"
+  ARMBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(armbench_server_test armbench-server)
