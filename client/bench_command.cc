@@ -377,6 +377,9 @@ class BenchCommand final : public Command {
       if (!loaded.ok()) return loaded.status();
       baseline = *std::move(loaded);
     }
+    // A Ctrl-C between the cases' calls is noted, not a bare exit: the next call is cancelled as
+    // it starts and the suite reports what it judged.
+    const InterruptPoll interrupt_between_calls;
     std::printf("bench %s: %zu cases\n", suite->name.c_str(), selected->size());
     SuiteRun run(connection, options_, *suite, std::move(baseline));
     run.SetProvenance(ClientProvenance(connection.run_context().command_line()));

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "absl/strings/str_join.h"
+#include "client/interrupt.h"
 #include "client/output_options.h"
 #include "client/preset_catalog.h"
 #include "client/request_flags.h"
@@ -57,6 +58,9 @@ class CompareCommand final : public Command {
     PresetCatalog presets(connection);
     auto request = CompareRequestOf(spec, controllers_);
     if (!request.ok()) return request.status();
+    // From here a Ctrl-C is the call's to answer (it is cancelled as it starts, and the output
+    // says nothing was recorded), never a bare exit past a prepared output folder.
+    const InterruptPoll interrupt_before_the_call;
     auto stream = PrepareStream(presets, *request, output, "compare");
     if (!stream.ok()) return stream.status();
     auto outcome = RunCompare(connection, *request, *stream);

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "client/interrupt.h"
 #include "client/output_options.h"
 #include "client/preset_catalog.h"
 #include "client/request_flags.h"
@@ -58,6 +59,9 @@ class RunCommand final : public Command {
     PresetCatalog presets(connection);
     auto request = SimulateRequestOf(spec);
     if (!request.ok()) return request.status();
+    // From here a Ctrl-C is the call's to answer (it is cancelled as it starts, and the output
+    // says nothing was recorded), never a bare exit past a prepared output folder.
+    const InterruptPoll interrupt_before_the_call;
     auto stream = PrepareStream(presets, *request, output, "run");
     if (!stream.ok()) return stream.status();
     auto outcome = RunSimulate(connection, *request, *stream);

@@ -168,6 +168,7 @@ void WorkerPool::Unpark() {
   --parked_;
   NoteComputingLocked();
   if (resuming_ == 0) work_.notify_all();  // queued tasks may take what is left
+  idle_.notify_all();  // (WaitUntil: it computes again)
 }
 
 void WorkerPool::NoteComputingLocked() {
@@ -200,6 +201,14 @@ bool WorkerPool::WaitIdle(std::chrono::steady_clock::time_point deadline) const 
                           [this] { return queue_.empty() && running_ == 0 && held_ == 0; });
 }
 
+bool WorkerPool::WaitUntil(const std::function<bool(const Counts&)>& ready,
+                           std::chrono::steady_clock::time_point deadline) const {
+  std::unique_lock lock(mu_);
+  return idle_.wait_until(lock, deadline, [&] {
+    return ready(Counts{running_ - parked_, parked_, PendingLocked()});
+  });
+}
+
 void WorkerPool::WaitDone(std::span<const std::uint64_t> ids) const {
   const auto contains = [&](std::uint64_t id) {
     return std::find(ids.begin(), ids.end(), id) != ids.end();
@@ -228,6 +237,7 @@ void WorkerPool::Work(std::stop_token stop) {
     NoteComputingLocked();
     running_ids_.push_back(entry.id);
     lock.unlock();
+    idle_.notify_all();  // (WaitUntil: a task computes)
     // The pool's edge: a task's exception must not reach std::jthread (std::terminate would
     // take the server down). Tasks report their own failures; this is the last line.
     try {

@@ -96,6 +96,18 @@ class WorkerPool {
   /// Waits until nothing is admitted, running or parked, or `deadline`; true when idle.
   bool WaitIdle(std::chrono::steady_clock::time_point deadline) const;
 
+  /// The pool's counts at one moment, as running(), parked() and pending() give them.
+  struct Counts {
+    int running{0};
+    int parked{0};
+    int pending{0};
+  };
+  /// Waits until `ready` holds for the counts, or `deadline`; true when it held. Woken by every
+  /// change of them (a task admitted, queued, started, parked, resumed or ended): the sync point
+  /// of a caller that must act once a run computes or parks, instead of a guessed sleep.
+  bool WaitUntil(const std::function<bool(const Counts&)>& ready,
+                 std::chrono::steady_clock::time_point deadline) const;
+
   /// Waits until none of the tasks `ids` is queued or running (each has finished or was
   /// withdrawn) and its worker is counted free again.
   void WaitDone(std::span<const std::uint64_t> ids) const;
@@ -123,7 +135,7 @@ class WorkerPool {
   const int max_parked_;
   mutable std::mutex mu_;  // guards the queues, the counts and running_ids_ below
   std::condition_variable_any work_;   // a task was queued, a worker freed, or stop
-  mutable std::condition_variable idle_;  // pending_ dropped
+  mutable std::condition_variable idle_;  // the counts changed (WaitIdle, WaitDone, WaitUntil)
   std::deque<Entry> queue_;
   std::deque<Entry> backlog_;  // SubmitThrough's tasks waiting for their group's next free slot
   std::vector<std::uint64_t> running_ids_;  // size() == running_

@@ -225,8 +225,9 @@ TEST_F(StudyCommandTest, CtrlCKeepsWhatFinishedAndTheRerunFindsIt) {
          std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
+  // The long runs are under way, or about to start: either way the study keeps the two
+  // finished and stops.
   ASSERT_EQ(Lines(ReadText(out / "results.jsonl")).size(), 2u);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the long runs are under way
   kill(pid, SIGINT);
   int status = 0;
   waitpid(pid, &status, 0);

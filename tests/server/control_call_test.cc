@@ -458,7 +458,11 @@ TEST(ControlCallParkTest, AClientThatThinksLongFreesItsWorkerMeanwhile) {
   grpc::Status meanwhile;
   const ControlResult r = Control(*stub, Arm3(0.001), [&](const v1::Observation& x) {
     if (x.tick() == 2) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(2500));  // > 1 s: parked
+      // The client thinks until its run has parked (after 1 s without an answer), then the
+      // other call comes: admitted only because the worker is free.
+      EXPECT_TRUE(server->service().pool().WaitUntil(
+          [](const WorkerPool::Counts& c) { return c.parked == 1; },
+          std::chrono::steady_clock::now() + std::chrono::seconds(30)));
       meanwhile = testing::Simulate(*stub, testing::ShortArm3(0.01)).status;
     }
     return Pd(x);

@@ -312,8 +312,9 @@ TEST(ServerTest, AStalledClientIsCancelledAfterTheStallTimeoutAndFreesItsWorker)
   EXPECT_TRUE(next.status.ok()) << next.status.error_message();
 
   // Still not reading: the watchdog (every 0.125 s here) cancels the call after 0.5 s without
-  // progress. Only then does this client read what its transport holds.
-  std::this_thread::sleep_for(std::chrono::seconds(3));
+  // progress, and its run ends. Only then does this client read what its transport holds.
+  EXPECT_TRUE(server->service().WaitIdle(std::chrono::steady_clock::now() +
+                                         std::chrono::seconds(30)));
   while (reader->Read(&response)) {
   }
   const grpc::Status stalled = reader->Finish();

@@ -166,8 +166,10 @@ TEST(SweepTest, ACancelledSweepEndsPromptlyAndFreesTheWorkers) {
     *request.add_runs() = SweepRunOf(i, "a", r);
   }
   grpc::ClientContext context;
-  std::thread cancel([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::thread cancel([&] {  // once the runs compute
+    EXPECT_TRUE(server->service().pool().WaitUntil(
+        [](const WorkerPool::Counts& c) { return c.running > 0; },
+        std::chrono::steady_clock::now() + std::chrono::seconds(30)));
     context.TryCancel();
   });
   const auto start = std::chrono::steady_clock::now();

@@ -149,6 +149,38 @@ TEST(WorkerPoolAdmissionTest, AParkedTaskFreesItsWorkerAndItsSlot) {
   EXPECT_TRUE(pool->WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(30)));
 }
 
+// WaitUntil is the sync point on the counts: it returns once a task computes, once it parks,
+// once it computes again, each change waking it (no caller sleeps a guessed time).
+TEST(WorkerPoolAdmissionTest, WaitUntilWakesAtEachChangeOfTheCounts) {
+  const auto pool = Pool(1, 0);
+  const auto within = [] { return std::chrono::steady_clock::now() + std::chrono::seconds(30); };
+  std::latch go_park(1), go_resume(1), go_end(1);
+  std::vector<std::uint64_t> ids;
+  ASSERT_TRUE(pool->TrySubmit({[&] {
+                                go_park.wait();
+                                ASSERT_TRUE(pool->Park());
+                                go_resume.wait();
+                                pool->Unpark();
+                                go_end.wait();
+                              }},
+                             &ids));
+  using Counts = WorkerPool::Counts;
+  EXPECT_TRUE(pool->WaitUntil([](const Counts& c) { return c.running == 1; }, within()));
+  go_park.count_down();
+  EXPECT_TRUE(pool->WaitUntil([](const Counts& c) { return c.parked == 1 && c.running == 0; },
+                              within()));
+  go_resume.count_down();
+  EXPECT_TRUE(pool->WaitUntil([](const Counts& c) { return c.parked == 0 && c.running == 1; },
+                              within()));
+  go_end.count_down();
+  EXPECT_TRUE(pool->WaitUntil([](const Counts& c) { return c.running == 0 && c.pending == 0; },
+                              within()));
+  // A condition that never holds returns false at its deadline.
+  EXPECT_FALSE(pool->WaitUntil([](const Counts& c) { return c.running == 5; },
+                               std::chrono::steady_clock::now() + std::chrono::milliseconds(20)));
+  pool->WaitDone(ids);
+}
+
 // Issue 21, point 3: `workers` bounds the tasks computing at once, parked and resumed ones
 // included. 18 tasks park (2 workers, 16 queue slots: 18 parking places), then resume together;
 // each computes in pairs (a barrier of 2, so the peak is reached) and the pool's instrumented
