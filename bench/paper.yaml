@@ -1,5 +1,5 @@
 # The paper's claims (Zhou, Huang & Song), checked on the presets with the paper's parameters.
-# Run: armbench bench bench/paper.yaml [--junit FILE]   (ctest runs it as client.paper_suite)
+# Run: armbench bench bench/paper.yaml [--junit FILE]   (ctest: client.readme_quick_start)
 #
 # An expectation compares two sides, each arithmetic over numbers and LABEL.METRIC (RunSummary
 # metrics, plus completed/diverged); "*" stands for every run of the case. A study case reads its
@@ -17,7 +17,10 @@ cases:
       # Assumption 4 with the paper's alpha (exa2), measured at every control tick: it holds
       # (smallest margin 0.0083, just before the jump at t = 3 s).
       - proposed.controllability_fail_fraction == 0
-      - proposed.controllability_min_margin > 0.007
+      - proposed.controllability_min_margin > 0.0078
+      - proposed.controllability_min_margin < 0.0088
+      # the adaptive states stay bounded: zeta settles inside the lobe (5, 15) of hbar
+      - proposed.max_zeta < 15
 
   # Section IV-B: with alpha = I (g*rho + rho*g', the traditional condition) it fails from the
   # jump at t = 3 s on (6 s are enough to see it).
@@ -26,8 +29,12 @@ cases:
     controllers: [proposed]
     set: [options.controllability.alpha=identity, options.duration=6]
     expect:
+      - proposed.controllability_first_violation_time > 2.999
       - proposed.controllability_first_violation_time < 3.001
       - proposed.controllability_min_margin < -0.1
+      # of the 6 s (0.53 of the 20 s run)
+      - proposed.controllability_fail_fraction > 0.167
+      - proposed.controllability_fail_fraction < 0.177
 
   # The same with reversed actuators (b = -1), the same controller parameters. The laws that
   # assume the control direction (ru2 and Song-Huang) turn into positive feedback and diverge:
@@ -39,6 +46,10 @@ cases:
       - proposed.diverged == 0
       - proposed.max_abs_e_tail < 0.005
       - proposed.controllability_fail_fraction == 0
+      - proposed.controllability_min_margin > 0.0078
+      - proposed.controllability_min_margin < 0.0088
+      # zeta settles inside the lobe [0, 5) of hbar
+      - proposed.max_zeta < 5
       - proposed_known.diverged == 1
       - song_huang.diverged == 1
 
@@ -71,10 +82,12 @@ cases:
       # A finding (docs/choices.md): with the paper's alpha (Alpha), the Table I arm's M(q) and
       # g = M^-1, alpha*g*rho + rho*g'*alpha is NOT positive definite throughout: its smallest
       # eigenvalue dips to -0.0107 between t = 1.37 and 3.07 s of the proposed run.
-      - proposed.controllability_min_margin < -0.01
-      - proposed.controllability_min_margin > -0.0115
+      - proposed.controllability_min_margin < -0.0102
+      - proposed.controllability_min_margin > -0.0112
       - proposed.controllability_first_violation_time > 1.35
-      - proposed.controllability_last_violation_time < 3.1
+      - proposed.controllability_first_violation_time < 1.39
+      - proposed.controllability_last_violation_time > 3.05
+      - proposed.controllability_last_violation_time < 3.09
 
   # Section V-B: with alpha = I the condition fails after the fault (first at t = 6.98 s).
   - name: arm3-alpha-identity
@@ -82,5 +95,5 @@ cases:
     controllers: [proposed]
     set: [options.controllability.alpha=identity, options.duration=8]
     expect:
-      - proposed.controllability_first_violation_time > 6.9
-      - proposed.controllability_first_violation_time < 7.1
+      - proposed.controllability_first_violation_time > 6.96
+      - proposed.controllability_first_violation_time < 7.00

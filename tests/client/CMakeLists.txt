@@ -21,12 +21,14 @@ armbench_test(armbench_figures_test
   LIBS armbench::figures armbench::controllers PNG::PNG)
 set_target_properties(armbench_figures_test PROPERTIES UNITY_BUILD OFF)
 
-# Its runs go to a store of the build's own, which .ci/run shows (armbench history).
-add_test(NAME client.paper_suite
-  COMMAND armbench --store ${CMAKE_CURRENT_BINARY_DIR}/paper-store.db bench ${PROJECT_SOURCE_DIR}/bench/paper.yaml
-          --junit ${CMAKE_CURRENT_BINARY_DIR}/paper-junit.xml --no-progress)
-set_tests_properties(client.paper_suite PROPERTIES TIMEOUT 900 LABELS paper
-  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME}")
+# The README's quick start as written (tests/client/readme_quickstart_test.py), its last command
+# the CI recipe over bench/paper.yaml: the ctest that checks the paper's claims over their whole
+# horizons. Its runs stay in its store, which .ci/run shows (armbench history).
+add_test(NAME client.readme_quick_start
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme_quickstart_test.py
+          ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/quick-start)
+set_tests_properties(client.readme_quick_start PROPERTIES TIMEOUT 1200 LABELS paper
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python")
 # The URDF arms' suite (bench/urdf.yaml): panda7-faults and ur5-faults.
 add_test(NAME client.urdf_suite
   COMMAND armbench bench ${PROJECT_SOURCE_DIR}/bench/urdf.yaml

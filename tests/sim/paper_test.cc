@@ -42,28 +42,20 @@ PaperRun RunPreset(std::string_view preset, std::string_view controller, bool me
   return run;
 }
 
-// max ‖e‖ over samples with t ≥ from.
-double MaxErrorNormAfter(const Trajectory& tr, double from) {
-  double worst = 0;
-  const int m = tr.signals()[1].width;  // q's
-  for (std::int64_t k = 0; k < tr.size(); ++k) {
-    if (Col(tr, "t")[k] < from) continue;
-    double e2 = 0;
-    const std::vector<double>& e = Col(tr, "e");
-    for (int i = 0; i < m; ++i) e2 += e[m * k + i] * e[m * k + i];
-    worst = std::max(worst, std::sqrt(e2));
-  }
-  return worst;
-}
-
 double ValueAt(const std::vector<double>& column, const Trajectory& tr, double t) {
   const std::vector<double>& ts = Col(tr, "t");
   const auto k = static_cast<std::size_t>(std::lower_bound(ts.begin(), ts.end(), t) - ts.begin());
   return column[std::min(k, column.size() - 1)];
 }
 
-// Section IV-B, Figs. 1–4: both control directions converge with the same parameters, and the
-// adaptive states stay bounded. Boundedness cannot be proven in 20 s; what is checked: ζ settles
+// The paper's claims that a run's metrics express (tracking errors, Assumption 4's margins and
+// violation times, the laws compared) are bench/paper.yaml's, checked once over their whole
+// horizons by make test (client.readme_quick_start); here are those that need the trajectory or the
+// run's own diagnosis (ζ's lobe, the divergence's cause, the step size), and the
+// sliding-mode law's boundary layer.
+
+// Section IV-B, Figs. 1–4: both control directions converge with the same parameters (the error:
+// bench/paper.yaml's mimo2 cases), and the adaptive states stay bounded. Boundedness cannot be proven in 20 s; what is checked: ζ settles
 // inside one lobe of ħ = exp(0.07ζ²)cos(0.1πζ) (ħ never changes sign again: ζ < 15 for b = +1,
 // whose lobe is (5, 15), ζ < 5 for b = −1) with ζ̇ ∝ ‖s‖² slowing down, and θ̂ creeps at under
 // 5e-3 /s by the end (measured: b = +1 1.2e-4 /s, b = −1 2.2e-3 /s).
@@ -77,42 +69,18 @@ class PaperMimo2 : public ::testing::TestWithParam<Mimo2Case> {};
 TEST_P(PaperMimo2, ProposedConvergesWithBoundedAdaptiveStates) {
   const PaperRun run = RunPreset(GetParam().preset, "proposed");
   ASSERT_EQ(run.result.reason, EndReason::kCompleted) << run.result.detail;
-  EXPECT_LT(MaxErrorNormAfter(run.trajectory, 15.0), 5e-3);
   const Trajectory& tr = run.trajectory;
   const double zeta_end = Col(tr, "zeta").back(), theta_end = Col(tr, "theta_hat").back();
   ASSERT_TRUE(std::isfinite(zeta_end) && std::isfinite(theta_end));
-  ASSERT_TRUE(run.result.metrics.Find("max_zeta").has_value());
-  EXPECT_LT(*run.result.metrics.Find("max_zeta"), GetParam().lobe_end);
   const std::vector<double>& zeta = Col(tr, "zeta");
   const double zeta_10 = ValueAt(zeta, tr, 10.0), zeta_15 = ValueAt(zeta, tr, 15.0);
   EXPECT_LE(zeta_end - zeta_15, zeta_15 - zeta_10);
   EXPECT_LT((theta_end - ValueAt(Col(tr, "theta_hat"), tr, 15.0)) / 5.0, 5e-3);
-  // Assumption 4 with (exa2), the preset's α: it holds at every control tick (measured: the
-  // smallest margin 0.0083 just before the jump at t = 3 s, the same in both directions).
+  // Assumption 4 along the run (its margins: bench/paper.yaml) is measured in the direction
+  // the law found.
   const ControllabilityResult& a4 = run.result.controllability;
-  ASSERT_TRUE(a4.measured && a4.fail_fraction && a4.min_margin);
-  EXPECT_EQ(*a4.fail_fraction, 0.0);
-  EXPECT_FALSE(a4.first_violation_time.has_value());
-  EXPECT_NEAR(*a4.min_margin, 0.0083, 0.0005);
+  ASSERT_TRUE(a4.measured);
   EXPECT_EQ(a4.direction, GetParam().lobe_end == 15.0 ? 1 : -1);
-}
-
-// Section IV-B's other statement: with α = I (gρ + ρgᵀ, the conditions of Jin 2019 and
-// Zhang–Yang 2020) the condition fails once ρ2 drops to 0.2 at t = 3 s. Measured over 6 s.
-TEST(PaperMimo2, TheTraditionalConditionFailsAfterTheJump) {
-  auto scenario = scenarios::FindPreset("paper-mimo2");
-  ASSERT_TRUE(scenario.ok());
-  scenario->options.duration = 6.0;
-  scenario->options.controllability.alpha = scenarios::AlphaKind::kIdentity;
-  auto sim = Simulation::Create(*scenario);
-  ASSERT_TRUE(sim.ok());
-  const RunResult r = (*sim)->Run(nullptr);
-  ASSERT_EQ(r.reason, EndReason::kCompleted) << r.detail;
-  const ControllabilityResult& a4 = r.controllability;
-  ASSERT_TRUE(a4.first_violation_time && a4.min_margin && a4.fail_fraction);
-  EXPECT_NEAR(*a4.first_violation_time, 3.0, 1e-9);
-  EXPECT_LT(*a4.min_margin, -0.1);
-  EXPECT_NEAR(*a4.fail_fraction, 0.172, 0.005);  // of 6 s (0.53 of the 20 s run)
 }
 
 INSTANTIATE_TEST_SUITE_P(BothDirections, PaperMimo2,
@@ -123,51 +91,6 @@ INSTANTIATE_TEST_SUITE_P(BothDirections, PaperMimo2,
                                std::string_view(test.param.preset).ends_with("reversed");
                            return std::string(reversed ? "Reversed" : "Forward");
                          });
-
-// Section V-B, Figs. 9–10: the proposed law tracks the faulty arm asymptotically.
-TEST(PaperArm3, ProposedCompletesAndConverges) {
-  const PaperRun run = RunPreset("paper-arm3", "proposed", false);
-  ASSERT_EQ(run.result.reason, EndReason::kCompleted) << run.result.detail;
-  ASSERT_TRUE(run.result.metrics.max_abs_e_tail.has_value());
-  EXPECT_LT(*run.result.metrics.max_abs_e_tail, 5e-3);
-}
-
-// A finding, not a tuning target: Section V-B says (Alpha) meets Assumption 4, but with the
-// Table I arm's M(q) and g = M⁻¹ the smallest eigenvalue of αgρ + ρgᵀα dips below zero between
-// t ≈ 1.37 and 3.07 s of the preset run (min ≈ −0.0107 at t ≈ 2.13 s; docs/choices.md, and
-// examples/controllability_check.py computes the same from the recorded q and ρ with numpy).
-TEST(PaperArm3, ThePapersAlphaFailsAssumption4BetweenOneAndAHalfAndThreeSeconds) {
-  auto scenario = scenarios::FindPreset("paper-arm3");
-  ASSERT_TRUE(scenario.ok());
-  scenario->options.duration = 4.0;
-  auto sim = Simulation::Create(*scenario);
-  ASSERT_TRUE(sim.ok());
-  const RunResult r = (*sim)->Run(nullptr);
-  ASSERT_EQ(r.reason, EndReason::kCompleted) << r.detail;
-  const ControllabilityResult& a4 = r.controllability;
-  ASSERT_TRUE(a4.first_violation_time && a4.last_violation_time && a4.min_margin &&
-              a4.min_margin_time && a4.alpha_min_eigenvalue);
-  EXPECT_NEAR(*a4.first_violation_time, 1.37, 0.02);
-  EXPECT_NEAR(*a4.last_violation_time, 3.07, 0.02);
-  EXPECT_NEAR(*a4.min_margin, -0.0107, 0.0005);
-  EXPECT_NEAR(*a4.min_margin_time, 2.13, 0.02);
-  EXPECT_GT(*a4.alpha_min_eigenvalue, 0);  // α itself stays positive definite
-}
-
-// With α = I (gρ + ρgᵀ) the condition fails after the fault, as Section V-B says (first at
-// t ≈ 6.98 s, a third of the time thereafter in the 20 s run).
-TEST(PaperArm3, TheTraditionalConditionFailsAfterTheFault) {
-  auto scenario = scenarios::FindPreset("paper-arm3");
-  ASSERT_TRUE(scenario.ok());
-  scenario->options.duration = 8.0;
-  scenario->options.controllability.alpha = scenarios::AlphaKind::kIdentity;
-  auto sim = Simulation::Create(*scenario);
-  ASSERT_TRUE(sim.ok());
-  const RunResult r = (*sim)->Run(nullptr);
-  ASSERT_EQ(r.reason, EndReason::kCompleted) << r.detail;
-  ASSERT_TRUE(r.controllability.first_violation_time.has_value());
-  EXPECT_NEAR(*r.controllability.first_violation_time, 6.98, 0.02);
-}
 
 // The reversed-polarity divergence at t ≈ 5.695 s (the same at dt 1e-5, 5e-6, 2e-6) is not the
 // step: with b = −1, ζ had settled at ≈ 2.9, inside the lobe [0, 5) where ħ > 0 stabilises; the
@@ -218,19 +141,6 @@ TEST(PaperArm3, ProposedDivergesAtDt1e4AndConvergesAtHalfTheStep) {
   EXPECT_EQ(completed.reason, EndReason::kCompleted) << completed.detail;
   ASSERT_TRUE(completed.metrics.Find("max_zeta").has_value());
   EXPECT_LT(*completed.metrics.Find("max_zeta"), 7.0);
-}
-
-// The comparison the paper draws with Song–Huang 2016: after the fault jump, (ru2) with an
-// integrable ν and the ‖s‖ term tracks better than the constant-ν baseline.
-TEST(PaperArm3, KnownDirectionLawBeatsSongHuangAfterTheFault) {
-  const PaperRun proposed_known = RunPreset("paper-arm3", "proposed_known", false);
-  const PaperRun song_huang = RunPreset("paper-arm3", "song_huang", false);
-  ASSERT_EQ(proposed_known.result.reason, EndReason::kCompleted);
-  ASSERT_EQ(song_huang.result.reason, EndReason::kCompleted);
-  ASSERT_TRUE(proposed_known.result.metrics.rms_e_post_fault.has_value());
-  ASSERT_TRUE(song_huang.result.metrics.rms_e_post_fault.has_value());
-  EXPECT_LT(*proposed_known.result.metrics.rms_e_post_fault,
-            *song_huang.result.metrics.rms_e_post_fault);
 }
 
 // Slotine & Li's boundary-layer guarantee for the sliding-mode law on the paper's arm study (its
