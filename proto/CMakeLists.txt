@@ -48,3 +48,17 @@ add_custom_command(
   VERBATIM
 )
 add_custom_target(armbench_proto_python ALL DEPENDS ${ARMBENCH_PROTO_PY_GENERATED})
+
+# The descriptor set with the proto's comments (source info), from which
+# tests/config/scenario_fields_doc.py renders docs/scenarios.md's field reference.
+set(ARMBENCH_PROTO_DESCRIPTOR_SET ${CMAKE_CURRENT_BINARY_DIR}/armbench.desc
+    CACHE INTERNAL "armbench.proto's descriptor set with source info")
+add_custom_command(
+  OUTPUT ${ARMBENCH_PROTO_DESCRIPTOR_SET}
+  COMMAND protobuf::protoc --proto_path=${CMAKE_CURRENT_SOURCE_DIR} --include_source_info
+          --descriptor_set_out=${ARMBENCH_PROTO_DESCRIPTOR_SET} ${ARMBENCH_PROTO_SRC}
+  DEPENDS ${ARMBENCH_PROTO_SRC} protobuf::protoc
+  COMMENT "protoc armbench/v1/armbench.proto (descriptor set)"
+  VERBATIM
+)
+add_custom_target(armbench_proto_descriptor_set ALL DEPENDS ${ARMBENCH_PROTO_DESCRIPTOR_SET})

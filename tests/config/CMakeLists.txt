@@ -10,3 +10,8 @@ armbench_test(armbench_config_test
   LIBS armbench::config)
 # The translation units share helper names in anonymous namespaces.
 set_target_properties(armbench_config_test PROPERTIES UNITY_BUILD OFF)
+
+# docs/scenarios.md's field reference is the proto's (its comments, by field path).
+add_test(NAME config.scenario_fields_doc
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scenario_fields_doc.py
+          ${ARMBENCH_PROTO_DESCRIPTOR_SET} ${PROJECT_SOURCE_DIR}/docs/scenarios.md)
