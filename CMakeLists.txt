@@ -14,7 +14,14 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
+include(GNUInstallDirs)
 include(cmake/dependencies.cmake)
+
+# What `cmake --install` puts where (docs/operations.md, "Installing"): install rules that name
+# no component are the runtime's (the binaries, the models, the Python module), which the Debian
+# package ships; the headers, static libraries and the CMake package are `development`
+# (cmake/install.cmake), installed by `make install` but not packaged.
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME runtime)
 
 # `make test-sanitize`: every target with AddressSanitizer and UndefinedBehaviorSanitizer, any
 # UB report fatal, asserts on (configure with CMAKE_BUILD_TYPE=Debug: -O1, no NDEBUG).
@@ -41,9 +48,12 @@ if(ARMBENCH_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Warnings as an interface target, linked PRIVATE by every armbench target.
+include(cmake/install.cmake)
+
+# Warnings as an interface target, linked PRIVATE by every armbench target (exported too: the
+# static libraries name it among what they link).
 add_library(armbench_warnings INTERFACE)
-add_library(armbench::warnings ALIAS armbench_warnings)
+armbench_library_name(armbench_warnings warnings)
 target_compile_options(armbench_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                                    -Wno-sign-conversion)
 
@@ -57,19 +67,23 @@ target_compile_options(armbench_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
 set(ARMBENCH_LAYERS base controllers scenes scenarios sim proto config store server client)
 
 # Gives `target` the include directory build/include/<folder>/ holding only <folder> -> the
-# source folder: `#include "<folder>/…"` resolves, no other folder of the tree does.
+# source folder: `#include "<folder>/…"` resolves, no other folder of the tree does. Installed,
+# every layer's headers are in one directory, include/armbench/<layer>/ (armbench_install_layer).
 function(armbench_include_folder target folder scope)
   set(dir ${PROJECT_BINARY_DIR}/include/${folder})
   file(MAKE_DIRECTORY ${dir})
   file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${dir}/${folder} SYMBOLIC)
-  target_include_directories(${target} ${scope} ${dir})
+  target_include_directories(${target} ${scope} $<BUILD_INTERFACE:${dir}>
+                                                $<INSTALL_INTERFACE:${ARMBENCH_INSTALL_INCLUDEDIR}>)
 endfunction()
 
 foreach(layer IN LISTS ARMBENCH_LAYERS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
+    armbench_install_layer(${layer})
   endif()
 endforeach()
+armbench_install_package()
 
 if(PROJECT_IS_TOP_LEVEL)
   enable_testing()
@@ -80,6 +94,7 @@ if(PROJECT_IS_TOP_LEVEL)
     add_subdirectory(bench)
   endif()
   add_subdirectory(examples)
+  include(cmake/packaging.cmake)
 endif()
 
 # Every target of a layer's folder links only targets of its own layer and of the layers below

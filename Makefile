@@ -1,5 +1,7 @@
 # The two commands of the README: `make demo` and `make test`. Both install what is missing.
+# `make install` (PREFIX, /usr/local by default) and `make deb` install or package the build.
 BUILD ?= build
+PREFIX ?= /usr/local
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
@@ -22,7 +24,7 @@ SANITIZE_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:strict_string_checks
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS = request scenario_file expression urdf
 
-.PHONY: deps configure build test sanitize-build test-sanitize fuzz bench demo clean
+.PHONY: deps configure build test sanitize-build test-sanitize fuzz bench demo install deb clean
 
 # deps: the packages of packages.txt's groups DEPS_GROUPS that are not installed yet.
 DEPS_GROUPS ?= run build
@@ -90,6 +92,17 @@ demo: build
 	  --controllers proposed,proposed_known,song_huang --out out/paper-mimo2
 	$(BUILD)/client/armbench compare --preset paper-mimo2-reversed \
 	  --controllers proposed,proposed_known,song_huang --out out/paper-mimo2-reversed
+
+# The binaries, models, Python module, headers, libraries and CMake package under PREFIX
+# (docs/operations.md, "Installing"); through sudo when PREFIX is not writable.
+install: build
+	@SUDO=$$( [ "$$(id -u)" -eq 0 ] || [ -w "$(PREFIX)" ] || echo sudo ); \
+	echo "$$SUDO cmake --install $(BUILD) --prefix $(PREFIX)"; \
+	$$SUDO cmake --install $(BUILD) --prefix $(PREFIX)
+
+# The Debian package (CPack): $(BUILD)/armbench_<version>-1_<arch>.deb.
+deb: build
+	cd $(BUILD) && cpack -G DEB
 
 clean:
 	rm -rf $(BUILD) $(SANITIZE_BUILD)

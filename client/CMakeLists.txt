@@ -26,7 +26,7 @@ add_library(armbench_client_core STATIC
   table.cc
   trajectory_csv.cc
 )
-add_library(armbench::client_core ALIAS armbench_client_core)
+armbench_library_name(armbench_client_core client_core)
 armbench_include_folder(armbench_client_core client PUBLIC)
 target_link_libraries(armbench_client_core
   PUBLIC armbench::config armbench::proto yaml-cpp absl::status absl::statusor absl::strings
@@ -36,6 +36,7 @@ target_link_libraries(armbench_client_core
 # The in-process server (no --server) is the one piece of the CLI that sees server/: it alone
 # links armbench::server, so the rest of client/ cannot include a server/ header.
 add_library(armbench_in_process STATIC in_process_server.cc)
+armbench_library_name(armbench_in_process in_process)
 armbench_include_folder(armbench_in_process client PUBLIC)
 target_link_libraries(armbench_in_process
   PUBLIC armbench::proto absl::statusor
@@ -61,11 +62,13 @@ add_library(armbench_client_lib STATIC
   stream_ending.cc
   study_command.cc
 )
-add_library(armbench::client ALIAS armbench_client_lib)
+armbench_library_name(armbench_client_lib client)
 target_link_libraries(armbench_client_lib
   PUBLIC armbench::client_core armbench::figures CLI11::CLI11
   PRIVATE armbench::base armbench::warnings)
 
 add_executable(armbench main.cc)
-target_link_libraries(armbench PRIVATE armbench::client CLI11::CLI11 armbench::warnings)
-target_compile_definitions(armbench PRIVATE ARMBENCH_VERSION="${PROJECT_VERSION}")
+# armbench::store: --version's text (store/build_info.h).
+target_link_libraries(armbench PRIVATE armbench::client armbench::store CLI11::CLI11
+                                       armbench::warnings)
+install(TARGETS armbench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

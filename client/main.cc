@@ -22,6 +22,7 @@
 #include "client/show_run_command.h"
 #include "client/stability_command.h"
 #include "client/study_command.h"
+#include "store/build_info.h"
 
 namespace armbench::client {
 namespace {
@@ -51,7 +52,7 @@ absl::StatusOr<int> Main(int argc, char** argv) {
                "arms (Zhou, Huang & Song)"};
   app.require_subcommand(1);
   app.fallthrough();
-  app.set_version_flag("--version", std::string("armbench ") + ARMBENCH_VERSION);
+  app.set_version_flag("--version", store::VersionText());
   ConnectionFlags connection_flags;
   connection_flags.Add(app);
   const std::vector<std::unique_ptr<Command>> commands = AddCommands(app);

@@ -3,7 +3,8 @@
 # defines them, which another version may change without a compile error. To move the pin:
 # compare the runners' table (kOperations) and Dispatch with the new version's
 # ParserBase::ParseCmdCodeBulk and ParserByteCode, run ExpressionDifferentialTest (the runners
-# against muparser's Eval()), then change the version here. Included by dependencies.cmake;
+# against muparser's Eval()), then change the version here. Included by library_dependencies.cmake
+# (the build and the installed package);
 # tests/scenes/muparser_pin/ configures it against a muparser.pc of another version.
 set(ARMBENCH_MUPARSER_VERSION 2.3.3)
 pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)

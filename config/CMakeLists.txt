@@ -10,7 +10,7 @@ add_library(armbench_config
   translate.cc
   urdf_models.cc
 )
-add_library(armbench::config ALIAS armbench_config)
+armbench_library_name(armbench_config config)
 armbench_include_folder(armbench_config config PUBLIC)
 target_link_libraries(armbench_config
   PUBLIC armbench::sim armbench::scenarios armbench::proto yaml-cpp absl::status absl::statusor

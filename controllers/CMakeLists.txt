@@ -8,7 +8,7 @@ add_library(armbench_controllers
   registry.cc
   sliding_mode.cc
 )
-add_library(armbench::controllers ALIAS armbench_controllers)
+armbench_library_name(armbench_controllers controllers)
 armbench_include_folder(armbench_controllers controllers PUBLIC)
 target_link_libraries(armbench_controllers
   PUBLIC armbench::base Eigen3::Eigen absl::status absl::statusor absl::strings

@@ -1,7 +1,9 @@
 // Runs the paper's arm study (Section V-B) with the proposed law and the two known-direction
 // laws, and prints their metrics side by side. The armbench CLI does this and more; this is the
 // smallest use of the sim library.
+//   armbench_example [PRESET [DURATION]]   (DURATION [s]: a shorter run than the preset's)
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -14,6 +16,14 @@ int main(int argc, char** argv) {
   if (!scenario.ok()) {
     std::fprintf(stderr, "%s\n", std::string(scenario.status().message()).c_str());
     return 2;
+  }
+  if (argc > 2) {
+    char* end = nullptr;
+    scenario->options.duration = std::strtod(argv[2], &end);
+    if (*end != '\0' || !(scenario->options.duration > 0)) {
+      std::fprintf(stderr, "DURATION: must be a number of seconds > 0, got '%s'\n", argv[2]);
+      return 2;
+    }
   }
   // The laws the paper compares (registry names).
   const char* laws[] = {"proposed", "proposed_known", "song_huang"};

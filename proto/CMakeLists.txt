@@ -23,10 +23,15 @@ add_custom_command(
 )
 
 add_library(armbench_proto ${ARMBENCH_PROTO_GENERATED})
-add_library(armbench::proto ALIAS armbench_proto)
-# Generated code includes "armbench/v1/armbench.pb.h"; users do the same.
-target_include_directories(armbench_proto SYSTEM PUBLIC ${ARMBENCH_PROTO_OUT})
+armbench_library_name(armbench_proto proto)
+# Generated code includes "armbench/v1/armbench.pb.h"; users do the same (installed:
+# include/armbench/armbench/v1/, beside the .proto for other languages' stubs).
+target_include_directories(armbench_proto SYSTEM PUBLIC $<BUILD_INTERFACE:${ARMBENCH_PROTO_OUT}>
+                                                        $<INSTALL_INTERFACE:${ARMBENCH_INSTALL_INCLUDEDIR}>)
 target_link_libraries(armbench_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+install(FILES ${ARMBENCH_PROTO_OUT}/armbench/v1/armbench.pb.h
+              ${ARMBENCH_PROTO_OUT}/armbench/v1/armbench.grpc.pb.h ${ARMBENCH_PROTO_SRC}
+        DESTINATION ${ARMBENCH_INSTALL_INCLUDEDIR}/armbench/v1 COMPONENT development)
 
 # Python stubs for remote clients (client/python): protoc + grpc_python_plugin, both Debian's.
 set(ARMBENCH_PROTO_PY_OUT ${CMAKE_CURRENT_BINARY_DIR}/python)

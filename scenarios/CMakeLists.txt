@@ -3,7 +3,7 @@
 add_library(armbench_scenarios
   presets.cc
 )
-add_library(armbench::scenarios ALIAS armbench_scenarios)
+armbench_library_name(armbench_scenarios scenarios)
 armbench_include_folder(armbench_scenarios scenarios PUBLIC)
 target_link_libraries(armbench_scenarios
   PUBLIC armbench::base armbench::controllers armbench::scenes Eigen3::Eigen absl::status

@@ -4,6 +4,8 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${ARMBENCH_MODEL_
 file(READ ${PROJECT_SOURCE_DIR}/models/panda.urdf ARMBENCH_PANDA_URDF)
 file(READ ${PROJECT_SOURCE_DIR}/models/ur5.urdf ARMBENCH_UR5_URDF)
 configure_file(bundled_models.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/scenes/bundled_models.h @ONLY)
+# Installed too, for URDF tools and users' own scenarios (share/armbench/models/).
+install(FILES ${ARMBENCH_MODEL_FILES} DESTINATION ${CMAKE_INSTALL_DATADIR}/armbench/models)
 
 add_library(armbench_scenes
   arm_dynamics.cc
@@ -17,7 +19,7 @@ add_library(armbench_scenes
   urdf_arm.cc
   urdf_scan.cc
 )
-add_library(armbench::scenes ALIAS armbench_scenes)
+armbench_library_name(armbench_scenes scenes)
 armbench_include_folder(armbench_scenes scenes PUBLIC)
 target_include_directories(armbench_scenes PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(armbench_scenes

@@ -20,7 +20,7 @@ add_library(armbench_server
   tls.cc
   worker_pool.cc
 )
-add_library(armbench::server ALIAS armbench_server)
+armbench_library_name(armbench_server server)
 armbench_include_folder(armbench_server server PUBLIC)
 target_link_libraries(armbench_server
   PUBLIC armbench::config armbench::sim armbench::proto armbench::store gRPC::grpc++ absl::status
@@ -32,3 +32,4 @@ target_compile_definitions(armbench_server PRIVATE ARMBENCH_VERSION="${PROJECT_V
 add_executable(armbench-server main.cc)
 target_link_libraries(armbench-server PRIVATE armbench::server CLI11::CLI11 spdlog::spdlog
                                               armbench::warnings)
+install(TARGETS armbench-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

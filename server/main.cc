@@ -25,6 +25,7 @@
 #include "server/options.h"
 #include "server/listen_address.h"
 #include "server/server.h"
+#include "store/build_info.h"
 #include "spdlog/fmt/fmt.h"
 #include "spdlog/spdlog.h"
 
@@ -210,6 +211,7 @@ int main(int argc, char** argv) {
   std::string log_level = "info";
   std::int64_t max_open_files = 0;
   CLI::App app{"armbench-server: the armbench gRPC benchmark service (armbench.v1.ArmBench)"};
+  app.set_version_flag("--version", armbench::store::VersionText());
   AddFlags(app, o, log_level, max_open_files);
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::from_str(log_level));
@@ -257,7 +259,7 @@ int main(int argc, char** argv) {
     return kExitStartFailed;
   }
   spdlog::info("{} listening on {} (port {}), {} workers, queue {}",
-               armbench::server::ServerVersion(), o.listen, (*server)->port(), o.workers,
+               armbench::store::VersionText(), o.listen, (*server)->port(), o.workers,
                o.max_queue);
   std::thread signal_waiter([&] {
     int signal = 0;

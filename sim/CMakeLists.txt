@@ -7,7 +7,7 @@ add_library(armbench_sim
   simulation.cc
   stability.cc
 )
-add_library(armbench::sim ALIAS armbench_sim)
+armbench_library_name(armbench_sim sim)
 armbench_include_folder(armbench_sim sim PUBLIC)
 target_link_libraries(armbench_sim
   PUBLIC armbench::scenarios armbench::scenes armbench::controllers

@@ -11,6 +11,7 @@ add_custom_target(armbench_git_commit
   VERBATIM)
 
 add_library(armbench_store
+  build_info.cc
   postgres_store.cc
   provenance.cc
   recorder.cc
@@ -21,7 +22,7 @@ add_library(armbench_store
   store.cc
   ${ARMBENCH_GIT_COMMIT_CC}
 )
-add_library(armbench::store ALIAS armbench_store)
+armbench_library_name(armbench_store store)
 add_dependencies(armbench_store armbench_git_commit)
 armbench_include_folder(armbench_store store PUBLIC)
 target_link_libraries(armbench_store

@@ -10,7 +10,7 @@ add_library(armbench_figures STATIC
   stability_figures.cc
   study_figures.cc
 )
-add_library(armbench::figures ALIAS armbench_figures)
+armbench_library_name(armbench_figures figures)
 target_link_libraries(armbench_figures
   PUBLIC armbench::client_core armbench::proto absl::status absl::statusor
   PRIVATE absl::strings absl::str_format armbench::warnings)
