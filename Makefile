@@ -94,9 +94,11 @@ demo: build
 	  --controllers proposed,proposed_known,song_huang --out out/paper-mimo2-reversed
 
 # The binaries, models, Python module, headers, libraries and CMake package under PREFIX
-# (docs/operations.md, "Installing"); through sudo when PREFIX is not writable.
+# (docs/operations.md, "Installing"); through sudo when PREFIX (or, while it does not exist, the
+# directory that would hold it) is not writable.
 install: build
-	@SUDO=$$( [ "$$(id -u)" -eq 0 ] || [ -w "$(PREFIX)" ] || echo sudo ); \
+	@dir="$(PREFIX)"; while [ ! -e "$$dir" ]; do dir=$$(dirname "$$dir"); done; \
+	SUDO=$$( [ "$$(id -u)" -eq 0 ] || [ -w "$$dir" ] || echo sudo ); \
 	echo "$$SUDO cmake --install $(BUILD) --prefix $(PREFIX)"; \
 	$$SUDO cmake --install $(BUILD) --prefix $(PREFIX)
 
