@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # install.cmake_package: `cmake --install` of the built tree into a scratch prefix P gives the
-# layout docs/operations.md promises, both binaries report project(VERSION) and the commit, and
+# layout docs/operations.md promises, both binaries report project(VERSION) and the commit,
 # examples/ configures, builds and runs as a project of its own against P alone through
-# find_package(armbench). Usage: BUILD SOURCE VERSION LIBDIR (CMAKE_INSTALL_LIBDIR).
+# find_package(armbench), and every installed header compiles so (all_headers/). Usage: BUILD SOURCE VERSION LIBDIR (CMAKE_INSTALL_LIBDIR).
 set -euo pipefail
 build=$1 source=$2 version=$3 libdir=$4
 source "$(dirname "$0")/version_text.sh"
@@ -28,6 +28,10 @@ done
 for f in etc lib/systemd include/armbench/client/python; do
   [ ! -e "$prefix/$f" ] || { echo "FAIL: installed, but should not be: $f"; failed=1; }
 done
+for model in panda.urdf ur5.urdf; do
+  cmp -s "$source/models/$model" "$prefix/share/armbench/models/$model" \
+    || { echo "FAIL: share/armbench/models/$model differs from models/$model"; failed=1; }
+done
 [ "$failed" -eq 0 ] || exit 1
 echo "ok: the layout ($(find "$prefix" -type f | wc -l) files)"
 
@@ -51,6 +55,13 @@ grep -qF -- "$prefix/include/armbench" "$scratch/examples/compile_commands.json"
 grep -qF -- "$prefix/$libdir/libarmbench_sim.a" "$flags/link.txt" \
   || { echo "FAIL: the example does not link $prefix/$libdir/libarmbench_sim.a"; exit 1; }
 echo "ok: examples/ built against $prefix"
+
+# Every installed header compiles against the package.
+cmake -S "$(dirname "$0")/all_headers" -B "$scratch/all_headers" -DCMAKE_PREFIX_PATH="$prefix" \
+      >"$scratch/configure.log" || { cat "$scratch/configure.log"; exit 1; }
+grep -F "installed headers" "$scratch/configure.log"
+cmake --build "$scratch/all_headers" >"$scratch/build.log" || { cat "$scratch/build.log"; exit 1; }
+echo "ok: every installed header compiles against $prefix"
 
 # A short run of the paper's arm study: three laws, each ran to its end.
 out=$("$scratch/examples/armbench_example" paper-arm3 0.5)

@@ -12,7 +12,7 @@ check_version() {
   local out
   out=$("$1" --version) || { echo "FAIL: $1 --version exited $?"; return 1; }
   if [ "$out" != "$2" ]; then
-    echo "FAIL: $1 --version said '$out', expected '$2'"
+    echo "FAIL: $1 --version said '$out', expected '$2' (the source's git describe now: is the build older than the tree?)"
     return 1
   fi
   echo "ok: $1 --version: $out"
