@@ -2,7 +2,8 @@
 # install.debian_package: `make deb`'s package (CPack, from the built tree) holds the binaries, the
 # models, the systemd unit and its defaults file (a conffile), depends on the libraries
 # dpkg-shlibdeps found and on packages.txt's [run] group; systemd-analyze finds nothing wrong in
-# the unit (where it exists); unpacked into a scratch root, its armbench and armbench-server
+# the unit (where it exists); unpacked into a scratch root, its server starts with the defaults
+# file's flags, exits as the unit's restart policy expects, and its armbench and armbench-server
 # report the version. Usage: BUILD SOURCE VERSION.
 set -euo pipefail
 build=$1 source=$2 version=$3
@@ -98,6 +99,22 @@ wait "$server_pid" || status=$?
 server_pid=
 [ "$status" -eq 0 ] || { echo "FAIL: the server exited $status on SIGTERM"; exit 1; }
 echo "ok: the defaults file's flags start the server ($flags), SIGTERM stops it (exit 0)"
+
+# The unit's restart policy against the packaged server's exit statuses: a refused flag's is
+# among those never restarted, a failed start's (a store it cannot open) is not.
+unit=$root/lib/systemd/system/armbench-server.service
+prevented=" $(sed -n 's/^RestartPreventExitStatus=//p' "$unit") "
+refused=0
+"$root/usr/bin/armbench-server" --workers 0 >/dev/null 2>&1 || refused=$?
+[[ $refused -ne 0 && $prevented == *" $refused "* ]] \
+  || { echo "FAIL: a refused flag exits $refused, not in RestartPreventExitStatus=$prevented"; exit 1; }
+failed_start=0
+"$root/usr/bin/armbench-server" --listen 127.0.0.1:0 --store "$scratch/no/such/dir/results.db" \
+  >/dev/null 2>&1 || failed_start=$?
+[[ $failed_start -ne 0 && $prevented != *" $failed_start "* ]] \
+  || { echo "FAIL: a failed start exits $failed_start, which the unit would not restart"; exit 1; }
+grep -qx 'RestartForceExitStatus=75' "$unit" || { echo "FAIL: exit 75 does not force a restart"; exit 1; }
+echo "ok: the unit restarts a failed start (exit $failed_start), not a refused flag (exit $refused)"
 
 expected=$(expected_version_text "$source" "$version")
 check_version "$root/usr/bin/armbench" "$expected"
