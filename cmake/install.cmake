@@ -34,10 +34,17 @@ function(armbench_install_layer layer)
           PATTERN "python" EXCLUDE)  # client/python: the Python module, installed as one
 endfunction()
 
-# armbench-config.cmake, its version file, the targets, and the dependency files they include.
+# armbench-config.cmake, its version file, the targets, and the dependency files they include;
+# the same files in the build directory, with the targets as built (export()), so that a project
+# may also use a build tree without installing it (-DCMAKE_PREFIX_PATH=/path/to/build).
 function(armbench_install_package)
   install(EXPORT armbench-targets NAMESPACE armbench:: DESTINATION ${ARMBENCH_INSTALL_CMAKEDIR}
           COMPONENT development)
+  export(EXPORT armbench-targets NAMESPACE armbench::
+         FILE ${PROJECT_BINARY_DIR}/armbench-targets.cmake)
+  foreach(file library_dependencies.cmake muparser_pin.cmake)
+    configure_file(${PROJECT_SOURCE_DIR}/cmake/${file} ${PROJECT_BINARY_DIR}/${file} COPYONLY)
+  endforeach()
   configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/armbench-config.cmake.in
                                 ${PROJECT_BINARY_DIR}/armbench-config.cmake
                                 INSTALL_DESTINATION ${ARMBENCH_INSTALL_CMAKEDIR})

@@ -2,7 +2,8 @@
 # install.cmake_package: `cmake --install` of the built tree into a scratch prefix P gives the
 # layout docs/operations.md promises, both binaries report project(VERSION) and the commit,
 # examples/ configures, builds and runs as a project of its own against P alone through
-# find_package(armbench), and every installed header compiles so (all_headers/). Usage: BUILD SOURCE VERSION LIBDIR (CMAKE_INSTALL_LIBDIR).
+# find_package(armbench) (and against the build tree, exported), and every installed header
+# compiles so (all_headers/). Usage: BUILD SOURCE VERSION LIBDIR (CMAKE_INSTALL_LIBDIR).
 set -euo pipefail
 build=$1 source=$2 version=$3 libdir=$4
 source "$(dirname "$0")/version_text.sh"
@@ -55,6 +56,15 @@ grep -qF -- "$prefix/include/armbench" "$scratch/examples/compile_commands.json"
 grep -qF -- "$prefix/$libdir/libarmbench_sim.a" "$flags/link.txt" \
   || { echo "FAIL: the example does not link $prefix/$libdir/libarmbench_sim.a"; exit 1; }
 echo "ok: examples/ built against $prefix"
+
+# The build tree is a package too (export()): examples/ builds against it uninstalled.
+cmake -S "$source/examples" -B "$scratch/examples-build-tree" -DCMAKE_BUILD_TYPE=Release \
+      -DCMAKE_PREFIX_PATH="$build" >"$scratch/configure.log" || { cat "$scratch/configure.log"; exit 1; }
+cmake --build "$scratch/examples-build-tree" -j 2 >"$scratch/build.log" \
+  || { cat "$scratch/build.log"; exit 1; }
+grep -qxF "armbench_DIR:PATH=$build" "$scratch/examples-build-tree/CMakeCache.txt" \
+  || { echo "FAIL: examples/ did not find armbench in the build tree $build"; exit 1; }
+echo "ok: examples/ built against the build tree"
 
 # Every installed header compiles against the package.
 cmake -S "$(dirname "$0")/all_headers" -B "$scratch/all_headers" -DCMAKE_PREFIX_PATH="$prefix" \
