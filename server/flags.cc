@@ -10,6 +10,7 @@
 #include "absl/strings/str_replace.h"
 #include "base/check.h"
 #include "server/listen_address.h"
+#include "store/build_info.h"
 #include "spdlog/fmt/fmt.h"
 
 namespace armbench::server {
@@ -88,6 +89,7 @@ CLI::Validator ListenValidator() {
 
 void AddServerFlags(CLI::App& app, ServerOptions& o, std::string& log_level,
                     std::int64_t& max_open_files) {
+  app.set_version_flag("--version", store::VersionText());
   const auto bounded = [&app](const char* flag, auto& field, const char* description) {
     return app.add_option(flag, field, description)->capture_default_str()->check(Bounded(flag));
   };

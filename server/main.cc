@@ -22,6 +22,7 @@
 #include "server/flags.h"
 #include "server/options.h"
 #include "server/server.h"
+#include "store/build_info.h"
 #include "spdlog/fmt/fmt.h"
 #include "spdlog/spdlog.h"
 
@@ -109,7 +110,7 @@ int main(int argc, char** argv) {
     return kExitStartFailed;
   }
   spdlog::info("{} listening on {} (port {}), {} workers, queue {}",
-               armbench::server::ServerVersion(), o.listen, (*server)->port(), o.workers,
+               armbench::store::VersionText(), o.listen, (*server)->port(), o.workers,
                o.max_queue);
   std::thread signal_waiter([&] {
     int signal = 0;
