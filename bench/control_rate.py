@@ -2,7 +2,7 @@
 """The Control RPC's lockstep rate from Python (goal: >= 5,000 ticks/s): a PD law in numpy
 answering every tick of a paper-arm3 run on a running armbench-server.
 
-    PYTHONPATH=client/python:build/proto/python /usr/bin/python3 bench/control_rate.py \
+    PYTHONPATH=build/client/python /usr/bin/python3 bench/control_rate.py \
         [SERVER] [TICKS]
 """
 import sys

@@ -25,13 +25,15 @@ add_library(armbench_client_core STATIC
   summary.cc
   table.cc
   trajectory_csv.cc
+  trajectory_mat.cc
 )
 add_library(armbench::client_core ALIAS armbench_client_core)
 armbench_include_folder(armbench_client_core client PUBLIC)
 target_link_libraries(armbench_client_core
   PUBLIC armbench::config armbench::proto yaml-cpp absl::status absl::statusor absl::strings
          absl::str_format
-  PRIVATE armbench_in_process armbench::store spdlog::spdlog PkgConfig::MUPARSER armbench::warnings)
+  PRIVATE armbench_in_process armbench::store spdlog::spdlog PkgConfig::MUPARSER PkgConfig::MATIO
+          armbench::warnings)
 
 # The in-process server (no --server) is the one piece of the CLI that sees server/: it alone
 # links armbench::server, so the rest of client/ cannot include a server/ header.
@@ -69,3 +71,4 @@ target_link_libraries(armbench_client_lib
 add_executable(armbench main.cc)
 target_link_libraries(armbench PRIVATE armbench::client CLI11::CLI11 armbench::warnings)
 target_compile_definitions(armbench PRIVATE ARMBENCH_VERSION="${PROJECT_VERSION}")
+add_subdirectory(python)

@@ -27,9 +27,14 @@ std::vector<std::string> Report(const v1::CompareRequest& request, const StreamO
               FormatMetricsTable(outcome.runs).c_str());
   std::printf("\nwrote %s/{%s}/trajectory.csv, %s\n", out_dir.c_str(),
               absl::StrJoin(labels, ",").c_str(), summary_path.c_str());
+  if (!outcome.runs.empty() && !outcome.runs.front().mat_path.empty()) {
+    std::printf("wrote %s/{%s}/trajectory.mat\n", out_dir.c_str(),
+                absl::StrJoin(labels, ",").c_str());
+  }
   std::vector<std::string> written = {summary_path};
   for (const RunRecord& run : outcome.runs) {
     written.push_back(run.csv_path);
+    if (!run.mat_path.empty()) written.push_back(run.mat_path);
     if (!run.tail_csv_path.empty()) written.push_back(run.tail_csv_path);
   }
   return written;
@@ -41,6 +46,7 @@ class CompareCommand final : public Command {
     flags_.Add(app);
     flags_.AddFormats(app);
     flags_.AddWindow(app);
+    flags_.AddExport(app);
     app->add_option("--controllers", controllers_,
                     "controllers, comma separated; NAME:PARAM=VALUE[:...] for a variant "
                     "(labelled by the entry, e.g. proposed:k=50; a repeated entry gets #2)")

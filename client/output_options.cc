@@ -65,6 +65,7 @@ absl::StatusOr<StreamOptions> PrepareStream(
   if (absl::Status s = ClearForNewRun(output.out_dir); !s.ok()) return s;
   StreamOptions stream;
   stream.out_dir = output.out_dir;
+  stream.export_mat = output.export_mat;
   stream.progress = output.progress && Progress::StderrIsTerminal();
   stream.progress_label = label;
   return stream;

@@ -24,6 +24,7 @@ struct OutputOptions {
   FigureSize figure_size;                          ///< --figure-size (page by default)
   std::optional<std::pair<double, double>> window;  ///< --window T0,T1 [s]; unset: the whole run
   bool progress{true};            ///< still only when stderr is a terminal
+  bool export_mat{false};         ///< --export mat: trajectory.mat beside trajectory.csv
 
   /// OK, or INVALID_ARGUMENT naming the flag of the first option out of its bounds ("--out: must
   /// not be empty", "--sample-rate: must be >= 0, got -1", "--formats: ...").

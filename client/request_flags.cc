@@ -2,6 +2,8 @@
 
 #include <utility>
 
+#include "absl/strings/str_cat.h"
+
 #include "client/command.h"
 #include "client/figures/plots.h"
 
@@ -39,9 +41,23 @@ void RequestFlags::AddWindow(CLI::App* command) {
   command->add_option("--window", window_, kWindowHelp);
 }
 
+void RequestFlags::AddExport(CLI::App* command) {
+  command->add_option("--export", exports_,
+                      "also write the trajectory as: mat (trajectory.mat beside trajectory.csv: "
+                      "a variable per signal, the metrics and the scenario as structs)")
+      ->delimiter(',');
+}
+
 absl::Status RequestFlags::CheckUsage() {
   output_.plots = !no_plots_;
   output_.progress = !no_progress_;
+  for (const std::string& format : exports_) {
+    if (format != "mat") {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--export: unknown format '", format, "' (known: mat)"));
+    }
+    output_.export_mat = true;
+  }
   auto formats = ParseFigureFormats(formats_, "--formats");
   if (!formats.ok()) return formats.status();
   output_.formats = *std::move(formats);

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "client/output_options.h"
@@ -21,6 +22,8 @@ class RequestFlags {
   void AddFormats(CLI::App* command);
   /// --window (none): the time-series figures of a run or a comparison.
   void AddWindow(CLI::App* command);
+  /// --export FORMAT[,…] (none): the trajectory in other file formats too (mat).
+  void AddExport(CLI::App* command);
   /// Once parsed: --formats, --figure-size and --window read (a usage error naming the flag).
   absl::Status CheckUsage();
 
@@ -37,6 +40,7 @@ class RequestFlags {
   std::string formats_{"png,svg"};
   std::string figure_size_{"page"};
   std::string window_;
+  std::vector<std::string> exports_;
 };
 
 }  // namespace armbench::client

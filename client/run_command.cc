@@ -32,6 +32,10 @@ std::vector<std::string> Report(const RunRecord& run, const std::vector<RunRecor
   std::printf("\nwrote %s (%lld rows), %s\n", run.csv_path.c_str(),
               static_cast<long long>(run.rows), summary_path.c_str());
   std::vector<std::string> written = {summary_path, run.csv_path};
+  if (!run.mat_path.empty()) {
+    std::printf("wrote %s\n", run.mat_path.c_str());
+    written.push_back(run.mat_path);
+  }
   if (!run.tail_csv_path.empty()) {
     std::printf("wrote %s (%lld rows: the last steps before the divergence at full rate)\n",
                 run.tail_csv_path.c_str(), static_cast<long long>(run.tail_rows));
@@ -47,6 +51,7 @@ class RunCommand final : public Command {
     app->add_option("--controller", flags_.spec().controller, "controller (default: the preset's)");
     flags_.AddFormats(app);
     flags_.AddWindow(app);
+    flags_.AddExport(app);
   }
 
   absl::Status CheckUsage() override { return flags_.CheckUsage(); }

@@ -15,6 +15,7 @@
 #include "client/progress.h"
 #include "client/stream_check.h"
 #include "client/trajectory_csv.h"
+#include "client/trajectory_mat.h"
 #include "config/overrides.h"
 
 namespace armbench::client {
@@ -25,6 +26,7 @@ struct LiveRun {
   RunRecord record;
   std::unique_ptr<TrajectoryCsv> csv;
   std::unique_ptr<TrajectoryCsv> tail_csv;  // opened by the first divergence-tail chunk
+  std::unique_ptr<TrajectoryMat> mat;       // --export mat: written with the summary
   double done{0};
   std::vector<double> last_u;       // the previous sample's u, for RunRecord::sampled_u_tv
   std::vector<double> last_tail_u;  // the previous tail row's u, for RunRecord::tail_u_tv
@@ -92,6 +94,11 @@ class StreamState {
       run.csv = std::make_unique<TrajectoryCsv>();
       if (auto status = run.csv->Open(path, header); !status.ok()) return status;
       run.record.csv_path = path;
+      if (options_.export_mat) {
+        run.mat = std::make_unique<TrajectoryMat>();
+        run.mat->Open((std::filesystem::path(path).parent_path() / "trajectory.mat").string(),
+                      header);
+      }
     }
     return absl::OkStatus();
   }
@@ -104,6 +111,7 @@ class StreamState {
     if (run.csv) {
       if (auto status = run.csv->Append(chunk); !status.ok()) return status;
       run.record.rows = run.csv->rows();
+      if (run.mat) run.mat->Append(chunk);
     }
     const std::size_t recent_limit =
         static_cast<std::size_t>(std::max(0, run.record.header.divergence_tail_steps())) + 2;
@@ -130,6 +138,10 @@ class StreamState {
     }
     if (run.tail_csv) {
       if (auto status = run.tail_csv->Close(); !status.ok()) return status;
+    }
+    if (run.mat) {
+      if (auto status = run.mat->Close(summary); !status.ok()) return status;
+      run.record.mat_path = run.mat->path();
     }
     const double duration = run.record.header.scenario().options().duration();
     done_all_ += duration - run.done;  // a run that ended early counts as done
@@ -165,6 +177,10 @@ class StreamState {
       }
       if (run.tail_csv) {
         if (auto status = run.tail_csv->Close(); !status.ok()) return status;
+      }
+      if (run.mat) {
+        if (auto status = run.mat->Close(summary); !status.ok()) return status;
+        run.record.mat_path = run.mat->path();
       }
     }
     return absl::OkStatus();

@@ -30,6 +30,7 @@ struct RunRecord {
   v1::RunSummary summary;
   bool has_summary{false};
   std::string csv_path;     ///< empty when no samples were written
+  std::string mat_path;     ///< trajectory.mat beside it (--export mat); empty when none
   std::int64_t rows{0};     ///< CSV rows written
   /// Σ_k ‖u(t_k+1) − u(t_k)‖₁ over the streamed samples: what the written samples show of the
   /// total variation the full-rate `u_tv_rate` metric measures (decimation hides the rest).
@@ -66,6 +67,7 @@ struct StreamOptions {
   /// Where trajectory.csv goes: `out_dir`/trajectory.csv for Simulate,
   /// `out_dir`/<label>/trajectory.csv for Compare. Empty: no CSV (and summary_only requests).
   std::string out_dir;
+  bool export_mat{false};     ///< also trajectory.mat beside each trajectory.csv (--export mat)
   bool progress{false};       ///< draw the progress bar (the caller checks the terminal)
   std::string progress_label;
 };

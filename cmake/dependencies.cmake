@@ -26,6 +26,8 @@ find_package(yaml-cpp CONFIG REQUIRED)
 # request hash of a run's provenance.
 find_package(SQLite3 REQUIRED)
 pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)
+# MATLAB files of a run (--export mat): libmatio-dev.
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 # JSON outputs with sorted keys (nlohmann::json's objects are ordered maps).
 find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)

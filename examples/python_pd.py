@@ -2,7 +2,7 @@
 """A PD law written in Python against the paper's proposed law on paper-arm3: the server runs
 plant, faults, reference and metrics for both, so the numbers compare directly.
 
-    PYTHONPATH=client/python:build/proto/python python3 examples/python_pd.py [SERVER] [DURATION]
+    PYTHONPATH=build/client/python /usr/bin/python3 examples/python_pd.py [SERVER] [DURATION]
 """
 import sys
 

@@ -290,6 +290,18 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
   const auto dof = scenes::SceneDof(run->scenario.scene);
   if (!dof.ok()) return ToGrpc(dof.status());
   const int m = *dof;
+  std::vector<RemoteController::DeclaredState> declared;
+  for (const v1::ControlState& state : start.states()) {
+    declared.push_back(
+        {.name = state.name(),
+         .doc = state.doc(),
+         .width = state.per_joint() ? controllers::Width::kPerJoint : controllers::Width::kScalar,
+         .unit = {.position = state.position_power(), .input = state.input_power(),
+                  .time = state.time_power()},
+         .kind = state.adaptive() ? controllers::StateKind::kAdaptive
+                                  : controllers::StateKind::kDerived});
+  }
+  if (absl::Status s = RemoteController::CheckDeclarations(declared); !s.ok()) return ToGrpc(s);
 
   // Per tick: the observation goes out in one reused message (its vectors sized once), the
   // answer comes into another; RemoteController reads u straight from it.
@@ -356,8 +368,9 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
     return ok;
   };
   auto remote = std::make_unique<RemoteController>(
-      m, [&](std::int64_t tick, const controllers::ControlInput& in)
-             -> absl::StatusOr<std::span<const double>> {
+      m, std::move(declared),
+      [&](std::int64_t tick, const controllers::ControlInput& in)
+          -> absl::StatusOr<RemoteController::Answer> {
         observation.set_tick(tick);
         observation.set_t(in.t);
         Fill(observation.mutable_q(), in.q);
@@ -395,7 +408,10 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
                            absl::StrFormat(" (t = %.6g s)", in.t)));
         }
         const auto& u = answer.action().u();
-        return std::span<const double>(u.data(), static_cast<std::size_t>(u.size()));
+        const auto& states = answer.action().states();
+        return RemoteController::Answer{
+            .u = std::span<const double>(u.data(), static_cast<std::size_t>(u.size())),
+            .states = std::span<const double>(states.data(), static_cast<std::size_t>(states.size()))};
       });
   RemoteController* law = remote.get();
   const std::string label = start.label().empty() ? "client" : start.label();

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <functional>
 #include <span>
+#include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -17,20 +19,35 @@ namespace armbench::server {
 /// `exchange`, which returns the remote answer, and takes it as u when it has m finite entries.
 /// The first failure (the exchange fails, or the answer is refused) is kept in status(); from
 /// then on u holds its last accepted value and no more exchanges happen, so the caller's
-/// cancellation check ends the run. The law declares no signals of its own (states() is empty:
-/// its records have no s, ζ, θ̂ or ħ columns); its adaptive state, if any, lives with the client:
-/// reset() has nothing to restore.
+/// cancellation check ends the run. The law's own signals are those the client declares
+/// (ControlStart.states; none: its records have no s, ζ, θ̂ or ħ columns), and each answer
+/// carries their values, recorded like a built-in law's; the states themselves live with the
+/// client: reset() has nothing to restore.
 class RemoteController final : public controllers::Controller {
  public:
   /// The remote answer for one tick: a view valid until the next call. A non-OK status ends
   /// the run (its message says why, e.g. the client's timeout).
-  using Exchange = std::function<absl::StatusOr<std::span<const double>>(
-      std::int64_t tick, const controllers::ControlInput& in)>;
+  struct Answer {
+    std::span<const double> u;
+    std::span<const double> states;  ///< the declared states' values, in states() order
+  };
+  using Exchange = std::function<absl::StatusOr<Answer>(std::int64_t tick,
+                                                        const controllers::ControlInput& in)>;
 
-  RemoteController(int m, Exchange exchange);
+  /// A signal the client declares, owning its text (StateInfo views it).
+  struct DeclaredState {
+    std::string name;
+    std::string doc;
+    controllers::Width width{controllers::Width::kScalar};
+    controllers::Dimension unit;
+    controllers::StateKind kind{controllers::StateKind::kDerived};
+  };
+
+  RemoteController(int m, std::vector<DeclaredState> states, Exchange exchange);
 
   int dof() const override { return m_; }
   void reset() override;
+  std::span<const controllers::StateInfo> states() const override { return infos_; }
   void compute(const controllers::ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
                std::span<double> states) override;
 
@@ -44,8 +61,17 @@ class RemoteController final : public controllers::Controller {
   /// `u[i]` and the bound.
   static absl::Status CheckAction(std::span<const double> u, int m);
 
+  /// OK when `states` can be recorded beside the loop's signals: names lower snake case, at most
+  /// 32 characters, unique and none of the loop's (nor an adaptive one whose max_/final_ metric
+  /// is one of the loop's); at most kMaxStates; else the error naming `states[i].FIELD`.
+  static absl::Status CheckDeclarations(std::span<const DeclaredState> states);
+  static constexpr int kMaxStates = 16;
+
  private:
   int m_;
+  std::vector<DeclaredState> declared_;
+  std::vector<controllers::StateInfo> infos_;  // views declared_
+  int states_width_{0};
   Exchange exchange_;
   std::int64_t tick_{0};
   absl::Status status_;

@@ -14,3 +14,8 @@ add_library(armbench::figures ALIAS armbench_figures)
 target_link_libraries(armbench_figures
   PUBLIC armbench::client_core armbench::proto absl::status absl::statusor
   PRIVATE absl::strings absl::str_format armbench::warnings)
+
+# The palette as JSON for the Python package's plots (client/python/CMakeLists.txt runs it).
+add_executable(armbench_palette_json palette_json.cc)
+target_link_libraries(armbench_palette_json PRIVATE armbench::figures nlohmann_json::nlohmann_json
+                                                    armbench::warnings)

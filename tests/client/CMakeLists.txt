@@ -34,13 +34,16 @@ add_test(NAME client.urdf_suite
 set_tests_properties(client.urdf_suite PROPERTIES TIMEOUT 900 LABELS paper
   ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME}")
 
-# The Python module (client/python/armbench) and examples/python_pd.py against a real server
-# (Debian's python3-grpcio and python3-numpy, not a virtualenv's Python).
+# The Python tests import the package the build assembles (client/python/CMakeLists.txt: the
+# sources with the generated stubs), with Debian's python3 (python3-grpcio, python3-numpy, …).
+set(ARMBENCH_PYTHONPATH "PYTHONPATH=${PROJECT_BINARY_DIR}/client/python")
+
+# The Python module (client/python/armbench) and examples/python_pd.py against a real server.
 add_test(NAME client.python_client
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_client_test.py
           $<TARGET_FILE:armbench-server> ${PROJECT_SOURCE_DIR}/examples/python_pd.py)
 set_tests_properties(client.python_client PROPERTIES
-  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME};PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
+  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME};${ARMBENCH_PYTHONPATH}"
   TIMEOUT 180)
 
 # The CI recipe (docs/suites.md): a branch compared with the last stored run of main, passing unchanged
@@ -55,22 +58,22 @@ add_test(NAME client.python_store
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_store_test.py
           $<TARGET_FILE:armbench-server>)
 set_tests_properties(client.python_store PROPERTIES
-  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
+  ENVIRONMENT "${ARMBENCH_PYTHONPATH}"
   TIMEOUT 180)
 
-# Studies from Python (client/python/armbench_study.py) over two real replicas.
+# Studies from Python (armbench.study) over two real replicas.
 add_test(NAME client.python_study
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_study_test.py
           $<TARGET_FILE:armbench-server> $<TARGET_FILE:armbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(client.python_study PROPERTIES
-  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME};PYTHONPATH=${PROJECT_BINARY_DIR}/proto/python" TIMEOUT 300)
+  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME};${ARMBENCH_PYTHONPATH}" TIMEOUT 300)
 
 # The Python module over mutual TLS (certificates made by the openssl CLI at test time).
 add_test(NAME client.python_tls
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_tls_test.py
           $<TARGET_FILE:armbench-server> $<TARGET_FILE:armbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(client.python_tls PROPERTIES
-  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME};PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
+  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME};${ARMBENCH_PYTHONPATH}"
   TIMEOUT 180)
 
 # Both clients against a hostile server (tests/client/fake_server.py, in the test's process on a
@@ -80,5 +83,31 @@ add_test(NAME client.hostile_server
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/hostile_server_test.py
           $<TARGET_FILE:armbench>)
 set_tests_properties(client.hostile_server PROPERTIES
-  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME};PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${PROJECT_BINARY_DIR}/proto/python"
+  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME};${ARMBENCH_PYTHONPATH}"
   TIMEOUT 300)
+
+# The Python package installed as a user installs it: pip into a venv of Debian's python3 with
+# --system-site-packages, imported from elsewhere with no PYTHONPATH, a run against a real
+# server; the import's message naming the Debian packages when grpc is missing; the install
+# rule's lib/python3/dist-packages/armbench/.
+add_test(NAME client.python_package
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_package_test.py
+          ${PROJECT_BINARY_DIR}/client/python $<TARGET_FILE:armbench-server> ${CMAKE_COMMAND}
+          ${PROJECT_BINARY_DIR})
+set_tests_properties(client.python_package PROPERTIES
+  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME}" TIMEOUT 300)
+
+# Python on par with the CLI (issue 26): save/load, DataFrames, plots in the CLI's palette, the
+# variant syntax, ArmbenchError for unknown names, a Python law's recorded states.
+add_test(NAME client.python_on_par
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_on_par_test.py
+          $<TARGET_FILE:armbench-server> $<TARGET_FILE:armbench> ${PROJECT_SOURCE_DIR})
+set_tests_properties(client.python_on_par PROPERTIES
+  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME};${ARMBENCH_PYTHONPATH};MPLBACKEND=Agg"
+  TIMEOUT 300)
+
+# `--export mat`: trajectory.mat read back with scipy.io.loadmat and compared with the CSV.
+add_test(NAME client.mat_export
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mat_export_test.py $<TARGET_FILE:armbench>)
+set_tests_properties(client.mat_export PROPERTIES
+  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME}" TIMEOUT 180)

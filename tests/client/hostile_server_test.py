@@ -433,7 +433,7 @@ class PythonStudy(Fake, unittest.TestCase):
 
     def sweep(self, behaviour):
         import grpc
-        import armbench_study
+        from armbench import study as armbench_study
         from armbench.v1 import armbench_pb2 as pb
         base = pb.SimulateRequest(preset=behaviour)
         runs = [pb.SweepRun(point=p, variant="pd", key=f"k{p}", request=base) for p in (0, 1)]

@@ -7,8 +7,7 @@ import sys
 import tempfile
 
 server_binary, armbench_binary, source_dir = sys.argv[1], sys.argv[2], sys.argv[3]
-sys.path.insert(0, os.path.join(source_dir, "client", "python"))
-import armbench_study  # noqa: E402
+from armbench import study as armbench_study  # noqa: E402
 from armbench.v1 import armbench_pb2_grpc as rpc  # noqa: E402
 from server_process import start_server  # noqa: E402
 

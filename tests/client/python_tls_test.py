@@ -13,8 +13,7 @@ from server_process import start_server
 
 server_binary = sys.argv[1]
 armbench_binary, source_dir = sys.argv[2], sys.argv[3]
-sys.path.insert(0, os.path.join(source_dir, "client", "python"))
-import armbench_study  # noqa: E402
+from armbench import study as armbench_study  # noqa: E402
 
 
 def make_certs(d):

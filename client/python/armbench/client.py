@@ -7,28 +7,12 @@ import numpy as np
 import yaml
 from google.protobuf import json_format
 
-from armbench.requests import fill_request, load_scenario, set_entries
+from armbench import files
+from armbench.requests import (ArmbenchError, fill_request, load_scenario,  # noqa: F401
+                               parse_variants, set_entries)
 from armbench.stream_check import IdleWatchdog, StreamCheck, StreamRejected
 from armbench.v1 import armbench_pb2 as pb
 from armbench.v1 import armbench_pb2_grpc as rpc
-
-
-class ArmbenchError(RuntimeError):
-    """A failed call: `code` is the gRPC status code ("INVALID_ARGUMENT"), `details` the
-    server's message, which names the field (`set[1]: options.durration: no such field …`).
-    DATA_LOSS: the client rejected the stream, `details` says what "the server sent …" (see
-    armbench.stream_check; also a stream silent for the client's idle_timeout). What arrived
-    before a run's call failed is kept: `run` is the run (simulate, run_controller) and `runs`
-    {label: Run} (compare) of every run whose header came, each with the summary the server
-    sent, or, when none came, the client's: reason "cancelled", `stream` "cut off" or "rejected"
-    and `stream_error` why. None when no header came."""
-
-    def __init__(self, code, details):
-        super().__init__(f"{code}: {details}")
-        self.code = code
-        self.details = details
-        self.run = None
-        self.runs = None
 
 
 def _error(error):
@@ -244,6 +228,33 @@ class Run:
     def __getitem__(self, signal):
         return self.signals[signal]
 
+    def save(self, path):
+        """Writes the run to `path`: .npz (numpy), .mat (MATLAB, scipy) or .h5 (HDF5, h5py),
+        by its suffix; armbench.load(path) reads it back (armbench/files.py)."""
+        files.save(self, path)
+
+    def columns(self):
+        """The column names of the CLI's trajectory.csv for this run, in order: scalar signals
+        by name, per-joint ones by name and 1-based joint index (q1, q2, …)."""
+        names = []
+        for s in self.header.signals:
+            per_joint = s.shape == pb.SIGNAL_SHAPE_PER_JOINT or (
+                s.shape == pb.SIGNAL_SHAPE_UNSPECIFIED and s.width != 1)
+            names += [f"{s.name}{j}" for j in range(1, s.width + 1)] if per_joint else [s.name]
+        return names
+
+    def to_dataframe(self, tail=False):
+        """The samples (`tail`: the divergence tail) as a pandas DataFrame with the columns of
+        trajectory.csv (columns()). Needs pandas (Debian: python3-pandas)."""
+        try:
+            import pandas
+        except ImportError:
+            raise ImportError("to_dataframe needs pandas (Debian: python3-pandas); run.signals "
+                              "holds the same as numpy arrays") from None
+        arrays = self.tail if tail else self.signals
+        values = np.hstack([arrays[s.name] for s in self.header.signals])
+        return pandas.DataFrame(values, columns=self.columns())
+
     def __repr__(self):
         samples = len(self.signals["t"]) if "t" in self.signals else 0
         return (f"Run({self.label or self.run_id!r}, {self.reason}, {samples} samples, "
@@ -255,15 +266,20 @@ def _vector(values):
 
 
 class Observation:
-    """What the law sees at one control tick: t [s] and numpy vectors (dim m) q [rad],
-    dq [rad/s], q_ref [rad], dq_ref [rad/s], ddq_ref [rad/s²]; `e = q - q_ref`, `de = dq - dq_ref`.
-    The vectors are made on first use (the lockstep loop's main cost in Python)."""
+    """What the law sees at one control tick: `tick` (0-based), t [s] and numpy vectors (dim m)
+    q [rad], dq [rad/s], q_ref [rad], dq_ref [rad/s], ddq_ref [rad/s²]; `e = q - q_ref`,
+    `de = dq - dq_ref`; `dt` the physics step and `control_period` the time to the next tick
+    [s] (the law's own integration step h), both from the run's resolved options. The vectors
+    are made on first use (the lockstep loop's main cost in Python)."""
 
-    __slots__ = ("tick", "t", "_message", "_q", "_dq", "_q_ref", "_dq_ref", "_ddq_ref")
+    __slots__ = ("tick", "t", "dt", "control_period", "_message", "_q", "_dq", "_q_ref",
+                 "_dq_ref", "_ddq_ref")
 
-    def __init__(self, message):
+    def __init__(self, message, dt=0.0, control_period=0.0):
         self.tick = message.tick
         self.t = message.t
+        self.dt = dt
+        self.control_period = control_period
         self._message = message
         self._q = self._dq = self._q_ref = self._dq_ref = self._ddq_ref = None
 
@@ -304,6 +320,49 @@ class Observation:
     @property
     def de(self):
         return self.dq - self.dq_ref
+
+
+class State:
+    """A signal a Python law declares (run_controller's `states`), recorded, streamed and
+    summarised like a built-in law's: `per_joint` (m values) or one; `adaptive` (a state the law
+    integrates: metrics max_NAME and final_NAME) or derived; `unit` as powers of the plant's
+    position unit (rad), input unit (N·m) and the second, e.g. (0, 0, -1) for 1/s; `doc` one
+    line."""
+
+    def __init__(self, name, per_joint=False, adaptive=False, unit=(0, 0, 0), doc=""):
+        self.name, self.per_joint, self.adaptive, self.unit, self.doc = (
+            name, per_joint, adaptive, tuple(unit), doc)
+
+    def _message(self):
+        position, input_, time = self.unit
+        return pb.ControlState(name=self.name, per_joint=self.per_joint, adaptive=self.adaptive,
+                               position_power=position, input_power=input_, time_power=time,
+                               doc=self.doc)
+
+
+def _state_values(declared, m, values):
+    """The flat list ControlAction.states of a law's returned states: a dict by name or a
+    sequence in declaration order, each a number or (per-joint) m numbers."""
+    if isinstance(values, dict):
+        unknown = sorted(set(values) - {d.name for d in declared})
+        if unknown:
+            raise ValueError(f"states: {', '.join(unknown)} not declared (declared: "
+                             f"{', '.join(d.name for d in declared) or 'none'})")
+        missing = [d.name for d in declared if d.name not in values]
+        if missing:
+            raise ValueError(f"states: no value for {', '.join(missing)}")
+        values = [values[d.name] for d in declared]
+    values = list(values)
+    if len(values) != len(declared):
+        raise ValueError(f"states: {len(declared)} declared, {len(values)} returned")
+    flat = []
+    for state, value in zip(declared, values):
+        value = np.asarray(value, dtype=np.float64).ravel()
+        width = m if state.per_joint else 1
+        if value.size != width:
+            raise ValueError(f"states: {state.name} must have {width} value(s), got {value.size}")
+        flat += value.tolist()
+    return flat
 
 
 def channel_credentials(tls_ca=None, tls_cert=None, tls_key=None):
@@ -408,23 +467,25 @@ class Client:
 
     def compare(self, controllers, preset=None, overrides=None, scenario=None,
                 summary_only=False, tags=None):
-        """Runs one scenario under several controllers concurrently; returns {name: Run} in
-        the order given. `controller.NAME.FIELD` overrides reach the run of NAME only; `tags`
-        as for simulate."""
+        """Runs one scenario under several controllers concurrently; returns {label: Run} in
+        the order given. Each entry is the CLI's `--controllers` entry: NAME, or a variant
+        NAME:PARAM=VALUE[:…] ("proposed:k=50", labelled by itself; the same entry twice gets
+        "#2"). `controller.NAME.FIELD` overrides reach every run of NAME; `tags` as for
+        simulate."""
         request = pb.CompareRequest(summary_only=summary_only)
         request.context.tags.update(tags or {})
         tree = load_scenario(scenario) if isinstance(scenario, str) else dict(scenario or {})
         per_controller = tree.pop("controller", None) or {}
         fill_request(request, tree, preset)
         entries = []
-        for name in controllers:
-            run = request.runs.add(label=name)
-            getattr(run.controller, name).SetInParent()
+        variants = parse_variants(controllers)
+        for label, controller in variants:
+            request.runs.add(label=label, controller=controller)
         # The scenario's per-controller overrides ({controller: {proposed: {k: 50}}}).
         for name, params in per_controller.items():
             entries += set_entries({f"controller.{name}": params or {}})
         request.set.extend(entries + set_entries(overrides))
-        runs = {name: Run(name) for name in controllers}
+        runs = {label: Run(label) for label, _ in variants}
         stream = _CheckedStream(self._stub.Compare(request),
                                 StreamCheck(runs, _summary_only(request)), self.idle_timeout)
         try:
@@ -493,12 +554,18 @@ class Client:
         return run
 
     def run_controller(self, fn, preset=None, overrides=None, scenario=None, label="python",
-                       tick_timeout=None, summary_only=False):
+                       tick_timeout=None, summary_only=False, states=()):
         """Runs one simulation whose controller is `fn`: at every control tick the server sends
         an Observation and applies u = fn(obs) (m finite values, held until the next tick).
         Plant, faults, reference, metrics and recording are the server's, so the Run compares
-        with a built-in law's. An exception in `fn` cancels the run and is raised here."""
-        start = pb.ControlStart(label=label, summary_only=summary_only)
+        with a built-in law's. A law that declares `states` ([State("zeta", adaptive=True)])
+        returns `(u, values)`, values a dict by name or a sequence in their order, each its value
+        at obs.t; they are recorded as the run's signals like a built-in law's (and an adaptive
+        one's max_/final_ metrics computed). An exception in `fn` cancels the run and is raised
+        here."""
+        declared = list(states)
+        start = pb.ControlStart(label=label, summary_only=summary_only,
+                                states=[d._message() for d in declared])
         if tick_timeout is not None:
             start.tick_timeout = tick_timeout
         fill_request(start, scenario, preset)
@@ -514,6 +581,8 @@ class Client:
         # no hand-off of its own.
         action = pb.ControlRequest(action=pb.ControlAction())
         answer = action.action.u
+        answer_states = action.action.states
+        periods = []  # (dt, control period) once the header came
 
         def requests():
             yield pb.ControlRequest(start=start)
@@ -528,8 +597,18 @@ class Client:
                             return
                         if response.WhichOneof("kind") != "observation":
                             run._add(response)
+                            if run.header is not None and not periods:
+                                options = run.header.scenario.options
+                                periods.extend([options.dt, options.control_period or
+                                                options.dt])
                             continue
-                        u = fn(Observation(response.observation))
+                        u = fn(Observation(response.observation, *periods))
+                    if declared:
+                        if not (isinstance(u, tuple) and len(u) == 2):
+                            raise ValueError("a law that declares states returns (u, states), "
+                                             f"got {type(u).__name__}")
+                        u, values = u
+                        answer_states[:] = _state_values(declared, run.header.dof, values)
                     # One message reused: gRPC serializes it before pulling the next one.
                     answer[:] = np.asarray(u, dtype=np.float64).ravel().tolist()
                     action.action.tick = response.observation.tick  # the tick it answers

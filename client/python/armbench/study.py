@@ -1,10 +1,10 @@
-#!/usr/bin/env python3
 """Studies from Python: grids and Monte Carlo over one armbench-server or many replicas.
 
-    from armbench_study import study, sweep, sweep_call, open_channel
+    from armbench.study import study, sweep, sweep_call, open_channel
     summary = study("studies/arm3-k-sweep.yaml", "out/k",
                     server="127.0.0.1:50051,127.0.0.1:50052",      # or one DNS name
-                    sets=["base.options.duration=2"])               # --set on the study file
+                    sets=["base.options.duration=2"],               # --set on the study file
+                    variants=["proposed", "proposed:lambda1=10"])   # the CLI's variant syntax
     summary["variants"]["proposed"]["metrics"]["rms_e"]["median"]
 
 `study` lets the `armbench` CLI expand the study file (`armbench study --plan`: the same points,
@@ -14,8 +14,7 @@ results.csv, summary.json and the figures. `sweep` runs a list of SweepRuns, one
 each, spread over the replicas by gRPC's round_robin and retried on another replica when one
 fails; `sweep_call` is one Sweep call on one server (a whole study in one call).
 
-Runtime: Debian's python3-grpcio and python3-protobuf, and the stubs generated at build time
-(PYTHONPATH=build/proto/python).
+Runtime: Debian's python3-grpcio and python3-protobuf (the armbench package: docs/python.md).
 """
 import concurrent.futures
 import ipaddress
@@ -30,6 +29,7 @@ from armbench.v1 import armbench_pb2 as pb
 from armbench.v1 import armbench_pb2_grpc as rpc
 from armbench import stream_check
 from armbench.client import channel_credentials
+from armbench.requests import parse_variants
 
 ROUND_ROBIN = json.dumps({"loadBalancingConfig": [{"round_robin": {}}]})
 
@@ -146,12 +146,24 @@ def _read_jsonl(path, message_type):
     return out
 
 
+def variant_sets(variants):
+    """The study-file override that replaces its variants with the CLI's `--controllers`
+    entries ("proposed", "proposed:k=50"), each labelled by itself as compare labels it."""
+    listed = [{"label": label,
+               "controller": json_format.MessageToDict(controller, preserving_proto_field_name=True)}
+              for label, controller in parse_variants(variants)]
+    return [f"variants={json.dumps(listed)}"]
+
+
 def study(spec, out_dir, server, sets=(), armbench="armbench", concurrency=None,
-          tls_ca=None, tls_cert=None, tls_key=None):
+          tls_ca=None, tls_cert=None, tls_key=None, variants=None):
     """Runs the study file `spec` into `out_dir` over `server` (see the module doc). Returns
     summary.json as a dict. Resumes: runs already in out_dir/results.jsonl are not run again.
     `concurrency`: Sweep calls in flight, by default 4 per server (the CLI's --parallel rule).
-    `tls_*`: as open_channel, passed to the CLI as its --tls-* flags too."""
+    `tls_*`: as open_channel, passed to the CLI as its --tls-* flags too. `variants`: the laws
+    to run instead of the file's, in the CLI's variant syntax (["proposed", "proposed:k=50"]),
+    applied after `sets`."""
+    sets = list(sets) + (variant_sets(variants) if variants is not None else [])
     set_args = [arg for s in sets for arg in ("--set", s)]
     tls_args = [arg for flag, path in (("--tls-ca", tls_ca), ("--tls-cert", tls_cert),
                                        ("--tls-key", tls_key)) if path for arg in (flag, path)]

@@ -1,0 +1,33 @@
+#pragma once
+// DIR/trajectory.mat (--export mat) beside trajectory.csv, a MATLAB 5 file (libmatio) of the same
+// run: one variable per signal of the RunHeader, samples × width doubles (t is N×1, q is N×m; the
+// regular samples, as trajectory.csv), `metrics` a struct of the summary's metrics (NaN: not
+// computed), `units` a struct of the signals' units, and `scenario` the resolved scenario as a
+// struct in the proto's field names (repeated messages as cell arrays of structs, enums by name).
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "armbench/v1/armbench.pb.h"
+
+namespace armbench::client {
+
+class TrajectoryMat {
+ public:
+  /// Keeps `path` and the header's signal layout; nothing is written before Close.
+  void Open(const std::string& path, const v1::RunHeader& header);
+  /// Keeps the chunk's samples (checked against the header by TrajectoryCsv::Append first).
+  void Append(const v1::SampleChunk& chunk);
+  /// Writes the file: the signals, the metrics of `summary`, the units, the scenario.
+  absl::Status Close(const v1::RunSummary& summary);
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  v1::RunHeader header_;
+  std::vector<std::vector<double>> values_;  // per signal, sample-major as the chunks carry them
+  bool closed_{false};
+};
+
+}  // namespace armbench::client
