@@ -93,7 +93,7 @@ set_tests_properties(client.hostile_server PROPERTIES
 add_test(NAME client.python_package
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_package_test.py
           ${PROJECT_BINARY_DIR}/client/python $<TARGET_FILE:armbench-server> ${CMAKE_COMMAND}
-          ${PROJECT_BINARY_DIR})
+          ${PROJECT_BINARY_DIR} ${PROJECT_VERSION})
 set_tests_properties(client.python_package PROPERTIES
   ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME}" TIMEOUT 300)
 

@@ -15,6 +15,7 @@ import sys
 import tempfile
 
 import numpy as np
+import scipy.io
 from google.protobuf import json_format
 
 import armbench
@@ -40,6 +41,21 @@ def expect_error(name, code, texts, call):
             check(f"{name}: says {text!r}", text in error.details, error.details)
         return error
     raise AssertionError(f"{name}: no ArmbenchError")
+
+
+def same_mat(a, b):
+    """Two values scipy.io.loadmat read (struct_as_record=False) hold the same: structs field
+    for field, cells item for item, text as text, numbers exactly (NaN equal to NaN)."""
+    if isinstance(a, scipy.io.matlab.mat_struct) or isinstance(b, scipy.io.matlab.mat_struct):
+        return (type(a) is type(b) and sorted(a._fieldnames) == sorted(b._fieldnames) and
+                all(same_mat(getattr(a, f), getattr(b, f)) for f in a._fieldnames))
+    a, b = np.asarray(a), np.asarray(b)
+    if a.dtype.kind == "U" or b.dtype.kind == "U":
+        return "".join(a.ravel().tolist()) == "".join(b.ravel().tolist())
+    if a.dtype == object or b.dtype == object:
+        return a.shape == b.shape and all(same_mat(x, y) for x, y in zip(a.ravel(), b.ravel()))
+    return a.shape == b.shape and np.array_equal(a.astype(np.float64), b.astype(np.float64),
+                                                 equal_nan=True)
 
 
 SHORT = {"options.duration": 0.05}
@@ -73,8 +89,18 @@ try:
         out = os.path.join(tmp, "cli")
         subprocess.run([armbench_binary, "--server", f"127.0.0.1:{port}", "run", "--preset",
                         "paper-arm3", "--set", "options.duration=0.05", "--no-plots",
-                        "--no-progress", "--out", out], check=True, capture_output=True,
-                       timeout=120)
+                        "--no-progress", "--export", "mat", "--out", out], check=True,
+                       capture_output=True, timeout=120)
+        # run.save's .mat holds the CLI's trajectory.mat of the same run, variable for variable.
+        cli_mat = scipy.io.loadmat(os.path.join(out, "trajectory.mat"), struct_as_record=False)
+        mine_mat = scipy.io.loadmat(os.path.join(tmp, "run.mat"), struct_as_record=False)
+        cli_names = {k for k in cli_mat if not k.startswith("__")}
+        for name in sorted(cli_names):
+            check(f".mat as the CLI's: {name}", name in mine_mat and
+                  same_mat(cli_mat[name], mine_mat[name]), name)
+        extra = {k for k in mine_mat if not k.startswith("__")} - cli_names
+        check(".mat: nothing else but load()'s", all(k.startswith(("armbench_", "tail_"))
+                                                      for k in extra), extra)
         with open(os.path.join(out, "trajectory.csv"), newline="", encoding="utf-8") as f:
             rows = list(csv.reader(f))
         frame = run.to_dataframe()

@@ -6,7 +6,7 @@ short simulation against a real armbench-server. And a Python without grpc (hidd
 isolated interpreter) fails the import with a message naming the Debian packages. And
 `cmake --install` puts the package where Debian's python3 looks: PREFIX/lib/python3/dist-packages.
 
-    python_package_test.py PACKAGE_DIR SERVER_BINARY CMAKE BUILD_DIR
+    python_package_test.py PACKAGE_DIR SERVER_BINARY CMAKE BUILD_DIR PROJECT_VERSION
 """
 import os
 import shutil
@@ -16,7 +16,7 @@ import tempfile
 
 from server_process import start_server
 
-package_dir, server_binary, cmake, build_dir = sys.argv[1:5]
+package_dir, server_binary, cmake, build_dir, project_version = sys.argv[1:6]
 passed = 0
 
 
@@ -55,7 +55,8 @@ with tempfile.TemporaryDirectory() as tmp:
         probe = (
             "import armbench, armbench.v1.armbench_pb2 as pb, os, sys\n"
             "print(os.path.dirname(armbench.__file__))\n"
-            "print(armbench.__version__)\n"
+            "import importlib.metadata\n"
+            "print(armbench.__version__, importlib.metadata.version('armbench'))\n"
             f"with armbench.Client('127.0.0.1:{port}') as c:\n"
             "    run = c.simulate(preset='paper-arm3', overrides={'options.duration': 0.05})\n"
             "print(run.reason, run['q'].shape[1], len(run['t']), run.metrics['rms_e'])\n")
@@ -69,7 +70,8 @@ with tempfile.TemporaryDirectory() as tmp:
           os.path.exists(os.path.join(where, "v1", "armbench_pb2.py")), where)
     check("the installed package has its palette", os.path.exists(os.path.join(where,
                                                                              "palette.json")))
-    check("the version is the project's", version.count(".") == 2, version)
+    check("the version is project(VERSION)'s", version.split() == [project_version] * 2,
+          (version, project_version))
     check("the run completed", result[0] == "completed", out)
     check("paper-arm3 has 3 joints", result[1] == "3", out)
     # 0.05 s at the preset's sample interval: more than one sample, and a finite metric.

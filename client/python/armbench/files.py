@@ -2,8 +2,9 @@
 
     .npz        numpy, always
     .mat        MATLAB (scipy.io; Debian's python3-scipy), the variables of the CLI's
-                `--export mat` (one per signal, samples × width; `metrics` and `scenario` as
-                structs) plus the run's header and summary for load()
+                `--export mat` (one per signal, samples × width; `metrics`, `units` and
+                `scenario` as structs, the same values) plus the run's header, summary and
+                divergence tail for load()
     .h5 .hdf5   HDF5 (h5py; Debian's python3-h5py): groups signals/ and tail/, metrics/
 
 Every format keeps the RunHeader and RunSummary as their serialized messages, so a loaded Run
@@ -58,22 +59,25 @@ def save(run, path):
     elif suffix == ".mat":
         io = _needs("scipy.io", "python3-scipy", suffix)
         variables = {name: values for name, values in run.signals.items()}
-        others = {"metrics", "scenario", "armbench_header", "armbench_summary", "armbench_label",
+        others = {"metrics", "units", "scenario", "armbench_header", "armbench_summary", "armbench_label",
                   "armbench_stream", "armbench_stream_error"} | {f"tail_{n}" for n in run.tail}
         clash = sorted(set(variables) & others)
         if clash:
             raise ValueError(f"{path}: the signals {', '.join(clash)} would overwrite the file's "
                              "own variables of that name; save as .npz or .h5")
         variables.update({
-            "metrics": run.metrics,
-            "scenario": _mat_safe(run.scenario),
+            # As the CLI's trajectory.mat: every metric of the header (NaN: not computed).
+            "metrics": {m.name: run.summary.metrics.get(m.name, np.nan)
+                        for m in run.header.metrics},
+            "units": run.units,
+            "scenario": _mat_tree(run.header.scenario),
             "armbench_header": _message_bytes(run.header),
             "armbench_summary": _message_bytes(run.summary),
             "armbench_label": run.label, "armbench_stream": run.stream,
             "armbench_stream_error": run.stream_error,
         })
         variables.update({f"tail_{name}": values for name, values in run.tail.items()})
-        io.savemat(path, variables, do_compression=True, oned_as="column")
+        io.savemat(path, variables, do_compression=True, oned_as="column", long_field_names=True)
     else:
         h5py = _needs("h5py", "python3-h5py", suffix)
         with h5py.File(path, "w") as f:
@@ -89,16 +93,39 @@ def save(run, path):
                 metrics.create_dataset(name, data=value)
 
 
-def _mat_safe(value):
-    """A scenario dict for savemat: lists of numbers as double vectors, other lists as cell
-    arrays (savemat's struct fields take dicts, numbers, strings and arrays)."""
-    if isinstance(value, dict):
-        return {k: _mat_safe(v) for k, v in value.items()}
-    if isinstance(value, list):
-        if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
-            return np.array(value, dtype=np.float64)
-        return np.array([_mat_safe(v) for v in value], dtype=object)
-    return value
+def _mat_tree(message):
+    """A message as the CLI's trajectory.mat writes it (client/trajectory_mat.cc): every field
+    a resolved message holds (scalars always, a message, optional or oneof member when set),
+    numbers as doubles, enums by name, repeated numbers as a 1×n row, other repeated fields as a
+    1×n cell array."""
+    from google.protobuf.descriptor import FieldDescriptor as F
+
+    def value(field, v):
+        if field.type == F.TYPE_MESSAGE:
+            return _mat_tree(v)
+        if field.type == F.TYPE_ENUM:
+            return field.enum_type.values_by_number[v].name
+        if field.type == F.TYPE_BOOL:
+            return np.array([[v]], dtype=bool)
+        if field.type in (F.TYPE_STRING, F.TYPE_BYTES):
+            return v
+        return float(v)
+
+    tree = {}
+    for field in message.DESCRIPTOR.fields:
+        if field.label == F.LABEL_REPEATED:
+            items = getattr(message, field.name)
+            if field.type in (F.TYPE_MESSAGE, F.TYPE_ENUM, F.TYPE_BOOL, F.TYPE_STRING,
+                              F.TYPE_BYTES):
+                cell = np.empty((1, len(items)), dtype=object)
+                for i, item in enumerate(items):
+                    cell[0, i] = value(field, item)
+                tree[field.name] = cell
+            else:
+                tree[field.name] = np.array([[float(v) for v in items]]).reshape(1, -1)
+        elif not field.has_presence or message.HasField(field.name):
+            tree[field.name] = value(field, getattr(message, field.name))
+    return tree
 
 
 def load(path):
