@@ -22,14 +22,14 @@ using Var = std::unique_ptr<matvar_t, VarFree>;
 // matio copies the data it is given (opt 0): the buffers may go once a variable is made.
 Var DoubleMatrix(const char* name, std::size_t rows, std::size_t cols, const double* data) {
   std::size_t dims[2] = {rows, cols};
-  return Var(Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims,
-                           const_cast<double*>(data), 0));
+  return Var(
+      Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, const_cast<double*>(data), 0));
 }
 Var Scalar(double value) { return DoubleMatrix(nullptr, 1, 1, &value); }
 Var Text(const std::string& text) {
   std::size_t dims[2] = {1, text.size()};
-  return Var(Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UTF8, 2, dims,
-                           const_cast<char*>(text.data()), 0));
+  return Var(
+      Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UTF8, 2, dims, const_cast<char*>(text.data()), 0));
 }
 Var Logical(bool value) {
   std::uint8_t byte = value ? 1 : 0;
@@ -44,7 +44,8 @@ Var Struct(const char* name, std::vector<std::pair<std::string, Var>> fields) {
   names.push_back(nullptr);
   std::size_t dims[2] = {1, 1};
   Var s(Mat_VarCreateStruct2(name, 2, dims, names.data()));
-  for (auto& [field, value] : fields) Mat_VarSetStructFieldByName(s.get(), field.c_str(), 0, value.release());
+  for (auto& [field, value] : fields)
+    Mat_VarSetStructFieldByName(s.get(), field.c_str(), 0, value.release());
   return s;
 }
 
@@ -55,25 +56,33 @@ Var FieldValue(const pb::Message& message, const pb::FieldDescriptor* field, int
   const bool repeated = field->is_repeated();
   switch (field->cpp_type()) {
     case pb::FieldDescriptor::CPPTYPE_DOUBLE:
-      return Scalar(repeated ? r->GetRepeatedDouble(message, field, index) : r->GetDouble(message, field));
+      return Scalar(repeated ? r->GetRepeatedDouble(message, field, index)
+                             : r->GetDouble(message, field));
     case pb::FieldDescriptor::CPPTYPE_FLOAT:
-      return Scalar(repeated ? r->GetRepeatedFloat(message, field, index) : r->GetFloat(message, field));
+      return Scalar(repeated ? r->GetRepeatedFloat(message, field, index)
+                             : r->GetFloat(message, field));
     case pb::FieldDescriptor::CPPTYPE_INT32:
-      return Scalar(repeated ? r->GetRepeatedInt32(message, field, index) : r->GetInt32(message, field));
+      return Scalar(repeated ? r->GetRepeatedInt32(message, field, index)
+                             : r->GetInt32(message, field));
     case pb::FieldDescriptor::CPPTYPE_INT64:
       return Scalar(static_cast<double>(repeated ? r->GetRepeatedInt64(message, field, index)
                                                  : r->GetInt64(message, field)));
     case pb::FieldDescriptor::CPPTYPE_UINT32:
-      return Scalar(repeated ? r->GetRepeatedUInt32(message, field, index) : r->GetUInt32(message, field));
+      return Scalar(repeated ? r->GetRepeatedUInt32(message, field, index)
+                             : r->GetUInt32(message, field));
     case pb::FieldDescriptor::CPPTYPE_UINT64:
       return Scalar(static_cast<double>(repeated ? r->GetRepeatedUInt64(message, field, index)
                                                  : r->GetUInt64(message, field)));
     case pb::FieldDescriptor::CPPTYPE_BOOL:
-      return Logical(repeated ? r->GetRepeatedBool(message, field, index) : r->GetBool(message, field));
+      return Logical(repeated ? r->GetRepeatedBool(message, field, index)
+                              : r->GetBool(message, field));
     case pb::FieldDescriptor::CPPTYPE_ENUM:
-      return Text((repeated ? r->GetRepeatedEnum(message, field, index) : r->GetEnum(message, field))->name());
+      return Text(
+          (repeated ? r->GetRepeatedEnum(message, field, index) : r->GetEnum(message, field))
+              ->name());
     case pb::FieldDescriptor::CPPTYPE_STRING:
-      return Text(repeated ? r->GetRepeatedString(message, field, index) : r->GetString(message, field));
+      return Text(repeated ? r->GetRepeatedString(message, field, index)
+                           : r->GetString(message, field));
     case pb::FieldDescriptor::CPPTYPE_MESSAGE:
       return MessageStruct(nullptr, repeated ? r->GetRepeatedMessage(message, field, index)
                                              : r->GetMessage(message, field));
@@ -88,12 +97,14 @@ Var RepeatedValue(const pb::Message& message, const pb::FieldDescriptor* field) 
   if (type != pb::FieldDescriptor::CPPTYPE_MESSAGE && type != pb::FieldDescriptor::CPPTYPE_STRING &&
       type != pb::FieldDescriptor::CPPTYPE_ENUM && type != pb::FieldDescriptor::CPPTYPE_BOOL) {
     std::vector<double> row;
-    for (int i = 0; i < n; ++i) row.push_back(*static_cast<double*>(FieldValue(message, field, i)->data));
+    for (int i = 0; i < n; ++i)
+      row.push_back(*static_cast<double*>(FieldValue(message, field, i)->data));
     return DoubleMatrix(nullptr, 1, row.size(), row.data());
   }
   std::size_t dims[2] = {1, static_cast<std::size_t>(n)};
   Var cell(Mat_VarCreate(nullptr, MAT_C_CELL, MAT_T_CELL, 2, dims, nullptr, 0));
-  for (int i = 0; i < n; ++i) Mat_VarSetCell(cell.get(), i, FieldValue(message, field, i).release());
+  for (int i = 0; i < n; ++i)
+    Mat_VarSetCell(cell.get(), i, FieldValue(message, field, i).release());
   return cell;
 }
 

@@ -52,8 +52,9 @@ absl::Status RemoteController::CheckDeclarations(std::span<const DeclaredState> 
                        name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") ==
                            std::string::npos;
     if (!snake) {
-      return base::Check::Invalid(name_path, absl::StrCat("must be lower snake case ([a-z][a-z0-9_]*, "
-                                                          "at most 32 characters), got '", name, "'"));
+      return base::Check::Invalid(
+          name_path, absl::StrCat("must be lower snake case ([a-z][a-z0-9_]*, at most 32 "
+                                  "characters), got '", name, "'"));
     }
     if (taken(name)) {
       return base::Check::Invalid(name_path, absl::StrCat("'", name, "' is a signal of the loop"));
@@ -64,8 +65,8 @@ absl::Status RemoteController::CheckDeclarations(std::span<const DeclaredState> 
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (states[j].name == name) {
-        return base::Check::Invalid(name_path, absl::StrCat("'", name, "' is declared twice (states[",
-                                                            j, "] too)"));
+        return base::Check::Invalid(
+            name_path, absl::StrCat("'", name, "' is declared twice (states[", j, "] too)"));
       }
     }
   }

@@ -59,8 +59,9 @@ def save(run, path):
     elif suffix == ".mat":
         io = _needs("scipy.io", "python3-scipy", suffix)
         variables = {name: values for name, values in run.signals.items()}
-        others = {"metrics", "units", "scenario", "armbench_header", "armbench_summary", "armbench_label",
-                  "armbench_stream", "armbench_stream_error"} | {f"tail_{n}" for n in run.tail}
+        others = {"metrics", "units", "scenario", "armbench_header", "armbench_summary",
+                  "armbench_label", "armbench_stream", "armbench_stream_error"}
+        others |= {f"tail_{n}" for n in run.tail}
         clash = sorted(set(variables) & others)
         if clash:
             raise ValueError(f"{path}: the signals {', '.join(clash)} would overwrite the file's "
@@ -77,7 +78,8 @@ def save(run, path):
             "armbench_stream_error": run.stream_error,
         })
         variables.update({f"tail_{name}": values for name, values in run.tail.items()})
-        io.savemat(path, variables, do_compression=True, oned_as="column", long_field_names=True)
+        io.savemat(path, variables, do_compression=True, oned_as="column",
+                   long_field_names=True)
     else:
         h5py = _needs("h5py", "python3-h5py", suffix)
         with h5py.File(path, "w") as f:
@@ -137,7 +139,8 @@ def load(path):
         with np.load(path, allow_pickle=False) as f:
             header, summary = f["header"].tobytes(), f["summary"].tobytes()
             label, stream, error = (_text(f[k]) for k in ("label", "stream", "stream_error"))
-            signals = {k.removeprefix("signals."): f[k] for k in f.files if k.startswith("signals.")}
+            signals = {k.removeprefix("signals."): f[k] for k in f.files
+                       if k.startswith("signals.")}
             tail = {k.removeprefix("tail."): f[k] for k in f.files if k.startswith("tail.")}
     elif suffix == ".mat":
         io = _needs("scipy.io", "python3-scipy", suffix)

@@ -149,9 +149,10 @@ def _read_jsonl(path, message_type):
 def variant_sets(variants):
     """The study-file override that replaces its variants with the CLI's `--controllers`
     entries ("proposed", "proposed:k=50"), each labelled by itself as compare labels it."""
-    listed = [{"label": label,
-               "controller": json_format.MessageToDict(controller, preserving_proto_field_name=True)}
-              for label, controller in parse_variants(variants)]
+    listed = []
+    for label, controller in parse_variants(variants):
+        tree = json_format.MessageToDict(controller, preserving_proto_field_name=True)
+        listed.append({"label": label, "controller": tree})
     return [f"variants={json.dumps(listed)}"]
 
 
