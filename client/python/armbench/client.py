@@ -340,29 +340,43 @@ class State:
                                doc=self.doc)
 
 
-def _state_values(declared, m, values):
-    """The flat list ControlAction.states of a law's returned states: a dict by name or a
-    sequence in declaration order, each a number or (per-joint) m numbers."""
-    if isinstance(values, dict):
-        unknown = sorted(set(values) - {d.name for d in declared})
-        if unknown:
-            raise ValueError(f"states: {', '.join(unknown)} not declared (declared: "
-                             f"{', '.join(d.name for d in declared) or 'none'})")
-        missing = [d.name for d in declared if d.name not in values]
-        if missing:
-            raise ValueError(f"states: no value for {', '.join(missing)}")
-        values = [values[d.name] for d in declared]
-    values = list(values)
-    if len(values) != len(declared):
-        raise ValueError(f"states: {len(declared)} declared, {len(values)} returned")
-    flat = []
-    for state, value in zip(declared, values):
-        value = np.asarray(value, dtype=np.float64).ravel()
-        width = m if state.per_joint else 1
-        if value.size != width:
-            raise ValueError(f"states: {state.name} must have {width} value(s), got {value.size}")
-        flat += value.tolist()
-    return flat
+def _state_packer(declared, m):
+    """A function of a law's returned states (a dict by name or a sequence in declaration
+    order, each a number or, per joint, m numbers) to the flat list ControlAction.states; a
+    ValueError names what does not fit. Made once per run: it runs at every tick."""
+    names = [d.name for d in declared]
+    widths = [m if d.per_joint else 1 for d in declared]
+
+    def mismatch(values):
+        if isinstance(values, dict):
+            unknown = sorted(set(values) - set(names))
+            if unknown:
+                return (f"states: {', '.join(unknown)} not declared (declared: "
+                        f"{', '.join(names)})")
+            missing = [n for n in names if n not in values]
+            return f"states: no value for {', '.join(missing)}"
+        return f"states: {len(names)} declared, {len(values)} returned"
+
+    def pack(values):
+        if len(values) != len(names):
+            raise ValueError(mismatch(values))
+        if isinstance(values, dict):
+            try:
+                values = [values[n] for n in names]
+            except KeyError:
+                raise ValueError(mismatch(values)) from None
+        flat = []
+        for name, width, value in zip(names, widths, values):
+            if width == 1 and isinstance(value, (float, int)):
+                flat.append(value)  # the common scalar, without numpy's round trip
+                continue
+            value = np.asarray(value, dtype=np.float64).ravel()
+            if value.size != width:
+                raise ValueError(f"states: {name} must have {width} value(s), got {value.size}")
+            flat += value.tolist()
+        return flat
+
+    return pack
 
 
 def channel_credentials(tls_ca=None, tls_cert=None, tls_key=None):
@@ -585,6 +599,7 @@ class Client:
         periods = []  # (dt, control period) once the header came
 
         def requests():
+            pack_states = None  # made once the header gave the dof
             yield pb.ControlRequest(start=start)
             ready.wait()
             try:
@@ -608,7 +623,9 @@ class Client:
                             raise ValueError("a law that declares states returns (u, states), "
                                              f"got {type(u).__name__}")
                         u, values = u
-                        answer_states[:] = _state_values(declared, run.header.dof, values)
+                        if pack_states is None:
+                            pack_states = _state_packer(declared, run.header.dof)
+                        answer_states[:] = pack_states(values)
                     # One message reused: gRPC serializes it before pulling the next one.
                     answer[:] = np.asarray(u, dtype=np.float64).ravel().tolist()
                     action.action.tick = response.observation.tick  # the tick it answers
