@@ -177,7 +177,7 @@ absl::Status TrajectoryMat::Close(const v1::RunSummary& summary) {
   variables.push_back(MessageStruct("scenario", header_.scenario()));
   int failed = 0;
   for (const Var& var : variables) {
-    if (!var || Mat_VarWrite(file, var.get(), MAT_COMPRESSION_ZLIB) != 0) ++failed;
+    if (!var || Mat_VarWrite(file, var.get(), MAT_COMPRESSION_NONE) != 0) ++failed;
   }
   Mat_Close(file);
   values_.clear();
