@@ -149,20 +149,28 @@ absl::Status TrajectoryMat::Close(const v1::RunSummary& summary) {
   if (!dir.empty()) std::filesystem::create_directories(dir, ec);
   mat_t* file = Mat_CreateVer(path_.c_str(), "armbench trajectory (MATLAB 5)", MAT_FT_MAT5);
   if (file == nullptr) return absl::PermissionDeniedError(absl::StrCat(path_, ": cannot write"));
-  std::vector<Var> variables;
+  int failed = 0;
+  const auto write = [&](const Var& var) {
+    if (!var || Mat_VarWrite(file, var.get(), MAT_COMPRESSION_NONE) != 0) ++failed;
+  };
   std::vector<std::pair<std::string, Var>> units;
   std::vector<double> column_major;
   for (int s = 0; s < header_.signals_size(); ++s) {
     const v1::SignalInfo& signal = header_.signals(s);
     const std::size_t width = static_cast<std::size_t>(std::max(1, signal.width()));
-    const std::vector<double>& rows = values_[s];
+    std::vector<double>& rows = values_[s];
     const std::size_t samples = rows.size() / width;
-    // MATLAB stores column-major; the chunks are sample-major.
+    // MATLAB stores column-major; the chunks are sample-major. Each signal is written as soon as
+    // it is transposed, from this buffer (not copied: MAT_F_DONT_COPY_DATA), and its samples
+    // freed, so the writing adds one signal's copy to the samples held.
     column_major.resize(samples * width);
     for (std::size_t k = 0; k < samples; ++k) {
       for (std::size_t j = 0; j < width; ++j) column_major[j * samples + k] = rows[k * width + j];
     }
-    variables.push_back(DoubleMatrix(signal.name().c_str(), samples, width, column_major.data()));
+    std::vector<double>().swap(rows);
+    std::size_t dims[2] = {samples, width};
+    write(Var(Mat_VarCreate(signal.name().c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims,
+                            column_major.data(), MAT_F_DONT_COPY_DATA)));
     units.emplace_back(signal.name(), Text(signal.unit()));
   }
   std::vector<std::pair<std::string, Var>> metrics;
@@ -172,13 +180,9 @@ absl::Status TrajectoryMat::Close(const v1::RunSummary& summary) {
                                                    ? std::numeric_limits<double>::quiet_NaN()
                                                    : it->second));
   }
-  variables.push_back(Struct("metrics", std::move(metrics)));
-  variables.push_back(Struct("units", std::move(units)));
-  variables.push_back(MessageStruct("scenario", header_.scenario()));
-  int failed = 0;
-  for (const Var& var : variables) {
-    if (!var || Mat_VarWrite(file, var.get(), MAT_COMPRESSION_NONE) != 0) ++failed;
-  }
+  write(Struct("metrics", std::move(metrics)));
+  write(Struct("units", std::move(units)));
+  write(MessageStruct("scenario", header_.scenario()));
   Mat_Close(file);
   values_.clear();
   if (failed > 0) return absl::DataLossError(absl::StrCat(path_, ": write failed"));
