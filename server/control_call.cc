@@ -411,7 +411,8 @@ grpc::Status Service::ControlWith(grpc::ServerContext* context, ControlStream& s
         const auto& states = answer.action().states();
         return RemoteController::Answer{
             .u = std::span<const double>(u.data(), static_cast<std::size_t>(u.size())),
-            .states = std::span<const double>(states.data(), static_cast<std::size_t>(states.size()))};
+            .states =
+                std::span<const double>(states.data(), static_cast<std::size_t>(states.size()))};
       });
   RemoteController* law = remote.get();
   const std::string label = start.label().empty() ? "client" : start.label();

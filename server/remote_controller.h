@@ -16,7 +16,8 @@
 namespace armbench::server {
 
 /// u = κ(t, q, q̇, q_d, q̇_d, q̈_d) computed remotely: compute() hands the observation to
-/// `exchange`, which returns the remote answer, and takes it as u when it has m finite entries.
+/// `exchange`, which returns the remote answer, and takes it as u when it has m finite entries
+/// (and as the declared states' values when it has as many as they need).
 /// The first failure (the exchange fails, or the answer is refused) is kept in status(); from
 /// then on u holds its last accepted value and no more exchanges happen, so the caller's
 /// cancellation check ends the run. The law's own signals are those the client declares
@@ -25,12 +26,13 @@ namespace armbench::server {
 /// client: reset() has nothing to restore.
 class RemoteController final : public controllers::Controller {
  public:
-  /// The remote answer for one tick: a view valid until the next call. A non-OK status ends
-  /// the run (its message says why, e.g. the client's timeout).
+  /// The remote answer for one tick: views valid until the next call.
   struct Answer {
-    std::span<const double> u;
+    std::span<const double> u;       ///< m values
     std::span<const double> states;  ///< the declared states' values, in states() order
   };
+  /// One tick's exchange. A non-OK status ends the run (its message says why, e.g. the
+  /// client's timeout).
   using Exchange = std::function<absl::StatusOr<Answer>(std::int64_t tick,
                                                         const controllers::ControlInput& in)>;
 
@@ -44,6 +46,9 @@ class RemoteController final : public controllers::Controller {
   };
 
   RemoteController(int m, std::vector<DeclaredState> states, Exchange exchange);
+  // states() views the declarations' text: neither copied nor moved.
+  RemoteController(const RemoteController&) = delete;
+  RemoteController& operator=(const RemoteController&) = delete;
 
   int dof() const override { return m_; }
   void reset() override;

@@ -8,6 +8,8 @@
 #include <span>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
+
 namespace armbench::server {
 namespace {
 
@@ -191,7 +193,7 @@ TEST(RemoteController, RefusesDeclarationsThatCannotBeRecordedNamingTheField) {
                   .ok());
   Declared many;
   for (int i = 0; i <= RemoteController::kMaxStates; ++i) {
-    many.push_back(Declare("x" + std::to_string(i), Width::kScalar, StateKind::kDerived));
+    many.push_back(Declare(absl::StrCat("x", i), Width::kScalar, StateKind::kDerived));
   }
   EXPECT_THAT(message(many), HasSubstr("states: at most 16 states, got 17"));
 }
