@@ -229,6 +229,7 @@ class StreamState {
     }
     if (auto status = run.tail_csv->Append(chunk); !status.ok()) return status;
     run.record.tail_rows = run.tail_csv->rows();
+    if (run.mat) run.mat->AppendTail(chunk);
     return absl::OkStatus();
   }
 

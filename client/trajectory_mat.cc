@@ -131,15 +131,33 @@ void TrajectoryMat::Open(const std::string& path, const v1::RunHeader& header) {
   path_ = path;
   header_ = header;
   values_.assign(header.signals_size(), {});
+  tail_.assign(header.signals_size(), {});
   closed_ = false;
 }
 
-void TrajectoryMat::Append(const v1::SampleChunk& chunk) {
-  for (int c = 0; c < chunk.columns_size() && c < static_cast<int>(values_.size()); ++c) {
+namespace {
+
+void Keep(const v1::SampleChunk& chunk, std::vector<std::vector<double>>& into) {
+  for (int c = 0; c < chunk.columns_size() && c < static_cast<int>(into.size()); ++c) {
     const auto& v = chunk.columns(c).values();
-    values_[c].insert(values_[c].end(), v.begin(), v.end());
+    into[c].insert(into[c].end(), v.begin(), v.end());
   }
 }
+
+// `rows` (sample-major, `width` a sample) as MATLAB's column-major order, into `out`.
+void Transpose(const std::vector<double>& rows, std::size_t width, std::vector<double>& out) {
+  const std::size_t samples = rows.size() / width;
+  out.resize(samples * width);
+  for (std::size_t k = 0; k < samples; ++k) {
+    for (std::size_t j = 0; j < width; ++j) out[j * samples + k] = rows[k * width + j];
+  }
+}
+
+}  // namespace
+
+void TrajectoryMat::Append(const v1::SampleChunk& chunk) { Keep(chunk, values_); }
+
+void TrajectoryMat::AppendTail(const v1::SampleChunk& chunk) { Keep(chunk, tail_); }
 
 absl::Status TrajectoryMat::Close(const v1::RunSummary& summary) {
   if (closed_) return absl::OkStatus();
@@ -153,7 +171,7 @@ absl::Status TrajectoryMat::Close(const v1::RunSummary& summary) {
   const auto write = [&](const Var& var) {
     if (!var || Mat_VarWrite(file, var.get(), MAT_COMPRESSION_NONE) != 0) ++failed;
   };
-  std::vector<std::pair<std::string, Var>> units;
+  std::vector<std::pair<std::string, Var>> units, tail;
   std::vector<double> column_major;
   for (int s = 0; s < header_.signals_size(); ++s) {
     const v1::SignalInfo& signal = header_.signals(s);
@@ -163,15 +181,15 @@ absl::Status TrajectoryMat::Close(const v1::RunSummary& summary) {
     // MATLAB stores column-major; the chunks are sample-major. Each signal is written as soon as
     // it is transposed, from this buffer (not copied: MAT_F_DONT_COPY_DATA), and its samples
     // freed, so the writing adds one signal's copy to the samples held.
-    column_major.resize(samples * width);
-    for (std::size_t k = 0; k < samples; ++k) {
-      for (std::size_t j = 0; j < width; ++j) column_major[j * samples + k] = rows[k * width + j];
-    }
+    Transpose(rows, width, column_major);
     std::vector<double>().swap(rows);
     std::size_t dims[2] = {samples, width};
     write(Var(Mat_VarCreate(signal.name().c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims,
                             column_major.data(), MAT_F_DONT_COPY_DATA)));
     units.emplace_back(signal.name(), Text(signal.unit()));
+    Transpose(tail_[s], width, column_major);
+    tail.emplace_back(signal.name(), DoubleMatrix(nullptr, tail_[s].size() / width, width,
+                                                  column_major.data()));
   }
   std::vector<std::pair<std::string, Var>> metrics;
   for (const v1::MetricInfo& metric : header_.metrics()) {
@@ -182,9 +200,11 @@ absl::Status TrajectoryMat::Close(const v1::RunSummary& summary) {
   }
   write(Struct("metrics", std::move(metrics)));
   write(Struct("units", std::move(units)));
+  write(Struct("divergence_tail", std::move(tail)));
   write(MessageStruct("scenario", header_.scenario()));
   Mat_Close(file);
   values_.clear();
+  tail_.clear();
   if (failed > 0) return absl::DataLossError(absl::StrCat(path_, ": write failed"));
   return absl::OkStatus();
 }

@@ -2,8 +2,10 @@
 // DIR/trajectory.mat (--export mat) beside trajectory.csv, a MATLAB 5 file (libmatio) of the same
 // run: one variable per signal of the RunHeader, samples × width doubles (t is N×1, q is N×m; the
 // regular samples, as trajectory.csv), `metrics` a struct of the summary's metrics (NaN: not
-// computed), `units` a struct of the signals' units, and `scenario` the resolved scenario as a
-// struct in the proto's field names (repeated messages as cell arrays of structs, enums by name).
+// computed), `units` a struct of the signals' units, `divergence_tail` a struct of the signals
+// over a diverged run's full-rate tail (divergence_tail.csv; 0 rows when none came), and
+// `scenario` the resolved scenario as a struct in the proto's field names (repeated messages as
+// cell arrays of structs, enums by name).
 
 #include <string>
 #include <vector>
@@ -19,6 +21,8 @@ class TrajectoryMat {
   void Open(const std::string& path, const v1::RunHeader& header);
   /// Keeps the chunk's samples (checked against the header by TrajectoryCsv::Append first).
   void Append(const v1::SampleChunk& chunk);
+  /// Keeps a divergence-tail chunk's samples (checked as Append's).
+  void AppendTail(const v1::SampleChunk& chunk);
   /// Writes the file: the signals, the metrics of `summary`, the units, the scenario.
   absl::Status Close(const v1::RunSummary& summary);
   const std::string& path() const { return path_; }
@@ -27,6 +31,7 @@ class TrajectoryMat {
   std::string path_;
   v1::RunHeader header_;
   std::vector<std::vector<double>> values_;  // per signal, sample-major as the chunks carry them
+  std::vector<std::vector<double>> tail_;    // the same for the divergence tail
   bool closed_{false};
 };
 

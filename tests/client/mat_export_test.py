@@ -33,23 +33,30 @@ def read_csv(path):
     return rows[0], np.array([[float(x) for x in row] for row in rows[1:]])
 
 
-def compare_with_csv(directory, what):
+def compare_with_csv(directory, what, csv_name="trajectory.csv", variables=None):
+    """Every signal of `directory`/trajectory.mat (or of the struct `variables` in it) against
+    the CSV's columns; returns the file and the signals' names."""
     mat = scipy.io.loadmat(os.path.join(directory, "trajectory.mat"), squeeze_me=False,
                            struct_as_record=False)
-    columns, values = read_csv(os.path.join(directory, "trajectory.csv"))
+    columns, values = read_csv(os.path.join(directory, csv_name))
+    if variables is None:
+        source = mat
+    else:
+        struct = mat[variables][0, 0]
+        source = {field: getattr(struct, field) for field in struct._fieldnames}
     # The CSV's columns: scalar signals by name, per-joint ones name1..namem, in header order.
     at = 0
     signals = []
     while at < len(columns):
         name = columns[at]
-        if name in mat:
+        if name in source:
             width = 1
         else:
             name = name.rstrip("0123456789")
             width = sum(1 for c in columns[at:] if c.rstrip("0123456789") == name
                         and c[len(name):].isdigit())
-        check(f"{what}: {name} is a variable", name in mat, sorted(mat))
-        variable = mat[name]
+        check(f"{what}: {name} is a variable", name in source, sorted(source))
+        variable = source[name]
         check(f"{what}: {name} is samples × width", variable.shape == (len(values), width),
               variable.shape)
         # The CSV writes the shortest text that reads back to the same double: equal exactly.
@@ -89,11 +96,27 @@ with tempfile.TemporaryDirectory() as tmp:
     check("repeated messages are cell arrays of structs",
           actuators.dtype == object and actuators.shape == (1, len(
               summary["scenario"]["faults"]["actuators"])), actuators.shape)
+    tail = mat["divergence_tail"][0, 0]
+    check("a run that did not diverge: a tail of 0 rows", tail.q.shape == (0, 3) and
+          tail.t.shape == (0, 1), (tail.q.shape, tail.t.shape))
     units = mat["units"][0, 0]
     check("units: q in rad", str(units.q[0]) == "rad", units.q)
     check("units: u in N·m (UTF-8)", str(units.u[0]) == "N·m", units.u)
     with open(os.path.join(out, "manifest.json"), encoding="utf-8") as f:
         check("the manifest lists it", "trajectory.mat" in f.read())
+
+    # A diverged run: its full-rate tail as divergence_tail.csv holds it.
+    out = os.path.join(tmp, "diverged")
+    result = subprocess.run([armbench, "run", "--preset", "paper-arm3", "--controller",
+                             "song_huang", "--set", "faults.polarity=negative", "--set",
+                             "options.duration=1", "--export", "mat", "--no-plots",
+                             "--no-progress", "--out", out], capture_output=True, text=True,
+                            timeout=120)
+    check("a diverged run exits 9", result.returncode == 9, result.stderr)
+    compare_with_csv(out, "diverged run")
+    _, tail_signals = compare_with_csv(out, "divergence tail", "divergence_tail.csv",
+                                       "divergence_tail")
+    check("the tail has every signal", "theta_hat" in tail_signals, tail_signals)
 
     # compare: one beside each run's CSV.
     out = os.path.join(tmp, "compare")

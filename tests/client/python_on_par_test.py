@@ -63,21 +63,27 @@ server, port = start_server(server_binary, "--workers", "2")
 try:
     client = armbench.Client(f"127.0.0.1:{port}")
     run = client.simulate(preset="paper-arm3", overrides=SHORT)
+    diverged = client.simulate(preset="paper-arm3", controller="song_huang",
+                               overrides={"faults.polarity": "negative", "options.duration": 1})
+    check("a run that diverges, with its full-rate tail", diverged.reason == "diverged" and
+          len(diverged.tail["t"]) > 1, diverged)
 
     with tempfile.TemporaryDirectory() as tmp:
-        # save / load: every format gives back the same run.
+        # save / load: every format gives back the same run, a diverged one's tail included.
         for suffix in (".npz", ".mat", ".h5"):
-            path = os.path.join(tmp, "run" + suffix)
-            run.save(path)
-            back = armbench.load(path)
-            check(f"{suffix}: header", back.header == run.header)
-            check(f"{suffix}: summary", back.summary == run.summary)
-            check(f"{suffix}: signals", list(back.signals) == list(run.signals) and all(
-                np.array_equal(back[k], run[k]) and back[k].shape == run[k].shape
-                for k in run.signals))
-            check(f"{suffix}: tail", all(back.tail[k].shape == run.tail[k].shape
-                                         for k in run.tail))
-            check(f"{suffix}: metrics", back.metrics == run.metrics)
+            for what, saved in (("run", run), ("diverged", diverged)):
+                path = os.path.join(tmp, what + suffix)
+                saved.save(path)
+                back = armbench.load(path)
+                check(f"{what}{suffix}: header", back.header == saved.header)
+                check(f"{what}{suffix}: summary", back.summary == saved.summary)
+                for arrays, saved_arrays in ((back.signals, saved.signals),
+                                             (back.tail, saved.tail)):
+                    check(f"{what}{suffix}: signals and tail",
+                          list(arrays) == list(saved_arrays) and all(
+                              np.array_equal(arrays[k], saved_arrays[k], equal_nan=True) and
+                              arrays[k].shape == saved_arrays[k].shape for k in saved_arrays))
+                check(f"{what}{suffix}: metrics", back.metrics == saved.metrics)
         try:
             run.save(os.path.join(tmp, "run.xlsx"))
             raise AssertionError("save accepted .xlsx")
@@ -99,8 +105,8 @@ try:
             check(f".mat as the CLI's: {name}", name in mine_mat and
                   same_mat(cli_mat[name], mine_mat[name]), name)
         extra = {k for k in mine_mat if not k.startswith("__")} - cli_names
-        check(".mat: nothing else but load()'s", all(k.startswith(("armbench_", "tail_"))
-                                                      for k in extra), extra)
+        check(".mat: nothing else but load()'s", all(k.startswith("armbench_") for k in extra),
+              extra)
         with open(os.path.join(out, "trajectory.csv"), newline="", encoding="utf-8") as f:
             rows = list(csv.reader(f))
         frame = run.to_dataframe()

@@ -2,9 +2,9 @@
 
     .npz        numpy, always
     .mat        MATLAB (scipy.io; Debian's python3-scipy), the variables of the CLI's
-                `--export mat` (one per signal, samples × width; `metrics`, `units` and
-                `scenario` as structs, the same values) plus the run's header, summary and
-                divergence tail for load()
+                `--export mat` (one per signal, samples × width; `metrics`, `units`,
+                `divergence_tail` and `scenario` as structs, the same values) plus the run's
+                header and summary for load()
     .h5 .hdf5   HDF5 (h5py; Debian's python3-h5py): groups signals/ and tail/, metrics/
 
 Every format keeps the RunHeader and RunSummary as their serialized messages, so a loaded Run
@@ -59,9 +59,9 @@ def save(run, path):
     elif suffix == ".mat":
         io = _needs("scipy.io", "python3-scipy", suffix)
         variables = {name: values for name, values in run.signals.items()}
-        others = {"metrics", "units", "scenario", "armbench_header", "armbench_summary",
-                  "armbench_label", "armbench_stream", "armbench_stream_error"}
-        others |= {f"tail_{n}" for n in run.tail}
+        others = {"metrics", "units", "divergence_tail", "scenario", "armbench_header",
+                  "armbench_summary", "armbench_label", "armbench_stream",
+                  "armbench_stream_error"}
         clash = sorted(set(variables) & others)
         if clash:
             raise ValueError(f"{path}: the signals {', '.join(clash)} would overwrite the file's "
@@ -71,13 +71,13 @@ def save(run, path):
             "metrics": {m.name: run.summary.metrics.get(m.name, np.nan)
                         for m in run.header.metrics},
             "units": run.units,
+            "divergence_tail": dict(run.tail),
             "scenario": _mat_tree(run.header.scenario),
             "armbench_header": _message_bytes(run.header),
             "armbench_summary": _message_bytes(run.summary),
             "armbench_label": run.label, "armbench_stream": run.stream,
             "armbench_stream_error": run.stream_error,
         })
-        variables.update({f"tail_{name}": values for name, values in run.tail.items()})
         io.savemat(path, variables, do_compression=True, oned_as="column",
                    long_field_names=True)
     else:
@@ -155,7 +155,8 @@ def load(path):
                                           "armbench_stream_error"))
         names = [s.name for s in pb.RunHeader.FromString(header).signals]
         signals = {name: np.asarray(f[name], dtype=np.float64) for name in names}
-        tail = {name: np.asarray(f[f"tail_{name}"], dtype=np.float64) for name in names}
+        tail = {name: np.asarray(f["divergence_tail"][name][0, 0], dtype=np.float64)
+                for name in names}
     else:
         h5py = _needs("h5py", "python3-h5py", suffix)
         with h5py.File(path, "r") as f:
