@@ -238,6 +238,23 @@ try:
     except ValueError as error:
         check("states: a missing value is named", "no value for theta" in str(error), error)
 
+    # docs/python.md's law with states, as written there, over a shortened run.
+    with open(os.path.join(source_dir, "docs", "python.md"), encoding="utf-8") as f:
+        doc = f.read()
+    section = doc[doc.index("## A law in Python"):]
+    example = section[section.index("```python\n") + 10:section.index("\n```", section.index(
+        "```python"))]
+    example = example.replace('overrides={"options.control_period": 1e-3}',
+                              'overrides={"options.control_period": 1e-3, '
+                              '"options.duration": 0.05}')
+    check("docs: the example is shortened here", '"options.duration": 0.05' in example)
+    scope = {"armbench": armbench, "client": client}
+    exec(example, scope)  # noqa: S102 — the documentation's own code
+    documented = scope["run"]
+    check("docs: the example completes", documented.reason == "completed", documented)
+    check("docs: its adaptive state has its metric", documented.metrics["max_theta_hat"] ==
+          documented["theta_hat"].max() and documented["theta_hat"][-1, 0] > 0)
+
     # Studies accept the variant syntax too.
     with tempfile.TemporaryDirectory() as tmp:
         summary = armbench.study.study(
