@@ -145,6 +145,13 @@ try:
     styles = {line.get_label(): line.get_linestyle() for line in lines}
     check("plot: a variant in another dash", styles["proposed:k=50"] != styles["proposed"])
 
+    one = armbench.plot(run, window=(0.01, 0.02))
+    times = one["tracking_error"].axes[0].get_lines()[0].get_xdata()
+    check("plot: a Run alone, its window", len(times) > 0 and times.min() >= 0.01 and
+          times.max() <= 0.02, (times.min(), times.max()))
+    check("plot: a law without states has no state figure", "adaptive_states" not in
+          armbench.plot(runs["pd"]))
+
     # The CLI's variant syntax: labels as the CLI's, the parameter applied to that run alone.
     check("compare: labels", list(runs) == ["proposed", "proposed:k=50", "pd"], list(runs))
     check("compare: the variant's k", runs["proposed:k=50"].scenario["controller"]["proposed"]["k"]
