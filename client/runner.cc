@@ -97,7 +97,7 @@ class StreamState {
       if (options_.export_mat) {
         run.mat = std::make_unique<TrajectoryMat>();
         run.mat->Open((std::filesystem::path(path).parent_path() / "trajectory.mat").string(),
-                      header);
+                      header, run.record.label);
       }
     }
     return absl::OkStatus();
@@ -179,7 +179,9 @@ class StreamState {
         if (auto status = run.tail_csv->Close(); !status.ok()) return status;
       }
       if (run.mat) {
-        if (auto status = run.mat->Close(summary); !status.ok()) return status;
+        if (auto status = run.mat->Close(summary, StreamEndName(end), why); !status.ok()) {
+          return status;
+        }
         run.record.mat_path = run.mat->path();
       }
     }

@@ -26,15 +26,23 @@ Var DoubleMatrix(const char* name, std::size_t rows, std::size_t cols, const dou
       Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, const_cast<double*>(data), 0));
 }
 Var Scalar(double value) { return DoubleMatrix(nullptr, 1, 1, &value); }
-Var Text(const std::string& text) {
+// A 1×n char array (UTF-8); `name` for a top-level variable, none for a field or a cell.
+Var Text(const std::string& text, const char* name = nullptr) {
   std::size_t dims[2] = {1, text.size()};
   return Var(
-      Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UTF8, 2, dims, const_cast<char*>(text.data()), 0));
+      Mat_VarCreate(name, MAT_C_CHAR, MAT_T_UTF8, 2, dims, const_cast<char*>(text.data()), 0));
 }
 Var Logical(bool value) {
   std::uint8_t byte = value ? 1 : 0;
   std::size_t dims[2] = {1, 1};
   return Var(Mat_VarCreate(nullptr, MAT_C_UINT8, MAT_T_UINT8, 2, dims, &byte, MAT_F_LOGICAL));
+}
+
+// `bytes` as an N×1 uint8 vector named `name`.
+Var Bytes(const char* name, const std::string& bytes) {
+  std::size_t dims[2] = {bytes.size(), 1};
+  return Var(Mat_VarCreate(name, MAT_C_UINT8, MAT_T_UINT8, 2, dims,
+                           const_cast<char*>(bytes.data()), 0));
 }
 
 // A 1×1 struct of `fields` (name, value), which it takes.
@@ -127,9 +135,11 @@ Var MessageStruct(const char* name, const pb::Message& message) {
 
 }  // namespace
 
-void TrajectoryMat::Open(const std::string& path, const v1::RunHeader& header) {
+void TrajectoryMat::Open(const std::string& path, const v1::RunHeader& header,
+                         const std::string& label) {
   path_ = path;
   header_ = header;
+  label_ = label;
   values_.assign(header.signals_size(), {});
   tail_.assign(header.signals_size(), {});
   closed_ = false;
@@ -159,7 +169,8 @@ void TrajectoryMat::Append(const v1::SampleChunk& chunk) { Keep(chunk, values_);
 
 void TrajectoryMat::AppendTail(const v1::SampleChunk& chunk) { Keep(chunk, tail_); }
 
-absl::Status TrajectoryMat::Close(const v1::RunSummary& summary) {
+absl::Status TrajectoryMat::Close(const v1::RunSummary& summary, const std::string& stream,
+                                  const std::string& stream_error) {
   if (closed_) return absl::OkStatus();
   closed_ = true;
   std::error_code ec;
@@ -202,6 +213,11 @@ absl::Status TrajectoryMat::Close(const v1::RunSummary& summary) {
   write(Struct("units", std::move(units)));
   write(Struct("divergence_tail", std::move(tail)));
   write(MessageStruct("scenario", header_.scenario()));
+  write(Bytes("armbench_header", header_.SerializeAsString()));
+  write(Bytes("armbench_summary", summary.SerializeAsString()));
+  write(Text(label_, "armbench_label"));
+  write(Text(stream, "armbench_stream"));
+  write(Text(stream_error, "armbench_stream_error"));
   Mat_Close(file);
   values_.clear();
   tail_.clear();

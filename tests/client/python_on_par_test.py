@@ -101,12 +101,24 @@ try:
         cli_mat = scipy.io.loadmat(os.path.join(out, "trajectory.mat"), struct_as_record=False)
         mine_mat = scipy.io.loadmat(os.path.join(tmp, "run.mat"), struct_as_record=False)
         cli_names = {k for k in cli_mat if not k.startswith("__")}
-        for name in sorted(cli_names):
+        # Two runs: their headers differ in run id and provenance (their messages are compared
+        # below through load()), their labels ("" here: simulate names no controller).
+        own = {"armbench_header", "armbench_summary", "armbench_label"}
+        for name in sorted(cli_names - own):
             check(f".mat as the CLI's: {name}", name in mine_mat and
                   same_mat(cli_mat[name], mine_mat[name]), name)
-        extra = {k for k in mine_mat if not k.startswith("__")} - cli_names
-        check(".mat: nothing else but load()'s", all(k.startswith("armbench_") for k in extra),
-              extra)
+        check(".mat: the same variables", {k for k in mine_mat if not k.startswith("__")} ==
+              cli_names, cli_names ^ set(mine_mat))
+        # armbench.load reads the CLI's file as a Run.
+        cli_run = armbench.load(os.path.join(out, "trajectory.mat"))
+        check("load(CLI's .mat): label and stream", (cli_run.label, cli_run.stream) ==
+              ("proposed", "complete"), (cli_run.label, cli_run.stream))
+        check("load(CLI's .mat): the signals' declarations",
+              list(cli_run.header.signals) == list(run.header.signals))
+        check("load(CLI's .mat): the samples", all(
+            np.array_equal(cli_run[k], run[k]) for k in run.signals))
+        check("load(CLI's .mat): the metrics", cli_run.metrics == run.metrics)
+        check("load(CLI's .mat): the scenario", cli_run.scenario == run.scenario)
         with open(os.path.join(out, "trajectory.csv"), newline="", encoding="utf-8") as f:
             rows = list(csv.reader(f))
         frame = run.to_dataframe()

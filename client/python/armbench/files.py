@@ -131,7 +131,8 @@ def _mat_tree(message):
 
 
 def load(path):
-    """The Run saved at `path` (run.save): header, summary, signals and tail as they were."""
+    """The Run saved at `path` (run.save, or the CLI's `--export mat`: trajectory.mat):
+    header, summary, signals and tail as they were."""
     from armbench.client import Run  # the client imports this module
 
     suffix = _suffix(path)
@@ -146,8 +147,8 @@ def load(path):
         io = _needs("scipy.io", "python3-scipy", suffix)
         f = io.loadmat(path, squeeze_me=False, chars_as_strings=True)
         if "armbench_header" not in f:
-            raise ValueError(f"{path}: no armbench_header variable: not a file run.save wrote "
-                             "(the CLI's trajectory.mat is read with scipy.io.loadmat)")
+            raise ValueError(f"{path}: no armbench_header variable: not a file run.save or "
+                             "the CLI's --export mat wrote (scipy.io.loadmat reads any)")
         header = f["armbench_header"].astype(np.uint8).tobytes()
         summary = f["armbench_summary"].astype(np.uint8).tobytes()
         label, stream, error = ("".join(f[k].ravel().tolist()) if f[k].size else ""
