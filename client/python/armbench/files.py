@@ -78,7 +78,8 @@ def save(run, path):
             "armbench_label": run.label, "armbench_stream": run.stream,
             "armbench_stream_error": run.stream_error,
         })
-        io.savemat(path, variables, do_compression=True, oned_as="column",
+        # Uncompressed, as the CLI writes it (docs/performance.md: zlib cost more than the run).
+        io.savemat(path, variables, do_compression=False, oned_as="column",
                    long_field_names=True)
     else:
         h5py = _needs("h5py", "python3-h5py", suffix)
