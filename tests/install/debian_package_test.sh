@@ -29,7 +29,9 @@ failed=0
 dpkg-deb --contents "$deb" | awk '{ print $NF }' >"$scratch/contents"
 for f in ./usr/bin/armbench ./usr/bin/armbench-server ./lib/systemd/system/armbench-server.service \
          ./etc/default/armbench-server ./usr/share/armbench/models/panda.urdf \
-         ./usr/share/armbench/models/ur5.urdf; do
+         ./usr/share/armbench/models/ur5.urdf ./usr/lib/python3/dist-packages/armbench/__init__.py \
+         ./usr/lib/python3/dist-packages/armbench/v1/armbench_pb2.py \
+         ./usr/lib/python3/dist-packages/armbench/v1/armbench_pb2_grpc.py; do
   grep -qxF -- "$f" "$scratch/contents" || { echo "FAIL: not in the package: $f"; failed=1; }
 done
 # The development files are make install's, not the package's.
@@ -119,3 +121,9 @@ echo "ok: the unit restarts a failed start (exit $failed_start), not a refused f
 expected=$(expected_version_text "$source" "$version")
 check_version "$root/usr/bin/armbench" "$expected"
 check_version "$root/usr/bin/armbench-server" "$expected"
+# The packaged Python module, where Debian's python3 finds it under /usr: its version is the same.
+python_version=$(PYTHONPATH="$root/usr/lib/python3/dist-packages" /usr/bin/python3 -c \
+  'import armbench; print(armbench.__version__)')
+[ "$python_version" = "$version" ] \
+  || { echo "FAIL: the packaged Python module says $python_version, the package $version"; exit 1; }
+echo "ok: the packaged Python module imports, version $python_version"
