@@ -1,9 +1,12 @@
 #include "client/stability.h"
 
+#include <optional>
+
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "base/check.h"
+#include "client/suite.h"
 #include "client/table.h"
 
 namespace armbench::client {
@@ -26,8 +29,15 @@ absl::Status StabilitySettings::Validate() const {
   const base::FieldPath root;
   for (const auto& [flag, value] : {std::pair{"--dt-low", dt_low}, {"--dt-high", dt_high},
                                     {"--period-low", period_low}, {"--period-high", period_high},
-                                    {"--tolerance", tolerance}, {"--resolution", resolution}}) {
+                                    {"--resolution", resolution}}) {
     if (absl::Status s = base::Check::NonNegative(root.Field(flag), value); !s.ok()) return s;
+  }
+  if (tolerance.empty()) return absl::OkStatus();
+  const std::optional<Tolerance> read = ReadTolerance(tolerance);
+  if (!read || !(read->value > 0)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--tolerance: must be a percentage > 0 (10%, of the reference run's metric) or a number "
+        "> 0 (in the metric's unit), got '", tolerance, "'"));
   }
   return absl::OkStatus();
 }
@@ -48,7 +58,13 @@ v1::StabilityRequest ToStabilityRequest(const v1::CompareRequest& compare,
   if (s.period_high > 0) r.mutable_control_period()->set_high(s.period_high);
   r.set_skip_control_period(s.skip_control_period);
   r.set_metric(s.metric);
-  if (s.tolerance > 0) r.set_tolerance(s.tolerance);
+  if (const std::optional<Tolerance> t = ReadTolerance(s.tolerance)) {
+    if (t->relative) {
+      r.set_relative_tolerance(t->value);
+    } else {
+      r.set_tolerance(t->value);
+    }
+  }
   if (s.resolution > 0) r.set_resolution(s.resolution);
   return r;
 }
@@ -85,8 +101,14 @@ std::string FormatStabilityTable(const v1::StabilityResponse& response) {
   }
   return absl::StrCat(
       FormatTable(summary, kSummaryStyle),
-      absl::StrFormat("(a run passes when it completes with |%s - reference| <= %g)\n",
-                      response.metric(), response.tolerance()),
+      response.relative_tolerance()
+          ? absl::StrFormat("(a run passes when it completes with |%s - reference| <= %g%% of "
+                            "|reference|)\n",
+                            response.metric(), 100 * response.tolerance())
+          : absl::StrFormat("(a run passes when it completes with |%s - reference| <= %g%s)\n",
+                            response.metric(), response.tolerance(),
+                            response.metric_unit().empty() ? ""
+                                                           : " " + response.metric_unit()),
       detail);
 }
 

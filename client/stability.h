@@ -16,14 +16,18 @@ struct StabilitySettings {
   double period_low{0}, period_high{0};  ///< 0: the server's default
   bool skip_control_period{false};
   std::string metric;                    ///< empty: the server's (max_abs_e_tail)
-  double tolerance{0}, resolution{0};    ///< 0: the server's
+  /// "10%" (of the reference run's metric) or "0.001" (in the metric's unit), as ReadTolerance
+  /// (client/suite.h) reads a suite's; empty: the server's (10%).
+  std::string tolerance;
+  double resolution{0};                  ///< 0: the server's
 
   /// OK, or INVALID_ARGUMENT naming the flag of the first value that is negative or not finite
-  /// ("--dt-low: must be >= 0, got -1").
+  /// ("--dt-low: must be >= 0, got -1"), or a tolerance that is no number or percentage > 0.
   absl::Status Validate() const;
 };
 
-/// The Stability request of a Compare request's scenario and runs with `settings`.
+/// The Stability request of a Compare request's scenario and runs with `settings` (valid: its
+/// Validate() is OK).
 v1::StabilityRequest ToStabilityRequest(const v1::CompareRequest& compare,
                                         const StabilitySettings& settings);
 

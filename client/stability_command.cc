@@ -68,8 +68,8 @@ class StabilityCommand final : public Command {
     app->add_flag("--no-control-period", s.skip_control_period, "skip the control-period study");
     app->add_option("--metric", s.metric, "metric compared (max_abs_e_tail)");
     app->add_option("--tolerance", s.tolerance,
-                    "allowed |metric - reference| in the metric's unit (1e-3)")
-        ->check(PositiveNumber());
+                    "allowed |metric - reference|: a percentage of the reference run's metric "
+                    "(10%, the default) or an amount in the metric's unit (0.001)");
     app->add_option("--resolution", s.resolution, "bisect until high/low <= 1 + this (0.1)")
         ->check(PositiveNumber());
   }

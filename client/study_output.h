@@ -7,9 +7,10 @@
 //                   reason, end time, fault time, steps, wall time, every metric, detail)
 //   summary.json    per variant: runs, completed, diverged, failure_rate and, per metric over
 //                   its completed runs, n, mean, std, min, p5, median, p95, max
-//   plot.gp, figures (PNG, gnuplot; client/figures/study_figures.h): each metric against each
-//                   numeric grid axis per variant (failed runs marked ×), a heatmap per variant
-//                   for a 2-D numeric product grid, and ECDFs per metric for Monte Carlo studies
+//   plot.gp, <metric>/ figures (PNG, gnuplot; client/figures/study_figures.h), a folder per
+//                   metric: the metric against each numeric grid axis (the other axes' values as
+//                   colours), a heatmap per variant for a 2-D numeric product grid, and ECDFs for
+//                   Monte Carlo studies
 
 #include <map>
 #include <memory>

@@ -648,10 +648,6 @@ bool IsStudyStatName(const std::string& name) {
   return false;
 }
 
-namespace {
-
-// A tolerance's text: a number >= 0 (absolute) or a percentage (relative: "5%" is 0.05);
-// nothing when it is neither.
 std::optional<Tolerance> ReadTolerance(const std::string& text) {
   std::string t(absl::StripAsciiWhitespace(text));
   const bool percent = absl::EndsWith(t, "%");
@@ -663,8 +659,6 @@ std::optional<Tolerance> ReadTolerance(const std::string& text) {
   }
   return percent ? Tolerance{v / 100.0, true} : Tolerance{v, false};
 }
-
-}  // namespace
 
 absl::StatusOr<double> ParseTolerance(const std::string& text) {
   const std::optional<Tolerance> tolerance = ReadTolerance(text);

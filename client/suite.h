@@ -34,6 +34,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -91,6 +92,10 @@ struct Tolerances {
   std::map<std::string, Tolerance> per_metric;
   const Tolerance& For(const std::string& metric) const;
 };
+
+/// A tolerance's text: a number >= 0 (absolute) or a percentage (relative: "5%" is 0.05);
+/// nothing when it is neither. One reading for bench's, a suite's and stability's tolerances.
+std::optional<Tolerance> ReadTolerance(const std::string& text);
 
 /// A suite's tolerance entry: "2%" (relative) or "0.05" (absolute, the metric's unit), >= 0;
 /// INVALID_ARGUMENT naming `what` otherwise.

@@ -83,9 +83,16 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
   period.variable = sim::StabilityVariable::kControlPeriod;
   period.low = request.control_period().has_low() ? request.control_period().low() : o.dt;
   period.high = request.control_period().has_high() ? request.control_period().high() : 100 * o.dt;
+  if (request.has_tolerance() && request.has_relative_tolerance()) {
+    return Invalid("relative_tolerance: give tolerance (absolute) or relative_tolerance, not both");
+  }
   for (sim::StabilityBracket* b : {&dt, &period}) {
     if (!request.metric().empty()) b->metric = request.metric();
-    if (request.has_tolerance()) b->tolerance = request.tolerance();
+    if (request.has_tolerance()) {
+      b->tolerance = request.tolerance();
+      b->relative_tolerance = false;
+    }
+    if (request.has_relative_tolerance()) b->tolerance = request.relative_tolerance();
     if (request.has_resolution()) b->resolution = request.resolution();
   }
   if (absl::Status s = sim::ValidateBracket(dt, base->scenario, "dt."); !s.ok()) return ToGrpc(s);
@@ -192,6 +199,10 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
 
   response->set_metric(dt.metric);
   response->set_tolerance(dt.tolerance);
+  response->set_relative_tolerance(dt.relative_tolerance);
+  for (const auto& study : *studies) {
+    if (!study->out.metric_unit.empty()) response->set_metric_unit(study->out.metric_unit);
+  }
   for (std::size_t i = 0; i < labels.size(); ++i) {
     v1::StabilityResult* result = response->add_results();
     result->set_label(labels[i]);

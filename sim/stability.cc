@@ -43,6 +43,15 @@ std::optional<double> MetricByName(const RunResult& result, std::string_view nam
   return result.metrics.Find(name);
 }
 
+double AllowedDeviation(const StabilityBracket& b, double reference) {
+  return b.relative_tolerance ? b.tolerance * std::abs(reference) : b.tolerance;
+}
+
+std::string ToleranceText(const StabilityBracket& b) {
+  return b.relative_tolerance ? absl::StrFormat("%g%% of", 100 * b.tolerance)
+                              : absl::StrFormat("%g of", b.tolerance);
+}
+
 absl::Status ValidateBracket(const StabilityBracket& b, const scenarios::Scenario& scenario,
                              std::string_view prefix) {
   const auto bad = [prefix](std::string_view field, std::string_view bound, double got) {
@@ -61,7 +70,8 @@ absl::Status ValidateBracket(const StabilityBracket& b, const scenarios::Scenari
                      base::Shortest(got)));
   };
   if (!(std::isfinite(b.tolerance) && b.tolerance > 0)) {
-    return bad_setting("tolerance", "> 0 and finite", b.tolerance);
+    return bad_setting(b.relative_tolerance ? "relative_tolerance" : "tolerance", "> 0 and finite",
+                       b.tolerance);
   }
   if (!(std::isfinite(b.resolution) && b.resolution > 0)) {
     return bad_setting("resolution", "> 0 and finite", b.resolution);
@@ -115,6 +125,11 @@ StabilityOutcome RunStabilityStudy(const scenarios::Scenario& scenario, const St
       out.points.push_back(p);
       return p;
     }
+    if (out.metric_unit.empty()) {
+      for (const MetricInfo& info : (*sim)->metrics()) {
+        if (info.name == b.metric) out.metric_unit = info.unit;
+      }
+    }
     const RunResult r = (*sim)->Run(nullptr, cancelled);
     p.reason = r.reason;
     p.metric = MetricByName(r, b.metric);
@@ -124,7 +139,8 @@ StabilityOutcome RunStabilityStudy(const scenarios::Scenario& scenario, const St
     if (r.reason == EndReason::kCancelled) stopped = true;
     p.passes = r.reason == EndReason::kCompleted && p.metric.has_value() &&
                out.reference_metric.has_value() &&
-               std::abs(*p.metric - *out.reference_metric) <= b.tolerance;
+               std::abs(*p.metric - *out.reference_metric) <=
+                   AllowedDeviation(b, *out.reference_metric);
     out.points.push_back(p);
     return p;
   };
@@ -144,13 +160,19 @@ StabilityOutcome RunStabilityStudy(const scenarios::Scenario& scenario, const St
   }
   out.reference_metric = reference.metric;
   out.points.back().passes = true;
+  // A relative tolerance of a zero reference allows no change at all: the notes say so.
+  const std::string zero_reference =
+      b.relative_tolerance && *reference.metric == 0
+          ? "; a relative tolerance of a zero reference allows no change: give an absolute one"
+          : "";
   double lo = reference.value;
   const StabilityPoint top = run_at(b.high);
   if (top.passes) {
     out.largest_passing = top.value;
     return finish(absl::StrFormat(
-        "every run passes up to the bracket's top %s = %g s (%s within %g of %.4g)",
-        std::string(VariableName(b.variable)), top.value, b.metric, b.tolerance, *out.reference_metric));
+        "every run passes up to the bracket's top %s = %g s (%s within %s %.4g)",
+        std::string(VariableName(b.variable)), top.value, b.metric, ToleranceText(b),
+        *out.reference_metric) + zero_reference);
   }
   double hi = top.value;
   while (!stopped && runs < b.max_runs && hi / lo > 1 + b.resolution) {
@@ -161,9 +183,9 @@ StabilityOutcome RunStabilityStudy(const scenarios::Scenario& scenario, const St
   out.largest_passing = lo;
   out.smallest_failing = hi;
   return finish(absl::StrFormat(
-      "largest passing %s = %.4g s, smallest failing = %.4g s (%s within %g of %.4g at %g s)",
-      std::string(VariableName(b.variable)), lo, hi, b.metric, b.tolerance, *out.reference_metric,
-      reference.value));
+      "largest passing %s = %.4g s, smallest failing = %.4g s (%s within %s %.4g at %g s)",
+      std::string(VariableName(b.variable)), lo, hi, b.metric, ToleranceText(b),
+      *out.reference_metric, reference.value) + zero_reference);
 }
 
 }  // namespace armbench::sim

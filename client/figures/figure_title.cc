@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <memory>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
@@ -179,6 +180,13 @@ std::string LabelNote(const RunRecord& run, const std::vector<std::string>& diff
 }
 
 }  // namespace
+
+std::vector<std::string> FieldsSet(const pb::Message& message, const std::vector<std::string>& skip) {
+  std::unique_ptr<pb::Message> defaults(message.New());
+  std::vector<std::string> out;
+  Differences(*defaults, message, "", skip, out);
+  return out;
+}
 
 FigureCaption CaptionFigures(const v1::Preset* preset, const std::string& scenario_file,
                              const std::vector<RunRecord>& runs) {

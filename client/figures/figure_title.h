@@ -21,6 +21,12 @@ struct FigureCaption {
   std::vector<std::string> label_notes;
 };
 
+/// Every field `message` sets (that differs from its type's defaults), as PATH=VALUE in --set's
+/// syntax ("options.duration=5", "faults.polarity=negative"), in field order; the top-level
+/// fields named in `skip` left out.
+std::vector<std::string> FieldsSet(const google::protobuf::Message& message,
+                                   const std::vector<std::string>& skip);
+
 /// The caption of the figures of `runs`, started from `preset` (null: a standalone scenario),
 /// `scenario_file` the --scenario given (empty: none).
 FigureCaption CaptionFigures(const v1::Preset* preset, const std::string& scenario_file,

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 
 namespace armbench::client {
 namespace {
@@ -26,6 +28,25 @@ constexpr std::array<absl::string_view, 4> kVariantDashes = {"(6,2,1,2)", "(1,3)
 
 constexpr LawStyle kUnknown = {"", "#666666", "solid"};
 
+// Viridis (van der Walt and Smith, matplotlib) sampled at 0, 0.2, 0.4, 0.6 and 0.8 of its length.
+constexpr std::array<std::array<int, 3>, 5> kRamp = {{{0x44, 0x01, 0x54},
+                                                      {0x41, 0x44, 0x87},
+                                                      {0x2a, 0x78, 0x8e},
+                                                      {0x22, 0xa8, 0x84},
+                                                      {0x7a, 0xd1, 0x51}}};
+
+std::string RampColor(double f) {
+  const double x = std::clamp(f, 0.0, 1.0) * static_cast<double>(kRamp.size() - 1);
+  const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(x), kRamp.size() - 2);
+  const double w = x - static_cast<double>(i);
+  std::string out = "#";
+  for (std::size_t c = 0; c < 3; ++c) {
+    const int v = static_cast<int>(std::lround((1 - w) * kRamp[i][c] + w * kRamp[i + 1][c]));
+    absl::StrAppend(&out, absl::Hex(v, absl::kZeroPad2));
+  }
+  return out;
+}
+
 }  // namespace
 
 const std::vector<LawStyle>& LawStyles() { return kStyles; }
@@ -37,6 +58,19 @@ LawStyle StyleOf(absl::string_view law, int variant) {
   style.law = law;
   if (variant > 0) style.dash = kVariantDashes[(variant - 1) % kVariantDashes.size()];
   return style;
+}
+
+std::string SequentialColor(std::size_t index, std::size_t count) {
+  if (count <= 1) return RampColor(0.5);
+  return RampColor(static_cast<double>(index) / static_cast<double>(count - 1));
+}
+
+std::string SequentialPalette() {
+  std::vector<std::string> stops;
+  for (std::size_t i = 0; i < kRamp.size(); ++i) {
+    stops.push_back(absl::StrCat(i, " '", SequentialColor(i, kRamp.size()), "'"));
+  }
+  return absl::StrCat("set palette defined (", absl::StrJoin(stops, ", "), ")");
 }
 
 std::string GnuplotStyle(const LawStyle& style) {

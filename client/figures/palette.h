@@ -28,6 +28,15 @@ LawStyle StyleOf(absl::string_view law, int variant = 0);
 inline constexpr absl::string_view kReferenceColor = "#000000";
 inline constexpr absl::string_view kReferenceDash = "(5,3)";
 
+/// The colour of the `index`-th of `count` ordered values (a study's other axes, 0: the
+/// lowest): a stretch of the viridis ramp (dark blue through green to yellow-green; its light end
+/// left out, being unreadable on white), whose lightness rises monotonically, so that the order
+/// survives greyscale. One colour alone is the ramp's middle.
+std::string SequentialColor(std::size_t index, std::size_t count);
+
+/// The same ramp for gnuplot's palette (a heatmap's colour box): "set palette defined (…)".
+std::string SequentialPalette();
+
 /// gnuplot's words for a style: "lc rgb '#0072b2' dt (8,4)" ("dt solid" for a solid line).
 std::string GnuplotStyle(const LawStyle& style);
 

@@ -70,7 +70,8 @@ std::string Wrap(const std::string& text, std::size_t width) {
   return out + line;
 }
 
-// Plain text as LaTeX typesets it literally (a label, a title, a legend entry).
+}  // namespace
+
 std::string LatexEscaped(const std::string& text) {
   return absl::StrReplaceAll(text, {{"\\", "\\textbackslash{}"},
                                     {"_", "\\_"},
@@ -93,6 +94,8 @@ std::string LatexEscaped(const std::string& text) {
                                     {"−", "$-$"},
                                     {"‖", "$\\|$"}});
 }
+
+namespace {
 
 // A text in both of the figures' markups: gnuplot's enhanced text (UTF-8, _{} subscripts) for
 // png, svg and pdf, and LaTeX for tex.
@@ -223,11 +226,21 @@ struct Panel {
   bool diverged_sets_scale{false};  // the divergence figure: every value sets the scale
 };
 
+// A small plot over the upper right of a panel, on a time span of its own: the first moments of
+// a run that diverged early, a few pixels of the panel's axis.
+struct Inset {
+  std::size_t host{0};  // the panel it covers part of
+  Panel panel;
+  double t0{0}, t1{1};  // its time axis [s]
+};
+
 struct FigureSpec {
   std::string stem;
   std::string title;
   std::vector<Panel> panels;
   std::optional<std::pair<double, double>> time_range;  // set: its own (the divergence figure)
+  std::optional<Inset> inset;
+  double panel_scale{1};  // the panels' height in standard panel heights (room for an inset)
 };
 
 // The value of `curve` (its first column for a band) in `row` of `data`; NaN when not finite.
@@ -350,12 +363,12 @@ YRange PanelRange(const FigureSet& set, const std::vector<SeriesData>& data, con
 
 // The y range, and on a linear axis tics 1, 2 or 5 times a power of ten apart, 3 to 6 of them (a
 // short panel labelled every 0.002 had its tics' labels run into each other).
-std::string RangeCommand(const YRange& range, bool log_y) {
-  std::string g = absl::StrCat("set yrange [", range.lo, ":", range.hi, "]\n");
-  if (log_y) return g + "set ytics autofreq\n";
-  const double span = range.hi - range.lo;
-  if (!(span > 0) || !std::isfinite(span)) return g + "set ytics autofreq\n";
-  const double raw = span / 4;
+// A linear axis' tic step over [lo, hi]: 1, 2 or 5 times a power of ten, 3 to 6 tics (0: none
+// fits, gnuplot's own).
+double TicStep(double lo, double hi, double tics = 4) {
+  const double span = hi - lo;
+  if (!(span > 0) || !std::isfinite(span)) return 0;
+  const double raw = span / tics;
   const double power = std::pow(10.0, std::floor(std::log10(raw)));
   double step = power;
   for (double m : {1.0, 2.0, 5.0, 10.0}) {
@@ -364,6 +377,13 @@ std::string RangeCommand(const YRange& range, bool log_y) {
       break;
     }
   }
+  return step;
+}
+
+std::string RangeCommand(const YRange& range, bool log_y) {
+  std::string g = absl::StrCat("set yrange [", range.lo, ":", range.hi, "]\n");
+  const double step = log_y ? 0 : TicStep(range.lo, range.hi);
+  if (!(step > 0)) return g + "set ytics autofreq\n";
   return absl::StrCat(g, "set ytics ", step, "\n");
 }
 
@@ -440,6 +460,33 @@ std::string UnitOf(const FigureSet& set, const std::string& name) {
   return signal ? signal->unit : "";
 }
 
+// The runs that diverged within the first 1% of the horizon (a few pixels of a full-horizon
+// axis): their labels, and where the last of them ends [s] (0: none).
+struct EarlyDivergence {
+  std::vector<std::string> labels;
+  double end{0};
+};
+EarlyDivergence EarlyDivergenceOf(const FigureSet& set) {
+  double horizon = set.duration;
+  for (const PlotSeries& s : set.series) horizon = std::max(horizon, s.end_time);
+  EarlyDivergence out;
+  for (const PlotSeries& s : set.series) {
+    if (s.diverged && s.end_time < kEarlyDivergence * horizon) {
+      out.end = std::max(out.end, s.end_time);
+      out.labels.push_back(s.label);
+    }
+  }
+  if (!(out.end > 0)) out.labels.clear();
+  return out;
+}
+
+// "‖name‖ [unit]" in both markups.
+Text NormLabel(const std::string& name, const std::string& unit) {
+  const std::string u = unit.empty() ? "" : absl::StrCat(" [", unit, "]");
+  const std::string latex_u = unit.empty() ? "" : absl::StrCat(" [", LatexEscaped(unit), "]");
+  return {absl::StrCat("‖", name, "‖", u), absl::StrCat("$\\|", name, "\\|$", latex_u)};
+}
+
 // The figures per joint and actuator (q with q_d, e, u, u_a, ρ) and ‖e‖, appended to `figures`.
 void AddJointFigures(const FigureSet& set, std::vector<FigureSpec>& figures) {
   const int m = set.dof;
@@ -449,13 +496,13 @@ void AddJointFigures(const FigureSet& set, std::vector<FigureSpec>& figures) {
   const std::string clipped =
       set.clip_before > 0 ? absl::StrCat("; scaled from t = ", set.clip_before, " s") : "";
 
-  FigureSpec positions{"joint_positions", "joint positions q and reference q_d per joint", {}, {}};
-  FigureSpec error{"tracking_error", "tracking error e = q − q_d per joint", {}, {}};
+  FigureSpec positions{"joint_positions", "joint positions q and reference q_d per joint", {}, {}, {}, 1};
+  FigureSpec error{"tracking_error", "tracking error e = q − q_d per joint", {}, {}, {}, 1};
   FigureSpec input{"control_input",
-                   absl::StrCat("control input u per joint (", band, clipped, ")"), {}, {}};
+                   absl::StrCat("control input u per joint (", band, clipped, ")"), {}, {}, {}, 1};
   FigureSpec output{"actuator_output",
-                    absl::StrCat("applied input u_a per joint (", band, clipped, ")"), {}, {}};
-  FigureSpec rho{"actuator_effectiveness", "actuator effectiveness ρ_i(t) per actuator", {}, {}};
+                    absl::StrCat("applied input u_a per joint (", band, clipped, ")"), {}, {}, {}, 1};
+  FigureSpec rho{"actuator_effectiveness", "actuator effectiveness ρ_i(t) per actuator", {}, {}, {}, 1};
   for (int i = 1; i <= m; ++i) {
     Panel q{Label(Symbol("q", i), q_unit), {}};
     AddLines(set, absl::StrCat("q", i), q);
@@ -487,18 +534,30 @@ void AddJointFigures(const FigureSet& set, std::vector<FigureSpec>& figures) {
   figures.push_back(input);
   if (AnyColumn(set, "u_a1")) figures.push_back(output);
 
-  Panel e_norm{{absl::StrCat("‖e‖", e_unit.empty() ? "" : absl::StrCat(" [", e_unit, "]")),
-                absl::StrCat("$\\|e\\|$", e_unit.empty() ? "" : absl::StrCat(" [", LatexEscaped(e_unit), "]"))},
-               {}, true};
+  Panel e_norm{NormLabel("e", e_unit), {}, true};
   AddNorms(set, "e", e_norm);
-  figures.push_back({"error_norm", "tracking error norm ‖e‖ (log scale)", {e_norm}, {}});
+  FigureSpec norm{"error_norm", "tracking error norm ‖e‖ (log scale)", {e_norm}, {}, {}, 1};
+  // A run that diverged within the first 1% of the horizon is a few pixels of this axis: an
+  // inset over the panel's upper right draws ‖e‖ of every run over its time span (a quarter
+  // more), scaled by every value, so that the blow-up is seen where the overview is read. A
+  // --window zooms already: no inset then.
+  const EarlyDivergence early = EarlyDivergenceOf(set);
+  if (!early.labels.empty() && !set.window) {
+    Inset inset{0, e_norm, 0.0, 1.25 * early.end};
+    inset.panel.diverged_sets_scale = true;
+    norm.inset = inset;
+    norm.panel_scale = 2;
+    // The legend says which run diverged and when; the title, what the inset spans.
+    norm.title = absl::StrFormat("%s; inset: t ≤ %.3g s", norm.title, inset.t1);
+  }
+  figures.push_back(norm);
   if (AnyColumn(set, "rho1")) figures.push_back(rho);
 }
 
 // The controllers' own signals, as their headers declare them: the scalars in one figure, one
 // figure per per-joint signal; appended to `figures`.
 void AddControllerFigures(const FigureSet& set, std::vector<FigureSpec>& figures) {
-  FigureSpec scalars{"adaptive_states", "", {}, {}};
+  FigureSpec scalars{"adaptive_states", "", {}, {}, {}, 1};
   std::vector<std::string> scalar_names;
   for (const PlotSignal* signal : ControllerSignals(set)) {
     if (!signal->per_joint) {
@@ -510,7 +569,7 @@ void AddControllerFigures(const FigureSet& set, std::vector<FigureSpec>& figures
     }
     FigureSpec vector{signal->name,
                       absl::StrCat("controller signal ", PlainSymbol(signal->name), " per joint"),
-                      {}, {}};
+                      {}, {}, {}, 1};
     for (int i = 1; i <= set.dof; ++i) {
       Panel panel{Label(Symbol(signal->name, i), signal->unit), {}};
       AddLines(set, absl::StrCat(signal->name, i), panel);
@@ -528,33 +587,21 @@ void AddControllerFigures(const FigureSet& set, std::vector<FigureSpec>& figures
 // its own figure draws ‖e‖ and ‖u‖ of every run over its time span (a quarter more), on log
 // axes scaled by every value, so that the blow-up is seen.
 void AddDivergenceFigure(const FigureSet& set, std::vector<FigureSpec>& figures) {
-  double horizon = 0, early_end = 0;
-  for (const PlotSeries& s : set.series) horizon = std::max(horizon, s.end_time);
-  horizon = std::max(horizon, set.duration);
-  std::vector<std::string> names;
-  for (const PlotSeries& s : set.series) {
-    if (s.diverged && s.end_time < kEarlyDivergence * horizon) {
-      early_end = std::max(early_end, s.end_time);
-      names.push_back(s.label);
-    }
-  }
-  if (names.empty() || !(early_end > 0)) return;
-  const std::string e_unit = UnitOf(set, "e"), u_unit = UnitOf(set, "u");
-  const auto unit = [](const std::string& u, bool latex) {
-    return u.empty() ? "" : absl::StrCat(" [", latex ? LatexEscaped(u) : u, "]");
-  };
-  Panel e{{absl::StrCat("‖e‖", unit(e_unit, false)), absl::StrCat("$\\|e\\|$", unit(e_unit, true))},
-          {}, true};
+  const EarlyDivergence early = EarlyDivergenceOf(set);
+  if (early.labels.empty()) return;
+  Panel e{NormLabel("e", UnitOf(set, "e")), {}, true};
   e.diverged_sets_scale = true;
   AddNorms(set, "e", e);
-  Panel u{{absl::StrCat("‖u‖", unit(u_unit, false)), absl::StrCat("$\\|u\\|$", unit(u_unit, true))},
-          {}, true};
+  Panel u{NormLabel("u", UnitOf(set, "u")), {}, true};
   u.diverged_sets_scale = true;
   AddNorms(set, "u", u);
   figures.push_back({"divergence",
-                     absl::StrCat("the divergence of ", absl::StrJoin(names, ", "), " (log scales)"),
+                     absl::StrCat("the divergence of ", absl::StrJoin(early.labels, ", "),
+                                  " (log scales)"),
                      {e, u},
-                     std::make_pair(0.0, 1.25 * early_end)});
+                     std::make_pair(0.0, 1.25 * early.end),
+                     {},
+                     1});
 }
 
 std::vector<FigureSpec> Figures(const FigureSet& set) {
@@ -577,6 +624,11 @@ struct Layout {
   double legend_top{0};                           // from the top
   int legend_rows{1};
   std::string title;  // wrapped
+  // An inset's plot area (from the top and the left) and the white box under it and its labels.
+  struct Box {
+    double left{0}, right{0}, top{0}, bottom{0};
+  };
+  Box inset, inset_background;
   double PlotWidth() const { return width - left - right; }
 };
 
@@ -609,7 +661,7 @@ Layout LayoutOf(const FigureSet& set, const FigureSpec& figure, std::size_t lege
   const std::size_t n = std::max<std::size_t>(figure.panels.size(), 1);
   l.legend_top = 0.04 + title_h;
   const double first_top = l.legend_top + legend_h + fault_h;
-  double panel_h = narrow ? 1.0 : 1.3;
+  double panel_h = (narrow ? 1.0 : 1.3) * figure.panel_scale;
   if (set.size.height_in > 0) {
     panel_h = std::max(0.3, (set.size.height_in - first_top - bottom - gap * static_cast<double>(n - 1)) /
                                 static_cast<double>(n));
@@ -620,6 +672,18 @@ Layout LayoutOf(const FigureSet& set, const FigureSpec& figure, std::size_t lege
     top += panel_h + gap;
   }
   l.height = set.size.height_in > 0 ? std::max(set.size.height_in, top - gap + bottom) : top - gap + bottom;
+  if (figure.inset) {
+    // The upper right of its panel, 40% of the plot's width and half the panel's height, its
+    // tic labels (left and below) on the box that hides the panel's curves under it.
+    const auto [host_top, host_bottom] = l.panels[std::min(figure.inset->host, n - 1)];
+    const double h = host_bottom - host_top;
+    l.inset.right = l.width - l.right - 0.06;
+    l.inset.left = l.inset.right - 0.4 * l.PlotWidth();
+    l.inset.top = host_top + 0.08;
+    l.inset.bottom = l.inset.top + 0.5 * h;
+    l.inset_background = {l.inset.left - TextWidth(6, l.font_pt) - 0.04, l.inset.right + 0.04,
+                          l.inset.top - 0.04, l.inset.bottom + 1.3 * line};
+  }
   return l;
 }
 
@@ -716,7 +780,7 @@ FigureData WriteData(const FigureSet& set, const std::vector<SeriesData>& data,
                      const FigureSpec& figure, const Layout& layout, double dpi, double t0,
                      double t1) {
   FigureData out;
-  const PixelColumns area{t0, t1, std::max(1, static_cast<int>(std::lround(layout.PlotWidth() * dpi)))};
+  PixelColumns area{t0, t1, std::max(1, static_cast<int>(std::lround(layout.PlotWidth() * dpi)))};
   int next = 0;
   double hidden_below = 0;  // the current panel's half line width in its y unit (linear axes)
   const auto block = [&](const Curve& curve, const CsvData& csv) -> int {
@@ -749,10 +813,19 @@ FigureData WriteData(const FigureSet& set, const std::vector<SeriesData>& data,
     out.points += rows.size() * edges;
     return next++;
   };
-  for (std::size_t p = 0; p < figure.panels.size(); ++p) {
-    const Panel& panel = figure.panels[p];
-    out.ranges.push_back(PanelRange(set, data, panel, t0, t1));
-    const double panel_px = (layout.panels[p].second - layout.panels[p].first) * dpi;
+  // The panels, then the inset (ranges and blocks at index panels.size()) on its own columns.
+  const std::size_t drawn = figure.panels.size() + (figure.inset ? 1 : 0);
+  for (std::size_t p = 0; p < drawn; ++p) {
+    const bool inset = p == figure.panels.size();
+    const Panel& panel = inset ? figure.inset->panel : figure.panels[p];
+    if (inset) {
+      area = {figure.inset->t0, figure.inset->t1,
+              std::max(1, static_cast<int>(std::lround((layout.inset.right - layout.inset.left) * dpi)))};
+    }
+    out.ranges.push_back(PanelRange(set, data, panel, area.t0, area.t1));
+    const double panel_px = (inset ? layout.inset.bottom - layout.inset.top
+                                   : layout.panels[p].second - layout.panels[p].first) *
+                            dpi;
     hidden_below = panel.log_y ? 0
                                : 0.5 * kRunWidth / 72.0 * dpi * (out.ranges.back().hi - out.ranges.back().lo) /
                                      std::max(panel_px, 1.0);
@@ -769,6 +842,13 @@ FigureData WriteData(const FigureSet& set, const std::vector<SeriesData>& data,
   return out;
 }
 
+
+// The fault time's dashed line through a panel (none without a fault).
+std::string FaultMark(const FigureSet& set) {
+  if (!set.fault_time) return "";
+  return absl::StrCat("set arrow 1 from ", *set.fault_time, ", graph 0 to ", *set.fault_time,
+                      ", graph 1 nohead dt (4,3) lw 0.8 lc rgb '#777777' back\n");
+}
 
 std::string Quoted(const std::string& text, bool latex) {
   return GnuplotQuoted(latex ? LatexEscaped(text) : text);
@@ -797,6 +877,37 @@ std::string FigureCommands(const FigureSet& set, const std::vector<SeriesData>& 
   };
   const std::string reference_style =
       absl::StrFormat("lw %g lc rgb '%s' dt %s", kReferenceWidth, kReferenceColor, kReferenceDash);
+  // A panel's curves (q_d on top), from its blocks `p` of the data file.
+  const auto curves_of = [&](const Panel& panel, std::size_t p) {
+    std::vector<std::string> elements, references;
+    for (std::size_t c = 0; c < panel.curves.size(); ++c) {
+      const Curve& curve = panel.curves[c];
+      const auto [main, tail] = figure_data.blocks[p][c];
+      std::string style;
+      switch (curve.kind) {
+        case Curve::kBand:
+          style = absl::StrCat("using 1:2:3 with filledcurves fs transparent solid 0.22 noborder lc rgb '",
+                               styles[curve.series].color, "'");
+          break;
+        case Curve::kReference:
+          style = absl::StrCat("using 1:2 with lines ", reference_style);
+          break;
+        case Curve::kLine: {
+          const bool few = data[curve.series].main.rows < kFewRows;
+          style = absl::StrCat("using 1:2 with ", few ? "linespoints pt 7 ps 0.5 " : "lines ",
+                               line_style(curve.series));
+          break;
+        }
+      }
+      auto& into = curve.kind == Curve::kReference ? references : elements;
+      for (int b : {main, tail}) {
+        if (b < 0) continue;
+        into.push_back(absl::StrCat(GnuplotQuoted(data_file), " index ", b, " ", style, " notitle"));
+      }
+    }
+    elements.insert(elements.end(), references.begin(), references.end());
+    return elements;
+  };
   for (std::size_t p = 0; p < figure.panels.size(); ++p) {
     const Panel& panel = figure.panels[p];
     const bool first = p == 0, last = p + 1 == figure.panels.size();
@@ -827,33 +938,7 @@ std::string FigureCommands(const FigureSet& set, const std::vector<SeriesData>& 
       absl::StrAppend(&g, "set key off\n");
     }
     absl::StrAppend(&g, RangeCommand(figure_data.ranges[p], panel.log_y));
-    std::vector<std::string> elements, references;
-    for (std::size_t c = 0; c < panel.curves.size(); ++c) {
-      const Curve& curve = panel.curves[c];
-      const auto [main, tail] = figure_data.blocks[p][c];
-      std::string style;
-      switch (curve.kind) {
-        case Curve::kBand:
-          style = absl::StrCat("using 1:2:3 with filledcurves fs transparent solid 0.22 noborder lc rgb '",
-                               styles[curve.series].color, "'");
-          break;
-        case Curve::kReference:
-          style = absl::StrCat("using 1:2 with lines ", reference_style);
-          break;
-        case Curve::kLine: {
-          const bool few = data[curve.series].main.rows < kFewRows;
-          style = absl::StrCat("using 1:2 with ", few ? "linespoints pt 7 ps 0.5 " : "lines ",
-                               line_style(curve.series));
-          break;
-        }
-      }
-      auto& into = curve.kind == Curve::kReference ? references : elements;
-      for (int b : {main, tail}) {
-        if (b < 0) continue;
-        into.push_back(absl::StrCat(GnuplotQuoted(data_file), " index ", b, " ", style, " notitle"));
-      }
-    }
-    elements.insert(elements.end(), references.begin(), references.end());  // q_d on top
+    std::vector<std::string> elements = curves_of(panel, p);
     if (first) {
       // The legend's entries, one per run and the reference, drawn as nothing.
       for (std::size_t k : LegendSeries(figure)) {
@@ -867,6 +952,35 @@ std::string FigureCommands(const FigureSet& set, const std::vector<SeriesData>& 
     }
     elements.push_back("NaN notitle");  // a panel whose runs have no finite value still draws
     absl::StrAppend(&g, "plot ", absl::StrJoin(elements, ", \\\n     "), "\n");
+  }
+  if (figure.inset) {
+    // Over its host panel: a white box hides the curves under it and its tic labels, then the
+    // inset's own time axis, tics 1, 2 or 5 times a power of ten apart, and no legend (the
+    // figure's names every run).
+    const Inset& inset = *figure.inset;
+    const Layout::Box& box = l.inset;
+    const Layout::Box& under = l.inset_background;
+    const std::size_t p = figure.panels.size();
+    absl::StrAppend(&g, absl::StrFormat(
+        "set object 1 rectangle from screen %.6f, screen %.6f to screen %.6f, screen %.6f "
+        "fillcolor rgb '#ffffff' fillstyle solid 1.0 border lc rgb '#bbbbbb' lw 0.5 behind\n",
+        under.left / l.width, 1 - under.bottom / l.height, under.right / l.width,
+        1 - under.top / l.height));
+    absl::StrAppend(&g, absl::StrFormat("set lmargin at screen %.6f\nset rmargin at screen %.6f\n"
+                                        "set tmargin at screen %.6f\nset bmargin at screen %.6f\n",
+                                        box.left / l.width, box.right / l.width,
+                                        1 - box.top / l.height, 1 - box.bottom / l.height));
+    absl::StrAppend(&g, "set xrange [", inset.t0, ":", inset.t1, "]\nset xtics ",
+                    TicStep(inset.t0, inset.t1, 3), "\nset format x '% g'\nset xlabel ''\n"
+                    "set ylabel ''\nset key off\nunset label 1\nunset arrow 1\n");
+    absl::StrAppend(&g, inset.panel.log_y ? (latex ? "set logscale y\nset format y '$10^{%L}$'\n"
+                                                   : "set logscale y\nset format y '10^{%L}'\n")
+                                          : "unset logscale y\nset format y '% g'\n");
+    absl::StrAppend(&g, RangeCommand(figure_data.ranges[p], inset.panel.log_y));
+    std::vector<std::string> elements = curves_of(inset.panel, p);
+    elements.push_back("NaN notitle");
+    absl::StrAppend(&g, "plot ", absl::StrJoin(elements, ", \\\n     "), "\n");
+    absl::StrAppend(&g, "unset object 1\nset xtics autofreq\n", FaultMark(set));
   }
   absl::StrAppend(&g, "unset multiplot\nunset output\n");
   return g;
@@ -886,11 +1000,7 @@ std::string Preamble(const FigureSet& set, const std::string& stem) {
       ".gp\nreset\nset encoding utf8\nset grid lc rgb '#dddddd' lw 0.5\n"
       "set tics nomirror out scale 0.5\nset border 3\nset clip two\nset samples 2\n"
       "set ytics offset 0.3,0\nset ylabel offset 1.2,0\nset xlabel offset 0,0.6\n");
-  if (set.fault_time) {
-    absl::StrAppend(&g, "set arrow 1 from ", *set.fault_time, ", graph 0 to ", *set.fault_time,
-                    ", graph 1 nohead dt (4,3) lw 0.8 lc rgb '#777777' back\n");
-  }
-  return g;
+  return g + FaultMark(set);
 }
 
 std::vector<FigureFiles> BuildFigures(const FigureSet& set, const std::vector<SeriesData>& data) {

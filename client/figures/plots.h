@@ -101,6 +101,10 @@ inline constexpr const char* kWindowHelp = "draw the time window T0,T1 [s] alone
 /// ("error_norm.png", "tex/error_norm.tex").
 std::string FigureFileName(const std::string& stem, const std::string& format);
 
+/// Plain UTF-8 text as LaTeX typesets it literally (the tex format's labels): \ _ % & # $ { } ^ ~
+/// escaped, the paper's symbols (ζ, θ̂, ħ, ρ, q̇, ·, ², ‖) in math mode.
+std::string LatexEscaped(const std::string& text);
+
 /// `text` as a gnuplot single-quoted string (a ' in it doubled).
 std::string GnuplotQuoted(const std::string& text);
 

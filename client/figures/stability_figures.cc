@@ -44,10 +44,13 @@ std::vector<const char*> StudiesDrawn(const v1::StabilityResponse& response) {
   return out;
 }
 
-// A format's terminal for a figure `width` in wide and 2.6 in high (labels as they are: no
+// A format's terminal for a figure `width` in wide and kHeight high (labels as they are: no
 // enhanced text, max_abs_e_tail is not max subscript abs...).
+// The figure's height [in], whatever its width.
+constexpr double kHeight = 2.8;
+
 std::string StabilityTerminal(const std::string& format, double width) {
-  const double height = 2.6;
+  const double height = kHeight;
   if (format == "png") {
     return absl::StrFormat("set terminal pngcairo size %d,%d noenhanced font 'sans,8' fontscale "
                            "2.08333 linewidth 2.08333 background '#ffffff'",
@@ -64,6 +67,22 @@ std::string StabilityTerminal(const std::string& format, double width) {
                            height);
   }
   return absl::StrFormat("set terminal cairolatex pdf input colortext size %gin,%gin", width, height);
+}
+
+// The metric with its unit for the study's plant (the server's, from the metric table).
+std::string MetricLabel(const v1::StabilityResponse& response) {
+  return response.metric_unit().empty()
+             ? response.metric()
+             : absl::StrCat(response.metric(), " [", response.metric_unit(), "]");
+}
+
+// When a run passes: "passes within 10% of the reference", "... within 0.001 rad of ...".
+std::string PassRule(const v1::StabilityResponse& response) {
+  if (response.relative_tolerance()) {
+    return absl::StrFormat("passes within %g%% of the reference", 100 * response.tolerance());
+  }
+  return absl::StrFormat("passes within %g%s of the reference", response.tolerance(),
+                         response.metric_unit().empty() ? "" : " " + response.metric_unit());
 }
 
 std::string StabilityFile(const std::string& format) {
@@ -88,20 +107,30 @@ std::string StabilityScript(const v1::StabilityResponse& response,
   std::string g =
       "# armbench stability figure; rerun with: gnuplot stability.gp (in this directory)\n"
       "set encoding utf8\n";
+  // The layout in inches: the title's two lines and one legend above the panels (it takes no
+  // width from them), the panels side by side.
+  const double left = 0.8, right = 0.3, bottom = 0.6, top_band = 0.7, gap = 1.0;
+  const std::size_t n = std::max<std::size_t>(studies.size(), 1);
   const auto panels = [&](const std::string& format) {
     const bool latex = format == "tex";
-    const auto text = [&](const std::string& t) {
-      return GnuplotQuoted(latex ? absl::StrReplaceAll(t, {{"_", "\\_"}}) : t);
-    };
-    std::string s = absl::StrCat(StabilityTerminal(format, width_in), "\nset output ",
-                                 GnuplotQuoted(StabilityFile(format)), "\nset multiplot layout 1,",
-                                 std::max<std::size_t>(studies.size(), 1), " title ",
-                                 text(absl::StrCat("step-size study: ", response.metric(),
-                                                   " against the step (x: diverged)")),
-                                 "\nset logscale xy\nset format x ",
-                                 latex ? "'$10^{%L}$'\nset format y '$10^{%L}$'" : "'%.0e'\nset format y '%.0e'",
-                                 "\nset grid lc rgb '#dddddd'\nset key top left samplen 2.5\n"
-                                 "set tics nomirror out scale 0.5\nset border 3\n");
+    const auto text = [&](const std::string& t) { return GnuplotQuoted(latex ? LatexEscaped(t) : t); };
+    const std::string title_lines[] = {
+        absl::StrCat("step-size study: ", response.metric(), " against the step"),
+        PassRule(response)};
+    const std::string title =
+        latex ? GnuplotQuoted(absl::StrCat(LatexEscaped(title_lines[0]), "\\\\",
+                                           LatexEscaped(title_lines[1])))
+              : absl::StrCat("\"", title_lines[0], "\\n", title_lines[1], "\"");
+    std::string s = absl::StrCat(
+        StabilityTerminal(format, width_in), "\nset output ", GnuplotQuoted(StabilityFile(format)),
+        absl::StrFormat("\nset multiplot layout 1,%d title %s margins %.4f,%.4f,%.4f,%.4f "
+                        "spacing %.4f,0\n",
+                        n, title, left / width_in, 1 - right / width_in, bottom / kHeight,
+                        1 - top_band / kHeight, gap / width_in),
+        "set logscale xy\nset format x ",
+        latex ? "'$10^{%L}$'\nset format y '$10^{%L}$'" : "'%.0e'\nset format y '%.0e'",
+        "\nset grid lc rgb '#dddddd'\nset tics nomirror out scale 0.5\nset border 3\n");
+    bool first = true;
     for (const char* study : studies) {
       std::vector<std::string> lines;
       std::map<std::string, int> runs_of_law;
@@ -113,14 +142,25 @@ std::string StabilityScript(const v1::StabilityResponse& response,
         if (st.variable().empty()) continue;
         const std::string data = GnuplotQuoted(DataName(result.label(), study));
         lines.push_back(absl::StrCat(data, " using 1:2 with linespoints pt 7 ps 0.5 lw 1.1 ",
-                                     GnuplotStyle(style), " title ", text(result.label())));
+                                     GnuplotStyle(style), " ",
+                                     first ? absl::StrCat("title ", text(result.label())) : "notitle"));
         lines.push_back(absl::StrCat(data, " using 1:($3 > 0 ? ", top,
                                      " : NaN) with points pt 2 ps 1 lc rgb '", style.color,
                                      "' notitle"));
       }
+      if (first) {
+        // One legend for the panels, above them: the laws, and the mark of a diverged run.
+        lines.push_back("NaN with points pt 2 ps 1 lc rgb '#000000' title " + text("diverged"));
+        absl::StrAppend(&s, absl::StrFormat("set key at screen 0.5, screen %.4f center top "
+                                            "vertical maxrows 1 Left reverse samplen 2.5 width 1\n",
+                                            1 - 0.42 / kHeight));
+      } else {
+        absl::StrAppend(&s, "set key off\n");
+      }
       const std::string x = std::string_view(study) == "dt" ? "dt [s]" : "control period [s]";
-      absl::StrAppend(&s, "set xlabel ", text(x), "\nset ylabel ", text(response.metric()),
+      absl::StrAppend(&s, "set xlabel ", text(x), "\nset ylabel ", text(MetricLabel(response)),
                       "\nplot ", absl::StrJoin(lines, ", \\\n     "), "\n");
+      first = false;
     }
     return s + "unset multiplot\nunset output\n";
   };

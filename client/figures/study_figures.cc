@@ -4,14 +4,19 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
+#include "absl/strings/str_split.h"
+#include "client/figures/figure_title.h"
+#include "client/figures/palette.h"
 #include "client/figures/plots.h"
 #include "client/manifest.h"
+#include "client/runner.h"
 #include "client/study_axes.h"
 #include "client/study_output.h"
 #include "client/study_spec.h"
@@ -24,11 +29,36 @@ namespace fs = std::filesystem;
 // The figures' outputs are named with this extension once, repeated per format at the end.
 constexpr absl::string_view kExtension = "@FORMAT@";
 
+// The point shapes of a study's variants when the colours say the other axes' values: filled
+// circle, square, triangle, diamond, inverted triangle, pentagon.
+constexpr int kVariantPoints[] = {7, 5, 9, 13, 11, 15};
+
 // A name usable in a file name.
 std::string Stem(const std::string& name) {
   std::string out;
   for (char c : name) out += std::isalnum(static_cast<unsigned char>(c)) || c == '_' ? c : '_';
   return out;
+}
+
+// A gnuplot double-quoted string: "\n" breaks the line (the terminals are noenhanced).
+std::string DoubleQuoted(const std::string& text) {
+  return absl::StrCat(
+      "\"", absl::StrReplaceAll(text, {{"\\", "\\\\"}, {"\"", "\\\""}, {"\n", "\\n"}}), "\"");
+}
+
+// `text` broken into lines of at most `width` characters at its ", " separators.
+std::string Wrap(const std::string& text, std::size_t width) {
+  std::string out, line;
+  for (absl::string_view part : absl::StrSplit(text, ", ")) {
+    if (!line.empty() && line.size() + 2 + part.size() > width) {
+      absl::StrAppend(&out, line, ",\n");
+      line.clear();
+    } else if (!line.empty()) {
+      line += ", ";
+    }
+    absl::StrAppend(&line, part);
+  }
+  return out + line;
 }
 
 // The metric with its unit as the runs' headers define it (RunHeader.metrics).
@@ -48,7 +78,8 @@ bool Completed(const v1::SweepResponse& r) {
 
 // The study's numeric grid axes that take more than one value in `results`: its dimensions. An
 // axis with one value is a constant of the study (a figure against it would stack every run at
-// one x), and one with a value that is not a number has no axis to draw on.
+// one x; the titles name its value), and one with a value that is not a number has no axis to
+// draw on.
 std::vector<const v1::StudyAxis*> Dimensions(const v1::StudySpec& spec,
                                              const std::vector<v1::SweepResponse>& results) {
   std::vector<const v1::StudyAxis*> out;
@@ -65,31 +96,118 @@ std::vector<const v1::StudyAxis*> Dimensions(const v1::StudySpec& spec,
   return out;
 }
 
+// What every point of the study shares beyond its axes: the base's preset and overrides (its
+// fields, its and the study's --set entries) and the grid axes that take one value.
+std::string BaseCaption(const v1::StudySpec& spec, const std::vector<v1::SweepResponse>& results) {
+  const v1::SimulateRequest& base = spec.base();
+  std::vector<std::string> parts = {base.preset().empty() ? "library defaults (no preset)"
+                                                          : base.preset()};
+  const std::vector<std::string> fields =
+      FieldsSet(base, {"preset", "controller", "summary_only", "set", "context"});
+  parts.insert(parts.end(), fields.begin(), fields.end());
+  parts.insert(parts.end(), base.set().begin(), base.set().end());
+  parts.insert(parts.end(), spec.set().begin(), spec.set().end());
+  const std::vector<std::string> varying = VaryingAxes(spec, results);
+  for (const v1::StudyAxis& axis : spec.axes()) {
+    const std::string name = AxisName(axis);
+    if (results.empty() || std::find(varying.begin(), varying.end(), name) != varying.end()) {
+      continue;
+    }
+    parts.push_back(absl::StrCat(name, "=", CoordinateText(results.front(), name)));
+  }
+  return absl::StrJoin(parts, ", ");
+}
+
+// A variant's law (its controller's registry name) and its style in the compare look.
+struct VariantStyle {
+  std::string law;
+  int of_law{0};  // 0: the law's first variant, 1: its second, ...
+  LawStyle style;
+};
+
+// Each variant's style in the compare look: its law's colour and dash, a further variant of the
+// same law the next variant dash (client/figures/palette.h).
+std::map<std::string, VariantStyle> VariantStyles(const v1::StudySpec& spec,
+                                                  const std::vector<std::string>& labels) {
+  std::map<std::string, VariantStyle> out;
+  std::map<std::string, int> of_law;
+  for (const std::string& label : labels) {
+    v1::Controller controller = spec.base().controller();
+    for (const v1::StudyVariant& v : spec.variants()) {
+      if (v.label() == label && v.controller().params_case() != v1::Controller::PARAMS_NOT_SET) {
+        controller = v.controller();
+      }
+    }
+    const std::string law = ControllerName(controller);
+    const int n = of_law[law]++;
+    VariantStyle& v = out.emplace(label, VariantStyle{law, n, StyleOf(law, n)}).first->second;
+    v.style.law = v.law;  // its own copy of the name, not the loop's
+  }
+  return out;
+}
+
 // What every figure is drawn from, and the script the figures are appended to.
 struct StudyPlot {
   const v1::StudySpec& spec;
   const std::vector<v1::SweepResponse>& results;
   std::vector<std::string> metrics;
   std::vector<std::string> labels;
-  fs::path plots;             // DIR/plots: the data files
-  std::string commands;       // every figure's, outputs named with kExtension
-  std::vector<std::string> stems;
+  fs::path dir;     // the study's output directory
+  fs::path plots;   // DIR/plots: the data files
+  std::string caption;  // BaseCaption, wrapped
+  std::map<std::string, VariantStyle> styles;
+  std::string commands;     // every figure's, outputs named with kExtension
+  std::vector<std::string> files;  // every figure, by its path under DIR without the extension
 
-  // Starts the figure `stem`.
-  void Figure(const std::string& stem) {
-    stems.push_back(stem);
-    absl::StrAppend(&commands, "\nset output ", GnuplotQuoted(absl::StrCat(stem, ".", kExtension)),
-                    "\n");
+  // Starts the figure `stem` of metric `m`, in DIR/<m>/, with its title over the caption.
+  absl::Status Figure(const std::string& m, const std::string& stem, const std::string& title) {
+    const std::string file = absl::StrCat(Stem(m), "/", stem);
+    if (absl::Status s = CreateDirectories((dir / Stem(m)).string()); !s.ok()) return s;
+    files.push_back(file);
+    absl::StrAppend(&commands, "\nset output ", GnuplotQuoted(absl::StrCat(file, ".", kExtension)),
+                    "\nset title ", DoubleQuoted(absl::StrCat(title, "\n", caption)), "\n");
+    return absl::OkStatus();
   }
   absl::Status WriteData(const std::string& stem, const std::string& data) const {
     return WriteTextFile((plots / (stem + ".dat")).string(), data);
   }
 };
 
-// Metric `m` against `axis`, per variant; failed runs as × at the lowest value. Lines join the
-// points only when the axis is the study's one dimension (`one_line`).
+// The values of the study's other dimensions at a run ("c=10, t=2"), in the order of their
+// values (axis by axis) among the results.
+struct OtherPoints {
+  std::vector<std::string> names;  // the other dimensions
+  std::vector<std::string> points;  // sorted by the axes' values
+  std::string Of(const v1::SweepResponse& r) const {
+    std::vector<std::string> parts;
+    for (const std::string& n : names) parts.push_back(absl::StrCat(n, "=", CoordinateText(r, n)));
+    return absl::StrJoin(parts, ", ");
+  }
+};
+
+OtherPoints OtherPointsOf(const StudyPlot& plot, const std::vector<const v1::StudyAxis*>& others) {
+  OtherPoints out;
+  for (const v1::StudyAxis* axis : others) out.names.push_back(AxisName(*axis));
+  std::map<std::vector<double>, std::string> sorted;
+  for (const v1::SweepResponse& r : plot.results) {
+    std::vector<double> key;
+    for (const std::string& n : out.names) key.push_back(CoordinateValue(r, n).value_or(NAN));
+    sorted.emplace(key, out.Of(r));
+  }
+  for (const auto& [key, text] : sorted) out.points.push_back(text);
+  return out;
+}
+
+// Metric `m` against `axis`. A curve per variant and, when the study has other dimensions, per
+// value of theirs: without others each variant is drawn in its law's colour and dash (the
+// compare look); with others their values are the colours (the sequential ramp, in their order)
+// and each variant has its own point shape and dash, so a point's colour says where it lies on
+// the axes the x axis does not show, and the legend names both. Failed runs as × at the lowest
+// value, in their curve's colour. Lines join a curve's points (one value each of x) unless the
+// study samples (Monte Carlo: many points at each x) or zips its axes (the others move with x).
 absl::Status AddMetricAgainstAxis(StudyPlot& plot, const v1::StudyAxis& axis,
-                                  const std::string& m, bool one_line) {
+                                  const std::vector<const v1::StudyAxis*>& others,
+                                  const std::string& m, bool lines) {
   const std::string name = AxisName(axis);
   const std::string stem = absl::StrCat(Stem(m), "_vs_", Stem(name));
   double lowest = INFINITY;
@@ -97,42 +215,66 @@ absl::Status AddMetricAgainstAxis(StudyPlot& plot, const v1::StudyAxis& axis,
     if (const auto v = RunMetric(r, m); v && Completed(r)) lowest = std::min(lowest, *v);
   }
   if (!std::isfinite(lowest)) return absl::OkStatus();
+  const OtherPoints other = OtherPointsOf(plot, others);
+  const std::vector<std::string> points = other.names.empty() ? std::vector<std::string>{""}
+                                                              : other.points;
   std::string data;
   std::vector<std::string> curves;
-  int block = 0, color = 0;
-  for (const std::string& label : plot.labels) {
-    ++color;
-    std::string ok, failed;
-    for (const v1::SweepResponse& r : plot.results) {
-      if (r.variant() != label) continue;
-      const double x = *CoordinateValue(r, name);
-      const auto v = RunMetric(r, m);
-      if (Completed(r) && v) {
-        absl::StrAppend(&ok, FormatNumber(x), " ", FormatNumber(*v), "\n");
-      } else {
-        absl::StrAppend(&failed, FormatNumber(x), " ", FormatNumber(lowest), "\n");
+  int block = 0;
+  for (std::size_t v = 0; v < plot.labels.size(); ++v) {
+    const std::string& label = plot.labels[v];
+    for (std::size_t p = 0; p < points.size(); ++p) {
+      std::vector<std::pair<double, std::string>> ok, failed;
+      for (const v1::SweepResponse& r : plot.results) {
+        if (r.variant() != label || other.Of(r) != points[p]) continue;
+        const double x = *CoordinateValue(r, name);
+        const auto value = RunMetric(r, m);
+        if (Completed(r) && value) {
+          ok.emplace_back(x, absl::StrCat(FormatNumber(x), " ", FormatNumber(*value), "\n"));
+        } else {
+          failed.emplace_back(x, absl::StrCat(FormatNumber(x), " ", FormatNumber(lowest), "\n"));
+        }
       }
-    }
-    absl::StrAppend(&data, ok.empty() ? "nan nan\n" : ok, "\n\n");
-    curves.push_back(absl::StrFormat("'plots/%s.dat' index %d with %s pt 7 ps 0.8 lc %d title %s",
-                                     stem, block, one_line ? "linespoints" : "points", color,
-                                     GnuplotQuoted(label)));
-    ++block;
-    if (!failed.empty()) {
-      absl::StrAppend(&data, failed, "\n\n");
-      curves.push_back(
-          absl::StrFormat("'plots/%s.dat' index %d with points pt 2 ps 1.6 lw 2 lc %d title %s",
-                          stem, block, color, GnuplotQuoted(label + " failed")));
-      ++block;
+      if (ok.empty() && failed.empty()) continue;
+      std::stable_sort(ok.begin(), ok.end(),
+                       [](const auto& a, const auto& b) { return a.first < b.first; });
+      const LawStyle& law = plot.styles.at(label).style;
+      std::string color(law.color), dash(law.dash);
+      int point = 7;
+      if (!other.names.empty()) {
+        color = SequentialColor(p, points.size());
+        dash = v == 0 ? "solid" : std::string(StyleOf("", static_cast<int>(v)).dash);
+        point = kVariantPoints[v % std::size(kVariantPoints)];
+      }
+      std::vector<std::string> entry;
+      if (other.names.empty() || plot.labels.size() > 1) entry.push_back(label);
+      if (!points[p].empty()) entry.push_back(points[p]);
+      const std::string title = absl::StrJoin(entry, ", ");
+      const std::string style = absl::StrFormat("lc rgb '%s' dt %s", color, dash);
+      std::string text;
+      for (const auto& row : ok) text += row.second;
+      absl::StrAppend(&data, text.empty() ? "nan nan\n" : text, "\n\n");
+      curves.push_back(absl::StrFormat("'plots/%s.dat' index %d with %s pt %d ps 1 lw 1.5 %s title %s",
+                                       stem, block++, lines ? "linespoints" : "points", point,
+                                       style, GnuplotQuoted(title)));
+      if (!failed.empty()) {
+        for (const auto& row : failed) data += row.second;
+        data += "\n\n";
+        curves.push_back(absl::StrFormat(
+            "'plots/%s.dat' index %d with points pt 2 ps 1.6 lw 2 lc rgb '%s' title %s", stem,
+            block++, color, GnuplotQuoted(title + " failed")));
+      }
     }
   }
   if (absl::Status s = plot.WriteData(stem, data); !s.ok()) return s;
-  plot.Figure(stem);
+  if (absl::Status s = plot.Figure(m, stem, absl::StrCat(plot.spec.name(), ": ", m, " against ", name));
+      !s.ok()) {
+    return s;
+  }
   absl::StrAppend(&plot.commands, axis.has_logspace() ? "set logscale x\n" : "unset logscale x\n",
-                  "set xlabel ", GnuplotQuoted(name), "\nset ylabel ",
-                  GnuplotQuoted(AxisLabel(plot.results, m)), "\nset title ",
-                  GnuplotQuoted(absl::StrCat(plot.spec.name(), ": ", m, " against ", name)),
-                  "\nplot ", absl::StrJoin(curves, ", \\\n     "), "\n");
+                  "set xlabel ", GnuplotQuoted(axis.has_logspace() ? name + " (log scale)" : name),
+                  "\nset ylabel ", GnuplotQuoted(AxisLabel(plot.results, m)), "\nplot ",
+                  absl::StrJoin(curves, ", \\\n     "), "\n");
   return absl::OkStatus();
 }
 
@@ -159,13 +301,16 @@ absl::Status AddHeatmap(StudyPlot& plot, const v1::StudyAxis& x_axis, const v1::
       !s.ok()) {
     return s;
   }
-  plot.Figure(stem);
+  if (absl::Status s = plot.Figure(
+          m, stem, absl::StrCat(plot.spec.name(), ", ", label, ": ", m, " (×: the run failed)"));
+      !s.ok()) {
+    return s;
+  }
   absl::StrAppend(
       &plot.commands, x_axis.has_logspace() ? "set logscale x\n" : "unset logscale x\n",
       y_axis.has_logspace() ? "set logscale y\n" : "unset logscale y\n", "set xlabel ",
       GnuplotQuoted(xn), "\nset ylabel ", GnuplotQuoted(yn), "\nset cblabel ",
-      GnuplotQuoted(AxisLabel(plot.results, m)), "\nset title ",
-      GnuplotQuoted(absl::StrCat(plot.spec.name(), ", ", label, ": ", m, " (×: the run failed)")),
+      GnuplotQuoted(AxisLabel(plot.results, m)), "\n", SequentialPalette(),
       "\nset offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n"
       "plot 'plots/",
       stem,
@@ -179,16 +324,22 @@ absl::Status AddHeatmap(StudyPlot& plot, const v1::StudyAxis& x_axis, const v1::
 
 // The ECDF of metric `m` for a Monte Carlo study: one curve per variant and grid point (the
 // values of the grid axes that vary, "polarity=negative"), so that a distribution is never a
-// mixture of conditions the study tells apart.
+// mixture of conditions the study tells apart. Each variant in its law's colour, each grid
+// point its dash.
 absl::Status AddEcdf(StudyPlot& plot, const std::vector<std::string>& varying,
                      const std::vector<std::string>& grid_points, const std::string& m) {
   const std::string stem = absl::StrCat("ecdf_", Stem(m));
   std::string data;
   std::vector<std::string> curves;
-  int block = 0, color = 0;  // the data file's blocks; the curves (with failed-only ones)
+  int block = 0;  // the data file's blocks
   for (const std::string& label : plot.labels) {
-    for (const std::string& point : grid_points) {
+    const VariantStyle& variant = plot.styles.at(label);
+    for (std::size_t g = 0; g < grid_points.size(); ++g) {
+      const std::string& point = grid_points[g];
       const std::string curve = point.empty() ? label : absl::StrCat(label, ", ", point);
+      const LawStyle style = StyleOf(
+          variant.law, variant.of_law * static_cast<int>(grid_points.size()) + static_cast<int>(g));
+      const std::string line = absl::StrFormat("lw 1.5 %s", GnuplotStyle(style));
       std::vector<double> values;
       int failed = 0, finished = 0;
       for (const v1::SweepResponse& r : plot.results) {
@@ -202,10 +353,9 @@ absl::Status AddEcdf(StudyPlot& plot, const std::vector<std::string>& varying,
         }
       }
       if (finished == 0) continue;
-      ++color;
       if (values.empty()) {  // every run failed: no curve, but the legend says so
         curves.push_back(
-            absl::StrFormat("NaN with steps lw 1.5 lc %d title %s", color,
+            absl::StrFormat("NaN with steps %s title %s", line,
                             GnuplotQuoted(absl::StrFormat("%s (all %d failed)", curve, finished))));
         continue;
       }
@@ -217,7 +367,7 @@ absl::Status AddEcdf(StudyPlot& plot, const std::vector<std::string>& varying,
       }
       data += "\n\n";
       curves.push_back(absl::StrFormat(
-          "'plots/%s.dat' index %d with steps lw 1.5 lc %d title %s", stem, block, color,
+          "'plots/%s.dat' index %d with steps %s title %s", stem, block, line,
           GnuplotQuoted(failed ? absl::StrFormat("%s (%d of %d failed)", curve, failed, finished)
                                : curve)));
       ++block;
@@ -225,14 +375,15 @@ absl::Status AddEcdf(StudyPlot& plot, const std::vector<std::string>& varying,
   }
   if (curves.empty()) return absl::OkStatus();
   if (absl::Status s = plot.WriteData(stem, data); !s.ok()) return s;
-  plot.Figure(stem);
-  // The legend under the plot: a curve per variant and grid point makes long names.
-  absl::StrAppend(&plot.commands, "set key below left Left reverse\nset xlabel ",
+  if (absl::Status s = plot.Figure(m, stem, absl::StrCat(plot.spec.name(), ": ECDF of ", m));
+      !s.ok()) {
+    return s;
+  }
+  absl::StrAppend(&plot.commands, "set xlabel ",
                   GnuplotQuoted(AxisLabel(plot.results, m)),
-                  "\nset ylabel 'fraction of runs'\nset yrange [0:1.05]\nset title ",
-                  GnuplotQuoted(absl::StrCat(plot.spec.name(), ": ECDF of ", m)), "\nplot ",
+                  "\nset ylabel 'fraction of runs'\nset yrange [0:1.05]\nplot ",
                   absl::StrJoin(curves, ", \\\n     "),
-                  "\nset yrange [*:*]\nset key outside right\n");
+                  "\nset yrange [*:*]\n");
   return absl::OkStatus();
 }
 
@@ -240,14 +391,23 @@ absl::Status AddEcdf(StudyPlot& plot, const std::vector<std::string>& varying,
 absl::Status AddFigures(StudyPlot& plot) {
   const std::vector<const v1::StudyAxis*> dimensions = Dimensions(plot.spec, plot.results);
   const bool sampled = IsMonteCarlo(plot.spec);
-  const bool one_line = dimensions.size() == 1 && !sampled;
+  const bool zipped = plot.spec.combine() == v1::STUDY_COMBINE_ZIP;
   for (const v1::StudyAxis* axis : dimensions) {
+    // Zipped axes move together: at each x the others have one value, and colour says nothing.
+    std::vector<const v1::StudyAxis*> others;
+    if (!zipped) {
+      for (const v1::StudyAxis* other : dimensions) {
+        if (other != axis) others.push_back(other);
+      }
+    }
     for (const std::string& m : plot.metrics) {
-      if (absl::Status s = AddMetricAgainstAxis(plot, *axis, m, one_line); !s.ok()) return s;
+      if (absl::Status s = AddMetricAgainstAxis(plot, *axis, others, m, !sampled); !s.ok()) {
+        return s;
+      }
     }
   }
   plot.commands += "unset logscale x\n";
-  if (dimensions.size() == 2 && plot.spec.combine() != v1::STUDY_COMBINE_ZIP && !sampled) {
+  if (dimensions.size() == 2 && !zipped && !sampled) {
     for (const std::string& label : plot.labels) {
       for (const std::string& m : plot.metrics) {
         if (absl::Status s = AddHeatmap(plot, *dimensions[0], *dimensions[1], label, m);
@@ -269,31 +429,33 @@ absl::Status AddFigures(StudyPlot& plot) {
 
 // DIR/plot.gp: the figures once per format, each format's pass from the same settings; then
 // gnuplot on it. The figure files it draws.
-absl::StatusOr<std::vector<std::string>> DrawScript(const std::string& dir, const StudyPlot& plot,
+absl::StatusOr<std::vector<std::string>> DrawScript(const StudyPlot& plot,
                                                     const std::vector<std::string>& formats) {
   std::vector<std::string> files;
   std::string script_text =
-      "# armbench study figures; rerun with: gnuplot plot.gp (in this directory)\n";
+      "# armbench study figures, a folder per metric; rerun with: gnuplot plot.gp (in this "
+      "directory)\n";
   for (const std::string& format : formats) {
     // Each format's pass starts from the same settings, whatever the last figure left.
     absl::StrAppend(&script_text, "\nreset\n",
-                    "set encoding utf8\nset grid\nset tics nomirror\nset border 3\n"
-                    "set key outside right\n",
+                    "set encoding utf8\nset grid lc rgb '#dddddd'\nset tics nomirror\n"
+                    // The legend below the plot: it takes no width from the data.
+                    "set border 3\nset key below Left reverse samplen 2.5\n",
                     format == "svg"
                         ? "set terminal svg size 900,560 noenhanced font 'sans,11' "
                           "background '#ffffff'\n"
                         : "set terminal pngcairo size 900,560 noenhanced font 'sans,10'\n",
                     absl::StrReplaceAll(plot.commands, {{kExtension, format}}));
-    for (const std::string& stem : plot.stems) {
-      files.push_back((fs::path(dir) / absl::StrCat(stem, ".", format)).string());
+    for (const std::string& file : plot.files) {
+      files.push_back((plot.dir / absl::StrCat(file, ".", format)).string());
     }
   }
-  const std::string script = (fs::path(dir) / "plot.gp").string();
+  const std::string script = (plot.dir / "plot.gp").string();
   if (auto s = WriteTextFile(script, script_text); !s.ok()) return s;
   // gnuplot runs in the output directory, so the script's relative paths hold.
   if (auto s = RunGnuplot(
           plot.plots.string(), "run.gp",
-          absl::StrCat("cd ", GnuplotQuoted(fs::absolute(dir).string()), "\nload 'plot.gp'\n"));
+          absl::StrCat("cd ", GnuplotQuoted(fs::absolute(plot.dir).string()), "\nload 'plot.gp'\n"));
       !s.ok()) {
     return s;
   }
@@ -308,12 +470,21 @@ absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
     const std::vector<std::string>& formats) {
   const std::string gnuplot = FindGnuplot();
   if (gnuplot.empty()) return absl::NotFoundError("gnuplot not found");
-  StudyPlot plot{spec, results, wanted.empty() ? StudyMetricNames(results) : wanted,
-                 VariantLabels(spec), fs::path(dir) / "plots", "", {}};
+  const std::vector<std::string> labels = VariantLabels(spec);
+  StudyPlot plot{spec,
+                 results,
+                 wanted.empty() ? StudyMetricNames(results) : wanted,
+                 labels,
+                 fs::path(dir),
+                 fs::path(dir) / "plots",
+                 Wrap(BaseCaption(spec, results), 110),
+                 VariantStyles(spec, labels),
+                 "",
+                 {}};
   if (absl::Status s = CreateDirectories(plot.plots.string()); !s.ok()) return s;
   if (absl::Status s = AddFigures(plot); !s.ok()) return s;
-  if (plot.stems.empty()) return std::vector<std::string>{};
-  return DrawScript(dir, plot, formats);
+  if (plot.files.empty()) return std::vector<std::string>{};
+  return DrawScript(plot, formats);
 }
 
 }  // namespace armbench::client

@@ -1,11 +1,12 @@
 # The CLI: unit tests of its pieces, tests that run the real `armbench` binary, and the paper's
 # suite (bench/paper.yaml) as a ctest entry, so `make test` fails when armbench stops
 # reproducing the paper.
+find_package(PNG REQUIRED)  # the figure tests read the PNGs (libpng-dev)
 armbench_test(armbench_client_test
   SOURCES cli_test.cc connection_test.cc exit_code_test.cc manifest_test.cc options_test.cc stability_test.cc
           stream_check_test.cc study_command_test.cc study_output_test.cc study_random_test.cc
           study_runner_test.cc study_spec_test.cc suite_test.cc summary_test.cc
-  LIBS armbench::client armbench::server)
+  LIBS armbench::client armbench::server PNG::PNG)
 add_dependencies(armbench_client_test armbench armbench-server)
 # The CLI tests' files share helper names in anonymous namespaces.
 set_target_properties(armbench_client_test PROPERTIES UNITY_BUILD OFF)
@@ -14,10 +15,11 @@ target_compile_definitions(armbench_client_test PRIVATE
   ARMBENCH_SERVER_BINARY="$<TARGET_FILE:armbench-server>"
   ARMBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-find_package(PNG REQUIRED)  # the pixel tests read the PNGs (libpng-dev)
-# The figures library alone: the M4 reduction, the scripts, the pictures gnuplot draws from them.
+# The figures library alone: the M4 reduction, the scripts, the pictures gnuplot draws from them
+# (run, compare, study and stability figures).
 armbench_test(armbench_figures_test
   SOURCES figures/figure_title_test.cc figures/m4_test.cc figures/plots_test.cc
+          figures/stability_figures_test.cc figures/study_figures_test.cc
   LIBS armbench::figures armbench::controllers PNG::PNG)
 set_target_properties(armbench_figures_test PROPERTIES UNITY_BUILD OFF)
 

@@ -13,10 +13,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "tests/client/figures/figure_files.h"
 
 extern char** environ;
 
@@ -24,6 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 namespace pb = google::protobuf;
+namespace figure_test = armbench::client::figure_test;
 
 struct CliResult {
   int code{-1};
@@ -302,14 +306,15 @@ TEST_F(CliTest, CompareWritesOneCsvPerControllerTheSummaryTheTableAndTheFigures)
   }
   // The analytic plant's figures print no rad and no N·m either; the title is the preset (the
   // duration is the only field that differs from it).
-  std::string script;
-  for (const auto& entry : fs::directory_iterator(out / "plot")) {
-    if (entry.path().extension() == ".gp") script += ReadText(entry.path());
+  for (const auto& entry : fs::directory_iterator(out)) {
+    if (entry.path().extension() != ".svg") continue;
+    for (const std::string& text : figure_test::SvgTexts(ReadText(entry.path()))) {
+      EXPECT_EQ(text.find("[rad"), std::string::npos) << entry.path() << ": " << text;
+      EXPECT_EQ(text.find("N·m"), std::string::npos) << entry.path() << ": " << text;
+    }
   }
-  EXPECT_EQ(script.find("[rad"), std::string::npos);
-  EXPECT_EQ(script.find("N·m"), std::string::npos);
-  EXPECT_NE(script.find("title \"paper-mimo2, options.duration=0.5\\n"), std::string::npos)
-      << script;
+  EXPECT_TRUE(figure_test::SvgTexts(ReadText(out / "tracking_error.svg"))
+                  .count("paper-mimo2, options.duration=0.5"));
 }
 
 // The figures' title says what was run: the preset and every field that differs from it.
@@ -319,18 +324,19 @@ TEST_F(CliTest, FigureTitlesNameThePresetAndEveryFieldThatDiffersFromIt) {
   const CliResult r = Run({"run", "--preset", "paper-arm3", "--set", "faults.polarity=negative",
                            "--set", "faults.saturation_limits=[50,50,50]", "--set",
                            "controller.proposed.k=50", "--set", "options.duration=0.02",
-                           "--formats", "png", "--no-progress", "--out", out.string()});
+                           "--formats", "svg", "--no-progress", "--out", out.string()});
   ASSERT_TRUE(r.code == 0 || r.code == 9) << r.err;
-  const std::string script = ReadText(out / "plot" / "joint_positions.gp");
-  // (wrapped at a comma past the page's width)
-  EXPECT_NE(script.find("title \"paper-arm3, faults.polarity=negative, "
-                        "faults.saturation_limits=[50,50,50], options.duration=0.02,"),
-            std::string::npos)
-      << script;
-  EXPECT_NE(script.find("controller.proposed.k=50\\njoint positions"), std::string::npos) << script;
-  // --formats png: no SVG.
-  EXPECT_TRUE(fs::exists(out / "joint_positions.png"));
-  EXPECT_FALSE(fs::exists(out / "joint_positions.svg"));
+  // The title's lines, as drawn: what was run (it fits the page's width), then the figure.
+  const std::set<std::string> texts = figure_test::SvgTexts(ReadText(out / "joint_positions.svg"));
+  for (const char* line : {"paper-arm3, faults.polarity=negative, "
+                           "faults.saturation_limits=[50,50,50], options.duration=0.02, "
+                           "controller.proposed.k=50",
+                           "joint positions q and reference q_d per joint"}) {
+    EXPECT_TRUE(texts.count(line)) << line << " in " << ::testing::PrintToString(texts);
+  }
+  // --formats svg: no PNG.
+  EXPECT_TRUE(fs::exists(out / "joint_positions.svg"));
+  EXPECT_FALSE(fs::exists(out / "joint_positions.png"));
   EXPECT_NE(r.out.find("(redraw: cd "), std::string::npos) << r.out;
   ExpectOneLineError(Run({"run", "--preset", "paper-arm3", "--formats", "png,eps", "--out",
                           out.string()}),
@@ -353,10 +359,8 @@ TEST_F(CliTest, AStandaloneScenarioSaysSoInTheFigureTitles) {
                            "options.duration=0.05", "--formats", "svg", "--no-progress", "--out",
                            out.string()});
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(ReadText(out / "plot" / "tracking_error.gp")
-                .find("title \"standalone scenario mine.yaml (no preset)"),
-            std::string::npos);
-  EXPECT_TRUE(fs::exists(out / "tracking_error.svg"));
+  EXPECT_TRUE(figure_test::SvgTexts(ReadText(out / "tracking_error.svg"))
+                  .count("standalone scenario mine.yaml (no preset)"));
 }
 
 // A run that diverges early (reversed actuators, t < 0.1 s) still gets every figure, drawn.
@@ -418,8 +422,12 @@ TEST_F(CliTest, FiguresDrawEachLawInItsColourInEveryFormatAndSize) {
   EXPECT_EQ(ReadText(arm / "tracking_error.pdf").rfind("%PDF", 0), 0u);
   EXPECT_NE(ReadText(arm / "tex" / "tracking_error.tex").find("$e_{1}$ [rad]"), std::string::npos);
   EXPECT_TRUE(fs::exists(arm / "tex" / "tracking_error.pdf"));
-  EXPECT_NE(ReadText(mimo / "plot" / "tracking_error.gp").find("set xrange [0.01:0.04]"),
-            std::string::npos);
+  // --window 0.01,0.04: the time axis' tics are the window's.
+  const std::set<std::string> mimo_texts = figure_test::SvgTexts(mimo_svg);
+  for (const char* tic : {"0.01", "0.02", "0.03", "0.04"}) {
+    EXPECT_TRUE(mimo_texts.count(tic)) << tic << " in " << ::testing::PrintToString(mimo_texts);
+  }
+  EXPECT_FALSE(mimo_texts.count("0.05")) << "past the window";
   // What was drawn is in the manifest, scripts and data included.
   const std::string manifest = ReadText(arm / "manifest.json");
   for (const char* file : {"tracking_error.pdf", "tex/tracking_error.tex", "plot/tracking_error.gp",
@@ -554,10 +562,14 @@ TEST_F(CliTest, StabilityPrintsTheBoundsAndDrawsTheFigure) {
   EXPECT_NE(r.out.find("proposed_known  control_period"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("every run passes up to the bracket's top dt = 4e-05 s"), std::string::npos)
       << r.out;
+  EXPECT_NE(r.out.find("|max_abs_e_tail - reference| <= 10% of |reference|"), std::string::npos)
+      << r.out;
   EXPECT_TRUE(fs::exists(out / "stability.gp"));
   EXPECT_TRUE(fs::exists(out / "stability_proposed_known_dt.dat"));
-  EXPECT_TRUE(fs::exists(out / "stability.png")) << r.err;
-  EXPECT_NE(ReadText(out / "stability.gp").find("set logscale xy"), std::string::npos);
+  if (!fs::exists("/usr/bin/gnuplot")) GTEST_SKIP() << "gnuplot-nox is not installed";
+  EXPECT_EQ(figure_test::ReadPng(out / "stability.png").width, 1074) << r.err;
+  // The metric with the arm's unit, as it is named (no subscripts), on the figure.
+  EXPECT_TRUE(figure_test::SvgTexts(ReadText(out / "stability.svg")).count("max_abs_e_tail [rad]"));
 }
 
 // A rerun of the study into the same --out holds that run alone (the manifest's files of the

@@ -78,7 +78,12 @@ TEST(StabilitySettings, EachBoundNamesItsFlag) {
        {[](StabilitySettings& s) { s.period_low = -1; }, "--period-low: must be >= 0, got -1"},
        {[](StabilitySettings& s) { s.period_high = NAN; },
         "--period-high: must be finite, got nan"},
-       {[](StabilitySettings& s) { s.tolerance = -1; }, "--tolerance: must be >= 0, got -1"},
+       {[](StabilitySettings& s) { s.tolerance = "-1"; },
+        "--tolerance: must be a percentage > 0 (10%, of the reference run's metric) or a number > "
+        "0 (in the metric's unit), got '-1'"},
+       {[](StabilitySettings& s) { s.tolerance = "0%"; },
+        "--tolerance: must be a percentage > 0 (10%, of the reference run's metric) or a number > "
+        "0 (in the metric's unit), got '0%'"},
        {[](StabilitySettings& s) { s.resolution = -1; }, "--resolution: must be >= 0, got -1"}});
 }
 

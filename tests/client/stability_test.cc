@@ -1,7 +1,6 @@
-// The stability command's pieces: the request it sends, its table, its gnuplot script.
+// The stability command's pieces: the request it sends and its table (its figure:
+// tests/client/figures/stability_figures_test.cc).
 #include "client/stability.h"
-#include "client/figures/stability_figures.h"
-#include "client/figures/palette.h"
 
 #include <gtest/gtest.h>
 
@@ -14,6 +13,7 @@ v1::StabilityResponse Answer() {
   v1::StabilityResponse r;
   r.set_metric("max_abs_e_tail");
   r.set_tolerance(1e-3);
+  r.set_metric_unit("rad");
   v1::StabilityResult* result = r.add_results();
   result->set_label("proposed");
   v1::StabilityStudy* dt = result->mutable_dt();
@@ -50,7 +50,26 @@ TEST(StabilityClient, TheRequestCarriesTheScenarioTheRunsAndOnlyTheGivenSettings
   EXPECT_EQ(r.dt().high(), 2e-4);
   EXPECT_TRUE(r.skip_control_period());
   EXPECT_FALSE(r.has_tolerance());
+  EXPECT_FALSE(r.has_relative_tolerance()) << "the server's default, 10%";
   EXPECT_TRUE(r.metric().empty());
+}
+
+// --tolerance is read as a suite's tolerance is: a percentage of the reference run's metric, or
+// an amount in the metric's unit.
+TEST(StabilityClient, TheToleranceIsRelativeAsAPercentageAndAbsoluteAsANumber) {
+  v1::CompareRequest compare;
+  compare.add_runs()->set_label("proposed");
+  StabilitySettings settings;
+  settings.tolerance = "5%";
+  ASSERT_TRUE(settings.Validate().ok());
+  v1::StabilityRequest r = ToStabilityRequest(compare, settings);
+  EXPECT_DOUBLE_EQ(r.relative_tolerance(), 0.05);
+  EXPECT_FALSE(r.has_tolerance());
+  settings.tolerance = " 0.002 ";
+  ASSERT_TRUE(settings.Validate().ok());
+  r = ToStabilityRequest(compare, settings);
+  EXPECT_DOUBLE_EQ(r.tolerance(), 0.002);
+  EXPECT_FALSE(r.has_relative_tolerance());
 }
 
 TEST(StabilityClient, TheTableGivesTheBoundsAndEveryRun) {
@@ -59,35 +78,14 @@ TEST(StabilityClient, TheTableGivesTheBoundsAndEveryRun) {
       << table;
   EXPECT_NE(table.find("8.4e-05   diverged   -               no      step"), std::string::npos)
       << table;
-  EXPECT_NE(table.find("|max_abs_e_tail - reference| <= 0.001"), std::string::npos) << table;
-}
-
-TEST(StabilityClient, TheFigureHasLogAxesAndMarksTheDivergedRuns) {
-  const std::string script = StabilityScript(Answer(), {"png", "svg"});
-  EXPECT_NE(script.find("set logscale xy"), std::string::npos);
-  // Paths relative to the script's directory: `gnuplot stability.gp` there redraws it.
-  EXPECT_NE(script.find("plot 'stability_proposed_dt.dat' using 1:2"), std::string::npos)
-      << script;
-  EXPECT_NE(script.find("($3 > 0 ? "), std::string::npos);  // diverged: crosses at the top
-  EXPECT_NE(script.find("set output 'stability.png'"), std::string::npos) << script;
-  EXPECT_NE(script.find("set output 'stability.svg'"), std::string::npos) << script;
-  // --formats svg: the SVG alone.
-  const std::string svg = StabilityScript(Answer(), {"svg"});
-  EXPECT_EQ(svg.find("stability.png"), std::string::npos) << svg;
-  EXPECT_NE(svg.find("set output 'stability.svg'"), std::string::npos) << svg;
-  // No control-period study in the answer: no second panel's data file, and no empty half.
-  EXPECT_EQ(script.find("stability_proposed_control_period.dat"), std::string::npos);
-  EXPECT_NE(script.find("set multiplot layout 1,1 "), std::string::npos) << script;
-  // Labels as they are (no subscripts), the step's unit, proposed in its colour of every figure.
-  EXPECT_NE(script.find("noenhanced"), std::string::npos);
-  EXPECT_NE(script.find("set xlabel 'dt [s]'"), std::string::npos);
-  EXPECT_NE(script.find(absl::StrCat("lc rgb '", StyleOf("proposed").color, "'")),
-            std::string::npos);
-  // PDF and the LaTeX form too, at the width asked.
-  const std::string paper = StabilityScript(Answer(), {"pdf", "tex"}, 3.5);
-  EXPECT_NE(paper.find("set terminal pdfcairo size 3.5in"), std::string::npos) << paper;
-  EXPECT_NE(paper.find("set output 'tex/stability.tex'"), std::string::npos) << paper;
-  EXPECT_NE(paper.find("max\\_abs\\_e\\_tail"), std::string::npos) << "escaped for LaTeX";
+  EXPECT_NE(table.find("|max_abs_e_tail - reference| <= 0.001 rad)"), std::string::npos) << table;
+  v1::StabilityResponse relative = Answer();
+  relative.set_relative_tolerance(true);
+  relative.set_tolerance(0.1);
+  const std::string by_ten_percent = FormatStabilityTable(relative);
+  EXPECT_NE(by_ten_percent.find("|max_abs_e_tail - reference| <= 10% of |reference|"),
+            std::string::npos)
+      << by_ten_percent;
 }
 
 }  // namespace

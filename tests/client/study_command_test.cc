@@ -133,11 +133,11 @@ TEST_F(StudyCommandTest, TheArmRhoStudyRunsShortened) {
                 .struct_value().fields().at("runs").number_value(),
             2);
   if (fs::exists("/usr/bin/gnuplot")) {
-    EXPECT_TRUE(fs::exists(out / "rms_e_vs_rho_after.png")) << err_;
+    EXPECT_TRUE(fs::exists(out / "rms_e" / "rms_e_vs_rho_after.png")) << err_;
     // t_fault takes one value here: a constant, not a dimension (no figure against it, and the
     // study is 1-D: no map).
-    EXPECT_FALSE(fs::exists(out / "rms_e_vs_t_fault.png")) << err_;
-    EXPECT_FALSE(fs::exists(out / "heatmap_rms_e_proposed.png")) << err_;
+    EXPECT_FALSE(fs::exists(out / "rms_e" / "rms_e_vs_t_fault.png")) << err_;
+    EXPECT_FALSE(fs::exists(out / "rms_e" / "heatmap_rms_e_proposed.png")) << err_;
   }
 }
 
@@ -170,7 +170,7 @@ TEST_F(StudyCommandTest, TheMimoFaultTimeStudyRunsShortenedInBothDirections) {
   EXPECT_EQ(variants.at("proposed").struct_value().fields().at("failure_rate").number_value(), 0);
   EXPECT_EQ(variants.at("proposed_known").struct_value().fields().at("failure_rate").number_value(),
             0.5);
-  if (fs::exists("/usr/bin/gnuplot")) EXPECT_TRUE(fs::exists(out / "ecdf_rms_e.png")) << err_;
+  if (fs::exists("/usr/bin/gnuplot")) EXPECT_TRUE(fs::exists(out / "rms_e" / "ecdf_rms_e.png")) << err_;
 }
 
 // Shortened: 0.5 s, k ∈ {10, 100, 1000}; then resumed runs skip what is done.

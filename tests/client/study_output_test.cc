@@ -12,8 +12,6 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "client/figures/plots.h"
-#include "client/figures/study_figures.h"
 #include "config/scenario_file.h"
 
 namespace armbench::client {
@@ -156,87 +154,10 @@ TEST_F(StudyOutputTest, CsvAndSummaryHoldEveryRunInPointOrder) {
   EXPECT_EQ(rms.fields().at("median").number_value(), 2.0);
 }
 
-TEST_F(StudyOutputTest, FiguresPlotEachMetricAgainstTheAxisAndMarkFailures) {
-  if (FindGnuplot().empty()) GTEST_SKIP() << "no gnuplot";
-  v1::StudySpec spec;
-  spec.set_name("s");
-  v1::StudyAxis* axis = spec.add_axes();
-  axis->set_name("k");
-  axis->add_paths("x");
-  spec.add_variants()->set_label("a");
-  std::vector<v1::SweepResponse> results;
-  for (int i = 0; i < 3; ++i) {
-    v1::SweepResponse r = Result(i, "a", i == 2 ? v1::END_REASON_DIVERGED : v1::END_REASON_COMPLETED,
-                                 {{"rms_e", 0.1 * (i + 1)}});
-    v1::StudyCoordinate* c = r.add_coordinates();
-    c->set_name("k");
-    c->set_value(absl::StrCat(i + 1));
-    results.push_back(r);
-  }
-  auto files = WriteStudyFigures(dir_.string(), spec, results, {});
-  ASSERT_TRUE(files.ok()) << files.status();
-  ASSERT_EQ(files->size(), 1u);
-  EXPECT_TRUE(fs::exists((*files)[0])) << (*files)[0];
-  const std::string data = ReadText(dir_ / "plots" / "rms_e_vs_k.dat");
-  EXPECT_NE(data.find("3 0.1"), std::string::npos) << data;  // the failed run, × at the lowest value
-
-  // --formats png,svg: each figure in both, from one script.
-  auto both = WriteStudyFigures(dir_.string(), spec, results, {}, {"png", "svg"});
-  ASSERT_TRUE(both.ok()) << both.status();
-  ASSERT_EQ(both->size(), 2u);
-  EXPECT_EQ(fs::path((*both)[1]).filename(), "rms_e_vs_k.svg");
-  for (const std::string& f : *both) EXPECT_TRUE(fs::exists(f)) << f;
-  EXPECT_NE(ReadText(dir_ / "plot.gp").find("set terminal svg"), std::string::npos);
-}
-
-// A 2-D grid (k × c, 2 × 2) with one failed run: the map draws every run where it lies, its
-// value as a coloured square (the three completed ones) or a × (the failed one). A third axis
-// with one value is a constant of the study: no figure against it, and the grid stays 2-D.
-TEST_F(StudyOutputTest, TheMapOfATwoDimensionalGridShowsEveryRunAndAConstantAxisIsNoDimension) {
-  if (FindGnuplot().empty()) GTEST_SKIP() << "no gnuplot";
-  v1::StudySpec spec;
-  spec.set_name("s");
-  for (const char* name : {"k", "c", "fixed"}) {
-    v1::StudyAxis* axis = spec.add_axes();
-    axis->set_name(name);
-    axis->add_paths(absl::StrCat("x.", name));
-  }
-  spec.add_variants()->set_label("a");
-  std::vector<v1::SweepResponse> results;
-  for (int i = 0; i < 4; ++i) {
-    v1::SweepResponse r =
-        Result(i, "a", i == 3 ? v1::END_REASON_DIVERGED : v1::END_REASON_COMPLETED,
-               {{"rms_e", 0.25 * (i + 1)}});
-    for (const auto& [name, value] :
-         {std::pair<std::string, int>{"k", 1 + i / 2}, {"c", 10 + i % 2}, {"fixed", 7}}) {
-      v1::StudyCoordinate* c = r.add_coordinates();
-      c->set_name(name);
-      c->set_value(absl::StrCat(value));
-    }
-    results.push_back(r);
-  }
-  auto files = WriteStudyFigures(dir_.string(), spec, results, {"rms_e"});
-  ASSERT_TRUE(files.ok()) << files.status();
-  std::vector<std::string> names;
-  for (const std::string& f : *files) names.push_back(fs::path(f).filename().string());
-  EXPECT_THAT(names, ::testing::UnorderedElementsAre("rms_e_vs_k.png", "rms_e_vs_c.png",
-                                                     "heatmap_rms_e_a.png"));
-  EXPECT_EQ(ReadText(dir_ / "plots" / "heatmap_rms_e_a.dat"),
-            "1 10 0.25\n1 11 0.5\n2 10 0.75\n\n\n2 11\n");
-  const std::string g = ReadText(dir_ / "plot.gp");
-  EXPECT_NE(g.find("index 0 using 1:2:3 with points pt 5 ps 3 lc palette"), std::string::npos)
-      << g;
-  EXPECT_EQ(g.find("pm3d"), std::string::npos) << g;
-  // Two dimensions: the points against one axis are not joined (they come from several values of
-  // the other).
-  EXPECT_EQ(g.find("linespoints"), std::string::npos) << g;
-}
-
-// A Monte Carlo study over a grid axis (polarity: positive, negative): an ECDF per variant and
-// grid point, never a mixture of both directions; a grid point whose runs all failed has no
-// curve but a legend entry that says so; summary.json gives the variant per grid point too.
-TEST_F(StudyOutputTest, EcdfsAndTheSummaryArePerGridPointAndAGroupThatAllFailedIsNamed) {
-  if (FindGnuplot().empty()) GTEST_SKIP() << "no gnuplot";
+// A Monte Carlo study over a grid axis (polarity: positive, negative): summary.json gives each
+// variant per grid point too, never only a mixture of both directions (its ECDFs:
+// tests/client/figures/study_figures_test.cc).
+TEST_F(StudyOutputTest, TheSummaryOfAMonteCarloStudyIsPerGridPoint) {
   v1::StudySpec spec;
   spec.set_name("s");
   v1::StudyAxis* axis = spec.add_axes();
@@ -255,19 +176,7 @@ TEST_F(StudyOutputTest, EcdfsAndTheSummaryArePerGridPointAndAGroupThatAllFailedI
     c->set_value(negative ? "negative" : "positive");
     results.push_back(r);
   }
-  auto files = WriteStudyFigures(dir_.string(), spec, results, {"rms_e"});
-  ASSERT_TRUE(files.ok()) << files.status();
-  ASSERT_EQ(files->size(), 1u);
-  EXPECT_EQ(fs::path((*files)[0]).filename(), "ecdf_rms_e.png");
-  EXPECT_EQ(ReadText(dir_ / "plots" / "ecdf_rms_e.dat"), "0.25 0.5\n0.5 1\n\n\n");
-  const std::string g = ReadText(dir_ / "plot.gp");
-  EXPECT_NE(g.find("index 0 with steps lw 1.5 lc 1 title 'a, polarity=positive'"),
-            std::string::npos)
-      << g;
-  EXPECT_NE(g.find("NaN with steps lw 1.5 lc 2 title 'a, polarity=negative (all 2 failed)'"),
-            std::string::npos)
-      << g;
-
+  fs::create_directories(dir_);
   // summary.json: the variant over all its runs, and per grid point.
   std::vector<v1::SweepRun> runs(4);
   for (v1::SweepRun& run : runs) run.set_variant("a");

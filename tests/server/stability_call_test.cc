@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <future>
 #include <latch>
 #include <new>
@@ -54,6 +55,50 @@ TEST(StabilityCall, AnswersEveryStudyOfEveryRun) {
   EXPECT_EQ(r.dt().points(0).reason(), v1::END_REASON_COMPLETED);
   EXPECT_TRUE(r.dt().has_reference_metric());
   EXPECT_NEAR(r.control_period().largest_passing(), 4e-5, 1e-15);
+  // The default tolerance is relative, 10% of the reference's metric; the metric's unit is the
+  // arm's (its RunHeader's).
+  EXPECT_TRUE(response.relative_tolerance());
+  EXPECT_DOUBLE_EQ(response.tolerance(), 0.1);
+  EXPECT_EQ(response.metric_unit(), "rad");
+  for (const v1::StabilityStudy* study : {&r.dt(), &r.control_period()}) {
+    for (const v1::StabilityPoint& p : study->points()) {
+      EXPECT_EQ(p.passes(), p.reason() == v1::END_REASON_COMPLETED && p.has_metric() &&
+                                std::abs(p.metric() - study->reference_metric()) <=
+                                    0.1 * std::abs(study->reference_metric()))
+          << p.value();
+    }
+  }
+}
+
+// An absolute tolerance is the metric's unit: 1 rad passes whatever the tail error does, a
+// relative one of 1e-9 only the reference itself.
+TEST(StabilityCall, ATolerancePassesByItsKind) {
+  auto server = StartServer(TestOptions());
+  ASSERT_NE(server, nullptr);
+  auto stub = InProcessStub(*server);
+  const auto call = [&](const v1::StabilityRequest& request) {
+    grpc::ClientContext context;
+    v1::StabilityResponse response;
+    const grpc::Status status = stub->Stability(&context, request, &response);
+    EXPECT_TRUE(status.ok()) << status.error_message();
+    return response;
+  };
+  v1::StabilityRequest absolute = ShortStudy();
+  absolute.set_skip_control_period(true);
+  absolute.set_tolerance(1.0);
+  const v1::StabilityResponse loose = call(absolute);
+  EXPECT_FALSE(loose.relative_tolerance());
+  ASSERT_EQ(loose.results_size(), 1);
+  EXPECT_DOUBLE_EQ(loose.results(0).dt().largest_passing(), 4e-5);
+  v1::StabilityRequest relative = ShortStudy();
+  relative.set_skip_control_period(true);
+  relative.set_relative_tolerance(1e-9);
+  const v1::StabilityResponse tight = call(relative);
+  EXPECT_TRUE(tight.relative_tolerance());
+  ASSERT_EQ(tight.results_size(), 1);
+  ASSERT_GE(tight.results(0).dt().points_size(), 2);
+  EXPECT_TRUE(tight.results(0).dt().points(0).passes()) << "the reference";
+  EXPECT_FALSE(tight.results(0).dt().points(1).passes()) << "dt = 4e-5 is not bit for bit 1e-5";
 }
 
 TEST(StabilityCall, BadRequestsNameTheField) {
@@ -79,6 +124,12 @@ TEST(StabilityCall, BadRequestsNameTheField) {
   v1::StabilityRequest tolerance = ShortStudy();
   tolerance.set_tolerance(0);
   EXPECT_EQ(call(tolerance).error_message(), "tolerance: must be > 0 and finite, got 0");
+  v1::StabilityRequest relative = ShortStudy();
+  relative.set_relative_tolerance(-0.1);
+  EXPECT_EQ(call(relative).error_message(), "relative_tolerance: must be > 0 and finite, got -0.1");
+  relative.set_tolerance(1e-3);
+  EXPECT_EQ(call(relative).error_message(),
+            "relative_tolerance: give tolerance (absolute) or relative_tolerance, not both");
 }
 
 // Issue 28, finding 7: a study of more pieces than the pool admits at once was refused forever

@@ -1,6 +1,9 @@
 // The step-size study on the presets, shortened to 1 s (the arm's proposed law diverges at
 // t ≈ 0.04 s from dt = 1e-4 up, in its start-up transient, so 1 s shows the bound; the tail
-// error is then measured over [0.75, 1] s).
+// error is then measured over [0.75, 1] s). The bounds of docs/choices.md were measured with an
+// absolute tolerance of 1e-3 rad, which passes every run that completes near the reference's
+// 5e-4 rad: they are the divergence bounds. The default, 10% of the reference, finds where the
+// step changes the tail error by a tenth (2.55e-5 for proposed; its tail error falls with dt).
 #include "sim/stability.h"
 
 #include <gtest/gtest.h>
@@ -22,8 +25,16 @@ scenarios::Scenario Arm3(std::string_view controller, double duration) {
 }
 
 // docs/choices.md: paper-arm3 proposed diverges at dt = 1e-4 and completes at 5e-5.
-TEST(Stability, FindsTheArmsStepBoundBetween5e5And1e4) {
+// The divergence bound: within 1e-3 rad of the reference, every completed run passes.
+StabilityBracket Absolute() {
   StabilityBracket b;
+  b.tolerance = 1e-3;
+  b.relative_tolerance = false;
+  return b;
+}
+
+TEST(Stability, FindsTheArmsStepBoundBetween5e5And1e4) {
+  StabilityBracket b = Absolute();
   b.low = 1e-5;
   b.high = 2e-4;
   b.resolution = 0.2;
@@ -58,7 +69,7 @@ TEST(Stability, TheKnownDirectionLawPassesTheWholeBracket) {
 
 // The control period at dt = 1e-5: a hold of 1e-4 diverges (issue 9), 2e-5 completes.
 TEST(Stability, FindsTheArmsControlPeriodBound) {
-  StabilityBracket b;
+  StabilityBracket b = Absolute();
   b.variable = StabilityVariable::kControlPeriod;
   b.low = 1e-5;
   b.high = 1e-4;
@@ -72,6 +83,19 @@ TEST(Stability, FindsTheArmsControlPeriodBound) {
       EXPECT_EQ(p.cause, DivergenceCause::kHold) << p.detail;
     }
   }
+}
+
+// A relative tolerance is a fraction of |reference| (the default, 10%), an absolute one an
+// amount in the metric's unit.
+TEST(Stability, TheAllowedDeviationIsAFractionOfTheReferenceOrAnAmount) {
+  StabilityBracket b;
+  EXPECT_TRUE(b.relative_tolerance);
+  EXPECT_DOUBLE_EQ(AllowedDeviation(b, -0.5), 0.05);
+  EXPECT_EQ(ToleranceText(b), "10% of");
+  b.relative_tolerance = false;
+  b.tolerance = 1e-3;
+  EXPECT_DOUBLE_EQ(AllowedDeviation(b, -0.5), 1e-3);
+  EXPECT_EQ(ToleranceText(b), "0.001 of");
 }
 
 TEST(Stability, BadBracketsNameTheField) {
@@ -91,6 +115,9 @@ TEST(Stability, BadBracketsNameTheField) {
             "dt.high: must be <= options.duration = 1, got 1.0000001");
   b.high = 1e-3;
   b.tolerance = -1;
+  EXPECT_EQ(ValidateBracket(b, s, "dt.").message(),
+            "relative_tolerance: must be > 0 and finite, got -1");
+  b.relative_tolerance = false;
   EXPECT_EQ(ValidateBracket(b, s, "dt.").message(), "tolerance: must be > 0 and finite, got -1");
   b.tolerance = 1e-3;
   b.metric = "speed";

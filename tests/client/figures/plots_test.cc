@@ -1,7 +1,6 @@
 #include "client/figures/plots.h"
 
 #include <gtest/gtest.h>
-#include <png.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -15,11 +14,15 @@
 #include "absl/strings/str_join.h"
 #include "client/figures/palette.h"
 #include "controllers/registry.h"
+#include "tests/client/figures/figure_files.h"
 
 namespace armbench::client {
 namespace {
 
 namespace fs = std::filesystem;
+using figure_test::Image;
+using figure_test::ReadPng;
+using figure_test::ReadText;
 
 // A series as client/figures/run_figures.cc builds it from a RunHeader: the loop's signals for m = 2 (the order of
 // sim/signals.h), then `own` (the controller's). Its CSV is `dir`/`label`/trajectory.csv.
@@ -85,51 +88,12 @@ std::vector<std::pair<double, double>> YRanges(const std::string& script) {
   return out;
 }
 
-// A PNG's pixels, RGB, row by row.
-struct Image {
-  int width{0}, height{0};
-  std::vector<unsigned char> rgb;
-  // The pixels of colour `hex` ("#0072b2") in rows [top, bottom).
-  int Count(const std::string& hex, int top = 0, int bottom = -1) const {
-    const unsigned value = static_cast<unsigned>(std::stoul(hex.substr(1), nullptr, 16));
-    const unsigned char r = value >> 16 & 0xff, g = value >> 8 & 0xff, b = value & 0xff;
-    int n = 0;
-    for (int y = top; y < (bottom < 0 ? height : bottom); ++y) {
-      for (int x = 0; x < width; ++x) {
-        const unsigned char* p = &rgb[3 * (static_cast<std::size_t>(y) * width + x)];
-        n += p[0] == r && p[1] == g && p[2] == b;
-      }
-    }
-    return n;
-  }
-};
-
-Image ReadPng(const fs::path& path) {
-  png_image png{};
-  png.version = PNG_IMAGE_VERSION;
-  Image image;
-  if (!png_image_begin_read_from_file(&png, path.c_str())) return image;
-  png.format = PNG_FORMAT_RGB;
-  image.rgb.resize(PNG_IMAGE_SIZE(png));
-  if (!png_image_finish_read(&png, nullptr, image.rgb.data(), 0, nullptr)) return {};
-  image.width = static_cast<int>(png.width);
-  image.height = static_cast<int>(png.height);
-  return image;
-}
-
 // The script of figure `stem` (plot/STEM.gp).
 std::string ScriptOf(const FigureSet& set, const std::string& stem) {
   for (const auto& [name, script] : FigureScripts(set)) {
     if (name == "plot/" + stem + ".gp") return script;
   }
   return "";
-}
-
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 class PlotsTest : public ::testing::Test {
@@ -412,7 +376,9 @@ TEST_F(PlotsTest, ADivergedRunWithFewAndNonFiniteSamplesIsDrawnInEveryPanel) {
   set.fault_time = 0.5;
   set.duration = 2;
   PlotSeries completed = Series(set.out_dir, "proposed_known", "rad", {});
+  completed.law = "proposed_known";
   PlotSeries diverged = Series(set.out_dir, "proposed", "rad", kProposedStates);
+  diverged.law = "proposed";
   diverged.end_time = 0.011;
   diverged.diverged = true;
   diverged.tail_csv_path = (fs::path(set.out_dir) / "proposed" / "divergence_tail.csv").string();
@@ -452,6 +418,32 @@ TEST_F(PlotsTest, ADivergedRunWithFewAndNonFiniteSamplesIsDrawnInEveryPanel) {
   const auto blow_up = YRanges(divergence);
   ASSERT_FALSE(blow_up.empty());
   EXPECT_GT(blow_up.front().second, 1e12);
+  // And the overview shows it: error_norm's inset over the upper right of its panel draws the
+  // diverged run's ‖e‖ over its first 0.014 s. On the 2 s axis alone the run is drawn in the
+  // first 1% of the width: its colour right of the middle (below the legend) is the inset's.
+  const Image norm = ReadPng(fs::path(set.out_dir) / "error_norm.png");
+  ASSERT_GT(norm.width, 0);
+  const std::string blue(StyleOf("proposed").color);
+  const int below_legend = norm.height / 4;
+  EXPECT_GT(norm.Count(blue, below_legend, -1, norm.width / 2), 150) << "the inset's curve";
+  EXPECT_GT(norm.Count(std::string(StyleOf("proposed_known").color), below_legend, -1,
+                       norm.width / 2),
+            150)
+      << "the completed run, in the inset and in the panel";
+}
+
+// No divergence within 1% of the horizon: no inset (and no divergence figure). The error_norm
+// panel is the standard height.
+TEST_F(PlotsTest, ALateDivergenceGetsNoInset) {
+  FigureSet set = Set();
+  set.duration = 2;
+  PlotSeries late = Series(set.out_dir, "proposed", "rad", {});
+  late.end_time = 1.5;
+  late.diverged = true;
+  WriteCsv(late.csv_path, late, 151, 0.01, [](double t, const std::string&) { return absl::StrCat(t); });
+  set.series = {late};
+  EXPECT_EQ(FigureStems(set).back(), "actuator_effectiveness");
+  EXPECT_EQ(ScriptOf(set, "error_norm").find("set object 1"), std::string::npos);
 }
 
 // ħ(ζ) stays near 1.05 and, in the diverged run's tail, turns negative and blows up to −1e4:
