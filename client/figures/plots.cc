@@ -382,6 +382,16 @@ double TicStep(double lo, double hi, double tics = 4) {
 
 std::string RangeCommand(const YRange& range, bool log_y) {
   std::string g = absl::StrCat("set yrange [", range.lo, ":", range.hi, "]\n");
+  if (log_y && range.lo > 0 && range.hi < 10 * range.lo) {
+    // Less than a decade: gnuplot would put its major tics at the decades, none in range; these
+    // are 1, 2 or 5 times a power of ten apart, as on a linear axis.
+    const double step = TicStep(range.lo, range.hi, 3);
+    std::vector<std::string> tics;
+    for (double v = std::ceil(range.lo / step) * step; v <= range.hi && step > 0; v += step) {
+      tics.push_back(absl::StrFormat("%.6g", v));
+    }
+    if (!tics.empty()) return absl::StrCat(g, "set ytics (", absl::StrJoin(tics, ", "), ")\n");
+  }
   const double step = log_y ? 0 : TicStep(range.lo, range.hi);
   if (!(step > 0)) return g + "set ytics autofreq\n";
   return absl::StrCat(g, "set ytics ", step, "\n");
@@ -843,6 +853,15 @@ FigureData WriteData(const FigureSet& set, const std::vector<SeriesData>& data,
 }
 
 
+// A panel's y scale and its tic labels: powers of ten on a log axis that spans a decade or more;
+// on a shorter one (‖e‖ from 0.22 to 0.79) gnuplot's tics fall between the decades, labelled as
+// numbers (a power-of-ten format would leave them blank).
+std::string YScale(bool log_y, const YRange& range, bool latex) {
+  if (!log_y) return "unset logscale y\nset format y '% g'\n";
+  if (!(range.hi >= 10 * range.lo)) return "set logscale y\nset format y '% .2g'\n";
+  return latex ? "set logscale y\nset format y '$10^{%L}$'\n" : "set logscale y\nset format y '10^{%L}'\n";
+}
+
 // The fault time's dashed line through a panel (none without a fault).
 std::string FaultMark(const FigureSet& set) {
   if (!set.fault_time) return "";
@@ -892,17 +911,22 @@ std::string FigureCommands(const FigureSet& set, const std::vector<SeriesData>& 
         case Curve::kReference:
           style = absl::StrCat("using 1:2 with lines ", reference_style);
           break;
-        case Curve::kLine: {
-          const bool few = data[curve.series].main.rows < kFewRows;
-          style = absl::StrCat("using 1:2 with ", few ? "linespoints pt 7 ps 0.5 " : "lines ",
-                               line_style(curve.series));
+        case Curve::kLine:
+          style = absl::StrCat("using 1:2 with lines ", line_style(curve.series));
           break;
-        }
       }
       auto& into = curve.kind == Curve::kReference ? references : elements;
-      for (int b : {main, tail}) {
+      for (const auto& [b, part] : {std::pair{main, &data[curve.series].main},
+                                    std::pair{tail, &data[curve.series].tail}}) {
         if (b < 0) continue;
-        into.push_back(absl::StrCat(GnuplotQuoted(data_file), " index ", b, " ", style, " notitle"));
+        // A part of few samples gets a point at each (a line of one sample is nothing); a
+        // diverged run's full-rate tail of hundreds does not (a marker each made an SVG of
+        // 2,890 markers, 376 KB).
+        const bool few = curve.kind == Curve::kLine && part->rows < kFewRows;
+        into.push_back(absl::StrCat(GnuplotQuoted(data_file), " index ", b, " ",
+                                    few ? absl::StrReplaceAll(style, {{"with lines ", "with linespoints pt 7 ps 0.5 "}})
+                                        : style,
+                                    " notitle"));
       }
     }
     elements.insert(elements.end(), references.begin(), references.end());
@@ -917,9 +941,7 @@ std::string FigureCommands(const FigureSet& set, const std::vector<SeriesData>& 
     absl::StrAppend(&g, "set ylabel ", GnuplotQuoted(panel.ylabel.In(latex)), "\n");
     absl::StrAppend(&g, "set xlabel ", GnuplotQuoted(last ? (latex ? "$t$ [s]" : "t [s]") : ""), "\n");
     absl::StrAppend(&g, last ? "set format x '% g'\n" : "set format x ''\n");
-    absl::StrAppend(&g, panel.log_y ? (latex ? "set logscale y\nset format y '$10^{%L}$'\n"
-                                             : "set logscale y\nset format y '10^{%L}'\n")
-                                    : "unset logscale y\nset format y '% g'\n");
+    absl::StrAppend(&g, YScale(panel.log_y, figure_data.ranges[p], latex));
     if (set.fault_time && first) {
       absl::StrAppend(&g, "set label 1 ", GnuplotQuoted("fault"), " at ", *set.fault_time,
                       ", graph 1 center offset 0,0.6 tc rgb '#555555' front\n");
@@ -973,9 +995,7 @@ std::string FigureCommands(const FigureSet& set, const std::vector<SeriesData>& 
     absl::StrAppend(&g, "set xrange [", inset.t0, ":", inset.t1, "]\nset xtics ",
                     TicStep(inset.t0, inset.t1, 3), "\nset format x '% g'\nset xlabel ''\n"
                     "set ylabel ''\nset key off\nunset label 1\nunset arrow 1\n");
-    absl::StrAppend(&g, inset.panel.log_y ? (latex ? "set logscale y\nset format y '$10^{%L}$'\n"
-                                                   : "set logscale y\nset format y '10^{%L}'\n")
-                                          : "unset logscale y\nset format y '% g'\n");
+    absl::StrAppend(&g, YScale(inset.panel.log_y, figure_data.ranges[p], latex));
     absl::StrAppend(&g, RangeCommand(figure_data.ranges[p], inset.panel.log_y));
     std::vector<std::string> elements = curves_of(inset.panel, p);
     elements.push_back("NaN notitle");

@@ -403,6 +403,16 @@ TEST_F(PlotsTest, ADivergedRunWithFewAndNonFiniteSamplesIsDrawnInEveryPanel) {
       const fs::path figure = fs::path(set.out_dir) / (stem + ext);
       EXPECT_TRUE(fs::exists(figure) && fs::file_size(figure) > 1000) << figure;
     }
+    // The two samples of the diverged run get a point each; its full-rate tail of 1,000 is a
+    // line (a marker each made paper-mimo2-reversed's divergence.svg 376 KB).
+    const std::string svg = ReadText(fs::path(set.out_dir) / (stem + ".svg"));
+    std::size_t markers = 0;
+    for (std::size_t at = svg.find("<use xlink:href='#gpPt"); at != std::string::npos;
+         at = svg.find("<use xlink:href='#gpPt", at + 1)) {
+      ++markers;
+    }
+    EXPECT_LT(markers, 60u) << stem;
+    EXPECT_LE(svg.size(), 300u * 1024) << stem;
   }
   // The u_1 panel (the first panel of control_input): the completed run spans [-1, 1], the
   // blow-up widens it by at most 3 spans each way, so it is seen leaving the panel.
