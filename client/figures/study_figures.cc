@@ -72,6 +72,11 @@ std::string AxisLabel(const std::vector<v1::SweepResponse>& results, const std::
   return metric;
 }
 
+// A grid axis' label: its name, and "(log scale)" for a logspace one.
+std::string AxisTitle(const v1::StudyAxis& axis) {
+  return axis.has_logspace() ? AxisName(axis) + " (log scale)" : AxisName(axis);
+}
+
 bool Completed(const v1::SweepResponse& r) {
   return r.summary().reason() == v1::END_REASON_COMPLETED;
 }
@@ -272,7 +277,7 @@ absl::Status AddMetricAgainstAxis(StudyPlot& plot, const v1::StudyAxis& axis,
     return s;
   }
   absl::StrAppend(&plot.commands, axis.has_logspace() ? "set logscale x\n" : "unset logscale x\n",
-                  "set xlabel ", GnuplotQuoted(axis.has_logspace() ? name + " (log scale)" : name),
+                  "set xlabel ", GnuplotQuoted(AxisTitle(axis)),
                   "\nset ylabel ", GnuplotQuoted(AxisLabel(plot.results, m)), "\nplot ",
                   absl::StrJoin(curves, ", \\\n     "), "\n");
   return absl::OkStatus();
@@ -309,7 +314,8 @@ absl::Status AddHeatmap(StudyPlot& plot, const v1::StudyAxis& x_axis, const v1::
   absl::StrAppend(
       &plot.commands, x_axis.has_logspace() ? "set logscale x\n" : "unset logscale x\n",
       y_axis.has_logspace() ? "set logscale y\n" : "unset logscale y\n", "set xlabel ",
-      GnuplotQuoted(xn), "\nset ylabel ", GnuplotQuoted(yn), "\nset cblabel ",
+      GnuplotQuoted(AxisTitle(x_axis)), "\nset ylabel ", GnuplotQuoted(AxisTitle(y_axis)),
+      "\nset cblabel ",
       GnuplotQuoted(AxisLabel(plot.results, m)), "\n", SequentialPalette(),
       "\nset offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n"
       "plot 'plots/",
