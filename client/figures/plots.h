@@ -13,7 +13,8 @@
 // figures are drawn in parallel, one gnuplot per figure. The y ranges are computed here from the
 // CSVs' finite values: a run that diverged (or has one sample) is drawn, its blow-up leaves the
 // panel instead of flattening the other runs, and a run that diverged within the first 1% of the
-// horizon gets a figure of its own time span (divergence), where the blow-up is seen.
+// horizon gets an inset in error_norm over its time span, where the blow-up is seen in the
+// overview, and a figure of that span (divergence), ‖e‖ and ‖u‖ close up.
 
 #include <optional>
 #include <string>
@@ -69,7 +70,7 @@ struct FigureSet {
   /// flatten the rest).
   double clip_before{0};
   /// The runs' horizon [s] (options.duration); 0: the longest run's end. A run that diverged
-  /// within 1% of it gets the divergence figure.
+  /// within 1% of it gets error_norm's inset and the divergence figure.
   double duration{0};
   std::vector<PlotSeries> series;
   std::vector<std::string> formats{"png", "svg"};  ///< of kFigureFormats

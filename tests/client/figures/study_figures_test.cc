@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -116,6 +117,12 @@ TEST_F(StudyFiguresTest, OneAxisDrawsEachVariantInItsLawsColourOnALogAxis) {
   EXPECT_TRUE(title) << "the title carries the base and its overrides";
   // The failed run: a × at the lowest value.
   EXPECT_NE(ReadText(dir_ / "plots" / "rms_e_vs_k.dat").find("1000 0.01"), std::string::npos);
+  // plot.gp redraws every figure from inside the study's directory, into its metric's folder.
+  fs::remove(dir_ / "rms_e" / "rms_e_vs_k.png");
+  const std::string redraw = absl::StrCat("cd '", dir_.string(), "' && '", FindGnuplot(),
+                                          "' plot.gp > /dev/null 2>&1");
+  ASSERT_EQ(std::system(redraw.c_str()), 0);
+  EXPECT_EQ(ReadPng(dir_ / "rms_e" / "rms_e_vs_k.png").width, 900);
 }
 
 // A 2-D grid (k × c, 2 × 2) with one failed run and a third axis of one value: against k, the
