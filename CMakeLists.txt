@@ -54,7 +54,8 @@ target_compile_options(armbench_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
 # a higher layer fails the configure (armbench_check_layer_links). The ctest
 # layering.no_upward_include (tests/layering/check_layers.py) reads this list too and lists every
 # #include that reaches above its file's layer, in the libraries, their tests and bench/.
-set(ARMBENCH_LAYERS base controllers scenes scenarios sim proto config store server client)
+set(ARMBENCH_LAYERS base controllers scenes scenarios sim proto config store dashboard server
+                    client)
 
 # Gives `target` the include directory build/include/<folder>/ holding only <folder> -> the
 # source folder: `#include "<folder>/…"` resolves, no other folder of the tree does.

@@ -82,13 +82,14 @@ fuzz: sanitize-build
 bench: build
 	$(BUILD)/bench/armbench_bench
 
-# The paper's studies through the CLI: metrics tables on stdout; CSV, JSON and figures under out/.
+# The paper's studies through the CLI: metrics tables on stdout; CSV, JSON and figures under out/;
+# the runs and their samples in the CLI's store, for `armbench dashboard`.
 demo: build
-	$(BUILD)/client/armbench compare --preset paper-arm3 \
+	$(BUILD)/client/armbench --store-samples compare --preset paper-arm3 \
 	  --controllers proposed,proposed_known,song_huang --out out/paper-arm3
-	$(BUILD)/client/armbench compare --preset paper-mimo2 \
+	$(BUILD)/client/armbench --store-samples compare --preset paper-mimo2 \
 	  --controllers proposed,proposed_known,song_huang --out out/paper-mimo2
-	$(BUILD)/client/armbench compare --preset paper-mimo2-reversed \
+	$(BUILD)/client/armbench --store-samples compare --preset paper-mimo2-reversed \
 	  --controllers proposed,proposed_known,song_huang --out out/paper-mimo2-reversed
 
 clean:

@@ -67,3 +67,8 @@ if(MUJOCO_INCLUDE_DIR AND MUJOCO_LIBRARY)
 endif()
 # sweep_bench.cc: studies through the Sweep RPC and the client's round_robin runner.
 target_link_libraries(armbench_bench PRIVATE armbench::client)
+
+# bench/dashboard_timing.py's stores: N copies of a store's runs (the leaderboard over 10,000).
+add_executable(armbench_dashboard_fill dashboard_fill.cc)
+target_link_libraries(armbench_dashboard_fill PRIVATE armbench::store absl::str_format
+                                                      armbench::warnings)

@@ -33,9 +33,10 @@ target_link_libraries(armbench_client_core
          absl::str_format
   PRIVATE armbench_in_process armbench::store spdlog::spdlog PkgConfig::MUPARSER armbench::warnings)
 
-# The in-process server (no --server) is the one piece of the CLI that sees server/: it alone
-# links armbench::server, so the rest of client/ cannot include a server/ header.
-add_library(armbench_in_process STATIC in_process_server.cc)
+# The in-process server (no --server) and `armbench dashboard`'s web server are the one piece of
+# the CLI that sees server/: it alone links armbench::server, so the rest of client/ cannot
+# include a server/ header.
+add_library(armbench_in_process STATIC in_process_dashboard.cc in_process_server.cc)
 armbench_include_folder(armbench_in_process client PUBLIC)
 target_link_libraries(armbench_in_process
   PUBLIC armbench::proto absl::statusor
@@ -49,6 +50,7 @@ add_library(armbench_client_lib STATIC
   command.cc
   compare_command.cc
   connection_flags.cc
+  dashboard_command.cc
   decimation_warning.cc
   list_command.cc
   output_options.cc
@@ -64,7 +66,7 @@ add_library(armbench_client_lib STATIC
 add_library(armbench::client ALIAS armbench_client_lib)
 target_link_libraries(armbench_client_lib
   PUBLIC armbench::client_core armbench::figures CLI11::CLI11
-  PRIVATE armbench::base armbench::warnings)
+  PRIVATE armbench::base armbench_in_process armbench::warnings)
 
 add_executable(armbench main.cc)
 target_link_libraries(armbench PRIVATE armbench::client CLI11::CLI11 armbench::warnings)

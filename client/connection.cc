@@ -129,19 +129,20 @@ Connection::~Connection() {
 
 absl::StatusOr<std::unique_ptr<Connection>> Connection::Open(
     const std::string& server, std::chrono::milliseconds connect_timeout, const ClientTls& tls,
-    const std::string& in_process_store) {
+    const std::string& in_process_store, bool store_samples) {
   std::unique_ptr<Connection> connection(new Connection());
   if (server.empty() && tls.enabled()) {
     return absl::InvalidArgumentError(
         "--tls-ca, --tls-cert and --tls-key need --server (the in-process server needs no TLS)");
   }
   if (server.empty()) {
-    auto started = StartInProcessServer(in_process_store);
+    auto started = StartInProcessServer(in_process_store, store_samples);
     if (!started.ok()) return started.status();
     connection->in_process_ = std::make_unique<InProcess>();
     connection->in_process_->server = std::move(*started);
     connection->channel_ = connection->in_process_->server->channel();
     connection->target_ = "in-process";
+    connection->store_ = in_process_store;
   } else {
     auto target = ChannelTarget(server);
     if (!target.ok()) return target.status();

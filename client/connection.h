@@ -52,12 +52,15 @@ class Connection {
   static absl::StatusOr<std::unique_ptr<Connection>> Open(
       const std::string& server,
       std::chrono::milliseconds connect_timeout = std::chrono::seconds(5),
-      const ClientTls& tls = {}, const std::string& in_process_store = "");
+      const ClientTls& tls = {}, const std::string& in_process_store = "",
+      bool store_samples = false);
   ~Connection();
 
   v1::ArmBench::Stub& stub() { return *stub_; }
   /// "in-process" or the address.
   const std::string& target() const { return target_; }
+  /// The in-process server's results store; empty with --server or --no-store.
+  const std::string& store() const { return store_; }
   /// How long a stream may send nothing before the client gives up on it (--idle-timeout; see
   /// client/stream_check.h's IdleWatchdog).
   std::chrono::milliseconds idle_timeout() const { return idle_timeout_; }
@@ -74,6 +77,7 @@ class Connection {
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::ArmBench::Stub> stub_;
   std::string target_;
+  std::string store_;
   std::chrono::milliseconds idle_timeout_{kDefaultIdleTimeout};
   v1::RunContext run_context_;
 };

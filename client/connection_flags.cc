@@ -36,16 +36,20 @@ void ConnectionFlags::Add(CLI::App& app) {
                  "$XDG_DATA_HOME/armbench/results.db, ~/.local/share/... without it)");
   app.add_flag("--no-store", no_store_, "the in-process server keeps no run")
       ->excludes(app.get_option("--store"));
+  app.add_flag("--store-samples", store_samples_,
+               "the in-process server keeps every run's samples in the store too (compressed), "
+               "for the plots of armbench dashboard")
+      ->excludes(app.get_option("--no-store"));
   app.add_option("--tag", tags_,
                  "KEY=VALUE kept with every run this command asks for (repeatable: --tag "
                  "branch=main --tag commit=abc123); ListRuns and history filter on them");
 }
 
 absl::Status ConnectionFlags::CheckUsage() const {
-  if (!server_.empty() && (no_store_ || !store_.empty())) {
+  if (!server_.empty() && (no_store_ || !store_.empty() || store_samples_)) {
     return absl::InvalidArgumentError(
-        "--store and --no-store choose the in-process server's store; with --server the "
-        "server's own --store keeps the runs");
+        "--store, --no-store and --store-samples choose the in-process server's store; with "
+        "--server the server's own --store keeps the runs");
   }
   for (const std::string& tag : tags_) {
     const auto equals = tag.find('=');
@@ -102,7 +106,7 @@ absl::StatusOr<std::unique_ptr<Connection>> ConnectionFlags::Open(
   }
   auto connection = Connection::Open(
       server_, std::chrono::milliseconds(static_cast<long long>(connect_timeout_s_ * 1000)), tls_,
-      server_.empty() && !no_store_ ? store : "");
+      server_.empty() && !no_store_ ? store : "", store_samples_);
   if (!connection.ok()) return connection.status();
   v1::RunContext context;
   // The server keeps at most 4096 bytes of it (store/run_queries.h): a longer line is cut there,

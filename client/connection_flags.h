@@ -17,7 +17,7 @@ namespace armbench::client {
 class ConnectionFlags {
  public:
   /// Declares --server, --connect-timeout, --idle-timeout, --tls-ca, --tls-cert, --tls-key,
-  /// --store, --no-store, --tag.
+  /// --store, --no-store, --store-samples, --tag.
   void Add(CLI::App& app);
   /// Once parsed: --store or --no-store with --server, a --tag that is not KEY=VALUE.
   absl::Status CheckUsage() const;
@@ -29,6 +29,7 @@ class ConnectionFlags {
   std::string server_;
   std::string store_;
   bool no_store_{false};
+  bool store_samples_{false};
   std::vector<std::string> tags_;
   double connect_timeout_s_{5.0};
   double idle_timeout_s_{std::chrono::duration<double>(kDefaultIdleTimeout).count()};

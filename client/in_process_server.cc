@@ -24,12 +24,14 @@ class Impl final : public InProcessServer {
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<InProcessServer>> StartInProcessServer(const std::string& store) {
+absl::StatusOr<std::unique_ptr<InProcessServer>> StartInProcessServer(const std::string& store,
+                                                                      bool store_samples) {
   // The server logs a line per run; the CLI reports runs itself.
   spdlog::set_level(spdlog::level::warn);
   server::ServerOptions options;
   options.listen = "";  // in-process only
   options.store = store;
+  options.store_samples = store_samples && !store.empty();
   auto server = server::Server::Start(options);
   if (!server.ok()) return server.status();
   return std::unique_ptr<InProcessServer>(new Impl(std::move(*server)));

@@ -18,8 +18,9 @@ class InProcessServer {
 };
 
 /// Starts the service with the server library's default limits (workers: the hardware
-/// concurrency), keeping its runs in the store `store` (an SQLite file; empty: none).
+/// concurrency), keeping its runs in the store `store` (an SQLite file; empty: none), with their
+/// samples when `store_samples` (the dashboard's plots).
 absl::StatusOr<std::unique_ptr<InProcessServer>> StartInProcessServer(
-    const std::string& store = "");
+    const std::string& store = "", bool store_samples = false);
 
 }  // namespace armbench::client

@@ -13,6 +13,7 @@
 #include "client/command.h"
 #include "client/compare_command.h"
 #include "client/connection_flags.h"
+#include "client/dashboard_command.h"
 #include "client/exit_code.h"
 #include "client/history_command.h"
 #include "client/interrupt.h"
@@ -43,6 +44,7 @@ std::vector<std::unique_ptr<Command>> AddCommands(CLI::App& app) {
   commands.push_back(AddStudyCommand(app));
   commands.push_back(AddHistoryCommand(app));
   commands.push_back(AddShowRunCommand(app));
+  commands.push_back(AddDashboardCommand(app));
   return commands;
 }
 

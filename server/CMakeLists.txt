@@ -5,6 +5,7 @@ add_library(armbench_server
   chunk_sink.cc
   connection_quota.cc
   control_call.cc
+  dashboard_listener.cc
   listen_address.cc
   options.cc
   remote_controller.cc
@@ -23,7 +24,8 @@ add_library(armbench_server
 add_library(armbench::server ALIAS armbench_server)
 armbench_include_folder(armbench_server server PUBLIC)
 target_link_libraries(armbench_server
-  PUBLIC armbench::config armbench::sim armbench::proto armbench::store gRPC::grpc++ absl::status
+  PUBLIC armbench::config armbench::sim armbench::proto armbench::store armbench::dashboard
+         gRPC::grpc++ absl::status
          absl::statusor
   PRIVATE gRPC::grpc++_reflection spdlog::spdlog absl::strings absl::str_format absl::cleanup
           armbench::warnings)

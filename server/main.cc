@@ -22,6 +22,7 @@
 #include "CLI/CLI.hpp"
 #include "absl/status/status.h"
 #include "base/check.h"
+#include "server/dashboard_listener.h"
 #include "server/options.h"
 #include "server/listen_address.h"
 #include "server/server.h"
@@ -198,6 +199,17 @@ void AddFlags(CLI::App& app, armbench::server::ServerOptions& o, std::string& lo
   bounded("--store-retention", o.store_retention_days,
           "delete stored runs older than this many days (at start, then hourly); 0: keep all")
       ->needs("--store");
+  app.add_option("--http", o.http,
+                 "also serve the web dashboard of --store on this host:port (HTTPS with "
+                 "--tls-cert; docs/dashboard.md); loopback unless told otherwise")
+      ->check(ListenValidator())
+      ->needs("--store");
+  bounded("--http-idle-timeout", o.http_idle_timeout,
+          "a dashboard connection without a request for this long is closed [s]")
+      ->needs("--http");
+  bounded("--http-max-requests", o.http_max_requests,
+          "dashboard requests served at once (more connections wait to be accepted)")
+      ->needs("--http");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
@@ -259,6 +271,18 @@ int main(int argc, char** argv) {
   spdlog::info("{} listening on {} (port {}), {} workers, queue {}",
                armbench::server::ServerVersion(), o.listen, (*server)->port(), o.workers,
                o.max_queue);
+  std::unique_ptr<armbench::server::DashboardListener> dashboard;
+  if (!o.http.empty()) {
+    auto started = armbench::server::DashboardListener::Start(o);
+    if (!started.ok()) {
+      std::fprintf(stderr, "armbench-server: %s\n",
+                   std::string(started.status().message()).c_str());
+      (*server)->Shutdown();
+      return kExitStartFailed;
+    }
+    dashboard = *std::move(started);
+    spdlog::info("dashboard on {} (port {})", dashboard->url(), dashboard->port());
+  }
   std::thread signal_waiter([&] {
     int signal = 0;
     sigwait(&signals, &signal);
@@ -282,12 +306,14 @@ int main(int argc, char** argv) {
     lock.unlock();
     pthread_kill(signal_waiter.native_handle(), SIGTERM);  // ends its sigwait
     signal_waiter.join();
+    dashboard.reset();
     (*server)->Shutdown();
     return kExitListenerFailed;
   }
   lock.unlock();
   signal_waiter.join();
   spdlog::info("received {}: draining", received == SIGTERM ? "SIGTERM" : "SIGINT");
+  dashboard.reset();
   (*server)->Shutdown();
   return 0;
 }

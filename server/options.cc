@@ -36,6 +36,8 @@ constexpr ServerOptionBound kBounds[] = {
     {"--max-handler-threads", &O::max_handler_threads, 0},
     {"--max-free-heap", &O::max_free_heap_mb, 1},
     {"--store-retention", &O::store_retention_days, 0},
+    {"--http-idle-timeout", &O::http_idle_timeout, 0, /*strict=*/true},
+    {"--http-max-requests", &O::http_max_requests, 1},
 };
 
 }  // namespace
@@ -76,6 +78,15 @@ absl::Status ServerOptions::Validate() const {
     if (auto parsed = ParseListenAddress(listen); !parsed.ok()) {
       return base::Check::Invalid(base::FieldPath().Field("--listen"),
                                   std::string(parsed.status().message()));
+    }
+  }
+  if (!http.empty()) {
+    const base::FieldPath path = base::FieldPath().Field("--http");
+    if (auto parsed = ParseListenAddress(http); !parsed.ok()) {
+      return base::Check::Invalid(path, std::string(parsed.status().message()));
+    }
+    if (store.empty()) {
+      return base::Check::Invalid(path, "needs --store (the dashboard shows the results store)");
     }
   }
   for (const ServerOptionBound& bound : kBounds) {

@@ -50,9 +50,13 @@ struct ServerOptions {
   std::string store;               ///< an SQLite file or postgresql:// URI; empty: no store
   bool store_samples{false};       ///< keep every run's samples too (compressed)
   double store_retention_days{0};  ///< [days] stored runs older than this are deleted; 0: none
+  // The web dashboard (issue 24): the store, read-only, over HTTP(S) (server/dashboard_listener.h).
+  std::string http;                ///< host:port of the dashboard; empty: none (needs `store`)
+  double http_idle_timeout{5.0};   ///< [s] a keep-alive connection without a request is closed
+  int http_max_requests{8};        ///< requests the dashboard serves at once (a thread each)
 
-  /// OK when every option is within its bound (kServerOptionBounds; `listen` empty or a
-  /// host:port, ParseListenAddress); else INVALID_ARGUMENT naming the first that is not by its
+  /// OK when every option is within its bound (kServerOptionBounds; `listen` and `http` empty
+  /// or a host:port, ParseListenAddress; `http` only with `store`); else INVALID_ARGUMENT naming the first that is not by its
   /// flag, with the bound: "--workers: must be >= 1, got 0", "--grace-period: must be finite,
   /// got inf".
   absl::Status Validate() const;

@@ -2,7 +2,9 @@ add_library(armbench_sim
   controllability.cc
   divergence.cc
   metrics.cc
+  m4.cc
   metrics_doc.cc
+  palette.cc
   signals.cc
   simulation.cc
   stability.cc

@@ -3,8 +3,6 @@
 add_library(armbench_figures STATIC
   figure_title.cc
   history_figures.cc
-  m4.cc
-  palette.cc
   plots.cc
   run_figures.cc
   stability_figures.cc

@@ -27,13 +27,22 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
 #include "absl/strings/str_split.h"
-#include "client/figures/m4.h"
-#include "client/figures/palette.h"
+#include "sim/m4.h"
+#include "sim/palette.h"
 
 extern char** environ;
 
 namespace armbench::client {
 namespace {
+
+using sim::GnuplotStyle;
+using sim::kReferenceColor;
+using sim::kReferenceDash;
+using sim::LawStyle;
+using sim::M4BandRows;
+using sim::M4Rows;
+using sim::PixelColumns;
+using sim::StyleOf;
 
 namespace fs = std::filesystem;
 

@@ -5,10 +5,10 @@
 // sample's decimation window), ‖e‖ on a log axis, ρ(t) per actuator, and every signal the runs'
 // controllers declare (scalars such as ζ, θ̂, ħ(ζ) in one figure, one figure per per-joint signal
 // such as s; a law that declares none gets no state figure). Runs are overlaid, each law in its
-// own colour and dash (client/figures/palette.h), the fault time marked above the data, one legend
+// own colour and dash (sim/palette.h), the fault time marked above the data, one legend
 // above the panels, axes labelled with the paper's symbols and the units the run headers give.
 //
-// Each figure is drawn from the M4 reduction of its curves (client/figures/m4.h) at the pixel
+// Each figure is drawn from the M4 reduction of its curves (sim/m4.h) at the pixel
 // columns of its plot area, written beside its script (plot/STEM.dat, plot/STEM.gp), and the
 // figures are drawn in parallel, one gnuplot per figure. The y ranges are computed here from the
 // CSVs' finite values: a run that diverged (or has one sample) is drawn, its blow-up leaves the

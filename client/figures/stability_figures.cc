@@ -11,11 +11,15 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
-#include "client/figures/palette.h"
+#include "sim/palette.h"
 #include "client/figures/plots.h"
 
 namespace armbench::client {
 namespace {
+
+using sim::GnuplotStyle;
+using sim::LawStyle;
+using sim::StyleOf;
 
 // A data file's name: the script names it relative to its own directory, where gnuplot runs.
 std::string DataName(const std::string& label, const char* study) {

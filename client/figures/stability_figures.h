@@ -13,7 +13,7 @@ namespace armbench::client {
 /// The gnuplot script drawing stability.<format> (each of `formats`, as plots.h's: png, svg, pdf,
 /// tex/stability.tex) `width_in` inches wide from stability_<label>_<study>.dat, every path
 /// relative to the script's directory: a panel per study that ran, each law in its colour and
-/// dash (client/figures/palette.h), labels as they are (max_abs_e_tail, not max subscript abs).
+/// dash (sim/palette.h), labels as they are (max_abs_e_tail, not max subscript abs).
 std::string StabilityScript(const v1::StabilityResponse& response,
                             const std::vector<std::string>& formats, double width_in = 7.16);
 

@@ -17,7 +17,7 @@ target_compile_definitions(armbench_client_test PRIVATE
 find_package(PNG REQUIRED)  # the pixel tests read the PNGs (libpng-dev)
 # The figures library alone: the M4 reduction, the scripts, the pictures gnuplot draws from them.
 armbench_test(armbench_figures_test
-  SOURCES figures/figure_title_test.cc figures/m4_test.cc figures/plots_test.cc
+  SOURCES figures/figure_title_test.cc figures/plots_test.cc
   LIBS armbench::figures armbench::controllers PNG::PNG)
 set_target_properties(armbench_figures_test PROPERTIES UNITY_BUILD OFF)
 

@@ -715,7 +715,7 @@ TEST_F(CliTest, RunsAreStoredAndHistoryShowAndAStoreBaselineReadThem) {
   r = Run({"--store", (dir_ / "other.db").string(), "history"}, env);
   EXPECT_EQ(r.out, "no stored run matches\n");
   r = Run({"--server", "127.0.0.1:1", "--no-store", "history"}, env);
-  ExpectOneLineError(r, "--store and --no-store choose the in-process server's store");
+  ExpectOneLineError(r, "--store, --no-store and --store-samples choose the in-process server's store");
   r = Run({"--tag", "branch", "history"}, env);
   ExpectOneLineError(r, "--tag: must be KEY=VALUE, got 'branch'");
 }

@@ -1,7 +1,7 @@
 // The stability command's pieces: the request it sends, its table, its gnuplot script.
 #include "client/stability.h"
 #include "client/figures/stability_figures.h"
-#include "client/figures/palette.h"
+#include "sim/palette.h"
 
 #include <gtest/gtest.h>
 
@@ -9,6 +9,8 @@
 
 namespace armbench::client {
 namespace {
+
+using sim::StyleOf;
 
 v1::StabilityResponse Answer() {
   v1::StabilityResponse r;

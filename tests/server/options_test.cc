@@ -74,6 +74,10 @@ std::vector<BoundCase> Cases() {
       {"--max-free-heap", i(&O::max_free_heap_mb), 0, "--max-free-heap: must be >= 1, got 0", 1},
       {"--store-retention", d(&O::store_retention_days), -1,
        "--store-retention: must be >= 0, got -1", 0},
+      {"--http-idle-timeout", d(&O::http_idle_timeout), 0,
+       "--http-idle-timeout: must be > 0, got 0", 0.001},
+      {"--http-max-requests", i(&O::http_max_requests), 0,
+       "--http-max-requests: must be >= 1, got 0", 1},
   };
 }
 
@@ -98,6 +102,17 @@ TEST(ServerOptionsTest, EveryBoundedOptionHasItsCaseAndEveryCaseItsRow) {
   EXPECT_EQ(rows, cases);
   for (const BoundCase& c : Cases()) EXPECT_NE(FindServerOptionBound(c.flag), nullptr) << c.flag;
   EXPECT_EQ(FindServerOptionBound("--listen"), nullptr);  // checked by ParseListenAddress
+}
+
+TEST(ServerOptionsTest, TheDashboardNeedsAHostPortAndAStore) {
+  ServerOptions o;
+  o.http = "127.0.0.1:8080";
+  EXPECT_EQ(o.Validate().message(),
+            "--http: needs --store (the dashboard shows the results store)");
+  o.store = "results.db";
+  EXPECT_TRUE(o.Validate().ok()) << o.Validate();
+  o.http = "127.0.0.1";
+  EXPECT_THAT(o.Validate().message(), HasSubstr("--http: must be host:port"));
 }
 
 TEST(ServerOptionsTest, ARealOptionMustBeFinite) {

@@ -13,11 +13,16 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "client/figures/palette.h"
+#include "sim/palette.h"
 #include "controllers/registry.h"
 
 namespace armbench::client {
 namespace {
+
+using sim::kReferenceColor;
+using sim::LawStyle;
+using sim::LawStyles;
+using sim::StyleOf;
 
 namespace fs = std::filesystem;
 
@@ -244,7 +249,7 @@ TEST(PaletteTest, EveryRegisteredLawHasADistinctStyle) {
     const auto& styles = LawStyles();
     const bool listed = std::any_of(styles.begin(), styles.end(),
                                     [&](const LawStyle& s) { return s.law == row.name; });
-    EXPECT_TRUE(listed) << row.name << " has no style in client/figures/palette.cc";
+    EXPECT_TRUE(listed) << row.name << " has no style in sim/palette.cc";
     const LawStyle style = StyleOf(row.name);
     EXPECT_TRUE(colors.insert(std::string(style.color)).second) << row.name << ": colour taken";
     EXPECT_TRUE(dashes.insert(std::string(style.dash)).second) << row.name << ": dash taken";

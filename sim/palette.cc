@@ -1,11 +1,11 @@
-#include "client/figures/palette.h"
+#include "sim/palette.h"
 
 #include <algorithm>
 #include <array>
 
 #include "absl/strings/str_cat.h"
 
-namespace armbench::client {
+namespace armbench::sim {
 namespace {
 
 // The paper's three laws first (blue, vermillion, bluish green: the most apart in hue and in
@@ -24,7 +24,7 @@ const std::vector<LawStyle> kStyles = {
 constexpr std::array<absl::string_view, 4> kVariantDashes = {"(6,2,1,2)", "(1,3)", "(10,2)",
                                                             "(3,2,3,6)"};
 
-constexpr LawStyle kUnknown = {"", "#666666", "solid"};
+constexpr LawStyle kUnknownLaw = {"", "#666666", "solid"};
 
 }  // namespace
 
@@ -33,7 +33,7 @@ const std::vector<LawStyle>& LawStyles() { return kStyles; }
 LawStyle StyleOf(absl::string_view law, int variant) {
   const auto it = std::find_if(kStyles.begin(), kStyles.end(),
                                [&](const LawStyle& s) { return s.law == law; });
-  LawStyle style = it == kStyles.end() ? kUnknown : *it;
+  LawStyle style = it == kStyles.end() ? kUnknownLaw : *it;
   style.law = law;
   if (variant > 0) style.dash = kVariantDashes[(variant - 1) % kVariantDashes.size()];
   return style;
@@ -43,4 +43,4 @@ std::string GnuplotStyle(const LawStyle& style) {
   return absl::StrCat("lc rgb '", style.color, "' dt ", style.dash);
 }
 
-}  // namespace armbench::client
+}  // namespace armbench::sim

@@ -1,4 +1,4 @@
-#include "client/figures/m4.h"
+#include "sim/m4.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <map>
 #include <random>
 
-namespace armbench::client {
+namespace armbench::sim {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -142,4 +142,4 @@ TEST(M4Test, ABandKeepsItsLowestAndHighestEdgeAndItsEnds) {
 }
 
 }  // namespace
-}  // namespace armbench::client
+}  // namespace armbench::sim

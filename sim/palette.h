@@ -8,7 +8,7 @@
 #include "absl/strings/string_view.h"
 #include <vector>
 
-namespace armbench::client {
+namespace armbench::sim {
 
 struct LawStyle {
   absl::string_view law;    ///< the registry's name ("proposed")
@@ -31,4 +31,4 @@ inline constexpr absl::string_view kReferenceDash = "(5,3)";
 /// gnuplot's words for a style: "lc rgb '#0072b2' dt (8,4)" ("dt solid" for a solid line).
 std::string GnuplotStyle(const LawStyle& style);
 
-}  // namespace armbench::client
+}  // namespace armbench::sim

@@ -10,7 +10,7 @@
 #include <span>
 #include <vector>
 
-namespace armbench::client {
+namespace armbench::sim {
 
 /// The time range a plot area draws and its width in pixel columns: column c holds the t with
 /// floor((t - t0) / (t1 - t0) · columns) = c (t = t1 in the last). The caller makes the columns
@@ -38,4 +38,4 @@ std::vector<std::size_t> M4Rows(std::span<const double> t, std::span<const doubl
 std::vector<std::size_t> M4BandRows(std::span<const double> t, std::span<const double> low,
                                     std::span<const double> high, const PixelColumns& area);
 
-}  // namespace armbench::client
+}  // namespace armbench::sim

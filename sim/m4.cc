@@ -1,9 +1,9 @@
-#include "client/figures/m4.h"
+#include "sim/m4.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace armbench::client {
+namespace armbench::sim {
 
 int ColumnOf(double t, const PixelColumns& area) {
   if (t < area.t0) return -1;
@@ -58,4 +58,4 @@ std::vector<std::size_t> M4BandRows(std::span<const double> t, std::span<const d
   return rows;
 }
 
-}  // namespace armbench::client
+}  // namespace armbench::sim
