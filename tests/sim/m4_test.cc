@@ -11,7 +11,7 @@
 namespace armbench::sim {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kGap = std::numeric_limits<double>::quiet_NaN();
 
 std::vector<double> Times(std::size_t n, double dt) {
   std::vector<double> t(n);
@@ -112,7 +112,7 @@ TEST(M4Test, KeptRowsHaveEachColumnsExtremesOnRandomSeries) {
 TEST(M4Test, AGapStaysAGapWithTheSamplesThatBoundIt) {
   const std::vector<double> t = Times(100, 0.01);
   std::vector<double> v(100, 1.0);
-  for (std::size_t i = 40; i < 60; ++i) v[i] = kNaN;
+  for (std::size_t i = 40; i < 60; ++i) v[i] = kGap;
   v[20] = 5;
   const std::vector<std::size_t> rows = M4Rows(t, v, {0, 1, 1});
   // One column, two runs of finite values: each keeps its own first, last and extremes, and the
@@ -137,7 +137,7 @@ TEST(M4Test, ABandKeepsItsLowestAndHighestEdgeAndItsEnds) {
   // One column: rows 0 and 9, the lowest low (4), the highest high (3); not row 1's -1 nor 8's 2.
   EXPECT_EQ(M4BandRows(t, low, high, {0, 1, 1}), (std::vector<std::size_t>{0, 3, 4, 9}));
   std::vector<double> gap = high;
-  gap[6] = kNaN;
+  gap[6] = kGap;
   EXPECT_EQ(M4BandRows(t, low, gap, {0, 1, 1}), (std::vector<std::size_t>{0, 3, 4, 5, 6, 7, 8, 9}));
 }
 
