@@ -47,7 +47,9 @@ def drawn_ms(driver, url):
     errors = driver.find_elements("css selector", ".error")
     if errors:
         raise RuntimeError(errors[0].text)
-    return driver.execute_script("return window.armbenchDrawnAt")
+    return driver.execute_script(
+        "const loaded = performance.getEntriesByName('armbench-samples-loaded');"
+        "return [window.armbenchDrawnAt, loaded.length ? loaded[0].startTime : null]")
 
 
 def main():
@@ -89,9 +91,14 @@ def main():
                     target = url + "#/run/" + listing["runs"][0]["run_id"]
                 else:
                     target = url + "#/leaderboard"
-                times = [drawn_ms(driver, target) for _ in range(args.repeat)]
-                print(f"{name}: median {statistics.median(times):.0f} ms "
-                      f"(min {min(times):.0f}, max {max(times):.0f}, {len(times)} loads)")
+                loads = [drawn_ms(driver, target) for _ in range(args.repeat)]
+                times = [drawn for drawn, _ in loads]
+                line = (f"{name}: drawn after median {statistics.median(times):.0f} ms "
+                        f"(min {min(times):.0f}, max {max(times):.0f}, {len(times)} loads)")
+                if loads[0][1] is not None:
+                    fetched = statistics.median(loaded for _, loaded in loads)
+                    line += f"; its samples fetched after median {fetched:.0f} ms"
+                print(line)
             finally:
                 process.terminate()
                 process.wait()

@@ -2,7 +2,7 @@
 # cpp-httplib server (http_server.cc) and the site's pages (site/, embedded at build time).
 set(ARMBENCH_SITE_FILES
   "/|text/html|${CMAKE_CURRENT_SOURCE_DIR}/site/index.html"
-  "/app.js|text/javascript|${CMAKE_CURRENT_SOURCE_DIR}/site/app.js"
+  "/app.js|application/x-javascript|${CMAKE_CURRENT_SOURCE_DIR}/site/app.js"
   "/style.css|text/css|${CMAKE_CURRENT_SOURCE_DIR}/site/style.css"
 )
 set(site_sources)

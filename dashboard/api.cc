@@ -367,6 +367,24 @@ std::optional<RunPath> ParseRunPath(std::string_view rest) {
 
 }  // namespace
 
+absl::StatusOr<std::shared_ptr<const v1::GetRunResponse>> Api::Load(
+    const std::string& run_id) const {
+  {
+    std::lock_guard lock(cache_mu_);
+    for (const auto& [id, run] : cache_) {
+      if (id == run_id) return run;
+    }
+  }
+  // Read outside the lock: two pages may read two runs at once.
+  auto run = GetStored(store_, run_id);
+  if (!run.ok()) return run.status();
+  auto shared = std::make_shared<const v1::GetRunResponse>(*std::move(run));
+  std::lock_guard lock(cache_mu_);
+  cache_.emplace_back(run_id, shared);
+  if (cache_.size() > kCachedRuns) cache_.erase(cache_.begin());
+  return shared;
+}
+
 Answer Api::Get(std::string_view path, const Params& params) const {
   constexpr std::string_view kRuns = "/api/runs/";
   if (path == "/api/runs") return Runs(params);
@@ -415,8 +433,9 @@ Answer Api::Runs(const Params& params) const {
 
 Answer Api::Run(const std::string& run_id, const Params& params) const {
   if (absl::Status s = OnlyKnown(params, {}); !s.ok()) return ErrorAnswer(s);
-  auto run = GetStored(store_, run_id);
-  if (!run.ok()) return ErrorAnswer(run.status());
+  auto loaded = Load(run_id);
+  if (!loaded.ok()) return ErrorAnswer(loaded.status());
+  const v1::GetRunResponse* run = loaded->get();
   const v1::RunHeader& h = run->header();
   auto yaml = config::MessageToYamlText(
       h.scenario(), absl::StrCat("The resolved request of run ", run_id,
@@ -466,9 +485,9 @@ Answer Api::Samples(const std::string& run_id, const Params& params) const {
   auto wanted = Single(params, "signals");
   if (!wanted.ok()) return ErrorAnswer(wanted.status());
 
-  auto run = GetStored(store_, run_id);
+  auto run = Load(run_id);
   if (!run.ok()) return ErrorAnswer(run.status());
-  auto columns_of = ColumnsOf(*run);
+  auto columns_of = ColumnsOf(**run);
   if (!columns_of.ok()) return ErrorAnswer(columns_of.status());
   const Columns& c = *columns_of;
   const int t_index = c.Find("t");

@@ -11,8 +11,12 @@
 
 #include <cstddef>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "store/store.h"
 
@@ -36,6 +40,9 @@ inline constexpr int kMaxHistoryRuns = 1000;       ///< /history: runs per answe
 inline constexpr std::size_t kMaxScannedRuns = 100'000;
 /// Runs of one study whose requests /study reads (each a store Get).
 inline constexpr std::size_t kMaxStudyRuns = 5000;
+/// Runs the run page's calls keep read (a run's facts, its samples and each zoom's window read
+/// the same run: one store Get and inflate instead of one per call).
+inline constexpr std::size_t kCachedRuns = 2;
 
 class Api {
  public:
@@ -54,8 +61,14 @@ class Api {
   Answer Studies(const Params& params) const;
   Answer Study(const Params& params) const;
   Answer Tables(const Params& params) const;
+  /// The stored run, from the cache when one of the last kCachedRuns read. Stored runs never
+  /// change; one deleted meanwhile is still served until it leaves the cache.
+  absl::StatusOr<std::shared_ptr<const v1::GetRunResponse>> Load(const std::string& run_id) const;
 
   store::Store& store_;
+  mutable std::mutex cache_mu_;  // guards cache_
+  mutable std::vector<std::pair<std::string, std::shared_ptr<const v1::GetRunResponse>>>
+      cache_;  // the most recent last
 };
 
 }  // namespace armbench::dashboard

@@ -148,10 +148,13 @@ absl::StatusOr<std::unique_ptr<HttpServer>> HttpServer::Start(store::Store& stor
                       absl::StrCat(base::ToAbsl(file.content_type), "; charset=utf-8").c_str());
     });
   }
+  // Scripts go as application/x-javascript (a JavaScript MIME type to browsers): cpp-httplib
+  // compresses text/* and application/javascript answers with Brotli at its highest quality on
+  // every request, 1.4 s for Chart.js's 200 KB on this machine; loopback needs no compression.
   server.Get("/chart.js", [self](const httplib::Request&, httplib::Response& res) {
     Secure(res);
     res.set_header("Cache-Control", "max-age=86400");
-    res.set_content(self->chart_js, "text/javascript; charset=utf-8");
+    res.set_content(self->chart_js, "application/x-javascript; charset=utf-8");
   });
   server.Get("/api/.*", [self](const httplib::Request& req, httplib::Response& res) {
     Secure(res);

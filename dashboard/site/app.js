@@ -61,10 +61,9 @@ function runLink(id, text) { return el('a', {href: '#/run/' + encodeURIComponent
 function reasonCell(reason) { return el('td', {class: reason}, reason); }
 
 function table(head, rows) {
-  return el('div', {class: 'scroll'},
-            el('table', {}, el('thead', {}, el('tr', {}, head.map((h) =>
-                                  h instanceof Node ? h : el('th', {}, h)))),
-               el('tbody', {}, rows)));
+  const thead = head.length === 0 ? null : el('thead', {}, el('tr', {}, head.map((h) =>
+      h instanceof Node ? h : el('th', {}, h))));
+  return el('div', {class: 'scroll'}, el('table', {}, thead, el('tbody', {}, rows)));
 }
 
 function showError(error) {
@@ -275,9 +274,17 @@ function datasetsOf(group) {
   return sets;
 }
 
+// A chart's width in device pixels, as .charts lays them out (columns of at least 560 px): the
+// pixel columns the samples are reduced to.
+function chartPixels() {
+  const gap = 13;
+  const columns = Math.max(1, Math.floor((main.clientWidth + gap) / (560 + gap)));
+  const width = (main.clientWidth - gap * (columns - 1)) / columns;
+  return Math.min(4000, Math.max(100, Math.round(width * (window.devicePixelRatio || 1))));
+}
+
 async function loadSamples(runId, t0, t1) {
-  const width = Math.min(4000, Math.max(200, Math.round(main.clientWidth * (window.devicePixelRatio || 1))));
-  const params = {pixels: width};
+  const params = {pixels: chartPixels()};
   if (t0 !== undefined) { params.t0 = t0; params.t1 = t1; }
   return api('/api/runs/' + encodeURIComponent(runId) + '/samples', params);
 }
@@ -310,6 +317,8 @@ function attachZoom(chart, zoomTo) {
 }
 
 async function runPage(runId) {
+  // The samples are fetched beside the run's facts, not after them.
+  const fullSamples = loadSamples(runId).catch((error) => error);
   const run = await api('/api/runs/' + encodeURIComponent(runId));
   const e = run.entry;
   const p = run.provenance;
@@ -327,7 +336,7 @@ async function runPage(runId) {
                   p.protobuf_version + ', Eigen ' + p.eigen_version],
     ['host', p.host + ' (' + p.cpu + ')'], ['command', p.command_line],
     ['request hash', p.request_hash], ['server run', run.header.server_run_id]];
-  const pairs = (list) => table(['', ''], list.filter(([, v]) => v).map(([k, v]) =>
+  const pairs = (list) => table([], list.filter(([, v]) => v).map(([k, v]) =>
       el('tr', {}, el('th', {}, k), el('td', {}, v))));
   const top = el('div', {class: 'grid2'}, el('div', {}, el('h2', {}, 'Run'), pairs(facts)),
                  el('div', {}, el('h2', {}, 'Provenance'), pairs(provenance)));
@@ -371,7 +380,8 @@ async function runPage(runId) {
     windowText.textContent = 't ∈ [' + fmt(samples.t0) + ', ' + fmt(samples.t1) + '] s, ' +
                              samples.pixels + ' columns';
     const groups = chartGroups(samples);
-    if (runView.charts.length === 0) {
+    const first = runView.charts.length === 0;
+    if (first) {
       for (const [name, group] of groups) {
         const title = (name === 'q' ? 'q vs q_d' : name) + (units.get(name) ? ' [' + units.get(name) + ']' : '');
         const chart = addChart(grid, title, {
@@ -379,6 +389,9 @@ async function runPage(runId) {
           options: lineOptions('t [s]', docs.get(name), {
             plugins: {legend: {labels: {boxWidth: 12, filter: (item) =>
                 !item.text.endsWith(' min') && !item.text.endsWith(' max')}}},
+            scales: {x: {type: 'linear', min: samples.t0, max: samples.t1,
+                         title: {display: true, text: 't [s]'}},
+                     y: {title: {display: !!docs.get(name), text: docs.get(name)}}},
           }),
         });
         chart.$group = name;
@@ -386,6 +399,7 @@ async function runPage(runId) {
         attachZoom(chart, zoomTo);
       }
     }
+    if (first) return;
     for (const chart of runView.charts) {
       chart.data.datasets = datasetsOf(groups.get(chart.$group));
       chart.options.scales.x.min = samples.t0;
@@ -405,7 +419,9 @@ async function runPage(runId) {
              el('button', {type: 'button', onclick: () => zoomTo(current.t0 + span() / 4, current.t1 - span() / 4)}, 'zoom in'),
              el('button', {type: 'button', onclick: () => zoomTo(current.t0 - span() / 2, current.t1 + span() / 2)}, 'zoom out'),
              el('button', {type: 'button', onclick: () => draw(full)}, 'reset'), windowText);
-  full = await loadSamples(runId);
+  full = await fullSamples;
+  if (full instanceof Error) throw full;
+  performance.mark('armbench-samples-loaded');
   draw(full);
 }
 
@@ -595,6 +611,7 @@ async function route() {
     showError(error);
   }
   // Drawn: what the browser test waits for, and when (bench/dashboard_timing.py).
+  performance.mark('armbench-drawn');
   window.armbenchDrawnAt = performance.now();
   document.body.dataset.ready = 'true';
 }

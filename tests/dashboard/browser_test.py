@@ -102,12 +102,17 @@ def start(cmd, marker):
     raise RuntimeError(f"{cmd[0]} exited ({process.returncode}) before serving")
 
 
-def browser(width, height):
+def browser(width, height, phone=False):
+    """Headless Chromium with a `width` x `height` viewport (a phone's: emulated, since a
+    desktop window is at least 500 px wide)."""
     options = webdriver.ChromeOptions()
     options.binary_location = CHROMIUM
     for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
                 f"--window-size={width},{height}"):
         options.add_argument(arg)
+    if phone:
+        options.add_experimental_option("mobileEmulation", {
+            "deviceMetrics": {"width": width, "height": height, "pixelRatio": 2.0}})
     options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
     return webdriver.Chrome(service=Service(DRIVER), options=options)
 
@@ -235,8 +240,9 @@ def main():
 
         # A phone's width.
         driver.quit()
-        driver = browser(390, 844)
+        driver = browser(390, 844, phone=True)
         load(driver, url + "#/leaderboard")
+        check(driver.execute_script("return window.innerWidth") == 390, "phone: 390 px wide")
         page_checks(driver, "phone-leaderboard", shots)
         load(driver, url + "#/run/" + run_id)
         page_checks(driver, "phone-run", shots, min_canvases=5)
