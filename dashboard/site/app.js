@@ -437,6 +437,11 @@ async function studiesPage() {
   if (list.studies.length === 0) main.append(el('p', {}, 'No stored study.'));
 }
 
+// An axis of categories 0 … n-1: one tick on each (Chart.js's own would fall between them).
+function indexTicks(n) {
+  return (axis) => { axis.ticks = Array.from({length: n}, (_, i) => ({value: i})); };
+}
+
 // A value's colour on a light-to-dark blue scale (0: best end when lower is better).
 function heat(f) {
   const stops = [[255, 247, 188], [254, 196, 79], [217, 95, 14], [102, 37, 6]];
@@ -493,11 +498,12 @@ async function studyPage(params) {
           parsing: true,
           scales: {
             x: {type: 'linear', min: -0.5, max: ax.values.length - 0.5, offset: false,
-                title: {display: true, text: ax.path},
-                ticks: {stepSize: 1, callback: (v) => Number.isInteger(v) ? fmt(ax.values[v]) : ''}},
+                title: {display: true, text: ax.path}, afterBuildTicks: indexTicks(ax.values.length),
+                ticks: {callback: (v) => fmt(ax.values[v])}},
             y: {type: 'linear', min: -0.5, max: (ay ? ay.values.length : 1) - 0.5,
                 title: {display: !!ay, text: ay ? ay.path : ''},
-                ticks: {stepSize: 1, callback: (v) => ay && Number.isInteger(v) ? fmt(ay.values[v]) : ''}},
+                afterBuildTicks: indexTicks(ay ? ay.values.length : 1),
+                ticks: {callback: (v) => ay ? fmt(ay.values[v]) : ''}},
           },
           plugins: {legend: {display: false}, tooltip: {callbacks: {label: (item) =>
               item.raw.run.variant + ' ' + item.raw.run.point.map(fmt).join(', ') + ': ' +
@@ -560,7 +566,8 @@ async function historyPage(params) {
       parsing: true,
       scales: {
         x: {type: 'linear', title: {display: true, text: byCommit ? 'commit' : 'start time (UTC)'},
-            ticks: byCommit ? {stepSize: 1, callback: (v) => (Number.isInteger(v) && history.commits[v]) || ''}
+            afterBuildTicks: byCommit ? indexTicks(history.commits.length) : undefined,
+            ticks: byCommit ? {callback: (v) => history.commits[v] || ''}
                             : {callback: (v) => new Date(v).toISOString().slice(0, 16)}},
         y: {title: {display: true, text: history.metric + unit}},
       },
