@@ -720,6 +720,15 @@ TEST_F(CliTest, RunsAreStoredAndHistoryShowAndAStoreBaselineReadThem) {
   ExpectOneLineError(r, "--tag: must be KEY=VALUE, got 'branch'");
 }
 
+// armbench dashboard refuses what it cannot serve before it serves (tests/dashboard/ serves).
+TEST_F(CliTest, TheDashboardNeedsAStoreAndAHostPort) {
+  const std::string env = "XDG_DATA_HOME=" + ShellQuote((dir_ / "data").string());
+  CliResult r = Run({"--no-store", "dashboard"}, env);
+  ExpectOneLineError(r, "armbench dashboard needs a store: drop --no-store");
+  r = Run({"dashboard", "--http", "127.0.0.1"}, env);
+  ExpectOneLineError(r, "--http: must be host:port, got '127.0.0.1'");
+}
+
 TEST_F(CliTest, BenchComparesWithTheLatestStoredRunOfTheSameCase) {
   const std::string env = "XDG_DATA_HOME=" + ShellQuote((dir_ / "data").string());
   WriteText(dir_ / "suite.yaml", kTinySuite);
