@@ -19,7 +19,9 @@
 #include "absl/strings/str_split.h"
 #include "base/check.h"
 #include "config/scenario_file.h"
+#include "controllers/registry.h"
 #include "nlohmann/json.hpp"
+#include "scenarios/presets.h"
 #include "sim/m4.h"
 #include "sim/metrics.h"
 #include "sim/palette.h"
@@ -367,22 +369,36 @@ std::optional<RunPath> ParseRunPath(std::string_view rest) {
 
 }  // namespace
 
-absl::StatusOr<std::shared_ptr<const v1::GetRunResponse>> Api::Load(
-    const std::string& run_id) const {
+Api::LoadedRun Api::Load(const std::string& run_id) const {
+  std::promise<LoadedRun> reading;
+  std::shared_future<LoadedRun> loaded;
+  bool reading_here = false;
   {
     std::lock_guard lock(cache_mu_);
     for (const auto& [id, run] : cache_) {
-      if (id == run_id) return run;
+      if (id == run_id) loaded = run;
+    }
+    if (loaded.valid()) {
+      // Another call reads it, or read it: wait for its answer outside the lock.
+    } else {
+      loaded = reading.get_future().share();
+      cache_.emplace_back(run_id, loaded);
+      if (cache_.size() > kCachedRuns) cache_.erase(cache_.begin());
+      reading_here = true;
     }
   }
+  if (!reading_here) return loaded.get();
   // Read outside the lock: two pages may read two runs at once.
   auto run = GetStored(store_, run_id);
-  if (!run.ok()) return run.status();
-  auto shared = std::make_shared<const v1::GetRunResponse>(*std::move(run));
-  std::lock_guard lock(cache_mu_);
-  cache_.emplace_back(run_id, shared);
-  if (cache_.size() > kCachedRuns) cache_.erase(cache_.begin());
-  return shared;
+  if (run.ok()) {
+    reading.set_value(std::make_shared<const v1::GetRunResponse>(*std::move(run)));
+  } else {
+    reading.set_value(run.status());
+    // A run not there now may be stored later: not cached.
+    std::lock_guard lock(cache_mu_);
+    std::erase_if(cache_, [&](const auto& entry) { return entry.first == run_id; });
+  }
+  return loaded.get();
 }
 
 Answer Api::Get(std::string_view path, const Params& params) const {
@@ -585,15 +601,50 @@ Answer Api::Leaderboard(const Params& params) const {
   if (absl::Status s = OnlyKnown(params, {kFilterParams}); !s.ok()) return ErrorAnswer(s);
   auto query = ParseRunQuery(params);
   if (!query.ok()) return ErrorAnswer(query.status());
-  auto all = ReadAll(store_, *query);
-  if (!all.ok()) return ErrorAnswer(all.status());
-  // The latest run of each law on each preset (the runs come newest first). A study's runs
-  // vary the request on purpose: they rank only when the filter asks for their group.
-  std::map<std::string, std::map<std::string, const v1::StoredRunEntry*>> latest;
-  for (const v1::StoredRunEntry& entry : all->runs) {
-    if (query->filter.group().empty() && entry.group().starts_with("study:")) continue;
-    latest[entry.preset()].try_emplace(entry.controller(), &entry);
+  // The latest run of each law on each preset: one query per (preset, law) of the catalogue
+  // and the registry (an inline scene's preset is ""), each the store's index walk to its
+  // newest match, instead of reading every stored run (10,000 runs: 0.4 s). A study's runs vary
+  // the request on purpose: they rank only when the filter asks for their group.
+  std::vector<std::string> preset_names, law_names;
+  if (!query->filter.preset().empty()) {
+    preset_names.push_back(query->filter.preset());
+  } else {
+    preset_names.push_back("");
+    for (const scenarios::Scenario& preset : scenarios::Presets()) {
+      preset_names.push_back(preset.name);
+    }
   }
+  if (!query->filter.controller().empty()) {
+    law_names.push_back(query->filter.controller());
+  } else {
+    for (const controllers::ControllerRow& row : controllers::Controllers()) {
+      law_names.push_back(row.name);
+    }
+  }
+  std::vector<v1::StoredRunEntry> newest;
+  for (const std::string& preset : preset_names) {
+    for (const std::string& law : law_names) {
+      RunQuery pair = *query;
+      pair.filter.set_preset(preset);
+      pair.filter.set_controller(law);
+      std::string token;
+      for (bool more = true; more;) {
+        auto page = ReadPage(store_, pair, 8, token);
+        if (!page.ok()) return ErrorAnswer(page.status());
+        const auto ranked = std::find_if(page->runs.begin(), page->runs.end(), [&](const auto& e) {
+          return !query->filter.group().empty() || !e.group().starts_with("study:");
+        });
+        if (ranked != page->runs.end()) {
+          newest.push_back(*ranked);
+          break;
+        }
+        token = page->next_page_token;
+        more = !token.empty();
+      }
+    }
+  }
+  std::map<std::string, std::map<std::string, const v1::StoredRunEntry*>> latest;
+  for (const v1::StoredRunEntry& entry : newest) latest[entry.preset()][entry.controller()] = &entry;
   const auto rank = [](const std::string& law) {
     const auto& styles = sim::LawStyles();
     const auto it = std::find_if(styles.begin(), styles.end(),
@@ -652,9 +703,7 @@ Answer Api::Leaderboard(const Params& params) const {
     }
     presets.push_back({{"preset", preset}, {"laws", law_rows}, {"metrics", metrics}});
   }
-  return JsonAnswer({{"presets", presets},
-                     {"runs_read", all->runs.size()},
-                     {"truncated", all->truncated}});
+  return JsonAnswer({{"presets", presets}});
 }
 
 Answer Api::History(const Params& params) const {

@@ -10,6 +10,7 @@
 // included, is a JSON object. The store's queries are parameterized (store/schema.h).
 
 #include <cstddef>
+#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -61,13 +62,15 @@ class Api {
   Answer Studies(const Params& params) const;
   Answer Study(const Params& params) const;
   Answer Tables(const Params& params) const;
-  /// The stored run, from the cache when one of the last kCachedRuns read. Stored runs never
-  /// change; one deleted meanwhile is still served until it leaves the cache.
-  absl::StatusOr<std::shared_ptr<const v1::GetRunResponse>> Load(const std::string& run_id) const;
+  using LoadedRun = absl::StatusOr<std::shared_ptr<const v1::GetRunResponse>>;
+  /// The stored run, from the cache when one of the last kCachedRuns read (or being read: the
+  /// run page asks for a run's facts and its samples at once, and one read serves both).
+  /// Stored runs never change; one deleted meanwhile is still served until it leaves the cache.
+  LoadedRun Load(const std::string& run_id) const;
 
   store::Store& store_;
   mutable std::mutex cache_mu_;  // guards cache_
-  mutable std::vector<std::pair<std::string, std::shared_ptr<const v1::GetRunResponse>>>
+  mutable std::vector<std::pair<std::string, std::shared_future<LoadedRun>>>
       cache_;  // the most recent last
 };
 

@@ -68,6 +68,13 @@ TEST_F(ApiTest, AnUnknownRunIsA404WithAJsonErrorNamingIt) {
   EXPECT_THAT(body["error"]["message"].get<std::string>(), HasSubstr("/api/nothing"));
 }
 
+TEST_F(ApiTest, ARunAskedForBeforeItWasStoredIsFoundOnceStored) {
+  EXPECT_EQ(Get("/api/runs/later").first, 404);
+  Put({StoredRun("later", 1)});
+  EXPECT_EQ(Get("/api/runs/later").first, 200);
+  EXPECT_EQ(Get("/api/runs/later").first, 200);  // the second from the API's cache
+}
+
 TEST_F(ApiTest, ABadParameterIsA400NamingIt) {
   Put({StoredRun("a", 1)});
   ExpectBadParameter("/api/runs", {{"since", "yesterday"}}, "since");
@@ -93,7 +100,7 @@ TEST_F(ApiTest, ABadParameterIsA400NamingIt) {
 
 TEST_F(ApiTest, AHugePageIsCappedAndSaysSo) {
   std::vector<v1::GetRunResponse> runs;
-  for (int i = 0; i < store::kMaxPageSize + 5; ++i) runs.push_back(StoredRun("r" + std::to_string(i), i));
+  for (int i = 0; i < store::kMaxPageSize + 5; ++i) runs.push_back(StoredRun(absl::StrCat("r", i), i));
   Put(runs);
   const auto [status, body] = Get("/api/runs", {{"page_size", "1000000"}});
   ASSERT_EQ(status, 200) << body;
@@ -124,7 +131,7 @@ TEST_F(ApiTest, AFilterValueWithAQuoteIsAValueNotQueryText) {
 TEST_F(ApiTest, TheEndReasonFiltersAcrossStorePages) {
   std::vector<v1::GetRunResponse> runs;
   for (int i = 0; i < 30; ++i) {
-    v1::GetRunResponse run = StoredRun("r" + std::to_string(i), i);
+    v1::GetRunResponse run = StoredRun(absl::StrCat("r", i), i);
     if (i % 10 == 0) run.mutable_entry()->set_reason(v1::END_REASON_DIVERGED);
     runs.push_back(run);
   }
