@@ -741,6 +741,8 @@ Answer Api::History(const Params& params) const {
   std::map<std::string, json> laws;
   std::optional<v1::MetricInfo> info;
   for (auto it = page->runs.rbegin(); it != page->runs.rend(); ++it) {
+    // As on the leaderboard, a study's runs only when the filter names their group.
+    if (query->filter.group().empty() && it->group().starts_with("study:")) continue;
     const auto value = it->metrics().find(name);
     if (value == it->metrics().end()) continue;
     const std::string commit = CommitOf(*it);

@@ -516,8 +516,9 @@ async function studyPage(params) {
     }
     main.append(el('p', {class: 'muted'}, 'colour: ' + metric + ' from ' + fmt(lo) + ' (light) to ' +
                    fmt(hi) + ' (dark)'));
-  } else {
-    // Monte Carlo (or many axes): the empirical CDF of the metric per variant.
+  }
+  {
+    // The empirical CDF of the metric per variant: a Monte Carlo's picture, and a grid's spread.
     const datasets = study.variants.map((variant, i) => {
       const vs = study.runs.filter((r) => r.variant === variant && metric in r.metrics)
           .map((r) => r.metrics[metric]).sort((a, b) => a - b);

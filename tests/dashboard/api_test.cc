@@ -314,6 +314,25 @@ TEST_F(ApiTest, AStudysAxesAreWhatItsPointsChange) {
   EXPECT_EQ(Get("/api/study", {{"group", "study:none"}}).first, 404);
 }
 
+TEST_F(ApiTest, AStudyOfMoreThanTwoAxesIsShownAsSamplesNotAGrid) {
+  // Three fields varied independently: three axes, no heatmap (the page draws ECDFs).
+  std::vector<v1::GetRunResponse> runs;
+  for (int i = 0; i < 8; ++i) {
+    v1::GetRunResponse run = StoredRun(absl::StrCat("draw", i), i);
+    run.mutable_entry()->set_group("study:mc");
+    v1::Scenario& scenario = *run.mutable_header()->mutable_scenario();
+    scenario.mutable_options()->set_duration(1.0 + i % 2);
+    scenario.mutable_options()->set_dt(0.001 * (1 + (i / 2) % 2));
+    scenario.set_description(absl::StrCat("draw ", i / 4));
+    runs.push_back(run);
+  }
+  Put(runs);
+  const auto [status, body] = Get("/api/study", {{"group", "study:mc"}});
+  ASSERT_EQ(status, 200) << body;
+  EXPECT_EQ(body["kind"], "samples");
+  EXPECT_EQ(body["axes"].size(), 3u) << body["axes"];
+}
+
 TEST_F(ApiTest, HistoryIsOneLinePerLawOverTheCommitsOldestFirst) {
   std::vector<v1::GetRunResponse> runs;
   int minute = 0;
@@ -325,6 +344,9 @@ TEST_F(ApiTest, HistoryIsOneLinePerLawOverTheCommitsOldestFirst) {
       runs.push_back(run);
     }
   }
+  v1::GetRunResponse study_run = StoredRun("study", minute, "proposed");
+  study_run.mutable_entry()->set_group("study:k");
+  runs.push_back(study_run);
   Put(runs);
   const auto [status, body] = Get("/api/history", {{"metric", "rms_e"}});
   ASSERT_EQ(status, 200) << body;
