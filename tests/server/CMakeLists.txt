@@ -21,6 +21,7 @@ armbench_test(armbench_server_test SERIAL
     call_registry_test.cc
     chunk_sink_test.cc
     control_call_test.cc
+    dashboard_listener_test.cc
     listen_address_test.cc
     options_test.cc
     remote_controller_test.cc
@@ -37,7 +38,7 @@ armbench_test(armbench_server_test SERIAL
     tls_test.cc
     urdf_intake_test.cc
     worker_pool_test.cc
-  LIBS armbench::server armbench_test_health_proto)
+  LIBS armbench::server armbench_test_health_proto PkgConfig::HTTPLIB)
 # The translation units share helper names in anonymous namespaces.
 set_target_properties(armbench_server_test PROPERTIES UNITY_BUILD OFF)
 target_compile_definitions(armbench_server_test PRIVATE
