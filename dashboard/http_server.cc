@@ -12,6 +12,7 @@
 #include "base/check.h"
 #include "dashboard/api.h"
 #include "dashboard/site_files.h"
+#include "nlohmann/json.hpp"
 
 namespace armbench::dashboard {
 namespace {
@@ -77,6 +78,11 @@ void Secure(httplib::Response& res) {
                  "default-src 'self'; img-src 'self' data:; style-src 'self'; "
                  "frame-ancestors 'none'");
   res.set_header("X-Content-Type-Options", "nosniff");
+}
+
+// An error answer's body, as the API's (dashboard/api.h): {"error": {"status", "message"}}.
+std::string ErrorJson(int status, const std::string& message) {
+  return nlohmann::json({{"error", {{"status", status}, {"message", message}}}}).dump();
 }
 
 }  // namespace
@@ -169,22 +175,15 @@ absl::StatusOr<std::unique_ptr<HttpServer>> HttpServer::Start(store::Store& stor
     const std::string message =
         res.status == 404 ? absl::StrCat("no such page: ", req.path)
                           : absl::StrCat("HTTP ", res.status, " for ", req.method, " ", req.path);
-    res.set_content(absl::StrCat(R"({"error":{"status":)", res.status, R"(,"message":")",
-                                 // The path is the only untrusted text: keep it out of the JSON
-                                 // unless it is plain.
-                                 req.path.find_first_of("\"\\<>") == std::string::npos
-                                     ? message
-                                     : std::string("no such page"),
-                                 R"("}})"),
-                    "application/json; charset=utf-8");
+    res.set_content(ErrorJson(res.status, message), "application/json; charset=utf-8");
   });
   for (const char* method : {"POST", "PUT", "DELETE", "PATCH"}) {
     const auto refuse = [method](const httplib::Request&, httplib::Response& res) {
       res.status = 405;
       res.set_header("Allow", "GET");
-      res.set_content(absl::StrCat(R"({"error":{"status":405,"message":")", method,
-                                   R"json(: the dashboard is read-only (GET only)"}})json"),
-                      "application/json; charset=utf-8");
+      res.set_content(
+          ErrorJson(405, absl::StrCat(method, ": the dashboard is read-only (GET only)")),
+          "application/json; charset=utf-8");
     };
     if (std::string_view(method) == "POST") server.Post(".*", refuse);
     if (std::string_view(method) == "PUT") server.Put(".*", refuse);

@@ -74,6 +74,12 @@ TEST_F(HttpServerTest, ServesThePagesChartJsAndTheApi) {
   ASSERT_TRUE(nowhere);
   EXPECT_EQ(nowhere->status, 404);
   EXPECT_TRUE(json::accept(nowhere->body)) << nowhere->body;
+  // A path with a quote and a backslash is quoted in the error, never breaks its JSON.
+  const auto quoted = client.Get("/a%22b%5Cc");
+  ASSERT_TRUE(quoted);
+  EXPECT_EQ(quoted->status, 404);
+  EXPECT_THAT(json::parse(quoted->body)["error"]["message"].get<std::string>(),
+              HasSubstr("/a\"b\\c"));
 }
 
 TEST_F(HttpServerTest, IsReadOnlyAndBoundsARequestsSize) {
