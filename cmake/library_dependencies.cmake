@@ -38,6 +38,8 @@ armbench_find_package(yaml-cpp CONFIG)
 # request hash of a run's provenance.
 armbench_find_package(SQLite3)
 pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)
+# The web dashboard's HTTP server (dashboard/): libcpp-httplib-dev.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # MATLAB files of a run (--export mat): libmatio-dev.
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 # JSON outputs with sorted keys (nlohmann::json's objects are ordered maps).

@@ -6,6 +6,7 @@ add_library(armbench_server
   connection_quota.cc
   control_call.cc
   flags.cc
+  dashboard_listener.cc
   listen_address.cc
   options.cc
   remote_controller.cc
@@ -24,8 +25,8 @@ add_library(armbench_server
 armbench_library_name(armbench_server server)
 armbench_include_folder(armbench_server server PUBLIC)
 target_link_libraries(armbench_server
-  PUBLIC armbench::config armbench::sim armbench::proto armbench::store gRPC::grpc++ absl::status
-         absl::statusor CLI11::CLI11
+  PUBLIC armbench::config armbench::sim armbench::proto armbench::store armbench::dashboard
+         gRPC::grpc++ absl::status absl::statusor CLI11::CLI11
   PRIVATE gRPC::grpc++_reflection spdlog::spdlog absl::strings absl::str_format absl::cleanup
           armbench::warnings)
 target_compile_definitions(armbench_server PRIVATE ARMBENCH_VERSION="${PROJECT_VERSION}")

@@ -158,6 +158,17 @@ void AddServerFlags(CLI::App& app, ServerOptions& o, std::string& log_level,
   bounded("--store-retention", o.store_retention_days,
           "delete stored runs older than this many days (at start, then hourly); 0: keep all")
       ->needs("--store");
+  app.add_option("--http", o.http,
+                 "also serve the web dashboard of --store on this host:port (HTTPS with "
+                 "--tls-cert; docs/dashboard.md); loopback unless told otherwise")
+      ->check(ListenValidator())
+      ->needs("--store");
+  bounded("--http-idle-timeout", o.http_idle_timeout,
+          "a dashboard connection without a request for this long is closed [s]")
+      ->needs("--http");
+  bounded("--http-max-requests", o.http_max_requests,
+          "dashboard requests served at once (more connections wait to be accepted)")
+      ->needs("--http");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));

@@ -19,6 +19,7 @@
 
 #include "CLI/CLI.hpp"
 #include "absl/status/status.h"
+#include "server/dashboard_listener.h"
 #include "server/flags.h"
 #include "server/options.h"
 #include "server/server.h"
@@ -112,6 +113,18 @@ int main(int argc, char** argv) {
   spdlog::info("{} listening on {} (port {}), {} workers, queue {}",
                armbench::store::VersionText(), o.listen, (*server)->port(), o.workers,
                o.max_queue);
+  std::unique_ptr<armbench::server::DashboardListener> dashboard;
+  if (!o.http.empty()) {
+    auto started = armbench::server::DashboardListener::Start(o);
+    if (!started.ok()) {
+      std::fprintf(stderr, "armbench-server: %s\n",
+                   std::string(started.status().message()).c_str());
+      (*server)->Shutdown();
+      return kExitStartFailed;
+    }
+    dashboard = *std::move(started);
+    spdlog::info("dashboard on {} (port {})", dashboard->url(), dashboard->port());
+  }
   std::thread signal_waiter([&] {
     int signal = 0;
     sigwait(&signals, &signal);
@@ -135,12 +148,14 @@ int main(int argc, char** argv) {
     lock.unlock();
     pthread_kill(signal_waiter.native_handle(), SIGTERM);  // ends its sigwait
     signal_waiter.join();
+    dashboard.reset();
     (*server)->Shutdown();
     return kExitListenerFailed;
   }
   lock.unlock();
   signal_waiter.join();
   spdlog::info("received {}: draining", received == SIGTERM ? "SIGTERM" : "SIGINT");
+  dashboard.reset();
   (*server)->Shutdown();
   return 0;
 }

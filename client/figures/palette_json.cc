@@ -8,20 +8,20 @@
 #include <fstream>
 #include <string>
 
-#include "client/figures/palette.h"
+#include "sim/palette.h"
 #include "nlohmann/json.hpp"
 
 namespace {
 
-nlohmann::json StyleJson(const armbench::client::LawStyle& style) {
+nlohmann::json StyleJson(const armbench::sim::LawStyle& style) {
   return {{"color", std::string(style.color)}, {"dash", std::string(style.dash)}};
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  using armbench::client::LawStyles;
-  using armbench::client::StyleOf;
+  using armbench::sim::LawStyles;
+  using armbench::sim::StyleOf;
   if (argc != 2) {
     std::fprintf(stderr, "usage: %s OUT.json\n", argv[0]);
     return 2;
@@ -38,8 +38,8 @@ int main(int argc, char** argv) {
   }
   palette["variant_dashes"] = dashes;
   palette["unknown"] = StyleJson(StyleOf(""));
-  palette["reference"] = {{"color", std::string(armbench::client::kReferenceColor)},
-                          {"dash", std::string(armbench::client::kReferenceDash)}};
+  palette["reference"] = {{"color", std::string(armbench::sim::kReferenceColor)},
+                          {"dash", std::string(armbench::sim::kReferenceDash)}};
   std::ofstream out(argv[1], std::ios::trunc);
   out << palette.dump(2) << '\n';
   out.close();

@@ -13,7 +13,7 @@
 #include "absl/strings/str_replace.h"
 #include "absl/strings/str_split.h"
 #include "client/figures/figure_title.h"
-#include "client/figures/palette.h"
+#include "sim/palette.h"
 #include "client/figures/plots.h"
 #include "client/manifest.h"
 #include "client/runner.h"
@@ -23,6 +23,12 @@
 
 namespace armbench::client {
 namespace {
+
+using sim::GnuplotStyle;
+using sim::LawStyle;
+using sim::SequentialColor;
+using sim::SequentialPalette;
+using sim::StyleOf;
 
 namespace fs = std::filesystem;
 
@@ -131,7 +137,7 @@ struct VariantStyle {
 };
 
 // Each variant's style in the compare look: its law's colour and dash, a further variant of the
-// same law the next variant dash (client/figures/palette.h).
+// same law the next variant dash (sim/palette.h).
 std::map<std::string, VariantStyle> VariantStyles(const v1::StudySpec& spec,
                                                   const std::vector<std::string>& labels) {
   std::map<std::string, VariantStyle> out;

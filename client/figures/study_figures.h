@@ -1,7 +1,7 @@
 #pragma once
 // A study's figures (gnuplot; PNG unless asked), a folder per metric (DIR/rms_e/…): each metric
 // against each numeric grid axis (a log axis for a logspace one; failed runs marked ×), a curve
-// per variant in its law's colour and dash (client/figures/palette.h, as compare draws it) or,
+// per variant in its law's colour and dash (sim/palette.h, as compare draws it) or,
 // when the grid has other dimensions, a curve per variant and value of theirs, the other axes'
 // values as the colours (a sequential ramp) and the variants as point shapes and dashes, named in
 // the legend; a heatmap per variant for a 2-D numeric product grid; ECDFs per metric for Monte

@@ -1,6 +1,6 @@
 # The armbench Python package, assembled in this build directory (build/client/python): the
 # sources of client/python/armbench, the stubs protoc generates (proto/, as armbench/v1/), the
-# version and the figures' palette (client/figures/palette.h, as palette.json). PYTHONPATH=this
+# version and the figures' palette (sim/palette.h, as palette.json). PYTHONPATH=this
 # directory imports it; `pip install --no-deps` installs it (pyproject.toml); `cmake --install`
 # puts armbench/ in lib/python3/dist-packages, where Debian's python3 finds it.
 set(ARMBENCH_PY_SOURCES

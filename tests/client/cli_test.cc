@@ -771,9 +771,18 @@ TEST_F(CliTest, RunsAreStoredAndHistoryShowAndAStoreBaselineReadThem) {
   r = Run({"--store", (dir_ / "other.db").string(), "history"}, env);
   EXPECT_EQ(r.out, "no stored run matches\n");
   r = Run({"--server", "127.0.0.1:1", "--no-store", "history"}, env);
-  ExpectOneLineError(r, "--store and --no-store choose the in-process server's store");
+  ExpectOneLineError(r, "--store, --no-store and --store-samples choose the in-process server's store");
   r = Run({"--tag", "branch", "history"}, env);
   ExpectOneLineError(r, "--tag: must be KEY=VALUE, got 'branch'");
+}
+
+// armbench dashboard refuses what it cannot serve before it serves (tests/dashboard/ serves).
+TEST_F(CliTest, TheDashboardNeedsAStoreAndAHostPort) {
+  const std::string env = "XDG_DATA_HOME=" + ShellQuote((dir_ / "data").string());
+  CliResult r = Run({"--no-store", "dashboard"}, env);
+  ExpectOneLineError(r, "armbench dashboard needs a store: drop --no-store");
+  r = Run({"dashboard", "--http", "127.0.0.1"}, env);
+  ExpectOneLineError(r, "--http: must be host:port, got '127.0.0.1'");
 }
 
 TEST_F(CliTest, BenchComparesWithTheLatestStoredRunOfTheSameCase) {

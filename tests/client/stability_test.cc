@@ -9,6 +9,8 @@
 namespace armbench::client {
 namespace {
 
+using sim::StyleOf;
+
 v1::StabilityResponse Answer() {
   v1::StabilityResponse r;
   r.set_metric("max_abs_e_tail");

@@ -9,12 +9,14 @@
 #include <filesystem>
 
 #include "absl/strings/str_cat.h"
-#include "client/figures/palette.h"
+#include "sim/palette.h"
 #include "client/figures/plots.h"
 #include "tests/client/figures/figure_files.h"
 
 namespace armbench::client {
 namespace {
+
+using sim::StyleOf;
 
 namespace fs = std::filesystem;
 using figure_test::Image;

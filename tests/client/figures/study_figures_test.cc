@@ -13,12 +13,15 @@
 #include <set>
 
 #include "absl/strings/str_cat.h"
-#include "client/figures/palette.h"
+#include "sim/palette.h"
 #include "client/figures/plots.h"
 #include "tests/client/figures/figure_files.h"
 
 namespace armbench::client {
 namespace {
+
+using sim::StyleOf;
+using sim::SequentialColor;
 
 namespace fs = std::filesystem;
 using figure_test::Image;

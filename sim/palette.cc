@@ -1,4 +1,4 @@
-#include "client/figures/palette.h"
+#include "sim/palette.h"
 
 #include <algorithm>
 #include <array>
@@ -7,7 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 
-namespace armbench::client {
+namespace armbench::sim {
 namespace {
 
 // The paper's three laws first (blue, vermillion, bluish green: the most apart in hue and in
@@ -26,7 +26,7 @@ const std::vector<LawStyle> kStyles = {
 constexpr std::array<absl::string_view, 4> kVariantDashes = {"(6,2,1,2)", "(1,3)", "(10,2)",
                                                             "(3,2,3,6)"};
 
-constexpr LawStyle kUnknown = {"", "#666666", "solid"};
+constexpr LawStyle kUnknownLaw = {"", "#666666", "solid"};
 
 // Viridis (van der Walt and Smith, matplotlib) sampled at 0, 0.2, 0.4, 0.6 and 0.8 of its length.
 constexpr std::array<std::array<int, 3>, 5> kRamp = {{{0x44, 0x01, 0x54},
@@ -54,7 +54,7 @@ const std::vector<LawStyle>& LawStyles() { return kStyles; }
 LawStyle StyleOf(absl::string_view law, int variant) {
   const auto it = std::find_if(kStyles.begin(), kStyles.end(),
                                [&](const LawStyle& s) { return s.law == law; });
-  LawStyle style = it == kStyles.end() ? kUnknown : *it;
+  LawStyle style = it == kStyles.end() ? kUnknownLaw : *it;
   style.law = law;
   if (variant > 0) style.dash = kVariantDashes[(variant - 1) % kVariantDashes.size()];
   return style;
@@ -77,4 +77,4 @@ std::string GnuplotStyle(const LawStyle& style) {
   return absl::StrCat("lc rgb '", style.color, "' dt ", style.dash);
 }
 
-}  // namespace armbench::client
+}  // namespace armbench::sim
