@@ -9,7 +9,6 @@
 namespace armbench::client {
 namespace {
 
-using sim::StyleOf;
 
 v1::StabilityResponse Answer() {
   v1::StabilityResponse r;
