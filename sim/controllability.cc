@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -34,6 +35,26 @@ std::string WithoutSpaces(std::string_view text) {
     if (c != ' ' && c != '\t' && c != '\n') out.push_back(c);
   }
   return out;
+}
+
+// The smallest and largest eigenvalues of the symmetric `a`. For the paper's sizes (the 2-D
+// example, the 3-DOF arm) the closed forms of Eigen's computeDirect: the check runs at every
+// control tick, and the QR iteration of the general solver was 17% of a paper-arm3 run. Other
+// sizes use `solver`, allocated once.
+std::pair<double, double> ExtremeEigenvalues(
+    const Eigen::MatrixXd& a, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>& solver) {
+  if (a.rows() == 2) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> direct;
+    direct.computeDirect(Eigen::Matrix2d(a), Eigen::EigenvaluesOnly);
+    return {direct.eigenvalues()[0], direct.eigenvalues()[1]};
+  }
+  if (a.rows() == 3) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> direct;
+    direct.computeDirect(Eigen::Matrix3d(a), Eigen::EigenvaluesOnly);
+    return {direct.eigenvalues()[0], direct.eigenvalues()[2]};
+  }
+  solver.compute(a, Eigen::EigenvaluesOnly);
+  return {solver.eigenvalues()[0], solver.eigenvalues()[a.rows() - 1]};
 }
 
 }  // namespace
@@ -155,8 +176,7 @@ bool ControllabilityMonitor::Update(double t, const Eigen::VectorXd& q, const Ei
         lambda_min_ = lambda_max_ = margin_ = kNoValue;
         return false;
       }
-      alpha_solver_.compute(alpha_, Eigen::EigenvaluesOnly);
-      const double smallest = alpha_solver_.eigenvalues()[0];
+      const double smallest = ExtremeEigenvalues(alpha_, alpha_solver_).first;
       alpha_min_eig_ = std::min(alpha_min_eig_, smallest);
       if (smallest <= 0 && alpha_first_bad_ < 0) alpha_first_bad_ = t;
       break;
@@ -166,9 +186,7 @@ bool ControllabilityMonitor::Update(double t, const Eigen::VectorXd& q, const Ei
   b_.noalias() = alpha_ * g_;
   for (int j = 0; j < m_; ++j) b_.col(j) *= polarity_ * rho[j];
   a_ = b_ + b_.transpose();
-  solver_.compute(a_, Eigen::EigenvaluesOnly);
-  lambda_min_ = solver_.eigenvalues()[0];
-  lambda_max_ = solver_.eigenvalues()[m_ - 1];
+  std::tie(lambda_min_, lambda_max_) = ExtremeEigenvalues(a_, solver_);
   if (direction_ == 0) direction_ = lambda_min_ + lambda_max_ >= 0 ? 1 : -1;
   margin_ = direction_ > 0 ? lambda_min_ : -lambda_max_;
   ++ticks_;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <optional>
 
 #include "scenarios/presets.h"
@@ -110,6 +111,35 @@ TEST(Controllability, RhoAlphaOnAnArmIsTwiceRhoGRho) {
   EXPECT_NEAR(monitor->lambda_min(), solver.eigenvalues()[0], 1e-9);
   EXPECT_NEAR(monitor->lambda_max(), solver.eigenvalues()[2], 1e-9);
   EXPECT_GT(monitor->lambda_min(), 0);
+}
+
+// The closed-form eigenvalues of the 2- and 3-joint sizes (the check at every tick) against the
+// general QR iteration, over states across the arm's workspace and faults from mild to severe.
+TEST(Controllability, TheClosedFormEigenvaluesAreTheIterationsOnTheArm) {
+  auto preset = scenarios::FindPreset("paper-arm3");
+  ASSERT_TRUE(preset.ok());
+  auto arm = scenes::BulletArm::Create(preset->scene.arm);
+  ASSERT_TRUE(arm.ok());
+  auto monitor = Monitor({AlphaKind::kIdentity, {}}, 3, 1.0, true);
+  std::uint64_t seed = 20261225;
+  const auto uniform = [&seed](double lo, double hi) {  // a fixed LCG: the same states everywhere
+    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+    return lo + (hi - lo) * static_cast<double>(seed >> 11) * 0x1.0p-53;
+  };
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Vector3d q(uniform(-3, 3), uniform(-3, 3), uniform(-3, 3));
+    (*arm)->Reset(q, Eigen::Vector3d::Zero());
+    const Eigen::VectorXd rho =
+        Eigen::Vector3d(uniform(0.01, 1), uniform(0.01, 1), uniform(0.01, 1));
+    ASSERT_TRUE(monitor->Update(0.0, q, Eigen::Vector3d::Zero(), **arm, rho));
+    const Eigen::Matrix3d g = monitor->gain();  // the tick's own g: the eigenvalues alone compared
+    const Eigen::Matrix3d a = g * rho.asDiagonal() + rho.asDiagonal() * g.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> iteration(Eigen::MatrixXd(a),
+                                                             Eigen::EigenvaluesOnly);
+    const double scale = a.norm();
+    EXPECT_NEAR(monitor->lambda_min(), iteration.eigenvalues()[0], 1e-12 * scale) << k;
+    EXPECT_NEAR(monitor->lambda_max(), iteration.eigenvalues()[2], 1e-12 * scale) << k;
+  }
 }
 
 TEST(Controllability, TheMetricsSummariseTheTicks) {
