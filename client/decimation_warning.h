@@ -1,5 +1,5 @@
 #pragma once
-// Decimation can alias a law's step-rate chattering away (issue 8): the warning run and compare
+// Decimation can alias a law's step-rate chattering away: the warning run and compare
 // print when the full-rate u_tv_rate exceeds what the written samples show by more than 10×.
 
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// What the CLI trusts of a run stream (Simulate, Compare): only what it has checked (issue 28).
+// What the CLI trusts of a run stream (Simulate, Compare): only what it has checked.
 // Every message is checked against the header of its run and what came before, before anything
 // is written or allocated for it, so a server (or whatever answers at --server) that sends too
 // many samples, absurd widths, names that break a CSV or a summary that contradicts the stream

@@ -180,7 +180,7 @@ bool Reference::Evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eig
 
 void Reference::SetStepTimes(double dt) {
   // Expressions only: sinusoids cost their sincos either way, and computing them ahead measured
-  // no faster (BM_StepRatios, 2026-12-18).
+  // no faster (BM_StepRatios).
   impl_->steps.Reset(impl_->kind == ReferenceSpec::Kind::kExpression ? dt : 0.0);
   impl_->block.assign(impl_->steps.on() ? static_cast<std::size_t>(3 * impl_->m * Impl::kRows) : 0,
                       0.0);

@@ -64,14 +64,14 @@ void CallRegistry::CancelOffTheLock(std::unique_lock<std::mutex>& lock,
   cv_.notify_all();
 }
 
-// A stream flood (issue 10, finding 5: one connection opening and resetting calls by the
-// thousand) piles up gRPC's calls (about 15 KB each, its arenas) faster than the handler threads
-// take them; most never reach our code, since gRPC answers them RESOURCE_EXHAUSTED itself once
-// --max-handler-threads are busy, so no call of ours ends to trigger the idle trim. Once the pile
-// is gone, glibc keeps the freed heap resident (measured: 0.7 MB in use, 316 MB held), round
-// after round. So the allocator's free bytes are what is watched: over --max-free-heap they go
-// back to the system. mallinfo2 walks the arenas' bins (microseconds to a few milliseconds), so
-// it runs at most once a second, and malloc_trim only when it pays.
+// A stream flood (one connection opening and resetting calls by the thousand) piles up gRPC's
+// calls (about 15 KB each, its arenas) faster than the handler threads take them; most never
+// reach our code, since gRPC answers them RESOURCE_EXHAUSTED itself once --max-handler-threads
+// are busy, so no call of ours ends to trigger the idle trim. Once the pile is gone, glibc keeps
+// the freed heap resident (hundreds of MB held for under 1 MB in use), round after round. So the
+// allocator's free bytes are what is watched: over --max-free-heap they go back to the system.
+// mallinfo2 walks the arenas' bins (microseconds to a few milliseconds), so it runs at most once
+// a second, and malloc_trim only when it pays.
 void CallRegistry::TrimIfMuchIsFree(std::chrono::steady_clock::time_point now) {
   constexpr auto kFreeHeapCheck = std::chrono::seconds(1);
   if (max_free_heap_ <= 0 || now - free_heap_checked_ < kFreeHeapCheck) return;

@@ -1,6 +1,6 @@
 #pragma once
-// What one client connection may hold of the pool's admission (issue 21, point 5): one greedy
-// connection must not take every queue slot while others are refused.
+// What one client connection may hold of the pool's admission: one greedy connection must not
+// take every queue slot while others are refused.
 
 #include <chrono>
 #include <condition_variable>

@@ -39,18 +39,18 @@ struct ServerOptions {
   /// --max-steps; a 1,024-point study of 20 s paper-arm3 runs is 2.048e9.
   std::int64_t max_sweep_steps{10'000'000'000};
   int max_joints{64};              ///< links of an inline arm
-  // Connections (issue 10): what an idle or hostile client may hold.
+  // Connections: what an idle or hostile client may hold.
   double max_connection_idle{300.0};  ///< [s] a connection without calls is closed (GOAWAY)
   double handshake_timeout{10.0};     ///< [s] a connection that sends no HTTP/2 preface is closed
   int max_streams_per_connection{32}; ///< concurrent calls on one connection (HTTP/2 setting)
   int max_handler_threads{0};         ///< gRPC handler threads; 0: 4·(workers + max_queue) + 16
   int max_free_heap_mb{64};         ///< [MiB] freed heap kept before it goes back to the system
   TlsFiles tls;                    ///< TLS (and mutual TLS) files; empty: plaintext
-  // The results store (issue 23): every run the server ends, kept (store/store.h).
+  // The results store: every run the server ends, kept (store/store.h).
   std::string store;               ///< an SQLite file or postgresql:// URI; empty: no store
   bool store_samples{false};       ///< keep every run's samples too (compressed)
   double store_retention_days{0};  ///< [days] stored runs older than this are deleted; 0: none
-  // The web dashboard (issue 24): the store, read-only, over HTTP(S) (server/dashboard_listener.h).
+  // The web dashboard: the store, read-only, over HTTP(S) (server/dashboard_listener.h).
   std::string http;                ///< host:port of the dashboard; empty: none (needs `store`)
   double http_idle_timeout{5.0};   ///< [s] a keep-alive connection without a request is closed
   int http_max_requests{8};        ///< requests the dashboard serves at once (a thread each)
@@ -89,7 +89,7 @@ const ServerOptionBound* FindServerOptionBound(std::string_view flag);
 /// client's progress only through the HTTP/2 window updates its transport sends, and a gRPC C++
 /// sync client reads its connection only inside a call that has to wait or at gRPC's backup poll
 /// (every 5 s, GRPC_CLIENT_CHANNEL_BACKUP_POLL_INTERVAL_MS): a steady reader's progress may show
-/// up to 5 s late, so twice that (issue 10, finding 3). In-process servers (the tests) may go
+/// up to 5 s late, so twice that. In-process servers (the tests) may go
 /// lower: their clients share the server's poller.
 inline constexpr double kMinStallTimeout = 10.0;
 
@@ -99,7 +99,7 @@ inline constexpr double kMinStallTimeout = 10.0;
 /// the window update for a message its application has read until it writes anyway (or until
 /// half its window, megabytes once BDP probing has grown it, is free again), and the ack of a
 /// ping is such a write. So a client that reads at least one message per
-/// (stall_timeout − this) shows progress before its stall timeout (issue 10, finding 3).
+/// (stall_timeout − this) shows progress before its stall timeout.
 inline double PingInterval(const ServerOptions& o) {
   constexpr double kWithoutStallTimeout = 60.0, kFastest = 0.1;
   return o.stall_timeout > 0 ? std::clamp(o.stall_timeout / 4, kFastest, kWithoutStallTimeout)

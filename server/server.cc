@@ -168,7 +168,7 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   }
   // A second server on a taken port must fail, not silently share it.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
-  // What one client may hold (issue 10): connections without calls are closed after
+  // What one client may hold: connections without calls are closed after
   // --max-connection-idle, connections that never complete the HTTP/2 handshake after
   // --handshake-timeout, dead peers are found by keepalive pings; one connection carries at
   // most --max-streams-per-connection calls, and the handler threads are bounded (beyond them

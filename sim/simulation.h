@@ -35,8 +35,8 @@ struct SampleView {
   double t() const { return *values.front(); }
 };
 
-/// A diverged run's end at full rate: the physics steps it keeps before the divergence (issue 8:
-/// decimation would hide the blow-up). With its diverging state, a tail has at most
+/// A diverged run's end at full rate: the physics steps it keeps before the divergence
+/// (decimation would hide the blow-up). With its diverging state, a tail has at most
 /// kDivergenceTailSteps + 1 samples.
 inline constexpr int kDivergenceTailSteps = 1000;
 

@@ -1,5 +1,5 @@
 """What the Python client trusts of a run stream (Simulate, Compare, Control): only what it has
-checked (issue 28). The same rules, bounds and messages as the CLI's client/stream_check.h, whose
+checked. The same rules, bounds and messages as the CLI's client/stream_check.h, whose
 comment states the stream's contract; a violation raises StreamRejected ("the server sent …").
 
     check = StreamCheck(["pd", "proposed"], summary_only=False)
