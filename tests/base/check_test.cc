@@ -30,8 +30,8 @@ TEST(CheckTest, OneMessagePerBound) {
   }
 }
 
-// Issue 28, finding 11: a bound prints with the digits that tell it from the value that broke
-// it (six digits printed "t_start = 1, got 1").
+// A bound prints with the digits that tell it from the value that broke it (six digits would
+// print "t_start = 1, got 1").
 TEST(CheckTest, ABoundAndTheValueThatBrokeItNeverPrintAlike) {
   EXPECT_EQ(Check::Greater(FieldPath().Field("t_end"), 1.00000005, "t_start", 1.0000001).message(),
             "t_end: must be > t_start = 1.0000001, got 1.00000005");

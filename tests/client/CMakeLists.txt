@@ -82,7 +82,7 @@ set_tests_properties(client.python_tls PROPERTIES
 
 # Both clients against a hostile server (tests/client/fake_server.py, in the test's process on a
 # free loopback port): the CLI's exit status, message and files, the Python module's errors and
-# what they keep, for every way a stream can break its contract or end early (issue 28).
+# what they keep, for every way a stream can break its contract or end early.
 add_test(NAME client.hostile_server
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/hostile_server_test.py
           $<TARGET_FILE:armbench>)
@@ -101,7 +101,7 @@ add_test(NAME client.python_package
 set_tests_properties(client.python_package PROPERTIES
   ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME}" TIMEOUT 300)
 
-# Python on par with the CLI (issue 26): save/load, DataFrames, plots in the CLI's palette, the
+# Python on par with the CLI: save/load, DataFrames, plots in the CLI's palette, the
 # variant syntax, ArmbenchError for unknown names, a Python law's recorded states.
 add_test(NAME client.python_on_par
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_on_par_test.py

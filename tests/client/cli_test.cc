@@ -885,7 +885,7 @@ TEST_F(CliTest, TheExitStatusTellsTheStatusCodeOfAFailedCall) {
   EXPECT_EQ(Run({"show-preset", "nope"}).code, 3);
 }
 
-// One exit policy in every command (issue 28, finding 8: stability exited 8 for both).
+// One exit policy in every command: a limit and a bad value exit with their calls' own codes.
 TEST_F(CliTest, EveryCommandExitsWithTheStatusCodeOfItsFailedCall) {
   struct Case {
     std::vector<std::string> command;
@@ -1030,10 +1030,10 @@ double CsvValue(const std::vector<std::vector<std::string>>& rows, std::size_t r
   return std::stod(rows[row][static_cast<std::size_t>(it - header.begin())]);
 }
 
-// Issue 8 point 2, the finding rerun: paper-arm3 with reversed polarity diverges at t ≈ 5.695 s;
-// trajectory.csv (every 100th step) ended at ζ = 6.27 while the summary said 11.37. Now
-// divergence_tail.csv beside it has the last steps at full rate, ending at the divergence with
-// the summary's ζ, in the same columns, listed in the manifest and the summary.
+// paper-arm3 with reversed polarity diverges at t ≈ 5.695 s; trajectory.csv (every 100th step)
+// ends at ζ = 6.27 while the summary says 11.37. So divergence_tail.csv beside it has the last
+// steps at full rate, ending at the divergence with the summary's ζ, in the same columns, listed
+// in the manifest and the summary.
 TEST_F(CliTest, ADivergedRunWritesItsLastStepsToDivergenceTailCsv) {
   const fs::path out = dir_ / "run";
   const CliResult r = Run({"run", "--preset", "paper-arm3", "--set", "faults.polarity=negative",

@@ -1,6 +1,6 @@
-"""A fake armbench.v1.ArmBench on a loopback port that plays one hostile server per call (issue 28),
-for the tests of both clients: the CLI (tests/client/hostile_server_test.py runs the `armbench`
-binary against it) and the Python module meet the same bytes.
+"""A fake armbench.v1.ArmBench on a loopback port that plays one hostile server per call, for the
+tests of both clients: the CLI (tests/client/hostile_server_test.py runs the `armbench` binary
+against it) and the Python module meet the same bytes.
 
 The preset of a Simulate, Compare or Control request names the behaviour (BEHAVIOURS below; a
 Sweep's first run's, SWEEP_BEHAVIOURS), so neither client needs a hook:
@@ -90,37 +90,37 @@ def samples(count):
 BEHAVIOURS = {
     # A well-formed run: the clients' baseline.
     "good": lambda: [("header", header()), *samples(EXPECTED), ("summary", summary())],
-    # Finding 9: samples past the header's 500, forever.
+    # A broken stream: samples past the header's 500, forever.
     "endless": lambda: [("header", header()), *samples(EXPECTED), ("endless", None)],
-    # Finding 9: a header, then nothing (the client's idle timeout must end the call).
+    # A broken stream: a header, then nothing (the client's idle timeout must end the call).
     "silent": lambda: [("header", header()), ("silence", None)],
-    # Finding 9: a signal of width 2^31 - 1.
+    # A broken stream: a signal of width 2^31 - 1.
     "wide": lambda: [("header", header(signals=[
         pb.SignalInfo(name="t", width=1, shape=pb.SIGNAL_SHAPE_SCALAR),
         pb.SignalInfo(name="q", width=2**31 - 1, shape=pb.SIGNAL_SHAPE_PER_JOINT)])),
         ("summary", summary(samples=0))],
-    # Finding 9: a summary claiming 10^9 samples after 500.
+    # A broken stream: a summary claiming 10^9 samples after 500.
     "lying_summary": lambda: [("header", header()), *samples(EXPECTED),
                               ("summary", summary(samples=10**9))],
-    # Finding 9: a chunk whose q column lacks values.
+    # A broken stream: a chunk whose q column lacks values.
     "missing_values": lambda: [("header", header()), ("chunk", _short_chunk()),
                                *samples(EXPECTED)[1:], ("summary", summary())],
-    # Finding 9: a signal name holding a newline and a spreadsheet formula.
+    # A broken stream: a signal name holding a newline and a spreadsheet formula.
     "hostile_name": lambda: [("header", header(signals=[
         pb.SignalInfo(name="t", width=1, shape=pb.SIGNAL_SHAPE_SCALAR),
         pb.SignalInfo(name='q\n"=cmd|\' /C calc\'!A0', width=DOF,
                       shape=pb.SIGNAL_SHAPE_PER_JOINT)])), ("summary", summary(samples=0))],
-    # Finding 9: the summary first, then the header and the samples.
+    # A broken stream: the summary first, then the header and the samples.
     "summary_first": lambda: [("summary", summary()), ("header", header()), *samples(EXPECTED)],
-    # Finding 9: a header and every sample, then the call ends OK without a summary.
+    # A broken stream: a header and every sample, then the call ends OK without a summary.
     "no_summary": lambda: [("header", header()), *samples(EXPECTED)],
-    # Finding 10: the server shuts down mid-run: it sends what it recorded and the summary
+    # An early end: the server shuts down mid-run: it sends what it recorded and the summary
     # (cancelled), then the call ends UNAVAILABLE.
     "shutdown": lambda: [("header", header()), *samples(300),
                          ("summary", summary(300, pb.END_REASON_CANCELLED,
                                              "cancelled: the server is shutting down")),
                          ("abort", (grpc.StatusCode.UNAVAILABLE, "the server is shutting down"))],
-    # Finding 10: the call ends without a summary after 300 samples, with each of the codes a
+    # An early end: the call ends without a summary after 300 samples, with each of the codes a
     # client must keep its samples on.
     "cut_unavailable": lambda: _cut(grpc.StatusCode.UNAVAILABLE, "connection reset"),
     "cut_cancelled": lambda: _cut(grpc.StatusCode.CANCELLED, "cancelled by the server"),

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Both clients against a hostile server (issue 28, findings 9 and 10): the fake of
+"""Both clients against a hostile server (a broken stream, a server that ends early): the fake of
 tests/client/fake_server.py plays each behaviour on a loopback port; for each, a test of the CLI
 (`armbench run`, `compare` or `bench`: exit status, message, the files it writes, bounded) and a
 test of the Python module (ArmbenchError, `.run`, bounded).

@@ -128,7 +128,7 @@ with open(os.path.join(HERE, "scenario_file.dict"), "w") as f:
                   "...", ".nan", ".inf", "~", "null", "0x10", "1e999", "-2147483648",
                   "18446744073709551616", "\\x0a  "]:
         f.write(f'"{token}"\n')
-# URDF seeds: the bundled models, and small texts at the edges of the intake (issue 28).
+# URDF seeds: the bundled models, and small texts at the edges of the intake.
 ROOT = os.path.dirname(os.path.dirname(HERE))
 for model in ("panda", "ur5"):
     with open(os.path.join(ROOT, "models", f"{model}.urdf")) as f:

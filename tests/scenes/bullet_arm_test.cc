@@ -377,7 +377,7 @@ TEST(BulletArmTest, ValidateNamesTheBadField) {
       {"zero quaternion", [](ArmSpec& s) { s.base_orientation.setZero(); },
        "base_orientation: must be a nonzero quaternion"},
       // Finite components whose norm overflows: normalising made the axis NaN/zero and the run
-      // failed later, blamed on the state (issue 10).
+      // failed later, blamed on the state.
       {"overflowing axis", [](ArmSpec& s) { s.links[1].joint_axis = {1e200, 0.0, 0.0}; },
        "links[1].joint_axis: its norm must be finite"},
       {"overflowing quaternion", [](ArmSpec& s) { s.base_orientation[3] = 1e300; },

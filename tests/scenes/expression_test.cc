@@ -102,7 +102,7 @@ TEST(ExpressionTest, UnknownVariableIsRefusedNamingFieldAndKnownVariables) {
             "faults.actuators[1].segments[0].rho: unknown variable 'x' (known: t, q1..q3, dq1..dq3)");
 }
 
-// Issue 10: what muparser misreports ("unknown variable '1'" for a NUL, "unknown variable" for
+// What muparser misreports ("unknown variable '1'" for a NUL, "unknown variable" for
 // 1e999, "Internal error" for '+') is said plainly, naming the field.
 TEST(ExpressionTest, ControlCharactersNumbersOutOfRangeAndLoneOperatorsAreNamed) {
   ExpressionContext ctx(1);
@@ -416,8 +416,8 @@ TEST(ExpressionTest, RememberedFunctionsAreTheStdOnes) {
   }
 }
 
-// The differential test of the runners (issue 27: scenes/expression.cc runs muparser 2.3.3's
-// bytecode, which cmake/dependencies.cmake pins). Each expression is evaluated by the block
+// The differential test of the runners (scenes/expression.cc runs muparser 2.3.3's bytecode,
+// which cmake/dependencies.cmake pins). Each expression is evaluated by the block
 // runner (EvaluateAtTimes at fixed states, EvaluatePartsAtTimes), the one-value runner
 // (EvaluateWithParts, the state changing at every time) and the context's Evaluate(), against
 // muparser's own public Eval() of a stock mu::Parser (its own sin, cos, tanh and exp) with the

@@ -212,7 +212,7 @@ TEST(FaultModelTest, OverlappingSegmentsAreRefused) {
 }
 
 TEST(FaultModelTest, OverlapErrorsPrintTimesThatDifferAsDifferent) {
-  // Six significant digits printed both of these as "[1, 2)" (issue 10).
+  // Six significant digits would print both of these as "[1, 2)".
   FaultScenarioSpec spec;
   spec.actuators = {{{{0.0, 1.0000001, "1", "0"}, {1.0000000999, 2.0, "0.5", "0"}}}};
   EXPECT_EQ(CreateError(spec, 1),

@@ -352,8 +352,8 @@ TEST(UrdfArmErrorTest, UrdfOverOneMegabyteIsResourceExhaustedBeforeParsing) {
               HasSubstr("urdf: must be <= 1048576 bytes (server limit), got 1048577"));
 }
 
-// Finding 2 of issue 28: joints a→b, b→c, c→b made the walk from the root grow the chain without
-// end (7.2 GB after 60 s). Every loop is refused before urdfdom links it, naming the link reached
+// Joints a→b, b→c, c→b would make the walk from the root grow the chain without end (memory
+// without bound). Every loop is refused before urdfdom links it, naming the link reached
 // again; so is one whose names are written with character references (read as decoded).
 TEST(UrdfArmErrorTest, AKinematicLoopIsRefusedNamingTheLinkReachedTwice) {
   const std::string rooted =
@@ -387,9 +387,9 @@ TEST(UrdfArmErrorTest, AKinematicLoopIsRefusedNamingTheLinkReachedTwice) {
   EXPECT_THAT(std::string(two_parents.message()), ::testing::Not(HasSubstr("loop")));
 }
 
-// Finding 11 of issue 28: urdfdom reads an <inertial> it cannot parse as 0 (it logs the failure
-// and keeps the link), so a mass of abc, nan or inf said "must be > 0, got 0". The message now
-// says what the text holds, for each part urdfdom drops that way.
+// urdfdom reads an <inertial> it cannot parse as 0 (it logs the failure and keeps the link), so a
+// mass of abc, nan or inf would say "must be > 0, got 0". The message says what the text holds,
+// for each part urdfdom drops that way.
 TEST(UrdfArmErrorTest, AnUnreadableInertialValueSaysWhatItGot) {
   const auto with_inertial = [](const std::string& inertial) {
     return ParseError(Robot(Joint("j", "revolute", "base", "arm") + Link("arm", inertial)));
@@ -461,7 +461,8 @@ TEST(UrdfArmErrorTest, AnUnreadableJointValueIsRefusedSayingWhatItGot) {
   }
 }
 
-// Findings 1 and 3 of issue 28 through ChainFromUrdf: refused by the pre-scan, before TinyXML.
+// Deep nesting and many attributes through ChainFromUrdf: refused by the pre-scan, before
+// TinyXML.
 TEST(UrdfArmErrorTest, AUrdfOverTheIntakeBoundsIsRefusedNamingTheBoundAndTheLine) {
   std::string nested = "<robot name=\"r\">";
   for (int i = 0; i < 40'000; ++i) nested += "<a>";

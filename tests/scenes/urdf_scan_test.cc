@@ -84,7 +84,7 @@ TEST(UrdfScanTest, NestingDeeperThanTheBoundIsRefusedAtItsLine) {
   // The 65th level opens on line 811 + 65 (811 empty lines, then one element per line).
   ExpectRefused(Nested(kMaxUrdfDepth + 1, 811),
                 "urdf: line 876: elements nested deeper than 64 levels");
-  // Finding 1's text: 40,000 levels (280 KB) is refused at the 65th.
+  // 40,000 levels (280 KB, enough to overflow TinyXML's stack) are refused at the 65th.
   ExpectRefused("<robot name=\"r\">" + Repeat("<a>", 40'000) + Repeat("</a>", 40'000) + "</robot>",
                 "urdf: line 1: elements nested deeper than 64 levels");
 }
@@ -117,7 +117,7 @@ TEST(UrdfScanTest, MoreAttributesThanTheBoundOnOneElementAreRefusedAtItsLine) {
   EXPECT_TRUE(Scan("<robot>\n" + Repeat(four, kMaxUrdfAllAttributes / 4) + "</robot>").ok());
   ExpectRefused("<robot name='r'>\n" + Repeat(four, kMaxUrdfAllAttributes / 4) + "</robot>",
                 "urdf: line 5001: more than 20000 attributes in all");
-  // Finding 3's text: 60,000 attributes on one element.
+  // 60,000 attributes on one element (minutes of CPU for urdfdom).
   std::string many = "<robot name=\"r\"><link name=\"a\"";
   for (int i = 0; i < 60'000; ++i) absl::StrAppend(&many, " a", i, "=\"\"");
   ExpectRefused(many + "/></robot>", "urdf: line 1: an element with more than 32 attributes");

@@ -50,10 +50,10 @@ std::int64_t ResidentBytes() {
   return resident * sysconf(_SC_PAGESIZE);
 }
 
-// Issue 10, finding 5: a stream flood frees hundreds of MB that the allocator keeps resident,
-// while no call of ours ends (gRPC refuses most of them itself). Freed heap over the bound goes
-// back to the system without any call ending. (Before, only a call's end triggered a trim: this
-// registry never trimmed, and the 64 MB stayed resident.)
+// A stream flood frees hundreds of MB that the allocator keeps resident, while no call of ours
+// ends (gRPC refuses most of them itself). Freed heap over the bound goes back to the system
+// without any call ending (a trim triggered only by a call's end would never run here, and the
+// 64 MB would stay resident).
 #if defined(__SANITIZE_ADDRESS__)
 #define ARMBENCH_TEST_ASAN 1
 #elif defined(__has_feature)

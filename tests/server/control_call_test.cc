@@ -198,9 +198,9 @@ TEST_F(ControlCallTest, ANonFiniteAnswerIsRefusedNamingItsIndex) {
   EXPECT_THAT(r.status.error_message(), HasSubstr("u[2]: must be finite, got nan"));
 }
 
-// Issue 28, finding 5: the lockstep was not enforced. A client that answered each observation
-// twice, or sent answers ahead, had them applied to later ticks (the applied u1 read 0, 1000,
-// 1, 1001, …). Every answer echoes its observation's tick; any other tick is refused at once.
+// The lockstep, enforced: a client that answers each observation twice, or sends answers ahead,
+// would otherwise have them applied to later ticks (u1 applied as 0, 1000, 1, 1001, …). Every
+// answer echoes its observation's tick; any other tick is refused at once.
 // Over TCP: a client that writes more answers than it reads observations relies on the
 // transport buffering them (the in-process transport hands a message over only to a waiting
 // read, so such a client and the server would block in their writes at once).
@@ -237,7 +237,7 @@ TEST(ControlCallTcpTest, AnAnswerForAnotherTickIsRefusedNamingActionTick) {
        [](const v1::Observation& x) { return std::vector<Answer>{{x.tick() + 5000, Pd(x)}}; },
        "action.tick: must be 0 (the latest Observation's tick), got 5000: an answer to a tick "
        "not observed yet (sent ahead) (t = 0 s)"},
-      // The issue's probe: 5,000 answers at once after the first observation, none echoing a
+      // 5,000 answers at once after the first observation, none echoing a
       // tick (an old client): the first is taken for tick 0, the second refused.
       {"a burst without ticks",
        [](const v1::Observation& x) {
@@ -312,7 +312,7 @@ TEST_F(ControlCallTest, AClientThatSendsNoStartIsCancelledAfterTheDefaultTickTim
   const grpc::Status status = stream->Finish();
   EXPECT_EQ(status.error_code(), grpc::StatusCode::CANCELLED);
   EXPECT_LT(std::chrono::steady_clock::now() - begin, std::chrono::seconds(30));
-  // Issue 28, finding 11: the server's reason, not gRPC's "Cancelled on the server side".
+  // The server's reason, not gRPC's "Cancelled on the server side".
   EXPECT_EQ(status.error_message(), "the client sent no ControlStart within 10 s");
 }
 
@@ -326,7 +326,7 @@ TEST_F(ControlCallTest, BadStartsAreRefusedNamingTheField) {
   ControlResult r = Control(*stub_, start, never);
   EXPECT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(r.status.error_message(), HasSubstr("tick_timeout: must be > 0 and <= 600 s, got -1"));
-  // Issue 28, finding 11: the value with the digits that show the violation (was "got 600").
+  // The value with the digits that show the violation (six digits would say "got 600").
   start.set_tick_timeout(600.0001);
   r = Control(*stub_, start, never);
   EXPECT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
@@ -474,9 +474,9 @@ TEST(ControlCallParkTest, AClientThatThinksLongFreesItsWorkerMeanwhile) {
                                                 std::chrono::seconds(10)));
 }
 
-// Issue 28, finding 4: a Control client that never reads kept its worker until the stall
-// timeout (beside it with --workers 1, an ordinary 0.05 s Simulate waited 58.6 s). Now a write
-// its receive window holds back parks the run's worker slot as a Simulate's full stream does.
+// A Control client that never reads must not keep its worker until the stall timeout (with
+// --workers 1, an ordinary 0.05 s Simulate beside it would wait about that long): a write its
+// receive window holds back parks the run's worker slot as a Simulate's full stream does.
 // Over TCP (the HTTP/2 window is what holds the writes back), with no stall timeout at all: the
 // ordinary Simulate, queued behind the Control run on the only worker, completes only if that
 // worker is handed over while the Control run is still live.

@@ -75,7 +75,7 @@ TEST(RequestLimitsTest, CompareRunsAndLabelsAreBounded) {
   EXPECT_EQ(Message(CheckRequestSize(r, RequestLimits{})),
             "runs: must have <= 16 entries (server limit --max-compare-runs), got 17");
   r.mutable_runs()->RemoveLast();
-  r.mutable_runs(3)->set_label(std::string(1 << 20, 'x'));  // the 1 MB label
+  r.mutable_runs(3)->set_label(std::string(1 << 20, 'x'));  // a 1 MB label
   EXPECT_EQ(Message(CheckRequestSize(r, RequestLimits{})),
             "runs[3].label: must be <= 256 bytes (server limit), got 1048576");
 }

@@ -329,13 +329,13 @@ v1::SimulateRequest LargeMessages() {
   return request;
 }
 
-// Issue 10, finding 3: a client that reads one message per 0.25 s under a 1 s stall timeout
-// (the issue's one per second under 3 s, scaled down) streams on. The server sees a reader's
+// A client that reads one message per 0.25 s under a 1 s stall timeout (one per second under
+// 3 s, scaled down) streams on. The server sees a reader's
 // progress only when its writes complete, i.e. when the client's HTTP/2 window updates arrive;
 // a gRPC client sends the update for what it has read only with its next write, or once half
 // its BDP-grown window (about 20 of these messages) is free. Without the server's pings (every
-// stall timeout / 4, whose acks are such writes) this reader was cancelled as stalled about
-// 1.5 s into its run, after ~15 reads. (This client shares the server's poller, so its
+// stall timeout / 4, whose acks are such writes) this reader would be cancelled as stalled after
+// ~15 reads. (This client shares the server's poller, so its
 // connection is read at once, as a Python or callback-API client's is; a C++ sync client in a
 // process of its own reads it only inside a waiting call or at gRPC's 5 s backup poll: docs/operations.md.)
 TEST(ServerTest, ASteadySlowReaderIsNeverTakenForStalled) {
@@ -473,7 +473,7 @@ std::shared_ptr<grpc::Channel> OwnConnection(int port) {
                                    grpc::InsecureChannelCredentials(), args);
 }
 
-// Issue 21, point 5: one connection holds at most --workers + --max-queue-per-connection runs
+// One connection holds at most --workers + --max-queue-per-connection runs
 // once it holds any (default: half of --max-queue), so a greedy client cannot take every queue
 // slot: its next call is refused naming the flag while another connection is still admitted.
 TEST(ServerTest, OneConnectionTakesAtMostItsShareOfTheQueue) {
@@ -632,7 +632,7 @@ TEST(ServerBinaryTest, ExitsZeroOnSigtermAndRefusesATakenPort) {
 
 // gRPC 1.51 never accepts again on a listener that hit EMFILE. Under a low file limit, idle
 // connections exhaust it; the binary must then exit with status 75 (restart me) rather than
-// stay alive and deaf. Before: it kept running, and fresh clients timed out for good.
+// stay alive and deaf (fresh clients would time out for good).
 TEST(ServerBinaryTest, ExitsToBeRestartedWhenItsListenerRunsOutOfFileHandles) {
 #if ARMBENCH_UNDER_SANITIZER
   // UBSan's vptr check probes memory through a pipe: in a process out of descriptors it calls
@@ -695,10 +695,10 @@ TEST(ServerBinaryTest, RefusesAListenValueGrpcWouldMisread) {
   }
 }
 
-// Issue 10, finding 3: a C++ sync client's progress reaches the server only when it polls (at
-// worst gRPC's 5 s backup poll), so a stall timeout of 3 s cancelled a steady reader of one
-// message per second. Such a timeout is refused at start, naming the flag and the bound; the
-// binary used to start with it (`timeout` bounds that case: exit 124, no message).
+// A C++ sync client's progress reaches the server only when it polls (at worst gRPC's 5 s backup
+// poll), so a stall timeout of 3 s would cancel a steady reader of one message per second. Such a
+// timeout is refused at start, naming the flag and the bound (`timeout` bounds a binary that
+// started anyway: exit 124, no message).
 TEST(ServerBinaryTest, RefusesAStallTimeoutBelowWhatASyncClientCanAnswer) {
   const std::string command = std::string("timeout 20 ") + ARMBENCH_SERVER_BINARY +
                               " --listen 127.0.0.1:0 --stall-timeout 3 2>&1";

@@ -113,7 +113,7 @@ TEST_F(ServiceTest, SimulateStreamsExactlyTheLibrarysSamplesAndMetrics) {
   EXPECT_FALSE(streamed.run.message_after_summary);
 }
 
-// Issue 8 point 2 over the wire: a diverged run's tail comes after its regular chunks, flagged,
+// Over the wire: a diverged run's tail comes after its regular chunks, flagged,
 // counted from 0, bit for bit the library's; the summary counts it apart from the samples.
 TEST_F(ServiceTest, ADivergedRunStreamsItsTailAfterTheRegularChunks) {
   v1::SimulateRequest request;
@@ -443,7 +443,8 @@ const BadRequest kBadRequests[] = {
        }
      },
      grpc::StatusCode::RESOURCE_EXHAUSTED, "reference.positions[2]: must be <= 4096 bytes"},
-    // Issue 10.
+    // Hostile values at the edges: huge counts, steps beyond int64, extreme doubles, control
+    // characters, invalid UTF-8, overlaps that only every digit tells apart.
     {"HundredThousandSegments",
      [](auto& r) {
        auto* actuator = r.mutable_faults()->add_actuators();
@@ -495,7 +496,7 @@ INSTANTIATE_TEST_SUITE_P(EveryClass, InvalidSimulateTest, ::testing::ValuesIn(kB
                          [](const auto& test) { return test.param.name; });
 
 // A metric beyond a double (|u| = 1e160: ∫‖u‖² dt overflows) is absent, with the reason, never
-// inf (issue 10).
+// inf.
 TEST_F(ServiceTest, AMetricThatOverflowsIsAbsentWithTheReason) {
   v1::SimulateRequest request = ShortArm3(0.001);
   auto* open_loop = request.mutable_controller()->mutable_open_loop();
@@ -659,8 +660,8 @@ TEST_F(ServiceTest, CompareOfMoreRunsThanTheServerHoldsIsRefusedAtOnce) {
   }
   const grpc::Status refused = CompareStatus(*stub_, request);
   EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
-  // Issue 28, finding 7: a limit of this server, named with its flags ("server busy …, retry
-  // later" before: retrying could never help).
+  // A limit of this server, named with its flags, not "server busy …, retry later": retrying
+  // could never help.
   EXPECT_EQ(refused.error_message(),
             "runs: must have <= 4 runs on this server (server limit --workers 2 + --max-queue 2: "
             "a Compare's runs are admitted together), got 5");

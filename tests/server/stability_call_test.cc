@@ -132,11 +132,11 @@ TEST(StabilityCall, BadRequestsNameTheField) {
             "relative_tolerance: give tolerance (absolute) or relative_tolerance, not both");
 }
 
-// Issue 28, finding 7: a study of more pieces than the pool admits at once was refused forever
-// ("the study needs 24 workers' turns, retry later": Stability with 10–16 controllers on an
-// idle default server). Its studies now run through a window of --workers slots in turn: two
-// studies (dt and control period) on one worker and no queue complete; only a server with no
-// free slot now refuses, at once (retrying helps then).
+// A study of more pieces than the pool admits at once must not be refused forever (Stability
+// with 10–16 controllers needs more turns than an idle default server has): its studies run
+// through a window of --workers slots in turn, so two studies (dt and control period) on one
+// worker and no queue complete; only a server with no free slot refuses, at once (retrying helps
+// then).
 TEST(StabilityCall, AStudyLargerThanThePoolRunsThroughItInTurnAndABusyPoolRefusesAtOnce) {
   ServerOptions options = TestOptions();
   options.workers = 1;
@@ -171,7 +171,7 @@ TEST(StabilityCall, AStudyLargerThanThePoolRunsThroughItInTurnAndABusyPoolRefuse
   EXPECT_TRUE(busy.get().status.ok());
 }
 
-// Finding 7 at the bound: 16 controllers (32 studies) on an idle server of 2 workers and a queue
+// At the bound: 16 controllers (32 studies) on an idle server of 2 workers and a queue
 // of 2 (short horizons), each study answered.
 TEST(StabilityCall, SixteenControllersCompleteOnAnIdleTwoWorkerServer) {
   auto server = StartServer(TestOptions());  // 2 workers, queue 2, --max-compare-runs 16
@@ -199,8 +199,8 @@ TEST(StabilityCall, SixteenControllersCompleteOnAnIdleTwoWorkerServer) {
   EXPECT_EQ(server->service().pool().pending(), 0);
 }
 
-// Issue 28, finding 11: the step count that breaks --max-steps with the digits that show it
-// (six digits printed 10000000.5 as "1e+07", alike the bound 10000000).
+// The step count that breaks --max-steps with the digits that show it (six digits would print
+// 10000000.5 as "1e+07", alike the bound 10000000).
 TEST(StabilityCall, TheStepBoundSaysTheStepsItGot) {
   auto server = StartServer(TestOptions());  // --max-steps 1e7
   ASSERT_NE(server, nullptr);

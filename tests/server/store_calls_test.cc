@@ -233,7 +233,7 @@ TEST(StoreCalls, AStoreItCannotTrustStopsTheServerAtStart) {
 }
 
 #ifdef ARMBENCH_SERVER_BINARY
-// Point 4: a server killed with SIGKILL in the middle of a study has stored every run whose
+// A server killed with SIGKILL in the middle of a study has stored every run whose
 // result it sent.
 TEST(StoreCalls, AServerKilledMidStudyLosesNoRunItReported) {
   StoreDir dir;

@@ -1,4 +1,4 @@
-// Issue 28's hostile URDFs through every call of a running server (the URDF side of the request
+// Hostile URDFs through every call of a running server (the URDF side of the request
 // itself: tests/config/urdf_models_test.cc).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -19,11 +19,11 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// ---- Issue 28, findings 1-3: hostile URDFs through every call ----------------------------------
+// ---- Hostile URDFs through every call ---------------------------------------------------------
 //
-// On main they cost the server dearly: 40,000 levels of nesting (280 KB) crashed it (SIGSEGV, a
-// stack overflow in TinyXML), the loop a→b, b→c, c→b grew its memory without bound, and 60,000
-// attributes on one element cost 97 s of CPU; through Control even a busy server parsed them.
+// Unchecked, they cost a server dearly: 40,000 levels of nesting (280 KB) overflow TinyXML's
+// stack, the loop a→b, b→c, c→b grows memory without bound, and 60,000 attributes on one element
+// cost minutes of CPU; a call that parsed before admission let them reach even a busy server.
 // Now the pre-scan refuses the first and the third, the loop check the second, each after
 // admission: the calls end with the refusal, the server's memory stays where it was, and the
 // server serves the next call.
@@ -202,15 +202,15 @@ TEST_F(UrdfIntakeTest, EveryCallRefusesTheHostileUrdfsNamingTheBoundWithItsMemor
     expect(CompareStatus(*stub_, h.urdf, 2), "Compare");
     expect(SweepStatus(*stub_, h.urdf), "Sweep", "runs[0].request.");
     expect(StabilityStatus(*stub_, h.urdf), "Stability");
-    // The loop's walk grew by ~100 MB/s on main; a parse leaves a few MB at most.
+    // An unchecked loop's walk grows by ~100 MB/s; a parse leaves a few MB at most.
     EXPECT_LT(ResidentMib() - before, 64.0) << h.name;
     ExpectServing();
   }
 }
 
 // The URDF is parsed only after admission: a busy server refuses the call at once ("server busy"),
-// whatever the text, Control included (it parsed before admission: finding 1 crashed a busy
-// server through it).
+// whatever the text, Control included (parsed before admission, a deeply nested URDF crashed a
+// busy server through it).
 TEST_F(UrdfIntakeTest, ABusyServerRefusesEveryCallBeforeParsingItsUrdf) {
   Start(1, 0);
   std::atomic<bool> occupied{false};

@@ -181,11 +181,11 @@ TEST(WorkerPoolAdmissionTest, WaitUntilWakesAtEachChangeOfTheCounts) {
   pool->WaitDone(ids);
 }
 
-// Issue 21, point 3: `workers` bounds the tasks computing at once, parked and resumed ones
+// `workers` bounds the tasks computing at once, parked and resumed ones
 // included. 18 tasks park (2 workers, 16 queue slots: 18 parking places), then resume together;
 // each computes in pairs (a barrier of 2, so the peak is reached) and the pool's instrumented
-// counter never sees more than 2 computing. Before the fix every Unpark returned at once and all
-// 18 computed together.
+// counter never sees more than 2 computing (an Unpark that returned at once would let all 18
+// compute together).
 TEST(WorkerPoolAdmissionTest, ParkedTasksResumeOnlyIntoAFreeWorker) {
   constexpr int kWorkers = 2, kTasks = 18;
   const auto pool = Pool(kWorkers, kTasks - kWorkers);
@@ -251,7 +251,7 @@ TEST(WorkerPoolAdmissionTest, AThrowingTaskDoesNotTakeThePoolDown) {
   EXPECT_EQ(pool->pending(), 0);
 }
 
-// Issue 28, finding 7: any number of tasks runs through a window of slots, never more admitted
+// Any number of tasks runs through a window of slots, never more admitted
 // at once, each freed slot taken by the window's next task behind whatever queued meanwhile.
 TEST(WorkerPoolAdmissionTest, SubmitThroughRunsEveryTaskThroughItsSlotsInTurn) {
   const auto pool = Pool(1, 1);

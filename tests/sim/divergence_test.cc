@@ -1,4 +1,4 @@
-// Divergence explained by its cause: each case of issue 9's "What was found", run on the presets,
+// Divergence explained by its cause: each known way a preset run diverges, run on the presets,
 // must name the cause the evidence shows and must not suggest a smaller dt where that will not
 // help (checked by re-running at dt/2 with confirm_divergence).
 #include "sim/divergence.h"
@@ -76,7 +76,7 @@ TEST(Divergence, TheControlPeriodIsNamedWhenTheHoldIsTooLong) {
       << r.detail;
 }
 
-// |u_a| ≤ 50 N·m: u_a pinned while ζ winds up (to ħ ≈ 1e305 in the issue).
+// |u_a| ≤ 50 N·m: u_a pinned while ζ winds up (ħ reaches ≈ 1e305).
 TEST(Divergence, SaturationWindUpIsNamed) {
   const RunResult r = RunCase("paper-arm3", "proposed", 2.0, [](scenarios::Scenario& s) {
     s.faults.saturation_limits = {50, 50, 50};

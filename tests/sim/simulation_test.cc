@@ -223,7 +223,7 @@ TEST(Simulation, EnvelopesShowWhatDecimationHides) {
     EXPECT_GE(Col(by101, "u_max")[j], u[j]);
   }
   EXPECT_EQ(Extreme(by101, "u_max", 0, 1.0, true), Extreme(every, "u", 0, 1.0, true));
-  // What the samples alone would show: less than the envelope (the finding of the issue).
+  // What the samples alone would show: less than the envelope (why it is recorded).
   double sampled = 0, enveloped = 0;
   for (int i = 0; i < 3; ++i) {
     sampled = std::max(sampled, Extreme(by100, "u", i, 1.0, true));
@@ -668,8 +668,8 @@ std::vector<double> TailRow(const Trajectory& tr, std::int64_t k) {
   return row;
 }
 
-// Issue 8 point 2, the finding: paper-arm3 with reversed polarity diverges at t ≈ 5.695 s; its
-// 100th-step samples ended at ζ = 6.27 while the summary said 11.37. The tail carries the last
+// paper-arm3 with reversed polarity diverges at t ≈ 5.695 s; its 100th-step samples alone end at
+// ζ = 6.27 while the summary says 11.37. The tail carries the last
 // 1,000 physics steps and the diverging state at full rate, at every decimation: it ends where
 // the run ended, with the ζ the summary reports, and equals, bit for bit, what a decimation-1
 // recording of the same run ends with.
@@ -793,7 +793,7 @@ TEST(Simulation, TheTailLeavesTheRunsSamplesAndMetricsAsTheyWere) {
   }
 }
 
-// Issue 9 point 1: with options.controllability.alpha on, λ*_m(t) and λ*_M(t) are signals of the
+// With options.controllability.alpha on, λ*_m(t) and λ*_M(t) are signals of the
 // run, after the loop's and before the law's; every control tick is a sample at decimation 1
 // with control_period = dt, so their extremes over the samples are the metrics'.
 TEST(Simulation, RecordsTheControllabilityEigenvaluesWhenAlphaIsOn) {

@@ -67,7 +67,7 @@ TEST(Stability, TheKnownDirectionLawPassesTheWholeBracket) {
   EXPECT_EQ(out.points.size(), 2u);  // the reference and the top
 }
 
-// The control period at dt = 1e-5: a hold of 1e-4 diverges (issue 9), 2e-5 completes.
+// The control period at dt = 1e-5: a hold of 1e-4 diverges, 2e-5 completes.
 TEST(Stability, FindsTheArmsControlPeriodBound) {
   StabilityBracket b = Absolute();
   b.variable = StabilityVariable::kControlPeriod;
