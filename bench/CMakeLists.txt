@@ -17,26 +17,25 @@ target_compile_definitions(armbench_bench PRIVATE BT_USE_DOUBLE_PRECISION)
 # stream_bench.cc: every sample over loopback TCP through armbench-server's library.
 target_link_libraries(armbench_bench PRIVATE armbench::server armbench::store spdlog::spdlog)
 
-# armbench_load: issue 10's findings 1-5 reproduced against an armbench-server binary (loopback
-# only, bounded); `build/bench/armbench_load --server-binary build/server/armbench-server`.
+# armbench_load: a hostile client's load against an armbench-server binary (loopback only,
+# bounded); `build/bench/armbench_load --server-binary build/server/armbench-server`.
 add_executable(armbench_load load_tool.cc)
 target_link_libraries(armbench_load PRIVATE armbench::proto gRPC::grpc++ CLI11::CLI11
                                             armbench::warnings)
-# Issue 10, finding 5 as a check (~25 s, loopback): one round of 10,000 calls opened and
-# reset on one connection must not leave the server's RSS high once it settled (it used to keep
-# ~15 KB per call resident: ~150 MB here, for good). Settled: the RSS is read until it is within
-# the bound, for up to 60 s after the calls (a niced server on a busy machine drained them only
-# after 8-30 s). Not under the sanitizers (bench/ is not built there): their allocator is not
-# glibc's.
+# The stream flood as a check (~25 s, loopback): one round of 10,000 calls opened and reset on
+# one connection must not leave the server's RSS high once it settled (untrimmed, glibc keeps
+# ~15 KB per call resident: ~150 MB here). Settled: the RSS is read until it is within the bound,
+# for up to 60 s after the calls (a niced server on a busy machine drains them seconds late). Not
+# under the sanitizers (bench/ is not built there): their allocator is not glibc's.
 add_test(NAME armbench_server_flood_rss
          COMMAND armbench_load --server-binary $<TARGET_FILE:armbench-server> --scenario flood
                  --flood-calls 10000 --flood-rounds 1 --flood-settle 2 --flood-settle-max 60
                  --check-flood-rss 120)
 set_tests_properties(armbench_server_flood_rss PROPERTIES TIMEOUT 300 LABELS "server;load"
                      RUN_SERIAL TRUE)
-# Issue 10, finding 3 as a check (~25 s, loopback): a C++ sync client reading one ~220 KB message
-# per second is not taken for stalled under the shortest --stall-timeout the server accepts
-# (10 s: such a client shows its progress only at gRPC's 5 s backup poll; 3 s cancelled it).
+# A slow reader as a check (~25 s, loopback): a C++ sync client reading one ~220 KB message per
+# second is not taken for stalled under the shortest --stall-timeout the server accepts (10 s:
+# such a client shows its progress only at gRPC's 5 s backup poll; 3 s would cancel it).
 add_test(NAME armbench_server_sync_slow_reader
          COMMAND armbench_load --server-binary $<TARGET_FILE:armbench-server> --scenario slow-reader
                  --reader-chunk-samples 1000 --reader-interval 1 --reader-stall-timeout 10

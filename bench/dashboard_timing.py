@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Page times of the dashboard in headless Chromium (issue 24's speed points), not a test.
+"""Page times of the dashboard in headless Chromium, the two pages a user waits for; not a test.
 
     /usr/bin/python3 bench/dashboard_timing.py --build build [--work DIR] [--repeat 5]
 

@@ -1,7 +1,8 @@
-// armbench_load: reproduces issue 10's findings 1–5, and issue 28's at the server's edge (4–7,
-// 11: --scenario issue28), against an armbench-server binary and prints their figures. Loopback
-// only; every scenario starts its own server (so its RSS and its file limit are its own), is
-// bounded in calls and in time, and stops the server at the end.
+// armbench_load: a hostile client's load against an armbench-server binary (descriptor
+// exhaustion, huge requests, slow readers, stall attacks, stream floods, calls held open; and
+// Control, Sweep and Stability at the server's edge: --scenario issue28), with their figures.
+// Loopback only; every scenario starts its own server (so its RSS and its file limit are its
+// own), is bounded in calls and in time, and stops the server at the end.
 //
 //   armbench_load --server-binary build/server/armbench-server [--scenario all|emfile|segments|
 //                 slow-reader|stall-attack|flood|sweep-flood|open-calls|silent-control]
@@ -60,7 +61,7 @@ double check_flood_rss_mb = 0;
 // The largest RSS a flood round left once it settled [MB] (for the check).
 double flood_settled_rss_mb = 0;
 // Ordinary calls (a short summary-only Simulate every 0.2 s from a second connection) that
-// failed during the stream flood's rounds (issue 21, point 5), for --check-flood-ordinary.
+// failed during the stream flood's rounds, for --check-flood-ordinary.
 int flood_ordinary_failed = 0;
 // The started servers' --log-level (debug shows gRPC's own tracers, GRPC_TRACE).
 std::string server_log_level = "warn";
@@ -530,7 +531,8 @@ void Flood(const std::string& binary, int calls, int rounds) {
   if (!server.WaitReady(start_timeout_s)) return;
   auto stub = NewStub(server.address(), true);  // one channel: one connection
   std::printf("    RSS at start: %.0f MB\n", server.RssMb());
-  // The other client: its calls must all succeed while the flood goes on (issue 21, point 5).
+  // The other client: its calls must all succeed while the flood goes on (one greedy
+  // connection must not starve the others).
   std::atomic<bool> flooding{true};
   int ordinary_sent = 0;
   std::string ordinary_failures;
@@ -590,7 +592,7 @@ void Flood(const std::string& binary, int calls, int rounds) {
 
 // `calls` Control calls opened over 10 connections and left without a ControlStart (each waits
 // up to 10 s for it): the server's threads and RSS while they are open, against its idle
-// figures (issue 21, point 7: threads independent of the open calls).
+// figures (the threads must not grow with the open calls).
 void OpenCalls(const std::string& binary, int calls) {
   constexpr int kConnections = 10;
   std::printf("\n[5c] %d calls held open (Control without a ControlStart) over %d connections, "
@@ -709,9 +711,9 @@ void SilentControl(const std::string& binary) {
               after.error_code(), Since(t1), refusals);
 }
 
-// ---- issue 28: Control, Sweep and Stability at the server's edge ------------------------------
+// ---- Control, Sweep and Stability at the server's edge (--scenario issue28) -------------------
 
-// Finding 4: a Control client that never reads beside an ordinary Simulate, --workers 1.
+// A Control client that never reads beside an ordinary Simulate, --workers 1.
 void NonReadingControl(const std::string& binary, double stall_timeout) {
   std::printf("\n[28.4] a Control client that never reads (it answers every tick blindly), "
               "--workers 1 --stall-timeout %g; the wait of an ordinary 0.05 s Simulate\n",
@@ -764,7 +766,7 @@ void NonReadingControl(const std::string& binary, double stall_timeout) {
               ended.error_message().c_str());
 }
 
-// Finding 5: answers that do not follow the lockstep (each observation answered twice; 5,000
+// Answers that do not follow the lockstep (each observation answered twice; 5,000
 // answers sent at once, none echoing its tick). Over the server's answer: the applied u1 of the
 // first ticks (the run's `u` column), which shows where the answers went.
 void Lockstep(const std::string& binary) {
@@ -858,9 +860,9 @@ armbench::v1::SweepRun CostlySweepRun(int point, double duration, int k) {
   return run;
 }
 
-// Finding 6: a Sweep's cost per call, and its validation holding the admission window.
+// A Sweep's cost per call, and its validation holding the admission window.
 void SweepCost(const std::string& binary, int sweeps, int runs_per_sweep, double duration) {
-  std::printf("\n[28.6] the issue's Sweep: 1,024 runs of 3,600 s (dt 1e-5, time-varying rho), "
+  std::printf("\n[28.6] a costly Sweep: 1,024 runs of 3,600 s (dt 1e-5, time-varying rho), "
               "--workers 2 --max-queue 16\n");
   {
     ServerProcess server(binary, {"--workers", "2", "--max-queue", "16"});
@@ -943,7 +945,7 @@ void SweepCost(const std::string& binary, int sweeps, int runs_per_sweep, double
               first, last);
 }
 
-// Finding 7: a Stability study of 16 controllers on an idle default server; a Compare that the
+// A Stability study of 16 controllers on an idle default server; a Compare that the
 // server can never hold at once.
 void StudyAdmission(const std::string& binary) {
   std::printf("\n[28.7] an idle server, --workers 2 --max-queue 16: Stability with 10 and 16 "
@@ -993,7 +995,7 @@ void StudyAdmission(const std::string& binary) {
               status.error_message().c_str());
 }
 
-// Finding 11: the messages.
+// The messages of Control's limits: each names its bound and the value that broke it.
 void Messages(const std::string& binary) {
   std::printf("\n[28.11] messages: tick_timeout 600.0001, a tick timeout, no ControlStart\n");
   ServerProcess server(binary, {"--workers", "1"});
@@ -1038,12 +1040,12 @@ int main(int argc, char** argv) {
   std::string binary = "build/server/armbench-server";
   std::string scenario = "all";
   int flood_calls = 20000, flood_rounds = 4, sweep_flood_calls = 2000;
-  CLI::App app{"armbench_load: issue 10's findings 1-5 against an armbench-server binary"};
+  CLI::App app{"armbench_load: a hostile client's load against an armbench-server binary"};
   app.add_option("--server-binary", binary, "the armbench-server to start")->capture_default_str();
   app.add_option("--scenario", scenario,
-                 "all, emfile, segments, slow-reader, stall-attack, flood, sweep-flood, open-calls, "
-                 "silent-control; issue 28: issue28 (all of its), nonreading-control, lockstep, "
-                 "sweep-cost, study-admission, messages")
+                 "all, emfile, segments, slow-reader, stall-attack, flood, sweep-flood, "
+                 "open-calls, silent-control; at the server's edge: issue28 (all of these), "
+                 "nonreading-control, lockstep, sweep-cost, study-admission, messages")
       ->capture_default_str()
       ->check(CLI::IsMember({"all", "emfile", "segments", "slow-reader", "stall-attack", "flood",
                              "sweep-flood", "open-calls", "silent-control", "issue28",
@@ -1060,7 +1062,7 @@ int main(int argc, char** argv) {
                  "--max-handler-threads --flood-server-flag 300)");
   app.add_option("--check-flood-rss", check_flood_rss_mb,
                  "exit 1 if a flood round leaves the server's RSS above this once it settled "
-                 "[MB] (issue 10, finding 5; 0: no check)")
+                 "[MB] (0: no check)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1e6));
   app.add_option("--flood-settle", flood_settle_s,
@@ -1104,13 +1106,13 @@ int main(int argc, char** argv) {
                "slow-reader case: the client's channel does not grow its window by BDP probing "
                "(GRPC_ARG_HTTP2_BDP_PROBE 0: 64 KB)");
   app.add_flag("--check-slow-reader", check_slow_reader,
-               "exit 1 if a slow reader does not stream on (issue 10, finding 3)");
+               "exit 1 if a slow reader does not stream on");
   app.add_option("--server-log-level", server_log_level,
                  "the started servers' --log-level (debug: gRPC's GRPC_TRACE output too)")
       ->capture_default_str();
   double control_stall_timeout = 60;
   app.add_option("--control-stall-timeout", control_stall_timeout,
-                 "nonreading-control: the server's --stall-timeout (the issue's 60 s)")
+                 "nonreading-control: the server's --stall-timeout")
       ->capture_default_str()
       ->check(CLI::Range(10.0, 3600.0));
   int cost_sweeps = 9, cost_sweep_runs = 8;
@@ -1145,9 +1147,8 @@ int main(int argc, char** argv) {
           SlowReader(binary, reader_chunk_samples, reader_interval, reader_stall_timeout,
                      reader_polling, reader_seconds, !reader_no_bdp_probe);
     } else {
-      // ~220 KB messages, one per second (the issue's reader) under the shortest stall timeout
-      // the server accepts (kMinStallTimeout: the issue's 3 s is refused at start), by a sync
-      // client and by one that polls.
+      // ~220 KB messages, one per second, under the shortest stall timeout the server accepts
+      // (kMinStallTimeout; 3 s is refused at start), by a sync client and by one that polls.
       readers_stopped += SlowReader(binary, 1000, 1.0, 10, false, 25);
       readers_stopped += SlowReader(binary, 1000, 1.0, 10, true, 25);
       // ~3.5 KB messages, 20 per second: the client's transport holds more than its window and

@@ -13,7 +13,7 @@
 //     proposed, every step recorded, envelopes on) and MuJoCo's step, interleaved in each
 //     iteration so that all three see the same machine load, in this thread's CPU time; prints
 //     each side and the ratios
-//     (issue 8 point 9: closed_loop/plant ≤ 1.15, closed_loop/mujoco ≤ 1.2). least_loop: the
+//     (bounds: closed_loop/plant ≤ 1.15, closed_loop/mujoco ≤ 1.2). least_loop: the
 //     cheapest closed loop the product runs, in the same interleaving (pd, no faults, no
 //     disturbance, nothing recorded: the reference, metrics and divergence watch around the
 //     plant step); least_loop/plant is the floor under closed_loop/plant.

@@ -1,4 +1,4 @@
-// The results store's costs (issue 23, point 9):
+// The results store's costs:
 //   BM_StoreEndedRun   what a run's end costs its worker with --store: the record built (the
 //                      header with its resolved scenario, the summary with every metric) and
 //                      handed to the writer thread; the commit happens on the writer, while the

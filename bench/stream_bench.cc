@@ -32,7 +32,7 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 }
 
 // 200,000 samples, one per physics step (decimation 1) at the preset's dt: 20 s at dt = 1e-4,
-// 2 s at dt = 1e-5 (the presets' step since 1e-4 was found to diverge).
+// 2 s at dt = 1e-5 (the presets' step: 1e-4 diverges).
 void BM_StreamAllSamples(benchmark::State& state, const char* preset) {
   constexpr std::int64_t kSamples = 200'000;
   auto scenario = scenarios::FindPreset(preset);

@@ -1,5 +1,5 @@
-# The paper's fault pattern on real arms from URDF (issue 12): the Franka Panda (models/panda.urdf,
-# Gaz et al. 2019) and the UR5 (models/ur5.urdf, UR's published parameters).
+# The paper's fault pattern on real arms from URDF: the Franka Panda
+# (models/panda.urdf, Gaz et al. 2019) and the UR5 (models/ur5.urdf, UR's published parameters).
 # Run: armbench bench bench/urdf.yaml [--junit FILE]   (ctest runs it as client.urdf_suite)
 name: urdf
 description: the proposed and known-direction laws on 7- and 6-DOF URDF arms under PLOE + bias faults

@@ -1,6 +1,6 @@
 // What a URDF of the largest size accepted (1 MiB, kMaxUrdfBytes) costs to accept or refuse
 // (ChainFromUrdf: the pre-scan, the loop check, urdfdom's parse, the walk), in each of the shapes
-// issue 28 found costly (deep nesting, many attributes, many elements, long values, a kinematic
+// known to be costly (deep nesting, many attributes, many elements, long values, a kinematic
 // loop), and in the costliest shapes the bounds of urdf_arm.h still let through to urdfdom (as
 // many nodes, attributes and vector entries as they allow). Each should cost ≤ 100 ms; the
 // bundled Panda is the reference of an ordinary arm.
@@ -37,7 +37,7 @@ std::string Joint(const std::string& name, const std::string& parent, const std:
                       "velocity=\"1\"/></joint>\n");
 }
 
-// Finding 1: elements nested as deep as 1 MiB allows (~150,000 levels).
+// Elements nested as deep as 1 MiB allows (~150,000 levels).
 std::string DeepNesting() {
   const std::size_t levels = (kBytes - 40) / 7;
   std::string text = "<robot name=\"r\">";
@@ -46,7 +46,7 @@ std::string DeepNesting() {
   return text + "</robot>";
 }
 
-// Finding 3: one element with as many attributes as 1 MiB holds (~95,000).
+// One element with as many attributes as 1 MiB holds (~95,000).
 std::string ManyAttributes() {
   std::string text = "<robot name=\"r\"><link name=\"a\"";
   for (int i = 0; text.size() + 40 < kBytes; ++i) absl::StrAppend(&text, " a", i, "=\"\"");
@@ -66,8 +66,8 @@ std::string LongValue() {
                       kInertial, "</link>", Joint("j", "base", name), "</robot>");
 }
 
-// Finding 2 at 1 MiB: joints a→b, b→c, c→b after a chain of 61 (64 in all), their links' names
-// long enough to fill the text.
+// A kinematic loop at 1 MiB: joints a→b, b→c, c→b after a chain of 61 (64 in all), their links'
+// names long enough to fill the text.
 std::string Loop() {
   const auto name = [](int i) { return absl::StrCat(std::string((kBytes - 1000) / 130, 'n'), i); };
   std::string joints;
