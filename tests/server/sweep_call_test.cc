@@ -278,9 +278,9 @@ v1::SimulateRequest Arm3WithRho(double duration, const std::string& rho0) {
   return r;
 }
 
-// A Sweep's cost is bounded per call (unbounded, 1,024 runs of 3,600 s meant hours of pre-run
-// validation before the first result): its runs' steps are bounded in total, checked with the
-// cheap checks, before any run is built or checked.
+// A Sweep's cost is bounded per call (unbounded, 1,024 runs of 3,600 s would mean hours of
+// pre-run validation before the first result): its runs' steps are bounded in total, checked
+// with the cheap checks, before any run is built or checked.
 TEST(SweepTest, TheCallsTotalStepsAreBoundedBeforeAnyRunIsValidated) {
   ServerOptions o = TestOptions();
   o.max_sweep_steps = 50'000;
@@ -312,7 +312,7 @@ TEST(SweepTest, TheCallsTotalStepsAreBoundedBeforeAnyRunIsValidated) {
 }
 
 // Validation must not hold the call's admission window (nine large Sweeps would keep ordinary
-// calls refused for as long): nothing is admitted while a sweep validates. With the
+// calls refused while they validate): nothing is admitted while a sweep validates. With the
 // only worker and no queue, an ordinary Simulate runs while the sweep is held inside its
 // validation, and the sweep's runs are admitted afterwards.
 TEST(SweepTest, OrdinaryCallsAreAdmittedWhileASweepValidates) {
