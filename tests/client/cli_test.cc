@@ -1132,7 +1132,7 @@ TEST_F(CliTest, CtrlCWritesWhatItHasAndASummaryMarkedCancelled) {
 
 // Ctrl-C while the server still builds the run (a 3600 s run's pre-run check of ρ takes ~11 s
 // before its header): no run came, so nothing is recorded, and the CLI says so and exits 130
-// (it used to dereference the empty list of runs and crash).
+// (not dereferencing the empty list of runs).
 TEST_F(CliTest, CtrlCBeforeTheRunStartsRecordsNothingAndSaysSo) {
   const fs::path out = dir_ / "run";
   const std::string err_path = (dir_ / "stderr.txt").string();

@@ -150,7 +150,7 @@ TEST(ServerOptionsTest, AServerWithOptionsOutOfBoundsDoesNotStart) {
   EXPECT_EQ(server.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(server.status().message(), "--workers: must be >= 1, got 0");
   o = testing::TestOptions();
-  o.max_queue = -1;  // used to be clamped to 0
+  o.max_queue = -1;  // refused, not clamped to 0
   EXPECT_EQ(Server::Start(o).status().message(), "--max-queue: must be >= 0, got -1");
 }
 

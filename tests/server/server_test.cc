@@ -407,7 +407,7 @@ TEST(ServerTest, AClientThatStopsReadingIsCancelledNotBeforeTheStallTimeout) {
 }
 
 // Shutdown cancels a run mid-chunk: the samples it recorded are all delivered before its
-// summary, and the summary counts exactly those (the partial last chunk used to be dropped).
+// summary, and the summary counts exactly those (the partial last chunk included).
 TEST(ServerTest, ShutdownDeliversEveryRecordedSampleBeforeTheSummary) {
   ServerOptions o = TcpOptions();
   o.grace_period = 0.3;

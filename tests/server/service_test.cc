@@ -513,7 +513,7 @@ TEST_F(ServiceTest, AMetricThatOverflowsIsAbsentWithTheReason) {
 }
 
 // An exception inside a run (standing for bad_alloc on a chunk) ends that call INTERNAL, names
-// the run, and the server goes on serving (it used to reach std::terminate).
+// the run, and the server goes on serving (never std::terminate).
 TEST_F(ServiceTest, AThrowInsideARunEndsItsCallInternalAndTheServerStaysUp) {
   server_->service().SetRunHookForTesting([](const std::string& run_id) {
     if (run_id == "r000001") throw std::bad_alloc();

@@ -190,7 +190,7 @@ TEST(Controllability, ThePreRunCheckFindsRhoOutsideThePloeModel) {
 }
 
 // What the pre-run check must find, tick by tick: ρ_i(k·h) through FaultModel::Rho at every
-// control tick (the check's definition; it used to be its implementation, at a cost that grew
+// control tick (the check's definition; too costly as its implementation, at a cost that grows
 // with the run's steps).
 std::vector<RhoViolation> RhoViolationsTickByTick(scenes::FaultModel& faults, int m, double h,
                                                   std::int64_t ticks, const Eigen::VectorXd& q0,

@@ -64,7 +64,7 @@ void ExpectBitIdentical(const Trajectory& a, const Trajectory& b) {
 }
 
 // Step counts beyond what a double counts exactly are refused before any integer conversion:
-// a control_period / dt beyond int64 used to overflow the cast and run as control_period = dt.
+// a control_period / dt beyond int64 would overflow the cast and run as control_period = dt.
 TEST(Simulation, RefusesStepCountsBeyondTwoToThe53BeforeCastingThem) {
   scenarios::Scenario s = Preset("paper-arm3", 1.0);
   s.options.control_period = 1e14;  // 1e19 steps of dt
