@@ -57,8 +57,11 @@ namespace {
 absl::Status InlineUrdfFile(YAML::Node& tree, const std::string& scenario_file) {
   if (!tree.IsMap()) return absl::OkStatus();  // (refused below, as not a mapping)
   const YAML::Node& view = tree;  // (a non-const operator[] would add the keys it looks up)
-  const YAML::Node arm = view["scene"].IsMap() ? view["scene"]["arm"] : YAML::Node();
-  if (!arm.IsMap() || !arm["urdf_file"].IsDefined()) return absl::OkStatus();
+  // (A key the tree lacks gives an undefined node, which only IsDefined may be asked.)
+  const YAML::Node scene = view["scene"];
+  if (!scene.IsDefined() || !scene.IsMap()) return absl::OkStatus();
+  const YAML::Node arm = scene["arm"];
+  if (!arm.IsDefined() || !arm.IsMap() || !arm["urdf_file"].IsDefined()) return absl::OkStatus();
   const std::string where = absl::StrCat(scenario_file, ": scene.arm.urdf_file");
   if (!arm["urdf_file"].IsScalar() || arm["urdf_file"].Scalar().empty()) {
     return absl::InvalidArgumentError(

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <optional>
 #include <string>
+#include <type_traits>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -205,7 +206,7 @@ absl::Status ApplyToComparedRuns(YAML::Node& tree, const SetOverride& set) {
   return absl::OkStatus();
 }
 
-// The law a Simulate or Control request runs: its own controller's, else its preset's; empty when
+// The law a Simulate request runs: its own controller's, else its preset's; empty when
 // it names neither (an override of controller.NAME then chooses NAME).
 std::string LawBeingRun(const YAML::Node& tree) {
   const YAML::Node own = Child(tree, "controller");
@@ -241,9 +242,12 @@ absl::Status ApplyEntries(const YAML::Node& original, const std::vector<std::str
     const std::string label = absl::StrCat("set[", i, "]");
     auto set = ParseSetOverride(texts[i], label);
     if (!set.ok()) return set.status();
-    if (!compare && set->path.front() == "controller") {
-      if (!law) law = LawBeingRun(tree);
-      if (absl::Status s = CheckOverridesTheLawBeingRun(*set, *law); !s.ok()) return s;
+    // (A ControlStart has no controller: its law is the client's, and such a path is no field.)
+    if constexpr (std::is_same_v<Request, v1::SimulateRequest>) {
+      if (set->path.front() == "controller") {
+        if (!law) law = LawBeingRun(tree);
+        if (absl::Status s = CheckOverridesTheLawBeingRun(*set, *law); !s.ok()) return s;
+      }
     }
     if (!have_base && IndexesIntoList(*set)) {
       base = PresetTree(tree);

@@ -1,4 +1,4 @@
-// armbench_palette_json OUT.json: the figures' palette (client/figures/palette.h) as JSON, for
+// armbench_palette_json OUT.json: the figures' palette (sim/palette.h) as JSON, for
 // the Python package's armbench.plot (client/python), so that both clients draw each law in the
 // one table's colour and dash:
 //   {"laws": {"proposed": {"color": "#0072b2", "dash": "solid"}, …},

@@ -141,8 +141,8 @@ try:
         palette = json.load(f)
     check("palette: every law of the proto has a style",
           set(armbench.requests.controller_names()) <= set(palette["laws"]))
-    # The palette as the CLI's source states it (client/figures/palette.cc).
-    with open(os.path.join(source_dir, "client", "figures", "palette.cc"), encoding="utf-8") as f:
+    # The palette as the source states it (sim/palette.cc).
+    with open(os.path.join(source_dir, "sim", "palette.cc"), encoding="utf-8") as f:
         source = f.read()
     for law, style in palette["laws"].items():
         check(f"palette: {law} as palette.cc", f'{{"{law}", "{style["color"]}", '

@@ -8,11 +8,14 @@ make test checks the paper's claims, and .ci/run shows the store it leaves.
     readme_quickstart_test.py SOURCE_DIR BUILD_DIR WORK_DIR
 """
 import os
+import json
 import re
 import shlex
 import shutil
+import signal
 import subprocess
 import sys
+import urllib.request
 
 from server_process import start_server
 
@@ -40,6 +43,26 @@ def resolved(word):
     return word
 
 
+def serve_dashboard(words, command, env):
+    """`armbench dashboard` serves until Ctrl-C: on a port of the system's choosing here (not the
+    README's 8080, which a test must not assume free), its runs API must list what the commands
+    before it stored, and Ctrl-C must stop it."""
+    server = subprocess.Popen(words + ["--http", "127.0.0.1:0"], cwd=WORK, env=env,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = server.stdout.readline()
+        match = re.search(r" on (https?://\S+?)/? ", line + " ")
+        assert match, f"{' '.join(command)} said no address: {line!r} {server.stderr.read()}"
+        with urllib.request.urlopen(match.group(1) + "/api/runs", timeout=30) as answer:
+            runs = json.load(answer)["runs"]
+        assert runs, f"{' '.join(command)} shows no runs"
+        print(f"  {match.group(1)}: {len(runs)} runs", flush=True)
+    finally:
+        server.send_signal(signal.SIGINT)
+        code = server.wait(timeout=30)
+    assert code == 130, f"{' '.join(command)} exited {code} on Ctrl-C (130 expected)"
+
+
 def main():
     blocks = quick_start_blocks()
     commands = [shlex.split(line, comments=True) for language, body in blocks if language == "sh"
@@ -54,6 +77,9 @@ def main():
     for command in commands:
         words = [resolved(w) for w in command]
         print("$", " ".join(command), flush=True)
+        if command[1:2] == ["dashboard"]:
+            serve_dashboard(words, command, env)
+            continue
         done = subprocess.run(words, cwd=WORK, env=env, capture_output=True, text=True,
                               timeout=600)
         assert done.returncode == 0, (

@@ -1,6 +1,6 @@
 """armbench.plot(runs): the CLI's run figures (client/figures/plots.h) drawn with matplotlib
 (Debian's python3-matplotlib), each law in the CLI's colour and dash (palette.json, generated at
-build time from client/figures/palette.h, the one palette table).
+build time from sim/palette.h, the one palette table).
 
     figures = armbench.plot(client.compare(["proposed", "song_huang"], preset="paper-arm3"))
     figures["tracking_error"].savefig("e.png")
