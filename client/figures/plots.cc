@@ -58,26 +58,7 @@ constexpr double kVectorDpi = 72;
 // A run that diverges within this fraction of the horizon gets the divergence figure.
 constexpr double kEarlyDivergence = 0.01;
 
-// A gnuplot double-quoted string: "\n" breaks the line.
-std::string DoubleQuote(const std::string& text) {
-  return absl::StrCat("\"", absl::StrReplaceAll(text, {{"\\", "\\\\"}, {"\"", "\\\""}, {"\n", "\\n"}}),
-                      "\"");
-}
 
-// `text` broken into lines of at most `width` characters at its ", " separators.
-std::string Wrap(const std::string& text, std::size_t width) {
-  std::string out, line;
-  for (absl::string_view part : absl::StrSplit(text, ", ")) {
-    if (!line.empty() && line.size() + 2 + part.size() > width) {
-      absl::StrAppend(&out, line, ",\n");
-      line.clear();
-    } else if (!line.empty()) {
-      line += ", ";
-    }
-    absl::StrAppend(&line, part);
-  }
-  return out + line;
-}
 
 }  // namespace
 
@@ -665,7 +646,7 @@ Layout LayoutOf(const FigureSet& set, const FigureSpec& figure, std::size_t lege
   l.left = line + TextWidth(8, l.font_pt) + 0.1;
   l.right = 0.15;
   const std::size_t chars = static_cast<std::size_t>(l.width / (0.5 * l.font_pt / 72.0));
-  l.title = Wrap(set.title, chars) + "\n" + figure.title;
+  l.title = WrapAtCommas(set.title, chars) + "\n" + figure.title;
   const double title_h = line * static_cast<double>(1 + std::count(l.title.begin(), l.title.end(), '\n')) + 0.08;
   // The legend: one band above the panels, as many entries a row as fit the plot's width (each
   // column as wide as the longest entry, its line sample and gaps 4.5 characters).
@@ -895,7 +876,7 @@ std::string FigureCommands(const FigureSet& set, const std::vector<SeriesData>& 
   absl::StrAppend(&g, "set output ", GnuplotQuoted(FigureFileName(figure.stem, format)), "\n");
   absl::StrAppend(&g, "set multiplot title ",
                   latex ? GnuplotQuoted(absl::StrReplaceAll(LatexEscaped(l.title), {{"\n", "\\\\"}}))
-                        : DoubleQuote(l.title),
+                        : GnuplotDoubleQuoted(l.title),
                   latex ? "\n" : " noenhanced\n");
   absl::StrAppend(&g, "set xrange [", t0, ":", t1, "]\n");
   absl::StrAppend(&g, absl::StrFormat("set lmargin at screen %.6f\nset rmargin at screen %.6f\n",
@@ -1203,6 +1184,25 @@ absl::StatusOr<std::vector<std::string>> ParseFigureFormats(const std::string& l
 
 std::string FigureFileName(const std::string& stem, const std::string& format) {
   return format == "tex" ? absl::StrCat("tex/", stem, ".tex") : absl::StrCat(stem, ".", format);
+}
+
+std::string GnuplotDoubleQuoted(const std::string& text) {
+  return absl::StrCat(
+      "\"", absl::StrReplaceAll(text, {{"\\", "\\\\"}, {"\"", "\\\""}, {"\n", "\\n"}}), "\"");
+}
+
+std::string WrapAtCommas(const std::string& text, std::size_t width) {
+  std::string out, line;
+  for (absl::string_view part : absl::StrSplit(text, ", ")) {
+    if (!line.empty() && line.size() + 2 + part.size() > width) {
+      absl::StrAppend(&out, line, ",\n");
+      line.clear();
+    } else if (!line.empty()) {
+      line += ", ";
+    }
+    absl::StrAppend(&line, part);
+  }
+  return out + line;
 }
 
 std::string GnuplotQuoted(const std::string& text) {

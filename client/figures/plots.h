@@ -109,6 +109,12 @@ std::string LatexEscaped(const std::string& text);
 /// `text` as a gnuplot single-quoted string (a ' in it doubled).
 std::string GnuplotQuoted(const std::string& text);
 
+/// `text` as a gnuplot double-quoted string, in which "\n" breaks the line.
+std::string GnuplotDoubleQuoted(const std::string& text);
+
+/// `text` broken into lines of at most `width` characters at its ", " separators (titles).
+std::string WrapAtCommas(const std::string& text, std::size_t width);
+
 /// The gnuplot executable: $ARMBENCH_GNUPLOT if set (empty or missing: none), else `gnuplot` on
 /// PATH; empty when there is none.
 std::string FindGnuplot();

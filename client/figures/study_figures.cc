@@ -46,27 +46,6 @@ std::string Stem(const std::string& name) {
   return out;
 }
 
-// A gnuplot double-quoted string: "\n" breaks the line (the terminals are noenhanced).
-std::string DoubleQuoted(const std::string& text) {
-  return absl::StrCat(
-      "\"", absl::StrReplaceAll(text, {{"\\", "\\\\"}, {"\"", "\\\""}, {"\n", "\\n"}}), "\"");
-}
-
-// `text` broken into lines of at most `width` characters at its ", " separators.
-std::string Wrap(const std::string& text, std::size_t width) {
-  std::string out, line;
-  for (absl::string_view part : absl::StrSplit(text, ", ")) {
-    if (!line.empty() && line.size() + 2 + part.size() > width) {
-      absl::StrAppend(&out, line, ",\n");
-      line.clear();
-    } else if (!line.empty()) {
-      line += ", ";
-    }
-    absl::StrAppend(&line, part);
-  }
-  return out + line;
-}
-
 // The metric with its unit as the runs' headers define it (RunHeader.metrics).
 std::string AxisLabel(const std::vector<v1::SweepResponse>& results, const std::string& metric) {
   for (const v1::SweepResponse& r : results) {
@@ -176,7 +155,7 @@ struct StudyPlot {
     if (absl::Status s = CreateDirectories((dir / Stem(m)).string()); !s.ok()) return s;
     files.push_back(file);
     absl::StrAppend(&commands, "\nset output ", GnuplotQuoted(absl::StrCat(file, ".", kExtension)),
-                    "\nset title ", DoubleQuoted(absl::StrCat(title, "\n", caption)), "\n");
+                    "\nset title ", GnuplotDoubleQuoted(absl::StrCat(title, "\n", caption)), "\n");
     return absl::OkStatus();
   }
   absl::Status WriteData(const std::string& stem, const std::string& data) const {
@@ -489,7 +468,7 @@ absl::StatusOr<std::vector<std::string>> WriteStudyFigures(
                  labels,
                  fs::path(dir),
                  fs::path(dir) / "plots",
-                 Wrap(BaseCaption(spec, results), 110),
+                 WrapAtCommas(BaseCaption(spec, results), 110),
                  VariantStyles(spec, labels),
                  "",
                  {}};

@@ -3,7 +3,9 @@
 // test checks the picture gnuplot drew (its size, its colours, its legend's text in the SVG), not
 // the commands it was given.
 
+#include <gtest/gtest.h>
 #include <png.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -13,7 +15,30 @@
 #include <string>
 #include <vector>
 
+#include "client/figures/plots.h"
+
 namespace armbench::client::figure_test {
+
+// A figure test's own scratch folder (`prefix`, the test's name, the pid), removed unless the
+// test failed; the test is skipped without gnuplot.
+class FigureFolderTest : public ::testing::Test {
+ protected:
+  explicit FigureFolderTest(std::string prefix) : prefix_(std::move(prefix)) {}
+  void SetUp() override {
+    if (FindGnuplot().empty()) GTEST_SKIP() << "no gnuplot";
+    dir_ = std::filesystem::temp_directory_path() /
+           (prefix_ + ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" +
+            std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) std::filesystem::remove_all(dir_);
+  }
+  std::filesystem::path dir_;
+
+ private:
+  std::string prefix_;
+};
 
 // A PNG's pixels, RGB, row by row.
 struct Image {

@@ -54,20 +54,9 @@ v1::StabilityResponse Answer(bool control_period) {
   return r;
 }
 
-class StabilityFigureTest : public ::testing::Test {
+class StabilityFigureTest : public figure_test::FigureFolderTest {
  protected:
-  void SetUp() override {
-    if (FindGnuplot().empty()) GTEST_SKIP() << "no gnuplot";
-    dir_ = fs::temp_directory_path() /
-           absl::StrCat("armbench_stability_",
-                        ::testing::UnitTest::GetInstance()->current_test_info()->name(), "_",
-                        ::getpid());
-    fs::remove_all(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  fs::path dir_;
+  StabilityFigureTest() : FigureFolderTest("armbench_stability_") {}
 };
 
 // Both studies: two panels side by side, each law in its palette colour in each; every format at

@@ -49,20 +49,9 @@ v1::SweepResponse Result(std::int64_t point, const std::string& variant, v1::End
   return r;
 }
 
-class StudyFiguresTest : public ::testing::Test {
+class StudyFiguresTest : public figure_test::FigureFolderTest {
  protected:
-  void SetUp() override {
-    if (FindGnuplot().empty()) GTEST_SKIP() << "no gnuplot";
-    dir_ = fs::temp_directory_path() /
-           absl::StrCat("armbench_study_figures_",
-                        ::testing::UnitTest::GetInstance()->current_test_info()->name(), "_",
-                        ::getpid());
-    fs::remove_all(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  fs::path dir_;
+  StudyFiguresTest() : FigureFolderTest("armbench_study_figures_") {}
 };
 
 // k log-spaced over 10, 100, 1000 for proposed and song_huang (whose run at k = 1000 failed), on
