@@ -30,9 +30,9 @@ add_library(armbench_client_core STATIC
 armbench_library_name(armbench_client_core client_core)
 armbench_include_folder(armbench_client_core client PUBLIC)
 target_link_libraries(armbench_client_core
-  PUBLIC armbench::config armbench::proto yaml-cpp absl::status absl::statusor absl::strings
-         absl::str_format
-  PRIVATE armbench_in_process armbench::store spdlog::spdlog PkgConfig::MUPARSER PkgConfig::MATIO
+  PUBLIC armbench::config armbench::proto armbench::store yaml-cpp absl::status absl::statusor
+         absl::strings absl::str_format
+  PRIVATE armbench_in_process spdlog::spdlog PkgConfig::MUPARSER PkgConfig::MATIO
           armbench::warnings)
 
 # The in-process server (no --server) and `armbench dashboard`'s web server are the one piece of

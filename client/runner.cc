@@ -348,13 +348,6 @@ std::string ControllerName(const v1::Controller& controller) {
   return field ? field->name() : "";
 }
 
-std::string EndReasonName(v1::EndReason reason) {
-  std::string name = v1::EndReason_Name(reason);
-  constexpr std::string_view kPrefix = "END_REASON_";
-  if (name.rfind(kPrefix, 0) == 0) name = name.substr(kPrefix.size());
-  return absl::AsciiStrToLower(name);
-}
-
 const char* StreamEndName(StreamEnd end) {
   switch (end) {
     case StreamEnd::kComplete: return "complete";

@@ -11,6 +11,7 @@
 #include "absl/status/statusor.h"
 #include "armbench/v1/armbench.pb.h"
 #include "client/connection.h"
+#include "config/translate.h"
 
 namespace armbench::client {
 
@@ -75,8 +76,7 @@ struct StreamOptions {
 /// The controller's name in a Controller message ("proposed"), "" when unset.
 std::string ControllerName(const v1::Controller& controller);
 
-/// The lower-case name of an end reason ("completed", "diverged", "cancelled").
-std::string EndReasonName(v1::EndReason reason);
+using config::EndReasonName;  // "completed", "diverged", "cancelled"
 
 /// The stream of `request` to its end. An error only when the client itself fails (a file it
 /// cannot write); the server's failures are the outcome's. A stream that sends nothing for

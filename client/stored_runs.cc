@@ -34,11 +34,6 @@ absl::StatusOr<v1::GetRunResponse> GetStoredRun(Connection& connection, const st
   return run;
 }
 
-std::string CommitOf(const v1::StoredRunEntry& entry) {
-  const auto tag = entry.tags().find("commit");
-  return tag != entry.tags().end() ? tag->second : entry.provenance().git_commit();
-}
-
 absl::Status ParseTags(const std::vector<std::string>& texts, const std::string& flag,
                        google::protobuf::Map<std::string, std::string>* tags) {
   for (const std::string& text : texts) {

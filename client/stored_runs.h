@@ -8,6 +8,7 @@
 #include "absl/status/statusor.h"
 #include "armbench/v1/armbench.pb.h"
 #include "client/connection.h"
+#include "store/run_queries.h"
 
 namespace armbench::client {
 
@@ -19,8 +20,7 @@ absl::StatusOr<std::vector<v1::StoredRunEntry>> ListStoredRuns(Connection& conne
 /// The stored run `run_id`.
 absl::StatusOr<v1::GetRunResponse> GetStoredRun(Connection& connection, const std::string& run_id);
 
-/// A run's commit: its "commit" tag, else the commit of the armbench that ran it.
-std::string CommitOf(const v1::StoredRunEntry& entry);
+using store::CommitOf;  // a run's "commit" tag, else the commit of the armbench that ran it
 
 /// "KEY=VALUE" tags into `tags`; INVALID_ARGUMENT naming `flag` for one without '='.
 absl::Status ParseTags(const std::vector<std::string>& texts, const std::string& flag,

@@ -4,6 +4,7 @@
 #include <tuple>
 #include <utility>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "base/check.h"
 #include "config/urdf_models.h"
@@ -400,6 +401,13 @@ v1::EndReason EndReasonToProto(sim::EndReason reason) {
     case sim::EndReason::kCancelled: return v1::END_REASON_CANCELLED;
   }
   return v1::END_REASON_UNSPECIFIED;
+}
+
+std::string EndReasonName(v1::EndReason reason) {
+  std::string name = v1::EndReason_Name(reason);
+  constexpr std::string_view kPrefix = "END_REASON_";
+  if (name.starts_with(kPrefix)) name = name.substr(kPrefix.size());
+  return absl::AsciiStrToLower(name);
 }
 
 v1::RunSummary SummaryToProto(const sim::RunResult& result) {

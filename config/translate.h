@@ -52,5 +52,8 @@ v1::Preset PresetToProto(const scenarios::Scenario& preset);
 /// The end of a run: reason, metrics (undefined ones absent), counts, times.
 v1::RunSummary SummaryToProto(const sim::RunResult& result);
 v1::EndReason EndReasonToProto(sim::EndReason reason);
+/// The lower-case name of a stored or streamed end reason ("completed", "diverged",
+/// "cancelled"), as sim::EndReasonName names the run's own.
+std::string EndReasonName(v1::EndReason reason);
 
 }  // namespace armbench::config

@@ -19,6 +19,7 @@
 #include "absl/strings/str_split.h"
 #include "base/check.h"
 #include "config/scenario_file.h"
+#include "config/translate.h"
 #include "controllers/registry.h"
 #include "nlohmann/json.hpp"
 #include "scenarios/presets.h"
@@ -163,21 +164,6 @@ bool Matches(const RunQuery& query, const v1::StoredRunEntry& entry) {
   return !query.reason || entry.reason() == *query.reason;
 }
 
-// The commit a run belongs to, as the store's commit filter reads it: its "commit" tag, else
-// armbench's own git commit (store/schema.cc's query, client/stored_runs.h's CommitOf).
-std::string CommitOf(const v1::StoredRunEntry& entry) {
-  const auto tag = entry.tags().find("commit");
-  return tag != entry.tags().end() ? tag->second : entry.provenance().git_commit();
-}
-
-// "completed", "diverged", "cancelled".
-std::string ReasonName(v1::EndReason reason) {
-  std::string name = v1::EndReason_Name(reason);
-  constexpr std::string_view kPrefix = "END_REASON_";
-  if (name.starts_with(kPrefix)) name = name.substr(kPrefix.size());
-  return absl::AsciiStrToLower(name);
-}
-
 json ProtoJson(const google::protobuf::Message& message) {
   google::protobuf::util::JsonPrintOptions options;
   options.preserve_proto_field_names = true;
@@ -190,8 +176,8 @@ json ProtoJson(const google::protobuf::Message& message) {
 
 json EntryJson(const v1::StoredRunEntry& entry) {
   json out = ProtoJson(entry);
-  out["commit"] = CommitOf(entry);
-  out["reason"] = ReasonName(entry.reason());
+  out["commit"] = store::CommitOf(entry);
+  out["reason"] = config::EndReasonName(entry.reason());
   return out;
 }
 
@@ -675,8 +661,8 @@ Answer Api::Leaderboard(const Params& params) const {
                           {"run_id", entry->run_id()},
                           {"label", entry->label()},
                           {"start_time", entry->start_time()},
-                          {"commit", CommitOf(*entry)},
-                          {"reason", ReasonName(entry->reason())}});
+                          {"commit", store::CommitOf(*entry)},
+                          {"reason", config::EndReasonName(entry->reason())}});
     }
     json metrics = json::array();
     for (const v1::MetricInfo& info : infos) {
@@ -745,7 +731,7 @@ Answer Api::History(const Params& params) const {
     if (query->filter.group().empty() && it->group().starts_with("study:")) continue;
     const auto value = it->metrics().find(name);
     if (value == it->metrics().end()) continue;
-    const std::string commit = CommitOf(*it);
+    const std::string commit = store::CommitOf(*it);
     if (std::find(commits.begin(), commits.end(), commit) == commits.end()) {
       commits.push_back(commit);
     }
@@ -754,7 +740,7 @@ Answer Api::History(const Params& params) const {
                                       {"start_time", it->start_time()},
                                       {"run_id", it->run_id()},
                                       {"label", it->label()},
-                                      {"reason", ReasonName(it->reason())},
+                                      {"reason", config::EndReasonName(it->reason())},
                                       {"value", value->second}});
   }
   if (!page->runs.empty()) {
@@ -899,7 +885,7 @@ Answer Api::Study(const Params& params) const {
     for (const std::string& key : axes) point.push_back(value_at(r, key));
     runs.push_back({{"run_id", e.run_id()},
                     {"variant", e.label()},
-                    {"reason", ReasonName(e.reason())},
+                    {"reason", config::EndReasonName(e.reason())},
                     {"point", point},
                     {"metrics", e.metrics()}});
   }

@@ -84,6 +84,11 @@ absl::StatusOr<PageStart> ParsePageToken(const std::string& token) {
 
 }  // namespace
 
+std::string CommitOf(const v1::StoredRunEntry& entry) {
+  const auto tag = entry.tags().find("commit");
+  return tag != entry.tags().end() ? tag->second : entry.provenance().git_commit();
+}
+
 absl::Status CheckRunContext(const v1::RunContext& context, const FieldPath& path) {
   if (auto s = CheckTags(context.tags(), path.Field("tags")); !s.ok()) return s;
   if (auto s = Check::MaxBytes(path.Field("command_line"), context.command_line().size(),
