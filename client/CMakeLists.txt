@@ -18,7 +18,6 @@ add_library(armbench_client_core STATIC
   stream_check.cc
   study_axes.cc
   study_output.cc
-  study_random.cc
   study_runner.cc
   study_spec.cc
   suite.cc

@@ -11,6 +11,8 @@ add_library(armbench_scenes
   arm_dynamics.cc
   bullet_arm.cc
   expression.cc
+  fault_chains.cc
+  fault_kinds.cc
   fault_model.cc
   mimo_plant.cc
   model_catalogue.cc

@@ -69,12 +69,34 @@ struct ActuatorFaults {
   std::vector<FaultSegment> segments;  ///< in any order, not overlapping
 };
 
-/// u_a = sat(b·ρ(t)·u + ε(t)), plus the disturbance τ_d(q, q̇, t).          (af)
+/// The sensed signal a sensor fault acts on.
+enum class SensedSignal {
+  kQ,   ///< the joint position q_i
+  kDq,  ///< the joint velocity q̇_i
+};
+
+/// One fault of the stages beyond the paper's (af) (scenes/fault_kinds.h: the kinds, their
+/// parameters and bounds), active on [t_start, t_end) on one actuator or one joint's sensor.
+struct StageFault {
+  std::string kind;           ///< a row's name of FaultKinds() ("lock", "delay", "noise", …)
+  int joint{1};               ///< the actuator or joint, 1-based (u1, q1), ≤ m
+  SensedSignal signal{SensedSignal::kQ};  ///< sensor kinds only
+  double t_start{0.0};        ///< [s] ≥ 0
+  double t_end{kForever};     ///< [s], > t_start
+  /// The kind's parameters in its row's order; NaN: unset (only for a parameter the row says
+  /// is optional).
+  std::vector<double> params;
+};
+
+/// u_a = sat(b·ρ(t)·u + ε(t)), plus the disturbance τ_d(q, q̇, t),          (af)
+/// and the actuator and sensor stages around it (docs/faults.md gives the order).
 struct FaultScenarioSpec {
   double polarity{1.0};                    ///< b ∈ {+1, −1}
   std::vector<ActuatorFaults> actuators;   ///< per actuator; empty: all healthy
   std::vector<std::string> disturbances;   ///< τ_d per joint; empty: none
   std::vector<double> saturation_limits;  ///< |u_a,i| ≤ limit_i [N·m], > 0; empty: none
+  std::vector<StageFault> actuator_faults;  ///< lock, float, hard-over, delay, …; empty: none
+  std::vector<StageFault> sensor_faults;    ///< bias, drift, noise, …; empty: none
 };
 
 /// q_d,i(t) = offset + amplitude·sin(omega·t + phase), with exact derivatives.

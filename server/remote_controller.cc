@@ -28,13 +28,7 @@ absl::Status RemoteController::CheckDeclarations(std::span<const DeclaredState> 
                                                    states.size()));
   }
   const auto taken = [](std::string_view name) {
-    for (const auto& s : sim::kLoopSignals) {
-      if (s.name == name) return true;
-    }
-    for (const auto& s : sim::kControllabilitySignals) {
-      if (s.name == name) return true;
-    }
-    return false;
+    return sim::FindLoopSignal(name) != nullptr;
   };
   const auto metric_taken = [](std::string_view name) {
     for (const auto& metric : sim::kMetricTable) {

@@ -56,9 +56,20 @@ std::string FormatUnit(Dimension d, const scenes::PlantUnits& units) {
   return out;
 }
 
+const SignalSpec* FindLoopSignal(std::string_view name) {
+  for (const auto& table : {std::span<const SignalSpec>(kLoopSignals),
+                            std::span<const SignalSpec>(kControllabilitySignals),
+                            std::span<const SignalSpec>(kSensorSignals)}) {
+    for (const SignalSpec& s : table) {
+      if (s.name == name) return &s;
+    }
+  }
+  return nullptr;
+}
+
 std::vector<SignalInfo> RunSignals(int m, const scenes::PlantUnits& units,
                                    std::span<const controllers::StateInfo> states,
-                                   bool controllability) {
+                                   bool controllability, bool measured) {
   std::vector<SignalInfo> signals;
   const auto width = [m](Width w) { return w == Width::kScalar ? 1 : m; };
   for (const SignalSpec& s : kLoopSignals) {
@@ -67,6 +78,12 @@ std::vector<SignalInfo> RunSignals(int m, const scenes::PlantUnits& units,
   }
   if (controllability) {
     for (const SignalSpec& s : kControllabilitySignals) {
+      signals.push_back({std::string(s.name), s.width, width(s.width), FormatUnit(s.unit, units),
+                         std::string(s.doc), SignalSource::kLoop});
+    }
+  }
+  if (measured) {
+    for (const SignalSpec& s : kSensorSignals) {
       signals.push_back({std::string(s.name), s.width, width(s.width), FormatUnit(s.unit, units),
                          std::string(s.doc), SignalSource::kLoop});
     }

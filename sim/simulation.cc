@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <iterator>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -16,6 +17,8 @@
 #include "base/check.h"
 #include "controllers/registry.h"
 #include "scenes/expression.h"
+#include "scenes/fault_chains.h"
+#include "scenes/fault_kinds.h"
 #include "scenes/fault_model.h"
 #include "scenes/plant_factory.h"
 #include "scenes/reference.h"
@@ -76,10 +79,12 @@ absl::Status ValidateOptions(const scenarios::RunOptions& o, const FieldPath& pa
   return Check::Positive(path.Field("settle_band"), o.settle_band);
 }
 
-// Compiles open-loop torques with the scenes' expression engine, reading the measured state.
+// Compiles open-loop torques with the scenes' expression engine, reading the measured state
+// (the sensor chain's when the run has sensor faults, else the plant's).
 class PlantExpressions final : public controllers::ExpressionCompiler {
  public:
-  explicit PlantExpressions(const scenes::Plant* plant) : plant_(plant) {}
+  PlantExpressions(const scenes::Plant* plant, const scenes::SensorChain* sensors)
+      : plant_(plant), sensors_(sensors) {}
 
   absl::StatusOr<controllers::OpenLoop::Profile> CompileTorques(
       const std::vector<std::string>& expressions, const FieldPath& path) override {
@@ -91,9 +96,14 @@ class PlantExpressions final : public controllers::ExpressionCompiler {
       if (!id.ok()) return id.status();
       ids.push_back(*id);
     }
-    const scenes::Plant* measured = plant_;
-    return [context, measured, ids](double t, Eigen::Ref<VectorXd> out) {
-      context->Set(t, measured->q(), measured->dq());
+    const scenes::Plant* plant = plant_;
+    const scenes::SensorChain* sensors = sensors_->empty() ? nullptr : sensors_;
+    return [context, plant, sensors, ids](double t, Eigen::Ref<VectorXd> out) {
+      if (sensors != nullptr) {
+        context->Set(t, sensors->q(), sensors->dq());
+      } else {
+        context->Set(t, plant->q(), plant->dq());
+      }
       for (std::size_t i = 0; i < ids.size(); ++i) {
         out[static_cast<Eigen::Index>(i)] = context->Evaluate(ids[i]);
       }
@@ -102,6 +112,7 @@ class PlantExpressions final : public controllers::ExpressionCompiler {
 
  private:
   const scenes::Plant* plant_;
+  const scenes::SensorChain* sensors_;
 };
 
 }  // namespace
@@ -227,7 +238,10 @@ struct Simulation::Impl {
   std::int64_t control_every{1};
   double control_period{0};
   std::unique_ptr<scenes::Plant> plant;
-  std::unique_ptr<scenes::FaultModel> faults;
+  std::unique_ptr<scenes::FaultModel> faults;  // the paper's stage (af)
+  scenes::ActuatorChain actuators;  // the stages around it (scenes/fault_chains.h)
+  scenes::SensorChain sensors;      // what the law reads; empty: the true state
+  double fault_time{scenes::kForever};  // the first fault switch of either
   std::unique_ptr<scenes::Reference> reference;
   std::unique_ptr<controllers::Controller> controller;
   std::vector<SignalInfo> signals;  // RunSignals(): the loop's, then the controller's
@@ -237,6 +251,7 @@ struct Simulation::Impl {
   std::vector<std::string> warnings;
   // Loop buffers, dim m: allocated once here, reused by every step.
   VectorXd q_ref, dq_ref, ddq_ref, e, u, u_a, rho;
+  VectorXd u_delayed;  // u with the delayed actuators' u(t − τ) (a run with a delay only)
   std::vector<double> law_states;  // the controller's signals of its last update
   double sample_t{0};              // t of the sample being recorded
   // The envelopes of u and u_a over the window of the sample being recorded.
@@ -249,6 +264,7 @@ struct Simulation::Impl {
   double lambda_min{std::numeric_limits<double>::quiet_NaN()};
   double lambda_max{std::numeric_limits<double>::quiet_NaN()};
   std::size_t first_state{0};  // index of the controller's first signal in `signals`
+  std::vector<LoopValue> loop_sources;  // of signals [0, first_state), from the signal table
   // The divergence tail (decimation > 1 with a sink): every step's values of every signal, from
   // tail_sources (live_values with the envelopes on u and u_a: a step is its own window, and t
   // from tail_t), into a ring of kDivergenceTailSteps rows, allocated once.
@@ -273,9 +289,22 @@ struct Simulation::Impl {
     ++ring_steps;
   }
 
+  // The buffer of a loop signal's live values (its envelopes are u and u_a themselves at
+  // decimation 1) and of its divergence-tail values (a step is its own window).
+  const double* Live(LoopValue source, bool every_step) const;
+  const double* TailSource(LoopValue source) const;
   // Points live_values at the buffers (the plant's q and q̇ are stable after Reset()), and
   // pending_values into pending_row (the envelopes stay in their buffers).
   void BindSample(std::int64_t decimation);
+  // The envelopes over the sample's window: restarted at a recorded step, widened otherwise.
+  void UpdateEnvelopes(bool restart);
+  // The true state after a step: non-finite τ_d, q, q̇ or |q̇_i| over the bound, as the signal
+  // and what was seen; nullopt when it is fine.
+  struct Seen {
+    std::string signal;
+    std::string detail;
+  };
+  std::optional<Seen> WatchState(double t, double t_next) const;
   // Copies the live values of every signal but the envelopes into pending_row.
   void HoldSample();
 
@@ -287,7 +316,7 @@ struct Simulation::Impl {
 absl::Status Simulation::Impl::BuildController(const FieldPath& path) {
   auto row = controllers::FindController(scenario.controller.name, path);
   if (!row.ok()) return row.status();
-  PlantExpressions expressions(plant.get());
+  PlantExpressions expressions(plant.get(), &sensors);
   const controllers::LawContext context{m, plant->nominal_model(), &expressions,
                                         path.Field((*row)->name)};
   auto built = (*row)->create(scenario.controller.params, context);
@@ -339,6 +368,22 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   impl->faults = *std::move(faults);
   // The loop's times are k·dt: ρ(t) and ε(t) of t alone evaluated ahead, a block at a time.
   impl->faults->SetStepTimes(impl->scenario.options.dt);
+  {
+    const scenes::FaultCheckContext context{impl->m, o.dt, o.duration, &impl->scenario.faults};
+    const FieldPath path = FieldPath().Field("faults");
+    auto actuators = scenes::ActuatorChain::Create(impl->scenario.faults, context, path);
+    if (!actuators.ok()) return actuators.status();
+    impl->actuators = *std::move(actuators);
+    const double period = o.control_period > 0 ? o.control_period : o.dt;
+    auto sensors = scenes::SensorChain::Create(impl->scenario.faults, context, period, path);
+    if (!sensors.ok()) return sensors.status();
+    impl->sensors = *std::move(sensors);
+    impl->fault_time = std::min(impl->faults->first_fault_time(),
+                                scenes::FirstStageFaultTime(impl->scenario.faults));
+    for (std::string& w : scenes::StageFaultWarnings(impl->scenario.faults, path)) {
+      impl->warnings.push_back(std::move(w));
+    }
+  }
   auto reference = scenes::Reference::Create(scenario.reference, impl->m);
   if (!reference.ok()) return reference.status();
   impl->reference = *std::move(reference);
@@ -359,16 +404,20 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   // The controller integrates its states over exactly the held interval.
   impl->control_period = static_cast<double>(impl->control_every) * o.dt;
   for (VectorXd* v : {&impl->q_ref, &impl->dq_ref, &impl->ddq_ref, &impl->e, &impl->u,
-                      &impl->u_a, &impl->rho, &impl->u_min, &impl->u_max, &impl->u_a_min,
+                      &impl->u_a, &impl->rho, &impl->u_delayed, &impl->u_min, &impl->u_max, &impl->u_a_min,
                       &impl->u_a_max}) {
     v->setZero(impl->m);
   }
   const std::span<const controllers::StateInfo> states = impl->controller->states();
   const scenes::PlantUnits units = impl->plant->units();
   const bool measure_controllability = o.controllability.alpha != scenarios::AlphaKind::kOff;
-  impl->signals = RunSignals(impl->m, units, states, measure_controllability);
-  impl->first_state =
-      std::size(kLoopSignals) + (measure_controllability ? std::size(kControllabilitySignals) : 0);
+  impl->signals =
+      RunSignals(impl->m, units, states, measure_controllability, !impl->sensors.empty());
+  for (const SignalInfo& signal : impl->signals) {
+    if (signal.source != SignalSource::kLoop) break;
+    impl->loop_sources.push_back(FindLoopSignal(signal.name)->source);
+  }
+  impl->first_state = impl->loop_sources.size();
   for (std::size_t i = 0; i < impl->signals.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (impl->signals[i].name == impl->signals[j].name) {
@@ -451,52 +500,63 @@ std::int64_t Simulation::expected_samples() const {
   return (impl_->steps + d - 1) / d;
 }
 
-// The loop's signals that are envelopes: [kFirstEnvelope, std::size(kLoopSignals)).
-constexpr std::size_t kFirstEnvelope = 8;
+namespace {
+
+bool IsEnvelope(LoopValue source) {
+  return source == LoopValue::kUMin || source == LoopValue::kUMax ||
+         source == LoopValue::kUaMin || source == LoopValue::kUaMax;
+}
+
+}  // namespace
+
+const double* Simulation::Impl::Live(LoopValue source, bool every_step) const {
+  switch (source) {
+    case LoopValue::kTime: return &sample_t;
+    case LoopValue::kQ: return plant->q().data();
+    case LoopValue::kDq: return plant->dq().data();
+    case LoopValue::kQRef: return q_ref.data();
+    case LoopValue::kError: return e.data();
+    case LoopValue::kU: return u.data();
+    case LoopValue::kUa: return u_a.data();
+    case LoopValue::kRho: return rho.data();
+    case LoopValue::kUMin: return every_step ? u.data() : u_min.data();
+    case LoopValue::kUMax: return every_step ? u.data() : u_max.data();
+    case LoopValue::kUaMin: return every_step ? u_a.data() : u_a_min.data();
+    case LoopValue::kUaMax: return every_step ? u_a.data() : u_a_max.data();
+    case LoopValue::kLambdaMin: return &lambda_min;
+    case LoopValue::kLambdaMax: return &lambda_max;
+    case LoopValue::kQMeasured: return sensors.q().data();
+    case LoopValue::kDqMeasured: return sensors.dq().data();
+  }
+  return nullptr;
+}
+
+const double* Simulation::Impl::TailSource(LoopValue source) const {
+  if (source == LoopValue::kTime) return &tail_t;
+  return Live(source, /*every_step=*/true);
+}
 
 void Simulation::Impl::BindSample(std::int64_t decimation) {
-  // The order of kLoopSignals, then the controller's states() (their values, consecutive). With
-  // decimation 1 a window is its one step: the envelopes are u and u_a themselves.
+  // The loop's signals from their table rows' sources, then the controller's states() (their
+  // values, consecutive).
   const bool every_step = decimation == 1;
-  const double* loop[] = {&sample_t,
-                          plant->q().data(),
-                          plant->dq().data(),
-                          q_ref.data(),
-                          e.data(),
-                          u.data(),
-                          u_a.data(),
-                          rho.data(),
-                          every_step ? u.data() : u_min.data(),
-                          every_step ? u.data() : u_max.data(),
-                          every_step ? u_a.data() : u_a_min.data(),
-                          every_step ? u_a.data() : u_a_max.data()};
-  static_assert(std::size(loop) == std::size(kLoopSignals));
-  static_assert(kLoopSignals[kFirstEnvelope].name == std::string_view("u_min"));
   std::size_t c = 0;
-  for (const double* v : loop) live_values[c++] = v;
-  if (first_state > c) {
-    static_assert(std::size(kControllabilitySignals) == 2);
-    live_values[c++] = &lambda_min;
-    live_values[c++] = &lambda_max;
+  for (; c < first_state; ++c) {
+    live_values[c] = Live(loop_sources[c], every_step);
+    tail_sources[c] = TailSource(loop_sources[c]);
   }
   const double* state = law_states.data();
   for (; c < signals.size(); ++c) {
     live_values[c] = state;
+    tail_sources[c] = state;
     state += signals[c].width;
   }
   double* held = pending_row.data();
   for (c = 0; c < signals.size(); ++c) {
-    const bool envelope = c >= kFirstEnvelope && c < std::size(kLoopSignals);
+    const bool envelope = c < first_state && IsEnvelope(loop_sources[c]);
     pending_values[c] = envelope ? live_values[c] : held;
     held += signals[c].width;
   }
-  // The tail's sources: a step is its own window (u_min = u_max = u, and so for u_a).
-  std::copy(live_values.begin(), live_values.end(), tail_sources.begin());
-  tail_sources[0] = &tail_t;
-  for (c = kFirstEnvelope; c < std::size(kLoopSignals); ++c) {
-    tail_sources[c] = (c - kFirstEnvelope) < 2 ? u.data() : u_a.data();
-  }
-  static_assert(kLoopSignals[kFirstEnvelope + 2].name == std::string_view("u_a_min"));
   tail_scalars.clear();  // keeps its capacity: a later run allocates nothing
   for (c = 0; c < signals.size(); ++c) {
     for (int j = 0; j < signals[c].width; ++j) tail_scalars.push_back(tail_sources[c] + j);
@@ -505,8 +565,22 @@ void Simulation::Impl::BindSample(std::int64_t decimation) {
 
 void Simulation::Impl::HoldSample() {
   for (std::size_t c = 0; c < signals.size(); ++c) {
-    if (c >= kFirstEnvelope && c < std::size(kLoopSignals)) continue;
+    if (c < first_state && IsEnvelope(loop_sources[c])) continue;
     CopyValues(live_values[c], signals[c].width, pending_row.data() + row_offsets[c]);
+  }
+}
+
+void Simulation::Impl::UpdateEnvelopes(bool restart) {
+  if (restart) {
+    u_min = u;
+    u_max = u;
+    u_a_min = u_a;
+    u_a_max = u_a;
+  } else {
+    u_min = u_min.cwiseMin(u);
+    u_max = u_max.cwiseMax(u);
+    u_a_min = u_a_min.cwiseMin(u_a);
+    u_a_max = u_a_max.cwiseMax(u_a);
   }
 }
 
@@ -556,6 +630,37 @@ void ConfirmAtHalfStep(const scenarios::Scenario& scenario, const std::function<
 
 }  // namespace
 
+std::optional<Simulation::Impl::Seen> Simulation::Impl::WatchState(double t,
+                                                                   double t_next) const {
+  const VectorXd& q = plant->q();
+  const VectorXd& dq = plant->dq();
+  if (const int i = faults->disturbance_error(); i >= 0) {
+    return Seen{absl::StrCat("tau_d", i + 1),
+                absl::StrFormat("tau_d%d is not finite at t = %.6g s", i + 1, t)};
+  }
+  if (const Eigen::Index i = FirstNonFinite(q); i >= 0) {
+    return Seen{absl::StrCat("q", i + 1),
+                absl::StrFormat("q%d = %g is not finite at t = %.6g s", i + 1, q[i], t_next)};
+  }
+  if (const Eigen::Index i = FirstNonFinite(dq); i >= 0) {
+    return Seen{absl::StrCat("dq", i + 1),
+                absl::StrFormat("dq%d = %g is not finite at t = %.6g s", i + 1, dq[i], t_next)};
+  }
+  Eigen::Index fastest = 0;
+  const double bound = scenario.options.max_joint_velocity;
+  if (dq.cwiseAbs().maxCoeff(&fastest) > bound) {
+    const std::string name = absl::StrCat("dq", fastest + 1);
+    // In the plant's unit of q̇ (rad/s on a revolute arm, 1/s on the analytic plants).
+    std::string unit;
+    for (const SignalInfo& signal : signals) {
+      if (signal.name == "dq" && !signal.unit.empty()) unit = " " + signal.unit;
+    }
+    return Seen{name, absl::StrFormat("%s = %.4g%s is over the bound %g%s at t = %.6g s", name,
+                                      dq[fastest], unit, bound, unit, t_next)};
+  }
+  return std::nullopt;
+}
+
 RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancelled,
                           int poll_steps) {
   Impl& x = *impl_;
@@ -563,13 +668,15 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   const auto wall_start = std::chrono::steady_clock::now();
 
   RunResult result;
-  result.fault_time = x.faults->first_fault_time();
+  result.fault_time = x.fault_time;
   MetricsAccumulator metrics(x.m, o.dt, o.duration, result.fault_time, o.settle_band,
                              x.controller->states(), x.faults->saturation_limits());
   x.plant->Reset(x.scenario.scene.q0, x.scenario.scene.dq0);
   x.controller->reset();
   x.u.setZero();
   x.faults->ClearDisturbanceError();
+  x.actuators.Reset();
+  x.sensors.Reset();
   scenes::Disturbance* disturbance = x.faults->has_disturbance() ? x.faults.get() : nullptr;
   std::fill(x.law_states.begin(), x.law_states.end(), std::numeric_limits<double>::quiet_NaN());
   x.lambda_min = x.lambda_max = std::numeric_limits<double>::quiet_NaN();
@@ -608,13 +715,21 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     result.detail = absl::StrCat(detail, ": ", diagnosis.text);
   };
 
-  // Countdowns instead of k % n: two 64-bit divisions per step are measurable here.
+  // The stages: reference → sensor chain → controller → actuator chain → plant, then the
+  // watch of the true state. Countdowns instead of k % n: two 64-bit divisions per step are
+  // measurable here.
+  const VectorXd& q = x.plant->q();
+  const VectorXd& dq = x.plant->dq();
+  const bool measured = !x.sensors.empty();
+  const VectorXd& q_law = measured ? x.sensors.q() : q;
+  const VectorXd& dq_law = measured ? x.sensors.dq() : dq;
+  const bool delayed = x.actuators.has_delay();
+  const VectorXd& command = delayed ? x.u_delayed : x.u;
+  const bool shaped = !x.actuators.empty();
   std::int64_t until_control = 0, until_sample = 0, until_poll = poll;
   std::int64_t k = 0;
   for (; k < x.steps; ++k) {
     const double t = static_cast<double>(k) * o.dt;
-    const VectorXd& q = x.plant->q();
-    const VectorXd& dq = x.plant->dq();
     if (!x.reference->Evaluate(t, x.q_ref, x.dq_ref, x.ddq_ref)) {
       diverge("q_ref", absl::StrFormat("the reference is not finite at t = %.6g s", t), t);
       break;
@@ -622,19 +737,22 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     const bool new_control = until_control == 0;
     until_control = (new_control ? x.control_every : until_control) - 1;
     if (new_control) {
-      x.controller->compute({t, q, dq, x.q_ref, x.dq_ref, x.ddq_ref}, x.control_period, x.u,
-                            law_states);
+      if (measured) x.sensors.Measure(t, q, dq);
+      x.controller->compute({t, q_law, dq_law, x.q_ref, x.dq_ref, x.ddq_ref}, x.control_period,
+                            x.u, law_states);
       if (const Eigen::Index i = FirstNonFinite(x.u); i >= 0) {
         const std::string name = absl::StrCat("u", i + 1);
         diverge(name, absl::StrFormat("%s = %g is not finite at t = %.6g s", name, x.u[i], t), t);
         break;
       }
     }
-    if (const auto bad = x.faults->Apply(t, q, dq, x.u, x.u_a, x.rho)) {
+    if (delayed) x.actuators.Delay(t, x.u, x.u_delayed);
+    if (const auto bad = x.faults->Apply(t, q, dq, command, x.u_a, x.rho)) {
       const std::string name = bad->name();
       diverge(name, absl::StrFormat("%s is not finite at t = %.6g s", name, t), t);
       break;
     }
+    if (shaped) x.actuators.Shape(t, x.u_a);
     x.e.noalias() = q - x.q_ref;
     if (new_control) {
       double margin = std::numeric_limits<double>::quiet_NaN();
@@ -654,18 +772,10 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
       x.sample_t = t;
       if (hold) {
         x.HoldSample();
-        x.u_min = x.u;
-        x.u_max = x.u;
-        x.u_a_min = x.u_a;
-        x.u_a_max = x.u_a;
         pending = true;
       }
-    } else if (hold) {
-      x.u_min = x.u_min.cwiseMin(x.u);
-      x.u_max = x.u_max.cwiseMax(x.u);
-      x.u_a_min = x.u_a_min.cwiseMin(x.u_a);
-      x.u_a_max = x.u_a_max.cwiseMax(x.u_a);
     }
+    if (hold) x.UpdateEnvelopes(record);
     // The sample's window ends with this step when the next one starts another (or the run).
     if (until_sample == 0 || k + 1 == x.steps) {
       if ((record || pending) && sink != nullptr && !sink->OnSample({sample_values})) {
@@ -680,37 +790,8 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
     x.plant->Step(t, o.dt, x.u_a, disturbance);
 
     const double t_next = static_cast<double>(k + 1) * o.dt;
-    if (const int i = x.faults->disturbance_error(); i >= 0) {
-      diverge(absl::StrCat("tau_d", i + 1),
-              absl::StrFormat("tau_d%d is not finite at t = %.6g s", i + 1, t), t_next);
-      ++k;
-      break;
-    }
-    if (const Eigen::Index i = FirstNonFinite(q); i >= 0) {
-      diverge(absl::StrCat("q", i + 1),
-              absl::StrFormat("q%d = %g is not finite at t = %.6g s", i + 1, q[i], t_next), t_next);
-      ++k;
-      break;
-    }
-    if (const Eigen::Index i = FirstNonFinite(dq); i >= 0) {
-      diverge(absl::StrCat("dq", i + 1),
-              absl::StrFormat("dq%d = %g is not finite at t = %.6g s", i + 1, dq[i], t_next),
-              t_next);
-      ++k;
-      break;
-    }
-    Eigen::Index fastest = 0;
-    if (dq.cwiseAbs().maxCoeff(&fastest) > o.max_joint_velocity) {
-      const std::string name = absl::StrCat("dq", fastest + 1);
-      // In the plant's unit of q̇ (rad/s on a revolute arm, 1/s on the analytic plants).
-      std::string unit;
-      for (const SignalInfo& signal : x.signals) {
-        if (signal.name == "dq" && !signal.unit.empty()) unit = " " + signal.unit;
-      }
-      diverge(name,
-              absl::StrFormat("%s = %.4g%s is over the bound %g%s at t = %.6g s", name,
-                              dq[fastest], unit, o.max_joint_velocity, unit, t_next),
-              t_next);
+    if (auto seen = x.WatchState(t, t_next)) {
+      diverge(std::move(seen->signal), std::move(seen->detail), t_next);
       ++k;
       break;
     }
