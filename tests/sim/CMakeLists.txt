@@ -3,6 +3,7 @@ armbench_test(armbench_sim_test
     allocation_test.cc
     controllability_test.cc
     divergence_test.cc
+    fault_stages_test.cc
     m4_test.cc
     metrics_doc_test.cc
     metrics_test.cc
