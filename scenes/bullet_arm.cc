@@ -106,6 +106,10 @@ struct BulletArm::Impl {
   int n{0};
   bool joint_losses{false};      // some joint has <dynamics> damping or friction
   std::vector<btVector3> principal_inertia;  // Bullet's diagonal inertia of each link frame
+  // The last link's parent's principal axes and COM (link frame), for rebuilding the last link
+  // when a payload changes it (SetPayload).
+  Eigen::Matrix3d last_parent_axes{Eigen::Matrix3d::Identity()};
+  Eigen::Vector3d last_parent_com{Eigen::Vector3d::Zero()};
   // Scratch of the articulated-body algorithm, sized once in Create (resize within capacity
   // does not allocate). The oracles (InputGain, MassMatrix, Acceleration) use their own set.
   btAlignedObjectArray<btScalar> scratch_r;
@@ -193,6 +197,37 @@ PrincipalFrame Principal(const Eigen::Matrix3d& inertia) {
   return out;
 }
 
+// Sets up link i of `body` with its joint from `link` and the given mass, COM and inertia (link
+// frame; the link's own or the link with a payload); returns the principal axes (link frame) of
+// Bullet's body frame, which sits at the COM:
+//   rotParentToThis = (V_pᵀ R0_i V_i)ᵀ, axis = V_iᵀ a_i, parent COM → pivot = V_pᵀ (p_i − c_p),
+//   pivot → COM = V_iᵀ c_i, with the base as parent 0 (V = I, c = 0). The joint then turns
+//   the body frame by Rot(V_iᵀ a_i, q) = V_iᵀ Rot(a_i, q) V_i: the link frame's motion.
+Eigen::Matrix3d SetupLink(btMultiBody& body, int i, const ChainLink& link, double mass,
+                          const Eigen::Vector3d& com, const Eigen::Matrix3d& inertia,
+                          const Eigen::Matrix3d& parent_axes, const Eigen::Vector3d& parent_com,
+                          btVector3* principal_inertia) {
+  const PrincipalFrame frame = Principal(inertia);
+  *principal_inertia = ToBt(frame.moments);
+  const Eigen::Matrix3d parent_to_this =
+      (parent_axes.transpose() * link.origin_rotation * frame.axes).transpose();
+  const Eigen::Vector3d axis = frame.axes.transpose() * link.axis.normalized();
+  const Eigen::Vector3d parent_com_to_pivot =
+      parent_axes.transpose() * (link.origin_translation - parent_com);
+  const Eigen::Vector3d pivot_to_com = frame.axes.transpose() * com;
+  const btQuaternion rotation = ToBtQuaternion(parent_to_this);
+  if (link.type == JointType::kRevolute) {
+    body.setupRevolute(i, mass, ToBt(frame.moments), i - 1, rotation, ToBt(axis),
+                       ToBt(parent_com_to_pivot), ToBt(pivot_to_com),
+                       /*disableParentCollision=*/true);
+  } else {
+    body.setupPrismatic(i, mass, ToBt(frame.moments), i - 1, rotation, ToBt(axis),
+                        ToBt(parent_com_to_pivot), ToBt(pivot_to_com),
+                        /*disableParentCollision=*/true);
+  }
+  return frame.axes;
+}
+
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<BulletArm>> BulletArm::Create(const ArmSpec& spec,
@@ -218,34 +253,17 @@ absl::StatusOr<std::unique_ptr<BulletArm>> BulletArm::Create(const Chain& chain)
   base_to_world.normalize();
   body.setWorldToBaseRot(base_to_world.inverse());
 
-  // Bullet's link frames sit at the COM along the principal axes (V_i in link i's frame), so:
-  //   rotParentToThis = (V_pᵀ R0_i V_i)ᵀ, axis = V_iᵀ a_i, parent COM → pivot = V_pᵀ (p_i − c_p),
-  //   pivot → COM = V_iᵀ c_i, with the base as parent 0 (V = I, c = 0). The joint then turns
-  //   the body frame by Rot(V_iᵀ a_i, q) = V_iᵀ Rot(a_i, q) V_i: the link frame's motion.
+  // Bullet's link frames sit at the COM along the principal axes (V_i in link i's frame).
   Eigen::Matrix3d parent_axes = Eigen::Matrix3d::Identity();
   Eigen::Vector3d parent_com = Eigen::Vector3d::Zero();
+  impl->principal_inertia.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     const ChainLink& link = chain.links[i];
-    const PrincipalFrame frame = Principal(link.inertia);
-    impl->principal_inertia.push_back(ToBt(frame.moments));
-    const Eigen::Matrix3d parent_to_this =
-        (parent_axes.transpose() * link.origin_rotation * frame.axes).transpose();
-    const Eigen::Vector3d axis = frame.axes.transpose() * link.axis.normalized();
-    const Eigen::Vector3d parent_com_to_pivot =
-        parent_axes.transpose() * (link.origin_translation - parent_com);
-    const Eigen::Vector3d pivot_to_com = frame.axes.transpose() * link.com;
-    const btQuaternion rotation = ToBtQuaternion(parent_to_this);
-    if (link.type == JointType::kRevolute) {
-      body.setupRevolute(i, link.mass, ToBt(frame.moments), i - 1, rotation, ToBt(axis),
-                         ToBt(parent_com_to_pivot), ToBt(pivot_to_com),
-                         /*disableParentCollision=*/true);
-    } else {
-      body.setupPrismatic(i, link.mass, ToBt(frame.moments), i - 1, rotation, ToBt(axis),
-                          ToBt(parent_com_to_pivot), ToBt(pivot_to_com),
-                          /*disableParentCollision=*/true);
-    }
+    impl->last_parent_axes = parent_axes;
+    impl->last_parent_com = parent_com;
+    parent_axes = SetupLink(body, i, link, link.mass, link.com, link.inertia, parent_axes,
+                            parent_com, &impl->principal_inertia[static_cast<std::size_t>(i)]);
     impl->joint_losses = impl->joint_losses || link.damping != 0.0 || link.friction != 0.0;
-    parent_axes = frame.axes;
     parent_com = link.com;
   }
   body.finalizeMultiDof();
@@ -353,7 +371,7 @@ double BulletArm::Energy() const {
   body.compTreeLinkVelocities(omega.data(), vel.data());
   double energy = 0.0;
   for (int i = 0; i < im.n; ++i) {
-    const double mass = im.chain.links[i].mass;
+    const double mass = body.getLinkMass(i);  // with a payload, if one is attached
     const btVector3& inertia = im.principal_inertia[i];  // the body frame is principal
     const btVector3& w = omega[i + 1];
     energy += 0.5 * mass * vel[i + 1].length2();
@@ -366,6 +384,41 @@ double BulletArm::Energy() const {
 }
 
 const Chain& BulletArm::chain() const { return impl_->chain; }
+
+LinkInertia CombineWithPayload(const ChainLink& link, const PayloadSpec& payload) {
+  // I about c of a body of mass m with COM at p: I_p + m·((dᵀd)·1 − d·dᵀ), d = p − c.
+  const auto shifted = [](double mass, const Eigen::Vector3d& d) -> Eigen::Matrix3d {
+    return mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+  };
+  LinkInertia out;
+  out.mass = link.mass + payload.mass;
+  out.com = (link.mass * link.com + payload.mass * payload.com) / out.mass;
+  out.inertia = link.inertia + shifted(link.mass, link.com - out.com) + payload.inertia +
+                shifted(payload.mass, payload.com - out.com);
+  out.inertia = 0.5 * (out.inertia + out.inertia.transpose());  // exactly symmetric
+  return out;
+}
+
+absl::Status BulletArm::SetPayload(const PayloadSpec* payload) {
+  Impl& im = *impl_;
+  const int last = im.n - 1;
+  const ChainLink& link = im.chain.links[static_cast<std::size_t>(last)];
+  const LinkInertia body_inertia = payload == nullptr
+                                       ? LinkInertia{link.mass, link.com, link.inertia}
+                                       : CombineWithPayload(link, *payload);
+  btMultiBody& body = *im.body;
+  // setupRevolute/setupPrismatic rewrite the link's constants (mass, inertia, frame, d-vector)
+  // and zero its joint position; the state is put back as it was.
+  SetupLink(body, last, link, body_inertia.mass, body_inertia.com, body_inertia.inertia,
+            im.last_parent_axes, im.last_parent_com,
+            &im.principal_inertia[static_cast<std::size_t>(last)]);
+  for (int i = 0; i < im.n; ++i) {
+    body.setJointPos(i, im.q[i]);
+    body.setJointVel(i, im.dq[i]);
+  }
+  im.CacheState();
+  return absl::OkStatus();
+}
 
 PlantUnits BulletArm::units() const {
   bool revolute = false, prismatic = false;

@@ -20,6 +20,17 @@ namespace armbench::scenes {
 /// is parsed (urdf_arm.h).
 absl::Status Validate(const ArmSpec& spec, const base::FieldPath& path = {});
 
+/// A rigid body's mass [kg], centre of mass [m] and inertia about it [kg·m²] in a link frame.
+struct LinkInertia {
+  double mass{0.0};
+  Eigen::Vector3d com{Eigen::Vector3d::Zero()};
+  Eigen::Matrix3d inertia{Eigen::Matrix3d::Zero()};
+};
+
+/// The last link and the payload it carries as one body: masses add, the COM is their
+/// mass-weighted mean, the inertias add about it (parallel-axis theorem).
+LinkInertia CombineWithPayload(const ChainLink& link, const PayloadSpec& payload);
+
 /// The arm as Bullet steps it: damping 0, no sleeping, velocity clamp raised, no
 /// self-collision, torques applied on every step, one fixed semi-implicit Euler step per call.
 /// Stepped directly (ABA + position update), without a btMultiBodyDynamicsWorld: same trajectory,
@@ -51,6 +62,9 @@ class BulletArm final : public Plant {
   /// the multibody's q-dependent caches (the next Step() computes its own).
   bool InputGain(double t, Eigen::Ref<Eigen::MatrixXd> g) override;
   bool has_mass_matrix() const override { return true; }
+  /// Rebuilds the last link of the multibody as CombineWithPayload(link, payload) (null: the
+  /// link as built), keeping q and q̇; nominal_model() and chain() keep the arm as built.
+  absl::Status SetPayload(const PayloadSpec* payload) override;
 
   /// Bullet's own joint-space mass matrix M(q) at the current q (dim m×m), from the
   /// articulated-body unit responses of the multibody (for tests and oracles). Refreshes the

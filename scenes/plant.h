@@ -4,7 +4,10 @@
 #include <Eigen/Core>
 #include <string_view>
 
+#include "absl/status/status.h"
+
 #include "controllers/arm_model.h"
+#include "scenes/specs.h"
 
 namespace armbench::scenes {
 
@@ -55,8 +58,16 @@ class Plant {
   }
   /// True when InputGain() is M⁻¹(q) of a mass matrix M (an arm), so α = M(q) is defined.
   virtual bool has_mass_matrix() const { return false; }
+  /// Plant event (scenes/specs.h PayloadSpec): from now on the last link carries `payload`
+  /// (null: none, the plant as built); the state is kept. Called between steps, never inside the
+  /// loop's hot path; `payload` must have passed ValidatePayload (plant_factory.h). A plant
+  /// without links refuses with INVALID_ARGUMENT.
+  virtual absl::Status SetPayload(const PayloadSpec* payload) {
+    (void)payload;
+    return absl::InvalidArgumentError("this plant has no links to carry a payload");
+  }
   /// The nominal rigid-body model, for oracle controllers (computed torque); null if the plant
-  /// is not an arm.
+  /// is not an arm. It keeps the arm as built (a payload is a change the model does not know).
   virtual const controllers::ArmModel* nominal_model() const { return nullptr; }
 };
 

@@ -1,5 +1,6 @@
 #include "scenes/plant_factory.h"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -69,10 +70,52 @@ absl::StatusOr<int> SceneDof(const SceneSpec& spec, const base::FieldPath& path)
   return base::Check::Invalid(path.Field("kind"), "unknown scene kind");
 }
 
+absl::Status ValidatePayloads(const SceneSpec& spec, const base::FieldPath& path) {
+  using base::Check;
+  const base::FieldPath list = path.Field("payloads");
+  if (!spec.payloads.empty() && spec.kind != SceneKind::kArm) {
+    return Check::Invalid(list, "payload events need an arm scene (the paper_mimo2 plant is an "
+                                "analytic model with no links to carry a payload)");
+  }
+  for (std::size_t i = 0; i < spec.payloads.size(); ++i) {
+    const PayloadSpec& p = spec.payloads[i];
+    const base::FieldPath at = list.Index(i);
+    if (absl::Status s = Check::NonNegative(at.Field("t"), p.t); !s.ok()) return s;
+    if (i > 0 && p.t < spec.payloads[i - 1].t) {
+      return Check::Violated(at.Field("t"),
+                             absl::StrCat(">= payloads[", i - 1, "].t = ",
+                                          base::Shortest(spec.payloads[i - 1].t),
+                                          " (events in time order)"),
+                             p.t);
+    }
+    if (absl::Status s = Check::Positive(at.Field("mass"), p.mass); !s.ok()) return s;
+    static constexpr const char* kAxes[] = {"x", "y", "z"};
+    for (int k = 0; k < 3; ++k) {
+      if (absl::Status s = Check::Finite(at.Field("com").Field(kAxes[k]), p.com[k]); !s.ok()) {
+        return s;
+      }
+    }
+    if (!p.inertia.allFinite()) return Check::Invalid(at.Field("inertia"), "must be finite");
+    // Symmetric by construction (the proto gives the diagonal and the products); positive
+    // definite: Cholesky succeeds, the eigenvalues named otherwise.
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(p.inertia);
+    if (!(eigen.eigenvalues().minCoeff() > 0.0)) {
+      const Eigen::Vector3d ev = eigen.eigenvalues();
+      return Check::Invalid(
+          at.Field("inertia"),
+          absl::StrCat("must be positive definite (every eigenvalue > 0), got eigenvalues (",
+                       base::Shortest(ev[0]), ", ", base::Shortest(ev[1]), ", ",
+                       base::Shortest(ev[2]), ") kg·m²"));
+    }
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<std::unique_ptr<Plant>> CreatePlant(const SceneSpec& spec,
                                                    const base::FieldPath& path) {
   absl::StatusOr<int> m = SceneDof(spec, path);
   if (!m.ok()) return m.status();
+  if (absl::Status s = ValidatePayloads(spec, path); !s.ok()) return s;
   if (absl::Status s = plant_factory_internal::CheckInitial(spec.q0, path.Field("q0"), spec, *m);
       !s.ok()) {
     return s;

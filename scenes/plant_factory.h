@@ -13,7 +13,13 @@ namespace armbench::scenes {
 absl::StatusOr<int> SceneDof(const SceneSpec& spec,
                              const base::FieldPath& path = base::FieldPath().Field("scene"));
 
-/// Builds the plant of a scene and resets it to (q0, q̇0). Errors name the fields under `path`.
+/// Check of the scene's payload events, errors naming the field under `path`
+/// ("scene.payloads[0].mass: must be > 0, got 0"): an arm scene, times ≥ 0 in order, a mass > 0,
+/// a finite COM, a positive-definite inertia.
+absl::Status ValidatePayloads(const SceneSpec& spec,
+                              const base::FieldPath& path = base::FieldPath().Field("scene"));
+
+/// Builds the plant of a scene (its payload events checked) and resets it to (q0, q̇0). Errors name the fields under `path`.
 absl::StatusOr<std::unique_ptr<Plant>> CreatePlant(
     const SceneSpec& spec, const base::FieldPath& path = base::FieldPath().Field("scene"));
 

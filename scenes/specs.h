@@ -49,11 +49,24 @@ enum class SceneKind {
   kPaperMimo2, ///< the analytic 2-D example (afs1) of Section IV
 };
 
+/// A plant event: from time t on, the last link carries this rigid payload (it replaces the one
+/// an earlier event attached). The link and the payload move as one body: their masses add, the
+/// centre of mass is the mass-weighted mean, the inertias add about it (parallel-axis theorem).
+struct PayloadSpec {
+  double t{0.0};      ///< [s] ≥ 0; applied before the first step at k·dt ≥ t
+  double mass{1.0};   ///< m_p > 0 [kg]
+  Eigen::Vector3d com{Eigen::Vector3d::Zero()};  ///< its centre of mass, last link's frame [m]
+  /// Its inertia about its own centre of mass in the last link's axes [kg·m²], symmetric
+  /// positive definite.
+  Eigen::Matrix3d inertia{Eigen::Matrix3d::Zero()};
+};
+
 struct SceneSpec {
   SceneKind kind{SceneKind::kArm};
   ArmSpec arm{};                 ///< kArm only
   Eigen::VectorXd q0;            ///< q(0) / x1(0), dim m [rad]
   Eigen::VectorXd dq0;           ///< q̇(0) / x2(0), dim m [rad/s]; empty: zeros (at rest)
+  std::vector<PayloadSpec> payloads;  ///< payload events in time order (arm scenes only)
 };
 
 /// ρ_i(t), ε_i(t) on [t_start, t_end). Outside every segment an actuator is healthy (ρ = 1, ε = 0).

@@ -395,5 +395,101 @@ TEST(BulletArmTest, ValidateNamesTheBadField) {
   }
 }
 
+// A payload event: the arm's last link rebuilt mid-run with a payload has Bullet's M(q) and q̈ of
+// the arm built with the combined link from the start, here written out by hand for the planar
+// arm (tip payload on +x: the parallel-axis shift of Iyy and Izz only), at several q.
+TEST(BulletArmTest, PayloadEventGivesTheDynamicsOfTheArmBuiltWithThePayload) {
+  const double mp = 1.2, lc = 0.5, m = 0.5, tip = 1.0;  // Table I's last link: m 0.5, l_c 0.5
+  PayloadSpec payload{.t = 0.3, .mass = mp, .com = Eigen::Vector3d(tip, 0.0, 0.0),
+                      .inertia = Eigen::Vector3d(0.01, 0.02, 0.03).asDiagonal()};
+  ArmSpec loaded = PaperArm3();
+  LinkSpec& last = loaded.links[2];
+  const double c = (m * lc + mp * tip) / (m + mp);
+  const double shift = m * (lc - c) * (lc - c) + mp * (tip - c) * (tip - c);
+  last.mass = m + mp;
+  last.com_offset = c;
+  last.inertia_diag += Eigen::Vector3d(0.01, 0.02 + shift, 0.03 + shift);
+  auto from_start = MakeArm(loaded);
+  auto arm = MakeArm(PaperArm3());
+  auto unloaded = MakeArm(PaperArm3());
+  // Mid-run: a few steps, then the event; the state is kept.
+  arm->Reset(PaperQ0(), Eigen::Vector3d(0.3, -0.2, 0.1));
+  for (int k = 0; k < 10; ++k) arm->Step(k * 1e-3, 1e-3, Eigen::Vector3d(1.0, 0.5, 0.2), nullptr);
+  const Eigen::VectorXd q_before = arm->q(), dq_before = arm->dq();
+  ASSERT_TRUE(arm->SetPayload(&payload).ok());
+  EXPECT_EQ(arm->q(), q_before);
+  EXPECT_EQ(arm->dq(), dq_before);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
+  const Eigen::Vector3d tau(2.0, -1.0, 0.5);
+  for (int trial = 0; trial < 8; ++trial) {
+    const Eigen::Vector3d q(angle(rng), angle(rng), angle(rng));
+    const Eigen::Vector3d dq(angle(rng), angle(rng), angle(rng));
+    arm->Reset(q, dq);
+    from_start->Reset(q, dq);
+    unloaded->Reset(q, dq);
+    EXPECT_LT((arm->MassMatrix() - from_start->MassMatrix()).cwiseAbs().maxCoeff(), 1e-12)
+        << "trial " << trial;
+    EXPECT_LT((arm->Acceleration(tau) - from_start->Acceleration(tau)).cwiseAbs().maxCoeff(),
+              1e-12 * (1.0 + from_start->Acceleration(tau).cwiseAbs().maxCoeff()));
+    // The payload changes the dynamics (the check above is not vacuous).
+    EXPECT_GT((arm->MassMatrix() - unloaded->MassMatrix()).cwiseAbs().maxCoeff(), 0.1);
+  }
+  // Removing it gives the arm as built back; the nominal model never had it.
+  ASSERT_TRUE(arm->SetPayload(nullptr).ok());
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::Vector3d q(angle(rng), angle(rng), angle(rng));
+    arm->Reset(q, Eigen::Vector3d::Zero());
+    unloaded->Reset(q, Eigen::Vector3d::Zero());
+    EXPECT_LT((arm->MassMatrix() - unloaded->MassMatrix()).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+// The same in 3-D with a payload off the link's axes and with products of inertia (so Bullet's
+// body frame of the combined link is rotated to its principal axes): against Newton–Euler of a
+// chain whose last link is the link and payload combined by the parallel-axis theorem.
+TEST(BulletArmTest, PayloadWithProductsOfInertiaMatchesNewtonEulerOfTheCombinedChain) {
+  ArmSpec spec;
+  const Eigen::Vector3d axes[3] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(),
+                                   Eigen::Vector3d(1.0, 0.0, 1.0)};
+  for (int i = 0; i < 3; ++i) {
+    spec.links.push_back(LinkSpec{.mass = 1.0 + 0.3 * i,
+                                  .length = 0.8 - 0.1 * i,
+                                  .com_offset = 0.3 + 0.05 * i,
+                                  .inertia_diag = Eigen::Vector3d(0.02, 0.15 + 0.1 * i, 0.2),
+                                  .joint_axis = axes[i]});
+  }
+  spec.gravity = Eigen::Vector3d(0.5, -9.81, 1.0);
+  Eigen::Matrix3d inertia;
+  inertia << 0.05, 0.01, -0.02,  //
+      0.01, 0.04, 0.005,         //
+      -0.02, 0.005, 0.06;
+  const PayloadSpec payload{.t = 0.0, .mass = 0.7, .com = Eigen::Vector3d(0.6, 0.1, -0.05),
+                            .inertia = inertia};
+  Chain combined = ChainFromLinks(spec);
+  ChainLink& last = combined.links.back();
+  // Each body's inertia moved to the common COM c: I + m·(|d|²·1 − d·dᵀ), d = its COM − c.
+  const Eigen::Vector3d c = (last.mass * last.com + payload.mass * payload.com) /
+                            (last.mass + payload.mass);
+  const auto moved = [&](const Eigen::Matrix3d& i, double mass, const Eigen::Vector3d& com) {
+    const Eigen::Vector3d d = com - c;
+    return Eigen::Matrix3d(i + mass * (d.dot(d) * Eigen::Matrix3d::Identity() - d * d.transpose()));
+  };
+  last.inertia = moved(last.inertia, last.mass, last.com) + moved(inertia, payload.mass, payload.com);
+  last.mass += payload.mass;
+  last.com = c;
+  const ArmDynamics rnea(combined);
+  auto arm = MakeArm(spec);
+  ASSERT_TRUE(arm->SetPayload(&payload).ok());
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
+  for (int trial = 0; trial < 8; ++trial) {
+    const Eigen::Vector3d q(angle(rng), angle(rng), angle(rng));
+    arm->Reset(q, Eigen::Vector3d::Zero());
+    EXPECT_LT((arm->MassMatrix() - rnea.MassMatrix(q)).cwiseAbs().maxCoeff(), 1e-12)
+        << "trial " << trial;
+  }
+}
+
 }  // namespace bullet_arm_test
 }  // namespace armbench::scenes
