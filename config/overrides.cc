@@ -1,6 +1,8 @@
 #include "config/overrides.h"
 
+#include <algorithm>
 #include <charconv>
+#include <map>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -229,6 +231,67 @@ absl::Status CheckOverridesTheLawBeingRun(const SetOverride& set, const std::str
       "fields as controller.", set.path[1], ".FIELD=VALUE"));
 }
 
+// The parameters a request may set and the fields it must not: its preset's params and bindings
+// with its own merged on (an empty binding removes one, as in translate.cc).
+struct ScenarioParams {
+  std::vector<std::string> declared;                    // parameter names
+  std::vector<std::pair<SetOverride, std::string>> bound;  // a bound path and its expression
+};
+
+ScenarioParams ParamsOf(const YAML::Node& tree, const YAML::Node& preset) {
+  ScenarioParams out;
+  std::map<std::string, std::string> bindings;
+  for (const YAML::Node& from : {preset, tree}) {
+    const YAML::Node params = Child(from, "params");
+    if (params.IsMap()) {
+      for (const auto& entry : params) out.declared.push_back(entry.first.Scalar());
+    }
+    const YAML::Node given = Child(from, "bindings");
+    if (!given.IsMap()) continue;
+    for (const auto& entry : given) {
+      const std::string value = entry.second.IsScalar() ? entry.second.Scalar() : "";
+      if (value.empty()) {
+        bindings.erase(entry.first.Scalar());
+      } else {
+        bindings[entry.first.Scalar()] = value;
+      }
+    }
+  }
+  std::sort(out.declared.begin(), out.declared.end());
+  out.declared.erase(std::unique(out.declared.begin(), out.declared.end()), out.declared.end());
+  for (const auto& [path, expression] : bindings) {
+    auto parsed = ParseSetOverride(absl::StrCat(path, "="), "bindings");
+    if (parsed.ok()) out.bound.emplace_back(*std::move(parsed), expression);
+  }
+  return out;
+}
+
+// A `set` of an undeclared parameter is a typo that would change nothing; one of a bound field (or
+// inside one) would be overwritten by the binding: both refused, saying what to do instead.
+absl::Status CheckAgainstParams(const SetOverride& set, const ScenarioParams& params) {
+  if (set.path.size() == 2 && set.path[0] == "params") {
+    const std::string& name = set.path[1];
+    if (std::find(params.declared.begin(), params.declared.end(), name) !=
+        params.declared.end()) {
+      return absl::OkStatus();
+    }
+    return absl::InvalidArgumentError(absl::StrCat(
+        set.label, ": ", JoinPath(set.path), ": the scenario declares no parameter '", name,
+        "' (declared: ", params.declared.empty() ? "none" : absl::StrJoin(params.declared, ", "),
+        "; a request declares one in its own params)"));
+  }
+  for (const auto& [bound, expression] : params.bound) {
+    const bool inside = set.path.size() >= bound.path.size() &&
+                        std::equal(bound.path.begin(), bound.path.end(), set.path.begin());
+    if (!inside) continue;
+    return absl::InvalidArgumentError(absl::StrCat(
+        set.label, ": ", JoinPath(set.path), ": the field is bound to '", expression,
+        "' by the scenario's bindings (its value is computed from the params); set the "
+        "parameter instead (params.NAME=VALUE), or rebind the field in the request's bindings"));
+  }
+  return absl::OkStatus();
+}
+
 // Applies entries [0, n) onto the request's tree; parses the result after each of them when
 // `parse_each` (to name the entry a failure belongs to), else once at the end.
 template <class Request>
@@ -238,6 +301,7 @@ absl::Status ApplyEntries(const YAML::Node& original, const std::vector<std::str
   YAML::Node base;
   bool have_base = false;
   std::optional<std::string> law;  // of a Simulate or Control request, read at its first need
+  std::optional<ScenarioParams> params;  // of a Simulate request, read at its first need
   for (std::size_t i = 0; i < n; ++i) {
     const std::string label = absl::StrCat("set[", i, "]");
     auto set = ParseSetOverride(texts[i], label);
@@ -248,6 +312,8 @@ absl::Status ApplyEntries(const YAML::Node& original, const std::vector<std::str
         if (!law) law = LawBeingRun(tree);
         if (absl::Status s = CheckOverridesTheLawBeingRun(*set, *law); !s.ok()) return s;
       }
+      if (!params) params = ParamsOf(original, PresetTree(original));
+      if (absl::Status s = CheckAgainstParams(*set, *params); !s.ok()) return s;
     }
     if (!have_base && IndexesIntoList(*set)) {
       base = PresetTree(tree);

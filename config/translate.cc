@@ -1,14 +1,21 @@
 #include "config/translate.h"
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <iterator>
+#include <map>
 #include <tuple>
 #include <utility>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "base/check.h"
+#include "config/overrides.h"
+#include "config/scenario_file.h"
 #include "config/urdf_models.h"
 #include "scenarios/presets.h"
+#include "scenes/expression.h"
 
 namespace armbench::config {
 namespace {
@@ -81,7 +88,20 @@ void ApplyArm(const v1::ArmSpec& in, scenes::ArmSpec& out) {
   if (in.has_gravity()) out.gravity = FromProto(in.gravity());
 }
 
-void ApplyScene(const v1::Scene& in, scenes::SceneSpec& out) {
+scenes::PayloadSpec PayloadFromProto(const v1::PayloadEvent& in) {
+  scenes::PayloadSpec out;
+  if (in.has_t()) out.t = in.t();
+  if (in.has_mass()) out.mass = in.mass();
+  out.com = FromProto(in.com());
+  const Eigen::Vector3d diag = FromProto(in.inertia_diag());
+  const v1::Vector3& products = in.inertia_products();  // x: Ixy, y: Ixz, z: Iyz
+  out.inertia << diag.x(), products.x(), products.y(),  //
+      products.x(), diag.y(), products.z(),             //
+      products.y(), products.z(), diag.z();
+  return out;
+}
+
+absl::Status ApplyScene(const v1::Scene& in, scenes::SceneSpec& out) {
   if (in.has_arm()) {
     out.kind = scenes::SceneKind::kArm;
     ApplyArm(in.arm(), out.arm);
@@ -89,6 +109,16 @@ void ApplyScene(const v1::Scene& in, scenes::SceneSpec& out) {
   if (in.has_paper_mimo2()) out.kind = scenes::SceneKind::kPaperMimo2;
   if (!in.q0().empty()) out.q0 = FromProto(in.q0());
   if (!in.dq0().empty()) out.dq0 = FromProto(in.dq0());
+  if (in.clear_payloads() && in.payloads_size() > 0) {
+    return Check::Invalid(FieldPath().Field("scene").Field("clear_payloads"),
+                          "must be false when scene.payloads is given");
+  }
+  if (in.clear_payloads()) out.payloads.clear();
+  if (in.payloads_size() > 0) {
+    out.payloads.clear();
+    for (const v1::PayloadEvent& p : in.payloads()) out.payloads.push_back(PayloadFromProto(p));
+  }
+  return absl::OkStatus();
 }
 
 void SceneToProto(const scenes::SceneSpec& in, v1::Scene* out) {
@@ -111,6 +141,17 @@ void SceneToProto(const scenes::SceneSpec& in, v1::Scene* out) {
   }
   ToProto(in.q0, out->mutable_q0());
   ToProto(in.dq0, out->mutable_dq0());
+  for (const scenes::PayloadSpec& p : in.payloads) {
+    v1::PayloadEvent* event = out->add_payloads();
+    event->set_t(p.t);
+    event->set_mass(p.mass);
+    ToProto(p.com, event->mutable_com());
+    ToProto(Eigen::Vector3d(p.inertia.diagonal()), event->mutable_inertia_diag());
+    ToProto(Eigen::Vector3d(p.inertia(0, 1), p.inertia(0, 2), p.inertia(1, 2)),
+            event->mutable_inertia_products());
+  }
+  // An empty list means "none" here; say so, so that the scenario replays as overrides.
+  out->set_clear_payloads(in.payloads.empty());
 }
 
 // ---- Faults ----------------------------------------------------------------------------------
@@ -317,12 +358,143 @@ void OptionsToProto(const scenarios::RunOptions& in, int chunk_samples, v1::RunO
   out->set_confirm_divergence(in.confirm_divergence);
 }
 
+// ---- Parameters and bindings ------------------------------------------------------------------
+
+// A parameter's name: an identifier that is none of the expressions' variables.
+absl::Status CheckParamName(const FieldPath& path, const std::string& name) {
+  const auto identifier_char = [](char c) { return absl::ascii_isalnum(c) || c == '_'; };
+  const bool identifier = !name.empty() && name.size() <= kMaxParamNameBytes &&
+                          (absl::ascii_isalpha(name[0]) || name[0] == '_') &&
+                          std::all_of(name.begin(), name.end(), identifier_char);
+  if (!identifier) {
+    return Check::Invalid(path, absl::StrCat("a parameter's name must be an identifier "
+                                             "([A-Za-z_][A-Za-z0-9_]*, <= ",
+                                             kMaxParamNameBytes, " bytes), got '", name, "'"));
+  }
+  const auto digits_after = [&](std::size_t n) {
+    return name.size() > n &&
+           std::all_of(name.begin() + static_cast<std::ptrdiff_t>(n), name.end(),
+                       [](char c) { return absl::ascii_isdigit(c); });
+  };
+  if (name == "t" || (name[0] == 'q' && digits_after(1)) ||
+      (name.rfind("dq", 0) == 0 && digits_after(2))) {
+    return Check::Invalid(path, absl::StrCat("'", name,
+                                             "' is a variable of the expressions (t, q<i>, "
+                                             "dq<i>), not a parameter name"));
+  }
+  return absl::OkStatus();
+}
+
+// True when a list on `path` in `tree` is too short for its index: the request removed the
+// element (cleared or replaced the preset's list), so a preset's binding into it lapses.
+bool AddressesAMissingElement(const YAML::Node& tree, const std::vector<std::string>& path) {
+  // yaml-cpp nodes are references: `node = child` would write into the tree, reset() moves.
+  YAML::Node node;
+  node.reset(tree);
+  for (const std::string& key : path) {
+    const YAML::Node& here = node;
+    if (here.IsSequence()) {
+      std::size_t index = 0;
+      const auto [end, ec] = std::from_chars(key.data(), key.data() + key.size(), index);
+      if (ec != std::errc() || end != key.data() + key.size()) return false;
+      if (index >= here.size()) return true;
+      node.reset(here[index]);
+    } else if (here.IsMap()) {
+      const YAML::Node child = here[key];
+      if (!child.IsDefined()) return true;  // an empty list is left out of the tree
+      node.reset(child);
+    } else {
+      return false;
+    }
+  }
+  return false;
+}
+
+absl::Status MergeParams(const ProtoParams& params, const ProtoBindings& bindings,
+                         scenarios::Scenario& s) {
+  // Sorted, so that the first bad entry reported does not depend on the map's order.
+  const std::map<std::string, double> given(params.begin(), params.end());
+  for (const auto& [name, value] : given) {
+    const FieldPath at = FieldPath().Field("params").Field(name);
+    if (absl::Status st = CheckParamName(at, name); !st.ok()) return st;
+    if (absl::Status st = Check::Finite(at, value); !st.ok()) return st;
+    s.params[name] = value;
+  }
+  for (const auto& [path, expression] : bindings) {
+    if (expression.empty()) {
+      s.bindings.erase(path);
+    } else {
+      s.bindings[path] = expression;
+    }
+  }
+  return absl::OkStatus();
+}
+
+// The bound fields take their expressions' values: the resolved scenario as a tree, each binding
+// applied as a `set` entry would be, then the tree translated back (scene, faults, reference and
+// options; the law and the rest stay as they are).
+// A binding of the request's own must name a field that exists; a preset's whose field the
+// request removed lapses (and leaves the resolved scenario's bindings).
+absl::Status ApplyBindings(const ProtoBindings& requested, scenarios::Scenario& s) {
+  if (s.bindings.empty()) return absl::OkStatus();
+  scenes::ExpressionContext context(0);
+  context.SetConstants(s.params);
+  auto tree = MessageToYaml(ScenarioToProto(s, kDefaultChunkSamples));
+  if (!tree.ok()) return tree.status();
+  std::vector<std::string> lapsed;
+  for (const auto& [path, expression] : s.bindings) {
+    const std::string label = absl::StrCat("bindings[", path, "]");
+    if (!requested.contains(path)) {
+      auto where = ParseSetOverride(absl::StrCat(path, "="), label);
+      if (where.ok() && AddressesAMissingElement(*tree, where->path)) {
+        lapsed.push_back(path);
+        continue;
+      }
+    }
+    auto id = context.Compile(expression, label);
+    if (!id.ok()) return id.status();
+    if (context.UsesTime(*id)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          label, ": must be an expression of the params alone (it is evaluated once, before "
+                 "the run), got '", expression, "'"));
+    }
+    const double value = context.Evaluate(*id);
+    if (!std::isfinite(value)) {
+      return absl::InvalidArgumentError(absl::StrCat(label, ": '", expression,
+                                                     "' must be finite, got ",
+                                                     base::Shortest(value)));
+    }
+    auto set = ParseSetOverride(absl::StrCat(path, "=", base::Shortest(value)), label);
+    if (!set.ok()) return set.status();
+    static constexpr std::string_view kBindable[] = {"scene", "faults", "reference", "options"};
+    if (std::find(std::begin(kBindable), std::end(kBindable), set->path.front()) ==
+        std::end(kBindable)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          label, ": binds a field of scene, faults, reference or options, got '", path, "'"));
+    }
+    if (absl::Status st = ApplySetOverride(*tree, *set); !st.ok()) return st;
+  }
+  for (const std::string& path : lapsed) s.bindings.erase(path);
+  v1::Scenario bound;
+  if (absl::Status st = YamlToMessage(*tree, &bound, "bindings"); !st.ok()) return st;
+  auto again = ResolveScenario("", bound.scene(), bound.faults(), bound.reference(),
+                               bound.options());
+  if (!again.ok()) return again.status();
+  s.scene = std::move(again->scenario.scene);
+  s.faults = std::move(again->scenario.faults);
+  s.reference = std::move(again->scenario.reference);
+  s.options = std::move(again->scenario.options);
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<ResolvedRun> ResolveScenario(std::string_view preset, const v1::Scene& scene,
                                             const v1::FaultScenario& faults,
                                             const v1::Reference& reference,
-                                            const v1::RunOptions& options) {
+                                            const v1::RunOptions& options,
+                                            const ProtoParams& params,
+                                            const ProtoBindings& bindings) {
   ResolvedRun run;
   if (!preset.empty()) {
     auto found = scenarios::FindPreset(preset);
@@ -332,7 +504,7 @@ absl::StatusOr<ResolvedRun> ResolveScenario(std::string_view preset, const v1::S
   scenarios::Scenario& s = run.scenario;
   // The arm's description (links, urdf or model) first: config/urdf_models.h.
   if (absl::Status st = ApplyArmDescription(scene.arm(), &s.scene.arm); !st.ok()) return st;
-  ApplyScene(scene, s.scene);
+  if (absl::Status st = ApplyScene(scene, s.scene); !st.ok()) return st;
   if (absl::Status st = ApplyFaults(faults, FieldPath().Field("faults"), s.faults); !st.ok()) {
     return st;
   }
@@ -349,6 +521,8 @@ absl::StatusOr<ResolvedRun> ResolveScenario(std::string_view preset, const v1::S
     }
     run.chunk_samples = options.chunk_samples();
   }
+  if (absl::Status st = MergeParams(params, bindings, s); !st.ok()) return st;
+  if (absl::Status st = ApplyBindings(bindings, s); !st.ok()) return st;
   return run;
 }
 
@@ -380,6 +554,8 @@ v1::Scenario ScenarioToProto(const scenarios::Scenario& s, int chunk_samples) {
   ReferenceToProto(s.reference, out.mutable_reference());
   *out.mutable_controller() = ControllerToProto(s.controller);
   OptionsToProto(s.options, chunk_samples, out.mutable_options());
+  out.mutable_params()->insert(s.params.begin(), s.params.end());
+  out.mutable_bindings()->insert(s.bindings.begin(), s.bindings.end());
   return out;
 }
 

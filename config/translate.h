@@ -29,11 +29,22 @@ struct ResolvedRun {
   int chunk_samples{kDefaultChunkSamples};
 };
 
-/// Starts from `preset` (empty: the library defaults) and applies every field the overrides set.
+using ProtoParams = google::protobuf::Map<std::string, double>;
+using ProtoBindings = google::protobuf::Map<std::string, std::string>;
+
+/// Bytes of a scenario parameter's name.
+inline constexpr std::size_t kMaxParamNameBytes = 64;
+
+/// Starts from `preset` (empty: the library defaults) and applies every field the overrides set;
+/// then merges `params` and `bindings` onto the preset's (an empty binding removes one) and
+/// gives every bound field its expression's value over the params (SimulateRequest.bindings),
+/// after the other overrides.
 absl::StatusOr<ResolvedRun> ResolveScenario(std::string_view preset, const v1::Scene& scene,
                                             const v1::FaultScenario& faults,
                                             const v1::Reference& reference,
-                                            const v1::RunOptions& options);
+                                            const v1::RunOptions& options,
+                                            const ProtoParams& params = {},
+                                            const ProtoBindings& bindings = {});
 
 /// True when the Controller's oneof is set.
 bool HasController(const v1::Controller& controller);

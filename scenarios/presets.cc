@@ -1,5 +1,6 @@
 #include "scenarios/presets.h"
 
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -9,6 +10,7 @@
 #include "absl/strings/str_join.h"
 #include "controllers/proposed.h"
 #include "controllers/proposed_known.h"
+#include "scenes/expression.h"
 
 namespace armbench::scenarios {
 namespace {
@@ -53,6 +55,33 @@ FaultSegment Segment(double t_start, double t_end, std::string rho, std::string 
   return FaultSegment{t_start, t_end, std::move(rho), std::move(epsilon)};
 }
 
+// A named parameter of the preset with its default.
+double Param(Scenario& s, const std::string& name, double value) {
+  s.params[name] = value;
+  return value;
+}
+
+// Binds the field at `path` to `expression` over the preset's params and returns its value now,
+// for the field: the expression is the one place that value is written (a request that sets a
+// parameter gets the field recomputed, config/translate.h).
+double Bind(Scenario& s, const std::string& path, const std::string& expression) {
+  s.bindings[path] = expression;
+  scenes::ExpressionContext context(0);
+  context.SetConstants(s.params);
+  auto id = context.Compile(expression, path);
+  return id.ok() ? context.Evaluate(*id) : std::numeric_limits<double>::quiet_NaN();
+}
+
+// The fault time t_fault: where every actuator's first segment ends and its second starts.
+void BindFaultTime(Scenario& s) {
+  for (std::size_t i = 0; i < s.faults.actuators.size(); ++i) {
+    std::vector<FaultSegment>& segments = s.faults.actuators[i].segments;
+    const std::string at = absl::StrCat("faults.actuators.", i, ".segments.");
+    segments[0].t_end = Bind(s, absl::StrCat(at, "0.t_end"), "t_fault");
+    segments[1].t_start = Bind(s, absl::StrCat(at, "1.t_start"), "t_fault");
+  }
+}
+
 // Section V-B: the 3-DOF arm of Table I, planar in the vertical (x, y) plane.
 Preset PaperArm3() {
   Preset p;
@@ -74,7 +103,7 @@ Preset PaperArm3() {
   s.scene.dq0 = Eigen::Vector3d::Zero();
 
   // ρ(t), ε(t) of Section V-B; the paper's (0, 5] / (5, ∞) become [0, 5) / [5, ∞).
-  const double jump = 5.0;
+  const double jump = Param(s, "t_fault", 5.0);
   s.faults.polarity = 1.0;
   s.faults.actuators = {
       {{Segment(0, jump, "1-0.2*tanh(t)", "0.01*tanh(2*t)"),
@@ -85,6 +114,7 @@ Preset PaperArm3() {
         Segment(jump, kForever, "0.2-0.05*tanh(t)", "0.01*sin(3*t)")}},
   };
   s.faults.disturbances = {"0.02*dq1*sin(t)", "0.02*dq2*cos(t)", "0.02*dq3*sin(t)"};
+  BindFaultTime(s);
 
   // q_d = (0.5 + 0.5 sin t, 0.5 − 0.5 cos t, 0.5 − 0.5 sin t).
   s.reference.kind = ReferenceSpec::Kind::kSinusoid;
@@ -126,7 +156,7 @@ Preset PaperMimo2(double polarity) {
   s.scene.q0 = Eigen::Vector2d(0.2, 0.1);
   s.scene.dq0 = Eigen::Vector2d::Zero();
 
-  const double jump = 3.0;
+  const double jump = Param(s, "t_fault", 3.0);
   s.faults.polarity = polarity;
   s.faults.actuators = {
       {{Segment(0, jump, "0.9+0.1*sin(t)", "0.02*tanh(2*t)"),
@@ -136,6 +166,7 @@ Preset PaperMimo2(double polarity) {
   };
   // d = [0.05·x11·x21·sin t; 0.05·x12·x22·sin t] with x1 = q, x2 = q̇.
   s.faults.disturbances = {"0.05*q1*dq1*sin(t)", "0.05*q2*dq2*sin(t)"};
+  BindFaultTime(s);
 
   // y* = (0.2 + 0.2 cos t, 0.25 + 0.25 sin t).
   s.reference.kind = ReferenceSpec::Kind::kSinusoid;
@@ -163,6 +194,34 @@ Preset PaperMimo2(double polarity) {
   s.options.controllability.alpha = AlphaKind::kMatrix;
   s.options.controllability.alpha_entries = {"1+0.1*sin(t)", "0.1*sin(q1)",  //
                                              "0.1*sin(q1)", "0.4+0.1*cos(t)"};
+  return p;
+}
+
+// paper-arm3 with a payload jump at the tip at t_fault, on top of its faults: a compact mass
+// (a solid sphere of radius 0.1 m) at the last link's end, (1, 0, 0) in its frame. Its mass is a
+// function of `severity` written once, in the bindings: 1 kg per unit of severity, twice the
+// link's own 0.5 kg at severity 1.
+Preset PaperArm3Payload() {
+  Preset p = PaperArm3();
+  Scenario& s = p.scenario;
+  s.name = "paper-arm3-payload";
+  s.description =
+      "paper-arm3 with a 1 kg x severity payload attached at the tip at t_fault = 5 s";
+  Param(s, "severity", 1.0);
+  scenes::PayloadSpec payload;
+  payload.t = Bind(s, "scene.payloads.0.t", "t_fault");
+  const std::string mass = "1.0*severity";  // [kg]
+  payload.mass = Bind(s, "scene.payloads.0.mass", mass);
+  payload.com = Eigen::Vector3d(1.0, 0.0, 0.0);
+  // A solid sphere: I = 2/5·m·r² about each axis, r = 0.1 m.
+  const char* const kAxes[] = {"x", "y", "z"};
+  Eigen::Vector3d inertia;
+  for (int k = 0; k < 3; ++k) {
+    inertia[k] = Bind(s, absl::StrCat("scene.payloads.0.inertia_diag.", kAxes[k]),
+                      absl::StrCat("0.4*(", mass, ")*0.1^2"));
+  }
+  payload.inertia = inertia.asDiagonal();
+  s.scene.payloads = {payload};
   return p;
 }
 
@@ -279,8 +338,8 @@ const Params& TuningAmong(const std::vector<ControllerConfig>& tunings,
 
 // Every preset runs the registry's default law with its own tuning of it.
 std::vector<Preset> BuildCatalogue() {
-  std::vector<Preset> presets = {PaperArm3(), PaperMimo2(1.0), PaperMimo2(-1.0), Panda7Faults(),
-                                 Ur5Faults()};
+  std::vector<Preset> presets = {PaperArm3(),    PaperMimo2(1.0), PaperMimo2(-1.0),
+                                 Panda7Faults(), Ur5Faults(),     PaperArm3Payload()};
   const controllers::ControllerRow& law = controllers::Controllers().front();
   for (Preset& p : presets) p.scenario.controller = {law.name, TuningAmong(p.tunings, law)};
   return presets;

@@ -3,6 +3,7 @@
 // the controllers and the scenes it composes. Field names are the proto's (armbench.v1), so a
 // path reads the same on both sides.
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,14 @@ struct Scenario {
   /// unless set; a preset sets its own tuning, see scenarios/presets.h).
   controllers::ControllerConfig controller{controllers::DefaultController()};
   RunOptions options{};
+  /// Named numbers ("t_fault" → 5) that the bindings' expressions use, and every expression of
+  /// the run (ρ, ε, τ_d, the reference, α) as constants. Names: identifiers other than t, q<i>,
+  /// dq<i>.
+  std::map<std::string, double> params;
+  /// Field path (the --set syntax, from the scenario's root: "faults.actuators.0.segments.1.
+  /// t_start") → expression over the params ("t_fault"), whose value the field takes when the
+  /// request is resolved (config/translate.h).
+  std::map<std::string, std::string> bindings;
 };
 
 }  // namespace armbench::scenarios

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 
 namespace armbench::scenes {
 namespace expression_internal {
@@ -553,6 +554,7 @@ struct ExpressionContext::Impl {
   std::vector<bool> uses_time;   // per parser: the expression reads t
   std::vector<bool> uses_state;  // per parser: the expression reads some q_i or q̇_i
   std::vector<std::string> texts;  // per parser: its text
+  std::map<std::string, double> constants;  // SetConstants: defined in every later parser
   std::vector<expression_internal::BlockProgram> programs;  // per parser
   std::vector<expression_internal::SplitProgram> splits;    // per parser
   // EvaluateAtTimes' working memory: muparser's stack a block wide, the gathered arguments of a
@@ -580,6 +582,10 @@ void ExpressionContext::Set(double t, const Eigen::Ref<const Eigen::VectorXd>& q
 
 void ExpressionContext::SetTime(double t) { impl_->t = t; }
 
+void ExpressionContext::SetConstants(const std::map<std::string, double>& constants) {
+  impl_->constants = constants;
+}
+
 absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
                                                std::string_view field_in) {
   using expression_internal::Excerpt;
@@ -602,6 +608,7 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
   try {
     expression_internal::DefineRememberedFunctions(*parser);
     parser->DefineVar("t", &impl_->t);
+    for (const auto& [name, value] : impl_->constants) parser->DefineConst(name, value);
     for (int i = 0; i < impl_->m; ++i) {
       parser->DefineVar(absl::StrCat("q", i + 1), &impl_->q[static_cast<std::size_t>(i)]);
       parser->DefineVar(absl::StrCat("dq", i + 1), &impl_->dq[static_cast<std::size_t>(i)]);
@@ -629,7 +636,13 @@ absl::StatusOr<int> ExpressionContext::Compile(std::string_view text_in,
         return absl::InvalidArgumentError(
             absl::StrCat(field, ": unknown variable '",
                          Excerpt(name, expression_internal::kQuotedChars),
-                         "' (known: ", expression_internal::KnownVariables(impl_->m), ")"));
+                         "' (known: ", expression_internal::KnownVariables(impl_->m),
+                         impl_->constants.empty() ? "" : "; parameters: ",
+                         absl::StrJoin(impl_->constants, ", ",
+                                       [](std::string* out, const auto& c) {
+                                         absl::StrAppend(out, c.first);
+                                       }),
+                         ")"));
       }
     }
     // The first Eval() parses into bytecode; every later Eval() runs the bytecode.

@@ -3,6 +3,7 @@
 // per step. One context per run: muparser parsers are not thread-safe.
 
 #include <Eigen/Core>
+#include <map>
 #include <memory>
 #include <span>
 #include <string>
@@ -24,6 +25,12 @@ class ExpressionContext {
   ExpressionContext& operator=(const ExpressionContext&) = delete;
 
   int dof() const;
+
+  /// Named numbers every expression compiled after this call may use as constants (a scenario's
+  /// params: "t_fault"); muparser folds them into the expression. Names must be identifiers other
+  /// than the variables' (config checks a scenario's: translate.cc).
+  void SetConstants(const std::map<std::string, double>& constants);
+
   void Set(double t, const Eigen::Ref<const Eigen::VectorXd>& q,
            const Eigen::Ref<const Eigen::VectorXd>& dq);
   void SetTime(double t);

@@ -218,7 +218,8 @@ grpc::Status Service::SimulateWith(grpc::ServerContext* context,
   auto with_sets = WithSetsApplied(request, limits_, &scratch);
   if (!with_sets.ok()) return ToGrpc(with_sets.status());
   const v1::SimulateRequest& r = **with_sets;
-  auto run = config::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
+  auto run = config::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options(),
+                                     r.params(), r.bindings());
   if (!run.ok()) return ToGrpc(run.status());
   const FieldPath controller = FieldPath().Field("controller");
   if (absl::Status s = config::ApplyController(r.controller(), controller, &run->scenario);

@@ -156,7 +156,8 @@ grpc::Status Service::SweepWith(grpc::ServerContext* context, const v1::SweepReq
     if (!with_sets.ok()) return ToGrpc(Prefixed(with_sets.status(), prefix));
     const v1::SimulateRequest& r = **with_sets;
     auto resolved =
-        config::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
+        config::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options(),
+                                r.params(), r.bindings());
     if (!resolved.ok()) return ToGrpc(Prefixed(resolved.status(), prefix));
     if (absl::Status s = config::ApplyController(r.controller(), controller, &resolved->scenario);
         !s.ok()) {

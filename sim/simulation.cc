@@ -257,6 +257,12 @@ struct Simulation::Impl {
   std::vector<std::size_t> row_offsets;  // of each signal in a row (and in pending_row)
   std::vector<double> tail_ring;
   double tail_t{0};
+  // Plant events (scene.payloads, in time order): the next one's index and the step it applies
+  // before (the first k with k·dt ≥ t, as a fault segment's start); −1: none left.
+  std::size_t next_payload{0};
+  std::int64_t next_event_step{-1};
+  void StartPlantEvents();
+  void ApplyPlantEvents(std::int64_t k);
   std::size_t ring_rows{0};   // the ring's capacity in this run
   std::size_t ring_next{0};   // the row the next step goes to
   std::int64_t ring_steps{0};  // steps pushed since the run began
@@ -281,6 +287,42 @@ struct Simulation::Impl {
 
   absl::Status BuildController(const FieldPath& path);
 };
+
+namespace {
+
+// The first step k with k·dt ≥ t: the comparison a fault segment's start makes at t = k·dt.
+std::int64_t FirstStepAtOrAfter(double t, double dt) {
+  auto k = static_cast<std::int64_t>(std::ceil(t / dt));
+  while (k > 0 && static_cast<double>(k - 1) * dt >= t) --k;
+  while (static_cast<double>(k) * dt < t) ++k;
+  return k;
+}
+
+}  // namespace
+
+// The plant as built at the run's start (a run may follow another), the first event due.
+void Simulation::Impl::StartPlantEvents() {
+  const std::vector<scenes::PayloadSpec>& payloads = scenario.scene.payloads;
+  next_payload = 0;
+  next_event_step = -1;
+  if (payloads.empty()) return;
+  (void)plant->SetPayload(nullptr);  // accepted at Build
+  next_event_step = FirstStepAtOrAfter(payloads.front().t, scenario.options.dt);
+}
+
+// Attaches every payload due at step k (the last one wins), then finds the next event's step.
+void Simulation::Impl::ApplyPlantEvents(std::int64_t k) {
+  const std::vector<scenes::PayloadSpec>& payloads = scenario.scene.payloads;
+  const double dt = scenario.options.dt;
+  while (next_payload < payloads.size() &&
+         FirstStepAtOrAfter(payloads[next_payload].t, dt) <= k) {
+    (void)plant->SetPayload(&payloads[next_payload]);  // accepted at Build
+    ++next_payload;
+  }
+  next_event_step = next_payload < payloads.size()
+                        ? FirstStepAtOrAfter(payloads[next_payload].t, dt)
+                        : -1;
+}
 
 // The registry row of the scenario's law builds it; its errors name the fields under
 // `path`.<law> ("controller.proposed.k: …", "runs[1].controller.pd.kp: …").
@@ -329,6 +371,19 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   auto plant = scenes::CreatePlant(scene);
   if (!plant.ok()) return plant.status();
   impl->plant = *std::move(plant);
+  if (!scene.payloads.empty()) {  // the plant takes them (an arm), or says why not
+    if (absl::Status st = impl->plant->SetPayload(&scene.payloads.front()); !st.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("scene.payloads: ", st.message()));
+    }
+    if (absl::Status st = impl->plant->SetPayload(nullptr); !st.ok()) return st;
+    for (std::size_t i = 0; i < scene.payloads.size(); ++i) {
+      impl->warnings.push_back(absl::StrFormat(
+          "scene.payloads[%d]: at t = %g s the last link takes a %g kg payload: the plant's "
+          "dynamics change during the run, beyond the paper's fixed (if unknown) arm; laws "
+          "with a nominal model keep the arm as built",
+          static_cast<int>(i), scene.payloads[i].t, scene.payloads[i].mass));
+    }
+  }
   // A URDF arm's effort limits as the saturation, when the scenario asks (plant_factory.h).
   if (absl::Status st = scenes::ApplyEffortLimits(scene, &impl->scenario.faults);
       !st.ok()) {
@@ -566,6 +621,7 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   result.fault_time = x.faults->first_fault_time();
   MetricsAccumulator metrics(x.m, o.dt, o.duration, result.fault_time, o.settle_band,
                              x.controller->states(), x.faults->saturation_limits());
+  x.StartPlantEvents();
   x.plant->Reset(x.scenario.scene.q0, x.scenario.scene.dq0);
   x.controller->reset();
   x.u.setZero();
@@ -613,6 +669,7 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   std::int64_t k = 0;
   for (; k < x.steps; ++k) {
     const double t = static_cast<double>(k) * o.dt;
+    if (k == x.next_event_step) x.ApplyPlantEvents(k);
     const VectorXd& q = x.plant->q();
     const VectorXd& dq = x.plant->dq();
     if (!x.reference->Evaluate(t, x.q_ref, x.dq_ref, x.ddq_ref)) {

@@ -7,12 +7,16 @@
 
 #include <functional>
 #include <limits>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_split.h"
 #include "controllers/proposed.h"
 #include "controllers/proposed_known.h"
+#include "config/overrides.h"
 #include "scenarios/presets.h"
 
 namespace armbench::config {
@@ -22,7 +26,8 @@ namespace pb = google::protobuf;
 using ::testing::HasSubstr;
 
 absl::StatusOr<ResolvedRun> Resolve(const std::string& preset, const v1::SimulateRequest& r) {
-  auto run = ResolveScenario(preset, r.scene(), r.faults(), r.reference(), r.options());
+  auto run = ResolveScenario(preset, r.scene(), r.faults(), r.reference(), r.options(),
+                             r.params(), r.bindings());
   if (!run.ok()) return run;
   if (absl::Status s =
           ApplyController(r.controller(), base::FieldPath().Field("controller"), &run->scenario);
@@ -160,6 +165,10 @@ TEST(TranslateTest, EveryLeafOfAScenarioSurvivesResolveAndExport) {
           full.mutable_faults()->set_clear_actuators(false);
           full.mutable_faults()->set_clear_disturbances(false);
           full.mutable_faults()->set_clear_saturation_limits(false);
+          full.mutable_scene()->set_clear_payloads(false);
+          // Params and bindings travel beside these messages (ScenarioParams tests below).
+          full.clear_params();
+          full.clear_bindings();
           // The arm takes one description: links here (urdf and model round-trip in
           // urdf_models_test.cc).
           if (full.scene().has_arm()) {
@@ -231,6 +240,8 @@ TEST(TranslateTest, EveryResolvedScenarioReplaysAsOverridesFromNothing) {
       *request.mutable_reference() = parsed.reference();
       *request.mutable_controller() = parsed.controller();
       *request.mutable_options() = parsed.options();
+      *request.mutable_params() = parsed.params();
+      *request.mutable_bindings() = parsed.bindings();
       auto replayed = Resolve("", request);
       ASSERT_TRUE(replayed.ok()) << replayed.status();
       replayed->scenario.name = preset.name;
@@ -416,6 +427,187 @@ TEST(TranslateTest, SummaryGivesANonFiniteMetricAReasonInsteadOfAValue) {
   EXPECT_TRUE(s.undefined_metrics().contains("iae"));
   result.reason = sim::EndReason::kCompleted;
   EXPECT_FALSE(SummaryToProto(result).partial_metrics());
+}
+
+// ---- Named parameters and bindings ----------------------------------------------------------
+
+// A Simulate request as the server resolves it: `set` applied, then the scenario with its
+// params and bindings.
+absl::StatusOr<ResolvedRun> ResolveRequest(v1::SimulateRequest r) {
+  if (absl::Status s = ApplySets(&r); !s.ok()) return s;
+  return ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options(),
+                         r.params(), r.bindings());
+}
+
+v1::SimulateRequest PresetWithSets(const std::string& preset, std::vector<std::string> sets) {
+  v1::SimulateRequest r;
+  r.set_preset(preset);
+  for (std::string& set : sets) r.add_set(std::move(set));
+  return r;
+}
+
+// The paper presets bind their segment times to t_fault: resolved as they are, the scenario is
+// the preset's bit for bit (the bindings recompute the same values through the tree).
+TEST(ScenarioParams, ThePaperPresetsResolveToThemselvesBitForBit) {
+  for (const char* name : {"paper-arm3", "paper-mimo2", "paper-mimo2-reversed"}) {
+    const absl::StatusOr<scenarios::Scenario> preset = scenarios::FindPreset(name);
+    ASSERT_TRUE(preset.ok());
+    ASSERT_FALSE(preset->bindings.empty()) << name;
+    auto run = ResolveRequest(PresetWithSets(name, {}));
+    ASSERT_TRUE(run.ok()) << run.status();
+    std::string diff;
+    pb::util::MessageDifferencer differ;
+    differ.ReportDifferencesToString(&diff);
+    EXPECT_TRUE(differ.Compare(ScenarioToProto(*preset, kDefaultChunkSamples),
+                               ScenarioToProto(run->scenario, kDefaultChunkSamples)))
+        << name << ": " << diff;
+  }
+}
+
+// One --set moves the fault on every actuator: the six segment times of paper-arm3, and nothing
+// else; the resolved scenario shows the parameter's value.
+TEST(ScenarioParams, SettingTheFaultTimeMovesEverySegmentBound) {
+  auto run = ResolveRequest(PresetWithSets("paper-arm3", {"params.t_fault=7.25"}));
+  ASSERT_TRUE(run.ok()) << run.status();
+  const scenarios::Scenario& s = run->scenario;
+  ASSERT_EQ(s.faults.actuators.size(), 3u);
+  for (const scenes::ActuatorFaults& actuator : s.faults.actuators) {
+    ASSERT_EQ(actuator.segments.size(), 2u);
+    EXPECT_EQ(actuator.segments[0].t_start, 0.0);
+    EXPECT_EQ(actuator.segments[0].t_end, 7.25);
+    EXPECT_EQ(actuator.segments[1].t_start, 7.25);
+    EXPECT_EQ(actuator.segments[1].t_end, scenes::kForever);
+  }
+  EXPECT_EQ(s.params.at("t_fault"), 7.25);
+  const v1::Scenario shown = ScenarioToProto(s, kDefaultChunkSamples);
+  EXPECT_EQ(shown.params().at("t_fault"), 7.25);
+  EXPECT_EQ(shown.bindings().at("faults.actuators.2.segments.1.t_start"), "t_fault");
+  // Everything but the six times is the preset's.
+  auto preset = scenarios::FindPreset("paper-arm3");
+  ASSERT_TRUE(preset.ok());
+  scenarios::Scenario moved = *preset;
+  for (scenes::ActuatorFaults& actuator : moved.faults.actuators) {
+    actuator.segments[0].t_end = 7.25;
+    actuator.segments[1].t_start = 7.25;
+  }
+  moved.params["t_fault"] = 7.25;
+  EXPECT_TRUE(pb::util::MessageDifferencer::Equals(ScenarioToProto(moved, kDefaultChunkSamples),
+                                                   shown));
+}
+
+// A request's own bindings: an expression over the params, merged onto the preset's; an empty
+// one removes the preset's.
+TEST(ScenarioParams, ARequestBindsFieldsToExpressionsOfTheParams) {
+  v1::SimulateRequest r = PresetWithSets("paper-arm3", {"params.t_fault=2"});
+  (*r.mutable_params())["settle"] = 0.5;
+  (*r.mutable_bindings())["faults.actuators.0.segments.1.t_start"] = "t_fault + settle";
+  (*r.mutable_bindings())["options.duration"] = "4*t_fault";
+  (*r.mutable_bindings())["faults.actuators.1.segments.0.t_end"] = "";
+  auto run = ResolveRequest(r);
+  ASSERT_TRUE(run.ok()) << run.status();
+  const scenarios::Scenario& s = run->scenario;
+  EXPECT_EQ(s.faults.actuators[0].segments[1].t_start, 2.5);
+  EXPECT_EQ(s.faults.actuators[0].segments[0].t_end, 2.0);
+  EXPECT_EQ(s.faults.actuators[1].segments[0].t_end, 5.0);  // unbound: the preset's value
+  EXPECT_EQ(s.faults.actuators[1].segments[1].t_start, 2.0);
+  EXPECT_EQ(s.options.duration, 8.0);
+  EXPECT_EQ(s.bindings.count("faults.actuators.1.segments.0.t_end"), 0u);
+}
+
+TEST(ScenarioParams, BadParamsAndBindingsAreRefusedNamingThem) {
+  struct Case {
+    std::vector<std::string> sets;
+    std::map<std::string, double> params;
+    std::map<std::string, std::string> bindings;
+    std::string message;
+  };
+  const Case cases[] = {
+      {{"params.t_fualt=7"}, {}, {},
+       "set[0]: params.t_fualt: the scenario declares no parameter 't_fualt' (declared: "
+       "t_fault"},
+      {{"faults.actuators.1.segments.0.t_end=3"}, {}, {},
+       "set[0]: faults.actuators.1.segments.0.t_end: the field is bound to 't_fault'"},
+      {{}, {}, {{"options.duration", "2*t_falt"}},
+       "bindings[options.duration]: unknown variable 't_falt' (known: t; parameters: t_fault)"},
+      {{}, {}, {{"options.duration", "2*t"}}, "bindings[options.duration]: must be an expression "
+                                              "of the params alone"},
+      {{}, {}, {{"controller.proposed.k", "t_fault"}},
+       "bindings[controller.proposed.k]: binds a field of scene, faults, reference or options"},
+      {{}, {{"q2", 1.0}}, {}, "params.q2: 'q2' is a variable of the expressions"},
+      {{}, {{"2x", 1.0}}, {}, "params.2x: a parameter's name must be an identifier"},
+      {{}, {{"x", std::numeric_limits<double>::infinity()}}, {},
+       "params.x: must be finite, got inf"},
+      {{}, {}, {{"faults.actuators.7.t_end", "t_fault"}},
+       "bindings[faults.actuators.7.t_end]: faults.actuators.7.t_end: index 7 is out of range"},
+  };
+  for (const Case& c : cases) {
+    v1::SimulateRequest r = PresetWithSets("paper-arm3", c.sets);
+    r.mutable_params()->insert(c.params.begin(), c.params.end());
+    r.mutable_bindings()->insert(c.bindings.begin(), c.bindings.end());
+    auto run = ResolveRequest(r);
+    ASSERT_FALSE(run.ok()) << c.message;
+    EXPECT_EQ(run.status().code(), absl::StatusCode::kInvalidArgument) << c.message;
+    EXPECT_THAT(std::string(run.status().message()), HasSubstr(c.message));
+  }
+}
+
+// The payload preset writes its values once, as functions of severity in its bindings: severity
+// 2 doubles the mass and the inertia; the payload moves with t_fault.
+TEST(ScenarioParams, ThePayloadPresetScalesWithSeverity) {
+  auto base = ResolveRequest(PresetWithSets("paper-arm3-payload", {}));
+  auto severe = ResolveRequest(
+      PresetWithSets("paper-arm3-payload", {"params.severity=2", "params.t_fault=3"}));
+  ASSERT_TRUE(base.ok()) << base.status();
+  ASSERT_TRUE(severe.ok()) << severe.status();
+  ASSERT_EQ(base->scenario.scene.payloads.size(), 1u);
+  const scenes::PayloadSpec& one = base->scenario.scene.payloads[0];
+  const scenes::PayloadSpec& two = severe->scenario.scene.payloads[0];
+  EXPECT_EQ(one.t, 5.0);
+  EXPECT_EQ(one.mass, 1.0);
+  EXPECT_DOUBLE_EQ(one.inertia(2, 2), 0.4 * 1.0 * 0.01);
+  EXPECT_EQ(two.t, 3.0);
+  EXPECT_EQ(two.mass, 2.0);
+  EXPECT_DOUBLE_EQ(two.inertia(1, 1), 2.0 * one.inertia(1, 1));
+  EXPECT_EQ(two.com, one.com);
+  EXPECT_EQ(severe->scenario.faults.actuators[0].segments[0].t_end, 3.0);
+}
+
+// A payload event round-trips through the proto (diagonal and products of inertia), and
+// clear_payloads drops the preset's.
+TEST(PlantEvents, PayloadsRoundTripAndClear) {
+  v1::SimulateRequest r;
+  v1::PayloadEvent* event = r.mutable_scene()->add_payloads();
+  event->set_t(1.5);
+  event->set_mass(0.3);
+  event->mutable_com()->set_x(0.2);
+  event->mutable_inertia_diag()->set_x(0.1);
+  event->mutable_inertia_diag()->set_y(0.2);
+  event->mutable_inertia_diag()->set_z(0.3);
+  event->mutable_inertia_products()->set_x(0.01);  // Ixy
+  event->mutable_inertia_products()->set_z(-0.02);  // Iyz
+  auto run = Resolve("paper-arm3", r);
+  ASSERT_TRUE(run.ok()) << run.status();
+  ASSERT_EQ(run->scenario.scene.payloads.size(), 1u);
+  const scenes::PayloadSpec& p = run->scenario.scene.payloads[0];
+  EXPECT_EQ(p.inertia(0, 1), 0.01);
+  EXPECT_EQ(p.inertia(1, 0), 0.01);
+  EXPECT_EQ(p.inertia(1, 2), -0.02);
+  EXPECT_EQ(p.inertia(0, 2), 0.0);
+  const v1::Scene shown = ScenarioToProto(run->scenario, kDefaultChunkSamples).scene();
+  EXPECT_TRUE(pb::util::MessageDifferencer::Equals(shown.payloads(0), *event));
+  EXPECT_FALSE(shown.clear_payloads());
+  // Clearing the payload preset's payload: its bindings into it lapse (a request's own binding
+  // of a missing element is refused, BadParamsAndBindingsAreRefusedNamingThem).
+  v1::SimulateRequest clear;
+  clear.mutable_scene()->set_clear_payloads(true);
+  auto cleared = Resolve("paper-arm3-payload", clear);
+  ASSERT_TRUE(cleared.ok()) << cleared.status();
+  EXPECT_EQ(cleared->scenario.bindings.count("scene.payloads.0.mass"), 0u);
+  EXPECT_EQ(cleared->scenario.bindings.count("faults.actuators.0.segments.0.t_end"), 1u);
+  EXPECT_TRUE(cleared->scenario.scene.payloads.empty());
+  *clear.mutable_scene()->add_payloads() = *event;
+  EXPECT_THAT(std::string(Resolve("paper-arm3", clear).status().message()),
+              HasSubstr("scene.clear_payloads: must be false when scene.payloads is given"));
 }
 
 }  // namespace

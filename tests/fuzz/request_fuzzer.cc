@@ -58,8 +58,13 @@ void BuildAndStep(const armbench::scenarios::Scenario& scenario) {
 
 template <class Request>
 absl::StatusOr<ResolvedRun> Resolve(const Request& r) {
-  return armbench::config::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(),
-                                            r.options());
+  if constexpr (requires { r.params(); }) {  // (a Simulate's named parameters)
+    return armbench::config::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(),
+                                              r.options(), r.params(), r.bindings());
+  } else {
+    return armbench::config::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(),
+                                              r.options());
+  }
 }
 
 void Simulate(const armbench::v1::SimulateRequest& given) {
