@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <deque>
+#include <functional>
 #include <latch>
 #include <limits>
 #include <thread>
@@ -840,6 +841,96 @@ TEST(Simulation, RecordsNoControllabilitySignalsWhenAlphaIsOff) {
   EXPECT_EQ(tr.column("controllability_lambda_min"), nullptr);
   EXPECT_EQ(tr.column("controllability_lambda_max"), nullptr);
   EXPECT_EQ(tr.signals().size(), std::size(kLoopSignals) + 4);
+}
+
+// ---- Plant events ---------------------------------------------------------------------------
+
+scenes::PayloadSpec TipPayload(double t) {
+  return scenes::PayloadSpec{.t = t, .mass = 0.8, .com = Eigen::Vector3d(1.0, 0.0, 0.0),
+                             .inertia = Eigen::Vector3d(0.004, 0.004, 0.004).asDiagonal()};
+}
+
+// The event applies before the step at its time: the samples up to that step are the run
+// without it bit for bit, the next ones differ; a second Run() of the same simulation starts
+// from the arm as built again.
+TEST(Simulation, APayloadEventChangesThePlantFromItsStepOn) {
+  const scenarios::Scenario plain = Preset("paper-arm3", 0.01);  // 1000 steps of 1e-5 s
+  scenarios::Scenario loaded = plain;
+  loaded.scene.payloads = {TipPayload(0.005)};                   // before step 500
+  const Trajectory without = RunToTrajectory(plain);
+  auto sim = Simulation::Create(loaded);
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  EXPECT_THAT((*sim)->warnings(), testing::Contains(HasSubstr(
+                                      "scene.payloads[0]: at t = 0.005 s the last link takes a "
+                                      "0.8 kg payload")));
+  Trajectory with(**sim), again(**sim);
+  (*sim)->Run(&with);
+  (*sim)->Run(&again);
+  ExpectBitIdentical(with, again);
+  for (const char* name : {"q", "dq"}) {
+    const std::vector<double>& a = Col(without, name);
+    const std::vector<double>& b = Col(with, name);
+    ASSERT_EQ(a.size(), b.size());
+    const std::size_t m = 3, first_changed = 501;  // q of sample 501 is after the loaded step
+    EXPECT_TRUE(std::equal(a.begin(), a.begin() + first_changed * m, b.begin())) << name;
+    EXPECT_NE(std::vector<double>(a.begin() + first_changed * m, a.end()),
+              std::vector<double>(b.begin() + first_changed * m, b.end()))
+        << name;
+  }
+}
+
+// A payload from t = 0 runs as the arm built with the combined last link from the start (its
+// mass, COM and parallel-axis inertia written out by hand): the same trajectory up to rounding.
+TEST(Simulation, APayloadFromTheStartRunsAsTheArmBuiltWithIt) {
+  scenarios::Scenario loaded = Preset("paper-arm3", 0.01);
+  scenarios::Scenario built = loaded;
+  loaded.scene.payloads = {TipPayload(0.0)};
+  scenes::LinkSpec& last = built.scene.arm.links[2];
+  const double m = last.mass, lc = last.com_offset, mp = 0.8;
+  const double c = (m * lc + mp * 1.0) / (m + mp);
+  const double shift = m * (lc - c) * (lc - c) + mp * (1.0 - c) * (1.0 - c);
+  last.mass = m + mp;
+  last.com_offset = c;
+  last.inertia_diag += Eigen::Vector3d(0.004, 0.004 + shift, 0.004 + shift);
+  const Trajectory a = RunToTrajectory(loaded);
+  const Trajectory b = RunToTrajectory(built);
+  const std::vector<double>& qa = Col(a, "q");
+  const std::vector<double>& qb = Col(b, "q");
+  ASSERT_EQ(qa.size(), qb.size());
+  for (std::size_t i = 0; i < qa.size(); ++i) EXPECT_NEAR(qa[i], qb[i], 1e-10) << i;
+}
+
+TEST(Simulation, RefusesBadPayloadsAndPayloadsOnTheAnalyticPlant) {
+  scenarios::Scenario mimo = Preset("paper-mimo2", 0.01);
+  mimo.scene.payloads = {TipPayload(1.0)};
+  const absl::Status refused = Simulation::Create(mimo).status();
+  EXPECT_EQ(refused.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(refused.message()),
+              HasSubstr("scene.payloads: payload events need an arm scene"));
+  struct Case {
+    std::function<void(scenes::PayloadSpec&)> edit;
+    std::string message;
+  };
+  const Case cases[] = {
+      {[](scenes::PayloadSpec& p) { p.mass = 0.0; }, "scene.payloads[1].mass: must be > 0, got 0"},
+      {[](scenes::PayloadSpec& p) { p.t = -1.0; }, "scene.payloads[1].t: must be >= 0, got -1"},
+      {[](scenes::PayloadSpec& p) { p.t = 0.1; },
+       "scene.payloads[1].t: must be >= payloads[0].t = 0.5 (events in time order), got 0.1"},
+      {[](scenes::PayloadSpec& p) { p.inertia(0, 1) = p.inertia(1, 0) = 0.01; },
+       "scene.payloads[1].inertia: must be positive definite (every eigenvalue > 0), got "
+       "eigenvalues (-0.00"},
+      {[](scenes::PayloadSpec& p) { p.com.y() = std::nan(""); },
+       "scene.payloads[1].com.y: must be finite, got nan"},
+  };
+  for (const Case& c : cases) {
+    scenarios::Scenario s = Preset("paper-arm3", 0.01);
+    scenes::PayloadSpec bad = TipPayload(0.7);
+    c.edit(bad);
+    s.scene.payloads = {TipPayload(0.5), bad};
+    const absl::Status status = Simulation::Create(s).status();
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << c.message;
+    EXPECT_THAT(std::string(status.message()), HasSubstr(c.message));
+  }
 }
 
 }  // namespace
