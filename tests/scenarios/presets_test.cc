@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -90,7 +92,30 @@ TEST(PresetsTest, ThePaperPresetsAndTheUrdfArmPresetsExist) {
   std::vector<std::string> names;
   for (const Scenario& s : Presets()) names.push_back(s.name);
   EXPECT_THAT(names, UnorderedElementsAre("paper-arm3", "paper-mimo2", "paper-mimo2-reversed",
-                                          "panda7-faults", "ur5-faults"));
+                                          "panda7-faults", "ur5-faults", "paper-arm3-payload"));
+}
+
+// paper-arm3-payload is paper-arm3 (same faults, law and tuning) with one payload at the tip at
+// t_fault; its fields hold the bindings' values at the default params (severity 1).
+TEST(PresetsTest, ThePayloadPresetIsPaperArm3WithAPayloadAtTheFaultTime) {
+  auto arm3 = FindPreset("paper-arm3");
+  auto loaded = FindPreset("paper-arm3-payload");
+  ASSERT_TRUE(arm3.ok() && loaded.ok());
+  EXPECT_EQ(loaded->params, (std::map<std::string, double>{{"severity", 1.0}, {"t_fault", 5.0}}));
+  ASSERT_EQ(loaded->scene.payloads.size(), 1u);
+  const scenes::PayloadSpec& p = loaded->scene.payloads[0];
+  EXPECT_EQ(p.t, 5.0);
+  EXPECT_EQ(p.mass, 1.0);
+  EXPECT_EQ(p.com, Eigen::Vector3d(1.0, 0.0, 0.0));
+  const Eigen::Matrix3d sphere = Eigen::Vector3d::Constant(0.4 * 1.0 * 0.1 * 0.1).asDiagonal();
+  EXPECT_LT((p.inertia - sphere).cwiseAbs().maxCoeff(), 1e-18);  // 2/5·m·r², r = 0.1 m
+  EXPECT_EQ(loaded->bindings.at("scene.payloads.0.mass"), "1.0*severity");
+  EXPECT_TRUE(arm3->scene.payloads.empty());
+  EXPECT_EQ(loaded->faults.actuators.size(), arm3->faults.actuators.size());
+  EXPECT_EQ(loaded->controller.name, arm3->controller.name);
+  for (const auto& [path, expression] : arm3->bindings) {
+    EXPECT_EQ(loaded->bindings.at(path), expression) << path;
+  }
 }
 
 // The URDF arms' references stay inside the joint limits of their models, with the faults of
