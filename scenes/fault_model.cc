@@ -158,7 +158,8 @@ FaultModel::~FaultModel() = default;
 
 absl::StatusOr<std::unique_ptr<FaultModel>> FaultModel::Create(const FaultScenarioSpec& spec,
                                                                int m,
-                                                               const base::FieldPath& path) {
+                                                               const base::FieldPath& path,
+                                                               const std::map<std::string, double>& constants) {
   using absl::StrCat;
   using base::Check;
   if (m < 1) return Check::Invalid(path, StrCat("actuator count must be >= 1, got ", m));
@@ -184,6 +185,7 @@ absl::StatusOr<std::unique_ptr<FaultModel>> FaultModel::Create(const FaultScenar
 
   std::unique_ptr<FaultModel> model(new FaultModel(m));
   Impl& impl = *model->impl_;
+  impl.context.SetConstants(constants);  // a scenario's params, by name
   impl.polarity = spec.polarity;
 
   for (std::size_t i = 0; i < ns; ++i) {

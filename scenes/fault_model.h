@@ -2,6 +2,7 @@
 // The actuator fault model (af) and the disturbance τ_d, compiled from a FaultScenarioSpec.
 
 #include <Eigen/Core>
+#include <map>
 #include <memory>
 #include <optional>
 #include <span>
@@ -24,7 +25,8 @@ class FaultModel final : public Disturbance {
   /// Errors name the field under `path` ("faults.actuators[0].segments[1].rho: …").
   static absl::StatusOr<std::unique_ptr<FaultModel>> Create(
       const FaultScenarioSpec& spec, int m,
-      const base::FieldPath& path = base::FieldPath().Field("faults"));
+      const base::FieldPath& path = base::FieldPath().Field("faults"),
+      const std::map<std::string, double>& constants = {});
   ~FaultModel() override;
 
   /// A signal of (af) that came out non-finite in Apply(): ρ_i, ε_i or u_a,i.

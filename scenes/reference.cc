@@ -57,8 +57,9 @@ void Reference::Impl::FillBlock(std::span<const double> times) {
 Reference::Reference() : impl_(std::make_unique<Impl>()) {}
 Reference::~Reference() = default;
 
-absl::StatusOr<std::unique_ptr<Reference>> Reference::Create(const ReferenceSpec& spec, int m,
-                                                             const base::FieldPath& path) {
+absl::StatusOr<std::unique_ptr<Reference>> Reference::Create(
+    const ReferenceSpec& spec, int m, const base::FieldPath& path,
+    const std::map<std::string, double>& constants) {
   using absl::StrCat;
   using base::Check;
   if (m < 1) return Check::Invalid(path, StrCat("joint count must be >= 1, got ", m));
@@ -67,6 +68,7 @@ absl::StatusOr<std::unique_ptr<Reference>> Reference::Create(const ReferenceSpec
   Impl& impl = *ref->impl_;
   impl.kind = spec.kind;
   impl.m = m;
+  impl.context.SetConstants(constants);  // a scenario's params, by name
 
   switch (spec.kind) {
     case ReferenceSpec::Kind::kSinusoid: {

@@ -3,6 +3,7 @@
 // (never finite differences).
 
 #include <Eigen/Core>
+#include <map>
 #include <memory>
 
 #include "absl/status/statusor.h"
@@ -18,7 +19,8 @@ class Reference {
   /// Errors name the field under `path`.
   static absl::StatusOr<std::unique_ptr<Reference>> Create(
       const ReferenceSpec& spec, int m,
-      const base::FieldPath& path = base::FieldPath().Field("reference"));
+      const base::FieldPath& path = base::FieldPath().Field("reference"),
+      const std::map<std::string, double>& constants = {});
   ~Reference();
   /// q, dq, ddq: dim m. Returns false if any value is non-finite.
   bool Evaluate(double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> dq,

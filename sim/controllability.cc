@@ -91,7 +91,8 @@ ControllabilityMonitor::ControllabilityMonitor(const scenarios::ControllabilityS
 }
 
 absl::StatusOr<std::unique_ptr<ControllabilityMonitor>> ControllabilityMonitor::Create(
-    const scenarios::ControllabilitySpec& spec, int m, double polarity, bool has_mass_matrix) {
+    const scenarios::ControllabilitySpec& spec, int m, double polarity, bool has_mass_matrix,
+    const std::map<std::string, double>& constants) {
   if (spec.alpha == AlphaKind::kOff) {
     return absl::InvalidArgumentError("options.controllability.alpha: is off: nothing to measure");
   }
@@ -122,6 +123,7 @@ absl::StatusOr<std::unique_ptr<ControllabilityMonitor>> ControllabilityMonitor::
     }
   }
   monitor->context_ = std::make_unique<scenes::ExpressionContext>(m);
+  monitor->context_->SetConstants(constants);  // a scenario's params, by name
   for (std::size_t k = 0; k < mm; ++k) {
     auto id = monitor->context_->Compile(
         spec.alpha_entries[k], absl::StrCat("options.controllability.alpha_entries[", k, "]"));

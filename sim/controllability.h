@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 #include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -56,7 +57,8 @@ class ControllabilityMonitor {
   /// m: dimension; polarity: b; has_mass_matrix: the plant's g is M⁻¹ (α = M possible).
   /// Errors name "options.controllability.…".
   static absl::StatusOr<std::unique_ptr<ControllabilityMonitor>> Create(
-      const scenarios::ControllabilitySpec& spec, int m, double polarity, bool has_mass_matrix);
+      const scenarios::ControllabilitySpec& spec, int m, double polarity, bool has_mass_matrix,
+      const std::map<std::string, double>& constants = {});
 
   void Reset();
   /// At a control tick t: reads g from the plant, ρ (diagonal, dim m) from the fault model.

@@ -79,12 +79,14 @@ absl::Status ValidateOptions(const scenarios::RunOptions& o, const FieldPath& pa
 // Compiles open-loop torques with the scenes' expression engine, reading the measured state.
 class PlantExpressions final : public controllers::ExpressionCompiler {
  public:
-  explicit PlantExpressions(const scenes::Plant* plant) : plant_(plant) {}
+  PlantExpressions(const scenes::Plant* plant, const std::map<std::string, double>* constants)
+      : plant_(plant), constants_(constants) {}
 
   absl::StatusOr<controllers::OpenLoop::Profile> CompileTorques(
       const std::vector<std::string>& expressions, const FieldPath& path) override {
     const int m = plant_->dof();
     auto context = std::make_shared<scenes::ExpressionContext>(m);
+    context->SetConstants(*constants_);
     std::vector<int> ids;
     for (std::size_t i = 0; i < expressions.size(); ++i) {
       auto id = context->Compile(expressions[i], path.Index(i).str());
@@ -102,6 +104,7 @@ class PlantExpressions final : public controllers::ExpressionCompiler {
 
  private:
   const scenes::Plant* plant_;
+  const std::map<std::string, double>* constants_;  // the scenario's params
 };
 
 }  // namespace
@@ -329,7 +332,7 @@ void Simulation::Impl::ApplyPlantEvents(std::int64_t k) {
 absl::Status Simulation::Impl::BuildController(const FieldPath& path) {
   auto row = controllers::FindController(scenario.controller.name, path);
   if (!row.ok()) return row.status();
-  PlantExpressions expressions(plant.get());
+  PlantExpressions expressions(plant.get(), &scenario.params);
   const controllers::LawContext context{m, plant->nominal_model(), &expressions,
                                         path.Field((*row)->name)};
   auto built = (*row)->create(scenario.controller.params, context);
@@ -389,12 +392,14 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
       !st.ok()) {
     return st;
   }
-  auto faults = scenes::FaultModel::Create(impl->scenario.faults, impl->m);
+  auto faults = scenes::FaultModel::Create(impl->scenario.faults, impl->m,
+                                           FieldPath().Field("faults"), impl->scenario.params);
   if (!faults.ok()) return faults.status();
   impl->faults = *std::move(faults);
   // The loop's times are k·dt: ρ(t) and ε(t) of t alone evaluated ahead, a block at a time.
   impl->faults->SetStepTimes(impl->scenario.options.dt);
-  auto reference = scenes::Reference::Create(scenario.reference, impl->m);
+  auto reference = scenes::Reference::Create(scenario.reference, impl->m,
+                                             FieldPath().Field("reference"), scenario.params);
   if (!reference.ok()) return reference.status();
   impl->reference = *std::move(reference);
   impl->reference->SetStepTimes(impl->scenario.options.dt);  // q_d(t) too
@@ -449,7 +454,8 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   if (o.controllability.alpha != scenarios::AlphaKind::kOff) {
     auto monitor = ControllabilityMonitor::Create(o.controllability, impl->m,
                                                   scenario.faults.polarity,
-                                                  impl->plant->has_mass_matrix());
+                                                  impl->plant->has_mass_matrix(),
+                                                  scenario.params);
     if (!monitor.ok()) return monitor.status();
     impl->controllability = *std::move(monitor);
   }

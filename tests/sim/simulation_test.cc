@@ -933,5 +933,28 @@ TEST(Simulation, RefusesBadPayloadsAndPayloadsOnTheAnalyticPlant) {
   }
 }
 
+// The scenario's params are constants of every expression of the run: ρ written with a parameter
+// runs as ρ written with its value, bit for bit; an unknown name is refused naming the known.
+TEST(Simulation, ExpressionsReadTheScenariosParamsByName) {
+  scenarios::Scenario literal = Preset("paper-arm3", 0.002);
+  scenarios::Scenario named = literal;
+  named.params = {{"rho_after", 0.2}, {"amp", 0.05}};
+  named.faults.actuators[1].segments[0].rho = "0.9+(2*amp)*sin(t)";
+  literal.faults.actuators[1].segments[0].rho = "0.9+(2*0.05)*sin(t)";
+  named.reference.kind = literal.reference.kind = scenes::ReferenceSpec::Kind::kExpression;
+  literal.reference.positions = {"0.5", "0.5", "0.5"};
+  named.reference.positions = {"0.5", "0.5", "rho_after+0.3"};
+  literal.reference.positions[2] = "0.2+0.3";
+  for (scenarios::Scenario* s : {&literal, &named}) {
+    s->reference.velocities = {"0", "0", "0"};
+    s->reference.accelerations = {"0", "0", "0"};
+  }
+  ExpectBitIdentical(RunToTrajectory(literal), RunToTrajectory(named));
+  named.faults.disturbances[0] = "amps*dq1";
+  EXPECT_THAT(std::string(Simulation::Create(named).status().message()),
+              HasSubstr("faults.disturbances[0]: unknown variable 'amps' (known: t, q1..q3, "
+                        "dq1..dq3; parameters: amp, rho_after)"));
+}
+
 }  // namespace
 }  // namespace armbench::sim
