@@ -301,7 +301,7 @@ absl::Status ApplyEntries(const YAML::Node& original, const std::vector<std::str
   YAML::Node base;
   bool have_base = false;
   std::optional<std::string> law;  // of a Simulate or Control request, read at its first need
-  std::optional<ScenarioParams> params;  // of a Simulate request, read at its first need
+  std::optional<ScenarioParams> params;  // of a Simulate request, read when needed
   for (std::size_t i = 0; i < n; ++i) {
     const std::string label = absl::StrCat("set[", i, "]");
     auto set = ParseSetOverride(texts[i], label);
@@ -312,7 +312,7 @@ absl::Status ApplyEntries(const YAML::Node& original, const std::vector<std::str
         if (!law) law = LawBeingRun(tree);
         if (absl::Status s = CheckOverridesTheLawBeingRun(*set, *law); !s.ok()) return s;
       }
-      if (!params) params = ParamsOf(original, PresetTree(original));
+      if (!params) params = ParamsOf(tree, PresetTree(tree));
       if (absl::Status s = CheckAgainstParams(*set, *params); !s.ok()) return s;
     }
     if (!have_base && IndexesIntoList(*set)) {
@@ -323,6 +323,12 @@ absl::Status ApplyEntries(const YAML::Node& original, const std::vector<std::str
                                      ? ApplyToComparedRuns(tree, *set)
                                      : ApplySetOverride(tree, *set, base);
     if (!applied.ok()) return applied;
+    // Another preset (a study's axis over presets), or other params or bindings: read again.
+    const std::string& changed = set->path.front();
+    if (changed == "preset" || changed == "bindings" ||
+        (changed == "params" && set->path.size() == 1)) {
+      params.reset();
+    }
     if (parse_each || i + 1 == n) {
       if (absl::Status parsed = YamlToMessage(tree, request, label); !parsed.ok()) return parsed;
     }

@@ -250,5 +250,30 @@ TEST(ApplySets, AppliesToAControlStart) {
   EXPECT_EQ(start.tick_timeout(), 2);
 }
 
+// A parameter is checked against the scenario the entries have made so far: after a `preset=`
+// entry (a study's axis over presets), the new preset's parameters; a bound field stays refused.
+TEST(ApplySets, AParameterIsCheckedAgainstThePresetTheEntriesChose) {
+  v1::SimulateRequest r;
+  r.set_preset("paper-arm3");
+  r.add_set("preset=paper-arm3-payload");
+  r.add_set("params.severity=2");
+  ASSERT_TRUE(ApplySets(&r).ok());
+  EXPECT_EQ(r.preset(), "paper-arm3-payload");
+  EXPECT_EQ(r.params().at("severity"), 2.0);
+  v1::SimulateRequest before;
+  before.set_preset("paper-arm3");
+  before.add_set("params.severity=2");
+  before.add_set("preset=paper-arm3-payload");
+  EXPECT_THAT(std::string(ApplySets(&before).message()),
+              ::testing::HasSubstr("set[0]: params.severity: the scenario declares no parameter "
+                                   "'severity' (declared: t_fault;"));
+  v1::SimulateRequest bound;
+  bound.set_preset("paper-arm3-payload");
+  bound.add_set("scene.payloads.0.mass=3");
+  EXPECT_THAT(std::string(ApplySets(&bound).message()),
+              ::testing::HasSubstr("set[0]: scene.payloads.0.mass: the field is bound to "
+                                   "'1.0*severity'"));
+}
+
 }  // namespace
 }  // namespace armbench::config
