@@ -1,23 +1,28 @@
 # armbench_server: the service, request limits, admission, streaming, shutdown (the request's
 # forms and their translation are config/'s).
 add_library(armbench_server
+  call_deps.cc
   call_registry.cc
   chunk_sink.cc
+  compare_call.cc
   connection_quota.cc
   control_call.cc
   flags.cc
   dashboard_listener.cc
+  list_calls.cc
   listen_address.cc
   options.cc
   remote_controller.cc
   request_limits.cc
+  run_builder.cc
   run_header.cc
+  run_stream.cc
   server.cc
   service.cc
+  simulate_call.cc
   stability_call.cc
   status.cc
   store_calls.cc
-  streaming.cc
   sweep_call.cc
   tls.cc
   worker_pool.cc

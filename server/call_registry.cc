@@ -16,9 +16,10 @@ std::int64_t NowNs() {
       .count();
 }
 
-Call::Call(grpc::ServerContext* ctx, std::function<void()> close, std::string run_ids)
-    : context(ctx), close_queue(std::move(close)), runs(std::move(run_ids)),
-      last_progress_ns(NowNs()) {}
+Call::Call(grpc::ServerContextBase* ctx, std::function<void()> close, std::string run_ids,
+           std::function<void()> wake)
+    : context(ctx), close_queue(std::move(close)), wake_runs(std::move(wake)),
+      runs(std::move(run_ids)), last_progress_ns(NowNs()) {}
 
 CallRegistry::CallRegistry(double stall_timeout, std::int64_t max_free_heap)
     : stall_timeout_(stall_timeout), max_free_heap_(max_free_heap) {
@@ -92,6 +93,14 @@ void CallRegistry::AbortAll() {
   CancelOffTheLock(lock, calls, [](Call& call) {
     call.aborted = true;
     call.Cancel();
+  });
+}
+
+void CallRegistry::WakeAll() {
+  std::unique_lock lock(mu_);
+  const std::vector<Call*> calls(calls_.begin(), calls_.end());
+  CancelOffTheLock(lock, calls, [](Call& call) {
+    if (call.wake_runs) call.wake_runs();
   });
 }
 

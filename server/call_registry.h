@@ -24,10 +24,14 @@ std::int64_t NowNs();
 
 /// A streaming call in progress, as shutdown and the stall watchdog see it.
 struct Call {
-  Call(grpc::ServerContext* context, std::function<void()> close_queue, std::string runs);
+  /// `wake_runs`: wakes the call's runs that wait on its client (StreamQueue::NotifyProgress),
+  /// so they see a shutdown's cancellation at once; none when empty.
+  Call(grpc::ServerContextBase* context, std::function<void()> close_queue, std::string runs,
+       std::function<void()> wake_runs = {});
 
-  grpc::ServerContext* const context;
+  grpc::ServerContextBase* const context;
   const std::function<void()> close_queue;  // StreamQueue::Close of the call's queue
+  const std::function<void()> wake_runs;    // StreamQueue::NotifyProgress of the call's queue
   const std::string runs;                   // the run ids, for logs
   // Progress: when the client last accepted a write (the stream's start before the first),
   // and when the write in flight began (a writer that had nothing to write is not stalled).
@@ -86,6 +90,9 @@ class CallRegistry {
 
   /// Every live call is cancelled outright and its queue closed; later ones as they register.
   void AbortAll();
+  /// Every live call's waiting runs are woken (Call::wake_runs), off the lock: after
+  /// ServingState::CancelAll, so a run parked on a slow client stops within one chunk.
+  void WakeAll();
   /// Waits until no call is registered, or `deadline`; true when none is.
   bool WaitEmpty(std::chrono::steady_clock::time_point deadline) const;
   int size() const;

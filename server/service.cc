@@ -1,35 +1,25 @@
-// Service: the handlers (validation, in the order of the work each check guards).
+// Service: each RPC registered onto its unit, and the shutdown steps over the shared parts.
 
 #include "server/service.h"
 
-#include <set>
 #include <utility>
 
-#include "absl/cleanup/cleanup.h"
-#include "absl/strings/str_cat.h"
-#include "base/check.h"
-#include "config/controller_proto.h"
-#include "config/overrides.h"
 #include "config/request_parsing.h"
-#include "config/urdf_models.h"
 #include "grpcpp/support/byte_buffer.h"
 #include "grpcpp/support/method_handler.h"
-#include "scenarios/presets.h"
-#include "store/run_queries.h"
+#include "server/compare_call.h"
+#include "server/list_calls.h"
+#include "server/run_stream.h"
+#include "server/simulate_call.h"
+#include "server/stability_call.h"
+#include "server/store_calls.h"
+#include "server/sweep_call.h"
 
 namespace armbench::server {
-
-using base::Check;
-using base::FieldPath;
-
 namespace {
 
-// The generated service's method indices (the order of `service ArmBench` in the proto).
-constexpr int kListControllersMethod = 1;
-constexpr int kSimulateMethod = 2;
-constexpr int kCompareMethod = 3;
-constexpr int kSweepMethod = 5;
-constexpr int kStabilityMethod = 6;
+// CONTROL REGISTRATION (h21-control removes this with RegisterSyncControl): Control's index in
+// `service ArmBench`, for its sync handler that parses every message from its bytes.
 constexpr int kControlMethod = 7;
 
 // Control's stream with every message parsed from its bytes (field-named errors).
@@ -66,98 +56,40 @@ Service::Service(const ServerOptions& options, std::unique_ptr<WorkerPool> pool,
                  std::unique_ptr<store::RunRecorder> recorder)
     : options_(options),
       limits_(RequestLimits::FromOptions(options)),
+      serving_(options.stall_timeout),
       recorder_(std::move(recorder)),
       pool_(std::move(pool)),
       connections_(RunsPerConnection(options)),
-      calls_(options.stall_timeout, std::int64_t{options.max_free_heap_mb} << 20) {
-  ParseRequestsHere();
+      calls_(options.stall_timeout, std::int64_t{options.max_free_heap_mb} << 20),
+      runs_(options_, recorder_.get(), *pool_),
+      deps_{options_, limits_, *pool_, connections_, calls_, runs_, serving_, run_hook_,
+            validation_hook_} {
+  RegisterSyncControl();
 }
 
 Service::~Service() = default;
 
-void Service::ParseRequestsHere() {
-  using grpc::ByteBuffer;
-  MarkMethodStreamed(
-      kListControllersMethod,
-      new grpc::internal::StreamedUnaryHandler<ByteBuffer, v1::ListControllersResponse>(
-          [this](grpc::ServerContext* context,
-                 grpc::ServerUnaryStreamer<ByteBuffer, v1::ListControllersResponse>* stream) {
-            ByteBuffer bytes;
-            v1::ListControllersRequest request;
-            if (!stream->Read(&bytes)) return grpc::Status(grpc::StatusCode::CANCELLED, "no request");
-            if (absl::Status s = config::ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
-            v1::ListControllersResponse response;
-            grpc::Status status = ListControllers(context, &request, &response);
-            if (status.ok()) stream->Write(response);
-            return status;
-          }));
-  MarkMethodStreamed(
-      kSimulateMethod,
-      new grpc::internal::SplitServerStreamingHandler<ByteBuffer, v1::SimulateResponse>(
-          [this](grpc::ServerContext* context,
-                 grpc::ServerSplitStreamer<ByteBuffer, v1::SimulateResponse>* stream) {
-            ByteBuffer bytes;
-            v1::SimulateRequest request;
-            if (!stream->Read(&bytes)) return grpc::Status(grpc::StatusCode::CANCELLED, "no request");
-            if (absl::Status s = config::ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
-            bytes.Clear();
-            return SimulateWith<v1::SimulateResponse>(context, request, stream);
-          }));
-  MarkMethodStreamed(
-      kCompareMethod,
-      new grpc::internal::SplitServerStreamingHandler<ByteBuffer, v1::CompareResponse>(
-          [this](grpc::ServerContext* context,
-                 grpc::ServerSplitStreamer<ByteBuffer, v1::CompareResponse>* stream) {
-            ByteBuffer bytes;
-            v1::CompareRequest request;
-            if (!stream->Read(&bytes)) return grpc::Status(grpc::StatusCode::CANCELLED, "no request");
-            if (absl::Status s = config::ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
-            bytes.Clear();
-            return CompareWith<v1::CompareResponse>(context, request, stream);
-          }));
-  MarkMethodStreamed(
-      kSweepMethod,
-      new grpc::internal::SplitServerStreamingHandler<ByteBuffer, v1::SweepResponse>(
-          [this](grpc::ServerContext* context,
-                 grpc::ServerSplitStreamer<ByteBuffer, v1::SweepResponse>* stream) {
-            ByteBuffer bytes;
-            v1::SweepRequest request;
-            if (!stream->Read(&bytes)) return grpc::Status(grpc::StatusCode::CANCELLED, "no request");
-            if (absl::Status s = config::ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
-            bytes.Clear();
-            return SweepWith(context, request, stream);
-          }));
-  MarkMethodStreamed(
-      kStabilityMethod,
-      new grpc::internal::StreamedUnaryHandler<ByteBuffer, v1::StabilityResponse>(
-          [this](grpc::ServerContext* context,
-                 grpc::ServerUnaryStreamer<ByteBuffer, v1::StabilityResponse>* stream) {
-            ByteBuffer bytes;
-            v1::StabilityRequest request;
-            if (!stream->Read(&bytes)) return grpc::Status(grpc::StatusCode::CANCELLED, "no request");
-            if (absl::Status s = config::ParseRequest(bytes, &request); !s.ok()) return ToGrpc(s);
-            bytes.Clear();
-            v1::StabilityResponse response;
-            grpc::Status status = Stability(context, &request, &response);
-            if (status.ok()) stream->Write(response);
-            return status;
-          }));
+void Service::RegisterSyncControl() {
   MarkMethodStreamed(
       kControlMethod,
-      new grpc::internal::BidiStreamingHandler<Service, ByteBuffer, v1::ControlResponse>(
+      new grpc::internal::BidiStreamingHandler<Service, grpc::ByteBuffer, v1::ControlResponse>(
           [](Service* service, grpc::ServerContext* context,
-             grpc::ServerReaderWriter<v1::ControlResponse, ByteBuffer>* stream) {
+             grpc::ServerReaderWriter<v1::ControlResponse, grpc::ByteBuffer>* stream) {
             ParsingControlStream parsing(stream);
             return service->ControlWith(context, parsing);
           },
           this));
 }
 
-void Service::BeginDrain() { draining_ = true; }
-void Service::CancelAll() { cancel_all_ = true; }
+void Service::BeginDrain() { serving_.BeginDrain(); }
+
+void Service::CancelAll() {
+  serving_.CancelAll();
+  calls_.WakeAll();  // runs paused on a slow client see it now, not at its next write
+}
 
 void Service::AbortAll() {
-  cancel_all_ = true;
+  serving_.CancelAll();
   calls_.AbortAll();
 }
 
@@ -169,126 +101,61 @@ bool Service::WaitIdle(std::chrono::steady_clock::time_point deadline) const {
 
 int Service::live_calls() const { return calls_.size(); }
 
-grpc::Status Service::ListPresets(grpc::ServerContext*, const v1::ListPresetsRequest*,
-                                  v1::ListPresetsResponse* response) {
-  if (draining_) return Unavailable();
-  for (const scenarios::Scenario& preset : scenarios::Presets()) {
-    *response->add_presets() = config::PresetToProto(preset);
-  }
-  return grpc::Status::OK;
+grpc::ServerUnaryReactor* Service::ListPresets(grpc::CallbackServerContext* context,
+                                               const v1::ListPresetsRequest*,
+                                               v1::ListPresetsResponse* response) {
+  return ListPresetsCall(serving_, context, response);
 }
 
-grpc::Status Service::ListModels(grpc::ServerContext*, const v1::ListModelsRequest*,
-                                 v1::ListModelsResponse* response) {
-  if (draining_) return Unavailable();
-  *response = config::DescribeModels();
-  return grpc::Status::OK;
+grpc::ServerUnaryReactor* Service::ListModels(grpc::CallbackServerContext* context,
+                                              const v1::ListModelsRequest*,
+                                              v1::ListModelsResponse* response) {
+  return ListModelsCall(serving_, context, response);
 }
 
-grpc::Status Service::ListControllers(grpc::ServerContext*,
-                                      const v1::ListControllersRequest* request,
-                                      v1::ListControllersResponse* response) {
-  if (draining_) return Unavailable();
-  if (!request->preset().empty()) {
-    auto preset = scenarios::FindPreset(request->preset());
-    if (!preset.ok()) return ToGrpc(preset.status());
-  }
-  *response = config::DescribeControllers(request->preset());
-  return grpc::Status::OK;
+grpc::ServerUnaryReactor* Service::ListControllers(grpc::CallbackServerContext* context,
+                                                   const grpc::ByteBuffer* request,
+                                                   grpc::ByteBuffer* response) {
+  return ListControllersCall(serving_, context, *request, response);
 }
 
-grpc::Status Service::Simulate(grpc::ServerContext* context, const v1::SimulateRequest* request,
-                               grpc::ServerWriter<v1::SimulateResponse>* writer) {
-  return SimulateWith<v1::SimulateResponse>(context, *request, writer);
+grpc::ServerWriteReactor<grpc::ByteBuffer>* Service::Simulate(
+    grpc::CallbackServerContext* context, const grpc::ByteBuffer* request) {
+  return StartSimulateCall(deps_, context, *request);
 }
 
-grpc::Status Service::Compare(grpc::ServerContext* context, const v1::CompareRequest* request,
-                              grpc::ServerWriter<v1::CompareResponse>* writer) {
-  return CompareWith<v1::CompareResponse>(context, *request, writer);
+grpc::ServerWriteReactor<grpc::ByteBuffer>* Service::Compare(
+    grpc::CallbackServerContext* context, const grpc::ByteBuffer* request) {
+  return StartCompareCall(deps_, context, *request);
 }
 
-template <class Response, class Writer>
-grpc::Status Service::SimulateWith(grpc::ServerContext* context,
-                                   const v1::SimulateRequest& request, Writer* writer) {
-  const absl::Cleanup ended = [this] { calls_.NoteCallEnded(); };
-  if (draining_) return Unavailable();
-  if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-  // Sizes before anything is resolved, costs before admission, admission before building.
-  v1::SimulateRequest scratch;
-  auto with_sets = WithSetsApplied(request, limits_, &scratch);
-  if (!with_sets.ok()) return ToGrpc(with_sets.status());
-  const v1::SimulateRequest& r = **with_sets;
-  auto run = config::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
-  if (!run.ok()) return ToGrpc(run.status());
-  const FieldPath controller = FieldPath().Field("controller");
-  if (absl::Status s = config::ApplyController(r.controller(), controller, &run->scenario);
-      !s.ok()) {
-    return ToGrpc(s);
-  }
-  if (absl::Status s = CheckRunCost(run->scenario, options_); !s.ok()) return ToGrpc(s);
-  if (absl::Status s = store::CheckRunContext(r.context(), FieldPath().Field("context")); !s.ok()) {
-    return ToGrpc(s);
-  }
-  std::vector<PlannedRun> planned;
-  planned.push_back({*std::move(run), "", controller, nullptr});
-  planned.back().context = r.context();
-  return AdmitAndStream<Response>(context, writer, std::move(planned), r.summary_only());
+grpc::ServerWriteReactor<grpc::ByteBuffer>* Service::Sweep(grpc::CallbackServerContext* context,
+                                                           const grpc::ByteBuffer* request) {
+  return StartSweepCall(deps_, context, *request);
 }
 
-template <class Response, class Writer>
-grpc::Status Service::CompareWith(grpc::ServerContext* context, const v1::CompareRequest& request,
-                                  Writer* writer) {
-  const absl::Cleanup ended = [this] { calls_.NoteCallEnded(); };
-  if (draining_) return Unavailable();
-  if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-  v1::CompareRequest scratch;
-  auto with_sets = WithSetsApplied(request, limits_, &scratch);
-  if (!with_sets.ok()) return ToGrpc(with_sets.status());
-  const v1::CompareRequest& r = **with_sets;
-  if (r.runs_size() == 0) {
-    return Error(grpc::StatusCode::INVALID_ARGUMENT, "runs: must have >= 1 run, got 0");
-  }
-  // A Compare's runs are admitted together: more than the pool ever admits is a limit of this
-  // server (retrying cannot help), not "busy".
-  if (const int most = pool_->workers() + pool_->max_queue(); r.runs_size() > most) {
-    return Error(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                 absl::StrCat("runs: must have <= ", most, " runs on this server (server limit "
-                              "--workers ", pool_->workers(), " + --max-queue ",
-                              pool_->max_queue(), ": a Compare's runs are admitted together), got ",
-                              r.runs_size()));
-  }
-  auto base =
-      config::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
-  if (!base.ok()) return ToGrpc(base.status());
-  if (absl::Status s = CheckRunCost(base->scenario, options_); !s.ok()) return ToGrpc(s);
-  if (absl::Status s = store::CheckRunContext(r.context(), FieldPath().Field("context")); !s.ok()) {
-    return ToGrpc(s);
-  }
-  std::vector<PlannedRun> planned;
-  std::set<std::string> labels;
-  for (int i = 0; i < r.runs_size(); ++i) {
-    const v1::ComparedRun& compared = r.runs(i);
-    const FieldPath run_path = FieldPath().Field("runs").Index(static_cast<std::size_t>(i));
-    const FieldPath controller = run_path.Field("controller");
-    if (!config::HasController(compared.controller())) {
-      return ToGrpc(Check::Invalid(controller, "must select a controller"));
-    }
-    config::ResolvedRun run = *base;
-    if (absl::Status s = config::ApplyController(compared.controller(), controller, &run.scenario);
-        !s.ok()) {
-      return ToGrpc(s);
-    }
-    std::string label =
-        compared.label().empty() ? run.scenario.controller.name : compared.label();
-    if (!labels.insert(label).second) {
-      return Error(grpc::StatusCode::INVALID_ARGUMENT,
-                   absl::StrCat(run_path.Field("label").str(), ": must be unique, got '", label,
-                                "' twice"));
-    }
-    planned.push_back({std::move(run), std::move(label), controller, nullptr});
-    planned.back().context = r.context();
-  }
-  return AdmitAndStream<Response>(context, writer, std::move(planned), r.summary_only());
+grpc::ServerUnaryReactor* Service::Stability(grpc::CallbackServerContext* context,
+                                             const grpc::ByteBuffer* request,
+                                             grpc::ByteBuffer* response) {
+  return StartStabilityCall(deps_, context, *request, response);
+}
+
+grpc::ServerUnaryReactor* Service::ListRuns(grpc::CallbackServerContext* context,
+                                            const v1::ListRunsRequest* request,
+                                            v1::ListRunsResponse* response) {
+  return ListRunsCall(recorder_.get(), context, *request, response);
+}
+
+grpc::ServerUnaryReactor* Service::GetRun(grpc::CallbackServerContext* context,
+                                          const v1::GetRunRequest* request,
+                                          v1::GetRunResponse* response) {
+  return GetRunCall(recorder_.get(), context, *request, response);
+}
+
+grpc::ServerUnaryReactor* Service::DeleteRuns(grpc::CallbackServerContext* context,
+                                              const v1::DeleteRunsRequest* request,
+                                              v1::DeleteRunsResponse* response) {
+  return DeleteRunsCall(recorder_.get(), context, *request, response);
 }
 
 }  // namespace armbench::server

@@ -1,12 +1,13 @@
 #pragma once
-// The armbench.v1.ArmBench service: validation, admission, runs on the worker pool, streaming.
+// The armbench.v1.ArmBench service: a thin registration of each RPC's unit on gRPC's callback
+// API, over the dependencies they share.
 //
-// Split by job: server/status.* (statuses), server/call_registry.* (live calls, stall watchdog),
-// server/run_header.* (a run's header), server/request_limits.* (size and cost bounds),
-// config/request_parsing.* (requests parsed with field-named errors), server/streaming.cc (runs
-// and their stream), this file's .cc (the handlers of Simulate, Compare and the lists), and one
-// file per newer call: server/sweep_call.cc, server/stability_call.cc, server/control_call.cc,
-// which share server/service_call.h and use the same registry, statuses, header and guards.
+// One unit per RPC, each given its dependencies explicitly (server/call_deps.h: the worker
+// pool, the request limits, the call registry, the connection quota, the run builder, the
+// serving state): server/simulate_call.*, server/compare_call.* (both streamed by
+// server/run_stream.*), server/sweep_call.*, server/stability_call.*, server/list_calls.*,
+// server/store_calls.*, and server/control_call.cc (Control, still on the sync API: see the
+// marked registration below).
 
 #include <atomic>
 #include <chrono>
@@ -21,56 +22,83 @@
 #include "base/field_path.h"
 #include "config/translate.h"
 #include "controllers/controller.h"
+#include "server/call_deps.h"
 #include "server/call_registry.h"
 #include "server/connection_quota.h"
 #include "server/options.h"
 #include "server/request_limits.h"
+#include "server/run_builder.h"
 #include "server/status.h"
 #include "server/worker_pool.h"
 #include "store/recorder.h"
 
 namespace armbench::server {
 
-/// Sync-API service. A call is validated on its handler thread (sizes before anything is
-/// resolved, costs before admission), admitted onto the worker pool (all of a Compare's runs or
-/// none; beyond workers + max_queue: RESOURCE_EXHAUSTED at once) before any simulation is
-/// built, and streamed by the handler thread alone while the runs fill a bounded queue.
-class Service final : public v1::ArmBench::Service {
+using v1grpc = v1::ArmBench;  // the generated service's class
+
+/// The generated service with every method on the callback API; the raw ones (grpc::ByteBuffer
+/// requests) parse their request from its bytes with field-named errors
+/// (config/request_parsing.h), which the generated handlers answer with INTERNAL and no message.
+using CallbackBase =
+    v1grpc::WithCallbackMethod_ListPresets<
+    v1grpc::WithRawCallbackMethod_ListControllers<
+    v1grpc::WithRawCallbackMethod_Simulate<
+    v1grpc::WithRawCallbackMethod_Compare<
+    v1grpc::WithCallbackMethod_ListModels<
+    v1grpc::WithRawCallbackMethod_Sweep<
+    v1grpc::WithRawCallbackMethod_Stability<
+    v1grpc::WithCallbackMethod_ListRuns<
+    v1grpc::WithCallbackMethod_GetRun<
+    v1grpc::WithCallbackMethod_DeleteRuns<
+    // CONTROL REGISTRATION (h21-control swaps this line for
+    // v1grpc::WithRawCallbackMethod_Control<v1grpc::Service>): Control on the sync API.
+    v1grpc::Service>>>>>>>>>>;
+
+/// A call is validated where it arrives (sizes before anything is resolved, costs before
+/// admission), admitted onto the worker pool (all of a Compare's runs or none; beyond workers +
+/// max_queue: RESOURCE_EXHAUSTED at once) before any simulation is built, run on the pool's
+/// workers, and streamed by its reactor, one write at a time.
+class Service final : public CallbackBase {
  public:
   /// A service of `options`; INVALID_ARGUMENT naming the flag of an option out of its bounds
   /// (ServerOptions::Validate).
   static absl::StatusOr<std::unique_ptr<Service>> Create(const ServerOptions& options);
   ~Service() override;
 
-  grpc::Status ListPresets(grpc::ServerContext* context, const v1::ListPresetsRequest* request,
-                           v1::ListPresetsResponse* response) override;
-  grpc::Status ListModels(grpc::ServerContext* context, const v1::ListModelsRequest* request,
-                          v1::ListModelsResponse* response) override;
-  grpc::Status ListControllers(grpc::ServerContext* context,
-                               const v1::ListControllersRequest* request,
-                               v1::ListControllersResponse* response) override;
-  grpc::Status Simulate(grpc::ServerContext* context, const v1::SimulateRequest* request,
-                        grpc::ServerWriter<v1::SimulateResponse>* writer) override;
-  grpc::Status Compare(grpc::ServerContext* context, const v1::CompareRequest* request,
-                       grpc::ServerWriter<v1::CompareResponse>* writer) override;
-  /// In server/sweep_call.cc.
-  grpc::Status Sweep(grpc::ServerContext* context, const v1::SweepRequest* request,
-                     grpc::ServerWriter<v1::SweepResponse>* writer) override;
-  /// In server/stability_call.cc.
-  grpc::Status Stability(grpc::ServerContext* context, const v1::StabilityRequest* request,
-                         v1::StabilityResponse* response) override;
-  /// In server/control_call.cc.
+  grpc::ServerUnaryReactor* ListPresets(grpc::CallbackServerContext* context,
+                                        const v1::ListPresetsRequest* request,
+                                        v1::ListPresetsResponse* response) override;
+  grpc::ServerUnaryReactor* ListModels(grpc::CallbackServerContext* context,
+                                       const v1::ListModelsRequest* request,
+                                       v1::ListModelsResponse* response) override;
+  grpc::ServerUnaryReactor* ListControllers(grpc::CallbackServerContext* context,
+                                            const grpc::ByteBuffer* request,
+                                            grpc::ByteBuffer* response) override;
+  grpc::ServerWriteReactor<grpc::ByteBuffer>* Simulate(grpc::CallbackServerContext* context,
+                                                       const grpc::ByteBuffer* request) override;
+  grpc::ServerWriteReactor<grpc::ByteBuffer>* Compare(grpc::CallbackServerContext* context,
+                                                      const grpc::ByteBuffer* request) override;
+  grpc::ServerWriteReactor<grpc::ByteBuffer>* Sweep(grpc::CallbackServerContext* context,
+                                                    const grpc::ByteBuffer* request) override;
+  grpc::ServerUnaryReactor* Stability(grpc::CallbackServerContext* context,
+                                      const grpc::ByteBuffer* request,
+                                      grpc::ByteBuffer* response) override;
+  /// The results store's calls (server/store_calls.*). FAILED_PRECONDITION when the server has
+  /// no --store.
+  grpc::ServerUnaryReactor* ListRuns(grpc::CallbackServerContext* context,
+                                     const v1::ListRunsRequest* request,
+                                     v1::ListRunsResponse* response) override;
+  grpc::ServerUnaryReactor* GetRun(grpc::CallbackServerContext* context,
+                                   const v1::GetRunRequest* request,
+                                   v1::GetRunResponse* response) override;
+  grpc::ServerUnaryReactor* DeleteRuns(grpc::CallbackServerContext* context,
+                                       const v1::DeleteRunsRequest* request,
+                                       v1::DeleteRunsResponse* response) override;
+
+  /// In server/control_call.cc (sync API until h21-control).
   grpc::Status Control(
       grpc::ServerContext* context,
       grpc::ServerReaderWriter<v1::ControlResponse, v1::ControlRequest>* stream) override;
-  /// The results store's calls (server/store_calls.cc), over store/run_queries.h; they need no
-  /// worker. FAILED_PRECONDITION when the server has no --store.
-  grpc::Status ListRuns(grpc::ServerContext* context, const v1::ListRunsRequest* request,
-                        v1::ListRunsResponse* response) override;
-  grpc::Status GetRun(grpc::ServerContext* context, const v1::GetRunRequest* request,
-                      v1::GetRunResponse* response) override;
-  grpc::Status DeleteRuns(grpc::ServerContext* context, const v1::DeleteRunsRequest* request,
-                          v1::DeleteRunsResponse* response) override;
 
   /// A Control call's stream as its handler uses it (server/control_call.cc): the generated
   /// typed one, or the one the service routes the call through, which parses every message with
@@ -93,8 +121,8 @@ class Service final : public v1::ArmBench::Service {
   /// samples, its summaries and ends with UNAVAILABLE.
   void CancelAll();
   /// Every live call is cancelled outright (ServerContext::TryCancel) and its queue closed, so
-  /// its runs and its writer return even when the client has stopped reading. Calls that
-  /// start later are aborted as they register.
+  /// its runs and its reactor end even when the client has stopped reading. Calls that start
+  /// later are aborted as they register.
   void AbortAll();
   /// Waits until no call is live and no run admitted, or `deadline`; true when idle.
   bool WaitIdle(std::chrono::steady_clock::time_point deadline) const;
@@ -105,111 +133,58 @@ class Service final : public v1::ArmBench::Service {
   const ConnectionQuota& connections() const { return connections_; }
   const CallRegistry& calls() const { return calls_; }
 
+  using RunHook = server::RunHook;
   /// Test-only: called at the start of every run with its run id, on the thread that runs it
   /// (a pool worker; a Control call's handler; a Stability study's worker, with the study's
   /// label): a throw from it stands for any failure inside a run, e.g. bad_alloc on a chunk.
   /// Set before serving.
-  using RunHook = std::function<void(const std::string& run_id)>;
   void SetRunHookForTesting(RunHook hook) { run_hook_ = std::move(hook); }
-  /// Test-only: called on a Sweep's handler thread before each of its runs is validated (built
-  /// with its pre-run checks, before any run is admitted), with the run's path ("runs[3]"): a
-  /// sync point for what happens while a sweep validates. Set before serving.
+  /// Test-only: called before each of a Sweep's runs is validated (built with its pre-run
+  /// checks, before any run is admitted), with the run's path ("runs[3]"), on the thread the
+  /// call arrived on: a sync point for what happens while a sweep validates. Set before serving.
   void SetValidationHookForTesting(RunHook hook) { validation_hook_ = std::move(hook); }
 
-  /// A run resolved and checked, not built yet.
-  struct PlannedRun {
-    config::ResolvedRun run;
-    std::string label;
-    base::FieldPath controller_path;  // the run's Controller: "controller", "runs[2].controller"
-    // Replaces the scenario's law when set (a Control client's RemoteController).
-    std::unique_ptr<controllers::Controller> controller;
-    v1::RunContext context{};  // the request's tags, command line and group
-  };
-  /// A built run.
-  struct Job {
-    std::string run_id;
-    std::string label;
-    std::unique_ptr<sim::Simulation> sim;
-    v1::RunHeader header;
-    int chunk_samples{config::kDefaultChunkSamples};
-    v1::RunContext context;
-  };
-  template <class Response>
-  struct CallState;
-  struct SweepRunState;  // server/sweep_call.cc
+  using PlannedRun = server::PlannedRun;
+  using Job = server::Job;
 
  private:
-  /// The store's recorder of `options` (store, store_samples, store_retention_days); null
-  /// without a store; the store's refusal (newer, corrupt, locked) otherwise.
-  static absl::StatusOr<std::unique_ptr<store::RunRecorder>> OpenRecorder(
-      const ServerOptions& options);
-  template <class Response, class Writer>
-  grpc::Status SimulateWith(grpc::ServerContext* context, const v1::SimulateRequest& request,
-                            Writer* writer);
-  template <class Response, class Writer>
-  grpc::Status CompareWith(grpc::ServerContext* context, const v1::CompareRequest& request,
-                           Writer* writer);
-  template <class Writer>
-  grpc::Status SweepWith(grpc::ServerContext* context, const v1::SweepRequest& request,
-                         Writer* writer);
-  grpc::Status ControlWith(grpc::ServerContext* context, ControlStream& stream);
-  /// One run of a sweep into `out`; INTERNAL when its validated scenario fails to build (the
-  /// server's failure, not the request's).
-  absl::Status RunSweepRun(SweepRunState& run, const Call& call,
-                           const std::function<bool()>& cancelled, v1::SweepResponse* out);
-  /// Why a run was cancelled, for its summary and the log line ("" for a client's own cancel).
-  std::string CancelDetail(const Call& call) const;
-  /// The status of a streaming call that ended without a failure inside a run: stalled,
-  /// aborted, cancelled by its client, or cut short by shutdown; OK otherwise.
-  grpc::Status EndStatus(const Call& call, grpc::ServerContext* context) const;
-  // Admission, then the simulations are built, then streamed (server/streaming.cc).
-  template <class Response, class Writer>
-  grpc::Status AdmitAndStream(grpc::ServerContext* context, Writer* writer,
-                              std::vector<PlannedRun> planned, bool summary_only);
-  /// `run_id` empty: a fresh one (NewRunId). `cancelled` is polled by the simulation's pre-run
-  /// check (its cost grows with the run's length): true ends the build with CANCELLED.
-  absl::StatusOr<Job> BuildJob(PlannedRun planned, std::string run_id,
-                               const std::function<bool()>& cancelled);
-  /// Whether a call's building should stop: its client went away or the server is stopping.
-  std::function<bool()> Stopping(grpc::ServerContext* context) const;
-  /// The status of a call whose build `status` failed: UNAVAILABLE when the server's shutdown
-  /// cancelled it, the build's error otherwise.
-  grpc::Status BuildFailure(const absl::Status& status) const;
-  /// The job of `planned` once its simulation `sim` is built.
-  Job JobOf(PlannedRun planned, std::unique_ptr<sim::Simulation> sim, std::string run_id);
-  std::string NewRunId();
-  /// The one call of a run's end path with the store (server/store_calls.cc): hands the ended
-  /// run to the store's writer and waits, parked (its worker and admission slot serve other
-  /// runs meanwhile), until it is committed, so a run reported ended is durable. Nothing
-  /// without --store, or for a run that was never built (no header).
-  void StoreEnded(const v1::RunHeader& header, const std::string& label,
-                  const v1::RunContext& context, const v1::RunSummary& summary,
-                  std::vector<v1::SampleChunk> chunks);
-  bool StoresSamples() const { return recorder_ && recorder_->keeps_samples(); }
-  template <class Response, class Writer>
-  grpc::Status Stream(grpc::ServerContext* context, Writer* writer, std::vector<Job> jobs,
-                      bool summary_only, std::vector<std::uint64_t>& ids,
-                      WorkerPool::Admission admission);
-  template <class Response>
-  void RunJob(std::size_t index, CallState<Response>& state, bool summary_only);
-  // Routes Simulate, Compare, Sweep, Stability, Control and ListControllers through
-  // request_parsing (field-named errors for bad UTF-8, which the generated handlers answer with
-  // INTERNAL and no message, or as a stream that ended).
-  void ParseRequestsHere();
   Service(const ServerOptions& options, std::unique_ptr<WorkerPool> pool,
           std::unique_ptr<store::RunRecorder> recorder);
 
+  // What server/control_call.cc (a member of this class until h21-control makes it a unit of
+  // its own with CallDeps) reaches; each forwards to the unit that owns it.
+  grpc::Status ControlWith(grpc::ServerContext* context, ControlStream& stream);
+  std::string NewRunId() { return runs_.NewRunId(); }
+  absl::StatusOr<Job> BuildJob(PlannedRun planned, std::string run_id,
+                               const std::function<bool()>& cancelled) {
+    return runs_.BuildJob(std::move(planned), std::move(run_id), cancelled);
+  }
+  std::function<bool()> Stopping(grpc::ServerContext* context) const {
+    return serving_.Stopping(context);
+  }
+  grpc::Status BuildFailure(const absl::Status& status) const {
+    return serving_.BuildFailure(status);
+  }
+  std::string CancelDetail(const Call& call) const { return serving_.CancelDetail(call); }
+  grpc::Status EndStatus(const Call& call, grpc::ServerContext* context) const {
+    return serving_.EndStatus(call, context);
+  }
+  // Control's sync handler, parsing its messages from their bytes (service.cc).
+  void RegisterSyncControl();
+
   const ServerOptions options_;
   const RequestLimits limits_;
-  std::atomic<bool> draining_{false};
-  std::atomic<bool> cancel_all_{false};
-  std::atomic<std::uint64_t> next_run_{1};
+  ServingState serving_;
+  const std::atomic<bool>& draining_ = serving_.draining_flag();      // (control_call.cc)
+  const std::atomic<bool>& cancel_all_ = serving_.cancel_all_flag();  // (control_call.cc)
   RunHook run_hook_;
   RunHook validation_hook_;
   std::unique_ptr<store::RunRecorder> recorder_;  // null without --store; outlives the pool
   std::unique_ptr<WorkerPool> pool_;  // its workers are joined before the registry goes away
   ConnectionQuota connections_;       // what each client connection holds of the pool
-  CallRegistry calls_;    // last: its watchdog stops first
+  CallRegistry calls_;    // its watchdog stops before the pool's workers are joined
+  RunBuilder runs_;
+  const CallDeps deps_;   // what every call's unit is given
 };
 
 }  // namespace armbench::server

@@ -1,8 +1,10 @@
 #include "server/stability_call.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -12,8 +14,9 @@
 #include "base/check.h"
 #include "base/field_path.h"
 #include "config/translate.h"
+#include "config/request_parsing.h"
 #include "sim/stability.h"
-#include "server/service.h"
+#include "server/run_stream.h"
 #include "server/service_call.h"
 
 namespace armbench::server {
@@ -54,15 +57,69 @@ v1::StabilityStudy StudyToProto(const StudyTask& task) {
   return study;
 }
 
-}  // namespace
+// The call: Start() validates and submits the studies; the last one to end answers.
+class StabilityCall final : public grpc::ServerUnaryReactor {
+ public:
+  StabilityCall(const CallDeps& deps, grpc::CallbackServerContext* context,
+                grpc::ByteBuffer* response)
+      : deps_(deps), context_(context), response_(response) {}
 
-grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const ServerOptions& options,
-                              const RequestLimits& limits, WorkerPool& pool,
-                              ConnectionQuota& connections, const std::string& connection,
-                              const std::function<bool()>& cancelled,
-                              const std::function<bool()>& shutting_down,
-                              const std::function<void(const std::string&)>& run_hook,
-                              v1::StabilityResponse* response) {
+  void Start(const grpc::ByteBuffer& bytes) {
+    if (grpc::Status refused = Submit(bytes); !refused.ok()) {
+      hold_.reset();
+      return Finish(refused);
+    }
+  }
+
+  void OnCancel() override {
+    // The studies not started never will (a running one ends at its next poll).
+    StudiesEnded(deps_.pool.Withdraw(ids_));
+  }
+
+  void OnDone() override {
+    deps_.calls.NoteCallEnded();
+    delete this;
+  }
+
+ private:
+  grpc::Status Submit(const grpc::ByteBuffer& bytes);
+  // `n` studies ended or were withdrawn; the call that counts the last one answers. Nothing
+  // touches the reactor after that (OnDone may delete it at once).
+  void StudiesEnded(int n) {
+    if (n == 0 || remaining_.fetch_sub(n) != n) return;
+    hold_.reset();
+    Finish(Answer());
+  }
+  grpc::Status Answer();
+
+  const CallDeps& deps_;
+  grpc::CallbackServerContext* const context_;
+  grpc::ByteBuffer* const response_;
+  std::optional<ConnectionQuota::Hold> hold_;
+  // Per run: dt, then control period. Owned jointly with the tasks.
+  std::shared_ptr<std::vector<std::unique_ptr<StudyTask>>> studies_ =
+      std::make_shared<std::vector<std::unique_ptr<StudyTask>>>();
+  std::vector<std::string> labels_;
+  std::size_t per_run_{2};
+  sim::StabilityBracket dt_;
+  std::vector<std::uint64_t> ids_;  // set once, before any reaction
+  std::atomic<int> remaining_{0};   // studies neither ended nor withdrawn
+};
+
+grpc::Status StabilityCall::Submit(const grpc::ByteBuffer& bytes) {
+  if (deps_.serving.draining()) return Unavailable();
+  v1::StabilityRequest original;
+  if (absl::Status s = config::ParseRequest(bytes, &original); !s.ok()) return ToGrpc(s);
+  const ServerOptions& options = deps_.options;
+  const RequestLimits& limits = deps_.limits;
+  WorkerPool& pool = deps_.pool;
+  ConnectionQuota& connections = deps_.connections;
+  const std::string connection = context_->peer();
+  const ServingState& serving = deps_.serving;
+  grpc::CallbackServerContext* const context = context_;
+  const std::function<bool()> cancelled = [&serving, context] {
+    return serving.cancel_all() || context->IsCancelled();
+  };
   // Sizes (runs, set entries, texts) before anything is parsed or resolved.
   v1::StabilityRequest scratch;
   auto with_sets = WithSetsApplied(original, limits, &scratch);
@@ -110,11 +167,9 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
                                      base::Shortest(steps)));
   }
 
-  std::vector<std::string> labels;
+  std::vector<std::string>& labels = labels_;
   std::vector<base::FieldPath> controller_paths;
-  // Per run: dt, then control period. Owned jointly with the tasks, so none refers into this
-  // frame.
-  const auto studies = std::make_shared<std::vector<std::unique_ptr<StudyTask>>>();
+  const auto& studies = studies_;
   for (int i = 0; i < request.runs_size(); ++i) {
     const v1::ComparedRun& compared = request.runs(i);
     const std::string prefix = absl::StrCat("runs[", i, "].");
@@ -150,8 +205,9 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
   // size runs on any server, and a worker freed between two of its studies goes to whoever
   // queued first. Refused only when the window does not fit now (retrying helps then).
   const int window = std::min(static_cast<int>(studies->size()), pool.workers());
-  const auto held = connections.TryTake(connection, window);
+  auto held = connections.TryTake(connection, window);
   if (!held) return BusyConnection(connections, connection, pool, window);
+  hold_.emplace(*std::move(held));
   auto admission = pool.TryAdmit(window);
   if (!admission) {
     return Busy(pool, absl::StrCat("the study needs ", window, " at a time (", studies->size(),
@@ -159,73 +215,70 @@ grpc::Status RunStabilityCall(const v1::StabilityRequest& original, const Server
   }
   // The scenario as given must build (every field checked before any run starts); one at a
   // time, dropped at once.
-  const std::size_t per_run = request.skip_control_period() ? 1 : 2;
+  per_run_ = request.skip_control_period() ? 1 : 2;
   for (std::size_t i = 0; i < labels.size(); ++i) {
-    if (auto sim = sim::Simulation::Create((*studies)[i * per_run]->scenario, controller_paths[i],
-                                           cancelled);
+    if (auto sim = sim::Simulation::Create((*studies)[i * per_run_]->scenario,
+                                           controller_paths[i], cancelled);
         !sim.ok()) {
-      if (absl::IsCancelled(sim.status()) && shutting_down()) return Unavailable();
+      if (absl::IsCancelled(sim.status()) && serving.cancel_all()) return Unavailable();
       return ToGrpc(sim.status());
     }
   }
+  dt_ = dt;
 
   std::vector<WorkerPool::Task> tasks;
   for (std::size_t k = 0; k < studies->size(); ++k) {
-    tasks.push_back([studies, k, cancelled, run_hook] {
+    tasks.push_back([studies = studies_, k, cancelled, hook = &deps_.run_hook] {
       StudyTask& t = *(*studies)[k];
       if (cancelled()) return;  // its turn came after the call ended: nothing to run
       t.failure = Contained(t.name, [&] {
-        if (run_hook) run_hook(t.name);
+        if (*hook) (*hook)(t.name);
         t.out = sim::RunStabilityStudy(t.scenario, t.bracket, cancelled);
       });
     });
   }
-  std::vector<std::uint64_t> ids;
-  // Whichever way this frame is left, no study is still running (nor will start) after it.
-  absl::Cleanup finish = [&] {
-    pool.Withdraw(ids);
-    pool.WaitDone(ids);
-  };
-  admission->SubmitThrough(std::move(tasks), &ids);
-  pool.WaitDone(ids);  // every study runs (a cancelled one ends at its next poll)
-  std::move(finish).Invoke();
-  for (const auto& study : *studies) {
-    if (!study->failure.ok()) return ToGrpc(study->failure);
-  }
-  if (cancelled()) {
-    if (shutting_down()) return Unavailable();
-    return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
-  }
-
-  response->set_metric(dt.metric);
-  response->set_tolerance(dt.tolerance);
-  response->set_relative_tolerance(dt.relative_tolerance);
-  for (const auto& study : *studies) {
-    if (!study->out.metric_unit.empty()) response->set_metric_unit(study->out.metric_unit);
-  }
-  for (std::size_t i = 0; i < labels.size(); ++i) {
-    v1::StabilityResult* result = response->add_results();
-    result->set_label(labels[i]);
-    *result->mutable_dt() = StudyToProto(*(*studies)[i * per_run]);
-    if (per_run == 2) {
-      *result->mutable_control_period() = StudyToProto(*(*studies)[i * per_run + 1]);
-    }
-  }
+  remaining_ = static_cast<int>(tasks.size());
+  // Each study's end, once its worker is counted free: the call answers after the last.
+  admission->SubmitThrough(std::move(tasks), &ids_, [this] { StudiesEnded(1); });
   return grpc::Status::OK;
 }
 
-// The step-size study: its studies run on the same pool as the streams.
-grpc::Status Service::Stability(grpc::ServerContext* context, const v1::StabilityRequest* request,
-                                v1::StabilityResponse* response) {
-  const absl::Cleanup ended = [this] { calls_.NoteCallEnded(); };
-  if (draining_) return Unavailable();
-  const std::function<bool()> cancelled = [this, context] {
-    return cancel_all_.load() || context->IsCancelled();
-  };
-  const std::function<bool()> shutting_down = [this] { return cancel_all_.load(); };
-  return RunStabilityCall(*request, options_, limits_, *pool_, connections_, context->peer(),
-                          cancelled, shutting_down, run_hook_,
-                          response);
+grpc::Status StabilityCall::Answer() {
+  for (const auto& study : *studies_) {
+    if (!study->failure.ok()) return ToGrpc(study->failure);
+  }
+  if (deps_.serving.cancel_all() || context_->IsCancelled()) {
+    if (deps_.serving.cancel_all()) return Unavailable();
+    return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+  }
+  v1::StabilityResponse response;
+  response.set_metric(dt_.metric);
+  response.set_tolerance(dt_.tolerance);
+  response.set_relative_tolerance(dt_.relative_tolerance);
+  for (const auto& study : *studies_) {
+    if (!study->out.metric_unit.empty()) response.set_metric_unit(study->out.metric_unit);
+  }
+  for (std::size_t i = 0; i < labels_.size(); ++i) {
+    v1::StabilityResult* result = response.add_results();
+    result->set_label(labels_[i]);
+    *result->mutable_dt() = StudyToProto(*(*studies_)[i * per_run_]);
+    if (per_run_ == 2) {
+      *result->mutable_control_period() = StudyToProto(*(*studies_)[i * per_run_ + 1]);
+    }
+  }
+  *response_ = Serialized(response);
+  return grpc::Status::OK;
+}
+
+}  // namespace
+
+grpc::ServerUnaryReactor* StartStabilityCall(const CallDeps& deps,
+                                             grpc::CallbackServerContext* context,
+                                             const grpc::ByteBuffer& request,
+                                             grpc::ByteBuffer* response) {
+  auto* call = new StabilityCall(deps, context, response);
+  call->Start(request);
+  return call;
 }
 
 }  // namespace armbench::server

@@ -1,8 +1,7 @@
 #pragma once
 // The bounded hand-off between a call's runs (producers, on pool workers) and the call's single
-// writer (the handler thread).
+// writer (its reactor, which writes one message at a time and takes the next on OnWriteDone).
 
-#include <chrono>
 #include <condition_variable>
 #include <cstddef>
 #include <deque>
@@ -13,38 +12,42 @@
 namespace armbench::server {
 
 /// Producers block in Push() while `capacity` messages wait, so a slow reader holds a stream's
-/// memory at `capacity` messages plus one chunk in the making per run; only the handler writes
-/// to the stream, so at most one write is in flight. Close() (the stream broke or the call was
-/// cancelled) drops what waits and makes every Push() fail, which stops the runs.
+/// memory at `capacity` messages plus one chunk in the making per run. The writer never blocks:
+/// Take() hands it the next message, or tells it that every producer is done, or marks it idle;
+/// an idle writer is woken (`wake`, called once, off the queue's lock) by the next Push() or by
+/// the last ProducerDone(). So at most one write is in flight and nothing polls. Close() (the
+/// stream broke or the call was cancelled) drops what waits and makes every Push() fail, which
+/// stops the runs.
 template <class Message>
 class StreamQueue {
  public:
-  enum class PopResult { kMessage, kTimeout, kFinished };
-  /// How often a blocked Push() asks its `give_up`.
-  static constexpr auto kPushStep = std::chrono::milliseconds(50);
+  enum class Next { kMessage, kIdle, kFinished };
 
-  /// producers: how many runs will call ProducerDone().
-  StreamQueue(std::size_t capacity, int producers)
-      : capacity_(capacity < 1 ? 1 : capacity), producers_(producers) {}
+  /// producers: how many runs will call ProducerDone(). `wake`: resumes an idle writer (it then
+  /// calls Take() again); it is called on the producer's thread.
+  StreamQueue(std::size_t capacity, int producers, std::function<void()> wake)
+      : capacity_(capacity < 1 ? 1 : capacity), producers_(producers), wake_(std::move(wake)) {}
 
-  /// Blocks while full; false when closed or when `give_up` (asked every kPushStep while full,
-  /// without the queue's lock held) says so: the message is then dropped.
-  bool Push(Message message, const std::function<bool()>& give_up = {}) {
+  /// Blocks while full (woken by Take and Close, never by a timer); false when closed: the
+  /// message is then dropped. `before_wait`, when set, runs once (off the lock) before the first
+  /// wait: the run parks its worker there (WorkerPool::Park) while its client catches up.
+  bool Push(Message message, const std::function<void()>& before_wait = {}) {
     std::unique_lock lock(mu_);
-    while (!closed_ && queue_.size() >= capacity_) {
-      ++blocked_;
-      const bool room = not_full_.wait_for(
-          lock, kPushStep, [this] { return closed_ || queue_.size() < capacity_; });
-      --blocked_;
-      if (room || !give_up) continue;
+    if (!closed_ && queue_.size() >= capacity_ && before_wait) {
       lock.unlock();
-      const bool stop = give_up();
+      before_wait();
       lock.lock();
-      if (stop) return false;
+    }
+    if (!closed_ && queue_.size() >= capacity_) {
+      ++blocked_;
+      not_full_.wait(lock, [this] { return closed_ || queue_.size() < capacity_; });
+      --blocked_;
     }
     if (closed_) return false;
     queue_.push_back(std::move(message));
-    not_empty_.notify_one();
+    const bool wake = TakeIdleWriterLocked();
+    lock.unlock();
+    if (wake) wake_();
     return true;
   }
 
@@ -54,27 +57,42 @@ class StreamQueue {
     return blocked_;
   }
 
-  /// The next message; kTimeout after `timeout`; kFinished once every producer is done and
-  /// nothing waits.
-  PopResult Pop(Message* out, std::chrono::milliseconds timeout) {
-    std::unique_lock lock(mu_);
-    const bool ready = not_empty_.wait_for(
-        lock, timeout, [this] { return !queue_.empty() || producers_ == 0; });
+  /// The writer's next step: kMessage (into `out`), kFinished once every producer is done and
+  /// nothing waits, else kIdle: the writer stops until `wake`.
+  Next Take(Message* out) {
+    std::lock_guard lock(mu_);
     if (!queue_.empty()) {
       *out = std::move(queue_.front());
       queue_.pop_front();
       not_full_.notify_one();
-      return PopResult::kMessage;
+      return Next::kMessage;
     }
-    return ready ? PopResult::kFinished : PopResult::kTimeout;
+    if (producers_ == 0) return Next::kFinished;
+    writer_idle_ = true;
+    return Next::kIdle;
+  }
+
+  /// Blocks a producer until `done` holds, re-checked whenever the writer reports progress
+  /// (NotifyProgress) or the queue closes; `done` must read what those notifications follow.
+  void WaitForProgress(const std::function<bool()>& done) {
+    std::unique_lock lock(mu_);
+    progress_.wait(lock, [&] { return closed_ || done(); });
+  }
+  /// A write completed (or anything a WaitForProgress's `done` reads changed).
+  void NotifyProgress() {
+    { const std::lock_guard lock(mu_); }  // a waiter between its check and its wait sees it
+    progress_.notify_all();
   }
 
   /// No more messages are accepted; waiting ones are dropped.
   void Close() {
-    std::lock_guard lock(mu_);
-    closed_ = true;
-    queue_.clear();
+    {
+      std::lock_guard lock(mu_);
+      closed_ = true;
+      queue_.clear();
+    }
     not_full_.notify_all();
+    progress_.notify_all();
   }
 
   bool closed() const {
@@ -82,21 +100,33 @@ class StreamQueue {
     return closed_;
   }
 
-  /// `n` producers will push no more.
+  /// `n` producers will push no more; the last one wakes an idle writer (it then finishes).
   void ProducerDone(int n = 1) {
-    std::lock_guard lock(mu_);
+    if (n == 0) return;
+    std::unique_lock lock(mu_);
     producers_ -= n;
-    not_empty_.notify_all();
+    const bool wake = producers_ == 0 && TakeIdleWriterLocked();
+    lock.unlock();
+    if (wake) wake_();
   }
 
  private:
+  // True (and the writer no longer idle) when the writer waits for a wake.
+  bool TakeIdleWriterLocked() {
+    if (!writer_idle_) return false;
+    writer_idle_ = false;
+    return true;
+  }
+
   const std::size_t capacity_;
-  mutable std::mutex mu_;  // guards every member below
-  std::condition_variable not_full_, not_empty_;
+  mutable std::mutex mu_;  // guards every member below but wake_
+  std::condition_variable not_full_, progress_;
   std::deque<Message> queue_;
   int producers_;
   int blocked_{0};
   bool closed_{false};
+  bool writer_idle_{false};  // the writer stopped at kIdle; the next Push or last ProducerDone wakes it
+  const std::function<void()> wake_;
 };
 
 }  // namespace armbench::server

@@ -52,45 +52,71 @@ WorkerPool::Admission::Admission(Admission&& other) noexcept
 
 WorkerPool::Admission::~Admission() {
   if (pool_ == nullptr || slots_ == 0) return;
+  std::vector<Task> waiters;
   {
     std::lock_guard lock(pool_->mu_);
     pool_->held_ -= slots_;
+    waiters.swap(pool_->room_waiters_);
   }
   pool_->idle_.notify_all();
+  RunRoomWaiters(std::move(waiters));
 }
 
-void WorkerPool::Admission::Submit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids) {
+void WorkerPool::Admission::Submit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids,
+                                   Task after_each) {
   if (pool_ == nullptr) return;
+  std::vector<Task> waiters;
   {
     std::lock_guard lock(pool_->mu_);
     const int n = std::min(slots_, static_cast<int>(tasks.size()));
     for (int i = 0; i < n; ++i) {
       ids->push_back(pool_->next_id_);
-      pool_->queue_.push_back({pool_->next_id_++, std::move(tasks[static_cast<std::size_t>(i)])});
+      pool_->queue_.push_back(
+          {pool_->next_id_++, std::move(tasks[static_cast<std::size_t>(i)]), 0, after_each});
     }
     pool_->held_ -= slots_;
+    if (n < slots_) waiters.swap(pool_->room_waiters_);  // slots not used went back
     slots_ = 0;
   }
   pool_->work_.notify_all();
   pool_->idle_.notify_all();
+  RunRoomWaiters(std::move(waiters));
 }
 
 void WorkerPool::Admission::SubmitThrough(std::vector<Task> tasks,
-                                          std::vector<std::uint64_t>* ids) {
+                                          std::vector<std::uint64_t>* ids, Task after_each) {
   if (pool_ == nullptr) return;
+  std::vector<Task> waiters;
   {
     std::lock_guard lock(pool_->mu_);
     const std::uint64_t group = pool_->next_group_++;
     for (std::size_t i = 0; i < tasks.size(); ++i) {
       ids->push_back(pool_->next_id_);
-      Entry entry{pool_->next_id_++, std::move(tasks[i]), group};
+      Entry entry{pool_->next_id_++, std::move(tasks[i]), group, after_each};
       (static_cast<int>(i) < slots_ ? pool_->queue_ : pool_->backlog_).push_back(std::move(entry));
     }
     pool_->held_ -= slots_;
+    if (static_cast<int>(tasks.size()) < slots_) waiters.swap(pool_->room_waiters_);
     slots_ = 0;
   }
   pool_->work_.notify_all();
   pool_->idle_.notify_all();
+  RunRoomWaiters(std::move(waiters));
+}
+
+void WorkerPool::RunRoomWaiters(std::vector<Task> waiters) {
+  for (Task& waiter : waiters) waiter();
+}
+
+void WorkerPool::NotifyWhenRoom(Task on_room) {
+  {
+    std::lock_guard lock(mu_);
+    if (PendingLocked() + 1 > workers_ + max_queue_) {
+      room_waiters_.push_back(std::move(on_room));
+      return;
+    }
+  }
+  on_room();
 }
 
 void WorkerPool::PassSlotLocked(std::uint64_t group) {
@@ -114,10 +140,11 @@ bool WorkerPool::HasRoom(int n) const {
   return PendingLocked() + n <= workers_ + max_queue_;
 }
 
-bool WorkerPool::TrySubmit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids) {
+bool WorkerPool::TrySubmit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids,
+                           Task after_each) {
   auto admission = TryAdmit(static_cast<int>(tasks.size()));
   if (!admission) return false;
-  admission->Submit(std::move(tasks), ids);
+  admission->Submit(std::move(tasks), ids, std::move(after_each));
   return true;
 }
 
@@ -125,7 +152,8 @@ int WorkerPool::Withdraw(std::span<const std::uint64_t> ids) {
   const auto listed = [&](const Entry& e) {
     return std::find(ids.begin(), ids.end(), e.id) != ids.end();
   };
-  std::lock_guard lock(mu_);
+  std::vector<Task> waiters;
+  std::unique_lock lock(mu_);
   // The backlog first, so that a withdrawn queued task's slot never passes to a task that is
   // being withdrawn too.
   std::size_t removed = std::erase_if(backlog_, listed);
@@ -141,20 +169,26 @@ int WorkerPool::Withdraw(std::span<const std::uint64_t> ids) {
   }
   for (const std::uint64_t group : freed_groups) PassSlotLocked(group);
   if (removed > 0) {
+    waiters.swap(room_waiters_);
     idle_.notify_all();
     work_.notify_all();
   }
+  lock.unlock();
+  RunRoomWaiters(std::move(waiters));
   return static_cast<int>(removed);
 }
 
 bool WorkerPool::Park() {
+  std::vector<Task> waiters;
   {
     std::lock_guard lock(mu_);
     if (parked_ >= max_parked_) return false;
     ++parked_;
+    waiters.swap(room_waiters_);  // its admission slot is free for others meanwhile
   }
   work_.notify_all();  // a queued task may start on another thread
   idle_.notify_all();
+  RunRoomWaiters(std::move(waiters));
   return true;
 }
 
@@ -252,8 +286,23 @@ void WorkerPool::Work(std::stop_token stop) {
     --running_;
     std::erase(running_ids_, entry.id);
     PassSlotLocked(entry.group);  // its group's next task takes the slot (queued last)
+    std::vector<Task> waiters;
+    waiters.swap(room_waiters_);
     idle_.notify_all();
     work_.notify_all();  // a worker is free: a queued task may start on any thread
+    lock.unlock();
+    // The completions, off the lock: the task's own, then whoever waits for a slot.
+    try {
+      if (entry.after) entry.after();
+      entry.after = nullptr;
+      RunRoomWaiters(std::move(waiters));
+    } catch (const std::exception& e) {
+      spdlog::error("worker: completion of task {} threw {}: {}", entry.id, typeid(e).name(),
+                    e.what());
+    } catch (...) {
+      spdlog::error("worker: completion of task {} threw a non-standard exception", entry.id);
+    }
+    lock.lock();
   }
 }
 

@@ -48,14 +48,18 @@ class WorkerPool {
     Admission& operator=(Admission&&) = delete;
     ~Admission();
     /// Queues the tasks (at most the slots held; the rest of the slots are released). Their
-    /// ids (for Withdraw and WaitDone) are appended to `ids`.
-    void Submit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids);
+    /// ids (for Withdraw and WaitDone) are appended to `ids`. `after_each`, when set, runs on
+    /// the worker once each task has ended and its worker is counted free again, off the pool's
+    /// lock (never for a task that was withdrawn): the completion a reactor resumes on.
+    void Submit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids, Task after_each = {});
     /// Queues the first slots() tasks and each further one as soon as one of these ends, in
     /// the slot it frees (FIFO: behind whatever was queued meanwhile): any number of tasks runs
     /// through slots() slots, never more admitted at once, and a freed worker goes to whoever
     /// queued first. The tasks not yet queued wait in the admission's backlog, counted neither
     /// as admitted nor as queued (Withdraw removes them too). Ids as Submit, in task order.
-    void SubmitThrough(std::vector<Task> tasks, std::vector<std::uint64_t>* ids);
+    /// `after_each` as Submit's.
+    void SubmitThrough(std::vector<Task> tasks, std::vector<std::uint64_t>* ids,
+                       Task after_each = {});
     int slots() const { return slots_; }
 
    private:
@@ -74,7 +78,14 @@ class WorkerPool {
 
   /// Admits every task or none: they fit when pending() + tasks.size() ≤ workers + max_queue.
   /// On success the tasks' ids (for Withdraw) are appended to `ids`.
-  bool TrySubmit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids);
+  /// `after_each` as Admission::Submit's.
+  bool TrySubmit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids, Task after_each = {});
+
+  /// Runs `on_room` once, off the pool's lock, as soon as a slot may be free (a task ended or
+  /// was withdrawn, an admission gave slots back); at once when HasRoom(1) holds now. The
+  /// caller asks again (TrySubmit) and may find the slot taken: then it waits again. What a
+  /// call that wants a slot resumes on, instead of polling.
+  void NotifyWhenRoom(Task on_room);
 
   /// Removes the tasks among `ids` that have not started; returns how many it removed.
   int Withdraw(std::span<const std::uint64_t> ids);
@@ -121,7 +132,10 @@ class WorkerPool {
     std::uint64_t id;
     Task task;
     std::uint64_t group{0};  // the SubmitThrough whose slot it runs in; 0: none
+    Task after;              // run once the task ended and its worker is counted free
   };
+  /// Runs (off mu_) the room waiters taken from room_waiters_ under it.
+  static void RunRoomWaiters(std::vector<Task> waiters);
   void Work(std::stop_token stop);
   int PendingLocked() const;
   /// One more task computes now (started or resumed): the peak follows. Under mu_.
@@ -139,6 +153,7 @@ class WorkerPool {
   std::deque<Entry> queue_;
   std::deque<Entry> backlog_;  // SubmitThrough's tasks waiting for their group's next free slot
   std::vector<std::uint64_t> running_ids_;  // size() == running_
+  std::vector<Task> room_waiters_;  // NotifyWhenRoom's callbacks, run once a slot may be free
   int running_{0};   // started and not finished, parked ones included
   int parked_{0};
   int resuming_{0};  // parked tasks in Unpark waiting for a free worker (served first)
