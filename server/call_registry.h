@@ -99,6 +99,8 @@ class CallRegistry {
   /// Counts a call that ended (any call, also one refused before it streamed): once none is
   /// live, the memory it freed goes back to the system.
   void NoteCallEnded() { ++ended_calls_; }
+  /// How many calls ended so far (NoteCallEnded).
+  std::uint64_t ended_calls() const { return ended_calls_.load(); }
   /// How often the process gave memory back to the system, once idle or once over
   /// max_free_heap (for tests and logs).
   int trims() const { return trims_.load(); }

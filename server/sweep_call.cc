@@ -188,7 +188,7 @@ struct SweepState : std::enable_shared_from_this<SweepState> {
   WorkerPool::Task Task(std::size_t i) {
     return [self = shared_from_this(), i] {
       SweepRun& run = self->runs[i];
-      absl::Status failure = Contained(run.run_id, [&]() -> absl::Status {
+      absl::Status failed = Contained(run.run_id, [&]() -> absl::Status {
         v1::SweepResponse response;
         const std::function<bool()> cancelled = [&] { return self->Cancelled(); };
         if (absl::Status s = RunSweepRun(self->deps, run, self->call, cancelled, &response);
@@ -199,7 +199,7 @@ struct SweepState : std::enable_shared_from_this<SweepState> {
         self->queue.Push(Serialized(response));
         return absl::OkStatus();
       });
-      if (!failure.ok()) self->Fail(std::move(failure));
+      if (!failed.ok()) self->Fail(std::move(failed));
     };
   }
 

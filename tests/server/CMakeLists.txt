@@ -36,6 +36,7 @@ armbench_test(armbench_server_test SERIAL
     store_calls_test.cc
     stream_queue_test.cc
     sweep_call_test.cc
+    thread_bound_test.cc
     tls_test.cc
     urdf_intake_test.cc
     worker_pool_test.cc
