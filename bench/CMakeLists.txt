@@ -33,6 +33,15 @@ add_test(NAME armbench_server_flood_rss
                  --check-flood-rss 120)
 set_tests_properties(armbench_server_flood_rss PROPERTIES TIMEOUT 300 LABELS "server;load"
                      RUN_SERIAL TRUE)
+# The stream flood's fairness as a check (~40 s, loopback): while one connection opens and
+# resets 10,000 Simulate calls, three rounds, an ordinary short Simulate from a second connection
+# every 0.2 s must never fail (the callback API has no handler-thread limit to exhaust, and one
+# connection holds at most its --max-queue-per-connection share of the pool).
+add_test(NAME armbench_server_flood_ordinary
+         COMMAND armbench_load --server-binary $<TARGET_FILE:armbench-server> --scenario flood
+                 --flood-calls 10000 --flood-rounds 3 --flood-settle 2 --check-flood-ordinary)
+set_tests_properties(armbench_server_flood_ordinary PROPERTIES TIMEOUT 300 LABELS "server;load"
+                     RUN_SERIAL TRUE)
 # A slow reader as a check (~25 s, loopback): a C++ sync client reading one ~220 KB message per
 # second is not taken for stalled under the shortest --stall-timeout the server accepts (10 s:
 # such a client shows its progress only at gRPC's 5 s backup poll; 3 s would cancel it).

@@ -40,10 +40,10 @@ std::string_view SceneName(const scenarios::Scenario& s) {
   return s.name.empty() ? std::string_view("(inline)") : std::string_view(s.name);
 }
 
-std::string RunIds(const std::vector<Job>& jobs) {
-  std::string ids;
-  for (const Job& job : jobs) absl::StrAppend(&ids, ids.empty() ? "" : ",", job.run_id);
-  return ids;
+std::string Joined(const std::vector<std::string>& run_ids) {
+  std::string joined;
+  for (const std::string& id : run_ids) absl::StrAppend(&joined, joined.empty() ? "" : ",", id);
+  return joined;
 }
 
 class Finished final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
@@ -61,14 +61,20 @@ class Finished final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
 // What a call's runs share with its reactor: owned jointly (shared_ptr) by the reactor and
 // every task, so a task never refers into a reactor that is gone.
 struct StreamState {
-  StreamState(std::size_t capacity, std::vector<Job> built, grpc::ServerContextBase* context,
-              std::function<void()> wake_writer)
-      : queue(capacity, static_cast<int>(built.size()), std::move(wake_writer)),
-        jobs(std::move(built)),
-        call(context, [this] { queue.Close(); }, RunIds(jobs), [this] { queue.NotifyProgress(); }) {}
+  StreamState(std::vector<PlannedRun> runs, std::vector<std::string> ids,
+              grpc::ServerContextBase* context, std::function<void()> wake_writer)
+      // Room for every run's header to start with; each run adds its chunks' once built.
+      : queue(runs.size(), static_cast<int>(runs.size()), std::move(wake_writer)),
+        planned(std::move(runs)),
+        run_ids(std::move(ids)),
+        jobs(planned.size()),
+        call(context, [this] { queue.Close(); }, Joined(run_ids),
+             [this] { queue.NotifyProgress(); }) {}
 
   StreamQueue<grpc::ByteBuffer> queue;
-  std::vector<Job> jobs;
+  std::vector<PlannedRun> planned;  // run i's, moved into jobs[i] by its task
+  const std::vector<std::string> run_ids;
+  std::vector<Job> jobs;            // jobs[i]: built by run i's task, on its worker
   Call call;
   std::atomic<bool> client_gone{false};  // OnCancel came
 
@@ -86,7 +92,39 @@ struct StreamState {
 // One run of the call, on its pool worker: samples in chunks into the queue, then its summary.
 template <class Response>
 void RunJob(const CallDeps& deps, std::size_t index, StreamState& state, bool summary_only) {
-  Job& job = state.jobs[index];
+  // A call its client reset (a stream flood opens and resets calls by the thousand) builds
+  // nothing: a simulation costs milliseconds of CPU (seconds for the pre-run check of a very
+  // long run, which polls the same). The build is computing, so it runs here, on the worker.
+  // A shutdown does not stop the build: a run that waited in the queue still sends its header
+  // and its cancelled summary (below), as every admitted run does.
+  grpc::ServerContextBase* const context = state.call.context;
+  if (context->IsCancelled() || state.queue.closed()) return;
+  absl::StatusOr<Job> built =
+      deps.runs.BuildJob(std::move(state.planned[index]), state.run_ids[index],
+                         [context] { return context->IsCancelled(); });
+  if (!built.ok()) {
+    // The request's error ends the call with it (the first run's to fail).
+    if (!absl::IsCancelled(built.status())) state.Fail(built.status());
+    return;
+  }
+  Job& job = state.jobs[index] = *std::move(built);
+  // The messages of this run that may wait for the writer: as many chunks of its size as fit
+  // in kQueuedBytesPerRun, within [kMinQueuedPerRun, kMaxQueuedPerRun].
+  const std::int64_t chunk_bytes = ChunkSink::ChunkBytes(job.sim->signals(), job.chunk_samples);
+  state.queue.AddCapacity(static_cast<std::size_t>(
+      std::clamp(kQueuedBytesPerRun / chunk_bytes, kMinQueuedPerRun, kMaxQueuedPerRun)));
+  const auto push = [&](const Response& r) {
+    bool parked = false;
+    const bool pushed =
+        state.queue.Push(Serialized(r), [&] { parked = deps.pool.Park(); });
+    if (parked) deps.pool.Unpark();  // resumes into a free worker only
+    return pushed;
+  };
+  {
+    Response header = Tagged<Response>(job.label);
+    *header.mutable_header() = job.header;
+    if (!push(header)) return;  // the call ended meanwhile
+  }
   if (deps.run_hook) deps.run_hook(job.run_id);
   const scenarios::Scenario& s = job.sim->scenario();
   spdlog::info("run {} start: preset={} controller={}{} steps={} dt={} samples={}", job.run_id,
@@ -98,15 +136,9 @@ void RunJob(const CallDeps& deps, std::size_t index, StreamState& state, bool su
     return deps.serving.cancel_all() || state.queue.closed() || state.client_gone.load() ||
            state.call.context->IsCancelled();
   };
-  // A push that finds the stream full parks the run: its worker and admission slot serve others
-  // meanwhile (a client that stops reading must not hold a CPU slot for --stall-timeout).
-  const auto push = [&](const Response& r) {
-    bool parked = false;
-    const bool pushed =
-        state.queue.Push(Serialized(r), [&] { parked = deps.pool.Park(); });
-    if (parked) deps.pool.Unpark();  // resumes into a free worker only
-    return pushed;
-  };
+  // A push that finds the stream full parks the run (push above): its worker and admission
+  // slot serve others meanwhile (a client that stops reading must not hold a CPU slot for
+  // --stall-timeout).
   // A run whose writer has waited on the client for kParkAfter is paused (parked) before it
   // computes more; the writer's next completed write (or the call's end, or shutdown) resumes it.
   const auto pause_while_client_waits = [&] {
@@ -186,40 +218,15 @@ class RunStream final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
       hold_.reset();
       return Finish(Busy(deps_.pool, absl::StrCat("this call needs ", planned.size())));
     }
-    std::vector<Job> jobs;
-    jobs.reserve(planned.size());
-    for (PlannedRun& p : planned) {
-      // A call its client reset (a stream flood opens and resets calls by the thousand) builds
-      // nothing: a simulation costs milliseconds of CPU (seconds for the pre-run check of a
-      // very long run, which polls the same).
-      if (context_->IsCancelled()) {
-        hold_.reset();
-        return Finish(grpc::Status(grpc::StatusCode::CANCELLED, "cancelled"));
-      }
-      auto job = deps_.runs.BuildJob(std::move(p), "", deps_.serving.Stopping(context_));
-      if (!job.ok()) {
-        hold_.reset();
-        return Finish(deps_.serving.BuildFailure(job.status()));  // the slots go back
-      }
-      jobs.push_back(*std::move(job));
-    }
-    std::int64_t capacity = 0;
-    for (const Job& job : jobs) {
-      const std::int64_t bytes = ChunkSink::ChunkBytes(job.sim->signals(), job.chunk_samples);
-      capacity += std::clamp(kQueuedBytesPerRun / bytes, kMinQueuedPerRun, kMaxQueuedPerRun);
-    }
-    for (const Job& job : jobs) {
-      Response r = Tagged<Response>(job.label);
-      *r.mutable_header() = job.header;
-      headers_.push_back(Serialized(r));
-    }
-    state_ = std::make_shared<StreamState>(static_cast<std::size_t>(capacity), std::move(jobs),
-                                           context_, [this] { Drive(); });
+    std::vector<std::string> run_ids;
+    for (std::size_t i = 0; i < planned.size(); ++i) run_ids.push_back(deps_.runs.NewRunId());
+    state_ = std::make_shared<StreamState>(std::move(planned), std::move(run_ids), context_,
+                                           [this] { Drive(); });
     registration_.emplace(deps_.calls, state_->call);
     std::vector<WorkerPool::Task> tasks;
     for (std::size_t i = 0; i < state_->jobs.size(); ++i) {
       tasks.push_back([deps = &deps_, state = state_, i, summary_only] {
-        absl::Status failure = Contained(state->jobs[i].run_id,
+        absl::Status failure = Contained(state->run_ids[i],
                                          [&] { RunJob<Response>(*deps, i, *state, summary_only); });
         if (!failure.ok()) state->Fail(std::move(failure));
       });
@@ -233,10 +240,7 @@ class RunStream final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
   void OnWriteDone(bool ok) override {
     state_->call.EndWrite();
     state_->queue.NotifyProgress();  // a run paused on the client may go on
-    if (!ok) {
-      next_header_ = headers_.size();
-      EndRuns();  // the stream broke: the runs stop within one chunk
-    }
+    if (!ok) EndRuns();  // the stream broke: the runs stop within one chunk
     Drive();
   }
 
@@ -260,11 +264,6 @@ class RunStream final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
 
   // The write token's next step: a header, a queued message, nothing yet, or the status.
   void Drive() {
-    if (next_header_ < headers_.size()) {
-      current_ = std::move(headers_[next_header_++]);
-      state_->call.BeginWrite();
-      return StartWrite(&current_);
-    }
     switch (state_->queue.Take(&current_)) {
       case StreamQueue<grpc::ByteBuffer>::Next::kMessage:
         state_->call.BeginWrite();
@@ -291,8 +290,6 @@ class RunStream final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
   std::optional<ConnectionQuota::Hold> hold_;
   std::shared_ptr<StreamState> state_;
   std::optional<CallRegistry::Registration> registration_;
-  std::vector<grpc::ByteBuffer> headers_;  // written before anything the runs queue
-  std::size_t next_header_{0};
   grpc::ByteBuffer current_;  // the write in flight
   std::vector<std::uint64_t> ids_;  // the runs' pool tasks; set once, before any reaction
 };

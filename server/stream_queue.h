@@ -11,8 +11,8 @@
 
 namespace armbench::server {
 
-/// Producers block in Push() while `capacity` messages wait, so a slow reader holds a stream's
-/// memory at `capacity` messages plus one chunk in the making per run. The writer never blocks:
+/// Producers block in Push() while `capacity` messages wait (AddCapacity raises it), so a slow
+/// reader holds a stream's memory at `capacity` messages plus one chunk in the making per run. The writer never blocks:
 /// Take() hands it the next message, or tells it that every producer is done, or marks it idle;
 /// an idle writer is woken (`wake`, called once, off the queue's lock) by the next Push() or by
 /// the last ProducerDone(). So at most one write is in flight and nothing polls. Close() (the
@@ -27,6 +27,15 @@ class StreamQueue {
   /// calls Take() again); it is called on the producer's thread.
   StreamQueue(std::size_t capacity, int producers, std::function<void()> wake)
       : capacity_(capacity < 1 ? 1 : capacity), producers_(producers), wake_(std::move(wake)) {}
+
+  /// `more` messages may wait from now on (a run that was built adds its share).
+  void AddCapacity(std::size_t more) {
+    {
+      std::lock_guard lock(mu_);
+      capacity_ += more;
+    }
+    not_full_.notify_all();
+  }
 
   /// Blocks while full (woken by Take and Close, never by a timer); false when closed: the
   /// message is then dropped. `before_wait`, when set, runs once (off the lock) before the first
@@ -118,7 +127,7 @@ class StreamQueue {
     return true;
   }
 
-  const std::size_t capacity_;
+  std::size_t capacity_;
   mutable std::mutex mu_;  // guards every member below but wake_
   std::condition_variable not_full_, progress_;
   std::deque<Message> queue_;
