@@ -1,6 +1,6 @@
 #pragma once
-// What the files of Service's calls share (server/service.cc, server/streaming.cc,
-// server/sweep_call.cc, server/stability_call.cc, server/control_call.cc), beyond the one
+// What the units of the service's calls share (server/run_stream.cc, server/sweep_call.cc,
+// server/stability_call.cc, server/control_call.cc), beyond the one
 // mechanism they all use: live calls and the stall watchdog (server/call_registry.h: Call,
 // CallRegistry::Registration, NowNs), statuses (server/status.h: Error, ToGrpc, Unavailable),
 // request bounds (server/request_limits.h) and run headers (server/run_header.h).
@@ -18,7 +18,7 @@
 #include "server/connection_quota.h"
 #include "server/request_limits.h"
 #include "server/run_header.h"
-#include "server/service.h"
+#include "server/worker_pool.h"
 #include "server/status.h"
 #include "spdlog/spdlog.h"
 

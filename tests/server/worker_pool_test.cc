@@ -337,5 +337,59 @@ TEST(WorkerPoolAdmissionTest, AWithdrawnQueuedTaskPassesItsSlotToTheBacklog) {
   EXPECT_EQ(pool->pending(), 0);
 }
 
+// A task's completion runs once its slot is free again (what a reactor finishes on: a call that
+// ended never still counts against admission), and never for a task that was withdrawn.
+TEST(WorkerPoolTest, ATasksCompletionRunsOnceItsSlotIsFree) {
+  const auto pool = Pool(1, 1);
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  std::latch started(1);
+  std::promise<int> pending_at_completion;
+  std::atomic<int> completions{0};
+  std::vector<std::uint64_t> busy, queued;
+  ASSERT_TRUE(pool->TrySubmit({[&] {
+                                started.count_down();
+                                gate.wait();
+                              }},
+                             &busy, [&] {
+                               ++completions;
+                               pending_at_completion.set_value(pool->pending());
+                             }));
+  started.wait();
+  ASSERT_TRUE(pool->TrySubmit({[] {}}, &queued, [&] { ++completions; }));
+  EXPECT_EQ(pool->Withdraw(queued), 1);
+  release.set_value();
+  EXPECT_EQ(pending_at_completion.get_future().get(), 0);  // its slot was already free
+  EXPECT_TRUE(pool->WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
+  EXPECT_EQ(completions.load(), 1);  // the withdrawn task's never ran
+}
+
+// A caller that found the pool full is called back once a slot frees (no poll), and at once
+// when there is room already.
+TEST(WorkerPoolTest, NotifyWhenRoomCallsBackOnceASlotFrees) {
+  const auto pool = Pool(1, 0);
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  std::latch started(1);
+  std::vector<std::uint64_t> ids;
+  ASSERT_TRUE(pool->TrySubmit({[&] {
+                                started.count_down();
+                                gate.wait();
+                              }},
+                             &ids));
+  started.wait();
+  EXPECT_FALSE(pool->HasRoom(1));
+  std::promise<bool> room;
+  pool->NotifyWhenRoom([&] { room.set_value(pool->HasRoom(1)); });
+  auto called = room.get_future();
+  EXPECT_EQ(called.wait_for(std::chrono::seconds(0)), std::future_status::timeout);
+  release.set_value();
+  EXPECT_TRUE(called.get());  // called once the task ended, with the slot free
+  EXPECT_TRUE(pool->WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
+  bool at_once = false;
+  pool->NotifyWhenRoom([&] { at_once = true; });
+  EXPECT_TRUE(at_once);
+}
+
 }  // namespace
 }  // namespace armbench::server
