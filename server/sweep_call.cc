@@ -124,16 +124,18 @@ struct SweepState : std::enable_shared_from_this<SweepState> {
   // the window's runs). When the pool is full it asks to be called again once a slot frees.
   // Called on start, as each run ends, as each write completes, and on room.
   void Pump() {
+    // Read before the lock: the client went, the stream broke, or the server shuts down (then
+    // the running runs end at their next poll and are delivered).
+    const bool stop = call.context->IsCancelled() || queue.closed() || deps.serving.cancel_all();
     bool wait_for_room = false;
-    int done = 0;  // producers that will never run (given up)
+    std::optional<Unsubmitted> dropped;
     {
-      std::lock_guard lock(mu);  // guards next, ids, given_up, waiting_for_room
+      std::lock_guard lock(mu);
       if (given_up) return;
-      if (call.context->IsCancelled() || queue.closed()) {
-        done = GiveUpLocked();
-      } else if (deps.serving.cancel_all()) {
-        done = GiveUpLocked();  // shutdown: the running runs end at their next poll, delivered
+      if (stop) {
+        dropped = GiveUpLocked();
       } else {
+        // TrySubmit under mu: the pool runs no callback of ours while it holds its own lock.
         while (next < n && next - finished.load() < window && !call.writing) {
           std::vector<WorkerPool::Task> one;
           one.push_back(Task(static_cast<std::size_t>(next)));
@@ -158,18 +160,18 @@ struct SweepState : std::enable_shared_from_this<SweepState> {
         self->Pump();
       });
     }
-    queue.ProducerDone(done);
+    if (dropped) Drop(*dropped);
   }
 
   // The stream broke or the client went: nothing more runs, the queue drops what waits.
   void End() {
     queue.Close();
-    int done = 0;
+    std::optional<Unsubmitted> dropped;
     {
       std::lock_guard lock(mu);
-      if (!given_up) done = GiveUpLocked();
+      if (!given_up) dropped = GiveUpLocked();
     }
-    queue.ProducerDone(done);
+    if (dropped) Drop(*dropped);
   }
 
   void Fail(absl::Status what) {
@@ -179,10 +181,20 @@ struct SweepState : std::enable_shared_from_this<SweepState> {
   absl::Status Failure() const { return failure.Get(); }
 
  private:
-  // The runs not started are taken back; returns how many producers that ends.
-  int GiveUpLocked() {
+  // What a give-up takes back: the tasks submitted (those not started are withdrawn) and the
+  // runs never submitted.
+  struct Unsubmitted {
+    std::vector<std::uint64_t> submitted;
+    int never_submitted{0};
+  };
+  // No run is submitted from now on.
+  Unsubmitted GiveUpLocked() {
     given_up = true;
-    return deps.pool.Withdraw(ids) + (n - next);
+    return {ids, n - next};
+  }
+  // Off mu: Withdraw runs the pool's room callbacks (this sweep's own among them).
+  void Drop(const Unsubmitted& dropped) {
+    queue.ProducerDone(deps.pool.Withdraw(dropped.submitted) + dropped.never_submitted);
   }
 
   WorkerPool::Task Task(std::size_t i) {
