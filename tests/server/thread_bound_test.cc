@@ -2,6 +2,7 @@
 // gRPC's fixed pool and the runs from the worker pool's fixed threads, so 200 calls cost no more
 // threads than 20 (no handler thread per call).
 #include <dirent.h>
+#include <malloc.h>
 
 #include <gtest/gtest.h>
 #include <grpcpp/grpcpp.h>
@@ -82,6 +83,7 @@ struct OpenFigures {
 // parked on its full stream) or ended (refused).
 OpenFigures OpenCalls(Server* server, int calls) {
   OpenFigures figures;
+  malloc_trim(0);  // what an earlier round freed does not count against this one
   figures.threads_idle = ProcessThreads();
   figures.rss_idle_mb = RssMb();
   constexpr int kConnections = 10;
@@ -150,7 +152,7 @@ TEST(ThreadBound, TwoHundredOpenCallsCostNoMoreThreadsThanTwenty) {
   const OpenFigures twenty = OpenCalls(server.get(), 20);
   const OpenFigures two_hundred = OpenCalls(server.get(), 200);
   std::printf("threads: idle %d, 20 calls open %d; idle %d, 200 calls open %d; admitted %d / %d; "
-              "RSS per call opened %.1f KB (20) and %.1f KB (200)\n",
+              "RSS (server and client) per call opened %.1f KB (20) and %.1f KB (200)\n",
               twenty.threads_idle, twenty.threads_open, two_hundred.threads_idle,
               two_hundred.threads_open, twenty.admitted, two_hundred.admitted,
               1024 * (twenty.rss_open_mb - twenty.rss_idle_mb) / 20,
