@@ -16,7 +16,7 @@ std::int64_t NowNs() {
       .count();
 }
 
-Call::Call(grpc::ServerContext* ctx, std::function<void()> close, std::string run_ids)
+Call::Call(grpc::ServerContextBase* ctx, std::function<void()> close, std::string run_ids)
     : context(ctx), close_queue(std::move(close)), runs(std::move(run_ids)),
       last_progress_ns(NowNs()) {}
 

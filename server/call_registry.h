@@ -24,9 +24,9 @@ std::int64_t NowNs();
 
 /// A streaming call in progress, as shutdown and the stall watchdog see it.
 struct Call {
-  Call(grpc::ServerContext* context, std::function<void()> close_queue, std::string runs);
+  Call(grpc::ServerContextBase* context, std::function<void()> close_queue, std::string runs);
 
-  grpc::ServerContext* const context;
+  grpc::ServerContextBase* const context;
   const std::function<void()> close_queue;  // StreamQueue::Close of the call's queue
   const std::string runs;                   // the run ids, for logs
   // Progress: when the client last accepted a write (the stream's start before the first),

@@ -30,26 +30,6 @@ constexpr int kSimulateMethod = 2;
 constexpr int kCompareMethod = 3;
 constexpr int kSweepMethod = 5;
 constexpr int kStabilityMethod = 6;
-constexpr int kControlMethod = 7;
-
-// Control's stream with every message parsed from its bytes (field-named errors).
-class ParsingControlStream final : public Service::ControlStream {
- public:
-  explicit ParsingControlStream(
-      grpc::ServerReaderWriter<v1::ControlResponse, grpc::ByteBuffer>* stream)
-      : stream_(stream) {}
-  bool Read(v1::ControlRequest* message) override {
-    if (!stream_->Read(&bytes_)) return false;
-    parse_error_ = config::ParseRequest(bytes_, message);
-    bytes_.Clear();
-    return parse_error_.ok();
-  }
-  bool Write(const v1::ControlResponse& message) override { return stream_->Write(message); }
-
- private:
-  grpc::ServerReaderWriter<v1::ControlResponse, grpc::ByteBuffer>* stream_;
-  grpc::ByteBuffer bytes_;
-};
 
 }  // namespace
 
@@ -142,15 +122,6 @@ void Service::ParseRequestsHere() {
             if (status.ok()) stream->Write(response);
             return status;
           }));
-  MarkMethodStreamed(
-      kControlMethod,
-      new grpc::internal::BidiStreamingHandler<Service, ByteBuffer, v1::ControlResponse>(
-          [](Service* service, grpc::ServerContext* context,
-             grpc::ServerReaderWriter<v1::ControlResponse, ByteBuffer>* stream) {
-            ParsingControlStream parsing(stream);
-            return service->ControlWith(context, parsing);
-          },
-          this));
 }
 
 void Service::BeginDrain() { draining_ = true; }

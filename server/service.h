@@ -35,7 +35,7 @@ namespace armbench::server {
 /// resolved, costs before admission), admitted onto the worker pool (all of a Compare's runs or
 /// none; beyond workers + max_queue: RESOURCE_EXHAUSTED at once) before any simulation is
 /// built, and streamed by the handler thread alone while the runs fill a bounded queue.
-class Service final : public v1::ArmBench::Service {
+class Service final : public v1::ArmBench::WithRawCallbackMethod_Control<v1::ArmBench::Service> {
  public:
   /// A service of `options`; INVALID_ARGUMENT naming the flag of an option out of its bounds
   /// (ServerOptions::Validate).
@@ -59,10 +59,9 @@ class Service final : public v1::ArmBench::Service {
   /// In server/stability_call.cc.
   grpc::Status Stability(grpc::ServerContext* context, const v1::StabilityRequest* request,
                          v1::StabilityResponse* response) override;
-  /// In server/control_call.cc.
-  grpc::Status Control(
-      grpc::ServerContext* context,
-      grpc::ServerReaderWriter<v1::ControlResponse, v1::ControlRequest>* stream) override;
+  /// A reactor per call (server/control_call.h), on gRPC's callback API.
+  grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* Control(
+      grpc::CallbackServerContext* context) override;
   /// The results store's calls (server/store_calls.cc), over store/run_queries.h; they need no
   /// worker. FAILED_PRECONDITION when the server has no --store.
   grpc::Status ListRuns(grpc::ServerContext* context, const v1::ListRunsRequest* request,
@@ -71,21 +70,6 @@ class Service final : public v1::ArmBench::Service {
                       v1::GetRunResponse* response) override;
   grpc::Status DeleteRuns(grpc::ServerContext* context, const v1::DeleteRunsRequest* request,
                           v1::DeleteRunsResponse* response) override;
-
-  /// A Control call's stream as its handler uses it (server/control_call.cc): the generated
-  /// typed one, or the one the service routes the call through, which parses every message with
-  /// field-named errors (config/request_parsing.h).
-  class ControlStream {
-   public:
-    virtual ~ControlStream() = default;
-    /// False when the stream ended or the message did not parse (then parse_error() says why).
-    virtual bool Read(v1::ControlRequest* message) = 0;
-    virtual bool Write(const v1::ControlResponse& message) = 0;
-    const absl::Status& parse_error() const { return parse_error_; }
-
-   protected:
-    absl::Status parse_error_;
-  };
 
   /// New calls are refused with UNAVAILABLE from now on.
   void BeginDrain();
@@ -139,6 +123,7 @@ class Service final : public v1::ArmBench::Service {
   struct SweepRunState;  // server/sweep_call.cc
 
  private:
+  friend class ControlCall;  // server/control_call.cc
   /// The store's recorder of `options` (store, store_samples, store_retention_days); null
   /// without a store; the store's refusal (newer, corrupt, locked) otherwise.
   static absl::StatusOr<std::unique_ptr<store::RunRecorder>> OpenRecorder(
@@ -152,7 +137,6 @@ class Service final : public v1::ArmBench::Service {
   template <class Writer>
   grpc::Status SweepWith(grpc::ServerContext* context, const v1::SweepRequest& request,
                          Writer* writer);
-  grpc::Status ControlWith(grpc::ServerContext* context, ControlStream& stream);
   /// One run of a sweep into `out`; INTERNAL when its validated scenario fails to build (the
   /// server's failure, not the request's).
   absl::Status RunSweepRun(SweepRunState& run, const Call& call,
@@ -161,7 +145,7 @@ class Service final : public v1::ArmBench::Service {
   std::string CancelDetail(const Call& call) const;
   /// The status of a streaming call that ended without a failure inside a run: stalled,
   /// aborted, cancelled by its client, or cut short by shutdown; OK otherwise.
-  grpc::Status EndStatus(const Call& call, grpc::ServerContext* context) const;
+  grpc::Status EndStatus(const Call& call, grpc::ServerContextBase* context) const;
   // Admission, then the simulations are built, then streamed (server/streaming.cc).
   template <class Response, class Writer>
   grpc::Status AdmitAndStream(grpc::ServerContext* context, Writer* writer,

@@ -42,11 +42,21 @@ grpc::Status Unavailable() {
 // after the cancel interceptors, of which this server has none) with the status of our choice:
 // the transport sends it as the call's trailers before it resets the stream
 // (tests/server/control_call_test.cc checks the message arrives, in-process and over TCP).
-void CancelWithStatus(grpc::ServerContext* context, const grpc::Status& status) {
+namespace {
+void CancelCallWithStatus(grpc_call* call, const grpc::Status& status) {
   const grpc_call_error error = grpc_call_cancel_with_status(
-      context->c_call(), static_cast<grpc_status_code>(status.error_code()),
-      status.error_message().c_str(), nullptr);
+      call, static_cast<grpc_status_code>(status.error_code()), status.error_message().c_str(),
+      nullptr);
   if (error != GRPC_CALL_OK) spdlog::error("cancelling a call failed: grpc_call_error {}", error);
+}
+}  // namespace
+
+void CancelWithStatus(grpc::ServerContext* context, const grpc::Status& status) {
+  CancelCallWithStatus(context->c_call(), status);
+}
+
+void CancelWithStatus(grpc::CallbackServerContext* context, const grpc::Status& status) {
+  CancelCallWithStatus(context->c_call(), status);
 }
 
 }  // namespace armbench::server

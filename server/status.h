@@ -30,5 +30,8 @@ grpc::Status Unavailable();
 /// handler is blocked in returns false. Thread-safe, like TryCancel; the handler's own returned
 /// status is then dropped by gRPC, so it should return the same. The call must not have ended.
 void CancelWithStatus(grpc::ServerContext* context, const grpc::Status& status);
+/// The same for a callback API call: its pending read or write completes with false, OnCancel
+/// runs, and the reactor's own Finish (still required) is dropped.
+void CancelWithStatus(grpc::CallbackServerContext* context, const grpc::Status& status);
 
 }  // namespace armbench::server

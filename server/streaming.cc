@@ -101,7 +101,7 @@ std::string Service::CancelDetail(const Call& call) const {
   return "";
 }
 
-grpc::Status Service::EndStatus(const Call& call, grpc::ServerContext* context) const {
+grpc::Status Service::EndStatus(const Call& call, grpc::ServerContextBase* context) const {
   if (call.stalled) {
     return Error(grpc::StatusCode::CANCELLED,
                  absl::StrFormat("cancelled: the client's HTTP/2 receive window stayed "

@@ -121,6 +121,18 @@ bool WorkerPool::TrySubmit(std::vector<Task> tasks, std::vector<std::uint64_t>* 
   return true;
 }
 
+bool WorkerPool::TrySubmit(Task task, std::vector<std::uint64_t>* ids, Task after) {
+  {
+    std::lock_guard lock(mu_);
+    if (PendingLocked() + 1 > workers_ + max_queue_) return false;
+    ids->push_back(next_id_);
+    queue_.push_back({next_id_++, std::move(task), 0, std::move(after)});
+  }
+  work_.notify_all();
+  idle_.notify_all();
+  return true;
+}
+
 int WorkerPool::Withdraw(std::span<const std::uint64_t> ids) {
   const auto listed = [&](const Entry& e) {
     return std::find(ids.begin(), ids.end(), e.id) != ids.end();
@@ -254,6 +266,12 @@ void WorkerPool::Work(std::stop_token stop) {
     PassSlotLocked(entry.group);  // its group's next task takes the slot (queued last)
     idle_.notify_all();
     work_.notify_all();  // a worker is free: a queued task may start on any thread
+    if (entry.after) {
+      lock.unlock();
+      entry.after();
+      entry.after = nullptr;
+      lock.lock();
+    }
   }
 }
 

@@ -75,6 +75,10 @@ class WorkerPool {
   /// Admits every task or none: they fit when pending() + tasks.size() ≤ workers + max_queue.
   /// On success the tasks' ids (for Withdraw) are appended to `ids`.
   bool TrySubmit(std::vector<Task> tasks, std::vector<std::uint64_t>* ids);
+  /// One task as TrySubmit, and `after` run on its worker's thread once the task has returned
+  /// and its worker is counted free (off the pool's lock): a callback call ends there, so a
+  /// client that saw its call end finds its slot free. A withdrawn task's `after` never runs.
+  bool TrySubmit(Task task, std::vector<std::uint64_t>* ids, Task after);
 
   /// Removes the tasks among `ids` that have not started; returns how many it removed.
   int Withdraw(std::span<const std::uint64_t> ids);
@@ -121,6 +125,7 @@ class WorkerPool {
     std::uint64_t id;
     Task task;
     std::uint64_t group{0};  // the SubmitThrough whose slot it runs in; 0: none
+    Task after{};            // run once the task's worker is counted free (may be empty)
   };
   void Work(std::stop_token stop);
   int PendingLocked() const;
