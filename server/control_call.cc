@@ -425,7 +425,8 @@ absl::StatusOr<RemoteController::Answer> ControlCall::Exchange(
   const auto& states = answer_.action().states();
   return RemoteController::Answer{
       .u = std::span<const double>(u.data(), static_cast<std::size_t>(u.size())),
-      .states = std::span<const double>(states.data(), static_cast<std::size_t>(states.size()))};
+      .states = std::span<const double>(states.data(), static_cast<std::size_t>(states.size())),
+      .hold_ticks = answer_.action().hold_ticks()};
 }
 
 absl::Status ControlCall::TimeOut(std::int64_t tick, double t) {

@@ -19,6 +19,8 @@ RemoteController::RemoteController(int m, std::vector<DeclaredState> states, Exc
                       .doc = s.doc});
   }
   states_width_ = controllers::StatesWidth(infos_, m_);
+  held_u_.setZero(m_);
+  held_states_.assign(static_cast<std::size_t>(states_width_), 0.0);
 }
 
 absl::Status RemoteController::CheckDeclarations(std::span<const DeclaredState> states) {
@@ -75,6 +77,7 @@ absl::Status RemoteController::CheckDeclarations(std::span<const DeclaredState> 
 
 void RemoteController::reset() {
   tick_ = 0;
+  held_ticks_left_ = 0;
   status_ = absl::OkStatus();
 }
 
@@ -95,6 +98,13 @@ absl::Status RemoteController::CheckAction(std::span<const double> u, int m) {
 void RemoteController::compute(const controllers::ControlInput& in, double /*h*/,
                                Eigen::Ref<Eigen::VectorXd> u, std::span<double> states) {
   if (!status_.ok()) return;  // the run is ending: hold u
+  if (held_ticks_left_ > 0) {  // answered already (the batched lockstep)
+    --held_ticks_left_;
+    ++tick_;
+    u = held_u_;
+    std::copy(held_states_.begin(), held_states_.end(), states.begin());
+    return;
+  }
   absl::StatusOr<Answer> answer = exchange_(tick_, in);
   if (!answer.ok()) {
     status_ = answer.status();
@@ -114,6 +124,11 @@ void RemoteController::compute(const controllers::ControlInput& in, double /*h*/
   ++tick_;
   u = Eigen::Map<const Eigen::VectorXd>(answer->u.data(), m_);
   std::copy(answer->states.begin(), answer->states.end(), states.begin());
+  if (answer->hold_ticks > 0) {
+    held_ticks_left_ = answer->hold_ticks;
+    held_u_ = u;
+    std::copy(answer->states.begin(), answer->states.end(), held_states_.begin());
+  }
 }
 
 }  // namespace armbench::server

@@ -23,13 +23,16 @@ namespace armbench::server {
 /// cancellation check ends the run. The law's own signals are those the client declares
 /// (ControlStart.states; none: its records have no s, ζ, θ̂ or ħ columns), and each answer
 /// carries their values, recorded like a built-in law's; the states themselves live with the
-/// client: reset() has nothing to restore.
+/// client: reset() has nothing to restore. An answer may hold for more ticks (the batched
+/// lockstep, Answer::hold_ticks): those ticks take its u and states without an exchange.
 class RemoteController final : public controllers::Controller {
  public:
   /// The remote answer for one tick: views valid until the next call.
   struct Answer {
     std::span<const double> u;       ///< m values
     std::span<const double> states;  ///< the declared states' values, in states() order
+    /// The next hold_ticks ticks take the same u and states without an exchange.
+    std::int64_t hold_ticks{0};
   };
   /// One tick's exchange. A non-OK status ends the run (its message says why, e.g. the
   /// client's timeout).
@@ -79,6 +82,9 @@ class RemoteController final : public controllers::Controller {
   int states_width_{0};
   Exchange exchange_;
   std::int64_t tick_{0};
+  std::int64_t held_ticks_left_{0};  // ticks the last answer still answers
+  Eigen::VectorXd held_u_;           // its u (m), sized once
+  std::vector<double> held_states_;  // its states (states_width_), sized once
   absl::Status status_;
 };
 

@@ -127,6 +127,28 @@ try:
           and np.array_equal(mine["u"], built_in["u"]))
     check("same metrics", mine.metrics == built_in.metrics,
           f"{mine.metrics} vs {built_in.metrics}")
+    # The batched lockstep: a law of its own hold (u every 10th tick) that says so (Hold) gives
+    # the samples of the same law answering every tick, from a tenth of the observations.
+    def held_law(batched):
+        held, seen = {}, [0]
+
+        def law(obs):
+            seen[0] += 1
+            if obs.tick % 10 == 0:
+                held["u"] = -400.0 * obs.e - 40.0 * obs.de
+            return armbench.Hold(held["u"], 9) if batched else held["u"]
+        return law, seen
+    every_law, every_seen = held_law(False)
+    batched_law, batched_seen = held_law(True)
+    every = client.run_controller(every_law, preset="paper-arm3", overrides=short)
+    batched = client.run_controller(batched_law, preset="paper-arm3", overrides=short)
+    check("batched completed", batched.reason == "completed", batched)
+    check("batched observations", (every_seen[0], batched_seen[0]) == (5000, 500),
+          (every_seen[0], batched_seen[0]))
+    check("batched same samples", all(np.array_equal(every[c], batched[c])
+                                      for c in ("t", "q", "dq", "u", "e")))
+    check("batched same metrics", every.metrics == batched.metrics,
+          f"{every.metrics} vs {batched.metrics}")
     error = expect_error("wrong size", "INVALID_ARGUMENT", "u: must have 3 values",
                          lambda: client.run_controller(lambda obs: [0.0, 0.0],
                                                        preset="paper-arm3", overrides=short))

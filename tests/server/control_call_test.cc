@@ -162,6 +162,79 @@ TEST_F(ControlCallTest, APdLawInTheClientGivesTheBuiltInPdsSamplesAndMetricsBitF
   }
 }
 
+// The batched lockstep against the plain one: a PD law of its own hold (it computes u every
+// 10th tick and holds it, with a declared state: the tick it computed at) answers every tick in
+// one run and, in the other, says so (hold_ticks = 9) and gets a tenth of the observations.
+// Both give the same samples and metrics bit for bit.
+TEST_F(ControlCallTest, AHeldAnswerGivesTheSamplesOfAClientThatAnswersEveryTickWithIt) {
+  constexpr int kHold = 10;
+  const auto run = [&](bool batched) {
+    v1::ControlStart start = Arm3(0.02);
+    v1::ControlState& state = *start.add_states();
+    state.set_name("computed_at");
+    ControlResult out;
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+    auto stream = stub_->Control(&context);
+    v1::ControlRequest message;
+    *message.mutable_start() = start;
+    stream->Write(message);
+    v1::ControlResponse response;
+    v1::ControlAction& action = *message.mutable_action();
+    std::vector<double> held;
+    std::int64_t computed_at = 0;
+    while (stream->Read(&response)) {
+      if (!response.has_observation()) {
+        out.run.AddResponse(response);
+        continue;
+      }
+      ++out.observations;
+      const v1::Observation& x = response.observation();
+      if (x.tick() % kHold == 0) {
+        held = Pd(x);
+        computed_at = x.tick();
+      }
+      action.mutable_u()->Assign(held.begin(), held.end());
+      action.mutable_states()->Clear();
+      action.add_states(static_cast<double>(computed_at));
+      action.set_tick(x.tick());
+      action.set_hold_ticks(batched ? kHold - 1 : 0);
+      stream->Write(message);
+    }
+    stream->WritesDone();
+    out.status = stream->Finish();
+    return out;
+  };
+  const ControlResult every_tick = run(false);
+  const ControlResult batched = run(true);
+  ASSERT_TRUE(every_tick.status.ok()) << every_tick.status.error_message();
+  ASSERT_TRUE(batched.status.ok()) << batched.status.error_message();
+  EXPECT_EQ(every_tick.observations, 2000);
+  EXPECT_EQ(batched.observations, 2000 / kHold);
+  const CollectedRun& a = every_tick.run;
+  const CollectedRun& b = batched.run;
+  ASSERT_TRUE(a.has_summary && b.has_summary);
+  EXPECT_EQ(b.summary.reason(), v1::END_REASON_COMPLETED);
+  ASSERT_EQ(a.header.signals_size(), b.header.signals_size());
+  bool has_state = false;
+  for (int i = 0; i < a.header.signals_size(); ++i) {
+    const auto column = static_cast<std::size_t>(i);
+    has_state |= a.header.signals(i).name() == "computed_at";
+    ASSERT_EQ(a.columns[column].size(), b.columns[column].size());
+    ASSERT_FALSE(a.columns[column].empty());
+    EXPECT_EQ(0, std::memcmp(a.columns[column].data(), b.columns[column].data(),
+                             a.columns[column].size() * sizeof(double)))
+        << a.header.signals(i).name();
+  }
+  EXPECT_TRUE(has_state);
+  EXPECT_EQ(a.summary.steps(), b.summary.steps());
+  ASSERT_EQ(a.summary.metrics_size(), b.summary.metrics_size());
+  for (const auto& [name, value] : a.summary.metrics()) {
+    ASSERT_TRUE(b.summary.metrics().contains(name)) << name;
+    EXPECT_EQ(b.summary.metrics().at(name), value) << name;
+  }
+}
+
 TEST_F(ControlCallTest, TicksComeAtTheControlPeriod) {
   v1::ControlStart start = Arm3(0.01);
   start.mutable_options()->set_control_period(1e-4);  // every 10th physics step

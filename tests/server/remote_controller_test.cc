@@ -71,6 +71,47 @@ TEST(RemoteController, TakesTheAnswerAsUAndShowsTheObservation) {
   EXPECT_EQ(law.ticks(), 2);
 }
 
+// The batched lockstep: an answer held for 2 more ticks answers them without an exchange, its
+// u and states taken as they came; the tick after asks again, with its own tick index.
+TEST(RemoteController, AHeldAnswerAnswersTheNextTicksWithoutAnExchange) {
+  std::vector<std::int64_t> asked;
+  const std::vector<double> first_u = {1.0, -2.0}, first_states = {0.5};
+  const std::vector<double> next_u = {3.0, 4.0}, next_states = {0.25};
+  RemoteController law(
+      2, {Declare("zeta", controllers::Width::kScalar, controllers::StateKind::kAdaptive)},
+      [&](std::int64_t tick, const controllers::ControlInput&)
+          -> absl::StatusOr<RemoteController::Answer> {
+        asked.push_back(tick);
+        if (tick == 0) return RemoteController::Answer{first_u, first_states, 2};
+        return RemoteController::Answer{next_u, next_states, 0};
+      });
+  const Measured x;
+  Eigen::VectorXd u(2);
+  std::vector<double> states(1);
+  std::vector<Eigen::VectorXd> us;
+  std::vector<double> zetas;
+  for (int k = 0; k < 4; ++k) {
+    u.setConstant(kNaN);  // what the law leaves unwritten would show
+    states[0] = kNaN;
+    law.compute(x.At(k * 1e-3), 1e-3, u, states);
+    us.push_back(u);
+    zetas.push_back(states[0]);
+  }
+  EXPECT_EQ(asked, (std::vector<std::int64_t>{0, 3}));
+  EXPECT_EQ(us[0], Eigen::Vector2d(1.0, -2.0));
+  EXPECT_EQ(us[1], Eigen::Vector2d(1.0, -2.0));
+  EXPECT_EQ(us[2], Eigen::Vector2d(1.0, -2.0));
+  EXPECT_EQ(us[3], Eigen::Vector2d(3.0, 4.0));
+  EXPECT_EQ(zetas, (std::vector<double>{0.5, 0.5, 0.5, 0.25}));
+  EXPECT_EQ(law.ticks(), 4);
+  // reset() forgets a hold in progress.
+  asked.clear();
+  law.compute(x.At(0.0), 1e-3, u, states);  // tick 4: holds for 0
+  law.reset();
+  law.compute(x.At(0.0), 1e-3, u, states);
+  EXPECT_EQ(asked, (std::vector<std::int64_t>{4, 0}));
+}
+
 TEST(RemoteController, RefusesAnAnswerOfTheWrongSizeAndHoldsU) {
   Script script({{1.0, 2.0}, {5.0}, {7.0, 8.0}});
   RemoteController law(2, {}, script.Exchange());

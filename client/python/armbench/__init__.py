@@ -34,12 +34,12 @@ for _module, _package in _RUNTIME.items():
             "--system-site-packages`") from None
 
 from armbench._version import __version__  # noqa: E402
-from armbench.client import (ArmbenchError, Client, Observation, Run, State,  # noqa: E402
-                             channel_credentials)
+from armbench.client import (ArmbenchError, Client, Hold, Observation, Run,  # noqa: E402
+                             State, channel_credentials)
 from armbench.files import load  # noqa: E402
 from armbench.plot import plot  # noqa: E402
 from armbench.requests import load_scenario, set_entries  # noqa: E402
 from armbench import study  # noqa: E402  (armbench.study.study, sweep, …)
 
-__all__ = ["ArmbenchError", "Client", "Observation", "Run", "State", "__version__",
+__all__ = ["ArmbenchError", "Client", "Hold", "Observation", "Run", "State", "__version__",
            "channel_credentials", "load", "load_scenario", "plot", "set_entries", "study"]

@@ -340,6 +340,21 @@ class State:
                                doc=self.doc)
 
 
+class Hold:
+    """What a run_controller law returns to answer several control ticks at once (the batched
+    lockstep): `answer` (u, or (u, states) for a law that declares states) applies to this tick
+    and to the next `ticks` ones, which the server runs without sending their observations. The
+    samples are those of a law that returned the same answer at each of those ticks (one that
+    holds its output, e.g. a law slower than the control period); only the round trips go."""
+
+    __slots__ = ("answer", "ticks")
+
+    def __init__(self, answer, ticks):
+        if not (isinstance(ticks, int) and 0 <= ticks < 2**32):
+            raise ValueError(f"Hold.ticks: must be an int in [0, 2**32), got {ticks!r}")
+        self.answer, self.ticks = answer, ticks
+
+
 def _state_packer(declared, m):
     """A function of a law's returned states (a dict by name or a sequence in declaration
     order, each a number or, per joint, m numbers) to the flat list ControlAction.states; a
@@ -575,8 +590,10 @@ class Client:
         with a built-in law's. A law that declares `states` ([State("zeta", adaptive=True)])
         returns `(u, values)`, values a dict by name or a sequence in their order, each its value
         at obs.t; they are recorded as the run's signals like a built-in law's (and an adaptive
-        one's max_/final_ metrics computed). An exception in `fn` cancels the run and is raised
-        here."""
+        one's max_/final_ metrics computed). A law that holds its output returns
+        `Hold(answer, ticks)` to answer the next `ticks` ticks too, without their round trips
+        (the same samples as answering each of them with that answer). An exception in `fn`
+        cancels the run and is raised here."""
         declared = list(states)
         start = pb.ControlStart(label=label, summary_only=summary_only,
                                 states=[d._message() for d in declared])
@@ -618,6 +635,9 @@ class Client:
                                                 options.dt])
                             continue
                         u = fn(Observation(response.observation, *periods))
+                    hold = 0
+                    if isinstance(u, Hold):
+                        u, hold = u.answer, u.ticks
                     if declared:
                         if not (isinstance(u, tuple) and len(u) == 2):
                             raise ValueError("a law that declares states returns (u, states), "
@@ -629,6 +649,7 @@ class Client:
                     # One message reused: gRPC serializes it before pulling the next one.
                     answer[:] = np.asarray(u, dtype=np.float64).ravel().tolist()
                     action.action.tick = response.observation.tick  # the tick it answers
+                    action.action.hold_ticks = hold
                     yield action
             except grpc.RpcError:
                 pass  # reported by the call itself
