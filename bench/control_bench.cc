@@ -1,6 +1,8 @@
 // The Control RPC's lockstep rate over loopback TCP: a C++ client answering every observation
-// of a paper-arm3 run with a PD law (goal: >= 20,000 ticks/s). The Python figure comes from
-// bench/control_rate.py against the same server.
+// of a paper-arm3 run with a PD law (goal: >= 20,000 ticks/s); and the batched lockstep, the
+// law computing u every `hold` ticks and saying so (ControlAction.hold_ticks), so only those
+// ticks make a round trip. Ticks counts every tick applied. The Python figures come from
+// bench/control_rate.py against a server.
 #include <benchmark/benchmark.h>
 #include <grpcpp/grpcpp.h>
 
@@ -16,7 +18,7 @@ namespace armbench::server {
 namespace {
 
 // 20,000 control ticks: 0.2 s of paper-arm3 at its dt = 1e-5, control every step.
-void BM_ControlLockstep(benchmark::State& state, bool summary_only) {
+void BM_ControlLockstep(benchmark::State& state, bool summary_only, int hold) {
   constexpr int kTicks = 20'000;
   spdlog::set_level(spdlog::level::warn);
   auto loopback = bench::StartLoopbackServer(state);
@@ -48,8 +50,9 @@ void BM_ControlLockstep(benchmark::State& state, bool summary_only) {
         u->Set(i, -400.0 * (x.q(i) - x.q_ref(i)) - 40.0 * (x.dq(i) - x.dq_ref(i)));
       }
       answer.mutable_action()->set_tick(x.tick());
+      answer.mutable_action()->set_hold_ticks(static_cast<std::uint32_t>(hold - 1));
       stream->Write(answer);
-      ++ticks;
+      ticks += hold;
     }
     stream->WritesDone();
     const grpc::Status status = stream->Finish();
@@ -68,14 +71,19 @@ void BM_ControlLockstep(benchmark::State& state, bool summary_only) {
   state.counters["cpu_us_per_tick"] =
       1e6 * (bench::ProcessCpuSeconds() - cpu_start) / static_cast<double>(ticks);
   state.SetLabel("paper-arm3, " + std::to_string(kTicks) + " ticks, " +
-                 (summary_only ? "summary only" : "every sample streamed"));
+                 (summary_only ? "summary only" : "every sample streamed") +
+                 (hold > 1 ? ", u held " + std::to_string(hold) + " ticks" : ""));
 }
 
-BENCHMARK_CAPTURE(BM_ControlLockstep, summary_only, true)
+BENCHMARK_CAPTURE(BM_ControlLockstep, summary_only, true, 1)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
-BENCHMARK_CAPTURE(BM_ControlLockstep, with_samples, false)
+BENCHMARK_CAPTURE(BM_ControlLockstep, with_samples, false, 1)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_ControlLockstep, batched_hold_10, true, 10)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);

@@ -122,8 +122,10 @@ class ControlCall final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc:
              Clock::time_point deadline);
   // The tick timeout came: the summary says why, then the call is cancelled with it.
   absl::Status TimeOut(std::int64_t tick, double t);
-  // Ends the call, once (gRPC's rule): with no read or write pending.
+  // Ends the call, once (gRPC's rule).
   void FinishWith(grpc::Status status);
+  // The run's end, on its worker once the pool counts it free: the call ends with end_status_.
+  void End();
   bool Stopping() const {
     return service_.cancel_all_.load() || cancelled_.load(std::memory_order_relaxed);
   }
@@ -297,7 +299,7 @@ grpc::Status ControlCall::CheckAndAdmit() {
   std::vector<std::uint64_t> ids;
   Ref();  // the run's task's, until `after` (or the withdrawal of a task that never ran)
   if (!service_.pool_->TrySubmit([this] { Run(); }, &ids, [this] {
-        FinishWith(std::move(end_status_));
+        End();
         Unref();
       })) {
     held_.reset();
@@ -444,33 +446,41 @@ absl::Status ControlCall::TimeOut(std::int64_t tick, double t) {
   // fails the write.
   bool late = false;
   Write(r, Clock::now() + kSummaryWriteGrace, &late);
-  // The cancel carries the reason to the client and ends the answer's read still posted.
-  CancelWithStatus(context_, why);
-  std::unique_lock lock(mu_);
-  cv_.wait(lock, [this] { return !write_pending_ && !read_pending_; });
+  if (late) {
+    CancelWithStatus(context_, why);
+    std::unique_lock lock(mu_);
+    cv_.wait(lock, [this] { return !write_pending_; });
+  }
+  // The answer's read is still posted: the call's end cancels it with the reason (after the
+  // worker is counted free).
   return absl::DeadlineExceededError(timeout_reason_);
 }
 
 void ControlCall::Run() {
   grpc::Status status(grpc::StatusCode::INTERNAL,
                       absl::StrCat("run ", run_id_, " failed inside the server"));
-  // Whatever happens (a return, a throw), the connection's share is given back and no read or
-  // write is left pending when `after` ends the call (a broken stream may leave the answer's
-  // read posted: the cancel ends it).
+  // Whatever happens (a return, a throw), the connection's share is given back, and `after`
+  // ends the call. A read still posted (the tick timeout's, a broken stream's) is ended there by
+  // a cancel carrying the status: the client sees its call end only once the worker is free.
   const absl::Cleanup ended = [&] {
     held_.reset();
-    std::unique_lock lock(mu_);
-    if (read_pending_ || write_pending_) {
-      lock.unlock();
-      CancelWithStatus(context_, status.ok() ? grpc::Status(grpc::StatusCode::CANCELLED,
-                                                            "cancelled")
-                                             : status);
-      lock.lock();
-      cv_.wait(lock, [this] { return !read_pending_ && !write_pending_; });
-    }
     end_status_ = std::move(status);
   };
   status = RunAdmitted();
+}
+
+void ControlCall::End() {
+  bool reading = false;
+  {
+    std::lock_guard lock(mu_);
+    reading = read_pending_;
+  }
+  if (reading) {
+    CancelWithStatus(context_, end_status_.ok()
+                                   ? grpc::Status(grpc::StatusCode::CANCELLED, "cancelled")
+                                   : end_status_);
+  }
+  FinishWith(std::move(end_status_));
 }
 
 grpc::Status ControlCall::RunAdmitted() {
