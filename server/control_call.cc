@@ -94,7 +94,7 @@ class ControlCall final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc:
   };
 
   // Holders of this object: gRPC until OnDone, the start's alarm until its callback, the run's
-  // task until its end. The last one deletes it.
+  // task until its `after` (or its withdrawal). The last one deletes it.
   void Ref() { holders_.fetch_add(1, std::memory_order_relaxed); }
   void Unref() {
     if (holders_.fetch_sub(1, std::memory_order_acq_rel) == 1) delete this;
@@ -120,7 +120,7 @@ class ControlCall final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc:
   template <class Done>
   bool Await(std::unique_lock<std::mutex>& lock, Done done, Clock::duration park_after,
              Clock::time_point deadline);
-  // The tick timeout came: the summary says why, then the call is cancelled with it.
+  // The tick timeout came: the summary says why; the call's end (End) cancels it with that.
   absl::Status TimeOut(std::int64_t tick, double t);
   // Ends the call, once (gRPC's rule).
   void FinishWith(grpc::Status status);
