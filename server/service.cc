@@ -4,10 +4,9 @@
 
 #include <utility>
 
-#include "config/request_parsing.h"
 #include "grpcpp/support/byte_buffer.h"
-#include "grpcpp/support/method_handler.h"
 #include "server/compare_call.h"
+#include "server/control_call.h"
 #include "server/list_calls.h"
 #include "server/run_stream.h"
 #include "server/simulate_call.h"
@@ -16,33 +15,6 @@
 #include "server/sweep_call.h"
 
 namespace armbench::server {
-namespace {
-
-// CONTROL REGISTRATION (h21-control removes this with RegisterSyncControl): Control's index in
-// `service ArmBench`, for its sync handler that parses every message from its bytes.
-constexpr int kControlMethod = 7;
-
-// Control's stream with every message parsed from its bytes (field-named errors).
-class ParsingControlStream final : public Service::ControlStream {
- public:
-  explicit ParsingControlStream(
-      grpc::ServerReaderWriter<v1::ControlResponse, grpc::ByteBuffer>* stream)
-      : stream_(stream) {}
-  bool Read(v1::ControlRequest* message) override {
-    if (!stream_->Read(&bytes_)) return false;
-    parse_error_ = config::ParseRequest(bytes_, message);
-    bytes_.Clear();
-    return parse_error_.ok();
-  }
-  bool Write(const v1::ControlResponse& message) override { return stream_->Write(message); }
-
- private:
-  grpc::ServerReaderWriter<v1::ControlResponse, grpc::ByteBuffer>* stream_;
-  grpc::ByteBuffer bytes_;
-};
-
-}  // namespace
-
 absl::StatusOr<std::unique_ptr<Service>> Service::Create(const ServerOptions& options) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   auto pool = WorkerPool::Create(options.workers, options.max_queue);
@@ -63,23 +35,9 @@ Service::Service(const ServerOptions& options, std::unique_ptr<WorkerPool> pool,
       calls_(options.stall_timeout, std::int64_t{options.max_free_heap_mb} << 20),
       runs_(options_, recorder_.get(), *pool_),
       deps_{options_, limits_, *pool_, connections_, calls_, runs_, serving_, run_hook_,
-            validation_hook_} {
-  RegisterSyncControl();
-}
+            validation_hook_} {}
 
 Service::~Service() = default;
-
-void Service::RegisterSyncControl() {
-  MarkMethodStreamed(
-      kControlMethod,
-      new grpc::internal::BidiStreamingHandler<Service, grpc::ByteBuffer, v1::ControlResponse>(
-          [](Service* service, grpc::ServerContext* context,
-             grpc::ServerReaderWriter<v1::ControlResponse, grpc::ByteBuffer>* stream) {
-            ParsingControlStream parsing(stream);
-            return service->ControlWith(context, parsing);
-          },
-          this));
-}
 
 void Service::BeginDrain() { serving_.BeginDrain(); }
 
@@ -127,6 +85,11 @@ grpc::ServerWriteReactor<grpc::ByteBuffer>* Service::Simulate(
 grpc::ServerWriteReactor<grpc::ByteBuffer>* Service::Compare(
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request) {
   return StartCompareCall(deps_, context, *request);
+}
+
+grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* Service::Control(
+    grpc::CallbackServerContext* context) {
+  return StartControlCall(deps_, context);
 }
 
 grpc::ServerWriteReactor<grpc::ByteBuffer>* Service::Sweep(grpc::CallbackServerContext* context,

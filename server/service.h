@@ -6,8 +6,7 @@
 // pool, the request limits, the call registry, the connection quota, the run builder, the
 // serving state): server/simulate_call.*, server/compare_call.* (both streamed by
 // server/run_stream.*), server/sweep_call.*, server/stability_call.*, server/list_calls.*,
-// server/store_calls.*, and server/control_call.cc (Control, still on the sync API: see the
-// marked registration below).
+// server/store_calls.*, server/control_call.*.
 
 #include <atomic>
 #include <chrono>
@@ -50,9 +49,8 @@ using CallbackBase =
     v1grpc::WithCallbackMethod_ListRuns<
     v1grpc::WithCallbackMethod_GetRun<
     v1grpc::WithCallbackMethod_DeleteRuns<
-    // CONTROL REGISTRATION (h21-control swaps this line for
-    // v1grpc::WithRawCallbackMethod_Control<v1grpc::Service>): Control on the sync API.
-    v1grpc::Service>>>>>>>>>>;
+    v1grpc::WithRawCallbackMethod_Control<
+    v1grpc::Service>>>>>>>>>>>;
 
 /// A call is validated where it arrives (sizes before anything is resolved, costs before
 /// admission), admitted onto the worker pool (all of a Compare's runs or none; beyond workers +
@@ -95,25 +93,9 @@ class Service final : public CallbackBase {
                                        const v1::DeleteRunsRequest* request,
                                        v1::DeleteRunsResponse* response) override;
 
-  /// In server/control_call.cc (sync API until h21-control).
-  grpc::Status Control(
-      grpc::ServerContext* context,
-      grpc::ServerReaderWriter<v1::ControlResponse, v1::ControlRequest>* stream) override;
-
-  /// A Control call's stream as its handler uses it (server/control_call.cc): the generated
-  /// typed one, or the one the service routes the call through, which parses every message with
-  /// field-named errors (config/request_parsing.h).
-  class ControlStream {
-   public:
-    virtual ~ControlStream() = default;
-    /// False when the stream ended or the message did not parse (then parse_error() says why).
-    virtual bool Read(v1::ControlRequest* message) = 0;
-    virtual bool Write(const v1::ControlResponse& message) = 0;
-    const absl::Status& parse_error() const { return parse_error_; }
-
-   protected:
-    absl::Status parse_error_;
-  };
+  /// A reactor per call (server/control_call.h).
+  grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* Control(
+      grpc::CallbackServerContext* context) override;
 
   /// New calls are refused with UNAVAILABLE from now on.
   void BeginDrain();
@@ -151,32 +133,9 @@ class Service final : public CallbackBase {
   Service(const ServerOptions& options, std::unique_ptr<WorkerPool> pool,
           std::unique_ptr<store::RunRecorder> recorder);
 
-  // What server/control_call.cc (a member of this class until h21-control makes it a unit of
-  // its own with CallDeps) reaches; each forwards to the unit that owns it.
-  grpc::Status ControlWith(grpc::ServerContext* context, ControlStream& stream);
-  std::string NewRunId() { return runs_.NewRunId(); }
-  absl::StatusOr<Job> BuildJob(PlannedRun planned, std::string run_id,
-                               const std::function<bool()>& cancelled) {
-    return runs_.BuildJob(std::move(planned), std::move(run_id), cancelled);
-  }
-  std::function<bool()> Stopping(grpc::ServerContext* context) const {
-    return serving_.Stopping(context);
-  }
-  grpc::Status BuildFailure(const absl::Status& status) const {
-    return serving_.BuildFailure(status);
-  }
-  std::string CancelDetail(const Call& call) const { return serving_.CancelDetail(call); }
-  grpc::Status EndStatus(const Call& call, grpc::ServerContext* context) const {
-    return serving_.EndStatus(call, context);
-  }
-  // Control's sync handler, parsing its messages from their bytes (service.cc).
-  void RegisterSyncControl();
-
   const ServerOptions options_;
   const RequestLimits limits_;
   ServingState serving_;
-  const std::atomic<bool>& draining_ = serving_.draining_flag();      // (control_call.cc)
-  const std::atomic<bool>& cancel_all_ = serving_.cancel_all_flag();  // (control_call.cc)
   RunHook run_hook_;
   RunHook validation_hook_;
   std::unique_ptr<store::RunRecorder> recorder_;  // null without --store; outlives the pool
