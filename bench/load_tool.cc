@@ -32,6 +32,7 @@
 #include <iterator>
 #include <sstream>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -534,29 +535,39 @@ void Flood(const std::string& binary, int calls, int rounds) {
   // The other client: its calls must all succeed while the flood goes on (one greedy
   // connection must not starve the others).
   std::atomic<bool> flooding{true};
-  int ordinary_sent = 0;
+  // Each ordinary call starts at its 0.2 s tick whether or not the earlier ones have ended (a
+  // call that waits behind the flood must not lower the count sent), on its own thread; at most
+  // kMaxOrdinary of them.
+  constexpr int kMaxOrdinary = 1000;
+  std::mutex ordinary_mu;  // guards ordinary_failures
+  std::atomic<int> ordinary_sent{0};
   std::string ordinary_failures;
   std::thread ordinary([&] {
     auto other = NewStub(server.address(), true);
     auto short_run = Arm3(0.05);
     short_run.set_summary_only(true);
+    std::vector<std::thread> in_flight;
     auto next = Clock::now();
-    while (flooding) {
-      grpc::ClientContext ctx;
-      ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
-      auto reader = other->Simulate(&ctx, short_run);
-      armbench::v1::SimulateResponse response;
-      while (reader->Read(&response)) {
-      }
-      const grpc::Status status = reader->Finish();
-      ++ordinary_sent;
-      if (!status.ok()) {
-        ++flood_ordinary_failed;
-        ordinary_failures += " " + std::to_string(status.error_code());
-      }
+    while (flooding && static_cast<int>(in_flight.size()) < kMaxOrdinary) {
+      in_flight.emplace_back([&] {
+        grpc::ClientContext ctx;
+        ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+        auto reader = other->Simulate(&ctx, short_run);
+        armbench::v1::SimulateResponse response;
+        while (reader->Read(&response)) {
+        }
+        const grpc::Status status = reader->Finish();
+        ++ordinary_sent;
+        if (!status.ok()) {
+          std::lock_guard lock(ordinary_mu);
+          ++flood_ordinary_failed;
+          ordinary_failures += " " + std::to_string(status.error_code());
+        }
+      });
       next += std::chrono::milliseconds(200);
       std::this_thread::sleep_until(next);  // the client's pace, not an ordering of events
     }
+    for (std::thread& t : in_flight) t.join();
   });
   const auto request = Arm3(20);
   FloodRounds(server, *stub, calls, rounds, [&](ArmBench::Stub& s) {
@@ -569,7 +580,8 @@ void Flood(const std::string& binary, int calls, int rounds) {
   ordinary.join();
   std::printf("    ordinary calls from a second connection during the rounds: %d sent, %d "
               "failed%s%s\n",
-              ordinary_sent, flood_ordinary_failed, ordinary_failures.empty() ? "" : ", codes",
+              ordinary_sent.load(), flood_ordinary_failed,
+              ordinary_failures.empty() ? "" : ", codes",
               ordinary_failures.c_str());
   // The same with a call that is no run at all: what the transport and gRPC keep per call.
   std::printf("    the same connection, %d ListPresets calls opened and reset per round:\n", calls);

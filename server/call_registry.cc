@@ -66,9 +66,8 @@ void CallRegistry::CancelOffTheLock(std::unique_lock<std::mutex>& lock,
 }
 
 // A stream flood (one connection opening and resetting calls by the thousand) piles up gRPC's
-// calls (about 15 KB each, its arenas) faster than the handler threads take them; most never
-// reach our code, since gRPC answers them RESOURCE_EXHAUSTED itself once --max-handler-threads
-// are busy, so no call of ours ends to trigger the idle trim. Once the pile is gone, glibc keeps
+// calls (about 15 KB each, its arenas) faster than the reactors finish them, and a call that
+// ends is no moment to trim (another ends a microsecond later). Once the pile is gone, glibc keeps
 // the freed heap resident (hundreds of MB held for under 1 MB in use), round after round. So the
 // allocator's free bytes are what is watched: over --max-free-heap they go back to the system.
 // mallinfo2 walks the arenas' bins (microseconds to a few milliseconds), so it runs at most once

@@ -125,9 +125,6 @@ void AddServerFlags(CLI::App& app, ServerOptions& o, std::string& log_level,
           "a connection that does not start HTTP/2 within this is closed [s]");
   bounded("--max-streams-per-connection", o.max_streams_per_connection,
           "concurrent calls one connection may carry");
-  bounded("--max-handler-threads", o.max_handler_threads,
-          "gRPC handler threads (beyond them calls get RESOURCE_EXHAUSTED); "
-          "0: 4*(workers + max-queue) + 16");
   bounded("--max-free-heap", o.max_free_heap_mb,
           "freed heap the process keeps before it gives it back to the system [MiB] "
           "(a stream flood frees hundreds of MiB at once)");

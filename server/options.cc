@@ -33,7 +33,6 @@ constexpr ServerOptionBound kBounds[] = {
     {"--max-connection-idle", &O::max_connection_idle, 0, /*strict=*/true},
     {"--handshake-timeout", &O::handshake_timeout, 0, /*strict=*/true},
     {"--max-streams-per-connection", &O::max_streams_per_connection, 1},
-    {"--max-handler-threads", &O::max_handler_threads, 0},
     {"--max-free-heap", &O::max_free_heap_mb, 1},
     {"--store-retention", &O::store_retention_days, 0},
     {"--http-idle-timeout", &O::http_idle_timeout, 0, /*strict=*/true},

@@ -43,7 +43,6 @@ struct ServerOptions {
   double max_connection_idle{300.0};  ///< [s] a connection without calls is closed (GOAWAY)
   double handshake_timeout{10.0};     ///< [s] a connection that sends no HTTP/2 preface is closed
   int max_streams_per_connection{32}; ///< concurrent calls on one connection (HTTP/2 setting)
-  int max_handler_threads{0};         ///< gRPC handler threads; 0: 4·(workers + max_queue) + 16
   int max_free_heap_mb{64};         ///< [MiB] freed heap kept before it goes back to the system
   TlsFiles tls;                    ///< TLS (and mutual TLS) files; empty: plaintext
   // The results store: every run the server ends, kept (store/store.h).
@@ -110,11 +109,6 @@ inline double PingInterval(const ServerOptions& o) {
 inline int RunsPerConnection(const ServerOptions& o) {
   return o.workers +
          (o.max_queue_per_connection >= 0 ? o.max_queue_per_connection : o.max_queue / 2);
-}
-
-/// The handler threads `options` allow (resolving max_handler_threads = 0).
-inline int HandlerThreads(const ServerOptions& o) {
-  return o.max_handler_threads > 0 ? o.max_handler_threads : 4 * (o.workers + o.max_queue) + 16;
 }
 
 }  // namespace armbench::server

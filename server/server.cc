@@ -171,8 +171,8 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   // What one client may hold: connections without calls are closed after
   // --max-connection-idle, connections that never complete the HTTP/2 handshake after
   // --handshake-timeout, dead peers are found by keepalive pings; one connection carries at
-  // most --max-streams-per-connection calls, and the handler threads are bounded (beyond them
-  // gRPC answers RESOURCE_EXHAUSTED before any of our code runs). The keepalive pings also make
+  // most --max-streams-per-connection calls (every call is a reactor: no handler threads to
+  // bound). The keepalive pings also make
   // a slow reader's window updates arrive (PingInterval): the stall watchdog sees its progress.
   // gRPC 1.51 throttles a server's pings to one per half keepalive time and exempts servers
   // from the pings-without-data limit, so the interval is what the client gets.
@@ -182,9 +182,6 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, Millis(PingInterval(options)));
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, Millis(kKeepaliveTimeout));
   builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, options.max_streams_per_connection);
-  grpc::ResourceQuota quota("armbench-server");
-  quota.SetMaxThreads(HandlerThreads(options));
-  builder.SetResourceQuota(quota);
   builder.SetMaxReceiveMessageSize(options.max_request_bytes);
   builder.RegisterService(s->service_.get());
   std::string startup_errors;

@@ -69,8 +69,6 @@ std::vector<BoundCase> Cases() {
        "--handshake-timeout: must be > 0, got -1", 0.001},
       {"--max-streams-per-connection", i(&O::max_streams_per_connection), 0,
        "--max-streams-per-connection: must be >= 1, got 0", 1},
-      {"--max-handler-threads", i(&O::max_handler_threads), -1,
-       "--max-handler-threads: must be >= 0, got -1", 0},
       {"--max-free-heap", i(&O::max_free_heap_mb), 0, "--max-free-heap: must be >= 1, got 0", 1},
       {"--store-retention", d(&O::store_retention_days), -1,
        "--store-retention: must be >= 0, got -1", 0},
