@@ -3,6 +3,7 @@
 # with field-named errors (UTF-8), proto ↔ Scenario translation, PEM files named by their flag.
 add_library(armbench_config
   controller_proto.cc
+  fault_proto.cc
   overrides.cc
   pem_file.cc
   request_parsing.cc

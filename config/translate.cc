@@ -7,6 +7,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "base/check.h"
+#include "config/fault_proto.h"
 #include "config/urdf_models.h"
 #include "scenarios/presets.h"
 
@@ -135,7 +136,11 @@ absl::Status ApplyFaults(const v1::FaultScenario& in, const FieldPath& path,
         std::tuple{in.clear_disturbances(), "clear_disturbances", in.disturbances_size(),
                    "disturbances"},
         std::tuple{in.clear_saturation_limits(), "clear_saturation_limits",
-                   in.saturation_limits_size(), "saturation_limits"}}) {
+                   in.saturation_limits_size(), "saturation_limits"},
+        std::tuple{in.clear_actuator_faults(), "clear_actuator_faults",
+                   in.actuator_faults_size(), "actuator_faults"},
+        std::tuple{in.clear_sensor_faults(), "clear_sensor_faults", in.sensor_faults_size(),
+                   "sensor_faults"}}) {
     if (clear && given > 0) {
       return Check::Invalid(path.Field(flag),
                             absl::StrCat("must be false when ", path.Field(list).str(),
@@ -145,6 +150,22 @@ absl::Status ApplyFaults(const v1::FaultScenario& in, const FieldPath& path,
   if (in.clear_actuators()) out.actuators.clear();
   if (in.clear_disturbances()) out.disturbances.clear();
   if (in.clear_saturation_limits()) out.saturation_limits.clear();
+  if (in.clear_actuator_faults()) out.actuator_faults.clear();
+  if (in.clear_sensor_faults()) out.sensor_faults.clear();
+  if (!in.actuator_faults().empty()) {
+    if (absl::Status s = ApplyActuatorFaults(in.actuator_faults(), path.Field("actuator_faults"),
+                                             out.actuator_faults);
+        !s.ok()) {
+      return s;
+    }
+  }
+  if (!in.sensor_faults().empty()) {
+    if (absl::Status s = ApplySensorFaults(in.sensor_faults(), path.Field("sensor_faults"),
+                                           out.sensor_faults);
+        !s.ok()) {
+      return s;
+    }
+  }
 
   switch (in.polarity()) {
     case v1::POLARITY_UNSPECIFIED: break;
@@ -201,6 +222,10 @@ void FaultsToProto(const scenes::FaultScenarioSpec& in, v1::FaultScenario* out) 
   out->set_clear_actuators(in.actuators.empty());
   out->set_clear_disturbances(in.disturbances.empty());
   out->set_clear_saturation_limits(in.saturation_limits.empty());
+  ActuatorFaultsToProto(in.actuator_faults, out->mutable_actuator_faults());
+  SensorFaultsToProto(in.sensor_faults, out->mutable_sensor_faults());
+  out->set_clear_actuator_faults(in.actuator_faults.empty());
+  out->set_clear_sensor_faults(in.sensor_faults.empty());
 }
 
 // ---- Reference -------------------------------------------------------------------------------

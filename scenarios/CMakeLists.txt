@@ -1,6 +1,7 @@
 # The scenario layer: a Scenario composes a scene, its faults and reference (scenes/) with a law
 # (controllers/) and the run options; the presets and their tunings of the laws.
 add_library(armbench_scenarios
+  fault_presets.cc
   presets.cc
 )
 armbench_library_name(armbench_scenarios scenarios)

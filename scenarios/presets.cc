@@ -9,6 +9,7 @@
 #include "absl/strings/str_join.h"
 #include "controllers/proposed.h"
 #include "controllers/proposed_known.h"
+#include "scenarios/fault_presets.h"
 
 namespace armbench::scenarios {
 namespace {
@@ -281,6 +282,14 @@ const Params& TuningAmong(const std::vector<ControllerConfig>& tunings,
 std::vector<Preset> BuildCatalogue() {
   std::vector<Preset> presets = {PaperArm3(), PaperMimo2(1.0), PaperMimo2(-1.0), Panda7Faults(),
                                  Ur5Faults()};
+  // The fault classes beyond (af) on paper-arm3, at their default severity.
+  for (const FaultClassPreset& c : FaultClassPresets()) {
+    Preset p = PaperArm3();
+    p.scenario.name = std::string(c.name);
+    p.scenario.description = std::string(c.description);
+    c.apply(p.scenario, kDefaultSeverity);
+    presets.push_back(std::move(p));
+  }
   const controllers::ControllerRow& law = controllers::Controllers().front();
   for (Preset& p : presets) p.scenario.controller = {law.name, TuningAmong(p.tunings, law)};
   return presets;

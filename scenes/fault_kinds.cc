@@ -73,7 +73,7 @@ absl::Status CheckDelay(const StageFault& f, const FaultCheckContext& c, const F
   const double steps = tau / c.dt;
   if (steps > kMaxDelaySteps) {
     return Check::Violated(field,
-                           absl::StrCat("<= ", kMaxDelaySteps, "·dt = ",
+                           absl::StrCat("<= ", base::Shortest(kMaxDelaySteps), "·dt = ",
                                         base::Shortest(kMaxDelaySteps * c.dt), " (its buffer)"),
                            tau);
   }
@@ -241,6 +241,70 @@ std::vector<std::string> StageFaultWarnings(const FaultScenarioSpec& faults,
     }
   }
   return warnings;
+}
+
+std::string FaultKindsMarkdown() {
+  std::string out =
+      "# Faults\n\n"
+      "<!-- Generated from FaultKinds() (scenes/fault_kinds.h) by scenes::FaultKindsMarkdown();\n"
+      "     tests/scenes/fault_kinds_test.cc fails when this file differs. Regenerate:\n"
+      "     ARMBENCH_UPDATE_DOCS=1 build/tests/scenes/armbench_scenes_test "
+      "--gtest_filter='FaultKinds.*' -->\n\n"
+      "The paper's fault model (af) is `faults.actuators` (ρ_i(t), ε_i(t) per segment), "
+      "`faults.polarity` (b) and `faults.saturation_limits` (docs/scenarios.md). Around it the "
+      "loop runs an actuator chain and a sensor chain of the kinds below, each fault on one "
+      "actuator or one joint's q or q̇ over a window [t_start, t_end) (`joint` is 1-based; "
+      "`t_start` defaults to 0, `t_end` to forever). A run without them runs the paper's loop "
+      "bit for bit and pays nothing for the chains.\n\n"
+      "## The loop\n\n"
+      "    t → reference q_d(t)\n"
+      "      → sensor chain (at each control tick): true q, q̇ → bias → drift → noise → "
+      "quantization → frozen → dropout → q_meas, dq_meas\n"
+      "      → law (reads q_meas, dq_meas; u held over the control period)\n"
+      "      → actuator chain (every physics step): u → delay → sat(b·ρ(t)·ũ + ε(t)) → dead zone "
+      "→ lag → rate limit → lock / float / hard-over → u_a\n"
+      "      → plant (true q, q̇)\n\n"
+      "Stages of one kind apply in the order given. The stages after the saturation never "
+      "leave its limits: the dead zone shrinks a value, the lag and the rate limit move between "
+      "values inside them, a lock value is checked against them and hard-over is the limit. "
+      "The overrides come last: a stuck actuator is stuck whatever the stages before it do; of "
+      "two overrides active at once the later in the list above wins.\n\n"
+      "**Delay.** τ must be a multiple of dt (the buffer holds τ/dt physics steps, at most "
+      "2^20, allocated before the run). The delayed command is the law's u as held at step "
+      "k − τ/dt: when τ is not a multiple of the control period the delayed u_a still changes "
+      "once per control period, but between the control ticks, τ after each.\n\n"
+      "**Sensors** are read at the control ticks; q_meas and dq_meas hold between them, like u. "
+      "Noise and dropout draw from their own SplitMix64 (base/split_mix64.h) seeded by `seed`, "
+      "one draw per tick in the window: the same seed gives the same draws on every machine. "
+      "Quantization rounds q to 2π/counts and q̇ to (2π/counts)/control period.\n\n"
+      "**Which state.** The law (and an open-loop law's expressions) reads the measured state; "
+      "the metrics, e = q − q_d, the divergence watch, the ρ(t) expressions and Assumption 4 use "
+      "the true one (docs/metrics.md).\n\n"
+      "**The paper's assumptions.** A run with a fault marked *leaves* below still runs; its "
+      "RunHeader says so in its warnings, one line per fault.\n\n"
+      "## Kinds\n\n"
+      "Units: (u) is the plant's input unit (N·m on an arm), (q) the sensed signal's (rad for "
+      "q, rad/s for q̇). `armbench list faults` prints the same table.\n";
+  for (const FaultPlace place : {FaultPlace::kActuator, FaultPlace::kSensor}) {
+    absl::StrAppend(&out, place == FaultPlace::kActuator
+                              ? "\n### Actuator faults (`faults.actuator_faults[]`)\n"
+                              : "\n### Sensor faults (`faults.sensor_faults[]`, with `signal`: "
+                                "SENSED_SIGNAL_Q or SENSED_SIGNAL_DQ)\n");
+    for (const FaultKindRow& row : FaultKinds()) {
+      if (row.place != place) continue;
+      absl::StrAppend(&out, "\n#### `", base::ToAbsl(row.name), "`", row.leaves_paper ? " (leaves)" : "",
+                      "\n\n", base::ToAbsl(row.doc), ". Shows in ", base::ToAbsl(row.records), "; ",
+                      base::ToAbsl(row.assumptions), ".\n");
+      if (row.params.empty()) continue;
+      out += "\n| parameter | bound | unit | doc |\n|---|---|---|---|\n";
+      for (const FaultParam& p : row.params) {
+        absl::StrAppend(&out, "| `", base::ToAbsl(p.name), "` | ", base::ToAbsl(FaultBoundText(p.bound)),
+                        p.optional ? ", optional" : "", " | ", p.unit.empty() ? "-" : base::ToAbsl(p.unit),
+                        " | ", base::ToAbsl(p.doc), " |\n");
+      }
+    }
+  }
+  return out;
 }
 
 double FirstStageFaultTime(const FaultScenarioSpec& faults) {

@@ -84,6 +84,10 @@ absl::Status CheckStageFault(const StageFault& fault, FaultPlace place,
 std::vector<std::string> StageFaultWarnings(const FaultScenarioSpec& faults,
                                             const base::FieldPath& path);
 
+/// docs/faults.md: the stages' order and the table, generated from FaultKinds()
+/// (tests/scenes/fault_kinds_test.cc fails when the file differs).
+std::string FaultKindsMarkdown();
+
 /// The first instant > 0 at which a stage fault starts or ends; +Inf when none does.
 double FirstStageFaultTime(const FaultScenarioSpec& faults);
 

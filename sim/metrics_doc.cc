@@ -27,8 +27,8 @@ std::string MetricsMarkdown() {
       "run, or where a diverged or cancelled run stopped; such a run's metrics are partial "
       "(`RunSummary.partial_metrics`) and never ranked against completed runs. t_fault is the "
       "first fault time (`RunSummary.fault_time`). Norms: ‖x‖₂ is the Euclidean norm, "
-      "‖x‖₁ = Σ_i |x_i|, ‖x‖∞ = max_i |x_i|; u is the commanded input, u_a = sat(b·ρ(t)·u + ε(t)) "
-      "the applied one. A metric undefined for a run (no fault, never settled) is absent; one "
+      "‖x‖₁ = Σ_i |x_i|, ‖x‖∞ = max_i |x_i|; u is the commanded input, u_a the applied one "
+      "(sat(b·ρ(t)·u + ε(t)) without the stage faults of docs/faults.md). A metric undefined for a run (no fault, never settled) is absent; one "
       "that is not finite is absent too, with its reason in `RunSummary.undefined_metrics`.\n\n"
       "Units: [q] is the plant's position unit and [u] its input unit: rad and N·m for an arm "
       "of revolute joints, m and N for prismatic ones, (rad|m) and (N·m|N) for an arm with "
@@ -40,6 +40,11 @@ std::string MetricsMarkdown() {
       "g = M⁻¹(q) for an arm and the (afs1) g for the MIMO example. Their eigenvalues carry the "
       "unit of α·g, which the choice of α decides (none for α = M(q) or the MIMO plant); the "
       "table lists them as 1 rather than claim one.\n\n"
+      "True and measured state: every metric, the error e = q − q_d, the divergence watch and "
+      "Assumption 4 use the plant's true q and q̇ (the `q`, `dq`, `e` columns). The law reads "
+      "the measured state: the true one, or with a sensor fault (`faults.sensor_faults`) the "
+      "sensor chain's, recorded then as the `q_meas` and `dq_meas` columns (values of the last "
+      "control tick).\n\n"
       "| metric | unit | better | definition |\n|---|---|---|---|\n";
   for (const MetricSpec& spec : kMetricTable) {
     const std::string unit = FormatUnit(spec.unit, symbolic);

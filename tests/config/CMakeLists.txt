@@ -1,6 +1,7 @@
 armbench_test(armbench_config_test
   SOURCES
     controller_proto_test.cc
+    fault_proto_test.cc
     overrides_test.cc
     pem_file_test.cc
     request_parsing_test.cc

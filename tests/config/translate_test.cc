@@ -67,6 +67,8 @@ class LeafFiller {
     switch (f->cpp_type()) {
       case pb::FieldDescriptor::CPPTYPE_DOUBLE: r->SetDouble(m, f, NextDouble()); break;
       case pb::FieldDescriptor::CPPTYPE_INT32: r->SetInt32(m, f, next_int_++); break;
+      case pb::FieldDescriptor::CPPTYPE_UINT32: r->SetUInt32(m, f, next_int_++); break;
+      case pb::FieldDescriptor::CPPTYPE_UINT64: r->SetUInt64(m, f, next_int_++); break;
       case pb::FieldDescriptor::CPPTYPE_BOOL: r->SetBool(m, f, flag_); break;
       case pb::FieldDescriptor::CPPTYPE_STRING: r->SetString(m, f, NextString()); break;
       case pb::FieldDescriptor::CPPTYPE_ENUM:
@@ -147,6 +149,9 @@ TEST(TranslateTest, EveryLeafOfAScenarioSurvivesResolveAndExport) {
           LeafFiller filler(flag, [&](const pb::OneofDescriptor* o) {
             if (o == params) return params->field(law);
             if (o == plant) return plant->field(scene);
+            // A fault's kind: the laws' loop walks through them (the translation is one for
+            // every kind; tests/config/fault_proto_test.cc round-trips each).
+            if (o->name() == "kind") return o->field(law % o->field_count());
             ADD_FAILURE() << "no choice for the oneof " << o->full_name();
             return o->field(0);
           });
@@ -160,6 +165,8 @@ TEST(TranslateTest, EveryLeafOfAScenarioSurvivesResolveAndExport) {
           full.mutable_faults()->set_clear_actuators(false);
           full.mutable_faults()->set_clear_disturbances(false);
           full.mutable_faults()->set_clear_saturation_limits(false);
+          full.mutable_faults()->set_clear_actuator_faults(false);
+          full.mutable_faults()->set_clear_sensor_faults(false);
           // The arm takes one description: links here (urdf and model round-trip in
           // urdf_models_test.cc).
           if (full.scene().has_arm()) {

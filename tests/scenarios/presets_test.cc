@@ -90,7 +90,10 @@ TEST(PresetsTest, ThePaperPresetsAndTheUrdfArmPresetsExist) {
   std::vector<std::string> names;
   for (const Scenario& s : Presets()) names.push_back(s.name);
   EXPECT_THAT(names, UnorderedElementsAre("paper-arm3", "paper-mimo2", "paper-mimo2-reversed",
-                                          "panda7-faults", "ur5-faults"));
+                                          "panda7-faults", "ur5-faults", "paper-arm3-stuck",
+                                          "paper-arm3-float", "paper-arm3-hard-over",
+                                          "paper-arm3-delay", "paper-arm3-noise",
+                                          "paper-arm3-bias"));
 }
 
 // The URDF arms' references stay inside the joint limits of their models, with the faults of

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 
 #include "scenarios/presets.h"
@@ -82,6 +83,45 @@ TEST(Allocation, TheClosedLoopDoesNotAllocatePerStep) {
     }
   }
   EXPECT_GT(runs, static_cast<int>(controllers::Controllers().size()));  // all on the arm
+}
+
+// Every stage kind active (from t = 0, or inside the long run's window): no allocation either.
+TEST(Allocation, TheFaultStagesDoNotAllocatePerStep) {
+  if (!kCounting) GTEST_SKIP() << "allocation counting needs the uninstrumented malloc";
+  const auto allocations = [](double duration) {
+    auto scenario = scenarios::FindPreset("paper-arm3");
+    EXPECT_TRUE(scenario.ok());
+    auto pd = scenarios::TunedController("pd", "paper-arm3");
+    EXPECT_TRUE(pd.ok());
+    scenario->controller = *pd;
+    scenario->options.duration = duration;
+    using scenes::SensedSignal;
+    const double forever = scenes::kForever;
+    scenario->faults.saturation_limits = {200.0};
+    scenario->faults.actuator_faults = {
+        {"delay", 1, SensedSignal::kQ, 0, forever, {1e-3}},
+        {"dead_zone", 2, SensedSignal::kQ, 0, forever, {0.01}},
+        {"lag", 3, SensedSignal::kQ, 0, forever, {0.01}},
+        {"rate_limit", 1, SensedSignal::kQ, 0, forever, {1e4}},
+        {"lock", 2, SensedSignal::kQ, 0.005, 0.008, {std::nan("")}},
+        {"float", 3, SensedSignal::kQ, 0.005, 0.006, {}},
+        {"hard_over", 1, SensedSignal::kQ, 0.006, 0.0061, {1.0}}};
+    scenario->faults.sensor_faults = {
+        {"bias", 1, SensedSignal::kQ, 0, forever, {0.001}},
+        {"drift", 2, SensedSignal::kDq, 0, forever, {0.01}},
+        {"noise", 3, SensedSignal::kQ, 0, forever, {1e-4, 3}},
+        {"quantization", 1, SensedSignal::kQ, 0, forever, {1e5}},
+        {"frozen", 2, SensedSignal::kQ, 0.005, 0.006, {}},
+        {"dropout", 3, SensedSignal::kDq, 0, forever, {0.1, 4}}};
+    auto sim = Simulation::Create(*scenario);
+    EXPECT_TRUE(sim.ok()) << sim.status();
+    Trajectory trajectory(**sim);
+    const long before = g_allocations.load();
+    const RunResult r = (*sim)->Run(&trajectory);
+    EXPECT_EQ(r.reason, EndReason::kCompleted) << r.detail;
+    return g_allocations.load() - before;
+  };
+  EXPECT_EQ(allocations(0.01), allocations(0.2));
 }
 
 }  // namespace

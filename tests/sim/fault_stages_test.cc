@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "base/split_mix64.h"
+#include "scenarios/fault_presets.h"
 #include "scenarios/presets.h"
 #include "sim/simulation.h"
 
@@ -244,6 +245,29 @@ TEST(FaultStages, BadValuesAreRefusedNamingTheFieldAndTheBound) {
     EXPECT_EQ(sim.status().code(), absl::StatusCode::kInvalidArgument);
     EXPECT_NE(std::string(sim.status().message()).find(c.message), std::string::npos)
         << sim.status().message();
+  }
+}
+
+// Each class's preset builds at both severities, its faults differ between them, and a short
+// run of it completes; the RunHeader warns of what leaves the paper.
+TEST(FaultStages, EveryFaultClassPresetBuildsAtBothSeveritiesAndWarns) {
+  for (const scenarios::FaultClassPreset& c : scenarios::FaultClassPresets()) {
+    SCOPED_TRACE(std::string(c.name));
+    auto preset = scenarios::FindPreset(c.name);
+    ASSERT_TRUE(preset.ok()) << preset.status();
+    auto paper = scenarios::FindPreset("paper-arm3");
+    ASSERT_TRUE(paper.ok());
+    scenarios::Scenario severe = *paper;
+    c.apply(severe, 2.0);
+    EXPECT_NE(severe.faults.actuator_faults.size() + severe.faults.sensor_faults.size(), 0u);
+    for (scenarios::Scenario s : {*preset, severe}) {
+      s.options.duration = 0.01;
+      s.options.controllability.alpha = scenarios::AlphaKind::kOff;
+      auto sim = Simulation::Create(s);
+      ASSERT_TRUE(sim.ok()) << sim.status();
+      EXPECT_FALSE((*sim)->warnings().empty());
+      EXPECT_EQ((*sim)->Run(nullptr).reason, EndReason::kCompleted);
+    }
   }
 }
 
