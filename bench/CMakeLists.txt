@@ -3,6 +3,7 @@ add_executable(armbench_bench
   plant_bench.cc
   closed_loop_bench.cc
   fault_bench.cc
+  fault_stage_bench.cc
   control_bench.cc
   store_bench.cc
   stream_bench.cc

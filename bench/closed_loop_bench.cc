@@ -1,7 +1,9 @@
 // One closed-loop step: reference + controller + faults + plant + metrics + recording.
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include "scenarios/presets.h"
+#include "scenes/plant_factory.h"
 #include "sim/simulation.h"
 
 namespace armbench::sim {
@@ -104,6 +106,69 @@ BENCHMARK_CAPTURE(BM_ClosedLoopStep, panda7-faults, "panda7-faults", "proposed")
 BENCHMARK_CAPTURE(BM_ClosedLoopStep, panda7-faults/healthy, "panda7-faults",
                   "proposed", true)
     ->Unit(benchmark::kMillisecond);
+
+// This thread's CPU time [s]: on a shared machine a preempted stretch is not counted.
+double ThreadSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// The closed loop over the plant's own step, both sides interleaved in each iteration (CPU
+// time): BM_StepRatios' closed_over_plant without MuJoCo. The loop as BM_ClosedLoopStep (2 s,
+// every step recorded, Assumption 4 off); the plant stepped alone at a constant torque.
+// `preset` may be a fault class's preset (paper-arm3-delay, …): what its stages add.
+void BM_ClosedOverPlant(benchmark::State& state, const char* preset) {
+  auto scenario = scenarios::FindPreset(preset);
+  auto tuned = scenarios::TunedController("proposed", "paper-arm3");
+  if (!scenario.ok() || !tuned.ok()) {
+    state.SkipWithError("no such preset");
+    return;
+  }
+  scenario->controller = *tuned;
+  scenario->options.duration = 2.0;
+  scenario->options.decimation = 1;
+  scenario->options.controllability.alpha = scenarios::AlphaKind::kOff;
+  auto sim = Simulation::Create(*scenario);
+  auto plant = scenes::CreatePlant(scenario->scene);
+  if (!sim.ok() || !plant.ok()) {
+    state.SkipWithError("the run did not build");
+    return;
+  }
+  Trajectory trajectory(**sim);
+  (*sim)->Run(&trajectory);
+  const std::int64_t steps = (*sim)->total_steps();
+  const Eigen::VectorXd u = Eigen::VectorXd::Constant((*plant)->dof(), 0.5);
+  const double dt = scenario->options.dt;
+  double closed_s = 0, plant_s = 0;
+  for (auto _ : state) {
+    const double t0 = ThreadSeconds();
+    trajectory.clear();
+    benchmark::DoNotOptimize((*sim)->Run(&trajectory).steps);
+    const double t1 = ThreadSeconds();
+    (*plant)->Reset(scenario->scene.q0, scenario->scene.dq0);
+    for (std::int64_t k = 0; k < steps; ++k) {
+      (*plant)->Step(static_cast<double>(k) * dt, dt, u, nullptr);
+      benchmark::DoNotOptimize((*plant)->q().data());
+    }
+    const double t2 = ThreadSeconds();
+    closed_s += t1 - t0;
+    plant_s += t2 - t1;
+  }
+  const double n = static_cast<double>(state.iterations()) * static_cast<double>(steps);
+  state.counters["plant"] = plant_s / n;  // CPU s per step
+  state.counters["closed_loop"] = closed_s / n;
+  state.counters["closed_over_plant"] = closed_s / plant_s;
+}
+BENCHMARK_CAPTURE(BM_ClosedOverPlant, paper-arm3, "paper-arm3")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+BENCHMARK_CAPTURE(BM_ClosedOverPlant, paper-arm3-delay, "paper-arm3-delay")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+BENCHMARK_CAPTURE(BM_ClosedOverPlant, paper-arm3-noise, "paper-arm3-noise")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
 
 }  // namespace
 }  // namespace armbench::sim

@@ -10,6 +10,7 @@
 #include "client/preset_catalog.h"
 #include "client/runner.h"
 #include "client/table.h"
+#include "scenes/fault_kinds.h"
 
 namespace armbench::client {
 namespace {
@@ -53,6 +54,35 @@ absl::Status ListControllers(Connection& connection, const std::string& preset) 
   return absl::OkStatus();
 }
 
+// The fault kinds beyond (af), from their table (scenes/fault_kinds.h): where each acts, its
+// parameters with bounds and units, and what it does to the paper's assumptions.
+absl::Status ListFaults() {
+  std::string out;
+  for (const scenes::FaultKindRow& row : scenes::FaultKinds()) {
+    const bool actuator = row.place == scenes::FaultPlace::kActuator;
+    absl::StrAppend(&out, actuator ? "faults.actuator_faults[]." : "faults.sensor_faults[].",
+                    base::ToAbsl(row.name), " — ", base::ToAbsl(row.doc), "\n");
+    absl::StrAppend(&out, "  shows in: ", base::ToAbsl(row.records), "; ",
+                    base::ToAbsl(row.assumptions), "\n");
+    std::vector<std::vector<std::string>> rows = {{"PARAMETER", "BOUNDS", "UNIT", "DOC"}};
+    for (const scenes::FaultParam& p : row.params) {
+      std::string bounds(scenes::FaultBoundText(p.bound));
+      if (p.optional) bounds += ", optional";
+      rows.push_back({std::string(p.name), bounds, p.unit.empty() ? "-" : std::string(p.unit),
+                      std::string(p.doc)});
+    }
+    if (!row.params.empty()) out += FormatTable(rows, {.indent = "  "});
+    out += "\n";
+  }
+  absl::StrAppend(&out,
+                  "Every fault also has joint (1-based), t_start [s] (default 0) and t_end [s] "
+                  "(default forever); a sensor fault has signal (SENSED_SIGNAL_Q or _DQ). "
+                  "(u): the plant's input unit (N·m on an arm); (q): the sensed signal's "
+                  "(rad or rad/s).\n");
+  std::fputs(out.c_str(), stdout);
+  return absl::OkStatus();
+}
+
 // The bundled arms (scene.arm.model): a line each, then their joints and limits.
 absl::Status ListModels(Connection& connection) {
   grpc::ClientContext context;
@@ -85,20 +115,22 @@ absl::Status ListModels(Connection& connection) {
 class ListCommand final : public Command {
  public:
   explicit ListCommand(CLI::App* app) : Command(app) {
-    app->add_option("what", what_, "presets | controllers | models")
-        ->check(CLI::IsMember({"presets", "controllers", "models"}));
+    app->add_option("what", what_, "presets | controllers | models | faults")
+        ->check(CLI::IsMember({"presets", "controllers", "models", "faults"}));
     app->add_option("--preset", preset_, "controllers: report this preset's tuning");
   }
 
   absl::Status CheckUsage() override {
     if (what_.empty()) {
-      return absl::InvalidArgumentError("list: what to list? presets, controllers or models");
+      return absl::InvalidArgumentError(
+          "list: what to list? presets, controllers, models or faults");
     }
     return absl::OkStatus();
   }
 
   absl::StatusOr<Ending> Run(Connection& connection) override {
-    const absl::Status listed = what_ == "presets" ? ListPresets(connection)
+    const absl::Status listed = what_ == "faults"    ? ListFaults()
+                                : what_ == "presets" ? ListPresets(connection)
                                 : what_ == "models" ? ListModels(connection)
                                                     : ListControllers(connection, preset_);
     if (!listed.ok()) return listed;
@@ -114,7 +146,7 @@ class ListCommand final : public Command {
 
 std::unique_ptr<Command> AddListCommand(CLI::App& app) {
   return std::make_unique<ListCommand>(
-      app.add_subcommand("list", "list presets, controllers or bundled arm models"));
+      app.add_subcommand("list", "list presets, controllers, bundled arm models or fault kinds"));
 }
 
 }  // namespace armbench::client

@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "base/check.h"
 #include "config/controller_proto.h"
+#include "scenes/fault_kinds.h"
 #include "scenes/urdf_arm.h"
 
 namespace armbench::server {
@@ -83,6 +84,8 @@ class SizeWalk {
       flag = sweep ? " --max-sweep-runs" : " --max-compare-runs";
     } else if (name == "set") {
       bound = limits_.max_set_entries;
+    } else if (name == "actuator_faults" || name == "sensor_faults") {
+      bound = limits_.max_stage_faults;
     }
     if (n <= bound) return absl::OkStatus();
     return absl::ResourceExhaustedError(absl::StrCat(path, ": must have <= ", bound,
@@ -173,6 +176,18 @@ absl::Status CheckRunCost(const scenarios::Scenario& s, const ServerOptions& opt
       return absl::ResourceExhaustedError(absl::StrCat(
           "options.control_period: control_period / dt must be <= ", options.max_steps,
           " steps (server limit --max-steps), got ", base::Shortest(ratio)));
+    }
+  }
+  // A delay's ring buffer is allocated when the run is built: bounded before that.
+  for (std::size_t i = 0; i < s.faults.actuator_faults.size(); ++i) {
+    const scenes::StageFault& f = s.faults.actuator_faults[i];
+    if (f.kind != "delay" || f.params.size() != 1 || !(o.dt > 0)) continue;
+    const double steps = f.params[0] / o.dt;
+    if (!(steps <= scenes::kMaxDelaySteps)) {
+      return absl::ResourceExhaustedError(absl::StrCat(
+          "faults.actuator_faults[", i, "].delay.tau: tau / dt must be <= ",
+          base::Shortest(scenes::kMaxDelaySteps), " steps (its buffer), got ",
+          base::Shortest(steps)));
     }
   }
   return absl::OkStatus();

@@ -22,6 +22,7 @@ struct RequestLimits {
   int max_list_entries{64};           ///< any list without its own bound (links, q0, …)
   int max_segments_per_actuator{256}; ///< faults.actuators[i].segments
   int max_segments_total{1024};       ///< over all actuators of a request
+  int max_stage_faults{256};          ///< faults.actuator_faults, faults.sensor_faults (each)
   int max_compare_runs{16};           ///< CompareRequest.runs, StabilityRequest.runs
   int max_sweep_runs{1024};           ///< SweepRequest.runs
   int max_set_entries{config::kMaxSetEntries};  ///< `set` of any request (config/overrides.h)
@@ -59,7 +60,8 @@ absl::StatusOr<const Request*> WithSetsApplied(const Request& request,
 }
 
 /// A run's cost against the server's limits, from its resolved scenario alone (nothing built):
-/// links, duration, steps (duration / dt) and the control period's steps (control_period / dt).
+/// links, duration, steps (duration / dt), the control period's steps (control_period / dt)
+/// and each delay's buffer (tau / dt, at most scenes::kMaxDelaySteps).
 /// RESOURCE_EXHAUSTED naming the field, the bound and the flag that sets it.
 absl::Status CheckRunCost(const scenarios::Scenario& scenario, const ServerOptions& options);
 

@@ -19,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "scenes/fault_kinds.h"
 #include "tests/client/figures/figure_files.h"
 
 extern char** environ;
@@ -286,6 +287,55 @@ TEST_F(CliTest, ListModelsShowsTheBundledArmsWithTheirJoints) {
   for (const char* text : {"panda (7 DOF)", "ur5 (6 DOF)", "panda_joint7", "EFFORT"}) {
     EXPECT_NE(models.out.find(text), std::string::npos) << text << "\n" << models.out;
   }
+}
+
+// Every kind of the fault table with its parameters, bounds and units.
+TEST_F(CliTest, ListFaultsShowsEveryKindWithItsParametersBoundsAndUnits) {
+  const CliResult faults = Run({"list", "faults"});
+  ASSERT_EQ(faults.code, 0) << faults.err;
+  for (const armbench::scenes::FaultKindRow& row : armbench::scenes::FaultKinds()) {
+    EXPECT_NE(faults.out.find(std::string(row.name) + " — "), std::string::npos) << row.name;
+    for (const armbench::scenes::FaultParam& p : row.params) {
+      EXPECT_NE(faults.out.find(std::string(p.name)), std::string::npos) << p.name;
+    }
+  }
+  for (const char* text : {"a multiple of dt", "in [0, 1]", "+1 or -1", "(u)/s", "(q)"}) {
+    EXPECT_NE(faults.out.find(text), std::string::npos) << text << "\n" << faults.out;
+  }
+}
+
+// A scenario file's stage faults reach the run (the YAML goes through the proto's JSON
+// mapping): the resolved request shows them and the law reads the biased q1.
+TEST_F(CliTest, AScenarioFilesActuatorAndSensorFaultsReachTheRun) {
+  WriteText(dir_ / "faults.yaml",
+            "preset: paper-arm3\n"
+            "faults:\n"
+            "  actuator_faults:\n"
+            "    - {joint: 2, t_start: 0.02, lock: {}}\n"
+            "    - {joint: 1, delay: {tau: 0.00003}}\n"
+            "  sensor_faults:\n"
+            "    - {joint: 1, signal: q, bias: {bias: 0.02}}\n"
+            "options:\n  duration: 0.05\n");
+  const fs::path out = dir_ / "faulty";
+  // pd rides out the lock during paper-arm3's start-up transient (proposed does not).
+  const CliResult r = Run({"run", "--scenario", (dir_ / "faults.yaml").string(), "--controller",
+                           "pd", "--out", out.string(), "--no-plots"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const pb::Struct summary = ReadJson(out / "summary.json");
+  const pb::Struct& faults =
+      Field(Field(summary, "scenario").struct_value(), "faults").struct_value();
+  const auto& actuator = Field(faults, "actuator_faults").list_value();
+  ASSERT_EQ(actuator.values_size(), 2);
+  EXPECT_EQ(Field(actuator.values(1).struct_value(), "delay").struct_value().fields().at("tau")
+                .number_value(),
+            0.00003);
+  const auto& sensor = Field(faults, "sensor_faults").list_value();
+  ASSERT_EQ(sensor.values_size(), 1);
+  EXPECT_EQ(Field(sensor.values(0).struct_value(), "signal").string_value(), "SENSED_SIGNAL_Q");
+  EXPECT_NE(ReadText(out / "trajectory.csv").find("q_meas1"), std::string::npos);
+  EXPECT_NE(r.err.find("faults.actuator_faults[0].lock: leaves the paper's assumptions"),
+            std::string::npos)
+      << r.err;
 }
 
 TEST_F(CliTest, AParameterThatDoesNotApplyToTheChosenKindIsRefused) {

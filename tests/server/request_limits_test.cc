@@ -177,5 +177,26 @@ TEST(RequestLimitsTest, DurationAndLinksAreBoundedByTheirFlags) {
   EXPECT_TRUE(CheckRunCost(Arm3(), ServerOptions{}).ok());
 }
 
+TEST(RequestLimitsTest, StageFaultListsAreBoundedAndADelaysBufferBeforeTheRunIsBuilt) {
+  v1::SimulateRequest r;
+  for (int i = 0; i < 257; ++i) r.mutable_faults()->add_sensor_faults()->set_joint(1);
+  EXPECT_EQ(Message(CheckRequestSize(r, RequestLimits{})),
+            "faults.sensor_faults: must have <= 256 entries (server limit), got 257");
+  r.mutable_faults()->mutable_sensor_faults()->RemoveLast();
+  EXPECT_TRUE(CheckRequestSize(r, RequestLimits{}).ok());
+
+  scenarios::Scenario s = Arm3();
+  s.options.dt = 1e-5;
+  s.faults.actuator_faults = {
+      {"delay", 1, scenes::SensedSignal::kQ, 0, scenes::kForever, {20.0}}};  // 2e6 steps
+  const absl::Status st = CheckRunCost(s, ServerOptions{});
+  EXPECT_EQ(st.code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_EQ(Message(st),
+            "faults.actuator_faults[0].delay.tau: tau / dt must be <= 1048576 steps (its buffer), "
+            "got 1999999.9999999998");
+  s.faults.actuator_faults[0].params[0] = 1e-3;
+  EXPECT_TRUE(CheckRunCost(s, ServerOptions{}).ok());
+}
+
 }  // namespace
 }  // namespace armbench::server
