@@ -71,6 +71,22 @@ try:
           and run.scenario["faults"]["actuators"][1]["segments"][0]["rho"] == "0.25"
           and len(run.scenario["faults"]["actuators"]) == 3
           and run["t"].shape == (100, 1), run.scenario)
+    # Stage faults in a scenario file: the law reads q_meas, recorded beside the true q.
+    with tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False) as f:
+        f.write("preset: paper-arm3\ncontroller:\n  pd: {}\nfaults:\n  sensor_faults:\n"
+                "    - {joint: 1, signal: q, bias: {bias: 0.05}}\n  actuator_faults:\n"
+                "    - {joint: 2, delay: {tau: 0.00002}}\noptions: {duration: 0.05}\n")
+    run = client.simulate(scenario=f.name)
+    os.unlink(f.name)
+    check("stage faults", run.scenario["faults"]["sensor_faults"][0]["signal"] == "SENSED_SIGNAL_Q"
+          and run.scenario["faults"]["actuator_faults"][0]["delay"]["tau"] == 0.00002
+          and abs(run["q_meas"][-1, 0] - run["q"][-1, 0] - 0.05) < 1e-12, run.scenario["faults"])
+    expect_error("noise std below zero", "INVALID_ARGUMENT",
+                 "faults.sensor_faults[0].noise.std: must be >= 0, got -0.1",
+                 lambda: client.simulate(preset="paper-arm3", scenario={
+                     "faults": {"sensor_faults": [{"joint": 1, "signal": "q",
+                                                   "noise": {"std": -0.1}}]},
+                     "options": {"duration": 0.01}}))
     check("pd declares no signals", "s" not in run.signals and "theta_hat" not in run.signals,
           list(run.signals))
     expect_error("bad path", "INVALID_ARGUMENT", "set[1]: options.durration: no such field",
