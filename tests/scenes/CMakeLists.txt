@@ -10,6 +10,7 @@ target_compile_definitions(armbench_physics_test PRIVATE BT_USE_DOUBLE_PRECISION
 armbench_test(armbench_scenes_test
   SOURCES
     expression_test.cc
+    fault_chains_test.cc
     fault_kinds_test.cc
     fault_model_test.cc
     mimo_plant_test.cc
