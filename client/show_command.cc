@@ -60,6 +60,8 @@ void Adjust(const ShowOptions& options, v1::SimulateRequest& request) {
     request.mutable_faults()->clear_clear_actuators();
     request.mutable_faults()->clear_clear_disturbances();
     request.mutable_faults()->clear_clear_saturation_limits();
+    request.mutable_faults()->clear_clear_actuator_faults();
+    request.mutable_faults()->clear_clear_sensor_faults();
     request.mutable_options()->clear_decimation();
   }
   if (options.sample_rate_hz > 0) {
