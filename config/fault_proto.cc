@@ -25,7 +25,9 @@ absl::Status ApplyOne(const Fault& in, scenes::FaultPlace place, const FieldPath
       reflection->GetOneofFieldDescriptor(in, in.GetDescriptor()->FindOneofByName("kind"));
   std::string known;
   for (const scenes::FaultKindRow& row : scenes::FaultKinds()) {
-    if (row.place == place) absl::StrAppend(&known, known.empty() ? "" : ", ", base::ToAbsl(row.name));
+    if (row.place == place) {
+      absl::StrAppend(&known, known.empty() ? "" : ", ", base::ToAbsl(row.name));
+    }
   }
   if (set == nullptr) return Check::Invalid(path, absl::StrCat("needs a kind: one of ", known));
   const scenes::FaultKindRow* row = scenes::FindFaultKind(set->name(), place);

@@ -63,7 +63,8 @@ absl::StatusOr<ActuatorChain> ActuatorChain::Create(const FaultScenarioSpec& spe
       } else if (kind == "hard_over") {
         chain.hard_overs_.emplace_back(w, f.params[0] * LimitOf(spec, w.index));
       } else {
-        return absl::InternalError(absl::StrCat("fault kind ", base::ToAbsl(kind), " has no actuator stage"));
+        return absl::InternalError(
+            absl::StrCat("fault kind ", base::ToAbsl(kind), " has no actuator stage"));
       }
       chain.empty_ = false;
     }
@@ -134,7 +135,8 @@ absl::StatusOr<SensorChain> SensorChain::Create(const FaultScenarioSpec& spec,
       } else if (kind == "dropout") {
         chain.dropouts_[s].emplace_back(w, f.params[0], static_cast<std::uint64_t>(f.params[1]));
       } else {
-        return absl::InternalError(absl::StrCat("fault kind ", base::ToAbsl(kind), " has no sensor stage"));
+        return absl::InternalError(
+            absl::StrCat("fault kind ", base::ToAbsl(kind), " has no sensor stage"));
       }
       chain.empty_ = false;
     }

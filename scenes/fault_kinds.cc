@@ -67,8 +67,8 @@ absl::Status CheckDelay(const StageFault& f, const FaultCheckContext& c, const F
   const double tau = f.params[0];
   const FieldPath field = path.Field("delay").Field("tau");
   if (tau > c.duration) {
-    return Check::Violated(field, absl::StrCat("<= the run's duration ", base::Shortest(c.duration)),
-                           tau);
+    return Check::Violated(field,
+                           absl::StrCat("<= the run's duration ", base::Shortest(c.duration)), tau);
   }
   const double steps = tau / c.dt;
   if (steps > kMaxDelaySteps) {
@@ -196,7 +196,9 @@ absl::Status CheckStageFault(const StageFault& fault, FaultPlace place,
   if (row == nullptr) {
     std::string known;
     for (const FaultKindRow& r : FaultKinds()) {
-      if (r.place == place) absl::StrAppend(&known, known.empty() ? "" : ", ", base::ToAbsl(r.name));
+      if (r.place == place) {
+        absl::StrAppend(&known, known.empty() ? "" : ", ", base::ToAbsl(r.name));
+      }
     }
     return Check::Invalid(path, absl::StrCat("unknown fault kind '", fault.kind, "' (known: ",
                                              known, ")"));
@@ -236,8 +238,9 @@ std::vector<std::string> StageFaultWarnings(const FaultScenarioSpec& faults,
     for (std::size_t i = 0; i < list->size(); ++i) {
       const FaultKindRow* row = FindFaultKind((*list)[i].kind, place);
       if (row == nullptr || !row->leaves_paper) continue;
-      warnings.push_back(absl::StrCat(path.Field(name).Index(i).Field(std::string(row->name)).str(),
-                                      ": leaves the paper's assumptions: ", base::ToAbsl(row->assumptions)));
+      warnings.push_back(
+          absl::StrCat(path.Field(name).Index(i).Field(std::string(row->name)).str(),
+                       ": leaves the paper's assumptions: ", base::ToAbsl(row->assumptions)));
     }
   }
   return warnings;
@@ -292,15 +295,17 @@ std::string FaultKindsMarkdown() {
                                 "SENSED_SIGNAL_Q or SENSED_SIGNAL_DQ)\n");
     for (const FaultKindRow& row : FaultKinds()) {
       if (row.place != place) continue;
-      absl::StrAppend(&out, "\n#### `", base::ToAbsl(row.name), "`", row.leaves_paper ? " (leaves)" : "",
-                      "\n\n", base::ToAbsl(row.doc), ". Shows in ", base::ToAbsl(row.records), "; ",
-                      base::ToAbsl(row.assumptions), ".\n");
+      absl::StrAppend(&out, "\n#### `", base::ToAbsl(row.name), "`",
+                      row.leaves_paper ? " (leaves)" : "", "\n\n", base::ToAbsl(row.doc),
+                      ". Shows in ", base::ToAbsl(row.records), "; ", base::ToAbsl(row.assumptions),
+                      ".\n");
       if (row.params.empty()) continue;
       out += "\n| parameter | bound | unit | doc |\n|---|---|---|---|\n";
       for (const FaultParam& p : row.params) {
-        absl::StrAppend(&out, "| `", base::ToAbsl(p.name), "` | ", base::ToAbsl(FaultBoundText(p.bound)),
-                        p.optional ? ", optional" : "", " | ", p.unit.empty() ? "-" : base::ToAbsl(p.unit),
-                        " | ", base::ToAbsl(p.doc), " |\n");
+        absl::StrAppend(&out, "| `", base::ToAbsl(p.name), "` | ",
+                        base::ToAbsl(FaultBoundText(p.bound)), p.optional ? ", optional" : "",
+                        " | ", p.unit.empty() ? "-" : base::ToAbsl(p.unit), " | ",
+                        base::ToAbsl(p.doc), " |\n");
       }
     }
   }

@@ -51,14 +51,18 @@ struct SignalSpec {
 inline constexpr SignalSpec kLoopSignals[] = {
     {"t", Width::kScalar, {.time = 1}, "time at the start of the physics step", LoopValue::kTime},
     {"q", Width::kPerJoint, {.position = 1}, "joint positions q (x1)", LoopValue::kQ},
-    {"dq", Width::kPerJoint, {.position = 1, .time = -1}, "joint velocities q̇ (x2)", LoopValue::kDq},
+    {"dq", Width::kPerJoint, {.position = 1, .time = -1}, "joint velocities q̇ (x2)",
+     LoopValue::kDq},
     {"q_ref", Width::kPerJoint, {.position = 1}, "desired positions q_d(t)", LoopValue::kQRef},
     {"e", Width::kPerJoint, {.position = 1}, "tracking error e = q − q_d", LoopValue::kError},
     {"u", Width::kPerJoint, {.input = 1},
      "control input u commanded by the law (held over the control period)", LoopValue::kU},
     {"u_a", Width::kPerJoint, {.input = 1},
-     "actuator output u_a the plant receives: the actuator chain's, sat(b·ρ(t)·u + ε(t)) without stage faults", LoopValue::kUa},
-    {"rho", Width::kPerJoint, {}, "actuator effectiveness ρ_i(t) (the diagonal of ρ(t))", LoopValue::kRho},
+     "actuator output u_a the plant receives: the actuator chain's (sat(b·ρ(t)·u + ε(t)) "
+     "without stage faults)",
+     LoopValue::kUa},
+    {"rho", Width::kPerJoint, {}, "actuator effectiveness ρ_i(t) (the diagonal of ρ(t))",
+     LoopValue::kRho},
     // The envelopes: what decimation would hide (a law chattering at the step rate shows its
     // true width). A sample at step k stands for the steps [k, k + decimation) before the next
     // sample (fewer at the end of a run).

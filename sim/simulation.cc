@@ -403,9 +403,9 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Build(
   impl->control_every = std::max<std::int64_t>(1, std::llround(impl->control_period / o.dt));
   // The controller integrates its states over exactly the held interval.
   impl->control_period = static_cast<double>(impl->control_every) * o.dt;
-  for (VectorXd* v : {&impl->q_ref, &impl->dq_ref, &impl->ddq_ref, &impl->e, &impl->u,
-                      &impl->u_a, &impl->rho, &impl->u_delayed, &impl->u_min, &impl->u_max, &impl->u_a_min,
-                      &impl->u_a_max}) {
+  for (VectorXd* v :
+       {&impl->q_ref, &impl->dq_ref, &impl->ddq_ref, &impl->e, &impl->u, &impl->u_a, &impl->rho,
+        &impl->u_delayed, &impl->u_min, &impl->u_max, &impl->u_a_min, &impl->u_a_max}) {
     v->setZero(impl->m);
   }
   const std::span<const controllers::StateInfo> states = impl->controller->states();
