@@ -305,6 +305,13 @@ struct Simulation::Impl {
     std::string detail;
   };
   std::optional<Seen> WatchState(double t, double t_next) const;
+  // Every state back to the start of a run (the same scenario gives the same bits); the tail's
+  // ring allocated by the first run that keeps one.
+  void Reset(bool keep_tail);
+  // A diverged run's tail to `sink`: the ring's steps, oldest first, then the diverging state.
+  void EmitTail(SampleSink& sink, RunResult& result);
+  // Assumption 4's summary and its rows of the metric table.
+  void AddControllability(RunResult& result);
   // Copies the live values of every signal but the envelopes into pending_row.
   void HoldSample();
 
@@ -661,6 +668,67 @@ std::optional<Simulation::Impl::Seen> Simulation::Impl::WatchState(double t,
   return std::nullopt;
 }
 
+void Simulation::Impl::Reset(bool keep_tail) {
+  plant->Reset(scenario.scene.q0, scenario.scene.dq0);
+  controller->reset();
+  u.setZero();
+  faults->ClearDisturbanceError();
+  actuators.Reset();
+  sensors.Reset();
+  std::fill(law_states.begin(), law_states.end(), std::numeric_limits<double>::quiet_NaN());
+  lambda_min = lambda_max = std::numeric_limits<double>::quiet_NaN();
+  BindSample(scenario.options.decimation);
+  // The divergence tail's ring: only when recording, and only with decimation > 1 (otherwise
+  // every step is a regular sample already).
+  ring_rows = keep_tail ? static_cast<std::size_t>(kDivergenceTailSteps) : 0;
+  if (tail_ring.size() < ring_rows * row_offsets.back()) {
+    tail_ring.resize(ring_rows * row_offsets.back());
+  }
+  ring_next = 0;
+  ring_steps = 0;
+  if (controllability) controllability->Reset();
+  divergence->Reset();
+}
+
+void Simulation::Impl::EmitTail(SampleSink& sink, RunResult& result) {
+  // The last kDivergenceTailSteps steps (every step when fewer), oldest first: the same
+  // window at every decimation, so the regular samples inside it appear again at full rate.
+  const auto rows = static_cast<std::int64_t>(ring_rows);
+  const std::int64_t first = std::max<std::int64_t>(0, ring_steps - rows);
+  for (std::int64_t step = first; step < ring_steps; ++step) {
+    const std::int64_t back = ring_steps - step;  // 1: the newest row
+    const auto row = static_cast<std::size_t>(
+        (static_cast<std::int64_t>(ring_next) - back + rows) % rows);
+    const double* values = tail_ring.data() + row * row_offsets.back();
+    for (std::size_t c = 0; c < signals.size(); ++c) {
+      tail_view[c] = values + row_offsets[c];
+    }
+    sink.OnTailSample({tail_view});
+    ++result.tail_samples;
+  }
+  // The diverging state itself, with the reference and the error at the divergence time.
+  tail_t = result.end_time;
+  reference->Evaluate(result.end_time, q_ref, dq_ref, ddq_ref);
+  e.noalias() = plant->q() - q_ref;
+  sink.OnTailSample({tail_sources});
+  ++result.tail_samples;
+}
+
+void Simulation::Impl::AddControllability(RunResult& result) {
+  result.controllability = controllability->Finish();
+  // Its rows of the metric table.
+  const ControllabilityResult& a4 = result.controllability;
+  Metrics& out = result.metrics;
+  out.controllability_min_margin = a4.min_margin;
+  out.controllability_fail_fraction = a4.fail_fraction;
+  out.controllability_first_violation_time = a4.first_violation_time;
+  out.controllability_last_violation_time = a4.last_violation_time;
+  out.controllability_lambda_min = a4.lambda_min_min;
+  out.controllability_lambda_max = a4.lambda_max_max;
+  out.alpha_min_eigenvalue = a4.alpha_min_eigenvalue;
+  out.alpha_first_not_positive_time = a4.alpha_first_not_positive_time;
+}
+
 RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancelled,
                           int poll_steps) {
   Impl& x = *impl_;
@@ -671,25 +739,9 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   result.fault_time = x.fault_time;
   MetricsAccumulator metrics(x.m, o.dt, o.duration, result.fault_time, o.settle_band,
                              x.controller->states(), x.faults->saturation_limits());
-  x.plant->Reset(x.scenario.scene.q0, x.scenario.scene.dq0);
-  x.controller->reset();
-  x.u.setZero();
-  x.faults->ClearDisturbanceError();
-  x.actuators.Reset();
-  x.sensors.Reset();
-  scenes::Disturbance* disturbance = x.faults->has_disturbance() ? x.faults.get() : nullptr;
-  std::fill(x.law_states.begin(), x.law_states.end(), std::numeric_limits<double>::quiet_NaN());
-  x.lambda_min = x.lambda_max = std::numeric_limits<double>::quiet_NaN();
-  x.BindSample(o.decimation);
-  // The divergence tail's ring: only when recording, and only with decimation > 1 (otherwise
-  // every step is a regular sample already). Allocated by the first run that needs it.
   const bool keep_tail = sink != nullptr && o.decimation > 1;
-  x.ring_rows = keep_tail ? static_cast<std::size_t>(kDivergenceTailSteps) : 0;
-  if (x.tail_ring.size() < x.ring_rows * x.row_offsets.back()) {
-    x.tail_ring.resize(x.ring_rows * x.row_offsets.back());
-  }
-  x.ring_next = 0;
-  x.ring_steps = 0;
+  x.Reset(keep_tail);
+  scenes::Disturbance* disturbance = x.faults->has_disturbance() ? x.faults.get() : nullptr;
   // Decimation 1: every sample is emitted at once from the live buffers. Otherwise a sample is
   // held (copied) at its step and emitted when its window's last step has updated the envelopes.
   const bool hold = o.decimation > 1;
@@ -699,9 +751,6 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   if (sink != nullptr) sink->OnStart(x.signals);
   const std::int64_t decimation = o.decimation;
   const std::int64_t poll = std::max(1, poll_steps);
-
-  if (x.controllability) x.controllability->Reset();
-  x.divergence->Reset();
   // What was seen, then why (sim/divergence.h): the signal, its value and the time, then the
   // cause with its evidence.
   const auto diverge = [&](std::string signal, std::string detail, double t) {
@@ -808,48 +857,13 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   // A run that stopped inside a window still emits its sample, with the extremes seen so far.
   if (pending && sink != nullptr) sink->OnSample({sample_values});
   result.steps = k;
-  if (result.reason == EndReason::kDiverged && sink != nullptr) {
-    // The last kDivergenceTailSteps steps (every step when fewer), oldest first: the same
-    // window at every decimation, so the regular samples inside it appear again at full rate.
-    const auto rows = static_cast<std::int64_t>(x.ring_rows);
-    const std::int64_t first = std::max<std::int64_t>(0, x.ring_steps - rows);
-    for (std::int64_t step = first; step < x.ring_steps; ++step) {
-      const std::int64_t back = x.ring_steps - step;  // 1: the newest row
-      const auto row = static_cast<std::size_t>(
-          (static_cast<std::int64_t>(x.ring_next) - back + rows) % rows);
-      const double* values = x.tail_ring.data() + row * x.row_offsets.back();
-      for (std::size_t c = 0; c < x.signals.size(); ++c) {
-        x.tail_view[c] = values + x.row_offsets[c];
-      }
-      sink->OnTailSample({x.tail_view});
-      ++result.tail_samples;
-    }
-    // The diverging state itself, with the reference and the error at the divergence time.
-    x.tail_t = result.end_time;
-    x.reference->Evaluate(result.end_time, x.q_ref, x.dq_ref, x.ddq_ref);
-    x.e.noalias() = x.plant->q() - x.q_ref;
-    sink->OnTailSample({x.tail_sources});
-    ++result.tail_samples;
-  }
+  if (result.reason == EndReason::kDiverged && sink != nullptr) x.EmitTail(*sink, result);
   if (sink != nullptr) sink->OnEnd();
   if (k == x.steps && result.reason == EndReason::kCompleted) {
     result.end_time = static_cast<double>(k) * o.dt;
   }
   result.metrics = metrics.Finish(result.end_time);
-  if (x.controllability) {
-    result.controllability = x.controllability->Finish();
-    // Its rows of the metric table.
-    const ControllabilityResult& a4 = result.controllability;
-    Metrics& out = result.metrics;
-    out.controllability_min_margin = a4.min_margin;
-    out.controllability_fail_fraction = a4.fail_fraction;
-    out.controllability_first_violation_time = a4.first_violation_time;
-    out.controllability_last_violation_time = a4.last_violation_time;
-    out.controllability_lambda_min = a4.lambda_min_min;
-    out.controllability_lambda_max = a4.lambda_max_max;
-    out.alpha_min_eigenvalue = a4.alpha_min_eigenvalue;
-    out.alpha_first_not_positive_time = a4.alpha_first_not_positive_time;
-  }
+  if (x.controllability) x.AddControllability(result);
   if (result.reason == EndReason::kDiverged && o.confirm_divergence) {
     ConfirmAtHalfStep(x.scenario, cancelled, poll_steps, &result);
   }
