@@ -72,6 +72,8 @@ class LeafFiller {
     switch (f->cpp_type()) {
       case pb::FieldDescriptor::CPPTYPE_DOUBLE: r->SetDouble(m, f, NextDouble()); break;
       case pb::FieldDescriptor::CPPTYPE_INT32: r->SetInt32(m, f, next_int_++); break;
+      case pb::FieldDescriptor::CPPTYPE_UINT32: r->SetUInt32(m, f, next_int_++); break;
+      case pb::FieldDescriptor::CPPTYPE_UINT64: r->SetUInt64(m, f, next_int_++); break;
       case pb::FieldDescriptor::CPPTYPE_BOOL: r->SetBool(m, f, flag_); break;
       case pb::FieldDescriptor::CPPTYPE_STRING: r->SetString(m, f, NextString()); break;
       case pb::FieldDescriptor::CPPTYPE_ENUM:
@@ -152,6 +154,9 @@ TEST(TranslateTest, EveryLeafOfAScenarioSurvivesResolveAndExport) {
           LeafFiller filler(flag, [&](const pb::OneofDescriptor* o) {
             if (o == params) return params->field(law);
             if (o == plant) return plant->field(scene);
+            // A fault's kind: the laws' loop walks through them (the translation is one for
+            // every kind; tests/config/fault_proto_test.cc round-trips each).
+            if (o->name() == "kind") return o->field(law % o->field_count());
             ADD_FAILURE() << "no choice for the oneof " << o->full_name();
             return o->field(0);
           });
@@ -166,6 +171,8 @@ TEST(TranslateTest, EveryLeafOfAScenarioSurvivesResolveAndExport) {
           full.mutable_faults()->set_clear_disturbances(false);
           full.mutable_faults()->set_clear_saturation_limits(false);
           full.mutable_scene()->set_clear_payloads(false);
+          full.mutable_faults()->set_clear_actuator_faults(false);
+          full.mutable_faults()->set_clear_sensor_faults(false);
           // Params and bindings travel beside these messages (ScenarioParams tests below).
           full.clear_params();
           full.clear_bindings();

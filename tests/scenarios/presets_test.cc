@@ -92,7 +92,10 @@ TEST(PresetsTest, ThePaperPresetsAndTheUrdfArmPresetsExist) {
   std::vector<std::string> names;
   for (const Scenario& s : Presets()) names.push_back(s.name);
   EXPECT_THAT(names, UnorderedElementsAre("paper-arm3", "paper-mimo2", "paper-mimo2-reversed",
-                                          "panda7-faults", "ur5-faults", "paper-arm3-payload"));
+                                          "panda7-faults", "ur5-faults", "paper-arm3-stuck",
+                                          "paper-arm3-float", "paper-arm3-hard-over",
+                                          "paper-arm3-delay", "paper-arm3-noise",
+                                          "paper-arm3-bias", "paper-arm3-payload"));
 }
 
 // paper-arm3-payload is paper-arm3 (same faults, law and tuning) with one payload at the tip at

@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "base/split_mix64.h"
+#include "scenarios/fault_presets.h"
+#include "scenarios/scenario_params.h"
 #include "scenarios/presets.h"
 #include "sim/simulation.h"
 
@@ -244,6 +246,44 @@ TEST(FaultStages, BadValuesAreRefusedNamingTheFieldAndTheBound) {
     EXPECT_EQ(sim.status().code(), absl::StatusCode::kInvalidArgument);
     EXPECT_NE(std::string(sim.status().message()).find(c.message), std::string::npos)
         << sim.status().message();
+  }
+}
+
+// Each class's preset builds at both severities, its faults differ between them, and a short
+// run of it completes; the RunHeader warns of what leaves the paper.
+TEST(FaultStages, EveryFaultClassPresetBuildsAtBothSeveritiesAndWarns) {
+  for (const scenarios::FaultClassPreset& c : scenarios::FaultClassPresets()) {
+    SCOPED_TRACE(std::string(c.name));
+    auto preset = scenarios::FindPreset(c.name);
+    ASSERT_TRUE(preset.ok()) << preset.status();
+    auto paper = scenarios::FindPreset("paper-arm3");
+    ASSERT_TRUE(paper.ok());
+    scenarios::Scenario severe = *paper;
+    scenarios::DeclareParam(severe, "severity", 2.0);
+    c.apply(severe);
+    EXPECT_NE(severe.faults.actuator_faults.size() + severe.faults.sensor_faults.size(), 0u);
+    // The bound values follow the severity: the severe preset's faults are not the mild one's.
+    const auto values = [](const scenarios::Scenario& x) {
+      std::vector<double> v;
+      for (const auto* list : {&x.faults.actuator_faults, &x.faults.sensor_faults}) {
+        for (const scenes::StageFault& f : *list) {
+          v.push_back(f.t_end);
+          for (double p : f.params) {
+            if (!std::isnan(p)) v.push_back(p);
+          }
+        }
+      }
+      return v;
+    };
+    EXPECT_NE(values(severe), values(*preset));
+    for (scenarios::Scenario s : {*preset, severe}) {
+      s.options.duration = 0.01;
+      s.options.controllability.alpha = scenarios::AlphaKind::kOff;
+      auto sim = Simulation::Create(s);
+      ASSERT_TRUE(sim.ok()) << sim.status();
+      EXPECT_FALSE((*sim)->warnings().empty());
+      EXPECT_EQ((*sim)->Run(nullptr).reason, EndReason::kCompleted);
+    }
   }
 }
 
