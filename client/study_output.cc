@@ -25,11 +25,7 @@
 namespace armbench::client {
 
 using config::MessageToJson;
-namespace {
-
-namespace pb = google::protobuf;
-
-// RFC 4180: a field with a comma, quote or newline is quoted, quotes doubled.
+// RFC 4180 (study_output.h): a field with a comma, quote or newline is quoted, quotes doubled.
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
   std::string out = "\"";
@@ -39,6 +35,11 @@ std::string CsvField(const std::string& text) {
   }
   return out + "\"";
 }
+
+namespace {
+
+namespace pb = google::protobuf;
+
 
 std::string Num(double x) { return std::isfinite(x) ? FormatNumber(x) : ""; }
 

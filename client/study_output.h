@@ -62,6 +62,9 @@ Aggregate Aggregated(std::vector<double> values);
 /// The q-quantile (0 ≤ q ≤ 1) of sorted values, type 7.
 double Quantile(const std::vector<double>& sorted, double q);
 
+/// A CSV field (RFC 4180): quoted when it holds a comma, quote or newline, quotes doubled.
+std::string CsvField(const std::string& text);
+
 absl::Status WriteStudyCsv(const std::string& path, const v1::StudySpec& spec,
                            const std::vector<v1::SweepResponse>& results);
 

@@ -378,6 +378,171 @@ absl::Status AddEcdf(StudyPlot& plot, const std::vector<std::string>& varying,
   return absl::OkStatus();
 }
 
+// The study's first grid axis that varies and takes a value that is not a number (a preset, a
+// named case): the columns of its matrix figure; null when there is none.
+const v1::StudyAxis* CategoricalAxis(const v1::StudySpec& spec,
+                                     const std::vector<v1::SweepResponse>& results) {
+  const std::vector<std::string> varying = VaryingAxes(spec, results);
+  for (const v1::StudyAxis& axis : spec.axes()) {
+    const std::string name = AxisName(axis);
+    if (std::find(varying.begin(), varying.end(), name) == varying.end()) continue;
+    for (const v1::SweepResponse& r : results) {
+      if (!CoordinateValue(r, name).has_value()) return &axis;
+    }
+  }
+  return nullptr;
+}
+
+// The values of `axis` among the results: in the spec's order, then any other the results show.
+std::vector<std::string> ColumnValues(const v1::StudyAxis& axis,
+                                      const std::vector<v1::SweepResponse>& results) {
+  std::vector<std::string> out;
+  const std::string name = AxisName(axis);
+  std::vector<std::string> seen;
+  for (const v1::SweepResponse& r : results) seen.push_back(CoordinateText(r, name));
+  if (auto values = AxisValues(axis); values.ok()) {
+    for (const std::string& v : *values) {
+      if (std::find(seen.begin(), seen.end(), v) != seen.end()) out.push_back(v);
+    }
+  }
+  for (const std::string& v : seen) {
+    if (std::find(out.begin(), out.end(), v) == out.end()) out.push_back(v);
+  }
+  return out;
+}
+
+// One cell of a matrix: the run of `label` at column value `column` and panel `panel`.
+const v1::SweepResponse* Cell(const StudyPlot& plot, const std::string& columns_name,
+                              const std::vector<std::string>& others, const std::string& label,
+                              const std::string& column, const std::string& panel) {
+  for (const v1::SweepResponse& r : plot.results) {
+    if (r.variant() == label && CoordinateText(r, columns_name) == column &&
+        GridPoint(r, others) == panel) {
+      return &r;
+    }
+  }
+  return nullptr;
+}
+
+// A cell's text: the metric's value (4 significant digits), or how the run ended.
+std::string CellText(const v1::SweepResponse& r, const std::string& m) {
+  if (!Completed(r)) return EndReasonName(r.summary().reason());
+  const auto v = RunMetric(r, m);
+  return v ? absl::StrFormat("%.4g", *v) : "undefined";
+}
+
+// The matrix of metric `m`: a row per variant (the laws), a column per value of `columns` (the
+// fault classes: presets or named cases), one figure per value of the other varying axes (a
+// severity: `matrix_<m>_<panel>`). A completed run's cell is coloured by its value (a log scale
+// when the values span a decade or more) and says it; a failed run's cell is grey with a × and
+// its end reason. Beside the figures, the same cells as a table (DIR/<m>/matrix_<m>.csv and .md:
+// a row per variant, a column per value and panel).
+absl::Status AddMatrix(StudyPlot& plot, const v1::StudyAxis& columns, const std::string& m) {
+  const std::string columns_name = AxisName(columns);
+  std::vector<std::string> others;
+  for (const std::string& name : VaryingAxes(plot.spec, plot.results)) {
+    if (name != columns_name) others.push_back(name);
+  }
+  const std::vector<std::string> values = ColumnValues(columns, plot.results);
+  const std::vector<std::string> panels = GridPoints(plot.results, others);
+  const int rows = static_cast<int>(plot.labels.size());
+  std::string xtics, ytics;
+  for (std::size_t c = 0; c < values.size(); ++c) {
+    absl::StrAppend(&xtics, c ? ", " : "", GnuplotQuoted(values[c]), " ", c);
+  }
+  for (int v = 0; v < rows; ++v) {  // the first variant on top
+    absl::StrAppend(&ytics, v ? ", " : "", GnuplotQuoted(plot.labels[v]), " ", rows - 1 - v);
+  }
+  std::vector<std::string> header = {"variant"};
+  std::vector<std::vector<std::string>> table(plot.labels.size());
+  for (std::size_t v = 0; v < plot.labels.size(); ++v) table[v].push_back(plot.labels[v]);
+  for (const std::string& panel : panels) {
+    std::string ok, failed, labels;
+    std::vector<double> finite;
+    for (int v = 0; v < rows; ++v) {
+      for (std::size_t c = 0; c < values.size(); ++c) {
+        const v1::SweepResponse* r =
+            Cell(plot, columns_name, others, plot.labels[v], values[c], panel);
+        if (v == 0) header.push_back(panel.empty() ? values[c] : absl::StrCat(values[c], " (", panel, ")"));
+        table[v].push_back(r == nullptr ? "" : CellText(*r, m));
+        if (r == nullptr) continue;
+        const std::string at = absl::StrCat(c, " ", rows - 1 - v);
+        const auto value = RunMetric(*r, m);
+        if (Completed(*r) && value) {
+          absl::StrAppend(&ok, at, " ", FormatNumber(*value), "\n");
+          absl::StrAppend(&labels, at, " ", GnuplotDoubleQuoted(CellText(*r, m)), "\n");
+          finite.push_back(*value);
+        } else {
+          absl::StrAppend(&failed, at, " ", GnuplotDoubleQuoted(CellText(*r, m)), "\n");
+        }
+      }
+    }
+    if (ok.empty() && failed.empty()) continue;
+    const std::string stem =
+        panel.empty() ? absl::StrCat("matrix_", Stem(m)) : absl::StrCat("matrix_", Stem(m), "_", Stem(panel));
+    if (absl::Status s = plot.WriteData(
+            stem, absl::StrCat(ok.empty() ? "nan nan nan\n" : ok, "\n\n",
+                               failed.empty() ? "nan nan \"\"\n" : failed, "\n\n",
+                               labels.empty() ? "nan nan \"\"\n" : labels));
+        !s.ok()) {
+      return s;
+    }
+    std::string title = absl::StrCat(plot.spec.name(), ": ", m, ", ", columns_name, " x variant");
+    if (!panel.empty()) absl::StrAppend(&title, " at ", panel);
+    if (absl::Status s = plot.Figure(m, stem, title); !s.ok()) return s;
+    const auto [low, high] = std::minmax_element(finite.begin(), finite.end());
+    const bool log = !finite.empty() && *low > 0.0 && *high >= 10.0 * *low;
+    absl::StrAppend(
+        &plot.commands, "unset logscale x\nunset logscale y\nunset grid\n",
+        log ? "set logscale cb\n" : "unset logscale cb\n", "set xrange [-0.5:",
+        values.size() - 0.5, "]\nset yrange [-0.5:", rows - 0.5, "]\nset xtics (", xtics,
+        ")\nset ytics (", ytics, ")\nset xlabel ", GnuplotQuoted(columns_name),
+        "\nset ylabel 'variant'\nset cblabel ",
+        GnuplotQuoted(absl::StrCat(AxisLabel(plot.results, m), log ? " (log scale)" : "")), "\n",
+        SequentialPalette(), "\nset style textbox opaque fc rgb 'white' noborder",
+        "\nplot 'plots/", stem,
+        ".dat' index 0 using 1:2:(0.5):(0.5):3 with boxxyerror fs solid 1.0 noborder lc palette "
+        "notitle, \\\n     'plots/", stem,
+        ".dat' index 1 using 1:2:(0.5):(0.5) with boxxyerror fs solid 1.0 noborder lc rgb "
+        "'#d9d9d9' notitle, \\\n     'plots/", stem,
+        ".dat' index 1 using 1:2 with points pt 2 ps 4 lw 3 lc rgb 'black' title "
+        "'the run failed (its end reason in the cell)', \\\n     'plots/", stem,
+        ".dat' index 1 using 1:2:3 with labels offset 0,-1.5 notitle, \\\n     'plots/", stem,
+        // The values on white boxes: readable on the darkest and the lightest cells.
+        ".dat' index 2 using 1:2:3 with labels boxed notitle\n"
+        "unset logscale cb\nset xrange [*:*]\nset yrange [*:*]\nset xtics autofreq\n"
+        "set ytics autofreq\nset grid\n");
+  }
+  // The table beside the figures.
+  std::string csv, markdown;
+  const auto csv_row = [&](const std::vector<std::string>& row) {
+    for (std::size_t i = 0; i < row.size(); ++i) absl::StrAppend(&csv, i ? "," : "", CsvField(row[i]));
+    csv += "\n";
+  };
+  const auto markdown_row = [&](const std::vector<std::string>& row) {
+    markdown += "|";
+    for (const std::string& cell : row) {
+      absl::StrAppend(&markdown, " ", absl::StrReplaceAll(cell, {{"|", "\\|"}}), " |");
+    }
+    markdown += "\n";
+  };
+  csv_row(header);
+  markdown_row(header);
+  markdown += "|";
+  for (std::size_t i = 0; i < header.size(); ++i) markdown += i ? " ---: |" : " --- |";
+  markdown += "\n";
+  for (const std::vector<std::string>& row : table) {
+    csv_row(row);
+    markdown_row(row);
+  }
+  const fs::path table_stem = plot.dir / Stem(m) / absl::StrCat("matrix_", Stem(m));
+  if (absl::Status s = CreateDirectories((plot.dir / Stem(m)).string()); !s.ok()) return s;
+  if (absl::Status s = WriteTextFile(table_stem.string() + ".csv", csv); !s.ok()) return s;
+  return WriteTextFile(table_stem.string() + ".md",
+                       absl::StrCat("# ", plot.spec.name(), ": ", m, " (",
+                                    AxisLabel(plot.results, m), ")\n\n", markdown));
+}
+
 // Every figure of the study, appended to `plot`.
 absl::Status AddFigures(StudyPlot& plot) {
   const std::vector<const v1::StudyAxis*> dimensions = Dimensions(plot.spec, plot.results);
@@ -406,6 +571,12 @@ absl::Status AddFigures(StudyPlot& plot) {
           return s;
         }
       }
+    }
+  }
+  if (const v1::StudyAxis* columns = CategoricalAxis(plot.spec, plot.results);
+      columns != nullptr && !sampled) {
+    for (const std::string& m : plot.metrics) {
+      if (absl::Status s = AddMatrix(plot, *columns, m); !s.ok()) return s;
     }
   }
   if (sampled) {

@@ -5,7 +5,10 @@
 // when the grid has other dimensions, a curve per variant and value of theirs, the other axes'
 // values as the colours (a sequential ramp) and the variants as point shapes and dashes, named in
 // the legend; a heatmap per variant for a 2-D numeric product grid; ECDFs per metric for Monte
-// Carlo studies. Every title carries what the points share: the base's preset and overrides and
+// Carlo studies; for a grid with an axis of names (presets, cases: a fault matrix), a matrix per
+// metric and value of the other varying axes (variants × names, each cell coloured by its value,
+// a log scale when they span a decade, failed runs grey with a × and their end reason) and the
+// same cells as a table beside it (DIR/<metric>/matrix_<metric>.csv and .md). Every title carries what the points share: the base's preset and overrides and
 // the axes of one value. DIR/plot.gp redraws them from DIR/plots/*.dat.
 
 #include <string>

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -22,6 +23,7 @@ namespace {
 
 using sim::StyleOf;
 using sim::SequentialColor;
+namespace pb = google::protobuf;
 
 namespace fs = std::filesystem;
 using figure_test::Image;
@@ -203,6 +205,83 @@ TEST_F(StudyFiguresTest, EcdfsArePerGridPointAndAGroupThatAllFailedIsNamed) {
   for (const char* entry : {"a, polarity=positive", "a, polarity=negative (all 2 failed)"}) {
     EXPECT_TRUE(texts.count(entry)) << entry << " in " << ::testing::PrintToString(texts);
   }
+}
+
+// A fault matrix: three laws × two presets (an axis of names) × two severities, one run
+// diverged: a figure per severity (rows the laws, columns the presets) with a log colour scale
+// (the values span decades), the failed cell grey with a × and "diverged", and a table beside
+// them with every cell.
+TEST_F(StudyFiguresTest, AnAxisOfNamesDrawsAMatrixPerPanelWithATable) {
+  v1::StudySpec spec;
+  spec.set_name("matrix");
+  spec.mutable_base()->set_preset("paper-arm3");
+  v1::StudyAxis* fault = spec.add_axes();
+  fault->set_name("fault");
+  fault->add_paths("preset");
+  fault->add_values("paper-arm3");
+  fault->add_values("paper-arm3-payload");
+  v1::StudyAxis* severity = spec.add_axes();
+  severity->set_name("severity");
+  severity->add_paths("params.severity");
+  severity->add_values("0.5");
+  severity->add_values("1");
+  const char* const laws[] = {"proposed", "proposed_known", "song_huang"};
+  for (const char* law : laws) {
+    v1::StudyVariant* v = spec.add_variants();
+    v->set_label(law);
+    const pb::FieldDescriptor* f = v1::Controller::descriptor()->FindFieldByName(law);
+    v->mutable_controller()->GetReflection()->MutableMessage(v->mutable_controller(), f);
+  }
+  std::vector<v1::SweepResponse> results;
+  int point = 0;
+  for (const char* law : laws) {
+    for (const char* preset : {"paper-arm3", "paper-arm3-payload"}) {
+      for (const char* s : {"0.5", "1"}) {
+        const bool failed = std::string(law) == "song_huang" &&
+                            std::string(preset) == "paper-arm3-payload" && std::string(s) == "1";
+        results.push_back(Result(point, law,
+                                 failed ? v1::END_REASON_DIVERGED : v1::END_REASON_COMPLETED,
+                                 0.001 * std::pow(10.0, point % 4),
+                                 {{"fault", preset}, {"severity", s}}));
+        ++point;
+      }
+    }
+  }
+  auto files = WriteStudyFigures(dir_.string(), spec, results, {"rms_e"}, {"png", "svg"});
+  ASSERT_TRUE(files.ok()) << files.status();
+  std::vector<std::string> names;
+  for (const std::string& f : *files) names.push_back(fs::relative(f, dir_).string());
+  for (const char* panel : {"severity_0_5", "severity_1"}) {
+    for (const char* format : {"png", "svg"}) {
+      const std::string name = absl::StrCat("rms_e/matrix_rms_e_", panel, ".", format);
+      EXPECT_THAT(names, ::testing::Contains(name));
+    }
+  }
+  const std::set<std::string> texts =
+      SvgTexts(ReadText(dir_ / "rms_e" / "matrix_rms_e_severity_1.svg"));
+  for (const char* text : {"proposed", "proposed_known", "song_huang", "paper-arm3",
+                           "paper-arm3-payload", "diverged", "rms_e [rad] (log scale)", "fault"}) {
+    EXPECT_TRUE(texts.count(text)) << text << " in " << ::testing::PrintToString(texts);
+  }
+  bool title = false;
+  for (const std::string& t : texts) title = title || t.find("at severity=1") != std::string::npos;
+  EXPECT_TRUE(title) << "the panel's severity in the title";
+  // The other panel has no failure: no cell says so.
+  EXPECT_FALSE(SvgTexts(ReadText(dir_ / "rms_e" / "matrix_rms_e_severity_0_5.svg")).count("diverged"));
+  // The failed run's cell: grey, beside the palette's cells.
+  const Image png = ReadPng(dir_ / "rms_e" / "matrix_rms_e_severity_1.png");
+  EXPECT_GT(png.Count("#d9d9d9"), 1000);
+  EXPECT_LT(ReadPng(dir_ / "rms_e" / "matrix_rms_e_severity_0_5.png").Count("#d9d9d9"), 50);
+  // The table: a row per law, a column per preset and severity, the failure by its end reason.
+  EXPECT_EQ(ReadText(dir_ / "rms_e" / "matrix_rms_e.csv"),
+            "variant,paper-arm3 (severity=0.5),paper-arm3-payload (severity=0.5),"
+            "paper-arm3 (severity=1),paper-arm3-payload (severity=1)\n"
+            "proposed,0.001,0.1,0.01,1\n"
+            "proposed_known,0.001,0.1,0.01,1\n"
+            "song_huang,0.001,0.1,0.01,diverged\n");
+  const std::string markdown = ReadText(dir_ / "rms_e" / "matrix_rms_e.md");
+  EXPECT_NE(markdown.find("| song_huang | 0.001 | 0.1 | 0.01 | diverged |"), std::string::npos)
+      << markdown;
 }
 
 }  // namespace
