@@ -6,12 +6,9 @@ name: arm3-rho-after-fault
 description: paper-arm3, ρ after the fault (all three actuators) × proposed / proposed_known / song_huang
 base: {preset: paper-arm3}
 axes:
-  # The fault time (one value; tests move it earlier with --set axes.0.values=[0.5]).
-  - name: t_fault
-    paths: [faults.actuators.0.segments.0.t_end, faults.actuators.0.segments.1.t_start,
-            faults.actuators.1.segments.0.t_end, faults.actuators.1.segments.1.t_start,
-            faults.actuators.2.segments.0.t_end, faults.actuators.2.segments.1.t_start]
-    values: [5]
+  # The fault time (one value; tests move it earlier with --set axes.0.values=[0.5]): the
+  # preset's parameter, to which every actuator's segment times are bound.
+  - {name: t_fault, paths: [params.t_fault], values: [5]}
   - name: rho_after
     paths: [faults.actuators.0.segments.1.rho, faults.actuators.1.segments.1.rho,
             faults.actuators.2.segments.1.rho]

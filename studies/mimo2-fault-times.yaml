@@ -11,10 +11,8 @@ monte_carlo:
   samples: 100
   seed: 20261216
   distributions:
-    - name: t_fault
-      paths: [faults.actuators.0.segments.0.t_end, faults.actuators.0.segments.1.t_start,
-              faults.actuators.1.segments.0.t_end, faults.actuators.1.segments.1.t_start]
-      uniform: {low: 0.5, high: 15}
+    # The preset's parameter, to which both actuators' segment times are bound.
+    - {name: t_fault, paths: [params.t_fault], uniform: {low: 0.5, high: 15}}
 variants:
   - {label: proposed, controller: {proposed: {}}}
   - {label: proposed_known, controller: {proposed_known: {}}}

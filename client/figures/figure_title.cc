@@ -89,6 +89,29 @@ void Differences(const pb::Message& base, const pb::Message& run, const std::str
     // The clear_* flags say how a request edits its preset's lists, not what was run: the lists
     // themselves are compared.
     if (absl::StartsWith(f->name(), "clear_")) continue;
+    if (f->is_map()) {  // params, bindings: by key ("params.t_fault=7")
+      const auto entries = [&](const pb::Message& m, const pb::Reflection* r) {
+        std::map<std::string, std::string> out;
+        for (int j = 0, n = r->FieldSize(m, f); j < n; ++j) {
+          const pb::Message& entry = r->GetRepeatedMessage(m, f, j);
+          const pb::Descriptor* e = entry.GetDescriptor();
+          out[ScalarText(entry, e->map_key(), -1)] = ScalarText(entry, e->map_value(), -1);
+        }
+        return out;
+      };
+      const std::map<std::string, std::string> eb = entries(base, rb), er = entries(run, rr);
+      for (const auto& [key, value] : er) {
+        const auto at = eb.find(key);
+        // (a text key is quoted by ScalarText: its bare name in the path)
+        const std::string name = key.size() > 1 && key.front() == '\'' ? key.substr(1, key.size() - 2) : key;
+        if (at == eb.end() || at->second != value) out.push_back(absl::StrCat(path, ".", name, "=", value));
+      }
+      for (const auto& [key, value] : eb) {
+        const std::string name = key.size() > 1 && key.front() == '\'' ? key.substr(1, key.size() - 2) : key;
+        if (!er.contains(key)) out.push_back(absl::StrCat(path, ".", name, "=unset"));
+      }
+      continue;
+    }
     if (f->is_repeated()) {
       const int nb = rb->FieldSize(base, f), nr = rr->FieldSize(run, f);
       if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
@@ -199,8 +222,17 @@ FigureCaption CaptionFigures(const v1::Preset* preset, const std::string& scenar
     parts.push_back(file.empty() ? preset->name()
                                  : absl::StrCat(preset->name(), " (scenario file ", file, ")"));
     if (!runs.empty()) {
-      Differences(preset->scenario(), runs.front().header.scenario(), "",
-                  {"preset", "description", "controller"}, parts);
+      // A bound field's value follows from the params, which the title names instead
+      // ("params.t_fault=7", not the six segment times bound to it).
+      std::vector<std::string> skip = {"preset", "description", "controller"};
+      for (const auto& [path, expression] : runs.front().header.scenario().bindings()) {
+        std::string dotted;
+        for (char c : path) {
+          if (c != ']') dotted += c == '[' ? '.' : c;
+        }
+        skip.push_back(dotted);
+      }
+      Differences(preset->scenario(), runs.front().header.scenario(), "", skip, parts);
     }
   }
   // A controller parameter every run of that kind has goes in the title; the others (variants)

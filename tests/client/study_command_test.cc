@@ -16,6 +16,7 @@
 #include <sstream>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 
@@ -251,6 +252,47 @@ TEST_F(StudyCommandTest, AStudyFieldThatDoesNotExistIsRefusedBeforeAnythingRuns)
             3);  // INVALID_ARGUMENT (docs/cli.md "Exit status")
   EXPECT_NE(err_.find("monte_carlo.sample"), std::string::npos) << err_;
   EXPECT_FALSE(fs::exists(dir_ / "x" / "results.jsonl"));
+}
+
+// The fault-matrix machinery end to end, tiny (20 ms runs): an axis over presets (a fault class
+// each: the paper's faults, and the same with a tip payload) × a parameter axis (the fault and
+// payload time, params.t_fault) × two laws. Every run takes its preset and the parameter (the
+// server's record of the fault time), and the matrix and its table are written.
+TEST_F(StudyCommandTest, AStudyVariesThePresetAndAParameterAndDrawsTheMatrix) {
+  const fs::path spec = dir_ / "matrix.yaml";
+  std::ofstream(spec) << "name: tiny-matrix\n"
+                         "base: {preset: paper-arm3, options: {duration: 0.02}}\n"
+                         "axes:\n"
+                         "  - {name: fault, paths: [preset], values: [paper-arm3, "
+                         "paper-arm3-payload]}\n"
+                         "  - {name: t_fault, paths: [params.t_fault], values: [0.005, 0.01]}\n"
+                         "variants:\n"
+                         "  - {label: proposed, controller: {proposed: {}}}\n"
+                         "  - {label: pd, controller: {pd: {}}}\n";
+  const fs::path out = dir_ / "matrix";
+  ASSERT_EQ(Run({"study", spec.string(), "--out", out.string(), "--no-progress"}), 0)
+      << out_ << err_;
+  const auto rows = Rows(out / "results.csv");
+  ASSERT_EQ(rows.size(), 8u) << out_;  // 2 presets × 2 times × 2 laws
+  for (const auto& row : rows) {
+    EXPECT_EQ(row.at("end_reason"), "completed") << row.at("fault") << " " << row.at("variant");
+    EXPECT_EQ(row.at("fault_time"), row.at("t_fault"));
+  }
+  // The payload changes the runs after t_fault: same law, same time, another preset.
+  EXPECT_NE(rows[0].at("rms_e"), rows[4].at("rms_e"));
+  EXPECT_EQ(rows[0].at("fault"), "paper-arm3");
+  EXPECT_EQ(rows[4].at("fault"), "paper-arm3-payload");
+  if (fs::exists("/usr/bin/gnuplot")) {
+    for (const char* panel : {"t_fault_0_005", "t_fault_0_01"}) {
+      EXPECT_TRUE(fs::exists(out / "rms_e" / absl::StrCat("matrix_rms_e_", panel, ".png")))
+          << panel << ": " << err_;
+    }
+    const std::string table = ReadText(out / "rms_e" / "matrix_rms_e.csv");
+    EXPECT_EQ(table.substr(0, table.find('\n')),
+              "variant,paper-arm3 (t_fault=0.005),paper-arm3-payload (t_fault=0.005),"
+              "paper-arm3 (t_fault=0.01),paper-arm3-payload (t_fault=0.01)");
+    EXPECT_EQ(Lines(table).size(), 3u);  // the header and the two laws
+  }
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 
 #include <vector>
 
+#include "absl/strings/str_cat.h"
+
 namespace armbench::client {
 namespace {
 
@@ -68,6 +70,34 @@ TEST(CaptionFigures, AScenarioFileAndAStandaloneScenarioAreNamed) {
   EXPECT_EQ(CaptionFigures(nullptr, "dir/mine.yaml", {RunOf(preset, "proposed", 100)}).title,
             "standalone scenario mine.yaml (no preset)");
   EXPECT_EQ(CaptionFigures(nullptr, "", {}).title, "standalone scenario (no preset)");
+}
+
+// A parameter moved by --set (params.t_fault=7): the title names it, not the segment times bound
+// to it; an unbound field that differs is still named.
+TEST(CaptionFigures, TheTitleNamesAParameterInsteadOfTheFieldsBoundToIt) {
+  v1::Preset preset = Preset();
+  v1::Scenario* s = preset.mutable_scenario();
+  (*s->mutable_params())["t_fault"] = 3;
+  for (int i = 0; i < 2; ++i) {
+    v1::ActuatorFaults* a = s->mutable_faults()->add_actuators();
+    a->add_segments()->set_t_end(3);
+    a->add_segments()->set_t_start(3);
+    (*s->mutable_bindings())[absl::StrCat("faults.actuators.", i, ".segments.0.t_end")] = "t_fault";
+    (*s->mutable_bindings())[absl::StrCat("faults.actuators[", i, "].segments[1].t_start")] =
+        "t_fault";
+  }
+  RunRecord run;
+  run.label = "proposed";
+  *run.header.mutable_scenario() = preset.scenario();
+  v1::Scenario* moved = run.header.mutable_scenario();
+  (*moved->mutable_params())["t_fault"] = 7;
+  for (v1::ActuatorFaults& a : *moved->mutable_faults()->mutable_actuators()) {
+    a.mutable_segments(0)->set_t_end(7);
+    a.mutable_segments(1)->set_t_start(7);
+  }
+  moved->mutable_faults()->mutable_actuators(1)->mutable_segments(1)->set_rho("0.5");
+  EXPECT_EQ(CaptionFigures(&preset, "", {run}).title,
+            "paper-mimo2, faults.actuators.1.segments.1.rho='0.5', params.t_fault=7");
 }
 
 }  // namespace
