@@ -505,8 +505,9 @@ absl::Status AddMatrix(StudyPlot& plot, const v1::StudyAxis& columns, const std:
         "notitle, \\\n     'plots/", stem,
         ".dat' index 1 using 1:2:(0.5):(0.5) with boxxyerror fs solid 1.0 noborder lc rgb "
         "'#d9d9d9' notitle, \\\n     'plots/", stem,
-        ".dat' index 1 using 1:2 with points pt 2 ps 4 lw 3 lc rgb 'black' title "
-        "'the run failed (its end reason in the cell)', \\\n     'plots/", stem,
+        ".dat' index 1 using 1:2 with points pt 2 ps 4 lw 3 lc rgb 'black' ",
+        failed.empty() ? "notitle" : "title 'the run failed (its end reason in the cell)'",
+        ", \\\n     'plots/", stem,
         ".dat' index 1 using 1:2:3 with labels offset 0,-1.5 notitle, \\\n     'plots/", stem,
         // The values on white boxes: readable on the darkest and the lightest cells.
         ".dat' index 2 using 1:2:3 with labels boxed notitle\n"

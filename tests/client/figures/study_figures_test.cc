@@ -266,8 +266,12 @@ TEST_F(StudyFiguresTest, AnAxisOfNamesDrawsAMatrixPerPanelWithATable) {
   bool title = false;
   for (const std::string& t : texts) title = title || t.find("at severity=1") != std::string::npos;
   EXPECT_TRUE(title) << "the panel's severity in the title";
-  // The other panel has no failure: no cell says so.
-  EXPECT_FALSE(SvgTexts(ReadText(dir_ / "rms_e" / "matrix_rms_e_severity_0_5.svg")).count("diverged"));
+  EXPECT_TRUE(texts.count("the run failed (its end reason in the cell)"));
+  // The other panel has no failure: no cell says so, nor the legend.
+  const std::set<std::string> healthy =
+      SvgTexts(ReadText(dir_ / "rms_e" / "matrix_rms_e_severity_0_5.svg"));
+  EXPECT_FALSE(healthy.count("diverged"));
+  EXPECT_FALSE(healthy.count("the run failed (its end reason in the cell)"));
   // The failed run's cell: grey, beside the palette's cells.
   const Image png = ReadPng(dir_ / "rms_e" / "matrix_rms_e_severity_1.png");
   EXPECT_GT(png.Count("#d9d9d9"), 1000);
