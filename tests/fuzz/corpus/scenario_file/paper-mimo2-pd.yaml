@@ -7,6 +7,7 @@ scene:
   paper_mimo2: {}
   q0: [0.2, 0.1]
   dq0: [0, 0]
+  clear_payloads: true
 controller:
   pd: {kp: 400, kd: 40}
 faults:

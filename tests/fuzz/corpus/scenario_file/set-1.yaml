@@ -27,6 +27,7 @@ scene:
     saturate_at_effort_limits: false
   q0: [0.5, 0.1, 0.12]
   dq0: [0, 0, 0]
+  clear_payloads: true
 controller:
   proposed:
     k: 100

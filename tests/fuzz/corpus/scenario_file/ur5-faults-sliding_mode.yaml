@@ -12,6 +12,7 @@ scene:
     saturate_at_effort_limits: false
   q0: [0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966, -1.5707963267948966, 0]
   dq0: [0, 0, 0, 0, 0, 0]
+  clear_payloads: true
 controller:
   sliding_mode: {lambda: 20, k: 200, phi: 0.1}
 faults:
