@@ -4,6 +4,7 @@ add_executable(armbench_bench
   closed_loop_bench.cc
   fault_bench.cc
   control_bench.cc
+  resolve_bench.cc
   store_bench.cc
   stream_bench.cc
   sweep_bench.cc
@@ -16,6 +17,7 @@ armbench_include_folder(armbench_bench bench PRIVATE)  # bench/loopback.h
 target_compile_definitions(armbench_bench PRIVATE BT_USE_DOUBLE_PRECISION)
 # stream_bench.cc: every sample over loopback TCP through armbench-server's library.
 target_link_libraries(armbench_bench PRIVATE armbench::server armbench::store spdlog::spdlog)
+target_link_libraries(armbench_bench PRIVATE armbench::config)  # resolve_bench.cc
 
 # armbench_load: a hostile client's load against an armbench-server binary (loopback only,
 # bounded); `build/bench/armbench_load --server-binary build/server/armbench-server`.
