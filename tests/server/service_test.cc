@@ -196,6 +196,29 @@ TEST_F(ServiceTest, HeaderDescribesTheResolvedRun) {
   EXPECT_EQ(h.scenario().faults().actuators_size(), 3);
 }
 
+// A parameter moved by `set`: the header's scenario shows the value used, the bindings applied
+// and the bound fields at it; a payload event is in its scene, with the header's warning.
+TEST_F(ServiceTest, TheHeaderShowsTheParamsUsedAndThePayload) {
+  v1::SimulateRequest request = ShortArm3(0.05);
+  request.set_preset("paper-arm3-payload");
+  request.add_set("params.t_fault=0.02");
+  request.add_set("params.severity=0.5");
+  const auto streamed = testing::Simulate(*stub_, request);
+  ASSERT_TRUE(streamed.status.ok()) << streamed.status.error_message();
+  const v1::Scenario& s = streamed.run.header.scenario();
+  EXPECT_EQ(s.params().at("t_fault"), 0.02);
+  EXPECT_EQ(s.params().at("severity"), 0.5);
+  EXPECT_EQ(s.bindings().at("scene.payloads.0.mass"), "1.0*severity");
+  EXPECT_EQ(s.faults().actuators(2).segments(1).t_start(), 0.02);
+  ASSERT_EQ(s.scene().payloads_size(), 1);
+  EXPECT_EQ(s.scene().payloads(0).t(), 0.02);
+  EXPECT_EQ(s.scene().payloads(0).mass(), 0.5);
+  EXPECT_EQ(streamed.run.summary.fault_time(), 0.02);
+  EXPECT_THAT(streamed.run.header.warnings(),
+              ::testing::Contains(HasSubstr("scene.payloads[0]: at t = 0.02 s the last link "
+                                            "takes a 0.5 kg payload")));
+}
+
 TEST_F(ServiceTest, ChunksAreBoundedInSamplesAndCoverTheRunInOrder) {
   v1::SimulateRequest request = ShortArm3(0.03);
   request.mutable_options()->set_dt(1e-5);
@@ -490,6 +513,24 @@ const BadRequest kBadRequests[] = {
      grpc::StatusCode::INVALID_ARGUMENT,
      "faults.actuators[0].segments[1]: [1.0000000999, inf) overlaps "
      "faults.actuators[0].segments[0] [0, 1.0000001)"},
+    {"PayloadOnTheAnalyticPlant",
+     [](auto& r) {
+       r.set_preset("paper-mimo2");
+       r.mutable_scene()->add_payloads()->set_mass(1.0);
+     },
+     grpc::StatusCode::INVALID_ARGUMENT, "scene.payloads: payload events need an arm scene"},
+    {"PayloadInertiaNotPositiveDefinite",
+     [](auto& r) {
+       v1::PayloadEvent* p = r.mutable_scene()->add_payloads();
+       p->mutable_inertia_diag()->set_x(0.01);
+       p->mutable_inertia_diag()->set_y(0.01);
+     },
+     grpc::StatusCode::INVALID_ARGUMENT,
+     "scene.payloads[0].inertia: must be positive definite (every eigenvalue > 0), got "
+     "eigenvalues (0, 0.01, 0.01)"},
+    {"UnknownParameter", [](auto& r) { r.add_set("params.t_fualt=1"); },
+     grpc::StatusCode::INVALID_ARGUMENT,
+     "set[0]: params.t_fualt: the scenario declares no parameter 't_fualt' (declared: t_fault"},
 };
 
 INSTANTIATE_TEST_SUITE_P(EveryClass, InvalidSimulateTest, ::testing::ValuesIn(kBadRequests),
