@@ -203,10 +203,13 @@ PrincipalFrame Principal(const Eigen::Matrix3d& inertia) {
 //   rotParentToThis = (V_pᵀ R0_i V_i)ᵀ, axis = V_iᵀ a_i, parent COM → pivot = V_pᵀ (p_i − c_p),
 //   pivot → COM = V_iᵀ c_i, with the base as parent 0 (V = I, c = 0). The joint then turns
 //   the body frame by Rot(V_iᵀ a_i, q) = V_iᵀ Rot(a_i, q) V_i: the link frame's motion.
+// With `rebuild` the link exists and is rewritten in place (its joint position kept):
+// setupRevolute/setupPrismatic are for building, they also add the link's dof to the body's
+// totals (m_dofCount), which a second call would count twice.
 Eigen::Matrix3d SetupLink(btMultiBody& body, int i, const ChainLink& link, double mass,
                           const Eigen::Vector3d& com, const Eigen::Matrix3d& inertia,
                           const Eigen::Matrix3d& parent_axes, const Eigen::Vector3d& parent_com,
-                          btVector3* principal_inertia) {
+                          btVector3* principal_inertia, bool rebuild = false) {
   const PrincipalFrame frame = Principal(inertia);
   *principal_inertia = ToBt(frame.moments);
   const Eigen::Matrix3d parent_to_this =
@@ -216,6 +219,23 @@ Eigen::Matrix3d SetupLink(btMultiBody& body, int i, const ChainLink& link, doubl
       parent_axes.transpose() * (link.origin_translation - parent_com);
   const Eigen::Vector3d pivot_to_com = frame.axes.transpose() * com;
   const btQuaternion rotation = ToBtQuaternion(parent_to_this);
+  if (rebuild) {  // the constants setupRevolute/setupPrismatic write, and nothing else
+    btMultibodyLink& l = body.getLink(i);
+    l.m_mass = mass;
+    l.m_inertiaLocal = ToBt(frame.moments);
+    l.m_zeroRotParentToThis = rotation;
+    l.m_dVector = ToBt(pivot_to_com);
+    l.m_eVector = ToBt(parent_com_to_pivot);
+    if (link.type == JointType::kRevolute) {
+      l.setAxisTop(0, ToBt(axis));
+      l.setAxisBottom(0, ToBt(axis).cross(ToBt(pivot_to_com)));
+    } else {
+      l.setAxisTop(0, 0.0, 0.0, 0.0);
+      l.setAxisBottom(0, ToBt(axis));
+    }
+    l.updateCacheMultiDof();
+    return frame.axes;
+  }
   if (link.type == JointType::kRevolute) {
     body.setupRevolute(i, mass, ToBt(frame.moments), i - 1, rotation, ToBt(axis),
                        ToBt(parent_com_to_pivot), ToBt(pivot_to_com),
@@ -406,16 +426,9 @@ absl::Status BulletArm::SetPayload(const PayloadSpec* payload) {
   const LinkInertia body_inertia = payload == nullptr
                                        ? LinkInertia{link.mass, link.com, link.inertia}
                                        : CombineWithPayload(link, *payload);
-  btMultiBody& body = *im.body;
-  // setupRevolute/setupPrismatic rewrite the link's constants (mass, inertia, frame, d-vector)
-  // and zero its joint position; the state is put back as it was.
-  SetupLink(body, last, link, body_inertia.mass, body_inertia.com, body_inertia.inertia,
+  SetupLink(*im.body, last, link, body_inertia.mass, body_inertia.com, body_inertia.inertia,
             im.last_parent_axes, im.last_parent_com,
-            &im.principal_inertia[static_cast<std::size_t>(last)]);
-  for (int i = 0; i < im.n; ++i) {
-    body.setJointPos(i, im.q[i]);
-    body.setJointVel(i, im.dq[i]);
-  }
+            &im.principal_inertia[static_cast<std::size_t>(last)], /*rebuild=*/true);
   im.CacheState();
   return absl::OkStatus();
 }

@@ -419,6 +419,9 @@ TEST(BulletArmTest, PayloadEventGivesTheDynamicsOfTheArmBuiltWithThePayload) {
   ASSERT_TRUE(arm->SetPayload(&payload).ok());
   EXPECT_EQ(arm->q(), q_before);
   EXPECT_EQ(arm->dq(), dq_before);
+  EXPECT_EQ(arm->multibody().getNumDofs(), 3);  // rebuilt in place, not set up again
+  ASSERT_TRUE(arm->SetPayload(&payload).ok());  // twice: still 3
+  EXPECT_EQ(arm->multibody().getNumDofs(), 3);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
   const Eigen::Vector3d tau(2.0, -1.0, 0.5);

@@ -84,5 +84,30 @@ TEST(Allocation, TheClosedLoopDoesNotAllocatePerStep) {
   EXPECT_GT(runs, static_cast<int>(controllers::Controllers().size()));  // all on the arm
 }
 
+// A payload event rebuilds the last link between two steps without allocating: a run with two
+// events (attach, then a heavier one) allocates what the same run without them does.
+TEST(Allocation, APayloadEventDoesNotAllocate) {
+  if (!kCounting) GTEST_SKIP() << "allocation counting needs the uninstrumented malloc";
+  auto scenario = scenarios::FindPreset("paper-arm3");
+  ASSERT_TRUE(scenario.ok());
+  scenario->options.duration = 0.02;
+  const auto allocations = [](const scenarios::Scenario& s) {
+    auto sim = Simulation::Create(s);
+    EXPECT_TRUE(sim.ok()) << sim.status();
+    Trajectory trajectory(**sim);
+    const long before = g_allocations.load();
+    EXPECT_EQ((*sim)->Run(&trajectory).reason, EndReason::kCompleted);
+    return g_allocations.load() - before;
+  };
+  const long without = allocations(*scenario);
+  scenes::PayloadSpec payload{.t = 0.005, .mass = 1.0, .com = Eigen::Vector3d(1.0, 0.0, 0.0),
+                              .inertia = Eigen::Matrix3d::Identity() * 0.004};
+  scenario->scene.payloads = {payload};
+  payload.t = 0.01;
+  payload.mass = 2.0;
+  scenario->scene.payloads.push_back(payload);
+  EXPECT_EQ(allocations(*scenario), without);
+}
+
 }  // namespace
 }  // namespace armbench::sim
