@@ -232,6 +232,7 @@ Eigen::Matrix3d SetupLink(btMultiBody& body, int i, const ChainLink& link, doubl
     } else {
       l.setAxisTop(0, 0.0, 0.0, 0.0);
       l.setAxisBottom(0, ToBt(axis));
+      l.m_cachedRotParentToThis = rotation;  // a prismatic joint's cache never updates it
     }
     l.updateCacheMultiDof();
     return frame.axes;

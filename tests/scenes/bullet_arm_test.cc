@@ -449,8 +449,9 @@ TEST(BulletArmTest, PayloadEventGivesTheDynamicsOfTheArmBuiltWithThePayload) {
 }
 
 // The same in 3-D with a payload off the link's axes and with products of inertia (so Bullet's
-// body frame of the combined link is rotated to its principal axes): against Newton–Euler of a
-// chain whose last link is the link and payload combined by the parallel-axis theorem.
+// body frame of the combined link is rotated to its principal axes), the last joint revolute and
+// prismatic: against Newton–Euler of a chain whose last link is the link and payload combined by
+// the parallel-axis theorem.
 TEST(BulletArmTest, PayloadWithProductsOfInertiaMatchesNewtonEulerOfTheCombinedChain) {
   ArmSpec spec;
   const Eigen::Vector3d axes[3] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(),
@@ -469,7 +470,10 @@ TEST(BulletArmTest, PayloadWithProductsOfInertiaMatchesNewtonEulerOfTheCombinedC
       -0.02, 0.005, 0.06;
   const PayloadSpec payload{.t = 0.0, .mass = 0.7, .com = Eigen::Vector3d(0.6, 0.1, -0.05),
                             .inertia = inertia};
-  Chain combined = ChainFromLinks(spec);
+  for (const JointType type : {JointType::kRevolute, JointType::kPrismatic}) {
+  Chain built = ChainFromLinks(spec);
+  built.links.back().type = type;
+  Chain combined = built;
   ChainLink& last = combined.links.back();
   // Each body's inertia moved to the common COM c: I + m·(|d|²·1 − d·dᵀ), d = its COM − c.
   const Eigen::Vector3d c = (last.mass * last.com + payload.mass * payload.com) /
@@ -482,15 +486,17 @@ TEST(BulletArmTest, PayloadWithProductsOfInertiaMatchesNewtonEulerOfTheCombinedC
   last.mass += payload.mass;
   last.com = c;
   const ArmDynamics rnea(combined);
-  auto arm = MakeArm(spec);
-  ASSERT_TRUE(arm->SetPayload(&payload).ok());
+  auto arm = BulletArm::Create(built);
+  ASSERT_TRUE(arm.ok()) << arm.status();
+  ASSERT_TRUE((*arm)->SetPayload(&payload).ok());
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
   for (int trial = 0; trial < 8; ++trial) {
-    const Eigen::Vector3d q(angle(rng), angle(rng), angle(rng));
-    arm->Reset(q, Eigen::Vector3d::Zero());
-    EXPECT_LT((arm->MassMatrix() - rnea.MassMatrix(q)).cwiseAbs().maxCoeff(), 1e-12)
-        << "trial " << trial;
+    const Eigen::Vector3d q(angle(rng), angle(rng), 0.3 * angle(rng));
+    (*arm)->Reset(q, Eigen::Vector3d::Zero());
+    EXPECT_LT(((*arm)->MassMatrix() - rnea.MassMatrix(q)).cwiseAbs().maxCoeff(), 1e-12)
+        << "trial " << trial << (type == JointType::kPrismatic ? " (prismatic)" : "");
+  }
   }
 }
 
