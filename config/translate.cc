@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iterator>
 #include <map>
+#include <optional>
 #include <tuple>
 #include <utility>
 
@@ -385,9 +386,9 @@ absl::Status CheckParamName(const FieldPath& path, const std::string& name) {
   return absl::OkStatus();
 }
 
-// True when a list on `path` in `tree` is too short for its index: the request removed the
-// element (cleared or replaced the preset's list), so a preset's binding into it lapses.
-bool AddressesAMissingElement(const YAML::Node& tree, const std::vector<std::string>& path) {
+// The text of the value at `path` in `tree`; nullopt when the path reaches no value (a list too
+// short for its index: the request removed the element; an empty list is left out of the tree).
+std::optional<std::string> ValueAt(const YAML::Node& tree, const std::vector<std::string>& path) {
   // yaml-cpp nodes are references: `node = child` would write into the tree, reset() moves.
   YAML::Node node;
   node.reset(tree);
@@ -396,18 +397,17 @@ bool AddressesAMissingElement(const YAML::Node& tree, const std::vector<std::str
     if (here.IsSequence()) {
       std::size_t index = 0;
       const auto [end, ec] = std::from_chars(key.data(), key.data() + key.size(), index);
-      if (ec != std::errc() || end != key.data() + key.size()) return false;
-      if (index >= here.size()) return true;
+      if (ec != std::errc() || end != key.data() + key.size() || index >= here.size()) {
+        return std::nullopt;
+      }
       node.reset(here[index]);
-    } else if (here.IsMap()) {
-      const YAML::Node child = here[key];
-      if (!child.IsDefined()) return true;  // an empty list is left out of the tree
-      node.reset(child);
+    } else if (here.IsMap() && here[key].IsDefined()) {
+      node.reset(here[key]);
     } else {
-      return false;
+      return std::nullopt;
     }
   }
-  return false;
+  return node.IsScalar() ? std::optional<std::string>(node.Scalar()) : std::nullopt;
 }
 
 absl::Status MergeParams(const ProtoParams& params, const ProtoBindings& bindings,
@@ -433,10 +433,14 @@ absl::Status MergeParams(const ProtoParams& params, const ProtoBindings& binding
 // The bound fields take their expressions' values: the resolved scenario as a tree, each binding
 // applied as a `set` entry would be, then the tree translated back (scene, faults, reference and
 // options; the law and the rest stay as they are).
-// A binding of the request's own must name a field that exists; a preset's whose field the
-// request removed lapses (and leaves the resolved scenario's bindings).
-absl::Status ApplyBindings(const ProtoBindings& requested, scenarios::Scenario& s) {
+// A binding of the request's own must name a field that exists; a preset's lapses (and leaves
+// the resolved scenario's bindings) where the request removed its field (a list it cleared or
+// shortened) or gave the field a value of its own (a list of its own, with other times).
+absl::Status ApplyBindings(std::string_view preset, const ProtoBindings& requested,
+                           scenarios::Scenario& s) {
   if (s.bindings.empty()) return absl::OkStatus();
+  YAML::Node preset_tree;  // the preset's own values, read at the first binding of the preset's
+  bool preset_read = false;
   scenes::ExpressionContext context(0);
   context.SetConstants(s.params);
   auto tree = MessageToYaml(ScenarioToProto(s, kDefaultChunkSamples));
@@ -446,7 +450,18 @@ absl::Status ApplyBindings(const ProtoBindings& requested, scenarios::Scenario& 
     const std::string label = absl::StrCat("bindings[", path, "]");
     if (!requested.contains(path)) {
       auto where = ParseSetOverride(absl::StrCat(path, "="), label);
-      if (where.ok() && AddressesAMissingElement(*tree, where->path)) {
+      if (!where.ok()) return where.status();
+      if (!preset_read && !preset.empty()) {
+        auto own = scenarios::FindPreset(preset);
+        if (!own.ok()) return own.status();
+        auto own_tree = MessageToYaml(ScenarioToProto(*own, kDefaultChunkSamples));
+        if (!own_tree.ok()) return own_tree.status();
+        preset_tree = *std::move(own_tree);
+        preset_read = true;
+      }
+      const std::optional<std::string> now = ValueAt(*tree, where->path);
+      const std::optional<std::string> own = ValueAt(preset_tree, where->path);
+      if (!now || (own && *own != *now)) {
         lapsed.push_back(path);
         continue;
       }
@@ -522,7 +537,7 @@ absl::StatusOr<ResolvedRun> ResolveScenario(std::string_view preset, const v1::S
     run.chunk_samples = options.chunk_samples();
   }
   if (absl::Status st = MergeParams(params, bindings, s); !st.ok()) return st;
-  if (absl::Status st = ApplyBindings(bindings, s); !st.ok()) return st;
+  if (absl::Status st = ApplyBindings(preset, bindings, s); !st.ok()) return st;
   return run;
 }
 

@@ -156,10 +156,9 @@ void FaultModel::Impl::FillBlock(std::span<const double> times) {
 FaultModel::FaultModel(int m) : impl_(std::make_unique<Impl>(m)) {}
 FaultModel::~FaultModel() = default;
 
-absl::StatusOr<std::unique_ptr<FaultModel>> FaultModel::Create(const FaultScenarioSpec& spec,
-                                                               int m,
-                                                               const base::FieldPath& path,
-                                                               const std::map<std::string, double>& constants) {
+absl::StatusOr<std::unique_ptr<FaultModel>> FaultModel::Create(
+    const FaultScenarioSpec& spec, int m, const base::FieldPath& path,
+    const std::map<std::string, double>& constants) {
   using absl::StrCat;
   using base::Check;
   if (m < 1) return Check::Invalid(path, StrCat("actuator count must be >= 1, got ", m));

@@ -19,7 +19,8 @@ absl::StatusOr<int> SceneDof(const SceneSpec& spec,
 absl::Status ValidatePayloads(const SceneSpec& spec,
                               const base::FieldPath& path = base::FieldPath().Field("scene"));
 
-/// Builds the plant of a scene (its payload events checked) and resets it to (q0, q̇0). Errors name the fields under `path`.
+/// Builds the plant of a scene (its payload events checked) and resets it to (q0, q̇0). Errors
+/// name the fields under `path`.
 absl::StatusOr<std::unique_ptr<Plant>> CreatePlant(
     const SceneSpec& spec, const base::FieldPath& path = base::FieldPath().Field("scene"));
 

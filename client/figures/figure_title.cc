@@ -100,15 +100,18 @@ void Differences(const pb::Message& base, const pb::Message& run, const std::str
         return out;
       };
       const std::map<std::string, std::string> eb = entries(base, rb), er = entries(run, rr);
+      // A text key is quoted by ScalarText: its bare name goes in the path.
+      const auto bare = [](const std::string& key) {
+        return key.size() > 1 && key.front() == '\'' ? key.substr(1, key.size() - 2) : key;
+      };
       for (const auto& [key, value] : er) {
         const auto at = eb.find(key);
-        // (a text key is quoted by ScalarText: its bare name in the path)
-        const std::string name = key.size() > 1 && key.front() == '\'' ? key.substr(1, key.size() - 2) : key;
-        if (at == eb.end() || at->second != value) out.push_back(absl::StrCat(path, ".", name, "=", value));
+        if (at == eb.end() || at->second != value) {
+          out.push_back(absl::StrCat(path, ".", bare(key), "=", value));
+        }
       }
       for (const auto& [key, value] : eb) {
-        const std::string name = key.size() > 1 && key.front() == '\'' ? key.substr(1, key.size() - 2) : key;
-        if (!er.contains(key)) out.push_back(absl::StrCat(path, ".", name, "=unset"));
+        if (!er.contains(key)) out.push_back(absl::StrCat(path, ".", bare(key), "=unset"));
       }
       continue;
     }

@@ -463,7 +463,10 @@ absl::Status AddMatrix(StudyPlot& plot, const v1::StudyAxis& columns, const std:
       for (std::size_t c = 0; c < values.size(); ++c) {
         const v1::SweepResponse* r =
             Cell(plot, columns_name, others, plot.labels[v], values[c], panel);
-        if (v == 0) header.push_back(panel.empty() ? values[c] : absl::StrCat(values[c], " (", panel, ")"));
+        if (v == 0) {
+          header.push_back(panel.empty() ? values[c]
+                                         : absl::StrCat(values[c], " (", panel, ")"));
+        }
         table[v].push_back(r == nullptr ? "" : CellText(*r, m));
         if (r == nullptr) continue;
         const std::string at = absl::StrCat(c, " ", rows - 1 - v);
@@ -478,8 +481,9 @@ absl::Status AddMatrix(StudyPlot& plot, const v1::StudyAxis& columns, const std:
       }
     }
     if (ok.empty() && failed.empty()) continue;
-    const std::string stem =
-        panel.empty() ? absl::StrCat("matrix_", Stem(m)) : absl::StrCat("matrix_", Stem(m), "_", Stem(panel));
+    const std::string stem = panel.empty()
+                                 ? absl::StrCat("matrix_", Stem(m))
+                                 : absl::StrCat("matrix_", Stem(m), "_", Stem(panel));
     if (absl::Status s = plot.WriteData(
             stem, absl::StrCat(ok.empty() ? "nan nan nan\n" : ok, "\n\n",
                                failed.empty() ? "nan nan \"\"\n" : failed, "\n\n",
@@ -517,7 +521,9 @@ absl::Status AddMatrix(StudyPlot& plot, const v1::StudyAxis& columns, const std:
   // The table beside the figures.
   std::string csv, markdown;
   const auto csv_row = [&](const std::vector<std::string>& row) {
-    for (std::size_t i = 0; i < row.size(); ++i) absl::StrAppend(&csv, i ? "," : "", CsvField(row[i]));
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      absl::StrAppend(&csv, i ? "," : "", CsvField(row[i]));
+    }
     csv += "\n";
   };
   const auto markdown_row = [&](const std::vector<std::string>& row) {

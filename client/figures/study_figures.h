@@ -8,8 +8,9 @@
 // Carlo studies; for a grid with an axis of names (presets, cases: a fault matrix), a matrix per
 // metric and value of the other varying axes (variants × names, each cell coloured by its value,
 // a log scale when they span a decade, failed runs grey with a × and their end reason) and the
-// same cells as a table beside it (DIR/<metric>/matrix_<metric>.csv and .md). Every title carries what the points share: the base's preset and overrides and
-// the axes of one value. DIR/plot.gp redraws them from DIR/plots/*.dat.
+// same cells as a table beside it (DIR/<metric>/matrix_<metric>.csv and .md). Every title carries
+// what the points share: the base's preset and overrides and the axes of one value. DIR/plot.gp
+// redraws them from DIR/plots/*.dat.
 
 #include <string>
 #include <vector>

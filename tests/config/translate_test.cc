@@ -514,6 +514,27 @@ TEST(ScenarioParams, ARequestBindsFieldsToExpressionsOfTheParams) {
   EXPECT_EQ(s.bindings.count("faults.actuators.1.segments.0.t_end"), 0u);
 }
 
+// A request that gives its own segments (another fault time) keeps them: the preset's bindings
+// of those fields lapse, the others still follow t_fault.
+TEST(ScenarioParams, ARequestsOwnValueOfABoundFieldWinsOverThePresetsBinding) {
+  v1::SimulateRequest r = PresetWithSets("paper-arm3", {"params.t_fault=6"});
+  auto preset = scenarios::FindPreset("paper-arm3");
+  ASSERT_TRUE(preset.ok());
+  v1::FaultScenario own = ScenarioToProto(*preset, kDefaultChunkSamples).faults();
+  own.mutable_actuators(0)->mutable_segments(0)->set_t_end(2.5);
+  own.mutable_actuators(0)->mutable_segments(1)->set_t_start(2.5);
+  own.set_clear_actuators(false);
+  *r.mutable_faults() = own;
+  auto run = ResolveRequest(r);
+  ASSERT_TRUE(run.ok()) << run.status();
+  const scenarios::Scenario& s = run->scenario;
+  EXPECT_EQ(s.faults.actuators[0].segments[0].t_end, 2.5);
+  EXPECT_EQ(s.faults.actuators[0].segments[1].t_start, 2.5);
+  EXPECT_EQ(s.faults.actuators[1].segments[0].t_end, 6.0);  // same as the preset's: bound
+  EXPECT_EQ(s.bindings.count("faults.actuators.0.segments.0.t_end"), 0u);
+  EXPECT_EQ(s.bindings.count("faults.actuators.1.segments.0.t_end"), 1u);
+}
+
 TEST(ScenarioParams, BadParamsAndBindingsAreRefusedNamingThem) {
   struct Case {
     std::vector<std::string> sets;

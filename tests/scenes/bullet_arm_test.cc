@@ -482,7 +482,8 @@ TEST(BulletArmTest, PayloadWithProductsOfInertiaMatchesNewtonEulerOfTheCombinedC
     const Eigen::Vector3d d = com - c;
     return Eigen::Matrix3d(i + mass * (d.dot(d) * Eigen::Matrix3d::Identity() - d * d.transpose()));
   };
-  last.inertia = moved(last.inertia, last.mass, last.com) + moved(inertia, payload.mass, payload.com);
+  last.inertia =
+      moved(last.inertia, last.mass, last.com) + moved(inertia, payload.mass, payload.com);
   last.mass += payload.mass;
   last.com = c;
   const ArmDynamics rnea(combined);
