@@ -34,6 +34,8 @@ absl::StatusOr<v1::SimulateRequest> PresetRequest(const v1::Preset& preset,
   *request.mutable_reference() = s.reference();
   *request.mutable_options() = s.options();
   *request.mutable_controller() = s.controller();
+  *request.mutable_params() = s.params();  // its named parameters and what they move
+  *request.mutable_bindings() = s.bindings();
   if (options.controller.empty()) return request;
   if (auto status = CheckControllerName(options.controller); !status.ok()) return status;
   bool have = false;
@@ -60,6 +62,7 @@ void Adjust(const ShowOptions& options, v1::SimulateRequest& request) {
     request.mutable_faults()->clear_clear_actuators();
     request.mutable_faults()->clear_clear_disturbances();
     request.mutable_faults()->clear_clear_saturation_limits();
+    request.mutable_scene()->clear_clear_payloads();
     request.mutable_options()->clear_decimation();
   }
   if (options.sample_rate_hz > 0) {
