@@ -301,7 +301,7 @@ absl::Status ApplyEntries(const YAML::Node& original, const std::vector<std::str
   YAML::Node base;
   bool have_base = false;
   std::optional<std::string> law;  // of a Simulate or Control request, read at its first need
-  std::optional<ScenarioParams> params;  // of a Simulate request, read when needed
+  std::optional<ScenarioParams> params;  // of a Simulate or Compare request, read when needed
   for (std::size_t i = 0; i < n; ++i) {
     const std::string label = absl::StrCat("set[", i, "]");
     auto set = ParseSetOverride(texts[i], label);
@@ -312,6 +312,9 @@ absl::Status ApplyEntries(const YAML::Node& original, const std::vector<std::str
         if (!law) law = LawBeingRun(tree);
         if (absl::Status s = CheckOverridesTheLawBeingRun(*set, *law); !s.ok()) return s;
       }
+    }
+    if constexpr (std::is_same_v<Request, v1::SimulateRequest> ||
+                  std::is_same_v<Request, v1::CompareRequest>) {
       if (!params) params = ParamsOf(tree, PresetTree(tree));
       if (absl::Status s = CheckAgainstParams(*set, *params); !s.ok()) return s;
     }

@@ -44,8 +44,8 @@ grpc::ServerWriteReactor<grpc::ByteBuffer>* StartCompareCall(const CallDeps& dep
                      pool.workers(), " + --max-queue ", pool.max_queue(),
                      ": a Compare's runs are admitted together), got ", r.runs_size())));
   }
-  auto base =
-      config::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(), r.options());
+  auto base = config::ResolveScenario(r.preset(), r.scene(), r.faults(), r.reference(),
+                                      r.options(), r.params(), r.bindings());
   if (!base.ok()) return refuse(ToGrpc(base.status()));
   if (absl::Status s = CheckRunCost(base->scenario, deps.options); !s.ok()) {
     return refuse(ToGrpc(s));
