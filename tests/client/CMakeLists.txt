@@ -37,6 +37,12 @@ add_test(NAME client.urdf_suite
           --junit ${CMAKE_CURRENT_BINARY_DIR}/urdf-junit.xml --no-progress)
 set_tests_properties(client.urdf_suite PROPERTIES TIMEOUT 900 LABELS paper
   ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME}")
+# The fault matrix's suite (bench/faults.yaml): which laws survive which fault class.
+add_test(NAME client.fault_suite
+  COMMAND armbench bench ${PROJECT_SOURCE_DIR}/bench/faults.yaml
+          --junit ${CMAKE_CURRENT_BINARY_DIR}/faults-junit.xml --no-progress)
+set_tests_properties(client.fault_suite PROPERTIES TIMEOUT 900 LABELS paper
+  ENVIRONMENT "${ARMBENCH_TEST_DATA_HOME}")
 
 # The Python tests import the package the build assembles (client/python/CMakeLists.txt: the
 # sources with the generated stubs), with Debian's python3 (python3-grpcio, python3-numpy, …).

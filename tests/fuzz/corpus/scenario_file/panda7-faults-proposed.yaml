@@ -50,6 +50,8 @@ faults:
         - {t_start: 5, rho: 0.45+0.1*cos(t), epsilon: 0.2*tanh(2*t)}
   disturbances: [0.05*dq1*sin(t), 0.05*dq2*cos(t), 0.05*dq3*sin(t), 0.05*dq4*cos(t), 0.05*dq5*sin(t), 0.05*dq6*cos(t), 0.05*dq7*sin(t)]
   clear_saturation_limits: true
+  clear_actuator_faults: true
+  clear_sensor_faults: true
 reference:
   sinusoids:
     - {amplitude: 0.3, omega: 1}

@@ -49,6 +49,8 @@ faults:
         - {t_start: 5, rho: 0.2-0.05*tanh(t), epsilon: 0.01*sin(3*t)}
   disturbances: [0.02*dq1*sin(t), 0.02*dq2*cos(t), 0.02*dq3*sin(t)]
   clear_saturation_limits: true
+  clear_actuator_faults: true
+  clear_sensor_faults: true
 reference:
   sinusoids:
     - {offset: 0.5, amplitude: 0.5, omega: 1}
@@ -66,3 +68,16 @@ options:
     alpha: ALPHA_KIND_MATRIX
     alpha_entries: [0.6+0.05*sin(t), 0.01*sin(q1), 0, 0.01*sin(q1), 0.2+0.05*cos(t), 0.01*sin(q2), 0, 0.01*sin(q2), 0.2-0.05*tanh(t)]
   confirm_divergence: false
+params: {t_fault: 5, severity: 1}
+bindings:
+  faults.actuators.0.segments.0.t_end: t_fault
+  scene.payloads.0.mass: 1.0*severity
+  scene.payloads.0.t: t_fault
+  faults.actuators.2.segments.1.t_start: t_fault
+  faults.actuators.0.segments.1.t_start: t_fault
+  faults.actuators.2.segments.0.t_end: t_fault
+  scene.payloads.0.inertia_diag.y: 0.4*(1.0*severity)*0.1^2
+  scene.payloads.0.inertia_diag.x: 0.4*(1.0*severity)*0.1^2
+  faults.actuators.1.segments.0.t_end: t_fault
+  faults.actuators.1.segments.1.t_start: t_fault
+  scene.payloads.0.inertia_diag.z: 0.4*(1.0*severity)*0.1^2

@@ -50,6 +50,8 @@ faults:
         - {t_start: 5, rho: 0.2-0.05*tanh(t), epsilon: 0.01*sin(3*t)}
   disturbances: [0.02*dq1*sin(t), 0.02*dq2*cos(t), 0.02*dq3*sin(t)]
   clear_saturation_limits: true
+  clear_actuator_faults: true
+  clear_sensor_faults: true
 reference:
   sinusoids:
     - {offset: 0.5, amplitude: 0.5, omega: 1}
@@ -67,3 +69,11 @@ options:
     alpha: ALPHA_KIND_MATRIX
     alpha_entries: [0.6+0.05*sin(t), 0.01*sin(q1), 0, 0.01*sin(q1), 0.2+0.05*cos(t), 0.01*sin(q2), 0, 0.01*sin(q2), 0.2-0.05*tanh(t)]
   confirm_divergence: false
+params: {t_fault: 5}
+bindings:
+  faults.actuators.0.segments.0.t_end: t_fault
+  faults.actuators.1.segments.0.t_end: t_fault
+  faults.actuators.1.segments.1.t_start: t_fault
+  faults.actuators.0.segments.1.t_start: t_fault
+  faults.actuators.2.segments.0.t_end: t_fault
+  faults.actuators.2.segments.1.t_start: t_fault

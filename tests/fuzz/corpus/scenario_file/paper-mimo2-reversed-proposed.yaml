@@ -30,6 +30,8 @@ faults:
         - {t_start: 3, rho: 0.2, epsilon: 0.02*cos(3*t)}
   disturbances: [0.05*q1*dq1*sin(t), 0.05*q2*dq2*sin(t)]
   clear_saturation_limits: true
+  clear_actuator_faults: true
+  clear_sensor_faults: true
 reference:
   sinusoids:
     - {offset: 0.2, amplitude: 0.2, omega: 1, phase: 1.5707963267948966}
@@ -46,3 +48,5 @@ options:
     alpha: ALPHA_KIND_MATRIX
     alpha_entries: [1+0.1*sin(t), 0.1*sin(q1), 0.1*sin(q1), 0.4+0.1*cos(t)]
   confirm_divergence: false
+params: {t_fault: 3}
+bindings: {faults.actuators.0.segments.0.t_end: t_fault, faults.actuators.0.segments.1.t_start: t_fault, faults.actuators.1.segments.0.t_end: t_fault, faults.actuators.1.segments.1.t_start: t_fault}

@@ -44,6 +44,8 @@ faults:
         - {t_start: 2, rho: 0.35-0.1*sin(t), epsilon: 0.2*cos(t)}
   disturbances: [0.05*dq1*sin(t), 0.05*dq2*cos(t), 0.05*dq3*sin(t), 0.05*dq4*cos(t), 0.05*dq5*sin(t), 0.05*dq6*cos(t)]
   clear_saturation_limits: true
+  clear_actuator_faults: true
+  clear_sensor_faults: true
 reference:
   sinusoids:
     - {amplitude: 0.3, omega: 1}
