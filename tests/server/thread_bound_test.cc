@@ -111,16 +111,22 @@ OpenFigures OpenCalls(Server* server, int calls) {
     const auto ended = server->service().calls().ended_calls() - ended_before;
     const int live = server->service().live_calls();
     const WorkerPool& pool = server->service().pool();
-    // Every admitted run started: parked on its full stream, or (beyond the parking places)
-    // blocked on it in its worker; none queued.
-    return live + static_cast<int>(ended) == calls && pool.pending() == pool.running() &&
-           pool.running() + pool.parked() == live;
+    // Every admitted run started (parked on its full stream, or, beyond the parking places,
+    // blocked on it in its worker) or queued behind workers that are all so blocked: a run that
+    // parked early gave its admission to a later call, which may wait there for good.
+    const int queued = pool.pending() - pool.running();
+    return live + static_cast<int>(ended) == calls &&
+           (queued == 0 || pool.running() == pool.workers()) &&
+           pool.running() + pool.parked() + queued == live;
   };
   while (!settled() && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   EXPECT_TRUE(settled()) << "live " << server->service().live_calls() << ", ended "
-                         << server->service().calls().ended_calls() - ended_before;
+                         << server->service().calls().ended_calls() - ended_before
+                         << ", pending " << server->service().pool().pending() << ", running "
+                         << server->service().pool().running() << ", parked "
+                         << server->service().pool().parked();
   figures.threads_open = ProcessThreads();
   figures.threads_by_name = ThreadsByName();
   figures.rss_open_mb = RssMb();

@@ -116,7 +116,16 @@ def _mat_tree(message):
 
     tree = {}
     for field in message.DESCRIPTOR.fields:
-        if field.label == F.LABEL_REPEATED:
+        if field.message_type is not None and field.message_type.GetOptions().map_entry:
+            # A map is its entries, {key, value} structs, by key (as the reflection of the C++
+            # writer lists them once sorted).
+            entry = field.message_type.fields_by_name["value"]
+            items = sorted(getattr(message, field.name).items())
+            cell = np.empty((1, len(items)), dtype=object)
+            for i, (key, item) in enumerate(items):
+                cell[0, i] = {"key": key, "value": value(entry, item)}
+            tree[field.name] = cell
+        elif field.label == F.LABEL_REPEATED:
             items = getattr(message, field.name)
             if field.type in (F.TYPE_MESSAGE, F.TYPE_ENUM, F.TYPE_BOOL, F.TYPE_STRING,
                               F.TYPE_BYTES):
