@@ -2,10 +2,12 @@
 
 #include <matio.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <numeric>
 
 #include "absl/strings/str_cat.h"
 
@@ -111,8 +113,22 @@ Var RepeatedValue(const pb::Message& message, const pb::FieldDescriptor* field) 
   }
   std::size_t dims[2] = {1, static_cast<std::size_t>(n)};
   Var cell(Mat_VarCreate(nullptr, MAT_C_CELL, MAT_T_CELL, 2, dims, nullptr, 0));
+  std::vector<int> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  // A map's entries (the scenario's params, bindings) by key: its own order is a hash's.
+  if (field->is_map() &&
+      field->message_type()->map_key()->cpp_type() == pb::FieldDescriptor::CPPTYPE_STRING) {
+    const pb::Reflection* r = message.GetReflection();
+    const pb::FieldDescriptor* key = field->message_type()->map_key();
+    const auto key_of = [&](int i) {
+      const pb::Message& entry = r->GetRepeatedMessage(message, field, i);
+      return entry.GetReflection()->GetString(entry, key);
+    };
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return key_of(a) < key_of(b); });
+  }
   for (int i = 0; i < n; ++i)
-    Mat_VarSetCell(cell.get(), i, FieldValue(message, field, i).release());
+    Mat_VarSetCell(cell.get(), i, FieldValue(message, field, order[static_cast<std::size_t>(i)])
+                                      .release());
   return cell;
 }
 
