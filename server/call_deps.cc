@@ -42,4 +42,9 @@ std::function<bool()> ServingState::Stopping(grpc::ServerContextBase* context) c
   return [this, context] { return cancel_all() || context->IsCancelled(); };
 }
 
+grpc::Status ServingState::FinalStatus(const absl::Status& failure, const Call& call,
+                                       grpc::ServerContextBase* context) const {
+  return failure.ok() ? EndStatus(call, context) : ToGrpc(failure);
+}
+
 }  // namespace armbench::server

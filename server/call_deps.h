@@ -36,6 +36,10 @@ class ServingState {
   /// The status of a streaming call that ended without a failure inside a run: stalled,
   /// aborted, cancelled by its client, or cut short by shutdown; OK otherwise.
   grpc::Status EndStatus(const Call& call, grpc::ServerContextBase* context) const;
+  /// A streaming call's status at its end: its runs' first `failure` when there was one, else
+  /// EndStatus.
+  grpc::Status FinalStatus(const absl::Status& failure, const Call& call,
+                           grpc::ServerContextBase* context) const;
   /// The status of a call whose build `status` failed: UNAVAILABLE when the server's shutdown
   /// cancelled it, the build's error otherwise.
   grpc::Status BuildFailure(const absl::Status& status) const;

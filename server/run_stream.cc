@@ -273,12 +273,8 @@ class RunStream final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
       case StreamQueue<grpc::ByteBuffer>::Next::kFinished:
         break;
     }
-    grpc::Status status = grpc::Status::OK;
-    if (absl::Status failure = state_->Failure(); !failure.ok()) {
-      status = ToGrpc(failure);
-    } else {
-      status = deps_.serving.EndStatus(state_->call, context_);
-    }
+    grpc::Status status =
+        deps_.serving.FinalStatus(state_->Failure(), state_->call, context_);
     // Before the status reaches the client: a call it saw end holds nothing any more.
     registration_.reset();
     hold_.reset();

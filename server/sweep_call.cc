@@ -266,12 +266,8 @@ class SweepCall final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
     }
     spdlog::info("sweep {} end: {} of {} runs finished", state_->call.runs,
                  state_->finished.load(), state_->n);
-    grpc::Status status = grpc::Status::OK;
-    if (absl::Status failure = state_->Failure(); !failure.ok()) {
-      status = ToGrpc(failure);
-    } else {
-      status = deps_.serving.EndStatus(state_->call, context_);
-    }
+    grpc::Status status =
+        deps_.serving.FinalStatus(state_->Failure(), state_->call, context_);
     registration_.reset();
     hold_.reset();
     Finish(std::move(status));
