@@ -489,11 +489,17 @@ TEST(ServerTest, OneConnectionTakesAtMostItsShareOfTheQueue) {
   grpc::ClientContext contexts[kHeld];
   std::unique_ptr<grpc::ClientReader<v1::SimulateResponse>> readers[kHeld];
   v1::SimulateResponse response;
+  // Admitted: on the pool (a run sends its header only once it starts on the one worker, which
+  // the first holds for its whole run), a sync point on the pool's own counts.
+  const auto admitted = [&](int n) {
+    return server->service().pool().WaitUntil(
+        [n](const WorkerPool::Counts& c) { return c.pending + c.parked == n; },
+        std::chrono::steady_clock::now() + std::chrono::seconds(60));
+  };
   for (int i = 0; i < kHeld; ++i) {
     contexts[i].set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
     readers[i] = greedy->Simulate(&contexts[i], long_run);
-    ASSERT_TRUE(readers[i]->Read(&response)) << i;  // its header: admitted
-    ASSERT_TRUE(response.has_header()) << i;
+    ASSERT_TRUE(admitted(i + 1)) << i;
   }
   const auto refused = testing::Simulate(*greedy, ShortArm3(0.05));
   EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
@@ -504,8 +510,7 @@ TEST(ServerTest, OneConnectionTakesAtMostItsShareOfTheQueue) {
   grpc::ClientContext other_context;
   other_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
   auto other_reader = other->Simulate(&other_context, long_run);
-  ASSERT_TRUE(other_reader->Read(&response));
-  EXPECT_TRUE(response.has_header()) << response.summary().detail();
+  EXPECT_TRUE(admitted(kHeld + 1));
   for (auto& context : contexts) context.TryCancel();
   other_context.TryCancel();
   for (auto& reader : readers) {
@@ -515,7 +520,7 @@ TEST(ServerTest, OneConnectionTakesAtMostItsShareOfTheQueue) {
   }
   while (other_reader->Read(&response)) {
   }
-  other_reader->Finish();
+  EXPECT_EQ(other_reader->Finish().error_code(), grpc::StatusCode::CANCELLED);  // not refused
   EXPECT_TRUE(server->service().pool().WaitIdle(std::chrono::steady_clock::now() +
                                                 std::chrono::seconds(30)));
 }
