@@ -19,6 +19,10 @@ target_compile_definitions(armbench_bench PRIVATE BT_USE_DOUBLE_PRECISION)
 # stream_bench.cc: every sample over loopback TCP through armbench-server's library.
 target_link_libraries(armbench_bench PRIVATE armbench::server armbench::store spdlog::spdlog)
 target_link_libraries(armbench_bench PRIVATE armbench::config)  # resolve_bench.cc
+# control_bench.cc: the lockstep against armbench-server in a process of its own.
+target_compile_definitions(armbench_bench PRIVATE
+                           ARMBENCH_SERVER_BINARY="$<TARGET_FILE:armbench-server>")
+add_dependencies(armbench_bench armbench-server)
 
 # armbench_load: a hostile client's load against an armbench-server binary (loopback only,
 # bounded); `build/bench/armbench_load --server-binary build/server/armbench-server`.

@@ -1,12 +1,16 @@
 // The Control RPC's lockstep rate over loopback TCP: a C++ client answering every observation
 // of a paper-arm3 run with a PD law (goal: >= 20,000 ticks/s); and the batched lockstep, the
 // law computing u every `hold` ticks and saying so (ControlAction.hold_ticks), so only those
-// ticks make a round trip. Ticks counts every tick applied. The Python figures come from
-// bench/control_rate.py against a server.
+// ticks make a round trip. Ticks counts every tick applied. The server runs in a process of its
+// own, as remote clients meet it; `in_process` runs it in the benchmark's process, where
+// gRPC's pollers of client and server share one epoll set and hand events to each other. The
+// Python figures come from bench/control_rate.py against a server.
 #include <benchmark/benchmark.h>
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
+#include <memory>
+#include <optional>
 #include <ctime>
 #include <string>
 
@@ -18,12 +22,21 @@ namespace armbench::server {
 namespace {
 
 // 20,000 control ticks: 0.2 s of paper-arm3 at its dt = 1e-5, control every step.
-void BM_ControlLockstep(benchmark::State& state, bool summary_only, int hold) {
+void BM_ControlLockstep(benchmark::State& state, bool summary_only, int hold, bool in_process) {
   constexpr int kTicks = 20'000;
   spdlog::set_level(spdlog::level::warn);
-  auto loopback = bench::StartLoopbackServer(state);
-  if (!loopback) return;
-  auto& stub = loopback->stub;
+  std::optional<bench::LoopbackServer> loopback;
+  std::unique_ptr<bench::ServerProcess> process;
+  std::unique_ptr<v1::ArmBench::Stub> stub;
+  if (in_process) {
+    loopback = bench::StartLoopbackServer(state);
+    if (!loopback) return;
+    stub = std::move(loopback->stub);
+  } else {
+    process = bench::ServerProcess::Start(state, 1);
+    if (!process) return;
+    stub = process->Stub();
+  }
   v1::ControlRequest first;
   v1::ControlStart& start = *first.mutable_start();
   start.set_preset("paper-arm3");
@@ -66,24 +79,30 @@ void BM_ControlLockstep(benchmark::State& state, bool summary_only, int hold) {
     }
   }
   state.counters["ticks_per_s"] = static_cast<double>(ticks) / seconds;
-  // Server + client CPU per tick: robust to other load on the machine (the wall-clock rate of
-  // a lockstep loop is at the mercy of the scheduler when the cores are shared).
-  state.counters["cpu_us_per_tick"] =
+  // CPU per tick of this process (client, and the server in_process): robust to other load on
+  // the machine (the wall-clock rate of a lockstep loop is at the mercy of the scheduler when
+  // the cores are shared).
+  state.counters[in_process ? "cpu_us_per_tick" : "client_cpu_us_per_tick"] =
       1e6 * (bench::ProcessCpuSeconds() - cpu_start) / static_cast<double>(ticks);
   state.SetLabel("paper-arm3, " + std::to_string(kTicks) + " ticks, " +
                  (summary_only ? "summary only" : "every sample streamed") +
-                 (hold > 1 ? ", u held " + std::to_string(hold) + " ticks" : ""));
+                 (hold > 1 ? ", u held " + std::to_string(hold) + " ticks" : "") +
+                 (in_process ? ", server in this process" : ""));
 }
 
-BENCHMARK_CAPTURE(BM_ControlLockstep, summary_only, true, 1)
+BENCHMARK_CAPTURE(BM_ControlLockstep, summary_only, true, 1, false)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
-BENCHMARK_CAPTURE(BM_ControlLockstep, with_samples, false, 1)
+BENCHMARK_CAPTURE(BM_ControlLockstep, with_samples, false, 1, false)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
-BENCHMARK_CAPTURE(BM_ControlLockstep, batched_hold_10, true, 10)
+BENCHMARK_CAPTURE(BM_ControlLockstep, batched_hold_10, true, 10, false)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_ControlLockstep, summary_only_in_process, true, 1, true)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);

@@ -50,6 +50,11 @@ class Controller {
   /// h: control period [s] > 0.
   virtual void compute(const ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
                        std::span<double> states) = 0;
+
+  /// False when compute() needs an answer from outside the loop that has not come yet (a law
+  /// evaluated by a client): a run advanced piece by piece (sim::Simulation::Advance) stops
+  /// before the tick's compute until it is. Built-in laws are always ready.
+  virtual bool ready() const { return true; }
 };
 
 }  // namespace armbench::controllers

@@ -21,11 +21,14 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdint>
+#include <deque>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -68,6 +71,15 @@ constexpr auto kSummaryWriteGrace = std::chrono::seconds(1);
 // A wait without a deadline of its own (the stall watchdog or the client's cancel ends it).
 constexpr auto kNoDeadline = std::chrono::hours(24 * 365);
 
+template <class ParkAfter>
+Clock::duration ParkAfterNow(const ParkAfter& park_after) {
+  if constexpr (std::is_invocable_v<ParkAfter>) {
+    return park_after();
+  } else {
+    return park_after;
+  }
+}
+
 // Copies an Eigen vector into a repeated field sized once (no allocation per tick).
 void Fill(google::protobuf::RepeatedField<double>* field, const Eigen::Ref<const Eigen::VectorXd>& v) {
   std::copy_n(v.data(), v.size(), field->mutable_data());
@@ -94,6 +106,18 @@ class ControlCall final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc:
     std::optional<config::ResolvedRun> run;
   };
 
+  // Who may advance the simulation (sim::Simulation::Advance). The worker begins it; from the
+  // first tick on, the thread that receives an answer (OnReadDone, a gRPC thread) advances the
+  // run to the next tick itself when that is near, and writes its observation: a lockstep tick
+  // then costs no hand-off between threads. The worker keeps its pool slot meanwhile (it waits,
+  // so --workers still bounds what computes), and takes the run back for long stretches,
+  // parking, the tick timeout, and the end.
+  enum class Owner {
+    kWorker,          // the pool's worker
+    kInline,          // a gRPC thread, inside OnReadDone
+    kAwaitingAnswer,  // nobody: an observation is out; its answer's OnReadDone decides
+  };
+
   // Holders of this object: gRPC until OnDone, the start's alarm until its callback, the run's
   // task until its `after` (or its withdrawal). The last one deletes it.
   void Ref() { holders_.fetch_add(1, std::memory_order_relaxed); }
@@ -107,19 +131,36 @@ class ControlCall final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc:
   // The worker's: build, header, run, summary; its end status for `after`.
   void Run();
   grpc::Status RunAdmitted();
-  // One tick's exchange (RemoteController's), on the worker.
+  // The run's steps on the worker, from Begin() to the end of its loop: advances, hands the
+  // ticks' observations out, and waits while others advance it.
+  absl::Status AdvanceOnWorker(sim::Simulation& sim);
+  // On the thread that owns the run, which Advance() stopped at a tick: writes its observation
+  // and posts the answer's read. Returns true when the answer came meanwhile (the caller goes
+  // on); else the run is left kAwaitingAnswer.
+  bool HandOutObservation(sim::Simulation& sim);
+  // OnReadDone's part once it owns the run: advance to the next tick if it is within
+  // kInlineSteps, else (or at the end) give the run back to the worker.
+  void AdvanceInline();
+  // The worker waits until the run is its own again, parking its slot while the client thinks
+  // and keeping the tick timeout (on which it takes the run back, timed_out_ set).
+  void AwaitRunBack();
+  // One tick's exchange (RemoteController's), by the run's owner once the answer is in.
   absl::StatusOr<RemoteController::Answer> Exchange(std::int64_t tick,
                                                     const controllers::ControlInput& in);
-  // Writes `message` and waits for its completion (parking after kWriteParkAfter, giving up at
-  // `deadline`): true when the client took it. `timed_out` (may be null) says the deadline came.
+  // Queues `message` for writing (written in order, one at a time, on OnWriteDone).
+  void Send(const v1::ControlResponse& message);
+  // Worker only: waits until every queued write completed (parking after kWriteParkAfter,
+  // giving up at `deadline`): true when the client took them. `timed_out` (may be null) says
+  // the deadline came.
+  bool Drain(Clock::time_point deadline, bool* timed_out = nullptr);
+  // Send, then (on the worker) Drain.
   bool Write(const v1::ControlResponse& message, Clock::time_point deadline,
              bool* timed_out = nullptr);
-  // Starts the write of `message` (none may be pending), under no lock.
-  void BeginWrite(const v1::ControlResponse& message);
-  // Waits under `lock` until `done`, parking the worker slot after `park_after` (resumed before
-  // returning); false once `deadline` came first.
-  template <class Done>
-  bool Await(std::unique_lock<std::mutex>& lock, Done done, Clock::duration park_after,
+  // Waits under `lock` until `done`, parking the worker slot after `park_after` (a duration, or
+  // a callable giving it as the wait goes on; resumed before returning); false once `deadline`
+  // came first.
+  template <class Done, class ParkAfter>
+  bool Await(std::unique_lock<std::mutex>& lock, Done done, ParkAfter park_after,
              Clock::time_point deadline);
   // The tick timeout came: the summary says why; the call's end (End) cancels it with that.
   absl::Status TimeOut(std::int64_t tick, double t);
@@ -141,7 +182,7 @@ class ControlCall final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc:
   std::atomic<bool> start_timed_out_{false};
   Start checked_;
 
-  // The run's (from admission on; the worker's once it runs).
+  // The run's: the worker's, and the owner's (Owner) while it advances the run.
   std::optional<ConnectionQuota::Hold> held_;
   std::string run_id_;
   std::optional<Call> call_;
@@ -150,19 +191,34 @@ class ControlCall final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc:
   v1::ControlRequest answer_;
   std::string timeout_reason_;  // set once the tick timeout came
   RemoteController* law_{nullptr};
+  sim::Simulation* sim_{nullptr};  // the run's, while it runs
+  bool summary_only_{false};
+  bool inline_now_{false};         // the owner advancing is a gRPC thread (Send, don't Drain)
+  std::int64_t delivered_{0}, delivered_tail_{0};  // regular and divergence-tail samples sent
+  absl::Status inline_failure_;    // a throw inside an inline Advance (the worker reports it)
 
-  std::mutex mu_;  // guards the stream's pending operations and ids_ below
-  std::condition_variable cv_;  // a read or a write completed, or the call was cancelled
-  grpc::ByteBuffer out_bytes_;  // the write in flight (owned until OnWriteDone)
-  grpc::ByteBuffer in_bytes_;   // the read in flight
-  bool write_pending_{false};
-  bool write_ok_{false};
+  std::mutex mu_;  // guards owner_ and the stream's state below
+  std::condition_variable cv_;  // the run came back to the worker, or the writes drained
+  Owner owner_{Owner::kWorker};
+  bool parked_{false};           // the worker gave its slot back while the client thinks
+  bool timed_out_{false};        // the worker took the run back at the tick timeout
+  // The run came back to the worker still at the tick it awaited (not past it, inline).
+  bool worker_resumes_at_tick_{false};
+  Clock::time_point answer_awaited_since_;  // the last observation's hand-out
+  std::deque<grpc::ByteBuffer> outbox_;     // writes queued behind the one in flight
+  grpc::ByteBuffer writing_bytes_;          // the write in flight (owned until OnWriteDone)
+  bool writing_{false};
+  bool write_ok_{true};
+  bool wake_on_drain_{false};  // the worker waits for the writes (Drain)
+  bool wake_on_hand_out_{false};  // the worker waits for an inline stretch to end
+  grpc::ByteBuffer in_bytes_;  // the read in flight
   bool read_pending_{false};
   bool read_ok_{false};
   std::vector<std::uint64_t> ids_;  // the run's task, for Withdraw
   std::atomic<bool> cancelled_{false};  // OnCancel came (the client's, a cancel, the watchdog)
   std::atomic<bool> finished_{false};
 };
+
 
 ControlCall::ControlCall(const CallDeps& deps, grpc::CallbackServerContext* context)
     : deps_(deps), context_(context) {
@@ -189,29 +245,305 @@ ControlCall::ControlCall(const CallDeps& deps, grpc::CallbackServerContext* cont
                       });
   StartRead(&in_bytes_);
 }
-
 void ControlCall::OnReadDone(bool ok) {
   if (!started_) {
     started_ = true;
     OnStart(ok);
     return;
   }
+  bool advance_here = false, wake = false;
   {
     std::lock_guard lock(mu_);
     read_pending_ = false;
     read_ok_ = ok;
+    if (owner_ == Owner::kAwaitingAnswer) {
+      // A parked worker must take its slot back before anything computes; a failed read is
+      // the worker's to report; a cancel ends on the worker.
+      // And a client that answers without reading holds the writes back: the worker drains
+      // them (parking) before the run goes on.
+      advance_here = ok && !parked_ && !Stopping() && outbox_.empty();
+      owner_ = advance_here ? Owner::kInline : Owner::kWorker;
+      wake = !advance_here;
+      worker_resumes_at_tick_ = !advance_here;
+    }
+    // Otherwise its owner is handing the observation out: it sees the answer in.
   }
-  cv_.notify_one();
+  if (wake) cv_.notify_one();
+  if (advance_here) AdvanceInline();
 }
 
 void ControlCall::OnWriteDone(bool ok) {
   if (call_) call_->EndWrite();
+  bool next = false, wake = false;
   {
     std::lock_guard lock(mu_);
-    write_pending_ = false;
-    write_ok_ = ok;
+    write_ok_ = write_ok_ && ok;
+    if (ok && !outbox_.empty()) {
+      writing_bytes_ = std::move(outbox_.front());
+      outbox_.pop_front();
+      next = true;
+    } else {
+      outbox_.clear();  // a broken stream takes nothing more
+      writing_ = false;
+      wake = wake_on_drain_;
+    }
+  }
+  if (next) {
+    call_->BeginWrite();  // watched for progress by the stall watchdog
+    StartWrite(&writing_bytes_);
+  }
+  if (wake) cv_.notify_one();
+}
+
+void ControlCall::Send(const v1::ControlResponse& message) {
+  grpc::ByteBuffer bytes;
+  bool own_buffer = false;
+  grpc::SerializationTraits<v1::ControlResponse>::Serialize(message, &bytes, &own_buffer);
+  {
+    std::lock_guard lock(mu_);
+    if (!write_ok_) return;  // the stream broke: Drain and the tick's exchange say so
+    if (writing_) {
+      outbox_.push_back(std::move(bytes));
+      return;
+    }
+    writing_ = true;
+    writing_bytes_ = std::move(bytes);
+  }
+  call_->BeginWrite();
+  StartWrite(&writing_bytes_);
+}
+
+bool ControlCall::Drain(Clock::time_point deadline, bool* timed_out) {
+  std::unique_lock lock(mu_);
+  wake_on_drain_ = true;
+  const bool in_time = Await(lock, [this] { return !writing_; }, kWriteParkAfter, deadline);
+  wake_on_drain_ = false;
+  if (timed_out != nullptr) *timed_out = !in_time;
+  return in_time && write_ok_;
+}
+
+bool ControlCall::Write(const v1::ControlResponse& message, Clock::time_point deadline,
+                        bool* timed_out) {
+  Send(message);
+  if (inline_now_) {  // a gRPC thread may not wait: the queue holds it (one tick's worth)
+    std::lock_guard lock(mu_);
+    return write_ok_;
+  }
+  return Drain(deadline, timed_out);
+}
+
+template <class Done, class ParkAfter>
+bool ControlCall::Await(std::unique_lock<std::mutex>& lock, Done done, ParkAfter park_after,
+                        Clock::time_point deadline) {
+  const Clock::time_point begun = Clock::now();
+  bool park_tried = false, parked = false, in_time = true;
+  while (!done()) {
+    const Clock::time_point park_at = begun + ParkAfterNow(park_after);
+    if (cv_.wait_until(lock, park_tried ? deadline : std::min(park_at, deadline), done)) break;
+    const Clock::time_point now = Clock::now();
+    if (now >= deadline) {
+      in_time = false;
+      break;
+    }
+    if (!park_tried && now >= begun + ParkAfterNow(park_after)) {
+      park_tried = true;
+      lock.unlock();
+      parked = deps_.pool.Park();  // never blocks; false: the parking places are full
+      lock.lock();
+    }
+  }
+  if (parked) {
+    lock.unlock();
+    deps_.pool.Unpark();  // waits for a free worker
+    lock.lock();
+  }
+  return in_time;
+}
+
+bool ControlCall::HandOutObservation(sim::Simulation& sim) {
+  const controllers::ControlInput in = sim.awaited_input();
+  v1::Observation& observation = *observation_message_.mutable_observation();
+  observation.set_tick(law_->ticks());
+  observation.set_t(in.t);
+  Fill(observation.mutable_q(), in.q);
+  Fill(observation.mutable_dq(), in.dq);
+  Fill(observation.mutable_q_ref(), in.q_ref);
+  Fill(observation.mutable_dq_ref(), in.dq_ref);
+  Fill(observation.mutable_ddq_ref(), in.ddq_ref);
+  // The answer's read is posted with the observation's write: it may come in while the write's
+  // completion is still on its way, or before this thread lets go of the run.
+  Send(observation_message_);
+  {
+    std::lock_guard lock(mu_);
+    read_pending_ = true;
+  }
+  StartRead(&in_bytes_);
+  bool wake = false;
+  {
+    std::lock_guard lock(mu_);
+    if (!read_pending_) return true;
+    owner_ = Owner::kAwaitingAnswer;
+    answer_awaited_since_ = Clock::now();
+    wake = std::exchange(wake_on_hand_out_, false);
+  }
+  // From here the run is the answer's: this thread touches none of it.
+  if (wake) cv_.notify_one();
+  return false;
+}
+
+void ControlCall::AdvanceInline() {
+  // Far enough for a 1 kHz law at dt = 1e-5 (100 steps, about 0.2 ms) to stay on the thread
+  // that got its answer; a longer stretch would hold one of gRPC's few callback threads.
+  constexpr std::int64_t kInlineSteps = 256;
+  inline_now_ = true;
+  bool at_tick = false;
+  for (;;) {
+    law_->AnswerArrived();
+    sim::Simulation::Progress progress = sim::Simulation::Progress::kEnded;
+    const absl::Status failure =
+        Contained(run_id_, [&] { progress = sim_->Advance(kInlineSteps); });
+    if (!failure.ok()) inline_failure_ = failure;
+    if (!failure.ok() || progress != sim::Simulation::Progress::kAwaitingLaw) break;
+    if (!HandOutObservation(*sim_)) return;  // the run is no longer this thread's
+    // The answer came while the observation went out: go on, unless writes are queued.
+    std::lock_guard lock(mu_);
+    if (!outbox_.empty()) {
+      at_tick = true;
+      break;
+    }
+  }
+  inline_now_ = false;
+  {
+    std::lock_guard lock(mu_);
+    owner_ = Owner::kWorker;
+    // Past the tick (the run ended, or the stretch is long), or at it with writes to drain.
+    worker_resumes_at_tick_ = at_tick;
   }
   cv_.notify_one();
+}
+
+void ControlCall::AwaitRunBack() {
+  std::unique_lock lock(mu_);
+  const auto tick_timeout = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(checked_.tick_timeout));
+  bool parked = false;
+  while (owner_ != Owner::kWorker) {
+    if (owner_ == Owner::kInline) {
+      // A gRPC thread advances the run (for at most kInlineSteps): it says when it hands the
+      // next observation out or gives the run back.
+      wake_on_hand_out_ = true;
+      cv_.wait(lock, [this] { return owner_ != Owner::kInline; });
+      wake_on_hand_out_ = false;
+      continue;
+    }
+    // Awaiting an answer. Ticks answered meanwhile (inline) move `since` on without waking this
+    // thread: it wakes at the deadlines of the tick it saw, and sleeps on to the new ones. A
+    // write the client's window holds back parks the slot after kWriteParkAfter, a client that
+    // thinks after kAnswerParkAfter; the tick timeout counts from the observation's hand-out.
+    const Clock::time_point since = answer_awaited_since_;
+    const Clock::time_point park_at = since + (writing_ ? Clock::duration(kWriteParkAfter)
+                                                        : Clock::duration(kAnswerParkAfter));
+    const Clock::time_point deadline = since + tick_timeout;
+    const Clock::time_point wake_at = parked ? deadline : std::min(park_at, deadline);
+    if (cv_.wait_until(lock, wake_at, [this] { return owner_ != Owner::kAwaitingAnswer; })) {
+      continue;
+    }
+    if (answer_awaited_since_ != since) continue;  // a later tick's wait: its own deadlines
+    const Clock::time_point now = Clock::now();
+    if (now >= deadline) {
+      if (writing_) {
+        // The client has not taken the observation: the stall watchdog judges a write. Its
+        // tick timeout starts once it has.
+        wake_on_drain_ = true;
+        cv_.wait(lock, [this] { return !writing_ || owner_ != Owner::kAwaitingAnswer; });
+        wake_on_drain_ = false;
+        if (owner_ == Owner::kAwaitingAnswer) answer_awaited_since_ = Clock::now();
+        continue;
+      }
+      timed_out_ = true;
+      owner_ = Owner::kWorker;
+      worker_resumes_at_tick_ = true;
+      break;
+    }
+    if (!parked && now >= park_at) {
+      parked_ = true;
+      lock.unlock();
+      parked = deps_.pool.Park();  // never blocks; false: the parking places are full
+      lock.lock();
+      if (!parked) parked_ = false;
+    }
+  }
+  if (parked) {
+    lock.unlock();
+    deps_.pool.Unpark();  // waits for a free worker
+    lock.lock();
+    parked_ = false;
+  }
+  inline_now_ = false;  // the worker advances from here
+}
+
+absl::Status ControlCall::AdvanceOnWorker(sim::Simulation& sim) {
+  for (;;) {
+    const sim::Simulation::Progress progress =
+        sim.Advance(std::numeric_limits<std::int64_t>::max());
+    if (progress == sim::Simulation::Progress::kEnded) return absl::OkStatus();
+    if (HandOutObservation(sim)) {
+      law_->AnswerArrived();  // it came while the observation went out
+      continue;
+    }
+    AwaitRunBack();
+    if (!inline_failure_.ok()) return inline_failure_;
+    // Writes queued inline (a client that answers without reading) are drained here, with the
+    // worker's parking; a broken stream shows in the exchange.
+    Drain(Clock::now() + kNoDeadline);
+    bool at_tick = false;
+    {
+      std::lock_guard lock(mu_);
+      at_tick = worker_resumes_at_tick_;
+    }
+    // Its answer, or its end (a failed read, a cancel, the tick timeout): the exchange says
+    // which. Otherwise an inline stretch took the run on from the tick.
+    if (at_tick) law_->AnswerArrived();
+  }
+}
+
+absl::StatusOr<RemoteController::Answer> ControlCall::Exchange(
+    std::int64_t tick, const controllers::ControlInput& in) {
+  bool written = false, got = false, late = false;
+  {
+    std::lock_guard lock(mu_);
+    written = write_ok_;
+    got = read_ok_;
+    late = timed_out_;
+  }
+  if (late) return TimeOut(tick, in.t);
+  if (!written) return absl::CancelledError(absl::StrCat("the stream broke at tick ", tick));
+  if (!got) {
+    return absl::CancelledError(
+        absl::StrFormat("the client ended its stream at tick %d (t = %.6g s)", tick, in.t));
+  }
+  if (absl::Status s = config::ParseRequest(in_bytes_, &answer_); !s.ok()) return s;
+  in_bytes_.Clear();
+  if (!answer_.has_action()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "action: expected a ControlAction answering tick ", tick, ", got a ControlStart"));
+  }
+  // The lockstep: one answer per observation, in order. An answer for another tick (twice,
+  // stale, early or ahead) would be applied to a tick it was not computed for.
+  if (const std::int64_t echoed = answer_.action().tick(); echoed != tick) {
+    return base::Check::Invalid(
+        base::FieldPath().Field("action").Field("tick"),
+        absl::StrCat("must be ", tick, " (the latest Observation's tick), got ", echoed,
+                     echoed < tick ? ": an answer to an earlier tick (sent twice, or stale)"
+                                   : ": an answer to a tick not observed yet (sent ahead)",
+                     absl::StrFormat(" (t = %.6g s)", in.t)));
+  }
+  const auto& u = answer_.action().u();
+  const auto& states = answer_.action().states();
+  return RemoteController::Answer{
+      .u = std::span<const double>(u.data(), static_cast<std::size_t>(u.size())),
+      .states = std::span<const double>(states.data(), static_cast<std::size_t>(states.size())),
+      .hold_ticks = answer_.action().hold_ticks()};
 }
 
 void ControlCall::OnCancel() {
@@ -323,117 +655,6 @@ grpc::Status ControlCall::CheckAndAdmit() {
   return grpc::Status::OK;
 }
 
-template <class Done>
-bool ControlCall::Await(std::unique_lock<std::mutex>& lock, Done done, Clock::duration park_after,
-                        Clock::time_point deadline) {
-  const Clock::time_point park_at = Clock::now() + park_after;
-  bool park_tried = false, parked = false, in_time = true;
-  while (!done()) {
-    if (cv_.wait_until(lock, park_tried ? deadline : std::min(park_at, deadline), done)) break;
-    const Clock::time_point now = Clock::now();
-    if (now >= deadline) {
-      in_time = false;
-      break;
-    }
-    if (!park_tried && now >= park_at) {
-      park_tried = true;
-      lock.unlock();
-      parked = deps_.pool.Park();  // never blocks; false: the parking places are full
-      lock.lock();
-    }
-  }
-  if (parked) {
-    lock.unlock();
-    deps_.pool.Unpark();  // waits for a free worker
-    lock.lock();
-  }
-  return in_time;
-}
-
-void ControlCall::BeginWrite(const v1::ControlResponse& message) {
-  bool own_buffer = false;
-  out_bytes_.Clear();  // the last write's, completed
-  grpc::SerializationTraits<v1::ControlResponse>::Serialize(message, &out_bytes_, &own_buffer);
-  {
-    std::lock_guard lock(mu_);
-    write_pending_ = true;
-  }
-  call_->BeginWrite();  // watched for progress by the stall watchdog
-  StartWrite(&out_bytes_);
-}
-
-bool ControlCall::Write(const v1::ControlResponse& message, Clock::time_point deadline,
-                        bool* timed_out) {
-  BeginWrite(message);
-  std::unique_lock lock(mu_);
-  const bool in_time = Await(lock, [this] { return !write_pending_; }, kWriteParkAfter, deadline);
-  if (timed_out != nullptr) *timed_out = !in_time;
-  return in_time && write_ok_;
-}
-
-absl::StatusOr<RemoteController::Answer> ControlCall::Exchange(
-    std::int64_t tick, const controllers::ControlInput& in) {
-  v1::Observation& observation = *observation_message_.mutable_observation();
-  observation.set_tick(tick);
-  observation.set_t(in.t);
-  Fill(observation.mutable_q(), in.q);
-  Fill(observation.mutable_dq(), in.dq);
-  Fill(observation.mutable_q_ref(), in.q_ref);
-  Fill(observation.mutable_dq_ref(), in.dq_ref);
-  Fill(observation.mutable_ddq_ref(), in.ddq_ref);
-  // The answer's read is posted with the observation's write: it may come in while the write's
-  // completion is still on its way.
-  BeginWrite(observation_message_);
-  {
-    std::lock_guard lock(mu_);
-    read_pending_ = true;
-  }
-  in_bytes_.Clear();
-  StartRead(&in_bytes_);
-  bool answered = false, got = false;
-  {
-    std::unique_lock lock(mu_);
-    Await(lock, [this] { return !write_pending_; }, kWriteParkAfter,
-          Clock::now() + kNoDeadline);
-    if (!write_ok_) {
-      lock.unlock();
-      return absl::CancelledError(absl::StrCat("the stream broke at tick ", tick));
-    }
-    answered = Await(
-        lock, [this] { return !read_pending_; }, kAnswerParkAfter,
-        Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                           std::chrono::duration<double>(checked_.tick_timeout)));
-    got = read_ok_;
-  }
-  if (!answered) return TimeOut(tick, in.t);
-  if (!got) {
-    return absl::CancelledError(
-        absl::StrFormat("the client ended its stream at tick %d (t = %.6g s)", tick, in.t));
-  }
-  if (absl::Status s = config::ParseRequest(in_bytes_, &answer_); !s.ok()) return s;
-  in_bytes_.Clear();
-  if (!answer_.has_action()) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "action: expected a ControlAction answering tick ", tick, ", got a ControlStart"));
-  }
-  // The lockstep: one answer per observation, in order. An answer for another tick (twice,
-  // stale, early or ahead) would be applied to a tick it was not computed for.
-  if (const std::int64_t echoed = answer_.action().tick(); echoed != tick) {
-    return base::Check::Invalid(
-        base::FieldPath().Field("action").Field("tick"),
-        absl::StrCat("must be ", tick, " (the latest Observation's tick), got ", echoed,
-                     echoed < tick ? ": an answer to an earlier tick (sent twice, or stale)"
-                                   : ": an answer to a tick not observed yet (sent ahead)",
-                     absl::StrFormat(" (t = %.6g s)", in.t)));
-  }
-  const auto& u = answer_.action().u();
-  const auto& states = answer_.action().states();
-  return RemoteController::Answer{
-      .u = std::span<const double>(u.data(), static_cast<std::size_t>(u.size())),
-      .states = std::span<const double>(states.data(), static_cast<std::size_t>(states.size())),
-      .hold_ticks = answer_.action().hold_ticks()};
-}
-
 absl::Status ControlCall::TimeOut(std::int64_t tick, double t) {
   timeout_reason_ = absl::StrFormat(
       "the client sent no u within the tick timeout of %s s (tick %d, t = %.6g s)",
@@ -452,7 +673,9 @@ absl::Status ControlCall::TimeOut(std::int64_t tick, double t) {
   if (late) {
     CancelWithStatus(context_, why);
     std::unique_lock lock(mu_);
-    cv_.wait(lock, [this] { return !write_pending_; });
+    wake_on_drain_ = true;
+    cv_.wait(lock, [this] { return !writing_; });
+    wake_on_drain_ = false;
   }
   // The answer's read is still posted: the call's end cancels it with the reason (after the
   // worker is counted free).
@@ -485,7 +708,6 @@ void ControlCall::End() {
   }
   FinishWith(std::move(end_status_));
 }
-
 grpc::Status ControlCall::RunAdmitted() {
   const CallRegistry::Registration registration(deps_.calls, *call_);
   if (Stopping()) {
@@ -540,38 +762,45 @@ grpc::Status ControlCall::RunAdmitted() {
                s.options.dt, summary_only ? 0 : job->sim->expected_samples(),
                checked_.tick_timeout);
   sim::RunResult result;
-  absl::Status failure;
+  absl::Status failure, thrown_inline;
   if (!open || Stopping()) {
     result.reason = sim::EndReason::kCancelled;
   } else {
     // Checked every physics step: a refused or missing answer ends the run at that tick, a
     // cancel (the client's, the watchdog's, shutdown's) within a step; three loads, no lock.
     const std::function<bool()> cancelled = [this] { return law_->failed() || Stopping(); };
-    std::int64_t delivered = 0, delivered_tail = 0;  // regular and divergence-tail samples
     ChunkSink sink(
         job->sim->signals(), job->chunk_samples,
         [&](v1::SampleChunk chunk) {
           const std::int64_t n = chunk.sample_count();
           const bool chunk_is_tail = chunk.divergence_tail();
-          *message.mutable_chunk() = std::move(chunk);
-          if (!Write(message, Clock::now() + kNoDeadline)) return false;
-          (chunk_is_tail ? delivered_tail : delivered) += n;
+          v1::ControlResponse out;
+          *out.mutable_chunk() = std::move(chunk);
+          if (!Write(out, Clock::now() + kNoDeadline)) return false;
+          (chunk_is_tail ? delivered_tail_ : delivered_) += n;
           return true;
         },
         cancelled);
     // A throw inside the run (run_hook_ stands for one) ends the call INTERNAL.
     failure = Contained(run_id_, [&] {
       if (deps_.run_hook) deps_.run_hook(run_id_);
-      result = job->sim->Run(summary_only ? nullptr : &sink, cancelled, 1);
+      sim_ = job->sim.get();
+      job->sim->Begin(summary_only ? nullptr : &sink, cancelled, 1);
+      if (absl::Status thrown = AdvanceOnWorker(*job->sim); !thrown.ok()) {
+        thrown_inline = std::move(thrown);  // the run's state is not to be trusted
+        return;
+      }
+      result = job->sim->Finish();
       if (!summary_only) {
         // Every end path (completed, diverged, cancelled by shutdown) sends what was recorded
         // before the summary, and the summary counts what was sent.
         sink.Flush();
-        result.samples = delivered;
-        result.tail_samples = delivered_tail;
+        result.samples = delivered_;
+        result.tail_samples = delivered_tail_;
       }
     });
   }
+  if (failure.ok()) failure = thrown_inline;
   if (!failure.ok()) return ToGrpc(failure);
   if (result.reason == sim::EndReason::kCancelled && result.detail.empty()) {
     result.detail =
@@ -594,7 +823,6 @@ grpc::Status ControlCall::RunAdmitted() {
   }
   return deps_.serving.EndStatus(*call_, context_);
 }
-
 grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* StartControlCall(
     const CallDeps& deps, grpc::CallbackServerContext* context) {
   return new ControlCall(deps, context);

@@ -72,6 +72,7 @@ absl::Status RemoteController::CheckDeclarations(std::span<const DeclaredState> 
 void RemoteController::reset() {
   tick_ = 0;
   held_ticks_left_ = 0;
+  answer_arrived_ = false;
   status_ = absl::OkStatus();
 }
 
@@ -99,6 +100,7 @@ void RemoteController::compute(const controllers::ControlInput& in, double /*h*/
     std::copy(held_states_.begin(), held_states_.end(), states.begin());
     return;
   }
+  answer_arrived_ = false;
   absl::StatusOr<Answer> answer = exchange_(tick_, in);
   if (!answer.ok()) {
     status_ = answer.status();

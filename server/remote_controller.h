@@ -25,6 +25,10 @@ namespace armbench::server {
 /// carries their values, recorded like a built-in law's; the states themselves live with the
 /// client: reset() has nothing to restore. An answer may hold for more ticks (the batched
 /// lockstep, Answer::hold_ticks): those ticks take its u and states without an exchange.
+///
+/// A run advanced piece by piece (sim::Simulation::Advance) stops at a tick whose exchange
+/// would wait: ready() is false there until AnswerArrived() says the client's answer is in, so
+/// the exchange only takes it. Run() does not stop: its exchanges wait for their answers.
 class RemoteController final : public controllers::Controller {
  public:
   /// The remote answer for one tick: views valid until the next call.
@@ -58,6 +62,11 @@ class RemoteController final : public controllers::Controller {
   std::span<const controllers::StateInfo> states() const override { return infos_; }
   void compute(const controllers::ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
                std::span<double> states) override;
+  /// The next compute() needs no exchange (held, or failed), or its answer has arrived.
+  bool ready() const override { return answer_arrived_ || held_ticks_left_ > 0 || failed(); }
+  /// The answer (or the end: a broken stream, a timeout) of the tick ready() waited on is there
+  /// for the exchange to take, which it does at once.
+  void AnswerArrived() { answer_arrived_ = true; }
 
   /// OK until the first failure; then why ("u[1]: must be finite, got nan").
   const absl::Status& status() const { return status_; }
@@ -83,6 +92,7 @@ class RemoteController final : public controllers::Controller {
   Exchange exchange_;
   std::int64_t tick_{0};
   std::int64_t held_ticks_left_{0};  // ticks the last answer still answers
+  bool answer_arrived_{false};       // AnswerArrived() since the last exchange
   Eigen::VectorXd held_u_;           // its u (m), sized once
   std::vector<double> held_states_;  // its states (states_width_), sized once
   absl::Status status_;

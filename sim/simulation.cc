@@ -791,28 +791,67 @@ void Simulation::Impl::AddControllability(RunResult& result) {
   out.alpha_first_not_positive_time = a4.alpha_first_not_positive_time;
 }
 
-RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancelled,
-                          int poll_steps) {
+// A run between Begin() and Finish(): what Run()'s loop carries from one step to the next.
+struct Simulation::Running {
+  SampleSink* sink{nullptr};
+  std::function<bool()> cancelled;
+  int poll_steps{1000};
+  std::chrono::steady_clock::time_point wall_start;
+  RunResult result;
+  std::optional<MetricsAccumulator> metrics;
+  bool keep_tail{false};
+  bool pending{false};  // a held sample awaits the end of its window
+  std::int64_t until_control{0}, until_sample{0}, until_poll{1};
+  std::int64_t k{0};
+  // Advance() stopped at step k's control tick before the law's compute (its input measured).
+  bool awaiting_law{false};
+  bool ended{false};  // the loop is over: only Finish() is left
+};
+
+void Simulation::Begin(SampleSink* sink, std::function<bool()> cancelled, int poll_steps) {
   Impl& x = *impl_;
   const scenarios::RunOptions& o = x.scenario.options;
-  const auto wall_start = std::chrono::steady_clock::now();
+  running_ = std::make_unique<Running>();
+  Running& r = *running_;
+  r.sink = sink;
+  r.cancelled = std::move(cancelled);
+  r.poll_steps = poll_steps;
+  r.wall_start = std::chrono::steady_clock::now();
+  r.result.fault_time = x.fault_time;
+  r.metrics.emplace(x.m, o.dt, o.duration, r.result.fault_time, o.settle_band,
+                    x.controller->states(), x.faults->saturation_limits());
+  r.keep_tail = sink != nullptr && o.decimation > 1;
+  x.Reset(r.keep_tail);
+  if (sink != nullptr) sink->OnStart(x.signals);
+  r.until_poll = std::max(1, poll_steps);
+}
 
-  RunResult result;
-  result.fault_time = x.fault_time;
-  MetricsAccumulator metrics(x.m, o.dt, o.duration, result.fault_time, o.settle_band,
-                             x.controller->states(), x.faults->saturation_limits());
-  const bool keep_tail = sink != nullptr && o.decimation > 1;
-  x.Reset(keep_tail);
+controllers::ControlInput Simulation::awaited_input() const {
+  const Impl& x = *impl_;
+  const bool measured = !x.sensors.empty();
+  return {static_cast<double>(running_->k) * x.scenario.options.dt,
+          measured ? x.sensors.q() : x.plant->q(), measured ? x.sensors.dq() : x.plant->dq(),
+          x.q_ref, x.dq_ref, x.ddq_ref};
+}
+
+Simulation::Progress Simulation::Advance(std::int64_t max_steps, bool pause_for_law) {
+  Impl& x = *impl_;
+  Running& r = *running_;
+  if (r.ended) return Progress::kEnded;
+  if (r.awaiting_law && pause_for_law && !x.controller->ready()) return Progress::kAwaitingLaw;
+  const scenarios::RunOptions& o = x.scenario.options;
+  RunResult& result = r.result;
+  MetricsAccumulator& metrics = *r.metrics;
+  SampleSink* const sink = r.sink;
+  const std::function<bool()>& cancelled = r.cancelled;
   scenes::Disturbance* disturbance = x.faults->has_disturbance() ? x.faults.get() : nullptr;
   // Decimation 1: every sample is emitted at once from the live buffers. Otherwise a sample is
   // held (copied) at its step and emitted when its window's last step has updated the envelopes.
   const bool hold = o.decimation > 1;
   const std::span<const double* const> sample_values(hold ? x.pending_values : x.live_values);
-  bool pending = false;  // a held sample awaits the end of its window
   const std::span<double> law_states(x.law_states);
-  if (sink != nullptr) sink->OnStart(x.signals);
   const std::int64_t decimation = o.decimation;
-  const std::int64_t poll = std::max(1, poll_steps);
+  const std::int64_t poll = std::max(1, r.poll_steps);
   // What was seen, then why (sim/divergence.h): the signal, its value and the time, then the
   // cause with its evidence.
   const auto diverge = [&](std::string signal, std::string detail, double t) {
@@ -828,7 +867,8 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
 
   // The stages: reference → sensor chain → controller → actuator chain → plant, then the
   // watch of the true state. Countdowns instead of k % n: two 64-bit divisions per step are
-  // measurable here.
+  // measurable here. The loop's counters live in locals while it runs (Running keeps them
+  // between calls).
   const VectorXd& q = x.plant->q();
   const VectorXd& dq = x.plant->dq();
   const bool measured = !x.sensors.empty();
@@ -837,19 +877,38 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
   const bool delayed = x.actuators.has_delay();
   const VectorXd& command = delayed ? x.u_delayed : x.u;
   const bool shaped = !x.actuators.empty();
-  std::int64_t until_control = 0, until_sample = 0, until_poll = poll;
-  std::int64_t k = 0;
+  std::int64_t until_control = r.until_control, until_sample = r.until_sample,
+               until_poll = r.until_poll;
+  bool pending = r.pending;
+  std::int64_t k = r.k;
+  const std::int64_t stop_at = max_steps >= x.steps - k ? x.steps : k + max_steps;
+  bool resume_at_law = std::exchange(r.awaiting_law, false);
+  bool ended = true;  // unless the budget or the law stops the loop first
   for (; k < x.steps; ++k) {
-    const double t = static_cast<double>(k) * o.dt;
-    if (k == x.next_event_step) x.ApplyPlantEvents(k);
-    if (!x.reference->Evaluate(t, x.q_ref, x.dq_ref, x.ddq_ref)) {
-      diverge("q_ref", absl::StrFormat("the reference is not finite at t = %.6g s", t), t);
+    if (k == stop_at) {
+      ended = false;
       break;
     }
-    const bool new_control = until_control == 0;
-    until_control = (new_control ? x.control_every : until_control) - 1;
+    const double t = static_cast<double>(k) * o.dt;
+    bool new_control = true;
+    if (!std::exchange(resume_at_law, false)) {
+      if (k == x.next_event_step) x.ApplyPlantEvents(k);
+      if (!x.reference->Evaluate(t, x.q_ref, x.dq_ref, x.ddq_ref)) {
+        diverge("q_ref", absl::StrFormat("the reference is not finite at t = %.6g s", t), t);
+        break;
+      }
+      new_control = until_control == 0;
+      until_control = (new_control ? x.control_every : until_control) - 1;
+      if (new_control) {
+        if (measured) x.sensors.Measure(t, q, dq);
+        if (pause_for_law && !x.controller->ready()) {
+          r.awaiting_law = true;
+          ended = false;
+          break;
+        }
+      }
+    }
     if (new_control) {
-      if (measured) x.sensors.Measure(t, q, dq);
       x.controller->compute({t, q_law, dq_law, x.q_ref, x.dq_ref, x.ddq_ref}, x.control_period,
                             x.u, law_states);
       if (const Eigen::Index i = FirstNonFinite(x.u); i >= 0) {
@@ -898,7 +957,7 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
       }
       pending = false;
     }
-    if (keep_tail) x.PushTail(t);
+    if (r.keep_tail) x.PushTail(t);
     x.plant->Step(t, o.dt, x.u_a, disturbance);
 
     const double t_next = static_cast<double>(k + 1) * o.dt;
@@ -917,22 +976,50 @@ RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancell
       }
     }
   }
+  r.until_control = until_control;
+  r.until_sample = until_sample;
+  r.until_poll = until_poll;
+  r.pending = pending;
+  r.k = k;
+  r.ended = ended;
+  if (!ended) return r.awaiting_law ? Progress::kAwaitingLaw : Progress::kStepsTaken;
+  return Progress::kEnded;
+}
+
+RunResult Simulation::Finish() {
+  Impl& x = *impl_;
+  const scenarios::RunOptions& o = x.scenario.options;
+  Running& r = *running_;
+  RunResult result = std::move(r.result);
+  SampleSink* const sink = r.sink;
+  const std::int64_t k = r.k;
   // A run that stopped inside a window still emits its sample, with the extremes seen so far.
-  if (pending && sink != nullptr) sink->OnSample({sample_values});
+  const bool hold = o.decimation > 1;
+  if (r.pending && sink != nullptr) {
+    sink->OnSample({std::span<const double* const>(hold ? x.pending_values : x.live_values)});
+  }
   result.steps = k;
   if (result.reason == EndReason::kDiverged && sink != nullptr) x.EmitTail(*sink, result);
   if (sink != nullptr) sink->OnEnd();
   if (k == x.steps && result.reason == EndReason::kCompleted) {
     result.end_time = static_cast<double>(k) * o.dt;
   }
-  result.metrics = metrics.Finish(result.end_time);
+  result.metrics = r.metrics->Finish(result.end_time);
   if (x.controllability) x.AddControllability(result);
   if (result.reason == EndReason::kDiverged && o.confirm_divergence) {
-    ConfirmAtHalfStep(x.scenario, cancelled, poll_steps, &result);
+    ConfirmAtHalfStep(x.scenario, r.cancelled, r.poll_steps, &result);
   }
   result.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - r.wall_start).count();
+  running_.reset();
   return result;
+}
+
+RunResult Simulation::Run(SampleSink* sink, const std::function<bool()>& cancelled,
+                          int poll_steps) {
+  Begin(sink, cancelled, poll_steps);
+  Advance(std::numeric_limits<std::int64_t>::max(), /*pause_for_law=*/false);
+  return Finish();
 }
 
 }  // namespace armbench::sim

@@ -178,14 +178,36 @@ class Simulation {
   RunResult Run(SampleSink* sink, const std::function<bool()>& cancelled = {},
                 int poll_steps = 1000);
 
+  /// Run() in pieces, for a law that answers from outside the loop (a client's, on the
+  /// server's threads): Begin(), then Advance() until it says kEnded, then Finish() for the
+  /// result. The same scenario gives the same bits as Run().
+  void Begin(SampleSink* sink, std::function<bool()> cancelled = {}, int poll_steps = 1000);
+  enum class Progress {
+    kEnded,         ///< the run is over (any reason): Finish() is next
+    kAwaitingLaw,   ///< stopped at a control tick whose law is not ready(): see awaited_input()
+    kStepsTaken,    ///< max_steps steps were taken
+  };
+  /// Steps on from where the run is, at most `max_steps` physics steps. With `pause_for_law`,
+  /// stops at a control tick where the law is not ready() (controllers::Controller::ready),
+  /// before its compute: the next Advance() computes it there first.
+  Progress Advance(std::int64_t max_steps, bool pause_for_law = true);
+  /// The law's input at the tick where Advance() stopped with kAwaitingLaw (views the loop's
+  /// buffers: valid until the next Advance()).
+  controllers::ControlInput awaited_input() const;
+  /// The begun run's result, after its samples' end (SampleSink::OnEnd). Advance() must have
+  /// said kEnded.
+  RunResult Finish();
+
  private:
   struct Impl;
+  struct Running;
   explicit Simulation(std::unique_ptr<Impl> impl);
   /// Both Create()s: `supplied` (may be null) replaces the scenario's controller.
   static absl::StatusOr<std::unique_ptr<Simulation>> Build(
       const scenarios::Scenario& scenario, const base::FieldPath& controller_path,
       std::unique_ptr<controllers::Controller> supplied, const std::function<bool()>& cancelled);
   std::unique_ptr<Impl> impl_;
+  std::unique_ptr<Running> running_;  // between Begin() and Finish()
 };
 
 }  // namespace armbench::sim

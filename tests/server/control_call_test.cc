@@ -128,16 +128,21 @@ class ControlCallTest : public ::testing::Test {
   std::unique_ptr<v1::ArmBench::Stub> stub_;
 };
 
-TEST_F(ControlCallTest, APdLawInTheClientGivesTheBuiltInPdsSamplesAndMetricsBitForBit) {
-  const ControlResult remote = Control(*stub_, Arm3(0.05), Pd);
+// A PD law in the client against the built-in pd over the same request at `control_period`
+// (0: every step): the same samples and metrics bit for bit.
+void ExpectTheBuiltInPdsBits(v1::ArmBench::Stub& stub, double control_period,
+                             std::int64_t expected_ticks) {
+  v1::ControlStart start = Arm3(0.05);
+  if (control_period > 0) start.mutable_options()->set_control_period(control_period);
+  const ControlResult remote = Control(stub, start, Pd);
   ASSERT_TRUE(remote.status.ok()) << remote.status.error_message();
-  // paper-arm3 steps at 1e-5 with control every step: one observation per physics step.
-  EXPECT_EQ(remote.observations, 5000);
+  EXPECT_EQ(remote.observations, expected_ticks);
 
   v1::SimulateRequest request = testing::ShortArm3(0.05);
   request.mutable_controller()->mutable_pd()->set_kp(kKp);
   request.mutable_controller()->mutable_pd()->set_kd(kKd);
-  const testing::SimulateResult built_in = testing::Simulate(*stub_, request);
+  if (control_period > 0) request.mutable_options()->set_control_period(control_period);
+  const testing::SimulateResult built_in = testing::Simulate(stub, request);
   ASSERT_TRUE(built_in.status.ok()) << built_in.status.error_message();
 
   const CollectedRun& a = remote.run;
@@ -160,6 +165,19 @@ TEST_F(ControlCallTest, APdLawInTheClientGivesTheBuiltInPdsSamplesAndMetricsBitF
     ASSERT_TRUE(a.summary.metrics().contains(name)) << name;
     EXPECT_EQ(a.summary.metrics().at(name), value) << name;
   }
+}
+
+TEST_F(ControlCallTest, APdLawInTheClientGivesTheBuiltInPdsSamplesAndMetricsBitForBit) {
+  // paper-arm3 steps at 1e-5 with control every step: one observation per physics step.
+  ExpectTheBuiltInPdsBits(*stub_, 0.0, 5000);
+}
+
+// The steps between two ticks are taken by the gRPC thread that got the answer when they are
+// few (a lockstep, a 1 kHz law: 100 steps), by the run's worker when they are many (500 steps:
+// the answer's thread takes the first stretch, the worker the rest): the same bits either way.
+TEST_F(ControlCallTest, TheBitsDoNotDependOnWhichThreadTakesTheStepsBetweenTicks) {
+  ExpectTheBuiltInPdsBits(*stub_, 1e-3, 50);
+  ExpectTheBuiltInPdsBits(*stub_, 5e-3, 10);
 }
 
 // The batched lockstep against the plain one: a PD law of its own hold (it computes u every

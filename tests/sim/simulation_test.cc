@@ -9,6 +9,8 @@
 #include <deque>
 #include <functional>
 #include <latch>
+#include <memory>
+#include <span>
 #include <limits>
 #include <thread>
 #include <tuple>
@@ -954,6 +956,84 @@ TEST(Simulation, ExpressionsReadTheScenariosParamsByName) {
   EXPECT_THAT(std::string(Simulation::Create(named).status().message()),
               HasSubstr("faults.disturbances[0]: unknown variable 'amps' (known: t, q1..q3, "
                         "dq1..dq3; parameters: amp, rho_after)"));
+}
+
+// A PD law that answers from outside: not ready() at a tick until the test says its answer
+// came. It records what each compute() was shown.
+class AnsweredPd final : public controllers::Controller {
+ public:
+  explicit AnsweredPd(int m) : pd_(*controllers::Pd::Create(controllers::PdParams{}, m)) {}
+  int dof() const override { return pd_->dof(); }
+  void reset() override { pd_->reset(); }
+  void compute(const controllers::ControlInput& in, double h, Eigen::Ref<Eigen::VectorXd> u,
+               std::span<double> states) override {
+    answered = false;
+    shown_t.push_back(in.t);
+    shown_q.push_back(in.q);
+    pd_->compute(in, h, u, states);
+  }
+  bool ready() const override { return answered; }
+  bool answered{false};
+  std::vector<double> shown_t;
+  std::vector<Eigen::VectorXd> shown_q;
+
+ private:
+  std::unique_ptr<controllers::Pd> pd_;
+};
+
+// Run() in pieces (Begin, Advance in stretches of 13 steps, stopping at every tick until the
+// law is answered, Finish) against Run() in one go: the same samples and metrics bit for bit,
+// a stop at every control tick with the input the law is then shown.
+TEST(Simulation, AdvancedInPiecesItGivesRunsBitsAndStopsAtEveryTickItsLawAwaits) {
+  scenarios::Scenario s = Preset("paper-arm3", 0.02);
+  s.options.control_period = 3e-4;  // 30 steps
+  s.options.decimation = 7;         // samples held over windows that straddle the stops
+  const int m = 3;
+
+  auto whole_law = std::make_unique<AnsweredPd>(m);
+  auto whole = Simulation::Create(s, std::move(whole_law));
+  ASSERT_TRUE(whole.ok()) << whole.status();
+  Trajectory expected(**whole);
+  const RunResult expected_result = (*whole)->Run(&expected);
+
+  auto law = std::make_unique<AnsweredPd>(m);
+  AnsweredPd& answered = *law;
+  auto pieces = Simulation::Create(s, std::move(law));
+  ASSERT_TRUE(pieces.ok()) << pieces.status();
+  Trajectory got(**pieces);
+  (*pieces)->Begin(&got);
+  std::vector<double> awaited_t;
+  std::vector<Eigen::VectorXd> awaited_q;
+  int stretches = 0;
+  for (;;) {
+    const Simulation::Progress progress = (*pieces)->Advance(13);
+    if (progress == Simulation::Progress::kEnded) break;
+    ++stretches;
+    if (progress == Simulation::Progress::kAwaitingLaw) {
+      const controllers::ControlInput in = (*pieces)->awaited_input();
+      awaited_t.push_back(in.t);
+      awaited_q.push_back(in.q);
+      // Asked again before the answer, it stays where it is.
+      EXPECT_EQ((*pieces)->Advance(13), Simulation::Progress::kAwaitingLaw);
+      answered.answered = true;
+    }
+  }
+  const RunResult result = (*pieces)->Finish();
+
+  ExpectBitIdentical(expected, got);
+  EXPECT_EQ(result.reason, expected_result.reason);
+  EXPECT_EQ(result.steps, expected_result.steps);
+  EXPECT_EQ(result.samples, expected_result.samples);
+  EXPECT_EQ(result.metrics.Named(), expected_result.metrics.Named());
+  // 2000 steps, a tick every 30: 67 ticks, each awaited with what compute() was then shown.
+  EXPECT_EQ(awaited_t.size(), 67u);
+  EXPECT_EQ(awaited_t, answered.shown_t);
+  ASSERT_EQ(awaited_q.size(), answered.shown_q.size());
+  for (std::size_t i = 0; i < awaited_q.size(); ++i) EXPECT_EQ(awaited_q[i], answered.shown_q[i]);
+  for (std::size_t i = 0; i < awaited_t.size(); ++i) {
+    EXPECT_EQ(awaited_t[i], static_cast<double>(30 * i) * 1e-5);
+  }
+  EXPECT_GT(stretches, 2000 / 13);  // budget stops as well as ticks
 }
 
 }  // namespace
