@@ -3,15 +3,22 @@
 // A call goes through three phases. On gRPC's threads: the ControlStart is read (its deadline a
 // grpc::Alarm), checked (sizes, then costs) and admitted onto the worker pool (the connection's
 // share, then a slot) before anything is built. On the pool: the run is built, its header
-// written, and the simulation steps; at every control tick RemoteController's exchange writes
-// the observation and reads the answer through the reactor, the worker waiting on cv_ until the
-// reactor's OnWriteDone / OnReadDone. The pool then counts the worker free and the call ends
-// (WorkerPool's `after`), so a client that sees its call end finds its slot free.
+// written, and the simulation begun (sim::Simulation::Begin). It advances until a tick whose
+// law, the client, has not answered yet (RemoteController::ready); the tick's observation goes
+// out and the answer's read is posted. The thread on which the answer arrives (OnReadDone)
+// takes the steps to the next tick itself when they are at most kInlineSteps, and hands that
+// tick's observation out: a lockstep tick is one wake-up of one thread. Longer stretches, a
+// parked slot, the tick timeout and the end are the worker's, which holds its pool slot all
+// along (it waits meanwhile, so --workers still bounds the simulations computing at once). The
+// pool then counts the worker free and the call ends (WorkerPool's `after`), so a client that
+// sees its call end finds its slot free.
 //
-// A wait on the client that lasts parks the worker slot (server/worker_pool.h): an answer
-// awaited kAnswerParkAfter, a write its receive window holds back kWriteParkAfter. The tick
-// timeout is the answer's deadline; the stall watchdog (server/call_registry.h) watches the
-// writes' progress as for every stream.
+// Writes (header, chunks, observations, summary) go out in order from one queue, the next on
+// each OnWriteDone; the worker waits for the queue to drain where a Simulate's run would wait
+// for its stream, and a gRPC thread never waits. A wait on the client that lasts parks the
+// worker slot (server/worker_pool.h): an answer awaited kAnswerParkAfter, a write its receive
+// window holds back kWriteParkAfter. The tick timeout is the answer's deadline; the stall
+// watchdog (server/call_registry.h) watches the writes' progress as for every stream.
 
 #include "server/control_call.h"
 
@@ -28,7 +35,6 @@
 #include <optional>
 #include <span>
 #include <string>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -70,15 +76,6 @@ constexpr auto kWriteParkAfter = std::chrono::milliseconds(100);
 constexpr auto kSummaryWriteGrace = std::chrono::seconds(1);
 // A wait without a deadline of its own (the stall watchdog or the client's cancel ends it).
 constexpr auto kNoDeadline = std::chrono::hours(24 * 365);
-
-template <class ParkAfter>
-Clock::duration ParkAfterNow(const ParkAfter& park_after) {
-  if constexpr (std::is_invocable_v<ParkAfter>) {
-    return park_after();
-  } else {
-    return park_after;
-  }
-}
 
 // Copies an Eigen vector into a repeated field sized once (no allocation per tick).
 void Fill(google::protobuf::RepeatedField<double>* field, const Eigen::Ref<const Eigen::VectorXd>& v) {
@@ -156,11 +153,10 @@ class ControlCall final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc:
   // Send, then (on the worker) Drain.
   bool Write(const v1::ControlResponse& message, Clock::time_point deadline,
              bool* timed_out = nullptr);
-  // Waits under `lock` until `done`, parking the worker slot after `park_after` (a duration, or
-  // a callable giving it as the wait goes on; resumed before returning); false once `deadline`
-  // came first.
-  template <class Done, class ParkAfter>
-  bool Await(std::unique_lock<std::mutex>& lock, Done done, ParkAfter park_after,
+  // Waits under `lock` until `done`, parking the worker slot after `park_after` (resumed before
+  // returning); false once `deadline` came first.
+  template <class Done>
+  bool Await(std::unique_lock<std::mutex>& lock, Done done, Clock::duration park_after,
              Clock::time_point deadline);
   // The tick timeout came: the summary says why; the call's end (End) cancels it with that.
   absl::Status TimeOut(std::int64_t tick, double t);
@@ -332,20 +328,19 @@ bool ControlCall::Write(const v1::ControlResponse& message, Clock::time_point de
   return Drain(deadline, timed_out);
 }
 
-template <class Done, class ParkAfter>
-bool ControlCall::Await(std::unique_lock<std::mutex>& lock, Done done, ParkAfter park_after,
+template <class Done>
+bool ControlCall::Await(std::unique_lock<std::mutex>& lock, Done done, Clock::duration park_after,
                         Clock::time_point deadline) {
-  const Clock::time_point begun = Clock::now();
+  const Clock::time_point park_at = Clock::now() + park_after;
   bool park_tried = false, parked = false, in_time = true;
   while (!done()) {
-    const Clock::time_point park_at = begun + ParkAfterNow(park_after);
     if (cv_.wait_until(lock, park_tried ? deadline : std::min(park_at, deadline), done)) break;
     const Clock::time_point now = Clock::now();
     if (now >= deadline) {
       in_time = false;
       break;
     }
-    if (!park_tried && now >= begun + ParkAfterNow(park_after)) {
+    if (!park_tried && now >= park_at) {
       park_tried = true;
       lock.unlock();
       parked = deps_.pool.Park();  // never blocks; false: the parking places are full
