@@ -206,6 +206,7 @@ class ControlCall final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc:
   bool writing_{false};
   bool write_ok_{true};
   bool wake_on_drain_{false};  // the worker waits for the writes (Drain)
+  bool ended_{false};          // End() came: no write starts any more
   bool wake_on_hand_out_{false};  // the worker waits for an inline stretch to end
   grpc::ByteBuffer in_bytes_;  // the read in flight
   bool read_pending_{false};
@@ -274,7 +275,7 @@ void ControlCall::OnWriteDone(bool ok) {
   {
     std::lock_guard lock(mu_);
     write_ok_ = write_ok_ && ok;
-    if (ok && !outbox_.empty()) {
+    if (ok && !outbox_.empty() && !ended_) {
       writing_bytes_ = std::move(outbox_.front());
       outbox_.pop_front();
       next = true;
@@ -297,7 +298,7 @@ void ControlCall::Send(const v1::ControlResponse& message) {
   grpc::SerializationTraits<v1::ControlResponse>::Serialize(message, &bytes, &own_buffer);
   {
     std::lock_guard lock(mu_);
-    if (!write_ok_) return;  // the stream broke: Drain and the tick's exchange say so
+    if (!write_ok_ || ended_) return;  // the stream broke: Drain and the exchange say so
     if (writing_) {
       outbox_.push_back(std::move(bytes));
       return;
@@ -695,6 +696,10 @@ void ControlCall::End() {
   {
     std::lock_guard lock(mu_);
     reading = read_pending_;
+    // A run that ended without its summary (a throw) may leave writes queued: none starts
+    // after Finish.
+    outbox_.clear();
+    ended_ = true;
   }
   if (reading) {
     CancelWithStatus(context_, end_status_.ok()
