@@ -58,8 +58,9 @@ struct Call {
     writing = false;
   }
   /// Thread-safe: TryCancel may be called from any thread; Close wakes a blocked Push().
+  /// A call without a context (the registry's own tests, outside gRPC) only closes its queue.
   void Cancel() {
-    context->TryCancel();
+    if (context != nullptr) context->TryCancel();
     close_queue();
   }
 };
@@ -69,7 +70,7 @@ class CallRegistry {
   /// stall_timeout [s] > 0: a call whose write has waited that long on the client's receive
   /// window, since the client last accepted a write, is cancelled; 0: never.
   /// max_free_heap [bytes] > 0: once the allocator holds more freed heap than this, it goes
-  /// back to the system (checked at most once a second).
+  /// back to the system (checked at most once a second, and only while calls end).
   CallRegistry(double stall_timeout, std::int64_t max_free_heap);
   ~CallRegistry();
   CallRegistry(const CallRegistry&) = delete;
@@ -97,35 +98,74 @@ class CallRegistry {
   bool WaitEmpty(std::chrono::steady_clock::time_point deadline) const;
   int size() const;
   /// Counts a call that ended (any call, also one refused before it streamed): once none is
-  /// live, the memory it freed goes back to the system.
-  void NoteCallEnded() { ++ended_calls_; }
+  /// live, the memory it freed goes back to the system, and while calls end (a flood) the freed
+  /// heap is looked at. Lock-free but for the first end after a memory check, which arms the
+  /// next check (one notify per check at most).
+  void NoteCallEnded() {
+    ++ended_calls_;
+    if (!end_noted_.load(std::memory_order_relaxed) && !end_noted_.exchange(true)) {
+      NotifyWatchdog();
+    }
+  }
   /// How many calls ended so far (NoteCallEnded).
   std::uint64_t ended_calls() const { return ended_calls_.load(); }
   /// How often the process gave memory back to the system, once idle or once over
   /// max_free_heap (for tests and logs).
   int trims() const { return trims_.load(); }
 
+  /// How often the watchdog thread woke (for tests): every wake-up is a deadline with a reason
+  /// (a call's earliest possible stall, the next memory check) or a notice that one moved
+  /// earlier (a call registered, the last live call ended, calls began ending again).
+  struct Wakeups {
+    int total{0};
+    int at_deadline{0};  // of total: a deadline came, nothing had notified it
+  };
+  Wakeups wakeups() const { return {wakeups_.load(), deadline_wakeups_.load()}; }
+  /// Waits until `done` holds, looked at as each pass of the watchdog ends (its work done: a
+  /// trim counted, a stalled call cancelled), or `deadline`; true when it holds. `done` runs
+  /// under the registry's lock: it may read the counters (trims, wakeups), nothing that locks.
+  bool WaitForWatchdog(const std::function<bool()>& done,
+                       std::chrono::steady_clock::time_point deadline) const;
+
  private:
   void Watch(std::stop_token stop);
+  /// Wakes the watchdog for a deadline earlier than the one it sleeps until.
+  void NotifyWatchdog();
+  /// The calls' earliest possible stall [ns, NowNs], cancelling those already stalled (off the
+  /// lock); none (INT64_MAX) without a live call. `lock` holds mu_ on entry and on return.
+  std::int64_t CancelStalled(std::unique_lock<std::mutex>& lock);
+  /// The idle trim, or else the free-heap trim. Watchdog thread only; `lock` as above.
+  void CheckMemory(std::unique_lock<std::mutex>& lock);
   /// Runs `cancel` on each of `calls` (registered ones) with mu_ released: a cancel and its log
   /// line call out (gRPC, a queue's lock, spdlog). The calls stay registered meanwhile, since
   /// a Registration's end waits for it. `lock` holds mu_ on entry and on return.
   void CancelOffTheLock(std::unique_lock<std::mutex>& lock, const std::vector<Call*>& calls,
                         const std::function<void(Call&)>& cancel);
-  /// malloc_trim when the allocator holds more than max_free_heap_ freed bytes; at most once
-  /// per kFreeHeapCheck. Watchdog thread only, without mu_ held.
-  void TrimIfMuchIsFree(std::chrono::steady_clock::time_point now);
+  /// malloc_trim when the allocator holds more than max_free_heap_ freed bytes. Watchdog
+  /// thread only, without mu_ held.
+  void TrimIfMuchIsFree();
 
   const double stall_timeout_;
+  const std::int64_t stall_timeout_ns_;  // 0: never
   const std::int64_t max_free_heap_;
-  std::chrono::steady_clock::time_point free_heap_checked_{};  // watchdog thread only
-  mutable std::mutex mu_;  // guards calls_, abort_all_, ended_since_trim_, cancelling_
-  mutable std::condition_variable_any cv_;  // a call ended, or a cancel off the lock finished
+  // guards calls_, abort_all_, ended_since_trim_, cancelling_, notices_, stall_check_at_ns_
+  mutable std::mutex mu_;
+  // a call ended, a cancel off the lock finished, a pass of the watchdog ended
+  mutable std::condition_variable_any cv_;
+  std::condition_variable_any watchdog_cv_;  // notices_ moved on
   std::set<Call*> calls_;
   int cancelling_{0};  // cancels in progress off the lock (CancelOffTheLock)
-  bool abort_all_{false};       // guarded by mu_
-  int ended_since_trim_{0};     // guarded by mu_
+  bool abort_all_{false};
+  int ended_since_trim_{0};
+  std::uint64_t notices_{0};  // NotifyWatchdog calls
+  // The earliest stall the watchdog sleeps until [ns, NowNs]; INT64_MAX: none.
+  std::int64_t stall_check_at_ns_{INT64_MAX};
+  // A call ended since the last memory check: the next one is due (set by the ends, cleared by
+  // the check).
+  std::atomic<bool> end_noted_{false};
+  std::chrono::steady_clock::time_point memory_checked_{};  // watchdog thread only
   std::atomic<int> trims_{0};
+  std::atomic<int> wakeups_{0}, deadline_wakeups_{0};
   std::atomic<std::uint64_t> ended_calls_{0};
   std::uint64_t ended_calls_at_trim_{0};  // watchdog thread only
   std::jthread watcher_;  // last: stopped first

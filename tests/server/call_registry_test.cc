@@ -1,4 +1,5 @@
-// The registry of live calls: registration, and memory given back once the server is idle.
+// The registry of live calls: registration, the stall watchdog's deadlines, and memory given
+// back once the server is idle or while calls end.
 
 #include "server/call_registry.h"
 
@@ -7,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <condition_variable>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -29,17 +31,115 @@ TEST(CallRegistryTest, CountsLiveCallsAndWaitsForThemToEnd) {
   EXPECT_TRUE(registry.WaitEmpty(std::chrono::steady_clock::now()));
 }
 
+std::chrono::steady_clock::time_point In(double seconds) {
+  return std::chrono::steady_clock::now() +
+         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+             std::chrono::duration<double>(seconds));
+}
+
 TEST(CallRegistryTest, GivesMemoryBackOnceNoCallIsLive) {
   CallRegistry registry(0.0, 0);
   grpc::ServerContext context;
   Call call(&context, [] {}, "r000001");
   { const CallRegistry::Registration registration(registry, call); }
-  // The watchdog looks once a second; give it a few (no bound on speed is asserted).
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (registry.trims() == 0 && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  // The last live call's end arms the trim (bounded wait, no bound on speed is asserted).
+  EXPECT_TRUE(registry.WaitForWatchdog([&] { return registry.trims() > 0; }, In(30)));
   EXPECT_EQ(registry.trims(), 1);
+}
+
+// Idle, the watchdog thread sleeps: no periodic look for stalls nor at the heap. Over 2.5 s,
+// which the former poll (every quarter of the stall timeout, else every second) woke in 10 or
+// 2 times, it does not wake once, with a stall timeout and without.
+TEST(CallRegistryTest, NeverWakesWhileNoCallIsLiveNorEnds) {
+  CallRegistry watching(0.1, std::int64_t{16} << 20);
+  CallRegistry not_watching(0.0, std::int64_t{16} << 20);
+  EXPECT_FALSE(not_watching.WaitForWatchdog(
+      [&] { return not_watching.wakeups().total > 0 || watching.wakeups().total > 0; }, In(2.5)));
+  EXPECT_EQ(not_watching.wakeups().total, 0);
+  EXPECT_EQ(watching.wakeups().total, 0);
+}
+
+// Calls ending by the thousand (a flood) cost the watchdog one memory check per second at most:
+// a wake-up for the first end after a check and one at the next check's deadline, and none once
+// they stop.
+TEST(CallRegistryTest, CallsEndingWakeTheWatchdogAtMostTwiceASecond) {
+  CallRegistry registry(0.0, std::int64_t{16} << 20);
+  const auto begun = std::chrono::steady_clock::now();
+  for (int i = 0; i < 100'000; ++i) registry.NoteCallEnded();
+  const double burst_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
+  // The check after the burst (the idle trim: no call is live) comes within a second of it.
+  EXPECT_TRUE(registry.WaitForWatchdog([&] { return registry.trims() > 0; }, In(30)));
+  const CallRegistry::Wakeups after_burst = registry.wakeups();
+  // Nothing ends any more: the check an end during the first armed is the last.
+  EXPECT_FALSE(registry.WaitForWatchdog(
+      [&] { return registry.wakeups().total > after_burst.total + 1; }, In(2.5)));
+  const CallRegistry::Wakeups settled = registry.wakeups();
+  EXPECT_LE(settled.total, 3 + 2 * static_cast<int>(burst_s))
+      << "burst of " << burst_s << " s";
+  EXPECT_LE(settled.at_deadline, 1 + static_cast<int>(burst_s));
+  EXPECT_GE(registry.trims(), 1);
+  EXPECT_EQ(registry.ended_calls(), 100'000u);
+}
+
+// A write in flight with no progress is cancelled at its deadline: the watchdog sleeps until
+// exactly then (one wake-up at a deadline, where a poll every quarter of the timeout needed
+// four), and not before (it had made no progress for the whole timeout).
+TEST(CallRegistryTest, CancelsAStalledWriteAtItsDeadline) {
+  constexpr double kStallTimeout = 0.3;
+  CallRegistry registry(kStallTimeout, 0);
+  std::mutex mu;
+  std::condition_variable closed_cv;
+  bool closed = false;
+  Call call(nullptr,
+            [&] {
+              std::lock_guard lock(mu);
+              closed = true;
+              closed_cv.notify_all();
+            },
+            "r000001");
+  call.BeginWrite();
+  const std::int64_t write_started = call.write_started_ns;
+  const CallRegistry::Registration registration(registry, call);
+  {
+    std::unique_lock lock(mu);
+    ASSERT_TRUE(closed_cv.wait_until(lock, In(30), [&] { return closed; }));
+  }
+  EXPECT_TRUE(call.stalled);
+  EXPECT_FALSE(call.aborted);
+  EXPECT_GE(call.stalled_for_s, kStallTimeout);
+  EXPECT_GE(NowNs() - write_started, static_cast<std::int64_t>(kStallTimeout * 1e9));
+  EXPECT_EQ(registry.wakeups().at_deadline, 1);
+}
+
+// A call with no write in flight can stall at the earliest a timeout after it was last looked
+// at; a write begun later is caught at its own deadline, not polled for: one wake-up at each.
+TEST(CallRegistryTest, CancelsAWriteBegunLaterAtItsOwnDeadline) {
+  constexpr double kStallTimeout = 1.0;
+  CallRegistry registry(kStallTimeout, 0);
+  std::mutex mu;
+  std::condition_variable closed_cv;
+  bool closed = false;
+  Call call(nullptr,
+            [&] {
+              std::lock_guard lock(mu);
+              closed = true;
+              closed_cv.notify_all();
+            },
+            "r000001");
+  const CallRegistry::Registration registration(registry, call);
+  call.BeginWrite();  // no notice: a write begins lock-free
+  const std::int64_t write_started = call.write_started_ns;
+  {
+    std::unique_lock lock(mu);
+    ASSERT_TRUE(closed_cv.wait_until(lock, In(30), [&] { return closed; }));
+  }
+  EXPECT_TRUE(call.stalled);
+  EXPECT_GE(NowNs() - write_started, static_cast<std::int64_t>(kStallTimeout * 1e9));
+  // The registration's earliest stall (the write had not begun when it was looked at), then
+  // the write's own; one only when the watchdog first looked after the write had begun.
+  EXPECT_GE(registry.wakeups().at_deadline, 1);
+  EXPECT_LE(registry.wakeups().at_deadline, 2);
 }
 
 // Resident set size of this process [bytes].
@@ -50,10 +150,9 @@ std::int64_t ResidentBytes() {
   return resident * sysconf(_SC_PAGESIZE);
 }
 
-// A stream flood frees hundreds of MB that the allocator keeps resident, while no call of ours
-// ends (gRPC refuses most of them itself). Freed heap over the bound goes back to the system
-// without any call ending (a trim triggered only by a call's end would never run here, and the
-// 64 MB would stay resident).
+// A stream flood frees hundreds of MB that the allocator keeps resident, while calls end but
+// others stay live (no idle trim). Freed heap over the bound goes back to the system at the
+// memory check a call's end arms, with a call live all along.
 #if defined(__SANITIZE_ADDRESS__)
 #define ARMBENCH_TEST_ASAN 1
 #elif defined(__has_feature)
@@ -62,7 +161,7 @@ std::int64_t ResidentBytes() {
 #endif
 #endif
 
-TEST(CallRegistryTest, GivesFreedHeapBackOnceOverItsBoundWithoutAnyCallEnding) {
+TEST(CallRegistryTest, GivesFreedHeapBackOnceOverItsBoundWhileCallsEnd) {
 #ifdef ARMBENCH_TEST_ASAN
   GTEST_SKIP() << "AddressSanitizer's allocator is not glibc's: mallinfo2 and malloc_trim do "
                   "not apply";
@@ -78,11 +177,13 @@ TEST(CallRegistryTest, GivesFreedHeapBackOnceOverItsBoundWithoutAnyCallEnding) {
   // itself (as a flood's last live calls do).
   for (std::size_t i = 0; i + 1 < kBlocks; ++i) blocks[i].reset();
   CallRegistry registry(0.0, std::int64_t{16} << 20);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (registry.trims() == 0 && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  grpc::ServerContext context;
+  Call live(&context, [] {}, "r000001");
+  const CallRegistry::Registration registration(registry, live);
+  registry.NoteCallEnded();  // another call, refused before it streamed
+  EXPECT_TRUE(registry.WaitForWatchdog([&] { return registry.trims() > 0; }, In(30)));
   EXPECT_GE(registry.trims(), 1);
+  EXPECT_EQ(registry.size(), 1);
   EXPECT_LT(ResidentBytes(), resident_full - std::int64_t{32 << 20})
       << "the freed 64 MiB stayed resident";
 }
