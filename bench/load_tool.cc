@@ -517,10 +517,21 @@ void FloodRounds(const ServerProcess& server, ArmBench::Stub& stub, int calls, i
     const double cpu = server.CpuSeconds() - cpu_before;
     const double rss = server.RssMb();
     flood_settled_rss_mb = std::max(flood_settled_rss_mb, rss);
+    // Drained: the server used under 10 ms of CPU in a quarter second (up to 10 s more), so
+    // the RSS then is what the round left, not calls still being torn down.
+    double cpu_seen = server.CpuSeconds();
+    for (const auto give_up = Clock::now() + std::chrono::seconds(10); Clock::now() < give_up;) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+      const double cpu_now = server.CpuSeconds();
+      if (cpu_now - cpu_seen < 0.01) break;
+      cpu_seen = cpu_now;
+    }
     std::printf("    round %d: %d calls in %.1f s; server CPU %.2f s (%.0f us per call); "
-                "RSS %.0f -> %.0f MB %.1f s later (peak so far %.0f MB), %d threads\n",
+                "RSS %.0f -> %.0f MB %.1f s later, %.0f MB once drained %.1f s later (peak so "
+                "far %.0f MB), %d threads\n",
                 round + 1, made, took, cpu, 1e6 * cpu / std::max(1, made), rss_before, rss,
-                settled_after, server.RssMb("VmHWM:"), server.Threads());
+                settled_after, server.RssMb(), Since(ended), server.RssMb("VmHWM:"),
+                server.Threads());
   }
 }
 
@@ -539,9 +550,11 @@ void Flood(const std::string& binary, int calls, int rounds) {
   // call that waits behind the flood must not lower the count sent), on its own thread; at most
   // kMaxOrdinary of them.
   constexpr int kMaxOrdinary = 1000;
-  std::mutex ordinary_mu;  // guards ordinary_failures
+  std::mutex ordinary_mu;  // guards ordinary_failures, ordinary_took, first_failure
   std::atomic<int> ordinary_sent{0};
   std::string ordinary_failures;
+  std::vector<double> ordinary_took;  // each ordinary call's wall time, start to status [s]
+  std::string first_failure;          // the first failed ordinary call's message
   std::thread ordinary([&] {
     auto other = NewStub(server.address(), true);
     auto short_run = Arm3(0.05);
@@ -550,6 +563,7 @@ void Flood(const std::string& binary, int calls, int rounds) {
     auto next = Clock::now();
     while (flooding && static_cast<int>(in_flight.size()) < kMaxOrdinary) {
       in_flight.emplace_back([&] {
+        const auto started = Clock::now();
         grpc::ClientContext ctx;
         ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
         auto reader = other->Simulate(&ctx, short_run);
@@ -558,10 +572,12 @@ void Flood(const std::string& binary, int calls, int rounds) {
         }
         const grpc::Status status = reader->Finish();
         ++ordinary_sent;
+        std::lock_guard lock(ordinary_mu);
+        ordinary_took.push_back(Since(started));
         if (!status.ok()) {
-          std::lock_guard lock(ordinary_mu);
           ++flood_ordinary_failed;
           ordinary_failures += " " + std::to_string(status.error_code());
+          if (first_failure.empty()) first_failure = status.error_message();
         }
       });
       next += std::chrono::milliseconds(200);
@@ -578,11 +594,18 @@ void Flood(const std::string& binary, int calls, int rounds) {
   });
   flooding = false;
   ordinary.join();
+  std::sort(ordinary_took.begin(), ordinary_took.end());
+  const auto took_at = [&](double quantile) {
+    if (ordinary_took.empty()) return 0.0;
+    return ordinary_took[static_cast<std::size_t>(
+        quantile * static_cast<double>(ordinary_took.size() - 1))];
+  };
   std::printf("    ordinary calls from a second connection during the rounds: %d sent, %d "
-              "failed%s%s\n",
+              "failed%s%s; wall time median %.3f s, 90%% %.3f s, max %.3f s\n",
               ordinary_sent.load(), flood_ordinary_failed,
               ordinary_failures.empty() ? "" : ", codes",
-              ordinary_failures.c_str());
+              ordinary_failures.c_str(), took_at(0.5), took_at(0.9), took_at(1.0));
+  if (!first_failure.empty()) std::printf("    the first failure: %s\n", first_failure.c_str());
   // The same with a call that is no run at all: what the transport and gRPC keep per call.
   std::printf("    the same connection, %d ListPresets calls opened and reset per round:\n", calls);
   FloodRounds(server, *stub, calls, 1, [&](ArmBench::Stub& s) {

@@ -9,45 +9,62 @@
 
 namespace armbench::server {
 
-grpc::ServerUnaryReactor* Answered(grpc::CallbackServerContext* context, grpc::Status status) {
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  reactor->Finish(std::move(status));
-  return reactor;
+namespace {
+
+// gRPC's default reactor has no OnDone of ours; this one counts the call's end there.
+class AnsweredCall final : public grpc::ServerUnaryReactor {
+ public:
+  AnsweredCall(CallRegistry& calls, grpc::Status status) : calls_(calls) {
+    Finish(std::move(status));
+  }
+  void OnDone() override {
+    calls_.NoteCallEnded();
+    delete this;
+  }
+
+ private:
+  CallRegistry& calls_;
+};
+
+}  // namespace
+
+grpc::ServerUnaryReactor* Answered(CallRegistry& calls, grpc::Status status) {
+  return new AnsweredCall(calls, std::move(status));
 }
 
 grpc::ServerUnaryReactor* ListPresetsCall(const ServingState& serving,
-                                          grpc::CallbackServerContext* context,
+                                          CallRegistry& calls,
                                           v1::ListPresetsResponse* response) {
-  if (serving.draining()) return Answered(context, Unavailable());
+  if (serving.draining()) return Answered(calls, Unavailable());
   for (const scenarios::Scenario& preset : scenarios::Presets()) {
     *response->add_presets() = config::PresetToProto(preset);
   }
-  return Answered(context, grpc::Status::OK);
+  return Answered(calls, grpc::Status::OK);
 }
 
 grpc::ServerUnaryReactor* ListModelsCall(const ServingState& serving,
-                                         grpc::CallbackServerContext* context,
+                                         CallRegistry& calls,
                                          v1::ListModelsResponse* response) {
-  if (serving.draining()) return Answered(context, Unavailable());
+  if (serving.draining()) return Answered(calls, Unavailable());
   *response = config::DescribeModels();
-  return Answered(context, grpc::Status::OK);
+  return Answered(calls, grpc::Status::OK);
 }
 
 grpc::ServerUnaryReactor* ListControllersCall(const ServingState& serving,
-                                              grpc::CallbackServerContext* context,
+                                              CallRegistry& calls,
                                               const grpc::ByteBuffer& bytes,
                                               grpc::ByteBuffer* response) {
   v1::ListControllersRequest request;
   if (absl::Status s = config::ParseRequest(bytes, &request); !s.ok()) {
-    return Answered(context, ToGrpc(s));
+    return Answered(calls, ToGrpc(s));
   }
-  if (serving.draining()) return Answered(context, Unavailable());
+  if (serving.draining()) return Answered(calls, Unavailable());
   if (!request.preset().empty()) {
     auto preset = scenarios::FindPreset(request.preset());
-    if (!preset.ok()) return Answered(context, ToGrpc(preset.status()));
+    if (!preset.ok()) return Answered(calls, ToGrpc(preset.status()));
   }
   *response = Serialized(config::DescribeControllers(request.preset()));
-  return Answered(context, grpc::Status::OK);
+  return Answered(calls, grpc::Status::OK);
 }
 
 }  // namespace armbench::server

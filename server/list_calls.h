@@ -9,19 +9,18 @@
 
 namespace armbench::server {
 
-grpc::ServerUnaryReactor* ListPresetsCall(const ServingState& serving,
-                                          grpc::CallbackServerContext* context,
+// `calls`: where each call's end is counted (Answered).
+grpc::ServerUnaryReactor* ListPresetsCall(const ServingState& serving, CallRegistry& calls,
                                           v1::ListPresetsResponse* response);
-grpc::ServerUnaryReactor* ListModelsCall(const ServingState& serving,
-                                         grpc::CallbackServerContext* context,
+grpc::ServerUnaryReactor* ListModelsCall(const ServingState& serving, CallRegistry& calls,
                                          v1::ListModelsResponse* response);
 /// `request`: the ListControllersRequest's bytes, parsed with field-named errors.
-grpc::ServerUnaryReactor* ListControllersCall(const ServingState& serving,
-                                              grpc::CallbackServerContext* context,
+grpc::ServerUnaryReactor* ListControllersCall(const ServingState& serving, CallRegistry& calls,
                                               const grpc::ByteBuffer& request,
                                               grpc::ByteBuffer* response);
 
-/// A unary call's reactor finished at once with `status` (gRPC's default reactor).
-grpc::ServerUnaryReactor* Answered(grpc::CallbackServerContext* context, grpc::Status status);
+/// A unary call's reactor finished at once with `status`, whose end is counted
+/// (CallRegistry::NoteCallEnded: a flood of such calls arms the memory check as any other's).
+grpc::ServerUnaryReactor* Answered(CallRegistry& calls, grpc::Status status);
 
 }  // namespace armbench::server

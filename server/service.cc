@@ -59,22 +59,22 @@ bool Service::WaitIdle(std::chrono::steady_clock::time_point deadline) const {
 
 int Service::live_calls() const { return calls_.size(); }
 
-grpc::ServerUnaryReactor* Service::ListPresets(grpc::CallbackServerContext* context,
+grpc::ServerUnaryReactor* Service::ListPresets(grpc::CallbackServerContext* /*context*/,
                                                const v1::ListPresetsRequest*,
                                                v1::ListPresetsResponse* response) {
-  return ListPresetsCall(serving_, context, response);
+  return ListPresetsCall(serving_, calls_, response);
 }
 
-grpc::ServerUnaryReactor* Service::ListModels(grpc::CallbackServerContext* context,
+grpc::ServerUnaryReactor* Service::ListModels(grpc::CallbackServerContext* /*context*/,
                                               const v1::ListModelsRequest*,
                                               v1::ListModelsResponse* response) {
-  return ListModelsCall(serving_, context, response);
+  return ListModelsCall(serving_, calls_, response);
 }
 
-grpc::ServerUnaryReactor* Service::ListControllers(grpc::CallbackServerContext* context,
+grpc::ServerUnaryReactor* Service::ListControllers(grpc::CallbackServerContext* /*context*/,
                                                    const grpc::ByteBuffer* request,
                                                    grpc::ByteBuffer* response) {
-  return ListControllersCall(serving_, context, *request, response);
+  return ListControllersCall(serving_, calls_, *request, response);
 }
 
 grpc::ServerWriteReactor<grpc::ByteBuffer>* Service::Simulate(
@@ -103,22 +103,22 @@ grpc::ServerUnaryReactor* Service::Stability(grpc::CallbackServerContext* contex
   return StartStabilityCall(deps_, context, *request, response);
 }
 
-grpc::ServerUnaryReactor* Service::ListRuns(grpc::CallbackServerContext* context,
+grpc::ServerUnaryReactor* Service::ListRuns(grpc::CallbackServerContext* /*context*/,
                                             const v1::ListRunsRequest* request,
                                             v1::ListRunsResponse* response) {
-  return ListRunsCall(recorder_.get(), context, *request, response);
+  return ListRunsCall(recorder_.get(), calls_, *request, response);
 }
 
-grpc::ServerUnaryReactor* Service::GetRun(grpc::CallbackServerContext* context,
+grpc::ServerUnaryReactor* Service::GetRun(grpc::CallbackServerContext* /*context*/,
                                           const v1::GetRunRequest* request,
                                           v1::GetRunResponse* response) {
-  return GetRunCall(recorder_.get(), context, *request, response);
+  return GetRunCall(recorder_.get(), calls_, *request, response);
 }
 
-grpc::ServerUnaryReactor* Service::DeleteRuns(grpc::CallbackServerContext* context,
+grpc::ServerUnaryReactor* Service::DeleteRuns(grpc::CallbackServerContext* /*context*/,
                                               const v1::DeleteRunsRequest* request,
                                               v1::DeleteRunsResponse* response) {
-  return DeleteRunsCall(recorder_.get(), context, *request, response);
+  return DeleteRunsCall(recorder_.get(), calls_, *request, response);
 }
 
 }  // namespace armbench::server

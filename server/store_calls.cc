@@ -14,14 +14,14 @@ grpc::Status NoStore() {
 
 // One store query answered into `response`.
 template <class Response, class Query>
-grpc::ServerUnaryReactor* Answer(store::RunRecorder* recorder,
-                                 grpc::CallbackServerContext* context, Response* response,
+grpc::ServerUnaryReactor* Answer(store::RunRecorder* recorder, CallRegistry& calls,
+                                 Response* response,
                                  const Query& query) {
-  if (recorder == nullptr) return Answered(context, NoStore());
+  if (recorder == nullptr) return Answered(calls, NoStore());
   auto answer = query(recorder->store());
-  if (!answer.ok()) return Answered(context, ToGrpc(answer.status()));
+  if (!answer.ok()) return Answered(calls, ToGrpc(answer.status()));
   *response = *std::move(answer);
-  return Answered(context, grpc::Status::OK);
+  return Answered(calls, grpc::Status::OK);
 }
 
 }  // namespace
@@ -36,26 +36,26 @@ absl::StatusOr<std::unique_ptr<store::RunRecorder>> OpenRecorder(const ServerOpt
 }
 
 grpc::ServerUnaryReactor* ListRunsCall(store::RunRecorder* recorder,
-                                       grpc::CallbackServerContext* context,
+                                       CallRegistry& calls,
                                        const v1::ListRunsRequest& request,
                                        v1::ListRunsResponse* response) {
-  return Answer(recorder, context, response,
+  return Answer(recorder, calls, response,
                 [&](auto& store) { return store::ListRuns(store, request); });
 }
 
 grpc::ServerUnaryReactor* GetRunCall(store::RunRecorder* recorder,
-                                     grpc::CallbackServerContext* context,
+                                     CallRegistry& calls,
                                      const v1::GetRunRequest& request,
                                      v1::GetRunResponse* response) {
-  return Answer(recorder, context, response,
+  return Answer(recorder, calls, response,
                 [&](auto& store) { return store::GetRun(store, request); });
 }
 
 grpc::ServerUnaryReactor* DeleteRunsCall(store::RunRecorder* recorder,
-                                         grpc::CallbackServerContext* context,
+                                         CallRegistry& calls,
                                          const v1::DeleteRunsRequest& request,
                                          v1::DeleteRunsResponse* response) {
-  return Answer(recorder, context, response,
+  return Answer(recorder, calls, response,
                 [&](auto& store) { return store::DeleteRuns(store, request); });
 }
 

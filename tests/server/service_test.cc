@@ -726,6 +726,29 @@ TEST_F(ServiceTest, ListPresetsGivesEveryPresetFullyResolved) {
   EXPECT_TRUE(response.presets(1).scenario().scene().has_paper_mimo2());
 }
 
+// A unary call's end is counted as a stream's is: a flood of them (the flood's ListPresets round)
+// arms the memory check that gives their freed memory back (CallRegistry::NoteCallEnded).
+TEST_F(ServiceTest, UnaryCallsCountTheirEnds) {
+  const CallRegistry& calls = server_->service().calls();
+  const std::uint64_t before = calls.ended_calls();
+  constexpr int kCalls = 3;
+  for (int i = 0; i < kCalls; ++i) {
+    grpc::ClientContext context;
+    v1::ListPresetsResponse response;
+    ASSERT_TRUE(stub_->ListPresets(&context, {}, &response).ok());
+  }
+  grpc::ClientContext context;
+  v1::ListRunsResponse runs;  // refused: this server keeps no store
+  EXPECT_EQ(stub_->ListRuns(&context, {}, &runs).error_code(),
+            grpc::StatusCode::FAILED_PRECONDITION);
+  // A call's end (OnDone) may come after its client has the status; the memory check that
+  // the ends armed comes after them (bounded wait, no bound on speed asserted).
+  EXPECT_TRUE(calls.WaitForWatchdog(
+      [&] { return calls.ended_calls() - before >= kCalls + 1; },
+      std::chrono::steady_clock::now() + std::chrono::seconds(30)));
+  EXPECT_EQ(calls.ended_calls() - before, static_cast<std::uint64_t>(kCalls + 1));
+}
+
 TEST_F(ServiceTest, ListControllersGivesEachParameterItsDefaultBoundsAndDoc) {
   grpc::ClientContext context;
   v1::ListControllersRequest request;
