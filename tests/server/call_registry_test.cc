@@ -48,7 +48,7 @@ TEST(CallRegistryTest, GivesMemoryBackOnceNoCallIsLive) {
 }
 
 // Idle, the watchdog thread sleeps: no periodic look for stalls nor at the heap. Over 2.5 s,
-// which the former poll (every quarter of the stall timeout, else every second) woke in 10 or
+// which the former poll (every quarter of the stall timeout, else every second) woke 100 and
 // 2 times, it does not wake once, with a stall timeout and without.
 TEST(CallRegistryTest, NeverWakesWhileNoCallIsLiveNorEnds) {
   CallRegistry watching(0.1, std::int64_t{16} << 20);

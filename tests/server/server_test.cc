@@ -311,8 +311,9 @@ TEST(ServerTest, AStalledClientIsCancelledAfterTheStallTimeoutAndFreesItsWorker)
            std::chrono::steady_clock::now() - begun < std::chrono::seconds(10));
   EXPECT_TRUE(next.status.ok()) << next.status.error_message();
 
-  // Still not reading: the watchdog (every 0.125 s here) cancels the call after 0.5 s without
-  // progress, and its run ends. Only then does this client read what its transport holds.
+  // Still not reading: the watchdog (asleep until the write's deadline) cancels the call after
+  // 0.5 s without progress, and its run ends. Only then does this client read what its
+  // transport holds.
   EXPECT_TRUE(server->service().WaitIdle(std::chrono::steady_clock::now() +
                                          std::chrono::seconds(30)));
   while (reader->Read(&response)) {
