@@ -121,35 +121,57 @@ void CallRegistry::CancelOffTheLock(std::unique_lock<std::mutex>& lock,
 // ends is no moment to trim (another ends a microsecond later). Once the pile is gone, glibc keeps
 // the freed heap resident (hundreds of MB held for under 1 MB in use), round after round. So the
 // allocator's free bytes are what is watched: over --max-free-heap they go back to the system.
-// mallinfo2 walks the arenas' bins (microseconds to a few milliseconds), so it runs at most once
-// a second while calls end, and malloc_trim only when it pays.
-void CallRegistry::TrimIfMuchIsFree() {
-  const struct mallinfo2 heap = mallinfo2();
-  if (static_cast<std::int64_t>(heap.fordblks) <= max_free_heap_) return;
-  malloc_trim(0);
-  ++trims_;
-  spdlog::debug("gave freed memory back to the system: {} MiB of the heap were free "
-                "(--max-free-heap {} MiB)",
-                heap.fordblks >> 20, max_free_heap_ >> 20);
+// mallinfo2 (every arena's bins: microseconds to a few milliseconds) runs at most once a second,
+// while calls end or the heap still moves, and malloc_trim only when it pays.
+bool CallRegistry::TrimIfMuchIsFree(bool trimmed) {
+  struct mallinfo2 heap = mallinfo2();
+  if (!trimmed && static_cast<std::int64_t>(heap.fordblks) > max_free_heap_) {
+    malloc_trim(0);
+    ++trims_;
+    spdlog::debug("gave freed memory back to the system: {} MiB of the heap were free "
+                  "(--max-free-heap {} MiB)",
+                  heap.fordblks >> 20, max_free_heap_ >> 20);
+    heap = mallinfo2();  // what the next look compares with: the heap as the trim left it
+  }
+  // The calls gRPC ends itself (one reset before its request arrived, a health check) reach no
+  // code of ours: their pile may still be alive at the look the last call of ours armed, and
+  // freed only after it. So while the heap moves by more than the bound between looks, another
+  // look is due; once it is still, none is.
+  const auto moved = [this](std::size_t now, std::size_t before) {
+    return static_cast<std::int64_t>(now > before ? now - before : before - now) > max_free_heap_;
+  };
+  const bool moving = heap_seen_ && (moved(heap.uordblks, heap_in_use_) ||
+                                     moved(heap.fordblks, heap_free_));
+  spdlog::debug("memory check: {} MiB of the heap in use, {} MiB free{}", heap.uordblks >> 20,
+                heap.fordblks >> 20, moving ? " (moved: looked at again in a second)" : "");
+  heap_seen_ = true;
+  heap_in_use_ = heap.uordblks;
+  heap_free_ = heap.fordblks;
+  return moving;
 }
 
 void CallRegistry::CheckMemory(std::unique_lock<std::mutex>& lock) {
-  end_noted_ = false;  // before looking: an end from now on arms the next check
+  // Before looking: an end from now on arms the next check.
+  const bool after_ends = end_noted_.exchange(false);
   memory_checked_ = std::chrono::steady_clock::now();
   const std::uint64_t ended = ended_calls_.load();
-  if (calls_.empty() && (ended_since_trim_ > 0 || ended != ended_calls_at_trim_)) {
+  const bool idle = calls_.empty() && (ended_since_trim_ > 0 || ended != ended_calls_at_trim_);
+  if (idle) {
     ended_since_trim_ = 0;
     ended_calls_at_trim_ = ended;
-    lock.unlock();
+  }
+  lock.unlock();
+  if (idle) {
     malloc_trim(0);
     ++trims_;
-    lock.lock();
-    return;
   }
-  if (max_free_heap_ <= 0) return;
-  lock.unlock();
-  TrimIfMuchIsFree();
+  const bool moving = max_free_heap_ > 0 && TrimIfMuchIsFree(idle);
   lock.lock();
+  // What calls left may be freed after their ends (gRPC tears a call down after its OnDone, and
+  // ends the calls it refuses itself without any code of ours): one more look after the ends'
+  // last, and more while the heap moves.
+  follow_up_ = max_free_heap_ > 0 && (after_ends || moving);
+  ++memory_checks_;  // done
 }
 
 void CallRegistry::AbortAll() {
@@ -219,11 +241,12 @@ std::int64_t CallRegistry::CancelStalled(std::unique_lock<std::mutex>& lock) {
 
 // Every wake-up of this thread is a deadline with a reason, or a notice that one came earlier:
 // - a call's earliest possible stall (CancelStalled);
-// - the memory check, armed by a call's end (NoteCallEnded, the last live call's end) and held
-//   kMemoryCheckSpacing after the previous one: once no call is live after some ended, the freed
-//   memory goes back to the system (malloc_trim: a burst of calls otherwise leaves its peak
-//   resident for good); while calls end (a flood), the freed heap is looked at
-//   (TrimIfMuchIsFree).
+// - the memory check, armed by a call's end (NoteCallEnded, the last live call's end) or as the
+//   previous check's follow-up (after calls' ends, or the heap still moving: CheckMemory), and
+//   held kMemoryCheckSpacing after the previous one:
+//   once no call is live after some ended, the freed memory goes back to the system
+//   (malloc_trim: a burst of calls otherwise leaves its peak resident for good); while calls end
+//   (a flood), the freed heap is looked at (TrimIfMuchIsFree).
 // With no call live and none ending it sleeps until one registers or ends.
 void CallRegistry::Watch(std::stop_token stop) {
   using Clock = std::chrono::steady_clock;
@@ -231,10 +254,11 @@ void CallRegistry::Watch(std::stop_token stop) {
   std::uint64_t notices_seen = notices_;
   while (true) {
     std::int64_t stall_at = CancelStalled(lock);
-    bool memory_due = end_noted_.load();
+    bool memory_due = end_noted_.load() || follow_up_;
     if (memory_due && Clock::now() >= memory_checked_ + kMemoryCheckSpacing) {
       CheckMemory(lock);
-      memory_due = end_noted_.load();  // an end during the check armed the next one
+      // An end during the check armed the next one, or the check its follow-up.
+      memory_due = end_noted_.load() || follow_up_;
       stall_at = CancelStalled(lock);  // calls came or went meanwhile (off the lock)
     }
     cv_.notify_all();  // WaitForWatchdog

@@ -70,7 +70,8 @@ class CallRegistry {
   /// stall_timeout [s] > 0: a call whose write has waited that long on the client's receive
   /// window, since the client last accepted a write, is cancelled; 0: never.
   /// max_free_heap [bytes] > 0: once the allocator holds more freed heap than this, it goes
-  /// back to the system (checked at most once a second, and only while calls end).
+  /// back to the system (checked at most once a second, only while calls end, once more after
+  /// the last end, and on while the heap still moves by more than this between checks).
   CallRegistry(double stall_timeout, std::int64_t max_free_heap);
   ~CallRegistry();
   CallRegistry(const CallRegistry&) = delete;
@@ -112,6 +113,8 @@ class CallRegistry {
   /// How often the process gave memory back to the system, once idle or once over
   /// max_free_heap (for tests and logs).
   int trims() const { return trims_.load(); }
+  /// How often the memory was looked at (the idle trim or the free heap), for tests.
+  int memory_checks() const { return memory_checks_.load(); }
 
   /// How often the watchdog thread woke (for tests): every wake-up is a deadline with a reason
   /// (a call's earliest possible stall, the next memory check) or a notice that one moved
@@ -141,9 +144,10 @@ class CallRegistry {
   /// a Registration's end waits for it. `lock` holds mu_ on entry and on return.
   void CancelOffTheLock(std::unique_lock<std::mutex>& lock, const std::vector<Call*>& calls,
                         const std::function<void(Call&)>& cancel);
-  /// malloc_trim when the allocator holds more than max_free_heap_ freed bytes. Watchdog
-  /// thread only, without mu_ held.
-  void TrimIfMuchIsFree();
+  /// malloc_trim when the allocator holds more than max_free_heap_ freed bytes (unless
+  /// `trimmed` just now); true when the heap in use or free moved by more than that since the
+  /// previous look (another is due). Watchdog thread only, without mu_ held.
+  bool TrimIfMuchIsFree(bool trimmed);
 
   const double stall_timeout_;
   const std::int64_t stall_timeout_ns_;  // 0: never
@@ -164,6 +168,11 @@ class CallRegistry {
   // the check).
   std::atomic<bool> end_noted_{false};
   std::chrono::steady_clock::time_point memory_checked_{};  // watchdog thread only
+  bool follow_up_{false};  // watchdog thread only: the last check armed another (CheckMemory)
+  // The heap as the last look saw it [bytes] (watchdog thread only).
+  bool heap_seen_{false};
+  std::size_t heap_in_use_{0}, heap_free_{0};
+  std::atomic<int> memory_checks_{0};
   std::atomic<int> trims_{0};
   std::atomic<int> wakeups_{0}, deadline_wakeups_{0};
   std::atomic<std::uint64_t> ended_calls_{0};

@@ -59,9 +59,22 @@ TEST(CallRegistryTest, NeverWakesWhileNoCallIsLiveNorEnds) {
   EXPECT_EQ(watching.wakeups().total, 0);
 }
 
+// Waits (bounded) until the watchdog has not woken for `quiet` seconds; false if it never
+// settled within 30 s.
+bool WaitUntilQuiet(const CallRegistry& registry, double quiet) {
+  const auto give_up = In(30);
+  while (std::chrono::steady_clock::now() < give_up) {
+    const int seen = registry.wakeups().total;
+    if (!registry.WaitForWatchdog([&] { return registry.wakeups().total > seen; }, In(quiet))) {
+      return true;
+    }
+  }
+  return false;
+}
+
 // Calls ending by the thousand (a flood) cost the watchdog one memory check per second at most:
-// a wake-up for the first end after a check and one at the next check's deadline, and none once
-// they stop.
+// a wake-up for the first end after a check and one at the next check's deadline, one more for
+// the follow-up after the last ends, and none once they stop.
 TEST(CallRegistryTest, CallsEndingWakeTheWatchdogAtMostTwiceASecond) {
   CallRegistry registry(0.0, std::int64_t{16} << 20);
   const auto begun = std::chrono::steady_clock::now();
@@ -70,14 +83,12 @@ TEST(CallRegistryTest, CallsEndingWakeTheWatchdogAtMostTwiceASecond) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
   // The check after the burst (the idle trim: no call is live) comes within a second of it.
   EXPECT_TRUE(registry.WaitForWatchdog([&] { return registry.trims() > 0; }, In(30)));
-  const CallRegistry::Wakeups after_burst = registry.wakeups();
-  // Nothing ends any more: the check an end during the first armed is the last.
-  EXPECT_FALSE(registry.WaitForWatchdog(
-      [&] { return registry.wakeups().total > after_burst.total + 1; }, In(2.5)));
+  // Nothing ends any more: the checks stop (2 s without a wake-up, twice the checks' spacing).
+  EXPECT_TRUE(WaitUntilQuiet(registry, 2.0));
   const CallRegistry::Wakeups settled = registry.wakeups();
-  EXPECT_LE(settled.total, 3 + 2 * static_cast<int>(burst_s))
-      << "burst of " << burst_s << " s";
-  EXPECT_LE(settled.at_deadline, 1 + static_cast<int>(burst_s));
+  EXPECT_LE(settled.total, 4 + 2 * static_cast<int>(burst_s)) << "burst of " << burst_s << " s";
+  EXPECT_LE(settled.at_deadline, 2 + static_cast<int>(burst_s));
+  EXPECT_LE(registry.memory_checks(), 3 + static_cast<int>(burst_s));
   EXPECT_GE(registry.trims(), 1);
   EXPECT_EQ(registry.ended_calls(), 100'000u);
 }
@@ -186,6 +197,37 @@ TEST(CallRegistryTest, GivesFreedHeapBackOnceOverItsBoundWhileCallsEnd) {
   EXPECT_EQ(registry.size(), 1);
   EXPECT_LT(ResidentBytes(), resident_full - std::int64_t{32 << 20})
       << "the freed 64 MiB stayed resident";
+}
+
+// What is freed after the last call's end (gRPC tears calls down after their OnDone, and ends
+// the calls it refuses itself without any code of ours) is looked at by the check's follow-up:
+// 64 MiB freed just after the only check the ends armed still go back to the system, and then
+// the watchdog falls quiet.
+TEST(CallRegistryTest, GivesBackWhatIsFreedAfterTheLastCallEnded) {
+#ifdef ARMBENCH_TEST_ASAN
+  GTEST_SKIP() << "AddressSanitizer's allocator is not glibc's: mallinfo2 and malloc_trim do "
+                  "not apply";
+#endif
+  constexpr std::size_t kBlock = 16 << 10, kBlocks = 4096;  // 64 MiB, below the mmap threshold
+  std::vector<std::unique_ptr<char[]>> blocks;
+  for (std::size_t i = 0; i < kBlocks; ++i) {
+    blocks.emplace_back(new char[kBlock]);
+    std::memset(blocks.back().get(), 1, kBlock);
+  }
+  CallRegistry registry(0.0, std::int64_t{16} << 20);
+  grpc::ServerContext context;
+  Call live(&context, [] {}, "r000001");
+  const CallRegistry::Registration registration(registry, live);  // no idle trim
+  registry.NoteCallEnded();
+  ASSERT_TRUE(registry.WaitForWatchdog([&] { return registry.memory_checks() > 0; }, In(30)));
+  const int trims_at_the_ends_check = registry.trims();
+  const std::int64_t resident_full = ResidentBytes();
+  for (std::size_t i = 0; i + 1 < kBlocks; ++i) blocks[i].reset();  // the last pins the top
+  EXPECT_TRUE(registry.WaitForWatchdog(
+      [&] { return registry.trims() > trims_at_the_ends_check; }, In(30)));
+  EXPECT_LT(ResidentBytes(), resident_full - std::int64_t{32 << 20})
+      << "the 64 MiB freed after the last end stayed resident";
+  EXPECT_TRUE(WaitUntilQuiet(registry, 2.0));
 }
 
 TEST(CallRegistryTest, ProgressIsTheLastAcceptedWrite) {
