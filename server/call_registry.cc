@@ -247,7 +247,7 @@ std::int64_t CallRegistry::CancelStalled(std::unique_lock<std::mutex>& lock) {
 //   once no call is live after some ended, the freed memory goes back to the system
 //   (malloc_trim: a burst of calls otherwise leaves its peak resident for good); while calls end
 //   (a flood), the freed heap is looked at (TrimIfMuchIsFree).
-// With no call live and none ending it sleeps until one registers or ends.
+// With no call live, none ending and the heap still, it sleeps until a call registers or ends.
 void CallRegistry::Watch(std::stop_token stop) {
   using Clock = std::chrono::steady_clock;
   std::unique_lock lock(mu_);

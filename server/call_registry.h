@@ -137,7 +137,8 @@ class CallRegistry {
   /// The calls' earliest possible stall [ns, NowNs], cancelling those already stalled (off the
   /// lock); none (INT64_MAX) without a live call. `lock` holds mu_ on entry and on return.
   std::int64_t CancelStalled(std::unique_lock<std::mutex>& lock);
-  /// The idle trim, or else the free-heap trim. Watchdog thread only; `lock` as above.
+  /// The idle trim once no call is live, and the free-heap look (TrimIfMuchIsFree), arming its
+  /// follow-up. Watchdog thread only; `lock` as above.
   void CheckMemory(std::unique_lock<std::mutex>& lock);
   /// Runs `cancel` on each of `calls` (registered ones) with mu_ released: a cancel and its log
   /// line call out (gRPC, a queue's lock, spdlog). The calls stay registered meanwhile, since
@@ -161,7 +162,7 @@ class CallRegistry {
   int cancelling_{0};  // cancels in progress off the lock (CancelOffTheLock)
   bool abort_all_{false};
   int ended_since_trim_{0};
-  std::uint64_t notices_{0};  // NotifyWatchdog calls
+  std::uint64_t notices_{0};  // to the watchdog: a registration, the last live call's end, an end
   // The earliest stall the watchdog sleeps until [ns, NowNs]; INT64_MAX: none.
   std::int64_t stall_check_at_ns_{INT64_MAX};
   // A call ended since the last memory check: the next one is due (set by the ends, cleared by
