@@ -158,6 +158,10 @@ class ControlCall final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc:
   template <class Done>
   bool Await(std::unique_lock<std::mutex>& lock, Done done, Clock::duration park_after,
              Clock::time_point deadline);
+  // The worker's slot given back (WorkerPool::Park) and taken again (Unpark, waiting for a free
+  // worker), with mu_ (held by `lock`) released meanwhile.
+  bool ParkOffLock(std::unique_lock<std::mutex>& lock);
+  void UnparkOffLock(std::unique_lock<std::mutex>& lock);
   // The tick timeout came: the summary says why; the call's end (End) cancels it with that.
   absl::Status TimeOut(std::int64_t tick, double t);
   // Ends the call, once (gRPC's rule).
@@ -343,17 +347,27 @@ bool ControlCall::Await(std::unique_lock<std::mutex>& lock, Done done, Clock::du
     }
     if (!park_tried && now >= park_at) {
       park_tried = true;
-      lock.unlock();
-      parked = deps_.pool.Park();  // never blocks; false: the parking places are full
-      lock.lock();
+      parked = ParkOffLock(lock);
     }
   }
-  if (parked) {
-    lock.unlock();
-    deps_.pool.Unpark();  // waits for a free worker
-    lock.lock();
-  }
+  if (parked) UnparkOffLock(lock);
   return in_time;
+}
+
+bool ControlCall::ParkOffLock(std::unique_lock<std::mutex>& lock) {
+  parked_ = true;  // from here no answer is taken inline: nothing computes on a parked slot
+  lock.unlock();
+  const bool parked = deps_.pool.Park();  // never blocks; false: the parking places are full
+  lock.lock();
+  parked_ = parked;
+  return parked;
+}
+
+void ControlCall::UnparkOffLock(std::unique_lock<std::mutex>& lock) {
+  lock.unlock();
+  deps_.pool.Unpark();  // waits for a free worker
+  lock.lock();
+  parked_ = false;
 }
 
 bool ControlCall::HandOutObservation(sim::Simulation& sim) {
@@ -461,20 +475,9 @@ void ControlCall::AwaitRunBack() {
       worker_resumes_at_tick_ = true;
       break;
     }
-    if (!parked && now >= park_at) {
-      parked_ = true;
-      lock.unlock();
-      parked = deps_.pool.Park();  // never blocks; false: the parking places are full
-      lock.lock();
-      if (!parked) parked_ = false;
-    }
+    if (!parked && now >= park_at) parked = ParkOffLock(lock);
   }
-  if (parked) {
-    lock.unlock();
-    deps_.pool.Unpark();  // waits for a free worker
-    lock.lock();
-    parked_ = false;
-  }
+  if (parked) UnparkOffLock(lock);
   inline_now_ = false;  // the worker advances from here
 }
 

@@ -11,6 +11,7 @@
 #include <condition_variable>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -93,29 +94,39 @@ TEST(CallRegistryTest, CallsEndingWakeTheWatchdogAtMostTwiceASecond) {
   EXPECT_EQ(registry.ended_calls(), 100'000u);
 }
 
+// Says when a Call's queue was closed (what the watchdog's cancel does without gRPC).
+class ClosedSignal {
+ public:
+  std::function<void()> Closer() {
+    return [this] {
+      std::lock_guard lock(mu_);
+      closed_ = true;
+      cv_.notify_all();
+    };
+  }
+  bool WaitUntil(std::chrono::steady_clock::time_point deadline) {
+    std::unique_lock lock(mu_);
+    return cv_.wait_until(lock, deadline, [this] { return closed_; });
+  }
+
+ private:
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool closed_{false};
+};
+
 // A write in flight with no progress is cancelled at its deadline: the watchdog sleeps until
 // exactly then (one wake-up at a deadline, where a poll every quarter of the timeout needed
 // four), and not before (it had made no progress for the whole timeout).
 TEST(CallRegistryTest, CancelsAStalledWriteAtItsDeadline) {
   constexpr double kStallTimeout = 0.3;
   CallRegistry registry(kStallTimeout, 0);
-  std::mutex mu;
-  std::condition_variable closed_cv;
-  bool closed = false;
-  Call call(nullptr,
-            [&] {
-              std::lock_guard lock(mu);
-              closed = true;
-              closed_cv.notify_all();
-            },
-            "r000001");
+  ClosedSignal closed;
+  Call call(nullptr, closed.Closer(), "r000001");
   call.BeginWrite();
   const std::int64_t write_started = call.write_started_ns;
   const CallRegistry::Registration registration(registry, call);
-  {
-    std::unique_lock lock(mu);
-    ASSERT_TRUE(closed_cv.wait_until(lock, In(30), [&] { return closed; }));
-  }
+  ASSERT_TRUE(closed.WaitUntil(In(30)));
   EXPECT_TRUE(call.stalled);
   EXPECT_FALSE(call.aborted);
   EXPECT_GE(call.stalled_for_s, kStallTimeout);
@@ -131,23 +142,12 @@ TEST(CallRegistryTest, CancelsAStalledWriteAtItsDeadline) {
 TEST(CallRegistryTest, CancelsAWriteBegunLaterAtItsOwnDeadline) {
   constexpr double kStallTimeout = 1.0;
   CallRegistry registry(kStallTimeout, 0);
-  std::mutex mu;
-  std::condition_variable closed_cv;
-  bool closed = false;
-  Call call(nullptr,
-            [&] {
-              std::lock_guard lock(mu);
-              closed = true;
-              closed_cv.notify_all();
-            },
-            "r000001");
+  ClosedSignal closed;
+  Call call(nullptr, closed.Closer(), "r000001");
   const CallRegistry::Registration registration(registry, call);
   call.BeginWrite();  // no notice: a write begins lock-free
   const std::int64_t write_started = call.write_started_ns;
-  {
-    std::unique_lock lock(mu);
-    ASSERT_TRUE(closed_cv.wait_until(lock, In(30), [&] { return closed; }));
-  }
+  ASSERT_TRUE(closed.WaitUntil(In(30)));
   EXPECT_TRUE(call.stalled);
   EXPECT_GE(NowNs() - write_started, static_cast<std::int64_t>(kStallTimeout * 1e9));
   // The registration's earliest stall (the write had not begun when it was looked at), then
