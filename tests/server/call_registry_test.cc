@@ -175,17 +175,23 @@ std::int64_t ResidentBytes() {
 #endif
 #endif
 
+// 64 MiB of the heap in blocks below the mmap threshold, written to (resident).
+constexpr std::size_t kBlock = 16 << 10, kBlocks = 4096;
+std::vector<std::unique_ptr<char[]>> ResidentBlocks() {
+  std::vector<std::unique_ptr<char[]>> blocks;
+  for (std::size_t i = 0; i < kBlocks; ++i) {
+    blocks.emplace_back(new char[kBlock]);
+    std::memset(blocks.back().get(), 1, kBlock);
+  }
+  return blocks;
+}
+
 TEST(CallRegistryTest, GivesFreedHeapBackOnceOverItsBoundWhileCallsEnd) {
 #ifdef ARMBENCH_TEST_ASAN
   GTEST_SKIP() << "AddressSanitizer's allocator is not glibc's: mallinfo2 and malloc_trim do "
                   "not apply";
 #endif
-  constexpr std::size_t kBlock = 16 << 10, kBlocks = 4096;  // 64 MiB, below the mmap threshold
-  std::vector<std::unique_ptr<char[]>> blocks;
-  for (std::size_t i = 0; i < kBlocks; ++i) {
-    blocks.emplace_back(new char[kBlock]);
-    std::memset(blocks.back().get(), 1, kBlock);  // resident
-  }
+  std::vector<std::unique_ptr<char[]>> blocks = ResidentBlocks();
   const std::int64_t resident_full = ResidentBytes();
   // Freed, except the last block: it pins the heap's top, so free() cannot shrink the heap
   // itself (as a flood's last live calls do).
@@ -211,12 +217,7 @@ TEST(CallRegistryTest, GivesBackWhatIsFreedAfterTheLastCallEnded) {
   GTEST_SKIP() << "AddressSanitizer's allocator is not glibc's: mallinfo2 and malloc_trim do "
                   "not apply";
 #endif
-  constexpr std::size_t kBlock = 16 << 10, kBlocks = 4096;  // 64 MiB, below the mmap threshold
-  std::vector<std::unique_ptr<char[]>> blocks;
-  for (std::size_t i = 0; i < kBlocks; ++i) {
-    blocks.emplace_back(new char[kBlock]);
-    std::memset(blocks.back().get(), 1, kBlock);
-  }
+  std::vector<std::unique_ptr<char[]>> blocks = ResidentBlocks();
   CallRegistry registry(0.0, std::int64_t{16} << 20);
   grpc::ServerContext context;
   Call live(&context, [] {}, "r000001");
