@@ -20,18 +20,30 @@ std::unique_ptr<WorkerPool> Pool(int workers, int max_queue) {
   return pool.ok() ? *std::move(pool) : nullptr;
 }
 
+// A task that holds its worker until Release(); WaitStarted() returns once it runs.
+class Gate {
+ public:
+  WorkerPool::Task Task() {
+    return [this] {
+      started_.count_down();
+      open_.wait();
+    };
+  }
+  void WaitStarted() { started_.wait(); }
+  void Release() { release_.set_value(); }
+
+ private:
+  std::promise<void> release_;
+  std::shared_future<void> open_ = release_.get_future().share();
+  std::latch started_{1};
+};
+
 TEST(WorkerPoolTest, AdmitsUpToWorkersPlusQueueAndAllOrNothing) {
   const auto pool = Pool(1, 1);
-  std::promise<void> release;
-  std::shared_future<void> gate = release.get_future().share();
-  std::latch started(1);
+  Gate gate;
   std::vector<std::uint64_t> ids;
-  ASSERT_TRUE(pool->TrySubmit({[&] {
-                                started.count_down();
-                                gate.wait();
-                              }},
-                             &ids));
-  started.wait();
+  ASSERT_TRUE(pool->TrySubmit({gate.Task()}, &ids));
+  gate.WaitStarted();
   // One worker busy, one queue slot: two more do not fit, even though one would.
   EXPECT_FALSE(pool->TrySubmit({[] {}, [] {}}, &ids));
   EXPECT_EQ(ids.size(), 1u);
@@ -39,29 +51,23 @@ TEST(WorkerPoolTest, AdmitsUpToWorkersPlusQueueAndAllOrNothing) {
   EXPECT_TRUE(pool->TrySubmit({[&] { ++ran; }}, &ids));
   EXPECT_FALSE(pool->TrySubmit({[&] { ++ran; }}, &ids));
   EXPECT_EQ(pool->pending(), 2);
-  release.set_value();
+  gate.Release();
   EXPECT_TRUE(pool->WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
   EXPECT_EQ(ran.load(), 1);
 }
 
 TEST(WorkerPoolTest, WithdrawnTasksNeverRun) {
   const auto pool = Pool(1, 2);
-  std::promise<void> release;
-  std::shared_future<void> gate = release.get_future().share();
-  std::latch started(1);
+  Gate gate;
   std::vector<std::uint64_t> busy, queued;
-  ASSERT_TRUE(pool->TrySubmit({[&] {
-                                started.count_down();
-                                gate.wait();
-                              }},
-                             &busy));
-  started.wait();
+  ASSERT_TRUE(pool->TrySubmit({gate.Task()}, &busy));
+  gate.WaitStarted();
   std::atomic<bool> ran{false};
   ASSERT_TRUE(pool->TrySubmit({[&] { ran = true; }}, &queued));
   EXPECT_EQ(pool->Withdraw(busy), 0);  // started: not withdrawn
   EXPECT_EQ(pool->Withdraw(queued), 1);
   EXPECT_EQ(pool->pending(), 1);
-  release.set_value();
+  gate.Release();
   EXPECT_TRUE(pool->WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
   EXPECT_FALSE(ran.load());
 }
@@ -286,16 +292,10 @@ TEST(WorkerPoolAdmissionTest, SubmitThroughRunsEveryTaskThroughItsSlotsInTurn) {
 
 TEST(WorkerPoolAdmissionTest, WithdrawTakesBackTheBacklogAndPassesNoSlotToIt) {
   const auto pool = Pool(1, 2);
-  std::promise<void> release;
-  std::shared_future<void> gate = release.get_future().share();
-  std::latch started(1);
+  Gate gate;
   std::vector<std::uint64_t> busy;
-  ASSERT_TRUE(pool->TrySubmit({[&] {
-                                started.count_down();
-                                gate.wait();
-                              }},
-                             &busy));
-  started.wait();
+  ASSERT_TRUE(pool->TrySubmit({gate.Task()}, &busy));
+  gate.WaitStarted();
   auto window = pool->TryAdmit(2);
   ASSERT_TRUE(window.has_value());
   std::atomic<int> ran{0};
@@ -306,23 +306,17 @@ TEST(WorkerPoolAdmissionTest, WithdrawTakesBackTheBacklogAndPassesNoSlotToIt) {
   EXPECT_EQ(pool->Withdraw(ids), 5);
   EXPECT_EQ(pool->pending(), 1);
   pool->WaitDone(ids);
-  release.set_value();
+  gate.Release();
   EXPECT_TRUE(pool->WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
   EXPECT_EQ(ran.load(), 0);
 }
 
 TEST(WorkerPoolAdmissionTest, AWithdrawnQueuedTaskPassesItsSlotToTheBacklog) {
   const auto pool = Pool(1, 1);
-  std::promise<void> release;
-  std::shared_future<void> gate = release.get_future().share();
-  std::latch started(1);
+  Gate gate;
   std::vector<std::uint64_t> busy;
-  ASSERT_TRUE(pool->TrySubmit({[&] {
-                                started.count_down();
-                                gate.wait();
-                              }},
-                             &busy));
-  started.wait();
+  ASSERT_TRUE(pool->TrySubmit({gate.Task()}, &busy));
+  gate.WaitStarted();
   auto window = pool->TryAdmit(1);
   ASSERT_TRUE(window.has_value());
   std::atomic<int> ran{0};
@@ -331,7 +325,7 @@ TEST(WorkerPoolAdmissionTest, AWithdrawnQueuedTaskPassesItsSlotToTheBacklog) {
   const std::vector<std::uint64_t> first{ids[0]};
   EXPECT_EQ(pool->Withdraw(first), 1);  // the queued one: its slot goes to the next
   EXPECT_EQ(pool->pending(), 2);
-  release.set_value();
+  gate.Release();
   pool->WaitDone(ids);
   EXPECT_EQ(ran.load(), 2);
   EXPECT_EQ(pool->pending(), 0);
@@ -341,24 +335,19 @@ TEST(WorkerPoolAdmissionTest, AWithdrawnQueuedTaskPassesItsSlotToTheBacklog) {
 // ended never still counts against admission), and never for a task that was withdrawn.
 TEST(WorkerPoolTest, ATasksCompletionRunsOnceItsSlotIsFree) {
   const auto pool = Pool(1, 1);
-  std::promise<void> release;
-  std::shared_future<void> gate = release.get_future().share();
-  std::latch started(1);
+  Gate gate;
   std::promise<int> pending_at_completion;
   std::atomic<int> completions{0};
   std::vector<std::uint64_t> busy, queued;
-  ASSERT_TRUE(pool->TrySubmit({[&] {
-                                started.count_down();
-                                gate.wait();
-                              }},
+  ASSERT_TRUE(pool->TrySubmit({gate.Task()},
                              &busy, [&] {
                                ++completions;
                                pending_at_completion.set_value(pool->pending());
                              }));
-  started.wait();
+  gate.WaitStarted();
   ASSERT_TRUE(pool->TrySubmit({[] {}}, &queued, [&] { ++completions; }));
   EXPECT_EQ(pool->Withdraw(queued), 1);
-  release.set_value();
+  gate.Release();
   EXPECT_EQ(pending_at_completion.get_future().get(), 0);  // its slot was already free
   EXPECT_TRUE(pool->WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
   EXPECT_EQ(completions.load(), 1);  // the withdrawn task's never ran
@@ -368,22 +357,16 @@ TEST(WorkerPoolTest, ATasksCompletionRunsOnceItsSlotIsFree) {
 // when there is room already.
 TEST(WorkerPoolTest, NotifyWhenRoomCallsBackOnceASlotFrees) {
   const auto pool = Pool(1, 0);
-  std::promise<void> release;
-  std::shared_future<void> gate = release.get_future().share();
-  std::latch started(1);
+  Gate gate;
   std::vector<std::uint64_t> ids;
-  ASSERT_TRUE(pool->TrySubmit({[&] {
-                                started.count_down();
-                                gate.wait();
-                              }},
-                             &ids));
-  started.wait();
+  ASSERT_TRUE(pool->TrySubmit({gate.Task()}, &ids));
+  gate.WaitStarted();
   EXPECT_FALSE(pool->HasRoom(1));
   std::promise<bool> room;
   pool->NotifyWhenRoom([&] { room.set_value(pool->HasRoom(1)); });
   auto called = room.get_future();
   EXPECT_EQ(called.wait_for(std::chrono::seconds(0)), std::future_status::timeout);
-  release.set_value();
+  gate.Release();
   EXPECT_TRUE(called.get());  // called once the task ended, with the slot free
   EXPECT_TRUE(pool->WaitIdle(std::chrono::steady_clock::now() + std::chrono::seconds(60)));
   bool at_once = false;
