@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -78,6 +79,28 @@ struct StreamState {
   Call call;
   std::atomic<bool> client_gone{false};  // OnCancel came
 
+  // The connection's share of the call's runs (ConnectionQuota) bounds what one client has
+  // queued or computing: it goes back once every run has left its worker (or was withdrawn),
+  // not when the last message reaches the client. Under a flood a finished run's summary may
+  // wait seconds in gRPC's callback threads; counting it would refuse that client's next calls
+  // for runs that no longer take a slot.
+  void HoldShare(ConnectionQuota::Hold hold) {
+    std::lock_guard lock(share_mu);
+    share.emplace(std::move(hold));
+    runs_not_done = static_cast<int>(planned.size());
+  }
+  // `n` runs left their workers (or never will run): the last gives the share back.
+  void RunsDone(int n) {
+    std::lock_guard lock(share_mu);
+    runs_not_done -= n;
+    if (runs_not_done <= 0) share.reset();
+  }
+  // The call's end: nothing is held any more, whatever the runs' state.
+  void ReleaseShare() {
+    std::lock_guard lock(share_mu);
+    share.reset();
+  }
+
   // The first failure inside a run (an exception), for the call's INTERNAL status.
   void Fail(absl::Status what) {
     failure.Set(std::move(what));
@@ -87,6 +110,9 @@ struct StreamState {
 
  private:
   FirstFailure failure;
+  std::mutex share_mu;  // guards share and runs_not_done
+  std::optional<ConnectionQuota::Hold> share;
+  int runs_not_done{0};
 };
 
 // One run of the call, on its pool worker: samples in chunks into the queue, then its summary.
@@ -222,6 +248,8 @@ class RunStream final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
     for (std::size_t i = 0; i < planned.size(); ++i) run_ids.push_back(deps_.runs.NewRunId());
     state_ = std::make_shared<StreamState>(std::move(planned), std::move(run_ids), context_,
                                            [this] { Drive(); });
+    state_->HoldShare(*std::move(hold_));
+    hold_.reset();
     registration_.emplace(deps_.calls, state_->call);
     std::vector<WorkerPool::Task> tasks;
     for (std::size_t i = 0; i < state_->jobs.size(); ++i) {
@@ -233,7 +261,11 @@ class RunStream final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
     }
     // A run's producer slot goes back once its worker is counted free: the call finishes only
     // then, so a call that has ended never still counts against admission.
-    admission->Submit(std::move(tasks), &ids_, [state = state_] { state->queue.ProducerDone(); });
+    // (Its share first: a client that sees its call end finds nothing held.)
+    admission->Submit(std::move(tasks), &ids_, [state = state_] {
+      state->RunsDone(1);
+      state->queue.ProducerDone();
+    });
     Drive();
   }
 
@@ -259,7 +291,9 @@ class RunStream final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
   // The runs that have not started never will; the queue closes, so the running ones stop.
   void EndRuns() {
     state_->queue.Close();
-    state_->queue.ProducerDone(deps_.pool.Withdraw(ids_));
+    const int withdrawn = deps_.pool.Withdraw(ids_);
+    state_->RunsDone(withdrawn);
+    state_->queue.ProducerDone(withdrawn);
   }
 
   // The write token's next step: a header, a queued message, nothing yet, or the status.
@@ -277,13 +311,13 @@ class RunStream final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
         deps_.serving.FinalStatus(state_->Failure(), state_->call, context_);
     // Before the status reaches the client: a call it saw end holds nothing any more.
     registration_.reset();
-    hold_.reset();
+    state_->ReleaseShare();
     Finish(std::move(status));
   }
 
   const CallDeps& deps_;
   grpc::CallbackServerContext* const context_;
-  std::optional<ConnectionQuota::Hold> hold_;
+  std::optional<ConnectionQuota::Hold> hold_;  // until admission; then the state's
   std::shared_ptr<StreamState> state_;
   std::optional<CallRegistry::Registration> registration_;
   grpc::ByteBuffer current_;  // the write in flight
