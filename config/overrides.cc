@@ -332,6 +332,7 @@ absl::Status ApplyEntries(const YAML::Node& original, const std::vector<std::str
         (changed == "params" && set->path.size() == 1)) {
       params.reset();
     }
+    if (changed == "preset") have_base = false;  // the lists a later index starts from
     if (parse_each || i + 1 == n) {
       if (absl::Status parsed = YamlToMessage(tree, request, label); !parsed.ok()) return parsed;
     }

@@ -161,6 +161,26 @@ TEST(ApplySets, APathIntoAPresetsListStartsFromThePresetsList) {
   EXPECT_NE(request.faults().actuators(0).segments(0).rho(), "0.5");
 }
 
+// The preset's lists an index starts from are the preset the entries have chosen so far: after
+// a `preset=`, the new one's (the first entry reads paper-mimo2's q0, the last paper-arm3's
+// actuators).
+TEST(ApplySets, AListIndexAfterAPresetEntryStartsFromThatPresetsList) {
+  v1::SimulateRequest request;
+  request.set_preset("paper-mimo2");
+  request.add_set("scene.q0[1]=0.5");
+  request.add_set("preset=paper-arm3");
+  request.add_set("faults.actuators[2].segments.0.rho=0.25");
+  ASSERT_TRUE(ApplySets(&request).ok());
+  EXPECT_EQ(request.preset(), "paper-arm3");
+  v1::SimulateRequest arm3;
+  arm3.set_preset("paper-arm3");
+  arm3.add_set("faults.actuators[2].segments.0.rho=0.25");
+  ASSERT_TRUE(ApplySets(&arm3).ok());
+  ASSERT_EQ(request.faults().actuators_size(), 3);  // paper-arm3's three, not mimo2's two + one
+  EXPECT_EQ(request.faults().actuators(2).segments(0).rho(), "0.25");
+  EXPECT_EQ(request.faults().DebugString(), arm3.faults().DebugString());
+}
+
 TEST(ApplySets, ErrorsNameTheEntryAndThePath) {
   const auto error = [](std::vector<std::string> sets) {
     v1::SimulateRequest request;
