@@ -192,7 +192,6 @@ class ControlCall final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc:
   std::string timeout_reason_;  // set once the tick timeout came
   RemoteController* law_{nullptr};
   sim::Simulation* sim_{nullptr};  // the run's, while it runs
-  bool summary_only_{false};
   bool inline_now_{false};         // the owner advancing is a gRPC thread (Send, don't Drain)
   std::int64_t delivered_{0}, delivered_tail_{0};  // regular and divergence-tail samples sent
   absl::Status inline_failure_;    // a throw inside an inline Advance (the worker reports it)

@@ -238,18 +238,16 @@ class RunStream final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
     const int runs = static_cast<int>(planned.size());
     auto held = deps_.connections.TryTake(connection, runs);
     if (!held) return Finish(BusyConnection(deps_.connections, connection, deps_.pool, runs));
-    hold_.emplace(*std::move(held));
     auto admission = deps_.pool.TryAdmit(runs);
     if (!admission) {
-      hold_.reset();
+      held.reset();
       return Finish(Busy(deps_.pool, absl::StrCat("this call needs ", planned.size())));
     }
     std::vector<std::string> run_ids;
     for (std::size_t i = 0; i < planned.size(); ++i) run_ids.push_back(deps_.runs.NewRunId());
     state_ = std::make_shared<StreamState>(std::move(planned), std::move(run_ids), context_,
                                            [this] { Drive(); });
-    state_->HoldShare(*std::move(hold_));
-    hold_.reset();
+    state_->HoldShare(*std::move(held));
     registration_.emplace(deps_.calls, state_->call);
     std::vector<WorkerPool::Task> tasks;
     for (std::size_t i = 0; i < state_->jobs.size(); ++i) {
@@ -317,7 +315,6 @@ class RunStream final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
 
   const CallDeps& deps_;
   grpc::CallbackServerContext* const context_;
-  std::optional<ConnectionQuota::Hold> hold_;  // until admission; then the state's
   std::shared_ptr<StreamState> state_;
   std::optional<CallRegistry::Registration> registration_;
   grpc::ByteBuffer current_;  // the write in flight
